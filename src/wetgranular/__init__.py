@@ -1,0 +1,66 @@
+"""wetgranular: wet granular matter under vertical vibration.
+
+The single-particle bouncing model of a wet granular layer in a closed, vertically shaken
+container (periodicity, attractors, chaos), periodicity diagrams at scale, experiment analysis
+and simulated patterns.
+"""
+
+from __future__ import annotations
+
+import logging
+from importlib import metadata as _metadata
+from typing import Any
+
+from .errors import InputError
+from .params import PARAM_NAMES, Container, Layer, Liquid, ModelOptions, Params
+from .presets import preset, preset_names
+
+try:
+    __version__ = _metadata.version("wetgranular")
+except _metadata.PackageNotFoundError:  # pragma: no cover - running from a source tree
+    __version__ = "0.0.0+unknown"
+
+logging.getLogger(__name__).addHandler(logging.NullHandler())
+
+__all__ = [
+    "InputError",
+    "Params",
+    "Layer",
+    "Liquid",
+    "Container",
+    "ModelOptions",
+    "PARAM_NAMES",
+    "preset",
+    "preset_names",
+    "periodicity",
+    "trajectory",
+    "PointResult",
+    "Trajectory",
+    "diagram",
+    "boundaries",
+    "__version__",
+]
+
+_LAZY = {
+    "periodicity": ("model", "periodicity"),
+    "trajectory": ("model", "trajectory"),
+    "PointResult": ("model", "PointResult"),
+    "Trajectory": ("model", "Trajectory"),
+    "diagram": ("sweep", "diagram"),
+    "boundaries": ("diagram", "boundaries"),
+}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        import importlib
+
+        mod, attr = _LAZY[name]
+        value = getattr(importlib.import_module(f".{mod}", __name__), attr)
+        globals()[name] = value
+        return value
+    if name in ("experiment", "patterns", "theory", "reference", "sweep", "plotting"):
+        import importlib
+
+        return importlib.import_module(f".{name}", __name__)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -1,0 +1,15 @@
+"""Command-line interface (typer).
+
+Each capability registers its commands from its own module:
+``model_cmds`` (params, point, trajectory), ``sweep_cmds`` (diagram, boundaries, collapse,
+calibrate, reproduce), ``experiment_cmds`` (stability, compare, mobility, strobe, accel, melt,
+synth) and ``pattern_cmds`` (pattern).  Bad input is reported as one line on stderr with exit
+code 2 (see :func:`wetgranular.cli._common.main`).
+"""
+
+from __future__ import annotations
+
+from ._common import app, main
+from . import model_cmds, sweep_cmds, experiment_cmds, pattern_cmds  # noqa: F401,E402
+
+__all__ = ["app", "main"]

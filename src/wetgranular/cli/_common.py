@@ -1,0 +1,171 @@
+"""Shared CLI machinery: the typer app, one-line errors, parameter options with units."""
+
+from __future__ import annotations
+
+import functools
+import inspect
+import json
+import logging
+import math
+import sys
+from typing import Any, Optional
+
+import click
+import typer
+
+from ..errors import InputError
+from ..params import PARAM_INFO, PARAM_NAMES, Params
+
+__all__ = [
+    "app",
+    "main",
+    "fail",
+    "param_command",
+    "parse_float",
+    "parse_range",
+    "echo_json",
+]
+
+app = typer.Typer(
+    name="wetgranular",
+    help="Wet granular matter under vertical vibration: bouncing model, diagrams, experiments.",
+    add_completion=False,
+    pretty_exceptions_enable=False,
+    rich_markup_mode=None,
+    no_args_is_help=True,
+)
+
+log = logging.getLogger("wetgranular.cli")
+
+
+def fail(message: str) -> None:
+    """Abort the command with one line on stderr and exit code 2."""
+    raise InputError(message)
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Entry point: run the app, turning bad input into one line and exit code 2."""
+    logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
+    try:
+        app(args=argv, standalone_mode=False)
+    except InputError as exc:
+        typer.echo(f"error: {exc}", err=True)
+        sys.exit(2)
+    except click.exceptions.UsageError as exc:
+        typer.echo(f"error: {exc.format_message()}", err=True)
+        sys.exit(2)
+    except click.exceptions.Abort:
+        typer.echo("error: aborted", err=True)
+        sys.exit(130)
+    except click.exceptions.Exit as exc:
+        sys.exit(exc.exit_code)
+    except FileNotFoundError as exc:
+        typer.echo(f"error: file not found: {exc.filename}", err=True)
+        sys.exit(2)
+    except KeyboardInterrupt:
+        typer.echo("error: interrupted", err=True)
+        sys.exit(130)
+    sys.exit(0)
+
+
+def parse_float(name: str, text: str | float, unit: str = "") -> float:
+    """Parse a CLI number that may carry a unit (``60``, ``60Hz``, ``10.6mm``) into SI."""
+    from ..units import to_si
+
+    return to_si(name, text, unit)
+
+
+def parse_range(name: str, text: str, unit: str = "") -> "Any":
+    """Parse ``start:stop:step`` (stop inclusive) or a single value into a float array.
+
+    Raises
+    ------
+    InputError
+        For empty or inverted ranges, zero or negative steps, unparsable numbers.
+    """
+    import numpy as np
+
+    parts = [p.strip() for p in str(text).split(":")]
+    if len(parts) == 1:
+        return np.array([parse_float(name, parts[0], unit)])
+    if len(parts) != 3:
+        raise InputError(f"{name}={text!r} is not allowed: use start:stop:step or one value")
+    start, stop, step = (parse_float(name, p, unit) for p in parts)
+    if step <= 0:
+        raise InputError(f"{name}={text!r} is not allowed: the step must be > 0")
+    if stop < start:
+        raise InputError(f"{name}={text!r} is not allowed: stop must be >= start")
+    count = int(math.floor((stop - start) / step + 1e-9)) + 1
+    return start + step * np.arange(count)
+
+
+def echo_json(obj: Any) -> None:
+    """Print ``obj`` as JSON on stdout (NaN and inf become null)."""
+
+    def clean(x: Any) -> Any:
+        if isinstance(x, float) and not math.isfinite(x):
+            return None
+        if isinstance(x, dict):
+            return {k: clean(v) for k, v in x.items()}
+        if isinstance(x, (list, tuple)):
+            return [clean(v) for v in x]
+        if hasattr(x, "item") and callable(x.item):
+            return clean(x.item())
+        return x
+
+    typer.echo(json.dumps(clean(obj), indent=2))
+
+
+def params_from_options(preset: str, overrides: dict[str, Any]) -> Params:
+    """Build parameters from a preset name and CLI overrides (strings with optional units)."""
+    from ..presets import preset as load
+
+    clean = {k: v for k, v in overrides.items() if v is not None}
+    for key in ("cycle_cap",):
+        if key in clean:
+            try:
+                clean[key] = int(clean[key])
+            except ValueError:
+                raise InputError(f"{key}={clean[key]!r} is not allowed: an integer") from None
+    return load(preset, **clean)
+
+
+def param_command(func):
+    """Decorate a command so it takes ``--preset`` and one option per model parameter.
+
+    The wrapped function receives ``params`` (a :class:`~wetgranular.params.Params`).
+    """
+    sig = inspect.signature(func)
+    kept = [p for p in sig.parameters.values() if p.name != "params"]
+    extra = [
+        inspect.Parameter(
+            "preset",
+            inspect.Parameter.KEYWORD_ONLY,
+            default=typer.Option("A", "--preset", help="Preset name (A-D) or a TOML file."),
+            annotation=str,
+        )
+    ]
+    for name in PARAM_NAMES:
+        info = PARAM_INFO[name]
+        unit = info.get("unit") or ""
+        help_text = info["description"] + (f" [{unit}]" if unit else "")
+        if "choices" in info:
+            help_text += " (" + "|".join(info["choices"]) + ")"
+        extra.append(
+            inspect.Parameter(
+                name,
+                inspect.Parameter.KEYWORD_ONLY,
+                default=typer.Option(None, "--" + name.replace("_", "-"), help=help_text),
+                annotation=Optional[str],
+            )
+        )
+
+    @functools.wraps(func)
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        preset = kwargs.pop("preset")
+        overrides = {name: kwargs.pop(name) for name in PARAM_NAMES}
+        params = params_from_options(preset, overrides)
+        return func(*args, params=params, **kwargs)
+
+    wrapper.__signature__ = sig.replace(parameters=kept + extra)  # type: ignore[attr-defined]
+    return wrapper

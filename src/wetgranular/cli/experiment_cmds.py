@@ -1,0 +1,3 @@
+"""CLI commands (registered on the shared app)."""
+
+from ._common import app  # noqa: F401

@@ -1,0 +1,422 @@
+"""Parameters of the wet granular layer, the liquid, the container and the model options.
+
+One frozen, keyword-only dataclass per concept; :class:`Params` bundles them and exposes the
+derived quantities of model.md section 2 as read-only properties.  All stored values are SI
+floats; construction accepts plain floats (SI), strings with units (``"113 g"``) or pint
+Quantities.
+
+Examples
+--------
+>>> import wetgranular as wg
+>>> p = wg.preset("A")
+>>> round(p.n, 2)
+5.63
+>>> round(p.h * 1e3, 2)
+3.51
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field, fields
+from typing import Any
+
+from .errors import InputError, bad_value
+from .units import to_si
+
+__all__ = [
+    "Layer",
+    "Liquid",
+    "Container",
+    "ModelOptions",
+    "Params",
+    "PARAM_NAMES",
+    "PARAM_INFO",
+    "RUPTURE_LAWS",
+    "RUPTURE_DISTANCES",
+]
+
+RUPTURE_LAWS = ("willett", "instant")
+RUPTURE_DISTANCES = ("willett", "lian")
+
+
+def _f(unit: str, description: str, *, low: float | None = None, low_open: bool = True,
+       high: float | None = None, high_open: bool = False, default: Any = dataclasses.MISSING,
+       optional: bool = False):
+    """Declare a numeric field with unit, description and allowed range."""
+    meta = {
+        "unit": unit,
+        "description": description,
+        "low": low,
+        "low_open": low_open,
+        "high": high,
+        "high_open": high_open,
+        "optional": optional,
+        "kind": "number",
+    }
+    return field(default=default, metadata=meta)
+
+
+def _choice(choices: tuple[str, ...], description: str, default: str):
+    return field(default=default, metadata={"unit": "", "description": description,
+                                            "choices": choices, "kind": "choice"})
+
+
+def _int(description: str, default: int, low: int):
+    return field(default=default, metadata={"unit": "", "description": description,
+                                            "low": low, "kind": "int"})
+
+
+def _range_text(meta) -> str:
+    low, high = meta.get("low"), meta.get("high")
+    unit = meta["unit"] or "dimensionless"
+    parts = []
+    if low is not None:
+        parts.append(("> " if meta["low_open"] else ">= ") + f"{low:g}")
+    if high is not None:
+        parts.append(("< " if meta.get("high_open") else "<= ") + f"{high:g}")
+    rng = " and ".join(parts) if parts else "any finite value"
+    return f"a number {rng} ({unit})"
+
+
+def _validate(obj) -> None:
+    for fl in fields(obj):
+        meta = fl.metadata
+        name = fl.name
+        value = getattr(obj, name)
+        kind = meta.get("kind")
+        if kind == "number":
+            if value is None and meta.get("optional"):
+                continue
+            x = to_si(name, value, meta["unit"])
+            low, high = meta.get("low"), meta.get("high")
+            if low is not None and (x < low or (meta["low_open"] and x == low)):
+                raise bad_value(name, value, _range_text(meta))
+            if high is not None and (x > high or (meta["high_open"] and x == high)):
+                raise bad_value(name, value, _range_text(meta))
+            object.__setattr__(obj, name, x)
+        elif kind == "choice":
+            if not isinstance(value, str) or value.lower() not in meta["choices"]:
+                raise bad_value(name, value, "one of " + ", ".join(meta["choices"]))
+            object.__setattr__(obj, name, value.lower())
+        elif kind == "int":
+            try:
+                if isinstance(value, bool):
+                    raise TypeError
+                x = float(value)
+                if not math.isfinite(x) or x != int(x):
+                    raise TypeError
+                x = int(x)
+            except (TypeError, ValueError):
+                raise bad_value(name, value, "an integer") from None
+            if x < meta["low"]:
+                raise bad_value(name, value, f"an integer >= {meta['low']}")
+            object.__setattr__(obj, name, x)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Layer:
+    """The granular layer: beads and the liquid they carry.
+
+    Parameters
+    ----------
+    mass : float
+        Mass of the beads in the container (kg).
+    bead_diameter : float
+        Bead diameter d (m).
+    bead_density : float
+        Bead material density rho_g (kg/m^3).
+    packing_fraction : float
+        Volume packing fraction eta of the layer (random close packing 0.64).
+    packing_fraction_2d : float
+        Area packing fraction eta_2D of beads touching a wall (0.84).
+    liquid_content : float
+        Liquid content W = V_liquid / V_beads (dimensionless, 0.016 = 1.6 %).
+    bridges_per_bead : float
+        Number of liquid bridges per bead N_b that share the liquid (6).
+    bridge_volume : float or None
+        Liquid bridge volume V_b (m^3); ``None`` means ``2 W V_p / N_b``.
+    """
+
+    mass: float = _f("kg", "mass of the beads", low=0.0)
+    bead_diameter: float = _f("m", "bead diameter d", low=0.0, default=0.78e-3)
+    bead_density: float = _f("kg/m^3", "bead density rho_g", low=0.0, default=2500.0)
+    packing_fraction: float = _f("", "volume packing fraction eta", low=0.0, high=1.0,
+                                 default=0.64)
+    packing_fraction_2d: float = _f("", "area packing fraction eta_2D at a wall", low=0.0,
+                                    high=1.0, default=0.84)
+    liquid_content: float = _f("", "liquid content W = V_liquid/V_beads", low=0.0,
+                               low_open=False, high=1.0, default=0.016)
+    bridges_per_bead: float = _f("", "liquid bridges per bead N_b", low=0.0, default=6.0)
+    bridge_volume: float | None = _f("m^3", "liquid bridge volume V_b (None: 2 W V_p / N_b)",
+                                     low=0.0, default=None, optional=True)
+
+    def __post_init__(self) -> None:
+        _validate(self)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Liquid:
+    """The wetting liquid (water by default).
+
+    Parameters
+    ----------
+    surface_tension : float
+        Surface tension sigma (N/m); 0 is the dry limit (n = 0).
+    contact_angle : float
+        Contact angle theta (rad); strings such as ``"10 deg"`` are accepted.
+    """
+
+    surface_tension: float = _f("N/m", "surface tension sigma", low=0.0, low_open=False,
+                                default=0.072)
+    contact_angle: float = _f("rad", "contact angle theta", low=0.0, low_open=False,
+                              high=math.pi / 2, default=0.0)
+
+    def __post_init__(self) -> None:
+        _validate(self)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Container:
+    """The closed cylindrical container.
+
+    Parameters
+    ----------
+    container_radius : float
+        Inner radius R (m).
+    container_height : float
+        Inner height H (m); must exceed the layer thickness h.
+    """
+
+    container_radius: float = _f("m", "inner container radius R", low=0.0, default=0.08)
+    container_height: float = _f("m", "inner container height H", low=0.0)
+
+    def __post_init__(self) -> None:
+        _validate(self)
+
+
+@dataclass(frozen=True, kw_only=True)
+class ModelOptions:
+    """Options of the single-particle bouncing model.
+
+    Parameters
+    ----------
+    rupture : {'willett', 'instant'}
+        Rupture law: ``willett`` integrates the bridge force of Willett et al. (2000) until the
+        rupture distance; ``instant`` removes the bridge force at once (analytic limit).
+    rupture_distance : {'willett', 'lian'}
+        Rupture distance s_c: Willett (2000) ``(1 + theta/2)(V_b^(1/3) + 0.1 V_b^(2/3)/r)`` or
+        Lian (1993) ``(1 + theta/2) V_b^(1/3)``.
+    gravity : float
+        Gravitational acceleration g (m/s^2).
+    cycle_cap : int
+        Maximum number of vibration cycles simulated per point before it is unresolved.
+    rupture_rtol : float
+        Relative tolerance of the adaptive Dormand-Prince 5(4) integration of the rupture.
+    recurrence_tol : float
+        Phase tolerance (rad) for two impacts to count as the same point of a periodic orbit.
+    """
+
+    rupture: str = _choice(RUPTURE_LAWS, "rupture law", "willett")
+    rupture_distance: str = _choice(RUPTURE_DISTANCES, "rupture distance law", "willett")
+    gravity: float = _f("m/s^2", "gravitational acceleration g", low=0.0, default=9.81)
+    cycle_cap: int = _int("cycle cap per point", 400, 2)
+    rupture_rtol: float = _f("", "relative tolerance of the rupture integration", low=0.0,
+                             high=1e-3, default=1e-10)
+    recurrence_tol: float = _f("rad", "phase tolerance of orbit recurrence", low=0.0,
+                               high=0.1, default=1e-7)
+
+    def __post_init__(self) -> None:
+        _validate(self)
+
+
+_GROUPS = {"layer": Layer, "liquid": Liquid, "container": Container, "options": ModelOptions}
+
+#: Parameter names accepted as keywords / CLI options, mapped to their group.
+PARAM_INFO: dict[str, dict[str, Any]] = {}
+for _g, _cls in _GROUPS.items():
+    for _fl in fields(_cls):
+        PARAM_INFO[_fl.name] = {"group": _g, **_fl.metadata}
+PARAM_NAMES: tuple[str, ...] = tuple(PARAM_INFO)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Params:
+    """Full parameter set of the bouncing model, with derived quantities (model.md section 2).
+
+    Build it with :func:`wetgranular.preset` or :meth:`Params.create` from flat keywords.
+    """
+
+    layer: Layer
+    liquid: Liquid = field(default_factory=Liquid)
+    container: Container
+    options: ModelOptions = field(default_factory=ModelOptions)
+
+    def __post_init__(self) -> None:
+        if self.container.container_height <= self.h:
+            raise InputError(
+                f"container_height={self.container.container_height!r} m is not allowed: "
+                f"it must exceed the layer thickness h = {self.h:.6g} m"
+            )
+        if self.rupture == "willett" and self.n > 0 and self.s_c >= self.L:
+            raise InputError(
+                f"container_height={self.container.container_height!r} m is not allowed: "
+                f"the free height H - h = {self.L:.3g} m must exceed the rupture distance "
+                f"s_c = {self.s_c:.3g} m"
+            )
+
+    # ------------------------------------------------------------------ construction
+    @classmethod
+    def create(cls, **flat: Any) -> Params:
+        """Build from flat parameter names (see :data:`PARAM_NAMES`).
+
+        Raises
+        ------
+        InputError
+            For an unknown name or a bad value.
+        """
+        groups: dict[str, dict[str, Any]] = {g: {} for g in _GROUPS}
+        for name, value in flat.items():
+            if name not in PARAM_INFO:
+                raise bad_value(name, value, "a known parameter: " + ", ".join(PARAM_NAMES))
+            groups[PARAM_INFO[name]["group"]][name] = value
+        for required in ("mass", "container_height"):
+            g = PARAM_INFO[required]["group"]
+            if required not in groups[g]:
+                raise InputError(f"{required} is required")
+        return cls(**{g: _GROUPS[g](**kw) for g, kw in groups.items()})
+
+    def replace(self, **flat: Any) -> Params:
+        """Return a copy with some flat parameters replaced (values may carry units)."""
+        d = self.to_dict()
+        d.update(flat)
+        return Params.create(**d)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Flat dictionary of all parameters in SI units (``None`` for a derived V_b)."""
+        out: dict[str, Any] = {}
+        for g in _GROUPS:
+            obj = getattr(self, g)
+            for fl in fields(obj):
+                out[fl.name] = getattr(obj, fl.name)
+        return out
+
+    def __getattr__(self, name: str) -> Any:  # flat access: p.mass, p.rupture ...
+        info = PARAM_INFO.get(name)
+        if info is None:
+            raise AttributeError(name)
+        return getattr(object.__getattribute__(self, info["group"]), name)
+
+    # ------------------------------------------------------------------ derived quantities
+    @property
+    def h(self) -> float:
+        """Layer thickness h = m / (pi R^2 rho_g eta) (m)."""
+        L, C = self.layer, self.container
+        return L.mass / (math.pi * C.container_radius**2 * L.bead_density * L.packing_fraction)
+
+    @property
+    def filling_fraction(self) -> float:
+        """Filling fraction Phi = m / (pi R^2 rho_g H) (dimensionless)."""
+        L, C = self.layer, self.container
+        return L.mass / (
+            math.pi * C.container_radius**2 * L.bead_density * C.container_height
+        )
+
+    @property
+    def N_c(self) -> float:
+        """Number of bead contacts between layer and container, 4 eta_2D R^2 / d^2."""
+        return (
+            4.0
+            * self.layer.packing_fraction_2d
+            * self.container.container_radius**2
+            / self.layer.bead_diameter**2
+        )
+
+    @property
+    def F_b(self) -> float:
+        """Cohesive force at the contact, pi N_c sigma d cos(theta) (N)."""
+        return (
+            math.pi
+            * self.N_c
+            * self.liquid.surface_tension
+            * self.layer.bead_diameter
+            * math.cos(self.liquid.contact_angle)
+        )
+
+    @property
+    def n(self) -> float:
+        """Cohesion number n = F_b / (m g) (dimensionless)."""
+        return self.F_b / (self.layer.mass * self.options.gravity)
+
+    @property
+    def a_b(self) -> float:
+        """Critical container acceleration to leave the bottom, -(n+1) g (m/s^2)."""
+        return -(self.n + 1.0) * self.options.gravity
+
+    @property
+    def a_l(self) -> float:
+        """Critical container acceleration to leave the lid, (n-1) g (m/s^2)."""
+        return (self.n - 1.0) * self.options.gravity
+
+    @property
+    def L(self) -> float:
+        """Free height of travel L = H - h (m)."""
+        return self.container.container_height - self.h
+
+    @property
+    def bead_volume(self) -> float:
+        """Bead volume V_p = pi d^3 / 6 (m^3)."""
+        return math.pi * self.layer.bead_diameter**3 / 6.0
+
+    @property
+    def V_b(self) -> float:
+        """Liquid bridge volume V_b (m^3): explicit, or 2 W V_p / N_b."""
+        if self.layer.bridge_volume is not None:
+            return self.layer.bridge_volume
+        return 2.0 * self.layer.liquid_content * self.bead_volume / self.layer.bridges_per_bead
+
+    @property
+    def s_c(self) -> float:
+        """Rupture distance s_c (m), Willett (2000) or Lian (1993) per the option."""
+        from .formulae import rupture_distance
+
+        return rupture_distance(
+            self.options.rupture_distance,
+            self.V_b,
+            self.layer.bead_diameter / 2.0,
+            self.liquid.contact_angle,
+        )
+
+    def gamma_tilde(self, f: Any) -> Any:
+        """Scaling variable Gamma~ = f^2 (H - h) / g for frequency ``f`` in Hz (array ok)."""
+        return f**2 * self.L / self.options.gravity
+
+    def derived(self) -> dict[str, float]:
+        """All derived quantities in SI units, keyed by name."""
+        return {
+            "h": self.h,
+            "filling_fraction": self.filling_fraction,
+            "N_c": self.N_c,
+            "F_b": self.F_b,
+            "n": self.n,
+            "a_b": self.a_b,
+            "a_l": self.a_l,
+            "L": self.L,
+            "V_b": self.V_b,
+            "s_c": self.s_c,
+        }
+
+    #: Units of :meth:`derived`.
+    DERIVED_UNITS = {
+        "h": "m",
+        "filling_fraction": "1",
+        "N_c": "1",
+        "F_b": "N",
+        "n": "1",
+        "a_b": "m/s^2",
+        "a_l": "m/s^2",
+        "L": "m",
+        "V_b": "m^3",
+        "s_c": "m",
+    }

@@ -1,0 +1,107 @@
+"""Parameter sets of the original study, shipped as TOML data files.
+
+Each file has a ``[parameters]`` table of flat parameter names (values may carry units as
+strings).  :func:`preset` loads one by name (``"A"`` .. ``"D"``) or from a path.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from ..errors import InputError, bad_value
+from ..params import PARAM_INFO, Params
+
+__all__ = ["preset", "preset_names", "preset_parameters", "write_preset"]
+
+
+def preset_names() -> list[str]:
+    """Names of the shipped presets, sorted."""
+    root = resources.files(__name__)
+    return sorted(p.name[:-5] for p in root.iterdir() if p.name.endswith(".toml"))
+
+
+def preset_parameters(name: str | Path) -> dict[str, Any]:
+    """The flat parameter table of a preset (by shipped name or TOML path), values as written."""
+    text: str
+    key = str(name)
+    if key.upper() in preset_names():
+        text = resources.files(__name__).joinpath(f"{key.upper()}.toml").read_text()
+    elif key.endswith(".toml") and Path(key).is_file():
+        try:
+            text = Path(key).read_text()
+        except OSError as exc:
+            raise bad_value("preset", key, f"a readable TOML file ({exc.strerror})") from None
+    else:
+        raise bad_value("preset", key, "one of " + ", ".join(preset_names()) + " or a .toml file")
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise bad_value("preset", key, f"a valid TOML file ({exc})") from None
+    table = data.get("parameters")
+    if not isinstance(table, dict):
+        raise bad_value("preset", key, "a TOML file with a [parameters] table")
+    return dict(table)
+
+
+def preset(name: str | Path = "A", **overrides: Any) -> Params:
+    """Load a parameter set, optionally overriding parameters.
+
+    Parameters
+    ----------
+    name : str or Path
+        ``"A"``, ``"B"``, ``"C"``, ``"D"`` (case-insensitive) or the path of a TOML file.
+    **overrides
+        Flat parameter names with new values, e.g. ``container_height="12.3 mm"``.
+
+    Returns
+    -------
+    Params
+        The validated parameter set.
+
+    Examples
+    --------
+    >>> import wetgranular as wg
+    >>> wg.preset("A", rupture="instant").rupture
+    'instant'
+    """
+    table = preset_parameters(name)
+    table.update(overrides)
+    return Params.create(**table)
+
+
+def write_preset(path: str | Path, params: Params, *, name: str, description: str) -> None:
+    """Write ``params`` as a preset TOML file (SI floats), atomically.
+
+    Parameters
+    ----------
+    path : str or Path
+        Destination file.
+    params : Params
+        Parameter set to write.
+    name, description : str
+        Written into the file header.
+    """
+    import os
+    import tempfile
+
+    lines = [f'name = "{name}"', f'description = "{description}"', "", "[parameters]"]
+    for key, value in params.to_dict().items():
+        if value is None:
+            continue
+        info_unit = PARAM_INFO[key]["unit"]
+        if isinstance(value, str):
+            lines.append(f'{key} = "{value}"')
+        elif info_unit:
+            lines.append(f'{key} = "{value!r} {info_unit}"')
+        else:
+            lines.append(f"{key} = {value!r}")
+    path = Path(path)
+    if path.parent and not path.parent.exists():
+        raise InputError(f"write_preset={str(path)!r} is not allowed: folder does not exist")
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    with os.fdopen(fd, "w") as fh:
+        fh.write("\n".join(lines) + "\n")
+    os.replace(tmp, path)
