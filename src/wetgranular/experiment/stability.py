@@ -1,0 +1,321 @@
+"""Stability diagrams from observations: where each state appears and disappears.
+
+For each sweep (run, direction, frequency) and state, the *lower edge* is the lowest Gamma
+and the *upper edge* the highest Gamma of the steps at which the state was recorded.  In a
+``down`` sweep a state appears at its upper edge and disappears at its lower edge; in an
+``up`` sweep the other way round.  A boundary is the mean of an edge over the runs; its
+uncertainty is the Gamma step of the sweeps, or the spread over runs (sample standard
+deviation) when that is larger.  An edge that coincides with the first or last step of a
+sweep is *censored*: the true boundary lies beyond the swept range.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from .observations import STATES, Observations, Sweep
+
+__all__ = ["Boundary", "StabilityDiagram", "stability_diagram", "plot_stability",
+           "STATE_COLORS"]
+
+log = logging.getLogger(__name__)
+
+#: Colour of each state in the figures.
+STATE_COLORS = {
+    "solid": "#7f7f7f",
+    "liquid": "#1f77b4",
+    "standing_waves": "#2ca02c",
+    "spirals": "#d62728",
+    "gas_bubbles": "#9467bd",
+    "gas": "#ff7f0e",
+}
+
+
+@dataclass(frozen=True)
+class Boundary:
+    """A state's lower or upper Gamma edge at one frequency, averaged over runs.
+
+    Attributes
+    ----------
+    f : float
+        Drive frequency (Hz).
+    state : str
+        State name.
+    edge : str
+        ``"lower"`` or ``"upper"``.
+    direction : str
+        ``"down"``, ``"up"`` or ``"all"`` (both directions pooled).
+    gamma : float
+        Mean edge Gamma over runs (dimensionless).
+    uncertainty : float
+        max(Gamma step, spread over runs) (dimensionless).
+    step : float
+        Mean Gamma step of the contributing sweeps.
+    spread : float
+        Sample standard deviation of the edge over runs (0 for one run).
+    n_runs : int
+        Number of sweeps that contribute.
+    values : tuple of float
+        The per-sweep edge values.
+    censored : bool
+        True if in any contributing sweep the edge is at the end of the swept range.
+    """
+
+    f: float
+    state: str
+    edge: str
+    direction: str
+    gamma: float
+    uncertainty: float
+    step: float
+    spread: float
+    n_runs: int
+    values: tuple[float, ...] = ()
+    censored: bool = False
+
+    @property
+    def event(self) -> str:
+        """What happens at this edge along the sweep: ``appears`` / ``disappears``."""
+        if self.direction == "all":
+            return "onset" if self.edge == "lower" else "end"
+        appears = (self.direction == "down") == (self.edge == "upper")
+        return "appears" if appears else "disappears"
+
+
+@dataclass
+class StabilityDiagram:
+    """Boundaries of every observed state, per frequency and direction.
+
+    Attributes
+    ----------
+    boundaries : list of Boundary
+        All boundaries (directions ``down``, ``up`` and pooled ``all``).
+    states : list of str
+        States observed at least once, in vocabulary order.
+    frequencies : numpy.ndarray
+        Sorted frequencies (Hz).
+    """
+
+    boundaries: list[Boundary] = field(default_factory=list)
+    states: list[str] = field(default_factory=list)
+    frequencies: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+    def get(self, state: str, edge: str, direction: str = "all") -> list[Boundary]:
+        """Boundaries of one state/edge/direction sorted by frequency."""
+        out = [b for b in self.boundaries
+               if b.state == state and b.edge == edge and b.direction == direction]
+        return sorted(out, key=lambda b: b.f)
+
+    def region(self, state: str, direction: str = "all") -> dict[str, np.ndarray]:
+        """Arrays ``f``, ``low``, ``high``, ``low_err``, ``high_err`` of a state's region."""
+        lo = {b.f: b for b in self.get(state, "lower", direction)}
+        hi = {b.f: b for b in self.get(state, "upper", direction)}
+        fs = sorted(set(lo) & set(hi))
+        return {
+            "f": np.array(fs, dtype=float),
+            "low": np.array([lo[f].gamma for f in fs]),
+            "high": np.array([hi[f].gamma for f in fs]),
+            "low_err": np.array([lo[f].uncertainty for f in fs]),
+            "high_err": np.array([hi[f].uncertainty for f in fs]),
+        }
+
+    def onset(self, state: str, direction: str = "all") -> dict[str, np.ndarray]:
+        """Lowest Gamma at which ``state`` is seen, per frequency: ``f``, ``gamma``, ``err``."""
+        b = self.get(state, "lower", direction)
+        return {"f": np.array([x.f for x in b]), "gamma": np.array([x.gamma for x in b]),
+                "err": np.array([x.uncertainty for x in b])}
+
+    def hysteresis(self) -> list[dict]:
+        """Edge differences up minus down for every state, edge and frequency.
+
+        Returns
+        -------
+        list of dict
+            Keys ``f``, ``state``, ``edge``, ``up``, ``down``, ``delta`` (= up - down) and
+            ``uncertainty`` (the two uncertainties added in quadrature); ``significant`` when
+            ``|delta|`` exceeds the uncertainty.
+        """
+        out = []
+        for state in self.states:
+            for edge in ("lower", "upper"):
+                up = {b.f: b for b in self.get(state, edge, "up")}
+                down = {b.f: b for b in self.get(state, edge, "down")}
+                for f in sorted(set(up) & set(down)):
+                    d = up[f].gamma - down[f].gamma
+                    u = math.hypot(up[f].uncertainty, down[f].uncertainty)
+                    out.append({"f": f, "state": state, "edge": edge, "up": up[f].gamma,
+                                "down": down[f].gamma, "delta": d, "uncertainty": u,
+                                "significant": bool(abs(d) > u)})
+        return out
+
+    def coexistence(self, direction: str = "all") -> list[dict]:
+        """Pairs of states whose Gamma ranges overlap at a frequency.
+
+        Returns
+        -------
+        list of dict
+            Keys ``f``, ``states`` (the pair) and ``gamma_low``, ``gamma_high`` of the overlap.
+        """
+        out = []
+        for f in self.frequencies:
+            ranges = {}
+            for s in self.states:
+                r = self.region(s, direction)
+                k = np.flatnonzero(r["f"] == f)
+                if k.size:
+                    ranges[s] = (float(r["low"][k[0]]), float(r["high"][k[0]]))
+            names = list(ranges)
+            for i, a in enumerate(names):
+                for b in names[i + 1:]:
+                    lo = max(ranges[a][0], ranges[b][0])
+                    hi = min(ranges[a][1], ranges[b][1])
+                    if lo <= hi:
+                        out.append({"f": float(f), "states": [a, b], "gamma_low": lo,
+                                    "gamma_high": hi})
+        return out
+
+    def to_dict(self) -> dict:
+        """JSON-ready summary: boundaries, hysteresis, coexistence."""
+        bnds = []
+        for b in self.boundaries:
+            d = asdict(b)
+            d["values"] = list(b.values)
+            d["event"] = b.event
+            bnds.append(d)
+        return {"states": self.states, "frequencies_Hz": [float(f) for f in self.frequencies],
+                "boundaries": bnds, "hysteresis": self.hysteresis(),
+                "coexistence": self.coexistence()}
+
+
+def _sweep_edges(sweep: Sweep, state: str) -> tuple[float, float, bool, bool] | None:
+    mask = sweep.present(state)
+    if not mask.any():
+        return None
+    g = sweep.gamma[mask]
+    idx = np.flatnonzero(mask)
+    if idx[-1] - idx[0] + 1 != idx.size:
+        log.info("run %s f=%g: %s seen in separate Gamma intervals; using the outer edges",
+                 sweep.run, sweep.f, state)
+    gmin, gmax = float(sweep.gamma.min()), float(sweep.gamma.max())
+    lo, hi = float(g.min()), float(g.max())
+    return lo, hi, lo == gmin, hi == gmax
+
+
+def _combine(f, state, edge, direction, items) -> Boundary:
+    values = np.array([v for v, _, _ in items])
+    steps = np.array([s for _, s, _ in items])
+    step = float(np.nanmean(steps)) if np.isfinite(steps).any() else 0.0
+    spread = float(values.std(ddof=1)) if values.size > 1 else 0.0
+    return Boundary(f=float(f), state=state, edge=edge, direction=direction,
+                    gamma=float(values.mean()), uncertainty=max(step, spread), step=step,
+                    spread=spread, n_runs=int(values.size), values=tuple(values.tolist()),
+                    censored=any(c for _, _, c in items))
+
+
+def stability_diagram(obs: Observations) -> StabilityDiagram:
+    """Compute the boundaries of every state from observations.
+
+    Parameters
+    ----------
+    obs : Observations
+        Loaded observation table (:func:`~wetgranular.experiment.load_observations`).
+
+    Returns
+    -------
+    StabilityDiagram
+        Per frequency, state, edge and direction (down, up, pooled): mean Gamma over runs,
+        uncertainty, censoring; plus hysteresis and coexistence summaries.
+
+    Examples
+    --------
+    >>> from wetgranular.experiment import synthetic_observations, stability_diagram
+    >>> d = stability_diagram(synthetic_observations(rng=1))
+    >>> "spirals" in d.states
+    True
+    """
+    table: dict[tuple, list] = {}
+    for sw in obs.sweeps:
+        for state in STATES:
+            e = _sweep_edges(sw, state)
+            if e is None:
+                continue
+            lo, hi, clo, chi = e
+            for direction in (sw.direction, "all"):
+                table.setdefault((sw.f, state, "lower", direction), []).append((lo, sw.step, clo))
+                table.setdefault((sw.f, state, "upper", direction), []).append((hi, sw.step, chi))
+    boundaries = [_combine(*k, v) for k, v in sorted(table.items(),
+                                                     key=lambda kv: (kv[0][0],
+                                                                     STATES.index(kv[0][1]),
+                                                                     kv[0][2], kv[0][3]))]
+    states = [s for s in STATES if any(b.state == s for b in boundaries)]
+    return StabilityDiagram(boundaries, states, obs.frequencies)
+
+
+def plot_stability(diagram: StabilityDiagram, ax=None, *, title: str | None = None) -> dict:
+    """Draw the stability diagram in the style of the original (Gamma against f).
+
+    Each state is a translucent region between its pooled lower and upper boundaries, so
+    overlapping regions (coexistence) show mixed colours; boundaries of down sweeps are drawn
+    as filled downward triangles and of up sweeps as open upward triangles, with error bars;
+    every region carries its label.
+
+    Parameters
+    ----------
+    diagram : StabilityDiagram
+        Result of :func:`stability_diagram`.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw in; a new figure is made when omitted.
+    title : str, optional
+        Axes title.
+
+    Returns
+    -------
+    dict
+        ``{"ax": ax, "regions": {state: artist}, "errorbars": [...], "labels": [...]}``.
+    """
+    if ax is None:
+        from matplotlib.figure import Figure
+
+        fig = Figure(figsize=(7, 5), layout="constrained")
+        ax = fig.add_subplot()
+    freqs = diagram.frequencies
+    width = 0.02 * (float(freqs.max()) if freqs.size else 1.0)
+    if freqs.size > 1:
+        width = 0.25 * float(np.min(np.diff(freqs)))
+    regions, bars, labels = {}, [], []
+    for state in diagram.states:
+        r = diagram.region(state)
+        if r["f"].size == 0:
+            continue
+        color = STATE_COLORS[state]
+        if r["f"].size == 1:
+            fx = np.array([r["f"][0] - width, r["f"][0] + width])
+            lo, hi = np.repeat(r["low"], 2), np.repeat(r["high"], 2)
+        else:
+            fx, lo, hi = r["f"], r["low"], r["high"]
+        regions[state] = ax.fill_between(fx, lo, hi, color=color, alpha=0.3, lw=1.0,
+                                         edgecolor=color, label=state.replace("_", " "))
+        k = int(np.argmax(r["high"] - r["low"]))
+        labels.append(ax.text(r["f"][k], 0.5 * (r["low"][k] + r["high"][k]),
+                              state.replace("_", " "), color=color, ha="center",
+                              va="center", fontsize=9, fontweight="bold"))
+        for direction, marker, offset, face in (("down", "v", -0.3, color),
+                                                ("up", "^", 0.3, "none")):
+            rd = diagram.region(state, direction)
+            if rd["f"].size == 0:
+                continue
+            for key, err in (("low", "low_err"), ("high", "high_err")):
+                bars.append(ax.errorbar(rd["f"] + offset * width, rd[key], yerr=rd[err],
+                                        fmt=marker, color=color, mfc=face, ms=5, capsize=2,
+                                        lw=0.8))
+    ax.set_xlabel("f (Hz)")
+    ax.set_ylabel(r"$\Gamma$")
+    if title:
+        ax.set_title(title)
+    if regions:
+        ax.legend(loc="upper left", fontsize=8, framealpha=0.8)
+    return {"ax": ax, "regions": regions, "errorbars": bars, "labels": labels}

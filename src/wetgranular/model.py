@@ -1,0 +1,349 @@
+"""Public API of the bouncing model: one point -> periodicity result or trajectory.
+
+The wrappers validate once, convert the parameters to the kernel's dimensionless form
+(phase tau = 2 pi f t; lengths in g / omega^2), call :mod:`wetgranular.core` and wrap the
+result.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .core import EVENT_NAMES, STATE_CODES, classify, simulate_events
+from .errors import bad_value
+from .params import Params
+
+__all__ = [
+    "PointResult",
+    "Trajectory",
+    "Event",
+    "periodicity",
+    "trajectory",
+    "kernel_constants",
+    "check_point",
+]
+
+TWO_PI = 2.0 * math.pi
+
+
+def check_point(f: Any, gamma: Any) -> tuple[float, float]:
+    """Validate a frequency (Hz, > 0) and an acceleration Gamma (>= 0); return floats."""
+    try:
+        fv = float(f)
+    except (TypeError, ValueError):
+        raise bad_value("f", f, "a frequency > 0 Hz") from None
+    try:
+        gv = float(gamma)
+    except (TypeError, ValueError):
+        raise bad_value("gamma", gamma, "a number >= 0") from None
+    if not math.isfinite(fv) or fv <= 0.0:
+        raise bad_value("f", f, "a finite frequency > 0 Hz")
+    if not math.isfinite(gv) or gv < 0.0:
+        raise bad_value("gamma", gamma, "a finite number >= 0 (0 means no drive)")
+    return fv, gv
+
+
+def kernel_constants(params: Params, f: Any) -> dict[str, Any]:
+    """Dimensionless constants of the kernel at frequency ``f`` (Hz; scalar or array).
+
+    Returns
+    -------
+    dict
+        ``n`` (cohesion number), ``L`` = L omega^2/g, ``sc`` = s_c omega^2/g,
+        ``kappa`` = (g/omega^2) sqrt(r/V_b)/2, ``instant`` (bool), ``rtol``, ``cap``,
+        ``rectol``.
+    """
+    g = params.gravity
+    omega2 = (TWO_PI * np.asarray(f, dtype=float)) ** 2
+    r = params.bead_diameter / 2.0
+    return {
+        "n": float(params.n),
+        "L": params.L * omega2 / g,
+        "sc": params.s_c * omega2 / g,
+        "kappa": 0.5 * (g / omega2) * math.sqrt(r / params.V_b),
+        "instant": params.rupture == "instant",
+        "rtol": float(params.rupture_rtol),
+        "cap": int(params.cycle_cap),
+        "rectol": float(params.recurrence_tol),
+    }
+
+
+@dataclass(frozen=True)
+class PointResult:
+    """Periodicity of the bouncing model at one (f, Gamma) point.
+
+    Attributes
+    ----------
+    state : str
+        ``no_detachment`` (Gamma <= n + 1, or the bridges never break), ``sticking`` (the
+        layer sticks to the bottom once per orbit), ``periodic`` (a non-sticking periodic
+        orbit of the impact map), ``chaotic`` (no recurrence within the cycle cap).
+    stick_period : int or None
+        Vibration periods between consecutive departures from the bottom after sticking
+        (the original definition); None unless ``sticking``.
+    attractor_period : int or None
+        Period of the asymptotic orbit in vibration cycles; None for ``no_detachment`` and
+        ``chaotic``.
+    lid_contact : bool
+        Whether the orbit touches the lid (class II) or not (class I).
+    lyapunov : float or None
+        Finite-time Lyapunov exponent of the impact map per vibration cycle (natural log);
+        None when the orbit is superstable (a stick resets the phase) or there is no motion.
+    f : float
+        Frequency (Hz).
+    gamma : float
+        Dimensionless peak acceleration.
+    n : float
+        Cohesion number.
+    gamma_tilde : float
+        f^2 (H - h) / g.
+    cycles : float
+        Vibration cycles simulated.
+    """
+
+    state: str
+    stick_period: int | None
+    attractor_period: int | None
+    lid_contact: bool
+    lyapunov: float | None
+    f: float
+    gamma: float
+    n: float
+    gamma_tilde: float
+    cycles: float = 0.0
+
+    @property
+    def orbit_class(self) -> str | None:
+        """``"I"`` (no lid contact) or ``"II"`` (lid contact); None without motion."""
+        if self.state == "no_detachment":
+            return None
+        return "II" if self.lid_contact else "I"
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dictionary (the CLI's ``point --json`` object)."""
+        return {
+            "state": self.state,
+            "stick_period": self.stick_period,
+            "attractor_period": self.attractor_period,
+            "lid_contact": bool(self.lid_contact),
+            "class": self.orbit_class,
+            "lyapunov": self.lyapunov,
+            "n": self.n,
+            "gamma_tilde": self.gamma_tilde,
+            "f": self.f,
+            "gamma": self.gamma,
+            "cycles": self.cycles,
+        }
+
+
+def periodicity(params: Params, f: float, gamma: float) -> PointResult:
+    """Periodicity and orbit class of the bouncing model at one point.
+
+    Parameters
+    ----------
+    params : Params
+        Parameter set (see :func:`wetgranular.preset`).
+    f : float
+        Vibration frequency (Hz).
+    gamma : float
+        Dimensionless peak acceleration Gamma = 4 pi^2 f^2 z0 / g (>= 0).
+
+    Returns
+    -------
+    PointResult
+
+    Examples
+    --------
+    >>> import wetgranular as wg
+    >>> r = wg.periodicity(wg.preset("A", rupture="instant"), 60.0, 10.0)
+    >>> r.state, r.stick_period
+    ('sticking', 1)
+    """
+    fv, gv = check_point(f, gamma)
+    k = kernel_constants(params, fv)
+    s, sp, ap, lc, ly, cyc = classify(
+        gv, k["n"], float(k["L"]), float(k["sc"]), float(k["kappa"]), k["instant"],
+        k["rtol"], k["cap"], k["rectol"],
+    )
+    return PointResult(
+        state=STATE_CODES[s],
+        stick_period=None if sp < 0 else int(sp),
+        attractor_period=None if ap < 0 else int(ap),
+        lid_contact=bool(lc),
+        lyapunov=None if not math.isfinite(ly) else float(ly),
+        f=fv,
+        gamma=gv,
+        n=k["n"],
+        gamma_tilde=float(params.gamma_tilde(fv)),
+        cycles=float(cyc),
+    )
+
+
+@dataclass(frozen=True)
+class Event:
+    """One event of a trajectory.
+
+    Attributes
+    ----------
+    kind : str
+        ``rupture_bottom``/``rupture_lid`` (bridges start to stretch), ``flight`` (bridges
+        broke, free flight starts), ``impact_bottom``/``impact_lid``, ``stick_bottom``/
+        ``stick_lid``, ``fail_bottom``/``fail_lid`` (rupture failed, back on the wall).
+    time : float
+        Time since the start of cycle 0 (s).
+    phase : float
+        Drive phase 2 pi f t mod 2 pi (rad).
+    velocity : float
+        Particle velocity in the lab frame (m/s).
+    position : float
+        Particle position in the lab frame, relative to the bottom's rest position (m).
+    """
+
+    kind: str
+    time: float
+    phase: float
+    velocity: float
+    position: float
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """Time series of the particle, the bottom and the lid, plus the event list.
+
+    Attributes
+    ----------
+    t : ndarray
+        Time (s).
+    z, bottom, lid : ndarray
+        Positions of particle, bottom and lid in the lab frame (m).
+    events : list of Event
+    f, gamma : float
+        The point.
+    params : Params
+    """
+
+    t: np.ndarray
+    z: np.ndarray
+    bottom: np.ndarray
+    lid: np.ndarray
+    events: list[Event] = field(default_factory=list)
+    f: float = 0.0
+    gamma: float = 0.0
+    params: Params | None = None
+
+    @property
+    def periods(self) -> np.ndarray:
+        """Time in vibration periods, t f."""
+        return self.t * self.f
+
+    def stick_intervals(self) -> list[tuple[str, float, float]]:
+        """(wall, t_start, t_end) of every interval spent stuck on a wall (s)."""
+        out = []
+        start: tuple[str, float] | None = None
+        for ev in self.events:
+            if ev.kind in ("stick_bottom", "fail_bottom", "stick_lid", "fail_lid"):
+                start = (ev.kind.split("_")[1], ev.time)
+            elif ev.kind.startswith("rupture_") and start is not None:
+                out.append((start[0], start[1], ev.time))
+                start = None
+        if start is not None:
+            out.append((start[0], start[1], float(self.t[-1])))
+        return out
+
+
+def trajectory(
+    params: Params, f: float, gamma: float, cycles: float = 6, *, samples_per_cycle: int = 400
+) -> Trajectory:
+    """Trajectory of the bouncing model from the first departure, for ``cycles`` periods.
+
+    Parameters
+    ----------
+    params : Params
+        Parameter set.
+    f : float
+        Frequency (Hz).
+    gamma : float
+        Peak acceleration Gamma (>= 0).
+    cycles : float
+        Number of vibration periods to follow (> 0).
+    samples_per_cycle : int
+        Time samples per period of the returned series.
+
+    Returns
+    -------
+    Trajectory
+    """
+    from scipy.integrate import solve_ivp
+
+    fv, gv = check_point(f, gamma)
+    try:
+        cyc = float(cycles)
+    except (TypeError, ValueError):
+        raise bad_value("cycles", cycles, "a number of periods > 0") from None
+    if not math.isfinite(cyc) or cyc <= 0 or cyc > 10000:
+        raise bad_value("cycles", cycles, "a number of periods in (0, 10000]")
+    k = kernel_constants(params, fv)
+    n, L, sc, kappa = k["n"], float(k["L"]), float(k["sc"]), float(k["kappa"])
+    kinds, taus, zs, vs = simulate_events(
+        gv, n, L, sc, kappa, k["instant"], k["rtol"], cyc, 100000
+    )
+    omega = TWO_PI * fv
+    ls = params.gravity / omega**2  # length scale (m)
+    vsc = params.gravity / omega  # velocity scale (m/s)
+    tau = np.linspace(0.0, cyc * TWO_PI, int(samples_per_cycle * cyc) + 1)
+    bottom = gv * np.sin(tau)
+    zt = bottom.copy()  # stuck on the bottom before the first departure
+    # piecewise evaluation between events
+    for i in range(len(kinds)):
+        t_a = taus[i]
+        t_b = taus[i + 1] if i + 1 < len(kinds) else tau[-1] + 1.0
+        sel = (tau >= t_a) & (tau < t_b)
+        if not sel.any():
+            continue
+        kind = EVENT_NAMES[kinds[i]]
+        if kind == "flight":
+            d = tau[sel] - t_a
+            zt[sel] = zs[i] + vs[i] * d - 0.5 * d * d
+        elif kind in ("rupture_bottom", "rupture_lid") and not (k["instant"] or n == 0.0):
+            sig = 1.0 if kind == "rupture_bottom" else -1.0
+            lid_off = 0.0 if sig > 0 else L
+
+            def rhs(t, y, sig=sig):
+                S = max(kappa * y[0], 0.0)
+                return [y[1], sig * (gv * math.sin(t) - 1.0) - n / (1 + 2.1 * S + 10 * S * S)]
+
+            t_end = max(t_b, t_a + 1e-12)
+            sol = solve_ivp(rhs, (t_a, t_end), [0.0, 0.0], dense_output=True, rtol=1e-10,
+                            atol=1e-14)
+            s = np.clip(sol.sol(tau[sel])[0], 0.0, None)
+            zt[sel] = gv * np.sin(tau[sel]) + lid_off + sig * s
+        elif kind in ("stick_lid", "fail_lid", "impact_lid") or (
+            kind == "rupture_lid" and (k["instant"] or n == 0.0)
+        ):
+            zt[sel] = gv * np.sin(tau[sel]) + L
+        else:
+            zt[sel] = gv * np.sin(tau[sel])
+    events = [
+        Event(
+            kind=EVENT_NAMES[kinds[i]],
+            time=float(taus[i] / omega),
+            phase=float(taus[i] % TWO_PI),
+            velocity=float(vs[i] * vsc),
+            position=float(zs[i] * ls),
+        )
+        for i in range(len(kinds))
+    ]
+    return Trajectory(
+        t=tau / omega,
+        z=zt * ls,
+        bottom=bottom * ls,
+        lid=(bottom + L) * ls,
+        events=events,
+        f=fv,
+        gamma=gv,
+        params=params,
+    )
