@@ -10,8 +10,12 @@ import math
 import sys
 from typing import Any, Optional
 
-import click
 import typer
+
+try:  # typer >= 0.20 vendors its own click
+    from typer._click import exceptions as _click_exc
+except ImportError:  # pragma: no cover
+    from click import exceptions as _click_exc
 
 from ..errors import InputError
 from ..params import PARAM_INFO, PARAM_NAMES, Params
@@ -51,13 +55,13 @@ def main(argv: list[str] | None = None) -> None:
     except InputError as exc:
         typer.echo(f"error: {exc}", err=True)
         sys.exit(2)
-    except click.exceptions.UsageError as exc:
+    except _click_exc.UsageError as exc:
         typer.echo(f"error: {exc.format_message()}", err=True)
         sys.exit(2)
-    except click.exceptions.Abort:
+    except _click_exc.Abort:
         typer.echo("error: aborted", err=True)
         sys.exit(130)
-    except click.exceptions.Exit as exc:
+    except _click_exc.Exit as exc:
         sys.exit(exc.exit_code)
     except FileNotFoundError as exc:
         typer.echo(f"error: file not found: {exc.filename}", err=True)

@@ -1,3 +1,147 @@
-"""CLI commands (registered on the shared app)."""
+"""CLI commands of the bouncing model: ``params``, ``point``, ``trajectory``."""
 
-from ._common import app  # noqa: F401
+from __future__ import annotations
+
+import csv
+import io
+import os
+import tempfile
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from ..errors import InputError
+from ..params import Params
+from ._common import app, echo_json, param_command, parse_float
+
+__all__ = ["params_cmd", "point_cmd", "trajectory_cmd"]
+
+_DERIVED_DOC = {
+    "h": "layer thickness m/(pi R^2 rho_g eta)",
+    "filling_fraction": "filling fraction m/(pi R^2 rho_g H)",
+    "N_c": "contacts layer-container 4 eta_2D R^2/d^2",
+    "F_b": "cohesive force pi N_c sigma d cos(theta)",
+    "n": "cohesion number F_b/(m g)",
+    "a_b": "acceleration to leave the bottom -(n+1) g",
+    "a_l": "acceleration to leave the lid (n-1) g",
+    "L": "free height of travel H - h",
+    "V_b": "liquid bridge volume",
+    "s_c": "rupture distance",
+}
+
+
+def _freq(text: str) -> float:
+    return parse_float("f", text, "Hz")
+
+
+def _gamma(text: str) -> float:
+    try:
+        g = float(text)
+    except ValueError:
+        raise InputError(f"gamma={text!r} is not allowed: a dimensionless number >= 0") from None
+    return g
+
+
+@app.command("params")
+@param_command
+def params_cmd(
+    params: Params,
+    json_out: bool = typer.Option(False, "--json", help="Print JSON instead of a table."),
+) -> None:
+    """Print the parameters and the derived quantities (model.md section 2)."""
+    derived = params.derived()
+    if json_out:
+        echo_json({"parameters": params.to_dict(), "derived": derived,
+                   "units": Params.DERIVED_UNITS})
+        return
+    lines = ["derived quantity    value          unit    meaning"]
+    for key, value in derived.items():
+        unit = Params.DERIVED_UNITS[key]
+        lines.append(f"{key:<19} {value:<14.6g} {unit:<7} {_DERIVED_DOC[key]}")
+    lines.append("")
+    lines.append("parameter           value (SI)")
+    for key, value in params.to_dict().items():
+        lines.append(f"{key:<19} {value}")
+    typer.echo("\n".join(lines))
+
+
+@app.command("point")
+@param_command
+def point_cmd(
+    params: Params,
+    f: str = typer.Option(..., "--f", help="Frequency (Hz; '60' or '60Hz')."),
+    gamma: str = typer.Option(..., "--gamma", help="Peak acceleration Gamma (>= 0)."),
+    json_out: bool = typer.Option(False, "--json", help="Print JSON."),
+) -> None:
+    """Periodicity, orbit class and chaos indicator at one (f, Gamma) point."""
+    from ..model import periodicity
+
+    res = periodicity(params, _freq(f), _gamma(gamma))
+    if json_out:
+        echo_json(res.to_dict())
+        return
+    d = res.to_dict()
+    for key in ("state", "stick_period", "attractor_period", "class", "lid_contact",
+                "lyapunov", "n", "gamma_tilde"):
+        typer.echo(f"{key:<17} {d[key]}")
+
+
+def _atomic_text(path: Path, text: str) -> None:
+    folder = path.parent if str(path.parent) else Path(".")
+    if not folder.is_dir():
+        raise InputError(f"csv={str(path)!r} is not allowed: folder {str(folder)!r} does not exist")
+    fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{path.name}.", suffix=".tmp")
+    with os.fdopen(fd, "w", newline="") as fh:
+        fh.write(text)
+    os.replace(tmp, path)
+
+
+@app.command("trajectory")
+@param_command
+def trajectory_cmd(
+    params: Params,
+    f: str = typer.Option(..., "--f", help="Frequency (Hz)."),
+    gamma: str = typer.Option(..., "--gamma", help="Peak acceleration Gamma (>= 0)."),
+    cycles: float = typer.Option(6.0, "--cycles", help="Vibration periods to follow."),
+    out: Optional[Path] = typer.Option(None, "--out", help="Figure file (.png or .pdf)."),
+    csv_out: Optional[Path] = typer.Option(None, "--csv", help="Time series as CSV."),
+    events_csv: Optional[Path] = typer.Option(None, "--events", help="Event list as CSV."),
+) -> None:
+    """The bouncing-ball figure: layer, bottom and lid against time, impacts and sticking."""
+    from ..model import trajectory
+
+    if out is not None and out.suffix.lower() not in (".png", ".pdf", ".svg"):
+        raise InputError(f"out={str(out)!r} is not allowed: use a .png, .pdf or .svg file")
+    traj = trajectory(params, _freq(f), _gamma(gamma), cycles)
+    if out is not None:
+        import matplotlib.pyplot as plt
+
+        from ..plotting.style import save_figure
+        from ..plotting.trajectory import plot_trajectory
+
+        art = plot_trajectory(traj)
+        save_figure(art["fig"], out)
+        plt.close(art["fig"])
+        typer.echo(f"wrote {out}")
+    if csv_out is not None:
+        buf = io.StringIO()
+        w = csv.writer(buf)
+        w.writerow(["t_s", "periods", "z_m", "bottom_m", "lid_m"])
+        for row in zip(traj.t, traj.periods, traj.z, traj.bottom, traj.lid):
+            w.writerow([f"{x:.12g}" for x in row])
+        _atomic_text(csv_out, buf.getvalue())
+        typer.echo(f"wrote {csv_out}")
+    if events_csv is not None:
+        buf = io.StringIO()
+        w = csv.writer(buf)
+        w.writerow(["kind", "time_s", "phase_rad", "velocity_m_s", "position_m"])
+        for e in traj.events:
+            w.writerow([e.kind, f"{e.time:.15g}", f"{e.phase:.15g}", f"{e.velocity:.12g}",
+                        f"{e.position:.12g}"])
+        _atomic_text(events_csv, buf.getvalue())
+        typer.echo(f"wrote {events_csv}")
+    if out is None and csv_out is None and events_csv is None:
+        for e in traj.events:
+            typer.echo(f"{e.kind:<15} t={e.time:.6f} s  phase={e.phase:.6f} rad  "
+                       f"v={e.velocity:+.4f} m/s")

@@ -21,7 +21,7 @@ from .roots import RUPTURE_GAP, RUPTURE_RATE, brent, dp_step, feval
 
 __all__ = ["rupture"]
 
-HMAX = 0.05
+HMAX = 0.25
 TMAX = 2.0 * math.pi
 
 
@@ -29,10 +29,37 @@ TMAX = 2.0 * math.pi
 def _locate(tau, s, u, hb, sig, gam, n, kappa, target):
     """Step length in (0, hb] at which the step polynomial reaches ``target``."""
     fa = s - target
-    fb = feval(RUPTURE_GAP, hb, tau, s, u, sig, gam, n, kappa, target)
     if fa == 0.0:
         return 0.0
-    return brent(RUPTURE_GAP, 0.0, hb, fa, fb, tau, s, u, sig, gam, n, kappa, target, 1e-15)
+    # safeguarded Newton on the step polynomial (ds/dd = u of the same step), bracket [lo, hi]
+    lo = 0.0
+    hi = hb
+    sb, ub, _, _ = dp_step(tau, s, u, hb, sig, gam, n, kappa)
+    fb = sb - target
+    if fb == 0.0:
+        return hb
+    d = hb * fa / (fa - fb)
+    for _ in range(8):
+        sd, ud, _, _ = dp_step(tau, s, u, d, sig, gam, n, kappa)
+        fd = sd - target
+        if fd == 0.0:
+            return d
+        if (fd > 0.0) == (fa > 0.0):
+            lo = d
+        else:
+            hi = d
+        if ud != 0.0:
+            dn = d - fd / ud
+        else:
+            dn = 0.5 * (lo + hi)
+        if not (lo < dn < hi):
+            dn = 0.5 * (lo + hi)
+        if abs(dn - d) <= 1e-15 + 4.4e-16 * abs(d):
+            return dn
+        d = dn
+    fl = feval(RUPTURE_GAP, lo, tau, s, u, sig, gam, n, kappa, target)
+    fh = feval(RUPTURE_GAP, hi, tau, s, u, sig, gam, n, kappa, target)
+    return brent(RUPTURE_GAP, lo, hi, fl, fh, tau, s, u, sig, gam, n, kappa, target, 1e-15)
 
 
 @jit

@@ -1,0 +1,1 @@
+"""k:1 forced Ginzburg-Landau patterns."""

@@ -1,0 +1,307 @@
+"""Pseudo-spectral exponential time differencing solver of the k:1 forced CGLE.
+
+Choice of stepper.  The linear part ``L = (mu + i nu) - (1 + i alpha)|q|^2`` is diagonal in
+Fourier space and stiff (``|L| dt`` reaches ``~ (pi/dx)^2 dt``, hundreds at the default grid),
+so it is integrated exactly by exponential time differencing; the nonlinear and forcing terms
+(and the wall penalisation) are explicit:
+
+* ``"etdrk4"`` (default): the fourth-order ETD Runge-Kutta scheme of Cox & Matthews (2002) in
+  the stable form of Kassam & Trefethen (2005), phi functions by contour integrals (64 points
+  on a unit circle around each ``L dt``).  Global error O(dt^4) in time, spectral in space; 4
+  nonlinear evaluations (8 FFTs) per step.
+* ``"etd2"``: the second-order multistep ETD2 of Cox & Matthews, first step ETD1.  Global error
+  O(dt^2); 1 nonlinear evaluation (2 FFTs) per step.
+
+No dealiasing is applied: the fields are smooth on the grid (fronts span several points).
+Stability is limited only by the explicit terms: ``dt * rate <= 2.5`` (etdrk4) or ``0.9``
+(etd2), ``rate`` being :attr:`PatternParams.explicit_rate`; larger steps are refused.
+
+FFTs use :mod:`scipy.fft` with ``workers`` threads; element-wise work runs in numba kernels
+(:mod:`wetgranular.patterns._kernels`) on all cores.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+from collections.abc import Callable
+
+import numpy as np
+import scipy.fft as sfft
+
+from ..errors import InputError
+from . import _kernels as K
+from .container import coordinates, wall_mask
+from .params import PatternParams
+
+__all__ = [
+    "Solver",
+    "wavenumbers",
+    "linear_symbol",
+    "nonlinear_numpy",
+    "initial_condition",
+    "phi_functions",
+]
+
+log = logging.getLogger(__name__)
+
+
+def wavenumbers(box: float, n: int, dims: int = 2) -> np.ndarray:
+    """Squared wavenumber |q|^2 on the FFT grid, shape ``(n,) * dims`` (1/ell^2)."""
+    q = 2 * np.pi * sfft.fftfreq(n, d=box / n)
+    if dims == 1:
+        return q**2
+    return q[None, :] ** 2 + q[:, None] ** 2
+
+
+def linear_symbol(p: PatternParams, dims: int = 2) -> np.ndarray:
+    """Fourier symbol ``(mu + i nu) - (1 + i alpha)|q|^2`` of the linear part (1/tau)."""
+    return complex(p.mu, p.nu) - complex(1.0, p.alpha) * wavenumbers(p.box, p.n, dims)
+
+
+def phi_functions(z: np.ndarray, which: str, m: int = 64) -> tuple[np.ndarray, ...]:
+    """ETD coefficient functions of ``z = L dt`` by contour integrals (Kassam & Trefethen).
+
+    Parameters
+    ----------
+    z : numpy.ndarray
+        Complex array ``L dt`` (dimensionless).
+    which : str
+        ``"etdrk4"``: returns ``(Q, f1, f2, f3)`` divided by dt (i.e. the K-T coefficients
+        over dt); ``"etd2"``: returns ``(phi1, phi2)`` with ``phi1 = (e^z - 1)/z``,
+        ``phi2 = (e^z - 1 - z)/z^2``.
+    m : int
+        Contour points on the unit circle around each z.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        Arrays of the shape of ``z`` (complex128).
+    """
+    flat = np.asarray(z, dtype=complex).ravel()
+    uniq, inverse = np.unique(flat, return_inverse=True)
+    r = np.exp(2j * np.pi * (np.arange(m) + 0.5) / m)
+    outs = []
+    chunk = max(1, 2**20 // m)
+    res: list[list[np.ndarray]] = []
+    for s in range(0, uniq.size, chunk):
+        lr = uniq[s : s + chunk, None] + r[None, :]
+        ex = np.exp(lr)
+        if which == "etdrk4":
+            parts = [
+                np.mean((np.exp(lr / 2) - 1) / lr, axis=1),
+                np.mean((-4 - lr + ex * (4 - 3 * lr + lr**2)) / lr**3, axis=1),
+                np.mean((2 + lr + ex * (-2 + lr)) / lr**3, axis=1),
+                np.mean((-4 - 3 * lr - lr**2 + ex * (4 - lr)) / lr**3, axis=1),
+            ]
+        else:
+            parts = [np.mean((ex - 1) / lr, axis=1), np.mean((ex - 1 - lr) / lr**2, axis=1)]
+        res.append(parts)
+    for j in range(len(res[0])):
+        full = np.concatenate([chunk_parts[j] for chunk_parts in res])
+        outs.append(full[inverse].reshape(np.shape(z)))
+    return tuple(outs)
+
+
+def nonlinear_numpy(a: np.ndarray, p: PatternParams, chi: np.ndarray | float = 0.0) -> np.ndarray:
+    """Readable NumPy twin of the nonlinear kernel (for tests).
+
+    Parameters
+    ----------
+    a : numpy.ndarray
+        Complex field A in real space.
+    p : PatternParams
+        Coefficients.
+    chi : numpy.ndarray or float
+        Outside indicator of the container (0 inside, 1 outside).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(1 - chi)(-(1 + i beta)|A|^2 A + gamma conj(A)^(k-1)) - chi (mu + i nu + c) A``
+        (1/tau).
+    """
+    forcing = p.gamma * np.conj(a) ** (p.k - 1)
+    reaction = -(1 + 1j * p.beta) * np.abs(a) ** 2 * a + forcing
+    return (1 - chi) * reaction - chi * (p.mu + 1j * p.nu + p.wall_damping) * a
+
+
+def initial_condition(p: PatternParams, dims: int = 2) -> np.ndarray:
+    """Seeded initial condition named by ``p.init`` (complex128, real space).
+
+    ``"random"``: independent complex Gaussian noise of rms amplitude ``p.noise`` per point.
+    ``"vortex"``: ``tanh(r / 2) e^{i theta}`` times the amplitude bound, one phase singularity
+    of winding +1 at the box centre, plus the same noise.
+    """
+    rng = np.random.default_rng(p.seed)
+    shape = (p.n,) * dims
+    noise = p.noise / np.sqrt(2) * (rng.standard_normal(shape) + 1j * rng.standard_normal(shape))
+    if p.init == "random":
+        return noise
+    if dims != 2:
+        raise InputError(f"init={p.init!r} is not allowed: a vortex needs a 2-D grid")
+    x, y = coordinates(p.box, p.n)
+    xx, yy = np.meshgrid(x, y)
+    amp = p.amplitude * np.tanh(np.hypot(xx, yy) / 2.0)
+    return amp * np.exp(1j * np.arctan2(yy, xx)) + noise
+
+
+class Solver:
+    """Time stepper of the k:1 forced CGLE on a periodic box with an optional round container.
+
+    Parameters
+    ----------
+    params : PatternParams
+        Validated parameters.
+    a0 : numpy.ndarray, optional
+        Initial field in real space, shape ``(n,) * dims``; default
+        :func:`initial_condition`.
+    dims : int
+        1 or 2 (1-D runs are periodic lines, used for fronts; the container needs 2-D).
+
+    Attributes
+    ----------
+    t : float
+        Current time (tau).
+    steps : int
+        Steps taken.
+    """
+
+    def __init__(self, params: PatternParams, a0: np.ndarray | None = None, dims: int = 2):
+        p = params
+        if dims not in (1, 2):
+            raise InputError(f"dims={dims!r} is not allowed: 1 or 2")
+        self.params = p
+        self.dims = dims
+        self.shape = (p.n,) * dims
+        self.ctype = np.complex128 if p.precision == "double" else np.complex64
+        rtype = np.float64 if p.precision == "double" else np.float32
+        w = p.workers
+        if w is None:
+            # measured: threading only pays from 512^2 on
+            w = (os.cpu_count() or 1) if p.n >= 512 else 1
+        self.workers = w
+        if a0 is None:
+            a0 = initial_condition(p, dims)
+        a0 = np.asarray(a0)
+        if a0.shape != self.shape:
+            raise InputError(f"a0 shape={a0.shape} is not allowed: expected {self.shape}")
+        if not np.all(np.isfinite(a0)):
+            raise InputError("a0 is not allowed: it contains NaN or inf")
+        if p.radius is not None and dims == 2:
+            chi = wall_mask(p.box, p.n, p.radius, p.wall_width)
+        else:
+            chi = np.zeros(self.shape)
+        self.chi = chi
+        self._w = np.ascontiguousarray((1 - chi).ravel(), dtype=rtype)
+        self._cw = np.ascontiguousarray(
+            (chi * complex(p.mu + p.wall_damping, p.nu)).ravel(), dtype=self.ctype
+        )
+        lin = linear_symbol(p, dims)
+        h = p.dt
+        z = lin * h
+
+        def c(x: np.ndarray) -> np.ndarray:
+            return np.ascontiguousarray(np.asarray(x).ravel(), dtype=self.ctype)
+
+        if p.scheme == "etdrk4":
+            q, f1, f2, f3 = phi_functions(z, "etdrk4")
+            self._e, self._e2 = c(np.exp(z)), c(np.exp(z / 2))
+            self._q, self._f1, self._f2, self._f3 = c(h * q), c(h * f1), c(h * f2), c(h * f3)
+        else:
+            ph1, ph2 = phi_functions(z, "etd2")
+            self._e = c(np.exp(z))
+            self._g1, self._g2 = c(h * ph1), c(h * ph2)
+            self._nprev: np.ndarray | None = None
+        self._v = c(self._fft(np.asarray(a0, dtype=self.ctype)))
+        self._buf = np.empty(self._v.size, dtype=self.ctype)
+        self._stage = [np.empty(self._v.size, dtype=self.ctype) for _ in range(3)]
+        self.t = 0.0
+        self.steps = 0
+        self._beta = float(p.beta)
+        self._gamma = float(p.gamma)
+
+    # ----------------------------------------------------------------- FFT helpers
+    def _fft(self, x: np.ndarray, overwrite: bool = False) -> np.ndarray:
+        return sfft.fftn(x, workers=self.workers, overwrite_x=overwrite)
+
+    def _ifft(self, x: np.ndarray, overwrite: bool = False) -> np.ndarray:
+        return sfft.ifftn(x, workers=self.workers, overwrite_x=overwrite)
+
+    def _nhat(self, vhat: np.ndarray, overwrite: bool = False) -> np.ndarray:
+        """Fourier transform of the nonlinear term at the state ``vhat`` (flat)."""
+        u = self._ifft(vhat.reshape(self.shape), overwrite=overwrite).ravel()
+        K.nonlinear(u, self._buf, self._w, self._cw, self._beta, self._gamma, self.params.k)
+        return np.ascontiguousarray(self._fft(self._buf.reshape(self.shape)).ravel())
+
+    # ----------------------------------------------------------------- stepping
+    def step(self, nsteps: int = 1) -> None:
+        """Advance by ``nsteps`` time steps of ``params.dt``."""
+        if self.params.scheme == "etdrk4":
+            a, b, cc = self._stage
+            for _ in range(nsteps):
+                v = self._v
+                nv = self._nhat(v)
+                K.stage(a, self._e2, v, self._q, nv)
+                na = self._nhat(a)
+                K.stage(b, self._e2, v, self._q, na)
+                nb = self._nhat(b, overwrite=False)
+                K.stage_c(cc, self._e2, a, self._q, nb, nv)
+                nc = self._nhat(cc)
+                K.etdrk4_final(v, self._e, self._f1, self._f2, self._f3, nv, na, nb, nc)
+        else:
+            for _ in range(nsteps):
+                nv = self._nhat(self._v)
+                if self._nprev is None:
+                    self._nprev = nv.copy()
+                K.etd2_update(self._v, self._e, self._g1, self._g2, nv, self._nprev)
+        self.steps += nsteps
+        self.t = self.steps * self.params.dt
+
+    def run(
+        self,
+        t_end: float,
+        *,
+        every: int = 0,
+        callback: Callable[[Solver], None] | None = None,
+        check: bool = True,
+    ) -> None:
+        """Step until ``t >= t_end``, calling ``callback(self)`` every ``every`` steps.
+
+        Parameters
+        ----------
+        t_end : float
+            Final time (tau).
+        every : int
+            Steps between callbacks (0: no callbacks).
+        callback : callable, optional
+            Called with the solver after each chunk of ``every`` steps.
+        check : bool
+            Raise :class:`~wetgranular.errors.InputError` if the field stops being finite.
+        """
+        target = int(round(t_end / self.params.dt))
+        chunk = every if every > 0 else max(1, target - self.steps)
+        while self.steps < target:
+            self.step(min(chunk, target - self.steps))
+            if check and not np.isfinite(self._v[: min(64, self._v.size)]).all():
+                raise InputError(
+                    f"dt={self.params.dt!r} is not allowed: the solution diverged at "
+                    f"t={self.t:g}; use a smaller time step"
+                )
+            if callback is not None and every > 0:
+                callback(self)
+
+    # ----------------------------------------------------------------- state
+    @property
+    def field(self) -> np.ndarray:
+        """The current field A in real space (complex, shape ``(n,) * dims``)."""
+        return self._ifft(self._v.reshape(self.shape))
+
+    @field.setter
+    def field(self, a: np.ndarray) -> None:
+        a = np.asarray(a, dtype=self.ctype)
+        if a.shape != self.shape:
+            raise InputError(f"field shape={a.shape} is not allowed: expected {self.shape}")
+        self._v = np.ascontiguousarray(self._fft(a).ravel())
+        if self.params.scheme == "etd2":
+            self._nprev = None

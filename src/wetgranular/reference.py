@@ -1,0 +1,498 @@
+"""Slow, readable SciPy implementation of the bouncing model: the oracle for tests.
+
+An independent implementation of model.md sections 3-4 written for clarity, not speed.  The
+rupture phase is integrated with :func:`scipy.integrate.solve_ivp` (DOP853, ``rtol = 1e-11``
+or the parameter's ``rupture_rtol`` if smaller, terminal events), impacts are located with
+:func:`scipy.optimize.brentq` on brackets found by dense sampling of the flight (2000 samples
+per period) with a provably safe refinement of every sampled interval that comes close to the
+wall, so grazing impacts are never missed.
+
+Dimensionless form
+------------------
+Phase ``tau = omega t`` (rad, ``omega = 2 pi f``), lengths in units of ``g / omega^2``:
+
+- container (bottom) position ``Gamma sin(tau)``, its velocity ``Gamma cos(tau)``, its
+  acceleration ``-Gamma sin(tau)``; gravity is 1; the lid is at ``Ltil = L omega^2 / g`` above
+  the bottom;
+- bottom detachment window ``Gamma sin(tau) >= n + 1`` (container acceleration ``<= a_b``);
+  lid release window ``Gamma sin(tau) <= 1 - n`` (container acceleration ``>= a_l``);
+- rupture: gap ``s`` to the wall, ``s'' = -1 + Gamma sin(tau) - n phi(s)`` from the bottom and
+  ``s'' = 1 - Gamma sin(tau) - n phi(s)`` from the lid, ``phi(s) = 1/(1 + 2.1 S + 10 S^2)``,
+  ``S = (s g / omega^2 / 2) sqrt(r / V_b)``, until ``s = s_c omega^2 / g`` (flight) or
+  ``s = 0`` again (failed rupture: the particle sticks to that wall).
+
+Classification (``state``): ``no_detachment``, ``sticking`` (stuck back on the bottom within
+``cycle_cap`` cycles; ``stick_period`` integer), ``periodic`` (a non-sticking periodic orbit of
+the impact map; ``attractor_period``), ``chaotic`` (nothing of the above within the cap).  See
+:func:`reference_periodicity` for the exact rules.
+
+Examples
+--------
+>>> import wetgranular as wg
+>>> p = wg.preset("A", rupture="instant", container_height=100.0)
+>>> reference_periodicity(p, 60.0, 10.0)["stick_period"]
+3
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections.abc import Iterator
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from scipy.integrate import solve_ivp
+from scipy.optimize import brentq, minimize_scalar
+
+__all__ = ["reference_periodicity", "reference_events", "Event"]
+
+log = logging.getLogger(__name__)
+
+TWO_PI = 2.0 * math.pi
+BOTTOM, LID = "bottom", "lid"
+
+#: Samples per vibration period used to bracket impacts during a flight.
+SAMPLES_PER_PERIOD = 2000
+#: Largest impact-map period (in impacts) looked for by the recurrence detection.
+MAX_ORBIT_IMPACTS = 32
+#: Number of impacts used for the finite-time Lyapunov exponent of a chaotic point.
+LYAPUNOV_IMPACTS = 128
+#: Phase perturbation (rad) of the finite-difference derivative of the impact map.
+LYAPUNOV_STEP = 1e-7
+#: Absolute tolerance of the rupture integration (dimensionless gap).
+RUPTURE_ATOL = 1e-14
+#: Largest relative tolerance of the rupture integration.
+RUPTURE_RTOL = 1e-11
+
+#: An event of the motion: (kind, tau, z, v) with tau the absolute dimensionless phase and z, v
+#: the particle's dimensionless lab-frame position and velocity.
+Event = tuple[str, float, float, float]
+
+
+@dataclass(frozen=True)
+class _Departure:
+    """Result of a rupture: flight start (``failed=False``) or failed rupture."""
+
+    failed: bool
+    tau: float
+    #: gap to the departure wall and its rate (particle moving away is positive)
+    s: float = 0.0
+    u: float = 0.0
+
+
+class _Model:
+    """The dimensionless bouncing model at one point (f, Gamma)."""
+
+    def __init__(self, params: Any, f: float, gamma: float) -> None:
+        omega = TWO_PI * f
+        unit = params.gravity / omega**2  # length unit g / omega^2 (m)
+        self.G = float(gamma)
+        self.n = float(params.n)
+        self.Ltil = params.L / unit
+        self.sctil = params.s_c / unit
+        r = params.bead_diameter / 2.0
+        self.kS = 0.5 * unit * math.sqrt(r / params.V_b)  # S = kS * s
+        self.bridged = params.rupture == "willett" and self.n > 0.0
+        self.rtol = min(RUPTURE_RTOL, float(params.rupture_rtol))
+        self.cycle_cap = int(params.cycle_cap)
+        self.recurrence_tol = float(params.recurrence_tol)
+        self.detaches = self.G > self.n + 1.0
+        if self.detaches:
+            self.tau_d = math.asin((self.n + 1.0) / self.G)  # bottom window start
+            self.tau_l = math.pi - math.asin((1.0 - self.n) / self.G)  # lid window start
+
+    # ------------------------------------------------------------------ walls
+    def wall_z(self, wall: str, tau: float) -> float:
+        """Position of a wall (dimensionless)."""
+        return self.G * math.sin(tau) + (self.Ltil if wall == LID else 0.0)
+
+    def wall_v(self, tau: float) -> float:
+        """Velocity of the walls (dimensionless)."""
+        return self.G * math.cos(tau)
+
+    def in_window(self, wall: str, tau: float) -> bool:
+        """Whether the particle on ``wall`` at phase ``tau`` leaves it at once."""
+        a = self.G * math.sin(tau)
+        return a >= self.n + 1.0 if wall == BOTTOM else a <= 1.0 - self.n
+
+    def next_window_start(self, wall: str, tau: float) -> float:
+        """First start of the wall's release window strictly after ``tau``."""
+        start = self.tau_d if wall == BOTTOM else self.tau_l
+        t = start + TWO_PI * math.ceil((tau - start) / TWO_PI)
+        return t + TWO_PI if t <= tau else t
+
+    # ------------------------------------------------------------------ rupture
+    def phi(self, s: float) -> float:
+        """Willett force factor of the bridges at gap ``s`` (dimensionless)."""
+        S = self.kS * max(s, 0.0)
+        return 1.0 / (1.0 + 2.1 * S + 10.0 * S * S)
+
+    def rupture(self, wall: str, tau0: float) -> _Departure:
+        """Integrate the rupture from ``wall`` starting at ``tau0`` with zero gap and rate."""
+        if not self.bridged:
+            return _Departure(False, tau0, 0.0, 0.0)
+        sign = 1.0 if wall == BOTTOM else -1.0
+        G, n, sctil = self.G, self.n, self.sctil
+
+        def rhs(t: float, y: np.ndarray) -> list[float]:
+            return [y[1], sign * (G * math.sin(t) - 1.0) - n * self.phi(y[0])]
+
+        def reached(t: float, y: np.ndarray) -> float:
+            return y[0] - sctil
+
+        def closed(t: float, y: np.ndarray) -> float:
+            return y[0]
+
+        reached.terminal, reached.direction = True, 1.0
+        closed.terminal, closed.direction = True, -1.0
+
+        t, y = tau0, np.zeros(2)
+        for _ in range(100):
+            sol = solve_ivp(
+                rhs,
+                (t, t + TWO_PI),
+                y,
+                method="DOP853",
+                rtol=self.rtol,
+                atol=RUPTURE_ATOL,
+                events=(reached, closed),
+            )
+            if sol.t_events[0].size:
+                return _Departure(
+                    False, float(sol.t_events[0][0]), sctil, float(sol.y_events[0][0][1])
+                )
+            if sol.t_events[1].size:
+                return _Departure(True, float(sol.t_events[1][0]))
+            t, y = sol.t[-1], sol.y[:, -1]
+        raise RuntimeError(f"rupture from the {wall} at tau={tau0!r} did not end in 100 cycles")
+
+    # ------------------------------------------------------------------ flight
+    def _gaps(self, wall: str, dep: _Departure):
+        """Gap functions g(dt) to bottom and lid for a flight starting at ``dep``.
+
+        Written relative to the walls' motion at the start so that a gap that starts at zero
+        is computed without cancellation: with ``D(dt) = Gamma sin(tau0 + dt) - Gamma sin(tau0)
+        - Gamma cos(tau0) dt`` the bottom gap is ``b0 + bv dt - dt^2/2 - D`` and the lid gap
+        ``l0 + lv dt + dt^2/2 + D``.
+        """
+        G, tau0 = self.G, dep.tau
+        s0, c0 = math.sin(tau0), math.cos(tau0)
+        if wall == BOTTOM:
+            b0, bv, l0, lv = dep.s, dep.u, self.Ltil - dep.s, -dep.u
+        else:
+            b0, bv, l0, lv = self.Ltil - dep.s, -dep.u, dep.s, dep.u
+
+        def drive(dt):
+            dt = np.asarray(dt, dtype=float)
+            small = np.abs(dt) < 0.1
+            x = np.where(small, dt, 0.0)
+            x2 = x * x
+            # dt - sin(dt) by its Taylor series for small dt (no cancellation)
+            series = x * x2 / 6.0 * (1 - x2 / 20 * (1 - x2 / 42 * (1 - x2 / 72 * (1 - x2 / 110))))
+            dt_minus_sin = np.where(small, series, dt - np.sin(dt))
+            return -G * c0 * dt_minus_sin - 2.0 * G * s0 * np.sin(dt / 2.0) ** 2
+
+        def bottom_gap(dt):
+            return b0 + bv * dt - dt * dt / 2.0 - drive(dt)
+
+        def lid_gap(dt):
+            return l0 + lv * dt + dt * dt / 2.0 + drive(dt)
+
+        return bottom_gap, lid_gap
+
+    def _first_root(self, gap, a: float, b: float) -> float | None:
+        """First root of ``gap`` in ``(a, b]`` given ``gap(a) >= 0``; None if it stays >= 0.
+
+        Over one sampling interval the gap is close to a parabola (|gap''| <= Gamma + 1), so
+        its minimum is located with a bounded scalar minimisation and the first root lies
+        between ``a`` and that minimum.
+        """
+        ga, gb = float(gap(a)), float(gap(b))
+        res = minimize_scalar(
+            lambda t: float(gap(t)), bounds=(a, b), method="bounded", options={"xatol": 1e-14}
+        )
+        tmin, gmin = (float(res.x), float(res.fun)) if res.fun < gb else (b, gb)
+        if gmin >= 0.0:
+            return None
+        lo = a
+        if ga <= 0.0:  # the flight starts on this wall: step past the positive excursion
+            res = minimize_scalar(
+                lambda t: -float(gap(t)),
+                bounds=(a, tmin),
+                method="bounded",
+                options={"xatol": 1e-14},
+            )
+            lo = float(res.x)
+            if gap(lo) <= 0.0:
+                return a
+        return brentq(lambda t: float(gap(t)), lo, tmin, xtol=1e-15, rtol=4 * np.finfo(float).eps)
+
+    def _first_crossing(self, gap, dts: np.ndarray, tol: float) -> float | None:
+        """First root of ``gap`` on the sampled range ``dts`` (sample values checked)."""
+        g = gap(dts)
+        g[0] = max(g[0], 0.0)
+        negative = np.flatnonzero(g[1:] < 0.0)
+        last = negative[0] if negative.size else len(dts) - 2  # last interval to examine
+        # an interval whose ends are both >= tol cannot contain a root (|gap''| bound)
+        near = np.flatnonzero(np.minimum(g[:-1], g[1:])[: last + 1] < tol)
+        for i in near:
+            root = self._first_root(gap, dts[i], dts[i + 1])
+            if root is not None:
+                return root
+        return None
+
+    def flight(self, wall: str, dep: _Departure) -> tuple[str, float]:
+        """Fly from a departure and return the wall and absolute phase of the first impact."""
+        bottom_gap, lid_gap = self._gaps(wall, dep)
+        h = TWO_PI / SAMPLES_PER_PERIOD
+        tol = 1.5 * (self.G + 1.0) * h * h / 8.0 + 1e-12
+        for k in range(100_000):
+            dts = np.linspace(k * TWO_PI, (k + 1) * TWO_PI, SAMPLES_PER_PERIOD + 1)
+            hits = []
+            for w, gap in ((BOTTOM, bottom_gap), (LID, lid_gap)):
+                root = self._first_crossing(gap, dts, tol)
+                if root is not None:
+                    hits.append((root, w))
+            if hits:
+                dt, w = min(hits)
+                return w, dep.tau + dt
+        raise RuntimeError("flight did not end")  # pragma: no cover - gravity always wins
+
+    # ------------------------------------------------------------------ the motion
+    def walk(self, wall: str, tau: float, *, after_impact: bool) -> Iterator[Event]:
+        """Generate the events of the motion, forever, from the particle on ``wall`` at ``tau``.
+
+        ``after_impact=False`` starts a rupture from ``wall`` at ``tau`` at once (the initial
+        departure); ``after_impact=True`` applies the impact rule first (leave at once inside
+        the release window, else stick until the next window start).
+        """
+        tdep = tau
+        if after_impact and not self.in_window(wall, tau):
+            yield ("stick_" + wall, tau, self.wall_z(wall, tau), self.wall_v(tau))
+            tdep = self.next_window_start(wall, tau)
+        while True:
+            yield ("rupture_" + wall, tdep, self.wall_z(wall, tdep), self.wall_v(tdep))
+            dep = self.rupture(wall, tdep)
+            if dep.failed:
+                z, v = self.wall_z(wall, dep.tau), self.wall_v(dep.tau)
+                yield ("fail_" + wall, dep.tau, z, v)
+                yield ("stick_" + wall, dep.tau, z, v)
+                tdep = self.next_window_start(wall, dep.tau)
+                continue
+            sgn = 1.0 if wall == BOTTOM else -1.0
+            z0 = self.wall_z(wall, dep.tau) + sgn * dep.s
+            v0 = self.wall_v(dep.tau) + sgn * dep.u
+            yield ("flight", dep.tau, z0, v0)
+            wall, tau_i = self.flight(wall, dep)
+            yield ("impact_" + wall, tau_i, self.wall_z(wall, tau_i), self.wall_v(tau_i))
+            tdep = tau_i
+            if not self.in_window(wall, tau_i):
+                yield ("stick_" + wall, tau_i, self.wall_z(wall, tau_i), self.wall_v(tau_i))
+                tdep = self.next_window_start(wall, tau_i)
+
+    def next_impact(self, wall: str, tau: float) -> tuple[str, float] | None:
+        """Impact map: next impact after an impact on ``wall`` at ``tau``; None if it sticks."""
+        for kind, t, _, _ in self.walk(wall, tau, after_impact=True):
+            if kind.startswith("stick"):
+                return None
+            if kind.startswith("impact"):
+                return kind[len("impact_") :], t
+        raise AssertionError("unreachable")  # pragma: no cover
+
+
+def _phase(tau: float) -> float:
+    return tau % TWO_PI
+
+
+def _circular_distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    d = np.abs(a - b) % TWO_PI
+    return np.minimum(d, TWO_PI - d)
+
+
+def _orbit_period(walls: list[str], taus: list[float], tol: float) -> int | None:
+    """Smallest impact-map period p <= 32 recurring over the last max(3p, 8) impacts."""
+    w = np.array([x == LID for x in walls])
+    ph = np.array([_phase(t) for t in taus])
+    N = len(walls)
+    for p in range(1, MAX_ORBIT_IMPACTS + 1):
+        R = max(3 * p, 8)
+        if N < R + p:
+            return None
+        j = np.arange(N - R, N)
+        if np.all(w[j] == w[j - p]) and np.all(_circular_distance(ph[j], ph[j - p]) < tol):
+            return p
+    return None
+
+
+def _lyapunov(model: _Model, walls: list[str], taus: list[float], m: int) -> float | None:
+    """Finite-time Lyapunov exponent (per cycle) over the last ``m`` impact-map steps."""
+    m = min(m, len(walls) - 1)
+    if m < 1:
+        return None
+    total = 0.0
+    for i in range(len(walls) - 1 - m, len(walls) - 1):
+        nxt = model.next_impact(walls[i], taus[i] + LYAPUNOV_STEP)
+        if nxt is None:  # sticks on a wall: the map is locally constant
+            return None
+        deriv = (nxt[1] - taus[i + 1]) / LYAPUNOV_STEP
+        if deriv == 0.0:
+            return None
+        total += math.log(abs(deriv))
+    cycles = (taus[-1] - taus[-1 - m]) / TWO_PI
+    return total / cycles
+
+
+def _check_point(f: float, gamma: float) -> tuple[float, float]:
+    f, gamma = float(f), float(gamma)
+    if not (math.isfinite(f) and f > 0.0):
+        raise ValueError(f"f={f!r} is not allowed: a finite frequency > 0 (Hz)")
+    if not (math.isfinite(gamma) and gamma >= 0.0):
+        raise ValueError(f"gamma={gamma!r} is not allowed: a finite number >= 0")
+    return f, gamma
+
+
+def reference_periodicity(params: Any, f: float, gamma: float) -> dict[str, Any]:
+    """Classify the motion at one point (f, Gamma) of the bouncing model (model.md section 4).
+
+    The particle starts on the bottom at the departure phase ``asin((n+1)/Gamma)`` of cycle 0
+    and ruptures from there at once.
+
+    - ``Gamma <= n + 1``, or the very first rupture fails before any flight: ``no_detachment``.
+    - It becomes stuck on the bottom (impact outside the detachment window, or a failed rupture)
+      at a phase less than ``cycle_cap`` cycles after the first departure: ``sticking``, with
+      ``stick_period = attractor_period`` = the whole number of cycles between the first
+      departure and the next one; ``lid_contact`` = the excursion hit the lid; ``lyapunov``
+      None (a superstable orbit).
+    - Otherwise, after each impact, the smallest p <= 32 (in impacts) such that each of the
+      last ``max(3p, 8)`` impacts is on the same wall as, and within ``recurrence_tol``
+      (circular phase distance, rad) of, the impact p before it: ``periodic`` with
+      ``attractor_period = round((tau_j - tau_{j-p}) / 2 pi)``, ``lid_contact`` = a lid impact
+      among the last p, ``lyapunov`` over the last p impact-map steps.
+    - Nothing of the above before ``cycle_cap`` cycles: ``chaotic``; ``lid_contact`` = a lid
+      impact among the last 128 impacts, ``lyapunov`` over the last up to 128 steps.
+
+    The Lyapunov exponent is ``sum log|d tau_{i+1} / d tau_i|`` over the steps divided by the
+    number of vibration cycles they span (per cycle), the derivative by a forward difference of
+    1e-7 rad; None if a perturbed step sticks to a wall (derivative zero).
+
+    Parameters
+    ----------
+    params : wetgranular.Params
+        Parameter set (uses n, L, s_c, V_b, bead_diameter, gravity, rupture, cycle_cap,
+        recurrence_tol, rupture_rtol).
+    f : float
+        Vibration frequency (Hz), > 0.
+    gamma : float
+        Dimensionless peak acceleration Gamma, >= 0.
+
+    Returns
+    -------
+    dict
+        Keys ``state`` (str), ``stick_period`` (int or None), ``attractor_period`` (int or
+        None), ``lid_contact`` (bool), ``lyapunov`` (float per cycle, or None).
+
+    Examples
+    --------
+    >>> import wetgranular as wg
+    >>> dry = wg.preset("A", surface_tension=0.0, container_height=100.0, rupture="instant")
+    >>> out = reference_periodicity(dry, 20.0, 3.4)
+    >>> out["state"], out["attractor_period"], out["lid_contact"]
+    ('periodic', 1, False)
+    """
+    f, gamma = _check_point(f, gamma)
+    model = _Model(params, f, gamma)
+    result: dict[str, Any] = {
+        "state": "no_detachment",
+        "stick_period": None,
+        "attractor_period": None,
+        "lid_contact": False,
+        "lyapunov": None,
+    }
+    if not model.detaches:
+        return result
+    tau_first = model.tau_d
+    tau_cap = tau_first + TWO_PI * model.cycle_cap
+    flew = False
+    walls: list[str] = []
+    taus: list[float] = []
+    for kind, tau, _, _ in model.walk(BOTTOM, tau_first, after_impact=False):
+        if kind == "flight":
+            flew = True
+        elif kind == "fail_bottom" and not flew:
+            return result  # the bridges never break
+        elif kind == "stick_bottom" and tau < tau_cap:
+            period = round((model.next_window_start(BOTTOM, tau) - tau_first) / TWO_PI)
+            result.update(
+                state="sticking",
+                stick_period=period,
+                attractor_period=period,
+                lid_contact=LID in walls,
+            )
+            return result
+        elif kind.startswith("impact"):
+            walls.append(kind[len("impact_") :])
+            taus.append(tau)
+            p = _orbit_period(walls, taus, model.recurrence_tol)
+            if p is not None:
+                result.update(
+                    state="periodic",
+                    attractor_period=round((taus[-1] - taus[-1 - p]) / TWO_PI),
+                    lid_contact=LID in walls[-p:],
+                    lyapunov=_lyapunov(model, walls, taus, p),
+                )
+                return result
+        if tau >= tau_cap:
+            break
+    log.debug("f=%g gamma=%g unresolved after %d cycles", f, gamma, model.cycle_cap)
+    result.update(
+        state="chaotic",
+        lid_contact=LID in walls[-LYAPUNOV_IMPACTS:],
+        lyapunov=_lyapunov(model, walls, taus, LYAPUNOV_IMPACTS),
+    )
+    return result
+
+
+def reference_events(params: Any, f: float, gamma: float, cycles: float) -> list[Event]:
+    """Events of the motion from the first departure until phase ``2 pi cycles``.
+
+    Parameters
+    ----------
+    params : wetgranular.Params
+        Parameter set.
+    f : float
+        Vibration frequency (Hz), > 0.
+    gamma : float
+        Dimensionless peak acceleration Gamma, >= 0.
+    cycles : float
+        Number of vibration cycles from tau = 0 to simulate.
+
+    Returns
+    -------
+    list of (kind, tau, z, v)
+        ``kind`` one of ``rupture_bottom``, ``rupture_lid``, ``flight``, ``impact_bottom``,
+        ``impact_lid``, ``stick_bottom``, ``stick_lid``, ``fail_bottom``, ``fail_lid``;
+        ``tau`` the absolute dimensionless phase (rad), ``z`` and ``v`` the particle's position
+        and velocity in the lab frame in units of g/omega^2 and g/omega.  A ``stick_*`` event
+        follows every impact outside the release window and every ``fail_*``; the stick lasts
+        until the next ``rupture_*``.  Empty without detachment.
+
+    Examples
+    --------
+    >>> import wetgranular as wg
+    >>> p = wg.preset("A", rupture="instant", container_height=100.0)
+    >>> [e[0] for e in reference_events(p, 60.0, 10.0, 3)]
+    ['rupture_bottom', 'flight', 'impact_bottom', 'stick_bottom']
+    """
+    f, gamma = _check_point(f, gamma)
+    model = _Model(params, f, gamma)
+    if not model.detaches:
+        return []
+    tau_end = TWO_PI * float(cycles)
+    events: list[Event] = []
+    for event in model.walk(BOTTOM, model.tau_d, after_impact=False):
+        if event[1] > tau_end:
+            break
+        events.append(event)
+    return events
