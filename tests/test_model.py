@@ -1,0 +1,127 @@
+"""The bouncing model against its analytic limits (model.md section 5)."""
+
+import math
+
+import numpy as np
+import pytest
+
+import wetgranular as wg
+from wetgranular.errors import InputError
+
+
+@pytest.fixture(scope="module")
+def instant_no_lid():
+    return wg.preset("A", rupture="instant", container_height=100.0)
+
+
+@pytest.mark.parametrize("T", [1, 2, 3, 4, 5, 6])
+def test_class1_upper_band_edge_is_exact(instant_no_lid, T):
+    """Upper edge of band T: Gamma_T = sqrt(pi^2 T^2 + (n+1)^2) to 1e-9 relative."""
+    n = instant_no_lid.n
+    edge = math.sqrt(math.pi**2 * T**2 + (n + 1) ** 2)
+    below = wg.periodicity(instant_no_lid, 60.0, edge * (1 - 1e-9))
+    above = wg.periodicity(instant_no_lid, 60.0, edge * (1 + 1e-9))
+    assert below.state == "sticking" and below.stick_period == T
+    assert above.stick_period != T
+
+
+@pytest.mark.parametrize("T", [1, 2, 3, 4, 5])
+def test_class1_periodicity_inside_bands(instant_no_lid, T):
+    """Inside the bands (upper part, away from the chaotic strips above each lower edge)
+    the stick periodicity is ceil(sqrt(Gamma^2 - (n+1)^2)/pi)."""
+    from wetgranular.theory import class1_period
+
+    n = instant_no_lid.n
+    for frac in np.linspace(0.5, 0.99, 8):
+        gam = math.sqrt((math.pi * (T - 1 + frac)) ** 2 + (n + 1) ** 2)
+        r = wg.periodicity(instant_no_lid, 60.0, gam)
+        assert r.state == "sticking"
+        assert r.stick_period == T == int(class1_period(gam, n))
+        assert not r.lid_contact
+
+
+def test_class1_bands_do_not_depend_on_f(instant_no_lid):
+    gammas = np.linspace(7.0, 20.0, 40)
+    rows = [[wg.periodicity(instant_no_lid, f, g).stick_period for g in gammas]
+            for f in (20.0, 55.0, 90.0, 120.0)]
+    assert all(r == rows[0] for r in rows)
+
+
+def test_dry_limit_period_one_orbit_is_periodic_not_chaotic():
+    """n = 0, no lid: just above Gamma = sqrt(1 + pi^2) a non-sticking period-1 orbit."""
+    p = wg.preset("A", surface_tension=0.0, container_height=100.0)
+    for x in (1e-4, 1e-3, 1e-2):
+        r = wg.periodicity(p, 60.0, math.sqrt(1 + math.pi**2) * (1 + x))
+        assert r.state == "periodic"
+        assert r.attractor_period == 1
+        assert r.stick_period is None
+        assert r.lyapunov is not None and r.lyapunov < 0
+
+
+def test_dry_limit_period_doubling():
+    """Completely inelastic dry bouncing: the period-1 orbit period-doubles, then sticks."""
+    p = wg.preset("A", surface_tension=0.0, container_height=100.0)
+    r = wg.periodicity(p, 60.0, 3.63)
+    assert r.state == "periodic" and r.attractor_period == 2 and r.lyapunov < 0
+    assert wg.periodicity(p, 60.0, 4.2).state == "sticking"
+
+
+def test_no_detachment_below_threshold(preset_a):
+    n = preset_a.n
+    assert wg.periodicity(preset_a, 60.0, 0.0).state == "no_detachment"
+    assert wg.periodicity(preset_a, 60.0, n + 1.0).state == "no_detachment"
+    r = wg.periodicity(preset_a, 60.0, n + 1.0 + 1e-6)  # bridges hold: never flies
+    assert r.state == "no_detachment"
+
+
+def _model_lid_line(p, f):
+    lo, hi = p.n + 1.01, 40.0
+    for _ in range(40):
+        mid = 0.5 * (lo + hi)
+        if wg.periodicity(p, f, mid).lid_contact:
+            hi = mid
+        else:
+            lo = mid
+    return hi
+
+
+def test_lid_line_approaches_analytic_estimate_when_amplitude_small():
+    """Gamma_lid(f) = sqrt(8 pi^2 f^2 L/g + (n+1)^2) assumes z0 << H - h: the model's lid
+    line lies below it (the layer departs from a raised bottom) and the ratio tends to 1 as
+    f grows and z0 = Gamma g / omega^2 shrinks."""
+    from wetgranular.theory import lid_gamma
+
+    p = wg.preset("A", rupture="instant")
+    ratios = [_model_lid_line(p, f) / float(lid_gamma(f, p.L, p.n)) for f in (40, 80, 160)]
+    assert 0.85 < ratios[0] < ratios[1] < ratios[2] < 1.0
+    assert ratios[2] > 0.97
+
+
+def test_result_fields(preset_a):
+    r = wg.periodicity(preset_a, 60.0, 20.0)
+    d = r.to_dict()
+    for key in ("state", "stick_period", "attractor_period", "lid_contact", "lyapunov", "n",
+                "gamma_tilde"):
+        assert key in d
+    assert r.gamma_tilde == pytest.approx(60.0**2 * preset_a.L / 9.81)
+
+
+@pytest.mark.parametrize("f,gamma", [(0.0, 10), (-5, 10), (60, -1), (float("nan"), 1),
+                                     (60, float("inf")), ("x", 3)])
+def test_bad_point(preset_a, f, gamma):
+    with pytest.raises(InputError):
+        wg.periodicity(preset_a, f, gamma)
+
+
+def test_trajectory_contents(preset_a):
+    tr = wg.trajectory(preset_a, 60.0, 20.0, 8)
+    assert tr.t.shape == tr.z.shape == tr.bottom.shape == tr.lid.shape
+    kinds = {e.kind for e in tr.events}
+    assert {"rupture_bottom", "flight", "impact_bottom", "impact_lid"} <= kinds
+    # never below the bottom nor above the lid (small slack for the sampled rupture path)
+    assert np.all(tr.z >= tr.bottom - 1e-9)
+    assert np.all(tr.z <= tr.lid + 1e-9)
+    for e in tr.events:
+        assert 0 <= e.phase < 2 * math.pi
+    with pytest.raises(InputError):
+        wg.trajectory(preset_a, 60.0, 20.0, -1)
