@@ -198,7 +198,12 @@ def _check_flights(params, f, gamma, cycles):
 
 @pytest.mark.parametrize(
     ("f", "gamma", "rupture"),
-    [(60.0, 10.0, "willett"), (20.0, 15.0, "willett"), (100.0, 30.0, "instant"), (40.0, 14.0, "willett")],
+    [
+        (60.0, 10.0, "willett"),
+        (20.0, 15.0, "willett"),
+        (100.0, 30.0, "instant"),
+        (40.0, 14.0, "willett"),
+    ],
 )
 def test_particle_stays_between_walls(preset_a, f, gamma, rupture):
     assert _check_flights(preset_a.replace(rupture=rupture), f, gamma, 6) >= 1
@@ -241,8 +246,37 @@ def test_event_grammar(preset_a):
         assert b in allowed_next[a], (a, b)
 
 
-@pytest.mark.parametrize(("f", "gamma"), [(0.0, 10.0), (-1.0, 10.0), (math.nan, 10.0),
-                                          (60.0, -1.0), (60.0, math.inf)])
+@pytest.mark.parametrize(
+    ("f", "gamma"), [(0.0, 10.0), (-1.0, 10.0), (math.nan, 10.0), (60.0, -1.0), (60.0, math.inf)]
+)
 def test_bad_point_raises(preset_a, f, gamma):
     with pytest.raises(ValueError, match="not allowed"):
         reference_periodicity(preset_a, f, gamma)
+
+
+def test_dip_between_samples_is_found(instant_no_lid):
+    """A flight that dips 1e-10 below the bottom between two samples is not skipped."""
+    from wetgranular.reference import BOTTOM, SAMPLES_PER_PERIOD, _Departure, _Model
+
+    model = _Model(instant_no_lid, 50.0, 10.0)
+    G, tau0 = model.G, math.pi / 2 - 1.0
+    h = 2 * math.pi / SAMPLES_PER_PERIOD
+    t_star = (round((math.pi / 2 - tau0) / h) + 0.5) * h  # mid-interval, at the container top
+    delta = 1e-10
+
+    def drive(dt):
+        return G * math.sin(tau0 + dt) - G * math.sin(tau0) - G * math.cos(tau0) * dt
+
+    # relative start (gap, rate) such that gap(t_star) = -delta and gap'(t_star) = 0
+    rate = t_star + G * math.cos(tau0 + t_star) - G * math.cos(tau0)
+    gap0 = -delta - rate * t_star + t_star**2 / 2 + drive(t_star)
+    assert gap0 > 0.0
+    dep = _Departure(False, tau0, gap0, rate)
+    bottom_gap, _ = model._gaps(BOTTOM, dep)
+    samples = bottom_gap(np.arange(0.0, t_star + 3 * h, h))
+    assert samples.min() > 0.0  # plain sampling up to past the dip would miss the impact
+    wall, tau = model.flight(BOTTOM, dep)
+    expected = t_star - math.sqrt(2 * delta / (G * math.sin(tau0 + t_star) - 1.0))
+    assert wall == BOTTOM
+    assert tau - tau0 == pytest.approx(expected, abs=1e-10)
+    assert abs(bottom_gap(tau - tau0)) < 1e-14
