@@ -1,0 +1,218 @@
+"""Grid sweeps of the bouncing model into self-describing xarray datasets.
+
+:func:`diagram` classifies every (f, Gamma) cell, block by block (a block is a run of
+frequencies times all Gamma values, one zarr chunk), in parallel on all cores (numba threads)
+or on a Dask cluster, with a progress bar, optional checkpointed storage and resume.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import math
+import os
+import sys
+import time
+from typing import Any, Callable
+
+import numpy as np
+
+from ..errors import InputError, bad_value
+from ..params import Params
+from .blocks import VARIABLES, block_slices, compute_block
+from .store import SIGNATURE_ATTR, SweepStore, read_dataset, signature, write_dataset
+
+log = logging.getLogger(__name__)
+
+__all__ = ["diagram", "read_dataset", "write_dataset", "STATE_FLAGS", "MAX_CELLS"]
+
+STATE_FLAGS = ("no_detachment", "sticking", "periodic", "chaotic")
+#: Grids larger than this need ``force=True`` (about 20 bytes per cell are held in memory).
+MAX_CELLS = 25_000_000
+#: Target number of cells per block.
+BLOCK_CELLS = 16384
+
+
+def _check_axis(name: str, a: Any, low: float, allow_equal: bool) -> np.ndarray:
+    try:
+        arr = np.atleast_1d(np.asarray(a, dtype=float))
+    except (TypeError, ValueError):
+        raise bad_value(name, a, "a 1-D array of numbers") from None
+    if arr.ndim != 1 or arr.size == 0:
+        raise bad_value(name, a, "a non-empty 1-D array")
+    if not np.all(np.isfinite(arr)):
+        raise bad_value(name, "array with NaN/inf", "finite values")
+    if (arr < low).any() or (not allow_equal and (arr == low).any()):
+        bad = arr[(arr < low) | ((arr == low) & (not allow_equal))][0]
+        raise bad_value(name, float(bad), ("values >= " if allow_equal else "values > ")
+                        + f"{low:g}")
+    if arr.size > 1 and not np.all(np.diff(arr) > 0):
+        raise bad_value(name, "non-increasing array", "strictly increasing values")
+    return arr
+
+
+def _template(params: Params, f: np.ndarray, gamma: np.ndarray, rows: int, options: dict):
+    import dask.array as da
+    import xarray as xr
+
+    from .. import __version__
+
+    shape = (f.size, gamma.size)
+    chunks = (rows, gamma.size)
+    data_vars = {}
+    for name, (dtype, fill, units, long_name) in VARIABLES.items():
+        arr = da.full(shape, fill, dtype=dtype, chunks=chunks)
+        attrs = {"long_name": long_name, "units": units}
+        if name == "state":
+            attrs["flag_values"] = np.arange(len(STATE_FLAGS), dtype="int8")
+            attrs["flag_meanings"] = " ".join(STATE_FLAGS)
+        if name in ("stick_period", "attractor_period"):
+            attrs["missing_value_meaning"] = "-1: not defined for this state"
+        data_vars[name] = (("f", "gamma"), arr, attrs)
+    coords = {
+        "f": ("f", f, {"units": "Hz", "long_name": "vibration frequency f"}),
+        "gamma": ("gamma", gamma, {"units": "1",
+                                   "long_name": "peak acceleration Gamma = 4 pi^2 f^2 z0 / g"}),
+        "gamma_tilde": ("f", params.gamma_tilde(f), {
+            "units": "1", "long_name": "scaling variable Gamma~ = f^2 (H - h) / g"}),
+    }
+    ds = xr.Dataset(data_vars, coords=coords)
+    pdict = params.to_dict()
+    ds.attrs.update({
+        "title": "Periodicity diagram of the single-particle bouncing model",
+        "source": f"wetgranular {__version__}",
+        "wetgranular_version": __version__,
+        "parameters": json.dumps(pdict, sort_keys=True),
+        "derived": json.dumps(params.derived(), sort_keys=True),
+        "options": json.dumps(options, sort_keys=True),
+        "Conventions": "CF-1.10",
+        SIGNATURE_ATTR: signature(pdict, options, f, gamma),
+    })
+    return ds
+
+
+def _progress(total: int, enabled: bool | None, desc: str):
+    from tqdm.auto import tqdm
+
+    if enabled is None:
+        enabled = sys.stdout.isatty() and sys.stderr.isatty()
+    return tqdm(total=total, unit="cell", unit_scale=True, desc=desc, delay=1.0,
+                disable=not enabled, leave=False)
+
+
+def diagram(
+    params: Params,
+    f: Any,
+    gamma: Any,
+    *,
+    workers: int | None = None,
+    out: str | os.PathLike | None = None,
+    resume: bool = False,
+    progress: bool | None = None,
+    callback: Callable[[int, int], None] | None = None,
+    block_cells: int = BLOCK_CELLS,
+    force: bool = False,
+    scheduler: Any = None,
+):
+    """Periodicity diagram of the bouncing model on an (f, Gamma) grid.
+
+    Parameters
+    ----------
+    params : Params
+        Parameter set.
+    f : array_like
+        Frequencies (Hz), strictly increasing, > 0.
+    gamma : array_like
+        Peak accelerations Gamma, strictly increasing, >= 0.
+    workers : int, optional
+        Cores used locally (numba threads); default all.
+    out : path, optional
+        ``.nc`` (NetCDF via h5netcdf) or ``.zarr``; written chunk by chunk into a hidden
+        partial store beside it and moved into place when complete.
+    resume : bool
+        Continue a killed sweep of ``out`` with identical parameters and grid.
+    progress : bool, optional
+        Show a tqdm bar (default: only on a terminal; it appears after one second).
+    callback : callable, optional
+        ``callback(cells_done, cells_total)`` after every block.
+    block_cells : int
+        Target cells per block (a block is whole frequencies times all Gamma).
+    force : bool
+        Allow grids above :data:`MAX_CELLS`.
+    scheduler : str or distributed.Client, optional
+        Run the blocks on Dask: ``"local"`` (a LocalCluster of processes), an address
+        ``"tcp://host:port"`` or a ``distributed.Client``.  Default: local numba threads.
+
+    Returns
+    -------
+    xarray.Dataset
+        Dimensions ``f`` and ``gamma``; variables ``state`` (flags), ``stick_period``,
+        ``attractor_period``, ``lid_contact``, ``lyapunov``; every cell equals
+        :func:`wetgranular.periodicity` at that point.
+    """
+    f = _check_axis("f", f, 0.0, allow_equal=False)
+    gamma = _check_axis("gamma", gamma, 0.0, allow_equal=True)
+    ncell = f.size * gamma.size
+    if ncell > MAX_CELLS and not force:
+        raise InputError(
+            f"grid={f.size}x{gamma.size} is not allowed: {ncell} cells exceed the memory cap "
+            f"of {MAX_CELLS} (use force=True / --force)"
+        )
+    if workers is not None and (int(workers) != workers or workers < 1):
+        raise bad_value("workers", workers, "an integer >= 1")
+    if block_cells < 1:
+        raise bad_value("block_cells", block_cells, "an integer >= 1")
+    rows = max(1, min(f.size, int(math.ceil(block_cells / gamma.size))))
+    options = {"block_rows": rows}
+    template = _template(params, f, gamma, rows, options)
+    slices = block_slices(f.size, rows)
+    store = None
+    done: set[int] = set()
+    if out is not None:
+        store = SweepStore(out, template, len(slices), resume=resume)
+        if store.already_complete:
+            return store.finalize()
+        done = store.done()
+    todo = [i for i in range(len(slices)) if i not in done]
+    results: dict[str, np.ndarray] | None = None
+    if store is None:
+        results = {name: np.full((f.size, gamma.size), VARIABLES[name][1],
+                                 dtype=VARIABLES[name][0]) for name in VARIABLES}
+    cells_done = sum((slices[i][1] - slices[i][0]) * gamma.size for i in done)
+    bar = _progress(ncell, progress, "diagram")
+    bar.update(cells_done)
+    t_start = time.perf_counter()
+
+    def sink(index: int, data: dict[str, np.ndarray]) -> None:
+        nonlocal cells_done
+        i0, i1 = slices[index]
+        if store is not None:
+            store.write_block(index, i0, i1, data)
+        else:
+            for name, arr in data.items():
+                results[name][i0:i1] = arr
+        cells_done += (i1 - i0) * gamma.size
+        bar.update((i1 - i0) * gamma.size)
+        if callback is not None:
+            callback(cells_done, ncell)
+
+    try:
+        if scheduler is None:
+            for index in todo:
+                i0, i1 = slices[index]
+                sink(index, compute_block(params, f[i0:i1], gamma, threads=workers))
+        else:
+            from .distributed import run_blocks
+
+            run_blocks(scheduler, params, f, gamma, slices, todo, sink, workers=workers)
+    finally:
+        bar.close()
+    log.info("diagram: %d cells in %.2f s", ncell - sum(
+        (slices[i][1] - slices[i][0]) * gamma.size for i in done),
+        time.perf_counter() - t_start)
+    if store is not None:
+        return store.finalize()
+    ds = template.copy()
+    for name, arr in results.items():
+        ds[name] = (("f", "gamma"), arr, template[name].attrs)
+    return ds

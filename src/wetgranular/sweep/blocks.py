@@ -1,0 +1,79 @@
+"""Grid cells in blocks: what one chunk of a sweep computes (no I/O here)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..model import kernel_constants
+from ..params import Params
+
+__all__ = ["VARIABLES", "compute_block", "block_slices"]
+
+#: Output variables of a sweep: name -> (dtype, fill, units, long_name)
+VARIABLES: dict[str, tuple[str, object, str, str]] = {
+    "state": ("int8", 0, "1", "orbit state"),
+    "stick_period": ("int16", -1, "cycles", "stick periodicity (periods between departures "
+                     "from the bottom; -1: none)"),
+    "attractor_period": ("int16", -1, "cycles", "period of the asymptotic orbit (-1: none)"),
+    "lid_contact": ("bool", False, "1", "orbit touches the lid (class II)"),
+    "lyapunov": ("float64", np.nan, "1/cycle", "finite-time Lyapunov exponent of the impact "
+                 "map (NaN: superstable or none)"),
+}
+
+
+def block_slices(nf: int, rows: int) -> list[tuple[int, int]]:
+    """Row ranges [i0, i1) of the frequency axis, ``rows`` frequencies per block."""
+    return [(i, min(i + rows, nf)) for i in range(0, nf, rows)]
+
+
+def compute_block(
+    params: Params, f: np.ndarray, gamma: np.ndarray, *, threads: int | None = None
+) -> dict[str, np.ndarray]:
+    """Classify every (f, Gamma) cell of a block.
+
+    Parameters
+    ----------
+    params : Params
+        Parameter set.
+    f : ndarray
+        Frequencies of the block (Hz), shape (m,).
+    gamma : ndarray
+        Gamma values, shape (k,).
+    threads : int, optional
+        Numba threads for this call (default: numba's current setting).
+
+    Returns
+    -------
+    dict of ndarray
+        One (m, k) array per entry of :data:`VARIABLES`.
+    """
+    import numba
+
+    from ..core import classify_grid
+
+    f = np.asarray(f, dtype=float)
+    gamma = np.asarray(gamma, dtype=float)
+    ff, gg = np.meshgrid(f, gamma, indexing="ij")
+    ff = ff.ravel()
+    gg = gg.ravel()
+    k = kernel_constants(params, ff)
+    # a fixed shuffle balances the threads (chaotic cells cluster in strips)
+    perm = np.random.default_rng(12345).permutation(ff.size)
+    old = numba.get_num_threads()
+    if threads is not None:
+        numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
+    try:
+        out = classify_grid(
+            np.ascontiguousarray(gg[perm]), k["n"], np.ascontiguousarray(k["L"][perm]),
+            np.ascontiguousarray(k["sc"][perm]), np.ascontiguousarray(k["kappa"][perm]),
+            k["instant"], k["rtol"], k["cap"], k["rectol"],
+        )
+    finally:
+        numba.set_num_threads(old)
+    shape = (f.size, gamma.size)
+    result = {}
+    for name, arr in zip(VARIABLES, out):
+        full = np.empty_like(arr)
+        full[perm] = arr
+        result[name] = full.reshape(shape).astype(VARIABLES[name][0], copy=False)
+    return result
