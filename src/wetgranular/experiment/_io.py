@@ -34,10 +34,10 @@ def atomic_path(final: str | os.PathLike) -> Iterator[Path]:
     final = Path(final)
     folder = final.parent if str(final.parent) else Path(".")
     if not folder.is_dir():
-        raise InputError(f"out={str(final)!r} is not allowed: the folder {str(folder)!r} "
-                         "does not exist")
-    fd, tmp = tempfile.mkstemp(prefix=f".{final.name}.", suffix=final.suffix or ".tmp",
-                               dir=folder)
+        raise InputError(
+            f"out={str(final)!r} is not allowed: the folder {str(folder)!r} does not exist"
+        )
+    fd, tmp = tempfile.mkstemp(prefix=f".{final.name}.", suffix=final.suffix or ".tmp", dir=folder)
     os.close(fd)
     tmp_path = Path(tmp)
     try:

@@ -1,15 +1,21 @@
 """Numba kernels for box sums over (d+1) x (d+1) windows (O(pixels), independent of d).
 
 Kernels trust their inputs (2-D C-contiguous arrays of equal shape, 0 <= d < min(M, N),
-``out`` of shape (M - d, N - d) float64).  Rows are processed in strips in parallel; inside
-a strip the column sums slide down one row at a time and every output row is the difference
-of a prefix sum along the row, so the cost per pixel does not depend on d.
+``out`` of shape (M - d, N - d) float64).  Rows are processed in strips; inside a strip the
+column sums slide down one row at a time (restarting every strip bounds rounding drift for
+float input) and every output row is the difference of a prefix sum along the row, so the
+cost per pixel does not depend on d.
+
+The kernels are serial and release the GIL (``nogil``): parallelism comes from running
+frame pairs on threads (:func:`~wetgranular.experiment.mobility_stack`).  Numba's
+``parallel=True`` was measured slower here: its OpenMP layer costs ~8 ms per call on a
+shared 2-core machine, more than a whole 1024 x 1024 map (~3 ms).
 """
 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 __all__ = ["box_product_sum", "box_correlation", "strip_height"]
 
@@ -20,7 +26,7 @@ def strip_height(d: int) -> int:
     return max(64, 8 * (d + 1))
 
 
-@njit(cache=True, parallel=True, fastmath=True)
+@njit(cache=True, nogil=True, fastmath=True)
 def box_product_sum(a, b, d, out, accumulate):
     """out[i, j] (+)= sum_{p,q=0..d} a[i+p, j+q] * b[i+p, j+q]."""
     M, N = a.shape
@@ -28,7 +34,7 @@ def box_product_sum(a, b, d, out, accumulate):
     No = N - d
     S = strip_height(d)
     nstrip = (Mo + S - 1) // S
-    for s in prange(nstrip):
+    for s in range(nstrip):
         i0 = s * S
         i1 = min(i0 + S, Mo)
         col = np.zeros(N, np.float64)
@@ -41,8 +47,9 @@ def box_product_sum(a, b, d, out, accumulate):
                 rn = i + d
                 ro = i - 1
                 for j in range(N):
-                    col[j] += (np.float64(a[rn, j]) * np.float64(b[rn, j])
-                               - np.float64(a[ro, j]) * np.float64(b[ro, j]))
+                    col[j] += np.float64(a[rn, j]) * np.float64(b[rn, j]) - np.float64(
+                        a[ro, j]
+                    ) * np.float64(b[ro, j])
             acc = 0.0
             cs[0] = 0.0
             for j in range(N):
@@ -56,7 +63,7 @@ def box_product_sum(a, b, d, out, accumulate):
                     out[i, j] = cs[j + d + 1] - cs[j]
 
 
-@njit(cache=True, parallel=True, fastmath=True)
+@njit(cache=True, nogil=True, fastmath=True)
 def box_correlation(a, b, d, out, accumulate):
     """Local correlation coefficient of a and b over (d+1) x (d+1) windows.
 
@@ -69,7 +76,7 @@ def box_correlation(a, b, d, out, accumulate):
     S = strip_height(d)
     nstrip = (Mo + S - 1) // S
     inv_n = 1.0 / ((d + 1) * (d + 1))
-    for s in prange(nstrip):
+    for s in range(nstrip):
         i0 = s * S
         i1 = min(i0 + S, Mo)
         ca = np.zeros(N, np.float64)

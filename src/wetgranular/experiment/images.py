@@ -55,8 +55,7 @@ def _quiet(name: str = "tifffile") -> Iterator[None]:
 def to_gray(frames: np.ndarray, ndim_frame: int = 2) -> np.ndarray:
     """Convert RGB(A) frames (last axis 3 or 4) to grey luminance (float32); others pass."""
     if frames.ndim == ndim_frame + 1 and frames.shape[-1] in (3, 4):
-        return (frames[..., :3].astype(np.float32) @ _LUMA.astype(np.float32)).astype(
-            np.float32)
+        return (frames[..., :3].astype(np.float32) @ _LUMA.astype(np.float32)).astype(np.float32)
     return frames
 
 
@@ -101,20 +100,25 @@ class FrameSource:
         """
         start, stop = int(start), int(stop)
         if not 0 <= start <= stop <= self.n_frames:
-            raise InputError(f"frames {start}:{stop} are not allowed: the stack {self.name!r} "
-                             f"has {self.n_frames} frames")
+            raise InputError(
+                f"frames {start}:{stop} are not allowed: the stack {self.name!r} "
+                f"has {self.n_frames} frames"
+            )
         out = self._read(start, stop)
         if out.shape[1:] != self.frame_shape:
-            raise InputError(f"{self.name!r}: frames of mixed shape: {out.shape[1:]} in "
-                             f"frames {start}:{stop}, expected {self.frame_shape}")
+            raise InputError(
+                f"{self.name!r}: frames of mixed shape: {out.shape[1:]} in "
+                f"frames {start}:{stop}, expected {self.frame_shape}"
+            )
         return out
 
     def frame(self, i: int) -> np.ndarray:
         """Frame ``i`` (M, N)."""
         return self.read(i, i + 1)[0]
 
-    def blocks(self, size: int = 64, start: int = 0, stop: int | None = None
-               ) -> Iterator[tuple[int, np.ndarray]]:
+    def blocks(
+        self, size: int = 64, start: int = 0, stop: int | None = None
+    ) -> Iterator[tuple[int, np.ndarray]]:
         """Iterate ``(first_index, block)`` over frames ``start:stop`` in blocks of ``size``."""
         stop = self.n_frames if stop is None else min(int(stop), self.n_frames)
         size = max(1, int(size))
@@ -132,8 +136,10 @@ class FrameSource:
         self.close()
 
     def __repr__(self) -> str:
-        return (f"{type(self).__name__}({self.name!r}, frames={self.n_frames}, "
-                f"shape={self.frame_shape}, dtype={self.dtype})")
+        return (
+            f"{type(self).__name__}({self.name!r}, frames={self.n_frames}, "
+            f"shape={self.frame_shape}, dtype={self.dtype})"
+        )
 
 
 class ArraySource(FrameSource):
@@ -144,8 +150,10 @@ class ArraySource(FrameSource):
         if arr.ndim == 2:
             arr = arr[None]
         if not (arr.ndim == 3 or (arr.ndim == 4 and arr.shape[-1] in (3, 4))):
-            raise InputError(f"frames with shape {arr.shape} are not allowed: an array of "
-                             "shape (frames, M, N) or (frames, M, N, 3)")
+            raise InputError(
+                f"frames with shape {arr.shape} are not allowed: an array of "
+                "shape (frames, M, N) or (frames, M, N, 3)"
+            )
         if arr.dtype.kind not in "uifb":
             raise InputError(f"frames of dtype {arr.dtype} are not allowed: integer or float")
         self._arr = arr
@@ -153,8 +161,11 @@ class ArraySource(FrameSource):
         self.n_frames = int(arr.shape[0])
         self.frame_shape = (int(arr.shape[1]), int(arr.shape[2]))
         rgb = arr.ndim == 4
-        self.dtype = np.dtype(np.float32) if rgb else (
-            np.dtype(np.uint8) if arr.dtype == bool else arr.dtype)
+        self.dtype = (
+            np.dtype(np.float32)
+            if rgb
+            else (np.dtype(np.uint8) if arr.dtype == bool else arr.dtype)
+        )
 
     def _read(self, start: int, stop: int) -> np.ndarray:
         block = np.array(self._arr[start:stop])
@@ -170,8 +181,9 @@ class NpySource(ArraySource):
         try:
             arr = np.load(path, mmap_mode="r", allow_pickle=False)
         except (OSError, ValueError, EOFError) as exc:
-            raise InputError(f"stack={str(path)!r} cannot be read as .npy (truncated or "
-                             f"corrupt?): {exc}") from None
+            raise InputError(
+                f"stack={str(path)!r} cannot be read as .npy (truncated or corrupt?): {exc}"
+            ) from None
         super().__init__(arr, name=str(path))
 
 
@@ -190,8 +202,14 @@ class GeneratorSource(FrameSource):
         Dtype of the frames.
     """
 
-    def __init__(self, make: Callable[[int], np.ndarray], n_frames: int,
-                 frame_shape: tuple[int, int], dtype=np.uint8, name: str = "<generator>"):
+    def __init__(
+        self,
+        make: Callable[[int], np.ndarray],
+        n_frames: int,
+        frame_shape: tuple[int, int],
+        dtype=np.uint8,
+        name: str = "<generator>",
+    ):
         self._make = make
         self.n_frames = int(n_frames)
         self.frame_shape = (int(frame_shape[0]), int(frame_shape[1]))
@@ -203,8 +221,10 @@ class GeneratorSource(FrameSource):
         for k, i in enumerate(range(start, stop)):
             fr = np.asarray(self._make(i))
             if fr.shape != self.frame_shape:
-                raise InputError(f"{self.name!r}: frames of mixed shape: frame {i} is "
-                                 f"{fr.shape}, expected {self.frame_shape}")
+                raise InputError(
+                    f"{self.name!r}: frames of mixed shape: frame {i} is "
+                    f"{fr.shape}, expected {self.frame_shape}"
+                )
             out[k] = fr
         return out
 
@@ -232,13 +252,13 @@ class TiffSource(FrameSource):
                     if len(shape) < 2:
                         raise ValueError(f"series of shape {shape}")
                     self.frame_shape = (int(shape[-core]), int(shape[-core + 1]))
-                    self.n_frames = int(np.prod(shape[:-core], dtype=np.int64)) if len(
-                        shape) > core else 1
+                    self.n_frames = (
+                        int(np.prod(shape[:-core], dtype=np.int64)) if len(shape) > core else 1
+                    )
                     self._rgb = rgb
                     end = s.dataoffset + s.nbytes if s.dataoffset else None
                     if end is not None and end > size:
-                        raise ValueError(f"file is truncated: {size} bytes, the data needs "
-                                         f"{end}")
+                        raise ValueError(f"file is truncated: {size} bytes, the data needs {end}")
                     if s.dataoffset is None:
                         self._check_pages(self._tif.pages, size)
                 else:
@@ -246,10 +266,15 @@ class TiffSource(FrameSource):
                     shapes = {tuple(p.shape) for p in pages}
                     if len(shapes) > 1:
                         first = tuple(pages[0].shape)
-                        other = next((i, tuple(p.shape)) for i, p in enumerate(pages)
-                                     if tuple(p.shape) != first)
-                        raise InputError(f"stack={self.name!r}: frames of mixed shape: frame 0 "
-                                         f"is {first}, frame {other[0]} is {other[1]}")
+                        other = next(
+                            (i, tuple(p.shape))
+                            for i, p in enumerate(pages)
+                            if tuple(p.shape) != first
+                        )
+                        raise InputError(
+                            f"stack={self.name!r}: frames of mixed shape: frame 0 "
+                            f"is {first}, frame {other[0]} is {other[1]}"
+                        )
                     self._check_pages(pages, size)
                     self._pages = pages
                     shape = tuple(pages[0].shape)
@@ -262,8 +287,9 @@ class TiffSource(FrameSource):
             raise
         except Exception as exc:  # tifffile raises many types for corrupt files
             self.close()
-            raise InputError(f"stack={self.name!r} cannot be read as TIFF (truncated or "
-                             f"corrupt?): {exc}") from None
+            raise InputError(
+                f"stack={self.name!r} cannot be read as TIFF (truncated or corrupt?): {exc}"
+            ) from None
         self.dtype = np.dtype(np.float32) if self._rgb else np.dtype(dtype)
 
     @staticmethod
@@ -285,9 +311,11 @@ class TiffSource(FrameSource):
                 else:
                     block = self._tif.asarray(key=slice(start, stop), series=0)
         except Exception as exc:
-            raise InputError(f"stack={self.name!r}: frames {start}:{stop} cannot be read "
-                             f"(truncated or corrupt file?): {exc}") from None
-        block = block.reshape((stop - start, *block.shape[-(3 if self._rgb else 2):]))
+            raise InputError(
+                f"stack={self.name!r}: frames {start}:{stop} cannot be read "
+                f"(truncated or corrupt file?): {exc}"
+            ) from None
+        block = block.reshape((stop - start, *block.shape[-(3 if self._rgb else 2) :]))
         return to_gray(block)
 
     def close(self) -> None:
@@ -304,8 +332,9 @@ def _imread(path: Path) -> np.ndarray:
     try:
         return np.asarray(iio.imread(path))
     except Exception as exc:
-        raise InputError(f"image {str(path)!r} cannot be read (truncated or corrupt?): "
-                         f"{exc}") from None
+        raise InputError(
+            f"image {str(path)!r} cannot be read (truncated or corrupt?): {exc}"
+        ) from None
 
 
 class FolderSource(FrameSource):
@@ -315,17 +344,25 @@ class FolderSource(FrameSource):
         folder = Path(path)
         self.name = str(folder)
         if files is None:
-            files = sorted(p for p in folder.iterdir()
-                           if p.is_file() and p.suffix.lower() in IMAGE_SUFFIXES
-                           and not p.name.startswith("."))
+            files = sorted(
+                p
+                for p in folder.iterdir()
+                if p.is_file()
+                and p.suffix.lower() in IMAGE_SUFFIXES
+                and not p.name.startswith(".")
+            )
         if not files:
-            raise InputError(f"stack={self.name!r} is not allowed: the folder holds no image "
-                             "files (" + ", ".join(IMAGE_SUFFIXES) + ")")
+            raise InputError(
+                f"stack={self.name!r} is not allowed: the folder holds no image "
+                "files (" + ", ".join(IMAGE_SUFFIXES) + ")"
+            )
         self._files = files
         first = to_gray(_imread(files[0]), 2)
         if first.ndim != 2:
-            raise InputError(f"image {str(files[0])!r} has shape {first.shape}: one 2-D frame "
-                             "per file is expected")
+            raise InputError(
+                f"image {str(files[0])!r} has shape {first.shape}: one 2-D frame "
+                "per file is expected"
+            )
         self.frame_shape = (int(first.shape[0]), int(first.shape[1]))
         self.dtype = first.dtype
         self.n_frames = len(files)
@@ -335,9 +372,11 @@ class FolderSource(FrameSource):
         for k, i in enumerate(range(start, stop)):
             fr = to_gray(_imread(self._files[i]), 2)
             if fr.shape != self.frame_shape:
-                raise InputError(f"stack={self.name!r}: frames of mixed shape: "
-                                 f"{self._files[0].name} is {self.frame_shape}, "
-                                 f"{self._files[i].name} is {fr.shape}")
+                raise InputError(
+                    f"stack={self.name!r}: frames of mixed shape: "
+                    f"{self._files[0].name} is {self.frame_shape}, "
+                    f"{self._files[i].name} is {fr.shape}"
+                )
             out[k] = fr
         return out
 
@@ -355,8 +394,9 @@ class VideoSource(FrameSource):
             first = self._reader.get_data(0)
         except Exception as exc:
             self.close()
-            raise InputError(f"stack={self.name!r} cannot be read as video (truncated or "
-                             f"corrupt?): {exc}") from None
+            raise InputError(
+                f"stack={self.name!r} cannot be read as video (truncated or corrupt?): {exc}"
+            ) from None
         if self.n_frames < 1:
             self.close()
             raise InputError(f"stack={self.name!r} is not allowed: the video has no frames")
@@ -378,8 +418,10 @@ class VideoSource(FrameSource):
         except InputError:
             raise
         except Exception as exc:
-            raise InputError(f"stack={self.name!r}: frame {i} cannot be read (truncated or "
-                             f"corrupt video?): {exc}") from None
+            raise InputError(
+                f"stack={self.name!r}: frame {i} cannot be read (truncated or "
+                f"corrupt video?): {exc}"
+            ) from None
         return out
 
     def close(self) -> None:
@@ -429,5 +471,7 @@ def open_frames(source: str | os.PathLike | np.ndarray | FrameSource) -> FrameSo
         return VideoSource(path)
     if suffix in IMAGE_SUFFIXES:
         return FolderSource(path.parent, files=[path])
-    raise InputError(f"stack={str(path)!r} is not allowed: a TIFF stack, .npy array, image "
-                     "folder or video (" + ", ".join(VIDEO_SUFFIXES) + ")")
+    raise InputError(
+        f"stack={str(path)!r} is not allowed: a TIFF stack, .npy array, image "
+        "folder or video (" + ", ".join(VIDEO_SUFFIXES) + ")"
+    )

@@ -14,7 +14,9 @@ from __future__ import annotations
 
 import logging
 import math
+import os
 from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
@@ -32,17 +34,16 @@ __all__ = [
 
 log = logging.getLogger(__name__)
 
-_NATIVE = {np.dtype(t) for t in (np.uint8, np.uint16, np.int16, np.int32, np.float32,
-                                 np.float64)}
+_NATIVE = {np.dtype(t) for t in (np.uint8, np.uint16, np.int16, np.int32, np.float32, np.float64)}
 
 
-def check_bead_px(bead_px, frame_shape: tuple[int, int]) -> int:
+def check_bead_px(bead_px, frame_shape: tuple[int, int], minimum: int = 0) -> int:
     """Validate the bead diameter in pixels against the frame shape; return it as int.
 
     Raises
     ------
     InputError
-        If ``bead_px`` is not a non-negative integer smaller than both frame sides.
+        If ``bead_px`` is not an integer >= ``minimum`` smaller than both frame sides.
     """
     try:
         if isinstance(bead_px, bool):
@@ -52,13 +53,15 @@ def check_bead_px(bead_px, frame_shape: tuple[int, int]) -> int:
             raise TypeError
         d = int(x)
     except (TypeError, ValueError):
-        raise bad_value("bead_px", bead_px, "a whole number of pixels >= 0") from None
-    if d < 0:
-        raise bad_value("bead_px", bead_px, "a whole number of pixels >= 0")
+        raise bad_value("bead_px", bead_px, f"a whole number of pixels >= {minimum}") from None
+    if d < minimum:
+        why = " (a 1-pixel window has no variance to normalise)" if minimum else ""
+        raise bad_value("bead_px", bead_px, f"a whole number of pixels >= {minimum}{why}")
     M, N = frame_shape
     if d >= min(M, N):
-        raise bad_value("bead_px", bead_px,
-                        f"smaller than the frame ({M} x {N} px), at most {min(M, N) - 1}")
+        raise bad_value(
+            "bead_px", bead_px, f"smaller than the frame ({M} x {N} px), at most {min(M, N) - 1}"
+        )
     return d
 
 
@@ -66,11 +69,14 @@ def _prepare(frame_t, frame_next) -> tuple[np.ndarray, np.ndarray]:
     a = np.asarray(frame_t)
     b = np.asarray(frame_next)
     if a.ndim != 2 or b.ndim != 2:
-        raise InputError(f"frames of shape {a.shape} and {b.shape} are not allowed: two 2-D "
-                         "frames of equal shape")
+        raise InputError(
+            f"frames of shape {a.shape} and {b.shape} are not allowed: two 2-D "
+            "frames of equal shape"
+        )
     if a.shape != b.shape:
-        raise InputError(f"frames of mixed shape: {a.shape} and {b.shape}; equal shapes "
-                         "are required")
+        raise InputError(
+            f"frames of mixed shape: {a.shape} and {b.shape}; equal shapes are required"
+        )
     for x in (a, b):
         if x.dtype.kind not in "uifb":
             raise InputError(f"frames of dtype {x.dtype} are not allowed: integer or float")
@@ -115,27 +121,26 @@ def mobility_map(frame_t, frame_next, bead_px, normalized: bool = False) -> np.n
            [26., 30., 34.]])
     """
     a, b = _prepare(frame_t, frame_next)
-    d = check_bead_px(bead_px, a.shape)
+    d = check_bead_px(bead_px, a.shape, int(bool(normalized)))
     out = np.empty((a.shape[0] - d, a.shape[1] - d), dtype=np.float64)
     kernel = _kernels.box_correlation if normalized else _kernels.box_product_sum
     kernel(a, b, d, out, False)
     return out
 
 
-def mobility_map_reference(frame_t, frame_next, bead_px, normalized: bool = False
-                           ) -> np.ndarray:
+def mobility_map_reference(frame_t, frame_next, bead_px, normalized: bool = False) -> np.ndarray:
     """Slow, readable twin of :func:`mobility_map`: the definition as an explicit loop.
 
     Used by the tests as the oracle; same parameters and result.
     """
     a, b = (np.asarray(x, dtype=np.float64) for x in _prepare(frame_t, frame_next))
-    d = check_bead_px(bead_px, a.shape)
+    d = check_bead_px(bead_px, a.shape, int(bool(normalized)))
     M, N = a.shape
     out = np.zeros((M - d, N - d))
     for i in range(M - d):
         for j in range(N - d):
-            wa = a[i:i + d + 1, j:j + d + 1]
-            wb = b[i:i + d + 1, j:j + d + 1]
+            wa = a[i : i + d + 1, j : j + d + 1]
+            wb = b[i : i + d + 1, j : j + d + 1]
             if not normalized:
                 out[i, j] = float(np.sum(wa * wb))
                 continue
@@ -160,7 +165,7 @@ def mobility_map_numpy(frame_t, frame_next, bead_px, normalized: bool = False) -
     The baseline of ``benchmarks/bench_images.py``; same parameters and result.
     """
     a, b = (np.asarray(x, dtype=np.float64) for x in _prepare(frame_t, frame_next))
-    d = check_bead_px(bead_px, a.shape)
+    d = check_bead_px(bead_px, a.shape, int(bool(normalized)))
     if not normalized:
         return _box(a * b, d)
     n = (d + 1) ** 2
@@ -172,6 +177,14 @@ def mobility_map_numpy(frame_t, frame_next, bead_px, normalized: bool = False) -
     r = np.zeros_like(cov)
     r[ok] = cov[ok] / np.sqrt(va[ok] * vb[ok])
     return np.clip(r, -1.0, 1.0)
+
+
+def _workers(workers: int | None) -> int:
+    if workers is None:
+        return max(1, min(4, os.cpu_count() or 1))
+    if isinstance(workers, bool) or int(workers) != workers or workers < 1:
+        raise bad_value("workers", workers, "a whole number >= 1")
+    return int(workers)
 
 
 def mobility_stack(
@@ -187,6 +200,7 @@ def mobility_stack(
     block: int = 64,
     out: np.ndarray | None = None,
     progress: Callable[[int, int], None] | None = None,
+    workers: int | None = None,
 ) -> np.ndarray:
     """Mobility maps of a whole stack, read lazily in blocks (bounded memory).
 
@@ -216,6 +230,9 @@ def mobility_stack(
         (cycles, M - d, N - d).
     progress : callable, optional
         ``progress(done, total)`` in pairs, called after every block.
+    workers : int, optional
+        Threads computing maps (the kernels release the GIL); default: the number of CPUs,
+        at most 4.  One more thread reads the next block meanwhile.
 
     Returns
     -------
@@ -228,24 +245,30 @@ def mobility_stack(
         Bad ``bead_px``, ``dt``, ``frames_per_cycle`` or range; unreadable frames.
     """
     src: FrameSource = open_frames(source)
-    d = check_bead_px(bead_px, src.frame_shape)
+    d = check_bead_px(bead_px, src.frame_shape, int(bool(normalized)))
     if isinstance(dt, bool) or int(dt) != dt or dt < 1:
         raise bad_value("dt", dt, "a whole number of frames >= 1")
     dt = int(dt)
     stop = len(src) if stop is None else int(stop)
     start = int(start)
     if not 0 <= start < stop <= len(src):
-        raise bad_value("start:stop", f"{start}:{stop}",
-                        f"a range inside the {len(src)} frames of the stack")
+        raise bad_value(
+            "start:stop", f"{start}:{stop}", f"a range inside the {len(src)} frames of the stack"
+        )
     if stop - start <= dt:
-        raise InputError(f"stack {src.name!r}: {stop - start} frames are not enough for "
-                         f"frame pairs with dt={dt}; at least {dt + 1} are needed")
+        raise InputError(
+            f"stack {src.name!r}: {stop - start} frames are not enough for "
+            f"frame pairs with dt={dt}; at least {dt + 1} are needed"
+        )
     if per_cycle:
         if frames_per_cycle is None:
             raise bad_value("frames_per_cycle", None, "a whole number >= 1 with per_cycle")
     if frames_per_cycle is not None:
-        if isinstance(frames_per_cycle, bool) or int(frames_per_cycle) != frames_per_cycle \
-                or frames_per_cycle < 1:
+        if (
+            isinstance(frames_per_cycle, bool)
+            or int(frames_per_cycle) != frames_per_cycle
+            or frames_per_cycle < 1
+        ):
             raise bad_value("frames_per_cycle", frames_per_cycle, "a whole number >= 1")
         frames_per_cycle = int(frames_per_cycle)
     Mo, No = src.frame_shape[0] - d, src.frame_shape[1] - d
@@ -264,36 +287,58 @@ def mobility_stack(
         out[...] = 0.0
     counts = np.zeros(shape[0] if per_cycle else 1, dtype=np.int64)
     block = max(int(block), dt + 1)
-    prev: np.ndarray | None = None  # last dt frames of the previous block
-    done = 0
-    for first, frames in src.blocks(block, start, stop):
-        frames = np.ascontiguousarray(frames)
-        if frames.dtype not in _NATIVE:
-            frames = frames.astype(np.float64)
-        if prev is not None:
-            if prev.dtype != frames.dtype:
-                frames = frames.astype(np.result_type(prev.dtype, frames.dtype))
-            buf = np.concatenate([prev, frames])
-            base = first - prev.shape[0]
-        else:
-            buf, base = frames, first
+    workers = _workers(workers)
+    accs = [out] + [np.zeros(shape[-2:]) for _ in range(workers - 1)] if not per_cycle else []
+
+    def run(buf: np.ndarray, base: int, w: int) -> int:
+        n = 0
         for k in range(buf.shape[0] - dt):
             t = base + k
             if per_cycle:
                 c = (t - start) // frames_per_cycle
+                if c % workers != w:
+                    continue
                 kernel(buf[k], buf[k + dt], d, out[c], True)
                 counts[c] += 1
             else:
-                kernel(buf[k], buf[k + dt], d, out, True)
-                counts[0] += 1
-            done += 1
-        prev = buf[-dt:].copy()
-        if progress is not None:
-            progress(done, n_pairs)
+                if k % workers != w:
+                    continue
+                kernel(buf[k], buf[k + dt], d, accs[w], True)
+            n += 1
+        return n
+
+    prev: np.ndarray | None = None  # last dt frames of the previous block
+    done = 0
+    with ThreadPoolExecutor(max_workers=workers + 1) as pool:
+        starts = list(range(start, stop, block))
+        pending = pool.submit(src.read, starts[0], min(starts[0] + block, stop))
+        for bi, first in enumerate(starts):
+            frames = pending.result()
+            if bi + 1 < len(starts):
+                nxt = starts[bi + 1]
+                pending = pool.submit(src.read, nxt, min(nxt + block, stop))
+            frames = np.ascontiguousarray(frames)
+            if frames.dtype not in _NATIVE:
+                frames = frames.astype(np.float64)
+            if prev is not None:
+                if prev.dtype != frames.dtype:
+                    frames = frames.astype(np.result_type(prev.dtype, frames.dtype))
+                buf = np.concatenate([prev, frames])
+                base = first - prev.shape[0]
+            else:
+                buf, base = frames, first
+            jobs = [pool.submit(run, buf, base, w) for w in range(workers)]
+            done += sum(j.result() for j in jobs)
+            prev = buf[-dt:].copy()
+            del buf, frames
+            if progress is not None:
+                progress(done, n_pairs)
     if per_cycle:
         for c in range(shape[0]):
             out[c] /= max(counts[c], 1)
     else:
-        out /= max(counts[0], 1)
+        for extra in accs[1:]:
+            out += extra
+        out /= max(done, 1)
     log.info("mobility: %d pairs of %s, d=%d px", done, src.name, d)
     return out

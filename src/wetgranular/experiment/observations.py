@@ -37,8 +37,14 @@ import numpy as np
 
 from ..errors import InputError
 
-__all__ = ["STATES", "DIRECTIONS", "Observations", "Sweep", "load_observations",
-           "write_observations"]
+__all__ = [
+    "STATES",
+    "DIRECTIONS",
+    "Observations",
+    "Sweep",
+    "load_observations",
+    "write_observations",
+]
 
 log = logging.getLogger(__name__)
 
@@ -141,8 +147,9 @@ def parse_states(where: str, text: str) -> frozenset[str]:
     items = [t.strip().lower() for t in text.split(";")]
     items = [t for t in items if t]
     if not items:
-        raise InputError(f"{where}: states={text!r} is not allowed: at least one of "
-                         + ", ".join(STATES))
+        raise InputError(
+            f"{where}: states={text!r} is not allowed: at least one of " + ", ".join(STATES)
+        )
     for t in items:
         if t not in STATES:
             raise InputError(f"{where}: unknown state {t!r}; allowed: " + ", ".join(STATES))
@@ -189,16 +196,19 @@ def parse_observations(text: str, *, source: str = "<memory>") -> Observations:
         if line.strip() and not line.lstrip().startswith("#")
     ]
     if not numbered:
-        raise InputError(f"{source}: the file is empty; expected the header "
-                         + ",".join(REQUIRED))
+        raise InputError(f"{source}: the file is empty; expected the header " + ",".join(REQUIRED))
     reader = csv.reader([line for _, line in numbered])
     rows = list(reader)
     header = [h.strip() for h in rows[0]]
     hline = numbered[0][0]
     missing = [c for c in REQUIRED if c not in header]
     if missing:
-        raise InputError(f"{source} line {hline}: missing column(s) " + ", ".join(missing)
-                         + "; required: " + ",".join(REQUIRED))
+        raise InputError(
+            f"{source} line {hline}: missing column(s) "
+            + ", ".join(missing)
+            + "; required: "
+            + ",".join(REQUIRED)
+        )
     col = {name: header.index(name) for name in header}
     has_preset = "preset" in col
 
@@ -207,25 +217,28 @@ def parse_observations(text: str, *, source: str = "<memory>") -> Observations:
     for (lineno, _), row in zip(numbered[1:], rows[1:], strict=True):
         where = f"{source} line {lineno}"
         if len(row) < len(header):
-            raise InputError(f"{where}: {len(row)} fields, expected {len(header)} ("
-                             + ",".join(header) + ")")
+            raise InputError(
+                f"{where}: {len(row)} fields, expected {len(header)} (" + ",".join(header) + ")"
+            )
         run = row[col["run"]].strip()
         if not run:
             raise InputError(f"{where}: run='' is not allowed: a non-empty label")
         direction = row[col["direction"]].strip().lower()
         if direction not in DIRECTIONS:
-            raise InputError(f"{where}: direction={row[col['direction']]!r} is not allowed: "
-                             "down or up")
+            raise InputError(
+                f"{where}: direction={row[col['direction']]!r} is not allowed: down or up"
+            )
         f = _parse_number(where, "f_Hz", row[col["f_Hz"]].strip(), low=0.0, low_open=True)
-        gamma = _parse_number(where, "gamma", row[col["gamma"]].strip(), low=0.0,
-                              low_open=False)
+        gamma = _parse_number(where, "gamma", row[col["gamma"]].strip(), low=0.0, low_open=False)
         states = parse_states(where, row[col["states"]])
         preset = (row[col["preset"]].strip() or None) if has_preset else None
         key = (preset, run, direction, f)
         dkey = key + (gamma,)
         if dkey in seen:
-            raise InputError(f"{where}: duplicate row (run={run}, direction={direction}, "
-                             f"f_Hz={f:g}, gamma={gamma:g}) already on line {seen[dkey]}")
+            raise InputError(
+                f"{where}: duplicate row (run={run}, direction={direction}, "
+                f"f_Hz={f:g}, gamma={gamma:g}) already on line {seen[dkey]}"
+            )
         seen[dkey] = lineno
         g = groups.setdefault(key, {"gamma": [], "states": [], "lines": []})
         if g["gamma"]:
@@ -244,8 +257,15 @@ def parse_observations(text: str, *, source: str = "<memory>") -> Observations:
     if not groups:
         raise InputError(f"{source}: no observation rows after the header")
     sweeps = [
-        Sweep(run=k[1], direction=k[2], f=k[3], gamma=np.array(v["gamma"], dtype=float),
-              states=tuple(v["states"]), lines=tuple(v["lines"]), preset=k[0])
+        Sweep(
+            run=k[1],
+            direction=k[2],
+            f=k[3],
+            gamma=np.array(v["gamma"], dtype=float),
+            states=tuple(v["states"]),
+            lines=tuple(v["lines"]),
+            preset=k[0],
+        )
         for k, v in groups.items()
     ]
     log.info("loaded %d sweeps from %s", len(sweeps), source)

@@ -19,8 +19,7 @@ import numpy as np
 
 from .observations import STATES, Observations, Sweep
 
-__all__ = ["Boundary", "StabilityDiagram", "stability_diagram", "plot_stability",
-           "STATE_COLORS"]
+__all__ = ["Boundary", "StabilityDiagram", "stability_diagram", "plot_stability", "STATE_COLORS"]
 
 log = logging.getLogger(__name__)
 
@@ -106,8 +105,11 @@ class StabilityDiagram:
 
     def get(self, state: str, edge: str, direction: str = "all") -> list[Boundary]:
         """Boundaries of one state/edge/direction sorted by frequency."""
-        out = [b for b in self.boundaries
-               if b.state == state and b.edge == edge and b.direction == direction]
+        out = [
+            b
+            for b in self.boundaries
+            if b.state == state and b.edge == edge and b.direction == direction
+        ]
         return sorted(out, key=lambda b: b.f)
 
     def region(self, state: str, direction: str = "all") -> dict[str, np.ndarray]:
@@ -126,8 +128,11 @@ class StabilityDiagram:
     def onset(self, state: str, direction: str = "all") -> dict[str, np.ndarray]:
         """Lowest Gamma at which ``state`` is seen, per frequency: ``f``, ``gamma``, ``err``."""
         b = self.get(state, "lower", direction)
-        return {"f": np.array([x.f for x in b]), "gamma": np.array([x.gamma for x in b]),
-                "err": np.array([x.uncertainty for x in b])}
+        return {
+            "f": np.array([x.f for x in b]),
+            "gamma": np.array([x.gamma for x in b]),
+            "err": np.array([x.uncertainty for x in b]),
+        }
 
     def hysteresis(self) -> list[dict]:
         """Edge differences up minus down for every state, edge and frequency.
@@ -147,9 +152,18 @@ class StabilityDiagram:
                 for f in sorted(set(up) & set(down)):
                     d = up[f].gamma - down[f].gamma
                     u = math.hypot(up[f].uncertainty, down[f].uncertainty)
-                    out.append({"f": f, "state": state, "edge": edge, "up": up[f].gamma,
-                                "down": down[f].gamma, "delta": d, "uncertainty": u,
-                                "significant": bool(abs(d) > u)})
+                    out.append(
+                        {
+                            "f": f,
+                            "state": state,
+                            "edge": edge,
+                            "up": up[f].gamma,
+                            "down": down[f].gamma,
+                            "delta": d,
+                            "uncertainty": u,
+                            "significant": bool(abs(d) > u),
+                        }
+                    )
         return out
 
     def coexistence(self, direction: str = "all") -> list[dict]:
@@ -170,12 +184,13 @@ class StabilityDiagram:
                     ranges[s] = (float(r["low"][k[0]]), float(r["high"][k[0]]))
             names = list(ranges)
             for i, a in enumerate(names):
-                for b in names[i + 1:]:
+                for b in names[i + 1 :]:
                     lo = max(ranges[a][0], ranges[b][0])
                     hi = min(ranges[a][1], ranges[b][1])
                     if lo <= hi:
-                        out.append({"f": float(f), "states": [a, b], "gamma_low": lo,
-                                    "gamma_high": hi})
+                        out.append(
+                            {"f": float(f), "states": [a, b], "gamma_low": lo, "gamma_high": hi}
+                        )
         return out
 
     def to_dict(self) -> dict:
@@ -186,9 +201,13 @@ class StabilityDiagram:
             d["values"] = list(b.values)
             d["event"] = b.event
             bnds.append(d)
-        return {"states": self.states, "frequencies_Hz": [float(f) for f in self.frequencies],
-                "boundaries": bnds, "hysteresis": self.hysteresis(),
-                "coexistence": self.coexistence()}
+        return {
+            "states": self.states,
+            "frequencies_Hz": [float(f) for f in self.frequencies],
+            "boundaries": bnds,
+            "hysteresis": self.hysteresis(),
+            "coexistence": self.coexistence(),
+        }
 
 
 def _sweep_edges(sweep: Sweep, state: str) -> tuple[float, float, bool, bool] | None:
@@ -198,8 +217,12 @@ def _sweep_edges(sweep: Sweep, state: str) -> tuple[float, float, bool, bool] | 
     g = sweep.gamma[mask]
     idx = np.flatnonzero(mask)
     if idx[-1] - idx[0] + 1 != idx.size:
-        log.info("run %s f=%g: %s seen in separate Gamma intervals; using the outer edges",
-                 sweep.run, sweep.f, state)
+        log.info(
+            "run %s f=%g: %s seen in separate Gamma intervals; using the outer edges",
+            sweep.run,
+            sweep.f,
+            state,
+        )
     gmin, gmax = float(sweep.gamma.min()), float(sweep.gamma.max())
     lo, hi = float(g.min()), float(g.max())
     return lo, hi, lo == gmin, hi == gmax
@@ -210,10 +233,19 @@ def _combine(f, state, edge, direction, items) -> Boundary:
     steps = np.array([s for _, s, _ in items])
     step = float(np.nanmean(steps)) if np.isfinite(steps).any() else 0.0
     spread = float(values.std(ddof=1)) if values.size > 1 else 0.0
-    return Boundary(f=float(f), state=state, edge=edge, direction=direction,
-                    gamma=float(values.mean()), uncertainty=max(step, spread), step=step,
-                    spread=spread, n_runs=int(values.size), values=tuple(values.tolist()),
-                    censored=any(c for _, _, c in items))
+    return Boundary(
+        f=float(f),
+        state=state,
+        edge=edge,
+        direction=direction,
+        gamma=float(values.mean()),
+        uncertainty=max(step, spread),
+        step=step,
+        spread=spread,
+        n_runs=int(values.size),
+        values=tuple(values.tolist()),
+        censored=any(c for _, _, c in items),
+    )
 
 
 def stability_diagram(obs: Observations) -> StabilityDiagram:
@@ -247,10 +279,12 @@ def stability_diagram(obs: Observations) -> StabilityDiagram:
             for direction in (sw.direction, "all"):
                 table.setdefault((sw.f, state, "lower", direction), []).append((lo, sw.step, clo))
                 table.setdefault((sw.f, state, "upper", direction), []).append((hi, sw.step, chi))
-    boundaries = [_combine(*k, v) for k, v in sorted(table.items(),
-                                                     key=lambda kv: (kv[0][0],
-                                                                     STATES.index(kv[0][1]),
-                                                                     kv[0][2], kv[0][3]))]
+    boundaries = [
+        _combine(*k, v)
+        for k, v in sorted(
+            table.items(), key=lambda kv: (kv[0][0], STATES.index(kv[0][1]), kv[0][2], kv[0][3])
+        )
+    ]
     states = [s for s in STATES if any(b.state == s for b in boundaries)]
     return StabilityDiagram(boundaries, states, obs.frequencies)
 
@@ -297,21 +331,50 @@ def plot_stability(diagram: StabilityDiagram, ax=None, *, title: str | None = No
             lo, hi = np.repeat(r["low"], 2), np.repeat(r["high"], 2)
         else:
             fx, lo, hi = r["f"], r["low"], r["high"]
-        regions[state] = ax.fill_between(fx, lo, hi, color=color, alpha=0.3, lw=1.0,
-                                         edgecolor=color, label=state.replace("_", " "))
+        regions[state] = ax.fill_between(
+            fx,
+            lo,
+            hi,
+            color=color,
+            alpha=0.3,
+            lw=1.0,
+            edgecolor=color,
+            label=state.replace("_", " "),
+        )
         k = int(np.argmax(r["high"] - r["low"]))
-        labels.append(ax.text(r["f"][k], 0.5 * (r["low"][k] + r["high"][k]),
-                              state.replace("_", " "), color=color, ha="center",
-                              va="center", fontsize=9, fontweight="bold"))
-        for direction, marker, offset, face in (("down", "v", -0.3, color),
-                                                ("up", "^", 0.3, "none")):
+        labels.append(
+            ax.text(
+                r["f"][k],
+                0.5 * (r["low"][k] + r["high"][k]),
+                state.replace("_", " "),
+                color=color,
+                ha="center",
+                va="center",
+                fontsize=9,
+                fontweight="bold",
+            )
+        )
+        for direction, marker, offset, face in (
+            ("down", "v", -0.3, color),
+            ("up", "^", 0.3, "none"),
+        ):
             rd = diagram.region(state, direction)
             if rd["f"].size == 0:
                 continue
             for key, err in (("low", "low_err"), ("high", "high_err")):
-                bars.append(ax.errorbar(rd["f"] + offset * width, rd[key], yerr=rd[err],
-                                        fmt=marker, color=color, mfc=face, ms=5, capsize=2,
-                                        lw=0.8))
+                bars.append(
+                    ax.errorbar(
+                        rd["f"] + offset * width,
+                        rd[key],
+                        yerr=rd[err],
+                        fmt=marker,
+                        color=color,
+                        mfc=face,
+                        ms=5,
+                        capsize=2,
+                        lw=0.8,
+                    )
+                )
     ax.set_xlabel("f (Hz)")
     ax.set_ylabel(r"$\Gamma$")
     if title:

@@ -1,0 +1,237 @@
+"""Stroboscopic periodicity: the number of cycles after which the pattern repeats.
+
+Frames taken at one fixed phase of consecutive drive cycles repeat every k cycles (k = 1
+for a steady layer, 2 for standing waves, 3 for spirals).  :func:`strobe_period` coarse-grains
+the frames (block means, which suppress the bead-scale texture and camera noise), removes
+each frame's mean (illumination flicker), and measures the mean squared difference
+D(p) = < (F_c - F_{c+p})^2 > for lags p = 1..max_period.  The period is the lag k whose
+multiples all differ less than every non-multiple does; the confidence is the relative gap
+1 - max_{p multiple of k} D(p) / min_{p not multiple of k} D(p) (for k = 1, the reproducible
+fraction of the frame variance, 1 - D(1) / (2 var)).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+
+import numpy as np
+
+from ..errors import InputError, bad_value
+from .images import FrameSource, open_frames
+
+__all__ = ["strobe_period", "lag_differences", "cycle_average", "strobe_frames", "coarse_grain"]
+
+log = logging.getLogger(__name__)
+
+
+def _int(name: str, value, low: int) -> int:
+    if isinstance(value, bool):
+        raise bad_value(name, value, f"a whole number >= {low}")
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise bad_value(name, value, f"a whole number >= {low}") from None
+    if not math.isfinite(x) or x != int(x) or x < low:
+        raise bad_value(name, value, f"a whole number >= {low}")
+    return int(x)
+
+
+def coarse_grain(frames: np.ndarray, block: int) -> np.ndarray:
+    """Block means over ``block`` x ``block`` pixels of frames (cycles, M, N) (float64)."""
+    f = np.asarray(frames, dtype=np.float64)
+    if block <= 1:
+        return f
+    C, M, N = f.shape
+    m, n = M // block, N // block
+    f = f[:, : m * block, : n * block]
+    return f.reshape(C, m, block, n, block).mean(axis=(2, 4))
+
+
+def _auto_block(shape: tuple[int, int]) -> int:
+    return max(1, min(shape) // 48)
+
+
+def lag_differences(frames, max_period: int = 6, *, block: int | None = None) -> np.ndarray:
+    """Mean squared difference D(p) between strobe frames p cycles apart, p = 1..max_period.
+
+    Parameters
+    ----------
+    frames : array_like, shape (cycles, M, N)
+        Stroboscopic frames (one per cycle, same phase).
+    max_period : int
+        Largest lag (cycles).
+    block : int, optional
+        Coarse-graining block (pixels); default ``min(M, N) // 48`` (at least 1).
+
+    Returns
+    -------
+    numpy.ndarray, shape (max_period,)
+        D(1), ..., D(max_period) in intensity^2 (of the coarse-grained, mean-removed frames).
+    """
+    f = np.asarray(frames)
+    blk = _auto_block(f.shape[1:]) if block is None else int(block)
+    g = coarse_grain(f, blk)
+    g = g - g.mean(axis=(1, 2), keepdims=True)
+    return np.array([np.mean((g[p:] - g[:-p]) ** 2) for p in range(1, max_period + 1)])
+
+
+def strobe_period(
+    frames, max_period: int = 6, *, block: int | None = None, min_contrast: float = 0.1
+) -> tuple[int, float]:
+    """Period k (cycles) at which stroboscopic frames repeat, with a confidence in [0, 1].
+
+    Parameters
+    ----------
+    frames : array_like, shape (cycles, M, N)
+        Frames at one fixed phase of consecutive cycles (any real dtype; a
+        :class:`~wetgranular.experiment.FrameSource` is read whole).
+    max_period : int, default 6
+        Largest period tried (cycles).  At least ``max_period + 1`` frames are required;
+        ``2 * max_period`` or more make the test of the multiples of k meaningful.
+    block : int, optional
+        Coarse-graining block in pixels (default ``min(M, N) // 48``).
+    min_contrast : float, default 0.1
+        A period k >= 2 is accepted only if its relative gap exceeds this; otherwise the
+        pattern is reported as k = 1 (steady, or no detectable repetition).
+
+    Returns
+    -------
+    k : int
+        The period (1, 2, 3, ...).
+    confidence : float
+        For k >= 2 the relative gap 1 - max D(multiples of k) / min D(other lags); for
+        k = 1 the reproducible fraction of the frame variance 1 - D(1) / (2 var), 0 for pure
+        noise and 1 for identical frames.
+
+    Raises
+    ------
+    InputError
+        Frames not of shape (cycles, M, N), fewer than ``max_period + 1`` cycles, or bad
+        ``max_period``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from wetgranular.experiment import strobe_period
+    >>> x = np.linspace(0, 6 * np.pi, 64)
+    >>> pattern = np.sin(x)[:, None] * np.cos(x)[None, :]
+    >>> frames = np.array([pattern * (-1) ** c for c in range(12)])
+    >>> strobe_period(frames)
+    (2, 1.0)
+    """
+    if isinstance(frames, FrameSource):
+        frames = frames.read(0, len(frames))
+    f = np.asarray(frames)
+    if f.ndim != 3 or f.dtype.kind not in "uifb":
+        raise InputError(
+            f"frames of shape {f.shape} and dtype {f.dtype} are not allowed: a "
+            "real array of shape (cycles, M, N)"
+        )
+    max_period = _int("max_period", max_period, 1)
+    if f.shape[0] < max_period + 1:
+        raise InputError(
+            f"{f.shape[0]} stroboscopic frames are too few for "
+            f"max_period={max_period}: at least {max_period + 1} (better "
+            f"{2 * max_period}) are needed"
+        )
+    if block is not None:
+        block = _int("block", block, 1)
+        if block > min(f.shape[1:]):
+            raise bad_value("block", block, f"at most the frame size {min(f.shape[1:])} px")
+    if not (isinstance(min_contrast, (int, float)) and 0.0 <= min_contrast < 1.0):
+        raise bad_value("min_contrast", min_contrast, "a number in [0, 1)")
+    P = min(max_period, f.shape[0] - 1)
+    D = lag_differences(f, P, block=block)
+    blk = _auto_block(f.shape[1:]) if block is None else block
+    g = coarse_grain(f, blk)
+    var = float(np.mean((g - g.mean(axis=(1, 2), keepdims=True)) ** 2))
+    if not np.all(np.isfinite(D)):
+        raise InputError("frames contain NaN or inf values")
+    scale = max(float(D.max()), var, np.finfo(float).tiny)
+    if D.max() <= 1e-12 * scale or var <= 0.0:
+        return 1, 1.0  # identical (or constant) frames
+    best_k, best_gap = 1, -np.inf
+    for k in range(2, P + 1):
+        lags = np.arange(1, P + 1)
+        mult = lags % k == 0
+        other = ~mult
+        lo_other = float(D[other].min())
+        if lo_other <= 0.0:
+            continue
+        gap = 1.0 - float(D[mult].max()) / lo_other
+        if gap > best_gap + 1e-9:
+            best_k, best_gap = k, gap
+    if best_gap >= min_contrast:
+        log.info("strobe period %d (gap %.3f), D=%s", best_k, best_gap, D)
+        return best_k, float(min(1.0, best_gap))
+    conf = float(np.clip(1.0 - D[0] / (2.0 * var), 0.0, 1.0))
+    log.info("strobe period 1 (best k>=2 gap %.3f), D=%s", best_gap, D)
+    return 1, conf
+
+
+def cycle_average(frames, k: int) -> np.ndarray:
+    """Average k consecutive stroboscopic frames, running (contrast enhancement).
+
+    Parameters
+    ----------
+    frames : array_like, shape (cycles, M, N)
+        Stroboscopic frames.
+    k : int
+        Number of consecutive frames averaged (the period, e.g. 3 for spirals).
+
+    Returns
+    -------
+    numpy.ndarray of float64, shape (cycles - k + 1, M, N)
+        ``out[c] = mean(frames[c:c + k])``.
+    """
+    f = np.asarray(frames, dtype=np.float64)
+    if f.ndim != 3:
+        raise InputError(f"frames of shape {f.shape} are not allowed: (cycles, M, N)")
+    k = _int("k", k, 1)
+    if k > f.shape[0]:
+        raise bad_value("k", k, f"at most the number of frames ({f.shape[0]})")
+    cs = np.cumsum(f, axis=0)
+    out = cs[k - 1 :].copy()
+    out[1:] -= cs[:-k]
+    return out / k
+
+
+def strobe_frames(
+    source, frames_per_cycle: int = 1, phase_index: int = 0, *, max_cycles: int | None = None
+) -> np.ndarray:
+    """Frames at one fixed phase of every cycle: ``frames[phase_index::frames_per_cycle]``.
+
+    Parameters
+    ----------
+    source : path, array or FrameSource
+        The stack.
+    frames_per_cycle : int, default 1
+        Frames per drive cycle (1 if the stack is already stroboscopic).
+    phase_index : int, default 0
+        Which frame of each cycle (0 <= phase_index < frames_per_cycle).
+    max_cycles : int, optional
+        Use at most this many cycles.
+
+    Returns
+    -------
+    numpy.ndarray, shape (cycles, M, N)
+        The stroboscopic frames (read one at a time).
+    """
+    src = open_frames(source)
+    fpc = _int("frames_per_cycle", frames_per_cycle, 1)
+    phase = _int("phase_index", phase_index, 0)
+    if phase >= fpc:
+        raise bad_value("phase_index", phase_index, f"0 .. {fpc - 1} (frames_per_cycle - 1)")
+    idx = list(range(phase, len(src), fpc))
+    if max_cycles is not None:
+        idx = idx[: _int("max_cycles", max_cycles, 1)]
+    if not idx:
+        raise InputError(
+            f"stack {src.name!r} has {len(src)} frames: none at phase_index="
+            f"{phase} with frames_per_cycle={fpc}"
+        )
+    out = np.empty((len(idx), *src.frame_shape), dtype=src.dtype)
+    for k, i in enumerate(idx):
+        out[k] = src.frame(i)
+    return out
