@@ -314,7 +314,7 @@ def plot_stability(diagram: StabilityDiagram, ax=None, *, title: str | None = No
     if ax is None:
         from matplotlib.figure import Figure
 
-        fig = Figure(figsize=(7, 5), layout="constrained")
+        fig = Figure(figsize=(8, 5), layout="constrained")
         ax = fig.add_subplot()
     freqs = diagram.frequencies
     width = 0.02 * (float(freqs.max()) if freqs.size else 1.0)
@@ -341,7 +341,7 @@ def plot_stability(diagram: StabilityDiagram, ax=None, *, title: str | None = No
             edgecolor=color,
             label=state.replace("_", " "),
         )
-        k = int(np.argmax(r["high"] - r["low"]))
+        k = r["f"].size // 2
         labels.append(
             ax.text(
                 r["f"][k],
@@ -380,5 +380,5 @@ def plot_stability(diagram: StabilityDiagram, ax=None, *, title: str | None = No
     if title:
         ax.set_title(title)
     if regions:
-        ax.legend(loc="upper left", fontsize=8, framealpha=0.8)
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
     return {"ax": ax, "regions": regions, "errorbars": bars, "labels": labels}
