@@ -1,0 +1,269 @@
+"""Output files of a pattern run, each written atomically (temporary name, then rename).
+
+* PNG figures (matplotlib),
+* TIFF stacks of camera/strobe frames (tifffile, uint16, one page per cycle),
+* animated GIF or MP4 movies (imageio; MP4 through imageio-ffmpeg),
+* the complex field at save times as NetCDF (``.nc``, h5netcdf) or zarr (``.zarr``) with
+  ``units``/``long_name`` attrs and the full parameter set,
+* JSON summaries and CSV tip trajectories.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import math
+import os
+import shutil
+import tempfile
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import InputError
+
+__all__ = [
+    "atomic_path",
+    "write_tiff_stack",
+    "write_movie",
+    "write_fields",
+    "read_fields",
+    "write_json",
+    "write_tracks_csv",
+    "to_uint8",
+]
+
+
+@contextlib.contextmanager
+def atomic_path(final: str | os.PathLike, *, directory: bool = False) -> Iterator[Path]:
+    """Yield a temporary path next to ``final`` and rename it to ``final`` on success.
+
+    Parameters
+    ----------
+    final : str or os.PathLike
+        Output path; its folder must exist.
+    directory : bool
+        The output is a directory (zarr store): an existing one is replaced.
+
+    Yields
+    ------
+    pathlib.Path
+        Temporary path with the same suffix as ``final``.
+    """
+    final = Path(final)
+    folder = final.parent if str(final.parent) else Path(".")
+    if not folder.is_dir():
+        raise InputError(f"out={str(final)!r} is not allowed: the folder {str(folder)!r} does not exist")
+    if directory:
+        tmp = Path(tempfile.mkdtemp(prefix=f".{final.name}.", suffix=final.suffix, dir=folder))
+        shutil.rmtree(tmp)
+    else:
+        fd, name = tempfile.mkstemp(prefix=f".{final.name}.", suffix=final.suffix, dir=folder)
+        os.close(fd)
+        tmp = Path(name)
+    try:
+        yield tmp
+        if directory and final.exists():
+            shutil.rmtree(final)
+        os.replace(tmp, final)
+    except BaseException:
+        if tmp.is_dir():
+            shutil.rmtree(tmp, ignore_errors=True)
+        else:
+            with contextlib.suppress(FileNotFoundError):
+                tmp.unlink()
+        raise
+
+
+def to_uint8(frames: np.ndarray, lo: float | None = None, hi: float | None = None) -> np.ndarray:
+    """Scale float frames linearly to uint8 (``lo`` -> 0, ``hi`` -> 255; default min/max)."""
+    f = np.asarray(frames, dtype=np.float64)
+    lo = float(np.min(f)) if lo is None else lo
+    hi = float(np.max(f)) if hi is None else hi
+    scale = 255.0 / (hi - lo) if hi > lo else 0.0
+    return np.clip((f - lo) * scale, 0, 255).astype(np.uint8)
+
+
+def write_tiff_stack(path: str | os.PathLike, frames: np.ndarray, *, description: str = "") -> Path:
+    """Write frames (cycles, M, N) in [0, 1] as a uint16 multi-page TIFF.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        Output ``.tif`` file.
+    frames : numpy.ndarray
+        Float frames in [0, 1] (values outside are clipped).
+    description : str
+        Image description stored in the first page.
+
+    Returns
+    -------
+    pathlib.Path
+        The written file.
+    """
+    import tifffile
+
+    data = (np.clip(np.asarray(frames, dtype=np.float64), 0, 1) * 65535).astype(np.uint16)
+    with atomic_path(path) as tmp:
+        tifffile.imwrite(tmp, data, photometric="minisblack", description=description)
+    return Path(path)
+
+
+def write_movie(path: str | os.PathLike, frames: np.ndarray, *, fps: float = 10.0) -> Path:
+    """Write uint8 frames (m, M, N) or (m, M, N, 3) as an animated GIF or an MP4.
+
+    The format follows the suffix: ``.gif`` (imageio pillow plugin, looping) or ``.mp4``
+    (imageio-ffmpeg, H.264; frame sides are padded to a multiple of 16).
+
+    Returns
+    -------
+    pathlib.Path
+        The written file.
+    """
+    import imageio.v3 as iio
+
+    path = Path(path)
+    suffix = path.suffix.lower()
+    frames = np.asarray(frames, dtype=np.uint8)
+    if suffix == ".gif":
+        with atomic_path(path) as tmp:
+            iio.imwrite(tmp, frames, extension=".gif", duration=1000.0 / fps, loop=0)
+    elif suffix == ".mp4":
+        m, h, w = frames.shape[:3]
+        ph, pw = (-h) % 16, (-w) % 16
+        pad = [(0, 0), (0, ph), (0, pw)] + ([(0, 0)] if frames.ndim == 4 else [])
+        frames = np.pad(frames, pad)
+        if frames.ndim == 3:
+            frames = np.repeat(frames[..., None], 3, axis=3)
+        with atomic_path(path) as tmp:
+            iio.imwrite(tmp, frames, plugin="FFMPEG", extension=".mp4", fps=fps,
+                        codec="libx264", macro_block_size=16)
+    else:
+        raise InputError(f"movie={str(path)!r} is not allowed: use a .gif or .mp4 name")
+    return path
+
+
+def _dataset(times: np.ndarray, fields: np.ndarray, x: np.ndarray, y: np.ndarray,
+             attrs: dict[str, Any]):
+    import xarray as xr
+
+    ds = xr.Dataset(
+        {
+            "A_real": (("time", "y", "x"), np.real(fields).astype(np.float32)),
+            "A_imag": (("time", "y", "x"), np.imag(fields).astype(np.float32)),
+        },
+        coords={"time": times, "y": y, "x": x},
+    )
+    ds["A_real"].attrs.update(units="1", long_name="real part of the complex amplitude A")
+    ds["A_imag"].attrs.update(units="1", long_name="imaginary part of the complex amplitude A")
+    ds["time"].attrs.update(units="tau", long_name="slow time of the amplitude equation")
+    ds["x"].attrs.update(units="ell", long_name="x position (box centre at 0)")
+    ds["y"].attrs.update(units="ell", long_name="y position (box centre at 0)")
+    clean = {}
+    for key, v in attrs.items():
+        if isinstance(v, bool):
+            v = int(v)
+        if v is None or (isinstance(v, float) and not math.isfinite(v)):
+            v = "none"
+        clean[key] = v
+    ds.attrs.update(clean)
+    return ds
+
+
+def write_fields(
+    path: str | os.PathLike,
+    times: np.ndarray,
+    fields: np.ndarray,
+    x: np.ndarray,
+    y: np.ndarray,
+    attrs: dict[str, Any],
+) -> Path:
+    """Write the complex field at save times to NetCDF (``.nc``) or zarr (``.zarr``).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        Output name; the suffix selects the format.
+    times : numpy.ndarray
+        Save times (tau), shape (m,).
+    fields : numpy.ndarray
+        Complex fields (m, ny, nx); stored as float32 real and imaginary parts.
+    x, y : numpy.ndarray
+        Coordinates (ell).
+    attrs : dict
+        Global attributes (parameters, package version, units).
+
+    Returns
+    -------
+    pathlib.Path
+        The written file or store.
+    """
+    path = Path(path)
+    ds = _dataset(np.asarray(times, dtype=float), np.asarray(fields), x, y, attrs)
+    if path.suffix == ".nc":
+        with atomic_path(path) as tmp:
+            ds.to_netcdf(tmp, engine="h5netcdf")
+    elif path.suffix == ".zarr":
+        with atomic_path(path, directory=True) as tmp:
+            ds.to_zarr(tmp, mode="w")
+    else:
+        raise InputError(f"fields={str(path)!r} is not allowed: use a .nc or .zarr name")
+    return path
+
+
+def read_fields(path: str | os.PathLike):
+    """Read a field file written by :func:`write_fields`.
+
+    Returns
+    -------
+    times : numpy.ndarray
+        Save times (tau).
+    fields : numpy.ndarray
+        Complex fields (m, ny, nx).
+    attrs : dict
+        Global attributes.
+    """
+    import xarray as xr
+
+    path = Path(path)
+    if path.suffix == ".zarr":
+        ds = xr.open_zarr(path)
+    else:
+        ds = xr.open_dataset(path, engine="h5netcdf")
+    with ds:
+        a = ds["A_real"].values + 1j * ds["A_imag"].values
+        return ds["time"].values, a, dict(ds.attrs)
+
+
+def write_json(path: str | os.PathLike, obj: Any) -> Path:
+    """Write ``obj`` as indented JSON (NaN/inf become null)."""
+
+    def clean(x: Any) -> Any:
+        if isinstance(x, dict):
+            return {str(k): clean(v) for k, v in x.items()}
+        if isinstance(x, (list, tuple)):
+            return [clean(v) for v in x]
+        if isinstance(x, np.ndarray):
+            return clean(x.tolist())
+        if isinstance(x, np.generic):
+            return clean(x.item())
+        if isinstance(x, float) and not math.isfinite(x):
+            return None
+        return x
+
+    with atomic_path(path) as tmp:
+        tmp.write_text(json.dumps(clean(obj), indent=2) + "\n")
+    return Path(path)
+
+
+def write_tracks_csv(path: str | os.PathLike, tracks: list[dict[str, Any]]) -> Path:
+    """Write tip trajectories as CSV: ``track,charge,t,x,y`` (tau, ell)."""
+    lines = ["track,charge,t_tau,x_ell,y_ell"]
+    for i, tr in enumerate(tracks):
+        for t, x, y in zip(tr["t"], tr["x"], tr["y"]):
+            lines.append(f"{i},{tr['charge']},{t:.6g},{x:.6g},{y:.6g}")
+    with atomic_path(path) as tmp:
+        tmp.write_text("\n".join(lines) + "\n")
+    return Path(path)

@@ -1,0 +1,109 @@
+"""Link to the bouncing model: which k:1 medium does a drive point (f, Gamma) lock to?
+
+The attractor periodicity of the single-particle model (model.md section 4) is taken as k.
+No pattern forms when the layer never detaches (solid-like layer), when the point is chaotic
+or unresolved (no locked periodicity), or when k > 4 (no k:1 medium is implemented beyond
+the 4:1 one; higher resonances are weak and not observed in the experiments).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass
+from typing import Any
+
+from ..errors import bad_value
+
+__all__ = ["ModelLink", "k_from_model", "MAX_K"]
+
+log = logging.getLogger(__name__)
+
+MAX_K = 4
+
+
+@dataclass(frozen=True)
+class ModelLink:
+    """Outcome of asking the bouncing model for the locked periodicity.
+
+    Attributes
+    ----------
+    k : int or None
+        Resonance order to simulate; None when no pattern forms.
+    state : str
+        Model state (``no_detachment``, ``sticking``, ``periodic``, ``chaotic``).
+    reason : str
+        One sentence explaining the choice (why k, or why no pattern).
+    f : float
+        Drive frequency (Hz).
+    gamma : float
+        Dimensionless peak acceleration Gamma.
+    point : Any
+        The model's result object.
+    """
+
+    k: int | None
+    state: str
+    reason: str
+    f: float
+    gamma: float
+    point: Any = None
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-friendly summary of the link."""
+        pt = self.point
+        return {
+            "k": self.k,
+            "pattern": self.k is not None,
+            "state": self.state,
+            "reason": self.reason,
+            "f": self.f,
+            "gamma": self.gamma,
+            "stick_period": getattr(pt, "stick_period", None),
+            "attractor_period": getattr(pt, "attractor_period", None),
+            "lid_contact": getattr(pt, "lid_contact", None),
+            "lyapunov": getattr(pt, "lyapunov", None),
+        }
+
+
+def k_from_model(params: Any, f: float, gamma: float) -> ModelLink:
+    """Attractor periodicity of the bouncing model at (f, Gamma) as the k of the medium.
+
+    Parameters
+    ----------
+    params : wetgranular.Params
+        Parameters of the layer, liquid and container.
+    f : float
+        Drive frequency (Hz), > 0.
+    gamma : float
+        Peak acceleration Gamma (dimensionless), > 0.
+
+    Returns
+    -------
+    ModelLink
+        ``k`` in 1..4 or None with the reason.
+    """
+    for name, v in (("f", f), ("gamma", gamma)):
+        if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+            raise bad_value(name, v, "a number > 0")
+    from .. import periodicity  # lazy: the model is a separate capability
+
+    pt = periodicity(params, f, gamma)
+    state = str(pt.state)
+    k = getattr(pt, "attractor_period", None)
+    where = f"f={f:g} Hz, Gamma={gamma:g}"
+    if state == "no_detachment":
+        return ModelLink(None, state, f"no pattern at {where}: the layer never leaves the "
+                         "bottom (Gamma <= n + 1), it stays a solid-like layer", f, gamma, pt)
+    if state == "chaotic" or k is None:
+        return ModelLink(None, state, f"no pattern at {where}: the bouncing is chaotic or "
+                         "unresolved, so no periodicity k locks the medium", f, gamma, pt)
+    k = int(k)
+    if k > MAX_K:
+        return ModelLink(None, state, f"no pattern at {where}: the attractor period is {k}; "
+                         f"no k:1 medium is implemented for k > {MAX_K}", f, gamma, pt)
+    if k < 1:
+        return ModelLink(None, state, f"no pattern at {where}: attractor period {k}", f,
+                         gamma, pt)
+    return ModelLink(k, state, f"{where}: the layer locks to period {k} ({state}), so the "
+                     f"{k}:1 forced medium is simulated", f, gamma, pt)
