@@ -47,7 +47,7 @@ _LAZY = {
     "PointResult": ("model", "PointResult"),
     "Trajectory": ("model", "Trajectory"),
     "diagram": ("sweep", "diagram"),
-    "boundaries": ("diagram", "boundaries"),
+    "boundaries": ("regions", "boundaries"),
 }
 
 

@@ -47,6 +47,11 @@ def fail(message: str) -> None:
     raise InputError(message)
 
 
+_USAGE = getattr(_click_exc, "UsageError", ())
+_ABORT = getattr(_click_exc, "Abort", ())
+_EXIT = getattr(_click_exc, "Exit", ())
+
+
 def main(argv: list[str] | None = None) -> None:
     """Entry point: run the app, turning bad input into one line and exit code 2."""
     logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
@@ -55,18 +60,18 @@ def main(argv: list[str] | None = None) -> None:
     except InputError as exc:
         typer.echo(f"error: {exc}", err=True)
         sys.exit(2)
-    except _click_exc.UsageError as exc:
+    except _USAGE as exc:
         typer.echo(f"error: {exc.format_message()}", err=True)
         sys.exit(2)
-    except _click_exc.Abort:
-        typer.echo("error: aborted", err=True)
-        sys.exit(130)
-    except _click_exc.Exit as exc:
+    except _EXIT as exc:
         sys.exit(exc.exit_code)
     except FileNotFoundError as exc:
         typer.echo(f"error: file not found: {exc.filename}", err=True)
         sys.exit(2)
-    except KeyboardInterrupt:
+    except BrokenPipeError:
+        sys.stderr.close()
+        sys.exit(0)
+    except (KeyboardInterrupt, *((_ABORT,) if _ABORT else ())):
         typer.echo("error: interrupted", err=True)
         sys.exit(130)
     sys.exit(0)

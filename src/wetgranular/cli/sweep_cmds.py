@@ -1,3 +1,193 @@
-"""CLI commands (registered on the shared app)."""
+"""CLI commands of the periodicity diagrams: diagram, boundaries, collapse, calibrate, reproduce."""
 
-from ._common import app  # noqa: F401
+from __future__ import annotations
+
+import csv
+import io
+import logging
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+import typer
+
+from ..errors import InputError
+from ..params import Params
+from ._common import app, echo_json, param_command, parse_range
+
+log = logging.getLogger(__name__)
+
+DEFAULT_F = "20:120:0.5"
+DEFAULT_GAMMA = "0:30:0.05"
+
+
+def _check_out(out: Optional[Path], suffixes: tuple[str, ...], name: str = "out") -> None:
+    if out is None:
+        return
+    if out.suffix.lower() not in suffixes:
+        raise InputError(f"{name}={str(out)!r} is not allowed: use a path ending in "
+                         + " or ".join(suffixes))
+    folder = out.parent if str(out.parent) else Path(".")
+    if not folder.is_dir():
+        raise InputError(f"{name}={str(out)!r} is not allowed: folder {str(folder)!r} does "
+                         "not exist")
+
+
+def _save_plot(ds, boundaries, plot: Path) -> None:
+    import matplotlib.pyplot as plt
+
+    from ..plotting.diagram import plot_diagram
+    from ..plotting.style import save_figure
+
+    art = plot_diagram(ds, boundaries=boundaries)
+    p = ds.attrs.get("parameters", "")
+    art["ax"].set_title(_title(ds) if p else "")
+    save_figure(art["fig"], plot)
+    plt.close(art["fig"])
+
+
+def _title(ds) -> str:
+    import json
+
+    p = json.loads(ds.attrs["parameters"])
+    return (f"m = {p['mass'] * 1e3:.4g} g, H = {p['container_height'] * 1e3:.4g} mm, "
+            f"rupture: {p['rupture']}")
+
+
+@app.command("diagram")
+@param_command
+def diagram_cmd(
+    params: Params,
+    f: str = typer.Option(DEFAULT_F, "--f", help="Frequencies start:stop:step (Hz, stop "
+                          "inclusive) or one value."),
+    gamma: str = typer.Option(DEFAULT_GAMMA, "--gamma", help="Gamma values start:stop:step."),
+    out: Optional[Path] = typer.Option(None, "--out", help="Dataset file: .nc or .zarr."),
+    plot: Optional[Path] = typer.Option(None, "--plot", help="Figure: .png or .pdf."),
+    resume: bool = typer.Option(False, "--resume", help="Continue a killed sweep of --out."),
+    workers: Optional[int] = typer.Option(None, "--workers", help="Cores to use (default all)."),
+    scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler: "
+                                            "'local' or tcp://HOST:PORT."),
+    quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
+    force: bool = typer.Option(False, "--force", help="Allow grids above the memory cap."),
+) -> None:
+    """Periodicity diagram on an (f, Gamma) grid; optional dataset and figure."""
+    from ..regions import boundaries
+    from ..sweep import diagram
+
+    fa = parse_range("f", f, "Hz")
+    ga = parse_range("gamma", gamma)
+    _check_out(out, (".nc", ".zarr"))
+    _check_out(plot, (".png", ".pdf", ".svg"), "plot")
+    if workers is not None and workers < 1:
+        raise InputError(f"workers={workers!r} is not allowed: an integer >= 1")
+    if resume and out is None:
+        raise InputError("resume=True is not allowed: --resume needs --out")
+    ds = diagram(params, fa, ga, workers=workers, out=out, resume=resume,
+                 progress=None if not quiet else False, force=force, scheduler=scheduler)
+    counts = {name: int((ds["state"].values == i).sum()) for i, name in
+              enumerate(("no_detachment", "sticking", "periodic", "chaotic"))}
+    typer.echo(f"diagram {fa.size} x {ga.size} cells: " +
+               ", ".join(f"{k} {v}" for k, v in counts.items()))
+    if out is not None:
+        typer.echo(f"wrote {out}")
+    if plot is not None:
+        b = boundaries(ds, params=params)
+        _save_plot(ds, b, plot)
+        typer.echo(f"wrote {plot}")
+
+
+@app.command("boundaries")
+def boundaries_cmd(
+    dataset: Path = typer.Argument(..., help="Diagram file (.nc or .zarr) from `diagram`."),
+    json_out: bool = typer.Option(False, "--json", help="Print the regions as JSON."),
+    csv_out: bool = typer.Option(False, "--csv", help="Print the edges as CSV."),
+    tol: float = typer.Option(1e-3, "--tol", help="Bisection tolerance of edges in Gamma."),
+    min_width: float = typer.Option(0.5, "--min-width", help="Gamma coverage for the onset."),
+    min_cells: int = typer.Option(10, "--min-cells", help="Ignore smaller regions."),
+) -> None:
+    """Regions of equal periodicity and class, their refined edges and onsets."""
+    from ..regions import boundaries
+    from ..sweep import read_dataset
+
+    if json_out and csv_out:
+        raise InputError("json=True is not allowed together with --csv: choose one")
+    if min_cells < 1:
+        raise InputError(f"min_cells={min_cells!r} is not allowed: an integer >= 1")
+    ds = read_dataset(dataset)
+    b = boundaries(ds, tol=tol, min_width=min_width, min_cells=min_cells)
+    if json_out:
+        echo_json(b.to_list())
+        return
+    if csv_out:
+        buf = io.StringIO()
+        w = csv.writer(buf)
+        w.writerow(["region", "periodicity", "class", "sticking", "f_Hz", "gamma_low",
+                    "gamma_high"])
+        for i, r in enumerate(b.regions):
+            for e in r.edges:
+                w.writerow([i, r.periodicity, r.cls, int(r.sticking), f"{e.f:.10g}",
+                            f"{e.gamma_low:.10g}", f"{e.gamma_high:.10g}"])
+        typer.echo(buf.getvalue().rstrip("\n"))
+        return
+    typer.echo("periodicity class sticking  cells   f_min(Hz)  Gamma~_c")
+    for r in b.regions:
+        fm = "-" if r.f_min is None else f"{r.f_min:.4g}"
+        gc = "-" if r.gamma_tilde_c is None else f"{r.gamma_tilde_c:.4g}"
+        typer.echo(f"{r.periodicity:<11d} {r.cls:<5} {str(r.sticking):<9} {r.n_cells:<7d} "
+                   f"{fm:<10} {gc}")
+
+
+def _preset_list(text: str) -> list[str]:
+    from ..presets import preset_names
+
+    names = [s.strip() for s in text.split(",") if s.strip()]
+    if not names:
+        raise InputError(f"presets={text!r} is not allowed: a comma-separated list like A,B")
+    for n in names:
+        if n.upper() not in preset_names() and not n.endswith(".toml"):
+            raise InputError(f"presets={text!r} is not allowed: {n!r} is not one of "
+                             + ", ".join(preset_names()))
+    return names
+
+
+def compute_collapse(names: list[str], fa: np.ndarray, ga: np.ndarray, *, overrides: dict,
+                     progress: bool | None = None) -> dict:
+    """Diagram + boundaries for each preset name; returns label -> Boundaries."""
+    from ..presets import preset
+    from ..regions import boundaries
+    from ..sweep import diagram
+
+    results = {}
+    for name in names:
+        p = preset(name, **overrides)
+        ds = diagram(p, fa, ga, progress=progress)
+        results[name.upper() if len(name) == 1 else Path(name).stem] = boundaries(ds, params=p)
+    return results
+
+
+@app.command("collapse")
+def collapse_cmd(
+    presets: str = typer.Option("A,B,C,D", "--presets", help="Comma-separated preset names."),
+    f: str = typer.Option("20:120:1", "--f", help="Frequencies start:stop:step (Hz)."),
+    gamma: str = typer.Option("0:30:0.05", "--gamma", help="Gamma values start:stop:step."),
+    out: Path = typer.Option(Path("collapse.png"), "--out", help="Figure (.png/.pdf)."),
+    rupture: Optional[str] = typer.Option(None, "--rupture", help="willett|instant"),
+    quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
+) -> None:
+    """Class II boundaries of several parameter sets against f and against Gamma~."""
+    import matplotlib.pyplot as plt
+
+    from ..plotting.diagram import plot_collapse
+    from ..plotting.style import save_figure
+
+    names = _preset_list(presets)
+    fa = parse_range("f", f, "Hz")
+    ga = parse_range("gamma", gamma)
+    _check_out(out, (".png", ".pdf", ".svg"))
+    overrides = {} if rupture is None else {"rupture": rupture}
+    results = compute_collapse(names, fa, ga, overrides=overrides,
+                               progress=None if not quiet else False)
+    art = plot_collapse(results)
+    save_figure(art["fig"], out)
+    plt.close(art["fig"])
+    typer.echo(f"wrote {out}")

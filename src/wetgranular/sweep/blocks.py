@@ -7,7 +7,7 @@ import numpy as np
 from ..model import kernel_constants
 from ..params import Params
 
-__all__ = ["VARIABLES", "compute_block", "block_slices"]
+__all__ = ["VARIABLES", "compute_block", "compute_points", "block_slices"]
 
 #: Output variables of a sweep: name -> (dtype, fill, units, long_name)
 VARIABLES: dict[str, tuple[str, object, str, str]] = {
@@ -77,3 +77,16 @@ def compute_block(
         full[perm] = arr
         result[name] = full.reshape(shape).astype(VARIABLES[name][0], copy=False)
     return result
+
+
+def compute_points(params: Params, f: np.ndarray, gamma: np.ndarray) -> dict[str, np.ndarray]:
+    """Classify scattered points (flat arrays of equal length), in parallel."""
+    from ..core import classify_grid
+
+    f = np.ascontiguousarray(f, dtype=float).ravel()
+    gamma = np.ascontiguousarray(gamma, dtype=float).ravel()
+    k = kernel_constants(params, f)
+    out = classify_grid(gamma, k["n"], np.ascontiguousarray(k["L"]),
+                        np.ascontiguousarray(k["sc"]), np.ascontiguousarray(k["kappa"]),
+                        k["instant"], k["rtol"], k["cap"], k["rectol"])
+    return {name: arr.astype(VARIABLES[name][0], copy=False) for name, arr in zip(VARIABLES, out)}

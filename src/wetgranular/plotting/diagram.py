@@ -1,0 +1,208 @@
+"""Periodicity diagram, region boundaries against f, and the Gamma~ collapse."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.colors import to_rgb
+from matplotlib.patches import Patch
+
+from .style import COLUMN_WIDTH, use_style
+
+__all__ = ["plot_diagram", "plot_boundaries", "plot_collapse", "period_colour"]
+
+_PALETTE = [
+    "#4477AA", "#EE6677", "#228833", "#CCBB44", "#66CCEE", "#AA3377", "#EE8866",
+    "#44BB99", "#BBCC33", "#77AADD", "#FFAABB", "#99DDFF", "#AAAA00", "#DDDDDD",
+]
+_CHAOTIC = (0.12, 0.12, 0.12)
+_NODET = (1.0, 1.0, 1.0)
+
+
+def period_colour(k: int) -> tuple[float, float, float]:
+    """Discrete colour of periodicity ``k`` (cycled after 14)."""
+    return to_rgb(_PALETTE[(int(k) - 1) % len(_PALETTE)])
+
+
+def _rgb_image(ds, max_period: int) -> tuple[np.ndarray, list[int]]:
+    state = np.asarray(ds["state"].values)
+    per = np.asarray(ds["attractor_period"].values)
+    img = np.ones(state.shape + (3,))
+    img[state == 3] = _CHAOTIC
+    img[state == 0] = _NODET
+    present = sorted(int(k) for k in np.unique(per[per > 0]) if k <= max_period)
+    for k in present:
+        c = np.array(period_colour(k))
+        img[(per == k) & (state == 1)] = c
+        img[(per == k) & (state == 2)] = 0.45 * c + 0.55  # non-sticking: pale tint
+    img[(per > max_period) & (state != 3)] = (0.55, 0.55, 0.55)
+    return img, present
+
+
+def plot_diagram(ds, *, boundaries: Any = None, ax: Any = None, max_period: int = 12,
+                 analytic: bool = True) -> dict[str, Any]:
+    """Periodicity diagram in the (f, Gamma) plane.
+
+    Discrete colours per attractor periodicity: saturated for sticking orbits, pale for
+    non-sticking periodic orbits, dark for chaotic/unresolved points, white for no
+    detachment; grey for periodicities above ``max_period``.  The model's lid line (from
+    ``boundaries``) and the analytic lid line and class I band edges of model.md section 5 are
+    overlaid.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        Result of :func:`wetgranular.diagram`.
+    boundaries : Boundaries, optional
+        Result of :func:`wetgranular.boundaries`, for the model's lid line.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw in.
+    max_period : int
+        Highest periodicity with its own colour.
+    analytic : bool
+        Overlay the analytic lid line and class I band edges.
+
+    Returns
+    -------
+    dict
+        Artists: ``image``, ``legend``, lines; plus ``ax`` and ``fig``.
+    """
+    import json
+
+    from ..theory import class1_band_edge, lid_gamma
+
+    use_style()
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(COLUMN_WIDTH * 1.45, COLUMN_WIDTH * 1.1))
+    else:
+        fig = ax.figure
+    f = ds["f"].values
+    g = ds["gamma"].values
+    img, present = _rgb_image(ds, max_period)
+    df = (f[1] - f[0]) / 2 if f.size > 1 else 0.5
+    dg = (g[1] - g[0]) / 2 if g.size > 1 else 0.5
+    art: dict[str, Any] = {"ax": ax, "fig": fig}
+    art["image"] = ax.imshow(np.transpose(img, (1, 0, 2)), origin="lower", aspect="auto",
+                             interpolation="nearest",
+                             extent=(f[0] - df, f[-1] + df, g[0] - dg, g[-1] + dg))
+    derived = json.loads(ds.attrs.get("derived", "{}"))
+    n, L = derived.get("n"), derived.get("L")
+    handles = [Patch(color=period_colour(k), label=f"{k}") for k in present]
+    handles.append(Patch(facecolor=0.45 * np.array(period_colour(1)) + 0.55,
+                         edgecolor="0.5", label="pale: non-sticking"))
+    handles.append(Patch(color=_CHAOTIC, label="chaotic"))
+    if analytic and n is not None and L is not None:
+        ff = np.linspace(f[0], f[-1], 400)
+        art["lid_analytic"] = ax.plot(ff, lid_gamma(ff, L, n), "k--", lw=0.9,
+                                      label="lid line (analytic)")[0]
+        T = 1
+        while True:
+            edge = float(class1_band_edge(T, n))
+            if edge > g[-1]:
+                break
+            ax.axhline(edge, color="k", lw=0.5, ls=":", zorder=3)
+            T += 1
+        handles.append(plt.Line2D([], [], color="k", ls=":", lw=0.6,
+                                  label="class I edges (analytic)"))
+        handles.append(art["lid_analytic"])
+    if boundaries is not None:
+        from matplotlib import patheffects
+
+        stroke = [patheffects.Stroke(linewidth=2.2, foreground="k"), patheffects.Normal()]
+        art["lid_model"] = ax.plot(boundaries.lid_f, boundaries.lid_gamma_model, color="w",
+                                   lw=1.1, label="lid line (model)", path_effects=stroke)[0]
+        handles.append(art["lid_model"])
+    ax.set_xlim(f[0] - df, f[-1] + df)
+    ax.set_ylim(g[0] - dg, g[-1] + dg)
+    ax.set_xlabel("frequency $f$ (Hz)")
+    ax.set_ylabel(r"peak acceleration $\Gamma$")
+    art["legend"] = ax.legend(handles=handles, title="periodicity", loc="upper left",
+                              bbox_to_anchor=(1.01, 1.0), frameon=False, borderaxespad=0)
+    return art
+
+
+def _edge_lines(ax, region, x_of_f, colour, label, gmin=-np.inf, gmax=np.inf):
+    e = region.edges
+    fx = np.array([x_of_f(edge.f) for edge in e])
+    lo = np.array([edge.gamma_low for edge in e])
+    hi = np.array([edge.gamma_high for edge in e])
+    # an edge on the border of the grid is not a boundary of the region: leave it out
+    lo = np.where(lo <= gmin, np.nan, lo)
+    hi = np.where(hi >= gmax, np.nan, hi)
+    (l1,) = ax.plot(fx, lo, "-", color=colour, lw=1.0, label=label)
+    (l2,) = ax.plot(fx, hi, "-", color=colour, lw=1.0)
+    return l1, l2
+
+
+def plot_boundaries(results: dict[str, Any], *, periods: tuple[int, ...] = (2, 3),
+                    cls: str = "II", ax: Any = None, against: str = "f") -> dict[str, Any]:
+    """Class II region boundaries of several parameter sets, against f or Gamma~.
+
+    Parameters
+    ----------
+    results : dict
+        Label -> :class:`~wetgranular.regions.Boundaries` (one per parameter set).
+    periods : tuple of int
+        Periodicities to draw.
+    cls : {'I', 'II'}
+        Class of the regions drawn.
+    ax : matplotlib.axes.Axes, optional
+    against : {'f', 'gamma_tilde'}
+        Abscissa: frequency (Hz) or Gamma~ = f^2 (H-h)/g.
+
+    Returns
+    -------
+    dict
+        Artists per (label, period), plus ``ax`` and ``fig``.
+    """
+    use_style()
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(COLUMN_WIDTH, COLUMN_WIDTH * 0.85))
+    else:
+        fig = ax.figure
+    markers = ["-", "--", "-.", ":"]
+    art: dict[str, Any] = {"ax": ax, "fig": fig}
+    for s, (label, b) in enumerate(results.items()):
+        p = b.params
+
+        def x_of_f(fv, p=p):
+            return fv if against == "f" else float(p.gamma_tilde(fv))
+
+        for k in periods:
+            regs = b.select(periodicity=k, cls=cls)
+            if not regs:
+                continue
+            reg = max(regs, key=lambda r: r.n_cells)
+            l1, l2 = _edge_lines(ax, reg, x_of_f, period_colour(k), f"{label}: {k}",
+                                 b.gamma_min, b.gamma_max)
+            l1.set_linestyle(markers[s % 4])
+            l2.set_linestyle(markers[s % 4])
+            art[(label, k)] = (l1, l2)
+    if against == "f":
+        ax.set_xlabel("frequency $f$ (Hz)")
+    else:
+        ax.set_xlabel(r"$\tilde\Gamma = f^2 (H-h)/g$")
+    ax.set_ylabel(r"$\Gamma$")
+    ax.legend(frameon=False, ncol=2, title=f"set: class {cls} period")
+    return art
+
+
+def plot_collapse(results: dict[str, Any], *, periods: tuple[int, ...] = (2, 3),
+                  cls: str = "II") -> dict[str, Any]:
+    """Two panels: class II boundaries against f and against Gamma~ (the collapse)."""
+    use_style()
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(COLUMN_WIDTH * 2, COLUMN_WIDTH * 0.85),
+                                 sharey=True)
+    plot_boundaries(results, periods=periods, cls=cls, ax=a1, against="f")
+    plot_boundaries(results, periods=periods, cls=cls, ax=a2, against="gamma_tilde")
+    a2.set_ylabel("")
+    from ..theory import critical_gamma_tilde
+
+    for k in periods:
+        a2.axvline(float(critical_gamma_tilde(k + 1)), color=period_colour(k), lw=0.6,
+                   ls=":")
+    a1.set_title("against frequency")
+    a2.set_title(r"against $\tilde\Gamma$ (dotted: $\tilde\Gamma_c = T^2/8$)")
+    return {"fig": fig, "axes": (a1, a2)}

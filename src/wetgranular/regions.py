@@ -1,0 +1,278 @@
+"""What a periodicity diagram means: regions, their Gamma edges, onsets, the lid line.
+
+Definitions chosen here (documented in docs/diagram.md):
+
+* A **region** is a 4-connected set of grid cells with the same attractor periodicity, the
+  same class (I: no lid contact, II: lid contact) and the same stickiness (sticking orbits vs
+  non-sticking periodic orbits).  Regions smaller than ``min_cells`` cells are dropped
+  (isolated cells in the chaotic strips).
+* Its **edges** at a frequency are the lowest and highest Gamma of the region's cells in that
+  column, each refined by bisection on the model between the last cell inside and the
+  neighbouring cell outside, to ``tol`` in Gamma (vectorised over all edges at once).
+* The **onset** f_min of a region is the lowest frequency at which the region covers at least
+  ``min_width`` of Gamma (cells in the column times the grid step), and
+  Gamma~_c = f_min^2 (H - h) / g.
+* The **lid line** is, per frequency, the lowest Gamma at which the orbit touches the lid,
+  refined by bisection like the edges; it is reported next to the analytic estimate
+  sqrt(8 pi^2 f^2 (H-h)/g + (n+1)^2) of model.md section 5.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .errors import InputError, bad_value
+from .params import Params
+
+__all__ = ["Edge", "Region", "Boundaries", "boundaries", "params_from_dataset",
+           "refine_edges"]
+
+
+@dataclass(frozen=True)
+class Edge:
+    """Gamma range of a region at one frequency (refined edges)."""
+
+    f: float
+    gamma_low: float
+    gamma_high: float
+    cells: int = 0
+
+
+@dataclass
+class Region:
+    """A connected region of equal attractor periodicity, class and stickiness."""
+
+    periodicity: int
+    cls: str
+    sticking: bool
+    n_cells: int
+    f_min: float | None
+    gamma_tilde_c: float | None
+    edges: list[Edge] = field(default_factory=list)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON form used by ``wetgranular boundaries --json``."""
+        return {
+            "periodicity": int(self.periodicity),
+            "class": self.cls,
+            "sticking": bool(self.sticking),
+            "n_cells": int(self.n_cells),
+            "f_min": self.f_min,
+            "gamma_tilde_c": self.gamma_tilde_c,
+            "edges": [{"f": e.f, "gamma_low": e.gamma_low, "gamma_high": e.gamma_high}
+                      for e in self.edges],
+        }
+
+
+@dataclass
+class Boundaries:
+    """Regions of a diagram plus the model's and the analytic lid line."""
+
+    regions: list[Region]
+    lid_f: np.ndarray
+    lid_gamma_model: np.ndarray
+    lid_gamma_analytic: np.ndarray
+    params: Params
+    gamma_min: float = 0.0
+    gamma_max: float = math.inf
+
+    def to_list(self) -> list[dict[str, Any]]:
+        """Regions as JSON-ready dictionaries."""
+        return [r.to_dict() for r in self.regions]
+
+    def select(self, periodicity: int | None = None, cls: str | None = None,
+               sticking: bool | None = None) -> list[Region]:
+        """Regions matching the given periodicity / class / stickiness."""
+        out = []
+        for r in self.regions:
+            if periodicity is not None and r.periodicity != periodicity:
+                continue
+            if cls is not None and r.cls != cls:
+                continue
+            if sticking is not None and r.sticking != sticking:
+                continue
+            out.append(r)
+        return out
+
+
+def params_from_dataset(ds) -> Params:
+    """The parameter set stored in a diagram's attrs."""
+    try:
+        table = json.loads(ds.attrs["parameters"])
+    except (KeyError, ValueError):
+        raise InputError("dataset is not allowed: it carries no wetgranular parameters") from None
+    return Params.create(**{k: v for k, v in table.items() if v is not None})
+
+
+def _key(period: np.ndarray, lid: np.ndarray, state: np.ndarray) -> np.ndarray:
+    """Integer key per cell: 0 for no region, else period*4 + 2*lid + sticking."""
+    k = period.astype(np.int64) * 4 + 2 * lid.astype(np.int64) + (state == 1).astype(np.int64)
+    k[period <= 0] = 0
+    return k
+
+
+def _classify_key(params: Params, f: np.ndarray, g: np.ndarray) -> np.ndarray:
+    from .sweep.blocks import compute_points
+
+    out = compute_points(params, f, g)
+    return _key(out["attractor_period"], out["lid_contact"], out["state"])
+
+
+def refine_edges(params: Params, f: np.ndarray, inside: np.ndarray, outside: np.ndarray,
+                 predicate, tol: float) -> np.ndarray:
+    """Bisection of many edges at once.
+
+    Parameters
+    ----------
+    params : Params
+        Parameter set.
+    f : ndarray
+        Frequency of each edge (Hz).
+    inside, outside : ndarray
+        Gamma known inside / outside the set for each edge.
+    predicate : callable
+        ``predicate(f, gamma) -> bool array``: True where inside.
+    tol : float
+        Target width of the final bracket in Gamma.
+
+    Returns
+    -------
+    ndarray
+        Midpoints of the final brackets (within tol/2 of a transition).
+    """
+    a = np.asarray(inside, dtype=float).copy()
+    b = np.asarray(outside, dtype=float).copy()
+    if a.size == 0:
+        return a
+    width = float(np.max(np.abs(b - a)))
+    iters = max(0, int(math.ceil(math.log2(width / tol)))) if width > tol else 0
+    for _ in range(iters):
+        mid = 0.5 * (a + b)
+        ins = predicate(f, mid)
+        a = np.where(ins, mid, a)
+        b = np.where(ins, b, mid)
+    return 0.5 * (a + b)
+
+
+def boundaries(ds, *, params: Params | None = None, tol: float = 1e-3,
+               min_width: float = 0.5, min_cells: int = 4, refine: bool = True) -> Boundaries:
+    """Regions, refined edges, onsets and lid line of a periodicity diagram.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        Result of :func:`wetgranular.diagram` (or a file read by
+        :func:`wetgranular.sweep.read_dataset`).
+    params : Params, optional
+        Parameter set; by default the one stored in ``ds.attrs``.
+    tol : float
+        Bisection tolerance of the edges in Gamma (> 0).
+    min_width : float
+        Minimal Gamma coverage of a region at a frequency for its onset f_min (>= 0).
+    min_cells : int
+        Regions with fewer cells are ignored.
+    refine : bool
+        Refine the edges by bisection on the model (else grid edges).
+
+    Returns
+    -------
+    Boundaries
+    """
+    from scipy import ndimage
+
+    from .theory import lid_gamma
+
+    if not (tol > 0 and math.isfinite(tol)):
+        raise bad_value("tol", tol, "a number > 0")
+    if not (min_width >= 0 and math.isfinite(min_width)):
+        raise bad_value("min_width", min_width, "a number >= 0")
+    if params is None:
+        params = params_from_dataset(ds)
+    f = np.asarray(ds["f"].values, dtype=float)
+    g = np.asarray(ds["gamma"].values, dtype=float)
+    state = np.asarray(ds["state"].values)
+    period = np.asarray(ds["attractor_period"].values)
+    lid = np.asarray(ds["lid_contact"].values).astype(bool)
+    key = _key(period, lid, state)
+    step = float(np.median(np.diff(g))) if g.size > 1 else 0.0
+    regions: list[Region] = []
+    pending: list[tuple[Region, np.ndarray, np.ndarray, np.ndarray, int]] = []
+    edge_f, edge_in, edge_out, edge_key, edge_slot = [], [], [], [], []
+    for code in np.unique(key[key > 0]):
+        labels, nlab = ndimage.label(key == code)
+        if nlab == 0:
+            continue
+        sizes = ndimage.sum_labels(np.ones_like(labels), labels, index=np.arange(1, nlab + 1))
+        for lab in np.nonzero(sizes >= min_cells)[0] + 1:
+            mask = labels == lab
+            rows = np.nonzero(mask.any(axis=1))[0]
+            jlo = np.array([np.nonzero(mask[i])[0][0] for i in rows])
+            jhi = np.array([np.nonzero(mask[i])[0][-1] for i in rows])
+            cells = mask[rows].sum(axis=1)
+            reg = Region(periodicity=int(code // 4), cls="II" if (code // 2) % 2 else "I",
+                         sticking=bool(code % 2), n_cells=int(mask.sum()), f_min=None,
+                         gamma_tilde_c=None)
+            lo = g[jlo].astype(float)
+            hi = g[jhi].astype(float)
+            base = len(pending)
+            pending.append((reg, rows, lo, hi, int(code)))
+            if refine:
+                for t, i in enumerate(rows):
+                    if jlo[t] > 0:
+                        edge_f.append(f[i]); edge_in.append(g[jlo[t]])  # noqa: E702
+                        edge_out.append(g[jlo[t] - 1]); edge_key.append(code)  # noqa: E702
+                        edge_slot.append((base, t, 0))
+                    if jhi[t] < g.size - 1:
+                        edge_f.append(f[i]); edge_in.append(g[jhi[t]])  # noqa: E702
+                        edge_out.append(g[jhi[t] + 1]); edge_key.append(code)  # noqa: E702
+                        edge_slot.append((base, t, 1))
+            reg.edges = [Edge(float(f[i]), float(lo[t]), float(hi[t]), int(cells[t]))
+                         for t, i in enumerate(rows)]
+    if refine and edge_f:
+        ekey = np.array(edge_key)
+
+        def pred(fv, gv):
+            return _classify_key(params, fv, gv) == ekey
+
+        refined = refine_edges(params, np.array(edge_f), np.array(edge_in),
+                               np.array(edge_out), pred, tol)
+        for (base, t, side), value in zip(edge_slot, refined):
+            reg, rows, lo, hi, _ = pending[base]
+            if side == 0:
+                lo[t] = value
+            else:
+                hi[t] = value
+    for reg, rows, lo, hi, _ in pending:
+        reg.edges = [Edge(float(f[i]), float(lo[t]), float(hi[t]), e.cells)
+                     for t, (i, e) in enumerate(zip(rows, reg.edges))]
+        for e in reg.edges:
+            if e.cells * step >= min_width - 1e-12:
+                reg.f_min = e.f
+                reg.gamma_tilde_c = float(params.gamma_tilde(e.f))
+                break
+        regions.append(reg)
+    regions.sort(key=lambda r: (r.cls, r.periodicity, not r.sticking, -r.n_cells))
+    # lid line
+    lid_model = np.full(f.size, np.nan)
+    first = np.where(lid.any(axis=1), lid.argmax(axis=1), -1)
+    rows = np.nonzero(first > 0)[0]
+    lid_model[first == 0] = g[0]
+    lid_model[rows] = g[first[rows]]
+    if refine and rows.size:
+
+        def lid_pred(fv, gv):
+            from .sweep.blocks import compute_points
+
+            return compute_points(params, fv, gv)["lid_contact"].astype(bool)
+
+        lid_model[rows] = refine_edges(params, f[rows], g[first[rows]], g[first[rows] - 1],
+                                       lid_pred, tol)
+    analytic = np.asarray(lid_gamma(f, params.L, params.n), dtype=float)
+    return Boundaries(regions=regions, lid_f=f, lid_gamma_model=lid_model,
+                      lid_gamma_analytic=analytic, params=params, gamma_min=float(g[0]),
+                      gamma_max=float(g[-1]))
