@@ -171,7 +171,7 @@ class ArraySource(FrameSource):
         block = np.array(self._arr[start:stop])
         if block.dtype == bool:
             block = block.astype(np.uint8)
-        return to_gray(block)
+        return to_gray(block, 3)
 
 
 class NpySource(ArraySource):
@@ -316,7 +316,7 @@ class TiffSource(FrameSource):
                 f"(truncated or corrupt file?): {exc}"
             ) from None
         block = block.reshape((stop - start, *block.shape[-(3 if self._rgb else 2) :]))
-        return to_gray(block)
+        return to_gray(block, 3)
 
     def close(self) -> None:
         """Close the TIFF file."""

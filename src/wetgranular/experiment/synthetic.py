@@ -181,6 +181,38 @@ class SyntheticStack:
         """Boolean (M, N): where the layer is mobile during ``cycle``."""
         return self.labels == (cycle % self.period)
 
+    def map_mask(self, cycle: int, *, margin: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Planted mobile mask aligned with a mobility map of this stack (window centres).
+
+        Map pixel (i, j) covers frame pixels i..i+d, j..j+d, so its centre is at
+        (i + d // 2, j + d // 2).
+
+        Parameters
+        ----------
+        cycle : int
+            Drive cycle.
+        margin : int, optional
+            Pixels closer than this to a region edge are excluded from ``interior``
+            (default the bead diameter d).
+
+        Returns
+        -------
+        mask : numpy.ndarray of bool, shape (M - d, N - d)
+            Mobile during ``cycle``.
+        interior : numpy.ndarray of bool, shape (M - d, N - d)
+            Farther than ``margin`` from a region edge.
+        """
+        d = self.bead_px
+        M, N = self.labels.shape
+        full = self.mobile_mask(cycle)
+        k = self.bead_px if margin is None else int(margin)
+        st = np.ones((2 * k + 1, 2 * k + 1), bool)
+        inner = ndimage.binary_erosion(full, st, border_value=1) | ndimage.binary_erosion(
+            ~full, st, border_value=1
+        )
+        sl = (slice(d // 2, d // 2 + M - d), slice(d // 2, d // 2 + N - d))
+        return full[sl], inner[sl]
+
     def strobe(self, phase_index: int = 0) -> np.ndarray:
         """Frames at one fixed phase of every cycle."""
         return self.frames[phase_index :: self.frames_per_cycle]
