@@ -191,3 +191,19 @@ def collapse_cmd(
     save_figure(art["fig"], out)
     plt.close(art["fig"])
     typer.echo(f"wrote {out}")
+
+
+@app.command("reproduce")
+def reproduce_cmd(
+    out: Path = typer.Option(Path("reproduce"), "--out", help="Output folder."),
+    f_step: float = typer.Option(0.5, "--f-step", help="Frequency step (Hz)."),
+    gamma_step: float = typer.Option(0.05, "--gamma-step", help="Gamma step."),
+    quiet: bool = typer.Option(False, "--quiet", help="No progress bars."),
+) -> None:
+    """Every model figure of the original study plus report.md (model vs analytic)."""
+    from ..reproduce import reproduce
+
+    written = reproduce(out, f_step=f_step, gamma_step=gamma_step,
+                        progress=None if not quiet else False)
+    for name in sorted(written):
+        typer.echo(f"wrote {written[name]}")
