@@ -6,11 +6,12 @@ test that they agree.
 
 from __future__ import annotations
 
-from numba import njit, prange
+from numba import njit
 
 __all__ = ["nonlinear", "stage", "stage_c", "etdrk4_final", "etd2_update"]
 
-_JIT = dict(parallel=True, fastmath=True, cache=True, nogil=True)
+# serial on purpose: at 256^2 the threaded version measured 6x slower (thread start-up)
+_JIT = dict(fastmath=True, cache=True, nogil=True)
 
 
 @njit(**_JIT)
@@ -20,7 +21,7 @@ def nonlinear(a, out, w, cw, beta, gamma, k):  # pragma: no cover - compiled
     ``out = w (-(1 + i beta)|a|^2 a + gamma conj(a)^(k-1)) - cw a`` element-wise on flat arrays;
     ``w = 1 - chi`` (float) and ``cw = chi (mu + i nu + c)`` (complex).
     """
-    for i in prange(a.size):
+    for i in range(a.size):
         zr = a[i].real
         zi = a[i].imag
         r2 = zr * zr + zi * zi
@@ -44,27 +45,27 @@ def nonlinear(a, out, w, cw, beta, gamma, k):  # pragma: no cover - compiled
 @njit(**_JIT)
 def stage(out, e, v, q, nv):  # pragma: no cover - compiled
     """``out = e v + q nv`` element-wise."""
-    for i in prange(out.size):
+    for i in range(out.size):
         out[i] = e[i] * v[i] + q[i] * nv[i]
 
 
 @njit(**_JIT)
 def stage_c(out, e, a, q, nb, nv):  # pragma: no cover - compiled
     """``out = e a + q (2 nb - nv)`` element-wise."""
-    for i in prange(out.size):
+    for i in range(out.size):
         out[i] = e[i] * a[i] + q[i] * (2.0 * nb[i] - nv[i])
 
 
 @njit(**_JIT)
 def etdrk4_final(v, e, f1, f2, f3, nv, na, nb, nc):  # pragma: no cover - compiled
     """``v = e v + f1 nv + 2 f2 (na + nb) + f3 nc`` in place."""
-    for i in prange(v.size):
+    for i in range(v.size):
         v[i] = e[i] * v[i] + f1[i] * nv[i] + 2.0 * f2[i] * (na[i] + nb[i]) + f3[i] * nc[i]
 
 
 @njit(**_JIT)
 def etd2_update(v, e, g1, g2, nv, nprev):  # pragma: no cover - compiled
     """``v = e v + g1 nv + g2 (nv - nprev)`` in place; then ``nprev = nv``."""
-    for i in prange(v.size):
+    for i in range(v.size):
         v[i] = e[i] * v[i] + g1[i] * nv[i] + g2[i] * (nv[i] - nprev[i])
         nprev[i] = nv[i]

@@ -262,7 +262,8 @@ class PatternParams:
         k : int
             Resonance order (1..4).
         **overrides
-            Any field of :class:`PatternParams`.
+            Any field of :class:`PatternParams`; None means "keep the default" (use
+            ``radius="none"`` for the bare periodic box).
 
         Returns
         -------
@@ -277,6 +278,8 @@ class PatternParams:
             raise bad_value("k", k, "an integer in 1..4")
         values = dict(DEFAULTS[kk])
         values.update({key: v for key, v in overrides.items() if v is not None})
+        if isinstance(values.get("radius"), str) and values["radius"].lower() == "none":
+            values["radius"] = None  # the bare periodic box
         unknown = set(values) - {f.name for f in dataclasses.fields(cls)}
         if unknown:
             name = sorted(unknown)[0]

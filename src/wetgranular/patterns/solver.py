@@ -17,7 +17,7 @@ Stability is limited only by the explicit terms: ``dt * rate <= 2.5`` (etdrk4) o
 (etd2), ``rate`` being :attr:`PatternParams.explicit_rate`; larger steps are refused.
 
 FFTs use :mod:`scipy.fft` with ``workers`` threads; element-wise work runs in numba kernels
-(:mod:`wetgranular.patterns._kernels`) on all cores.
+(:mod:`wetgranular.patterns._kernels`, serial: faster than threads at these sizes).
 """
 
 from __future__ import annotations
