@@ -13,7 +13,7 @@ so it is integrated exactly by exponential time differencing; the nonlinear and 
   O(dt^2); 1 nonlinear evaluation (2 FFTs) per step.
 
 No dealiasing is applied: the fields are smooth on the grid (fronts span several points).
-Stability is limited only by the explicit terms: ``dt * rate <= 2.5`` (etdrk4) or ``0.9``
+Stability is limited only by the explicit terms: ``dt * rate <= 2.5`` (etdrk4) or ``1.0``
 (etd2), ``rate`` being :attr:`PatternParams.explicit_rate`; larger steps are refused.
 
 FFTs use :mod:`scipy.fft` with ``workers`` threads; element-wise work runs in numba kernels

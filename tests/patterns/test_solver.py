@@ -1,0 +1,140 @@
+import numpy as np
+import pytest
+
+from wetgranular.errors import InputError
+from wetgranular.patterns import PatternParams, Solver, uniform_states
+from wetgranular.patterns import _kernels as K
+from wetgranular.patterns.solver import nonlinear_numpy
+
+
+def real_2to1(**kw):
+    base = dict(k=2, mu=1.0, nu=0.0, alpha=0.0, beta=0.0, gamma=0.5, radius=None, box=80.0,
+                n=256, dt=0.25, t_end=50.0, noise=0.0)
+    base.update(kw)
+    return PatternParams(**base)
+
+
+def ising_pair(x, mu, gamma, x1=-20.0, x2=20.0, width=None):
+    """Exact Ising kink at x1 times an antikink at x2 (their overlap is ~exp(-40))."""
+    q = np.sqrt((mu + gamma) / 2) if width is None else 1 / width
+    return np.sqrt(mu + gamma) * np.tanh((x - x1) * q) * np.tanh((x2 - x) * q)
+
+
+def zero_crossing(x, u, near):
+    i = np.argmin(np.abs(x - near))
+    j = i - 5 + np.nonzero(np.diff(np.sign(u[i - 5 : i + 6])))[0][0]
+    return x[j] - u[j] * (x[j + 1] - x[j]) / (u[j + 1] - u[j])
+
+
+@pytest.mark.parametrize("k", [1, 2, 3, 4])
+def test_kernel_matches_numpy_twin(k):
+    p = PatternParams.default(k, n=16, box=20.0, radius=6.0, beta=0.7, nu=0.3)
+    s = Solver(p)
+    rng = np.random.default_rng(1)
+    a = rng.standard_normal((16, 16)) + 1j * rng.standard_normal((16, 16))
+    out = np.empty(a.size, complex)
+    K.nonlinear(a.ravel(), out, s._w, s._cw, p.beta, p.gamma, k)
+    np.testing.assert_allclose(out.reshape(a.shape), nonlinear_numpy(a, p, s.chi), rtol=1e-12,
+                               atol=1e-12)
+
+
+def test_exact_ising_front_of_real_2to1_is_stationary():
+    """sqrt(mu+gamma) tanh(x sqrt((mu+gamma)/2)) solves the real 2:1 equation and stays put."""
+    p = real_2to1()
+    x = (np.arange(p.n) + 0.5) * p.dx - p.box / 2
+    a0 = ising_pair(x, p.mu, p.gamma)
+    s = Solver(p, a0.astype(complex), dims=1)
+    s.run(50.0)
+    a = s.field
+    assert np.max(np.abs(a - a0)) < 1e-8
+    assert np.max(np.abs(a.imag)) < 1e-12
+    assert abs(zero_crossing(x, a.real, -20.0) + 20.0) < 1e-8
+
+
+def test_ising_front_reproduced_from_a_wrong_profile():
+    p = real_2to1(t_end=60.0)
+    x = (np.arange(p.n) + 0.5) * p.dx - p.box / 2
+    s = Solver(p, ising_pair(x, p.mu, p.gamma, width=2.5).astype(complex), dims=1)
+    s.run(60.0)
+    exact = ising_pair(x, p.mu, p.gamma)
+    assert np.max(np.abs(s.field.real - exact)) < 1e-6
+
+
+@pytest.mark.parametrize("k", [1, 2, 3, 4])
+def test_locked_states_at_phases_2pi_j_over_k(k):
+    p = PatternParams.default(k, nu=0.0, beta=0.0, alpha=0.7, gamma=0.5)
+    states = uniform_states(p)
+    assert len(states) == k
+    phases = np.mod(np.angle(states), 2 * np.pi)
+    np.testing.assert_allclose(phases, 2 * np.pi * np.arange(k) / k, atol=1e-6)
+    # the 2-D solver keeps each locked state, slightly perturbed, at its phase
+    q = PatternParams.default(k, nu=0.0, beta=0.0, alpha=0.7, gamma=0.5, n=16, box=16.0,
+                              radius="none", t_end=20.0)
+    rng = np.random.default_rng(0)
+    for st in states:
+        s = Solver(q, st * (1 + 0.05 * rng.standard_normal((16, 16))))
+        s.run(20.0)
+        np.testing.assert_allclose(s.field, st, atol=1e-6)
+
+
+def smooth_init(n, box, seed=3):
+    x = (np.arange(n) + 0.5) * box / n
+    xx, yy = np.meshgrid(x, x)
+    rng = np.random.default_rng(seed)
+    a = np.zeros((n, n), complex)
+    for kx in range(3):
+        for ky in range(3):
+            c = rng.standard_normal() + 1j * rng.standard_normal()
+            a += 0.3 * c * np.exp(2j * np.pi * (kx * xx + ky * yy) / box)
+    return a
+
+
+@pytest.mark.parametrize("scheme, order", [("etdrk4", 4), ("etd2", 2)])
+def test_time_step_convergence_order(scheme, order):
+    base = dict(k=3, mu=1.0, nu=0.5, alpha=0.5, beta=-0.3, gamma=0.8, radius=None, box=20.0,
+                n=32, t_end=4.0, scheme=scheme)
+    a0 = smooth_init(32, 20.0)
+
+    def run(dt, scheme=scheme):
+        s = Solver(PatternParams(**{**base, "scheme": scheme}, dt=dt), a0)
+        s.run(4.0)
+        return s.field
+
+    ref = run(0.002, "etdrk4")
+    dts = [0.05, 0.025, 0.0125] if scheme == "etdrk4" else [0.04, 0.02, 0.01]
+    errs = [np.max(np.abs(run(dt) - ref)) for dt in dts]
+    orders = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
+    # the observed order approaches the design order as dt -> 0
+    assert np.all(np.abs(orders - order) < 0.7), (errs, orders)
+    assert abs(orders[-1] - order) < 0.3, (errs, orders)
+
+
+def test_single_precision_agrees_with_double():
+    p = PatternParams.default(3, n=32, box=20.0, radius=6.0, t_end=5.0)
+    a = Solver(p)
+    a.run(5.0)
+    b = Solver(p.replace(precision="single"))
+    b.run(5.0)
+    assert b.field.dtype == np.complex64
+    assert np.max(np.abs(a.field - b.field)) < 1e-4
+
+
+def test_wall_keeps_the_amplitude_zero_outside():
+    p = PatternParams.default(2, n=64, box=40.0, radius=15.0, t_end=30.0)
+    s = Solver(p)
+    s.run(30.0)
+    a = np.abs(s.field)
+    x = (np.arange(64) + 0.5) * p.dx - p.box / 2
+    r = np.hypot(x[None, :], x[:, None])
+    # A decays like exp(-sqrt(c) d) beyond the wall: below 1e-3 six lengths out
+    assert a[r > p.radius + 6].max() < 1e-3
+    assert a[r > p.radius + 2].max() < 0.1
+    assert np.median(a[s.chi < 1e-3]) > 0.5
+
+
+def test_bad_initial_field():
+    p = PatternParams.default(2, n=16, box=16.0, radius="none", t_end=1.0)
+    with pytest.raises(InputError, match=r"^a0 shape="):
+        Solver(p, np.zeros((8, 8)))
+    with pytest.raises(InputError, match=r"^a0 "):
+        Solver(p, np.full((16, 16), np.nan))
