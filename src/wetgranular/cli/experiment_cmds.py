@@ -18,6 +18,7 @@ import numpy as np
 import typer
 
 from ..errors import InputError, bad_value
+from ..experiment._io import one_line
 from ._common import app, echo_json, fail, parse_float, parse_range
 
 
@@ -372,7 +373,7 @@ def _read_manifest(path: Path) -> tuple[list[str], np.ndarray]:
             )
         )
     except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"manifest={str(path)!r} cannot be read: {exc}") from None
+        raise InputError(f"manifest={str(path)!r} cannot be read: {one_line(exc)}") from None
     if not rows or not {"gamma", "path"} <= set(rows[0]):
         raise InputError(f"manifest={str(path)!r}: columns gamma,path are required")
     files, gammas = [], []
@@ -530,7 +531,7 @@ def synth(
             else:
                 import tifffile
 
-                tifffile.imwrite(tmp, s.frames)
+                tifffile.imwrite(tmp, s.frames, photometric="minisblack")
     elif kind == "accel":
         _check_outputs(("out", out, (".csv", ".npy")))
         freq = parse_float("f", f, "Hz")
@@ -567,7 +568,7 @@ def synth(
                 )
                 for i, s in enumerate(stacks):
                     names.append(f"stack_{i:03d}.tif")
-                    tifffile.imwrite(tmp / names[-1], s)
+                    tifffile.imwrite(tmp / names[-1], s, photometric="minisblack")
             with open(tmp / "manifest.csv", "w", newline="") as fh:
                 w = csv.writer(fh)
                 w.writerow(["gamma", "path"])

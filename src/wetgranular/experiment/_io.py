@@ -10,7 +10,7 @@ from pathlib import Path
 
 from ..errors import InputError
 
-__all__ = ["atomic_path"]
+__all__ = ["atomic_path", "one_line"]
 
 
 def _umask() -> int:
@@ -54,3 +54,10 @@ def atomic_path(final: str | os.PathLike) -> Iterator[Path]:
         with contextlib.suppress(FileNotFoundError):
             tmp_path.unlink()
         raise
+
+
+def one_line(exc: BaseException, limit: int = 200) -> str:
+    """First non-empty line of an exception's message, shortened to ``limit`` characters."""
+    text = str(exc).strip() or type(exc).__name__
+    line = next((x.strip() for x in text.splitlines() if x.strip()), text)
+    return line if len(line) <= limit else line[: limit - 3] + "..."

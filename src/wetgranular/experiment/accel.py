@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError, bad_value
+from ._io import one_line
 from .transitions import Transition, detect_jump
 
 __all__ = ["DriveFit", "load_trace", "fit_drive", "gas_transition", "G"]
@@ -128,7 +129,7 @@ def load_trace(path: str | os.PathLike, *, unit: str = "m/s^2") -> tuple[np.ndar
         try:
             arr = np.load(p, allow_pickle=False)
         except (OSError, ValueError, EOFError) as exc:
-            raise InputError(f"trace={str(p)!r} cannot be read as .npy: {exc}") from None
+            raise InputError(f"trace={str(p)!r} cannot be read as .npy: {one_line(exc)}") from None
         arr = np.asarray(arr, dtype=float) if arr.dtype.kind in "uif" else None
         if arr is None or arr.ndim != 2 or 2 not in arr.shape:
             raise InputError(
@@ -142,7 +143,7 @@ def load_trace(path: str | os.PathLike, *, unit: str = "m/s^2") -> tuple[np.ndar
         try:
             text = p.read_text(encoding="utf-8-sig")
         except (OSError, UnicodeDecodeError) as exc:
-            raise InputError(f"trace={str(p)!r} cannot be read: {exc}") from None
+            raise InputError(f"trace={str(p)!r} cannot be read: {one_line(exc)}") from None
         ts, as_ = [], []
         first = True
         for lineno, row in enumerate(csv.reader(text.splitlines()), start=1):

@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from ._io import one_line
 
 __all__ = [
     "FrameSource",
@@ -29,6 +30,7 @@ __all__ = [
     "VideoSource",
     "GeneratorSource",
     "open_frames",
+    "opened",
     "IMAGE_SUFFIXES",
     "VIDEO_SUFFIXES",
 ]
@@ -129,6 +131,10 @@ class FrameSource:
     def close(self) -> None:
         """Release the underlying file."""
 
+    def __del__(self) -> None:
+        with contextlib.suppress(Exception):
+            self.close()
+
     def __enter__(self) -> FrameSource:
         return self
 
@@ -182,7 +188,8 @@ class NpySource(ArraySource):
             arr = np.load(path, mmap_mode="r", allow_pickle=False)
         except (OSError, ValueError, EOFError) as exc:
             raise InputError(
-                f"stack={str(path)!r} cannot be read as .npy (truncated or corrupt?): {exc}"
+                f"stack={str(path)!r} cannot be read as .npy"
+                f" (truncated or corrupt?): {one_line(exc)}"
             ) from None
         super().__init__(arr, name=str(path))
 
@@ -236,6 +243,7 @@ class TiffSource(FrameSource):
         import tifffile
 
         self.name = str(path)
+        self._planar = False
         size = os.path.getsize(path)
         try:
             with _quiet():
@@ -248,14 +256,17 @@ class TiffSource(FrameSource):
                     s = series[0]
                     shape, dtype = tuple(s.shape), s.dtype
                     rgb = len(shape) >= 3 and shape[-1] in (3, 4) and s.axes[-1] == "S"
-                    core = 3 if rgb else 2
+                    planar = len(shape) >= 3 and shape[-3] in (3, 4) and s.axes[-3:] == "SYX"
+                    self._planar = planar
+                    core = 3 if (rgb or planar) else 2
                     if len(shape) < 2:
                         raise ValueError(f"series of shape {shape}")
-                    self.frame_shape = (int(shape[-core]), int(shape[-core + 1]))
+                    fs = shape[-2:] if planar else shape[-core : len(shape) - core + 2]
+                    self.frame_shape = (int(fs[0]), int(fs[1]))
                     self.n_frames = (
                         int(np.prod(shape[:-core], dtype=np.int64)) if len(shape) > core else 1
                     )
-                    self._rgb = rgb
+                    self._rgb = rgb or planar
                     end = s.dataoffset + s.nbytes if s.dataoffset else None
                     if end is not None and end > size:
                         raise ValueError(f"file is truncated: {size} bytes, the data needs {end}")
@@ -277,6 +288,7 @@ class TiffSource(FrameSource):
                         )
                     self._check_pages(pages, size)
                     self._pages = pages
+                    self._planar = False
                     shape = tuple(pages[0].shape)
                     self._rgb = len(shape) == 3 and shape[-1] in (3, 4)
                     self.frame_shape = (int(shape[0]), int(shape[1]))
@@ -288,7 +300,8 @@ class TiffSource(FrameSource):
         except Exception as exc:  # tifffile raises many types for corrupt files
             self.close()
             raise InputError(
-                f"stack={self.name!r} cannot be read as TIFF (truncated or corrupt?): {exc}"
+                f"stack={self.name!r} cannot be read as TIFF"
+                f" (truncated or corrupt?): {one_line(exc)}"
             ) from None
         self.dtype = np.dtype(np.float32) if self._rgb else np.dtype(dtype)
 
@@ -313,9 +326,11 @@ class TiffSource(FrameSource):
         except Exception as exc:
             raise InputError(
                 f"stack={self.name!r}: frames {start}:{stop} cannot be read "
-                f"(truncated or corrupt file?): {exc}"
+                f"(truncated or corrupt file?): {one_line(exc)}"
             ) from None
         block = block.reshape((stop - start, *block.shape[-(3 if self._rgb else 2) :]))
+        if self._planar:
+            block = np.moveaxis(block, 1, -1)
         return to_gray(block, 3)
 
     def close(self) -> None:
@@ -333,7 +348,7 @@ def _imread(path: Path) -> np.ndarray:
         return np.asarray(iio.imread(path))
     except Exception as exc:
         raise InputError(
-            f"image {str(path)!r} cannot be read (truncated or corrupt?): {exc}"
+            f"image {str(path)!r} cannot be read (truncated or corrupt?): {one_line(exc)}"
         ) from None
 
 
@@ -395,7 +410,8 @@ class VideoSource(FrameSource):
         except Exception as exc:
             self.close()
             raise InputError(
-                f"stack={self.name!r} cannot be read as video (truncated or corrupt?): {exc}"
+                f"stack={self.name!r} cannot be read as video"
+                f" (truncated or corrupt?): {one_line(exc)}"
             ) from None
         if self.n_frames < 1:
             self.close()
@@ -420,7 +436,7 @@ class VideoSource(FrameSource):
         except Exception as exc:
             raise InputError(
                 f"stack={self.name!r}: frame {i} cannot be read (truncated or "
-                f"corrupt video?): {exc}"
+                f"corrupt video?): {one_line(exc)}"
             ) from None
         return out
 
@@ -431,6 +447,17 @@ class VideoSource(FrameSource):
             with contextlib.suppress(Exception):
                 r.close()
             self._reader = None
+
+
+@contextlib.contextmanager
+def opened(source) -> Iterator[FrameSource]:
+    """Open ``source`` like :func:`open_frames`; close it afterwards if this opened it."""
+    src = open_frames(source)
+    try:
+        yield src
+    finally:
+        if src is not source:
+            src.close()
 
 
 def open_frames(source: str | os.PathLike | np.ndarray | FrameSource) -> FrameSource:

@@ -22,7 +22,7 @@ import numpy as np
 
 from ..errors import InputError, bad_value
 from . import _kernels
-from .images import FrameSource, open_frames
+from .images import FrameSource, opened
 
 __all__ = [
     "mobility_map",
@@ -244,7 +244,38 @@ def mobility_stack(
     InputError
         Bad ``bead_px``, ``dt``, ``frames_per_cycle`` or range; unreadable frames.
     """
-    src: FrameSource = open_frames(source)
+    with opened(source) as src:
+        return _stack(
+            src,
+            bead_px,
+            dt=dt,
+            frames_per_cycle=frames_per_cycle,
+            per_cycle=per_cycle,
+            normalized=normalized,
+            start=start,
+            stop=stop,
+            block=block,
+            out=out,
+            progress=progress,
+            workers=workers,
+        )
+
+
+def _stack(
+    src: FrameSource,
+    bead_px,
+    *,
+    dt,
+    frames_per_cycle,
+    per_cycle,
+    normalized,
+    start,
+    stop,
+    block,
+    out,
+    progress,
+    workers,
+) -> np.ndarray:
     d = check_bead_px(bead_px, src.frame_shape, int(bool(normalized)))
     if isinstance(dt, bool) or int(dt) != dt or dt < 1:
         raise bad_value("dt", dt, "a whole number of frames >= 1")

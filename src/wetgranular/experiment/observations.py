@@ -36,6 +36,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from ._io import one_line
 
 __all__ = [
     "STATES",
@@ -184,7 +185,7 @@ def load_observations(path: str | os.PathLike) -> Observations:
     except FileNotFoundError:
         raise InputError(f"observations={str(path)!r} is not allowed: no such file") from None
     except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"observations={str(path)!r} cannot be read: {exc}") from None
+        raise InputError(f"observations={str(path)!r} cannot be read: {one_line(exc)}") from None
     return parse_observations(text, source=str(path))
 
 

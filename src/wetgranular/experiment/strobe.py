@@ -18,7 +18,7 @@ import math
 import numpy as np
 
 from ..errors import InputError, bad_value
-from .images import FrameSource, open_frames
+from .images import FrameSource, opened
 
 __all__ = ["strobe_period", "lag_differences", "cycle_average", "strobe_frames", "coarse_grain"]
 
@@ -218,7 +218,11 @@ def strobe_frames(
     numpy.ndarray, shape (cycles, M, N)
         The stroboscopic frames (read one at a time).
     """
-    src = open_frames(source)
+    with opened(source) as src:
+        return _strobe_frames(src, frames_per_cycle, phase_index, max_cycles)
+
+
+def _strobe_frames(src: FrameSource, frames_per_cycle, phase_index, max_cycles) -> np.ndarray:
     fpc = _int("frames_per_cycle", frames_per_cycle, 1)
     phase = _int("phase_index", phase_index, 0)
     if phase >= fpc:

@@ -20,7 +20,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from ..errors import InputError, bad_value
-from .images import open_frames
+from .images import opened
 
 __all__ = ["Transition", "detect_jump", "melting_indicator", "melting_transition"]
 
@@ -155,7 +155,11 @@ def melting_indicator(stack, *, normalize: bool = True, block: int = 64) -> floa
     InputError
         Fewer than 2 frames, unreadable file.
     """
-    src = open_frames(stack)
+    with opened(stack) as src:
+        return _indicator(src, normalize, block)
+
+
+def _indicator(src, normalize: bool, block: int) -> float:
     if len(src) < 2:
         raise InputError(
             f"stack {src.name!r} has {len(src)} frame(s): the melting indicator needs at least 2"

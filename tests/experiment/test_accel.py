@@ -1,0 +1,111 @@
+import numpy as np
+import pytest
+
+from wetgranular.errors import InputError
+from wetgranular.experiment import (
+    fit_drive,
+    gas_transition,
+    load_trace,
+    synthetic_accel_sweep,
+    synthetic_accel_trace,
+)
+from wetgranular.experiment.accel import G
+
+
+def test_fit_recovers_gamma_phase_noise_harmonics():
+    t, a = synthetic_accel_trace(60.0, 12.3, noise=0.05, harmonics=(0.03, 0.01), phase=0.4, rng=1)
+    fit = fit_drive(t, a, 60.0)
+    assert fit.gamma == pytest.approx(12.3, abs=5 * fit.gamma_err + 1e-3)
+    assert fit.phase == pytest.approx(0.4, abs=1e-3)
+    assert fit.noise == pytest.approx(0.05, rel=0.05)
+    assert fit.harmonics[1] == pytest.approx(0.03 * 12.3, rel=0.02)
+    assert fit.harmonics[2] == pytest.approx(0.01 * 12.3, rel=0.05)
+    assert fit.cycles == pytest.approx(30.0)
+    assert fit.sample_rate == pytest.approx(20000.0)
+
+
+def test_refine_frequency():
+    t, a = synthetic_accel_trace(60.3, 8.0, noise=0.02, rng=2)
+    rough = fit_drive(t, a, 60.0)
+    fine = fit_drive(t, a, 60.0, refine=True)
+    assert fine.f == pytest.approx(60.3, abs=1e-3)
+    assert fine.noise < rough.noise
+    assert fine.gamma == pytest.approx(8.0, abs=0.01)
+
+
+def test_harmonics_limited_by_nyquist():
+    t = np.arange(400) / 500.0  # 500 samples/s, f = 60: harmonics up to 4 below Nyquist
+    a = 3 * G * np.sin(2 * np.pi * 60 * t)
+    fit = fit_drive(t, a, 60.0, harmonics=10)
+    assert len(fit.harmonics) == 4
+    assert fit.gamma == pytest.approx(3.0, rel=1e-9)
+
+
+def test_too_short_and_too_slow():
+    t, a = synthetic_accel_trace(60.0, 5.0, duration=0.02)
+    with pytest.raises(InputError, match="too short for f=60 Hz"):
+        fit_drive(t, a, 60.0)
+    t = np.arange(100) / 100.0
+    with pytest.raises(InputError, match="sampled too slowly"):
+        fit_drive(t, np.sin(t), 60.0)
+    with pytest.raises(InputError, match="f=-1"):
+        fit_drive(t, np.sin(t), -1.0)
+
+
+def test_recovers_planted_gas_transition():
+    gammas = np.arange(10.0, 20.01, 0.5)
+    for gg, seed in ((15.2, 0), (12.1, 1), (18.7, 2)):
+        traces = synthetic_accel_sweep(60.0, gammas, gg, rng=seed)
+        fits, tr = gas_transition(traces, 60.0)
+        assert abs(tr.gamma - gg) <= tr.uncertainty
+        assert tr.significant and tr.ratio > 4
+        np.testing.assert_allclose([f.gamma for f in fits], gammas, atol=0.01)
+
+
+def test_load_csv_npy_units(tmp_path):
+    t, a = synthetic_accel_trace(50.0, 4.0, duration=0.2, rng=3)
+    p = tmp_path / "tr.csv"
+    p.write_text(
+        "# accelerometer\ntime_s,acc\n"
+        + "\n".join(f"{x:.9g},{y:.9g}" for x, y in zip(t, a, strict=True))
+    )
+    t2, a2 = load_trace(p)
+    np.testing.assert_allclose(a2, a, rtol=1e-8)
+    q = tmp_path / "tr_g.csv"
+    q.write_text("\n".join(f"{x:.9g},{y / G:.9g},extra" for x, y in zip(t, a, strict=True)))
+    np.testing.assert_allclose(load_trace(q, unit="g")[1], a, rtol=1e-7)
+    n = tmp_path / "tr.npy"
+    np.save(n, np.stack([t, a]))
+    np.testing.assert_allclose(load_trace(n)[0], t)
+    np.save(n, np.column_stack([t, a]))
+    np.testing.assert_allclose(load_trace(n)[1], a)
+
+
+@pytest.mark.parametrize(
+    "text, match",
+    [
+        ("t,a\n0,1\n0.1,x\n", "line 3"),
+        ("0,1\n0.1,2\n0.1,3\n0.2,4\n0.3,5\n", "time must increase"),
+        ("0,1\n0.1,2\n", "2 samples"),
+        ("0\n1\n", "two columns"),
+    ],
+)
+def test_load_errors(tmp_path, text, match):
+    p = tmp_path / "bad.csv"
+    p.write_text(text)
+    with pytest.raises(InputError, match=match):
+        load_trace(p)
+
+
+def test_load_missing_and_bad_npy(tmp_path):
+    with pytest.raises(InputError, match="no such file"):
+        load_trace(tmp_path / "none.csv")
+    p = tmp_path / "x.npy"
+    np.save(p, np.zeros((3, 3)))
+    with pytest.raises(InputError, match="shape"):
+        load_trace(p)
+    p.write_bytes(b"garbage")
+    with pytest.raises(InputError, match="cannot be read"):
+        load_trace(p)
+    with pytest.raises(InputError, match="unit="):
+        load_trace(p, unit="furlongs")

@@ -1,0 +1,131 @@
+import numpy as np
+import pytest
+
+from wetgranular.errors import InputError
+from wetgranular.experiment import (
+    cycle_average,
+    lag_differences,
+    strobe_frames,
+    strobe_period,
+    synthetic_stack,
+)
+
+
+@pytest.mark.parametrize("period", [1, 2, 3, 4])
+@pytest.mark.parametrize("dtype", ["uint8", "float32"])
+def test_recovers_planted_period(period, dtype):
+    s = synthetic_stack(
+        (64, 64), period=period, cycles=14, frames_per_cycle=4, dtype=dtype, rng=10 + period
+    )
+    for phase in (0, 3):
+        k, conf = strobe_period(s.strobe(phase))
+        assert k == period
+        assert conf > 0.5
+
+
+def _cgle_like(k, cycles, rng, noise=0.2, drift=0.0, n=80):
+    """Height field at a fixed phase: Re(A exp(2 pi i c / k)) with phase domains (issue 6)."""
+    y, x = np.mgrid[0:n, 0:n] / n
+    theta = np.arctan2(y - 0.5, x - 0.5)
+    r = np.hypot(y - 0.5, x - 0.5)
+    out = []
+    for c in range(cycles):
+        if k == 2:
+            phase = np.pi * (np.sin(2 * np.pi * 3 * (x + drift * c)) > 0)
+        else:
+            phase = (
+                2
+                * np.pi
+                / k
+                * np.floor(k * ((theta + 8 * r + drift * c) % (2 * np.pi)) / (2 * np.pi))
+            )
+        a = np.tanh(5 * np.abs(np.sin(k * (theta + 8 * r) / 2)) + 0.2)  # kinks: |A| dips
+        h = a * np.cos(phase + 2 * np.pi * c / k)
+        out.append(h + rng.normal(0, noise, size=h.shape))
+    return np.array(out)
+
+
+@pytest.mark.parametrize("k", [2, 3])
+def test_phase_locked_height_fields(k, rng):
+    frames = _cgle_like(k, 13, rng)
+    kk, conf = strobe_period(frames)
+    assert kk == k and conf > 0.5
+    # slow drift of the pattern (rotating spiral) keeps the period
+    kk, conf = strobe_period(_cgle_like(k, 13, rng, drift=0.01))
+    assert kk == k
+
+
+def test_alternating_exact_and_identical():
+    x = np.linspace(0, 6 * np.pi, 64)
+    p = np.sin(x)[:, None] * np.cos(x)[None, :]
+    assert strobe_period(np.array([p * (-1) ** c for c in range(12)])) == (2, 1.0)
+    assert strobe_period(np.array([p] * 8), max_period=4) == (1, 1.0)
+    assert strobe_period(np.zeros((8, 10, 10)), max_period=4) == (1, 1.0)
+
+
+def test_pure_noise_is_period_one_with_low_confidence(rng):
+    k, conf = strobe_period(rng.normal(size=(20, 64, 64)))
+    assert k == 1
+    assert conf < 0.2
+
+
+def test_static_pattern_with_noise(rng):
+    p = np.sin(np.linspace(0, 8 * np.pi, 96))[:, None] * np.ones(96)
+    frames = p + rng.normal(0, 0.3, size=(12, 96, 96))
+    k, conf = strobe_period(frames)
+    assert k == 1 and conf > 0.8
+
+
+def test_lag_differences_shape():
+    s = synthetic_stack((48, 48), period=2, cycles=10, frames_per_cycle=1, rng=0)
+    D = lag_differences(s.frames, 4)
+    assert D.shape == (4,)
+    assert D[1] < D[0] and D[3] < D[2]
+
+
+def test_cycle_average():
+    f = np.arange(5 * 2 * 3, dtype=float).reshape(5, 2, 3)
+    avg = cycle_average(f, 3)
+    assert avg.shape == (3, 2, 3)
+    np.testing.assert_allclose(avg[1], f[1:4].mean(axis=0))
+    np.testing.assert_allclose(cycle_average(f, 1), f)
+    # averaging the 3 phases of a period-3 domain pattern cancels the domains
+    x = np.linspace(0, 1, 30)
+    dom = np.floor(3 * x)[None, :] * np.ones((30, 1))
+    frames = np.array([np.cos(2 * np.pi * (dom + c) / 3) for c in range(6)])
+    np.testing.assert_allclose(cycle_average(frames, 3), 0.0, atol=1e-12)
+    with pytest.raises(InputError, match="k=7"):
+        cycle_average(f, 7)
+
+
+def test_strobe_frames_selection(stack3):
+    fr = strobe_frames(stack3.frames, 6, 2)
+    np.testing.assert_array_equal(fr, stack3.frames[2::6])
+    assert strobe_frames(stack3.frames, 6, 2, max_cycles=4).shape[0] == 4
+    with pytest.raises(InputError, match="phase_index=6"):
+        strobe_frames(stack3.frames, 6, 6)
+    with pytest.raises(InputError, match="frames_per_cycle=0"):
+        strobe_frames(stack3.frames, 0, 0)
+
+
+@pytest.mark.parametrize(
+    "frames, kw, match",
+    [
+        (np.zeros((5, 8, 8)), {"max_period": 6}, "too few"),
+        (np.zeros((8, 8)), {}, "shape"),
+        (np.zeros((8, 8, 8)), {"max_period": 0}, "max_period=0"),
+        (np.zeros((8, 8, 8)), {"max_period": 2.5}, "max_period=2.5"),
+        (np.zeros((8, 8, 8)), {"max_period": 3, "block": 9}, "block=9"),
+        (np.zeros((8, 8, 8)), {"max_period": 3, "min_contrast": 2}, "min_contrast"),
+    ],
+)
+def test_bad_input(frames, kw, match):
+    with pytest.raises(InputError, match=match):
+        strobe_period(frames, **kw)
+
+
+def test_nan_frames():
+    f = np.random.default_rng(0).normal(size=(8, 8, 8))
+    f[3, 2, 2] = np.nan
+    with pytest.raises(InputError, match="NaN"):
+        strobe_period(f, 3)
