@@ -223,7 +223,7 @@ class ModelOptions:
     gravity: float = _f("m/s^2", "gravitational acceleration g", low=0.0, default=9.81)
     cycle_cap: int = _int("cycle cap per point", 400, 2)
     rupture_rtol: float = _f("", "relative tolerance of the rupture integration", low=0.0,
-                             high=1e-3, default=1e-9)
+                             high=1e-3, default=1e-8)
     recurrence_tol: float = _f("rad", "phase tolerance of orbit recurrence", low=0.0,
                                high=0.1, default=1e-7)
 

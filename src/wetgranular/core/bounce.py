@@ -233,6 +233,7 @@ def classify(gam, n, L, sc, kappa, instant, rtol, cap, rectol):
     T0 = -1.0
     flown = False
     lid_excursion = False
+    T_lid_release = -1.0
     tcap = cap * TWO_PI
     while True:
         prev_mode = mode
@@ -249,6 +250,13 @@ def classify(gam, n, L, sc, kappa, instant, rtol, cap, rectol):
             elif prev_mode == STUCK:
                 per = int(round((T - T0) / TWO_PI))
                 return STICKING, per, per, lid_excursion, math.nan, (T - T0) / TWO_PI
+        elif ev == EV_RUPTURE_LID and prev_mode == STUCK:
+            # a release after sticking to the lid always happens at the same phase: the
+            # second such release closes a (superstable) periodic orbit exactly
+            if T_lid_release >= 0.0:
+                per = int(round((T - T_lid_release) / TWO_PI))
+                return PERIODIC, -1, per, True, math.nan, (T - T0) / TWO_PI
+            T_lid_release = T
         elif ev == EV_FLIGHT:
             flown = True
         elif ev == EV_FAIL_BOTTOM:

@@ -59,10 +59,13 @@ def rupture_acc(tau, s, sig, gam, n, kappa):
 
 
 @jit
-def dp_step(tau, s, u, h, sig, gam, n, kappa):
-    """One Dormand-Prince 5(4) step of (s, u) -> returns (s5, u5, err_s, err_u)."""
+def dp_step_fsal(tau, s, u, k1u, h, sig, gam, n, kappa):
+    """One Dormand-Prince 5(4) step given the acceleration ``k1u`` at the start.
+
+    Returns (s5, u5, err_s, err_u, acc_end); ``acc_end`` is the first stage of the next step
+    (first same as last).
+    """
     k1s = u
-    k1u = rupture_acc(tau, s, sig, gam, n, kappa)
     s2 = s + h * A21 * k1s
     u2 = u + h * A21 * k1u
     k2s = u2
@@ -89,6 +92,14 @@ def dp_step(tau, s, u, h, sig, gam, n, kappa):
     k7u = rupture_acc(tau + h, sn, sig, gam, n, kappa)
     es = h * (E1 * k1s + E3 * k3s + E4 * k4s + E5 * k5s + E6 * k6s + E7 * k7s)
     eu = h * (E1 * k1u + E3 * k3u + E4 * k4u + E5 * k5u + E6 * k6u + E7 * k7u)
+    return sn, un, es, eu, k7u
+
+
+@jit
+def dp_step(tau, s, u, h, sig, gam, n, kappa):
+    """One Dormand-Prince 5(4) step of (s, u) -> returns (s5, u5, err_s, err_u)."""
+    k1u = rupture_acc(tau, s, sig, gam, n, kappa)
+    sn, un, es, eu, _ = dp_step_fsal(tau, s, u, k1u, h, sig, gam, n, kappa)
     return sn, un, es, eu
 
 

@@ -17,7 +17,7 @@ from __future__ import annotations
 import math
 
 from ._jit import jit
-from .roots import RUPTURE_GAP, RUPTURE_RATE, brent, dp_step, feval
+from .roots import RUPTURE_GAP, RUPTURE_RATE, brent, dp_step, dp_step_fsal, feval, rupture_acc
 
 __all__ = ["rupture"]
 
@@ -84,8 +84,9 @@ def rupture(sig, tau0, gam, n, kappa, sc, rtol):
     uscale = math.sqrt(2.0 * sc * acc_scale)
     h = min(HMAX, 0.2 * math.sqrt(2.0 * sc / acc_scale))
     tend = tau0 + TMAX
+    acc = rupture_acc(tau, s, sig, gam, n, kappa)
     while tau < tend:
-        sn, un, es, eu = dp_step(tau, s, u, h, sig, gam, n, kappa)
+        sn, un, es, eu, acc_n = dp_step_fsal(tau, s, u, acc, h, sig, gam, n, kappa)
         err = max(abs(es) / (rtol * (sscale + abs(sn))), abs(eu) / (rtol * (uscale + abs(un))))
         if err > 1.0:
             h = h * max(0.2, 0.9 * err ** (-0.2))
@@ -115,6 +116,7 @@ def rupture(sig, tau0, gam, n, kappa, sc, rtol):
         tau += h
         s = sn
         u = un
+        acc = acc_n
         fac = 5.0 if err == 0.0 else min(5.0, 0.9 * err ** (-0.2))
         h = min(HMAX, h * fac)
     return -1, tau, s, u
