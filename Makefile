@@ -6,7 +6,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
 OUT ?= out
 
-.PHONY: run test lint bench clean
+.PHONY: run reproduce test lint bench clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -14,8 +14,18 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[test]'
 	touch $(STAMP)
 
+# The main job: derived parameters, one point, a trajectory figure and the periodicity
+# diagram of preset A (f 20-120 Hz, Gamma 0-30) with its figure, all into $(OUT)/.
 run: $(STAMP)
-	$(BIN)/wetgranular reproduce --out $(OUT)
+	mkdir -p $(OUT)
+	$(BIN)/wetgranular params --preset A
+	$(BIN)/wetgranular point --preset A --f 60 --gamma 20
+	$(BIN)/wetgranular trajectory --preset A --f 60 --gamma 20 --cycles 8 --out $(OUT)/trajectory_A.png
+	$(BIN)/wetgranular diagram --preset A --f 20:120:0.5 --gamma 0:30:0.05 --out $(OUT)/diagram_A.nc --plot $(OUT)/diagram_A.png
+	$(BIN)/wetgranular boundaries $(OUT)/diagram_A.nc
+
+reproduce: $(STAMP)
+	$(BIN)/wetgranular reproduce --out $(OUT)/reproduce
 
 test: $(STAMP)
 	$(BIN)/python -m pytest
