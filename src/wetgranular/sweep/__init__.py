@@ -162,6 +162,10 @@ def diagram(
         raise bad_value("workers", workers, "an integer >= 1")
     if block_cells < 1:
         raise bad_value("block_cells", block_cells, "an integer >= 1")
+    if scheduler is not None:  # a bad or unreachable scheduler fails before the store is touched
+        from .distributed import check_scheduler
+
+        check_scheduler(scheduler)
     rows = max(1, min(f.size, int(math.ceil(block_cells / gamma.size))))
     options = {"block_rows": rows}
     template = _template(params, f, gamma, rows, options)

@@ -1,0 +1,293 @@
+"""The Dask backend of diagram(): a real LocalCluster of worker processes on loopback.
+
+Results must be identical to the local (numba threads) backend, also after a worker process
+is SIGKILLed mid-sweep and after the client process is SIGKILLed and the sweep resumed; a
+scheduler address nobody answers gives a one-line InputError within the timeout (exit code 2
+from the CLI).
+"""
+
+import os
+import signal
+import socket
+import subprocess
+import sys
+import textwrap
+import time
+
+import numpy as np
+import pytest
+import xarray as xr
+
+import wetgranular as wg
+from wetgranular.errors import InputError
+from wetgranular.sweep import distributed as wgd
+from wetgranular.sweep import read_dataset
+
+distributed = pytest.importorskip("distributed")
+
+# a worker process killed on purpose makes distributed log and close comms abruptly
+pytestmark = [
+    pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning"),
+    pytest.mark.timeout(300),
+]
+
+F = np.arange(40.0, 80.001, 2.0)  # 21 frequencies (Hz)
+G = np.arange(6.0, 30.001, 0.5)  # 49 Gamma values
+BLOCK = 2 * G.size  # two frequencies per block: 11 blocks
+
+
+@pytest.fixture(scope="module")
+def params():
+    return wg.preset("A")
+
+
+@pytest.fixture(scope="module")
+def client():
+    with (
+        wgd.local_cluster(2) as cluster,
+        distributed.Client(cluster, set_as_default=False) as c,
+    ):
+        yield c
+
+
+@pytest.fixture(scope="module")
+def reference(params):
+    return wg.diagram(params, F, G, block_cells=BLOCK, progress=False)
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_params_pickle(params):
+    import pickle
+
+    assert pickle.loads(pickle.dumps(params)) == params
+
+
+def test_identical_to_local_backend(params, client, reference):
+    calls = []
+    ds = wg.diagram(
+        params,
+        F,
+        G,
+        block_cells=BLOCK,
+        scheduler=client,
+        progress=False,
+        callback=lambda done, total: calls.append((done, total)),
+    )
+    xr.testing.assert_identical(ds, reference)
+    # progress fed by completed tasks: one call per block, monotone, ending at the total
+    assert len(calls) == 11
+    assert [c[0] for c in calls] == sorted(c[0] for c in calls)
+    assert calls[-1] == (F.size * G.size, F.size * G.size)
+    assert client.status == "running"  # a client passed in is left open
+
+
+def test_run_blocks_stats(params, client):
+    from wetgranular.sweep.blocks import block_slices
+
+    slices = block_slices(F.size, 2)
+    got = {}
+    stats = wgd.run_blocks(client, params, F, G, slices, [0, 3, 5], got.__setitem__)
+    assert sorted(got) == [0, 3, 5]
+    assert got[3]["state"].shape == (2, G.size)
+    assert stats.tasks == 3 and stats.workers == 2
+    assert 0 < stats.compute_s and 0 < stats.wall_s
+    empty = wgd.run_blocks(client, params, F, G, slices, [], got.__setitem__)
+    assert empty.tasks == 0
+
+
+def test_local_scheduler_into_zarr_store(params, tmp_path):
+    ref = wg.diagram(params, F, G, block_cells=BLOCK, out=tmp_path / "ref.zarr", progress=False)
+    ds = wg.diagram(
+        params,
+        F,
+        G,
+        block_cells=BLOCK,
+        out=tmp_path / "dask.zarr",
+        scheduler="local",
+        workers=2,
+        progress=False,
+    )
+    xr.testing.assert_identical(ds, ref)
+    xr.testing.assert_identical(read_dataset(tmp_path / "dask.zarr"), ref)
+    assert not (tmp_path / ".dask.zarr.partial").exists()
+
+
+def test_worker_killed_mid_sweep(params):
+    f = np.arange(40.0, 80.001, 1.0)
+    g = np.arange(0.0, 30.001, 0.1)
+    ref = wg.diagram(params, f, g, block_cells=g.size, progress=False)
+    killed = {}
+    with (
+        wgd.local_cluster(2) as cluster,
+        distributed.Client(cluster, set_as_default=False) as c,
+    ):
+        pids = c.run(os.getpid)
+
+        def kill_one(done, total):
+            if killed:
+                return
+            busy = {w: keys for w, keys in c.processing().items() if keys}
+            assert busy, "no task in flight when the first block arrived"
+            victim = sorted(busy)[0]
+            killed.update(worker=victim, pid=pids[victim], keys=busy[victim])
+            os.kill(pids[victim], signal.SIGKILL)
+
+        ds = wg.diagram(
+            params, f, g, block_cells=g.size, scheduler=c, progress=False, callback=kill_one
+        )
+        assert killed["keys"]  # a task was running on the killed worker: it was recomputed
+        c.wait_for_workers(2, timeout=60)  # the nanny replaced the process
+        assert killed["pid"] not in c.run(os.getpid).values()
+    xr.testing.assert_identical(ds, ref)
+
+
+CLIENT_SCRIPT = textwrap.dedent(
+    """
+    import sys, time
+    import numpy as np
+    import wetgranular as wg
+
+    if __name__ == "__main__":
+        wg.diagram(wg.preset("A"), np.arange(40.0, 80.001, 1.0), np.arange(6.0, 30.001, 0.5),
+                   block_cells=49, out=sys.argv[1], scheduler=sys.argv[2], progress=False,
+                   callback=lambda done, total: time.sleep(0.05))
+    """
+)
+
+
+def test_client_killed_mid_sweep_then_resume(params, client, tmp_path):
+    f = np.arange(40.0, 80.001, 1.0)
+    nblocks = f.size
+    out = tmp_path / "x.zarr"
+    done_dir = tmp_path / ".x.zarr.partial" / "done"
+    proc = subprocess.Popen(
+        [sys.executable, "-c", CLIENT_SCRIPT, str(out), client.scheduler.address],
+        stderr=subprocess.PIPE,
+    )
+    try:
+        deadline = time.monotonic() + 90
+        while time.monotonic() < deadline and proc.poll() is None:
+            if done_dir.is_dir() and len(os.listdir(done_dir)) >= 3:
+                break
+            time.sleep(0.01)
+        assert proc.poll() is None, proc.stderr.read().decode()[-2000:]
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait(30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait(30)
+        proc.stderr.close()
+    n_done = len(os.listdir(done_dir))
+    assert 3 <= n_done < nblocks
+    assert not out.exists()
+
+    calls = []
+    ds = wg.diagram(
+        params,
+        f,
+        G,
+        block_cells=49,
+        out=out,
+        resume=True,
+        scheduler=client,
+        progress=False,
+        callback=lambda done, total: calls.append(done),
+    )
+    assert len(calls) == nblocks - n_done  # only the missing blocks were computed
+    ref = wg.diagram(params, f, G, block_cells=49, out=tmp_path / "ref.zarr", progress=False)
+    xr.testing.assert_identical(ds, ref)
+    xr.testing.assert_identical(read_dataset(out), ref)
+
+
+@pytest.mark.parametrize(
+    "value", ["foo", "tcp://127.0.0.1", "http://127.0.0.1:8786", "tcp://127.0.0.1:0", 42]
+)
+def test_malformed_scheduler(params, value, tmp_path):
+    t0 = time.perf_counter()
+    with pytest.raises(InputError, match=r"^scheduler=.* is not allowed: 'local', "):
+        wg.diagram(params, F, G, scheduler=value, out=tmp_path / "x.zarr")
+    assert time.perf_counter() - t0 < 1.0
+    assert os.listdir(tmp_path) == []
+
+
+def test_unreachable_scheduler_default_timeout(params, tmp_path):
+    address = f"tcp://127.0.0.1:{_free_port()}"
+    t0 = time.perf_counter()
+    with pytest.raises(InputError) as err:
+        wg.diagram(params, F, G, scheduler=address, out=tmp_path / "x.zarr")
+    elapsed = time.perf_counter() - t0
+    msg = str(err.value)
+    assert msg.startswith(f"scheduler={address!r} is not allowed: no Dask scheduler answered")
+    assert "\n" not in msg and "'local'" in msg
+    assert wgd.CONNECT_TIMEOUT <= elapsed < wgd.CONNECT_TIMEOUT + 3
+    assert os.listdir(tmp_path) == []  # nothing touched before the scheduler answered
+
+
+def test_unreachable_scheduler_connect_timeout_option(params):
+    from wetgranular.sweep.blocks import block_slices
+
+    address = f"tcp://127.0.0.1:{_free_port()}"
+    t0 = time.perf_counter()
+    with pytest.raises(InputError, match="within 1 s"):
+        wgd.run_blocks(
+            address,
+            params,
+            F,
+            G,
+            block_slices(F.size, 2),
+            [0],
+            lambda i, d: None,
+            connect_timeout=1.0,
+        )
+    assert time.perf_counter() - t0 < 3
+
+
+def _cli_has_scheduler_option() -> bool:
+    from wetgranular.cli import app
+
+    try:
+        import typer.main
+
+        cmd = typer.main.get_command(app)
+        diagram = cmd.commands.get("diagram")
+    except Exception:  # noqa: BLE001
+        return False
+    return diagram is not None and any(
+        "--scheduler" in getattr(p, "opts", ()) for p in diagram.params
+    )
+
+
+def test_cli_unreachable_scheduler_exit_code_2(monkeypatch, capsys):
+    if not _cli_has_scheduler_option():
+        pytest.skip("`wetgranular diagram --scheduler` is not registered yet")
+    from wetgranular.cli import main
+
+    monkeypatch.setattr(wgd, "CONNECT_TIMEOUT", 2.0)
+    address = f"tcp://127.0.0.1:{_free_port()}"
+    t0 = time.perf_counter()
+    with pytest.raises(SystemExit) as exc:
+        main(
+            [
+                "diagram",
+                "--preset",
+                "A",
+                "--f",
+                "40:50:5",
+                "--gamma",
+                "6:10:1",
+                "--scheduler",
+                address,
+                "--quiet",
+            ]
+        )
+    assert exc.value.code == 2
+    assert time.perf_counter() - t0 < 5
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1, err
+    assert "scheduler=" in err[0] and address in err[0]
