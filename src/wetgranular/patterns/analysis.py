@@ -227,14 +227,17 @@ def phase_singularities(
     a: np.ndarray,
     *,
     mask: np.ndarray | None = None,
-    max_jump: float = 0.8 * math.pi,
+    min_area: float = 0.05,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Phase singularities (spiral tips) from the winding of arg A around grid plaquettes.
 
     The phase differences along the four edges of each plaquette are wrapped into
-    (-pi, pi] and summed; a sum of +-2 pi marks a tip of charge +-1.  Plaquettes with an edge
-    jump above ``max_jump`` are ambiguous (an Ising kink, where A changes sign through zero,
-    gives jumps near pi whose wrap is decided by noise) and are not counted.
+    (-pi, pi] and summed; a sum of +-2 pi marks a tip of charge +-1.  A plaquette across an
+    Ising kink (A changes sign through zero while staying nearly real) has edge jumps near pi
+    whose wrap is decided by noise; such plaquettes are recognised because their four corner
+    values span almost no area in the complex plane, and are not counted: the polygon area of
+    the corner values must exceed ``min_area`` times the largest squared corner modulus
+    (a plaquette centred on a vortex gives about 2).
 
     Parameters
     ----------
@@ -243,8 +246,8 @@ def phase_singularities(
     mask : numpy.ndarray of bool, optional
         Points allowed as plaquette corners (all four must be in the mask); ``None`` treats
         the grid as periodic.
-    max_jump : float
-        Largest accepted edge phase jump (rad).
+    min_area : float
+        Smallest accepted normalised area of the corner polygon (dimensionless).
 
     Returns
     -------
@@ -253,19 +256,23 @@ def phase_singularities(
     charge : numpy.ndarray
         Integer array (m,) of winding numbers (+1 counter-clockwise in x-y).
     """
-    ph = np.angle(a)
-    p00 = ph
-    p10 = np.roll(ph, -1, axis=1)  # x + 1
-    p11 = np.roll(p10, -1, axis=0)  # x + 1, y + 1
-    p01 = np.roll(ph, -1, axis=0)  # y + 1
-    edges = [p10 - p00, p11 - p10, p01 - p11, p00 - p01]
-    wrapped = [np.angle(np.exp(1j * d)) for d in edges]
-    total = sum(wrapped)
-    ok = np.ones(ph.shape, dtype=bool)
-    for w in wrapped:
-        ok &= np.abs(w) <= max_jump
+    z00 = a
+    z10 = np.roll(a, -1, axis=1)  # x + 1
+    z11 = np.roll(z10, -1, axis=0)  # x + 1, y + 1
+    z01 = np.roll(a, -1, axis=0)  # y + 1
+    loop = [z00, z10, z11, z01]
+    total = np.zeros(a.shape)
+    area = np.zeros(a.shape)
+    for i in range(4):
+        za, zb = loop[i], loop[(i + 1) % 4]
+        total += np.angle(zb * np.conj(za))  # wrapped phase difference
+        area += np.imag(np.conj(za) * zb)
+    area = 0.5 * np.abs(area)
+    big = np.maximum.reduce([np.abs(z) ** 2 for z in loop])
+    ok = area > min_area * np.maximum(big, 1e-300)
     if mask is not None:
-        m = mask & np.roll(mask, -1, 1) & np.roll(mask, -1, 0) & np.roll(np.roll(mask, -1, 0), -1, 1)
+        m = mask & np.roll(mask, -1, 1) & np.roll(mask, -1, 0)
+        m &= np.roll(np.roll(mask, -1, 0), -1, 1)
         m[-1, :] = False
         m[:, -1] = False
         ok &= m

@@ -207,7 +207,7 @@ def write_fields(
             ds.to_netcdf(tmp, engine="h5netcdf")
     elif path.suffix == ".zarr":
         with atomic_path(path, directory=True) as tmp:
-            ds.to_zarr(tmp, mode="w")
+            ds.to_zarr(tmp, mode="w", consolidated=False)
     else:
         raise InputError(f"fields={str(path)!r} is not allowed: use a .nc or .zarr name")
     return path
@@ -229,7 +229,7 @@ def read_fields(path: str | os.PathLike):
 
     path = Path(path)
     if path.suffix == ".zarr":
-        ds = xr.open_zarr(path)
+        ds = xr.open_zarr(path, consolidated=False)
     else:
         ds = xr.open_dataset(path, engine="h5netcdf")
     with ds:

@@ -1,0 +1,77 @@
+"""Moving 3:1 fronts and rotating three-armed spirals, under grid refinement."""
+
+import numpy as np
+import pytest
+
+from wetgranular.patterns import (
+    PatternAnalyzer,
+    PatternParams,
+    Solver,
+    label_domains,
+    uniform_states,
+)
+from wetgranular.patterns.analysis import _bilinear
+
+
+def front_speed_3to1(n, box=120.0, t=(10.0, 30.0)):
+    """Speed of a 1-D front between locked states 0 and 1 of the default 3:1 medium.
+
+    A domain of state 1 in state 0; its width W = int v dx (v = 0 in state 0, 1 in state 1,
+    a spectrally accurate measure) grows at twice the front speed.
+    """
+    p = PatternParams.default(3, radius="none", box=box, n=n, t_end=t[1], noise=0.0, dt=0.1)
+    ea, eb = uniform_states(p)[:2]
+    x = (np.arange(n) + 0.5) * p.dx - box / 2
+    s = Solver(p, ea + (eb - ea) * 0.5 * (np.tanh(x + 25) - np.tanh(x - 25)), dims=1)
+    widths = []
+    for tt in t:
+        s.run(tt)
+        v = np.real((s.field - ea) * np.conj(eb - ea)) / abs(eb - ea) ** 2
+        widths.append(np.sum(v) * p.dx)
+    lab = label_domains(s.field, 3)
+    assert set(np.unique(lab[np.abs(x) < 30])) == {1}  # the front did not split
+    return (widths[1] - widths[0]) / (t[1] - t[0]) / 2
+
+
+def test_3to1_front_moves_with_a_speed_converging_under_refinement():
+    ns = [96, 128, 192, 256]
+    speeds = np.array([front_speed_3to1(n) for n in ns])
+    assert np.all(np.abs(speeds) > 0.3)  # the chiral 3:1 front propagates
+    errors = np.abs(speeds[:-1] - speeds[-1])
+    assert np.all(np.diff(errors) < 0)  # monotone convergence
+    assert errors[-1] < 1e-4 * abs(speeds[-1])
+
+
+def spiral_run(n):
+    p = PatternParams.default(3, radius=16.0, box=40.0, n=n, t_end=120.0)
+    s = Solver(p)  # seeded: one phase singularity at the centre (init="vortex") + noise
+    an = PatternAnalyzer(p)
+    s.run(p.t_end, every=int(round(0.5 / p.dt)), callback=lambda sv: an.update(sv.t, sv.field))
+    return p, s.field, an
+
+
+def arms_around(p, a, x0, y0, r=8.0):
+    theta = 2 * np.pi * np.arange(256) / 256
+    x = (np.arange(p.n) + 0.5) * p.dx - p.box / 2
+    fx = (x0 + r * np.cos(theta) - x[0]) / p.dx
+    fy = (y0 + r * np.sin(theta) - x[0]) / p.dx
+    lab = label_domains(_bilinear(a, fx, fy), 3)
+    return int(np.count_nonzero(lab != np.roll(lab, 1))), set(lab.tolist())
+
+
+@pytest.mark.slow
+def test_three_armed_spiral_forms_and_its_rotation_converges():
+    freqs = []
+    for n in (48, 64, 96):
+        p, a, an = spiral_run(n)
+        summary = an.summary()
+        assert summary["n_tips"] == 1
+        tr = [t for t in an.tracker.trajectories() if t["alive"]][0]
+        n_changes, states = arms_around(p, a, tr["x"][-1], tr["y"][-1])
+        assert n_changes == 3 and states == {0, 1, 2}  # three arms, three phases
+        assert abs(summary["mean_front_speed"]) > 0.1
+        freqs.append(summary["rotation_frequency"])
+    freqs = np.array(freqs)
+    assert np.all(np.abs(freqs) > 1e-3)  # it rotates
+    assert abs(freqs[1] - freqs[0]) > abs(freqs[2] - freqs[1])
+    assert abs(freqs[2] - freqs[1]) < 1e-3 * abs(freqs[2])
