@@ -104,6 +104,84 @@ def stability(
             typer.echo(f"wrote {out}")
 
 
+# ---------------------------------------------------------------------------------- compare
+PRESET_OPT = typer.Option(None, "--preset", help="Parameter set (A-D or TOML); repeatable.")
+
+
+@app.command()
+def compare(
+    observations: str = typer.Argument(..., help="Observation CSV (docs/experiment.md)."),
+    preset: list[str] = PRESET_OPT,
+    presets: str | None = typer.Option(None, "--presets", help="Comma-separated sets."),
+    experiment_preset: str | None = typer.Option(
+        None,
+        "--experiment-preset",
+        help="Parameter set of the experiment (rows without a preset column; default: first).",
+    ),
+    gamma: str = typer.Option("5:40:0.5", "--gamma", help="Model Gamma grid start:stop:step."),
+    gamma_tilde: str = typer.Option(
+        "0.3:5:0.2", "--gamma-tilde", help="Model Gamma~ grid start:stop:step."
+    ),
+    refine: bool = typer.Option(
+        True, "--refine/--no-refine", help="Refine model edges by bisection."
+    ),
+    out: str | None = typer.Option(None, "--out", help="Figure (.png/.pdf/.svg)."),
+    json_out: bool = typer.Option(False, "--json", help="Print the comparison as JSON."),
+) -> None:
+    """Pattern onsets against the model's class II period-2 and period-3 boundaries.
+
+    Standing waves (k=2) and spirals (k=3) are drawn with the model regions in the
+    Gamma - Gamma~ plane for every parameter set given.
+    """
+    from ..experiment import load_observations
+    from ..experiment.compare import compare as run_compare
+    from ..experiment.compare import plot_compare
+
+    _check_outputs(("out", out, FIG))
+    names = list(preset or [])
+    if presets:
+        names += [x.strip() for x in presets.split(",") if x.strip()]
+    if not names:
+        names = ["A"]
+    g = parse_range("gamma", gamma)
+    gt = parse_range("gamma_tilde", gamma_tilde)
+    if g.size < 2:
+        fail(f"gamma={gamma!r} is not allowed: a grid start:stop:step of at least 2 values")
+    if gt.size < 2 or gt[0] <= 0:
+        fail(
+            f"gamma_tilde={gamma_tilde!r} is not allowed: a grid start:stop:step of at "
+            "least 2 values > 0"
+        )
+    obs = load_observations(observations)
+    comp = run_compare(
+        obs, names, experiment_preset=experiment_preset, gamma=g, gamma_tilde=gt, refine=refine
+    )
+    if out:
+        res = plot_compare(comp, title="experiment vs model (class II)")
+        _save_figure(res["ax"].figure, out)
+    if json_out:
+        echo_json(comp.to_dict())
+        return
+    for m in comp.model:
+        gc = "-" if m.gamma_tilde_c is None else f"{m.gamma_tilde_c:.2f}"
+        typer.echo(
+            f"model {m.preset}: class II period {m.periodicity} from Gamma~ = {gc}, "
+            f"lower edge Gamma {m.gamma_low.min():.1f} .. {m.gamma_low.max():.1f}"
+        )
+    for o in comp.onsets:
+        dev = (
+            ""
+            if not np.isfinite(o.model_low)
+            else (f"  model class II low {o.model_low:.2f} (diff {o.deviation:+.2f})")
+        )
+        typer.echo(
+            f"{o.preset} {o.state:15s} f={o.f:g} Hz Gamma~={o.gamma_tilde:.2f}: onset "
+            f"{o.onset:.2f} +- {o.onset_err:.2f}{dev}"
+        )
+    if out:
+        typer.echo(f"wrote {out}")
+
+
 # ---------------------------------------------------------------------------------- mobility
 @app.command()
 def mobility(

@@ -1,0 +1,396 @@
+"""Model against experiment: pattern onsets against the model's class II regions.
+
+Standing waves lock at period 2 and spirals at period 3 (model.md sections 6 and 7), so their
+observed Gamma ranges are compared with the model's class II (lid-touching) period-2 and
+period-3 regions.  Both are drawn in the Gamma - Gamma~ plane, Gamma~ = f^2 (H - h) / g, where
+the class II boundaries of different parameter sets collapse (model.md section 5).
+
+The model side is a coarse periodicity diagram per parameter set
+(:func:`wetgranular.diagram` on a grid uniform in Gamma~) and its regions
+(:func:`wetgranular.boundaries`, edges refined by bisection).  The experimental Gamma~ of an
+observation uses the parameter set of the experiment: the ``preset`` column of the CSV if
+present, else ``experiment_preset`` (by default the first parameter set compared).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import InputError, bad_value
+from .observations import Observations
+from .stability import STATE_COLORS, stability_diagram
+
+__all__ = [
+    "PATTERN_PERIODS",
+    "ModelBoundary",
+    "ExperimentOnset",
+    "Comparison",
+    "model_class2_boundaries",
+    "compare",
+    "plot_compare",
+]
+
+log = logging.getLogger(__name__)
+
+#: Periodicity locked by each pattern state.
+PATTERN_PERIODS = {"standing_waves": 2, "spirals": 3}
+
+
+def _load_params(name):
+    import wetgranular as wg
+    from wetgranular.params import Params
+
+    if isinstance(name, Params):
+        return name
+    return wg.preset(str(name))
+
+
+@dataclass
+class ModelBoundary:
+    """Edges of one class II region of the model.
+
+    Attributes
+    ----------
+    preset : str
+        Parameter set label.
+    periodicity : int
+        Attractor periodicity of the region.
+    f : numpy.ndarray
+        Frequencies of the edges (Hz).
+    gamma_tilde : numpy.ndarray
+        Gamma~ = f^2 (H - h) / g of the edges (dimensionless).
+    gamma_low, gamma_high : numpy.ndarray
+        Lower and upper Gamma edge (dimensionless).
+    gamma_tilde_c : float or None
+        Onset Gamma~ of the region.
+    """
+
+    preset: str
+    periodicity: int
+    f: np.ndarray
+    gamma_tilde: np.ndarray
+    gamma_low: np.ndarray
+    gamma_high: np.ndarray
+    gamma_tilde_c: float | None = None
+
+    def to_dict(self) -> dict:
+        """Plain dict for JSON."""
+        return {
+            "preset": self.preset,
+            "periodicity": self.periodicity,
+            "gamma_tilde_c": self.gamma_tilde_c,
+            "edges": [
+                {
+                    "f": float(a),
+                    "gamma_tilde": float(b),
+                    "gamma_low": float(c),
+                    "gamma_high": float(d),
+                }
+                for a, b, c, d in zip(
+                    self.f, self.gamma_tilde, self.gamma_low, self.gamma_high, strict=True
+                )
+            ],
+        }
+
+
+@dataclass
+class ExperimentOnset:
+    """Observed Gamma range of a pattern state at one frequency (pooled over runs).
+
+    Attributes
+    ----------
+    preset : str
+        Parameter set of the experiment (for Gamma~).
+    state : str
+        ``standing_waves`` or ``spirals``.
+    f, gamma_tilde : float
+        Frequency (Hz) and Gamma~.
+    onset, onset_err : float
+        Lowest Gamma at which the state is seen, and its uncertainty.
+    end, end_err : float
+        Highest Gamma at which it is seen, and its uncertainty.
+    model_low : float
+        The model's class II lower edge of the matching periodicity interpolated at this
+        Gamma~ (same parameter set), NaN where the model has none.
+    """
+
+    preset: str
+    state: str
+    f: float
+    gamma_tilde: float
+    onset: float
+    onset_err: float
+    end: float
+    end_err: float
+    model_low: float = math.nan
+
+    @property
+    def deviation(self) -> float:
+        """Return onset - model_low (NaN without a model edge)."""
+        return self.onset - self.model_low
+
+
+@dataclass
+class Comparison:
+    """Experimental onsets and model class II boundaries of several parameter sets."""
+
+    onsets: list[ExperimentOnset] = field(default_factory=list)
+    model: list[ModelBoundary] = field(default_factory=list)
+    presets: list[str] = field(default_factory=list)
+
+    def to_dict(self) -> dict:
+        """JSON-ready form."""
+        return {
+            "presets": self.presets,
+            "experiment": [
+                {
+                    "preset": o.preset,
+                    "state": o.state,
+                    "f": o.f,
+                    "gamma_tilde": o.gamma_tilde,
+                    "onset": o.onset,
+                    "onset_err": o.onset_err,
+                    "end": o.end,
+                    "end_err": o.end_err,
+                    "model_class2_low": o.model_low,
+                    "deviation": o.deviation,
+                }
+                for o in self.onsets
+            ],
+            "model": [m.to_dict() for m in self.model],
+        }
+
+
+def model_class2_boundaries(
+    params, *, label: str = "", periods=(2, 3), gamma=None, gamma_tilde=None, refine: bool = True
+) -> list[ModelBoundary]:
+    """Class II regions of the given periodicities from a coarse model diagram.
+
+    Parameters
+    ----------
+    params : Params or str
+        Parameter set or preset name.
+    label : str
+        Label of the set in the results (default: the preset name).
+    periods : tuple of int
+        Periodicities to keep.
+    gamma : array_like, optional
+        Gamma grid (default 5 to 40 in steps of 0.5).
+    gamma_tilde : array_like, optional
+        Gamma~ grid; the frequencies are f = sqrt(Gamma~ g / (H - h)) (default 0.3 to 5 in
+        steps of 0.2).
+    refine : bool
+        Refine the edges by bisection on the model.
+
+    Returns
+    -------
+    list of ModelBoundary
+        One per class II region of a kept periodicity (a periodicity may have several).
+    """
+    import wetgranular as wg
+
+    p = _load_params(params)
+    label = label or str(params)
+    gam = np.arange(5.0, 40.0001, 0.5) if gamma is None else np.asarray(gamma, float)
+    gt = np.arange(0.3, 5.0001, 0.2) if gamma_tilde is None else np.asarray(gamma_tilde, float)
+    if gt.size < 2 or np.any(gt <= 0) or np.any(np.diff(gt) <= 0):
+        raise bad_value("gamma_tilde", gt.tolist(), "an increasing grid of values > 0")
+    g = p.options.gravity
+    f = np.sqrt(gt * g / p.L)
+    ds = wg.diagram(p, f=f, gamma=gam, progress=False)
+    b = wg.boundaries(ds, params=p, refine=refine)
+    out = []
+    for r in b.regions:
+        if r.cls != "II" or r.periodicity not in periods or not r.edges:
+            continue
+        fe = np.array([e.f for e in r.edges])
+        out.append(
+            ModelBoundary(
+                preset=label,
+                periodicity=int(r.periodicity),
+                f=fe,
+                gamma_tilde=np.asarray(p.gamma_tilde(fe), float),
+                gamma_low=np.array([e.gamma_low for e in r.edges]),
+                gamma_high=np.array([e.gamma_high for e in r.edges]),
+                gamma_tilde_c=r.gamma_tilde_c,
+            )
+        )
+    log.info("preset %s: %d class II regions of periods %s", label, len(out), periods)
+    return out
+
+
+def _model_low_at(model: list[ModelBoundary], preset: str, period: int, gt: float) -> float:
+    best = math.nan
+    for m in model:
+        if m.preset != preset or m.periodicity != period or m.gamma_tilde.size == 0:
+            continue
+        x = m.gamma_tilde
+        if m.gamma_tilde.size == 1:
+            ok = abs(gt - x[0]) <= 1e-9 * max(1.0, x[0])
+            val = float(m.gamma_low[0]) if ok else math.nan
+        elif x[0] <= gt <= x[-1]:
+            val = float(np.interp(gt, x, m.gamma_low))
+        else:
+            val = math.nan
+        if math.isfinite(val) and not (math.isfinite(best) and best <= val):
+            best = val
+    return best
+
+
+def compare(
+    obs: Observations,
+    presets,
+    *,
+    experiment_preset=None,
+    gamma=None,
+    gamma_tilde=None,
+    refine: bool = True,
+) -> Comparison:
+    """Compare observed pattern onsets with the model's class II boundaries.
+
+    Parameters
+    ----------
+    obs : Observations
+        Observation table.
+    presets : sequence of str
+        Parameter sets (preset names or TOML files) whose model boundaries are drawn.
+    experiment_preset : str, optional
+        Parameter set of the experiment for rows without a ``preset`` column value
+        (default: the first of ``presets``).
+    gamma, gamma_tilde, refine
+        Model grid, see :func:`model_class2_boundaries`.
+
+    Returns
+    -------
+    Comparison
+        Experimental onsets (with the model's lower edge at the same Gamma~) and model
+        boundaries.
+    """
+    presets = [str(x) for x in presets]
+    if not presets:
+        raise bad_value("preset", presets, "at least one parameter set (A, B, C, D or a TOML)")
+    if len(set(presets)) != len(presets):
+        raise bad_value("preset", presets, "distinct parameter sets")
+    default_exp = str(experiment_preset or presets[0])
+    for name in [*presets, default_exp, *[x for x in obs.presets if x]]:
+        _load_params(name)  # validate every parameter set before the model runs
+    model = []
+    for name in presets:
+        model += model_class2_boundaries(
+            name, label=name, gamma=gamma, gamma_tilde=gamma_tilde, refine=refine
+        )
+    onsets = []
+    for exp_preset in obs.presets:
+        label = exp_preset or default_exp
+        p = _load_params(label)
+        diag = stability_diagram(obs.select(preset=exp_preset))
+        for state, k in PATTERN_PERIODS.items():
+            lo = {b.f: b for b in diag.get(state, "lower")}
+            hi = {b.f: b for b in diag.get(state, "upper")}
+            for f in sorted(lo):
+                gt = float(p.gamma_tilde(f))
+                onsets.append(
+                    ExperimentOnset(
+                        preset=label,
+                        state=state,
+                        f=f,
+                        gamma_tilde=gt,
+                        onset=lo[f].gamma,
+                        onset_err=lo[f].uncertainty,
+                        end=hi[f].gamma,
+                        end_err=hi[f].uncertainty,
+                        model_low=_model_low_at(model, label, k, gt),
+                    )
+                )
+    if not onsets:
+        raise InputError(
+            "the observations contain neither standing_waves nor spirals: "
+            "nothing to compare with the model"
+        )
+    return Comparison(onsets, model, presets)
+
+
+_LINESTYLES = ("-", "--", ":", "-.")
+_MARKERS = ("o", "s", "D", "^", "v", "P")
+
+
+def plot_compare(comp: Comparison, ax=None, *, title: str | None = None) -> dict:
+    """Gamma against Gamma~: model class II period-2/3 regions and observed onsets.
+
+    Model regions are translucent bands between their lower and upper edges (green for
+    period 2, red for period 3; one line style per parameter set); observed onsets are filled
+    markers and ends open markers, with error bars, in the colour of the state.
+
+    Returns
+    -------
+    dict
+        ``{"ax": ax, "model": [...], "experiment": [...]}``.
+    """
+    if ax is None:
+        from matplotlib.figure import Figure
+
+        fig = Figure(figsize=(8, 5.5), layout="constrained")
+        ax = fig.add_subplot()
+    colors = {2: STATE_COLORS["standing_waves"], 3: STATE_COLORS["spirals"]}
+    model_art, exp_art = [], []
+    labelled = set()
+    for m in comp.model:
+        i = comp.presets.index(m.preset) if m.preset in comp.presets else 0
+        ls = _LINESTYLES[i % len(_LINESTYLES)]
+        c = colors.get(m.periodicity, "k")
+        key = (m.preset, m.periodicity)
+        lab = None if key in labelled else f"model {m.preset}: class II period {m.periodicity}"
+        labelled.add(key)
+        x = m.gamma_tilde
+        if x.size == 1:
+            model_art.append(
+                ax.vlines(x, m.gamma_low, m.gamma_high, color=c, ls=ls, lw=2, label=lab)
+            )
+            continue
+        model_art.append(ax.fill_between(x, m.gamma_low, m.gamma_high, color=c, alpha=0.12))
+        model_art.append(ax.plot(x, m.gamma_low, color=c, ls=ls, lw=1.5, label=lab)[0])
+        model_art.append(ax.plot(x, m.gamma_high, color=c, ls=ls, lw=0.8)[0])
+    exp_presets = sorted({o.preset for o in comp.onsets})
+    for state in PATTERN_PERIODS:
+        for j, ep in enumerate(exp_presets):
+            pts = [o for o in comp.onsets if o.state == state and o.preset == ep]
+            if not pts:
+                continue
+            c = STATE_COLORS[state]
+            mk = _MARKERS[j % len(_MARKERS)]
+            x = np.array([o.gamma_tilde for o in pts])
+            exp_art.append(
+                ax.errorbar(
+                    x,
+                    [o.onset for o in pts],
+                    yerr=[o.onset_err for o in pts],
+                    fmt=mk,
+                    color=c,
+                    ms=6,
+                    capsize=2,
+                    label=f"experiment ({ep}): {state.replace('_', ' ')} onset",
+                )
+            )
+            exp_art.append(
+                ax.errorbar(
+                    x,
+                    [o.end for o in pts],
+                    yerr=[o.end_err for o in pts],
+                    fmt=mk,
+                    color=c,
+                    mfc="none",
+                    ms=6,
+                    capsize=2,
+                    lw=0.8,
+                )
+            )
+    ax.set_xlabel(r"$\tilde\Gamma = f^2 (H - h) / g$")
+    ax.set_ylabel(r"$\Gamma$")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
+    if title:
+        ax.set_title(title)
+    return {"ax": ax, "model": model_art, "experiment": exp_art}
