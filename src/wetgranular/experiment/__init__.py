@@ -17,6 +17,7 @@ Examples
 from __future__ import annotations
 
 from .accel import DriveFit, fit_drive, gas_transition, load_trace
+from .compare import Comparison, ModelBoundary, compare, model_class2_boundaries, plot_compare
 from .images import (
     ArraySource,
     FolderSource,
@@ -87,6 +88,11 @@ __all__ = [
     "load_trace",
     "fit_drive",
     "gas_transition",
+    "Comparison",
+    "ModelBoundary",
+    "compare",
+    "model_class2_boundaries",
+    "plot_compare",
     "PLANTED_BOUNDARIES",
     "planted_range",
     "synthetic_observations",
