@@ -97,9 +97,17 @@ def pattern_cmd(
     """
     from ..patterns import PatternParams, simulate, write_outputs
 
+    movie = movie.lower()
+    fields = fields.lower()
+    if movie not in ("gif", "mp4"):
+        raise InputError(f"movie={movie!r} is not allowed: gif or mp4")
+    if fields not in ("nc", "zarr"):
+        raise InputError(f"fields={fields!r} is not allowed: nc or zarr")
     link = None
     if k is not None and (f is not None or gamma is not None):
-        raise InputError("k is not allowed together with --f/--gamma: give one or the other")
+        raise InputError(
+            f"k={k!r} is not allowed together with --f/--gamma: give one or the other"
+        )
     if k is None:
         if f is None and gamma is None:
             raise InputError("k=None is not allowed: give --k (1..4) or --f and --gamma")
@@ -152,7 +160,7 @@ def pattern_cmd(
     folder = out if out is not None else f"pattern-k{kk}"
     extra = {} if link is None else {f"model_{a}": v for a, v in link.as_dict().items()
                                      if v is not None and not isinstance(v, bool)}
-    paths = write_outputs(result, folder, movie=movie.lower(), fields=fields.lower(),
+    paths = write_outputs(result, folder, movie=movie, fields=fields,
                           extra_attrs=extra)
     summary = {key: v for key, v in result.summary.items()}
     if link is not None:
