@@ -207,6 +207,9 @@ def test_accel_commands(tmp_path, capsys):
     tr = json.loads(out)["gas_transition"]
     assert abs(tr["gamma"] - 14.3) <= tr["uncertainty"]
     assert (tmp_path / "noise.png").exists()
+    code, out, err = run(["accel", tmp_path / "sw", "--f", "60"], capsys)
+    assert code == 0, err
+    assert "liquid-to-gas transition at Gamma = 14.250" in out
 
 
 def test_melt_command(tmp_path, capsys):

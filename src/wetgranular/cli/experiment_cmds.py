@@ -201,6 +201,7 @@ def mobility(
     npy: str | None = typer.Option(None, "--npy", help="Write the map(s) as .npy."),
     nc: str | None = typer.Option(None, "--nc", help="Write the map(s) as NetCDF (.nc)."),
     json_out: bool = typer.Option(False, "--json", help="Print a summary as JSON."),
+    progress: bool = typer.Option(False, "--progress", help="Show a progress bar (stderr)."),
 ) -> None:
     """Mobility map(s) C(x, y) of consecutive frames (model.md section 6)."""
     from ..experiment import mobility_stack, open_frames
@@ -213,6 +214,17 @@ def mobility(
     if per_cycle and frames_per_cycle is None:
         fail("--per-cycle needs --frames-per-cycle")
     src = open_frames(stack)
+    bar = None
+    report = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=max(len(src) - dt, 0), unit="pair", desc="mobility", leave=False)
+
+        def report(done: int, total: int) -> None:
+            bar.n = done
+            bar.refresh()
+
     try:
         if npy and per_cycle:
             # large per-cycle output: straight into a memory-mapped .npy (temp name)
@@ -238,6 +250,7 @@ def mobility(
                     start=start,
                     stop=stop,
                     out=mm,
+                    progress=report,
                 )
                 maps.flush()
         else:
@@ -250,6 +263,7 @@ def mobility(
                 normalized=normalized,
                 start=start,
                 stop=stop,
+                progress=report,
             )
             if npy:
                 with atomic_path(npy) as tmp, open(tmp, "wb") as fh:
@@ -298,6 +312,8 @@ def mobility(
                 )
             _save_figure(fig, out)
     finally:
+        if bar is not None:
+            bar.close()
         src.close()
     summary = {
         "stack": str(stack),
@@ -367,7 +383,9 @@ def strobe(
 
 
 # ---------------------------------------------------------------------------------- accel
-TRACES_ARG = typer.Argument(..., help="Trace file(s), CSV or NPY; several = sweep.")
+TRACES_ARG = typer.Argument(
+    ..., help="Trace file(s), CSV or NPY, or one folder of traces; several = a sweep."
+)
 
 
 @app.command()
@@ -392,6 +410,17 @@ def accel(
     _check_outputs(("out", out, FIG))
     if unit not in ("m/s^2", "g"):
         raise bad_value("unit", unit, "m/s^2 or g")
+    if len(traces) == 1 and Path(traces[0]).is_dir():
+        folder = Path(traces[0])
+        traces = sorted(
+            str(p)
+            for p in folder.iterdir()
+            if p.suffix.lower() in (".csv", ".npy")
+            and p.name != "manifest.csv"
+            and not p.name.startswith(".")
+        )
+        if not traces:
+            fail(f"traces={str(folder)!r} is not allowed: the folder holds no .csv/.npy traces")
     data = [load_trace(p, unit=unit) for p in traces]
     if len(traces) == 1:
         if out:
