@@ -6,8 +6,21 @@ import pytest
 
 from wetgranular.cli import main
 
-SMALL = ["--n", "48", "--box", "30", "--radius", "11", "--t-end", "20", "--quiet",
-         "--saves", "5", "--strobe-cycles", "8"]
+SMALL = [
+    "--n",
+    "48",
+    "--box",
+    "30",
+    "--radius",
+    "11",
+    "--t-end",
+    "20",
+    "--quiet",
+    "--saves",
+    "5",
+    "--strobe-cycles",
+    "8",
+]
 
 
 def run(argv, capsys):
@@ -18,22 +31,34 @@ def run(argv, capsys):
 
 
 def test_pattern_k3_json(tmp_path, capsys):
-    code, out, err = run(["pattern", "--k", "3", "--seed", "1", "--out", str(tmp_path / "o"),
-                          "--json"] + SMALL, capsys)
+    code, out, err = run(
+        ["pattern", "--k", "3", "--seed", "1", "--out", str(tmp_path / "o"), "--json"] + SMALL,
+        capsys,
+    )
     assert code == 0, err
     s = json.loads(out)
     for key in ("k", "n_tips", "rotation_frequency", "mean_front_speed"):
         assert key in s
     assert s["k"] == 3 and s["n_tips"] == 1
-    for name in ("strobe.png", "strobe.tif", "camera.tif", "movie.gif", "fields.nc",
-                 "tips.csv", "summary.json"):
+    for name in (
+        "strobe.png",
+        "strobe.tif",
+        "camera.tif",
+        "movie.gif",
+        "fields.nc",
+        "tips.csv",
+        "summary.json",
+    ):
         assert (tmp_path / "o" / name).exists(), name
     assert json.loads((tmp_path / "o" / "summary.json").read_text())["k"] == 3
 
 
 def test_pattern_k2_text_mp4_zarr(tmp_path, capsys):
-    code, out, err = run(["pattern", "--k", "2", "--out", str(tmp_path / "o"), "--movie", "mp4",
-                          "--fields", "zarr"] + SMALL, capsys)
+    code, out, err = run(
+        ["pattern", "--k", "2", "--out", str(tmp_path / "o"), "--movie", "mp4", "--fields", "zarr"]
+        + SMALL,
+        capsys,
+    )
     assert code == 0, err
     assert out.startswith("k=2:")
     assert (tmp_path / "o" / "movie.mp4").exists()
@@ -66,7 +91,11 @@ def test_bad_input_one_line_exit_2(tmp_path, capsys, argv, name):
 
 
 def test_subprocess_exit_code(tmp_path):
-    p = subprocess.run([sys.executable, "-m", "wetgranular", "pattern", "--k", "7"],
-                       capture_output=True, text=True, cwd=tmp_path)
+    p = subprocess.run(
+        [sys.executable, "-m", "wetgranular", "pattern", "--k", "7"],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+    )
     assert p.returncode == 2
     assert p.stderr.strip().startswith("error: k=")

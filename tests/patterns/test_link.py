@@ -15,8 +15,11 @@ def test_preset_a_70hz_gamma_20_gives_the_model_k():
     params = wg.preset("A")
     point = wg.periodicity(params, 70.0, 20.0)
     lk = k_from_model(params, 70.0, 20.0)
-    if point.state in ("no_detachment", "chaotic") or not point.attractor_period or \
-            point.attractor_period > 4:
+    if (
+        point.state in ("no_detachment", "chaotic")
+        or not point.attractor_period
+        or point.attractor_period > 4
+    ):
         assert lk.k is None
     else:
         assert lk.k == point.attractor_period
@@ -25,9 +28,33 @@ def test_preset_a_70hz_gamma_20_gives_the_model_k():
 
 def test_cli_model_link(tmp_path, capsys):
     with pytest.raises(SystemExit) as exc:
-        main(["pattern", "--preset", "A", "--f", "70", "--gamma", "20", "--out",
-              str(tmp_path / "o"), "--json", "--quiet", "--n", "48", "--box", "30", "--radius",
-              "11", "--t-end", "10", "--saves", "3", "--strobe-cycles", "8"])
+        main(
+            [
+                "pattern",
+                "--preset",
+                "A",
+                "--f",
+                "70",
+                "--gamma",
+                "20",
+                "--out",
+                str(tmp_path / "o"),
+                "--json",
+                "--quiet",
+                "--n",
+                "48",
+                "--box",
+                "30",
+                "--radius",
+                "11",
+                "--t-end",
+                "10",
+                "--saves",
+                "3",
+                "--strobe-cycles",
+                "8",
+            ]
+        )
     assert exc.value.code == 0
     s = json.loads(capsys.readouterr().out)
     point = wg.periodicity(wg.preset("A"), 70.0, 20.0)
@@ -42,8 +69,9 @@ def test_cli_model_link(tmp_path, capsys):
 def test_no_detachment_point_forms_no_pattern(tmp_path, capsys):
     # Gamma = 3 < n + 1 = 6.6 for preset A: the layer never leaves the bottom
     with pytest.raises(SystemExit) as exc:
-        main(["pattern", "--preset", "A", "--f", "70", "--gamma", "3", "--out",
-              str(tmp_path / "o")])
+        main(
+            ["pattern", "--preset", "A", "--f", "70", "--gamma", "3", "--out", str(tmp_path / "o")]
+        )
     assert exc.value.code == 0
     out = capsys.readouterr().out
     assert "no pattern" in out and "never leaves the bottom" in out
@@ -60,8 +88,9 @@ def test_no_detachment_point_forms_no_pattern(tmp_path, capsys):
     ],
 )
 def test_link_states(monkeypatch, state, k, expect):
-    fake = SimpleNamespace(state=state, attractor_period=k, stick_period=k, lid_contact=False,
-                           lyapunov=0.1)
+    fake = SimpleNamespace(
+        state=state, attractor_period=k, stick_period=k, lid_contact=False, lyapunov=0.1
+    )
     monkeypatch.setattr(wg, "periodicity", lambda *a: fake, raising=False)
     lk = link.k_from_model(wg.preset("A"), 50.0, 10.0)
     if expect is None:

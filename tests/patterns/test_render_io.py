@@ -47,15 +47,17 @@ def test_camera_images_have_strobe_period_k(runs, k):
     assert found == k
     assert r.summary["strobe_period_detected"] == k
     # noise-free images give the same answer
-    clean = camera_images(r.strobe_fields, r.strobe_cycles, k, box=r.params.box,
-                          radius=r.params.radius)
+    clean = camera_images(
+        r.strobe_fields, r.strobe_cycles, k, box=r.params.box, radius=r.params.radius
+    )
     assert strobe_period(clean, max_period=6)[0] == k
 
 
 def test_kinks_are_bright(runs):
     r = runs[2]
-    img = camera_images(r.strobe_fields[:1], r.strobe_cycles[:1], 2, box=r.params.box,
-                        radius=r.params.radius)[0]
+    img = camera_images(
+        r.strobe_fields[:1], r.strobe_cycles[:1], 2, box=r.params.box, radius=r.params.radius
+    )[0]
     a = r.strobe_fields[0]
     inner = np.hypot(*np.meshgrid(*r.coords)) < 12
     kink = inner & (np.abs(a) < 0.3 * np.median(np.abs(a[inner])))
@@ -91,7 +93,8 @@ def test_fields_roundtrip_attrs(tmp_path):
 
 def test_bad_output_names(tmp_path):
     with pytest.raises(InputError, match=r"^fields="):
-        write_fields(tmp_path / "f.txt", np.zeros(1), np.zeros((1, 2, 2)), np.zeros(2),
-                     np.zeros(2), {})
+        write_fields(
+            tmp_path / "f.txt", np.zeros(1), np.zeros((1, 2, 2)), np.zeros(2), np.zeros(2), {}
+        )
     with pytest.raises(InputError, match=r"^movie="):
         write_movie(tmp_path / "m.avi", np.zeros((2, 4, 4), np.uint8))

@@ -8,8 +8,20 @@ from wetgranular.patterns.solver import nonlinear_numpy
 
 
 def real_2to1(**kw):
-    base = dict(k=2, mu=1.0, nu=0.0, alpha=0.0, beta=0.0, gamma=0.5, radius=None, box=80.0,
-                n=256, dt=0.25, t_end=50.0, noise=0.0)
+    base = dict(
+        k=2,
+        mu=1.0,
+        nu=0.0,
+        alpha=0.0,
+        beta=0.0,
+        gamma=0.5,
+        radius=None,
+        box=80.0,
+        n=256,
+        dt=0.25,
+        t_end=50.0,
+        noise=0.0,
+    )
     base.update(kw)
     return PatternParams(**base)
 
@@ -34,8 +46,9 @@ def test_kernel_matches_numpy_twin(k):
     a = rng.standard_normal((16, 16)) + 1j * rng.standard_normal((16, 16))
     out = np.empty(a.size, complex)
     K.nonlinear(a.ravel(), out, s._w, s._cw, p.beta, p.gamma, k)
-    np.testing.assert_allclose(out.reshape(a.shape), nonlinear_numpy(a, p, s.chi), rtol=1e-12,
-                               atol=1e-12)
+    np.testing.assert_allclose(
+        out.reshape(a.shape), nonlinear_numpy(a, p, s.chi), rtol=1e-12, atol=1e-12
+    )
 
 
 def test_exact_ising_front_of_real_2to1_is_stationary():
@@ -68,8 +81,9 @@ def test_locked_states_at_phases_2pi_j_over_k(k):
     phases = np.mod(np.angle(states), 2 * np.pi)
     np.testing.assert_allclose(phases, 2 * np.pi * np.arange(k) / k, atol=1e-6)
     # the 2-D solver keeps each locked state, slightly perturbed, at its phase
-    q = PatternParams.default(k, nu=0.0, beta=0.0, alpha=0.7, gamma=0.5, n=16, box=16.0,
-                              radius="none", t_end=20.0)
+    q = PatternParams.default(
+        k, nu=0.0, beta=0.0, alpha=0.7, gamma=0.5, n=16, box=16.0, radius="none", t_end=20.0
+    )
     rng = np.random.default_rng(0)
     for st in states:
         s = Solver(q, st * (1 + 0.05 * rng.standard_normal((16, 16))))
@@ -91,8 +105,19 @@ def smooth_init(n, box, seed=3):
 
 @pytest.mark.parametrize("scheme, order", [("etdrk4", 4), ("etd2", 2)])
 def test_time_step_convergence_order(scheme, order):
-    base = dict(k=3, mu=1.0, nu=0.5, alpha=0.5, beta=-0.3, gamma=0.8, radius=None, box=20.0,
-                n=32, t_end=4.0, scheme=scheme)
+    base = dict(
+        k=3,
+        mu=1.0,
+        nu=0.5,
+        alpha=0.5,
+        beta=-0.3,
+        gamma=0.8,
+        radius=None,
+        box=20.0,
+        n=32,
+        t_end=4.0,
+        scheme=scheme,
+    )
     a0 = smooth_init(32, 20.0)
 
     def run(dt, scheme=scheme):

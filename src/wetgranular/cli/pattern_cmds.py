@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 import sys
-from typing import Optional
 
 import typer
 
@@ -15,7 +14,7 @@ from ._common import app, echo_json, param_command, parse_float
 __all__ = ["pattern_cmd"]
 
 
-def _num(name: str, text: Optional[str]) -> Optional[float]:
+def _num(name: str, text: str | None) -> float | None:
     if text is None:
         return None
     try:
@@ -27,7 +26,7 @@ def _num(name: str, text: Optional[str]) -> Optional[float]:
     return x
 
 
-def _int(name: str, text: Optional[str]) -> Optional[int]:
+def _int(name: str, text: str | None) -> int | None:
     x = _num(name, text)
     if x is None:
         return None
@@ -40,43 +39,43 @@ def _int(name: str, text: Optional[str]) -> Optional[int]:
 @param_command
 def pattern_cmd(
     params: Params,
-    k: Optional[str] = typer.Option(None, "--k", help="Resonance order k (1..4): run directly."),
-    f: Optional[str] = typer.Option(
+    k: str | None = typer.Option(None, "--k", help="Resonance order k (1..4): run directly."),
+    f: str | None = typer.Option(
         None, "--f", help="Drive frequency [Hz]; with --gamma, k is taken from the model."
     ),
-    gamma: Optional[str] = typer.Option(
+    gamma: str | None = typer.Option(
         None, "--gamma", help="Drive peak acceleration Gamma (dimensionless), with --f."
     ),
-    out: Optional[str] = typer.Option(
+    out: str | None = typer.Option(
         None, "--out", help="Output folder (created); default pattern-k<k>."
     ),
-    seed: Optional[str] = typer.Option(None, "--seed", help="Seed of the initial noise [0]."),
+    seed: str | None = typer.Option(None, "--seed", help="Seed of the initial noise [0]."),
     json_out: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
     quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
-    mu: Optional[str] = typer.Option(None, "--mu", help="Growth rate mu [1/tau]."),
-    nu: Optional[str] = typer.Option(None, "--nu", help="Detuning nu [1/tau]."),
-    alpha: Optional[str] = typer.Option(None, "--alpha", help="Dispersion alpha."),
-    beta: Optional[str] = typer.Option(None, "--beta", help="Nonlinear frequency shift beta."),
-    forcing: Optional[str] = typer.Option(
+    mu: str | None = typer.Option(None, "--mu", help="Growth rate mu [1/tau]."),
+    nu: str | None = typer.Option(None, "--nu", help="Detuning nu [1/tau]."),
+    alpha: str | None = typer.Option(None, "--alpha", help="Dispersion alpha."),
+    beta: str | None = typer.Option(None, "--beta", help="Nonlinear frequency shift beta."),
+    forcing: str | None = typer.Option(
         None, "--forcing", help="Forcing strength gamma of the k:1 term (the CGLE's gamma)."
     ),
-    n: Optional[str] = typer.Option(None, "--n", help="Grid points per side (even) [256]."),
-    box: Optional[str] = typer.Option(None, "--box", help="Box side L [ell] [108]."),
-    radius: Optional[str] = typer.Option(
+    n: str | None = typer.Option(None, "--n", help="Grid points per side (even) [256]."),
+    box: str | None = typer.Option(None, "--box", help="Box side L [ell] [108]."),
+    radius: str | None = typer.Option(
         None, "--radius", help="Container radius [ell] [48]; 'none' for a periodic box."
     ),
-    wall_damping: Optional[str] = typer.Option(
+    wall_damping: str | None = typer.Option(
         None, "--wall-damping", help="Damping rate outside the wall [1/tau] [3]."
     ),
-    dt: Optional[str] = typer.Option(None, "--dt", help="Time step [tau] [0.2]."),
-    t_end: Optional[str] = typer.Option(None, "--t-end", help="Run length [tau] [250]."),
-    scheme: Optional[str] = typer.Option(None, "--scheme", help="etdrk4 (default) or etd2."),
-    precision: Optional[str] = typer.Option(None, "--precision", help="double or single."),
-    init: Optional[str] = typer.Option(
+    dt: str | None = typer.Option(None, "--dt", help="Time step [tau] [0.2]."),
+    t_end: str | None = typer.Option(None, "--t-end", help="Run length [tau] [250]."),
+    scheme: str | None = typer.Option(None, "--scheme", help="etdrk4 (default) or etd2."),
+    precision: str | None = typer.Option(None, "--precision", help="double or single."),
+    init: str | None = typer.Option(
         None, "--init", help="random or vortex [k=3: vortex, else random]."
     ),
-    noise: Optional[str] = typer.Option(None, "--noise", help="Initial noise amplitude [0.1]."),
-    cycle_time: Optional[str] = typer.Option(
+    noise: str | None = typer.Option(None, "--noise", help="Initial noise amplitude [0.1]."),
+    cycle_time: str | None = typer.Option(
         None, "--cycle-time", help="Slow time per drive cycle [tau] [0.05]."
     ),
     saves: str = typer.Option("40", "--saves", help="Snapshots stored and in the movie."),
@@ -86,7 +85,7 @@ def pattern_cmd(
     camera_noise: str = typer.Option("0.03", "--camera-noise", help="Camera noise (0..1)."),
     movie: str = typer.Option("gif", "--movie", help="Movie format: gif or mp4."),
     fields: str = typer.Option("nc", "--fields", help="Field file format: nc or zarr."),
-    workers: Optional[str] = typer.Option(None, "--workers", help="FFT threads [auto]."),
+    workers: str | None = typer.Option(None, "--workers", help="FFT threads [auto]."),
 ) -> None:
     """Simulate the k:1 forced CGLE in the round container and write figures, movie, fields.
 
@@ -140,12 +139,24 @@ def pattern_cmd(
     if radius is not None:
         rad = "none" if radius.strip().lower() == "none" else _num("radius", radius)
     overrides = dict(
-        mu=_num("mu", mu), nu=_num("nu", nu), alpha=_num("alpha", alpha),
-        beta=_num("beta", beta), gamma=_num("forcing", forcing), n=_int("n", n),
-        box=_num("box", box), radius=rad, wall_damping=_num("wall_damping", wall_damping),
-        dt=_num("dt", dt), t_end=_num("t_end", t_end), scheme=scheme, precision=precision,
-        init=init, noise=_num("noise", noise), seed=_int("seed", seed),
-        cycle_time=_num("cycle_time", cycle_time), workers=_int("workers", workers),
+        mu=_num("mu", mu),
+        nu=_num("nu", nu),
+        alpha=_num("alpha", alpha),
+        beta=_num("beta", beta),
+        gamma=_num("forcing", forcing),
+        n=_int("n", n),
+        box=_num("box", box),
+        radius=rad,
+        wall_damping=_num("wall_damping", wall_damping),
+        dt=_num("dt", dt),
+        t_end=_num("t_end", t_end),
+        scheme=scheme,
+        precision=precision,
+        init=init,
+        noise=_num("noise", noise),
+        seed=_int("seed", seed),
+        cycle_time=_num("cycle_time", cycle_time),
+        workers=_int("workers", workers),
         container_radius_m=params.container_radius,
     )
     p = PatternParams.default(kk, **overrides)
@@ -154,14 +165,24 @@ def pattern_cmd(
     cam = _num("camera_noise", camera_noise)
     progress = not quiet and sys.stderr.isatty()
     result = simulate(
-        p, n_saves=n_saves, n_strobe=n_strobe, camera_noise=cam, progress=progress,
+        p,
+        n_saves=n_saves,
+        n_strobe=n_strobe,
+        camera_noise=cam,
+        progress=progress,
         drive_frequency=None if link is None else link.f,
     )
     folder = out if out is not None else f"pattern-k{kk}"
-    extra = {} if link is None else {f"model_{a}": v for a, v in link.as_dict().items()
-                                     if v is not None and not isinstance(v, bool)}
-    paths = write_outputs(result, folder, movie=movie, fields=fields,
-                          extra_attrs=extra)
+    extra = (
+        {}
+        if link is None
+        else {
+            f"model_{a}": v
+            for a, v in link.as_dict().items()
+            if v is not None and not isinstance(v, bool)
+        }
+    )
+    paths = write_outputs(result, folder, movie=movie, fields=fields, extra_attrs=extra)
     summary = {key: v for key, v in result.summary.items()}
     if link is not None:
         summary["model"] = link.as_dict()

@@ -63,8 +63,9 @@ def uniform_states(p: PatternParams, *, t_end: float = 200.0) -> np.ndarray:
 
     found: list[complex] = []
     for phi in 2 * np.pi * (np.arange(4 * p.k) + 0.5) / (4 * p.k):
-        sol = solve_ivp(rhs, (0, t_end), [0.1 * np.cos(phi), 0.1 * np.sin(phi)], rtol=1e-10,
-                        atol=1e-12)
+        sol = solve_ivp(
+            rhs, (0, t_end), [0.1 * np.cos(phi), 0.1 * np.sin(phi)], rtol=1e-10, atol=1e-12
+        )
         a = complex(sol.y[0, -1], sol.y[1, -1])
         if np.linalg.norm(rhs(0, sol.y[:, -1])) > 1e-6:
             continue
@@ -75,7 +76,7 @@ def uniform_states(p: PatternParams, *, t_end: float = 200.0) -> np.ndarray:
 
 
 def locked_phase_offset(a: np.ndarray, k: int, mask: np.ndarray | None = None) -> float:
-    """Common phase offset phi0 of the k locked states present in ``a`` (rad).
+    """Return the common phase offset phi0 of the k locked states in ``a`` (rad).
 
     The locked states sit at ``phi0 + 2 pi j / k``; their k-th powers coincide, so
     ``phi0 = arg(sum A^k) / k`` (weighted by ``|A|^k``), folded into ``(-pi/k, pi/k]``.
@@ -166,7 +167,7 @@ def front_normal_velocity(
     mask: np.ndarray | None = None,
     phase0: float | None = None,
 ) -> np.ndarray:
-    """Normal velocity of the kinks between two snapshots (ell/tau).
+    """Compute the normal velocity of the kinks between two snapshots (ell/tau).
 
     For a front point in domain j next to domain j', the level-set function
     ``u = Re(A conj(e_j - e_j'))`` (``e_j = exp(i(phi0 + 2 pi j / k))``) is positive in j,
@@ -407,8 +408,13 @@ class TipTracker:
     def trajectories(self) -> list[dict[str, np.ndarray | int]]:
         """All tracks as dicts with ``charge``, ``t``, ``x``, ``y`` arrays and ``alive``."""
         return [
-            dict(charge=tr.charge, t=np.array(tr.times), x=np.array(tr.xs), y=np.array(tr.ys),
-                 alive=tr.alive)
+            dict(
+                charge=tr.charge,
+                t=np.array(tr.times),
+                x=np.array(tr.xs),
+                y=np.array(tr.ys),
+                alive=tr.alive,
+            )
             for tr in self.tracks
         ]
 

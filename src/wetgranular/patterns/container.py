@@ -41,7 +41,7 @@ def coordinates(box: float, n: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 def wall_mask(box: float, n: int, radius: float | None, wall_width: float) -> np.ndarray:
-    """Indicator chi of the outside of the container (0 inside, 1 outside), shape (n, n).
+    """Return the indicator chi of the outside of the container (0 inside, 1 outside).
 
     Parameters
     ----------

@@ -55,7 +55,9 @@ def atomic_path(final: str | os.PathLike, *, directory: bool = False) -> Iterato
     final = Path(final)
     folder = final.parent if str(final.parent) else Path(".")
     if not folder.is_dir():
-        raise InputError(f"out={str(final)!r} is not allowed: the folder {str(folder)!r} does not exist")
+        raise InputError(
+            f"out={str(final)!r} is not allowed: the folder {str(folder)!r} does not exist"
+        )
     if directory:
         tmp = Path(tempfile.mkdtemp(prefix=f".{final.name}.", suffix=final.suffix, dir=folder))
         shutil.rmtree(tmp)
@@ -86,7 +88,9 @@ def to_uint8(frames: np.ndarray, lo: float | None = None, hi: float | None = Non
     return np.clip((f - lo) * scale, 0, 255).astype(np.uint8)
 
 
-def write_tiff_stack(path: str | os.PathLike, frames: np.ndarray, *, description: str = "") -> Path:
+def write_tiff_stack(
+    path: str | os.PathLike, frames: np.ndarray, *, description: str = ""
+) -> Path:
     """Write frames (cycles, M, N) in [0, 1] as a uint16 multi-page TIFF.
 
     Parameters
@@ -138,15 +142,23 @@ def write_movie(path: str | os.PathLike, frames: np.ndarray, *, fps: float = 10.
         if frames.ndim == 3:
             frames = np.repeat(frames[..., None], 3, axis=3)
         with atomic_path(path) as tmp:
-            iio.imwrite(tmp, frames, plugin="FFMPEG", extension=".mp4", fps=fps,
-                        codec="libx264", macro_block_size=16)
+            iio.imwrite(
+                tmp,
+                frames,
+                plugin="FFMPEG",
+                extension=".mp4",
+                fps=fps,
+                codec="libx264",
+                macro_block_size=16,
+            )
     else:
         raise InputError(f"movie={str(path)!r} is not allowed: use a .gif or .mp4 name")
     return path
 
 
-def _dataset(times: np.ndarray, fields: np.ndarray, x: np.ndarray, y: np.ndarray,
-             attrs: dict[str, Any]):
+def _dataset(
+    times: np.ndarray, fields: np.ndarray, x: np.ndarray, y: np.ndarray, attrs: dict[str, Any]
+):
     import xarray as xr
 
     ds = xr.Dataset(
@@ -262,7 +274,7 @@ def write_tracks_csv(path: str | os.PathLike, tracks: list[dict[str, Any]]) -> P
     """Write tip trajectories as CSV: ``track,charge,t,x,y`` (tau, ell)."""
     lines = ["track,charge,t_tau,x_ell,y_ell"]
     for i, tr in enumerate(tracks):
-        for t, x, y in zip(tr["t"], tr["x"], tr["y"]):
+        for t, x, y in zip(tr["t"], tr["x"], tr["y"], strict=False):
             lines.append(f"{i},{tr['charge']},{t:.6g},{x:.6g},{y:.6g}")
     with atomic_path(path) as tmp:
         tmp.write_text("\n".join(lines) + "\n")

@@ -1,4 +1,4 @@
-"""Link to the bouncing model: which k:1 medium does a drive point (f, Gamma) lock to?
+"""Link to the bouncing model: the k:1 medium a drive point (f, Gamma) locks to.
 
 The attractor periodicity of the single-particle model (model.md section 4) is taken as k.
 No pattern forms when the layer never detaches (solid-like layer), when the point is chaotic
@@ -93,17 +93,44 @@ def k_from_model(params: Any, f: float, gamma: float) -> ModelLink:
     k = getattr(pt, "attractor_period", None)
     where = f"f={f:g} Hz, Gamma={gamma:g}"
     if state == "no_detachment":
-        return ModelLink(None, state, f"no pattern at {where}: the layer never leaves the "
-                         "bottom (Gamma <= n + 1), it stays a solid-like layer", f, gamma, pt)
+        return ModelLink(
+            None,
+            state,
+            f"no pattern at {where}: the layer never leaves the "
+            "bottom (Gamma <= n + 1), it stays a solid-like layer",
+            f,
+            gamma,
+            pt,
+        )
     if state == "chaotic" or k is None:
-        return ModelLink(None, state, f"no pattern at {where}: the bouncing is chaotic or "
-                         "unresolved, so no periodicity k locks the medium", f, gamma, pt)
+        return ModelLink(
+            None,
+            state,
+            f"no pattern at {where}: the bouncing is chaotic or "
+            "unresolved, so no periodicity k locks the medium",
+            f,
+            gamma,
+            pt,
+        )
     k = int(k)
     if k > MAX_K:
-        return ModelLink(None, state, f"no pattern at {where}: the attractor period is {k}; "
-                         f"no k:1 medium is implemented for k > {MAX_K}", f, gamma, pt)
+        return ModelLink(
+            None,
+            state,
+            f"no pattern at {where}: the attractor period is {k}; "
+            f"no k:1 medium is implemented for k > {MAX_K}",
+            f,
+            gamma,
+            pt,
+        )
     if k < 1:
-        return ModelLink(None, state, f"no pattern at {where}: attractor period {k}", f,
-                         gamma, pt)
-    return ModelLink(k, state, f"{where}: the layer locks to period {k} ({state}), so the "
-                     f"{k}:1 forced medium is simulated", f, gamma, pt)
+        return ModelLink(None, state, f"no pattern at {where}: attractor period {k}", f, gamma, pt)
+    return ModelLink(
+        k,
+        state,
+        f"{where}: the layer locks to period {k} ({state}), so the "
+        f"{k}:1 forced medium is simulated",
+        f,
+        gamma,
+        pt,
+    )

@@ -45,14 +45,10 @@ STABILITY_LIMIT = {"etdrk4": 2.5, "etd2": 1.0}
 #: container of the original size (R = 8 cm = 48 length units) shows, for k = 2, a standing
 #: labyrinth of Ising kinks and, for k = 3, a rotating three-armed spiral (docs/patterns.md).
 DEFAULTS: dict[int, dict[str, Any]] = {
-    1: dict(mu=1.0, nu=0.5, alpha=0.0, beta=0.0, gamma=0.6, init="random", t_end=100.0,
-            dt=0.2),
-    2: dict(mu=1.0, nu=1.5, alpha=2.0, beta=0.0, gamma=1.6, init="random", t_end=250.0,
-            dt=0.2),
-    3: dict(mu=1.0, nu=0.5, alpha=0.5, beta=0.0, gamma=0.8, init="vortex", t_end=250.0,
-            dt=0.2),
-    4: dict(mu=1.0, nu=0.0, alpha=0.0, beta=0.0, gamma=0.5, init="random", t_end=150.0,
-            dt=0.2),
+    1: dict(mu=1.0, nu=0.5, alpha=0.0, beta=0.0, gamma=0.6, init="random", t_end=100.0, dt=0.2),
+    2: dict(mu=1.0, nu=1.5, alpha=2.0, beta=0.0, gamma=1.6, init="random", t_end=250.0, dt=0.2),
+    3: dict(mu=1.0, nu=0.5, alpha=0.5, beta=0.0, gamma=0.8, init="vortex", t_end=250.0, dt=0.2),
+    4: dict(mu=1.0, nu=0.0, alpha=0.0, beta=0.0, gamma=0.5, init="random", t_end=150.0, dt=0.2),
 }
 
 

@@ -101,9 +101,7 @@ def camera_image(
     return np.clip(img, 0.0, 1.0).astype(np.float32)
 
 
-def camera_images(
-    fields: np.ndarray, cycles: np.ndarray, k: int, **kwargs: object
-) -> np.ndarray:
+def camera_images(fields: np.ndarray, cycles: np.ndarray, k: int, **kwargs: object) -> np.ndarray:
     """Stack of :func:`camera_image` (cycles, M, N) for fields at drive cycles ``cycles``.
 
     A single generator is drawn from ``rng`` (keyword) so that the noise differs per frame.
@@ -111,5 +109,8 @@ def camera_images(
     rng = kwargs.pop("rng", None)
     gen = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)  # type: ignore[arg-type]
     return np.stack(
-        [camera_image(f, int(c), k, rng=gen, **kwargs) for f, c in zip(fields, cycles)]  # type: ignore[arg-type]
+        [
+            camera_image(f, int(c), k, rng=gen, **kwargs)
+            for f, c in zip(fields, cycles, strict=False)
+        ]  # type: ignore[arg-type]
     )

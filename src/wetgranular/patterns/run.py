@@ -125,8 +125,14 @@ def simulate(
     times: list[float] = []
     fields: list[np.ndarray] = []
     t0 = time.perf_counter()
-    bar = tqdm(total=total, disable=not progress, unit="step", desc=f"pattern k={p.k}",
-               file=sys.stderr, leave=False)
+    bar = tqdm(
+        total=total,
+        disable=not progress,
+        unit="step",
+        desc=f"pattern k={p.k}",
+        file=sys.stderr,
+        leave=False,
+    )
     analyzer.update(0.0, solver.field)
     with bar:
         while solver.steps < total:
@@ -155,8 +161,9 @@ def simulate(
             cyc.step(m)
         sfields.append(cyc.field.astype(np.complex64))
     strobe_fields = np.stack(sfields)
-    camera = camera_images(strobe_fields, cycles, p.k, box=p.box, radius=p.radius,
-                           noise=camera_noise, rng=p.seed)
+    camera = camera_images(
+        strobe_fields, cycles, p.k, box=p.box, radius=p.radius, noise=camera_noise, rng=p.seed
+    )
     summary = analyzer.summary()
     summary.update(_units(summary, p, drive_frequency))
     summary["steps"] = total
@@ -255,10 +262,16 @@ def strobe_figure(result: PatternResult, path: str | os.PathLike) -> Path:
     ax.imshow(lab, origin="lower", extent=ext_cm, cmap="viridis", vmin=0, vmax=max(k - 1, 1))
     for tr in result.tracks:
         if tr["alive"] and len(tr["t"]):
-            ax.plot(np.asarray(tr["x"]) * scale, np.asarray(tr["y"]) * scale, "-", lw=0.8,
-                    color="w")
-            ax.plot(tr["x"][-1] * scale, tr["y"][-1] * scale, "o", ms=4,
-                    color="r" if tr["charge"] > 0 else "c")
+            ax.plot(
+                np.asarray(tr["x"]) * scale, np.asarray(tr["y"]) * scale, "-", lw=0.8, color="w"
+            )
+            ax.plot(
+                tr["x"][-1] * scale,
+                tr["y"][-1] * scale,
+                "o",
+                ms=4,
+                color="r" if tr["charge"] > 0 else "c",
+            )
     s = result.summary
     rot = s["rotation_frequency"]
     title = f"domains, tips: {s['n_tips']}"
@@ -326,22 +339,27 @@ def write_outputs(
     hs = np.where(mask, 0.5 + 0.5 * h / hmax, 0.0)
     desc = f"wetgranular pattern k={p.k} cycles {result.strobe_cycles[0]}.."
     paths["strobe_tiff"] = str(write_tiff_stack(out / "strobe.tif", hs, description=desc))
-    paths["camera_tiff"] = str(write_tiff_stack(out / "camera.tif", result.camera,
-                                                description=desc + " camera"))
+    paths["camera_tiff"] = str(
+        write_tiff_stack(out / "camera.tif", result.camera, description=desc + " camera")
+    )
     frames = []
-    for t, a in zip(result.times, result.fields):
+    for t, a in zip(result.times, result.fields, strict=False):
         j = p.k * int(round(t / (p.k * p.cycle_time)))
         frames.append(camera_image(a, j, p.k, box=p.box, radius=p.radius))
     paths["movie"] = str(write_movie(out / f"movie.{movie}", to_uint8(np.stack(frames), 0, 1)))
     x, y = result.coords
     attrs = p.to_attrs()
-    attrs.update(wetgranular_version=__version__,
-                 equation="dA/dt = (mu+i nu)A + (1+i alpha) lap A - (1+i beta)|A|^2 A "
-                          "+ gamma conj(A)^(k-1)",
-                 length_unit="ell", time_unit="tau")
+    attrs.update(
+        wetgranular_version=__version__,
+        equation="dA/dt = (mu+i nu)A + (1+i alpha) lap A - (1+i beta)|A|^2 A "
+        "+ gamma conj(A)^(k-1)",
+        length_unit="ell",
+        time_unit="tau",
+    )
     attrs.update(extra_attrs or {})
-    paths["fields"] = str(write_fields(out / f"fields.{fields}", result.times, result.fields,
-                                       x, y, attrs))
+    paths["fields"] = str(
+        write_fields(out / f"fields.{fields}", result.times, result.fields, x, y, attrs)
+    )
     paths["tips"] = str(write_tracks_csv(out / "tips.csv", result.tracks))
     summary = dict(result.summary)
     summary["files"] = dict(paths)
