@@ -25,11 +25,7 @@ from wetgranular.sweep import read_dataset
 
 distributed = pytest.importorskip("distributed")
 
-# a worker process killed on purpose makes distributed log and close comms abruptly
-pytestmark = [
-    pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning"),
-    pytest.mark.timeout(300),
-]
+pytestmark = pytest.mark.timeout(300)
 
 F = np.arange(40.0, 80.001, 2.0)  # 21 frequencies (Hz)
 G = np.arange(6.0, 30.001, 0.5)  # 49 Gamma values
