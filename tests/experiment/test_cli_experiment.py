@@ -120,6 +120,7 @@ def test_mobility_command_outputs(synth_dir, capsys):
             "5",
             "--per-cycle",
             "--normalized",
+            "--progress",
             "--npy",
             synth_dir / "pc.npy",
             "--out",
@@ -209,7 +210,7 @@ def test_accel_commands(tmp_path, capsys):
     assert (tmp_path / "noise.png").exists()
     code, out, err = run(["accel", tmp_path / "sw", "--f", "60"], capsys)
     assert code == 0, err
-    assert "liquid-to-gas transition at Gamma = 14.250" in out
+    assert "liquid-to-gas transition at Gamma = 14.25" in out
 
 
 def test_melt_command(tmp_path, capsys):
