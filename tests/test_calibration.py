@@ -1,0 +1,259 @@
+"""Calibration: observed-edge CSV validation, model edges, recovery of a known V_b."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+import wetgranular as wg
+from wetgranular.calibration import (
+    ObservedEdges,
+    calibrate,
+    model_edge,
+    read_observed_edges,
+)
+from wetgranular.errors import InputError
+from wetgranular.sweep.blocks import compute_points
+
+FREQS = (60.0, 80.0, 100.0, 120.0)
+GRID = np.round(np.arange(0.0, 40.0 + 1e-9, 0.05), 10)
+TRUE_FACTOR = 1.6
+
+
+def _synthetic_edges(params):
+    """Edges of the model itself: periods 1-3 class I (lower and upper) and class II runs."""
+    ff = np.repeat(FREQS, GRID.size)
+    gg = np.tile(GRID, len(FREQS))
+    out = compute_points(params, ff, gg)
+    per = out["attractor_period"].reshape(len(FREQS), GRID.size)
+    lid = out["lid_contact"].reshape(len(FREQS), GRID.size)
+    f, g, k, e, c = [], [], [], [], []
+    for i, fr in enumerate(FREQS):
+        j = 0
+        while j < GRID.size:
+            m = j
+            while m + 1 < GRID.size and per[i, m + 1] == per[i, j] and lid[i, m + 1] == lid[i, j]:
+                m += 1
+            cls = "II" if lid[i, j] else "I"
+            keep = per[i, j] > 0 and (
+                (cls == "I" and per[i, j] <= 3 and m - j >= 9) or (cls == "II" and m - j >= 14)
+            )
+            if keep:
+                for side, cell, ok in (("lower", j, j > 0), ("upper", m, m < GRID.size - 1)):
+                    if ok:
+                        f.append(fr)
+                        g.append(GRID[cell])
+                        k.append(int(per[i, j]))
+                        e.append(side)
+                        c.append(cls)
+            j = m + 1
+    exact = model_edge(params, f, k, e, g, edge_class=c)
+    assert np.all(np.isfinite(exact))
+    return np.array(f), exact, np.array(k), np.array(e), np.array(c)
+
+
+def _write_csv(path, f, g, k, e, c, sigma=None):
+    head = "f_Hz,gamma,periodicity,edge,class" + (",sigma" if sigma is not None else "")
+    lines = ["# synthetic edges of the model", head]
+    for i in range(len(f)):
+        row = f"{f[i]:.6f},{g[i]:.6f},{k[i]},{e[i]},{c[i]}"
+        if sigma is not None:
+            row += f",{sigma[i]:.6f}"
+        lines.append(row)
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+@pytest.fixture(scope="module")
+def truth():
+    base = wg.preset("A")
+    true = base.replace(bridge_volume=TRUE_FACTOR * base.V_b)
+    return base, true, _synthetic_edges(true)
+
+
+@pytest.fixture(scope="module")
+def fitted(truth, tmp_path_factory):
+    base, true, (f, g, k, e, c) = truth
+    path = _write_csv(tmp_path_factory.mktemp("cal") / "observed.csv", f, g, k, e, c)
+    observed = read_observed_edges(path)
+    return calibrate(base, observed)
+
+
+# --------------------------------------------------------------------------- recovery
+def test_synthetic_set_covers_the_requested_edges(truth):
+    _, _, (f, g, k, e, c) = truth
+    below = c == "I"
+    for period in (1, 2, 3):
+        for side in ("lower", "upper"):
+            assert np.sum(below & (k == period) & (e == side)) >= 3
+    assert np.sum(c == "II") >= 8
+    assert len(set(f[c == "II"])) >= 3
+
+
+def test_calibration_recovers_known_bridge_volume(truth, fitted):
+    base, true, (f, *_rest) = truth
+    res = fitted
+    err = abs(res.value - true.V_b)
+    assert err <= max(res.uncertainty, 0.02 * true.V_b), res.summary()
+    assert abs(res.value / true.V_b - 1) < 0.02
+    assert 0 < res.uncertainty < 0.05 * res.value
+    assert res.n_points == res.n_used == len(f)
+    assert res.rms < 0.02
+    assert not res.at_bound
+    assert res.initial_value == pytest.approx(base.V_b)
+    assert res.params.V_b == pytest.approx(res.value)
+    assert np.allclose(res.residuals, res.model_gamma - res.observed.gamma)
+
+
+def test_noisy_edges_fit_within_three_sigma(truth):
+    base, true, (f, g, k, e, c) = truth
+    rng = np.random.default_rng(3)
+    noisy = g + rng.normal(0.0, 0.05, g.size)
+    obs = ObservedEdges.from_arrays(f, noisy, k, e, edge_class=c, sigma=np.full(g.size, 0.05))
+    res = calibrate(base, obs, bounds=(base.V_b / 4, 4 * base.V_b), n_scan=9)
+    assert abs(res.value - true.V_b) <= 3 * res.uncertainty, res.summary()
+    assert res.uncertainty < 0.05 * res.value
+    assert 0.02 < res.rms < 0.1
+
+
+def test_calibrate_bridges_per_bead(truth):
+    base, _, (f, g, k, e, c) = truth
+    sub = slice(None, None, 2)
+    obs = ObservedEdges.from_arrays(f[sub], g[sub], k[sub], e[sub], edge_class=c[sub])
+    nb = base.bridges_per_bead
+    res = calibrate(base, obs, parameter="bridges_per_bead", bounds=(nb / 4, 4 * nb), n_scan=9)
+    assert res.value == pytest.approx(base.bridges_per_bead / TRUE_FACTOR, rel=0.02)
+    assert res.unit == "1"
+
+
+def test_result_json_and_written_preset(fitted, tmp_path):
+    d = json.loads(json.dumps(fitted.to_dict()))
+    assert d["parameter"] == "bridge_volume" and d["unit"] == "m^3"
+    assert d["value"] == pytest.approx(fitted.value)
+    assert len(d["points"]) == fitted.n_points
+    assert {
+        "f_Hz",
+        "gamma",
+        "periodicity",
+        "edge",
+        "class",
+        "model_gamma",
+        "residual",
+        "line",
+    } <= set(d["points"][0])
+    assert "bridge_volume" in fitted.summary()
+    out = fitted.write_preset(tmp_path / "fitted.toml")
+    back = wg.preset(str(out))
+    assert back.V_b == pytest.approx(fitted.value, rel=1e-12)
+    assert back.mass == pytest.approx(fitted.params.mass)
+    assert not list(tmp_path.glob(".*.tmp"))
+
+
+# --------------------------------------------------------------------------- model edges
+def test_model_edge_nan_when_no_region(truth):
+    _, true, _ = truth
+    out = model_edge(
+        true,
+        [60.0, 60.0, 60.0],
+        [40, 1, 1],
+        ["lower", "upper", "lower"],
+        [10.0, 35.0, 8.0],
+        edge_class=["", "II", "II"],
+    )
+    assert math.isnan(out[0])  # no period-40 region
+    assert math.isnan(out[1])  # class II period 1 runs past gamma_range
+    assert np.isfinite(out[2])
+
+
+def test_model_edge_within_tolerance_of_a_transition(truth):
+    _, true, (f, g, k, e, c) = truth
+    tol = 1e-4
+    i = int(np.nonzero((k == 2) & (e == "upper") & (c == "I"))[0][0])
+    res = compute_points(true, np.array([f[i], f[i]]), np.array([g[i] - tol, g[i] + tol]))
+    assert res["attractor_period"][0] == 2
+    assert res["attractor_period"][1] != 2
+
+
+# --------------------------------------------------------------------------- bad input
+GOOD = "f_Hz,gamma,periodicity,edge\n60,9.8,2,lower\n"
+
+
+@pytest.mark.parametrize(
+    "text, fragments",
+    [
+        ("", ["empty"]),
+        ("# only a comment\n\n", ["empty"]),
+        ("f_Hz,gamma,periodicity,edge\n", ["no data rows"]),
+        ("f_Hz,gamma,edge\n60,9.8,lower\n", ["line 1", "periodicity"]),
+        ("f_Hz,gamma,periodicity\n60,9.8,2\n", ["line 1", "edge"]),
+        ("f_Hz,gamma,gamma,periodicity,edge\n", ["line 1", "twice"]),
+        (GOOD + "60,-1,2,upper\n", ["line 3", "gamma", "-1"]),
+        (GOOD + "60,12,0,upper\n", ["line 3", "periodicity", "positive integer"]),
+        (GOOD + "60,12,2.5,upper\n", ["line 3", "periodicity"]),
+        (GOOD + "60,12,two,upper\n", ["line 3", "periodicity"]),
+        (GOOD + "60,12,2,middle\n", ["line 3", "edge", "middle"]),
+        (GOOD + "0,12,2,upper\n", ["line 3", "f_Hz"]),
+        (GOOD + "abc,12,2,upper\n", ["line 3", "f_Hz", "number"]),
+        (GOOD + "60,nan,2,upper\n", ["line 3", "gamma"]),
+        (GOOD + "60,12,2\n", ["line 3", "fields"]),
+        ("f_Hz,gamma,periodicity,edge,class\n60,9.8,2,lower,III\n", ["line 2", "class"]),
+        ("f_Hz,gamma,periodicity,edge,sigma\n60,9.8,2,lower,0\n", ["line 2", "sigma"]),
+    ],
+)
+def test_bad_csv_is_one_line_error(tmp_path, text, fragments):
+    path = tmp_path / "obs.csv"
+    path.write_text(text)
+    with pytest.raises(InputError) as info:
+        read_observed_edges(path)
+    msg = str(info.value)
+    assert "\n" not in msg
+    assert str(path) in msg
+    for frag in fragments:
+        assert frag in msg, msg
+
+
+def test_unreadable_files(tmp_path):
+    with pytest.raises(InputError, match="cannot read"):
+        read_observed_edges(tmp_path / "missing.csv")
+    with pytest.raises(InputError, match="cannot read"):
+        read_observed_edges(tmp_path)
+    binary = tmp_path / "bin.csv"
+    binary.write_bytes(b"\xff\xfe\x00\x81garbage")
+    with pytest.raises(InputError, match="cannot read"):
+        read_observed_edges(binary)
+
+
+def test_good_csv_with_optional_columns(tmp_path, caplog):
+    path = tmp_path / "obs.csv"
+    path.write_text(
+        "edge, f_Hz ,gamma,periodicity,class,sigma,note\n"
+        "LOWER,60,9.8,2,i,0.1,x\n\nupper,80,12.5,2.0,,0.2,y\n"
+    )
+    obs = read_observed_edges(path)
+    assert len(obs) == 2
+    assert list(obs.edge) == ["lower", "upper"]
+    assert list(obs.cls) == ["I", ""]
+    assert list(obs.periodicity) == [2, 2]
+    assert list(obs.line) == [2, 4]
+    assert obs.has_sigma and list(obs.sigma) == [0.1, 0.2]
+    assert "note" in caplog.text
+
+
+def test_calibrate_rejects_bad_options(truth):
+    base, _, (f, g, k, e, c) = truth
+    obs = ObservedEdges.from_arrays(f[:3], g[:3], k[:3], e[:3], edge_class=c[:3])
+    with pytest.raises(InputError, match="parameter"):
+        calibrate(base, obs, parameter="mass")
+    with pytest.raises(InputError, match="bounds"):
+        calibrate(base, obs, bounds=(2e-12, 1e-12))
+    with pytest.raises(InputError, match="rupture"):
+        calibrate(base.replace(rupture="instant"), obs)
+    with pytest.raises(InputError, match="bridges_per_bead"):
+        calibrate(base.replace(bridge_volume=1e-12), obs, parameter="bridges_per_bead")
+    with pytest.raises(InputError, match="step"):
+        model_edge(base, 60.0, 2, "lower", 9.8, step=0.0)
+    with pytest.raises(InputError, match="periodicity"):
+        ObservedEdges.from_arrays([60.0], [9.8], [0], ["lower"])
