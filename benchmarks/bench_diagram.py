@@ -48,17 +48,26 @@ def main(n_ref: int = 30, seed: int = 1) -> None:
         reference_periodicity(p, f[i], g[j])
         ref_t.append(time.perf_counter() - t)
     ref_total = statistics.mean(ref_t) * cells
-    print(f"bench_diagram: {f.size} x {g.size} = {cells} cells, preset A willett, "
-          f"{numba.get_num_threads()} threads")
-    print(f"diagram wall time: median {wall:.2f} s (runs: "
-          + ", ".join(f"{t:.2f}" for t in times) + ") -> target <= 5 s")
-    print(f"per cell: {wall / cells * 1e6:.2f} us wall; reference on {n_ref} random cells: "
-          f"median {statistics.median(ref_t) * 1e6:.0f} us, mean {statistics.mean(ref_t) * 1e6:.0f}"
-          f" us -> reference would need {ref_total:.0f} s: ratio {ref_total / wall:.0f}x "
-          "(mean-based; target >= 1000x)")
-    print(f"memory: peak RSS {peak / 2**20:.0f} MiB, after warm-up {base / 2**20:.0f} MiB -> "
-          f"{(peak - base) / cells:.1f} bytes/cell beyond interpreter and libraries "
-          "(target <= 100)")
+    print(
+        f"bench_diagram: {f.size} x {g.size} = {cells} cells, preset A willett, "
+        f"{numba.get_num_threads()} threads"
+    )
+    print(
+        f"diagram wall time: median {wall:.2f} s (runs: "
+        + ", ".join(f"{t:.2f}" for t in times)
+        + ") -> target <= 5 s"
+    )
+    print(
+        f"per cell: {wall / cells * 1e6:.2f} us wall; reference on {n_ref} random cells: "
+        f"median {statistics.median(ref_t) * 1e6:.0f} us, mean {statistics.mean(ref_t) * 1e6:.0f}"
+        f" us -> reference would need {ref_total:.0f} s: ratio {ref_total / wall:.0f}x "
+        "(mean-based; target >= 1000x)"
+    )
+    print(
+        f"memory: peak RSS {peak / 2**20:.0f} MiB, after warm-up {base / 2**20:.0f} MiB -> "
+        f"{(peak - base) / cells:.1f} bytes/cell beyond interpreter and libraries "
+        "(target <= 100)"
+    )
     counts = {s: int((ds.state.values == i).sum()) for i, s in enumerate(wg.sweep.STATE_FLAGS)}
     print("states:", counts)
 

@@ -27,16 +27,26 @@ from wetgranular.reference import reference_periodicity  # noqa: E402
 
 def kernel_args(p, f, g):
     k = kernel_constants(p, f)
-    return (np.ascontiguousarray(g), k["n"], np.ascontiguousarray(k["L"]),
-            np.ascontiguousarray(k["sc"]), np.ascontiguousarray(k["kappa"]), k["instant"],
-            k["rtol"], k["cap"], k["rectol"])
+    return (
+        np.ascontiguousarray(g),
+        k["n"],
+        np.ascontiguousarray(k["L"]),
+        np.ascontiguousarray(k["sc"]),
+        np.ascontiguousarray(k["kappa"]),
+        k["instant"],
+        k["rtol"],
+        k["cap"],
+        k["rectol"],
+    )
 
 
 def main(n_kernel: int = 20000, n_ref: int = 40, seed: int = 0) -> None:
     rng = np.random.default_rng(seed)
     numba.set_num_threads(1)
-    print(f"bench_point: {n_kernel} random points (kernel), {n_ref} of them (reference); "
-          "f 20-120 Hz, Gamma 6-30, preset A; 1 core")
+    print(
+        f"bench_point: {n_kernel} random points (kernel), {n_ref} of them (reference); "
+        "f 20-120 Hz, Gamma 6-30, preset A; 1 core"
+    )
     for rupture in ("willett", "instant"):
         p = wg.preset("A", rupture=rupture)
         f = rng.uniform(20, 120, n_kernel)
@@ -46,14 +56,21 @@ def main(n_kernel: int = 20000, n_ref: int = 40, seed: int = 0) -> None:
         classify_grid(*[a[:2] if isinstance(a, np.ndarray) else a for a in args])
         first = time.perf_counter() - t0
         out = classify_grid(*args)
-        t_all = median_time(lambda: classify_grid(*args), 5) / n_kernel
+        t_all = median_time(lambda args=args: classify_grid(*args), 5) / n_kernel
         nonchaotic = out[0] != 3
         a_nc = kernel_args(p, f[nonchaotic], g[nonchaotic])
-        t_nc = median_time(lambda: classify_grid(*a_nc), 5) / nonchaotic.sum()
+        t_nc = median_time(lambda a_nc=a_nc: classify_grid(*a_nc), 5) / nonchaotic.sum()
         # public API, one call per point (includes Python overhead)
         sub = slice(0, 2000)
-        t_api = median_time(lambda: [wg.periodicity(p, a, b) for a, b in zip(f[sub], g[sub])],
-                            3) / 2000
+        t_api = (
+            median_time(
+                lambda p=p, fs=f[sub], gs=g[sub]: [
+                    wg.periodicity(p, a, b) for a, b in zip(fs, gs)
+                ],
+                3,
+            )
+            / 2000
+        )
         # reference, point by point, on the first n_ref points
         ref_t = []
         agree = 0
@@ -64,15 +81,19 @@ def main(n_kernel: int = 20000, n_ref: int = 40, seed: int = 0) -> None:
             agree += int(r["attractor_period"] == (out[2][i] if out[2][i] >= 0 else None))
         ref_med = statistics.median(ref_t)
         ref_sub = kernel_args(p, f[:n_ref], g[:n_ref])
-        k_sub = median_time(lambda: classify_grid(*ref_sub), 9) / n_ref
+        k_sub = median_time(lambda ref_sub=ref_sub: classify_grid(*ref_sub), 9) / n_ref
         print(f"[{rupture}] first call (cache load/compile) {first:.2f} s, excluded")
-        print(f"[{rupture}] kernel: {t_all * 1e6:.2f} us/point (all), "
-              f"{t_nc * 1e6:.2f} us/point (non-chaotic, {nonchaotic.mean():.1%} of points); "
-              f"public periodicity(): {t_api * 1e6:.1f} us/call")
-        print(f"[{rupture}] reference: median {ref_med * 1e6:.0f} us/point; kernel on the same "
-              f"{n_ref} points {k_sub * 1e6:.2f} us/point -> ratio reference/kernel "
-              f"{ref_med / k_sub:.0f}x (median reference vs kernel mean: "
-              f"{statistics.mean(ref_t) / k_sub:.0f}x mean/mean); agreement {agree}/{n_ref}")
+        print(
+            f"[{rupture}] kernel: {t_all * 1e6:.2f} us/point (all), "
+            f"{t_nc * 1e6:.2f} us/point (non-chaotic, {nonchaotic.mean():.1%} of points); "
+            f"public periodicity(): {t_api * 1e6:.1f} us/call"
+        )
+        print(
+            f"[{rupture}] reference: median {ref_med * 1e6:.0f} us/point; kernel on the same "
+            f"{n_ref} points {k_sub * 1e6:.2f} us/point -> ratio reference/kernel "
+            f"{ref_med / k_sub:.0f}x (median reference vs kernel mean: "
+            f"{statistics.mean(ref_t) / k_sub:.0f}x mean/mean); agreement {agree}/{n_ref}"
+        )
 
 
 if __name__ == "__main__":

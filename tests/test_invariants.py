@@ -22,8 +22,9 @@ def test_between_walls_and_first_impacts(f, gam, rupture, height):
     p = wg.preset("A", rupture=rupture, container_height=height)
     k = kernel_constants(p, f)
     L = float(k["L"])
-    kinds, taus, zs, vs = simulate_events(gam, k["n"], L, float(k["sc"]), float(k["kappa"]),
-                                          k["instant"], k["rtol"], 12.0, 10000)
+    kinds, taus, zs, vs = simulate_events(
+        gam, k["n"], L, float(k["sc"]), float(k["kappa"]), k["instant"], k["rtol"], 12.0, 10000
+    )
     names = [EVENT_NAMES[i] for i in kinds]
     for i, name in enumerate(names):
         if name != "flight" or i + 1 >= len(names):

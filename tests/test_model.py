@@ -42,8 +42,10 @@ def test_class1_periodicity_inside_bands(instant_no_lid, T):
 
 def test_class1_bands_do_not_depend_on_f(instant_no_lid):
     gammas = np.linspace(7.0, 20.0, 40)
-    rows = [[wg.periodicity(instant_no_lid, f, g).stick_period for g in gammas]
-            for f in (20.0, 55.0, 90.0, 120.0)]
+    rows = [
+        [wg.periodicity(instant_no_lid, f, g).stick_period for g in gammas]
+        for f in (20.0, 55.0, 90.0, 120.0)
+    ]
     assert all(r == rows[0] for r in rows)
 
 
@@ -100,14 +102,22 @@ def test_lid_line_approaches_analytic_estimate_when_amplitude_small():
 def test_result_fields(preset_a):
     r = wg.periodicity(preset_a, 60.0, 20.0)
     d = r.to_dict()
-    for key in ("state", "stick_period", "attractor_period", "lid_contact", "lyapunov", "n",
-                "gamma_tilde"):
+    for key in (
+        "state",
+        "stick_period",
+        "attractor_period",
+        "lid_contact",
+        "lyapunov",
+        "n",
+        "gamma_tilde",
+    ):
         assert key in d
     assert r.gamma_tilde == pytest.approx(60.0**2 * preset_a.L / 9.81)
 
 
-@pytest.mark.parametrize("f,gamma", [(0.0, 10), (-5, 10), (60, -1), (float("nan"), 1),
-                                     (60, float("inf")), ("x", 3)])
+@pytest.mark.parametrize(
+    "f,gamma", [(0.0, 10), (-5, 10), (60, -1), (float("nan"), 1), (60, float("inf")), ("x", 3)]
+)
 def test_bad_point(preset_a, f, gamma):
     with pytest.raises(InputError):
         wg.periodicity(preset_a, f, gamma)

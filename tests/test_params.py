@@ -38,9 +38,7 @@ def test_units_strings_quantities_and_si_floats_agree():
     c = wg.preset("A", mass=113 * ureg.gram, container_height=1.06 * ureg.cm)
     assert a.n == pytest.approx(b.n) == pytest.approx(c.n)
     assert a.L == pytest.approx(b.L) == pytest.approx(c.L)
-    assert wg.preset("A", contact_angle="10 deg").contact_angle == pytest.approx(
-        math.radians(10)
-    )
+    assert wg.preset("A", contact_angle="10 deg").contact_angle == pytest.approx(math.radians(10))
 
 
 def test_rupture_distance_laws():

@@ -55,8 +55,15 @@ def test_onset_and_lid_line_of_class_two():
     assert np.all(np.diff(b.lid_gamma_model) > -0.05)
     assert np.all(np.abs(b.lid_gamma_model / b.lid_gamma_analytic - 1) < 0.15)
     d = b.to_list()[0]
-    assert set(d) == {"periodicity", "class", "sticking", "n_cells", "f_min", "gamma_tilde_c",
-                      "edges"}
+    assert set(d) == {
+        "periodicity",
+        "class",
+        "sticking",
+        "n_cells",
+        "f_min",
+        "gamma_tilde_c",
+        "edges",
+    }
 
 
 def test_min_width_moves_the_onset():

@@ -166,8 +166,15 @@ def periodicity(params: Params, f: float, gamma: float) -> PointResult:
     fv, gv = check_point(f, gamma)
     k = kernel_constants(params, fv)
     s, sp, ap, lc, ly, cyc = classify(
-        gv, k["n"], float(k["L"]), float(k["sc"]), float(k["kappa"]), k["instant"],
-        k["rtol"], k["cap"], k["rectol"],
+        gv,
+        k["n"],
+        float(k["L"]),
+        float(k["sc"]),
+        float(k["kappa"]),
+        k["instant"],
+        k["rtol"],
+        k["cap"],
+        k["rectol"],
     )
     return PointResult(
         state=STATE_CODES[s],
@@ -317,8 +324,9 @@ def trajectory(
                 return [y[1], sig * (gv * math.sin(t) - 1.0) - n / (1 + 2.1 * S + 10 * S * S)]
 
             t_end = max(t_b, t_a + 1e-12)
-            sol = solve_ivp(rhs, (t_a, t_end), [0.0, 0.0], dense_output=True, rtol=1e-10,
-                            atol=1e-14)
+            sol = solve_ivp(
+                rhs, (t_a, t_end), [0.0, 0.0], dense_output=True, rtol=1e-10, atol=1e-14
+            )
             s = np.clip(sol.sol(tau[sel])[0], 0.0, None)
             zt[sel] = gv * np.sin(tau[sel]) + lid_off + sig * s
         elif kind in ("stick_lid", "fail_lid", "impact_lid") or (

@@ -41,9 +41,17 @@ RUPTURE_LAWS = ("willett", "instant")
 RUPTURE_DISTANCES = ("willett", "lian")
 
 
-def _f(unit: str, description: str, *, low: float | None = None, low_open: bool = True,
-       high: float | None = None, high_open: bool = False, default: Any = dataclasses.MISSING,
-       optional: bool = False):
+def _f(
+    unit: str,
+    description: str,
+    *,
+    low: float | None = None,
+    low_open: bool = True,
+    high: float | None = None,
+    high_open: bool = False,
+    default: Any = dataclasses.MISSING,
+    optional: bool = False,
+):
     """Declare a numeric field with unit, description and allowed range."""
     meta = {
         "unit": unit,
@@ -59,13 +67,17 @@ def _f(unit: str, description: str, *, low: float | None = None, low_open: bool 
 
 
 def _choice(choices: tuple[str, ...], description: str, default: str):
-    return field(default=default, metadata={"unit": "", "description": description,
-                                            "choices": choices, "kind": "choice"})
+    return field(
+        default=default,
+        metadata={"unit": "", "description": description, "choices": choices, "kind": "choice"},
+    )
 
 
 def _int(description: str, default: int, low: int):
-    return field(default=default, metadata={"unit": "", "description": description,
-                                            "low": low, "kind": "int"})
+    return field(
+        default=default,
+        metadata={"unit": "", "description": description, "low": low, "kind": "int"},
+    )
 
 
 def _range_text(meta) -> str:
@@ -142,15 +154,23 @@ class Layer:
     mass: float = _f("kg", "mass of the beads", low=0.0)
     bead_diameter: float = _f("m", "bead diameter d", low=0.0, default=0.78e-3)
     bead_density: float = _f("kg/m^3", "bead density rho_g", low=0.0, default=2500.0)
-    packing_fraction: float = _f("", "volume packing fraction eta", low=0.0, high=1.0,
-                                 default=0.64)
-    packing_fraction_2d: float = _f("", "area packing fraction eta_2D at a wall", low=0.0,
-                                    high=1.0, default=0.84)
-    liquid_content: float = _f("", "liquid content W = V_liquid/V_beads", low=0.0,
-                               low_open=False, high=1.0, default=0.016)
+    packing_fraction: float = _f(
+        "", "volume packing fraction eta", low=0.0, high=1.0, default=0.64
+    )
+    packing_fraction_2d: float = _f(
+        "", "area packing fraction eta_2D at a wall", low=0.0, high=1.0, default=0.84
+    )
+    liquid_content: float = _f(
+        "", "liquid content W = V_liquid/V_beads", low=0.0, low_open=False, high=1.0, default=0.016
+    )
     bridges_per_bead: float = _f("", "liquid bridges per bead N_b", low=0.0, default=6.0)
-    bridge_volume: float | None = _f("m^3", "liquid bridge volume V_b (None: 2 W V_p / N_b)",
-                                     low=0.0, default=None, optional=True)
+    bridge_volume: float | None = _f(
+        "m^3",
+        "liquid bridge volume V_b (None: 2 W V_p / N_b)",
+        low=0.0,
+        default=None,
+        optional=True,
+    )
 
     def __post_init__(self) -> None:
         _validate(self)
@@ -168,10 +188,12 @@ class Liquid:
         Contact angle theta (rad); strings such as ``"10 deg"`` are accepted.
     """
 
-    surface_tension: float = _f("N/m", "surface tension sigma", low=0.0, low_open=False,
-                                default=0.072)
-    contact_angle: float = _f("rad", "contact angle theta", low=0.0, low_open=False,
-                              high=math.pi / 2, default=0.0)
+    surface_tension: float = _f(
+        "N/m", "surface tension sigma", low=0.0, low_open=False, default=0.072
+    )
+    contact_angle: float = _f(
+        "rad", "contact angle theta", low=0.0, low_open=False, high=math.pi / 2, default=0.0
+    )
 
     def __post_init__(self) -> None:
         _validate(self)
@@ -222,10 +244,12 @@ class ModelOptions:
     rupture_distance: str = _choice(RUPTURE_DISTANCES, "rupture distance law", "willett")
     gravity: float = _f("m/s^2", "gravitational acceleration g", low=0.0, default=9.81)
     cycle_cap: int = _int("cycle cap per point", 400, 2)
-    rupture_rtol: float = _f("", "relative tolerance of the rupture integration", low=0.0,
-                             high=1e-3, default=1e-8)
-    recurrence_tol: float = _f("rad", "phase tolerance of orbit recurrence", low=0.0,
-                               high=0.1, default=1e-7)
+    rupture_rtol: float = _f(
+        "", "relative tolerance of the rupture integration", low=0.0, high=1e-3, default=1e-8
+    )
+    recurrence_tol: float = _f(
+        "rad", "phase tolerance of orbit recurrence", low=0.0, high=0.1, default=1e-7
+    )
 
     def __post_init__(self) -> None:
         _validate(self)
@@ -319,9 +343,7 @@ class Params:
     def filling_fraction(self) -> float:
         """Filling fraction Phi = m / (pi R^2 rho_g H) (dimensionless)."""
         L, C = self.layer, self.container
-        return L.mass / (
-            math.pi * C.container_radius**2 * L.bead_density * C.container_height
-        )
+        return L.mass / (math.pi * C.container_radius**2 * L.bead_density * C.container_height)
 
     @property
     def N_c(self) -> float:

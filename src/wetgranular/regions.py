@@ -29,8 +29,7 @@ import numpy as np
 from .errors import InputError, bad_value
 from .params import Params
 
-__all__ = ["Edge", "Region", "Boundaries", "boundaries", "params_from_dataset",
-           "refine_edges"]
+__all__ = ["Edge", "Region", "Boundaries", "boundaries", "params_from_dataset", "refine_edges"]
 
 
 @dataclass(frozen=True)
@@ -64,8 +63,10 @@ class Region:
             "n_cells": int(self.n_cells),
             "f_min": self.f_min,
             "gamma_tilde_c": self.gamma_tilde_c,
-            "edges": [{"f": e.f, "gamma_low": e.gamma_low, "gamma_high": e.gamma_high}
-                      for e in self.edges],
+            "edges": [
+                {"f": e.f, "gamma_low": e.gamma_low, "gamma_high": e.gamma_high}
+                for e in self.edges
+            ],
         }
 
 
@@ -85,8 +86,9 @@ class Boundaries:
         """Regions as JSON-ready dictionaries."""
         return [r.to_dict() for r in self.regions]
 
-    def select(self, periodicity: int | None = None, cls: str | None = None,
-               sticking: bool | None = None) -> list[Region]:
+    def select(
+        self, periodicity: int | None = None, cls: str | None = None, sticking: bool | None = None
+    ) -> list[Region]:
         """Regions matching the given periodicity / class / stickiness."""
         out = []
         for r in self.regions:
@@ -123,8 +125,9 @@ def _classify_key(params: Params, f: np.ndarray, g: np.ndarray) -> np.ndarray:
     return _key(out["attractor_period"], out["lid_contact"], out["state"])
 
 
-def refine_edges(params: Params, f: np.ndarray, inside: np.ndarray, outside: np.ndarray,
-                 predicate, tol: float) -> np.ndarray:
+def refine_edges(
+    params: Params, f: np.ndarray, inside: np.ndarray, outside: np.ndarray, predicate, tol: float
+) -> np.ndarray:
     """Bisection of many edges at once.
 
     Parameters
@@ -159,8 +162,15 @@ def refine_edges(params: Params, f: np.ndarray, inside: np.ndarray, outside: np.
     return 0.5 * (a + b)
 
 
-def boundaries(ds, *, params: Params | None = None, tol: float = 1e-3,
-               min_width: float = 0.5, min_cells: int = 4, refine: bool = True) -> Boundaries:
+def boundaries(
+    ds,
+    *,
+    params: Params | None = None,
+    tol: float = 1e-3,
+    min_width: float = 0.5,
+    min_cells: int = 4,
+    refine: bool = True,
+) -> Boundaries:
     """Regions, refined edges, onsets and lid line of a periodicity diagram.
 
     Parameters
@@ -214,9 +224,14 @@ def boundaries(ds, *, params: Params | None = None, tol: float = 1e-3,
             jlo = np.array([np.nonzero(mask[i])[0][0] for i in rows])
             jhi = np.array([np.nonzero(mask[i])[0][-1] for i in rows])
             cells = mask[rows].sum(axis=1)
-            reg = Region(periodicity=int(code // 4), cls="II" if (code // 2) % 2 else "I",
-                         sticking=bool(code % 2), n_cells=int(mask.sum()), f_min=None,
-                         gamma_tilde_c=None)
+            reg = Region(
+                periodicity=int(code // 4),
+                cls="II" if (code // 2) % 2 else "I",
+                sticking=bool(code % 2),
+                n_cells=int(mask.sum()),
+                f_min=None,
+                gamma_tilde_c=None,
+            )
             lo = g[jlo].astype(float)
             hi = g[jhi].astype(float)
             base = len(pending)
@@ -224,23 +239,30 @@ def boundaries(ds, *, params: Params | None = None, tol: float = 1e-3,
             if refine:
                 for t, i in enumerate(rows):
                     if jlo[t] > 0:
-                        edge_f.append(f[i]); edge_in.append(g[jlo[t]])  # noqa: E702
-                        edge_out.append(g[jlo[t] - 1]); edge_key.append(code)  # noqa: E702
+                        edge_f.append(f[i])
+                        edge_in.append(g[jlo[t]])  # noqa: E702
+                        edge_out.append(g[jlo[t] - 1])
+                        edge_key.append(code)  # noqa: E702
                         edge_slot.append((base, t, 0))
                     if jhi[t] < g.size - 1:
-                        edge_f.append(f[i]); edge_in.append(g[jhi[t]])  # noqa: E702
-                        edge_out.append(g[jhi[t] + 1]); edge_key.append(code)  # noqa: E702
+                        edge_f.append(f[i])
+                        edge_in.append(g[jhi[t]])  # noqa: E702
+                        edge_out.append(g[jhi[t] + 1])
+                        edge_key.append(code)  # noqa: E702
                         edge_slot.append((base, t, 1))
-            reg.edges = [Edge(float(f[i]), float(lo[t]), float(hi[t]), int(cells[t]))
-                         for t, i in enumerate(rows)]
+            reg.edges = [
+                Edge(float(f[i]), float(lo[t]), float(hi[t]), int(cells[t]))
+                for t, i in enumerate(rows)
+            ]
     if refine and edge_f:
         ekey = np.array(edge_key)
 
         def pred(fv, gv):
             return _classify_key(params, fv, gv) == ekey
 
-        refined = refine_edges(params, np.array(edge_f), np.array(edge_in),
-                               np.array(edge_out), pred, tol)
+        refined = refine_edges(
+            params, np.array(edge_f), np.array(edge_in), np.array(edge_out), pred, tol
+        )
         for (base, t, side), value in zip(edge_slot, refined):
             reg, rows, lo, hi, _ = pending[base]
             if side == 0:
@@ -248,8 +270,10 @@ def boundaries(ds, *, params: Params | None = None, tol: float = 1e-3,
             else:
                 hi[t] = value
     for reg, rows, lo, hi, _ in pending:
-        reg.edges = [Edge(float(f[i]), float(lo[t]), float(hi[t]), e.cells)
-                     for t, (i, e) in enumerate(zip(rows, reg.edges))]
+        reg.edges = [
+            Edge(float(f[i]), float(lo[t]), float(hi[t]), e.cells)
+            for t, (i, e) in enumerate(zip(rows, reg.edges))
+        ]
         for e in reg.edges:
             if e.cells * step >= min_width - 1e-12:
                 reg.f_min = e.f
@@ -270,9 +294,16 @@ def boundaries(ds, *, params: Params | None = None, tol: float = 1e-3,
 
             return compute_points(params, fv, gv)["lid_contact"].astype(bool)
 
-        lid_model[rows] = refine_edges(params, f[rows], g[first[rows]], g[first[rows] - 1],
-                                       lid_pred, tol)
+        lid_model[rows] = refine_edges(
+            params, f[rows], g[first[rows]], g[first[rows] - 1], lid_pred, tol
+        )
     analytic = np.asarray(lid_gamma(f, params.L, params.n), dtype=float)
-    return Boundaries(regions=regions, lid_f=f, lid_gamma_model=lid_model,
-                      lid_gamma_analytic=analytic, params=params, gamma_min=float(g[0]),
-                      gamma_max=float(g[-1]))
+    return Boundaries(
+        regions=regions,
+        lid_f=f,
+        lid_gamma_model=lid_model,
+        lid_gamma_analytic=analytic,
+        params=params,
+        gamma_min=float(g[0]),
+        gamma_max=float(g[-1]),
+    )

@@ -49,13 +49,18 @@ def _onset(b, k: int) -> tuple[float | None, float | None]:
 
 
 def _fmt(x: float | None, spec: str = ".3f") -> str:
-    return "-" if x is None or (isinstance(x, float) and not math.isfinite(x)) else format(
-        x, spec)
+    return "-" if x is None or (isinstance(x, float) and not math.isfinite(x)) else format(x, spec)
 
 
-def reproduce(out: str | os.PathLike, *, f_step: float = 0.5, gamma_step: float = 0.05,
-              presets: tuple[str, ...] = ("A", "B", "C", "D"), progress: bool | None = None,
-              formats: tuple[str, ...] = ("png", "pdf")) -> dict[str, Path]:
+def reproduce(
+    out: str | os.PathLike,
+    *,
+    f_step: float = 0.5,
+    gamma_step: float = 0.05,
+    presets: tuple[str, ...] = ("A", "B", "C", "D"),
+    progress: bool | None = None,
+    formats: tuple[str, ...] = ("png", "pdf"),
+) -> dict[str, Path]:
     """Write the model figures and ``report.md`` into the folder ``out``.
 
     Parameters
@@ -165,8 +170,7 @@ def reproduce(out: str | os.PathLike, *, f_step: float = 0.5, gamma_step: float 
         "covers at least 0.5 in Gamma; analytic: f_c = T sqrt(g / (8 (H-h))) with T = k + 1, "
         "Gamma~_c = T^2/8.",
         "",
-        "| set | k | f_min model (Hz) | f_c analytic (Hz) | Gamma~_c model | "
-        "Gamma~_c analytic |",
+        "| set | k | f_min model (Hz) | f_c analytic (Hz) | Gamma~_c model | Gamma~_c analytic |",
         "|---|---|---|---|---|---|",
     ]
     for name, b in list(results.items()) + [("A (instant)", bi)]:
@@ -175,10 +179,10 @@ def reproduce(out: str | os.PathLike, *, f_step: float = 0.5, gamma_step: float 
             fm, gc = _onset(b, k)
             fca = float(critical_frequency(k + 1, pp.L, pp.gravity))
             gca = float(critical_gamma_tilde(k + 1))
-            lines.append(f"| {name} | {k} | {_fmt(fm, '.1f')} | {fca:.1f} | {_fmt(gc)} | "
-                         f"{gca:.3f} |")
-    lines += ["", "Figures: " + ", ".join(sorted(k for k in written if not k.endswith(".nc"))),
-              ""]
+            lines.append(
+                f"| {name} | {k} | {_fmt(fm, '.1f')} | {fca:.1f} | {_fmt(gc)} | {gca:.3f} |"
+            )
+    lines += ["", "Figures: " + ", ".join(sorted(k for k in written if not k.endswith(".nc"))), ""]
     fd, tmp = tempfile.mkstemp(dir=outdir, prefix=".report.md.", suffix=".tmp")
     with os.fdopen(fd, "w") as fh:
         fh.write("\n".join(lines))

@@ -30,20 +30,43 @@ def test_point_json_keys(capsys):
     code, out, _ = run(["point", "--f", "60Hz", "--gamma", "10", "--json"], capsys)
     d = json.loads(out)
     assert code == 0
-    for key in ("state", "stick_period", "attractor_period", "lid_contact", "lyapunov", "n",
-                "gamma_tilde"):
+    for key in (
+        "state",
+        "stick_period",
+        "attractor_period",
+        "lid_contact",
+        "lyapunov",
+        "n",
+        "gamma_tilde",
+    ):
         assert key in d
-    code, out, _ = run(["point", "--f", "60", "--gamma", "10", "--rupture", "instant",
-                        "--json"], capsys)
+    code, out, _ = run(
+        ["point", "--f", "60", "--gamma", "10", "--rupture", "instant", "--json"], capsys
+    )
     assert json.loads(out)["stick_period"] == 3
 
 
 def test_trajectory_outputs(tmp_path, capsys):
     png = tmp_path / "t.png"
     csvf = tmp_path / "t.csv"
-    code, out, _ = run(["trajectory", "--f", "60", "--gamma", "20", "--cycles", "4", "--out",
-                        str(png), "--csv", str(csvf), "--events", str(tmp_path / "e.csv")],
-                       capsys)
+    code, out, _ = run(
+        [
+            "trajectory",
+            "--f",
+            "60",
+            "--gamma",
+            "20",
+            "--cycles",
+            "4",
+            "--out",
+            str(png),
+            "--csv",
+            str(csvf),
+            "--events",
+            str(tmp_path / "e.csv"),
+        ],
+        capsys,
+    )
     assert code == 0 and png.stat().st_size > 10000
     assert csvf.read_text().startswith("t_s,periods,z_m,bottom_m,lid_m")
 
@@ -51,23 +74,58 @@ def test_trajectory_outputs(tmp_path, capsys):
 def test_diagram_boundaries_collapse_reproduce(tmp_path, capsys):
     nc = tmp_path / "d.nc"
     png = tmp_path / "d.png"
-    code, out, _ = run(["diagram", "--preset", "A", "--f", "20:120:5", "--gamma",
-                        "0:30:0.25", "--out", str(nc), "--plot", str(png), "--quiet"], capsys)
+    code, out, _ = run(
+        [
+            "diagram",
+            "--preset",
+            "A",
+            "--f",
+            "20:120:5",
+            "--gamma",
+            "0:30:0.25",
+            "--out",
+            str(nc),
+            "--plot",
+            str(png),
+            "--quiet",
+        ],
+        capsys,
+    )
     assert code == 0 and nc.exists() and png.exists()
     code, out, _ = run(["boundaries", str(nc), "--json", "--min-cells", "3"], capsys)
     regions = json.loads(out)
     assert code == 0 and regions and {"periodicity", "class", "edges"} <= set(regions[0])
     code, out, _ = run(["boundaries", str(nc), "--csv"], capsys)
     assert out.splitlines()[0].startswith("region,periodicity,class")
-    code, out, _ = run(["collapse", "--presets", "A,D", "--f", "30:80:5", "--gamma",
-                        "8:30:0.5", "--out", str(tmp_path / "c.png"), "--quiet"], capsys)
+    code, out, _ = run(
+        [
+            "collapse",
+            "--presets",
+            "A,D",
+            "--f",
+            "30:80:5",
+            "--gamma",
+            "8:30:0.5",
+            "--out",
+            str(tmp_path / "c.png"),
+            "--quiet",
+        ],
+        capsys,
+    )
     assert code == 0 and (tmp_path / "c.png").exists()
     rep = tmp_path / "rep"
-    code, out, _ = run(["reproduce", "--out", str(rep), "--f-step", "10", "--gamma-step",
-                        "0.5", "--quiet"], capsys)
+    code, out, _ = run(
+        ["reproduce", "--out", str(rep), "--f-step", "10", "--gamma-step", "0.5", "--quiet"],
+        capsys,
+    )
     assert code == 0
-    for name in ("diagram_A.png", "diagram_A.pdf", "boundaries_f.png", "collapse.png",
-                 "report.md"):
+    for name in (
+        "diagram_A.png",
+        "diagram_A.pdf",
+        "boundaries_f.png",
+        "collapse.png",
+        "report.md",
+    ):
         assert (rep / name).exists()
     assert "Gamma~_c" in (rep / "report.md").read_text()
 
@@ -112,13 +170,29 @@ def test_foreign_file_is_refused_and_not_overwritten(tmp_path, capsys):
     before = foreign.read_bytes()
     code, _, err = run(["boundaries", str(foreign)], capsys)
     assert code == 2 and "foreign.nc" in err
-    code, _, err = run(["diagram", "--f", "20:30:5", "--gamma", "0:10:1", "--out",
-                        str(foreign), "--resume", "--quiet"], capsys)
+    code, _, err = run(
+        [
+            "diagram",
+            "--f",
+            "20:30:5",
+            "--gamma",
+            "0:10:1",
+            "--out",
+            str(foreign),
+            "--resume",
+            "--quiet",
+        ],
+        capsys,
+    )
     assert code == 2
     assert foreign.read_bytes() == before
 
 
 def test_python_dash_m_entry_point():
-    r = subprocess.run([sys.executable, "-m", "wetgranular", "point", "--f", "60", "--gamma",
-                        "3", "--json"], capture_output=True, text=True, timeout=120)
+    r = subprocess.run(
+        [sys.executable, "-m", "wetgranular", "point", "--f", "60", "--gamma", "3", "--json"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert r.returncode == 0 and json.loads(r.stdout)["state"] == "no_detachment"

@@ -5,8 +5,24 @@ from pathlib import Path
 
 import wetgranular.core
 
-FORBIDDEN = {"xarray", "matplotlib", "pint", "typer", "tqdm", "zarr", "h5netcdf", "dask",
-             "distributed", "tifffile", "imageio", "scipy", "os", "pathlib", "io", "logging"}
+FORBIDDEN = {
+    "xarray",
+    "matplotlib",
+    "pint",
+    "typer",
+    "tqdm",
+    "zarr",
+    "h5netcdf",
+    "dask",
+    "distributed",
+    "tifffile",
+    "imageio",
+    "scipy",
+    "os",
+    "pathlib",
+    "io",
+    "logging",
+}
 
 
 def test_core_imports_only_numpy_numba_math():

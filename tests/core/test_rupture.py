@@ -50,8 +50,15 @@ def test_rupture_matches_scipy_dop853(consts, gam):
 
     back.terminal = True
     back.direction = -1
-    sol = solve_ivp(rhs, (t0, t0 + 2 * math.pi), [0.0, 0.0], method="DOP853", rtol=1e-12,
-                    atol=1e-16, events=[reach, back])
+    sol = solve_ivp(
+        rhs,
+        (t0, t0 + 2 * math.pi),
+        [0.0, 0.0],
+        method="DOP853",
+        rtol=1e-12,
+        atol=1e-16,
+        events=[reach, back],
+    )
     status, tau, s, u = rupture(1.0, t0, gam, n, kappa, sc, 1e-10)
     if len(sol.t_events[0]):
         assert status == 1

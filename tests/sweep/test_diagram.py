@@ -29,8 +29,16 @@ def test_dataset_layout(small):
     assert ds.state.dims == ("f", "gamma")
     assert ds.state.dtype == np.int8
     assert list(ds.state.attrs["flag_meanings"].split()) == list(STATE_FLAGS)
-    for name in ("f", "gamma", "gamma_tilde", "state", "stick_period", "attractor_period",
-                 "lid_contact", "lyapunov"):
+    for name in (
+        "f",
+        "gamma",
+        "gamma_tilde",
+        "state",
+        "stick_period",
+        "attractor_period",
+        "lid_contact",
+        "lyapunov",
+    ):
         assert "units" in ds[name].attrs and "long_name" in ds[name].attrs
     assert ds.gamma_tilde.dims == ("f",)
     np.testing.assert_allclose(ds.gamma_tilde, f**2 * p.L / 9.81)
@@ -48,8 +56,9 @@ def test_cells_equal_point_results(small):
         c = ds.isel(f=i, gamma=j)
         assert STATE_FLAGS[int(c.state)] == r.state
         assert int(c.stick_period) == (-1 if r.stick_period is None else r.stick_period)
-        assert int(c.attractor_period) == (-1 if r.attractor_period is None
-                                           else r.attractor_period)
+        assert int(c.attractor_period) == (
+            -1 if r.attractor_period is None else r.attractor_period
+        )
         assert bool(c.lid_contact) == r.lid_contact
         if r.lyapunov is None:
             assert np.isnan(float(c.lyapunov))
@@ -80,9 +89,23 @@ def test_round_trip_keeps_attrs(small, tmp_path, suffix):
 
 def test_kill_and_resume_is_identical(tmp_path):
     out = tmp_path / "k.zarr"
-    cmd = [sys.executable, "-m", "wetgranular", "diagram", "--preset", "A", "--f",
-           "20:120:0.5", "--gamma", "0:30:0.05", "--out", str(out), "--workers", "1",
-           "--quiet"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "wetgranular",
+        "diagram",
+        "--preset",
+        "A",
+        "--f",
+        "20:120:0.5",
+        "--gamma",
+        "0:30:0.05",
+        "--out",
+        str(out),
+        "--workers",
+        "1",
+        "--quiet",
+    ]
     env = dict(os.environ, NUMBA_NUM_THREADS="1")
     proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     done = tmp_path / ".k.zarr.partial" / "done"
@@ -128,8 +151,14 @@ def test_resume_refuses_other_parameters_and_foreign_files(small, tmp_path):
 
 @pytest.mark.parametrize(
     "f,g",
-    [([], [1.0]), ([10.0], []), ([0.0, 10.0], [1.0]), ([10.0, 5.0], [1.0]),
-     ([10.0], [-1.0, 2.0]), ([np.nan], [1.0])],
+    [
+        ([], [1.0]),
+        ([10.0], []),
+        ([0.0, 10.0], [1.0]),
+        ([10.0, 5.0], [1.0]),
+        ([10.0], [-1.0, 2.0]),
+        ([np.nan], [1.0]),
+    ],
 )
 def test_bad_axes(f, g):
     with pytest.raises(InputError):
@@ -142,6 +171,7 @@ def test_memory_cap_needs_force(monkeypatch):
     monkeypatch.setattr(sw, "MAX_CELLS", 10)
     with pytest.raises(InputError, match="force"):
         wg.diagram(wg.preset("A"), [10.0, 20.0, 30.0], [1.0, 2.0, 3.0, 4.0], progress=False)
-    ds = wg.diagram(wg.preset("A"), [10.0, 20.0, 30.0], [1.0, 2.0, 3.0, 4.0], force=True,
-                    progress=False)
+    ds = wg.diagram(
+        wg.preset("A"), [10.0, 20.0, 30.0], [1.0, 2.0, 3.0, 4.0], force=True, progress=False
+    )
     assert ds.state.shape == (3, 4)

@@ -47,9 +47,13 @@ def fail(message: str) -> None:
     raise InputError(message)
 
 
-_USAGE = getattr(_click_exc, "UsageError", ())
-_ABORT = getattr(_click_exc, "Abort", ())
-_EXIT = getattr(_click_exc, "Exit", ())
+class _Never(Exception):
+    """Placeholder for an exception class the installed click does not define."""
+
+
+_USAGE = getattr(_click_exc, "UsageError", _Never)
+_ABORT = getattr(_click_exc, "Abort", _Never)
+_EXIT = getattr(_click_exc, "Exit", _Never)
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -71,7 +75,7 @@ def main(argv: list[str] | None = None) -> None:
     except BrokenPipeError:
         sys.stderr.close()
         sys.exit(0)
-    except (KeyboardInterrupt, *((_ABORT,) if _ABORT else ())):
+    except (KeyboardInterrupt, _ABORT):
         typer.echo("error: interrupted", err=True)
         sys.exit(130)
     sys.exit(0)
@@ -84,7 +88,7 @@ def parse_float(name: str, text: str | float, unit: str = "") -> float:
     return to_si(name, text, unit)
 
 
-def parse_range(name: str, text: str, unit: str = "") -> "Any":
+def parse_range(name: str, text: str, unit: str = "") -> Any:
     """Parse ``start:stop:step`` (stop inclusive) or a single value into a float array.
 
     Raises
@@ -164,7 +168,7 @@ def param_command(func):
             inspect.Parameter(
                 name,
                 inspect.Parameter.KEYWORD_ONLY,
-                default=typer.Option(None, "--" + name.replace("_", "-"), help=help_text),
+                default=typer.Option(None, "--" + name.replace("_", "-"), help=help_text),  # noqa: E501
                 annotation=Optional[str],
             )
         )

@@ -7,7 +7,6 @@ import io
 import os
 import tempfile
 from pathlib import Path
-from typing import Optional
 
 import typer
 
@@ -52,8 +51,9 @@ def params_cmd(
     """Print the parameters and the derived quantities (model.md section 2)."""
     derived = params.derived()
     if json_out:
-        echo_json({"parameters": params.to_dict(), "derived": derived,
-                   "units": Params.DERIVED_UNITS})
+        echo_json(
+            {"parameters": params.to_dict(), "derived": derived, "units": Params.DERIVED_UNITS}
+        )
         return
     lines = ["derived quantity    value          unit    meaning"]
     for key, value in derived.items():
@@ -82,15 +82,25 @@ def point_cmd(
         echo_json(res.to_dict())
         return
     d = res.to_dict()
-    for key in ("state", "stick_period", "attractor_period", "class", "lid_contact",
-                "lyapunov", "n", "gamma_tilde"):
+    for key in (
+        "state",
+        "stick_period",
+        "attractor_period",
+        "class",
+        "lid_contact",
+        "lyapunov",
+        "n",
+        "gamma_tilde",
+    ):
         typer.echo(f"{key:<17} {d[key]}")
 
 
 def _atomic_text(path: Path, text: str) -> None:
     folder = path.parent if str(path.parent) else Path(".")
     if not folder.is_dir():
-        raise InputError(f"csv={str(path)!r} is not allowed: folder {str(folder)!r} does not exist")
+        raise InputError(
+            f"csv={str(path)!r} is not allowed: folder {str(folder)!r} does not exist"
+        )
     fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{path.name}.", suffix=".tmp")
     with os.fdopen(fd, "w", newline="") as fh:
         fh.write(text)
@@ -104,9 +114,9 @@ def trajectory_cmd(
     f: str = typer.Option(..., "--f", help="Frequency (Hz)."),
     gamma: str = typer.Option(..., "--gamma", help="Peak acceleration Gamma (>= 0)."),
     cycles: float = typer.Option(6.0, "--cycles", help="Vibration periods to follow."),
-    out: Optional[Path] = typer.Option(None, "--out", help="Figure file (.png or .pdf)."),
-    csv_out: Optional[Path] = typer.Option(None, "--csv", help="Time series as CSV."),
-    events_csv: Optional[Path] = typer.Option(None, "--events", help="Event list as CSV."),
+    out: Path | None = typer.Option(None, "--out", help="Figure file (.png or .pdf)."),
+    csv_out: Path | None = typer.Option(None, "--csv", help="Time series as CSV."),
+    events_csv: Path | None = typer.Option(None, "--events", help="Event list as CSV."),
 ) -> None:
     """The bouncing-ball figure: layer, bottom and lid against time, impacts and sticking."""
     from ..model import trajectory
@@ -137,11 +147,19 @@ def trajectory_cmd(
         w = csv.writer(buf)
         w.writerow(["kind", "time_s", "phase_rad", "velocity_m_s", "position_m"])
         for e in traj.events:
-            w.writerow([e.kind, f"{e.time:.15g}", f"{e.phase:.15g}", f"{e.velocity:.12g}",
-                        f"{e.position:.12g}"])
+            w.writerow(
+                [
+                    e.kind,
+                    f"{e.time:.15g}",
+                    f"{e.phase:.15g}",
+                    f"{e.velocity:.12g}",
+                    f"{e.position:.12g}",
+                ]
+            )
         _atomic_text(events_csv, buf.getvalue())
         typer.echo(f"wrote {events_csv}")
     if out is None and csv_out is None and events_csv is None:
         for e in traj.events:
-            typer.echo(f"{e.kind:<15} t={e.time:.6f} s  phase={e.phase:.6f} rad  "
-                       f"v={e.velocity:+.4f} m/s")
+            typer.echo(
+                f"{e.kind:<15} t={e.time:.6f} s  phase={e.phase:.6f} rad  v={e.velocity:+.4f} m/s"
+            )

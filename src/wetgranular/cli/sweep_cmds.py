@@ -1,4 +1,4 @@
-"""CLI commands of the periodicity diagrams: diagram, boundaries, collapse, calibrate, reproduce."""
+"""CLI commands of the diagrams: diagram, boundaries, collapse, calibrate, reproduce."""
 
 from __future__ import annotations
 
@@ -6,7 +6,6 @@ import csv
 import io
 import logging
 from pathlib import Path
-from typing import Optional
 
 import numpy as np
 import typer
@@ -21,16 +20,18 @@ DEFAULT_F = "20:120:0.5"
 DEFAULT_GAMMA = "0:30:0.05"
 
 
-def _check_out(out: Optional[Path], suffixes: tuple[str, ...], name: str = "out") -> None:
+def _check_out(out: Path | None, suffixes: tuple[str, ...], name: str = "out") -> None:
     if out is None:
         return
     if out.suffix.lower() not in suffixes:
-        raise InputError(f"{name}={str(out)!r} is not allowed: use a path ending in "
-                         + " or ".join(suffixes))
+        raise InputError(
+            f"{name}={str(out)!r} is not allowed: use a path ending in " + " or ".join(suffixes)
+        )
     folder = out.parent if str(out.parent) else Path(".")
     if not folder.is_dir():
-        raise InputError(f"{name}={str(out)!r} is not allowed: folder {str(folder)!r} does "
-                         "not exist")
+        raise InputError(
+            f"{name}={str(out)!r} is not allowed: folder {str(folder)!r} does not exist"
+        )
 
 
 def _save_plot(ds, boundaries, plot: Path) -> None:
@@ -50,23 +51,27 @@ def _title(ds) -> str:
     import json
 
     p = json.loads(ds.attrs["parameters"])
-    return (f"m = {p['mass'] * 1e3:.4g} g, H = {p['container_height'] * 1e3:.4g} mm, "
-            f"rupture: {p['rupture']}")
+    return (
+        f"m = {p['mass'] * 1e3:.4g} g, H = {p['container_height'] * 1e3:.4g} mm, "
+        f"rupture: {p['rupture']}"
+    )
 
 
 @app.command("diagram")
 @param_command
 def diagram_cmd(
     params: Params,
-    f: str = typer.Option(DEFAULT_F, "--f", help="Frequencies start:stop:step (Hz, stop "
-                          "inclusive) or one value."),
+    f: str = typer.Option(
+        DEFAULT_F, "--f", help="Frequencies start:stop:step (Hz, stop inclusive) or one value."
+    ),
     gamma: str = typer.Option(DEFAULT_GAMMA, "--gamma", help="Gamma values start:stop:step."),
-    out: Optional[Path] = typer.Option(None, "--out", help="Dataset file: .nc or .zarr."),
-    plot: Optional[Path] = typer.Option(None, "--plot", help="Figure: .png or .pdf."),
+    out: Path | None = typer.Option(None, "--out", help="Dataset file: .nc or .zarr."),
+    plot: Path | None = typer.Option(None, "--plot", help="Figure: .png or .pdf."),
     resume: bool = typer.Option(False, "--resume", help="Continue a killed sweep of --out."),
-    workers: Optional[int] = typer.Option(None, "--workers", help="Cores to use (default all)."),
-    scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler: "
-                                            "'local' or tcp://HOST:PORT."),
+    workers: int | None = typer.Option(None, "--workers", help="Cores to use (default all)."),
+    scheduler: str | None = typer.Option(
+        None, "--scheduler", help="Dask scheduler: 'local' or tcp://HOST:PORT."
+    ),
     quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
     force: bool = typer.Option(False, "--force", help="Allow grids above the memory cap."),
 ) -> None:
@@ -82,12 +87,24 @@ def diagram_cmd(
         raise InputError(f"workers={workers!r} is not allowed: an integer >= 1")
     if resume and out is None:
         raise InputError("resume=True is not allowed: --resume needs --out")
-    ds = diagram(params, fa, ga, workers=workers, out=out, resume=resume,
-                 progress=None if not quiet else False, force=force, scheduler=scheduler)
-    counts = {name: int((ds["state"].values == i).sum()) for i, name in
-              enumerate(("no_detachment", "sticking", "periodic", "chaotic"))}
-    typer.echo(f"diagram {fa.size} x {ga.size} cells: " +
-               ", ".join(f"{k} {v}" for k, v in counts.items()))
+    ds = diagram(
+        params,
+        fa,
+        ga,
+        workers=workers,
+        out=out,
+        resume=resume,
+        progress=None if not quiet else False,
+        force=force,
+        scheduler=scheduler,
+    )
+    counts = {
+        name: int((ds["state"].values == i).sum())
+        for i, name in enumerate(("no_detachment", "sticking", "periodic", "chaotic"))
+    }
+    typer.echo(
+        f"diagram {fa.size} x {ga.size} cells: " + ", ".join(f"{k} {v}" for k, v in counts.items())
+    )
     if out is not None:
         typer.echo(f"wrote {out}")
     if plot is not None:
@@ -121,20 +138,31 @@ def boundaries_cmd(
     if csv_out:
         buf = io.StringIO()
         w = csv.writer(buf)
-        w.writerow(["region", "periodicity", "class", "sticking", "f_Hz", "gamma_low",
-                    "gamma_high"])
+        w.writerow(
+            ["region", "periodicity", "class", "sticking", "f_Hz", "gamma_low", "gamma_high"]
+        )
         for i, r in enumerate(b.regions):
             for e in r.edges:
-                w.writerow([i, r.periodicity, r.cls, int(r.sticking), f"{e.f:.10g}",
-                            f"{e.gamma_low:.10g}", f"{e.gamma_high:.10g}"])
+                w.writerow(
+                    [
+                        i,
+                        r.periodicity,
+                        r.cls,
+                        int(r.sticking),
+                        f"{e.f:.10g}",
+                        f"{e.gamma_low:.10g}",
+                        f"{e.gamma_high:.10g}",
+                    ]
+                )
         typer.echo(buf.getvalue().rstrip("\n"))
         return
     typer.echo("periodicity class sticking  cells   f_min(Hz)  Gamma~_c")
     for r in b.regions:
         fm = "-" if r.f_min is None else f"{r.f_min:.4g}"
         gc = "-" if r.gamma_tilde_c is None else f"{r.gamma_tilde_c:.4g}"
-        typer.echo(f"{r.periodicity:<11d} {r.cls:<5} {str(r.sticking):<9} {r.n_cells:<7d} "
-                   f"{fm:<10} {gc}")
+        typer.echo(
+            f"{r.periodicity:<11d} {r.cls:<5} {str(r.sticking):<9} {r.n_cells:<7d} {fm:<10} {gc}"
+        )
 
 
 def _preset_list(text: str) -> list[str]:
@@ -145,13 +173,21 @@ def _preset_list(text: str) -> list[str]:
         raise InputError(f"presets={text!r} is not allowed: a comma-separated list like A,B")
     for n in names:
         if n.upper() not in preset_names() and not n.endswith(".toml"):
-            raise InputError(f"presets={text!r} is not allowed: {n!r} is not one of "
-                             + ", ".join(preset_names()))
+            raise InputError(
+                f"presets={text!r} is not allowed: {n!r} is not one of "
+                + ", ".join(preset_names())
+            )
     return names
 
 
-def compute_collapse(names: list[str], fa: np.ndarray, ga: np.ndarray, *, overrides: dict,
-                     progress: bool | None = None) -> dict:
+def compute_collapse(
+    names: list[str],
+    fa: np.ndarray,
+    ga: np.ndarray,
+    *,
+    overrides: dict,
+    progress: bool | None = None,
+) -> dict:
     """Diagram + boundaries for each preset name; returns label -> Boundaries."""
     from ..presets import preset
     from ..regions import boundaries
@@ -171,7 +207,7 @@ def collapse_cmd(
     f: str = typer.Option("20:120:1", "--f", help="Frequencies start:stop:step (Hz)."),
     gamma: str = typer.Option("0:30:0.05", "--gamma", help="Gamma values start:stop:step."),
     out: Path = typer.Option(Path("collapse.png"), "--out", help="Figure (.png/.pdf)."),
-    rupture: Optional[str] = typer.Option(None, "--rupture", help="willett|instant"),
+    rupture: str | None = typer.Option(None, "--rupture", help="willett|instant"),
     quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
 ) -> None:
     """Class II boundaries of several parameter sets against f and against Gamma~."""
@@ -185,8 +221,9 @@ def collapse_cmd(
     ga = parse_range("gamma", gamma)
     _check_out(out, (".png", ".pdf", ".svg"))
     overrides = {} if rupture is None else {"rupture": rupture}
-    results = compute_collapse(names, fa, ga, overrides=overrides,
-                               progress=None if not quiet else False)
+    results = compute_collapse(
+        names, fa, ga, overrides=overrides, progress=None if not quiet else False
+    )
     art = plot_collapse(results)
     save_figure(art["fig"], out)
     plt.close(art["fig"])
@@ -203,7 +240,8 @@ def reproduce_cmd(
     """Every model figure of the original study plus report.md (model vs analytic)."""
     from ..reproduce import reproduce
 
-    written = reproduce(out, f_step=f_step, gamma_step=gamma_step,
-                        progress=None if not quiet else False)
+    written = reproduce(
+        out, f_step=f_step, gamma_step=gamma_step, progress=None if not quiet else False
+    )
     for name in sorted(written):
         typer.echo(f"wrote {written[name]}")

@@ -162,8 +162,9 @@ def impact_map(wall, tau, gam, n, L, sc, kappa, instant, rtol):
     z, v = _wall_state(wall, tau, gam, L)
     status = 0
     for _ in range(16):
-        ev, mode, wall, tau, z, v = step(mode, wall, tau, z, v, gam, n, L, sc, kappa,
-                                         instant, rtol)
+        ev, mode, wall, tau, z, v = step(
+            mode, wall, tau, z, v, gam, n, L, sc, kappa, instant, rtol
+        )
         if ev == EV_IMPACT_BOTTOM or ev == EV_IMPACT_LID:
             return status, wall, tau
         if ev == EV_UNRESOLVED:
@@ -237,8 +238,9 @@ def classify(gam, n, L, sc, kappa, instant, rtol, cap, rectol):
     tcap = cap * TWO_PI
     while True:
         prev_mode = mode
-        ev, mode, wall, tau, z, v = step(mode, wall, tau, z, v, gam, n, L, sc, kappa,
-                                         instant, rtol)
+        ev, mode, wall, tau, z, v = step(
+            mode, wall, tau, z, v, gam, n, L, sc, kappa, instant, rtol
+        )
         k = math.floor(tau / TWO_PI)
         if k != 0.0:
             tau -= k * TWO_PI
@@ -290,8 +292,9 @@ def classify(gam, n, L, sc, kappa, instant, rtol, cap, rectol):
                         iq = (count - 1 - p + q) % RING
                         if rw[iq] == 1:
                             lid = True
-                        lsum += _log_derivative(rw[iq], rph[iq], gam, n, L, sc, kappa,
-                                                instant, rtol)
+                        lsum += _log_derivative(
+                            rw[iq], rph[iq], gam, n, L, sc, kappa, instant, rtol
+                        )
                     lyap = lsum / per if per > 0 else math.nan
                     if not math.isfinite(lyap):
                         lyap = math.nan
@@ -343,8 +346,9 @@ def simulate_events(gam, n, L, sc, kappa, instant, rtol, cycles, max_events):
     count = 0
     tend = cycles * TWO_PI
     while count < max_events:
-        ev, mode, wall, tau, z, v = step(mode, wall, tau, z, v, gam, n, L, sc, kappa,
-                                         instant, rtol)
+        ev, mode, wall, tau, z, v = step(
+            mode, wall, tau, z, v, gam, n, L, sc, kappa, instant, rtol
+        )
         k = math.floor(tau / TWO_PI)
         if k != 0.0:
             tau -= k * TWO_PI

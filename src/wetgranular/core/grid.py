@@ -41,8 +41,9 @@ def classify_grid(gam, n, L, sc, kappa, instant, rtol, cap, rectol):
     lid = np.empty(m, dtype=np.bool_)
     lyap = np.empty(m, dtype=np.float64)
     for i in prange(m):
-        s, sp, ap, lc, ly, _ = classify(gam[i], n, L[i], sc[i], kappa[i], instant, rtol, cap,
-                                        rectol)
+        s, sp, ap, lc, ly, _ = classify(
+            gam[i], n, L[i], sc[i], kappa[i], instant, rtol, cap, rectol
+        )
         state[i] = s
         stick[i] = sp
         attr[i] = ap

@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 
-from ._dop853 import A, B, C, E3, E5, N_STAGES
+from ._dop853 import E3, E5, N_STAGES, A, B, C
 from ._jit import jit
 from .roots import rupture_acc
 
@@ -97,8 +97,9 @@ def _hermite(x, h, s0, u0, a0, s1, u1, a1):
     d11 = -12.0 * x2 + 28.0 * x3 - 15.0 * x4
     d21 = 1.5 * x2 - 4.0 * x3 + 2.5 * x4
     val = s0 * h00 + h * u0 * h10 + h * h * a0 * h20 + s1 * h01 + h * u1 * h11 + h * h * a1 * h21
-    der = (s0 * d00 + h * u0 * d10 + h * h * a0 * d20 + s1 * d01 + h * u1 * d11
-           + h * h * a1 * d21) / h
+    der = (
+        s0 * d00 + h * u0 * d10 + h * h * a0 * d20 + s1 * d01 + h * u1 * d11 + h * h * a1 * d21
+    ) / h
     return val, der
 
 
@@ -212,8 +213,7 @@ def rupture(sig, tau0, gam, n, kappa, sc, rtol):
     tend = tau0 + TMAX
     acc = rupture_acc(tau, s, sig, gam, n, kappa)
     while tau < tend:
-        sn, un, e5s, e5u, e3s, e3u, acc_n = d8_step(tau, s, u, acc, h, sig, gam, n, kappa,
-                                                    Ks, Ku)
+        sn, un, e5s, e5u, e3s, e3u, acc_n = d8_step(tau, s, u, acc, h, sig, gam, n, kappa, Ks, Ku)
         ws = rtol * (sscale + max(abs(s), abs(sn)))
         wu = rtol * (uscale + max(abs(u), abs(un)))
         e5 = (e5s / ws) ** 2 + (e5u / wu) ** 2

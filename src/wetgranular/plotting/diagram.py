@@ -14,8 +14,20 @@ from .style import COLUMN_WIDTH, use_style
 __all__ = ["plot_diagram", "plot_boundaries", "plot_collapse", "period_colour"]
 
 _PALETTE = [
-    "#4477AA", "#EE6677", "#228833", "#CCBB44", "#66CCEE", "#AA3377", "#EE8866",
-    "#44BB99", "#BBCC33", "#77AADD", "#FFAABB", "#99DDFF", "#AAAA00", "#DDDDDD",
+    "#4477AA",
+    "#EE6677",
+    "#228833",
+    "#CCBB44",
+    "#66CCEE",
+    "#AA3377",
+    "#EE8866",
+    "#44BB99",
+    "#BBCC33",
+    "#77AADD",
+    "#FFAABB",
+    "#99DDFF",
+    "#AAAA00",
+    "#DDDDDD",
 ]
 _CHAOTIC = (0.12, 0.12, 0.12)
 _NODET = (1.0, 1.0, 1.0)
@@ -41,8 +53,9 @@ def _rgb_image(ds, max_period: int) -> tuple[np.ndarray, list[int]]:
     return img, present
 
 
-def plot_diagram(ds, *, boundaries: Any = None, ax: Any = None, max_period: int = 12,
-                 analytic: bool = True) -> dict[str, Any]:
+def plot_diagram(
+    ds, *, boundaries: Any = None, ax: Any = None, max_period: int = 12, analytic: bool = True
+) -> dict[str, Any]:
     """Periodicity diagram in the (f, Gamma) plane.
 
     Discrete colours per attractor periodicity: saturated for sticking orbits, pale for
@@ -84,19 +97,29 @@ def plot_diagram(ds, *, boundaries: Any = None, ax: Any = None, max_period: int 
     df = (f[1] - f[0]) / 2 if f.size > 1 else 0.5
     dg = (g[1] - g[0]) / 2 if g.size > 1 else 0.5
     art: dict[str, Any] = {"ax": ax, "fig": fig}
-    art["image"] = ax.imshow(np.transpose(img, (1, 0, 2)), origin="lower", aspect="auto",
-                             interpolation="nearest",
-                             extent=(f[0] - df, f[-1] + df, g[0] - dg, g[-1] + dg))
+    art["image"] = ax.imshow(
+        np.transpose(img, (1, 0, 2)),
+        origin="lower",
+        aspect="auto",
+        interpolation="nearest",
+        extent=(f[0] - df, f[-1] + df, g[0] - dg, g[-1] + dg),
+    )
     derived = json.loads(ds.attrs.get("derived", "{}"))
     n, L = derived.get("n"), derived.get("L")
     handles = [Patch(color=period_colour(k), label=f"{k}") for k in present]
-    handles.append(Patch(facecolor=0.45 * np.array(period_colour(1)) + 0.55,
-                         edgecolor="0.5", label="pale: non-sticking"))
+    handles.append(
+        Patch(
+            facecolor=0.45 * np.array(period_colour(1)) + 0.55,
+            edgecolor="0.5",
+            label="pale: non-sticking",
+        )
+    )
     handles.append(Patch(color=_CHAOTIC, label="chaotic"))
     if analytic and n is not None and L is not None:
         ff = np.linspace(f[0], f[-1], 400)
-        art["lid_analytic"] = ax.plot(ff, lid_gamma(ff, L, n), "k--", lw=0.9,
-                                      label="lid line (analytic)")[0]
+        art["lid_analytic"] = ax.plot(
+            ff, lid_gamma(ff, L, n), "k--", lw=0.9, label="lid line (analytic)"
+        )[0]
         T = 1
         while True:
             edge = float(class1_band_edge(T, n))
@@ -104,22 +127,35 @@ def plot_diagram(ds, *, boundaries: Any = None, ax: Any = None, max_period: int 
                 break
             ax.axhline(edge, color="k", lw=0.5, ls=":", zorder=3)
             T += 1
-        handles.append(plt.Line2D([], [], color="k", ls=":", lw=0.6,
-                                  label="class I edges (analytic)"))
+        handles.append(
+            plt.Line2D([], [], color="k", ls=":", lw=0.6, label="class I edges (analytic)")
+        )
         handles.append(art["lid_analytic"])
     if boundaries is not None:
         from matplotlib import patheffects
 
         stroke = [patheffects.Stroke(linewidth=2.2, foreground="k"), patheffects.Normal()]
-        art["lid_model"] = ax.plot(boundaries.lid_f, boundaries.lid_gamma_model, color="w",
-                                   lw=1.1, label="lid line (model)", path_effects=stroke)[0]
+        art["lid_model"] = ax.plot(
+            boundaries.lid_f,
+            boundaries.lid_gamma_model,
+            color="w",
+            lw=1.1,
+            label="lid line (model)",
+            path_effects=stroke,
+        )[0]
         handles.append(art["lid_model"])
     ax.set_xlim(f[0] - df, f[-1] + df)
     ax.set_ylim(g[0] - dg, g[-1] + dg)
     ax.set_xlabel("frequency $f$ (Hz)")
     ax.set_ylabel(r"peak acceleration $\Gamma$")
-    art["legend"] = ax.legend(handles=handles, title="periodicity", loc="upper left",
-                              bbox_to_anchor=(1.01, 1.0), frameon=False, borderaxespad=0)
+    art["legend"] = ax.legend(
+        handles=handles,
+        title="periodicity",
+        loc="upper left",
+        bbox_to_anchor=(1.01, 1.0),
+        frameon=False,
+        borderaxespad=0,
+    )
     return art
 
 
@@ -136,8 +172,14 @@ def _edge_lines(ax, region, x_of_f, colour, label, gmin=-np.inf, gmax=np.inf):
     return l1, l2
 
 
-def plot_boundaries(results: dict[str, Any], *, periods: tuple[int, ...] = (2, 3),
-                    cls: str = "II", ax: Any = None, against: str = "f") -> dict[str, Any]:
+def plot_boundaries(
+    results: dict[str, Any],
+    *,
+    periods: tuple[int, ...] = (2, 3),
+    cls: str = "II",
+    ax: Any = None,
+    against: str = "f",
+) -> dict[str, Any]:
     """Class II region boundaries of several parameter sets, against f or Gamma~.
 
     Parameters
@@ -175,8 +217,9 @@ def plot_boundaries(results: dict[str, Any], *, periods: tuple[int, ...] = (2, 3
             if not regs:
                 continue
             reg = max(regs, key=lambda r: r.n_cells)
-            l1, l2 = _edge_lines(ax, reg, x_of_f, period_colour(k), f"{label}: {k}",
-                                 b.gamma_min, b.gamma_max)
+            l1, l2 = _edge_lines(
+                ax, reg, x_of_f, period_colour(k), f"{label}: {k}", b.gamma_min, b.gamma_max
+            )
             l1.set_linestyle(markers[s % 4])
             l2.set_linestyle(markers[s % 4])
             art[(label, k)] = (l1, l2)
@@ -189,20 +232,21 @@ def plot_boundaries(results: dict[str, Any], *, periods: tuple[int, ...] = (2, 3
     return art
 
 
-def plot_collapse(results: dict[str, Any], *, periods: tuple[int, ...] = (2, 3),
-                  cls: str = "II") -> dict[str, Any]:
+def plot_collapse(
+    results: dict[str, Any], *, periods: tuple[int, ...] = (2, 3), cls: str = "II"
+) -> dict[str, Any]:
     """Two panels: class II boundaries against f and against Gamma~ (the collapse)."""
     use_style()
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(COLUMN_WIDTH * 2, COLUMN_WIDTH * 0.85),
-                                 sharey=True)
+    fig, (a1, a2) = plt.subplots(
+        1, 2, figsize=(COLUMN_WIDTH * 2, COLUMN_WIDTH * 0.85), sharey=True
+    )
     plot_boundaries(results, periods=periods, cls=cls, ax=a1, against="f")
     plot_boundaries(results, periods=periods, cls=cls, ax=a2, against="gamma_tilde")
     a2.set_ylabel("")
     from ..theory import critical_gamma_tilde
 
     for k in periods:
-        a2.axvline(float(critical_gamma_tilde(k + 1)), color=period_colour(k), lw=0.6,
-                   ls=":")
+        a2.axvline(float(critical_gamma_tilde(k + 1)), color=period_colour(k), lw=0.6, ls=":")
     a1.set_title("against frequency")
     a2.set_title(r"against $\tilde\Gamma$ (dotted: $\tilde\Gamma_c = T^2/8$)")
     return {"fig": fig, "axes": (a1, a2)}

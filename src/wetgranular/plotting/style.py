@@ -62,7 +62,9 @@ def save_figure(fig, path: str | os.PathLike) -> Path:
         raise InputError(f"out={str(path)!r} is not allowed: use a .png, .pdf or .svg file")
     folder = path.parent if str(path.parent) else Path(".")
     if not folder.is_dir():
-        raise InputError(f"out={str(path)!r} is not allowed: folder {str(folder)!r} does not exist")
+        raise InputError(
+            f"out={str(path)!r} is not allowed: folder {str(folder)!r} does not exist"
+        )
     fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{path.name}.", suffix=f".{fmt}")
     os.close(fd)
     try:

@@ -42,16 +42,24 @@ def plot_trajectory(traj: Any, ax: Any = None) -> dict[str, Any]:
     art["particle"] = ax.plot(x, traj.z * mm, color="C0", lw=1.0, label="layer")[0]
     f = traj.f
     for k, (wall, t0, t1) in enumerate(traj.stick_intervals()):
-        ax.axvspan(t0 * f, t1 * f, color="C1" if wall == "bottom" else "C2", alpha=0.15,
-                   lw=0, label=("stuck on " + wall) if k < 2 else None)
+        ax.axvspan(
+            t0 * f,
+            t1 * f,
+            color="C1" if wall == "bottom" else "C2",
+            alpha=0.15,
+            lw=0,
+            label=("stuck on " + wall) if k < 2 else None,
+        )
     imp_b = [(e.time * f, e.position * mm) for e in traj.events if e.kind == "impact_bottom"]
     imp_l = [(e.time * f, e.position * mm) for e in traj.events if e.kind == "impact_lid"]
     if imp_b:
-        art["impacts_bottom"] = ax.plot(*zip(*imp_b), "^", color="C3", ms=3.5,
-                                        label="impact (bottom)")[0]
+        art["impacts_bottom"] = ax.plot(
+            *zip(*imp_b), "^", color="C3", ms=3.5, label="impact (bottom)"
+        )[0]
     if imp_l:
-        art["impacts_lid"] = ax.plot(*zip(*imp_l), "v", color="C4", ms=3.5,
-                                     label="impact (lid)")[0]
+        art["impacts_lid"] = ax.plot(*zip(*imp_l), "v", color="C4", ms=3.5, label="impact (lid)")[
+            0
+        ]
     ax.set_xlabel("time $t f$ (periods)")
     ax.set_ylabel("position $z$ (mm)")
     p = traj.params

@@ -13,7 +13,8 @@ import math
 import os
 import sys
 import time
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -44,8 +45,9 @@ def _check_axis(name: str, a: Any, low: float, allow_equal: bool) -> np.ndarray:
         raise bad_value(name, "array with NaN/inf", "finite values")
     if (arr < low).any() or (not allow_equal and (arr == low).any()):
         bad = arr[(arr < low) | ((arr == low) & (not allow_equal))][0]
-        raise bad_value(name, float(bad), ("values >= " if allow_equal else "values > ")
-                        + f"{low:g}")
+        raise bad_value(
+            name, float(bad), ("values >= " if allow_equal else "values > ") + f"{low:g}"
+        )
     if arr.size > 1 and not np.all(np.diff(arr) > 0):
         raise bad_value(name, "non-increasing array", "strictly increasing values")
     return arr
@@ -71,23 +73,31 @@ def _template(params: Params, f: np.ndarray, gamma: np.ndarray, rows: int, optio
         data_vars[name] = (("f", "gamma"), arr, attrs)
     coords = {
         "f": ("f", f, {"units": "Hz", "long_name": "vibration frequency f"}),
-        "gamma": ("gamma", gamma, {"units": "1",
-                                   "long_name": "peak acceleration Gamma = 4 pi^2 f^2 z0 / g"}),
-        "gamma_tilde": ("f", params.gamma_tilde(f), {
-            "units": "1", "long_name": "scaling variable Gamma~ = f^2 (H - h) / g"}),
+        "gamma": (
+            "gamma",
+            gamma,
+            {"units": "1", "long_name": "peak acceleration Gamma = 4 pi^2 f^2 z0 / g"},
+        ),
+        "gamma_tilde": (
+            "f",
+            params.gamma_tilde(f),
+            {"units": "1", "long_name": "scaling variable Gamma~ = f^2 (H - h) / g"},
+        ),
     }
     ds = xr.Dataset(data_vars, coords=coords)
     pdict = params.to_dict()
-    ds.attrs.update({
-        "title": "Periodicity diagram of the single-particle bouncing model",
-        "source": f"wetgranular {__version__}",
-        "wetgranular_version": __version__,
-        "parameters": json.dumps(pdict, sort_keys=True),
-        "derived": json.dumps(params.derived(), sort_keys=True),
-        "options": json.dumps(options, sort_keys=True),
-        "Conventions": "CF-1.10",
-        SIGNATURE_ATTR: signature(pdict, options, f, gamma),
-    })
+    ds.attrs.update(
+        {
+            "title": "Periodicity diagram of the single-particle bouncing model",
+            "source": f"wetgranular {__version__}",
+            "wetgranular_version": __version__,
+            "parameters": json.dumps(pdict, sort_keys=True),
+            "derived": json.dumps(params.derived(), sort_keys=True),
+            "options": json.dumps(options, sort_keys=True),
+            "Conventions": "CF-1.10",
+            SIGNATURE_ATTR: signature(pdict, options, f, gamma),
+        }
+    )
     return ds
 
 
@@ -96,8 +106,15 @@ def _progress(total: int, enabled: bool | None, desc: str):
 
     if enabled is None:
         enabled = sys.stdout.isatty() and sys.stderr.isatty()
-    return tqdm(total=total, unit="cell", unit_scale=True, desc=desc, delay=1.0,
-                disable=not enabled, leave=False)
+    return tqdm(
+        total=total,
+        unit="cell",
+        unit_scale=True,
+        desc=desc,
+        delay=1.0,
+        disable=not enabled,
+        leave=False,
+    )
 
 
 def diagram(
@@ -180,8 +197,10 @@ def diagram(
     todo = [i for i in range(len(slices)) if i not in done]
     results: dict[str, np.ndarray] | None = None
     if store is None:
-        results = {name: np.full((f.size, gamma.size), VARIABLES[name][1],
-                                 dtype=VARIABLES[name][0]) for name in VARIABLES}
+        results = {
+            name: np.full((f.size, gamma.size), VARIABLES[name][1], dtype=VARIABLES[name][0])
+            for name in VARIABLES
+        }
     cells_done = sum((slices[i][1] - slices[i][0]) * gamma.size for i in done)
     bar = _progress(ncell, progress, "diagram")
     bar.update(cells_done)
@@ -211,9 +230,11 @@ def diagram(
             run_blocks(scheduler, params, f, gamma, slices, todo, sink, workers=workers)
     finally:
         bar.close()
-    log.info("diagram: %d cells in %.2f s", ncell - sum(
-        (slices[i][1] - slices[i][0]) * gamma.size for i in done),
-        time.perf_counter() - t_start)
+    log.info(
+        "diagram: %d cells in %.2f s",
+        ncell - sum((slices[i][1] - slices[i][0]) * gamma.size for i in done),
+        time.perf_counter() - t_start,
+    )
     if store is not None:
         return store.finalize()
     ds = template.copy()

@@ -12,12 +12,20 @@ __all__ = ["VARIABLES", "compute_block", "compute_points", "block_slices"]
 #: Output variables of a sweep: name -> (dtype, fill, units, long_name)
 VARIABLES: dict[str, tuple[str, object, str, str]] = {
     "state": ("int8", 0, "1", "orbit state"),
-    "stick_period": ("int16", -1, "cycles", "stick periodicity (periods between departures "
-                     "from the bottom; -1: none)"),
+    "stick_period": (
+        "int16",
+        -1,
+        "cycles",
+        "stick periodicity (periods between departures from the bottom; -1: none)",
+    ),
     "attractor_period": ("int16", -1, "cycles", "period of the asymptotic orbit (-1: none)"),
     "lid_contact": ("bool", False, "1", "orbit touches the lid (class II)"),
-    "lyapunov": ("float64", np.nan, "1/cycle", "finite-time Lyapunov exponent of the impact "
-                 "map (NaN: superstable or none)"),
+    "lyapunov": (
+        "float64",
+        np.nan,
+        "1/cycle",
+        "finite-time Lyapunov exponent of the impact map (NaN: superstable or none)",
+    ),
 }
 
 
@@ -64,9 +72,15 @@ def compute_block(
         numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
     try:
         out = classify_grid(
-            np.ascontiguousarray(gg[perm]), k["n"], np.ascontiguousarray(k["L"][perm]),
-            np.ascontiguousarray(k["sc"][perm]), np.ascontiguousarray(k["kappa"][perm]),
-            k["instant"], k["rtol"], k["cap"], k["rectol"],
+            np.ascontiguousarray(gg[perm]),
+            k["n"],
+            np.ascontiguousarray(k["L"][perm]),
+            np.ascontiguousarray(k["sc"][perm]),
+            np.ascontiguousarray(k["kappa"][perm]),
+            k["instant"],
+            k["rtol"],
+            k["cap"],
+            k["rectol"],
         )
     finally:
         numba.set_num_threads(old)
@@ -86,7 +100,15 @@ def compute_points(params: Params, f: np.ndarray, gamma: np.ndarray) -> dict[str
     f = np.ascontiguousarray(f, dtype=float).ravel()
     gamma = np.ascontiguousarray(gamma, dtype=float).ravel()
     k = kernel_constants(params, f)
-    out = classify_grid(gamma, k["n"], np.ascontiguousarray(k["L"]),
-                        np.ascontiguousarray(k["sc"]), np.ascontiguousarray(k["kappa"]),
-                        k["instant"], k["rtol"], k["cap"], k["rectol"])
+    out = classify_grid(
+        gamma,
+        k["n"],
+        np.ascontiguousarray(k["L"]),
+        np.ascontiguousarray(k["sc"]),
+        np.ascontiguousarray(k["kappa"]),
+        k["instant"],
+        k["rtol"],
+        k["cap"],
+        k["rectol"],
+    )
     return {name: arr.astype(VARIABLES[name][0], copy=False) for name, arr in zip(VARIABLES, out)}

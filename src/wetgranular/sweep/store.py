@@ -27,7 +27,6 @@ import os
 import shutil
 import tempfile
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
@@ -51,10 +50,18 @@ def signature(params_dict: dict, options: dict, f: np.ndarray, gamma: np.ndarray
             "program": "wetgranular",
             "params": params_dict,
             "options": options,
-            "f": {"n": int(f.size), "first": float(f[0]), "last": float(f[-1]),
-                  "sha256": _grid_digest(f)},
-            "gamma": {"n": int(gamma.size), "first": float(gamma[0]), "last": float(gamma[-1]),
-                      "sha256": _grid_digest(gamma)},
+            "f": {
+                "n": int(f.size),
+                "first": float(f[0]),
+                "last": float(f[-1]),
+                "sha256": _grid_digest(f),
+            },
+            "gamma": {
+                "n": int(gamma.size),
+                "first": float(gamma[0]),
+                "last": float(gamma[-1]),
+                "sha256": _grid_digest(gamma),
+            },
         },
         sort_keys=True,
     )
@@ -134,8 +141,9 @@ class SweepStore:
                 shutil.rmtree(self.partial)
             self.done_dir.mkdir(parents=True)
             encoding = {v: {"fill_value": None} for v in template.data_vars}
-            template.to_zarr(self.zpath, mode="w", compute=False, consolidated=False,
-                             encoding=encoding)
+            template.to_zarr(
+                self.zpath, mode="w", compute=False, consolidated=False, encoding=encoding
+            )
 
     def _check_signature(self, path: Path) -> None:
         import xarray as xr
@@ -160,7 +168,8 @@ class SweepStore:
             old = json.loads(sig)
             new = json.loads(self.sig)
             diff = sorted(
-                k for k in set(old.get("params", {})) | set(new["params"])
+                k
+                for k in set(old.get("params", {})) | set(new["params"])
                 if old.get("params", {}).get(k) != new["params"].get(k)
             )
             diff += [k for k in ("options", "f", "gamma") if old.get(k) != new.get(k)]
@@ -200,8 +209,11 @@ class SweepStore:
                 shutil.rmtree(self.out) if self.out.is_dir() else self.out.unlink()
             os.replace(self.zpath, self.out)
         else:
-            fd, tmp = tempfile.mkstemp(dir=self.out.parent if str(self.out.parent) else ".",
-                                       prefix=f".{self.out.name}.", suffix=".tmp")
+            fd, tmp = tempfile.mkstemp(
+                dir=self.out.parent if str(self.out.parent) else ".",
+                prefix=f".{self.out.name}.",
+                suffix=".tmp",
+            )
             os.close(fd)
             try:
                 ds.to_netcdf(tmp, engine="h5netcdf")
@@ -237,5 +249,3 @@ def write_dataset(ds, out: str | os.PathLike) -> Path:
     else:
         raise InputError(f"out={str(out)!r} is not allowed: use a .nc or .zarr path")
     return out
-
-
