@@ -8,7 +8,7 @@ import json
 import logging
 import math
 import sys
-from typing import Any, Optional
+from typing import Any
 
 import typer
 
@@ -169,7 +169,7 @@ def param_command(func):
                 name,
                 inspect.Parameter.KEYWORD_ONLY,
                 default=typer.Option(None, "--" + name.replace("_", "-"), help=help_text),  # noqa: E501
-                annotation=Optional[str],
+                annotation=str | None,
             )
         )
 
