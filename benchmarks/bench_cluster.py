@@ -111,7 +111,7 @@ def main() -> None:
             f"LocalCluster, {n} worker process{'es' if n > 1 else '  '} {wall:7.3f} s   "
             f"{1e6 * wall / ncell:6.2f} us/cell   local/this = {t_local / wall:5.2f}   "
             f"(start-up {t_start:.1f} s; run_blocks only: {s.wall_s:.3f} s wall, "
-            f"{s.compute_s:.3f} s in tasks)"
+            f"{s.compute_s:.3f} s in {s.tasks} tasks)"
         )
 
     t1, t2 = results[1][0], results[2][0]

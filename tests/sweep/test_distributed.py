@@ -96,6 +96,41 @@ def test_run_blocks_stats(params, client):
     assert empty.tasks == 0
 
 
+def test_few_large_blocks_are_split_into_tasks(params, client):
+    # 41 x 601 cells in 2 blocks (28 and 13 rows) on 2 workers: block 0 is cut into 4 tasks
+    f = np.arange(40.0, 80.001, 1.0)
+    g = np.arange(0.0, 30.001, 0.05)
+    ref = wg.diagram(params, f, g, progress=False)
+    calls = []
+    ds = wg.diagram(
+        params,
+        f,
+        g,
+        scheduler=client,
+        progress=False,
+        callback=lambda done, total: calls.append(done),
+    )
+    xr.testing.assert_identical(ds, ref)
+    assert len(calls) == 2  # the sink still sees whole blocks
+    from wetgranular.sweep.blocks import block_slices
+
+    stats = wgd.run_blocks(
+        client, params, f, g, block_slices(f.size, 28), [0, 1], lambda i, d: None
+    )
+    assert stats.tasks == 5
+
+
+def test_task_splitting_rules():
+    assert wgd._parts_per_block(4, 2, 28, 601) == 2  # 4 blocks, 2 workers: 8 tasks
+    assert wgd._parts_per_block(8, 2, 28, 601) == 1  # enough blocks: one task each
+    assert wgd._parts_per_block(1, 128, 28, 601) == 28 * 601 // wgd.MIN_TASK_CELLS
+    assert wgd._parts_per_block(1, 128, 1, 20000) == 1  # rows are never cut
+    assert wgd._split_rows(0, 28, 2) == [(0, 14), (14, 28)]
+    assert wgd._split_rows(84, 101, 3) == [(84, 90), (90, 95), (95, 101)]
+    assert wgd._split_rows(5, 8, 0) == [(5, 8)]
+    assert wgd._split_rows(0, 2, 5) == [(0, 1), (1, 2)]
+
+
 def test_local_scheduler_into_zarr_store(params, tmp_path):
     ref = wg.diagram(params, F, G, block_cells=BLOCK, out=tmp_path / "ref.zarr", progress=False)
     ds = wg.diagram(

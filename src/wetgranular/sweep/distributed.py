@@ -2,9 +2,12 @@
 
 One task is one block of the sweep (whole frequencies times all Gamma values, about 16k cells
 and 0.1-1 s of compute), so Dask's cost of about a millisecond per task stays far below 5 % of
-the run.  The scheduler does everything a cluster needs: placement, load balancing, and
-recomputing the tasks of a worker that dies (its results in memory included).  Nothing
-home-made sits in between.
+the run.  When a sweep has fewer than :data:`TASKS_PER_WORKER` blocks per worker, each block
+is cut into row ranges (never below :data:`MIN_TASK_CELLS` cells), so that every worker gets
+work and none idles while the last large block runs; the client joins the parts again before
+the block is written.  The scheduler does everything a cluster needs: placement, load
+balancing, and recomputing the tasks of a worker that dies (its results in memory included).
+Nothing home-made sits in between.
 
 Who writes the zarr store
 -------------------------
@@ -61,6 +64,12 @@ __all__ = [
 
 #: Seconds to wait for a scheduler address to answer before giving up.
 CONNECT_TIMEOUT = 10.0
+#: Aim for at least this many tasks per worker, so that no worker idles at the end of a sweep;
+#: blocks are cut into row ranges when there are fewer.
+TASKS_PER_WORKER = 4
+#: ... but a task never has fewer cells than this (about 0.1 s of one core), so that Dask's
+#: cost of about a millisecond per task stays far below 5 %.
+MIN_TASK_CELLS = 4096
 #: Times a task that raises is retried (a lost worker is handled by the scheduler anyway).
 RETRIES = 3
 _ALLOWED = (
@@ -252,6 +261,27 @@ def connect(
         client.close()
 
 
+def _parts_per_block(nblocks: int, nworkers: int, rows: int, ncols: int) -> int:
+    """Tasks per block: enough for load balance, never below :data:`MIN_TASK_CELLS` each."""
+    want = -(-TASKS_PER_WORKER * max(nworkers, 1) // nblocks)
+    by_size = max(1, rows * ncols // MIN_TASK_CELLS)
+    return max(1, min(want, by_size, rows))
+
+
+def _split_rows(i0: int, i1: int, parts: int) -> list[tuple[int, int]]:
+    """``[i0, i1)`` cut into ``parts`` contiguous row ranges of nearly equal length."""
+    edges = np.linspace(i0, i1, max(1, min(parts, i1 - i0)) + 1).round().astype(int)
+    return [(int(a), int(b)) for a, b in zip(edges[:-1], edges[1:]) if b > a]
+
+
+def _join(got: dict[int, dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
+    """Stack the parts of a block (part number -> arrays) back along the frequency axis."""
+    if len(got) == 1:
+        return got[0]
+    order = [got[k] for k in sorted(got)]
+    return {name: np.concatenate([d[name] for d in order], axis=0) for name in order[0]}
+
+
 def _block_task(params: Params, f_block: np.ndarray, gamma: np.ndarray):
     """Worker side: compute one block with one numba thread; return (arrays, seconds)."""
     t0 = time.perf_counter()
@@ -310,37 +340,51 @@ def run_blocks(
     gamma = np.asarray(gamma, dtype=float)
     with connect(scheduler, workers=workers, timeout=connect_timeout) as client:
         nworkers = len(client.scheduler_info().get("workers", {}))
+        parts = _parts_per_block(
+            len(todo), nworkers, (slices[todo[0]][1] - slices[todo[0]][0]), gamma.size
+        )
         run = uuid.uuid4().hex[:8]
         t0 = time.perf_counter()
-        index_of = {}
+        task_of = {}  # future key -> (block index, part number)
+        nparts = {}  # block index -> number of parts
         futures = []
         for index in todo:
             i0, i1 = slices[index]
-            fut = client.submit(
-                _block_task,
-                params,
-                f[i0:i1],
-                gamma,
-                key=f"wetgranular-block-{run}-{index:05d}",
-                retries=retries,
-            )
-            index_of[fut.key] = index
-            futures.append(fut)
+            pieces = _split_rows(i0, i1, min(parts, (i1 - i0) * gamma.size // MIN_TASK_CELLS))
+            nparts[index] = len(pieces)
+            for part, (a, b) in enumerate(pieces):
+                fut = client.submit(
+                    _block_task,
+                    params,
+                    f[a:b],
+                    gamma,
+                    key=f"wetgranular-block-{run}-{index:05d}-{part}",
+                    retries=retries,
+                )
+                task_of[fut.key] = (index, part)
+                futures.append(fut)
         compute_s = 0.0
         pending = {fut.key: fut for fut in futures}
+        arrived: dict[int, dict[int, dict[str, np.ndarray]]] = {}
         try:
             for fut, (data, seconds) in as_completed(futures, loop=client.loop, with_results=True):
-                sink(index_of[fut.key], data)
+                index, part = task_of[fut.key]
                 compute_s += seconds
                 del pending[fut.key]
                 fut.release()
+                got = arrived.setdefault(index, {})
+                got[part] = data
+                if len(got) == nparts[index]:
+                    del arrived[index]
+                    sink(index, _join(got))
         finally:
             if pending:  # the sink or a task failed: do not leave work on a shared cluster
                 client.cancel(list(pending.values()))
         wall = time.perf_counter() - t0
     stats = RunStats(len(futures), nworkers, wall, compute_s)
     log.info(
-        "dask: %d blocks on %d workers in %.2f s wall, %.2f s compute (%.0f %% busy)",
+        "dask: %d blocks as %d tasks on %d workers in %.2f s wall, %.2f s compute (%.0f %% busy)",
+        len(todo),
         stats.tasks,
         stats.workers,
         wall,
