@@ -129,3 +129,15 @@ def test_nan_frames():
     f[3, 2, 2] = np.nan
     with pytest.raises(InputError, match="NaN"):
         strobe_period(f, 3)
+
+
+def test_streamed_coarse_frames_give_the_same_answer(stack3):
+    from wetgranular.experiment.strobe import auto_block
+
+    full = strobe_frames(stack3.frames, 6, 1)
+    blk = auto_block(full.shape[1:])
+    coarse = strobe_frames(stack3.frames, 6, 1, block=blk)
+    assert coarse.shape == (12, 64 // blk, 64 // blk)
+    assert strobe_period(coarse, block=1) == strobe_period(full)
+    with pytest.raises(InputError, match="block=100"):
+        strobe_frames(stack3.frames, 6, 1, block=100)

@@ -351,15 +351,31 @@ def strobe(
     json_out: bool = typer.Option(False, "--json", help="Print the result as JSON."),
 ) -> None:
     """Stroboscopic periodicity k (cycles) of a stack, with a confidence in [0, 1]."""
-    from ..experiment import cycle_average, lag_differences, strobe_frames, strobe_period
+    from ..experiment import (
+        cycle_average,
+        lag_differences,
+        open_frames,
+        strobe_frames,
+        strobe_period,
+    )
     from ..experiment.figures import new_axes, plot_image
+    from ..experiment.strobe import auto_block
 
     _check_outputs(("average_out", average_out, FIG))
-    frames = strobe_frames(stack, frames_per_cycle, phase_index, max_cycles=max_cycles)
-    k, conf = strobe_period(frames, max_period)
-    D = lag_differences(frames, min(max_period, frames.shape[0] - 1))
+    with open_frames(stack) as src:
+        # coarse-grain while reading: memory stays small for any number of cycles
+        blk = auto_block(src.frame_shape)
+        frames = strobe_frames(
+            src, frames_per_cycle, phase_index, max_cycles=max_cycles, block=blk
+        )
+        n_cycles = frames.shape[0]
+        k, conf = strobe_period(frames, max_period, block=1)
+        D = lag_differences(frames, min(max_period, frames.shape[0] - 1), block=1)
+        if average_out:
+            full = strobe_frames(src, frames_per_cycle, phase_index, max_cycles=k)
     if average_out:
-        avg = cycle_average(frames, k)
+        avg = cycle_average(full, k)
+        frames = full
         fig, axes = new_axes(figsize=(9, 4), ncols=2)
         plot_image(frames[0], axes[0], title="stroboscopic frame 0")
         plot_image(avg[0], axes[1], title=f"average of {k} consecutive cycles")
@@ -368,7 +384,7 @@ def strobe(
         "stack": str(stack),
         "period": k,
         "confidence": conf,
-        "cycles": frames.shape[0],
+        "cycles": n_cycles,
         "frames_per_cycle": frames_per_cycle,
         "phase_index": phase_index,
         "lag_differences": [float(x) for x in D],
@@ -377,7 +393,7 @@ def strobe(
         echo_json(res)
     else:
         typer.echo(
-            f"period k = {k} cycles (confidence {conf:.2f}) from {frames.shape[0]} "
+            f"period k = {k} cycles (confidence {conf:.2f}) from {n_cycles} "
             "stroboscopic frames"
         )
 

@@ -20,7 +20,14 @@ import numpy as np
 from ..errors import InputError, bad_value
 from .images import FrameSource, opened
 
-__all__ = ["strobe_period", "lag_differences", "cycle_average", "strobe_frames", "coarse_grain"]
+__all__ = [
+    "strobe_period",
+    "lag_differences",
+    "cycle_average",
+    "strobe_frames",
+    "auto_block",
+    "coarse_grain",
+]
 
 log = logging.getLogger(__name__)
 
@@ -198,7 +205,12 @@ def cycle_average(frames, k: int) -> np.ndarray:
 
 
 def strobe_frames(
-    source, frames_per_cycle: int = 1, phase_index: int = 0, *, max_cycles: int | None = None
+    source,
+    frames_per_cycle: int = 1,
+    phase_index: int = 0,
+    *,
+    max_cycles: int | None = None,
+    block: int | None = None,
 ) -> np.ndarray:
     """Frames at one fixed phase of every cycle: ``frames[phase_index::frames_per_cycle]``.
 
@@ -212,30 +224,44 @@ def strobe_frames(
         Which frame of each cycle (0 <= phase_index < frames_per_cycle).
     max_cycles : int, optional
         Use at most this many cycles.
+    block : int, optional
+        Coarse-grain every frame as it is read (block means over ``block`` x ``block``
+        pixels, float64): memory then stays small for any number of cycles, and
+        ``strobe_period(result, block=1)`` equals ``strobe_period(full, block=block)``.
 
     Returns
     -------
-    numpy.ndarray, shape (cycles, M, N)
+    numpy.ndarray, shape (cycles, M, N) (or coarse-grained)
         The stroboscopic frames (read one at a time).
     """
     with opened(source) as src:
-        return _strobe_frames(src, frames_per_cycle, phase_index, max_cycles)
+        fpc = _int("frames_per_cycle", frames_per_cycle, 1)
+        phase = _int("phase_index", phase_index, 0)
+        if phase >= fpc:
+            raise bad_value("phase_index", phase_index, f"0 .. {fpc - 1} (frames_per_cycle - 1)")
+        idx = list(range(phase, len(src), fpc))
+        if max_cycles is not None:
+            idx = idx[: _int("max_cycles", max_cycles, 1)]
+        if not idx:
+            raise InputError(
+                f"stack {src.name!r} has {len(src)} frames: none at phase_index="
+                f"{phase} with frames_per_cycle={fpc}"
+            )
+        if block is None:
+            out = np.empty((len(idx), *src.frame_shape), dtype=src.dtype)
+            for k, i in enumerate(idx):
+                out[k] = src.frame(i)
+            return out
+        blk = _int("block", block, 1)
+        M, N = src.frame_shape
+        if blk > min(M, N):
+            raise bad_value("block", block, f"at most the frame size {min(M, N)} px")
+        out = np.empty((len(idx), M // blk, N // blk))
+        for k, i in enumerate(idx):
+            out[k] = coarse_grain(src.frame(i)[None], blk)[0]
+        return out
 
 
-def _strobe_frames(src: FrameSource, frames_per_cycle, phase_index, max_cycles) -> np.ndarray:
-    fpc = _int("frames_per_cycle", frames_per_cycle, 1)
-    phase = _int("phase_index", phase_index, 0)
-    if phase >= fpc:
-        raise bad_value("phase_index", phase_index, f"0 .. {fpc - 1} (frames_per_cycle - 1)")
-    idx = list(range(phase, len(src), fpc))
-    if max_cycles is not None:
-        idx = idx[: _int("max_cycles", max_cycles, 1)]
-    if not idx:
-        raise InputError(
-            f"stack {src.name!r} has {len(src)} frames: none at phase_index="
-            f"{phase} with frames_per_cycle={fpc}"
-        )
-    out = np.empty((len(idx), *src.frame_shape), dtype=src.dtype)
-    for k, i in enumerate(idx):
-        out[k] = src.frame(i)
-    return out
+def auto_block(frame_shape: tuple[int, int]) -> int:
+    """Default coarse-graining block of :func:`strobe_period` for frames of this shape (px)."""
+    return _auto_block(frame_shape)
