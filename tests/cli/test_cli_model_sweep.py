@@ -196,3 +196,32 @@ def test_python_dash_m_entry_point():
         timeout=120,
     )
     assert r.returncode == 0 and json.loads(r.stdout)["state"] == "no_detachment"
+
+
+def test_calibrate_cli_recovers_and_writes_preset(tmp_path, capsys):
+    import numpy as np
+
+    import wetgranular as wg
+    from wetgranular.calibration import model_edge
+
+    true = 1.6 * wg.preset("A").V_b
+    p = wg.preset("A", bridge_volume=true)
+    rows = []
+    for f in (40.0, 80.0):
+        for k, edge, near in [(1, "upper", 8.5), (2, "upper", 11.5), (3, "lower", 12.5)]:
+            g = float(np.ravel(model_edge(p, f, k, edge, near))[0])
+            rows.append(f"{f},{g:.5f},{k},{edge}")
+    csv = tmp_path / "obs.csv"
+    csv.write_text("f_Hz,gamma,periodicity,edge\n" + "\n".join(rows) + "\n")
+    out = tmp_path / "fitted.toml"
+    code, text, _ = run(
+        ["calibrate", str(csv), "--preset", "A", "--write-preset", str(out), "--json"], capsys
+    )
+    assert code == 0
+    d = json.loads(text)
+    assert abs(d["value"] / true - 1) < 0.02
+    assert wg.preset(str(out)).V_b == pytest.approx(d["value"])
+    bad = tmp_path / "bad.csv"
+    bad.write_text("f_Hz,gamma,periodicity\n60,10,2\n")
+    code, _, err = run(["calibrate", str(bad), "--preset", "A"], capsys)
+    assert code == 2 and "edge" in err and len(err.strip().splitlines()) == 1

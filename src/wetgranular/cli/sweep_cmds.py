@@ -245,3 +245,37 @@ def reproduce_cmd(
     )
     for name in sorted(written):
         typer.echo(f"wrote {written[name]}")
+
+
+@app.command("calibrate")
+@param_command
+def calibrate_cmd(
+    params: Params,
+    observed: Path = typer.Argument(..., help="CSV with f_Hz,gamma,periodicity,edge."),
+    parameter: str = typer.Option(
+        "bridge_volume", "--parameter", help="Parameter fitted: bridge_volume|bridges_per_bead."
+    ),
+    write_preset: Path | None = typer.Option(
+        None, "--write-preset", help="Write the fitted parameter set as a preset TOML file."
+    ),
+    json_out: bool = typer.Option(False, "--json", help="Print the result as JSON."),
+) -> None:
+    """Fit the bridge volume (or N_b) to observed region edges by least squares."""
+    from ..calibration import calibrate, read_observed_edges
+
+    if parameter not in ("bridge_volume", "bridges_per_bead"):
+        raise InputError(
+            f"parameter={parameter!r} is not allowed: one of bridge_volume, bridges_per_bead"
+        )
+    if write_preset is not None:
+        _check_out(write_preset, (".toml",), "write_preset")
+    obs = read_observed_edges(observed)
+    res = calibrate(params, obs, parameter=parameter)
+    if write_preset is not None:
+        res.write_preset(write_preset)
+    if json_out:
+        typer.echo(res.to_json())
+    else:
+        typer.echo(res.summary())
+    if write_preset is not None and not json_out:
+        typer.echo(f"wrote {write_preset}")
