@@ -150,6 +150,10 @@ def test_result_json_and_written_preset(fitted, tmp_path):
     assert back.V_b == pytest.approx(fitted.value, rel=1e-12)
     assert back.mass == pytest.approx(fitted.params.mass)
     assert not list(tmp_path.glob(".*.tmp"))
+    with pytest.raises(InputError, match="write_preset"):
+        fitted.write_preset(tmp_path / "missing" / "fitted.toml")
+    with pytest.raises(InputError, match="write_preset"):
+        fitted.write_preset(tmp_path)
 
 
 # --------------------------------------------------------------------------- model edges

@@ -589,12 +589,16 @@ class CalibrationResult:
         ]
         if self.at_bound:
             lines.append("warning: the fitted value is at a bound of the search interval")
-        lines.append("f_Hz  periodicity  edge   class  gamma_obs  gamma_model  residual")
+        lines.append(
+            f"{'line':>5} {'f_Hz':>8} {'k':>3} {'edge':>5} {'class':>5} {'gamma_obs':>10} "
+            f"{'gamma_model':>11} {'residual':>9}"
+        )
         o = self.observed
         for i in range(len(o)):
             lines.append(
-                f"{o.f[i]:g}  {o.periodicity[i]}  {o.edge[i]}  {o.cls[i] or '-'}  "
-                f"{o.gamma[i]:.4f}  {self.model_gamma[i]:.4f}  {self.residuals[i]:+.4f}"
+                f"{o.line[i] or i:>5} {o.f[i]:>8.4g} {o.periodicity[i]:>3} {o.edge[i]:>5} "
+                f"{o.cls[i] or '-':>5} {o.gamma[i]:>10.4f} {self.model_gamma[i]:>11.4f} "
+                f"{self.residuals[i]:>+9.4f}"
             )
         return "\n".join(lines)
 
@@ -616,6 +620,11 @@ class CalibrationResult:
         -------
         Path
             The written file.
+
+        Raises
+        ------
+        InputError
+            If the folder does not exist, the path is a folder, or the file cannot be written.
         """
         from .presets import write_preset
 
@@ -626,16 +635,26 @@ class CalibrationResult:
                 f"calibrated{src}: {self.parameter} = {self.value:.6g} +- "
                 f"{self.uncertainty:.3g} {self.unit}, rms {self.rms:.3g}"
             )
-        write_preset(
-            path, self.params, name=name or path.stem, description=description.replace('"', "'")
-        )
+        if path.is_dir():
+            raise bad_value("write_preset", str(path), "a file path, not a folder")
+        try:
+            write_preset(
+                path,
+                self.params,
+                name=(name or path.stem).replace('"', "'"),
+                description=description.replace('"', "'"),
+            )
+        except OSError as exc:
+            raise bad_value(
+                "write_preset", str(path), f"a writable file ({exc.strerror})"
+            ) from None
         log.info("wrote fitted preset %s", path)
         return path
 
 
 def calibrate(
     params: Params,
-    observed: ObservedEdges,
+    observed: ObservedEdges | str | Path,
     *,
     parameter: str = "bridge_volume",
     bounds: tuple[float, float] | None = None,
@@ -662,8 +681,8 @@ def calibrate(
     params : Params
         Starting parameter set (all other parameters stay fixed); its ``rupture`` must be
         ``willett`` (with ``instant`` the bridge volume has no effect).
-    observed : ObservedEdges
-        Observed points (see :func:`read_observed_edges`).
+    observed : ObservedEdges or str or Path
+        Observed points (see :func:`read_observed_edges`; a path is read with it).
     parameter : {'bridge_volume', 'bridges_per_bead'}
         Parameter fitted: the liquid bridge volume V_b (m^3) or the number of bridges per
         bead N_b (V_b = 2 W V_p / N_b; requires ``bridge_volume`` unset).
@@ -716,6 +735,8 @@ def calibrate(
 
     if parameter not in CALIBRATION_PARAMETERS:
         raise bad_value("parameter", parameter, "one of " + ", ".join(CALIBRATION_PARAMETERS))
+    if isinstance(observed, (str, Path)):
+        observed = read_observed_edges(observed)
     if not isinstance(observed, ObservedEdges) or len(observed) == 0:
         raise bad_value("observed", type(observed).__name__, "a non-empty ObservedEdges")
     if params.rupture != "willett" or params.n == 0:
@@ -741,7 +762,7 @@ def calibrate(
                 val,
                 "a positive finite number" + (" < 1" if name in ("tol", "diff_step") else ""),
             )
-    if int(n_scan) != n_scan or n_scan < 3:
+    if isinstance(n_scan, bool) or not isinstance(n_scan, (int, np.integer)) or n_scan < 3:
         raise bad_value("n_scan", n_scan, "an integer >= 3")
     _gamma_grid(gamma_range, step)  # validate once
 
