@@ -380,5 +380,20 @@ def plot_stability(diagram: StabilityDiagram, ax=None, *, title: str | None = No
     if title:
         ax.set_title(title)
     if regions:
-        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
+        from matplotlib.lines import Line2D
+
+        handles, _ = ax.get_legend_handles_labels()
+        handles += [
+            Line2D([], [], ls="none", marker="v", color="k", label="down-sweep boundary"),
+            Line2D(
+                [], [], ls="none", marker="^", color="k", mfc="none", label="up-sweep boundary"
+            ),
+        ]
+        ax.legend(
+            handles=handles,
+            loc="upper left",
+            bbox_to_anchor=(1.01, 1.0),
+            fontsize=8,
+            frameon=False,
+        )
     return {"ax": ax, "regions": regions, "errorbars": bars, "labels": labels}
