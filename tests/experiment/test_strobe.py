@@ -1,5 +1,8 @@
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy import ndimage
 
 from wetgranular.errors import InputError
 from wetgranular.experiment import (
@@ -141,3 +144,23 @@ def test_streamed_coarse_frames_give_the_same_answer(stack3):
     assert strobe_period(coarse, block=1) == strobe_period(full)
     with pytest.raises(InputError, match="block=100"):
         strobe_frames(stack3.frames, 6, 1, block=100)
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    k=st.integers(1, 5),
+    extra=st.integers(0, 4),
+    seed=st.integers(0, 2**31 - 1),
+    noise=st.floats(0.0, 0.2),
+)
+def test_property_planted_period_of_random_patterns(k, extra, seed, noise):
+    """Any k random patterns repeated cyclically (plus weak noise) have period k."""
+    r = np.random.default_rng(seed)
+    pats = r.normal(size=(k, 40, 40))
+    pats = np.array([ndimage.uniform_filter(p, 5) for p in pats])
+    pats /= pats.std()
+    n = 2 * 6 + extra
+    frames = pats[np.arange(n) % k] + noise * r.normal(size=(n, 40, 40))
+    got, conf = strobe_period(frames, 6)
+    assert got == k
+    assert 0.0 <= conf <= 1.0
