@@ -1,8 +1,10 @@
 """The Dask backend against the local one: same sweep, 1 and 2 worker processes.
 
-Preset A (willett rupture), f 20:120:1 Hz x Gamma 0:30:0.05 by default, default blocks
-(one task per block).  Measured in the same run, compilation excluded (every backend does one
-warm-up sweep first; LocalCluster start-up is reported separately):
+Preset A (willett rupture), f 20:120:1 Hz x Gamma 0:30:0.05 by default, default blocks (one
+task per block, cut into row ranges when there are fewer than 4 blocks per worker).  Measured
+in the same run, compilation excluded (every backend does one warm-up sweep first;
+LocalCluster start-up is reported separately), the backends interleaved in every repetition
+so that load from other processes on the machine hits them alike:
 
 * wall time of ``wetgranular.diagram`` (median of ``--repeat``) on the local backend (numba
   threads on all cores), on a LocalCluster with 1 worker process and with 2 worker processes;
@@ -17,6 +19,7 @@ Run: ``python benchmarks/bench_cluster.py [--f 20:120:1] [--gamma 0:30:0.05] [--
 from __future__ import annotations
 
 import argparse
+import contextlib
 import logging
 import os
 import statistics
@@ -30,13 +33,10 @@ def _range(text: str) -> np.ndarray:
     return a + s * np.arange(int(round((b - a) / s)) + 1)
 
 
-def _median_time(fn, repeat: int) -> float:
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+def _timed(fn) -> float:
+    t0 = time.perf_counter()
+    fn()
+    return time.perf_counter() - t0
 
 
 def _noop(i):
@@ -54,6 +54,9 @@ def main() -> None:
     logging.basicConfig(level=logging.WARNING)
 
     import distributed
+    import xarray as xr
+
+    logging.getLogger("distributed").setLevel(logging.WARNING)  # after dask configured it
 
     import wetgranular as wg
     from wetgranular.sweep import BLOCK_CELLS
@@ -65,6 +68,7 @@ def main() -> None:
     block_cells = args.block_cells or BLOCK_CELLS
     rows = max(1, min(f.size, -(-block_cells // gamma.size)))
     slices = block_slices(f.size, rows)
+    todo = list(range(len(slices)))
     ncell = f.size * gamma.size
     print(
         f"preset A ({params.options.rupture}), {f.size} x {gamma.size} = {ncell} cells, "
@@ -77,61 +81,65 @@ def main() -> None:
             params, f, gamma, block_cells=block_cells, progress=False, scheduler=scheduler
         )
 
+    load0 = os.getloadavg()[0]
     ref = sweep()  # warm-up (JIT cache)
-    t_local = _median_time(sweep, args.repeat)
-    print(
-        f"local backend (numba threads)   {t_local:7.3f} s   {1e6 * t_local / ncell:6.2f} us/cell"
-    )
-
-    results = {}
-    for n in (1, 2):
+    with contextlib.ExitStack() as stack:
+        clients, t_start = {}, {}
+        for n in (1, 2):
+            t0 = time.perf_counter()
+            cluster = stack.enter_context(local_cluster(n))
+            clients[n] = stack.enter_context(distributed.Client(cluster, set_as_default=False))
+            t_start[n] = time.perf_counter() - t0
+            ds = sweep(clients[n])  # warm-up: every worker loads the JIT cache
+            xr.testing.assert_identical(ds, ref)
+        # interleaved repetitions, so that load from other processes hits every backend alike
+        walls = {"local": [], 1: [], 2: []}
+        stats = {1: [], 2: []}
+        for _ in range(args.repeat):
+            walls["local"].append(_timed(sweep))
+            for n in (1, 2):
+                walls[n].append(_timed(lambda c=clients[n]: sweep(c)))
+                stats[n].append(
+                    run_blocks(clients[n], params, f, gamma, slices, todo, lambda i, d: None)
+                )
+        c1 = clients[1]
+        c1.gather(c1.map(_noop, range(50)))
         t0 = time.perf_counter()
-        with (
-            local_cluster(n) as cluster,
-            distributed.Client(cluster, set_as_default=False) as client,
-        ):
-            t_start = time.perf_counter() - t0
-            ds = sweep(client)  # warm-up: every worker loads the JIT cache
-            assert all((ds[v] == ref[v]).all() or v == "lyapunov" for v in ref.data_vars)
-            np.testing.assert_array_equal(ds["lyapunov"].values, ref["lyapunov"].values)
-            wall = _median_time(lambda c=client: sweep(c), args.repeat)
-            stats = [
-                run_blocks(client, params, f, gamma, slices, range(len(slices)), lambda i, d: None)
-                for _ in range(args.repeat)
-            ]
-            noop = None
-            if n == 1:
-                client.gather(client.map(_noop, range(50)))
-                t0 = time.perf_counter()
-                client.gather(client.map(_noop, range(args.noop_tasks), pure=False))
-                noop = (time.perf_counter() - t0) / args.noop_tasks
-        results[n] = (wall, stats, noop, t_start)
-        s = min(stats, key=lambda s: s.wall_s)
-        print(
-            f"LocalCluster, {n} worker process{'es' if n > 1 else '  '} {wall:7.3f} s   "
-            f"{1e6 * wall / ncell:6.2f} us/cell   local/this = {t_local / wall:5.2f}   "
-            f"(start-up {t_start:.1f} s; run_blocks only: {s.wall_s:.3f} s wall, "
-            f"{s.compute_s:.3f} s in {s.tasks} tasks)"
-        )
+        c1.gather(c1.map(_noop, range(args.noop_tasks), pure=False))
+        noop = (time.perf_counter() - t0) / args.noop_tasks
+    load1 = os.getloadavg()[0]
 
-    t1, t2 = results[1][0], results[2][0]
-    print(f"scaling efficiency t1 / (2 t2) = {t1 / (2 * t2):6.1%}   (target >= 80 %)")
-    s1 = min(results[1][1], key=lambda s: s.wall_s)
+    t_local = statistics.median(walls["local"])
+    print(f"load average (1 min) {load0:.1f} at start, {load1:.1f} at end")
+    print(
+        f"local backend (numba threads)    {t_local:7.3f} s   {1e6 * t_local / ncell:6.2f} us/cell"
+    )
+    t = {}
+    for n in (1, 2):
+        t[n] = statistics.median(walls[n])
+        s = min(stats[n], key=lambda s: s.wall_s)
+        print(
+            f"LocalCluster, {n} worker process{'es' if n > 1 else '  '} {t[n]:7.3f} s   "
+            f"{1e6 * t[n] / ncell:6.2f} us/cell   local/this = {t_local / t[n]:5.2f}   "
+            f"({s.tasks} tasks; cluster start-up {t_start[n]:.1f} s, not included)"
+        )
+    print(f"scaling efficiency t1 / (2 t2) = {t[1] / (2 * t[2]):6.1%}   (target >= 80 %)")
+    s1 = min(stats[1], key=lambda s: s.wall_s)
     per_task = (s1.wall_s - s1.compute_s) / s1.tasks
     mean_task = s1.compute_s / s1.tasks
     print(
         f"per-task overhead, 1 worker: {1e3 * per_task:6.2f} ms per task = "
         f"{per_task / mean_task:5.2%} of a task's {1e3 * mean_task:.0f} ms compute "
-        f"(target < 5 %)"
+        f"(target < 5 %; wall {s1.wall_s:.3f} s vs {s1.compute_s:.3f} s inside the tasks)"
     )
     print(
-        f"no-op task round trip, 1 worker: {1e3 * results[1][2]:6.3f} ms per task "
-        f"({args.noop_tasks} tasks)"
+        f"no-op task round trip, 1 worker: {1e3 * noop:6.3f} ms per task "
+        f"({args.noop_tasks} tasks, sequential latency, an upper bound of the cost)"
     )
-    s2 = min(results[2][1], key=lambda s: s.wall_s)
+    s2 = min(stats[2], key=lambda s: s.wall_s)
     print(
-        f"2 workers busy {s2.efficiency:6.1%} of the run_blocks wall time "
-        f"(the rest: waiting for the last block)"
+        f"2 workers: busy {s2.efficiency:6.1%} of the wall time "
+        f"({s2.compute_s:.3f} s in {s2.tasks} tasks over {s2.wall_s:.3f} s wall)"
     )
 
 

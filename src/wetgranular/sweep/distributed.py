@@ -179,8 +179,27 @@ def check_scheduler(scheduler: Any, *, timeout: float | None = None) -> None:
     if _is_client(scheduler) or _is_local(scheduler):
         return
     address = _parse_address(scheduler)
-    client = _open_client(address, CONNECT_TIMEOUT if timeout is None else timeout)
-    client.close()
+    with _quiet_distributed():
+        client = _open_client(address, CONNECT_TIMEOUT if timeout is None else timeout)
+        client.close()
+
+
+@contextlib.contextmanager
+def _quiet_distributed() -> Iterator[None]:
+    """Show only warnings of distributed's loggers while a cluster or client of ours runs.
+
+    Dask configures the ``distributed`` logger at INFO, which would print every worker start
+    and stop on a command line; warnings (a lost worker, a restart) still get through.  A
+    client passed in by the user is left to the user's logging setup.
+    """
+    logger = logging.getLogger("distributed")
+    old = logger.level
+    if logger.getEffectiveLevel() < logging.WARNING:
+        logger.setLevel(logging.WARNING)
+    try:
+        yield
+    finally:
+        logger.setLevel(old)
 
 
 def local_cluster(workers: int | None = None) -> LocalCluster:
@@ -248,17 +267,22 @@ def connect(
     if _is_local(scheduler):
         from distributed import Client
 
-        with local_cluster(workers) as cluster, Client(cluster, set_as_default=False) as client:
+        with (
+            _quiet_distributed(),
+            local_cluster(workers) as cluster,
+            Client(cluster, set_as_default=False) as client,
+        ):
             yield client
         return
     address = _parse_address(scheduler)
     if workers is not None:
         log.info("workers=%s is ignored with scheduler=%r: the cluster decides", workers, address)
-    client = _open_client(address, CONNECT_TIMEOUT if timeout is None else timeout)
-    try:
-        yield client
-    finally:
-        client.close()
+    with _quiet_distributed():
+        client = _open_client(address, CONNECT_TIMEOUT if timeout is None else timeout)
+        try:
+            yield client
+        finally:
+            client.close()
 
 
 def _parts_per_block(nblocks: int, nworkers: int, rows: int, ncols: int) -> int:
