@@ -228,7 +228,7 @@ def phase_singularities(
     a: np.ndarray,
     *,
     mask: np.ndarray | None = None,
-    min_area: float = 0.05,
+    min_area: float = 0.3,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Phase singularities (spiral tips) from the winding of arg A around grid plaquettes.
 
@@ -237,8 +237,11 @@ def phase_singularities(
     Ising kink (A changes sign through zero while staying nearly real) has edge jumps near pi
     whose wrap is decided by noise; such plaquettes are recognised because their four corner
     values span almost no area in the complex plane, and are not counted: the polygon area of
-    the corner values must exceed ``min_area`` times the largest squared corner modulus
-    (a plaquette centred on a vortex gives about 2).
+    the corner values must exceed ``min_area`` times the largest squared corner modulus.
+    For a locally linear zero ``A ~ (x - x0) + i eps (y - y0)`` the ratio is about
+    ``eps / 2`` or more: isotropic vortices (spiral cores) give 0.5 to 2, while the near-real
+    crossings of Ising kinks and the strongly anisotropic zeros along slightly twisted 2:1
+    kinks (measured: all below 0.3 on the default k = 2 labyrinth) are rejected.
 
     Parameters
     ----------
