@@ -8,9 +8,9 @@ Accuracy: relative L2 error at t = 10 against a fine reference (this solver, ETD
 512 x 512 with dt = 0.02, interpolated spectrally onto the 256 x 256 cell centres).
 
 py-pde: a PDEBase subclass with a numba right-hand side (the fast path py-pde recommends),
-second-order finite differences on the same 256 x 256 grid; the explicit Runge-Kutta
-(adaptive), Euler (adaptive) and Adams-Bashforth solvers are tried and the fastest one whose
-error is within 5 % of py-pde's best is kept; its error is the target accuracy.  This solver
+second-order finite differences on the same 256 x 256 grid; the explicit Euler (adaptive),
+Adams-Bashforth (dt = 1e-3, near its stability limit) and Runge-Kutta (adaptive) solvers
+are tried; the fastest is kept and its error is the target accuracy.  This solver
 then takes the largest time step (of a list) whose error does not exceed that target.
 Wall times are medians of repeated runs in the same process; numba compilation is excluded
 for both (our run includes the construction of the ETD coefficients).
@@ -66,9 +66,15 @@ def params(n: int, dt: float, scheme: str = "etdrk4", precision: str = "double")
     )
 
 
+_A0: dict[int, np.ndarray] = {}
+
+
 def ours(n: int, dt: float, scheme: str = "etdrk4", precision: str = "double"):
+    """Run this solver to T; the timing includes building the ETD coefficients."""
+    if n not in _A0:
+        _A0[n] = initial(n)  # outside the timing, as for py-pde
     t0 = time.perf_counter()
-    s = Solver(params(n, dt, scheme, precision), initial(n))
+    s = Solver(params(n, dt, scheme, precision), _A0[n])
     s.run(T)
     a = s.field
     return a, time.perf_counter() - t0
@@ -176,6 +182,7 @@ def main() -> int:
         )
         return 1
     reps = 3 if args.quick else 5
+    reps_pde = 1 if args.quick else 3
     print(f"2:1 forced CGLE, {N}x{N} periodic box L={L:g}, t_end={T:g}, coefficients {COEF}")
     Solver(params(32, 0.1), initial(32)).run(0.2)  # compile the kernels
 
@@ -189,31 +196,33 @@ def main() -> int:
     print("py-pde (finite differences, numba rhs) on 256x256:")
     results = []
     for kind, tol, dt in (
-        ("runge-kutta", 1e-4, 1e-3),
-        ("runge-kutta", 1e-3, 1e-3),
         ("euler", 1e-3, 1e-4),
         ("adams-bashforth", 0.0, 1e-3),
+        ("runge-kutta", 1e-3, 1e-3),
     ):
         try:
             run = make(kind, tol, dt)
-            tm, a = median_time(run, max(1, reps - 2))
+            a, tm = run()
         except Exception as exc:  # a diverging or failing configuration
             print(f"  {kind:16s} tol={tol:g} dt={dt:g}: failed ({type(exc).__name__}: {exc})")
             continue
         err = rel_err(a, ref) if np.all(np.isfinite(a)) else float("inf")
-        print(f"  {kind:16s} tol={tol:g} dt0={dt:g}: {tm:8.3f} s  rel. L2 error {err:.3e}")
-        results.append((kind, tol, dt, tm, err))
-    finite = [r for r in results if np.isfinite(r[4])]
-    if not finite:
+        print(
+            f"  {kind:16s} tol={tol:g} dt0={dt:g}: {tm:8.2f} s  rel. L2 error {err:.3e}",
+            flush=True,
+        )
+        if np.isfinite(err):
+            results.append((kind, tol, dt, tm, err, run))
+    if not results:
         print("error: no py-pde configuration succeeded", file=sys.stderr)
         return 1
-    best_err = min(r[4] for r in finite)
-    eligible = [r for r in finite if r[4] <= 1.05 * best_err]
-    pick = min(eligible, key=lambda r: r[3])
+    pick = min(results, key=lambda r: r[3])
+    times = [pick[3]] + [pick[5]()[1] for _ in range(reps_pde - 1)]
+    t_pde = statistics.median(times)
     target = pick[4]
     print(
-        f"  -> py-pde pick: {pick[0]} (tol {pick[1]:g}): {pick[3]:.3f} s, "
-        f"target accuracy {target:.3e}"
+        f"  -> fastest py-pde: {pick[0]}: median {t_pde:.2f} s of {len(times)}, "
+        f"its accuracy (the target) {target:.3e}"
     )
 
     print("this solver on 256x256 (largest dt with error <= target):")
@@ -236,7 +245,7 @@ def main() -> int:
                 continue
             dt, err, nst = chosen
             tm, _ = median_time(lambda dt=dt, s=scheme, pr=precision: ours(N, dt, s, pr), reps)
-            ratio = pick[3] / tm
+            ratio = t_pde / tm
             print(
                 f"  {scheme:6s} {precision:6s} dt={dt:<6g} ({nst:4d} steps): {tm:7.3f} s  "
                 f"rel. L2 error {err:.3e}  speed-up vs py-pde {ratio:6.1f}x"

@@ -163,3 +163,31 @@ def test_bad_initial_field():
         Solver(p, np.zeros((8, 8)))
     with pytest.raises(InputError, match=r"^a0 "):
         Solver(p, np.full((16, 16), np.nan))
+
+
+def test_phi_functions_accurate_near_zero_and_far():
+    from wetgranular.patterns.solver import phi_functions
+
+    z = np.array([0.0, 1e-8, 0.3j, -0.49, 0.49 + 0.1j, -0.51, 0.6j, -5.0, -300.0 + 40j])
+    q, f1, f2, f3 = phi_functions(z, "etdrk4")
+    p1, p2 = phi_functions(z, "etd2")
+    small = np.abs(z) < 0.5
+    zs = z[small]
+    # Taylor series: phi_j(z) = sum z^n / (n + j)!
+    from math import factorial
+
+    def phi(j, w):
+        return sum(w**n / factorial(n + j) for n in range(30))
+
+    np.testing.assert_allclose(p1[small], phi(1, zs), rtol=1e-13)
+    np.testing.assert_allclose(p2[small], phi(2, zs), rtol=1e-13)
+    np.testing.assert_allclose(q[small], 0.5 * phi(1, zs / 2), rtol=1e-13)
+    # f1 = phi1 - 3 phi2 + 4 phi3, f2 = phi2 - 2 phi3, f3 = -phi2 + 4 phi3 (Cox & Matthews)
+    np.testing.assert_allclose(f1[small], phi(1, zs) - 3 * phi(2, zs) + 4 * phi(3, zs), rtol=1e-12)
+    np.testing.assert_allclose(f2[small], phi(2, zs) - 2 * phi(3, zs), rtol=1e-12)
+    np.testing.assert_allclose(f3[small], -phi(2, zs) + 4 * phi(3, zs), rtol=1e-12)
+    zb = z[~small]
+    np.testing.assert_allclose(p1[~small], (np.exp(zb) - 1) / zb, rtol=1e-13)
+    np.testing.assert_allclose(
+        f3[~small], (-4 - 3 * zb - zb**2 + np.exp(zb) * (4 - zb)) / zb**3, rtol=1e-12
+    )

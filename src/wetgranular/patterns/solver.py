@@ -59,8 +59,24 @@ def linear_symbol(p: PatternParams, dims: int = 2) -> np.ndarray:
     return complex(p.mu, p.nu) - complex(1.0, p.alpha) * wavenumbers(p.box, p.n, dims)
 
 
-def phi_functions(z: np.ndarray, which: str, m: int = 64) -> tuple[np.ndarray, ...]:
-    """ETD coefficient functions of ``z = L dt`` by contour integrals (Kassam & Trefethen).
+def _phi_direct(z: np.ndarray, which: str) -> list[np.ndarray]:
+    ez = np.exp(z)
+    if which == "etdrk4":
+        return [
+            (np.exp(z / 2) - 1) / z,
+            (-4 - z + ez * (4 - 3 * z + z**2)) / z**3,
+            (2 + z + ez * (-2 + z)) / z**3,
+            (-4 - 3 * z - z**2 + ez * (4 - z)) / z**3,
+        ]
+    return [(ez - 1) / z, (ez - 1 - z) / z**2]
+
+
+def phi_functions(z: np.ndarray, which: str, m: int = 32) -> tuple[np.ndarray, ...]:
+    """ETD coefficient functions of ``z = L dt`` (Kassam & Trefethen).
+
+    Where ``|z| < 1/2`` the closed forms suffer from cancellation, so they are evaluated as
+    the mean over ``m`` points of a unit circle around z (contour integral, exponentially
+    accurate); elsewhere the closed forms are used directly.
 
     Parameters
     ----------
@@ -71,7 +87,7 @@ def phi_functions(z: np.ndarray, which: str, m: int = 64) -> tuple[np.ndarray, .
         over dt); ``"etd2"``: returns ``(phi1, phi2)`` with ``phi1 = (e^z - 1)/z``,
         ``phi2 = (e^z - 1 - z)/z^2``.
     m : int
-        Contour points on the unit circle around each z.
+        Contour points on the unit circle around each small z.
 
     Returns
     -------
@@ -80,27 +96,20 @@ def phi_functions(z: np.ndarray, which: str, m: int = 64) -> tuple[np.ndarray, .
     """
     flat = np.asarray(z, dtype=complex).ravel()
     uniq, inverse = np.unique(flat, return_inverse=True)
-    r = np.exp(2j * np.pi * (np.arange(m) + 0.5) / m)
-    outs = []
-    chunk = max(1, 2**20 // m)
-    res: list[list[np.ndarray]] = []
-    for s in range(0, uniq.size, chunk):
-        lr = uniq[s : s + chunk, None] + r[None, :]
-        ex = np.exp(lr)
-        if which == "etdrk4":
-            parts = [
-                np.mean((np.exp(lr / 2) - 1) / lr, axis=1),
-                np.mean((-4 - lr + ex * (4 - 3 * lr + lr**2)) / lr**3, axis=1),
-                np.mean((2 + lr + ex * (-2 + lr)) / lr**3, axis=1),
-                np.mean((-4 - 3 * lr - lr**2 + ex * (4 - lr)) / lr**3, axis=1),
-            ]
-        else:
-            parts = [np.mean((ex - 1) / lr, axis=1), np.mean((ex - 1 - lr) / lr**2, axis=1)]
-        res.append(parts)
-    for j in range(len(res[0])):
-        full = np.concatenate([chunk_parts[j] for chunk_parts in res])
-        outs.append(full[inverse].reshape(np.shape(z)))
-    return tuple(outs)
+    small = np.abs(uniq) < 0.5  # contour points then stay >= 0.5 from the origin
+    big = ~small
+    nfun = 4 if which == "etdrk4" else 2
+    outs = [np.empty(uniq.size, dtype=complex) for _ in range(nfun)]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        if big.any():
+            for o, v in zip(outs, _phi_direct(uniq[big], which), strict=True):
+                o[big] = v
+        if small.any():
+            r = np.exp(2j * np.pi * (np.arange(m) + 0.5) / m)
+            lr = uniq[small, None] + r[None, :]
+            for o, v in zip(outs, _phi_direct(lr, which), strict=True):
+                o[small] = v.mean(axis=1)
+    return tuple(o[inverse].reshape(np.shape(z)) for o in outs)
 
 
 def nonlinear_numpy(a: np.ndarray, p: PatternParams, chi: np.ndarray | float = 0.0) -> np.ndarray:
