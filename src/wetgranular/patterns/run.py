@@ -73,7 +73,7 @@ def simulate(
     *,
     a0: np.ndarray | None = None,
     n_saves: int = 40,
-    analyse_every: float = 0.5,
+    analyse_every: float = 1.0,
     n_strobe: int = 24,
     camera_noise: float = 0.03,
     progress: bool = False,
