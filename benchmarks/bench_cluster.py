@@ -39,6 +39,11 @@ def _timed(fn) -> float:
     return time.perf_counter() - t0
 
 
+def _median_stats(runs):
+    """The run with the median wall time."""
+    return sorted(runs, key=lambda s: s.wall_s)[len(runs) // 2]
+
+
 def _noop(i):
     return i
 
@@ -76,9 +81,15 @@ def main() -> None:
         f"median of {args.repeat}"
     )
 
-    def sweep(scheduler=None):
+    def sweep(scheduler=None, workers=None):
         return wg.diagram(
-            params, f, gamma, block_cells=block_cells, progress=False, scheduler=scheduler
+            params,
+            f,
+            gamma,
+            block_cells=block_cells,
+            progress=False,
+            scheduler=scheduler,
+            workers=workers,
         )
 
     load0 = os.getloadavg()[0]
@@ -93,10 +104,11 @@ def main() -> None:
             ds = sweep(clients[n])  # warm-up: every worker loads the JIT cache
             xr.testing.assert_identical(ds, ref)
         # interleaved repetitions, so that load from other processes hits every backend alike
-        walls = {"local": [], 1: [], 2: []}
+        walls = {"local": [], "local1": [], 1: [], 2: []}
         stats = {1: [], 2: []}
         for _ in range(args.repeat):
             walls["local"].append(_timed(sweep))
+            walls["local1"].append(_timed(lambda: sweep(workers=1)))
             for n in (1, 2):
                 walls[n].append(_timed(lambda c=clients[n]: sweep(c)))
                 stats[n].append(
@@ -114,17 +126,23 @@ def main() -> None:
     print(
         f"local backend (numba threads)    {t_local:7.3f} s   {1e6 * t_local / ncell:6.2f} us/cell"
     )
+    t_local1 = statistics.median(walls["local1"])
+    print(
+        f"local backend, 1 numba thread    {t_local1:7.3f} s   "
+        f"(control: the machine gives 2 threads t(1) / (2 t(2)) = "
+        f"{t_local1 / (2 * t_local):6.1%})"
+    )
     t = {}
     for n in (1, 2):
         t[n] = statistics.median(walls[n])
-        s = min(stats[n], key=lambda s: s.wall_s)
+        s = _median_stats(stats[n])
         print(
             f"LocalCluster, {n} worker process{'es' if n > 1 else '  '} {t[n]:7.3f} s   "
             f"{1e6 * t[n] / ncell:6.2f} us/cell   local/this = {t_local / t[n]:5.2f}   "
             f"({s.tasks} tasks; cluster start-up {t_start[n]:.1f} s, not included)"
         )
     print(f"scaling efficiency t1 / (2 t2) = {t[1] / (2 * t[2]):6.1%}   (target >= 80 %)")
-    s1 = min(stats[1], key=lambda s: s.wall_s)
+    s1 = _median_stats(stats[1])
     per_task = (s1.wall_s - s1.compute_s) / s1.tasks
     mean_task = s1.compute_s / s1.tasks
     print(
@@ -136,7 +154,7 @@ def main() -> None:
         f"no-op task round trip, 1 worker: {1e3 * noop:6.3f} ms per task "
         f"({args.noop_tasks} tasks, sequential latency, an upper bound of the cost)"
     )
-    s2 = min(stats[2], key=lambda s: s.wall_s)
+    s2 = _median_stats(stats[2])
     print(
         f"2 workers: busy {s2.efficiency:6.1%} of the wall time "
         f"({s2.compute_s:.3f} s in {s2.tasks} tasks over {s2.wall_s:.3f} s wall)"
