@@ -84,9 +84,10 @@ class RunStats:
     Attributes
     ----------
     tasks : int
-        Number of tasks (blocks) computed.
+        Number of tasks computed (blocks, or row ranges of blocks).
     workers : int
-        Workers of the cluster when the run started.
+        Task slots (worker threads) of the cluster when the run started: the number of
+        worker processes when each has one thread.
     wall_s : float
         Wall time from the first submission to the last result handed to the sink (s).
     compute_s : float
@@ -306,7 +307,9 @@ def _join(got: dict[int, dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
     return {name: np.concatenate([d[name] for d in order], axis=0) for name in order[0]}
 
 
-def _block_task(params: Params, f_block: np.ndarray, gamma: np.ndarray):
+def _block_task(
+    params: Params, f_block: np.ndarray, gamma: np.ndarray
+) -> tuple[dict[str, np.ndarray], float]:
     """Worker side: compute one block with one numba thread; return (arrays, seconds)."""
     t0 = time.perf_counter()
     data = compute_block(params, f_block, gamma, threads=1)
@@ -328,6 +331,10 @@ def run_blocks(
 ) -> RunStats:
     """Compute blocks of a sweep as Dask tasks, handing each result to ``sink`` on the client.
 
+    One task per block; with fewer than :data:`TASKS_PER_WORKER` blocks per worker, each block
+    is cut into row ranges of at least :data:`MIN_TASK_CELLS` cells, joined again on the
+    client.  Every task runs the numba kernel on one thread.
+
     Parameters
     ----------
     scheduler : str or distributed.Client
@@ -337,7 +344,7 @@ def run_blocks(
     f : ndarray
         All frequencies of the sweep (Hz).
     gamma : ndarray
-        All Gamma values of the sweep.
+        All Gamma values of the sweep (dimensionless).
     slices : sequence of (int, int)
         Row range ``[i0, i1)`` of ``f`` of every block.
     todo : sequence of int
@@ -355,6 +362,11 @@ def run_blocks(
     -------
     RunStats
         Number of tasks, workers, wall time and summed in-task compute time.
+
+    Raises
+    ------
+    InputError
+        If ``scheduler`` is malformed or does not answer within ``connect_timeout``.
     """
     if not todo:
         return RunStats(0, 0, 0.0, 0.0)
@@ -363,7 +375,9 @@ def run_blocks(
     f = np.asarray(f, dtype=float)
     gamma = np.asarray(gamma, dtype=float)
     with connect(scheduler, workers=workers, timeout=connect_timeout) as client:
-        nworkers = len(client.scheduler_info().get("workers", {}))
+        nworkers = sum(client.nthreads().values())  # task slots; = workers at 1 thread each
+        if nworkers == 0:
+            log.warning("the Dask cluster has no workers yet: the sweep waits for them")
         parts = _parts_per_block(
             len(todo), nworkers, (slices[todo[0]][1] - slices[todo[0]][0]), gamma.size
         )
