@@ -98,3 +98,16 @@ def test_bad_output_names(tmp_path):
         )
     with pytest.raises(InputError, match=r"^movie="):
         write_movie(tmp_path / "m.avi", np.zeros((2, 4, 4), np.uint8))
+
+
+def test_outputs_have_the_usual_file_mode(tmp_path):
+    import os
+
+    from wetgranular.patterns.io import write_json
+
+    write_json(tmp_path / "s.json", {"a": float("nan")})
+    mode = os.stat(tmp_path / "s.json").st_mode & 0o777
+    umask = os.umask(0)
+    os.umask(umask)
+    assert mode == 0o666 & ~umask
+    assert (tmp_path / "s.json").read_text().strip() == '{\n  "a": null\n}'

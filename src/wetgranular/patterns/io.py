@@ -67,6 +67,8 @@ def atomic_path(final: str | os.PathLike, *, directory: bool = False) -> Iterato
         tmp = Path(name)
     try:
         yield tmp
+        if not directory:
+            os.chmod(tmp, 0o666 & ~_umask())  # mkstemp creates 0600; use the usual mode
         if directory and final.exists():
             shutil.rmtree(final)
         os.replace(tmp, final)
@@ -77,6 +79,12 @@ def atomic_path(final: str | os.PathLike, *, directory: bool = False) -> Iterato
             with contextlib.suppress(FileNotFoundError):
                 tmp.unlink()
         raise
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
 
 
 def to_uint8(frames: np.ndarray, lo: float | None = None, hi: float | None = None) -> np.ndarray:
