@@ -99,3 +99,31 @@ def test_subprocess_exit_code(tmp_path):
     )
     assert p.returncode == 2
     assert p.stderr.strip().startswith("error: k=")
+
+
+def test_user_given_initial_condition(tmp_path, capsys):
+    import numpy as np
+
+    a0 = np.zeros((48, 48), complex)
+    a0[:, 24:] = 1.0  # two flat kinks on the box
+    np.save(tmp_path / "a0.npy", a0)
+    code, out, err = run(
+        [
+            "pattern",
+            "--k",
+            "2",
+            "--init",
+            str(tmp_path / "a0.npy"),
+            "--out",
+            str(tmp_path / "o"),
+            "--json",
+        ]
+        + SMALL[2:],
+        capsys,
+    )
+    assert code == 0, err
+    assert json.loads(out)["n_tips"] == 0
+    code, out, err = run(
+        ["pattern", "--k", "2", "--init", str(tmp_path / "missing.npy")] + SMALL[2:], capsys
+    )
+    assert code == 2 and err.startswith("error: init=")

@@ -72,7 +72,9 @@ def pattern_cmd(
     scheme: str | None = typer.Option(None, "--scheme", help="etdrk4 (default) or etd2."),
     precision: str | None = typer.Option(None, "--precision", help="double or single."),
     init: str | None = typer.Option(
-        None, "--init", help="random or vortex [k=3: vortex, else random]."
+        None,
+        "--init",
+        help="random, vortex [k=3: vortex, else random] or a .npy file with A (n x n complex).",
     ),
     noise: str | None = typer.Option(None, "--noise", help="Initial noise amplitude [0.1]."),
     cycle_time: str | None = typer.Option(
@@ -159,6 +161,19 @@ def pattern_cmd(
         workers=_int("workers", workers),
         container_radius_m=params.container_radius,
     )
+    a0 = None
+    if init is not None and init.lower().endswith(".npy"):
+        import numpy as np
+
+        try:
+            a0 = np.load(init, allow_pickle=False)
+        except (OSError, ValueError) as exc:
+            raise InputError(f"init={init!r} is not allowed: cannot read it ({exc})") from None
+        overrides["init"] = None
+        if a0.ndim != 2 or a0.shape[0] != a0.shape[1]:
+            raise InputError(f"init={init!r} is not allowed: need a square 2-D array")
+        if overrides["n"] is None:
+            overrides["n"] = a0.shape[0]
     p = PatternParams.default(kk, **overrides)
     n_saves = _int("saves", saves)
     n_strobe = _int("strobe_cycles", strobe_cycles)
@@ -166,6 +181,7 @@ def pattern_cmd(
     progress = not quiet and sys.stderr.isatty()
     result = simulate(
         p,
+        a0=a0,
         n_saves=n_saves,
         n_strobe=n_strobe,
         camera_noise=cam,
