@@ -51,6 +51,12 @@ def test_pattern_k3_json(tmp_path, capsys):
     ):
         assert (tmp_path / "o" / name).exists(), name
     assert json.loads((tmp_path / "o" / "summary.json").read_text())["k"] == 3
+    # the experiment tools read the camera stack and find period 3
+    code, out, err = run(
+        ["strobe", str(tmp_path / "o" / "camera.tif"), "--json", "--max-period", "4"], capsys
+    )
+    assert code == 0, err
+    assert json.loads(out)["period"] == 3
 
 
 def test_pattern_k2_text_mp4_zarr(tmp_path, capsys):

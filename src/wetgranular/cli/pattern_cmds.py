@@ -208,7 +208,9 @@ def pattern_cmd(
     else:
         rot = summary["rotation_frequency"]
         rot_txt = f"{rot:.4g} /tau" if math.isfinite(rot) else "none"
+        speed = summary["mean_front_speed"]
+        speed_txt = f"{speed:.4g} ell/tau" if math.isfinite(speed) else "none (no kinks)"
         typer.echo(
             f"k={kk}: {summary['n_tips']} spiral tips, rotation frequency {rot_txt}, mean front "
-            f"speed {summary['mean_front_speed']:.4g} ell/tau; strobe figure {paths['png']}"
+            f"speed {speed_txt}; strobe figure {paths['png']}"
         )
