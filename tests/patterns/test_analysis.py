@@ -1,5 +1,7 @@
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from wetgranular.patterns import (
     TipTracker,
@@ -84,3 +86,20 @@ def test_tip_tracker_measures_rigid_rotation():
     assert f[0] == pytest.approx(omega / (2 * np.pi), rel=1e-3)
     traj = tr.trajectories()[0]
     assert traj["charge"] == 1 and len(traj["t"]) == 41
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1), modes=st.integers(2, 5))
+def test_total_charge_on_a_periodic_grid_is_zero(seed, modes):
+    """Topology: the windings of a smooth periodic field sum to zero on the torus."""
+    n, box = 48, 24.0
+    x = (np.arange(n) + 0.5) * box / n
+    xx, yy = np.meshgrid(x, x)
+    rng = np.random.default_rng(seed)
+    a = np.zeros((n, n), complex)
+    for kx in range(-modes, modes + 1):
+        for ky in range(-modes, modes + 1):
+            c = rng.standard_normal() + 1j * rng.standard_normal()
+            a += c * np.exp(2j * np.pi * (kx * xx + ky * yy) / box)
+    _, q = phase_singularities(a, min_area=0.0)
+    assert q.sum() == 0
