@@ -77,7 +77,7 @@ def main() -> None:
     ncell = f.size * gamma.size
     print(
         f"preset A ({params.options.rupture}), {f.size} x {gamma.size} = {ncell} cells, "
-        f"{len(slices)} tasks of {rows} x {gamma.size} cells; {os.cpu_count()} cores; "
+        f"{len(slices)} blocks of {rows} x {gamma.size} cells; {os.cpu_count()} cores; "
         f"median of {args.repeat}"
     )
 
@@ -105,7 +105,8 @@ def main() -> None:
             xr.testing.assert_identical(ds, ref)
         # interleaved repetitions, so that load from other processes hits every backend alike
         walls = {"local": [], "local1": [], 1: [], 2: []}
-        stats = {1: [], 2: []}
+        stats = {1: [], 2: [], "fine": []}
+        fine = block_slices(f.size, max(1, rows // 4))  # 4x more, 4x smaller tasks
         for _ in range(args.repeat):
             walls["local"].append(_timed(sweep))
             walls["local1"].append(_timed(lambda: sweep(workers=1)))
@@ -114,6 +115,9 @@ def main() -> None:
                 stats[n].append(
                     run_blocks(clients[n], params, f, gamma, slices, todo, lambda i, d: None)
                 )
+            stats["fine"].append(
+                run_blocks(clients[1], params, f, gamma, fine, range(len(fine)), lambda i, d: None)
+            )
         c1 = clients[1]
         c1.gather(c1.map(_noop, range(50)))
         t0 = time.perf_counter()
@@ -142,13 +146,21 @@ def main() -> None:
             f"({s.tasks} tasks; cluster start-up {t_start[n]:.1f} s, not included)"
         )
     print(f"scaling efficiency t1 / (2 t2) = {t[1] / (2 * t[2]):6.1%}   (target >= 80 %)")
-    s1 = _median_stats(stats[1])
-    per_task = (s1.wall_s - s1.compute_s) / s1.tasks
+    # on 1 worker, wall - compute = fixed latency of a run + overhead x tasks; two task sizes
+    # separate the two
+    s1, sf = _median_stats(stats[1]), _median_stats(stats["fine"])
+    idle1, idlef = s1.wall_s - s1.compute_s, sf.wall_s - sf.compute_s
+    per_task = (idlef - idle1) / (sf.tasks - s1.tasks)
+    fixed = idle1 - per_task * s1.tasks
     mean_task = s1.compute_s / s1.tasks
     print(
-        f"per-task overhead, 1 worker: {1e3 * per_task:6.2f} ms per task = "
-        f"{per_task / mean_task:5.2%} of a task's {1e3 * mean_task:.0f} ms compute "
-        f"(target < 5 %; wall {s1.wall_s:.3f} s vs {s1.compute_s:.3f} s inside the tasks)"
+        f"1 worker, wall - compute: {1e3 * idle1:5.1f} ms for {s1.tasks} tasks "
+        f"({idle1 / s1.wall_s:5.2%} of the run), {1e3 * idlef:5.1f} ms for {sf.tasks} tasks"
+    )
+    print(
+        f"per-task overhead: {1e3 * per_task:6.2f} ms per task = "
+        f"{per_task / mean_task:5.2%} of a default task's {1e3 * mean_task:.0f} ms compute "
+        f"(target < 5 %); fixed latency per run {1e3 * fixed:5.1f} ms"
     )
     print(
         f"no-op task round trip, 1 worker: {1e3 * noop:6.3f} ms per task "
