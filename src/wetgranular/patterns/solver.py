@@ -6,9 +6,9 @@ so it is integrated exactly by exponential time differencing; the nonlinear and 
 (and the wall penalisation) are explicit:
 
 * ``"etdrk4"`` (default): the fourth-order ETD Runge-Kutta scheme of Cox & Matthews (2002) in
-  the stable form of Kassam & Trefethen (2005), phi functions by contour integrals (64 points
-  on a unit circle around each ``L dt``).  Global error O(dt^4) in time, spectral in space; 4
-  nonlinear evaluations (8 FFTs) per step.
+  the stable form of Kassam & Trefethen (2005), phi functions by contour integrals (32 points
+  on a unit circle) where ``|L dt| < 1/2`` and closed forms elsewhere (accurate to 1e-13).
+  Global error O(dt^4) in time, spectral in space; 4 nonlinear evaluations (8 FFTs) per step.
 * ``"etd2"``: the second-order multistep ETD2 of Cox & Matthews, first step ETD1.  Global error
   O(dt^2); 1 nonlinear evaluation (2 FFTs) per step.
 
