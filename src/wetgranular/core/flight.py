@@ -14,6 +14,8 @@ such a piece [a, b] with g(a) >= 0:
   unique on the decreasing branch (bracketed after the maximum, found as the root of g');
 * convex: g' is increasing; if g'(a) >= 0 there is no root, else g decreases to its minimum
   (the root of g', or b) and a root exists iff that minimum is <= 0; it is unique in [a, min].
+  Before searching the minimum, the intersection of the two end tangents (a lower bound of a
+  convex function) is checked: when it is positive there is no root on the piece.
 
 Every bracket handed to Brent's method therefore contains exactly one root, which is the first
 crossing on that piece, and pieces are visited in time order: grazing impacts are found, never
@@ -47,6 +49,12 @@ def piece_root(gkind, dkind, convex, a, b, t0, z0, v0, gam, L):
         if db <= 0.0:
             m = b
         else:
+            # a convex function lies above both end tangents: if their intersection is above
+            # zero the piece holds no root (cheap and rigorous, skips the search for the min)
+            gb = feval(gkind, b, t0, z0, v0, gam, L, 0.0, 0.0, 0.0)
+            xs = (gb - ga + da * a - db * b) / (da - db)
+            if ga + da * (xs - a) > 0.0:
+                return NO_ROOT
             m = brent(dkind, a, b, da, db, t0, z0, v0, gam, L, 0.0, 0.0, 0.0, XTOL)
         gm = feval(gkind, m, t0, z0, v0, gam, L, 0.0, 0.0, 0.0)
         if gm > 0.0:
