@@ -22,7 +22,7 @@ import wetgranular as wg  # noqa: E402
 from wetgranular.reference import reference_periodicity  # noqa: E402
 
 
-def main(n_ref: int = 30, seed: int = 1) -> None:
+def main(n_ref: int = 80, seed: int = 1) -> None:
     import numba
 
     p = wg.preset("A")

@@ -40,7 +40,7 @@ def kernel_args(p, f, g):
     )
 
 
-def main(n_kernel: int = 20000, n_ref: int = 40, seed: int = 0) -> None:
+def main(n_kernel: int = 20000, n_ref: int = 60, seed: int = 0) -> None:
     rng = np.random.default_rng(seed)
     numba.set_num_threads(1)
     print(
@@ -80,6 +80,20 @@ def main(n_kernel: int = 20000, n_ref: int = 40, seed: int = 0) -> None:
             ref_t.append(time.perf_counter() - t)
             agree += int(r["attractor_period"] == (out[2][i] if out[2][i] >= 0 else None))
         ref_med = statistics.median(ref_t)
+        # kernel per point, timed one by one (includes ~0.5 us of Python dispatch)
+        from wetgranular.core.bounce import classify
+
+        ker_t = []
+        for i in range(n_ref):
+            a = (g[i], args[1], args[2][i], args[3][i], args[4][i], *args[5:])
+            classify(*a)
+            reps = []
+            for _ in range(7):
+                t = time.perf_counter()
+                classify(*a)
+                reps.append(time.perf_counter() - t)
+            ker_t.append(statistics.median(reps))
+        per_point_ratio = statistics.median(r / k for r, k in zip(ref_t, ker_t))
         ref_sub = kernel_args(p, f[:n_ref], g[:n_ref])
         k_sub = median_time(lambda ref_sub=ref_sub: classify_grid(*ref_sub), 9) / n_ref
         print(f"[{rupture}] first call (cache load/compile) {first:.2f} s, excluded")
@@ -89,10 +103,10 @@ def main(n_kernel: int = 20000, n_ref: int = 40, seed: int = 0) -> None:
             f"public periodicity(): {t_api * 1e6:.1f} us/call"
         )
         print(
-            f"[{rupture}] reference: median {ref_med * 1e6:.0f} us/point; kernel on the same "
-            f"{n_ref} points {k_sub * 1e6:.2f} us/point -> ratio reference/kernel "
-            f"{ref_med / k_sub:.0f}x (median reference vs kernel mean: "
-            f"{statistics.mean(ref_t) / k_sub:.0f}x mean/mean); agreement {agree}/{n_ref}"
+            f"[{rupture}] reference: median {ref_med * 1e6:.0f} us/point; kernel median "
+            f"{statistics.median(ker_t) * 1e6:.2f} us/point on the same {n_ref} points -> "
+            f"ratio reference/kernel: median of per-point ratios {per_point_ratio:.0f}x, "
+            f"total time {sum(ref_t) / (k_sub * n_ref):.0f}x; agreement {agree}/{n_ref}"
         )
 
 
