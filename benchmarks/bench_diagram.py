@@ -64,6 +64,11 @@ def main(n_ref: int = 80, seed: int = 1) -> None:
         "(mean-based; target >= 1000x)"
     )
     print(
+        f"per-cell ratio with the reference's median instead of its mean: "
+        f"{statistics.median(ref_t) / (wall / cells):.0f}x (the mean estimates the total; "
+        "the median ignores the slow chaotic cells)"
+    )
+    print(
         f"memory: peak RSS {peak / 2**20:.0f} MiB, after warm-up {base / 2**20:.0f} MiB -> "
         f"{(peak - base) / cells:.1f} bytes/cell beyond interpreter and libraries "
         "(target <= 100)"
