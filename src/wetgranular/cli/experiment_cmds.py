@@ -393,8 +393,7 @@ def strobe(
         echo_json(res)
     else:
         typer.echo(
-            f"period k = {k} cycles (confidence {conf:.2f}) from {n_cycles} "
-            "stroboscopic frames"
+            f"period k = {k} cycles (confidence {conf:.2f}) from {n_cycles} stroboscopic frames"
         )
 
 
