@@ -118,9 +118,9 @@ def compare(
         "--experiment-preset",
         help="Parameter set of the experiment (rows without a preset column; default: first).",
     ),
-    gamma: str = typer.Option("5:40:0.5", "--gamma", help="Model Gamma grid start:stop:step."),
+    gamma: str = typer.Option("5:40:0.1", "--gamma", help="Model Gamma grid start:stop:step."),
     gamma_tilde: str = typer.Option(
-        "0.3:5:0.2", "--gamma-tilde", help="Model Gamma~ grid start:stop:step."
+        "0.3:5:0.05", "--gamma-tilde", help="Model Gamma~ grid start:stop:step."
     ),
     refine: bool = typer.Option(
         True, "--refine/--no-refine", help="Refine model edges by bisection."

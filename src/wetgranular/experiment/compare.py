@@ -179,10 +179,10 @@ def model_class2_boundaries(
     periods : tuple of int
         Periodicities to keep.
     gamma : array_like, optional
-        Gamma grid (default 5 to 40 in steps of 0.5).
+        Gamma grid (default 5 to 40 in steps of 0.1).
     gamma_tilde : array_like, optional
         Gamma~ grid; the frequencies are f = sqrt(Gamma~ g / (H - h)) (default 0.3 to 5 in
-        steps of 0.2).
+        steps of 0.05).
     refine : bool
         Refine the edges by bisection on the model.
 
@@ -195,8 +195,8 @@ def model_class2_boundaries(
 
     p = _load_params(params)
     label = label or str(params)
-    gam = np.arange(5.0, 40.0001, 0.5) if gamma is None else np.asarray(gamma, float)
-    gt = np.arange(0.3, 5.0001, 0.2) if gamma_tilde is None else np.asarray(gamma_tilde, float)
+    gam = np.arange(5.0, 40.0001, 0.1) if gamma is None else np.asarray(gamma, float)
+    gt = np.arange(0.3, 5.0001, 0.05) if gamma_tilde is None else np.asarray(gamma_tilde, float)
     if gt.size < 2 or np.any(gt <= 0) or np.any(np.diff(gt) <= 0):
         raise bad_value("gamma_tilde", gt.tolist(), "an increasing grid of values > 0")
     g = p.options.gravity
