@@ -40,8 +40,30 @@ def kernel_args(p, f, g):
     )
 
 
+def cold_compile_seconds() -> float:
+    """Wall time of the first point in a fresh process with an empty numba cache (s)."""
+    import os
+    import subprocess
+    import tempfile
+
+    code = (
+        "import time, wetgranular as wg; p = wg.preset('A'); t = time.perf_counter(); "
+        "wg.periodicity(p, 60.0, 20.0); print(time.perf_counter() - t)"
+    )
+    with tempfile.TemporaryDirectory() as tmp:
+        env = dict(os.environ, NUMBA_CACHE_DIR=tmp)
+        out = subprocess.run(
+            [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
+        )
+    return float(out.stdout.strip().splitlines()[-1])
+
+
 def main(n_kernel: int = 20000, n_ref: int = 60, seed: int = 0) -> None:
     rng = np.random.default_rng(seed)
+    print(
+        f"cold compilation (empty cache, fresh process): {cold_compile_seconds():.1f} s "
+        "for the first point; excluded from the figures below"
+    )
     numba.set_num_threads(1)
     print(
         f"bench_point: {n_kernel} random points (kernel), {n_ref} of them (reference); "
@@ -60,6 +82,14 @@ def main(n_kernel: int = 20000, n_ref: int = 60, seed: int = 0) -> None:
         nonchaotic = out[0] != 3
         a_nc = kernel_args(p, f[nonchaotic], g[nonchaotic])
         t_nc = median_time(lambda a_nc=a_nc: classify_grid(*a_nc), 5) / nonchaotic.sum()
+        by_state = []
+        for code, name in enumerate(("no_detachment", "sticking", "periodic", "chaotic")):
+            sel = out[0] == code
+            if sel.sum() == 0:
+                continue
+            a_s = kernel_args(p, f[sel], g[sel])
+            t_s = median_time(lambda a_s=a_s: classify_grid(*a_s), 3) / sel.sum()
+            by_state.append(f"{name} {t_s * 1e6:.1f} us ({sel.mean():.1%})")
         # public API, one call per point (includes Python overhead)
         sub = slice(0, 2000)
         t_api = (
@@ -102,6 +132,7 @@ def main(n_kernel: int = 20000, n_ref: int = 60, seed: int = 0) -> None:
             f"{t_nc * 1e6:.2f} us/point (non-chaotic, {nonchaotic.mean():.1%} of points); "
             f"public periodicity(): {t_api * 1e6:.1f} us/call"
         )
+        print(f"[{rupture}] by state: " + ", ".join(by_state))
         print(
             f"[{rupture}] reference: median {ref_med * 1e6:.0f} us/point; kernel median "
             f"{statistics.median(ker_t) * 1e6:.2f} us/point on the same {n_ref} points -> "
