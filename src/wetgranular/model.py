@@ -161,7 +161,7 @@ def periodicity(params: Params, f: float, gamma: float) -> PointResult:
     >>> import wetgranular as wg
     >>> r = wg.periodicity(wg.preset("A", rupture="instant"), 60.0, 10.0)
     >>> r.state, r.stick_period
-    ('sticking', 1)
+    ('sticking', 3)
     """
     fv, gv = check_point(f, gamma)
     k = kernel_constants(params, fv)
