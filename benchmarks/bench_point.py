@@ -21,23 +21,8 @@ from _util import median_time  # noqa: E402
 
 import wetgranular as wg  # noqa: E402
 from wetgranular.core import classify_grid  # noqa: E402
-from wetgranular.model import kernel_constants  # noqa: E402
+from wetgranular.model import kernel_args  # noqa: E402
 from wetgranular.reference import reference_periodicity  # noqa: E402
-
-
-def kernel_args(p, f, g):
-    k = kernel_constants(p, f)
-    return (
-        np.ascontiguousarray(g),
-        k["n"],
-        np.ascontiguousarray(k["L"]),
-        np.ascontiguousarray(k["sc"]),
-        np.ascontiguousarray(k["kappa"]),
-        k["instant"],
-        k["rtol"],
-        k["cap"],
-        k["rectol"],
-    )
 
 
 def cold_compile_seconds() -> float:

@@ -1,4 +1,4 @@
-"""The Examples sections of the model-side modules run as doctests."""
+"""The Examples sections of the public modules run as doctests (each module has some)."""
 
 import doctest
 import importlib
@@ -11,6 +11,12 @@ MODULES = [
     "wetgranular.model",
     "wetgranular.theory",
     "wetgranular.reference",
+    "wetgranular.experiment",
+    "wetgranular.experiment.mobility",
+    "wetgranular.experiment.strobe",
+    "wetgranular.experiment.stability",
+    "wetgranular.patterns",
+    "wetgranular.patterns.params",
 ]
 
 
@@ -19,3 +25,4 @@ def test_examples_run(name):
     mod = importlib.import_module(name)
     res = doctest.testmod(mod, optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
     assert res.failed == 0
+    assert res.attempted > 0

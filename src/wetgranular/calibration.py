@@ -39,7 +39,7 @@ from typing import Any
 
 import numpy as np
 
-from .errors import InputError, bad_value
+from .errors import InputError, bad_value, check_number, parse_number
 from .params import Params
 
 __all__ = [
@@ -173,8 +173,8 @@ class ObservedEdges:
         sig = np.ones(n) if sigma is None else arr(sigma, float, "sigma")
         for i in range(n):
             where = f"point {i}: "
-            _check_number(where, "f_Hz", f[i], low=0.0, low_open=True)
-            _check_number(where, "gamma", gamma[i], low=0.0, low_open=False)
+            check_number(where, "f_Hz", f[i], low=0.0, low_open=True)
+            check_number(where, "gamma", gamma[i], low=0.0, low_open=False)
             p = per_raw[i]
             if not (math.isfinite(p) and p == int(p) and p >= 1):
                 raise InputError(f"{where}periodicity={p!r} is not allowed: a positive integer")
@@ -183,7 +183,7 @@ class ObservedEdges:
             if classes[i] not in ("",) + _CLASSES:
                 raise InputError(f"{where}class={classes[i]!r} is not allowed: I or II")
             if sigma is not None:
-                _check_number(where, "sigma", sig[i], low=0.0, low_open=True)
+                check_number(where, "sigma", sig[i], low=0.0, low_open=True)
         return cls(
             f=f,
             gamma=gamma,
@@ -212,24 +212,6 @@ class ObservedEdges:
                 rec["line"] = int(self.line[i])
             out.append(rec)
         return out
-
-
-def _check_number(where: str, name: str, x: float, *, low: float, low_open: bool) -> None:
-    if not math.isfinite(x) or x < low or (low_open and x == low):
-        rel = ">" if low_open else ">="
-        raise InputError(f"{where}{name}={x!r} is not allowed: a finite number {rel} {low:g}")
-
-
-def _parse_number(where: str, col: str, raw: str, *, low: float, low_open: bool) -> float:
-    """Parse a CSV field as a finite number above ``low`` (one-line error otherwise)."""
-    try:
-        x = float(raw)
-    except ValueError:
-        raise InputError(f"{where}{col}={raw!r} is not allowed: a number") from None
-    if not math.isfinite(x) or x < low or (low_open and x == low):
-        rel = ">" if low_open else ">="
-        raise InputError(f"{where}{col}={raw!r} is not allowed: a finite number {rel} {low:g}")
-    return x
 
 
 def read_observed_edges(path: str | Path) -> ObservedEdges:
@@ -313,8 +295,8 @@ def read_observed_edges(path: str | Path) -> ObservedEdges:
         if len(vals) != len(header):
             raise InputError(f"{where}{len(vals)} fields, the header has {len(header)}")
 
-        f[i] = _parse_number(where, "f_Hz", vals[seen["f_Hz"]], low=0.0, low_open=True)
-        gamma[i] = _parse_number(where, "gamma", vals[seen["gamma"]], low=0.0, low_open=False)
+        f[i] = parse_number(where, "f_Hz", vals[seen["f_Hz"]], low=0.0, low_open=True)
+        gamma[i] = parse_number(where, "gamma", vals[seen["gamma"]], low=0.0, low_open=False)
         raw = vals[seen["periodicity"]]
         try:
             p = float(raw)
@@ -336,7 +318,7 @@ def read_observed_edges(path: str | Path) -> ObservedEdges:
                 )
             classes[i] = c
         if has_sigma:
-            sigma[i] = _parse_number(where, "sigma", vals[seen["sigma"]], low=0.0, low_open=True)
+            sigma[i] = parse_number(where, "sigma", vals[seen["sigma"]], low=0.0, low_open=True)
         lines[i] = lineno
     log.info("%s: %d observed edge(s)", name, n)
     return ObservedEdges(
@@ -474,7 +456,7 @@ def model_edge(
 
     from .regions import refine_edges
 
-    result[idx] = refine_edges(params, fv[idx], inside, outside, inside_region, tol)
+    result[idx] = refine_edges(fv[idx], inside, outside, inside_region, tol)
     return result
 
 

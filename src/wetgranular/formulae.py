@@ -1,12 +1,11 @@
 """Published liquid-bridge formulae, each variant selectable by name.
 
 Plain floats in SI units.  The numba kernels in :mod:`wetgranular.core` carry the same
-expressions; tests check that both agree and that the formulae are dimensionally consistent.
+expressions; ``tests/test_formulae.py`` checks that both agree and, running the formulae on
+pint Quantities, that they are dimensionally consistent.
 """
 
 from __future__ import annotations
-
-import math
 
 __all__ = ["rupture_distance", "willett_force_factor"]
 
@@ -57,5 +56,5 @@ def willett_force_factor(s: float, V_b: float, r: float) -> float:
     float
         phi in (0, 1].
     """
-    S = 0.5 * s * math.sqrt(r / V_b)
+    S = 0.5 * s * (r / V_b) ** 0.5
     return 1.0 / (1.0 + 2.1 * S + 10.0 * S * S)

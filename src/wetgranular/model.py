@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from .core import EVENT_NAMES, STATE_CODES, classify, simulate_events
+from .core.roots import rupture_acc
 from .errors import bad_value
 from .params import Params
 
@@ -24,6 +25,7 @@ __all__ = [
     "periodicity",
     "trajectory",
     "kernel_constants",
+    "kernel_args",
     "check_point",
 ]
 
@@ -70,6 +72,36 @@ def kernel_constants(params: Params, f: Any) -> dict[str, Any]:
         "cap": int(params.cycle_cap),
         "rectol": float(params.recurrence_tol),
     }
+
+
+def kernel_args(params: Params, f: Any, gamma: Any) -> tuple:
+    """Positional arguments of :func:`wetgranular.core.classify_grid` for flat point arrays.
+
+    Parameters
+    ----------
+    params : Params
+        Parameter set.
+    f, gamma : array_like
+        Frequencies (Hz) and peak accelerations of the points, equal length.
+
+    Returns
+    -------
+    tuple
+        ``(gamma, n, L, sc, kappa, instant, rtol, cap, rectol)`` with contiguous float arrays.
+    """
+    f = np.ascontiguousarray(f, dtype=float).ravel()
+    k = kernel_constants(params, f)
+    return (
+        np.ascontiguousarray(gamma, dtype=float).ravel(),
+        k["n"],
+        np.ascontiguousarray(k["L"]),
+        np.ascontiguousarray(k["sc"]),
+        np.ascontiguousarray(k["kappa"]),
+        k["instant"],
+        k["rtol"],
+        k["cap"],
+        k["rectol"],
+    )
 
 
 @dataclass(frozen=True)
@@ -304,6 +336,7 @@ def trajectory(
     tau = np.linspace(0.0, cyc * TWO_PI, int(samples_per_cycle * cyc) + 1)
     bottom = gv * np.sin(tau)
     zt = bottom.copy()  # stuck on the bottom before the first departure
+    bridged = not (k["instant"] or n == 0.0)  # rupture segments follow the bridge force
     # piecewise evaluation between events
     for i in range(len(kinds)):
         t_a = taus[i]
@@ -315,13 +348,12 @@ def trajectory(
         if kind == "flight":
             d = tau[sel] - t_a
             zt[sel] = zs[i] + vs[i] * d - 0.5 * d * d
-        elif kind in ("rupture_bottom", "rupture_lid") and not (k["instant"] or n == 0.0):
+        elif kind in ("rupture_bottom", "rupture_lid") and bridged:
             sig = 1.0 if kind == "rupture_bottom" else -1.0
             lid_off = 0.0 if sig > 0 else L
 
             def rhs(t, y, sig=sig):
-                S = max(kappa * y[0], 0.0)
-                return [y[1], sig * (gv * math.sin(t) - 1.0) - n / (1 + 2.1 * S + 10 * S * S)]
+                return [y[1], rupture_acc(t, y[0], sig, gv, n, kappa)]
 
             t_end = max(t_b, t_a + 1e-12)
             sol = solve_ivp(
@@ -329,9 +361,7 @@ def trajectory(
             )
             s = np.clip(sol.sol(tau[sel])[0], 0.0, None)
             zt[sel] = gv * np.sin(tau[sel]) + lid_off + sig * s
-        elif kind in ("stick_lid", "fail_lid", "impact_lid") or (
-            kind == "rupture_lid" and (k["instant"] or n == 0.0)
-        ):
+        elif kind in ("stick_lid", "fail_lid", "impact_lid", "rupture_lid"):
             zt[sel] = gv * np.sin(tau[sel]) + L
         else:
             zt[sel] = gv * np.sin(tau[sel])

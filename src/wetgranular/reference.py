@@ -46,6 +46,8 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq, minimize_scalar
 
+from .formulae import willett_force_factor
+
 __all__ = ["reference_periodicity", "reference_events", "Event"]
 
 log = logging.getLogger(__name__)
@@ -92,8 +94,9 @@ class _Model:
         self.n = float(params.n)
         self.Ltil = params.L / unit
         self.sctil = params.s_c / unit
-        r = params.bead_diameter / 2.0
-        self.kS = 0.5 * unit * math.sqrt(r / params.V_b)  # S = kS * s
+        self.unit = unit
+        self.r = params.bead_diameter / 2.0
+        self.V_b = params.V_b
         self.bridged = params.rupture == "willett" and self.n > 0.0
         self.rtol = min(RUPTURE_RTOL, float(params.rupture_rtol))
         self.cycle_cap = int(params.cycle_cap)
@@ -126,8 +129,7 @@ class _Model:
     # ------------------------------------------------------------------ rupture
     def phi(self, s: float) -> float:
         """Willett force factor of the bridges at gap ``s`` (dimensionless)."""
-        S = self.kS * max(s, 0.0)
-        return 1.0 / (1.0 + 2.1 * S + 10.0 * S * S)
+        return willett_force_factor(max(s, 0.0) * self.unit, self.V_b, self.r)
 
     def rupture(self, wall: str, tau0: float) -> _Departure:
         """Integrate the rupture from ``wall`` starting at ``tau0`` with zero gap and rate."""

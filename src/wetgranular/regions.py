@@ -126,14 +126,12 @@ def _classify_key(params: Params, f: np.ndarray, g: np.ndarray) -> np.ndarray:
 
 
 def refine_edges(
-    params: Params, f: np.ndarray, inside: np.ndarray, outside: np.ndarray, predicate, tol: float
+    f: np.ndarray, inside: np.ndarray, outside: np.ndarray, predicate, tol: float
 ) -> np.ndarray:
     """Bisection of many edges at once.
 
     Parameters
     ----------
-    params : Params
-        Parameter set.
     f : ndarray
         Frequency of each edge (Hz).
     inside, outside : ndarray
@@ -260,9 +258,7 @@ def boundaries(
         def pred(fv, gv):
             return _classify_key(params, fv, gv) == ekey
 
-        refined = refine_edges(
-            params, np.array(edge_f), np.array(edge_in), np.array(edge_out), pred, tol
-        )
+        refined = refine_edges(np.array(edge_f), np.array(edge_in), np.array(edge_out), pred, tol)
         for (base, t, side), value in zip(edge_slot, refined):
             reg, rows, lo, hi, _ = pending[base]
             if side == 0:
@@ -294,9 +290,7 @@ def boundaries(
 
             return compute_points(params, fv, gv)["lid_contact"].astype(bool)
 
-        lid_model[rows] = refine_edges(
-            params, f[rows], g[first[rows]], g[first[rows] - 1], lid_pred, tol
-        )
+        lid_model[rows] = refine_edges(f[rows], g[first[rows]], g[first[rows] - 1], lid_pred, tol)
     analytic = np.asarray(lid_gamma(f, params.L, params.n), dtype=float)
     return Boundaries(
         regions=regions,

@@ -126,9 +126,11 @@ def class1_period(gamma: ArrayLike, n: ArrayLike) -> NDArray[np.int64] | np.inte
     """Class I periodicity ``T = ceil(sqrt(Gamma^2 - (n+1)^2) / pi)``, independent of f.
 
     With instant rupture and no lid the particle leaves the bottom with the container's
-    velocity and the bands ``(Gamma_{T-1}, Gamma_T]`` of :func:`class1_band_edge` have stick
-    periodicity T (upper edge included, rounding aside: values of ``sqrt(...)/pi`` within
-    :data:`PERIOD_ROUNDING_RTOL` relative of an integer are taken as that integer).
+    velocity; the upper edge ``Gamma_T`` of :func:`class1_band_edge` is exact, and the stick
+    periodicity equals T in the upper part of each band ``(Gamma_{T-1}, Gamma_T]`` (just above
+    ``Gamma_{T-1}`` extra short hops give other periods; see docs/model.md).  Values of
+    ``sqrt(...)/pi`` within :data:`PERIOD_ROUNDING_RTOL` relative of an integer are taken as
+    that integer.
 
     Parameters
     ----------

@@ -18,7 +18,6 @@ import numpy as np
 import typer
 
 from ..errors import InputError, bad_value
-from ..experiment._io import one_line
 from ._common import app, echo_json, fail, parse_float, parse_range
 
 
@@ -495,6 +494,8 @@ def _read_manifest(path: Path) -> tuple[list[str], np.ndarray]:
             )
         )
     except (OSError, UnicodeDecodeError) as exc:
+        from ..experiment._io import one_line
+
         raise InputError(f"manifest={str(path)!r} cannot be read: {one_line(exc)}") from None
     if not rows or not {"gamma", "path"} <= set(rows[0]):
         raise InputError(f"manifest={str(path)!r}: columns gamma,path are required")

@@ -152,6 +152,20 @@ def step(mode, wall, tau, z, v, gam, n, L, sc, kappa, instant, rtol):
 
 
 @jit
+def _advance(mode, wall, tau, z, v, off, gam, n, L, sc, kappa, instant, rtol):
+    """:func:`step`, then fold the phase back into [0, 2 pi) and carry whole cycles in ``off``.
+
+    Returns (event, mode, wall, tau, z, v, off); the absolute phase is ``off + tau``.
+    """
+    ev, mode, wall, tau, z, v = step(mode, wall, tau, z, v, gam, n, L, sc, kappa, instant, rtol)
+    k = math.floor(tau / TWO_PI)
+    if k != 0.0:
+        tau -= k * TWO_PI
+        off += k * TWO_PI
+    return ev, mode, wall, tau, z, v, off
+
+
+@jit
 def impact_map(wall, tau, gam, n, L, sc, kappa, instant, rtol):
     """From the state just after an impact on ``wall`` at ``tau``, the next impact.
 
@@ -238,13 +252,9 @@ def classify(gam, n, L, sc, kappa, instant, rtol, cap, rectol):
     tcap = cap * TWO_PI
     while True:
         prev_mode = mode
-        ev, mode, wall, tau, z, v = step(
-            mode, wall, tau, z, v, gam, n, L, sc, kappa, instant, rtol
+        ev, mode, wall, tau, z, v, off = _advance(
+            mode, wall, tau, z, v, off, gam, n, L, sc, kappa, instant, rtol
         )
-        k = math.floor(tau / TWO_PI)
-        if k != 0.0:
-            tau -= k * TWO_PI
-            off += k * TWO_PI
         T = off + tau
         if ev == EV_RUPTURE_BOTTOM:
             if T0 < 0.0:
@@ -346,13 +356,9 @@ def simulate_events(gam, n, L, sc, kappa, instant, rtol, cycles, max_events):
     count = 0
     tend = cycles * TWO_PI
     while count < max_events:
-        ev, mode, wall, tau, z, v = step(
-            mode, wall, tau, z, v, gam, n, L, sc, kappa, instant, rtol
+        ev, mode, wall, tau, z, v, off = _advance(
+            mode, wall, tau, z, v, off, gam, n, L, sc, kappa, instant, rtol
         )
-        k = math.floor(tau / TWO_PI)
-        if k != 0.0:
-            tau -= k * TWO_PI
-            off += k * TWO_PI
         T = off + tau
         if T > tend:
             break

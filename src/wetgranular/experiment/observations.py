@@ -35,7 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, parse_number
 from ._io import one_line
 
 __all__ = [
@@ -132,17 +132,6 @@ class Observations:
         return Observations([s for s in self.sweeps if s.preset == preset], self.source)
 
 
-def _parse_number(where: str, name: str, text: str, *, low: float, low_open: bool) -> float:
-    try:
-        x = float(text)
-    except ValueError:
-        raise InputError(f"{where}: {name}={text!r} is not allowed: a number") from None
-    if not math.isfinite(x) or x < low or (low_open and x == low):
-        rel = ">" if low_open else ">="
-        raise InputError(f"{where}: {name}={text!r} is not allowed: a finite number {rel} {low:g}")
-    return x
-
-
 def parse_states(where: str, text: str) -> frozenset[str]:
     """Parse a ``;``-separated state list, rejecting unknown or repeated states."""
     items = [t.strip().lower() for t in text.split(";")]
@@ -229,8 +218,10 @@ def parse_observations(text: str, *, source: str = "<memory>") -> Observations:
             raise InputError(
                 f"{where}: direction={row[col['direction']]!r} is not allowed: down or up"
             )
-        f = _parse_number(where, "f_Hz", row[col["f_Hz"]].strip(), low=0.0, low_open=True)
-        gamma = _parse_number(where, "gamma", row[col["gamma"]].strip(), low=0.0, low_open=False)
+        f = parse_number(where + ": ", "f_Hz", row[col["f_Hz"]].strip(), low=0.0, low_open=True)
+        gamma = parse_number(
+            where + ": ", "gamma", row[col["gamma"]].strip(), low=0.0, low_open=False
+        )
         states = parse_states(where, row[col["states"]])
         preset = (row[col["preset"]].strip() or None) if has_preset else None
         key = (preset, run, direction, f)

@@ -202,6 +202,7 @@ def diagram(
             for name in VARIABLES
         }
     cells_done = sum((slices[i][1] - slices[i][0]) * gamma.size for i in done)
+    cells_before = cells_done
     bar = _progress(ncell, progress, "diagram")
     bar.update(cells_done)
     t_start = time.perf_counter()
@@ -232,7 +233,7 @@ def diagram(
         bar.close()
     log.info(
         "diagram: %d cells in %.2f s",
-        ncell - sum((slices[i][1] - slices[i][0]) * gamma.size for i in done),
+        cells_done - cells_before,
         time.perf_counter() - t_start,
     )
     if store is not None:

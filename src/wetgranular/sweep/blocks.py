@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..model import kernel_constants
+from ..model import kernel_args
 from ..params import Params
 
 __all__ = ["VARIABLES", "compute_block", "compute_points", "block_slices"]
@@ -57,39 +57,23 @@ def compute_block(
     """
     import numba
 
-    from ..core import classify_grid
-
     f = np.asarray(f, dtype=float)
     gamma = np.asarray(gamma, dtype=float)
     ff, gg = np.meshgrid(f, gamma, indexing="ij")
-    ff = ff.ravel()
-    gg = gg.ravel()
-    k = kernel_constants(params, ff)
     # a fixed shuffle balances the threads (chaotic cells cluster in strips)
     perm = np.random.default_rng(12345).permutation(ff.size)
     old = numba.get_num_threads()
     if threads is not None:
         numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
     try:
-        out = classify_grid(
-            np.ascontiguousarray(gg[perm]),
-            k["n"],
-            np.ascontiguousarray(k["L"][perm]),
-            np.ascontiguousarray(k["sc"][perm]),
-            np.ascontiguousarray(k["kappa"][perm]),
-            k["instant"],
-            k["rtol"],
-            k["cap"],
-            k["rectol"],
-        )
+        out = compute_points(params, ff.ravel()[perm], gg.ravel()[perm])
     finally:
         numba.set_num_threads(old)
-    shape = (f.size, gamma.size)
     result = {}
-    for name, arr in zip(VARIABLES, out):
+    for name, arr in out.items():
         full = np.empty_like(arr)
         full[perm] = arr
-        result[name] = full.reshape(shape).astype(VARIABLES[name][0], copy=False)
+        result[name] = full.reshape(ff.shape)
     return result
 
 
@@ -97,18 +81,5 @@ def compute_points(params: Params, f: np.ndarray, gamma: np.ndarray) -> dict[str
     """Classify scattered points (flat arrays of equal length), in parallel."""
     from ..core import classify_grid
 
-    f = np.ascontiguousarray(f, dtype=float).ravel()
-    gamma = np.ascontiguousarray(gamma, dtype=float).ravel()
-    k = kernel_constants(params, f)
-    out = classify_grid(
-        gamma,
-        k["n"],
-        np.ascontiguousarray(k["L"]),
-        np.ascontiguousarray(k["sc"]),
-        np.ascontiguousarray(k["kappa"]),
-        k["instant"],
-        k["rtol"],
-        k["cap"],
-        k["rectol"],
-    )
+    out = classify_grid(*kernel_args(params, f, gamma))
     return {name: arr.astype(VARIABLES[name][0], copy=False) for name, arr in zip(VARIABLES, out)}

@@ -156,7 +156,6 @@ class SweepStore:
             sig = ds.attrs.get(SIGNATURE_ATTR)
             ds.close()
         except Exception:  # noqa: BLE001
-            sig = None
             raise InputError(
                 f"resume={str(path)!r} is not allowed: not a readable wetgranular sweep"
             ) from None
