@@ -279,9 +279,16 @@ def write_json(path: str | os.PathLike, obj: Any) -> Path:
 
 
 def write_tracks_csv(path: str | os.PathLike, tracks: list[dict[str, Any]]) -> Path:
-    """Write tip trajectories as CSV: ``track,charge,t,x,y`` (tau, ell)."""
+    """Write the trajectories of the tips alive at the end of the run as CSV.
+
+    Columns ``track,charge,t_tau,x_ell,y_ell``: one row is one tip (phase singularity) seen
+    at one analysis snapshot, at time t (tau) and position x, y (ell); ``track`` numbers the
+    tips 0 .. n_tips - 1, so the file holds exactly the ``n_tips`` tips of the summary.
+    Tracks that died during the run (transient defects, e.g. the short-lived singularities
+    on the kinks of a k = 2 pattern) are left out; the summary counts them.
+    """
     lines = ["track,charge,t_tau,x_ell,y_ell"]
-    for i, tr in enumerate(tracks):
+    for i, tr in enumerate([tr for tr in tracks if tr["alive"]]):
         for t, x, y in zip(tr["t"], tr["x"], tr["y"], strict=False):
             lines.append(f"{i},{tr['charge']},{t:.6g},{x:.6g},{y:.6g}")
     with atomic_path(path) as tmp:

@@ -170,6 +170,8 @@ def simulate(
     summary["wall_time_s"] = wall
     summary["steps_per_second"] = total / wall if wall > 0 else float("nan")
     summary["strobe_period_detected"] = _detect_period(camera)
+    tracks = analyzer.tracker.trajectories()
+    summary["n_tip_tracks_died"] = sum(1 for tr in tracks if not tr["alive"])
     log.info("pattern k=%d: %d steps in %.1f s", p.k, total, wall)
     return PatternResult(
         params=p,
@@ -179,24 +181,33 @@ def simulate(
         strobe_fields=strobe_fields,
         camera=camera,
         summary=summary,
-        tracks=analyzer.tracker.trajectories(),
+        tracks=tracks,
     )
 
 
 def _units(summary: dict[str, Any], p: PatternParams, f: float | None) -> dict[str, Any]:
-    """Rates and speeds in drive cycles, metres and (when f is known) Hz."""
+    """Rates and speeds in drive cycles, metres and (when f is known) Hz.
+
+    The summary's rates are per tau and its speeds in ell/tau; one drive cycle lasts
+    ``p.cycle_time`` tau and one ell is ``p.length_unit`` m, so
+
+    - rate per cycle = rate (1/tau) * cycle_time (tau/cycle),
+    - speed per cycle = speed (ell/tau) * length_unit (m/ell) * cycle_time (tau/cycle),
+    - per second = per cycle * f (cycles/s).
+    """
     rot = summary["rotation_frequency"]
     speed = summary["mean_front_speed"]
+    per_cycle = speed * p.length_unit * p.cycle_time
     out: dict[str, Any] = {
         "length_unit_m": p.length_unit,
         "cycle_time_tau": p.cycle_time,
         "rotation_frequency_per_cycle": rot * p.cycle_time,
-        "mean_front_speed_m_per_cycle": speed * p.length_unit / p.cycle_time,
+        "mean_front_speed_m_per_cycle": per_cycle,
     }
     if f is not None:
         out["drive_frequency_hz"] = f
         out["rotation_frequency_hz"] = rot * p.cycle_time * f
-        out["mean_front_speed_m_per_s"] = speed * p.length_unit / p.cycle_time * f
+        out["mean_front_speed_m_per_s"] = per_cycle * f
     return out
 
 
@@ -304,7 +315,8 @@ def write_outputs(
     ``strobe.tif`` (stroboscopic heights of consecutive cycles, uint16), ``camera.tif``
     (synthetic camera images with bright kinks and noise), ``movie.gif``/``movie.mp4``
     (camera images at every k-th cycle through the run), ``fields.nc``/``fields.zarr``
-    (A at the save times), ``tips.csv`` (tip trajectories), ``summary.json``.
+    (A at the save times), ``tips.csv`` (trajectories of the ``n_tips`` tips alive at the
+    end, one row per tip and analysis snapshot), ``summary.json``.
 
     Returns
     -------
