@@ -74,12 +74,15 @@ class FrameSource:
         (M, N) in pixels.
     dtype : numpy.dtype
         Dtype of the frames returned by :meth:`read`.
+    fps : float or None
+        Frame rate recorded in the file (frames/s), None if the format has none.
     """
 
     name: str = "<frames>"
     n_frames: int = 0
     frame_shape: tuple[int, int] = (0, 0)
     dtype: np.dtype = np.dtype(np.float64)
+    fps: float | None = None
 
     def __len__(self) -> int:
         return self.n_frames
@@ -142,9 +145,10 @@ class FrameSource:
         self.close()
 
     def __repr__(self) -> str:
+        rate = "" if self.fps is None else f", fps={self.fps:g}"
         return (
             f"{type(self).__name__}({self.name!r}, frames={self.n_frames}, "
-            f"shape={self.frame_shape}, dtype={self.dtype})"
+            f"shape={self.frame_shape}, dtype={self.dtype}{rate})"
         )
 
 
@@ -304,6 +308,12 @@ class TiffSource(FrameSource):
                 f" (truncated or corrupt?): {one_line(exc)}"
             ) from None
         self.dtype = np.dtype(np.float32) if self._rgb else np.dtype(dtype)
+        meta = getattr(self._tif, "imagej_metadata", None) or {}
+        try:
+            interval = float(meta.get("finterval", 0) or 0)
+        except (TypeError, ValueError):
+            interval = 0.0
+        self.fps = 1.0 / interval if interval > 0 else None
 
     @staticmethod
     def _check_pages(pages, size: int) -> None:
@@ -466,9 +476,11 @@ def open_frames(source: str | os.PathLike | np.ndarray | FrameSource) -> FrameSo
     Parameters
     ----------
     source : path, array or FrameSource
-        ``.tif``/``.tiff`` stack, ``.npy`` array (frames, M, N), a folder of images, a video
-        file (``.mp4``, ``.avi``, ...), a single image, an in-memory array, or an existing
-        source (returned as is).
+        ``.tif``/``.tiff`` stack (ImageJ ``finterval`` gives the frame rate), ``.npy`` array
+        (frames, M, N), a folder of images, a glob pattern of images (``"run/img_*.png"``,
+        through PIMS), a video file (``.mp4``, ``.avi``, ...), a Photron recording
+        (``.mraw`` + ``.cihx``/``.cih``), a Phantom ``.cine`` (PIMS), Norpix ``.seq`` or SPE
+        (PIMS), a single image, an in-memory array, or an existing source (returned as is).
 
     Returns
     -------
@@ -485,11 +497,23 @@ def open_frames(source: str | os.PathLike | np.ndarray | FrameSource) -> FrameSo
     if isinstance(source, np.ndarray):
         return ArraySource(source)
     path = Path(source)
+    if any(c in path.name for c in "*?[") and not path.exists():
+        from .cameras import PimsSource
+
+        if not sorted(path.parent.glob(path.name)):
+            raise InputError(f"stack={str(path)!r} is not allowed: the pattern matches no file")
+        return PimsSource(path)
     if not path.exists():
         raise InputError(f"stack={str(path)!r} is not allowed: no such file or folder")
     if path.is_dir():
         return FolderSource(path)
     suffix = path.suffix.lower()
+    from .cameras import MRAW_SUFFIXES, PIMS_SUFFIXES, MrawSource, PimsSource
+
+    if suffix in MRAW_SUFFIXES:
+        return MrawSource(path)
+    if suffix in PIMS_SUFFIXES:
+        return PimsSource(path)
     if suffix in (".tif", ".tiff"):
         return TiffSource(path)
     if suffix == ".npy":
@@ -499,6 +523,8 @@ def open_frames(source: str | os.PathLike | np.ndarray | FrameSource) -> FrameSo
     if suffix in IMAGE_SUFFIXES:
         return FolderSource(path.parent, files=[path])
     raise InputError(
-        f"stack={str(path)!r} is not allowed: a TIFF stack, .npy array, image "
-        "folder or video (" + ", ".join(VIDEO_SUFFIXES) + ")"
+        f"stack={str(path)!r} is not allowed: a TIFF stack, .npy array, image folder or "
+        "pattern, Photron .mraw/.cihx/.cih, Phantom .cine, or a video ("
+        + ", ".join(VIDEO_SUFFIXES)
+        + ")"
     )

@@ -23,6 +23,7 @@ import numpy as np
 from ..errors import InputError, bad_value
 from . import _kernels
 from .images import FrameSource, opened
+from .timing import Timing
 
 __all__ = [
     "mobility_map",
@@ -192,7 +193,7 @@ def mobility_stack(
     bead_px,
     *,
     dt: int = 1,
-    frames_per_cycle: int | None = None,
+    frames_per_cycle: float | None = None,
     per_cycle: bool = False,
     normalized: bool = False,
     start: int = 0,
@@ -201,6 +202,8 @@ def mobility_stack(
     out: np.ndarray | None = None,
     progress: Callable[[int, int], None] | None = None,
     workers: int | None = None,
+    timing: Timing | None = None,
+    phase_bins: int | None = None,
 ) -> np.ndarray:
     """Mobility maps of a whole stack, read lazily in blocks (bounded memory).
 
@@ -214,11 +217,13 @@ def mobility_stack(
         Bead diameter d in pixels.
     dt : int, default 1
         Frame lag of the pairs (frames).
-    frames_per_cycle : int, optional
-        Frames per drive cycle; required for ``per_cycle``.
+    frames_per_cycle : float, optional
+        Frames per drive cycle, any positive real (fps / f); ``per_cycle`` and
+        ``phase_bins`` need it or ``timing``.
     per_cycle : bool, default False
         If False return the mean map over all pairs; if True one map per cycle, the mean
-        over the pairs whose first frame lies in that cycle.
+        over the pairs whose first frame lies in that cycle (cycles counted from the cycle
+        of frame ``start``).
     normalized : bool, default False
         Local correlation coefficient instead of the raw sum of products.
     start, stop : int, optional
@@ -233,11 +238,18 @@ def mobility_stack(
     workers : int, optional
         Threads computing maps (the kernels release the GIL); default: the number of CPUs,
         at most 4.  One more thread reads the next block meanwhile.
+    timing : Timing, optional
+        Frame rate, drive frequency and phase offset of the stack
+        (:class:`~wetgranular.experiment.timing.Timing`); replaces ``frames_per_cycle``.
+    phase_bins : int, optional
+        Bin the pairs by the drive phase of their first frame into this many equal bins and
+        return one mean map per bin (phase-resolved mobility over all cycles).
 
     Returns
     -------
     numpy.ndarray of float64
-        Shape (M - d, N - d), or (cycles, M - d, N - d) with ``per_cycle``.
+        Shape (M - d, N - d), (cycles, M - d, N - d) with ``per_cycle``, or
+        (phase_bins, M - d, N - d) with ``phase_bins``.
 
     Raises
     ------
@@ -258,7 +270,66 @@ def mobility_stack(
             out=out,
             progress=progress,
             workers=workers,
+            timing=timing,
+            phase_bins=phase_bins,
         )
+
+
+def pair_groups(
+    src: FrameSource,
+    bead_px,
+    *,
+    dt=1,
+    frames_per_cycle=None,
+    per_cycle=False,
+    normalized=False,
+    start=0,
+    stop=None,
+    timing: Timing | None = None,
+    phase_bins: int | None = None,
+):
+    """Validate the options of :func:`mobility_stack` and group its frame pairs.
+
+    Returns
+    -------
+    tuple
+        ``(d, dt, start, stop, groups, shape)``: bead size (px), lag, frame range, the group
+        (cycle or phase bin) of every pair in ``start .. stop - dt - 1`` (None when all pairs
+        are averaged together) and the shape of the result.
+    """
+    d = check_bead_px(bead_px, src.frame_shape, int(bool(normalized)))
+    if isinstance(dt, bool) or int(dt) != dt or dt < 1:
+        raise bad_value("dt", dt, "a whole number of frames >= 1")
+    dt = int(dt)
+    stop = len(src) if stop is None else int(stop)
+    start = int(start)
+    if not 0 <= start < stop <= len(src):
+        raise bad_value(
+            "start:stop", f"{start}:{stop}", f"a range inside the {len(src)} frames of the stack"
+        )
+    if stop - start <= dt:
+        raise InputError(
+            f"stack {src.name!r}: {stop - start} frames are not enough for "
+            f"frame pairs with dt={dt}; at least {dt + 1} are needed"
+        )
+    if per_cycle and phase_bins is not None:
+        raise InputError("per_cycle=True is not allowed together with phase_bins: choose one")
+    if timing is None and frames_per_cycle is not None:
+        # cycles given only by their length start at frame ``start``
+        fpc = Timing.resolve(frames_per_cycle=frames_per_cycle).frames_per_cycle
+        timing = Timing.resolve(frames_per_cycle=fpc, phase_offset=-start / fpc)
+    if (per_cycle or phase_bins is not None) and timing is None:
+        what = "per_cycle" if per_cycle else "phase_bins"
+        raise bad_value("frames_per_cycle", None, f"a number > 0 (or fps and f) with {what}")
+    Mo, No = src.frame_shape[0] - d, src.frame_shape[1] - d
+    pairs = np.arange(start, stop - dt)
+    if per_cycle:
+        groups = timing.cycle_of(pairs) - int(timing.cycle_of(start))
+        return d, dt, start, stop, groups, (int(groups.max()) + 1, Mo, No)
+    if phase_bins is not None:
+        groups = timing.phase_bin(pairs, phase_bins)
+        return d, dt, start, stop, groups, (int(phase_bins), Mo, No)
+    return d, dt, start, stop, None, (Mo, No)
 
 
 def _stack(
@@ -275,58 +346,41 @@ def _stack(
     out,
     progress,
     workers,
+    timing=None,
+    phase_bins=None,
 ) -> np.ndarray:
-    d = check_bead_px(bead_px, src.frame_shape, int(bool(normalized)))
-    if isinstance(dt, bool) or int(dt) != dt or dt < 1:
-        raise bad_value("dt", dt, "a whole number of frames >= 1")
-    dt = int(dt)
-    stop = len(src) if stop is None else int(stop)
-    start = int(start)
-    if not 0 <= start < stop <= len(src):
-        raise bad_value(
-            "start:stop", f"{start}:{stop}", f"a range inside the {len(src)} frames of the stack"
-        )
-    if stop - start <= dt:
-        raise InputError(
-            f"stack {src.name!r}: {stop - start} frames are not enough for "
-            f"frame pairs with dt={dt}; at least {dt + 1} are needed"
-        )
-    if per_cycle:
-        if frames_per_cycle is None:
-            raise bad_value("frames_per_cycle", None, "a whole number >= 1 with per_cycle")
-    if frames_per_cycle is not None:
-        if (
-            isinstance(frames_per_cycle, bool)
-            or int(frames_per_cycle) != frames_per_cycle
-            or frames_per_cycle < 1
-        ):
-            raise bad_value("frames_per_cycle", frames_per_cycle, "a whole number >= 1")
-        frames_per_cycle = int(frames_per_cycle)
-    Mo, No = src.frame_shape[0] - d, src.frame_shape[1] - d
+    d, dt, start, stop, groups, shape = pair_groups(
+        src,
+        bead_px,
+        dt=dt,
+        frames_per_cycle=frames_per_cycle,
+        per_cycle=per_cycle,
+        normalized=normalized,
+        start=start,
+        stop=stop,
+        timing=timing,
+        phase_bins=phase_bins,
+    )
+    grouped = groups is not None
     n_pairs = stop - start - dt
     kernel = _kernels.box_correlation if normalized else _kernels.box_product_sum
-    if per_cycle:
-        n_cycles = (n_pairs + frames_per_cycle - 1) // frames_per_cycle
-        shape: tuple[int, ...] = (n_cycles, Mo, No)
-    else:
-        shape = (Mo, No)
     if out is None:
         out = np.zeros(shape, dtype=np.float64)
     else:
         if out.shape != shape or out.dtype != np.float64:
             raise bad_value("out", f"array {out.shape} {out.dtype}", f"float64 of shape {shape}")
         out[...] = 0.0
-    counts = np.zeros(shape[0] if per_cycle else 1, dtype=np.int64)
+    counts = np.zeros(shape[0] if grouped else 1, dtype=np.int64)
     block = max(int(block), dt + 1)
     workers = _workers(workers)
-    accs = [out] + [np.zeros(shape[-2:]) for _ in range(workers - 1)] if not per_cycle else []
+    accs = [out] + [np.zeros(shape[-2:]) for _ in range(workers - 1)] if not grouped else []
 
     def run(buf: np.ndarray, base: int, w: int) -> int:
         n = 0
         for k in range(buf.shape[0] - dt):
             t = base + k
-            if per_cycle:
-                c = (t - start) // frames_per_cycle
+            if grouped:
+                c = int(groups[t - start])
                 if c % workers != w:
                     continue
                 kernel(buf[k], buf[k + dt], d, out[c], True)
@@ -364,7 +418,7 @@ def _stack(
             del buf, frames
             if progress is not None:
                 progress(done, n_pairs)
-    if per_cycle:
+    if grouped:
         for c in range(shape[0]):
             out[c] /= max(counts[c], 1)
     else:

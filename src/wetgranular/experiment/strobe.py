@@ -19,12 +19,14 @@ import numpy as np
 
 from ..errors import InputError, bad_value
 from .images import FrameSource, opened
+from .timing import Timing
 
 __all__ = [
     "strobe_period",
     "lag_differences",
     "cycle_average",
     "strobe_frames",
+    "strobe_indices",
     "auto_block",
     "coarse_grain",
 ]
@@ -204,30 +206,78 @@ def cycle_average(frames, k: int) -> np.ndarray:
     return out / k
 
 
+def strobe_indices(
+    n_frames: int,
+    frames_per_cycle: float = 1,
+    phase_index: int = 0,
+    *,
+    timing: Timing | None = None,
+    phase: float | None = None,
+    name: str = "the stack",
+) -> list[int]:
+    """Frame indices of :func:`strobe_frames` (one per cycle) for a stack of ``n_frames``."""
+    if timing is None:
+        timing = Timing.resolve(frames_per_cycle=frames_per_cycle)
+    fpc = timing.frames_per_cycle
+    if phase is None:
+        ph = _int("phase_index", phase_index, 0)
+        if ph >= math.ceil(fpc - 1e-9):
+            raise bad_value(
+                "phase_index",
+                phase_index,
+                f"0 .. {math.ceil(fpc - 1e-9) - 1} (frames per cycle - 1)",
+            )
+        if timing.integer and timing.phase_offset == 0.0:
+            idx = list(range(ph, n_frames, round(fpc)))
+        else:
+            idx = timing.strobe_indices(n_frames, (ph / fpc) % 1.0).tolist()
+    else:
+        idx = timing.strobe_indices(n_frames, float(phase)).tolist()
+    if not idx:
+        raise InputError(
+            f"stack {name!r} has {n_frames} frames: none at the chosen phase with "
+            f"{fpc:.6g} frames per cycle"
+        )
+    return idx
+
+
 def strobe_frames(
     source,
-    frames_per_cycle: int = 1,
+    frames_per_cycle: float = 1,
     phase_index: int = 0,
     *,
     max_cycles: int | None = None,
     block: int | None = None,
+    timing: Timing | None = None,
+    phase: float | None = None,
 ) -> np.ndarray:
-    """Frames at one fixed phase of every cycle: ``frames[phase_index::frames_per_cycle]``.
+    """Frames at one fixed drive phase of every cycle.
+
+    With a whole number of frames per cycle and no ``phase`` this is
+    ``frames[phase_index::frames_per_cycle]``; otherwise (any positive real frames per
+    cycle, e.g. 1000 fps at 60 Hz = 16.667, or a ``timing`` with a phase offset) it is, for
+    every complete cycle, the frame nearest to the drive phase ``phase`` (an error of at most
+    half a frame, 1 / (2 frames_per_cycle) cycle).
 
     Parameters
     ----------
     source : path, array or FrameSource
         The stack.
-    frames_per_cycle : int, default 1
+    frames_per_cycle : float, default 1
         Frames per drive cycle (1 if the stack is already stroboscopic).
     phase_index : int, default 0
-        Which frame of each cycle (0 <= phase_index < frames_per_cycle).
+        Which frame of each cycle, for a whole number of frames per cycle
+        (0 <= phase_index < frames_per_cycle).
     max_cycles : int, optional
         Use at most this many cycles.
     block : int, optional
         Coarse-grain every frame as it is read (block means over ``block`` x ``block``
         pixels, float64): memory then stays small for any number of cycles, and
         ``strobe_period(result, block=1)`` equals ``strobe_period(full, block=block)``.
+    timing : Timing, optional
+        Frame rate, frequency and phase offset (replaces ``frames_per_cycle``).
+    phase : float, optional
+        Drive phase to sample (cycles, in [0, 1)); default ``phase_index / frames_per_cycle``.
 
     Returns
     -------
@@ -235,18 +285,11 @@ def strobe_frames(
         The stroboscopic frames (read one at a time).
     """
     with opened(source) as src:
-        fpc = _int("frames_per_cycle", frames_per_cycle, 1)
-        phase = _int("phase_index", phase_index, 0)
-        if phase >= fpc:
-            raise bad_value("phase_index", phase_index, f"0 .. {fpc - 1} (frames_per_cycle - 1)")
-        idx = list(range(phase, len(src), fpc))
+        idx = strobe_indices(
+            len(src), frames_per_cycle, phase_index, timing=timing, phase=phase, name=src.name
+        )
         if max_cycles is not None:
             idx = idx[: _int("max_cycles", max_cycles, 1)]
-        if not idx:
-            raise InputError(
-                f"stack {src.name!r} has {len(src)} frames: none at phase_index="
-                f"{phase} with frames_per_cycle={fpc}"
-            )
         if block is None:
             out = np.empty((len(idx), *src.frame_shape), dtype=src.dtype)
             for k, i in enumerate(idx):

@@ -159,23 +159,41 @@ class SyntheticStack:
 
     Attributes
     ----------
-    frames : numpy.ndarray, shape (cycles * frames_per_cycle, M, N)
+    frames : numpy.ndarray, shape (round(cycles * frames_per_cycle), M, N)
         The frames.
     labels : numpy.ndarray of int, shape (M, N)
         Region label 0..period-1 (-1 never mobile).
     period : int
         Cycles after which the mobile region recurs.
-    frames_per_cycle : int
-        Frames per drive cycle.
+    frames_per_cycle : float
+        Frames per drive cycle (any positive real, fps / f).
     bead_px : int
         Bead diameter (pixels).
+    phase_offset : float
+        Drive phase of frame 0 (cycles).
     """
 
     frames: np.ndarray
     labels: np.ndarray
     period: int
-    frames_per_cycle: int
+    frames_per_cycle: float
     bead_px: int
+    phase_offset: float = 0.0
+
+    @property
+    def timing(self):
+        """The :class:`~wetgranular.experiment.timing.Timing` of the frames."""
+        from .timing import Timing
+
+        return Timing.resolve(
+            frames_per_cycle=self.frames_per_cycle, phase_offset=self.phase_offset
+        )
+
+    def __repr__(self) -> str:
+        return (
+            f"SyntheticStack(frames={self.frames.shape}, period={self.period}, "
+            f"frames_per_cycle={self.frames_per_cycle:g}, bead_px={self.bead_px})"
+        )
 
     def mobile_mask(self, cycle: int) -> np.ndarray:
         """Boolean (M, N): where the layer is mobile during ``cycle``."""
@@ -213,16 +231,21 @@ class SyntheticStack:
         sl = (slice(d // 2, d // 2 + M - d), slice(d // 2, d // 2 + N - d))
         return full[sl], inner[sl]
 
-    def strobe(self, phase_index: int = 0) -> np.ndarray:
-        """Frames at one fixed phase of every cycle."""
-        return self.frames[phase_index :: self.frames_per_cycle]
+    def strobe(self, phase_index: int = 0, *, phase: float | None = None) -> np.ndarray:
+        """Frames at one fixed phase of every cycle (see :func:`strobe_frames`)."""
+        from .strobe import strobe_indices
+
+        idx = strobe_indices(
+            len(self.frames), timing=self.timing, phase=phase, phase_index=phase_index
+        )
+        return self.frames[idx]
 
 
 def synthetic_stack(
     shape: tuple[int, int] = (96, 96),
     *,
     cycles: int = 12,
-    frames_per_cycle: int = 10,
+    frames_per_cycle: float = 10,
     period: int = 2,
     bead_px: int = 4,
     wavelength: float | None = None,
@@ -231,6 +254,7 @@ def synthetic_stack(
     noise: float = 3.0,
     dtype: str = "uint8",
     rng=0,
+    phase_offset: float = 0.0,
 ) -> SyntheticStack:
     """High-speed frames with mobile regions that take turns with period ``period``.
 
@@ -243,8 +267,12 @@ def synthetic_stack(
     ----------
     shape : tuple of int
         Frame shape (M, N) in pixels.
-    cycles, frames_per_cycle : int
-        Stack length is ``cycles * frames_per_cycle`` frames.
+    cycles : int
+        Number of drive cycles.
+    frames_per_cycle : float
+        Frames per cycle, any positive real (fps / f); the stack has
+        ``round(cycles * frames_per_cycle)`` frames and frame t lies in cycle
+        ``floor(phase_offset + t / frames_per_cycle)``.
     period : int
         1 (one disc always mobile), 2 (two labyrinth domains swap every cycle), >= 3 (k
         spiral arms take turns, i.e. the pattern rotates).
@@ -258,6 +286,8 @@ def synthetic_stack(
         Frame dtype (16-bit scales by 256, float by 1/255).
     rng : int or numpy.random.Generator
         Seed or generator.
+    phase_offset : float
+        Drive phase of frame 0 (cycles).
 
     Returns
     -------
@@ -275,12 +305,16 @@ def synthetic_stack(
     wl = wavelength or min(M, N) / 3
     labels = _regions((M, N), int(period), wl)
     tex = bead_texture((M, N), bead_px, r)
-    n = cycles * frames_per_cycle
+    from .timing import Timing
+
+    timing = Timing.resolve(frames_per_cycle=frames_per_cycle, phase_offset=phase_offset)
+    n = int(round(cycles * timing.frames_per_cycle))
+    cyc = timing.cycle_of(np.arange(n))
     out = np.empty((n, M, N), dtype=np.dtype(dtype))
     scale = {"uint8": 1.0, "uint16": 256.0, "float32": 1.0 / 255.0}[dtype]
     hi = {"uint8": 255, "uint16": 65535, "float32": 1.0}[dtype]
     for t in range(n):
-        c = t // frames_per_cycle
+        c = int(cyc[t])
         mob = labels == (c % period)
         dy, dx = r.integers(bead_px, max(bead_px + 1, min(M, N) - bead_px), size=2)
         moved = np.roll(tex, (int(dy), int(dx)), axis=(0, 1))
@@ -288,7 +322,9 @@ def synthetic_stack(
         img += r.normal(0.0, noise, size=(M, N))
         img = np.clip(img * scale, 0, hi)
         out[t] = img if dtype == "float32" else np.rint(img)
-    return SyntheticStack(out, labels, int(period), int(frames_per_cycle), int(bead_px))
+    return SyntheticStack(
+        out, labels, int(period), timing.frames_per_cycle, int(bead_px), timing.phase_offset
+    )
 
 
 def synthetic_melting(
