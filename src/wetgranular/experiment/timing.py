@@ -182,9 +182,7 @@ class Timing:
         return self.phase_offset + i.astype(np.float64) / self.frames_per_cycle
 
     def cycle_of(self, frames) -> np.ndarray:
-        """Drive cycle index of frames ``i`` (int64; a frame within 1e-9 cycle of a cycle
-        start counts to the new cycle).
-        """
+        """Drive cycle index of frames ``i`` (int64; within 1e-9 of a start: the new one)."""
         return np.floor(self.position(frames) + 1e-9).astype(np.int64)
 
     def phase_of(self, frames) -> np.ndarray:
