@@ -15,6 +15,8 @@ MODULES = [
     "wetgranular.experiment.mobility",
     "wetgranular.experiment.strobe",
     "wetgranular.experiment.stability",
+    "wetgranular.experiment.timing",
+    "wetgranular.experiment.cameras",
     "wetgranular.patterns",
     "wetgranular.patterns.params",
 ]

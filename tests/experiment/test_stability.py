@@ -68,7 +68,15 @@ def test_coexistence(diagram):
 
 def test_to_dict_and_plot(diagram, tmp_path):
     d = diagram.to_dict()
-    assert set(d) == {"states", "frequencies_Hz", "boundaries", "hysteresis", "coexistence"}
+    assert set(d) == {
+        "units",
+        "states",
+        "frequencies_Hz",
+        "boundaries",
+        "hysteresis",
+        "coexistence",
+    }
+    assert d["units"]["f"] == "Hz"
     res = plot_stability(diagram, title="synthetic")
     assert set(res["regions"]) == set(diagram.states)
     assert len(res["labels"]) == len(diagram.states)

@@ -1,50 +1,19 @@
 """CLI commands of the experiment analysis.
 
-Commands: stability, compare, mobility, strobe, accel, melt, synth.
-
-Every command validates its input once, writes outputs atomically (temporary file in the same
-folder, then rename) and reports bad input as one line with exit code 2.
+Commands: stability, compare, mobility, strobe, accel, melt, synth.  Each parses its options,
+calls one library function of :mod:`wetgranular.experiment` and prints its report; bad input
+is one line with exit code 2.
 """
 
 from __future__ import annotations
 
-import csv
-import os
-import shutil
-import tempfile
-from pathlib import Path
-
 import numpy as np
 import typer
 
-from ..errors import InputError, bad_value
+from ..errors import bad_value
 from ._common import app, echo_json, fail, parse_float, parse_range
 
-
-def _save_figure(fig, out: str) -> None:
-    from ..experiment._io import atomic_path
-
-    suffix = Path(out).suffix.lower()
-    if suffix not in (".png", ".pdf", ".svg", ".jpg", ".jpeg"):
-        fail(f"out={out!r} is not allowed: a .png, .pdf, .svg or .jpg file name")
-    with atomic_path(out) as tmp:
-        fig.savefig(tmp, dpi=120)
-
-
-def _check_outputs(*outs: tuple[str, str | None, tuple[str, ...]]) -> None:
-    """Validate output names up front, before any work is done."""
-    for opt, value, suffixes in outs:
-        if value is None:
-            continue
-        p = Path(value)
-        if p.suffix.lower() not in suffixes:
-            fail(f"{opt}={value!r} is not allowed: a file name ending in " + " or ".join(suffixes))
-        folder = p.parent if str(p.parent) else Path(".")
-        if not folder.is_dir():
-            fail(f"{opt}={value!r} is not allowed: the folder {str(folder)!r} does not exist")
-
-
-FIG = (".png", ".pdf", ".svg", ".jpg", ".jpeg")
+FIG = (".png", ".pdf", ".svg")
 
 
 def _parse_gammas(text: str) -> np.ndarray:
@@ -59,48 +28,64 @@ def _parse_gammas(text: str) -> np.ndarray:
     return np.array(vals)
 
 
-def _positive_int(name: str, value: int, low: int = 1) -> int:
-    if value < low:
-        raise bad_value(name, value, f"a whole number >= {low}")
-    return value
+def _opt_float(name: str, text: str | None, unit: str = "") -> float | None:
+    return None if text is None else parse_float(name, text, unit)
+
+
+def _px_size(px_size: str | None, radius_px: str | None, container_radius: str) -> float | None:
+    """Pixel size (m) from --px-size or from the container radius in pixels."""
+    if px_size is not None and radius_px is not None:
+        fail("px_size is not allowed together with --radius-px: give one")
+    if px_size is not None:
+        v = parse_float("px_size", px_size, "m")
+        if not v > 0:
+            fail(f"px_size={px_size!r} is not allowed: a length > 0 (e.g. 0.05mm)")
+        return v
+    if radius_px is not None:
+        r = parse_float("radius_px", radius_px)
+        if not r > 0:
+            fail(f"radius_px={radius_px!r} is not allowed: a number of pixels > 0")
+        return parse_float("container_radius", container_radius, "m") / r
+    return None
+
+
+def _report(rep, json_out: bool) -> None:
+    if json_out:
+        echo_json(rep.data)
+    else:
+        for line in rep.lines:
+            typer.echo(line)
+
+
+# options shared by the image commands
+FPS_OPT = typer.Option(
+    None, "--fps", help="Camera frame rate (frames/s); default: the rate stored in the file."
+)
+F_OPT = typer.Option(None, "--f", help="Drive frequency (Hz, e.g. 60 or 60Hz).")
+FPC_HELP = "Frames per drive cycle, any positive real (default fps / f)."
+PHASE_OFFSET_OPT = typer.Option(
+    "0", "--phase-offset", help="Drive phase of frame 0 (cycles, from the trigger)."
+)
+PX_OPT = typer.Option(None, "--px-size", help="Pixel size (e.g. 0.05mm): mm on the figures.")
+RADIUS_PX_OPT = typer.Option(
+    None, "--radius-px", help="Container radius in pixels (pixel size = R / this)."
+)
+RADIUS_OPT = typer.Option("8cm", "--container-radius", help="Container radius R for --radius-px.")
 
 
 # ---------------------------------------------------------------------------------- stability
 @app.command()
 def stability(
-    observations: str = typer.Argument(..., help="Observation CSV (docs/experiment.md)."),
+    observations: str = typer.Argument(..., help="States table CSV (docs/experiment.md)."),
     out: str | None = typer.Option(None, "--out", help="Figure file (.png/.pdf/.svg)."),
+    csv_out: str | None = typer.Option(None, "--csv", help="Boundaries as a CSV table."),
     json_out: bool = typer.Option(False, "--json", help="Print boundaries as JSON."),
     title: str | None = typer.Option(None, "--title", help="Figure title."),
 ) -> None:
     """Stability diagram from observations: boundaries, hysteresis, coexistence, figure."""
-    from ..experiment import load_observations, plot_stability, stability_diagram
+    from ..experiment.stability import analyse_stability
 
-    _check_outputs(("out", out, FIG))
-    obs = load_observations(observations)
-    diag = stability_diagram(obs)
-    if out:
-        res = plot_stability(diag, title=title)
-        _save_figure(res["ax"].figure, out)
-    if json_out:
-        echo_json(diag.to_dict())
-    else:
-        for b in diag.boundaries:
-            if b.direction != "all":
-                continue
-            flag = " (censored)" if b.censored else ""
-            typer.echo(
-                f"f={b.f:g} Hz  {b.state:15s} {b.edge:5s} Gamma = {b.gamma:.3f} +- "
-                f"{b.uncertainty:.3f}  ({b.n_runs} runs){flag}"
-            )
-        for h in diag.hysteresis():
-            if h["significant"]:
-                typer.echo(
-                    f"hysteresis f={h['f']:g} Hz {h['state']} {h['edge']}: up - down = "
-                    f"{h['delta']:+.3f} +- {h['uncertainty']:.3f}"
-                )
-        if out:
-            typer.echo(f"wrote {out}")
+    _report(analyse_stability(observations, figure=out, table=csv_out, title=title), json_out)
 
 
 # ---------------------------------------------------------------------------------- compare
@@ -109,7 +94,7 @@ PRESET_OPT = typer.Option(None, "--preset", help="Parameter set (A-D or TOML); r
 
 @app.command()
 def compare(
-    observations: str = typer.Argument(..., help="Observation CSV (docs/experiment.md)."),
+    observations: str = typer.Argument(..., help="States table CSV (docs/experiment.md)."),
     preset: list[str] = PRESET_OPT,
     presets: str | None = typer.Option(None, "--presets", help="Comma-separated sets."),
     experiment_preset: str | None = typer.Option(
@@ -132,16 +117,11 @@ def compare(
     Standing waves (k=2) and spirals (k=3) are drawn with the model regions in the
     Gamma - Gamma~ plane for every parameter set given.
     """
-    from ..experiment import load_observations
-    from ..experiment.compare import compare as run_compare
-    from ..experiment.compare import plot_compare
+    from ..experiment.compare import analyse_compare
 
-    _check_outputs(("out", out, FIG))
     names = list(preset or [])
     if presets:
         names += [x.strip() for x in presets.split(",") if x.strip()]
-    if not names:
-        names = ["A"]
     g = parse_range("gamma", gamma)
     gt = parse_range("gamma_tilde", gamma_tilde)
     if g.size < 2:
@@ -151,249 +131,131 @@ def compare(
             f"gamma_tilde={gamma_tilde!r} is not allowed: a grid start:stop:step of at "
             "least 2 values > 0"
         )
-    obs = load_observations(observations)
-    comp = run_compare(
-        obs, names, experiment_preset=experiment_preset, gamma=g, gamma_tilde=gt, refine=refine
+    rep = analyse_compare(
+        observations,
+        names or ["A"],
+        experiment_preset=experiment_preset,
+        gamma=g,
+        gamma_tilde=gt,
+        refine=refine,
+        figure=out,
     )
-    if out:
-        res = plot_compare(comp, title="experiment vs model (class II)")
-        _save_figure(res["ax"].figure, out)
-    if json_out:
-        echo_json(comp.to_dict())
-        return
-    for m in comp.model:
-        gc = "-" if m.gamma_tilde_c is None else f"{m.gamma_tilde_c:.2f}"
-        typer.echo(
-            f"model {m.preset}: class II period {m.periodicity} from Gamma~ = {gc}, "
-            f"lower edge Gamma {m.gamma_low.min():.1f} .. {m.gamma_low.max():.1f}"
-        )
-    for o in comp.onsets:
-        dev = (
-            ""
-            if not np.isfinite(o.model_low)
-            else (f"  model class II low {o.model_low:.2f} (diff {o.deviation:+.2f})")
-        )
-        typer.echo(
-            f"{o.preset} {o.state:15s} f={o.f:g} Hz Gamma~={o.gamma_tilde:.2f}: onset "
-            f"{o.onset:.2f} +- {o.onset_err:.2f}{dev}"
-        )
-    if out:
-        typer.echo(f"wrote {out}")
+    _report(rep, json_out)
 
 
 # ---------------------------------------------------------------------------------- mobility
 @app.command()
 def mobility(
-    stack: str = typer.Argument(..., help="TIFF stack, .npy, image folder or video."),
+    stack: str = typer.Argument(..., help="Recording: TIFF, mraw/cihx, cine, npy, folder, video."),
     bead_px: int = typer.Option(..., "--bead-px", help="Bead diameter d in pixels."),
-    frames_per_cycle: int | None = typer.Option(
-        None, "--frames-per-cycle", help="Frames per drive cycle (needed for --per-cycle)."
-    ),
+    fps: str | None = FPS_OPT,
+    f: str | None = F_OPT,
+    frames_per_cycle: str | None = typer.Option(None, "--frames-per-cycle", help=FPC_HELP),
+    phase_offset: str = PHASE_OFFSET_OPT,
     dt: int = typer.Option(1, "--dt", help="Frame lag of the pairs (frames)."),
-    per_cycle: bool = typer.Option(False, "--per-cycle", help="One map per cycle."),
+    per_cycle: bool = typer.Option(False, "--per-cycle", help="One map per drive cycle."),
+    phase_bins: int | None = typer.Option(
+        None, "--phase-bins", help="One map per drive-phase bin (N equal bins)."
+    ),
     normalized: bool = typer.Option(
         False, "--normalized", help="Local correlation coefficient instead of C."
     ),
+    raw: bool = typer.Option(False, "--raw", help="Colour bar in C (intensity^2), not C/<C>."),
     start: int = typer.Option(0, "--start", help="First frame."),
     stop: int | None = typer.Option(None, "--stop", help="Stop frame (exclusive)."),
-    out: str | None = typer.Option(None, "--out", help="Figure (.png/.pdf/.svg)."),
+    px_size: str | None = PX_OPT,
+    radius_px: str | None = RADIUS_PX_OPT,
+    container_radius: str = RADIUS_OPT,
+    out: str | None = typer.Option(None, "--out", help="Figure (.png [+ .pdf], .pdf, .svg)."),
     npy: str | None = typer.Option(None, "--npy", help="Write the map(s) as .npy."),
     nc: str | None = typer.Option(None, "--nc", help="Write the map(s) as NetCDF (.nc)."),
     json_out: bool = typer.Option(False, "--json", help="Print a summary as JSON."),
     progress: bool = typer.Option(False, "--progress", help="Show a progress bar (stderr)."),
 ) -> None:
     """Mobility map(s) C(x, y) of consecutive frames (model.md section 6)."""
-    from ..experiment import mobility_stack, open_frames
-    from ..experiment._io import atomic_path
-    from ..experiment.figures import new_axes, plot_maps, plot_mobility
+    from ..experiment.workflows import analyse_mobility
 
-    if not (out or npy or nc):
-        fail("no output requested: give --out FIGURE, --npy FILE and/or --nc FILE")
-    _check_outputs(("out", out, FIG), ("npy", npy, (".npy",)), ("nc", nc, (".nc",)))
-    if per_cycle and frames_per_cycle is None:
-        fail("--per-cycle needs --frames-per-cycle")
-    src = open_frames(stack)
-    bar = None
-    report = None
+    bar = report = None
     if progress:
         from tqdm.auto import tqdm
 
-        bar = tqdm(total=max(len(src) - dt, 0), unit="pair", desc="mobility", leave=False)
+        bar = tqdm(unit="pair", desc="mobility", leave=False)
 
         def report(done: int, total: int) -> None:
+            bar.total = total
             bar.n = done
             bar.refresh()
 
     try:
-        if npy and per_cycle:
-            # large per-cycle output: straight into a memory-mapped .npy (temp name)
-            from ..experiment.mobility import check_bead_px
-
-            d = check_bead_px(bead_px, src.frame_shape, int(normalized))
-            n = (stop if stop is not None else len(src)) - start - dt
-            cycles = max(0, (n + (frames_per_cycle or 1) - 1) // (frames_per_cycle or 1))
-            shape = (cycles, src.frame_shape[0] - d, src.frame_shape[1] - d)
-            with atomic_path(npy) as tmp:
-                mm = (
-                    np.lib.format.open_memmap(tmp, mode="w+", dtype=np.float64, shape=shape)
-                    if cycles > 0
-                    else None
-                )
-                maps = mobility_stack(
-                    src,
-                    bead_px,
-                    dt=dt,
-                    frames_per_cycle=frames_per_cycle,
-                    per_cycle=True,
-                    normalized=normalized,
-                    start=start,
-                    stop=stop,
-                    out=mm,
-                    progress=report,
-                )
-                maps.flush()
-        else:
-            maps = mobility_stack(
-                src,
-                bead_px,
-                dt=dt,
-                frames_per_cycle=frames_per_cycle,
-                per_cycle=per_cycle,
-                normalized=normalized,
-                start=start,
-                stop=stop,
-                progress=report,
-            )
-            if npy:
-                with atomic_path(npy) as tmp, open(tmp, "wb") as fh:
-                    np.save(fh, maps)
-        if nc:
-            import xarray as xr
-
-            import wetgranular
-
-            dims = ("cycle", "y", "x") if per_cycle else ("y", "x")
-            da = xr.DataArray(np.asarray(maps), dims=dims, name="mobility")
-            da.attrs.update(
-                units="1" if normalized else "intensity^2",
-                long_name="local correlation of consecutive frames"
-                if normalized
-                else "box sum of I_t * I_t+dt over (d+1)^2 pixels",
-            )
-            ds = da.to_dataset()
-            for dim in ("y", "x"):
-                ds = ds.assign_coords({dim: np.arange(ds.sizes[dim])})
-                ds[dim].attrs.update(units="pixel", long_name=f"{dim} of the window corner")
-            if per_cycle:
-                ds = ds.assign_coords(cycle=np.arange(ds.sizes["cycle"]))
-                ds["cycle"].attrs.update(units="1", long_name="drive cycle")
-            ds.attrs.update(
-                source=str(stack),
-                bead_px=int(bead_px),
-                dt=int(dt),
-                frames_per_cycle=int(frames_per_cycle or 0),
-                normalized=int(normalized),
-                start=int(start),
-                wetgranular_version=wetgranular.__version__,
-            )
-            with atomic_path(nc) as tmp:
-                ds.to_netcdf(tmp, engine="h5netcdf")
-        if out:
-            if per_cycle:
-                fig = plot_maps(np.asarray(maps), normalized=normalized)
-            else:
-                fig, ax = new_axes()
-                plot_mobility(
-                    maps,
-                    ax,
-                    normalized=normalized,
-                    title=f"mobility {Path(stack).name}, d = {bead_px} px",
-                )
-            _save_figure(fig, out)
+        rep = analyse_mobility(
+            stack,
+            bead_px,
+            fps=_opt_float("fps", fps),
+            f=_opt_float("f", f, "Hz"),
+            frames_per_cycle=_opt_float("frames_per_cycle", frames_per_cycle),
+            phase_offset=parse_float("phase_offset", phase_offset),
+            dt=dt,
+            per_cycle=per_cycle,
+            phase_bins=phase_bins,
+            normalized=normalized,
+            start=start,
+            stop=stop,
+            figure=out,
+            npy=npy,
+            nc=nc,
+            px_size=_px_size(px_size, radius_px, container_radius),
+            raw_scale=raw,
+            progress=report,
+        )
     finally:
         if bar is not None:
             bar.close()
-        src.close()
-    summary = {
-        "stack": str(stack),
-        "frames": len(src),
-        "frame_shape": list(src.frame_shape),
-        "bead_px": bead_px,
-        "map_shape": list(np.shape(maps)),
-        "mean": float(np.mean(maps)),
-        "min": float(np.min(maps)),
-        "max": float(np.max(maps)),
-        "outputs": [x for x in (out, npy, nc) if x],
-    }
-    if json_out:
-        echo_json(summary)
-    else:
-        typer.echo(
-            f"mobility map(s) {tuple(summary['map_shape'])} from {len(src)} frames; "
-            "wrote " + ", ".join(summary["outputs"])
-        )
+    _report(rep, json_out)
 
 
 # ---------------------------------------------------------------------------------- strobe
 @app.command()
 def strobe(
-    stack: str = typer.Argument(..., help="TIFF stack, .npy, image folder or video."),
-    frames_per_cycle: int = typer.Option(
-        1, "--frames-per-cycle", help="Frames per cycle (1: already stroboscopic)."
+    stack: str = typer.Argument(..., help="Recording: TIFF, mraw/cihx, cine, npy, folder, video."),
+    fps: str | None = FPS_OPT,
+    f: str | None = F_OPT,
+    frames_per_cycle: str | None = typer.Option(
+        None, "--frames-per-cycle", help=FPC_HELP + " 1: already stroboscopic."
     ),
-    phase_index: int = typer.Option(0, "--phase-index", help="Frame of each cycle to use."),
+    phase_offset: str = PHASE_OFFSET_OPT,
+    phase: str | None = typer.Option(
+        None, "--phase", help="Drive phase sampled in each cycle (cycles, 0..1)."
+    ),
+    phase_index: int = typer.Option(
+        0, "--phase-index", help="Frame of each cycle (whole frames per cycle)."
+    ),
     max_period: int = typer.Option(6, "--max-period", help="Largest period tried (cycles)."),
     max_cycles: int | None = typer.Option(None, "--max-cycles", help="Use at most N cycles."),
+    px_size: str | None = PX_OPT,
+    radius_px: str | None = RADIUS_PX_OPT,
+    container_radius: str = RADIUS_OPT,
     average_out: str | None = typer.Option(
         None, "--average-out", help="Figure of the k-cycle average (contrast enhanced)."
     ),
     json_out: bool = typer.Option(False, "--json", help="Print the result as JSON."),
 ) -> None:
     """Stroboscopic periodicity k (cycles) of a stack, with a confidence in [0, 1]."""
-    from ..experiment import (
-        cycle_average,
-        lag_differences,
-        open_frames,
-        strobe_frames,
-        strobe_period,
-    )
-    from ..experiment.figures import new_axes, plot_image
-    from ..experiment.strobe import auto_block
+    from ..experiment.workflows import analyse_strobe
 
-    _check_outputs(("average_out", average_out, FIG))
-    with open_frames(stack) as src:
-        # coarse-grain while reading: memory stays small for any number of cycles
-        blk = auto_block(src.frame_shape)
-        frames = strobe_frames(
-            src, frames_per_cycle, phase_index, max_cycles=max_cycles, block=blk
-        )
-        n_cycles = frames.shape[0]
-        k, conf = strobe_period(frames, max_period, block=1)
-        D = lag_differences(frames, min(max_period, frames.shape[0] - 1), block=1)
-        if average_out:
-            full = strobe_frames(src, frames_per_cycle, phase_index, max_cycles=k)
-    if average_out:
-        avg = cycle_average(full, k)
-        frames = full
-        fig, axes = new_axes(figsize=(9, 4), ncols=2)
-        plot_image(frames[0], axes[0], title="stroboscopic frame 0")
-        plot_image(avg[0], axes[1], title=f"average of {k} consecutive cycles")
-        _save_figure(fig, average_out)
-    res = {
-        "stack": str(stack),
-        "period": k,
-        "confidence": conf,
-        "cycles": n_cycles,
-        "frames_per_cycle": frames_per_cycle,
-        "phase_index": phase_index,
-        "lag_differences": [float(x) for x in D],
-    }
-    if json_out:
-        echo_json(res)
-    else:
-        typer.echo(
-            f"period k = {k} cycles (confidence {conf:.2f}) from {n_cycles} stroboscopic frames"
-        )
+    rep = analyse_strobe(
+        stack,
+        fps=_opt_float("fps", fps),
+        f=_opt_float("f", f, "Hz"),
+        frames_per_cycle=_opt_float("frames_per_cycle", frames_per_cycle),
+        phase_offset=parse_float("phase_offset", phase_offset),
+        phase=_opt_float("phase", phase),
+        phase_index=phase_index,
+        max_period=max_period,
+        max_cycles=max_cycles,
+        average_figure=average_out,
+        px_size=_px_size(px_size, radius_px, container_radius),
+    )
+    _report(rep, json_out)
 
 
 # ---------------------------------------------------------------------------------- accel
@@ -411,104 +273,29 @@ def accel(
     refine: bool = typer.Option(False, "--refine", help="Refine f within +-1 %."),
     min_ratio: float = typer.Option(1.5, "--min-ratio", help="Noise jump counted if >= this."),
     out: str | None = typer.Option(None, "--out", help="Figure of noise vs Gamma (sweep)."),
+    csv_out: str | None = typer.Option(None, "--csv", help="Table of the sweep (CSV)."),
     json_out: bool = typer.Option(False, "--json", help="Print the result as JSON."),
 ) -> None:
     """Gamma and noise level from accelerometer trace(s); with several, the gas transition."""
-    from ..experiment import fit_drive, gas_transition, load_trace
-    from ..experiment.figures import plot_transition
+    from ..experiment.workflows import analyse_accel
 
     freq = parse_float("f", f, "Hz")
     if freq <= 0:
         fail(f"f={f!r} is not allowed: a frequency > 0 (Hz)")
-    _positive_int("harmonics", harmonics)
-    _check_outputs(("out", out, FIG))
-    if unit not in ("m/s^2", "g"):
-        raise bad_value("unit", unit, "m/s^2 or g")
-    if len(traces) == 1 and Path(traces[0]).is_dir():
-        folder = Path(traces[0])
-        traces = sorted(
-            str(p)
-            for p in folder.iterdir()
-            if p.suffix.lower() in (".csv", ".npy")
-            and p.name != "manifest.csv"
-            and not p.name.startswith(".")
-        )
-        if not traces:
-            fail(f"traces={str(folder)!r} is not allowed: the folder holds no .csv/.npy traces")
-    data = [load_trace(p, unit=unit) for p in traces]
-    if len(traces) == 1:
-        if out:
-            fail("--out needs a sweep (several traces)")
-        fit = fit_drive(*data[0], freq, harmonics=harmonics, refine=refine, name=traces[0])
-        if json_out:
-            echo_json({"trace": traces[0], **fit.to_dict()})
-        else:
-            typer.echo(
-                f"Gamma = {fit.gamma:.4f} +- {fit.gamma_err:.2g}, noise = "
-                f"{fit.noise:.4g} g (f = {fit.f:.4f} Hz, {fit.cycles:.1f} cycles)"
-            )
-        return
-    fits, tr = gas_transition(
-        data, freq, harmonics=harmonics, refine=refine, min_ratio=min_ratio, names=list(traces)
+    rep = analyse_accel(
+        traces,
+        freq,
+        unit=unit,
+        harmonics=harmonics,
+        refine=refine,
+        min_ratio=min_ratio,
+        figure=out,
+        table=csv_out,
     )
-    if out:
-        from ..experiment.figures import new_axes
-
-        fig, ax = new_axes(figsize=(6, 4))
-        plot_transition(
-            [x.gamma for x in fits],
-            [x.noise for x in fits],
-            tr,
-            ax,
-            ylabel="noise level (g)",
-            title="liquid-to-gas transition",
-        )
-        _save_figure(fig, out)
-    if json_out:
-        echo_json(
-            {
-                "steps": [{"trace": n, **x.to_dict()} for n, x in zip(traces, fits, strict=True)],
-                "gas_transition": tr.to_dict(),
-            }
-        )
-    else:
-        for n, x in zip(traces, fits, strict=True):
-            typer.echo(f"{n}: Gamma = {x.gamma:.4f}, noise = {x.noise:.4g} g")
-        word = "" if tr.significant else " (not significant)"
-        typer.echo(
-            f"liquid-to-gas transition at Gamma = {tr.gamma:.3f} +- "
-            f"{tr.uncertainty:.3f} (noise x{tr.ratio:.2f}){word}"
-        )
+    _report(rep, json_out)
 
 
 # ---------------------------------------------------------------------------------- melt
-def _read_manifest(path: Path) -> tuple[list[str], np.ndarray]:
-    try:
-        rows = list(
-            csv.DictReader(
-                [
-                    r
-                    for r in path.read_text(encoding="utf-8-sig").splitlines()
-                    if r.strip() and not r.lstrip().startswith("#")
-                ]
-            )
-        )
-    except (OSError, UnicodeDecodeError) as exc:
-        from ..experiment._io import one_line
-
-        raise InputError(f"manifest={str(path)!r} cannot be read: {one_line(exc)}") from None
-    if not rows or not {"gamma", "path"} <= set(rows[0]):
-        raise InputError(f"manifest={str(path)!r}: columns gamma,path are required")
-    files, gammas = [], []
-    for i, r in enumerate(rows, start=2):
-        try:
-            gammas.append(float(r["gamma"]))
-        except (TypeError, ValueError):
-            raise InputError(f"{path} line {i}: gamma={r['gamma']!r} is not a number") from None
-        files.append(str(path.parent / r["path"]))
-    return files, np.array(gammas)
-
-
 STACKS_ARG = typer.Argument(
     ..., help="One stack per Gamma step, or one manifest CSV with columns gamma,path."
 )
@@ -520,185 +307,106 @@ def melt(
     gamma: str | None = typer.Option(
         None, "--gamma", help="Gamma of the stacks: start:stop:step or a,b,c."
     ),
+    fps: str | None = FPS_OPT,
+    f: str | None = F_OPT,
+    frames_per_cycle: str | None = typer.Option(None, "--frames-per-cycle", help=FPC_HELP),
+    phase: str = typer.Option("0", "--phase", help="Drive phase compared (cycles, 0..1)."),
     min_ratio: float = typer.Option(1.5, "--min-ratio", help="Jump counted if >= this."),
     out: str | None = typer.Option(None, "--out", help="Figure of the indicator vs Gamma."),
+    csv_out: str | None = typer.Option(None, "--csv", help="Indicator table (CSV)."),
     json_out: bool = typer.Option(False, "--json", help="Print the result as JSON."),
 ) -> None:
     """Melting indicator per Gamma step and the solid-to-liquid Gamma."""
-    from ..experiment import melting_transition
-    from ..experiment.figures import new_axes, plot_transition
+    from ..experiment.workflows import analyse_melt
 
-    _check_outputs(("out", out, FIG))
-    if len(stacks) == 1 and stacks[0].lower().endswith(".csv"):
-        files, g = _read_manifest(Path(stacks[0]))
-        if gamma is not None:
-            fail("--gamma is not allowed with a manifest (it holds the Gamma values)")
-    else:
-        if gamma is None:
-            fail("--gamma is required (one value per stack) unless a manifest CSV is given")
-        files, g = list(stacks), _parse_gammas(gamma)
-        if g.size != len(files):
-            fail(f"gamma={gamma!r} is not allowed: {g.size} values for {len(files)} stacks")
-    ind, tr = melting_transition(files, g, min_ratio=min_ratio)
-    if out:
-        fig, ax = new_axes(figsize=(6, 4))
-        plot_transition(
-            g,
-            ind,
-            tr,
-            ax,
-            ylabel="melting indicator <|dI|>/<I>",
-            title="solid-to-liquid transition",
-        )
-        _save_figure(fig, out)
-    if json_out:
-        echo_json(
-            {
-                "steps": [
-                    {"stack": s, "gamma": float(x), "indicator": float(v)}
-                    for s, x, v in zip(files, g, ind, strict=True)
-                ],
-                "melting_transition": tr.to_dict(),
-            }
-        )
-    else:
-        word = "" if tr.significant else " (not significant)"
-        typer.echo(
-            f"solid-to-liquid transition at Gamma = {tr.gamma:.3f} +- "
-            f"{tr.uncertainty:.3f} (indicator x{tr.ratio:.2f}){word}"
-        )
+    rep = analyse_melt(
+        stacks,
+        None if gamma is None else _parse_gammas(gamma),
+        min_ratio=min_ratio,
+        figure=out,
+        table=csv_out,
+        fps=_opt_float("fps", fps),
+        f=_opt_float("f", f, "Hz"),
+        frames_per_cycle=_opt_float("frames_per_cycle", frames_per_cycle),
+        phase=parse_float("phase", phase),
+    )
+    _report(rep, json_out)
 
 
 # ---------------------------------------------------------------------------------- synth
-SYNTH_KINDS = ("observations", "stack", "accel", "accel-sweep", "melt")
-
-
-def _atomic_dir(final: Path):
-    """Create a temporary sibling folder; the caller renames it onto ``final``."""
-    if final.exists() and (not final.is_dir() or any(final.iterdir())):
-        fail(f"out={str(final)!r} is not allowed: the folder exists and is not empty")
-    parent = final.parent if str(final.parent) else Path(".")
-    if not parent.is_dir():
-        fail(f"out={str(final)!r} is not allowed: the folder {str(parent)!r} does not exist")
-    from ..experiment._io import _umask
-
-    tmp = Path(tempfile.mkdtemp(prefix=f".{final.name}.", dir=parent))
-    os.chmod(tmp, 0o777 & ~_umask())
-    return tmp
-
-
-def _commit_dir(tmp: Path, final: Path) -> None:
-    if final.exists():
-        final.rmdir()
-    os.replace(tmp, final)
-
-
-def _write_trace(path: Path, t: np.ndarray, a: np.ndarray) -> None:
-    with open(path, "w", newline="") as fh:
-        fh.write("t_s,a_m_s2\n")
-        np.savetxt(fh, np.column_stack([t, a]), delimiter=",", fmt="%.9g")
-
-
 @app.command()
 def synth(
     kind: str = typer.Argument(..., help="observations | stack | accel | accel-sweep | melt"),
-    out: str = typer.Option(..., "--out", help="Output file (.csv/.tif/.npy) or folder."),
+    out: str = typer.Option(..., "--out", help="Output file (.csv/.tif/.npy/.cih) or folder."),
     seed: int = typer.Option(0, "--seed", help="Random seed."),
     period: int = typer.Option(2, "--period", help="stack: period k of the mobile regions."),
     cycles: int = typer.Option(12, "--cycles", help="stack: number of cycles."),
-    frames_per_cycle: int = typer.Option(10, "--frames-per-cycle", help="stack: frames/cycle."),
+    frames_per_cycle: str = typer.Option(
+        "10", "--frames-per-cycle", help="stack: frames per cycle (any real > 0)."
+    ),
+    fps: str | None = typer.Option(
+        None, "--fps", help="stack: frame rate (frames/s); frames per cycle = fps / f."
+    ),
     size: int = typer.Option(96, "--size", help="stack/melt: frame side (px)."),
     bead_px: int = typer.Option(4, "--bead-px", help="stack/melt: bead diameter (px)."),
     dtype: str = typer.Option("uint8", "--dtype", help="stack: uint8 | uint16 | float32."),
-    f: str = typer.Option("60", "--f", help="accel: drive frequency (Hz)."),
+    f: str = typer.Option("60", "--f", help="accel, stack with --fps: drive frequency (Hz)."),
     gamma: str = typer.Option("12", "--gamma", help="accel: Gamma; sweeps: start:stop:step."),
     gamma_gas: float = typer.Option(15.2, "--gamma-gas", help="accel-sweep: noise jump Gamma."),
     gamma_melt: float = typer.Option(6.6, "--gamma-melt", help="melt: melting Gamma."),
     duration: float = typer.Option(0.5, "--duration", help="accel: trace length (s)."),
+    from_model: str | None = typer.Option(
+        None,
+        "--from-model",
+        help="observations: take the pattern states from this preset's model (A-D or TOML).",
+    ),
+    frequencies: str = typer.Option(
+        "40,50,60,70", "--frequencies", help="observations: drive frequencies (Hz), a,b,c."
+    ),
+    offset: float = typer.Option(
+        0.0, "--offset", help="observations: Gamma shift of the model onsets (energy threshold)."
+    ),
+    hysteresis: float = typer.Option(
+        0.5, "--hysteresis", help="observations: up-minus-down shift of the edges."
+    ),
+    jitter: float = typer.Option(0.1, "--jitter", help="observations: run-to-run scatter."),
+    step: float = typer.Option(0.5, "--step", help="observations: Gamma step of the sweeps."),
 ) -> None:
     """Write synthetic data with known ground truth (for tests, examples and demos)."""
-    from ..experiment import (
-        synthetic_accel_sweep,
-        synthetic_accel_trace,
-        synthetic_melting,
-        synthetic_observations,
-        synthetic_stack,
-        write_observations,
-    )
-    from ..experiment._io import atomic_path
+    from ..experiment.workflows import write_synthetic
 
-    if kind not in SYNTH_KINDS:
-        raise bad_value("kind", kind, "one of " + ", ".join(SYNTH_KINDS))
-    outp = Path(out)
-    if kind == "observations":
-        _check_outputs(("out", out, (".csv",)))
-        write_observations(synthetic_observations(rng=seed), outp)
-    elif kind == "stack":
-        _check_outputs(("out", out, (".tif", ".tiff", ".npy")))
-        _positive_int("period", period)
-        _positive_int("cycles", cycles)
-        _positive_int("frames_per_cycle", frames_per_cycle)
-        s = synthetic_stack(
-            (size, size),
-            cycles=cycles,
-            frames_per_cycle=frames_per_cycle,
-            period=period,
-            bead_px=bead_px,
-            dtype=dtype,
-            rng=seed,
-        )
-        with atomic_path(outp) as tmp:
-            if outp.suffix.lower() == ".npy":
-                with open(tmp, "wb") as fh:
-                    np.save(fh, s.frames)
-            else:
-                import tifffile
-
-                tifffile.imwrite(tmp, s.frames, photometric="minisblack")
-    elif kind == "accel":
-        _check_outputs(("out", out, (".csv", ".npy")))
-        freq = parse_float("f", f, "Hz")
-        t, a = synthetic_accel_trace(
-            freq, parse_float("gamma", gamma), duration=duration, rng=seed
-        )
-        with atomic_path(outp) as tmp:
-            if outp.suffix.lower() == ".npy":
-                with open(tmp, "wb") as fh:
-                    np.save(fh, np.column_stack([t, a]))
-            else:
-                _write_trace(tmp, t, a)
-    else:
-        tmp = _atomic_dir(outp)
+    obs_opts = None
+    if from_model is not None:
         try:
-            gs = _parse_gammas(
-                gamma
-                if ":" in gamma or "," in gamma
-                else ("10:20:0.5" if kind == "accel-sweep" else "4:9:0.25")
-            )
-            names = []
-            if kind == "accel-sweep":
-                traces = synthetic_accel_sweep(
-                    parse_float("f", f, "Hz"), gs, gamma_gas, duration=duration, rng=seed
-                )
-                for i, (t, a) in enumerate(traces):
-                    names.append(f"trace_{i:03d}.csv")
-                    _write_trace(tmp / names[-1], t, a)
-            else:
-                import tifffile
-
-                stacks = synthetic_melting(
-                    gs, gamma_melt, shape=(size, size), bead_px=bead_px, rng=seed
-                )
-                for i, s in enumerate(stacks):
-                    names.append(f"stack_{i:03d}.tif")
-                    tifffile.imwrite(tmp / names[-1], s, photometric="minisblack")
-            with open(tmp / "manifest.csv", "w", newline="") as fh:
-                w = csv.writer(fh)
-                w.writerow(["gamma", "path"])
-                for g_, n in zip(gs, names, strict=True):
-                    w.writerow([f"{g_:.6g}", n])
-            _commit_dir(tmp, outp)
-        except BaseException:
-            shutil.rmtree(tmp, ignore_errors=True)
-            raise
-    typer.echo(f"wrote {out}")
+            freqs = [parse_float("frequencies", x, "Hz") for x in frequencies.split(",") if x]
+        except ValueError:
+            raise bad_value("frequencies", frequencies, "comma-separated frequencies") from None
+        obs_opts = dict(
+            preset=from_model,
+            frequencies=freqs,
+            offset=offset,
+            hysteresis=hysteresis,
+            jitter=jitter,
+            step=step,
+        )
+    sweep = ":" in gamma or "," in gamma
+    rep = write_synthetic(
+        kind,
+        out,
+        seed=seed,
+        period=period,
+        cycles=cycles,
+        frames_per_cycle=parse_float("frames_per_cycle", frames_per_cycle),
+        fps=_opt_float("fps", fps),
+        size=size,
+        bead_px=bead_px,
+        dtype=dtype,
+        f=parse_float("f", f, "Hz"),
+        gamma=None if sweep else parse_float("gamma", gamma),
+        gammas=_parse_gammas(gamma) if sweep else None,
+        gamma_gas=gamma_gas,
+        gamma_melt=gamma_melt,
+        duration=duration,
+        observations=obs_opts,
+    )
+    _report(rep, False)

@@ -394,3 +394,108 @@ def plot_compare(comp: Comparison, ax=None, *, title: str | None = None) -> dict
     if title:
         ax.set_title(title)
     return {"ax": ax, "model": model_art, "experiment": exp_art}
+
+
+def summary_lines(comp: Comparison) -> list[str]:
+    """Concise text summary: one line per pattern state and model parameter set.
+
+    Each line gives the observed onsets (frequency range, Gamma~ range) and, where the model
+    has the matching class II region at the same Gamma~, the mean observed-minus-model
+    onset and its largest magnitude.
+    """
+    lines = []
+    for state, k in PATTERN_PERIODS.items():
+        pts = [o for o in comp.onsets if o.state == state]
+        if not pts:
+            continue
+        fs = [o.f for o in pts]
+        gts = [o.gamma_tilde for o in pts]
+        for preset in comp.presets:
+            dev = np.array(
+                [o.onset - _model_low_at(comp.model, preset, k, o.gamma_tilde) for o in pts]
+            )
+            ok = np.isfinite(dev)
+            regions = [m for m in comp.model if m.preset == preset and m.periodicity == k]
+            gc = [m.gamma_tilde_c for m in regions if m.gamma_tilde_c is not None]
+            model_txt = (
+                f"model {preset} class II period {k} from Gamma~ = {min(gc):.2f}"
+                if gc
+                else f"model {preset}: no class II period-{k} region on the grid"
+            )
+            if ok.any():
+                cmp_txt = (
+                    f"observed - model onset {np.mean(dev[ok]):+.2f} (max |.| "
+                    f"{np.max(np.abs(dev[ok])):.2f}) at {int(ok.sum())}/{len(pts)} frequencies"
+                )
+            else:
+                cmp_txt = "no model edge at the observed Gamma~"
+            lines.append(
+                f"{state.replace('_', ' ')} (k={k}): observed f = {min(fs):g}..{max(fs):g} Hz, "
+                f"Gamma~ = {min(gts):.2f}..{max(gts):.2f}, onset Gamma "
+                f"{min(o.onset for o in pts):.1f}..{max(o.onset for o in pts):.1f}; "
+                f"{model_txt}; {cmp_txt}"
+            )
+    return lines
+
+
+def analyse_compare(
+    observations,
+    presets,
+    *,
+    experiment_preset=None,
+    gamma=None,
+    gamma_tilde=None,
+    refine: bool = True,
+    figure=None,
+    title: str | None = None,
+):
+    """Compare a states table with the model (``wetgranular compare``).
+
+    Parameters
+    ----------
+    observations : path or Observations
+        The states table.
+    presets : sequence of str
+        Parameter sets of the model.
+    experiment_preset, gamma, gamma_tilde, refine
+        See :func:`compare`.
+    figure : path, optional
+        Figure (``.png`` at 300 dpi plus ``.pdf``, or ``.pdf``/``.svg``).
+    title : str, optional
+        Figure title (default names the table and the parameter sets).
+
+    Returns
+    -------
+    Report
+        :meth:`Comparison.to_dict` and the concise :func:`summary_lines`.
+    """
+    from pathlib import Path
+
+    from ._io import check_outputs
+    from .figures import save_figure
+    from .observations import Observations, load_observations
+    from .workflows import FIGURE_SUFFIXES, Report
+
+    check_outputs(("out", figure, FIGURE_SUFFIXES))
+    obs = (
+        observations if isinstance(observations, Observations) else load_observations(observations)
+    )
+    comp = compare(
+        obs,
+        presets,
+        experiment_preset=experiment_preset,
+        gamma=gamma,
+        gamma_tilde=gamma_tilde,
+        refine=refine,
+    )
+    outputs: list[str] = []
+    if figure:
+        names = ", ".join(comp.presets)
+        res = plot_compare(
+            comp,
+            title=title or f"{Path(obs.source).name} against the model ({names}), class II",
+        )
+        outputs += save_figure(res["ax"].figure, figure)
+    data = comp.to_dict()
+    data["outputs"] = outputs
+    return Report(data, summary_lines(comp) + [f"wrote {o}" for o in outputs], outputs)

@@ -9,7 +9,69 @@ import numpy as np
 
 from .transitions import Transition
 
-__all__ = ["new_axes", "plot_mobility", "plot_maps", "plot_transition", "plot_image"]
+__all__ = [
+    "new_axes",
+    "plot_mobility",
+    "plot_maps",
+    "plot_transition",
+    "plot_image",
+    "save_figure",
+    "DPI",
+]
+
+#: Resolution of raster figures (dots per inch).
+DPI = 300
+
+
+def save_figure(fig, path, *, vector: bool = True) -> list[str]:
+    """Save a figure atomically: PNG at 300 dpi plus a vector PDF beside it.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure.
+    path : str or os.PathLike
+        ``.png``, ``.pdf`` or ``.svg``.  A ``.png`` is written at :data:`DPI` and, with
+        ``vector``, the same figure as ``.pdf`` next to it (same name); ``.pdf``/``.svg``
+        are vector files.
+    vector : bool
+        Also write the PDF of a PNG.
+
+    Returns
+    -------
+    list of str
+        The files written.
+    """
+    from pathlib import Path
+
+    from ._io import atomic_path
+
+    path = Path(path)
+    targets = [path]
+    if vector and path.suffix.lower() == ".png":
+        targets.append(path.with_suffix(".pdf"))
+    for t in targets:
+        with atomic_path(t) as tmp:
+            fig.savefig(tmp, dpi=DPI, format=t.suffix.lower().lstrip("."))
+    return [str(t) for t in targets]
+
+
+def _extent(shape, px_size, offset: float = 0.0):
+    """Imshow extent in mm for a pixel size in m (None without a scale)."""
+    if not px_size:
+        return None
+    mm = px_size * 1e3
+    M, N = shape[-2:]
+    return (offset * mm, (offset + N) * mm, (offset + M) * mm, offset * mm)
+
+
+def _axes_scale(ax, px_size) -> None:
+    if px_size:
+        ax.set_xlabel("x (mm)")
+        ax.set_ylabel("y (mm)")
+    else:
+        ax.set_xticks([])
+        ax.set_yticks([])
 
 
 def new_axes(figsize=(6, 5), ncols: int = 1):
@@ -22,45 +84,96 @@ def new_axes(figsize=(6, 5), ncols: int = 1):
 
 
 def plot_image(
-    image: np.ndarray, ax=None, *, title: str | None = None, cmap: str = "gray", label: str = ""
+    image: np.ndarray,
+    ax=None,
+    *,
+    title: str | None = None,
+    cmap: str = "gray",
+    label: str = "",
+    px_size: float | None = None,
+    offset: float = 0.0,
+    vmin: float | None = None,
+    vmax: float | None = None,
 ):
-    """Show a 2-D array with a colour bar; returns the image artist."""
+    """Show a 2-D array with a colour bar; returns the image artist.
+
+    With ``px_size`` (m per pixel) the axes are in millimetres (``offset`` pixels shift the
+    origin, e.g. half a window for mobility maps); without it they carry no ticks.
+    """
     if ax is None:
         _, ax = new_axes()
-    im = ax.imshow(image, cmap=cmap, interpolation="nearest", origin="upper")
+    im = ax.imshow(
+        image,
+        cmap=cmap,
+        interpolation="nearest",
+        origin="upper",
+        extent=_extent(np.shape(image), px_size, offset),
+        vmin=vmin,
+        vmax=vmax,
+    )
     ax.figure.colorbar(im, ax=ax, shrink=0.8, label=label)
-    ax.set_xticks([])
-    ax.set_yticks([])
+    _axes_scale(ax, px_size)
     if title:
         ax.set_title(title, fontsize=9)
     return im
 
 
+def _mobility_scale(maps: np.ndarray, normalized: bool, raw_scale: bool):
+    """(values to show, colour-bar label): C / <C> by default, raw units on request."""
+    if normalized:
+        return maps, "local correlation (1)"
+    if raw_scale:
+        return maps, "C (intensity$^2$)"
+    mean = float(np.nanmean(maps))
+    return (maps / mean if mean > 0 else maps), r"mobility $C / \langle C \rangle$ (1)"
+
+
 def plot_mobility(
-    mobility: np.ndarray, ax=None, *, normalized: bool = False, title: str | None = None
+    mobility: np.ndarray,
+    ax=None,
+    *,
+    normalized: bool = False,
+    title: str | None = None,
+    px_size: float | None = None,
+    raw_scale: bool = False,
 ):
-    """Show a mobility map (grey scale, bright = large C; see docs/experiment.md)."""
-    label = "local correlation" if normalized else "C (intensity$^2$)"
-    return plot_image(mobility, ax, title=title, label=label)
+    """Show a mobility map (grey scale, bright = mobile; see docs/experiment.md).
+
+    The colour bar shows C divided by its mean over the map (1 = average mobility) unless
+    ``raw_scale`` asks for C in intensity^2, or the map is already a correlation.
+    """
+    img, label = _mobility_scale(np.asarray(mobility, dtype=float), normalized, raw_scale)
+    return plot_image(img, ax, title=title, label=label, px_size=px_size, offset=0.0)
 
 
 def plot_maps(
-    maps: np.ndarray, *, normalized: bool = False, max_panels: int = 4, title: str = "cycle"
+    maps: np.ndarray,
+    *,
+    normalized: bool = False,
+    max_panels: int = 4,
+    title: str = "cycle",
+    px_size: float | None = None,
+    raw_scale: bool = False,
 ):
     """One panel per map (the first ``max_panels``), shared colour scale; returns the figure."""
     n = min(max_panels, maps.shape[0])
-    fig, axes = new_axes(figsize=(3.2 * n + 1, 3.4), ncols=n)
+    fig, axes = new_axes(figsize=(3.2 * n + 1, 3.6), ncols=n)
     axes = axes if isinstance(axes, list) else [axes]
-    lo, hi = np.nanpercentile(maps[:n], [1, 99])
+    shown, label = _mobility_scale(np.asarray(maps[:n], dtype=float), normalized, raw_scale)
+    lo, hi = np.nanpercentile(shown, [1, 99])
     im = None
     for c, ax in enumerate(axes):
-        im = ax.imshow(maps[c], cmap="gray", vmin=lo, vmax=hi, interpolation="nearest")
+        im = ax.imshow(
+            shown[c],
+            cmap="gray",
+            vmin=lo,
+            vmax=hi,
+            interpolation="nearest",
+            extent=_extent(shown.shape, px_size),
+        )
         ax.set_title(f"{title} {c}", fontsize=9)
-        ax.set_xticks([])
-        ax.set_yticks([])
-    fig.colorbar(
-        im, ax=axes, shrink=0.8, label="local correlation" if normalized else "C (intensity$^2$)"
-    )
+        _axes_scale(ax, px_size)
+    fig.colorbar(im, ax=axes, shrink=0.8, label=label)
     return fig
 
 

@@ -193,6 +193,49 @@ class StabilityDiagram:
                         )
         return out
 
+    def summary_lines(self) -> list[str]:
+        """One text line per pooled boundary and per significant hysteresis."""
+        out = []
+        for b in self.boundaries:
+            if b.direction != "all":
+                continue
+            flag = " (at the sweep limit: open)" if b.censored else ""
+            out.append(
+                f"f={b.f:g} Hz  {b.state:15s} {b.edge:5s} Gamma = {b.gamma:.3f} +- "
+                f"{b.uncertainty:.3f}  ({b.n_runs} runs){flag}"
+            )
+        for h in self.hysteresis():
+            if h["significant"]:
+                out.append(
+                    f"hysteresis f={h['f']:g} Hz {h['state']} {h['edge']}: up - down = "
+                    f"{h['delta']:+.3f} +- {h['uncertainty']:.3f}"
+                )
+        return out
+
+    def columns(self) -> dict[str, list]:
+        """The boundaries as table columns (names carry the units)."""
+        keys = ("f", "state", "edge", "direction", "gamma", "uncertainty", "step", "spread")
+        names = ("f_Hz", "state", "edge", "direction", "gamma", "uncertainty", "step", "spread")
+        cols: dict[str, list] = {
+            n: [getattr(b, k) for b in self.boundaries] for k, n in zip(keys, names)
+        }
+        cols["n_runs"] = [b.n_runs for b in self.boundaries]
+        cols["censored"] = [int(b.censored) for b in self.boundaries]
+        cols["event"] = [b.event for b in self.boundaries]
+        return cols
+
+    def to_dataframe(self):
+        """The boundaries as a :class:`pandas.DataFrame` (one row per boundary)."""
+        import pandas as pd
+
+        return pd.DataFrame(self.columns())
+
+    def __repr__(self) -> str:
+        return (
+            f"StabilityDiagram({len(self.boundaries)} boundaries, states={self.states}, "
+            f"f={[float(x) for x in self.frequencies]} Hz)"
+        )
+
     def to_dict(self) -> dict:
         """JSON-ready summary: boundaries, hysteresis, coexistence."""
         bnds = []
@@ -202,6 +245,7 @@ class StabilityDiagram:
             d["event"] = b.event
             bnds.append(d)
         return {
+            "units": {"f": "Hz", "gamma": "1", "uncertainty": "1", "step": "1", "spread": "1"},
             "states": self.states,
             "frequencies_Hz": [float(f) for f in self.frequencies],
             "boundaries": bnds,
@@ -397,3 +441,54 @@ def plot_stability(diagram: StabilityDiagram, ax=None, *, title: str | None = No
             frameon=False,
         )
     return {"ax": ax, "regions": regions, "errorbars": bars, "labels": labels}
+
+
+def analyse_stability(
+    observations,
+    *,
+    figure=None,
+    table=None,
+    title: str | None = None,
+):
+    """Stability diagram of a states table with its text summary (``wetgranular stability``).
+
+    Parameters
+    ----------
+    observations : path or Observations
+        The states table.
+    figure : path, optional
+        Figure (``.png`` at 300 dpi plus a ``.pdf``, or ``.pdf``/``.svg``).
+    table : path, optional
+        CSV of the boundaries (``f_Hz,state,edge,direction,gamma,uncertainty,...``).
+    title : str, optional
+        Figure title (default: the table's file name).
+
+    Returns
+    -------
+    Report
+        ``data`` is :meth:`StabilityDiagram.to_dict`; one line per pooled boundary and per
+        significant hysteresis.
+    """
+    from pathlib import Path
+
+    from ._io import check_outputs
+    from .figures import save_figure
+    from .observations import Observations, load_observations
+    from .workflows import FIGURE_SUFFIXES, Report, write_table
+
+    check_outputs(("out", figure, FIGURE_SUFFIXES), ("csv", table, (".csv",)))
+    obs = (
+        observations if isinstance(observations, Observations) else load_observations(observations)
+    )
+    diag = stability_diagram(obs)
+    outputs: list[str] = []
+    if figure:
+        res = plot_stability(diag, title=title or f"stability diagram: {Path(obs.source).name}")
+        outputs += save_figure(res["ax"].figure, figure)
+    if table:
+        write_table(table, diag.columns())
+        outputs.append(str(table))
+    lines = diag.summary_lines() + [f"wrote {o}" for o in outputs]
+    data = diag.to_dict()
+    data["outputs"] = outputs
+    return Report(data, lines, outputs)

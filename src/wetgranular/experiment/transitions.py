@@ -133,7 +133,9 @@ def detect_jump(
     )
 
 
-def melting_indicator(stack, *, normalize: bool = True, block: int = 64) -> float:
+def melting_indicator(
+    stack, *, normalize: bool = True, block: int = 64, timing=None, phase: float = 0.0
+) -> float:
     """Mean absolute change between subsequent frames of a stack.
 
     Parameters
@@ -144,6 +146,14 @@ def melting_indicator(stack, *, normalize: bool = True, block: int = 64) -> floa
         Divide by the mean intensity (dimensionless result); else grey levels.
     block : int
         Frames read at a time.
+    timing : Timing or dict, optional
+        Timing of a high-speed stack (a :class:`~wetgranular.experiment.timing.Timing`, or
+        the keywords ``fps``, ``f``, ``frames_per_cycle`` of :meth:`Timing.resolve`, with the
+        frame rate recorded in the file as default): the subsequent frames compared are then
+        the frames at drive phase ``phase`` of consecutive cycles, so that the shaking of a
+        still, solid layer is not counted as change.
+    phase : float
+        Drive phase compared (cycles, in [0, 1)).
 
     Returns
     -------
@@ -156,7 +166,18 @@ def melting_indicator(stack, *, normalize: bool = True, block: int = 64) -> floa
         Fewer than 2 frames, unreadable file.
     """
     with opened(stack) as src:
-        return _indicator(src, normalize, block)
+        if timing is None:
+            return _indicator(src, normalize, block)
+        from .images import ArraySource
+        from .strobe import strobe_frames
+        from .timing import Timing
+
+        if not isinstance(timing, Timing):
+            timing = Timing.resolve(
+                **timing, recorded_fps=src.fps, source=f"the stack {src.name!r}", required=True
+            )
+        frames = strobe_frames(src, timing=timing, phase=phase)
+        return _indicator(ArraySource(frames, name=src.name), normalize, block)
 
 
 def _indicator(src, normalize: bool, block: int) -> float:
@@ -188,7 +209,7 @@ def _indicator(src, normalize: bool, block: int) -> float:
 
 
 def melting_transition(
-    stacks, gammas, *, normalize: bool = True, min_ratio: float = 1.5
+    stacks, gammas, *, normalize: bool = True, min_ratio: float = 1.5, timing=None
 ) -> tuple[np.ndarray, Transition]:
     """Melting indicator per Gamma step and the detected solid-to-liquid Gamma.
 
@@ -202,6 +223,8 @@ def melting_transition(
         See :func:`melting_indicator`.
     min_ratio : float
         See :func:`detect_jump`.
+    timing : Timing or dict, optional
+        See :func:`melting_indicator` (a dict may hold ``phase`` too).
 
     Returns
     -------
@@ -213,6 +236,12 @@ def melting_transition(
     g = np.asarray(gammas, dtype=float).ravel()
     if len(stacks) != g.size:
         raise bad_value("gamma", f"{g.size} values", f"one per stack ({len(stacks)})")
-    ind = np.array([melting_indicator(s, normalize=normalize) for s in stacks])
+    opts: dict = {}
+    if isinstance(timing, dict):
+        timing = dict(timing)
+        opts["phase"] = timing.pop("phase", 0.0) or 0.0
+    ind = np.array(
+        [melting_indicator(s, normalize=normalize, timing=timing, **opts) for s in stacks]
+    )
     floor = max(float(ind.max()) * 1e-9, 1e-300)
     return ind, detect_jump(g, np.maximum(ind, floor), min_ratio=min_ratio)
