@@ -2,55 +2,94 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
 
 import matplotlib.pyplot as plt
 import numpy as np
-from matplotlib.colors import to_rgb
+from matplotlib.legend_handler import HandlerTuple
 from matplotlib.patches import Patch
 
-from .style import COLUMN_WIDTH, use_style
+from .style import (
+    ABOVE_MAX_COLOUR,
+    CHAOTIC_COLOUR,
+    COLUMN_WIDTH,
+    NO_DETACHMENT_COLOUR,
+    pale,
+    period_colour,
+    use_style,
+)
 
-__all__ = ["plot_diagram", "plot_boundaries", "plot_collapse", "period_colour"]
-
-_PALETTE = [
-    "#4477AA",
-    "#EE6677",
-    "#228833",
-    "#CCBB44",
-    "#66CCEE",
-    "#AA3377",
-    "#EE8866",
-    "#44BB99",
-    "#BBCC33",
-    "#77AADD",
-    "#FFAABB",
-    "#99DDFF",
-    "#AAAA00",
-    "#DDDDDD",
+__all__ = [
+    "plot_diagram",
+    "plot_boundaries",
+    "plot_collapse",
+    "period_colour",
+    "diagram_colours",
+    "LegendEntry",
 ]
-_CHAOTIC = (0.12, 0.12, 0.12)
-_NODET = (1.0, 1.0, 1.0)
 
 
-def period_colour(k: int) -> tuple[float, float, float]:
-    """Discrete colour of periodicity ``k`` (cycled after 14)."""
-    return to_rgb(_PALETTE[(int(k) - 1) % len(_PALETTE)])
+@dataclass(frozen=True)
+class LegendEntry:
+    """One entry of the diagram legend: a label and the colours (sRGB, 0-1) it stands for."""
+
+    label: str
+    colours: tuple[tuple[float, float, float], ...]
 
 
-def _rgb_image(ds, max_period: int) -> tuple[np.ndarray, list[int]]:
+def diagram_colours(ds, max_period: int = 12) -> tuple[np.ndarray, list[LegendEntry]]:
+    """RGB image of a periodicity diagram and the legend entries of every colour in it.
+
+    Saturated colour of the attractor periodicity for sticking orbits, its pale tint for
+    non-sticking periodic orbits, near-black for chaotic/unresolved points, white for no
+    detachment, grey for periodicities above ``max_period``.  Only colours that occur get an
+    entry, and every colour that occurs has one (the explorer draws the same legend).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        Diagram with ``state`` and ``attractor_period`` on (f, gamma).
+    max_period : int
+        Highest periodicity with its own colour (at most 12 distinguishable colours).
+
+    Returns
+    -------
+    image : ndarray, shape (n_f, n_gamma, 3)
+        sRGB in [0, 1].
+    entries : list of LegendEntry
+        Per periodicity ``k`` the colours shown (sticking, then non-sticking), then
+        ``> max_period``, ``chaotic / unresolved`` and ``no detachment`` when present.
+    """
     state = np.asarray(ds["state"].values)
     per = np.asarray(ds["attractor_period"].values)
     img = np.ones(state.shape + (3,))
-    img[state == 3] = _CHAOTIC
-    img[state == 0] = _NODET
-    present = sorted(int(k) for k in np.unique(per[per > 0]) if k <= max_period)
+    img[state == 3] = CHAOTIC_COLOUR
+    img[state == 0] = NO_DETACHMENT_COLOUR
+    entries: list[LegendEntry] = []
+    moving = (state == 1) | (state == 2)
+    present = sorted(int(k) for k in np.unique(per[moving & (per > 0)]) if k <= max_period)
     for k in present:
-        c = np.array(period_colour(k))
-        img[(per == k) & (state == 1)] = c
-        img[(per == k) & (state == 2)] = 0.45 * c + 0.55  # non-sticking: pale tint
-    img[(per > max_period) & (state != 3)] = (0.55, 0.55, 0.55)
-    return img, present
+        c = period_colour(k)
+        shown = []
+        stick = (per == k) & (state == 1)
+        free = (per == k) & (state == 2)
+        if stick.any():
+            img[stick] = c
+            shown.append(c)
+        if free.any():
+            img[free] = pale(c)
+            shown.append(pale(c))
+        entries.append(LegendEntry(str(k), tuple(shown)))
+    above = moving & (per > max_period)
+    if above.any():
+        img[above] = ABOVE_MAX_COLOUR
+        entries.append(LegendEntry(f"> {max_period}", (ABOVE_MAX_COLOUR,)))
+    if (state == 3).any():
+        entries.append(LegendEntry("chaotic / unresolved", (CHAOTIC_COLOUR,)))
+    if (state == 0).any():
+        entries.append(LegendEntry("no detachment", (NO_DETACHMENT_COLOUR,)))
+    return img, entries
 
 
 def plot_diagram(
@@ -58,9 +97,11 @@ def plot_diagram(
 ) -> dict[str, Any]:
     """Periodicity diagram in the (f, Gamma) plane.
 
-    Discrete colours per attractor periodicity: saturated for sticking orbits, pale for
-    non-sticking periodic orbits, dark for chaotic/unresolved points, white for no
-    detachment; grey for periodicities above ``max_period``.  The model's lid line (from
+    Discrete colours per attractor periodicity (:data:`~wetgranular.plotting.style.PERIOD_COLOURS`,
+    see :func:`diagram_colours`): saturated for sticking orbits, pale for non-sticking periodic
+    orbits, dark for chaotic/unresolved points, white for no detachment; grey for
+    periodicities above ``max_period``.  Every colour shown has a legend entry; a periodicity
+    shown both sticking and non-sticking has a two-colour swatch.  The model's lid line (from
     ``boundaries``) and the analytic lid line and class I band edges of model.md section 5 are
     overlaid.
 
@@ -93,7 +134,7 @@ def plot_diagram(
         fig = ax.figure
     f = ds["f"].values
     g = ds["gamma"].values
-    img, present = _rgb_image(ds, max_period)
+    img, entries = diagram_colours(ds, max_period)
     df = (f[1] - f[0]) / 2 if f.size > 1 else 0.5
     dg = (g[1] - g[0]) / 2 if g.size > 1 else 0.5
     art: dict[str, Any] = {"ax": ax, "fig": fig}
@@ -106,15 +147,12 @@ def plot_diagram(
     )
     derived = json.loads(ds.attrs.get("derived", "{}"))
     n, L = derived.get("n"), derived.get("L")
-    handles = [Patch(color=period_colour(k), label=f"{k}") for k in present]
-    handles.append(
-        Patch(
-            facecolor=0.45 * np.array(period_colour(1)) + 0.55,
-            edgecolor="0.5",
-            label="pale: non-sticking",
-        )
-    )
-    handles.append(Patch(color=_CHAOTIC, label="chaotic"))
+    handles: list[Any] = []
+    labels: list[str] = []
+    for e in entries:
+        patches = tuple(Patch(facecolor=c, edgecolor="0.6", lw=0.3) for c in e.colours)
+        handles.append(patches if len(patches) > 1 else patches[0])
+        labels.append(e.label)
     if analytic and n is not None and L is not None:
         ff = np.linspace(f[0], f[-1], 400)
         art["lid_analytic"] = ax.plot(
@@ -127,10 +165,10 @@ def plot_diagram(
                 break
             ax.axhline(edge, color="k", lw=0.5, ls=":", zorder=3)
             T += 1
-        handles.append(
-            plt.Line2D([], [], color="k", ls=":", lw=0.6, label="class I edges (analytic)")
-        )
+        handles.append(plt.Line2D([], [], color="k", ls=":", lw=0.6))
+        labels.append("class I edges (analytic)")
         handles.append(art["lid_analytic"])
+        labels.append("lid line (analytic)")
     if boundaries is not None:
         from matplotlib import patheffects
 
@@ -144,13 +182,16 @@ def plot_diagram(
             path_effects=stroke,
         )[0]
         handles.append(art["lid_model"])
+        labels.append("lid line (model)")
     ax.set_xlim(f[0] - df, f[-1] + df)
     ax.set_ylim(g[0] - dg, g[-1] + dg)
     ax.set_xlabel("frequency $f$ (Hz)")
     ax.set_ylabel(r"peak acceleration $\Gamma$")
     art["legend"] = ax.legend(
-        handles=handles,
-        title="periodicity",
+        handles,
+        labels,
+        handler_map={tuple: HandlerTuple(ndivide=None, pad=0.0)},
+        title="periodicity\n(pale: no sticking)",
         loc="upper left",
         bbox_to_anchor=(1.01, 1.0),
         frameon=False,

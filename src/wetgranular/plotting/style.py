@@ -1,4 +1,4 @@
-"""Publication defaults and atomic figure saving."""
+"""Publication defaults, the diagram colours and atomic figure saving."""
 
 from __future__ import annotations
 
@@ -10,10 +10,64 @@ import matplotlib
 
 matplotlib.use("Agg", force=False)
 
-__all__ = ["use_style", "save_figure", "COLUMN_WIDTH"]
+__all__ = [
+    "use_style",
+    "save_figure",
+    "COLUMN_WIDTH",
+    "PERIOD_COLOURS",
+    "NO_DETACHMENT_COLOUR",
+    "CHAOTIC_COLOUR",
+    "ABOVE_MAX_COLOUR",
+    "period_colour",
+    "pale",
+]
 
 #: Width of one journal column (inch).
 COLUMN_WIDTH = 3.4
+
+#: Colours of the attractor periodicities 1..12 (sRGB hex).  Chosen by a farthest-point search
+#: in CIELAB over an sRGB grid (lightness 30-85, chroma < 70, so no neon colours), maximising
+#: the smallest colour difference (CIE76 Delta E) between any two of them, between their pale
+#: tints (non-sticking orbits) and against white, near-black and grey (the other states).
+#: Smallest Delta E: 29.8 between two periodicities (the previous palette had 10.7, with 5 and
+#: 12 nearly equal); tests/plotting/test_colours.py checks it.  Ordered so that 1-4 are blue,
+#: red, green and yellow, as in most published diagrams.
+PERIOD_COLOURS = (
+    "#0087FF",
+    "#F04B69",
+    "#3C8700",
+    "#F0D24B",
+    "#B40078",
+    "#00F0A5",
+    "#C36900",
+    "#B478F0",
+    "#009669",
+    "#A5E169",
+    "#87871E",
+    "#781E87",
+)
+#: No detachment (Gamma <= n + 1): white.
+NO_DETACHMENT_COLOUR = (1.0, 1.0, 1.0)
+#: Chaotic or unresolved points: near-black.
+CHAOTIC_COLOUR = (0.12, 0.12, 0.12)
+#: Periodicities above the highest one with its own colour: mid grey.
+ABOVE_MAX_COLOUR = (0.55, 0.55, 0.55)
+
+
+def period_colour(k: int) -> tuple[float, float, float]:
+    """Colour (sRGB, 0-1) of attractor periodicity ``k`` >= 1 (cycled after 12)."""
+    from matplotlib.colors import to_rgb
+
+    return to_rgb(PERIOD_COLOURS[(int(k) - 1) % len(PERIOD_COLOURS)])
+
+
+def pale(colour) -> tuple[float, float, float]:
+    """Pale tint of ``colour`` (0.45 colour + 0.55 white): non-sticking periodic orbits."""
+    from matplotlib.colors import to_rgb
+
+    r, g, b = to_rgb(colour)
+    return (0.45 * r + 0.55, 0.45 * g + 0.55, 0.45 * b + 0.55)
+
 
 _STYLE = {
     "font.size": 8,
