@@ -251,7 +251,9 @@ def reproduce_cmd(
 @param_command
 def calibrate_cmd(
     params: Params,
-    observed: Path = typer.Argument(..., help="CSV with f_Hz,gamma,periodicity,edge."),
+    observed: Path = typer.Argument(
+        ..., help="Edge CSV (f_Hz,gamma,periodicity,edge) or states table (run,...,states)."
+    ),
     parameter: str = typer.Option(
         "bridge_volume", "--parameter", help="Parameter fitted: bridge_volume|bridges_per_bead."
     ),
@@ -259,9 +261,17 @@ def calibrate_cmd(
         None, "--write-preset", help="Write the fitted parameter set as a preset TOML file."
     ),
     json_out: bool = typer.Option(False, "--json", help="Print the result as JSON."),
+    plot: Path | None = typer.Option(
+        None, "--plot", help="Figure of observed against model edges (.png [+ .pdf]/.svg)."
+    ),
 ) -> None:
-    """Fit the bridge volume (or N_b) to observed region edges by least squares."""
-    from ..calibration import calibrate, read_observed_edges
+    """Fit the bridge volume (or N_b) to observed region edges by least squares.
+
+    A states table contributes the onsets of standing waves (class II period 2) and
+    spirals (class II period 3) per frequency and direction, with the Gamma step as sigma.
+    """
+    from ..calibration import calibrate
+    from ..experiment.observations import read_calibration_table
 
     if parameter not in ("bridge_volume", "bridges_per_bead"):
         raise InputError(
@@ -269,10 +279,16 @@ def calibrate_cmd(
         )
     if write_preset is not None:
         _check_out(write_preset, (".toml",), "write_preset")
-    obs = read_observed_edges(observed)
+    if plot is not None:
+        _check_out(plot, (".png", ".pdf", ".svg"), "plot")
+    obs = read_calibration_table(observed)
     res = calibrate(params, obs, parameter=parameter)
     if write_preset is not None:
         res.write_preset(write_preset)
+    if plot is not None:
+        from ..experiment.figures import plot_residuals, save_figure
+
+        save_figure(plot_residuals(res), plot)
     if json_out:
         typer.echo(res.to_json())
     else:

@@ -16,6 +16,8 @@ __all__ = [
     "plot_transition",
     "plot_image",
     "save_figure",
+    "plot_residuals",
+    "describe_params",
     "DPI",
 ]
 
@@ -214,3 +216,74 @@ def plot_transition(
     if title:
         ax.set_title(title)
     return {"ax": ax, "line": line, "band": band, "vline": vline}
+
+
+def describe_params(p) -> str:
+    """Short name of a parameter set by its values (m, H, V_b), for figure titles."""
+    return (
+        f"m = {p.mass * 1e3:.4g} g, H = {p.container_height * 1e3:.4g} mm, "
+        f"V_b = {p.V_b * 1e9:.4g} mm\u00b3"
+    )
+
+
+def plot_residuals(result, *, label: str = "", title: str | None = None):
+    """Observed against model edges of a calibration, and the residuals; returns the figure.
+
+    Parameters
+    ----------
+    result : wetgranular.calibration.CalibrationResult
+        A finished fit.
+    label : str
+        Name of the starting parameter set (for the title).
+    title : str, optional
+        Figure title (default names the fitted parameter, its value and the parameter set).
+    """
+    import math
+
+    from matplotlib.lines import Line2D
+
+    from .stability import STATE_COLORS
+
+    o = result.observed
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(7.5, 6), layout="constrained")
+    ax, axr = fig.subplots(2, 1, sharex=True, height_ratios=[3, 1.4])
+    colors = {2: STATE_COLORS["standing_waves"], 3: STATE_COLORS["spirals"]}
+    markers = {"lower": "o", "upper": "s"}
+    sig = o.sigma if o.has_sigma else np.zeros(len(o))
+    for i in range(len(o)):
+        c = colors.get(int(o.periodicity[i]), "0.3")
+        m = markers[str(o.edge[i])]
+        ax.errorbar(o.f[i], o.gamma[i], yerr=sig[i], fmt=m, color=c, mfc="none", ms=6, capsize=2)
+        if math.isfinite(result.model_gamma[i]):
+            ax.plot(o.f[i], result.model_gamma[i], "x", color=c, ms=7, mew=1.5)
+            axr.errorbar(o.f[i], result.residuals[i], yerr=sig[i], fmt=m, color=c, ms=5, capsize=2)
+        else:
+            axr.plot(o.f[i], 0, marker=m, color="k", mfc="none", ls="none")
+    axr.axhline(0, color="0.4", lw=0.8)
+    ax.set_ylabel(r"$\Gamma$ of the edge")
+    axr.set_ylabel(r"model $-$ observed")
+    axr.set_xlabel("f (Hz)")
+    handles = [
+        Line2D(
+            [], [], ls="none", marker="o", mfc="none", color="0.2", label="observed lower edge"
+        ),
+        Line2D(
+            [], [], ls="none", marker="s", mfc="none", color="0.2", label="observed upper edge"
+        ),
+        Line2D([], [], ls="none", marker="x", color="0.2", label="model edge (fitted)"),
+    ] + [
+        Line2D([], [], ls="none", marker="o", color=c, label=f"period {k}")
+        for k, c in colors.items()
+        if k in set(int(x) for x in o.periodicity)
+    ]
+    ax.legend(handles=handles, fontsize=8, loc="best", frameon=False)
+    name = f" of {label}" if label else f" ({describe_params(result.params)})"
+    ax.set_title(
+        title
+        or f"calibration{name}: {result.parameter} = {result.value:.4g} "
+        f"+- {result.uncertainty:.2g} {result.unit}, rms {result.rms:.3g}",
+        fontsize=9,
+    )
+    return fig

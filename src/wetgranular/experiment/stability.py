@@ -17,7 +17,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from .observations import STATES, Observations, Sweep
+from .observations import Observations, Sweep
 
 __all__ = ["Boundary", "StabilityDiagram", "stability_diagram", "plot_stability", "STATE_COLORS"]
 
@@ -314,8 +314,9 @@ def stability_diagram(obs: Observations) -> StabilityDiagram:
     True
     """
     table: dict[tuple, list] = {}
+    names = obs.states
     for sw in obs.sweeps:
-        for state in STATES:
+        for state in names:
             e = _sweep_edges(sw, state)
             if e is None:
                 continue
@@ -326,10 +327,10 @@ def stability_diagram(obs: Observations) -> StabilityDiagram:
     boundaries = [
         _combine(*k, v)
         for k, v in sorted(
-            table.items(), key=lambda kv: (kv[0][0], STATES.index(kv[0][1]), kv[0][2], kv[0][3])
+            table.items(), key=lambda kv: (kv[0][0], names.index(kv[0][1]), kv[0][2], kv[0][3])
         )
     ]
-    states = [s for s in STATES if any(b.state == s for b in boundaries)]
+    states = [s for s in names if any(b.state == s for b in boundaries)]
     return StabilityDiagram(boundaries, states, obs.frequencies)
 
 

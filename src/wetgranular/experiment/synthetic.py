@@ -25,6 +25,8 @@ __all__ = [
     "PLANTED_BOUNDARIES",
     "planted_range",
     "synthetic_observations",
+    "model_observations",
+    "model_pattern_regions",
     "SyntheticStack",
     "synthetic_stack",
     "synthetic_melting",
@@ -128,6 +130,168 @@ def synthetic_observations(
                     )
                 )
     return Observations(sweeps)
+
+
+def model_pattern_regions(
+    params, frequencies, *, gamma_min: float = 2.0, gamma_max: float = 40.0, step: float = 0.05
+) -> dict[str, dict[float, tuple[float, float]]]:
+    """The model's class II period-2 and period-3 regions at each frequency (main run).
+
+    Parameters
+    ----------
+    params : Params or str
+        Parameter set (or preset name).
+    frequencies : sequence of float
+        Drive frequencies (Hz).
+    gamma_min, gamma_max, step : float
+        Gamma scan of the attractor periodicity (dimensionless).
+
+    Returns
+    -------
+    dict
+        ``{"standing_waves": {f: (low, high)}, "spirals": {f: (low, high)}}``: the longest
+        run of class II (lid-touching) attractor period 2, resp. 3, cells on the scan, its
+        ends refined by bisection on the model as the calibration's model edges are
+        (:func:`wetgranular.calibration.model_edge`; an end at the scan limit stays the
+        grid value); a frequency without such a run is left out.
+    """
+    try:
+        from ..regions import model_edge
+    except ImportError:  # before model_edge moved to regions
+        from ..calibration import model_edge
+
+    import wetgranular as wg
+    from wetgranular.params import Params
+
+    from ..sweep.blocks import compute_points
+
+    p = params if isinstance(params, Params) else wg.preset(str(params))
+    grid = np.round(np.arange(gamma_min, gamma_max + step / 2, step), 10)
+    out: dict[str, dict[float, tuple[float, float]]] = {"standing_waves": {}, "spirals": {}}
+    for f in frequencies:
+        res = compute_points(p, np.full(grid.size, float(f)), grid)
+        per, lid = res["attractor_period"], res["lid_contact"].astype(bool)
+        for state, k in (("standing_waves", 2), ("spirals", 3)):
+            idx = np.flatnonzero((per == k) & lid)
+            if idx.size == 0:
+                continue
+            runs = np.split(idx, np.flatnonzero(np.diff(idx) > 1) + 1)
+            best = max(runs, key=len)
+            lo, hi = float(grid[best[0]]), float(grid[best[-1]])
+            ends = model_edge(
+                p,
+                [float(f), float(f)],
+                [k, k],
+                ["lower", "upper"],
+                [lo, hi],
+                edge_class=["II", "II"],
+                gamma_range=(gamma_min, gamma_max),
+                step=step,
+            )
+            lo = float(ends[0]) if np.isfinite(ends[0]) else lo
+            hi = float(ends[1]) if np.isfinite(ends[1]) else hi
+            out[state][float(f)] = (lo, hi)
+    return out
+
+
+def model_observations(
+    preset="A",
+    frequencies=(40.0, 50.0, 60.0, 70.0),
+    *,
+    params=None,
+    runs: int = 2,
+    gamma_min: float = 4.0,
+    gamma_max: float = 40.0,
+    step: float = 0.5,
+    offset: float = 0.0,
+    hysteresis: float = 0.5,
+    jitter: float = 0.1,
+    rng=0,
+) -> Observations:
+    """A states table whose patterns are the model's own class II regions.
+
+    Standing waves are recorded where the model's attractor has period 2 and touches the lid
+    (class II), spirals where it has period 3 (class II) (the main run of each at every
+    frequency, :func:`model_pattern_regions`), so that ``compare`` of this table with the
+    same parameter set shows like against like.  Below the detachment threshold
+    Gamma = n + 1 the layer is recorded ``solid``, elsewhere ``liquid`` (no gas: the model
+    has none).
+
+    Parameters
+    ----------
+    preset : str
+        Parameter set (A-D or a TOML file); also the ``preset`` column of the table.
+    frequencies : sequence of float
+        Drive frequencies (Hz).
+    params : Params, optional
+        Use these parameters instead of the preset's (e.g. a planted bridge volume).
+    runs : int
+        Down and up sweeps per frequency.
+    gamma_min, gamma_max, step : float
+        Swept Gamma range and step (dimensionless).
+    offset : float
+        Shift of every pattern onset and end (dimensionless): the patterns of a real layer
+        need more energy than the model's orbit, an energy threshold.
+    hysteresis : float
+        Up-minus-down shift of every edge.
+    jitter : float
+        Run-to-run scatter of the edges (standard deviation).
+    rng : int or numpy.random.Generator
+        Seed.
+
+    Returns
+    -------
+    Observations
+        The table; ``planted`` holds the model regions, the offset and hysteresis.
+    """
+    import wetgranular as wg
+
+    p = params if params is not None else wg.preset(str(preset))
+    r = _rng(rng)
+    regions = model_pattern_regions(p, frequencies, gamma_min=gamma_min, gamma_max=gamma_max)
+    if not any(regions.values()):
+        raise InputError(
+            f"preset={preset!r}: the model has no class II period-2 or period-3 region at "
+            f"f = {list(frequencies)} Hz, Gamma {gamma_min:g}..{gamma_max:g}; choose higher "
+            "frequencies"
+        )
+    detach = p.n + 1.0
+    grid = np.round(np.arange(gamma_min, gamma_max + step / 2, step), 10)
+    sweeps, run = [], 0
+    for f in frequencies:
+        for direction in ("down", "up"):
+            for _ in range(runs):
+                run += 1
+                shift = offset + (-0.5 if direction == "down" else 0.5) * hysteresis
+                shift += float(r.normal(0, jitter)) if jitter > 0 else 0.0
+                g = grid[::-1] if direction == "down" else grid
+                states = []
+                for x in g:
+                    st = {"solid"} if x <= detach else {"liquid"}
+                    for state, per_f in regions.items():
+                        lo_hi = per_f.get(float(f))
+                        if lo_hi and lo_hi[0] + shift <= x <= lo_hi[1] + shift:
+                            st = (st - {"liquid"}) | {state}
+                    states.append(frozenset(st))
+                sweeps.append(
+                    Sweep(
+                        run=str(run),
+                        direction=direction,
+                        f=float(f),
+                        gamma=g.copy(),
+                        states=tuple(states),
+                        preset=str(preset),
+                    )
+                )
+    planted = {
+        "preset": str(preset),
+        "regions": {s: {str(k): v for k, v in d.items()} for s, d in regions.items()},
+        "offset": offset,
+        "hysteresis": hysteresis,
+        "jitter": jitter,
+        "bridge_volume_m3": float(p.V_b),
+    }
+    return Observations(sweeps, source=f"<model {preset}>", planted=planted)
 
 
 def bead_texture(shape: tuple[int, int], bead_px: float, rng=0) -> np.ndarray:
