@@ -34,7 +34,7 @@ import scipy.fft as sfft
 from wetgranular.patterns import PatternParams, Solver
 
 L, N, T = 64.0, 256, 10.0
-COEF = dict(mu=1.0, nu=1.5, alpha=2.0, beta=0.0, gamma=1.6)
+COEF = dict(mu=1.0, nu=1.5, alpha=2.0, beta=0.0, forcing=1.6)
 
 
 def initial(n: int, seed: int = 7) -> np.ndarray:
@@ -56,7 +56,7 @@ def params(n: int, dt: float, scheme: str = "etdrk4", precision: str = "double")
         k=2,
         **COEF,
         box=L,
-        n=n,
+        grid_size=n,
         radius=None,
         dt=dt,
         t_end=T,
@@ -109,7 +109,7 @@ def median_time(fn, repeats: int) -> tuple[float, object]:
 def pypde_runner():
     import pde
 
-    mu, nu, alpha, beta, gamma = (COEF[k] for k in ("mu", "nu", "alpha", "beta", "gamma"))
+    mu, nu, alpha, beta, gamma = (COEF[k] for k in ("mu", "nu", "alpha", "beta", "forcing"))
     c_lin, c_lap, c_nl = complex(mu, nu), complex(1, alpha), complex(1, beta)
 
     class FCGLE2(pde.PDEBase):

@@ -21,7 +21,7 @@ def instant():
 def test_bisection_upper_edges_match_analytic_edges(instant):
     p, ds, b = instant
     for T in (1, 2, 3, 4):
-        regs = b.select(periodicity=T, cls="I", sticking=True)
+        regs = b.select(periodicity=T, orbit_class="I", sticking=True)
         reg = max(regs, key=lambda r: r.n_cells)
         edge = float(class1_band_edge(T, p.n))
         for e in reg.edges:
@@ -32,7 +32,7 @@ def test_class1_bands_are_f_independent_in_instant_mode(instant):
     p, ds, b = instant
     per = ds.attractor_period.values
     assert (per == per[0]).all()
-    for reg in b.select(cls="I", sticking=True):
+    for reg in b.select(orbit_class="I", sticking=True):
         lows = {round(e.gamma_low, 6) for e in reg.edges}
         highs = {round(e.gamma_high, 6) for e in reg.edges}
         assert len(lows) == 1 and len(highs) == 1
@@ -44,7 +44,7 @@ def test_onset_and_lid_line_of_class_two():
     g = np.arange(0.0, 30.0 + 1e-9, 0.05)
     ds = wg.diagram(p, f, g, progress=False)
     b = wg.boundaries(ds, params=p)
-    reg2 = max(b.select(periodicity=2, cls="II", sticking=True), key=lambda r: r.n_cells)
+    reg2 = max(b.select(periodicity=2, orbit_class="II", sticking=True), key=lambda r: r.n_cells)
     # the analytic critical frequency of class II period 2 is f_c = 3 sqrt(g / (8 (H-h)))
     fc = 3 * math.sqrt(9.81 / (8 * p.L))
     assert abs(reg2.f_min - fc) < 0.1 * fc
@@ -57,7 +57,7 @@ def test_onset_and_lid_line_of_class_two():
     d = b.to_list()[0]
     assert set(d) == {
         "periodicity",
-        "class",
+        "orbit_class",
         "sticking",
         "n_cells",
         "f_min",
@@ -73,6 +73,6 @@ def test_min_width_moves_the_onset():
     ds = wg.diagram(p, f, g, progress=False)
     lo = wg.boundaries(ds, params=p, min_width=0.0, refine=False)
     hi = wg.boundaries(ds, params=p, min_width=2.0, refine=False)
-    r_lo = max(lo.select(periodicity=3, cls="II", sticking=True), key=lambda r: r.n_cells)
-    r_hi = max(hi.select(periodicity=3, cls="II", sticking=True), key=lambda r: r.n_cells)
+    r_lo = max(lo.select(periodicity=3, orbit_class="II", sticking=True), key=lambda r: r.n_cells)
+    r_hi = max(hi.select(periodicity=3, orbit_class="II", sticking=True), key=lambda r: r.n_cells)
     assert r_hi.f_min is not None and r_hi.f_min > r_lo.f_min

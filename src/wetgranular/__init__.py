@@ -38,6 +38,9 @@ __all__ = [
     "Trajectory",
     "diagram",
     "boundaries",
+    "calibration",
+    "experiment",
+    "patterns",
     "__version__",
 ]
 
@@ -51,6 +54,19 @@ _LAZY = {
 }
 
 
+#: Subpackages and modules imported on first attribute access (``wg.calibration`` etc.).
+_LAZY_MODULES = (
+    "calibration",
+    "experiment",
+    "patterns",
+    "theory",
+    "reference",
+    "regions",
+    "sweep",
+    "plotting",
+)
+
+
 def __getattr__(name: str) -> Any:
     if name in _LAZY:
         import importlib
@@ -59,8 +75,13 @@ def __getattr__(name: str) -> Any:
         value = getattr(importlib.import_module(f".{mod}", __name__), attr)
         globals()[name] = value
         return value
-    if name in ("experiment", "patterns", "theory", "reference", "sweep", "plotting"):
+    if name in _LAZY_MODULES:
         import importlib
 
         return importlib.import_module(f".{name}", __name__)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    """Module attributes including the lazily imported names (for tab completion)."""
+    return sorted(set(globals()) | set(_LAZY) | set(_LAZY_MODULES))

@@ -162,7 +162,7 @@ class PointResult:
             "stick_period": self.stick_period,
             "attractor_period": self.attractor_period,
             "lid_contact": bool(self.lid_contact),
-            "class": self.orbit_class,
+            "orbit_class": self.orbit_class,
             "lyapunov": self.lyapunov,
             "n": self.n,
             "gamma_tilde": self.gamma_tilde,

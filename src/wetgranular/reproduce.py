@@ -28,7 +28,7 @@ __all__ = ["reproduce"]
 
 
 def _class1_rows(b, k: int, freqs: tuple[float, ...]) -> list[tuple[float, float, float]]:
-    regs = b.select(periodicity=k, cls="I", sticking=True)
+    regs = b.select(periodicity=k, orbit_class="I", sticking=True)
     if not regs:
         return []
     reg = max(regs, key=lambda r: r.n_cells)
@@ -41,7 +41,9 @@ def _class1_rows(b, k: int, freqs: tuple[float, ...]) -> list[tuple[float, float
 
 
 def _onset(b, k: int) -> tuple[float | None, float | None]:
-    regs = [r for r in b.select(periodicity=k, cls="II", sticking=True) if r.f_min is not None]
+    regs = [
+        r for r in b.select(periodicity=k, orbit_class="II", sticking=True) if r.f_min is not None
+    ]
     if not regs:
         return None, None
     reg = max(regs, key=lambda r: r.n_cells)

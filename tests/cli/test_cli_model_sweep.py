@@ -94,9 +94,9 @@ def test_diagram_boundaries_collapse_reproduce(tmp_path, capsys):
     assert code == 0 and nc.exists() and png.exists()
     code, out, _ = run(["boundaries", str(nc), "--json", "--min-cells", "3"], capsys)
     regions = json.loads(out)
-    assert code == 0 and regions and {"periodicity", "class", "edges"} <= set(regions[0])
+    assert code == 0 and regions and {"periodicity", "orbit_class", "edges"} <= set(regions[0])
     code, out, _ = run(["boundaries", str(nc), "--csv"], capsys)
-    assert out.splitlines()[0].startswith("region,periodicity,class")
+    assert out.splitlines()[0].startswith("region,periodicity,orbit_class")
     code, out, _ = run(
         [
             "collapse",

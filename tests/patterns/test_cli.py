@@ -7,7 +7,7 @@ import pytest
 from wetgranular.cli import main
 
 SMALL = [
-    "--n",
+    "--grid-size",
     "48",
     "--box",
     "30",
@@ -76,7 +76,7 @@ def test_pattern_k2_text_mp4_zarr(tmp_path, capsys):
     [
         (["--k", "5"], "k"),
         (["--k", "0"], "k"),
-        (["--k", "2", "--n", "-64"], "n"),
+        (["--k", "2", "--grid-size", "-64"], "grid_size"),
         (["--k", "2", "--box", "-5"], "box"),
         (["--k", "2", "--radius", "-1"], "radius"),
         (["--k", "2", "--radius", "70"], "radius"),

@@ -19,7 +19,9 @@ def front_speed_3to1(n, box=120.0, t=(10.0, 30.0)):
     A domain of state 1 in state 0; its width W = int v dx (v = 0 in state 0, 1 in state 1,
     a spectrally accurate measure) grows at twice the front speed.
     """
-    p = PatternParams.default(3, radius="none", box=box, n=n, t_end=t[1], noise=0.0, dt=0.1)
+    p = PatternParams.default(
+        3, radius="none", box=box, grid_size=n, t_end=t[1], noise=0.0, dt=0.1
+    )
     ea, eb = uniform_states(p)[:2]
     x = (np.arange(n) + 0.5) * p.dx - box / 2
     s = Solver(p, ea + (eb - ea) * 0.5 * (np.tanh(x + 25) - np.tanh(x - 25)), dims=1)
@@ -43,7 +45,7 @@ def test_3to1_front_moves_with_a_speed_converging_under_refinement():
 
 
 def spiral_run(n):
-    p = PatternParams.default(3, radius=16.0, box=40.0, n=n, t_end=120.0)
+    p = PatternParams.default(3, radius=16.0, box=40.0, grid_size=n, t_end=120.0)
     s = Solver(p)  # seeded: one phase singularity at the centre (init="vortex") + noise
     an = PatternAnalyzer(p)
     s.run(p.t_end, every=int(round(0.5 / p.dt)), callback=lambda sv: an.update(sv.t, sv.field))
@@ -52,7 +54,7 @@ def spiral_run(n):
 
 def arms_around(p, a, x0, y0, r=8.0):
     theta = 2 * np.pi * np.arange(256) / 256
-    x = (np.arange(p.n) + 0.5) * p.dx - p.box / 2
+    x = (np.arange(p.grid_size) + 0.5) * p.dx - p.box / 2
     fx = (x0 + r * np.cos(theta) - x[0]) / p.dx
     fy = (y0 + r * np.sin(theta) - x[0]) / p.dx
     lab = label_domains(_bilinear(a, fx, fy), 3)

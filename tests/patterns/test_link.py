@@ -41,7 +41,7 @@ def test_cli_model_link(tmp_path, capsys):
                 str(tmp_path / "o"),
                 "--json",
                 "--quiet",
-                "--n",
+                "--grid-size",
                 "48",
                 "--box",
                 "30",

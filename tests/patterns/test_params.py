@@ -27,8 +27,8 @@ def test_amplitude_bound_real_2to1():
     "kwargs, name",
     [
         (dict(box=-10.0), "box"),
-        (dict(n=-64), "n"),
-        (dict(n=63), "n"),
+        (dict(grid_size=-64), "grid_size"),
+        (dict(grid_size=63), "grid_size"),
         (dict(radius=-3.0), "radius"),
         (dict(t_end=-1.0), "t_end"),
         (dict(dt=0.0), "dt"),
@@ -70,5 +70,5 @@ def test_unstable_time_step_refused():
 
 
 def test_strong_4to1_forcing_refused():
-    with pytest.raises(InputError, match=r"^gamma=.*k = 4"):
-        PatternParams.default(4, gamma=1.2)
+    with pytest.raises(InputError, match=r"^forcing=.*k = 4"):
+        PatternParams.default(4, forcing=1.2)

@@ -15,7 +15,7 @@ from wetgranular.patterns.io import read_fields, write_fields, write_movie
 
 
 def small(k, **kw):
-    base = dict(n=64, box=40.0, radius=16.0, t_end=30.0)
+    base = dict(grid_size=64, box=40.0, radius=16.0, t_end=30.0)
     base.update(kw)
     return PatternParams.default(k, **base)
 

@@ -14,10 +14,10 @@ def real_2to1(**kw):
         nu=0.0,
         alpha=0.0,
         beta=0.0,
-        gamma=0.5,
+        forcing=0.5,
         radius=None,
         box=80.0,
-        n=256,
+        grid_size=256,
         dt=0.25,
         t_end=50.0,
         noise=0.0,
@@ -40,12 +40,12 @@ def zero_crossing(x, u, near):
 
 @pytest.mark.parametrize("k", [1, 2, 3, 4])
 def test_kernel_matches_numpy_twin(k):
-    p = PatternParams.default(k, n=16, box=20.0, radius=6.0, beta=0.7, nu=0.3)
+    p = PatternParams.default(k, grid_size=16, box=20.0, radius=6.0, beta=0.7, nu=0.3)
     s = Solver(p)
     rng = np.random.default_rng(1)
     a = rng.standard_normal((16, 16)) + 1j * rng.standard_normal((16, 16))
     out = np.empty(a.size, complex)
-    K.nonlinear(a.ravel(), out, s._w, s._cw, p.beta, p.gamma, k)
+    K.nonlinear(a.ravel(), out, s._w, s._cw, p.beta, p.forcing, k)
     np.testing.assert_allclose(
         out.reshape(a.shape), nonlinear_numpy(a, p, s.chi), rtol=1e-12, atol=1e-12
     )
@@ -54,8 +54,8 @@ def test_kernel_matches_numpy_twin(k):
 def test_exact_ising_front_of_real_2to1_is_stationary():
     """sqrt(mu+gamma) tanh(x sqrt((mu+gamma)/2)) solves the real 2:1 equation and stays put."""
     p = real_2to1()
-    x = (np.arange(p.n) + 0.5) * p.dx - p.box / 2
-    a0 = ising_pair(x, p.mu, p.gamma)
+    x = (np.arange(p.grid_size) + 0.5) * p.dx - p.box / 2
+    a0 = ising_pair(x, p.mu, p.forcing)
     s = Solver(p, a0.astype(complex), dims=1)
     s.run(50.0)
     a = s.field
@@ -66,23 +66,31 @@ def test_exact_ising_front_of_real_2to1_is_stationary():
 
 def test_ising_front_reproduced_from_a_wrong_profile():
     p = real_2to1(t_end=60.0)
-    x = (np.arange(p.n) + 0.5) * p.dx - p.box / 2
-    s = Solver(p, ising_pair(x, p.mu, p.gamma, width=2.5).astype(complex), dims=1)
+    x = (np.arange(p.grid_size) + 0.5) * p.dx - p.box / 2
+    s = Solver(p, ising_pair(x, p.mu, p.forcing, width=2.5).astype(complex), dims=1)
     s.run(60.0)
-    exact = ising_pair(x, p.mu, p.gamma)
+    exact = ising_pair(x, p.mu, p.forcing)
     assert np.max(np.abs(s.field.real - exact)) < 1e-6
 
 
 @pytest.mark.parametrize("k", [1, 2, 3, 4])
 def test_locked_states_at_phases_2pi_j_over_k(k):
-    p = PatternParams.default(k, nu=0.0, beta=0.0, alpha=0.7, gamma=0.5)
+    p = PatternParams.default(k, nu=0.0, beta=0.0, alpha=0.7, forcing=0.5)
     states = uniform_states(p)
     assert len(states) == k
     phases = np.mod(np.angle(states), 2 * np.pi)
     np.testing.assert_allclose(phases, 2 * np.pi * np.arange(k) / k, atol=1e-6)
     # the 2-D solver keeps each locked state, slightly perturbed, at its phase
     q = PatternParams.default(
-        k, nu=0.0, beta=0.0, alpha=0.7, gamma=0.5, n=16, box=16.0, radius="none", t_end=20.0
+        k,
+        nu=0.0,
+        beta=0.0,
+        alpha=0.7,
+        forcing=0.5,
+        grid_size=16,
+        box=16.0,
+        radius="none",
+        t_end=20.0,
     )
     rng = np.random.default_rng(0)
     for st in states:
@@ -111,10 +119,10 @@ def test_time_step_convergence_order(scheme, order):
         nu=0.5,
         alpha=0.5,
         beta=-0.3,
-        gamma=0.8,
+        forcing=0.8,
         radius=None,
         box=20.0,
-        n=32,
+        grid_size=32,
         t_end=4.0,
         scheme=scheme,
     )
@@ -135,7 +143,7 @@ def test_time_step_convergence_order(scheme, order):
 
 
 def test_single_precision_agrees_with_double():
-    p = PatternParams.default(3, n=32, box=20.0, radius=6.0, t_end=5.0)
+    p = PatternParams.default(3, grid_size=32, box=20.0, radius=6.0, t_end=5.0)
     a = Solver(p)
     a.run(5.0)
     b = Solver(p.replace(precision="single"))
@@ -145,7 +153,7 @@ def test_single_precision_agrees_with_double():
 
 
 def test_wall_keeps_the_amplitude_zero_outside():
-    p = PatternParams.default(2, n=64, box=40.0, radius=15.0, t_end=30.0)
+    p = PatternParams.default(2, grid_size=64, box=40.0, radius=15.0, t_end=30.0)
     s = Solver(p)
     s.run(30.0)
     a = np.abs(s.field)
@@ -158,7 +166,7 @@ def test_wall_keeps_the_amplitude_zero_outside():
 
 
 def test_bad_initial_field():
-    p = PatternParams.default(2, n=16, box=16.0, radius="none", t_end=1.0)
+    p = PatternParams.default(2, grid_size=16, box=16.0, radius="none", t_end=1.0)
     with pytest.raises(InputError, match=r"^a0 shape="):
         Solver(p, np.zeros((8, 8)))
     with pytest.raises(InputError, match=r"^a0 "):

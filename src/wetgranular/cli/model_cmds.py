@@ -86,7 +86,7 @@ def point_cmd(
         "state",
         "stick_period",
         "attractor_period",
-        "class",
+        "orbit_class",
         "lid_contact",
         "lyapunov",
         "n",

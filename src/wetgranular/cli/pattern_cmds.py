@@ -59,7 +59,9 @@ def pattern_cmd(
     forcing: str | None = typer.Option(
         None, "--forcing", help="Forcing strength gamma of the k:1 term (the CGLE's gamma)."
     ),
-    n: str | None = typer.Option(None, "--n", help="Grid points per side (even) [256]."),
+    grid_size: str | None = typer.Option(
+        None, "--grid-size", "--n", help="Grid points per side (even) [256]."
+    ),
     box: str | None = typer.Option(None, "--box", help="Box side L [ell] [108]."),
     radius: str | None = typer.Option(
         None, "--radius", help="Container radius [ell] [48]; 'none' for a periodic box."
@@ -74,7 +76,7 @@ def pattern_cmd(
     init: str | None = typer.Option(
         None,
         "--init",
-        help="random, vortex [k=3: vortex, else random] or a .npy file with A (n x n complex).",
+        help="random, vortex [k=3: vortex, else random] or a .npy file with A (square, complex).",
     ),
     noise: str | None = typer.Option(None, "--noise", help="Initial noise amplitude [0.1]."),
     cycle_time: str | None = typer.Option(
@@ -145,8 +147,8 @@ def pattern_cmd(
         nu=_num("nu", nu),
         alpha=_num("alpha", alpha),
         beta=_num("beta", beta),
-        gamma=_num("forcing", forcing),
-        n=_int("n", n),
+        forcing=_num("forcing", forcing),
+        grid_size=_int("grid_size", grid_size),
         box=_num("box", box),
         radius=rad,
         wall_damping=_num("wall_damping", wall_damping),
@@ -172,8 +174,8 @@ def pattern_cmd(
         overrides["init"] = None
         if a0.ndim != 2 or a0.shape[0] != a0.shape[1]:
             raise InputError(f"init={init!r} is not allowed: need a square 2-D array")
-        if overrides["n"] is None:
-            overrides["n"] = a0.shape[0]
+        if overrides["grid_size"] is None:
+            overrides["grid_size"] = a0.shape[0]
     p = PatternParams.default(kk, **overrides)
     n_saves = _int("saves", saves)
     n_strobe = _int("strobe_cycles", strobe_cycles)

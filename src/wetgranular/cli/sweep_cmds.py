@@ -139,7 +139,7 @@ def boundaries_cmd(
         buf = io.StringIO()
         w = csv.writer(buf)
         w.writerow(
-            ["region", "periodicity", "class", "sticking", "f_Hz", "gamma_low", "gamma_high"]
+            ["region", "periodicity", "orbit_class", "sticking", "f_Hz", "gamma_low", "gamma_high"]
         )
         for i, r in enumerate(b.regions):
             for e in r.edges:
@@ -147,7 +147,7 @@ def boundaries_cmd(
                     [
                         i,
                         r.periodicity,
-                        r.cls,
+                        r.orbit_class,
                         int(r.sticking),
                         f"{e.f:.10g}",
                         f"{e.gamma_low:.10g}",
@@ -161,7 +161,8 @@ def boundaries_cmd(
         fm = "-" if r.f_min is None else f"{r.f_min:.4g}"
         gc = "-" if r.gamma_tilde_c is None else f"{r.gamma_tilde_c:.4g}"
         typer.echo(
-            f"{r.periodicity:<11d} {r.cls:<5} {str(r.sticking):<9} {r.n_cells:<7d} {fm:<10} {gc}"
+            f"{r.periodicity:<11d} {r.orbit_class:<5} {str(r.sticking):<9} {r.n_cells:<7d} "
+            f"{fm:<10} {gc}"
         )
 
 

@@ -205,7 +205,7 @@ def model_class2_boundaries(
     b = wg.boundaries(ds, params=p, refine=refine)
     out = []
     for r in b.regions:
-        if r.cls != "II" or r.periodicity not in periods or not r.edges:
+        if r.orbit_class != "II" or r.periodicity not in periods or not r.edges:
             continue
         fe = np.array([e.f for e in r.edges])
         out.append(

@@ -14,7 +14,7 @@ stroboscopic frames and synthetic camera images (:mod:`.render`) and writes them
 Examples
 --------
 >>> from wetgranular.patterns import PatternParams, Solver
->>> p = PatternParams.default(2, n=32, box=16.0, radius="none", t_end=1.0)
+>>> p = PatternParams.default(2, grid_size=32, box=16.0, radius="none", t_end=1.0)
 >>> s = Solver(p)
 >>> s.run(1.0)
 >>> s.field.shape

@@ -35,13 +35,13 @@ log = logging.getLogger(__name__)
 def uniform_states(p: PatternParams, *, t_end: float = 200.0) -> np.ndarray:
     """Stable spatially uniform (phase-locked) states of the k:1 medium.
 
-    Integrates the ODE ``dA/dt = (mu + i nu) A - (1 + i beta)|A|^2 A + gamma conj(A)^(k-1)``
+    Integrates the ODE ``dA/dt = (mu + i nu) A - (1 + i beta)|A|^2 A + forcing conj(A)^(k-1)``
     from 4k starting points on a circle of radius 0.1 and keeps the distinct end points.
 
     Parameters
     ----------
     p : PatternParams
-        Coefficients (k, mu, nu, beta, gamma).
+        Coefficients (k, mu, nu, beta, forcing).
     t_end : float
         Integration time (tau).
 
@@ -57,7 +57,7 @@ def uniform_states(p: PatternParams, *, t_end: float = 200.0) -> np.ndarray:
         da = (
             complex(p.mu, p.nu) * a
             - complex(1, p.beta) * abs(a) ** 2 * a
-            + p.gamma * np.conj(a) ** (p.k - 1)
+            + p.forcing * np.conj(a) ** (p.k - 1)
         )
         return np.array([da.real, da.imag])
 
@@ -448,8 +448,8 @@ class PatternAnalyzer:
 
     def __init__(self, p: PatternParams, *, wall_margin: float = 3.0):
         self.p = p
-        self.mask = None if p.radius is None else inside(p.box, p.n, p.radius, wall_margin)
-        self.tracker = TipTracker(p.box, p.n)
+        self.mask = None if p.radius is None else inside(p.box, p.grid_size, p.radius, wall_margin)
+        self.tracker = TipTracker(p.box, p.grid_size)
         self.times: list[float] = []
         self.n_tips: list[int] = []
         self.front_speed: list[tuple[float, float]] = []

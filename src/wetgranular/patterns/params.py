@@ -2,7 +2,7 @@
 
 The equation (model.md section 7), in dimensionless amplitude-equation units::
 
-    dA/dt = (mu + i nu) A + (1 + i alpha) lap A - (1 + i beta) |A|^2 A + gamma conj(A)^(k-1)
+    dA/dt = (mu + i nu) A + (1 + i alpha) lap A - (1 + i beta) |A|^2 A + forcing conj(A)^(k-1)
 
 Lengths are in units of the diffusion length ``ell`` and times in units of the slow time
 ``tau``; :attr:`PatternParams.length_unit` and :attr:`PatternParams.cycle_time` tie them to the
@@ -12,7 +12,7 @@ Examples
 --------
 >>> from wetgranular.patterns import PatternParams
 >>> p = PatternParams.default(3)
->>> p.k, p.n
+>>> p.k, p.grid_size
 (3, 256)
 >>> round(p.length_unit * 1e3, 3)  # metres per length unit, times 1000
 1.667
@@ -45,25 +45,25 @@ STABILITY_LIMIT = {"etdrk4": 2.5, "etd2": 1.0}
 #: container of the original size (R = 8 cm = 48 length units) shows, for k = 2, a standing
 #: labyrinth of Ising kinks and, for k = 3, a rotating three-armed spiral (docs/patterns.md).
 DEFAULTS: dict[int, dict[str, Any]] = {
-    1: dict(mu=1.0, nu=0.5, alpha=0.0, beta=0.0, gamma=0.6, init="random", t_end=100.0, dt=0.2),
-    2: dict(mu=1.0, nu=1.5, alpha=2.0, beta=0.0, gamma=1.6, init="random", t_end=250.0, dt=0.2),
-    3: dict(mu=1.0, nu=0.5, alpha=0.5, beta=0.0, gamma=0.8, init="vortex", t_end=250.0, dt=0.2),
-    4: dict(mu=1.0, nu=0.0, alpha=0.0, beta=0.0, gamma=0.5, init="random", t_end=150.0, dt=0.2),
+    1: dict(mu=1.0, nu=0.5, alpha=0.0, beta=0.0, forcing=0.6, init="random", t_end=100.0, dt=0.2),
+    2: dict(mu=1.0, nu=1.5, alpha=2.0, beta=0.0, forcing=1.6, init="random", t_end=250.0, dt=0.2),
+    3: dict(mu=1.0, nu=0.5, alpha=0.5, beta=0.0, forcing=0.8, init="vortex", t_end=250.0, dt=0.2),
+    4: dict(mu=1.0, nu=0.0, alpha=0.0, beta=0.0, forcing=0.5, init="random", t_end=150.0, dt=0.2),
 }
 
 
-def amplitude_bound(mu: float, gamma: float, k: int) -> float:
+def amplitude_bound(mu: float, forcing: float, k: int) -> float:
     """Upper bound of the saturated amplitude |A| of a uniform state.
 
-    The largest positive root of ``mu R - R^3 + |gamma| R^(k-1) = 0`` (for k = 1 the forcing
-    term is the constant ``|gamma|``), i.e. where the growth of ``|A|`` stops for the most
+    The largest positive root of ``mu R - R^3 + |forcing| R^(k-1) = 0`` (for k = 1 the forcing
+    term is the constant ``|forcing|``), i.e. where the growth of ``|A|`` stops for the most
     favourable phase.
 
     Parameters
     ----------
     mu : float
         Linear growth rate (1/tau).
-    gamma : float
+    forcing : float
         Forcing strength (dimensionless).
     k : int
         Resonance order.
@@ -73,7 +73,7 @@ def amplitude_bound(mu: float, gamma: float, k: int) -> float:
     float
         Bound on |A| (dimensionless); at least 1e-12.
     """
-    g = abs(gamma)
+    g = abs(forcing)
     # coefficients of -R^3 + ... in descending powers
     coeffs = np.zeros(4)
     coeffs[0] = -1.0
@@ -100,11 +100,12 @@ class PatternParams:
         Linear dispersion coefficient (dimensionless).
     beta : float
         Nonlinear frequency shift (dimensionless).
-    gamma : float
-        Forcing strength (dimensionless); real gamma > 0 locks A to phases 2 pi j / k.
+    forcing : float
+        Forcing strength gamma of the k:1 term (dimensionless); real forcing > 0 locks A
+        to phases 2 pi j / k.
     box : float
         Side length L of the square, periodic computational box (ell).
-    n : int
+    grid_size : int
         Grid points per side (even, >= 8).
     radius : float or None
         Radius of the circular container (ell) centred in the box; ``None`` is the bare
@@ -143,9 +144,9 @@ class PatternParams:
     nu: float = 0.0
     alpha: float = 0.0
     beta: float = 0.0
-    gamma: float = 0.5
+    forcing: float = 0.5
     box: float = 108.0
-    n: int = 256
+    grid_size: int = 256
     radius: float | None = 48.0
     wall_width: float = 1.0
     wall_damping: float = 3.0
@@ -202,12 +203,12 @@ class PatternParams:
             object.__setattr__(self, name, value.lower())
 
         integer("k", 1, 4)
-        for name in ("mu", "nu", "alpha", "beta", "gamma"):
+        for name in ("mu", "nu", "alpha", "beta", "forcing"):
             num(name)
         num("box", positive=True)
-        n = integer("n", 8)
+        n = integer("grid_size", 8)
         if n % 2:
-            raise bad_value("n", n, "an even integer >= 8")
+            raise bad_value("grid_size", n, "an even integer >= 8")
         if self.radius is not None:
             r = num("radius", positive=True)
         num("wall_width", positive=True)
@@ -231,11 +232,11 @@ class PatternParams:
                 f"{r + 3 * self.wall_width:g}) must fit inside the box (half side "
                 f"{self.box / 2:g})"
             )
-        if self.k == 4 and abs(self.gamma) >= abs(complex(1.0, self.beta)):
+        if self.k == 4 and abs(self.forcing) >= abs(complex(1.0, self.beta)):
             raise bad_value(
-                "gamma",
-                self.gamma,
-                f"|gamma| < |1 + i beta| = {abs(complex(1.0, self.beta)):.3g} for k = 4 "
+                "forcing",
+                self.forcing,
+                f"|forcing| < |1 + i beta| = {abs(complex(1.0, self.beta)):.3g} for k = 4 "
                 "(stronger 4:1 forcing makes the amplitude blow up)",
             )
         if self.dt > self.t_end:
@@ -291,7 +292,7 @@ class PatternParams:
     @property
     def dx(self) -> float:
         """Grid spacing (ell)."""
-        return self.box / self.n
+        return self.box / self.grid_size
 
     @property
     def n_steps(self) -> int:
@@ -301,20 +302,20 @@ class PatternParams:
     @property
     def amplitude(self) -> float:
         """Bound on the saturated amplitude |A| (dimensionless)."""
-        return amplitude_bound(self.mu, self.gamma, self.k)
+        return amplitude_bound(self.mu, self.forcing, self.k)
 
     @property
     def explicit_rate(self) -> float:
         """Largest rate of the explicitly treated terms (1/tau).
 
         The larger of the wall damping ``mu + c`` (outside the container) and the Jacobian
-        bound ``3 |1 + i beta| R^2 + (k-1) |gamma| R^(k-2)`` of the nonlinear terms at the
+        bound ``3 |1 + i beta| R^2 + (k-1) |forcing| R^(k-2)`` of the nonlinear terms at the
         amplitude bound ``R``.
         """
         r = max(self.amplitude, 1.0)
         nonlin = 3 * abs(complex(1.0, self.beta)) * r**2
         if self.k >= 2:
-            nonlin += (self.k - 1) * abs(self.gamma) * r ** (self.k - 2)
+            nonlin += (self.k - 1) * abs(self.forcing) * r ** (self.k - 2)
         wall = abs(complex(self.mu + self.wall_damping, self.nu)) if self.radius else 0.0
         return max(nonlin, wall)
 

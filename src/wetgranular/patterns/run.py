@@ -65,7 +65,7 @@ class PatternResult:
     @property
     def coords(self) -> tuple[np.ndarray, np.ndarray]:
         """Cell-centre coordinates x, y (ell)."""
-        return coordinates(self.params.box, self.params.n)
+        return coordinates(self.params.box, self.params.grid_size)
 
 
 def simulate(
@@ -244,7 +244,7 @@ def strobe_figure(result: PatternResult, path: str | os.PathLike) -> Path:
     scale = p.length_unit * 100  # cm per ell
     ext_cm = tuple(e * scale for e in ext)
     heights = result.strobe
-    mask = inside(p.box, p.n, p.radius)
+    mask = inside(p.box, p.grid_size, p.radius)
     ncols = k + 1
     fig, axes = plt.subplots(1, ncols, figsize=(3.2 * ncols, 3.6), constrained_layout=True)
     vmax = float(np.max(np.abs(heights[:k][:, mask]))) or 1.0
@@ -334,7 +334,7 @@ def write_outputs(
     paths: dict[str, str] = {}
     paths["png"] = str(strobe_figure(result, out / "strobe.png"))
     h = result.strobe
-    mask = inside(p.box, p.n, p.radius)
+    mask = inside(p.box, p.grid_size, p.radius)
     hmax = float(np.max(np.abs(h[:, mask]))) or 1.0
     hs = np.where(mask, 0.5 + 0.5 * h / hmax, 0.0)
     desc = f"wetgranular pattern k={p.k} cycles {result.strobe_cycles[0]}.."

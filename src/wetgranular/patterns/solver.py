@@ -56,7 +56,7 @@ def wavenumbers(box: float, n: int, dims: int = 2) -> np.ndarray:
 
 def linear_symbol(p: PatternParams, dims: int = 2) -> np.ndarray:
     """Fourier symbol ``(mu + i nu) - (1 + i alpha)|q|^2`` of the linear part (1/tau)."""
-    return complex(p.mu, p.nu) - complex(1.0, p.alpha) * wavenumbers(p.box, p.n, dims)
+    return complex(p.mu, p.nu) - complex(1.0, p.alpha) * wavenumbers(p.box, p.grid_size, dims)
 
 
 def _phi_direct(z: np.ndarray, which: str) -> list[np.ndarray]:
@@ -130,7 +130,7 @@ def nonlinear_numpy(a: np.ndarray, p: PatternParams, chi: np.ndarray | float = 0
         ``(1 - chi)(-(1 + i beta)|A|^2 A + gamma conj(A)^(k-1)) - chi (mu + i nu + c) A``
         (1/tau).
     """
-    forcing = p.gamma * np.conj(a) ** (p.k - 1)
+    forcing = p.forcing * np.conj(a) ** (p.k - 1)
     reaction = -(1 + 1j * p.beta) * np.abs(a) ** 2 * a + forcing
     return (1 - chi) * reaction - chi * (p.mu + 1j * p.nu + p.wall_damping) * a
 
@@ -143,13 +143,13 @@ def initial_condition(p: PatternParams, dims: int = 2) -> np.ndarray:
     of winding +1 at the box centre, plus the same noise.
     """
     rng = np.random.default_rng(p.seed)
-    shape = (p.n,) * dims
+    shape = (p.grid_size,) * dims
     noise = p.noise / np.sqrt(2) * (rng.standard_normal(shape) + 1j * rng.standard_normal(shape))
     if p.init == "random":
         return noise
     if dims != 2:
         raise InputError(f"init={p.init!r} is not allowed: a vortex needs a 2-D grid")
-    x, y = coordinates(p.box, p.n)
+    x, y = coordinates(p.box, p.grid_size)
     xx, yy = np.meshgrid(x, y)
     amp = p.amplitude * np.tanh(np.hypot(xx, yy) / 2.0)
     return amp * np.exp(1j * np.arctan2(yy, xx)) + noise
@@ -182,13 +182,13 @@ class Solver:
             raise InputError(f"dims={dims!r} is not allowed: 1 or 2")
         self.params = p
         self.dims = dims
-        self.shape = (p.n,) * dims
+        self.shape = (p.grid_size,) * dims
         self.ctype = np.complex128 if p.precision == "double" else np.complex64
         rtype = np.float64 if p.precision == "double" else np.float32
         w = p.workers
         if w is None:
             # measured: threading only pays from 512^2 on
-            w = (os.cpu_count() or 1) if p.n >= 512 else 1
+            w = (os.cpu_count() or 1) if p.grid_size >= 512 else 1
         self.workers = w
         if a0 is None:
             a0 = initial_condition(p, dims)
@@ -198,7 +198,7 @@ class Solver:
         if not np.all(np.isfinite(a0)):
             raise InputError("a0 is not allowed: it contains NaN or inf")
         if p.radius is not None and dims == 2:
-            chi = wall_mask(p.box, p.n, p.radius, p.wall_width)
+            chi = wall_mask(p.box, p.grid_size, p.radius, p.wall_width)
         else:
             chi = np.zeros(self.shape)
         self.chi = chi
@@ -228,7 +228,7 @@ class Solver:
         self.t = 0.0
         self.steps = 0
         self._beta = float(p.beta)
-        self._gamma = float(p.gamma)
+        self._gamma = float(p.forcing)
 
     # ----------------------------------------------------------------- FFT helpers
     def _fft(self, x: np.ndarray, overwrite: bool = False) -> np.ndarray:

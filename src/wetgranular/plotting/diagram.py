@@ -176,7 +176,7 @@ def plot_boundaries(
     results: dict[str, Any],
     *,
     periods: tuple[int, ...] = (2, 3),
-    cls: str = "II",
+    orbit_class: str = "II",
     ax: Any = None,
     against: str = "f",
 ) -> dict[str, Any]:
@@ -188,7 +188,7 @@ def plot_boundaries(
         Label -> :class:`~wetgranular.regions.Boundaries` (one per parameter set).
     periods : tuple of int
         Periodicities to draw.
-    cls : {'I', 'II'}
+    orbit_class : {'I', 'II'}
         Class of the regions drawn.
     ax : matplotlib.axes.Axes, optional
     against : {'f', 'gamma_tilde'}
@@ -213,7 +213,7 @@ def plot_boundaries(
             return fv if against == "f" else float(p.gamma_tilde(fv))
 
         for k in periods:
-            regs = b.select(periodicity=k, cls=cls)
+            regs = b.select(periodicity=k, orbit_class=orbit_class)
             if not regs:
                 continue
             reg = max(regs, key=lambda r: r.n_cells)
@@ -228,20 +228,22 @@ def plot_boundaries(
     else:
         ax.set_xlabel(r"$\tilde\Gamma = f^2 (H-h)/g$")
     ax.set_ylabel(r"$\Gamma$")
-    ax.legend(frameon=False, ncol=2, title=f"set: class {cls} period")
+    ax.legend(frameon=False, ncol=2, title=f"set: class {orbit_class} period")
     return art
 
 
 def plot_collapse(
-    results: dict[str, Any], *, periods: tuple[int, ...] = (2, 3), cls: str = "II"
+    results: dict[str, Any], *, periods: tuple[int, ...] = (2, 3), orbit_class: str = "II"
 ) -> dict[str, Any]:
     """Two panels: class II boundaries against f and against Gamma~ (the collapse)."""
     use_style()
     fig, (a1, a2) = plt.subplots(
         1, 2, figsize=(COLUMN_WIDTH * 2, COLUMN_WIDTH * 0.85), sharey=True
     )
-    plot_boundaries(results, periods=periods, cls=cls, ax=a1, against="f")
-    plot_boundaries(results, periods=periods, cls=cls, ax=a2, against="gamma_tilde")
+    plot_boundaries(results, periods=periods, orbit_class=orbit_class, ax=a1, against="f")
+    plot_boundaries(
+        results, periods=periods, orbit_class=orbit_class, ax=a2, against="gamma_tilde"
+    )
     a2.set_ylabel("")
     from ..theory import critical_gamma_tilde
 

@@ -139,7 +139,7 @@ def test_result_json_and_written_preset(fitted, tmp_path):
         "gamma",
         "periodicity",
         "edge",
-        "class",
+        "orbit_class",
         "model_gamma",
         "residual",
         "line",
@@ -239,7 +239,7 @@ def test_good_csv_with_optional_columns(tmp_path, caplog):
     obs = read_observed_edges(path)
     assert len(obs) == 2
     assert list(obs.edge) == ["lower", "upper"]
-    assert list(obs.cls) == ["I", ""]
+    assert list(obs.orbit_class) == ["I", ""]
     assert list(obs.periodicity) == [2, 2]
     assert list(obs.line) == [2, 4]
     assert obs.has_sigma and list(obs.sigma) == [0.1, 0.2]
