@@ -56,10 +56,6 @@ def test_columns_in_any_order_and_extra_columns():
     "text, fragment",
     [
         ("run,direction,f_Hz,states\n1,down,40,gas\n", "line 1: missing column(s) gamma"),
-        (
-            "run,direction,f_Hz,gamma,states\n1,down,40,5,gas;plasma\n",
-            "line 2: unknown state 'plasma'",
-        ),
         ("run,direction,f_Hz,gamma,states\n1,sideways,40,5,gas\n", "line 2: direction="),
         (
             "run,direction,f_Hz,gamma,states\n1,down,40,5,gas\n1,down,40,6,gas\n",
@@ -77,6 +73,12 @@ def test_columns_in_any_order_and_extra_columns():
         ("run,direction,f_Hz,gamma,states\n1,down,-4,5,gas\n", "line 2: f_Hz='-4'"),
         ("run,direction,f_Hz,gamma,states\n1,down,40,5,\n", "line 2: states=''"),
         ("run,direction,f_Hz,gamma,states\n1,down,40\n", "line 2: 3 fields"),
+        ("run;direction;f [kHz];gamma;states\n", "no observation rows"),
+        ("run,dir,freq [mm],gamma,states\n1,down,4,5,gas\n", "unit 'mm' is not allowed"),
+        (
+            "run|direction|f_Hz|gamma|states\n1|down|40|5|gas\n",
+            "read with the comma delimiter",
+        ),
         ("run,direction,f_Hz,gamma,states\n1,down,40,5,gas;gas\n", "repeated"),
         ("", "empty"),
         ("run,direction,f_Hz,gamma,states\n", "no observation rows"),

@@ -8,7 +8,7 @@ import pytest
 from wetgranular.patterns import PatternParams, simulate, write_outputs
 from wetgranular.patterns.run import _units
 
-SMALL = dict(n=48, box=30.0, radius=11.0, t_end=20.0)
+SMALL = dict(grid_size=48, box=30.0, radius=11.0, t_end=20.0)
 
 
 def test_units_hand_computation_issue_example():

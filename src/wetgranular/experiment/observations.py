@@ -453,6 +453,10 @@ def parse_observations(text: str, *, source: str = "<memory>") -> Observations:
                 + delim.join(header)
                 + f"; {_DELIM_NAMES[delim]}-delimited)"
             )
+        if len(row) > len(header) and col["states"] == len(header) - 1:
+            # a state list written with the delimiter itself ("gas; gas bubbles" in a
+            # semicolon-delimited file): the extra fields belong to the last column
+            row = row[: len(header) - 1] + [";".join(row[len(header) - 1 :])]
         run = row[col["run"]].strip()
         if not run:
             raise InputError(f"{where}: run='' is not allowed: a non-empty label")

@@ -19,19 +19,39 @@ import numpy as np
 
 from .observations import Observations, Sweep
 
-__all__ = ["Boundary", "StabilityDiagram", "stability_diagram", "plot_stability", "STATE_COLORS"]
+__all__ = [
+    "Boundary",
+    "StabilityDiagram",
+    "stability_diagram",
+    "plot_stability",
+    "analyse_stability",
+    "STATE_COLORS",
+    "state_color",
+]
 
 log = logging.getLogger(__name__)
 
-#: Colour of each state in the figures.
+#: Colour of each state in the figures: the Okabe-Ito palette (distinguishable with the
+#: common colour-vision deficiencies), grey for the solid layer.
 STATE_COLORS = {
     "solid": "#7f7f7f",
-    "liquid": "#1f77b4",
-    "standing_waves": "#2ca02c",
-    "spirals": "#d62728",
-    "gas_bubbles": "#9467bd",
-    "gas": "#ff7f0e",
+    "liquid": "#56B4E9",
+    "standing_waves": "#009E73",
+    "spirals": "#D55E00",
+    "gas_bubbles": "#CC79A7",
+    "gas": "#E69F00",
 }
+#: Colours of user states (outside the vocabulary), in order of appearance.
+USER_COLORS = ("#0072B2", "#F0E442", "#000000", "#882255", "#44AA99", "#999933")
+
+
+def state_color(state: str, states: list[str] | None = None) -> str:
+    """Colour of a state: its :data:`STATE_COLORS` entry, else the next user colour."""
+    if state in STATE_COLORS:
+        return STATE_COLORS[state]
+    users = [s for s in (states or [state]) if s not in STATE_COLORS]
+    i = users.index(state) if state in users else 0
+    return USER_COLORS[i % len(USER_COLORS)]
 
 
 @dataclass(frozen=True)
@@ -370,7 +390,7 @@ def plot_stability(diagram: StabilityDiagram, ax=None, *, title: str | None = No
         r = diagram.region(state)
         if r["f"].size == 0:
             continue
-        color = STATE_COLORS[state]
+        color = state_color(state, diagram.states)
         if r["f"].size == 1:
             fx = np.array([r["f"][0] - width, r["f"][0] + width])
             lo, hi = np.repeat(r["low"], 2), np.repeat(r["high"], 2)
