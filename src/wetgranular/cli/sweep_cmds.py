@@ -34,7 +34,7 @@ def _check_out(out: Path | None, suffixes: tuple[str, ...], name: str = "out") -
         )
 
 
-def _save_plot(ds, boundaries, plot: Path) -> None:
+def _save_plot(ds, boundaries, plot: Path, observations: Path | None = None) -> None:
     import matplotlib.pyplot as plt
 
     from ..plotting.diagram import plot_diagram
@@ -43,6 +43,13 @@ def _save_plot(ds, boundaries, plot: Path) -> None:
     art = plot_diagram(ds, boundaries=boundaries)
     p = ds.attrs.get("parameters", "")
     art["ax"].set_title(_title(ds) if p else "")
+    if observations is not None:
+        from ..experiment.figures import overlay_observations
+
+        legend = art["ax"].get_legend()
+        overlay_observations(art["ax"], observations)
+        if legend is not None:  # keep the periodicity legend next to the observations'
+            art["ax"].add_artist(legend)
     save_figure(art["fig"], plot)
     plt.close(art["fig"])
 
@@ -74,6 +81,9 @@ def diagram_cmd(
     ),
     quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
     force: bool = typer.Option(False, "--force", help="Allow grids above the memory cap."),
+    observations: Path | None = typer.Option(
+        None, "--observations", help="States table: observed pattern ranges on the figure."
+    ),
 ) -> None:
     """Periodicity diagram on an (f, Gamma) grid; optional dataset and figure."""
     from ..regions import boundaries
@@ -87,6 +97,12 @@ def diagram_cmd(
         raise InputError(f"workers={workers!r} is not allowed: an integer >= 1")
     if resume and out is None:
         raise InputError("resume=True is not allowed: --resume needs --out")
+    if observations is not None:
+        if plot is None:
+            raise InputError("observations is not allowed without --plot: it is drawn on it")
+        from ..experiment.observations import load_observations
+
+        observations = load_observations(observations)  # validated before the sweep
     ds = diagram(
         params,
         fa,
@@ -109,7 +125,7 @@ def diagram_cmd(
         typer.echo(f"wrote {out}")
     if plot is not None:
         b = boundaries(ds, params=params)
-        _save_plot(ds, b, plot)
+        _save_plot(ds, b, plot, observations)
         typer.echo(f"wrote {plot}")
 
 

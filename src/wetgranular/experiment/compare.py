@@ -314,6 +314,23 @@ def compare(
     return Comparison(onsets, model, presets)
 
 
+def main_regions(model: list[ModelBoundary], *, min_share: float = 0.25) -> list[ModelBoundary]:
+    """The model regions worth drawing, without the small fragments near a tongue's edge.
+
+    Per parameter set and periodicity, the regions with at least 3 edges and at least
+    ``min_share`` of the edges of the largest one.
+    """
+    best: dict[tuple, int] = {}
+    for m in model:
+        key = (m.preset, m.periodicity)
+        best[key] = max(best.get(key, 0), m.f.size)
+    return [
+        m
+        for m in model
+        if m.f.size >= 3 and m.f.size >= min_share * best[(m.preset, m.periodicity)]
+    ]
+
+
 _LINESTYLES = ("-", "--", ":", "-.")
 _MARKERS = ("o", "s", "D", "^", "v", "P")
 
@@ -338,7 +355,7 @@ def plot_compare(comp: Comparison, ax=None, *, title: str | None = None) -> dict
     colors = {2: STATE_COLORS["standing_waves"], 3: STATE_COLORS["spirals"]}
     model_art, exp_art = [], []
     labelled = set()
-    for m in comp.model:
+    for m in main_regions(comp.model):
         i = comp.presets.index(m.preset) if m.preset in comp.presets else 0
         ls = _LINESTYLES[i % len(_LINESTYLES)]
         c = colors.get(m.periodicity, "k")
@@ -390,7 +407,17 @@ def plot_compare(comp: Comparison, ax=None, *, title: str | None = None) -> dict
             )
     ax.set_xlabel(r"$\tilde\Gamma = f^2 (H - h) / g$")
     ax.set_ylabel(r"$\Gamma$")
-    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
+    from matplotlib.lines import Line2D
+
+    handles, _ = ax.get_legend_handles_labels()
+    handles += [
+        Line2D([], [], color="0.3", lw=1.5, label="model lower edge (thick), upper (thin)"),
+        Line2D([], [], ls="none", marker="o", color="0.3", label="observed onset"),
+        Line2D([], [], ls="none", marker="o", mfc="none", color="0.3", label="observed end"),
+    ]
+    ax.legend(
+        handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False
+    )
     if title:
         ax.set_title(title)
     return {"ax": ax, "model": model_art, "experiment": exp_art}
@@ -415,7 +442,9 @@ def summary_lines(comp: Comparison) -> list[str]:
                 [o.onset - _model_low_at(comp.model, preset, k, o.gamma_tilde) for o in pts]
             )
             ok = np.isfinite(dev)
-            regions = [m for m in comp.model if m.preset == preset and m.periodicity == k]
+            regions = [
+                m for m in main_regions(comp.model) if m.preset == preset and m.periodicity == k
+            ]
             gc = [m.gamma_tilde_c for m in regions if m.gamma_tilde_c is not None]
             model_txt = (
                 f"model {preset} class II period {k} from Gamma~ = {min(gc):.2f}"

@@ -354,40 +354,35 @@ def stability_diagram(obs: Observations) -> StabilityDiagram:
     return StabilityDiagram(boundaries, states, obs.frequencies)
 
 
-def plot_stability(diagram: StabilityDiagram, ax=None, *, title: str | None = None) -> dict:
-    """Draw the stability diagram in the style of the original (Gamma against f).
+_HATCHES = ("////", "\\\\\\\\", "||||", "----", "xxxx", "....", "++++", "oo")
 
-    Each state is a translucent region between its pooled lower and upper boundaries, so
-    overlapping regions (coexistence) show mixed colours; boundaries of down sweeps are drawn
-    as filled downward triangles and of up sweeps as open upward triangles, with error bars;
-    every region carries its label.
 
-    Parameters
-    ----------
-    diagram : StabilityDiagram
-        Result of :func:`stability_diagram`.
-    ax : matplotlib.axes.Axes, optional
-        Axes to draw in; a new figure is made when omitted.
-    title : str, optional
-        Axes title.
+def _label_positions(items: list[tuple[float, float]], span: float) -> list[float]:
+    """Spread label heights so that labels at (nearly) the same x are >= span/18 apart."""
+    gap = span / 18.0
+    order = sorted(range(len(items)), key=lambda i: (round(items[i][0], 6), items[i][1]))
+    ys = [y for _, y in items]
+    placed: list[int] = []
+    for i in order:
+        for j in placed:
+            if abs(items[j][0] - items[i][0]) < 1e-9 and abs(ys[i] - ys[j]) < gap:
+                ys[i] = ys[j] + gap
+        placed.append(i)
+    return ys
 
-    Returns
-    -------
-    dict
-        ``{"ax": ax, "regions": {state: artist}, "errorbars": [...], "labels": [...]}``.
-    """
-    if ax is None:
-        from matplotlib.figure import Figure
 
-        fig = Figure(figsize=(8, 5), layout="constrained")
-        ax = fig.add_subplot()
-    freqs = diagram.frequencies
-    width = 0.02 * (float(freqs.max()) if freqs.size else 1.0)
-    if freqs.size > 1:
-        width = 0.25 * float(np.min(np.diff(freqs)))
-    regions, bars, labels = {}, [], []
-    for state in diagram.states:
-        r = diagram.region(state)
+def _draw_regions(diagram, ax, direction: str, width: float) -> tuple[dict, list, list]:
+    """Regions of one direction (or pooled) with hatching and outlines, edges and labels."""
+    from matplotlib.lines import Line2D  # noqa: F401  (imported for the legend users)
+
+    regions, bars, labels, spots = {}, [], [], []
+    span = 1.0
+    all_hi = [b.gamma for b in diagram.boundaries if b.edge == "upper"]
+    all_lo = [b.gamma for b in diagram.boundaries if b.edge == "lower"]
+    if all_hi and all_lo:
+        span = max(max(all_hi) - min(all_lo), 1.0)
+    for i, state in enumerate(diagram.states):
+        r = diagram.region(state, direction)
         if r["f"].size == 0:
             continue
         color = state_color(state, diagram.states)
@@ -396,72 +391,150 @@ def plot_stability(diagram: StabilityDiagram, ax=None, *, title: str | None = No
             lo, hi = np.repeat(r["low"], 2), np.repeat(r["high"], 2)
         else:
             fx, lo, hi = r["f"], r["low"], r["high"]
+        # hatching in the state's colour over a pale tint: overlaps (coexistence) show both
+        # hatches, never a mixed colour that the legend lacks
         regions[state] = ax.fill_between(
             fx,
             lo,
             hi,
-            color=color,
-            alpha=0.3,
-            lw=1.0,
+            facecolor="none",
             edgecolor=color,
+            hatch=_HATCHES[i % len(_HATCHES)],
+            lw=1.4,
             label=state.replace("_", " "),
         )
         k = r["f"].size // 2
-        labels.append(
-            ax.text(
-                r["f"][k],
-                0.5 * (r["low"][k] + r["high"][k]),
-                state.replace("_", " "),
-                color=color,
-                ha="center",
-                va="center",
-                fontsize=9,
-                fontweight="bold",
-            )
-        )
-        for direction, marker, offset, face in (
-            ("down", "v", -0.3, color),
-            ("up", "^", 0.3, "none"),
-        ):
-            rd = diagram.region(state, direction)
-            if rd["f"].size == 0:
-                continue
-            for key, err in (("low", "low_err"), ("high", "high_err")):
+        spots.append((float(r["f"][k]), 0.5 * (r["low"][k] + r["high"][k]), state, color))
+        lo_b = {b.f: b for b in diagram.get(state, "lower", direction)}
+        hi_b = {b.f: b for b in diagram.get(state, "upper", direction)}
+        for edge, table in (("lower", lo_b), ("upper", hi_b)):
+            fs = [f for f in r["f"] if f in table]
+            closed = [table[f] for f in fs if not table[f].censored]
+            open_ = [table[f] for f in fs if table[f].censored]
+            if closed:
                 bars.append(
                     ax.errorbar(
-                        rd["f"] + offset * width,
-                        rd[key],
-                        yerr=rd[err],
-                        fmt=marker,
+                        [b.f for b in closed],
+                        [b.gamma for b in closed],
+                        yerr=[b.uncertainty for b in closed],
+                        fmt="o",
                         color=color,
-                        mfc=face,
-                        ms=5,
+                        mec="k",
+                        mew=0.5,
+                        ms=4,
                         capsize=2,
                         lw=0.8,
                     )
                 )
-    ax.set_xlabel("f (Hz)")
-    ax.set_ylabel(r"$\Gamma$")
-    if title:
-        ax.set_title(title)
-    if regions:
-        from matplotlib.lines import Line2D
-
-        handles, _ = ax.get_legend_handles_labels()
-        handles += [
-            Line2D([], [], ls="none", marker="v", color="k", label="down-sweep boundary"),
-            Line2D(
-                [], [], ls="none", marker="^", color="k", mfc="none", label="up-sweep boundary"
-            ),
-        ]
-        ax.legend(
-            handles=handles,
-            loc="upper left",
-            bbox_to_anchor=(1.01, 1.0),
-            fontsize=8,
-            frameon=False,
+            if open_:
+                # the edge is at the end of the swept range: no data beyond, no error bar
+                bars.append(
+                    ax.plot(
+                        [b.f for b in open_],
+                        [b.gamma for b in open_],
+                        ls="none",
+                        marker="^" if edge == "upper" else "v",
+                        mfc="w",
+                        mec=color,
+                        ms=6,
+                    )[0]
+                )
+    ys = _label_positions([(x, y) for x, y, _, _ in spots], span)
+    for (x, _, state, color), y in zip(spots, ys, strict=True):
+        labels.append(
+            ax.text(
+                x,
+                y,
+                state.replace("_", " "),
+                color="k",
+                ha="center",
+                va="center",
+                fontsize=8,
+                bbox=dict(boxstyle="round,pad=0.15", fc="w", ec=color, lw=0.8, alpha=0.85),
+            )
         )
-    return {"ax": ax, "regions": regions, "errorbars": bars, "labels": labels}
+    return regions, bars, labels
+
+
+def plot_stability(diagram: StabilityDiagram, ax=None, *, title: str | None = None) -> dict:
+    """Draw the stability diagram (Gamma against f) for a paper.
+
+    Each state is a region between its lower and upper boundaries, drawn as a hatched outline
+    in the state's colour (Okabe-Ito palette), so that coexisting states overlap as crossed
+    hatches and no colour appears that the legend lacks.  Boundaries are dots with the Gamma
+    step (or run spread) as error bar; a boundary at the end of the swept range is an open
+    triangle without error bar pointing out of the range (no data beyond).  When the up and
+    down sweeps differ significantly (hysteresis) they are shown in two panels instead of
+    pooled.  Labels that would overlap are moved apart; a single frequency gets a narrow
+    axis around it.
+
+    Parameters
+    ----------
+    diagram : StabilityDiagram
+        Result of :func:`stability_diagram`.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw in (one panel, pooled directions); a new figure is made when omitted.
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    dict
+        ``{"ax": ax, "axes": [...], "regions": {state: artist}, "errorbars": [...],
+        "labels": [...]}`` (regions, errorbars and labels of the first panel).
+    """
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    freqs = diagram.frequencies
+    width = 0.02 * (float(freqs.max()) if freqs.size else 1.0)
+    if freqs.size > 1:
+        width = 0.25 * float(np.min(np.diff(freqs)))
+    split = ax is None and any(h["significant"] for h in diagram.hysteresis())
+    if ax is None:
+        from matplotlib.figure import Figure
+
+        ncols = 2 if split else 1
+        fig = Figure(figsize=(4.6 * ncols + 2.2, 4.8), layout="constrained")
+        axes = list(np.atleast_1d(fig.subplots(1, ncols, sharey=True, squeeze=False)[0]))
+    else:
+        fig, axes = ax.figure, [ax]
+    panels = [("down", "down sweeps"), ("up", "up sweeps")] if split else [("all", None)]
+    out = None
+    for a, (direction, name) in zip(axes, panels, strict=True):
+        regions, bars, labels = _draw_regions(diagram, a, direction, width)
+        if out is None:
+            out = {"regions": regions, "errorbars": bars, "labels": labels}
+        a.set_xlabel("f (Hz)")
+        if name:
+            a.set_title(name, fontsize=9)
+        if freqs.size == 1:
+            a.set_xlim(freqs[0] - 4 * width, freqs[0] + 4 * width)
+            a.set_xticks([freqs[0]])
+        elif freqs.size:
+            pad = 0.6 * width
+            a.set_xlim(freqs.min() - pad * 2, freqs.max() + pad * 2)
+    axes[0].set_ylabel(r"$\Gamma$")
+    if title:
+        fig.suptitle(title, fontsize=10)
+    handles = [
+        Patch(
+            facecolor="none",
+            edgecolor=state_color(s, diagram.states),
+            hatch=_HATCHES[i % len(_HATCHES)],
+            label=s.replace("_", " ") + ("" if s in STATE_COLORS else " (user state)"),
+        )
+        for i, s in enumerate(diagram.states)
+    ]
+    handles += [
+        Line2D([], [], ls="none", marker="o", color="0.5", mec="k", mew=0.5, label="boundary"),
+        Line2D([], [], ls="none", marker="^", mfc="w", mec="0.3", label="at the sweep limit"),
+    ]
+    axes[-1].legend(
+        handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False
+    )
+    out.update(ax=axes[0], axes=axes)
+    return out
 
 
 def analyse_stability(
