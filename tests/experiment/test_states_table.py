@@ -205,3 +205,59 @@ def test_cli_synth_from_model_and_stability(tmp_path, capsys):
     assert d["units"]["f"] == "Hz"
     assert (tmp_path / "b.csv").read_text().startswith("f_Hz,state,edge,direction,gamma,")
     assert (tmp_path / "st.svg").exists()
+
+
+@pytest.mark.slow
+def test_cli_calibrate_states_table_and_diagram_overlay(tmp_path, capsys):
+    obs = tmp_path / "obs.csv"
+    code, _, err = run(
+        [
+            "synth",
+            "observations",
+            "--from-model",
+            "A",
+            "--frequencies",
+            "60,70",
+            "--step",
+            "0.1",
+            "--hysteresis",
+            "0",
+            "--jitter",
+            "0",
+            "--out",
+            obs,
+        ],
+        capsys,
+    )
+    assert code == 0, err
+    code, out, err = run(
+        ["calibrate", obs, "--preset", "A", "--plot", tmp_path / "res.png", "--json"], capsys
+    )
+    assert code == 0, err
+    d = json.loads(out)
+    assert d["parameter"] == "bridge_volume"
+    assert d["value"] == pytest.approx(wg.preset("A").V_b, rel=0.1)  # planted: A's own V_b
+    assert (tmp_path / "res.png").exists() and (tmp_path / "res.pdf").exists()
+    code, out, err = run(
+        [
+            "diagram",
+            "--preset",
+            "A",
+            "--f",
+            "55:75:10",
+            "--gamma",
+            "14:30:0.5",
+            "--quiet",
+            "--plot",
+            tmp_path / "d.png",
+            "--observations",
+            obs,
+        ],
+        capsys,
+    )
+    assert code == 0, err
+    assert (tmp_path / "d.png").exists()
+    code, out, err = run(
+        ["diagram", "--f", "60", "--gamma", "10:12:1", "--observations", obs], capsys
+    )
+    assert code == 2 and "needs" not in out and "without --plot" in err

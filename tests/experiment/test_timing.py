@@ -212,3 +212,38 @@ def test_cli_mobility_per_cycle_needs_timing(tmp_path, capsys):
     )
     assert code == 2 and "must be put in drive cycles" in err
     assert not (tmp_path / "m.npy").exists()
+
+
+def test_cli_mobility_netcdf_in_mm_with_radius_px(tmp_path, capsys):
+    import xarray as xr
+
+    s = synthetic_stack((40, 40), period=2, cycles=3, frames_per_cycle=5.5, rng=0)
+    np.save(tmp_path / "s.npy", s.frames)
+    code, out, err = run(
+        [
+            "mobility",
+            tmp_path / "s.npy",
+            "--bead-px",
+            "4",
+            "--fps",
+            "330",
+            "--f",
+            "60",
+            "--phase-bins",
+            "4",
+            "--radius-px",
+            "800",
+            "--nc",
+            tmp_path / "m.nc",
+            "--json",
+        ],
+        capsys,
+    )
+    assert code == 0, err
+    with xr.open_dataset(tmp_path / "m.nc", engine="h5netcdf") as ds:
+        assert ds["x"].attrs["units"] == "mm" and ds.sizes["phase_bin"] == 4
+        # pixel size R / 800 = 0.1 mm; first window centre at d/2 = 2 px
+        assert float(ds["x"][0]) == pytest.approx(0.2)
+        assert ds.attrs["px_size_m"] == pytest.approx(1e-4)
+    d = json.loads(out)
+    assert d["timing"]["frames_per_cycle"] == pytest.approx(5.5)
