@@ -100,7 +100,7 @@ def main(n_kernel: int = 20000, n_ref: int = 60, seed: int = 0) -> None:
 
         ker_t = []
         for i in range(n_ref):
-            a = (g[i], args[1], args[2][i], args[3][i], args[4][i], *args[5:])
+            a = (args[0][i],)
             classify(*a)
             reps = []
             for _ in range(7):

@@ -5,7 +5,8 @@ import math
 import pint
 import pytest
 
-from wetgranular.core.roots import rupture_acc
+from wetgranular.core.bridge import rupture_acc
+from wetgranular.core.record import sine_record
 from wetgranular.formulae import rupture_distance, willett_force_factor
 
 ureg = pint.UnitRegistry()
@@ -38,5 +39,5 @@ def test_kernel_force_law_matches_formula():
     gam, n, tau = 12.0, 5.6, 0.7
     for s in (0.0, 0.3, 1.0, 2.5):
         base = gam * math.sin(tau) - 1.0
-        phi = (base - rupture_acc(tau, s, 1.0, gam, n, kappa)) / n
+        phi = (base - rupture_acc(tau, s, 1.0, sine_record(gam, n=n, kappa=kappa))) / n
         assert phi == pytest.approx(willett_force_factor(s * unit, V_b, r), rel=1e-12)

@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 
 import wetgranular as wg
 from wetgranular.core import EVENT_NAMES, simulate_events
-from wetgranular.model import kernel_constants
+from wetgranular.model import kernel_args, kernel_constants
 
 
 @settings(max_examples=60, deadline=None)
@@ -22,9 +22,8 @@ def test_between_walls_and_first_impacts(f, gam, rupture, height):
     p = wg.preset("A", rupture=rupture, container_height=height)
     k = kernel_constants(p, f)
     L = float(k["L"])
-    kinds, taus, zs, vs = simulate_events(
-        gam, k["n"], L, float(k["sc"]), float(k["kappa"]), k["instant"], k["rtol"], 12.0, 10000
-    )
+    K, _ = kernel_args(p, f, gam)
+    kinds, taus, zs, vs = simulate_events(K[0], 12.0, 10000)
     names = [EVENT_NAMES[i] for i in kinds]
     for i, name in enumerate(names):
         if name != "flight" or i + 1 >= len(names):

@@ -13,8 +13,10 @@ from typing import Any
 
 import numpy as np
 
-from .core import EVENT_NAMES, STATE_CODES, classify, simulate_events
-from .core.roots import rupture_acc
+from ._kernel_record import drive_position, kernel_record
+from .core import EVENT_NAMES, REASON_NAMES, STATE_CODES, classify, simulate_events
+from .core.bridge import integrates, rupture_acc
+from .core.record import K_L
 from .errors import bad_value
 from .params import Params
 
@@ -74,7 +76,7 @@ def kernel_constants(params: Params, f: Any) -> dict[str, Any]:
     }
 
 
-def kernel_args(params: Params, f: Any, gamma: Any) -> tuple:
+def kernel_args(params: Params, f: Any, gamma: Any) -> tuple[np.ndarray, np.ndarray]:
     """Positional arguments of :func:`wetgranular.core.classify_grid` for flat point arrays.
 
     Parameters
@@ -87,21 +89,10 @@ def kernel_args(params: Params, f: Any, gamma: Any) -> tuple:
     Returns
     -------
     tuple
-        ``(gamma, n, L, sc, kappa, instant, rtol, cap, rectol)`` with contiguous float arrays.
+        ``(K, ok)``: one prepared record of kernel constants per point (see
+        :mod:`wetgranular.core.record`) and the mask of records that could be prepared.
     """
-    f = np.ascontiguousarray(f, dtype=float).ravel()
-    k = kernel_constants(params, f)
-    return (
-        np.ascontiguousarray(gamma, dtype=float).ravel(),
-        k["n"],
-        np.ascontiguousarray(k["L"]),
-        np.ascontiguousarray(k["sc"]),
-        np.ascontiguousarray(k["kappa"]),
-        k["instant"],
-        k["rtol"],
-        k["cap"],
-        k["rectol"],
-    )
+    return kernel_record(params, f, gamma)
 
 
 @dataclass(frozen=True)
@@ -113,7 +104,9 @@ class PointResult:
     state : str
         ``no_detachment`` (Gamma <= n + 1, or the bridges never break), ``sticking`` (the
         layer sticks to the bottom once per orbit), ``periodic`` (a non-sticking periodic
-        orbit of the impact map), ``chaotic`` (no recurrence within the cycle cap).
+        orbit of the impact map), ``chaotic`` (no recurrence within the cycle cap; a
+        finite-time Lyapunov exponent is given), ``unresolved`` (the orbit could not be
+        followed or no Lyapunov estimate exists: see ``reason``).
     stick_period : int or None
         Vibration periods between consecutive departures from the bottom after sticking
         (the original definition); None unless ``sticking``.
@@ -135,6 +128,11 @@ class PointResult:
         f^2 (H - h) / g.
     cycles : float
         Vibration cycles simulated.
+    reason : str
+        Why an ``unresolved`` point is unresolved: ``rupture_undecided`` (a rupture not decided
+        within one drive period), ``flight_too_long`` (no impact within the longest flight
+        searched), ``cap_without_lyapunov`` (cycle cap reached without a finite-time Lyapunov
+        estimate); empty otherwise.
     """
 
     state: str
@@ -147,6 +145,7 @@ class PointResult:
     n: float
     gamma_tilde: float
     cycles: float = 0.0
+    reason: str = ""
 
     @property
     def orbit_class(self) -> str | None:
@@ -169,6 +168,7 @@ class PointResult:
             "f": self.f,
             "gamma": self.gamma,
             "cycles": self.cycles,
+            "reason": self.reason,
         }
 
 
@@ -196,18 +196,11 @@ def periodicity(params: Params, f: float, gamma: float) -> PointResult:
     ('sticking', 3)
     """
     fv, gv = check_point(f, gamma)
-    k = kernel_constants(params, fv)
-    s, sp, ap, lc, ly, cyc = classify(
-        gv,
-        k["n"],
-        float(k["L"]),
-        float(k["sc"]),
-        float(k["kappa"]),
-        k["instant"],
-        k["rtol"],
-        k["cap"],
-        k["rectol"],
-    )
+    K, ok = kernel_record(params, fv, gv)
+    if ok[0]:
+        s, sp, ap, lc, ly, cyc, why = classify(K[0])
+    else:  # more release windows per period than a record holds
+        s, sp, ap, lc, ly, cyc, why = 4, -1, -1, False, math.nan, 0.0, 2
     return PointResult(
         state=STATE_CODES[s],
         stick_period=None if sp < 0 else int(sp),
@@ -216,9 +209,10 @@ def periodicity(params: Params, f: float, gamma: float) -> PointResult:
         lyapunov=None if not math.isfinite(ly) else float(ly),
         f=fv,
         gamma=gv,
-        n=k["n"],
+        n=float(params.n),
         gamma_tilde=float(params.gamma_tilde(fv)),
         cycles=float(cyc),
+        reason=REASON_NAMES[why],
     )
 
 
@@ -325,18 +319,17 @@ def trajectory(
         raise bad_value("cycles", cycles, "a number of periods > 0") from None
     if not math.isfinite(cyc) or cyc <= 0 or cyc > 10000:
         raise bad_value("cycles", cycles, "a number of periods in (0, 10000]")
-    k = kernel_constants(params, fv)
-    n, L, sc, kappa = k["n"], float(k["L"]), float(k["sc"]), float(k["kappa"])
-    kinds, taus, zs, vs = simulate_events(
-        gv, n, L, sc, kappa, k["instant"], k["rtol"], cyc, 100000
-    )
+    K, _ = kernel_record(params, fv, gv)
+    k = K[0]
+    L = float(k[K_L])
+    kinds, taus, zs, vs = simulate_events(k, cyc, 100000)
     omega = TWO_PI * fv
     ls = params.gravity / omega**2  # length scale (m)
     vsc = params.gravity / omega  # velocity scale (m/s)
     tau = np.linspace(0.0, cyc * TWO_PI, int(samples_per_cycle * cyc) + 1)
-    bottom = gv * np.sin(tau)
+    bottom = drive_position(k, tau)
     zt = bottom.copy()  # stuck on the bottom before the first departure
-    bridged = not (k["instant"] or n == 0.0)  # rupture segments follow the bridge force
+    bridged = bool(integrates(k))  # rupture segments follow the bridge force
     # piecewise evaluation between events
     for i in range(len(kinds)):
         t_a = taus[i]
@@ -353,18 +346,18 @@ def trajectory(
             lid_off = 0.0 if sig > 0 else L
 
             def rhs(t, y, sig=sig):
-                return [y[1], rupture_acc(t, y[0], sig, gv, n, kappa)]
+                return [y[1], rupture_acc(t, y[0], sig, k)]
 
             t_end = max(t_b, t_a + 1e-12)
             sol = solve_ivp(
                 rhs, (t_a, t_end), [0.0, 0.0], dense_output=True, rtol=1e-10, atol=1e-14
             )
             s = np.clip(sol.sol(tau[sel])[0], 0.0, None)
-            zt[sel] = gv * np.sin(tau[sel]) + lid_off + sig * s
+            zt[sel] = bottom[sel] + lid_off + sig * s
         elif kind in ("stick_lid", "fail_lid", "impact_lid", "rupture_lid"):
-            zt[sel] = gv * np.sin(tau[sel]) + L
+            zt[sel] = bottom[sel] + L
         else:
-            zt[sel] = gv * np.sin(tau[sel])
+            zt[sel] = bottom[sel]
     events = [
         Event(
             kind=EVENT_NAMES[kinds[i]],

@@ -324,8 +324,43 @@ def _orbit_period(walls: list[str], taus: list[float], tol: float) -> int | None
             return None
         j = np.arange(N - R, N)
         if np.all(w[j] == w[j - p]) and np.all(_circular_distance(ph[j], ph[j - p]) < tol):
-            return p
+            return _minimal_period(w, ph, p, tol)
     return None
+
+
+def _minimal_period(w: np.ndarray, ph: np.ndarray, p: int, tol: float) -> int:
+    """The smallest divisor d of the recurring period p (impacts) that is a period too.
+
+    d counts if the orbit recurs at lag d within ``tol`` over the last p impacts, or if its
+    lag-d differences (largest over each of the last three blocks of p impacts) shrink
+    geometrically to zero: Aitken's extrapolation of the three block values is below 1 % of
+    the last one, with consistent ratios.  (A stable orbit of period d with a negative
+    multiplier approaches it from alternating sides, so lag 2d recurs first.)
+    """
+    N = len(w)
+    for d in range(1, p):
+        if p % d or N < 3 * p + d + 1:
+            continue
+        blocks = []
+        for b in range(3):  # b = 0 is the most recent block
+            j = np.arange(N - (b + 1) * p, N - b * p)
+            if not np.all(w[j] == w[j - d]):
+                break
+            blocks.append(float(np.max(_circular_distance(ph[j], ph[j - d]))))
+        if len(blocks) < 3:
+            continue
+        e2, e1, e0 = blocks
+        if e2 < tol:
+            return d
+        if not (e0 > e1 > e2) or e2 - 2 * e1 + e0 <= 0:
+            continue
+        r1, r2 = e1 / e0, e2 / e1
+        if abs(r1 - r2) > 0.05 * max(r1, r2):
+            continue
+        limit = e2 - (e2 - e1) ** 2 / (e2 - 2 * e1 + e0)
+        if abs(limit) < 0.01 * e2:
+            return d
+    return p
 
 
 def _lyapunov(model: _Model, walls: list[str], taus: list[float], m: int) -> float | None:
@@ -372,8 +407,11 @@ def reference_periodicity(params: Any, f: float, gamma: float) -> dict[str, Any]
       (circular phase distance, rad) of, the impact p before it: ``periodic`` with
       ``attractor_period = round((tau_j - tau_{j-p}) / 2 pi)``, ``lid_contact`` = a lid impact
       among the last p, ``lyapunov`` over the last p impact-map steps.
+      p is the minimal period: a divisor d of p whose lag-d differences are within the
+      tolerance or shrink geometrically to zero is reported instead (:func:`_minimal_period`).
     - Nothing of the above before ``cycle_cap`` cycles: ``chaotic``; ``lid_contact`` = a lid
-      impact among the last 128 impacts, ``lyapunov`` over the last up to 128 steps.
+      impact among the last 128 impacts, ``lyapunov`` over the last up to 128 steps
+      (``unresolved`` when no Lyapunov exponent can be estimated).
 
     The Lyapunov exponent is ``sum log|d tau_{i+1} / d tau_i|`` over the steps divided by the
     number of vibration cycles they span (per cycle), the derivative by a forward difference of
@@ -448,10 +486,11 @@ def reference_periodicity(params: Any, f: float, gamma: float) -> dict[str, Any]
         if tau >= tau_cap:
             break
     log.debug("f=%g gamma=%g unresolved after %d cycles", f, gamma, model.cycle_cap)
+    lyap = _lyapunov(model, walls, taus, LYAPUNOV_IMPACTS)
     result.update(
-        state="chaotic",
+        state="chaotic" if lyap is not None else "unresolved",
         lid_contact=LID in walls[-LYAPUNOV_IMPACTS:],
-        lyapunov=_lyapunov(model, walls, taus, LYAPUNOV_IMPACTS),
+        lyapunov=lyap,
     )
     return result
 

@@ -7,6 +7,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from wetgranular.core.flight import first_impact
+from wetgranular.core.record import sine_record
 
 
 def dense_first_crossing(t0, z0, v0, gam, L, tmax, m=400000):
@@ -33,7 +34,7 @@ def test_first_impact_is_first_crossing(gam, L, t0, frac, dv):
     z0 = zb + frac * L * 0.5
     v0 = gam * math.cos(t0) + dv
     tmax = 60.0
-    wall, th = first_impact(t0, z0, v0, gam, L, tmax)
+    wall, th = first_impact(t0, z0, v0, sine_record(gam, L=L), tmax)
     d = th - t0
     if wall >= 0:
         z = z0 + v0 * d - 0.5 * d * d
@@ -52,7 +53,7 @@ def test_grazing_impact_not_skipped():
     t0 = 1.5 * math.pi  # bottom at its lowest, accelerating up (gap'' = -1 - 5 sin < 0)
     z0 = gam * math.sin(t0) + 1e-9
     v0 = gam * math.cos(t0)
-    wall, th = first_impact(t0, z0, v0, gam, 100.0, 20.0)
+    wall, th = first_impact(t0, z0, v0, sine_record(gam, L=100.0), 20.0)
     assert wall == 0
     # g(d) ~ 1e-9 - (gam + 1) d^2/2 (gap'' = -1 + gam sin(3 pi/2))
     assert abs((th - t0) - math.sqrt(2e-9 / (gam + 1.0))) < 1e-9
@@ -66,6 +67,6 @@ def test_impact_time_accuracy_free_fall_on_fixed_phase():
         t0 = math.asin(1.0 / gam)
         z0 = gam * math.sin(t0)
         v0 = gam * math.cos(t0)
-        wall, th = first_impact(t0, z0, v0, gam, 1e6, 100.0)
+        wall, th = first_impact(t0, z0, v0, sine_record(gam, L=1e6), 100.0)
         assert wall == 0
         assert abs(th - (t0 + 2 * math.pi * T)) < 1e-12 * 2 * math.pi

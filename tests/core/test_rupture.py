@@ -7,6 +7,7 @@ from scipy.integrate import solve_ivp
 
 import wetgranular as wg
 from wetgranular.core.rupture import rupture
+from wetgranular.core.record import sine_record
 from wetgranular.model import kernel_constants
 
 
@@ -19,14 +20,17 @@ def consts():
 def test_rupture_converges_with_tolerance(consts, gam):
     n, kappa, sc = consts["n"], float(consts["kappa"]), float(consts["sc"])
     t0 = math.asin((n + 1) / gam)
-    results = [rupture(1.0, t0, gam, n, kappa, sc, rtol) for rtol in (1e-6, 1e-8, 1e-10, 1e-12)]
+    results = [
+        rupture(1.0, t0, sine_record(gam, n=n, kappa=kappa, sc=sc, rtol=rtol))
+        for rtol in (1e-6, 1e-8, 1e-10, 1e-12)
+    ]
     assert len({r[0] for r in results}) == 1
     taus = [r[1] for r in results]
     # errors shrink with the tolerance and the default (1e-9) is within 1e-8 rad of 1e-12
     e = [abs(t - taus[-1]) for t in taus[:-1]]
     assert e[1] <= e[0] + 1e-13 and e[2] <= e[1] + 1e-13
     assert e[2] < 1e-9
-    tau9 = rupture(1.0, t0, gam, n, kappa, sc, 1e-9)[1]
+    tau9 = rupture(1.0, t0, sine_record(gam, n=n, kappa=kappa, sc=sc, rtol=1e-9))[1]
     assert abs(tau9 - taus[-1]) < 1e-8
 
 
@@ -59,7 +63,7 @@ def test_rupture_matches_scipy_dop853(consts, gam):
         atol=1e-16,
         events=[reach, back],
     )
-    status, tau, s, u = rupture(1.0, t0, gam, n, kappa, sc, 1e-10)
+    status, tau, s, u = rupture(1.0, t0, sine_record(gam, n=n, kappa=kappa, sc=sc, rtol=1e-10))
     if len(sol.t_events[0]):
         assert status == 1
         assert abs(tau - sol.t_events[0][0]) < 1e-8
@@ -71,7 +75,7 @@ def test_rupture_matches_scipy_dop853(consts, gam):
 def test_no_cohesion_limit_is_free_flight():
     # n = 0: s'' = Gamma sin(tau) - 1 exactly; s(t) known in closed form
     gam, t0, sc = 3.0, math.asin(1 / 3.0), 0.05
-    status, tau, s, u = rupture(1.0, t0, gam, 0.0, 1.0, sc, 1e-11)
+    status, tau, s, u = rupture(1.0, t0, sine_record(gam, n=0.0, kappa=1.0, sc=sc, rtol=1e-11))
 
     def s_exact(t):
         d = t - t0

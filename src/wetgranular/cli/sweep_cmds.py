@@ -77,7 +77,7 @@ def diagram_cmd(
 ) -> None:
     """Periodicity diagram on an (f, Gamma) grid; optional dataset and figure."""
     from ..regions import boundaries
-    from ..sweep import diagram
+    from ..sweep import STATE_FLAGS, diagram
 
     fa = parse_range("f", f, "Hz")
     ga = parse_range("gamma", gamma)
@@ -100,7 +100,7 @@ def diagram_cmd(
     )
     counts = {
         name: int((ds["state"].values == i).sum())
-        for i, name in enumerate(("no_detachment", "sticking", "periodic", "chaotic"))
+        for i, name in enumerate(STATE_FLAGS)
     }
     typer.echo(
         f"diagram {fa.size} x {ga.size} cells: " + ", ".join(f"{k} {v}" for k, v in counts.items())

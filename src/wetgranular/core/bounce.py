@@ -1,7 +1,9 @@
 """The event-driven single-particle bouncing model and its orbit classification (numba).
 
-Dimensionless units throughout: phase tau = omega t (rad), lengths in g/omega^2, velocities
-in g/omega.  The bottom sits at Gamma sin(tau), the lid at Gamma sin(tau) + L.
+Dimensionless units throughout: phase tau = omega t (rad, omega = 2 pi f of the fundamental),
+lengths in g/omega^2, velocities in g/omega.  The bottom sits at z_c(tau) (the drive piece,
+:mod:`.drive`; Gamma sin(tau) for the sine), the lid at z_c(tau) + L.  Every function takes the
+record ``k`` of kernel constants (:mod:`.record`) instead of loose scalars.
 
 The motion is a sequence of events produced by :func:`step` from a mode:
 
@@ -14,8 +16,10 @@ FLIGHT                  ``impact_bottom`` / ``impact_lid`` (first crossing, see 
 AFTER_IMPACT on w       rupture from w at once if inside w's release window, else stick_w
 ======================  ===============================================================
 
-Release windows: bottom a(t) <= a_b  <=>  Gamma sin(tau) >= n + 1;
-lid a(t) >= a_l  <=>  Gamma sin(tau) <= 1 - n.
+Release windows (:mod:`.drive`): bottom z_c'' <= -(n + 1), lid z_c'' >= n - 1 (for the
+sine: Gamma sin(tau) >= n + 1 and Gamma sin(tau) <= 1 - n); a drive may have several per
+period.  Phases are folded modulo the drive period ``K_PERIOD`` (2 pi for a sine); periods are
+counted in cycles of the fundamental.
 """
 
 from __future__ import annotations
@@ -25,10 +29,13 @@ import math
 import numpy as np
 
 from ._jit import jit
+from .bridge import integrates
+from .drive import in_window, next_start, next_start_after, position, velocity
 from .flight import first_impact
+from .record import K_CAP, K_GAMMA, K_L, K_N, K_PERIOD, K_RECTOL
 from .rupture import rupture
 
-__all__ = ["classify", "simulate_events", "STATE_CODES", "EVENT_NAMES"]
+__all__ = ["classify", "simulate_events", "STATE_CODES", "EVENT_NAMES", "REASON_NAMES"]
 
 TWO_PI = 2.0 * math.pi
 
@@ -37,6 +44,12 @@ STUCK = 0
 RUPTURING = 1
 FLYING = 2
 AFTER_IMPACT = 3
+#: Back on a wall after a failed rupture.  Mathematically a failed rupture ends outside the
+#: release window (inside it s'' >= 0 at every gap, so the gap cannot close), so the next
+#: rupture starts at the next window start strictly after the failure: a stuck particle is
+#: never restarted at the phase at which it just failed (which looped for ever when rounding
+#: put the failure a hair inside the window).
+STUCK_FAILED = 4
 
 # events
 EV_RUPTURE_BOTTOM = 0
@@ -67,9 +80,18 @@ NO_DETACHMENT = 0
 STICKING = 1
 PERIODIC = 2
 CHAOTIC = 3
-STATE_CODES = ("no_detachment", "sticking", "periodic", "chaotic")
+UNRESOLVED = 4
+STATE_CODES = ("no_detachment", "sticking", "periodic", "chaotic", "unresolved")
+
+# reasons of an unresolved point
+REASON_NONE = 0
+REASON_RUPTURE = 1  # a rupture was not decided within one drive period
+REASON_FLIGHT = 2  # no impact within MAX_FLIGHT
+REASON_NO_LYAPUNOV = 3  # cycle cap reached without a finite-time Lyapunov estimate
+REASON_NAMES = ("", "rupture_undecided", "flight_too_long", "cap_without_lyapunov")
 
 RING = 256  # impacts kept for recurrence and Lyapunov
+MAX_RELEASES = 16  # release phases after sticking remembered per wall
 PMAX = 32  # longest period searched, in impacts
 LYAP_WINDOW = 128  # impacts used for the FTLE of unresolved points
 FD_STEP = 1e-6  # phase step of the central difference of the impact map (rad)
@@ -77,41 +99,15 @@ MAX_FLIGHT = 400.0  # longest flight searched (rad); a flight is never longer th
 
 
 @jit
-def _window(wall, gam, n):
-    """Start phase and length (rad) of the release window of ``wall``."""
-    if wall == 0:
-        td = math.asin(min(1.0, (n + 1.0) / gam))
-        return td, math.pi - 2.0 * td
-    q = math.asin(max(-1.0, min(1.0, (1.0 - n) / gam)))
-    return math.pi - q, math.pi + 2.0 * q
-
-
-@jit
-def _in_window(tau, start, length):
-    return (tau - start) % TWO_PI <= length
-
-
-@jit
-def _next_start(tau, start, length):
-    if _in_window(tau, start, length):
-        return tau
-    ph = tau % TWO_PI
-    base = tau - ph
-    if ph < start:
-        return base + start
-    return base + TWO_PI + start
-
-
-@jit
-def _wall_state(wall, tau, gam, L):
-    z = gam * math.sin(tau)
+def _wall_state(wall, tau, k):
+    z = position(tau, k)
     if wall == 1:
-        z = z + L
-    return z, gam * math.cos(tau)
+        z = z + k[K_L]
+    return z, velocity(tau, k)
 
 
 @jit
-def step(mode, wall, tau, z, v, gam, n, L, sc, kappa, instant, rtol):
+def step(mode, wall, tau, z, v, k):
     """Advance from ``mode`` to the next event.
 
     Returns
@@ -119,66 +115,68 @@ def step(mode, wall, tau, z, v, gam, n, L, sc, kappa, instant, rtol):
     event, mode, wall, tau, z, v
         The event code, the new mode and wall, and the phase, position and velocity at it.
     """
-    if mode == STUCK:
-        start, length = _window(wall, gam, n)
-        t = _next_start(tau, start, length)
-        z, v = _wall_state(wall, t, gam, L)
+    if mode == STUCK or mode == STUCK_FAILED:
+        if mode == STUCK:
+            t = next_start(wall, tau, k)
+        else:
+            t = next_start_after(wall, tau, k)
+        if not math.isfinite(t):
+            return EV_UNRESOLVED, STUCK, wall, tau, z, v
+        z, v = _wall_state(wall, t, k)
         return EV_RUPTURE_BOTTOM + wall, RUPTURING, wall, t, z, v
     if mode == RUPTURING:
-        if instant or n == 0.0:
-            z, v = _wall_state(wall, tau, gam, L)
+        if not integrates(k):
+            z, v = _wall_state(wall, tau, k)
             return EV_FLIGHT, FLYING, wall, tau, z, v
         sig = 1.0 if wall == 0 else -1.0
-        status, t, s, u = rupture(sig, tau, gam, n, kappa, sc, rtol)
-        zw, vw = _wall_state(wall, t, gam, L)
+        status, t, s, u = rupture(sig, tau, k)
+        zw, vw = _wall_state(wall, t, k)
         if status == 1:
             if wall == 0:
                 return EV_FLIGHT, FLYING, wall, t, zw + s, vw + u
             return EV_FLIGHT, FLYING, wall, t, zw - s, vw - u
         if status == 0:
-            return EV_FAIL_BOTTOM + wall, STUCK, wall, t, zw, vw
+            return EV_FAIL_BOTTOM + wall, STUCK_FAILED, wall, t, zw, vw
         return EV_UNRESOLVED, STUCK, wall, t, zw, vw
     if mode == FLYING:
-        w, t = first_impact(tau, z, v, gam, L, MAX_FLIGHT)
+        w, t = first_impact(tau, z, v, k, MAX_FLIGHT)
         if w < 0:
             return EV_UNRESOLVED, STUCK, 0, t, z, v
-        zw, vw = _wall_state(w, t, gam, L)
+        zw, vw = _wall_state(w, t, k)
         return EV_IMPACT_BOTTOM + w, AFTER_IMPACT, w, t, zw, vw
     # AFTER_IMPACT
-    start, length = _window(wall, gam, n)
-    if _in_window(tau, start, length):
+    if in_window(wall, tau, k):
         return EV_RUPTURE_BOTTOM + wall, RUPTURING, wall, tau, z, v
     return EV_STICK_BOTTOM + wall, STUCK, wall, tau, z, v
 
 
 @jit
-def _advance(mode, wall, tau, z, v, off, gam, n, L, sc, kappa, instant, rtol):
-    """:func:`step`, then fold the phase back into [0, 2 pi) and carry whole cycles in ``off``.
+def _advance(mode, wall, tau, z, v, off, k):
+    """:func:`step`, then fold the phase back into [0, period) and carry periods in ``off``.
 
     Returns (event, mode, wall, tau, z, v, off); the absolute phase is ``off + tau``.
     """
-    ev, mode, wall, tau, z, v = step(mode, wall, tau, z, v, gam, n, L, sc, kappa, instant, rtol)
-    k = math.floor(tau / TWO_PI)
-    if k != 0.0:
-        tau -= k * TWO_PI
-        off += k * TWO_PI
+    ev, mode, wall, tau, z, v = step(mode, wall, tau, z, v, k)
+    P = k[K_PERIOD]
+    m = math.floor(tau / P)
+    if m != 0.0:
+        tau -= m * P
+        off += m * P
     return ev, mode, wall, tau, z, v, off
 
 
 @jit
-def impact_map(wall, tau, gam, n, L, sc, kappa, instant, rtol):
+def impact_map(wall, tau, k):
     """From the state just after an impact on ``wall`` at ``tau``, the next impact.
 
     Returns (status, wall, tau): status 0 ok; 1 a stick or failed rupture happened in between
     (the map is locally constant: derivative 0); 2 unresolved.
     """
     mode = AFTER_IMPACT
-    z, v = _wall_state(wall, tau, gam, L)
+    z, v = _wall_state(wall, tau, k)
     status = 0
     for _ in range(16):
-        ev, mode, wall, tau, z, v = step(
-            mode, wall, tau, z, v, gam, n, L, sc, kappa, instant, rtol
-        )
+        ev, mode, wall, tau, z, v = step(mode, wall, tau, z, v, k)
         if ev == EV_IMPACT_BOTTOM or ev == EV_IMPACT_LID:
             return status, wall, tau
         if ev == EV_UNRESOLVED:
@@ -189,9 +187,9 @@ def impact_map(wall, tau, gam, n, L, sc, kappa, instant, rtol):
 
 
 @jit
-def _log_derivative(wall, tau, gam, n, L, sc, kappa, instant, rtol):
-    s1, w1, t1 = impact_map(wall, tau + FD_STEP, gam, n, L, sc, kappa, instant, rtol)
-    s2, w2, t2 = impact_map(wall, tau - FD_STEP, gam, n, L, sc, kappa, instant, rtol)
+def _log_derivative(wall, tau, k):
+    s1, w1, t1 = impact_map(wall, tau + FD_STEP, k)
+    s2, w2, t2 = impact_map(wall, tau - FD_STEP, k)
     if s1 != 0 or s2 != 0 or w1 != w2:
         return -math.inf
     d = abs(t1 - t2) / (2.0 * FD_STEP)
@@ -201,43 +199,115 @@ def _log_derivative(wall, tau, gam, n, L, sc, kappa, instant, rtol):
 
 
 @jit
-def classify(gam, n, L, sc, kappa, instant, rtol, cap, rectol):
+def _circ(a, b, P):
+    d = abs(a - b) % P
+    return min(d, P - d)
+
+
+@jit
+def _lag_spread(rw, rph, count, lag, first, last, P):
+    """Largest lag-``lag`` phase difference over impacts ``count-1-last .. count-1-first``.
+
+    +inf when two impacts ``lag`` apart are on different walls (not a period).
+    """
+    e = 0.0
+    for back in range(first, last + 1):
+        i = (count - 1 - back) % RING
+        j = (count - 1 - back - lag) % RING
+        if rw[i] != rw[j]:
+            return math.inf
+        e = max(e, _circ(rph[i], rph[j], P))
+    return e
+
+
+@jit
+def _minimal_period(rw, rph, count, p, rectol, P):
+    """Smallest divisor d of ``p`` (in impacts) that is a period of the orbit.
+
+    ``p`` recurs at the tolerance.  A divisor d counts when its lag-d differences are within
+    the tolerance, or when they shrink geometrically towards zero over three consecutive
+    blocks of p impacts (Aitken's extrapolated limit below 1 % of the last value): a stable
+    orbit of period d with a negative multiplier approaches it from alternating sides, so that
+    period 2d recurs first while the lag-d differences are still decaying.
+    """
+    for d in range(1, p):
+        if p % d != 0:
+            continue
+        if count - 1 - 3 * p - d < 0 or 3 * p + d >= RING:
+            continue
+        e2 = _lag_spread(rw, rph, count, d, 0, p - 1, P)
+        if not math.isfinite(e2):
+            continue
+        if e2 < rectol:
+            return d
+        e1 = _lag_spread(rw, rph, count, d, p, 2 * p - 1, P)
+        e0 = _lag_spread(rw, rph, count, d, 2 * p, 3 * p - 1, P)
+        if not (e0 > e1 > e2):
+            continue
+        den = e2 - 2.0 * e1 + e0
+        if den <= 0.0:
+            continue
+        r1 = e1 / e0
+        r2 = e2 / e1
+        if abs(r1 - r2) > 0.05 * max(r1, r2):
+            continue
+        lim = e2 - (e2 - e1) * (e2 - e1) / den
+        if abs(lim) < 0.01 * e2:
+            return d
+    return p
+
+
+@jit
+def _seen(phases, times, cnt, ph, P):
+    """Index of a stored release phase equal to ``ph`` (mod P, within 1e-9 rad), or -1."""
+    for i in range(cnt):
+        if _circ(phases[i], ph, P) < 1e-9:
+            return i
+    return -1
+
+
+@jit
+def classify(k):
     """Classify the motion at one point.
 
     Parameters
     ----------
-    gam : float
-        Peak acceleration Gamma (dimensionless).
-    n : float
-        Cohesion number.
-    L : float
-        Lid height L omega^2 / g.
-    sc : float
-        Rupture distance s_c omega^2 / g.
-    kappa : float
-        Willett scale: S = kappa s, kappa = (g / omega^2) sqrt(r / V_b) / 2.
-    instant : bool
-        Instant rupture (no bridge force once separated).
-    rtol : float
-        Rupture integration tolerance.
-    cap : int
-        Cycle cap.
-    rectol : float
-        Phase tolerance of recurrence (rad).
+    k : float array
+        Record of kernel constants of the point (:mod:`.record`): Gamma, n, L, s_c, kappa,
+        rupture tolerance, recurrence tolerance, cycle cap, bridge law and drive.
 
     Returns
     -------
-    state, stick_period, attractor_period, lid_contact, lyapunov, cycles
-        ``state`` code (see STATE_CODES); periods in cycles (-1 if none); lid contact of the
-        orbit (class II); finite-time Lyapunov exponent of the impact map per cycle (NaN if
-        superstable or not applicable); cycles simulated.
+    state, stick_period, attractor_period, lid_contact, lyapunov, cycles, reason
+        ``state`` code (see STATE_CODES); periods in cycles of the fundamental (-1 if none,
+        never 0); lid contact of the orbit (class II); finite-time Lyapunov exponent of the
+        impact map per cycle (NaN if superstable or not applicable); cycles simulated;
+        ``reason`` of an unresolved point (see REASON_NAMES, 0 otherwise).
+
+    Notes
+    -----
+    A release from a stuck state happens at a window start, a deterministic phase: when a
+    release phase (mod the drive period) repeats, the orbit is closed exactly (``sticking``
+    for the bottom, a superstable ``periodic`` orbit for the lid).  Otherwise impacts are
+    compared with the impacts 1..PMAX before them (same wall, phase within the recurrence
+    tolerance); the reported period is the minimal one (:func:`_minimal_period`).
     """
+    gam = k[K_GAMMA]
+    n = k[K_N]
+    P = k[K_PERIOD]
+    rectol = k[K_RECTOL]
     if gam <= n + 1.0:
-        return NO_DETACHMENT, -1, -1, False, math.nan, 0.0
+        return NO_DETACHMENT, -1, -1, False, math.nan, 0.0, REASON_NONE
     rw = np.zeros(RING, dtype=np.int8)
     rph = np.zeros(RING)
     rT = np.zeros(RING)
     match = np.zeros(PMAX + 1, dtype=np.int64)
+    bph = np.zeros(MAX_RELEASES)
+    bT = np.zeros(MAX_RELEASES)
+    lph = np.zeros(MAX_RELEASES)
+    lT = np.zeros(MAX_RELEASES)
+    nb = 0
+    nl = 0
     count = 0
     mode = STUCK
     wall = 0
@@ -246,34 +316,45 @@ def classify(gam, n, L, sc, kappa, instant, rtol, cap, rectol):
     v = 0.0
     off = 0.0
     T0 = -1.0
+    T = 0.0
     flown = False
     lid_excursion = False
-    T_lid_release = -1.0
-    tcap = cap * TWO_PI
+    tcap = k[K_CAP] * TWO_PI
     while True:
         prev_mode = mode
-        ev, mode, wall, tau, z, v, off = _advance(
-            mode, wall, tau, z, v, off, gam, n, L, sc, kappa, instant, rtol
-        )
+        ev, mode, wall, tau, z, v, off = _advance(mode, wall, tau, z, v, off, k)
         T = off + tau
-        if ev == EV_RUPTURE_BOTTOM:
+        released = prev_mode == STUCK or prev_mode == STUCK_FAILED
+        if ev == EV_RUPTURE_BOTTOM and released:
             if T0 < 0.0:
                 T0 = T
-            elif prev_mode == STUCK:
-                per = int(round((T - T0) / TWO_PI))
-                return STICKING, per, per, lid_excursion, math.nan, (T - T0) / TWO_PI
-        elif ev == EV_RUPTURE_LID and prev_mode == STUCK:
-            # a release after sticking to the lid always happens at the same phase: the
-            # second such release closes a (superstable) periodic orbit exactly
-            if T_lid_release >= 0.0:
-                per = int(round((T - T_lid_release) / TWO_PI))
-                return PERIODIC, -1, per, True, math.nan, (T - T0) / TWO_PI
-            T_lid_release = T
+            i = _seen(bph, bT, nb, tau, P)
+            if i >= 0:
+                per = int(round((T - bT[i]) / TWO_PI))
+                if per >= 1:
+                    return STICKING, per, per, lid_excursion, math.nan, (T - T0) / TWO_PI, 0
+                return UNRESOLVED, -1, -1, lid_excursion, math.nan, 0.0, REASON_RUPTURE
+            if nb < MAX_RELEASES:
+                bph[nb] = tau
+                bT[nb] = T
+                nb += 1
+        elif ev == EV_RUPTURE_LID and released:
+            # a release after sticking to the lid happens at a window start: a repeated
+            # release phase closes a (superstable) periodic orbit exactly
+            i = _seen(lph, lT, nl, tau, P)
+            if i >= 0:
+                per = int(round((T - lT[i]) / TWO_PI))
+                if per >= 1:
+                    return PERIODIC, -1, per, True, math.nan, (T - T0) / TWO_PI, 0
+            if nl < MAX_RELEASES:
+                lph[nl] = tau
+                lT[nl] = T
+                nl += 1
         elif ev == EV_FLIGHT:
             flown = True
         elif ev == EV_FAIL_BOTTOM:
             if not flown:
-                return NO_DETACHMENT, -1, -1, False, math.nan, (T - T0) / TWO_PI
+                return NO_DETACHMENT, -1, -1, False, math.nan, (T - T0) / TWO_PI, 0
         elif ev == EV_IMPACT_BOTTOM or ev == EV_IMPACT_LID:
             iw = ev - EV_IMPACT_BOTTOM
             if iw == 1:
@@ -286,31 +367,31 @@ def classify(gam, n, L, sc, kappa, instant, rtol, cap, rectol):
             pmax = min(PMAX, count - 1)
             for p in range(1, pmax + 1):
                 i = (count - 1 - p) % RING
-                dph = abs(tau - rph[i])
-                dph = min(dph, TWO_PI - dph)
-                if rw[i] == iw and dph < rectol:
+                if rw[i] == iw and _circ(tau, rph[i], P) < rectol:
                     match[p] += 1
                 else:
                     match[p] = 0
             for p in range(1, pmax + 1):
                 if match[p] >= max(3 * p, 8):
-                    i0 = (count - 1 - p) % RING
+                    d = _minimal_period(rw, rph, count, p, rectol, P)
+                    i0 = (count - 1 - d) % RING
                     per = int(round((T - rT[i0]) / TWO_PI))
+                    if per < 1:
+                        continue
                     lid = False
                     lsum = 0.0
-                    for q in range(p):
-                        iq = (count - 1 - p + q) % RING
+                    for q in range(d):
+                        iq = (count - 1 - d + q) % RING
                         if rw[iq] == 1:
                             lid = True
-                        lsum += _log_derivative(
-                            rw[iq], rph[iq], gam, n, L, sc, kappa, instant, rtol
-                        )
-                    lyap = lsum / per if per > 0 else math.nan
+                        lsum += _log_derivative(rw[iq], rph[iq], k)
+                    lyap = lsum / per
                     if not math.isfinite(lyap):
                         lyap = math.nan
-                    return PERIODIC, -1, per, lid, lyap, (T - T0) / TWO_PI
+                    return PERIODIC, -1, per, lid, lyap, (T - T0) / TWO_PI, 0
         elif ev == EV_UNRESOLVED:
-            return CHAOTIC, -1, -1, lid_excursion, math.nan, (T - T0) / TWO_PI
+            reason = REASON_RUPTURE if prev_mode == RUPTURING else REASON_FLIGHT
+            return UNRESOLVED, -1, -1, lid_excursion, math.nan, (T - T0) / TWO_PI, reason
         if T0 >= 0.0 and T - T0 > tcap:
             break
     # unresolved within the cap: finite-time Lyapunov exponent over the last impacts
@@ -323,16 +404,18 @@ def classify(gam, n, L, sc, kappa, instant, rtol, cap, rectol):
             iq = (count - 1 - w + q) % RING
             if rw[iq] == 1:
                 lid = True
-            lsum += _log_derivative(rw[iq], rph[iq], gam, n, L, sc, kappa, instant, rtol)
+            lsum += _log_derivative(rw[iq], rph[iq], k)
         i0 = (count - 1 - w) % RING
         span = (rT[(count - 1) % RING] - rT[i0]) / TWO_PI
         if span > 0.0 and math.isfinite(lsum):
             lyap = lsum / span
-    return CHAOTIC, -1, -1, lid, lyap, (T - T0) / TWO_PI
+    if math.isfinite(lyap):
+        return CHAOTIC, -1, -1, lid, lyap, (T - T0) / TWO_PI, REASON_NONE
+    return UNRESOLVED, -1, -1, lid or lid_excursion, math.nan, (T - T0) / TWO_PI, REASON_NO_LYAPUNOV
 
 
 @jit
-def simulate_events(gam, n, L, sc, kappa, instant, rtol, cycles, max_events):
+def simulate_events(k, cycles, max_events):
     """Event list of the motion from the first departure for ``cycles`` periods.
 
     Returns
@@ -345,7 +428,7 @@ def simulate_events(gam, n, L, sc, kappa, instant, rtol, cycles, max_events):
     taus = np.zeros(max_events)
     zs = np.zeros(max_events)
     vs = np.zeros(max_events)
-    if gam <= n + 1.0:
+    if k[K_GAMMA] <= k[K_N] + 1.0:
         return kinds[:0], taus[:0], zs[:0], vs[:0]
     mode = STUCK
     wall = 0
@@ -356,9 +439,7 @@ def simulate_events(gam, n, L, sc, kappa, instant, rtol, cycles, max_events):
     count = 0
     tend = cycles * TWO_PI
     while count < max_events:
-        ev, mode, wall, tau, z, v, off = _advance(
-            mode, wall, tau, z, v, off, gam, n, L, sc, kappa, instant, rtol
-        )
+        ev, mode, wall, tau, z, v, off = _advance(mode, wall, tau, z, v, off, k)
         T = off + tau
         if T > tend:
             break

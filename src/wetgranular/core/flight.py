@@ -1,14 +1,16 @@
 """Free flight between the walls and provably safe first-impact detection (numba).
 
 Dimensionless units: phase tau (rad), lengths in g/omega^2, so the bottom is at
-Gamma sin(tau), the lid at Gamma sin(tau) + L and gravity is 1.
+z_c(tau) (:func:`wetgranular.core.drive.position`; Gamma sin(tau) for the sine drive), the
+lid at z_c(tau) + L and gravity is 1.
 
 Why no impact can be skipped
 ----------------------------
-The bottom gap g_b = z - Gamma sin(tau) has g_b'' = -1 + Gamma sin(tau), the lid gap
-g_l = Gamma sin(tau) + L - z has g_l'' = -g_b''.  Both change convexity only where
-sin(tau) = 1/Gamma.  Between two such points each gap is either convex or concave, and on
-such a piece [a, b] with g(a) >= 0:
+The bottom gap g_b = z - z_c(tau) has g_b'' = -1 - z_c''(tau), the lid gap
+g_l = z_c(tau) + L - z has g_l'' = -g_b''.  Both change convexity only where z_c'' = -1
+(sin(tau) = 1/Gamma for the sine; the isolated roots of :func:`.drive.prepare` for any other
+drive, given by :func:`.drive.next_break`).  Between two such points each gap is either convex
+or concave, and on such a piece [a, b] with g(a) >= 0:
 
 * concave: {g >= 0} is an interval containing a, so a root exists iff g(b) <= 0 and it is
   unique on the decreasing branch (bracketed after the maximum, found as the root of g');
@@ -28,6 +30,7 @@ from __future__ import annotations
 import math
 
 from ._jit import jit
+from .drive import bottom_convex, next_break
 from .roots import BOTTOM_GAP, BOTTOM_GAP_RATE, LID_GAP, LID_GAP_RATE, brent, feval
 
 __all__ = ["first_impact", "piece_root"]
@@ -38,50 +41,50 @@ NO_ROOT = math.inf
 
 
 @jit
-def piece_root(gkind, dkind, convex, a, b, t0, z0, v0, gam, L):
+def piece_root(gkind, dkind, convex, a, b, t0, z0, v0, k):
     """First root of a gap on a piece [a, b] of fixed convexity, or +inf if none."""
-    ga = feval(gkind, a, t0, z0, v0, gam, L, 0.0, 0.0, 0.0)
-    da = feval(dkind, a, t0, z0, v0, gam, L, 0.0, 0.0, 0.0)
+    ga = feval(gkind, a, t0, z0, v0, k)
+    da = feval(dkind, a, t0, z0, v0, k)
     if convex:
         if da >= 0.0:
             return NO_ROOT
-        db = feval(dkind, b, t0, z0, v0, gam, L, 0.0, 0.0, 0.0)
+        db = feval(dkind, b, t0, z0, v0, k)
         if db <= 0.0:
             m = b
         else:
             # a convex function lies above both end tangents: if their intersection is above
             # zero the piece holds no root (cheap and rigorous, skips the search for the min)
-            gb = feval(gkind, b, t0, z0, v0, gam, L, 0.0, 0.0, 0.0)
+            gb = feval(gkind, b, t0, z0, v0, k)
             xs = (gb - ga + da * a - db * b) / (da - db)
             if ga + da * (xs - a) > 0.0:
                 return NO_ROOT
-            m = brent(dkind, a, b, da, db, t0, z0, v0, gam, L, 0.0, 0.0, 0.0, XTOL)
-        gm = feval(gkind, m, t0, z0, v0, gam, L, 0.0, 0.0, 0.0)
+            m = brent(dkind, a, b, da, db, t0, z0, v0, k, XTOL)
+        gm = feval(gkind, m, t0, z0, v0, k)
         if gm > 0.0:
             return NO_ROOT
         if ga <= 0.0:
             return a
-        return brent(gkind, a, m, ga, gm, t0, z0, v0, gam, L, 0.0, 0.0, 0.0, XTOL)
-    gb = feval(gkind, b, t0, z0, v0, gam, L, 0.0, 0.0, 0.0)
+        return brent(gkind, a, m, ga, gm, t0, z0, v0, k, XTOL)
+    gb = feval(gkind, b, t0, z0, v0, k)
     if gb > 0.0:
         return NO_ROOT
     if da > 0.0:
-        db = feval(dkind, b, t0, z0, v0, gam, L, 0.0, 0.0, 0.0)
+        db = feval(dkind, b, t0, z0, v0, k)
         if db >= 0.0:  # cannot happen for a concave gap with g(a) >= 0 > g(b)
             m = a
         else:
-            m = brent(dkind, a, b, da, db, t0, z0, v0, gam, L, 0.0, 0.0, 0.0, XTOL)
-        gm = feval(gkind, m, t0, z0, v0, gam, L, 0.0, 0.0, 0.0)
+            m = brent(dkind, a, b, da, db, t0, z0, v0, k, XTOL)
+        gm = feval(gkind, m, t0, z0, v0, k)
         if gm <= 0.0:
             return m
-        return brent(gkind, m, b, gm, gb, t0, z0, v0, gam, L, 0.0, 0.0, 0.0, XTOL)
+        return brent(gkind, m, b, gm, gb, t0, z0, v0, k, XTOL)
     if ga <= 0.0:
         return a
-    return brent(gkind, a, b, ga, gb, t0, z0, v0, gam, L, 0.0, 0.0, 0.0, XTOL)
+    return brent(gkind, a, b, ga, gb, t0, z0, v0, k, XTOL)
 
 
 @jit
-def first_impact(t0, z0, v0, gam, L, tmax):
+def first_impact(t0, z0, v0, k, tmax):
     """First wall contact of a free flight launched at phase ``t0`` from (z0, v0).
 
     Parameters
@@ -90,10 +93,8 @@ def first_impact(t0, z0, v0, gam, L, tmax):
         Launch phase (rad).
     z0, v0 : float
         Launch position and velocity in the lab frame (g/omega^2, g/omega).
-    gam : float
-        Dimensionless peak acceleration Gamma.
-    L : float
-        Lid height above the bottom (g/omega^2).
+    k : float array
+        Record of kernel constants (:mod:`.record`): drive and lid height L.
     tmax : float
         Give up after this flight duration (rad).
 
@@ -104,32 +105,13 @@ def first_impact(t0, z0, v0, gam, L, tmax):
     tau : float
         Impact phase (rad, same origin as ``t0``).
     """
-    if gam > 1.0:
-        c = math.asin(1.0 / gam)
-    else:
-        c = -1.0  # no inflection: bottom gap concave everywhere
     a = t0
     tend = t0 + tmax
     while a < tend:
-        base = a - (a % TWO_PI)
-        if c >= 0.0:
-            b = base + c
-            if b <= a:
-                b = base + math.pi - c
-                if b <= a:
-                    b = base + TWO_PI + c
-                    if b <= a:
-                        b = base + TWO_PI + math.pi - c
-        else:
-            b = base + math.pi
-            if b <= a:
-                b = base + TWO_PI
-                if b <= a:
-                    b = base + TWO_PI + math.pi
-        mid = 0.5 * (a + b)
-        convex_bottom = gam * math.sin(mid) > 1.0
-        tb = piece_root(BOTTOM_GAP, BOTTOM_GAP_RATE, convex_bottom, a, b, t0, z0, v0, gam, L)
-        tl = piece_root(LID_GAP, LID_GAP_RATE, not convex_bottom, a, b, t0, z0, v0, gam, L)
+        b = next_break(a, k)
+        convex_b = bottom_convex(a, b, k)
+        tb = piece_root(BOTTOM_GAP, BOTTOM_GAP_RATE, convex_b, a, b, t0, z0, v0, k)
+        tl = piece_root(LID_GAP, LID_GAP_RATE, not convex_b, a, b, t0, z0, v0, k)
         if tb < NO_ROOT or tl < NO_ROOT:
             if tb <= tl:
                 return 0, tb

@@ -5,27 +5,40 @@ from __future__ import annotations
 import numpy as np
 from numba import prange
 
-from ._jit import pjit
-from .bounce import classify
+from ._jit import jit, pjit
+from .bounce import UNRESOLVED, classify
+from .drive import prepare
+from .record import MAX_BREAKS
 
-__all__ = ["classify_grid"]
+__all__ = ["classify_grid", "prepare_records"]
+
+
+@jit
+def prepare_records(K):
+    """Fill the derived slots of every record (row) of ``K`` in place (:func:`.drive.prepare`).
+
+    Returns a bool array: False where the drive has more windows or convexity changes than a
+    record holds (such points are reported unresolved).
+    """
+    m = K.shape[0]
+    ok = np.ones(m, dtype=np.bool_)
+    work = np.empty(2 * MAX_BREAKS)
+    for i in range(m):
+        ok[i] = prepare(K[i], work)
+    return ok
 
 
 @pjit
-def classify_grid(gam, n, L, sc, kappa, instant, rtol, cap, rectol):
-    """Classify points given as flat arrays.
+def classify_grid(K, ok):
+    """Classify points given as records.
 
     Parameters
     ----------
-    gam, L, sc, kappa : float arrays of equal length
-        Per point: Gamma and the frequency-dependent dimensionless lengths (see
-        :func:`wetgranular.core.bounce.classify`).
-    n : float
-        Cohesion number.
-    instant : bool
-        Instant rupture.
-    rtol, cap, rectol
-        As in :func:`~wetgranular.core.bounce.classify`.
+    K : 2-D float array
+        One record of kernel constants per row (:mod:`.record`), prepared by
+        :func:`prepare_records`.
+    ok : bool array
+        Rows whose record could be prepared; the others are reported unresolved.
 
     Returns
     -------
@@ -34,16 +47,21 @@ def classify_grid(gam, n, L, sc, kappa, instant, rtol, cap, rectol):
     lid : bool array
     lyap : float64 array (NaN if none)
     """
-    m = gam.shape[0]
+    m = K.shape[0]
     state = np.empty(m, dtype=np.int8)
     stick = np.empty(m, dtype=np.int32)
     attr = np.empty(m, dtype=np.int32)
     lid = np.empty(m, dtype=np.bool_)
     lyap = np.empty(m, dtype=np.float64)
     for i in prange(m):
-        s, sp, ap, lc, ly, _ = classify(
-            gam[i], n, L[i], sc[i], kappa[i], instant, rtol, cap, rectol
-        )
+        if not ok[i]:
+            state[i] = UNRESOLVED
+            stick[i] = -1
+            attr[i] = -1
+            lid[i] = False
+            lyap[i] = np.nan
+            continue
+        s, sp, ap, lc, ly, _, _ = classify(K[i])
         state[i] = s
         stick[i] = sp
         attr[i] = ap

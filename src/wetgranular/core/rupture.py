@@ -1,8 +1,10 @@
 """Rupture of the liquid bridges while the layer separates from a wall (numba).
 
-The gap s to the wall obeys s'' = sig (Gamma sin(tau) - 1) - n phi(kappa s) (dimensionless,
-sig = +1 bottom, -1 lid) from s = s' = 0 until s reaches the rupture distance s_c (free
-flight starts) or s returns to 0 (failed rupture: back on the wall).
+The gap s to the wall obeys s'' = sig (-1 - z_c''(tau)) - n phi(s) (dimensionless, sig = +1
+bottom, -1 lid; z_c'' = -Gamma sin(tau) for the sine drive, see :mod:`.drive`; phi the bridge
+law of :mod:`.bridge`) from s = s' = 0 until s reaches the rupture distance s_c (free flight
+starts) or s returns to 0 (failed rupture: back on the wall).  A rupture not decided within
+one drive period is unresolved.
 
 Integration: adaptive explicit Runge-Kutta of Dormand & Prince, order 8 with the 5th/3rd-order
 error estimator of DOP853 (Hairer, Norsett & Wanner; the tableau of scipy's ``DOP853``), FSAL,
@@ -22,16 +24,18 @@ import numpy as np
 
 from ._dop853 import E3, E5, N_STAGES, A, B, C
 from ._jit import jit
-from .roots import rupture_acc
+from .bridge import rupture_acc
+from .record import K_GAMMA, K_N, K_PERIOD, K_RTOL, K_SC
 
 __all__ = ["rupture", "d8_step"]
 
 HMAX = 0.5
-TMAX = 2.0 * math.pi
+#: Shortest first step tried before a rupture from rest is declared failed at once (rad).
+HMIN = 1e-13
 
 
 @jit
-def d8_step(tau, s, u, k1u, h, sig, gam, n, kappa, Ks, Ku):
+def d8_step(tau, s, u, k1u, h, sig, k, Ks, Ku):
     """One DOP853 step of (s, u) given the acceleration ``k1u`` at the start.
 
     ``Ks``, ``Ku`` are work arrays of length 13.  Returns (s8, u8, e5s, e5u, e3s, e3u,
@@ -49,7 +53,7 @@ def d8_step(tau, s, u, k1u, h, sig, gam, n, kappa, Ks, Ku):
         si = s + h * ds
         ui = u + h * du
         Ks[i] = ui
-        Ku[i] = rupture_acc(tau + C[i] * h, si, sig, gam, n, kappa)
+        Ku[i] = rupture_acc(tau + C[i] * h, si, sig, k)
     ds = 0.0
     du = 0.0
     for j in range(N_STAGES):
@@ -58,7 +62,7 @@ def d8_step(tau, s, u, k1u, h, sig, gam, n, kappa, Ks, Ku):
     sn = s + h * ds
     un = u + h * du
     Ks[N_STAGES] = un
-    Ku[N_STAGES] = rupture_acc(tau + h, sn, sig, gam, n, kappa)
+    Ku[N_STAGES] = rupture_acc(tau + h, sn, sig, k)
     e5s = 0.0
     e5u = 0.0
     e3s = 0.0
@@ -72,8 +76,8 @@ def d8_step(tau, s, u, k1u, h, sig, gam, n, kappa, Ks, Ku):
 
 
 @jit
-def _sub(tau, s, u, k1u, d, sig, gam, n, kappa, Ks, Ku):
-    sn, un, _, _, _, _, _ = d8_step(tau, s, u, k1u, d, sig, gam, n, kappa, Ks, Ku)
+def _sub(tau, s, u, k1u, d, sig, k, Ks, Ku):
+    sn, un, _, _, _, _, _ = d8_step(tau, s, u, k1u, d, sig, k, Ks, Ku)
     return sn, un
 
 
@@ -127,7 +131,7 @@ def _guess(h, s0, u0, a0, s1, u1, a1, target):
 
 
 @jit
-def _locate(tau, s, u, k1u, hb, sb, ub, ab, sig, gam, n, kappa, target, Ks, Ku):
+def _locate(tau, s, u, k1u, hb, sb, ub, ab, sig, k, target, Ks, Ku):
     """Sub-step in (0, hb] at which the step polynomial reaches ``target``.
 
     (sb, ub, ab) is the state at hb.  A guess from the quintic Hermite interpolant is polished
@@ -143,7 +147,7 @@ def _locate(tau, s, u, k1u, hb, sb, ub, ab, sig, gam, n, kappa, target, Ks, Ku):
     hi = hb
     d = _guess(hb, s, u, k1u, sb, ub, ab, target)
     for _ in range(40):
-        sd, ud = _sub(tau, s, u, k1u, d, sig, gam, n, kappa, Ks, Ku)
+        sd, ud = _sub(tau, s, u, k1u, d, sig, k, Ks, Ku)
         fd = sd - target
         if fd == 0.0:
             return d
@@ -161,7 +165,7 @@ def _locate(tau, s, u, k1u, hb, sb, ub, ab, sig, gam, n, kappa, target, Ks, Ku):
 
 
 @jit
-def _extremum(tau, s, u, k1u, hb, ub, sig, gam, n, kappa, Ks, Ku):
+def _extremum(tau, s, u, k1u, hb, ub, sig, k, Ks, Ku):
     """Sub-step in (0, hb) at which s' = 0 (u and ub of opposite sign), by bisection-secant."""
     lo = 0.0
     hi = hb
@@ -169,7 +173,7 @@ def _extremum(tau, s, u, k1u, hb, ub, sig, gam, n, kappa, Ks, Ku):
     uhi = ub
     d = hb * ulo / (ulo - uhi)
     for _ in range(60):
-        _, ud = _sub(tau, s, u, k1u, d, sig, gam, n, kappa, Ks, Ku)
+        _, ud = _sub(tau, s, u, k1u, d, sig, k, Ks, Ku)
         if ud == 0.0:
             return d
         if (ud > 0.0) == (ulo > 0.0):
@@ -188,7 +192,7 @@ def _extremum(tau, s, u, k1u, hb, ub, sig, gam, n, kappa, Ks, Ku):
 
 
 @jit
-def rupture(sig, tau0, gam, n, kappa, sc, rtol):
+def rupture(sig, tau0, k):
     """Integrate a rupture from a wall starting at phase ``tau0``.
 
     Returns
@@ -206,14 +210,16 @@ def rupture(sig, tau0, gam, n, kappa, sc, rtol):
     s = 0.0
     u = 0.0
     tau = tau0
-    acc_scale = gam + 1.0 + n
+    sc = k[K_SC]
+    rtol = k[K_RTOL]
+    acc_scale = k[K_GAMMA] + 1.0 + k[K_N]
     sscale = sc
     uscale = math.sqrt(2.0 * sc * acc_scale)
     h = min(HMAX, 0.5 * math.sqrt(2.0 * sc / acc_scale))
-    tend = tau0 + TMAX
-    acc = rupture_acc(tau, s, sig, gam, n, kappa)
+    tend = tau0 + k[K_PERIOD]
+    acc = rupture_acc(tau, s, sig, k)
     while tau < tend:
-        sn, un, e5s, e5u, e3s, e3u, acc_n = d8_step(tau, s, u, acc, h, sig, gam, n, kappa, Ks, Ku)
+        sn, un, e5s, e5u, e3s, e3u, acc_n = d8_step(tau, s, u, acc, h, sig, k, Ks, Ku)
         ws = rtol * (sscale + max(abs(s), abs(sn)))
         wu = rtol * (uscale + max(abs(u), abs(un)))
         e5 = (e5s / ws) ** 2 + (e5u / wu) ** 2
@@ -224,26 +230,35 @@ def rupture(sig, tau0, gam, n, kappa, sc, rtol):
             continue
         # accepted step [tau, tau + h]
         if sn >= sc:
-            d = _locate(tau, s, u, acc, h, sn, un, acc_n, sig, gam, n, kappa, sc, Ks, Ku)
-            s1, u1 = _sub(tau, s, u, acc, d, sig, gam, n, kappa, Ks, Ku)
+            d = _locate(tau, s, u, acc, h, sn, un, acc_n, sig, k, sc, Ks, Ku)
+            s1, u1 = _sub(tau, s, u, acc, d, sig, k, Ks, Ku)
             return 1, tau + d, sc, u1
         if sn <= 0.0:
             if s <= 0.0:
+                # First step from rest on the wall and already back below it: the
+                # excursion (if any) is shorter than the step.  Inside a release window the
+                # gap starts with s'' >= 0 and always leaves the wall, so shrink the step
+                # until its end lies inside the excursion (the turning point and the
+                # re-contact are then located on the following steps); only a step below
+                # HMIN with the gap still closed is a failure without excursion.
+                if h > HMIN:
+                    h = max(HMIN, 0.125 * h)
+                    continue
                 return 0, tau, 0.0, 0.0
-            d = _locate(tau, s, u, acc, h, sn, un, acc_n, sig, gam, n, kappa, 0.0, Ks, Ku)
-            s1, u1 = _sub(tau, s, u, acc, d, sig, gam, n, kappa, Ks, Ku)
+            d = _locate(tau, s, u, acc, h, sn, un, acc_n, sig, k, 0.0, Ks, Ku)
+            s1, u1 = _sub(tau, s, u, acc, d, sig, k, Ks, Ku)
             return 0, tau + d, 0.0, u1
         if (u > 0.0 and un < 0.0) or (u < 0.0 and un > 0.0):
-            dm = _extremum(tau, s, u, acc, h, un, sig, gam, n, kappa, Ks, Ku)
-            sm, um = _sub(tau, s, u, acc, dm, sig, gam, n, kappa, Ks, Ku)
-            am = rupture_acc(tau + dm, sm, sig, gam, n, kappa)
+            dm = _extremum(tau, s, u, acc, h, un, sig, k, Ks, Ku)
+            sm, um = _sub(tau, s, u, acc, dm, sig, k, Ks, Ku)
+            am = rupture_acc(tau + dm, sm, sig, k)
             if u > 0.0 and sm >= sc:
-                d = _locate(tau, s, u, acc, dm, sm, um, am, sig, gam, n, kappa, sc, Ks, Ku)
-                s1, u1 = _sub(tau, s, u, acc, d, sig, gam, n, kappa, Ks, Ku)
+                d = _locate(tau, s, u, acc, dm, sm, um, am, sig, k, sc, Ks, Ku)
+                s1, u1 = _sub(tau, s, u, acc, d, sig, k, Ks, Ku)
                 return 1, tau + d, sc, u1
             if u < 0.0 and sm <= 0.0:
-                d = _locate(tau, s, u, acc, dm, sm, um, am, sig, gam, n, kappa, 0.0, Ks, Ku)
-                s1, u1 = _sub(tau, s, u, acc, d, sig, gam, n, kappa, Ks, Ku)
+                d = _locate(tau, s, u, acc, dm, sm, um, am, sig, k, 0.0, Ks, Ku)
+                s1, u1 = _sub(tau, s, u, acc, d, sig, k, Ks, Ku)
                 return 0, tau + d, 0.0, u1
         tau += h
         s = sn

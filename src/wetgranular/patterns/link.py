@@ -102,7 +102,7 @@ def k_from_model(params: Any, f: float, gamma: float) -> ModelLink:
             gamma,
             pt,
         )
-    if state == "chaotic" or k is None:
+    if state in ("chaotic", "unresolved") or k is None:
         return ModelLink(
             None,
             state,

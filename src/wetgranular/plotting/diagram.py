@@ -30,6 +30,7 @@ _PALETTE = [
     "#DDDDDD",
 ]
 _CHAOTIC = (0.12, 0.12, 0.12)
+_UNRESOLVED = (0.55, 0.0, 0.55)  # orbit could not be followed (state 'unresolved')
 _NODET = (1.0, 1.0, 1.0)
 
 
@@ -43,13 +44,14 @@ def _rgb_image(ds, max_period: int) -> tuple[np.ndarray, list[int]]:
     per = np.asarray(ds["attractor_period"].values)
     img = np.ones(state.shape + (3,))
     img[state == 3] = _CHAOTIC
+    img[state == 4] = _UNRESOLVED
     img[state == 0] = _NODET
     present = sorted(int(k) for k in np.unique(per[per > 0]) if k <= max_period)
     for k in present:
         c = np.array(period_colour(k))
         img[(per == k) & (state == 1)] = c
         img[(per == k) & (state == 2)] = 0.45 * c + 0.55  # non-sticking: pale tint
-    img[(per > max_period) & (state != 3)] = (0.55, 0.55, 0.55)
+    img[(per > max_period) & (state != 3) & (state != 4)] = (0.55, 0.55, 0.55)
     return img, present
 
 
@@ -115,6 +117,8 @@ def plot_diagram(
         )
     )
     handles.append(Patch(color=_CHAOTIC, label="chaotic"))
+    if (np.asarray(ds["state"].values) == 4).any():
+        handles.append(Patch(color=_UNRESOLVED, label="unresolved"))
     if analytic and n is not None and L is not None:
         ff = np.linspace(f[0], f[-1], 400)
         art["lid_analytic"] = ax.plot(

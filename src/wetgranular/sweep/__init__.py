@@ -27,7 +27,7 @@ log = logging.getLogger(__name__)
 
 __all__ = ["diagram", "read_dataset", "write_dataset", "STATE_FLAGS", "MAX_CELLS"]
 
-STATE_FLAGS = ("no_detachment", "sticking", "periodic", "chaotic")
+STATE_FLAGS = ("no_detachment", "sticking", "periodic", "chaotic", "unresolved")
 #: Grids larger than this need ``force=True`` (about 20 bytes per cell are held in memory).
 MAX_CELLS = 25_000_000
 #: Target number of cells per block.

@@ -1,0 +1,136 @@
+"""Fill the kernel's record of constants (:mod:`wetgranular.core.record`) from a parameter set.
+
+The one place where the dimensional parameters become the kernel's dimensionless record:
+phase tau = omega t with omega = 2 pi f of the fundamental, lengths in g / omega^2.  Private:
+the public wrappers in :mod:`wetgranular.model` and :mod:`wetgranular.sweep` call it.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from .core import record as R
+from .core.bridge import BRIDGE_LAWS
+from .core.drive import DRIVE_FOURIER, DRIVE_SINE
+from .params import Params
+
+__all__ = ["kernel_record", "drive_shape", "peak_factor", "drive_position"]
+
+TWO_PI = 2.0 * math.pi
+
+
+def drive_shape(params: Params) -> tuple[int, float, tuple[tuple[float, float, float], ...]]:
+    """Drive code, period (rad of the fundamental) and extra terms (q, r, phi) of ``params``.
+
+    The amplitude of the fundamental relative to the peak acceleration is
+    :func:`peak_factor`.
+    """
+    terms = tuple(getattr(params, "drive_terms", ()) or ())
+    if not terms or all(r == 0.0 for _, r, _ in terms):
+        return DRIVE_SINE, TWO_PI, ()
+    from fractions import Fraction
+
+    den = 1
+    for q, _, _ in terms:
+        den = math.lcm(den, Fraction(q).limit_denominator(6).denominator)
+    return DRIVE_FOURIER, TWO_PI * den, tuple((float(q), float(r), float(ph)) for q, r, ph in terms)
+
+
+def peak_factor(params: Params) -> float:
+    """max over a drive period of |sin(tau) + sum r_j q_j^2 sin(q_j tau + phi_j)| (1 for a sine).
+
+    Gamma (the peak acceleration) = peak_factor x Gamma_fundamental.
+    """
+    code, period, terms = drive_shape(params)
+    if code == DRIVE_SINE:
+        return 1.0
+    return _peak(period, terms)
+
+
+def _peak(period: float, terms: tuple) -> float:
+    from scipy.optimize import minimize_scalar
+
+    tau = np.linspace(0.0, period, 20001)
+    a = np.sin(tau)
+    for q, r, ph in terms:
+        a = a + r * q * q * np.sin(q * tau + ph)
+    i = int(np.argmax(np.abs(a)))
+    h = period / 20000
+
+    def neg(t: float) -> float:
+        v = math.sin(t) + sum(r * q * q * math.sin(q * t + ph) for q, r, ph in terms)
+        return -abs(v)
+
+    res = minimize_scalar(neg, bounds=(tau[i] - h, tau[i] + h), method="bounded",
+                          options={"xatol": 1e-12})
+    return max(float(abs(a[i])), -float(res.fun))
+
+
+def kernel_record(params: Params, f: Any, gamma: Any) -> tuple[np.ndarray, np.ndarray]:
+    """Records of kernel constants for flat arrays of points.
+
+    Parameters
+    ----------
+    params : Params
+        Parameter set.
+    f, gamma : array_like
+        Frequencies of the fundamental (Hz) and peak accelerations Gamma (max |z''| / g over
+        a drive period) of the points, broadcast to equal length.
+
+    Returns
+    -------
+    K : ndarray, shape (m, NK)
+        One prepared record per point (C-contiguous float64).
+    ok : ndarray of bool, shape (m,)
+        False where the drive has more release windows or convexity changes per period than a
+        record holds (such points are reported unresolved).
+    """
+    from .core.grid import prepare_records
+
+    f_arr, g_arr = np.broadcast_arrays(
+        np.asarray(f, dtype=float).ravel(), np.asarray(gamma, dtype=float).ravel()
+    )
+    m = f_arr.size
+    g = params.gravity
+    omega2 = (TWO_PI * f_arr) ** 2
+    r = params.bead_diameter / 2.0
+    code, period, terms = drive_shape(params)
+    K = np.zeros((m, R.NK))
+    K[:, R.K_GAMMA] = g_arr
+    K[:, R.K_N] = float(params.n)
+    K[:, R.K_L] = params.L * omega2 / g
+    K[:, R.K_SC] = params.s_c * omega2 / g
+    K[:, R.K_KAPPA] = 0.5 * (g / omega2) * math.sqrt(r / params.V_b)
+    K[:, R.K_RTOL] = float(params.rupture_rtol)
+    K[:, R.K_RECTOL] = float(params.recurrence_tol)
+    K[:, R.K_CAP] = float(params.cycle_cap)
+    K[:, R.K_BRIDGE] = float(BRIDGE_LAWS[params.rupture].code)
+    K[:, R.K_DRIVE] = float(code)
+    K[:, R.K_PERIOD] = period
+    if code == DRIVE_SINE:
+        K[:, R.K_AMP] = g_arr
+    else:
+        K[:, R.K_AMP] = g_arr / _peak(period, terms)
+        K[:, R.K_NTERMS] = float(len(terms))
+        for j, (q, rr, ph) in enumerate(terms):
+            K[:, R.K_TERMS + 3 * j] = q
+            K[:, R.K_TERMS + 3 * j + 1] = rr
+            K[:, R.K_TERMS + 3 * j + 2] = ph
+    ok = prepare_records(K) if code != DRIVE_SINE else np.ones(m, dtype=bool)
+    return K, ok
+
+
+def drive_position(k: np.ndarray, tau: np.ndarray) -> np.ndarray:
+    """Bottom position (g / omega^2) of record ``k`` at phases ``tau`` (vectorised twin of
+    :func:`wetgranular.core.drive.position`)."""
+    tau = np.asarray(tau, dtype=float)
+    if int(k[R.K_DRIVE]) == DRIVE_SINE:
+        return k[R.K_AMP] * np.sin(tau)
+    z = np.sin(tau)
+    for j in range(int(k[R.K_NTERMS])):
+        q, rr, ph = k[R.K_TERMS + 3 * j : R.K_TERMS + 3 * j + 3]
+        z = z + rr * np.sin(q * tau + ph)
+    return k[R.K_AMP] * z

@@ -1,0 +1,129 @@
+"""Bridge-force laws chosen by name through one registry (numba kernels + SI formulae).
+
+A law is a name (the ``rupture`` option of the parameters), an integer code (slot
+``K_BRIDGE`` of the record), a flag saying whether the rupture is integrated, its kernel code
+(the dimensionless force factor phi in :func:`force_factor`) and its SI formula (plain
+arithmetic, so that the pint dimension test of ``tests/test_formulae.py`` can run it on
+quantities).  Adding a law means: a code here, a branch in :func:`force_factor` (and
+:func:`integrates` if it is not integrated), an entry in :data:`BRIDGE_LAWS`, and its readable
+twin in ``reference.py``.
+
+Laws:
+
+* ``willett`` (default): phi(s) = 1 / (1 + 2.1 S + 10 S^2), S = (s / 2) sqrt(r / V_b)
+  (Willett et al. 2000, equal spheres), integrated from contact until the gap reaches the
+  rupture distance s_c.
+* ``instant``: the bridges break at once on separation (no force afterwards): the analytic
+  limit.
+
+The rupture gap obeys (dimensionless, sig = +1 from the bottom, -1 from the lid)
+s'' = sig (-1 - z''(tau)) - n phi(s)  (model.md section 3).
+"""
+
+from __future__ import annotations
+
+from typing import Any, NamedTuple
+
+from ._jit import jit
+from .drive import acceleration
+from .record import K_BRIDGE, K_KAPPA, K_N
+
+__all__ = [
+    "BRIDGE_WILLETT",
+    "BRIDGE_INSTANT",
+    "BRIDGE_LAWS",
+    "BridgeLaw",
+    "force_factor",
+    "pull",
+    "integrates",
+    "rupture_acc",
+    "willett_force_factor_si",
+]
+
+BRIDGE_WILLETT = 0
+BRIDGE_INSTANT = 1
+
+
+def willett_force_factor_si(s: Any, V_b: Any, r: Any) -> Any:
+    """Willett et al. (2000) force factor phi(s) in SI units (dimensionless result).
+
+    Parameters
+    ----------
+    s : float
+        Gap between the surfaces (m).
+    V_b : float
+        Bridge volume (m^3).
+    r : float
+        Bead radius (m).
+    """
+    S = (s / 2.0) * (r / V_b) ** 0.5
+    return 1.0 / (1.0 + 2.1 * S + 10.0 * S * S)
+
+
+def instant_force_factor_si(s: Any, V_b: Any, r: Any) -> Any:
+    """Instant rupture: no bridge force once the surfaces separate (phi = 0 for s > 0)."""
+    return 0.0 * (s / 2.0) * (r / V_b) ** 0.5
+
+
+class BridgeLaw(NamedTuple):
+    """One bridge-force law of the registry."""
+
+    code: int
+    integrates: bool
+    si_formula: Any
+    description: str
+
+
+BRIDGE_LAWS: dict[str, BridgeLaw] = {
+    "willett": BridgeLaw(
+        BRIDGE_WILLETT,
+        True,
+        willett_force_factor_si,
+        "Willett et al. (2000) bridge force, integrated until the rupture distance",
+    ),
+    "instant": BridgeLaw(
+        BRIDGE_INSTANT,
+        False,
+        instant_force_factor_si,
+        "bridges break at once on separation (analytic limit)",
+    ),
+}
+
+
+@jit
+def integrates(k):
+    """Whether a rupture is integrated (a bridge force acts after separation)."""
+    return k[K_BRIDGE] != BRIDGE_INSTANT and k[K_N] != 0.0
+
+
+@jit
+def force_factor(s, k):
+    """Dimensionless bridge force factor phi at gap ``s`` (g / omega^2) of law ``K_BRIDGE``."""
+    if k[K_BRIDGE] == BRIDGE_WILLETT:
+        S = k[K_KAPPA] * s
+        if S < 0.0:
+            S = 0.0
+        return 1.0 / (1.0 + 2.1 * S + 10.0 * S * S)
+    return 0.0
+
+
+@jit
+def pull(s, k):
+    """Bridge force per unit weight n phi(s) at gap ``s`` (units of g)."""
+    if k[K_BRIDGE] == BRIDGE_WILLETT:
+        S = k[K_KAPPA] * s
+        if S < 0.0:
+            S = 0.0
+        return k[K_N] / (1.0 + 2.1 * S + 10.0 * S * S)
+    return 0.0
+
+
+@jit
+def rupture_acc(tau, s, sig, k):
+    """Relative acceleration of the gap during rupture (units of g).
+
+    ``sig = +1``: gap to the bottom, s'' = -1 - z''(tau) - n phi(s);
+    ``sig = -1``: gap to the lid, s'' = 1 + z''(tau) - n phi(s).
+    """
+    return sig * (-1.0 - acceleration(tau, k)) - pull(s, k)
+

@@ -1,0 +1,391 @@
+"""The wall motion as one piece: position, velocity, acceleration, release windows, convexity
+changes of the flight gap and period (numba).
+
+Dimensionless units: phase tau = omega t of the fundamental, lengths in g / omega^2, so the
+bottom is at ``position(tau, k)`` and the lid at ``position(tau, k) + L``; accelerations are
+in units of g.
+
+Drives, chosen by the code in slot ``K_DRIVE`` of the record (see :mod:`.record`):
+
+* ``DRIVE_SINE``: z = A sin(tau), A = Gamma (the first release).  Windows and convexity
+  changes in closed form.
+* ``DRIVE_FOURIER``: z = A [sin(tau) + sum_j r_j sin(q_j tau + phi_j)], q_j positive
+  rationals; period ``K_PERIOD`` = 2 pi x the least common multiple of the denominators of
+  the q_j.  Windows and convexity changes are the roots of z''(tau) - c, isolated once per
+  point by :func:`prepare` with a rigorous Lipschitz test (|z'''| <= A (1 + sum r_j q_j^3))
+  and polished by bisection to 1e-13 rad.
+
+Release windows (model.md section 3): the bottom releases where z'' <= -(n + 1), the lid
+where z'' >= n - 1.  The bottom gap of a free flight, z - position, has second derivative
+-1 - z'', the lid gap the opposite: both change convexity only where z'' = -1.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ._jit import jit
+from .record import (
+    K_AMP,
+    K_BREAK,
+    K_DRIVE,
+    K_GAMMA,
+    K_N,
+    K_NBREAK,
+    K_NTERMS,
+    K_NWIN_B,
+    K_NWIN_L,
+    K_PERIOD,
+    K_TERMS,
+    K_WIN_B,
+    K_WIN_L,
+    MAX_BREAKS,
+    MAX_WINDOWS,
+)
+
+__all__ = [
+    "DRIVE_SINE",
+    "DRIVE_FOURIER",
+    "DRIVE_NAMES",
+    "position",
+    "velocity",
+    "acceleration",
+    "jerk_bound",
+    "in_window",
+    "next_start",
+    "next_start_after",
+    "next_break",
+    "bottom_convex",
+    "prepare",
+]
+
+TWO_PI = 2.0 * math.pi
+
+DRIVE_SINE = 0
+DRIVE_FOURIER = 1
+DRIVE_NAMES = ("sine", "fourier")
+
+
+@jit
+def position(tau, k):
+    """Bottom position (g / omega^2) at phase ``tau``."""
+    if k[K_DRIVE] == DRIVE_SINE:
+        return k[K_AMP] * math.sin(tau)
+    z = math.sin(tau)
+    for j in range(int(k[K_NTERMS])):
+        q = k[K_TERMS + 3 * j]
+        z += k[K_TERMS + 3 * j + 1] * math.sin(q * tau + k[K_TERMS + 3 * j + 2])
+    return k[K_AMP] * z
+
+
+@jit
+def velocity(tau, k):
+    """Bottom velocity (g / omega)."""
+    if k[K_DRIVE] == DRIVE_SINE:
+        return k[K_AMP] * math.cos(tau)
+    v = math.cos(tau)
+    for j in range(int(k[K_NTERMS])):
+        q = k[K_TERMS + 3 * j]
+        v += k[K_TERMS + 3 * j + 1] * q * math.cos(q * tau + k[K_TERMS + 3 * j + 2])
+    return k[K_AMP] * v
+
+
+@jit
+def acceleration(tau, k):
+    """Bottom acceleration z'' (units of g)."""
+    if k[K_DRIVE] == DRIVE_SINE:
+        return -k[K_AMP] * math.sin(tau)
+    a = math.sin(tau)
+    for j in range(int(k[K_NTERMS])):
+        q = k[K_TERMS + 3 * j]
+        a += k[K_TERMS + 3 * j + 1] * q * q * math.sin(q * tau + k[K_TERMS + 3 * j + 2])
+    return -k[K_AMP] * a
+
+
+@jit
+def jerk_bound(k):
+    """Upper bound of |z'''| over all phases (units of g omega): A (1 + sum r_j q_j^3)."""
+    b = 1.0
+    if k[K_DRIVE] != DRIVE_SINE:
+        for j in range(int(k[K_NTERMS])):
+            q = k[K_TERMS + 3 * j]
+            b += abs(k[K_TERMS + 3 * j + 1]) * q * q * q
+    return abs(k[K_AMP]) * b
+
+
+# --- release windows --------------------------------------------------------------------------
+
+
+@jit
+def _sine_window(wall, k):
+    """Start phase and length (rad) of the one release window of ``wall`` (sine drive)."""
+    gam = k[K_GAMMA]
+    n = k[K_N]
+    if wall == 0:
+        td = math.asin(min(1.0, (n + 1.0) / gam))
+        return td, math.pi - 2.0 * td
+    q = math.asin(max(-1.0, min(1.0, (1.0 - n) / gam)))
+    return math.pi - q, math.pi + 2.0 * q
+
+
+@jit
+def _slots(wall):
+    if wall == 0:
+        return K_NWIN_B, K_WIN_B
+    return K_NWIN_L, K_WIN_L
+
+
+@jit
+def in_window(wall, tau, k):
+    """Whether phase ``tau`` lies in a release window of ``wall`` (0 bottom, 1 lid)."""
+    if k[K_DRIVE] == DRIVE_SINE:
+        start, length = _sine_window(wall, k)
+        return (tau - start) % TWO_PI <= length
+    P = k[K_PERIOD]
+    ns, ws = _slots(wall)
+    for i in range(int(k[ns])):
+        if (tau - k[ws + 2 * i]) % P <= k[ws + 2 * i + 1]:
+            return True
+    return False
+
+
+@jit
+def next_start(wall, tau, k):
+    """``tau`` if it lies in a release window of ``wall``, else the next window start."""
+    if k[K_DRIVE] == DRIVE_SINE:
+        start, length = _sine_window(wall, k)
+        if (tau - start) % TWO_PI <= length:
+            return tau
+        ph = tau % TWO_PI
+        base = tau - ph
+        if ph < start:
+            return base + start
+        return base + TWO_PI + start
+    if in_window(wall, tau, k):
+        return tau
+    return next_start_after(wall, tau, k)
+
+
+@jit
+def next_start_after(wall, tau, k):
+    """Start of the next release window of ``wall`` strictly after ``tau``.
+
+    A window that contains ``tau`` is skipped (used after a failed rupture: the particle is
+    never restarted at the phase at which it just failed).  +inf when the wall has no window.
+    """
+    if k[K_DRIVE] == DRIVE_SINE:
+        start, length = _sine_window(wall, k)
+        return tau + TWO_PI - (tau - start) % TWO_PI
+    P = k[K_PERIOD]
+    ns, ws = _slots(wall)
+    best = math.inf
+    for i in range(int(k[ns])):
+        d = (k[ws + 2 * i] - tau) % P
+        if d <= 0.0:
+            d = P
+        best = min(best, d)
+    return tau + best
+
+
+# --- convexity changes of the flight gap ------------------------------------------------------
+
+
+@jit
+def next_break(a, k):
+    """First phase after ``a`` where the flight gaps may change convexity (z'' = -1).
+
+    Between ``a`` and the returned phase the bottom gap (and the lid gap) is either convex or
+    concave; the flight search of :mod:`.flight` relies on this.
+    """
+    if k[K_DRIVE] == DRIVE_SINE:
+        gam = k[K_AMP]
+        base = a - (a % TWO_PI)
+        if gam > 1.0:
+            c = math.asin(1.0 / gam)
+            b = base + c
+            if b <= a:
+                b = base + math.pi - c
+                if b <= a:
+                    b = base + TWO_PI + c
+                    if b <= a:
+                        b = base + TWO_PI + math.pi - c
+            return b
+        b = base + math.pi  # no inflection: bottom gap concave everywhere
+        if b <= a:
+            b = base + TWO_PI
+            if b <= a:
+                b = base + TWO_PI + math.pi
+        return b
+    P = k[K_PERIOD]
+    nb = int(k[K_NBREAK])
+    base = a - (a % P)
+    if nb == 0:
+        b = base + 0.5 * P
+        if b <= a:
+            b = base + P
+            if b <= a:
+                b = base + 1.5 * P
+        return b
+    for rep in range(3):
+        for i in range(nb):
+            b = base + rep * P + k[K_BREAK + i]
+            if b > a:
+                return b
+    return a + P
+
+
+@jit
+def bottom_convex(a, b, k):
+    """Whether the bottom gap is convex on the piece [a, b] between two convexity changes."""
+    mid = 0.5 * (a + b)
+    if k[K_DRIVE] == DRIVE_SINE:
+        return k[K_AMP] * math.sin(mid) > 1.0
+    return -1.0 - acceleration(mid, k) > 0.0
+
+
+# --- preparation of a Fourier drive ------------------------------------------------------------
+
+
+@jit
+def _root(k, c, a, b, fa):
+    """Bisection root of z''(tau) - c in [a, b] given f(a) = fa and a sign change."""
+    for _ in range(200):
+        m = 0.5 * (a + b)
+        fm = acceleration(m, k) - c
+        if (fm > 0.0) == (fa > 0.0):
+            a = m
+            fa = fm
+        else:
+            b = m
+        if b - a <= 1e-13:
+            break
+    return 0.5 * (a + b)
+
+
+@jit
+def _jerk(tau, k):
+    """Third derivative z''' (units of g omega)."""
+    a = math.cos(tau)
+    for j in range(int(k[K_NTERMS])):
+        q = k[K_TERMS + 3 * j]
+        a += k[K_TERMS + 3 * j + 1] * q * q * q * math.cos(q * tau + k[K_TERMS + 3 * j + 2])
+    return -k[K_AMP] * a
+
+
+@jit
+def _snap_bound(k):
+    """Upper bound of the fourth derivative: A (1 + sum r_j q_j^4)."""
+    b = 1.0
+    for j in range(int(k[K_NTERMS])):
+        q = k[K_TERMS + 3 * j]
+        b += abs(k[K_TERMS + 3 * j + 1]) * q * q * q * q
+    return abs(k[K_AMP]) * b
+
+
+@jit
+def _crossings(k, c, out, cap):
+    """Phases in [0, period) where z'' - c changes sign, ascending; returns their number.
+
+    Rigorous isolation on intervals [x, x + h]: no root when |f(x)| + |f(x + h)| > J h
+    (J bounds |f'|, the jerk); exactly one when f changes sign and |f'(x)| > S h (S bounds
+    |f''|, so f is monotone there); otherwise the interval is halved, down to 1e-12 rad,
+    where a sign change counts as one root and a tangency without sign change (a window of
+    zero length) is ignored.  Returns -1 when more than ``cap`` roots exist.
+    """
+    P = k[K_PERIOD]
+    J = jerk_bound(k)
+    S = _snap_bound(k)
+    m = 0
+    n0 = 512
+    h0 = P / n0
+    sa = np.empty(n0 + 256)
+    sh = np.empty(n0 + 256)
+    top = 0
+    for i in range(n0 - 1, -1, -1):
+        sa[top] = i * h0
+        sh[top] = h0
+        top += 1
+    while top > 0:
+        top -= 1
+        x = sa[top]
+        h = sh[top]
+        fx = acceleration(x, k) - c
+        fy = acceleration(x + h, k) - c
+        if (fx > 0.0) != (fy > 0.0):
+            if h <= 1e-12 or abs(_jerk(x, k)) > S * h:
+                if m >= cap:
+                    return -1
+                out[m] = _root(k, c, x, x + h, fx)
+                m += 1
+                continue
+        elif h <= 1e-12 or abs(fx) + abs(fy) > J * h:
+            continue
+        if top + 2 > sa.shape[0]:
+            return -1
+        sa[top] = x + 0.5 * h
+        sh[top] = 0.5 * h
+        top += 1
+        sa[top] = x
+        sh[top] = 0.5 * h
+        top += 1
+    return m
+
+
+@jit
+def _fill_windows(k, wall, c, below, work):
+    """Windows of ``wall`` where z'' <= c (``below``) or z'' >= c, into the record."""
+    P = k[K_PERIOD]
+    ns, ws = _slots(wall)
+    m = _crossings(k, c, work, work.shape[0])
+    if m < 0:
+        return False
+    cnt = 0
+    if m == 0:
+        inside = (acceleration(0.0, k) <= c) if below else (acceleration(0.0, k) >= c)
+        if inside:
+            k[ns] = 1.0
+            k[ws] = 0.0
+            k[ws + 1] = P
+        else:
+            k[ns] = 0.0
+        return True
+    for i in range(m):
+        a = work[i]
+        b = work[i + 1] if i + 1 < m else work[0] + P
+        mid = 0.5 * (a + b)
+        am = acceleration(mid, k)
+        inside = (am <= c) if below else (am >= c)
+        if inside:
+            if cnt >= MAX_WINDOWS:
+                return False
+            k[ws + 2 * cnt] = a
+            k[ws + 2 * cnt + 1] = b - a
+            cnt += 1
+    k[ns] = float(cnt)
+    return True
+
+
+@jit
+def prepare(k, work):
+    """Fill the derived slots (windows, convexity changes) of a Fourier-drive record.
+
+    ``work`` is a float array of length >= 2 * MAX_BREAKS.  Returns False when the drive has
+    more windows or convexity changes than the record holds (the point is then unresolved).
+    A sine record needs nothing (closed forms) and returns True.
+    """
+    if k[K_DRIVE] == DRIVE_SINE:
+        return True
+    n = k[K_N]
+    if not _fill_windows(k, 0, -(n + 1.0), True, work):
+        return False
+    if not _fill_windows(k, 1, n - 1.0, False, work):
+        return False
+    m = _crossings(k, -1.0, work, MAX_BREAKS)
+    if m < 0:
+        return False
+    k[K_NBREAK] = float(m)
+    for i in range(m):
+        k[K_BREAK + i] = work[i]
+    return True

@@ -1,0 +1,126 @@
+"""The record of kernel constants: one float64 array with named slots, passed to every kernel.
+
+Every kernel function takes the record ``k`` of one point (a 1-D float64 array of length
+:data:`NK`) instead of a dozen loose scalars; a sweep passes a 2-D array with one record per
+row.  All values are dimensionless (phase tau = omega t with omega = 2 pi f of the
+fundamental, lengths in g / omega^2, velocities in g / omega).  The layout is defined here
+once; the one function that fills it from a parameter set is
+``wetgranular._kernel_record.kernel_record`` (outside ``core``, so that nothing here imports
+the layers above).  Integer-valued slots (codes, counts) are stored as floats.
+
+Slots filled from the parameters
+--------------------------------
+K_GAMMA   peak container acceleration over a drive period, Gamma = max |z''| / g
+K_N       cohesion number n = F_b / (m g)
+K_L       free height of travel (lid above bottom) L omega^2 / g
+K_SC      rupture distance s_c omega^2 / g
+K_KAPPA   Willett scale: S = kappa s, kappa = (g / omega^2) sqrt(r / V_b) / 2
+K_RTOL    relative tolerance of the rupture integration
+K_RECTOL  phase tolerance of orbit recurrence (rad)
+K_CAP     cycle cap (cycles of the fundamental)
+K_BRIDGE  bridge-force law code (see :mod:`wetgranular.core.bridge`)
+K_DRIVE   drive code (see :mod:`wetgranular.core.drive`)
+K_PERIOD  drive period (rad of the fundamental): 2 pi for a sine
+K_AMP     amplitude of the fundamental term z0 omega^2 / g (= Gamma for a pure sine)
+K_NTERMS  number of extra Fourier terms (<= MAX_TERMS)
+K_TERMS   MAX_TERMS triples (q_j, r_j, phi_j) of the extra terms
+
+Slots derived by :func:`wetgranular.core.drive.prepare` (once per point)
+----------------------------------------------------------------------
+K_NWIN_B, K_WIN_B   number and (start, length) pairs of the bottom's release windows
+K_NWIN_L, K_WIN_L   the same for the lid
+K_NBREAK, K_BREAK   phases in [0, period) where the flight gap changes convexity
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "sine_record",
+    "NK",
+    "MAX_TERMS",
+    "MAX_WINDOWS",
+    "MAX_BREAKS",
+    "K_GAMMA",
+    "K_N",
+    "K_L",
+    "K_SC",
+    "K_KAPPA",
+    "K_RTOL",
+    "K_RECTOL",
+    "K_CAP",
+    "K_BRIDGE",
+    "K_DRIVE",
+    "K_PERIOD",
+    "K_AMP",
+    "K_NTERMS",
+    "K_TERMS",
+    "K_NWIN_B",
+    "K_WIN_B",
+    "K_NWIN_L",
+    "K_WIN_L",
+    "K_NBREAK",
+    "K_BREAK",
+]
+
+MAX_TERMS = 6
+MAX_WINDOWS = 12
+MAX_BREAKS = 48
+
+K_GAMMA = 0
+K_N = 1
+K_L = 2
+K_SC = 3
+K_KAPPA = 4
+K_RTOL = 5
+K_RECTOL = 6
+K_CAP = 7
+K_BRIDGE = 8
+K_DRIVE = 9
+K_PERIOD = 10
+K_AMP = 11
+K_NTERMS = 12
+K_TERMS = 13
+K_NWIN_B = K_TERMS + 3 * MAX_TERMS
+K_WIN_B = K_NWIN_B + 1
+K_NWIN_L = K_WIN_B + 2 * MAX_WINDOWS
+K_WIN_L = K_NWIN_L + 1
+K_NBREAK = K_WIN_L + 2 * MAX_WINDOWS
+K_BREAK = K_NBREAK + 1
+NK = K_BREAK + MAX_BREAKS
+
+
+def sine_record(
+    gamma: float,
+    *,
+    n: float = 0.0,
+    L: float = 1e9,
+    sc: float = 0.0,
+    kappa: float = 0.0,
+    rtol: float = 1e-8,
+    rectol: float = 1e-7,
+    cap: float = 400.0,
+    bridge: int = 0,
+):
+    """A record for the sine drive from dimensionless scalars (tests, reference, notebooks).
+
+    Parameters are the slots of the same names (see the module docstring); ``bridge`` is the
+    code of :mod:`wetgranular.core.bridge` (0 Willett, 1 instant).
+    """
+    import math
+
+    import numpy as np
+
+    k = np.zeros(NK)
+    k[K_GAMMA] = gamma
+    k[K_AMP] = gamma
+    k[K_N] = n
+    k[K_L] = L
+    k[K_SC] = sc
+    k[K_KAPPA] = kappa
+    k[K_RTOL] = rtol
+    k[K_RECTOL] = rectol
+    k[K_CAP] = cap
+    k[K_BRIDGE] = bridge
+    k[K_DRIVE] = 0.0
+    k[K_PERIOD] = 2.0 * math.pi
+    return k
