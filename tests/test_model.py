@@ -61,9 +61,13 @@ def test_dry_limit_period_one_orbit_is_periodic_not_chaotic():
 
 
 def test_dry_limit_period_doubling():
-    """Completely inelastic dry bouncing: the period-1 orbit period-doubles, then sticks."""
+    """Completely inelastic dry bouncing: the period-1 orbit period-doubles at
+    sqrt(pi^2 + 4) = 3.7245, then sticks.  (3.63 is inside the period-1 window; it was
+    reported as period 2 before the minimal-period fix.)"""
     p = wg.preset("A", surface_tension=0.0, container_height=100.0)
     r = wg.periodicity(p, 60.0, 3.63)
+    assert r.state == "periodic" and r.attractor_period == 1 and r.lyapunov < 0
+    r = wg.periodicity(p, 60.0, 3.80)
     assert r.state == "periodic" and r.attractor_period == 2 and r.lyapunov < 0
     assert wg.periodicity(p, 60.0, 4.2).state == "sticking"
 
