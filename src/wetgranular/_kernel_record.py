@@ -13,8 +13,7 @@ from typing import Any
 import numpy as np
 
 from .core import record as R
-from .core.bridge import BRIDGE_LAWS
-from .core.drive import DRIVE_FOURIER, DRIVE_SINE
+from .core.laws import BRIDGE_LAWS, DRIVE_FOURIER, DRIVE_SINE
 from .params import Params
 
 __all__ = ["kernel_record", "drive_shape", "peak_factor", "drive_position"]
@@ -36,11 +35,15 @@ def drive_shape(params: Params) -> tuple[int, float, tuple[tuple[float, float, f
     den = 1
     for q, _, _ in terms:
         den = math.lcm(den, Fraction(q).limit_denominator(6).denominator)
-    return DRIVE_FOURIER, TWO_PI * den, tuple((float(q), float(r), float(ph)) for q, r, ph in terms)
+    return (
+        DRIVE_FOURIER,
+        TWO_PI * den,
+        tuple((float(q), float(r), float(ph)) for q, r, ph in terms),
+    )
 
 
 def peak_factor(params: Params) -> float:
-    """max over a drive period of |sin(tau) + sum r_j q_j^2 sin(q_j tau + phi_j)| (1 for a sine).
+    """Max over a drive period of |sin(tau) + sum r_j q_j^2 sin(q_j tau + phi_j)| (1 for a sine).
 
     Gamma (the peak acceleration) = peak_factor x Gamma_fundamental.
     """
@@ -64,8 +67,9 @@ def _peak(period: float, terms: tuple) -> float:
         v = math.sin(t) + sum(r * q * q * math.sin(q * t + ph) for q, r, ph in terms)
         return -abs(v)
 
-    res = minimize_scalar(neg, bounds=(tau[i] - h, tau[i] + h), method="bounded",
-                          options={"xatol": 1e-12})
+    res = minimize_scalar(
+        neg, bounds=(tau[i] - h, tau[i] + h), method="bounded", options={"xatol": 1e-12}
+    )
     return max(float(abs(a[i])), -float(res.fun))
 
 
@@ -124,8 +128,10 @@ def kernel_record(params: Params, f: Any, gamma: Any) -> tuple[np.ndarray, np.nd
 
 
 def drive_position(k: np.ndarray, tau: np.ndarray) -> np.ndarray:
-    """Bottom position (g / omega^2) of record ``k`` at phases ``tau`` (vectorised twin of
-    :func:`wetgranular.core.drive.position`)."""
+    """Bottom position (g / omega^2) of record ``k`` at phases ``tau``.
+
+    The vectorised twin of :func:`wetgranular.core.drive.position`.
+    """
     tau = np.asarray(tau, dtype=float)
     if int(k[R.K_DRIVE]) == DRIVE_SINE:
         return k[R.K_AMP] * np.sin(tau)

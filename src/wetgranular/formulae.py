@@ -7,6 +7,8 @@ pint Quantities, that they are dimensionally consistent.
 
 from __future__ import annotations
 
+from .core.laws import willett_force_factor_si
+
 __all__ = ["rupture_distance", "willett_force_factor"]
 
 
@@ -56,5 +58,4 @@ def willett_force_factor(s: float, V_b: float, r: float) -> float:
     float
         phi in (0, 1].
     """
-    S = 0.5 * s * (r / V_b) ** 0.5
-    return 1.0 / (1.0 + 2.1 * S + 10.0 * S * S)
+    return willett_force_factor_si(s, V_b, r)

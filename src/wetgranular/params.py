@@ -22,6 +22,7 @@ import math
 from dataclasses import dataclass, field, fields
 from typing import Any
 
+from .core.laws import BRIDGE_LAWS, CONTACT_FACTORS
 from .errors import InputError, bad_value
 from .units import to_si
 
@@ -37,7 +38,7 @@ __all__ = [
     "RUPTURE_DISTANCES",
 ]
 
-RUPTURE_LAWS = ("willett", "instant")
+RUPTURE_LAWS = tuple(BRIDGE_LAWS)  # the bridge-law registry of core/laws.py
 RUPTURE_DISTANCES = ("willett", "lian")
 
 
@@ -230,18 +231,28 @@ class ModelOptions:
     rupture_distance : {'willett', 'lian'}
         Rupture distance s_c: Willett (2000) ``(1 + theta/2)(V_b^(1/3) + 0.1 V_b^(2/3)/r)`` or
         Lian (1993) ``(1 + theta/2) V_b^(1/3)``.
+    contact : {'sphere_sphere', 'sphere_plate'}
+        Contact geometry of the bridges between the layer and a wall.  ``sphere_sphere``
+        (default, the original study's choice): F_b = pi N_c sigma d cos(theta), i.e. N_c
+        bridges of 2 pi r sigma cos(theta), the value between two equal spheres;
+        ``sphere_plate``: a bead touching a flat wall has a bridge force at contact of
+        4 pi r sigma cos(theta) (Willett et al. 2000), so F_b and n are twice as large.
     gravity : float
         Gravitational acceleration g (m/s^2).
     cycle_cap : int
         Maximum number of vibration cycles simulated per point before it is unresolved.
     rupture_rtol : float
-        Relative tolerance of the adaptive Dormand-Prince 5(4) integration of the rupture.
+        Relative tolerance of the adaptive Dormand-Prince 8(5,3) (DOP853) integration of the
+        rupture.
     recurrence_tol : float
         Phase tolerance (rad) for two impacts to count as the same point of a periodic orbit.
     """
 
     rupture: str = _choice(RUPTURE_LAWS, "rupture law", "willett")
     rupture_distance: str = _choice(RUPTURE_DISTANCES, "rupture distance law", "willett")
+    contact: str = _choice(
+        tuple(CONTACT_FACTORS), "contact geometry of the bridges at the walls", "sphere_sphere"
+    )
     gravity: float = _f("m/s^2", "gravitational acceleration g", low=0.0, default=9.81)
     cycle_cap: int = _int("cycle cap per point", 400, 2)
     rupture_rtol: float = _f(
@@ -357,9 +368,13 @@ class Params:
 
     @property
     def F_b(self) -> float:
-        """Cohesive force at the contact, pi N_c sigma d cos(theta) (N)."""
+        """Cohesive force at the contact, pi N_c sigma d cos(theta) (N), sphere-sphere.
+
+        Twice that with ``contact="sphere_plate"`` (4 pi r sigma cos(theta) per bead).
+        """
         return (
-            math.pi
+            CONTACT_FACTORS[self.options.contact]
+            * math.pi
             * self.N_c
             * self.liquid.surface_tension
             * self.layer.bead_diameter

@@ -20,8 +20,8 @@ from hypothesis import strategies as st
 import wetgranular as wg
 from wetgranular.core.bounce import EVENT_NAMES, simulate_events
 from wetgranular.core.drive import _sine_window
-from wetgranular.core.rupture import rupture
 from wetgranular.core.record import sine_record
+from wetgranular.core.rupture import rupture
 from wetgranular.model import kernel_args, kernel_constants
 from wetgranular.reference import reference_periodicity
 
@@ -30,9 +30,7 @@ DRY_HIGH = math.sqrt(math.pi**2 + 4.0)  # 3.7245: its multiplier reaches -1
 
 
 def _dry(**kw):
-    return wg.preset(
-        "A", surface_tension="0 N/m", container_height="1 m", rupture="instant", **kw
-    )
+    return wg.preset("A", surface_tension="0 N/m", container_height="1 m", rupture="instant", **kw)
 
 
 # --- defect 1: minimal period ---------------------------------------------------------------
@@ -46,7 +44,9 @@ def test_dry_ball_period_one_window_is_period_one():
         assert r.attractor_period == 1, (gam, r)
         assert r.state == "periodic"
         mu = 1.0 - math.sqrt(gam**2 - math.pi**2)
-        assert r.lyapunov == pytest.approx(math.log(abs(mu)), abs=2e-3 + 0.02 * abs(math.log(abs(mu))))
+        assert r.lyapunov == pytest.approx(
+            math.log(abs(mu)), abs=2e-3 + 0.02 * abs(math.log(abs(mu)))
+        )
 
 
 @pytest.mark.parametrize("gam", [3.5, 3.6, 3.65, 3.7])

@@ -6,8 +6,8 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import wetgranular as wg
-from wetgranular.core.rupture import rupture
 from wetgranular.core.record import sine_record
+from wetgranular.core.rupture import rupture
 from wetgranular.model import kernel_constants
 
 

@@ -98,10 +98,7 @@ def diagram_cmd(
         force=force,
         scheduler=scheduler,
     )
-    counts = {
-        name: int((ds["state"].values == i).sum())
-        for i, name in enumerate(STATE_FLAGS)
-    }
+    counts = {name: int((ds["state"].values == i).sum()) for i, name in enumerate(STATE_FLAGS)}
     typer.echo(
         f"diagram {fa.size} x {ga.size} cells: " + ", ".join(f"{k} {v}" for k, v in counts.items())
     )

@@ -12,8 +12,7 @@ No I/O, no units, no plotting, and no import of the package layers above (enforc
   :mod:`.grid`: the parallel sweep of many points.
 """
 
-from .bounce import EVENT_NAMES, REASON_NAMES, STATE_CODES, classify, simulate_events
-from .grid import classify_grid, prepare_records
+from typing import Any
 
 __all__ = [
     "REASON_NAMES",
@@ -24,3 +23,29 @@ __all__ = [
     "STATE_CODES",
     "EVENT_NAMES",
 ]
+
+# Lazy: importing ``core.record`` or ``core.laws`` (plain Python) must not load numba and the
+# compiled kernels; the kernels load on first use.
+_LAZY = {
+    "REASON_NAMES": "bounce",
+    "classify": "bounce",
+    "simulate_events": "bounce",
+    "STATE_CODES": "bounce",
+    "EVENT_NAMES": "bounce",
+    "classify_grid": "grid",
+    "prepare_records": "grid",
+}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        import importlib
+
+        value = getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

@@ -411,7 +411,15 @@ def classify(k):
             lyap = lsum / span
     if math.isfinite(lyap):
         return CHAOTIC, -1, -1, lid, lyap, (T - T0) / TWO_PI, REASON_NONE
-    return UNRESOLVED, -1, -1, lid or lid_excursion, math.nan, (T - T0) / TWO_PI, REASON_NO_LYAPUNOV
+    return (
+        UNRESOLVED,
+        -1,
+        -1,
+        lid or lid_excursion,
+        math.nan,
+        (T - T0) / TWO_PI,
+        REASON_NO_LYAPUNOV,
+    )
 
 
 @jit

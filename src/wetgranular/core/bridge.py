@@ -2,11 +2,13 @@
 
 A law is a name (the ``rupture`` option of the parameters), an integer code (slot
 ``K_BRIDGE`` of the record), a flag saying whether the rupture is integrated, its kernel code
-(the dimensionless force factor phi in :func:`force_factor`) and its SI formula (plain
-arithmetic, so that the pint dimension test of ``tests/test_formulae.py`` can run it on
-quantities).  Adding a law means: a code here, a branch in :func:`force_factor` (and
-:func:`integrates` if it is not integrated), an entry in :data:`BRIDGE_LAWS`, and its readable
-twin in ``reference.py``.
+(the dimensionless force factor in :func:`force_factor` / :func:`pull`) and its SI formula
+(plain arithmetic, so that the pint dimension test of ``tests/test_formulae.py`` can run it
+on quantities).  The registry :data:`~wetgranular.core.laws.BRIDGE_LAWS` (names, codes, flags,
+SI formulae) lives in the numba-free :mod:`.laws`, so that the parameters can list the laws
+without loading numba.  Adding a law means: its entry and SI formula in :mod:`.laws`, its
+branch in :func:`pull` and :func:`force_factor` here, and its readable twin in
+``reference.py``; nothing else changes.
 
 Laws:
 
@@ -21,8 +23,6 @@ s'' = sig (-1 - z''(tau)) - n phi(s)  (model.md section 3).
 """
 
 from __future__ import annotations
-
-from typing import Any, NamedTuple
 
 from ._jit import jit
 from .drive import acceleration
@@ -40,54 +40,7 @@ __all__ = [
     "willett_force_factor_si",
 ]
 
-BRIDGE_WILLETT = 0
-BRIDGE_INSTANT = 1
-
-
-def willett_force_factor_si(s: Any, V_b: Any, r: Any) -> Any:
-    """Willett et al. (2000) force factor phi(s) in SI units (dimensionless result).
-
-    Parameters
-    ----------
-    s : float
-        Gap between the surfaces (m).
-    V_b : float
-        Bridge volume (m^3).
-    r : float
-        Bead radius (m).
-    """
-    S = (s / 2.0) * (r / V_b) ** 0.5
-    return 1.0 / (1.0 + 2.1 * S + 10.0 * S * S)
-
-
-def instant_force_factor_si(s: Any, V_b: Any, r: Any) -> Any:
-    """Instant rupture: no bridge force once the surfaces separate (phi = 0 for s > 0)."""
-    return 0.0 * (s / 2.0) * (r / V_b) ** 0.5
-
-
-class BridgeLaw(NamedTuple):
-    """One bridge-force law of the registry."""
-
-    code: int
-    integrates: bool
-    si_formula: Any
-    description: str
-
-
-BRIDGE_LAWS: dict[str, BridgeLaw] = {
-    "willett": BridgeLaw(
-        BRIDGE_WILLETT,
-        True,
-        willett_force_factor_si,
-        "Willett et al. (2000) bridge force, integrated until the rupture distance",
-    ),
-    "instant": BridgeLaw(
-        BRIDGE_INSTANT,
-        False,
-        instant_force_factor_si,
-        "bridges break at once on separation (analytic limit)",
-    ),
-}
+from .laws import BRIDGE_INSTANT, BRIDGE_LAWS, BRIDGE_WILLETT, BridgeLaw, willett_force_factor_si  # noqa: F401
 
 
 @jit
@@ -126,4 +79,3 @@ def rupture_acc(tau, s, sig, k):
     ``sig = -1``: gap to the lid, s'' = 1 + z''(tau) - n phi(s).
     """
     return sig * (-1.0 - acceleration(tau, k)) - pull(s, k)
-

@@ -1,5 +1,7 @@
-"""The wall motion as one piece: position, velocity, acceleration, release windows, convexity
-changes of the flight gap and period (numba).
+"""The wall motion as one piece (numba).
+
+Position, velocity, acceleration, release windows, convexity changes of the flight gap, and
+the drive period.
 
 Dimensionless units: phase tau = omega t of the fundamental, lengths in g / omega^2, so the
 bottom is at ``position(tau, k)`` and the lid at ``position(tau, k) + L``; accelerations are
@@ -7,7 +9,7 @@ in units of g.
 
 Drives, chosen by the code in slot ``K_DRIVE`` of the record (see :mod:`.record`):
 
-* ``DRIVE_SINE``: z = A sin(tau), A = Gamma (the first release).  Windows and convexity
+* ``DRIVE_SINE``: z = A sin(tau), A = Gamma.  Windows and convexity
   changes in closed form.
 * ``DRIVE_FOURIER``: z = A [sin(tau) + sum_j r_j sin(q_j tau + phi_j)], q_j positive
   rationals; period ``K_PERIOD`` = 2 pi x the least common multiple of the denominators of
@@ -63,9 +65,7 @@ __all__ = [
 
 TWO_PI = 2.0 * math.pi
 
-DRIVE_SINE = 0
-DRIVE_FOURIER = 1
-DRIVE_NAMES = ("sine", "fourier")
+from .laws import DRIVE_FOURIER, DRIVE_NAMES, DRIVE_SINE  # noqa: E402,F401
 
 
 @jit

@@ -9,7 +9,6 @@ lengths in units of g / omega^2.
 
 from __future__ import annotations
 
-
 from ._jit import jit
 from .drive import position, velocity
 from .record import K_L
@@ -20,6 +19,7 @@ BOTTOM_GAP = 0
 LID_GAP = 1
 BOTTOM_GAP_RATE = 2
 LID_GAP_RATE = 3
+
 
 @jit
 def feval(kind, x, t0, z0, v0, k):
