@@ -35,7 +35,15 @@ from .flight import first_impact
 from .record import K_CAP, K_GAMMA, K_L, K_N, K_PERIOD, K_RECTOL
 from .rupture import rupture
 
-__all__ = ["classify", "simulate_events", "STATE_CODES", "EVENT_NAMES", "REASON_NAMES"]
+__all__ = [
+    "classify",
+    "classify_from",
+    "simulate_events",
+    "simulate_events_from",
+    "STATE_CODES",
+    "EVENT_NAMES",
+    "REASON_NAMES",
+]
 
 TWO_PI = 2.0 * math.pi
 
@@ -267,7 +275,7 @@ def _seen(phases, times, cnt, ph, P):
 
 
 @jit
-def classify(k):
+def classify_from(k, mode, wall, tau, z, v):
     """Classify the motion at one point.
 
     Parameters
@@ -276,9 +284,18 @@ def classify(k):
         Record of kernel constants of the point (:mod:`.record`): Gamma, n, L, s_c, kappa,
         rupture tolerance, recurrence tolerance, cycle cap, bridge law and drive.
 
+    mode, wall, tau, z, v
+        Start: mode (STUCK, RUPTURING, FLYING, AFTER_IMPACT), wall (0 bottom, 1 lid), phase
+        (rad), position and velocity (lab frame); ``classify`` starts STUCK on the bottom at
+        phase 0.
+
     Returns
     -------
-    state, stick_period, attractor_period, lid_contact, lyapunov, cycles, reason
+    state, stick_period, attractor_period, lid_contact, lyapunov, cycles, reason, end
+        As :func:`classify`, plus ``end`` = (mode, wall, tau, z, v) the state at the last
+        event (absolute phase), from which a continuation can start.
+
+    Other returns
         ``state`` code (see STATE_CODES); periods in cycles of the fundamental (-1 if none,
         never 0); lid contact of the orbit (class II); finite-time Lyapunov exponent of the
         impact map per cycle (NaN if superstable or not applicable); cycles simulated;
@@ -296,8 +313,8 @@ def classify(k):
     n = k[K_N]
     P = k[K_PERIOD]
     rectol = k[K_RECTOL]
-    if gam <= n + 1.0:
-        return NO_DETACHMENT, -1, -1, False, math.nan, 0.0, REASON_NONE
+    if gam <= n + 1.0 and mode == STUCK and wall == 0:
+        return NO_DETACHMENT, -1, -1, False, math.nan, 0.0, REASON_NONE, (mode, wall, tau, z, v)
     rw = np.zeros(RING, dtype=np.int8)
     rph = np.zeros(RING)
     rT = np.zeros(RING)
@@ -309,14 +326,12 @@ def classify(k):
     nb = 0
     nl = 0
     count = 0
-    mode = STUCK
-    wall = 0
-    tau = 0.0
-    z = 0.0
-    v = 0.0
-    off = 0.0
+    P0 = k[K_PERIOD]
+    off = tau - (tau % P0)
+    tau = tau - off
+    tstart = off + tau
     T0 = -1.0
-    T = 0.0
+    T = tstart
     flown = False
     lid_excursion = False
     tcap = k[K_CAP] * TWO_PI
@@ -332,8 +347,26 @@ def classify(k):
             if i >= 0:
                 per = int(round((T - bT[i]) / TWO_PI))
                 if per >= 1:
-                    return STICKING, per, per, lid_excursion, math.nan, (T - T0) / TWO_PI, 0
-                return UNRESOLVED, -1, -1, lid_excursion, math.nan, 0.0, REASON_RUPTURE
+                    return (
+                        STICKING,
+                        per,
+                        per,
+                        lid_excursion,
+                        math.nan,
+                        (T - (T0 if T0 >= 0.0 else tstart)) / TWO_PI,
+                        0,
+                        (mode, wall, off + tau, z, v),
+                    )
+                return (
+                    UNRESOLVED,
+                    -1,
+                    -1,
+                    lid_excursion,
+                    math.nan,
+                    0.0,
+                    REASON_RUPTURE,
+                    (mode, wall, off + tau, z, v),
+                )
             if nb < MAX_RELEASES:
                 bph[nb] = tau
                 bT[nb] = T
@@ -345,7 +378,16 @@ def classify(k):
             if i >= 0:
                 per = int(round((T - lT[i]) / TWO_PI))
                 if per >= 1:
-                    return PERIODIC, -1, per, True, math.nan, (T - T0) / TWO_PI, 0
+                    return (
+                        PERIODIC,
+                        -1,
+                        per,
+                        True,
+                        math.nan,
+                        (T - (T0 if T0 >= 0.0 else tstart)) / TWO_PI,
+                        0,
+                        (mode, wall, off + tau, z, v),
+                    )
             if nl < MAX_RELEASES:
                 lph[nl] = tau
                 lT[nl] = T
@@ -354,7 +396,16 @@ def classify(k):
             flown = True
         elif ev == EV_FAIL_BOTTOM:
             if not flown:
-                return NO_DETACHMENT, -1, -1, False, math.nan, (T - T0) / TWO_PI, 0
+                return (
+                    NO_DETACHMENT,
+                    -1,
+                    -1,
+                    False,
+                    math.nan,
+                    (T - (T0 if T0 >= 0.0 else tstart)) / TWO_PI,
+                    0,
+                    (mode, wall, off + tau, z, v),
+                )
         elif ev == EV_IMPACT_BOTTOM or ev == EV_IMPACT_LID:
             iw = ev - EV_IMPACT_BOTTOM
             if iw == 1:
@@ -388,11 +439,29 @@ def classify(k):
                     lyap = lsum / per
                     if not math.isfinite(lyap):
                         lyap = math.nan
-                    return PERIODIC, -1, per, lid, lyap, (T - T0) / TWO_PI, 0
+                    return (
+                        PERIODIC,
+                        -1,
+                        per,
+                        lid,
+                        lyap,
+                        (T - (T0 if T0 >= 0.0 else tstart)) / TWO_PI,
+                        0,
+                        (mode, wall, off + tau, z, v),
+                    )
         elif ev == EV_UNRESOLVED:
             reason = REASON_RUPTURE if prev_mode == RUPTURING else REASON_FLIGHT
-            return UNRESOLVED, -1, -1, lid_excursion, math.nan, (T - T0) / TWO_PI, reason
-        if T0 >= 0.0 and T - T0 > tcap:
+            return (
+                UNRESOLVED,
+                -1,
+                -1,
+                lid_excursion,
+                math.nan,
+                (T - (T0 if T0 >= 0.0 else tstart)) / TWO_PI,
+                reason,
+                (mode, wall, off + tau, z, v),
+            )
+        if (T0 >= 0.0 and T - T0 > tcap) or T - tstart > tcap + TWO_PI:
             break
     # unresolved within the cap: finite-time Lyapunov exponent over the last impacts
     w = min(count - 1, LYAP_WINDOW, RING - 1)
@@ -410,21 +479,61 @@ def classify(k):
         if span > 0.0 and math.isfinite(lsum):
             lyap = lsum / span
     if math.isfinite(lyap):
-        return CHAOTIC, -1, -1, lid, lyap, (T - T0) / TWO_PI, REASON_NONE
+        return (
+            CHAOTIC,
+            -1,
+            -1,
+            lid,
+            lyap,
+            (T - (T0 if T0 >= 0.0 else tstart)) / TWO_PI,
+            REASON_NONE,
+            (mode, wall, off + tau, z, v),
+        )
     return (
         UNRESOLVED,
         -1,
         -1,
         lid or lid_excursion,
         math.nan,
-        (T - T0) / TWO_PI,
+        (T - (T0 if T0 >= 0.0 else tstart)) / TWO_PI,
         REASON_NO_LYAPUNOV,
+        (mode, wall, off + tau, z, v),
     )
 
 
 @jit
+def classify(k):
+    """Classify the motion at one point, from rest on the bottom (model.md section 3).
+
+    Parameters
+    ----------
+    k : float array
+        Record of kernel constants of the point (:mod:`.record`): Gamma, n, L, s_c, kappa,
+        rupture tolerance, recurrence tolerance, cycle cap, bridge law and drive.
+
+    Returns
+    -------
+    state, stick_period, attractor_period, lid_contact, lyapunov, cycles, reason
+        ``state`` code (see STATE_CODES); periods in cycles of the fundamental (-1 if none,
+        never 0); lid contact of the orbit (class II); finite-time Lyapunov exponent of the
+        impact map per cycle (NaN if superstable or not applicable); cycles simulated;
+        ``reason`` of an unresolved point (see REASON_NAMES, 0 otherwise).
+    """
+    s, sp, ap, lc, ly, cyc, why, _ = classify_from(k, STUCK, 0, 0.0, 0.0, 0.0)
+    return s, sp, ap, lc, ly, cyc, why
+
+
+@jit
 def simulate_events(k, cycles, max_events):
-    """Event list of the motion from the first departure for ``cycles`` periods.
+    """Event list of the motion from rest on the bottom (see :func:`simulate_events_from`)."""
+    return simulate_events_from(k, STUCK, 0, 0.0, 0.0, 0.0, cycles, max_events)
+
+
+@jit
+def simulate_events_from(k, mode, wall, tau, z, v, cycles, max_events):
+    """Event list of the motion from a given state for ``cycles`` periods.
+
+    ``mode, wall, tau, z, v`` as in :func:`classify_from`.
 
     Returns
     -------
@@ -436,16 +545,13 @@ def simulate_events(k, cycles, max_events):
     taus = np.zeros(max_events)
     zs = np.zeros(max_events)
     vs = np.zeros(max_events)
-    if k[K_GAMMA] <= k[K_N] + 1.0:
+    if k[K_GAMMA] <= k[K_N] + 1.0 and mode == STUCK and wall == 0:
         return kinds[:0], taus[:0], zs[:0], vs[:0]
-    mode = STUCK
-    wall = 0
-    tau = 0.0
-    z = 0.0
-    v = 0.0
-    off = 0.0
+    P0 = k[K_PERIOD]
+    off = tau - (tau % P0)
+    tau = tau - off
     count = 0
-    tend = cycles * TWO_PI
+    tend = off + tau + cycles * TWO_PI
     while count < max_events:
         ev, mode, wall, tau, z, v, off = _advance(mode, wall, tau, z, v, off, k)
         T = off + tau
