@@ -45,8 +45,9 @@ def diagram_colours(ds, max_period: int = 12) -> tuple[np.ndarray, list[LegendEn
 
     Saturated colour of the attractor periodicity for sticking orbits, its pale tint for
     non-sticking periodic orbits, near-black for chaotic points, purple for unresolved ones,
-    white for no detachment, grey for periodicities above ``max_period``.  Only colours that occur get an
-    entry, and every colour that occurs has one (the explorer draws the same legend).
+    white for no detachment, grey for periodicities above ``max_period``.  Only colours that
+    occur get an entry, and every colour that occurs has one (the explorer draws the same
+    legend).
 
     Parameters
     ----------
