@@ -45,6 +45,10 @@ def test_compare_onsets_and_model(comparison):
     assert np.isfinite(o.model_low) and o.deviation == pytest.approx(o.onset - o.model_low)
     d = comparison.to_dict()
     json.dumps(d)
+    assert d["units"]["f"] == "Hz"
+    df = comparison.to_dataframe()
+    assert len(df) == len(comparison.onsets) and "model_class2_low" in df.columns
+    assert repr(comparison).startswith("Comparison(") and len(repr(comparison)) < 200
     res = plot_compare(comparison)
     assert res["model"] and res["experiment"]
 

@@ -142,9 +142,30 @@ class Comparison:
     model: list[ModelBoundary] = field(default_factory=list)
     presets: list[str] = field(default_factory=list)
 
+    def to_dataframe(self):
+        """Observed onsets with the model's edge at the same Gamma~, as a DataFrame."""
+        import pandas as pd
+
+        return pd.DataFrame(self.to_dict()["experiment"])
+
+    def __repr__(self) -> str:
+        states = sorted({o.state for o in self.onsets})
+        return (
+            f"Comparison({len(self.onsets)} observed onsets of {states}, "
+            f"{len(self.model)} model regions of {self.presets})"
+        )
+
     def to_dict(self) -> dict:
         """JSON-ready form."""
         return {
+            "units": {
+                "f": "Hz",
+                "gamma_tilde": "1",
+                "onset": "1",
+                "end": "1",
+                "gamma_low": "1",
+                "gamma_high": "1",
+            },
             "presets": self.presets,
             "experiment": [
                 {
