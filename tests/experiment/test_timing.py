@@ -247,3 +247,25 @@ def test_cli_mobility_netcdf_in_mm_with_radius_px(tmp_path, capsys):
         assert ds.attrs["px_size_m"] == pytest.approx(1e-4)
     d = json.loads(out)
     assert d["timing"]["frames_per_cycle"] == pytest.approx(5.5)
+
+
+def test_mean_mobility_map_of_a_recording_needs_no_frequency(tmp_path, capsys):
+    s = synthetic_stack((32, 32), period=2, cycles=2, frames_per_cycle=5, rng=0)
+    tifffile.imwrite(tmp_path / "r.tif", s.frames, imagej=True, metadata={"finterval": 0.001})
+    code, out, err = run(
+        ["mobility", tmp_path / "r.tif", "--bead-px", "3", "--npy", tmp_path / "m.npy"], capsys
+    )
+    assert code == 0, err
+    code, out, err = run(
+        [
+            "mobility",
+            tmp_path / "r.tif",
+            "--bead-px",
+            "3",
+            "--per-cycle",
+            "--npy",
+            tmp_path / "c.npy",
+        ],
+        capsys,
+    )
+    assert code == 2 and "recorded at 1000 frames/s" in err

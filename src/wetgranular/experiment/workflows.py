@@ -341,13 +341,18 @@ def analyse_mobility(
     grouping = "cycle" if per_cycle else ("phase_bin" if phase_bins is not None else "all")
     outputs: list[str] = []
     with opened(stack) as src:
-        timing = _timing(
-            src,
-            fps=fps,
-            f=f,
-            frames_per_cycle=frames_per_cycle,
-            phase_offset=phase_offset,
-            required=grouping != "all",
+        wanted = grouping != "all" or any(x is not None for x in (fps, f, frames_per_cycle))
+        timing = (
+            _timing(
+                src,
+                fps=fps,
+                f=f,
+                frames_per_cycle=frames_per_cycle,
+                phase_offset=phase_offset,
+                required=grouping != "all",
+            )
+            if wanted
+            else None  # the mean map over all pairs needs no cycles
         )
         if timing is not None and frames_per_cycle is not None and fps is None and f is None:
             timing = None  # cycles given by their length alone start at frame ``start``
