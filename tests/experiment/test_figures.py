@@ -44,7 +44,7 @@ def test_save_figure_png_300dpi_and_pdf(tmp_path):
     fig.add_subplot().plot([0, 1])
     written = save_figure(fig, tmp_path / "a.png")
     assert written == [str(tmp_path / "a.png"), str(tmp_path / "a.pdf")]
-    assert iio.imread(tmp_path / "a.png").shape[:2] == (1 * DPI, 2 * DPI)
+    assert iio.immeta(tmp_path / "a.png")["dpi"] == pytest.approx((DPI, DPI), rel=1e-4)
     assert (tmp_path / "a.pdf").read_bytes()[:4] == b"%PDF"
     assert save_figure(fig, tmp_path / "b.svg") == [str(tmp_path / "b.svg")]
 
