@@ -4,9 +4,10 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
+DOCS_STAMP := $(VENV)/.docs-stamp
 OUT ?= out
 
-.PHONY: run reproduce test lint bench clean
+.PHONY: run reproduce test lint bench docs dist-check clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -38,5 +39,18 @@ bench: $(STAMP)
 	$(BIN)/python -m pip install --quiet -e '.[test,bench]'
 	for b in benchmarks/bench_*.py; do $(BIN)/python $$b || exit 1; done
 
+$(DOCS_STAMP): $(STAMP)
+	$(BIN)/python -m pip install --quiet -e '.[test,docs,dist]'
+	touch $(DOCS_STAMP)
+
+# The documentation site: offline, every warning an error, the gallery and the notebook
+# pages executed; open docs/_build/html/index.html.
+docs: $(DOCS_STAMP)
+	$(BIN)/sphinx-build -W --keep-going -b html docs docs/_build/html
+
+# Build the sdist and the wheel, install the wheel into a clean venv, run the command there.
+dist-check: $(DOCS_STAMP)
+	bash .ci/dist-check
+
 clean:
-	rm -rf $(VENV) $(OUT)
+	rm -rf $(VENV) $(OUT) docs/_build docs/auto_examples docs/api/generated docs/sg_execution_times.rst

@@ -148,7 +148,7 @@ def melting_indicator(stack, *, normalize: bool = True, block: int = 64) -> floa
     Returns
     -------
     float
-        mean_t mean_xy |I_{t+1} - I_t| (/ mean I).
+        ``mean_t mean_xy |I_{t+1} - I_t|`` (/ mean I).
 
     Raises
     ------

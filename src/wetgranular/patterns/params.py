@@ -53,7 +53,7 @@ DEFAULTS: dict[int, dict[str, Any]] = {
 
 
 def amplitude_bound(mu: float, gamma: float, k: int) -> float:
-    """Upper bound of the saturated amplitude |A| of a uniform state.
+    """Upper bound of the saturated amplitude ``|A|`` of a uniform state.
 
     The largest positive root of ``mu R - R^3 + |gamma| R^(k-1) = 0`` (for k = 1 the forcing
     term is the constant ``|gamma|``), i.e. where the growth of ``|A|`` stops for the most
@@ -71,7 +71,7 @@ def amplitude_bound(mu: float, gamma: float, k: int) -> float:
     Returns
     -------
     float
-        Bound on |A| (dimensionless); at least 1e-12.
+        Bound on ``|A|`` (dimensionless); at least 1e-12.
     """
     g = abs(gamma)
     # coefficients of -R^3 + ... in descending powers
@@ -300,7 +300,7 @@ class PatternParams:
 
     @property
     def amplitude(self) -> float:
-        """Bound on the saturated amplitude |A| (dimensionless)."""
+        """Bound on the saturated amplitude ``|A|`` (dimensionless)."""
         return amplitude_bound(self.mu, self.gamma, self.k)
 
     @property

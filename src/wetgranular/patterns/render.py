@@ -57,7 +57,7 @@ def camera_image(
 
     Intensity ``I = 0.35 + height_contrast * h / A_bulk + kink_contrast * kink + noise``
     inside the container (0.02 outside), clipped to [0, 1], where ``h`` is the stroboscopic
-    height, ``A_bulk`` the median |A| in the container and ``kink = min(1, kink_width |grad A|
+    height, ``A_bulk`` the median ``|A|`` in the container and ``kink = min(1, kink_width |grad A|
     / A_bulk)`` is large on the kinks, which therefore appear bright as in the original
     photographs (the beads there are looser and scatter more light).
 

@@ -107,7 +107,11 @@ def simulate(
     """
     import time
 
-    from tqdm.auto import tqdm
+    # tqdm.auto only when a bar is shown: in a notebook without ipywidgets its import warns
+    if progress:
+        from tqdm.auto import tqdm
+    else:
+        from tqdm import tqdm
 
     p = params
     for name, value, low in (("n_saves", n_saves, 1), ("n_strobe", n_strobe, 1)):

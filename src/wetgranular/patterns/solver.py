@@ -47,7 +47,7 @@ log = logging.getLogger(__name__)
 
 
 def wavenumbers(box: float, n: int, dims: int = 2) -> np.ndarray:
-    """Squared wavenumber |q|^2 on the FFT grid, shape ``(n,) * dims`` (1/ell^2)."""
+    """Squared wavenumber ``|q|^2`` on the FFT grid, shape ``(n,) * dims`` (1/ell^2)."""
     q = 2 * np.pi * sfft.fftfreq(n, d=box / n)
     if dims == 1:
         return q**2

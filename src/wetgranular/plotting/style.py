@@ -3,12 +3,16 @@
 from __future__ import annotations
 
 import os
+import sys
 import tempfile
 from pathlib import Path
 
 import matplotlib
 
-matplotlib.use("Agg", force=False)
+# Headless by default (the CLI and scripts only save files), but never inside Jupyter/IPython,
+# where switching away from the inline backend would hide every figure.
+if "IPython" not in sys.modules:
+    matplotlib.use("Agg", force=False)
 
 __all__ = ["use_style", "save_figure", "COLUMN_WIDTH"]
 

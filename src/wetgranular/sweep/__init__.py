@@ -102,10 +102,13 @@ def _template(params: Params, f: np.ndarray, gamma: np.ndarray, rows: int, optio
 
 
 def _progress(total: int, enabled: bool | None, desc: str):
-    from tqdm.auto import tqdm
-
     if enabled is None:
         enabled = sys.stdout.isatty() and sys.stderr.isatty()
+    # tqdm.auto only when a bar is shown: in a notebook without ipywidgets its import warns
+    if enabled:
+        from tqdm.auto import tqdm
+    else:
+        from tqdm import tqdm
     return tqdm(
         total=total,
         unit="cell",

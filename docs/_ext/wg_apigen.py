@@ -1,0 +1,174 @@
+"""Sphinx extension: one API page per public module of wetgranular, from its ``__all__``.
+
+Public modules are the importable modules of the package without a leading underscore in any
+part of their name, except ``wetgranular.cli*`` (the command line has its own guide page,
+made from ``--help``). A module's public names are its ``__all__`` (or, without one, the
+functions and classes defined in it whose names have no leading underscore).
+
+Each name is documented once, at its home: the public module that defines it. A package
+that re-exports a name (``wetgranular.periodicity`` is ``wetgranular.model.periodicity``)
+lists it with a link to its home page. Functions and classes get a page of their own
+(autosummary stubs, ``docs/_templates/autosummary``); data (``__version__``, tables of
+constants) is documented on the module page.
+
+At the end of reading, every public name must be a documented Python object: a name that
+is missing is a warning, so the ``-W`` build fails (the API reference cannot silently lose a
+name).
+"""
+
+from __future__ import annotations
+
+import importlib
+import inspect
+import pkgutil
+import types
+from pathlib import Path
+from typing import Any
+
+from sphinx.util import logging
+
+logger = logging.getLogger(__name__)
+
+PACKAGE = "wetgranular"
+EXCLUDE_PREFIXES = ("wetgranular.cli",)
+OUT = "api/generated"
+
+
+def public_modules() -> list[str]:
+    """Names of the public modules, the package first, then sorted."""
+    pkg = importlib.import_module(PACKAGE)
+    names = [PACKAGE]
+    for info in pkgutil.walk_packages(pkg.__path__, PACKAGE + "."):
+        parts = info.name.split(".")
+        if any(p.startswith("_") for p in parts):
+            continue
+        if info.name.startswith(EXCLUDE_PREFIXES):
+            continue
+        names.append(info.name)
+    return [names[0]] + sorted(names[1:])
+
+
+def public_names(modname: str) -> list[str]:
+    """The public names of one module (its ``__all__``, else what it defines)."""
+    mod = importlib.import_module(modname)
+    names = getattr(mod, "__all__", None)
+    if names is not None:
+        return list(names)
+    return sorted(
+        k
+        for k, v in vars(mod).items()
+        if not k.startswith("_")
+        and (inspect.isfunction(v) or inspect.isclass(v))
+        and getattr(v, "__module__", None) == modname
+    )
+
+
+def _home(obj: Any, modname: str, modules: set[str]) -> str:
+    """The public module that documents ``obj`` (its defining module when that is public)."""
+    home = getattr(obj, "__module__", None)
+    if isinstance(home, str) and home in modules and home != modname:
+        qual = getattr(obj, "__qualname__", getattr(obj, "__name__", ""))
+        if "." not in qual and qual in public_names(home):
+            return home
+    return modname
+
+
+def _kind(obj: Any) -> str:
+    """``class``, ``function`` (also numba dispatchers) or ``data`` (type aliases too)."""
+    if isinstance(obj, types.GenericAlias):
+        return "data"
+    if inspect.isclass(obj):
+        return "class"
+    if inspect.isroutine(obj) or hasattr(obj, "py_func"):
+        return "function"
+    return "data"
+
+
+def plan() -> dict[str, dict[str, list[tuple[str, str]]]]:
+    """Per module: ``own`` (name, kind) documented here and ``elsewhere`` (name, target)."""
+    mods = public_modules()
+    modset = set(mods)
+    out: dict[str, dict[str, list[tuple[str, str]]]] = {}
+    for modname in mods:
+        mod = importlib.import_module(modname)
+        own: list[tuple[str, str]] = []
+        elsewhere: list[tuple[str, str]] = []
+        for name in public_names(modname):
+            obj = getattr(mod, name)
+            kind = _kind(obj)
+            home = _home(obj, modname, modset) if kind != "data" else modname
+            if home == modname:
+                own.append((name, kind))
+            else:
+                qual = getattr(obj, "__qualname__", obj.__name__)
+                elsewhere.append((name, f"{home}.{qual}"))
+        out[modname] = {"own": own, "elsewhere": elsewhere}
+    return out
+
+
+def _page(modname: str, entry: dict[str, list[tuple[str, str]]], children: list[str]) -> str:
+    lines = [modname, "=" * len(modname), "", f".. automodule:: {modname}", ""]
+    lines += [f".. currentmodule:: {modname}", ""]
+    for kind, title in (("class", "Classes"), ("function", "Functions")):
+        names = [n for n, k in entry["own"] if k == kind]
+        if names:
+            lines += [f".. rubric:: {title}", "", ".. autosummary::", "   :toctree: .", ""]
+            lines += [f"   {n}" for n in names] + [""]
+    data = [n for n, k in entry["own"] if k == "data"]
+    if data:
+        mod = importlib.import_module(modname)
+        lines += [".. rubric:: Data", ""]
+        for n in data:
+            obj = getattr(mod, n)
+            if isinstance(obj, types.GenericAlias):  # a type alias: autodoc cannot sign it
+                lines += [f".. py:data:: {n}", "", f"   Type alias of ``{obj!r}``.", ""]
+            else:
+                lines += [f".. autodata:: {n}", "   :no-value:", ""]
+    if entry["elsewhere"]:
+        lines += [
+            ".. rubric:: Also available here",
+            "",
+            "Imported into this module and documented where they are defined:",
+            "",
+        ]
+        lines += [f"- :obj:`{name} <{target}>`" for name, target in entry["elsewhere"]] + [""]
+    if children:
+        lines += [".. rubric:: Modules", "", ".. toctree::", "   :maxdepth: 1", ""]
+        lines += [f"   {c}" for c in children] + [""]
+    return "\n".join(lines)
+
+
+def generate(app, config=None) -> None:
+    """Write ``docs/api/generated/<module>.rst`` for every public module."""
+    out = Path(app.srcdir) / OUT
+    out.mkdir(parents=True, exist_ok=True)
+    p = plan()
+    for modname, entry in p.items():
+        depth = modname.count(".")
+        children = [m for m in p if m.startswith(modname + ".") and m.count(".") == depth + 1]
+        text = _page(modname, entry, children)
+        path = out / f"{modname}.rst"
+        if not path.exists() or path.read_text() != text:
+            path.write_text(text)
+
+
+def check(app, env) -> None:
+    """Warn about every public name that is not a documented Python object."""
+    p = plan()
+    objects = env.get_domain("py").objects
+    for modname, entry in p.items():
+        if modname not in objects:
+            logger.warning(f"API reference: module {modname} is not documented")
+        for name, _kind_ in entry["own"]:
+            if f"{modname}.{name}" not in objects:
+                logger.warning(f"API reference: {modname}.{name} is not documented")
+        for name, target in entry["elsewhere"]:
+            if target not in objects:
+                logger.warning(f"API reference: {modname}.{name} ({target}) is not documented")
+
+
+def setup(app):
+    """Register the generator (before Sphinx looks for source files) and the final check."""
+    app.connect("config-inited", generate)
+    app.connect("env-updated", check)
+    return {"parallel_read_safe": True, "parallel_write_safe": True}
