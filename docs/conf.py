@@ -98,7 +98,8 @@ sphinx_gallery_conf = {
     "backreferences_dir": None,
     "within_subsection_order": "FileNameSortKey",
     "matplotlib_animations": False,
-    "image_scrapers": ("matplotlib", "wg_scrapers.figure_objects"),
+    # first the pyplot-free figures (while pyplot's own still have a manager), then pyplot's
+    "image_scrapers": ("wg_scrapers.figure_objects", "matplotlib"),
     "reset_modules": ("matplotlib",),
     "write_computation_times": True,
 }

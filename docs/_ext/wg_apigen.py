@@ -25,6 +25,8 @@ import types
 from pathlib import Path
 from typing import Any
 
+from sphinx.errors import PycodeError
+from sphinx.pycode import ModuleAnalyzer
 from sphinx.util import logging
 
 logger = logging.getLogger(__name__)
@@ -117,13 +119,22 @@ def _page(modname: str, entry: dict[str, list[tuple[str, str]]], children: list[
     data = [n for n, k in entry["own"] if k == "data"]
     if data:
         mod = importlib.import_module(modname)
+        try:
+            attr_docs = ModuleAnalyzer.for_module(modname).find_attr_docs()
+        except PycodeError:
+            attr_docs = {}
         lines += [".. rubric:: Data", ""]
         for n in data:
             obj = getattr(mod, n)
-            if isinstance(obj, types.GenericAlias):  # a type alias: autodoc cannot sign it
-                lines += [f".. py:data:: {n}", "", f"   Type alias of ``{obj!r}``.", ""]
-            else:
+            if ("", n) in attr_docs:  # documented with a #: comment: autodoc shows it
                 lines += [f".. autodata:: {n}", "   :no-value:", ""]
+                continue
+            # otherwise its value (autodoc would show the docstring of its type)
+            value = f"Type alias of {obj!r}." if isinstance(obj, types.GenericAlias) else repr(obj)
+            if len(value) > 300:
+                value = f"{type(obj).__name__} of {len(obj)} items (see the source)."
+            lines += [f".. py:data:: {n}", "", "   .. code-block:: text", ""]
+            lines += [f"      {line}" for line in value.splitlines()] + [""]
     if entry["elsewhere"]:
         lines += [
             ".. rubric:: Also available here",
