@@ -170,7 +170,7 @@ def check(app, env) -> None:
     for modname, entry in p.items():
         if modname not in objects:
             logger.warning(f"API reference: module {modname} is not documented")
-        for name, _kind_ in entry["own"]:
+        for name, _ in entry["own"]:
             if f"{modname}.{name}" not in objects:
                 logger.warning(f"API reference: {modname}.{name} is not documented")
         for name, target in entry["elsewhere"]:

@@ -30,20 +30,24 @@ near = np.tile([10.0, 12.5, 13.5, 15.5], 3)
 exact = model_edge(truth, f, k, edge, near, edge_class=["I"] * f.size)
 rng = np.random.default_rng(1)
 gamma_obs = np.round((exact + rng.normal(0.0, 0.05, exact.size)) / 0.05) * 0.05
-observed = ObservedEdges.from_arrays(f, gamma_obs, k, edge, edge_class=["I"] * f.size,
-                                     sigma=np.full(f.size, 0.05))
+observed = ObservedEdges.from_arrays(
+    f, gamma_obs, k, edge, edge_class=["I"] * f.size, sigma=np.full(f.size, 0.05)
+)
 
 result = calibrate(p, observed)
 print(result.summary())
-print(f"planted V_b = {true_vb:.4e} m^3: fitted / planted = {result.value / true_vb:.4f}, "
-      f"{abs(result.value - true_vb) / result.uncertainty:.1f} standard uncertainties off")
+print(
+    f"planted V_b = {true_vb:.4e} m^3: fitted / planted = {result.value / true_vb:.4f}, "
+    f"{abs(result.value - true_vb) / result.uncertainty:.1f} standard uncertainties off"
+)
 
 # %%
 # Model edges at the start (preset A), at the fit and the observations:
 
 start = model_edge(p, f, k, edge, near, edge_class=["I"] * f.size)
-fit = model_edge(p.replace(bridge_volume=result.value), f, k, edge, near,
-                 edge_class=["I"] * f.size)
+fit = model_edge(
+    p.replace(bridge_volume=result.value), f, k, edge, near, edge_class=["I"] * f.size
+)
 fig, ax = plt.subplots(figsize=(6, 3.5))
 x = np.arange(f.size)
 ax.plot(x, start, "s", mfc="none", color="0.5", label=f"preset A, V_b = {p.V_b:.2e} m^3")

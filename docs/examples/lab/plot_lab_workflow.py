@@ -55,8 +55,9 @@ diag.hysteresis()
 
 st = ex.synthetic_stack((128, 128), cycles=12, frames_per_cycle=10, period=3, bead_px=4, rng=2)
 tifffile.imwrite(work / "stack.tif", st.frames)
-maps = ex.mobility_stack(work / "stack.tif", 4, frames_per_cycle=10, per_cycle=True,
-                         normalized=True)
+maps = ex.mobility_stack(
+    work / "stack.tif", 4, frames_per_cycle=10, per_cycle=True, normalized=True
+)
 fig = plot_maps(maps, normalized=True, max_panels=3)
 k, confidence = ex.strobe_period(ex.strobe_frames(work / "stack.tif", 10, 0))
 print(f"pattern period k = {k} (planted {st.period}), confidence {confidence:.2f}")
@@ -76,9 +77,12 @@ for cycle in range(3):
 # planted in the synthetic table are round numbers, not the model's, so the deviations
 # printed here say nothing about the model; with a real table this is the test of it.
 
-comp = ex.compare(obs, ["A"], gamma=np.arange(5.0, 40.01, 0.25),
-                  gamma_tilde=np.arange(0.3, 5.01, 0.1))
+comp = ex.compare(
+    obs, ["A"], gamma=np.arange(5.0, 40.01, 0.25), gamma_tilde=np.arange(0.3, 5.01, 0.1)
+)
 art = ex.plot_compare(comp, title="onsets against the model, set A")
 for o in comp.onsets:
-    print(f"{o.state:>14s} at f = {o.f:4.0f} Hz (Gamma~ = {o.gamma_tilde:.2f}): onset "
-          f"{o.onset:5.2f} +- {o.onset_err:.2f}, model lower edge {o.model_low:5.2f}")
+    print(
+        f"{o.state:>14s} at f = {o.f:4.0f} Hz (Gamma~ = {o.gamma_tilde:.2f}): onset "
+        f"{o.onset:5.2f} +- {o.onset_err:.2f}, model lower edge {o.model_low:5.2f}"
+    )

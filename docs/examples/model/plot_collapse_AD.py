@@ -30,8 +30,10 @@ t0 = time.perf_counter()
 for name in ("A", "B", "C", "D"):
     p = wg.preset(name)
     results[name] = wg.boundaries(wg.diagram(p, f, gamma))
-print(f"4 diagrams of {f.size} x {gamma.size} cells with boundaries: "
-      f"{time.perf_counter() - t0:.1f} s")
+print(
+    f"4 diagrams of {f.size} x {gamma.size} cells with boundaries: "
+    f"{time.perf_counter() - t0:.1f} s"
+)
 
 art = plot_collapse(results)
 
@@ -43,11 +45,12 @@ print(" set  k  f_min (Hz)  f_c analytic  Gamma~_c  T^2/8")
 for name, b in results.items():
     p = b.params
     for k in (2, 3):
-        regs = [r for r in b.regions if r.to_dict()["class"] == "II" and r.sticking
-                and r.periodicity == k and r.f_min is not None]
+        regs = [r for r in b.select(periodicity=k, orbit_class="II", sticking=True) if r.f_min]
         if not regs:
             continue
         r = max(regs, key=lambda r: r.n_cells)
         fc = theory.critical_frequency(k + 1, p.L, p.gravity)
-        print(f"   {name}  {k}  {r.f_min:10.1f}  {fc:12.1f}  {r.gamma_tilde_c:8.3f}  "
-              f"{theory.critical_gamma_tilde(k + 1):5.3f}")
+        print(
+            f"   {name}  {k}  {r.f_min:10.1f}  {fc:12.1f}  {r.gamma_tilde_c:8.3f}  "
+            f"{theory.critical_gamma_tilde(k + 1):5.3f}"
+        )

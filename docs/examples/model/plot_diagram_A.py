@@ -26,8 +26,10 @@ gamma = np.arange(0.0, 30.025, 0.05)
 t0 = time.perf_counter()
 ds = wg.diagram(p, f, gamma)
 b = wg.boundaries(ds)
-print(f"{ds.sizes['f']} x {ds.sizes['gamma']} cells and boundaries in "
-      f"{time.perf_counter() - t0:.1f} s")
+print(
+    f"{ds.sizes['f']} x {ds.sizes['gamma']} cells and boundaries in "
+    f"{time.perf_counter() - t0:.1f} s"
+)
 
 # %%
 # The figure, with the analytic lid line (dashed) and class I band edges (dotted):

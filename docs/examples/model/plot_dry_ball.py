@@ -42,8 +42,14 @@ state = np.array([r.state for r in points])
 # chaotic, drawn at 0) against the closed-form staircase T = ceil(sqrt(Gamma^2 - 1)/pi):
 
 fig, ax = plt.subplots(figsize=(6, 3.5))
-ax.step(gamma, theory.class1_period(gamma, 0.0), where="post", color="0.7", lw=3,
-        label="ceil(sqrt(Gamma^2 - 1) / pi)")
+ax.step(
+    gamma,
+    theory.class1_period(gamma, 0.0),
+    where="post",
+    color="0.7",
+    lw=3,
+    label="ceil(sqrt(Gamma^2 - 1) / pi)",
+)
 s = state == "sticking"
 ax.plot(gamma[s], stick[s], ".", ms=3, color="C3", label="model: sticking, n = 0, no lid")
 ax.plot(gamma[~s], stick[~s], "x", ms=3, color="0.4", label="model: not sticking")
@@ -62,8 +68,9 @@ for T in (1, 2, 3, 4):
     edge = float(theory.class1_band_edge(T, 0.0))
     lo = wg.periodicity(dry, f, edge - 1e-6)
     hi = wg.periodicity(dry, f, edge + 1e-6)
-    print(f" {T}  {edge:.6f}  {lo.state:>9s}, {lo.stick_period}   "
-          f"{hi.state:>9s}, {hi.stick_period}")
+    print(
+        f" {T}  {edge:.6f}  {lo.state:>9s}, {lo.stick_period}   {hi.state:>9s}, {hi.stick_period}"
+    )
     assert lo.state == "sticking" and lo.stick_period == T
     assert not (hi.state == "sticking" and hi.stick_period == T)
 

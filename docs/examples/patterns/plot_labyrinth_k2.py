@@ -17,13 +17,16 @@ import numpy as np
 
 from wetgranular.patterns import PatternParams, simulate
 
-p = PatternParams.default(2, n=128, box=54.0, radius=23.0, t_end=150.0, precision="single",
-                          seed=1)
+p = PatternParams.default(
+    2, grid_size=128, box=54.0, radius=23.0, t_end=150.0, precision="single", seed=1
+)
 result = simulate(p)
 s = result.summary
-print(f"k = {s['k']}, detected strobe period {s['strobe_period_detected']}, "
-      f"mean front speed at the end {s['mean_front_speed']:.4f} length units per tau, "
-      f"front length {s['front_length']:.0f}")
+print(
+    f"k = {s['k']}, detected strobe period {s['strobe_period_detected']}, "
+    f"mean front speed at the end {s['mean_front_speed']:.4f} length units per tau, "
+    f"front length {s['front_length']:.0f}"
+)
 
 # %%
 # Two consecutive stroboscopic frames (the surface height at one phase of the drive) and the
@@ -46,5 +49,7 @@ fig.tight_layout()
 # Period doubling: the frame two cycles later equals the first, the next one is its negative.
 
 a, b, c = (result.strobe[i] for i in range(3))
-print(f"corr(cycle 0, cycle 1) = {np.corrcoef(a.ravel(), b.ravel())[0, 1]:+.3f}, "
-      f"corr(cycle 0, cycle 2) = {np.corrcoef(a.ravel(), c.ravel())[0, 1]:+.3f}")
+print(
+    f"corr(cycle 0, cycle 1) = {np.corrcoef(a.ravel(), b.ravel())[0, 1]:+.3f}, "
+    f"corr(cycle 0, cycle 2) = {np.corrcoef(a.ravel(), c.ravel())[0, 1]:+.3f}"
+)

@@ -17,13 +17,16 @@ import numpy as np
 
 from wetgranular.patterns import PatternParams, simulate
 
-p = PatternParams.default(3, n=128, box=54.0, radius=23.0, t_end=150.0, precision="single",
-                          seed=1)
+p = PatternParams.default(
+    3, grid_size=128, box=54.0, radius=23.0, t_end=150.0, precision="single", seed=1
+)
 result = simulate(p)
 s = result.summary
-print(f"k = {s['k']}, detected strobe period {s['strobe_period_detected']}, "
-      f"{s['n_tips']} spiral tip(s), rotation period {s['rotation_period']:.1f} tau, "
-      f"front speed {s['mean_front_speed']:.3f} length units per tau")
+print(
+    f"k = {s['k']}, detected strobe period {s['strobe_period_detected']}, "
+    f"{s['n_tips']} spiral tip(s), rotation period {s['rotation_period']:.1f} tau, "
+    f"front speed {s['mean_front_speed']:.3f} length units per tau"
+)
 
 # %%
 # The phase of A at the end (three arms of the three locked phases) and the track of the
@@ -47,5 +50,7 @@ fig.tight_layout()
 # Period tripling: the stroboscopic frame repeats after three cycles.
 
 f0, f1, f3 = (result.strobe[i] for i in (0, 1, 3))
-print(f"corr(cycle 0, cycle 1) = {np.corrcoef(f0.ravel(), f1.ravel())[0, 1]:+.3f}, "
-      f"corr(cycle 0, cycle 3) = {np.corrcoef(f0.ravel(), f3.ravel())[0, 1]:+.3f}")
+print(
+    f"corr(cycle 0, cycle 1) = {np.corrcoef(f0.ravel(), f1.ravel())[0, 1]:+.3f}, "
+    f"corr(cycle 0, cycle 3) = {np.corrcoef(f0.ravel(), f3.ravel())[0, 1]:+.3f}"
+)

@@ -43,8 +43,10 @@ same = all(
     bool(((remote[v] == local[v]) | (remote[v].isnull() & local[v].isnull())).all())
     for v in ("state", "stick_period", "attractor_period", "lid_contact", "lyapunov")
 )
-print(f"local threads: {t_local:.2f} s; cluster of {workers} workers: {t_remote:.2f} s "
-      f"(+ {t_start:.1f} s to start it)")
+print(
+    f"local threads: {t_local:.2f} s; cluster of {workers} workers: {t_remote:.2f} s "
+    f"(+ {t_start:.1f} s to start it)"
+)
 print("every variable identical:", same)
 
 # %%
