@@ -46,7 +46,7 @@ $(DOCS_STAMP): $(STAMP)
 # The documentation site: offline, every warning an error, the gallery and the notebook
 # pages executed; open docs/_build/html/index.html.
 docs: $(DOCS_STAMP)
-	$(BIN)/sphinx-build -W --keep-going -b html docs docs/_build/html
+	$(BIN)/sphinx-build -W --keep-going -E -b html docs docs/_build/html
 
 # Build the sdist and the wheel, install the wheel into a clean venv, run the command there.
 dist-check: $(DOCS_STAMP)

@@ -21,6 +21,7 @@ from __future__ import annotations
 import importlib
 import inspect
 import pkgutil
+import shutil
 import types
 from pathlib import Path
 from typing import Any
@@ -97,6 +98,8 @@ def plan() -> dict[str, dict[str, list[tuple[str, str]]]]:
         elsewhere: list[tuple[str, str]] = []
         for name in public_names(modname):
             obj = getattr(mod, name)
+            if inspect.ismodule(obj):  # a subpackage in __all__: it has a page of its own
+                continue
             kind = _kind(obj)
             home = _home(obj, modname, modset) if kind != "data" else modname
             if home == modname:
@@ -126,11 +129,16 @@ def _page(modname: str, entry: dict[str, list[tuple[str, str]]], children: list[
         lines += [".. rubric:: Data", ""]
         for n in data:
             obj = getattr(mod, n)
+            if isinstance(obj, types.GenericAlias):  # a type alias: autodoc cannot sign it
+                doc = [line for line in attr_docs.get(("", n), []) if line.strip()]
+                lines += [f".. py:data:: {n}", ""] + [f"   {line}" for line in doc]
+                lines += ["", f"   Type alias of ``{obj!r}``.", ""]
+                continue
             if ("", n) in attr_docs:  # documented with a #: comment: autodoc shows it
                 lines += [f".. autodata:: {n}", "   :no-value:", ""]
                 continue
             # otherwise its value (autodoc would show the docstring of its type)
-            value = f"Type alias of {obj!r}." if isinstance(obj, types.GenericAlias) else repr(obj)
+            value = repr(obj)
             if len(value) > 300:
                 value = f"{type(obj).__name__} of {len(obj)} items (see the source)."
             lines += [f".. py:data:: {n}", "", "   .. code-block:: text", ""]
@@ -152,15 +160,15 @@ def _page(modname: str, entry: dict[str, list[tuple[str, str]]], children: list[
 def generate(app, config=None) -> None:
     """Write ``docs/api/generated/<module>.rst`` for every public module."""
     out = Path(app.srcdir) / OUT
-    out.mkdir(parents=True, exist_ok=True)
+    # start clean: stubs of renamed or removed names would be orphan pages (a warning)
+    shutil.rmtree(out, ignore_errors=True)
+    out.mkdir(parents=True)
     p = plan()
     for modname, entry in p.items():
         depth = modname.count(".")
         children = [m for m in p if m.startswith(modname + ".") and m.count(".") == depth + 1]
         text = _page(modname, entry, children)
-        path = out / f"{modname}.rst"
-        if not path.exists() or path.read_text() != text:
-            path.write_text(text)
+        (out / f"{modname}.rst").write_text(text)
 
 
 def check(app, env) -> None:

@@ -317,7 +317,7 @@ def boundaries(
 
 
 def gamma_grid(gamma_range: Sequence[float], step: float) -> np.ndarray:
-    """The Gamma grid ``low, low + step, ... <= high`` of a 1-D scan.
+    """The Gamma grid ``low, low + step, low + 2 step, ...`` up to ``high`` of a 1-D scan.
 
     Parameters
     ----------
