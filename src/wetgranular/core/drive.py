@@ -14,7 +14,7 @@ Drives, chosen by the code in slot ``K_DRIVE`` of the record (see :mod:`.record`
 * ``DRIVE_FOURIER``: z = A [sin(tau) + sum_j r_j sin(q_j tau + phi_j)], q_j positive
   rationals; period ``K_PERIOD`` = 2 pi x the least common multiple of the denominators of
   the q_j.  Windows and convexity changes are the roots of z''(tau) - c, isolated once per
-  point by :func:`prepare` with a rigorous Lipschitz test (|z'''| <= A (1 + sum r_j q_j^3))
+  point by :func:`prepare` with a rigorous Lipschitz test (``|z'''| <= A (1 + sum r_j q_j^3)``)
   and polished by bisection to 1e-13 rad.
 
 Release windows (model.md section 3): the bottom releases where z'' <= -(n + 1), the lid
@@ -106,7 +106,7 @@ def acceleration(tau, k):
 
 @jit
 def jerk_bound(k):
-    """Upper bound of |z'''| over all phases (units of g omega): A (1 + sum r_j q_j^3)."""
+    """Upper bound of ``|z'''|`` over all phases (units of g omega): A (1 + sum r_j q_j^3)."""
     b = 1.0
     if k[K_DRIVE] != DRIVE_SINE:
         for j in range(int(k[K_NTERMS])):

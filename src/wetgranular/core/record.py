@@ -10,7 +10,7 @@ the layers above).  Integer-valued slots (codes, counts) are stored as floats.
 
 Slots filled from the parameters
 --------------------------------
-K_GAMMA   peak container acceleration over a drive period, Gamma = max |z''| / g
+K_GAMMA   peak container acceleration over a drive period, Gamma = ``max |z''| / g``
 K_N       cohesion number n = F_b / (m g)
 K_L       free height of travel (lid above bottom) L omega^2 / g
 K_SC      rupture distance s_c omega^2 / g
@@ -26,7 +26,7 @@ K_NTERMS  number of extra Fourier terms (<= MAX_TERMS)
 K_TERMS   MAX_TERMS triples (q_j, r_j, phi_j) of the extra terms
 
 Slots derived by :func:`wetgranular.core.drive.prepare` (once per point)
-----------------------------------------------------------------------
+-------------------------------------------------------------------------
 K_NWIN_B, K_WIN_B   number and (start, length) pairs of the bottom's release windows
 K_NWIN_L, K_WIN_L   the same for the lid
 K_NBREAK, K_BREAK   phases in [0, period) where the flight gap changes convexity
