@@ -158,7 +158,7 @@ def melting_indicator(
     Returns
     -------
     float
-        mean_t mean_xy |I_{t+1} - I_t| (/ mean I).
+        ``mean_t mean_xy |I_{t+1} - I_t|`` (/ mean I).
 
     Raises
     ------
