@@ -279,11 +279,11 @@ def plot_residuals(result, *, label: str = "", title: str | None = None):
         if k in set(int(x) for x in o.periodicity)
     ]
     ax.legend(handles=handles, fontsize=8, loc="best", frameon=False)
-    name = f" of {label}" if label else f" ({describe_params(result.params)})"
+    name = label or describe_params(result.params)
     ax.set_title(
         title
-        or f"calibration{name}: {result.parameter} = {result.value:.4g} "
-        f"+- {result.uncertainty:.2g} {result.unit}, rms {result.rms:.3g}",
+        or f"calibration: {result.parameter} = {result.value:.4g} +- {result.uncertainty:.2g} "
+        f"{result.unit} (rms {result.rms:.3g})\n{name}",
         fontsize=9,
     )
     return fig
