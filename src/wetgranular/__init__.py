@@ -38,6 +38,9 @@ __all__ = [
     "Trajectory",
     "diagram",
     "boundaries",
+    "basins",
+    "bifurcation",
+    "observables",
     "calibration",
     "experiment",
     "patterns",
@@ -51,6 +54,9 @@ _LAZY = {
     "Trajectory": ("model", "Trajectory"),
     "diagram": ("sweep", "diagram"),
     "boundaries": ("regions", "boundaries"),
+    "basins": ("attractors", "basins"),
+    "bifurcation": ("attractors", "bifurcation"),
+    "observables": ("attractors", "observables"),
 }
 
 
@@ -64,6 +70,7 @@ _LAZY_MODULES = (
     "regions",
     "sweep",
     "plotting",
+    "attractors",
 )
 
 

@@ -53,7 +53,14 @@ def _check_axis(name: str, a: Any, low: float, allow_equal: bool) -> np.ndarray:
     return arr
 
 
-def _template(params: Params, f: np.ndarray, gamma: np.ndarray, rows: int, options: dict):
+def _template(
+    params: Params,
+    f: np.ndarray,
+    gamma: np.ndarray,
+    rows: int,
+    options: dict,
+    extra: dict | None = None,
+):
     import dask.array as da
     import xarray as xr
 
@@ -62,15 +69,22 @@ def _template(params: Params, f: np.ndarray, gamma: np.ndarray, rows: int, optio
     shape = (f.size, gamma.size)
     chunks = (rows, gamma.size)
     data_vars = {}
-    for name, (dtype, fill, units, long_name) in VARIABLES.items():
-        arr = da.full(shape, fill, dtype=dtype, chunks=chunks)
+    specs = {name: spec + (None,) for name, spec in VARIABLES.items()}
+    specs.update(extra or {})
+    n_att = options.get("max_attractors", 0)
+    for name, (dtype, fill, units, long_name, dims) in specs.items():
+        dims = dims or ("f", "gamma")
+        if len(dims) == 3:
+            arr = da.full(shape + (n_att,), fill, dtype=dtype, chunks=chunks + (n_att,))
+        else:
+            arr = da.full(shape, fill, dtype=dtype, chunks=chunks)
         attrs = {"long_name": long_name, "units": units}
-        if name == "state":
+        if name in ("state", "state_down"):
             attrs["flag_values"] = np.arange(len(STATE_FLAGS), dtype="int8")
             attrs["flag_meanings"] = " ".join(STATE_FLAGS)
         if name in ("stick_period", "attractor_period"):
             attrs["missing_value_meaning"] = "-1: not defined for this state"
-        data_vars[name] = (("f", "gamma"), arr, attrs)
+        data_vars[name] = (dims, arr, attrs)
     coords = {
         "f": ("f", f, {"units": "Hz", "long_name": "vibration frequency f"}),
         "gamma": (
@@ -84,6 +98,12 @@ def _template(params: Params, f: np.ndarray, gamma: np.ndarray, rows: int, optio
             {"units": "1", "long_name": "scaling variable Gamma~ = f^2 (H - h) / g"},
         ),
     }
+    if n_att:
+        coords["attractor"] = (
+            "attractor",
+            np.arange(n_att),
+            {"units": "1", "long_name": "attractor rank (largest basin first)"},
+        )
     ds = xr.Dataset(data_vars, coords=coords)
     pdict = params.to_dict()
     ds.attrs.update(
@@ -130,6 +150,11 @@ def diagram(
     block_cells: int = BLOCK_CELLS,
     force: bool = False,
     scheduler: Any = None,
+    basins: int | None = None,
+    continuation: str | None = None,
+    continuation_axis: str = "gamma",
+    observables: Any = None,
+    max_attractors: int = 4,
 ):
     """Periodicity diagram of the bouncing model on an (f, Gamma) grid.
 
@@ -159,6 +184,21 @@ def diagram(
     scheduler : str or distributed.Client, optional
         Run the blocks on Dask: ``"local"`` (a LocalCluster of processes), an address
         ``"tcp://host:port"`` or a ``distributed.Client``.  Default: local numba threads.
+    basins : int, optional
+        Also find the coexisting attractors from this many starts per cell
+        (:func:`wetgranular.basins`): variables ``n_attractors`` and, along a dimension
+        ``attractor`` of length ``max_attractors`` (largest basin first), ``basin_fraction``,
+        ``basin_state``, ``basin_period``, ``basin_stick_period``, ``basin_lid_contact``.
+    continuation : {"up", "down", "both"}, optional
+        Step the parameter of ``continuation_axis`` (``"gamma"`` or ``"f"``) in that
+        direction, each cell starting from the final state of the previous one.  ``both``:
+        the main variables are the up sweep, ``*_down`` the down sweep, ``hysteresis``
+        where they differ.
+    observables : True, list of str or str, optional
+        Averages over the attractor (:data:`wetgranular.attractors.OBSERVABLES`; True or
+        ``"all"``: every one).
+    max_attractors : int
+        Attractors stored per cell with ``basins``.
 
     Returns
     -------
@@ -183,9 +223,22 @@ def diagram(
         from .distributed import check_scheduler
 
         check_scheduler(scheduler)
+    from .orbits import check_orbit_options, compute_block_orbits, extra_variables
+
+    orbit_opts = check_orbit_options(
+        basins, continuation, continuation_axis, observables, max_attractors
+    )
+    if orbit_opts and scheduler is not None:
+        raise InputError(
+            f"scheduler={scheduler!r} is not allowed with basins, continuation or observables: "
+            "run them locally"
+        )
     rows = max(1, min(f.size, int(math.ceil(block_cells / gamma.size))))
-    options = {"block_rows": rows}
-    template = _template(params, f, gamma, rows, options)
+    if orbit_opts.get("continuation_axis") == "f":
+        rows = f.size  # the continuation runs along the whole f axis: one block
+    options = {"block_rows": rows, **orbit_opts}
+    extra = extra_variables(orbit_opts)
+    template = _template(params, f, gamma, rows, options, extra)
     slices = block_slices(f.size, rows)
     store = None
     done: set[int] = set()
@@ -198,9 +251,11 @@ def diagram(
     results: dict[str, np.ndarray] | None = None
     if store is None:
         results = {
-            name: np.full((f.size, gamma.size), VARIABLES[name][1], dtype=VARIABLES[name][0])
+            name: np.full(template[name].shape, VARIABLES[name][1], dtype=VARIABLES[name][0])
             for name in VARIABLES
         }
+        for name, spec in extra.items():
+            results[name] = np.full(template[name].shape, spec[1], dtype=spec[0])
     cells_done = sum((slices[i][1] - slices[i][0]) * gamma.size for i in done)
     cells_before = cells_done
     bar = _progress(ncell, progress, "diagram")
@@ -224,7 +279,13 @@ def diagram(
         if scheduler is None:
             for index in todo:
                 i0, i1 = slices[index]
-                sink(index, compute_block(params, f[i0:i1], gamma, threads=workers))
+                if orbit_opts:
+                    data = compute_block_orbits(
+                        params, f[i0:i1], gamma, orbit_opts, threads=workers
+                    )
+                else:
+                    data = compute_block(params, f[i0:i1], gamma, threads=workers)
+                sink(index, data)
         else:
             from .distributed import run_blocks
 
@@ -240,5 +301,5 @@ def diagram(
         return store.finalize()
     ds = template.copy()
     for name, arr in results.items():
-        ds[name] = (("f", "gamma"), arr, template[name].attrs)
+        ds[name] = (template[name].dims, arr, template[name].attrs)
     return ds

@@ -1,0 +1,784 @@
+"""Beyond one orbit from one start: coexisting attractors, continuation, orbit diagrams.
+
+Public API over the numba kernels of :mod:`wetgranular.core.orbits`:
+
+* :func:`basins`: the distinct attractors at one point from many starts, with basin fractions;
+* :func:`continuation`: a grid swept the way the experiment is run (each cell starts from
+  the final state of the previous one, Gamma stepped up or down, or f);
+* :func:`bifurcation`: the orbit (bifurcation) diagram against Gamma or f, with the
+  period-doubling points located by bisection on the cycle multiplier;
+* :func:`observables`: the energy the layer takes in and other averages over the attractor.
+
+Units at this boundary are SI (m/s, J/kg, rad); the kernels work in g / omega units.
+See ``docs/attractors.md`` for the choices made.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ._kernel_record import kernel_record
+from .errors import InputError, bad_value
+from .params import Params
+
+__all__ = [
+    "Attractor",
+    "BasinResult",
+    "Bifurcation",
+    "Doubling",
+    "OBSERVABLES",
+    "OBSERVABLE_UNITS",
+    "start_table",
+    "basins",
+    "basins_points",
+    "continuation",
+    "continuation_points",
+    "bifurcation",
+    "observables",
+    "observables_points",
+]
+
+TWO_PI = 2.0 * math.pi
+INITIAL = ("grid", "random")
+DIRECTIONS = ("up", "down")
+#: Observables in SI, with units and long names (the order of the dataset variables).
+OBSERVABLE_UNITS: dict[str, tuple[str, str]] = {
+    "bottom_impact_velocity": ("m/s", "mean speed of bottom impacts relative to the bottom"),
+    "lid_impact_velocity": ("m/s", "mean speed of lid impacts relative to the lid"),
+    "dissipated_energy": (
+        "J/kg",
+        "kinetic energy dissipated per vibration cycle per unit mass (impacts + bridges)",
+    ),
+    "flight_fraction": ("1", "fraction of the cycle in free flight"),
+    "stuck_bottom_fraction": ("1", "fraction of the cycle attached to the bottom"),
+    "stuck_lid_fraction": ("1", "fraction of the cycle attached to the lid"),
+    "lid_impact_phase": ("rad", "circular mean drive phase of lid impacts (mod 2 pi)"),
+}
+OBSERVABLES = tuple(OBSERVABLE_UNITS)
+
+
+def _check_n(n: Any) -> int:
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+        raise bad_value("n", n, "an integer >= 1 (initial conditions per cell)")
+    return int(n)
+
+
+def start_table(n: int, *, initial: str = "grid", rng: Any = None) -> np.ndarray:
+    """The ``n`` initial conditions used per cell by :func:`basins`.
+
+    Row 0 is today's start (at rest on the bottom at phase 0); row 1 rests on the lid; the
+    others are flights leaving the bottom at phases spread over the drive period with
+    upward velocities relative to the bottom spread over (0, 2] x the drive's velocity
+    amplitude (the range a particle takes off and lands with).  ``initial="grid"`` spreads
+    them on the two-dimensional R2 low-discrepancy sequence (deterministic), ``"random"``
+    draws them uniformly with ``rng`` (a Generator or a seed).
+
+    Returns
+    -------
+    ndarray, shape (n, 5)
+        Rows (mode, wall, phase / drive period, gap, u / amplitude) as read by
+        :func:`wetgranular.core.orbits.start_state`.
+    """
+    n = _check_n(n)
+    if initial not in INITIAL:
+        raise bad_value("initial", initial, "one of " + ", ".join(INITIAL))
+    from .core.bounce import FLYING, STUCK
+
+    rows = np.zeros((n, 5))
+    rows[0] = (STUCK, 0, 0.0, 0.0, 0.0)
+    if n >= 2:
+        rows[1] = (STUCK, 1, 0.0, 0.0, 0.0)
+    m = n - 2
+    if m > 0:
+        if initial == "grid":
+            g = 1.32471795724474602596  # plastic number: the R2 sequence
+            i = np.arange(1, m + 1)
+            a = np.mod(0.5 + i / g, 1.0)
+            b = np.mod(0.5 + i / g**2, 1.0)
+        else:
+            gen = np.random.default_rng(rng)
+            a = gen.random(m)
+            b = gen.random(m)
+        rows[2:, 0] = FLYING
+        rows[2:, 2] = a
+        rows[2:, 4] = 2.0 * (1.0 - b)  # in (0, 2]
+    return rows
+
+
+@dataclass(frozen=True)
+class Attractor:
+    """One attractor found by :func:`basins`.
+
+    Attributes
+    ----------
+    state : str
+        As :class:`wetgranular.PointResult` (``sticking``, ``periodic``, ``chaotic``, ...).
+    stick_period, attractor_period : int or None
+        Periods in vibration cycles (None if not defined).
+    lid_contact : bool
+        Class II orbit.
+    lyapunov : float or None
+        Finite-time Lyapunov exponent per cycle.
+    basin_fraction : float
+        Fraction of the starts that end on this attractor.
+    reason : str
+        Why an unresolved attractor is unresolved.
+    orbit_state : tuple
+        A state (mode, wall, tau, z, v) on the attractor in kernel units (phase in rad,
+        z in g / omega^2, v in g / omega): start :func:`wetgranular.core.bounce.classify_from`
+        from it to re-simulate the attractor alone.
+    """
+
+    state: str
+    stick_period: int | None
+    attractor_period: int | None
+    lid_contact: bool
+    lyapunov: float | None
+    basin_fraction: float
+    reason: str = ""
+    orbit_state: tuple = ()
+
+    @property
+    def orbit_class(self) -> str | None:
+        """``"I"`` or ``"II"``; None without motion."""
+        if self.state == "no_detachment":
+            return None
+        return "II" if self.lid_contact else "I"
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dictionary."""
+        return {
+            "state": self.state,
+            "stick_period": self.stick_period,
+            "attractor_period": self.attractor_period,
+            "lid_contact": bool(self.lid_contact),
+            "orbit_class": self.orbit_class,
+            "lyapunov": self.lyapunov,
+            "basin_fraction": self.basin_fraction,
+            "reason": self.reason,
+        }
+
+
+@dataclass(frozen=True)
+class BasinResult:
+    """The attractors at one point, largest basin first."""
+
+    f: float
+    gamma: float
+    n_starts: int
+    attractors: list[Attractor] = field(default_factory=list)
+    overflow: int = 0
+
+    @property
+    def n_attractors(self) -> int:
+        """Number of distinct attractors found."""
+        return len(self.attractors)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dictionary."""
+        return {
+            "f": self.f,
+            "gamma": self.gamma,
+            "n_starts": self.n_starts,
+            "n_attractors": self.n_attractors,
+            "attractors": [a.to_dict() for a in self.attractors],
+        }
+
+
+def _opt_int(x: int) -> int | None:
+    return None if x < 0 else int(x)
+
+
+def basins_points(
+    params: Params, f: Any, gamma: Any, *, n: int = 64, initial: str = "grid", rng: Any = None
+) -> dict[str, np.ndarray]:
+    """Raw :func:`wetgranular.core.orbits.basins_grid` output for flat point arrays.
+
+    Per-attractor arrays are sorted by basin size (largest first); ``basin_fraction`` is
+    count / n.
+    """
+    from .core.orbits import basins_grid
+
+    starts = start_table(n, initial=initial, rng=rng)
+    K, ok = kernel_record(params, f, gamma)
+    n_attr, over, cnt, st, sp, ap, lc, ly, why, end = basins_grid(K, ok, starts)
+    order = np.argsort(-cnt, axis=1, kind="stable")
+    take = lambda a: np.take_along_axis(a, order, axis=1)  # noqa: E731
+    return {
+        "n_attractors": n_attr,
+        "overflow": over,
+        "basin_fraction": take(cnt) / float(starts.shape[0]),
+        "state": take(st),
+        "stick_period": take(sp),
+        "attractor_period": take(ap),
+        "lid_contact": take(lc),
+        "lyapunov": take(ly),
+        "reason": take(why),
+        "end": np.take_along_axis(end, order[:, :, None], axis=1),
+    }
+
+
+def basins(
+    params: Params,
+    f: float,
+    gamma: float,
+    *,
+    initial: str = "grid",
+    n: int = 64,
+    rng: Any = None,
+) -> BasinResult:
+    """The distinct attractors at one point and the fraction of starts reaching each.
+
+    Parameters
+    ----------
+    params : Params
+        Parameter set.
+    f : float
+        Frequency (Hz).
+    gamma : float
+        Peak acceleration Gamma.
+    initial : {"grid", "random"}
+        How the flight starts are spread (see :func:`start_table`).
+    n : int
+        Initial conditions (>= 1); start 0 is today's (rest on the bottom).
+    rng : Generator or int, optional
+        For ``initial="random"``.
+
+    Returns
+    -------
+    BasinResult
+        Attractors largest basin first; same orbit up to shifts by whole drive periods
+        counts once (see :mod:`wetgranular.core.orbits`).
+
+    Examples
+    --------
+    >>> import wetgranular as wg
+    >>> r = wg.basins(wg.preset("A", rupture="instant"), 60.0, 10.0, n=8)
+    >>> r.attractors[0].state, r.attractors[0].stick_period
+    ('sticking', 3)
+    """
+    from .core import REASON_NAMES, STATE_CODES
+    from .model import check_point
+
+    fv, gv = check_point(f, gamma)
+    n = _check_n(n)
+    raw = basins_points(params, fv, gv, n=n, initial=initial, rng=rng)
+    atts = []
+    for a in range(int(raw["n_attractors"][0])):
+        ly = float(raw["lyapunov"][0, a])
+        atts.append(
+            Attractor(
+                state=STATE_CODES[int(raw["state"][0, a])],
+                stick_period=_opt_int(int(raw["stick_period"][0, a])),
+                attractor_period=_opt_int(int(raw["attractor_period"][0, a])),
+                lid_contact=bool(raw["lid_contact"][0, a]),
+                lyapunov=ly if math.isfinite(ly) else None,
+                basin_fraction=float(raw["basin_fraction"][0, a]),
+                reason=REASON_NAMES[int(raw["reason"][0, a])],
+                orbit_state=tuple(
+                    int(x) if j < 2 else float(x) for j, x in enumerate(raw["end"][0, a])
+                ),
+            )
+        )
+    return BasinResult(fv, gv, n, atts, int(raw["overflow"][0]))
+
+
+# --- continuation ---------------------------------------------------------------------------
+
+
+def _lines(nf: int, ng: int, direction: str, axis: str) -> np.ndarray:
+    idx = np.arange(nf * ng).reshape(nf, ng)
+    if axis == "none":  # every cell alone, from rest
+        return idx.reshape(-1, 1)
+    lines = idx if axis == "gamma" else idx.T
+    if direction == "down":
+        lines = lines[:, ::-1]
+    return np.ascontiguousarray(lines)
+
+
+def _check_direction(direction: str, axis: str) -> None:
+    if direction not in DIRECTIONS:
+        raise bad_value("continuation", direction, "one of up, down (or both for a diagram)")
+    if axis not in ("gamma", "f", "none"):
+        raise bad_value("continuation_axis", axis, "one of gamma, f")
+
+
+def continuation_points(
+    params: Params, f: np.ndarray, gamma: np.ndarray, *, direction: str = "up", axis: str = "gamma"
+) -> dict[str, np.ndarray]:
+    """Continuation on the (f, Gamma) grid ``f x gamma``: arrays of shape (nf, ng).
+
+    Along ``axis`` (``"gamma"``: one line per frequency; ``"f"``: one line per Gamma),
+    cells are classified in the order of ``direction`` (``"up"``: increasing values), each
+    starting from the final state of the previous one; the first cell of every line starts at
+    rest on the bottom (``axis="none"``: every cell from rest, as the default diagram).  Keys: ``state``, ``stick_period``, ``attractor_period``,
+    ``lid_contact``, ``lyapunov`` and ``end`` (nf, ng, 5), the final state of each cell.
+    """
+    from .core.orbits import continuation_lines
+
+    _check_direction(direction, axis)
+    f = np.asarray(f, dtype=float)
+    gamma = np.asarray(gamma, dtype=float)
+    ff, gg = np.meshgrid(f, gamma, indexing="ij")
+    K, ok = kernel_record(params, ff.ravel(), gg.ravel())
+    lines = _lines(f.size, gamma.size, direction, axis)
+    st, sp, ap, lc, ly, end = continuation_lines(K, ok, lines, ff.ravel().copy())
+    shape = (f.size, gamma.size)
+    return {
+        "state": st.reshape(shape),
+        "stick_period": sp.reshape(shape),
+        "attractor_period": ap.reshape(shape),
+        "lid_contact": lc.reshape(shape),
+        "lyapunov": ly.reshape(shape),
+        "end": end.reshape(shape + (5,)),
+    }
+
+
+def continuation(
+    params: Params, f: Any, gamma: Any, *, direction: str = "up", axis: str = "gamma", **kw: Any
+):
+    """Periodicity diagram swept the way the experiment is run (see :func:`wetgranular.diagram`).
+
+    ``direction`` ``"up"``, ``"down"`` or ``"both"`` (both sweeps, ``*_down`` variables and a
+    ``hysteresis`` variable), ``axis`` ``"gamma"`` or ``"f"``; other keywords go to
+    :func:`wetgranular.diagram`.
+    """
+    from .sweep import diagram
+
+    return diagram(params, f, gamma, continuation=direction, continuation_axis=axis, **kw)
+
+
+# --- observables ----------------------------------------------------------------------------
+
+
+def _to_si(raw: np.ndarray, f: np.ndarray, g: float) -> dict[str, np.ndarray]:
+    w = TWO_PI * np.asarray(f, dtype=float)
+    vs = g / w
+    out = {
+        "bottom_impact_velocity": raw[..., 0] * vs,
+        "lid_impact_velocity": raw[..., 1] * vs,
+        "dissipated_energy": raw[..., 2] * vs * vs,
+        "flight_fraction": raw[..., 3],
+        "stuck_bottom_fraction": raw[..., 4],
+        "stuck_lid_fraction": raw[..., 5],
+        "lid_impact_phase": raw[..., 6],
+    }
+    return out
+
+
+def observables_points(
+    params: Params, f: Any, gamma: Any, *, state=None, period=None, end=None
+) -> dict[str, np.ndarray]:
+    """Observables (SI, see :data:`OBSERVABLE_UNITS`) of flat point arrays.
+
+    Without ``state``, ``period``, ``end`` the points are classified from rest first; with
+    them (the attractor's state code, period and a state on it, e.g. from a continuation),
+    only the averages are computed.
+    """
+    from .core.orbits import observables_grid
+
+    f_arr, g_arr = np.broadcast_arrays(
+        np.asarray(f, dtype=float).ravel(), np.asarray(gamma, dtype=float).ravel()
+    )
+    K, ok = kernel_record(params, f_arr, g_arr)
+    if end is None:
+        from .core.orbits import continuation_lines
+
+        lines = np.arange(f_arr.size).reshape(-1, 1)
+        state, _, period, _, _, end = continuation_lines(K, ok, lines, f_arr.copy())
+    raw = observables_grid(
+        K,
+        ok,
+        np.ascontiguousarray(state, dtype=np.int8).ravel(),
+        np.ascontiguousarray(period, dtype=np.int32).ravel(),
+        np.ascontiguousarray(end, dtype=float).reshape(-1, 5),
+    )
+    return _to_si(raw, f_arr, params.gravity)
+
+
+def observables(params: Params, f: float, gamma: float) -> dict[str, float | None]:
+    """Averages over the attractor reached from rest on the bottom at one point (SI).
+
+    Returns
+    -------
+    dict
+        ``bottom_impact_velocity``, ``lid_impact_velocity`` (m/s, relative to the wall;
+        None without such impacts), ``dissipated_energy`` (J/kg per vibration cycle),
+        ``flight_fraction``, ``stuck_bottom_fraction``, ``stuck_lid_fraction`` (attached:
+        in contact or held by stretching bridges), ``lid_impact_phase`` (rad).
+
+    Examples
+    --------
+    >>> import wetgranular as wg
+    >>> o = wg.observables(wg.preset("A", rupture="instant"), 60.0, 10.0)
+    >>> round(o["flight_fraction"] + o["stuck_bottom_fraction"] + o["stuck_lid_fraction"], 12)
+    1.0
+    """
+    from .model import check_point
+
+    fv, gv = check_point(f, gamma)
+    out = observables_points(params, fv, gv)
+    res: dict[str, float | None] = {}
+    for name in OBSERVABLES:
+        x = float(out[name][0])
+        res[name] = x if math.isfinite(x) else None
+    return res
+
+
+def check_observables(names: Any) -> tuple[str, ...]:
+    """Validate a list (or comma-separated string) of observable names; ``all`` = every one."""
+    if isinstance(names, str):
+        items = [s.strip() for s in names.split(",") if s.strip()]
+    else:
+        items = list(names)
+    if items == ["all"] or items == []:
+        return OBSERVABLES
+    for x in items:
+        if x not in OBSERVABLE_UNITS:
+            raise bad_value("observables", x, "one of all, " + ", ".join(OBSERVABLES))
+    return tuple(items)
+
+
+# --- bifurcation ----------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Doubling:
+    """A period doubling located by bisection: at ``value`` period ``before`` -> ``after``."""
+
+    parameter: str
+    value: float
+    before: int
+    after: int
+    method: str
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dictionary."""
+        return {
+            "parameter": self.parameter,
+            "value": self.value,
+            "period_before": self.before,
+            "period_after": self.after,
+            "method": self.method,
+        }
+
+
+@dataclass(frozen=True)
+class Bifurcation:
+    """An orbit diagram: impact phases of the attractor against one swept parameter.
+
+    Attributes
+    ----------
+    parameter : str
+        ``"gamma"`` or ``"f"``.
+    values : ndarray
+        The swept values.
+    fixed : float
+        The other coordinate (f in Hz, or Gamma).
+    phase : ndarray (r, M)
+        Impact phases modulo the drive period (rad; NaN where fewer impacts).
+    wall : ndarray (r, M)
+        0 bottom, 1 lid, -1 none.
+    stuck : ndarray (r, M)
+        The layer sticks after the impact.
+    state, attractor_period, lyapunov : ndarray (r,)
+        Classification of the attractor at each value (codes, -1, NaN where none).
+    doublings : list of Doubling
+    continuation : str or None
+    lid_line : float or None
+        Model lid line (first Gamma with lid contact, Gamma sweeps), or None.
+    class_edges : list of float
+        Where the class I sticking period changes (stick period of a class I orbit, or none),
+        located by bisection from rest (grid midpoints with a continuation).
+    """
+
+    parameter: str
+    values: np.ndarray
+    fixed: float
+    phase: np.ndarray
+    wall: np.ndarray
+    stuck: np.ndarray
+    state: np.ndarray
+    attractor_period: np.ndarray
+    lyapunov: np.ndarray
+    doublings: list[Doubling] = field(default_factory=list)
+    continuation: str | None = None
+    lid_line: float | None = None
+    class_edges: list[float] = field(default_factory=list)
+
+    def to_dataset(self, params: Params | None = None):
+        """xarray Dataset (dimensions: the parameter and ``impact``)."""
+        import json
+
+        import xarray as xr
+
+        from . import __version__
+
+        p = self.parameter
+        ds = xr.Dataset(
+            {
+                "phase": (
+                    (p, "impact"),
+                    self.phase,
+                    {"units": "rad", "long_name": "impact phase"},
+                ),
+                "wall": ((p, "impact"), self.wall, {"units": "1", "long_name": "0 bottom 1 lid"}),
+                "stuck": ((p, "impact"), self.stuck, {"units": "1", "long_name": "sticks after"}),
+                "state": ((p,), self.state, {"units": "1", "long_name": "orbit state"}),
+                "attractor_period": (
+                    (p,),
+                    self.attractor_period,
+                    {"units": "cycles", "long_name": "attractor period (-1: none)"},
+                ),
+                "lyapunov": ((p,), self.lyapunov, {"units": "1/cycle", "long_name": "FTLE"}),
+            },
+            coords={p: (p, self.values, {"units": "Hz" if p == "f" else "1"})},
+        )
+        ds.attrs.update(
+            {
+                "title": "Orbit (bifurcation) diagram of the bouncing model",
+                "source": f"wetgranular {__version__}",
+                "fixed": self.fixed,
+                "continuation": self.continuation or "none",
+                "doublings": json.dumps([d.to_dict() for d in self.doublings]),
+            }
+        )
+        if params is not None:
+            ds.attrs["parameters"] = json.dumps(params.to_dict(), sort_keys=True)
+        return ds
+
+    def to_dict(self) -> dict[str, Any]:
+        """Summary (no per-impact data): the doublings, the lid line, the class edges."""
+        return {
+            "parameter": self.parameter,
+            "fixed": self.fixed,
+            "n_values": int(self.values.size),
+            "impacts": int(self.phase.shape[1]),
+            "continuation": self.continuation,
+            "doublings": [d.to_dict() for d in self.doublings],
+            "lid_line": self.lid_line,
+            "class_edges": list(self.class_edges),
+        }
+
+
+def _records(params: Params, parameter: str, values: np.ndarray, fixed: float):
+    if parameter == "gamma":
+        return kernel_record(params, np.full(values.size, fixed), values)
+    return kernel_record(params, values, np.full(values.size, fixed))
+
+
+def _classify_at(params: Params, parameter: str, x: float, fixed: float):
+    from .core.bounce import STUCK, classify_from
+
+    K, ok = _records(params, parameter, np.array([x]), fixed)
+    if not ok[0]:
+        return None
+    return K[0], classify_from(K[0], STUCK, 0, 0.0, 0.0, 0.0)
+
+
+def _bisect_multiplier(params, parameter, lo, hi, fixed, wall, tau, p_imp, shift, tol):
+    """Bisection on multiplier + 1 of the period cycle continued by Newton (see module)."""
+    from .core.orbits import cycle_multiplier
+
+    K, ok = _records(params, parameter, np.array([lo]), fixed)
+    good, tau, mult = cycle_multiplier(K[0], wall, tau, p_imp, shift, 30)
+    if not good or not mult > -1.0:
+        return None
+    for _ in range(80):
+        if hi - lo <= tol:
+            break
+        mid = 0.5 * (lo + hi)
+        K, ok = _records(params, parameter, np.array([mid]), fixed)
+        good, t2, m2 = cycle_multiplier(K[0], wall, tau, p_imp, shift, 30)
+        if not good:
+            return None
+        if m2 > -1.0:
+            lo, tau = mid, t2
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+def _bisect_period(params, parameter, lo, hi, fixed, p_lo, tol):
+    for _ in range(80):
+        if hi - lo <= tol:
+            break
+        mid = 0.5 * (lo + hi)
+        r = _classify_at(params, parameter, mid, fixed)
+        if r is not None and r[1][2] == p_lo:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+def _class1_key(r) -> int:
+    from .core.bounce import STICKING
+
+    if r is None:
+        return -2
+    c = r[1]
+    return int(c[2]) if (int(c[0]) == STICKING and not c[3]) else -1
+
+
+def _bisect_key(params, parameter, lo, hi, fixed, key_lo, tol):
+    """Bisection on the class I sticking key (stick period, -1 otherwise) from rest."""
+    for _ in range(80):
+        if hi - lo <= tol:
+            break
+        mid = 0.5 * (lo + hi)
+        if _class1_key(_classify_at(params, parameter, mid, fixed)) == key_lo:
+            lo = mid
+        else:
+            hi = mid
+    return lo, hi
+
+
+def _impacts_per_period(k, e, period):
+    from .core.orbits import MAX_SIG, orbit_signature
+
+    w = np.zeros(MAX_SIG, dtype=np.int8)
+    ph = np.zeros(MAX_SIG)
+    return orbit_signature(k, 2, period, int(e[0]), int(e[1]), e[2], e[3], e[4], w, ph)[0]
+
+
+def period_doublings(
+    params: Params, parameter: str, values: np.ndarray, fixed: float, periods: np.ndarray,
+    states: np.ndarray, *, tol: float = 1e-7,
+) -> list[Doubling]:  # fmt: skip
+    """Period doublings between neighbouring values: period p -> 2p, located by bisection.
+
+    A non-sticking periodic orbit is continued by Newton's method on the p-th iterate of the
+    impact map and the bisection is on the sign of its multiplier + 1 (the flip condition);
+    where that is not possible (a sticking orbit, whose doubling is a border collision, or a
+    cycle Newton cannot follow) the bisection is on the classified period from rest.
+    """
+    from .core.bounce import PERIODIC
+
+    from .core.bounce import CHAOTIC, UNRESOLVED
+
+    out = []
+    for i in range(values.size - 1):
+        # the next value with a period, across values left chaotic or unresolved within the
+        # cycle cap (convergence is slow near a flip: the multiplier is close to -1)
+        j = i + 1
+        while j < values.size - 1 and int(states[j]) in (CHAOTIC, UNRESOLVED):
+            j += 1
+        p0, p1 = int(periods[i]), int(periods[j])
+        if p0 < 1 or p1 != 2 * p0:
+            continue
+        lo, hi = float(values[i]), float(values[j])
+        x = None
+        method = "period"
+        if int(states[i]) == PERIODIC:
+            r = _classify_at(params, parameter, lo, fixed)
+            if r is not None:
+                k, c = r
+                e = c[7]
+                if int(e[0]) == 3:  # just after an impact: (wall, phase) is on the cycle
+                    p_imp = _impacts_per_period(k, e, p0)
+                    if p_imp >= 1:
+                        x = _bisect_multiplier(
+                            params, parameter, lo, hi, fixed, int(e[1]), float(e[2]), p_imp,
+                            p0 * TWO_PI, tol,
+                        )  # fmt: skip
+                        method = "multiplier"
+        if x is None:
+            x = _bisect_period(params, parameter, lo, hi, fixed, p0, tol)
+            method = "period"
+        out.append(Doubling(parameter, float(x), p0, p1, method))
+    return out
+
+
+def bifurcation(
+    params: Params,
+    f: Any,
+    gamma: Any,
+    *,
+    impacts: int = 200,
+    continuation: str | None = None,
+    locate: bool = True,
+    tol: float = 1e-7,
+) -> Bifurcation:
+    """Orbit (bifurcation) diagram: impact phases of the attractor against Gamma or f.
+
+    Parameters
+    ----------
+    params : Params
+        Parameter set (any drive).
+    f, gamma : float or array_like
+        Exactly one of them an array (strictly increasing): the swept parameter.
+    impacts : int
+        Impacts recorded per value after the transient (>= 1).
+    continuation : {None, "up", "down"}
+        None: every value starts at rest on the bottom (in parallel); otherwise each value
+        starts from the final state of the previous one, in that direction.
+    locate : bool
+        Locate the period doublings by bisection.
+    tol : float
+        Bisection tolerance in the swept parameter.
+
+    Returns
+    -------
+    Bifurcation
+    """
+    from .core.bounce import STICKING
+    from .core.orbits import orbit_diagram
+    from .model import check_point
+
+    fa = np.atleast_1d(np.asarray(f, dtype=float))
+    ga = np.atleast_1d(np.asarray(gamma, dtype=float))
+    if fa.size > 1 and ga.size > 1:
+        raise InputError("f and gamma are not allowed both as ranges: sweep one of them")
+    if isinstance(impacts, bool) or int(impacts) != impacts or impacts < 1:
+        raise bad_value("impacts", impacts, "an integer >= 1")
+    if continuation not in (None, "up", "down"):
+        raise bad_value("continuation", continuation, "one of up, down (or none)")
+    parameter = "gamma" if ga.size > 1 or fa.size == 1 else "f"
+    values = ga if parameter == "gamma" else fa
+    fixed = float(fa[0] if parameter == "gamma" else ga[0])
+    for x in values:
+        check_point(fixed if parameter == "gamma" else x, x if parameter == "gamma" else fixed)
+    if values.size > 1 and not np.all(np.diff(values) > 0):
+        raise bad_value(parameter, "non-increasing range", "strictly increasing values")
+    K, ok = _records(params, parameter, values, fixed)
+    order = np.arange(values.size)
+    if continuation == "down":
+        order = order[::-1].copy()
+    phase, wall, stuck, state, attr, lyap = orbit_diagram(
+        K, ok, int(impacts), continuation is not None, order
+    )
+    doublings = []
+    if locate:
+        doublings = period_doublings(params, parameter, values, fixed, attr, state, tol=tol)
+    lid = None
+    edges = []
+    lidc = (wall == 1).any(axis=1)
+    if parameter == "gamma" and lidc.any():
+        lid = float(values[int(np.argmax(lidc))])
+    key = np.where((state == STICKING) & ~lidc, attr, -1)
+    for i in range(values.size - 1):
+        if key[i] != key[i + 1] and (key[i] > 0 or key[i + 1] > 0):
+            lo, hi = float(values[i]), float(values[i + 1])
+            if locate and continuation is None:
+                lo, hi = _bisect_key(params, parameter, lo, hi, fixed, int(key[i]), tol)
+            edges.append(0.5 * (lo + hi))
+    return Bifurcation(
+        parameter=parameter,
+        values=values,
+        fixed=fixed,
+        phase=phase,
+        wall=wall,
+        stuck=stuck,
+        state=state,
+        attractor_period=attr,
+        lyapunov=lyap,
+        doublings=doublings,
+        continuation=continuation,
+        lid_line=lid,
+        class_edges=edges,
+    )

@@ -1,0 +1,747 @@
+"""Beyond one orbit from one start: basins, continuation, orbit diagrams, observables (numba).
+
+Built only from the pieces of :mod:`.bounce` (``classify_from``, ``step``, ``impact_map``),
+:mod:`.drive` and :mod:`.rupture`; nothing there is changed.  Units as everywhere in
+``core``: phase tau = omega t (rad of the fundamental), lengths in g / omega^2, velocities in
+g / omega, energies per unit mass in (g / omega)^2.
+
+States of the motion are the 5-tuples ``(mode, wall, tau, z, v)`` of :mod:`.bounce` (modes
+STUCK 0, RUPTURING 1, FLYING 2, AFTER_IMPACT 3, STUCK_FAILED 4; wall 0 bottom, 1 lid; tau
+absolute phase; z, v lab frame).
+
+Attractor identity (:func:`same_attractor`)
+-------------------------------------------
+Two orbits are the same attractor when they have the same state code, attractor period and
+lid contact and, for a periodic or sticking orbit, the same impacts over one period: the same
+number on each wall and every impact phase of one (modulo the drive period ``K_PERIOD``, so
+copies shifted by whole drive periods count once) within :data:`SIG_TOL` of an impact phase of
+the other on the same wall.  Chaotic orbits are identified by their lid contact only (one
+chaotic attractor with and one without lid contact at most), unresolved ones by their reason.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import prange
+
+from ._jit import jit, pjit
+from .bounce import (
+    AFTER_IMPACT,
+    CHAOTIC,
+    EV_FAIL_BOTTOM,
+    EV_FAIL_LID,
+    EV_FLIGHT,
+    EV_IMPACT_BOTTOM,
+    EV_IMPACT_LID,
+    EV_RUPTURE_BOTTOM,
+    EV_RUPTURE_LID,
+    EV_STICK_BOTTOM,
+    EV_STICK_LID,
+    EV_UNRESOLVED,
+    FLYING,
+    NO_DETACHMENT,
+    PERIODIC,
+    RUPTURING,
+    STICKING,
+    STUCK,
+    STUCK_FAILED,
+    UNRESOLVED,
+    _advance,
+    classify_from,
+    impact_map,
+    step,
+)
+from .bridge import integrates
+from .drive import position, velocity
+from .record import K_AMP, K_BRIDGE, K_KAPPA, K_L, K_N, K_PERIOD, K_SC
+from .rupture import rupture
+
+__all__ = [
+    "MAX_ATTRACTORS",
+    "MAX_SIG",
+    "SIG_TOL",
+    "N_OBS",
+    "OBS_NAMES",
+    "wall_state",
+    "start_state",
+    "carry_state",
+    "orbit_signature",
+    "same_attractor",
+    "basins_grid",
+    "continuation_lines",
+    "observables",
+    "observables_grid",
+    "orbit_points",
+    "orbit_diagram",
+    "cycle_multiplier",
+    "bridge_energy",
+]
+
+TWO_PI = 2.0 * math.pi
+#: Distinct attractors kept per cell (further ones are counted in ``overflow``).
+MAX_ATTRACTORS = 16
+#: Impacts per period kept in an attractor signature.
+MAX_SIG = 64
+#: Phase tolerance (rad) of two impacts of the same attractor.
+SIG_TOL = 1e-5
+#: Cycles over which a chaotic or unresolved orbit is averaged by :func:`observables`.
+CHAOS_CYCLES = 64
+#: Observables per cell, in this order (see :func:`observables`).
+OBS_NAMES = (
+    "bottom_impact_velocity",
+    "lid_impact_velocity",
+    "dissipated_energy",
+    "flight_fraction",
+    "stuck_bottom_fraction",
+    "stuck_lid_fraction",
+    "lid_impact_phase",
+    "impact_dissipation",
+    "bridge_dissipation",
+)
+N_OBS = len(OBS_NAMES)
+
+
+@jit
+def wall_state(wall, tau, k):
+    """Position and velocity of ``wall`` (0 bottom, 1 lid) at phase ``tau``."""
+    z = position(tau, k)
+    if wall == 1:
+        z = z + k[K_L]
+    return z, velocity(tau, k)
+
+
+@jit
+def start_state(k, start):
+    """Absolute start state from one row of a start table.
+
+    ``start`` = (mode, wall, phase, gap, u): mode and wall as in :mod:`.bounce`, the phase as
+    a fraction of the drive period ``K_PERIOD`` (so that one table serves every drive), and
+    for a flight the gap above the bottom (g / omega^2) and the velocity relative
+    to the bottom in units of the fundamental's velocity amplitude ``K_AMP`` (so that one
+    table serves every Gamma).  On a wall the gap and velocity are ignored.
+    """
+    mode = int(start[0])
+    wall = int(start[1])
+    tau = start[2] * k[K_PERIOD]
+    if mode == FLYING:
+        zb, vb = wall_state(0, tau, k)
+        z = zb + start[3]
+        v = vb + start[4] * abs(k[K_AMP])
+        if z >= zb + k[K_L]:
+            z, v = wall_state(1, tau, k)
+            return AFTER_IMPACT, 1, tau, z, v
+        return FLYING, 0, tau, z, v
+    z, v = wall_state(wall, tau, k)
+    return mode, wall, tau, z, v
+
+
+@jit
+def carry_state(mode, wall, tau, z, v, scale, k):
+    """Map the final state of one cell onto the next cell's record (continuation).
+
+    The phase is folded modulo the drive period (the drive is periodic in it).  On a wall
+    (stuck, rupturing, just after an impact) the particle is put on the new record's wall at
+    the same phase: stuck stays stuck, a rupture or an impact becomes ``AFTER_IMPACT`` (the
+    new release window decides whether it leaves at once).  In flight the lab position and
+    velocity are kept, rescaled by ``scale`` = omega_new / omega_old (lengths in g / omega^2
+    scale by its square, velocities by it); a particle that the new walls would enclose
+    is put on the nearer wall as just after an impact.
+    """
+    P = k[K_PERIOD]
+    tau = tau % P
+    if mode == STUCK or mode == STUCK_FAILED:
+        zw, vw = wall_state(wall, tau, k)
+        return mode, wall, tau, zw, vw
+    if mode == FLYING:
+        z = z * scale * scale
+        v = v * scale
+        zb, vb = wall_state(0, tau, k)
+        if z <= zb:
+            return AFTER_IMPACT, 0, tau, zb, vb
+        if z >= zb + k[K_L]:
+            zl, vl = wall_state(1, tau, k)
+            return AFTER_IMPACT, 1, tau, zl, vl
+        return FLYING, 0, tau, z, v
+    zw, vw = wall_state(wall, tau, k)
+    return AFTER_IMPACT, wall, tau, zw, vw
+
+
+@jit
+def orbit_signature(k, state, period, mode, wall, tau, z, v, sig_w, sig_ph):
+    """Impacts over one period of the orbit through a state (for attractor identity).
+
+    Fills ``sig_w`` (walls) and ``sig_ph`` (phases modulo the drive period) with the impacts
+    of ``period`` cycles after the state and returns (their number, lid contact): at most
+    MAX_SIG are kept, the count is the true one; the lid contact is that of the orbit itself
+    (``classify_from`` reports lid contact since its start, which from a start other than
+    rest on the bottom may include a transient).  (0, False) for states without a period.
+    """
+    if period <= 0 or (state != PERIODIC and state != STICKING):
+        return 0, False
+    P = k[K_PERIOD]
+    off = tau - (tau % P)
+    tau = tau - off
+    tend = off + tau + period * TWO_PI - 1e-9
+    cnt = 0
+    lid = False
+    for _ in range(64 * period + 64):
+        ev, mode, wall, tau, z, v, off = _advance(mode, wall, tau, z, v, off, k)
+        if off + tau > tend or ev == EV_UNRESOLVED:
+            break
+        if ev == EV_IMPACT_BOTTOM or ev == EV_IMPACT_LID:
+            if cnt < MAX_SIG:
+                sig_w[cnt] = ev - EV_IMPACT_BOTTOM
+                sig_ph[cnt] = tau % P
+            if ev == EV_IMPACT_LID:
+                lid = True
+            cnt += 1
+    return cnt, lid
+
+
+@jit
+def _circ(a, b, P):
+    d = abs(a - b) % P
+    return min(d, P - d)
+
+
+@jit
+def same_attractor(P, s1, p1, l1, r1, n1, w1, ph1, s2, p2, l2, r2, n2, w2, ph2):
+    """Whether two orbits are the same attractor (see the module docstring).
+
+    ``s`` state, ``p`` attractor period, ``l`` lid contact, ``r`` reason, ``n`` impacts per
+    period and ``w``, ``ph`` their walls and phases (from :func:`orbit_signature`).
+    """
+    if s1 != s2 or l1 != l2:
+        return False
+    if s1 == UNRESOLVED:
+        return r1 == r2
+    if s1 == CHAOTIC or s1 == NO_DETACHMENT:
+        return True
+    if p1 != p2 or n1 != n2:
+        return False
+    m = min(n1, MAX_SIG)
+    nb1 = 0
+    nb2 = 0
+    for i in range(m):
+        nb1 += w1[i] == 0
+        nb2 += w2[i] == 0
+    if nb1 != nb2:
+        return False
+    for i in range(m):
+        found = False
+        for j in range(m):
+            if w1[i] == w2[j] and _circ(ph1[i], ph2[j], P) < SIG_TOL:
+                found = True
+                break
+        if not found:
+            return False
+    return True
+
+
+@jit
+def _basins_cell(k, starts, cnt, st, sp, ap, lc, ly, why, end, sw, sph, sn):
+    """Attractors of one record from every start; fills the per-attractor arrays in place.
+
+    Returns (number of distinct attractors, starts whose attractor did not fit the table).
+    """
+    na = 0
+    over = 0
+    tw = np.zeros(MAX_SIG, dtype=np.int8)
+    tph = np.zeros(MAX_SIG)
+    for j in range(starts.shape[0]):
+        mode, wall, tau, z, v = start_state(k, starts[j])
+        s, spj, apj, lcj, lyj, _, whyj, e = classify_from(k, mode, wall, tau, z, v)
+        nimp, lido = orbit_signature(k, s, apj, int(e[0]), int(e[1]), e[2], e[3], e[4], tw, tph)
+        if s == PERIODIC or s == STICKING:
+            lcj = lido
+        hit = -1
+        for a in range(na):
+            if same_attractor(
+                k[K_PERIOD], s, apj, lcj, whyj, nimp, tw, tph,
+                st[a], ap[a], lc[a], why[a], sn[a], sw[a], sph[a],
+            ):  # fmt: skip
+                hit = a
+                break
+        if hit >= 0:
+            cnt[hit] += 1
+            continue
+        if na == MAX_ATTRACTORS:
+            over += 1
+            continue
+        cnt[na] = 1
+        st[na] = s
+        sp[na] = spj
+        ap[na] = apj
+        lc[na] = lcj
+        ly[na] = lyj
+        why[na] = whyj
+        end[na, 0] = e[0]
+        end[na, 1] = e[1]
+        end[na, 2] = e[2]
+        end[na, 3] = e[3]
+        end[na, 4] = e[4]
+        sn[na] = nimp
+        for i in range(min(nimp, MAX_SIG)):
+            sw[na, i] = tw[i]
+            sph[na, i] = tph[i]
+        na += 1
+    return na, over
+
+
+@pjit
+def basins_grid(K, ok, starts):
+    """Distinct attractors and their basins for every record (row) of ``K``.
+
+    Parameters
+    ----------
+    K : 2-D float array
+        Prepared records, one per cell.
+    ok : bool array
+        Rows whose record could be prepared (others: one unresolved attractor).
+    starts : 2-D float array, shape (n, 5)
+        Start table (see :func:`start_state`).
+
+    Returns
+    -------
+    n_attr : int32 (m,)
+        Distinct attractors found (<= MAX_ATTRACTORS).
+    overflow : int32 (m,)
+        Starts whose attractor was not kept (the table was full).
+    count, state, stick_period, attractor_period, lid, lyap, reason : (m, MAX_ATTRACTORS)
+        Per attractor, in order of first discovery: starts that reached it, state code, stick
+        period, attractor period (-1: none), lid contact, Lyapunov exponent (NaN: none),
+        reason code.
+    end : float (m, MAX_ATTRACTORS, 5)
+        A state on each attractor (where its classification stopped).
+    """
+    m = K.shape[0]
+    A = MAX_ATTRACTORS
+    n_attr = np.zeros(m, dtype=np.int32)
+    overflow = np.zeros(m, dtype=np.int32)
+    cnt = np.zeros((m, A), dtype=np.int32)
+    st = np.zeros((m, A), dtype=np.int8)
+    sp = np.full((m, A), -1, dtype=np.int32)
+    ap = np.full((m, A), -1, dtype=np.int32)
+    lc = np.zeros((m, A), dtype=np.bool_)
+    ly = np.full((m, A), np.nan)
+    why = np.zeros((m, A), dtype=np.int8)
+    end = np.zeros((m, A, 5))
+    for i in prange(m):
+        if not ok[i]:
+            n_attr[i] = 1
+            cnt[i, 0] = starts.shape[0]
+            st[i, 0] = UNRESOLVED
+            why[i, 0] = 2
+            continue
+        sw = np.zeros((A, MAX_SIG), dtype=np.int8)
+        sph = np.zeros((A, MAX_SIG))
+        sn = np.zeros(A, dtype=np.int64)
+        na, ov = _basins_cell(
+            K[i], starts, cnt[i], st[i], sp[i], ap[i], lc[i], ly[i], why[i], end[i], sw, sph, sn
+        )
+        n_attr[i] = na
+        overflow[i] = ov
+    return n_attr, overflow, cnt, st, sp, ap, lc, ly, why, end
+
+
+@pjit
+def continuation_lines(K, ok, lines, omega):
+    """Classify cells in sequence along lines, each cell starting where the previous stopped.
+
+    Parameters
+    ----------
+    K : 2-D float array
+        Prepared records, one per cell (flat).
+    ok : bool array
+        Rows whose record could be prepared.
+    lines : 2-D int array, shape (nlines, length)
+        Cell indices of each line in the order of the continuation (-1 pads).  The first
+        cell of a line starts at rest on the bottom at phase 0 (today's start).
+    omega : float array
+        Angular frequency (any unit) of each cell, to rescale a flight between cells.
+
+    Returns
+    -------
+    state, stick, attractor, lid, lyap : arrays per cell, as :func:`.grid.classify_grid`
+    end : float (m, 5)
+        Final state of every cell (what the next cell started from).
+    """
+    m = K.shape[0]
+    state = np.zeros(m, dtype=np.int8)
+    stick = np.full(m, -1, dtype=np.int32)
+    attr = np.full(m, -1, dtype=np.int32)
+    lid = np.zeros(m, dtype=np.bool_)
+    lyap = np.full(m, np.nan)
+    end = np.zeros((m, 5))
+    for li in prange(lines.shape[0]):
+        tw = np.zeros(MAX_SIG, dtype=np.int8)
+        tph = np.zeros(MAX_SIG)
+        have = False
+        mode = STUCK
+        wall = 0
+        tau = 0.0
+        z = 0.0
+        v = 0.0
+        prev = -1
+        for j in range(lines.shape[1]):
+            i = lines[li, j]
+            if i < 0:
+                continue
+            if not ok[i]:
+                state[i] = UNRESOLVED
+                have = False
+                continue
+            k = K[i]
+            if have:
+                mode, wall, tau, z, v = carry_state(
+                    mode, wall, tau, z, v, omega[i] / omega[prev], k
+                )
+            else:
+                mode, wall, tau, z, v = STUCK, 0, 0.0, 0.0, 0.0
+            s, sp, ap, lc, ly, _, _, e = classify_from(k, mode, wall, tau, z, v)
+            if s == PERIODIC or s == STICKING:
+                _, lc = orbit_signature(k, s, ap, int(e[0]), int(e[1]), e[2], e[3], e[4], tw, tph)
+            state[i] = s
+            stick[i] = sp
+            attr[i] = ap
+            lid[i] = lc
+            lyap[i] = ly
+            mode = int(e[0])
+            wall = int(e[1])
+            tau = e[2]
+            z = e[3]
+            v = e[4]
+            end[i, 0] = e[0]
+            end[i, 1] = e[1]
+            end[i, 2] = e[2]
+            end[i, 3] = e[3]
+            end[i, 4] = e[4]
+            have = True
+            prev = i
+    return state, stick, attr, lid, lyap, end
+
+
+# --- observables --------------------------------------------------------------------------
+
+
+@jit
+def bridge_energy(k):
+    """Energy per unit mass stored in the bridges when they break, n int_0^sc phi(s) ds.
+
+    Willett law phi = 1 / (1 + 2.1 S + 10 S^2), S = kappa s, in closed form (arctangent);
+    0 for laws without integration (instant rupture) or n = 0.
+    """
+    if not integrates(k) or k[K_BRIDGE] != 0.0:
+        return 0.0
+    kap = k[K_KAPPA]
+    sc = k[K_SC]
+    if kap <= 0.0:
+        return k[K_N] * sc
+    a = 10.0
+    b = 2.1
+    c = 1.0
+    d = math.sqrt(4.0 * a * c - b * b)
+    x = kap * sc
+    return k[K_N] * 2.0 / d * (math.atan((2.0 * a * x + b) / d) - math.atan(b / d)) / kap
+
+
+@jit
+def _step_obs(mode, wall, tau, z, v, k):
+    """:func:`.bounce.step`, plus the gap rate at a failed rupture's re-contact.
+
+    Returns (event, mode, wall, tau, z, v, u): ``u`` the gap rate (g / omega) with which the
+    particle hits the wall again when a rupture fails (0 otherwise).
+    """
+    if mode == RUPTURING and integrates(k):
+        sig = 1.0 if wall == 0 else -1.0
+        status, t, s, u = rupture(sig, tau, k)
+        zw, vw = wall_state(wall, t, k)
+        if status == 1:
+            if wall == 0:
+                return EV_FLIGHT, FLYING, wall, t, zw + s, vw + u, 0.0
+            return EV_FLIGHT, FLYING, wall, t, zw - s, vw - u, 0.0
+        if status == 0:
+            return EV_FAIL_BOTTOM + wall, STUCK_FAILED, wall, t, zw, vw, u
+        return EV_UNRESOLVED, STUCK, wall, t, zw, vw, 0.0
+    ev, mode, wall, tau, z, v = step(mode, wall, tau, z, v, k)
+    return ev, mode, wall, tau, z, v, 0.0
+
+
+@jit
+def observables(k, state, period, mode, wall, tau, z, v, out):
+    """Averages over the attractor through a state, written into ``out`` (N_OBS values).
+
+    The orbit is followed for ``period`` cycles (periodic, sticking) or CHAOS_CYCLES
+    (chaotic, unresolved) from the state (which must lie on the attractor, e.g. the end state
+    of :func:`.bounce.classify_from`).  ``out`` (dimensionless; see OBS_NAMES):
+
+    0, 1  mean speed of bottom / lid impacts relative to the wall (g / omega; NaN if none)
+    2     energy dissipated per cycle of the fundamental per unit mass ((g / omega)^2):
+          impacts (completely inelastic, 1/2 (v - v_wall)^2 each, including the re-contact
+          after a failed rupture) plus the bridge energy lost at each rupture
+    3-5   fractions of the time in flight, attached to the bottom, attached to the lid
+          (attached: in contact or held by stretching bridges)
+    6     circular mean of the lid impact phases modulo 2 pi (rad; NaN if none)
+    7, 8  the two parts of 2: impacts, bridge ruptures (per cycle)
+
+    Returns the cycles averaged over (0 if none).
+    """
+    for i in range(N_OBS):
+        out[i] = 0.0
+    out[0] = math.nan
+    out[1] = math.nan
+    out[6] = math.nan
+    if state == NO_DETACHMENT:
+        out[4] = 1.0
+        return 0.0
+    cycles = period if (period > 0 and (state == PERIODIC or state == STICKING)) else CHAOS_CYCLES
+    ub = bridge_energy(k)
+    t0 = tau
+    tend = t0 + cycles * TWO_PI
+    tf = tau
+    vf = v
+    t_flight = 0.0
+    t_bottom = 0.0
+    t_lid = 0.0
+    n_b = 0
+    n_l = 0
+    sum_b = 0.0
+    sum_l = 0.0
+    cs = 0.0
+    sn = 0.0
+    d_imp = 0.0
+    d_br = 0.0
+    t = tau
+    for _ in range(1000 * cycles + 1000):
+        prev_mode = mode
+        prev_wall = wall
+        ev, mode, wall, tn, z, v, u = _step_obs(mode, wall, t, z, v, k)
+        stop = tn > tend or ev == EV_UNRESOLVED
+        te = min(tn, tend)
+        dt = te - t
+        if prev_mode == FLYING:
+            t_flight += dt
+        elif prev_wall == 0:
+            t_bottom += dt
+        else:
+            t_lid += dt
+        if stop:
+            break
+        if ev == EV_FLIGHT:
+            tf = tn
+            vf = v
+            d_br += ub
+        elif ev == EV_IMPACT_BOTTOM or ev == EV_IMPACT_LID:
+            vpre = vf - (tn - tf)
+            rel = abs(vpre - v)
+            d_imp += 0.5 * rel * rel
+            if ev == EV_IMPACT_BOTTOM:
+                n_b += 1
+                sum_b += rel
+            else:
+                n_l += 1
+                sum_l += rel
+                cs += math.cos(tn)
+                sn += math.sin(tn)
+        elif ev == EV_FAIL_BOTTOM or ev == EV_FAIL_LID:
+            d_imp += 0.5 * u * u
+        t = tn
+    span = t_flight + t_bottom + t_lid
+    if span <= 0.0:
+        return 0.0
+    ncyc = span / TWO_PI
+    if n_b > 0:
+        out[0] = sum_b / n_b
+    if n_l > 0:
+        out[1] = sum_l / n_l
+        out[6] = math.atan2(sn, cs) % TWO_PI
+    out[2] = (d_imp + d_br) / ncyc
+    out[3] = t_flight / span
+    out[4] = t_bottom / span
+    out[5] = t_lid / span
+    out[7] = d_imp / ncyc
+    out[8] = d_br / ncyc
+    return ncyc
+
+
+@pjit
+def observables_grid(K, ok, state, period, end):
+    """:func:`observables` for every cell; ``end`` (m, 5) a state on each cell's attractor.
+
+    Returns a (m, N_OBS) float array (NaN rows where the record could not be prepared).
+    """
+    m = K.shape[0]
+    out = np.full((m, N_OBS), np.nan)
+    for i in prange(m):
+        if not ok[i]:
+            continue
+        observables(
+            K[i],
+            state[i],
+            period[i],
+            int(end[i, 0]),
+            int(end[i, 1]),
+            end[i, 2],
+            end[i, 3],
+            end[i, 4],
+            out[i],
+        )
+    return out
+
+
+# --- orbit (bifurcation) diagrams -----------------------------------------------------------
+
+
+@jit
+def orbit_points(k, mode, wall, tau, z, v, m, ph, wl, stk):
+    """The next ``m`` impacts from a state: phase modulo the drive period, wall, stick flag.
+
+    ``stk[i]`` is True when the particle sticks to the wall after impact i (it lands outside
+    the wall's release window).  Returns the number of impacts found (< m if the motion
+    stopped, e.g. no detachment or an unresolved event).
+    """
+    P = k[K_PERIOD]
+    cnt = 0
+    last = -1
+    for _ in range(64 * m + 64):
+        ev, mode, wall, tau, z, v = step(mode, wall, tau, z, v, k)
+        if ev == EV_UNRESOLVED:
+            break
+        if ev == EV_STICK_BOTTOM or ev == EV_STICK_LID:
+            if last >= 0:
+                stk[last] = True
+            if cnt >= m:
+                break
+        elif ev == EV_IMPACT_BOTTOM or ev == EV_IMPACT_LID:
+            if cnt >= m:
+                break
+            ph[cnt] = tau % P
+            wl[cnt] = ev - EV_IMPACT_BOTTOM
+            stk[cnt] = False
+            last = cnt
+            cnt += 1
+        elif ev == EV_RUPTURE_BOTTOM or ev == EV_RUPTURE_LID:
+            if cnt >= m:
+                break
+    return cnt
+
+
+@pjit
+def orbit_diagram(K, ok, m, continuation, order):
+    """Impact phases of the attractor at each record (row) of ``K``.
+
+    Parameters
+    ----------
+    K : 2-D float array
+        Prepared records (one per value of the swept parameter).
+    ok : bool array
+        Rows whose record could be prepared.
+    m : int
+        Impacts recorded per record after the transient (the classification).
+    continuation : bool
+        Start each record in ``order`` where the previous one stopped (sequential) instead
+        of at rest on the bottom (parallel).
+    order : int array
+        Order of the records in the continuation.
+
+    Returns
+    -------
+    phase : float (r, m)
+        Impact phases modulo the drive period (NaN where fewer impacts).
+    wall : int8 (r, m)
+        0 bottom, 1 lid, -1 none.
+    stuck : bool (r, m)
+        The particle sticks after the impact.
+    state, attractor, lyap : per record, as :func:`.grid.classify_grid`
+    """
+    r = K.shape[0]
+    phase = np.full((r, m), np.nan)
+    wall = np.full((r, m), -1, dtype=np.int8)
+    stuck = np.zeros((r, m), dtype=np.bool_)
+    state = np.zeros(r, dtype=np.int8)
+    attr = np.full(r, -1, dtype=np.int32)
+    lyap = np.full(r, np.nan)
+    nth = 1 if continuation else r
+    for t in prange(nth):
+        have = False
+        mo = STUCK
+        wa = 0
+        ta = 0.0
+        zz = 0.0
+        vv = 0.0
+        lo = t if not continuation else 0
+        hi = t + 1 if not continuation else r
+        for q in range(lo, hi):
+            i = order[q]
+            if not ok[i]:
+                state[i] = UNRESOLVED
+                have = False
+                continue
+            k = K[i]
+            if have:
+                mo, wa, ta, zz, vv = carry_state(mo, wa, ta, zz, vv, 1.0, k)
+            else:
+                mo, wa, ta, zz, vv = STUCK, 0, 0.0, 0.0, 0.0
+            s, sp, ap, lc, ly, _, _, e = classify_from(k, mo, wa, ta, zz, vv)
+            state[i] = s
+            attr[i] = ap
+            lyap[i] = ly
+            mo = int(e[0])
+            wa = int(e[1])
+            ta = e[2]
+            zz = e[3]
+            vv = e[4]
+            have = True
+            ph = phase[i]
+            wl = wall[i]
+            stk = stuck[i]
+            orbit_points(k, mo, wa, ta, zz, vv, m, ph, wl, stk)
+    return phase, wall, stuck, state, attr, lyap
+
+
+@jit
+def _cycle(k, wall, tau, p):
+    """Apply the impact map ``p`` times; (status, wall, tau) as :func:`.bounce.impact_map`."""
+    for _ in range(p):
+        s, wall, tau = impact_map(wall, tau, k)
+        if s != 0:
+            return s, wall, tau
+    return 0, wall, tau
+
+
+@jit
+def cycle_multiplier(k, wall, tau, p, shift, iters):
+    """Newton's method for a period-``p`` cycle of the impact map and its multiplier.
+
+    Solves map^p(tau) = tau + ``shift`` (``shift`` = the cycle's duration in rad, a multiple
+    of the drive period) from the guess ``tau`` just after an impact on ``wall``, with the
+    derivative of map^p as a central difference (step 1e-6 rad).
+
+    Returns
+    -------
+    ok : bool
+        Converged (|residual| < 1e-11 rad) with every impact of the cycle free of sticking
+        and the same wall after p impacts.
+    tau : float
+        Impact phase on the cycle (rad).
+    multiplier : float
+        d map^p / d tau at the cycle (stable iff |multiplier| < 1).
+    """
+    h = 1e-6
+    mult = math.nan
+    for _ in range(iters):
+        s0, w0, t0 = _cycle(k, wall, tau, p)
+        s1, w1, t1 = _cycle(k, wall, tau + h, p)
+        s2, w2, t2 = _cycle(k, wall, tau - h, p)
+        if s0 != 0 or s1 != 0 or s2 != 0 or w0 != wall or w1 != wall or w2 != wall:
+            return False, tau, math.nan
+        mult = (t1 - t2) / (2.0 * h)
+        res = t0 - tau - shift
+        if abs(res) < 1e-11:
+            return True, tau, mult
+        if mult == 1.0:
+            return False, tau, mult
+        tau = tau - res / (mult - 1.0)
+    return False, tau, mult
