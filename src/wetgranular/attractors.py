@@ -315,8 +315,9 @@ def continuation_points(
     Along ``axis`` (``"gamma"``: one line per frequency; ``"f"``: one line per Gamma),
     cells are classified in the order of ``direction`` (``"up"``: increasing values), each
     starting from the final state of the previous one; the first cell of every line starts at
-    rest on the bottom (``axis="none"``: every cell from rest, as the default diagram).  Keys: ``state``, ``stick_period``, ``attractor_period``,
-    ``lid_contact``, ``lyapunov`` and ``end`` (nf, ng, 5), the final state of each cell.
+    rest on the bottom (``axis="none"``: every cell from rest, as the default
+    diagram).  Keys: ``state``, ``stick_period``, ``attractor_period``, ``lid_contact``,
+    ``lyapunov`` and ``end`` (nf, ng, 5), the final state of each cell.
     """
     from .core.orbits import continuation_lines
 
@@ -511,7 +512,7 @@ class Bifurcation:
     class_edges: list[float] = field(default_factory=list)
 
     def to_dataset(self, params: Params | None = None):
-        """xarray Dataset (dimensions: the parameter and ``impact``)."""
+        """The diagram as an xarray Dataset (dimensions: the parameter and ``impact``)."""
         import json
 
         import xarray as xr
@@ -657,9 +658,7 @@ def period_doublings(
     where that is not possible (a sticking orbit, whose doubling is a border collision, or a
     cycle Newton cannot follow) the bisection is on the classified period from rest.
     """
-    from .core.bounce import PERIODIC
-
-    from .core.bounce import CHAOTIC, UNRESOLVED
+    from .core.bounce import CHAOTIC, PERIODIC, UNRESOLVED
 
     out = []
     for i in range(values.size - 1):

@@ -29,6 +29,7 @@ from numba import prange
 from ._jit import jit, pjit
 from .bounce import (
     AFTER_IMPACT,
+    MAX_RELEASES,
     CHAOTIC,
     EV_FAIL_BOTTOM,
     EV_FAIL_LID,
@@ -66,6 +67,7 @@ __all__ = [
     "OBS_NAMES",
     "wall_state",
     "start_state",
+    "classify_start",
     "carry_state",
     "orbit_signature",
     "same_attractor",
@@ -169,6 +171,74 @@ def carry_state(mode, wall, tau, z, v, scale, k):
 
 
 @jit
+def classify_start(k, mode, wall, tau, z, v):
+    """:func:`.bounce.classify_from` for any start, with the rule for failed ruptures fixed.
+
+    ``classify_from`` reports ``no_detachment`` when a bottom rupture fails before any flight
+    (from rest on the bottom that rupture repeats identically for ever).  From any other
+    start (a continuation, a basin start, a state on an attractor, whose first rupture may
+    be a failing one of a sticking orbit) the motion is first advanced to its first flight;
+    only a start that never flies within 2 x MAX_RELEASES events is classified as from rest
+    (and is then ``no_detachment`` if the bridges never break).  Rest on the bottom at phase
+    0 goes to ``classify_from`` unchanged (today's start, bit for bit).
+
+    Two labels are made canonical for other starts: a "sticking" orbit without any flight
+    (reached from a flight that lands and then never breaks its bridges) is
+    ``no_detachment``; a superstable periodic orbit closed by a lid release that also sticks
+    to the bottom is ``sticking`` with stick period = its period (from rest the bottom
+    release closes it first).
+    """
+    if mode == STUCK and wall == 0 and tau == 0.0:
+        return classify_from(k, mode, wall, tau, z, v)
+    if mode != FLYING:
+        m0, w0, t0, z0, v0 = mode, wall, tau, z, v
+        flew = False
+        for _ in range(2 * MAX_RELEASES):
+            ev, mode, wall, tau, z, v = step(mode, wall, tau, z, v, k)
+            if ev == EV_FLIGHT:
+                flew = True
+                break
+            if ev == EV_UNRESOLVED:
+                return classify_from(k, m0, w0, t0, z0, v0)
+        if not flew:
+            zb, vb = wall_state(0, t0, k)
+            return classify_from(k, STUCK, 0, t0, zb, vb)
+    r = classify_from(k, mode, wall, tau, z, v)
+    s = r[0]
+    ap = r[2]
+    if s == STICKING or (s == PERIODIC and not math.isfinite(r[4])):
+        e = r[7]
+        flies, sticks_bottom = _scan_period(k, ap, int(e[0]), int(e[1]), e[2], e[3], e[4])
+        if not flies:  # stuck on the bottom for ever: bridges that never break
+            return NO_DETACHMENT, -1, -1, False, math.nan, r[5], 0, e
+        if s == PERIODIC and sticks_bottom:
+            # an orbit that sticks to both walls is 'sticking' (as from rest), whichever
+            # wall's release closed it first
+            return STICKING, ap, ap, r[3], r[4], r[5], r[6], e
+    return r
+
+
+@jit
+def _scan_period(k, period, mode, wall, tau, z, v):
+    """(any flight, any stick or failed rupture on the bottom) over ``period`` cycles."""
+    P = k[K_PERIOD]
+    off = tau - (tau % P)
+    tau = tau - off
+    tend = off + tau + period * TWO_PI
+    flies = False
+    sticks = False
+    for _ in range(64 * period + 64):
+        ev, mode, wall, tau, z, v, off = _advance(mode, wall, tau, z, v, off, k)
+        if off + tau > tend or ev == EV_UNRESOLVED:
+            break
+        if ev == EV_FLIGHT:
+            flies = True
+        elif ev == EV_STICK_BOTTOM or ev == EV_FAIL_BOTTOM:
+            sticks = True
+    return flies, sticks
+
+
+@jit
 def orbit_signature(k, state, period, mode, wall, tau, z, v, sig_w, sig_ph):
     """Impacts over one period of the orbit through a state (for attractor identity).
 
@@ -252,7 +322,7 @@ def _basins_cell(k, starts, cnt, st, sp, ap, lc, ly, why, end, sw, sph, sn):
     tph = np.zeros(MAX_SIG)
     for j in range(starts.shape[0]):
         mode, wall, tau, z, v = start_state(k, starts[j])
-        s, spj, apj, lcj, lyj, _, whyj, e = classify_from(k, mode, wall, tau, z, v)
+        s, spj, apj, lcj, lyj, _, whyj, e = classify_start(k, mode, wall, tau, z, v)
         nimp, lido = orbit_signature(k, s, apj, int(e[0]), int(e[1]), e[2], e[3], e[4], tw, tph)
         if s == PERIODIC or s == STICKING:
             lcj = lido
@@ -400,7 +470,7 @@ def continuation_lines(K, ok, lines, omega):
                 )
             else:
                 mode, wall, tau, z, v = STUCK, 0, 0.0, 0.0, 0.0
-            s, sp, ap, lc, ly, _, _, e = classify_from(k, mode, wall, tau, z, v)
+            s, sp, ap, lc, ly, _, _, e = classify_start(k, mode, wall, tau, z, v)
             if s == PERIODIC or s == STICKING:
                 _, lc = orbit_signature(k, s, ap, int(e[0]), int(e[1]), e[2], e[3], e[4], tw, tph)
             state[i] = s
@@ -684,7 +754,7 @@ def orbit_diagram(K, ok, m, continuation, order):
                 mo, wa, ta, zz, vv = carry_state(mo, wa, ta, zz, vv, 1.0, k)
             else:
                 mo, wa, ta, zz, vv = STUCK, 0, 0.0, 0.0, 0.0
-            s, sp, ap, lc, ly, _, _, e = classify_from(k, mo, wa, ta, zz, vv)
+            s, sp, ap, lc, ly, _, _, e = classify_start(k, mo, wa, ta, zz, vv)
             state[i] = s
             attr[i] = ap
             lyap[i] = ly
