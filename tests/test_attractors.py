@@ -180,13 +180,13 @@ def _reference_wall_work(k, events, t_start, t_end):
     * a rupture: the bridge force -sig n phi(s) on the particle, reaction on the wall:
       its power on the particle through the wall is (-sig n phi) v_w.
     """
-    kinds, taus, zs, vs = events
+    kinds, taus, _, vs = events
     W = 0.0
     mode = None
     t_prev = t_start
     wall = 0
     tf = vf = None
-    for ev, t, z, v in zip(kinds, taus, zs, vs):
+    for ev, t, v in zip(kinds, taus, vs):
         if t > t_end:
             break
         name = B.EVENT_NAMES[ev]
@@ -208,10 +208,11 @@ def _reference_wall_work(k, events, t_start, t_end):
                     return y[0] - k[R.K_SC]
 
                 def back(tt, y):
-                    return y[0] + 1e-14 if tt > t + 1e-9 else 1.0
+                    return y[0] + 1e-14
 
                 hit.terminal = True
                 back.terminal = True
+                back.direction = -1
                 sol = solve_ivp(
                     rhs, (t, t + 2 * math.pi), [0.0, 0.0, 0.0], method="DOP853",
                     rtol=1e-11, atol=1e-14, events=(hit, back),

@@ -37,6 +37,7 @@ __all__ = [
     "basins_points",
     "continuation",
     "continuation_points",
+    "direction_view",
     "bifurcation",
     "observables",
     "observables_points",
@@ -351,6 +352,29 @@ def continuation(
     from .sweep import diagram
 
     return diagram(params, f, gamma, continuation=direction, continuation_axis=axis, **kw)
+
+
+def direction_view(ds, direction: str):
+    """The ``up`` or ``down`` sweep of a ``continuation="both"`` diagram as a plain diagram.
+
+    ``down`` renames the ``*_down`` variables to the main names (so that
+    :func:`wetgranular.boundaries` reports the edges of that direction).
+    """
+    if direction not in DIRECTIONS:
+        raise bad_value("direction", direction, "one of up, down")
+    if "state_down" not in ds:
+        cont = __import__("json").loads(ds.attrs.get("options", "{}")).get("continuation")
+        if cont in (None, "both") or cont != direction:
+            raise InputError(
+                f"direction={direction!r} is not allowed: the dataset holds no {direction} "
+                "sweep (compute it with --continuation both)"
+            )
+        return ds
+    if direction == "up":
+        return ds
+    names = ("state", "stick_period", "attractor_period", "lid_contact", "lyapunov")
+    out = ds.drop_vars(list(names))
+    return out.rename({n + "_down": n for n in names})
 
 
 # --- observables ----------------------------------------------------------------------------

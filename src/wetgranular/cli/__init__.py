@@ -12,4 +12,7 @@ from __future__ import annotations
 from . import experiment_cmds, model_cmds, pattern_cmds, sweep_cmds  # noqa: F401,E402
 from ._common import app, main
 
+# isort: split
+from . import bifurcation_cmds  # noqa: F401,E402
+
 __all__ = ["app", "main"]

@@ -73,13 +73,25 @@ def point_cmd(
     f: str = typer.Option(..., "--f", help="Frequency (Hz; '60' or '60Hz')."),
     gamma: str = typer.Option(..., "--gamma", help="Peak acceleration Gamma (>= 0)."),
     json_out: bool = typer.Option(False, "--json", help="Print JSON."),
+    basins: int | None = typer.Option(
+        None, "--basins", help="Also list the coexisting attractors from N starts."
+    ),
 ) -> None:
     """Periodicity, orbit class and chaos indicator at one (f, Gamma) point."""
+    from ..attractors import basins as find_basins
+    from ..attractors import observables
     from ..model import periodicity
 
     res = periodicity(params, _freq(f), _gamma(gamma))
+    bas = None
+    if basins is not None:
+        bas = find_basins(params, _freq(f), _gamma(gamma), n=basins)
     if json_out:
-        echo_json(res.to_dict())
+        d = res.to_dict()
+        d["observables"] = observables(params, _freq(f), _gamma(gamma))
+        if bas is not None:
+            d["basins"] = bas.to_dict()
+        echo_json(d)
         return
     d = res.to_dict()
     for key in (
@@ -93,6 +105,13 @@ def point_cmd(
         "gamma_tilde",
     ):
         typer.echo(f"{key:<17} {d[key]}")
+    if bas is not None:
+        typer.echo(f"attractors        {bas.n_attractors} from {bas.n_starts} starts")
+        for a in bas.attractors:
+            typer.echo(
+                f"  {a.basin_fraction:6.3f}  {a.state:<13} period {a.attractor_period} "
+                f"class {a.orbit_class}"
+            )
 
 
 def _atomic_text(path: Path, text: str) -> None:

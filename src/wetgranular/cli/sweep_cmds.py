@@ -34,13 +34,17 @@ def _check_out(out: Path | None, suffixes: tuple[str, ...], name: str = "out") -
         )
 
 
-def _save_plot(ds, boundaries, plot: Path) -> None:
+def _save_plot(ds, boundaries, plot: Path, overlay: str | None = None) -> None:
     import matplotlib.pyplot as plt
 
     from ..plotting.diagram import plot_diagram
     from ..plotting.style import save_figure
 
     art = plot_diagram(ds, boundaries=boundaries)
+    if overlay is not None:
+        from ..plotting.attractors import overlay_observable
+
+        overlay_observable(art["ax"], ds, overlay)
     p = ds.attrs.get("parameters", "")
     art["ax"].set_title(_title(ds) if p else "")
     save_figure(art["fig"], plot)
@@ -74,6 +78,21 @@ def diagram_cmd(
     ),
     quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
     force: bool = typer.Option(False, "--force", help="Allow grids above the memory cap."),
+    basins: int | None = typer.Option(
+        None, "--basins", help="Find coexisting attractors from N starts per cell."
+    ),
+    continuation: str | None = typer.Option(
+        None, "--continuation", help="up|down|both: each cell starts where the previous stopped."
+    ),
+    continuation_axis: str = typer.Option(
+        "gamma", "--continuation-axis", help="gamma|f: the parameter stepped."
+    ),
+    observables: str | None = typer.Option(
+        None, "--observables", help="Orbit observables: all or a comma-separated list."
+    ),
+    overlay: str | None = typer.Option(
+        None, "--overlay", help="Contour an observable on --plot (e.g. lid_impact_velocity)."
+    ),
 ) -> None:
     """Periodicity diagram on an (f, Gamma) grid; optional dataset and figure."""
     from ..regions import boundaries
@@ -87,6 +106,16 @@ def diagram_cmd(
         raise InputError(f"workers={workers!r} is not allowed: an integer >= 1")
     if resume and out is None:
         raise InputError("resume=True is not allowed: --resume needs --out")
+    if basins is not None and basins < 1:
+        raise InputError(f"basins={basins!r} is not allowed: an integer >= 1")
+    if overlay is not None:
+        from ..attractors import check_observables
+
+        check_observables(overlay)
+        if plot is None:
+            raise InputError(f"overlay={overlay!r} is not allowed: --overlay needs --plot")
+        names = set(check_observables(observables)) if observables else set()
+        observables = ",".join(sorted(names | {overlay}))
     ds = diagram(
         params,
         fa,
@@ -97,16 +126,25 @@ def diagram_cmd(
         progress=None if not quiet else False,
         force=force,
         scheduler=scheduler,
+        basins=basins,
+        continuation=continuation,
+        continuation_axis=continuation_axis,
+        observables=observables,
     )
     counts = {name: int((ds["state"].values == i).sum()) for i, name in enumerate(STATE_FLAGS)}
     typer.echo(
         f"diagram {fa.size} x {ga.size} cells: " + ", ".join(f"{k} {v}" for k, v in counts.items())
     )
+    if "n_attractors" in ds:
+        frac = float((ds["n_attractors"].values >= 2).mean())
+        typer.echo(f"cells with coexisting attractors: {100 * frac:.2f} %")
+    if "hysteresis" in ds:
+        typer.echo(f"cells where up and down differ: {int(ds['hysteresis'].values.sum())}")
     if out is not None:
         typer.echo(f"wrote {out}")
     if plot is not None:
         b = boundaries(ds, params=params)
-        _save_plot(ds, b, plot)
+        _save_plot(ds, b, plot, overlay)
         typer.echo(f"wrote {plot}")
 
 
@@ -118,6 +156,9 @@ def boundaries_cmd(
     tol: float = typer.Option(1e-3, "--tol", help="Bisection tolerance of edges in Gamma."),
     min_width: float = typer.Option(0.5, "--min-width", help="Gamma coverage for the onset."),
     min_cells: int = typer.Option(10, "--min-cells", help="Ignore smaller regions."),
+    direction: str | None = typer.Option(
+        None, "--direction", help="up|down: the sweep of a --continuation both diagram."
+    ),
 ) -> None:
     """Regions of equal periodicity and class, their refined edges and onsets."""
     from ..regions import boundaries
@@ -128,6 +169,10 @@ def boundaries_cmd(
     if min_cells < 1:
         raise InputError(f"min_cells={min_cells!r} is not allowed: an integer >= 1")
     ds = read_dataset(dataset)
+    if direction is not None:
+        from ..attractors import direction_view
+
+        ds = direction_view(ds, direction)
     b = boundaries(ds, tol=tol, min_width=min_width, min_cells=min_cells)
     if json_out:
         echo_json(b.to_list())

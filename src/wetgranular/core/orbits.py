@@ -29,7 +29,6 @@ from numba import prange
 from ._jit import jit, pjit
 from .bounce import (
     AFTER_IMPACT,
-    MAX_RELEASES,
     CHAOTIC,
     EV_FAIL_BOTTOM,
     EV_FAIL_LID,
@@ -42,6 +41,7 @@ from .bounce import (
     EV_STICK_LID,
     EV_UNRESOLVED,
     FLYING,
+    MAX_RELEASES,
     NO_DETACHMENT,
     PERIODIC,
     RUPTURING,

@@ -1,0 +1,139 @@
+"""CLI commands of issue 13: ``bifurcation`` (orbit diagrams) and ``coexistence`` (figure)."""
+
+from __future__ import annotations
+
+import csv
+import io
+from pathlib import Path
+
+import numpy as np
+import typer
+
+from ..errors import InputError
+from ..params import Params
+from ._common import app, echo_json, param_command, parse_range
+
+__all__ = ["bifurcation_cmd", "coexistence_cmd"]
+
+
+def _check_path(path: Path | None, suffixes: tuple[str, ...], name: str) -> None:
+    if path is None:
+        return
+    if path.suffix.lower() not in suffixes:
+        raise InputError(
+            f"{name}={str(path)!r} is not allowed: use a path ending in " + " or ".join(suffixes)
+        )
+    folder = path.parent if str(path.parent) else Path(".")
+    if not folder.is_dir():
+        raise InputError(
+            f"{name}={str(path)!r} is not allowed: folder {str(folder)!r} does not exist"
+        )
+
+
+@app.command("bifurcation")
+@param_command
+def bifurcation_cmd(
+    params: Params,
+    f: str = typer.Option("60", "--f", help="Frequency (Hz) or a range start:stop:step."),
+    gamma: str = typer.Option(
+        "6:30:0.01", "--gamma", help="Gamma range start:stop:step, or one value with an f range."
+    ),
+    impacts: int = typer.Option(200, "--impacts", help="Impacts recorded per value (>= 1)."),
+    continuation: str | None = typer.Option(
+        None, "--continuation", help="up|down: each value starts where the previous stopped."
+    ),
+    out: Path | None = typer.Option(None, "--out", help="Figure (.png, .pdf or .svg)."),
+    json_out: bool = typer.Option(False, "--json", help="Print doublings, lid line, edges."),
+    csv_out: Path | None = typer.Option(None, "--csv", help="Every impact as CSV."),
+    nc_out: Path | None = typer.Option(None, "--nc", help="Dataset (.nc or .zarr)."),
+    locate: bool = typer.Option(True, "--locate/--no-locate", help="Bisect period doublings."),
+) -> None:
+    """Orbit (bifurcation) diagram: impact phases of the attractor against Gamma or f."""
+    from ..attractors import bifurcation
+
+    fa = parse_range("f", f, "Hz")
+    ga = parse_range("gamma", gamma)
+    if fa.size > 1 and ga.size > 1:
+        raise InputError(f"f={f!r} is not allowed together with a Gamma range: sweep one")
+    if impacts < 1:
+        raise InputError(f"impacts={impacts!r} is not allowed: an integer >= 1")
+    if continuation not in (None, "up", "down"):
+        raise InputError(f"continuation={continuation!r} is not allowed: one of up, down")
+    _check_path(out, (".png", ".pdf", ".svg"), "out")
+    _check_path(csv_out, (".csv",), "csv")
+    _check_path(nc_out, (".nc", ".zarr"), "nc")
+    bif = bifurcation(
+        params,
+        fa if fa.size > 1 else float(fa[0]),
+        ga if ga.size > 1 or fa.size > 1 else ga,
+        impacts=impacts,
+        continuation=continuation,
+        locate=locate,
+    )
+    if out is not None:
+        import matplotlib.pyplot as plt
+
+        from ..plotting.attractors import plot_bifurcation
+        from ..plotting.style import save_figure
+
+        art = plot_bifurcation(bif)
+        save_figure(art["fig"], out)
+        plt.close(art["fig"])
+    if nc_out is not None:
+        from ..sweep import write_dataset
+
+        write_dataset(bif.to_dataset(params), nc_out)
+    if csv_out is not None:
+        from .model_cmds import _atomic_text
+
+        buf = io.StringIO()
+        w = csv.writer(buf)
+        w.writerow([bif.parameter, "impact", "phase_rad", "wall", "sticks"])
+        for i, x in enumerate(bif.values):
+            for j in range(bif.phase.shape[1]):
+                if bif.wall[i, j] < 0:
+                    continue
+                w.writerow(
+                    [
+                        f"{x:.10g}",
+                        j,
+                        f"{bif.phase[i, j]:.12g}",
+                        "bottom" if bif.wall[i, j] == 0 else "lid",
+                        int(bif.stuck[i, j]),
+                    ]
+                )
+        _atomic_text(csv_out, buf.getvalue())
+    if json_out:
+        echo_json(bif.to_dict())
+        return
+    for d in bif.doublings:
+        typer.echo(
+            f"period doubling at {d.parameter} = {d.value:.7f}: period {d.before} -> {d.after}"
+        )
+    if bif.lid_line is not None:
+        typer.echo(f"lid contact from {bif.parameter} = {bif.lid_line:.6g}")
+    for path in (out, csv_out, nc_out):
+        if path is not None:
+            typer.echo(f"wrote {path}")
+
+
+@app.command("coexistence")
+def coexistence_cmd(
+    dataset: Path = typer.Argument(..., help="Diagram computed with --basins (.nc or .zarr)."),
+    out: Path = typer.Option(Path("coexistence.png"), "--out", help="Figure (.png/.pdf/.svg)."),
+) -> None:
+    """Figure of the cells with more than one attractor, coloured by the pair of periods."""
+    import matplotlib.pyplot as plt
+
+    from ..plotting.attractors import plot_coexistence
+    from ..plotting.style import save_figure
+    from ..sweep import read_dataset
+
+    _check_path(out, (".png", ".pdf", ".svg"), "out")
+    ds = read_dataset(dataset)
+    art = plot_coexistence(ds)
+    save_figure(art["fig"], out)
+    plt.close(art["fig"])
+    multi = float(np.mean(ds["n_attractors"].values >= 2))
+    typer.echo(f"cells with coexisting attractors: {100 * multi:.2f} %")
+    typer.echo(f"wrote {out}")

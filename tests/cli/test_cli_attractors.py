@@ -1,0 +1,105 @@
+"""CLI of issue 13: diagram --basins/--continuation/--observables/--overlay, bifurcation,
+coexistence, point --json observables and --basins; bad input is one line with exit 2."""
+
+import json
+import math
+
+import pytest
+
+from wetgranular.cli import main
+from wetgranular.sweep import read_dataset
+
+
+def run(args, capsys):
+    with pytest.raises(SystemExit) as info:
+        main(args)
+    out = capsys.readouterr()
+    return info.value.code, out.out, out.err
+
+
+def test_point_json_has_observables_and_basins(capsys):
+    code, out, _ = run(["point", "--f", "60", "--gamma", "20", "--json", "--basins", "6"], capsys)
+    assert code == 0
+    d = json.loads(out)
+    o = d["observables"]
+    assert o["lid_impact_velocity"] > 0 and o["dissipated_energy"] > 0
+    assert math.isclose(
+        o["flight_fraction"] + o["stuck_bottom_fraction"] + o["stuck_lid_fraction"], 1.0
+    )
+    assert sum(a["basin_fraction"] for a in d["basins"]["attractors"]) == pytest.approx(1.0)
+
+
+def test_diagram_basins_continuation_observables(tmp_path, capsys):
+    nc = tmp_path / "d.nc"
+    png = tmp_path / "d.png"
+    code, out, err = run(
+        [
+            "diagram", "--rupture", "instant", "--f", "58:62:2", "--gamma", "8:20:1",
+            "--basins", "6", "--continuation", "both", "--observables", "all",
+            "--overlay", "lid_impact_velocity", "--out", str(nc), "--plot", str(png), "--quiet",
+        ],
+        capsys,
+    )  # fmt: skip
+    assert code == 0, err
+    assert "coexisting attractors" in out and "up and down differ" in out
+    ds = read_dataset(nc)
+    assert ds["basin_fraction"].dims == ("f", "gamma", "attractor")
+    assert "state_down" in ds and "hysteresis" in ds and "lid_impact_velocity" in ds
+    assert png.exists()
+    fig = tmp_path / "c.png"
+    code, out, _ = run(["coexistence", str(nc), "--out", str(fig)], capsys)
+    assert code == 0 and fig.exists()
+    code, out, _ = run(["boundaries", str(nc), "--direction", "down", "--json"], capsys)
+    assert code == 0 and isinstance(json.loads(out), list)
+
+
+def test_diagram_continuation_along_f(capsys):
+    code, out, err = run(
+        ["diagram", "--f", "40:80:20", "--gamma", "10:12:1", "--continuation", "down",
+         "--continuation-axis", "f", "--quiet"],
+        capsys,
+    )  # fmt: skip
+    assert code == 0, err
+
+
+def test_bifurcation_command(tmp_path, capsys):
+    png = tmp_path / "b.png"
+    csv = tmp_path / "b.csv"
+    nc = tmp_path / "b.nc"
+    code, out, err = run(
+        [
+            "bifurcation", "--surface-tension", "0", "--container-height", "100",
+            "--f", "60", "--gamma", "3.6:3.8:0.01", "--impacts", "10", "--out", str(png),
+            "--csv", str(csv), "--nc", str(nc),
+        ],
+        capsys,
+    )  # fmt: skip
+    assert code == 0, err
+    assert "period doubling at gamma = 3.72419" in out
+    assert png.exists() and csv.exists() and nc.exists()
+    code, out, _ = run(
+        ["bifurcation", "--f", "40:60:10", "--gamma", "12", "--impacts", "4", "--json"], capsys
+    )
+    assert code == 0 and json.loads(out)["parameter"] == "f"
+
+
+@pytest.mark.parametrize(
+    "args,name",
+    [
+        (["diagram", "--f", "60", "--gamma", "10", "--basins", "0"], "basins="),
+        (["diagram", "--f", "60", "--gamma", "10", "--observables", "speed"], "observables="),
+        (["diagram", "--f", "60", "--gamma", "10", "--continuation", "left"], "continuation="),
+        (["diagram", "--f", "60", "--gamma", "10", "--overlay", "x", "--plot", "a.png"],
+         "observables="),
+        (["bifurcation", "--gamma", "30:6:0.01"], "gamma="),
+        (["bifurcation", "--gamma", "6:30:1", "--f", "20:40:10"], "f="),
+        (["bifurcation", "--gamma", "6:30:1", "--impacts", "0"], "impacts="),
+        (["bifurcation", "--gamma", "6:30:1", "--continuation", "sideways"], "continuation="),
+        (["point", "--f", "60", "--gamma", "10", "--basins", "0"], "n="),
+    ],
+)  # fmt: skip
+def test_bad_input_one_line_exit_2(args, name, capsys):
+    code, out, err = run(args, capsys)
+    assert code == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and name in lines[0] and "Traceback" not in err
