@@ -7,6 +7,7 @@ the public wrappers in :mod:`wetgranular.model` and :mod:`wetgranular.sweep` cal
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Any
 
@@ -21,25 +22,18 @@ __all__ = ["kernel_record", "drive_shape", "peak_factor", "drive_position"]
 TWO_PI = 2.0 * math.pi
 
 
-def drive_shape(params: Params) -> tuple[int, float, tuple[tuple[float, float, float], ...]]:
+def drive_shape(
+    params: Params, *, force_fourier: bool = False
+) -> tuple[int, float, tuple[tuple[float, float, float], ...]]:
     """Drive code, period (rad of the fundamental) and extra terms (q, r, phi) of ``params``.
 
-    The amplitude of the fundamental relative to the peak acceleration is
-    :func:`peak_factor`.
+    Terms with r = 0 are dropped; a drive without terms is the sine (code 0) unless
+    ``force_fourier`` (tests: the general path must reproduce the sine).
     """
-    terms = tuple(getattr(params, "drive_terms", ()) or ())
-    if not terms or all(r == 0.0 for _, r, _ in terms):
+    terms = tuple((float(q), float(r), float(ph)) for q, r, ph in params.drive_terms if r > 0.0)
+    if not terms and not force_fourier:
         return DRIVE_SINE, TWO_PI, ()
-    from fractions import Fraction
-
-    den = 1
-    for q, _, _ in terms:
-        den = math.lcm(den, Fraction(q).limit_denominator(6).denominator)
-    return (
-        DRIVE_FOURIER,
-        TWO_PI * den,
-        tuple((float(q), float(r), float(ph)) for q, r, ph in terms),
-    )
+    return DRIVE_FOURIER, TWO_PI * params.drive_period, terms
 
 
 def peak_factor(params: Params) -> float:
@@ -53,7 +47,9 @@ def peak_factor(params: Params) -> float:
     return _peak(period, terms)
 
 
+@functools.lru_cache(maxsize=256)
 def _peak(period: float, terms: tuple) -> float:
+    """Peak of |sin(tau) + sum r q^2 sin(q tau + phi)| over a period (sampled, then refined)."""
     from scipy.optimize import minimize_scalar
 
     tau = np.linspace(0.0, period, 20001)
@@ -73,7 +69,9 @@ def _peak(period: float, terms: tuple) -> float:
     return max(float(abs(a[i])), -float(res.fun))
 
 
-def kernel_record(params: Params, f: Any, gamma: Any) -> tuple[np.ndarray, np.ndarray]:
+def kernel_record(
+    params: Params, f: Any, gamma: Any, *, force_fourier: bool = False
+) -> tuple[np.ndarray, np.ndarray]:
     """Records of kernel constants for flat arrays of points.
 
     Parameters
@@ -83,6 +81,9 @@ def kernel_record(params: Params, f: Any, gamma: Any) -> tuple[np.ndarray, np.nd
     f, gamma : array_like
         Frequencies of the fundamental (Hz) and peak accelerations Gamma (max |z''| / g over
         a drive period) of the points, broadcast to equal length.
+
+    force_fourier : bool
+        Use the general (Fourier) drive code even for a pure sine (tests).
 
     Returns
     -------
@@ -101,7 +102,7 @@ def kernel_record(params: Params, f: Any, gamma: Any) -> tuple[np.ndarray, np.nd
     g = params.gravity
     omega2 = (TWO_PI * f_arr) ** 2
     r = params.bead_diameter / 2.0
-    code, period, terms = drive_shape(params)
+    code, period, terms = drive_shape(params, force_fourier=force_fourier)
     K = np.zeros((m, R.NK))
     K[:, R.K_GAMMA] = g_arr
     K[:, R.K_N] = float(params.n)

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from ._kernel_record import drive_position, kernel_record
+from ._kernel_record import drive_position, kernel_record, peak_factor
 from .core import EVENT_NAMES, REASON_NAMES, STATE_CODES, classify, simulate_events
 from .core.bridge import integrates, rupture_acc
 from .core.record import K_L
@@ -128,6 +128,9 @@ class PointResult:
         f^2 (H - h) / g.
     cycles : float
         Vibration cycles simulated.
+    gamma_fundamental : float
+        Peak acceleration of the fundamental term alone, z0 omega^2 / g (equals ``gamma`` for
+        a pure sine; ``gamma`` is the peak of |z''|/g over a drive period).
     reason : str
         Why an ``unresolved`` point is unresolved: ``rupture_undecided`` (a rupture not decided
         within one drive period), ``flight_too_long`` (no impact within the longest flight
@@ -146,6 +149,7 @@ class PointResult:
     gamma_tilde: float
     cycles: float = 0.0
     reason: str = ""
+    gamma_fundamental: float | None = None
 
     @property
     def orbit_class(self) -> str | None:
@@ -169,6 +173,9 @@ class PointResult:
             "gamma": self.gamma,
             "cycles": self.cycles,
             "reason": self.reason,
+            "gamma_fundamental": self.gamma
+            if self.gamma_fundamental is None
+            else self.gamma_fundamental,
         }
 
 
@@ -213,6 +220,7 @@ def periodicity(params: Params, f: float, gamma: float) -> PointResult:
         gamma_tilde=float(params.gamma_tilde(fv)),
         cycles=float(cyc),
         reason=REASON_NAMES[why],
+        gamma_fundamental=gv / peak_factor(params),
     )
 
 

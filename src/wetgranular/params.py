@@ -20,6 +20,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field, fields
+from fractions import Fraction
 from typing import Any
 
 from .core.laws import BRIDGE_LAWS, CONTACT_FACTORS
@@ -93,6 +94,78 @@ def _range_text(meta) -> str:
     return f"a number {rng} ({unit})"
 
 
+MAX_DRIVE_TERMS = 6  # = core.record.MAX_TERMS
+
+
+def parse_drive(value: Any) -> tuple[tuple[Fraction, float, float], ...]:
+    """Parse drive terms into ``((q, r, phi), ...)``: q a Fraction, r float, phi in rad.
+
+    Accepts ``""``/None (pure sine), the string form ``"q:r:phi,q:r:phi"`` (phi with or
+    without units; a bare number is rad) or a sequence of ``(q, r, phi)``.
+
+    Raises
+    ------
+    InputError
+        Naming ``drive``, the bad term and what is allowed.
+    """
+    if value is None:
+        return ()
+    if isinstance(value, str):
+        text = value.strip()
+        if not text:
+            return ()
+        raw = []
+        for term in text.split(","):
+            parts = term.strip().split(":")
+            if len(parts) != 3 or not all(x.strip() for x in parts):
+                raise bad_value(
+                    "drive", value, "comma-separated terms q:r:phi, e.g. 2:0.3:90deg,1/2:0.2:0"
+                )
+            raw.append(tuple(x.strip() for x in parts))
+    else:
+        try:
+            raw = [tuple(t) for t in value]
+        except TypeError:
+            raise bad_value(
+                "drive", value, "a string q:r:phi,... or a sequence of (q, r, phi)"
+            ) from None
+        if any(len(t) != 3 for t in raw):
+            raise bad_value("drive", value, "terms of three values (q, r, phi)")
+    if len(raw) > MAX_DRIVE_TERMS:
+        raise bad_value("drive", value, f"at most {MAX_DRIVE_TERMS} extra terms")
+    out = []
+    for q_raw, r_raw, ph_raw in raw:
+        try:
+            if isinstance(q_raw, float):
+                q = Fraction(q_raw).limit_denominator(6)
+                if abs(float(q) - q_raw) > 1e-12:
+                    raise ValueError
+            else:
+                q = Fraction(str(q_raw).strip())
+        except (ValueError, ZeroDivisionError):
+            raise bad_value(
+                "drive", q_raw, "a frequency ratio q: a positive rational such as 2, 3, 1/2, 3/2"
+            ) from None
+        if q <= 0 or q.denominator > 6:
+            raise bad_value(
+                "drive", q_raw, "a frequency ratio q > 0 with denominator <= 6 (2, 1/2, 3/2, ...)"
+            )
+        try:
+            r = float(r_raw)
+        except (TypeError, ValueError):
+            raise bad_value("drive", r_raw, "an amplitude ratio 0 <= r <= 10") from None
+        if not math.isfinite(r) or r < 0.0 or r > 10.0:
+            raise bad_value("drive", r_raw, "an amplitude ratio 0 <= r <= 10")
+        phi = to_si("drive", ph_raw, "rad")
+        out.append((q, r, phi))
+    return tuple(out)
+
+
+def format_drive(terms: tuple[tuple[Fraction, float, float], ...]) -> str:
+    """Canonical string form of parsed drive terms (phases in rad)."""
+    return ",".join(f"{q}:{r!r}:{phi!r}" for q, r, phi in terms)
+
+
 def _validate(obj) -> None:
     for fl in fields(obj):
         meta = fl.metadata
@@ -113,6 +186,8 @@ def _validate(obj) -> None:
             if not isinstance(value, str) or value.lower() not in meta["choices"]:
                 raise bad_value(name, value, "one of " + ", ".join(meta["choices"]))
             object.__setattr__(obj, name, value.lower())
+        elif kind == "drive":
+            object.__setattr__(obj, name, format_drive(parse_drive(value)))
         elif kind == "int":
             try:
                 if isinstance(value, bool):
@@ -231,6 +306,13 @@ class ModelOptions:
     rupture_distance : {'willett', 'lian'}
         Rupture distance s_c: Willett (2000) ``(1 + theta/2)(V_b^(1/3) + 0.1 V_b^(2/3)/r)`` or
         Lian (1993) ``(1 + theta/2) V_b^(1/3)``.
+    drive : str or sequence of (q, r, phi)
+        Extra terms of the container motion z = z0 [sin(w t) + sum_j r_j sin(q_j w t + phi_j)]
+        (model.md section 4b): frequency ratio q_j (a positive rational with denominator <= 6,
+        e.g. ``"1/2"``, ``2``), amplitude ratio 0 <= r_j <= 10 and phase phi_j (rad; strings
+        with units such as ``"90 deg"``).  Given as ``"2:0.3:90deg,1/2:0.2:0"`` or as a
+        sequence of tuples; stored in the canonical string form (phases in rad).  Empty (the
+        default) is the pure sine.  Gamma is then the peak of |z''|/g over a drive period.
     contact : {'sphere_sphere', 'sphere_plate'}
         Contact geometry of the bridges between the layer and a wall.  ``sphere_sphere``
         (default, the original study's choice): F_b = pi N_c sigma d cos(theta), i.e. N_c
@@ -252,6 +334,16 @@ class ModelOptions:
     rupture_distance: str = _choice(RUPTURE_DISTANCES, "rupture distance law", "willett")
     contact: str = _choice(
         tuple(CONTACT_FACTORS), "contact geometry of the bridges at the walls", "sphere_sphere"
+    )
+    drive: str = field(
+        default="",
+        metadata={
+            "unit": "",
+            "description": "extra drive terms q:r:phi, comma-separated (q = frequency ratio, a "
+            "positive rational with denominator <= 6; r = amplitude ratio 0..10; phi = phase "
+            "with units, e.g. 2:0.3:90deg,1/2:0.2:0); empty for a pure sine",
+            "kind": "drive",
+        },
     )
     gravity: float = _f("m/s^2", "gravitational acceleration g", low=0.0, default=9.81)
     cycle_cap: int = _int("cycle cap per point", 400, 2)
@@ -385,6 +477,25 @@ class Params:
     def n(self) -> float:
         """Cohesion number n = F_b / (m g) (dimensionless)."""
         return self.F_b / (self.layer.mass * self.options.gravity)
+
+    @property
+    def drive_terms(self) -> tuple[tuple[Fraction, float, float], ...]:
+        """Extra drive terms ``((q, r, phi), ...)`` (q a Fraction, phi in rad); () for a sine."""
+        return parse_drive(self.options.drive)
+
+    @property
+    def is_sine(self) -> bool:
+        """Whether the drive is a pure sine (no extra term with r > 0)."""
+        return all(r == 0.0 for _, r, _ in self.drive_terms)
+
+    @property
+    def drive_period(self) -> int:
+        """Drive period in cycles of the fundamental: lcm of the terms' denominators."""
+        den = 1
+        for q, r, _ in self.drive_terms:
+            if r > 0.0:
+                den = math.lcm(den, q.denominator)
+        return den
 
     @property
     def a_b(self) -> float:

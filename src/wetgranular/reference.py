@@ -88,6 +88,8 @@ class _Model:
     """The dimensionless bouncing model at one point (f, Gamma)."""
 
     def __init__(self, params: Any, f: float, gamma: float) -> None:
+        from ._kernel_record import peak_factor
+
         omega = TWO_PI * f
         unit = params.gravity / omega**2  # length unit g / omega^2 (m)
         self.G = float(gamma)
@@ -101,30 +103,77 @@ class _Model:
         self.rtol = min(RUPTURE_RTOL, float(params.rupture_rtol))
         self.cycle_cap = int(params.cycle_cap)
         self.recurrence_tol = float(params.recurrence_tol)
-        self.detaches = self.G > self.n + 1.0
-        if self.detaches:
-            self.tau_d = math.asin((self.n + 1.0) / self.G)  # bottom window start
-            self.tau_l = math.pi - math.asin((1.0 - self.n) / self.G)  # lid window start
+        # the drive: z = A [sin(tau) + sum r sin(q tau + phi)], Gamma = peak |z''|
+        self.terms = [(float(q), r, ph) for q, r, ph in params.drive_terms if r > 0.0]
+        self.sine = not self.terms
+        self.A = self.G / peak_factor(params)
+        self.P = TWO_PI * (1 if self.sine else params.drive_period)  # drive period (rad)
+        if self.sine:
+            self.detaches = self.G > self.n + 1.0
+            if self.detaches:
+                self.tau_d = math.asin((self.n + 1.0) / self.G)  # bottom window start
+                self.tau_l = math.pi - math.asin((1.0 - self.n) / self.G)  # lid window start
+        else:
+            self.starts = {w: self._window_starts(w) for w in (BOTTOM, LID)}
+            self.detaches = bool(self.starts[BOTTOM]) or self.in_window(BOTTOM, 0.0)
+            if self.detaches:
+                self.tau_d = 0.0 if self.in_window(BOTTOM, 0.0) else self.starts[BOTTOM][0]
 
-    # ------------------------------------------------------------------ walls
+    # ------------------------------------------------------------------ walls (the drive)
+    def _series(self, tau: float, power: int, trig) -> float:
+        """Sum over the terms (fundamental first) of r q^power trig(q tau + phi)."""
+        total = trig(tau)
+        for q, r, ph in self.terms:
+            total += r * q**power * trig(q * tau + ph)
+        return total
+
     def wall_z(self, wall: str, tau: float) -> float:
         """Position of a wall (dimensionless)."""
-        return self.G * math.sin(tau) + (self.Ltil if wall == LID else 0.0)
+        z = self.G * math.sin(tau) if self.sine else self.A * self._series(tau, 0, math.sin)
+        return z + (self.Ltil if wall == LID else 0.0)
 
     def wall_v(self, tau: float) -> float:
         """Velocity of the walls (dimensionless)."""
-        return self.G * math.cos(tau)
+        return self.G * math.cos(tau) if self.sine else self.A * self._series(tau, 1, math.cos)
+
+    def wall_a(self, tau: float) -> float:
+        """Acceleration of the walls z'' (units of g)."""
+        return -self.G * math.sin(tau) if self.sine else -self.A * self._series(tau, 2, math.sin)
 
     def in_window(self, wall: str, tau: float) -> bool:
         """Whether the particle on ``wall`` at phase ``tau`` leaves it at once."""
-        a = self.G * math.sin(tau)
+        a = -self.wall_a(tau)
         return a >= self.n + 1.0 if wall == BOTTOM else a <= 1.0 - self.n
+
+    def _window_starts(self, wall: str) -> list[float]:
+        """Phases in [0, P) where a release window of ``wall`` begins (dense sampling, brentq)."""
+        m = 8192 * int(round(self.P / TWO_PI))
+        tau = np.linspace(0.0, self.P, m + 1)
+        c = self.n + 1.0 if wall == BOTTOM else 1.0 - self.n
+
+        def excess(t: float) -> float:  # >= 0 inside the window
+            a = -self.wall_a(t)
+            return a - c if wall == BOTTOM else c - a
+
+        e = np.array([excess(t) for t in tau])
+        return [
+            brentq(excess, tau[i], tau[i + 1], xtol=1e-14)
+            for i in range(m)
+            if e[i] < 0.0 <= e[i + 1]
+        ]
 
     def next_window_start(self, wall: str, tau: float) -> float:
         """First start of the wall's release window strictly after ``tau``."""
-        start = self.tau_d if wall == BOTTOM else self.tau_l
-        t = start + TWO_PI * math.ceil((tau - start) / TWO_PI)
-        return t + TWO_PI if t <= tau else t
+        if self.sine:
+            start = self.tau_d if wall == BOTTOM else self.tau_l
+            t = start + TWO_PI * math.ceil((tau - start) / TWO_PI)
+            return t + TWO_PI if t <= tau else t
+        base = self.P * math.floor(tau / self.P)
+        for rep in range(3):
+            for st in self.starts[wall]:
+                if base + rep * self.P + st > tau:
+                    return base + rep * self.P + st
+        raise RuntimeError(f"the {wall} has no release window")
 
     # ------------------------------------------------------------------ rupture
     def phi(self, s: float) -> float:
@@ -136,10 +185,10 @@ class _Model:
         if not self.bridged:
             return _Departure(False, tau0, 0.0, 0.0)
         sign = 1.0 if wall == BOTTOM else -1.0
-        G, n, sctil = self.G, self.n, self.sctil
+        n, sctil = self.n, self.sctil
 
         def rhs(t: float, y: np.ndarray) -> list[float]:
-            return [y[1], sign * (G * math.sin(t) - 1.0) - n * self.phi(y[0])]
+            return [y[1], sign * (-1.0 - self.wall_a(t)) - n * self.phi(y[0])]
 
         def reached(t: float, y: np.ndarray) -> float:
             return y[0] - sctil
@@ -179,22 +228,35 @@ class _Model:
         - Gamma cos(tau0) dt`` the bottom gap is ``b0 + bv dt - dt^2/2 - D`` and the lid gap
         ``l0 + lv dt + dt^2/2 + D``.
         """
-        G, tau0 = self.G, dep.tau
-        s0, c0 = math.sin(tau0), math.cos(tau0)
+        tau0 = dep.tau
         if wall == BOTTOM:
             b0, bv, l0, lv = dep.s, dep.u, self.Ltil - dep.s, -dep.u
         else:
             b0, bv, l0, lv = self.Ltil - dep.s, -dep.u, dep.s, dep.u
+        # each term a sin(q tau + phi) of the drive, as (amplitude, q, phase at launch)
+        if self.sine:
+            parts = [(self.G, 1.0, tau0)]
+        else:
+            parts = [(self.A, 1.0, tau0)] + [
+                (self.A * r, q, q * tau0 + ph) for q, r, ph in self.terms
+            ]
 
         def drive(dt):
             dt = np.asarray(dt, dtype=float)
-            small = np.abs(dt) < 0.1
-            x = np.where(small, dt, 0.0)
-            x2 = x * x
-            # dt - sin(dt) by its Taylor series for small dt (no cancellation)
-            series = x * x2 / 6.0 * (1 - x2 / 20 * (1 - x2 / 42 * (1 - x2 / 72 * (1 - x2 / 110))))
-            dt_minus_sin = np.where(small, series, dt - np.sin(dt))
-            return -G * c0 * dt_minus_sin - 2.0 * G * s0 * np.sin(dt / 2.0) ** 2
+            total = np.zeros_like(dt)
+            for amp, q, th0 in parts:
+                x = q * dt
+                s0, c0 = math.sin(th0), math.cos(th0)
+                small = np.abs(x) < 0.1
+                xs = np.where(small, x, 0.0)
+                x2 = xs * xs
+                # x - sin(x) by its Taylor series for small x (no cancellation)
+                series = (
+                    xs * x2 / 6.0 * (1 - x2 / 20 * (1 - x2 / 42 * (1 - x2 / 72 * (1 - x2 / 110))))
+                )
+                x_minus_sin = np.where(small, series, x - np.sin(x))
+                total = total - amp * c0 * x_minus_sin - 2.0 * amp * s0 * np.sin(x / 2.0) ** 2
+            return total
 
         def bottom_gap(dt):
             return b0 + bv * dt - dt * dt / 2.0 - drive(dt)
@@ -304,31 +366,38 @@ class _Model:
         raise AssertionError("unreachable")  # pragma: no cover
 
 
-def _phase(tau: float) -> float:
-    return tau % TWO_PI
+def _phase(tau: float, period: float = TWO_PI) -> float:
+    return tau % period
 
 
-def _circular_distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    d = np.abs(a - b) % TWO_PI
-    return np.minimum(d, TWO_PI - d)
+def _circular_distance(a: np.ndarray, b: np.ndarray, period: float = TWO_PI) -> np.ndarray:
+    d = np.abs(a - b) % period
+    return np.minimum(d, period - d)
 
 
-def _orbit_period(walls: list[str], taus: list[float], tol: float) -> int | None:
-    """Smallest impact-map period p <= 32 recurring over the last max(3p, 8) impacts."""
+def _orbit_period(
+    walls: list[str], taus: list[float], tol: float, period: float = TWO_PI
+) -> int | None:
+    """Smallest impact-map period p <= 32 recurring over the last max(3p, 8) impacts.
+
+    Phases are compared modulo the drive period ``period`` (rad).
+    """
     w = np.array([x == LID for x in walls])
-    ph = np.array([_phase(t) for t in taus])
+    ph = np.array([_phase(t, period) for t in taus])
     N = len(walls)
     for p in range(1, MAX_ORBIT_IMPACTS + 1):
         R = max(3 * p, 8)
         if N < R + p:
             return None
         j = np.arange(N - R, N)
-        if np.all(w[j] == w[j - p]) and np.all(_circular_distance(ph[j], ph[j - p]) < tol):
-            return _minimal_period(w, ph, p, tol)
+        if np.all(w[j] == w[j - p]) and np.all(_circular_distance(ph[j], ph[j - p], period) < tol):
+            return _minimal_period(w, ph, p, tol, period)
     return None
 
 
-def _minimal_period(w: np.ndarray, ph: np.ndarray, p: int, tol: float) -> int:
+def _minimal_period(
+    w: np.ndarray, ph: np.ndarray, p: int, tol: float, period: float = TWO_PI
+) -> int:
     """The smallest divisor d of the recurring period p (impacts) that is a period too.
 
     d counts if the orbit recurs at lag d within ``tol`` over the last p impacts, or if its
@@ -346,7 +415,7 @@ def _minimal_period(w: np.ndarray, ph: np.ndarray, p: int, tol: float) -> int:
             j = np.arange(N - (b + 1) * p, N - b * p)
             if not np.all(w[j] == w[j - d]):
                 break
-            blocks.append(float(np.max(_circular_distance(ph[j], ph[j - d]))))
+            blocks.append(float(np.max(_circular_distance(ph[j], ph[j - d], period))))
         if len(blocks) < 3:
             continue
         e2, e1, e0 = blocks
@@ -457,24 +526,32 @@ def reference_periodicity(params: Any, f: float, gamma: float) -> dict[str, Any]
     flew = False
     walls: list[str] = []
     taus: list[float] = []
+    releases = [tau_first]  # departures from a stuck state
     for kind, tau, _, _ in model.walk(BOTTOM, tau_first, after_impact=False):
         if kind == "flight":
             flew = True
         elif kind == "fail_bottom" and not flew:
             return result  # the bridges never break
         elif kind == "stick_bottom" and tau < tau_cap:
-            period = round((model.next_window_start(BOTTOM, tau) - tau_first) / TWO_PI)
-            result.update(
-                state="sticking",
-                stick_period=period,
-                attractor_period=period,
-                lid_contact=LID in walls,
-            )
-            return result
+            release = model.next_window_start(BOTTOM, tau)
+            # the orbit closes when a release after sticking repeats its phase (mod the drive
+            # period): with one window per period (a sine) that is the next release
+            earlier = [t for t in releases if _circular_distance(t, release, model.P) < 1e-9]
+            if earlier:
+                period = round((release - earlier[0]) / TWO_PI)
+                since = [w for w, t in zip(walls, taus, strict=True) if t > earlier[0]]
+                result.update(
+                    state="sticking",
+                    stick_period=period,
+                    attractor_period=period,
+                    lid_contact=LID in since,
+                )
+                return result
+            releases.append(release)
         elif kind.startswith("impact"):
             walls.append(kind[len("impact_") :])
             taus.append(tau)
-            p = _orbit_period(walls, taus, model.recurrence_tol)
+            p = _orbit_period(walls, taus, model.recurrence_tol, model.P)
             if p is not None:
                 result.update(
                     state="periodic",

@@ -20,6 +20,7 @@ Definitions chosen here (documented in docs/diagram.md):
 from __future__ import annotations
 
 import json
+import logging
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -29,6 +30,8 @@ import numpy as np
 
 from .errors import InputError, bad_value
 from .params import Params
+
+log = logging.getLogger(__name__)
 
 __all__ = [
     "Edge",
@@ -304,7 +307,11 @@ def boundaries(
             return compute_points(params, fv, gv)["lid_contact"].astype(bool)
 
         lid_model[rows] = refine_edges(f[rows], g[first[rows]], g[first[rows] - 1], lid_pred, tol)
-    analytic = np.asarray(lid_gamma(f, params.L, params.n), dtype=float)
+    if params.is_sine:
+        analytic = np.asarray(lid_gamma(f, params.L, params.n), dtype=float)
+    else:  # the analytic estimates of model.md section 5 hold for a pure sine only
+        log.info("drive %r is not a pure sine: no analytic lid line", params.drive)
+        analytic = np.full(f.shape, np.nan)
     return Boundaries(
         regions=regions,
         lid_f=f,

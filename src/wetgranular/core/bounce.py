@@ -30,7 +30,7 @@ import numpy as np
 
 from ._jit import jit
 from .bridge import integrates
-from .drive import in_window, next_start, next_start_after, position, velocity
+from .drive import has_window, in_window, next_start, next_start_after, position, velocity
 from .flight import first_impact
 from .record import K_CAP, K_GAMMA, K_L, K_N, K_PERIOD, K_RECTOL
 from .rupture import rupture
@@ -313,7 +313,7 @@ def classify_from(k, mode, wall, tau, z, v):
     n = k[K_N]
     P = k[K_PERIOD]
     rectol = k[K_RECTOL]
-    if gam <= n + 1.0 and mode == STUCK and wall == 0:
+    if (gam <= n + 1.0 or not has_window(0, k)) and mode == STUCK and wall == 0:
         return NO_DETACHMENT, -1, -1, False, math.nan, 0.0, REASON_NONE, (mode, wall, tau, z, v)
     rw = np.zeros(RING, dtype=np.int8)
     rph = np.zeros(RING)
@@ -334,6 +334,7 @@ def classify_from(k, mode, wall, tau, z, v):
     T = tstart
     flown = False
     lid_excursion = False
+    T_lid = -math.inf  # absolute phase of the last lid impact
     tcap = k[K_CAP] * TWO_PI
     while True:
         prev_mode = mode
@@ -351,7 +352,7 @@ def classify_from(k, mode, wall, tau, z, v):
                         STICKING,
                         per,
                         per,
-                        lid_excursion,
+                        T_lid > bT[i],
                         math.nan,
                         (T - (T0 if T0 >= 0.0 else tstart)) / TWO_PI,
                         0,
@@ -410,6 +411,7 @@ def classify_from(k, mode, wall, tau, z, v):
             iw = ev - EV_IMPACT_BOTTOM
             if iw == 1:
                 lid_excursion = True
+                T_lid = T
             j = count % RING
             rw[j] = iw
             rph[j] = tau
@@ -545,7 +547,7 @@ def simulate_events_from(k, mode, wall, tau, z, v, cycles, max_events):
     taus = np.zeros(max_events)
     zs = np.zeros(max_events)
     vs = np.zeros(max_events)
-    if k[K_GAMMA] <= k[K_N] + 1.0 and mode == STUCK and wall == 0:
+    if (k[K_GAMMA] <= k[K_N] + 1.0 or not has_window(0, k)) and mode == STUCK and wall == 0:
         return kinds[:0], taus[:0], zs[:0], vs[:0]
     P0 = k[K_PERIOD]
     off = tau - (tau % P0)

@@ -55,6 +55,7 @@ __all__ = [
     "velocity",
     "acceleration",
     "jerk_bound",
+    "has_window",
     "in_window",
     "next_start",
     "next_start_after",
@@ -135,6 +136,17 @@ def _slots(wall):
     if wall == 0:
         return K_NWIN_B, K_WIN_B
     return K_NWIN_L, K_WIN_L
+
+
+@jit
+def has_window(wall, k):
+    """Whether ``wall`` has a release window at all (a particle stuck there can leave)."""
+    if k[K_DRIVE] == DRIVE_SINE:
+        if wall == 0:
+            return k[K_GAMMA] > k[K_N] + 1.0
+        return k[K_GAMMA] > k[K_N] - 1.0 or k[K_N] <= 1.0
+    ns, _ = _slots(wall)
+    return k[ns] > 0.0
 
 
 @jit
@@ -250,18 +262,28 @@ def bottom_convex(a, b, k):
 
 @jit
 def _root(k, c, a, b, fa):
-    """Bisection root of z''(tau) - c in [a, b] given f(a) = fa and a sign change."""
-    for _ in range(200):
-        m = 0.5 * (a + b)
-        fm = acceleration(m, k) - c
-        if (fm > 0.0) == (fa > 0.0):
-            a = m
-            fa = fm
+    """Root of z''(tau) - c in [a, b] given f(a) = fa and a sign change.
+
+    Newton's method on the jerk, safeguarded by bisection (the bracket always shrinks).
+    """
+    x = 0.5 * (a + b)
+    for _ in range(100):
+        fx = acceleration(x, k) - c
+        if fx == 0.0:
+            return x
+        if (fx > 0.0) == (fa > 0.0):
+            a = x
+            fa = fx
         else:
-            b = m
-        if b - a <= 1e-13:
-            break
-    return 0.5 * (a + b)
+            b = x
+        d = _jerk(x, k)
+        xn = x - fx / d if d != 0.0 else 0.5 * (a + b)
+        if not (a < xn < b):
+            xn = 0.5 * (a + b)
+        if abs(xn - x) <= 1e-14 or b - a <= 1e-13:
+            return xn
+        x = xn
+    return x
 
 
 @jit
@@ -298,7 +320,7 @@ def _crossings(k, c, out, cap):
     J = jerk_bound(k)
     S = _snap_bound(k)
     m = 0
-    n0 = 512
+    n0 = 64
     h0 = P / n0
     sa = np.empty(n0 + 256)
     sh = np.empty(n0 + 256)

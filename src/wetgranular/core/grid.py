@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numba import prange
 
-from ._jit import jit, pjit
+from ._jit import pjit
 from .bounce import UNRESOLVED, classify
 from .drive import prepare
 from .record import MAX_BREAKS
@@ -13,7 +13,7 @@ from .record import MAX_BREAKS
 __all__ = ["classify_grid", "prepare_records"]
 
 
-@jit
+@pjit
 def prepare_records(K):
     """Fill the derived slots of every record (row) of ``K`` in place (:func:`.drive.prepare`).
 
@@ -22,8 +22,8 @@ def prepare_records(K):
     """
     m = K.shape[0]
     ok = np.ones(m, dtype=np.bool_)
-    work = np.empty(2 * MAX_BREAKS)
-    for i in range(m):
+    for i in prange(m):
+        work = np.empty(2 * MAX_BREAKS)
         ok[i] = prepare(K[i], work)
     return ok
 

@@ -159,6 +159,21 @@ def plot_diagram(
         patches = tuple(Patch(facecolor=c, edgecolor="0.6", lw=0.3) for c in e.colours)
         handles.append(patches if len(patches) > 1 else patches[0])
         labels.append(e.label)
+    from ..params import parse_drive
+
+    drive = json.loads(ds.attrs.get("parameters", "{}")).get("drive", "")
+    if analytic and any(r > 0.0 for _, r, _ in parse_drive(drive)):
+        # the analytic lid line and class I edges (model.md section 5) hold for a pure sine
+        analytic = False
+        art["analytic_note"] = ax.text(
+            0.99,
+            0.01,
+            "no analytic estimates: the drive is not a pure sine",
+            transform=ax.transAxes,
+            ha="right",
+            va="bottom",
+            fontsize=6,
+        )
     if analytic and n is not None and L is not None:
         ff = np.linspace(f[0], f[-1], 400)
         art["lid_analytic"] = ax.plot(

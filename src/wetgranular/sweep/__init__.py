@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from .._kernel_record import peak_factor
 from ..errors import InputError, bad_value
 from ..params import Params
 from .blocks import VARIABLES, block_slices, compute_block
@@ -83,6 +84,14 @@ def _template(params: Params, f: np.ndarray, gamma: np.ndarray, rows: int, optio
             params.gamma_tilde(f),
             {"units": "1", "long_name": "scaling variable Gamma~ = f^2 (H - h) / g"},
         ),
+        "gamma_fundamental": (
+            "gamma",
+            gamma / peak_factor(params),
+            {
+                "units": "1",
+                "long_name": "peak acceleration of the fundamental term alone, z0 omega^2 / g",
+            },
+        ),
     }
     ds = xr.Dataset(data_vars, coords=coords)
     pdict = params.to_dict()
@@ -94,6 +103,7 @@ def _template(params: Params, f: np.ndarray, gamma: np.ndarray, rows: int, optio
             "parameters": json.dumps(pdict, sort_keys=True),
             "derived": json.dumps(params.derived(), sort_keys=True),
             "options": json.dumps(options, sort_keys=True),
+            "drive": params.drive or "sine",
             "Conventions": "CF-1.10",
             SIGNATURE_ATTR: signature(pdict, options, f, gamma),
         }

@@ -1,0 +1,170 @@
+"""Diagrams over a drive parameter: the phase of one extra drive term against Gamma."""
+
+from __future__ import annotations
+
+import json
+import logging
+import math
+import os
+from typing import Any
+
+import numpy as np
+
+from ..errors import InputError, bad_value
+from ..params import Params, format_drive
+from .blocks import VARIABLES
+
+log = logging.getLogger(__name__)
+
+__all__ = ["phase_diagram"]
+
+#: Cells classified per kernel call (bounds the memory of the records, ~0.9 kB per cell).
+CHUNK_CELLS = 16384
+
+
+def phase_diagram(
+    params: Params,
+    f: float,
+    phase: Any,
+    gamma: Any,
+    *,
+    term: int = 0,
+    out: str | os.PathLike | None = None,
+    progress: bool | None = None,
+):
+    """Periodicity diagram over the phase of one extra drive term and Gamma, at fixed f.
+
+    Parameters
+    ----------
+    params : Params
+        Parameter set with at least ``term + 1`` extra drive terms (the phase of term ``term``
+        is replaced by each value of ``phase``).
+    f : float
+        Frequency of the fundamental (Hz).
+    phase : array_like
+        Phases of the swept term (degrees), strictly increasing.
+    gamma : array_like
+        Peak accelerations Gamma (max |z''|/g over a drive period), strictly increasing, >= 0.
+    term : int
+        Index of the swept extra term (0 = the first one after the fundamental).
+    out : path, optional
+        ``.nc`` or ``.zarr``, written atomically when complete.
+    progress : bool, optional
+        Show a tqdm bar (default: only on a terminal).
+
+    Returns
+    -------
+    xarray.Dataset
+        Dimensions ``phase`` (degree) and ``gamma``; the variables of
+        :func:`wetgranular.diagram`, a ``gamma_fundamental`` coordinate (phase, gamma) and the
+        drive (with the swept term's phase written ``PHI``) in the attributes.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import wetgranular as wg
+    >>> p = wg.preset("A", drive="1/2:0.2:0")
+    >>> ds = phase_diagram(p, 60.0, [0.0, 90.0], np.array([10.0, 20.0]), progress=False)
+    >>> ds["state"].dims
+    ('phase', 'gamma')
+    """
+    import xarray as xr
+    from tqdm.auto import tqdm
+
+    from .. import __version__
+    from .._kernel_record import kernel_record, peak_factor
+    from ..core import classify_grid
+    from ..model import check_point
+    from . import STATE_FLAGS, _check_axis
+
+    terms = params.drive_terms
+    if not (0 <= int(term) < len(terms)) or int(term) != term:
+        raise bad_value(
+            "phase_term",
+            term,
+            f"the index of an extra drive term (0..{len(terms) - 1}); the drive has "
+            f"{len(terms)} extra term(s)",
+        )
+    fv, _ = check_point(f, 0.0)
+    ph = _check_axis("phase", phase, -math.inf, allow_equal=True)
+    gam = _check_axis("gamma", gamma, 0.0, allow_equal=True)
+    if ph.size * gam.size > 25_000_000:
+        raise InputError(f"grid={ph.size}x{gam.size} is not allowed: above 25e6 cells")
+    rows = []
+    for phi in ph:
+        t = list(terms)
+        q, r, _ = t[term]
+        t[term] = (q, r, math.radians(float(phi)))
+        rows.append(params.replace(drive=format_drive(tuple(t))))
+    results = {
+        name: np.full((ph.size, gam.size), VARIABLES[name][1], dtype=VARIABLES[name][0])
+        for name in VARIABLES
+    }
+    peaks = np.array([peak_factor(p) for p in rows])
+    per_chunk = max(1, CHUNK_CELLS // gam.size)
+    bar = tqdm(
+        total=ph.size * gam.size,
+        unit="cell",
+        unit_scale=True,
+        desc="phase diagram",
+        delay=1.0,
+        leave=False,
+        disable=not (progress if progress is not None else False),
+    )
+    try:
+        for i0 in range(0, ph.size, per_chunk):
+            i1 = min(ph.size, i0 + per_chunk)
+            Ks, oks = [], []
+            for i in range(i0, i1):
+                K, ok = kernel_record(rows[i], np.full(gam.size, fv), gam)
+                Ks.append(K)
+                oks.append(ok)
+            out_k = classify_grid(np.ascontiguousarray(np.vstack(Ks)), np.concatenate(oks))
+            for name, arr in zip(VARIABLES, out_k, strict=True):
+                results[name][i0:i1] = arr.reshape(i1 - i0, gam.size)
+            bar.update((i1 - i0) * gam.size)
+    finally:
+        bar.close()
+    shown = list(terms)
+    data_vars = {}
+    for name, (dtype, _, units, long_name) in VARIABLES.items():
+        attrs = {"long_name": long_name, "units": units}
+        if name == "state":
+            attrs["flag_values"] = np.arange(len(STATE_FLAGS), dtype="int8")
+            attrs["flag_meanings"] = " ".join(STATE_FLAGS)
+        data_vars[name] = (("phase", "gamma"), results[name].astype(dtype), attrs)
+    drive_text = ",".join(
+        f"{q}:{r!r}:{'PHI' if j == term else repr(p)}" for j, (q, r, p) in enumerate(shown)
+    )
+    ds = xr.Dataset(
+        data_vars,
+        coords={
+            "phase": (
+                "phase",
+                ph,
+                {"units": "degree", "long_name": f"phase phi of drive term {term}"},
+            ),
+            "gamma": ("gamma", gam, {"units": "1", "long_name": "peak acceleration Gamma"}),
+            "gamma_fundamental": (
+                ("phase", "gamma"),
+                gam[None, :] / peaks[:, None],
+                {"units": "1", "long_name": "peak acceleration of the fundamental term alone"},
+            ),
+        },
+        attrs={
+            "title": "Periodicity diagram over a drive phase (single-particle bouncing model)",
+            "source": f"wetgranular {__version__}",
+            "wetgranular_version": __version__,
+            "f": fv,
+            "drive": drive_text,
+            "phase_term": int(term),
+            "parameters": json.dumps(params.to_dict(), sort_keys=True),
+            "derived": json.dumps(params.derived(), sort_keys=True),
+            "Conventions": "CF-1.10",
+        },
+    )
+    if out is not None:
+        from .store import write_dataset
+
+        write_dataset(ds, out)
+    return ds
