@@ -203,7 +203,7 @@ def test_subharmonic_drive_breaks_the_two_fold_equivalence():
     """A period-2 sticking orbit of the sine has two phase-shifted copies (leaving in even or
     in odd cycles) that are the same orbit; a drive term at f/2 makes them different orbits."""
     p = wg.preset("A", rupture="instant", container_height="1 m")
-    f, g = 60.0, 10.0
+    f, g = 60.0, 8.5  # inside the class I period-2 band
     assert wg.periodicity(p, f, g).stick_period == 2
     k = kernel_record(p, f, g)[0][0]
     even, odd = _impact_phases(k, 0.0), _impact_phases(k, 2 * math.pi)

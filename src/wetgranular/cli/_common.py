@@ -149,7 +149,7 @@ def param_command(func):
     The wrapped function receives ``params`` (a :class:`~wetgranular.params.Params`).
     """
     sig = inspect.signature(func)
-    kept = [p for p in sig.parameters.values() if p.name != "params"]
+    kept = [p for p in sig.parameters.values() if p.name not in ("params", "phase_term")]
     extra = [
         inspect.Parameter(
             "preset",
@@ -173,10 +173,24 @@ def param_command(func):
             )
         )
 
+    takes_phase = "phase_term" in sig.parameters
+
     @functools.wraps(func)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
         preset = kwargs.pop("preset")
         overrides = {name: kwargs.pop(name) for name in PARAM_NAMES}
+        drive = overrides.get("drive")
+        if drive is not None and "PHI" in drive:
+            # a swept drive phase: --drive 1/2:0.2:PHI --phase 0:360:5
+            terms = drive.split(",")
+            marked = [i for i, t in enumerate(terms) if t.strip().endswith(":PHI")]
+            if not takes_phase or len(marked) != 1:
+                raise InputError(
+                    f"drive={drive!r} is not allowed: PHI (a swept phase) needs `diagram "
+                    "--phase START:STOP:STEP` and exactly one term written q:r:PHI"
+                )
+            overrides["drive"] = drive.replace("PHI", "0")
+            kwargs["phase_term"] = marked[0]
         params = params_from_options(preset, overrides)
         return func(*args, params=params, **kwargs)
 

@@ -74,6 +74,13 @@ def diagram_cmd(
     ),
     quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
     force: bool = typer.Option(False, "--force", help="Allow grids above the memory cap."),
+    phase: str | None = typer.Option(
+        None,
+        "--phase",
+        help="Sweep the phase of the drive term written q:r:PHI in --drive against Gamma "
+        "(degrees start:stop:step) at one --f.",
+    ),
+    phase_term: int | None = None,
 ) -> None:
     """Periodicity diagram on an (f, Gamma) grid; optional dataset and figure."""
     from ..regions import boundaries
@@ -83,6 +90,9 @@ def diagram_cmd(
     ga = parse_range("gamma", gamma)
     _check_out(out, (".nc", ".zarr"))
     _check_out(plot, (".png", ".pdf", ".svg"), "plot")
+    if phase is not None or phase_term is not None:
+        _phase_diagram(params, fa, ga, phase, phase_term, out, plot, resume, scheduler, quiet)
+        return
     if workers is not None and workers < 1:
         raise InputError(f"workers={workers!r} is not allowed: an integer >= 1")
     if resume and out is None:
@@ -107,6 +117,54 @@ def diagram_cmd(
     if plot is not None:
         b = boundaries(ds, params=params)
         _save_plot(ds, b, plot)
+        typer.echo(f"wrote {plot}")
+
+
+def _phase_diagram(params, fa, ga, phase, phase_term, out, plot, resume, scheduler, quiet):
+    from ..sweep import STATE_FLAGS
+    from ..sweep.drive import phase_diagram
+
+    if phase is None:
+        raise InputError("phase=None is not allowed: a drive term q:r:PHI needs --phase")
+    if phase_term is None:
+        raise InputError(
+            f"phase={phase!r} is not allowed: --phase needs --drive with one term q:r:PHI"
+        )
+    if fa.size != 1:
+        raise InputError(
+            f"f={fa.size} values is not allowed: a phase diagram is at one frequency (--f 60)"
+        )
+    if resume or scheduler is not None:
+        raise InputError(
+            "phase=... is not allowed with --resume or --scheduler: phase diagrams are small "
+            "and run locally in one pass"
+        )
+    pa = parse_range("phase", phase)
+    ds = phase_diagram(
+        params,
+        float(fa[0]),
+        pa,
+        ga,
+        term=phase_term,
+        out=out,
+        progress=None if not quiet else False,
+    )
+    counts = {name: int((ds["state"].values == i).sum()) for i, name in enumerate(STATE_FLAGS)}
+    typer.echo(
+        f"phase diagram {pa.size} x {ga.size} cells at f = {float(fa[0]):g} Hz, drive "
+        f"{ds.attrs['drive']}: " + ", ".join(f"{k} {v}" for k, v in counts.items())
+    )
+    if out is not None:
+        typer.echo(f"wrote {out}")
+    if plot is not None:
+        import matplotlib.pyplot as plt
+
+        from ..plotting.diagram import plot_phase_diagram
+        from ..plotting.style import save_figure
+
+        art = plot_phase_diagram(ds)
+        save_figure(art["fig"], plot)
+        plt.close(art["fig"])
         typer.echo(f"wrote {plot}")
 
 

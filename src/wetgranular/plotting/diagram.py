@@ -24,6 +24,7 @@ __all__ = [
     "plot_diagram",
     "plot_boundaries",
     "plot_collapse",
+    "plot_phase_diagram",
     "period_colour",
     "diagram_colours",
     "LegendEntry",
@@ -232,6 +233,61 @@ def _edge_lines(ax, region, x_of_f, colour, label, gmin=-np.inf, gmax=np.inf):
     (l1,) = ax.plot(fx, lo, "-", color=colour, lw=1.0, label=label)
     (l2,) = ax.plot(fx, hi, "-", color=colour, lw=1.0)
     return l1, l2
+
+
+def plot_phase_diagram(ds, *, ax: Any = None, max_period: int = 12) -> dict[str, Any]:
+    """Periodicity diagram over a drive phase (x, degrees) and Gamma (y).
+
+    Same colours and legend as :func:`plot_diagram` (:func:`diagram_colours`).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        Result of :func:`wetgranular.sweep.drive.phase_diagram`.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw in.
+    max_period : int
+        Highest periodicity with its own colour.
+
+    Returns
+    -------
+    dict
+        ``fig``, ``ax``, ``image``, ``legend``.
+    """
+    use_style()
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(COLUMN_WIDTH, 0.8 * COLUMN_WIDTH), constrained_layout=True)
+    else:
+        fig = ax.figure
+    img, entries = diagram_colours(ds, max_period=max_period)
+    ph = np.asarray(ds["phase"].values, dtype=float)
+    g = np.asarray(ds["gamma"].values, dtype=float)
+    dp = 0.5 * (ph[1] - ph[0]) if ph.size > 1 else 0.5
+    dg = 0.5 * (g[1] - g[0]) if g.size > 1 else 0.5
+    image = ax.imshow(
+        np.transpose(img, (1, 0, 2)),
+        origin="lower",
+        aspect="auto",
+        interpolation="nearest",
+        extent=(ph[0] - dp, ph[-1] + dp, g[0] - dg, g[-1] + dg),
+    )
+    handles = []
+    for e in entries:
+        patches = tuple(Patch(facecolor=c, edgecolor="0.6", lw=0.3) for c in e.colours)
+        handles.append(patches if len(patches) > 1 else patches[0])
+    legend = ax.legend(
+        handles,
+        [e.label for e in entries],
+        handler_map={tuple: HandlerTuple(ndivide=None, pad=0)},
+        loc="upper left",
+        bbox_to_anchor=(1.01, 1.0),
+        fontsize=6,
+        frameon=False,
+    )
+    ax.set_xlabel(f"phase of drive term {ds.attrs.get('phase_term', 0)} (deg)")
+    ax.set_ylabel(r"$\Gamma$ (peak of $|\ddot z|/g$)")
+    ax.set_title(f"f = {ds.attrs.get('f', float('nan')):g} Hz, drive {ds.attrs.get('drive', '')}")
+    return {"fig": fig, "ax": ax, "image": image, "legend": legend}
 
 
 def plot_boundaries(
