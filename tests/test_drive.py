@@ -109,8 +109,18 @@ def test_drive_parsing_forms_agree():
 
 @pytest.mark.parametrize(
     "bad",
-    ["1/7:0.2:0", "0:0.2:0", "-1:0.2:0", "2:11:0", "2:-0.1:0", "2:0.3", "x:0.2:0", "2:nan:0",
-     "2:0.2:5kg", ",".join(["2:0.1:0"] * 7)],
+    [
+        "1/7:0.2:0",
+        "0:0.2:0",
+        "-1:0.2:0",
+        "2:11:0",
+        "2:-0.1:0",
+        "2:0.3",
+        "x:0.2:0",
+        "2:nan:0",
+        "2:0.2:5kg",
+        ",".join(["2:0.1:0"] * 7),
+    ],
 )
 def test_bad_drive_is_one_clear_error(bad):
     with pytest.raises(InputError, match=r"^drive="):

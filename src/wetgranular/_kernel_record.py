@@ -124,8 +124,20 @@ def kernel_record(
             K[:, R.K_TERMS + 3 * j] = q
             K[:, R.K_TERMS + 3 * j + 1] = rr
             K[:, R.K_TERMS + 3 * j + 2] = ph
-    ok = prepare_records(K) if code != DRIVE_SINE else np.ones(m, dtype=bool)
-    return K, ok
+    if code == DRIVE_SINE:
+        return K, np.ones(m, dtype=bool)
+    # windows and convexity changes depend on Gamma (and the drive shape and n) only, not on
+    # f: prepare one record per distinct Gamma and copy its derived slots (a diagram has as
+    # many distinct Gammas as rows of its Gamma axis)
+    uniq, inverse = np.unique(g_arr, return_inverse=True)
+    if uniq.size < m:
+        first = np.zeros(uniq.size, dtype=np.int64)
+        first[inverse[::-1]] = np.arange(m)[::-1]
+        Ku = np.ascontiguousarray(K[first])
+        ok_u = prepare_records(Ku)
+        K[:, R.K_NWIN_B :] = Ku[inverse, R.K_NWIN_B :]
+        return K, ok_u[inverse]
+    return K, prepare_records(K)
 
 
 def drive_position(k: np.ndarray, tau: np.ndarray) -> np.ndarray:

@@ -1,0 +1,102 @@
+"""CLI of the drive (issue 12): --drive on every model command, phase diagrams, bad input."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+import xarray as xr
+
+
+def run(*args, cwd=None):
+    return subprocess.run(
+        [sys.executable, "-m", "wetgranular", *args], capture_output=True, text=True, cwd=cwd
+    )
+
+
+def test_point_json_carries_gamma_fundamental():
+    out = run("point", "--f", "60", "--gamma", "20", "--drive", "1/2:0.2:0", "--json")
+    assert out.returncode == 0, out.stderr
+    d = json.loads(out.stdout)
+    assert d["gamma"] == 20.0
+    assert d["gamma_fundamental"] == pytest.approx(20.0 / 1.035510220065434, rel=1e-6)
+    assert d["attractor_period"] % 2 == 0  # the drive period is two cycles
+
+
+def test_phase_diagram_from_the_cli(tmp_path):
+    nc = tmp_path / "ph.nc"
+    png = tmp_path / "ph.png"
+    out = run(
+        "diagram",
+        "--f",
+        "60",
+        "--drive",
+        "1/2:0.2:PHI",
+        "--phase",
+        "0:180:90",
+        "--gamma",
+        "8:20:4",
+        "--out",
+        str(nc),
+        "--plot",
+        str(png),
+        "--quiet",
+    )
+    assert out.returncode == 0, out.stderr
+    ds = xr.open_dataset(nc, engine="h5netcdf")
+    assert ds["state"].dims == ("phase", "gamma")
+    assert list(ds["phase"].values) == [0.0, 90.0, 180.0]
+    assert ds.attrs["drive"] == "1/2:0.2:PHI"
+    ds.close()
+    assert png.stat().st_size > 1000
+
+
+@pytest.mark.parametrize(
+    ("args", "name"),
+    [
+        (["point", "--f", "60", "--gamma", "20", "--drive", "1/7:0.2:0"], "drive"),
+        (["point", "--f", "60", "--gamma", "20", "--drive", "2:12:0"], "drive"),
+        (["point", "--f", "60", "--gamma", "20", "--drive", "2:0.2"], "drive"),
+        (["point", "--f", "60", "--gamma", "20", "--drive", "2:0.2:3kg"], "drive"),
+        (["point", "--f", "60", "--gamma", "20", "--drive", "1/2:0.2:PHI"], "drive"),
+        (["diagram", "--f", "60", "--gamma", "8:20:4", "--drive", "1/2:0.2:PHI"], "phase"),
+        (
+            [
+                "diagram",
+                "--f",
+                "50:60:10",
+                "--gamma",
+                "8:20:4",
+                "--drive",
+                "1/2:0.2:PHI",
+                "--phase",
+                "0:90:45",
+            ],
+            "f",
+        ),
+        (
+            [
+                "diagram",
+                "--f",
+                "60",
+                "--gamma",
+                "8:20:4",
+                "--drive",
+                "1/2:0.2:PHI",
+                "--phase",
+                "90:0:45",
+            ],
+            "phase",
+        ),
+        (["diagram", "--f", "60", "--gamma", "8:20:4", "--phase", "0:90:45"], "phase"),
+    ],
+)
+def test_bad_drive_input_is_one_line_exit_2(args, name, tmp_path):
+    out = run(*args, cwd=tmp_path)
+    assert out.returncode == 2, out.stderr
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in out.stderr
+    assert f"{name}=" in lines[0]
+    assert list(tmp_path.iterdir()) == []
