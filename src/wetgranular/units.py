@@ -12,7 +12,47 @@ from typing import Any
 
 from .errors import bad_value
 
-__all__ = ["ureg", "to_si"]
+__all__ = ["ureg", "to_si", "FAST_UNITS"]
+
+#: Conversion factors to the SI unit of the target, for the units that presets and everyday
+#: CLI input use, so that building a preset does not load pint (about 0.35 s).  Each factor
+#: is pint's own (``tests/test_units.py`` checks every entry and that the fast path gives the
+#: same float as pint); anything else goes through pint.
+FAST_UNITS: dict[tuple[str, str], float] = {
+    ("kg", "kg"): 1.0,
+    ("g", "kg"): 0.001,
+    ("mg", "kg"): 1e-06,
+    ("m", "m"): 1.0,
+    ("cm", "m"): 0.01,
+    ("mm", "m"): 0.001,
+    ("um", "m"): 1e-06,
+    ("g/cm^3", "kg/m^3"): 999.9999999999999,
+    ("kg/m^3", "kg/m^3"): 1.0,
+    ("N/m", "N/m"): 1.0,
+    ("mN/m", "N/m"): 0.001,
+    ("rad", "rad"): 1.0,
+    ("deg", "rad"): 0.017453292519943295,
+    ("Hz", "Hz"): 1.0,
+    ("m/s^2", "m/s^2"): 1.0,
+    ("m^3", "m^3"): 1.0,
+}
+_FAST_RE = None
+
+
+def _fast(text: str, target: str) -> float | None:
+    """``float * factor`` for ``"<number> <unit>"`` with a unit of :data:`FAST_UNITS`."""
+    global _FAST_RE
+    if _FAST_RE is None:
+        import re
+
+        _FAST_RE = re.compile(r"^([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*([A-Za-z/^0-9]+)$")
+    m = _FAST_RE.match(text)
+    if m is None:
+        return None
+    factor = FAST_UNITS.get((m.group(2), target))
+    if factor is None:
+        return None
+    return float(m.group(1)) * factor
 
 
 @lru_cache(maxsize=1)
@@ -58,15 +98,18 @@ def to_si(name: str, value: Any, unit: str) -> float:
     if isinstance(value, (int, float)):
         out = float(value)
     else:
-        reg = ureg()
         try:
             if isinstance(value, str):
                 text = value.strip()
                 try:
                     out = float(text)
                 except ValueError:
-                    q = reg.Quantity(text)
-                    out = _convert(q, target)
+                    fast = _fast(text, target)
+                    if fast is not None:
+                        out = fast
+                    else:
+                        q = ureg().Quantity(text)
+                        out = _convert(q, target)
             elif hasattr(value, "to") and hasattr(value, "magnitude"):
                 out = _convert(value, target)
             else:
