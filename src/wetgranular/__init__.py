@@ -59,7 +59,7 @@ def __getattr__(name: str) -> Any:
         value = getattr(importlib.import_module(f".{mod}", __name__), attr)
         globals()[name] = value
         return value
-    if name in ("experiment", "patterns", "theory", "reference", "sweep", "plotting"):
+    if name in ("experiment", "patterns", "theory", "reference", "sweep", "plotting", "explore"):
         import importlib
 
         return importlib.import_module(f".{name}", __name__)

@@ -35,26 +35,9 @@ def _check_out(out: Path | None, suffixes: tuple[str, ...], name: str = "out") -
 
 
 def _save_plot(ds, boundaries, plot: Path) -> None:
-    import matplotlib.pyplot as plt
+    from ..plotting.diagram import save_diagram_figure
 
-    from ..plotting.diagram import plot_diagram
-    from ..plotting.style import save_figure
-
-    art = plot_diagram(ds, boundaries=boundaries)
-    p = ds.attrs.get("parameters", "")
-    art["ax"].set_title(_title(ds) if p else "")
-    save_figure(art["fig"], plot)
-    plt.close(art["fig"])
-
-
-def _title(ds) -> str:
-    import json
-
-    p = json.loads(ds.attrs["parameters"])
-    return (
-        f"m = {p['mass'] * 1e3:.4g} g, H = {p['container_height'] * 1e3:.4g} mm, "
-        f"rupture: {p['rupture']}"
-    )
+    save_diagram_figure(ds, plot, boundaries=boundaries)
 
 
 @app.command("diagram")

@@ -27,6 +27,8 @@ __all__ = [
     "period_colour",
     "diagram_colours",
     "LegendEntry",
+    "save_diagram_figure",
+    "diagram_title",
 ]
 
 
@@ -198,6 +200,52 @@ def plot_diagram(
         borderaxespad=0,
     )
     return art
+
+
+def diagram_title(ds) -> str:
+    """Title of a diagram figure: mass, container height and rupture law from the attrs."""
+    import json
+
+    if not ds.attrs.get("parameters"):
+        return ""
+    p = json.loads(ds.attrs["parameters"])
+    return (
+        f"m = {p['mass'] * 1e3:.4g} g, H = {p['container_height'] * 1e3:.4g} mm, "
+        f"rupture: {p['rupture']}"
+    )
+
+
+def save_diagram_figure(ds, path, *, params: Any = None, boundaries: Any = None):
+    """Write the figure of ``wetgranular diagram --plot PATH`` (.png, .pdf or .svg).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        Diagram.
+    path : str or PathLike
+        Destination (written atomically by :func:`~wetgranular.plotting.style.save_figure`).
+    params : Params, optional
+        Parameter set of the diagram (default: from its attrs), for the model's lid line.
+    boundaries : Boundaries, optional
+        Precomputed :func:`wetgranular.boundaries` of ``ds``; computed when None.
+
+    Returns
+    -------
+    pathlib.Path
+        The written file.
+    """
+    from .style import save_figure
+
+    if boundaries is None:
+        from ..regions import boundaries as find_boundaries
+
+        boundaries = find_boundaries(ds, params=params)
+    art = plot_diagram(ds, boundaries=boundaries)
+    art["ax"].set_title(diagram_title(ds))
+    try:
+        return save_figure(art["fig"], path)
+    finally:
+        plt.close(art["fig"])
 
 
 def _edge_lines(ax, region, x_of_f, colour, label, gmin=-np.inf, gmax=np.inf):
