@@ -17,6 +17,12 @@ MODULES = [
     "wetgranular.experiment.stability",
     "wetgranular.patterns",
     "wetgranular.patterns.params",
+    "wetgranular.explore",
+    "wetgranular.explore.fields",
+    "wetgranular.explore.session",
+    "wetgranular.explore.figures",
+    "wetgranular.explore.app",
+    "wetgranular.explore.server",
 ]
 
 

@@ -167,7 +167,8 @@ def wait_for(cond, timeout: float, what: str, poll: float = 0.2):
 
 def artefact_dir() -> Path:
     """Folder of the screenshots (gitignored): $WETGRANULAR_ARTEFACTS or test-artefacts/."""
-    root = Path(os.environ.get("WETGRANULAR_ARTEFACTS", Path(__file__).parents[2] / "test-artefacts"))
+    default = Path(__file__).parents[2] / "test-artefacts"
+    root = Path(os.environ.get("WETGRANULAR_ARTEFACTS", default))
     out = root / "explore"
     out.mkdir(parents=True, exist_ok=True)
     return out

@@ -3,14 +3,13 @@
 Each capability registers its commands from its own module:
 ``model_cmds`` (params, point, trajectory), ``sweep_cmds`` (diagram, boundaries, collapse,
 calibrate, reproduce), ``experiment_cmds`` (stability, compare, mobility, strobe, accel, melt,
-synth) and ``pattern_cmds`` (pattern).  Bad input is reported as one line on stderr with exit
-code 2 (see :func:`wetgranular.cli._common.main`).
+synth), ``pattern_cmds`` (pattern) and ``explore_cmds`` (explore).  Bad input is reported
+as one line on stderr with exit code 2 (see :func:`wetgranular.cli._common.main`).
 """
 
 from __future__ import annotations
 
-from . import experiment_cmds, model_cmds, pattern_cmds, sweep_cmds  # noqa: F401,E402
-from . import explore_cmds  # noqa: F401,E402
+from . import experiment_cmds, explore_cmds, model_cmds, pattern_cmds, sweep_cmds  # noqa: F401
 from ._common import app, main
 
 __all__ = ["app", "main"]

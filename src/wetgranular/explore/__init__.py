@@ -133,7 +133,7 @@ def explore(ds: Any = None, **kwargs: Any):
 
 
 class _CallableModule(types.ModuleType):
-    """This package, callable as :func:`explore` (``wetgranular.explore(ds)``)."""
+    """The package, callable as :func:`explore` (``wetgranular.explore(ds)``)."""
 
     def __call__(self, ds: Any = None, **kwargs: Any):
         return explore(ds, **kwargs)

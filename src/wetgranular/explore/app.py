@@ -17,9 +17,10 @@ Examples
 >>> from wetgranular.explore.session import Session
 >>> s = Session(wg.preset("A", rupture="instant"), np.linspace(40, 60, 3), np.linspace(5, 15, 5))
 >>> s.recompute(wait=True)
->>> page = Explorer(s)
->>> page.poll()  # draws the published diagram
-True
+>>> page = Explorer(s)  # draws the published diagram
+>>> page.tap(50.0, 10.0)  # what a click on the cell (50 Hz, 10) does
+>>> page.traj_fig.title.text
+'f = 50 Hz, Γ = 10: sticking, period 3, class I'
 >>> page.sources["image"].data["state"][0].shape
 (5, 3)
 """
@@ -100,7 +101,7 @@ class Explorer:
         for spec in field_specs():
             if spec.kind == "choice":
                 w = pn.widgets.Select(
-                    name=spec.label,
+                    label=spec.label,
                     options=list(spec.choices),
                     value=s.texts[spec.name],
                     css_classes=[f"wg-field-{spec.name}"],
@@ -108,7 +109,7 @@ class Explorer:
                 )
             else:
                 w = pn.widgets.TextInput(
-                    name=spec.label,
+                    label=spec.label,
                     value=s.texts[spec.name],
                     placeholder="derived" if spec.optional else "",
                     css_classes=[f"wg-field-{spec.name}"],
@@ -122,11 +123,11 @@ class Explorer:
 
         # grid
         self.f_input = pn.widgets.TextInput(
-            name="f: start:stop:step [Hz]", value=_range_text(s.f), width=125,
+            label="f: start:stop:step [Hz]", value=_range_text(s.f), width=125,
             css_classes=["wg-field-f"],
         )  # fmt: skip
         self.g_input = pn.widgets.TextInput(
-            name="Γ: start:stop:step", value=_range_text(s.gamma), width=125,
+            label="Γ: start:stop:step", value=_range_text(s.gamma), width=125,
             css_classes=["wg-field-gamma"],
         )  # fmt: skip
         for w in (self.f_input, self.g_input):
@@ -262,6 +263,11 @@ class Explorer:
         if shown is not None and id(shown) != self._shown_id:
             self._shown_id = id(shown)
             self._draw_diagram(shown)
+            point = s.point
+            if point is not None and not shown.coarse and point.params is not shown.params:
+                # the clicked cell follows the new parameters
+                self.tap(point.f, point.gamma)
+                return True
         if s.point is not None and id(s.point) != self._point_id:
             self._point_id = id(s.point)
             self._draw_point(s.point)

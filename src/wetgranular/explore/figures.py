@@ -189,7 +189,8 @@ def trajectory_data(traj) -> dict[str, dict[str, Any]]:
 
 
 def _hex(c) -> str:
-    return "#%02x%02x%02x" % tuple(int(round(255 * v)) for v in c)
+    r, g, b = (int(round(255 * v)) for v in c)
+    return f"#{r:02x}{g:02x}{b:02x}"
 
 
 def legend_html(entries: list[LegendEntry]) -> str:
@@ -328,7 +329,7 @@ def make_diagram_figure(data: dict, overlays: dict, *, width: int = 760, height:
         xs="xs", ys="ys", source=src["edges"], line_color="black", line_dash="dotted"
     )
     lid_a = fig.line("x", "y", source=src["lid_analytic"], line_color="black", line_dash="dashed")
-    fig.line("x", "y", source=src["lid_model"], line_color="black", line_width=3.5)
+    lid_o = fig.line("x", "y", source=src["lid_model"], line_color="black", line_width=3.5)
     lid_m = fig.line("x", "y", source=src["lid_model"], line_color="white", line_width=1.5)
     ons = fig.scatter(
         "f",
@@ -349,7 +350,7 @@ def make_diagram_figure(data: dict, overlays: dict, *, width: int = 760, height:
         items=[
             LegendItem(label="class I edges (analytic)", renderers=[edges]),
             LegendItem(label="lid line (analytic)", renderers=[lid_a]),
-            LegendItem(label="lid line (model, grid)", renderers=[lid_m]),
+            LegendItem(label="lid line (model, grid)", renderers=[lid_o, lid_m]),
             LegendItem(label="observed onsets", renderers=[ons]),
             LegendItem(label="clicked cell", renderers=[mark]),
         ],
@@ -397,9 +398,11 @@ def make_trajectory_figure(*, width: int = 560, height: int = 300):
         legend_label="stuck on a wall",
     )
     lines = src["lines"]
-    r_lid = fig.line("t", "lid", source=lines, line_color="#737373", line_width=2, legend_label="lid")
-    r_bot = fig.line("t", "bottom", source=lines, line_color="black", line_width=2, legend_label="bottom")  # noqa: E501
-    r_z = fig.line("t", "z", source=lines, line_color="#1f77b4", line_width=1.5, legend_label="layer")  # noqa: E501
+    r_lid = fig.line("t", "lid", source=lines, color="#737373", line_width=2, legend_label="lid")
+    r_bot = fig.line(
+        "t", "bottom", source=lines, color="black", line_width=2, legend_label="bottom"
+    )
+    r_z = fig.line("t", "z", source=lines, color="#1f77b4", line_width=1.5, legend_label="layer")
     fig.y_range.renderers = [r_lid, r_bot, r_z]
     fig.x_range.renderers = [r_z]
     fig.scatter(

@@ -405,7 +405,9 @@ class Session:
                 try:
                     text = data.decode("utf-8-sig")
                 except UnicodeDecodeError:
-                    raise InputError(f"observations={name!r} is not allowed: not UTF-8 text")
+                    raise InputError(
+                        f"observations={name!r} is not allowed: not UTF-8 text"
+                    ) from None
             else:
                 text = data
             sd = stability_diagram(parse_observations(text, source=name))
@@ -499,4 +501,3 @@ def _through_file(name: str, write: Callable[[Path], Any]) -> bytes:
 def as_stream(data: bytes) -> io.BytesIO:
     """A rewound stream of ``data`` (what Panel's FileDownload callbacks return)."""
     return io.BytesIO(data)
-

@@ -1,0 +1,135 @@
+"""The explorer page's callbacks, driven from Python (no browser)."""
+
+import numpy as np
+import pytest
+
+import wetgranular as wg
+from wetgranular.explore.app import Explorer
+from wetgranular.explore.figures import diagram_data, overlay_data, trajectory_data
+from wetgranular.explore.session import Session
+from wetgranular.plotting.diagram import diagram_colours
+from wetgranular.theory import lid_gamma
+
+
+@pytest.fixture
+def page(small, small_ds):
+    params, f, gamma = small
+    return Explorer(Session(params, f, gamma, ds=small_ds))
+
+
+def test_diagram_data_matches_the_dataset(small_ds):
+    d = diagram_data(small_ds)
+    img, _ = diagram_colours(small_ds)
+    rgba = d["image"][0].view(np.uint8).reshape(d["image"][0].shape + (4,))
+    # Bokeh's image rows are Gamma, columns f; RGB equal to the matplotlib figure's colours
+    np.testing.assert_array_equal(rgba[..., :3], np.round(img.transpose(1, 0, 2) * 255))
+    np.testing.assert_array_equal(d["period"][0], small_ds["attractor_period"].values.T)
+    f, g = small_ds["f"].values, small_ds["gamma"].values
+    assert d["x"][0] == pytest.approx(f[0] - (f[1] - f[0]) / 2)
+    assert d["x"][0] + d["dw"][0] == pytest.approx(f[-1] + (f[1] - f[0]) / 2)
+    assert d["y"][0] + d["dh"][0] == pytest.approx(g[-1] + (g[1] - g[0]) / 2)
+    cls = d["cls"][0].T
+    lid = small_ds["lid_contact"].values.astype(bool)
+    moving = small_ds["state"].values > 0
+    assert np.array_equal(cls == 2, lid & moving) and np.array_equal(cls == 0, ~moving)
+
+
+def test_overlays_are_the_analytic_lines(small, small_ds):
+    params = small[0]
+    ov = overlay_data(small_ds, params)
+    x = ov["lid_analytic"]["x"]
+    np.testing.assert_allclose(ov["lid_analytic"]["y"], lid_gamma(x, params.L, params.n))
+    edges = [ys[0] for ys in ov["edges"]["ys"]]
+    T = np.arange(1, len(edges) + 1)
+    np.testing.assert_allclose(edges, np.sqrt(np.pi**2 * T**2 + (params.n + 1) ** 2))
+    # the model's lid line: lowest Gamma of each column whose orbit touches the lid
+    lid = small_ds["lid_contact"].values.astype(bool) & (small_ds["state"].values > 0)
+    for i, y in enumerate(ov["lid_model"]["y"]):
+        col = small_ds["gamma"].values[lid[i]]
+        assert (np.isnan(y) and col.size == 0) or y == col.min()
+
+
+def test_page_draws_the_dataset_and_its_legend(page, small_ds):
+    assert np.array_equal(page.sources["image"].data["state"][0], small_ds["state"].values.T)
+    for entry in diagram_colours(small_ds)[1]:
+        assert f"> {entry.label}</div>" in page.legend.object.replace("&gt;", ">")
+
+
+def test_tap_shows_the_cell_orbit(page, small, small_ds):
+    params, f, gamma = small
+    page.tap(f[4], gamma[8])
+    k = int(small_ds["attractor_period"].values[4, 8])
+    assert f"period {k}" in page.traj_fig.title.text
+    assert f'class="wg-attractor-period">{k}<' in page.point.object
+    d = trajectory_data(page.session.point.trajectory)
+    np.testing.assert_array_equal(page.traj_sources["lines"].data["z"], d["lines"]["z"])
+    assert page.sources["marker"].data == {"f": [f[4]], "gamma": [gamma[8]]}
+    assert not page.downloads["point"].disabled
+
+
+def test_bad_value_in_a_field_shows_the_message(page):
+    before = page.session.params
+    page.inputs["container_height"].value = "-1 mm"
+    msg = page.messages["container_height"].object
+    assert "error: container_height=&#x27;-1 mm&#x27; is not allowed" in msg
+    assert page.session.params is before and not page.session.busy
+    page.inputs["container_height"].value = "10.6 mm"
+    assert page.messages["container_height"].object == ""
+
+
+def test_mass_change_redraws_the_diagram(page, small):
+    params, f, gamma = small
+    page.tap(f[4], gamma[8])
+    old = page.sources["image"].data["image"][0].copy()
+    page.inputs["mass"].value = "90 g"
+    assert page.session.wait(timeout=300)
+    page.poll()
+    assert page.session.shown.params.mass == pytest.approx(0.09)
+    # the clicked cell follows: its orbit is recomputed with the new mass
+    assert page.session.point.params is page.session.shown.params
+    assert (page.session.point.f, page.session.point.gamma) == (f[4], gamma[8])
+    assert not np.array_equal(page.sources["image"].data["image"][0], old)
+    assert "diagram 7 x 11 cells shown" in page.status.object
+
+
+def test_choice_field_and_grid(page):
+    page.inputs["rupture"].value = "willett"
+    assert page.session.params.rupture == "willett"
+    page.f_input.value = "30:90:20"
+    assert page.session.wait(timeout=300)
+    page.poll()
+    assert page.session.shown.ds["f"].values.tolist() == [30.0, 50.0, 70.0, 90.0]
+    page.g_input.value = "0:1:0"
+    assert "the step must be &gt; 0" in page.messages["grid"].object
+
+
+def test_upload_draws_onsets(page):
+    csv = b"run,direction,f_Hz,gamma,states\n1,down,40,12,gas\n1,down,40,10,spirals\n"
+    page.upload.filename = "obs.csv"
+    page.upload.value = csv
+    data = page.sources["onsets"].data
+    assert data["state"] == ["spirals", "gas"] and data["f"] == [40.0, 40.0]
+    page.upload.value = b"nothing useful"
+    assert "error: obs.csv line 1: missing column" in page.messages["observations"].object
+
+
+def test_download_callbacks(page):
+    assert page.downloads["netcdf"].callback().getvalue()[:4] == b"\x89HDF"
+    assert b"[parameters]" in page.downloads["preset"].callback().getvalue()
+    assert page.downloads["point"].callback().getvalue() == b""  # nothing clicked yet
+    assert "no point has been clicked" in page.messages["export"].object
+
+
+def test_explore_function_and_callable_package(small_ds, tmp_path):
+    from wetgranular.sweep import write_dataset
+
+    write_dataset(small_ds, tmp_path / "d.nc")
+    page = wg.explore(tmp_path / "d.nc")
+    assert page.session.shown is not None and not page.session.busy  # shown as is
+    assert page.session.source == str(tmp_path / "d.nc")
+    import panel as pn
+
+    assert isinstance(pn.panel(page), pn.layout.Row)
+    page2 = wg.explore(small_ds, mass="100 g")  # an override recomputes
+    assert page2.session.params.mass == pytest.approx(0.1)
+    assert page2.session.wait(timeout=300)

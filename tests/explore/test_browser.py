@@ -1,0 +1,173 @@
+"""End-to-end: the explorer served by `wetgranular explore`, driven in headless Chromium.
+
+Steps (a screenshot of each is saved under test-artefacts/explore/, paths printed at the end
+of the run): the page loads and the diagram renders; the hover readout names a cell's
+periodicity; clicking a known cell shows that cell's periodicity in the trajectory panel;
+changing the mass changes the diagram; a bad mass shows the CLI's one-line message and
+recomputes nothing.
+"""
+
+import io
+import os
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+
+import numpy as np
+import pytest
+
+import wetgranular as wg
+
+from . import browser as B
+from .conftest import ARTEFACTS
+
+pytestmark = pytest.mark.slow
+
+F, GAMMA = "20:120:0.5", "0:30:0.1"  # 201 x 301 cells: a coarse pass first, then the grid
+CELL = (60.0, 20.0)  # a class II cell of set A with a sticking period-4 orbit
+
+
+@pytest.fixture(scope="module")
+def server(tmp_path_factory):
+    if B.find_browser() is None:
+        pytest.skip(B.INSTALL_HINT)
+    pytest.importorskip("selenium", reason=B.INSTALL_HINT)
+    with socket.socket() as sk:
+        sk.bind(("127.0.0.1", 0))
+        port = sk.getsockname()[1]
+    log = tmp_path_factory.mktemp("server") / "server.log"
+    cmd = [sys.executable, "-m", "wetgranular", "explore", "--port", str(port), "--no-browser"]
+    cmd += ["--preset", "A", "--f", F, "--gamma", GAMMA]
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    with open(log, "w") as fh:
+        proc = subprocess.Popen(cmd, stdout=fh, stderr=subprocess.STDOUT, env=env)
+    url = f"http://127.0.0.1:{port}/"
+    try:
+        t0 = time.monotonic()
+        while True:
+            try:
+                urllib.request.urlopen(url, timeout=5).read()
+                break
+            except OSError:
+                if proc.poll() is not None or time.monotonic() - t0 > 120:
+                    pytest.fail("explorer server did not start:\n" + log.read_text())
+                time.sleep(0.3)
+        yield url
+    finally:
+        proc.terminate()
+        try:
+            proc.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+
+
+@pytest.fixture(scope="module")
+def driver(server):
+    d = B.start_driver(B.fresh_profile())
+    try:
+        d.get(server)
+        yield d
+    finally:
+        d.quit()
+
+
+def shot(driver, name: str) -> None:
+    path = B.artefact_dir() / name
+    driver.save_screenshot(str(path))
+    ARTEFACTS.append(str(path))
+
+
+def status(driver) -> str:
+    return B.js(
+        driver,
+        "const e = deepAll(document, '.wg-status-text', [])[0];"
+        "return e ? e.getAttribute('data-state') + '|' + e.textContent : '';",
+    )
+
+
+def wait_idle(driver, timeout=300):
+    return B.wait_for(
+        lambda: (s := status(driver)).startswith("idle|diagram ") and s, timeout, "the diagram"
+    )
+
+
+def test_01_diagram_renders(driver):
+    text = wait_idle(driver)
+    assert "diagram 201 x 301 cells shown" in text
+    # the image data (a binary buffer) may reach the page just after the status line
+    B.wait_for(lambda: B.image_checksum(driver)[0] == 201 * 301, 60, "the full image")
+    # the canvas shows the periodicity colours: many distinct colours in the plot's pixels
+    import imageio.v3 as iio
+
+    host = B.js(driver, "return viewOf('diagram').el;")
+    pixels = iio.imread(io.BytesIO(host.screenshot_as_png))[..., :3]
+    colours = np.unique(pixels.reshape(-1, 3), axis=0)
+    assert len(colours) > 12
+    legend = B.page_text(driver)
+    for label in ("1", "2", "3", "chaotic / unresolved", "no detachment"):
+        assert f" {label} " in legend
+    shot(driver, "01_diagram.png")
+
+
+def expected_period() -> int:
+    r = wg.periodicity(wg.preset("A"), *CELL)
+    return r.attractor_period
+
+
+def test_02_hover_readout(driver):
+    x, y = B.cell_position(driver, *CELL)
+    B.hover_at(driver, x, y)
+    k = expected_period()
+    text = B.wait_for(
+        lambda: (t := B.page_text(driver)) and "attractor period:" in t and t, 30, "the tooltip"
+    )
+    after = text.split("attractor period:")[1].split()
+    assert after[0] == str(k)
+    shot(driver, "02_hover.png")
+
+
+def test_03_click_shows_the_cell_orbit(driver):
+    k = expected_period()
+    x, y = B.cell_position(driver, *CELL)
+    B.click_at(driver, x, y)
+    title = B.wait_for(
+        lambda: (t := B.model_value(driver, "trajectory", "m.title.text")) and "period" in t and t,
+        60,
+        "the trajectory panel",
+    )
+    assert title == f"f = 60 Hz, Γ = 20: sticking, period {k}, class II"
+    text = B.page_text(driver)
+    assert f"attractor period {k} " in " ".join(text.split()) + " "
+    n = B.model_value(driver, "traj_lines", "m.data.t.length")
+    assert n > 1000  # the layer, bottom and lid over several cycles
+    shot(driver, "03_click.png")
+
+
+def test_04_mass_changes_the_diagram(driver):
+    before = B.image_checksum(driver)
+    inp = B.field_input(driver, "mass")
+    inp.clear()
+    inp.send_keys("90 g\n")
+    B.wait_for(lambda: B.image_checksum(driver) != before, 120, "a new diagram")
+    text = wait_idle(driver)
+    assert "diagram 201 x 301 cells shown" in text
+    B.wait_for(lambda: B.image_checksum(driver)[0] == 201 * 301, 60, "the full image")
+    time.sleep(0.5)
+    assert B.image_checksum(driver) != before
+    shot(driver, "04_mass_90g.png")
+
+
+def test_05_bad_value_shows_the_cli_message(driver):
+    before = B.image_checksum(driver)
+    inp = B.field_input(driver, "mass")
+    inp.clear()
+    inp.send_keys("5 mm\n")
+    msg = "error: mass='5 mm' is not allowed: a quantity convertible to kg"
+    B.wait_for(lambda: msg in B.page_text(driver), 30, "the error message")
+    time.sleep(1.0)
+    assert status(driver).startswith("idle|")
+    assert B.image_checksum(driver) == before  # nothing recomputed
+    shot(driver, "05_bad_mass.png")
