@@ -176,3 +176,58 @@ def artefact_dir() -> Path:
 
 def fresh_profile() -> Path:
     return Path(tempfile.mkdtemp(prefix="wg-chromium-"))
+
+
+def readme_screenshot(out: str, port: int = 0) -> None:
+    """Write the README's explorer screenshot: set A, observations loaded, a cell clicked.
+
+    Run ``python tests/explore/browser.py docs/figures/explorer.png`` (needs Chromium).
+    """
+    import socket
+    import subprocess
+    import sys
+
+    if not port:
+        with socket.socket() as sk:
+            sk.bind(("127.0.0.1", 0))
+            port = sk.getsockname()[1]
+    tmp = Path(tempfile.mkdtemp(prefix="wg-shot-"))
+    obs = tmp / "observations.csv"
+    wg = [sys.executable, "-m", "wetgranular"]
+    subprocess.run(wg + ["synth", "observations", "--out", str(obs)], check=True)
+    cmd = wg + ["explore", "--port", str(port), "--no-browser", "--preset", "A"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    d = None
+    try:
+        url = f"http://127.0.0.1:{port}/"
+
+        def up():
+            try:
+                socket.create_connection(("127.0.0.1", port), timeout=5).close()
+                return True
+            except OSError:
+                return False
+
+        wait_for(up, 120, "the server")
+        d = start_driver(fresh_profile())
+        d.get(url)
+        wait_for(lambda: image_checksum(d)[0] == 201 * 601, 600, "the diagram")
+        upload = js(d, "return deepAll(document, 'input[type=file]', [])[0];")
+        upload.send_keys(str(obs))
+        wait_for(lambda: model_value(d, "onsets", "m.data.f.length") > 0, 60, "the onsets")
+        x, y = cell_position(d, 60.0, 20.0)
+        click_at(d, x, y)
+        wait_for(lambda: "period" in model_value(d, "trajectory", "m.title.text"), 60, "orbit")
+        time.sleep(1.0)
+        d.save_screenshot(out)
+    finally:
+        if d is not None:
+            d.quit()
+        proc.terminate()
+        proc.wait(timeout=30)
+
+
+if __name__ == "__main__":
+    import sys
+
+    readme_screenshot(sys.argv[1])

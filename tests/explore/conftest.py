@@ -27,3 +27,13 @@ def small():
 def small_ds(small):
     params, f, gamma = small
     return wg.diagram(params, f, gamma, progress=False)
+
+
+@pytest.fixture(autouse=True)
+def _fresh_cache():
+    """Each test computes its own diagrams (the sessions share a cache of full diagrams)."""
+    from wetgranular.explore import session
+
+    session._CACHE.clear()
+    yield
+    session._CACHE.clear()

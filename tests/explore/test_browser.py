@@ -13,7 +13,6 @@ import socket
 import subprocess
 import sys
 import time
-import urllib.request
 
 import numpy as np
 import pytest
@@ -48,7 +47,7 @@ def server(tmp_path_factory):
         t0 = time.monotonic()
         while True:
             try:
-                urllib.request.urlopen(url, timeout=5).read()
+                socket.create_connection(("127.0.0.1", port), timeout=5).close()
                 break
             except OSError:
                 if proc.poll() is not None or time.monotonic() - t0 > 120:

@@ -248,3 +248,30 @@ def test_exports_before_anything_is_shown(small):
         s.export_netcdf()
     with pytest.raises(wg.InputError, match="format"):
         s.export_figure("exe")
+
+
+def test_cache_serves_a_second_tab_and_close_stops(small, monkeypatch):
+    import wetgranular.sweep as sweep
+
+    params, f, gamma = small
+    first = Session(params, f, gamma)
+    first.recompute(wait=True, timeout=300)
+    calls = []
+    real = sweep.diagram
+    gate = threading.Event()
+
+    def held(*a, **k):
+        calls.append(1)
+        gate.wait(10)
+        return real(*a, **k)
+
+    monkeypatch.setattr(sweep, "diagram", held)
+    second = Session(params, f, gamma)
+    second.recompute(wait=True, timeout=300)
+    assert calls == [] and second.shown.ds is first.shown.ds  # from the cache, no sweep
+    second.set_field("mass", "95 g")
+    second.close()  # the tab went away: the request is cancelled, the thread ends
+    gate.set()
+    second._thread.join(timeout=60)
+    assert not second._thread.is_alive()
+    assert second.shown.ds is first.shown.ds and len(calls) <= 1

@@ -200,6 +200,14 @@ class Explorer:
 
         if self._callback is None:
             self._callback = pn.state.add_periodic_callback(self.poll, period=POLL_MS)
+        if pn.state.curdoc is not None and pn.state.curdoc.session_context is not None:
+            pn.state.on_session_destroyed(self._closed)
+
+    def _closed(self, session_context: Any = None) -> None:
+        """The tab went away: stop redrawing and stop its computations."""
+        if self._callback is not None:
+            self._callback.stop()
+        self.session.close()
 
     # ------------------------------------------------------------------ user actions
     def _on_field(self, name: str, text: str) -> None:

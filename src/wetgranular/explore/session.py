@@ -6,7 +6,9 @@ recomputation in one background thread: first a coarse diagram (at most
 :data:`COARSE_CELLS` cells, a stride of the requested axes), published as soon as it is
 ready, then the requested grid, block by block with progress.  The previous diagram stays on
 show until a new one is published.  A new change cancels the running recomputation between
-two blocks and replaces any queued one: requests are never stacked.
+two blocks and replaces any queued one: requests are never stacked.  Full diagrams are kept
+in a small cache shared by the sessions of the process (a new tab, or a return to earlier
+parameters, is drawn at once), and :meth:`Session.close` stops a session whose tab closed.
 
 The page (:mod:`wetgranular.explore.app`) polls :attr:`Session.version` and redraws when it
 changes; nothing here touches Bokeh or Panel.
@@ -25,6 +27,7 @@ True
 
 from __future__ import annotations
 
+import hashlib
 import io
 import json
 import logging
@@ -32,6 +35,7 @@ import math
 import tempfile
 import threading
 import time
+from collections import OrderedDict
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -51,6 +55,37 @@ __all__ = ["Session", "Shown", "Point", "COARSE_CELLS", "coarse_axes", "Cancelle
 COARSE_CELLS = 32_000
 #: Cells per block of the refining pass: the cancellation and progress granularity.
 REFINE_BLOCK_CELLS = 4096
+
+
+#: Full diagrams computed by any session of this process, by request key (parameters and
+#: grid): a new browser tab or a return to earlier parameters is drawn at once.
+_CACHE: OrderedDict[str, Any] = OrderedDict()
+_CACHE_SIZE = 6
+_CACHE_LOCK = threading.Lock()
+
+
+def _key(params: Params, f: np.ndarray, gamma: np.ndarray) -> str:
+    h = hashlib.sha256(json.dumps(params.to_dict(), sort_keys=True).encode())
+    h.update(np.ascontiguousarray(f, dtype=float).tobytes())
+    h.update(b"|")
+    h.update(np.ascontiguousarray(gamma, dtype=float).tobytes())
+    return h.hexdigest()
+
+
+def _cached(key: str):
+    with _CACHE_LOCK:
+        ds = _CACHE.get(key)
+        if ds is not None:
+            _CACHE.move_to_end(key)
+        return ds
+
+
+def _remember(key: str, ds: Any) -> None:
+    with _CACHE_LOCK:
+        _CACHE[key] = ds
+        _CACHE.move_to_end(key)
+        while len(_CACHE) > _CACHE_SIZE:
+            _CACHE.popitem(last=False)
 
 
 class Cancelled(Exception):
@@ -166,6 +201,7 @@ class Session:
         self._running: int | None = None
         self._thread: threading.Thread | None = None
         self._listeners: list[Callable[[], None]] = []
+        self._closed = False
         if ds is not None:
             self.shown = Shown(ds, params, False, 0.0, 0)
             self.version += 1
@@ -262,11 +298,25 @@ class Session:
         """Whether a recomputation is running or queued."""
         return self._running is not None or self._pending is not None
 
+    def close(self) -> None:
+        """Stop: cancel the running recomputation, drop the queued one, end the thread.
+
+        Called when the browser tab goes away, so that closed pages compute nothing.
+        """
+        with self._lock:
+            self._closed = True
+            self._generation += 1
+            self._pending = None
+            self._wake.notify_all()
+        self._listeners.clear()
+
     def _loop(self) -> None:
         while True:
             with self._lock:
-                while self._pending is None:
+                while self._pending is None and not self._closed:
                     self._wake.wait()
+                if self._closed:
+                    return
                 req, self._pending = self._pending, None
                 self._running = req.generation
             try:
@@ -295,6 +345,11 @@ class Session:
         from ..sweep import diagram
 
         gen = req.generation
+        key = _key(req.params, req.f, req.gamma)
+        hit = _cached(key)
+        if hit is not None:
+            self._publish(gen, hit, req.params, False, 0.0)
+            return
         fc, gc = coarse_axes(req.f, req.gamma, self.coarse_cells)
         total = req.f.size * req.gamma.size
         if fc.size * gc.size < total:
@@ -320,6 +375,7 @@ class Session:
             block_cells=REFINE_BLOCK_CELLS,
             callback=lambda done, tot: self._step(gen, "refine", done, tot),
         )
+        _remember(key, ds)
         self._publish(gen, ds, req.params, False, time.perf_counter() - t0)
 
     def _step(self, gen: int, phase: str, done: int, total: int) -> None:
