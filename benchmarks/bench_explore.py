@@ -134,7 +134,7 @@ def browser_latency(repeat: int) -> dict[str, float] | None:
             res["full"].append(wait(lambda: size()[0] == full_n and _idle(B, d), poll=0.01) - t0)
         for f, g in CELLS[:repeat]:
             x, y = B.cell_position(d, f, g)
-            want = f"f = {f:g} Hz, Γ = {g:g}:"
+            want = f"f = {f:.0f}"  # the cell under the pointer (within a pixel)
             t0 = time.perf_counter()
             B.click_at(d, x, y)
             res["click"].append(

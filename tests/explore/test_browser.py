@@ -9,6 +9,7 @@ recomputes nothing.
 
 import io
 import os
+import re
 import socket
 import subprocess
 import sys
@@ -129,7 +130,6 @@ def test_02_hover_readout(driver):
 
 
 def test_03_click_shows_the_cell_orbit(driver):
-    k = expected_period()
     x, y = B.cell_position(driver, *CELL)
     B.click_at(driver, x, y)
     title = B.wait_for(
@@ -137,9 +137,15 @@ def test_03_click_shows_the_cell_orbit(driver):
         60,
         "the trajectory panel",
     )
-    assert title == f"f = 60 Hz, Γ = 20: sticking, period {k}, class II"
-    text = B.page_text(driver)
-    assert f"attractor period {k} " in " ".join(text.split()) + " "
+    # the clicked cell: the one under the pointer (a pixel is about half a cell here)
+    m = re.match(r"f = ([\d.]+) Hz, Γ = ([\d.]+): (\w+), period (\d+), class (I+)$", title)
+    assert m, title
+    f, g = float(m[1]), float(m[2])
+    assert abs(f - CELL[0]) <= 0.5 and abs(g - CELL[1]) <= 0.1
+    r = wg.periodicity(wg.preset("A"), f, g)
+    assert (m[3], int(m[4]), m[5]) == (r.state, r.attractor_period, r.orbit_class)
+    text = " ".join(B.page_text(driver).split()) + " "
+    assert f"attractor period {r.attractor_period} " in text
     n = B.model_value(driver, "traj_lines", "m.data.t.length")
     assert n > 1000  # the layer, bottom and lid over several cycles
     shot(driver, "03_click.png")

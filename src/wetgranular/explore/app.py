@@ -203,7 +203,7 @@ class Explorer:
         if pn.state.curdoc is not None and pn.state.curdoc.session_context is not None:
             pn.state.on_session_destroyed(self._closed)
 
-    def _closed(self, session_context: Any = None) -> None:
+    def _closed(self, session_context) -> None:  # Bokeh checks this exact signature
         """The tab went away: stop redrawing and stop its computations."""
         if self._callback is not None:
             self._callback.stop()

@@ -102,8 +102,8 @@ def diagram_data(ds, max_period: int = 12) -> dict[str, list]:
         "stick": [t(ds["stick_period"].values, np.int16)],
         "period": [t(ds["attractor_period"].values, np.int16)],
         "cls": [t(cls)],
-        "lyap": [t(ds["lyapunov"].values, float)],
-        "gt": [t(gt, float)],
+        "lyap": [t(ds["lyapunov"].values, np.float32)],
+        "gt": [t(gt, np.float32)],
     }
 
 
