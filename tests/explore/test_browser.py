@@ -107,7 +107,7 @@ def test_01_diagram_renders(driver):
     colours = np.unique(pixels.reshape(-1, 3), axis=0)
     assert len(colours) > 12
     legend = B.page_text(driver)
-    for label in ("1", "2", "3", "chaotic / unresolved", "no detachment"):
+    for label in ("1", "2", "3", "chaotic", "no detachment"):
         assert f" {label} " in legend
     shot(driver, "01_diagram.png")
 

@@ -163,7 +163,9 @@ def test_click_gives_the_cell(small, small_ds, cell):
     assert (pt.f, pt.gamma) == (f[i], gamma[j])
     r = pt.result
     c = small_ds.isel(f=i, gamma=j)
-    assert ["no_detachment", "sticking", "periodic", "chaotic"].index(r.state) == int(c["state"])
+    from wetgranular.sweep import STATE_FLAGS
+
+    assert STATE_FLAGS.index(r.state) == int(c["state"])
     assert (r.attractor_period or -1) == int(c["attractor_period"])
     assert (r.stick_period or -1) == int(c["stick_period"])
     assert pt.trajectory.f == f[i] and pt.trajectory.gamma == gamma[j]

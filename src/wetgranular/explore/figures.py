@@ -42,7 +42,7 @@ __all__ = [
 ]
 
 #: Names of the state flags, in flag order (the datasets' ``flag_meanings``).
-STATE_NAMES = ("no detachment", "sticking", "periodic", "chaotic")
+STATE_NAMES = ("no detachment", "sticking", "periodic", "chaotic", "unresolved")
 
 
 def _rgba(img: np.ndarray) -> np.ndarray:
@@ -251,7 +251,7 @@ def point_html(point) -> str:
 
 
 _STATE_JS = """
-const names = ["no detachment", "sticking", "periodic", "chaotic"];
+const names = ["no detachment", "sticking", "periodic", "chaotic", "unresolved"];
 return names[value] ?? "-";
 """
 _PERIOD_JS = "return value > 0 ? String(value) : '-';"
