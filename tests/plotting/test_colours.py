@@ -16,6 +16,7 @@ from wetgranular.plotting.style import (
     CHAOTIC_COLOUR,
     NO_DETACHMENT_COLOUR,
     PERIOD_COLOURS,
+    UNRESOLVED_COLOUR,
     pale,
     period_colour,
 )
@@ -49,7 +50,12 @@ def test_lab_conversion_known_values():
 
 COLOURS = [period_colour(k) for k in range(1, 13)]
 PALE = [pale(c) for c in COLOURS]
-STATES = [NO_DETACHMENT_COLOUR, CHAOTIC_COLOUR, ABOVE_MAX_COLOUR]
+STATES = [NO_DETACHMENT_COLOUR, CHAOTIC_COLOUR, ABOVE_MAX_COLOUR, UNRESOLVED_COLOUR]
+
+
+def test_state_colours_distinct_from_each_other():
+    worst = min(delta_e(a, b) for a, b in itertools.combinations(STATES, 2))
+    assert worst >= 25.0
 
 
 def test_twelve_distinct_colours():
@@ -86,7 +92,7 @@ def _synthetic(max_k: int = 14) -> xr.Dataset:
     rows = []
     for k in range(1, max_k + 1):
         rows += [(1, k), (2, k)]
-    rows += [(0, -1), (3, -1)]
+    rows += [(0, -1), (3, -1), (4, -1)]
     state = np.array([[s for s, _ in rows]], dtype="int8")
     per = np.array([[k for _, k in rows]], dtype="int16")
     g = np.arange(state.shape[1], dtype=float)
@@ -105,7 +111,8 @@ def test_every_colour_shown_has_a_legend_entry_and_back():
     labels = [e.label for e in entries]
     assert labels == [str(k) for k in range(1, 13)] + [
         "> 12",
-        "chaotic / unresolved",
+        "chaotic",
+        "unresolved",
         "no detachment",
     ]
     assert all(len(e.colours) == 2 for e in entries[:12])

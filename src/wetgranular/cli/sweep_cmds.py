@@ -60,7 +60,7 @@ def diagram_cmd(
 ) -> None:
     """Periodicity diagram on an (f, Gamma) grid; optional dataset and figure."""
     from ..regions import boundaries
-    from ..sweep import diagram
+    from ..sweep import STATE_FLAGS, diagram
 
     fa = parse_range("f", f, "Hz")
     ga = parse_range("gamma", gamma)
@@ -81,10 +81,7 @@ def diagram_cmd(
         force=force,
         scheduler=scheduler,
     )
-    counts = {
-        name: int((ds["state"].values == i).sum())
-        for i, name in enumerate(("no_detachment", "sticking", "periodic", "chaotic"))
-    }
+    counts = {name: int((ds["state"].values == i).sum()) for i, name in enumerate(STATE_FLAGS)}
     typer.echo(
         f"diagram {fa.size} x {ga.size} cells: " + ", ".join(f"{k} {v}" for k, v in counts.items())
     )
@@ -122,7 +119,7 @@ def boundaries_cmd(
         buf = io.StringIO()
         w = csv.writer(buf)
         w.writerow(
-            ["region", "periodicity", "class", "sticking", "f_Hz", "gamma_low", "gamma_high"]
+            ["region", "periodicity", "orbit_class", "sticking", "f_Hz", "gamma_low", "gamma_high"]
         )
         for i, r in enumerate(b.regions):
             for e in r.edges:
@@ -130,7 +127,7 @@ def boundaries_cmd(
                     [
                         i,
                         r.periodicity,
-                        r.cls,
+                        r.orbit_class,
                         int(r.sticking),
                         f"{e.f:.10g}",
                         f"{e.gamma_low:.10g}",
@@ -144,7 +141,8 @@ def boundaries_cmd(
         fm = "-" if r.f_min is None else f"{r.f_min:.4g}"
         gc = "-" if r.gamma_tilde_c is None else f"{r.gamma_tilde_c:.4g}"
         typer.echo(
-            f"{r.periodicity:<11d} {r.cls:<5} {str(r.sticking):<9} {r.n_cells:<7d} {fm:<10} {gc}"
+            f"{r.periodicity:<11d} {r.orbit_class:<5} {str(r.sticking):<9} {r.n_cells:<7d} "
+            f"{fm:<10} {gc}"
         )
 
 

@@ -15,6 +15,7 @@ from .style import (
     CHAOTIC_COLOUR,
     COLUMN_WIDTH,
     NO_DETACHMENT_COLOUR,
+    UNRESOLVED_COLOUR,
     pale,
     period_colour,
     use_style,
@@ -44,9 +45,10 @@ def diagram_colours(ds, max_period: int = 12) -> tuple[np.ndarray, list[LegendEn
     """RGB image of a periodicity diagram and the legend entries of every colour in it.
 
     Saturated colour of the attractor periodicity for sticking orbits, its pale tint for
-    non-sticking periodic orbits, near-black for chaotic/unresolved points, white for no
-    detachment, grey for periodicities above ``max_period``.  Only colours that occur get an
-    entry, and every colour that occurs has one (the explorer draws the same legend).
+    non-sticking periodic orbits, near-black for chaotic points, maroon for unresolved ones,
+    white for no detachment, grey for periodicities above ``max_period``.  Only colours that
+    occur get an entry, and every colour that occurs has one (the explorer draws the same
+    legend).
 
     Parameters
     ----------
@@ -61,12 +63,13 @@ def diagram_colours(ds, max_period: int = 12) -> tuple[np.ndarray, list[LegendEn
         sRGB in [0, 1].
     entries : list of LegendEntry
         Per periodicity ``k`` the colours shown (sticking, then non-sticking), then
-        ``> max_period``, ``chaotic / unresolved`` and ``no detachment`` when present.
+        ``> max_period``, ``chaotic``, ``unresolved`` and ``no detachment`` when present.
     """
     state = np.asarray(ds["state"].values)
     per = np.asarray(ds["attractor_period"].values)
     img = np.ones(state.shape + (3,))
     img[state == 3] = CHAOTIC_COLOUR
+    img[state == 4] = UNRESOLVED_COLOUR
     img[state == 0] = NO_DETACHMENT_COLOUR
     entries: list[LegendEntry] = []
     moving = (state == 1) | (state == 2)
@@ -88,7 +91,9 @@ def diagram_colours(ds, max_period: int = 12) -> tuple[np.ndarray, list[LegendEn
         img[above] = ABOVE_MAX_COLOUR
         entries.append(LegendEntry(f"> {max_period}", (ABOVE_MAX_COLOUR,)))
     if (state == 3).any():
-        entries.append(LegendEntry("chaotic / unresolved", (CHAOTIC_COLOUR,)))
+        entries.append(LegendEntry("chaotic", (CHAOTIC_COLOUR,)))
+    if (state == 4).any():
+        entries.append(LegendEntry("unresolved", (UNRESOLVED_COLOUR,)))
     if (state == 0).any():
         entries.append(LegendEntry("no detachment", (NO_DETACHMENT_COLOUR,)))
     return img, entries
@@ -101,7 +106,7 @@ def plot_diagram(
 
     Discrete colours per attractor periodicity (:data:`~wetgranular.plotting.style.PERIOD_COLOURS`,
     see :func:`diagram_colours`): saturated for sticking orbits, pale for non-sticking periodic
-    orbits, dark for chaotic/unresolved points, white for no detachment; grey for
+    orbits, dark for chaotic points, maroon for unresolved ones, white for no detachment; grey for
     periodicities above ``max_period``.  Every colour shown has a legend entry; a periodicity
     shown both sticking and non-sticking has a two-colour swatch.  The model's lid line (from
     ``boundaries``) and the analytic lid line and class I band edges of model.md section 5 are
@@ -265,7 +270,7 @@ def plot_boundaries(
     results: dict[str, Any],
     *,
     periods: tuple[int, ...] = (2, 3),
-    cls: str = "II",
+    orbit_class: str = "II",
     ax: Any = None,
     against: str = "f",
 ) -> dict[str, Any]:
@@ -277,7 +282,7 @@ def plot_boundaries(
         Label -> :class:`~wetgranular.regions.Boundaries` (one per parameter set).
     periods : tuple of int
         Periodicities to draw.
-    cls : {'I', 'II'}
+    orbit_class : {'I', 'II'}
         Class of the regions drawn.
     ax : matplotlib.axes.Axes, optional
     against : {'f', 'gamma_tilde'}
@@ -302,7 +307,7 @@ def plot_boundaries(
             return fv if against == "f" else float(p.gamma_tilde(fv))
 
         for k in periods:
-            regs = b.select(periodicity=k, cls=cls)
+            regs = b.select(periodicity=k, orbit_class=orbit_class)
             if not regs:
                 continue
             reg = max(regs, key=lambda r: r.n_cells)
@@ -317,20 +322,22 @@ def plot_boundaries(
     else:
         ax.set_xlabel(r"$\tilde\Gamma = f^2 (H-h)/g$")
     ax.set_ylabel(r"$\Gamma$")
-    ax.legend(frameon=False, ncol=2, title=f"set: class {cls} period")
+    ax.legend(frameon=False, ncol=2, title=f"set: class {orbit_class} period")
     return art
 
 
 def plot_collapse(
-    results: dict[str, Any], *, periods: tuple[int, ...] = (2, 3), cls: str = "II"
+    results: dict[str, Any], *, periods: tuple[int, ...] = (2, 3), orbit_class: str = "II"
 ) -> dict[str, Any]:
     """Two panels: class II boundaries against f and against Gamma~ (the collapse)."""
     use_style()
     fig, (a1, a2) = plt.subplots(
         1, 2, figsize=(COLUMN_WIDTH * 2, COLUMN_WIDTH * 0.85), sharey=True
     )
-    plot_boundaries(results, periods=periods, cls=cls, ax=a1, against="f")
-    plot_boundaries(results, periods=periods, cls=cls, ax=a2, against="gamma_tilde")
+    plot_boundaries(results, periods=periods, orbit_class=orbit_class, ax=a1, against="f")
+    plot_boundaries(
+        results, periods=periods, orbit_class=orbit_class, ax=a2, against="gamma_tilde"
+    )
     a2.set_ylabel("")
     from ..theory import critical_gamma_tilde
 
