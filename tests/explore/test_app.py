@@ -109,6 +109,7 @@ def test_upload_draws_onsets(page):
     page.upload.value = csv
     data = page.sources["onsets"].data
     assert data["state"] == ["spirals", "gas"] and data["f"] == [40.0, 40.0]
+    assert "observed onsets" in page.legend.object and "spirals</div>" in page.legend.object
     page.upload.value = b"nothing useful"
     assert "error: obs.csv line 1: missing column" in page.messages["observations"].object
 

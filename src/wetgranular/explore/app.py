@@ -300,7 +300,7 @@ class Explorer:
         self.sources["lid_model"].data = ov["lid_model"]
         self.sources["lid_analytic"].data = ov["lid_analytic"]
         self.sources["edges"].data = ov["edges"]
-        self.legend.object = legend_html(diagram_colours(ds)[1])
+        self.legend.object = legend_html(diagram_colours(ds)[1], self.session.onsets)
 
     def _draw_point(self, point) -> None:
         d = trajectory_data(point.trajectory)
@@ -327,6 +327,11 @@ class Explorer:
                 cols["state"].append(o["state"])
                 cols["colour"].append(o["colour"])
         self.sources["onsets"].data = cols
+        if self.session.shown is not None:
+            from ..plotting.diagram import diagram_colours
+
+            entries = diagram_colours(self.session.shown.ds)[1]
+            self.legend.object = legend_html(entries, onsets)
 
     def _draw_status(self) -> None:
         s = self.session

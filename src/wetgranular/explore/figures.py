@@ -193,8 +193,8 @@ def _hex(c) -> str:
     return f"#{r:02x}{g:02x}{b:02x}"
 
 
-def legend_html(entries: list[LegendEntry]) -> str:
-    """HTML legend of the diagram colours: one swatch (or two) per entry."""
+def legend_html(entries: list[LegendEntry], onsets: list[dict] | None = None) -> str:
+    """HTML legend of the diagram colours (one swatch or two per entry) and observed states."""
     rows = []
     for e in entries:
         sw = "".join(
@@ -207,6 +207,18 @@ def legend_html(entries: list[LegendEntry]) -> str:
             f'<span style="display:inline-block;width:32px">{sw}</span> {_esc(e.label)}</div>'
         )
     head = '<div style="font-weight:bold">periodicity</div><div>(pale: no sticking)</div>'
+    if onsets:
+        rows.append('<div style="font-weight:bold;margin-top:6px">observed onsets</div>')
+        for o in onsets:
+            dot = (
+                f'<span style="display:inline-block;width:10px;height:10px;border-radius:5px;'
+                f'background:{o["colour"]};border:1px solid #000"></span>'
+            )
+            rows.append(
+                f'<div style="white-space:nowrap;line-height:16px">'
+                f'<span style="display:inline-block;width:32px">{dot}</span> '
+                f"{_esc(str(o['state']))}</div>"
+            )
     return '<div class="wg-legend" style="font-size:12px">' + head + "".join(rows) + "</div>"
 
 
@@ -237,11 +249,13 @@ def point_html(point) -> str:
         ("state", _fmt(d["state"])),
         ("stick period", _fmt(d["stick_period"])),
         ("attractor period", _fmt(d["attractor_period"])),
-        ("class", _fmt(d["class"])),
+        ("class", _fmt(r.orbit_class)),
         ("Lyapunov exponent", _fmt(d["lyapunov"], ".4g")),
         ("n", _fmt(d["n"], ".4g")),
         ("computed in", f"{point.seconds * 1e3:.0f} ms"),
     ]
+    if d.get("reason"):
+        rows.insert(6, ("reason", _fmt(d["reason"])))
     body = "".join(
         f'<tr><td style="padding-right:8px">{k}</td><td class="wg-{k.replace(" ", "-")}">'
         f"{v}</td></tr>"
