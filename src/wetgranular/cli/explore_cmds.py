@@ -61,6 +61,22 @@ def _with_parameter_options(func):
     return wrapper
 
 
+def _warm_up(session) -> None:
+    """Load the trajectory kernels in the background, so that the first click is fast."""
+    import threading
+
+    def run() -> None:
+        from ..model import trajectory
+
+        try:
+            f0, g0 = float(session.f[session.f.size // 2]), float(session.gamma[-1])
+            trajectory(session.params, f0, g0, 1.0)
+        except Exception:  # noqa: BLE001 - only a warm-up; the click reports real errors
+            pass
+
+    threading.Thread(target=run, name="wetgranular-warm-up", daemon=True).start()
+
+
 @app.command("explore")
 @_with_parameter_options
 def explore_cmd(
@@ -108,6 +124,7 @@ def explore_cmd(
     # build one session now: bad parameters or grids fail here, with the CLI's one line
     first = [make_session(ds, preset=preset, f=f, gamma=gamma, workers=workers, **ov)]
     title = "wetgranular explorer" + (f": {dataset.name}" if dataset is not None else "")
+    _warm_up(first[0])
 
     def page():
         s = (
