@@ -38,6 +38,9 @@ __all__ = [
     "Trajectory",
     "diagram",
     "boundaries",
+    "basins",
+    "bifurcation",
+    "observables",
     "calibration",
     "experiment",
     "patterns",
@@ -52,6 +55,9 @@ _LAZY = {
     "Trajectory": ("model", "Trajectory"),
     "diagram": ("sweep", "diagram"),
     "boundaries": ("regions", "boundaries"),
+    "basins": ("attractors", "basins"),
+    "bifurcation": ("attractors", "bifurcation"),
+    "observables": ("attractors", "observables"),
 }
 
 
@@ -66,6 +72,7 @@ _LAZY_MODULES = (
     "sweep",
     "plotting",
     "explore",
+    "attractors",
 )
 
 

@@ -220,7 +220,9 @@ def diagram_title(ds) -> str:
     )
 
 
-def save_diagram_figure(ds, path, *, params: Any = None, boundaries: Any = None):
+def save_diagram_figure(
+    ds, path, *, params: Any = None, boundaries: Any = None, overlay: str | None = None
+):
     """Write the figure of ``wetgranular diagram --plot PATH`` (.png, .pdf or .svg).
 
     Parameters
@@ -233,6 +235,9 @@ def save_diagram_figure(ds, path, *, params: Any = None, boundaries: Any = None)
         Parameter set of the diagram (default: from its attrs), for the model's lid line.
     boundaries : Boundaries, optional
         Precomputed :func:`wetgranular.boundaries` of ``ds``; computed when None.
+    overlay : str, optional
+        An observable drawn over the diagram (``diagram --overlay``, see
+        :func:`wetgranular.plotting.attractors.overlay_observable`).
 
     Returns
     -------
@@ -246,6 +251,10 @@ def save_diagram_figure(ds, path, *, params: Any = None, boundaries: Any = None)
 
         boundaries = find_boundaries(ds, params=params)
     art = plot_diagram(ds, boundaries=boundaries)
+    if overlay is not None:
+        from .attractors import overlay_observable
+
+        overlay_observable(art["ax"], ds, overlay)
     art["ax"].set_title(diagram_title(ds))
     try:
         return save_figure(art["fig"], path)
