@@ -527,9 +527,14 @@ class Session:
 
     def export_point(self) -> bytes:
         """The clicked point as the JSON object ``wetgranular point --json`` prints."""
+        from ..attractors import observables
+
         if self.point is None:
             raise InputError("export is not allowed: no point has been clicked")
-        return (json.dumps(_clean(self.point.result.to_dict()), indent=2) + "\n").encode()
+        pt = self.point
+        d = pt.result.to_dict()
+        d["observables"] = observables(pt.params, pt.f, pt.gamma)
+        return (json.dumps(_clean(d), indent=2) + "\n").encode()
 
 
 def _clean(x: Any) -> Any:
