@@ -38,9 +38,13 @@ __all__ = [
     "Trajectory",
     "diagram",
     "boundaries",
+    "basins",
+    "bifurcation",
+    "observables",
     "calibration",
     "experiment",
     "patterns",
+    "explore",
     "__version__",
 ]
 
@@ -51,6 +55,9 @@ _LAZY = {
     "Trajectory": ("model", "Trajectory"),
     "diagram": ("sweep", "diagram"),
     "boundaries": ("regions", "boundaries"),
+    "basins": ("attractors", "basins"),
+    "bifurcation": ("attractors", "bifurcation"),
+    "observables": ("attractors", "observables"),
 }
 
 
@@ -64,6 +71,8 @@ _LAZY_MODULES = (
     "regions",
     "sweep",
     "plotting",
+    "explore",
+    "attractors",
 )
 
 

@@ -15,6 +15,7 @@ from .style import (
     CHAOTIC_COLOUR,
     COLUMN_WIDTH,
     NO_DETACHMENT_COLOUR,
+    UNRESOLVED_COLOUR,
     pale,
     period_colour,
     use_style,
@@ -28,9 +29,9 @@ __all__ = [
     "period_colour",
     "diagram_colours",
     "LegendEntry",
+    "save_diagram_figure",
+    "diagram_title",
 ]
-#: Orbit that could not be followed (state ``unresolved``), distinct from chaotic.
-UNRESOLVED_COLOUR = (0.55, 0.0, 0.55)
 
 
 @dataclass(frozen=True)
@@ -45,7 +46,7 @@ def diagram_colours(ds, max_period: int = 12) -> tuple[np.ndarray, list[LegendEn
     """RGB image of a periodicity diagram and the legend entries of every colour in it.
 
     Saturated colour of the attractor periodicity for sticking orbits, its pale tint for
-    non-sticking periodic orbits, near-black for chaotic points, purple for unresolved ones,
+    non-sticking periodic orbits, near-black for chaotic points, maroon for unresolved ones,
     white for no detachment, grey for periodicities above ``max_period``.  Only colours that
     occur get an entry, and every colour that occurs has one (the explorer draws the same
     legend).
@@ -106,7 +107,7 @@ def plot_diagram(
 
     Discrete colours per attractor periodicity (:data:`~wetgranular.plotting.style.PERIOD_COLOURS`,
     see :func:`diagram_colours`): saturated for sticking orbits, pale for non-sticking periodic
-    orbits, dark for chaotic points, purple for unresolved ones, white for no detachment; grey for
+    orbits, dark for chaotic points, maroon for unresolved ones, white for no detachment; grey for
     periodicities above ``max_period``.  Every colour shown has a legend entry; a periodicity
     shown both sticking and non-sticking has a two-colour swatch.  The model's lid line (from
     ``boundaries``) and the analytic lid line and class I band edges of model.md section 5 are
@@ -220,6 +221,61 @@ def plot_diagram(
         borderaxespad=0,
     )
     return art
+
+
+def diagram_title(ds) -> str:
+    """Title of a diagram figure: mass, container height and rupture law from the attrs."""
+    import json
+
+    if not ds.attrs.get("parameters"):
+        return ""
+    p = json.loads(ds.attrs["parameters"])
+    return (
+        f"m = {p['mass'] * 1e3:.4g} g, H = {p['container_height'] * 1e3:.4g} mm, "
+        f"rupture: {p['rupture']}"
+    )
+
+
+def save_diagram_figure(
+    ds, path, *, params: Any = None, boundaries: Any = None, overlay: str | None = None
+):
+    """Write the figure of ``wetgranular diagram --plot PATH`` (.png, .pdf or .svg).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        Diagram.
+    path : str or PathLike
+        Destination (written atomically by :func:`~wetgranular.plotting.style.save_figure`).
+    params : Params, optional
+        Parameter set of the diagram (default: from its attrs), for the model's lid line.
+    boundaries : Boundaries, optional
+        Precomputed :func:`wetgranular.boundaries` of ``ds``; computed when None.
+    overlay : str, optional
+        An observable drawn over the diagram (``diagram --overlay``, see
+        :func:`wetgranular.plotting.attractors.overlay_observable`).
+
+    Returns
+    -------
+    pathlib.Path
+        The written file.
+    """
+    from .style import save_figure
+
+    if boundaries is None:
+        from ..regions import boundaries as find_boundaries
+
+        boundaries = find_boundaries(ds, params=params)
+    art = plot_diagram(ds, boundaries=boundaries)
+    if overlay is not None:
+        from .attractors import overlay_observable
+
+        overlay_observable(art["ax"], ds, overlay)
+    art["ax"].set_title(diagram_title(ds))
+    try:
+        return save_figure(art["fig"], path)
+    finally:
+        plt.close(art["fig"])
 
 
 def _edge_lines(ax, region, x_of_f, colour, label, gmin=-np.inf, gmax=np.inf):
