@@ -1,11 +1,11 @@
 """Cost of any periodic drive: biharmonic and subharmonic drives against the pure sine.
 
 Preset A (willett), the grid of ``bench_diagram.py`` restricted to Gamma 6-30 and thinned to
-every 4th frequency and 2nd Gamma (51 x 241 cells, f 20-120 Hz), one core.  For each drive the same points are classified through
-``kernel_record`` + ``classify_grid`` (the record preparation, which isolates the release
-windows and convexity changes of a Fourier drive, is included), interleaved repetitions,
-medians.  Target (issue 12): a biharmonic drive costs <= 2x the pure sine per point.
-Also: the first call of the Fourier path (compile/cache load) is excluded.
+every 4th frequency and 2nd Gamma (51 x 241 cells, f 20-120 Hz), one core.  For each drive
+the same cells are classified through ``kernel_record`` + ``classify_grid`` (the record
+preparation, which isolates the release windows and convexity changes of a Fourier drive,
+is included), interleaved repetitions, medians.  Target (issue 12): a biharmonic drive
+costs <= 2x the pure sine per point.  The first call (compile/cache load) is excluded.
 Run: ``python benchmarks/bench_drive.py``.
 """
 
