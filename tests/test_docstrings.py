@@ -2,6 +2,7 @@
 
 import doctest
 import importlib
+import inspect
 
 import pytest
 
@@ -9,6 +10,10 @@ MODULES = [
     "wetgranular.params",
     "wetgranular.presets",
     "wetgranular.model",
+    "wetgranular.sweep",
+    "wetgranular.sweep.blocks",
+    "wetgranular.sweep.store",
+    "wetgranular.sweep.distributed",
     "wetgranular.theory",
     "wetgranular.reference",
     "wetgranular.experiment",
@@ -26,3 +31,23 @@ def test_examples_run(name):
     res = doctest.testmod(mod, optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
     assert res.failed == 0
     assert res.attempted > 0
+
+
+#: Modules in which every public function and class (every one in ``__all__``, also those
+#: imported from elsewhere) has an Examples section; the doctests above run them.
+FULLY_COVERED = [
+    "wetgranular.sweep",
+    "wetgranular.sweep.blocks",
+    "wetgranular.sweep.store",
+    "wetgranular.sweep.distributed",
+]
+
+
+@pytest.mark.parametrize("name", FULLY_COVERED)
+def test_every_public_function_and_class_has_examples(name):
+    mod = importlib.import_module(name)
+    public = [getattr(mod, n) for n in mod.__all__]
+    objects = [o for o in public if inspect.isfunction(o) or inspect.isclass(o)]
+    assert objects
+    missing = [o.__name__ for o in objects if "Examples\n---" not in (inspect.getdoc(o) or "")]
+    assert not missing, f"{name}: no Examples section in {missing}"

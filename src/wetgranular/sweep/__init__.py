@@ -169,6 +169,18 @@ def diagram(
         Dimensions ``f`` and ``gamma``; variables ``state`` (flags), ``stick_period``,
         ``attractor_period``, ``lid_contact``, ``lyapunov``; every cell equals
         :func:`wetgranular.periodicity` at that point.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import wetgranular as wg
+    >>> ds = wg.diagram(wg.preset("A"), f=[40.0, 60.0], gamma=np.arange(5.0, 25.0, 5.0))
+    >>> dict(ds.sizes)
+    {'f': 2, 'gamma': 4}
+    >>> ds["stick_period"].sel(f=60.0).values.tolist()
+    [-1, 2, 4, 4]
+    >>> ds["state"].attrs["flag_meanings"]
+    'no_detachment sticking periodic chaotic unresolved'
     """
     f = _check_axis("f", f, 0.0, allow_equal=False)
     gamma = _check_axis("gamma", gamma, 0.0, allow_equal=True)

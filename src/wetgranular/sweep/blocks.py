@@ -30,7 +30,14 @@ VARIABLES: dict[str, tuple[str, object, str, str]] = {
 
 
 def block_slices(nf: int, rows: int) -> list[tuple[int, int]]:
-    """Row ranges [i0, i1) of the frequency axis, ``rows`` frequencies per block."""
+    """Row ranges [i0, i1) of the frequency axis, ``rows`` frequencies per block.
+
+    Examples
+    --------
+    >>> from wetgranular.sweep.blocks import block_slices
+    >>> block_slices(10, 4)
+    [(0, 4), (4, 8), (8, 10)]
+    """
     return [(i, min(i + rows, nf)) for i in range(0, nf, rows)]
 
 
@@ -54,6 +61,17 @@ def compute_block(
     -------
     dict of ndarray
         One (m, k) array per entry of :data:`VARIABLES`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import wetgranular as wg
+    >>> from wetgranular.sweep.blocks import compute_block
+    >>> out = compute_block(wg.preset("A"), np.array([40.0, 60.0]), np.array([10.0, 20.0, 30.0]))
+    >>> out["stick_period"].shape
+    (2, 3)
+    >>> out["stick_period"].tolist()
+    [[2, 1, 1], [2, 4, -1]]
     """
     import numba
 
@@ -78,7 +96,19 @@ def compute_block(
 
 
 def compute_points(params: Params, f: np.ndarray, gamma: np.ndarray) -> dict[str, np.ndarray]:
-    """Classify scattered points (flat arrays of equal length), in parallel."""
+    """Classify scattered points (flat arrays of equal length), in parallel.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import wetgranular as wg
+    >>> from wetgranular.sweep.blocks import compute_points
+    >>> out = compute_points(wg.preset("A"), np.array([60.0, 60.0]), np.array([3.0, 20.0]))
+    >>> out["state"].tolist(), out["stick_period"].tolist()
+    ([0, 1], [-1, 4])
+    >>> sorted(out)
+    ['attractor_period', 'lid_contact', 'lyapunov', 'state', 'stick_period']
+    """
     from ..core import classify_grid
 
     out = classify_grid(*kernel_args(params, f, gamma))

@@ -92,6 +92,13 @@ class RunStats:
         Wall time from the first submission to the last result handed to the sink (s).
     compute_s : float
         Sum of the compute times measured inside the tasks (s).
+
+    Examples
+    --------
+    >>> from wetgranular.sweep.distributed import RunStats
+    >>> stats = RunStats(tasks=8, workers=2, wall_s=2.0, compute_s=3.6)
+    >>> stats.tasks, stats.workers
+    (8, 2)
     """
 
     tasks: int
@@ -176,6 +183,16 @@ def check_scheduler(scheduler: Any, *, timeout: float | None = None) -> None:
     ------
     InputError
         If the value is malformed or no scheduler answers at the address within ``timeout``.
+
+    Examples
+    --------
+    >>> from wetgranular.errors import InputError
+    >>> from wetgranular.sweep.distributed import check_scheduler
+    >>> try:
+    ...     check_scheduler("not-an-address")
+    ... except InputError as err:
+    ...     print(str(err).split(":")[0])
+    scheduler='not-an-address' is not allowed
     """
     if _is_client(scheduler) or _is_local(scheduler):
         return
@@ -216,6 +233,15 @@ def local_cluster(workers: int | None = None) -> LocalCluster:
     distributed.LocalCluster
         Scheduler and workers listening on the loopback interface only, without dashboard.
         Use it as a context manager (or call ``close()``) to shut it down.
+
+    Examples
+    --------
+    >>> from distributed import Client
+    >>> from wetgranular.sweep.distributed import local_cluster
+    >>> with local_cluster(1) as cluster, Client(cluster) as client:
+    ...     print(len(client.scheduler_info()["workers"]), "worker")
+    ...
+    1 worker
     """
     from distributed import LocalCluster
 
@@ -261,6 +287,16 @@ def connect(
     ------
     InputError
         If the value is malformed or no scheduler answers at the address within ``timeout``.
+
+    Examples
+    --------
+    >>> from distributed import Client, LocalCluster
+    >>> from wetgranular.sweep.distributed import connect
+    >>> with LocalCluster(n_workers=1, processes=False, dashboard_address=None) as cluster:
+    ...     with Client(cluster) as mine, connect(mine) as client:
+    ...         print(client is mine)
+    ...
+    True
     """
     if _is_client(scheduler):
         yield scheduler
@@ -367,6 +403,24 @@ def run_blocks(
     ------
     InputError
         If ``scheduler`` is malformed or does not answer within ``connect_timeout``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import wetgranular as wg
+    >>> from wetgranular.sweep.distributed import run_blocks
+    >>> f, gamma = np.array([40.0, 60.0]), np.array([10.0, 20.0])
+    >>> got = {}
+    >>> from distributed import Client, LocalCluster
+    >>> with LocalCluster(n_workers=1, processes=False, dashboard_address=None) as cluster:
+    ...     with Client(cluster) as client:
+    ...         stats = run_blocks(
+    ...             client, wg.preset("A"), f, gamma, [(0, 1), (1, 2)], [0, 1],
+    ...             lambda i, block: got.update({i: block["stick_period"].tolist()}),
+    ...         )
+    ...
+    >>> got[0], got[1], stats.tasks
+    ([[2, 1]], [[2, 4]], 2)
     """
     if not todo:
         return RunStats(0, 0, 0.0, 0.0)

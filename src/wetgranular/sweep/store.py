@@ -44,7 +44,19 @@ def _grid_digest(a: np.ndarray) -> str:
 
 
 def signature(params_dict: dict, options: dict, f: np.ndarray, gamma: np.ndarray) -> str:
-    """JSON signature identifying a sweep (parameters, options, grid)."""
+    """JSON signature identifying a sweep (parameters, options, grid).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from wetgranular.sweep.store import signature
+    >>> f, gamma = np.array([60.0]), np.array([10.0, 20.0])
+    >>> s = signature({"mass": 0.113}, {"rupture": "willett"}, f, gamma)
+    >>> s == signature({"mass": 0.113}, {"rupture": "willett"}, f, gamma)
+    True
+    >>> s == signature({"mass": 0.096}, {"rupture": "willett"}, f, gamma)
+    False
+    """
     return json.dumps(
         {
             "program": "wetgranular",
@@ -74,6 +86,20 @@ def read_dataset(path: str | os.PathLike):
     ------
     InputError
         If the file cannot be read or was not written by wetgranular.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import wetgranular as wg
+    >>> from wetgranular.sweep import read_dataset
+    >>> path = Path(tempfile.mkdtemp()) / "d.zarr"
+    >>> _ = wg.diagram(wg.preset("A"), f=[60.0], gamma=[10.0, 20.0], out=path)
+    >>> ds = read_dataset(path)
+    >>> ds["stick_period"].values.tolist()
+    [[2, 4]]
+    >>> ds.attrs["wetgranular_version"] == wg.__version__
+    True
     """
     import xarray as xr
 
@@ -112,6 +138,16 @@ class SweepStore:
         Number of blocks.
     resume : bool
         Continue an existing partial sweep with the same signature.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import wetgranular as wg
+    >>> folder = Path(tempfile.mkdtemp())
+    >>> _ = wg.diagram(wg.preset("A"), f=[50.0, 60.0], gamma=[10.0, 20.0], out=folder / "d.nc")
+    >>> sorted(p.name for p in folder.iterdir())
+    ['d.nc']
     """
 
     def __init__(self, out: str | os.PathLike, template, nblocks: int, *, resume: bool):
@@ -225,7 +261,21 @@ class SweepStore:
 
 
 def write_dataset(ds, out: str | os.PathLike) -> Path:
-    """Write a complete dataset atomically to ``.nc`` (h5netcdf) or ``.zarr``."""
+    """Write a complete dataset atomically to ``.nc`` (h5netcdf) or ``.zarr``.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import wetgranular as wg
+    >>> from wetgranular.sweep import read_dataset, write_dataset
+    >>> ds = wg.diagram(wg.preset("A"), f=[60.0], gamma=[10.0, 20.0])
+    >>> path = write_dataset(ds, Path(tempfile.mkdtemp()) / "d.nc")
+    >>> path.name
+    'd.nc'
+    >>> bool((read_dataset(path)["state"] == ds["state"]).all())
+    True
+    """
     out = Path(out)
     folder = out.parent if str(out.parent) else Path(".")
     if out.suffix == ".nc":
