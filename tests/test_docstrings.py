@@ -10,6 +10,7 @@ MODULES = [
     "wetgranular.params",
     "wetgranular.presets",
     "wetgranular.model",
+    "wetgranular.regions",
     "wetgranular.sweep",
     "wetgranular.sweep.blocks",
     "wetgranular.sweep.store",
@@ -36,6 +37,8 @@ def test_examples_run(name):
 #: Modules in which every public function and class (every one in ``__all__``, also those
 #: imported from elsewhere) has an Examples section; the doctests above run them.
 FULLY_COVERED = [
+    "wetgranular.model",
+    "wetgranular.regions",
     "wetgranular.sweep",
     "wetgranular.sweep.blocks",
     "wetgranular.sweep.store",

@@ -35,7 +35,20 @@ TWO_PI = 2.0 * math.pi
 
 
 def check_point(f: Any, gamma: Any) -> tuple[float, float]:
-    """Validate a frequency (Hz, > 0) and an acceleration Gamma (>= 0); return floats."""
+    """Validate a frequency (Hz, > 0) and an acceleration Gamma (>= 0); return floats.
+
+    Examples
+    --------
+    >>> from wetgranular.errors import InputError
+    >>> from wetgranular.model import check_point
+    >>> check_point("60", 20)
+    (60.0, 20.0)
+    >>> try:
+    ...     check_point(-1.0, 20.0)
+    ... except InputError as err:
+    ...     print(err)
+    f=-1.0 is not allowed: a finite frequency > 0 Hz
+    """
     try:
         fv = float(f)
     except (TypeError, ValueError):
@@ -60,6 +73,15 @@ def kernel_constants(params: Params, f: Any) -> dict[str, Any]:
         ``n`` (cohesion number), ``L`` = L omega^2/g, ``sc`` = s_c omega^2/g,
         ``kappa`` = (g/omega^2) sqrt(r/V_b)/2, ``instant`` (bool), ``rtol``, ``cap``,
         ``rectol``.
+
+    Examples
+    --------
+    >>> import wetgranular as wg
+    >>> from wetgranular.model import kernel_constants
+    >>> p = wg.preset("A")
+    >>> k = kernel_constants(p, 60.0)
+    >>> round(k["n"], 3) == round(p.n, 3), k["instant"]
+    (True, False)
     """
     g = params.gravity
     omega2 = (TWO_PI * np.asarray(f, dtype=float)) ** 2
@@ -91,6 +113,14 @@ def kernel_args(params: Params, f: Any, gamma: Any) -> tuple[np.ndarray, np.ndar
     tuple
         ``(K, ok)``: one prepared record of kernel constants per point (see
         :mod:`wetgranular.core.record`) and the mask of records that could be prepared.
+
+    Examples
+    --------
+    >>> import wetgranular as wg
+    >>> from wetgranular.model import kernel_args
+    >>> record, instant = kernel_args(wg.preset("A"), 60.0, 20.0)
+    >>> record.shape[0], record.dtype, instant.dtype
+    (1, dtype('float64'), dtype('bool'))
     """
     return kernel_record(params, f, gamma)
 
@@ -133,6 +163,13 @@ class PointResult:
         within one drive period), ``flight_too_long`` (no impact within the longest flight
         searched), ``cap_without_lyapunov`` (cycle cap reached without a finite-time Lyapunov
         estimate); empty otherwise.
+
+    Examples
+    --------
+    >>> import wetgranular as wg
+    >>> r = wg.periodicity(wg.preset("A"), 60.0, 20.0)
+    >>> r.state, r.stick_period, r.attractor_period, r.lid_contact
+    ('sticking', 4, 4, True)
     """
 
     state: str
@@ -234,6 +271,13 @@ class Event:
         Particle velocity in the lab frame (m/s).
     position : float
         Particle position in the lab frame, relative to the bottom's rest position (m).
+
+    Examples
+    --------
+    >>> import wetgranular as wg
+    >>> tr = wg.trajectory(wg.preset("A"), 60.0, 20.0, cycles=4)
+    >>> [e.kind for e in tr.events[:4]]
+    ['rupture_bottom', 'flight', 'impact_lid', 'stick_lid']
     """
 
     kind: str
@@ -257,6 +301,17 @@ class Trajectory:
     f, gamma : float
         The point.
     params : Params
+
+    Examples
+    --------
+    >>> import wetgranular as wg
+    >>> tr = wg.trajectory(wg.preset("A"), 60.0, 20.0, cycles=8)
+    >>> tr.t.shape == tr.z.shape == tr.bottom.shape == tr.lid.shape
+    True
+    >>> bool((tr.z >= tr.bottom - 1e-12).all() and (tr.z <= tr.lid + 1e-12).all())
+    True
+    >>> tr.stick_intervals()[0][0]
+    'lid'
     """
 
     t: np.ndarray
@@ -309,6 +364,16 @@ def trajectory(
     Returns
     -------
     Trajectory
+
+    Examples
+    --------
+    >>> import wetgranular as wg
+    >>> tr = wg.trajectory(wg.preset("A"), 60.0, 20.0, cycles=8)
+    >>> round(float(tr.periods[-1] - tr.periods[0]), 6)
+    8.0
+    >>> sorted({e.kind for e in tr.events})  # doctest: +NORMALIZE_WHITESPACE
+    ['flight', 'impact_bottom', 'impact_lid', 'rupture_bottom', 'rupture_lid',
+     'stick_bottom', 'stick_lid']
     """
     from scipy.integrate import solve_ivp
 

@@ -44,7 +44,18 @@ __all__ = [
 
 @dataclass(frozen=True)
 class Edge:
-    """Gamma range of a region at one frequency (refined edges)."""
+    """Gamma range of a region at one frequency (refined edges).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import wetgranular as wg
+    >>> ds = wg.diagram(wg.preset("A"), f=[60.0, 61.0], gamma=np.arange(6.0, 16.0, 0.1))
+    >>> b = wg.boundaries(ds)
+    >>> e = b.select(periodicity=2, orbit_class="I", sticking=True)[0].edges[0]
+    >>> e.f, round(e.gamma_low, 2), round(e.gamma_high, 2)
+    (60.0, 9.65, 11.74)
+    """
 
     f: float
     gamma_low: float
@@ -54,7 +65,20 @@ class Edge:
 
 @dataclass
 class Region:
-    """A connected region of equal attractor periodicity, class and stickiness."""
+    """A connected region of equal attractor periodicity, class and stickiness.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import wetgranular as wg
+    >>> ds = wg.diagram(wg.preset("A"), f=[60.0, 61.0], gamma=np.arange(6.0, 16.0, 0.1))
+    >>> b = wg.boundaries(ds)
+    >>> r = b.select(periodicity=2, orbit_class="I", sticking=True)[0]
+    >>> r.periodicity, r.orbit_class, r.sticking, len(r.edges)
+    (2, 'I', True, 2)
+    >>> sorted(r.to_dict())
+    ['edges', 'f_min', 'gamma_tilde_c', 'n_cells', 'orbit_class', 'periodicity', 'sticking']
+    """
 
     periodicity: int
     orbit_class: str
@@ -82,7 +106,19 @@ class Region:
 
 @dataclass
 class Boundaries:
-    """Regions of a diagram plus the model's and the analytic lid line."""
+    """Regions of a diagram plus the model's and the analytic lid line.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import wetgranular as wg
+    >>> ds = wg.diagram(wg.preset("A"), f=[60.0, 61.0], gamma=np.arange(6.0, 16.0, 0.1))
+    >>> b = wg.boundaries(ds)
+    >>> sorted({(r.periodicity, r.orbit_class) for r in b.select(sticking=True)})
+    [(1, 'I'), (2, 'I'), (3, 'I'), (4, 'I'), (6, 'I')]
+    >>> b.lid_f.tolist()
+    [60.0, 61.0]
+    """
 
     regions: list[Region]
     lid_f: np.ndarray
@@ -116,7 +152,16 @@ class Boundaries:
 
 
 def params_from_dataset(ds) -> Params:
-    """The parameter set stored in a diagram's attrs."""
+    """The parameter set stored in a diagram's attrs.
+
+    Examples
+    --------
+    >>> import wetgranular as wg
+    >>> from wetgranular.regions import params_from_dataset
+    >>> ds = wg.diagram(wg.preset("B"), f=[60.0], gamma=[10.0])
+    >>> params_from_dataset(ds) == wg.preset("B")
+    True
+    """
     try:
         table = json.loads(ds.attrs["parameters"])
     except (KeyError, ValueError):
@@ -158,6 +203,15 @@ def refine_edges(
     -------
     ndarray
         Midpoints of the final brackets (within tol/2 of a transition).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from wetgranular.regions import refine_edges
+    >>> edge = refine_edges(np.array([1.0, 2.0]), np.array([0.0, 0.0]), np.array([10.0, 10.0]),
+    ...                     lambda f, g: g < 3.0 * f, tol=1e-6)
+    >>> np.round(edge, 5).tolist()
+    [3.0, 6.0]
     """
     a = np.asarray(inside, dtype=float).copy()
     b = np.asarray(outside, dtype=float).copy()
@@ -203,6 +257,18 @@ def boundaries(
     Returns
     -------
     Boundaries
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import wetgranular as wg
+    >>> ds = wg.diagram(wg.preset("A"), f=np.arange(60.0, 64.0), gamma=np.arange(6.0, 30.0, 0.1))
+    >>> b = wg.boundaries(ds)
+    >>> band = b.select(periodicity=2, orbit_class="I", sticking=True)[0]
+    >>> [round(e.gamma_low, 3) for e in band.edges]
+    [9.651, 9.68, 9.709, 9.737]
+    >>> np.round(b.lid_gamma_model, 2).tolist()  # the analytic line assumes instant rupture
+    [16.99, 17.27, 17.56, 17.85]
     """
     from scipy import ndimage
 
@@ -412,6 +478,15 @@ def model_edge(
     ------
     InputError
         For a bad grid, tolerance or point.
+
+    Examples
+    --------
+    >>> import wetgranular as wg
+    >>> from wetgranular.regions import model_edge
+    >>> p = wg.preset("A")
+    >>> edges = model_edge(p, [60.0, 60.0], [2, 2], ["lower", "upper"], [10.0, 12.0])
+    >>> [round(float(g), 3) for g in edges]
+    [9.623, 11.787]
     """
     from .sweep.blocks import compute_points
 
