@@ -23,6 +23,13 @@ MODULES = [
     "wetgranular.experiment.stability",
     "wetgranular.patterns",
     "wetgranular.patterns.params",
+    "wetgranular.patterns.analysis",
+    "wetgranular.patterns.container",
+    "wetgranular.patterns.io",
+    "wetgranular.patterns.link",
+    "wetgranular.patterns.render",
+    "wetgranular.patterns.run",
+    "wetgranular.patterns.solver",
 ]
 
 
@@ -43,6 +50,15 @@ FULLY_COVERED = [
     "wetgranular.sweep.blocks",
     "wetgranular.sweep.store",
     "wetgranular.sweep.distributed",
+    "wetgranular.patterns.analysis",
+    "wetgranular.patterns.container",
+    "wetgranular.patterns.io",
+    "wetgranular.patterns.link",
+    "wetgranular.patterns.render",
+    "wetgranular.patterns.run",
+    "wetgranular.patterns.solver",
+    "wetgranular.patterns.params",
+    "wetgranular.patterns",
 ]
 
 

@@ -50,6 +50,17 @@ def uniform_states(p: PatternParams, *, t_end: float = 200.0) -> np.ndarray:
     numpy.ndarray
         Complex amplitudes of the locked states sorted by phase in [0, 2 pi); empty when no
         stable fixed point is reached (unlocked oscillation).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from wetgranular.patterns import PatternParams
+    >>> from wetgranular.patterns.analysis import uniform_states
+    >>> states = uniform_states(PatternParams.default(2))
+    >>> len(states)
+    2
+    >>> np.round(np.abs(states), 3).tolist() == [round(float(abs(states[0])), 3)] * 2
+    True
     """
 
     def rhs(_t: float, y: np.ndarray) -> np.ndarray:
@@ -80,6 +91,14 @@ def locked_phase_offset(a: np.ndarray, k: int, mask: np.ndarray | None = None) -
 
     The locked states sit at ``phi0 + 2 pi j / k``; their k-th powers coincide, so
     ``phi0 = arg(sum A^k) / k`` (weighted by ``|A|^k``), folded into ``(-pi/k, pi/k]``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from wetgranular.patterns.analysis import locked_phase_offset
+    >>> a = np.exp(1j * (0.3 + np.pi * np.array([0, 1, 0, 1])))
+    >>> round(locked_phase_offset(a, 2), 6)
+    0.3
     """
     vals = a[mask] if mask is not None else a.ravel()
     s = np.sum(vals.astype(complex) ** k)
@@ -108,6 +127,14 @@ def label_domains(
     -------
     numpy.ndarray
         Integer labels 0..k-1 (state j has phase ``phase0 + 2 pi j / k``), -1 outside.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from wetgranular.patterns.analysis import label_domains
+    >>> a = np.array([[1.0, 1.0, -1.0, -1.0]], dtype=complex)
+    >>> label_domains(a, 2, phase0=0.0).tolist()
+    [[0, 0, 1, 1]]
     """
     if phase0 is None:
         phase0 = locked_phase_offset(a, k, mask)
@@ -131,7 +158,16 @@ def _neighbour_pairs(labels: np.ndarray, periodic: bool):
 
 
 def front_mask(labels: np.ndarray, *, periodic: bool = False) -> np.ndarray:
-    """Points with a 4-neighbour of another (valid) label: the kink lines, one point thick."""
+    """Points with a 4-neighbour of another (valid) label: the kink lines, one point thick.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from wetgranular.patterns.analysis import front_mask
+    >>> labels = np.array([[0, 0, 1, 1], [0, 0, 1, 1]])
+    >>> front_mask(labels).astype(int).tolist()
+    [[0, 1, 1, 0], [0, 1, 1, 0]]
+    """
     out = np.zeros(labels.shape, dtype=bool)
     for axis in (0, 1):
         for shift in (-1, 1):
@@ -150,6 +186,15 @@ def front_length(labels: np.ndarray, dx: float, *, periodic: bool = False) -> fl
 
     Counts grid edges between different valid labels; the count of a straight line at a
     random angle exceeds its length by 4/pi on average, which is divided out.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from wetgranular.patterns.analysis import front_length
+    >>> labels = np.zeros((16, 16), int)
+    >>> labels[:, 8:] = 1
+    >>> round(front_length(labels, dx=0.5), 3)
+    6.283
     """
     edges = 0
     for here, there in _neighbour_pairs(labels, periodic):
@@ -193,6 +238,17 @@ def front_normal_velocity(
     -------
     numpy.ndarray
         ``v_n`` on the front points of the midpoint field, NaN elsewhere.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from wetgranular.patterns.analysis import front_normal_velocity
+    >>> x = np.arange(64) * 0.25
+    >>> a0 = np.tile(np.tanh(x - 6.0), (8, 1)).astype(complex)
+    >>> a1 = np.tile(np.tanh(x - 6.5), (8, 1)).astype(complex)
+    >>> v = front_normal_velocity(a0, a1, 1.0, 2, 0.25, phase0=0.0)
+    >>> round(float(np.nanmedian(np.abs(v))), 2)
+    0.44
     """
     mid = 0.5 * (a0 + a1)
     if phase0 is None:
@@ -259,6 +315,19 @@ def phase_singularities(
         Float array (m, 2) of plaquette centres in grid index units ``(ix + 1/2, iy + 1/2)``.
     charge : numpy.ndarray
         Integer array (m,) of winding numbers (+1 counter-clockwise in x-y).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from wetgranular.patterns.analysis import phase_singularities
+    >>> from wetgranular.patterns.container import coordinates
+    >>> x1, y1 = coordinates(20.0, 32)
+    >>> x, y = np.meshgrid(x1, y1, indexing="xy")
+    >>> r = np.hypot(x, y)
+    >>> a = np.tanh(r / 2) * np.exp(1j * np.arctan2(y, x))
+    >>> ij, charge = phase_singularities(a, mask=r < 8.0)
+    >>> ij.tolist(), charge.tolist()
+    ([[15.5, 15.5]], [1])
     """
     z00 = a
     z10 = np.roll(a, -1, axis=1)  # x + 1
@@ -339,6 +408,21 @@ class TipTracker:
         Largest tip displacement between two snapshots (ell).
     ring_points : int
         Points on the ring.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from wetgranular.patterns.analysis import TipTracker
+    >>> from wetgranular.patterns.container import coordinates
+    >>> x, y = np.meshgrid(*coordinates(20.0, 32), indexing="xy")
+    >>> tracker = TipTracker(20.0, 32)
+    >>> for t in (0.0, 1.0, 2.0):
+    ...     th = 0.5 * t
+    ...     a = np.tanh(np.hypot(x, y) / 2) * np.exp(1j * (np.arctan2(y, x) - th))
+    ...     _ = tracker.update(t, a, np.hypot(x, y) < 8.0)
+    ...
+    >>> [(tr["charge"], len(tr["t"])) for tr in tracker.trajectories()]
+    [(1, 3)]
     """
 
     def __init__(
@@ -444,6 +528,21 @@ class PatternAnalyzer:
         Parameters of the run.
     wall_margin : float
         Points closer than this to the wall are left out (ell).
+
+    Examples
+    --------
+    >>> from wetgranular.patterns import PatternParams
+    >>> from wetgranular.patterns.analysis import PatternAnalyzer
+    >>> from wetgranular.patterns.solver import Solver
+    >>> p = PatternParams.default(3, grid_size=64, box=27.0, radius=10.0, t_end=4.0, seed=1)
+    >>> solver, analyzer = Solver(p), PatternAnalyzer(p)
+    >>> for t in (1.0, 2.0):
+    ...     solver.run(t)
+    ...     analyzer.update(t, solver.field)
+    ...
+    >>> s = analyzer.summary()
+    >>> s["k"], s["n_tips"]
+    (3, 1)
     """
 
     def __init__(self, p: PatternParams, *, wall_margin: float = 3.0):

@@ -35,6 +35,13 @@ def coordinates(box: float, n: int) -> tuple[np.ndarray, np.ndarray]:
     -------
     x, y : numpy.ndarray
         1-D coordinate arrays (ell), ``x[i] = (i + 1/2) L / n - L / 2``.
+
+    Examples
+    --------
+    >>> from wetgranular.patterns.container import coordinates
+    >>> x, y = coordinates(4.0, 4)
+    >>> x.tolist(), y.tolist()
+    ([-1.5, -0.5, 0.5, 1.5], [-1.5, -0.5, 0.5, 1.5])
     """
     x = (np.arange(n) + 0.5) * (box / n) - box / 2
     return x, x.copy()
@@ -58,6 +65,13 @@ def wall_mask(box: float, n: int, radius: float | None, wall_width: float) -> np
     -------
     numpy.ndarray
         Float array in [0, 1], indexed ``[iy, ix]``.
+
+    Examples
+    --------
+    >>> from wetgranular.patterns.container import wall_mask
+    >>> chi = wall_mask(20.0, 32, 6.0, 1.0)
+    >>> float(chi[16, 16]), float(chi[0, 0])
+    (1.4870496716390402e-05, 0.9999997950270825)
     """
     if radius is None:
         return np.zeros((n, n))
@@ -84,6 +98,13 @@ def inside(box: float, n: int, radius: float | None, margin: float = 0.0) -> np.
     -------
     numpy.ndarray
         Boolean array (n, n), indexed ``[iy, ix]``.
+
+    Examples
+    --------
+    >>> from wetgranular.patterns.container import inside
+    >>> m = inside(20.0, 32, 6.0)
+    >>> bool(m[16, 16]), bool(m[0, 0]), int(m.sum())
+    (True, False, 284)
     """
     if radius is None:
         return np.ones((n, n), dtype=bool)

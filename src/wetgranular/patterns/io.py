@@ -51,6 +51,20 @@ def atomic_path(final: str | os.PathLike, *, directory: bool = False) -> Iterato
     ------
     pathlib.Path
         Temporary path with the same suffix as ``final``.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from wetgranular.patterns.io import atomic_path
+    >>> final = Path(tempfile.mkdtemp()) / "out.txt"
+    >>> with atomic_path(final) as tmp:
+    ...     _ = tmp.write_text("done")
+    ...     print(final.exists())
+    ...
+    False
+    >>> final.read_text()
+    'done'
     """
     final = Path(final)
     folder = final.parent if str(final.parent) else Path(".")
@@ -88,7 +102,15 @@ def _umask() -> int:
 
 
 def to_uint8(frames: np.ndarray, lo: float | None = None, hi: float | None = None) -> np.ndarray:
-    """Scale float frames linearly to uint8 (``lo`` -> 0, ``hi`` -> 255; default min/max)."""
+    """Scale float frames linearly to uint8 (``lo`` -> 0, ``hi`` -> 255; default min/max).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from wetgranular.patterns.io import to_uint8
+    >>> to_uint8(np.array([0.0, 0.5, 1.0])).tolist()
+    [0, 127, 255]
+    """
     f = np.asarray(frames, dtype=np.float64)
     lo = float(np.min(f)) if lo is None else lo
     hi = float(np.max(f)) if hi is None else hi
@@ -114,6 +136,19 @@ def write_tiff_stack(
     -------
     pathlib.Path
         The written file.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import numpy as np
+    >>> import tifffile
+    >>> from wetgranular.patterns.io import write_tiff_stack
+    >>> frames = np.linspace(0, 1, 2 * 8 * 8).reshape(2, 8, 8)
+    >>> path = write_tiff_stack(Path(tempfile.mkdtemp()) / "s.tif", frames)
+    >>> frames = tifffile.imread(path)
+    >>> frames.shape, frames.dtype, int(frames.max())
+    ((2, 8, 8), dtype('uint16'), 65535)
     """
     import tifffile
 
@@ -133,6 +168,17 @@ def write_movie(path: str | os.PathLike, frames: np.ndarray, *, fps: float = 10.
     -------
     pathlib.Path
         The written file.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import numpy as np
+    >>> from wetgranular.patterns.io import write_movie
+    >>> frames = (np.arange(3 * 16 * 16) % 256).astype(np.uint8).reshape(3, 16, 16)
+    >>> path = write_movie(Path(tempfile.mkdtemp()) / "m.gif", frames, fps=5)
+    >>> path.suffix, path.stat().st_size > 0
+    ('.gif', True)
     """
     import imageio.v3 as iio
 
@@ -219,6 +265,21 @@ def write_fields(
     -------
     pathlib.Path
         The written file or store.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import numpy as np
+    >>> from wetgranular.patterns.container import coordinates
+    >>> from wetgranular.patterns.io import read_fields, write_fields
+    >>> x, y = coordinates(4.0, 4)
+    >>> fields = np.ones((2, 4, 4), complex) * np.array([1.0, 1j])[:, None, None]
+    >>> path = Path(tempfile.mkdtemp()) / "f.nc"
+    >>> path = write_fields(path, np.array([0.0, 1.0]), fields, x, y, {"k": 2})
+    >>> times, back, attrs = read_fields(path)
+    >>> times.tolist(), complex(back[1, 0, 0]), attrs["k"]
+    ([0.0, 1.0], 1j, np.int64(2))
     """
     path = Path(path)
     ds = _dataset(np.asarray(times, dtype=float), np.asarray(fields), x, y, attrs)
@@ -244,6 +305,20 @@ def read_fields(path: str | os.PathLike):
         Complex fields (m, ny, nx).
     attrs : dict
         Global attributes.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import numpy as np
+    >>> from wetgranular.patterns.container import coordinates
+    >>> from wetgranular.patterns.io import read_fields, write_fields
+    >>> x, y = coordinates(4.0, 4)
+    >>> path = Path(tempfile.mkdtemp()) / "f.zarr"
+    >>> path = write_fields(path, np.array([0.0]), np.ones((1, 4, 4), complex), x, y, {})
+    >>> times, fields, attrs = read_fields(path)
+    >>> fields.shape, fields.dtype
+    ((1, 4, 4), dtype('complex64'))
     """
     import xarray as xr
 
@@ -258,7 +333,20 @@ def read_fields(path: str | os.PathLike):
 
 
 def write_json(path: str | os.PathLike, obj: Any) -> Path:
-    """Write ``obj`` as indented JSON (NaN/inf become null)."""
+    """Write ``obj`` as indented JSON (NaN/inf become null).
+
+    Examples
+    --------
+    >>> import json
+    >>> import math
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from wetgranular.patterns.io import write_json
+    >>> summary = {"k": 3, "rotation_frequency": math.nan}
+    >>> path = write_json(Path(tempfile.mkdtemp()) / "s.json", summary)
+    >>> json.loads(path.read_text())
+    {'k': 3, 'rotation_frequency': None}
+    """
 
     def clean(x: Any) -> Any:
         if isinstance(x, dict):
@@ -279,7 +367,22 @@ def write_json(path: str | os.PathLike, obj: Any) -> Path:
 
 
 def write_tracks_csv(path: str | os.PathLike, tracks: list[dict[str, Any]]) -> Path:
-    """Write tip trajectories as CSV: ``track,charge,t,x,y`` (tau, ell)."""
+    """Write tip trajectories as CSV: ``track,charge,t,x,y`` (tau, ell).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import numpy as np
+    >>> from wetgranular.patterns.io import write_tracks_csv
+    >>> track = {"charge": 1, "t": np.array([0.0, 1.0]), "x": np.array([0.0, 0.5]),
+    ...          "y": np.array([0.0, 0.0])}
+    >>> path = write_tracks_csv(Path(tempfile.mkdtemp()) / "tips.csv", [track])
+    >>> print(path.read_text().strip())
+    track,charge,t_tau,x_ell,y_ell
+    0,1,0,0,0
+    0,1,1,0.5,0
+    """
     lines = ["track,charge,t_tau,x_ell,y_ell"]
     for i, tr in enumerate(tracks):
         for t, x, y in zip(tr["t"], tr["x"], tr["y"], strict=False):

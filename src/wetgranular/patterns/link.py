@@ -40,6 +40,16 @@ class ModelLink:
         Dimensionless peak acceleration Gamma.
     point : Any
         The model's result object.
+
+    Examples
+    --------
+    >>> import wetgranular as wg
+    >>> from wetgranular.patterns import k_from_model
+    >>> link = k_from_model(wg.preset("A"), 60.0, 3.0)
+    >>> link.k, link.state
+    (None, 'no_detachment')
+    >>> link.as_dict()["pattern"]
+    False
     """
 
     k: int | None
@@ -82,6 +92,15 @@ def k_from_model(params: Any, f: float, gamma: float) -> ModelLink:
     -------
     ModelLink
         ``k`` in 1..4 or None with the reason.
+
+    Examples
+    --------
+    >>> import wetgranular as wg
+    >>> from wetgranular.patterns import k_from_model
+    >>> k_from_model(wg.preset("A"), 60.0, 12.0).k
+    4
+    >>> k_from_model(wg.preset("A"), 60.0, 24.0).k
+    2
     """
     for name, v in (("f", f), ("gamma", gamma)):
         if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):

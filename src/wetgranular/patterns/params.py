@@ -72,6 +72,14 @@ def amplitude_bound(mu: float, forcing: float, k: int) -> float:
     -------
     float
         Bound on ``|A|`` (dimensionless); at least 1e-12.
+
+    Examples
+    --------
+    >>> from wetgranular.patterns.params import amplitude_bound
+    >>> round(amplitude_bound(1.0, 0.0, 2), 6)
+    np.float64(1.0)
+    >>> round(amplitude_bound(1.0, 1.6, 2), 4)
+    np.float64(1.6125)
     """
     g = abs(forcing)
     # coefficients of -R^3 + ... in descending powers
@@ -137,6 +145,22 @@ class PatternParams:
         Real container radius the container maps onto (m), for the length unit.
     workers : int or None
         Threads for scipy.fft (``None``: all cores; -1 also means all cores).
+
+    Examples
+    --------
+    >>> from wetgranular.errors import InputError
+    >>> from wetgranular.patterns import PatternParams
+    >>> p = PatternParams.default(2)
+    >>> p.k, p.forcing, p.grid_size, round(p.dx, 4)
+    (2, 1.6, 256, 0.4219)
+    >>> q = p.replace(grid_size=128, box=54.0, radius=23.0)
+    >>> round(q.dx, 4) == round(p.dx, 4)
+    True
+    >>> try:
+    ...     PatternParams.default(5)
+    ... except InputError as err:
+    ...     print(err)
+    k=5 is not allowed: an integer in 1..4
     """
 
     k: int = 3

@@ -29,12 +29,29 @@ def strobe_frame(a: np.ndarray, cycle: int, k: int) -> np.ndarray:
     -------
     numpy.ndarray
         Real height field (units of A).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from wetgranular.patterns.render import strobe_frame
+    >>> a = np.array([1.0 + 0.0j])
+    >>> [float(np.round(strobe_frame(a, c, 2)[0], 6)) for c in range(3)]
+    [1.0, -1.0, 1.0]
     """
     return np.real(a * np.exp(2j * np.pi * cycle / k))
 
 
 def strobe_frames(fields: np.ndarray, cycles: np.ndarray, k: int) -> np.ndarray:
-    """Stack of :func:`strobe_frame` for fields (m, ...) at drive cycles ``cycles`` (m,)."""
+    """Stack of :func:`strobe_frame` for fields (m, ...) at drive cycles ``cycles`` (m,).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from wetgranular.patterns.render import strobe_frames
+    >>> a = np.ones((3, 2, 2), complex)
+    >>> np.round(strobe_frames(a, np.arange(3), 2)[:, 0, 0], 6).tolist()
+    [1.0, -1.0, 1.0]
+    """
     cycles = np.asarray(cycles)
     ph = np.exp(2j * np.pi * cycles / k).reshape((-1,) + (1,) * (fields.ndim - 1))
     return np.real(fields * ph)
@@ -86,6 +103,16 @@ def camera_image(
     -------
     numpy.ndarray
         float32 image in [0, 1], shape of ``a``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from wetgranular.patterns.render import camera_image
+    >>> a = np.ones((32, 32), complex)
+    >>> a[:, 16:] = -1
+    >>> img = camera_image(a, 0, 2, box=20.0, radius=None, noise=0.0)
+    >>> img.shape, bool(img[5, 15] > img[5, 5])
+    ((32, 32), True)
     """
     n = a.shape[0]
     dx = box / n
@@ -105,6 +132,14 @@ def camera_images(fields: np.ndarray, cycles: np.ndarray, k: int, **kwargs: obje
     """Stack of :func:`camera_image` (cycles, M, N) for fields at drive cycles ``cycles``.
 
     A single generator is drawn from ``rng`` (keyword) so that the noise differs per frame.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from wetgranular.patterns.render import camera_images
+    >>> imgs = camera_images(np.ones((2, 16, 16), complex), np.arange(2), 2, box=10.0, radius=None)
+    >>> imgs.shape, imgs.dtype
+    ((2, 16, 16), dtype('float32'))
     """
     rng = kwargs.pop("rng", None)
     gen = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)  # type: ignore[arg-type]

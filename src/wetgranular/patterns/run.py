@@ -46,6 +46,14 @@ class PatternResult:
         Analysis summary (see :meth:`PatternAnalyzer.summary`) plus units and the run cost.
     tracks : list of dict
         Tip trajectories (``charge``, ``t``, ``x``, ``y``, ``alive``).
+
+    Examples
+    --------
+    >>> from wetgranular.patterns import PatternParams, simulate
+    >>> p = PatternParams.default(2, grid_size=32, box=16.0, radius="none", t_end=2.0)
+    >>> result = simulate(p, n_saves=2, n_strobe=4)
+    >>> result.strobe.shape, [c.shape for c in result.coords]
+    ((4, 32, 32), [(32,), (32,)])
     """
 
     params: PatternParams
@@ -104,6 +112,14 @@ def simulate(
     -------
     PatternResult
         Fields, strobe sequence, camera images, tracks and summary.
+
+    Examples
+    --------
+    >>> from wetgranular.patterns import PatternParams, simulate
+    >>> p = PatternParams.default(2, grid_size=32, box=16.0, radius="none", t_end=2.0, seed=1)
+    >>> result = simulate(p, n_saves=2, n_strobe=4)
+    >>> result.fields.shape, result.camera.shape, result.summary["k"]
+    ((2, 32, 32), (4, 32, 32), 2)
     """
     import time
 
@@ -232,6 +248,17 @@ def strobe_figure(result: PatternResult, path: str | os.PathLike) -> Path:
     -------
     pathlib.Path
         The written file.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from wetgranular.patterns import PatternParams, simulate
+    >>> from wetgranular.patterns.run import strobe_figure
+    >>> p = PatternParams.default(2, grid_size=32, box=16.0, radius="none", t_end=2.0)
+    >>> result = simulate(p, n_saves=2, n_strobe=4)
+    >>> strobe_figure(result, Path(tempfile.mkdtemp()) / "strobe.png").name
+    'strobe.png'
     """
     import matplotlib
 
@@ -314,6 +341,17 @@ def write_outputs(
     -------
     dict
         Output kind -> path.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from wetgranular.patterns import PatternParams, simulate, write_outputs
+    >>> p = PatternParams.default(2, grid_size=32, box=16.0, radius="none", t_end=2.0)
+    >>> result = simulate(p, n_saves=2, n_strobe=4)
+    >>> written = write_outputs(result, Path(tempfile.mkdtemp()) / "k2")
+    >>> sorted(written)
+    ['camera_tiff', 'fields', 'movie', 'png', 'strobe_tiff', 'summary', 'tips']
     """
     from .. import __version__
     from .io import (

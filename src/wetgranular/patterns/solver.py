@@ -47,7 +47,15 @@ log = logging.getLogger(__name__)
 
 
 def wavenumbers(box: float, n: int, dims: int = 2) -> np.ndarray:
-    """Squared wavenumber ``|q|^2`` on the FFT grid, shape ``(n,) * dims`` (1/ell^2)."""
+    """Squared wavenumber ``|q|^2`` on the FFT grid, shape ``(n,) * dims`` (1/ell^2).
+
+    Examples
+    --------
+    >>> from wetgranular.patterns.solver import wavenumbers
+    >>> q2 = wavenumbers(6.283185307179586, 4, dims=1)
+    >>> q2.round(6).tolist()
+    [0.0, 1.0, 4.0, 1.0]
+    """
     q = 2 * np.pi * sfft.fftfreq(n, d=box / n)
     if dims == 1:
         return q**2
@@ -55,7 +63,16 @@ def wavenumbers(box: float, n: int, dims: int = 2) -> np.ndarray:
 
 
 def linear_symbol(p: PatternParams, dims: int = 2) -> np.ndarray:
-    """Fourier symbol ``(mu + i nu) - (1 + i alpha)|q|^2`` of the linear part (1/tau)."""
+    """Fourier symbol ``(mu + i nu) - (1 + i alpha)|q|^2`` of the linear part (1/tau).
+
+    Examples
+    --------
+    >>> from wetgranular.patterns import PatternParams
+    >>> from wetgranular.patterns.solver import linear_symbol
+    >>> p = PatternParams.default(2, grid_size=8, box=8.0, radius="none")
+    >>> complex(linear_symbol(p)[0, 0]) == complex(p.mu, p.nu)
+    True
+    """
     return complex(p.mu, p.nu) - complex(1.0, p.alpha) * wavenumbers(p.box, p.grid_size, dims)
 
 
@@ -93,6 +110,14 @@ def phi_functions(z: np.ndarray, which: str, m: int = 32) -> tuple[np.ndarray, .
     -------
     tuple of numpy.ndarray
         Arrays of the shape of ``z`` (complex128).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from wetgranular.patterns.solver import phi_functions
+    >>> coefficients = phi_functions(np.array([-1e-3, -1.0]), "etdrk4")
+    >>> len(coefficients), coefficients[0].dtype
+    (4, dtype('complex128'))
     """
     flat = np.asarray(z, dtype=complex).ravel()
     uniq, inverse = np.unique(flat, return_inverse=True)
@@ -129,6 +154,16 @@ def nonlinear_numpy(a: np.ndarray, p: PatternParams, chi: np.ndarray | float = 0
     numpy.ndarray
         ``(1 - chi)(-(1 + i beta)|A|^2 A + gamma conj(A)^(k-1)) - chi (mu + i nu + c) A``
         (1/tau).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from wetgranular.patterns import PatternParams
+    >>> from wetgranular.patterns.solver import nonlinear_numpy
+    >>> p = PatternParams.default(2, grid_size=8, box=8.0, radius="none")
+    >>> a = np.full((8, 8), 1.0 + 0j)
+    >>> complex(nonlinear_numpy(a, p)[0, 0]) == -(1 + 1j * p.beta) + p.forcing
+    True
     """
     forcing = p.forcing * np.conj(a) ** (p.k - 1)
     reaction = -(1 + 1j * p.beta) * np.abs(a) ** 2 * a + forcing
@@ -141,6 +176,14 @@ def initial_condition(p: PatternParams, dims: int = 2) -> np.ndarray:
     ``"random"``: independent complex Gaussian noise of rms amplitude ``p.noise`` per point.
     ``"vortex"``: ``tanh(r / 2) e^{i theta}`` times the amplitude bound, one phase singularity
     of winding +1 at the box centre, plus the same noise.
+
+    Examples
+    --------
+    >>> from wetgranular.patterns import PatternParams
+    >>> from wetgranular.patterns.solver import initial_condition
+    >>> a = initial_condition(PatternParams.default(3, grid_size=32, box=16.0, radius=4.0))
+    >>> a.shape, a.dtype
+    ((32, 32), dtype('complex128'))
     """
     rng = np.random.default_rng(p.seed)
     shape = (p.grid_size,) * dims
@@ -174,6 +217,17 @@ class Solver:
         Current time (tau).
     steps : int
         Steps taken.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from wetgranular.patterns import PatternParams
+    >>> from wetgranular.patterns.solver import Solver
+    >>> p = PatternParams.default(2, grid_size=32, box=16.0, radius="none", t_end=5.0, seed=1)
+    >>> s = Solver(p, a0=np.full((32, 32), 0.1 + 0j))
+    >>> s.run(30.0)
+    >>> bool(np.ptp(np.abs(s.field)) < 1e-6)
+    True
     """
 
     def __init__(self, params: PatternParams, a0: np.ndarray | None = None, dims: int = 2):
