@@ -7,6 +7,9 @@ import inspect
 import pytest
 
 MODULES = [
+    "wetgranular.calibration.fit",
+    "wetgranular.calibration.observed",
+    "wetgranular.calibration.result",
     "wetgranular.params",
     "wetgranular.presets",
     "wetgranular.model",
@@ -44,6 +47,10 @@ def test_examples_run(name):
 #: Modules in which every public function and class (every one in ``__all__``, also those
 #: imported from elsewhere) has an Examples section; the doctests above run them.
 FULLY_COVERED = [
+    "wetgranular.calibration",
+    "wetgranular.calibration.fit",
+    "wetgranular.calibration.observed",
+    "wetgranular.calibration.result",
     "wetgranular.model",
     "wetgranular.regions",
     "wetgranular.sweep",

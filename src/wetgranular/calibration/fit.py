@@ -68,6 +68,21 @@ class Objective:
     -----
     Every distinct t is evaluated once (a cache); a t at which the parameter set is invalid
     gives NaN edges for every point.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import wetgranular as wg
+    >>> from wetgranular.calibration import ObservedEdges
+    >>> from wetgranular.calibration.fit import Objective
+    >>> p = wg.preset("A")
+    >>> obs = ObservedEdges.from_arrays([60.0], [11.79], [2], ["upper"])
+    >>> objective = Objective(p, "bridge_volume", obs)
+    >>> t0 = np.log(p.V_b)
+    >>> round(float(objective.edges(t0)[0]), 2)
+    11.79
+    >>> objective.sse(t0) < objective.sse(t0 + 0.5)
+    True
     """
 
     def __init__(
@@ -233,6 +248,20 @@ def smooth(
         The stencil.
     stencil : ndarray
         Model edges on the stencil, shape (len(ts), n_points).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from wetgranular.calibration.fit import smooth
+    >>> def sse(t):
+    ...     return (t - 1.0) ** 2 + 1.0
+    ...
+    >>> def edges(t):
+    ...     return np.array([t, 2.0 * t])
+    ...
+    >>> t_fit, ts, stencil = smooth(sse, edges, 1.05, 0.05, 0.0, 2.0, 2)
+    >>> round(t_fit, 6), ts.round(2).tolist(), stencil.shape
+    (1.0, [0.95, 1.0, 1.05, 1.1, 1.15], (5, 2))
     """
     ts = np.unique(np.clip(t_best + diff_step * np.arange(-2, 3), ln_lo, ln_hi))
     stencil = np.array([edges(t) for t in ts])
@@ -397,6 +426,18 @@ def calibrate(
     s^2 = sum(w_i^2) / (N - 1) (or s^2 = 1 with ``absolute_sigma``), and the reported standard
     uncertainty is x * sqrt(var(ln x)).  It is inf when the residuals do not depend on the
     parameter or N < 2.
+
+    Examples
+    --------
+    >>> import wetgranular as wg
+    >>> from wetgranular.calibration import ObservedEdges, calibrate, model_edge
+    >>> p = wg.preset("A")
+    >>> truth = p.replace(bridge_volume=1.6 * p.V_b)
+    >>> f, k, edge = [60.0, 60.0, 100.0, 100.0], [2, 2, 2, 2], ["lower", "upper"] * 2
+    >>> gamma = model_edge(truth, f, k, edge, [10.0, 12.0, 11.0, 13.0])
+    >>> result = calibrate(p, ObservedEdges.from_arrays(f, gamma, k, edge), n_scan=7, tol=1e-2)
+    >>> round(result.value / truth.V_b, 2)
+    1.0
     """
     if parameter not in CALIBRATION_PARAMETERS:
         raise bad_value("parameter", parameter, "one of " + ", ".join(CALIBRATION_PARAMETERS))

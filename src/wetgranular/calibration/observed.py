@@ -68,6 +68,16 @@ class ObservedEdges:
         File the points were read from (``""`` for arrays).
     has_sigma : bool
         Whether a ``sigma`` column was given.
+
+    Examples
+    --------
+    >>> from wetgranular.calibration import ObservedEdges
+    >>> obs = ObservedEdges.from_arrays([60.0, 60.0], [9.8, 12.0], [2, 2], ["lower", "upper"],
+    ...                                 edge_class=["I", "I"], sigma=[0.05, 0.05])
+    >>> len(obs), obs.periodicity.tolist(), obs.has_sigma
+    (2, [2, 2], True)
+    >>> obs.to_records()[0]["edge"]
+    'lower'
     """
 
     f: np.ndarray
@@ -123,7 +133,7 @@ class ObservedEdges:
         Examples
         --------
         >>> obs = ObservedEdges.from_arrays([60.0, 80.0], [9.8, 12.5], 2, ["lower", "UPPER"])
-        >>> len(obs), list(obs.edge), list(obs.periodicity)
+        >>> len(obs), obs.edge.tolist(), obs.periodicity.tolist()
         (2, ['lower', 'upper'], [2, 2])
         """
         f = np.atleast_1d(np.asarray(f, dtype=object)).ravel()
@@ -233,6 +243,20 @@ def validate_columns(
     ------
     InputError
         One line: the point's prefix, the column, the raw value and what is allowed.
+
+    Examples
+    --------
+    >>> from wetgranular.calibration.observed import validate_columns
+    >>> from wetgranular.errors import InputError
+    >>> cols = validate_columns(["point 0: "], f=["60"], gamma=["9.8"], periodicity=["2.0"],
+    ...                         edge=[" Lower "])
+    >>> cols["f"].tolist(), cols["periodicity"].tolist(), cols["edge"].tolist()
+    ([60.0], [2], ['lower'])
+    >>> try:
+    ...     validate_columns(["point 0: "], f=[60], gamma=[9.8], periodicity=[0], edge=["lower"])
+    ... except InputError as err:
+    ...     print(err)
+    point 0: periodicity=0 is not allowed: a positive integer
     """
     n = len(where)
     out_f = np.empty(n)
@@ -263,7 +287,7 @@ def validate_columns(
 
 
 def read_observed_edges(path: str | Path) -> ObservedEdges:
-    """Read observed region boundaries from a CSV file.
+    r"""Read observed region boundaries from a CSV file.
 
     The header must contain ``f_Hz,gamma,periodicity,edge`` (any order); optional columns are
     ``class`` (``I``/``II``, case-insensitive, may be empty for "any class") and ``sigma``
@@ -287,6 +311,18 @@ def read_observed_edges(path: str | Path) -> ObservedEdges:
         missing or duplicated columns, wrong field count, a non-numeric value, f_Hz <= 0,
         gamma < 0, periodicity not a positive integer, edge not lower/upper, class not I/II,
         sigma <= 0, no data rows.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from wetgranular.calibration import read_observed_edges
+    >>> path = Path(tempfile.mkdtemp()) / "observed.csv"
+    >>> rows = ["# set A", "f_Hz,gamma,periodicity,edge,class,sigma", "60,9.77,2,lower,I,0.05"]
+    >>> _ = path.write_text("\n".join(rows))
+    >>> obs = read_observed_edges(path)
+    >>> len(obs), obs.f.tolist(), obs.gamma.tolist(), obs.line.tolist()
+    (1, [60.0], [9.77], [3])
     """
     path = Path(path)
     name = str(path)

@@ -66,6 +66,19 @@ class CalibrationResult:
         widen ``bounds``).
     options : dict
         Options of the fit (grid, tolerances, penalty).
+
+    Examples
+    --------
+    >>> import wetgranular as wg
+    >>> from wetgranular.calibration import ObservedEdges, calibrate, model_edge
+    >>> p = wg.preset("A")
+    >>> f, k, edge = [60.0, 60.0], [2, 2], ["lower", "upper"]
+    >>> gamma = model_edge(p.replace(bridge_volume=1.6 * p.V_b), f, k, edge, [10.0, 12.0])
+    >>> result = calibrate(p, ObservedEdges.from_arrays(f, gamma, k, edge), n_scan=7, tol=1e-2)
+    >>> result.parameter, result.unit
+    ('bridge_volume', 'm^3')
+    >>> sorted(result.to_dict())[:4]
+    ['at_bound', 'bounds', 'derived', 'initial_value']
     """
 
     parameter: str
