@@ -545,16 +545,16 @@ def observables(k, state, period, mode, wall, tau, z, v, out):
 
     The orbit is followed for ``period`` cycles (periodic, sticking) or CHAOS_CYCLES
     (chaotic, unresolved) from the state (which must lie on the attractor, e.g. the end state
-    of :func:`.bounce.classify_from`).  ``out`` (dimensionless; see OBS_NAMES):
+    of :func:`.bounce.classify_from`).  ``out`` (dimensionless; see OBS_NAMES)::
 
-    0, 1  mean speed of bottom / lid impacts relative to the wall (g / omega; NaN if none)
-    2     energy dissipated per cycle of the fundamental per unit mass ((g / omega)^2):
-          impacts (completely inelastic, 1/2 (v - v_wall)^2 each, including the re-contact
-          after a failed rupture) plus the bridge energy lost at each rupture
-    3-5   fractions of the time in flight, attached to the bottom, attached to the lid
-          (attached: in contact or held by stretching bridges)
-    6     circular mean of the lid impact phases modulo 2 pi (rad; NaN if none)
-    7, 8  the two parts of 2: impacts, bridge ruptures (per cycle)
+        0, 1  mean speed of bottom / lid impacts relative to the wall (g / omega; NaN if none)
+        2     energy dissipated per cycle of the fundamental per unit mass ((g / omega)^2):
+              impacts (completely inelastic, 1/2 (v - v_wall)^2 each, including the re-contact
+              after a failed rupture) plus the bridge energy lost at each rupture
+        3-5   fractions of the time in flight, attached to the bottom, attached to the lid
+              (attached: in contact or held by stretching bridges)
+        6     circular mean of the lid impact phases modulo 2 pi (rad; NaN if none)
+        7, 8  the two parts of 2: impacts, bridge ruptures (per cycle)
 
     Returns the cycles averaged over (0 if none).
     """
@@ -792,12 +792,12 @@ def cycle_multiplier(k, wall, tau, p, shift, iters):
     Returns
     -------
     ok : bool
-        Converged (|residual| < 1e-11 rad) with every impact of the cycle free of sticking
+        Converged (``|residual| < 1e-11`` rad) with every impact of the cycle free of sticking
         and the same wall after p impacts.
     tau : float
         Impact phase on the cycle (rad).
     multiplier : float
-        d map^p / d tau at the cycle (stable iff |multiplier| < 1).
+        d map^p / d tau at the cycle (stable iff ``|multiplier| < 1``).
     """
     h = 1e-6
     mult = math.nan
