@@ -33,6 +33,12 @@ MODULES = [
     "wetgranular.patterns.render",
     "wetgranular.patterns.run",
     "wetgranular.patterns.solver",
+    "wetgranular.explore",
+    "wetgranular.explore.fields",
+    "wetgranular.explore.session",
+    "wetgranular.explore.figures",
+    "wetgranular.explore.app",
+    "wetgranular.explore.server",
 ]
 
 
