@@ -191,3 +191,27 @@ def test_design_cli_bad_input(args, tmp_path):
     )
     assert res.returncode == 2, res.stderr
     assert len(res.stderr.strip().splitlines()) == 1 and "Traceback" not in res.stderr
+
+
+def test_impossible_sets_are_kept_as_invalid_rows_not_fatal():
+    """(200 g, 6 mm): the layer does not fit; the design ranks the possible sets and lists
+    the impossible one last, with the reason."""
+    r = design(
+        wg.preset("A"),
+        2,
+        {"mass": [0.1, 0.2], "container_height": [0.006, 0.0106]},
+        orbit_class="I",
+        nf=4,
+        ngamma=11,
+        f_min=40.0,
+        f_max=80.0,
+        progress=False,
+    )
+    assert len(r.rows) == 4
+    bad = [row for row in r.rows if not row["valid"]]
+    assert len(bad) == 1 and bad[0]["mass"] == 0.2 and bad[0]["container_height"] == 0.006
+    assert r.rows[-1] is bad[0] and "container_height" in bad[0]["note"]
+    with pytest.raises(InputError, match="^vary="):
+        design(
+            wg.preset("A"), 2, {"container_height": [0.002, 0.003]}, nf=4, ngamma=5, progress=False
+        )

@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from .errors import bad_value
+from .errors import InputError, bad_value
 from .params import PARAM_INFO, Params, format_drive
 from .units import to_si
 
@@ -254,6 +254,8 @@ def _table_row(r: dict[str, Any], varied: dict[str, np.ndarray]) -> dict[str, An
     out["cells"] = r["cells"]
     out["f_min [Hz]"], out["f_max [Hz]"] = r["f_range"]
     out["gamma_min"], out["gamma_max"] = r["gamma_range"]
+    out["valid"] = r.get("valid", True)
+    out["note"] = r.get("note", "")
     return out
 
 
@@ -292,7 +294,7 @@ def _evaluate(params_json: str, values: dict[str, float], f, gamma, reach, perio
     s["gamma_range"] = (
         [float(gamma[cols.min()]), float(gamma[cols.max()])] if cols.size else [None, None]
     )
-    return {**{k: float(v) for k, v in values.items()}, **s}
+    return {**{k: float(v) for k, v in values.items()}, **s, "valid": True, "note": ""}
 
 
 def design(
@@ -384,8 +386,24 @@ def design(
     )
     names = list(vary)
     combos = [dict(zip(names, vals, strict=True)) for vals in itertools.product(*vary.values())]
-    for c in combos[:1] + combos[-1:]:
-        _apply(params, c)  # bad values fail before any computation (one line)
+    # every set is built before any computation: a value outside a parameter's range fails
+    # at once (one line); a set that is physically impossible (a layer thicker than the
+    # container, a free height below the rupture distance) is kept as an invalid row
+    invalid: dict[int, str] = {}
+    for i, c in enumerate(combos):
+        try:
+            _apply(params, c)
+        except InputError as exc:
+            if any(w in str(exc) for w in ("must exceed", "layer thickness")):
+                invalid[i] = str(exc)
+            else:
+                raise
+    if len(invalid) == len(combos):
+        raise bad_value(
+            "vary",
+            {k: [v[0], v[-1]] for k, v in vary.items()},
+            "ranges with at least one possible parameter set: " + invalid[0],
+        )
     pjson = json.dumps(params.to_dict(), sort_keys=True)
     sig = json.dumps(
         {
@@ -416,6 +434,17 @@ def design(
                 done[int(fp.stem[4:])] = json.loads(fp.read_text())
             except (ValueError, json.JSONDecodeError):
                 fp.unlink()
+    for i, why in invalid.items():
+        done[i] = {
+            **{k: float(v) for k, v in combos[i].items()},
+            "area": 0.0,
+            "min_width": 0.0,
+            "cells": 0,
+            "f_range": [None, None],
+            "gamma_range": [None, None],
+            "valid": False,
+            "note": why,
+        }
     todo = [i for i in range(len(combos)) if i not in done]
     enabled = progress if progress is not None else (sys.stderr.isatty() and sys.stdout.isatty())
     bar = tqdm(
@@ -461,7 +490,9 @@ def design(
                     keep(futs[fut], fut.result())
     finally:
         bar.close()
-    rows = sorted(done.values(), key=lambda r: (-r["area"], -r["min_width"]))
+    rows = sorted(
+        done.values(), key=lambda r: (not r.get("valid", True), -r["area"], -r["min_width"])
+    )
     for rank, r in enumerate(rows, 1):
         r["rank"] = rank
     best = dict(rows[0])

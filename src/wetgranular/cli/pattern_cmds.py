@@ -56,6 +56,12 @@ def pattern_cmd(
     nu: str | None = typer.Option(None, "--nu", help="Detuning nu [1/tau]."),
     alpha: str | None = typer.Option(None, "--alpha", help="Dispersion alpha."),
     beta: str | None = typer.Option(None, "--beta", help="Nonlinear frequency shift beta."),
+    drive_coupling: str | None = typer.Option(
+        None,
+        "--drive-coupling",
+        help="Direct resonant forcing per unit amplitude ratio of a --drive term at f/k "
+        "(1/tau, default 1): h = coupling r exp(i (phi - pi/2)).",
+    ),
     forcing: str | None = typer.Option(
         None, "--forcing", help="Forcing strength gamma of the k:1 term (the CGLE's gamma)."
     ),
@@ -177,6 +183,15 @@ def pattern_cmd(
         if overrides["grid_size"] is None:
             overrides["grid_size"] = a0.shape[0]
     p = PatternParams.default(kk, **overrides)
+    from ..patterns.link import drive_bias
+
+    coupling = _num("drive_coupling", drive_coupling)
+    bias, bias_phase = drive_bias(params, kk, 1.0 if coupling is None else coupling)
+    if bias > 0.0:
+        import dataclasses
+
+        # a drive term at f/k: the direct resonant forcing h = bias exp(i bias_phase)
+        p = dataclasses.replace(p, bias=bias, bias_phase=bias_phase)
     n_saves = _int("saves", saves)
     n_strobe = _int("strobe_cycles", strobe_cycles)
     cam = _num("camera_noise", camera_noise)
@@ -204,6 +219,7 @@ def pattern_cmd(
     summary = {key: v for key, v in result.summary.items()}
     if link is not None:
         summary["model"] = link.as_dict()
+    summary["drive_bias"] = {"bias_per_tau": p.bias, "bias_phase_rad": p.bias_phase}
     summary["files"] = paths
     if json_out:
         echo_json(summary)

@@ -15,11 +15,12 @@ _JIT = dict(fastmath=True, cache=True, nogil=True)
 
 
 @njit(**_JIT)
-def nonlinear(a, out, w, cw, beta, gamma, k):  # pragma: no cover - compiled
+def nonlinear(a, out, w, cw, beta, gamma, k, hr=0.0, hi=0.0):  # pragma: no cover - compiled
     """Real-space nonlinear term of the k:1 forced CGLE with the wall penalisation.
 
-    ``out = w (-(1 + i beta)|a|^2 a + gamma conj(a)^(k-1)) - cw a`` element-wise on flat arrays;
-    ``w = 1 - chi`` (float) and ``cw = chi (mu + i nu + c)`` (complex).
+    ``out = w (-(1 + i beta)|a|^2 a + gamma conj(a)^(k-1) + h) - cw a`` element-wise on flat
+    arrays; ``w = 1 - chi`` (float), ``cw = chi (mu + i nu + c)`` (complex), h = hr + i hi the
+    direct resonant forcing of a drive term at f/k.
     """
     for i in range(a.size):
         zr = a[i].real
@@ -39,7 +40,7 @@ def nonlinear(a, out, w, cw, beta, gamma, k):  # pragma: no cover - compiled
         else:
             fr = gamma * (zr * zr * zr - 3.0 * zr * zi * zi)
             fi = gamma * (zi * zi * zi - 3.0 * zr * zr * zi)
-        out[i] = w[i] * complex(nr + fr, ni + fi) - cw[i] * a[i]
+        out[i] = w[i] * complex(nr + fr + hr, ni + fi + hi) - cw[i] * a[i]
 
 
 @njit(**_JIT)

@@ -15,7 +15,7 @@ from typing import Any
 
 from ..errors import bad_value
 
-__all__ = ["ModelLink", "k_from_model", "MAX_K"]
+__all__ = ["ModelLink", "k_from_model", "MAX_K", "drive_bias", "bias_from_term"]
 
 log = logging.getLogger(__name__)
 
@@ -134,3 +134,47 @@ def k_from_model(params: Any, f: float, gamma: float) -> ModelLink:
         gamma,
         pt,
     )
+
+
+def bias_from_term(r: float, phi: float, coupling: float = 1.0) -> tuple[float, float]:
+    """(bias, bias_phase) of the CGLE for one drive term at f/k of ratio ``r`` and phase ``phi``.
+
+    The layer's height at the subharmonic frequency is Re(A exp(i w t / k)); the drive term
+    r sin(w t / k + phi) = Re(r exp(i (phi - pi/2)) exp(i w t / k)) is resonant with it and
+    enters the amplitude equation as the constant h = coupling r exp(i (phi - pi/2)).  The
+    coupling (1/tau per unit r) is a parameter of the phenomenological medium, 1 by default.
+
+    Examples
+    --------
+    >>> b, ph = bias_from_term(0.05, 0.0)
+    >>> round(b, 3), round(ph, 4)
+    (0.05, -1.5708)
+    """
+    if not (math.isfinite(r) and r >= 0):
+        raise bad_value("drive", r, "an amplitude ratio r >= 0")
+    if not (math.isfinite(coupling) and coupling >= 0):
+        raise bad_value("drive_coupling", coupling, "a number >= 0")
+    h = coupling * r * complex(math.cos(phi - math.pi / 2), math.sin(phi - math.pi / 2))
+    return abs(h), (math.atan2(h.imag, h.real) if h != 0 else 0.0)
+
+
+def drive_bias(params: Any, k: int, coupling: float = 1.0) -> tuple[float, float]:
+    """(bias, bias_phase) from the drive terms of ``params`` at f/k (summed); (0, 0) if none.
+
+    Parameters
+    ----------
+    params : Params
+        Model parameters (their ``drive_terms``).
+    k : int
+        Resonance order of the medium.
+    coupling : float
+        Strength of the direct resonant forcing per unit amplitude ratio (1/tau).
+    """
+    from fractions import Fraction
+
+    h = 0j
+    for q, r, phi in params.drive_terms:
+        if k >= 2 and q == Fraction(1, k) and r > 0:
+            b, bp = bias_from_term(r, phi, coupling)
+            h += b * complex(math.cos(bp), math.sin(bp))
+    return abs(h), (math.atan2(h.imag, h.real) if h != 0 else 0.0)

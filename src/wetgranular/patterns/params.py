@@ -3,6 +3,11 @@
 The equation (model.md section 7), in dimensionless amplitude-equation units::
 
     dA/dt = (mu + i nu) A + (1 + i alpha) lap A - (1 + i beta) |A|^2 A + forcing conj(A)^(k-1)
+            + bias exp(i bias_phase)
+
+The last term is the direct resonant forcing of a drive term at f/k (``bias = 0`` by default):
+it favours one of the k phase-locked states (for k = 2 a field on the Ising-like walls, so
+kinks drift towards the disfavoured phase); see :func:`wetgranular.patterns.link.drive_bias`.
 
 Lengths are in units of the diffusion length ``ell`` and times in units of the slow time
 ``tau``; :attr:`PatternParams.length_unit` and :attr:`PatternParams.cycle_time` tie them to the
@@ -103,6 +108,11 @@ class PatternParams:
     forcing : float
         Forcing strength gamma of the k:1 term (dimensionless); real forcing > 0 locks A
         to phases 2 pi j / k.
+    bias : float
+        Magnitude |h| of the direct resonant forcing h = bias exp(i bias_phase) (1/tau) of a
+        drive term at f/k; 0 (default) for a pure-sine drive.
+    bias_phase : float
+        Phase of h (rad).
     box : float
         Side length L of the square, periodic computational box (ell).
     grid_size : int
@@ -145,6 +155,8 @@ class PatternParams:
     alpha: float = 0.0
     beta: float = 0.0
     forcing: float = 0.5
+    bias: float = 0.0
+    bias_phase: float = 0.0
     box: float = 108.0
     grid_size: int = 256
     radius: float | None = 48.0
@@ -203,8 +215,9 @@ class PatternParams:
             object.__setattr__(self, name, value.lower())
 
         integer("k", 1, 4)
-        for name in ("mu", "nu", "alpha", "beta", "forcing"):
+        for name in ("mu", "nu", "alpha", "beta", "forcing", "bias_phase"):
             num(name)
+        num("bias", nonneg=True)
         num("box", positive=True)
         n = integer("grid_size", 8)
         if n % 2:

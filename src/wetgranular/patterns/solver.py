@@ -127,11 +127,12 @@ def nonlinear_numpy(a: np.ndarray, p: PatternParams, chi: np.ndarray | float = 0
     Returns
     -------
     numpy.ndarray
-        ``(1 - chi)(-(1 + i beta)|A|^2 A + gamma conj(A)^(k-1)) - chi (mu + i nu + c) A``
-        (1/tau).
+        ``(1 - chi)(-(1 + i beta)|A|^2 A + gamma conj(A)^(k-1) + h) - chi (mu + i nu + c) A``
+        with h = bias exp(i bias_phase) (1/tau).
     """
     forcing = p.forcing * np.conj(a) ** (p.k - 1)
-    reaction = -(1 + 1j * p.beta) * np.abs(a) ** 2 * a + forcing
+    h = p.bias * np.exp(1j * p.bias_phase)
+    reaction = -(1 + 1j * p.beta) * np.abs(a) ** 2 * a + forcing + h
     return (1 - chi) * reaction - chi * (p.mu + 1j * p.nu + p.wall_damping) * a
 
 
@@ -229,6 +230,8 @@ class Solver:
         self.steps = 0
         self._beta = float(p.beta)
         self._gamma = float(p.forcing)
+        h = p.bias * np.exp(1j * p.bias_phase)
+        self._hr, self._hi = float(h.real), float(h.imag)
 
     # ----------------------------------------------------------------- FFT helpers
     def _fft(self, x: np.ndarray, overwrite: bool = False) -> np.ndarray:
@@ -240,7 +243,17 @@ class Solver:
     def _nhat(self, vhat: np.ndarray, overwrite: bool = False) -> np.ndarray:
         """Fourier transform of the nonlinear term at the state ``vhat`` (flat)."""
         u = self._ifft(vhat.reshape(self.shape), overwrite=overwrite).ravel()
-        K.nonlinear(u, self._buf, self._w, self._cw, self._beta, self._gamma, self.params.k)
+        K.nonlinear(
+            u,
+            self._buf,
+            self._w,
+            self._cw,
+            self._beta,
+            self._gamma,
+            self.params.k,
+            self._hr,
+            self._hi,
+        )
         return np.ascontiguousarray(self._fft(self._buf.reshape(self.shape)).ravel())
 
     # ----------------------------------------------------------------- stepping
