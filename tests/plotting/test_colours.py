@@ -16,6 +16,7 @@ from wetgranular.plotting.style import (
     CHAOTIC_COLOUR,
     NO_DETACHMENT_COLOUR,
     PERIOD_COLOURS,
+    UNRESOLVED_COLOUR,
     pale,
     period_colour,
 )
@@ -49,7 +50,12 @@ def test_lab_conversion_known_values():
 
 COLOURS = [period_colour(k) for k in range(1, 13)]
 PALE = [pale(c) for c in COLOURS]
-STATES = [NO_DETACHMENT_COLOUR, CHAOTIC_COLOUR, ABOVE_MAX_COLOUR]
+STATES = [NO_DETACHMENT_COLOUR, CHAOTIC_COLOUR, ABOVE_MAX_COLOUR, UNRESOLVED_COLOUR]
+
+
+def test_state_colours_distinct_from_each_other():
+    worst = min(delta_e(a, b) for a, b in itertools.combinations(STATES, 2))
+    assert worst >= 25.0
 
 
 def test_twelve_distinct_colours():

@@ -34,27 +34,10 @@ def _check_out(out: Path | None, suffixes: tuple[str, ...], name: str = "out") -
         )
 
 
-def _save_plot(ds, boundaries, plot: Path) -> None:
-    import matplotlib.pyplot as plt
+def _save_plot(ds, boundaries, plot: Path, overlay: str | None = None) -> None:
+    from ..plotting.diagram import save_diagram_figure
 
-    from ..plotting.diagram import plot_diagram
-    from ..plotting.style import save_figure
-
-    art = plot_diagram(ds, boundaries=boundaries)
-    p = ds.attrs.get("parameters", "")
-    art["ax"].set_title(_title(ds) if p else "")
-    save_figure(art["fig"], plot)
-    plt.close(art["fig"])
-
-
-def _title(ds) -> str:
-    import json
-
-    p = json.loads(ds.attrs["parameters"])
-    return (
-        f"m = {p['mass'] * 1e3:.4g} g, H = {p['container_height'] * 1e3:.4g} mm, "
-        f"rupture: {p['rupture']}"
-    )
+    save_diagram_figure(ds, plot, boundaries=boundaries, overlay=overlay)
 
 
 @app.command("diagram")
@@ -74,6 +57,21 @@ def diagram_cmd(
     ),
     quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
     force: bool = typer.Option(False, "--force", help="Allow grids above the memory cap."),
+    basins: int | None = typer.Option(
+        None, "--basins", help="Find coexisting attractors from N starts per cell."
+    ),
+    continuation: str | None = typer.Option(
+        None, "--continuation", help="up|down|both: each cell starts where the previous stopped."
+    ),
+    continuation_axis: str = typer.Option(
+        "gamma", "--continuation-axis", help="gamma|f: the parameter stepped."
+    ),
+    observables: str | None = typer.Option(
+        None, "--observables", help="Orbit observables: all or a comma-separated list."
+    ),
+    overlay: str | None = typer.Option(
+        None, "--overlay", help="Contour an observable on --plot (e.g. lid_impact_velocity)."
+    ),
     phase: str | None = typer.Option(
         None,
         "--phase",
@@ -97,6 +95,16 @@ def diagram_cmd(
         raise InputError(f"workers={workers!r} is not allowed: an integer >= 1")
     if resume and out is None:
         raise InputError("resume=True is not allowed: --resume needs --out")
+    if basins is not None and basins < 1:
+        raise InputError(f"basins={basins!r} is not allowed: an integer >= 1")
+    if overlay is not None:
+        from ..attractors import check_observables
+
+        check_observables(overlay)
+        if plot is None:
+            raise InputError(f"overlay={overlay!r} is not allowed: --overlay needs --plot")
+        names = set(check_observables(observables)) if observables else set()
+        observables = ",".join(sorted(names | {overlay}))
     ds = diagram(
         params,
         fa,
@@ -107,16 +115,25 @@ def diagram_cmd(
         progress=None if not quiet else False,
         force=force,
         scheduler=scheduler,
+        basins=basins,
+        continuation=continuation,
+        continuation_axis=continuation_axis,
+        observables=observables,
     )
     counts = {name: int((ds["state"].values == i).sum()) for i, name in enumerate(STATE_FLAGS)}
     typer.echo(
         f"diagram {fa.size} x {ga.size} cells: " + ", ".join(f"{k} {v}" for k, v in counts.items())
     )
+    if "n_attractors" in ds:
+        frac = float((ds["n_attractors"].values >= 2).mean())
+        typer.echo(f"cells with coexisting attractors: {100 * frac:.2f} %")
+    if "hysteresis" in ds:
+        typer.echo(f"cells where up and down differ: {int(ds['hysteresis'].values.sum())}")
     if out is not None:
         typer.echo(f"wrote {out}")
     if plot is not None:
         b = boundaries(ds, params=params)
-        _save_plot(ds, b, plot)
+        _save_plot(ds, b, plot, overlay)
         typer.echo(f"wrote {plot}")
 
 
@@ -176,6 +193,9 @@ def boundaries_cmd(
     tol: float = typer.Option(1e-3, "--tol", help="Bisection tolerance of edges in Gamma."),
     min_width: float = typer.Option(0.5, "--min-width", help="Gamma coverage for the onset."),
     min_cells: int = typer.Option(10, "--min-cells", help="Ignore smaller regions."),
+    direction: str | None = typer.Option(
+        None, "--direction", help="up|down: the sweep of a --continuation both diagram."
+    ),
 ) -> None:
     """Regions of equal periodicity and class, their refined edges and onsets."""
     from ..regions import boundaries
@@ -186,6 +206,10 @@ def boundaries_cmd(
     if min_cells < 1:
         raise InputError(f"min_cells={min_cells!r} is not allowed: an integer >= 1")
     ds = read_dataset(dataset)
+    if direction is not None:
+        from ..attractors import direction_view
+
+        ds = direction_view(ds, direction)
     b = boundaries(ds, tol=tol, min_width=min_width, min_cells=min_cells)
     if json_out:
         echo_json(b.to_list())

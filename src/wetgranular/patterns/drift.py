@@ -110,7 +110,6 @@ def drift_curve(
     return np.asarray(out)
 
 
-
 def drift_figure(path, p: PatternParams | None = None, r: np.ndarray | None = None):
     """Figure of the wall drift speed against r for phi and phi + pi (the data is returned).
 
