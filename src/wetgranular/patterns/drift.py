@@ -100,6 +100,15 @@ def drift_curve(
 
     The field is h = coupling r exp(i (phase - pi/2)), see
     :func:`~wetgranular.patterns.link.bias_from_term`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from wetgranular.patterns import PatternParams
+    >>> v = drift_curve(PatternParams.default(2, radius="none"), [0.0, 0.05], phase=np.pi / 2,
+    ...                 t_end=30.0)
+    >>> v[0] == 0.0 and v[1] > 0.0
+    True
     """
     from .link import bias_from_term
 
@@ -126,6 +135,14 @@ def drift_figure(path, p: PatternParams | None = None, r: np.ndarray | None = No
     -------
     dict
         ``r``, ``v_phi0`` (phase 90 deg) and ``v_phi_pi`` (270 deg), speeds in ell/tau.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     out = drift_figure(pathlib.Path(d) / "v.png", r=[0.0, 0.05])
+    >>> out["v_phi0"][1] == -out["v_phi_pi"][1]
+    True
     """
     import matplotlib.pyplot as plt
 

@@ -188,6 +188,13 @@ def drive_bias(params: Any, k: int, coupling: float = 1.0) -> tuple[float, float
         Resonance order of the medium.
     coupling : float
         Strength of the direct resonant forcing per unit amplitude ratio (1/tau).
+
+    Examples
+    --------
+    >>> import wetgranular as wg
+    >>> b, ph = drive_bias(wg.preset("A", drive="1/2:0.05:90deg"), 2)
+    >>> round(b, 3), round(ph, 3)
+    (0.05, 0.0)
     """
     from fractions import Fraction
 
