@@ -57,6 +57,15 @@ class DriveFit:
         Samples per second (Hz).
     samples : int
         Number of samples.
+
+    Examples
+    --------
+    >>> import wetgranular.experiment as ex
+    >>> fit = ex.fit_drive(*ex.synthetic_accel_trace(60.0, 12.0, rng=0), 60.0)
+    >>> round(fit.gamma, 3), round(fit.cycles, 1), fit.samples
+    (12.0, 30.0, 10000)
+    >>> sorted(fit.to_dict())[:3]
+    ['cycles', 'f', 'gamma']
     """
 
     f: float
@@ -119,6 +128,19 @@ def load_trace(path: str | os.PathLike, *, unit: str = "m/s^2") -> tuple[np.ndar
     InputError
         Missing or unreadable file, non-numeric values (naming the line), non-increasing
         time, fewer than 4 samples.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import numpy as np
+    >>> import wetgranular.experiment as ex
+    >>> path = Path(tempfile.mkdtemp()) / "trace.csv"
+    >>> t, a = ex.synthetic_accel_trace(60.0, 2.0, rng=0)
+    >>> np.savetxt(path, np.column_stack([t, a]), delimiter=",")
+    >>> t, a = ex.load_trace(path)
+    >>> t.shape, round(ex.fit_drive(t, a, 60.0).gamma, 2)
+    ((10000,), 2.0)
     """
     if unit not in ("m/s^2", "g"):
         raise bad_value("unit", unit, "m/s^2 or g")
@@ -224,6 +246,14 @@ def fit_drive(
     ------
     InputError
         Bad frequency, a trace too short for the frequency or sampled too slowly.
+
+    Examples
+    --------
+    >>> import wetgranular.experiment as ex
+    >>> t, a = ex.synthetic_accel_trace(60.0, 12.0, noise=0.05, rng=0)
+    >>> fit = ex.fit_drive(t, a, 60.0)
+    >>> round(fit.gamma, 2), round(fit.noise, 2)
+    (12.0, 0.05)
     """
     t = np.asarray(t, dtype=float)
     a = np.asarray(a, dtype=float)
@@ -311,6 +341,15 @@ def gas_transition(
         One per trace (input order).
     transition : Transition
         Gamma of the noise jump; its uncertainty includes the Gamma fit errors.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import wetgranular.experiment as ex
+    >>> gammas = np.arange(10.0, 20.5, 1.0)
+    >>> fits, gas = ex.gas_transition(ex.synthetic_accel_sweep(60.0, gammas, 15.2), 60.0)
+    >>> [round(f.gamma) for f in fits][:3], round(gas.gamma, 1)
+    ([10, 11, 12], 15.5)
     """
     names = names or [f"trace {i}" for i in range(len(traces))]
     fits = [
