@@ -160,7 +160,7 @@ class PointResult:
         Vibration cycles simulated.
     gamma_fundamental : float
         Peak acceleration of the fundamental term alone, z0 omega^2 / g (equals ``gamma`` for
-        a pure sine; ``gamma`` is the peak of |z''|/g over a drive period).
+        a pure sine; ``gamma`` is the peak of ``|z''|/g`` over a drive period).
     reason : str
         Why an ``unresolved`` point is unresolved: ``rupture_undecided`` (a rupture not decided
         within one drive period), ``flight_too_long`` (no impact within the longest flight

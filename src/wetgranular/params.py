@@ -312,7 +312,7 @@ class ModelOptions:
         e.g. ``"1/2"``, ``2``), amplitude ratio 0 <= r_j <= 10 and phase phi_j (rad; strings
         with units such as ``"90 deg"``).  Given as ``"2:0.3:90deg,1/2:0.2:0"`` or as a
         sequence of tuples; stored in the canonical string form (phases in rad).  Empty (the
-        default) is the pure sine.  Gamma is then the peak of |z''|/g over a drive period.
+        default) is the pure sine.  Gamma is then the peak of ``|z''|/g`` over a drive period.
     contact : {'sphere_sphere', 'sphere_plate'}
         Contact geometry of the bridges between the layer and a wall.  ``sphere_sphere``
         (default, the original study's choice): F_b = pi N_c sigma d cos(theta), i.e. N_c

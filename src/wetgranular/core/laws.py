@@ -2,7 +2,7 @@
 
 The parameters (:mod:`wetgranular.params`) list the allowed names from here, the record
 builder writes the codes into the record (:mod:`.record`), and the kernels of
-:mod:`.bridge` and :mod:`.drive` branch on the codes.  Each bridge law carries its SI formula
+:mod:`.bridge` and :mod:`~wetgranular.core.drive` branch on the codes.  Each bridge law carries its SI formula
 (plain arithmetic on floats or pint quantities, for the dimension test).
 """
 

@@ -117,7 +117,7 @@ class PatternParams:
         Forcing strength gamma of the k:1 term (dimensionless); real forcing > 0 locks A
         to phases 2 pi j / k.
     bias : float
-        Magnitude |h| of the direct resonant forcing h = bias exp(i bias_phase) (1/tau) of a
+        Magnitude ``|h|`` of the direct resonant forcing h = bias exp(i bias_phase) (1/tau) of a
         drive term at f/k; 0 (default) for a pure-sine drive.
     bias_phase : float
         Phase of h (rad).

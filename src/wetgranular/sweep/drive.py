@@ -44,7 +44,7 @@ def phase_diagram(
     phase : array_like
         Phases of the swept term (degrees), strictly increasing.
     gamma : array_like
-        Peak accelerations Gamma (max |z''|/g over a drive period), strictly increasing, >= 0.
+        Peak accelerations Gamma (max ``|z''|/g`` over a drive period), strictly increasing, >= 0.
     term : int
         Index of the swept extra term (0 = the first one after the fundamental).
     out : path, optional
