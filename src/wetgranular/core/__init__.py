@@ -4,7 +4,8 @@ No I/O, no units, no plotting, and no import of the package layers above (enforc
 ``tests/core/test_core_imports.py``).  The pieces:
 
 * :mod:`.record`: the slot layout of the record of kernel constants passed to every kernel;
-* :mod:`~wetgranular.core.drive`: the wall motion (sine, Fourier series), release windows, convexity changes;
+* :mod:`~wetgranular.core.drive`: the wall motion (sine, Fourier series), release windows,
+  convexity changes;
 * :mod:`.bridge`: the bridge-force laws (registry by name);
 * :mod:`.flight`: provably safe first-impact search; :mod:`.rupture`: DOP853 rupture
   integration; :mod:`.roots`: Brent's method;

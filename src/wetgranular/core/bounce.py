@@ -2,8 +2,8 @@
 
 Dimensionless units throughout: phase tau = omega t (rad, omega = 2 pi f of the fundamental),
 lengths in g/omega^2, velocities in g/omega.  The bottom sits at z_c(tau) (the drive piece,
-:mod:`~wetgranular.core.drive`; Gamma sin(tau) for the sine), the lid at z_c(tau) + L.  Every function takes the
-record ``k`` of kernel constants (:mod:`.record`) instead of loose scalars.
+:mod:`~wetgranular.core.drive`; Gamma sin(tau) for the sine), the lid at z_c(tau) + L.  Every
+function takes the record ``k`` of kernel constants (:mod:`.record`) instead of loose scalars.
 
 The motion is a sequence of events produced by :func:`step` from a mode:
 
@@ -16,8 +16,8 @@ FLIGHT                  ``impact_bottom`` / ``impact_lid`` (first crossing, see 
 AFTER_IMPACT on w       rupture from w at once if inside w's release window, else stick_w
 ======================  ===============================================================
 
-Release windows (:mod:`~wetgranular.core.drive`): bottom z_c'' <= -(n + 1), lid z_c'' >= n - 1 (for the
-sine: Gamma sin(tau) >= n + 1 and Gamma sin(tau) <= 1 - n); a drive may have several per
+Release windows (:mod:`~wetgranular.core.drive`): bottom z_c'' <= -(n + 1), lid z_c'' >= n - 1
+(for the sine: Gamma sin(tau) >= n + 1 and Gamma sin(tau) <= 1 - n); a drive may have several per
 period.  Phases are folded modulo the drive period ``K_PERIOD`` (2 pi for a sine); periods are
 counted in cycles of the fundamental.
 """

@@ -2,8 +2,8 @@
 
 The parameters (:mod:`wetgranular.params`) list the allowed names from here, the record
 builder writes the codes into the record (:mod:`.record`), and the kernels of
-:mod:`.bridge` and :mod:`~wetgranular.core.drive` branch on the codes.  Each bridge law carries its SI formula
-(plain arithmetic on floats or pint quantities, for the dimension test).
+:mod:`.bridge` and :mod:`~wetgranular.core.drive` branch on the codes.  Each bridge law carries
+its SI formula (plain arithmetic on floats or pint quantities, for the dimension test).
 """
 
 from __future__ import annotations

@@ -1,8 +1,8 @@
 """Beyond one orbit from one start: basins, continuation, orbit diagrams, observables (numba).
 
 Built only from the pieces of :mod:`.bounce` (``classify_from``, ``step``, ``impact_map``),
-:mod:`~wetgranular.core.drive` and :mod:`.rupture`; nothing there is changed.  Units as everywhere in
-``core``: phase tau = omega t (rad of the fundamental), lengths in g / omega^2, velocities in
+:mod:`~wetgranular.core.drive` and :mod:`.rupture`; nothing there is changed.  Units as everywhere
+in ``core``: phase tau = omega t (rad of the fundamental), lengths in g / omega^2, velocities in
 g / omega, energies per unit mass in (g / omega)^2.
 
 States of the motion are the 5-tuples ``(mode, wall, tau, z, v)`` of :mod:`.bounce` (modes

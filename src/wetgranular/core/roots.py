@@ -3,8 +3,8 @@
 Numba cannot pass Python closures cheaply, so every function whose root the model needs is
 selected by an integer ``kind`` (:func:`feval`): the flight gaps to the bottom and the lid and
 their rates, given the launch (tau0, z0, v0) and the record ``k`` of kernel constants (the wall
-motion comes from :mod:`~wetgranular.core.drive`).  All quantities are dimensionless: phase ``tau`` in rad,
-lengths in units of g / omega^2.
+motion comes from :mod:`~wetgranular.core.drive`).  All quantities are dimensionless: phase
+``tau`` in rad, lengths in units of g / omega^2.
 """
 
 from __future__ import annotations

@@ -1,7 +1,8 @@
 """Rupture of the liquid bridges while the layer separates from a wall (numba).
 
 The gap s to the wall obeys s'' = sig (-1 - z_c''(tau)) - n phi(s) (dimensionless, sig = +1
-bottom, -1 lid; z_c'' = -Gamma sin(tau) for the sine drive, see :mod:`~wetgranular.core.drive`; phi the bridge
+bottom, -1 lid; z_c'' = -Gamma sin(tau) for the sine drive, see :mod:`~wetgranular.core.drive`;
+phi the bridge
 law of :mod:`.bridge`) from s = s' = 0 until s reaches the rupture distance s_c (free flight
 starts) or s returns to 0 (failed rupture: back on the wall).  A rupture not decided within
 one drive period is unresolved.

@@ -1,7 +1,8 @@
 """Kinks pushed by the drive: the front drift of a biased k = 2 medium (issue 12, section 2).
 
 A drive term at f/k adds the direct resonant forcing h = bias exp(i bias_phase) to the k:1
-forced CGLE (:mod:`~wetgranular.patterns.params`).  For k = 2 it acts as a field on the Ising-like walls between the
+forced CGLE (:mod:`~wetgranular.patterns.params`).  For k = 2 it acts as a field on the Ising-like
+walls between the
 two phase-locked states: the favoured domain grows and the wall drifts towards the disfavoured
 phase.  :func:`kink_drift_velocity` measures that drift in one dimension: a periodic line
 holds one domain of each locked state (two walls); the favoured domain's length grows at
