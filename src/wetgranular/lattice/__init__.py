@@ -1,0 +1,35 @@
+"""A lattice of coupled bouncing columns: patterns from the bouncing physics itself.
+
+Each column of an N x N lattice inside the round container is the single-particle model of
+model.md section 3 (stick, rupture with the bridge law, flight, completely inelastic impacts
+on bottom and lid); neighbours are coupled by the cohesive shear force of the liquid bridges
+on their shared face (which vanishes beyond a rupture height difference: the kink) and by
+an extra mobility after a neighbour's impact.  See docs/lattice.md.
+"""
+
+from __future__ import annotations
+
+from .model import (
+    INITS,
+    Geometry,
+    LatticeRun,
+    LatticeState,
+    geometry,
+    initial_state,
+    kernel_record,
+    run_lattice,
+)
+from .params import LatticeParams, bridge_work
+
+__all__ = [
+    "INITS",
+    "Geometry",
+    "LatticeParams",
+    "LatticeRun",
+    "LatticeState",
+    "bridge_work",
+    "geometry",
+    "initial_state",
+    "kernel_record",
+    "run_lattice",
+]

@@ -1,0 +1,622 @@
+"""Numba kernels of the lattice of coupled bouncing columns (pure functions, no I/O, no units).
+
+Dimensionless units as in :mod:`wetgranular.core`: phase tau = omega t (rad), lengths in
+g / omega^2, velocities in g / omega, accelerations in g.  The bottom is at ``zw(tau)`` given
+by :func:`drive` and the lid at ``zw(tau) + L``.
+
+Integrator (docs/lattice.md section 4)
+--------------------------------------
+Fixed macro steps of length ``h`` (``K_H``); in each step
+
+1. :func:`coupling_pass` computes, for every column, the acceleration ``a_c`` exerted by its
+   neighbours (cohesive shear bonds, with damping) from the state at the start of the step,
+   and updates the column's mobility from the impacts its neighbours had in the previous step;
+2. :func:`advance_column` moves every column independently over the step with ``a_c`` held
+   constant.  A constant extra acceleration is the same as an effective gravity
+   ``g_eff = 1 - a_c``, so inside the step the column follows the single-particle rules of
+   model.md section 3 exactly, event by event: the release from a wall is located on the
+   exact threshold function, free flight is the exact parabola, impacts are the first root
+   of the exact gap (a minimum of the gap inside the step is searched as well, so an impact
+   that grazes inside one step is found), and the rupture is integrated by classical RK4 on
+   sub-steps of ``h / RUPT_SUB`` with the crossing of s_c or 0 located on the cubic Hermite
+   interpolant of the sub-step.
+
+With zero coupling (``a_c = 0``, no mobility) the only approximation is the RK4 rupture
+(local error O((h / RUPT_SUB)^5)); the coupling itself is first order in ``h`` (Lie
+splitting).  Forces between two columns are computed by one function of their height and
+velocity differences and are therefore exactly equal and opposite.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import prange
+
+from ..core._jit import jit, pjit
+
+__all__ = [
+    "drive",
+    "shear_force",
+    "coupling_pass",
+    "advance_column",
+    "run_steps",
+    "make_record",
+]
+
+TWO_PI = 2.0 * math.pi
+
+# ----------------------------------------------------------------------------- constants
+# slots of the kernel constant record (one float64 array built by lattice.model)
+K_N = 0  # cohesion number n
+K_L = 1  # lid height L omega^2 / g
+K_SC = 2  # wall rupture distance s_c omega^2 / g
+K_KAPPA = 3  # Willett scale: S = kappa s
+K_INSTANT = 4  # 1.0: instant rupture
+K_H = 5  # macro step (rad)
+K_KS = 6  # shear stiffness per face / (m_col omega^2)
+K_DC = 7  # shear rupture distance (g/omega^2)
+K_D = 8  # bead diameter (g/omega^2)
+K_KAPPA_S = 9  # Willett scale of the face bridges (S = kappa_s s)
+K_ZETA = 10  # shear damping / omega
+K_MOB_GAIN = 11  # mobility per unit impact energy (1 / (g/omega)^2)
+K_MOB_DECAY = 12  # exp(-h / (omega tau_m))
+K_MOB_MAX = 13  # largest mobility (fraction of wall cohesion removed)
+N_CONST = 14
+
+# drive record: dpar[0] = amplitude z0 (g/omega^2), dpar[1] = number of extra terms J,
+# then J triples (r_j, q_j, phi_j) of z = z0 [sin tau + sum r_j sin(q_j tau + phi_j)]
+
+# modes
+STUCK = 0
+RUPTURE = 1
+FLY = 2
+
+RUPT_SUB = 4  # RK4 sub-steps of the rupture per macro step
+MAX_EVENTS = 12  # events handled inside one macro step before giving up on the step
+ROOT_TOL = 1e-13  # absolute phase tolerance of the root finder (rad)
+
+# functions whose root the integrator needs (selected by code)
+F_RELEASE_BOTTOM = 0
+F_RELEASE_LID = 1
+F_GAP_BOTTOM = 2
+F_GAP_LID = 3
+
+
+# ----------------------------------------------------------------------------- drive
+@jit
+def drive(tau, dpar):
+    """Position, velocity and acceleration of the bottom at phase ``tau``.
+
+    ``z = z0 [sin(tau) + sum_j r_j sin(q_j tau + phi_j)]`` (dimensionless).  This is the one
+    place the drive enters; a Fourier-series drive only fills more terms of ``dpar``.
+
+    Parameters
+    ----------
+    tau : float
+        Phase (rad).
+    dpar : float64 array
+        ``[z0, J, r_1, q_1, phi_1, ...]``; for a sine ``z0 = Gamma``.
+
+    Returns
+    -------
+    z, v, a : float
+        Bottom position (g/omega^2), velocity (g/omega) and acceleration (g).
+    """
+    z0 = dpar[0]
+    s = math.sin(tau)
+    c = math.cos(tau)
+    z = s
+    v = c
+    a = -s
+    nj = int(dpar[1])
+    for j in range(nj):
+        r = dpar[2 + 3 * j]
+        q = dpar[3 + 3 * j]
+        ph = dpar[4 + 3 * j]
+        arg = q * tau + ph
+        sj = math.sin(arg)
+        z += r * sj
+        v += r * q * math.cos(arg)
+        a -= r * q * q * sj
+    return z0 * z, z0 * v, z0 * a
+
+
+# ----------------------------------------------------------------------------- coupling
+@jit
+def bridge_phi(s, kappa):
+    """Willett et al. (2000) force factor 1 / (1 + 2.1 S + 10 S^2), S = kappa s (s >= 0)."""
+    S = kappa * s
+    if S < 0.0:
+        S = 0.0
+    return 1.0 / (1.0 + 2.1 * S + 10.0 * S * S)
+
+
+@jit
+def shear_force(dz, dv, K):
+    """Acceleration of a column from one neighbour at height difference ``dz`` (g units).
+
+    ``dz = z_neighbour - z_column``, ``dv = v_neighbour - v_column``.  The face bridges
+    join beads whose centres are a diameter d apart sideways and ``dz`` apart vertically:
+    the bridge is stretched to the gap ``s = sqrt(d^2 + dz^2) - d`` and pulls along the line
+    of centres with the Willett force, whose vertical part is
+    ``k_s d phi(s) dz / sqrt(d^2 + dz^2)`` (``k_s`` the small-``dz`` stiffness per column
+    mass).  Beyond the shear rupture distance ``d_c`` (where ``s = s_c``) the bridges are
+    broken and the force is zero (the kink).  While bonded, a viscous term ``zeta dv`` damps
+    the relative motion.  Odd in (dz, dv): the force on the neighbour is exactly opposite.
+    """
+    adz = abs(dz)
+    if adz >= K[K_DC]:
+        return 0.0
+    d = K[K_D]
+    r = math.sqrt(d * d + dz * dz)
+    s = r - d
+    return K[K_KS] * d * bridge_phi(s, K[K_KAPPA_S]) * dz / r + K[K_ZETA] * dv
+
+
+@jit
+def _column_force(i, z, v, nb, K):
+    acc = 0.0
+    for q in range(nb.shape[1]):
+        j = nb[i, q]
+        if j >= 0:
+            acc += shear_force(z[j] - z[i], v[j] - v[i], K)
+    return acc
+
+
+@pjit
+def coupling_pass(z, v, nb, imp, mob, acc, K):
+    """Coupling accelerations ``acc`` and mobilities ``mob`` of all columns (in place).
+
+    Parameters
+    ----------
+    z, v : float64 arrays (m,)
+        Heights and velocities at the start of the step.
+    nb : int64 array (m, 4)
+        Neighbour indices, -1 where the neighbour is absent (container wall).
+    imp : float64 array (m,)
+        Impact energy per unit mass ``(dv)^2 / 2`` each column had in the previous step.
+    mob : float64 array (m,)
+        Mobility, updated: ``mob <- min(mob_max, mob decay + gain * sum_q E_q)``; an absent
+        neighbour counts as a mirror image of the column (its own impact energy), so the
+        side wall neither adds nor removes mobility from a uniform state.
+    acc : float64 array (m,)
+        Output accelerations (g).
+    K : float64 array
+        Constant record.
+    """
+    m = z.shape[0]
+    gain = K[K_MOB_GAIN]
+    decay = K[K_MOB_DECAY]
+    mmax = K[K_MOB_MAX]
+    for i in prange(m):
+        acc[i] = _column_force(i, z, v, nb, K)
+        if gain > 0.0:
+            e = 0.0
+            for q in range(nb.shape[1]):
+                j = nb[i, q]
+                e += imp[j] if j >= 0 else imp[i]
+            x = mob[i] * decay + gain * e
+            mob[i] = x if x < mmax else mmax
+
+
+# ----------------------------------------------------------------------------- one column
+@jit
+def _fval(kind, t, p0, p1, p2, p3, dpar, L):
+    """Function ``kind`` and its derivative at phase t.
+
+    Release functions (>= 0: the wall lets go), p0 = n_eff, p1 = g_eff:
+    bottom ``-a_w - n - g_eff``, lid ``a_w + g_eff - n``; the derivative is taken by a
+    central difference of the drive acceleration (the drive is smooth).
+    Gaps (<= 0: contact), flight launched at p0 = t0 from p1 = z0 with p2 = v0, p3 = g_eff:
+    bottom ``z - zw``, lid ``zw + L - z``.
+    """
+    if kind <= F_RELEASE_LID:
+        _, _, a = drive(t, dpar)
+        eps = 1e-6
+        _, _, ap = drive(t + eps, dpar)
+        _, _, am = drive(t - eps, dpar)
+        da = (ap - am) / (2.0 * eps)
+        if kind == F_RELEASE_BOTTOM:
+            return -a - p0 - p1, -da
+        return a + p1 - p0, da
+    zw, vw, _ = drive(t, dpar)
+    dt = t - p0
+    zp = p1 + p2 * dt - 0.5 * p3 * dt * dt
+    vp = p2 - p3 * dt
+    if kind == F_GAP_BOTTOM:
+        return zp - zw, vp - vw
+    return zw + L - zp, vw - vp
+
+
+@jit
+def _root(kind, a, b, fa, fb, p0, p1, p2, p3, dpar, L):
+    """Root of ``kind`` in [a, b] with fa, fb of opposite sign (Newton safeguarded by bisection)."""
+    lo, hi, flo = a, b, fa
+    x = a + (b - a) * fa / (fa - fb)
+    for _ in range(60):
+        fx, dfx = _fval(kind, x, p0, p1, p2, p3, dpar, L)
+        if fx == 0.0:
+            return x
+        if (fx > 0.0) == (flo > 0.0):
+            lo, flo = x, fx
+        else:
+            hi = x
+        xn = x - fx / dfx if dfx != 0.0 else 0.5 * (lo + hi)
+        if not (lo < xn < hi):
+            xn = 0.5 * (lo + hi)
+        if abs(xn - x) <= ROOT_TOL or hi - lo <= ROOT_TOL:
+            return xn
+        x = xn
+    return x
+
+
+@jit
+def _deriv_root(kind, a, b, da, db, p0, p1, p2, p3, dpar, L):
+    """Extremum of ``kind`` in (a, b) where its derivative changes sign (secant-bisection)."""
+    lo, hi, dlo, dhi = a, b, da, db
+    x = lo + (hi - lo) * dlo / (dlo - dhi)
+    for _ in range(60):
+        _, dx = _fval(kind, x, p0, p1, p2, p3, dpar, L)
+        if dx == 0.0:
+            return x
+        if (dx > 0.0) == (dlo > 0.0):
+            lo, dlo = x, dx
+        else:
+            hi, dhi = x, dx
+        xn = lo + (hi - lo) * dlo / (dlo - dhi)
+        if not (lo < xn < hi):
+            xn = 0.5 * (lo + hi)
+        if abs(xn - x) <= ROOT_TOL or hi - lo <= ROOT_TOL:
+            return xn
+        x = xn
+    return x
+
+
+@jit
+def first_nonneg(kind, a, b, p0, p1, p2, p3, dpar, L):
+    """First phase in [a, b] where function ``kind`` is >= 0, or +inf.
+
+    Checks the end of the interval and, when the derivative changes sign from + to -, the
+    interior maximum, so a short positive excursion inside [a, b] is found too (the drive
+    and the flight parabola have at most one such extremum in a step of a fraction of a
+    cycle).
+    """
+    fa, da = _fval(kind, a, p0, p1, p2, p3, dpar, L)
+    if fa >= 0.0:
+        return a
+    fb, db = _fval(kind, b, p0, p1, p2, p3, dpar, L)
+    if fb >= 0.0:
+        return _root(kind, a, b, fa, fb, p0, p1, p2, p3, dpar, L)
+    if da > 0.0 and db < 0.0:
+        m = _deriv_root(kind, a, b, da, db, p0, p1, p2, p3, dpar, L)
+        fm, _ = _fval(kind, m, p0, p1, p2, p3, dpar, L)
+        if fm >= 0.0:
+            return _root(kind, a, m, fa, fm, p0, p1, p2, p3, dpar, L)
+    return math.inf
+
+
+@jit
+def _neg_gap_first(kind, a, b, t0, z0, v0, geff, dpar, L):
+    """First contact (gap <= 0) of a flight in [a, b], or +inf.
+
+    A flight launched from this very wall at ``a = t0`` (instant rupture: zero gap and zero
+    gap rate) first rises; a contact inside the step then needs the gap to come back down,
+    which is searched after its maximum.
+    """
+    ga, da = _fval(kind, a, t0, z0, v0, geff, dpar, L)
+    gb, db = _fval(kind, b, t0, z0, v0, geff, dpar, L)
+    if ga <= 0.0:
+        if a > t0:
+            return a
+        if gb > 0.0:
+            return math.inf
+        a2 = a + 1e-7 * (b - a)
+        g2, d2 = _fval(kind, a2, t0, z0, v0, geff, dpar, L)
+        if d2 <= 0.0 or g2 <= 0.0:
+            return a2
+        m = _deriv_root(kind, a2, b, d2, db, t0, z0, v0, geff, dpar, L) if db < 0.0 else b
+        gm, _ = _fval(kind, m, t0, z0, v0, geff, dpar, L)
+        if gm <= 0.0:
+            return m
+        return _root(kind, m, b, gm, gb, t0, z0, v0, geff, dpar, L)
+    if gb <= 0.0:
+        return _root(kind, a, b, ga, gb, t0, z0, v0, geff, dpar, L)
+    if da < 0.0 and db > 0.0:
+        m = _deriv_root(kind, a, b, da, db, t0, z0, v0, geff, dpar, L)
+        gm, _ = _fval(kind, m, t0, z0, v0, geff, dpar, L)
+        if gm <= 0.0:
+            return _root(kind, a, m, ga, gm, t0, z0, v0, geff, dpar, L)
+    return math.inf
+
+
+@jit
+def _rupt_acc(t, s, sig, neff, geff, kappa, dpar):
+    """Gap acceleration during rupture: sig (-a_w - g_eff) - n_eff phi(s)."""
+    _, _, a = drive(t, dpar)
+    return sig * (-a - geff) - neff * bridge_phi(s, kappa)
+
+
+@jit
+def _hermite_root(h, s0, u0, s1, u1, target):
+    """Root x in (0, h] of the cubic Hermite interpolant of s minus target, and ds/dt there."""
+    lo, hi = 0.0, h
+    f0 = s0 - target
+    x = h * f0 / (f0 - (s1 - target)) if f0 != s1 - target else 0.5 * h
+    val = 0.0
+    der = u0
+    for _ in range(50):
+        t = x / h
+        t2 = t * t
+        t3 = t2 * t
+        h00 = 2 * t3 - 3 * t2 + 1
+        h10 = t3 - 2 * t2 + t
+        h01 = -2 * t3 + 3 * t2
+        h11 = t3 - t2
+        val = h00 * s0 + h10 * h * u0 + h01 * s1 + h11 * h * u1 - target
+        der = (
+            (6 * t2 - 6 * t) * s0 / h
+            + (3 * t2 - 4 * t + 1) * u0
+            + (-6 * t2 + 6 * t) * s1 / h
+            + (3 * t2 - 2 * t) * u1
+        )
+        if (val > 0.0) == (f0 > 0.0):
+            lo = x
+        else:
+            hi = x
+        xn = x - val / der if der != 0.0 else 0.5 * (lo + hi)
+        if not (lo < xn < hi):
+            xn = 0.5 * (lo + hi)
+        if abs(xn - x) <= 1e-15 + 1e-14 * h:
+            x = xn
+            break
+        x = xn
+    return x, der
+
+
+@jit
+def advance_column(mode, wall, z, v, t0, t1, hold, acc, neff, K, dpar):
+    """Advance one column from ``t0`` to ``t1`` with the coupling acceleration ``acc``.
+
+    Parameters
+    ----------
+    mode, wall : int
+        STUCK/RUPTURE/FLY and the wall (0 bottom, 1 lid) it is stuck to or rupturing from.
+    z, v : float
+        Lab height and velocity at ``t0`` (g/omega^2, g/omega).
+    t0, t1 : float
+        Step (rad).
+    hold : float
+        The column may not leave the bottom before this phase (planted initial phases).
+    acc : float
+        Coupling acceleration (g), constant over the step.
+    neff : float
+        Cohesion number with the mobility applied, n (1 - mobility).
+    K, dpar : float64 arrays
+        Constant record and drive record.
+
+    Returns
+    -------
+    mode, wall, z, v, e_imp, n_imp
+        New state at ``t1``, the impact energy per unit mass summed over impacts in the step
+        ((g/omega)^2) and a code of what happened: bit 0 a bottom impact, bit 1 a lid
+        impact, bit 2 a bottom departure (bridges broke), bit 3 the event cap was hit.
+    """
+    L = K[K_L]
+    sc = K[K_SC]
+    kappa = K[K_KAPPA]
+    instant = K[K_INSTANT] != 0.0 or neff <= 0.0
+    geff = 1.0 - acc
+    t = t0
+    e_imp = 0.0
+    code = 0
+    # flight launch data (valid in FLY)
+    tl, zl, vl = t0, z, v
+    # rupture state (valid in RUPTURE): gap s and its rate u
+    s = 0.0
+    u = 0.0
+    if mode == RUPTURE:
+        zw, vw, _ = drive(t, dpar)
+        if wall == 0:
+            s, u = z - zw, v - vw
+        else:
+            s, u = zw + L - z, vw - v
+    nev = 0
+    while t < t1:
+        nev += 1
+        if nev > MAX_EVENTS:
+            code |= 8
+            break
+        if mode == STUCK:
+            a = t
+            if wall == 0 and hold > a:
+                a = hold
+            tr = math.inf
+            if a < t1:
+                kind = F_RELEASE_BOTTOM if wall == 0 else F_RELEASE_LID
+                tr = first_nonneg(kind, a, t1, neff, geff, 0.0, 0.0, dpar, L)
+            if tr > t1:
+                t = t1
+                break
+            t = tr
+            mode = RUPTURE
+            s = 0.0
+            u = 0.0
+            if instant:
+                zw, vw, _ = drive(t, dpar)
+                if wall == 1:
+                    zw += L
+                mode = FLY
+                tl, zl, vl = t, zw, vw
+                if wall == 0:
+                    code |= 4
+            continue
+        if mode == RUPTURE:
+            sig = 1.0 if wall == 0 else -1.0
+            hs = K[K_H] / RUPT_SUB
+            done = False
+            while t < t1 and not done:
+                hh = min(hs, t1 - t)
+                if hh <= 0.0:
+                    break
+                # classical RK4 for s'' = f(t, s)
+                k1s = u
+                k1u = _rupt_acc(t, s, sig, neff, geff, kappa, dpar)
+                k2s = u + 0.5 * hh * k1u
+                k2u = _rupt_acc(t + 0.5 * hh, s + 0.5 * hh * k1s, sig, neff, geff, kappa, dpar)
+                k3s = u + 0.5 * hh * k2u
+                k3u = _rupt_acc(t + 0.5 * hh, s + 0.5 * hh * k2s, sig, neff, geff, kappa, dpar)
+                k4s = u + hh * k3u
+                k4u = _rupt_acc(t + hh, s + hh * k3s, sig, neff, geff, kappa, dpar)
+                sn = s + hh * (k1s + 2 * k2s + 2 * k3s + k4s) / 6.0
+                un = u + hh * (k1u + 2 * k2u + 2 * k3u + k4u) / 6.0
+                if sn >= sc:
+                    x, ux = _hermite_root(hh, s, u, sn, un, sc)
+                    t = t + x
+                    zw, vw, _ = drive(t, dpar)
+                    if wall == 0:
+                        tl, zl, vl = t, zw + sc, vw + ux
+                        code |= 4
+                    else:
+                        tl, zl, vl = t, zw + L - sc, vw - ux
+                    mode = FLY
+                    done = True
+                elif sn <= 0.0:
+                    x, ux = _hermite_root(hh, s, u, sn, un, 0.0) if s > 0.0 else (0.0, 0.0)
+                    t = t + max(x, 1e-12)
+                    mode = STUCK
+                    done = True
+                else:
+                    s, u = sn, un
+                    t = t + hh
+            continue
+        # FLY: first contact with the bottom or the lid in [t, t1]
+        tb = _neg_gap_first(F_GAP_BOTTOM, t, t1, tl, zl, vl, geff, dpar, L)
+        tlid = _neg_gap_first(F_GAP_LID, t, t1, tl, zl, vl, geff, dpar, L)
+        ti = min(tb, tlid)
+        if ti > t1:
+            t = t1
+            break
+        w = 0 if tb <= tlid else 1
+        dtf = ti - tl
+        vp = vl - geff * dtf
+        zw, vw, _ = drive(ti, dpar)
+        dv = vp - vw
+        e_imp += 0.5 * dv * dv
+        code |= 1 if w == 0 else 2
+        t = ti
+        wall = w
+        # completely inelastic: the column takes the wall's velocity; rupture at once if
+        # inside the release window, else stick
+        kind = F_RELEASE_BOTTOM if w == 0 else F_RELEASE_LID
+        f, _ = _fval(kind, t, neff, geff, 0.0, 0.0, dpar, L)
+        if f >= 0.0 and not (w == 0 and hold > t):
+            mode = RUPTURE
+            s = 0.0
+            u = 0.0
+            if instant:
+                if w == 1:
+                    zw += L
+                mode = FLY
+                tl, zl, vl = t, zw, vw
+                if w == 0:
+                    code |= 4
+        else:
+            mode = STUCK
+    # state at t1
+    if t < t1:
+        t = t1  # event cap hit: the rest of the step is lost (counted in the code)
+    zw, vw, _ = drive(t1, dpar)
+    if mode == STUCK:
+        if wall == 0:
+            return mode, wall, zw, vw, e_imp, code
+        return mode, wall, zw + L, vw, e_imp, code
+    if mode == RUPTURE:
+        if wall == 0:
+            return mode, wall, zw + s, vw + u, e_imp, code
+        return mode, wall, zw + L - s, vw - u, e_imp, code
+    dtf = t1 - tl
+    return mode, wall, zl + vl * dtf - 0.5 * geff * dtf * dtf, vl - geff * dtf, e_imp, code
+
+
+@pjit
+def advance_pass(mode, wall, z, v, t0, hold, acc, mob, imp, codes, K, dpar):
+    """Advance every column over [t0, t0 + h] (in place); ``imp`` gets the impact energies."""
+    m = z.shape[0]
+    t1 = t0 + K[K_H]
+    n = K[K_N]
+    for i in prange(m):
+        md, wl, zi, vi, e, c = advance_column(
+            mode[i], wall[i], z[i], v[i], t0, t1, hold[i], acc[i], n * (1.0 - mob[i]), K, dpar
+        )
+        mode[i] = md
+        wall[i] = wl
+        z[i] = zi
+        v[i] = vi
+        imp[i] = e
+        codes[i] |= c
+
+
+# ----------------------------------------------------------------------------- run loop
+@jit
+def make_record(n_frames, m):
+    """Float32 frame buffer (n_frames, m) for recorded heights."""
+    return np.zeros((n_frames, m), dtype=np.float32)
+
+
+@jit
+def run_steps(
+    mode,
+    wall,
+    z,
+    v,
+    mob,
+    imp,
+    hold,
+    nb,
+    K,
+    dpar,
+    step0,
+    nsteps,
+    steps_per_cycle,
+    strobe_offset,
+    strobe,
+    strobe0,
+    phase_every,
+    phases,
+    phases0,
+    mobrec,
+    codes,
+):
+    """Run ``nsteps`` macro steps from step index ``step0``, recording frames.
+
+    At every step whose index ``k`` satisfies ``k % steps_per_cycle == strobe_offset`` the
+    heights relative to the bottom are written to ``strobe[k // steps_per_cycle - strobe0]``
+    (when inside the buffer); every ``phase_every`` steps the heights go to
+    ``phases[k // phase_every - phases0]`` and the mobilities to ``mobrec`` (same index).
+    ``codes`` collects the event bits of :func:`advance_column` per column (OR over steps).
+    """
+    h = K[K_H]
+    acc = np.zeros(z.shape[0])
+    ns = strobe.shape[0]
+    npf = phases.shape[0]
+    for kk in range(nsteps):
+        k = step0 + kk
+        t0 = k * h
+        if k % steps_per_cycle == strobe_offset:
+            j = k // steps_per_cycle - strobe0
+            if 0 <= j < ns:
+                zw, _, _ = drive(t0, dpar)
+                for i in range(z.shape[0]):
+                    strobe[j, i] = z[i] - zw
+        if phase_every > 0 and k % phase_every == 0:
+            j = k // phase_every - phases0
+            if 0 <= j < npf:
+                zw, _, _ = drive(t0, dpar)
+                for i in range(z.shape[0]):
+                    phases[j, i] = z[i] - zw
+                    mobrec[j, i] = mob[i]
+        coupling_pass(z, v, nb, imp, mob, acc, K)
+        advance_pass(mode, wall, z, v, t0, hold, acc, mob, imp, codes, K, dpar)
+    return step0 + nsteps

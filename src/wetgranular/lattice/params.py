@@ -1,0 +1,234 @@
+"""Parameters of the lattice of coupled bouncing columns, with the derived coupling.
+
+Every coupling strength has a physical unit and a default derived from the bead size, the
+bridge volume and the surface tension of the single-particle model (docs/lattice.md
+section 2).  ``None`` means "derive it".
+
+Examples
+--------
+>>> import wetgranular as wg
+>>> from wetgranular.lattice import LatticeParams
+>>> lp = LatticeParams(size=128)
+>>> p = wg.preset("A")
+>>> round(lp.spacing(p) * 1e3, 3)  # column side a = 2 R / N (mm)
+1.25
+>>> round(lp.shear_rupture(p) * 1e3, 3)  # kink: face bridges break beyond this (mm)
+0.434
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields, replace
+from typing import Any
+
+from ..errors import bad_value
+from ..params import Params, _f, _int, _validate
+
+__all__ = ["LatticeParams", "LATTICE_PARAM_INFO", "bridge_work"]
+
+
+def bridge_work(p: Params) -> float:
+    """Work to break one liquid bridge, W_b = int_0^s_c 2 pi r sigma cos(theta) phi(s) ds (J).
+
+    With phi = 1 / (1 + 2.1 S + 10 S^2) and S = (s/2) sqrt(r/V_b) (Willett et al. 2000) the
+    integral is elementary: ``(F1 / k) (2 / q) [atan((20 S_c + 2.1)/q) - atan(2.1/q)]`` with
+    ``F1 = 2 pi r sigma cos(theta)``, ``k = sqrt(r/V_b) / 2``, ``q = sqrt(40 - 2.1^2)``.
+
+    Parameters
+    ----------
+    p : Params
+        Model parameters.
+
+    Returns
+    -------
+    float
+        W_b (J).
+    """
+    r = p.bead_diameter / 2.0
+    f1 = 2.0 * math.pi * r * p.surface_tension * math.cos(p.contact_angle)
+    k = 0.5 * math.sqrt(r / p.V_b)
+    q = math.sqrt(40.0 - 2.1**2)
+    sc = k * p.s_c
+    return f1 / k * (2.0 / q) * (math.atan((20.0 * sc + 2.1) / q) - math.atan(2.1 / q))
+
+
+@dataclass(frozen=True, kw_only=True)
+class LatticeParams:
+    """Lattice, coupling and integrator settings (SI units; ``None`` = derived default).
+
+    Parameters
+    ----------
+    size : int
+        Columns N across the container diameter (N x N lattice, columns outside the radius
+        absent); the column side is a = 2 R / N.
+    steps_per_cycle : int
+        Macro steps per drive cycle (multiple of ``frames_per_cycle``).
+    frames_per_cycle : int
+        Frames per cycle of the phase-resolved camera stack (for ``wetgranular mobility``).
+    shear_stiffness : float or None
+        Stiffness k_s of the bonds across one face for small height differences (N/m);
+        default ``N_f 2 pi r sigma cos(theta) / d`` with ``N_f = eta_2D a h / d^2`` face
+        bridges.
+    shear_rupture_distance : float or None
+        Height difference d_c beyond which the face bridges are broken (m); default
+        ``sqrt((d + s_c)^2 - d^2)``.
+    shear_damping : float or None
+        Damping rate zeta of the relative velocity of bonded neighbours (1/s); default the
+        critical damping of a bonded pair, ``sqrt(2 k_s / m_col)``.
+    mobility_share : float
+        Fraction of a neighbour's impact energy that goes into breaking the column's wall
+        bridges (dimensionless; 0 switches the mobility off).
+    mobility_time : float
+        Recovery time of the wall bridges after agitation (s).
+    mobility_max : float
+        Largest fraction of the wall cohesion that agitation can remove (dimensionless).
+    strobe_phase : float
+        Drive phase of the stroboscopic frames (rad); rounded to a macro step.
+    """
+
+    size: int = _int("columns across the container diameter", 128, 4)
+    steps_per_cycle: int = _int("macro steps per drive cycle", 120, 8)
+    frames_per_cycle: int = _int("frames per cycle of the phase-resolved camera", 10, 1)
+    shear_stiffness: float | None = _f(
+        "N/m",
+        "face bond stiffness k_s (None: N_f 2 pi r sigma cos(theta) / d)",
+        low=0.0,
+        low_open=False,
+        default=None,
+        optional=True,
+    )
+    shear_rupture_distance: float | None = _f(
+        "m",
+        "face bond rupture height difference d_c (None: sqrt((d + s_c)^2 - d^2))",
+        low=0.0,
+        default=None,
+        optional=True,
+    )
+    shear_damping: float | None = _f(
+        "1/s",
+        "damping rate of bonded neighbours (None: critical, sqrt(2 k_s / m_col))",
+        low=0.0,
+        low_open=False,
+        default=None,
+        optional=True,
+    )
+    mobility_share: float = _f(
+        "",
+        "share of a neighbour's impact energy breaking the column's wall bridges",
+        low=0.0,
+        low_open=False,
+        high=1.0,
+        default=0.02,
+    )
+    mobility_time: float = _f("s", "recovery time of the wall bridges", low=0.0, default=2e-3)
+    mobility_max: float = _f(
+        "", "largest fraction of wall cohesion removed", low=0.0, low_open=False, high=1.0,
+        default=0.9,
+    )
+    strobe_phase: float = _f(
+        "rad", "drive phase of the stroboscopic frames", low=0.0, low_open=False,
+        high=2 * math.pi, high_open=True, default=0.0,
+    )
+
+    def __post_init__(self) -> None:
+        _validate(self)
+        if self.steps_per_cycle % self.frames_per_cycle:
+            raise bad_value(
+                "steps_per_cycle",
+                self.steps_per_cycle,
+                f"a multiple of frames_per_cycle = {self.frames_per_cycle}",
+            )
+
+    def replace(self, **kw: Any) -> LatticeParams:
+        """Copy with some fields replaced."""
+        return replace(self, **kw)
+
+    # -------------------------------------------------------------- derived (need Params)
+    def spacing(self, p: Params) -> float:
+        """Column side a = 2 R / N (m)."""
+        return 2.0 * p.container_radius / self.size
+
+    def column_mass(self, p: Params) -> float:
+        """Mass of one column, m a^2 / (pi R^2) (kg)."""
+        a = self.spacing(p)
+        return p.mass * a * a / (math.pi * p.container_radius**2)
+
+    def face_bridges(self, p: Params) -> float:
+        """Liquid bridges across one face, N_f = eta_2D a h / d^2."""
+        return p.packing_fraction_2d * self.spacing(p) * p.h / p.bead_diameter**2
+
+    def wall_bridges(self, p: Params) -> float:
+        """Wall bridges of one column, 4 eta_2D a^2 / (pi d^2) (the N_c of one column)."""
+        a = self.spacing(p)
+        return 4.0 * p.packing_fraction_2d * a * a / (math.pi * p.bead_diameter**2)
+
+    def stiffness(self, p: Params) -> float:
+        """Face bond stiffness k_s (N/m)."""
+        if self.shear_stiffness is not None:
+            return self.shear_stiffness
+        r = p.bead_diameter / 2.0
+        f1 = 2.0 * math.pi * r * p.surface_tension * math.cos(p.contact_angle)
+        return self.face_bridges(p) * f1 / p.bead_diameter
+
+    def shear_rupture(self, p: Params) -> float:
+        """Face bond rupture height difference d_c (m)."""
+        if self.shear_rupture_distance is not None:
+            return self.shear_rupture_distance
+        d = p.bead_diameter
+        return math.sqrt((d + p.s_c) ** 2 - d * d)
+
+    def damping(self, p: Params) -> float:
+        """Damping rate zeta of bonded neighbours (1/s)."""
+        if self.shear_damping is not None:
+            return self.shear_damping
+        return math.sqrt(2.0 * self.stiffness(p) / self.column_mass(p))
+
+    def derived(self, p: Params) -> dict[str, float]:
+        """Derived coupling quantities in SI units (see :data:`DERIVED_UNITS`)."""
+        return {
+            "spacing": self.spacing(p),
+            "column_mass": self.column_mass(p),
+            "face_bridges": self.face_bridges(p),
+            "wall_bridges": self.wall_bridges(p),
+            "shear_stiffness": self.stiffness(p),
+            "shear_rupture_distance": self.shear_rupture(p),
+            "shear_damping": self.damping(p),
+            "bridge_work": bridge_work(p),
+            "max_shear_acceleration": self.max_shear_acceleration(p),
+        }
+
+    def max_shear_acceleration(self, p: Params) -> float:
+        """Largest acceleration one bonded neighbour can give a column (m/s^2)."""
+        import numpy as np
+
+        d = p.bead_diameter
+        dz = np.linspace(0.0, self.shear_rupture(p), 401)
+        rr = np.sqrt(d * d + dz * dz)
+        s = rr - d
+        S = 0.5 * s * math.sqrt(p.bead_diameter / 2.0 / p.V_b)
+        phi = 1.0 / (1.0 + 2.1 * S + 10.0 * S * S)
+        force = self.stiffness(p) * d * phi * dz / rr
+        return float(force.max() / self.column_mass(p))
+
+    DERIVED_UNITS = {
+        "spacing": "m",
+        "column_mass": "kg",
+        "face_bridges": "1",
+        "wall_bridges": "1",
+        "shear_stiffness": "N/m",
+        "shear_rupture_distance": "m",
+        "shear_damping": "1/s",
+        "bridge_work": "J",
+        "max_shear_acceleration": "m/s^2",
+    }
+
+    def to_dict(self) -> dict[str, Any]:
+        """Fields as a flat dictionary (SI units, ``None`` for derived defaults)."""
+        return {fl.name: getattr(self, fl.name) for fl in fields(self)}
+
+
+#: Field name -> metadata (unit, description, range) for the CLI options.
+LATTICE_PARAM_INFO: dict[str, dict[str, Any]] = {
+    fl.name: dict(fl.metadata) for fl in fields(LatticeParams)
+}
