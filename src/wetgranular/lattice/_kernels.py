@@ -87,7 +87,7 @@ F_GAP_LID = 3
 # ----------------------------------------------------------------------------- drive
 @jit
 def drive(tau, dpar):
-    """Position, velocity and acceleration of the bottom at phase ``tau``.
+    """Position, velocity, acceleration and jerk of the bottom at phase ``tau``.
 
     ``z = z0 [sin(tau) + sum_j r_j sin(q_j tau + phi_j)]`` (dimensionless).  This is the one
     place the drive enters; a Fourier-series drive only fills more terms of ``dpar``.
@@ -101,8 +101,8 @@ def drive(tau, dpar):
 
     Returns
     -------
-    z, v, a : float
-        Bottom position (g/omega^2), velocity (g/omega) and acceleration (g).
+    z, v, a, j : float
+        Bottom position (g/omega^2), velocity (g/omega), acceleration (g) and its rate.
     """
     z0 = dpar[0]
     s = math.sin(tau)
@@ -110,6 +110,7 @@ def drive(tau, dpar):
     z = s
     v = c
     a = -s
+    jk = -c
     nj = int(dpar[1])
     for j in range(nj):
         r = dpar[2 + 3 * j]
@@ -117,10 +118,12 @@ def drive(tau, dpar):
         ph = dpar[4 + 3 * j]
         arg = q * tau + ph
         sj = math.sin(arg)
+        cj = math.cos(arg)
         z += r * sj
-        v += r * q * math.cos(arg)
+        v += r * q * cj
         a -= r * q * q * sj
-    return z0 * z, z0 * v, z0 * a
+        jk -= r * q * q * q * cj
+    return z0 * z, z0 * v, z0 * a, z0 * jk
 
 
 # ----------------------------------------------------------------------------- coupling
@@ -156,13 +159,31 @@ def shear_force(dz, dv, K):
 
 
 @jit
+def _bond(i, j, z, v, K):
+    if j < 0:
+        return 0.0
+    return shear_force(z[j] - z[i], v[j] - v[i], K)
+
+
+@jit
 def _column_force(i, z, v, nb, K):
-    acc = 0.0
-    for q in range(nb.shape[1]):
-        j = nb[i, q]
-        if j >= 0:
-            acc += shear_force(z[j] - z[i], v[j] - v[i], K)
-    return acc
+    """Sum of the four bond forces as (-x + +x) + (-y + +y): the same floating-point result
+    for a rotated or mirrored lattice (each pair sum is commutative)."""
+    fx = _bond(i, nb[i, 0], z, v, K) + _bond(i, nb[i, 1], z, v, K)
+    fy = _bond(i, nb[i, 2], z, v, K) + _bond(i, nb[i, 3], z, v, K)
+    return fx + fy
+
+
+@jit
+def _face_energy(i, j, imp):
+    """Energy per unit mass of the relative velocity jump across a face, (dv_j - dv_i)^2 / 2.
+
+    An absent neighbour (side wall) is a mirror image of the column: no relative jump.
+    """
+    if j < 0:
+        return 0.0
+    d = imp[j] - imp[i]
+    return 0.5 * d * d
 
 
 @pjit
@@ -176,11 +197,12 @@ def coupling_pass(z, v, nb, imp, mob, acc, K):
     nb : int64 array (m, 4)
         Neighbour indices, -1 where the neighbour is absent (container wall).
     imp : float64 array (m,)
-        Impact energy per unit mass ``(dv)^2 / 2`` each column had in the previous step.
+        Velocity jump (g/omega) of each column's impacts in the previous step (0 if none).
     mob : float64 array (m,)
-        Mobility, updated: ``mob <- min(mob_max, mob decay + gain * sum_q E_q)``; an absent
-        neighbour counts as a mirror image of the column (its own impact energy), so the
-        side wall neither adds nor removes mobility from a uniform state.
+        Mobility, updated: ``mob <- min(mob_max, mob decay + gain * sum_q E_q)`` with
+        ``E_q = (dv_q - dv_i)^2 / 2`` the energy of the relative velocity jump across face q
+        (:func:`_face_energy`): the impact of a neighbour agitates the beads of the shared
+        face, while a layer that lands as a whole (the single-particle model) gains none.
     acc : float64 array (m,)
         Output accelerations (g).
     K : float64 array
@@ -193,10 +215,9 @@ def coupling_pass(z, v, nb, imp, mob, acc, K):
     for i in prange(m):
         acc[i] = _column_force(i, z, v, nb, K)
         if gain > 0.0:
-            e = 0.0
-            for q in range(nb.shape[1]):
-                j = nb[i, q]
-                e += imp[j] if j >= 0 else imp[i]
+            e = (_face_energy(i, nb[i, 0], imp) + _face_energy(i, nb[i, 1], imp)) + (
+                _face_energy(i, nb[i, 2], imp) + _face_energy(i, nb[i, 3], imp)
+            )
             x = mob[i] * decay + gain * e
             mob[i] = x if x < mmax else mmax
 
@@ -212,22 +233,36 @@ def _fval(kind, t, p0, p1, p2, p3, dpar, L):
     Gaps (<= 0: contact), flight launched at p0 = t0 from p1 = z0 with p2 = v0, p3 = g_eff:
     bottom ``z - zw``, lid ``zw + L - z``.
     """
-    if kind <= F_RELEASE_LID:
-        _, _, a = drive(t, dpar)
-        eps = 1e-6
-        _, _, ap = drive(t + eps, dpar)
-        _, _, am = drive(t - eps, dpar)
-        da = (ap - am) / (2.0 * eps)
-        if kind == F_RELEASE_BOTTOM:
-            return -a - p0 - p1, -da
+    zw, vw, a, da = drive(t, dpar)
+    if kind == F_RELEASE_BOTTOM:
+        return -a - p0 - p1, -da
+    if kind == F_RELEASE_LID:
         return a + p1 - p0, da
-    zw, vw, _ = drive(t, dpar)
     dt = t - p0
     zp = p1 + p2 * dt - 0.5 * p3 * dt * dt
     vp = p2 - p3 * dt
     if kind == F_GAP_BOTTOM:
         return zp - zw, vp - vw
     return zw + L - zp, vw - vp
+
+
+@jit
+def _release_known(kind, w, neff, geff):
+    """Release function and its rate from a precomputed drive state ``w = (z, v, a, j)``."""
+    if kind == F_RELEASE_BOTTOM:
+        return -w[2] - neff - geff, -w[3]
+    return w[2] + geff - neff, w[3]
+
+
+@jit
+def _gap_known(kind, w, t, t0, z0, v0, geff, L):
+    """Gap and gap rate of a flight at ``t`` from a precomputed drive state ``w``."""
+    dt = t - t0
+    zp = z0 + v0 * dt - 0.5 * geff * dt * dt
+    vp = v0 - geff * dt
+    if kind == F_GAP_BOTTOM:
+        return zp - w[0], vp - w[1]
+    return w[0] + L - zp, w[1] - vp
 
 
 @jit
@@ -275,18 +310,16 @@ def _deriv_root(kind, a, b, da, db, p0, p1, p2, p3, dpar, L):
 
 
 @jit
-def first_nonneg(kind, a, b, p0, p1, p2, p3, dpar, L):
+def first_nonneg(kind, a, b, fa, da, fb, db, p0, p1, p2, p3, dpar, L):
     """First phase in [a, b] where function ``kind`` is >= 0, or +inf.
 
     Checks the end of the interval and, when the derivative changes sign from + to -, the
     interior maximum, so a short positive excursion inside [a, b] is found too (the drive
     and the flight parabola have at most one such extremum in a step of a fraction of a
-    cycle).
+    cycle).  ``fa, da, fb, db`` are the function and its derivative at the ends.
     """
-    fa, da = _fval(kind, a, p0, p1, p2, p3, dpar, L)
     if fa >= 0.0:
         return a
-    fb, db = _fval(kind, b, p0, p1, p2, p3, dpar, L)
     if fb >= 0.0:
         return _root(kind, a, b, fa, fb, p0, p1, p2, p3, dpar, L)
     if da > 0.0 and db < 0.0:
@@ -298,15 +331,13 @@ def first_nonneg(kind, a, b, p0, p1, p2, p3, dpar, L):
 
 
 @jit
-def _neg_gap_first(kind, a, b, t0, z0, v0, geff, dpar, L):
+def _neg_gap_first(kind, a, b, ga, da, gb, db, t0, z0, v0, geff, dpar, L):
     """First contact (gap <= 0) of a flight in [a, b], or +inf.
 
     A flight launched from this very wall at ``a = t0`` (instant rupture: zero gap and zero
     gap rate) first rises; a contact inside the step then needs the gap to come back down,
-    which is searched after its maximum.
+    which is searched after its maximum.  ``ga, da, gb, db``: gap and rate at the ends.
     """
-    ga, da = _fval(kind, a, t0, z0, v0, geff, dpar, L)
-    gb, db = _fval(kind, b, t0, z0, v0, geff, dpar, L)
     if ga <= 0.0:
         if a > t0:
             return a
@@ -334,7 +365,7 @@ def _neg_gap_first(kind, a, b, t0, z0, v0, geff, dpar, L):
 @jit
 def _rupt_acc(t, s, sig, neff, geff, kappa, dpar):
     """Gap acceleration during rupture: sig (-a_w - g_eff) - n_eff phi(s)."""
-    _, _, a = drive(t, dpar)
+    _, _, a, _ = drive(t, dpar)
     return sig * (-a - geff) - neff * bridge_phi(s, kappa)
 
 
@@ -376,7 +407,7 @@ def _hermite_root(h, s0, u0, s1, u1, target):
 
 
 @jit
-def advance_column(mode, wall, z, v, t0, t1, hold, acc, neff, K, dpar):
+def advance_column(mode, wall, z, v, t0, t1, hold, acc, neff, K, dpar, w0, w1):
     """Advance one column from ``t0`` to ``t1`` with the coupling acceleration ``acc``.
 
     Parameters
@@ -395,12 +426,14 @@ def advance_column(mode, wall, z, v, t0, t1, hold, acc, neff, K, dpar):
         Cohesion number with the mobility applied, n (1 - mobility).
     K, dpar : float64 arrays
         Constant record and drive record.
+    w0, w1 : float64 arrays (4,)
+        :func:`drive` at ``t0`` and ``t1`` (the same for all columns: computed once).
 
     Returns
     -------
-    mode, wall, z, v, e_imp, n_imp
-        New state at ``t1``, the impact energy per unit mass summed over impacts in the step
-        ((g/omega)^2) and a code of what happened: bit 0 a bottom impact, bit 1 a lid
+    mode, wall, z, v, dv_imp, code
+        New state at ``t1``, the velocity jump summed over the impacts of the step
+        (g/omega) and a code of what happened: bit 0 a bottom impact, bit 1 a lid
         impact, bit 2 a bottom departure (bridges broke), bit 3 the event cap was hit.
     """
     L = K[K_L]
@@ -417,11 +450,10 @@ def advance_column(mode, wall, z, v, t0, t1, hold, acc, neff, K, dpar):
     s = 0.0
     u = 0.0
     if mode == RUPTURE:
-        zw, vw, _ = drive(t, dpar)
         if wall == 0:
-            s, u = z - zw, v - vw
+            s, u = z - w0[0], v - w0[1]
         else:
-            s, u = zw + L - z, vw - v
+            s, u = w0[0] + L - z, w0[1] - v
     nev = 0
     while t < t1:
         nev += 1
@@ -435,7 +467,12 @@ def advance_column(mode, wall, z, v, t0, t1, hold, acc, neff, K, dpar):
             tr = math.inf
             if a < t1:
                 kind = F_RELEASE_BOTTOM if wall == 0 else F_RELEASE_LID
-                tr = first_nonneg(kind, a, t1, neff, geff, 0.0, 0.0, dpar, L)
+                if a == t0:
+                    fa, da = _release_known(kind, w0, neff, geff)
+                else:
+                    fa, da = _fval(kind, a, neff, geff, 0.0, 0.0, dpar, L)
+                fb, db = _release_known(kind, w1, neff, geff)
+                tr = first_nonneg(kind, a, t1, fa, da, fb, db, neff, geff, 0.0, 0.0, dpar, L)
             if tr > t1:
                 t = t1
                 break
@@ -444,7 +481,7 @@ def advance_column(mode, wall, z, v, t0, t1, hold, acc, neff, K, dpar):
             s = 0.0
             u = 0.0
             if instant:
-                zw, vw, _ = drive(t, dpar)
+                zw, vw, _, _ = drive(t, dpar)
                 if wall == 1:
                     zw += L
                 mode = FLY
@@ -474,7 +511,7 @@ def advance_column(mode, wall, z, v, t0, t1, hold, acc, neff, K, dpar):
                 if sn >= sc:
                     x, ux = _hermite_root(hh, s, u, sn, un, sc)
                     t = t + x
-                    zw, vw, _ = drive(t, dpar)
+                    zw, vw, _, _ = drive(t, dpar)
                     if wall == 0:
                         tl, zl, vl = t, zw + sc, vw + ux
                         code |= 4
@@ -492,8 +529,16 @@ def advance_column(mode, wall, z, v, t0, t1, hold, acc, neff, K, dpar):
                     t = t + hh
             continue
         # FLY: first contact with the bottom or the lid in [t, t1]
-        tb = _neg_gap_first(F_GAP_BOTTOM, t, t1, tl, zl, vl, geff, dpar, L)
-        tlid = _neg_gap_first(F_GAP_LID, t, t1, tl, zl, vl, geff, dpar, L)
+        if t == t0:
+            ga, da = _gap_known(F_GAP_BOTTOM, w0, t, tl, zl, vl, geff, L)
+            la, lda = _gap_known(F_GAP_LID, w0, t, tl, zl, vl, geff, L)
+        else:
+            ga, da = _fval(F_GAP_BOTTOM, t, tl, zl, vl, geff, dpar, L)
+            la, lda = _fval(F_GAP_LID, t, tl, zl, vl, geff, dpar, L)
+        gb, db = _gap_known(F_GAP_BOTTOM, w1, t1, tl, zl, vl, geff, L)
+        lb, ldb = _gap_known(F_GAP_LID, w1, t1, tl, zl, vl, geff, L)
+        tb = _neg_gap_first(F_GAP_BOTTOM, t, t1, ga, da, gb, db, tl, zl, vl, geff, dpar, L)
+        tlid = _neg_gap_first(F_GAP_LID, t, t1, la, lda, lb, ldb, tl, zl, vl, geff, dpar, L)
         ti = min(tb, tlid)
         if ti > t1:
             t = t1
@@ -501,9 +546,8 @@ def advance_column(mode, wall, z, v, t0, t1, hold, acc, neff, K, dpar):
         w = 0 if tb <= tlid else 1
         dtf = ti - tl
         vp = vl - geff * dtf
-        zw, vw, _ = drive(ti, dpar)
-        dv = vp - vw
-        e_imp += 0.5 * dv * dv
+        zw, vw, _, _ = drive(ti, dpar)
+        e_imp += vw - vp  # velocity jump of the impact
         code |= 1 if w == 0 else 2
         t = ti
         wall = w
@@ -527,7 +571,7 @@ def advance_column(mode, wall, z, v, t0, t1, hold, acc, neff, K, dpar):
     # state at t1
     if t < t1:
         t = t1  # event cap hit: the rest of the step is lost (counted in the code)
-    zw, vw, _ = drive(t1, dpar)
+    zw, vw = w1[0], w1[1]
     if mode == STUCK:
         if wall == 0:
             return mode, wall, zw, vw, e_imp, code
@@ -542,13 +586,18 @@ def advance_column(mode, wall, z, v, t0, t1, hold, acc, neff, K, dpar):
 
 @pjit
 def advance_pass(mode, wall, z, v, t0, hold, acc, mob, imp, codes, K, dpar):
-    """Advance every column over [t0, t0 + h] (in place); ``imp`` gets the impact energies."""
+    """Advance every column over [t0, t0 + h] (in place); ``imp`` gets the impact jumps."""
     m = z.shape[0]
     t1 = t0 + K[K_H]
     n = K[K_N]
+    w0 = np.empty(4)
+    w1 = np.empty(4)
+    w0[0], w0[1], w0[2], w0[3] = drive(t0, dpar)
+    w1[0], w1[1], w1[2], w1[3] = drive(t1, dpar)
     for i in prange(m):
         md, wl, zi, vi, e, c = advance_column(
-            mode[i], wall[i], z[i], v[i], t0, t1, hold[i], acc[i], n * (1.0 - mob[i]), K, dpar
+            mode[i], wall[i], z[i], v[i], t0, t1, hold[i], acc[i], n * (1.0 - mob[i]), K, dpar,
+            w0, w1,
         )
         mode[i] = md
         wall[i] = wl
@@ -607,13 +656,13 @@ def run_steps(
         if k % steps_per_cycle == strobe_offset:
             j = k // steps_per_cycle - strobe0
             if 0 <= j < ns:
-                zw, _, _ = drive(t0, dpar)
+                zw, _, _, _ = drive(t0, dpar)
                 for i in range(z.shape[0]):
                     strobe[j, i] = z[i] - zw
         if phase_every > 0 and k % phase_every == 0:
             j = k // phase_every - phases0
             if 0 <= j < npf:
-                zw, _, _ = drive(t0, dpar)
+                zw, _, _, _ = drive(t0, dpar)
                 for i in range(z.shape[0]):
                     phases[j, i] = z[i] - zw
                     mobrec[j, i] = mob[i]

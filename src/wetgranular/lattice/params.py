@@ -75,10 +75,17 @@ class LatticeParams:
         ``sqrt((d + s_c)^2 - d^2)``.
     shear_damping : float or None
         Damping rate zeta of the relative velocity of bonded neighbours (1/s); default the
-        critical damping of a bonded pair, ``sqrt(2 k_s / m_col)``.
+        viscous drag of the face bridges sheared tangentially (Goldman, Cox & Brenner 1967),
+        ``N_f 6 pi eta r (8/15 ln(r / s_0) + 0.9588) / m_col``.
+    liquid_viscosity : float
+        Viscosity eta of the liquid (Pa s).
+    lubrication_gap : float
+        Gap s_0 between bead surfaces in the lubrication drag (m; roughness scale).
     mobility_share : float
-        Fraction of a neighbour's impact energy that goes into breaking the column's wall
-        bridges (dimensionless; 0 switches the mobility off).
+        Fraction of the energy of the relative velocity jump across a face (a neighbour's
+        impact) that goes into breaking the column's wall bridges (dimensionless; 0 switches
+        the mobility off).  Not derivable from the bridge law; the default 0.001 keeps a
+        planted period-2 kink bounded (docs/lattice.md).
     mobility_time : float
         Recovery time of the wall bridges after agitation (s).
     mobility_max : float
@@ -88,7 +95,7 @@ class LatticeParams:
     """
 
     size: int = _int("columns across the container diameter", 128, 4)
-    steps_per_cycle: int = _int("macro steps per drive cycle", 120, 8)
+    steps_per_cycle: int = _int("macro steps per drive cycle", 60, 8)
     frames_per_cycle: int = _int("frames per cycle of the phase-resolved camera", 10, 1)
     shear_stiffness: float | None = _f(
         "N/m",
@@ -107,11 +114,15 @@ class LatticeParams:
     )
     shear_damping: float | None = _f(
         "1/s",
-        "damping rate of bonded neighbours (None: critical, sqrt(2 k_s / m_col))",
+        "damping rate of bonded neighbours (None: viscous drag of the face bridges)",
         low=0.0,
         low_open=False,
         default=None,
         optional=True,
+    )
+    liquid_viscosity: float = _f("Pa s", "liquid viscosity eta", low=0.0, default=1.0e-3)
+    lubrication_gap: float = _f(
+        "m", "bead surface gap s_0 of the lubrication drag", low=0.0, default=7.8e-6
     )
     mobility_share: float = _f(
         "",
@@ -119,7 +130,7 @@ class LatticeParams:
         low=0.0,
         low_open=False,
         high=1.0,
-        default=0.02,
+        default=0.001,
     )
     mobility_time: float = _f("s", "recovery time of the wall bridges", low=0.0, default=2e-3)
     mobility_max: float = _f(
@@ -182,7 +193,12 @@ class LatticeParams:
         """Damping rate zeta of bonded neighbours (1/s)."""
         if self.shear_damping is not None:
             return self.shear_damping
-        return math.sqrt(2.0 * self.stiffness(p) / self.column_mass(p))
+        r = p.bead_diameter / 2.0
+        gap = min(self.lubrication_gap, r)
+        drag = 6.0 * math.pi * self.liquid_viscosity * r * (
+            8.0 / 15.0 * math.log(r / gap) + 0.9588
+        )
+        return self.face_bridges(p) * drag / self.column_mass(p)
 
     def derived(self, p: Params) -> dict[str, float]:
         """Derived coupling quantities in SI units (see :data:`DERIVED_UNITS`)."""

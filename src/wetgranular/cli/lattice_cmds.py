@@ -1,0 +1,165 @@
+"""CLI command ``lattice``: the lattice of coupled bouncing columns (docs/lattice.md)."""
+
+from __future__ import annotations
+
+import math
+import sys
+
+import typer
+
+from ..errors import InputError
+from ..params import Params
+from ._common import app, echo_json, param_command, parse_float
+
+__all__ = ["lattice_cmd"]
+
+
+def _int(name: str, text: str, low: int) -> int:
+    try:
+        x = float(text)
+    except ValueError:
+        raise InputError(f"{name}={text!r} is not allowed: an integer >= {low}") from None
+    if not math.isfinite(x) or x != int(x) or x < low:
+        raise InputError(f"{name}={text!r} is not allowed: an integer >= {low}")
+    return int(x)
+
+
+@app.command("lattice")
+@param_command
+def lattice_cmd(
+    params: Params,
+    f: str = typer.Option(..., "--f", help="Drive frequency [Hz]."),
+    gamma: str = typer.Option(..., "--gamma", help="Peak acceleration Gamma (dimensionless)."),
+    size: str = typer.Option("128", "--size", help="Columns N across the diameter [128]."),
+    cycles: str = typer.Option("500", "--cycles", help="Drive cycles [500]."),
+    seed: str = typer.Option("1", "--seed", help="Random seed [1]."),
+    init: str = typer.Option(
+        "phases",
+        "--init",
+        help="phases (random phases), uniform, random (heights), kink, spiral, or a .npy "
+        "file of hold times in cycles (N x N).",
+    ),
+    k: str | None = typer.Option(
+        None, "--k", help="Phases of --init phases/spiral and of the analysis [model's k]."
+    ),
+    out: str = typer.Option(..., "--out", help="Output folder (created)."),
+    json_out: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
+    quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
+    steps_per_cycle: str | None = typer.Option(
+        None, "--steps-per-cycle", help="Macro steps per cycle [60]."
+    ),
+    shear_stiffness: str | None = typer.Option(
+        None, "--shear-stiffness", help="Face bond stiffness [N/m] [derived]."
+    ),
+    shear_rupture_distance: str | None = typer.Option(
+        None, "--shear-rupture-distance", help="Face bond rupture height difference [m] "
+        "[derived]."
+    ),
+    shear_damping: str | None = typer.Option(
+        None, "--shear-damping", help="Damping of bonded neighbours [1/s] [critical]."
+    ),
+    mobility_share: str | None = typer.Option(
+        None, "--mobility-share", help="Share of the face impact energy [0.001]."
+    ),
+    mobility_time: str | None = typer.Option(
+        None, "--mobility-time", help="Recovery time of the wall bridges [s] [2 ms]."
+    ),
+    mobility_max: str | None = typer.Option(
+        None, "--mobility-max", help="Largest fraction of wall cohesion removed [0.9]."
+    ),
+    strobe_phase: str | None = typer.Option(
+        None, "--strobe-phase", help="Drive phase of the strobe frames [rad] [0]."
+    ),
+    movie: str = typer.Option("gif", "--movie", help="Movie format: gif or mp4."),
+    fields: str = typer.Option("nc", "--fields", help="Field file format: nc or zarr."),
+    camera_noise: str = typer.Option("0.03", "--camera-noise", help="Camera noise (0..1)."),
+) -> None:
+    """Run the lattice of coupled bouncing columns and write figures, stacks, fields, summary.
+
+    Each column is the single-particle model of ``wetgranular point`` (same --preset and
+    model options); neighbours pull each other's heights together through the liquid
+    bridges on their shared face until the height difference exceeds the rupture distance
+    (a kink), and a neighbour's impact makes a column more mobile.  Writes strobe.png,
+    strobe.tif, camera.tif, camera_phases.tif, movie.gif|mp4, fields.nc|zarr, tips.csv and
+    summary.json into --out.
+    """
+    import numpy as np
+
+    from ..lattice import LatticeParams, run_lattice
+    from ..lattice.analysis import analyse
+    from ..lattice.output import check_out, write_outputs
+    from ..model import check_point
+
+    movie = movie.lower()
+    fields = fields.lower()
+    check_out(out, movie, fields)
+    fv = parse_float("f", f, "Hz")
+    try:
+        gv = float(gamma)
+    except ValueError:
+        raise InputError(f"gamma={gamma!r} is not allowed: a number > 0") from None
+    fv, gv = check_point(fv, gv)
+    if gv <= 0:
+        raise InputError(f"gamma={gamma!r} is not allowed: a number > 0")
+    kw: dict[str, object] = {"size": _int("size", size, 4)}
+    for name, val in (
+        ("steps_per_cycle", steps_per_cycle),
+        ("shear_stiffness", shear_stiffness),
+        ("shear_rupture_distance", shear_rupture_distance),
+        ("shear_damping", shear_damping),
+        ("mobility_share", mobility_share),
+        ("mobility_time", mobility_time),
+        ("mobility_max", mobility_max),
+        ("strobe_phase", strobe_phase),
+    ):
+        if val is not None:
+            kw[name] = val
+    lp = LatticeParams(**kw)
+    ncyc = _int("cycles", cycles, 1)
+    sd = _int("seed", seed, 0)
+    kk = None if k is None else _int("k", k, 1)
+    noise = parse_float("camera_noise", camera_noise, "")
+    if not 0 <= noise <= 1:
+        raise InputError(f"camera_noise={camera_noise!r} is not allowed: a number in [0, 1]")
+    init_arg: object = init
+    if init.lower().endswith(".npy"):
+        try:
+            init_arg = np.load(init, allow_pickle=False)
+        except (OSError, ValueError) as exc:
+            raise InputError(f"init={init!r} is not allowed: cannot read it ({exc})") from None
+    else:
+        init_arg = init.lower()
+    progress = not quiet and sys.stderr.isatty()
+    run = run_lattice(
+        params, fv, gv, lp, cycles=ncyc, init=init_arg, k=kk, seed=sd, progress=progress
+    )
+    summary = analyse(run, kk)
+    from ..model import periodicity
+
+    pt = periodicity(params, fv, gv)
+    summary["model_point"] = pt.to_dict()
+    summary["wall_time_s"] = run.wall_time
+    summary["us_per_column_cycle"] = 1e6 * run.wall_time / (run.geo.n_columns * ncyc)
+    summary["threads"] = run.info["threads"]
+    summary["init"] = run.info["init"]
+    summary["seed"] = sd
+    summary["event_cap_hits"] = run.info["event_cap_hits"]
+    summary["coupling"] = lp.derived(params)
+    summary["coupling_units"] = dict(LatticeParams.DERIVED_UNITS)
+    paths = write_outputs(run, summary, out, movie=movie, fields=fields, camera_noise=noise)
+    summary = {key: v for key, v in summary.items() if key != "tracks"}
+    summary["files"] = paths
+    if json_out:
+        echo_json(summary)
+    else:
+        rot = summary["rotation_frequency_hz"]
+        sp = summary["mean_front_speed_m_per_s"]
+        typer.echo(
+            f"k={summary['k']} (point: {pt.attractor_period}), {summary['n_domains']} domains, "
+            f"kink length {summary['kink_length_per_area_per_m']:.4g} 1/m, "
+            f"{summary['defects_three_phases']} three-phase points, rotation "
+            + (f"{rot:.4g} Hz" if math.isfinite(rot) else "none")
+            + ", front speed "
+            + (f"{sp * 1e3:.4g} mm/s" if math.isfinite(sp) else "none")
+            + f"; {paths['png']}"
+        )
