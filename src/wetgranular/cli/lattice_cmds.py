@@ -52,8 +52,7 @@ def lattice_cmd(
         None, "--shear-stiffness", help="Face bond stiffness [N/m] [derived]."
     ),
     shear_rupture_distance: str | None = typer.Option(
-        None, "--shear-rupture-distance", help="Face bond rupture height difference [m] "
-        "[derived]."
+        None, "--shear-rupture-distance", help="Face bond rupture height difference [m] [derived]."
     ),
     shear_damping: str | None = typer.Option(
         None, "--shear-damping", help="Damping of bonded neighbours [1/s] [critical]."
@@ -133,10 +132,10 @@ def lattice_cmd(
     run = run_lattice(
         params, fv, gv, lp, cycles=ncyc, init=init_arg, k=kk, seed=sd, progress=progress
     )
-    summary = analyse(run, kk)
     from ..model import periodicity
 
     pt = periodicity(params, fv, gv)
+    summary = analyse(run, kk if kk is not None else pt.attractor_period)
     summary["model_point"] = pt.to_dict()
     summary["wall_time_s"] = run.wall_time
     summary["us_per_column_cycle"] = 1e6 * run.wall_time / (run.geo.n_columns * ncyc)

@@ -167,8 +167,10 @@ def _bond(i, j, z, v, K):
 
 @jit
 def _column_force(i, z, v, nb, K):
-    """Sum of the four bond forces as (-x + +x) + (-y + +y): the same floating-point result
-    for a rotated or mirrored lattice (each pair sum is commutative)."""
+    """Sum of the four bond forces of column ``i`` as (-x + +x) + (-y + +y).
+
+    The same floating-point result for a rotated or mirrored lattice (pair sums commute).
+    """
     fx = _bond(i, nb[i, 0], z, v, K) + _bond(i, nb[i, 1], z, v, K)
     fy = _bond(i, nb[i, 2], z, v, K) + _bond(i, nb[i, 3], z, v, K)
     return fx + fy
@@ -267,7 +269,7 @@ def _gap_known(kind, w, t, t0, z0, v0, geff, L):
 
 @jit
 def _root(kind, a, b, fa, fb, p0, p1, p2, p3, dpar, L):
-    """Root of ``kind`` in [a, b] with fa, fb of opposite sign (Newton safeguarded by bisection)."""
+    """Root of ``kind`` in [a, b], fa and fb of opposite sign (Newton, bisection safeguard)."""
     lo, hi, flo = a, b, fa
     x = a + (b - a) * fa / (fa - fb)
     for _ in range(60):
@@ -596,8 +598,19 @@ def advance_pass(mode, wall, z, v, t0, hold, acc, mob, imp, codes, K, dpar):
     w1[0], w1[1], w1[2], w1[3] = drive(t1, dpar)
     for i in prange(m):
         md, wl, zi, vi, e, c = advance_column(
-            mode[i], wall[i], z[i], v[i], t0, t1, hold[i], acc[i], n * (1.0 - mob[i]), K, dpar,
-            w0, w1,
+            mode[i],
+            wall[i],
+            z[i],
+            v[i],
+            t0,
+            t1,
+            hold[i],
+            acc[i],
+            n * (1.0 - mob[i]),
+            K,
+            dpar,
+            w0,
+            w1,
         )
         mode[i] = md
         wall[i] = wl

@@ -30,7 +30,6 @@ from ..patterns.analysis import (
     front_length,
     front_normal_velocity,
     label_domains,
-    phase_singularities,
 )
 from .model import LatticeRun
 
@@ -234,7 +233,7 @@ def analyse(
     *,
     every: int | None = None,
     wall_margin: float = 2.0,
-    period_tol: float = 1e-6,
+    period_tol: float = 1e-4,
 ) -> dict[str, Any]:
     """Summary of a run: k, domains, kinks, multi-phase points, rotation, front speed.
 
@@ -249,7 +248,8 @@ def analyse(
     wall_margin : float
         Columns closer than this to the side wall are left out (lattice spacings).
     period_tol : float
-        Height tolerance of the column periods (m).
+        Height tolerance of the column periods (m; 0.1 mm: a column whose stroboscopic
+        height repeats to within 0.1 mm counts as locked).
 
     Returns
     -------

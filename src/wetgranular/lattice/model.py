@@ -37,6 +37,23 @@ __all__ = [
 
 log = logging.getLogger(__name__)
 
+
+def _prefer_omp() -> None:
+    """Use numba's OpenMP threading layer unless the user chose one.
+
+    The lattice launches two parallel regions per macro step; with the TBB layer the
+    interpreter was measured to hang for many minutes in TBB's finalisation at exit on a
+    loaded machine, which the OpenMP layer does not.  The layer is fixed at the first
+    parallel launch of the process, so this only acts when nothing parallel ran before.
+    """
+    import numba
+
+    if "NUMBA_THREADING_LAYER" not in os.environ and numba.config.THREADING_LAYER == "default":
+        numba.config.THREADING_LAYER = "omp"
+
+
+_prefer_omp()
+
 TWO_PI = 2.0 * math.pi
 INITS = ("uniform", "phases", "random", "kink", "spiral")
 
@@ -289,7 +306,7 @@ class LatticeRun:
 
     @property
     def length_unit(self) -> float:
-        """g / omega^2 (m)."""
+        """Length unit g / omega^2 of the kernels (m)."""
         return self.params.gravity / (TWO_PI * self.f) ** 2
 
     @property
@@ -392,7 +409,11 @@ def run_lattice(
     if nphase == 0:
         phases0 = -(10**12)
     bar = tqdm(
-        total=cycles, disable=not progress, unit="cycle", desc="lattice", file=sys.stderr,
+        total=cycles,
+        disable=not progress,
+        unit="cycle",
+        desc="lattice",
+        file=sys.stderr,
         leave=False,
     )
     t0 = time.perf_counter()
@@ -401,9 +422,27 @@ def run_lattice(
         while done < cycles:
             n = min(chunk_cycles, cycles - done)
             st.step = kn.run_steps(
-                st.mode, st.wall, st.z, st.v, st.mob, st.imp, st.hold, geo.neighbours, K,
-                dpar, st.step, n * M, M, strobe_offset, strobe, strobe0, every, phases,
-                phases0, mobrec, st.codes,
+                st.mode,
+                st.wall,
+                st.z,
+                st.v,
+                st.mob,
+                st.imp,
+                st.hold,
+                geo.neighbours,
+                K,
+                dpar,
+                st.step,
+                n * M,
+                M,
+                strobe_offset,
+                strobe,
+                strobe0,
+                every,
+                phases,
+                phases0,
+                mobrec,
+                st.codes,
             )
             done += n
             bar.update(n)
@@ -418,7 +457,10 @@ def run_lattice(
         )
     log.info(
         "lattice %d columns x %d cycles in %.2f s (%.3g us per column-cycle)",
-        m, cycles, wall, 1e6 * wall / max(1, m * cycles),
+        m,
+        cycles,
+        wall,
+        1e6 * wall / max(1, m * cycles),
     )
     return LatticeRun(
         geo=geo,

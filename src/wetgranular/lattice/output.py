@@ -86,8 +86,13 @@ def strobe_figure(run: LatticeRun, summary: dict[str, Any], path: str | os.PathL
     for tr in summary.get("tracks", []):
         if tr["alive"] and len(tr["t"]):
             ax.plot(np.asarray(tr["x"]) * scale, np.asarray(tr["y"]) * scale, "-", lw=0.8, c="w")
-            ax.plot(tr["x"][-1] * scale, tr["y"][-1] * scale, "o", ms=4,
-                    color="r" if tr["charge"] > 0 else "c")
+            ax.plot(
+                tr["x"][-1] * scale,
+                tr["y"][-1] * scale,
+                "o",
+                ms=4,
+                color="r" if tr["charge"] > 0 else "c",
+            )
     rot = summary.get("rotation_frequency_hz", float("nan"))
     title = f"phases (k={k}), {summary['n_domains']} domains, {summary['n_tips']} tips"
     if rot is not None and math.isfinite(rot):
@@ -163,8 +168,9 @@ def write_outputs(
         {"height": (("cycle", "y", "x"), grid.astype(np.float32))},
         coords={"cycle": np.arange(nc), "y": x, "x": x},
     )
-    ds["height"].attrs.update(units="m", long_name="column height above the bottom at the "
-                              "strobe phase")
+    ds["height"].attrs.update(
+        units="m", long_name="column height above the bottom at the strobe phase"
+    )
     if snaps:
         A = np.stack([order_parameter(grid, c, k) for c in snaps])
         ds = ds.assign_coords(snapshot=np.array(snaps))
@@ -185,8 +191,12 @@ def write_outputs(
     ds["cycle"].attrs.update(units="cycle", long_name="drive cycle")
     ds["x"].attrs.update(units="m", long_name="x of the column centre")
     ds["y"].attrs.update(units="m", long_name="y of the column centre")
-    attrs: dict[str, Any] = {"wetgranular_version": __version__, "f_hz": run.f,
-                             "gamma": run.gamma, "lattice_spacing_m": a_m}
+    attrs: dict[str, Any] = {
+        "wetgranular_version": __version__,
+        "f_hz": run.f,
+        "gamma": run.gamma,
+        "lattice_spacing_m": a_m,
+    }
     for key, val in {**run.params.to_dict(), **run.lattice.to_dict()}.items():
         attrs[key] = "derived" if val is None else val
     for key, val in run.lattice.derived(run.params).items():

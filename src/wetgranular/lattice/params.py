@@ -134,12 +134,21 @@ class LatticeParams:
     )
     mobility_time: float = _f("s", "recovery time of the wall bridges", low=0.0, default=2e-3)
     mobility_max: float = _f(
-        "", "largest fraction of wall cohesion removed", low=0.0, low_open=False, high=1.0,
+        "",
+        "largest fraction of wall cohesion removed",
+        low=0.0,
+        low_open=False,
+        high=1.0,
         default=0.9,
     )
     strobe_phase: float = _f(
-        "rad", "drive phase of the stroboscopic frames", low=0.0, low_open=False,
-        high=2 * math.pi, high_open=True, default=0.0,
+        "rad",
+        "drive phase of the stroboscopic frames",
+        low=0.0,
+        low_open=False,
+        high=2 * math.pi,
+        high_open=True,
+        default=0.0,
     )
 
     def __post_init__(self) -> None:
@@ -195,8 +204,8 @@ class LatticeParams:
             return self.shear_damping
         r = p.bead_diameter / 2.0
         gap = min(self.lubrication_gap, r)
-        drag = 6.0 * math.pi * self.liquid_viscosity * r * (
-            8.0 / 15.0 * math.log(r / gap) + 0.9588
+        drag = (
+            6.0 * math.pi * self.liquid_viscosity * r * (8.0 / 15.0 * math.log(r / gap) + 0.9588)
         )
         return self.face_bridges(p) * drag / self.column_mass(p)
 
