@@ -18,7 +18,7 @@ import numpy as np  # noqa: E402
 
 import wetgranular as wg  # noqa: E402
 from wetgranular.lattice import LatticeParams, run_lattice  # noqa: E402
-from wetgranular.lattice.analysis import kink_positions  # noqa: E402
+from wetgranular.lattice.analysis import mean_kink_position  # noqa: E402
 from wetgranular.lattice.sweep import gamma_sweep, sweep_figure  # noqa: E402
 
 HERE = Path(__file__).parent
@@ -36,7 +36,7 @@ def kink_track(size: int, cycles: int) -> None:
             cycles=cycles,
             init="kink",
         )
-        x = np.nanmean(kink_positions(run.strobe_grid()), axis=1) - (size / 2 - 0.5)
+        x = mean_kink_position(run.strobe_grid()) - (size / 2 - 0.5)
         ax.plot(np.arange(x.size), x, style, ms=3, lw=0.8, label=f"mobility share {share:g}")
     ax.set_xlabel("drive cycle")
     ax.set_ylabel("kink position - planted (spacings)")

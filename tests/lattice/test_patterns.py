@@ -8,7 +8,7 @@ import pytest
 import wetgranular as wg
 from wetgranular.cli import main
 from wetgranular.lattice import LatticeParams, run_lattice
-from wetgranular.lattice.analysis import analyse, column_periods, kink_positions
+from wetgranular.lattice.analysis import analyse, column_periods, mean_kink_position
 
 
 @pytest.fixture(scope="module")
@@ -17,7 +17,7 @@ def pa():
 
 
 def _kink_track(run):
-    x = np.nanmean(kink_positions(run.strobe_grid()), axis=1)
+    x = mean_kink_position(run.strobe_grid())
     return x[np.isfinite(x)]
 
 
@@ -135,7 +135,7 @@ def test_cli_period2_outputs_strobe_and_mobility(tmp_path, capsys):
 @pytest.mark.parametrize(
     ("extra", "needle"),
     [
-        (["--size", "2"], "size=2"),
+        (["--size", "2"], "size='2'"),
         (["--size", "abc"], "size='abc'"),
         (["--gamma", "x"], "gamma='x'"),
         (["--f", "-5"], "f="),

@@ -39,6 +39,7 @@ __all__ = [
     "domain_count",
     "multi_phase_points",
     "kink_positions",
+    "mean_kink_position",
     "analyse",
     "camera_frames",
 ]
@@ -159,6 +160,15 @@ def kink_positions(heights: np.ndarray) -> np.ndarray:
             y0, y1 = r[j] - mid, r[j + 1] - mid
             out[c, iy] = x0 + (x1 - x0) * y0 / (y0 - y1)
     return out
+
+
+def mean_kink_position(heights: np.ndarray) -> np.ndarray:
+    """Row average of :func:`kink_positions` per cycle (lattice spacings; NaN if no kink)."""
+    x = kink_positions(heights)
+    ok = np.isfinite(x)
+    cnt = ok.sum(axis=1)
+    tot = np.where(ok, x, 0.0).sum(axis=1)
+    return np.where(cnt > 0, tot / np.maximum(cnt, 1), np.nan)
 
 
 def broken_fraction(grid: np.ndarray, dc: float) -> np.ndarray:
