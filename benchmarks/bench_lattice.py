@@ -17,30 +17,23 @@ import statistics
 import time
 
 import numba
+import numpy as np
 
 import wetgranular as wg
 from wetgranular.core import simulate_events
 from wetgranular.lattice import LatticeParams, run_lattice
-from wetgranular.model import kernel_constants
+from wetgranular.model import kernel_args
 
 
 def single_particle_us_per_cycle(p, f: float, gamma: float, cycles: float = 2000.0):
     """Median CPU and wall microseconds per cycle of the event-driven core kernel."""
-    k = kernel_constants(p, f)
-    args = (
-        gamma,
-        k["n"],
-        float(k["L"]),
-        float(k["sc"]),
-        float(k["kappa"]),
-        k["instant"],
-        k["rtol"],
-    )
-    simulate_events(*args, 10.0, 100000)
+    rec, _ok = kernel_args(p, [f], [gamma])
+    k = np.ascontiguousarray(rec[0])
+    simulate_events(k, 10.0, 100000)
     cpu, wall = [], []
     for _ in range(5):
         c, t = time.process_time(), time.perf_counter()
-        simulate_events(*args, cycles, 1_000_000)
+        simulate_events(k, cycles, 1_000_000)
         cpu.append(time.process_time() - c)
         wall.append(time.perf_counter() - t)
     return 1e6 * statistics.median(cpu) / cycles, 1e6 * statistics.median(wall) / cycles

@@ -1,11 +1,11 @@
 """Analysis of a lattice run with the pattern tools of :mod:`wetgranular.patterns.analysis`.
 
 A period-k column repeats its stroboscopic height every k cycles; which of the k cycles it
-lands in is its phase.  The complex order parameter of column i at cycle c,
+lands in is its phase.  The complex order parameter of column i at cycle c is::
 
-    A_i(c) = sum_{j=0}^{k-1} (h_i(c - j) - <h>) exp(-2 pi i (c - j) / k),
+    A_i(c) = sum_{j=0}^{k-1} (h_i(c - j) - <h>) exp(-2 pi i (c - j) / k)
 
-is invariant under c -> c + 1 for a column locked to period k and is multiplied by
+It is invariant under c -> c + 1 for a column locked to period k and is multiplied by
 exp(2 pi i / k) when the column's orbit is shifted by one cycle, so the k domains of the
 lattice are the k locked states of the k:1 pattern tools: domains, kinks, defects (points
 where three or more phases meet), tip rotation and front velocities are measured on A with

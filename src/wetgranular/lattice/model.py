@@ -122,8 +122,19 @@ def geometry(size: int, radius: float) -> Geometry:
 
 
 def drive_record(params: Params, f: float, gamma: float) -> np.ndarray:
-    """Drive record of :func:`wetgranular.lattice._kernels.drive` (a sine of peak ``gamma``)."""
-    return np.array([float(gamma), 0.0])
+    """Drive record of the lattice kernel's ``drive`` for peak acceleration ``gamma``.
+
+    The same drive as the single-particle kernel: ``z = z0 [sin(tau) + sum_j r_j
+    sin(q_j tau + phi_j)]`` with the terms of the parameter set (a pure sine when it has
+    none) and ``z0 = gamma / peak_factor`` so that the peak of ``|z''|`` is ``gamma``.
+    """
+    from .._kernel_record import drive_shape, peak_factor
+
+    _code, _period, terms = drive_shape(params)
+    rec = [float(gamma) / peak_factor(params), float(len(terms))]
+    for q, r, ph in terms:
+        rec += [float(r), float(q), float(ph)]
+    return np.array(rec)
 
 
 def kernel_record(params: Params, lp: LatticeParams, f: float) -> np.ndarray:
