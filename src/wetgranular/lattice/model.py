@@ -55,6 +55,7 @@ def _prefer_omp() -> None:
 _prefer_omp()
 
 TWO_PI = 2.0 * math.pi
+#: Names of the initial states of :func:`initial_state` (or give an array of hold times).
 INITS = ("uniform", "phases", "random", "kink", "spiral")
 
 
