@@ -35,30 +35,9 @@ def _check_out(out: Path | None, suffixes: tuple[str, ...], name: str = "out") -
 
 
 def _save_plot(ds, boundaries, plot: Path, overlay: str | None = None) -> None:
-    import matplotlib.pyplot as plt
+    from ..plotting.diagram import save_diagram_figure
 
-    from ..plotting.diagram import plot_diagram
-    from ..plotting.style import save_figure
-
-    art = plot_diagram(ds, boundaries=boundaries)
-    if overlay is not None:
-        from ..plotting.attractors import overlay_observable
-
-        overlay_observable(art["ax"], ds, overlay)
-    p = ds.attrs.get("parameters", "")
-    art["ax"].set_title(_title(ds) if p else "")
-    save_figure(art["fig"], plot)
-    plt.close(art["fig"])
-
-
-def _title(ds) -> str:
-    import json
-
-    p = json.loads(ds.attrs["parameters"])
-    return (
-        f"m = {p['mass'] * 1e3:.4g} g, H = {p['container_height'] * 1e3:.4g} mm, "
-        f"rupture: {p['rupture']}"
-    )
+    save_diagram_figure(ds, plot, boundaries=boundaries, overlay=overlay)
 
 
 @app.command("diagram")
@@ -93,6 +72,13 @@ def diagram_cmd(
     overlay: str | None = typer.Option(
         None, "--overlay", help="Contour an observable on --plot (e.g. lid_impact_velocity)."
     ),
+    phase: str | None = typer.Option(
+        None,
+        "--phase",
+        help="Sweep the phase of the drive term written q:r:PHI in --drive against Gamma "
+        "(degrees start:stop:step) at one --f.",
+    ),
+    phase_term: int | None = None,
 ) -> None:
     """Periodicity diagram on an (f, Gamma) grid; optional dataset and figure."""
     from ..regions import boundaries
@@ -102,6 +88,9 @@ def diagram_cmd(
     ga = parse_range("gamma", gamma)
     _check_out(out, (".nc", ".zarr"))
     _check_out(plot, (".png", ".pdf", ".svg"), "plot")
+    if phase is not None or phase_term is not None:
+        _phase_diagram(params, fa, ga, phase, phase_term, out, plot, resume, scheduler, quiet)
+        return
     if workers is not None and workers < 1:
         raise InputError(f"workers={workers!r} is not allowed: an integer >= 1")
     if resume and out is None:
@@ -145,6 +134,54 @@ def diagram_cmd(
     if plot is not None:
         b = boundaries(ds, params=params)
         _save_plot(ds, b, plot, overlay)
+        typer.echo(f"wrote {plot}")
+
+
+def _phase_diagram(params, fa, ga, phase, phase_term, out, plot, resume, scheduler, quiet):
+    from ..sweep import STATE_FLAGS
+    from ..sweep.drive import phase_diagram
+
+    if phase is None:
+        raise InputError("phase=None is not allowed: a drive term q:r:PHI needs --phase")
+    if phase_term is None:
+        raise InputError(
+            f"phase={phase!r} is not allowed: --phase needs --drive with one term q:r:PHI"
+        )
+    if fa.size != 1:
+        raise InputError(
+            f"f={fa.size} values is not allowed: a phase diagram is at one frequency (--f 60)"
+        )
+    if resume or scheduler is not None:
+        raise InputError(
+            "phase=... is not allowed with --resume or --scheduler: phase diagrams are small "
+            "and run locally in one pass"
+        )
+    pa = parse_range("phase", phase)
+    ds = phase_diagram(
+        params,
+        float(fa[0]),
+        pa,
+        ga,
+        term=phase_term,
+        out=out,
+        progress=None if not quiet else False,
+    )
+    counts = {name: int((ds["state"].values == i).sum()) for i, name in enumerate(STATE_FLAGS)}
+    typer.echo(
+        f"phase diagram {pa.size} x {ga.size} cells at f = {float(fa[0]):g} Hz, drive "
+        f"{ds.attrs['drive']}: " + ", ".join(f"{k} {v}" for k, v in counts.items())
+    )
+    if out is not None:
+        typer.echo(f"wrote {out}")
+    if plot is not None:
+        import matplotlib.pyplot as plt
+
+        from ..plotting.diagram import plot_phase_diagram
+        from ..plotting.style import save_figure
+
+        art = plot_phase_diagram(ds)
+        save_figure(art["fig"], plot)
+        plt.close(art["fig"])
         typer.echo(f"wrote {plot}")
 
 

@@ -15,6 +15,7 @@ from .style import (
     CHAOTIC_COLOUR,
     COLUMN_WIDTH,
     NO_DETACHMENT_COLOUR,
+    UNRESOLVED_COLOUR,
     pale,
     period_colour,
     use_style,
@@ -24,12 +25,13 @@ __all__ = [
     "plot_diagram",
     "plot_boundaries",
     "plot_collapse",
+    "plot_phase_diagram",
     "period_colour",
     "diagram_colours",
     "LegendEntry",
+    "save_diagram_figure",
+    "diagram_title",
 ]
-#: Orbit that could not be followed (state ``unresolved``), distinct from chaotic.
-UNRESOLVED_COLOUR = (0.55, 0.0, 0.55)
 
 
 @dataclass(frozen=True)
@@ -44,7 +46,7 @@ def diagram_colours(ds, max_period: int = 12) -> tuple[np.ndarray, list[LegendEn
     """RGB image of a periodicity diagram and the legend entries of every colour in it.
 
     Saturated colour of the attractor periodicity for sticking orbits, its pale tint for
-    non-sticking periodic orbits, near-black for chaotic points, purple for unresolved ones,
+    non-sticking periodic orbits, near-black for chaotic points, maroon for unresolved ones,
     white for no detachment, grey for periodicities above ``max_period``.  Only colours that
     occur get an entry, and every colour that occurs has one (the explorer draws the same
     legend).
@@ -105,7 +107,7 @@ def plot_diagram(
 
     Discrete colours per attractor periodicity (:data:`~wetgranular.plotting.style.PERIOD_COLOURS`,
     see :func:`diagram_colours`): saturated for sticking orbits, pale for non-sticking periodic
-    orbits, dark for chaotic points, purple for unresolved ones, white for no detachment; grey for
+    orbits, dark for chaotic points, maroon for unresolved ones, white for no detachment; grey for
     periodicities above ``max_period``.  Every colour shown has a legend entry; a periodicity
     shown both sticking and non-sticking has a two-colour swatch.  The model's lid line (from
     ``boundaries``) and the analytic lid line and class I band edges of model.md section 5 are
@@ -159,6 +161,21 @@ def plot_diagram(
         patches = tuple(Patch(facecolor=c, edgecolor="0.6", lw=0.3) for c in e.colours)
         handles.append(patches if len(patches) > 1 else patches[0])
         labels.append(e.label)
+    from ..params import parse_drive
+
+    drive = json.loads(ds.attrs.get("parameters", "{}")).get("drive", "")
+    if analytic and any(r > 0.0 for _, r, _ in parse_drive(drive)):
+        # the analytic lid line and class I edges (model.md section 5) hold for a pure sine
+        analytic = False
+        art["analytic_note"] = ax.text(
+            0.99,
+            0.01,
+            "no analytic estimates: the drive is not a pure sine",
+            transform=ax.transAxes,
+            ha="right",
+            va="bottom",
+            fontsize=6,
+        )
     if analytic and n is not None and L is not None:
         ff = np.linspace(f[0], f[-1], 400)
         art["lid_analytic"] = ax.plot(
@@ -206,6 +223,61 @@ def plot_diagram(
     return art
 
 
+def diagram_title(ds) -> str:
+    """Title of a diagram figure: mass, container height and rupture law from the attrs."""
+    import json
+
+    if not ds.attrs.get("parameters"):
+        return ""
+    p = json.loads(ds.attrs["parameters"])
+    return (
+        f"m = {p['mass'] * 1e3:.4g} g, H = {p['container_height'] * 1e3:.4g} mm, "
+        f"rupture: {p['rupture']}"
+    )
+
+
+def save_diagram_figure(
+    ds, path, *, params: Any = None, boundaries: Any = None, overlay: str | None = None
+):
+    """Write the figure of ``wetgranular diagram --plot PATH`` (.png, .pdf or .svg).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        Diagram.
+    path : str or PathLike
+        Destination (written atomically by :func:`~wetgranular.plotting.style.save_figure`).
+    params : Params, optional
+        Parameter set of the diagram (default: from its attrs), for the model's lid line.
+    boundaries : Boundaries, optional
+        Precomputed :func:`wetgranular.boundaries` of ``ds``; computed when None.
+    overlay : str, optional
+        An observable drawn over the diagram (``diagram --overlay``, see
+        :func:`wetgranular.plotting.attractors.overlay_observable`).
+
+    Returns
+    -------
+    pathlib.Path
+        The written file.
+    """
+    from .style import save_figure
+
+    if boundaries is None:
+        from ..regions import boundaries as find_boundaries
+
+        boundaries = find_boundaries(ds, params=params)
+    art = plot_diagram(ds, boundaries=boundaries)
+    if overlay is not None:
+        from .attractors import overlay_observable
+
+        overlay_observable(art["ax"], ds, overlay)
+    art["ax"].set_title(diagram_title(ds))
+    try:
+        return save_figure(art["fig"], path)
+    finally:
+        plt.close(art["fig"])
+
+
 def _edge_lines(ax, region, x_of_f, colour, label, gmin=-np.inf, gmax=np.inf):
     e = region.edges
     fx = np.array([x_of_f(edge.f) for edge in e])
@@ -217,6 +289,61 @@ def _edge_lines(ax, region, x_of_f, colour, label, gmin=-np.inf, gmax=np.inf):
     (l1,) = ax.plot(fx, lo, "-", color=colour, lw=1.0, label=label)
     (l2,) = ax.plot(fx, hi, "-", color=colour, lw=1.0)
     return l1, l2
+
+
+def plot_phase_diagram(ds, *, ax: Any = None, max_period: int = 12) -> dict[str, Any]:
+    """Periodicity diagram over a drive phase (x, degrees) and Gamma (y).
+
+    Same colours and legend as :func:`plot_diagram` (:func:`diagram_colours`).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        Result of :func:`wetgranular.sweep.drive.phase_diagram`.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw in.
+    max_period : int
+        Highest periodicity with its own colour.
+
+    Returns
+    -------
+    dict
+        ``fig``, ``ax``, ``image``, ``legend``.
+    """
+    use_style()
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(COLUMN_WIDTH, 0.8 * COLUMN_WIDTH), constrained_layout=True)
+    else:
+        fig = ax.figure
+    img, entries = diagram_colours(ds, max_period=max_period)
+    ph = np.asarray(ds["phase"].values, dtype=float)
+    g = np.asarray(ds["gamma"].values, dtype=float)
+    dp = 0.5 * (ph[1] - ph[0]) if ph.size > 1 else 0.5
+    dg = 0.5 * (g[1] - g[0]) if g.size > 1 else 0.5
+    image = ax.imshow(
+        np.transpose(img, (1, 0, 2)),
+        origin="lower",
+        aspect="auto",
+        interpolation="nearest",
+        extent=(ph[0] - dp, ph[-1] + dp, g[0] - dg, g[-1] + dg),
+    )
+    handles = []
+    for e in entries:
+        patches = tuple(Patch(facecolor=c, edgecolor="0.6", lw=0.3) for c in e.colours)
+        handles.append(patches if len(patches) > 1 else patches[0])
+    legend = ax.legend(
+        handles,
+        [e.label for e in entries],
+        handler_map={tuple: HandlerTuple(ndivide=None, pad=0)},
+        loc="upper left",
+        bbox_to_anchor=(1.01, 1.0),
+        fontsize=6,
+        frameon=False,
+    )
+    ax.set_xlabel(f"phase of drive term {ds.attrs.get('phase_term', 0)} (deg)")
+    ax.set_ylabel(r"$\Gamma$ (peak of $|\ddot z|/g$)")
+    ax.set_title(f"f = {ds.attrs.get('f', float('nan')):g} Hz, drive {ds.attrs.get('drive', '')}")
+    return {"fig": fig, "ax": ax, "image": image, "legend": legend}
 
 
 def plot_boundaries(
