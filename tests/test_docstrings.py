@@ -7,6 +7,7 @@ import inspect
 import pytest
 
 MODULES = [
+    "wetgranular.sweep.orbits",
     "wetgranular.experiment.accel",
     "wetgranular.calibration.fit",
     "wetgranular.calibration.observed",
@@ -54,6 +55,7 @@ def test_examples_run(name):
 #: Modules in which every public function and class (every one in ``__all__``, also those
 #: imported from elsewhere) has an Examples section; the doctests above run them.
 FULLY_COVERED = [
+    "wetgranular.sweep.orbits",
     "wetgranular.experiment.accel",
     "wetgranular.calibration",
     "wetgranular.calibration.fit",

@@ -23,7 +23,21 @@ def check_orbit_options(
     observables,
     max_attractors: int,
 ) -> dict:
-    """Validate the options; return them as a JSON-ready dict (part of the sweep signature)."""
+    """Validate the options; return them as a JSON-ready dict (part of the sweep signature).
+
+    Examples
+    --------
+    >>> from wetgranular.errors import InputError
+    >>> from wetgranular.sweep.orbits import check_orbit_options
+    >>> opts = check_orbit_options(None, "up", "gamma", None, 8)
+    >>> opts["continuation"], opts["continuation_axis"]
+    ('up', 'gamma')
+    >>> try:
+    ...     check_orbit_options(None, "sideways", "gamma", None, 8)
+    ... except InputError as err:
+    ...     print(str(err).split(":")[0])
+    continuation='sideways' is not allowed
+    """
     from ..attractors import _check_n, check_observables
     from ..errors import bad_value
 
@@ -51,7 +65,15 @@ def check_orbit_options(
 
 
 def extra_variables(opts: dict) -> dict[str, tuple]:
-    """Variables added by the options: name -> (dtype, fill, units, long_name, dims)."""
+    """Variables added by the options: name -> (dtype, fill, units, long_name, dims).
+
+    Examples
+    --------
+    >>> from wetgranular.sweep.orbits import check_orbit_options, extra_variables
+    >>> sorted(extra_variables(check_orbit_options(8, None, "gamma", None, 4)))
+    ['basin_fraction', 'basin_lid_contact', 'basin_period', 'basin_state',
+     'basin_stick_period', 'n_attractors']
+    """
     from ..attractors import OBSERVABLE_UNITS
 
     out: dict[str, tuple] = {}
@@ -87,6 +109,16 @@ def compute_block_orbits(
     :func:`extra_variables`.  With a continuation, the main variables are the ``up`` sweep
     (``down`` alone: the down sweep); observables are averaged over the attractor of the main
     variables.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import wetgranular as wg
+    >>> from wetgranular.sweep.orbits import check_orbit_options, compute_block_orbits
+    >>> opts = check_orbit_options(None, "up", "gamma", None, 8)
+    >>> out = compute_block_orbits(wg.preset("A"), np.array([60.0]), np.array([10.0, 20.0]), opts)
+    >>> out["stick_period"].tolist()
+    [[2, 4]]
     """
     import numba
 
