@@ -1,0 +1,207 @@
+"""DEM commands: ``dem`` (one point), ``dem-compare`` (model vs DEM), ``dem-pulloff``."""
+
+from __future__ import annotations
+
+import functools
+import sys
+from pathlib import Path
+
+import typer
+
+from ..errors import InputError
+from ..params import Params
+from ._common import app, echo_json, param_command, parse_float
+
+
+def _yade_errors(func):
+    """Report a failed Yade run as one line with exit code 1 (bad input stays exit 2)."""
+
+    @functools.wraps(func)
+    def wrapper(*args, **kwargs):
+        from ..dem.runner import YadeFailed
+
+        try:
+            return func(*args, **kwargs)
+        except YadeFailed as exc:
+            typer.echo(f"error: {exc}", err=True)
+            sys.exit(1)
+
+    return wrapper
+
+
+def _config(**kw):
+    from ..dem import DemConfig
+
+    return DemConfig(**{k: v for k, v in kw.items() if v is not None})
+
+
+def _terms(term: list[str] | None) -> list[tuple[float, float, float]]:
+    out = []
+    for t in term or []:
+        parts = t.split(",")
+        if len(parts) != 3:
+            raise InputError(f"term={t!r} is not allowed: use r,q,phi (e.g. 0.2,0.5,0)")
+        try:
+            out.append(tuple(float(x) for x in parts))
+        except ValueError:
+            raise InputError(f"term={t!r} is not allowed: three numbers r,q,phi") from None
+    return out
+
+
+_BEADS = typer.Option(None, "--beads", help="Beads in the periodic patch (default 2000).")
+_CYCLES = typer.Option(None, "--cycles", help="Drive cycles after settling (default 40).")
+_THREADS = typer.Option(None, "--threads", help="OpenMP threads of Yade (default 2).")
+_SEED = typer.Option(None, "--seed", help="Seed of the initial bead cloud (default 1).")
+_FRICTION = typer.Option(None, "--friction", help="Coulomb friction coefficient (0.3).")
+_REST = typer.Option(None, "--restitution", help="Normal restitution coefficient e_n (0.5).")
+_TC = typer.Option(None, "--contact-time", help="Binary contact duration t_c [s] (2e-4).")
+
+
+@app.command("dem")
+@param_command
+@_yade_errors
+def dem_cmd(
+    params: Params,
+    f: str = typer.Option(..., "--f", help="Frequency (Hz)."),
+    gamma: str = typer.Option(..., "--gamma", help="Peak acceleration Gamma (in g)."),
+    out: Path = typer.Option(..., "--out", help="Folder of the run (created; reused)."),
+    beads: int | None = _BEADS,
+    cycles: float | None = _CYCLES,
+    threads: int | None = _THREADS,
+    seed: int | None = _SEED,
+    friction: float | None = _FRICTION,
+    restitution: float | None = _REST,
+    contact_time: float | None = _TC,
+    term: list[str] | None = typer.Option(
+        None, "--term", help="Extra drive term r,q,phi: z0 r sin(q w t + phi) (repeatable)."
+    ),
+    as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
+) -> None:
+    """Run the DEM of the layer (Yade) at one point and compare with the model."""
+    from ..dem.analysis import DemTrajectory
+    from ..dem.compare import _row
+    from ..dem.run import run_point
+    from ..dem.runner import find_yade
+    from ..plotting.dem import point_figure
+
+    fv = parse_float("f", f, "Hz")
+    gv = parse_float("gamma", gamma)
+    config = _config(
+        beads=beads,
+        cycles=cycles,
+        threads=threads,
+        seed=seed,
+        friction=friction,
+        restitution=restitution,
+        contact_time=contact_time,
+    )
+    terms = _terms(term)
+    find_yade()
+    res = run_point(params, fv, gv, out, config=config, terms=terms)
+    summary = res.summary()
+    row = _row(params, fv, gv, summary, config.cycles)
+    point_figure(
+        params, DemTrajectory.load(res.folder / "trajectory.npz"), row, res.folder / "point.png"
+    )
+    if as_json:
+        echo_json({"dem": summary, "comparison": row})
+        return
+    typer.echo(
+        f"DEM  f={fv:g} Hz Gamma={gv:g}: {summary['state']}, period {summary['period']}, "
+        f"class {summary['class']} ({summary['beads']} beads, {config.cycles:g} cycles, "
+        f"{res.wall_seconds:.0f} s)"
+    )
+    typer.echo(
+        f"model: {row['model_state']}, period {row['model_period']}, class {row['model_class']}"
+    )
+    typer.echo(f"wrote {res.folder}/trajectory.npz, summary.json, point.png")
+
+
+@app.command("dem-compare")
+@param_command
+@_yade_errors
+def dem_compare_cmd(
+    params: Params,
+    out: Path = typer.Option(..., "--out", help="Folder of the comparison (resumes)."),
+    points: Path | None = typer.Option(None, "--points", help="CSV with columns f, gamma."),
+    auto: int | None = typer.Option(None, "--auto", help="Pick N points from the diagram."),
+    beads: int | None = _BEADS,
+    cycles: float | None = _CYCLES,
+    threads: int | None = _THREADS,
+    seed: int | None = _SEED,
+    friction: float | None = _FRICTION,
+    restitution: float | None = _REST,
+    contact_time: float | None = _TC,
+    scheduler: str | None = typer.Option(
+        None, "--scheduler", help="Dask scheduler: 'local' or tcp://HOST:PORT."
+    ),
+    workers: int | None = typer.Option(None, "--workers", help="Workers of a local cluster."),
+    as_json: bool = typer.Option(False, "--json", help="Print the rows as JSON."),
+) -> None:
+    """Model against DEM at many points: table.csv, table.md and a figure per point."""
+    from ..dem.compare import auto_points, compare, read_points, table_markdown
+    from ..dem.runner import find_yade
+
+    if (points is None) == (auto is None):
+        raise InputError("points/auto is not allowed: give exactly one of --points or --auto")
+    if workers is not None and workers < 1:
+        raise InputError(f"workers={workers!r} is not allowed: an integer >= 1")
+    config = _config(
+        beads=beads,
+        cycles=cycles,
+        threads=threads,
+        seed=seed,
+        friction=friction,
+        restitution=restitution,
+        contact_time=contact_time,
+    )
+    if scheduler is not None:
+        from ..sweep.distributed import check_scheduler
+
+        check_scheduler(scheduler)
+    find_yade()
+    pts = (
+        read_points(points)
+        if points is not None
+        else [(f, g) for f, g, _ in auto_points(params, auto)]
+    )
+    rows = compare(params, pts, out, config=config, scheduler=scheduler, workers=workers)
+    if as_json:
+        echo_json(rows)
+        return
+    typer.echo(table_markdown(rows), nl=False)
+    typer.echo(f"wrote {out}/table.csv, table.md, figures/")
+
+
+@app.command("dem-pulloff")
+@param_command
+@_yade_errors
+def dem_pulloff_cmd(
+    params: Params,
+    out: Path = typer.Option(..., "--out", help="Folder of the run (created; reused)."),
+    beads: int | None = _BEADS,
+    threads: int | None = _THREADS,
+    seed: int | None = _SEED,
+    ramp: float | None = typer.Option(None, "--ramp", help="Seconds per g of pull (0.01)."),
+    as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
+) -> None:
+    """Quasi-static pull-off: the DEM's effective cohesion n_eff against the model's n."""
+    from ..dem.run import pull_off
+    from ..dem.runner import find_yade
+
+    config = _config(beads=beads, threads=threads, seed=seed, pull_ramp=ramp)
+    find_yade()
+    res = pull_off(params, out, config=config)
+    s = res.summary()
+    if as_json:
+        echo_json(s)
+        return
+    typer.echo(
+        f"effective cohesion n_eff = {s['n_eff']:.3g} (F_b = {s['F_b_eff']:.3g} N for the "
+        f"container); model n = {s['n_model']:.3g} (pi N_c sigma d cos theta = "
+        f"{s['F_b_model']:.3g} N), sphere-plate n = {s['n_sphere_plate']:.3g}"
+    )
+    typer.echo(
+        f"bead-bottom contacts per area {s['contacts_per_area']:.3g} /m^2 = "
+        f"{s['contacts_ratio_to_model']:.2f} x the model's N_c / (pi R^2)"
+    )

@@ -1,0 +1,368 @@
+"""Model against DEM at many (f, Gamma) points: the agreement table and a figure per point.
+
+Points come from a CSV file (columns ``f``, ``gamma``) or from :func:`auto_points`, which
+places them inside class I bands and class II regions of the model's diagram, away from their
+edges (the middle of each region's widest Gamma interval, from
+:func:`wetgranular.regions.boundaries` on a :func:`wetgranular.diagram` grid).  Each point
+is an independent DEM run in its own folder (``points/f60.00_g17.000``), reused when finished,
+so a killed comparison resumes point by point; with ``scheduler`` the points are tasks on the
+Dask backend of the sweeps.
+
+Examples
+--------
+>>> from wetgranular.dem.compare import wrap_phase
+>>> round(wrap_phase(6.0), 4)
+-0.2832
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import logging
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import InputError, parse_number
+from ..params import Params
+from .config import DemConfig
+
+__all__ = [
+    "auto_points",
+    "read_points",
+    "compare",
+    "model_summary",
+    "align_model",
+    "wrap_phase",
+    "TABLE_COLUMNS",
+    "PHASE_KINDS",
+]
+
+log = logging.getLogger(__name__)
+TWO_PI = 2.0 * math.pi
+PHASE_KINDS = ("depart_bottom", "flight_bottom", "impact_bottom", "impact_lid")
+TABLE_COLUMNS = (
+    ["f", "gamma", "gamma_tilde", "model_state", "model_period", "model_class"]
+    + ["dem_state", "dem_period", "dem_class", "period_agrees", "class_agrees"]
+    + [f"{w}_{k}" for k in PHASE_KINDS for w in ("model", "dem", "diff")]
+    + ["height_spread_d", "patch_spread_d", "beads", "cycles", "wall_seconds"]
+)
+
+
+def wrap_phase(x: float) -> float:
+    """Phase difference wrapped to (-pi, pi] (rad)."""
+    return float((x + math.pi) % TWO_PI - math.pi) if x == x else x
+
+
+def read_points(path: Any) -> list[tuple[float, float]]:
+    """(f, Gamma) points from a CSV file with columns ``f`` (Hz) and ``gamma``."""
+    p = Path(path)
+    if not p.is_file():
+        raise InputError(f"points={str(p)!r} is not allowed: no such file")
+    text = p.read_text(encoding="utf-8-sig")
+    reader = csv.DictReader(io.StringIO(text))
+    cols = [c.strip() for c in (reader.fieldnames or [])]
+    if "f" not in cols or "gamma" not in cols:
+        raise InputError(f"points={str(p)!r} is not allowed: it needs the columns f and gamma")
+    out = []
+    for i, row in enumerate(reader, start=2):
+        row = {k.strip(): (v or "").strip() for k, v in row.items() if k}
+        where = f"{p.name} line {i}: "
+        f = parse_number(where, "f", row["f"], low=0.0, low_open=True)
+        g = parse_number(where, "gamma", row["gamma"], low=0.0, low_open=True)
+        out.append((f, g))
+    if not out:
+        raise InputError(f"points={str(p)!r} is not allowed: it holds no points")
+    return out
+
+
+def auto_points(
+    params: Params,
+    count: int,
+    *,
+    f_range: tuple[float, float] = (25.0, 110.0),
+    gamma_max: float = 25.0,
+    min_spacing: float = 15.0,
+) -> list[tuple[float, float, str]]:
+    """Points inside class I bands and class II regions of the model's diagram.
+
+    Parameters
+    ----------
+    params : Params
+    count : int
+        Number of points (>= 1).
+    f_range : (float, float)
+        Frequencies considered (Hz).
+    gamma_max : float
+        Largest Gamma considered.
+    min_spacing : float
+        Minimal frequency distance (Hz) of two points of the same region.
+
+    Returns
+    -------
+    list of (f, gamma, label)
+        ``label`` names the region, e.g. ``"I-3 sticking"``; regions alternate between
+        class I and class II, the widest first, each point in the middle of the region's
+        Gamma interval at a frequency where that interval is widest.
+    """
+    from ..regions import boundaries
+    from ..sweep import diagram
+
+    if int(count) != count or count < 1:
+        raise InputError(f"auto={count!r} is not allowed: an integer >= 1")
+    f_lo, f_hi = f_range
+    fa = np.arange(f_lo, f_hi + 1e-9, 2.5)
+    ga = np.arange(0.0, gamma_max + 1e-9, 0.25)
+    ds = diagram(params, fa, ga, progress=False)
+    b = boundaries(ds, params=params, tol=0.02)
+    per_region = []
+    for reg in b.regions:
+        if reg.periodicity < 1:
+            continue
+        edges = sorted(reg.edges, key=lambda e: e.gamma_high - e.gamma_low, reverse=True)
+        picks: list[tuple[float, float, float]] = []
+        for e in edges:
+            width = e.gamma_high - e.gamma_low
+            if width < 0.6:
+                break
+            if all(abs(e.f - p[0]) >= min_spacing for p in picks):
+                picks.append((e.f, 0.5 * (e.gamma_low + e.gamma_high), width))
+            if len(picks) >= 3:
+                break
+        if picks:
+            label = f"{reg.cls}-{reg.periodicity} " + ("sticking" if reg.sticking else "periodic")
+            per_region.append((reg.cls, picks[0][2], label, picks))
+    by_cls = {
+        c: sorted((r for r in per_region if r[0] == c), key=lambda r: -r[1]) for c in ("I", "II")
+    }
+    order = []
+    for k in range(max(len(by_cls["I"]), len(by_cls["II"]))):
+        order += [lst[k] for lst in (by_cls["I"], by_cls["II"]) if k < len(lst)]
+    out: list[tuple[float, float, str]] = []
+    rnd = 0
+    while len(out) < count and any(len(r[3]) > rnd for r in order):
+        for r in order:
+            if len(r[3]) > rnd and len(out) < count:
+                f, g, _ = r[3][rnd]
+                out.append((float(f), round(float(g), 3), r[2]))
+        rnd += 1
+    if not out:
+        raise InputError("auto is not allowed: the model's diagram has no region wide enough")
+    return out
+
+
+def model_summary(params: Params, f: float, gamma: float, cycles: float) -> dict[str, Any]:
+    """The model at a point: state, period, class and steady event phases (rad)."""
+    from ..model import periodicity, trajectory
+    from .analysis import model_events, phase_stats
+
+    res = periodicity(params, f, gamma)
+    period = res.stick_period if res.state == "sticking" else res.attractor_period
+    out: dict[str, Any] = {
+        "state": res.state,
+        "period": period,
+        "class": res.orbit_class,
+        "gamma_tilde": res.gamma_tilde,
+    }
+    n_cyc = max(float(cycles), 3.0 * (period or 1) + 2.0)
+    if res.state != "no_detachment":
+        tr = trajectory(params, f, gamma, n_cyc)
+        ev = model_events(tr)
+        start = n_cyc / 3.0
+        for kind in PHASE_KINDS:
+            times = np.array([t for k, t in ev if k == kind and t * f >= start])
+            out[kind] = phase_stats(times, f)[0]
+    else:
+        for kind in PHASE_KINDS:
+            out[kind] = None
+    return out
+
+
+def align_model(params: Params, dem_tr, period: int | None):
+    """The model trajectory shifted by the whole cycles that best match the DEM's.
+
+    Returns
+    -------
+    (t, z_model, shift) : ndarray, ndarray, int
+        Model layer position (m, lab frame) at the DEM sample times, and the shift in cycles.
+    """
+    from ..model import trajectory
+
+    f = dem_tr.f
+    gamma = float(dem_tr.meta.get("gamma", 0.0))
+    p = int(period or 1)
+    n_cyc = float(math.ceil(dem_tr.cycles[-1]) + p + 1)
+    mt = trajectory(params, f, gamma, n_cyc)
+    z_dem = dem_tr.com - float(dem_tr.meta["com_rest"])
+    sel = dem_tr.cycles >= dem_tr.cycles[-1] / 3.0
+    best = (math.inf, 0, None)
+    for k in range(p):
+        zm = np.interp(dem_tr.t + k / f, mt.t, mt.z)
+        err = float(np.mean(np.abs(zm[sel] - z_dem[sel])))
+        if err < best[0]:
+            best = (err, k, zm)
+    return dem_tr.t, best[2], best[1]
+
+
+def _task(params_dict: dict, f: float, g: float, folder: str, cfg: dict) -> dict:
+    """One point (picklable for Dask): run the DEM and return its summary."""
+    from .run import run_point
+
+    params = Params.create(**{k: v for k, v in params_dict.items() if v is not None})
+    res = run_point(params, f, g, folder, config=DemConfig(**cfg))
+    return res.summary()
+
+
+def _row(params: Params, f: float, g: float, dem: dict, cycles: float) -> dict[str, Any]:
+    mod = model_summary(params, f, g, cycles)
+    row: dict[str, Any] = {
+        "f": f,
+        "gamma": g,
+        "gamma_tilde": mod["gamma_tilde"],
+        "model_state": mod["state"],
+        "model_period": mod["period"],
+        "model_class": mod["class"],
+        "dem_state": dem["state"],
+        "dem_period": dem["period"],
+        "dem_class": dem["class"],
+        "period_agrees": mod["period"] is not None and mod["period"] == dem["period"],
+        "class_agrees": mod["class"] == dem["class"],
+    }
+    for kind in PHASE_KINDS:
+        a, b = mod.get(kind), dem["phases"].get(kind)
+        row[f"model_{kind}"] = a
+        row[f"dem_{kind}"] = b
+        row[f"diff_{kind}"] = wrap_phase(b - a) if a is not None and b is not None else None
+    d = params.bead_diameter
+    row["height_spread_d"] = dem["height_spread"] / d
+    row["patch_spread_d"] = dem["patch_spread"] / d
+    row["beads"] = dem["beads"]
+    row["cycles"] = dem["cycles"]
+    row["wall_seconds"] = dem["wall_seconds"]
+    return row
+
+
+def _fmt(x: Any) -> str:
+    if x is None:
+        return ""
+    if isinstance(x, bool):
+        return "yes" if x else "no"
+    if isinstance(x, float):
+        return f"{x:.4g}"
+    return str(x)
+
+
+def table_markdown(rows: list[dict[str, Any]]) -> str:
+    """The agreement table as Markdown (phases in rad)."""
+    cols = [
+        ("f", "f (Hz)"),
+        ("gamma", "Gamma"),
+        ("model_state", "model"),
+        ("model_period", "T model"),
+        ("model_class", "class model"),
+        ("dem_state", "DEM"),
+        ("dem_period", "T DEM"),
+        ("dem_class", "class DEM"),
+        ("diff_depart_bottom", "d phase depart"),
+        ("diff_impact_bottom", "d phase impact"),
+        ("diff_impact_lid", "d phase lid"),
+        ("height_spread_d", "spread/d"),
+        ("patch_spread_d", "patches/d"),
+    ]
+    lines = ["| " + " | ".join(c[1] for c in cols) + " |", "|" + "---|" * len(cols)]
+    for r in rows:
+        lines.append("| " + " | ".join(_fmt(r.get(c[0])) for c in cols) + " |")
+    agree_p = sum(bool(r["period_agrees"]) for r in rows)
+    agree_c = sum(bool(r["class_agrees"]) for r in rows)
+    lines.append("")
+    lines.append(f"period agrees at {agree_p}/{len(rows)} points, class at {agree_c}/{len(rows)}")
+    return "\n".join(lines) + "\n"
+
+
+def compare(
+    params: Params,
+    points: list[tuple[float, float]],
+    out_dir: Any,
+    *,
+    config: DemConfig | None = None,
+    scheduler: Any = None,
+    workers: int | None = None,
+    figures: bool = True,
+    callback: Any = None,
+) -> list[dict[str, Any]]:
+    """Run the DEM at every point and compare with the model.
+
+    Parameters
+    ----------
+    params : Params
+    points : list of (f, gamma)
+    out_dir : path
+        Folder of the comparison: ``points/<point>/`` (each run), ``table.csv``,
+        ``table.md``, ``figures/<point>.png``.
+    config : DemConfig, optional
+    scheduler : str or distributed.Client, optional
+        Run the points as tasks on Dask (``"local"`` or ``tcp://host:port``); default: one
+        after the other in this process.
+    workers : int, optional
+        Worker processes of a ``"local"`` cluster.
+    figures : bool
+        Write the figure of every point.
+    callback : callable, optional
+        ``callback(done, total)`` after every point.
+
+    Returns
+    -------
+    list of dict
+        One row per point (columns :data:`TABLE_COLUMNS`).
+    """
+    from .run import _prepare, _write_text
+
+    config = config or DemConfig()
+    out = _prepare(out_dir)
+    (out / "points").mkdir(exist_ok=True)
+    from .runner import find_yade
+
+    find_yade()  # a missing Yade fails before any work
+    folders = [str(out / "points" / f"f{f:.2f}_g{g:.3f}") for f, g in points]
+    cfg = config.to_dict()
+    pd = params.to_dict()
+    summaries: list[dict | None] = [None] * len(points)
+    if scheduler is None:
+        for i, ((f, g), folder) in enumerate(zip(points, folders)):
+            log.info("DEM point %d/%d: f=%g Hz, Gamma=%g", i + 1, len(points), f, g)
+            summaries[i] = _task(pd, f, g, folder, cfg)
+            if callback is not None:
+                callback(i + 1, len(points))
+    else:
+        from ..sweep.distributed import check_scheduler, connect
+
+        check_scheduler(scheduler)
+        with connect(scheduler, workers=workers) as client:
+            futs = [
+                client.submit(_task, pd, f, g, folder, cfg, pure=False)
+                for (f, g), folder in zip(points, folders)
+            ]
+            for i, fut in enumerate(futs):
+                summaries[i] = fut.result()
+                if callback is not None:
+                    callback(i + 1, len(points))
+    rows = [_row(params, f, g, s, config.cycles) for (f, g), s in zip(points, summaries)]
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=list(TABLE_COLUMNS), lineterminator="\n")
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: ("" if r.get(k) is None else r.get(k)) for k in TABLE_COLUMNS})
+    _write_text(out / "table.csv", buf.getvalue())
+    _write_text(out / "table.md", table_markdown(rows))
+    if figures:
+        (out / "figures").mkdir(exist_ok=True)
+        from ..plotting.dem import point_figure
+        from .analysis import DemTrajectory
+
+        for folder, r in zip(folders, rows):
+            tr = DemTrajectory.load(Path(folder) / "trajectory.npz")
+            point_figure(params, tr, r, Path(out / "figures" / f"{Path(folder).name}.png"))
+    return rows

@@ -1,0 +1,331 @@
+"""One DEM run (a shaken point or the quasi-static pull-off): generate, run, read, analyse.
+
+A run lives in its own folder: ``dem.py`` (the generated script, self-contained),
+``yade.log``, ``trajectory.npz`` (written by the script through a temporary file and a
+rename) and ``summary.json`` (written last, atomically).  A folder whose ``summary.json``
+belongs to the same set-up is reused as it is: that is how a killed comparison resumes
+point by point.
+
+Examples
+--------
+>>> import wetgranular as wg
+>>> from wetgranular.dem.run import pulloff_reference
+>>> ref = pulloff_reference(wg.preset("A"))
+>>> round(ref["n_model"], 2), round(ref["n_sphere_plate"], 2)
+(5.63, 11.25)
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import InputError
+from ..params import Params
+from .analysis import DemAnalysis, DemTrajectory, analyse
+from .config import DemConfig, Drive, build_spec, drive_for
+from .runner import find_yade, run_script
+from .script import generate_script, spec_of_script
+
+__all__ = ["DemResult", "PullOffResult", "run_point", "pull_off", "pulloff_reference"]
+
+log = logging.getLogger(__name__)
+
+
+def _write_text(path: Path, text: str) -> None:
+    from ._io import atomic_path
+
+    with atomic_path(path) as tmp:
+        tmp.write_text(text, encoding="utf-8")
+
+
+def _write_json(path: Path, obj: Any) -> None:
+    def clean(x: Any) -> Any:
+        if isinstance(x, float) and not math.isfinite(x):
+            return None
+        if isinstance(x, dict):
+            return {k: clean(v) for k, v in x.items()}
+        if isinstance(x, (list, tuple)):
+            return [clean(v) for v in x]
+        if isinstance(x, np.generic):
+            return clean(x.item())
+        return x
+
+    _write_text(path, json.dumps(clean(obj), indent=2, sort_keys=True))
+
+
+def _prepare(out_dir: Any) -> Path:
+    d = Path(out_dir)
+    if d.exists() and not d.is_dir():
+        raise InputError(f"out={str(d)!r} is not allowed: it exists and is not a folder")
+    if not d.parent.is_dir() and str(d.parent) not in ("", "."):
+        raise InputError(f"out={str(d)!r} is not allowed: {str(d.parent)!r} does not exist")
+    d.mkdir(exist_ok=True)
+    if not os.access(d, os.W_OK):
+        raise InputError(f"out={str(d)!r} is not allowed: the folder is not writable")
+    return d
+
+
+def _execute(spec_of, folder: Path, threads: int, timeout: float | None) -> tuple[dict, float]:
+    """Run the script of ``spec_of(libdir)`` in ``folder`` unless the same run is done."""
+    install = find_yade()
+    traj = folder / "trajectory.npz"
+    spec = spec_of(install.libdir, str(traj.resolve()))
+    script = folder / "dem.py"
+    summary = folder / "summary.json"
+    if summary.is_file() and traj.is_file() and script.is_file():
+        try:
+            same = spec_of_script(script.read_text(encoding="utf-8")) == spec
+        except (ValueError, OSError):
+            same = False
+        if same:
+            log.info("reusing the finished run in %s", folder)
+            old = json.loads(summary.read_text(encoding="utf-8"))
+            return spec, float(old.get("wall_seconds", 0.0))
+    summary.unlink(missing_ok=True)
+    _write_text(script, generate_script(spec))
+    wall = run_script(
+        install, script, threads=threads, log_path=folder / "yade.log", timeout=timeout
+    )
+    return spec, wall
+
+
+@dataclass
+class DemResult:
+    """A shaken DEM run and what it says.
+
+    Attributes
+    ----------
+    trajectory : DemTrajectory
+    analysis : DemAnalysis
+    drive : Drive
+    config : DemConfig
+    folder : Path
+    wall_seconds : float
+        Wall time of the Yade run (0 when reused).
+    """
+
+    trajectory: DemTrajectory
+    analysis: DemAnalysis
+    drive: Drive
+    config: DemConfig
+    folder: Path
+    wall_seconds: float
+
+    def summary(self) -> dict[str, Any]:
+        """JSON-ready summary (also written to ``summary.json``)."""
+        m = self.trajectory.meta
+        return {
+            "f": self.drive.f,
+            "gamma": self.drive.gamma,
+            "z0": self.drive.z0,
+            "terms": [list(t) for t in self.drive.terms],
+            "beads": int(m["beads"]),
+            "cycles": self.config.cycles,
+            "cell_side": m["cell_side"],
+            "h_dem": m["h"],
+            "mass": m["mass"],
+            "wall_seconds": self.wall_seconds,
+            "steps": m.get("steps"),
+            "threads": self.config.threads,
+            **self.analysis.to_dict(),
+        }
+
+
+def run_point(
+    params: Params,
+    f: float,
+    gamma: float,
+    out_dir: Any,
+    *,
+    config: DemConfig | None = None,
+    terms: Any = (),
+    timeout: float | None = None,
+) -> DemResult:
+    """Run the DEM of the layer at one (f, Gamma) point and analyse it.
+
+    Parameters
+    ----------
+    params : Params
+        Physics of the layer (preset).
+    f : float
+        Drive frequency (Hz).
+    gamma : float
+        Peak acceleration (in g) of the drive.
+    out_dir : path
+        Folder of the run (created; a finished identical run in it is reused).
+    config : DemConfig, optional
+        Numerical and contact parameters (default :class:`DemConfig`).
+    terms : sequence of (r, q, phi)
+        Extra drive terms (see :class:`~wetgranular.dem.config.Drive`).
+    timeout : float, optional
+        Seconds before the Yade run is killed.
+
+    Returns
+    -------
+    DemResult
+
+    Raises
+    ------
+    YadeMissing
+        If Yade is not installed.
+    """
+    config = config or DemConfig()
+    drive = drive_for(f, gamma, terms)
+    folder = _prepare(out_dir)
+    build_spec(params, config, mode="shake", out="x", yade_libdir="x", drive=drive)  # validate
+
+    def spec_of(libdir: str, out: str) -> dict:
+        return build_spec(params, config, mode="shake", out=out, yade_libdir=libdir, drive=drive)
+
+    _, wall = _execute(spec_of, folder, config.threads, timeout)
+    tr = DemTrajectory.load(folder / "trajectory.npz")
+    res = DemResult(tr, analyse(tr), drive, config, folder, wall)
+    _write_json(folder / "summary.json", res.summary())
+    return res
+
+
+def pulloff_reference(params: Params) -> dict[str, float]:
+    """Cohesion the model assumes, and the sphere-plate value.
+
+    Returns
+    -------
+    dict
+        ``F_b_model`` = pi N_c sigma d cos(theta) (N, N_c bridges of 2 pi r sigma cos theta,
+        the sphere-sphere value), ``F_b_sphere_plate`` = twice that (a sphere on a plate
+        holds 4 pi r sigma cos theta), their cohesion numbers ``n_model``,
+        ``n_sphere_plate``, and ``contacts_per_area_model`` = N_c / (pi R^2) (1/m^2).
+    """
+    fb = params.F_b
+    mg = params.mass * params.gravity
+    return {
+        "F_b_model": fb,
+        "F_b_sphere_plate": 2.0 * fb,
+        "n_model": fb / mg,
+        "n_sphere_plate": 2.0 * fb / mg,
+        "contacts_per_area_model": params.N_c / (math.pi * params.container_radius**2),
+    }
+
+
+@dataclass
+class PullOffResult:
+    """The quasi-static pull-off: the DEM's effective cohesion.
+
+    Attributes
+    ----------
+    n_eff : float
+        Largest tensile force of the bottom on the layer over its weight in the patch, i.e.
+        the effective cohesion number (the layer leaves when a <= -(n_eff + 1) g).
+    F_b_eff : float
+        n_eff m g for the whole container of the preset (N).
+    pull_at_detach : float or None
+        Effective pull (in g, upward) when the last bridges to the bottom broke.
+    contacts_per_area : float
+        Bead-bottom contacts per area of the settled layer at rest (1/m^2).
+    bridges_at_peak : float
+        Bead-bottom bridges when the tensile force peaked.
+    reference : dict
+        :func:`pulloff_reference` of the preset.
+    trajectory : DemTrajectory
+    gravity : ndarray
+        Effective vertical gravity during the ramp (m/s^2).
+    folder : Path
+    wall_seconds : float
+    """
+
+    n_eff: float
+    F_b_eff: float
+    pull_at_detach: float | None
+    contacts_per_area: float
+    bridges_at_peak: float
+    reference: dict
+    trajectory: DemTrajectory
+    gravity: np.ndarray
+    folder: Path
+    wall_seconds: float
+
+    def summary(self) -> dict[str, Any]:
+        """JSON-ready summary (also written to ``summary.json``)."""
+        ref = self.reference
+        return {
+            "n_eff": self.n_eff,
+            "F_b_eff": self.F_b_eff,
+            "pull_at_detach": self.pull_at_detach,
+            "contacts_per_area": self.contacts_per_area,
+            "bridges_at_peak": self.bridges_at_peak,
+            "ratio_to_model": self.n_eff / ref["n_model"],
+            "ratio_to_sphere_plate": self.n_eff / ref["n_sphere_plate"],
+            "contacts_ratio_to_model": self.contacts_per_area / ref["contacts_per_area_model"],
+            "beads": int(self.trajectory.meta["beads"]),
+            "h_dem": self.trajectory.meta["h"],
+            "wall_seconds": self.wall_seconds,
+            **ref,
+        }
+
+
+def pull_off(
+    params: Params,
+    out_dir: Any,
+    *,
+    config: DemConfig | None = None,
+    timeout: float | None = None,
+) -> PullOffResult:
+    """Measure the DEM's effective cohesion by a quasi-static pull-off.
+
+    The walls stay still and the effective gravity in the container's frame, -g - a(t),
+    grows slowly from -g (at rest) upwards at ``config.pull_ramp`` seconds per g: the same as
+    accelerating the bottom downwards slowly.  The tensile force on the bottom follows the
+    pull, m (g_eff), until the bridges give; its largest value is n_eff m g.
+
+    Parameters
+    ----------
+    params : Params
+    out_dir : path
+        Folder of the run (reused when finished with the same set-up).
+    config : DemConfig, optional
+    timeout : float, optional
+
+    Returns
+    -------
+    PullOffResult
+    """
+    config = config or DemConfig()
+    folder = _prepare(out_dir)
+    build_spec(params, config, mode="pulloff", out="x", yade_libdir="x")  # validate
+
+    def spec_of(libdir: str, out: str) -> dict:
+        return build_spec(params, config, mode="pulloff", out=out, yade_libdir=libdir)
+
+    _, wall = _execute(spec_of, folder, config.threads, timeout)
+    tr = DemTrajectory.load(folder / "trajectory.npz")
+    with np.load(folder / "trajectory.npz") as d:
+        grav = np.asarray(d["gravity"], dtype=float)
+    m = tr.meta
+    mg = m["mass"] * m["gravity"]
+    tensile = -tr.force_bottom
+    i_peak = int(np.argmax(tensile))
+    n_eff = float(tensile[i_peak] / mg)
+    det = int(m.get("detached_at", -1))
+    pull = float(grav[det] / m["gravity"]) if det >= 0 else None
+    area = m["cell_side"] ** 2
+    res = PullOffResult(
+        n_eff=n_eff,
+        F_b_eff=n_eff * params.mass * params.gravity,
+        pull_at_detach=pull,
+        contacts_per_area=float(tr.contacts_bottom[0]) / area,
+        bridges_at_peak=float(tr.bridges_bottom[i_peak]),
+        reference=pulloff_reference(params),
+        trajectory=tr,
+        gravity=grav,
+        folder=folder,
+        wall_seconds=wall,
+    )
+    _write_json(folder / "summary.json", res.summary())
+    return res

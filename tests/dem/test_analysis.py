@@ -1,0 +1,117 @@
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import wetgranular as wg
+from wetgranular.dem.analysis import (
+    _period,
+    analyse,
+    detect_events,
+    model_events,
+    phase_stats,
+    synthetic,
+)
+from wetgranular.dem.compare import wrap_phase
+from wetgranular.errors import InputError
+
+
+@pytest.mark.parametrize("period", [1, 2, 3, 5])
+@pytest.mark.parametrize("lid", [False, True])
+def test_known_periodicity_and_class(period, lid):
+    a = analyse(synthetic(f=60.0, period=period, cycles=6 * period + 3, lid=lid))
+    assert a.state == "sticking"
+    assert a.period == period
+    assert a.orbit_class == ("II" if lid else "I")
+
+
+def test_phases_of_a_synthetic_orbit():
+    tr = synthetic(f=40.0, period=2, cycles=20, lid=False, depart_phase=0.2, flight_after=0.1)
+    a = analyse(tr)
+    step = 2 * math.pi / 100  # one sample
+    assert a.phases["depart_bottom"] == pytest.approx(2 * math.pi * 0.2, abs=step)
+    assert a.phases["flight_bottom"] == pytest.approx(2 * math.pi * 0.3, abs=step)
+    assert a.phases["impact_bottom"] == pytest.approx(2 * math.pi * 0.9, abs=step)
+    assert a.spreads["flight_bottom"] < 1e-6
+
+
+def test_stray_beads_are_not_contact():
+    # a residual force below the free threshold during the flight: still a flight
+    a = analyse(synthetic(f=50.0, period=3, cycles=20, lid=False, stray=0.15))
+    assert a.period == 3
+    b = analyse(synthetic(f=50.0, period=3, cycles=20, lid=False, stray=0.3))
+    assert b.state == "no_detachment"  # 0.3 m g never lets go: the layer is held
+
+
+def test_no_detachment_when_the_force_never_vanishes():
+    tr = synthetic(f=50.0, period=2, cycles=10, lid=False)
+    tr.force_bottom[:] = 1e-3 * (1 + 0.5 * np.sin(2 * math.pi * tr.cycles))
+    a = analyse(tr)
+    assert a.state == "no_detachment" and a.period is None and a.orbit_class is None
+
+
+def test_irregular_flights():
+    rng = np.random.default_rng(0)
+    u = np.cumsum(rng.uniform(0.6, 2.4, 20))
+    assert _period(u, 0.25) is None
+
+
+def test_period_tolerates_jitter_but_finds_the_minimal_one():
+    rng = np.random.default_rng(1)
+    u = np.arange(20) * 3.0 + rng.normal(0, 0.05, 20)
+    assert _period(u, 0.25) == 3
+    alt = np.cumsum(np.tile([0.6, 1.4], 10))  # two flights per 2-cycle orbit
+    assert _period(alt, 0.1) == 2
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    period=st.integers(1, 4),
+    phase=st.floats(0.05, 0.6),
+    f=st.floats(20.0, 120.0),
+)
+def test_period_is_invariant_under_frequency_and_phase(period, phase, f):
+    tr = synthetic(f=f, period=period, cycles=5 * period + 3, lid=False, depart_phase=phase)
+    assert analyse(tr).period == period
+
+
+def test_phase_stats():
+    f = 10.0
+    m, s = phase_stats(np.array([0.0, 1.0, 2.0]) / f + 0.25 / f, f)
+    assert m == pytest.approx(math.pi / 2) and s == pytest.approx(0.0, abs=1e-6)
+    m, s = phase_stats(np.array([]), f)
+    assert m is None and s is None
+    # wraps around 0: phases -0.1 and +0.1 rad average to 0, not pi
+    m, _ = phase_stats(np.array([-0.1, 0.1]) / (2 * math.pi * f), f)
+    assert min(m, 2 * math.pi - m) < 1e-9
+
+
+def test_wrap_phase():
+    assert wrap_phase(math.pi / 2) == pytest.approx(math.pi / 2)
+    assert wrap_phase(2 * math.pi - 0.1) == pytest.approx(-0.1)
+    assert wrap_phase(-2 * math.pi + 0.1) == pytest.approx(0.1)
+
+
+def test_model_events_match_model_trajectory():
+    p = wg.preset("A")
+    tr = wg.trajectory(p, 60.0, 10.0, 8)
+    ev = model_events(tr)
+    kinds = {k for k, _ in ev}
+    assert {"depart_bottom", "flight_bottom", "impact_bottom"} <= kinds
+    dep = [t for k, t in ev if k == "depart_bottom"]
+    # model.md: the layer leaves the bottom when a(t) <= -(n + 1) g, i.e. sin(phi) = (n+1)/Gamma
+    # (the first departure from rest is at the threshold; later ones may follow an impact
+    # beyond it, at once)
+    phis = [(2 * math.pi * 60.0 * t) % (2 * math.pi) for t in dep]
+    assert math.sin(phis[0]) == pytest.approx((p.n + 1) / 10.0, abs=1e-6)
+    assert all(math.sin(x) >= (p.n + 1) / 10.0 - 1e-6 for x in phis)
+
+
+def test_bad_thresholds():
+    tr = synthetic(f=50.0, period=1, cycles=5, lid=False)
+    with pytest.raises(InputError):
+        detect_events(tr, free=0.6, on=0.5)
+    with pytest.raises(InputError):
+        analyse(tr, skip=100)
