@@ -17,6 +17,13 @@ MODULES = [
     "wetgranular.experiment.stability",
     "wetgranular.patterns",
     "wetgranular.patterns.params",
+    "wetgranular.dem",
+    "wetgranular.dem.config",
+    "wetgranular.dem.analysis",
+    "wetgranular.dem.script",
+    "wetgranular.dem.runner",
+    "wetgranular.dem.run",
+    "wetgranular.dem.compare",
 ]
 
 

@@ -10,6 +10,8 @@ code 2 (see :func:`wetgranular.cli._common.main`).
 from __future__ import annotations
 
 from . import experiment_cmds, model_cmds, pattern_cmds, sweep_cmds  # noqa: F401,E402
+
+# isort: split
 from . import dem_cmds  # noqa: F401,E402
 from ._common import app, main
 

@@ -11,7 +11,7 @@ Examples
 >>> from wetgranular.dem.config import DemConfig, cell_side
 >>> p = wg.preset("A")
 >>> round(cell_side(p, 2000, 0.1) * 1e3, 2)  # mm: a patch holding the preset's mass per area
-14.95
+14.94
 >>> DemConfig(beads=100).beads
 100
 """

@@ -15,7 +15,7 @@ Library mode starts neither: a DEM run opens no listening socket at all (checked
 Examples
 --------
 >>> from wetgranular.dem.runner import parse_launcher
->>> text = "#!/usr/bin/python3.11\\nsys.path.insert(1,'/usr/lib/yade-double/py')\\n"
+>>> text = "#!/usr/bin/python3.11\nsys.path.insert(1,'/usr/lib/yade-double/py')\n"
 >>> parse_launcher(text)
 ('/usr/bin/python3.11', '/usr/lib/yade-double/py')
 """
