@@ -136,6 +136,9 @@ def dem_compare_cmd(
         None, "--scheduler", help="Dask scheduler: 'local' or tcp://HOST:PORT."
     ),
     workers: int | None = typer.Option(None, "--workers", help="Workers of a local cluster."),
+    n_eff: float | None = typer.Option(
+        None, "--n-eff", help="Measured cohesion (dem-pulloff): also compare with that model."
+    ),
     as_json: bool = typer.Option(False, "--json", help="Print the rows as JSON."),
 ) -> None:
     """Model against DEM at many points: table.csv, table.md and a figure per point."""
@@ -165,7 +168,9 @@ def dem_compare_cmd(
         if points is not None
         else [(f, g) for f, g, _ in auto_points(params, auto)]
     )
-    rows = compare(params, pts, out, config=config, scheduler=scheduler, workers=workers)
+    rows = compare(
+        params, pts, out, config=config, scheduler=scheduler, workers=workers, n_eff=n_eff
+    )
     if as_json:
         echo_json(rows)
         return

@@ -147,6 +147,16 @@ while True:
     if t_settle >= S["settle_max"]:
         say("settling stopped at the time cap with max speed %.3g m/s" % vmax)
         break
+if S["mode"] == "pulloff":
+    # the pull-off needs a static layer: the bottom must carry its weight (within 10 %)
+    while O.time < 2.0 * S["settle_max"]:
+        O.run(S["settle_chunk"], True)
+        if abs(-O.forces.f(bottom)[2] / (M * g) - 1.0) < 0.1 and max(
+            b.state.vel.norm() for b in beads
+        ) < S["settle_vtol"]:
+            break
+    say("pull-off: the bottom carries %.2f of the weight" % (-O.forces.f(bottom)[2] / (M * g)))
+    t_settle = O.time
 newton.damping = 0.0
 for b in beads:
     b.state.vel = (0, 0, 0)
@@ -229,6 +239,8 @@ def sample():
 sample()
 done = 0
 detached_at = -1
+settle_seconds = time.time() - T_START
+t_loop = time.time()
 while done < n_steps:
     step = min(k, n_steps - done)
     if S["mode"] == "pulloff":
@@ -238,12 +250,14 @@ while done < n_steps:
     sample()
     if S["mode"] == "pulloff":
         gap = rec["com"][-1] - rec["bottom"][-1] - com_rest
-        if rec["bridges_bottom"][-1] == 0 and gap > S["pull_gap"]:
+        # detached: the bottom's bridges are down to stray beads and the layer is away
+        if rec["bridges_bottom"][-1] <= 0.1 * rec["bridges_bottom"][0] and gap > S["pull_gap"]:
             detached_at = len(rec["t"]) - 1
             break
         if newton.gravity[2] > S["pull_gmax"]:
             break
 
+drive_seconds = time.time() - t_loop
 out = {key: np.asarray(val, dtype=float) for key, val in rec.items()}
 out["patch_com"] = np.asarray(rec_patch, dtype=float)
 out["bead_radius"] = radius
@@ -253,6 +267,8 @@ meta = dict(
     f=S["f"], gamma=S["gamma"], s_c=S["pull_gap"], d=S["d"],
     gravity=g, n_rest=int(rec["contacts_bottom"][0]),
     t_settle=t_settle, steps=done, wall_seconds=time.time() - T_START,
+    settle_seconds=settle_seconds, settle_steps=int(round(t_settle / O.dt)),
+    drive_seconds=drive_seconds,
     threads=int(O.numThreads), detached_at=detached_at, yade_version=yade.config.version,
 )
 out["meta_json"] = np.array(__import__("json").dumps(meta))

@@ -37,6 +37,8 @@ __all__ = [
     "model_summary",
     "align_model",
     "wrap_phase",
+    "with_cohesion",
+    "table_markdown",
     "TABLE_COLUMNS",
     "PHASE_KINDS",
 ]
@@ -49,6 +51,7 @@ TABLE_COLUMNS = (
     + ["dem_state", "dem_period", "dem_class", "period_agrees", "class_agrees"]
     + [f"{w}_{k}" for k in PHASE_KINDS for w in ("model", "dem", "diff")]
     + ["height_spread_d", "patch_spread_d", "beads", "cycles", "wall_seconds"]
+    + ["n_eff", "model_neff_state", "model_neff_period", "model_neff_class"]
 )
 
 
@@ -216,7 +219,23 @@ def _task(params_dict: dict, f: float, g: float, folder: str, cfg: dict) -> dict
     return res.summary()
 
 
-def _row(params: Params, f: float, g: float, dem: dict, cycles: float) -> dict[str, Any]:
+def with_cohesion(params: Params, n_eff: float) -> Params:
+    """The parameter set whose cohesion number is ``n_eff`` (N_c scaled via eta_2D).
+
+    F_b = pi N_c sigma d cos(theta) and N_c = 4 eta_2D R^2 / d^2, so scaling eta_2D by
+    n_eff / n gives n_eff and leaves everything else as it is.
+    """
+    if not (n_eff > 0 and math.isfinite(n_eff)):
+        raise InputError(f"n_eff={n_eff!r} is not allowed: a cohesion number > 0")
+    eta = params.packing_fraction_2d * n_eff / params.n
+    if eta >= 1.0:
+        raise InputError(f"n_eff={n_eff!r} is not allowed: it needs eta_2D = {eta:.3g} >= 1")
+    return params.replace(packing_fraction_2d=eta)
+
+
+def _row(
+    params: Params, f: float, g: float, dem: dict, cycles: float, n_eff: float | None = None
+) -> dict[str, Any]:
     mod = model_summary(params, f, g, cycles)
     row: dict[str, Any] = {
         "f": f,
@@ -242,6 +261,12 @@ def _row(params: Params, f: float, g: float, dem: dict, cycles: float) -> dict[s
     row["beads"] = dem["beads"]
     row["cycles"] = dem["cycles"]
     row["wall_seconds"] = dem["wall_seconds"]
+    row["n_eff"] = n_eff
+    if n_eff is not None:
+        eff = model_summary(with_cohesion(params, n_eff), f, g, cycles)
+        row["model_neff_state"] = eff["state"]
+        row["model_neff_period"] = eff["period"]
+        row["model_neff_class"] = eff["class"]
     return row
 
 
@@ -275,10 +300,21 @@ def table_markdown(rows: list[dict[str, Any]]) -> str:
     lines = ["| " + " | ".join(c[1] for c in cols) + " |", "|" + "---|" * len(cols)]
     for r in rows:
         lines.append("| " + " | ".join(_fmt(r.get(c[0])) for c in cols) + " |")
+    if rows and rows[0].get("n_eff") is not None:
+        cols[6:6] = [("model_neff_period", "T model(n_eff)"), ("model_neff_class", "class(n_eff)")]
+        lines = ["| " + " | ".join(c[1] for c in cols) + " |", "|" + "---|" * len(cols)]
+        lines += ["| " + " | ".join(_fmt(r.get(c[0])) for c in cols) + " |" for r in rows]
     agree_p = sum(bool(r["period_agrees"]) for r in rows)
     agree_c = sum(bool(r["class_agrees"]) for r in rows)
     lines.append("")
     lines.append(f"period agrees at {agree_p}/{len(rows)} points, class at {agree_c}/{len(rows)}")
+    if rows and rows[0].get("n_eff") is not None:
+        ap = sum(r["model_neff_period"] == r["dem_period"] for r in rows)
+        ac = sum(r["model_neff_class"] == r["dem_class"] for r in rows)
+        lines.append(
+            f"with the measured n_eff = {rows[0]['n_eff']:.3g}: period agrees at "
+            f"{ap}/{len(rows)}, class at {ac}/{len(rows)}"
+        )
     return "\n".join(lines) + "\n"
 
 
@@ -292,6 +328,7 @@ def compare(
     workers: int | None = None,
     figures: bool = True,
     callback: Any = None,
+    n_eff: float | None = None,
 ) -> list[dict[str, Any]]:
     """Run the DEM at every point and compare with the model.
 
@@ -312,6 +349,9 @@ def compare(
         Write the figure of every point.
     callback : callable, optional
         ``callback(done, total)`` after every point.
+    n_eff : float, optional
+        The DEM's measured cohesion number (``dem-pulloff``): the table then also shows the
+        model with that cohesion (:func:`with_cohesion`).
 
     Returns
     -------
@@ -321,6 +361,8 @@ def compare(
     from .run import _prepare, _write_text
 
     config = config or DemConfig()
+    if n_eff is not None:
+        with_cohesion(params, n_eff)  # validate before any run
     out = _prepare(out_dir)
     (out / "points").mkdir(exist_ok=True)
     from .runner import find_yade
@@ -349,7 +391,7 @@ def compare(
                 summaries[i] = fut.result()
                 if callback is not None:
                     callback(i + 1, len(points))
-    rows = [_row(params, f, g, s, config.cycles) for (f, g), s in zip(points, summaries)]
+    rows = [_row(params, f, g, s, config.cycles, n_eff) for (f, g), s in zip(points, summaries)]
     buf = io.StringIO()
     w = csv.DictWriter(buf, fieldnames=list(TABLE_COLUMNS), lineterminator="\n")
     w.writeheader()

@@ -226,7 +226,8 @@ class PullOffResult:
     F_b_eff : float
         n_eff m g for the whole container of the preset (N).
     pull_at_detach : float or None
-        Effective pull (in g, upward) when the last bridges to the bottom broke.
+        Effective pull (in g, upward) when the layer came free of the bottom (force below
+        0.2 m g after the peak); larger than n_eff when the bridges give gradually.
     contacts_per_area : float
         Bead-bottom contacts per area of the settled layer at rest (1/m^2).
     bridges_at_peak : float
@@ -312,8 +313,10 @@ def pull_off(
     tensile = -tr.force_bottom
     i_peak = int(np.argmax(tensile))
     n_eff = float(tensile[i_peak] / mg)
-    det = int(m.get("detached_at", -1))
-    pull = float(grav[det] / m["gravity"]) if det >= 0 else None
+    # detached: the first sample after the peak at which the layer is free of the bottom
+    # (|force| < 0.2 m g, the analysis' threshold)
+    after = np.nonzero(np.abs(tr.force_bottom[i_peak:]) < 0.2 * mg)[0]
+    pull = float(grav[i_peak + after[0]] / m["gravity"]) if after.size else None
     area = m["cell_side"] ** 2
     res = PullOffResult(
         n_eff=n_eff,

@@ -1,0 +1,86 @@
+"""Yade speed on this machine: beads x steps per second with 1 and 2 threads, and the wall
+time of a 2000-bead, 40-cycle point (preset A, 60 Hz, Gamma 17).
+
+Each run settles the layer and drives it for ``--cycles`` cycles; the rate is
+beads x driven steps / wall time of the driven part (sampling included, settling excluded),
+measured in the same run for 1 and 2 OpenMP threads.  The 40-cycle wall time is the settling
+time plus 40 cycles at the measured 2-thread rate; ``--full`` runs that point for real.
+Run: ``python benchmarks/bench_dem.py [--beads 2000] [--cycles 2] [--full]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import tempfile
+from pathlib import Path
+
+import wetgranular as wg
+from wetgranular.dem import DemConfig, YadeMissing, find_yade
+from wetgranular.dem.run import run_point
+
+
+def one(beads: int, cycles: float, threads: int, repeat: int) -> dict:
+    rates, settle, steps_cycle = [], [], 0
+    for k in range(repeat):
+        with tempfile.TemporaryDirectory() as tmp:
+            cfg = DemConfig(beads=beads, cycles=cycles, threads=threads, seed=1 + k)
+            res = run_point(wg.preset("A"), 60.0, 17.0, Path(tmp) / "run", config=cfg)
+            m = res.trajectory.meta
+            rates.append(beads * m["steps"] / m["drive_seconds"])
+            settle.append(m["settle_seconds"])
+            steps_cycle = m["steps"] / cycles
+    return {
+        "threads": threads,
+        "beads": beads,
+        "rate_median": statistics.median(rates),
+        "rates": rates,
+        "settle_seconds": statistics.median(settle),
+        "steps_per_cycle": steps_cycle,
+    }
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--beads", type=int, default=2000)
+    ap.add_argument("--cycles", type=float, default=2.0)
+    ap.add_argument("--repeat", type=int, default=1)
+    ap.add_argument("--full", action="store_true", help="also run 2000 beads x 40 cycles")
+    args = ap.parse_args()
+    try:
+        find_yade()
+    except YadeMissing as exc:
+        print(f"skipped: {exc}")
+        return
+    r1 = one(args.beads, args.cycles, 1, args.repeat)
+    r2 = one(args.beads, args.cycles, 2, args.repeat)
+    print(
+        f"beads x steps per second, {args.beads} beads, 60 Hz, Gamma 17 (median of {args.repeat}):"
+    )
+    print(f"  1 thread : {r1['rate_median']:.3g}")
+    print(
+        f"  2 threads: {r2['rate_median']:.3g}  "
+        f"(speed-up {r2['rate_median'] / r1['rate_median']:.2f})"
+    )
+    est = (
+        r2["settle_seconds"] * (2000 / args.beads)
+        + 2000 * 40 * r2["steps_per_cycle"] / (r2["rate_median"])
+    )
+    print(
+        f"  2000 beads x 40 cycles on 2 threads, estimated: {est / 60:.1f} min (target <= 10 min)"
+    )
+    out = {"one_thread": r1, "two_threads": r2, "estimate_2000x40_seconds": est}
+    if args.full:
+        with tempfile.TemporaryDirectory() as tmp:
+            cfg = DemConfig(beads=2000, cycles=40, threads=2)
+            res = run_point(wg.preset("A"), 60.0, 17.0, Path(tmp) / "run", config=cfg)
+            print(
+                f"  2000 beads x 40 cycles on 2 threads, measured: {res.wall_seconds / 60:.1f} min"
+            )
+            out["measured_2000x40_seconds"] = res.wall_seconds
+    print("json:", json.dumps(out))
+
+
+if __name__ == "__main__":
+    main()
