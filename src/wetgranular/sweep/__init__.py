@@ -27,7 +27,7 @@ log = logging.getLogger(__name__)
 
 __all__ = ["diagram", "read_dataset", "write_dataset", "STATE_FLAGS", "MAX_CELLS"]
 
-STATE_FLAGS = ("no_detachment", "sticking", "periodic", "chaotic")
+STATE_FLAGS = ("no_detachment", "sticking", "periodic", "chaotic", "unresolved")
 #: Grids larger than this need ``force=True`` (about 20 bytes per cell are held in memory).
 MAX_CELLS = 25_000_000
 #: Target number of cells per block.
@@ -102,10 +102,13 @@ def _template(params: Params, f: np.ndarray, gamma: np.ndarray, rows: int, optio
 
 
 def _progress(total: int, enabled: bool | None, desc: str):
-    from tqdm.auto import tqdm
-
     if enabled is None:
         enabled = sys.stdout.isatty() and sys.stderr.isatty()
+    # tqdm.auto only when a bar is shown: in a notebook without ipywidgets its import warns
+    if enabled:
+        from tqdm.auto import tqdm
+    else:
+        from tqdm import tqdm
     return tqdm(
         total=total,
         unit="cell",
