@@ -88,7 +88,7 @@ def test_spec_pulloff_reaches_the_cap():
         {"restitution": 1.5},
         {"contact_time": 0},
         {"polydispersity": float("nan")},
-        {"settle_min": 0.5, "settle_max": 0.1},
+        {"settle_max": -0.1},
         {"seed": "x"},
     ],
 )

@@ -46,6 +46,7 @@ def test_layer_leaves_above_n_plus_one(tmp_path):
     z = res.drive.z(2 * np.pi * res.drive.f * tr.t)
     assert np.max(np.abs(tr.bottom - z)) < 1e-3 * res.drive.z0
     assert np.allclose(tr.lid, tr.bottom, atol=1e-9)
+    assert (res.folder / "heights.tif").stat().st_size > 0  # for strobe and mobility
     # the script is kept, self-contained, and a second call reuses the finished run
     again = _run(tmp_path, 1.6 * (P.n + 1))
     assert again.wall_seconds == res.wall_seconds

@@ -137,26 +137,24 @@ def vzs():
 
 
 # ------------------------------------------------------------------ settle under gravity
-t_settle = 0.0
-while True:
+# 1) the cloud falls into a layer, with numerical damping, for settle_min
+while O.time < S["settle_min"]:
     O.run(S["settle_chunk"], True)
-    t_settle = O.time
-    vmax = max(abs(b.state.vel.norm()) for b in beads)
-    if t_settle >= S["settle_min"] and vmax < S["settle_vtol"]:
+# 2) relax without numerical damping (Cundall damping would carry part of the weight of a
+#    slowly creeping cohesive packing) until the bottom carries the weight within 10 % and
+#    every bead is slower than settle_vtol, for at most settle_max more
+newton.damping = 0.0
+carried = vmax = 0.0
+while O.time < S["settle_min"] + S["settle_max"]:
+    O.run(S["settle_chunk"], True)
+    carried = -O.forces.f(bottom)[2] / (M * g)
+    vmax = max(b.state.vel.norm() for b in beads)
+    if abs(carried - 1.0) < 0.1 and vmax < S["settle_vtol"]:
         break
-    if t_settle >= S["settle_max"]:
-        say("settling stopped at the time cap with max speed %.3g m/s" % vmax)
-        break
-if S["mode"] == "pulloff":
-    # the pull-off needs a static layer: the bottom must carry its weight (within 10 %)
-    while O.time < 2.0 * S["settle_max"]:
-        O.run(S["settle_chunk"], True)
-        if abs(-O.forces.f(bottom)[2] / (M * g) - 1.0) < 0.1 and max(
-            b.state.vel.norm() for b in beads
-        ) < S["settle_vtol"]:
-            break
-    say("pull-off: the bottom carries %.2f of the weight" % (-O.forces.f(bottom)[2] / (M * g)))
-    t_settle = O.time
+else:
+    say("settling stopped at the time cap: bottom carries %.2f of the weight, max speed "
+        "%.3g m/s" % (carried, vmax))
+t_settle = O.time
 newton.damping = 0.0
 for b in beads:
     b.state.vel = (0, 0, 0)

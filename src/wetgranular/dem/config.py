@@ -80,12 +80,17 @@ class DemConfig:
         three bead diameters each).
     cloud_fraction : float
         Volume fraction of the initial random cloud the beads settle from.
-    settle_min, settle_max : float
-        Minimal and maximal settling time under gravity (s).
+    settle_min : float
+        Time (s) the initial cloud falls into a layer, with numerical damping.
+    settle_max : float
+        Longest relaxation after that (s), without numerical damping, until the bottom
+        carries the layer's weight within 10 % and every bead is slower than
+        ``settle_vtol``.
     settle_vtol : float
-        Settling ends when every bead is slower than this (m/s).
+        Speed tolerance of the relaxation (m/s).
     settle_damping : float
-        Cundall numerical damping during settling only (0 during the drive).
+        Cundall numerical damping of the fall only (0 afterwards: it would carry part of the
+        weight of a creeping cohesive packing).
     verlet : float
         Verlet distance of the collider in bead radii.
     pull_ramp : float
@@ -106,8 +111,8 @@ class DemConfig:
     samples_per_cycle: int = _num("", "trajectory samples per drive cycle", 100, 10, 10000)
     patches: int = _num("", "lateral patches per side (0 automatic)", 0, 0, 64)
     cloud_fraction: float = _num("", "volume fraction of the initial cloud", 0.3, 0.01, 0.5)
-    settle_min: float = _num("s", "minimal settling time", 0.05, 0.0)
-    settle_max: float = _num("s", "maximal settling time", 0.15, 0.0)
+    settle_min: float = _num("s", "damped fall of the initial cloud", 0.05, 0.0)
+    settle_max: float = _num("s", "longest undamped relaxation", 0.15, 0.0)
     settle_vtol: float = _num("m/s", "settling speed tolerance", 5e-3, 0.0)
     settle_damping: float = _num("", "numerical damping while settling", 0.5, 0.0, 0.99)
     verlet: float = _num("", "collider Verlet distance in radii", 0.3, 0.0, 10.0)
@@ -135,8 +140,6 @@ class DemConfig:
             object.__setattr__(self, fl.name, int(x) if integer else x)
         if self.contact_time <= 0:
             raise bad_value("contact_time", self.contact_time, "a duration > 0 s")
-        if self.settle_max < self.settle_min:
-            raise bad_value("settle_max", self.settle_max, f">= settle_min={self.settle_min}")
         if self.pull_ramp <= 0:
             raise bad_value("pull_ramp", self.pull_ramp, "a duration > 0 s")
 

@@ -2,9 +2,9 @@
 
 A run lives in its own folder: ``dem.py`` (the generated script, self-contained),
 ``yade.log``, ``trajectory.npz`` (written by the script through a temporary file and a
-rename) and ``summary.json`` (written last, atomically).  A folder whose ``summary.json``
-belongs to the same set-up is reused as it is: that is how a killed comparison resumes
-point by point.
+rename), ``heights.tif`` (patch heights, 10 frames per cycle) and ``summary.json`` (written
+last, atomically).  A folder whose ``summary.json`` and script belong to the same set-up and
+template is reused as it is: that is how a killed comparison resumes point by point.
 
 Examples
 --------
@@ -32,9 +32,16 @@ from ..params import Params
 from .analysis import DemAnalysis, DemTrajectory, analyse
 from .config import DemConfig, Drive, build_spec, drive_for
 from .runner import find_yade, run_script
-from .script import generate_script, spec_of_script
+from .script import generate_script
 
-__all__ = ["DemResult", "PullOffResult", "run_point", "pull_off", "pulloff_reference"]
+__all__ = [
+    "DemResult",
+    "PullOffResult",
+    "run_point",
+    "pull_off",
+    "pulloff_reference",
+    "write_height_stack",
+]
 
 log = logging.getLogger(__name__)
 
@@ -81,9 +88,9 @@ def _execute(spec_of, folder: Path, threads: int, timeout: float | None) -> tupl
     script = folder / "dem.py"
     summary = folder / "summary.json"
     if summary.is_file() and traj.is_file() and script.is_file():
-        try:
-            same = spec_of_script(script.read_text(encoding="utf-8")) == spec
-        except (ValueError, OSError):
+        try:  # the same set-up and the same template: the run is reproduced exactly
+            same = script.read_text(encoding="utf-8") == generate_script(spec)
+        except OSError:
             same = False
         if same:
             log.info("reusing the finished run in %s", folder)
@@ -188,8 +195,28 @@ def run_point(
     _, wall = _execute(spec_of, folder, config.threads, timeout)
     tr = DemTrajectory.load(folder / "trajectory.npz")
     res = DemResult(tr, analyse(tr), drive, config, folder, wall)
+    write_height_stack(tr, folder / "heights.tif", config.samples_per_cycle)
     _write_json(folder / "summary.json", res.summary())
     return res
+
+
+def write_height_stack(tr: DemTrajectory, path: Path, samples_per_cycle: int) -> Path:
+    """The lateral patches' heights above the bottom as a TIFF stack, 10 frames per cycle.
+
+    Frame k is the centre-of-mass height (m, float32) of each patch minus the bottom's
+    position, at samples k x samples_per_cycle / 10: the input of ``wetgranular strobe
+    --frames-per-cycle 10`` and ``wetgranular mobility``.  One pixel is one patch (about
+    three bead diameters), so the image is coarse: a domain pattern needs a wide patch.
+    """
+    import tifffile
+
+    from ._io import atomic_path
+
+    step = max(1, samples_per_cycle // 10)
+    frames = (tr.patch_com - tr.bottom[:, None, None])[::step].astype(np.float32)
+    with atomic_path(path) as tmp:
+        tifffile.imwrite(tmp, np.nan_to_num(frames), photometric="minisblack")
+    return path
 
 
 def pulloff_reference(params: Params) -> dict[str, float]:
