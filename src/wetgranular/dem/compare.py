@@ -136,8 +136,10 @@ def auto_points(
             if len(picks) >= 3:
                 break
         if picks:
-            label = f"{reg.cls}-{reg.periodicity} " + ("sticking" if reg.sticking else "periodic")
-            per_region.append((reg.cls, picks[0][2], label, picks))
+            label = f"{reg.orbit_class}-{reg.periodicity} " + (
+                "sticking" if reg.sticking else "periodic"
+            )
+            per_region.append((reg.orbit_class, picks[0][2], label, picks))
     by_cls = {
         c: sorted((r for r in per_region if r[0] == c), key=lambda r: -r[1]) for c in ("I", "II")
     }

@@ -161,7 +161,7 @@ class Drive:
     f : float
         Fundamental frequency (Hz).
     gamma : float
-        Peak |z''| / g over a period (what an accelerometer reads).
+        Peak ``|z''|`` / g over a period (what an accelerometer reads).
     z0 : float
         Amplitude of the fundamental (m).
     terms : tuple of (float, float, float)
@@ -226,7 +226,7 @@ def drive_for(f: float, gamma: float, terms: Any = ()) -> Drive:
     f : float
         Fundamental frequency (Hz, > 0).
     gamma : float
-        Peak |z''|/g (> 0).
+        Peak ``|z''|`` / g (> 0).
     terms : sequence of (r, q, phi)
         Extra Fourier terms (see :class:`Drive`); empty for the pure sine z0 sin(w t).
 

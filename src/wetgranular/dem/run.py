@@ -171,7 +171,8 @@ def run_point(
     config : DemConfig, optional
         Numerical and contact parameters (default :class:`DemConfig`).
     terms : sequence of (r, q, phi)
-        Extra drive terms (see :class:`~wetgranular.dem.config.Drive`).
+        Extra drive terms (see :class:`~wetgranular.dem.config.Drive`); default: the model's
+        drive, ``params.drive_terms`` ((q, r, phi) per term) when the parameter set has one.
     timeout : float, optional
         Seconds before the Yade run is killed.
 
@@ -185,6 +186,8 @@ def run_point(
         If Yade is not installed.
     """
     config = config or DemConfig()
+    if not terms:  # the model's own drive (``drive_terms``: (q, r, phi) per extra term)
+        terms = [(r, q, ph) for q, r, ph in (getattr(params, "drive_terms", ()) or ())]
     drive = drive_for(f, gamma, terms)
     folder = _prepare(out_dir)
     build_spec(params, config, mode="shake", out="x", yade_libdir="x", drive=drive)  # validate
