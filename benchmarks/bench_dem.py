@@ -3,7 +3,8 @@ time of a 2000-bead, 40-cycle point (preset A, 60 Hz, Gamma 17).
 
 Each run settles the layer (a short relaxation, ``--settle-max``) and drives it for
 ``--cycles`` cycles; the rate is beads x driven steps / wall time of the driven part
-(sampling included, settling excluded), measured in the same run for 1 and 2 OpenMP threads.
+(sampling at ``--samples-per-cycle`` included, settling excluded), measured in the same
+run for 1 and 2 OpenMP threads.
 The 40-cycle wall time is the default settling (at most 0.2 s of simulated time) plus 40
 cycles, both at the measured 2-thread rate; ``--full`` runs that point for real.
 Run: ``python benchmarks/bench_dem.py [--beads 500] [--cycles 1] [--full]``.
@@ -22,12 +23,19 @@ from wetgranular.dem import DemConfig, YadeMissing, find_yade
 from wetgranular.dem.run import run_point
 
 
-def one(beads: int, cycles: float, threads: int, repeat: int, settle_max: float) -> dict:
+def one(
+    beads: int, cycles: float, threads: int, repeat: int, settle_max: float, samples: int
+) -> dict:
     rates, settle, steps_cycle = [], [], 0
     for k in range(repeat):
         with tempfile.TemporaryDirectory() as tmp:
             cfg = DemConfig(
-                beads=beads, cycles=cycles, threads=threads, seed=1 + k, settle_max=settle_max
+                beads=beads,
+                cycles=cycles,
+                threads=threads,
+                seed=1 + k,
+                settle_max=settle_max,
+                samples_per_cycle=samples,
             )
             res = run_point(wg.preset("A"), 60.0, 17.0, Path(tmp) / "run", config=cfg)
             m = res.trajectory.meta
@@ -49,6 +57,9 @@ def main() -> None:
     ap.add_argument("--beads", type=int, default=500)
     ap.add_argument("--cycles", type=float, default=1.0)
     ap.add_argument("--settle-max", type=float, default=0.02, help="short relaxation (s)")
+    ap.add_argument(
+        "--samples-per-cycle", type=int, default=10, help="10: the engine; 100: with sampling"
+    )
     ap.add_argument("--repeat", type=int, default=1)
     ap.add_argument("--full", action="store_true", help="also run 2000 beads x 40 cycles")
     args = ap.parse_args()
@@ -57,8 +68,9 @@ def main() -> None:
     except YadeMissing as exc:
         print(f"skipped: {exc}")
         return
-    r1 = one(args.beads, args.cycles, 1, args.repeat, args.settle_max)
-    r2 = one(args.beads, args.cycles, 2, args.repeat, args.settle_max)
+    a = (args.beads, args.cycles)
+    r1 = one(*a, 1, args.repeat, args.settle_max, args.samples_per_cycle)
+    r2 = one(*a, 2, args.repeat, args.settle_max, args.samples_per_cycle)
     print(
         f"beads x steps per second, {args.beads} beads, 60 Hz, Gamma 17 (median of {args.repeat}):"
     )

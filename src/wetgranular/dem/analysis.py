@@ -347,7 +347,8 @@ def analyse(
     ----------
     tr : DemTrajectory
     skip : float, optional
-        Drive cycles of transient left out (default: a third of the run, at least 1).
+        Drive cycles of transient left out (default: a third of the run, at least 1 cycle
+        for runs longer than 3).
     tol : float
         Tolerance (cycles) of the departure recurrence (the DEM's orbits jitter).
     min_flight : float
@@ -364,7 +365,7 @@ def analyse(
     u_all = tr.cycles
     total = float(u_all[-1] - u_all[0])
     if skip is None:
-        skip = max(1.0, total / 3.0)
+        skip = max(1.0, total / 3.0) if total > 3.0 else total / 3.0
     if not (0.0 <= skip < total):
         raise bad_value("skip", skip, f"a number of cycles in [0, {total:g})")
     start = float(u_all[0]) + skip

@@ -303,7 +303,7 @@ def table_markdown(rows: list[dict[str, Any]]) -> str:
     for r in rows:
         lines.append("| " + " | ".join(_fmt(r.get(c[0])) for c in cols) + " |")
     if rows and rows[0].get("n_eff") is not None:
-        cols[6:6] = [("model_neff_period", "T model(n_eff)"), ("model_neff_class", "class(n_eff)")]
+        cols[5:5] = [("model_neff_period", "T model(n_eff)"), ("model_neff_class", "class(n_eff)")]
         lines = ["| " + " | ".join(c[1] for c in cols) + " |", "|" + "---|" * len(cols)]
         lines += ["| " + " | ".join(_fmt(r.get(c[0])) for c in cols) + " |" for r in rows]
     agree_p = sum(bool(r["period_agrees"]) for r in rows)
