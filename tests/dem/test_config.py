@@ -11,6 +11,7 @@ from wetgranular.dem.config import (
     cell_side,
     drive_for,
     harmonic_engines,
+    model_drive,
 )
 from wetgranular.errors import InputError
 
@@ -118,3 +119,16 @@ def test_every_parameter_is_documented():
     for name, info in DEM_INFO.items():
         assert info["description"], name
         assert "unit" in info
+
+
+def test_model_drive_is_the_models_drive():
+    # the DEM walls move as the model's container: same z(phi) and same Gamma (peak |z''|/g)
+    from wetgranular._kernel_record import peak_factor
+
+    p = wg.preset("A", drive="1/2:0.2:0.5")
+    d = model_drive(p, 50.0, 12.0)
+    w = 2 * math.pi * 50.0
+    assert d.terms == ((0.2, 0.5, 0.5),)
+    assert d.z0 == pytest.approx(12.0 * 9.81 / (w**2 * peak_factor(p)), rel=1e-4)
+    sine = model_drive(P, 50.0, 12.0)
+    assert sine.terms == () and sine.z0 == pytest.approx(12.0 * 9.81 / w**2, rel=1e-9)

@@ -35,6 +35,7 @@ __all__ = [
     "cell_side",
     "drive_for",
     "harmonic_engines",
+    "model_drive",
 ]
 
 
@@ -218,7 +219,7 @@ def _rational(q: float) -> tuple[int, int]:
     return fr.numerator, fr.denominator
 
 
-def drive_for(f: float, gamma: float, terms: Any = ()) -> Drive:
+def drive_for(f: float, gamma: float, terms: Any = (), *, gravity: float = 9.81) -> Drive:
     """The drive of peak acceleration ``gamma`` g at frequency ``f`` with extra ``terms``.
 
     Parameters
@@ -229,6 +230,8 @@ def drive_for(f: float, gamma: float, terms: Any = ()) -> Drive:
         Peak ``|z''|`` / g (> 0).
     terms : sequence of (r, q, phi)
         Extra Fourier terms (see :class:`Drive`); empty for the pure sine z0 sin(w t).
+    gravity : float
+        g (m/s^2) of Gamma.
 
     Returns
     -------
@@ -252,7 +255,7 @@ def drive_for(f: float, gamma: float, terms: Any = ()) -> Drive:
     unit = Drive(fv, 1.0, 1.0, tuple(clean))
     phi = np.linspace(0.0, 2.0 * math.pi * unit.period_cycles(), 20001)
     peak = float(np.max(np.abs(unit.acc(phi))))
-    z0 = gv * 9.81 / peak
+    z0 = gv * gravity / peak
     return Drive(fv, gv, z0, tuple(clean))
 
 
@@ -285,6 +288,26 @@ def harmonic_engines(terms: list, f: float, start_phase: float, dt: float) -> li
         wq = 2.0 * math.pi * f * q
         out.append([a, f * q, q * start_phase + p - 0.5 * math.pi + 0.5 * wq * dt])
     return out
+
+
+def model_drive(params: Params, f: float, gamma: float) -> Drive:
+    """The model's drive of ``params`` (its ``drive`` terms q:r:phi) at (f, Gamma).
+
+    Parameters
+    ----------
+    params : Params
+        Parameter set; ``params.drive_terms`` holds (q, r, phi) per extra term (none: a sine).
+    f : float
+        Fundamental frequency (Hz).
+    gamma : float
+        Peak acceleration over a drive period, in g (the model's Gamma).
+
+    Returns
+    -------
+    Drive
+    """
+    terms = [(float(r), float(q), float(ph)) for q, r, ph in getattr(params, "drive_terms", ())]
+    return drive_for(f, gamma, [t for t in terms if t[0] != 0.0], gravity=params.gravity)
 
 
 def cell_side(params: Params, beads: int, polydispersity: float) -> float:

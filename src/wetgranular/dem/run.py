@@ -30,7 +30,7 @@ import numpy as np
 from ..errors import InputError
 from ..params import Params
 from .analysis import DemAnalysis, DemTrajectory, analyse
-from .config import DemConfig, Drive, build_spec, drive_for
+from .config import DemConfig, Drive, build_spec, drive_for, model_drive
 from .runner import find_yade, run_script
 from .script import generate_script
 
@@ -186,9 +186,7 @@ def run_point(
         If Yade is not installed.
     """
     config = config or DemConfig()
-    if not terms:  # the model's own drive (``drive_terms``: (q, r, phi) per extra term)
-        terms = [(r, q, ph) for q, r, ph in (getattr(params, "drive_terms", ()) or ())]
-    drive = drive_for(f, gamma, terms)
+    drive = drive_for(f, gamma, terms) if terms else model_drive(params, f, gamma)
     folder = _prepare(out_dir)
     build_spec(params, config, mode="shake", out="x", yade_libdir="x", drive=drive)  # validate
 
