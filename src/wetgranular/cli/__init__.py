@@ -23,6 +23,9 @@ from ._common import app, main
 from . import bifurcation_cmds  # noqa: F401,E402
 
 # isort: split
+from . import lattice_cmds  # noqa: F401,E402
+
+# isort: split
 from . import dem_cmds  # noqa: F401,E402
 
 __all__ = ["app", "main"]
