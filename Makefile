@@ -6,7 +6,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
 OUT ?= out
 
-.PHONY: run reproduce test lint bench clean
+.PHONY: run reproduce test lint bench mutation clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -37,6 +37,12 @@ lint: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python -m pip install --quiet -e '.[test,bench]'
 	for b in benchmarks/bench_*.py; do $(BIN)/python $$b || exit 1; done
+
+# Mutation testing (slow, not part of .ci/run): report in $(OUT)/mutation/report.md.
+# MUTATION_ARGS, e.g. "--group pure" or "--only params,theory".
+mutation: $(STAMP)
+	$(BIN)/python -m pip install --quiet -e '.[test,mutation]'
+	$(BIN)/python tools/mutation.py --out $(OUT)/mutation $(MUTATION_ARGS)
 
 clean:
 	rm -rf $(VENV) $(OUT)

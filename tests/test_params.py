@@ -11,15 +11,15 @@ from wetgranular.errors import InputError
 
 def test_preset_a_derived_values_model_md_section_2():
     p = wg.preset("A")
-    assert p.h == pytest.approx(3.51e-3, rel=2e-3)
+    assert p.h == pytest.approx(3.51e-3, rel=2e-3, abs=0)
     assert p.N_c == pytest.approx(3.53e4, rel=2e-3)
     assert p.F_b == pytest.approx(6.24, rel=2e-3)
     assert p.n == pytest.approx(5.63, rel=2e-3)
     assert p.filling_fraction == pytest.approx(0.21, abs=0.005)
-    assert p.V_b == pytest.approx(0.016 * math.pi * 0.78e-3**3 / 6 / 3)
+    assert p.V_b == pytest.approx(0.016 * math.pi * 0.78e-3**3 / 6 / 3, rel=1e-12, abs=0)
     assert p.a_b == pytest.approx(-(p.n + 1) * 9.81)
     assert p.a_l == pytest.approx((p.n - 1) * 9.81)
-    assert p.L == pytest.approx(10.6e-3 - p.h)
+    assert p.L == pytest.approx(10.6e-3 - p.h, rel=1e-12, abs=0)
 
 
 @pytest.mark.parametrize(
@@ -37,17 +37,19 @@ def test_units_strings_quantities_and_si_floats_agree():
     b = wg.preset("A", mass=0.113, container_height=0.0106)
     c = wg.preset("A", mass=113 * ureg.gram, container_height=1.06 * ureg.cm)
     assert a.n == pytest.approx(b.n) == pytest.approx(c.n)
-    assert a.L == pytest.approx(b.L) == pytest.approx(c.L)
+    assert a.L == pytest.approx(b.L, rel=1e-12, abs=0) == pytest.approx(c.L, rel=1e-12, abs=0)
     assert wg.preset("A", contact_angle="10 deg").contact_angle == pytest.approx(math.radians(10))
 
 
 def test_rupture_distance_laws():
     w = wg.preset("A")
     lian = wg.preset("A", rupture_distance="lian")
-    assert lian.s_c == pytest.approx(w.V_b ** (1 / 3))
-    assert w.s_c == pytest.approx(w.V_b ** (1 / 3) + 0.1 * w.V_b ** (2 / 3) / 0.39e-3)
+    assert lian.s_c == pytest.approx(w.V_b ** (1 / 3), rel=1e-12, abs=0)
+    assert w.s_c == pytest.approx(
+        w.V_b ** (1 / 3) + 0.1 * w.V_b ** (2 / 3) / 0.39e-3, rel=1e-12, abs=0
+    )
     assert wg.preset("A", bridge_volume=2e-12).V_b == 2e-12
-    assert wg.preset("A", bridges_per_bead=3).V_b == pytest.approx(2 * w.V_b)
+    assert wg.preset("A", bridges_per_bead=3).V_b == pytest.approx(2 * w.V_b, rel=1e-12, abs=0)
 
 
 def test_dry_limit_allowed():
@@ -107,5 +109,133 @@ def test_write_and_load_preset_file(tmp_path):
     path = tmp_path / "fitted.toml"
     write_preset(path, p, name="fitted", description="test")
     q = wg.preset(str(path))
-    assert q.V_b == pytest.approx(1.5e-12)
+    assert q.V_b == pytest.approx(1.5e-12, rel=1e-12, abs=0)
     assert q.n == pytest.approx(p.n)
+
+
+# --------------------------------------------------------------------------- away from presets
+# Every preset has contact angle 0, gravity 9.81 and round bead values: a formula with a wrong
+# cos(theta), (1 + theta/2), coefficient or exponent passes them.  These generic values are
+# chosen with no special relations between them; expected values are written out from
+# model.md section 2 (not taken from the code) and compared relatively with abs=0.
+GENERIC = dict(
+    mass=0.0937,
+    bead_diameter=0.61e-3,
+    bead_density=2430.0,
+    packing_fraction=0.61,
+    packing_fraction_2d=0.79,
+    liquid_content=0.021,
+    bridges_per_bead=5.3,
+    surface_tension=0.065,
+    contact_angle=0.41,
+    container_radius=0.071,
+    container_height=11.3e-3,
+    gravity=9.79,
+)
+
+
+def rel(x, tol=1e-12):
+    return pytest.approx(x, rel=tol, abs=0)
+
+
+def test_derived_quantities_at_generic_values_model_md_section_2():
+    g = GENERIC
+    p = wg.preset("A", **g)
+    h = g["mass"] / (math.pi * g["container_radius"] ** 2 * g["bead_density"] * 0.61)
+    n_c = 4 * 0.79 * g["container_radius"] ** 2 / g["bead_diameter"] ** 2
+    f_b = math.pi * n_c * g["surface_tension"] * g["bead_diameter"] * math.cos(0.41)
+    n = f_b / (g["mass"] * g["gravity"])
+    v_p = math.pi * g["bead_diameter"] ** 3 / 6
+    v_b = 2 * 0.021 * v_p / 5.3
+    r = g["bead_diameter"] / 2
+    s_c = (1 + 0.41 / 2) * (v_b ** (1 / 3) + 0.1 * v_b ** (2 / 3) / r)
+    assert p.h == rel(h)
+    assert p.filling_fraction == rel(
+        g["mass"] / (math.pi * g["container_radius"] ** 2 * g["bead_density"] * 11.3e-3)
+    )
+    assert p.N_c == rel(n_c)
+    assert p.F_b == rel(f_b)
+    assert p.n == rel(n)
+    assert p.a_b == rel(-(n + 1) * 9.79)
+    assert p.a_l == rel((n - 1) * 9.79)
+    assert p.L == rel(11.3e-3 - h)
+    assert p.bead_volume == rel(v_p)
+    assert p.V_b == rel(v_b)
+    assert p.s_c == rel(s_c)
+    assert p.gamma_tilde(47.0) == rel(47.0**2 * (11.3e-3 - h) / 9.79)
+    lian = wg.preset("A", **g, rupture_distance="lian")
+    assert lian.s_c == rel((1 + 0.41 / 2) * v_b ** (1 / 3))
+    assert set(p.derived()) == set(p.DERIVED_UNITS)
+    for name, value in p.derived().items():
+        assert value == rel(getattr(p, name)), name
+
+
+def test_contact_angle_scales_the_bridge_force_by_its_cosine():
+    base = wg.preset("A")
+    for theta in (0.2, 0.7, 1.3):
+        p = wg.preset("A", contact_angle=theta)
+        assert p.F_b == rel(base.F_b * math.cos(theta))
+        assert p.n == rel(base.n * math.cos(theta))
+        assert p.s_c == rel(base.s_c * (1 + theta / 2))
+    assert wg.preset("A", contact_angle=math.pi / 2).F_b == pytest.approx(0.0, abs=1e-15)
+
+
+def test_explicit_bridge_volume_overrides_the_even_split():
+    p = wg.preset("A", bridge_volume=1.7e-12, bridges_per_bead=2.0, liquid_content=0.05)
+    assert p.V_b == 1.7e-12
+    assert p.to_dict()["bridge_volume"] == 1.7e-12
+    assert wg.preset("A").to_dict()["bridge_volume"] is None
+
+
+@pytest.mark.parametrize(
+    "kw",
+    [
+        {"liquid_content": 0.0},  # low end included
+        {"liquid_content": 1.0},  # high end included
+        {"packing_fraction": 1.0, "container_height": "20 mm"},
+        {"contact_angle": math.pi / 2},
+        {"surface_tension": 0.0},
+        {"cycle_cap": 2},
+        {"recurrence_tol": 0.1},
+        {"rupture_rtol": 1e-3},
+        {"rupture": "INSTANT"},
+        {"cycle_cap": 7.0},
+    ],
+)
+def test_range_ends_that_are_allowed(kw):
+    wg.preset("A", **kw)
+
+
+@pytest.mark.parametrize(
+    "kw, message",
+    [
+        ({"mass": 0}, "mass=0 is not allowed: a number > 0 (kg)"),
+        ({"liquid_content": -0.001}, "a number >= 0 and <= 1 (dimensionless)"),
+        ({"liquid_content": 1.001}, "a number >= 0 and <= 1 (dimensionless)"),
+        ({"packing_fraction": 1.0001}, "a number > 0 and <= 1 (dimensionless)"),
+        ({"contact_angle": 1.5708}, "contact_angle=1.5708 is not allowed: a number >= 0"),
+        ({"cycle_cap": 1}, "cycle_cap=1 is not allowed: an integer >= 2"),
+        ({"cycle_cap": True}, "cycle_cap=True is not allowed: an integer"),
+        ({"cycle_cap": float("inf")}, "cycle_cap=inf is not allowed: an integer"),
+        ({"recurrence_tol": 0.1001}, "recurrence_tol=0.1001 is not allowed"),
+        ({"rupture": 3}, "rupture=3 is not allowed: one of willett, instant"),
+        ({"rupture_distance": "x"}, "rupture_distance='x' is not allowed: one of willett, lian"),
+    ],
+)
+def test_range_violations_name_value_and_range(kw, message):
+    with pytest.raises(InputError) as info:
+        wg.preset("A", **kw)
+    assert message in str(info.value)
+
+
+def test_container_must_exceed_layer_and_rupture_distance():
+    h = wg.preset("A").h
+    with pytest.raises(InputError, match=r"container_height=.*layer thickness h = "):
+        wg.preset("A", container_height=h)
+    wg.preset("A", container_height=h * 1.5, rupture="instant")
+    s_c = wg.preset("A").s_c
+    with pytest.raises(InputError, match="rupture distance"):
+        wg.preset("A", container_height=h + s_c)
+    wg.preset("A", container_height=h + 1.01 * s_c)
+    wg.preset("A", container_height=h + 0.5 * s_c, rupture="instant")  # no bridge force
+    wg.preset("A", container_height=h + 0.5 * s_c, surface_tension=0.0)  # dry

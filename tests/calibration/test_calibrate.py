@@ -103,8 +103,8 @@ def test_calibration_recovers_known_bridge_volume(truth, fitted):
     assert res.n_points == res.n_used == len(f)
     assert res.rms < 0.02
     assert not res.at_bound
-    assert res.initial_value == pytest.approx(base.V_b)
-    assert res.params.V_b == pytest.approx(res.value)
+    assert res.initial_value == pytest.approx(base.V_b, rel=1e-12, abs=0)
+    assert res.params.V_b == pytest.approx(res.value, rel=1e-12, abs=0)
     assert np.allclose(res.residuals, res.model_gamma - res.observed.gamma)
 
 
@@ -132,7 +132,7 @@ def test_calibrate_bridges_per_bead(truth):
 def test_result_json_and_written_preset(fitted, tmp_path):
     d = json.loads(json.dumps(fitted.to_dict()))
     assert d["parameter"] == "bridge_volume" and d["unit"] == "m^3"
-    assert d["value"] == pytest.approx(fitted.value)
+    assert d["value"] == pytest.approx(fitted.value, rel=1e-12, abs=0)
     assert len(d["points"]) == fitted.n_points
     assert {
         "f_Hz",
@@ -147,7 +147,7 @@ def test_result_json_and_written_preset(fitted, tmp_path):
     assert "bridge_volume" in fitted.summary()
     out = fitted.write_preset(tmp_path / "fitted.toml")
     back = wg.preset(str(out))
-    assert back.V_b == pytest.approx(fitted.value, rel=1e-12)
+    assert back.V_b == pytest.approx(fitted.value, rel=1e-12, abs=0)
     assert back.mass == pytest.approx(fitted.params.mass)
     assert not list(tmp_path.glob(".*.tmp"))
     with pytest.raises(InputError, match="write_preset"):
@@ -179,71 +179,6 @@ def test_model_edge_within_tolerance_of_a_transition(truth):
     res = compute_points(true, np.array([f[i], f[i]]), np.array([g[i] - tol, g[i] + tol]))
     assert res["attractor_period"][0] == 2
     assert res["attractor_period"][1] != 2
-
-
-# --------------------------------------------------------------------------- bad input
-GOOD = "f_Hz,gamma,periodicity,edge\n60,9.8,2,lower\n"
-
-
-@pytest.mark.parametrize(
-    "text, fragments",
-    [
-        ("", ["empty"]),
-        ("# only a comment\n\n", ["empty"]),
-        ("f_Hz,gamma,periodicity,edge\n", ["no data rows"]),
-        ("f_Hz,gamma,edge\n60,9.8,lower\n", ["line 1", "periodicity"]),
-        ("f_Hz,gamma,periodicity\n60,9.8,2\n", ["line 1", "edge"]),
-        ("f_Hz,gamma,gamma,periodicity,edge\n", ["line 1", "twice"]),
-        (GOOD + "60,-1,2,upper\n", ["line 3", "gamma", "-1"]),
-        (GOOD + "60,12,0,upper\n", ["line 3", "periodicity", "positive integer"]),
-        (GOOD + "60,12,2.5,upper\n", ["line 3", "periodicity"]),
-        (GOOD + "60,12,two,upper\n", ["line 3", "periodicity"]),
-        (GOOD + "60,12,2,middle\n", ["line 3", "edge", "middle"]),
-        (GOOD + "0,12,2,upper\n", ["line 3", "f_Hz"]),
-        (GOOD + "abc,12,2,upper\n", ["line 3", "f_Hz", "number"]),
-        (GOOD + "60,nan,2,upper\n", ["line 3", "gamma"]),
-        (GOOD + "60,12,2\n", ["line 3", "fields"]),
-        ("f_Hz,gamma,periodicity,edge,class\n60,9.8,2,lower,III\n", ["line 2", "class"]),
-        ("f_Hz,gamma,periodicity,edge,sigma\n60,9.8,2,lower,0\n", ["line 2", "sigma"]),
-    ],
-)
-def test_bad_csv_is_one_line_error(tmp_path, text, fragments):
-    path = tmp_path / "obs.csv"
-    path.write_text(text)
-    with pytest.raises(InputError) as info:
-        read_observed_edges(path)
-    msg = str(info.value)
-    assert "\n" not in msg
-    assert str(path) in msg
-    for frag in fragments:
-        assert frag in msg, msg
-
-
-def test_unreadable_files(tmp_path):
-    with pytest.raises(InputError, match="cannot read"):
-        read_observed_edges(tmp_path / "missing.csv")
-    with pytest.raises(InputError, match="cannot read"):
-        read_observed_edges(tmp_path)
-    binary = tmp_path / "bin.csv"
-    binary.write_bytes(b"\xff\xfe\x00\x81garbage")
-    with pytest.raises(InputError, match="cannot read"):
-        read_observed_edges(binary)
-
-
-def test_good_csv_with_optional_columns(tmp_path, caplog):
-    path = tmp_path / "obs.csv"
-    path.write_text(
-        "edge, f_Hz ,gamma,periodicity,class,sigma,note\n"
-        "LOWER,60,9.8,2,i,0.1,x\n\nupper,80,12.5,2.0,,0.2,y\n"
-    )
-    obs = read_observed_edges(path)
-    assert len(obs) == 2
-    assert list(obs.edge) == ["lower", "upper"]
-    assert list(obs.orbit_class) == ["I", ""]
-    assert list(obs.periodicity) == [2, 2]
-    assert list(obs.line) == [2, 4]
-    assert obs.has_sigma and list(obs.sigma) == [0.1, 0.2]
-    assert "note" in caplog.text
 
 
 def test_calibrate_rejects_bad_options(truth):

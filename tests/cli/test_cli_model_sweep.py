@@ -220,7 +220,7 @@ def test_calibrate_cli_recovers_and_writes_preset(tmp_path, capsys):
     assert code == 0
     d = json.loads(text)
     assert abs(d["value"] / true - 1) < 0.02
-    assert wg.preset(str(out)).V_b == pytest.approx(d["value"])
+    assert wg.preset(str(out)).V_b == pytest.approx(d["value"], rel=1e-12, abs=0)
     bad = tmp_path / "bad.csv"
     bad.write_text("f_Hz,gamma,periodicity\n60,10,2\n")
     code, _, err = run(["calibrate", str(bad), "--preset", "A"], capsys)

@@ -24,6 +24,35 @@ def test_fit_recovers_gamma_phase_noise_harmonics():
     assert fit.sample_rate == pytest.approx(20000.0)
 
 
+@pytest.mark.parametrize("t0", [0.0137, 1.25, 407.3])
+@pytest.mark.parametrize("phase", [-2.9, -0.7, 0.4, 3.0])
+def test_phase_is_absolute_for_traces_that_do_not_start_at_zero(t0, phase):
+    """a = Gamma g sin(2 pi f t + phase) in absolute time, whatever the trace's start."""
+    f, gamma = 47.0, 6.5
+    t = t0 + np.arange(4000) / 8000.0
+    a = gamma * G * np.sin(2 * np.pi * f * t + phase)
+    fit = fit_drive(t, a, f, harmonics=1)
+    wrapped = np.angle(np.exp(1j * (fit.phase - phase)))
+    assert abs(wrapped) < 1e-6
+    assert -np.pi <= fit.phase < np.pi
+    assert fit.gamma == pytest.approx(gamma, rel=1e-9)
+    assert fit.offset == pytest.approx(0.0, abs=1e-9)
+    # cosine drive: phase pi/2
+    fit = fit_drive(t, G * np.cos(2 * np.pi * f * t), f, harmonics=1)
+    assert abs(np.angle(np.exp(1j * (fit.phase - np.pi / 2)))) < 1e-6
+
+
+def test_offset_and_harmonic_amplitudes_in_units_of_g():
+    t = np.arange(6000) / 12000.0
+    w = 2 * np.pi * 50.0 * t
+    a = G * (0.2 + 4.0 * np.sin(w) + 0.3 * np.cos(2 * w) + 0.1 * np.sin(3 * w + 1.0))
+    fit = fit_drive(t, a, 50.0, harmonics=3)
+    assert fit.offset == pytest.approx(0.2, rel=1e-9)
+    assert fit.harmonics == pytest.approx([4.0, 0.3, 0.1], rel=1e-9)
+    assert fit.noise == pytest.approx(0.0, abs=1e-9)
+    assert fit.samples == 6000 and fit.cycles == pytest.approx(25.0, rel=1e-12)
+
+
 def test_refine_frequency():
     t, a = synthetic_accel_trace(60.3, 8.0, noise=0.02, rng=2)
     rough = fit_drive(t, a, 60.0)

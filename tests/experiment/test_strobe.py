@@ -164,3 +164,55 @@ def test_property_planted_period_of_random_patterns(k, extra, seed, noise):
     got, conf = strobe_period(frames, 6)
     assert got == k
     assert 0.0 <= conf <= 1.0
+
+
+# --------------------------------------------------------------------------- confidence value
+# The confidence has a defined value for a given signal-to-noise ratio SNR = s^2 / sigma^2
+# (pattern variance over noise variance per coarse-grained pixel).  With block = 1:
+# period 2, frames P (-1)^c + noise: D(odd) = 4 s^2 + 2 sigma^2, D(even) = 2 sigma^2, so the
+# gap is 1 - D(even) / D(odd) = 2 SNR / (2 SNR + 1); period 1, frames P + noise: the
+# reproducible fraction 1 - D(1) / (2 var) = SNR / (SNR + 1).
+def _checker(n, s):
+    y, x = np.mgrid[0:n, 0:n]
+    return s * np.where((x // 4 + y // 4) % 2, 1.0, -1.0)  # mean 0, variance s^2
+
+
+@pytest.mark.parametrize("snr", [0.25, 1.0, 4.0])
+def test_period_two_confidence_for_a_given_snr(snr, rng):
+    sigma = 0.5
+    p = _checker(128, sigma * np.sqrt(snr))
+    frames = np.array([p * (-1) ** c for c in range(12)]) + rng.normal(0, sigma, (12, 128, 128))
+    k, conf = strobe_period(frames, block=1)
+    assert k == 2
+    assert conf == pytest.approx(2 * snr / (2 * snr + 1), abs=0.02)
+
+
+@pytest.mark.parametrize("snr", [0.5, 1.0, 3.0])
+def test_period_one_confidence_is_the_reproducible_fraction(snr, rng):
+    sigma = 0.5
+    p = _checker(128, sigma * np.sqrt(snr))
+    frames = p + rng.normal(0, sigma, (12, 128, 128))
+    k, conf = strobe_period(frames, block=1)
+    assert k == 1
+    assert conf == pytest.approx(snr / (snr + 1), abs=0.02)
+
+
+def test_coarse_graining_divides_the_noise_variance_by_the_block_area(rng):
+    sigma, snr_pixel = 1.0, 0.1  # hopeless per pixel, SNR 1.6 after 4 x 4 block means
+    p = _checker(192, sigma * np.sqrt(snr_pixel))  # constant on 4 x 4 blocks
+    frames = np.array([p * (-1) ** c for c in range(12)]) + rng.normal(0, sigma, (12, 192, 192))
+    k, conf = strobe_period(frames, block=4)
+    snr = snr_pixel * 16
+    assert k == 2
+    assert conf == pytest.approx(2 * snr / (2 * snr + 1), abs=0.02)
+    # the default block for 192 px frames is 192 // 48 = 4: the same answer
+    assert strobe_period(frames) == (k, conf)
+
+
+def test_min_contrast_decides_between_a_weak_period_and_period_one(rng):
+    sigma = 0.5
+    p = _checker(128, sigma * np.sqrt(0.1))  # gap 2 SNR / (2 SNR + 1) = 1/6
+    frames = np.array([p * (-1) ** c for c in range(12)]) + rng.normal(0, sigma, (12, 128, 128))
+    assert strobe_period(frames, block=1, min_contrast=0.1)[0] == 2
+    k, conf = strobe_period(frames, block=1, min_contrast=0.3)
+    assert k == 1 and conf < 0.1

@@ -103,3 +103,70 @@ def test_total_charge_on_a_periodic_grid_is_zero(seed, modes):
             a += c * np.exp(2j * np.pi * (kx * xx + ky * yy) / box)
     _, q = phase_singularities(a, min_area=0.0)
     assert q.sum() == 0
+
+
+def _vortex_params(**kw):
+    from wetgranular.patterns import PatternParams
+
+    return PatternParams.default(3, radius=15.0, box=40.0, grid_size=96, t_end=10.0, **kw)
+
+
+def _rotating_vortex(p, phase_of_t, times):
+    x = (np.arange(p.grid_size) + 0.5) * p.dx - p.box / 2
+    xx, yy = np.meshgrid(x, x)
+    for t in times:
+        th = np.arctan2(yy, xx) - phase_of_t(t)
+        yield t, np.tanh(np.hypot(xx, yy)) * np.exp(1j * (th + 0.4 * np.sin(3 * th)))
+
+
+def test_summary_rotation_is_measured_over_the_second_half_with_its_sign():
+    """Clockwise at 0.6 rad/tau up to t = 4.75, then counter-clockwise at 0.3 rad/tau."""
+    from wetgranular.patterns import PatternAnalyzer
+
+    p = _vortex_params()
+    w1, w2, ts = -0.6, 0.3, 4.75
+
+    def phase(t):
+        return w1 * min(t, ts) + w2 * max(t - ts, 0.0)
+
+    an = PatternAnalyzer(p)
+    for t, a in _rotating_vortex(p, phase, np.arange(0.0, 10.01, 0.25)):
+        an.update(t, a)
+    s = an.summary()
+    assert s["k"] == 3 and s["n_tips"] == 1
+    assert s["rotation_frequency"] == pytest.approx(w2 / (2 * np.pi), rel=1e-3)
+    assert s["rotation_frequencies"] == [pytest.approx(w2 / (2 * np.pi), rel=1e-3)]
+    assert s["rotation_period"] == pytest.approx(2 * np.pi / w2, rel=1e-3)
+    # the whole-run mean would be near zero: the first half is excluded, not averaged in
+    whole = an.tracker.rotation_frequencies()
+    assert whole[0] < 0.3 * w2 / (2 * np.pi)
+
+
+def test_summary_front_speed_over_the_second_half():
+    """Straight 2:1 kinks moving at 0.2 ell/tau, then at 0.5 ell/tau from t = 5."""
+    from wetgranular.patterns import PatternAnalyzer, PatternParams
+
+    p = PatternParams.default(2, radius="none", box=40.0, grid_size=128, t_end=10.0)
+    x = (np.arange(p.grid_size) + 0.5) * p.dx - p.box / 2
+    xx, _ = np.meshgrid(x, x)
+    an = PatternAnalyzer(p)
+    for t in np.arange(0.0, 10.01, 0.5):
+        pos = -5.0 + 0.2 * min(t, 5.0) + 0.5 * max(t - 5.0, 0.0)
+        # two periodic kinks, at pos and pos + box / 2, moving together
+        an.update(t, np.tanh(3 * np.sin(2 * np.pi * (xx - pos) / p.box)) + 0j)
+    s = an.summary()
+    assert s["mean_front_speed"] == pytest.approx(0.5, rel=0.05)
+    assert s["n_tips"] == 0 and np.isnan(s["rotation_frequency"])
+    assert np.isnan(s["rotation_period"]) and s["rotation_frequencies"] == []
+    # two straight kinks along the grid: the edge count is exactly their length, times the
+    # pi / 4 that corrects the count of lines at random angles (front_length's docstring)
+    assert s["front_length"] == pytest.approx(2 * p.box * np.pi / 4, rel=1e-12)
+
+
+def test_summary_of_an_empty_analyzer():
+    from wetgranular.patterns import PatternAnalyzer
+
+    s = PatternAnalyzer(_vortex_params()).summary()
+    assert s["n_tips"] == 0
+    assert np.isnan(s["rotation_frequency"]) and np.isnan(s["mean_front_speed"])
+    assert np.isnan(s["front_length"])

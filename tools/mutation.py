@@ -1,0 +1,392 @@
+"""Mutation testing of wetgranular with mutmut (``make mutation``).
+
+Each *target* is a set of modules and the fast tests that are meant to protect them.  For
+every target a private copy of ``src/``, ``tests/`` and ``pyproject.toml`` is made under
+``<out>/work/<target>/`` (mutmut 2 mutates files in place, so the working tree is never
+touched), mutmut runs there with ``PYTHONPATH`` pointing at the copy, and the results are
+collected from mutmut's cache into ``<out>/report.md`` and ``<out>/report.json``: killed,
+surviving, timed-out and untested mutants per target and per group, the mutation score, and
+every surviving mutant as a one-line diff.
+
+Groups:
+
+* ``pure``: the pure-Python modules (params, formulae, theory, regions, calibration, the
+  experiment analysis, patterns analysis), target >= 90 % killed;
+* ``kernels``: ``core/`` run with ``NUMBA_DISABLE_JIT=1`` (the kernels as plain Python) on a
+  reduced test selection, target >= 80 % killed.
+
+Why mutmut 2.5 and not mutmut 3: mutmut 3 skips every decorated function and class (its
+trampolines cannot wrap them), which here means every ``@njit`` kernel, every dataclass
+(``Params`` and its derived quantities) and every property; mutmut 2 mutates the source
+text, decorated or not.
+
+Usage::
+
+    python tools/mutation.py [--group pure|kernels|all] [--only NAME[,NAME]] [--jobs N]
+                             [--out out/mutation]
+
+Scores count timeouts as killed and untested mutants (no test reached them) as surviving.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import shlex
+import shutil
+import sqlite3
+import subprocess
+import sys
+import tempfile
+import time
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+PKG = "src/wetgranular"
+
+
+@dataclass(frozen=True)
+class Target:
+    """Modules mutated together and the tests run against each mutant."""
+
+    name: str
+    group: str
+    paths: tuple[str, ...]
+    tests: tuple[str, ...]
+    env: dict[str, str] = field(default_factory=dict)
+    pytest_args: tuple[str, ...] = ()
+
+
+NOJIT = {"NUMBA_DISABLE_JIT": "1"}
+
+TARGETS: tuple[Target, ...] = (
+    Target(
+        "params",
+        "pure",
+        (f"{PKG}/params.py", f"{PKG}/formulae.py"),
+        ("tests/test_params.py", "tests/test_formulae.py"),
+    ),
+    Target("theory", "pure", (f"{PKG}/theory.py",), ("tests/test_theory.py",)),
+    Target(
+        "regions",
+        "pure",
+        (f"{PKG}/regions.py",),
+        ("tests/test_regions.py", "tests/calibration/test_model_edge.py"),
+    ),
+    Target(
+        "calibration",
+        "pure",
+        (
+            f"{PKG}/calibration/observed.py",
+            f"{PKG}/calibration/fit.py",
+            f"{PKG}/calibration/result.py",
+        ),
+        ("tests/calibration",),
+        pytest_args=("-m", "not slow"),
+    ),
+    Target(
+        "experiment",
+        "pure",
+        (
+            f"{PKG}/experiment/accel.py",
+            f"{PKG}/experiment/strobe.py",
+            f"{PKG}/experiment/transitions.py",
+            f"{PKG}/experiment/stability.py",
+        ),
+        (
+            "tests/experiment/test_accel.py",
+            "tests/experiment/test_strobe.py",
+            "tests/experiment/test_transitions.py",
+            "tests/experiment/test_stability.py",
+        ),
+    ),
+    Target(
+        "patterns_analysis",
+        "pure",
+        (f"{PKG}/patterns/analysis.py",),
+        ("tests/patterns/test_analysis.py",),
+    ),
+    Target(
+        "core_flight_roots",
+        "kernels",
+        (f"{PKG}/core/flight.py", f"{PKG}/core/roots.py"),
+        ("tests/core",),
+        env=NOJIT,
+    ),
+    Target(
+        "core_bounce_rupture",
+        "kernels",
+        (f"{PKG}/core/bounce.py", f"{PKG}/core/rupture.py"),
+        ("tests/core",),
+        env=NOJIT,
+    ),
+)
+
+TARGET_SCORE = {"pure": 0.90, "kernels": 0.80}
+KILLED = {"ok_killed", "bad_timeout", "ok_suspicious"}
+SURVIVED = {"bad_survived"}
+
+
+def _copy_tree(work: Path, fresh: bool) -> None:
+    """Fresh copies of src/, tests/ and pyproject.toml; keep mutmut's cache unless fresh.
+
+    mutmut 2 keeps a killed mutant killed when the tests change and retests the others, so a
+    second run after new tests only re-runs the survivors.
+    """
+    if fresh and work.exists():
+        shutil.rmtree(work)
+    work.mkdir(parents=True, exist_ok=True)
+    for sub in ("src", "tests"):
+        if (work / sub).exists():
+            shutil.rmtree(work / sub)
+    ignore = shutil.ignore_patterns("__pycache__", "*.pyc", ".hypothesis", "*.nbi", "*.nbc")
+    shutil.copytree(ROOT / "src", work / "src", ignore=ignore)
+    shutil.copytree(ROOT / "tests", work / "tests", ignore=ignore)
+    shutil.copy2(ROOT / "pyproject.toml", work / "pyproject.toml")
+
+
+def _existing(paths: tuple[str, ...]) -> list[str]:
+    return [p for p in paths if (ROOT / p).exists()]
+
+
+CONFIG_TEMPLATE = """\
+# written by tools/mutation.py: mutmut 2's hook, deterministic sampling of the mutants
+import hashlib
+
+SAMPLE = {sample!r}
+
+
+def pre_mutation(context):
+    key = "%s:%d:%d:%s" % (
+        context.filename,
+        context.mutation_id.line_number,
+        context.mutation_id.index,
+        context.current_source_line.strip(),
+    )
+    u = int(hashlib.sha256(key.encode()).hexdigest()[:12], 16) / 16.0**12
+    if u >= SAMPLE:
+        context.skip = True
+"""
+
+
+def run_target(t: Target, out: Path, python: str, mutmut: str, fresh: bool, sample: float) -> dict:
+    """Run mutmut on one target in its own copy; return its counts and survivors."""
+    work = out / "work" / t.name
+    _copy_tree(work, fresh)
+    (work / "mutmut_config.py").write_text(CONFIG_TEMPLATE.format(sample=sample))
+    tests = _existing(t.tests)
+    sock = Path(tempfile.gettempdir()) / f"wg-mutation-{os.getpid()}-{t.name}.sock"
+    env = dict(os.environ, PYTHONPATH=str(work / "src"), PYTHONDONTWRITEBYTECODE="1", **t.env)
+    env.pop("PYTEST_ADDOPTS", None)
+    server = subprocess.Popen(
+        [python, str(ROOT / "tools" / "mutation_runner.py"), "serve", str(sock)],
+        cwd=work,
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    runner = " ".join(
+        shlex.quote(x)
+        for x in [python, str(ROOT / "tools" / "mutation_runner.py"), "run", str(sock), "--"]
+        + ["-x", "-q", "-p", "no:cacheprovider", *t.pytest_args]
+        + tests
+    )
+    cmd = [
+        mutmut,
+        "run",
+        "--paths-to-mutate",
+        ",".join(t.paths),
+        "--runner",
+        runner,
+        "--tests-dir",
+        "tests",
+        "--simple-output",
+        "--no-progress",
+        "--test-time-base",
+        "30",
+    ]
+    start = time.monotonic()
+    print(f"[{t.name}] mutmut on {', '.join(t.paths)} against {' '.join(tests)}", flush=True)
+    try:
+        with (out / f"{t.name}.log").open("w") as log:
+            rc = subprocess.call(cmd, cwd=work, env=env, stdout=log, stderr=subprocess.STDOUT)
+    finally:
+        server.kill()
+        server.wait()
+        sock.unlink(missing_ok=True)
+    elapsed = time.monotonic() - start
+    result = collect(t, work)
+    result.update(returncode=rc, seconds=round(elapsed, 1), tests=tests, sample=sample)
+    print(
+        f"[{t.name}] {result['killed']}/{result['tested']} killed, "
+        f"{result['survived']} surviving, {result['skipped']} not sampled, "
+        f"{elapsed / 60:.1f} min",
+        flush=True,
+    )
+    return result
+
+
+def collect(t: Target, work: Path) -> dict:
+    """Counts and surviving mutants of one target from mutmut's cache."""
+    db = work / ".mutmut-cache"
+    counts = {"killed": 0, "survived": 0, "timeout": 0, "skipped": 0, "untested": 0}
+    survivors: list[dict] = []
+    if not db.exists():
+        return dict(counts, tested=0, score=None, survivors=survivors, error="no mutmut cache")
+    con = sqlite3.connect(db)
+    rows = con.execute(
+        "select m.id, m.status, l.line_number, l.line, s.filename from Mutant m "
+        "join Line l on m.line = l.id join SourceFile s on l.sourcefile = s.id order by m.id"
+    ).fetchall()
+    con.close()
+    for mid, status, lineno, line, filename in rows:
+        if status in KILLED:
+            counts["killed"] += 1
+            counts["timeout"] += status == "bad_timeout"
+        elif status in SURVIVED:
+            counts["survived"] += 1
+            survivors.append(
+                {
+                    "id": mid,
+                    "file": filename,
+                    "line": lineno + 1,
+                    "source": line.strip(),
+                    "mutant": _mutant_line(work, mid),
+                }
+            )
+        elif status == "skipped":
+            counts["skipped"] += 1
+        else:
+            counts["untested"] += 1
+    tested = counts["killed"] + counts["survived"]
+    score = counts["killed"] / tested if tested else None
+    return dict(counts, tested=tested, score=score, survivors=survivors)
+
+
+def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """95 % Wilson score interval of a proportion k / n (for a sampled mutation score)."""
+    if n == 0:
+        return (math.nan, math.nan)
+    p = k / n
+    d = 1 + z * z / n
+    c = (p + z * z / (2 * n)) / d
+    h = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / d
+    return (c - h, c + h)
+
+
+def _mutant_line(work: Path, mid: int) -> str:
+    mutmut = str(Path(sys.executable).with_name("mutmut"))
+    try:
+        diff = subprocess.run(
+            [mutmut, "show", str(mid)], cwd=work, capture_output=True, text=True, timeout=60
+        ).stdout
+    except (OSError, subprocess.TimeoutExpired):
+        return "?"
+    plus = [
+        x[1:].strip() for x in diff.splitlines() if x.startswith("+") and not x.startswith("+++")
+    ]
+    return " | ".join(plus) if plus else "(line removed)"
+
+
+def write_report(results: list[dict], out: Path) -> str:
+    """Markdown report (also returned) and JSON next to it."""
+    lines = ["# Mutation testing report", ""]
+    samples = sorted({r.get("sample", 1.0) for r in results})
+    if samples != [1.0]:
+        lines += [
+            f"Sampled run: a deterministic fraction {', '.join(f'{x:g}' for x in samples)} of "
+            "the mutants was tested (mutmut_config.pre_mutation); scores carry a 95 % Wilson "
+            "interval.",
+            "",
+        ]
+    for group in ("pure", "kernels"):
+        rs = [r for r in results if r["group"] == group]
+        if not rs:
+            continue
+        k = sum(r["killed"] for r in rs)
+        n = sum(r["tested"] for r in rs)
+        score = k / n if n else math.nan
+        lo, hi = wilson(k, n)
+        lines.append(
+            f"## {group}: {k}/{n} killed = {100 * score:.1f} % (95 % interval "
+            f"{100 * lo:.0f}-{100 * hi:.0f} %; target {100 * TARGET_SCORE[group]:.0f} %)"
+        )
+        lines += [
+            "",
+            "| target | killed | survived | timeout (killed) | not sampled | untested | score |"
+            " minutes |",
+            "|---|---|---|---|---|---|---|---|",
+        ]
+        for r in rs:
+            sc = "-" if r["score"] is None else f"{100 * r['score']:.1f} %"
+            lines.append(
+                f"| {r['name']} | {r['killed']} | {r['survived']} | {r['timeout']} | "
+                f"{r['skipped']} | {r['untested']} | {sc} | {r['seconds'] / 60:.1f} |"
+            )
+        lines.append("")
+    lines += ["## Surviving mutants", ""]
+    for r in results:
+        for s in r["survivors"]:
+            lines.append(
+                f"- `{s['file']}:{s['line']}` ({r['name']}, id {s['id']}): "
+                f"`{s['source']}` -> `{s['mutant']}`"
+            )
+    text = "\n".join(lines) + "\n"
+    (out / "report.md").write_text(text)
+    (out / "report.json").write_text(json.dumps(results, indent=1))
+    return text
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Command line: run the selected targets and write the report."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--group", choices=("pure", "kernels", "all"), default="all")
+    ap.add_argument("--only", default="", help="comma-separated target names")
+    ap.add_argument("--jobs", type=int, default=2, help="targets run in parallel")
+    ap.add_argument("--out", default="out/mutation")
+    ap.add_argument(
+        "--sample",
+        type=float,
+        default=1.0,
+        help="fraction of the mutants tested (deterministic by mutant), default all",
+    )
+    ap.add_argument(
+        "--fresh", action="store_true", help="forget earlier results (else survivors are retested)"
+    )
+    args = ap.parse_args(argv)
+    out = Path(args.out).resolve()
+    out.mkdir(parents=True, exist_ok=True)
+    mutmut = shutil.which("mutmut", path=str(Path(sys.executable).parent)) or "mutmut"
+    only = {x for x in args.only.split(",") if x}
+    todo = [
+        t for t in TARGETS if (args.group in ("all", t.group)) and (not only or t.name in only)
+    ]
+    if not todo:
+        print("no target selected", file=sys.stderr)
+        return 2
+    with ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
+        futures = [
+            pool.submit(run_target, t, out, sys.executable, mutmut, args.fresh, args.sample)
+            for t in todo
+        ]
+        results = []
+        for t, fut in zip(todo, futures, strict=True):
+            r = fut.result()
+            r.update(name=t.name, group=t.group, paths=list(t.paths))
+            results.append(r)
+    old = out / "report.json"
+    if only and old.exists():  # keep the other targets' results of an earlier run
+        done = {r["name"] for r in results}
+        results = [r for r in json.loads(old.read_text()) if r["name"] not in done] + results
+        order = [t.name for t in TARGETS]
+        results.sort(key=lambda r: order.index(r["name"]) if r["name"] in order else 99)
+    print(write_report(results, out))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
