@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from pytest import approx  # imported by name, as some test modules do
+from pytest import approx  # noqa: PT013 - imported by name on purpose (the guard must catch it)
 
 
 def test_default_approx_would_pass_an_80_percent_error_on_a_bridge_volume():

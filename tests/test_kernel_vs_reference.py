@@ -1,9 +1,13 @@
 """The numba kernel against the slow scipy reference (the oracle) on random points.
 
-Points are drawn uniformly in f 20-120 Hz and Gamma 6-30 and kept when they lie outside the
-chaotic strips: the kernel's state is not chaotic and its result is unchanged at
+Points are drawn uniformly in f 20-120 Hz and Gamma 6-30 and every one is compared: state,
+stick period, attractor period, lid contact and, for periodic orbits, the Lyapunov exponent.
+The oracle, never the kernel, decides which points are too close to a boundary to compare:
+a disagreement is excused only where the reference itself changes its answer within
 Gamma (1 +- 1e-4) (a point a hair away from a boundary is a coin toss for any two
-integrators).  200 points per rupture law, half with the lid of set A, half without a lid.
+integrators), and such points must stay rare.  Chaotic points and the cycle cap (a case with
+a cap of 12 cycles, where long transients end as chaotic) are compared like the others, so
+the recurrence test and the cap logic are checked against the reference.
 """
 
 import numpy as np
@@ -15,38 +19,64 @@ from wetgranular.reference import reference_periodicity
 N_PER_CASE = 100
 
 
-def _robust(p, f, g):
+def _kernel(p, f, g):
     r = wg.periodicity(p, f, g)
-    if r.state == "chaotic":
-        return None
-    key = (r.state, r.stick_period, r.attractor_period, r.lid_contact)
-    for gg in (g * (1 - 1e-4), g * (1 + 1e-4)):
-        q = wg.periodicity(p, f, gg)
-        if (q.state, q.stick_period, q.attractor_period, q.lid_contact) != key:
-            return None
-    return r
+    return (r.state, r.stick_period, r.attractor_period, bool(r.lid_contact)), r.lyapunov
+
+
+def _oracle(p, f, g):
+    ref = reference_periodicity(p, f, g)
+    key = (ref["state"], ref["stick_period"], ref["attractor_period"], bool(ref["lid_contact"]))
+    return key, ref["lyapunov"]
+
+
+CASES = [
+    ("willett", True, 400),
+    ("willett", False, 400),
+    ("instant", True, 400),
+    ("instant", False, 400),
+    ("willett", False, 12),
+    pytest.param(
+        "willett",
+        True,
+        12,
+        marks=pytest.mark.xfail(
+            strict=True,
+            reason="found by this test (issue 11): the kernel closes an orbit that sticks to "
+            "the lid at its second lid release (exact, superstable), the reference waits for "
+            "max(3p, 8) recurring impacts, so under a 12-cycle cap it still says chaotic "
+            "(f=63.485 Hz, Gamma=22.258: kernel periodic 8 after 9.5 cycles, reference "
+            "chaotic up to a cap of 20, periodic 8 with the default cap); to be aligned in "
+            "issue 9",
+        ),
+    ),
+]
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("rupture", ["willett", "instant"])
-@pytest.mark.parametrize("lid", [True, False])
-def test_kernel_equals_reference(rupture, lid):
-    kw = {"rupture": rupture}
+@pytest.mark.parametrize(("rupture", "lid", "cap"), CASES)
+def test_kernel_equals_reference(rupture, lid, cap):
+    kw = {"rupture": rupture, "cycle_cap": cap}
     if not lid:
         kw["container_height"] = 100.0
     p = wg.preset("A", **kw)
-    rng = np.random.default_rng(2026 + 2 * (rupture == "instant") + lid)
-    checked = 0
-    mismatches = []
-    while checked < N_PER_CASE:
+    rng = np.random.default_rng(2026 + 2 * (rupture == "instant") + lid + cap)
+    mismatches, excused, states = [], [], {}
+    for _ in range(N_PER_CASE if cap == 400 else N_PER_CASE // 2):
         f, g = rng.uniform(20, 120), rng.uniform(6, 30)
-        r = _robust(p, f, g)
-        if r is None:
-            continue
-        ref = reference_periodicity(p, f, g)
-        checked += 1
-        got = (r.state, r.stick_period, r.attractor_period, r.lid_contact)
-        want = (ref["state"], ref["stick_period"], ref["attractor_period"], ref["lid_contact"])
+        got, lyap = _kernel(p, f, g)
+        want, lyap_ref = _oracle(p, f, g)
+        states[want[0]] = states.get(want[0], 0) + 1
         if got != want:
-            mismatches.append((f, g, got, want))
+            near = [_oracle(p, f, g * (1 + s))[0] for s in (-1e-4, 1e-4)]
+            if any(k != want for k in near):
+                excused.append((f, g, got, want))
+            else:
+                mismatches.append((f, g, got, want))
+        elif want[0] in ("sticking", "periodic") and lyap_ref is not None:
+            assert lyap == pytest.approx(lyap_ref, rel=0.01, abs=1e-3), (f, g)
     assert not mismatches, mismatches
+    assert len(excused) <= 3, excused
+    assert states.get("sticking", 0) > 0.5 * sum(states.values())
+    if cap == 12:
+        assert states.get("chaotic", 0) >= 2, states  # the cap logic was exercised

@@ -16,13 +16,27 @@ def instant_no_lid():
 
 @pytest.mark.parametrize("T", [1, 2, 3, 4, 5, 6])
 def test_class1_upper_band_edge_is_exact(instant_no_lid, T):
-    """Upper edge of band T: Gamma_T = sqrt(pi^2 T^2 + (n+1)^2) to 1e-9 relative."""
+    """Upper edge of band T: Gamma_T = sqrt(pi^2 T^2 + (n+1)^2) to 1e-9 relative.
+
+    Below it the flight lasts less than T cycles: the layer lands, sticks and leaves at the
+    departure phase T cycles later.  Just above it the flight ends a little after the
+    departure phase, inside the detachment window: the layer leaves again at once from that
+    later phase, its second flight ends before the following window opens, it sticks and
+    leaves at the departure phase: stick period exactly 2T.
+    """
     n = instant_no_lid.n
     edge = math.sqrt(math.pi**2 * T**2 + (n + 1) ** 2)
     below = wg.periodicity(instant_no_lid, 60.0, edge * (1 - 1e-9))
-    above = wg.periodicity(instant_no_lid, 60.0, edge * (1 + 1e-9))
-    assert below.state == "sticking" and below.stick_period == T
-    assert above.stick_period != T
+    assert (below.state, below.stick_period, below.attractor_period) == ("sticking", T, T)
+    assert below.cycles == pytest.approx(T, abs=1e-9)
+    assert not below.lid_contact
+    for rel in (1e-9, 1e-6):
+        above = wg.periodicity(instant_no_lid, 60.0, edge * (1 + rel))
+        assert (above.state, above.stick_period, above.attractor_period) == (
+            "sticking",
+            2 * T,
+            2 * T,
+        )
 
 
 @pytest.mark.parametrize("T", [1, 2, 3, 4, 5])
@@ -57,14 +71,17 @@ def test_dry_limit_period_one_orbit_is_periodic_not_chaotic():
         assert r.state == "periodic"
         assert r.attractor_period == 1
         assert r.stick_period is None
-        assert r.lyapunov is not None and r.lyapunov < 0
+        assert r.lyapunov is not None
+        assert r.lyapunov < 0
 
 
 def test_dry_limit_period_doubling():
     """Completely inelastic dry bouncing: the period-1 orbit period-doubles, then sticks."""
     p = wg.preset("A", surface_tension=0.0, container_height=100.0)
     r = wg.periodicity(p, 60.0, 3.63)
-    assert r.state == "periodic" and r.attractor_period == 2 and r.lyapunov < 0
+    assert r.state == "periodic"
+    assert r.attractor_period == 2
+    assert r.lyapunov < 0
     assert wg.periodicity(p, 60.0, 4.2).state == "sticking"
 
 
@@ -116,7 +133,8 @@ def test_result_fields(preset_a):
 
 
 @pytest.mark.parametrize(
-    "f,gamma", [(0.0, 10), (-5, 10), (60, -1), (float("nan"), 1), (60, float("inf")), ("x", 3)]
+    ("f", "gamma"),
+    [(0.0, 10), (-5, 10), (60, -1), (float("nan"), 1), (60, float("inf")), ("x", 3)],
 )
 def test_bad_point(preset_a, f, gamma):
     with pytest.raises(InputError):

@@ -22,7 +22,8 @@ def test_dir_lists_the_lazy_names():
 def test_lazy_names_are_attributes():
     assert wg.calibration.calibrate.__module__ == "wetgranular.calibration.fit"
     assert wg.calibration.model_edge is wg.regions.model_edge
-    assert callable(wg.periodicity) and callable(wg.trajectory)
+    assert callable(wg.periodicity)
+    assert callable(wg.trajectory)
     assert wg.boundaries.__module__ == "wetgranular.regions"
     assert wg.diagram.__module__ == "wetgranular.sweep"
     assert wg.patterns.PatternParams.__name__ == "PatternParams"

@@ -23,7 +23,8 @@ def test_preset_a_derived_values_model_md_section_2():
 
 
 @pytest.mark.parametrize(
-    "name,h_mm,phi", [("A", 3.5, 0.21), ("B", 3.0, 0.18), ("C", 3.5, 0.18), ("D", 2.5, 0.18)]
+    ("name", "h_mm", "phi"),
+    [("A", 3.5, 0.21), ("B", 3.0, 0.18), ("C", 3.5, 0.18), ("D", 2.5, 0.18)],
 )
 def test_presets_table_model_md_section_1(name, h_mm, phi):
     p = wg.preset(name)
@@ -66,11 +67,12 @@ def test_frozen_and_replace():
     with pytest.raises(AttributeError):
         p.layer.mass = 1.0
     q = p.replace(mass="96 g")
-    assert q.mass == pytest.approx(0.096) and p.mass == pytest.approx(0.113)
+    assert q.mass == pytest.approx(0.096)
+    assert p.mass == pytest.approx(0.113)
 
 
 @pytest.mark.parametrize(
-    "kw,needle",
+    ("kw", "needle"),
     [
         ({"container_height": "3 mm"}, "container_height"),
         ({"mass": 0}, "mass"),
@@ -94,7 +96,8 @@ def test_bad_parameters_raise_one_line_naming_the_parameter(kw, needle):
     with pytest.raises(InputError) as info:
         wg.preset("A", **kw)
     msg = str(info.value)
-    assert needle in msg and "\n" not in msg
+    assert needle in msg
+    assert "\n" not in msg
 
 
 def test_unknown_preset():
@@ -207,7 +210,7 @@ def test_range_ends_that_are_allowed(kw):
 
 
 @pytest.mark.parametrize(
-    "kw, message",
+    ("kw", "message"),
     [
         ({"mass": 0}, "mass=0 is not allowed: a number > 0 (kg)"),
         ({"liquid_content": -0.001}, "a number >= 0 and <= 1 (dimensionless)"),

@@ -93,7 +93,8 @@ def test_dry_limit_period_one_orbit_is_periodic_not_chaotic(dry_no_lid, f, ruptu
     assert out["attractor_period"] == 1
     assert out["stick_period"] is None
     assert out["lid_contact"] is False
-    assert out["lyapunov"] is not None and out["lyapunov"] < 0.0
+    assert out["lyapunov"] is not None
+    assert out["lyapunov"] < 0.0
 
 
 def test_dry_limit_below_first_edge_sticks_with_period_one(dry_no_lid):

@@ -35,7 +35,8 @@ def test_class1_bands_are_f_independent_in_instant_mode(instant):
     for reg in b.select(orbit_class="I", sticking=True):
         lows = {round(e.gamma_low, 6) for e in reg.edges}
         highs = {round(e.gamma_high, 6) for e in reg.edges}
-        assert len(lows) == 1 and len(highs) == 1
+        assert len(lows) == 1
+        assert len(highs) == 1
 
 
 def test_onset_and_lid_line_of_class_two():
@@ -75,4 +76,5 @@ def test_min_width_moves_the_onset():
     hi = wg.boundaries(ds, params=p, min_width=2.0, refine=False)
     r_lo = max(lo.select(periodicity=3, orbit_class="II", sticking=True), key=lambda r: r.n_cells)
     r_hi = max(hi.select(periodicity=3, orbit_class="II", sticking=True), key=lambda r: r.n_cells)
-    assert r_hi.f_min is not None and r_hi.f_min > r_lo.f_min
+    assert r_hi.f_min is not None
+    assert r_hi.f_min > r_lo.f_min

@@ -118,7 +118,7 @@ P = wg.preset("A")
 
 
 @pytest.mark.parametrize(
-    "k, edge, near, cls, exact",
+    ("k", "edge", "near", "cls", "exact"),
     [
         (2, "lower", 4.0, "", EDGES[0]),
         (2, "upper", 7.0, "", EDGES[1]),
@@ -173,7 +173,7 @@ def test_model_edge_bad_tolerance(synthetic):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("edge, near", [("lower", 9.8), ("upper", 12.0)])
+@pytest.mark.parametrize(("edge", "near"), [("lower", 9.8), ("upper", 12.0)])
 def test_model_edge_contract_on_the_real_model(edge, near):
     """Preset A at 60 Hz, class I period 2: the classification changes within tol/2."""
     from wetgranular.sweep.blocks import compute_points

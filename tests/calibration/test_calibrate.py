@@ -131,7 +131,8 @@ def test_calibrate_bridges_per_bead(truth):
 
 def test_result_json_and_written_preset(fitted, tmp_path):
     d = json.loads(json.dumps(fitted.to_dict()))
-    assert d["parameter"] == "bridge_volume" and d["unit"] == "m^3"
+    assert d["parameter"] == "bridge_volume"
+    assert d["unit"] == "m^3"
     assert d["value"] == pytest.approx(fitted.value, rel=1e-12, abs=0)
     assert len(d["points"]) == fitted.n_points
     assert {

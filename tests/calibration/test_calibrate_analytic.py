@@ -117,10 +117,13 @@ def test_points_without_an_edge_are_penalised_and_left_out(monkeypatch):
     monkeypatch.setattr(fit_module, "model_edge", fake_edge)
     res = calibrate(BASE, observed(), tol=1e-6)
     assert res.value == rel(1.37 * V_REF, 1e-5)
-    assert res.n_used == 4 and res.n_points == 5
-    assert math.isnan(res.model_gamma[0]) and math.isnan(res.residuals[0])
+    assert res.n_used == 4
+    assert res.n_points == 5
+    assert math.isnan(res.model_gamma[0])
+    assert math.isnan(res.residuals[0])
     d = res.to_dict()
-    assert d["points"][0]["model_gamma"] is None and d["points"][0]["residual"] is None
+    assert d["points"][0]["model_gamma"] is None
+    assert d["points"][0]["residual"] is None
 
 
 def test_bridges_per_bead_is_fitted_in_its_own_unit(monkeypatch):
@@ -130,7 +133,8 @@ def test_bridges_per_bead_is_fitted_in_its_own_unit(monkeypatch):
     monkeypatch.setattr(fit_module, "model_edge", fake_edge)
     res = calibrate(BASE, observed(), parameter="bridges_per_bead", tol=1e-6)
     assert res.value == rel(6.0 * 1.37, 1e-5)
-    assert res.unit == "1" and res.parameter == "bridges_per_bead"
+    assert res.unit == "1"
+    assert res.parameter == "bridges_per_bead"
     assert res.params.bridges_per_bead == rel(res.value, 1e-15)
 
 
@@ -138,12 +142,15 @@ def test_result_dict_json_and_summary(linear_model):
     res = calibrate(BASE, observed(), tol=1e-6)
     assert isinstance(res, CalibrationResult)
     d = json.loads(res.to_json())
-    assert d["parameter"] == "bridge_volume" and d["unit"] == "m^3"
+    assert d["parameter"] == "bridge_volume"
+    assert d["unit"] == "m^3"
     assert d["value"] == rel(res.value, 1e-15)
-    assert d["n_points"] == 5 and d["n_used"] == 5
+    assert d["n_points"] == 5
+    assert d["n_used"] == 5
     assert d["derived"]["V_b"] == rel(res.value, 1e-15)
     assert d["derived"]["s_c"] == rel(res.params.s_c, 1e-15)
-    assert d["options"]["fit_space"] == "log" and d["options"]["n_scan"] == 17
+    assert d["options"]["fit_space"] == "log"
+    assert d["options"]["n_scan"] == 17
     assert d["source"] is None
     assert [p["orbit_class"] for p in d["points"]] == ["I"] * 5
     assert [p["sigma"] for p in d["points"]] == [None] * 5
@@ -161,7 +168,7 @@ def test_infinite_uncertainty_when_the_edges_do_not_depend_on_the_parameter(monk
 
 
 @pytest.mark.parametrize(
-    "kw, name",
+    ("kw", "name"),
     [
         ({"tol": 0.0}, "tol"),
         ({"tol": 1.0}, "tol"),

@@ -105,7 +105,8 @@ def test_smooth_accepts_a_worse_vertex_only_within_the_residual_variance():
 
 def test_smooth_clips_the_stencil_to_the_bounds():
     t_fit, ts, _ = smooth(_parabola(-0.5), lambda t: np.zeros(2), -0.49, 0.02, -0.5, 1.0, 2)
-    assert ts.min() == -0.5 and ts.size == 4
+    assert ts.min() == -0.5
+    assert ts.size == 4
     assert t_fit >= -0.5
 
 
@@ -166,4 +167,5 @@ def test_uncertainty_leaves_out_points_without_an_edge():
 def test_uncertainty_is_infinite_without_sensitivity():
     flat = np.full((5, 3), 4.0)
     s_t, use = uncertainty(TS, flat, flat[2], np.array([4.1, 3.9, 4.0]), np.ones(3))
-    assert s_t == math.inf and use.all()
+    assert s_t == math.inf
+    assert use.all()

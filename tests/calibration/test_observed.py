@@ -14,7 +14,7 @@ GOOD = "f_Hz,gamma,periodicity,edge\n60,9.8,2,lower\n"
 
 
 @pytest.mark.parametrize(
-    "text, fragments",
+    ("text", "fragments"),
     [
         ("", ["empty"]),
         ("# only a comment\n\n", ["empty"]),
@@ -70,12 +70,13 @@ def test_good_csv_with_optional_columns(tmp_path, caplog):
     assert list(obs.orbit_class) == ["I", ""]
     assert list(obs.periodicity) == [2, 2]
     assert list(obs.line) == [2, 4]
-    assert obs.has_sigma and list(obs.sigma) == [0.1, 0.2]
+    assert obs.has_sigma
+    assert list(obs.sigma) == [0.1, 0.2]
     assert "note" in caplog.text
 
 
 @pytest.mark.parametrize(
-    "row, column",
+    ("row", "column"),
     [
         ("0,12,2,upper", "f_Hz"),
         ("60,-1,2,upper", "gamma"),
@@ -103,11 +104,14 @@ def test_from_arrays_broadcasts_scalars_and_normalises_text():
         [60.0, 80.0, 100.0], 9.5, 2, [" Lower", "UPPER ", "lower"], edge_class=["i", None, "ii"]
     )
     assert obs.gamma.tolist() == [9.5] * 3
-    assert obs.periodicity.tolist() == [2, 2, 2] and obs.periodicity.dtype == np.int64
+    assert obs.periodicity.tolist() == [2, 2, 2]
+    assert obs.periodicity.dtype == np.int64
     assert obs.edge.tolist() == ["lower", "upper", "lower"]
     assert obs.orbit_class.tolist() == ["I", "", "II"]
-    assert obs.sigma.tolist() == [1.0, 1.0, 1.0] and not obs.has_sigma
-    assert obs.line.tolist() == [0, 0, 0] and obs.source == ""
+    assert obs.sigma.tolist() == [1.0, 1.0, 1.0]
+    assert not obs.has_sigma
+    assert obs.line.tolist() == [0, 0, 0]
+    assert obs.source == ""
     recs = obs.to_records()
     assert recs[1] == {
         "f_Hz": 80.0,
@@ -136,7 +140,8 @@ def test_from_arrays_refuses_empty_and_mismatched_lengths():
 
 def test_validator_boundaries():
     ok = validate_columns(["a: "], f=["1e-9"], gamma=["0"], periodicity=["1"], edge=["upper"])
-    assert ok["f"].tolist() == [1e-9] and ok["gamma"].tolist() == [0.0]
+    assert ok["f"].tolist() == [1e-9]
+    assert ok["gamma"].tolist() == [0.0]
     assert ok["periodicity"].tolist() == [1]
     with pytest.raises(InputError, match=r"^a: f_Hz='0' is not allowed: a finite number > 0"):
         validate_columns(["a: "], f=["0"], gamma=["1"], periodicity=["1"], edge=["lower"])

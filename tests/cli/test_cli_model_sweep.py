@@ -19,10 +19,12 @@ def run(args, capsys):
 
 def test_params_table_and_json(capsys):
     code, out, _ = run(["params", "--preset", "A"], capsys)
-    assert code == 0 and "cohesion number" in out
+    assert code == 0
+    assert "cohesion number" in out
     code, out, _ = run(["params", "--preset", "B", "--mass", "100g", "--json"], capsys)
     d = json.loads(out)
-    assert code == 0 and d["parameters"]["mass"] == pytest.approx(0.1)
+    assert code == 0
+    assert d["parameters"]["mass"] == pytest.approx(0.1)
     assert set(d["derived"]) >= {"h", "n", "N_c", "F_b", "a_b", "a_l", "L", "V_b", "s_c"}
 
 
@@ -67,7 +69,8 @@ def test_trajectory_outputs(tmp_path, capsys):
         ],
         capsys,
     )
-    assert code == 0 and png.stat().st_size > 10000
+    assert code == 0
+    assert png.stat().st_size > 10000
     assert csvf.read_text().startswith("t_s,periods,z_m,bottom_m,lid_m")
 
 
@@ -91,10 +94,14 @@ def test_diagram_boundaries_collapse_reproduce(tmp_path, capsys):
         ],
         capsys,
     )
-    assert code == 0 and nc.exists() and png.exists()
+    assert code == 0
+    assert nc.exists()
+    assert png.exists()
     code, out, _ = run(["boundaries", str(nc), "--json", "--min-cells", "3"], capsys)
     regions = json.loads(out)
-    assert code == 0 and regions and {"periodicity", "orbit_class", "edges"} <= set(regions[0])
+    assert code == 0
+    assert regions
+    assert {"periodicity", "orbit_class", "edges"} <= set(regions[0])
     code, out, _ = run(["boundaries", str(nc), "--csv"], capsys)
     assert out.splitlines()[0].startswith("region,periodicity,orbit_class")
     code, out, _ = run(
@@ -112,7 +119,8 @@ def test_diagram_boundaries_collapse_reproduce(tmp_path, capsys):
         ],
         capsys,
     )
-    assert code == 0 and (tmp_path / "c.png").exists()
+    assert code == 0
+    assert (tmp_path / "c.png").exists()
     rep = tmp_path / "rep"
     code, out, _ = run(
         ["reproduce", "--out", str(rep), "--f-step", "10", "--gamma-step", "0.5", "--quiet"],
@@ -155,12 +163,13 @@ BAD = [
 ]
 
 
-@pytest.mark.parametrize("args,needle", BAD)
+@pytest.mark.parametrize(("args", "needle"), BAD)
 def test_bad_input_one_line_exit_2(args, needle, capsys):
     code, out, err = run(args, capsys)
     assert code == 2
     lines = [x for x in err.splitlines() if x.strip()]
-    assert len(lines) == 1 and lines[0].startswith("error:")
+    assert len(lines) == 1
+    assert lines[0].startswith("error:")
     assert needle in lines[0]
 
 
@@ -169,7 +178,8 @@ def test_foreign_file_is_refused_and_not_overwritten(tmp_path, capsys):
     foreign.write_bytes(b"\x89HDF\r\n\x1a\n garbage")
     before = foreign.read_bytes()
     code, _, err = run(["boundaries", str(foreign)], capsys)
-    assert code == 2 and "foreign.nc" in err
+    assert code == 2
+    assert "foreign.nc" in err
     code, _, err = run(
         [
             "diagram",
@@ -195,7 +205,8 @@ def test_python_dash_m_entry_point():
         text=True,
         timeout=120,
     )
-    assert r.returncode == 0 and json.loads(r.stdout)["state"] == "no_detachment"
+    assert r.returncode == 0
+    assert json.loads(r.stdout)["state"] == "no_detachment"
 
 
 def test_calibrate_cli_recovers_and_writes_preset(tmp_path, capsys):
@@ -224,4 +235,6 @@ def test_calibrate_cli_recovers_and_writes_preset(tmp_path, capsys):
     bad = tmp_path / "bad.csv"
     bad.write_text("f_Hz,gamma,periodicity\n60,10,2\n")
     code, _, err = run(["calibrate", str(bad), "--preset", "A"], capsys)
-    assert code == 2 and "edge" in err and len(err.strip().splitlines()) == 1
+    assert code == 2
+    assert "edge" in err
+    assert len(err.strip().splitlines()) == 1

@@ -24,7 +24,8 @@ def test_rupture_converges_with_tolerance(consts, gam):
     taus = [r[1] for r in results]
     # errors shrink with the tolerance and the default (1e-9) is within 1e-8 rad of 1e-12
     e = [abs(t - taus[-1]) for t in taus[:-1]]
-    assert e[1] <= e[0] + 1e-13 and e[2] <= e[1] + 1e-13
+    assert e[1] <= e[0] + 1e-13
+    assert e[2] <= e[1] + 1e-13
     assert e[2] < 1e-9
     tau9 = rupture(1.0, t0, gam, n, kappa, sc, 1e-9)[1]
     assert abs(tau9 - taus[-1]) < 1e-8

@@ -50,7 +50,8 @@ def test_offset_and_harmonic_amplitudes_in_units_of_g():
     assert fit.offset == pytest.approx(0.2, rel=1e-9)
     assert fit.harmonics == pytest.approx([4.0, 0.3, 0.1], rel=1e-9)
     assert fit.noise == pytest.approx(0.0, abs=1e-9)
-    assert fit.samples == 6000 and fit.cycles == pytest.approx(25.0, rel=1e-12)
+    assert fit.samples == 6000
+    assert fit.cycles == pytest.approx(25.0, rel=1e-12)
 
 
 def test_refine_frequency():
@@ -87,7 +88,8 @@ def test_recovers_planted_gas_transition():
         traces = synthetic_accel_sweep(60.0, gammas, gg, rng=seed)
         fits, tr = gas_transition(traces, 60.0)
         assert abs(tr.gamma - gg) <= tr.uncertainty
-        assert tr.significant and tr.ratio > 4
+        assert tr.significant
+        assert tr.ratio > 4
         np.testing.assert_allclose([f.gamma for f in fits], gammas, atol=0.01)
 
 
@@ -111,7 +113,7 @@ def test_load_csv_npy_units(tmp_path):
 
 
 @pytest.mark.parametrize(
-    "text, match",
+    ("text", "match"),
     [
         ("t,a\n0,1\n0.1,x\n", "line 3"),
         ("0,1\n0.1,2\n0.1,3\n0.2,4\n0.3,5\n", "time must increase"),

@@ -72,7 +72,8 @@ def test_stability_command(synth_dir, capsys):
         ["stability", synth_dir / "obs.csv", "--out", synth_dir / "st.png"], capsys
     )
     assert code == 0, err
-    assert "spirals" in out and "hysteresis" in out
+    assert "spirals" in out
+    assert "hysteresis" in out
     assert (synth_dir / "st.png").stat().st_size > 1000
     code, out, _ = run(["stability", synth_dir / "obs.csv", "--json"], capsys)
     d = json.loads(out)
@@ -154,10 +155,13 @@ def test_strobe_command(synth_dir, capsys):
     )
     assert code == 0, err
     d = json.loads(out)
-    assert d["period"] == 3 and d["confidence"] > 0.5 and d["cycles"] == 12
+    assert d["period"] == 3
+    assert d["confidence"] > 0.5
+    assert d["cycles"] == 12
     assert (synth_dir / "avg.png").exists()
     code, out, _ = run(["strobe", synth_dir / "s2.tif", "--frames-per-cycle", "5"], capsys)
-    assert code == 0 and "period k = 2" in out
+    assert code == 0
+    assert "period k = 2" in out
 
 
 def test_strobe_on_folder_and_npy(synth_dir, capsys):
@@ -171,7 +175,8 @@ def test_strobe_on_folder_and_npy(synth_dir, capsys):
     assert json.loads(out)["period"] == 3
     np.save(synth_dir / "st.npy", fr)
     code, out, err = run(["strobe", synth_dir / "st.npy", "--json", "--max-period", "4"], capsys)
-    assert code == 0 and json.loads(out)["period"] == 3
+    assert code == 0
+    assert json.loads(out)["period"] == 3
 
 
 def test_accel_commands(tmp_path, capsys):
@@ -335,7 +340,8 @@ def test_bad_bead_larger_than_frame(synth_dir, capsys):
         ["mobility", synth_dir / "s2.tif", "--bead-px", "80", "--out", synth_dir / "m.png"], capsys
     )
     assert_one_line_error(code, err)
-    assert "bead_px=80" in err and "smaller than the frame (64 x 64 px)" in err
+    assert "bead_px=80" in err
+    assert "smaller than the frame (64 x 64 px)" in err
     no_leftovers(synth_dir, "m.png")
 
 
@@ -358,7 +364,8 @@ def test_bad_observations(tmp_path, capsys):
     p.write_text("run,direction,f_Hz,gamma,states\n1,down,40,5,gas\n1,down,40,4,plasma\n")
     code, _, err = run(["stability", p, "--out", tmp_path / "st.png"], capsys)
     assert_one_line_error(code, err)
-    assert "line 3" in err and "plasma" in err
+    assert "line 3" in err
+    assert "plasma" in err
     no_leftovers(tmp_path, "st.png")
 
 

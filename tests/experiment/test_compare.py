@@ -42,11 +42,13 @@ def test_compare_onsets_and_model(comparison):
     o = [x for x in comparison.onsets if x.state == "spirals" and x.f == 65.0][0]
     assert o.preset == "A"
     assert o.gamma_tilde == pytest.approx(65.0**2 * 0.0070862 / 9.81, rel=1e-2)
-    assert np.isfinite(o.model_low) and o.deviation == pytest.approx(o.onset - o.model_low)
+    assert np.isfinite(o.model_low)
+    assert o.deviation == pytest.approx(o.onset - o.model_low)
     d = comparison.to_dict()
     json.dumps(d)
     res = plot_compare(comparison)
-    assert res["model"] and res["experiment"]
+    assert res["model"]
+    assert res["experiment"]
 
 
 def test_preset_column_sets_gamma_tilde():
@@ -95,7 +97,8 @@ def test_compare_cli(tmp_path, capsys):
     with pytest.raises(SystemExit) as exc:
         main(["compare", str(p), "--preset", "nope", "--out", str(tmp_path / "d.png")])
     _, err = capsys.readouterr()
-    assert exc.value.code == 2 and len(err.strip().splitlines()) == 1
+    assert exc.value.code == 2
+    assert len(err.strip().splitlines()) == 1
     assert not (tmp_path / "d.png").exists()
     with pytest.raises(SystemExit) as exc:
         main(["compare", str(p), "--gamma-tilde", "0:1:2"])

@@ -37,7 +37,8 @@ def test_tiff_blocks(tmp_path, frames, dtype, imagej):
         tifffile.imwrite(p, data, imagej=imagej)
     with open_frames(p) as src:
         assert isinstance(src, TiffSource)
-        assert src.shape == (13, 24, 32) and src.dtype == np.dtype(dtype)
+        assert src.shape == (13, 24, 32)
+        assert src.dtype == np.dtype(dtype)
         np.testing.assert_array_equal(_all(src, 5), data)
         np.testing.assert_array_equal(src.frame(7), data[7])
         np.testing.assert_array_equal(src.read(3, 9), data[3:9])
@@ -47,7 +48,8 @@ def test_tiff_single_frame_and_rgb(tmp_path, frames):
     p = tmp_path / "one.tif"
     tifffile.imwrite(p, frames[0])
     src = open_frames(p)
-    assert len(src) == 1 and src.frame_shape == (24, 32)
+    assert len(src) == 1
+    assert src.frame_shape == (24, 32)
     rgb = np.stack([frames, frames, frames], axis=-1)
     p = tmp_path / "rgb.tif"
     tifffile.imwrite(p, rgb, photometric="rgb")
@@ -74,7 +76,8 @@ def test_folder_of_png(tmp_path, frames):
         iio.imwrite(d / f"f{i:03d}.png", f)
     (d / "notes.txt").write_text("ignored")
     src = open_frames(d)
-    assert isinstance(src, FolderSource) and len(src) == 13
+    assert isinstance(src, FolderSource)
+    assert len(src) == 13
     np.testing.assert_array_equal(_all(src), frames)
     single = open_frames(d / "f004.png")
     np.testing.assert_array_equal(single.frame(0), frames[4])
@@ -87,7 +90,8 @@ def test_video(tmp_path, rng):
     iio.imwrite(p, vid.astype(np.uint8), plugin="FFMPEG", fps=10)
     src = open_frames(p)
     assert isinstance(src, VideoSource)
-    assert src.frame_shape == (64, 64) and len(src) == 8
+    assert src.frame_shape == (64, 64)
+    assert len(src) == 8
     got = _all(src, 3)
     np.testing.assert_allclose(got.mean(axis=(1, 2)), vid.mean(axis=(1, 2)), atol=6)
     src.close()
@@ -107,9 +111,8 @@ def test_truncated_tiff(tmp_path, frames):
     data = p.read_bytes()
     t = tmp_path / "trunc.tif"
     t.write_bytes(data[: len(data) // 2])
-    with pytest.raises(InputError, match="truncated") as exc:
-        src = open_frames(t)
-        _all(src)
+    with pytest.raises(InputError, match="truncated") as exc:  # noqa: PT012 - open or read
+        _all(open_frames(t))
     assert "\n" not in str(exc.value)
 
 

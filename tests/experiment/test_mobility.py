@@ -17,7 +17,8 @@ def test_definition_by_hand():
     a = np.arange(12.0).reshape(3, 4)
     b = np.full((3, 4), 2.0)
     c = mobility_map(a, b, 1)
-    assert c.shape == (2, 3) and c.dtype == np.float64
+    assert c.shape == (2, 3)
+    assert c.dtype == np.float64
     # C[i,j] = sum_{p,q=0..1} a[i+p, j+q] * 2
     assert c[0, 0] == 2 * (0 + 1 + 4 + 5)
     assert c[1, 2] == 2 * (6 + 7 + 10 + 11)
@@ -98,7 +99,7 @@ def test_mixed_dtypes_and_noncontiguous(rng):
 
 
 @pytest.mark.parametrize(
-    "args, match",
+    ("args", "match"),
     [
         ((np.zeros((5, 5)), np.zeros((5, 6)), 1), "mixed shape"),
         ((np.zeros((5, 5)), np.zeros((5, 5)), 5), "bead_px=5 is not allowed: smaller than"),

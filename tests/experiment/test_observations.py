@@ -53,7 +53,7 @@ def test_columns_in_any_order_and_extra_columns():
 
 
 @pytest.mark.parametrize(
-    "text, fragment",
+    ("text", "fragment"),
     [
         ("run,direction,f_Hz,states\n1,down,40,gas\n", "line 1: missing column(s) gamma"),
         (

@@ -40,11 +40,14 @@ def test_hysteresis_reported(diagram):
 
 def test_events_and_censoring(diagram):
     (gas_hi,) = [b for b in diagram.get("gas", "upper", "down") if b.f == 35.0]
-    assert gas_hi.censored and gas_hi.event == "appears"
+    assert gas_hi.censored
+    assert gas_hi.event == "appears"
     (solid_lo,) = [b for b in diagram.get("solid", "lower", "up") if b.f == 35.0]
-    assert solid_lo.censored and solid_lo.event == "appears"
+    assert solid_lo.censored
+    assert solid_lo.event == "appears"
     (sp,) = [b for b in diagram.get("spirals", "lower", "down") if b.f == 35.0]
-    assert not sp.censored and sp.event == "disappears"
+    assert not sp.censored
+    assert sp.event == "disappears"
 
 
 def test_uncertainty_is_spread_when_larger():

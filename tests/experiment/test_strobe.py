@@ -52,7 +52,8 @@ def _cgle_like(k, cycles, rng, noise=0.2, drift=0.0, n=80):
 def test_phase_locked_height_fields(k, rng):
     frames = _cgle_like(k, 13, rng)
     kk, conf = strobe_period(frames)
-    assert kk == k and conf > 0.5
+    assert kk == k
+    assert conf > 0.5
     # slow drift of the pattern (rotating spiral) keeps the period
     kk, conf = strobe_period(_cgle_like(k, 13, rng, drift=0.01))
     assert kk == k
@@ -76,14 +77,16 @@ def test_static_pattern_with_noise(rng):
     p = np.sin(np.linspace(0, 8 * np.pi, 96))[:, None] * np.ones(96)
     frames = p + rng.normal(0, 0.3, size=(12, 96, 96))
     k, conf = strobe_period(frames)
-    assert k == 1 and conf > 0.8
+    assert k == 1
+    assert conf > 0.8
 
 
 def test_lag_differences_shape():
     s = synthetic_stack((48, 48), period=2, cycles=10, frames_per_cycle=1, rng=0)
     D = lag_differences(s.frames, 4)
     assert D.shape == (4,)
-    assert D[1] < D[0] and D[3] < D[2]
+    assert D[1] < D[0]
+    assert D[3] < D[2]
 
 
 def test_cycle_average():
@@ -112,7 +115,7 @@ def test_strobe_frames_selection(stack3):
 
 
 @pytest.mark.parametrize(
-    "frames, kw, match",
+    ("frames", "kw", "match"),
     [
         (np.zeros((5, 8, 8)), {"max_period": 6}, "too few"),
         (np.zeros((8, 8)), {}, "shape"),
@@ -215,4 +218,5 @@ def test_min_contrast_decides_between_a_weak_period_and_period_one(rng):
     frames = np.array([p * (-1) ** c for c in range(12)]) + rng.normal(0, sigma, (12, 128, 128))
     assert strobe_period(frames, block=1, min_contrast=0.1)[0] == 2
     k, conf = strobe_period(frames, block=1, min_contrast=0.3)
-    assert k == 1 and conf < 0.1
+    assert k == 1
+    assert conf < 0.1

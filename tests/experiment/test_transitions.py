@@ -14,9 +14,11 @@ def test_detect_jump_simple():
     g = [1, 2, 3, 4, 5, 6]
     v = [1.0, 1.1, 0.9, 5.0, 5.2, 4.9]
     t = detect_jump(g, v)
-    assert t.gamma == 3.5 and t.uncertainty == 0.5
+    assert t.gamma == 3.5
+    assert t.uncertainty == 0.5
     assert (t.gamma_below, t.gamma_above) == (3, 4)
-    assert t.significant and t.ratio == pytest.approx(5.0 / 1.0)
+    assert t.significant
+    assert t.ratio == pytest.approx(5.0 / 1.0)
 
 
 def test_detect_jump_unsorted_and_gamma_errors():
@@ -33,7 +35,7 @@ def test_flat_is_not_significant(rng):
 
 
 @pytest.mark.parametrize(
-    "args, match",
+    ("args", "match"),
     [
         (([1], [1]), "too few"),
         (([1, 2], [1]), "one per step"),
@@ -46,14 +48,15 @@ def test_detect_jump_errors(args, match):
         detect_jump(*args)
 
 
-@pytest.mark.parametrize("gamma_melt, seed", [(6.6, 0), (5.1, 1), (7.9, 2)])
+@pytest.mark.parametrize(("gamma_melt", "seed"), [(6.6, 0), (5.1, 1), (7.9, 2)])
 def test_recovers_planted_melting(gamma_melt, seed):
     gammas = np.arange(4.0, 9.01, 0.25)
     stacks = synthetic_melting(gammas, gamma_melt, rng=seed)
     ind, t = melting_transition(stacks, gammas)
     assert ind.shape == gammas.shape
     assert abs(t.gamma - gamma_melt) <= t.uncertainty
-    assert t.significant and t.ratio > 3
+    assert t.significant
+    assert t.ratio > 3
 
 
 def test_melting_indicator_static_vs_moving():

@@ -54,7 +54,8 @@ def test_front_length_of_a_circle():
     lab = (np.hypot(xx, yy) < 20).astype(int)
     assert front_length(lab, x[1] - x[0]) == pytest.approx(2 * np.pi * 20, rel=0.03)
     fm = front_mask(lab)
-    assert fm.any() and not fm[128, 128]
+    assert fm.any()
+    assert not fm[128, 128]
 
 
 def test_normal_velocity_of_a_moving_tanh_front():
@@ -85,7 +86,8 @@ def test_tip_tracker_measures_rigid_rotation():
     assert len(f) == 1
     assert f[0] == pytest.approx(omega / (2 * np.pi), rel=1e-3)
     traj = tr.trajectories()[0]
-    assert traj["charge"] == 1 and len(traj["t"]) == 41
+    assert traj["charge"] == 1
+    assert len(traj["t"]) == 41
 
 
 @settings(max_examples=25, deadline=None)
@@ -133,7 +135,8 @@ def test_summary_rotation_is_measured_over_the_second_half_with_its_sign():
     for t, a in _rotating_vortex(p, phase, np.arange(0.0, 10.01, 0.25)):
         an.update(t, a)
     s = an.summary()
-    assert s["k"] == 3 and s["n_tips"] == 1
+    assert s["k"] == 3
+    assert s["n_tips"] == 1
     assert s["rotation_frequency"] == pytest.approx(w2 / (2 * np.pi), rel=1e-3)
     assert s["rotation_frequencies"] == [pytest.approx(w2 / (2 * np.pi), rel=1e-3)]
     assert s["rotation_period"] == pytest.approx(2 * np.pi / w2, rel=1e-3)
@@ -156,8 +159,10 @@ def test_summary_front_speed_over_the_second_half():
         an.update(t, np.tanh(3 * np.sin(2 * np.pi * (xx - pos) / p.box)) + 0j)
     s = an.summary()
     assert s["mean_front_speed"] == pytest.approx(0.5, rel=0.05)
-    assert s["n_tips"] == 0 and np.isnan(s["rotation_frequency"])
-    assert np.isnan(s["rotation_period"]) and s["rotation_frequencies"] == []
+    assert s["n_tips"] == 0
+    assert np.isnan(s["rotation_frequency"])
+    assert np.isnan(s["rotation_period"])
+    assert s["rotation_frequencies"] == []
     # two straight kinks along the grid: the edge count is exactly their length, times the
     # pi / 4 that corrects the count of lines at random angles (front_length's docstring)
     assert s["front_length"] == pytest.approx(2 * p.box * np.pi / 4, rel=1e-12)
@@ -168,5 +173,6 @@ def test_summary_of_an_empty_analyzer():
 
     s = PatternAnalyzer(_vortex_params()).summary()
     assert s["n_tips"] == 0
-    assert np.isnan(s["rotation_frequency"]) and np.isnan(s["mean_front_speed"])
+    assert np.isnan(s["rotation_frequency"])
+    assert np.isnan(s["mean_front_speed"])
     assert np.isnan(s["front_length"])

@@ -39,7 +39,8 @@ def test_pattern_k3_json(tmp_path, capsys):
     s = json.loads(out)
     for key in ("k", "n_tips", "rotation_frequency", "mean_front_speed"):
         assert key in s
-    assert s["k"] == 3 and s["n_tips"] == 1
+    assert s["k"] == 3
+    assert s["n_tips"] == 1
     for name in (
         "strobe.png",
         "strobe.tif",
@@ -72,7 +73,7 @@ def test_pattern_k2_text_mp4_zarr(tmp_path, capsys):
 
 
 @pytest.mark.parametrize(
-    "argv, name",
+    ("argv", "name"),
     [
         (["--k", "5"], "k"),
         (["--k", "0"], "k"),
@@ -93,7 +94,8 @@ def test_bad_input_one_line_exit_2(tmp_path, capsys, argv, name):
     code, out, err = run(["pattern", "--out", str(tmp_path / "o")] + argv, capsys)
     assert code == 2
     lines = err.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith(f"error: {name}="), err
+    assert len(lines) == 1, err
+    assert lines[0].startswith(f"error: {name}="), err
 
 
 def test_subprocess_exit_code(tmp_path):
@@ -132,4 +134,5 @@ def test_user_given_initial_condition(tmp_path, capsys):
     code, out, err = run(
         ["pattern", "--k", "2", "--init", str(tmp_path / "missing.npy")] + SMALL[2:], capsys
     )
-    assert code == 2 and err.startswith("error: init=")
+    assert code == 2
+    assert err.startswith("error: init=")

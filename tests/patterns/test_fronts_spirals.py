@@ -70,7 +70,8 @@ def test_three_armed_spiral_forms_and_its_rotation_converges():
         assert summary["n_tips"] == 1
         tr = [t for t in an.tracker.trajectories() if t["alive"]][0]
         n_changes, states = arms_around(p, a, tr["x"][-1], tr["y"][-1])
-        assert n_changes == 3 and states == {0, 1, 2}  # three arms, three phases
+        assert n_changes == 3
+        assert states == {0, 1, 2}
         assert abs(summary["mean_front_speed"]) > 0.1
         freqs.append(summary["rotation_frequency"])
     freqs = np.array(freqs)

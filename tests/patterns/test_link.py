@@ -12,18 +12,18 @@ from wetgranular.patterns.link import k_from_model
 
 
 def test_preset_a_70hz_gamma_20_gives_the_model_k():
-    params = wg.preset("A")
-    point = wg.periodicity(params, 70.0, 20.0)
-    lk = k_from_model(params, 70.0, 20.0)
-    if (
-        point.state in ("no_detachment", "chaotic")
-        or not point.attractor_period
-        or point.attractor_period > 4
-    ):
-        assert lk.k is None
-    else:
-        assert lk.k == point.attractor_period
-    assert str(70) in lk.reason
+    """Preset A at 70 Hz, Gamma 20 sticks with period 4 touching the lid (docs/patterns.md)."""
+    lk = k_from_model(wg.preset("A"), 70.0, 20.0)
+    assert lk.k == 4
+    assert lk.reason == (
+        "f=70 Hz, Gamma=20: the layer locks to period 4 (sticking), so the 4:1 forced medium "
+        "is simulated"
+    )
+    d = lk.as_dict()
+    assert (d["state"], d["stick_period"], d["attractor_period"]) == ("sticking", 4, 4)
+    assert d["lid_contact"] is True
+    assert d["pattern"] is True
+    assert (d["f"], d["gamma"]) == (70.0, 20.0)
 
 
 def test_cli_model_link(tmp_path, capsys):
@@ -57,13 +57,10 @@ def test_cli_model_link(tmp_path, capsys):
         )
     assert exc.value.code == 0
     s = json.loads(capsys.readouterr().out)
-    point = wg.periodicity(wg.preset("A"), 70.0, 20.0)
-    if s.get("pattern", True):
-        assert s["k"] == point.attractor_period
-        assert s["model"]["state"] == point.state
-        assert s["drive_frequency_hz"] == 70.0
-    else:
-        assert s["k"] is None and s["reason"]
+    assert s["k"] == 4
+    assert s["model"]["state"] == "sticking"
+    assert s["model"]["attractor_period"] == 4
+    assert s["drive_frequency_hz"] == 70.0
 
 
 def test_no_detachment_point_forms_no_pattern(tmp_path, capsys):
@@ -74,12 +71,13 @@ def test_no_detachment_point_forms_no_pattern(tmp_path, capsys):
         )
     assert exc.value.code == 0
     out = capsys.readouterr().out
-    assert "no pattern" in out and "never leaves the bottom" in out
+    assert "no pattern" in out
+    assert "never leaves the bottom" in out
     assert not (tmp_path / "o").exists()
 
 
 @pytest.mark.parametrize(
-    "state, k, expect",
+    ("state", "k", "expect"),
     [
         ("chaotic", None, "chaotic"),
         ("periodic", 6, "k > 4"),
@@ -93,11 +91,10 @@ def test_link_states(monkeypatch, state, k, expect):
     )
     monkeypatch.setattr(wg, "periodicity", lambda *a: fake, raising=False)
     lk = link.k_from_model(wg.preset("A"), 50.0, 10.0)
-    if expect is None:
-        assert lk.k == k
-    else:
-        assert lk.k is None and expect in lk.reason
+    assert lk.k == (k if expect is None else None)
+    assert (expect or "medium is simulated") in lk.reason
     assert lk.as_dict()["state"] == state
+    assert lk.as_dict()["pattern"] is (expect is None)
 
 
 def test_bad_drive_values():

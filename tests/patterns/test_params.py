@@ -24,7 +24,7 @@ def test_amplitude_bound_real_2to1():
 
 
 @pytest.mark.parametrize(
-    "kwargs, name",
+    ("kwargs", "name"),
     [
         (dict(box=-10.0), "box"),
         (dict(grid_size=-64), "grid_size"),

@@ -42,7 +42,8 @@ def test_camera_images_have_strobe_period_k(runs, k):
     r = runs[k]
     assert r.camera.shape == (12, 64, 64)
     assert r.camera.dtype == np.float32
-    assert 0 <= r.camera.min() and r.camera.max() <= 1
+    assert 0 <= r.camera.min()
+    assert r.camera.max() <= 1
     found, confidence = strobe_period(r.camera, max_period=6)
     assert found == k
     assert r.summary["strobe_period_detected"] == k
@@ -66,19 +67,21 @@ def test_kinks_are_bright(runs):
     assert img[kink].mean() > img[bulk].mean() + 0.15
 
 
-@pytest.mark.parametrize("movie, fields", [("gif", "nc"), ("mp4", "zarr")])
+@pytest.mark.parametrize(("movie", "fields"), [("gif", "nc"), ("mp4", "zarr")])
 def test_write_outputs(tmp_path, runs, movie, fields):
     r = runs[3]
     paths = write_outputs(r, tmp_path / "out", movie=movie, fields=fields)
     for key in ("png", "strobe_tiff", "camera_tiff", "movie", "fields", "tips", "summary"):
         assert (tmp_path / "out").joinpath(paths[key].split("/")[-1]).exists(), key
     stack = tifffile.imread(paths["camera_tiff"])
-    assert stack.shape == (12, 64, 64) and stack.dtype == np.uint16
+    assert stack.shape == (12, 64, 64)
+    assert stack.dtype == np.uint16
     assert strobe_period(stack, max_period=6)[0] == 3
     times, a, attrs = read_fields(paths["fields"])
     assert a.shape == (len(r.times), 64, 64)
     np.testing.assert_allclose(a[-1], r.fields[-1], atol=1e-6)
-    assert attrs["k"] == 3 and "wetgranular_version" in attrs
+    assert attrs["k"] == 3
+    assert "wetgranular_version" in attrs
     assert not [p for p in (tmp_path / "out").iterdir() if p.name.startswith(".")]
 
 

@@ -111,7 +111,7 @@ def smooth_init(n, box, seed=3):
     return a
 
 
-@pytest.mark.parametrize("scheme, order", [("etdrk4", 4), ("etd2", 2)])
+@pytest.mark.parametrize(("scheme", "order"), [("etdrk4", 4), ("etd2", 2)])
 def test_time_step_convergence_order(scheme, order):
     base = dict(
         k=3,
@@ -199,3 +199,34 @@ def test_phi_functions_accurate_near_zero_and_far():
     np.testing.assert_allclose(
         f3[~small], (-4 - 3 * zb - zb**2 + np.exp(zb) * (4 - zb)) / zb**3, rtol=1e-12
     )
+
+
+@pytest.mark.parametrize(
+    ("alpha", "beta", "nu"), [(0.9, -0.4, 0.3), (-0.9, -0.4, 0.3), (0.5, 0.7, -0.6)]
+)
+def test_plane_wave_dispersion_fixes_the_signs_of_alpha_beta_nu(alpha, beta, nu):
+    """Unforced CGLE: A = R exp(i(q x - omega t)) with R^2 = mu - q^2 and
+    omega = -nu + alpha q^2 + beta R^2 (substitute into the equation); a flipped sign of
+    alpha, beta or nu in the solver changes omega."""
+    box, n, m = 20.0, 32, 2
+    p = PatternParams(
+        k=2,
+        mu=1.0,
+        nu=nu,
+        alpha=alpha,
+        beta=beta,
+        forcing=0.0,
+        radius=None,
+        box=box,
+        grid_size=n,
+        t_end=5.0,
+        dt=0.05,
+    )
+    q = 2 * np.pi * m / box
+    r2 = p.mu - q**2
+    omega = -nu + alpha * q**2 + beta * r2
+    x = (np.arange(n) + 0.5) * p.dx - box / 2
+    a0 = np.sqrt(r2) * np.exp(1j * q * x)
+    s = Solver(p, a0.astype(complex), dims=1)
+    s.run(5.0)
+    np.testing.assert_allclose(s.field, a0 * np.exp(-1j * omega * 5.0), rtol=0, atol=1e-6)

@@ -58,7 +58,7 @@ def test_twelve_distinct_colours():
 
 
 @pytest.mark.parametrize(
-    "name, pairs, threshold",
+    ("name", "pairs", "threshold"),
     [
         ("periodicity vs periodicity", itertools.combinations(COLOURS, 2), 25.0),
         ("pale vs pale", itertools.combinations(PALE, 2), 12.0),

@@ -39,7 +39,8 @@ def test_dataset_layout(small):
         "lid_contact",
         "lyapunov",
     ):
-        assert "units" in ds[name].attrs and "long_name" in ds[name].attrs
+        assert "units" in ds[name].attrs
+        assert "long_name" in ds[name].attrs
     assert ds.gamma_tilde.dims == ("f",)
     np.testing.assert_allclose(ds.gamma_tilde, f**2 * p.L / 9.81)
     params = json.loads(ds.attrs["parameters"])
@@ -150,7 +151,7 @@ def test_resume_refuses_other_parameters_and_foreign_files(small, tmp_path):
 
 
 @pytest.mark.parametrize(
-    "f,g",
+    ("f", "g"),
     [
         ([], [1.0]),
         ([10.0], []),

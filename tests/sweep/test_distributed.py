@@ -90,8 +90,10 @@ def test_run_blocks_stats(params, client):
     stats = wgd.run_blocks(client, params, F, G, slices, [0, 3, 5], got.__setitem__)
     assert sorted(got) == [0, 3, 5]
     assert got[3]["state"].shape == (2, G.size)
-    assert stats.tasks == 3 and stats.workers == 2
-    assert 0 < stats.compute_s and 0 < stats.wall_s
+    assert stats.tasks == 3
+    assert stats.workers == 2
+    assert 0 < stats.compute_s
+    assert 0 < stats.wall_s
     empty = wgd.run_blocks(client, params, F, G, slices, [], got.__setitem__)
     assert empty.tasks == 0
 
@@ -255,7 +257,8 @@ def test_unreachable_scheduler_default_timeout(params, tmp_path):
     elapsed = time.perf_counter() - t0
     msg = str(err.value)
     assert msg.startswith(f"scheduler={address!r} is not allowed: no Dask scheduler answered")
-    assert "\n" not in msg and "'local'" in msg
+    assert "\n" not in msg
+    assert "'local'" in msg
     assert wgd.CONNECT_TIMEOUT <= elapsed < wgd.CONNECT_TIMEOUT + 3
     assert os.listdir(tmp_path) == []  # nothing touched before the scheduler answered
 
@@ -279,24 +282,17 @@ def test_unreachable_scheduler_connect_timeout_option(params):
     assert time.perf_counter() - t0 < 3
 
 
-def _cli_has_scheduler_option() -> bool:
+def test_cli_diagram_has_the_scheduler_option():
+    """A regression that drops ``--scheduler`` must fail here, not show up as a skip."""
+    import typer.main
+
     from wetgranular.cli import app
 
-    try:
-        import typer.main
-
-        cmd = typer.main.get_command(app)
-        diagram = cmd.commands.get("diagram")
-    except Exception:  # noqa: BLE001
-        return False
-    return diagram is not None and any(
-        "--scheduler" in getattr(p, "opts", ()) for p in diagram.params
-    )
+    diagram = typer.main.get_command(app).commands["diagram"]
+    assert any("--scheduler" in p.opts for p in diagram.params)
 
 
 def test_cli_unreachable_scheduler_exit_code_2(monkeypatch, capsys):
-    if not _cli_has_scheduler_option():
-        pytest.skip("`wetgranular diagram --scheduler` is not registered yet")
     from wetgranular.cli import main
 
     monkeypatch.setattr(wgd, "CONNECT_TIMEOUT", 2.0)
@@ -321,4 +317,5 @@ def test_cli_unreachable_scheduler_exit_code_2(monkeypatch, capsys):
     assert time.perf_counter() - t0 < 5
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1, err
-    assert "scheduler=" in err[0] and address in err[0]
+    assert "scheduler=" in err[0]
+    assert address in err[0]
