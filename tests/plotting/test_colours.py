@@ -86,7 +86,7 @@ def _synthetic(max_k: int = 14) -> xr.Dataset:
     rows = []
     for k in range(1, max_k + 1):
         rows += [(1, k), (2, k)]
-    rows += [(0, -1), (3, -1)]
+    rows += [(0, -1), (3, -1), (4, -1)]
     state = np.array([[s for s, _ in rows]], dtype="int8")
     per = np.array([[k for _, k in rows]], dtype="int16")
     g = np.arange(state.shape[1], dtype=float)
@@ -105,7 +105,8 @@ def test_every_colour_shown_has_a_legend_entry_and_back():
     labels = [e.label for e in entries]
     assert labels == [str(k) for k in range(1, 13)] + [
         "> 12",
-        "chaotic / unresolved",
+        "chaotic",
+        "unresolved",
         "no detachment",
     ]
     assert all(len(e.colours) == 2 for e in entries[:12])

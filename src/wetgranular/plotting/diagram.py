@@ -28,6 +28,8 @@ __all__ = [
     "diagram_colours",
     "LegendEntry",
 ]
+#: Orbit that could not be followed (state ``unresolved``), distinct from chaotic.
+UNRESOLVED_COLOUR = (0.55, 0.0, 0.55)
 
 
 @dataclass(frozen=True)
@@ -42,9 +44,10 @@ def diagram_colours(ds, max_period: int = 12) -> tuple[np.ndarray, list[LegendEn
     """RGB image of a periodicity diagram and the legend entries of every colour in it.
 
     Saturated colour of the attractor periodicity for sticking orbits, its pale tint for
-    non-sticking periodic orbits, near-black for chaotic/unresolved points, white for no
-    detachment, grey for periodicities above ``max_period``.  Only colours that occur get an
-    entry, and every colour that occurs has one (the explorer draws the same legend).
+    non-sticking periodic orbits, near-black for chaotic points, purple for unresolved ones,
+    white for no detachment, grey for periodicities above ``max_period``.  Only colours that
+    occur get an entry, and every colour that occurs has one (the explorer draws the same
+    legend).
 
     Parameters
     ----------
@@ -59,12 +62,13 @@ def diagram_colours(ds, max_period: int = 12) -> tuple[np.ndarray, list[LegendEn
         sRGB in [0, 1].
     entries : list of LegendEntry
         Per periodicity ``k`` the colours shown (sticking, then non-sticking), then
-        ``> max_period``, ``chaotic / unresolved`` and ``no detachment`` when present.
+        ``> max_period``, ``chaotic``, ``unresolved`` and ``no detachment`` when present.
     """
     state = np.asarray(ds["state"].values)
     per = np.asarray(ds["attractor_period"].values)
     img = np.ones(state.shape + (3,))
     img[state == 3] = CHAOTIC_COLOUR
+    img[state == 4] = UNRESOLVED_COLOUR
     img[state == 0] = NO_DETACHMENT_COLOUR
     entries: list[LegendEntry] = []
     moving = (state == 1) | (state == 2)
@@ -86,7 +90,9 @@ def diagram_colours(ds, max_period: int = 12) -> tuple[np.ndarray, list[LegendEn
         img[above] = ABOVE_MAX_COLOUR
         entries.append(LegendEntry(f"> {max_period}", (ABOVE_MAX_COLOUR,)))
     if (state == 3).any():
-        entries.append(LegendEntry("chaotic / unresolved", (CHAOTIC_COLOUR,)))
+        entries.append(LegendEntry("chaotic", (CHAOTIC_COLOUR,)))
+    if (state == 4).any():
+        entries.append(LegendEntry("unresolved", (UNRESOLVED_COLOUR,)))
     if (state == 0).any():
         entries.append(LegendEntry("no detachment", (NO_DETACHMENT_COLOUR,)))
     return img, entries
@@ -99,7 +105,7 @@ def plot_diagram(
 
     Discrete colours per attractor periodicity (:data:`~wetgranular.plotting.style.PERIOD_COLOURS`,
     see :func:`diagram_colours`): saturated for sticking orbits, pale for non-sticking periodic
-    orbits, dark for chaotic/unresolved points, white for no detachment; grey for
+    orbits, dark for chaotic points, purple for unresolved ones, white for no detachment; grey for
     periodicities above ``max_period``.  Every colour shown has a legend entry; a periodicity
     shown both sticking and non-sticking has a two-colour swatch.  The model's lid line (from
     ``boundaries``) and the analytic lid line and class I band edges of model.md section 5 are
