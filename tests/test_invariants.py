@@ -3,7 +3,7 @@
 import math
 
 import numpy as np
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 import wetgranular as wg
@@ -11,20 +11,28 @@ from wetgranular.core import EVENT_NAMES, simulate_events
 from wetgranular.model import kernel_args, kernel_constants
 
 
+_PRESETS = {}
+
+
 @settings(max_examples=60, deadline=None)
 @given(
     f=st.floats(20.0, 120.0),
-    gam=st.floats(6.7, 30.0),
+    gam=st.floats(7.0, 30.0),
     rupture=st.sampled_from(["willett", "instant"]),
     height=st.sampled_from(["10.6 mm", "9 mm", "14 mm"]),
 )
 def test_between_walls_and_first_impacts(f, gam, rupture, height):
-    p = wg.preset("A", rupture=rupture, container_height=height)
+    key = (rupture, height)
+    if key not in _PRESETS:  # built once: pint makes the preset the slow part
+        _PRESETS[key] = wg.preset("A", rupture=rupture, container_height=height)
+    p = _PRESETS[key]
     k = kernel_constants(p, f)
     L = float(k["L"])
     K, _ = kernel_args(p, f, gam)
     kinds, taus, zs, vs = simulate_events(K[0], 12.0, 10000)
     names = [EVENT_NAMES[i] for i in kinds]
+    flights = [i for i, name in enumerate(names) if name == "flight" and i + 1 < len(names)]
+    assume(flights)  # an example without a flight would check nothing
     for i, name in enumerate(names):
         if name != "flight" or i + 1 >= len(names):
             continue

@@ -210,15 +210,20 @@ def test_particle_stays_between_walls(preset_a, f, gamma, rupture):
     assert _check_flights(preset_a.replace(rupture=rupture), f, gamma, 6) >= 1
 
 
-@settings(max_examples=20, deadline=None)
+_PRESETS = {}
+
+
+@settings(max_examples=80, deadline=None)
 @given(
     f=st.floats(20.0, 120.0),
     gamma=st.floats(6.9, 30.0),
     rupture=st.sampled_from(["willett", "instant"]),
 )
 def test_particle_stays_between_walls_property(f, gamma, rupture):
-    params = wg.preset("A", rupture=rupture)
-    _check_flights(params, f, gamma, 4)
+    if rupture not in _PRESETS:  # built once: the preset, not the flight, is the slow part
+        _PRESETS[rupture] = wg.preset("A", rupture=rupture)
+    # Gamma > n + 1 = 6.63: the layer always leaves, so every example checks flights
+    assert _check_flights(_PRESETS[rupture], f, gamma, 4) >= 1
 
 
 def test_grazing_dry_flight_never_skips_impact(dry_no_lid):

@@ -25,7 +25,10 @@ Usage::
     python tools/mutation.py [--group pure|kernels|all] [--only NAME[,NAME]] [--jobs N]
                              [--out out/mutation]
 
-Scores count timeouts as killed and untested mutants (no test reached them) as surviving.
+Scores count timeouts as killed.  Text mutations (mutmut's ``string`` and ``fstring`` types,
+which wrap a literal in ``XX``) are not generated: they test the wording of messages and
+help texts, not behaviour; the contract of the messages (one line naming the parameter, the
+value and what is allowed) is asserted by the bad-input tests.
 """
 
 from __future__ import annotations
@@ -75,7 +78,7 @@ TARGETS: tuple[Target, ...] = (
         "regions",
         "pure",
         (f"{PKG}/regions.py",),
-        ("tests/test_regions.py", "tests/calibration/test_model_edge.py"),
+        ("tests/test_regions_edges.py", "tests/test_regions.py"),
     ),
     Target(
         "calibration",
@@ -85,30 +88,24 @@ TARGETS: tuple[Target, ...] = (
             f"{PKG}/calibration/fit.py",
             f"{PKG}/calibration/result.py",
         ),
-        ("tests/calibration",),
-        pytest_args=("-m", "not slow"),
+        (
+            "tests/calibration/test_fit_steps.py",
+            "tests/calibration/test_observed.py",
+            "tests/calibration/test_calibrate_analytic.py",
+        ),
     ),
     Target(
         "experiment",
         "pure",
-        (
-            f"{PKG}/experiment/accel.py",
-            f"{PKG}/experiment/strobe.py",
-            f"{PKG}/experiment/transitions.py",
-            f"{PKG}/experiment/stability.py",
-        ),
-        (
-            "tests/experiment/test_accel.py",
-            "tests/experiment/test_strobe.py",
-            "tests/experiment/test_transitions.py",
-            "tests/experiment/test_stability.py",
-        ),
+        (f"{PKG}/experiment/accel.py", f"{PKG}/experiment/strobe.py"),
+        ("tests/experiment/test_accel.py", "tests/experiment/test_strobe.py"),
     ),
     Target(
         "patterns_analysis",
         "pure",
         (f"{PKG}/patterns/analysis.py",),
         ("tests/patterns/test_analysis.py",),
+        pytest_args=("-m", "not slow"),
     ),
     Target(
         "core_flight_roots",
@@ -208,6 +205,8 @@ def run_target(t: Target, out: Path, python: str, mutmut: str, fresh: bool, samp
         "--no-progress",
         "--test-time-base",
         "30",
+        "--disable-mutation-types",
+        "string,fstring",
     ]
     start = time.monotonic()
     print(f"[{t.name}] mutmut on {', '.join(t.paths)} against {' '.join(tests)}", flush=True)

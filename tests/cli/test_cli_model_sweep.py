@@ -10,6 +10,21 @@ import pytest
 from wetgranular.cli import main
 
 
+def _png_content(path, min_colours=8):
+    """A readable PNG that shows something: several colours, not mostly blank."""
+    import matplotlib.image as mpimg
+    import numpy as np
+
+    img = mpimg.imread(path)
+    assert img.ndim == 3
+    assert min(img.shape[:2]) > 100
+    colours = np.unique(np.round(img[..., :3].reshape(-1, 3), 2), axis=0)
+    assert len(colours) >= min_colours, f"{path}: only {len(colours)} colours"
+    white = np.all(img[..., :3] > 0.98, axis=-1).mean()
+    assert white < 0.99, f"{path}: {100 * white:.1f} % blank"
+    return img
+
+
 def run(args, capsys):
     with pytest.raises(SystemExit) as info:
         main(args)
@@ -24,24 +39,29 @@ def test_params_table_and_json(capsys):
     code, out, _ = run(["params", "--preset", "B", "--mass", "100g", "--json"], capsys)
     d = json.loads(out)
     assert code == 0
-    assert d["parameters"]["mass"] == pytest.approx(0.1)
-    assert set(d["derived"]) >= {"h", "n", "N_c", "F_b", "a_b", "a_l", "L", "V_b", "s_c"}
+    assert d["parameters"]["mass"] == 0.1
+    import wetgranular as wg
+
+    expected = wg.preset("B", mass=0.1).derived()
+    assert set(d["derived"]) >= set(expected)
+    for name, value in expected.items():  # the printed values are the library's, unrounded
+        assert d["derived"][name] == pytest.approx(value, rel=1e-12, abs=0), name
+    assert d["derived"]["n"] == pytest.approx(5.63 * 0.113 / 0.1, rel=3e-3)  # n ~ 1/m
 
 
 def test_point_json_keys(capsys):
     code, out, _ = run(["point", "--f", "60Hz", "--gamma", "10", "--json"], capsys)
     d = json.loads(out)
     assert code == 0
-    for key in (
-        "state",
-        "stick_period",
-        "attractor_period",
-        "lid_contact",
-        "lyapunov",
-        "n",
-        "gamma_tilde",
-    ):
-        assert key in d
+    import wetgranular as wg
+
+    p = wg.preset("A")
+    r = wg.periodicity(p, 60.0, 10.0)
+    assert d == r.to_dict()
+    assert (d["f"], d["gamma"]) == (60.0, 10.0)
+    assert d["n"] == pytest.approx(5.6255, rel=1e-4)
+    assert d["gamma_tilde"] == pytest.approx(60.0**2 * p.L / 9.81, rel=1e-12)
+    assert d["orbit_class"] == ("II" if d["lid_contact"] else "I")
     code, out, _ = run(
         ["point", "--f", "60", "--gamma", "10", "--rupture", "instant", "--json"], capsys
     )
@@ -70,8 +90,16 @@ def test_trajectory_outputs(tmp_path, capsys):
         capsys,
     )
     assert code == 0
-    assert png.stat().st_size > 10000
+    _png_content(png, min_colours=4)
+    import numpy as np
+
+    rows = np.loadtxt(csvf, delimiter=",", skiprows=1)
     assert csvf.read_text().startswith("t_s,periods,z_m,bottom_m,lid_m")
+    assert rows[-1, 1] == pytest.approx(4.0, abs=0.05)  # --cycles 4
+    assert np.all(np.diff(rows[:, 0]) > 0)
+    # the layer is never below the bottom or above the lid
+    assert np.all(rows[:, 2] >= rows[:, 3] - 1e-9)
+    assert np.all(rows[:, 2] <= rows[:, 4] + 1e-9)
 
 
 def test_diagram_boundaries_collapse_reproduce(tmp_path, capsys):
@@ -95,15 +123,41 @@ def test_diagram_boundaries_collapse_reproduce(tmp_path, capsys):
         capsys,
     )
     assert code == 0
-    assert nc.exists()
-    assert png.exists()
+    import numpy as np
+
+    import wetgranular as wg
+    from wetgranular.sweep import read_dataset
+
+    ds = read_dataset(nc)
+    assert ds.sizes["f"] == 21
+    assert ds.sizes["gamma"] == 121
+    assert ds["f"].attrs["units"] == "Hz"
+    p = wg.preset("A")
+    for i, j in ((2, 40), (8, 80), (16, 100)):  # stored cells are the model's answers
+        f, g = float(ds["f"][i]), float(ds["gamma"][j])
+        r = wg.periodicity(p, f, g)
+        assert int(ds["attractor_period"].values[i, j]) == (r.attractor_period or 0) or (
+            r.attractor_period is None and int(ds["attractor_period"].values[i, j]) <= 0
+        ), (f, g)
+    _png_content(png)
     code, out, _ = run(["boundaries", str(nc), "--json", "--min-cells", "3"], capsys)
     regions = json.loads(out)
     assert code == 0
-    assert regions
-    assert {"periodicity", "orbit_class", "edges"} <= set(regions[0])
-    code, out, _ = run(["boundaries", str(nc), "--csv"], capsys)
-    assert out.splitlines()[0].startswith("region,periodicity,orbit_class")
+    assert {"periodicity", "orbit_class", "sticking", "n_cells", "edges"} <= set(regions[0])
+    periods = {(r["periodicity"], r["orbit_class"]) for r in regions}
+    assert {(1, "I"), (2, "I")} <= periods
+    for r in regions:
+        assert r["orbit_class"] in ("I", "II")
+        for e in r["edges"]:
+            assert 0.0 <= e["gamma_low"] <= e["gamma_high"] <= 30.0
+    code, out, _ = run(["boundaries", str(nc), "--csv", "--min-cells", "3"], capsys)
+    lines = out.splitlines()
+    assert lines[0] == "region,periodicity,orbit_class,sticking,f_Hz,gamma_low,gamma_high"
+    assert len(lines) - 1 == sum(len(r["edges"]) for r in regions)
+    first = lines[1].split(",")
+    assert (int(first[1]), first[2]) == (regions[0]["periodicity"], regions[0]["orbit_class"])
+    assert float(first[5]) == pytest.approx(regions[0]["edges"][0]["gamma_low"], rel=1e-9)
+    assert np.isfinite(float(first[6]))
     code, out, _ = run(
         [
             "collapse",
@@ -120,22 +174,19 @@ def test_diagram_boundaries_collapse_reproduce(tmp_path, capsys):
         capsys,
     )
     assert code == 0
-    assert (tmp_path / "c.png").exists()
+    _png_content(tmp_path / "c.png")
     rep = tmp_path / "rep"
     code, out, _ = run(
         ["reproduce", "--out", str(rep), "--f-step", "10", "--gamma-step", "0.5", "--quiet"],
         capsys,
     )
     assert code == 0
-    for name in (
-        "diagram_A.png",
-        "diagram_A.pdf",
-        "boundaries_f.png",
-        "collapse.png",
-        "report.md",
-    ):
-        assert (rep / name).exists()
-    assert "Gamma~_c" in (rep / "report.md").read_text()
+    for name in ("diagram_A.png", "boundaries_f.png", "collapse.png"):
+        _png_content(rep / name)
+    assert (rep / "diagram_A.pdf").read_bytes()[:5] == b"%PDF-"
+    report = (rep / "report.md").read_text()
+    assert "Gamma~_c" in report
+    assert "| A |" in report or "A " in report
 
 
 BAD = [

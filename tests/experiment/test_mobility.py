@@ -60,16 +60,18 @@ def test_tall_frames_cross_strips(rng):
     )
 
 
-@settings(max_examples=40, deadline=None)
-@given(
-    m=st.integers(1, 12),
-    n=st.integers(1, 12),
-    d=st.integers(0, 11),
-    seed=st.integers(0, 2**31 - 1),
-)
-def test_property_fast_equals_definition(m, n, d, seed):
-    if d >= min(m, n):
-        return
+@st.composite
+def _shape_and_distance(draw):
+    """(m, n, d) with d < min(m, n): every example is a valid input (no early return)."""
+    m = draw(st.integers(1, 12))
+    n = draw(st.integers(1, 12))
+    return m, n, draw(st.integers(0, min(m, n) - 1))
+
+
+@settings(max_examples=150, deadline=None)
+@given(shape=_shape_and_distance(), seed=st.integers(0, 2**31 - 1))
+def test_property_fast_equals_definition(shape, seed):
+    m, n, d = shape
     r = np.random.default_rng(seed)
     a = r.integers(0, 256, size=(m, n)).astype(np.uint8)
     b = r.integers(0, 256, size=(m, n)).astype(np.uint8)
