@@ -10,7 +10,6 @@ import wetgranular as wg
 from wetgranular.core import EVENT_NAMES, simulate_events
 from wetgranular.model import kernel_args, kernel_constants
 
-
 _PRESETS = {}
 
 

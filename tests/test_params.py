@@ -251,7 +251,11 @@ def test_defaults_are_the_values_of_model_md():
     layer = Layer(mass=0.113)
     assert (layer.bead_diameter, layer.bead_density) == (0.78e-3, 2500.0)
     assert (layer.packing_fraction, layer.packing_fraction_2d) == (0.64, 0.84)
-    assert (layer.liquid_content, layer.bridges_per_bead, layer.bridge_volume) == (0.016, 6.0, None)
+    assert (layer.liquid_content, layer.bridges_per_bead, layer.bridge_volume) == (
+        0.016,
+        6.0,
+        None,
+    )
     liquid = Liquid()
     assert (liquid.surface_tension, liquid.contact_angle) == (0.072, 0.0)
     assert Container(container_height=0.0106).container_radius == 0.08
@@ -260,5 +264,6 @@ def test_defaults_are_the_values_of_model_md():
     assert (opts.cycle_cap, opts.rupture_rtol, opts.recurrence_tol) == (400, 1e-8, 1e-7)
     # the liquid and the options default when a parameter set is built from its parts
     p = Params(layer=layer, container=Container(container_height=0.0106))
-    assert p.liquid == liquid and p.options == opts
+    assert p.liquid == liquid
+    assert p.options == opts
     assert p.n == pytest.approx(wg.preset("A").n, rel=1e-12)
