@@ -158,7 +158,9 @@ def test_strobe_command(synth_dir, capsys):
     assert d["period"] == 3
     assert d["confidence"] > 0.5
     assert d["cycles"] == 12
-    assert (synth_dir / "avg.png").exists()
+    avg = iio.imread(synth_dir / "avg.png")  # the cycle average: a picture, not a flat image
+    assert min(avg.shape[:2]) > 32
+    assert np.ptp(np.asarray(avg, dtype=float)) > 50
     code, out, _ = run(["strobe", synth_dir / "s2.tif", "--frames-per-cycle", "5"], capsys)
     assert code == 0
     assert "period k = 2" in out
@@ -212,7 +214,10 @@ def test_accel_commands(tmp_path, capsys):
     assert code == 0, err
     tr = json.loads(out)["gas_transition"]
     assert abs(tr["gamma"] - 14.3) <= tr["uncertainty"]
-    assert (tmp_path / "noise.png").exists()
+    fig = iio.imread(tmp_path / "noise.png")  # the noise-against-Gamma figure shows data
+    assert fig.ndim == 3
+    assert min(fig.shape[:2]) > 100
+    assert len(np.unique(fig[..., :3].reshape(-1, 3), axis=0)) >= 8
     code, out, err = run(["accel", tmp_path / "sw", "--f", "60"], capsys)
     assert code == 0, err
     assert "liquid-to-gas transition at Gamma = 14.25" in out
