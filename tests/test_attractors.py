@@ -59,14 +59,16 @@ def test_orbit_diagram_phases_match_classification():
     p1 = b.phase[0]
     assert np.ptp(p1) < 1e-6
     assert len(np.unique(np.round(b.phase[1], 5))) == 2
-    assert b.stuck[2].any() and not b.stuck[0].any()
+    assert b.stuck[2].any()
+    assert not b.stuck[0].any()
     assert (b.wall[:, :] == 0).all()
 
 
 def test_orbit_diagram_continuation_and_f_axis():
     p = wg.preset("A", rupture="instant")
     b = bifurcation(p, np.array([50.0, 60.0, 70.0]), 10.0, impacts=5, continuation="up")
-    assert b.parameter == "f" and b.phase.shape == (3, 5)
+    assert b.parameter == "f"
+    assert b.phase.shape == (3, 5)
     assert (b.state == 1).all()
 
 
@@ -154,7 +156,8 @@ def test_rest_start_reproduces_periodicity(f, gamma, rupture):
 def test_start_table_rows():
     t = start_table(10)
     assert t.shape == (10, 5)
-    assert tuple(t[0]) == (B.STUCK, 0, 0, 0, 0) and t[1, 1] == 1
+    assert tuple(t[0]) == (B.STUCK, 0, 0, 0, 0)
+    assert t[1, 1] == 1
     assert (t[2:, 0] == B.FLYING).all()
     assert ((t[2:, 2] >= 0) & (t[2:, 2] < 1)).all()
     assert ((t[2:, 4] > 0) & (t[2:, 4] <= 2)).all()
@@ -242,7 +245,7 @@ def _reference_wall_work(k, events, t_start, t_end):
 
 
 @pytest.mark.parametrize(
-    "rupture,f,gamma",
+    ("rupture", "f", "gamma"),
     [("willett", 60.0, 20.0), ("willett", 60.0, 10.0), ("instant", 60.0, 10.0),
      ("instant", 40.0, 25.0)],
 )  # fmt: skip
@@ -253,7 +256,8 @@ def test_energy_balance_over_the_attractor(rupture, f, gamma):
     K, ok = kernel_record(p, f, gamma)
     k = K[0]
     s, sp, ap, lc, ly, cyc, why, e = B.classify_from(k, B.STUCK, 0, 0.0, 0.0, 0.0)
-    assert s in (B.STICKING, B.PERIODIC) and ap > 0
+    assert s in (B.STICKING, B.PERIODIC)
+    assert ap > 0
     out = np.zeros(N_OBS)
     ncyc = observables(k, s, ap, int(e[0]), int(e[1]), e[2], e[3], e[4], out)
     assert ncyc == pytest.approx(ap)
@@ -293,7 +297,9 @@ def test_class1_impact_velocity_instant_closed_form():
         edge = math.sqrt(math.pi**2 * T**2 + (n + 1) ** 2)
         for gamma in (edge * (1 - 1e-9), edge - 0.05):
             r = wg.periodicity(p, f, gamma)
-            assert r.state == "sticking" and r.stick_period == T and not r.lid_contact
+            assert r.state == "sticking"
+            assert r.stick_period == T
+            assert not r.lid_contact
             td = math.asin((n + 1) / gamma)
 
             def gap(t, gamma=gamma, td=td):
@@ -325,7 +331,8 @@ def test_observables_fractions_and_no_detachment():
     o = observables_points(p, np.array([60.0, 60.0, 60.0]), np.array([1.0, 12.0, 20.0]))
     tot = o["flight_fraction"] + o["stuck_bottom_fraction"] + o["stuck_lid_fraction"]
     assert np.allclose(tot, 1.0)
-    assert o["stuck_bottom_fraction"][0] == 1.0 and o["dissipated_energy"][0] == 0.0
+    assert o["stuck_bottom_fraction"][0] == 1.0
+    assert o["dissipated_energy"][0] == 0.0
     assert math.isnan(o["bottom_impact_velocity"][0])
     assert o["lid_impact_velocity"][2] > 0.0
 

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from wetgranular import theory
@@ -134,3 +134,15 @@ def test_scalar_inputs_give_scalars():
 
 def test_class1_period_nan_input_gives_zero():
     np.testing.assert_array_equal(theory.class1_period([np.nan, 10.0], N_A), [0, 3])
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    T=st.integers(min_value=1, max_value=10**6),
+    n=st.floats(min_value=0.0, max_value=50.0, allow_nan=False),
+)
+def test_band_edge_belongs_to_its_band_for_large_periods(T, n):
+    """Rounding of sqrt(Gamma_T^2 - (n+1)^2) / pi grows like T * eps: the integer snap
+    tolerance must be relative (PERIOD_ROUNDING_RTOL * T), not absolute."""
+    assert theory.class1_period(theory.class1_band_edge(T, n), n) == T
+    assert theory.class1_period(theory.class1_band_edge(T, n) * (1 + 1e-9), n) == T + 1

@@ -22,7 +22,8 @@ def test_point_json_has_observables_and_basins(capsys):
     assert code == 0
     d = json.loads(out)
     o = d["observables"]
-    assert o["lid_impact_velocity"] > 0 and o["dissipated_energy"] > 0
+    assert o["lid_impact_velocity"] > 0
+    assert o["dissipated_energy"] > 0
     assert math.isclose(
         o["flight_fraction"] + o["stuck_bottom_fraction"] + o["stuck_lid_fraction"], 1.0
     )
@@ -41,16 +42,21 @@ def test_diagram_basins_continuation_observables(tmp_path, capsys):
         capsys,
     )  # fmt: skip
     assert code == 0, err
-    assert "coexisting attractors" in out and "up and down differ" in out
+    assert "coexisting attractors" in out
+    assert "up and down differ" in out
     ds = read_dataset(nc)
     assert ds["basin_fraction"].dims == ("f", "gamma", "attractor")
-    assert "state_down" in ds and "hysteresis" in ds and "lid_impact_velocity" in ds
+    assert "state_down" in ds
+    assert "hysteresis" in ds
+    assert "lid_impact_velocity" in ds
     assert png.exists()
     fig = tmp_path / "c.png"
     code, out, _ = run(["coexistence", str(nc), "--out", str(fig)], capsys)
-    assert code == 0 and fig.exists()
+    assert code == 0
+    assert fig.exists()
     code, out, _ = run(["boundaries", str(nc), "--direction", "down", "--json"], capsys)
-    assert code == 0 and isinstance(json.loads(out), list)
+    assert code == 0
+    assert isinstance(json.loads(out), list)
 
 
 def test_diagram_continuation_along_f(capsys):
@@ -76,15 +82,18 @@ def test_bifurcation_command(tmp_path, capsys):
     )  # fmt: skip
     assert code == 0, err
     assert "period doubling at gamma = 3.72419" in out
-    assert png.exists() and csv.exists() and nc.exists()
+    assert png.exists()
+    assert csv.exists()
+    assert nc.exists()
     code, out, _ = run(
         ["bifurcation", "--f", "40:60:10", "--gamma", "12", "--impacts", "4", "--json"], capsys
     )
-    assert code == 0 and json.loads(out)["parameter"] == "f"
+    assert code == 0
+    assert json.loads(out)["parameter"] == "f"
 
 
 @pytest.mark.parametrize(
-    "args,name",
+    ("args", "name"),
     [
         (["diagram", "--f", "60", "--gamma", "10", "--basins", "0"], "basins="),
         (["diagram", "--f", "60", "--gamma", "10", "--observables", "speed"], "observables="),
@@ -102,4 +111,6 @@ def test_bad_input_one_line_exit_2(args, name, capsys):
     code, out, err = run(args, capsys)
     assert code == 2
     lines = err.strip().splitlines()
-    assert len(lines) == 1 and name in lines[0] and "Traceback" not in err
+    assert len(lines) == 1
+    assert name in lines[0]
+    assert "Traceback" not in err
