@@ -267,3 +267,23 @@ def test_defaults_are_the_values_of_model_md():
     assert p.liquid == liquid
     assert p.options == opts
     assert p.n == pytest.approx(wg.preset("A").n, rel=1e-12)
+
+
+def test_every_group_is_frozen_and_keyword_only():
+    import dataclasses
+
+    from wetgranular.params import Container, Layer, Liquid, ModelOptions
+
+    p = wg.preset("A")
+    for group, name in (
+        (p.layer, "mass"),
+        (p.liquid, "surface_tension"),
+        (p.container, "container_height"),
+        (p.options, "gravity"),
+        (p, "layer"),
+    ):
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            setattr(group, name, 1.0)
+    for cls, arg in ((Layer, 0.113), (Liquid, 0.072), (Container, 0.08), (ModelOptions, "x")):
+        with pytest.raises(TypeError):
+            cls(arg)

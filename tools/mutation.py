@@ -65,6 +65,19 @@ class Target:
 
 
 NOJIT = {"NUMBA_DISABLE_JIT": "1"}
+#: Reduced selection for the kernels as plain Python: tests/core without the import check,
+#: the subprocess comparison with the compiled kernels, and the three scans that take most
+#: of its time without JIT (about 2 of 3 minutes).
+CORE_TESTS = (
+    "tests/core/test_flight.py",
+    "tests/core/test_rupture.py",
+    "tests/core/test_review_defects.py",
+)
+CORE_ARGS = (
+    "-k",
+    "not no_stuck_particle_restarts and not period_one_window_is_period_one "
+    "and not period_zero_and_chaotic",
+)
 
 TARGETS: tuple[Target, ...] = (
     Target(
@@ -108,18 +121,20 @@ TARGETS: tuple[Target, ...] = (
         pytest_args=("-m", "not slow"),
     ),
     Target(
-        "core_flight_roots",
+        "core_flight_drive",
         "kernels",
-        (f"{PKG}/core/flight.py", f"{PKG}/core/roots.py"),
-        ("tests/core",),
+        (f"{PKG}/core/flight.py", f"{PKG}/core/drive.py", f"{PKG}/core/roots.py"),
+        CORE_TESTS,
         env=NOJIT,
+        pytest_args=CORE_ARGS,
     ),
     Target(
         "core_bounce_rupture",
         "kernels",
-        (f"{PKG}/core/bounce.py", f"{PKG}/core/rupture.py"),
-        ("tests/core",),
+        (f"{PKG}/core/bounce.py", f"{PKG}/core/rupture.py", f"{PKG}/core/bridge.py"),
+        CORE_TESTS,
         env=NOJIT,
+        pytest_args=CORE_ARGS,
     ),
 )
 
@@ -354,6 +369,11 @@ def main(argv: list[str] | None = None) -> int:
         help="fraction of the mutants tested (deterministic by mutant), default all",
     )
     ap.add_argument(
+        "--report-only",
+        action="store_true",
+        help="write the report from the results so far (also of a run still going)",
+    )
+    ap.add_argument(
         "--fresh", action="store_true", help="forget earlier results (else survivors are retested)"
     )
     args = ap.parse_args(argv)
@@ -367,6 +387,17 @@ def main(argv: list[str] | None = None) -> int:
     if not todo:
         print("no target selected", file=sys.stderr)
         return 2
+    if args.report_only:
+        results = []
+        for t in todo:
+            work = out / "work" / t.name
+            if (work / ".mutmut-cache").exists():
+                r = collect(t, work)
+                r.update(name=t.name, group=t.group, paths=list(t.paths), seconds=0.0)
+                r.update(sample=args.sample, tests=_existing(t.tests))
+                results.append(r)
+        print(write_report(results, out))
+        return 0
     with ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
         futures = [
             pool.submit(run_target, t, out, sys.executable, mutmut, args.fresh, args.sample)
