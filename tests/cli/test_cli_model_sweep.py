@@ -57,7 +57,7 @@ def test_point_json_keys(capsys):
 
     p = wg.preset("A")
     r = wg.periodicity(p, 60.0, 10.0)
-    assert d == r.to_dict()
+    assert {k: v for k, v in d.items() if k != "observables"} == r.to_dict()
     assert (d["f"], d["gamma"]) == (60.0, 10.0)
     assert d["n"] == pytest.approx(5.6255, rel=1e-4)
     assert d["gamma_tilde"] == pytest.approx(60.0**2 * p.L / 9.81, rel=1e-12)

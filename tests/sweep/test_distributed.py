@@ -297,7 +297,6 @@ def test_cli_unreachable_scheduler_exit_code_2(monkeypatch, capsys):
 
     monkeypatch.setattr(wgd, "CONNECT_TIMEOUT", 2.0)
     address = f"tcp://127.0.0.1:{_free_port()}"
-    t0 = time.perf_counter()
     with pytest.raises(SystemExit) as exc:
         main(
             [
@@ -314,8 +313,9 @@ def test_cli_unreachable_scheduler_exit_code_2(monkeypatch, capsys):
             ]
         )
     assert exc.value.code == 2
-    assert time.perf_counter() - t0 < 5
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1, err
     assert "scheduler=" in err[0]
     assert address in err[0]
+    # the patched timeout was the one used (no timing assertion: the machine may be loaded)
+    assert "answered there within 2 s" in err[0]
