@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from ._kernel_record import drive_position, kernel_record
+from ._kernel_record import drive_position, kernel_record, peak_factor
 from .core import EVENT_NAMES, REASON_NAMES, STATE_CODES, classify, simulate_events
 from .core.bridge import integrates, rupture_acc
 from .core.record import K_L
@@ -35,7 +35,20 @@ TWO_PI = 2.0 * math.pi
 
 
 def check_point(f: Any, gamma: Any) -> tuple[float, float]:
-    """Validate a frequency (Hz, > 0) and an acceleration Gamma (>= 0); return floats."""
+    """Validate a frequency (Hz, > 0) and an acceleration Gamma (>= 0); return floats.
+
+    Examples
+    --------
+    >>> from wetgranular.errors import InputError
+    >>> from wetgranular.model import check_point
+    >>> check_point("60", 20)
+    (60.0, 20.0)
+    >>> try:
+    ...     check_point(-1.0, 20.0)
+    ... except InputError as err:
+    ...     print(err)
+    f=-1.0 is not allowed: a finite frequency > 0 Hz
+    """
     try:
         fv = float(f)
     except (TypeError, ValueError):
@@ -60,6 +73,15 @@ def kernel_constants(params: Params, f: Any) -> dict[str, Any]:
         ``n`` (cohesion number), ``L`` = L omega^2/g, ``sc`` = s_c omega^2/g,
         ``kappa`` = (g/omega^2) sqrt(r/V_b)/2, ``instant`` (bool), ``rtol``, ``cap``,
         ``rectol``.
+
+    Examples
+    --------
+    >>> import wetgranular as wg
+    >>> from wetgranular.model import kernel_constants
+    >>> p = wg.preset("A")
+    >>> k = kernel_constants(p, 60.0)
+    >>> round(k["n"], 3) == round(p.n, 3), k["instant"]
+    (True, False)
     """
     g = params.gravity
     omega2 = (TWO_PI * np.asarray(f, dtype=float)) ** 2
@@ -91,6 +113,14 @@ def kernel_args(params: Params, f: Any, gamma: Any) -> tuple[np.ndarray, np.ndar
     tuple
         ``(K, ok)``: one prepared record of kernel constants per point (see
         :mod:`wetgranular.core.record`) and the mask of records that could be prepared.
+
+    Examples
+    --------
+    >>> import wetgranular as wg
+    >>> from wetgranular.model import kernel_args
+    >>> record, instant = kernel_args(wg.preset("A"), 60.0, 20.0)
+    >>> record.shape[0], record.dtype, instant.dtype
+    (1, dtype('float64'), dtype('bool'))
     """
     return kernel_record(params, f, gamma)
 
@@ -128,11 +158,21 @@ class PointResult:
         f^2 (H - h) / g.
     cycles : float
         Vibration cycles simulated.
+    gamma_fundamental : float
+        Peak acceleration of the fundamental term alone, z0 omega^2 / g (equals ``gamma`` for
+        a pure sine; ``gamma`` is the peak of ``|z''|/g`` over a drive period).
     reason : str
         Why an ``unresolved`` point is unresolved: ``rupture_undecided`` (a rupture not decided
         within one drive period), ``flight_too_long`` (no impact within the longest flight
         searched), ``cap_without_lyapunov`` (cycle cap reached without a finite-time Lyapunov
         estimate); empty otherwise.
+
+    Examples
+    --------
+    >>> import wetgranular as wg
+    >>> r = wg.periodicity(wg.preset("A"), 60.0, 20.0)
+    >>> r.state, r.stick_period, r.attractor_period, r.lid_contact
+    ('sticking', 4, 4, True)
     """
 
     state: str
@@ -146,6 +186,7 @@ class PointResult:
     gamma_tilde: float
     cycles: float = 0.0
     reason: str = ""
+    gamma_fundamental: float | None = None
 
     @property
     def orbit_class(self) -> str | None:
@@ -169,6 +210,9 @@ class PointResult:
             "gamma": self.gamma,
             "cycles": self.cycles,
             "reason": self.reason,
+            "gamma_fundamental": self.gamma
+            if self.gamma_fundamental is None
+            else self.gamma_fundamental,
         }
 
 
@@ -213,6 +257,7 @@ def periodicity(params: Params, f: float, gamma: float) -> PointResult:
         gamma_tilde=float(params.gamma_tilde(fv)),
         cycles=float(cyc),
         reason=REASON_NAMES[why],
+        gamma_fundamental=gv / peak_factor(params),
     )
 
 
@@ -234,6 +279,13 @@ class Event:
         Particle velocity in the lab frame (m/s).
     position : float
         Particle position in the lab frame, relative to the bottom's rest position (m).
+
+    Examples
+    --------
+    >>> import wetgranular as wg
+    >>> tr = wg.trajectory(wg.preset("A"), 60.0, 20.0, cycles=4)
+    >>> [e.kind for e in tr.events[:4]]
+    ['rupture_bottom', 'flight', 'impact_lid', 'stick_lid']
     """
 
     kind: str
@@ -257,6 +309,17 @@ class Trajectory:
     f, gamma : float
         The point.
     params : Params
+
+    Examples
+    --------
+    >>> import wetgranular as wg
+    >>> tr = wg.trajectory(wg.preset("A"), 60.0, 20.0, cycles=8)
+    >>> tr.t.shape == tr.z.shape == tr.bottom.shape == tr.lid.shape
+    True
+    >>> bool((tr.z >= tr.bottom - 1e-12).all() and (tr.z <= tr.lid + 1e-12).all())
+    True
+    >>> tr.stick_intervals()[0][0]
+    'lid'
     """
 
     t: np.ndarray
@@ -309,6 +372,16 @@ def trajectory(
     Returns
     -------
     Trajectory
+
+    Examples
+    --------
+    >>> import wetgranular as wg
+    >>> tr = wg.trajectory(wg.preset("A"), 60.0, 20.0, cycles=8)
+    >>> round(float(tr.periods[-1] - tr.periods[0]), 6)
+    8.0
+    >>> sorted({e.kind for e in tr.events})  # doctest: +NORMALIZE_WHITESPACE
+    ['flight', 'impact_bottom', 'impact_lid', 'rupture_bottom', 'rupture_lid',
+     'stick_bottom', 'stick_lid']
     """
     from scipy.integrate import solve_ivp
 
