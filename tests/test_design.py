@@ -162,11 +162,13 @@ def test_design_cli_writes_table_and_figures(tmp_path):
     )
     assert res.returncode == 0, res.stderr
     rows = json.loads(res.stdout)
-    assert rows[0]["rank"] == 1 and "area [Hz]" in rows[0]
+    assert rows[0]["rank"] == 1
+    assert "area [Hz]" in rows[0]
     for name in ("design.csv", "design.json", "score_map.png", "best_diagram.png"):
         assert (out / name).stat().st_size > 100
     meta = json.loads((out / "design.json").read_text())
-    assert meta["units"]["mass"] == "kg" and len(meta["sets"]) == 4
+    assert meta["units"]["mass"] == "kg"
+    assert len(meta["sets"]) == 4
 
 
 @pytest.mark.parametrize(
@@ -190,7 +192,8 @@ def test_design_cli_bad_input(args, tmp_path):
         [sys.executable, "-m", "wetgranular", *cmd], capture_output=True, text=True
     )
     assert res.returncode == 2, res.stderr
-    assert len(res.stderr.strip().splitlines()) == 1 and "Traceback" not in res.stderr
+    assert len(res.stderr.strip().splitlines()) == 1
+    assert "Traceback" not in res.stderr
 
 
 def test_impossible_sets_are_kept_as_invalid_rows_not_fatal():
@@ -209,8 +212,11 @@ def test_impossible_sets_are_kept_as_invalid_rows_not_fatal():
     )
     assert len(r.rows) == 4
     bad = [row for row in r.rows if not row["valid"]]
-    assert len(bad) == 1 and bad[0]["mass"] == 0.2 and bad[0]["container_height"] == 0.006
-    assert r.rows[-1] is bad[0] and "container_height" in bad[0]["note"]
+    assert len(bad) == 1
+    assert bad[0]["mass"] == 0.2
+    assert bad[0]["container_height"] == 0.006
+    assert r.rows[-1] is bad[0]
+    assert "container_height" in bad[0]["note"]
     with pytest.raises(InputError, match="^vary="):
         design(
             wg.preset("A"), 2, {"container_height": [0.002, 0.003]}, nf=4, ngamma=5, progress=False

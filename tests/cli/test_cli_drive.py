@@ -97,6 +97,7 @@ def test_bad_drive_input_is_one_line_exit_2(args, name, tmp_path):
     out = run(*args, cwd=tmp_path)
     assert out.returncode == 2, out.stderr
     lines = out.stderr.strip().splitlines()
-    assert len(lines) == 1 and "Traceback" not in out.stderr
+    assert len(lines) == 1
+    assert "Traceback" not in out.stderr
     assert f"{name}=" in lines[0]
     assert list(tmp_path.iterdir()) == []

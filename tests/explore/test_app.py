@@ -31,7 +31,8 @@ def test_diagram_data_matches_the_dataset(small_ds):
     cls = d["cls"][0].T
     lid = small_ds["lid_contact"].values.astype(bool)
     moving = small_ds["state"].values > 0
-    assert np.array_equal(cls == 2, lid & moving) and np.array_equal(cls == 0, ~moving)
+    assert np.array_equal(cls == 2, lid & moving)
+    assert np.array_equal(cls == 0, ~moving)
 
 
 def test_overlays_are_the_analytic_lines(small, small_ds):
@@ -72,7 +73,8 @@ def test_bad_value_in_a_field_shows_the_message(page):
     page.inputs["container_height"].value = "-1 mm"
     msg = page.messages["container_height"].object
     assert "error: container_height=&#x27;-1 mm&#x27; is not allowed" in msg
-    assert page.session.params is before and not page.session.busy
+    assert page.session.params is before
+    assert not page.session.busy
     page.inputs["container_height"].value = "10.6 mm"
     assert page.messages["container_height"].object == ""
 
@@ -108,8 +110,10 @@ def test_upload_draws_onsets(page):
     page.upload.filename = "obs.csv"
     page.upload.value = csv
     data = page.sources["onsets"].data
-    assert data["state"] == ["spirals", "gas"] and data["f"] == [40.0, 40.0]
-    assert "observed onsets" in page.legend.object and "spirals</div>" in page.legend.object
+    assert data["state"] == ["spirals", "gas"]
+    assert data["f"] == [40.0, 40.0]
+    assert "observed onsets" in page.legend.object
+    assert "spirals</div>" in page.legend.object
     page.upload.value = b"nothing useful"
     assert "error: obs.csv line 1: missing column" in page.messages["observations"].object
 
@@ -126,7 +130,8 @@ def test_explore_function_and_callable_package(small_ds, tmp_path):
 
     write_dataset(small_ds, tmp_path / "d.nc")
     page = wg.explore(tmp_path / "d.nc")
-    assert page.session.shown is not None and not page.session.busy  # shown as is
+    assert page.session.shown is not None
+    assert not page.session.busy
     assert page.session.source == str(tmp_path / "d.nc")
     import panel as pn
 

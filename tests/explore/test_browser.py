@@ -141,7 +141,8 @@ def test_03_click_shows_the_cell_orbit(driver):
     m = re.match(r"f = ([\d.]+) Hz, Γ = ([\d.]+): (\w+), period (\d+), class (I+)$", title)
     assert m, title
     f, g = float(m[1]), float(m[2])
-    assert abs(f - CELL[0]) <= 0.5 and abs(g - CELL[1]) <= 0.1
+    assert abs(f - CELL[0]) <= 0.5
+    assert abs(g - CELL[1]) <= 0.1
     r = wg.periodicity(wg.preset("A"), f, g)
     assert (m[3], int(m[4]), m[5]) == (r.state, r.attractor_period, r.orbit_class)
     text = " ".join(B.page_text(driver).split()) + " "

@@ -16,7 +16,7 @@ def run(capsys, argv):
 
 
 @pytest.mark.parametrize(
-    "argv, expected",
+    ("argv", "expected"),
     [
         (["explore", "--port", "70000"], "error: port=70000 is not allowed: an integer 0..65535"),
         (["explore", "missing.nc"], "error: file='missing.nc' is not allowed: it does not exist"),
@@ -30,7 +30,8 @@ def run(capsys, argv):
 def test_bad_input_one_line_exit_2(capsys, argv, expected):
     code, err = run(capsys, argv)
     assert code == 2
-    assert err.startswith(expected) and "\n" not in err
+    assert err.startswith(expected)
+    assert "\n" not in err
 
 
 def test_port_in_use(capsys):
@@ -41,12 +42,16 @@ def test_port_in_use(capsys):
         code, err = run(
             capsys, ["explore", "--port", str(port), "--no-browser", "--f", "40", "--gamma", "5"]
         )
-    assert code == 2 and err.startswith(f"error: port={port} is not allowed")
+    assert code == 2
+    assert err.startswith(f"error: port={port} is not allowed")
 
 
 def test_loopback_by_default_and_origins():
-    assert is_loopback("127.0.0.1") and is_loopback("localhost") and is_loopback("::1")
-    assert not is_loopback("0.0.0.0") and not is_loopback("192.0.2.1")
+    assert is_loopback("127.0.0.1")
+    assert is_loopback("localhost")
+    assert is_loopback("::1")
+    assert not is_loopback("0.0.0.0")
+    assert not is_loopback("192.0.2.1")
     assert origins("127.0.0.1", 1234) == ["127.0.0.1:1234", "localhost:1234"]
     assert origins("192.0.2.1", 1234) == ["192.0.2.1:1234"]
     check_host_port("127.0.0.1", 0)

@@ -46,7 +46,7 @@ def test_units_as_on_the_command_line():
 
 
 @pytest.mark.parametrize(
-    "name, text",
+    ("name", "text"),
     [
         ("mass", "5 mm"),  # a mass in mm
         ("mass", "-3 g"),

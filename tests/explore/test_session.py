@@ -26,7 +26,8 @@ def test_coarse_axes_fit_with_the_smallest_stride(nf, ng, cells):
     assert fc.size * gc.size <= cells
     strides = [s for s in range(1, max(nf, ng) + 1) if f[::s].size * g[::s].size <= cells]
     s = strides[0]  # the smallest stride that fits
-    assert np.array_equal(fc, f[::s]) and np.array_equal(gc, g[::s])
+    assert np.array_equal(fc, f[::s])
+    assert np.array_equal(gc, g[::s])
 
 
 def test_recompute_equals_the_library_diagram(small, small_ds):
@@ -70,7 +71,8 @@ def test_previous_result_stays_until_the_new_one(small):
     assert s.set_field("mass", "90 g") is None
     assert s.shown is old or s.shown.params.mass == pytest.approx(0.09)
     s.wait(timeout=300)
-    assert s.shown is not old and s.shown.params.mass == pytest.approx(0.09)
+    assert s.shown is not old
+    assert s.shown.params.mass == pytest.approx(0.09)
     assert not np.array_equal(s.shown.ds["state"].values, old.ds["state"].values)
 
 
@@ -138,7 +140,9 @@ def test_bad_field_recomputes_nothing(small):
     gen = s._generation
     msg = s.set_field("mass", "5 mm")
     assert msg == "error: mass='5 mm' is not allowed: a quantity convertible to kg"
-    assert s._generation == gen and s.params is params and not s.busy
+    assert s._generation == gen
+    assert s.params is params
+    assert not s.busy
     assert s.errors["mass"] == msg
     s.set_field("mass", "113 g")  # fixing it clears the message
     assert "mass" not in s.errors
@@ -168,7 +172,8 @@ def test_click_gives_the_cell(small, small_ds, cell):
     assert STATE_FLAGS.index(r.state) == int(c["state"])
     assert (r.attractor_period or -1) == int(c["attractor_period"])
     assert (r.stick_period or -1) == int(c["stick_period"])
-    assert pt.trajectory.f == f[i] and pt.trajectory.gamma == gamma[j]
+    assert pt.trajectory.f == f[i]
+    assert pt.trajectory.gamma == gamma[j]
     assert pt.trajectory.t[-1] * f[i] >= 6 - 1e-9
 
 
@@ -270,10 +275,12 @@ def test_cache_serves_a_second_tab_and_close_stops(small, monkeypatch):
     monkeypatch.setattr(sweep, "diagram", held)
     second = Session(params, f, gamma)
     second.recompute(wait=True, timeout=300)
-    assert calls == [] and second.shown.ds is first.shown.ds  # from the cache, no sweep
+    assert calls == []
+    assert second.shown.ds is first.shown.ds
     second.set_field("mass", "95 g")
     second.close()  # the tab went away: the request is cancelled, the thread ends
     gate.set()
     second._thread.join(timeout=60)
     assert not second._thread.is_alive()
-    assert second.shown.ds is first.shown.ds and len(calls) <= 1
+    assert second.shown.ds is first.shown.ds
+    assert len(calls) <= 1

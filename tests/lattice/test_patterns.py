@@ -97,7 +97,8 @@ def test_cli_period2_outputs_strobe_and_mobility(tmp_path, capsys):
         "mean_front_speed_m_per_s",
     ):
         assert key in s
-    assert s["k"] == 2 and s["model_point"]["attractor_period"] == 2
+    assert s["k"] == 2
+    assert s["model_point"]["attractor_period"] == 2
     for name in (
         "strobe.png",
         "strobe.tif",
@@ -129,7 +130,8 @@ def test_cli_period2_outputs_strobe_and_mobility(tmp_path, capsys):
     )
     assert code == 0, err
     maps = np.load(tmp_path / "mob.npy")
-    assert maps.ndim == 3 and maps.shape[0] >= 2
+    assert maps.ndim == 3
+    assert maps.shape[0] >= 2
 
 
 @pytest.mark.parametrize(
@@ -170,7 +172,8 @@ def test_cli_bad_input_one_line_exit_2(tmp_path, capsys, extra, needle):
     code, out, err = run_cli(argv, capsys)
     assert code == 2
     lines = err.strip().splitlines()
-    assert len(lines) == 1 and needle in lines[0], err
+    assert len(lines) == 1, err
+    assert needle in lines[0], err
     assert not (tmp_path / "o" / "summary.json").exists()
 
 
@@ -180,4 +183,6 @@ def test_cli_out_is_a_file(tmp_path, capsys):
     code, _, err = run_cli(
         ["lattice", "--f", "50", "--gamma", "17.3", "--size", "8", "--out", str(f)], capsys
     )
-    assert code == 2 and "out=" in err and len(err.strip().splitlines()) == 1
+    assert code == 2
+    assert "out=" in err
+    assert len(err.strip().splitlines()) == 1
