@@ -208,7 +208,8 @@ def _log_derivative(wall, tau, k):
 
 @jit
 def _circ(a, b, P):
-    d = abs(a - b) % P
+    """Circular distance of two phases folded into [0, P) (no modulo: the hot path)."""
+    d = abs(a - b)
     return min(d, P - d)
 
 
@@ -319,10 +320,11 @@ def classify_from(k, mode, wall, tau, z, v):
     rph = np.zeros(RING)
     rT = np.zeros(RING)
     match = np.zeros(PMAX + 1, dtype=np.int64)
-    bph = np.zeros(MAX_RELEASES)
-    bT = np.zeros(MAX_RELEASES)
-    lph = np.zeros(MAX_RELEASES)
-    lT = np.zeros(MAX_RELEASES)
+    rel = np.empty(4 * MAX_RELEASES)  # one allocation: release phases and times per wall
+    bph = rel[:MAX_RELEASES]
+    bT = rel[MAX_RELEASES : 2 * MAX_RELEASES]
+    lph = rel[2 * MAX_RELEASES : 3 * MAX_RELEASES]
+    lT = rel[3 * MAX_RELEASES :]
     nb = 0
     nl = 0
     count = 0

@@ -24,9 +24,12 @@ s'' = sig (-1 - z''(tau)) - n phi(s)  (model.md section 3).
 
 from __future__ import annotations
 
+import math
+
 from ._jit import jit
 from .drive import acceleration
-from .record import K_BRIDGE, K_KAPPA, K_N
+from .laws import DRIVE_SINE
+from .record import K_AMP, K_BRIDGE, K_DRIVE, K_KAPPA, K_N
 
 __all__ = [
     "BRIDGE_WILLETT",
@@ -37,6 +40,8 @@ __all__ = [
     "pull",
     "integrates",
     "rupture_acc",
+    "rupture_acc_c",
+    "unpack",
     "willett_force_factor_si",
 ]
 
@@ -69,6 +74,30 @@ def pull(s, k):
             S = 0.0
         return k[K_N] / (1.0 + 2.1 * S + 10.0 * S * S)
     return 0.0
+
+
+@jit
+def unpack(k):
+    """The scalars of the rupture's right-hand side, read once per rupture (kept in registers
+    through the integration: the work arrays written by the integrator could alias ``k``).
+    """
+    return (k[K_DRIVE], k[K_AMP], k[K_N], k[K_KAPPA], k[K_BRIDGE])
+
+
+@jit
+def rupture_acc_c(tau, s, sig, c, k):
+    """:func:`rupture_acc` with the unpacked scalars ``c`` of :func:`unpack`."""
+    code, amp, n, kappa, bridge = c
+    if code == DRIVE_SINE:
+        base = sig * (amp * math.sin(tau) - 1.0)
+    else:
+        base = sig * (-1.0 - acceleration(tau, k))
+    if bridge == BRIDGE_WILLETT:
+        S = kappa * s
+        if S < 0.0:
+            S = 0.0
+        return base - n / (1.0 + 2.1 * S + 10.0 * S * S)
+    return base
 
 
 @jit

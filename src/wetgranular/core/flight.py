@@ -31,6 +31,8 @@ import math
 
 from ._jit import jit
 from .drive import bottom_convex, next_break
+from .laws import DRIVE_SINE
+from .record import K_AMP, K_DRIVE, K_L
 from .roots import BOTTOM_GAP, BOTTOM_GAP_RATE, LID_GAP, LID_GAP_RATE, brent, feval
 
 __all__ = ["first_impact", "piece_root"]
@@ -41,46 +43,46 @@ NO_ROOT = math.inf
 
 
 @jit
-def piece_root(gkind, dkind, convex, a, b, t0, z0, v0, k):
+def piece_root(gkind, dkind, convex, a, b, t0, z0, v0, c, k):
     """First root of a gap on a piece [a, b] of fixed convexity, or +inf if none."""
-    ga = feval(gkind, a, t0, z0, v0, k)
-    da = feval(dkind, a, t0, z0, v0, k)
+    ga = feval(gkind, a, t0, z0, v0, c, k)
+    da = feval(dkind, a, t0, z0, v0, c, k)
     if convex:
         if da >= 0.0:
             return NO_ROOT
-        db = feval(dkind, b, t0, z0, v0, k)
+        db = feval(dkind, b, t0, z0, v0, c, k)
         if db <= 0.0:
             m = b
         else:
             # a convex function lies above both end tangents: if their intersection is above
             # zero the piece holds no root (cheap and rigorous, skips the search for the min)
-            gb = feval(gkind, b, t0, z0, v0, k)
+            gb = feval(gkind, b, t0, z0, v0, c, k)
             xs = (gb - ga + da * a - db * b) / (da - db)
             if ga + da * (xs - a) > 0.0:
                 return NO_ROOT
-            m = brent(dkind, a, b, da, db, t0, z0, v0, k, XTOL)
-        gm = feval(gkind, m, t0, z0, v0, k)
+            m = brent(dkind, a, b, da, db, t0, z0, v0, c, k, XTOL)
+        gm = feval(gkind, m, t0, z0, v0, c, k)
         if gm > 0.0:
             return NO_ROOT
         if ga <= 0.0:
             return a
-        return brent(gkind, a, m, ga, gm, t0, z0, v0, k, XTOL)
-    gb = feval(gkind, b, t0, z0, v0, k)
+        return brent(gkind, a, m, ga, gm, t0, z0, v0, c, k, XTOL)
+    gb = feval(gkind, b, t0, z0, v0, c, k)
     if gb > 0.0:
         return NO_ROOT
     if da > 0.0:
-        db = feval(dkind, b, t0, z0, v0, k)
+        db = feval(dkind, b, t0, z0, v0, c, k)
         if db >= 0.0:  # cannot happen for a concave gap with g(a) >= 0 > g(b)
             m = a
         else:
-            m = brent(dkind, a, b, da, db, t0, z0, v0, k, XTOL)
-        gm = feval(gkind, m, t0, z0, v0, k)
+            m = brent(dkind, a, b, da, db, t0, z0, v0, c, k, XTOL)
+        gm = feval(gkind, m, t0, z0, v0, c, k)
         if gm <= 0.0:
             return m
-        return brent(gkind, m, b, gm, gb, t0, z0, v0, k, XTOL)
+        return brent(gkind, m, b, gm, gb, t0, z0, v0, c, k, XTOL)
     if ga <= 0.0:
         return a
-    return brent(gkind, a, b, ga, gb, t0, z0, v0, k, XTOL)
+    return brent(gkind, a, b, ga, gb, t0, z0, v0, c, k, XTOL)
 
 
 @jit
@@ -105,16 +107,47 @@ def first_impact(t0, z0, v0, k, tmax):
     tau : float
         Impact phase (rad, same origin as ``t0``).
     """
+    c = (k[K_DRIVE], k[K_AMP], k[K_L])
+    sine = c[0] == DRIVE_SINE
+    gam = c[1]
+    cs = math.asin(1.0 / gam) if sine and gam > 1.0 else -1.0  # sine: inflection phase
     a = t0
     tend = t0 + tmax
     while a < tend:
-        b = next_break(a, k)
-        convex_b = bottom_convex(a, b, k)
-        tb = piece_root(BOTTOM_GAP, BOTTOM_GAP_RATE, convex_b, a, b, t0, z0, v0, k)
-        tl = piece_root(LID_GAP, LID_GAP_RATE, not convex_b, a, b, t0, z0, v0, k)
+        if sine:
+            b = _sine_break(a, cs)
+            convex_b = gam * math.sin(0.5 * (a + b)) > 1.0
+        else:
+            b = next_break(a, k)
+            convex_b = bottom_convex(a, b, k)
+        tb = piece_root(BOTTOM_GAP, BOTTOM_GAP_RATE, convex_b, a, b, t0, z0, v0, c, k)
+        tl = piece_root(LID_GAP, LID_GAP_RATE, not convex_b, a, b, t0, z0, v0, c, k)
         if tb < NO_ROOT or tl < NO_ROOT:
             if tb <= tl:
                 return 0, tb
             return 1, tl
         a = b
     return -1, tend
+
+
+@jit
+def _sine_break(a, cs):
+    """Next convexity change after ``a`` for the sine (inflection phase ``cs``, -1 if none);
+    the same pieces as :func:`.drive.next_break` with the asin computed once per flight.
+    """
+    base = a - (a % TWO_PI)
+    if cs >= 0.0:
+        b = base + cs
+        if b <= a:
+            b = base + math.pi - cs
+            if b <= a:
+                b = base + TWO_PI + cs
+                if b <= a:
+                    b = base + TWO_PI + math.pi - cs
+        return b
+    b = base + math.pi
+    if b <= a:
+        b = base + TWO_PI
+        if b <= a:
+            b = base + TWO_PI + math.pi
+    return b

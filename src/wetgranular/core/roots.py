@@ -9,9 +9,11 @@ lengths in units of g / omega^2.
 
 from __future__ import annotations
 
+import math
+
 from ._jit import jit
 from .drive import position, velocity
-from .record import K_L
+from .laws import DRIVE_SINE
 
 __all__ = ["feval", "brent"]
 
@@ -22,20 +24,27 @@ LID_GAP_RATE = 3
 
 
 @jit
-def feval(kind, x, t0, z0, v0, k):
-    """Evaluate function ``kind`` at phase ``x`` for a flight launched at (t0, z0, v0)."""
+def feval(kind, x, t0, z0, v0, c, k):
+    """Evaluate function ``kind`` at phase ``x`` for a flight launched at (t0, z0, v0).
+
+    ``c = (drive code, amplitude, L)`` are the scalars of the record read once per flight (a
+    sine needs nothing else); ``k`` is the record, for the terms of other drives.
+    """
+    code, amp, L = c
     d = x - t0
-    if kind == BOTTOM_GAP:
-        return (z0 + v0 * d - 0.5 * d * d) - position(x, k)
-    if kind == LID_GAP:
-        return (position(x, k) + k[K_L]) - (z0 + v0 * d - 0.5 * d * d)
+    if kind == BOTTOM_GAP or kind == LID_GAP:
+        zb = amp * math.sin(x) if code == DRIVE_SINE else position(x, k)
+        if kind == BOTTOM_GAP:
+            return (z0 + v0 * d - 0.5 * d * d) - zb
+        return (zb + L) - (z0 + v0 * d - 0.5 * d * d)
+    vb = amp * math.cos(x) if code == DRIVE_SINE else velocity(x, k)
     if kind == BOTTOM_GAP_RATE:
-        return (v0 - d) - velocity(x, k)
-    return velocity(x, k) - (v0 - d)
+        return (v0 - d) - vb
+    return vb - (v0 - d)
 
 
 @jit
-def brent(kind, xa, xb, fa, fb, t0, z0, v0, k, xtol):
+def brent(kind, xa, xb, fa, fb, t0, z0, v0, c, k, xtol):
     """Root of ``feval(kind, .)`` in [xa, xb] given ``fa``, ``fb`` of opposite sign (or zero).
 
     A port of the classic Brent (1973) method as in scipy's ``brentq``; converges to
@@ -95,5 +104,5 @@ def brent(kind, xa, xb, fa, fb, t0, z0, v0, k, xtol):
             xcur += delta
         else:
             xcur -= delta
-        fcur = feval(kind, xcur, t0, z0, v0, k)
+        fcur = feval(kind, xcur, t0, z0, v0, c, k)
     return xcur
