@@ -78,8 +78,10 @@ def pull(s, k):
 
 @jit
 def unpack(k):
-    """The scalars of the rupture's right-hand side, read once per rupture (kept in registers
-    through the integration: the work arrays written by the integrator could alias ``k``).
+    """The scalars of the rupture's right-hand side, read once per rupture.
+
+    They stay in registers through the integration (the work arrays written by the
+    integrator could alias ``k``, which forces a reload at every use).
     """
     return (k[K_DRIVE], k[K_AMP], k[K_N], k[K_KAPPA], k[K_BRIDGE])
 

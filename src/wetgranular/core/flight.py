@@ -132,8 +132,9 @@ def first_impact(t0, z0, v0, k, tmax):
 
 @jit
 def _sine_break(a, cs):
-    """Next convexity change after ``a`` for the sine (inflection phase ``cs``, -1 if none);
-    the same pieces as :func:`.drive.next_break` with the asin computed once per flight.
+    """Next convexity change after ``a`` for the sine (inflection phase ``cs``, -1 if none).
+
+    The same pieces as :func:`.drive.next_break`, with the asin computed once per flight.
     """
     base = a - (a % TWO_PI)
     if cs >= 0.0:
