@@ -69,6 +69,7 @@ NOJIT = {"NUMBA_DISABLE_JIT": "1"}
 #: the subprocess comparison with the compiled kernels, and the three scans that take most
 #: of its time without JIT (about 2 of 3 minutes).
 CORE_TESTS = (
+    "tests/test_drive.py",
     "tests/core/test_flight.py",
     "tests/core/test_rupture.py",
     "tests/core/test_review_defects.py",
