@@ -15,12 +15,12 @@ from __future__ import annotations
 import logging
 import math
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
-from .errors import InputError
+from .errors import grid_count, to_number
+from .sweep.blocks import DIAGRAM_BYTES_PER_CELL
 
 log = logging.getLogger(__name__)
 
@@ -81,6 +81,20 @@ def reproduce(
     dict
         Name -> written path.
     """
+    from ._io import check_output, output_folder, write_text
+    from ._limits import check_memory
+
+    f_step = to_number("f_step", f_step, low=1e-3, high=100.0, unit="Hz")
+    gamma_step = to_number("gamma_step", gamma_step, low=1e-4, high=30.0)
+    nf = grid_count("f_step", 20.0, 120.0, f_step, shown=f_step)
+    ng = grid_count("gamma_step", 0.0, 30.0, gamma_step, shown=gamma_step)
+    check_memory("f_step/gamma_step", 2 * nf * ng * DIAGRAM_BYTES_PER_CELL, what="each diagram")
+    check_output(out, "out", folder=True)
+    with output_folder(out) as outdir:
+        return _reproduce(outdir, f_step, gamma_step, presets, progress, formats, write_text)
+
+
+def _reproduce(outdir, f_step, gamma_step, presets, progress, formats, write_text):
     import matplotlib.pyplot as plt
 
     from .plotting.diagram import plot_boundaries, plot_collapse, plot_diagram
@@ -90,14 +104,6 @@ def reproduce(
     from .sweep import diagram, write_dataset
     from .theory import class1_band_edge, critical_frequency, critical_gamma_tilde
 
-    outdir = Path(out)
-    if outdir.exists() and not outdir.is_dir():
-        raise InputError(f"out={str(outdir)!r} is not allowed: it exists and is not a folder")
-    if not (f_step > 0 and gamma_step > 0):
-        raise InputError("step is not allowed: f_step and gamma_step must be > 0")
-    outdir.mkdir(parents=False, exist_ok=True) if outdir.parent.is_dir() else None
-    if not outdir.is_dir():
-        raise InputError(f"out={str(outdir)!r} is not allowed: its parent folder does not exist")
     f = 20.0 + f_step * np.arange(int(round(100.0 / f_step)) + 1)
     g = gamma_step * np.arange(int(round(30.0 / gamma_step)) + 1)
     written: dict[str, Path] = {}
@@ -183,9 +189,6 @@ def reproduce(
                 f"| {name} | {k} | {_fmt(fm, '.1f')} | {fca:.1f} | {_fmt(gc)} | {gca:.3f} |"
             )
     lines += ["", "Figures: " + ", ".join(sorted(k for k in written if not k.endswith(".nc"))), ""]
-    fd, tmp = tempfile.mkstemp(dir=outdir, prefix=".report.md.", suffix=".tmp")
-    with os.fdopen(fd, "w") as fh:
-        fh.write("\n".join(lines))
-    os.replace(tmp, outdir / "report.md")
+    write_text(outdir / "report.md", "\n".join(lines))
     written["report.md"] = outdir / "report.md"
     return written

@@ -17,7 +17,7 @@ try:  # typer >= 0.20 vendors its own click
 except ImportError:  # pragma: no cover
     from click import exceptions as _click_exc
 
-from ..errors import InputError
+from ..errors import InputError, grid_count
 from ..params import PARAM_INFO, PARAM_NAMES, Params
 
 __all__ = [
@@ -27,6 +27,7 @@ __all__ = [
     "param_command",
     "parse_float",
     "parse_range",
+    "range_size",
     "echo_json",
 ]
 
@@ -58,9 +59,15 @@ _EXIT = getattr(_click_exc, "Exit", _Never)
 
 def main(argv: list[str] | None = None) -> None:
     """Entry point: run the app, turning bad input into one line and exit code 2."""
+    from .._io import Terminated, install_sigterm_handler
+
     logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
+    install_sigterm_handler()
     try:
         app(args=argv, standalone_mode=False)
+    except Terminated:
+        typer.echo("error: terminated", err=True)
+        sys.exit(143)
     except InputError as exc:
         typer.echo(f"error: {exc}", err=True)
         sys.exit(2)
@@ -78,6 +85,13 @@ def main(argv: list[str] | None = None) -> None:
     except (KeyboardInterrupt, _ABORT):
         typer.echo("error: interrupted", err=True)
         sys.exit(130)
+    except MemoryError:
+        typer.echo("error: out of memory (use a smaller grid, stack or size)", err=True)
+        sys.exit(1)
+    except OSError as exc:  # a fault of the machine (disk full, I/O error), not of the input
+        where = f": {exc.filename}" if getattr(exc, "filename", None) else ""
+        typer.echo(f"error: {exc.strerror or type(exc).__name__}{where}", err=True)
+        sys.exit(1)
     sys.exit(0)
 
 
@@ -104,12 +118,18 @@ def parse_range(name: str, text: str, unit: str = "") -> Any:
     if len(parts) != 3:
         raise InputError(f"{name}={text!r} is not allowed: use start:stop:step or one value")
     start, stop, step = (parse_float(name, p, unit) for p in parts)
-    if step <= 0:
-        raise InputError(f"{name}={text!r} is not allowed: the step must be > 0")
-    if stop < start:
-        raise InputError(f"{name}={text!r} is not allowed: stop must be >= start")
-    count = int(math.floor((stop - start) / step + 1e-9)) + 1
+    count = grid_count(name, start, stop, step, shown=text)
     return start + step * np.arange(count)
+
+
+def range_size(name: str, text: str, unit: str = "") -> int:
+    """Number of values :func:`parse_range` would return, without allocating them."""
+    parts = [p.strip() for p in str(text).split(":")]
+    if len(parts) != 3:
+        parse_range(name, text, unit)  # one value, or the error message
+        return 1
+    start, stop, step = (parse_float(name, p, unit) for p in parts)
+    return grid_count(name, start, stop, step, shown=text, max_values=math.inf)
 
 
 def echo_json(obj: Any) -> None:

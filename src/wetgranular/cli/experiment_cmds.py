@@ -9,9 +9,7 @@ folder, then rename) and reports bad input as one line with exit code 2.
 from __future__ import annotations
 
 import csv
-import os
 import shutil
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -31,17 +29,11 @@ def _save_figure(fig, out: str) -> None:
         fig.savefig(tmp, dpi=120)
 
 
-def _check_outputs(*outs: tuple[str, str | None, tuple[str, ...]]) -> None:
-    """Validate output names up front, before any work is done."""
-    for opt, value, suffixes in outs:
-        if value is None:
-            continue
-        p = Path(value)
-        if p.suffix.lower() not in suffixes:
-            fail(f"{opt}={value!r} is not allowed: a file name ending in " + " or ".join(suffixes))
-        folder = p.parent if str(p.parent) else Path(".")
-        if not folder.is_dir():
-            fail(f"{opt}={value!r} is not allowed: the folder {str(folder)!r} does not exist")
+def _check_outputs(*outs: tuple, inputs: dict | None = None) -> None:
+    """Validate output names up front, before any work is done (shared checks in ``_io``)."""
+    from .._io import check_outputs
+
+    check_outputs([o for o in outs if o[1] is not None], inputs=inputs)
 
 
 FIG = (".png", ".pdf", ".svg", ".jpg", ".jpeg")
@@ -574,23 +566,20 @@ SYNTH_KINDS = ("observations", "stack", "accel", "accel-sweep", "melt")
 
 
 def _atomic_dir(final: Path):
-    """Create a temporary sibling folder; the caller renames it onto ``final``."""
-    if final.exists() and (not final.is_dir() or any(final.iterdir())):
-        fail(f"out={str(final)!r} is not allowed: the folder exists and is not empty")
-    parent = final.parent if str(final.parent) else Path(".")
-    if not parent.is_dir():
-        fail(f"out={str(final)!r} is not allowed: the folder {str(parent)!r} does not exist")
-    from ..experiment._io import _umask
+    """Create a temporary sibling folder; the caller commits it onto ``final``."""
+    from .._io import check_output, recover, temp_path
 
-    tmp = Path(tempfile.mkdtemp(prefix=f".{final.name}.", dir=parent))
-    os.chmod(tmp, 0o777 & ~_umask())
-    return tmp
+    check_output(final, "out", folder=True)
+    if final.exists() and any(final.iterdir()):
+        fail(f"out={str(final)!r} is not allowed: the folder exists and is not empty")
+    recover(final)
+    return temp_path(final, directory=True)
 
 
 def _commit_dir(tmp: Path, final: Path) -> None:
-    if final.exists():
-        final.rmdir()
-    os.replace(tmp, final)
+    from .._io import commit
+
+    commit(tmp, final)
 
 
 def _write_trace(path: Path, t: np.ndarray, a: np.ndarray) -> None:

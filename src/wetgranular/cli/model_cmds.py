@@ -4,12 +4,11 @@ from __future__ import annotations
 
 import csv
 import io
-import os
-import tempfile
 from pathlib import Path
 
 import typer
 
+from .._io import check_outputs, write_text
 from ..errors import InputError
 from ..params import Params
 from ._common import app, echo_json, param_command, parse_float
@@ -95,18 +94,6 @@ def point_cmd(
         typer.echo(f"{key:<17} {d[key]}")
 
 
-def _atomic_text(path: Path, text: str) -> None:
-    folder = path.parent if str(path.parent) else Path(".")
-    if not folder.is_dir():
-        raise InputError(
-            f"csv={str(path)!r} is not allowed: folder {str(folder)!r} does not exist"
-        )
-    fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{path.name}.", suffix=".tmp")
-    with os.fdopen(fd, "w", newline="") as fh:
-        fh.write(text)
-    os.replace(tmp, path)
-
-
 @app.command("trajectory")
 @param_command
 def trajectory_cmd(
@@ -121,8 +108,13 @@ def trajectory_cmd(
     """The bouncing-ball figure: layer, bottom and lid against time, impacts and sticking."""
     from ..model import trajectory
 
-    if out is not None and out.suffix.lower() not in (".png", ".pdf", ".svg"):
-        raise InputError(f"out={str(out)!r} is not allowed: use a .png, .pdf or .svg file")
+    check_outputs(
+        [
+            ("out", out, (".png", ".pdf", ".svg")),
+            ("csv", csv_out, (".csv", ".txt")),
+            ("events", events_csv, (".csv", ".txt")),
+        ]
+    )
     traj = trajectory(params, _freq(f), _gamma(gamma), cycles)
     if out is not None:
         import matplotlib.pyplot as plt
@@ -140,7 +132,7 @@ def trajectory_cmd(
         w.writerow(["t_s", "periods", "z_m", "bottom_m", "lid_m"])
         for row in zip(traj.t, traj.periods, traj.z, traj.bottom, traj.lid):
             w.writerow([f"{x:.12g}" for x in row])
-        _atomic_text(csv_out, buf.getvalue())
+        write_text(csv_out, buf.getvalue(), name="csv")
         typer.echo(f"wrote {csv_out}")
     if events_csv is not None:
         buf = io.StringIO()
@@ -156,7 +148,7 @@ def trajectory_cmd(
                     f"{e.position:.12g}",
                 ]
             )
-        _atomic_text(events_csv, buf.getvalue())
+        write_text(events_csv, buf.getvalue(), name="events")
         typer.echo(f"wrote {events_csv}")
     if out is None and csv_out is None and events_csv is None:
         for e in traj.events:

@@ -161,6 +161,13 @@ def pattern_cmd(
         workers=_int("workers", workers),
         container_radius_m=params.container_radius,
     )
+    from .._io import check_input, check_outputs
+
+    folder = out if out is not None else f"pattern-k{kk}"
+    init_file = init if init is not None and init.lower().endswith(".npy") else None
+    if init_file is not None:
+        check_input(init_file, "init")
+    check_outputs([("out", folder, None, "folder")], inputs={"init": init_file})
     a0 = None
     if init is not None and init.lower().endswith(".npy"):
         import numpy as np
@@ -188,7 +195,6 @@ def pattern_cmd(
         progress=progress,
         drive_frequency=None if link is None else link.f,
     )
-    folder = out if out is not None else f"pattern-k{kk}"
     extra = (
         {}
         if link is None

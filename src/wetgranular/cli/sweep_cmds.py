@@ -10,9 +10,10 @@ from pathlib import Path
 import numpy as np
 import typer
 
+from .._io import check_outputs
 from ..errors import InputError
 from ..params import Params
-from ._common import app, echo_json, param_command, parse_range
+from ._common import app, echo_json, param_command, parse_range, range_size
 
 log = logging.getLogger(__name__)
 
@@ -20,18 +21,35 @@ DEFAULT_F = "20:120:0.5"
 DEFAULT_GAMMA = "0:30:0.05"
 
 
-def _check_out(out: Path | None, suffixes: tuple[str, ...], name: str = "out") -> None:
+def _check_out(
+    out: Path | None, suffixes: tuple[str, ...], name: str = "out", *, directory: bool = False
+) -> None:
     if out is None:
         return
-    if out.suffix.lower() not in suffixes:
-        raise InputError(
-            f"{name}={str(out)!r} is not allowed: use a path ending in " + " or ".join(suffixes)
-        )
-    folder = out.parent if str(out.parent) else Path(".")
-    if not folder.is_dir():
-        raise InputError(
-            f"{name}={str(out)!r} is not allowed: folder {str(folder)!r} does not exist"
-        )
+    from .._io import check_output
+
+    check_output(out, name, suffixes=suffixes, directory=directory)
+
+
+def _check_cells(f: str, gamma: str, force: bool, copies: int = 1) -> None:
+    """Refuse a grid whose diagram would not fit in memory, before building its axes."""
+    from .._limits import check_memory
+    from ..sweep import MAX_CELLS
+    from ..sweep.blocks import DIAGRAM_BYTES_PER_CELL
+
+    nf, ng = range_size("f", f, "Hz"), range_size("gamma", gamma)
+    check_memory(
+        "f/gamma",
+        copies * nf * ng * DIAGRAM_BYTES_PER_CELL,
+        value=f"{f} x {gamma}",
+        what=f"the diagram of {nf}x{ng} cells",
+        soft=MAX_CELLS * DIAGRAM_BYTES_PER_CELL,
+        force=force,
+    )
+
+
+def _is_zarr(out: Path | None) -> bool:
+    return out is not None and out.suffix.lower() == ".zarr"
 
 
 def _save_plot(ds, boundaries, plot: Path) -> None:
@@ -79,10 +97,15 @@ def diagram_cmd(
     from ..regions import boundaries
     from ..sweep import diagram
 
+    _check_cells(f, gamma, force)
     fa = parse_range("f", f, "Hz")
     ga = parse_range("gamma", gamma)
-    _check_out(out, (".nc", ".zarr"))
-    _check_out(plot, (".png", ".pdf", ".svg"), "plot")
+    check_outputs(
+        [
+            ("out", out, (".nc", ".zarr"), "directory" if _is_zarr(out) else "file"),
+            ("plot", plot, (".png", ".pdf", ".svg")),
+        ]
+    )
     if workers is not None and workers < 1:
         raise InputError(f"workers={workers!r} is not allowed: an integer >= 1")
     if resume and out is None:
@@ -267,8 +290,7 @@ def calibrate_cmd(
         raise InputError(
             f"parameter={parameter!r} is not allowed: one of bridge_volume, bridges_per_bead"
         )
-    if write_preset is not None:
-        _check_out(write_preset, (".toml",), "write_preset")
+    check_outputs([("write_preset", write_preset, (".toml",))], inputs={"observed": observed})
     obs = read_observed_edges(observed)
     res = calibrate(params, obs, parameter=parameter)
     if write_preset is not None:

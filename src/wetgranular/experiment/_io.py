@@ -1,59 +1,10 @@
-"""Atomic output files: write to a temporary name in the same folder, then rename."""
+"""Output helpers of the experiment side: the package's one atomic writer, one-line messages."""
 
 from __future__ import annotations
 
-import contextlib
-import os
-import tempfile
-from collections.abc import Iterator
-from pathlib import Path
+from .._io import atomic_path, umask
 
-from ..errors import InputError
-
-__all__ = ["atomic_path", "one_line"]
-
-
-def _umask() -> int:
-    mask = os.umask(0o022)
-    os.umask(mask)
-    return mask
-
-
-@contextlib.contextmanager
-def atomic_path(final: str | os.PathLike) -> Iterator[Path]:
-    """Yield a temporary path next to ``final``; rename it to ``final`` on success.
-
-    The temporary name keeps the suffix of ``final`` so that writers which infer the format
-    from the name (matplotlib, xarray) behave the same.  On any exception the temporary file
-    is removed and nothing appears under ``final``.
-
-    Parameters
-    ----------
-    final : str or os.PathLike
-        The output file name.
-
-    Yields
-    ------
-    pathlib.Path
-        The temporary file to write.
-    """
-    final = Path(final)
-    folder = final.parent if str(final.parent) else Path(".")
-    if not folder.is_dir():
-        raise InputError(
-            f"out={str(final)!r} is not allowed: the folder {str(folder)!r} does not exist"
-        )
-    fd, tmp = tempfile.mkstemp(prefix=f".{final.name}.", suffix=final.suffix or ".tmp", dir=folder)
-    os.close(fd)
-    tmp_path = Path(tmp)
-    os.chmod(tmp_path, 0o666 & ~_umask())  # mkstemp makes 0600; outputs follow the umask
-    try:
-        yield tmp_path
-        os.replace(tmp_path, final)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            tmp_path.unlink()
-        raise
+__all__ = ["atomic_path", "one_line", "umask"]
 
 
 def one_line(exc: BaseException, limit: int = 200) -> str:

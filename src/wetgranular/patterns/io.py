@@ -1,4 +1,4 @@
-"""Output files of a pattern run, each written atomically (temporary name, then rename).
+"""Output files of a pattern run, each written with the package's atomic writer (``_io``).
 
 * PNG figures (matplotlib),
 * TIFF stacks of camera/strobe frames (tifffile, uint16, one page per cycle),
@@ -10,18 +10,15 @@
 
 from __future__ import annotations
 
-import contextlib
 import json
 import math
 import os
-import shutil
-import tempfile
-from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from .._io import atomic_path
 from ..errors import InputError
 
 __all__ = [
@@ -34,57 +31,6 @@ __all__ = [
     "write_tracks_csv",
     "to_uint8",
 ]
-
-
-@contextlib.contextmanager
-def atomic_path(final: str | os.PathLike, *, directory: bool = False) -> Iterator[Path]:
-    """Yield a temporary path next to ``final`` and rename it to ``final`` on success.
-
-    Parameters
-    ----------
-    final : str or os.PathLike
-        Output path; its folder must exist.
-    directory : bool
-        The output is a directory (zarr store): an existing one is replaced.
-
-    Yields
-    ------
-    pathlib.Path
-        Temporary path with the same suffix as ``final``.
-    """
-    final = Path(final)
-    folder = final.parent if str(final.parent) else Path(".")
-    if not folder.is_dir():
-        raise InputError(
-            f"out={str(final)!r} is not allowed: the folder {str(folder)!r} does not exist"
-        )
-    if directory:
-        tmp = Path(tempfile.mkdtemp(prefix=f".{final.name}.", suffix=final.suffix, dir=folder))
-        shutil.rmtree(tmp)
-    else:
-        fd, name = tempfile.mkstemp(prefix=f".{final.name}.", suffix=final.suffix, dir=folder)
-        os.close(fd)
-        tmp = Path(name)
-    try:
-        yield tmp
-        if not directory:
-            os.chmod(tmp, 0o666 & ~_umask())  # mkstemp creates 0600; use the usual mode
-        if directory and final.exists():
-            shutil.rmtree(final)
-        os.replace(tmp, final)
-    except BaseException:
-        if tmp.is_dir():
-            shutil.rmtree(tmp, ignore_errors=True)
-        else:
-            with contextlib.suppress(FileNotFoundError):
-                tmp.unlink()
-        raise
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
 
 
 def to_uint8(frames: np.ndarray, lo: float | None = None, hi: float | None = None) -> np.ndarray:

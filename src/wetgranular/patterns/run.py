@@ -311,6 +311,17 @@ def write_outputs(
     dict
         Output kind -> path.
     """
+    if movie not in ("gif", "mp4"):
+        raise InputError(f"movie={movie!r} is not allowed: gif or mp4")
+    if fields not in ("nc", "zarr"):
+        raise InputError(f"fields={fields!r} is not allowed: nc or zarr")
+    from .._io import output_folder
+
+    with output_folder(out) as folder:
+        return _write_outputs(result, folder, movie, fields, extra_attrs)
+
+
+def _write_outputs(result, out: Path, movie: str, fields: str, extra_attrs) -> dict[str, str]:
     from .. import __version__
     from .io import (
         to_uint8,
@@ -322,14 +333,6 @@ def write_outputs(
     )
     from .render import camera_image
 
-    if movie not in ("gif", "mp4"):
-        raise InputError(f"movie={movie!r} is not allowed: gif or mp4")
-    if fields not in ("nc", "zarr"):
-        raise InputError(f"fields={fields!r} is not allowed: nc or zarr")
-    out = Path(out)
-    if out.exists() and not out.is_dir():
-        raise InputError(f"out={str(out)!r} is not allowed: it exists and is not a folder")
-    out.mkdir(parents=True, exist_ok=True)
     p = result.params
     paths: dict[str, str] = {}
     paths["png"] = str(strobe_figure(result, out / "strobe.png"))

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 
 import matplotlib
@@ -47,7 +46,7 @@ def save_figure(fig, path: str | os.PathLike) -> Path:
     fig : matplotlib.figure.Figure
         Figure to save.
     path : str or PathLike
-        Destination; written to a temporary file in the same folder, then renamed.
+        Destination; written with the package's atomic writer (:mod:`wetgranular._io`).
 
     Returns
     -------
@@ -60,17 +59,8 @@ def save_figure(fig, path: str | os.PathLike) -> Path:
     fmt = path.suffix.lower().lstrip(".")
     if fmt not in ("png", "pdf", "svg"):
         raise InputError(f"out={str(path)!r} is not allowed: use a .png, .pdf or .svg file")
-    folder = path.parent if str(path.parent) else Path(".")
-    if not folder.is_dir():
-        raise InputError(
-            f"out={str(path)!r} is not allowed: folder {str(folder)!r} does not exist"
-        )
-    fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{path.name}.", suffix=f".{fmt}")
-    os.close(fd)
-    try:
+    from .._io import atomic_path
+
+    with atomic_path(path) as tmp:
         fig.savefig(tmp, format=fmt)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
     return path

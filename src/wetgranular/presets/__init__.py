@@ -11,7 +11,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from ..errors import InputError, bad_value
+from ..errors import bad_value
 from ..params import PARAM_INFO, Params
 
 __all__ = ["preset", "preset_names", "preset_parameters", "write_preset"]
@@ -84,9 +84,6 @@ def write_preset(path: str | Path, params: Params, *, name: str, description: st
     name, description : str
         Written into the file header.
     """
-    import os
-    import tempfile
-
     lines = [f'name = "{name}"', f'description = "{description}"', "", "[parameters]"]
     for key, value in params.to_dict().items():
         if value is None:
@@ -98,10 +95,6 @@ def write_preset(path: str | Path, params: Params, *, name: str, description: st
             lines.append(f'{key} = "{value!r} {info_unit}"')
         else:
             lines.append(f"{key} = {value!r}")
-    path = Path(path)
-    if path.parent and not path.parent.exists():
-        raise InputError(f"write_preset={str(path)!r} is not allowed: folder does not exist")
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    with os.fdopen(fd, "w") as fh:
-        fh.write("\n".join(lines) + "\n")
-    os.replace(tmp, path)
+    from .._io import write_text
+
+    write_text(path, "\n".join(lines) + "\n", name="write_preset")

@@ -18,9 +18,10 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InputError, bad_value
+from .._limits import check_memory
+from ..errors import bad_value
 from ..params import Params
-from .blocks import VARIABLES, block_slices, compute_block
+from .blocks import DIAGRAM_BYTES_PER_CELL, VARIABLES, block_slices, compute_block
 from .store import SIGNATURE_ATTR, SweepStore, read_dataset, signature, write_dataset
 
 log = logging.getLogger(__name__)
@@ -28,7 +29,7 @@ log = logging.getLogger(__name__)
 __all__ = ["diagram", "read_dataset", "write_dataset", "STATE_FLAGS", "MAX_CELLS"]
 
 STATE_FLAGS = ("no_detachment", "sticking", "periodic", "chaotic")
-#: Grids larger than this need ``force=True`` (about 20 bytes per cell are held in memory).
+#: Grids larger than this need ``force=True`` (soft cap; the hard cap is the free memory).
 MAX_CELLS = 25_000_000
 #: Target number of cells per block.
 BLOCK_CELLS = 16384
@@ -170,11 +171,14 @@ def diagram(
     f = _check_axis("f", f, 0.0, allow_equal=False)
     gamma = _check_axis("gamma", gamma, 0.0, allow_equal=True)
     ncell = f.size * gamma.size
-    if ncell > MAX_CELLS and not force:
-        raise InputError(
-            f"grid={f.size}x{gamma.size} is not allowed: {ncell} cells exceed the memory cap "
-            f"of {MAX_CELLS} (use force=True / --force)"
-        )
+    check_memory(
+        "grid",
+        ncell * DIAGRAM_BYTES_PER_CELL,
+        value=f"{f.size}x{gamma.size}",
+        what=f"the diagram of {ncell:.3g} cells",
+        soft=MAX_CELLS * DIAGRAM_BYTES_PER_CELL,
+        force=force,
+    )
     if workers is not None and (int(workers) != workers or workers < 1):
         raise bad_value("workers", workers, "an integer >= 1")
     if block_cells < 1:

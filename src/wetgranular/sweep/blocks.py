@@ -7,7 +7,13 @@ import numpy as np
 from ..model import kernel_args
 from ..params import Params
 
-__all__ = ["VARIABLES", "compute_block", "compute_points", "block_slices"]
+__all__ = [
+    "DIAGRAM_BYTES_PER_CELL",
+    "VARIABLES",
+    "compute_block",
+    "compute_points",
+    "block_slices",
+]
 
 #: Output variables of a sweep: name -> (dtype, fill, units, long_name)
 VARIABLES: dict[str, tuple[str, object, str, str]] = {
@@ -27,6 +33,11 @@ VARIABLES: dict[str, tuple[str, object, str, str]] = {
         "finite-time Lyapunov exponent of the impact map (NaN: superstable or none)",
     ),
 }
+
+
+#: Bytes held per grid cell by a sweep: the result arrays, the dataset built from them and
+#: the region analysis of the same size (three copies of the variables above).
+DIAGRAM_BYTES_PER_CELL = 3 * sum(np.dtype(v[0]).itemsize for v in VARIABLES.values())
 
 
 def block_slices(nf: int, rows: int) -> list[tuple[int, int]]:

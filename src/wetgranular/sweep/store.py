@@ -9,9 +9,11 @@ Layout while a sweep runs (``OUT`` is the final path, ``diag.zarr`` or ``diag.nc
 Only the process that runs the sweep (the client) writes.  A block's marker is created after
 its chunk has been written, so a crash at any moment leaves either a complete chunk with its
 marker, or a chunk that will be recomputed.  When every block is done the zarr store is
-renamed to OUT (zarr output), or written to a temporary NetCDF file (h5netcdf) renamed to OUT
-(NetCDF output); the partial folder is then removed.  Nothing ever appears under OUT until it
-is complete.
+moved to OUT (zarr output; an existing store is swapped: old aside, new in, old deleted, so
+OUT always holds one complete store), or written to a temporary NetCDF file (h5netcdf) renamed
+to OUT (NetCDF output), all through :mod:`wetgranular._io`; the partial folder is then
+removed.  Nothing ever appears under OUT until it is complete, and a later run repairs an
+interrupted swap and removes the temporary files of a killed one (:func:`wetgranular._io.recover`).
 
 The dataset's ``attrs['wetgranular_sweep']`` holds a JSON signature (package name, the full
 parameter set, the options and the grid); ``--resume`` refuses a store whose signature differs
@@ -25,7 +27,6 @@ import json
 import logging
 import os
 import shutil
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -115,14 +116,14 @@ class SweepStore:
     """
 
     def __init__(self, out: str | os.PathLike, template, nblocks: int, *, resume: bool):
+        from .._io import check_output, recover
+
         self.out = Path(out)
-        if self.out.suffix not in (".zarr", ".nc"):
-            raise InputError(f"out={str(self.out)!r} is not allowed: use a .nc or .zarr path")
+        check_output(
+            self.out, "out", suffixes=(".zarr", ".nc"), directory=self.out.suffix == ".zarr"
+        )
+        recover(self.out)
         folder = self.out.parent if str(self.out.parent) else Path(".")
-        if not folder.is_dir():
-            raise InputError(
-                f"out={str(self.out)!r} is not allowed: folder {str(folder)!r} does not exist"
-            )
         self.partial = folder / f".{self.out.name}.partial"
         self.zpath = self.partial / "store.zarr"
         self.done_dir = self.partial / "done"
@@ -197,6 +198,8 @@ class SweepStore:
         """Move the complete store to the final path; return the loaded dataset."""
         import xarray as xr
 
+        from .._io import atomic_path, commit
+
         if self.already_complete:
             return read_dataset(self.out)
         missing = set(range(self.nblocks)) - self.done()
@@ -204,47 +207,24 @@ class SweepStore:
             raise RuntimeError(f"sweep incomplete: blocks {sorted(missing)[:5]} missing")
         ds = xr.open_zarr(self.zpath, consolidated=False).load()
         if self.out.suffix == ".zarr":
-            if self.out.exists():
-                shutil.rmtree(self.out) if self.out.is_dir() else self.out.unlink()
-            os.replace(self.zpath, self.out)
+            commit(self.zpath, self.out)
         else:
-            fd, tmp = tempfile.mkstemp(
-                dir=self.out.parent if str(self.out.parent) else ".",
-                prefix=f".{self.out.name}.",
-                suffix=".tmp",
-            )
-            os.close(fd)
-            try:
+            with atomic_path(self.out) as tmp:
                 ds.to_netcdf(tmp, engine="h5netcdf")
-                os.replace(tmp, self.out)
-            finally:
-                if os.path.exists(tmp):
-                    os.unlink(tmp)
         shutil.rmtree(self.partial, ignore_errors=True)
         return ds
 
 
 def write_dataset(ds, out: str | os.PathLike) -> Path:
     """Write a complete dataset atomically to ``.nc`` (h5netcdf) or ``.zarr``."""
+    from .._io import atomic_path
+
     out = Path(out)
-    folder = out.parent if str(out.parent) else Path(".")
-    if out.suffix == ".nc":
-        fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{out.name}.", suffix=".tmp")
-        os.close(fd)
-        try:
-            ds.to_netcdf(tmp, engine="h5netcdf")
-            os.replace(tmp, out)
-        finally:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-    elif out.suffix == ".zarr":
-        tmp = folder / f".{out.name}.tmp"
-        if tmp.exists():
-            shutil.rmtree(tmp)
-        ds.to_zarr(tmp, mode="w", consolidated=False)
-        if out.exists():
-            shutil.rmtree(out)
-        os.replace(tmp, out)
-    else:
+    if out.suffix not in (".nc", ".zarr"):
         raise InputError(f"out={str(out)!r} is not allowed: use a .nc or .zarr path")
+    with atomic_path(out, directory=out.suffix == ".zarr") as tmp:
+        if out.suffix == ".nc":
+            ds.to_netcdf(tmp, engine="h5netcdf")
+        else:
+            ds.to_zarr(tmp, mode="w", consolidated=False)
     return out

@@ -1,0 +1,593 @@
+"""One way to write a file: output checks before computing, atomic writes, swaps, leftovers.
+
+Every output of the package (datasets, figures, CSV/JSON/TOML, TIFF, movies, folders) goes
+through this module:
+
+* :func:`check_outputs` runs **before** any computation and refuses, with one
+  :class:`~wetgranular.errors.InputError` line naming the option, every target that cannot be
+  written: a missing or unwritable parent folder, a directory where a file is expected, a
+  device / FIFO / socket, a name longer than the file system allows, a wrong suffix, two
+  outputs on one path, or an output on an input (resolved paths are compared).
+* :func:`atomic_path` yields a temporary path in the target's folder; when the block ends
+  without error the data are flushed to disk (``fsync``), the file gets the usual mode
+  (``0666 & ~umask``, so 0644 normally) and is renamed onto the final name; on any error,
+  ``KeyboardInterrupt`` or ``SIGTERM`` the temporary file is removed.  A directory output
+  (a zarr store) is *swapped*: the old store is renamed aside, the new one renamed in, then
+  the old one deleted, so that at every instant the final name holds one complete store.
+* :func:`recover` (called by every writer before it starts) finishes or rolls back a swap
+  that a killed process left half done, and removes the temporary files of killed writers.
+
+Policies (docs/io.md):
+
+* **Symlinks** are followed: an output whose path is a symlink to a regular file (or a
+  dangling link whose target folder exists) is written to the link's target; the link stays.
+* **Existing directories** are replaced only by a directory output (zarr store), and only if
+  they are a zarr store themselves; any other directory is refused.
+* Temporary names are ``.NAME.wgtmp-PID-XXXX.SUFFIX`` beside the target: the process id lets a
+  later run tell the leftovers of a dead process from the files of a running one.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import errno
+import hashlib
+import os
+import re
+import shutil
+import signal
+import stat
+import tempfile
+import threading
+from collections.abc import Iterable, Iterator
+from pathlib import Path
+
+from .errors import InputError
+
+__all__ = [
+    "atomic_path",
+    "commit",
+    "temp_path",
+    "write_text",
+    "write_bytes",
+    "check_output",
+    "check_outputs",
+    "check_input",
+    "output_folder",
+    "recover",
+    "umask",
+    "install_sigterm_handler",
+    "Terminated",
+]
+
+_TMP_TAG = "wgtmp"
+_OLD_TAG = "wgold"
+
+
+# ------------------------------------------------------------------------------ small helpers
+def umask() -> int:
+    """The process umask, read without changing it where the OS allows (Linux /proc)."""
+    try:
+        with open("/proc/self/status", encoding="ascii") as fh:
+            for line in fh:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    except (OSError, ValueError):
+        pass
+    mask = os.umask(0o022)  # pragma: no cover - non-Linux fallback
+    os.umask(mask)
+    return mask
+
+
+def _folder(p: Path) -> Path:
+    return p.parent if str(p.parent) else Path(".")
+
+
+def _name_max(folder: Path) -> int:
+    try:
+        return int(os.pathconf(folder, "PC_NAME_MAX"))
+    except (OSError, ValueError, AttributeError):  # pragma: no cover
+        return 255
+
+
+def _stem(final: Path) -> str:
+    """Name part of temporary files: the final name, hashed if it is long."""
+    name = final.name
+    if len(name.encode()) <= 120:
+        return name
+    digest = hashlib.sha1(name.encode()).hexdigest()[:12]
+    return name.encode()[:60].decode(errors="ignore") + "~" + digest
+
+
+def _pid_alive(pid: int) -> bool:
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # pragma: no cover - someone else's live process
+        return True
+    return True
+
+
+def _remove(p: Path) -> None:
+    with contextlib.suppress(FileNotFoundError):
+        if p.is_dir() and not p.is_symlink():
+            shutil.rmtree(p, ignore_errors=True)
+        else:
+            p.unlink()
+
+
+def _fsync_path(p: Path) -> None:
+    """Flush a file, or every file of a folder tree and the folders, to disk."""
+    if p.is_dir():
+        for root, _dirs, files in os.walk(p):
+            for name in files:
+                _fsync_file(Path(root) / name)
+            _fsync_dir(Path(root))
+    else:
+        _fsync_file(p)
+
+
+def _fsync_file(p: Path) -> None:
+    fd = os.open(p, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def _fsync_dir(p: Path) -> None:
+    try:
+        fd = os.open(p, os.O_RDONLY)
+    except OSError:  # pragma: no cover
+        return
+    try:
+        os.fsync(fd)
+    except OSError:  # pragma: no cover - some file systems refuse fsync on folders
+        pass
+    finally:
+        os.close(fd)
+
+
+def _chmod_tree(p: Path) -> None:
+    mask = umask()
+    if p.is_dir():
+        os.chmod(p, 0o777 & ~mask)
+        for root, dirs, files in os.walk(p):
+            for d in dirs:
+                os.chmod(Path(root) / d, 0o777 & ~mask)
+            for name in files:
+                os.chmod(Path(root) / name, 0o666 & ~mask)
+    else:
+        os.chmod(p, 0o666 & ~mask)
+
+
+def _is_zarr_store(p: Path) -> bool:
+    return any((p / n).exists() for n in (".zgroup", ".zarray", "zarr.json", ".zattrs"))
+
+
+def target(path: str | os.PathLike) -> Path:
+    """The path that is really written for ``path``: a symlink is followed (see policy)."""
+    p = Path(os.fspath(path))
+    if p.is_symlink():
+        return Path(os.path.realpath(p))
+    return p
+
+
+# ------------------------------------------------------------------------------ checks
+def check_output(
+    path: str | os.PathLike,
+    name: str = "out",
+    *,
+    suffixes: Iterable[str] | None = None,
+    directory: bool = False,
+    folder: bool = False,
+) -> Path:
+    """Check that ``path`` can be written as an output; return the path to write.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The output as the user gave it.
+    name : str
+        Option name for the message (``out``, ``csv``, ...).
+    suffixes : iterable of str, optional
+        Allowed suffixes (lower case, with the dot).
+    directory : bool
+        The output is a directory written as a whole (a zarr store); an existing zarr store is
+        replaced, any other existing directory is refused.
+    folder : bool
+        The output is a folder that files are written into (created if missing; an existing
+        folder is kept and its files are replaced one by one).
+
+    Returns
+    -------
+    pathlib.Path
+        The path to write (a symlink resolved to its target).
+
+    Raises
+    ------
+    InputError
+        One line naming ``name``, the value and what is wrong.
+    """
+    text = os.fspath(path)
+    shown = str(text)
+
+    def bad(why: str) -> InputError:
+        return InputError(f"{name}={shown!r} is not allowed: {why}")
+
+    if not str(text).strip():
+        raise bad("an empty path")
+    if "\x00" in str(text):
+        raise bad("a path with a NUL character")
+    p = Path(text)
+    if suffixes is not None:
+        allowed = tuple(s.lower() for s in suffixes)
+        if p.suffix.lower() not in allowed:
+            raise bad("use a name ending in " + " or ".join(allowed))
+    if p.is_symlink():
+        real = Path(os.path.realpath(p))
+        if real.is_symlink():  # a loop
+            raise bad("a symlink loop")
+        p = real
+    parent = _folder(p)
+    try:
+        limit = _name_max(parent) if parent.is_dir() else 255
+        if len(p.name.encode()) > limit:
+            raise bad(f"the file name is longer than the file system allows ({limit} bytes)")
+        if len(os.fsencode(os.path.abspath(p))) >= 4096:
+            raise bad("the path is longer than the system allows (4096 bytes)")
+        if not parent.exists():
+            raise bad(f"the folder {str(parent)!r} does not exist")
+        if not parent.is_dir():
+            raise bad(f"{str(parent)!r} is not a folder")
+        if not os.access(parent, os.W_OK | os.X_OK):
+            raise bad(f"the folder {str(parent)!r} is not writable")
+        if os.path.lexists(p):
+            st = os.stat(p)
+            if stat.S_ISDIR(st.st_mode):
+                if folder:
+                    if not os.access(p, os.W_OK | os.X_OK):
+                        raise bad("the folder is not writable")
+                elif not directory:
+                    raise bad("it is a directory (give a file name)")
+                elif not _is_zarr_store(p):
+                    raise bad("it is a directory that is not a zarr store (not replaced)")
+            elif not stat.S_ISREG(st.st_mode):
+                kind = (
+                    "a FIFO"
+                    if stat.S_ISFIFO(st.st_mode)
+                    else "a socket"
+                    if stat.S_ISSOCK(st.st_mode)
+                    else "a device"
+                )
+                raise bad(f"it is {kind}, not a regular file (outputs never replace one)")
+            elif directory or folder:
+                raise bad("it is a file (give a folder name)")
+    except OSError as exc:
+        if exc.errno == errno.ENAMETOOLONG:
+            raise bad("the name is longer than the file system allows") from None
+        raise bad(os.strerror(exc.errno or 0) or type(exc).__name__) from None
+    return p
+
+
+def _key(p: Path) -> str:
+    return os.path.normcase(os.path.realpath(p))
+
+
+def check_outputs(
+    outputs: dict[str, str | os.PathLike | None] | Iterable[tuple],
+    *,
+    inputs: dict[str, str | os.PathLike | None] | None = None,
+) -> dict[str, Path]:
+    """Check several outputs at once, and that none coincides with another or with an input.
+
+    Parameters
+    ----------
+    outputs : dict or iterable of tuples
+        ``{name: path}`` or ``(name, path, suffixes)`` / ``(name, path, suffixes, kind)``
+        tuples, ``kind`` one of ``"file"`` (default), ``"directory"`` (zarr store) or
+        ``"folder"`` (a folder of files).  ``None`` paths are skipped.
+    inputs : dict, optional
+        ``{name: path}`` of the files the command reads.
+
+    Returns
+    -------
+    dict
+        Name -> checked path (symlinks resolved).
+
+    Raises
+    ------
+    InputError
+        For the first output that cannot be written or coincides with another path.
+    """
+    items: list[tuple] = (
+        [(k, v, None) for k, v in outputs.items()] if isinstance(outputs, dict) else list(outputs)
+    )
+    checked: dict[str, Path] = {}
+    kinds: dict[str, str] = {}
+    for item in items:
+        name, path = item[0], item[1]
+        suffixes = item[2] if len(item) > 2 else None
+        kind = item[3] if len(item) > 3 else "file"
+        if path is None:
+            continue
+        checked[name] = check_output(
+            path,
+            name,
+            suffixes=suffixes,
+            directory=kind == "directory",
+            folder=kind == "folder",
+        )
+        kinds[name] = kind
+    seen: dict[str, str] = {}
+    for name, p in checked.items():
+        k = _key(p)
+        if k in seen:
+            raise InputError(
+                f"{name}={str(p)!r} is not allowed: it is the same path as --{seen[k]}"
+            )
+        seen[k] = name.replace("_", "-")
+    for iname, ipath in (inputs or {}).items():
+        if ipath is None:
+            continue
+        ik = _key(Path(ipath))
+        for name, p in checked.items():
+            k = _key(p)
+            inside = kinds[name] != "file" and ik.startswith(k.rstrip(os.sep) + os.sep)
+            if ik == k or inside:
+                raise InputError(
+                    f"{name}={str(p)!r} is not allowed: it would overwrite the input "
+                    f"{iname}={str(ipath)!r}"
+                )
+    return checked
+
+
+def check_input(path: str | os.PathLike, name: str = "file", *, folder: bool = False) -> Path:
+    """Check that ``path`` is an existing regular file (or folder) that can be read.
+
+    A FIFO, socket or device is refused before anything opens it (opening a FIFO blocks).
+    """
+    p = Path(os.fspath(path))
+    shown = str(path)
+    try:
+        st = os.stat(p)
+    except FileNotFoundError:
+        raise InputError(f"{name}={shown!r} is not allowed: it does not exist") from None
+    except OSError as exc:
+        raise InputError(
+            f"{name}={shown!r} is not allowed: {os.strerror(exc.errno or 0)}"
+        ) from None
+    if stat.S_ISDIR(st.st_mode):
+        if not folder:
+            raise InputError(f"{name}={shown!r} is not allowed: it is a directory")
+    elif not stat.S_ISREG(st.st_mode):
+        raise InputError(f"{name}={shown!r} is not allowed: not a regular file")
+    if not os.access(p, os.R_OK):
+        raise InputError(f"{name}={shown!r} is not allowed: it cannot be read")
+    return p
+
+
+# ------------------------------------------------------------------------------ signals
+_sig_lock = threading.Lock()
+_sig_depth = 0
+_sig_prev: object = None
+
+
+class Terminated(SystemExit):
+    """Raised in the main thread when SIGTERM arrives inside an atomic write."""
+
+
+def _on_sigterm(signum, frame):  # noqa: ARG001
+    raise Terminated(128 + signal.SIGTERM)
+
+
+@contextlib.contextmanager
+def _sigterm_raises() -> Iterator[None]:
+    """Turn SIGTERM into an exception for the duration, so temporary files are removed."""
+    global _sig_depth, _sig_prev
+    main = threading.current_thread() is threading.main_thread()
+    installed = False
+    if main:
+        with _sig_lock:
+            if _sig_depth == 0:
+                prev = signal.getsignal(signal.SIGTERM)
+                if prev in (signal.SIG_DFL, None):
+                    _sig_prev = prev
+                    signal.signal(signal.SIGTERM, _on_sigterm)
+                    installed = True
+                else:
+                    _sig_prev = None
+            else:
+                installed = (
+                    _sig_prev is not None or signal.getsignal(signal.SIGTERM) is _on_sigterm
+                )
+            _sig_depth += 1
+    try:
+        yield
+    finally:
+        if main:
+            with _sig_lock:
+                _sig_depth -= 1
+                if _sig_depth == 0 and installed and _sig_prev is not None:
+                    signal.signal(signal.SIGTERM, _sig_prev)
+
+
+# ------------------------------------------------------------------------------ leftovers
+_TMP_RE = re.compile(rf"\.{_TMP_TAG}-(\d+)-")
+_OLD_RE = re.compile(rf"\.{_OLD_TAG}-(\d+)-")
+
+
+def recover(final: str | os.PathLike) -> list[Path]:
+    """Repair what a killed writer of ``final`` left behind; return the paths removed.
+
+    * An interrupted swap (``.NAME.wgold-PID-...`` of a dead process): if ``final`` is
+      missing, the old store is renamed back (the new one never arrived); otherwise the new
+      store is in place and the old one is deleted.
+    * Temporary files and folders ``.NAME.wgtmp-PID-...`` of dead processes are removed.
+    """
+    p = target(final)
+    parent = _folder(p)
+    if not parent.is_dir():
+        return []
+    stem = "." + _stem(p) + "."
+    removed: list[Path] = []
+    try:
+        entries = [e for e in os.listdir(parent) if e.startswith(stem)]
+    except OSError:
+        return []
+    for entry in sorted(entries):
+        rest = entry[len(stem) - 1 :]
+        m_old = _OLD_RE.match(rest)
+        m_tmp = _TMP_RE.match(rest)
+        m = m_old or m_tmp
+        if m is None or _pid_alive(int(m.group(1))):
+            continue
+        e = parent / entry
+        if m_old is not None and not os.path.lexists(p):
+            os.replace(e, p)  # the swap died before the new store arrived: roll back
+            continue
+        _remove(e)
+        removed.append(e)
+    return removed
+
+
+def temp_path(final: str | os.PathLike, *, directory: bool = False) -> Path:
+    """Create a temporary file (or empty folder) beside ``final`` named for :func:`recover`.
+
+    The caller writes it and hands it to :func:`commit`, or removes it on failure; prefer
+    :func:`atomic_path`, which does both.
+    """
+    p = target(final)
+    return _tmp_name(p, _folder(p), _TMP_TAG, directory)
+
+
+def _tmp_name(final: Path, folder: Path, tag: str, directory: bool) -> Path:
+    prefix = f".{_stem(final)}.{tag}-{os.getpid()}-"
+    if directory:
+        tmp = Path(tempfile.mkdtemp(prefix=prefix, suffix=final.suffix, dir=folder))
+        return tmp
+    fd, name = tempfile.mkstemp(prefix=prefix, suffix=final.suffix, dir=folder)
+    os.close(fd)
+    return Path(name)
+
+
+# ------------------------------------------------------------------------------ writing
+@contextlib.contextmanager
+def atomic_path(
+    final: str | os.PathLike, *, directory: bool = False, name: str = "out"
+) -> Iterator[Path]:
+    """Yield a temporary path beside ``final``; on success it replaces ``final`` atomically.
+
+    Parameters
+    ----------
+    final : str or os.PathLike
+        Output path (checked with :func:`check_output`; a symlink is followed).
+    directory : bool
+        The output is a directory (zarr store).  The yielded path does not exist yet; the
+        writer creates it.  An existing store is swapped out (see the module docstring).
+    name : str
+        Option name used in error messages.
+
+    Yields
+    ------
+    pathlib.Path
+        Temporary path with the same suffix as ``final`` (writers that infer the format from
+        the name behave the same).
+    """
+    p = check_output(final, name, directory=directory)
+    folder = _folder(p)
+    recover(p)
+    with _sigterm_raises():
+        tmp = _tmp_name(p, folder, _TMP_TAG, directory)
+        if directory:
+            os.rmdir(tmp)  # the writer creates the store itself
+        try:
+            yield tmp
+            if not os.path.lexists(tmp):
+                raise FileNotFoundError(errno.ENOENT, "the writer produced no output", str(tmp))
+            commit(tmp, p)
+        except BaseException:
+            _remove(tmp)
+            raise
+
+
+def commit(tmp: str | os.PathLike, final: str | os.PathLike) -> Path:
+    """Move the complete file or store ``tmp`` (same file system) onto ``final``.
+
+    Sets the usual mode, flushes to disk, then renames (a file) or swaps (a directory over an
+    existing store: old aside, new in, old deleted).
+    """
+    tmp, p = Path(tmp), target(final)
+    folder = _folder(p)
+    _chmod_tree(tmp)
+    _fsync_path(tmp)
+    if tmp.is_dir() and os.path.lexists(p):
+        _swap(tmp, p, folder)
+    else:
+        os.replace(tmp, p)
+    _fsync_dir(folder)
+    return p
+
+
+def _swap(new: Path, final: Path, folder: Path) -> None:
+    """Replace the directory ``final`` by ``new``: old aside, new in, old deleted."""
+    old = Path(tempfile.mkdtemp(prefix=f".{_stem(final)}.{_OLD_TAG}-{os.getpid()}-", dir=folder))
+    os.rmdir(old)
+    os.replace(final, old)  # 1. old aside (final briefly absent: recover() rolls back)
+    try:
+        os.replace(new, final)  # 2. the new one in
+    except BaseException:
+        if not os.path.lexists(final):
+            os.replace(old, final)
+        raise
+    _fsync_dir(folder)
+    shutil.rmtree(old, ignore_errors=True)  # 3. the old one gone (recover() finishes it)
+
+
+def write_text(final: str | os.PathLike, text: str, *, name: str = "out") -> Path:
+    """Write ``text`` (UTF-8, newlines as given) atomically to ``final``; return the path."""
+    with atomic_path(final, name=name) as tmp, open(tmp, "w", encoding="utf-8", newline="") as fh:
+        fh.write(text)
+    return Path(final)
+
+
+def write_bytes(final: str | os.PathLike, data: bytes, *, name: str = "out") -> Path:
+    """Write ``data`` atomically to ``final``; return the path."""
+    with atomic_path(final, name=name) as tmp:
+        tmp.write_bytes(data)
+    return Path(final)
+
+
+@contextlib.contextmanager
+def output_folder(path: str | os.PathLike, *, name: str = "out") -> Iterator[Path]:
+    """Create the output folder ``path`` if missing; remove it again if the block fails empty.
+
+    Files inside are written with :func:`atomic_path`.  If the folder did not exist and the
+    block raises, the folder is removed when nothing was written into it.
+    """
+    p = check_output(path, name, folder=True)
+    with _sigterm_raises():
+        created = not p.exists()
+        if created:
+            p.mkdir()
+            os.chmod(p, 0o777 & ~umask())
+        try:
+            yield p
+        except BaseException:
+            if created:
+                with contextlib.suppress(OSError):
+                    p.rmdir()  # only if empty
+            raise
+
+
+def install_sigterm_handler() -> None:
+    """Make SIGTERM raise :class:`Terminated` in the main thread for the whole process.
+
+    The CLI calls it at start-up, so that every ``finally`` block (temporary files, partial
+    stores, progress bars) runs when the command is terminated.
+    """
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGTERM, _on_sigterm)
