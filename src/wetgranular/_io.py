@@ -227,13 +227,15 @@ def check_output(
         allowed = tuple(s.lower() for s in suffixes)
         if p.suffix.lower() not in allowed:
             raise bad("use a name ending in " + " or ".join(allowed))
-    if p.is_symlink():
-        real = Path(os.path.realpath(p))
-        if real.is_symlink():  # a loop
-            raise bad("a symlink loop")
-        p = real
-    parent = _folder(p)
     try:
+        if len(p.name.encode()) > 255 or not all(len(x.encode()) <= 255 for x in p.parts):
+            raise bad("a file name is longer than the file system allows (255 bytes)")
+        if p.is_symlink():
+            real = Path(os.path.realpath(p))
+            if real.is_symlink():  # a loop
+                raise bad("a symlink loop")
+            p = real
+        parent = _folder(p)
         limit = _name_max(parent) if parent.is_dir() else 255
         if len(p.name.encode()) > limit:
             raise bad(f"the file name is longer than the file system allows ({limit} bytes)")

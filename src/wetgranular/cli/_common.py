@@ -163,6 +163,15 @@ def params_from_options(preset: str, overrides: dict[str, Any]) -> Params:
     return load(preset, **clean)
 
 
+_PRESET: dict[str, str] = {}
+
+
+def preset_input() -> str | None:
+    """The preset TOML file the running command reads (an input), or None for a shipped set."""
+    name = _PRESET.get("name")
+    return name if name is not None and str(name).lower().endswith(".toml") else None
+
+
 def param_command(func):
     """Decorate a command so it takes ``--preset`` and one option per model parameter.
 
@@ -196,6 +205,7 @@ def param_command(func):
     @functools.wraps(func)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
         preset = kwargs.pop("preset")
+        _PRESET["name"] = preset
         overrides = {name: kwargs.pop(name) for name in PARAM_NAMES}
         params = params_from_options(preset, overrides)
         return func(*args, params=params, **kwargs)

@@ -68,7 +68,7 @@ def stability(
     """Stability diagram from observations: boundaries, hysteresis, coexistence, figure."""
     from ..experiment import load_observations, plot_stability, stability_diagram
 
-    _check_outputs(("out", out, FIG))
+    _check_outputs(("out", out, FIG), inputs={"observations": observations})
     obs = load_observations(observations)
     diag = stability_diagram(obs)
     if out:
@@ -128,10 +128,14 @@ def compare(
     from ..experiment.compare import compare as run_compare
     from ..experiment.compare import plot_compare
 
-    _check_outputs(("out", out, FIG))
     names = list(preset or [])
     if presets:
         names += [x.strip() for x in presets.split(",") if x.strip()]
+    _check_outputs(
+        ("out", out, FIG),
+        inputs={"observations": observations}
+        | {f"preset {n}": n for n in names if n.lower().endswith(".toml")},
+    )
     if not names:
         names = ["A"]
     g = parse_range("gamma", gamma)
@@ -201,7 +205,9 @@ def mobility(
 
     if not (out or npy or nc):
         fail("no output requested: give --out FIGURE, --npy FILE and/or --nc FILE")
-    _check_outputs(("out", out, FIG), ("npy", npy, (".npy",)), ("nc", nc, (".nc",)))
+    _check_outputs(
+        ("out", out, FIG), ("npy", npy, (".npy",)), ("nc", nc, (".nc",)), inputs={"stack": stack}
+    )
     if per_cycle and frames_per_cycle is None:
         fail("--per-cycle needs --frames-per-cycle")
     src = open_frames(stack)
@@ -352,7 +358,7 @@ def strobe(
     from ..experiment.figures import new_axes, plot_image
     from ..experiment.strobe import auto_block
 
-    _check_outputs(("average_out", average_out, FIG))
+    _check_outputs(("average_out", average_out, FIG), inputs={"stack": stack})
     with open_frames(stack) as src:
         # coarse-grain while reading: memory stays small for any number of cycles
         blk = auto_block(src.frame_shape)
@@ -413,7 +419,7 @@ def accel(
     if freq <= 0:
         fail(f"f={f!r} is not allowed: a frequency > 0 (Hz)")
     _positive_int("harmonics", harmonics)
-    _check_outputs(("out", out, FIG))
+    _check_outputs(("out", out, FIG), inputs={f"trace {t}": t for t in traces})
     if unit not in ("m/s^2", "g"):
         raise bad_value("unit", unit, "m/s^2 or g")
     if len(traces) == 1 and Path(traces[0]).is_dir():
@@ -475,6 +481,9 @@ def accel(
 
 # ---------------------------------------------------------------------------------- melt
 def _read_manifest(path: Path) -> tuple[list[str], np.ndarray]:
+    from .._io import check_input
+
+    check_input(path, "manifest")
     try:
         rows = list(
             csv.DictReader(
@@ -520,9 +529,10 @@ def melt(
     from ..experiment import melting_transition
     from ..experiment.figures import new_axes, plot_transition
 
-    _check_outputs(("out", out, FIG))
+    _check_outputs(("out", out, FIG), inputs={f"stack {t}": t for t in stacks})
     if len(stacks) == 1 and stacks[0].lower().endswith(".csv"):
         files, g = _read_manifest(Path(stacks[0]))
+        _check_outputs(("out", out, FIG), inputs={f"stack {t}": t for t in files})
         if gamma is not None:
             fail("--gamma is not allowed with a manifest (it holds the Gamma values)")
     else:

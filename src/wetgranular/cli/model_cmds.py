@@ -11,7 +11,7 @@ import typer
 from .._io import check_outputs, write_text
 from ..errors import InputError
 from ..params import Params
-from ._common import app, echo_json, param_command, parse_float
+from ._common import app, echo_json, param_command, parse_float, preset_input
 
 __all__ = ["params_cmd", "point_cmd", "trajectory_cmd"]
 
@@ -113,7 +113,8 @@ def trajectory_cmd(
             ("out", out, (".png", ".pdf", ".svg")),
             ("csv", csv_out, (".csv", ".txt")),
             ("events", events_csv, (".csv", ".txt")),
-        ]
+        ],
+        inputs={"preset": preset_input()},
     )
     traj = trajectory(params, _freq(f), _gamma(gamma), cycles)
     if out is not None:

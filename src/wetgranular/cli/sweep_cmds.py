@@ -10,10 +10,10 @@ from pathlib import Path
 import numpy as np
 import typer
 
-from .._io import check_outputs
+from .._io import check_input, check_outputs
 from ..errors import InputError
 from ..params import Params
-from ._common import app, echo_json, param_command, parse_range, range_size
+from ._common import app, echo_json, param_command, parse_range, preset_input, range_size
 
 log = logging.getLogger(__name__)
 
@@ -104,7 +104,8 @@ def diagram_cmd(
         [
             ("out", out, (".nc", ".zarr"), "directory" if _is_zarr(out) else "file"),
             ("plot", plot, (".png", ".pdf", ".svg")),
-        ]
+        ],
+        inputs={"preset": preset_input()},
     )
     if workers is not None and workers < 1:
         raise InputError(f"workers={workers!r} is not allowed: an integer >= 1")
@@ -290,7 +291,11 @@ def calibrate_cmd(
         raise InputError(
             f"parameter={parameter!r} is not allowed: one of bridge_volume, bridges_per_bead"
         )
-    check_outputs([("write_preset", write_preset, (".toml",))], inputs={"observed": observed})
+    check_input(observed, "observed")
+    check_outputs(
+        [("write_preset", write_preset, (".toml",))],
+        inputs={"observed": observed, "preset": preset_input()},
+    )
     obs = read_observed_edges(observed)
     res = calibrate(params, obs, parameter=parameter)
     if write_preset is not None:

@@ -122,9 +122,12 @@ def load_trace(path: str | os.PathLike, *, unit: str = "m/s^2") -> tuple[np.ndar
     """
     if unit not in ("m/s^2", "g"):
         raise bad_value("unit", unit, "m/s^2 or g")
+    from .._io import check_input
+
     p = Path(path)
-    if not p.is_file():
+    if not os.path.lexists(p):
         raise InputError(f"trace={str(p)!r} is not allowed: no such file")
+    check_input(p, "trace")
     if p.suffix.lower() == ".npy":
         try:
             arr = np.load(p, allow_pickle=False)

@@ -484,9 +484,12 @@ def open_frames(source: str | os.PathLike | np.ndarray | FrameSource) -> FrameSo
         return source
     if isinstance(source, np.ndarray):
         return ArraySource(source)
+    from .._io import check_input
+
     path = Path(source)
     if not path.exists():
         raise InputError(f"stack={str(path)!r} is not allowed: no such file or folder")
+    check_input(path, "stack", folder=True)
     if path.is_dir():
         return FolderSource(path)
     suffix = path.suffix.lower()

@@ -168,7 +168,10 @@ def load_observations(path: str | os.PathLike) -> Observations:
         whose Gamma is not strictly monotonic in its direction, or a duplicate row; the
         message names the file line.
     """
+    from .._io import check_input
+
     path = Path(path)
+    check_input(path, "observations")
     try:
         text = path.read_text(encoding="utf-8-sig")
     except FileNotFoundError:

@@ -6,6 +6,7 @@ strings).  :func:`preset` loads one by name (``"A"`` .. ``"D"``) or from a path.
 
 from __future__ import annotations
 
+import os
 import tomllib
 from importlib import resources
 from pathlib import Path
@@ -29,11 +30,18 @@ def preset_parameters(name: str | Path) -> dict[str, Any]:
     key = str(name)
     if key.upper() in preset_names():
         text = resources.files(__name__).joinpath(f"{key.upper()}.toml").read_text()
-    elif key.endswith(".toml") and Path(key).is_file():
+    elif key.endswith(".toml") and os.path.lexists(key):
+        from .._io import check_input
+
+        check_input(key, "preset")
         try:
-            text = Path(key).read_text()
+            text = Path(key).read_text(encoding="utf-8")
         except OSError as exc:
             raise bad_value("preset", key, f"a readable TOML file ({exc.strerror})") from None
+        except UnicodeDecodeError as exc:
+            raise bad_value(
+                "preset", key, f"a UTF-8 text file (byte {exc.start} is not UTF-8)"
+            ) from None
     else:
         raise bad_value("preset", key, "one of " + ", ".join(preset_names()) + " or a .toml file")
     try:

@@ -78,9 +78,10 @@ def read_dataset(path: str | os.PathLike):
     """
     import xarray as xr
 
+    from .._io import check_input
+
     p = Path(path)
-    if not p.exists():
-        raise InputError(f"file={str(p)!r} is not allowed: it does not exist")
+    check_input(p, "file", folder=True)
     try:
         if p.is_dir():
             ds = xr.open_zarr(p, consolidated=False).load()
