@@ -534,8 +534,57 @@ def commit(tmp: str | os.PathLike, final: str | os.PathLike) -> Path:
     return p
 
 
+def _exchange(a: Path, b: Path) -> bool:
+    """Exchange two paths atomically (Linux ``renameat2``); False where unsupported."""
+    global _RENAMEAT2
+    if _RENAMEAT2 is False:
+        return False
+    try:
+        if _RENAMEAT2 is None:
+            import ctypes
+
+            libc = ctypes.CDLL(None, use_errno=True)
+            _RENAMEAT2 = libc.renameat2
+            _RENAMEAT2.argtypes = [
+                ctypes.c_int,
+                ctypes.c_char_p,
+                ctypes.c_int,
+                ctypes.c_char_p,
+                ctypes.c_uint,
+            ]
+        at_fdcwd, rename_exchange = -100, 2
+        rc = _RENAMEAT2(at_fdcwd, os.fsencode(a), at_fdcwd, os.fsencode(b), rename_exchange)
+    except (AttributeError, OSError):
+        _RENAMEAT2 = False
+        return False
+    if rc != 0:
+        import ctypes
+
+        err = ctypes.get_errno()
+        if err in (errno.ENOSYS, errno.EINVAL, errno.ENOTSUP):
+            return False
+        raise OSError(err, os.strerror(err), str(b))
+    return True
+
+
+_RENAMEAT2: object = None
+
+
 def _swap(new: Path, final: Path, folder: Path) -> None:
-    """Replace the directory ``final`` by ``new``: old aside, new in, old deleted."""
+    """Replace the directory ``final`` by ``new`` so that ``final`` always holds one store.
+
+    Where the kernel can exchange two names atomically (Linux ``renameat2``), the stores
+    trade places in one step and the old one (now under the temporary name) is deleted.
+    Elsewhere: the old store is renamed aside, the new one renamed in, then the old one
+    deleted; a kill between the two renames leaves ``final`` absent for an instant, and the
+    next run's :func:`recover` renames the old store back.
+    """
+    if _exchange(new, final):
+        # ``new`` (a temporary name) now holds the old store; a kill while deleting it leaves
+        # a temporary that recover() removes
+        _fsync_dir(folder)
+        shutil.rmtree(new, ignore_errors=True)
+        return
     old = Path(tempfile.mkdtemp(prefix=f".{_stem(final)}.{_OLD_TAG}-{os.getpid()}-", dir=folder))
     os.rmdir(old)
     os.replace(final, old)  # 1. old aside (final briefly absent: recover() rolls back)
