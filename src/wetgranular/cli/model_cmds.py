@@ -85,7 +85,7 @@ def point_cmd(
         "state",
         "stick_period",
         "attractor_period",
-        "class",
+        "orbit_class",
         "lid_contact",
         "lyapunov",
         "n",
