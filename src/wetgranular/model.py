@@ -42,10 +42,13 @@ def check_point(f: Any, gamma: Any) -> tuple[float, float]:
         gv = float(gamma)
     except (TypeError, ValueError):
         raise bad_value("gamma", gamma, "a number >= 0") from None
-    if not math.isfinite(fv) or fv <= 0.0:
-        raise bad_value("f", f, "a finite frequency > 0 Hz")
-    if not math.isfinite(gv) or gv < 0.0:
-        raise bad_value("gamma", gamma, "a finite number >= 0 (0 means no drive)")
+    from .params import DRIVE_RANGES, range_help
+
+    fr, gr = DRIVE_RANGES["f"], DRIVE_RANGES["gamma"]
+    if not math.isfinite(fv) or not fr["low"] <= fv <= fr["high"]:
+        raise bad_value("f", f, "a frequency: " + range_help("f"))
+    if not math.isfinite(gv) or not gr["low"] <= gv <= gr["high"]:
+        raise bad_value("gamma", gamma, range_help("gamma") + " (0 means no drive)")
     return fv, gv
 
 

@@ -35,6 +35,8 @@ __all__ = [
     "PARAM_INFO",
     "RUPTURE_LAWS",
     "RUPTURE_DISTANCES",
+    "DRIVE_RANGES",
+    "range_help",
 ]
 
 RUPTURE_LAWS = ("willett", "instant")
@@ -51,9 +53,11 @@ def _f(
     high_open: bool = False,
     default: Any = dataclasses.MISSING,
     optional: bool = False,
+    hint: str = "",
 ):
-    """Declare a numeric field with unit, description and allowed range."""
+    """Declare a numeric field with unit, description and allowed range (docs/io.md)."""
     meta = {
+        "hint": hint,
         "unit": unit,
         "description": description,
         "low": low,
@@ -73,10 +77,16 @@ def _choice(choices: tuple[str, ...], description: str, default: str):
     )
 
 
-def _int(description: str, default: int, low: int):
+def _int(description: str, default: int, low: int, high: int | None = None):
     return field(
         default=default,
-        metadata={"unit": "", "description": description, "low": low, "kind": "int"},
+        metadata={
+            "unit": "",
+            "description": description,
+            "low": low,
+            "high": high,
+            "kind": "int",
+        },
     )
 
 
@@ -89,7 +99,22 @@ def _range_text(meta) -> str:
     if high is not None:
         parts.append(("< " if meta.get("high_open") else "<= ") + f"{high:g}")
     rng = " and ".join(parts) if parts else "any finite value"
-    return f"a number {rng} ({unit})"
+    hint = f"; {meta['hint']}" if meta.get("hint") else ""
+    return f"a number {rng} ({unit}){hint}"
+
+
+def range_help(name: str) -> str:
+    """The allowed range of a parameter (or of ``f``/``gamma``) in words, for help texts."""
+    if name in DRIVE_RANGES:
+        r = DRIVE_RANGES[name]
+        return _range_text({**r, "low_open": False, "high_open": False})
+    meta = PARAM_INFO[name]
+    if meta.get("kind") == "int":
+        high = meta.get("high")
+        return f"an integer >= {meta['low']}" + (f" and <= {high}" if high is not None else "")
+    if meta.get("kind") == "choice":
+        return "one of " + ", ".join(meta["choices"])
+    return _range_text(meta)
 
 
 def _validate(obj) -> None:
@@ -102,6 +127,8 @@ def _validate(obj) -> None:
             if value is None and meta.get("optional"):
                 continue
             x = to_si(name, value, meta["unit"])
+            if not math.isfinite(x):
+                raise bad_value(name, value, _range_text(meta))
             low, high = meta.get("low"), meta.get("high")
             if low is not None and (x < low or (meta["low_open"] and x == low)):
                 raise bad_value(name, value, _range_text(meta))
@@ -122,8 +149,10 @@ def _validate(obj) -> None:
                 x = int(x)
             except (TypeError, ValueError):
                 raise bad_value(name, value, "an integer") from None
-            if x < meta["low"]:
-                raise bad_value(name, value, f"an integer >= {meta['low']}")
+            high = meta.get("high")
+            if x < meta["low"] or (high is not None and x > high):
+                rng = f">= {meta['low']}" + (f" and <= {high}" if high is not None else "")
+                raise bad_value(name, value, f"an integer {rng}")
             object.__setattr__(obj, name, x)
 
 
@@ -151,9 +180,9 @@ class Layer:
         Liquid bridge volume V_b (m^3); ``None`` means ``2 W V_p / N_b``.
     """
 
-    mass: float = _f("kg", "mass of the beads", low=0.0)
-    bead_diameter: float = _f("m", "bead diameter d", low=0.0, default=0.78e-3)
-    bead_density: float = _f("kg/m^3", "bead density rho_g", low=0.0, default=2500.0)
+    mass: float = _f("kg", "mass of the beads", low=0.0, high=1e3)
+    bead_diameter: float = _f("m", "bead diameter d", low=0.0, high=0.1, default=0.78e-3)
+    bead_density: float = _f("kg/m^3", "bead density rho_g", low=0.0, high=1e5, default=2500.0)
     packing_fraction: float = _f(
         "", "volume packing fraction eta", low=0.0, high=1.0, default=0.64
     )
@@ -161,13 +190,21 @@ class Layer:
         "", "area packing fraction eta_2D at a wall", low=0.0, high=1.0, default=0.84
     )
     liquid_content: float = _f(
-        "", "liquid content W = V_liquid/V_beads", low=0.0, low_open=False, high=1.0, default=0.016
+        "",
+        "liquid content W = V_liquid/V_beads",
+        low=0.0,
+        high=1.0,
+        default=0.016,
+        hint="the dry limit is surface_tension=0",
     )
-    bridges_per_bead: float = _f("", "liquid bridges per bead N_b", low=0.0, default=6.0)
+    bridges_per_bead: float = _f(
+        "", "liquid bridges per bead N_b", low=0.0, high=100.0, default=6.0
+    )
     bridge_volume: float | None = _f(
         "m^3",
         "liquid bridge volume V_b (None: 2 W V_p / N_b)",
         low=0.0,
+        high=1e-3,
         default=None,
         optional=True,
     )
@@ -189,7 +226,7 @@ class Liquid:
     """
 
     surface_tension: float = _f(
-        "N/m", "surface tension sigma", low=0.0, low_open=False, default=0.072
+        "N/m", "surface tension sigma", low=0.0, low_open=False, high=10.0, default=0.072
     )
     contact_angle: float = _f(
         "rad", "contact angle theta", low=0.0, low_open=False, high=math.pi / 2, default=0.0
@@ -211,8 +248,8 @@ class Container:
         Inner height H (m); must exceed the layer thickness h.
     """
 
-    container_radius: float = _f("m", "inner container radius R", low=0.0, default=0.08)
-    container_height: float = _f("m", "inner container height H", low=0.0)
+    container_radius: float = _f("m", "inner container radius R", low=0.0, high=10.0, default=0.08)
+    container_height: float = _f("m", "inner container height H", low=0.0, high=10.0)
 
     def __post_init__(self) -> None:
         _validate(self)
@@ -242,8 +279,8 @@ class ModelOptions:
 
     rupture: str = _choice(RUPTURE_LAWS, "rupture law", "willett")
     rupture_distance: str = _choice(RUPTURE_DISTANCES, "rupture distance law", "willett")
-    gravity: float = _f("m/s^2", "gravitational acceleration g", low=0.0, default=9.81)
-    cycle_cap: int = _int("cycle cap per point", 400, 2)
+    gravity: float = _f("m/s^2", "gravitational acceleration g", low=0.0, high=1e3, default=9.81)
+    cycle_cap: int = _int("cycle cap per point", 400, 2, 1_000_000)
     rupture_rtol: float = _f(
         "", "relative tolerance of the rupture integration", low=0.0, high=1e-3, default=1e-8
     )
@@ -254,6 +291,16 @@ class ModelOptions:
     def __post_init__(self) -> None:
         _validate(self)
 
+
+#: The drive (not a field of :class:`Params`): the ranges in which the kernel is valid
+#: (docs/io.md, "Parameter ranges").  Frequencies from 1 mHz to 10 kHz; Gamma up to 1000, far
+#: beyond experiments (Gamma <= 40) but where the dimensionless wall displacement Gamma and the
+#: flight phases stay resolved in double precision; above it the kernel returned impossible
+#: orbits (attractor period 0 at Gamma ~ 1e35, an OverflowError at f = 1e300).
+DRIVE_RANGES: dict[str, dict[str, Any]] = {
+    "f": {"low": 1e-3, "high": 1e4, "unit": "Hz"},
+    "gamma": {"low": 0.0, "high": 1e3, "unit": ""},
+}
 
 _GROUPS = {"layer": Layer, "liquid": Liquid, "container": Container, "options": ModelOptions}
 

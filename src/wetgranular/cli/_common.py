@@ -18,7 +18,7 @@ except ImportError:  # pragma: no cover
     from click import exceptions as _click_exc
 
 from ..errors import InputError, grid_count
-from ..params import PARAM_INFO, PARAM_NAMES, Params
+from ..params import PARAM_INFO, PARAM_NAMES, Params, range_help
 
 __all__ = [
     "app",
@@ -28,6 +28,7 @@ __all__ = [
     "parse_float",
     "parse_range",
     "range_size",
+    "number_option",
     "echo_json",
 ]
 
@@ -122,6 +123,44 @@ def parse_range(name: str, text: str, unit: str = "") -> Any:
     return start + step * np.arange(count)
 
 
+def number_option(
+    flag: str,
+    default: Any,
+    help: str,  # noqa: A002 - typer's name
+    *,
+    low: float | None = None,
+    low_open: bool = False,
+    high: float | None = None,
+    high_open: bool = False,
+    integer: bool = False,
+    unit: str = "",
+    optional: bool = False,
+) -> Any:
+    """A typer option whose help text and validation come from the same range metadata.
+
+    The help reads ``"<help>: <allowed> [default]"`` and the value is checked by
+    :func:`wetgranular.errors.to_number` / :func:`~wetgranular.errors.to_int` with exactly
+    that range, so an option never accepts what its help refuses (NaN, inf, out of range).
+    """
+    from ..errors import range_text, to_int, to_number
+
+    name = flag.lstrip("-").replace("-", "_")
+    allowed = range_text(
+        low=low, low_open=low_open, high=high, high_open=high_open, integer=integer, unit=unit
+    )
+
+    def check(value: Any) -> Any:
+        if value is None and optional:
+            return None
+        if integer:
+            return to_int(name, value, low=low, high=high)  # type: ignore[arg-type]
+        return to_number(
+            name, value, low=low, low_open=low_open, high=high, high_open=high_open, unit=unit
+        )
+
+    return typer.Option(default, flag, help=f"{help}: {allowed}.", callback=check)
+
+
 def range_size(name: str, text: str, unit: str = "") -> int:
     """Number of values :func:`parse_range` would return, without allocating them."""
     parts = [p.strip() for p in str(text).split(":")]
@@ -191,8 +230,7 @@ def param_command(func):
         info = PARAM_INFO[name]
         unit = info.get("unit") or ""
         help_text = info["description"] + (f" [{unit}]" if unit else "")
-        if "choices" in info:
-            help_text += " (" + "|".join(info["choices"]) + ")"
+        help_text += ": " + range_help(name)  # the same metadata validates the value
         extra.append(
             inspect.Parameter(
                 name,

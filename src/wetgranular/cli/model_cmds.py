@@ -10,7 +10,7 @@ import typer
 
 from .._io import check_outputs, write_text
 from ..errors import InputError
-from ..params import Params
+from ..params import Params, range_help
 from ._common import app, echo_json, param_command, parse_float, preset_input
 
 __all__ = ["params_cmd", "point_cmd", "trajectory_cmd"]
@@ -69,8 +69,10 @@ def params_cmd(
 @param_command
 def point_cmd(
     params: Params,
-    f: str = typer.Option(..., "--f", help="Frequency (Hz; '60' or '60Hz')."),
-    gamma: str = typer.Option(..., "--gamma", help="Peak acceleration Gamma (>= 0)."),
+    f: str = typer.Option(..., "--f", help="Frequency ('60' or '60Hz'): " + range_help("f")),
+    gamma: str = typer.Option(
+        ..., "--gamma", help="Peak acceleration Gamma: " + range_help("gamma")
+    ),
     json_out: bool = typer.Option(False, "--json", help="Print JSON."),
 ) -> None:
     """Periodicity, orbit class and chaos indicator at one (f, Gamma) point."""
@@ -98,8 +100,10 @@ def point_cmd(
 @param_command
 def trajectory_cmd(
     params: Params,
-    f: str = typer.Option(..., "--f", help="Frequency (Hz)."),
-    gamma: str = typer.Option(..., "--gamma", help="Peak acceleration Gamma (>= 0)."),
+    f: str = typer.Option(..., "--f", help="Frequency: " + range_help("f")),
+    gamma: str = typer.Option(
+        ..., "--gamma", help="Peak acceleration Gamma: " + range_help("gamma")
+    ),
     cycles: float = typer.Option(6.0, "--cycles", help="Vibration periods to follow."),
     out: Path | None = typer.Option(None, "--out", help="Figure file (.png or .pdf)."),
     csv_out: Path | None = typer.Option(None, "--csv", help="Time series as CSV."),

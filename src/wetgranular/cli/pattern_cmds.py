@@ -9,7 +9,7 @@ import typer
 
 from ..errors import InputError
 from ..params import Params
-from ._common import app, echo_json, param_command, parse_float
+from ._common import app, echo_json, number_option, param_command, parse_float
 
 __all__ = ["pattern_cmd"]
 
@@ -86,7 +86,9 @@ def pattern_cmd(
     strobe_cycles: str = typer.Option(
         "24", "--strobe-cycles", help="Consecutive cycles in the TIFF stacks."
     ),
-    camera_noise: str = typer.Option("0.03", "--camera-noise", help="Camera noise (0..1)."),
+    camera_noise: float = number_option(
+        "--camera-noise", 0.03, "Camera noise (fraction of full scale)", low=0.0, high=1.0
+    ),
     movie: str = typer.Option("gif", "--movie", help="Movie format: gif or mp4."),
     fields: str = typer.Option("nc", "--fields", help="Field file format: nc or zarr."),
     workers: str | None = typer.Option(None, "--workers", help="FFT threads [auto]."),
@@ -186,7 +188,7 @@ def pattern_cmd(
     p = PatternParams.default(kk, **overrides)
     n_saves = _int("saves", saves)
     n_strobe = _int("strobe_cycles", strobe_cycles)
-    cam = _num("camera_noise", camera_noise)
+    cam = camera_noise
     progress = not quiet and sys.stderr.isatty()
     result = simulate(
         p,

@@ -13,7 +13,15 @@ import typer
 from .._io import check_input, check_outputs
 from ..errors import InputError
 from ..params import Params
-from ._common import app, echo_json, param_command, parse_range, preset_input, range_size
+from ._common import (
+    app,
+    echo_json,
+    number_option,
+    param_command,
+    parse_range,
+    preset_input,
+    range_size,
+)
 
 log = logging.getLogger(__name__)
 
@@ -90,6 +98,16 @@ def diagram_cmd(
     scheduler: str | None = typer.Option(
         None, "--scheduler", help="Dask scheduler: 'local' or tcp://HOST:PORT."
     ),
+    connect_timeout: float | None = number_option(
+        "--connect-timeout",
+        None,
+        "Seconds to wait for a --scheduler address to answer [10]",
+        low=0.0,
+        low_open=True,
+        high=3600.0,
+        unit="s",
+        optional=True,
+    ),
     quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
     force: bool = typer.Option(False, "--force", help="Allow grids above the memory cap."),
 ) -> None:
@@ -121,6 +139,7 @@ def diagram_cmd(
         progress=None if not quiet else False,
         force=force,
         scheduler=scheduler,
+        connect_timeout=connect_timeout,
     )
     counts = {
         name: int((ds["state"].values == i).sum())
@@ -193,9 +212,11 @@ def boundaries_cmd(
 def _preset_list(text: str) -> list[str]:
     from ..presets import preset_names
 
-    names = [s.strip() for s in text.split(",") if s.strip()]
-    if not names:
+    names = [s.strip() for s in text.split(",")]
+    if not all(names):
         raise InputError(f"presets={text!r} is not allowed: a comma-separated list like A,B")
+    if len({n.upper() for n in names}) != len(names):
+        raise InputError(f"presets={text!r} is not allowed: a preset named twice")
     for n in names:
         if n.upper() not in preset_names() and not n.endswith(".toml"):
             raise InputError(

@@ -271,6 +271,11 @@ def synthetic_stack(
     M, N = (int(shape[0]), int(shape[1]))
     if min(M, N) < 8 or bead_px >= min(M, N):
         raise bad_value("shape", shape, "at least 8 px per side and larger than bead_px")
+    from .._limits import check_memory
+
+    # the frames as float64 while they are built, the texture and the result dtype
+    nframes = float(cycles) * float(frames_per_cycle)
+    check_memory("size", float(M) * N * (nframes * (8 + 8) + 64), value=M, what="the stack")
     r = _rng(rng)
     wl = wavelength or min(M, N) / 3
     labels = _regions((M, N), int(period), wl)
@@ -379,6 +384,9 @@ def synthetic_accel_trace(
     r = _rng(rng)
     if f <= 0 or duration <= 0 or sample_rate <= 0:
         raise InputError("f, duration and sample_rate must be > 0")
+    from .._limits import check_memory
+
+    check_memory("duration", duration * sample_rate * 8 * 6, value=duration, what="the trace")
     t = np.arange(int(round(duration * sample_rate))) / sample_rate
     w = 2 * np.pi * f
     a = gamma * np.sin(w * t + phase)

@@ -115,8 +115,15 @@ def simulate(
             raise InputError(f"{name}={value!r} is not allowed: an integer >= {low}")
     if not (analyse_every > 0 and math.isfinite(analyse_every)):
         raise InputError(f"analyse_every={analyse_every!r} is not allowed: a number > 0 (tau)")
-    if not (camera_noise >= 0 and math.isfinite(camera_noise)):
-        raise InputError(f"camera_noise={camera_noise!r} is not allowed: a number >= 0")
+    from .._limits import check_memory
+    from ..errors import to_number
+
+    camera_noise = to_number("camera_noise", camera_noise, low=0.0, high=1.0)
+    n2 = float(p.grid_size) ** 2
+    # solver: field, its spectrum and about ten ETDRK4 coefficient arrays (complex128);
+    # stored: n_saves fields, n_strobe strobe heights, camera images and fields (float64)
+    nbytes = n2 * (16 * 14 + 16 * n_saves + 8 * 3 * n_strobe)
+    check_memory("grid_size", nbytes, value=p.grid_size, what="the pattern run")
     solver = Solver(p, a0)
     analyzer = PatternAnalyzer(p)
     total = p.n_steps

@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from .._limits import check_memory
-from ..errors import bad_value
+from ..errors import bad_value, check_values, to_number
 from ..params import Params
 from .blocks import DIAGRAM_BYTES_PER_CELL, VARIABLES, block_slices, compute_block
 from .store import SIGNATURE_ATTR, SweepStore, read_dataset, signature, write_dataset
@@ -35,23 +35,31 @@ MAX_CELLS = 25_000_000
 BLOCK_CELLS = 16384
 
 
-def _check_axis(name: str, a: Any, low: float, allow_equal: bool) -> np.ndarray:
+def _check_axis(name: str, a: Any) -> np.ndarray:
+    """A grid axis of the drive: finite, strictly increasing, inside the kernel's range."""
+    from ..params import DRIVE_RANGES
+
+    r = DRIVE_RANGES[name]
     try:
         arr = np.atleast_1d(np.asarray(a, dtype=float))
     except (TypeError, ValueError):
         raise bad_value(name, a, "a 1-D array of numbers") from None
-    if arr.ndim != 1 or arr.size == 0:
-        raise bad_value(name, a, "a non-empty 1-D array")
-    if not np.all(np.isfinite(arr)):
-        raise bad_value(name, "array with NaN/inf", "finite values")
-    if (arr < low).any() or (not allow_equal and (arr == low).any()):
-        bad = arr[(arr < low) | ((arr == low) & (not allow_equal))][0]
-        raise bad_value(
-            name, float(bad), ("values >= " if allow_equal else "values > ") + f"{low:g}"
-        )
-    if arr.size > 1 and not np.all(np.diff(arr) > 0):
-        raise bad_value(name, "non-increasing array", "strictly increasing values")
-    return arr
+    shown = f"{arr.size} values" if arr.size > 4 else a
+    if arr.size and arr.ndim == 1:
+        bad = ~np.isfinite(arr) | (arr < r["low"]) | (arr > r["high"])
+        if name == "f":
+            bad |= arr <= 0
+        if bad.any():
+            shown = float(arr[bad][0])
+    return check_values(
+        name,
+        arr,
+        low=r["low"],
+        low_open=name == "f" and r["low"] == 0,
+        high=r["high"],
+        increasing=True,
+        shown=shown,
+    )
 
 
 def _template(params: Params, f: np.ndarray, gamma: np.ndarray, rows: int, options: dict):
@@ -131,6 +139,7 @@ def diagram(
     block_cells: int = BLOCK_CELLS,
     force: bool = False,
     scheduler: Any = None,
+    connect_timeout: float | None = None,
 ):
     """Periodicity diagram of the bouncing model on an (f, Gamma) grid.
 
@@ -160,6 +169,10 @@ def diagram(
     scheduler : str or distributed.Client, optional
         Run the blocks on Dask: ``"local"`` (a LocalCluster of processes), an address
         ``"tcp://host:port"`` or a ``distributed.Client``.  Default: local numba threads.
+    connect_timeout : float, optional
+        Seconds to wait for a scheduler address to answer the Dask handshake (default
+        :data:`wetgranular.sweep.distributed.CONNECT_TIMEOUT`, 10 s); a port that accepts
+        but never answers, or answers another protocol, is refused in one line.
 
     Returns
     -------
@@ -168,8 +181,8 @@ def diagram(
         ``attractor_period``, ``lid_contact``, ``lyapunov``; every cell equals
         :func:`wetgranular.periodicity` at that point.
     """
-    f = _check_axis("f", f, 0.0, allow_equal=False)
-    gamma = _check_axis("gamma", gamma, 0.0, allow_equal=True)
+    f = _check_axis("f", f)
+    gamma = _check_axis("gamma", gamma)
     ncell = f.size * gamma.size
     check_memory(
         "grid",
@@ -186,7 +199,9 @@ def diagram(
     if scheduler is not None:  # a bad or unreachable scheduler fails before the store is touched
         from .distributed import check_scheduler
 
-        check_scheduler(scheduler)
+        if connect_timeout is not None:
+            connect_timeout = to_number("connect_timeout", connect_timeout, low=0, low_open=True)
+        check_scheduler(scheduler, timeout=connect_timeout)
     rows = max(1, min(f.size, int(math.ceil(block_cells / gamma.size))))
     options = {"block_rows": rows}
     template = _template(params, f, gamma, rows, options)
@@ -232,7 +247,23 @@ def diagram(
         else:
             from .distributed import run_blocks
 
-            run_blocks(scheduler, params, f, gamma, slices, todo, sink, workers=workers)
+            run_blocks(
+                scheduler,
+                params,
+                f,
+                gamma,
+                slices,
+                todo,
+                sink,
+                workers=workers,
+                connect_timeout=connect_timeout,
+            )
+    except BaseException:
+        if store is not None and not store.done():
+            store.discard()  # nothing to resume from: leave nothing behind
+        elif store is not None:
+            log.warning("sweep stopped: %d blocks kept for --resume", len(store.done()))
+        raise
     finally:
         bar.close()
     log.info(

@@ -147,15 +147,90 @@ def _parse_address(scheduler: Any) -> str:
     return text
 
 
+def _probe(address: str, timeout: float) -> None:
+    """Check that a ``tcp://`` address speaks the Dask protocol, within ``timeout`` seconds.
+
+    A Dask scheduler writes its handshake as soon as it accepts a connection: a message that
+    starts with an 8-byte little-endian frame count.  A port that accepts but stays silent
+    (dask's own client would wait for ever), or answers something else (an HTTP server, whose
+    ``HTTP/1.1`` the client would read as a frame length of exabytes), is refused here in
+    one line instead.
+    """
+    import socket
+    import struct
+
+    from distributed.comm.addressing import parse_address, parse_host_port
+
+    protocol, loc = parse_address(address)
+    if protocol != "tcp":
+        return  # tls: the handshake needs certificates; left to the client's timeout
+    host, port = parse_host_port(loc)
+    deadline = time.monotonic() + timeout
+    sock = None
+    while sock is None:  # a refused port is retried (a scheduler may be starting), as dask does
+        try:
+            sock = socket.create_connection((host, int(port)), timeout=timeout)
+        except ConnectionRefusedError:
+            if time.monotonic() >= deadline:
+                raise InputError(
+                    f"scheduler={address!r} is not allowed: no Dask scheduler answered there "
+                    f"within {timeout:g} s (use {_ALLOWED})"
+                ) from None
+            time.sleep(max(0.0, min(0.1, deadline - time.monotonic())) + 1e-3)
+        except OSError as exc:
+            raise InputError(
+                f"scheduler={address!r} is not allowed: cannot connect "
+                f"({exc.strerror or type(exc).__name__}; use {_ALLOWED})"
+            ) from None
+    try:
+        with sock:
+            got = b""
+            while len(got) < 8:
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    raise TimeoutError
+                sock.settimeout(left)
+                chunk = sock.recv(8 - len(got))
+                if not chunk:
+                    raise InputError(
+                        f"scheduler={address!r} is not allowed: the port closed the connection "
+                        "without a Dask handshake"
+                    )
+                got += chunk
+    except TimeoutError:
+        raise InputError(
+            f"scheduler={address!r} is not allowed: no Dask scheduler answered there within "
+            f"{timeout:g} s (connect_timeout; use {_ALLOWED})"
+        ) from None
+    except OSError as exc:
+        raise InputError(
+            f"scheduler={address!r} is not allowed: cannot connect "
+            f"({exc.strerror or type(exc).__name__}; use {_ALLOWED})"
+        ) from None
+    (count,) = struct.unpack("<Q", got)
+    if count > 1 << 32:
+        shown = got.decode("latin-1").split("\r")[0]
+        raise InputError(
+            f"scheduler={address!r} is not allowed: it is not a Dask scheduler (it answered "
+            f"{shown!r})"
+        )
+
+
 def _open_client(address: str, timeout: float):
     from distributed import Client
 
+    _probe(address, timeout)
     try:
         return Client(address, timeout=timeout, set_as_default=False)
     except (OSError, TimeoutError):
         raise InputError(
             f"scheduler={address!r} is not allowed: no Dask scheduler answered there within "
             f"{timeout:g} s (use {_ALLOWED})"
+        ) from None
+    except Exception as exc:  # noqa: BLE001 - any protocol failure is a bad address for the user
+        line = (str(exc).strip().splitlines() or [type(exc).__name__])[0][:160]
+        raise InputError(
+            f"scheduler={address!r} is not allowed: the Dask connection failed ({line})"
         ) from None
 
 

@@ -179,6 +179,10 @@ class SweepStore:
                 f"parameters/grid (differs in: {', '.join(diff) or 'signature'})"
             )
 
+    def discard(self) -> None:
+        """Remove the partial store (a failed sweep with no block done)."""
+        shutil.rmtree(self.partial, ignore_errors=True)
+
     def done(self) -> set[int]:
         """Indices of the blocks already on disk."""
         if not self.done_dir.exists():
