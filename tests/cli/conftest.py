@@ -118,7 +118,8 @@ def assert_refused(argv, name, ws, capsys, code=2):
     assert len(lines) == 1, (argv, err)
     assert lines[0].startswith("error: "), err
     assert "Traceback" not in err
-    assert f"{name}=" in lines[0] or f"--{name.replace('_', '-')}" in lines[0], (name, err)
+    named = (f"{name}=", f"--{name.replace('_', '-')}", f"{name}:", f"{name} line")
+    assert any(n in lines[0] for n in named), (name, err)
     after = snapshot(ws)
     assert after == before, {
         "new or changed": sorted(k for k in after if after[k] != before.get(k)),

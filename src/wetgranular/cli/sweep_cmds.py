@@ -158,9 +158,15 @@ def boundaries_cmd(
     dataset: Path = typer.Argument(..., help="Diagram file (.nc or .zarr) from `diagram`."),
     json_out: bool = typer.Option(False, "--json", help="Print the regions as JSON."),
     csv_out: bool = typer.Option(False, "--csv", help="Print the edges as CSV."),
-    tol: float = typer.Option(1e-3, "--tol", help="Bisection tolerance of edges in Gamma."),
-    min_width: float = typer.Option(0.5, "--min-width", help="Gamma coverage for the onset."),
-    min_cells: int = typer.Option(10, "--min-cells", help="Ignore smaller regions."),
+    tol: float = number_option(
+        "--tol", 1e-3, "Bisection tolerance of edges in Gamma", low=1e-12, high=1.0
+    ),
+    min_width: float = number_option(
+        "--min-width", 0.5, "Gamma coverage for the onset", low=0.0, high=1000.0
+    ),
+    min_cells: int = number_option(
+        "--min-cells", 10, "Ignore smaller regions", low=1, integer=True
+    ),
 ) -> None:
     """Regions of equal periodicity and class, their refined edges and onsets."""
     from ..regions import boundaries

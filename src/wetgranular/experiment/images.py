@@ -107,6 +107,16 @@ class FrameSource:
                 f"has {self.n_frames} frames"
             )
         out = self._read(start, stop)
+        if np.iscomplexobj(out):
+            raise InputError(
+                f"stack={self.name!r} is not allowed: complex-valued frames ({out.dtype}); "
+                "give intensities (real numbers)"
+            )
+        if out.dtype.kind == "f" and not np.isfinite(out).all():
+            bad = int(np.argmax(~np.isfinite(out).reshape(out.shape[0], -1).all(axis=1)))
+            raise InputError(
+                f"stack={self.name!r} is not allowed: frame {start + bad} holds NaN or inf"
+            )
         if out.shape[1:] != self.frame_shape:
             raise InputError(
                 f"{self.name!r}: frames of mixed shape: {out.shape[1:]} in "

@@ -156,8 +156,13 @@ def strobe_period(
     if not np.all(np.isfinite(D)):
         raise InputError("frames contain NaN or inf values")
     scale = max(float(D.max()), var, np.finfo(float).tiny)
-    if D.max() <= 1e-12 * scale or var <= 0.0:
-        return 1, 1.0  # identical (or constant) frames
+    if var <= 0.0 and float(np.ptp(f)) == 0.0:
+        raise InputError(
+            "stack=(constant frames) is not allowed: every stroboscopic frame is one grey "
+            "level (no contrast), so no period can be measured"
+        )
+    if D.max() <= 1e-12 * scale:
+        return 1, 1.0  # identical frames: period 1
     best_k, best_gap = 1, -np.inf
     for k in range(2, P + 1):
         lags = np.arange(1, P + 1)

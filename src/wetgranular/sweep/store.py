@@ -98,6 +98,15 @@ def read_dataset(path: str | os.PathLike):
             f"file={str(p)!r} is not allowed: it was not written by wetgranular "
             f"(no {SIGNATURE_ATTR!r} attribute)"
         )
+    from .blocks import VARIABLES
+
+    missing = [v for v in (*VARIABLES, "f", "gamma") if v not in ds.variables]
+    if missing:
+        raise InputError(
+            f"file={str(p)!r} is not allowed: not a complete wetgranular diagram (no "
+            + ", ".join(repr(m) for m in missing)
+            + ")"
+        )
     return ds
 
 
