@@ -8,6 +8,7 @@ pint Quantities, that they are dimensionally consistent.
 from __future__ import annotations
 
 from .core.laws import willett_force_factor_si
+from .errors import InputError
 
 __all__ = ["rupture_distance", "willett_force_factor"]
 
@@ -36,7 +37,7 @@ def rupture_distance(law: str, V_b: float, r: float, theta: float) -> float:
         return (1.0 + theta / 2.0) * (V_b ** (1.0 / 3.0) + 0.1 * V_b ** (2.0 / 3.0) / r)
     if law == "lian":
         return (1.0 + theta / 2.0) * V_b ** (1.0 / 3.0)
-    raise ValueError(f"rupture_distance={law!r} is not allowed: one of willett, lian")
+    raise InputError(f"rupture_distance={law!r} is not allowed: one of willett, lian")
 
 
 def willett_force_factor(s: float, V_b: float, r: float) -> float:

@@ -382,12 +382,14 @@ def _lyapunov(model: _Model, walls: list[str], taus: list[float], m: int) -> flo
 
 
 def _check_point(f: float, gamma: float) -> tuple[float, float]:
-    f, gamma = float(f), float(gamma)
-    if not (math.isfinite(f) and f > 0.0):
-        raise ValueError(f"f={f!r} is not allowed: a finite frequency > 0 (Hz)")
-    if not (math.isfinite(gamma) and gamma >= 0.0):
-        raise ValueError(f"gamma={gamma!r} is not allowed: a finite number >= 0")
-    return f, gamma
+    """The drive ranges of :data:`wetgranular.params.DRIVE_RANGES`, as for the kernel."""
+    from .errors import to_number
+    from .params import DRIVE_RANGES
+
+    return (
+        to_number("f", f, **DRIVE_RANGES["f"]),
+        to_number("gamma", gamma, **DRIVE_RANGES["gamma"]),
+    )
 
 
 def reference_periodicity(params: Any, f: float, gamma: float) -> dict[str, Any]:
