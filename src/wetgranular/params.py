@@ -250,7 +250,7 @@ class Container:
     """
 
     container_radius: float = _f("m", "inner container radius R", low=0.0, high=10.0, default=0.08)
-    container_height: float = _f("m", "inner container height H", low=0.0, high=10.0)
+    container_height: float = _f("m", "inner container height H", low=0.0, high=1e4)
 
     def __post_init__(self) -> None:
         _validate(self)
