@@ -60,13 +60,17 @@ def _is_zarr(out: Path | None) -> bool:
     return out is not None and out.suffix.lower() == ".zarr"
 
 
-def _save_plot(ds, boundaries, plot: Path) -> None:
+def _save_plot(ds, boundaries, plot: Path, overlay: str | None = None) -> None:
     import matplotlib.pyplot as plt
 
     from ..plotting.diagram import plot_diagram
     from ..plotting.style import save_figure
 
     art = plot_diagram(ds, boundaries=boundaries)
+    if overlay is not None:
+        from ..plotting.attractors import overlay_observable
+
+        overlay_observable(art["ax"], ds, overlay)
     p = ds.attrs.get("parameters", "")
     art["ax"].set_title(_title(ds) if p else "")
     save_figure(art["fig"], plot)
@@ -110,6 +114,21 @@ def diagram_cmd(
     ),
     quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
     force: bool = typer.Option(False, "--force", help="Allow grids above the memory cap."),
+    basins: int | None = typer.Option(
+        None, "--basins", help="Find coexisting attractors from N starts per cell."
+    ),
+    continuation: str | None = typer.Option(
+        None, "--continuation", help="up|down|both: each cell starts where the previous stopped."
+    ),
+    continuation_axis: str = typer.Option(
+        "gamma", "--continuation-axis", help="gamma|f: the parameter stepped."
+    ),
+    observables: str | None = typer.Option(
+        None, "--observables", help="Orbit observables: all or a comma-separated list."
+    ),
+    overlay: str | None = typer.Option(
+        None, "--overlay", help="Contour an observable on --plot (e.g. lid_impact_velocity)."
+    ),
 ) -> None:
     """Periodicity diagram on an (f, Gamma) grid; optional dataset and figure."""
     from ..regions import boundaries
@@ -129,6 +148,16 @@ def diagram_cmd(
         raise InputError(f"workers={workers!r} is not allowed: an integer >= 1")
     if resume and out is None:
         raise InputError("resume=True is not allowed: --resume needs --out")
+    if basins is not None and basins < 1:
+        raise InputError(f"basins={basins!r} is not allowed: an integer >= 1")
+    if overlay is not None:
+        from ..attractors import check_observables
+
+        check_observables(overlay)
+        if plot is None:
+            raise InputError(f"overlay={overlay!r} is not allowed: --overlay needs --plot")
+        names = set(check_observables(observables)) if observables else set()
+        observables = ",".join(sorted(names | {overlay}))
     ds = diagram(
         params,
         fa,
@@ -140,16 +169,25 @@ def diagram_cmd(
         force=force,
         scheduler=scheduler,
         connect_timeout=connect_timeout,
+        basins=basins,
+        continuation=continuation,
+        continuation_axis=continuation_axis,
+        observables=observables,
     )
     counts = {name: int((ds["state"].values == i).sum()) for i, name in enumerate(STATE_FLAGS)}
     typer.echo(
         f"diagram {fa.size} x {ga.size} cells: " + ", ".join(f"{k} {v}" for k, v in counts.items())
     )
+    if "n_attractors" in ds:
+        frac = float((ds["n_attractors"].values >= 2).mean())
+        typer.echo(f"cells with coexisting attractors: {100 * frac:.2f} %")
+    if "hysteresis" in ds:
+        typer.echo(f"cells where up and down differ: {int(ds['hysteresis'].values.sum())}")
     if out is not None:
         typer.echo(f"wrote {out}")
     if plot is not None:
         b = boundaries(ds, params=params)
-        _save_plot(ds, b, plot)
+        _save_plot(ds, b, plot, overlay)
         typer.echo(f"wrote {plot}")
 
 
@@ -167,6 +205,9 @@ def boundaries_cmd(
     min_cells: int = number_option(
         "--min-cells", 10, "Ignore smaller regions", low=1, integer=True
     ),
+    direction: str | None = typer.Option(
+        None, "--direction", help="up|down: the sweep of a --continuation both diagram."
+    ),
 ) -> None:
     """Regions of equal periodicity and class, their refined edges and onsets."""
     from ..regions import boundaries
@@ -177,6 +218,10 @@ def boundaries_cmd(
     if min_cells < 1:
         raise InputError(f"min_cells={min_cells!r} is not allowed: an integer >= 1")
     ds = read_dataset(dataset)
+    if direction is not None:
+        from ..attractors import direction_view
+
+        ds = direction_view(ds, direction)
     b = boundaries(ds, tol=tol, min_width=min_width, min_cells=min_cells)
     if json_out:
         echo_json(b.to_list())
