@@ -34,6 +34,10 @@ WRITERS = [
     ),  # noqa: E501
     (["accel", "in/trace0.csv", "in/trace1.csv", "--f", "60", "--out", "{X}"], "out", ".png"),
     (["melt", "in/stack.npy", "in/stack2.npy", "--gamma", "1,2", "--out", "{X}"], "out", ".png"),
+    (["bifurcation", "--f", "60", "--gamma", "5:6:1", "--out", "{X}"], "out", ".png"),
+    (["bifurcation", "--f", "60", "--gamma", "5:6:1", "--csv", "{X}"], "csv", ".csv"),
+    (["bifurcation", "--f", "60", "--gamma", "5:6:1", "--nc", "{X}"], "nc", ".nc"),
+    (["coexistence", "in/diag.nc", "--out", "{X}"], "out", ".png"),
     (["synth", "observations", "--out", "{X}"], "out", ".csv"),
     (["synth", "stack", "--out", "{X}"], "out", ".npy"),
     (["synth", "accel", "--out", "{X}"], "out", ".csv"),
@@ -185,6 +189,7 @@ COINCIDE = [
         "out",
     ),  # noqa: E501
     (["pattern", "--k", "2", "--n", "16", "--init", "in/init.npy", "--out", "in"], "out"),
+    (["coexistence", "in/diag.nc", "--out", "in/diag.nc"], "out"),
 ]
 
 

@@ -9,25 +9,16 @@ from pathlib import Path
 import numpy as np
 import typer
 
+from .._io import check_outputs, write_text
 from ..errors import InputError
 from ..params import Params
-from ._common import app, echo_json, param_command, parse_range
+from ._common import app, echo_json, param_command, parse_range, preset_input
 
 __all__ = ["bifurcation_cmd", "coexistence_cmd"]
 
 
-def _check_path(path: Path | None, suffixes: tuple[str, ...], name: str) -> None:
-    if path is None:
-        return
-    if path.suffix.lower() not in suffixes:
-        raise InputError(
-            f"{name}={str(path)!r} is not allowed: use a path ending in " + " or ".join(suffixes)
-        )
-    folder = path.parent if str(path.parent) else Path(".")
-    if not folder.is_dir():
-        raise InputError(
-            f"{name}={str(path)!r} is not allowed: folder {str(folder)!r} does not exist"
-        )
+def _zarr(path: Path | None) -> bool:
+    return path is not None and path.suffix.lower() == ".zarr"
 
 
 @app.command("bifurcation")
@@ -59,9 +50,14 @@ def bifurcation_cmd(
         raise InputError(f"impacts={impacts!r} is not allowed: an integer >= 1")
     if continuation not in (None, "up", "down"):
         raise InputError(f"continuation={continuation!r} is not allowed: one of up, down")
-    _check_path(out, (".png", ".pdf", ".svg"), "out")
-    _check_path(csv_out, (".csv",), "csv")
-    _check_path(nc_out, (".nc", ".zarr"), "nc")
+    check_outputs(
+        [
+            ("out", out, (".png", ".pdf", ".svg")),
+            ("csv", csv_out, (".csv",)),
+            ("nc", nc_out, (".nc", ".zarr"), "directory" if _zarr(nc_out) else "file"),
+        ],
+        inputs={"preset": preset_input()},
+    )
     bif = bifurcation(
         params,
         fa if fa.size > 1 else float(fa[0]),
@@ -84,8 +80,6 @@ def bifurcation_cmd(
 
         write_dataset(bif.to_dataset(params), nc_out)
     if csv_out is not None:
-        from .model_cmds import _atomic_text
-
         buf = io.StringIO()
         w = csv.writer(buf)
         w.writerow([bif.parameter, "impact", "phase_rad", "wall", "sticks"])
@@ -102,7 +96,7 @@ def bifurcation_cmd(
                         int(bif.stuck[i, j]),
                     ]
                 )
-        _atomic_text(csv_out, buf.getvalue())
+        write_text(csv_out, buf.getvalue(), name="csv")
     if json_out:
         echo_json(bif.to_dict())
         return
@@ -129,7 +123,7 @@ def coexistence_cmd(
     from ..plotting.style import save_figure
     from ..sweep import read_dataset
 
-    _check_path(out, (".png", ".pdf", ".svg"), "out")
+    check_outputs([("out", out, (".png", ".pdf", ".svg"))], inputs={"dataset": dataset})
     ds = read_dataset(dataset)
     art = plot_coexistence(ds)
     save_figure(art["fig"], out)
