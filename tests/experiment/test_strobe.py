@@ -63,7 +63,9 @@ def test_alternating_exact_and_identical():
     p = np.sin(x)[:, None] * np.cos(x)[None, :]
     assert strobe_period(np.array([p * (-1) ** c for c in range(12)])) == (2, 1.0)
     assert strobe_period(np.array([p] * 8), max_period=4) == (1, 1.0)
-    assert strobe_period(np.zeros((8, 10, 10)), max_period=4) == (1, 1.0)
+    # a constant stack has no contrast: no period can be measured (issue 10, class 7)
+    with pytest.raises(InputError, match="no contrast"):
+        strobe_period(np.zeros((8, 10, 10)), max_period=4)
 
 
 def test_pure_noise_is_period_one_with_low_confidence(rng):
