@@ -44,6 +44,7 @@ __all__ = [
     "calibration",
     "experiment",
     "patterns",
+    "explore",
     "__version__",
 ]
 
@@ -70,6 +71,7 @@ _LAZY_MODULES = (
     "regions",
     "sweep",
     "plotting",
+    "explore",
     "attractors",
 )
 
