@@ -357,7 +357,9 @@ def check_input(path: str | os.PathLike, name: str = "file", *, folder: bool = F
     try:
         st = os.stat(p)
     except FileNotFoundError:
-        raise InputError(f"{name}={shown!r} is not allowed: no such file or folder") from None
+        raise InputError(
+            f"{name}={shown!r} is not allowed: it does not exist (no such file)"
+        ) from None
     except OSError as exc:
         raise InputError(
             f"{name}={shown!r} is not allowed: {os.strerror(exc.errno or 0)}"

@@ -236,8 +236,8 @@ class Session:
         from ..sweep import MAX_CELLS, _check_axis
 
         try:
-            f = _check_axis("f", parse_range("f", f_text, "Hz"), 0.0, allow_equal=False)
-            g = _check_axis("gamma", parse_range("gamma", gamma_text), 0.0, allow_equal=True)
+            f = _check_axis("f", parse_range("f", f_text, "Hz"))
+            g = _check_axis("gamma", parse_range("gamma", gamma_text))
         except InputError as exc:
             self.errors["grid"] = message(exc)
             self._touch()
