@@ -9,7 +9,14 @@ as one line on stderr with exit code 2 (see :func:`wetgranular.cli._common.main`
 
 from __future__ import annotations
 
-from . import experiment_cmds, explore_cmds, model_cmds, pattern_cmds, sweep_cmds  # noqa: F401
+from . import (  # noqa: F401
+    design_cmds,
+    experiment_cmds,
+    explore_cmds,
+    model_cmds,
+    pattern_cmds,
+    sweep_cmds,
+)
 from ._common import app, main
 
 # isort: split

@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from .._kernel_record import peak_factor
 from .._limits import check_memory
 from ..errors import InputError, bad_value, check_values, to_number
 from ..params import Params
@@ -106,6 +107,14 @@ def _template(
             params.gamma_tilde(f),
             {"units": "1", "long_name": "scaling variable Gamma~ = f^2 (H - h) / g"},
         ),
+        "gamma_fundamental": (
+            "gamma",
+            gamma / peak_factor(params),
+            {
+                "units": "1",
+                "long_name": "peak acceleration of the fundamental term alone, z0 omega^2 / g",
+            },
+        ),
     }
     if n_att:
         coords["attractor"] = (
@@ -123,6 +132,7 @@ def _template(
             "parameters": json.dumps(pdict, sort_keys=True),
             "derived": json.dumps(params.derived(), sort_keys=True),
             "options": json.dumps(options, sort_keys=True),
+            "drive": params.drive or "sine",
             "Conventions": "CF-1.10",
             SIGNATURE_ATTR: signature(pdict, options, f, gamma),
         }
@@ -223,6 +233,18 @@ def diagram(
         Dimensions ``f`` and ``gamma``; variables ``state`` (flags), ``stick_period``,
         ``attractor_period``, ``lid_contact``, ``lyapunov``; every cell equals
         :func:`wetgranular.periodicity` at that point.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import wetgranular as wg
+    >>> ds = wg.diagram(wg.preset("A"), f=[40.0, 60.0], gamma=np.arange(5.0, 25.0, 5.0))
+    >>> dict(ds.sizes)
+    {'f': 2, 'gamma': 4}
+    >>> ds["stick_period"].sel(f=60.0).values.tolist()
+    [-1, 2, 4, 4]
+    >>> ds["state"].attrs["flag_meanings"]
+    'no_detachment sticking periodic chaotic unresolved'
     """
     f = _check_axis("f", f)
     gamma = _check_axis("gamma", gamma)
