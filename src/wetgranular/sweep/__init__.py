@@ -36,18 +36,34 @@ MAX_CELLS = 25_000_000
 BLOCK_CELLS = 16384
 
 
-def _check_axis(name: str, a: Any) -> np.ndarray:
-    """A grid axis of the drive: finite, strictly increasing, inside the kernel's range."""
+def _check_axis(
+    name: str, a: Any, low: float | None = None, allow_equal: bool = True
+) -> np.ndarray:
+    """A grid axis: finite, strictly increasing, inside the kernel's range.
+
+    ``f`` and ``gamma`` take their range from :data:`wetgranular.params.DRIVE_RANGES`; other
+    axes (a drive phase) are bounded below by ``low`` (excluded unless ``allow_equal``).
+    """
     from ..params import DRIVE_RANGES
 
-    r = DRIVE_RANGES[name]
+    if name in DRIVE_RANGES:
+        r = DRIVE_RANGES[name]
+    else:
+        lo = None if low is None or not math.isfinite(low) else low
+        r = {"low": lo, "high": None}
+        if lo is not None and not allow_equal:
+            return check_values(name, a, low=lo, low_open=True, increasing=True)
     try:
         arr = np.atleast_1d(np.asarray(a, dtype=float))
     except (TypeError, ValueError):
         raise bad_value(name, a, "a 1-D array of numbers") from None
     shown = f"{arr.size} values" if arr.size > 4 else a
     if arr.size and arr.ndim == 1:
-        bad = ~np.isfinite(arr) | (arr < r["low"]) | (arr > r["high"])
+        bad = ~np.isfinite(arr)
+        if r["low"] is not None:
+            bad |= arr < r["low"]
+        if r["high"] is not None:
+            bad |= arr > r["high"]
         if name == "f":
             bad |= arr <= 0
         if bad.any():
@@ -56,7 +72,7 @@ def _check_axis(name: str, a: Any) -> np.ndarray:
         name,
         arr,
         low=r["low"],
-        low_open=name == "f" and r["low"] == 0,
+        low_open=False,
         high=r["high"],
         increasing=True,
         shown=shown,
