@@ -47,7 +47,7 @@ def check_point(f: Any, gamma: Any) -> tuple[float, float]:
     ...     check_point(-1.0, 20.0)
     ... except InputError as err:
     ...     print(err)
-    f=-1.0 is not allowed: a finite frequency > 0 Hz
+    f=-1.0 is not allowed: a frequency: a number >= 0.001 and <= 10000 (Hz)
     """
     try:
         fv = float(f)
