@@ -22,4 +22,7 @@ from ._common import app, main
 # isort: split
 from . import bifurcation_cmds  # noqa: F401,E402
 
+# isort: split
+from . import lattice_cmds  # noqa: F401,E402
+
 __all__ = ["app", "main"]
