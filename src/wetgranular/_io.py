@@ -500,6 +500,19 @@ def atomic_path(
     pathlib.Path
         Temporary path with the same suffix as ``final`` (writers that infer the format from
         the name behave the same).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from wetgranular._io import atomic_path
+    >>> final = Path(tempfile.mkdtemp()) / "out.txt"
+    >>> with atomic_path(final) as tmp:
+    ...     _ = tmp.write_text("done")
+    ...     print(final.exists())
+    False
+    >>> final.read_text(), oct(final.stat().st_mode & 0o777) != "0o600"
+    ('done', True)
     """
     p = check_output(final, name, directory=directory)
     folder = _folder(p)
