@@ -29,4 +29,5 @@ def test_readme_quick_start_is_two_commands():
     quick = readme.split("## Quick start", 1)[1].split("```bash", 1)[1].split("```", 1)[0]
     commands = [line for line in quick.strip().splitlines() if line.strip()]
     assert [c.split()[0:2] for c in commands] == [["make", "run"], ["make", "test"]]
-    assert "make docs" in readme and "docs/index.md" in readme
+    assert "make docs" in readme
+    assert "docs/index.md" in readme
