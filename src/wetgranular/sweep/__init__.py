@@ -19,9 +19,10 @@ from typing import Any
 import numpy as np
 
 from .._kernel_record import peak_factor
-from ..errors import InputError, bad_value
+from .._limits import check_memory
+from ..errors import InputError, bad_value, check_values, to_number
 from ..params import Params
-from .blocks import VARIABLES, block_slices, compute_block
+from .blocks import DIAGRAM_BYTES_PER_CELL, VARIABLES, block_slices, compute_block
 from .store import SIGNATURE_ATTR, SweepStore, read_dataset, signature, write_dataset
 
 log = logging.getLogger(__name__)
@@ -29,29 +30,53 @@ log = logging.getLogger(__name__)
 __all__ = ["diagram", "read_dataset", "write_dataset", "STATE_FLAGS", "MAX_CELLS"]
 
 STATE_FLAGS = ("no_detachment", "sticking", "periodic", "chaotic", "unresolved")
-#: Grids larger than this need ``force=True`` (about 20 bytes per cell are held in memory).
+#: Grids larger than this need ``force=True`` (soft cap; the hard cap is the free memory).
 MAX_CELLS = 25_000_000
 #: Target number of cells per block.
 BLOCK_CELLS = 16384
 
 
-def _check_axis(name: str, a: Any, low: float, allow_equal: bool) -> np.ndarray:
+def _check_axis(
+    name: str, a: Any, low: float | None = None, allow_equal: bool = True
+) -> np.ndarray:
+    """A grid axis: finite, strictly increasing, inside the kernel's range.
+
+    ``f`` and ``gamma`` take their range from :data:`wetgranular.params.DRIVE_RANGES`; other
+    axes (a drive phase) are bounded below by ``low`` (excluded unless ``allow_equal``).
+    """
+    from ..params import DRIVE_RANGES
+
+    if name in DRIVE_RANGES:
+        r = DRIVE_RANGES[name]
+    else:
+        lo = None if low is None or not math.isfinite(low) else low
+        r = {"low": lo, "high": None}
+        if lo is not None and not allow_equal:
+            return check_values(name, a, low=lo, low_open=True, increasing=True)
     try:
         arr = np.atleast_1d(np.asarray(a, dtype=float))
     except (TypeError, ValueError):
         raise bad_value(name, a, "a 1-D array of numbers") from None
-    if arr.ndim != 1 or arr.size == 0:
-        raise bad_value(name, a, "a non-empty 1-D array")
-    if not np.all(np.isfinite(arr)):
-        raise bad_value(name, "array with NaN/inf", "finite values")
-    if (arr < low).any() or (not allow_equal and (arr == low).any()):
-        bad = arr[(arr < low) | ((arr == low) & (not allow_equal))][0]
-        raise bad_value(
-            name, float(bad), ("values >= " if allow_equal else "values > ") + f"{low:g}"
-        )
-    if arr.size > 1 and not np.all(np.diff(arr) > 0):
-        raise bad_value(name, "non-increasing array", "strictly increasing values")
-    return arr
+    shown = f"{arr.size} values" if arr.size > 4 else a
+    if arr.size and arr.ndim == 1:
+        bad = ~np.isfinite(arr)
+        if r["low"] is not None:
+            bad |= arr < r["low"]
+        if r["high"] is not None:
+            bad |= arr > r["high"]
+        if name == "f":
+            bad |= arr <= 0
+        if bad.any():
+            shown = float(arr[bad][0])
+    return check_values(
+        name,
+        arr,
+        low=r["low"],
+        low_open=False,
+        high=r["high"],
+        increasing=True,
+        shown=shown,
+    )
 
 
 def _template(
@@ -163,6 +188,7 @@ def diagram(
     block_cells: int = BLOCK_CELLS,
     force: bool = False,
     scheduler: Any = None,
+    connect_timeout: float | None = None,
     basins: int | None = None,
     continuation: str | None = None,
     continuation_axis: str = "gamma",
@@ -197,6 +223,10 @@ def diagram(
     scheduler : str or distributed.Client, optional
         Run the blocks on Dask: ``"local"`` (a LocalCluster of processes), an address
         ``"tcp://host:port"`` or a ``distributed.Client``.  Default: local numba threads.
+    connect_timeout : float, optional
+        Seconds to wait for a scheduler address to answer the Dask handshake (default
+        :data:`wetgranular.sweep.distributed.CONNECT_TIMEOUT`, 10 s); a port that accepts
+        but never answers, or answers another protocol, is refused in one line.
     basins : int, optional
         Also find the coexisting attractors from this many starts per cell
         (:func:`wetgranular.basins`): variables ``n_attractors`` and, along a dimension
@@ -232,14 +262,17 @@ def diagram(
     >>> ds["state"].attrs["flag_meanings"]
     'no_detachment sticking periodic chaotic unresolved'
     """
-    f = _check_axis("f", f, 0.0, allow_equal=False)
-    gamma = _check_axis("gamma", gamma, 0.0, allow_equal=True)
+    f = _check_axis("f", f)
+    gamma = _check_axis("gamma", gamma)
     ncell = f.size * gamma.size
-    if ncell > MAX_CELLS and not force:
-        raise InputError(
-            f"grid={f.size}x{gamma.size} is not allowed: {ncell} cells exceed the memory cap "
-            f"of {MAX_CELLS} (use force=True / --force)"
-        )
+    check_memory(
+        "grid",
+        ncell * DIAGRAM_BYTES_PER_CELL,
+        value=f"{f.size}x{gamma.size}",
+        what=f"the diagram of {ncell:.3g} cells",
+        soft=MAX_CELLS * DIAGRAM_BYTES_PER_CELL,
+        force=force,
+    )
     if workers is not None and (int(workers) != workers or workers < 1):
         raise bad_value("workers", workers, "an integer >= 1")
     if block_cells < 1:
@@ -247,7 +280,9 @@ def diagram(
     if scheduler is not None:  # a bad or unreachable scheduler fails before the store is touched
         from .distributed import check_scheduler
 
-        check_scheduler(scheduler)
+        if connect_timeout is not None:
+            connect_timeout = to_number("connect_timeout", connect_timeout, low=0, low_open=True)
+        check_scheduler(scheduler, timeout=connect_timeout)
     from .orbits import check_orbit_options, compute_block_orbits, extra_variables
 
     orbit_opts = check_orbit_options(
@@ -314,7 +349,23 @@ def diagram(
         else:
             from .distributed import run_blocks
 
-            run_blocks(scheduler, params, f, gamma, slices, todo, sink, workers=workers)
+            run_blocks(
+                scheduler,
+                params,
+                f,
+                gamma,
+                slices,
+                todo,
+                sink,
+                workers=workers,
+                connect_timeout=connect_timeout,
+            )
+    except BaseException:
+        if store is not None and not store.done():
+            store.discard()  # nothing to resume from: leave nothing behind
+        elif store is not None:
+            log.warning("sweep stopped: %d blocks kept for --resume", len(store.done()))
+        raise
     finally:
         bar.close()
     log.info(
