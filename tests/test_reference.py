@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 import wetgranular as wg
@@ -222,8 +222,9 @@ _PRESETS = {}
 def test_particle_stays_between_walls_property(f, gamma, rupture):
     if rupture not in _PRESETS:  # built once: the preset, not the flight, is the slow part
         _PRESETS[rupture] = wg.preset("A", rupture=rupture)
-    # Gamma > n + 1 = 6.63: the layer always leaves, so every example checks flights
-    assert _check_flights(_PRESETS[rupture], f, gamma, 4) >= 1
+    # just above Gamma = n + 1 the Willett bridge can pull the layer back before any flight
+    # (f=53, Gamma=7): such an example checks nothing, so it is discarded, not passed
+    assume(_check_flights(_PRESETS[rupture], f, gamma, 4) >= 1)
 
 
 def test_grazing_dry_flight_never_skips_impact(dry_no_lid):
