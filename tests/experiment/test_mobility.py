@@ -17,7 +17,8 @@ def test_definition_by_hand():
     a = np.arange(12.0).reshape(3, 4)
     b = np.full((3, 4), 2.0)
     c = mobility_map(a, b, 1)
-    assert c.shape == (2, 3) and c.dtype == np.float64
+    assert c.shape == (2, 3)
+    assert c.dtype == np.float64
     # C[i,j] = sum_{p,q=0..1} a[i+p, j+q] * 2
     assert c[0, 0] == 2 * (0 + 1 + 4 + 5)
     assert c[1, 2] == 2 * (6 + 7 + 10 + 11)
@@ -59,16 +60,18 @@ def test_tall_frames_cross_strips(rng):
     )
 
 
-@settings(max_examples=40, deadline=None)
-@given(
-    m=st.integers(1, 12),
-    n=st.integers(1, 12),
-    d=st.integers(0, 11),
-    seed=st.integers(0, 2**31 - 1),
-)
-def test_property_fast_equals_definition(m, n, d, seed):
-    if d >= min(m, n):
-        return
+@st.composite
+def _shape_and_distance(draw):
+    """(m, n, d) with d < min(m, n): every example is a valid input (no early return)."""
+    m = draw(st.integers(1, 12))
+    n = draw(st.integers(1, 12))
+    return m, n, draw(st.integers(0, min(m, n) - 1))
+
+
+@settings(max_examples=150, deadline=None)
+@given(shape=_shape_and_distance(), seed=st.integers(0, 2**31 - 1))
+def test_property_fast_equals_definition(shape, seed):
+    m, n, d = shape
     r = np.random.default_rng(seed)
     a = r.integers(0, 256, size=(m, n)).astype(np.uint8)
     b = r.integers(0, 256, size=(m, n)).astype(np.uint8)
@@ -98,7 +101,7 @@ def test_mixed_dtypes_and_noncontiguous(rng):
 
 
 @pytest.mark.parametrize(
-    "args, match",
+    ("args", "match"),
     [
         ((np.zeros((5, 5)), np.zeros((5, 6)), 1), "mixed shape"),
         ((np.zeros((5, 5)), np.zeros((5, 5)), 5), "bead_px=5 is not allowed: smaller than"),

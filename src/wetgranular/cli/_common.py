@@ -17,8 +17,8 @@ try:  # typer >= 0.20 vendors its own click
 except ImportError:  # pragma: no cover
     from click import exceptions as _click_exc
 
-from ..errors import InputError
-from ..params import PARAM_INFO, PARAM_NAMES, Params
+from ..errors import InputError, grid_count
+from ..params import PARAM_INFO, PARAM_NAMES, Params, range_help
 
 __all__ = [
     "app",
@@ -27,6 +27,8 @@ __all__ = [
     "param_command",
     "parse_float",
     "parse_range",
+    "range_size",
+    "number_option",
     "echo_json",
 ]
 
@@ -58,9 +60,15 @@ _EXIT = getattr(_click_exc, "Exit", _Never)
 
 def main(argv: list[str] | None = None) -> None:
     """Entry point: run the app, turning bad input into one line and exit code 2."""
+    from .._io import Terminated, install_sigterm_handler
+
     logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
+    install_sigterm_handler()
     try:
         app(args=argv, standalone_mode=False)
+    except Terminated:
+        typer.echo("error: terminated", err=True)
+        sys.exit(143)
     except InputError as exc:
         typer.echo(f"error: {exc}", err=True)
         sys.exit(2)
@@ -78,6 +86,13 @@ def main(argv: list[str] | None = None) -> None:
     except (KeyboardInterrupt, _ABORT):
         typer.echo("error: interrupted", err=True)
         sys.exit(130)
+    except MemoryError:
+        typer.echo("error: out of memory (use a smaller grid, stack or size)", err=True)
+        sys.exit(1)
+    except OSError as exc:  # a fault of the machine (disk full, I/O error), not of the input
+        where = f": {exc.filename}" if getattr(exc, "filename", None) else ""
+        typer.echo(f"error: {exc.strerror or type(exc).__name__}{where}", err=True)
+        sys.exit(1)
     sys.exit(0)
 
 
@@ -104,12 +119,56 @@ def parse_range(name: str, text: str, unit: str = "") -> Any:
     if len(parts) != 3:
         raise InputError(f"{name}={text!r} is not allowed: use start:stop:step or one value")
     start, stop, step = (parse_float(name, p, unit) for p in parts)
-    if step <= 0:
-        raise InputError(f"{name}={text!r} is not allowed: the step must be > 0")
-    if stop < start:
-        raise InputError(f"{name}={text!r} is not allowed: stop must be >= start")
-    count = int(math.floor((stop - start) / step + 1e-9)) + 1
+    count = grid_count(name, start, stop, step, shown=text)
     return start + step * np.arange(count)
+
+
+def number_option(
+    flag: str,
+    default: Any,
+    help: str,  # noqa: A002 - typer's name
+    *,
+    low: float | None = None,
+    low_open: bool = False,
+    high: float | None = None,
+    high_open: bool = False,
+    integer: bool = False,
+    unit: str = "",
+    optional: bool = False,
+) -> Any:
+    """A typer option whose help text and validation come from the same range metadata.
+
+    The help reads ``"<help>: <allowed> [default]"`` and the value is checked by
+    :func:`wetgranular.errors.to_number` / :func:`~wetgranular.errors.to_int` with exactly
+    that range, so an option never accepts what its help refuses (NaN, inf, out of range).
+    """
+    from ..errors import range_text, to_int, to_number
+
+    name = flag.lstrip("-").replace("-", "_")
+    allowed = range_text(
+        low=low, low_open=low_open, high=high, high_open=high_open, integer=integer, unit=unit
+    )
+
+    def check(value: Any) -> Any:
+        if value is None and optional:
+            return None
+        if integer:
+            return to_int(name, value, low=low, high=high)  # type: ignore[arg-type]
+        return to_number(
+            name, value, low=low, low_open=low_open, high=high, high_open=high_open, unit=unit
+        )
+
+    return typer.Option(default, flag, help=f"{help}: {allowed}.", callback=check)
+
+
+def range_size(name: str, text: str, unit: str = "") -> int:
+    """Number of values :func:`parse_range` would return, without allocating them."""
+    parts = [p.strip() for p in str(text).split(":")]
+    if len(parts) != 3:
+        parse_range(name, text, unit)  # one value, or the error message
+        return 1
+    start, stop, step = (parse_float(name, p, unit) for p in parts)
+    return grid_count(name, start, stop, step, shown=text, max_values=math.inf)
 
 
 def echo_json(obj: Any) -> None:
@@ -143,6 +202,15 @@ def params_from_options(preset: str, overrides: dict[str, Any]) -> Params:
     return load(preset, **clean)
 
 
+_PRESET: dict[str, str] = {}
+
+
+def preset_input() -> str | None:
+    """The preset TOML file the running command reads (an input), or None for a shipped set."""
+    name = _PRESET.get("name")
+    return name if name is not None and str(name).lower().endswith(".toml") else None
+
+
 def param_command(func):
     """Decorate a command so it takes ``--preset`` and one option per model parameter.
 
@@ -162,8 +230,8 @@ def param_command(func):
         info = PARAM_INFO[name]
         unit = info.get("unit") or ""
         help_text = info["description"] + (f" [{unit}]" if unit else "")
-        if "choices" in info:
-            help_text += " (" + "|".join(info["choices"]) + ")"
+        allowed = range_help(name)  # the same metadata validates the value
+        help_text += f": {allowed}" if allowed else ""
         extra.append(
             inspect.Parameter(
                 name,
@@ -178,6 +246,7 @@ def param_command(func):
     @functools.wraps(func)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
         preset = kwargs.pop("preset")
+        _PRESET["name"] = preset
         overrides = {name: kwargs.pop(name) for name in PARAM_NAMES}
         drive = overrides.get("drive")
         if drive is not None and "PHI" in drive:

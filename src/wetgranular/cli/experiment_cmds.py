@@ -9,16 +9,14 @@ folder, then rename) and reports bad input as one line with exit code 2.
 from __future__ import annotations
 
 import csv
-import os
 import shutil
-import tempfile
 from pathlib import Path
 
 import numpy as np
 import typer
 
-from ..errors import InputError, bad_value
-from ._common import app, echo_json, fail, parse_float, parse_range
+from ..errors import InputError, bad_value, check_values
+from ._common import app, echo_json, fail, number_option, parse_float, parse_range
 
 
 def _save_figure(fig, out: str) -> None:
@@ -31,17 +29,11 @@ def _save_figure(fig, out: str) -> None:
         fig.savefig(tmp, dpi=120)
 
 
-def _check_outputs(*outs: tuple[str, str | None, tuple[str, ...]]) -> None:
-    """Validate output names up front, before any work is done."""
-    for opt, value, suffixes in outs:
-        if value is None:
-            continue
-        p = Path(value)
-        if p.suffix.lower() not in suffixes:
-            fail(f"{opt}={value!r} is not allowed: a file name ending in " + " or ".join(suffixes))
-        folder = p.parent if str(p.parent) else Path(".")
-        if not folder.is_dir():
-            fail(f"{opt}={value!r} is not allowed: the folder {str(folder)!r} does not exist")
+def _check_outputs(*outs: tuple, inputs: dict | None = None) -> None:
+    """Validate output names up front, before any work is done (shared checks in ``_io``)."""
+    from .._io import check_outputs
+
+    check_outputs([o for o in outs if o[1] is not None], inputs=inputs)
 
 
 FIG = (".png", ".pdf", ".svg", ".jpg", ".jpeg")
@@ -54,9 +46,9 @@ def _parse_gammas(text: str) -> np.ndarray:
         vals = [float(x) for x in text.split(",") if x.strip()]
     except ValueError:
         raise bad_value("gamma", text, "start:stop:step or a comma-separated list") from None
-    if not vals:
+    if not vals or len(vals) != len(text.split(",")):
         raise bad_value("gamma", text, "start:stop:step or a comma-separated list")
-    return np.array(vals)
+    return check_values("gamma", vals, low=0.0, high=1000.0, unique=True, shown=text)
 
 
 def _positive_int(name: str, value: int, low: int = 1) -> int:
@@ -76,7 +68,7 @@ def stability(
     """Stability diagram from observations: boundaries, hysteresis, coexistence, figure."""
     from ..experiment import load_observations, plot_stability, stability_diagram
 
-    _check_outputs(("out", out, FIG))
+    _check_outputs(("out", out, FIG), inputs={"observations": observations})
     obs = load_observations(observations)
     diag = stability_diagram(obs)
     if out:
@@ -136,10 +128,14 @@ def compare(
     from ..experiment.compare import compare as run_compare
     from ..experiment.compare import plot_compare
 
-    _check_outputs(("out", out, FIG))
     names = list(preset or [])
     if presets:
         names += [x.strip() for x in presets.split(",") if x.strip()]
+    _check_outputs(
+        ("out", out, FIG),
+        inputs={"observations": observations}
+        | {f"preset {n}": n for n in names if n.lower().endswith(".toml")},
+    )
     if not names:
         names = ["A"]
     g = parse_range("gamma", gamma)
@@ -185,17 +181,26 @@ def compare(
 @app.command()
 def mobility(
     stack: str = typer.Argument(..., help="TIFF stack, .npy, image folder or video."),
-    bead_px: int = typer.Option(..., "--bead-px", help="Bead diameter d in pixels."),
-    frames_per_cycle: int | None = typer.Option(
-        None, "--frames-per-cycle", help="Frames per drive cycle (needed for --per-cycle)."
+    bead_px: int = number_option(
+        "--bead-px", ..., "Bead diameter d in pixels", low=1, integer=True
     ),
-    dt: int = typer.Option(1, "--dt", help="Frame lag of the pairs (frames)."),
+    frames_per_cycle: int | None = number_option(
+        "--frames-per-cycle",
+        None,
+        "Frames per drive cycle (needed for --per-cycle)",
+        low=1,
+        integer=True,
+        optional=True,
+    ),
+    dt: int = number_option("--dt", 1, "Frame lag of the pairs (frames)", low=1, integer=True),
     per_cycle: bool = typer.Option(False, "--per-cycle", help="One map per cycle."),
     normalized: bool = typer.Option(
         False, "--normalized", help="Local correlation coefficient instead of C."
     ),
-    start: int = typer.Option(0, "--start", help="First frame."),
-    stop: int | None = typer.Option(None, "--stop", help="Stop frame (exclusive)."),
+    start: int = number_option("--start", 0, "First frame", low=0, integer=True),
+    stop: int | None = number_option(
+        "--stop", None, "Stop frame (exclusive)", low=1, integer=True, optional=True
+    ),
     out: str | None = typer.Option(None, "--out", help="Figure (.png/.pdf/.svg)."),
     npy: str | None = typer.Option(None, "--npy", help="Write the map(s) as .npy."),
     nc: str | None = typer.Option(None, "--nc", help="Write the map(s) as NetCDF (.nc)."),
@@ -209,7 +214,9 @@ def mobility(
 
     if not (out or npy or nc):
         fail("no output requested: give --out FIGURE, --npy FILE and/or --nc FILE")
-    _check_outputs(("out", out, FIG), ("npy", npy, (".npy",)), ("nc", nc, (".nc",)))
+    _check_outputs(
+        ("out", out, FIG), ("npy", npy, (".npy",)), ("nc", nc, (".nc",)), inputs={"stack": stack}
+    )
     if per_cycle and frames_per_cycle is None:
         fail("--per-cycle needs --frames-per-cycle")
     src = open_frames(stack)
@@ -338,12 +345,18 @@ def mobility(
 @app.command()
 def strobe(
     stack: str = typer.Argument(..., help="TIFF stack, .npy, image folder or video."),
-    frames_per_cycle: int = typer.Option(
-        1, "--frames-per-cycle", help="Frames per cycle (1: already stroboscopic)."
+    frames_per_cycle: int = number_option(
+        "--frames-per-cycle", 1, "Frames per cycle (1: already stroboscopic)", low=1, integer=True
     ),
-    phase_index: int = typer.Option(0, "--phase-index", help="Frame of each cycle to use."),
-    max_period: int = typer.Option(6, "--max-period", help="Largest period tried (cycles)."),
-    max_cycles: int | None = typer.Option(None, "--max-cycles", help="Use at most N cycles."),
+    phase_index: int = number_option(
+        "--phase-index", 0, "Frame of each cycle to use", low=0, integer=True
+    ),
+    max_period: int = number_option(
+        "--max-period", 6, "Largest period tried (cycles)", low=1, high=1000, integer=True
+    ),
+    max_cycles: int | None = number_option(
+        "--max-cycles", None, "Use at most N cycles", low=2, integer=True, optional=True
+    ),
     average_out: str | None = typer.Option(
         None, "--average-out", help="Figure of the k-cycle average (contrast enhanced)."
     ),
@@ -360,7 +373,7 @@ def strobe(
     from ..experiment.figures import new_axes, plot_image
     from ..experiment.strobe import auto_block
 
-    _check_outputs(("average_out", average_out, FIG))
+    _check_outputs(("average_out", average_out, FIG), inputs={"stack": stack})
     with open_frames(stack) as src:
         # coarse-grain while reading: memory stays small for any number of cycles
         blk = auto_block(src.frame_shape)
@@ -407,9 +420,11 @@ def accel(
     traces: list[str] = TRACES_ARG,
     f: str = typer.Option(..., "--f", help="Drive frequency (Hz, e.g. 60 or 60Hz)."),
     unit: str = typer.Option("m/s^2", "--unit", help="Acceleration unit of the files: m/s^2|g."),
-    harmonics: int = typer.Option(5, "--harmonics", help="Harmonics removed with the drive."),
+    harmonics: int = number_option(
+        "--harmonics", 5, "Harmonics removed with the drive", low=0, high=100, integer=True
+    ),
     refine: bool = typer.Option(False, "--refine", help="Refine f within +-1 %."),
-    min_ratio: float = typer.Option(1.5, "--min-ratio", help="Noise jump counted if >= this."),
+    min_ratio: float = number_option("--min-ratio", 1.5, "Noise jump counted if >= this", low=1.0),
     out: str | None = typer.Option(None, "--out", help="Figure of noise vs Gamma (sweep)."),
     json_out: bool = typer.Option(False, "--json", help="Print the result as JSON."),
 ) -> None:
@@ -421,7 +436,7 @@ def accel(
     if freq <= 0:
         fail(f"f={f!r} is not allowed: a frequency > 0 (Hz)")
     _positive_int("harmonics", harmonics)
-    _check_outputs(("out", out, FIG))
+    _check_outputs(("out", out, FIG), inputs={f"trace {t}": t for t in traces})
     if unit not in ("m/s^2", "g"):
         raise bad_value("unit", unit, "m/s^2 or g")
     if len(traces) == 1 and Path(traces[0]).is_dir():
@@ -483,6 +498,9 @@ def accel(
 
 # ---------------------------------------------------------------------------------- melt
 def _read_manifest(path: Path) -> tuple[list[str], np.ndarray]:
+    from .._io import check_input
+
+    check_input(path, "manifest")
     try:
         rows = list(
             csv.DictReader(
@@ -520,7 +538,7 @@ def melt(
     gamma: str | None = typer.Option(
         None, "--gamma", help="Gamma of the stacks: start:stop:step or a,b,c."
     ),
-    min_ratio: float = typer.Option(1.5, "--min-ratio", help="Jump counted if >= this."),
+    min_ratio: float = number_option("--min-ratio", 1.5, "Jump counted if >= this", low=1.0),
     out: str | None = typer.Option(None, "--out", help="Figure of the indicator vs Gamma."),
     json_out: bool = typer.Option(False, "--json", help="Print the result as JSON."),
 ) -> None:
@@ -528,9 +546,10 @@ def melt(
     from ..experiment import melting_transition
     from ..experiment.figures import new_axes, plot_transition
 
-    _check_outputs(("out", out, FIG))
+    _check_outputs(("out", out, FIG), inputs={f"stack {t}": t for t in stacks})
     if len(stacks) == 1 and stacks[0].lower().endswith(".csv"):
         files, g = _read_manifest(Path(stacks[0]))
+        _check_outputs(("out", out, FIG), inputs={f"stack {t}": t for t in files})
         if gamma is not None:
             fail("--gamma is not allowed with a manifest (it holds the Gamma values)")
     else:
@@ -574,23 +593,20 @@ SYNTH_KINDS = ("observations", "stack", "accel", "accel-sweep", "melt")
 
 
 def _atomic_dir(final: Path):
-    """Create a temporary sibling folder; the caller renames it onto ``final``."""
-    if final.exists() and (not final.is_dir() or any(final.iterdir())):
-        fail(f"out={str(final)!r} is not allowed: the folder exists and is not empty")
-    parent = final.parent if str(final.parent) else Path(".")
-    if not parent.is_dir():
-        fail(f"out={str(final)!r} is not allowed: the folder {str(parent)!r} does not exist")
-    from ..experiment._io import _umask
+    """Create a temporary sibling folder; the caller commits it onto ``final``."""
+    from .._io import check_output, recover, temp_path
 
-    tmp = Path(tempfile.mkdtemp(prefix=f".{final.name}.", dir=parent))
-    os.chmod(tmp, 0o777 & ~_umask())
-    return tmp
+    check_output(final, "out", folder=True)
+    if final.exists() and any(final.iterdir()):
+        fail(f"out={str(final)!r} is not allowed: the folder exists and is not empty")
+    recover(final)
+    return temp_path(final, directory=True)
 
 
 def _commit_dir(tmp: Path, final: Path) -> None:
-    if final.exists():
-        final.rmdir()
-    os.replace(tmp, final)
+    from .._io import commit
+
+    commit(tmp, final)
 
 
 def _write_trace(path: Path, t: np.ndarray, a: np.ndarray) -> None:
@@ -603,18 +619,34 @@ def _write_trace(path: Path, t: np.ndarray, a: np.ndarray) -> None:
 def synth(
     kind: str = typer.Argument(..., help="observations | stack | accel | accel-sweep | melt"),
     out: str = typer.Option(..., "--out", help="Output file (.csv/.tif/.npy) or folder."),
-    seed: int = typer.Option(0, "--seed", help="Random seed."),
-    period: int = typer.Option(2, "--period", help="stack: period k of the mobile regions."),
-    cycles: int = typer.Option(12, "--cycles", help="stack: number of cycles."),
-    frames_per_cycle: int = typer.Option(10, "--frames-per-cycle", help="stack: frames/cycle."),
-    size: int = typer.Option(96, "--size", help="stack/melt: frame side (px)."),
-    bead_px: int = typer.Option(4, "--bead-px", help="stack/melt: bead diameter (px)."),
+    seed: int = number_option("--seed", 0, "Random seed", low=0, integer=True),
+    period: int = number_option(
+        "--period", 2, "stack: period k of the mobile regions", low=1, high=100, integer=True
+    ),
+    cycles: int = number_option(
+        "--cycles", 12, "stack: number of cycles", low=1, high=100000, integer=True
+    ),
+    frames_per_cycle: int = number_option(
+        "--frames-per-cycle", 10, "stack: frames/cycle", low=1, high=10000, integer=True
+    ),
+    size: int = number_option(
+        "--size", 96, "stack/melt: frame side (px)", low=8, high=65536, integer=True
+    ),
+    bead_px: int = number_option(
+        "--bead-px", 4, "stack/melt: bead diameter (px)", low=1, high=1000, integer=True
+    ),
     dtype: str = typer.Option("uint8", "--dtype", help="stack: uint8 | uint16 | float32."),
     f: str = typer.Option("60", "--f", help="accel: drive frequency (Hz)."),
     gamma: str = typer.Option("12", "--gamma", help="accel: Gamma; sweeps: start:stop:step."),
-    gamma_gas: float = typer.Option(15.2, "--gamma-gas", help="accel-sweep: noise jump Gamma."),
-    gamma_melt: float = typer.Option(6.6, "--gamma-melt", help="melt: melting Gamma."),
-    duration: float = typer.Option(0.5, "--duration", help="accel: trace length (s)."),
+    gamma_gas: float = number_option(
+        "--gamma-gas", 15.2, "accel-sweep: noise jump Gamma", low=0.0, high=1000.0
+    ),
+    gamma_melt: float = number_option(
+        "--gamma-melt", 6.6, "melt: melting Gamma", low=0.0, high=1000.0
+    ),
+    duration: float = number_option(
+        "--duration", 0.5, "accel: trace length (s)", low=0.0, low_open=True, high=1e6, unit="s"
+    ),
 ) -> None:
     """Write synthetic data with known ground truth (for tests, examples and demos)."""
     from ..experiment import (

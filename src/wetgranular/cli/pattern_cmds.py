@@ -9,7 +9,7 @@ import typer
 
 from ..errors import InputError
 from ..params import Params
-from ._common import app, echo_json, param_command, parse_float
+from ._common import app, echo_json, number_option, param_command, parse_float
 
 __all__ = ["pattern_cmd"]
 
@@ -92,7 +92,9 @@ def pattern_cmd(
     strobe_cycles: str = typer.Option(
         "24", "--strobe-cycles", help="Consecutive cycles in the TIFF stacks."
     ),
-    camera_noise: str = typer.Option("0.03", "--camera-noise", help="Camera noise (0..1)."),
+    camera_noise: float = number_option(
+        "--camera-noise", 0.03, "Camera noise (fraction of full scale)", low=0.0, high=1.0
+    ),
     movie: str = typer.Option("gif", "--movie", help="Movie format: gif or mp4."),
     fields: str = typer.Option("nc", "--fields", help="Field file format: nc or zarr."),
     workers: str | None = typer.Option(None, "--workers", help="FFT threads [auto]."),
@@ -169,6 +171,13 @@ def pattern_cmd(
         workers=_int("workers", workers),
         container_radius_m=params.container_radius,
     )
+    from .._io import check_input, check_outputs
+
+    folder = out if out is not None else f"pattern-k{kk}"
+    init_file = init if init is not None and init.lower().endswith(".npy") else None
+    if init_file is not None:
+        check_input(init_file, "init")
+    check_outputs([("out", folder, None, "folder")], inputs={"init": init_file})
     a0 = None
     if init is not None and init.lower().endswith(".npy"):
         import numpy as np
@@ -194,7 +203,7 @@ def pattern_cmd(
         p = dataclasses.replace(p, bias=bias, bias_phase=bias_phase)
     n_saves = _int("saves", saves)
     n_strobe = _int("strobe_cycles", strobe_cycles)
-    cam = _num("camera_noise", camera_noise)
+    cam = camera_noise
     progress = not quiet and sys.stderr.isatty()
     result = simulate(
         p,
@@ -205,7 +214,6 @@ def pattern_cmd(
         progress=progress,
         drive_frequency=None if link is None else link.f,
     )
-    folder = out if out is not None else f"pattern-k{kk}"
     extra = (
         {}
         if link is None
