@@ -35,7 +35,7 @@ def test_missing_yade_is_one_line(args, tmp_path, capsys, monkeypatch):
 
 
 @pytest.mark.parametrize(
-    "args, word",
+    ("args", "word"),
     [
         (["dem", "--f", "60", "--gamma", "-3"], "gamma"),
         (["dem", "--f", "0", "--gamma", "17"], "f"),
@@ -58,7 +58,8 @@ def test_bad_input_is_one_line(args, word, tmp_path, capsys, monkeypatch):
     (tmp_path / "nocol.csv").write_text("freq,G\n60,17\n")
     code, _, err = run(args + ["--out", str(tmp_path / "o")], capsys)
     assert code == 2
-    assert err.startswith("error: ") and err.count("\n") == 1
+    assert err.startswith("error: ")
+    assert err.count("\n") == 1
     assert word in err
 
 
@@ -92,11 +93,15 @@ def test_dem_compare_points_file(tmp_path, capsys):
     code, text, _ = run(args, capsys)
     assert code == 0
     rows = json.loads(text)
-    assert len(rows) == 1 and rows[0]["f"] == 60 and rows[0]["model_period"] is not None
-    assert (out / "table.csv").is_file() and (out / "table.md").is_file()
+    assert len(rows) == 1
+    assert rows[0]["f"] == 60
+    assert rows[0]["model_period"] is not None
+    assert (out / "table.csv").is_file()
+    assert (out / "table.md").is_file()
     assert (out / "figures" / "f60.00_g10.000.png").stat().st_size > 1000
     # resumes: the finished point is reused, not rerun
     summary = out / "points" / "f60.00_g10.000" / "trajectory.npz"
     mtime = summary.stat().st_mtime_ns
     code, _, _ = run(args, capsys)
-    assert code == 0 and summary.stat().st_mtime_ns == mtime
+    assert code == 0
+    assert summary.stat().st_mtime_ns == mtime

@@ -49,7 +49,9 @@ def test_no_detachment_when_the_force_never_vanishes():
     tr = synthetic(f=50.0, period=2, cycles=10, lid=False)
     tr.force_bottom[:] = 1e-3 * (1 + 0.5 * np.sin(2 * math.pi * tr.cycles))
     a = analyse(tr)
-    assert a.state == "no_detachment" and a.period is None and a.orbit_class is None
+    assert a.state == "no_detachment"
+    assert a.period is None
+    assert a.orbit_class is None
 
 
 def test_irregular_flights():
@@ -80,9 +82,11 @@ def test_period_is_invariant_under_frequency_and_phase(period, phase, f):
 def test_phase_stats():
     f = 10.0
     m, s = phase_stats(np.array([0.0, 1.0, 2.0]) / f + 0.25 / f, f)
-    assert m == pytest.approx(math.pi / 2) and s == pytest.approx(0.0, abs=1e-6)
+    assert m == pytest.approx(math.pi / 2)
+    assert s == pytest.approx(0.0, abs=1e-6)
     m, s = phase_stats(np.array([]), f)
-    assert m is None and s is None
+    assert m is None
+    assert s is None
     # wraps around 0: phases -0.1 and +0.1 rad average to 0, not pi
     m, _ = phase_stats(np.array([-0.1, 0.1]) / (2 * math.pi * f), f)
     assert min(m, 2 * math.pi - m) < 1e-9

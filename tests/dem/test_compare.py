@@ -18,7 +18,9 @@ P = wg.preset("A")
 def test_with_cohesion_changes_only_n():
     q = with_cohesion(P, 2.0)
     assert q.n == pytest.approx(2.0, rel=1e-12)
-    assert q.h == P.h and q.V_b == P.V_b and q.L == P.L
+    assert q.h == P.h
+    assert q.V_b == P.V_b
+    assert q.L == P.L
     for bad in (0.0, -1.0, math.nan, 40.0):
         with pytest.raises(InputError):
             with_cohesion(P, bad)
@@ -27,12 +29,14 @@ def test_with_cohesion_changes_only_n():
 def test_model_summary_uses_the_model():
     s = model_summary(P, 60.0, 10.0, 10)
     r = wg.periodicity(P, 60.0, 10.0)
-    assert s["state"] == r.state and s["class"] == r.orbit_class
+    assert s["state"] == r.state
+    assert s["class"] == r.orbit_class
     assert s["period"] == (r.stick_period if r.state == "sticking" else r.attractor_period)
     # analytic departure phase, model.md section 3: sin(phi) = (n + 1) / Gamma
     assert math.sin(s["depart_bottom"]) >= (P.n + 1) / 10.0 - 1e-6
     none = model_summary(P, 60.0, 3.0, 10)
-    assert none["state"] == "no_detachment" and none["depart_bottom"] is None
+    assert none["state"] == "no_detachment"
+    assert none["depart_bottom"] is None
 
 
 def test_auto_points_lie_inside_their_regions():
@@ -43,9 +47,11 @@ def test_auto_points_lie_inside_their_regions():
         r = wg.periodicity(P, f, g)
         cls, per = label.split()[0].split("-")
         period = r.stick_period if r.state == "sticking" else r.attractor_period
-        assert r.orbit_class == cls and period == int(per), (f, g, label)
+        assert r.orbit_class == cls, (f, g, label)
+        assert period == int(per), (f, g, label)
         classes.append(cls)
-    assert "I" in classes and "II" in classes  # both kinds of region
+    assert "I" in classes
+    assert "II" in classes
 
 
 def test_read_points(tmp_path):
@@ -85,4 +91,5 @@ def test_table_markdown_counts_agreement():
     ]
     text = table_markdown(rows)
     assert "period agrees at 1/2 points, class at 1/2" in text
-    assert text.startswith("| f (Hz)") and text.count("\n| ") == 2  # header, 2 rows
+    assert text.startswith("| f (Hz)")
+    assert text.count("\n| ") == 2

@@ -65,7 +65,8 @@ def test_spec_time_step_and_sampling():
     assert spec["dt"] <= cfg.contact_time / cfg.steps_per_contact
     assert spec["dt"] * spec["steps_per_cycle"] == pytest.approx(1 / 60.0, rel=1e-12)
     assert spec["steps_per_cycle"] == cfg.samples_per_cycle * spec["sample_every"]
-    assert spec["Vb"] == P.V_b and spec["sigma"] == P.surface_tension
+    assert spec["Vb"] == P.V_b
+    assert spec["sigma"] == P.surface_tension
     assert spec["capillar_type"] == "Willett_analytic"
     assert spec["H"] == P.container_height
     assert spec["pull_gap"] == P.s_c
@@ -131,4 +132,5 @@ def test_model_drive_is_the_models_drive():
     assert d.terms == ((0.2, 0.5, 0.5),)
     assert d.z0 == pytest.approx(12.0 * 9.81 / (w**2 * peak_factor(p)), rel=1e-4)
     sine = model_drive(P, 50.0, 12.0)
-    assert sine.terms == () and sine.z0 == pytest.approx(12.0 * 9.81 / w**2, rel=1e-9)
+    assert sine.terms == ()
+    assert sine.z0 == pytest.approx(12.0 * 9.81 / w**2, rel=1e-9)

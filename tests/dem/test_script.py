@@ -45,7 +45,8 @@ def test_script_sets_up_the_documented_physics():
     assert "allowBiggerThanPeriod=True" in text
     assert "O.periodic = True" in text
     # no Yade launcher, no remote servers: library mode opens no socket
-    assert "runServers" not in text and "yade.remote" not in text
+    assert "runServers" not in text
+    assert "yade.remote" not in text
     assert "socket" not in text
 
 
@@ -55,7 +56,7 @@ def test_script_is_deterministic():
 
 
 def test_spec_of_foreign_text():
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="no SPEC line"):
         spec_of_script("print('hello')\n")
 
 
