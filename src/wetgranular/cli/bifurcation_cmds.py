@@ -137,3 +137,38 @@ def coexistence_cmd(
     multi = float(np.mean(ds["n_attractors"].values >= 2))
     typer.echo(f"cells with coexisting attractors: {100 * multi:.2f} %")
     typer.echo(f"wrote {out}")
+
+
+@app.command("onset-observables")
+def onset_observables_cmd(
+    observations: Path = typer.Argument(..., help="Observation CSV (run,direction,f_Hz,...)."),
+    preset: str = typer.Option("A", "--preset", help="Parameter set of rows without one."),
+    json_out: bool = typer.Option(False, "--json", help="Print JSON instead of a table."),
+    step: float = typer.Option(0.05, "--step", help="Gamma step of the model continuation."),
+) -> None:
+    """The model's lid impact velocity and dissipated energy at every observed onset.
+
+    The model is swept in each observation's direction (continuation in Gamma).
+    """
+    from ..attractors import OBSERVABLE_UNITS
+    from ..experiment import load_observations
+    from ..experiment.onset_observables import onset_observables
+
+    if not step > 0:
+        raise InputError(f"step={step!r} is not allowed: a Gamma step > 0")
+    rows = onset_observables(load_observations(observations), experiment_preset=preset, step=step)
+    if json_out:
+        echo_json({"units": {k: v[0] for k, v in OBSERVABLE_UNITS.items()},
+                   "onsets": [r.to_dict() for r in rows]})  # fmt: skip
+        return
+    typer.echo(
+        "preset state           dir   f_Hz    Gamma   model        v_lid(m/s)  E_diss(J/kg)"
+    )
+    for r in rows:
+        v = r.observables["lid_impact_velocity"]
+        e = r.observables["dissipated_energy"]
+        typer.echo(
+            f"{r.preset:<6} {r.state:<15} {r.direction:<5} {r.f:<7.4g} {r.gamma:<7.4g} "
+            f"{r.model_state[:8]:<8} {str(r.model_period):<3} "
+            f"{'-' if v is None else f'{v:.4g}':<11} {'-' if e is None else f'{e:.4g}'}"
+        )

@@ -1,0 +1,141 @@
+"""Observed pattern onsets placed on the model's orbit observables (issue 13, section 4).
+
+For every observed onset (lowest Gamma at which standing waves or spirals are seen, per
+frequency and sweep direction, from :func:`~wetgranular.experiment.stability.stability_diagram`)
+the model is run the way that sweep was run: Gamma stepped in the observation's direction
+(``up``: from 0, ``down``: from ``gamma_max``) along the observed frequency with each cell
+starting from the final state of the previous one, and the observables of the attractor it
+reaches at the onset Gamma are reported (lid impact velocity, dissipated energy, ...), so a
+user can test whether pattern onset follows an energy threshold.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import bad_value
+from .observations import Observations
+from .stability import stability_diagram
+
+__all__ = ["OnsetObservables", "onset_observables"]
+
+#: Periodicity locked by each pattern state (as in :mod:`.compare`).
+_PATTERNS = ("standing_waves", "spirals")
+
+
+@dataclass(frozen=True)
+class OnsetObservables:
+    """The model's observables at one observed onset.
+
+    Attributes
+    ----------
+    preset : str
+        Parameter set of the experiment.
+    state : str
+        ``standing_waves`` or ``spirals``.
+    direction : str
+        Sweep direction of the observation (and of the model's continuation).
+    f, gamma : float
+        Frequency (Hz) and observed onset Gamma.
+    model_state : str
+        State of the model's attractor there; ``model_period`` its period (None if none).
+    observables : dict
+        :data:`wetgranular.attractors.OBSERVABLES` in SI (None where not defined).
+    """
+
+    preset: str
+    state: str
+    direction: str
+    f: float
+    gamma: float
+    model_state: str
+    model_period: int | None
+    observables: dict
+
+    def to_dict(self) -> dict:
+        """JSON-ready dictionary."""
+        return {
+            "preset": self.preset,
+            "state": self.state,
+            "direction": self.direction,
+            "f": self.f,
+            "gamma": self.gamma,
+            "model_state": self.model_state,
+            "model_period": self.model_period,
+            **self.observables,
+        }
+
+
+def _path(gamma: float, direction: str, step: float, gamma_max: float) -> np.ndarray:
+    if direction == "up":
+        return np.append(np.arange(0.0, gamma - 1e-9, step), gamma)
+    top = max(gamma_max, gamma)
+    return np.append(gamma, np.arange(gamma + step, top + 1e-9, step))
+
+
+def onset_observables(
+    obs: Observations,
+    *,
+    experiment_preset: str = "A",
+    step: float = 0.05,
+    gamma_max: float = 40.0,
+) -> list[OnsetObservables]:
+    """The model's observables at every observed pattern onset (see the module docstring).
+
+    Parameters
+    ----------
+    obs : Observations
+        Observation table (``direction`` column: up or down).
+    experiment_preset : str
+        Parameter set for rows without a ``preset`` value.
+    step : float
+        Gamma step of the model's continuation (> 0).
+    gamma_max : float
+        Start of the downward continuations.
+
+    Returns
+    -------
+    list of OnsetObservables
+    """
+    from ..attractors import OBSERVABLES, continuation_points, observables_points
+    from ..core import STATE_CODES
+    from .compare import _load_params
+
+    if not (isinstance(step, (int, float)) and math.isfinite(step) and step > 0):
+        raise bad_value("step", step, "a Gamma step > 0")
+    out = []
+    for exp_preset in obs.presets:
+        label = exp_preset or experiment_preset
+        p = _load_params(label)
+        diag = stability_diagram(obs.select(preset=exp_preset))
+        for state in _PATTERNS:
+            for direction in ("up", "down"):
+                for b in diag.get(state, "lower", direction):
+                    g = _path(float(b.gamma), direction, step, gamma_max)
+                    c = continuation_points(p, np.array([b.f]), g, direction=direction)
+                    i = 0 if direction == "down" else g.size - 1
+                    s = int(c["state"][0, i])
+                    per = int(c["attractor_period"][0, i])
+                    o = observables_points(
+                        p, b.f, g[i], state=[s], period=[per], end=c["end"][0, i][None, :]
+                    )
+                    vals = {}
+                    for name in OBSERVABLES:
+                        x = float(o[name][0])
+                        vals[name] = x if math.isfinite(x) else None
+                    out.append(
+                        OnsetObservables(
+                            preset=str(label),
+                            state=state,
+                            direction=direction,
+                            f=float(b.f),
+                            gamma=float(b.gamma),
+                            model_state=STATE_CODES[s],
+                            model_period=None if per < 0 else per,
+                            observables=vals,
+                        )
+                    )
+    return out
