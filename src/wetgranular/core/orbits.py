@@ -55,7 +55,7 @@ from .bounce import (
     step,
 )
 from .bridge import integrates
-from .drive import position, velocity
+from .drive import next_start, next_start_after, position, velocity
 from .record import K_AMP, K_BRIDGE, K_KAPPA, K_L, K_N, K_PERIOD, K_SC
 from .rupture import rupture
 
@@ -88,6 +88,10 @@ MAX_ATTRACTORS = 16
 MAX_SIG = 64
 #: Phase tolerance (rad) of two impacts of the same attractor.
 SIG_TOL = 1e-5
+#: Release keys (wall, next release phase) remembered per cell by the basin shortcut.
+MAX_KEYS = 64
+#: Events a flight start is followed before its full classification, waiting for a stick.
+PRE_EVENTS = 64
 #: Cycles over which a chaotic or unresolved orbit is averaged by :func:`observables`.
 CHAOS_CYCLES = 64
 #: Observables per cell, in this order (see :func:`observables`).
@@ -320,8 +324,34 @@ def _basins_cell(k, starts, cnt, st, sp, ap, lc, ly, why, end, sw, sph, sn):
     over = 0
     tw = np.zeros(MAX_SIG, dtype=np.int8)
     tph = np.zeros(MAX_SIG)
+    P = k[K_PERIOD]
+    kw = np.zeros(MAX_KEYS, dtype=np.int8)
+    kph = np.zeros(MAX_KEYS)
+    ka = np.zeros(MAX_KEYS, dtype=np.int64)
+    nk = 0
     for j in range(starts.shape[0]):
         mode, wall, tau, z, v = start_state(k, starts[j])
+        # Shortcut: a particle stuck on wall w whose next release is at phase t (mod the
+        # drive period) has the same future as any other such particle, so the first time a
+        # start sticks, its attractor is that of the release key (w, t mod P) if known.
+        hit = -1
+        key = 0.0
+        if mode != STUCK and mode != STUCK_FAILED:
+            for _ in range(PRE_EVENTS):
+                ev, mode, wall, tau, z, v = step(mode, wall, tau, z, v, k)
+                if ev == EV_UNRESOLVED or mode == STUCK or mode == STUCK_FAILED:
+                    break
+        stuck = mode == STUCK or mode == STUCK_FAILED
+        if stuck:
+            t = next_start(wall, tau, k) if mode == STUCK else next_start_after(wall, tau, k)
+            key = t % P
+            for q in range(nk):
+                if kw[q] == wall and _circ(kph[q], key, P) < 1e-9:
+                    hit = ka[q]
+                    break
+        if hit >= 0:
+            cnt[hit] += 1
+            continue
         s, spj, apj, lcj, lyj, _, whyj, e = classify_start(k, mode, wall, tau, z, v)
         nimp, lido = orbit_signature(k, s, apj, int(e[0]), int(e[1]), e[2], e[3], e[4], tw, tph)
         if s == PERIODIC or s == STICKING:
@@ -336,10 +366,20 @@ def _basins_cell(k, starts, cnt, st, sp, ap, lc, ly, why, end, sw, sph, sn):
                 break
         if hit >= 0:
             cnt[hit] += 1
+            if stuck and nk < MAX_KEYS:
+                kw[nk] = wall
+                kph[nk] = key
+                ka[nk] = hit
+                nk += 1
             continue
         if na == MAX_ATTRACTORS:
             over += 1
             continue
+        if stuck and nk < MAX_KEYS:
+            kw[nk] = wall
+            kph[nk] = key
+            ka[nk] = na
+            nk += 1
         cnt[na] = 1
         st[na] = s
         sp[na] = spj
