@@ -328,6 +328,8 @@ def continuation_points(
     ff, gg = np.meshgrid(f, gamma, indexing="ij")
     K, ok = kernel_record(params, ff.ravel(), gg.ravel())
     lines = _lines(f.size, gamma.size, direction, axis)
+    # a fixed shuffle of the lines balances the threads (chaotic cells cluster in strips)
+    lines = np.ascontiguousarray(lines[np.random.default_rng(12345).permutation(len(lines))])
     st, sp, ap, lc, ly, end = continuation_lines(K, ok, lines, ff.ravel().copy())
     shape = (f.size, gamma.size)
     return {
@@ -410,18 +412,18 @@ def observables_points(
         np.asarray(f, dtype=float).ravel(), np.asarray(gamma, dtype=float).ravel()
     )
     K, ok = kernel_record(params, f_arr, g_arr)
+    perm = np.random.default_rng(12345).permutation(f_arr.size)  # balances the threads
     if end is None:
         from .core.orbits import continuation_lines
 
-        lines = np.arange(f_arr.size).reshape(-1, 1)
+        lines = perm.reshape(-1, 1)
         state, _, period, _, _, end = continuation_lines(K, ok, lines, f_arr.copy())
-    raw = observables_grid(
-        K,
-        ok,
-        np.ascontiguousarray(state, dtype=np.int8).ravel(),
-        np.ascontiguousarray(period, dtype=np.int32).ravel(),
-        np.ascontiguousarray(end, dtype=float).reshape(-1, 5),
-    )
+    state = np.asarray(state, dtype=np.int8).ravel()[perm]
+    period = np.asarray(period, dtype=np.int32).ravel()[perm]
+    end = np.asarray(end, dtype=float).reshape(-1, 5)[perm]
+    raw_p = observables_grid(np.ascontiguousarray(K[perm]), ok[perm], state, period, end)
+    raw = np.empty_like(raw_p)
+    raw[perm] = raw_p
     return _to_si(raw, f_arr, params.gravity)
 
 

@@ -705,36 +705,58 @@ def observables_grid(K, ok, state, period, end):
 
 
 @jit
-def orbit_points(k, mode, wall, tau, z, v, m, ph, wl, stk):
+def orbit_points(k, mode, wall, tau, z, v, m, ph, wl, stk, period=0):
     """The next ``m`` impacts from a state: phase modulo the drive period, wall, stick flag.
 
+    A state just after an impact counts as the first impact.
+
     ``stk[i]`` is True when the particle sticks to the wall after impact i (it lands outside
-    the wall's release window).  Returns the number of impacts found (< m if the motion
-    stopped, e.g. no detachment or an unresolved event).
+    the wall's release window).  With ``period`` > 0 (cycles of a periodic orbit through the
+    state) only one period is simulated and its impacts are repeated.  Returns the number of
+    impacts found (< m if the motion stopped: an unresolved event, or more than 64 events
+    without an impact, e.g. bridges that never break).
     """
     P = k[K_PERIOD]
     cnt = 0
     last = -1
+    idle = 0
+    tend = tau + period * TWO_PI - 1e-9 if period > 0 else math.inf
+    if mode == AFTER_IMPACT and m > 0:  # the state is an impact: it is the first one
+        ph[0] = tau % P
+        wl[0] = wall
+        stk[0] = False
+        last = 0
+        cnt = 1
     for _ in range(64 * m + 64):
         ev, mode, wall, tau, z, v = step(mode, wall, tau, z, v, k)
-        if ev == EV_UNRESOLVED:
+        if ev == EV_UNRESOLVED or idle > 64:
             break
+        idle += 1
         if ev == EV_STICK_BOTTOM or ev == EV_STICK_LID:
             if last >= 0:
                 stk[last] = True
             if cnt >= m:
                 break
         elif ev == EV_IMPACT_BOTTOM or ev == EV_IMPACT_LID:
-            if cnt >= m:
+            if cnt >= m or tau >= tend:
                 break
+            idle = 0
             ph[cnt] = tau % P
             wl[cnt] = ev - EV_IMPACT_BOTTOM
             stk[cnt] = False
             last = cnt
             cnt += 1
         elif ev == EV_RUPTURE_BOTTOM or ev == EV_RUPTURE_LID:
-            if cnt >= m:
+            if cnt >= m or tau >= tend:
                 break
+    if period > 0 and 0 < cnt < m:
+        # a periodic orbit repeats its impacts of one period exactly (to the recurrence
+        # tolerance): the remaining ones are copies
+        for i in range(cnt, m):
+            ph[i] = ph[i % cnt]
+            wl[i] = wl[i % cnt]
+            stk[i] = stk[i % cnt]
+        return m
     return cnt
 
 
@@ -804,10 +826,13 @@ def orbit_diagram(K, ok, m, continuation, order):
             zz = e[3]
             vv = e[4]
             have = True
+            if s == NO_DETACHMENT:
+                continue
             ph = phase[i]
             wl = wall[i]
             stk = stuck[i]
-            orbit_points(k, mo, wa, ta, zz, vv, m, ph, wl, stk)
+            per = ap if (s == PERIODIC or s == STICKING) and ap > 0 else 0
+            orbit_points(k, mo, wa, ta, zz, vv, m, ph, wl, stk, per)
     return phase, wall, stuck, state, attr, lyap
 
 
