@@ -22,6 +22,7 @@ __all__ = [
     "NO_DETACHMENT_COLOUR",
     "CHAOTIC_COLOUR",
     "ABOVE_MAX_COLOUR",
+    "UNRESOLVED_COLOUR",
     "period_colour",
     "pale",
 ]
@@ -54,6 +55,9 @@ PERIOD_COLOURS = (
 NO_DETACHMENT_COLOUR = (1.0, 1.0, 1.0)
 #: Chaotic or unresolved points: near-black.
 CHAOTIC_COLOUR = (0.12, 0.12, 0.12)
+#: Orbits that could not be followed (state ``unresolved``): dark maroon, distinct from the
+#: chaotic near-black (Delta E 45) and from every periodicity colour and tint (Delta E >= 45).
+UNRESOLVED_COLOUR = (0.412, 0.086, 0.059)
 #: Periodicities above the highest one with its own colour: mid grey.
 ABOVE_MAX_COLOUR = (0.55, 0.55, 0.55)
 
