@@ -10,9 +10,18 @@ from pathlib import Path
 import numpy as np
 import typer
 
+from .._io import check_input, check_outputs
 from ..errors import InputError
 from ..params import Params
-from ._common import app, echo_json, param_command, parse_range
+from ._common import (
+    app,
+    echo_json,
+    number_option,
+    param_command,
+    parse_range,
+    preset_input,
+    range_size,
+)
 
 log = logging.getLogger(__name__)
 
@@ -20,18 +29,35 @@ DEFAULT_F = "20:120:0.5"
 DEFAULT_GAMMA = "0:30:0.05"
 
 
-def _check_out(out: Path | None, suffixes: tuple[str, ...], name: str = "out") -> None:
+def _check_out(
+    out: Path | None, suffixes: tuple[str, ...], name: str = "out", *, directory: bool = False
+) -> None:
     if out is None:
         return
-    if out.suffix.lower() not in suffixes:
-        raise InputError(
-            f"{name}={str(out)!r} is not allowed: use a path ending in " + " or ".join(suffixes)
-        )
-    folder = out.parent if str(out.parent) else Path(".")
-    if not folder.is_dir():
-        raise InputError(
-            f"{name}={str(out)!r} is not allowed: folder {str(folder)!r} does not exist"
-        )
+    from .._io import check_output
+
+    check_output(out, name, suffixes=suffixes, directory=directory)
+
+
+def _check_cells(f: str, gamma: str, force: bool, copies: int = 1) -> None:
+    """Refuse a grid whose diagram would not fit in memory, before building its axes."""
+    from .._limits import check_memory
+    from ..sweep import MAX_CELLS
+    from ..sweep.blocks import DIAGRAM_BYTES_PER_CELL
+
+    nf, ng = range_size("f", f, "Hz"), range_size("gamma", gamma)
+    check_memory(
+        "f/gamma",
+        copies * nf * ng * DIAGRAM_BYTES_PER_CELL,
+        value=f"{f} x {gamma}",
+        what=f"the diagram of {nf}x{ng} cells",
+        soft=MAX_CELLS * DIAGRAM_BYTES_PER_CELL,
+        force=force,
+    )
+
+
+def _is_zarr(out: Path | None) -> bool:
+    return out is not None and out.suffix.lower() == ".zarr"
 
 
 def _save_plot(ds, boundaries, plot: Path, overlay: str | None = None) -> None:
@@ -54,6 +80,16 @@ def diagram_cmd(
     workers: int | None = typer.Option(None, "--workers", help="Cores to use (default all)."),
     scheduler: str | None = typer.Option(
         None, "--scheduler", help="Dask scheduler: 'local' or tcp://HOST:PORT."
+    ),
+    connect_timeout: float | None = number_option(
+        "--connect-timeout",
+        None,
+        "Seconds to wait for a --scheduler address to answer [10]",
+        low=0.0,
+        low_open=True,
+        high=3600.0,
+        unit="s",
+        optional=True,
     ),
     quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
     force: bool = typer.Option(False, "--force", help="Allow grids above the memory cap."),
@@ -84,10 +120,16 @@ def diagram_cmd(
     from ..regions import boundaries
     from ..sweep import STATE_FLAGS, diagram
 
+    _check_cells(f, gamma, force)
     fa = parse_range("f", f, "Hz")
     ga = parse_range("gamma", gamma)
-    _check_out(out, (".nc", ".zarr"))
-    _check_out(plot, (".png", ".pdf", ".svg"), "plot")
+    check_outputs(
+        [
+            ("out", out, (".nc", ".zarr"), "directory" if _is_zarr(out) else "file"),
+            ("plot", plot, (".png", ".pdf", ".svg")),
+        ],
+        inputs={"preset": preset_input()},
+    )
     if phase is not None or phase_term is not None:
         _phase_diagram(params, fa, ga, phase, phase_term, out, plot, resume, scheduler, quiet)
         return
@@ -115,6 +157,7 @@ def diagram_cmd(
         progress=None if not quiet else False,
         force=force,
         scheduler=scheduler,
+        connect_timeout=connect_timeout,
         basins=basins,
         continuation=continuation,
         continuation_axis=continuation_axis,
@@ -190,9 +233,15 @@ def boundaries_cmd(
     dataset: Path = typer.Argument(..., help="Diagram file (.nc or .zarr) from `diagram`."),
     json_out: bool = typer.Option(False, "--json", help="Print the regions as JSON."),
     csv_out: bool = typer.Option(False, "--csv", help="Print the edges as CSV."),
-    tol: float = typer.Option(1e-3, "--tol", help="Bisection tolerance of edges in Gamma."),
-    min_width: float = typer.Option(0.5, "--min-width", help="Gamma coverage for the onset."),
-    min_cells: int = typer.Option(10, "--min-cells", help="Ignore smaller regions."),
+    tol: float = number_option(
+        "--tol", 1e-3, "Bisection tolerance of edges in Gamma", low=1e-12, high=1.0
+    ),
+    min_width: float = number_option(
+        "--min-width", 0.5, "Gamma coverage for the onset", low=0.0, high=1000.0
+    ),
+    min_cells: int = number_option(
+        "--min-cells", 10, "Ignore smaller regions", low=1, integer=True
+    ),
     direction: str | None = typer.Option(
         None, "--direction", help="up|down: the sweep of a --continuation both diagram."
     ),
@@ -248,9 +297,11 @@ def boundaries_cmd(
 def _preset_list(text: str) -> list[str]:
     from ..presets import preset_names
 
-    names = [s.strip() for s in text.split(",") if s.strip()]
-    if not names:
+    names = [s.strip() for s in text.split(",")]
+    if not all(names):
         raise InputError(f"presets={text!r} is not allowed: a comma-separated list like A,B")
+    if len({n.upper() for n in names}) != len(names):
+        raise InputError(f"presets={text!r} is not allowed: a preset named twice")
     for n in names:
         if n.upper() not in preset_names() and not n.endswith(".toml"):
             raise InputError(
@@ -347,8 +398,11 @@ def calibrate_cmd(
         raise InputError(
             f"parameter={parameter!r} is not allowed: one of bridge_volume, bridges_per_bead"
         )
-    if write_preset is not None:
-        _check_out(write_preset, (".toml",), "write_preset")
+    check_input(observed, "observed")
+    check_outputs(
+        [("write_preset", write_preset, (".toml",))],
+        inputs={"observed": observed, "preset": preset_input()},
+    )
     obs = read_observed_edges(observed)
     res = calibrate(params, obs, parameter=parameter)
     if write_preset is not None:

@@ -135,8 +135,15 @@ def simulate(
             raise InputError(f"{name}={value!r} is not allowed: an integer >= {low}")
     if not (analyse_every > 0 and math.isfinite(analyse_every)):
         raise InputError(f"analyse_every={analyse_every!r} is not allowed: a number > 0 (tau)")
-    if not (camera_noise >= 0 and math.isfinite(camera_noise)):
-        raise InputError(f"camera_noise={camera_noise!r} is not allowed: a number >= 0")
+    from .._limits import check_memory
+    from ..errors import to_number
+
+    camera_noise = to_number("camera_noise", camera_noise, low=0.0, high=1.0)
+    n2 = float(p.grid_size) ** 2
+    # solver: field, its spectrum and about ten ETDRK4 coefficient arrays (complex128);
+    # stored: n_saves fields, n_strobe strobe heights, camera images and fields (float64)
+    nbytes = n2 * (16 * 14 + 16 * n_saves + 8 * 3 * n_strobe)
+    check_memory("grid_size", nbytes, value=p.grid_size, what="the pattern run")
     solver = Solver(p, a0)
     analyzer = PatternAnalyzer(p)
     total = p.n_steps
@@ -353,6 +360,17 @@ def write_outputs(
     >>> sorted(written)
     ['camera_tiff', 'fields', 'movie', 'png', 'strobe_tiff', 'summary', 'tips']
     """
+    if movie not in ("gif", "mp4"):
+        raise InputError(f"movie={movie!r} is not allowed: gif or mp4")
+    if fields not in ("nc", "zarr"):
+        raise InputError(f"fields={fields!r} is not allowed: nc or zarr")
+    from .._io import output_folder
+
+    with output_folder(out) as folder:
+        return _write_outputs(result, folder, movie, fields, extra_attrs)
+
+
+def _write_outputs(result, out: Path, movie: str, fields: str, extra_attrs) -> dict[str, str]:
     from .. import __version__
     from .io import (
         to_uint8,
@@ -364,14 +382,6 @@ def write_outputs(
     )
     from .render import camera_image
 
-    if movie not in ("gif", "mp4"):
-        raise InputError(f"movie={movie!r} is not allowed: gif or mp4")
-    if fields not in ("nc", "zarr"):
-        raise InputError(f"fields={fields!r} is not allowed: nc or zarr")
-    out = Path(out)
-    if out.exists() and not out.is_dir():
-        raise InputError(f"out={str(out)!r} is not allowed: it exists and is not a folder")
-    out.mkdir(parents=True, exist_ok=True)
     p = result.params
     paths: dict[str, str] = {}
     paths["png"] = str(strobe_figure(result, out / "strobe.png"))

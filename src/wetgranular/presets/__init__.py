@@ -6,12 +6,13 @@ strings).  :func:`preset` loads one by name (``"A"`` .. ``"D"``) or from a path.
 
 from __future__ import annotations
 
+import os
 import tomllib
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from ..errors import InputError, bad_value
+from ..errors import bad_value
 from ..params import PARAM_INFO, Params
 
 __all__ = ["preset", "preset_names", "preset_parameters", "write_preset"]
@@ -29,11 +30,18 @@ def preset_parameters(name: str | Path) -> dict[str, Any]:
     key = str(name)
     if key.upper() in preset_names():
         text = resources.files(__name__).joinpath(f"{key.upper()}.toml").read_text()
-    elif key.endswith(".toml") and Path(key).is_file():
+    elif key.endswith(".toml") and os.path.lexists(key):
+        from .._io import check_input
+
+        check_input(key, "preset")
         try:
-            text = Path(key).read_text()
+            text = Path(key).read_text(encoding="utf-8")
         except OSError as exc:
             raise bad_value("preset", key, f"a readable TOML file ({exc.strerror})") from None
+        except UnicodeDecodeError as exc:
+            raise bad_value(
+                "preset", key, f"a UTF-8 text file (byte {exc.start} is not UTF-8)"
+            ) from None
     else:
         raise bad_value("preset", key, "one of " + ", ".join(preset_names()) + " or a .toml file")
     try:
@@ -84,9 +92,6 @@ def write_preset(path: str | Path, params: Params, *, name: str, description: st
     name, description : str
         Written into the file header.
     """
-    import os
-    import tempfile
-
     lines = [f'name = "{name}"', f'description = "{description}"', "", "[parameters]"]
     for key, value in params.to_dict().items():
         if value is None:
@@ -98,10 +103,6 @@ def write_preset(path: str | Path, params: Params, *, name: str, description: st
             lines.append(f'{key} = "{value!r} {info_unit}"')
         else:
             lines.append(f"{key} = {value!r}")
-    path = Path(path)
-    if path.parent and not path.parent.exists():
-        raise InputError(f"write_preset={str(path)!r} is not allowed: folder does not exist")
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    with os.fdopen(fd, "w") as fh:
-        fh.write("\n".join(lines) + "\n")
-    os.replace(tmp, path)
+    from .._io import write_text
+
+    write_text(path, "\n".join(lines) + "\n", name="write_preset")
