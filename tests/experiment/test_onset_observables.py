@@ -54,7 +54,8 @@ def test_cli_onset_observables(tmp_path, capsys):
     out = capsys.readouterr().out
     assert info.value.code == 0
     d = json.loads(out)
-    assert d["units"]["lid_impact_velocity"] == "m/s" and d["onsets"]
+    assert d["units"]["lid_impact_velocity"] == "m/s"
+    assert d["onsets"]
     with pytest.raises(SystemExit) as info:
         main(["onset-observables", str(path), "--step", "0"])
     assert info.value.code == 2
