@@ -7,7 +7,7 @@ STAMP := $(VENV)/.installed-stamp
 DOCS_STAMP := $(VENV)/.docs-stamp
 OUT ?= out
 
-.PHONY: run reproduce test lint bench docs dist-check clean
+.PHONY: run reproduce test lint bench docs dist-check mutation clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -51,6 +51,12 @@ docs: $(DOCS_STAMP)
 # Build the sdist and the wheel, install the wheel into a clean venv, run the command there.
 dist-check: $(DOCS_STAMP)
 	bash .ci/dist-check
+
+# Mutation testing (slow, not part of .ci/run): report in $(OUT)/mutation/report.md.
+# MUTATION_ARGS, e.g. "--group pure" or "--only params,theory".
+mutation: $(STAMP)
+	$(BIN)/python -m pip install --quiet -e '.[test,mutation]'
+	$(BIN)/python tools/mutation.py --out $(OUT)/mutation $(MUTATION_ARGS)
 
 clean:
 	rm -rf $(VENV) $(OUT) docs/_build docs/auto_examples docs/api/generated docs/sg_execution_times.rst

@@ -43,6 +43,13 @@ MODULES = [
     "wetgranular.explore.figures",
     "wetgranular.explore.app",
     "wetgranular.explore.server",
+    "wetgranular.dem",
+    "wetgranular.dem.config",
+    "wetgranular.dem.analysis",
+    "wetgranular.dem.script",
+    "wetgranular.dem.runner",
+    "wetgranular.dem.run",
+    "wetgranular.dem.compare",
 ]
 
 

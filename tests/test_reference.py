@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 import wetgranular as wg
@@ -93,7 +93,8 @@ def test_dry_limit_period_one_orbit_is_periodic_not_chaotic(dry_no_lid, f, ruptu
     assert out["attractor_period"] == 1
     assert out["stick_period"] is None
     assert out["lid_contact"] is False
-    assert out["lyapunov"] is not None and out["lyapunov"] < 0.0
+    assert out["lyapunov"] is not None
+    assert out["lyapunov"] < 0.0
 
 
 def test_dry_limit_below_first_edge_sticks_with_period_one(dry_no_lid):
@@ -209,15 +210,21 @@ def test_particle_stays_between_walls(preset_a, f, gamma, rupture):
     assert _check_flights(preset_a.replace(rupture=rupture), f, gamma, 6) >= 1
 
 
-@settings(max_examples=20, deadline=None)
+_PRESETS = {}
+
+
+@settings(max_examples=80, deadline=None)
 @given(
     f=st.floats(20.0, 120.0),
     gamma=st.floats(6.9, 30.0),
     rupture=st.sampled_from(["willett", "instant"]),
 )
 def test_particle_stays_between_walls_property(f, gamma, rupture):
-    params = wg.preset("A", rupture=rupture)
-    _check_flights(params, f, gamma, 4)
+    if rupture not in _PRESETS:  # built once: the preset, not the flight, is the slow part
+        _PRESETS[rupture] = wg.preset("A", rupture=rupture)
+    # just above Gamma = n + 1 the Willett bridge can pull the layer back before any flight
+    # (f=53, Gamma=7): such an example checks nothing, so it is discarded, not passed
+    assume(_check_flights(_PRESETS[rupture], f, gamma, 4) >= 1)
 
 
 def test_grazing_dry_flight_never_skips_impact(dry_no_lid):

@@ -225,7 +225,8 @@ def test_no_result_has_period_zero_and_chaotic_has_lyapunov(f, gam, instant):
     for per in (r.stick_period, r.attractor_period):
         assert per is None or per >= 1
     if r.state == "chaotic":
-        assert r.lyapunov is not None and math.isfinite(r.lyapunov)
+        assert r.lyapunov is not None
+        assert math.isfinite(r.lyapunov)
     if r.state == "unresolved":
         assert r.reason
     if r.state in ("sticking", "periodic"):
