@@ -364,14 +364,20 @@ def test_bad_trace_too_short(tmp_path, capsys):
     assert_one_line_error(code, err)
 
 
-def test_bad_observations(tmp_path, capsys):
+def test_bad_observations(tmp_path, capsys, caplog):
     p = tmp_path / "o.csv"
-    p.write_text("run,direction,f_Hz,gamma,states\n1,down,40,5,gas\n1,down,40,4,plasma\n")
+    p.write_text("run,direction,f_Hz,gamma,states\n1,down,40,5,gas\n1,down,40,4,gas;gas\n")
     code, _, err = run(["stability", p, "--out", tmp_path / "st.png"], capsys)
     assert_one_line_error(code, err)
     assert "line 3" in err
-    assert "plasma" in err
+    assert "repeated" in err
     no_leftovers(tmp_path, "st.png")
+    # a state outside the vocabulary is a user state: drawn, with one warning
+    p.write_text("run,direction,f_Hz,gamma,states\n1,down,40,5,gas\n1,down,40,4,plasma\n")
+    code, out, err = run(["stability", p, "--out", tmp_path / "st.png"], capsys)
+    assert code == 0
+    assert "plasma" in out
+    assert sum("user states" in r.getMessage() for r in caplog.records) == 1
 
 
 def test_bad_output_names(synth_dir, capsys):

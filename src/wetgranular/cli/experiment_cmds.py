@@ -10,8 +10,8 @@ from __future__ import annotations
 import numpy as np
 import typer
 
-from ..errors import bad_value
-from ._common import app, echo_json, fail, parse_float, parse_range
+from ..errors import bad_value, check_values
+from ._common import app, echo_json, fail, number_option, parse_float, parse_range
 
 FIG = (".png", ".pdf", ".svg")
 
@@ -23,9 +23,9 @@ def _parse_gammas(text: str) -> np.ndarray:
         vals = [float(x) for x in text.split(",") if x.strip()]
     except ValueError:
         raise bad_value("gamma", text, "start:stop:step or a comma-separated list") from None
-    if not vals:
+    if not vals or len(vals) != len(text.split(",")):
         raise bad_value("gamma", text, "start:stop:step or a comma-separated list")
-    return np.array(vals)
+    return check_values("gamma", vals, low=0.0, high=1000.0, unique=True, shown=text)
 
 
 def _opt_float(name: str, text: str | None, unit: str = "") -> float | None:
@@ -147,12 +147,14 @@ def compare(
 @app.command()
 def mobility(
     stack: str = typer.Argument(..., help="Recording: TIFF, mraw/cihx, cine, npy, folder, video."),
-    bead_px: int = typer.Option(..., "--bead-px", help="Bead diameter d in pixels."),
+    bead_px: int = number_option(
+        "--bead-px", ..., "Bead diameter d in pixels", low=1, integer=True
+    ),
     fps: str | None = FPS_OPT,
     f: str | None = F_OPT,
     frames_per_cycle: str | None = typer.Option(None, "--frames-per-cycle", help=FPC_HELP),
     phase_offset: str = PHASE_OFFSET_OPT,
-    dt: int = typer.Option(1, "--dt", help="Frame lag of the pairs (frames)."),
+    dt: int = number_option("--dt", 1, "Frame lag of the pairs (frames)", low=1, integer=True),
     per_cycle: bool = typer.Option(False, "--per-cycle", help="One map per drive cycle."),
     phase_bins: int | None = typer.Option(
         None, "--phase-bins", help="One map per drive-phase bin (N equal bins)."
@@ -161,8 +163,10 @@ def mobility(
         False, "--normalized", help="Local correlation coefficient instead of C."
     ),
     raw: bool = typer.Option(False, "--raw", help="Colour bar in C (intensity^2), not C/<C>."),
-    start: int = typer.Option(0, "--start", help="First frame."),
-    stop: int | None = typer.Option(None, "--stop", help="Stop frame (exclusive)."),
+    start: int = number_option("--start", 0, "First frame", low=0, integer=True),
+    stop: int | None = number_option(
+        "--stop", None, "Stop frame (exclusive)", low=1, integer=True, optional=True
+    ),
     px_size: str | None = PX_OPT,
     radius_px: str | None = RADIUS_PX_OPT,
     container_radius: str = RADIUS_OPT,
@@ -226,11 +230,15 @@ def strobe(
     phase: str | None = typer.Option(
         None, "--phase", help="Drive phase sampled in each cycle (cycles, 0..1)."
     ),
-    phase_index: int = typer.Option(
-        0, "--phase-index", help="Frame of each cycle (whole frames per cycle)."
+    phase_index: int = number_option(
+        "--phase-index", 0, "Frame of each cycle (whole frames per cycle)", low=0, integer=True
     ),
-    max_period: int = typer.Option(6, "--max-period", help="Largest period tried (cycles)."),
-    max_cycles: int | None = typer.Option(None, "--max-cycles", help="Use at most N cycles."),
+    max_period: int = number_option(
+        "--max-period", 6, "Largest period tried (cycles)", low=1, high=1000, integer=True
+    ),
+    max_cycles: int | None = number_option(
+        "--max-cycles", None, "Use at most N cycles", low=2, integer=True, optional=True
+    ),
     px_size: str | None = PX_OPT,
     radius_px: str | None = RADIUS_PX_OPT,
     container_radius: str = RADIUS_OPT,
@@ -269,9 +277,11 @@ def accel(
     traces: list[str] = TRACES_ARG,
     f: str = typer.Option(..., "--f", help="Drive frequency (Hz, e.g. 60 or 60Hz)."),
     unit: str = typer.Option("m/s^2", "--unit", help="Acceleration unit of the files: m/s^2|g."),
-    harmonics: int = typer.Option(5, "--harmonics", help="Harmonics removed with the drive."),
+    harmonics: int = number_option(
+        "--harmonics", 5, "Harmonics removed with the drive", low=0, high=100, integer=True
+    ),
     refine: bool = typer.Option(False, "--refine", help="Refine f within +-1 %."),
-    min_ratio: float = typer.Option(1.5, "--min-ratio", help="Noise jump counted if >= this."),
+    min_ratio: float = number_option("--min-ratio", 1.5, "Noise jump counted if >= this", low=1.0),
     out: str | None = typer.Option(None, "--out", help="Figure of noise vs Gamma (sweep)."),
     csv_out: str | None = typer.Option(None, "--csv", help="Table of the sweep (CSV)."),
     json_out: bool = typer.Option(False, "--json", help="Print the result as JSON."),
@@ -311,7 +321,7 @@ def melt(
     f: str | None = F_OPT,
     frames_per_cycle: str | None = typer.Option(None, "--frames-per-cycle", help=FPC_HELP),
     phase: str = typer.Option("0", "--phase", help="Drive phase compared (cycles, 0..1)."),
-    min_ratio: float = typer.Option(1.5, "--min-ratio", help="Jump counted if >= this."),
+    min_ratio: float = number_option("--min-ratio", 1.5, "Jump counted if >= this", low=1.0),
     out: str | None = typer.Option(None, "--out", help="Figure of the indicator vs Gamma."),
     csv_out: str | None = typer.Option(None, "--csv", help="Indicator table (CSV)."),
     json_out: bool = typer.Option(False, "--json", help="Print the result as JSON."),
@@ -338,23 +348,37 @@ def melt(
 def synth(
     kind: str = typer.Argument(..., help="observations | stack | accel | accel-sweep | melt"),
     out: str = typer.Option(..., "--out", help="Output file (.csv/.tif/.npy/.cih) or folder."),
-    seed: int = typer.Option(0, "--seed", help="Random seed."),
-    period: int = typer.Option(2, "--period", help="stack: period k of the mobile regions."),
-    cycles: int = typer.Option(12, "--cycles", help="stack: number of cycles."),
+    seed: int = number_option("--seed", 0, "Random seed", low=0, integer=True),
+    period: int = number_option(
+        "--period", 2, "stack: period k of the mobile regions", low=1, high=100, integer=True
+    ),
+    cycles: int = number_option(
+        "--cycles", 12, "stack: number of cycles", low=1, high=100000, integer=True
+    ),
     frames_per_cycle: str = typer.Option(
         "10", "--frames-per-cycle", help="stack: frames per cycle (any real > 0)."
     ),
     fps: str | None = typer.Option(
         None, "--fps", help="stack: frame rate (frames/s); frames per cycle = fps / f."
     ),
-    size: int = typer.Option(96, "--size", help="stack/melt: frame side (px)."),
-    bead_px: int = typer.Option(4, "--bead-px", help="stack/melt: bead diameter (px)."),
+    size: int = number_option(
+        "--size", 96, "stack/melt: frame side (px)", low=8, high=65536, integer=True
+    ),
+    bead_px: int = number_option(
+        "--bead-px", 4, "stack/melt: bead diameter (px)", low=1, high=1000, integer=True
+    ),
     dtype: str = typer.Option("uint8", "--dtype", help="stack: uint8 | uint16 | float32."),
     f: str = typer.Option("60", "--f", help="accel, stack with --fps: drive frequency (Hz)."),
     gamma: str = typer.Option("12", "--gamma", help="accel: Gamma; sweeps: start:stop:step."),
-    gamma_gas: float = typer.Option(15.2, "--gamma-gas", help="accel-sweep: noise jump Gamma."),
-    gamma_melt: float = typer.Option(6.6, "--gamma-melt", help="melt: melting Gamma."),
-    duration: float = typer.Option(0.5, "--duration", help="accel: trace length (s)."),
+    gamma_gas: float = number_option(
+        "--gamma-gas", 15.2, "accel-sweep: noise jump Gamma", low=0.0, high=1000.0
+    ),
+    gamma_melt: float = number_option(
+        "--gamma-melt", 6.6, "melt: melting Gamma", low=0.0, high=1000.0
+    ),
+    duration: float = number_option(
+        "--duration", 0.5, "accel: trace length (s)", low=0.0, low_open=True, high=1e6, unit="s"
+    ),
     from_model: str | None = typer.Option(
         None,
         "--from-model",

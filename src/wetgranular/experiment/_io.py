@@ -3,10 +3,8 @@
 from __future__ import annotations
 
 import os
-from pathlib import Path
 
 from .._io import atomic_path, umask
-from ..errors import InputError
 
 __all__ = ["atomic_path", "one_line", "umask", "check_outputs"]
 
@@ -20,32 +18,24 @@ def one_line(exc: BaseException, limit: int = 200) -> str:
     return line if len(line) <= limit else line[: limit - 3] + "..."
 
 
-def check_outputs(*outs: tuple[str, str | os.PathLike | None, tuple[str, ...]]) -> None:
-    """Check output names before any work is done: suffix and an existing folder.
+def check_outputs(
+    *outs: tuple[str, str | os.PathLike | None, tuple[str, ...]], inputs=None
+) -> None:
+    """Check output names before any work is done (the shared checks of ``wetgranular._io``).
 
     Parameters
     ----------
     *outs : tuple
         ``(option name, path or None, allowed suffixes)``; None entries are skipped.
+    inputs : dict, optional
+        Input paths that no output may coincide with.
 
     Raises
     ------
     InputError
-        A suffix outside the allowed ones, a missing folder, or a name that is a folder.
+        A bad suffix, a missing or unwritable folder, a name that is too long, a folder or a
+        special file, or an output that coincides with another output or an input.
     """
-    for opt, value, suffixes in outs:
-        if value is None:
-            continue
-        p = Path(value)
-        if p.suffix.lower() not in suffixes:
-            raise InputError(
-                f"{opt}={str(value)!r} is not allowed: a file name ending in "
-                + " or ".join(suffixes)
-            )
-        folder = p.parent if str(p.parent) else Path(".")
-        if not folder.is_dir():
-            raise InputError(
-                f"{opt}={str(value)!r} is not allowed: the folder {str(folder)!r} does not exist"
-            )
-        if p.is_dir():
-            raise InputError(f"{opt}={str(value)!r} is not allowed: it is a folder")
+    from .._io import check_outputs as shared
+
+    shared([o for o in outs if o[1] is not None], inputs=inputs)

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import logging
 import math
+import os
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -526,7 +527,12 @@ def analyse_compare(
     from .observations import Observations, load_observations
     from .workflows import FIGURE_SUFFIXES, Report
 
-    check_outputs(("out", figure, FIGURE_SUFFIXES))
+    check_outputs(
+        ("out", figure, FIGURE_SUFFIXES),
+        inputs={"observations": observations}
+        if isinstance(observations, (str, os.PathLike))
+        else None,
+    )
     obs = (
         observations if isinstance(observations, Observations) else load_observations(observations)
     )

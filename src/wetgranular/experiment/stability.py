@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import logging
 import math
+import os
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
@@ -570,7 +571,13 @@ def analyse_stability(
     from .observations import Observations, load_observations
     from .workflows import FIGURE_SUFFIXES, Report, write_table
 
-    check_outputs(("out", figure, FIGURE_SUFFIXES), ("csv", table, (".csv",)))
+    check_outputs(
+        ("out", figure, FIGURE_SUFFIXES),
+        ("csv", table, (".csv",)),
+        inputs={"observations": observations}
+        if isinstance(observations, (str, os.PathLike))
+        else None,
+    )
     obs = (
         observations if isinstance(observations, Observations) else load_observations(observations)
     )

@@ -158,7 +158,10 @@ def analyse_strobe(
     from .strobe import auto_block, cycle_average, lag_differences, strobe_frames, strobe_period
     from .timing import Timing
 
-    check_outputs(("average_out", average_figure, FIGURE_SUFFIXES))
+    check_outputs(
+        ("average_out", average_figure, FIGURE_SUFFIXES),
+        inputs={"stack": stack} if isinstance(stack, (str, os.PathLike)) else None,
+    )
     outputs = []
     with opened(stack) as src:
         timing = _timing(
@@ -337,7 +340,12 @@ def analyse_mobility(
 
     if not (figure or npy or nc):
         raise InputError("no output requested: give --out FIGURE, --npy FILE and/or --nc FILE")
-    check_outputs(("out", figure, FIGURE_SUFFIXES), ("npy", npy, (".npy",)), ("nc", nc, (".nc",)))
+    check_outputs(
+        ("out", figure, FIGURE_SUFFIXES),
+        ("npy", npy, (".npy",)),
+        ("nc", nc, (".nc",)),
+        inputs={"stack": stack} if isinstance(stack, (str, os.PathLike)) else None,
+    )
     grouping = "cycle" if per_cycle else ("phase_bin" if phase_bins is not None else "all")
     outputs: list[str] = []
     with opened(stack) as src:
@@ -515,7 +523,11 @@ def analyse_accel(
         raise bad_value("harmonics", harmonics, "a whole number >= 1")
     if unit not in ("m/s^2", "g"):
         raise bad_value("unit", unit, "m/s^2 or g")
-    check_outputs(("out", figure, FIGURE_SUFFIXES), ("csv", table, (".csv",)))
+    check_outputs(
+        ("out", figure, FIGURE_SUFFIXES),
+        ("csv", table, (".csv",)),
+        inputs={f"trace {t}": t for t in traces},
+    )
     files = _trace_files(traces)
     if len(files) == 1 and (figure or table):
         raise InputError("--out and --csv need a sweep (several traces)")
@@ -655,7 +667,11 @@ def analyse_melt(
     from .figures import new_axes, plot_transition, save_figure
     from .transitions import melting_transition
 
-    check_outputs(("out", figure, FIGURE_SUFFIXES), ("csv", table, (".csv",)))
+    check_outputs(
+        ("out", figure, FIGURE_SUFFIXES),
+        ("csv", table, (".csv",)),
+        inputs={f"stack {t}": t for t in stacks},
+    )
     if len(stacks) == 1 and str(stacks[0]).lower().endswith(".csv"):
         if gamma is not None:
             raise InputError("--gamma is not allowed with a manifest (it holds the Gamma values)")
@@ -712,19 +728,14 @@ def analyse_melt(
 
 # ---------------------------------------------------------------------------------- synth
 def _atomic_dir(final: Path) -> Path:
-    """Create a temporary sibling folder; the caller renames it onto ``final``."""
-    if final.exists() and (not final.is_dir() or any(final.iterdir())):
-        raise InputError(f"out={str(final)!r} is not allowed: the folder exists and is not empty")
-    parent = final.parent if str(final.parent) else Path(".")
-    if not parent.is_dir():
-        raise InputError(
-            f"out={str(final)!r} is not allowed: the folder {str(parent)!r} does not exist"
-        )
-    from ._io import _umask
+    """Create a temporary sibling folder (shared output checks of ``wetgranular._io``)."""
+    from .._io import check_output, recover, temp_path
 
-    tmp = Path(tempfile.mkdtemp(prefix=f".{final.name}.", dir=parent))
-    os.chmod(tmp, 0o777 & ~_umask())
-    return tmp
+    check_output(final, "out", folder=True)
+    if final.exists() and any(final.iterdir()):
+        raise InputError(f"out={str(final)!r} is not allowed: the folder exists and is not empty")
+    recover(final)
+    return temp_path(final, directory=True)
 
 
 def _write_trace(path: Path, t: np.ndarray, a: np.ndarray) -> None:
@@ -897,9 +908,9 @@ def write_synthetic(
                 w.writerow(["gamma", "path"])
                 for g_, n in zip(gs, names, strict=True):
                     w.writerow([f"{g_:.6g}", n])
-            if outp.exists():
-                outp.rmdir()
-            os.replace(tmp, outp)
+            from .._io import commit
+
+            commit(tmp, outp)
         except BaseException:
             shutil.rmtree(tmp, ignore_errors=True)
             raise
