@@ -165,7 +165,7 @@ def test_calibration_from_states_table_recovers_planted_bridge_volume(planted, t
     res = calibrate(base, edges, gamma_range=(10.0, 40.0), bounds=(base.V_b, 2.5 * base.V_b))
     # start 1.6x away from the planted value; the onsets move ~0.45 Gamma per e-fold of V_b,
     # so a 0.05 Gamma step resolves V_b to a few per cent
-    assert res.value == pytest.approx(true.V_b, rel=0.05)
+    assert res.value == pytest.approx(true.V_b, rel=0.05, abs=0)
     assert abs(res.value / base.V_b - 1) > 0.4
 
 
@@ -236,7 +236,7 @@ def test_cli_calibrate_states_table_and_diagram_overlay(tmp_path, capsys):
     assert code == 0, err
     d = json.loads(out)
     assert d["parameter"] == "bridge_volume"
-    assert d["value"] == pytest.approx(wg.preset("A").V_b, rel=0.1)  # planted: A's own V_b
+    assert d["value"] == pytest.approx(wg.preset("A").V_b, rel=0.1, abs=0)  # planted: A
     assert (tmp_path / "res.png").exists() and (tmp_path / "res.pdf").exists()
     code, out, err = run(
         [
