@@ -193,7 +193,7 @@ def test_explicit_bridge_volume_overrides_the_even_split():
 @pytest.mark.parametrize(
     "kw",
     [
-        {"liquid_content": 0.0},  # low end included
+        {"liquid_content": 1e-9},  # low end excluded (issue 10: 0 divided by zero)
         {"liquid_content": 1.0},  # high end included
         {"packing_fraction": 1.0, "container_height": "20 mm"},
         {"contact_angle": math.pi / 2},
@@ -212,9 +212,10 @@ def test_range_ends_that_are_allowed(kw):
 @pytest.mark.parametrize(
     ("kw", "message"),
     [
-        ({"mass": 0}, "mass=0 is not allowed: a number > 0 (kg)"),
-        ({"liquid_content": -0.001}, "a number >= 0 and <= 1 (dimensionless)"),
-        ({"liquid_content": 1.001}, "a number >= 0 and <= 1 (dimensionless)"),
+        ({"mass": 0}, "mass=0 is not allowed: a number > 0 and <= 1000 (kg)"),
+        ({"liquid_content": -0.001}, "a number > 0 and <= 1 (dimensionless)"),
+        ({"liquid_content": 1.001}, "a number > 0 and <= 1 (dimensionless)"),
+        ({"liquid_content": 0}, "the dry limit is surface_tension=0"),
         ({"packing_fraction": 1.0001}, "a number > 0 and <= 1 (dimensionless)"),
         ({"contact_angle": 1.5708}, "contact_angle=1.5708 is not allowed: a number >= 0"),
         ({"cycle_cap": 1}, "cycle_cap=1 is not allowed: an integer >= 2"),
