@@ -25,4 +25,7 @@ from . import bifurcation_cmds  # noqa: F401,E402
 # isort: split
 from . import lattice_cmds  # noqa: F401,E402
 
+# isort: split
+from . import dem_cmds  # noqa: F401,E402
+
 __all__ = ["app", "main"]
