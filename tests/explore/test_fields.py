@@ -42,7 +42,7 @@ def test_units_as_on_the_command_line():
     assert apply_field(p, "mass", "0.09").mass == pytest.approx(0.09)  # bare number: SI
     assert apply_field(p, "container_height", "1.23 cm").container_height == pytest.approx(0.0123)
     assert apply_field(p, "bridge_volume", "").bridge_volume is None
-    assert apply_field(p, "bridge_volume", "2 nL").V_b == pytest.approx(2e-12)
+    assert apply_field(p, "bridge_volume", "2 nL").V_b == pytest.approx(2e-12, rel=1e-12, abs=0)
 
 
 @pytest.mark.parametrize(
