@@ -7,7 +7,7 @@ from fractions import Fraction
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 import wetgranular as wg
@@ -186,7 +186,11 @@ def test_no_impact_is_missed_for_random_drives(seed, gam, L, t0, frac, dv):
     """Property: with any drive, the reported impact is the first crossing (dense sampling)."""
     rng = np.random.default_rng(seed)
     p = wg.preset("A", drive=_random_drive(rng, 3, 1.0))
-    k = kernel_record(p, 60.0, gam)[0][0].copy()
+    K, ok = kernel_record(p, 60.0, gam)
+    # a drive with more convexity changes per period than a record holds is reported
+    # unresolved by the kernel (no flight is searched): nothing to check here
+    assume(bool(ok[0]))
+    k = K[0].copy()
     k[R.K_L] = L
     zb = position(t0, k)
     z0 = zb + frac * L * 0.5
