@@ -23,6 +23,7 @@ import numpy as np
 
 from ._kernel_record import kernel_record
 from .errors import InputError, bad_value
+from .model import orbit_class_of
 from .params import Params
 
 __all__ = [
@@ -146,9 +147,7 @@ class Attractor:
     @property
     def orbit_class(self) -> str | None:
         """``"I"`` or ``"II"``; None without motion."""
-        if self.state == "no_detachment":
-            return None
-        return "II" if self.lid_contact else "I"
+        return orbit_class_of(self.state, self.lid_contact)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dictionary."""

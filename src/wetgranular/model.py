@@ -22,6 +22,7 @@ from .params import Params
 
 __all__ = [
     "PointResult",
+    "orbit_class_of",
     "Trajectory",
     "Event",
     "periodicity",
@@ -128,6 +129,19 @@ def kernel_args(params: Params, f: Any, gamma: Any) -> tuple[np.ndarray, np.ndar
     return kernel_record(params, f, gamma)
 
 
+def orbit_class_of(state: str, lid_contact: bool) -> str | None:
+    """Orbit class: ``"II"`` with lid contact, ``"I"`` without, None without detachment.
+
+    Examples
+    --------
+    >>> orbit_class_of("sticking", True), orbit_class_of("no_detachment", False)
+    ('II', None)
+    """
+    if state == "no_detachment":
+        return None
+    return "II" if lid_contact else "I"
+
+
 @dataclass(frozen=True)
 class PointResult:
     """Periodicity of the bouncing model at one (f, Gamma) point.
@@ -194,9 +208,7 @@ class PointResult:
     @property
     def orbit_class(self) -> str | None:
         """``"I"`` (no lid contact) or ``"II"`` (lid contact); None without motion."""
-        if self.state == "no_detachment":
-            return None
-        return "II" if self.lid_contact else "I"
+        return orbit_class_of(self.state, self.lid_contact)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dictionary (the CLI's ``point --json`` object)."""

@@ -45,6 +45,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import bad_value
+from ..model import orbit_class_of
 
 __all__ = [
     "DemTrajectory",
@@ -311,9 +312,7 @@ class DemAnalysis:
     @property
     def orbit_class(self) -> str | None:
         """``"I"``, ``"II"``, or None without detachment."""
-        if self.state == "no_detachment":
-            return None
-        return "II" if self.lid_contact else "I"
+        return orbit_class_of(self.state, self.lid_contact)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready summary."""
