@@ -33,7 +33,7 @@ def test_to_number_bounds_and_text():
         to_number("q", 0, low=0, low_open=True)
 
 
-@pytest.mark.parametrize("value,ok", [(3, 3), (3.0, 3), ("3", 3), ("-2", -2), ("3.0", 3)])
+@pytest.mark.parametrize(("value", "ok"), [(3, 3), (3.0, 3), ("3", 3), ("-2", -2), ("3.0", 3)])
 def test_to_int_accepts_whole_numbers(value, ok):
     assert to_int("k", value) == ok
 

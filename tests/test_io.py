@@ -27,7 +27,7 @@ def umask022():
     os.umask(old)
 
 
-@pytest.mark.parametrize("mask,mode", [(0o022, 0o644), (0o027, 0o640), (0o077, 0o600)])
+@pytest.mark.parametrize(("mask", "mode"), [(0o022, 0o644), (0o027, 0o640), (0o077, 0o600)])
 def test_mode_follows_the_umask(tmp_path, mask, mode):
     old = os.umask(mask)
     try:
@@ -55,9 +55,14 @@ def test_umask_is_read_without_changing_it():
 def test_temporary_removed_and_old_file_kept_on_any_error(tmp_path, exc):
     final = tmp_path / "out.csv"
     final.write_text("old\n")
-    with pytest.raises(exc), _io.atomic_path(final) as tmp:
-        tmp.write_text("half")
-        raise exc()
+
+    def write_half_then_fail():
+        with _io.atomic_path(final) as tmp:
+            tmp.write_text("half")
+            raise exc()
+
+    with pytest.raises(exc):
+        write_half_then_fail()
     assert final.read_text() == "old\n"
     assert leftovers(tmp_path) == []
 
@@ -117,7 +122,8 @@ def test_symlink_policy_followed(tmp_path):
     link = tmp_path / "link.txt"
     link.symlink_to("real.txt")
     _io.write_text(link, "new")
-    assert link.is_symlink() and real.read_text() == "new"
+    assert link.is_symlink()
+    assert real.read_text() == "new"
 
 
 def test_dangling_symlink_into_missing_folder_refused(tmp_path):
@@ -211,7 +217,9 @@ def test_recover_keeps_temporaries_of_live_processes(tmp_path):
     other = tmp_path / ".x.nc.something"
     other.write_text("not ours")
     _io.recover(tmp_path / "x.nc")
-    assert live.exists() and other.exists() and not dead.exists()
+    assert live.exists()
+    assert other.exists()
+    assert not dead.exists()
 
 
 def test_long_names_get_short_temporaries(tmp_path):
@@ -278,7 +286,8 @@ def _value(out):
     else:
         with xr.open_dataset(out, engine="h5netcdf") as ds:
             v = ds["v"].values
-    assert v.shape == (20, 4) and np.unique(v).size == 1, "a mixed or truncated dataset"
+    assert v.shape == (20, 4), "a truncated dataset"
+    assert np.unique(v).size == 1, "a mixed dataset"
     return float(v[0, 0])
 
 

@@ -70,7 +70,7 @@ BAD_FILE_TARGETS = {
 
 
 @pytest.mark.parametrize("target", list(BAD_FILE_TARGETS))
-@pytest.mark.parametrize("argv,name,sfx", WRITERS, ids=_ids(WRITERS))
+@pytest.mark.parametrize(("argv", "name", "sfx"), WRITERS, ids=_ids(WRITERS))
 def test_class1_unwritable_output_refused_before_computing(refused, argv, name, sfx, target):
     x = BAD_FILE_TARGETS[target].format(s=sfx)
     if target == "is-a-directory" and sfx == ".zarr":
@@ -79,7 +79,7 @@ def test_class1_unwritable_output_refused_before_computing(refused, argv, name, 
 
 
 @pytest.mark.parametrize("target", ["nofolder/sub", "keep.txt", "a" * 300])
-@pytest.mark.parametrize("argv,name", FOLDERS, ids=_ids(FOLDERS))
+@pytest.mark.parametrize(("argv", "name"), FOLDERS, ids=_ids(FOLDERS))
 def test_class1_unwritable_output_folder_refused(refused, argv, name, target):
     refused(_fill(argv, target), name)
 
@@ -95,7 +95,7 @@ SETPRIV = shutil.which("setpriv")
 
 
 @pytest.mark.skipif(os.geteuid() == 0 and SETPRIV is None, reason="root without setpriv")
-@pytest.mark.parametrize("argv,name,sfx", RO_CASES, ids=_ids(RO_CASES))
+@pytest.mark.parametrize(("argv", "name", "sfx"), RO_CASES, ids=_ids(RO_CASES))
 def test_class1_read_only_folder(ws, argv, name, sfx):
     """A read-only output folder; root ignores permissions, so it runs without capabilities."""
     ro = ws / "ro"
@@ -106,13 +106,15 @@ def test_class1_read_only_folder(ws, argv, name, sfx):
     res = subprocess.run(cmd, cwd=ws, capture_output=True, text=True, timeout=300)
     lines = [x for x in res.stderr.splitlines() if x.strip()]
     assert res.returncode == 2, res.stderr
-    assert len(lines) == 1 and f"{name}=" in lines[0] and "not writable" in lines[0], res.stderr
+    assert len(lines) == 1, res.stderr
+    assert f"{name}=" in lines[0], res.stderr
+    assert "not writable" in lines[0], res.stderr
     assert os.listdir(ro) == []
 
 
 # ---------------------------------------------------------------- class 2: not regular files
 @pytest.mark.parametrize("kind", ["fifo", "dev", "sock"])
-@pytest.mark.parametrize("argv,name,sfx", WRITERS, ids=_ids(WRITERS))
+@pytest.mark.parametrize(("argv", "name", "sfx"), WRITERS, ids=_ids(WRITERS))
 def test_class2_special_file_targets_are_refused(refused, ws, argv, name, sfx, kind):
     x = f"{kind}{sfx}"
     if not os.path.lexists(ws / x):
@@ -124,7 +126,8 @@ def test_class2_special_file_targets_are_refused(refused, ws, argv, name, sfx, k
 def test_class2_dev_full_itself_is_refused(refused):
     """The original report: trajectory --csv /dev/full exited 0 (as root it replaced it)."""
     refused(["trajectory", "--f", "60", "--gamma", "5", "--csv", "/dev/full"], "csv")
-    assert os.path.exists("/dev/full") and not os.path.isfile("/dev/full")
+    assert os.path.exists("/dev/full")
+    assert not os.path.isfile("/dev/full")
 
 
 def test_class2_symlink_is_followed_to_its_regular_file(ws, cli):
@@ -194,7 +197,7 @@ COINCIDE = [
 
 
 @pytest.mark.parametrize(
-    "argv,name", COINCIDE, ids=[f"{r[0][0]}-{i}" for i, r in enumerate(COINCIDE)]
+    ("argv", "name"), COINCIDE, ids=[f"{r[0][0]}-{i}" for i, r in enumerate(COINCIDE)]
 )  # noqa: E501
 def test_class3_outputs_coinciding_with_each_other_or_an_input(refused, ws, argv, name):
     if "in/p.toml" in argv:

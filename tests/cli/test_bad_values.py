@@ -25,7 +25,9 @@ SIZES = [
 ]
 
 
-@pytest.mark.parametrize("argv,name", SIZES, ids=[f"{r[0][0]}-{i}" for i, r in enumerate(SIZES)])
+@pytest.mark.parametrize(
+    ("argv", "name"), SIZES, ids=[f"{r[0][0]}-{i}" for i, r in enumerate(SIZES)]
+)
 def test_class4_sizes_refused_with_an_estimate_before_allocating(refused, argv, name):
     line = refused(argv, name)
     assert any(w in line for w in ("memory", "values", "cap", "allowed")), line
@@ -35,7 +37,8 @@ def test_class4_estimate_is_in_the_message(refused):
     line = refused(
         ["synth", "stack", "--size", "60000", "--cycles", "1000", "--out", "s.npy"], "size"
     )
-    assert "needs about" in line and "iB" in line
+    assert "needs about" in line
+    assert "iB" in line
 
 
 def test_class4_force_lifts_the_soft_cap_not_the_hard_cap(monkeypatch):
@@ -73,7 +76,7 @@ PHYSICS = [
 
 
 @pytest.mark.parametrize(
-    "argv,name", PHYSICS, ids=[f"{r[0][0]}-{i}" for i, r in enumerate(PHYSICS)]
+    ("argv", "name"), PHYSICS, ids=[f"{r[0][0]}-{i}" for i, r in enumerate(PHYSICS)]
 )
 def test_class5_numbers_beyond_the_physics(refused, argv, name):
     refused(argv, name)
@@ -130,14 +133,14 @@ OPTIONS = [
 
 
 @pytest.mark.parametrize(
-    "argv,name", OPTIONS, ids=[f"{r[0][0]}-{i}" for i, r in enumerate(OPTIONS)]
+    ("argv", "name"), OPTIONS, ids=[f"{r[0][0]}-{i}" for i, r in enumerate(OPTIONS)]
 )
 def test_class6_options_accepted_only_as_their_help_says(refused, argv, name):
     refused(argv, name)
 
 
 @pytest.mark.parametrize(
-    "command,flag,words",
+    ("command", "flag", "words"),
     [
         ("accel", "--min-ratio", "a finite number >= 1"),
         ("melt", "--min-ratio", "a finite number >= 1"),
@@ -190,7 +193,7 @@ FILES = [
 
 
 @pytest.mark.parametrize(
-    "argv,name,needle", FILES, ids=[f"{r[0][0]}-{i}" for i, r in enumerate(FILES)]
+    ("argv", "name", "needle"), FILES, ids=[f"{r[0][0]}-{i}" for i, r in enumerate(FILES)]
 )
 def test_class7_files_that_are_not_what_they_claim(refused, ws, argv, name, needle):
     _files(ws)
@@ -211,7 +214,7 @@ MESSAGES = [
 
 
 @pytest.mark.parametrize(
-    "argv,name", MESSAGES, ids=[f"{r[0][0]}-{i}" for i, r in enumerate(MESSAGES)]
+    ("argv", "name"), MESSAGES, ids=[f"{r[0][0]}-{i}" for i, r in enumerate(MESSAGES)]
 )
 def test_class8_one_line_the_right_name_nothing_left(refused, recwarn, argv, name):
     line = refused(argv, name)

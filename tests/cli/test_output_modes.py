@@ -113,7 +113,8 @@ def test_class12_outputs_get_the_umask_mode(ws, cli, umask027, argv):
     new = dict(_new_entries(ws, before))
     assert new, "the command wrote nothing"
     for rel, mode in new.items():
-        assert "wgtmp" not in rel and "wgold" not in rel, rel
+        assert "wgtmp" not in rel, rel
+        assert "wgold" not in rel, rel
         want = 0o750 if stat.S_ISDIR(mode) else 0o640
         assert stat.S_IMODE(mode) == want, (rel, oct(stat.S_IMODE(mode)))
 

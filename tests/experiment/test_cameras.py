@@ -21,7 +21,7 @@ def frames(n=6, h=10, w=12, top=255, dtype=np.uint8, seed=0):
     return np.random.default_rng(seed).integers(0, top + 1, size=(n, h, w)).astype(dtype)
 
 
-@pytest.mark.parametrize("bits, dtype, top", [(8, np.uint8, 255), (16, np.uint16, 4095)])
+@pytest.mark.parametrize(("bits", "dtype", "top"), [(8, np.uint8, 255), (16, np.uint16, 4095)])
 def test_mraw_written_by_pymraw_reads_back_lazily(tmp_path, bits, dtype, top):
     import pyMRAW
 
@@ -32,7 +32,9 @@ def test_mraw_written_by_pymraw_reads_back_lazily(tmp_path, bits, dtype, top):
     for name in ("rec.cih", "rec.mraw"):
         src = open_frames(tmp_path / name)
         assert isinstance(src, MrawSource)
-        assert src.fps == 1000.0 and len(src) == 6 and src.frame_shape == (10, 12)
+        assert src.fps == 1000.0
+        assert len(src) == 6
+        assert src.frame_shape == (10, 12)
         assert isinstance(src._raw, np.memmap)  # nothing read into memory up front
         np.testing.assert_array_equal(src.read(2, 5), fr[2:5])
         src.close()
@@ -45,7 +47,8 @@ def test_mraw_12bit_cihx_matches_pymraw_full_read(tmp_path):
     (tmp_path / "r12.mraw").write_bytes(pack12(fr))
     write_cihx(tmp_path / "r12.cihx", 4, 6, 8, 12, 1000)
     src = open_frames(tmp_path / "r12.cihx")
-    assert src.fps == 1000.0 and src.dtype == np.uint16
+    assert src.fps == 1000.0
+    assert src.dtype == np.uint16
     np.testing.assert_array_equal(src.read(1, 3), fr[1:3])
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -82,12 +85,14 @@ def test_mraw_errors(tmp_path):
         open_frames(tmp_path / "c.cihx")
 
 
-@pytest.mark.parametrize("dtype, top", [(np.uint8, 255), (np.uint16, 4095)])
+@pytest.mark.parametrize(("dtype", "top"), [(np.uint8, 255), (np.uint16, 4095)])
 def test_cine_reader(tmp_path, dtype, top):
     fr = frames(top=top, dtype=dtype)
     src = open_frames(write_cine(tmp_path / "a.cine", fr, 2000))
     assert isinstance(src, PimsSource)
-    assert src.fps == 2000.0 and len(src) == 6 and src.frame_shape == (10, 12)
+    assert src.fps == 2000.0
+    assert len(src) == 6
+    assert src.frame_shape == (10, 12)
     np.testing.assert_array_equal(src.read(0, 6), fr)
     src.close()
 
@@ -105,7 +110,9 @@ def test_image_pattern_through_pims(tmp_path):
     for i in range(3):
         iio.imwrite(tmp_path / f"img_{i:02d}.png", fr[i])
     src = open_frames(str(tmp_path / "img_*.png"))
-    assert isinstance(src, PimsSource) and len(src) == 3 and src.fps is None
+    assert isinstance(src, PimsSource)
+    assert len(src) == 3
+    assert src.fps is None
     np.testing.assert_array_equal(src.read(0, 3), fr)
     with pytest.raises(InputError, match="matches no file"):
         open_frames(str(tmp_path / "none_*.png"))
@@ -127,4 +134,5 @@ def test_1000fps_recording_at_60hz_through_cine_gives_k3(tmp_path):
     t = Timing.resolve(f=60.0, recorded_fps=src.fps)
     assert t.frames_per_cycle == pytest.approx(16.6667, rel=1e-4)
     k, conf = strobe_period(strobe_frames(src, timing=t, phase=0.5), 4)
-    assert k == 3 and conf > 0.5
+    assert k == 3
+    assert conf > 0.5

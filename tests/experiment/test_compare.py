@@ -48,8 +48,10 @@ def test_compare_onsets_and_model(comparison):
     json.dumps(d)
     assert d["units"]["f"] == "Hz"
     df = comparison.to_dataframe()
-    assert len(df) == len(comparison.onsets) and "model_class2_low" in df.columns
-    assert repr(comparison).startswith("Comparison(") and len(repr(comparison)) < 200
+    assert len(df) == len(comparison.onsets)
+    assert "model_class2_low" in df.columns
+    assert repr(comparison).startswith("Comparison(")
+    assert len(repr(comparison)) < 200
     res = plot_compare(comparison)
     assert res["model"]
     assert res["experiment"]

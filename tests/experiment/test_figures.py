@@ -50,10 +50,12 @@ def test_save_figure_png_300dpi_and_pdf(tmp_path):
 
 
 def test_state_palette_is_okabe_ito_and_user_states_get_their_own():
-    assert STATE_COLORS["spirals"] == "#D55E00" and STATE_COLORS["standing_waves"] == "#009E73"
+    assert STATE_COLORS["spirals"] == "#D55E00"
+    assert STATE_COLORS["standing_waves"] == "#009E73"
     states = ["liquid", "oscillons", "plasma"]
     cols = {state_color(s, states) for s in states}
-    assert len(cols) == 3 and not cols & (set(STATE_COLORS.values()) - {STATE_COLORS["liquid"]})
+    assert len(cols) == 3
+    assert not cols & (set(STATE_COLORS.values()) - {STATE_COLORS["liquid"]})
 
 
 def test_stability_figure_open_edges_panels_single_frequency(tmp_path):
@@ -63,7 +65,8 @@ def test_stability_figure_open_edges_panels_single_frequency(tmp_path):
     assert set(res["regions"]) == set(d.states)
     # the solid's lower and the gas's upper edge are at the sweep limits: open triangles
     opens = [a for a in res["errorbars"] if hasattr(a, "get_marker") and a.get_marker() in "^v"]
-    assert opens and all(a.get_markerfacecolor() in ("w", "white") for a in opens)
+    assert opens
+    assert all(a.get_markerfacecolor() in ("w", "white") for a in opens)
     # no region is filled with a colour: overlaps are hatches in the legend's colours
     for art in res["regions"].values():
         fc = art.get_facecolor()
@@ -75,7 +78,8 @@ def test_stability_figure_open_edges_panels_single_frequency(tmp_path):
     one = plot_stability(stability_diagram(parse_observations(text)))
     assert list(one["ax"].get_xticks()) == [50.0]
     lo, hi = one["ax"].get_xlim()
-    assert lo < 50 < hi and hi - lo < 10
+    assert lo < 50 < hi
+    assert hi - lo < 10
     save_figure(one["ax"].figure, tmp_path / "one.svg")
 
 
@@ -114,7 +118,8 @@ def test_overlay_observations_on_a_diagram_axes():
     arts = overlay_observations(ax, obs)
     assert arts
     labels = ax.get_legend_handles_labels()[1]
-    assert "observed spirals (up sweeps)" in labels and "observed spirals (down sweeps)" in labels
+    assert "observed spirals (up sweeps)" in labels
+    assert "observed spirals (down sweeps)" in labels
     fig.savefig("/dev/null", format="png")
 
 
@@ -134,7 +139,8 @@ def test_residual_figure_title_names_the_parameter_set():
     )
     fig = plot_residuals(res)
     title = fig.axes[0].get_title()
-    assert "m = 96 g" in title and "bridge_volume = 1.2e-12" in title
+    assert "m = 96 g" in title
+    assert "bridge_volume = 1.2e-12" in title
     fig.savefig("/dev/null", format="png")
 
 
@@ -146,7 +152,8 @@ def _mb(preset, k, n, g0):
 def test_compare_figure_drops_fragments_and_legend_is_complete():
     model = [_mb("A", 2, 20, 10), _mb("A", 2, 2, 30), _mb("B", 2, 18, 11), _mb("A", 3, 20, 5)]
     kept = main_regions(model)
-    assert len(kept) == 3 and all(m.f.size >= 3 for m in kept)
+    assert len(kept) == 3
+    assert all(m.f.size >= 3 for m in kept)
     onsets = [
         ExperimentOnset("A", "standing_waves", 20.0, 2.0, 20.5, 0.5, 26, 0.5, 20.0),
         ExperimentOnset("A", "spirals", 20.0, 2.0, 15.2, 0.5, 21, 0.5, 15.0),
@@ -154,8 +161,10 @@ def test_compare_figure_drops_fragments_and_legend_is_complete():
     comp = Comparison(onsets, model, ["A", "B"])
     res = plot_compare(comp, title="t")
     labels = [t.get_text() for t in res["ax"].get_legend().get_texts()]
-    assert "model A: class II period 2" in labels and "model B: class II period 2" in labels
-    assert "observed end" in labels and any("upper (thin)" in x for x in labels)
+    assert "model A: class II period 2" in labels
+    assert "model B: class II period 2" in labels
+    assert "observed end" in labels
+    assert any("upper (thin)" in x for x in labels)
     from matplotlib.lines import Line2D
 
     styles = {ln.get_linestyle() for ln in res["model"] if isinstance(ln, Line2D)}
@@ -163,7 +172,8 @@ def test_compare_figure_drops_fragments_and_legend_is_complete():
     res["ax"].figure.savefig("/dev/null", format="png")
     lines = summary_lines(comp)
     assert len(lines) == 4  # one per pattern and parameter set
-    assert "+0.50" in lines[0] and "model A class II period 2" in lines[0]
+    assert "+0.50" in lines[0]
+    assert "model A class II period 2" in lines[0]
 
 
 def test_accel_and_melt_csv_tables(tmp_path, capsys):
@@ -176,7 +186,8 @@ def test_accel_and_melt_csv_tables(tmp_path, capsys):
     )
     assert code == 0, err
     head = (tmp_path / "a.csv").read_text().splitlines()
-    assert head[0] == "trace,gamma,gamma_err,noise_g,f_Hz" and len(head) == 6
+    assert head[0] == "trace,gamma,gamma_err,noise_g,f_Hz"
+    assert len(head) == 6
     assert json.loads(out)["units"]["noise"].startswith("g")
     assert run(["synth", "melt", "--out", tmp_path / "m", "--gamma", "4:8:1"], capsys)[0] == 0
     code, out, err = run(

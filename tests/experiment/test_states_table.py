@@ -54,7 +54,7 @@ def test_vocabulary_aliases_and_delimiters_give_the_same_table(text):
 
 
 @pytest.mark.parametrize(
-    "raw, name",
+    ("raw", "name"),
     [
         ("standing waves", "standing_waves"),
         ("Standing-Waves", "standing_waves"),
@@ -78,7 +78,8 @@ def test_user_states_kept_with_one_warning(caplog):
     with caplog.at_level(logging.WARNING, logger="wetgranular.experiment.observations"):
         obs = parse_observations(text, source="lab.csv")
     warnings = [r for r in caplog.records if r.levelno == logging.WARNING]
-    assert len(warnings) == 1 and "oscillons, plasma" in warnings[0].getMessage()
+    assert len(warnings) == 1
+    assert "oscillons, plasma" in warnings[0].getMessage()
     assert obs.states == ["liquid", "gas", "oscillons", "plasma"]
     d = stability_diagram(obs)
     assert "oscillons" in d.states  # shown in the stability diagram
@@ -111,7 +112,9 @@ def test_onset_edges_midpoints_and_censoring():
     )
     e = parse_observations(text).onset_edges()
     assert len(e) == 1
-    assert e.periodicity[0] == 3 and e.edge[0] == "lower" and e.orbit_class[0] == "II"
+    assert e.periodicity[0] == 3
+    assert e.edge[0] == "lower"
+    assert e.orbit_class[0] == "II"
     assert e.gamma[0] == pytest.approx(np.mean([10.75, 10.25]))
     assert e.sigma[0] == pytest.approx(0.5)
     with pytest.raises(InputError, match="nothing to calibrate"):
@@ -187,7 +190,9 @@ def test_cli_synth_from_model_and_stability(tmp_path, capsys):
     )
     assert code == 0, err
     text = (tmp_path / "obs.csv").read_text()
-    assert "spirals" in text and "standing_waves" in text and ",A" in text
+    assert "spirals" in text
+    assert "standing_waves" in text
+    assert ",A" in text
     code, out, err = run(
         [
             "stability",
@@ -237,7 +242,8 @@ def test_cli_calibrate_states_table_and_diagram_overlay(tmp_path, capsys):
     d = json.loads(out)
     assert d["parameter"] == "bridge_volume"
     assert d["value"] == pytest.approx(wg.preset("A").V_b, rel=0.1, abs=0)  # planted: A
-    assert (tmp_path / "res.png").exists() and (tmp_path / "res.pdf").exists()
+    assert (tmp_path / "res.png").exists()
+    assert (tmp_path / "res.pdf").exists()
     code, out, err = run(
         [
             "diagram",
@@ -260,4 +266,6 @@ def test_cli_calibrate_states_table_and_diagram_overlay(tmp_path, capsys):
     code, out, err = run(
         ["diagram", "--f", "60", "--gamma", "10:12:1", "--observations", obs], capsys
     )
-    assert code == 2 and "needs" not in out and "without --plot" in err
+    assert code == 2
+    assert "needs" not in out
+    assert "without --plot" in err

@@ -27,12 +27,13 @@ def test_non_integer_frames_per_cycle_recover_k(k):
     s = synthetic_stack((48, 48), period=k, cycles=3 * k + 4, frames_per_cycle=1000 / 60, rng=k)
     t = Timing.resolve(fps=1000.0, f=60.0)
     got, conf = strobe_period(strobe_frames(s.frames, timing=t, phase=0.5), max_period=6)
-    assert got == k and conf > 0.5
+    assert got == k
+    assert conf > 0.5
     # the old integer stride (every frame, i.e. no timing) does not see it
     assert strobe_period(strobe_frames(s.frames, 1), max_period=6)[0] != k
 
 
-@pytest.mark.parametrize("fpc, offset", [(7.3, 0.0), (12.5, 0.37), (4.0, 0.9)])
+@pytest.mark.parametrize(("fpc", "offset"), [(7.3, 0.0), (12.5, 0.37), (4.0, 0.9)])
 def test_strobe_indices_are_one_per_cycle_at_the_phase(fpc, offset):
     t = Timing.resolve(frames_per_cycle=fpc, phase_offset=offset)
     idx = t.strobe_indices(400, phase=0.25)
@@ -52,7 +53,8 @@ def test_strobe_indices_are_one_per_cycle_at_the_phase(fpc, offset):
 def test_strobe_indices_property(fpc, offset, phase, n):
     t = Timing.resolve(frames_per_cycle=fpc, phase_offset=offset)
     idx = t.strobe_indices(n, phase=phase)
-    assert np.all((idx >= 0) & (idx < n)) and np.all(np.diff(idx) > 0)
+    assert np.all((idx >= 0) & (idx < n))
+    assert np.all(np.diff(idx) > 0)
     x = offset + idx / fpc - phase
     assert np.all(np.abs(x - np.rint(x)) <= 0.5 / fpc + 1e-9)
 
@@ -124,7 +126,9 @@ def test_cli_strobe_1000fps_at_60hz(tmp_path, capsys):
     )
     assert code == 0, err
     code, out, err = run(["strobe", tmp_path / "rec.tif", "--json"], capsys)
-    assert code == 2 and "recorded at 1000 frames/s" in err and "--f" in err
+    assert code == 2
+    assert "recorded at 1000 frames/s" in err
+    assert "--f" in err
     code, out, err = run(
         ["strobe", tmp_path / "rec.tif", "--f", "60Hz", "--phase", "0.5", "--json"], capsys
     )
@@ -137,12 +141,14 @@ def test_cli_strobe_1000fps_at_60hz(tmp_path, capsys):
         arr = tf.asarray()
     tifffile.imwrite(tmp_path / "plain.tif", arr)
     code, out, err = run(["strobe", tmp_path / "plain.tif", "--f", "60"], capsys)
-    assert code == 2 and "fps=None is not allowed" in err
+    assert code == 2
+    assert "fps=None is not allowed" in err
     code, out, err = run(
         ["strobe", tmp_path / "plain.tif", "--fps", "1000", "--f", "60", "--phase", "0.5"],
         capsys,
     )
-    assert code == 0 and "period k = 3" in out
+    assert code == 0
+    assert "period k = 3" in out
 
 
 def test_cli_photron_recording(tmp_path, capsys):
@@ -191,8 +197,10 @@ def test_cli_photron_recording(tmp_path, capsys):
     )
     assert code == 0, err
     d = json.loads(out)
-    assert d["map_shape"][0] == 10 and d["px_size_m"] == pytest.approx(5e-5)
-    assert (tmp_path / "m.png").exists() and (tmp_path / "m.pdf").exists()
+    assert d["map_shape"][0] == 10
+    assert d["px_size_m"] == pytest.approx(5e-5)
+    assert (tmp_path / "m.png").exists()
+    assert (tmp_path / "m.pdf").exists()
 
 
 def test_cli_mobility_per_cycle_needs_timing(tmp_path, capsys):
@@ -210,7 +218,8 @@ def test_cli_mobility_per_cycle_needs_timing(tmp_path, capsys):
         ],
         capsys,
     )
-    assert code == 2 and "must be put in drive cycles" in err
+    assert code == 2
+    assert "must be put in drive cycles" in err
     assert not (tmp_path / "m.npy").exists()
 
 
@@ -241,7 +250,8 @@ def test_cli_mobility_netcdf_in_mm_with_radius_px(tmp_path, capsys):
     )
     assert code == 0, err
     with xr.open_dataset(tmp_path / "m.nc", engine="h5netcdf") as ds:
-        assert ds["x"].attrs["units"] == "mm" and ds.sizes["phase_bin"] == 4
+        assert ds["x"].attrs["units"] == "mm"
+        assert ds.sizes["phase_bin"] == 4
         # pixel size R / 800 = 0.1 mm; first window centre at d/2 = 2 px
         assert float(ds["x"][0]) == pytest.approx(0.2)
         assert ds.attrs["px_size_m"] == pytest.approx(1e-4)
@@ -268,4 +278,5 @@ def test_mean_mobility_map_of_a_recording_needs_no_frequency(tmp_path, capsys):
         ],
         capsys,
     )
-    assert code == 2 and "recorded at 1000 frames/s" in err
+    assert code == 2
+    assert "recorded at 1000 frames/s" in err

@@ -33,7 +33,8 @@ def test_units_hand_computation_issue_example():
 def test_units_without_frequency_have_no_si_rates():
     p = PatternParams(k=2, **SMALL)
     u = _units({"rotation_frequency": float("nan"), "mean_front_speed": 0.3}, p, None)
-    assert "mean_front_speed_m_per_s" not in u and "rotation_frequency_hz" not in u
+    assert "mean_front_speed_m_per_s" not in u
+    assert "rotation_frequency_hz" not in u
     assert u["mean_front_speed_m_per_cycle"] == pytest.approx(0.3 * p.length_unit * p.cycle_time)
 
 
@@ -42,7 +43,8 @@ def test_simulated_summary_consistent_with_its_dimensionless_values():
     r = simulate(p, n_saves=3, n_strobe=4, drive_frequency=60.0)
     s = r.summary
     v, rot = s["mean_front_speed"], s["rotation_frequency"]
-    assert math.isfinite(v) and v > 0
+    assert math.isfinite(v)
+    assert v > 0
     assert s["mean_front_speed_m_per_s"] == pytest.approx(v * p.length_unit * p.cycle_time * 60)
     if math.isfinite(rot):
         assert s["rotation_frequency_hz"] == pytest.approx(rot * p.cycle_time * 60)

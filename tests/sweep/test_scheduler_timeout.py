@@ -93,7 +93,7 @@ def _closed_port():
 
 @pytest.mark.timeout(60)
 @pytest.mark.parametrize(
-    "server,needle",
+    ("server", "needle"),
     [
         ("silent", "within 0.5 s"),
         ("http_server", "within 0.5 s"),
@@ -108,8 +108,10 @@ def test_bad_scheduler_is_one_line(request, tmp_path, capsys, server, needle):
     argv += ["--scheduler", address, "--connect-timeout", "0.5"]
     code, _, err = run(argv, capsys)
     lines = [x for x in err.splitlines() if x.strip()]
-    assert code == 2 and len(lines) == 1, err
-    assert lines[0].startswith("error: scheduler=") and needle in lines[0], err
+    assert code == 2, err
+    assert len(lines) == 1, err
+    assert lines[0].startswith("error: scheduler="), err
+    assert needle in lines[0], err
     assert list(tmp_path.iterdir()) == []
 
 
@@ -117,4 +119,6 @@ def test_bad_scheduler_is_one_line(request, tmp_path, capsys, server, needle):
 def test_connect_timeout_option_is_validated(capsys, value):
     argv = ["diagram", "--f", "60", "--gamma", "5", "--connect-timeout", value]
     code, _, err = run(argv, capsys)
-    assert code == 2 and err.count("\n") == 1 and "connect_timeout=" in err, err
+    assert code == 2, err
+    assert err.count("\n") == 1, err
+    assert "connect_timeout=" in err, err
