@@ -135,21 +135,32 @@ def _random_drive(rng, max_terms=2, rmax=0.5):
     )
 
 
-@pytest.mark.slow
-def test_kernel_matches_reference_on_random_drives():
-    """400 random points with random biharmonic and subharmonic drives, both rupture laws,
-    with and without lid: the kernel and the readable reference agree on state, stick and
-    attractor period and class.  The points are drawn independently of either code."""
+def _random_drive_points(n=400):
+    """``n`` random points (parameter set, f, Gamma) drawn independently of either code."""
     rng = np.random.default_rng(2026)
-    disagree = []
-    for _ in range(400):
+    points = []
+    for _ in range(n):
         p = wg.preset(
             "A",
             rupture=str(rng.choice(["willett", "instant"])),
             container_height=str(rng.choice(["10.6 mm", "1 m"])),
             drive=_random_drive(rng),
         )
-        f, g = float(rng.uniform(20.0, 120.0)), float(rng.uniform(7.0, 30.0))
+        points.append((p, float(rng.uniform(20.0, 120.0)), float(rng.uniform(7.0, 30.0))))
+    return points
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    ("lo", "hi"), [(0, 100), (100, 400)], ids=["points0-100", "points100-400"]
+)
+def test_kernel_matches_reference_on_random_drives(lo, hi):
+    """400 random points with random biharmonic and subharmonic drives, both rupture laws,
+    with and without lid: the kernel and the readable reference agree on state, stick and
+    attractor period and class.  In two parts (the first 100 points are the fast check of
+    ``make mutation``), each allowed one disagreement per 100 points."""
+    disagree = []
+    for p, f, g in _random_drive_points()[lo:hi]:
         r = wg.periodicity(p, f, g)
         ref = reference_periodicity(p, f, g)
         got = (r.state, r.stick_period, r.attractor_period, r.lid_contact)
@@ -157,7 +168,7 @@ def test_kernel_matches_reference_on_random_drives():
         if got != want:
             disagree.append((p.drive, p.rupture, f, g, got, want))
     # points within the recurrence tolerance of a bifurcation may legitimately differ
-    assert len(disagree) <= 4, disagree
+    assert len(disagree) <= (hi - lo) // 100, disagree
 
 
 def _dense_first_crossing(k, t0, z0, v0, tmax, m=400000):

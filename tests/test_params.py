@@ -288,3 +288,166 @@ def test_every_group_is_frozen_and_keyword_only():
     for cls, arg in ((Layer, 0.113), (Liquid, 0.072), (Container, 0.08), (ModelOptions, "x")):
         with pytest.raises(TypeError):
             cls(arg)
+
+
+# --- the documented ranges (docs/io.md, "Parameter ranges") at both ends ---------------------
+
+#: (parameter, low, low end included, high) as written in docs/io.md; every high end is
+#: included, SI units.
+DOCUMENTED_RANGES = [
+    ("mass", 0.0, False, 1000.0),
+    ("bead_diameter", 0.0, False, 0.1),
+    ("bead_density", 0.0, False, 1e5),
+    ("liquid_content", 0.0, False, 1.0),
+    ("bridges_per_bead", 0.0, False, 100.0),
+    ("bridge_volume", 0.0, False, 1e-3),
+    ("surface_tension", 0.0, True, 10.0),
+    ("contact_angle", 0.0, True, math.pi / 2),
+    ("container_radius", 0.0, False, 10.0),
+    ("container_height", 0.0, False, 1e4),
+    ("gravity", 0.0, False, 1000.0),
+    ("rupture_rtol", 0.0, False, 1e-3),
+]
+
+
+@pytest.mark.parametrize(("name", "low", "low_in", "high"), DOCUMENTED_RANGES)
+def test_documented_upper_end_is_the_last_allowed_value(name, low, low_in, high):
+    """A hair above the documented upper end is refused, naming the parameter and range."""
+    with pytest.raises(InputError) as info:
+        wg.preset("A", **{name: high * (1 + 1e-6)})
+    msg = str(info.value)
+    assert msg.startswith(f"{name}=")
+    assert f"<= {high:g}" in msg
+
+
+@pytest.mark.parametrize(("name", "low", "low_in", "high"), DOCUMENTED_RANGES)
+def test_documented_lower_end_open_or_closed(name, low, low_in, high):
+    if low_in:
+        assert getattr(wg.preset("A", **{name: low}), name) == low
+    else:
+        with pytest.raises(InputError, match=rf"^{name}=0.0 is not allowed: a number > 0 "):
+            wg.preset("A", **{name: low})
+
+
+def test_small_gravity_and_huge_container_are_allowed():
+    """Ends of the documented ranges away from the presets: g = 0.5 m/s^2, H = 1e4 m."""
+    p = wg.preset("A", gravity=0.5, container_height=1e4)
+    assert p.gravity == 0.5
+    assert p.n == pytest.approx(wg.preset("A").n * 9.81 / 0.5, rel=1e-12)
+
+
+def test_cycle_cap_ends():
+    assert wg.preset("A", cycle_cap=1_000_000).cycle_cap == 1_000_000
+    with pytest.raises(InputError) as info:
+        wg.preset("A", cycle_cap=1_000_001)
+    assert str(info.value).startswith(
+        "cycle_cap=1000001 is not allowed: an integer >= 2 and <= 1000000"
+    )
+
+
+def test_range_help_texts_state_the_documented_ranges():
+    """The help texts of the CLI options say what the validation allows (docs/io.md)."""
+    from wetgranular.params import range_help
+
+    assert range_help("f") == "a number >= 0.001 and <= 10000 (Hz)"
+    assert range_help("gamma") == "a number >= 0 and <= 1000 (dimensionless)"
+    assert range_help("mass") == "a number > 0 and <= 1000 (kg)"
+    assert range_help("surface_tension").startswith("a number >= 0 and <= 10 (N/m)")
+    assert range_help("cycle_cap") == "an integer >= 2 and <= 1000000"
+    assert range_help("rupture") == "one of willett, instant"
+
+
+def test_frequency_and_gamma_ends_of_the_documented_ranges():
+    from wetgranular.model import check_point
+
+    assert check_point(1e-3, 0.0) == (1e-3, 0.0)
+    assert check_point(0.5, 0.5) == (0.5, 0.5)
+    assert check_point(1e4, 1e3) == (1e4, 1e3)
+    for f, g, name in ((1e4 * (1 + 1e-9), 1.0, "f"), (60.0, 1e3 * (1 + 1e-9), "gamma")):
+        with pytest.raises(InputError, match=rf"^{name}="):
+            check_point(f, g)
+    with pytest.raises(InputError, match=r"^f="):
+        check_point(0.999e-3, 1.0)
+
+
+# --- drive terms (params.parse_drive) --------------------------------------------------------
+
+
+def test_parse_drive_values():
+    from fractions import Fraction
+
+    from wetgranular.params import parse_drive
+
+    assert parse_drive("  ") == ()
+    assert parse_drive(None) == ()
+    terms = parse_drive(" 1/6:0:90deg , 2:10:0.25 ")
+    assert terms == ((Fraction(1, 6), 0.0, pytest.approx(math.pi / 2, rel=1e-15)), (2, 10.0, 0.25))
+    assert parse_drive([(0.5, 0.2, 0.0)]) == ((Fraction(1, 2), 0.2, 0.0),)
+    six = ",".join(["2:0.1:0"] * 6)
+    assert len(parse_drive(six)) == 6  # MAX_DRIVE_TERMS terms are allowed
+
+
+@pytest.mark.parametrize(
+    "bad",
+    [
+        "2:0.3",
+        "2::0",
+        "2:0.3:0:1",
+        "0:0.2:0",
+        "1/7:0.2:0",
+        "2:10.5:0",
+        "2:-1e-9:0",
+        ",".join(["2:0.1:0"] * 7),
+        [(2, 0.3)],
+        [(2, 0.3, 0.0, 1.0)],
+        [(1 / 7, 0.3, 0.0)],
+    ],
+)
+def test_parse_drive_refuses(bad):
+    from wetgranular.params import parse_drive
+
+    with pytest.raises(InputError, match=r"^drive="):
+        parse_drive(bad)
+
+
+def test_none_is_refused_where_a_value_is_required():
+    """Only bridge_volume is optional (None: the even split); None elsewhere is bad input."""
+    for name in ("mass", "bead_diameter", "surface_tension", "gravity", "container_height"):
+        with pytest.raises(InputError, match=rf"^{name}=None is not allowed"):
+            wg.preset("A", **{name: None})
+
+
+def test_area_packing_fraction_is_a_fraction():
+    assert wg.preset("A", packing_fraction_2d=1.0).packing_fraction_2d == 1.0
+    with pytest.raises(InputError, match=r"^packing_fraction_2d=1.01 is not allowed"):
+        wg.preset("A", packing_fraction_2d=1.01)
+
+
+def test_drive_is_validated_and_canonical_in_a_parameter_set():
+    assert wg.preset("A", drive=" 1/2:0.25:0 ").drive == "1/2:0.25:0.0"
+    assert wg.preset("A").drive == ""
+    with pytest.raises(InputError, match=r"^drive="):
+        wg.preset("A", drive="1/7:0.2:0")
+
+
+def test_drive_period_and_pure_sine_count_only_terms_with_amplitude():
+    """Drive period: lcm of the denominators of the terms with r > 0; a drive whose extra
+    terms all have r = 0 is the pure sine."""
+    zero = wg.preset("A", drive="1/3:0:0,2:0:1")
+    assert zero.is_sine
+    assert zero.drive_period == 1
+    assert not wg.preset("A", drive="2:1:0").is_sine
+    assert wg.preset("A", drive="1/2:1:0").drive_period == 2
+    assert wg.preset("A", drive="1/3:0:0,3/2:0.2:0,1/4:0.5:0").drive_period == 4
+    assert wg.preset("A", drive="2/3:0.1:0,1/2:0.1:0").drive_period == 6
+
+
+def test_willett_rupture_distance_must_fit_in_the_gap_for_weak_cohesion():
+    """n = 0.5 (0 < n < 1): the bridge still holds, so s_c >= L is refused (model.md)."""
+    weak = wg.preset("A", surface_tension=0.072 * 0.5 / wg.preset("A").n)
+    assert weak.n == pytest.approx(0.5, rel=1e-9)
+    with pytest.raises(InputError, match="rupture distance"):
+        wg.preset(
+            "A", surface_tension=weak.surface_tension, container_height=weak.h + 0.9 * weak.s_c
+        )
+    wg.preset("A", surface_tension=weak.surface_tension, container_height=weak.h + 1.1 * weak.s_c)

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import wetgranular as wg
+from wetgranular.errors import InputError
 from wetgranular.theory import class1_band_edge
 
 
@@ -78,3 +79,162 @@ def test_min_width_moves_the_onset():
     r_hi = max(hi.select(periodicity=3, orbit_class="II", sticking=True), key=lambda r: r.n_cells)
     assert r_hi.f_min is not None
     assert r_hi.f_min > r_lo.f_min
+
+
+# --- lower edges, the selection, the defaults and the bad inputs of boundaries() -------------
+
+
+def _cell_key(p, f, g):
+    r = wg.periodicity(p, f, g)
+    return (r.attractor_period, bool(r.lid_contact), r.state == "sticking")
+
+
+def test_lower_edges_are_refined_to_the_transition(instant):
+    """Each refined lower edge is within tol/2 of the model's transition (the model itself,
+    not boundaries(), is the oracle): tol above it the cell is in the region, tol below not;
+    the band of period 2 starts at the analytic upper edge of period 1."""
+    p, ds, b = instant
+    tol = 1e-4
+    for T in (2, 3, 4):
+        reg = max(b.select(periodicity=T, orbit_class="I", sticking=True), key=lambda r: r.n_cells)
+        for e in reg.edges[::3]:
+            assert _cell_key(p, e.f, e.gamma_low + tol) == (T, False, True), (T, e)
+            assert _cell_key(p, e.f, e.gamma_low - tol) != (T, False, True), (T, e)
+            assert e.gamma_low < e.gamma_high
+            if T == 2:
+                assert abs(e.gamma_low - float(class1_band_edge(1, p.n))) <= tol / 2
+
+
+def test_default_tolerance_is_one_thousandth(instant):
+    """boundaries() refines to tol = 1e-3 by default: the edges of the band of period 2
+    within 5e-4 of the analytic band edges."""
+    p, ds, _ = instant
+    b = wg.boundaries(ds, params=p)
+    reg = max(b.select(periodicity=2, orbit_class="I", sticking=True), key=lambda r: r.n_cells)
+    for e in reg.edges:
+        assert abs(e.gamma_high - float(class1_band_edge(2, p.n))) <= 5e-4
+        assert abs(e.gamma_low - float(class1_band_edge(1, p.n))) <= 5e-4
+
+
+@pytest.fixture(scope="module")
+def willett():
+    p = wg.preset("A")
+    ds = wg.diagram(p, np.arange(20.0, 80.0 + 1e-9, 5.0), np.arange(0.0, 30.0, 0.25))
+    return p, ds, wg.boundaries(ds, refine=False)
+
+
+@pytest.mark.parametrize(
+    "kw",
+    [
+        {},
+        {"sticking": False},
+        {"sticking": True},
+        {"orbit_class": "II"},
+        {"periodicity": 2},
+        {"periodicity": 2, "orbit_class": "I"},
+        {"orbit_class": "II", "sticking": True},
+    ],
+)
+def test_select_is_the_filter_it_names(willett, kw):
+    _, _, b = willett
+    want = [
+        r
+        for r in b.regions
+        if kw.get("periodicity", r.periodicity) == r.periodicity
+        and kw.get("orbit_class", r.orbit_class) == r.orbit_class
+        and kw.get("sticking", r.sticking) == r.sticking
+    ]
+    assert b.select(**kw) == want
+    assert want, "the diagram has no such region: the test would check nothing"
+
+
+def test_no_region_without_detachment_and_parameters_from_the_dataset(willett):
+    """Cells below the detachment threshold (period 0) belong to no region; without
+    ``params`` the parameter set stored in the dataset is used."""
+    p, ds, b = willett
+    assert (ds.state.values == 0).any()  # no detachment: attractor period -1
+    assert all(r.periodicity >= 1 for r in b.regions)
+    assert b.params == p
+    other = wg.preset("A", rupture="instant")
+    assert wg.boundaries(ds, params=other, refine=False).params == other
+
+
+def test_params_from_dataset_keeps_every_non_default_value():
+    from wetgranular.regions import params_from_dataset
+
+    p = wg.preset("B", rupture="instant", container_height=0.02, contact_angle=0.3)
+    ds = wg.diagram(p, [60.0], [10.0])
+    assert params_from_dataset(ds) == p
+    del ds.attrs["parameters"]
+    with pytest.raises(InputError, match="^dataset is not allowed"):
+        params_from_dataset(ds)
+
+
+def _synthetic(period):
+    """A diagram of one frequency row per row of ``period`` (sticking, no lid)."""
+    import xarray as xr
+
+    period = np.asarray(period)
+    f = 40.0 + np.arange(period.shape[0])
+    g = 5.0 + 0.5 * np.arange(period.shape[1])
+    dims = ("f", "gamma")
+    return xr.Dataset(
+        {
+            "state": (dims, np.where(period > 0, 1, 0)),
+            "attractor_period": (dims, period),
+            "lid_contact": (dims, np.zeros(period.shape, dtype=bool)),
+        },
+        coords={"f": f, "gamma": g},
+    )
+
+
+def test_regions_of_four_cells_are_kept_by_default_three_are_not():
+    ds = _synthetic([[1, 1, 0, 2, 2, 0, 3, 0], [1, 1, 0, 2, 0, 0, 3, 0]])
+    b = wg.boundaries(ds, params=wg.preset("A"), refine=False)
+    assert sorted((r.periodicity, r.n_cells) for r in b.regions) == [(1, 4)]
+    b2 = wg.boundaries(ds, params=wg.preset("A"), refine=False, min_cells=2)
+    assert sorted((r.periodicity, r.n_cells) for r in b2.regions) == [(1, 4), (2, 3), (3, 2)]
+    for e in b.regions[0].edges:
+        assert (e.gamma_low, e.gamma_high, e.cells) == (5.0, 5.5, 2)
+
+
+@pytest.mark.parametrize(
+    ("kw", "name"),
+    [
+        ({"tol": 0.0}, "tol"),
+        ({"tol": -1e-3}, "tol"),
+        ({"tol": math.inf}, "tol"),
+        ({"tol": math.nan}, "tol"),
+        ({"min_width": -0.5}, "min_width"),
+        ({"min_width": math.inf}, "min_width"),
+    ],
+)
+def test_bad_tolerance_and_width_are_refused(willett, kw, name):
+    _, ds, _ = willett
+    with pytest.raises(InputError, match=rf"^{name}="):
+        wg.boundaries(ds, **kw)
+
+
+def test_no_analytic_lid_line_for_a_drive_that_is_not_a_sine():
+    p = wg.preset("A", drive="2:0.3:0")
+    ds = wg.diagram(p, [40.0, 60.0], np.arange(5.0, 25.0, 0.5))
+    b = wg.boundaries(ds, refine=False)
+    assert np.isnan(b.lid_gamma_analytic).all()
+    assert np.isfinite(
+        wg.boundaries(wg.diagram(wg.preset("A"), [40.0], [5.0, 6.0])).lid_gamma_analytic
+    ).all()
+
+
+def test_onset_needs_min_width_of_gamma_coverage_on_short_grids():
+    """f_min is the first frequency where a region covers min_width in Gamma: on a grid of
+    two values 0.5 apart a region in both cells covers 1.0; a single value covers nothing."""
+    two = _synthetic([[0, 0], [2, 2]])
+    (reg,) = wg.boundaries(two, params=wg.preset("A"), refine=False, min_cells=1).regions
+    assert reg.f_min == 41.0
+    one = _synthetic([[2], [2]])
+    (reg,) = wg.boundaries(one, params=wg.preset("A"), refine=False, min_cells=1).regions
+    assert reg.f_min is None
+    (reg,) = wg.boundaries(
+        one, params=wg.preset("A"), refine=False, min_cells=1, min_width=0.0
+    ).regions
+    assert reg.f_min == 40.0

@@ -146,3 +146,23 @@ def test_band_edge_belongs_to_its_band_for_large_periods(T, n):
     tolerance must be relative (PERIOD_ROUNDING_RTOL * T), not absolute."""
     assert theory.class1_period(theory.class1_band_edge(T, n), n) == T
     assert theory.class1_period(theory.class1_band_edge(T, n) * (1 + 1e-9), n) == T + 1
+
+
+def test_scalars_in_scalars_out_arrays_keep_their_shape():
+    """Every formula returns a NumPy scalar for scalar input (not a 0-d array) and an array
+    of the input's shape for array input."""
+    scalar_calls = [
+        theory.departure_speed(60.0, 5.0, 0.5),
+        theory.departure_phase(5.0, 0.5),
+        theory.class1_period(5.0, 0.5),
+        theory.class1_band_edge(2, 0.5),
+        theory.lid_gamma(60.0, 7e-3, 0.5),
+        theory.critical_frequency(3, 7e-3),
+        theory.critical_gamma_tilde(3),
+        theory.gamma_tilde(60.0, 7e-3),
+    ]
+    for value in scalar_calls:
+        assert isinstance(value, np.generic), type(value)
+    g = np.array([[5.0, 6.0, 7.0]])
+    assert theory.class1_period(g, 0.5).shape == (1, 3)
+    assert theory.departure_speed(60.0, g, 0.5).shape == (1, 3)

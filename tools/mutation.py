@@ -65,20 +65,44 @@ class Target:
 
 
 NOJIT = {"NUMBA_DISABLE_JIT": "1"}
-#: Reduced selection for the kernels as plain Python: tests/core without the import check,
-#: the subprocess comparison with the compiled kernels, and the three scans that take most
-#: of its time without JIT (about 2 of 3 minutes).
-CORE_TESTS = (
-    "tests/test_drive.py",
-    "tests/core/test_flight.py",
-    "tests/core/test_rupture.py",
-    "tests/core/test_review_defects.py",
-)
+#: Kernel selections for the kernels as plain Python (NUMBA_DISABLE_JIT=1), ordered so that
+#: the fast checks that catch most bugs run first (pytest -x stops at the first failure):
+#: the analytic band edges and limits (test_model), the kernel against the readable
+#: reference on random points (test_kernel_vs_reference, about 5 s without JIT), then the
+#: tests of the mutated files' own contracts.  Left out: the import check, the subprocess
+#: comparison with the compiled kernels, the three long scans of test_review_defects (about
+#: 2 of its 3 minutes without JIT), the sine-against-Fourier grid (10 s; the Fourier path is
+#: compared with the reference on random drives) and the last 300 of the 400 random drives.
+ORACLE_TESTS = ("tests/test_model.py", "tests/test_kernel_vs_reference.py")
 CORE_ARGS = (
     "-k",
     "not no_stuck_particle_restarts and not period_one_window_is_period_one "
-    "and not period_zero_and_chaotic",
+    "and not period_zero_and_chaotic and not sine_on_a_grid and not (random_drives and points100)",
 )
+KERNEL_TESTS = {
+    "drive": (
+        *ORACLE_TESTS,
+        "tests/core/test_flight.py",
+        "tests/test_drive.py",
+    ),
+    "flight": (
+        *ORACLE_TESTS,
+        "tests/core/test_flight.py",
+        "tests/test_invariants.py",
+        "tests/test_drive.py",
+    ),
+    "bounce": (
+        *ORACLE_TESTS,
+        "tests/core/test_review_defects.py",
+        "tests/test_invariants.py",
+        "tests/core/test_rupture.py",
+    ),
+    "rupture": (
+        "tests/core/test_rupture.py",
+        *ORACLE_TESTS,
+        "tests/core/test_review_defects.py",
+    ),
+}
 
 TARGETS: tuple[Target, ...] = (
     Target(
@@ -122,18 +146,34 @@ TARGETS: tuple[Target, ...] = (
         pytest_args=("-m", "not slow"),
     ),
     Target(
-        "core_flight_drive",
+        "core_drive",
         "kernels",
-        (f"{PKG}/core/flight.py", f"{PKG}/core/drive.py", f"{PKG}/core/roots.py"),
-        CORE_TESTS,
+        (f"{PKG}/core/drive.py",),
+        KERNEL_TESTS["drive"],
         env=NOJIT,
         pytest_args=CORE_ARGS,
     ),
     Target(
-        "core_bounce_rupture",
+        "core_flight",
         "kernels",
-        (f"{PKG}/core/bounce.py", f"{PKG}/core/rupture.py", f"{PKG}/core/bridge.py"),
-        CORE_TESTS,
+        (f"{PKG}/core/flight.py", f"{PKG}/core/roots.py"),
+        KERNEL_TESTS["flight"],
+        env=NOJIT,
+        pytest_args=CORE_ARGS,
+    ),
+    Target(
+        "core_bounce",
+        "kernels",
+        (f"{PKG}/core/bounce.py",),
+        KERNEL_TESTS["bounce"],
+        env=NOJIT,
+        pytest_args=CORE_ARGS,
+    ),
+    Target(
+        "core_rupture",
+        "kernels",
+        (f"{PKG}/core/rupture.py", f"{PKG}/core/bridge.py"),
+        KERNEL_TESTS["rupture"],
         env=NOJIT,
         pytest_args=CORE_ARGS,
     ),
@@ -158,6 +198,9 @@ def _copy_tree(work: Path, fresh: bool) -> None:
             shutil.rmtree(work / sub)
     ignore = shutil.ignore_patterns("__pycache__", "*.pyc", ".hypothesis", "*.nbi", "*.nbc")
     shutil.copytree(ROOT / "src", work / "src", ignore=ignore)
+    if (work / "pristine").exists():
+        shutil.rmtree(work / "pristine")
+    shutil.copytree(ROOT / "src", work / "pristine" / "src", ignore=ignore)
     shutil.copytree(ROOT / "tests", work / "tests", ignore=ignore)
     shutil.copy2(ROOT / "pyproject.toml", work / "pyproject.toml")
 
@@ -191,6 +234,7 @@ def run_target(t: Target, out: Path, python: str, mutmut: str, fresh: bool, samp
     work = out / "work" / t.name
     _copy_tree(work, fresh)
     (work / "mutmut_config.py").write_text(CONFIG_TEMPLATE.format(sample=sample))
+    (work / ".mutation-durations.json").unlink(missing_ok=True)  # the baseline run rewrites it
     tests = _existing(t.tests)
     sock = Path(tempfile.gettempdir()) / f"wg-mutation-{os.getpid()}-{t.name}.sock"
     env = dict(os.environ, PYTHONPATH=str(work / "src"), PYTHONDONTWRITEBYTECODE="1", **t.env)
@@ -205,7 +249,7 @@ def run_target(t: Target, out: Path, python: str, mutmut: str, fresh: bool, samp
     runner = " ".join(
         shlex.quote(x)
         for x in [python, str(ROOT / "tools" / "mutation_runner.py"), "run", str(sock), "--"]
-        + ["-x", "-q", "-p", "no:cacheprovider", *t.pytest_args]
+        + ["-x", "-q", "-p", "no:cacheprovider", "--assert=plain", *t.pytest_args]
         + tests
     )
     cmd = [
@@ -254,11 +298,11 @@ def collect(t: Target, work: Path) -> dict:
         return dict(counts, tested=0, score=None, survivors=survivors, error="no mutmut cache")
     con = sqlite3.connect(db)
     rows = con.execute(
-        "select m.id, m.status, l.line_number, l.line, s.filename from Mutant m "
+        'select m.id, m.status, l.line_number, l.line, s.filename, m."index" from Mutant m '
         "join Line l on m.line = l.id join SourceFile s on l.sourcefile = s.id order by m.id"
     ).fetchall()
     con.close()
-    for mid, status, lineno, line, filename in rows:
+    for mid, status, lineno, line, filename, index in rows:
         if status in KILLED:
             counts["killed"] += 1
             counts["timeout"] += status == "bad_timeout"
@@ -270,13 +314,16 @@ def collect(t: Target, work: Path) -> dict:
                     "file": filename,
                     "line": lineno + 1,
                     "source": line.strip(),
-                    "mutant": _mutant_line(work, mid),
+                    "mutant": _mutant_line(work, filename, lineno, line, index),
                 }
             )
         elif status == "skipped":
             counts["skipped"] += 1
         else:
             counts["untested"] += 1
+    stopped = work / ".mutation-timeouts"  # runs stopped by the runner's own time limit
+    if stopped.exists():
+        counts["timeout"] += len(stopped.read_text().splitlines())
     tested = counts["killed"] + counts["survived"]
     score = counts["killed"] / tested if tested else None
     return dict(counts, tested=tested, score=score, survivors=survivors)
@@ -293,17 +340,31 @@ def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
     return (c - h, c + h)
 
 
-def _mutant_line(work: Path, mid: int) -> str:
-    mutmut = str(Path(sys.executable).with_name("mutmut"))
+def _mutant_line(work: Path, filename: str, lineno: int, line: str, index: int) -> str:
+    """The added line(s) of one mutant, made from the pristine copy of its file.
+
+    Not with ``mutmut show``: that re-reads the file in the work folder, which during a run
+    is the mutated one, and rewrites mutmut's line table from it (the cache then loses lines
+    and the run stops with "Attribute Mutant.line is required").
+    """
+    import difflib
+
+    from mutmut import Context, RelativeMutationID, mutate
+
     try:
-        diff = subprocess.run(
-            [mutmut, "show", str(mid)], cwd=work, capture_output=True, text=True, timeout=60
-        ).stdout
-    except (OSError, subprocess.TimeoutExpired):
+        source = (work / "pristine" / filename).read_text()
+        ctx = Context(
+            source=source,
+            mutation_id=RelativeMutationID(line=line, index=index, line_number=lineno),
+            filename=filename,
+        )
+        mutated, count = mutate(ctx)
+    except Exception:  # noqa: BLE001 - a report line, never a reason to stop the report
         return "?"
-    plus = [
-        x[1:].strip() for x in diff.splitlines() if x.startswith("+") and not x.startswith("+++")
-    ]
+    if not count:
+        return "?"
+    diff = difflib.unified_diff(source.split("\n"), mutated.split("\n"), lineterm="", n=0)
+    plus = [x[1:].strip() for x in diff if x.startswith("+") and not x.startswith("+++")]
     return " | ".join(plus) if plus else "(line removed)"
 
 

@@ -36,6 +36,8 @@ PRELOAD = (
     "matplotlib.pyplot",
     "typer",
     "tifffile",
+    "pytest",
+    "hypothesis",
 )
 
 
@@ -57,6 +59,7 @@ def serve(path: str) -> None:
     srv.bind(path)
     srv.listen(1)
     print(f"mutation runner serving on {path}", flush=True)
+    baseline = None  # seconds of the first passing run (mutmut's unmutated baseline)
     while True:
         conn, _ = srv.accept()
         with conn:
@@ -79,21 +82,79 @@ def serve(path: str) -> None:
                 os.dup2(sink, 2)
                 import pytest
 
-                code = int(pytest.main(args))
+                code = int(pytest.main(args, plugins=[FastestFirst(DURATIONS)]))
                 os._exit(code)
-            code = _wait(pid, conn)
+            start = time.monotonic()
+            limit = None if baseline is None else TIMEOUT_FACTOR * baseline + TIMEOUT_BASE
+            code = _wait(pid, conn, limit)
+            if baseline is None and code == 0:
+                baseline = time.monotonic() - start
             try:
                 conn.sendall(f"{code}\n".encode())
             except OSError:
                 pass
 
 
-def _wait(pid: int, conn: socket.socket) -> int:
-    """Exit code of the child; kill it if the client goes away (a mutmut timeout)."""
+#: Test durations of the first (unmutated) run, in the work folder; tools/mutation.py removes
+#: it before every mutmut run.
+DURATIONS = ".mutation-durations.json"
+
+
+class FastestFirst:
+    """pytest plugin: run the tests fastest first, by their durations in the unmutated run.
+
+    mutmut's first run is the unmutated baseline: it records every test's duration.  Later
+    runs (one per mutant, with ``-x``) sort the tests by that duration, so a mutant is killed
+    by the fastest test that catches it.  Tests unknown to the baseline run first.
+    """
+
+    def __init__(self, path: str) -> None:
+        self.path = path
+        self.times: dict[str, float] = {}
+        try:
+            with open(path) as fh:
+                self.known: dict[str, float] | None = json.load(fh)
+        except (OSError, ValueError):
+            self.known = None
+
+    def pytest_collection_modifyitems(self, items: list) -> None:  # noqa: D102
+        if self.known:
+            items.sort(key=lambda it: self.known.get(it.nodeid, 0.0))
+
+    def pytest_runtest_logreport(self, report) -> None:  # noqa: D102
+        self.times[report.nodeid] = self.times.get(report.nodeid, 0.0) + report.duration
+
+    def pytest_sessionfinish(self, exitstatus: int) -> None:  # noqa: D102
+        if self.known is None and exitstatus == 0:
+            with open(self.path + ".tmp", "w") as fh:
+                json.dump(self.times, fh)
+            os.replace(self.path + ".tmp", self.path)
+
+
+#: A run longer than TIMEOUT_FACTOR * baseline + TIMEOUT_BASE seconds is stopped and counts
+#: as killed (a mutant that loops for ever).  mutmut's own limit, 10 x baseline, would cost
+#: minutes per looping kernel mutant; the runs are counted in TIMEOUTS in the work folder.
+TIMEOUT_FACTOR = 3.0
+TIMEOUT_BASE = 10.0
+TIMEOUTS = ".mutation-timeouts"
+
+
+def _wait(pid: int, conn: socket.socket, limit: float | None = None) -> int:
+    """Exit code of the child, 1 if it ran longer than ``limit`` seconds.
+
+    The child is killed when the client goes away (a mutmut timeout) or at the limit.
+    """
+    deadline = None if limit is None else time.monotonic() + limit
     while True:
         done, status = os.waitpid(pid, os.WNOHANG)
         if done:
             return os.waitstatus_to_exitcode(status)
+        if deadline is not None and time.monotonic() > deadline:
+            os.kill(pid, signal.SIGKILL)
+            os.waitpid(pid, 0)
+            with open(TIMEOUTS, "a") as fh:
+                fh.write(f"{limit:.1f}\n")
+            return 1
         readable, _, _ = select.select([conn], [], [], 0.05)
         if readable:
             try:
@@ -127,7 +188,10 @@ def run(path: str, args: list[str]) -> int:
             if not chunk:
                 return 3
             reply += chunk
-    return int(reply)
+    code = int(reply)
+    # mutmut 2 counts a mutant as killed only on exit code 1; pytest exits with 2 when a
+    # mutant breaks the import of a test module (a collection error): that kills it too.
+    return 1 if code == 2 else code
 
 
 def main(argv: list[str]) -> int:
