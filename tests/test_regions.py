@@ -238,3 +238,110 @@ def test_onset_needs_min_width_of_gamma_coverage_on_short_grids():
         one, params=wg.preset("A"), refine=False, min_cells=1, min_width=0.0
     ).regions
     assert reg.f_min == 40.0
+
+
+def test_edges_at_the_grid_ends_are_refined_inside_and_kept_at_the_ends():
+    """Instant rupture, no lid, f = 60 Hz: the band of period 2 lies between the analytic
+    edges 7.33 and 9.13.  On a grid 7.3, 7.4, ..., 9.2 its cells are 7.4-9.1, one cell from
+    either end: both edges are refined to the analytic ones.  On a grid starting at 7.5
+    inside the band its lower edge stays the first grid value."""
+    p = wg.preset("A", rupture="instant", container_height=100.0)
+    lo_edge, hi_edge = (float(class1_band_edge(T, p.n)) for T in (1, 2))
+    assert 7.3 < lo_edge < 7.4
+    assert 9.1 < hi_edge < 9.2
+    g = np.round(np.arange(7.3, 9.2 + 1e-9, 0.1), 10)
+    b = wg.boundaries(wg.diagram(p, [60.0], g), params=p, tol=1e-4)
+    (e,) = b.select(periodicity=2, orbit_class="I", sticking=True)[0].edges
+    assert abs(e.gamma_low - lo_edge) <= 0.5e-4
+    assert abs(e.gamma_high - hi_edge) <= 0.5e-4
+    inside = np.round(np.arange(7.5, 9.2 + 1e-9, 0.1), 10)
+    b = wg.boundaries(wg.diagram(p, [60.0], inside), params=p, tol=1e-4)
+    (e,) = b.select(periodicity=2, orbit_class="I", sticking=True)[0].edges
+    assert e.gamma_low == 7.5
+    assert abs(e.gamma_high - hi_edge) <= 0.5e-4
+
+
+def test_region_kind_from_state_and_lid_contact():
+    """A sticking orbit without lid contact is class I and sticking; a periodic one with
+    lid contact is class II and not sticking (synthetic cells, four of each)."""
+    import xarray as xr
+
+    period = np.array([[3, 3, 3, 3, 0, 2, 2, 2, 2]])
+    state = np.array([[1, 1, 1, 1, 0, 2, 2, 2, 2]])
+    lid = np.array([[False] * 5 + [True] * 4])
+    dims = ("f", "gamma")
+    ds = xr.Dataset(
+        {"state": (dims, state), "attractor_period": (dims, period), "lid_contact": (dims, lid)},
+        coords={"f": [50.0], "gamma": 5.0 + 0.5 * np.arange(9)},
+    )
+    b = wg.boundaries(ds, params=wg.preset("A"), refine=False)
+    kinds = sorted((r.periodicity, r.orbit_class, r.sticking, r.n_cells) for r in b.regions)
+    assert kinds == [(2, "II", False, 4), (3, "I", True, 4)]
+
+
+def _with_lid(period, lid):
+    ds = _synthetic(period)
+    ds["lid_contact"] = (("f", "gamma"), np.asarray(lid, dtype=bool))
+    return ds
+
+
+def test_lid_line_on_the_grid_without_refinement():
+    """Model lid line: the first Gamma of each frequency with lid contact; NaN without."""
+    lid = [
+        [False, False, True, True, True],
+        [True, True, True, True, True],
+        [False, False, False, False, False],
+        [False, True, False, True, True],
+    ]
+    ds = _with_lid(np.full((4, 5), 2), lid)
+    b = wg.boundaries(ds, params=wg.preset("A"), refine=False)
+    assert b.lid_gamma_model[:2].tolist() == [6.0, 5.0]
+    assert np.isnan(b.lid_gamma_model[2])
+    assert b.lid_gamma_model[3] == 5.5
+    assert b.lid_f.tolist() == [40.0, 41.0, 42.0, 43.0]
+    assert (b.gamma_min, b.gamma_max) == (5.0, 7.0)  # the scanned Gamma range
+
+
+def test_refined_lid_line_is_the_models_transition():
+    """The refined lid line lies within tol/2 of the Gamma where the model's orbit first
+    touches the lid (oracle: the model at lid line +- tol)."""
+    p = wg.preset("A")
+    f = [30.0, 55.0]
+    ds = wg.diagram(p, f, np.arange(8.0, 24.0, 0.5))
+    tol = 1e-3
+    b = wg.boundaries(ds, params=p, tol=tol)
+    for fv, g_lid in zip(f, b.lid_gamma_model, strict=True):
+        assert wg.periodicity(p, fv, g_lid + tol).lid_contact
+        assert not wg.periodicity(p, fv, g_lid - tol).lid_contact
+
+
+def test_onset_at_exactly_min_width_of_coverage():
+    """Two cells 0.5 apart cover exactly 1.0 in Gamma: min_width = 1.0 is reached."""
+    ds = _synthetic([[0, 0, 0], [2, 2, 0], [2, 2, 2]])
+    (reg,) = wg.boundaries(
+        ds, params=wg.preset("A"), refine=False, min_cells=1, min_width=1.0
+    ).regions
+    assert reg.f_min == 41.0
+    (reg,) = wg.boundaries(
+        ds, params=wg.preset("A"), refine=False, min_cells=1, min_width=1.5
+    ).regions
+    assert reg.f_min == 42.0
+
+
+def test_regions_are_listed_by_class_period_sticking_first_then_size():
+    import xarray as xr
+
+    period = np.array([[2, 2, 0, 2, 2, 2, 0, 2, 2, 0, 1, 1]])
+    state = np.array([[2, 2, 0, 1, 1, 1, 0, 1, 1, 0, 1, 1]])
+    dims = ("f", "gamma")
+    ds = xr.Dataset(
+        {
+            "state": (dims, state),
+            "attractor_period": (dims, period),
+            "lid_contact": (dims, np.zeros(period.shape, dtype=bool)),
+        },
+        coords={"f": [50.0], "gamma": 5.0 + 0.5 * np.arange(12)},
+    )
+    b = wg.boundaries(ds, params=wg.preset("A"), refine=False, min_cells=1)
+    order = [(r.periodicity, r.sticking, r.n_cells) for r in b.regions]
+    assert order == [(1, True, 2), (2, True, 3), (2, True, 2), (2, False, 2)]

@@ -78,6 +78,8 @@ def test_gamma_grid_values_and_limits():
         (((0.0,), 0.1), "gamma_range"),
         (((0.0, 1.0), math.nan), "step"),
         (((0.0, 1.0), -0.1), "step"),
+        (((0.0, 1.0), 0.0), "step"),
+        (((0.0, 1.0), math.inf), "step"),
     ]:
         with pytest.raises(InputError, match=f"^{name}="):
             gamma_grid(*bad)
