@@ -134,8 +134,8 @@ class FastestFirst:
 #: A run longer than TIMEOUT_FACTOR * baseline + TIMEOUT_BASE seconds is stopped and counts
 #: as killed (a mutant that loops for ever).  mutmut's own limit, 10 x baseline, would cost
 #: minutes per looping kernel mutant; the runs are counted in TIMEOUTS in the work folder.
-TIMEOUT_FACTOR = 3.0
-TIMEOUT_BASE = 10.0
+TIMEOUT_FACTOR = 2.0
+TIMEOUT_BASE = 5.0
 TIMEOUTS = ".mutation-timeouts"
 
 
