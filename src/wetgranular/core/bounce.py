@@ -28,12 +28,21 @@ import math
 
 import numpy as np
 
-from ._jit import jit
+from ._jit import jit, jit_inline
 from .bridge import integrates
-from .drive import has_window, in_window, next_start, next_start_after, position, velocity
-from .flight import first_impact
-from .record import K_CAP, K_GAMMA, K_L, K_N, K_PERIOD, K_RECTOL
-from .rupture import rupture
+from .drive import (
+    has_window_c,
+    head,
+    in_window_c,
+    next_start_after_c,
+    next_start_c,
+    position_c,
+    velocity_c,
+)
+from .flight import first_impact_c
+from .laws import DRIVE_SINE
+from .record import K_AMP, K_CAP, K_DRIVE, K_GAMMA, K_L, K_N, K_PERIOD, K_RECTOL
+from .rupture import rupture_c
 
 __all__ = [
     "classify",
@@ -107,11 +116,11 @@ MAX_FLIGHT = 400.0  # longest flight searched (rad); a flight is never longer th
 
 
 @jit
-def _wall_state(wall, tau, k):
-    z = position(tau, k)
+def _wall_state(wall, tau, c, kt):
+    z = position_c(tau, c, kt)
     if wall == 1:
-        z = z + k[K_L]
-    return z, velocity(tau, k)
+        z = z + c[K_L]
+    return z, velocity_c(tau, c, kt)
 
 
 @jit
@@ -123,22 +132,34 @@ def step(mode, wall, tau, z, v, k):
     event, mode, wall, tau, z, v
         The event code, the new mode and wall, and the phase, position and velocity at it.
     """
+    if k[K_DRIVE] == DRIVE_SINE:
+        return step_c(mode, wall, tau, z, v, head(k), None)
+    return step_c(mode, wall, tau, z, v, head(k), k)
+
+
+@jit
+def step_c(mode, wall, tau, z, v, c, kt):
+    """:func:`step` from the record's scalars ``c`` (:func:`.drive.head`) and ``kt``.
+
+    ``kt`` is None for the sine drive or the record for any other drive (see
+    :func:`.drive.head`: the sine event loop then passes no array).
+    """
     if mode == STUCK or mode == STUCK_FAILED:
         if mode == STUCK:
-            t = next_start(wall, tau, k)
+            t = next_start_c(wall, tau, c, kt)
         else:
-            t = next_start_after(wall, tau, k)
+            t = next_start_after_c(wall, tau, c, kt)
         if not math.isfinite(t):
             return EV_UNRESOLVED, STUCK, wall, tau, z, v
-        z, v = _wall_state(wall, t, k)
+        z, v = _wall_state(wall, t, c, kt)
         return EV_RUPTURE_BOTTOM + wall, RUPTURING, wall, t, z, v
     if mode == RUPTURING:
-        if not integrates(k):
-            z, v = _wall_state(wall, tau, k)
+        if not integrates(c):
+            z, v = _wall_state(wall, tau, c, kt)
             return EV_FLIGHT, FLYING, wall, tau, z, v
         sig = 1.0 if wall == 0 else -1.0
-        status, t, s, u = rupture(sig, tau, k)
-        zw, vw = _wall_state(wall, t, k)
+        status, t, s, u = rupture_c(sig, tau, c, kt)
+        zw, vw = _wall_state(wall, t, c, kt)
         if status == 1:
             if wall == 0:
                 return EV_FLIGHT, FLYING, wall, t, zw + s, vw + u
@@ -147,13 +168,13 @@ def step(mode, wall, tau, z, v, k):
             return EV_FAIL_BOTTOM + wall, STUCK_FAILED, wall, t, zw, vw
         return EV_UNRESOLVED, STUCK, wall, t, zw, vw
     if mode == FLYING:
-        w, t = first_impact(tau, z, v, k, MAX_FLIGHT)
+        w, t = first_impact_c(tau, z, v, c[K_AMP], c[K_L], kt, MAX_FLIGHT)
         if w < 0:
             return EV_UNRESOLVED, STUCK, 0, t, z, v
-        zw, vw = _wall_state(w, t, k)
+        zw, vw = _wall_state(w, t, c, kt)
         return EV_IMPACT_BOTTOM + w, AFTER_IMPACT, w, t, zw, vw
     # AFTER_IMPACT
-    if in_window(wall, tau, k):
+    if in_window_c(wall, tau, c, kt):
         return EV_RUPTURE_BOTTOM + wall, RUPTURING, wall, tau, z, v
     return EV_STICK_BOTTOM + wall, STUCK, wall, tau, z, v
 
@@ -164,8 +185,16 @@ def _advance(mode, wall, tau, z, v, off, k):
 
     Returns (event, mode, wall, tau, z, v, off); the absolute phase is ``off + tau``.
     """
-    ev, mode, wall, tau, z, v = step(mode, wall, tau, z, v, k)
-    P = k[K_PERIOD]
+    if k[K_DRIVE] == DRIVE_SINE:
+        return _advance_c(mode, wall, tau, z, v, off, head(k), None)
+    return _advance_c(mode, wall, tau, z, v, off, head(k), k)
+
+
+@jit
+def _advance_c(mode, wall, tau, z, v, off, c, kt):
+    """:func:`_advance` from the scalars ``c`` and ``kt`` (see :func:`step_c`)."""
+    ev, mode, wall, tau, z, v = step_c(mode, wall, tau, z, v, c, kt)
+    P = c[K_PERIOD]
     m = math.floor(tau / P)
     if m != 0.0:
         tau -= m * P
@@ -180,11 +209,19 @@ def impact_map(wall, tau, k):
     Returns (status, wall, tau): status 0 ok; 1 a stick or failed rupture happened in between
     (the map is locally constant: derivative 0); 2 unresolved.
     """
+    if k[K_DRIVE] == DRIVE_SINE:
+        return impact_map_c(wall, tau, head(k), None)
+    return impact_map_c(wall, tau, head(k), k)
+
+
+@jit
+def impact_map_c(wall, tau, c, kt):
+    """:func:`impact_map` from the scalars ``c`` and ``kt`` (see :func:`step_c`)."""
     mode = AFTER_IMPACT
-    z, v = _wall_state(wall, tau, k)
+    z, v = _wall_state(wall, tau, c, kt)
     status = 0
     for _ in range(16):
-        ev, mode, wall, tau, z, v = step(mode, wall, tau, z, v, k)
+        ev, mode, wall, tau, z, v = step_c(mode, wall, tau, z, v, c, kt)
         if ev == EV_IMPACT_BOTTOM or ev == EV_IMPACT_LID:
             return status, wall, tau
         if ev == EV_UNRESOLVED:
@@ -195,9 +232,9 @@ def impact_map(wall, tau, k):
 
 
 @jit
-def _log_derivative(wall, tau, k):
-    s1, w1, t1 = impact_map(wall, tau + FD_STEP, k)
-    s2, w2, t2 = impact_map(wall, tau - FD_STEP, k)
+def _log_derivative(wall, tau, c, kt):
+    s1, w1, t1 = impact_map_c(wall, tau + FD_STEP, c, kt)
+    s2, w2, t2 = impact_map_c(wall, tau - FD_STEP, c, kt)
     if s1 != 0 or s2 != 0 or w1 != w2:
         return -math.inf
     d = abs(t1 - t2) / (2.0 * FD_STEP)
@@ -266,7 +303,7 @@ def _minimal_period(rw, rph, count, p, rectol, P):
     return p
 
 
-@jit
+@jit_inline
 def _seen(phases, times, cnt, ph, P):
     """Index of a stored release phase equal to ``ph`` (mod P, within 1e-9 rad), or -1."""
     for i in range(cnt):
@@ -310,15 +347,28 @@ def classify_from(k, mode, wall, tau, z, v):
     compared with the impacts 1..PMAX before them (same wall, phase within the recurrence
     tolerance); the reported period is the minimal one (:func:`_minimal_period`).
     """
+    if k[K_DRIVE] == DRIVE_SINE:
+        return classify_from_c(head(k), None, mode, wall, tau, z, v)
+    return classify_from_c(head(k), k, mode, wall, tau, z, v)
+
+
+@jit
+def classify_from_c(k, kt, mode, wall, tau, z, v):
+    """:func:`classify_from` from the scalars ``k`` (:func:`.drive.head`) and ``kt``.
+
+    ``kt`` is None for the sine drive or the record for any other drive (see
+    :func:`step_c`).
+    """
     gam = k[K_GAMMA]
     n = k[K_N]
     P = k[K_PERIOD]
     rectol = k[K_RECTOL]
-    if (gam <= n + 1.0 or not has_window(0, k)) and mode == STUCK and wall == 0:
+    if (gam <= n + 1.0 or not has_window_c(0, k, kt)) and mode == STUCK and wall == 0:
         return NO_DETACHMENT, -1, -1, False, math.nan, 0.0, REASON_NONE, (mode, wall, tau, z, v)
-    rw = np.zeros(RING, dtype=np.int8)
-    rph = np.zeros(RING)
-    rT = np.zeros(RING)
+    # ring of the last impacts: wall, phase, absolute phase (only entries < count are read)
+    rw = np.empty(RING, dtype=np.int8)
+    rph = np.empty(RING)
+    rT = np.empty(RING)
     match = np.zeros(PMAX + 1, dtype=np.int64)
     rel = np.empty(4 * MAX_RELEASES)  # one allocation: release phases and times per wall
     bph = rel[:MAX_RELEASES]
@@ -329,7 +379,7 @@ def classify_from(k, mode, wall, tau, z, v):
     nl = 0
     count = 0
     P0 = k[K_PERIOD]
-    off = tau - (tau % P0)
+    off = tau - (tau % P0) if (tau < 0.0 or tau >= P0) else 0.0
     tau = tau - off
     tstart = off + tau
     T0 = -1.0
@@ -340,7 +390,7 @@ def classify_from(k, mode, wall, tau, z, v):
     tcap = k[K_CAP] * TWO_PI
     while True:
         prev_mode = mode
-        ev, mode, wall, tau, z, v, off = _advance(mode, wall, tau, z, v, off, k)
+        ev, mode, wall, tau, z, v, off = _advance_c(mode, wall, tau, z, v, off, k, kt)
         T = off + tau
         released = prev_mode == STUCK or prev_mode == STUCK_FAILED
         if ev == EV_RUPTURE_BOTTOM and released:
@@ -439,7 +489,7 @@ def classify_from(k, mode, wall, tau, z, v):
                         iq = (count - 1 - d + q) % RING
                         if rw[iq] == 1:
                             lid = True
-                        lsum += _log_derivative(rw[iq], rph[iq], k)
+                        lsum += _log_derivative(rw[iq], rph[iq], k, kt)
                     lyap = lsum / per
                     if not math.isfinite(lyap):
                         lyap = math.nan
@@ -477,7 +527,7 @@ def classify_from(k, mode, wall, tau, z, v):
             iq = (count - 1 - w + q) % RING
             if rw[iq] == 1:
                 lid = True
-            lsum += _log_derivative(rw[iq], rph[iq], k)
+            lsum += _log_derivative(rw[iq], rph[iq], k, kt)
         i0 = (count - 1 - w) % RING
         span = (rT[(count - 1) % RING] - rT[i0]) / TWO_PI
         if span > 0.0 and math.isfinite(lsum):
@@ -545,19 +595,27 @@ def simulate_events_from(k, mode, wall, tau, z, v, cycles, max_events):
     taus, zs, vs : float arrays
         Absolute phase (rad, 0 = start of cycle 0), position and velocity at each event.
     """
+    if k[K_DRIVE] == DRIVE_SINE:
+        return _simulate_c(head(k), None, mode, wall, tau, z, v, cycles, max_events)
+    return _simulate_c(head(k), k, mode, wall, tau, z, v, cycles, max_events)
+
+
+@jit
+def _simulate_c(k, kt, mode, wall, tau, z, v, cycles, max_events):
+    """:func:`simulate_events_from` from the scalars ``k`` and ``kt`` (see :func:`step_c`)."""
     kinds = np.full(max_events, -1, dtype=np.int8)
     taus = np.zeros(max_events)
     zs = np.zeros(max_events)
     vs = np.zeros(max_events)
-    if (k[K_GAMMA] <= k[K_N] + 1.0 or not has_window(0, k)) and mode == STUCK and wall == 0:
+    if (k[K_GAMMA] <= k[K_N] + 1.0 or not has_window_c(0, k, kt)) and mode == STUCK and wall == 0:
         return kinds[:0], taus[:0], zs[:0], vs[:0]
     P0 = k[K_PERIOD]
-    off = tau - (tau % P0)
+    off = tau - (tau % P0) if (tau < 0.0 or tau >= P0) else 0.0
     tau = tau - off
     count = 0
     tend = off + tau + cycles * TWO_PI
     while count < max_events:
-        ev, mode, wall, tau, z, v, off = _advance(mode, wall, tau, z, v, off, k)
+        ev, mode, wall, tau, z, v, off = _advance_c(mode, wall, tau, z, v, off, k, kt)
         T = off + tau
         if T > tend:
             break

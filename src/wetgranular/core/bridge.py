@@ -28,8 +28,7 @@ import math
 
 from ._jit import jit
 from .drive import acceleration
-from .laws import DRIVE_SINE
-from .record import K_AMP, K_BRIDGE, K_DRIVE, K_KAPPA, K_N
+from .record import K_AMP, K_BRIDGE, K_KAPPA, K_N
 
 __all__ = [
     "BRIDGE_WILLETT",
@@ -50,7 +49,10 @@ from .laws import BRIDGE_INSTANT, BRIDGE_LAWS, BRIDGE_WILLETT, BridgeLaw, willet
 
 @jit
 def integrates(k):
-    """Whether a rupture is integrated (a bridge force acts after separation)."""
+    """Whether a rupture is integrated (a bridge force acts after separation).
+
+    ``k`` is the record or its scalars (:func:`.drive.head`).
+    """
     return k[K_BRIDGE] != BRIDGE_INSTANT and k[K_N] != 0.0
 
 
@@ -80,20 +82,26 @@ def pull(s, k):
 def unpack(k):
     """The scalars of the rupture's right-hand side, read once per rupture.
 
-    They stay in registers through the integration (the work arrays written by the
-    integrator could alias ``k``, which forces a reload at every use).
+    ``k`` is the record or its scalars (:func:`.drive.head`).  Returns (amplitude, n,
+    kappa, bridge code).  They stay in registers through the
+    integration (the work arrays written by the integrator could alias ``k``, which would
+    force a reload at every use).
     """
-    return (k[K_DRIVE], k[K_AMP], k[K_N], k[K_KAPPA], k[K_BRIDGE])
+    return (k[K_AMP], k[K_N], k[K_KAPPA], k[K_BRIDGE])
 
 
 @jit
-def rupture_acc_c(tau, s, sig, c, k):
-    """:func:`rupture_acc` with the unpacked scalars ``c`` of :func:`unpack`."""
-    code, amp, n, kappa, bridge = c
-    if code == DRIVE_SINE:
+def rupture_acc_c(tau, s, sig, c, kt):
+    """:func:`rupture_acc` with the unpacked scalars ``c`` of :func:`unpack`.
+
+    ``kt`` is None for the sine drive (closed form; numba prunes the other branch at compile
+    time, so the integrator passes no array) or the record for any other drive.
+    """
+    amp, n, kappa, bridge = c
+    if kt is None:
         base = sig * (amp * math.sin(tau) - 1.0)
     else:
-        base = sig * (-1.0 - acceleration(tau, k))
+        base = sig * (-1.0 - acceleration(tau, kt))
     if bridge == BRIDGE_WILLETT:
         S = kappa * s
         if S < 0.0:

@@ -62,6 +62,16 @@ __all__ = [
     "next_break",
     "bottom_convex",
     "prepare",
+    "head",
+    "position_c",
+    "velocity_c",
+    "acceleration_c",
+    "has_window_c",
+    "in_window_c",
+    "next_start_c",
+    "next_start_after_c",
+    "sine_inflection",
+    "sine_break",
 ]
 
 TWO_PI = 2.0 * math.pi
@@ -70,39 +80,87 @@ from .laws import DRIVE_FOURIER, DRIVE_NAMES, DRIVE_SINE  # noqa: E402,F401
 
 
 @jit
-def position(tau, k):
-    """Bottom position (g / omega^2) at phase ``tau``."""
-    if k[K_DRIVE] == DRIVE_SINE:
-        return k[K_AMP] * math.sin(tau)
-    z = math.sin(tau)
+def head(k):
+    """The scalar slots ``0 .. K_TERMS - 1`` of a record as a tuple (same slot names).
+
+    The event loop works on this tuple ``c`` and on ``kt``: None for the sine drive, the record
+    itself for any other drive.  Numba prunes every ``if kt is None`` branch at compile time,
+    so the sine loop passes no array between functions (an array argument costs a reference
+    count increment and decrement at every inlined call and blocks the reuse of loaded slots;
+    measured 20-45 % of a point) and needs nothing of the record beyond these scalars.
+    """
+    return (
+        k[0], k[1], k[2], k[3], k[4], k[5], k[6], k[7], k[8], k[9], k[10], k[11], k[12],
+    )  # fmt: skip
+
+
+@jit
+def _fourier(tau, k, deriv):
+    """The Fourier sum of a record: its ``deriv``-th derivative up to the factor and sign.
+
+    ``deriv`` 0: sin(tau) + sum r_j sin(q_j tau + phi_j); 1: cos(tau) + sum r_j q_j cos(.);
+    2: sin(tau) + sum r_j q_j^2 sin(.).
+    """
+    z = math.cos(tau) if deriv == 1 else math.sin(tau)
     for j in range(int(k[K_NTERMS])):
         q = k[K_TERMS + 3 * j]
-        z += k[K_TERMS + 3 * j + 1] * math.sin(q * tau + k[K_TERMS + 3 * j + 2])
-    return k[K_AMP] * z
+        ph = q * tau + k[K_TERMS + 3 * j + 2]
+        r = k[K_TERMS + 3 * j + 1]
+        if deriv == 0:
+            z += r * math.sin(ph)
+        elif deriv == 1:
+            z += r * q * math.cos(ph)
+        else:
+            z += r * q * q * math.sin(ph)
+    return z
+
+
+@jit
+def position_c(tau, c, kt):
+    """Bottom position (g / omega^2) at phase ``tau`` from the scalars ``c`` and ``kt``."""
+    if kt is None:
+        return c[K_AMP] * math.sin(tau)
+    return c[K_AMP] * _fourier(tau, kt, 0)
+
+
+@jit
+def velocity_c(tau, c, kt):
+    """Bottom velocity (g / omega)."""
+    if kt is None:
+        return c[K_AMP] * math.cos(tau)
+    return c[K_AMP] * _fourier(tau, kt, 1)
+
+
+@jit
+def acceleration_c(tau, c, kt):
+    """Bottom acceleration z'' (units of g)."""
+    if kt is None:
+        return -c[K_AMP] * math.sin(tau)
+    return -c[K_AMP] * _fourier(tau, kt, 2)
+
+
+@jit
+def position(tau, k):
+    """Bottom position (g / omega^2) at phase ``tau`` of the drive of record ``k``."""
+    if k[K_DRIVE] == DRIVE_SINE:
+        return position_c(tau, head(k), None)
+    return position_c(tau, head(k), k)
 
 
 @jit
 def velocity(tau, k):
     """Bottom velocity (g / omega)."""
     if k[K_DRIVE] == DRIVE_SINE:
-        return k[K_AMP] * math.cos(tau)
-    v = math.cos(tau)
-    for j in range(int(k[K_NTERMS])):
-        q = k[K_TERMS + 3 * j]
-        v += k[K_TERMS + 3 * j + 1] * q * math.cos(q * tau + k[K_TERMS + 3 * j + 2])
-    return k[K_AMP] * v
+        return velocity_c(tau, head(k), None)
+    return velocity_c(tau, head(k), k)
 
 
 @jit
 def acceleration(tau, k):
     """Bottom acceleration z'' (units of g)."""
     if k[K_DRIVE] == DRIVE_SINE:
-        return -k[K_AMP] * math.sin(tau)
-    a = math.sin(tau)
-    for j in range(int(k[K_NTERMS])):
-        q = k[K_TERMS + 3 * j]
-        a += k[K_TERMS + 3 * j + 1] * q * q * math.sin(q * tau + k[K_TERMS + 3 * j + 2])
-    return -k[K_AMP] * a
+        return acceleration_c(tau, head(k), None)
+    return acceleration_c(tau, head(k), k)
 
 
 @jit
@@ -120,10 +178,13 @@ def jerk_bound(k):
 
 
 @jit
-def _sine_window(wall, k):
-    """Start phase and length (rad) of the one release window of ``wall`` (sine drive)."""
-    gam = k[K_GAMMA]
-    n = k[K_N]
+def _sine_window(wall, c):
+    """Start phase and length (rad) of the one release window of ``wall`` (sine drive).
+
+    ``c`` is the record or its scalars :func:`head`.
+    """
+    gam = c[K_GAMMA]
+    n = c[K_N]
     if wall == 0:
         td = math.asin(min(1.0, (n + 1.0) / gam))
         return td, math.pi - 2.0 * td
@@ -139,35 +200,35 @@ def _slots(wall):
 
 
 @jit
-def has_window(wall, k):
+def has_window_c(wall, c, kt):
     """Whether ``wall`` has a release window at all (a particle stuck there can leave)."""
-    if k[K_DRIVE] == DRIVE_SINE:
+    if kt is None:
         if wall == 0:
-            return k[K_GAMMA] > k[K_N] + 1.0
-        return k[K_GAMMA] > k[K_N] - 1.0 or k[K_N] <= 1.0
+            return c[K_GAMMA] > c[K_N] + 1.0
+        return c[K_GAMMA] > c[K_N] - 1.0 or c[K_N] <= 1.0
     ns, _ = _slots(wall)
-    return k[ns] > 0.0
+    return kt[ns] > 0.0
 
 
 @jit
-def in_window(wall, tau, k):
+def in_window_c(wall, tau, c, kt):
     """Whether phase ``tau`` lies in a release window of ``wall`` (0 bottom, 1 lid)."""
-    if k[K_DRIVE] == DRIVE_SINE:
-        start, length = _sine_window(wall, k)
+    if kt is None:
+        start, length = _sine_window(wall, c)
         return (tau - start) % TWO_PI <= length
-    P = k[K_PERIOD]
+    P = c[K_PERIOD]
     ns, ws = _slots(wall)
-    for i in range(int(k[ns])):
-        if (tau - k[ws + 2 * i]) % P <= k[ws + 2 * i + 1]:
+    for i in range(int(kt[ns])):
+        if (tau - kt[ws + 2 * i]) % P <= kt[ws + 2 * i + 1]:
             return True
     return False
 
 
 @jit
-def next_start(wall, tau, k):
+def next_start_c(wall, tau, c, kt):
     """``tau`` if it lies in a release window of ``wall``, else the next window start."""
-    if k[K_DRIVE] == DRIVE_SINE:
-        start, length = _sine_window(wall, k)
+    if kt is None:
+        start, length = _sine_window(wall, c)
         if (tau - start) % TWO_PI <= length:
             return tau
         ph = tau % TWO_PI
@@ -175,33 +236,96 @@ def next_start(wall, tau, k):
         if ph < start:
             return base + start
         return base + TWO_PI + start
-    if in_window(wall, tau, k):
+    if in_window_c(wall, tau, c, kt):
         return tau
-    return next_start_after(wall, tau, k)
+    return next_start_after_c(wall, tau, c, kt)
 
 
 @jit
-def next_start_after(wall, tau, k):
+def next_start_after_c(wall, tau, c, kt):
     """Start of the next release window of ``wall`` strictly after ``tau``.
 
     A window that contains ``tau`` is skipped (used after a failed rupture: the particle is
     never restarted at the phase at which it just failed).  +inf when the wall has no window.
     """
-    if k[K_DRIVE] == DRIVE_SINE:
-        start, length = _sine_window(wall, k)
+    if kt is None:
+        start, length = _sine_window(wall, c)
         return tau + TWO_PI - (tau - start) % TWO_PI
-    P = k[K_PERIOD]
+    P = c[K_PERIOD]
     ns, ws = _slots(wall)
     best = math.inf
-    for i in range(int(k[ns])):
-        d = (k[ws + 2 * i] - tau) % P
+    for i in range(int(kt[ns])):
+        d = (kt[ws + 2 * i] - tau) % P
         if d <= 0.0:
             d = P
         best = min(best, d)
     return tau + best
 
 
+@jit
+def has_window(wall, k):
+    """:func:`has_window_c` of the record ``k``."""
+    if k[K_DRIVE] == DRIVE_SINE:
+        return has_window_c(wall, head(k), None)
+    return has_window_c(wall, head(k), k)
+
+
+@jit
+def in_window(wall, tau, k):
+    """:func:`in_window_c` of the record ``k``."""
+    if k[K_DRIVE] == DRIVE_SINE:
+        return in_window_c(wall, tau, head(k), None)
+    return in_window_c(wall, tau, head(k), k)
+
+
+@jit
+def next_start(wall, tau, k):
+    """:func:`next_start_c` of the record ``k``."""
+    if k[K_DRIVE] == DRIVE_SINE:
+        return next_start_c(wall, tau, head(k), None)
+    return next_start_c(wall, tau, head(k), k)
+
+
+@jit
+def next_start_after(wall, tau, k):
+    """:func:`next_start_after_c` of the record ``k``."""
+    if k[K_DRIVE] == DRIVE_SINE:
+        return next_start_after_c(wall, tau, head(k), None)
+    return next_start_after_c(wall, tau, head(k), k)
+
+
 # --- convexity changes of the flight gap ------------------------------------------------------
+
+
+@jit
+def sine_inflection(amp):
+    """Phase in [0, pi/2] where the sine drive's z'' = -1, or -1 when there is none."""
+    return math.asin(1.0 / amp) if amp > 1.0 else -1.0
+
+
+@jit
+def sine_break(a, cs):
+    """Next convexity change after ``a`` for the sine with inflection phase ``cs``.
+
+    ``cs`` from :func:`sine_inflection` (computed once per flight); with no inflection the
+    bottom gap is concave everywhere and the pieces are half periods.
+    """
+    base = a - (a % TWO_PI)
+    if cs >= 0.0:
+        b = base + cs
+        if b <= a:
+            b = base + math.pi - cs
+            if b <= a:
+                b = base + TWO_PI + cs
+                if b <= a:
+                    b = base + TWO_PI + math.pi - cs
+        return b
+    b = base + math.pi
+    if b <= a:
+        b = base + TWO_PI
+        if b <= a:
+            b = base + TWO_PI + math.pi
+    return b
 
 
 @jit
@@ -212,24 +336,7 @@ def next_break(a, k):
     concave; the flight search of :mod:`.flight` relies on this.
     """
     if k[K_DRIVE] == DRIVE_SINE:
-        gam = k[K_AMP]
-        base = a - (a % TWO_PI)
-        if gam > 1.0:
-            c = math.asin(1.0 / gam)
-            b = base + c
-            if b <= a:
-                b = base + math.pi - c
-                if b <= a:
-                    b = base + TWO_PI + c
-                    if b <= a:
-                        b = base + TWO_PI + math.pi - c
-            return b
-        b = base + math.pi  # no inflection: bottom gap concave everywhere
-        if b <= a:
-            b = base + TWO_PI
-            if b <= a:
-                b = base + TWO_PI + math.pi
-        return b
+        return sine_break(a, sine_inflection(k[K_AMP]))
     P = k[K_PERIOD]
     nb = int(k[K_NBREAK])
     base = a - (a % P)
@@ -251,10 +358,7 @@ def next_break(a, k):
 @jit
 def bottom_convex(a, b, k):
     """Whether the bottom gap is convex on the piece [a, b] between two convexity changes."""
-    mid = 0.5 * (a + b)
-    if k[K_DRIVE] == DRIVE_SINE:
-        return k[K_AMP] * math.sin(mid) > 1.0
-    return -1.0 - acceleration(mid, k) > 0.0
+    return -1.0 - acceleration(0.5 * (a + b), k) > 0.0
 
 
 # --- preparation of a Fourier drive ------------------------------------------------------------
@@ -268,7 +372,7 @@ def _root(k, c, a, b, fa):
     """
     x = 0.5 * (a + b)
     for _ in range(100):
-        fx = acceleration(x, k) - c
+        fx = acceleration_c(x, k, k) - c
         if fx == 0.0:
             return x
         if (fx > 0.0) == (fa > 0.0):
@@ -333,8 +437,8 @@ def _crossings(k, c, out, cap):
         top -= 1
         x = sa[top]
         h = sh[top]
-        fx = acceleration(x, k) - c
-        fy = acceleration(x + h, k) - c
+        fx = acceleration_c(x, k, k) - c
+        fy = acceleration_c(x + h, k, k) - c
         if (fx > 0.0) != (fy > 0.0):
             if h <= 1e-12 or abs(_jerk(x, k)) > S * h:
                 if m >= cap:
@@ -365,7 +469,7 @@ def _fill_windows(k, wall, c, below, work):
         return False
     cnt = 0
     if m == 0:
-        inside = (acceleration(0.0, k) <= c) if below else (acceleration(0.0, k) >= c)
+        inside = (acceleration_c(0.0, k, k) <= c) if below else (acceleration_c(0.0, k, k) >= c)
         if inside:
             k[ns] = 1.0
             k[ws] = 0.0
@@ -377,7 +481,7 @@ def _fill_windows(k, wall, c, below, work):
         a = work[i]
         b = work[i + 1] if i + 1 < m else work[0] + P
         mid = 0.5 * (a + b)
-        am = acceleration(mid, k)
+        am = acceleration_c(mid, k, k)
         inside = (am <= c) if below else (am >= c)
         if inside:
             if cnt >= MAX_WINDOWS:

@@ -30,12 +30,12 @@ from __future__ import annotations
 import math
 
 from ._jit import jit
-from .drive import bottom_convex, next_break
+from .drive import bottom_convex, next_break, sine_break, sine_inflection
 from .laws import DRIVE_SINE
 from .record import K_AMP, K_DRIVE, K_L
 from .roots import BOTTOM_GAP, BOTTOM_GAP_RATE, LID_GAP, LID_GAP_RATE, brent, feval
 
-__all__ = ["first_impact", "piece_root"]
+__all__ = ["first_impact", "first_impact_c", "piece_root"]
 
 TWO_PI = 2.0 * math.pi
 XTOL = 1e-14
@@ -43,46 +43,49 @@ NO_ROOT = math.inf
 
 
 @jit
-def piece_root(gkind, dkind, convex, a, b, t0, z0, v0, c, k):
-    """First root of a gap on a piece [a, b] of fixed convexity, or +inf if none."""
-    ga = feval(gkind, a, t0, z0, v0, c, k)
-    da = feval(dkind, a, t0, z0, v0, c, k)
+def piece_root(gkind, dkind, convex, a, b, t0, z0, v0, amp, L, kt):
+    """First root of a gap on a piece [a, b] of fixed convexity, or +inf if none.
+
+    ``amp, L, kt`` as in :func:`.roots.feval` (``kt`` None for the sine drive).
+    """
+    ga = feval(gkind, a, t0, z0, v0, amp, L, kt)
+    da = feval(dkind, a, t0, z0, v0, amp, L, kt)
     if convex:
         if da >= 0.0:
             return NO_ROOT
-        db = feval(dkind, b, t0, z0, v0, c, k)
+        db = feval(dkind, b, t0, z0, v0, amp, L, kt)
         if db <= 0.0:
             m = b
         else:
             # a convex function lies above both end tangents: if their intersection is above
             # zero the piece holds no root (cheap and rigorous, skips the search for the min)
-            gb = feval(gkind, b, t0, z0, v0, c, k)
+            gb = feval(gkind, b, t0, z0, v0, amp, L, kt)
             xs = (gb - ga + da * a - db * b) / (da - db)
             if ga + da * (xs - a) > 0.0:
                 return NO_ROOT
-            m = brent(dkind, a, b, da, db, t0, z0, v0, c, k, XTOL)
-        gm = feval(gkind, m, t0, z0, v0, c, k)
+            m = brent(dkind, a, b, da, db, t0, z0, v0, amp, L, kt, XTOL)
+        gm = feval(gkind, m, t0, z0, v0, amp, L, kt)
         if gm > 0.0:
             return NO_ROOT
         if ga <= 0.0:
             return a
-        return brent(gkind, a, m, ga, gm, t0, z0, v0, c, k, XTOL)
-    gb = feval(gkind, b, t0, z0, v0, c, k)
+        return brent(gkind, a, m, ga, gm, t0, z0, v0, amp, L, kt, XTOL)
+    gb = feval(gkind, b, t0, z0, v0, amp, L, kt)
     if gb > 0.0:
         return NO_ROOT
     if da > 0.0:
-        db = feval(dkind, b, t0, z0, v0, c, k)
+        db = feval(dkind, b, t0, z0, v0, amp, L, kt)
         if db >= 0.0:  # cannot happen for a concave gap with g(a) >= 0 > g(b)
             m = a
         else:
-            m = brent(dkind, a, b, da, db, t0, z0, v0, c, k, XTOL)
-        gm = feval(gkind, m, t0, z0, v0, c, k)
+            m = brent(dkind, a, b, da, db, t0, z0, v0, amp, L, kt, XTOL)
+        gm = feval(gkind, m, t0, z0, v0, amp, L, kt)
         if gm <= 0.0:
             return m
-        return brent(gkind, m, b, gm, gb, t0, z0, v0, c, k, XTOL)
+        return brent(gkind, m, b, gm, gb, t0, z0, v0, amp, L, kt, XTOL)
     if ga <= 0.0:
         return a
-    return brent(gkind, a, b, ga, gb, t0, z0, v0, c, k, XTOL)
+    return brent(gkind, a, b, ga, gb, t0, z0, v0, amp, L, kt, XTOL)
 
 
 @jit
@@ -107,48 +110,34 @@ def first_impact(t0, z0, v0, k, tmax):
     tau : float
         Impact phase (rad, same origin as ``t0``).
     """
-    c = (k[K_DRIVE], k[K_AMP], k[K_L])
-    sine = c[0] == DRIVE_SINE
-    gam = c[1]
-    cs = math.asin(1.0 / gam) if sine and gam > 1.0 else -1.0  # sine: inflection phase
+    if k[K_DRIVE] == DRIVE_SINE:
+        return first_impact_c(t0, z0, v0, k[K_AMP], k[K_L], None, tmax)
+    return first_impact_c(t0, z0, v0, k[K_AMP], k[K_L], k, tmax)
+
+
+@jit
+def first_impact_c(t0, z0, v0, amp, L, kt, tmax):
+    """:func:`first_impact` given the amplitude, the lid height and ``kt``.
+
+    ``kt`` is None for the sine drive (numba compiles a version without any array argument
+    down the root finder, whose passing costs about a fifth of a flight) or the record.
+    """
+    if kt is None:
+        cs = sine_inflection(amp)
     a = t0
     tend = t0 + tmax
     while a < tend:
-        if sine:
-            b = _sine_break(a, cs)
-            convex_b = gam * math.sin(0.5 * (a + b)) > 1.0
+        if kt is None:
+            b = sine_break(a, cs)
+            convex_b = amp * math.sin(0.5 * (a + b)) > 1.0
         else:
-            b = next_break(a, k)
-            convex_b = bottom_convex(a, b, k)
-        tb = piece_root(BOTTOM_GAP, BOTTOM_GAP_RATE, convex_b, a, b, t0, z0, v0, c, k)
-        tl = piece_root(LID_GAP, LID_GAP_RATE, not convex_b, a, b, t0, z0, v0, c, k)
+            b = next_break(a, kt)
+            convex_b = bottom_convex(a, b, kt)
+        tb = piece_root(BOTTOM_GAP, BOTTOM_GAP_RATE, convex_b, a, b, t0, z0, v0, amp, L, kt)
+        tl = piece_root(LID_GAP, LID_GAP_RATE, not convex_b, a, b, t0, z0, v0, amp, L, kt)
         if tb < NO_ROOT or tl < NO_ROOT:
             if tb <= tl:
                 return 0, tb
             return 1, tl
         a = b
     return -1, tend
-
-
-@jit
-def _sine_break(a, cs):
-    """Next convexity change after ``a`` for the sine (inflection phase ``cs``, -1 if none).
-
-    The same pieces as :func:`.drive.next_break`, with the asin computed once per flight.
-    """
-    base = a - (a % TWO_PI)
-    if cs >= 0.0:
-        b = base + cs
-        if b <= a:
-            b = base + math.pi - cs
-            if b <= a:
-                b = base + TWO_PI + cs
-                if b <= a:
-                    b = base + TWO_PI + math.pi - cs
-        return b
-    b = base + math.pi
-    if b <= a:
-        b = base + TWO_PI
-        if b <= a:
-            b = base + TWO_PI + math.pi
-    return b

@@ -2,8 +2,9 @@
 
 Numba cannot pass Python closures cheaply, so every function whose root the model needs is
 selected by an integer ``kind`` (:func:`feval`): the flight gaps to the bottom and the lid and
-their rates, given the launch (tau0, z0, v0) and the record ``k`` of kernel constants (the wall
-motion comes from :mod:`~wetgranular.core.drive`).  All quantities are dimensionless: phase
+their rates, given the launch (tau0, z0, v0), the amplitude and lid height, and for drives other
+than the sine the record of kernel constants (the wall motion comes from
+:mod:`~wetgranular.core.drive`).  All quantities are dimensionless: phase
 ``tau`` in rad, lengths in units of g / omega^2.
 """
 
@@ -13,7 +14,6 @@ import math
 
 from ._jit import jit
 from .drive import position, velocity
-from .laws import DRIVE_SINE
 
 __all__ = ["feval", "brent"]
 
@@ -24,27 +24,33 @@ LID_GAP_RATE = 3
 
 
 @jit
-def feval(kind, x, t0, z0, v0, c, k):
+def feval(kind, x, t0, z0, v0, amp, L, kt):
     """Evaluate function ``kind`` at phase ``x`` for a flight launched at (t0, z0, v0).
 
-    ``c = (drive code, amplitude, L)`` are the scalars of the record read once per flight (a
-    sine needs nothing else); ``k`` is the record, for the terms of other drives.
+    ``amp`` and ``L`` are the drive amplitude and the lid height of the record; ``kt`` is
+    None for the sine drive (closed form, and numba prunes the other branch at compile time,
+    so that no array is passed down the root finder) or the record itself for any other drive.
     """
-    code, amp, L = c
     d = x - t0
     if kind == BOTTOM_GAP or kind == LID_GAP:
-        zb = amp * math.sin(x) if code == DRIVE_SINE else position(x, k)
+        if kt is None:
+            zb = amp * math.sin(x)
+        else:
+            zb = position(x, kt)
         if kind == BOTTOM_GAP:
             return (z0 + v0 * d - 0.5 * d * d) - zb
         return (zb + L) - (z0 + v0 * d - 0.5 * d * d)
-    vb = amp * math.cos(x) if code == DRIVE_SINE else velocity(x, k)
+    if kt is None:
+        vb = amp * math.cos(x)
+    else:
+        vb = velocity(x, kt)
     if kind == BOTTOM_GAP_RATE:
         return (v0 - d) - vb
     return vb - (v0 - d)
 
 
 @jit
-def brent(kind, xa, xb, fa, fb, t0, z0, v0, c, k, xtol):
+def brent(kind, xa, xb, fa, fb, t0, z0, v0, amp, L, kt, xtol):
     """Root of ``feval(kind, .)`` in [xa, xb] given ``fa``, ``fb`` of opposite sign (or zero).
 
     A port of the classic Brent (1973) method as in scipy's ``brentq``; converges to
@@ -104,5 +110,5 @@ def brent(kind, xa, xb, fa, fb, t0, z0, v0, c, k, xtol):
             xcur += delta
         else:
             xcur -= delta
-        fcur = feval(kind, xcur, t0, z0, v0, c, k)
+        fcur = feval(kind, xcur, t0, z0, v0, amp, L, kt)
     return xcur

@@ -26,9 +26,11 @@ import numpy as np
 from ._dop853 import E3, E5, N_STAGES, A, B, C
 from ._jit import jit
 from .bridge import rupture_acc_c, unpack
-from .record import K_GAMMA, K_N, K_PERIOD, K_RTOL, K_SC
+from .drive import head
+from .laws import DRIVE_SINE
+from .record import K_DRIVE, K_GAMMA, K_N, K_PERIOD, K_RTOL, K_SC
 
-__all__ = ["rupture", "d8_step"]
+__all__ = ["rupture", "rupture_c", "d8_step"]
 
 HMAX = 0.5
 #: Shortest first step tried before a rupture from rest is declared failed at once (rad).
@@ -36,10 +38,11 @@ HMIN = 1e-13
 
 
 @jit
-def d8_step(tau, s, u, k1u, h, sig, c, k, Ks, Ku):
+def d8_step(tau, s, u, k1u, h, sig, c, kt, Ks, Ku):
     """One DOP853 step of (s, u) given the acceleration ``k1u`` at the start.
 
-    ``Ks``, ``Ku`` are work arrays of length 13.  Returns (s8, u8, e5s, e5u, e3s, e3u,
+    ``c`` are the scalars of :func:`.bridge.unpack`, ``kt`` None (sine drive) or the record
+    (see :func:`.bridge.rupture_acc_c`); ``Ks``, ``Ku`` are work arrays of length 13.  Returns (s8, u8, e5s, e5u, e3s, e3u,
     acc_end); the error terms still have to be multiplied by h.
     """
     Ks[0] = u
@@ -54,7 +57,7 @@ def d8_step(tau, s, u, k1u, h, sig, c, k, Ks, Ku):
         si = s + h * ds
         ui = u + h * du
         Ks[i] = ui
-        Ku[i] = rupture_acc_c(tau + C[i] * h, si, sig, c, k)
+        Ku[i] = rupture_acc_c(tau + C[i] * h, si, sig, c, kt)
     ds = 0.0
     du = 0.0
     for j in range(N_STAGES):
@@ -63,7 +66,7 @@ def d8_step(tau, s, u, k1u, h, sig, c, k, Ks, Ku):
     sn = s + h * ds
     un = u + h * du
     Ks[N_STAGES] = un
-    Ku[N_STAGES] = rupture_acc_c(tau + h, sn, sig, c, k)
+    Ku[N_STAGES] = rupture_acc_c(tau + h, sn, sig, c, kt)
     e5s = 0.0
     e5u = 0.0
     e3s = 0.0
@@ -77,8 +80,8 @@ def d8_step(tau, s, u, k1u, h, sig, c, k, Ks, Ku):
 
 
 @jit
-def _sub(tau, s, u, k1u, d, sig, c, k, Ks, Ku):
-    sn, un, _, _, _, _, _ = d8_step(tau, s, u, k1u, d, sig, c, k, Ks, Ku)
+def _sub(tau, s, u, k1u, d, sig, c, kt, Ks, Ku):
+    sn, un, _, _, _, _, _ = d8_step(tau, s, u, k1u, d, sig, c, kt, Ks, Ku)
     return sn, un
 
 
@@ -132,7 +135,7 @@ def _guess(h, s0, u0, a0, s1, u1, a1, target):
 
 
 @jit
-def _locate(tau, s, u, k1u, hb, sb, ub, ab, sig, c, k, target, Ks, Ku):
+def _locate(tau, s, u, k1u, hb, sb, ub, ab, sig, c, kt, target, Ks, Ku):
     """Sub-step in (0, hb] at which the step polynomial reaches ``target``.
 
     (sb, ub, ab) is the state at hb.  A guess from the quintic Hermite interpolant is polished
@@ -148,7 +151,7 @@ def _locate(tau, s, u, k1u, hb, sb, ub, ab, sig, c, k, target, Ks, Ku):
     hi = hb
     d = _guess(hb, s, u, k1u, sb, ub, ab, target)
     for _ in range(40):
-        sd, ud = _sub(tau, s, u, k1u, d, sig, c, k, Ks, Ku)
+        sd, ud = _sub(tau, s, u, k1u, d, sig, c, kt, Ks, Ku)
         fd = sd - target
         if fd == 0.0:
             return d
@@ -166,7 +169,7 @@ def _locate(tau, s, u, k1u, hb, sb, ub, ab, sig, c, k, target, Ks, Ku):
 
 
 @jit
-def _extremum(tau, s, u, k1u, hb, ub, sig, c, k, Ks, Ku):
+def _extremum(tau, s, u, k1u, hb, ub, sig, c, kt, Ks, Ku):
     """Sub-step in (0, hb) at which s' = 0 (u and ub of opposite sign), by bisection-secant."""
     lo = 0.0
     hi = hb
@@ -174,7 +177,7 @@ def _extremum(tau, s, u, k1u, hb, ub, sig, c, k, Ks, Ku):
     uhi = ub
     d = hb * ulo / (ulo - uhi)
     for _ in range(60):
-        _, ud = _sub(tau, s, u, k1u, d, sig, c, k, Ks, Ku)
+        _, ud = _sub(tau, s, u, k1u, d, sig, c, kt, Ks, Ku)
         if ud == 0.0:
             return d
         if (ud > 0.0) == (ulo > 0.0):
@@ -206,6 +209,18 @@ def rupture(sig, tau0, k):
     s, u : float
         Gap and gap rate at that phase (sc or 0 and the rate).
     """
+    if k[K_DRIVE] == DRIVE_SINE:
+        return rupture_c(sig, tau0, head(k), None)
+    return rupture_c(sig, tau0, head(k), k)
+
+
+@jit
+def rupture_c(sig, tau0, k, kt):
+    """:func:`rupture` from the scalars ``k`` (:func:`.drive.head`) and ``kt``.
+
+    ``kt`` is None for the sine drive (numba then compiles an integrator that passes no
+    array) or the record for any other drive.
+    """
     Ks = np.empty(N_STAGES + 1)
     Ku = np.empty(N_STAGES + 1)
     s = 0.0
@@ -219,9 +234,9 @@ def rupture(sig, tau0, k):
     uscale = math.sqrt(2.0 * sc * acc_scale)
     h = min(HMAX, 0.5 * math.sqrt(2.0 * sc / acc_scale))
     tend = tau0 + k[K_PERIOD]
-    acc = rupture_acc_c(tau, s, sig, c, k)
+    acc = rupture_acc_c(tau, s, sig, c, kt)
     while tau < tend:
-        sn, un, e5s, e5u, e3s, e3u, acc_n = d8_step(tau, s, u, acc, h, sig, c, k, Ks, Ku)
+        sn, un, e5s, e5u, e3s, e3u, acc_n = d8_step(tau, s, u, acc, h, sig, c, kt, Ks, Ku)
         ws = rtol * (sscale + max(abs(s), abs(sn)))
         wu = rtol * (uscale + max(abs(u), abs(un)))
         e5 = (e5s / ws) ** 2 + (e5u / wu) ** 2
@@ -232,8 +247,8 @@ def rupture(sig, tau0, k):
             continue
         # accepted step [tau, tau + h]
         if sn >= sc:
-            d = _locate(tau, s, u, acc, h, sn, un, acc_n, sig, c, k, sc, Ks, Ku)
-            s1, u1 = _sub(tau, s, u, acc, d, sig, c, k, Ks, Ku)
+            d = _locate(tau, s, u, acc, h, sn, un, acc_n, sig, c, kt, sc, Ks, Ku)
+            s1, u1 = _sub(tau, s, u, acc, d, sig, c, kt, Ks, Ku)
             return 1, tau + d, sc, u1
         if sn <= 0.0:
             if s <= 0.0:
@@ -247,20 +262,20 @@ def rupture(sig, tau0, k):
                     h = max(HMIN, 0.125 * h)
                     continue
                 return 0, tau, 0.0, 0.0
-            d = _locate(tau, s, u, acc, h, sn, un, acc_n, sig, c, k, 0.0, Ks, Ku)
-            s1, u1 = _sub(tau, s, u, acc, d, sig, c, k, Ks, Ku)
+            d = _locate(tau, s, u, acc, h, sn, un, acc_n, sig, c, kt, 0.0, Ks, Ku)
+            s1, u1 = _sub(tau, s, u, acc, d, sig, c, kt, Ks, Ku)
             return 0, tau + d, 0.0, u1
         if (u > 0.0 and un < 0.0) or (u < 0.0 and un > 0.0):
-            dm = _extremum(tau, s, u, acc, h, un, sig, c, k, Ks, Ku)
-            sm, um = _sub(tau, s, u, acc, dm, sig, c, k, Ks, Ku)
-            am = rupture_acc_c(tau + dm, sm, sig, c, k)
+            dm = _extremum(tau, s, u, acc, h, un, sig, c, kt, Ks, Ku)
+            sm, um = _sub(tau, s, u, acc, dm, sig, c, kt, Ks, Ku)
+            am = rupture_acc_c(tau + dm, sm, sig, c, kt)
             if u > 0.0 and sm >= sc:
-                d = _locate(tau, s, u, acc, dm, sm, um, am, sig, c, k, sc, Ks, Ku)
-                s1, u1 = _sub(tau, s, u, acc, d, sig, c, k, Ks, Ku)
+                d = _locate(tau, s, u, acc, dm, sm, um, am, sig, c, kt, sc, Ks, Ku)
+                s1, u1 = _sub(tau, s, u, acc, d, sig, c, kt, Ks, Ku)
                 return 1, tau + d, sc, u1
             if u < 0.0 and sm <= 0.0:
-                d = _locate(tau, s, u, acc, dm, sm, um, am, sig, c, k, 0.0, Ks, Ku)
-                s1, u1 = _sub(tau, s, u, acc, d, sig, c, k, Ks, Ku)
+                d = _locate(tau, s, u, acc, dm, sm, um, am, sig, c, kt, 0.0, Ks, Ku)
+                s1, u1 = _sub(tau, s, u, acc, d, sig, c, kt, Ks, Ku)
                 return 0, tau + d, 0.0, u1
         tau += h
         s = sn
