@@ -42,8 +42,9 @@ def d8_step(tau, s, u, k1u, h, sig, c, kt, Ks, Ku):
     """One DOP853 step of (s, u) given the acceleration ``k1u`` at the start.
 
     ``c`` are the scalars of :func:`.bridge.unpack`, ``kt`` None (sine drive) or the record
-    (see :func:`.bridge.rupture_acc_c`); ``Ks``, ``Ku`` are work arrays of length 13.  Returns (s8, u8, e5s, e5u, e3s, e3u,
-    acc_end); the error terms still have to be multiplied by h.
+    (see :func:`.bridge.rupture_acc_c`); ``Ks``, ``Ku`` are work arrays of length 13.
+    Returns (s8, u8, e5s, e5u, e3s, e3u, acc_end); the error terms still have to be
+    multiplied by h.
     """
     Ks[0] = u
     Ku[0] = k1u
