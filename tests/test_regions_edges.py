@@ -188,3 +188,30 @@ def test_model_edge_contract_on_the_real_model(edge, near):
     per = out["attractor_period"].tolist()
     inside = [p == 2 and not lid for p, lid in zip(per, out["lid_contact"], strict=True)]
     assert inside == ([False, True] if edge == "lower" else [True, False])
+
+
+@pytest.mark.parametrize(
+    ("edge", "near", "exact"),
+    [
+        # runs of period 2 start at the cells 4.25 and 8.05: grid boundaries 4.225 and 8.025,
+        # 6.125 between them; they end at the cells 7.70 and 11.35: boundaries 7.725, 11.375
+        ("lower", 6.12, EDGES[0]),
+        ("lower", 6.13, EDGES[2]),
+        ("upper", 9.54, EDGES[1]),
+        ("upper", 9.56, EDGES[3]),
+    ],
+)
+def test_model_edge_takes_the_run_whose_grid_boundary_is_nearest(synthetic, edge, near, exact):
+    """The grid boundary of a run lies half a step outside its end cell; near_gamma just
+    either side of the midpoint between two runs' boundaries picks one run or the other."""
+    out = model_edge(P, 60.0, 2, edge, near, step=0.05, tol=1e-6)
+    assert abs(out[0] - exact) <= 0.5e-6
+
+
+def test_model_edge_one_cell_from_the_range_ends_is_refined(synthetic):
+    """A run beginning at the second grid value or ending at the last-but-one is interior:
+    its edge is refined (the grid's end cells are not)."""
+    low = model_edge(P, 60.0, 2, "lower", 4.2, gamma_range=(4.2, 20.0), step=0.05)
+    assert abs(low[0] - EDGES[0]) <= 0.5e-4
+    high = model_edge(P, 60.0, 2, "upper", 7.7, gamma_range=(0.0, 7.75), step=0.05)
+    assert abs(high[0] - EDGES[1]) <= 0.5e-4
