@@ -169,3 +169,31 @@ def test_uncertainty_is_infinite_without_sensitivity():
     s_t, use = uncertainty(TS, flat, flat[2], np.array([4.1, 3.9, 4.0]), np.ones(3))
     assert s_t == math.inf
     assert use.all()
+
+
+def test_a_point_without_model_edge_counts_ten_sigmas_by_default():
+    """docs/calibration.md: a NaN model edge counts as w_i = nan_penalty, default 10 (also
+    where the parameter value itself is invalid: every edge NaN, no model run)."""
+    import wetgranular as wg
+    from wetgranular.calibration import ObservedEdges
+    from wetgranular.calibration.fit import Objective
+
+    obs = ObservedEdges.from_arrays([60.0, 70.0], [9.8, 11.0], 2, "lower", sigma=[0.05, 0.2])
+    objective = Objective(wg.preset("A"), "bridge_volume", obs)
+    t_invalid = math.log(1.0)  # 1 m^3: above the allowed 1e-3 m^3
+    assert objective.weighted(t_invalid).tolist() == [10.0, 10.0]
+    assert objective.sse(t_invalid) == 200.0
+    custom = Objective(wg.preset("A"), "bridge_volume", obs, nan_penalty=3.0)
+    assert custom.sse(t_invalid) == 18.0
+
+
+@pytest.mark.parametrize("t0", [0.1, 0.9])
+def test_brent_at_either_end_of_the_scan_searches_its_one_interval(t0):
+    """Best scan point at an end of the scan: Brent searches the one interval next to it."""
+
+    def sse(t):
+        return (t - t0) ** 2
+
+    ts, ss = scan(sse, 0.0, 1.0, 5)
+    assert int(np.argmin(ss)) in (0, ts.size - 1)
+    assert abs(brent(sse, ts, ss, 1e-8) - t0) < 1e-7

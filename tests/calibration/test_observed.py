@@ -48,13 +48,15 @@ def test_bad_csv_is_one_line_error(tmp_path, text, fragments):
 
 
 def test_unreadable_files(tmp_path):
-    with pytest.raises(InputError, match="cannot read"):
+    """The message names the file and the reason: the system's words for an OSError, the
+    exception's name for a decoding error (it has no strerror)."""
+    with pytest.raises(InputError, match=r"cannot read the file \(No such file or directory\)"):
         read_observed_edges(tmp_path / "missing.csv")
-    with pytest.raises(InputError, match="cannot read"):
+    with pytest.raises(InputError, match=r"cannot read the file \(Is a directory\)"):
         read_observed_edges(tmp_path)
     binary = tmp_path / "bin.csv"
     binary.write_bytes(b"\xff\xfe\x00\x81garbage")
-    with pytest.raises(InputError, match="cannot read"):
+    with pytest.raises(InputError, match=r"cannot read the file \(UnicodeDecodeError\)"):
         read_observed_edges(binary)
 
 
@@ -73,6 +75,10 @@ def test_good_csv_with_optional_columns(tmp_path, caplog):
     assert obs.has_sigma
     assert list(obs.sigma) == [0.1, 0.2]
     assert "note" in caplog.text
+    recs = obs.to_records()
+    assert [r["line"] for r in recs] == [2, 4]  # the CSV line of each point
+    assert [r["orbit_class"] for r in recs] == ["I", None]
+    assert "line" not in ObservedEdges.from_arrays(60.0, 9.8, 2, "lower").to_records()[0]
 
 
 @pytest.mark.parametrize(
