@@ -197,3 +197,18 @@ def test_brent_at_either_end_of_the_scan_searches_its_one_interval(t0):
     ts, ss = scan(sse, 0.0, 1.0, 5)
     assert int(np.argmin(ss)) in (0, ts.size - 1)
     assert abs(brent(sse, ts, ss, 1e-8) - t0) < 1e-7
+
+
+@pytest.mark.parametrize("c", [0.5, 100.0])
+def test_smooth_vertex_away_from_zero_and_for_a_flat_parabola(c):
+    """The vertex is found at t_best != 0 and for a parabola of small curvature (c = 0.5)."""
+    t_fit, ts, _ = smooth(_parabola(2.33, c=c), lambda t: np.zeros(3), 2.3, 0.02, 0.0, 5.0, 3)
+    assert ts.tolist() == pytest.approx([2.26, 2.28, 2.3, 2.32, 2.34], rel=1e-14, abs=0)
+    assert t_fit == pytest.approx(2.33, rel=1e-9, abs=0)
+
+
+def test_smooth_fits_the_three_point_stencil_at_a_bound():
+    """t_best at the lower bound: the stencil is t, t + d, t + 2 d, still fitted."""
+    t_fit, ts, _ = smooth(_parabola(-0.49), lambda t: np.zeros(2), -0.5, 0.02, -0.5, 1.0, 2)
+    assert ts.tolist() == pytest.approx([-0.5, -0.48, -0.46], abs=1e-15)
+    assert t_fit == pytest.approx(-0.49, abs=1e-12)
