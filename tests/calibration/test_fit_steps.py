@@ -212,3 +212,29 @@ def test_smooth_fits_the_three_point_stencil_at_a_bound():
     t_fit, ts, _ = smooth(_parabola(-0.49), lambda t: np.zeros(2), -0.5, 0.02, -0.5, 1.0, 2)
     assert ts.tolist() == pytest.approx([-0.5, -0.48, -0.46], abs=1e-15)
     assert t_fit == pytest.approx(-0.49, abs=1e-12)
+
+
+def test_smooth_with_one_point_accepts_up_to_twice_s_best():
+    """N = 1: the allowance S(t_best) / max(N - 1, 1) is S(t_best) itself."""
+
+    def rough(t):
+        return _parabola(0.01, base=1.0)(t) - (0.45 if t == 0.0 else 0.0)
+
+    # S(t_best) = 1.01 - 0.45 = 0.56: 2 x 0.56 = 1.12 >= S(vertex) ~ 1.0 > 1.5 x 0.56
+    assert smooth(rough, lambda t: np.zeros(1), 0.0, 0.02, -1.0, 1.0, 1)[0] != 0.0
+
+
+def test_uncertainty_from_a_two_point_stencil_and_none_from_one_point():
+    """Two stencil points give one slope per point (the linearised formula); a single point
+    (degenerate bounds) gives no slope: infinite uncertainty."""
+    ts = np.array([0.0, 0.02])
+    slopes = np.array([2.0, -1.0, 0.5])
+    stencil = ts[:, None] * slopes[None, :] + np.array([10.0, 11.0, 12.0])[None, :]
+    e0 = stencil[0]
+    gamma = e0 - np.array([0.05, -0.1, 0.02])
+    expected = math.sqrt(np.sum((e0 - gamma) ** 2) / 2 / np.sum(slopes**2))
+    s_t, use = uncertainty(ts, stencil, e0, gamma, np.ones(3))
+    assert s_t == pytest.approx(expected, rel=1e-12)
+    assert use.all()
+    s_one, _ = uncertainty(ts[:1], stencil[:1], e0, gamma, np.ones(3))
+    assert s_one == math.inf
