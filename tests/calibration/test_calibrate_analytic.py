@@ -193,3 +193,48 @@ def test_bad_options_name_the_option(linear_model, kw, name):
 def test_observed_must_be_edges(linear_model):
     with pytest.raises(InputError, match="^observed="):
         calibrate(BASE, [1, 2, 3])
+
+
+def test_documented_defaults_are_recorded(linear_model):
+    """docs/calibration.md: nan_penalty 10, tol 1e-3, 17 scan points, stencil step 0.02."""
+    res = calibrate(BASE, observed())
+    assert res.options["nan_penalty"] == 10.0
+    assert res.options["n_scan"] == 17
+    assert res.options["diff_step"] == 0.02
+    assert res.options["tol"] == 1e-3
+
+
+@pytest.mark.parametrize(
+    ("kw", "match"),
+    [
+        # each bad option is refused after the checks before it passed; a later bad option
+        # (tol = 0 or n_scan = 2) shows that an allowed value before it was accepted
+        ({"parameter": "mass"}, r"^parameter='mass' is not allowed: one of bridge_volume, "),
+        ({"edge_tol": 0.0}, r"^edge_tol=0.0 is not allowed: a positive finite number$"),
+        ({"diff_step": 0.0}, r"^diff_step=0.0 is not allowed: a positive finite number < 1$"),
+        ({"tol": 2.0}, r"^tol=2.0 is not allowed: a positive finite number < 1$"),
+        ({"nan_penalty": 0.5, "n_scan": 2}, r"^n_scan=2 is not allowed"),
+        ({"params": BASE.replace(rupture="instant"), "tol": 0.0}, "cannot be calibrated"),
+        ({"params": BASE.replace(surface_tension=0.0), "tol": 0.0}, "cannot be calibrated"),
+        ({"params": BASE.replace(bridge_volume=1e-12), "tol": 0.0}, r"^tol="),
+        (
+            {"observed": observed().__class__.from_arrays(60.0, 9.8, 2, "lower"), "tol": 0.0},
+            "^tol=",
+        ),
+    ],
+)
+def test_calibrate_checks_in_order(linear_model, kw, match):
+    kw = dict(kw)
+    params = kw.pop("params", BASE)
+    obs = kw.pop("observed", observed())
+    with pytest.raises(InputError, match=match):
+        calibrate(params, obs, **kw)
+
+
+def test_observed_edges_from_a_csv_path(linear_model, tmp_path):
+    path = tmp_path / "obs.csv"
+    path.write_text("f_Hz,gamma,periodicity,edge\n60,9.8,2,lower\n")
+    with pytest.raises(InputError, match="^tol="):  # read, then the options are checked
+        calibrate(BASE, str(path), tol=0.0)
+    with pytest.raises(InputError, match="cannot read"):
+        calibrate(BASE, tmp_path / "missing.csv")
