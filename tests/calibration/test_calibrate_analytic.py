@@ -238,3 +238,43 @@ def test_observed_edges_from_a_csv_path(linear_model, tmp_path):
         calibrate(BASE, str(path), tol=0.0)
     with pytest.raises(InputError, match="cannot read"):
         calibrate(BASE, tmp_path / "missing.csv")
+
+
+def test_result_points_bounds_summary_rows_and_preset(linear_model, tmp_path, caplog):
+    bounds = (0.5 * V_REF, 3.0 * V_REF)
+    res = calibrate(BASE, observed(noise=[0.01, -0.02, 0.0, 0.03, -0.01]), bounds=bounds)
+    d = res.to_dict()
+    assert d["bounds"] == [rel(bounds[0], 1e-15), rel(bounds[1], 1e-15)]
+    assert d["options"]["gamma_range"] == [0.0, 40.0]
+    assert [p["model_gamma"] for p in d["points"]] == [rel(x, 1e-15) for x in res.model_gamma]
+    assert [p["residual"] for p in d["points"]] == [rel(x, 1e-15) for x in res.residuals]
+    rows = res.summary().splitlines()[-5:]
+    assert [row.split()[0] for row in rows] == ["0", "1", "2", "3", "4"]  # arrays: the index
+    assert [row.split()[4] for row in rows] == ["I"] * 5
+    with caplog.at_level("INFO", logger="wetgranular"):
+        out = res.write_preset(str(tmp_path / "fitted.toml"))
+    assert out == tmp_path / "fitted.toml"
+    assert wg.preset(str(out)).V_b == rel(res.value, 1e-12)
+    assert "wrote fitted preset" in caplog.text
+
+
+def test_summary_marks_a_missing_class(linear_model):
+    obs = ObservedEdges.from_arrays([60.0, 70.0, 80.0, 90.0, 100.0], A + B * T_TRUE, 2, "lower")
+    rows = calibrate(BASE, obs).summary().splitlines()[-5:]
+    assert [row.split()[4] for row in rows] == ["-"] * 5
+
+
+def test_warning_only_when_points_have_no_model_edge(monkeypatch, linear_model, caplog):
+    with caplog.at_level("WARNING", logger="wetgranular"):
+        calibrate(BASE, observed())
+    assert "no model edge" not in caplog.text
+
+    def fake_edge(params, f, periodicity, edge, near_gamma, **kw):
+        out = A + B * math.log(params.V_b / V_REF)
+        out[0] = np.nan
+        return out
+
+    monkeypatch.setattr(fit_module, "model_edge", fake_edge)
+    with caplog.at_level("WARNING", logger="wetgranular"):
+        calibrate(BASE, observed())
+    assert "1 of 5 observed point(s) have no model edge" in caplog.text
