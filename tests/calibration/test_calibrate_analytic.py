@@ -255,6 +255,7 @@ def test_result_points_bounds_summary_rows_and_preset(linear_model, tmp_path, ca
         out = res.write_preset(str(tmp_path / "fitted.toml"))
     assert out == tmp_path / "fitted.toml"
     assert wg.preset(str(out)).V_b == rel(res.value, 1e-12)
+    assert f'description = "calibrated: bridge_volume = {res.value:.6g} +- ' in out.read_text()
     assert "wrote fitted preset" in caplog.text
 
 

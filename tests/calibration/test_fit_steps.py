@@ -238,3 +238,23 @@ def test_uncertainty_from_a_two_point_stencil_and_none_from_one_point():
     assert use.all()
     s_one, _ = uncertainty(ts[:1], stencil[:1], e0, gamma, np.ones(3))
     assert s_one == math.inf
+
+
+def test_uncertainty_with_one_or_two_usable_points():
+    """One usable point: only with absolute sigma (1 / |J|); two: s^2 = sum r^2 / 1."""
+    stencil = _linear([2.0, 4.0, 1.0], [5.0, 6.0, 7.0])
+    stencil[:, 2] = np.nan  # point 2 never has an edge
+    e0 = stencil[2].copy()
+    gamma = e0 - np.array([0.1, -0.2, 0.0])
+    sigma = np.array([0.5, 1.0, 1.0])
+    s_two, use = uncertainty(TS, stencil, e0, gamma, sigma)
+    assert use.tolist() == [True, True, False]
+    jac = np.array([2.0 / 0.5, 4.0 / 1.0])
+    r = np.array([0.1 / 0.5, -0.2 / 1.0])
+    assert s_two == pytest.approx(math.sqrt(np.sum(r**2) / 1 / np.sum(jac**2)), rel=1e-12)
+    one = stencil.copy()
+    one[:, 1] = np.nan
+    s_one, _ = uncertainty(TS, one, one[2], gamma, sigma)
+    assert s_one == math.inf
+    s_abs, _ = uncertainty(TS, one, one[2], gamma, sigma, absolute_sigma=True)
+    assert s_abs == pytest.approx(0.5 / 2.0, rel=1e-12)
