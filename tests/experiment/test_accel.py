@@ -140,3 +140,25 @@ def test_load_missing_and_bad_npy(tmp_path):
         load_trace(p)
     with pytest.raises(InputError, match="unit="):
         load_trace(p, unit="furlongs")
+
+
+def test_trace_checks_name_the_problem():
+    """Four samples are the fewest accepted (three are refused), both arrays must be 1-D of
+    one length, and a NaN in either column is refused naming the sample."""
+    t4 = np.array([0.0, 0.1, 0.2, 0.3])
+    with pytest.raises(InputError, match="sampled too slowly"):  # a trace, too slow for a fit
+        fit_drive(t4, np.ones(4), 60.0)
+    with pytest.raises(InputError, match="has 3 samples: at least 4 are needed"):
+        fit_drive(t4[:3], np.ones(3), 60.0)
+    with pytest.raises(InputError, match="two columns of equal length"):
+        fit_drive(t4[:, None], np.ones(4), 60.0)
+    with pytest.raises(InputError, match="two columns of equal length"):
+        fit_drive(t4, np.ones((4, 1)), 60.0)
+    a = np.ones(4)
+    a[2] = np.nan
+    with pytest.raises(InputError, match="sample 2 is not a finite number"):
+        fit_drive(t4, a, 60.0)
+    t = t4.copy()
+    t[1] = np.inf
+    with pytest.raises(InputError, match="sample 1 is not a finite number"):
+        fit_drive(t, np.ones(4), 60.0)
