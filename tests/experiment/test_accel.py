@@ -162,3 +162,6 @@ def test_trace_checks_name_the_problem():
     t[1] = np.inf
     with pytest.raises(InputError, match="sample 1 is not a finite number"):
         fit_drive(t, np.ones(4), 60.0)
+    t = np.array([0.0, 0.5, 1.0, 1.0, 2.0])
+    with pytest.raises(InputError, match="time must increase; sample 3 has t=1 after t=1$"):
+        fit_drive(t, np.ones(5), 60.0)
