@@ -165,3 +165,16 @@ def test_trace_checks_name_the_problem():
     t = np.array([0.0, 0.5, 1.0, 1.0, 2.0])
     with pytest.raises(InputError, match="time must increase; sample 3 has t=1 after t=1$"):
         fit_drive(t, np.ones(5), 60.0)
+
+
+def test_load_skips_blank_lines_and_refuses_arrays_that_are_not_a_trace(tmp_path):
+    p = tmp_path / "trace.csv"
+    p.write_text("# t, a\n0,1\n   \n,\n0.1,2\n0.2,3\n0.3,4\n")
+    t, a = load_trace(p, unit="g")
+    assert t.tolist() == [0.0, 0.1, 0.2, 0.3]
+    assert a.tolist() == pytest.approx([G, 2 * G, 3 * G, 4 * G], rel=1e-15)
+    for bad in (np.array([["a", "b"]] * 4), np.array([1.0, 2.0])):
+        n = tmp_path / "bad.npy"
+        np.save(n, bad)
+        with pytest.raises(InputError, match=r"an array of shape \(n, 2\) or \(2, n\)"):
+            load_trace(n)
