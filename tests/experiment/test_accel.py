@@ -178,3 +178,30 @@ def test_load_skips_blank_lines_and_refuses_arrays_that_are_not_a_trace(tmp_path
         np.save(n, bad)
         with pytest.raises(InputError, match=r"an array of shape \(n, 2\) or \(2, n\)"):
             load_trace(n)
+
+
+def test_noise_is_what_the_fitted_harmonics_leave():
+    """harmonics=H fits harmonics 1..H (default 5): a planted harmonic H + 1 of 0.5 g is
+    left in the residual, RMS 0.5 / sqrt(2) g; with one more harmonic it is removed."""
+    f = 50.0
+    t = np.arange(20000) / 10000.0  # 2 s at 10 kHz: 100 whole cycles
+    w = 2 * np.pi * f * t
+    a = G * (4.0 * np.sin(w) + 0.5 * np.sin(3 * w + 0.3))
+    fit2 = fit_drive(t, a, f, harmonics=2)
+    assert len(fit2.harmonics) == 2
+    assert fit2.noise == pytest.approx(0.5 / np.sqrt(2), rel=1e-3)
+    assert fit_drive(t, a, f, harmonics=3).noise < 1e-9
+    a6 = G * (4.0 * np.sin(w) + 0.5 * np.sin(6 * w))
+    default = fit_drive(t, a6, f)
+    assert len(default.harmonics) == 5
+    assert default.noise == pytest.approx(0.5 / np.sqrt(2), rel=1e-3)
+
+
+def test_second_header_line_is_an_error_naming_both_values(tmp_path):
+    p = tmp_path / "two_headers.csv"
+    p.write_text("t,a\nunits,g\n0,1\n0.1,2\n0.2,3\n0.3,4\n")
+    with pytest.raises(InputError, match=r"line 2: 'units', 'g' are not numbers"):
+        load_trace(p)
+    p.write_text("t,a\n0,1\n0.1,x\n0.2,3\n0.3,4\n")
+    with pytest.raises(InputError, match=r"line 3: '0.1', 'x' are not numbers"):
+        load_trace(p)
