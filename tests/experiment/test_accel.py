@@ -1,3 +1,5 @@
+import math
+
 import numpy as np
 import pytest
 
@@ -205,3 +207,23 @@ def test_second_header_line_is_an_error_naming_both_values(tmp_path):
     p.write_text("t,a\n0,1\n0.1,x\n0.2,3\n0.3,4\n")
     with pytest.raises(InputError, match=r"line 3: '0.1', 'x' are not numbers"):
         load_trace(p)
+
+
+def test_fit_options_are_checked_and_cycles_count_from_the_first_sample():
+    f = 60.0
+    t = 5.0 + np.arange(350) / 6000.0  # starts at 5 s: 350 samples at 6 kHz, 3.5 cycles
+    a = G * 2.0 * np.sin(2 * np.pi * f * t)
+    fit = fit_drive(t, a, f)  # 3.5 cycles: above the default minimum of 3
+    assert fit.cycles == pytest.approx(3.5, rel=1e-12)
+    assert fit.gamma == pytest.approx(2.0, rel=1e-9)
+    with pytest.raises(InputError, match="at least 3 are needed"):
+        fit_drive(t[:170], a[:170], f)  # 2.83 cycles
+    slow_t = np.arange(400) / 100.0  # 0.5 Hz for 4 s at 100 samples/s: 2 cycles
+    slow = fit_drive(slow_t, G * np.sin(np.pi * slow_t), 0.5, min_cycles=1.5)
+    assert slow.gamma == pytest.approx(1.0, rel=1e-9)
+    for bad in (0.0, math.nan, math.inf, "60"):
+        with pytest.raises(InputError, match="^f="):
+            fit_drive(t, a, bad)
+    for bad in (True, 2.5, 0):
+        with pytest.raises(InputError, match="^harmonics="):
+            fit_drive(t, a, f, harmonics=bad)
