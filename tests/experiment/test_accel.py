@@ -227,3 +227,13 @@ def test_fit_options_are_checked_and_cycles_count_from_the_first_sample():
     for bad in (True, 2.5, 0):
         with pytest.raises(InputError, match="^harmonics="):
             fit_drive(t, a, f, harmonics=bad)
+
+
+def test_nyquist_limits_exactly():
+    """Sampling at exactly 2 f is too slow; a harmonic exactly at Nyquist is not fitted."""
+    t = np.arange(120) / 120.0
+    with pytest.raises(InputError, match=r"120 samples/s, more than 120 are needed$"):
+        fit_drive(t, np.sin(2 * np.pi * 60.0 * t), 60.0)
+    t = np.arange(600) / 600.0  # Nyquist 300 Hz = 5 x 60 Hz
+    fit = fit_drive(t, G * np.sin(2 * np.pi * 60.0 * t), 60.0, harmonics=8)
+    assert len(fit.harmonics) == 4
