@@ -237,3 +237,20 @@ def test_nyquist_limits_exactly():
     t = np.arange(600) / 600.0  # Nyquist 300 Hz = 5 x 60 Hz
     fit = fit_drive(t, G * np.sin(2 * np.pi * 60.0 * t), 60.0, harmonics=8)
     assert len(fit.harmonics) == 4
+
+
+def test_noise_is_the_unbiased_residual_standard_deviation():
+    """Residual e orthogonal to the fitted columns (1, sin, cos of harmonics 1..H): the fit
+    leaves exactly e, so noise = sqrt(|e|^2 / (n - 2H - 1)) and gamma_err = noise sqrt(2/n)."""
+    f, n, H = 10.0, 40, 2
+    t = np.arange(n) / 100.0  # 4 cycles at 100 samples/s
+    w = 2 * np.pi * f * t
+    cols = [np.ones(n)] + [g(h * w) for h in range(1, H + 1) for g in (np.sin, np.cos)]
+    X = np.column_stack(cols)
+    e = np.random.default_rng(7).normal(0.0, 0.3 * G, n)
+    e -= X @ np.linalg.lstsq(X, e, rcond=None)[0]
+    fit = fit_drive(t, G * 3.0 * np.sin(w) + e, f, harmonics=H)
+    noise = math.sqrt(float(e @ e) / (n - 2 * H - 1)) / G
+    assert fit.noise == pytest.approx(noise, rel=1e-9)
+    assert fit.gamma_err == pytest.approx(noise * math.sqrt(2.0 / n), rel=1e-9)
+    assert fit.gamma == pytest.approx(3.0, rel=1e-9)
