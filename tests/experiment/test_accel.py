@@ -254,3 +254,21 @@ def test_noise_is_the_unbiased_residual_standard_deviation():
     assert fit.noise == pytest.approx(noise, rel=1e-9)
     assert fit.gamma_err == pytest.approx(noise * math.sqrt(2.0 / n), rel=1e-9)
     assert fit.gamma == pytest.approx(3.0, rel=1e-9)
+
+
+def test_gas_transition_defaults_are_those_of_fit_drive_and_detect_jump():
+    """harmonics 5 (fit_drive) and min_ratio 1.5 (detect_jump): a noise jump of ratio 2
+    is significant."""
+    f = 60.0
+    t = np.arange(6000) / 6000.0
+    w = 2 * np.pi * f * t
+    rng = np.random.default_rng(3)
+    traces = []
+    for i, gam in enumerate(np.arange(10.0, 18.0)):
+        level = 0.02 if i < 4 else 0.04
+        traces.append((t, G * (gam * np.sin(w) + rng.normal(0.0, level, t.size))))
+    fits, tr = gas_transition(traces, f)
+    assert {len(x.harmonics) for x in fits} == {5}
+    assert tr.ratio == pytest.approx(2.0, rel=0.1)
+    assert tr.significant
+    assert 13.0 < tr.gamma < 14.0
