@@ -272,3 +272,12 @@ def test_gas_transition_defaults_are_those_of_fit_drive_and_detect_jump():
     assert tr.ratio == pytest.approx(2.0, rel=0.1)
     assert tr.significant
     assert 13.0 < tr.gamma < 14.0
+    # its uncertainty includes the Gamma fit errors of the traces (detect_jump's gamma_err)
+    from wetgranular.experiment import detect_jump
+
+    g = np.array([x.gamma for x in fits])
+    noise = np.array([x.noise for x in fits])
+    err = np.array([x.gamma_err for x in fits])
+    want = detect_jump(g, noise, gamma_err=err)
+    assert tr.uncertainty == pytest.approx(want.uncertainty, rel=1e-12)
+    assert tr.uncertainty > detect_jump(g, noise).uncertainty

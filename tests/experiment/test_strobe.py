@@ -222,3 +222,29 @@ def test_min_contrast_decides_between_a_weak_period_and_period_one(rng):
     k, conf = strobe_period(frames, block=1, min_contrast=0.3)
     assert k == 1
     assert conf < 0.1
+
+
+def test_coarse_grain_is_the_block_mean():
+    from wetgranular.experiment.strobe import coarse_grain
+
+    f = np.arange(2 * 4 * 5, dtype=float).reshape(2, 4, 5)
+    g = coarse_grain(f, 2)
+    assert g.shape == (2, 2, 2)  # the fifth column does not fill a block
+    assert g[0].tolist() == [[3.0, 5.0], [13.0, 15.0]]
+    assert g[1].tolist() == (g[0] + 20.0).tolist()
+    np.testing.assert_array_equal(coarse_grain(f, 1), f)
+
+
+def test_lag_differences_defaults_and_mean_removal(rng):
+    """Default: 6 lags and a block of min(M, N) // 48 pixels (at least 1); each frame's own
+    mean is removed, so a brightness flicker from cycle to cycle changes nothing."""
+    frames = rng.normal(size=(9, 96, 480))
+    D = lag_differences(frames)
+    assert D.shape == (6,)
+    np.testing.assert_allclose(D, lag_differences(frames, 6, block=2), rtol=1e-13, atol=0)
+    flicker = frames + rng.normal(size=9)[:, None, None] * 5.0
+    np.testing.assert_allclose(lag_differences(flicker), D, rtol=1e-10, atol=0)
+    small = frames[:, :40, :40]
+    np.testing.assert_allclose(
+        lag_differences(small), lag_differences(small, 6, block=1), rtol=1e-13, atol=0
+    )
