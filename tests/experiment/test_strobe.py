@@ -248,3 +248,24 @@ def test_lag_differences_defaults_and_mean_removal(rng):
     np.testing.assert_allclose(
         lag_differences(small), lag_differences(small, 6, block=1), rtol=1e-13, atol=0
     )
+
+
+def test_frame_counts_and_a_frame_source(rng):
+    """max_period + 1 frames are enough (max_period = 1 allowed); fewer are refused with
+    the counts; a FrameSource is read whole (the same answer as its array)."""
+    from wetgranular.experiment.images import ArraySource
+
+    x = np.linspace(0, 6 * np.pi, 32)
+    pattern = np.sin(x)[:, None] * np.cos(x)[None, :]
+    frames = np.array([pattern * (-1) ** c for c in range(7)])
+    assert strobe_period(frames, 6) == (2, 1.0)
+    assert strobe_period(frames, 1)[0] == 1
+    with pytest.raises(InputError) as info:
+        strobe_period(frames[:6], 6)
+    assert str(info.value) == (
+        "6 stroboscopic frames are too few for max_period=6: at least 7 (better 12) are needed"
+    )
+    odd = frames.copy()
+    odd[0] = rng.normal(size=pattern.shape)  # only the first frame breaks the period
+    assert strobe_period(ArraySource(odd), 6) == strobe_period(odd, 6)
+    assert strobe_period(ArraySource(odd), 6) != strobe_period(odd[1:], 5)
