@@ -269,3 +269,45 @@ def test_frame_counts_and_a_frame_source(rng):
     odd[0] = rng.normal(size=pattern.shape)  # only the first frame breaks the period
     assert strobe_period(ArraySource(odd), 6) == strobe_period(odd, 6)
     assert strobe_period(ArraySource(odd), 6) != strobe_period(odd[1:], 5)
+
+
+def test_period_one_confidence_ignores_the_grey_level(rng):
+    """The confidence uses the frames' variance about their own mean: a grey offset of 100
+    changes nothing (snr 1: confidence 1/2)."""
+    sigma = 0.5
+    p = _checker(128, sigma)
+    frames = p + rng.normal(0, sigma, (12, 128, 128))
+    k, conf = strobe_period(frames + 100.0, block=1)
+    assert k == 1
+    assert conf == pytest.approx(0.5, abs=0.02)
+
+
+def test_longest_period_from_the_fewest_frames_and_narrow_frames(rng):
+    """Seven frames suffice for period 6; frames 4 px high still allow period 4 (the lags
+    are counted in frames, not pixels); the automatic block of 96 x 480 px frames is 2."""
+    six = rng.normal(size=(6, 16, 16))
+    assert strobe_period(six[np.arange(7) % 6], 6)[0] == 6
+    four = rng.normal(size=(4, 4, 64))
+    assert strobe_period(four[np.arange(12) % 4], 6)[0] == 4
+    wide = rng.normal(size=(3, 96, 480))[np.arange(9) % 3] + rng.normal(0, 0.5, (9, 96, 480))
+    assert strobe_period(wide) == strobe_period(wide, block=2)
+    assert strobe_period(wide) != strobe_period(wide, block=10)
+
+
+@pytest.mark.parametrize(
+    ("shape", "kw", "ok"),
+    [
+        ((8, 8, 16), {"block": 8}, True),  # the frame size itself
+        ((8, 8, 16), {"block": 9}, False),  # larger than the shorter side
+        ((8, 8, 8), {"min_contrast": 0.0}, True),
+        ((8, 8, 8), {"min_contrast": 1.0}, False),
+        ((8, 8, 8), {"min_contrast": 1.5}, False),
+    ],
+)
+def test_option_ranges(rng, shape, kw, ok):
+    frames = rng.normal(size=shape)
+    if ok:
+        strobe_period(frames, 3, **kw)
+    else:
+        with pytest.raises(InputError, match=rf"^{next(iter(kw))}="):
+            strobe_period(frames, 3, **kw)
