@@ -311,3 +311,12 @@ def test_option_ranges(rng, shape, kw, ok):
     else:
         with pytest.raises(InputError, match=rf"^{next(iter(kw))}="):
             strobe_period(frames, 3, **kw)
+
+
+def test_pattern_finer_than_the_block_is_period_one_not_an_error():
+    """A pixel checkerboard flipping sign every cycle vanishes in 2 x 2 block means: the
+    coarse-grained frames are identical (period 1, confidence 1), not "constant frames"."""
+    board = np.indices((16, 16)).sum(axis=0) % 2 * 2.0 - 1.0
+    frames = np.array([board * (-1) ** c for c in range(8)])
+    assert strobe_period(frames, 3, block=2) == (1, 1.0)
+    assert strobe_period(frames, 3, block=1) == (2, 1.0)
