@@ -320,3 +320,37 @@ def test_pattern_finer_than_the_block_is_period_one_not_an_error():
     frames = np.array([board * (-1) ** c for c in range(8)])
     assert strobe_period(frames, 3, block=2) == (1, 1.0)
     assert strobe_period(frames, 3, block=1) == (2, 1.0)
+
+
+def test_period_one_confidence_is_one_minus_lag_one_over_twice_the_variance(rng):
+    """A slowly drifting pattern (D grows with the lag, so period 1): confidence
+    1 - D(1) / (2 var), var the frames' variance about their own means."""
+    base, q = rng.normal(size=(2, 32, 32))
+    frames = np.array([base + 0.1 * c * q for c in range(10)])
+    k, conf = strobe_period(frames, 4, block=1)
+    assert k == 1
+    d1 = np.mean(
+        [
+            np.mean(((a - a.mean()) - (b - b.mean())) ** 2)
+            for a, b in zip(frames[1:], frames[:-1], strict=True)
+        ]
+    )
+    var = np.mean([np.mean((a - a.mean()) ** 2) for a in frames])
+    assert conf == pytest.approx(1.0 - d1 / (2.0 * var), rel=1e-9)
+
+
+def test_cycle_average_of_all_frames_and_index_defaults():
+    from wetgranular.experiment.strobe import strobe_indices
+
+    f = np.arange(5 * 2 * 2, dtype=float).reshape(5, 2, 2)
+    whole = cycle_average(f, 5)
+    assert whole.shape == (1, 2, 2)
+    np.testing.assert_allclose(whole[0], f.mean(axis=0), rtol=1e-15, atol=0)
+    with pytest.raises(
+        InputError, match=r"^k=6 is not allowed: at most the number of frames \(5\)"
+    ):
+        cycle_average(f, 6)
+    assert strobe_indices(4) == [0, 1, 2, 3]  # one frame per cycle, phase index 0
+    assert strobe_indices(7, 3, 2) == [2, 5]
+    with pytest.raises(InputError, match=r"^phase_index=3 is not allowed: 0 \.\. 2 "):
+        strobe_indices(7, 3, 3)
