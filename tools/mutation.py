@@ -180,6 +180,8 @@ TARGETS: tuple[Target, ...] = (
 )
 
 TARGET_SCORE = {"pure": 0.90, "kernels": 0.80}
+#: mutmut's text mutations (a literal wrapped in XX): the wording of messages, not behaviour
+DISABLED_TYPES = "string,fstring"
 KILLED = {"ok_killed", "bad_timeout", "ok_suspicious"}
 SURVIVED = {"bad_survived"}
 
@@ -266,7 +268,7 @@ def run_target(t: Target, out: Path, python: str, mutmut: str, fresh: bool, samp
         "--test-time-base",
         "30",
         "--disable-mutation-types",
-        "string,fstring",
+        DISABLED_TYPES,
     ]
     start = time.monotonic()
     print(f"[{t.name}] mutmut on {', '.join(t.paths)} against {' '.join(tests)}", flush=True)
@@ -348,15 +350,20 @@ def _mutant_line(work: Path, filename: str, lineno: int, line: str, index: int) 
     and the run stops with "Attribute Mutant.line is required").
     """
     import difflib
+    from types import SimpleNamespace
 
-    from mutmut import Context, RelativeMutationID, mutate
+    from mutmut import Context, RelativeMutationID, mutate, mutations_by_type
 
+    # the mutation types of the run: the index of a mutant counts only those
+    types = set(mutations_by_type) - set(DISABLED_TYPES.split(","))
+    config = SimpleNamespace(mutation_types_to_apply=types, covered_lines_by_filename=None)
     try:
         source = (work / "pristine" / filename).read_text()
         ctx = Context(
             source=source,
             mutation_id=RelativeMutationID(line=line, index=index, line_number=lineno),
             filename=filename,
+            config=config,
         )
         mutated, count = mutate(ctx)
     except Exception:  # noqa: BLE001 - a report line, never a reason to stop the report

@@ -176,3 +176,40 @@ def test_summary_of_an_empty_analyzer():
     assert np.isnan(s["rotation_frequency"])
     assert np.isnan(s["mean_front_speed"])
     assert np.isnan(s["front_length"])
+
+
+def _cgle_uniform(p, a):
+    """dA/dt of a uniform state (the k:1 forced CGLE without the Laplacian, model spec)."""
+    return (
+        complex(p.mu, p.nu) * a
+        - complex(1.0, p.beta) * abs(a) ** 2 * a
+        + p.forcing * np.conj(a) ** (p.k - 1)
+    )
+
+
+@pytest.mark.parametrize(
+    ("k", "nu", "beta", "forcing"), [(2, 0.3, -0.4, 1.0), (3, -0.2, 0.5, 0.9), (4, 0.1, 0.2, 0.8)]
+)
+def test_uniform_states_are_the_stable_fixed_points_away_from_special_values(k, nu, beta, forcing):
+    """Generic nu, beta != 0: k states, each a fixed point of the uniform equation (residual
+    below 1e-8), linearly stable, of one modulus, rotated by 2 pi / k from one another (the
+    symmetry A -> A exp(2 pi i / k) of the k:1 equation), sorted by phase."""
+    from wetgranular.patterns import PatternParams, uniform_states
+
+    p = PatternParams.default(k, nu=nu, beta=beta, forcing=forcing, dt=0.05)
+    states = uniform_states(p)
+    assert len(states) == k
+    for a in states:
+        assert abs(_cgle_uniform(p, a)) < 1e-8
+        h = 1e-6
+        jac = np.empty((2, 2))
+        for j, d in enumerate((h, 1j * h)):
+            df = (_cgle_uniform(p, a + d) - _cgle_uniform(p, a - d)) / (2 * h)
+            jac[:, j] = (df.real, df.imag)
+        assert np.all(np.linalg.eigvals(jac).real < 0)
+    np.testing.assert_allclose(np.abs(states), abs(states[0]), rtol=1e-8)
+    rotated = states * np.exp(2j * np.pi / k)
+    for r in rotated:
+        assert np.min(np.abs(states - r)) < 1e-6
+    phases = np.mod(np.angle(states), 2 * np.pi)
+    assert np.all(np.diff(phases) > 0)
