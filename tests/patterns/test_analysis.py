@@ -213,3 +213,67 @@ def test_uniform_states_are_the_stable_fixed_points_away_from_special_values(k, 
         assert np.min(np.abs(states - r)) < 1e-6
     phases = np.mod(np.angle(states), 2 * np.pi)
     assert np.all(np.diff(phases) > 0)
+
+
+# --- labels and fronts against brute-force oracles (loops over the grid) -------------------
+
+
+def _front_oracle(labels, periodic):
+    n, m = labels.shape
+    out = np.zeros(labels.shape, dtype=bool)
+    pairs = 0
+    for i in range(n):
+        for j in range(m):
+            if labels[i, j] < 0:
+                continue
+            for di, dj in ((1, 0), (-1, 0), (0, 1), (0, -1)):
+                ii, jj = i + di, j + dj
+                if periodic:
+                    ii, jj = ii % n, jj % m
+                elif not (0 <= ii < n and 0 <= jj < m):
+                    continue
+                if labels[ii, jj] >= 0 and labels[ii, jj] != labels[i, j]:
+                    out[i, j] = True
+                    pairs += (di, dj) in ((1, 0), (0, 1))
+    return out, pairs
+
+
+@pytest.mark.parametrize("periodic", [False, True])
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_front_mask_and_length_match_a_brute_force_count(periodic, seed):
+    rng = np.random.default_rng(seed)
+    labels = rng.integers(-1, 3, size=(7, 9))
+    labels[rng.random(labels.shape) < 0.5] = 1  # larger domains
+    want_mask, pairs = _front_oracle(labels, periodic)
+    np.testing.assert_array_equal(front_mask(labels, periodic=periodic), want_mask)
+    assert front_length(labels, 0.3, periodic=periodic) == pytest.approx(
+        pairs * 0.3 * np.pi / 4, rel=1e-12
+    )
+    if not periodic:  # the default is a bounded domain
+        np.testing.assert_array_equal(front_mask(labels), want_mask)
+        assert front_length(labels, 0.3) == front_length(labels, 0.3, periodic=False)
+
+
+@pytest.mark.parametrize("k", [2, 3, 4])
+def test_labels_are_the_nearest_locked_state(k):
+    """Label j: the state phase0 + 2 pi j / k nearest in angle (brute force); -1 outside the
+    mask; the default phase0 recovers the offset of a field made of locked states."""
+    rng = np.random.default_rng(k)
+    a = rng.normal(size=(6, 8)) + 1j * rng.normal(size=(6, 8))
+    phase0 = 0.37
+    centres = phase0 + 2 * np.pi * np.arange(k) / k
+    dist = np.abs(np.angle(np.exp(1j * (np.angle(a)[..., None] - centres))))
+    np.testing.assert_array_equal(label_domains(a, k, phase0=phase0), np.argmin(dist, axis=-1))
+    mask = rng.random(a.shape) < 0.6
+    masked = label_domains(a, k, phase0=phase0, mask=mask)
+    np.testing.assert_array_equal(masked[~mask], -1)
+    np.testing.assert_array_equal(masked[mask], np.argmin(dist, axis=-1)[mask])
+    phi0 = rng.uniform(-np.pi / k, np.pi / k)
+    states = rng.integers(0, k, size=(6, 8))
+    locked = rng.uniform(0.5, 2.0, size=(6, 8)) * np.exp(1j * (phi0 + 2 * np.pi * states / k))
+    assert locked_phase_offset(locked, k) == pytest.approx(phi0, abs=1e-12)
+    np.testing.assert_array_equal(label_domains(locked, k), states)
+    noise = locked.copy()
+    noise[~mask] = 5.0 * np.exp(1j * (phi0 + 0.4))  # off-state points outside the mask
+    assert locked_phase_offset(noise, k, mask) == pytest.approx(phi0, abs=1e-12)
+    assert locked_phase_offset(np.array([1.0, -1.0], dtype=complex), 1) == 0.0  # no phase
