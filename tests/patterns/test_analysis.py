@@ -277,3 +277,27 @@ def test_labels_are_the_nearest_locked_state(k):
     noise[~mask] = 5.0 * np.exp(1j * (phi0 + 0.4))  # off-state points outside the mask
     assert locked_phase_offset(noise, k, mask) == pytest.approx(phi0, abs=1e-12)
     assert locked_phase_offset(np.array([1.0, -1.0], dtype=complex), 1) == 0.0  # no phase
+
+
+def test_normal_velocity_of_an_oblique_front_with_its_sign_on_both_sides():
+    """A 2:1 kink A = tanh((n.x - x0 - c t) / 2) at 0.3 rad, c = 0.7: domain 1 (A < 0)
+    invades domain 0, so v_n = +c on the domain-0 side and -c on the domain-1 side (within
+    0.5 %).  With a mask the grid is bounded (no front at its edges); without one it is
+    periodic and the wrap-around kink at the edges is measured too."""
+    n, dx, theta, c, dt = 64, 0.2, 0.3, 0.7, 0.05
+    x = np.arange(n) * dx
+    xx, yy = np.meshgrid(x, x)
+    s = xx * np.cos(theta) + yy * np.sin(theta)
+    a0 = np.tanh((s - 6.4) / 2).astype(complex)
+    a1 = np.tanh((s - 6.4 - c * dt) / 2).astype(complex)
+    inside = np.ones((n, n), dtype=bool)
+    v = front_normal_velocity(a0, a1, dt, 2, dx, mask=inside, phase0=0.0)
+    lab = label_domains(0.5 * (a0 + a1), 2, mask=inside, phase0=0.0)
+    on = np.isfinite(v)
+    np.testing.assert_array_equal(on, front_mask(lab))
+    np.testing.assert_allclose(v[on & (lab == 0)], c, rtol=5e-3)
+    np.testing.assert_allclose(v[on & (lab == 1)], -c, rtol=5e-3)
+    assert not on[:, [0, -1]].any()
+    wrapped = front_normal_velocity(a0, a1, dt, 2, dx, phase0=0.0)
+    assert np.isfinite(wrapped[:, [0, -1]]).all()
+    np.testing.assert_allclose(wrapped[on], v[on], rtol=1e-12)
