@@ -279,25 +279,35 @@ def test_labels_are_the_nearest_locked_state(k):
     assert locked_phase_offset(np.array([1.0, -1.0], dtype=complex), 1) == 0.0  # no phase
 
 
-def test_normal_velocity_of_an_oblique_front_with_its_sign_on_both_sides():
-    """A 2:1 kink A = tanh((n.x - x0 - c t) / 2) at 0.3 rad, c = 0.7: domain 1 (A < 0)
-    invades domain 0, so v_n = +c on the domain-0 side and -c on the domain-1 side (within
-    0.5 %).  With a mask the grid is bounded (no front at its edges); without one it is
-    periodic and the wrap-around kink at the edges is measured too."""
+@pytest.mark.parametrize(
+    ("k", "ja", "jb", "phase0"), [(2, 0, 1, 0.0), (3, 1, 2, 0.2), (4, 3, 0, -0.1), (4, 1, 3, 0.3)]
+)
+def test_normal_velocity_of_an_oblique_front_with_its_sign_on_both_sides(k, ja, jb, phase0):
+    """A kink from locked state ja to jb, A = (e_ja (1 + T) + e_jb (1 - T)) / 2 with
+    T = tanh((n.x - x0 - c t) / 2) at 0.3 rad, c = 0.7: domain jb invades domain ja, so
+    v_n = +c on the ja side and -c on the jb side (within 0.5 %).  With a mask the grid is
+    bounded (no front at its edges); without one it is periodic and the wrap-around kink at
+    the edges is measured too."""
     n, dx, theta, c, dt = 64, 0.2, 0.3, 0.7, 0.05
     x = np.arange(n) * dx
     xx, yy = np.meshgrid(x, x)
     s = xx * np.cos(theta) + yy * np.sin(theta)
-    a0 = np.tanh((s - 6.4) / 2).astype(complex)
-    a1 = np.tanh((s - 6.4 - c * dt) / 2).astype(complex)
+    ea, eb = np.exp(1j * (phase0 + 2 * np.pi * np.array([ja, jb]) / k))
+
+    def field(t):
+        tt = np.tanh((s - 6.4 - c * t) / 2)
+        return 0.5 * (ea * (1 + tt) + eb * (1 - tt))
+
+    a0, a1 = field(0.0), field(dt)
     inside = np.ones((n, n), dtype=bool)
-    v = front_normal_velocity(a0, a1, dt, 2, dx, mask=inside, phase0=0.0)
-    lab = label_domains(0.5 * (a0 + a1), 2, mask=inside, phase0=0.0)
+    v = front_normal_velocity(a0, a1, dt, k, dx, mask=inside, phase0=phase0)
+    lab = label_domains(0.5 * (a0 + a1), k, mask=inside, phase0=phase0)
+    assert set(np.unique(lab)) == {ja, jb}
     on = np.isfinite(v)
     np.testing.assert_array_equal(on, front_mask(lab))
-    np.testing.assert_allclose(v[on & (lab == 0)], c, rtol=5e-3)
-    np.testing.assert_allclose(v[on & (lab == 1)], -c, rtol=5e-3)
+    np.testing.assert_allclose(v[on & (lab == ja)], c, rtol=5e-3)
+    np.testing.assert_allclose(v[on & (lab == jb)], -c, rtol=5e-3)
     assert not on[:, [0, -1]].any()
-    wrapped = front_normal_velocity(a0, a1, dt, 2, dx, phase0=0.0)
+    wrapped = front_normal_velocity(a0, a1, dt, k, dx, phase0=phase0)
     assert np.isfinite(wrapped[:, [0, -1]]).all()
     np.testing.assert_allclose(wrapped[on], v[on], rtol=1e-12)
