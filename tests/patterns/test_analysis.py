@@ -311,3 +311,47 @@ def test_normal_velocity_of_an_oblique_front_with_its_sign_on_both_sides(k, ja, 
     wrapped = front_normal_velocity(a0, a1, dt, k, dx, phase0=phase0)
     assert np.isfinite(wrapped[:, [0, -1]]).all()
     np.testing.assert_allclose(wrapped[on], v[on], rtol=1e-12)
+
+
+def _singularities_oracle(a, mask, min_area=0.3):
+    """Plaquette by plaquette: the winding of arg A around its corners and the area of the
+    corner polygon (a slow readable reference of phase_singularities)."""
+    ny, nx = a.shape
+    found = []
+    for iy in range(ny):
+        for ix in range(nx):
+            corners = [(iy, ix), (iy, ix + 1), (iy + 1, ix + 1), (iy + 1, ix)]
+            if mask is not None:
+                if iy + 1 >= ny or ix + 1 >= nx or not all(mask[c] for c in corners):
+                    continue
+            z = [a[c[0] % ny, c[1] % nx] for c in corners]
+            turn = sum(np.angle(z[(i + 1) % 4] / z[i]) for i in range(4))
+            area = 0.5 * abs(sum((np.conj(z[i]) * z[(i + 1) % 4]).imag for i in range(4)))
+            if area <= min_area * max(abs(v) ** 2 for v in z):
+                continue
+            w = round(turn / (2 * np.pi))
+            if w:
+                found.append((ix + 0.5, iy + 0.5, w))
+    return sorted(found)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_phase_singularities_match_a_plaquette_by_plaquette_count(seed):
+    rng = np.random.default_rng(seed)
+    n = 24
+    yy, xx = np.mgrid[0:n, 0:n].astype(float)
+    a = np.ones((n, n), dtype=complex)
+    for _ in range(4):  # random vortices of either charge, some near the mask edge
+        x0, y0 = rng.uniform(2, n - 2, size=2)
+        s = rng.choice([-1, 1])
+        a *= ((xx - x0) + 1j * s * (yy - y0)) / 3.0
+    a *= np.exp(1j * rng.uniform(0, 2 * np.pi))
+    mask = np.hypot(xx - n / 2 + rng.uniform(-3, 3), yy - n / 2) < rng.uniform(6, 11)
+    for m in (mask, None):
+        ij, charge = phase_singularities(a, mask=m)
+        got = sorted((float(x), float(y), int(c)) for (x, y), c in zip(ij, charge, strict=True))
+        assert got == _singularities_oracle(a, m)
+    assert _singularities_oracle(a, mask), "no tip inside the mask: the test checks little"
+    ij, charge = phase_singularities(a, mask=mask, min_area=0.05)
+    got = sorted((float(x), float(y), int(c)) for (x, y), c in zip(ij, charge, strict=True))
+    assert got == _singularities_oracle(a, mask, min_area=0.05)
