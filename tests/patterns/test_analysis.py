@@ -355,3 +355,53 @@ def test_phase_singularities_match_a_plaquette_by_plaquette_count(seed):
     ij, charge = phase_singularities(a, mask=mask, min_area=0.05)
     got = sorted((float(x), float(y), int(c)) for (x, y), c in zip(ij, charge, strict=True))
     assert got == _singularities_oracle(a, mask, min_area=0.05)
+
+
+def test_bilinear_interpolation_matches_scipy_with_wrap():
+    from scipy import ndimage
+
+    from wetgranular.patterns.analysis import _bilinear
+
+    rng = np.random.default_rng(5)
+    a = rng.normal(size=(7, 9)) + 1j * rng.normal(size=(7, 9))
+    fx = rng.uniform(-3, 12, 50)
+    fy = rng.uniform(-3, 10, 50)
+    want = ndimage.map_coordinates(a.real, [fy, fx], order=1, mode="grid-wrap") + 1j * (
+        ndimage.map_coordinates(a.imag, [fy, fx], order=1, mode="grid-wrap")
+    )
+    np.testing.assert_allclose(_bilinear(a, fx, fy), want, rtol=1e-12, atol=1e-12)
+
+
+def test_tip_tracker_follows_two_tips_of_opposite_charge_and_drops_a_lost_one():
+    """A +1 tip and a -1 tip at rest, far apart, the phase drifting at -omega: two tracks of
+    the right charge at their positions (within half a cell), rotation -<d arg A/dt>/W =
+    +omega and -omega; when the -1 tip disappears its track stops being alive."""
+    n, box = 96, 40.0
+    x, (xx, yy) = grid(n, box)
+    dx = box / n
+    omega = 0.4
+    tr = TipTracker(box, n)
+    mask = np.hypot(xx, yy) < 18
+    for t in np.arange(0, 3.01, 0.25):
+        za = (xx + 8.0) + 1j * (yy - 1.0)
+        zb = (xx - 8.0) + 1j * (yy + 2.0)
+        a = np.tanh(np.abs(za) / 2) * np.exp(1j * (np.angle(za) - omega * t))
+        a = a * np.tanh(np.abs(zb) / 2) * np.exp(-1j * np.angle(zb))
+        tips = tr.update(t, a, mask)
+        assert sorted(tips[:, 2].tolist()) == [-1, 1]
+    trajs = {t["charge"]: t for t in tr.trajectories()}
+    assert set(trajs) == {-1, 1}
+    assert np.all(np.abs(trajs[1]["x"] + 8.0) <= dx / 2 + 1e-9)
+    assert np.all(np.abs(trajs[1]["y"] - 1.0) <= dx / 2 + 1e-9)
+    assert np.all(np.abs(trajs[-1]["x"] - 8.0) <= dx / 2 + 1e-9)
+    assert len(trajs[1]["t"]) == 13
+    f = dict(zip((tk.charge for tk in tr.tracks), tr.rotation_frequencies(), strict=True))
+    assert f[1] == pytest.approx(omega / (2 * np.pi), rel=2e-2)
+    # the -1 tip sees the same phase drift -omega: Omega = -(-omega) / W = -omega
+    assert f[-1] == pytest.approx(-omega / (2 * np.pi), rel=2e-2)
+    assert tr.rotation_frequencies(t_from=10.0) == [pytest.approx(np.nan, nan_ok=True)] * 2
+    za = (xx + 8.0) + 1j * (yy - 1.0)
+    tr.update(3.25, np.tanh(np.abs(za) / 2) * np.exp(1j * np.angle(za)), mask)
+    alive = {t["charge"]: t["alive"] for t in tr.trajectories()}
+    assert alive == {1: True, -1: False}
+    assert len(tr.rotation_frequencies()) == 1
