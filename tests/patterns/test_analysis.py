@@ -405,3 +405,30 @@ def test_tip_tracker_follows_two_tips_of_opposite_charge_and_drops_a_lost_one():
     alive = {t["charge"]: t["alive"] for t in tr.trajectories()}
     assert alive == {1: True, -1: False}
     assert len(tr.rotation_frequencies()) == 1
+
+
+def test_tip_tracker_off_centre_rotation_and_link_distance():
+    """A three-armed pattern rotating rigidly around a tip at (5, -3): the ring around the
+    tip (not around the origin) measures omega.  A tip that jumps 7 cells (2.9 ell) is
+    linked; one that jumps 8 cells (3.3 ell, more than max_link = 3) starts a new track."""
+    n, box = 96, 40.0
+    x, (xx, yy) = grid(n, box)
+    dx = box / n
+    omega = 0.3
+    tr = TipTracker(box, n)
+    for t in np.arange(0, 2.01, 0.25):
+        th = np.arctan2(yy + 3.0, xx - 5.0) - omega * t
+        amp = np.tanh(np.hypot(xx - 5.0, yy + 3.0))
+        tr.update(t, amp * np.exp(1j * (th + 0.4 * np.sin(3 * th))), np.hypot(xx, yy) < 15)
+    assert tr.rotation_frequencies() == [pytest.approx(omega / (2 * np.pi), rel=1e-2)]
+
+    def tip_at(cx):
+        z = (xx - cx) + 1j * yy
+        return np.tanh(np.abs(z)) * np.exp(1j * np.angle(z))
+
+    jumps = TipTracker(box, n)
+    x0 = x[40] + dx / 2  # a plaquette centre
+    for t, cx in enumerate((x0, x0 + 7 * dx, x0 + 15 * dx)):
+        jumps.update(float(t), tip_at(cx), np.hypot(xx, yy) < 15)
+    lengths = sorted(len(tk["t"]) for tk in jumps.trajectories())
+    assert lengths == [1, 2]
