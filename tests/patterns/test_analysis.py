@@ -432,3 +432,26 @@ def test_tip_tracker_off_centre_rotation_and_link_distance():
         jumps.update(float(t), tip_at(cx), np.hypot(xx, yy) < 15)
     lengths = sorted(len(tk["t"]) for tk in jumps.trajectories())
     assert lengths == [1, 2]
+
+
+def test_summary_reports_the_last_snapshot_and_counts_kinks_across_the_wrap():
+    """n_tips and front_length are those of the last snapshot: a vortex that vanishes at
+    the end leaves n_tips = 0; on a periodic grid (no container) a kink lying on the wrap
+    between the last and the first column is counted: four kinks, length 4 box pi / 4."""
+    from wetgranular.patterns import PatternAnalyzer, PatternParams
+
+    p = _vortex_params()
+    an = PatternAnalyzer(p)
+    for t, a in _rotating_vortex(p, lambda t: 0.3 * t, [0.0, 0.5, 1.0]):
+        an.update(t, a)
+    assert an.summary()["n_tips"] == 1
+    an.update(1.5, np.ones((p.grid_size, p.grid_size), dtype=complex))
+    assert an.summary()["n_tips"] == 0
+
+    q = PatternParams.default(2, radius="none", box=40.0, grid_size=128, t_end=10.0)
+    x = (np.arange(q.grid_size) + 0.5) * q.dx - q.box / 2
+    xx, _ = np.meshgrid(x, x)
+    an = PatternAnalyzer(q)
+    an.update(0.0, np.tanh(3 * np.sin(2 * np.pi * (xx - 1.0) / q.box)) + 0j)  # two kinks
+    an.update(1.0, np.tanh(3 * np.sin(4 * np.pi * xx / q.box)) + 0j)  # four, one on the wrap
+    assert an.summary()["front_length"] == pytest.approx(4 * q.box * np.pi / 4, rel=1e-12)
