@@ -34,6 +34,7 @@ value and what is allowed) is asserted by the bad-input tests.
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import math
 import os
@@ -280,7 +281,7 @@ def run_target(t: Target, out: Path, python: str, mutmut: str, fresh: bool, samp
         server.wait()
         sock.unlink(missing_ok=True)
     elapsed = time.monotonic() - start
-    result = collect(t, work)
+    result = collect(t, work, sample)
     result.update(returncode=rc, seconds=round(elapsed, 1), tests=tests, sample=sample)
     print(
         f"[{t.name}] {result['killed']}/{result['tested']} killed, "
@@ -291,8 +292,18 @@ def run_target(t: Target, out: Path, python: str, mutmut: str, fresh: bool, samp
     return result
 
 
-def collect(t: Target, work: Path) -> dict:
-    """Counts and surviving mutants of one target from mutmut's cache."""
+def sampled(filename: str, line_number: int, index: int, line: str, sample: float) -> bool:
+    """Whether a mutant is in the deterministic sample (the test of mutmut_config.py)."""
+    key = f"{filename}:{line_number}:{index}:{line.strip()}"
+    return int(hashlib.sha256(key.encode()).hexdigest()[:12], 16) / 16.0**12 < sample
+
+
+def collect(t: Target, work: Path, sample: float = 1.0) -> dict:
+    """Counts and surviving mutants of one target from mutmut's cache.
+
+    Only the mutants of the sample count (a mutant tested in an earlier run with a larger
+    sample is "not sampled" here), so the report describes exactly one sample.
+    """
     db = work / ".mutmut-cache"
     counts = {"killed": 0, "survived": 0, "timeout": 0, "skipped": 0, "untested": 0}
     survivors: list[dict] = []
@@ -305,7 +316,9 @@ def collect(t: Target, work: Path) -> dict:
     ).fetchall()
     con.close()
     for mid, status, lineno, line, filename, index in rows:
-        if status in KILLED:
+        if sample < 1.0 and not sampled(filename, lineno, index, line, sample):
+            counts["skipped"] += 1
+        elif status in KILLED:
             counts["killed"] += 1
             counts["timeout"] += status == "bad_timeout"
         elif status in SURVIVED:
@@ -375,6 +388,33 @@ def _mutant_line(work: Path, filename: str, lineno: int, line: str, index: int) 
     return " | ".join(plus) if plus else "(line removed)"
 
 
+SURVIVOR_NOTES = ROOT / "tools" / "mutation_survivors.toml"
+
+
+def _harmless_notes() -> list[dict]:
+    """The recorded reasons for surviving mutants (``[[survivor]]`` tables)."""
+    import tomllib
+
+    if not SURVIVOR_NOTES.exists():
+        return []
+    return tomllib.loads(SURVIVOR_NOTES.read_text()).get("survivor", [])
+
+
+def _note_for(notes: list[dict], s: dict) -> tuple[str, str]:
+    """Return (kind, reason) of a survivor, ``("open", "")`` without a note.
+
+    The first note whose file matches and whose ``source`` (and ``mutant``, if given) are
+    substrings of the survivor's lines.
+    """
+    for n in notes:
+        if n["file"] != s["file"] or n["source"] not in s["source"]:
+            continue
+        if n.get("mutant") and n["mutant"] not in s["mutant"]:
+            continue
+        return n.get("kind", "harmless"), n["reason"]
+    return "open", ""
+
+
 def write_report(results: list[dict], out: Path) -> str:
     """Markdown report (also returned) and JSON next to it."""
     lines = ["# Mutation testing report", ""]
@@ -398,6 +438,13 @@ def write_report(results: list[dict], out: Path) -> str:
             f"## {group}: {k}/{n} killed = {100 * score:.1f} % (95 % interval "
             f"{100 * lo:.0f}-{100 * hi:.0f} %; target {100 * TARGET_SCORE[group]:.0f} %)"
         )
+        total = sum(r["tested"] + r["skipped"] + r["untested"] for r in rs)
+        fracs = sorted({r.get("sample", 1.0) for r in rs})
+        lines += [
+            "",
+            f"{n} of the group's {total} mutants tested (sample fraction "
+            f"{', '.join(f'{x:g}' for x in fracs)}).",
+        ]
         lines += [
             "",
             "| target | killed | survived | timeout (killed) | not sampled | untested | score |"
@@ -411,13 +458,30 @@ def write_report(results: list[dict], out: Path) -> str:
                 f"{r['skipped']} | {r['untested']} | {sc} | {r['seconds'] / 60:.1f} |"
             )
         lines.append("")
-    lines += ["## Surviving mutants", ""]
+    notes = _harmless_notes()
+    lines += [
+        "## Surviving mutants",
+        "",
+        "Each with its reason from `tools/mutation_survivors.toml` where one is recorded",
+        "(equivalent: no input can tell the mutant from the original; harmless: a tolerance",
+        "or default whose exact value no contract fixes), else marked open.",
+        "",
+    ]
+    counts = {"equivalent": 0, "harmless": 0, "open": 0}
     for r in results:
         for s in r["survivors"]:
+            kind, reason = _note_for(notes, s)
+            counts[kind] += 1
             lines.append(
                 f"- `{s['file']}:{s['line']}` ({r['name']}, id {s['id']}): "
-                f"`{s['source']}` -> `{s['mutant']}`"
+                f"`{s['source']}` -> `{s['mutant']}` - **{kind}**"
+                + (f": {reason}" if reason else "")
             )
+    lines += [
+        "",
+        f"Survivors: {counts['equivalent']} equivalent, {counts['harmless']} harmless, "
+        f"{counts['open']} open.",
+    ]
     text = "\n".join(lines) + "\n"
     (out / "report.md").write_text(text)
     (out / "report.json").write_text(json.dumps(results, indent=1))
@@ -438,6 +502,12 @@ def main(argv: list[str] | None = None) -> int:
         help="fraction of the mutants tested (deterministic by mutant), default all",
     )
     ap.add_argument(
+        "--sample-kernels",
+        type=float,
+        default=None,
+        help="fraction for the kernels group (default: --sample)",
+    )
+    ap.add_argument(
         "--report-only",
         action="store_true",
         help="write the report from the results so far (also of a run still going)",
@@ -456,20 +526,26 @@ def main(argv: list[str] | None = None) -> int:
     if not todo:
         print("no target selected", file=sys.stderr)
         return 2
+
+    def frac(t: Target) -> float:
+        if t.group == "kernels" and args.sample_kernels is not None:
+            return args.sample_kernels
+        return args.sample
+
     if args.report_only:
         results = []
         for t in todo:
             work = out / "work" / t.name
             if (work / ".mutmut-cache").exists():
-                r = collect(t, work)
+                r = collect(t, work, frac(t))
                 r.update(name=t.name, group=t.group, paths=list(t.paths), seconds=0.0)
-                r.update(sample=args.sample, tests=_existing(t.tests))
+                r.update(sample=frac(t), tests=_existing(t.tests))
                 results.append(r)
         print(write_report(results, out))
         return 0
     with ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
         futures = [
-            pool.submit(run_target, t, out, sys.executable, mutmut, args.fresh, args.sample)
+            pool.submit(run_target, t, out, sys.executable, mutmut, args.fresh, frac(t))
             for t in todo
         ]
         results = []
