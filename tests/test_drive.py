@@ -265,3 +265,30 @@ def test_phase_diagram_has_phase_and_gamma_dimensions_and_matches_points():
         for j, g in enumerate([10.0, 16.0, 22.0]):
             r = wg.periodicity(q, 60.0, g)
             assert int(ds["attractor_period"][i, j]) == (r.attractor_period or -1)
+
+
+@pytest.mark.parametrize("drive", ["2:0.3:90deg", "1/2:0.2:0,3:0.1:1", "3/2:0.4:0.3,2/3:0.25:2"])
+def test_derivative_bounds_are_the_closed_forms_and_hold(drive):
+    """jerk_bound = A (1 + sum |r| q^3) and the snap bound = A (1 + sum |r| q^4) (the
+    rigorous root isolation relies on them), and |z'''| stays below the first on a dense
+    grid of phases."""
+    from wetgranular.core.drive import _jerk, _snap_bound, jerk_bound
+
+    p = wg.preset("A", drive=drive)
+    K, ok = kernel_record(p, 60.0, 12.0)
+    assert ok[0]
+    k = K[0]
+    amp = k[R.K_AMP]
+    terms = [(float(q), r) for q, r, _ in p.drive_terms]
+    assert jerk_bound(k) == pytest.approx(amp * (1 + sum(r * q**3 for q, r in terms)), rel=1e-12)
+    assert _snap_bound(k) == pytest.approx(amp * (1 + sum(r * q**4 for q, r in terms)), rel=1e-12)
+    taus = np.linspace(0.0, 2 * np.pi * p.drive_period, 4001)
+    assert max(abs(_jerk(t, k)) for t in taus) <= jerk_bound(k) * (1 + 1e-12)
+
+
+def test_any_drive_below_detachment_is_no_detachment():
+    """A drive whose peak acceleration stays below the detachment threshold never lets the
+    layer go, whatever its shape (no convexity change of the flight gap either)."""
+    for drive in ("2:0.1:0", "1/2:0.3:1"):
+        r = wg.periodicity(wg.preset("A", drive=drive), 60.0, 0.5)
+        assert r.state == "no_detachment"
