@@ -70,10 +70,11 @@ NOJIT = {"NUMBA_DISABLE_JIT": "1"}
 #: the fast checks that catch most bugs run first (pytest -x stops at the first failure):
 #: the analytic band edges and limits (test_model), the kernel against the readable
 #: reference on random points (test_kernel_vs_reference, about 5 s without JIT) and event by
-#: event (core/test_bounce), then the tests of the mutated files' own contracts.  Left out: the import check, the subprocess
-#: comparison with the compiled kernels, the three long scans of test_review_defects (about
-#: 2 of its 3 minutes without JIT), the sine-against-Fourier grid (10 s; the Fourier path is
-#: compared with the reference on random drives) and the last 300 of the 400 random drives.
+#: event (core/test_bounce), then the tests of the mutated files' own contracts.  Left out:
+#: the import check, the subprocess comparison with the compiled kernels, the three long
+#: scans of test_review_defects (about 2 of its 3 minutes without JIT), the sine against
+#: Fourier grid (10 s; the Fourier path is compared with the reference on random drives) and
+#: the last 300 of the 400 random drives.
 ORACLE_TESTS = (
     "tests/test_model.py",
     "tests/test_kernel_vs_reference.py",
