@@ -36,20 +36,7 @@ CASES = [
     ("instant", True, 400),
     ("instant", False, 400),
     ("willett", False, 12),
-    pytest.param(
-        "willett",
-        True,
-        12,
-        marks=pytest.mark.xfail(
-            strict=True,
-            reason="found by this test (issue 11): the kernel closes an orbit that sticks to "
-            "the lid at its second lid release (exact, superstable), the reference waits for "
-            "max(3p, 8) recurring impacts, so under a 12-cycle cap it still says chaotic "
-            "(f=63.485 Hz, Gamma=22.258: kernel periodic 8 after 9.5 cycles, reference "
-            "chaotic up to a cap of 20, periodic 8 with the default cap); to be aligned in "
-            "issue 9",
-        ),
-    ),
+    ("willett", True, 12),
 ]
 
 
@@ -80,3 +67,19 @@ def test_kernel_equals_reference(rupture, lid, cap):
     assert states.get("sticking", 0) > 0.5 * sum(states.values())
     if cap == 12:
         assert states.get("chaotic", 0) >= 2, states  # the cap logic was exercised
+
+
+@pytest.mark.parametrize("cap", [12, 400])
+def test_lid_sticking_orbit_closes_at_repeated_lid_release_in_kernel_and_reference(cap):
+    """Found by the comparison above (issue 11, aligned in issue 9): an orbit that sticks to
+    the lid closes exactly when a release from the lid repeats its phase.  The reference used
+    to wait for max(3p, 8) recurring impacts and, under a 12-cycle cap, called it chaotic."""
+    p = wg.preset("A", cycle_cap=cap)
+    want = ("periodic", None, 8, True)
+    got, lyap = _kernel(p, 63.485, 22.258)
+    ref, lyap_ref = _oracle(p, 63.485, 22.258)
+    assert got == want
+    assert ref == want
+    assert lyap is None
+    assert lyap_ref is None  # superstable
+    assert wg.periodicity(p, 63.485, 22.258).cycles < 12

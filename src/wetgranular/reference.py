@@ -480,6 +480,10 @@ def reference_periodicity(params: Any, f: float, gamma: float) -> dict[str, Any]
       among the last p, ``lyapunov`` over the last p impact-map steps.
       p is the minimal period: a divisor d of p whose lag-d differences are within the
       tolerance or shrink geometrically to zero is reported instead (:func:`_minimal_period`).
+    - It becomes stuck on the lid and a release from the lid repeats the phase (mod the drive
+      period) of an earlier release from the lid: ``periodic`` and superstable, with
+      ``attractor_period`` = the whole cycles between the two releases, ``lid_contact`` True,
+      ``lyapunov`` None (the kernel's rule, model.md "Classification").
     - Nothing of the above before ``cycle_cap`` cycles: ``chaotic``; ``lid_contact`` = a lid
       impact among the last 128 impacts, ``lyapunov`` over the last up to 128 steps
       (``unresolved`` when no Lyapunov exponent can be estimated).
@@ -529,6 +533,7 @@ def reference_periodicity(params: Any, f: float, gamma: float) -> dict[str, Any]
     walls: list[str] = []
     taus: list[float] = []
     releases = [tau_first]  # departures from a stuck state
+    lid_releases: list[float] = []  # departures from the lid after sticking there
     for kind, tau, _, _ in model.walk(BOTTOM, tau_first, after_impact=False):
         if kind == "flight":
             flew = True
@@ -550,6 +555,19 @@ def reference_periodicity(params: Any, f: float, gamma: float) -> dict[str, Any]
                 )
                 return result
             releases.append(release)
+        elif kind == "stick_lid" and tau < tau_cap:
+            # a release after sticking to the lid happens at a window start, a fixed phase:
+            # when it repeats, the orbit is closed exactly (periodic and superstable)
+            release = model.next_window_start(LID, tau)
+            earlier = [t for t in lid_releases if _circular_distance(t, release, model.P) < 1e-9]
+            if earlier and round((release - earlier[0]) / TWO_PI) >= 1:
+                result.update(
+                    state="periodic",
+                    attractor_period=round((release - earlier[0]) / TWO_PI),
+                    lid_contact=True,
+                )
+                return result
+            lid_releases.append(release)
         elif kind.startswith("impact"):
             walls.append(kind[len("impact_") :])
             taus.append(tau)
