@@ -7,7 +7,7 @@ STAMP := $(VENV)/.installed-stamp
 DOCS_STAMP := $(VENV)/.docs-stamp
 OUT ?= out
 
-.PHONY: run reproduce test lint bench docs dist-check mutation clean
+.PHONY: run reproduce test lint bench docs dist-check mutation clean clean-cache
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -57,6 +57,10 @@ dist-check: $(DOCS_STAMP)
 mutation: $(STAMP)
 	$(BIN)/python -m pip install --quiet -e '.[test,mutation]'
 	$(BIN)/python tools/mutation.py --out $(OUT)/mutation $(MUTATION_ARGS)
+
+# numba's cache is keyed on each cached function's own file: clear it after editing src/.../core
+clean-cache:
+	find src -name '*.nbi' -delete -o -name '*.nbc' -delete
 
 clean:
 	rm -rf $(VENV) $(OUT) docs/_build docs/auto_examples docs/api/generated docs/sg_execution_times.rst

@@ -3,7 +3,9 @@
 Preset A, f uniform in 20-120 Hz, Gamma uniform in 6-30.  The kernel is timed on one core
 (numba threads = 1) through ``classify_grid`` over all points (median of 5 runs), the
 reference point by point.  Compilation is cached (``cache=True``); the first call (load or
-compile) is reported separately and excluded.  Run: ``python benchmarks/bench_point.py``.
+compile) is reported separately and excluded.  First, the time to an answer of
+``wetgranular point`` from the shell (whole processes, interpreted and compiled kernels).
+Run: ``python benchmarks/bench_point.py``.
 """
 
 from __future__ import annotations
@@ -43,7 +45,57 @@ def cold_compile_seconds() -> float:
     return float(out.stdout.strip().splitlines()[-1])
 
 
+def cli_seconds(args: list[str], kernels: str | None, runs: int = 7) -> float:
+    """Median wall time of ``python -m wetgranular ARGS`` as a whole process (s).
+
+    ``kernels`` sets ``WETGRANULAR_KERNELS`` (None: the command's own choice).
+    """
+    import os
+    import subprocess
+
+    env = {k: v for k, v in os.environ.items() if k != "WETGRANULAR_KERNELS"}
+    if kernels is not None:
+        env["WETGRANULAR_KERNELS"] = kernels
+    cmd = [sys.executable, "-m", "wetgranular", *args]
+    subprocess.run(cmd, env=env, capture_output=True, check=True)  # warm caches
+    times = []
+    for _ in range(runs):
+        t = time.perf_counter()
+        subprocess.run(cmd, env=env, capture_output=True, check=True)
+        times.append(time.perf_counter() - t)
+    return statistics.median(times)
+
+
+def cli_startup() -> None:
+    """Time to an answer of ``wetgranular point`` from the shell (issue 9: <= 0.3 s).
+
+    The command runs the kernels interpreted for one point (no numba import, see
+    ``wetgranular.core._jit``); the compiled path and a bare ``python -c pass`` are timed in
+    the same run for comparison, as well as a chaotic point (it runs to the cycle cap).
+    """
+    import subprocess
+
+    t_py = []
+    for _ in range(7):
+        t = time.perf_counter()
+        subprocess.run([sys.executable, "-c", "pass"], check=True)
+        t_py.append(time.perf_counter() - t)
+    print(f"cli: bare interpreter start {statistics.median(t_py):.3f} s")
+    for label, args in (
+        ("point --f 60 --gamma 20 (sticking)", ["point", "--f", "60", "--gamma", "20"]),
+        ("point --f 103.5 --gamma 18.09 (chaotic)", ["point", "--f", "103.5", "--gamma", "18.09"]),
+    ):
+        t_i = cli_seconds(args, None)
+        t_c = cli_seconds(args, "compiled")
+        print(
+            f"cli: wetgranular {label}: {t_i:.3f} s (interpreted kernels, the default) vs "
+            f"{t_c:.3f} s compiled -> ratio compiled/interpreted {t_c / t_i:.2f}x "
+            "(target <= 0.3 s; medians of 7)"
+        )
+
+
 def main(n_kernel: int = 20000, n_ref: int = 60, seed: int = 0) -> None:
+    cli_startup()
     rng = np.random.default_rng(seed)
     print(
         f"cold compilation (empty cache, fresh process): {cold_compile_seconds():.1f} s "

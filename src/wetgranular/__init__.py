@@ -8,17 +8,11 @@ and simulated patterns.
 from __future__ import annotations
 
 import logging
-from importlib import metadata as _metadata
 from typing import Any
 
 from .errors import InputError
 from .params import PARAM_NAMES, Container, Layer, Liquid, ModelOptions, Params
 from .presets import preset, preset_names
-
-try:
-    __version__ = _metadata.version("wetgranular")
-except _metadata.PackageNotFoundError:  # pragma: no cover - running from a source tree
-    __version__ = "0.0.0+unknown"
 
 logging.getLogger(__name__).addHandler(logging.NullHandler())
 
@@ -76,7 +70,21 @@ _LAZY_MODULES = (
 )
 
 
+def _version() -> str:
+    """The installed distribution's version (read on first access: importlib.metadata is slow)."""
+    from importlib import metadata
+
+    try:
+        return metadata.version("wetgranular")
+    except metadata.PackageNotFoundError:  # pragma: no cover - running from a source tree
+        return "0.0.0+unknown"
+
+
 def __getattr__(name: str) -> Any:
+    if name == "__version__":
+        value = _version()
+        globals()[name] = value
+        return value
     if name in _LAZY:
         import importlib
 
@@ -93,4 +101,4 @@ def __getattr__(name: str) -> Any:
 
 def __dir__() -> list[str]:
     """Module attributes including the lazily imported names (for tab completion)."""
-    return sorted(set(globals()) | set(_LAZY) | set(_LAZY_MODULES))
+    return sorted(set(globals()) | set(_LAZY) | set(_LAZY_MODULES) | {"__version__"})

@@ -1,6 +1,6 @@
 """``python -m wetgranular`` runs the command-line interface."""
 
-from .cli import main
+from .cli import run
 
 if __name__ == "__main__":
-    main()
+    run()

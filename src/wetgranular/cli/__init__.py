@@ -17,7 +17,7 @@ from . import (  # noqa: F401
     pattern_cmds,
     sweep_cmds,
 )
-from ._common import app, main
+from ._common import app, main, run
 
 # isort: split
 from . import bifurcation_cmds  # noqa: F401,E402
@@ -28,4 +28,4 @@ from . import lattice_cmds  # noqa: F401,E402
 # isort: split
 from . import dem_cmds  # noqa: F401,E402
 
-__all__ = ["app", "main"]
+__all__ = ["app", "main", "run"]

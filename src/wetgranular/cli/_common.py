@@ -58,6 +58,49 @@ _ABORT = getattr(_click_exc, "Abort", _Never)
 _EXIT = getattr(_click_exc, "Exit", _Never)
 
 
+#: Largest cycle cap for which ``wetgranular point`` runs the kernels interpreted.
+INTERPRETED_CAP = 1000
+
+
+def _one_cheap_point(argv: list[str]) -> bool:
+    """Whether the command line asks for one point whose kernels run faster interpreted.
+
+    That is ``point`` without ``--basins`` (many starts) and with a cycle cap of at most
+    :data:`INTERPRETED_CAP` (a chaotic point runs until the cap: about 0.2 s interpreted at
+    the default 400, against about 0.5 s for importing numba and loading the compiled kernels).
+    """
+    if not argv or argv[0] != "point" or "--basins" in argv or "--help" in argv:
+        return False
+    for i, a in enumerate(argv):
+        value = None
+        if a == "--cycle-cap" and i + 1 < len(argv):
+            value = argv[i + 1]
+        elif a.startswith("--cycle-cap="):
+            value = a.split("=", 1)[1]
+        if value is not None:
+            try:
+                if float(value) > INTERPRETED_CAP:
+                    return False
+            except ValueError:
+                return True  # the parameter check reports it
+    return True
+
+
+def run() -> None:
+    """Console entry point (``wetgranular ...``): :func:`main` on ``sys.argv``.
+
+    For one cheap point (:func:`_one_cheap_point`) the kernels run interpreted, without
+    importing numba (see :mod:`wetgranular.core._jit`): the same results, about 3x sooner.
+    ``WETGRANULAR_KERNELS=compiled`` in the environment keeps them compiled.
+    """
+    import os
+
+    argv = sys.argv[1:]
+    if _one_cheap_point(argv) and "wetgranular.core._jit" not in sys.modules:
+        os.environ.setdefault("WETGRANULAR_KERNELS", "interpreted")
+    main(argv)
+
+
 def main(argv: list[str] | None = None) -> None:
     """Entry point: run the app, turning bad input into one line and exit code 2."""
     from .._io import Terminated, install_sigterm_handler

@@ -79,15 +79,17 @@ def point_cmd(
     ),
 ) -> None:
     """Periodicity, orbit class and chaos indicator at one (f, Gamma) point."""
-    from ..attractors import basins as find_basins
-    from ..attractors import observables
     from ..model import periodicity
 
     res = periodicity(params, _freq(f), _gamma(gamma))
     bas = None
     if basins is not None:
+        from ..attractors import basins as find_basins
+
         bas = find_basins(params, _freq(f), _gamma(gamma), n=basins)
     if json_out:
+        from ..attractors import observables
+
         d = res.to_dict()
         d["observables"] = observables(params, _freq(f), _gamma(gamma))
         if bas is not None:

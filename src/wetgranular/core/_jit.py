@@ -1,21 +1,44 @@
-"""One place for the numba flags of every kernel."""
+"""One place for the numba flags of every kernel, and the interpreted mode.
+
+The kernels are plain Python functions compiled by numba.  With the environment variable
+``WETGRANULAR_KERNELS=interpreted`` (read once, when the first kernel module is imported) the
+decorators return the functions unchanged and numba is not imported at all: the same source
+runs in the Python interpreter, with the same floating-point operations in the same order, so
+the results are the same (``tests/core/test_interpreted.py``).  That is faster for one point:
+importing numba and loading the compiled kernels from the on-disk cache takes about 0.5 s on
+the reference machine, a typical point about 1-20 ms interpreted (a chaotic point with the
+default cap of 400 cycles about 0.2 s).  The CLI's ``point`` command uses it
+(``wetgranular.cli.model_cmds``); sweeps always run compiled.
+"""
 
 from __future__ import annotations
 
 import os
 
-from numba import njit
-
-__all__ = ["jit", "jit_inline", "pjit", "JIT_DISABLED"]
+__all__ = ["jit", "jit_inline", "pjit", "prange", "JIT_DISABLED", "INTERPRETED"]
 
 JIT_DISABLED = os.environ.get("NUMBA_DISABLE_JIT", "0") == "1"
 
-#: Serial kernels: cached on disk, no fastmath (impact times must be exact to 1e-12).
-jit = njit(cache=True, nogil=True, fastmath=False, error_model="numpy")
+#: The kernels run as plain Python, without importing numba (see the module docstring).
+INTERPRETED = os.environ.get("WETGRANULAR_KERNELS", "compiled") == "interpreted"
 
-#: Small helpers that take arrays, inlined by numba itself (at the IR level) so that passing
-#: the arrays costs no reference counting in the hot loop.
-jit_inline = njit(cache=True, nogil=True, fastmath=False, error_model="numpy", inline="always")
+if INTERPRETED:
 
-#: Parallel sweep kernels (prange over grid cells).
-pjit = njit(cache=True, nogil=True, fastmath=False, error_model="numpy", parallel=True)
+    def jit(fn):
+        """Return ``fn`` unchanged (interpreted mode)."""
+        return fn
+
+    jit_inline = pjit = jit
+    prange = range
+else:
+    from numba import njit, prange
+
+    #: Serial kernels: cached on disk, no fastmath (impact times must be exact to 1e-12).
+    jit = njit(cache=True, nogil=True, fastmath=False, error_model="numpy")
+
+    #: Small helpers that take arrays, inlined by numba itself (at the IR level) so that
+    #: passing the arrays costs no reference counting in the hot loop.
+    jit_inline = njit(cache=True, nogil=True, fastmath=False, error_model="numpy", inline="always")
+
+    #: Parallel sweep kernels (prange over grid cells).
+    pjit = njit(cache=True, nogil=True, fastmath=False, error_model="numpy", parallel=True)

@@ -366,11 +366,16 @@ def classify_from_c(k, kt, mode, wall, tau, z, v):
     if (gam <= n + 1.0 or not has_window_c(0, k, kt)) and mode == STUCK and wall == 0:
         return NO_DETACHMENT, -1, -1, False, math.nan, 0.0, REASON_NONE, (mode, wall, tau, z, v)
     # ring of the last impacts: wall, phase, absolute phase (only entries < count are read)
-    rw = np.empty(RING, dtype=np.int8)
-    rph = np.empty(RING)
-    rT = np.empty(RING)
-    match = np.zeros(PMAX + 1, dtype=np.int64)
-    rel = np.empty(4 * MAX_RELEASES)  # one allocation: release phases and times per wall
+    # two allocations per point: integers (impact walls, recurrence counters) and floats
+    # (impact phases and times, release phases and times per wall)
+    ibuf = np.empty(RING + PMAX + 1, dtype=np.int64)
+    rw = ibuf[:RING]
+    match = ibuf[RING:]
+    match[:] = 0
+    fbuf = np.empty(2 * RING + 4 * MAX_RELEASES)
+    rph = fbuf[:RING]
+    rT = fbuf[RING : 2 * RING]
+    rel = fbuf[2 * RING :]
     bph = rel[:MAX_RELEASES]
     bT = rel[MAX_RELEASES : 2 * MAX_RELEASES]
     lph = rel[2 * MAX_RELEASES : 3 * MAX_RELEASES]

@@ -63,6 +63,7 @@ __all__ = [
     "bottom_convex",
     "prepare",
     "head",
+    "head_row",
     "position_c",
     "velocity_c",
     "acceleration_c",
@@ -91,6 +92,15 @@ def head(k):
     """
     return (
         k[0], k[1], k[2], k[3], k[4], k[5], k[6], k[7], k[8], k[9], k[10], k[11], k[12],
+    )  # fmt: skip
+
+
+@jit
+def head_row(K, i):
+    """:func:`head` of row ``i`` of a 2-D array of records, without making a view of the row."""
+    return (
+        K[i, 0], K[i, 1], K[i, 2], K[i, 3], K[i, 4], K[i, 5], K[i, 6], K[i, 7], K[i, 8],
+        K[i, 9], K[i, 10], K[i, 11], K[i, 12],
     )  # fmt: skip
 
 

@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import numpy as np
-from numba import prange
 
-from ._jit import pjit
-from .bounce import UNRESOLVED, classify
-from .drive import prepare
-from .record import MAX_BREAKS
+from ._jit import pjit, prange
+from .bounce import STUCK, UNRESOLVED, classify, classify_from_c
+from .drive import head_row, prepare
+from .laws import DRIVE_SINE
+from .record import K_DRIVE, MAX_BREAKS
 
 __all__ = ["classify_grid", "prepare_records"]
 
@@ -61,7 +61,12 @@ def classify_grid(K, ok):
             lid[i] = False
             lyap[i] = np.nan
             continue
-        s, sp, ap, lc, ly, _, _ = classify(K[i])
+        if K[i, K_DRIVE] == DRIVE_SINE:  # no view of the row, no array down the kernel
+            s, sp, ap, lc, ly, _, _, _ = classify_from_c(
+                head_row(K, i), None, STUCK, 0, 0.0, 0.0, 0.0
+            )
+        else:
+            s, sp, ap, lc, ly, _, _ = classify(K[i])
         state[i] = s
         stick[i] = sp
         attr[i] = ap

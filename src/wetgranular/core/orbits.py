@@ -24,9 +24,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import prange
 
-from ._jit import jit, pjit
+from ._jit import jit, pjit, prange
 from .bounce import (
     AFTER_IMPACT,
     CHAOTIC,

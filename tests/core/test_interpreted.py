@@ -1,0 +1,69 @@
+"""The kernels run interpreted (``WETGRANULAR_KERNELS=interpreted``) give the compiled results.
+
+The interpreted mode (see ``wetgranular.core._jit``) runs the kernel source in the Python
+interpreter without importing numba; the CLI uses it for a single point.  The same source with
+the same floating-point operations in the same order must give bit-identical results: state,
+periods, lid contact, the Lyapunov exponent and the cycles simulated, on random points of
+both bridge laws, with and without lid, and for two Fourier drives.
+"""
+
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+
+import wetgranular as wg
+
+CHILD = r"""
+import json, sys
+import wetgranular as wg
+cases = json.loads(sys.stdin.read())
+out = []
+for kw, f, g in cases:
+    r = wg.periodicity(wg.preset("A", **kw), f, g)
+    out.append([r.state, r.stick_period, r.attractor_period, bool(r.lid_contact), r.lyapunov,
+                r.cycles])
+print(json.dumps({"numba": "numba" in sys.modules, "out": out}))
+"""
+
+SETS = [
+    {},
+    {"rupture": "instant"},
+    {"container_height": 100.0},
+    {"drive": "1/2:0.2:0"},
+    {"drive": "2:0.3:90deg", "rupture": "instant"},
+]
+
+
+def _row(r):
+    return [r.state, r.stick_period, r.attractor_period, bool(r.lid_contact), r.lyapunov, r.cycles]
+
+
+def test_interpreted_kernels_equal_compiled_and_do_not_import_numba():
+    rng = np.random.default_rng(7)
+    cases = [
+        (kw, float(rng.uniform(20, 120)), float(rng.uniform(6, 30)))
+        for kw in SETS
+        for _ in range(24)
+    ]
+    env = dict(os.environ, WETGRANULAR_KERNELS="interpreted")
+    env.pop("NUMBA_DISABLE_JIT", None)
+    res = subprocess.run(
+        [sys.executable, "-c", CHILD],
+        input=json.dumps(cases),
+        env=env,
+        capture_output=True,
+        text=True,
+        check=True,
+        timeout=600,
+    )
+    got = json.loads(res.stdout)
+    assert got["numba"] is False
+    states = set()
+    for (kw, f, g), row in zip(cases, got["out"], strict=True):
+        want = _row(wg.periodicity(wg.preset("A", **kw), f, g))
+        assert row == want, (kw, f, g)
+        states.add(want[0])
+    assert {"sticking", "periodic"} <= states  # more than one branch of the classifier ran
