@@ -10,7 +10,9 @@ prints the medians and the ratio new / old pair by pair:
 * ``point``: ``classify_grid`` on the 20000 random points of ``bench_point.py`` (preset A,
   f 20-120 Hz, Gamma 6-30), willett and instant, microseconds per point;
 * ``diagram``: the 201 x 601 grid of ``bench_diagram.py`` (preset A, willett), microseconds
-  per cell.
+  per cell;
+* ``records``: building the kernel's input for the 20000 points (``model.kernel_args``:
+  loose arrays before, one record per point after), which both benchmarks leave out.
 
 Times are CPU times of the kernel call on one numba thread (``time.process_time``, median of
 3 calls in each child), so they do not depend on what else the two cores are doing as much
@@ -50,6 +52,15 @@ def cpu(args, reps=3):
         ts.append(time.process_time() - t)
     return sorted(ts)[len(ts) // 2]
 
+def cpu_records(p, f, g, reps=5):
+    kernel_args(p, f, g)
+    ts = []
+    for _ in range(reps):
+        t = time.process_time()
+        kernel_args(p, f, g)
+        ts.append(time.process_time() - t)
+    return sorted(ts)[len(ts) // 2]
+
 out = {}
 rng = np.random.default_rng(0)  # the points of bench_point.py
 for rupture in ("willett", "instant"):
@@ -57,6 +68,7 @@ for rupture in ("willett", "instant"):
     f = rng.uniform(20, 120, 20000)
     g = rng.uniform(6, 30, 20000)
     out["point " + rupture] = cpu(kernel_args(p, f, g)) / f.size * 1e6
+    out["records " + rupture] = cpu_records(p, f, g) / f.size * 1e6
 p = wg.preset("A")
 ff, gg = np.meshgrid(np.linspace(20, 120, 201), np.linspace(0, 30, 601), indexing="ij")
 out["diagram willett"] = cpu(kernel_args(p, ff.ravel(), gg.ravel()), 1) / ff.size * 1e6

@@ -103,29 +103,34 @@ def kernel_record(
     omega2 = (TWO_PI * f_arr) ** 2
     r = params.bead_diameter / 2.0
     code, period, terms = drive_shape(params, force_fourier=force_fourier)
-    K = np.zeros((m, R.NK))
-    K[:, R.K_GAMMA] = g_arr
-    K[:, R.K_N] = float(params.n)
-    K[:, R.K_L] = params.L * omega2 / g
-    K[:, R.K_SC] = params.s_c * omega2 / g
-    K[:, R.K_KAPPA] = 0.5 * (g / omega2) * math.sqrt(r / params.V_b)
-    K[:, R.K_RTOL] = float(params.rupture_rtol)
-    K[:, R.K_RECTOL] = float(params.recurrence_tol)
-    K[:, R.K_CAP] = float(params.cycle_cap)
-    K[:, R.K_BRIDGE] = float(BRIDGE_LAWS[params.rupture].code)
-    K[:, R.K_DRIVE] = float(code)
-    K[:, R.K_PERIOD] = period
+    # the scalar slots are filled slot by slot in a (N_HEAD, m) array (contiguous writes),
+    # then copied into the records row by row
+    H = np.zeros((R.N_HEAD, m))
+    H[R.K_GAMMA] = g_arr
+    H[R.K_N] = float(params.n)
+    H[R.K_L] = params.L * omega2 / g
+    H[R.K_SC] = params.s_c * omega2 / g
+    H[R.K_KAPPA] = 0.5 * (g / omega2) * math.sqrt(r / params.V_b)
+    H[R.K_RTOL] = float(params.rupture_rtol)
+    H[R.K_RECTOL] = float(params.recurrence_tol)
+    H[R.K_CAP] = float(params.cycle_cap)
+    H[R.K_BRIDGE] = float(BRIDGE_LAWS[params.rupture].code)
+    H[R.K_DRIVE] = float(code)
+    H[R.K_PERIOD] = period
     if code == DRIVE_SINE:
-        K[:, R.K_AMP] = g_arr
+        H[R.K_AMP] = g_arr
     else:
-        K[:, R.K_AMP] = g_arr / _peak(period, terms)
-        K[:, R.K_NTERMS] = float(len(terms))
+        H[R.K_AMP] = g_arr / _peak(period, terms)
+        H[R.K_NTERMS] = float(len(terms))
+    K = np.zeros((m, R.NK))
+    K[:, : R.N_HEAD] = H.T
+    if code != DRIVE_SINE:
         for j, (q, rr, ph) in enumerate(terms):
             K[:, R.K_TERMS + 3 * j] = q
             K[:, R.K_TERMS + 3 * j + 1] = rr
             K[:, R.K_TERMS + 3 * j + 2] = ph
-    if code == DRIVE_SINE:
-        return K, np.ones(m, dtype=bool)
+    if code == DRIVE_SINE:  # closed-form windows: cheaper than finding the distinct Gammas
+        return K, prepare_records(K)
     # windows and convexity changes depend on Gamma (and the drive shape and n) only, not on
     # f: prepare one record per distinct Gamma and copy its derived slots (a diagram has as
     # many distinct Gammas as rows of its Gamma axis)

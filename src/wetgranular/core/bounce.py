@@ -41,7 +41,7 @@ from .drive import (
 )
 from .flight import first_impact_c
 from .laws import DRIVE_SINE
-from .record import K_AMP, K_CAP, K_DRIVE, K_GAMMA, K_L, K_N, K_PERIOD, K_RECTOL
+from .record import K_AMP, K_CAP, K_DRIVE, K_GAMMA, K_L, K_N, K_PERIOD, K_RECTOL, K_SINFL
 from .rupture import rupture_c
 
 __all__ = [
@@ -168,7 +168,7 @@ def step_c(mode, wall, tau, z, v, c, kt):
             return EV_FAIL_BOTTOM + wall, STUCK_FAILED, wall, t, zw, vw
         return EV_UNRESOLVED, STUCK, wall, t, zw, vw
     if mode == FLYING:
-        w, t = first_impact_c(tau, z, v, c[K_AMP], c[K_L], kt, MAX_FLIGHT)
+        w, t = first_impact_c(tau, z, v, c[K_AMP], c[K_L], c[K_SINFL], kt, MAX_FLIGHT)
         if w < 0:
             return EV_UNRESOLVED, STUCK, 0, t, z, v
         zw, vw = _wall_state(w, t, c, kt)

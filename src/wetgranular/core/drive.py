@@ -40,6 +40,11 @@ from .record import (
     K_NWIN_B,
     K_NWIN_L,
     K_PERIOD,
+    K_SINFL,
+    K_SLEN_B,
+    K_SLEN_L,
+    K_SWIN_B,
+    K_SWIN_L,
     K_TERMS,
     K_WIN_B,
     K_WIN_L,
@@ -62,6 +67,7 @@ __all__ = [
     "next_break",
     "bottom_convex",
     "prepare",
+    "prepare_sine",
     "head",
     "head_row",
     "position_c",
@@ -73,6 +79,7 @@ __all__ = [
     "next_start_after_c",
     "sine_inflection",
     "sine_break",
+    "sine_windows",
 ]
 
 TWO_PI = 2.0 * math.pi
@@ -82,7 +89,7 @@ from .laws import DRIVE_FOURIER, DRIVE_NAMES, DRIVE_SINE  # noqa: E402,F401
 
 @jit
 def head(k):
-    """The scalar slots ``0 .. K_TERMS - 1`` of a record as a tuple (same slot names).
+    """The scalar slots ``0 .. N_HEAD - 1`` of a record as a tuple (same slot names).
 
     The event loop works on this tuple ``c`` and on ``kt``: None for the sine drive, the record
     itself for any other drive.  Numba prunes every ``if kt is None`` branch at compile time,
@@ -92,6 +99,7 @@ def head(k):
     """
     return (
         k[0], k[1], k[2], k[3], k[4], k[5], k[6], k[7], k[8], k[9], k[10], k[11], k[12],
+        k[13], k[14], k[15], k[16], k[17],
     )  # fmt: skip
 
 
@@ -100,7 +108,8 @@ def head_row(K, i):
     """:func:`head` of row ``i`` of a 2-D array of records, without making a view of the row."""
     return (
         K[i, 0], K[i, 1], K[i, 2], K[i, 3], K[i, 4], K[i, 5], K[i, 6], K[i, 7], K[i, 8],
-        K[i, 9], K[i, 10], K[i, 11], K[i, 12],
+        K[i, 9], K[i, 10], K[i, 11], K[i, 12], K[i, 13], K[i, 14], K[i, 15], K[i, 16],
+        K[i, 17],
     )  # fmt: skip
 
 
@@ -188,18 +197,26 @@ def jerk_bound(k):
 
 
 @jit
+def sine_windows(gam, n):
+    """Start phases and lengths (rad) of the release windows of the sine drive.
+
+    Returns (bottom start, bottom length, lid start, lid length): the bottom releases where
+    Gamma sin(tau) >= n + 1, the lid where Gamma sin(tau) <= 1 - n.
+    """
+    td = math.asin(min(1.0, (n + 1.0) / gam))
+    q = math.asin(max(-1.0, min(1.0, (1.0 - n) / gam)))
+    return td, math.pi - 2.0 * td, math.pi - q, math.pi + 2.0 * q
+
+
+@jit
 def _sine_window(wall, c):
     """Start phase and length (rad) of the one release window of ``wall`` (sine drive).
 
-    ``c`` is the record or its scalars :func:`head`.
+    ``c`` is a prepared record or its scalars :func:`head` (slots ``K_SWIN_*``, ``K_SLEN_*``).
     """
-    gam = c[K_GAMMA]
-    n = c[K_N]
     if wall == 0:
-        td = math.asin(min(1.0, (n + 1.0) / gam))
-        return td, math.pi - 2.0 * td
-    q = math.asin(max(-1.0, min(1.0, (1.0 - n) / gam)))
-    return math.pi - q, math.pi + 2.0 * q
+        return c[K_SWIN_B], c[K_SLEN_B]
+    return c[K_SWIN_L], c[K_SLEN_L]
 
 
 @jit
@@ -346,7 +363,7 @@ def next_break(a, k):
     concave; the flight search of :mod:`.flight` relies on this.
     """
     if k[K_DRIVE] == DRIVE_SINE:
-        return sine_break(a, sine_inflection(k[K_AMP]))
+        return sine_break(a, k[K_SINFL])
     P = k[K_PERIOD]
     nb = int(k[K_NBREAK])
     base = a - (a % P)
@@ -504,14 +521,26 @@ def _fill_windows(k, wall, c, below, work):
 
 
 @jit
+def prepare_sine(k):
+    """Fill the closed-form derived slots of a sine record: its two windows and inflection."""
+    wb, lb, wl, ll = sine_windows(k[K_GAMMA], k[K_N])
+    k[K_SWIN_B] = wb
+    k[K_SLEN_B] = lb
+    k[K_SWIN_L] = wl
+    k[K_SLEN_L] = ll
+    k[K_SINFL] = sine_inflection(k[K_AMP])
+
+
+@jit
 def prepare(k, work):
     """Fill the derived slots (windows, convexity changes) of a Fourier-drive record.
 
     ``work`` is a float array of length >= 2 * MAX_BREAKS.  Returns False when the drive has
     more windows or convexity changes than the record holds (the point is then unresolved).
-    A sine record needs nothing (closed forms) and returns True.
+    A sine record gets its closed forms: the two windows and the inflection phase.
     """
     if k[K_DRIVE] == DRIVE_SINE:
+        prepare_sine(k)
         return True
     n = k[K_N]
     if not _fill_windows(k, 0, -(n + 1.0), True, work):

@@ -30,9 +30,9 @@ from __future__ import annotations
 import math
 
 from ._jit import jit
-from .drive import bottom_convex, next_break, sine_break, sine_inflection
+from .drive import bottom_convex, next_break, sine_break
 from .laws import DRIVE_SINE
-from .record import K_AMP, K_DRIVE, K_L
+from .record import K_AMP, K_DRIVE, K_L, K_SINFL
 from .roots import BOTTOM_GAP, BOTTOM_GAP_RATE, LID_GAP, LID_GAP_RATE, brent, feval
 
 __all__ = ["first_impact", "first_impact_c", "piece_root"]
@@ -111,19 +111,19 @@ def first_impact(t0, z0, v0, k, tmax):
         Impact phase (rad, same origin as ``t0``).
     """
     if k[K_DRIVE] == DRIVE_SINE:
-        return first_impact_c(t0, z0, v0, k[K_AMP], k[K_L], None, tmax)
-    return first_impact_c(t0, z0, v0, k[K_AMP], k[K_L], k, tmax)
+        return first_impact_c(t0, z0, v0, k[K_AMP], k[K_L], k[K_SINFL], None, tmax)
+    return first_impact_c(t0, z0, v0, k[K_AMP], k[K_L], 0.0, k, tmax)
 
 
 @jit
-def first_impact_c(t0, z0, v0, amp, L, kt, tmax):
-    """:func:`first_impact` given the amplitude, the lid height and ``kt``.
+def first_impact_c(t0, z0, v0, amp, L, cs, kt, tmax):
+    """:func:`first_impact` given the amplitude, the lid height, ``cs`` and ``kt``.
+
+    ``cs`` is the sine's inflection phase (slot ``K_SINFL``; unused for other drives).
 
     ``kt`` is None for the sine drive (numba compiles a version without any array argument
     down the root finder, whose passing costs about a fifth of a flight) or the record.
     """
-    if kt is None:
-        cs = sine_inflection(amp)
     a = t0
     tend = t0 + tmax
     while a < tend:

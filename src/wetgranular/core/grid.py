@@ -6,7 +6,7 @@ import numpy as np
 
 from ._jit import pjit, prange
 from .bounce import STUCK, UNRESOLVED, classify, classify_from_c
-from .drive import head_row, prepare
+from .drive import head_row, prepare, prepare_sine
 from .laws import DRIVE_SINE
 from .record import K_DRIVE, MAX_BREAKS
 
@@ -23,8 +23,11 @@ def prepare_records(K):
     m = K.shape[0]
     ok = np.ones(m, dtype=np.bool_)
     for i in prange(m):
-        work = np.empty(2 * MAX_BREAKS)
-        ok[i] = prepare(K[i], work)
+        if K[i, K_DRIVE] == DRIVE_SINE:
+            prepare_sine(K[i])
+        else:
+            work = np.empty(2 * MAX_BREAKS)
+            ok[i] = prepare(K[i], work)
     return ok
 
 

@@ -25,6 +25,15 @@ K_AMP     amplitude of the fundamental term z0 omega^2 / g (= Gamma for a pure s
 K_NTERMS  number of extra Fourier terms (<= MAX_TERMS)
 K_TERMS   MAX_TERMS triples (q_j, r_j, phi_j) of the extra terms
 
+Slots derived for the sine drive by :func:`wetgranular.core.drive.prepare` (once per point)
+----------------------------------------------------------------------------------------
+K_SWIN_B, K_SLEN_B  start and length (rad) of the bottom's release window
+K_SWIN_L, K_SLEN_L  the same for the lid
+K_SINFL             phase in [0, pi/2] where z'' = -1 (asin(1/Gamma)), -1 if Gamma <= 1
+
+They are scalar slots (indices below ``N_HEAD``), so the event loop finds them in the tuple of
+:func:`wetgranular.core.drive.head` and computes no arcsine per event.
+
 Slots derived by :func:`wetgranular.core.drive.prepare` (once per point)
 -------------------------------------------------------------------------
 K_NWIN_B, K_WIN_B   number and (start, length) pairs of the bottom's release windows
@@ -54,6 +63,12 @@ __all__ = [
     "K_AMP",
     "K_NTERMS",
     "K_TERMS",
+    "K_SWIN_B",
+    "K_SLEN_B",
+    "K_SWIN_L",
+    "K_SLEN_L",
+    "K_SINFL",
+    "N_HEAD",
     "K_NWIN_B",
     "K_WIN_B",
     "K_NWIN_L",
@@ -79,7 +94,14 @@ K_DRIVE = 9
 K_PERIOD = 10
 K_AMP = 11
 K_NTERMS = 12
-K_TERMS = 13
+K_SWIN_B = 13
+K_SLEN_B = 14
+K_SWIN_L = 15
+K_SLEN_L = 16
+K_SINFL = 17
+#: Number of scalar slots (copied into the tuple of ``drive.head``).
+N_HEAD = 18
+K_TERMS = N_HEAD
 K_NWIN_B = K_TERMS + 3 * MAX_TERMS
 K_WIN_B = K_NWIN_B + 1
 K_NWIN_L = K_WIN_B + 2 * MAX_WINDOWS
@@ -123,4 +145,7 @@ def sine_record(
     k[K_BRIDGE] = bridge
     k[K_DRIVE] = 0.0
     k[K_PERIOD] = 2.0 * math.pi
+    from .drive import prepare  # numba, on first use only
+
+    prepare(k, np.empty(2 * MAX_BREAKS))
     return k
