@@ -30,12 +30,12 @@ from __future__ import annotations
 import math
 
 from ._jit import jit
-from .drive import bottom_convex, next_break, sine_break
+from .drive import bottom_convex, next_break, position, sine_break, velocity
 from .laws import DRIVE_SINE
 from .record import K_AMP, K_DRIVE, K_L, K_SINFL
 from .roots import BOTTOM_GAP, BOTTOM_GAP_RATE, LID_GAP, LID_GAP_RATE, brent, feval
 
-__all__ = ["first_impact", "first_impact_c", "piece_root"]
+__all__ = ["first_impact", "first_impact_c", "gaps", "piece_root"]
 
 TWO_PI = 2.0 * math.pi
 XTOL = 1e-14
@@ -43,43 +43,60 @@ NO_ROOT = math.inf
 
 
 @jit
-def piece_root(gkind, dkind, convex, a, b, t0, z0, v0, amp, L, kt):
+def gaps(x, t0, z0, v0, amp, L, kt):
+    """Bottom gap, its rate, lid gap and its rate at phase ``x`` of a flight.
+
+    The expressions of :func:`.roots.feval` with one evaluation of the wall's position and
+    velocity (a sine and a cosine) for all four: each piece end is shared by the bottom and
+    the lid search and by two consecutive pieces.
+    """
+    d = x - t0
+    if kt is None:
+        zw = amp * math.sin(x)
+        vw = amp * math.cos(x)
+    else:
+        zw = position(x, kt)
+        vw = velocity(x, kt)
+    zp = z0 + v0 * d - 0.5 * d * d
+    vp = v0 - d
+    return zp - zw, vp - vw, (zw + L) - zp, vw - vp
+
+
+@jit
+def piece_root(gkind, dkind, convex, a, b, ga, da, gb, db, t0, z0, v0, amp, L, kt):
     """First root of a gap on a piece [a, b] of fixed convexity, or +inf if none.
 
-    ``amp, L, kt`` as in :func:`.roots.feval` (``kt`` None for the sine drive).
+    ``ga, da, gb, db`` are the gap and its rate at both ends (:func:`gaps`); ``amp, L, kt`` as
+    in :func:`.roots.feval` (``kt`` None for the sine drive).
     """
-    ga = feval(gkind, a, t0, z0, v0, amp, L, kt)
-    da = feval(dkind, a, t0, z0, v0, amp, L, kt)
     if convex:
         if da >= 0.0:
             return NO_ROOT
-        db = feval(dkind, b, t0, z0, v0, amp, L, kt)
         if db <= 0.0:
             m = b
+            gm = gb
         else:
             # a convex function lies above both end tangents: if their intersection is above
             # zero the piece holds no root (cheap and rigorous, skips the search for the min)
-            gb = feval(gkind, b, t0, z0, v0, amp, L, kt)
             xs = (gb - ga + da * a - db * b) / (da - db)
             if ga + da * (xs - a) > 0.0:
                 return NO_ROOT
             m = brent(dkind, a, b, da, db, t0, z0, v0, amp, L, kt, XTOL)
-        gm = feval(gkind, m, t0, z0, v0, amp, L, kt)
+            gm = feval(gkind, m, t0, z0, v0, amp, L, kt)
         if gm > 0.0:
             return NO_ROOT
         if ga <= 0.0:
             return a
         return brent(gkind, a, m, ga, gm, t0, z0, v0, amp, L, kt, XTOL)
-    gb = feval(gkind, b, t0, z0, v0, amp, L, kt)
     if gb > 0.0:
         return NO_ROOT
     if da > 0.0:
-        db = feval(dkind, b, t0, z0, v0, amp, L, kt)
         if db >= 0.0:  # cannot happen for a concave gap with g(a) >= 0 > g(b)
             m = a
+            gm = ga
         else:
             m = brent(dkind, a, b, da, db, t0, z0, v0, amp, L, kt, XTOL)
-        gm = feval(gkind, m, t0, z0, v0, amp, L, kt)
+            gm = feval(gkind, m, t0, z0, v0, amp, L, kt)
         if gm <= 0.0:
             return m
         return brent(gkind, m, b, gm, gb, t0, z0, v0, amp, L, kt, XTOL)
@@ -126,6 +143,7 @@ def first_impact_c(t0, z0, v0, amp, L, cs, kt, tmax):
     """
     a = t0
     tend = t0 + tmax
+    gba, dba, gla, dla = gaps(a, t0, z0, v0, amp, L, kt)
     while a < tend:
         if kt is None:
             b = sine_break(a, cs)
@@ -133,11 +151,17 @@ def first_impact_c(t0, z0, v0, amp, L, cs, kt, tmax):
         else:
             b = next_break(a, kt)
             convex_b = bottom_convex(a, b, kt)
-        tb = piece_root(BOTTOM_GAP, BOTTOM_GAP_RATE, convex_b, a, b, t0, z0, v0, amp, L, kt)
-        tl = piece_root(LID_GAP, LID_GAP_RATE, not convex_b, a, b, t0, z0, v0, amp, L, kt)
+        gbb, dbb, glb, dlb = gaps(b, t0, z0, v0, amp, L, kt)
+        tb = piece_root(
+            BOTTOM_GAP, BOTTOM_GAP_RATE, convex_b, a, b, gba, dba, gbb, dbb, t0, z0, v0, amp, L, kt
+        )
+        tl = piece_root(
+            LID_GAP, LID_GAP_RATE, not convex_b, a, b, gla, dla, glb, dlb, t0, z0, v0, amp, L, kt
+        )
         if tb < NO_ROOT or tl < NO_ROOT:
             if tb <= tl:
                 return 0, tb
             return 1, tl
         a = b
+        gba, dba, gla, dla = gbb, dbb, glb, dlb
     return -1, tend
