@@ -89,7 +89,7 @@ from .laws import DRIVE_FOURIER, DRIVE_NAMES, DRIVE_SINE  # noqa: E402,F401
 
 @jit
 def head(k):
-    """The scalar slots ``0 .. N_HEAD - 1`` of a record as a tuple (same slot names).
+    """The scalar slots of a record (indices below ``N_HEAD``) as a tuple, same slot names.
 
     The event loop works on this tuple ``c`` and on ``kt``: None for the sine drive, the record
     itself for any other drive.  Numba prunes every ``if kt is None`` branch at compile time,

@@ -26,7 +26,7 @@ K_NTERMS  number of extra Fourier terms (<= MAX_TERMS)
 K_TERMS   MAX_TERMS triples (q_j, r_j, phi_j) of the extra terms
 
 Slots derived for the sine drive by :func:`wetgranular.core.drive.prepare` (once per point)
-----------------------------------------------------------------------------------------
+-------------------------------------------------------------------------------------------
 K_SWIN_B, K_SLEN_B  start and length (rad) of the bottom's release window
 K_SWIN_L, K_SLEN_L  the same for the lid
 K_SINFL             phase in [0, pi/2] where z'' = -1 (asin(1/Gamma)), -1 if Gamma <= 1
