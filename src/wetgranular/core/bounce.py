@@ -41,7 +41,7 @@ from .drive import (
 )
 from .flight import first_impact_c
 from .laws import DRIVE_SINE
-from .record import K_AMP, K_CAP, K_DRIVE, K_GAMMA, K_L, K_N, K_PERIOD, K_RECTOL
+from .record import K_AMP, K_CAP, K_DRIVE, K_GAMMA, K_L, K_N, K_PERIOD, K_RECTOL, K_SINFL
 from .rupture import rupture_c
 
 __all__ = [
@@ -168,7 +168,7 @@ def step_c(mode, wall, tau, z, v, c, kt):
             return EV_FAIL_BOTTOM + wall, STUCK_FAILED, wall, t, zw, vw
         return EV_UNRESOLVED, STUCK, wall, t, zw, vw
     if mode == FLYING:
-        w, t = first_impact_c(tau, z, v, c[K_AMP], c[K_L], kt, MAX_FLIGHT)
+        w, t = first_impact_c(tau, z, v, c[K_AMP], c[K_L], c[K_SINFL], kt, MAX_FLIGHT)
         if w < 0:
             return EV_UNRESOLVED, STUCK, 0, t, z, v
         zw, vw = _wall_state(w, t, c, kt)
@@ -366,11 +366,16 @@ def classify_from_c(k, kt, mode, wall, tau, z, v):
     if (gam <= n + 1.0 or not has_window_c(0, k, kt)) and mode == STUCK and wall == 0:
         return NO_DETACHMENT, -1, -1, False, math.nan, 0.0, REASON_NONE, (mode, wall, tau, z, v)
     # ring of the last impacts: wall, phase, absolute phase (only entries < count are read)
-    rw = np.empty(RING, dtype=np.int8)
-    rph = np.empty(RING)
-    rT = np.empty(RING)
-    match = np.zeros(PMAX + 1, dtype=np.int64)
-    rel = np.empty(4 * MAX_RELEASES)  # one allocation: release phases and times per wall
+    # two allocations per point: integers (impact walls, recurrence counters) and floats
+    # (impact phases and times, release phases and times per wall)
+    ibuf = np.empty(RING + PMAX + 1, dtype=np.int64)
+    rw = ibuf[:RING]
+    match = ibuf[RING:]
+    match[:] = 0
+    fbuf = np.empty(2 * RING + 4 * MAX_RELEASES)
+    rph = fbuf[:RING]
+    rT = fbuf[RING : 2 * RING]
+    rel = fbuf[2 * RING :]
     bph = rel[:MAX_RELEASES]
     bT = rel[MAX_RELEASES : 2 * MAX_RELEASES]
     lph = rel[2 * MAX_RELEASES : 3 * MAX_RELEASES]
