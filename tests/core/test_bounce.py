@@ -58,7 +58,7 @@ def test_kernel_events_are_the_reference_events(kw, f, g):
     np.testing.assert_allclose(taus[:n], [e[1] for e in ref[:n]], rtol=0, atol=1e-6)
 
 
-@pytest.mark.parametrize(("kw", "g"), [({}, 6.0), ({"rupture": "instant"}, 3.0), ({}, 0.0)])
+@pytest.mark.parametrize(("kw", "g"), [({}, 6.0), ({"rupture": "instant"}, 3.0), ({}, 0.5)])
 def test_no_events_without_detachment(kw, g):
     """Gamma <= n + 1 (6.63 for preset A): the layer never leaves the bottom, no event."""
     names, taus = _kernel_events(wg.preset("A", **kw), 60.0, g)
