@@ -313,6 +313,11 @@ def test_refined_lid_line_is_the_models_transition():
     for fv, g_lid in zip(f, b.lid_gamma_model, strict=True):
         assert wg.periodicity(p, fv, g_lid + tol).lid_contact
         assert not wg.periodicity(p, fv, g_lid - tol).lid_contact
+    # at 20 Hz the orbit touches the lid from the first grid value on: that is the line
+    low = wg.boundaries(wg.diagram(p, [20.0, 30.0], np.arange(8.0, 24.0, 0.5)), params=p)
+    assert low.lid_gamma_model[0] == 8.0
+    assert np.isfinite(low.lid_gamma_model[1])
+    assert low.lid_gamma_model[1] > 8.5
 
 
 def test_onset_at_exactly_min_width_of_coverage():
