@@ -190,8 +190,10 @@ def run(path: str, args: list[str]) -> int:
             reply += chunk
     code = int(reply)
     # mutmut 2 counts a mutant as killed only on exit code 1; pytest exits with 2 when a
-    # mutant breaks the import of a test module (a collection error): that kills it too.
-    return 1 if code == 2 else code
+    # mutant breaks the import of a test module (a collection error) and with 4 when it
+    # breaks the import of a conftest.py (the command line itself passed the baseline run):
+    # both kill it too.
+    return 1 if code in (2, 4) else code
 
 
 def main(argv: list[str]) -> int:
