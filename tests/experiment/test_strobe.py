@@ -354,3 +354,34 @@ def test_cycle_average_of_all_frames_and_index_defaults():
     assert strobe_indices(7, 3, 2) == [2, 5]
     with pytest.raises(InputError, match=r"^phase_index=3 is not allowed: 0 \.\. 2 "):
         strobe_indices(7, 3, 3)
+
+
+def test_strobe_indices_for_a_fractional_number_of_frames_per_cycle():
+    """2.6 frames per cycle: the frame nearest to 2.6 c + 1 (phase index 1) or to
+    2.6 (c + 0.25) (phase 0.25) for every complete cycle c of 12 frames."""
+    from wetgranular.experiment.strobe import strobe_indices
+
+    assert strobe_indices(12, 2.6, 1) == [1, 4, 6, 9, 11]
+    assert strobe_indices(12, 2.6, phase=0.25) == [1, 3, 6, 8, 11]
+    assert strobe_indices(12, 3, 1) == [1, 4, 7, 10]
+
+
+def test_strobe_frames_defaults_cycles_and_block(rng):
+    f = rng.normal(size=(9, 8, 12))
+    np.testing.assert_array_equal(strobe_frames(f), f)  # one frame per cycle, phase 0
+    assert strobe_frames(f, max_cycles=1).shape == (1, 8, 12)
+    whole = strobe_frames(f, block=8)  # the frame size itself
+    assert whole.shape == (9, 1, 1)
+    np.testing.assert_allclose(whole[:, 0, 0], f[:, :, :8].mean(axis=(1, 2)), rtol=1e-12)
+    with pytest.raises(InputError, match=r"^block=9 is not allowed: at most the frame size 8 px"):
+        strobe_frames(f, block=9)
+
+
+def test_strobe_period_defaults_and_messages(rng):
+    x = np.linspace(0, 6 * np.pi, 32)
+    pattern = np.sin(x)[:, None] * np.cos(x)[None, :]
+    assert strobe_period(np.array([pattern * (-1) ** c for c in range(7)])) == (2, 1.0)
+    with pytest.raises(InputError, match=r"^block=9 is not allowed: at most the frame size 8 px"):
+        strobe_period(rng.normal(size=(8, 8, 16)), 3, block=9)
+    noise = rng.normal(size=(8, 96, 480))  # period 1: the confidence uses the variance
+    assert strobe_period(noise, 3) == strobe_period(noise, 3, block=2)
