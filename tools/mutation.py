@@ -226,42 +226,47 @@ CONFIG_TEMPLATE = """\
 # written by tools/mutation.py: mutmut 2's hook, deterministic sampling of the mutants
 import hashlib
 
-import mutmut.cache as _cache
-
 SAMPLE = {sample!r}
 
 
-# mutmut 2.5.1's get_cached_mutation_statuses looks lines up by their text only, so every
-# line with the same text as an earlier one (a lone ")", "@property") takes the cached
-# status of the first: on a second run a survivor there is never retested.  Same function,
-# lines looked up by text and number.
-@_cache.init_db
-@_cache.db_session
-def _statuses(filename, mutations, hash_of_tests):
-    sourcefile = _cache.SourceFile.get(filename=filename)
-    assert sourcefile
-    result = {{}}
-    for mid in mutations:
-        line = _cache.Line.get(sourcefile=sourcefile, line=mid.line, line_number=mid.line_number)
-        assert line
-        mutant = _cache.Mutant.get(line=line, index=mid.index)
-        if mutant is None:
-            mutant = _cache.get_or_create(
-                _cache.Mutant, line=line, index=mid.index, defaults=dict(status=_cache.UNTESTED)
+def init():
+    # called by mutmut before its run; mutmut.cache is imported here, not at the top: this
+    # file is imported while mutmut itself is being imported
+    import mutmut.cache as _cache
+
+    # mutmut 2.5.1's get_cached_mutation_statuses looks lines up by their text only, so
+    # every line with the same text as an earlier one (a lone ")", "@property") takes the
+    # cached status of the first: on a second run a survivor there is never retested.  The
+    # same function, lines looked up by text and number.
+    @_cache.init_db
+    @_cache.db_session
+    def _statuses(filename, mutations, hash_of_tests):
+        sourcefile = _cache.SourceFile.get(filename=filename)
+        assert sourcefile
+        result = {{}}
+        for mid in mutations:
+            line = _cache.Line.get(
+                sourcefile=sourcefile, line=mid.line, line_number=mid.line_number
             )
-        if mutant.status == _cache.OK_KILLED:
-            result[mid] = mutant.status
-        elif mutant.tested_against_hash != hash_of_tests or _cache.NO_TESTS_FOUND in (
-            mutant.tested_against_hash,
-            hash_of_tests,
-        ):
-            result[mid] = _cache.UNTESTED
-        else:
-            result[mid] = mutant.status
-    return result
+            assert line
+            mutant = _cache.Mutant.get(line=line, index=mid.index)
+            if mutant is None:
+                new = dict(status=_cache.UNTESTED)
+                mutant = _cache.get_or_create(
+                    _cache.Mutant, line=line, index=mid.index, defaults=new
+                )
+            if mutant.status == _cache.OK_KILLED:
+                result[mid] = mutant.status
+            elif mutant.tested_against_hash != hash_of_tests or _cache.NO_TESTS_FOUND in (
+                mutant.tested_against_hash,
+                hash_of_tests,
+            ):
+                result[mid] = _cache.UNTESTED
+            else:
+                result[mid] = mutant.status
+        return result
 
-
-_cache.get_cached_mutation_statuses = _statuses
+    _cache.get_cached_mutation_statuses = _statuses
 
 
 def pre_mutation(context):
