@@ -92,7 +92,11 @@ TARGETS: tuple[Target, ...] = (
         "regions",
         "pure",
         (f"{PKG}/regions.py",),
-        ("tests/test_regions_edges.py", "tests/test_regions.py"),
+        (
+            "tests/test_regions_edges.py",
+            "tests/test_regions.py",
+            "tests/test_regions_contracts.py",
+        ),
     ),
     Target(
         "calibration",
