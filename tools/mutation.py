@@ -112,7 +112,11 @@ TARGETS: tuple[Target, ...] = (
         "experiment",
         "pure",
         (f"{PKG}/experiment/accel.py", f"{PKG}/experiment/strobe.py"),
-        ("tests/experiment/test_accel.py", "tests/experiment/test_strobe.py"),
+        (
+            "tests/experiment/test_accel.py",
+            "tests/experiment/test_strobe.py",
+            "tests/experiment/test_accel_strobe_contracts.py",
+        ),
     ),
     Target(
         "patterns_analysis",
