@@ -488,12 +488,10 @@ def test_min_contrast_domain_is_zero_inclusive_to_one_exclusive():
             strobe_period(frames, min_contrast=bad)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="bug: the no-contrast check needs the coarse-grained variance to be exactly 0, "
-    "which rounding of the frame mean misses for grey levels such as 0.1 (strobe.py:161)",
-)
 def test_constant_frames_at_any_grey_level_have_no_contrast():
+    """Regression (found by issue 11's mutation work): at a grey level of 0.1 the rounding of
+    the frame means left a coarse-grained variance of about 1e-33, so the no-contrast check
+    (variance exactly 0) passed and a constant stack was reported as period 1."""
     with pytest.raises(InputError, match="no contrast"):
         strobe_period(np.full((8, 10, 10), 0.1), max_period=4)
 
@@ -541,3 +539,12 @@ def test_integer_frames_per_cycle_with_a_phase_offset():
     frames = np.arange(20.0)[:, None, None] * np.ones((1, 2, 2))
     got = strobe_frames(frames, timing=timing, phase=0.25)
     np.testing.assert_array_equal(got[:, 0, 0], [3, 7, 11, 15, 19])
+
+
+@pytest.mark.parametrize("level", [0.0, 0.1, 1.0 / 3.0, 0.7, 1e-7, 255.0, 4095.0, -0.3])
+@pytest.mark.parametrize("shape", [(5, 8, 8), (9, 12, 7)])
+def test_constant_stack_has_no_contrast_at_every_level_and_shape(level, shape):
+    """The class of the regression above: a constant stack is refused whatever its grey level
+    and size (the check must not depend on how the level rounds)."""
+    with pytest.raises(InputError, match="no contrast"):
+        strobe_period(np.full(shape, level), max_period=shape[0] - 1)

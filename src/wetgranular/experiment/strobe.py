@@ -158,7 +158,9 @@ def strobe_period(
     if not np.all(np.isfinite(D)):
         raise InputError("frames contain NaN or inf values")
     scale = max(float(D.max()), var, np.finfo(float).tiny)
-    if var <= 0.0 and float(np.ptp(f)) == 0.0:
+    # exactly constant stack (the coarse-grained variance is not a test: the rounding of the
+    # frame means leaves about 1e-33 for grey levels such as 0.1)
+    if float(np.ptp(f)) == 0.0:
         raise InputError(
             "stack=(constant frames) is not allowed: every stroboscopic frame is one grey "
             "level (no contrast), so no period can be measured"
