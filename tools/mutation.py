@@ -127,7 +127,11 @@ TARGETS: tuple[Target, ...] = (
         "regions",
         "pure",
         (f"{PKG}/regions.py",),
-        ("tests/test_regions_edges.py", "tests/test_regions.py"),
+        (
+            "tests/test_regions_edges.py",
+            "tests/test_regions.py",
+            "tests/test_regions_contracts.py",
+        ),
     ),
     Target(
         "calibration",
@@ -147,7 +151,11 @@ TARGETS: tuple[Target, ...] = (
         "experiment",
         "pure",
         (f"{PKG}/experiment/accel.py", f"{PKG}/experiment/strobe.py"),
-        ("tests/experiment/test_accel.py", "tests/experiment/test_strobe.py"),
+        (
+            "tests/experiment/test_accel.py",
+            "tests/experiment/test_strobe.py",
+            "tests/experiment/test_accel_strobe_contracts.py",
+        ),
     ),
     Target(
         "patterns_analysis",
