@@ -263,7 +263,7 @@ def test_gas_transition_ratio_two_is_significant_and_uncertainty_includes_gamma_
 
 def test_gas_transition_names_must_match_the_traces():
     traces = _sweep([1.0, 1.1, 1.2, 1.3], [1.0, 1.0, 3.0, 3.0])
-    with pytest.raises(ValueError, match="shorter"):
+    with pytest.raises(InputError, match="one name per trace"):
         gas_transition(traces, 4.0, names=["a", "b", "c"])
     fits, _ = gas_transition(traces, 4.0, names=["a", "b", "c", "d"])
     assert len(fits) == 4
@@ -548,3 +548,29 @@ def test_constant_stack_has_no_contrast_at_every_level_and_shape(level, shape):
     and size (the check must not depend on how the level rounds)."""
     with pytest.raises(InputError, match="no contrast"):
         strobe_period(np.full(shape, level), max_period=shape[0] - 1)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "name"),
+    [
+        ({"harmonics": None}, "harmonics"),
+        ({"harmonics": "x"}, "harmonics"),
+        ({"harmonics": float("nan")}, "harmonics"),
+        ({"harmonics": 2.5}, "harmonics"),
+        ({"min_cycles": float("nan")}, "min_cycles"),
+        ({"min_cycles": -1.0}, "min_cycles"),
+        ({"min_cycles": 0}, "min_cycles"),
+        ({"min_cycles": "3"}, "min_cycles"),
+    ],
+)
+def test_fit_drive_bad_options_are_one_input_error_line(kwargs, name):
+    """Found by issue 11's contract tests: these raised TypeError/ValueError or were accepted."""
+    from wetgranular.experiment.accel import fit_drive
+
+    t = np.arange(1000) / 1000.0
+    a = 9.81 * 12.0 * np.sin(2 * np.pi * 60.0 * t)
+    with pytest.raises(InputError) as exc:
+        fit_drive(t, a, 60.0, **kwargs)
+    msg = str(exc.value)
+    assert msg.startswith(f"{name}=")
+    assert "\n" not in msg

@@ -263,8 +263,20 @@ def fit_drive(
     _check_trace(name, t, a)
     if not (isinstance(f, (int, float)) and math.isfinite(f) and f > 0):
         raise bad_value("f", f, "a frequency > 0 (Hz)")
-    if isinstance(harmonics, bool) or int(harmonics) != harmonics or harmonics < 1:
+    if (
+        isinstance(harmonics, bool)
+        or not isinstance(harmonics, (int, float, np.integer, np.floating))
+        or not math.isfinite(harmonics)
+        or int(harmonics) != harmonics
+        or harmonics < 1
+    ):
         raise bad_value("harmonics", harmonics, "a whole number >= 1")
+    if (
+        isinstance(min_cycles, bool)
+        or not isinstance(min_cycles, (int, float, np.integer, np.floating))
+        or not (math.isfinite(min_cycles) and min_cycles > 0)
+    ):
+        raise bad_value("min_cycles", min_cycles, "a number of drive cycles > 0")
     duration = float(t[-1] - t[0]) * t.size / (t.size - 1)
     cycles = duration * f
     if cycles < min_cycles:
@@ -355,6 +367,8 @@ def gas_transition(
     ([10, 11, 12], 15.5)
     """
     names = names or [f"trace {i}" for i in range(len(traces))]
+    if len(names) != len(traces):
+        raise bad_value("names", f"{len(names)} names", f"one name per trace ({len(traces)})")
     fits = [
         fit_drive(t, a, f, harmonics=harmonics, refine=refine, name=n)
         for (t, a), n in zip(traces, names, strict=True)
