@@ -16,6 +16,17 @@ from .presets import preset, preset_names
 
 logging.getLogger(__name__).addHandler(logging.NullHandler())
 
+
+def _refresh_kernel_cache() -> None:
+    from pathlib import Path
+
+    from ._numba_cache import refresh
+
+    refresh(Path(__file__).parent)
+
+
+_refresh_kernel_cache()
+
 __all__ = [
     "InputError",
     "Params",
