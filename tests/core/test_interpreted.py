@@ -67,3 +67,20 @@ def test_interpreted_kernels_equal_compiled_and_do_not_import_numba():
         assert row == want, (kw, f, g)
         states.add(want[0])
     assert {"sticking", "periodic"} <= states  # more than one branch of the classifier ran
+
+
+def test_no_drive_gives_no_warning_interpreted():
+    """Gamma = 0 divided by zero in the sine windows: numba returns inf silently, the
+    interpreter printed RuntimeWarnings on the CLI (found by issue 11's kernel runs)."""
+    env = dict(os.environ, WETGRANULAR_KERNELS="interpreted")
+    code = "import wetgranular as wg; print(wg.periodicity(wg.preset('A'), 60.0, 0.0).state)"
+    res = subprocess.run(
+        [sys.executable, "-W", "error", "-c", code],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert res.returncode == 0, res.stderr
+    assert res.stdout.strip() == "no_detachment"
+    assert res.stderr == ""

@@ -203,8 +203,14 @@ def sine_windows(gam, n):
     Returns (bottom start, bottom length, lid start, lid length): the bottom releases where
     Gamma sin(tau) >= n + 1, the lid where Gamma sin(tau) <= 1 - n.
     """
-    td = math.asin(min(1.0, (n + 1.0) / gam))
-    q = math.asin(max(-1.0, min(1.0, (1.0 - n) / gam)))
+    if gam > 0.0:
+        rb = (n + 1.0) / gam
+        rl = (1.0 - n) / gam
+    else:  # no drive (the limits of the ratios, without a division by zero)
+        rb = math.inf
+        rl = math.inf if n <= 1.0 else -math.inf
+    td = math.asin(min(1.0, rb))
+    q = math.asin(max(-1.0, min(1.0, rl)))
     return td, math.pi - 2.0 * td, math.pi - q, math.pi + 2.0 * q
 
 
