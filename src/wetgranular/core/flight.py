@@ -33,7 +33,7 @@ from ._jit import jit
 from .drive import bottom_convex, next_break, position, sine_break, velocity
 from .laws import DRIVE_SINE
 from .record import K_AMP, K_DRIVE, K_L, K_SINFL
-from .roots import BOTTOM_GAP, BOTTOM_GAP_RATE, LID_GAP, LID_GAP_RATE, brent, feval
+from .roots import BOTTOM_GAP, BOTTOM_GAP_RATE, LID_GAP, LID_GAP_RATE, brent, feval, particle
 
 __all__ = ["first_impact", "first_impact_c", "gaps", "piece_root"]
 
@@ -50,15 +50,13 @@ def gaps(x, t0, z0, v0, amp, L, kt):
     velocity (a sine and a cosine) for all four: each piece end is shared by the bottom and
     the lid search and by two consecutive pieces.
     """
-    d = x - t0
     if kt is None:
         zw = amp * math.sin(x)
         vw = amp * math.cos(x)
     else:
         zw = position(x, kt)
         vw = velocity(x, kt)
-    zp = z0 + v0 * d - 0.5 * d * d
-    vp = v0 - d
+    zp, vp = particle(x, t0, z0, v0)
     return zp - zw, vp - vw, (zw + L) - zp, vw - vp
 
 

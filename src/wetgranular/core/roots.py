@@ -15,12 +15,19 @@ import math
 from ._jit import jit
 from .drive import position, velocity
 
-__all__ = ["feval", "brent"]
+__all__ = ["feval", "brent", "particle"]
 
 BOTTOM_GAP = 0
 LID_GAP = 1
 BOTTOM_GAP_RATE = 2
 LID_GAP_RATE = 3
+
+
+@jit
+def particle(x, t0, z0, v0):
+    """Position and velocity at phase ``x`` of a free flight launched at (t0, z0, v0)."""
+    d = x - t0
+    return z0 + v0 * d - 0.5 * d * d, v0 - d
 
 
 @jit
@@ -31,22 +38,22 @@ def feval(kind, x, t0, z0, v0, amp, L, kt):
     None for the sine drive (closed form, and numba prunes the other branch at compile time,
     so that no array is passed down the root finder) or the record itself for any other drive.
     """
-    d = x - t0
+    zp, vp = particle(x, t0, z0, v0)
     if kind == BOTTOM_GAP or kind == LID_GAP:
         if kt is None:
             zb = amp * math.sin(x)
         else:
             zb = position(x, kt)
         if kind == BOTTOM_GAP:
-            return (z0 + v0 * d - 0.5 * d * d) - zb
-        return (zb + L) - (z0 + v0 * d - 0.5 * d * d)
+            return zp - zb
+        return (zb + L) - zp
     if kt is None:
         vb = amp * math.cos(x)
     else:
         vb = velocity(x, kt)
     if kind == BOTTOM_GAP_RATE:
-        return (v0 - d) - vb
-    return vb - (v0 - d)
+        return vp - vb
+    return vb - vp
 
 
 @jit
