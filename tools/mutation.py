@@ -68,6 +68,7 @@ class Target:
 NOJIT = {"NUMBA_DISABLE_JIT": "1"}
 #: Kernel selections for the kernels as plain Python (NUMBA_DISABLE_JIT=1), ordered so that
 #: the fast checks that catch most bugs run first (pytest -x stops at the first failure):
+#: every kernel function decorated (core/test_jit_registry, about 1 s),
 #: the analytic band edges and limits (test_model), the kernel against the readable
 #: reference on random points (test_kernel_vs_reference, about 5 s without JIT) and event by
 #: event (core/test_bounce), then the tests of the mutated files' own contracts.  Left out:
@@ -76,6 +77,7 @@ NOJIT = {"NUMBA_DISABLE_JIT": "1"}
 #: Fourier grid (10 s; the Fourier path is compared with the reference on random drives) and
 #: the last 300 of the 400 random drives.
 ORACLE_TESTS = (
+    "tests/core/test_jit_registry.py",
     "tests/test_model.py",
     "tests/test_kernel_vs_reference.py",
     "tests/core/test_bounce.py",
@@ -92,17 +94,20 @@ CORE_ARGS = (
 )
 KERNEL_TESTS = {
     "drive": (
+        "tests/core/test_windows.py",
         *ORACLE_TESTS,
         "tests/core/test_flight.py",
         "tests/test_drive.py",
     ),
     "flight": (
         *ORACLE_TESTS,
+        "tests/core/test_roots.py",
         "tests/core/test_flight.py",
         "tests/test_invariants.py",
         "tests/test_drive.py",
     ),
     "bounce": (
+        "tests/core/test_classify_contracts.py",
         *ORACLE_TESTS,
         "tests/core/test_review_defects.py",
         "tests/test_invariants.py",

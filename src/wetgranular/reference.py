@@ -403,7 +403,8 @@ def _minimal_period(
     d counts if the orbit recurs at lag d within ``tol`` over the last p impacts, or if its
     lag-d differences (largest over each of the last three blocks of p impacts) shrink
     geometrically to zero: Aitken's extrapolation of the three block values is below 1 % of
-    the last one, with consistent ratios.  (A stable orbit of period d with a negative
+    the last one (which implies that the ratios e1/e0 and e2/e1 of the block values agree
+    within 1 %).  (A stable orbit of period d with a negative
     multiplier approaches it from alternating sides, so lag 2d recurs first.)
     """
     N = len(w)
@@ -423,9 +424,7 @@ def _minimal_period(
             return d
         if not (e0 > e1 > e2) or e2 - 2 * e1 + e0 <= 0:
             continue
-        r1, r2 = e1 / e0, e2 / e1
-        if abs(r1 - r2) > 0.05 * max(r1, r2):
-            continue
+        # the limit below 1 % of e2 implies consistent ratios: |e2/e1 - e1/e0| < 0.01 e2/e1
         limit = e2 - (e2 - e1) ** 2 / (e2 - 2 * e1 + e0)
         if abs(limit) < 0.01 * e2:
             return d

@@ -6,7 +6,12 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+import wetgranular as wg
+from wetgranular._kernel_record import kernel_record
+from wetgranular.core import record as R
+from wetgranular.core.drive import position, velocity
 from wetgranular.core.flight import first_impact
+from wetgranular.core.laws import DRIVE_SINE
 from wetgranular.core.record import sine_record
 
 
@@ -70,3 +75,22 @@ def test_impact_time_accuracy_free_fall_on_fixed_phase():
         wall, th = first_impact(t0, z0, v0, sine_record(gam, L=1e6), 100.0)
         assert wall == 0
         assert abs(th - (t0 + 2 * math.pi * T)) < 1e-12 * 2 * math.pi
+
+
+def test_no_impact_within_tmax_is_wall_minus_one_at_the_end_of_the_span():
+    """The documented 'none' answer: wall -1 and the phase t0 + tmax (not any negative)."""
+    gam, L = 3.0, 50.0
+    t0 = 0.3
+    K, ok = kernel_record(wg.preset("A", drive="2:0.1:0.5"), 60.0, gam)
+    fourier = K[0]
+    assert ok[0]
+    assert fourier[R.K_DRIVE] != DRIVE_SINE
+    assert fourier[R.K_L] > 20.0
+    for k in (sine_record(gam, L=L), fourier):
+        z0 = position(t0, k)
+        v0 = velocity(t0, k) + 6.0  # 6 g/omega faster than the bottom: flies about 12 rad
+        wall, th = first_impact(t0, z0, v0, k, 2.0)
+        assert (wall, th) == (-1, t0 + 2.0)
+        wall, th = first_impact(t0, z0, v0, k, 40.0)  # the same flight lands
+        assert wall == 0
+        assert 2.0 < th - t0 < 40.0

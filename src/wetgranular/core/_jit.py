@@ -15,30 +15,51 @@ from __future__ import annotations
 
 import os
 
-__all__ = ["jit", "jit_inline", "pjit", "prange", "JIT_DISABLED", "INTERPRETED"]
+__all__ = ["jit", "jit_inline", "pjit", "prange", "JIT_DISABLED", "INTERPRETED", "KERNELS"]
 
 JIT_DISABLED = os.environ.get("NUMBA_DISABLE_JIT", "0") == "1"
 
 #: The kernels run as plain Python, without importing numba (see the module docstring).
 INTERPRETED = os.environ.get("WETGRANULAR_KERNELS", "compiled") == "interpreted"
 
+#: ``module.qualname`` of every function given to one of the decorators, in every mode.  A
+#: kernel function that lost its decorator still runs as plain Python when called from
+#: Python (interpreted mode, NUMBA_DISABLE_JIT=1) and fails to compile only when a compiled
+#: kernel calls it: ``tests/core/test_jit_registry.py`` checks against this set that every
+#: function of the kernel modules is decorated.
+KERNELS: set[str] = set()
+
+
+def _registering(decorate):
+    """``decorate``, recording the name of each function it is applied to in KERNELS."""
+
+    def apply(fn):
+        KERNELS.add(f"{fn.__module__}.{fn.__qualname__}")
+        return decorate(fn)
+
+    return apply
+
+
 if INTERPRETED:
 
-    def jit(fn):
-        """Return ``fn`` unchanged (interpreted mode)."""
+    def _identity(fn):
         return fn
 
-    jit_inline = pjit = jit
+    jit = jit_inline = pjit = _registering(_identity)
     prange = range
 else:
     from numba import njit, prange
 
     #: Serial kernels: cached on disk, no fastmath (impact times must be exact to 1e-12).
-    jit = njit(cache=True, nogil=True, fastmath=False, error_model="numpy")
+    jit = _registering(njit(cache=True, nogil=True, fastmath=False, error_model="numpy"))
 
     #: Small helpers that take arrays, inlined by numba itself (at the IR level) so that
     #: passing the arrays costs no reference counting in the hot loop.
-    jit_inline = njit(cache=True, nogil=True, fastmath=False, error_model="numpy", inline="always")
+    jit_inline = _registering(
+        njit(cache=True, nogil=True, fastmath=False, error_model="numpy", inline="always")
+    )
 
     #: Parallel sweep kernels (prange over grid cells).
-    pjit = njit(cache=True, nogil=True, fastmath=False, error_model="numpy", parallel=True)
+    pjit = _registering(
+        njit(cache=True, nogil=True, fastmath=False, error_model="numpy", parallel=True)
+    )

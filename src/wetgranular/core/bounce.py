@@ -274,7 +274,10 @@ def _minimal_period(rw, rph, count, p, rectol, P):
     the tolerance, or when they shrink geometrically towards zero over three consecutive
     blocks of p impacts (Aitken's extrapolated limit below 1 % of the last value): a stable
     orbit of period d with a negative multiplier approaches it from alternating sides, so that
-    period 2d recurs first while the lag-d differences are still decaying.
+    period 2d recurs first while the lag-d differences are still decaying.  A divisor is not
+    counted without three whole blocks of history: fewer than ``3 p + d + 1`` impacts
+    recorded, or more than the ring holds (:func:`classify_from_c` asks only after ``4 p``
+    recurring impacts, so this never happens there).
     """
     for d in range(1, p):
         if p % d != 0:
@@ -293,10 +296,9 @@ def _minimal_period(rw, rph, count, p, rectol, P):
         den = e2 - 2.0 * e1 + e0
         if den <= 0.0:
             continue
-        r1 = e1 / e0
-        r2 = e2 / e1
-        if abs(r1 - r2) > 0.05 * max(r1, r2):
-            continue
+        # (no separate test that the ratios r1 = e1/e0, r2 = e2/e1 agree: lim / e2 =
+        # (r2 - r1) / (r2 (1 - 2 r1 + r1 r2)), so |lim| < 0.01 e2 already bounds |r2 - r1| by
+        # 0.01 r2)
         lim = e2 - (e2 - e1) * (e2 - e1) / den
         if abs(lim) < 0.01 * e2:
             return d
@@ -412,7 +414,7 @@ def classify_from_c(k, kt, mode, wall, tau, z, v):
                         T_lid > bT[i],
                         math.nan,
                         (T - (T0 if T0 >= 0.0 else tstart)) / TWO_PI,
-                        0,
+                        REASON_NONE,
                         (mode, wall, off + tau, z, v),
                     )
                 return (
@@ -443,7 +445,7 @@ def classify_from_c(k, kt, mode, wall, tau, z, v):
                         True,
                         math.nan,
                         (T - (T0 if T0 >= 0.0 else tstart)) / TWO_PI,
-                        0,
+                        REASON_NONE,
                         (mode, wall, off + tau, z, v),
                     )
             if nl < MAX_RELEASES:
@@ -461,7 +463,7 @@ def classify_from_c(k, kt, mode, wall, tau, z, v):
                     False,
                     math.nan,
                     (T - (T0 if T0 >= 0.0 else tstart)) / TWO_PI,
-                    0,
+                    REASON_NONE,
                     (mode, wall, off + tau, z, v),
                 )
         elif ev == EV_IMPACT_BOTTOM or ev == EV_IMPACT_LID:
@@ -505,7 +507,7 @@ def classify_from_c(k, kt, mode, wall, tau, z, v):
                         lid,
                         lyap,
                         (T - (T0 if T0 >= 0.0 else tstart)) / TWO_PI,
-                        0,
+                        REASON_NONE,
                         (mode, wall, off + tau, z, v),
                     )
         elif ev == EV_UNRESOLVED:

@@ -1,0 +1,276 @@
+"""The contracts of core/bounce.py's classification, each checked where it can fail.
+
+* the code tables (event, state and reason codes) agree with their name tables, and the
+  kernel's ``EV_X_BOTTOM + wall`` arithmetic holds;
+* the returns: ``reason`` is nonzero exactly for unresolved points, a period is -1 when the
+  state has none (never 0), the Lyapunov exponent is NaN unless periodic or chaotic;
+* ``_minimal_period`` on hand-built impact rings with a known answer (exact, decaying to
+  zero, decaying to a nonzero limit, too short a history, different walls);
+* ``impact_map``'s status: 1 when a stick or a failed rupture lies between two impacts;
+* the cycles counted for a flight that never lands (MAX_FLIGHT);
+* Fourier drives through the record-taking entry points (``classify``,
+  ``simulate_events``), where sticking orbits release from several windows per period,
+  against the readable reference.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import wetgranular as wg
+from wetgranular._kernel_record import kernel_record
+from wetgranular.core import bounce as B
+from wetgranular.core import record as R
+from wetgranular.core.record import sine_record
+from wetgranular.reference import reference_events, reference_periodicity
+
+TWO_PI = 2.0 * math.pi
+
+
+def test_code_tables_match_their_names():
+    for name in B.EVENT_NAMES:
+        assert B.EVENT_NAMES[getattr(B, "EV_" + name.upper())] == name
+    assert B.STATE_CODES == ("no_detachment", "sticking", "periodic", "chaotic", "unresolved")
+    for code, name in enumerate(B.STATE_CODES):
+        const = {"no_detachment": "NO_DETACHMENT"}.get(name, name.upper())
+        assert getattr(B, const) == code
+    assert B.REASON_NAMES[B.REASON_NONE] == ""
+    assert B.REASON_NAMES[B.REASON_RUPTURE] == "rupture_undecided"
+    assert B.REASON_NAMES[B.REASON_FLIGHT] == "flight_too_long"
+    assert B.REASON_NAMES[B.REASON_NO_LYAPUNOV] == "cap_without_lyapunov"
+    # the event loop writes EV_X_BOTTOM + wall for the wall's event
+    for kind in ("RUPTURE", "IMPACT", "STICK", "FAIL"):
+        assert getattr(B, f"EV_{kind}_LID") == getattr(B, f"EV_{kind}_BOTTOM") + 1
+
+
+def _random_points(n=120, seed=31):
+    rng = np.random.default_rng(seed)
+    pts = []
+    for _ in range(n):
+        p = wg.preset(
+            "A",
+            rupture=str(rng.choice(["willett", "instant"])),
+            container_height=str(rng.choice(["10.6 mm", "1 m"])),
+        )
+        pts.append((p, float(rng.uniform(20.0, 140.0)), float(rng.uniform(1.0, 35.0))))
+    return pts
+
+
+def test_return_values_keep_their_contract_on_random_points():
+    seen = set()
+    for p, f, g in _random_points():
+        K, ok = kernel_record(p, f, g)
+        s, sp, ap, lid, ly, cyc, why = B.classify(K[0])
+        seen.add(s)
+        assert (why != B.REASON_NONE) == (s == B.UNRESOLVED), (f, g, s, why)
+        assert sp != 0
+        assert ap != 0
+        assert (sp >= 1) == (s == B.STICKING), (f, g, s, sp)
+        assert (ap >= 1) == (s in (B.STICKING, B.PERIODIC)), (f, g, s, ap)
+        if s == B.STICKING:
+            assert sp == ap
+        if s in (B.NO_DETACHMENT, B.STICKING, B.UNRESOLVED):
+            assert math.isnan(ly)
+        if s == B.CHAOTIC:
+            assert math.isfinite(ly)
+        if s == B.NO_DETACHMENT:
+            assert not lid
+        assert cyc >= 0.0
+    assert {B.NO_DETACHMENT, B.STICKING, B.PERIODIC} <= seen
+
+
+def test_sticking_cycles_count_from_the_first_release_to_the_closing_one():
+    """Period-1 sticking just above detachment: released once per cycle at the window start;
+    the orbit closes at the second release, one cycle after the first."""
+    k = sine_record(1.05)
+    s, sp, ap, lid, ly, cyc, why = B.classify(k)
+    assert (s, sp, ap, bool(lid), why) == (B.STICKING, 1, 1, False, 0)
+    assert cyc == pytest.approx(1.0, abs=1e-12)
+    assert math.isnan(ly)
+
+
+def test_a_flight_that_never_lands_is_unresolved_after_max_flight():
+    """Gamma = 300 without a lid: the flight from rest lasts about 2 Gamma = 600 rad, longer
+    than MAX_FLIGHT = 400 rad; the point is unresolved (flight_too_long) after 400 rad of
+    flight, which is MAX_FLIGHT / 2 pi cycles after the release."""
+    s, sp, ap, lid, ly, cyc, why = B.classify(sine_record(300.0))
+    assert (s, sp, ap, why) == (B.UNRESOLVED, -1, -1, B.REASON_FLIGHT)
+    assert B.REASON_NAMES[why] == "flight_too_long"
+    assert cyc == pytest.approx(B.MAX_FLIGHT / TWO_PI, rel=1e-12)
+    assert math.isnan(ly)
+    assert not lid
+
+
+# --- _minimal_period on hand-built rings ----------------------------------------------------
+
+P = TWO_PI
+TOL = 1e-7
+
+
+def _ring(phases, walls=None):
+    """Ring buffers of ``phases`` (oldest first), as classify_from_c fills them."""
+    rw = np.full(B.RING, -7, dtype=np.int64)  # entries not written stay implausible
+    rph = np.full(B.RING, 1e3)
+    walls = [0] * len(phases) if walls is None else walls
+    for i, (w, x) in enumerate(zip(walls, phases, strict=True)):
+        rw[i % B.RING] = w
+        rph[i % B.RING] = x % P
+    return rw, rph, len(phases)
+
+
+def _alternating(n, x0=1.0, amp=0.05, r=-0.7, offset=0.0):
+    """x_i = x0 + (-1)^i offset + amp r^i: a period-1 orbit (offset 0) approached from
+    alternating sides (r < 0), or a period-2 orbit (offset > 0) with a decaying transient."""
+    return [x0 + ((-1) ** i) * offset + amp * r**i for i in range(n)]
+
+
+def test_minimal_period_exact_divisor():
+    rw, rph, c = _ring([0.5, 2.0] * 30)  # period 2 exactly; asked with p = 4
+    assert B._minimal_period(rw, rph, c, 4, TOL, P) == 2
+    rw, rph, c = _ring([0.5] * 40)
+    assert B._minimal_period(rw, rph, c, 2, TOL, P) == 1
+
+
+def test_minimal_period_geometric_decay_to_zero_is_the_divisor():
+    """The dry ball's case: period 2 recurs at the tolerance first while the lag-1
+    differences still decay geometrically; the orbit is period 1."""
+    rw, rph, c = _ring(_alternating(60, r=-0.7))
+    assert B._minimal_period(rw, rph, c, 2, TOL, P) == 1
+
+
+def test_minimal_period_decay_to_a_nonzero_limit_is_not_the_divisor():
+    """A true period-2 orbit (lag-1 differences tend to 0.02) approached by a decaying
+    transient: the lag-1 differences shrink, but to 0.02, not to zero."""
+    phases = _alternating(60, amp=0.05, r=0.8, offset=0.01)
+    rw, rph, c = _ring(phases)
+    e = [abs(phases[i] - phases[i - 1]) for i in range(len(phases) - 6, len(phases))]
+    assert 0.019 < min(e)
+    assert max(e) < 0.021 + 0.05 * 0.8**50
+    assert B._minimal_period(rw, rph, c, 2, TOL, P) == 2
+    # the same at a smaller scale, where 1 % of the last block value is tiny
+    phases = _alternating(60, amp=5e-5, r=0.8, offset=1e-5)
+    rw, rph, c = _ring(phases)
+    assert B._minimal_period(rw, rph, c, 2, TOL, P) == 2
+
+
+def test_minimal_period_needs_three_blocks_of_history():
+    """A divisor is not counted with fewer than 3 p + d + 1 impacts recorded, even if the
+    impacts seen agree with it exactly: the entries beyond them are not the orbit's."""
+    p, d = 2, 1
+    for count in range(p + d + 1, 3 * p + d + 1):
+        rw, rph, c = _ring([0.5] * count)
+        assert B._minimal_period(rw, rph, c, p, TOL, P) == p, count
+    rw, rph, c = _ring([0.5] * (3 * p + d + 1))
+    assert B._minimal_period(rw, rph, c, p, TOL, P) == d
+
+
+def test_minimal_period_divisor_on_another_wall_is_not_a_period():
+    """Same phases, alternating walls: lag 1 compares a bottom with a lid impact."""
+    rw, rph, c = _ring([0.5] * 40, walls=[0, 1] * 20)
+    assert B._minimal_period(rw, rph, c, 2, TOL, P) == 2
+
+
+# --- impact_map ---------------------------------------------------------------------------
+
+
+def _impact_pairs(k, cycles=20.0):
+    """(wall, phase, status, next wall, next phase) from the event list: status 1 when a
+    stick or failed rupture lies between two impacts."""
+    kinds, taus, _, _ = B.simulate_events(k, cycles, 100000)
+    out = []
+    last = None
+    between = 0
+    for e, t in zip(kinds, taus, strict=True):
+        if e in (B.EV_IMPACT_BOTTOM, B.EV_IMPACT_LID):
+            w = e - B.EV_IMPACT_BOTTOM
+            if last is not None:
+                out.append((last[0], last[1], between, w, t))
+            last, between = (w, t), 0
+        elif e >= B.EV_STICK_BOTTOM and e != B.EV_UNRESOLVED:
+            between = 1
+    return out
+
+
+DRY = {"surface_tension": "0 N/m", "rupture": "instant", "container_height": "1 m"}
+
+
+@pytest.mark.parametrize(
+    ("kw", "f", "g", "status"),
+    [
+        ({}, 60.0, 8.0, 1),  # sticking: every impact is followed by a stick
+        (DRY, 60.0, 3.7, 0),  # the dry ball bouncing: never a stick
+        ({}, 60.0, 10.0, None),  # both kinds
+        ({}, 40.0, 20.0, None),  # with the lid
+    ],
+)
+def test_impact_map_is_the_next_impact_of_the_event_list(kw, f, g, status):
+    K, ok = kernel_record(wg.preset("A", **kw), f, g)
+    pairs = _impact_pairs(K[0])
+    assert len(pairs) >= 4
+    if status is not None:
+        assert {s for _, _, s, _, _ in pairs} == {status}
+    for w, t, s, w2, t2 in pairs:
+        got = B.impact_map(w, t % TWO_PI, K[0])
+        assert got[0] == s
+        assert got[1] == w2
+        assert got[2] == pytest.approx(t2 - (t - t % TWO_PI), abs=1e-9)
+
+
+def test_stick_between_impacts_makes_the_map_locally_constant():
+    """Released at a window start whatever the landing phase: derivative 0, log -inf."""
+    K, ok = kernel_record(wg.preset("A"), 60.0, 8.0)
+    w, t, s, _, _ = _impact_pairs(K[0])[2]
+    assert s == 1
+    assert B._log_derivative(w, t % TWO_PI, B.head(K[0]), None) == -math.inf
+
+
+# --- Fourier drives through the record-taking entry points -----------------------------------
+
+#: sticking orbits of a biharmonic drive whose first release is a transient: the later ones
+#: come from another of the drive's two bottom windows (found by scanning the event lists)
+FOURIER_STICKING = [
+    ("2:0.5:1.5", 30.0, 12.0),
+    ("2:0.5:1.5", 30.0, 16.0),
+    ("2:0.5:1.5", 35.0, 11.0),
+    ("2:0.5:1.5", 30.0, 17.0),
+]
+
+
+@pytest.mark.parametrize(("drive", "f", "g"), FOURIER_STICKING)
+def test_fourier_sticking_with_several_release_windows_is_the_reference(drive, f, g):
+    p = wg.preset("A", drive=drive)
+    K, ok = kernel_record(p, f, g)
+    k = K[0]
+    assert ok[0]
+    assert k[R.K_NWIN_B] >= 2
+    kinds, taus, _, _ = B.simulate_events(k, 12.0, 100000)
+    rel = [t % k[R.K_PERIOD] for e, t in zip(kinds, taus, strict=True) if e == 0]
+    assert all(abs(x - rel[0]) > 1e-6 for x in rel[1:])  # the first release never recurs
+    s, sp, ap, lid, ly, cyc, why = B.classify(k)
+    ref = reference_periodicity(p, f, g)
+    assert B.STATE_CODES[s] == ref["state"] == "sticking"
+    assert (sp, ap, bool(lid)) == (
+        ref["stick_period"],
+        ref["attractor_period"],
+        ref["lid_contact"],
+    )
+
+
+@pytest.mark.parametrize(("drive", "f", "g"), FOURIER_STICKING[:2])
+def test_fourier_event_list_is_the_reference(drive, f, g):
+    p = wg.preset("A", drive=drive)
+    K, ok = kernel_record(p, f, g)
+    kinds, taus, _, _ = B.simulate_events(K[0], 6.0, 100000)
+    ref = [e for e in reference_events(p, f, g, 6.0) if e[1] <= 6.0 * TWO_PI]
+    ref = [
+        e
+        for i, e in enumerate(ref)
+        if not (i and ref[i - 1][0].startswith("fail_") and e[0].startswith("stick_"))
+    ]
+    n = min(len(kinds), len(ref)) - 1
+    assert n >= 6
+    assert [B.EVENT_NAMES[e] for e in kinds[:n]] == [e[0] for e in ref[:n]]
+    np.testing.assert_allclose(taus[:n], [e[1] for e in ref[:n]], rtol=0, atol=1e-6)
