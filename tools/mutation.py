@@ -114,6 +114,8 @@ KERNEL_TESTS = {
         "tests/core/test_rupture.py",
     ),
     "rupture": (
+        "tests/core/test_rupture_events.py",
+        "tests/core/test_bridge.py",
         "tests/core/test_rupture.py",
         *ORACLE_TESTS,
         "tests/core/test_review_defects.py",

@@ -49,13 +49,18 @@ def test_code_tables_match_their_names():
 def _random_points(n=120, seed=31):
     rng = np.random.default_rng(seed)
     pts = []
-    for _ in range(n):
+    for i in range(n):
+        kw = {}
+        if i % 3 == 2:  # a third dry: bouncing, periodic and chaotic orbits
+            kw = {"surface_tension": "0 N/m", "rupture": "instant"}
         p = wg.preset(
             "A",
-            rupture=str(rng.choice(["willett", "instant"])),
+            **{"rupture": str(rng.choice(["willett", "instant"])), **kw},
             container_height=str(rng.choice(["10.6 mm", "1 m"])),
         )
-        pts.append((p, float(rng.uniform(20.0, 140.0)), float(rng.uniform(1.0, 35.0))))
+        # the dry ball's period doublings and chaos lie between Gamma = 3.3 and 3.9
+        lo, hi = (3.3, 3.9) if kw else (1.0, 35.0)
+        pts.append((p, float(rng.uniform(20.0, 140.0)), float(rng.uniform(lo, hi))))
     return pts
 
 
@@ -66,10 +71,9 @@ def test_return_values_keep_their_contract_on_random_points():
         s, sp, ap, lid, ly, cyc, why = B.classify(K[0])
         seen.add(s)
         assert (why != B.REASON_NONE) == (s == B.UNRESOLVED), (f, g, s, why)
-        assert sp != 0
-        assert ap != 0
-        assert (sp >= 1) == (s == B.STICKING), (f, g, s, sp)
-        assert (ap >= 1) == (s in (B.STICKING, B.PERIODIC)), (f, g, s, ap)
+        # "-1 if none, never 0" (classify's docstring): exactly -1, the diagrams' missing value
+        assert sp == -1 if s != B.STICKING else sp >= 1, (f, g, s, sp)
+        assert ap == -1 if s not in (B.STICKING, B.PERIODIC) else ap >= 1, (f, g, s, ap)
         if s == B.STICKING:
             assert sp == ap
         if s in (B.NO_DETACHMENT, B.STICKING, B.UNRESOLVED):
@@ -79,7 +83,7 @@ def test_return_values_keep_their_contract_on_random_points():
         if s == B.NO_DETACHMENT:
             assert not lid
         assert cyc >= 0.0
-    assert {B.NO_DETACHMENT, B.STICKING, B.PERIODIC} <= seen
+    assert {B.NO_DETACHMENT, B.STICKING, B.PERIODIC, B.CHAOTIC} <= seen
 
 
 def test_sticking_cycles_count_from_the_first_release_to_the_closing_one():
@@ -274,3 +278,66 @@ def test_fourier_event_list_is_the_reference(drive, f, g):
     assert n >= 6
     assert [B.EVENT_NAMES[e] for e in kinds[:n]] == [e[0] for e in ref[:n]]
     np.testing.assert_allclose(taus[:n], [e[1] for e in ref[:n]], rtol=0, atol=1e-6)
+
+
+# --- chaotic and capped points against the reference ----------------------------------------
+
+CAPPED = [
+    # (keywords, f, Gamma, state, lid contact): chaos touching the lid within a cap of 3
+    # cycles, chaos far from the lid at the default cap, the dry ball's chaos, and caps that
+    # end on orbits with sticks (no finite Lyapunov estimate) with and without the lid
+    ({"cycle_cap": 3}, 40.0, 13.5, "chaotic", True),
+    ({}, 90.0, 20.5, "chaotic", False),
+    ({**DRY}, 60.0, 3.72, "chaotic", False),
+    ({"cycle_cap": 3}, 45.0, 14.0, "unresolved", True),
+    ({"cycle_cap": 3}, 50.0, 14.0, "unresolved", False),
+]
+
+
+@pytest.mark.parametrize(("kw", "f", "g", "state", "lid"), CAPPED)
+def test_chaotic_and_capped_points_are_the_reference(kw, f, g, state, lid):
+    p = wg.preset("A", **kw)
+    K, ok = kernel_record(p, f, g)
+    s, sp, ap, lc, ly, cyc, why = B.classify(K[0])
+    ref = reference_periodicity(p, f, g)
+    assert B.STATE_CODES[s] == ref["state"] == state
+    assert bool(lc) is bool(ref["lid_contact"]) is lid
+    assert (sp, ap) == (-1, -1)
+    assert cyc >= p.cycle_cap
+    if state == "chaotic":
+        assert why == B.REASON_NONE
+        assert ly == pytest.approx(ref["lyapunov"], rel=1e-3, abs=1e-5)
+    else:
+        assert B.REASON_NAMES[why] == "cap_without_lyapunov"
+        assert math.isnan(ly)
+        assert ref["lyapunov"] is None
+
+
+# --- the record-taking entry points agree with each other -----------------------------------
+
+
+@pytest.mark.parametrize(
+    ("drive", "f", "g"), [("", 60.0, 10.0), ("", 40.0, 20.0), *FOURIER_STICKING[:2]]
+)
+def test_stepping_by_hand_is_the_event_list(drive, f, g):
+    """step() (absolute phases) and _advance() (phase folded into a period plus an offset)
+    from rest reproduce simulate_events(), event by event."""
+    K, ok = kernel_record(wg.preset("A", drive=drive), f, g)
+    k = K[0]
+    kinds, taus, zs, vs = B.simulate_events(k, 6.0, 100000)
+    assert len(kinds) >= 6
+    mode, wall, tau, z, v = B.STUCK, 0, 0.0, 0.0, 0.0
+    for i in range(len(kinds)):
+        ev, mode, wall, tau, z, v = B.step(mode, wall, tau, z, v, k)
+        assert ev == kinds[i]
+        assert tau == pytest.approx(taus[i], abs=1e-9)
+        assert z == pytest.approx(zs[i], abs=1e-9)
+        assert v == pytest.approx(vs[i], abs=1e-9)
+    mode, wall, tau, z, v, off = B.STUCK, 0, 0.0, 0.0, 0.0, 0.0
+    for i in range(len(kinds)):
+        ev, mode, wall, tau, z, v, off = B._advance(mode, wall, tau, z, v, off, k)
+        assert ev == kinds[i]
+        assert 0.0 <= tau < k[R.K_PERIOD]
+        assert off % k[R.K_PERIOD] == pytest.approx(0.0, abs=1e-9)
+        assert off + tau == pytest.approx(taus[i], abs=1e-9)
+        assert v == pytest.approx(vs[i], abs=1e-9)

@@ -204,3 +204,70 @@ def test_head_row_is_head_of_the_row():
     for i in range(K.shape[0]):
         assert D.head_row(K, i) == D.head(K[i])
         assert D.head(K[i]) == tuple(K[i, : R.N_HEAD])
+
+
+def test_next_break_from_a_break_is_the_following_break():
+    """Strictly after ``a``: from a convexity change itself the next one is returned."""
+    for k in (RECORDS["sine G4 n0"], RECORDS["fourier 2"]):
+        a = D.next_break(0.1, k)
+        b = D.next_break(a, k)
+        assert b > a
+        assert abs(float(acc(k, b)) + 1.0) < 1e-9
+        assert D.next_break(b - 1e-9, k) == b
+
+
+def test_without_inflection_the_pieces_are_half_periods():
+    """|z''| < 1 everywhere: the bottom gap is concave throughout; the flight search still
+    cuts it at the multiples of half a period."""
+    k = sine_record(0.8)
+    assert D.sine_inflection(0.8) == -1.0
+    for a, b in [
+        (0.0, math.pi),
+        (0.3, math.pi),
+        (math.pi, TWO_PI),
+        (4.0, TWO_PI),
+        (7.0, 3 * math.pi),
+    ]:
+        assert D.next_break(a, k) == pytest.approx(b, abs=1e-15)
+        assert not D.bottom_convex(a, D.next_break(a, k), k)
+    kf = fourier_record(0.5, [(2, 0.1, 0.3)])  # |z''| <= 0.5 (1 + 0.4) < 1
+    assert kf[R.K_NBREAK] == 0
+    P = kf[R.K_PERIOD]
+    for a, b in [(0.0, 0.5 * P), (1.0, 0.5 * P), (0.5 * P, P), (P + 0.1, 1.5 * P)]:
+        assert D.next_break(a, kf) == pytest.approx(b, abs=1e-15)
+
+
+def test_jerk_is_the_derivative_of_the_acceleration_and_bounded():
+    """z''' of a Fourier record: the central difference of z'', and below jerk_bound."""
+    for name in ("fourier 2", "fourier 1/2", "fourier 3,3/2", "fourier 2/3"):
+        k = RECORDS[name]
+        taus = np.linspace(0.0, k[R.K_PERIOD], 997)
+        h = 1e-5
+        for t in taus[::7]:
+            fd = (float(acc(k, t + h)) - float(acc(k, t - h))) / (2 * h)
+            assert D._jerk(t, k) == pytest.approx(fd, rel=1e-6, abs=1e-6 * k[R.K_AMP])
+        assert max(abs(D._jerk(t, k)) for t in taus) <= D.jerk_bound(k)
+    q, r = 3.0, 0.2
+    k = RECORDS["fourier 3,3/2"]
+    assert D.jerk_bound(k) == pytest.approx(2.5 * (1 + r * q**3 + 0.3 * 1.5**3), rel=1e-15)
+    assert D.jerk_bound(RECORDS["sine G6 n1.5"]) == 6.0
+
+
+def test_prepare_reports_whether_the_record_holds_the_drive():
+    """True for every sine and for drives within the record's room; False (the point is
+    then unresolved) for a drive with more release windows per period than MAX_WINDOWS."""
+    work = np.empty(2 * R.MAX_BREAKS)
+    for name in sorted(RECORDS):
+        assert D.prepare(RECORDS[name].copy(), work) is True
+    # a strong q-th harmonic: z'' dips below -(n + 1) q times per period
+    for q in (9, 25):
+        k = sine_record(3.0)
+        k[R.K_DRIVE] = 1.0
+        k[R.K_NTERMS] = 1
+        k[R.K_TERMS : R.K_TERMS + 3] = (float(q), 0.5, 0.0)
+        fits = D.prepare(k, work)
+        assert fits is (q <= R.MAX_WINDOWS)
+        if fits:
+            assert k[R.K_NWIN_B] == q
+    with pytest.raises(ValueError, match="windows"):
+        fourier_record(3.0, [(2 * R.MAX_WINDOWS + 1, 0.5, 0.0)])

@@ -1,0 +1,181 @@
+"""Rupture events of core/rupture.py where they are hardest: grazing the rupture distance.
+
+The oracle is scipy's DOP853 at rtol 1e-12 on the gap equation written out here,
+s'' = sig (-1 - z''(tau)) - n / (1 + 2.1 S + 10 S^2), S = kappa max(s, 0) (model.md section
+3, Willett's law), with z'' from the record's Fourier terms.  The rupture distance is set from
+the oracle's own excursion maximum s_max: a hair below it the bridges break near the top
+of the excursion (the gap exceeds s_c only for a moment, often between two step ends of the
+kernel's integrator: the case of its in-step extremum search), a hair above it the rupture
+fails and the layer lands back on the wall.  Both walls, the sine and a Fourier drive.
+
+And the quintic Hermite interpolant that seeds the kernel's event search: exact on quintics.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+import wetgranular as wg
+from wetgranular.core import record as R
+from wetgranular.core.record import fourier_record, sine_record
+from wetgranular.core.rupture import _hermite, rupture
+from wetgranular.model import kernel_constants
+
+C60 = kernel_constants(wg.preset("A"), 60.0)
+N, KAPPA = float(C60["n"]), float(C60["kappa"])
+
+
+def _zdd(k, t):
+    s = math.sin(t)
+    if k[R.K_DRIVE] != 0:
+        for j in range(int(k[R.K_NTERMS])):
+            q, r, ph = k[R.K_TERMS + 3 * j : R.K_TERMS + 3 * j + 3]
+            s += r * q * q * math.sin(q * t + ph)
+    return -k[R.K_AMP] * s
+
+
+def _oracle(k, sig, t0, sc):
+    """(status, phase, rate) of the rupture from rest at t0, by solve_ivp; and s_max.
+
+    One integration over a period with dense output, stopped where the gap closes again;
+    the maxima of s are the events s' = 0 (descending).  The bridges break at the first
+    phase where s = sc: a root of the dense solution on the rise to the first maximum at
+    or above sc (found with brentq, so a graze of the maximum by 1e-6 is not missed the way
+    an event function sampled at step ends misses it).
+    """
+    from scipy.optimize import brentq
+
+    n, kappa = k[R.K_N], k[R.K_KAPPA]
+
+    def rhs(t, y):
+        S = kappa * max(y[0], 0.0)
+        return [y[1], sig * (-1.0 - _zdd(k, t)) - n / (1.0 + 2.1 * S + 10.0 * S * S)]
+
+    def top(t, y):
+        return y[1] if t > t0 + 1e-9 else 1.0
+
+    top.direction = -1
+
+    def back(t, y):
+        return y[0] if t > t0 + 1e-6 else 1.0
+
+    back.terminal = True
+    back.direction = -1
+    sol = solve_ivp(
+        rhs,
+        (t0, t0 + k[R.K_PERIOD]),
+        [0.0, 0.0],
+        method="DOP853",
+        rtol=1e-12,
+        atol=1e-18,
+        dense_output=True,
+        events=[top, back],
+    )
+    tops, ytops = sol.t_events[0], sol.y_events[0]
+    assert len(tops), "no excursion maximum within a period"
+    smax = ytops[0][0]
+    assert smax > 0.0
+    lo = t0
+    for tm, ym in zip(tops, ytops, strict=True):
+        if ym[0] >= sc:
+            tr = brentq(lambda t: sol.sol(t)[0] - sc, lo, tm, xtol=1e-15, rtol=1e-15)
+            return (1, tr, float(sol.sol(tr)[1])), smax
+        lo = tm
+    if math.isfinite(sc):
+        assert len(sol.t_events[1]), "neither rupture nor landing within a period"
+        return (0, sol.t_events[1][0], sol.y_events[1][0][1]), smax
+    return None, smax
+
+
+def _smax(k, sig, t0):
+    return _oracle(k, sig, t0, math.inf)[1]
+
+
+def _records():
+    out = []
+    # n = 5.6 (set A at 60 Hz): the bottom releases above Gamma = 6.6, the lid above 4.6
+    for gam in (7.0, 9.0):
+        out.append((f"sine G{gam:g} bottom", sine_record(gam, n=N, kappa=KAPPA), 1.0))
+    out.append(("sine G4.8 lid", sine_record(4.8, n=N, kappa=KAPPA), -1.0))
+    k = fourier_record(5.0, [(2, 0.3, 0.7)], n=N, kappa=KAPPA)
+    out.append(("fourier 2 bottom", k, 1.0))
+    k = fourier_record(3.0, [(3, 0.2, 2.0)], n=N, kappa=KAPPA)
+    out.append(("fourier 3 lid", k, -1.0))
+    return out
+
+
+RECORDS = _records()
+
+
+def _start(k, sig):
+    """The first window start of the wall (slot of the prepared record)."""
+    if k[R.K_DRIVE] == 0:
+        return k[R.K_SWIN_B] if sig > 0 else k[R.K_SWIN_L]
+    slot = R.K_WIN_B if sig > 0 else R.K_WIN_L
+    assert k[R.K_NWIN_B if sig > 0 else R.K_NWIN_L] >= 1
+    return k[slot]
+
+
+@pytest.mark.parametrize(("name", "k", "sig"), RECORDS, ids=[r[0] for r in RECORDS])
+@pytest.mark.parametrize("eps", [-1e-6, -1e-4, 1e-4, 1e-6])
+def test_grazing_rupture_is_decided_as_the_oracle(name, k, sig, eps):
+    """s_c a relative ``eps`` above (failure) or below (rupture) the excursion's maximum."""
+    t0 = _start(k, sig)
+    smax = _smax(k, sig, t0)
+    k = k.copy()
+    k[R.K_SC] = smax * (1.0 + eps)
+    k[R.K_RTOL] = 1e-11
+    (want, t_want, u_want), _ = _oracle(k, sig, t0, k[R.K_SC])
+    status, tau, s, u = rupture(sig, t0, k)
+    assert status == want == (1 if eps < 0 else 0)
+    # near the top the gap rate is tiny and the crossing phase is ill-conditioned:
+    # d tau ~ ds / u with u ~ sqrt(|eps|)
+    assert tau == pytest.approx(t_want, abs=1e-6)
+    assert s == (k[R.K_SC] if status == 1 else 0.0)
+    assert u == pytest.approx(u_want, abs=1e-6 * max(1.0, abs(u_want)))
+    assert (u > 0.0) if status == 1 else (u < 0.0)
+
+
+@pytest.mark.parametrize(("name", "k", "sig"), RECORDS, ids=[r[0] for r in RECORDS])
+def test_rupture_far_from_grazing_is_the_oracle(name, k, sig):
+    t0 = _start(k, sig)
+    k = k.copy()
+    k[R.K_SC] = 0.3 * _smax(k, sig, t0)
+    k[R.K_RTOL] = 1e-11
+    (want, t_want, u_want), _ = _oracle(k, sig, t0, k[R.K_SC])
+    status, tau, s, u = rupture(sig, t0, k)
+    assert status == want == 1
+    assert tau == pytest.approx(t_want, abs=1e-9)
+    assert u == pytest.approx(u_want, rel=1e-8)
+
+
+def test_hermite_interpolant_is_exact_on_quintics():
+    """Value, slope and curvature at both ends fix a quintic: the interpolant is that quintic
+    (and its derivative is the quintic's) anywhere in the step."""
+    rng = np.random.default_rng(2)
+    for _ in range(200):
+        c = rng.normal(size=6)
+        h = float(rng.uniform(1e-3, 2.0))
+        p = np.polynomial.Polynomial(c)
+        dp, ddp = p.deriv(), p.deriv(2)
+        args = (float(p(0)), float(dp(0)), float(ddp(0)), float(p(h)), float(dp(h)), float(ddp(h)))
+        for x in rng.uniform(0.0, 1.0, 5):
+            val, der = _hermite(float(x), h, *args)
+            scale = float(np.max(np.abs(c))) * (1.0 + h) ** 5
+            assert val == pytest.approx(float(p(x * h)), abs=1e-12 * scale)
+            assert der == pytest.approx(float(dp(x * h)), abs=1e-11 * scale / h)
+
+
+def test_rupture_not_decided_within_a_period_is_status_minus_one():
+    """From the lid at Gamma 5.5 the gap grows to about 10.8 and never closes within the
+    period; with s_c beyond that the rupture is undecided: status -1 one period later."""
+    k = sine_record(5.5, n=N, kappa=KAPPA, sc=50.0)
+    t0 = k[R.K_SWIN_L]
+    status, tau, s, u = rupture(-1.0, t0, k)
+    assert status == -1
+    assert t0 + 2 * math.pi <= tau < t0 + 2 * math.pi + 0.5  # at most one step of HMAX past
+    assert 5.0 < s < 50.0
