@@ -619,7 +619,7 @@ def main(argv: list[str] | None = None) -> int:
             r.update(name=t.name, group=t.group, paths=list(t.paths))
             results.append(r)
     old = out / "report.json"
-    if only and old.exists():  # keep the other targets' results of an earlier run
+    if (only or args.group != "all") and old.exists():  # keep the other targets' results
         done = {r["name"] for r in results}
         results = [r for r in json.loads(old.read_text()) if r["name"] not in done] + results
         order = [t.name for t in TARGETS]

@@ -139,6 +139,26 @@ TIMEOUT_BASE = 5.0
 TIMEOUTS = ".mutation-timeouts"
 
 
+def _mutated_line() -> str:
+    """``file:line: text`` of the mutant under test, for the record of stopped runs.
+
+    The one line that differs from the pristine copy that tools/mutation.py makes.
+    """
+    from pathlib import Path
+
+    for f in sorted(Path("src").rglob("*.py")):
+        ref = Path("pristine") / f
+        if not ref.exists():
+            continue
+        a, b = ref.read_text().splitlines(), f.read_text().splitlines()
+        if a != b:
+            for i, (x, y) in enumerate(zip(a, b, strict=False)):
+                if x != y:
+                    return f"{f}:{i + 1}: {y.strip()}"
+            return f"{f}: (lines added or removed)"
+    return "?"
+
+
 def _wait(pid: int, conn: socket.socket, limit: float | None = None) -> int:
     """Exit code of the child, 1 if it ran longer than ``limit`` seconds.
 
@@ -153,7 +173,7 @@ def _wait(pid: int, conn: socket.socket, limit: float | None = None) -> int:
             os.kill(pid, signal.SIGKILL)
             os.waitpid(pid, 0)
             with open(TIMEOUTS, "a") as fh:
-                fh.write(f"{limit:.1f}\n")
+                fh.write(f"{limit:.1f} {_mutated_line()}\n")
             return 1
         readable, _, _ = select.select([conn], [], [], 0.05)
         if readable:
