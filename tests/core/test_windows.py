@@ -101,11 +101,25 @@ def test_has_window_is_whether_the_criterion_holds_anywhere(k, wall):
     assert D.has_window(wall, k) == bool(np.any(inside(k, wall, a)))
 
 
+def _without_window(k, wall):
+    """Whether ``wall`` has no window (then the criterion holds nowhere: checked)."""
+    if D.has_window(wall, k):
+        return False
+    assert not np.any(inside(k, wall, acc(k, _phases(k))))
+    return True
+
+
+def _assert_window_starts_at(k, wall, t):
+    """z'' crosses the threshold at ``t``, from outside the window into it."""
+    assert margin(k, wall, float(acc(k, t))) < 1e-9
+    assert inside(k, wall, float(acc(k, t + 1e-6)))
+    assert not inside(k, wall, float(acc(k, t - 1e-6)))
+
+
 @pytest.mark.parametrize("wall", [0, 1])
 def test_next_start_is_the_first_phase_in_a_window(k, wall):
     """``tau`` itself inside a window, else the first phase after it where one begins."""
-    if not D.has_window(wall, k):  # (checked against the criterion above)
-        assert not np.any(inside(k, wall, acc(k, _phases(k))))
+    if _without_window(k, wall):
         return
     P = k[R.K_PERIOD]
     rng = np.random.default_rng(5 + wall)
@@ -119,24 +133,20 @@ def test_next_start_is_the_first_phase_in_a_window(k, wall):
         between = np.linspace(tau, t, 4001)[1:-1]
         ab = acc(k, between)
         assert not np.any(inside(k, wall, ab) & (margin(k, wall, ab) > 1e-7))
-        assert margin(k, wall, float(acc(k, t))) < 1e-9
-        assert inside(k, wall, float(acc(k, t + 1e-6)))
+        _assert_window_starts_at(k, wall, t)
 
 
 @pytest.mark.parametrize("wall", [0, 1])
 def test_next_start_after_skips_the_window_it_is_in(k, wall):
     """The start of the next window strictly after ``tau``, even from inside a window."""
-    if not D.has_window(wall, k):  # (checked against the criterion above)
-        assert not np.any(inside(k, wall, acc(k, _phases(k))))
+    if _without_window(k, wall):
         return
     P = k[R.K_PERIOD]
     rng = np.random.default_rng(9 + wall)
     for tau in rng.uniform(-P, 2 * P, 60):
         t = D.next_start_after(wall, tau, k)
         assert tau < t <= tau + P
-        assert margin(k, wall, float(acc(k, t))) < 1e-9
-        assert inside(k, wall, float(acc(k, t + 1e-6)))
-        assert not inside(k, wall, float(acc(k, t - 1e-6))) or D.in_window(wall, t - P, k)
+        _assert_window_starts_at(k, wall, t)
         # no other window start in between: once outside, the criterion never holds again
         grid = np.linspace(tau, t, 6001)[1:-1]
         ins = inside(k, wall, acc(k, grid)) & (margin(k, wall, acc(k, grid)) > 1e-7)
