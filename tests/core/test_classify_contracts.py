@@ -24,7 +24,7 @@ import wetgranular as wg
 from wetgranular._kernel_record import kernel_record
 from wetgranular.core import bounce as B
 from wetgranular.core import record as R
-from wetgranular.core.record import sine_record
+from wetgranular.core.record import fourier_record, sine_record
 from wetgranular.reference import reference_events, reference_periodicity
 
 TWO_PI = 2.0 * math.pi
@@ -169,6 +169,37 @@ def test_minimal_period_needs_three_blocks_of_history():
         assert B._minimal_period(rw, rph, c, p, TOL, P) == p, count
     rw, rph, c = _ring([0.5] * (3 * p + d + 1))
     assert B._minimal_period(rw, rph, c, p, TOL, P) == d
+
+
+def test_minimal_period_goes_on_to_the_next_divisor_after_a_non_geometric_one():
+    """p = 4: the lag-1 differences shrink 0.65, 0.60, 0.50 (decelerating, not geometric:
+    no Aitken limit), so 1 is not a period; 2 still is (exact over the last block)."""
+    n = 24
+    x = [1.0 if i % 2 == 0 else 1.5 for i in range(n)]
+    for i in range(n):
+        back = n - 1 - i
+        if i % 2 and 6 <= back < 10:
+            x[i] += 0.10
+        elif i % 2 and back >= 10:
+            x[i] += 0.15
+    blocks = [
+        max(abs(x[n - 1 - b] - x[n - 2 - b]) for b in range(j * 4, j * 4 + 4)) for j in range(3)
+    ]
+    e2, e1, e0 = blocks
+    assert e0 > e1 > e2
+    assert e2 - 2 * e1 + e0 <= 0.0  # the case the Aitken test cannot take
+    rw, rph, c = _ring(x)
+    assert B._minimal_period(rw, rph, c, 4, TOL, P) == 2
+
+
+def test_circular_distance_wraps_round_the_period():
+    assert B._circ(0.01, P - 0.01, P) == pytest.approx(0.02, rel=1e-12)
+    assert B._circ(P - 0.01, 0.01, P) == pytest.approx(0.02, rel=1e-12)
+    assert B._circ(1.0, 3.0, P) == 2.0
+    assert B._circ(0.5, 0.5 + P / 2, P) == pytest.approx(P / 2, rel=1e-15)
+    # an orbit whose impacts straddle the phase origin recurs across it
+    rw, rph, c = _ring([P - 2e-8, 3e-8] * 20)
+    assert B._minimal_period(rw, rph, c, 2, TOL, P) == 1
 
 
 def test_minimal_period_divisor_on_another_wall_is_not_a_period():
@@ -341,3 +372,37 @@ def test_stepping_by_hand_is_the_event_list(drive, f, g):
         assert off % k[R.K_PERIOD] == pytest.approx(0.0, abs=1e-9)
         assert off + tau == pytest.approx(taus[i], abs=1e-9)
         assert v == pytest.approx(vs[i], abs=1e-9)
+
+
+def test_fourier_drive_peaking_upwards_only_never_leaves_the_bottom():
+    """z'' = -3 (sin tau + cos 2 tau) lies in [-3.375, 6]: Gamma = 6 > n + 1 = 4, but the
+    bottom's criterion z'' <= -4 never holds, so the layer stays on the bottom."""
+    k = fourier_record(3.0, [(2, 0.25, math.pi / 2)], n=3.0)
+    assert k[R.K_GAMMA] == pytest.approx(6.0, rel=1e-6)
+    s, sp, ap, lid, ly, cyc, why = B.classify(k)
+    assert (s, sp, ap, bool(lid), why, cyc) == (B.NO_DETACHMENT, -1, -1, False, 0, 0.0)
+    kinds, _, _, _ = B.simulate_events(k, 5.0, 100)
+    assert len(kinds) == 0
+
+
+@pytest.mark.parametrize(("kw", "f", "g"), [({}, 60.0, 8.0), ({}, 60.0, 10.0)])
+def test_end_state_is_the_closing_release_in_absolute_phase(kw, f, g):
+    """classify_from returns where the motion was when the orbit closed: for a sticking
+    orbit the repeated release at the bottom's window start, at the absolute phase of the
+    event list (a continuation starts there)."""
+    K, ok = kernel_record(wg.preset("A", **kw), f, g)
+    k = K[0]
+    out = B.classify_from(k, B.STUCK, 0, 0.0, 0.0, 0.0)
+    s, sp, cyc, end = out[0], out[1], out[5], out[7]
+    assert s == B.STICKING
+    mode, wall, T, z, v = end
+    assert (mode, wall) == (B.RUPTURING, 0)
+    assert T % TWO_PI == pytest.approx(k[R.K_SWIN_B], abs=1e-12)
+    kinds, taus, zs, _ = B.simulate_events(k, T / TWO_PI + 0.01, 100000)
+    i = int(np.argmin(np.abs(taus - T)))
+    assert kinds[i] == B.EV_RUPTURE_BOTTOM
+    assert taus[i] == pytest.approx(T, abs=1e-9)
+    assert z == pytest.approx(zs[i], abs=1e-9)
+    first = taus[list(kinds).index(B.EV_RUPTURE_BOTTOM)]
+    assert cyc == pytest.approx((T - first) / TWO_PI, abs=1e-9)
+    assert round(cyc) % sp == 0

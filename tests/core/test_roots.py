@@ -15,8 +15,9 @@ import numpy as np
 import pytest
 import scipy.optimize as so
 
+from wetgranular.core import record as R
 from wetgranular.core import roots
-from wetgranular.core.roots import BOTTOM_GAP, BOTTOM_GAP_RATE, LID_GAP, brent, feval
+from wetgranular.core.roots import BOTTOM_GAP, BOTTOM_GAP_RATE, LID_GAP, LID_GAP_RATE, brent, feval
 
 RTOL = 4.0 * 2.220446049250313e-16  # brentq's default rtol, the one of the port
 
@@ -94,3 +95,28 @@ def test_brent_returns_an_end_where_the_function_is_zero():
 def test_particle_is_the_free_flight():
     """z = z0 + v0 d - d^2/2, v = v0 - d in units of g/omega^2 and g/omega."""
     assert roots.particle(3.0, 1.0, 0.5, 4.0) == (0.5 + 8.0 - 2.0, 2.0)
+
+
+@pytest.mark.parametrize("fourier", [False, True])
+def test_gap_rates_are_the_derivatives_of_the_gaps(fourier):
+    """feval's rate kinds are d/dx of its gap kinds (central differences), for both walls."""
+    from wetgranular.core.record import fourier_record, sine_record
+
+    k = fourier_record(5.0, [(2, 0.3, 0.4)], L=7.0) if fourier else sine_record(5.0, L=7.0)
+    kt = k if fourier else None
+    amp, L = k[R.K_AMP], k[R.K_L]
+    rng = np.random.default_rng(12)
+    h = 1e-6
+    for t0, x in zip(rng.uniform(0, 6, 40), rng.uniform(0.1, 4, 40), strict=True):
+        z0, v0 = 5.0 * math.sin(t0) + 0.5, 5.0 * math.cos(t0) + 3.0
+        x = t0 + x
+        for gap, rate in ((BOTTOM_GAP, BOTTOM_GAP_RATE), (LID_GAP, LID_GAP_RATE)):
+            g1 = feval(gap, x + h, t0, z0, v0, amp, L, kt)
+            g0 = feval(gap, x - h, t0, z0, v0, amp, L, kt)
+            want = (g1 - g0) / (2 * h)
+            got = feval(rate, x, t0, z0, v0, amp, L, kt)
+            assert got == pytest.approx(want, rel=1e-6, abs=1e-6)
+        # the lid gap is L minus the bottom gap: opposite rates
+        assert feval(LID_GAP, x, t0, z0, v0, amp, L, kt) == pytest.approx(
+            L - feval(BOTTOM_GAP, x, t0, z0, v0, amp, L, kt), rel=1e-12, abs=1e-12
+        )

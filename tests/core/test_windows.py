@@ -170,6 +170,7 @@ def test_a_wall_without_window_has_no_next_start():
         (0.3, 1.5, 1, False),
         (0.01, 0.9, 1, True),  # n < 1: gravity alone pulls the layer off the lid
         (0.01, 1.0, 1, True),  # n = 1: z'' >= 0 at half the phases
+        (0.0, 1.0, 1, True),  # n = 1 without drive: z'' = 0 = n - 1 everywhere (>=)
         (0.0, 1.2, 1, False),
     ],
 )
@@ -281,3 +282,32 @@ def test_prepare_reports_whether_the_record_holds_the_drive():
             assert k[R.K_NWIN_B] == q
     with pytest.raises(ValueError, match="windows"):
         fourier_record(3.0, [(2 * R.MAX_WINDOWS + 1, 0.5, 0.0)])
+
+
+def test_prepare_refuses_more_convexity_changes_than_the_record_holds():
+    """No release window at all (|z''| < 3.5 < n - 1 = 4), but z'' = -1 is crossed 58 times
+    per period by a 40th harmonic: more than MAX_BREAKS = 48."""
+    k = sine_record(1.5, n=5.0)
+    k[R.K_DRIVE] = 1.0
+    k[R.K_NTERMS] = 1
+    k[R.K_TERMS : R.K_TERMS + 3] = (40.0, 2.0 / 1.5 / 1600.0, 0.0)
+    assert R.MAX_BREAKS < 58
+    assert D.prepare(k, np.empty(2 * R.MAX_BREAKS)) is False
+    k[R.K_TERMS] = 30.0  # 44 crossings: fits
+    k[R.K_TERMS + 1] = 2.0 / 1.5 / 900.0
+    assert D.prepare(k, np.empty(2 * R.MAX_BREAKS)) is True
+    assert k[R.K_NBREAK] == 44
+    assert k[R.K_NWIN_B] == 0
+    assert k[R.K_NWIN_L] == 0
+
+
+def test_a_window_covering_the_whole_period():
+    """z'' >= -1 = n - 1 everywhere (n = 0, |z''| < 1): the lid releases at every phase."""
+    k = fourier_record(0.5, [(2, 0.1, 0.3)])
+    P = k[R.K_PERIOD]
+    assert k[R.K_NWIN_L] == 1
+    assert (k[R.K_WIN_L], k[R.K_WIN_L + 1]) == (0.0, P)
+    for tau in (0.0, 0.7, 3.0, P - 1e-9, 10.0):
+        assert D.in_window(1, tau, k)
+        assert D.next_start(1, tau, k) == tau
+    assert not D.has_window(0, k)

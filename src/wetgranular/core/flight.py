@@ -37,7 +37,6 @@ from .roots import BOTTOM_GAP, BOTTOM_GAP_RATE, LID_GAP, LID_GAP_RATE, brent, fe
 
 __all__ = ["first_impact", "first_impact_c", "gaps", "piece_root"]
 
-TWO_PI = 2.0 * math.pi
 XTOL = 1e-14
 NO_ROOT = math.inf
 
