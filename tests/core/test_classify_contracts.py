@@ -385,24 +385,33 @@ def test_fourier_drive_peaking_upwards_only_never_leaves_the_bottom():
     assert len(kinds) == 0
 
 
-@pytest.mark.parametrize(("kw", "f", "g"), [({}, 60.0, 8.0), ({}, 60.0, 10.0)])
-def test_end_state_is_the_closing_release_in_absolute_phase(kw, f, g):
-    """classify_from returns where the motion was when the orbit closed: for a sticking
-    orbit the repeated release at the bottom's window start, at the absolute phase of the
-    event list (a continuation starts there)."""
-    K, ok = kernel_record(wg.preset("A", **kw), f, g)
+@pytest.mark.parametrize(
+    ("f", "g", "state", "end_event"),
+    [
+        (60.0, 8.0, B.STICKING, B.EV_RUPTURE_BOTTOM),  # closed by a repeated bottom release
+        (60.0, 10.0, B.STICKING, B.EV_RUPTURE_BOTTOM),
+        (63.485, 22.258, B.PERIODIC, B.EV_RUPTURE_LID),  # closed by a repeated lid release
+        (60.0, 6.8, B.NO_DETACHMENT, B.EV_FAIL_BOTTOM),  # the first rupture fails
+    ],
+)
+def test_end_state_and_cycles_are_those_of_the_closing_event(f, g, state, end_event):
+    """classify_from returns where the motion was when it was decided, at the absolute
+    phase of the event list (a continuation starts there), and the cycles from the first
+    release to that event."""
+    K, ok = kernel_record(wg.preset("A"), f, g)
     k = K[0]
     out = B.classify_from(k, B.STUCK, 0, 0.0, 0.0, 0.0)
-    s, sp, cyc, end = out[0], out[1], out[5], out[7]
-    assert s == B.STICKING
+    s, cyc, end = out[0], out[5], out[7]
+    assert s == state
     mode, wall, T, z, v = end
-    assert (mode, wall) == (B.RUPTURING, 0)
-    assert T % TWO_PI == pytest.approx(k[R.K_SWIN_B], abs=1e-12)
     kinds, taus, zs, _ = B.simulate_events(k, T / TWO_PI + 0.01, 100000)
     i = int(np.argmin(np.abs(taus - T)))
-    assert kinds[i] == B.EV_RUPTURE_BOTTOM
+    assert kinds[i] == end_event
     assert taus[i] == pytest.approx(T, abs=1e-9)
     assert z == pytest.approx(zs[i], abs=1e-9)
+    assert wall == (1 if end_event == B.EV_RUPTURE_LID else 0)
     first = taus[list(kinds).index(B.EV_RUPTURE_BOTTOM)]
     assert cyc == pytest.approx((T - first) / TWO_PI, abs=1e-9)
-    assert round(cyc) % sp == 0
+    if state == B.STICKING:
+        assert T % TWO_PI == pytest.approx(k[R.K_SWIN_B], abs=1e-12)
+        assert round(cyc) % out[1] == 0
