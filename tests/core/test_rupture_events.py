@@ -179,3 +179,85 @@ def test_rupture_not_decided_within_a_period_is_status_minus_one():
     assert status == -1
     assert t0 + 2 * math.pi <= tau < t0 + 2 * math.pi + 0.5  # at most one step of HMAX past
     assert 5.0 < s < 50.0
+
+
+def test_guess_is_the_root_of_the_interpolant():
+    """_guess: where the quintic Hermite interpolant of the step reaches ``target``."""
+    from wetgranular.core.rupture import _guess
+
+    rng = np.random.default_rng(8)
+    for _ in range(100):
+        h = float(rng.uniform(0.01, 0.5))
+        root = float(rng.uniform(0.05, 0.95)) * h
+        # a cubic (the quintic interpolant is exact on it) with a simple root at ``root``:
+        # the other factor, 2 + c2 x + c3 x^2, stays positive on [0, h]
+        c2, c3 = rng.uniform(-1, 1, 2) * 0.1
+        p = np.polynomial.Polynomial.fromroots([root]) * np.polynomial.Polynomial([2.0, c2, c3])
+        target = float(rng.uniform(-0.5, 0.5))
+        q = p + target
+        dq, ddq = q.deriv(), q.deriv(2)
+        args = (float(q(0)), float(dq(0)), float(ddq(0)), float(q(h)), float(dq(h)), float(ddq(h)))
+        assert (args[0] - target) * (args[3] - target) < 0
+        d = _guess(h, *args, target)
+        assert d == pytest.approx(root, abs=1e-12 * max(1.0, h))
+
+
+def test_extremum_search_finds_the_turning_point_inside_a_step():
+    """_extremum: the sub-step at which the gap rate vanishes, for steps of several lengths
+    straddling the top of an excursion, from both walls, sine and Fourier.  (The gap rate is
+    concave at every top here: after the window z''' has the sign that makes the third
+    derivative of the gap negative, so the first secant guess falls before the top.)"""
+    sides = set()
+    for _, k, sig in RECORDS:
+        sides |= _check_extremum_search(k, sig)
+    assert sides == {"before"}
+
+
+def _check_extremum_search(k, sig):
+    from wetgranular.core.bridge import rupture_acc_c, unpack
+    from wetgranular.core.drive import head
+    from wetgranular.core.rupture import N_STAGES, _extremum, _sub
+
+    t0 = _start(k, sig)
+    k = k.copy()
+    k[R.K_SC] = 1e3  # no rupture in the way
+    c = unpack(head(k))
+    kt = None if k[R.K_DRIVE] == 0 else k
+    Ks, Ku = np.empty(N_STAGES + 1), np.empty(N_STAGES + 1)
+    n, kappa = k[R.K_N], k[R.K_KAPPA]
+
+    def rhs(t, y):
+        S = kappa * max(y[0], 0.0)
+        return [y[1], sig * (-1.0 - _zdd(k, t)) - n / (1.0 + 2.1 * S + 10.0 * S * S)]
+
+    def top(t, y):
+        return y[1] if t > t0 + 1e-9 else 1.0
+
+    top.terminal = True
+    top.direction = -1
+    sol = solve_ivp(
+        rhs,
+        (t0, t0 + 7.0),
+        [0.0, 0.0],
+        method="DOP853",
+        rtol=1e-12,
+        atol=1e-18,
+        dense_output=True,
+        events=[top],
+    )
+    t_top = sol.t_events[0][0]
+    sides = set()
+    for back in (0.02, 0.1, 0.2):
+        for hb in (1.1 * back, 2.0 * back, 0.5):
+            tau = t_top - back
+            s, u = sol.sol(tau)
+            acc = rupture_acc_c(tau, s, sig, c, kt)
+            _, ub = _sub(tau, s, u, acc, hb, sig, c, kt, Ks, Ku)
+            assert u > 0.0 > ub
+            sides.add("before" if hb * u / (u - ub) < back else "after")
+            dm = _extremum(tau, s, u, acc, hb, ub, sig, c, kt, Ks, Ku)
+            assert 0.0 < dm < hb
+            assert dm == pytest.approx(back, abs=1e-7)
+            _, um = _sub(tau, s, u, acc, dm, sig, c, kt, Ks, Ku)
+            assert abs(um) < 1e-9 * max(1.0, abs(u))
+    return sides
