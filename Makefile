@@ -54,8 +54,8 @@ dist-check: $(DOCS_STAMP)
 
 # Mutation testing (slow, not part of .ci/run): report in $(OUT)/mutation/report.md.
 # MUTATION_ARGS, e.g. "--group pure" or "--only params,theory"; the default is the run of
-# docs/mutation-report.md: every pure-Python mutant, a deterministic 8 % of the kernels'.
-MUTATION_ARGS ?= --sample-kernels 0.08
+# docs/mutation-report.md: every pure-Python mutant, a deterministic 20 % of the kernels' (about an hour).
+MUTATION_ARGS ?= --sample-kernels 0.2
 mutation: $(STAMP)
 	$(BIN)/python -m pip install --quiet -e '.[test,mutation]'
 	$(BIN)/python tools/mutation.py --out $(OUT)/mutation $(MUTATION_ARGS)
