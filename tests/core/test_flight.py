@@ -3,6 +3,7 @@
 import math
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -94,3 +95,26 @@ def test_no_impact_within_tmax_is_wall_minus_one_at_the_end_of_the_span():
         wall, th = first_impact(t0, z0, v0, k, 40.0)  # the same flight lands
         assert wall == 0
         assert 2.0 < th - t0 < 40.0
+
+
+@pytest.mark.parametrize("gam", [1.5, 5.0])
+def test_dip_into_the_bottom_inside_a_convex_piece_is_an_impact(gam):
+    """Launched a hair above the bottom, a little slower than it, late in a convex piece
+    (z'' < -1, the bottom decelerating): the gap falls below zero and would rise above it
+    again before the piece ends, so neither end of the piece shows the crossing.  The
+    impact is the first root of the gap (dense sampling), at both a weak (Gamma = 1.5, the
+    gap's curvature 0.2) and a strong convexity."""
+    b = math.pi - math.asin(1.0 / gam)  # the piece ends where z'' = -1 again
+    t0 = b - 0.2
+    curv = gam * math.sin(t0) - 1.0  # the gap's second derivative, -1 - z''
+    dv = 0.05 * curv  # relative speed: the minimum of the gap at 0.05 rad after the launch
+    z0 = gam * math.sin(t0) + 0.5 * 0.5 * 0.05 * dv  # half of the depth the dip would reach
+    v0 = gam * math.cos(t0) - dv
+    gap_end = z0 - gam * math.sin(t0) - dv * 0.2 + 0.5 * curv * 0.04
+    assert gap_end > 0.0  # (about) back above the bottom at the end of the piece
+    wall, th = first_impact(t0, z0, v0, sine_record(gam, L=100.0), 20.0)
+    assert wall == 0
+    td = dense_first_crossing(t0, z0, v0, gam, 100.0, 0.2, m=2000001)
+    assert td is not None
+    assert th == pytest.approx(td, abs=2e-7)
+    assert th - t0 < 0.05  # before the minimum of the gap
