@@ -161,11 +161,28 @@ def fourier_record(
 ):
     """A prepared record of the drive z = amp [sin tau + sum r_j sin(q_j tau + phi_j)].
 
-    ``terms`` are (q, r, phi) triples, q a positive rational (int, :class:`fractions.Fraction`
-    or float equal to one), at most MAX_TERMS; ``gamma`` is the slot K_GAMMA (default: the
-    peak |z''| sampled on 20000 phases of a period); the other keywords are those of
-    :func:`sine_record`.  For tests and notebooks, like :func:`sine_record`; parameter sets
-    get their records from ``wetgranular._kernel_record.kernel_record``.
+    For tests and notebooks, like :func:`sine_record`; parameter sets get their records from
+    ``wetgranular._kernel_record.kernel_record``.
+
+    Parameters
+    ----------
+    amp : float
+        Amplitude of the fundamental term, z0 omega^2 / g (dimensionless).
+    terms : sequence of (q, r, phi)
+        At most MAX_TERMS extra terms: q a positive rational (int, :class:`fractions.Fraction`
+        or a float equal to one, in units of the fundamental), r the amplitude relative to
+        ``amp``, phi the phase (rad).
+    gamma : float, optional
+        Slot K_GAMMA, the peak ``abs(z'')`` over a period (units of g); default: sampled on
+        20001 phases of a period.
+    **slots
+        The other slots, as the keywords of :func:`sine_record` (n, L, sc, kappa, rtol,
+        rectol, cap, bridge).
+
+    Returns
+    -------
+    numpy.ndarray
+        The record, shape (NK,), with its windows and convexity changes prepared.
 
     Raises
     ------
