@@ -261,3 +261,31 @@ def _check_extremum_search(k, sig):
             _, um = _sub(tau, s, u, acc, dm, sig, c, kt, Ks, Ku)
             assert abs(um) < 1e-9 * max(1.0, abs(u))
     return sides
+
+
+#: The Fourier drive z = A [sin tau + 0.15 sin(3 tau + 0.5)] with n = 1, kappa = 0.6: from the
+#: bottom's first window the gap rises, falls, and is caught by the second window before it
+#: closes; at A = A_TOUCH its minimum touches the wall (found by bisection on the DOP853
+#: oracle: for A a little above the minimum is positive, a little below the gap dips
+#: through the wall and out again within a fraction of a step)
+A_TOUCH = 1.9078567307570091
+
+
+def _touch_record(dA):
+    return fourier_record(A_TOUCH + dA, [(3, 0.15, 0.5)], n=1.0, kappa=0.6, sc=50.0, rtol=1e-11)
+
+
+@pytest.mark.parametrize("dA", [-1e-4, -1e-5, -1e-6, -1e-7, 1e-6, 1e-4])
+def test_touch_down_graze_is_the_oracle(dA):
+    """A failed rupture whose gap dips below the wall and is back above it at the end of
+    the integrator's step (the in-step minimum search): the layer is back on the wall at
+    the first crossing.  Just above the touch the gap stays open and closes later."""
+    k = _touch_record(dA)
+    t0 = _start(k, 1.0)
+    (want, t_want, u_want), _ = _oracle(k, 1.0, t0, k[R.K_SC])
+    status, tau, s, u = rupture(1.0, t0, k)
+    assert status == want == 0
+    assert bool(t_want < 2.5) is (dA < 0)  # the dip, or the later landing
+    # the crossing is ill-conditioned near the touch: d tau ~ ds / u with u ~ sqrt(-dA)
+    assert tau == pytest.approx(t_want, abs=1e-6)
+    assert u == pytest.approx(u_want, abs=2e-6)
