@@ -168,7 +168,7 @@ TARGETS: tuple[Target, ...] = (
         "patterns_analysis",
         "pure",
         (f"{PKG}/patterns/analysis.py",),
-        ("tests/patterns/test_analysis.py",),
+        ("tests/patterns/test_analysis_contracts.py", "tests/patterns/test_analysis.py"),
         pytest_args=("-m", "not slow"),
     ),
     Target(
