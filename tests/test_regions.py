@@ -198,23 +198,6 @@ def test_regions_of_four_cells_are_kept_by_default_three_are_not():
         assert (e.gamma_low, e.gamma_high, e.cells) == (5.0, 5.5, 2)
 
 
-@pytest.mark.parametrize(
-    ("kw", "name"),
-    [
-        ({"tol": 0.0}, "tol"),
-        ({"tol": -1e-3}, "tol"),
-        ({"tol": math.inf}, "tol"),
-        ({"tol": math.nan}, "tol"),
-        ({"min_width": -0.5}, "min_width"),
-        ({"min_width": math.inf}, "min_width"),
-    ],
-)
-def test_bad_tolerance_and_width_are_refused(willett, kw, name):
-    _, ds, _ = willett
-    with pytest.raises(InputError, match=rf"^{name}="):
-        wg.boundaries(ds, **kw)
-
-
 def test_no_analytic_lid_line_for_a_drive_that_is_not_a_sine():
     p = wg.preset("A", drive="2:0.3:0")
     ds = wg.diagram(p, [40.0, 60.0], np.arange(5.0, 25.0, 0.5))

@@ -69,6 +69,65 @@ def _peak(period: float, terms: tuple) -> float:
     return max(float(abs(a[i])), -float(res.fun))
 
 
+def fourier_record(
+    amp: float,
+    terms: Any,
+    *,
+    gamma: float | None = None,
+    **slots: Any,
+) -> np.ndarray:
+    """A prepared record of the drive z = amp [sin tau + sum r_j sin(q_j tau + phi_j)].
+
+    For tests and notebooks, beside :func:`wetgranular.core.record.sine_record`; parameter
+    sets get their records from :func:`kernel_record`.
+
+    Parameters
+    ----------
+    amp : float
+        Amplitude of the fundamental term, z0 omega^2 / g (dimensionless).
+    terms : sequence of (q, r, phi)
+        At most MAX_TERMS extra terms: q a positive rational (int, :class:`fractions.Fraction`
+        or a float equal to one, in units of the fundamental), r the amplitude relative to
+        ``amp``, phi the phase (rad).
+    gamma : float, optional
+        Slot K_GAMMA, the peak ``abs(z'')`` over a period (units of g); default: ``amp``
+        times the drive's peak factor (as :func:`kernel_record` computes it).
+    **slots
+        The other slots, as the keywords of ``sine_record`` (n, L, sc, kappa, rtol, rectol,
+        cap, bridge).
+
+    Returns
+    -------
+    numpy.ndarray
+        The record, shape (NK,), with its windows and convexity changes prepared.
+
+    Raises
+    ------
+    ValueError
+        More terms than MAX_TERMS, or more windows or convexity changes than the record holds.
+    """
+    from fractions import Fraction
+
+    from .core.drive import prepare
+
+    if len(terms) > R.MAX_TERMS:
+        raise ValueError(f"terms: {len(terms)} given, at most {R.MAX_TERMS} allowed")
+    floats = tuple((float(q), float(r), float(ph)) for q, r, ph in terms)
+    den = 1
+    for q, _, _ in terms:
+        den = math.lcm(den, Fraction(q).limit_denominator(1000).denominator)
+    k = R.sine_record(amp, **slots)
+    k[R.K_DRIVE] = DRIVE_FOURIER
+    k[R.K_PERIOD] = TWO_PI * den
+    k[R.K_NTERMS] = len(floats)
+    for j, term in enumerate(floats):
+        k[R.K_TERMS + 3 * j : R.K_TERMS + 3 * j + 3] = term
+    k[R.K_GAMMA] = abs(amp) * _peak(k[R.K_PERIOD], floats) if gamma is None else gamma
+    if not prepare(k, np.empty(2 * R.MAX_BREAKS)):
+        raise ValueError("terms: more windows or convexity changes than a record holds")
+    return k
+
+
 def kernel_record(
     params: Params, f: Any, gamma: Any, *, force_fourier: bool = False
 ) -> tuple[np.ndarray, np.ndarray]:

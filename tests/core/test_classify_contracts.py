@@ -21,10 +21,10 @@ import numpy as np
 import pytest
 
 import wetgranular as wg
-from wetgranular._kernel_record import kernel_record
+from wetgranular._kernel_record import fourier_record, kernel_record
 from wetgranular.core import bounce as B
 from wetgranular.core import record as R
-from wetgranular.core.record import fourier_record, sine_record
+from wetgranular.core.record import sine_record
 from wetgranular.reference import reference_events, reference_periodicity
 
 TWO_PI = 2.0 * math.pi

@@ -20,8 +20,9 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import wetgranular as wg
+from wetgranular._kernel_record import fourier_record
 from wetgranular.core import record as R
-from wetgranular.core.record import fourier_record, sine_record
+from wetgranular.core.record import sine_record
 from wetgranular.core.rupture import _hermite, rupture
 from wetgranular.model import kernel_constants
 
@@ -38,6 +39,38 @@ def _zdd(k, t):
     return -k[R.K_AMP] * s
 
 
+def _integrate(k, sig, t0, t1, *events):
+    """The gap equation from rest at ``t0`` to ``t1`` by DOP853 at rtol 1e-12, dense."""
+
+    n, kappa = k[R.K_N], k[R.K_KAPPA]
+
+    def rhs(t, y):
+        S = kappa * max(y[0], 0.0)
+        return [y[1], sig * (-1.0 - _zdd(k, t)) - n / (1.0 + 2.1 * S + 10.0 * S * S)]
+
+    return solve_ivp(
+        rhs,
+        (t0, t1),
+        [0.0, 0.0],
+        method="DOP853",
+        rtol=1e-12,
+        atol=1e-18,
+        dense_output=True,
+        events=list(events),
+    )
+
+
+def _top_event(t0, terminal=False):
+    """Event at the maxima of the gap (s' = 0 descending), after the start at rest."""
+
+    def top(t, y):
+        return y[1] if t > t0 + 1e-9 else 1.0
+
+    top.terminal = terminal
+    top.direction = -1
+    return top
+
+
 def _oracle(k, sig, t0, sc):
     """(status, phase, rate) of the rupture from rest at t0, by solve_ivp; and s_max.
 
@@ -49,32 +82,12 @@ def _oracle(k, sig, t0, sc):
     """
     from scipy.optimize import brentq
 
-    n, kappa = k[R.K_N], k[R.K_KAPPA]
-
-    def rhs(t, y):
-        S = kappa * max(y[0], 0.0)
-        return [y[1], sig * (-1.0 - _zdd(k, t)) - n / (1.0 + 2.1 * S + 10.0 * S * S)]
-
-    def top(t, y):
-        return y[1] if t > t0 + 1e-9 else 1.0
-
-    top.direction = -1
-
     def back(t, y):
         return y[0] if t > t0 + 1e-6 else 1.0
 
     back.terminal = True
     back.direction = -1
-    sol = solve_ivp(
-        rhs,
-        (t0, t0 + k[R.K_PERIOD]),
-        [0.0, 0.0],
-        method="DOP853",
-        rtol=1e-12,
-        atol=1e-18,
-        dense_output=True,
-        events=[top, back],
-    )
+    sol = _integrate(k, sig, t0, t0 + k[R.K_PERIOD], _top_event(t0), back)
     tops, ytops = sol.t_events[0], sol.y_events[0]
     assert len(tops), "no excursion maximum within a period"
     smax = ytops[0][0]
@@ -224,27 +237,7 @@ def _check_extremum_search(k, sig):
     c = unpack(head(k))
     kt = None if k[R.K_DRIVE] == 0 else k
     Ks, Ku = np.empty(N_STAGES + 1), np.empty(N_STAGES + 1)
-    n, kappa = k[R.K_N], k[R.K_KAPPA]
-
-    def rhs(t, y):
-        S = kappa * max(y[0], 0.0)
-        return [y[1], sig * (-1.0 - _zdd(k, t)) - n / (1.0 + 2.1 * S + 10.0 * S * S)]
-
-    def top(t, y):
-        return y[1] if t > t0 + 1e-9 else 1.0
-
-    top.terminal = True
-    top.direction = -1
-    sol = solve_ivp(
-        rhs,
-        (t0, t0 + 7.0),
-        [0.0, 0.0],
-        method="DOP853",
-        rtol=1e-12,
-        atol=1e-18,
-        dense_output=True,
-        events=[top],
-    )
+    sol = _integrate(k, sig, t0, t0 + 7.0, _top_event(t0, terminal=True))
     t_top = sol.t_events[0][0]
     sides = set()
     for back in (0.02, 0.1, 0.2):

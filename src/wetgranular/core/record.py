@@ -45,7 +45,6 @@ from __future__ import annotations
 
 __all__ = [
     "sine_record",
-    "fourier_record",
     "NK",
     "MAX_TERMS",
     "MAX_WINDOWS",
@@ -149,73 +148,4 @@ def sine_record(
     from .drive import prepare  # numba, on first use only
 
     prepare(k, np.empty(2 * MAX_BREAKS))
-    return k
-
-
-def fourier_record(
-    amp: float,
-    terms,
-    *,
-    gamma: float | None = None,
-    **slots,
-):
-    """A prepared record of the drive z = amp [sin tau + sum r_j sin(q_j tau + phi_j)].
-
-    For tests and notebooks, like :func:`sine_record`; parameter sets get their records from
-    ``wetgranular._kernel_record.kernel_record``.
-
-    Parameters
-    ----------
-    amp : float
-        Amplitude of the fundamental term, z0 omega^2 / g (dimensionless).
-    terms : sequence of (q, r, phi)
-        At most MAX_TERMS extra terms: q a positive rational (int, :class:`fractions.Fraction`
-        or a float equal to one, in units of the fundamental), r the amplitude relative to
-        ``amp``, phi the phase (rad).
-    gamma : float, optional
-        Slot K_GAMMA, the peak ``abs(z'')`` over a period (units of g); default: sampled on
-        20001 phases of a period.
-    **slots
-        The other slots, as the keywords of :func:`sine_record` (n, L, sc, kappa, rtol,
-        rectol, cap, bridge).
-
-    Returns
-    -------
-    numpy.ndarray
-        The record, shape (NK,), with its windows and convexity changes prepared.
-
-    Raises
-    ------
-    ValueError
-        More terms than MAX_TERMS, or more windows or convexity changes than the record holds.
-    """
-    import math
-    from fractions import Fraction
-
-    import numpy as np
-
-    from .laws import DRIVE_FOURIER
-
-    if len(terms) > MAX_TERMS:
-        raise ValueError(f"terms: {len(terms)} given, at most {MAX_TERMS} allowed")
-    k = sine_record(amp, **slots)
-    k[K_AMP] = amp
-    k[K_DRIVE] = DRIVE_FOURIER
-    k[K_NTERMS] = len(terms)
-    den = 1
-    for j, (q, r, ph) in enumerate(terms):
-        k[K_TERMS + 3 * j : K_TERMS + 3 * j + 3] = (float(q), r, ph)
-        den = math.lcm(den, Fraction(q).limit_denominator(1000).denominator)
-    k[K_PERIOD] = 2.0 * math.pi * den
-    if gamma is None:
-        t = np.linspace(0.0, k[K_PERIOD], 20001)
-        a = np.sin(t)
-        for q, r, ph in terms:
-            a = a + r * float(q) ** 2 * np.sin(float(q) * t + ph)
-        gamma = float(abs(amp) * np.max(np.abs(a)))
-    k[K_GAMMA] = gamma
-    from .drive import prepare
-
-    if not prepare(k, np.empty(2 * MAX_BREAKS)):
-        raise ValueError("terms: more windows or convexity changes than a record holds")
     return k
