@@ -466,7 +466,13 @@ def reference_periodicity(params: Any, f: float, gamma: float) -> dict[str, Any]
     The particle starts on the bottom at the departure phase ``asin((n+1)/Gamma)`` of cycle 0
     and ruptures from there at once.
 
-    - ``Gamma <= n + 1``, or the very first rupture fails before any flight: ``no_detachment``.
+    The labels are read off the events of the closing period (model.md section 4, "Labels
+    read off the orbit's events"):
+
+    - ``Gamma <= n + 1``, or a release phase after sticking to the bottom repeats with no
+      flight since its first occurrence (the bridges never break from any release phase the
+      motion reaches; a first rupture that fails re-sticks and tries the next window):
+      ``no_detachment``.
     - It becomes stuck on the bottom (impact outside the detachment window, or a failed rupture)
       at a phase less than ``cycle_cap`` cycles after the first departure: ``sticking``, with
       ``stick_period = attractor_period`` = the whole number of cycles between the first
@@ -482,10 +488,12 @@ def reference_periodicity(params: Any, f: float, gamma: float) -> dict[str, Any]
     - It becomes stuck on the lid and a release from the lid repeats the phase (mod the drive
       period) of an earlier release from the lid: ``periodic`` and superstable, with
       ``attractor_period`` = the whole cycles between the two releases, ``lid_contact`` True,
-      ``lyapunov`` None (the kernel's rule, model.md "Classification").
-    - Nothing of the above before ``cycle_cap`` cycles: ``chaotic``; ``lid_contact`` = a lid
-      impact among the last 128 impacts, ``lyapunov`` over the last up to 128 steps
-      (``unresolved`` when no Lyapunov exponent can be estimated).
+      ``lyapunov`` None.  A periodic orbit (closed by a lid release or by impacts) whose
+      period holds a bottom stick is ``sticking`` with ``stick_period = attractor_period``.
+    - Nothing of the above before ``cycle_cap`` cycles: ``chaotic`` if the Lyapunov exponent
+      is positive; ``lid_contact`` = a lid impact among the last 128 impacts, ``lyapunov``
+      over the last up to 128 steps (``unresolved`` when no Lyapunov exponent can be
+      estimated or it is <= 0: a contracting orbit that has not closed yet).
 
     The Lyapunov exponent is ``sum log|d tau_{i+1} / d tau_i|`` over the steps divided by the
     number of vibration cycles they span (per cycle), the derivative by a forward difference of
@@ -528,22 +536,24 @@ def reference_periodicity(params: Any, f: float, gamma: float) -> dict[str, Any]
         return result
     tau_first = model.tau_d
     tau_cap = tau_first + TWO_PI * model.cycle_cap
-    flew = False
     walls: list[str] = []
     taus: list[float] = []
     releases = [tau_first]  # departures from a stuck state
     lid_releases: list[float] = []  # departures from the lid after sticking there
+    flights: list[float] = []  # phases of the flight starts
+    bottom_sticks: list[float] = []  # phases of the bottom sticks (landings, failed ruptures)
     for kind, tau, _, _ in model.walk(BOTTOM, tau_first, after_impact=False):
         if kind == "flight":
-            flew = True
-        elif kind == "fail_bottom" and not flew:
-            return result  # the bridges never break
+            flights.append(tau)
         elif kind == "stick_bottom" and tau < tau_cap:
+            bottom_sticks.append(tau)
             release = model.next_window_start(BOTTOM, tau)
             # the orbit closes when a release after sticking repeats its phase (mod the drive
             # period): with one window per period (a sine) that is the next release
             earlier = [t for t in releases if _circular_distance(t, release, model.P) < 1e-9]
             if earlier:
+                if not any(t >= earlier[0] for t in flights):
+                    return result  # no flight from any release phase reached: no detachment
                 period = round((release - earlier[0]) / TWO_PI)
                 since = [w for w, t in zip(walls, taus, strict=True) if t > earlier[0]]
                 result.update(
@@ -556,13 +566,17 @@ def reference_periodicity(params: Any, f: float, gamma: float) -> dict[str, Any]
             releases.append(release)
         elif kind == "stick_lid" and tau < tau_cap:
             # a release after sticking to the lid happens at a window start, a fixed phase:
-            # when it repeats, the orbit is closed exactly (periodic and superstable)
+            # when it repeats, the orbit is closed exactly (superstable); it is 'sticking'
+            # when the period also holds a bottom stick
             release = model.next_window_start(LID, tau)
             earlier = [t for t in lid_releases if _circular_distance(t, release, model.P) < 1e-9]
             if earlier and round((release - earlier[0]) / TWO_PI) >= 1:
+                period = round((release - earlier[0]) / TWO_PI)
+                both = any(t >= earlier[0] for t in bottom_sticks)
                 result.update(
-                    state="periodic",
-                    attractor_period=round((release - earlier[0]) / TWO_PI),
+                    state="sticking" if both else "periodic",
+                    stick_period=period if both else None,
+                    attractor_period=period,
                     lid_contact=True,
                 )
                 return result
@@ -572,11 +586,14 @@ def reference_periodicity(params: Any, f: float, gamma: float) -> dict[str, Any]
             taus.append(tau)
             p = _orbit_period(walls, taus, model.recurrence_tol, model.P)
             if p is not None:
+                period = round((taus[-1] - taus[-1 - p]) / TWO_PI)
+                both = any(t >= taus[-1 - p] for t in bottom_sticks)
                 result.update(
-                    state="periodic",
-                    attractor_period=round((taus[-1] - taus[-1 - p]) / TWO_PI),
-                    lid_contact=LID in walls[-p:],
-                    lyapunov=_lyapunov(model, walls, taus, p),
+                    state="sticking" if both else "periodic",
+                    stick_period=period if both else None,
+                    attractor_period=period,
+                    lid_contact=LID in walls[-1 - p : -1],
+                    lyapunov=None if both else _lyapunov(model, walls, taus, p),
                 )
                 return result
         if tau >= tau_cap:
@@ -584,7 +601,7 @@ def reference_periodicity(params: Any, f: float, gamma: float) -> dict[str, Any]
     log.debug("f=%g gamma=%g unresolved after %d cycles", f, gamma, model.cycle_cap)
     lyap = _lyapunov(model, walls, taus, LYAPUNOV_IMPACTS)
     result.update(
-        state="chaotic" if lyap is not None else "unresolved",
+        state="chaotic" if lyap is not None and lyap > 0.0 else "unresolved",
         lid_contact=LID in walls[-LYAPUNOV_IMPACTS:],
         lyapunov=lyap,
     )

@@ -41,6 +41,8 @@ def test_code_tables_match_their_names():
     assert B.REASON_NAMES[B.REASON_RUPTURE] == "rupture_undecided"
     assert B.REASON_NAMES[B.REASON_FLIGHT] == "flight_too_long"
     assert B.REASON_NAMES[B.REASON_NO_LYAPUNOV] == "cap_without_lyapunov"
+    assert B.REASON_NAMES[B.REASON_SLOW] == "slow_convergence"
+    assert B.REASON_NAMES[B.REASON_TOLERANCE] == "tolerance_dependent"
     # the event loop writes EV_X_BOTTOM + wall for the wall's event
     for kind in ("RUPTURE", "IMPACT", "STICK", "FAIL"):
         assert getattr(B, f"EV_{kind}_LID") == getattr(B, f"EV_{kind}_BOTTOM") + 1
@@ -66,7 +68,10 @@ def _random_points(n=120, seed=31):
 
 def test_return_values_keep_their_contract_on_random_points():
     seen = set()
-    for p, f, g in _random_points():
+    # chaos proper (a positive Lyapunov exponent) is rare in this model: one known point of
+    # the dry ball and one of set A beside the random ones
+    known = [(wg.preset("A", **DRY), 60.0, 7.44), (wg.preset("A"), 53.0, 20.8)]
+    for p, f, g in _random_points() + known:
         K, ok = kernel_record(p, f, g)
         s, sp, ap, lid, ly, cyc, why = B.classify(K[0])
         seen.add(s)
@@ -76,14 +81,18 @@ def test_return_values_keep_their_contract_on_random_points():
         assert ap == -1 if s not in (B.STICKING, B.PERIODIC) else ap >= 1, (f, g, s, ap)
         if s == B.STICKING:
             assert sp == ap
-        if s in (B.NO_DETACHMENT, B.STICKING, B.UNRESOLVED):
+        if s in (B.NO_DETACHMENT, B.STICKING) or (
+            s == B.UNRESOLVED and why != B.REASON_SLOW
+        ):
             assert math.isnan(ly)
+        if s == B.UNRESOLVED and why == B.REASON_SLOW:
+            assert ly <= 0.0  # a contracting orbit not closed within the cap
         if s == B.CHAOTIC:
-            assert math.isfinite(ly)
+            assert ly > 0.0
         if s == B.NO_DETACHMENT:
             assert not lid
         assert cyc >= 0.0
-    assert {B.NO_DETACHMENT, B.STICKING, B.PERIODIC, B.CHAOTIC} <= seen
+    assert {B.NO_DETACHMENT, B.STICKING, B.PERIODIC, B.CHAOTIC, B.UNRESOLVED} <= seen
 
 
 def test_sticking_cycles_count_from_the_first_release_to_the_closing_one():
@@ -318,8 +327,11 @@ CAPPED = [
     # cycles, chaos far from the lid at the default cap, the dry ball's chaos, and caps that
     # end on orbits with sticks (no finite Lyapunov estimate) with and without the lid
     ({"cycle_cap": 3}, 40.0, 13.5, "chaotic", True),
-    ({}, 90.0, 20.5, "chaotic", False),
-    ({**DRY}, 60.0, 3.72, "chaotic", False),
+    ({**DRY}, 60.0, 7.44, "chaotic", False),
+    # capped orbits that still contract (Lyapunov exponent < 0): slow convergence, not chaos
+    # (issue 23; both were reported chaotic before)
+    ({}, 90.0, 20.5, "unresolved", False),
+    ({**DRY}, 60.0, 3.72, "unresolved", False),
     ({"cycle_cap": 3}, 45.0, 14.0, "unresolved", True),
     ({"cycle_cap": 3}, 50.0, 14.0, "unresolved", False),
 ]
@@ -337,6 +349,11 @@ def test_chaotic_and_capped_points_are_the_reference(kw, f, g, state, lid):
     assert cyc >= p.cycle_cap
     if state == "chaotic":
         assert why == B.REASON_NONE
+        assert ly > 0.0
+        assert ly == pytest.approx(ref["lyapunov"], rel=1e-3, abs=1e-5)
+    elif ref["lyapunov"] is not None:
+        assert B.REASON_NAMES[why] == "slow_convergence"
+        assert ly <= 0.0
         assert ly == pytest.approx(ref["lyapunov"], rel=1e-3, abs=1e-5)
     else:
         assert B.REASON_NAMES[why] == "cap_without_lyapunov"
@@ -391,7 +408,8 @@ def test_fourier_drive_peaking_upwards_only_never_leaves_the_bottom():
         (60.0, 8.0, B.STICKING, B.EV_RUPTURE_BOTTOM),  # closed by a repeated bottom release
         (60.0, 10.0, B.STICKING, B.EV_RUPTURE_BOTTOM),
         (63.485, 22.258, B.PERIODIC, B.EV_RUPTURE_LID),  # closed by a repeated lid release
-        (60.0, 6.8, B.NO_DETACHMENT, B.EV_FAIL_BOTTOM),  # the first rupture fails
+        # the bridges never break: the release at the window start recurs without a flight
+        (60.0, 6.8, B.NO_DETACHMENT, B.EV_RUPTURE_BOTTOM),
     ],
 )
 def test_end_state_and_cycles_are_those_of_the_closing_event(f, g, state, end_event):

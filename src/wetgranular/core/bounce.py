@@ -41,7 +41,18 @@ from .drive import (
 )
 from .flight import first_impact_c
 from .laws import DRIVE_SINE
-from .record import K_AMP, K_CAP, K_DRIVE, K_GAMMA, K_L, K_N, K_PERIOD, K_RECTOL, K_SINFL
+from .record import (
+    K_AMP,
+    K_CAP,
+    K_DRIVE,
+    K_GAMMA,
+    K_L,
+    K_N,
+    K_PERIOD,
+    K_RECTOL,
+    K_RTOL,
+    K_SINFL,
+)
 from .rupture import rupture_c
 
 __all__ = [
@@ -105,7 +116,16 @@ REASON_NONE = 0
 REASON_RUPTURE = 1  # a rupture was not decided within one drive period
 REASON_FLIGHT = 2  # no impact within MAX_FLIGHT
 REASON_NO_LYAPUNOV = 3  # cycle cap reached without a finite-time Lyapunov estimate
-REASON_NAMES = ("", "rupture_undecided", "flight_too_long", "cap_without_lyapunov")
+REASON_SLOW = 4  # cycle cap reached with a Lyapunov exponent <= 0: still converging
+REASON_TOLERANCE = 5  # the period changes when the tolerances are tightened
+REASON_NAMES = (
+    "",
+    "rupture_undecided",
+    "flight_too_long",
+    "cap_without_lyapunov",
+    "slow_convergence",
+    "tolerance_dependent",
+)
 
 RING = 256  # impacts kept for recurrence and Lyapunov
 MAX_RELEASES = 16  # release phases after sticking remembered per wall
@@ -113,6 +133,10 @@ PMAX = 32  # longest period searched, in impacts
 LYAP_WINDOW = 128  # impacts used for the FTLE of unresolved points
 FD_STEP = 1e-6  # phase step of the central difference of the impact map (rad)
 MAX_FLIGHT = 400.0  # longest flight searched (rad); a flight is never longer than ~2 Gamma
+#: Attractor periods (cycles) above this are checked again at tightened tolerances.
+LONG_PERIOD = 20
+#: Factor applied to the rupture and recurrence tolerances for that check.
+TIGHTEN = 0.01
 
 
 @jit
@@ -359,7 +383,75 @@ def classify_from_c(k, kt, mode, wall, tau, z, v):
     """:func:`classify_from` from the scalars ``k`` (:func:`.drive.head`) and ``kt``.
 
     ``kt`` is None for the sine drive or the record for any other drive (see
-    :func:`step_c`).
+    :func:`step_c`).  An orbit whose attractor period exceeds :data:`LONG_PERIOD` cycles is
+    classified again, from the same start, at rupture and recurrence tolerances tightened by
+    :data:`TIGHTEN` (:func:`_tight`); when the state or the period differs there, the point
+    is ``unresolved`` (reason ``tolerance_dependent``).  Long periods only: they are the
+    ones that move with the tolerance, and the check costs 2-5 % of a diagram of set A at
+    this threshold (about 13 % at 12 cycles).
+    """
+    r = _classify_from_c(k, kt, mode, wall, tau, z, v)
+    s = r[0]
+    if (s == STICKING or s == PERIODIC) and r[2] > LONG_PERIOD:
+        if kt is None:
+            r2 = _classify_from_c(_tight(k), None, mode, wall, tau, z, v)
+        else:
+            kt2 = kt.copy()
+            kt2[K_RTOL] = kt[K_RTOL] * TIGHTEN
+            kt2[K_RECTOL] = kt[K_RECTOL] * TIGHTEN
+            r2 = _classify_from_c(head(kt2), kt2, mode, wall, tau, z, v)
+        same = r2[0] == s and r2[2] == r[2]
+        if not same:
+            return (
+                UNRESOLVED, -1, -1, r[3], math.nan, r[5], REASON_TOLERANCE, r[7]
+            )  # fmt: skip
+    return r
+
+
+@jit
+def start_event(mode, wall):
+    """The event whose aftermath is the state ``(mode, wall)``.
+
+    just after an impact -> the impact; rupturing -> the rupture start; flying -> the flight
+    start; stuck -> the stick; stuck after a failed rupture -> the failure.
+    """
+    if mode == AFTER_IMPACT:
+        return EV_IMPACT_BOTTOM + wall
+    if mode == RUPTURING:
+        return EV_RUPTURE_BOTTOM + wall
+    if mode == FLYING:
+        return EV_FLIGHT
+    if mode == STUCK_FAILED:
+        return EV_FAIL_BOTTOM + wall
+    return EV_STICK_BOTTOM + wall
+
+
+@jit
+def _tight(c):
+    """The scalar tuple ``c`` with the rupture and recurrence tolerances times TIGHTEN."""
+    return (
+        c[0], c[1], c[2], c[3], c[4], c[5] * TIGHTEN, c[6] * TIGHTEN, c[7], c[8], c[9],
+        c[10], c[11], c[12], c[13], c[14], c[15], c[16], c[17],
+    )  # fmt: skip
+
+
+@jit
+def _classify_from_c(k, kt, mode, wall, tau, z, v):
+    """The classification itself (:func:`classify_from_c` without the tolerance check).
+
+    The labels are read off the events of the closing period, the events in
+    ``[T_prev, T_close)`` between the previous occurrence of the closing event (a release
+    at the same phase, or the impact ``d`` impacts back) and the closing event itself (each
+    event of the period counted once):
+
+    * ``no_detachment``: a bottom release recurs with no flight in the period (the
+      bridges never break from any release phase the motion reaches; a rest start inside a
+      release window whose first rupture fails re-sticks and tries the next window), or a
+      lid release does (a start in flight that reached the lid and is held there for ever:
+      ``lid_contact`` True);
+    * ``sticking``: the period holds a bottom stick (a landing outside the bottom's release
+      window or a failed bottom rupture), whichever release or impact closed it;
+    * ``lid_contact``: the period holds a lid impact.
     """
     gam = k[K_GAMMA]
     n = k[K_N]
@@ -382,6 +474,7 @@ def classify_from_c(k, kt, mode, wall, tau, z, v):
     bT = rel[MAX_RELEASES : 2 * MAX_RELEASES]
     lph = rel[2 * MAX_RELEASES : 3 * MAX_RELEASES]
     lT = rel[3 * MAX_RELEASES :]
+    # release phases are kept in rings of MAX_RELEASES (the newest overwrite the oldest)
     nb = 0
     nl = 0
     count = 0
@@ -391,9 +484,10 @@ def classify_from_c(k, kt, mode, wall, tau, z, v):
     tstart = off + tau
     T0 = -1.0
     T = tstart
-    flown = False
     lid_excursion = False
     T_lid = -math.inf  # absolute phase of the last lid impact
+    T_flight = -math.inf  # ... of the last flight start
+    T_stick = -math.inf  # ... of the last bottom stick (landing or failed rupture)
     tcap = k[K_CAP] * TWO_PI
     while True:
         prev_mode = mode
@@ -403,69 +497,46 @@ def classify_from_c(k, kt, mode, wall, tau, z, v):
         if ev == EV_RUPTURE_BOTTOM and released:
             if T0 < 0.0:
                 T0 = T
-            i = _seen(bph, bT, nb, tau, P)
+            i = _seen(bph, bT, min(nb, MAX_RELEASES), tau, P)
             if i >= 0:
                 per = int(round((T - bT[i]) / TWO_PI))
+                cyc = (T - (T0 if T0 >= 0.0 else tstart)) / TWO_PI
+                end = (mode, wall, off + tau, z, v)
+                if per >= 1 and T_flight < bT[i]:
+                    # the same release phase again without a flight in between: the
+                    # bridges never break from the phases this motion reaches
+                    return NO_DETACHMENT, -1, -1, False, math.nan, cyc, REASON_NONE, end
                 if per >= 1:
-                    return (
-                        STICKING,
-                        per,
-                        per,
-                        T_lid > bT[i],
-                        math.nan,
-                        (T - (T0 if T0 >= 0.0 else tstart)) / TWO_PI,
-                        REASON_NONE,
-                        (mode, wall, off + tau, z, v),
-                    )
-                return (
-                    UNRESOLVED,
-                    -1,
-                    -1,
-                    lid_excursion,
-                    math.nan,
-                    0.0,
-                    REASON_RUPTURE,
-                    (mode, wall, off + tau, z, v),
-                )
-            if nb < MAX_RELEASES:
-                bph[nb] = tau
-                bT[nb] = T
-                nb += 1
+                    return STICKING, per, per, T_lid > bT[i], math.nan, cyc, REASON_NONE, end
+                return UNRESOLVED, -1, -1, lid_excursion, math.nan, 0.0, REASON_RUPTURE, end
+            j = nb % MAX_RELEASES
+            bph[j] = tau
+            bT[j] = T
+            nb += 1
         elif ev == EV_RUPTURE_LID and released:
             # a release after sticking to the lid happens at a window start: a repeated
             # release phase closes a (superstable) periodic orbit exactly
-            i = _seen(lph, lT, nl, tau, P)
+            i = _seen(lph, lT, min(nl, MAX_RELEASES), tau, P)
             if i >= 0:
                 per = int(round((T - lT[i]) / TWO_PI))
                 if per >= 1:
-                    return (
-                        PERIODIC,
-                        -1,
-                        per,
-                        True,
-                        math.nan,
-                        (T - (T0 if T0 >= 0.0 else tstart)) / TWO_PI,
-                        REASON_NONE,
-                        (mode, wall, off + tau, z, v),
-                    )
-            if nl < MAX_RELEASES:
-                lph[nl] = tau
-                lT[nl] = T
-                nl += 1
+                    cyc = (T - (T0 if T0 >= 0.0 else tstart)) / TWO_PI
+                    end = (mode, wall, off + tau, z, v)
+                    if T_flight < lT[i]:
+                        # held on the lid for ever (a start in flight that reached it)
+                        return NO_DETACHMENT, -1, -1, True, math.nan, cyc, REASON_NONE, end
+                    if T_stick >= lT[i]:
+                        # it sticks to the bottom too in every period: 'sticking'
+                        return STICKING, per, per, True, math.nan, cyc, REASON_NONE, end
+                    return PERIODIC, -1, per, True, math.nan, cyc, REASON_NONE, end
+            j = nl % MAX_RELEASES
+            lph[j] = tau
+            lT[j] = T
+            nl += 1
         elif ev == EV_FLIGHT:
-            flown = True
-        elif ev == EV_FAIL_BOTTOM:
-            if not flown:
-                return (
-                    NO_DETACHMENT,
-                    -1,
-                    -1,
-                    False,
-                    math.nan,
-                    (T - (T0 if T0 >= 0.0 else tstart)) / TWO_PI,
-                    REASON_NONE,
-                    (mode, wall, off + tau, z, v),
-                )
+            T_flight = T
+        elif ev == EV_STICK_BOTTOM or ev == EV_FAIL_BOTTOM:
+            T_stick = T
         elif ev == EV_IMPACT_BOTTOM or ev == EV_IMPACT_LID:
             iw = ev - EV_IMPACT_BOTTOM
             if iw == 1:
@@ -500,16 +571,14 @@ def classify_from_c(k, kt, mode, wall, tau, z, v):
                     lyap = lsum / per
                     if not math.isfinite(lyap):
                         lyap = math.nan
-                    return (
-                        PERIODIC,
-                        -1,
-                        per,
-                        lid,
-                        lyap,
-                        (T - (T0 if T0 >= 0.0 else tstart)) / TWO_PI,
-                        REASON_NONE,
-                        (mode, wall, off + tau, z, v),
-                    )
+                    cyc = (T - (T0 if T0 >= 0.0 else tstart)) / TWO_PI
+                    end = (mode, wall, off + tau, z, v)
+                    if T_stick >= rT[i0]:
+                        # a bottom stick in the period (release phases overflowed the ring)
+                        if T_flight < rT[i0]:
+                            return NO_DETACHMENT, -1, -1, False, math.nan, cyc, REASON_NONE, end
+                        return STICKING, per, per, lid, math.nan, cyc, REASON_NONE, end
+                    return PERIODIC, -1, per, lid, lyap, cyc, REASON_NONE, end
         elif ev == EV_UNRESOLVED:
             reason = REASON_RUPTURE if prev_mode == RUPTURING else REASON_FLIGHT
             return (
@@ -539,27 +608,14 @@ def classify_from_c(k, kt, mode, wall, tau, z, v):
         span = (rT[(count - 1) % RING] - rT[i0]) / TWO_PI
         if span > 0.0 and math.isfinite(lsum):
             lyap = lsum / span
+    cyc = (T - (T0 if T0 >= 0.0 else tstart)) / TWO_PI
+    end = (mode, wall, off + tau, z, v)
+    if math.isfinite(lyap) and lyap > 0.0:
+        return CHAOTIC, -1, -1, lid, lyap, cyc, REASON_NONE, end
     if math.isfinite(lyap):
-        return (
-            CHAOTIC,
-            -1,
-            -1,
-            lid,
-            lyap,
-            (T - (T0 if T0 >= 0.0 else tstart)) / TWO_PI,
-            REASON_NONE,
-            (mode, wall, off + tau, z, v),
-        )
-    return (
-        UNRESOLVED,
-        -1,
-        -1,
-        lid or lid_excursion,
-        math.nan,
-        (T - (T0 if T0 >= 0.0 else tstart)) / TWO_PI,
-        REASON_NO_LYAPUNOV,
-        (mode, wall, off + tau, z, v),
-    )
+        # contracting but not closed within the cap: slow convergence, not chaos
+        return UNRESOLVED, -1, -1, lid or lid_excursion, lyap, cyc, REASON_SLOW, end
+    return UNRESOLVED, -1, -1, lid or lid_excursion, math.nan, cyc, REASON_NO_LYAPUNOV, end
 
 
 @jit

@@ -40,7 +40,6 @@ from .bounce import (
     EV_STICK_LID,
     EV_UNRESOLVED,
     FLYING,
-    MAX_RELEASES,
     NO_DETACHMENT,
     PERIODIC,
     RUPTURING,
@@ -48,9 +47,9 @@ from .bounce import (
     STUCK,
     STUCK_FAILED,
     UNRESOLVED,
-    _advance,
     classify_from,
     impact_map,
+    start_event,
     step,
 )
 from .bridge import integrates
@@ -175,70 +174,147 @@ def carry_state(mode, wall, tau, z, v, scale, k):
 
 @jit
 def classify_start(k, mode, wall, tau, z, v):
-    """:func:`.bounce.classify_from` for any start, with the rule for failed ruptures fixed.
+    """:func:`.bounce.classify_from` for any start (continuation, basin, attractor state).
 
-    ``classify_from`` reports ``no_detachment`` when a bottom rupture fails before any flight
-    (from rest on the bottom that rupture repeats identically for ever).  From any other
-    start (a continuation, a basin start, a state on an attractor, whose first rupture may
-    be a failing one of a sticking orbit) the motion is first advanced to its first flight;
-    only a start that never flies within 2 x MAX_RELEASES events is classified as from rest
-    (and is then ``no_detachment`` if the bridges never break).  Rest on the bottom at phase
-    0 goes to ``classify_from`` unchanged (today's start, bit for bit).
-
-    Two labels are made canonical for other starts: a "sticking" orbit without any flight
-    (reached from a flight that lands and then never breaks its bridges) is
-    ``no_detachment``; a superstable periodic orbit closed by a lid release that also sticks
-    to the bottom is ``sticking`` with stick period = its period (from rest the bottom
-    release closes it first).
+    The classifier reads its labels off the events of the closing period (see
+    :func:`.bounce._classify_from_c`), so that a start whose first rupture fails, or an orbit
+    that sticks to both walls, is labelled the same from every start; this wrapper is kept
+    for the callers that name it.
     """
-    if mode == STUCK and wall == 0 and tau == 0.0:
-        return classify_from(k, mode, wall, tau, z, v)
-    if mode != FLYING:
-        m0, w0, t0, z0, v0 = mode, wall, tau, z, v
-        flew = False
-        for _ in range(2 * MAX_RELEASES):
-            ev, mode, wall, tau, z, v = step(mode, wall, tau, z, v, k)
-            if ev == EV_FLIGHT:
-                flew = True
-                break
-            if ev == EV_UNRESOLVED:
-                return classify_from(k, m0, w0, t0, z0, v0)
-        if not flew:
-            zb, vb = wall_state(0, t0, k)
-            return classify_from(k, STUCK, 0, t0, zb, vb)
-    r = classify_from(k, mode, wall, tau, z, v)
-    s = r[0]
-    ap = r[2]
-    if s == STICKING or (s == PERIODIC and not math.isfinite(r[4])):
-        e = r[7]
-        flies, sticks_bottom = _scan_period(k, ap, int(e[0]), int(e[1]), e[2], e[3], e[4])
-        if not flies:  # stuck on the bottom for ever: bridges that never break
-            return NO_DETACHMENT, -1, -1, False, math.nan, r[5], 0, e
-        if s == PERIODIC and sticks_bottom:
-            # an orbit that sticks to both walls is 'sticking' (as from rest), whichever
-            # wall's release closed it first
-            return STICKING, ap, ap, r[3], r[4], r[5], r[6], e
-    return r
+    return classify_from(k, mode, wall, tau, z, v)
 
 
 @jit
-def _scan_period(k, period, mode, wall, tau, z, v):
-    """(any flight, any stick or failed rupture on the bottom) over ``period`` cycles."""
-    P = k[K_PERIOD]
-    off = tau - (tau % P)
-    tau = tau - off
-    tend = off + tau + period * TWO_PI
+def _step_obs(mode, wall, tau, z, v, k):
+    """:func:`.bounce.step`, plus the gap rate at a failed rupture's re-contact.
+
+    Returns (event, mode, wall, tau, z, v, u): ``u`` the gap rate (g / omega) with which the
+    particle hits the wall again when a rupture fails (0 otherwise).
+    """
+    if mode == RUPTURING and integrates(k):
+        sig = 1.0 if wall == 0 else -1.0
+        status, t, s, u = rupture(sig, tau, k)
+        zw, vw = wall_state(wall, t, k)
+        if status == 1:
+            if wall == 0:
+                return EV_FLIGHT, FLYING, wall, t, zw + s, vw + u, 0.0
+            return EV_FLIGHT, FLYING, wall, t, zw - s, vw - u, 0.0
+        if status == 0:
+            return EV_FAIL_BOTTOM + wall, STUCK_FAILED, wall, t, zw, vw, u
+        return EV_UNRESOLVED, STUCK, wall, t, zw, vw, 0.0
+    ev, mode, wall, tau, z, v = step(mode, wall, tau, z, v, k)
+    return ev, mode, wall, tau, z, v, 0.0
+
+
+#: Half-width (rad) of the search for the recurrence of the start event around one period.
+RECUR_WINDOW = 0.5
+
+
+@jit
+def period_events(k, period, mode, wall, tau, z, v, kinds, times, rel):
+    """The events of one period of the orbit through a state: the one window rule.
+
+    model.md section 4: the events of one period are those in ``[tau, tau + period)`` from
+    any point of the orbit, the recurring event counted once.  Here the window starts just
+    after the state's own event (:func:`start_event`) and ends with that event's recurrence:
+    the first event of the same kind after the state whose absolute phase is nearest to
+    ``tau + 2 pi period`` (within :data:`RECUR_WINDOW`).  Events at the same phase as the
+    state but after it in the sequence (a rupture right after an impact) are inside; their
+    recurrences after the closing event are outside.  Every event of the period is therefore
+    counted exactly once, whatever kind of event the state follows (an impact on the lid at
+    the end of a window included).
+
+    Parameters
+    ----------
+    k : float array
+        Record of the point.
+    period : int
+        Period of the orbit (cycles of the fundamental, >= 1).
+    mode, wall, tau, z, v
+        A state on the orbit (absolute phase).
+    kinds : int8 array
+    times, rel : float arrays
+        Filled with the events: code, absolute phase (rad) and, for an impact, the speed
+        relative to the wall just before it (g / omega; for a failed rupture the gap rate at
+        re-contact; 0 otherwise).  Their length bounds the events followed.
+
+    Returns
+    -------
+    n : int
+        Number of events of the period (``kinds[:n]``).
+    closed : bool
+        The start event recurred; if not (the state is not on a period-``period`` orbit,
+        or the buffer was too short) ``n`` counts the events in ``(tau, tau + 2 pi period]``.
+    """
+    e0 = start_event(mode, wall)
+    tend = tau + period * TWO_PI
+    cnt = fill_events(k, mode, wall, tau, z, v, tend + RECUR_WINDOW, kinds, times, rel)
+    best = -1
+    dbest = RECUR_WINDOW
+    for i in range(cnt):
+        if kinds[i] == e0 and abs(times[i] - tend) < dbest:
+            dbest = abs(times[i] - tend)
+            best = i
+    if best >= 0:
+        return best + 1, True
+    n = 0
+    while n < cnt and times[n] <= tend:
+        n += 1
+    return n, False
+
+
+@jit
+def fill_events(k, mode, wall, tau, z, v, tstop, kinds, times, rel):
+    """The events after a state up to the absolute phase ``tstop`` (see :func:`period_events`).
+
+    Stops early at an unresolved event or when the buffers are full; returns the count.
+    """
+    tf = tau  # start of the current flight
+    vf = v
+    cnt = 0
+    nmax = kinds.shape[0]
+    t = tau
+    while cnt < nmax:
+        ev, mode, wall, t, z, v, u = _step_obs(mode, wall, t, z, v, k)
+        if t > tstop or ev == EV_UNRESOLVED:
+            break
+        r = 0.0
+        if ev == EV_FLIGHT:
+            tf = t
+            vf = v
+        elif ev == EV_IMPACT_BOTTOM or ev == EV_IMPACT_LID:
+            r = abs(vf - (t - tf) - v)
+        elif ev == EV_FAIL_BOTTOM or ev == EV_FAIL_LID:
+            r = abs(u)
+        kinds[cnt] = ev
+        times[cnt] = t
+        rel[cnt] = r
+        cnt += 1
+    return cnt
+
+
+@jit
+def period_buffers(period):
+    """Event buffers for :func:`period_events` of a period of ``period`` cycles."""
+    m = 64 * max(period, 1) + 128
+    return np.empty(m, dtype=np.int8), np.empty(m), np.empty(m)
+
+
+@jit
+def period_flags(kinds, n):
+    """(any flight, any bottom stick, any lid impact) among the events ``kinds[:n]``."""
     flies = False
     sticks = False
-    for _ in range(64 * period + 64):
-        ev, mode, wall, tau, z, v, off = _advance(mode, wall, tau, z, v, off, k)
-        if off + tau > tend or ev == EV_UNRESOLVED:
-            break
+    lid = False
+    for i in range(n):
+        ev = kinds[i]
         if ev == EV_FLIGHT:
             flies = True
         elif ev == EV_STICK_BOTTOM or ev == EV_FAIL_BOTTOM:
             sticks = True
-    return flies, sticks
+        elif ev == EV_IMPACT_LID:
+            lid = True
+    return flies, sticks, lid
 
 
 @jit
@@ -246,27 +322,25 @@ def orbit_signature(k, state, period, mode, wall, tau, z, v, sig_w, sig_ph):
     """Impacts over one period of the orbit through a state (for attractor identity).
 
     Fills ``sig_w`` (walls) and ``sig_ph`` (phases modulo the drive period) with the impacts
-    of ``period`` cycles after the state and returns (their number, lid contact): at most
-    MAX_SIG are kept, the count is the true one; the lid contact is that of the orbit itself
-    (``classify_from`` reports lid contact since its start, which from a start other than
-    rest on the bottom may include a transient).  (0, False) for states without a period.
+    of one period (:func:`period_events`, the one window rule) and returns (their number,
+    lid contact): at most MAX_SIG are kept, the count is the true one; the lid contact is
+    that of the orbit itself (``classify_from`` reports lid contact since its start, which
+    from a start other than rest on the bottom may include a transient).  (0, False) for
+    states without a period.
     """
     if period <= 0 or (state != PERIODIC and state != STICKING):
         return 0, False
     P = k[K_PERIOD]
-    off = tau - (tau % P)
-    tau = tau - off
-    tend = off + tau + period * TWO_PI - 1e-9
+    kinds, times, rel = period_buffers(period)
+    n, _ = period_events(k, period, mode, wall, tau, z, v, kinds, times, rel)
     cnt = 0
     lid = False
-    for _ in range(64 * period + 64):
-        ev, mode, wall, tau, z, v, off = _advance(mode, wall, tau, z, v, off, k)
-        if off + tau > tend or ev == EV_UNRESOLVED:
-            break
+    for i in range(n):
+        ev = kinds[i]
         if ev == EV_IMPACT_BOTTOM or ev == EV_IMPACT_LID:
             if cnt < MAX_SIG:
                 sig_w[cnt] = ev - EV_IMPACT_BOTTOM
-                sig_ph[cnt] = tau % P
+                sig_ph[cnt] = times[i] % P
             if ev == EV_IMPACT_LID:
                 lid = True
             cnt += 1
@@ -557,34 +631,24 @@ def bridge_energy(k):
 
 
 @jit
-def _step_obs(mode, wall, tau, z, v, k):
-    """:func:`.bounce.step`, plus the gap rate at a failed rupture's re-contact.
-
-    Returns (event, mode, wall, tau, z, v, u): ``u`` the gap rate (g / omega) with which the
-    particle hits the wall again when a rupture fails (0 otherwise).
-    """
-    if mode == RUPTURING and integrates(k):
-        sig = 1.0 if wall == 0 else -1.0
-        status, t, s, u = rupture(sig, tau, k)
-        zw, vw = wall_state(wall, t, k)
-        if status == 1:
-            if wall == 0:
-                return EV_FLIGHT, FLYING, wall, t, zw + s, vw + u, 0.0
-            return EV_FLIGHT, FLYING, wall, t, zw - s, vw - u, 0.0
-        if status == 0:
-            return EV_FAIL_BOTTOM + wall, STUCK_FAILED, wall, t, zw, vw, u
-        return EV_UNRESOLVED, STUCK, wall, t, zw, vw, 0.0
-    ev, mode, wall, tau, z, v = step(mode, wall, tau, z, v, k)
-    return ev, mode, wall, tau, z, v, 0.0
+def _event_wall(ev):
+    """Wall (0 bottom, 1 lid) of an event other than a flight start."""
+    if ev == EV_RUPTURE_BOTTOM or ev == EV_IMPACT_BOTTOM or ev == EV_STICK_BOTTOM:
+        return 0
+    if ev == EV_FAIL_BOTTOM:
+        return 0
+    return 1
 
 
 @jit
 def observables(k, state, period, mode, wall, tau, z, v, out):
     """Averages over the attractor through a state, written into ``out`` (N_OBS values).
 
-    The orbit is followed for ``period`` cycles (periodic, sticking) or CHAOS_CYCLES
-    (chaotic, unresolved) from the state (which must lie on the attractor, e.g. the end state
-    of :func:`.bounce.classify_from`).  ``out`` (dimensionless; see OBS_NAMES)::
+    A periodic or sticking orbit is averaged over the events of one period
+    (:func:`period_events`, the one window rule: every impact of the period counted once);
+    a chaotic or unresolved one over the events of CHAOS_CYCLES cycles from the state (which
+    must lie on the attractor, e.g. the end state of :func:`.bounce.classify_from`).
+    ``out`` (dimensionless; see OBS_NAMES)::
 
         0, 1  mean speed of bottom / lid impacts relative to the wall (g / omega; NaN if none)
         2     energy dissipated per cycle of the fundamental per unit mass ((g / omega)^2):
@@ -605,12 +669,22 @@ def observables(k, state, period, mode, wall, tau, z, v, out):
     if state == NO_DETACHMENT:
         out[4] = 1.0
         return 0.0
-    cycles = period if (period > 0 and (state == PERIODIC or state == STICKING)) else CHAOS_CYCLES
+    periodic = period > 0 and (state == PERIODIC or state == STICKING)
+    cycles = period if periodic else CHAOS_CYCLES
+    if periodic:
+        kinds, times, rel = period_buffers(period)
+    else:
+        m = 1000 * CHAOS_CYCLES + 1000
+        kinds = np.empty(m, dtype=np.int8)
+        times = np.empty(m)
+        rel = np.empty(m)
+    if periodic:
+        n, closed = period_events(k, cycles, mode, wall, tau, z, v, kinds, times, rel)
+        tend = times[n - 1] if (closed and n > 0) else tau + cycles * TWO_PI
+    else:
+        tend = tau + cycles * TWO_PI
+        n = fill_events(k, mode, wall, tau, z, v, tend, kinds, times, rel)
     ub = bridge_energy(k)
-    t0 = tau
-    tend = t0 + cycles * TWO_PI
-    tf = tau
-    vf = v
     t_flight = 0.0
     t_bottom = 0.0
     t_lid = 0.0
@@ -623,40 +697,40 @@ def observables(k, state, period, mode, wall, tau, z, v, out):
     d_imp = 0.0
     d_br = 0.0
     t = tau
-    for _ in range(1000 * cycles + 1000):
-        prev_mode = mode
-        prev_wall = wall
-        ev, mode, wall, tn, z, v, u = _step_obs(mode, wall, t, z, v, k)
-        stop = tn > tend or ev == EV_UNRESOLVED
-        te = min(tn, tend)
+    flying = mode == FLYING
+    w = wall
+    for i in range(n + 1):
+        te = tend if i == n else min(times[i], tend)
         dt = te - t
-        if prev_mode == FLYING:
+        if flying:
             t_flight += dt
-        elif prev_wall == 0:
+        elif w == 0:
             t_bottom += dt
         else:
             t_lid += dt
-        if stop:
+        if i == n:
             break
+        ev = kinds[i]
+        t = te
         if ev == EV_FLIGHT:
-            tf = tn
-            vf = v
+            flying = True
             d_br += ub
-        elif ev == EV_IMPACT_BOTTOM or ev == EV_IMPACT_LID:
-            vpre = vf - (tn - tf)
-            rel = abs(vpre - v)
-            d_imp += 0.5 * rel * rel
+            continue
+        flying = False
+        w = _event_wall(ev)
+        if ev == EV_IMPACT_BOTTOM or ev == EV_IMPACT_LID:
+            r = rel[i]
+            d_imp += 0.5 * r * r
             if ev == EV_IMPACT_BOTTOM:
                 n_b += 1
-                sum_b += rel
+                sum_b += r
             else:
                 n_l += 1
-                sum_l += rel
-                cs += math.cos(tn)
-                sn += math.sin(tn)
+                sum_l += r
+                cs += math.cos(times[i])
+                sn += math.sin(times[i])
         elif ev == EV_FAIL_BOTTOM or ev == EV_FAIL_LID:
-            d_imp += 0.5 * u * u
-        t = tn
+            d_imp += 0.5 * rel[i] * rel[i]
     span = t_flight + t_bottom + t_lid
     if span <= 0.0:
         return 0.0
@@ -716,10 +790,12 @@ def orbit_points(k, mode, wall, tau, z, v, m, ph, wl, stk, period=0):
     without an impact, e.g. bridges that never break).
     """
     P = k[K_PERIOD]
+    if period > 0 and m > 0:
+        return _period_points(k, mode, wall, tau, z, v, m, ph, wl, stk, period)
     cnt = 0
     last = -1
     idle = 0
-    tend = tau + period * TWO_PI - 1e-9 if period > 0 else math.inf
+    tend = math.inf
     if mode == AFTER_IMPACT and m > 0:  # the state is an impact: it is the first one
         ph[0] = tau % P
         wl[0] = wall
@@ -748,15 +824,48 @@ def orbit_points(k, mode, wall, tau, z, v, m, ph, wl, stk, period=0):
         elif ev == EV_RUPTURE_BOTTOM or ev == EV_RUPTURE_LID:
             if cnt >= m or tau >= tend:
                 break
-    if period > 0 and 0 < cnt < m:
-        # a periodic orbit repeats its impacts of one period exactly (to the recurrence
-        # tolerance): the remaining ones are copies
-        for i in range(cnt, m):
-            ph[i] = ph[i % cnt]
-            wl[i] = wl[i % cnt]
-            stk[i] = stk[i % cnt]
-        return m
     return cnt
+
+
+@jit
+def _period_points(k, mode, wall, tau, z, v, m, ph, wl, stk, period):
+    """:func:`orbit_points` of a periodic orbit: one period's impacts, repeated.
+
+    The impacts are those of :func:`period_events` (the one window rule), the state's own
+    impact first.
+    """
+    P = k[K_PERIOD]
+    kinds, times, rel = period_buffers(period)
+    n, closed = period_events(k, period, mode, wall, tau, z, v, kinds, times, rel)
+    if n == 0:
+        return 0
+    cnt = 0
+    # the state's own impact is the last event of the period (its recurrence): first here
+    rot = n - 1 if (mode == AFTER_IMPACT and closed) else -1
+    for q in range(n + 1):
+        i = rot if q == 0 else q - 1
+        if i < 0 or (q > 0 and i == rot):
+            continue
+        ev = kinds[i]
+        if ev != EV_IMPACT_BOTTOM and ev != EV_IMPACT_LID:
+            continue
+        if cnt >= m:
+            break
+        nxt = kinds[(i + 1) % n]
+        ph[cnt] = times[i] % P
+        wl[cnt] = ev - EV_IMPACT_BOTTOM
+        stk[cnt] = nxt == EV_STICK_BOTTOM or nxt == EV_STICK_LID
+        cnt += 1
+    if cnt == 0:
+        return 0
+    # a periodic orbit repeats its impacts of one period exactly (to the recurrence
+    # tolerance): the remaining ones are copies
+    per = cnt
+    for i in range(per, m):
+        ph[i] = ph[i % per]
+        wl[i] = wl[i % per]
+        stk[i] = stk[i % per]
+    return m
 
 
 @pjit
