@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from ._kernel_record import kernel_record
+from .core.record import K_PERIOD
 from .errors import InputError, bad_value
 from .model import orbit_class_of
 from .params import Params
@@ -61,6 +62,11 @@ OBSERVABLE_UNITS: dict[str, tuple[str, str]] = {
     "lid_impact_phase": ("rad", "circular mean drive phase of lid impacts (mod 2 pi)"),
 }
 OBSERVABLES = tuple(OBSERVABLE_UNITS)
+#: Period doublings: impacts per cycle searched, largest phase change of one Newton
+#: continuation step (rad), smallest continuation step (relative to the value).
+_MAX_CYCLE_IMPACTS = 256
+_MAX_PHASE_JUMP = 0.5
+_MIN_CONT_STEP = 1e-9
 
 
 def _check_n(n: Any) -> int:
@@ -606,24 +612,86 @@ def _classify_at(params: Params, parameter: str, x: float, fixed: float):
     return K[0], classify_from(K[0], STUCK, 0, 0.0, 0.0, 0.0)
 
 
-def _bisect_multiplier(params, parameter, lo, hi, fixed, wall, tau, p_imp, shift, tol):
-    """Bisection on multiplier + 1 of the period cycle continued by Newton (see module)."""
+def _cycle_impacts(k, wall, tau, shift):
+    """Impacts of one period of the non-sticking cycle through the impact (``wall``, ``tau``).
+
+    The number n of impact-map iterates whose time of return to ``wall`` is nearest to
+    ``tau + shift`` (within a quarter drive period: the orbit has converged to the recurrence
+    tolerance); None if an impact sticks (a sticking orbit) or none returns.  Counted by the
+    map itself, not over a window [tau, tau + shift), whose end the recurring impact of a
+    cycle not yet exactly converged falls on either side of.
+    """
+    from .core.bounce import impact_map
+
+    quarter = 0.25 * float(k[K_PERIOD])
+    best, best_d = None, quarter
+    w, t = wall, tau
+    for n in range(1, _MAX_CYCLE_IMPACTS + 1):
+        s, w, t = impact_map(w, t, k)
+        if s != 0:
+            return None
+        d = t - tau - shift
+        if d > quarter:
+            break
+        if w == wall and abs(d) < best_d:
+            best, best_d = n, abs(d)
+    return best
+
+
+def _cycle_at(params, parameter, x, fixed, cyc, tau):
+    """The cycle ``cyc`` = (wall, impacts, shift) at ``x`` by Newton's method from ``tau``.
+
+    (tau, multiplier), or None where Newton fails, an impact sticks or it jumps off the branch.
+    """
     from .core.orbits import cycle_multiplier
 
-    K, ok = _records(params, parameter, np.array([lo]), fixed)
-    good, tau, mult = cycle_multiplier(K[0], wall, tau, p_imp, shift, 30)
-    if not good or not mult > -1.0:
+    K, ok = _records(params, parameter, np.array([x]), fixed)
+    if not ok[0]:
         return None
+    good, t, m = cycle_multiplier(K[0], cyc[0], tau, cyc[1], cyc[2], 30)
+    if not good or not math.isfinite(m) or abs(t - tau) > _MAX_PHASE_JUMP:
+        return None
+    return t, m
+
+
+def _continue_cycle(params, parameter, x0, x1, fixed, cyc, tau):
+    """Continue the cycle from ``x0`` (phase ``tau``) to ``x1``.
+
+    The step is halved where Newton cannot follow.  Returns (status, a, tau_a, b): ``"ok"``
+    (``a`` = ``x1``, ``tau_a`` its phase), ``"flip"`` (multiplier > -1 at ``a``, <= -1 at
+    ``b``) or ``"lost"`` (the cycle cannot be continued past ``a``).
+    """
+    a, ta = x0, tau
+    step = x1 - x0
+    while a < x1:
+        b = min(a + step, x1)
+        r = _cycle_at(params, parameter, b, fixed, cyc, ta)
+        if r is None:
+            if step < _MIN_CONT_STEP * max(1.0, abs(x1)):
+                return "lost", a, ta, b
+            step *= 0.5
+            continue
+        if not r[1] > -1.0:
+            return "flip", a, ta, b
+        a, ta = b, r[0]
+        step = min(2.0 * step, x1 - x0)
+    return "ok", a, ta, x1
+
+
+def _bisect_multiplier(params, parameter, lo, hi, fixed, cyc, tau, tol):
+    """Bisection on multiplier + 1 of the cycle continued by Newton.
+
+    > 0 at ``lo`` (phase ``tau``), <= 0 at ``hi``; None where Newton cannot follow the cycle.
+    """
     for _ in range(80):
         if hi - lo <= tol:
             break
         mid = 0.5 * (lo + hi)
-        K, ok = _records(params, parameter, np.array([mid]), fixed)
-        good, t2, m2 = cycle_multiplier(K[0], wall, tau, p_imp, shift, 30)
-        if not good:
+        r = _cycle_at(params, parameter, mid, fixed, cyc, tau)
+        if r is None:
             return None
-        if m2 > -1.0:
-            lo, tau = mid, t2
+        if r[1] > -1.0:
+            lo, tau = mid, r[0]
         else:
             hi = mid
     return 0.5 * (lo + hi)
@@ -664,12 +732,39 @@ def _bisect_key(params, parameter, lo, hi, fixed, key_lo, tol):
     return lo, hi
 
 
-def _impacts_per_period(k, e, period):
-    from .core.orbits import MAX_SIG, orbit_signature
+def _flip(params, parameter, values, i, j, fixed, p0, e, tol):
+    """The flip of the period-``p0`` cycle through the impact state ``e`` at ``values[i]``.
 
-    w = np.zeros(MAX_SIG, dtype=np.int8)
-    ph = np.zeros(MAX_SIG)
-    return orbit_signature(k, 2, period, int(e[0]), int(e[1]), e[2], e[3], e[4], w, ph)[0]
+    Returns None where the cycle is no continuable non-sticking cycle (the caller bisects
+    on the period); ``False`` where no doubling of it follows (its multiplier at
+    ``values[i]`` is not in (-1, 1), so the classified period there is false, or the cycle
+    is continued stable past ``values[j]``, classified with period 2 ``p0``, and is then
+    lost or the grid ends); otherwise (value, index): the flip located by bisection on
+    multiplier + 1 and the first grid index at or after it.
+    """
+    k = _records(params, parameter, np.array([values[i]]), fixed)[0][0]
+    shift = p0 * TWO_PI
+    tau = float(e[2]) % float(k[K_PERIOD])  # a small phase: less rounding in the map
+    n_imp = _cycle_impacts(k, int(e[1]), tau, shift)
+    if n_imp is None:
+        return None
+    cyc = (int(e[1]), n_imp, shift)
+    r = _cycle_at(params, parameter, float(values[i]), fixed, cyc, tau)
+    if r is None:
+        return None
+    tau, mult = r
+    if not -1.0 < mult < 1.0:
+        return False
+    for m in range(i + 1, values.size):
+        status, a, tau, b = _continue_cycle(
+            params, parameter, float(values[m - 1]), float(values[m]), fixed, cyc, tau
+        )
+        if status == "flip":
+            x = _bisect_multiplier(params, parameter, a, b, fixed, cyc, tau, tol)
+            return None if x is None else (x, int(np.searchsorted(values, b)))
+        if status == "lost":
+            return None if m <= j else False
+    return False
 
 
 def period_doublings(
@@ -678,43 +773,46 @@ def period_doublings(
 ) -> list[Doubling]:  # fmt: skip
     """Period doublings between neighbouring values: period p -> 2p, located by bisection.
 
-    A non-sticking periodic orbit is continued by Newton's method on the p-th iterate of the
-    impact map and the bisection is on the sign of its multiplier + 1 (the flip condition);
-    where that is not possible (a sticking orbit, whose doubling is a border collision, or a
-    cycle Newton cannot follow) the bisection is on the classified period from rest.
+    A bracket is a value classified with period p and the next value classified with a period
+    (values left chaotic or unresolved in between are skipped: near a flip the multiplier is
+    close to -1 and the orbit converges too slowly for the cycle cap) classified 2p.  Where the
+    attractor at the lower end is a non-sticking cycle, the bracket must be confirmed by the
+    flip condition: the cycle is continued by Newton's method on the impact map
+    (:func:`wetgranular.core.orbits.cycle_multiplier`) across the following values until its
+    multiplier + 1 changes sign, and the bisection is on that sign in the interval where it
+    does (``method = "multiplier"``).  A classified period that contradicts a continued stable
+    cycle (multiplier in (-1, 1)) is false and creates no doubling.  Where the cycle cannot
+    be followed (a sticking orbit, whose doubling is a border collision, or a cycle lost within
+    the bracket) the bisection is on the period classified from rest (``method = "period"``).
     """
-    from .core.bounce import CHAOTIC, PERIODIC, UNRESOLVED
+    from .core.bounce import AFTER_IMPACT, CHAOTIC, PERIODIC, UNRESOLVED
 
     out = []
-    for i in range(values.size - 1):
-        # the next value with a period, across values left chaotic or unresolved within the
-        # cycle cap (convergence is slow near a flip: the multiplier is close to -1)
+    i = 0
+    while i < values.size - 1:
         j = i + 1
         while j < values.size - 1 and int(states[j]) in (CHAOTIC, UNRESOLVED):
             j += 1
         p0, p1 = int(periods[i]), int(periods[j])
         if p0 < 1 or p1 != 2 * p0:
+            i += 1
             continue
-        lo, hi = float(values[i]), float(values[j])
-        x = None
-        method = "period"
+        flip = None
         if int(states[i]) == PERIODIC:
-            r = _classify_at(params, parameter, lo, fixed)
-            if r is not None:
-                k, c = r
-                e = c[7]
-                if int(e[0]) == 3:  # just after an impact: (wall, phase) is on the cycle
-                    p_imp = _impacts_per_period(k, e, p0)
-                    if p_imp >= 1:
-                        x = _bisect_multiplier(
-                            params, parameter, lo, hi, fixed, int(e[1]), float(e[2]), p_imp,
-                            p0 * TWO_PI, tol,
-                        )  # fmt: skip
-                        method = "multiplier"
-        if x is None:
+            r = _classify_at(params, parameter, float(values[i]), fixed)
+            if r is not None and int(r[1][7][0]) == AFTER_IMPACT:
+                # just after an impact: (wall, phase) is on the cycle
+                flip = _flip(params, parameter, values, i, j, fixed, p0, r[1][7], tol)
+        if flip is False:
+            i += 1
+        elif flip is None:
+            lo, hi = float(values[i]), float(values[j])
             x = _bisect_period(params, parameter, lo, hi, fixed, p0, tol)
-            method = "period"
-        out.append(Doubling(parameter, float(x), p0, p1, method))
+            out.append(Doubling(parameter, float(x), p0, p1, "period"))
+            i += 1
+        else:
+            out.append(Doubling(parameter, float(flip[0]), p0, 2 * p0, "multiplier"))
+            i = max(flip[1], i + 1)
     return out
 
 
