@@ -92,6 +92,31 @@ def test_bifurcation_command(tmp_path, capsys):
     assert json.loads(out)["parameter"] == "f"
 
 
+DRY_BALL = ["--surface-tension", "0", "--container-height", "1m", "--rupture", "instant",
+            "--f", "20"]  # fmt: skip
+
+
+def test_defect5_bifurcation_json_fine_grid(capsys):
+    """Issue 23 defect 5, the issue's command: the first doubling on the 0.001 grid was
+    reported at 3.70973 (method "period"); it is sqrt(pi^2 + 4) within 1e-6."""
+    code, out, err = run(["bifurcation", *DRY_BALL, "--gamma", "3.5:3.9:0.001", "--json"], capsys)
+    assert code == 0, err
+    (d,) = json.loads(out)["doublings"]
+    assert (d["period_before"], d["period_after"], d["method"]) == (1, 2, "multiplier")
+    assert abs(d["value"] - math.sqrt(math.pi**2 + 4.0)) < 1e-6
+
+
+def test_bifurcation_json_reports_the_second_doubling(capsys):
+    """Period 2 -> 4 of the dry ball, one flight of two periods: multiplier
+    1 - sqrt(Gamma^2 - 4 pi^2), flip at sqrt(4 pi^2 + 4) (checked against an independent
+    impact map in tests/test_attractors_doublings.py); was 6.57707 ("period") here."""
+    code, out, err = run(["bifurcation", *DRY_BALL, "--gamma", "6.3:6.7:0.001", "--json"], capsys)
+    assert code == 0, err
+    (d,) = json.loads(out)["doublings"]
+    assert (d["period_before"], d["period_after"], d["method"]) == (2, 4, "multiplier")
+    assert abs(d["value"] - math.sqrt(4.0 * math.pi**2 + 4.0)) < 1e-6
+
+
 @pytest.mark.parametrize(
     ("args", "name"),
     [
