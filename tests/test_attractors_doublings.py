@@ -218,3 +218,18 @@ def test_sticking_doubling_keeps_the_period_bisection():
         assert (d.after, d.method) == (8, "period")
         found.append(d.value)
     assert max(found) - min(found) < 1e-6
+
+
+def test_wet_flip_agrees_across_grids():
+    """The class beyond the dry ball: preset A (Willett) at 60 Hz, period 1 -> 2 (before the
+    fix 9.61895 on all three grids, by the period: where the classification from rest
+    reaches the cycle cap, 2.6e-3 below the flip).  Every grid gives the same flip, by the
+    multiplier."""
+    p = wg.preset("A")
+    found = []
+    for start, stop, step in [(9.5, 9.7, 0.01), (9.5, 9.7, 0.001), (9.5013, 9.7, 0.0037)]:
+        g = np.arange(start, stop + 0.5 * step, step)
+        (d,) = bifurcation(p, 60.0, g, impacts=4).doublings
+        assert (d.before, d.after, d.method) == (1, 2, "multiplier")
+        found.append(d.value)
+    assert max(found) - min(found) < 1e-6
