@@ -53,3 +53,140 @@ def preset_a():
     import wetgranular as wg
 
     return wg.preset("A")
+
+
+# --------------------------------------------------------------------- system packages
+#: What the tests that need a system package (not on PyPI) skip with: the Debian package.
+YADE_HINT = "needs Debian's yade: apt-get install -y yade (nothing on PyPI provides it)"
+CHROMIUM_HINT = (
+    "needs headless Chromium and its WebDriver: apt-get install -y chromium chromium-driver "
+    "(Debian), and selenium (in wetgranular[test])"
+)
+
+
+def have_yade() -> bool:
+    """Whether Debian's yade is installed (what the DEM runs need)."""
+    from wetgranular.dem import YadeMissing, find_yade
+
+    try:
+        find_yade()
+    except YadeMissing:
+        return False
+    return True
+
+
+def have_chromium() -> bool:
+    """Whether headless Chromium, its WebDriver and selenium are there (the browser tests)."""
+    import importlib.util
+    import shutil
+
+    browser = shutil.which("chromium") or shutil.which("chromium-browser")
+    driver = shutil.which("chromedriver")
+    return bool(browser and driver) and importlib.util.find_spec("selenium") is not None
+
+
+_NEEDS = {
+    "needs_yade": (have_yade, YADE_HINT),
+    "needs_chromium": (have_chromium, CHROMIUM_HINT),
+}
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", f"needs_yade: skipped without yade ({YADE_HINT})")
+    config.addinivalue_line(
+        "markers", f"needs_chromium: skipped without Chromium ({CHROMIUM_HINT})"
+    )
+
+
+def pytest_collection_modifyitems(config, items):
+    present: dict[str, bool] = {}
+    for item in items:
+        for name, (probe, hint) in _NEEDS.items():
+            if item.get_closest_marker(name) is None:
+                continue
+            if name not in present:
+                present[name] = probe()
+            if not present[name]:
+                item.add_marker(pytest.mark.skip(reason=hint))
+
+
+# ------------------------------------------------------------------------- a fake Yade
+_FAKE_PYTHON = r'''#!{executable}
+"""Stands in for Yade's interpreter: records argv and cwd, then plays the DEM run.
+
+Like python it opens argv[1] relative to its working directory (and fails as python does
+when that path is not there); it then copies a prepared trajectory to the script's
+SPEC["out"].  Standard library only: run_script removes PYTHONPATH.
+"""
+import ast, json, os, shutil, sys
+
+with open({calls!r}, "a", encoding="utf-8") as fh:
+    fh.write(json.dumps({{"argv": sys.argv, "cwd": os.getcwd()}}) + "\n")
+try:
+    text = open(sys.argv[1], encoding="utf-8").read()
+except OSError as exc:
+    sys.stderr.write("python: can't open file %r: %s\n" % (os.path.abspath(sys.argv[1]), exc))
+    sys.exit(2)
+mark = "SPEC = json.loads("
+line = next(x for x in text.splitlines() if x.startswith(mark))
+spec = json.loads(ast.literal_eval(line[len(mark):-1]))
+shutil.copyfile({trajectory!r}, spec["out"])
+print("fake yade wrote", spec["out"])
+'''
+
+
+class FakeYade:
+    """A fake Yade install (launcher, interpreter, library folder); see :func:`fake_yade`."""
+
+    def __init__(self, root, f=60.0, gamma=10.0):
+        import dataclasses
+        import json
+        import stat
+        import sys
+
+        from wetgranular.dem.analysis import synthetic
+
+        root.mkdir()
+        self.calls_path = root / "calls.jsonl"
+        tr = synthetic(f=f, period=2, cycles=12, lid=False)
+        tr.meta.update(gamma=gamma, beads=80, H=6e-3, steps=1000)
+        arrays = {k.name: getattr(tr, k.name) for k in dataclasses.fields(tr) if k.name != "meta"}
+        arrays["gravity"] = -9.81 - 9.81 * np.linspace(0.0, 6.0, tr.t.size)  # dem-pulloff
+        self.trajectory = root / "trajectory.npz"
+        np.savez(self.trajectory, meta_json=np.array(json.dumps(tr.meta)), **arrays)
+        lib = root / "lib"
+        (lib / "yade").mkdir(parents=True)
+        (lib / "yade" / "__init__.py").write_text("")
+        self.python = root / "python"
+        self.python.write_text(
+            _FAKE_PYTHON.format(
+                executable=sys.executable,
+                calls=str(self.calls_path),
+                trajectory=str(self.trajectory),
+            )
+        )
+        self.launcher = root / "yade"
+        self.launcher.write_text(f"#!{self.python}\nimport sys\nsys.path.insert(1,'{lib}')\n")
+        for p in (self.python, self.launcher):
+            p.chmod(p.stat().st_mode | stat.S_IXUSR)
+
+    def calls(self) -> list[dict]:
+        """argv and cwd of every run of the fake interpreter, in order."""
+        import json
+
+        if not self.calls_path.is_file():
+            return []
+        return [json.loads(x) for x in self.calls_path.read_text().splitlines()]
+
+
+@pytest.fixture
+def fake_yade(tmp_path, monkeypatch):
+    """A fake Yade that ``find_yade`` accepts (``$WETGRANULAR_YADE``), for runs without Yade.
+
+    Its interpreter records the argv and working directory it is started with, opens the
+    script as python would, and writes a synthetic period-2 trajectory (f = 60 Hz,
+    Gamma = 10, 80 beads) where the script says; ``fake_yade.calls()`` lists the runs.
+    """
+    fake = FakeYade(tmp_path / "fake-yade")
+    monkeypatch.setenv("WETGRANULAR_YADE", str(fake.launcher))
+    return fake

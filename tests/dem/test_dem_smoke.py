@@ -10,20 +10,9 @@ import numpy as np
 import pytest
 
 import wetgranular as wg
-from wetgranular.dem import DemConfig, YadeMissing, find_yade
+from wetgranular.dem import DemConfig
 
-try:
-    find_yade()
-    HAVE_YADE = True
-except YadeMissing:
-    HAVE_YADE = False
-
-pytestmark = [
-    pytest.mark.slow,
-    pytest.mark.skipif(
-        not HAVE_YADE, reason="yade is not installed (apt-get install -y yade); DEM not run"
-    ),
-]
+pytestmark = [pytest.mark.slow, pytest.mark.needs_yade]  # skips naming the Debian package
 
 P = wg.preset("A")
 CFG = DemConfig(beads=100, cycles=3, threads=1, settle_max=0.08)

@@ -85,3 +85,20 @@ def test_broken_launcher(tmp_path, monkeypatch):
     with pytest.raises(YadeMissing) as e:
         find_yade()
     assert "\n" not in str(e.value)
+
+
+def test_run_script_resolves_a_relative_script_once(fake_yade, tmp_path, monkeypatch):
+    """run_script starts the interpreter in the script's folder with the script's absolute
+    path (issue 25: ``d1/dem.py`` run in ``d1`` opened ``d1/d1/dem.py``)."""
+    from wetgranular.dem.runner import run_script
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "d1").mkdir()
+    out = tmp_path / "d1" / "trajectory.npz"
+    (tmp_path / "d1" / "dem.py").write_text(generate_script({"mode": "shake", "out": str(out)}))
+    run_script(find_yade(), "d1/dem.py", log_path="d1/yade.log")
+    (call,) = fake_yade.calls()
+    assert call["argv"][1] == str(tmp_path / "d1" / "dem.py")
+    assert call["cwd"] == str(tmp_path / "d1")
+    assert out.is_file()
+    assert "fake yade wrote" in (tmp_path / "d1" / "yade.log").read_text()

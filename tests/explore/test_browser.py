@@ -23,7 +23,8 @@ import wetgranular as wg
 from . import browser as B
 from .conftest import ARTEFACTS
 
-pytestmark = pytest.mark.slow
+# without Chromium these skip naming the Debian packages (tests/conftest.py)
+pytestmark = [pytest.mark.slow, pytest.mark.needs_chromium]
 
 F, GAMMA = "20:120:0.5", "0:30:0.1"  # 201 x 301 cells: a coarse pass first, then the grid
 CELL = (60.0, 20.0)  # a class II cell of set A with a sticking period-4 orbit
@@ -31,9 +32,8 @@ CELL = (60.0, 20.0)  # a class II cell of set A with a sticking period-4 orbit
 
 @pytest.fixture(scope="module")
 def server(tmp_path_factory):
-    if B.find_browser() is None:
+    if B.find_browser() is None:  # the needs_chromium marker skips first; kept as a guard
         pytest.skip(B.INSTALL_HINT)
-    pytest.importorskip("selenium", reason=B.INSTALL_HINT)
     with socket.socket() as sk:
         sk.bind(("127.0.0.1", 0))
         port = sk.getsockname()[1]

@@ -81,7 +81,6 @@ def dem_cmd(
     from ..dem.analysis import DemTrajectory
     from ..dem.compare import _row
     from ..dem.run import run_point
-    from ..dem.runner import find_yade
     from ..plotting.dem import point_figure
 
     fv = parse_float("f", f, "Hz")
@@ -96,7 +95,7 @@ def dem_cmd(
         contact_time=contact_time,
     )
     terms = _terms(term)
-    find_yade()
+    # run_point checks the point, the set-up and --out before it looks for Yade
     res = run_point(params, fv, gv, out, config=config, terms=terms)
     summary = res.summary()
     row = _row(params, fv, gv, summary, config.cycles)
@@ -142,7 +141,15 @@ def dem_compare_cmd(
     as_json: bool = typer.Option(False, "--json", help="Print the rows as JSON."),
 ) -> None:
     """Model against DEM at many points: table.csv, table.md and a figure per point."""
-    from ..dem.compare import auto_points, compare, read_points, table_markdown
+    from ..dem.compare import (
+        auto_points,
+        check_auto_count,
+        compare,
+        read_points,
+        table_markdown,
+        with_cohesion,
+    )
+    from ..dem.run import check_config, check_out, check_point
     from ..dem.runner import find_yade
 
     if (points is None) == (auto is None):
@@ -162,12 +169,19 @@ def dem_compare_cmd(
         from ..sweep.distributed import check_scheduler
 
         check_scheduler(scheduler)
-    find_yade()
-    pts = (
-        read_points(points)
-        if points is not None
-        else [(f, g) for f, g, _ in auto_points(params, auto)]
-    )
+    if n_eff is not None:
+        with_cohesion(params, n_eff)
+    check_out(out)
+    check_config(params, config)
+    if points is not None:
+        pts = read_points(points)
+        for fv, gv in pts:
+            check_point(params, fv, gv, config=config)
+    else:
+        check_auto_count(auto)
+    find_yade()  # every option is checked first; the diagram of --auto only with Yade
+    if points is None:
+        pts = [(fv, gv) for fv, gv, _ in auto_points(params, auto)]
     rows = compare(
         params, pts, out, config=config, scheduler=scheduler, workers=workers, n_eff=n_eff
     )
@@ -192,10 +206,9 @@ def dem_pulloff_cmd(
 ) -> None:
     """Quasi-static pull-off: the DEM's effective cohesion n_eff against the model's n."""
     from ..dem.run import pull_off
-    from ..dem.runner import find_yade
 
     config = _config(beads=beads, threads=threads, seed=seed, pull_ramp=ramp)
-    find_yade()
+    # pull_off checks the set-up and --out before it looks for Yade
     res = pull_off(params, out, config=config)
     s = res.summary()
     if as_json:

@@ -32,6 +32,7 @@ from .config import DemConfig
 
 __all__ = [
     "auto_points",
+    "check_auto_count",
     "read_points",
     "compare",
     "model_summary",
@@ -82,6 +83,23 @@ def read_points(path: Any) -> list[tuple[float, float]]:
     return out
 
 
+def check_auto_count(count: Any) -> int:
+    """The number of :func:`auto_points`, checked (an integer >= 1).
+
+    Raises
+    ------
+    InputError
+        Naming ``auto`` when ``count`` is not an integer >= 1.
+    """
+    try:
+        ok = int(count) == count and count >= 1
+    except (TypeError, ValueError, OverflowError):
+        ok = False
+    if not ok:
+        raise InputError(f"auto={count!r} is not allowed: an integer >= 1")
+    return int(count)
+
+
 def auto_points(
     params: Params,
     count: int,
@@ -114,8 +132,7 @@ def auto_points(
     from ..regions import boundaries
     from ..sweep import diagram
 
-    if int(count) != count or count < 1:
-        raise InputError(f"auto={count!r} is not allowed: an integer >= 1")
+    check_auto_count(count)
     f_lo, f_hi = f_range
     fa = np.arange(f_lo, f_hi + 1e-9, 2.5)
     ga = np.arange(0.0, gamma_max + 1e-9, 0.25)
@@ -360,16 +377,18 @@ def compare(
     list of dict
         One row per point (columns :data:`TABLE_COLUMNS`).
     """
-    from .run import _prepare, _write_text
+    from .run import _prepare, _write_text, check_out, check_point
+    from .runner import find_yade
 
     config = config or DemConfig()
     if n_eff is not None:
         with_cohesion(params, n_eff)  # validate before any run
-    out = _prepare(out_dir)
+    for f, g in points:  # every point, before the first run
+        check_point(params, f, g, config=config)
+    check_out(out_dir)
+    find_yade()  # a missing Yade fails after the input is checked and before any work
+    out = _prepare(out_dir)  # absolute: the tasks' folders do not depend on a worker's cwd
     (out / "points").mkdir(exist_ok=True)
-    from .runner import find_yade
-
-    find_yade()  # a missing Yade fails before any work
     folders = [str(out / "points" / f"f{f:.2f}_g{g:.3f}") for f, g in points]
     cfg = config.to_dict()
     pd = params.to_dict()

@@ -35,6 +35,9 @@ from .runner import find_yade, run_script
 from .script import generate_script
 
 __all__ = [
+    "check_config",
+    "check_out",
+    "check_point",
     "DemResult",
     "PullOffResult",
     "run_point",
@@ -68,21 +71,90 @@ def _write_json(path: Path, obj: Any) -> None:
     _write_text(path, json.dumps(clean(obj), indent=2, sort_keys=True))
 
 
-def _prepare(out_dir: Any) -> Path:
-    d = Path(out_dir)
+def check_out(out_dir: Any) -> Path:
+    """The absolute path of a run's folder, checked but not created.
+
+    Parameters
+    ----------
+    out_dir : path
+        Folder of the run, absolute or relative to the current directory.
+
+    Returns
+    -------
+    Path
+        ``out_dir`` made absolute once, so that nothing downstream (the generated script,
+        Yade's working directory, Dask workers) resolves a relative path a second time.
+
+    Raises
+    ------
+    InputError
+        If it exists and is not a folder, or its parent folder does not exist.
+    """
+    shown = str(out_dir)
+    d = Path(os.path.abspath(os.fspath(out_dir)))
     if d.exists() and not d.is_dir():
-        raise InputError(f"out={str(d)!r} is not allowed: it exists and is not a folder")
-    if not d.parent.is_dir() and str(d.parent) not in ("", "."):
-        raise InputError(f"out={str(d)!r} is not allowed: {str(d.parent)!r} does not exist")
-    d.mkdir(exist_ok=True)
-    if not os.access(d, os.W_OK):
-        raise InputError(f"out={str(d)!r} is not allowed: the folder is not writable")
+        raise InputError(f"out={shown!r} is not allowed: it exists and is not a folder")
+    if not d.parent.is_dir():
+        raise InputError(f"out={shown!r} is not allowed: {str(d.parent)!r} does not exist")
     return d
 
 
-def _execute(spec_of, folder: Path, threads: int, timeout: float | None) -> tuple[dict, float]:
+def _prepare(out_dir: Any) -> Path:
+    """Create the run's folder (:func:`check_out` first); return its absolute path."""
+    d = check_out(out_dir)
+    d.mkdir(exist_ok=True)
+    if not os.access(d, os.W_OK):
+        raise InputError(f"out={str(out_dir)!r} is not allowed: the folder is not writable")
+    return d
+
+
+def check_point(
+    params: Params, f: float, gamma: float, *, config: DemConfig | None = None, terms: Any = ()
+) -> Drive:
+    """Check one shaken point and its set-up without running anything (Yade not needed).
+
+    Parameters
+    ----------
+    params : Params
+    f : float
+        Drive frequency (Hz).
+    gamma : float
+        Peak acceleration (in g).
+    config : DemConfig, optional
+    terms : sequence of (r, q, phi)
+        Extra drive terms (default: the model's drive of ``params``).
+
+    Returns
+    -------
+    Drive
+
+    Raises
+    ------
+    InputError
+        With the one-line message naming the bad value (``f``, ``gamma``, ``term``, ``beads``,
+        ``patches``).
+    """
+    config = config or DemConfig()
+    drive = drive_for(f, gamma, terms) if terms else model_drive(params, f, gamma)
+    build_spec(params, config, mode="shake", out="x", yade_libdir="x", drive=drive)
+    return drive
+
+
+def check_config(params: Params, config: DemConfig) -> None:
+    """Check the set-up of ``config`` for ``params`` that does not depend on the drive.
+
+    Raises
+    ------
+    InputError
+        When the patch of ``config.beads`` is too small or ``config.patches`` too many.
+    """
+    build_spec(params, config, mode="pulloff", out="x", yade_libdir="x")
+
+
+def _execute(
+    install, spec_of, folder: Path, threads: int, timeout: float | None
+) -> tuple[dict, float]:
     """Run the script of ``spec_of(libdir)`` in ``folder`` unless the same run is done."""
-    install = find_yade()
     traj = folder / "trajectory.npz"
     spec = spec_of(install.libdir, str(traj.resolve()))
     script = folder / "dem.py"
@@ -182,18 +254,21 @@ def run_point(
 
     Raises
     ------
+    InputError
+        If a value is not allowed (checked before Yade is looked for).
     YadeMissing
         If Yade is not installed.
     """
     config = config or DemConfig()
-    drive = drive_for(f, gamma, terms) if terms else model_drive(params, f, gamma)
+    drive = check_point(params, f, gamma, config=config, terms=terms)
+    check_out(out_dir)
+    install = find_yade()  # every input is checked before Yade is looked for
     folder = _prepare(out_dir)
-    build_spec(params, config, mode="shake", out="x", yade_libdir="x", drive=drive)  # validate
 
     def spec_of(libdir: str, out: str) -> dict:
         return build_spec(params, config, mode="shake", out=out, yade_libdir=libdir, drive=drive)
 
-    _, wall = _execute(spec_of, folder, config.threads, timeout)
+    _, wall = _execute(install, spec_of, folder, config.threads, timeout)
     tr = DemTrajectory.load(folder / "trajectory.npz")
     res = DemResult(tr, analyse(tr), drive, config, folder, wall)
     write_height_stack(tr, folder / "heights.tif", config.samples_per_cycle)
@@ -326,13 +401,15 @@ def pull_off(
     PullOffResult
     """
     config = config or DemConfig()
+    check_config(params, config)
+    check_out(out_dir)
+    install = find_yade()  # every input is checked before Yade is looked for
     folder = _prepare(out_dir)
-    build_spec(params, config, mode="pulloff", out="x", yade_libdir="x")  # validate
 
     def spec_of(libdir: str, out: str) -> dict:
         return build_spec(params, config, mode="pulloff", out=out, yade_libdir=libdir)
 
-    _, wall = _execute(spec_of, folder, config.threads, timeout)
+    _, wall = _execute(install, spec_of, folder, config.threads, timeout)
     tr = DemTrajectory.load(folder / "trajectory.npz")
     with np.load(folder / "trajectory.npz") as d:
         grav = np.asarray(d["gravity"], dtype=float)

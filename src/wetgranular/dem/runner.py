@@ -120,7 +120,8 @@ def run_script(
     install : YadeInstall
         From :func:`find_yade`.
     script : path
-        The generated script.
+        The generated script, absolute or relative to the current directory (made absolute
+        before the interpreter starts in its folder).
     threads : int
         OpenMP threads (``OMP_NUM_THREADS``, what ``yade -j`` sets).
     log_path : path, optional
@@ -133,7 +134,9 @@ def run_script(
     YadeFailed
         When the run exits non-zero (with the tail of its log).
     """
-    script = Path(script)
+    # absolute once: the interpreter runs in the script's folder, so a relative path handed
+    # over as well would be resolved a second time there (d1/d1/dem.py)
+    script = Path(os.path.abspath(os.fspath(script)))
     logp = Path(log_path) if log_path is not None else script.with_suffix(".log")
     env = dict(os.environ)
     env["OMP_NUM_THREADS"] = str(int(threads))
