@@ -39,8 +39,12 @@ def _zdd(k, t):
     return -k[R.K_AMP] * s
 
 
-def _integrate(k, sig, t0, t1, *events):
-    """The gap equation from rest at ``t0`` to ``t1`` by DOP853 at rtol 1e-12, dense."""
+def _integrate(k, sig, t0, t1, *events, rtol=1e-12, max_step=math.inf):
+    """The gap equation from rest at ``t0`` to ``t1`` by DOP853 at rtol 1e-12, dense.
+
+    ``max_step`` bounds the step (rad): an event between two step ends, such as a dip of the
+    gap below the wall shorter than a step, is seen only if a step ends inside it.
+    """
 
     n, kappa = k[R.K_N], k[R.K_KAPPA]
 
@@ -53,8 +57,9 @@ def _integrate(k, sig, t0, t1, *events):
         (t0, t1),
         [0.0, 0.0],
         method="DOP853",
-        rtol=1e-12,
+        rtol=rtol,
         atol=1e-18,
+        max_step=max_step,
         dense_output=True,
         events=list(events),
     )
@@ -71,14 +76,16 @@ def _top_event(t0, terminal=False):
     return top
 
 
-def _oracle(k, sig, t0, sc):
+def _oracle(k, sig, t0, sc, **opts):
     """(status, phase, rate) of the rupture from rest at t0, by solve_ivp; and s_max.
 
     One integration over a period with dense output, stopped where the gap closes again;
     the maxima of s are the events s' = 0 (descending).  The bridges break at the first
     phase where s = sc: a root of the dense solution on the rise to the first maximum at
     or above sc (found with brentq, so a graze of the maximum by 1e-6 is not missed the way
-    an event function sampled at step ends misses it).
+    an event function sampled at step ends misses it).  The landing is the event s = 0
+    (descending) at step ends: ``opts`` (``rtol``, ``max_step`` of :func:`_integrate`) must
+    make a step end inside the shortest dip below the wall that is to be seen.
     """
     from scipy.optimize import brentq
 
@@ -87,7 +94,7 @@ def _oracle(k, sig, t0, sc):
 
     back.terminal = True
     back.direction = -1
-    sol = _integrate(k, sig, t0, t0 + k[R.K_PERIOD], _top_event(t0), back)
+    sol = _integrate(k, sig, t0, t0 + k[R.K_PERIOD], _top_event(t0), back, **opts)
     tops, ytops = sol.t_events[0], sol.y_events[0]
     assert len(tops), "no excursion maximum within a period"
     smax = ytops[0][0]
@@ -263,19 +270,51 @@ def _check_extremum_search(k, sig):
 #: through the wall and out again within a fraction of a step)
 A_TOUCH = 1.9078567307570091
 
+#: The oracle's largest step (rad) in the touch-down tests.  A dip of the gap below the wall
+#: is seen by the oracle only if one of its steps ends inside it (the landing is an event at
+#: step ends).  Near the touch the dip is D = 2 sqrt(2 depth / s'') long, depth = 4.7 |dA|
+#: and s'' = 1.76 at the minimum: D = 0.046 rad at dA = -1e-4, 0.0147 at -1e-5, 0.0046 at
+#: -1e-6, 0.0015 at -1e-7.  DOP853 at rtol 1e-12 takes steps of 0.02-0.06 rad on the smooth
+#: gap (h ~ rtol^(1/8): a tighter rtol hardly shortens them), so without a bounded step
+#: whether the oracle sees a dip of dA >= -1e-6 depends on where its step ends happen to
+#: fall: with scipy 1.17.1 it missed dA = -1e-7 on one machine and saw it on another, misses
+#: -3e-7 and -3e-8, and at rtol 1e-13 misses -1e-6 as well.  A test there sits on the edge of
+#: its oracle's conditioning.  With steps of at most TOUCH_MAX_STEP every dip tested holds
+#: >= 9 step ends, and the test requires the same answer (to 1e-10; they agree to 1e-12)
+#: from the oracle at a quarter of that step and rtol 1e-13.
+TOUCH_MAX_STEP = 5e-4
+
 
 def _touch_record(dA):
     return fourier_record(A_TOUCH + dA, [(3, 0.15, 0.5)], n=1.0, kappa=0.6, sc=50.0, rtol=1e-11)
 
 
-@pytest.mark.parametrize("dA", [-1e-4, -1e-5, -1e-6, -1e-7, 1e-6, 1e-4])
+# dA = -1e-4: the kernel has a step end inside the dip (the failure at a step end); -1e-5 to
+# -1e-6: the dip is shorter than the kernel's step at rtol 1e-11 and is found by its in-step
+# minimum search (this kills the mutant ``return 0, tau - d, ...`` of the failure found there,
+# see docs/mutation-report.md); no shallower dip: below dA = -1e-6 (D < 0.005 rad) the
+# landing rate u ~ sqrt(-dA) is so small that the crossing phase d tau ~ ds / u of the kernel
+# at rtol 1e-11 (|s| scale s_c = 50) approaches the tolerance 1e-6 (7e-7 at dA = -1e-7).
+# Positive dA: the gap stays open and closes later.
+@pytest.mark.parametrize("dA", [-1e-4, -1e-5, -3e-6, -1e-6, 1e-6, 1e-4])
 def test_touch_down_graze_is_the_oracle(dA):
     """A failed rupture whose gap dips below the wall and is back above it at the end of
     the integrator's step (the in-step minimum search): the layer is back on the wall at
-    the first crossing.  Just above the touch the gap stays open and closes later."""
+    the first crossing.  Just above the touch the gap stays open and closes later.
+
+    The oracle runs with steps bounded by :data:`TOUCH_MAX_STEP` (issue 25: at its default
+    steps it missed the dip of dA = -1e-7 with scipy 1.17.1) and must agree with itself at a
+    quarter of that step and a tighter rtol: the depths tested are resolved with a margin.
+    """
     k = _touch_record(dA)
     t0 = _start(k, 1.0)
-    (want, t_want, u_want), _ = _oracle(k, 1.0, t0, k[R.K_SC])
+    (want, t_want, u_want), _ = _oracle(k, 1.0, t0, k[R.K_SC], max_step=TOUCH_MAX_STEP)
+    (fine, t_fine, u_fine), _ = _oracle(
+        k, 1.0, t0, k[R.K_SC], rtol=1e-13, max_step=TOUCH_MAX_STEP / 4
+    )
+    assert fine == want
+    assert t_fine == pytest.approx(t_want, abs=1e-10)
+    assert u_fine == pytest.approx(u_want, abs=1e-10)
     status, tau, s, u = rupture(1.0, t0, k)
     assert status == want == 0
     assert bool(t_want < 2.5) is (dA < 0)  # the dip, or the later landing
