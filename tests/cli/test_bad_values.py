@@ -183,8 +183,8 @@ FILES = [
     (["boundaries", "foreign.nc"], "file", "wetgranular"),
     (["mobility", "complex.tif", "--bead-px", "4", "--npy", "m.npy"], "stack", "complex"),
     (["mobility", "nan.npy", "--bead-px", "4", "--npy", "m.npy"], "stack", "NaN"),
-    (["strobe", "nan.npy", "--max-period", "3"], "stack", "NaN"),
-    (["strobe", "const.npy", "--max-period", "3"], "stack", "contrast"),
+    (["strobe", "nan.npy", "--frames-per-cycle", "1", "--max-period", "3"], "stack", "NaN"),
+    (["strobe", "const.npy", "--frames-per-cycle", "1", "--max-period", "3"], "stack", "contrast"),
     (["stability", "binary.csv"], "observations", ""),
     (["calibrate", "binary.csv"], "binary.csv", ""),  # file-located message: "FILE: ..."
     (["accel", "binary.csv", "--f", "60"], "trace", ""),

@@ -172,11 +172,12 @@ def test_strobe_on_folder_and_npy(synth_dir, capsys):
     d.mkdir()
     for i, f in enumerate(fr):
         iio.imwrite(d / f"{i:03d}.png", f)
-    code, out, err = run(["strobe", d, "--json"], capsys)
+    code, out, err = run(["strobe", d, "--frames-per-cycle", "1", "--json"], capsys)
     assert code == 0, err
     assert json.loads(out)["period"] == 3
     np.save(synth_dir / "st.npy", fr)
-    code, out, err = run(["strobe", synth_dir / "st.npy", "--json", "--max-period", "4"], capsys)
+    argv = ["strobe", synth_dir / "st.npy", "--frames-per-cycle", "1", "--json", "--max-period"]
+    code, out, err = run(argv + ["4"], capsys)
     assert code == 0
     assert json.loads(out)["period"] == 3
 
@@ -335,7 +336,7 @@ def test_bad_mixed_shapes_late_in_the_stack(tmp_path, capsys, rng):
     with tifffile.TiffWriter(p) as w:
         w.write(np.zeros((16, 16), np.uint8))
         w.write(np.zeros((16, 12), np.uint8))
-    code, _, err = run(["strobe", p], capsys)
+    code, _, err = run(["strobe", p, "--frames-per-cycle", "1"], capsys)
     assert_one_line_error(code, err)
     assert "mixed shape" in err
 

@@ -385,3 +385,37 @@ def test_strobe_period_defaults_and_messages(rng):
         strobe_period(rng.normal(size=(8, 8, 16)), 3, block=9)
     noise = rng.normal(size=(8, 96, 480))  # period 1: the confidence uses the variance
     assert strobe_period(noise, 3) == strobe_period(noise, 3, block=2)
+
+
+def test_strobe_timing_without_any_is_an_error_naming_the_three_ways():
+    """strobe_timing never falls back to one frame per cycle (issue 25: k = 1 from a stack
+    without timing); the message names --fps with --f, --frames-per-cycle and a file."""
+    from wetgranular.experiment.strobe import TIMING_WAYS, strobe_timing
+
+    with pytest.raises(InputError) as e:
+        strobe_timing("the stack 'rec.tif'")
+    msg = str(e.value)
+    assert "\n" not in msg
+    assert msg.startswith("frames_per_cycle=None is not allowed: the stack 'rec.tif'")
+    assert msg.endswith(TIMING_WAYS)
+    for way in ("--fps R with --f F", "--frames-per-cycle N", "frame interval", ".cine"):
+        assert way in msg
+    # a recorded frame rate without --f stays the error of Timing.resolve
+    with pytest.raises(InputError, match="recorded at 1000 frames/s"):
+        strobe_timing(recorded_fps=1000.0)
+
+
+@pytest.mark.parametrize(
+    ("kw", "strobed"),
+    [
+        ({"frames_per_cycle": 1}, True),
+        ({"fps": 60.0, "f": 60.0}, True),
+        ({"recorded_fps": 120.0, "f": 120.0}, True),
+        ({"frames_per_cycle": 5}, False),
+        ({"fps": 1000.0, "f": 60.0}, False),
+    ],
+)
+def test_strobe_timing_marks_one_frame_per_cycle_stroboscopic(kw, strobed):
+    from wetgranular.experiment.strobe import strobe_timing
+
+    assert strobe_timing(**kw).stroboscopic is strobed

@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 from wetgranular.cli import main
 from wetgranular.errors import InputError
 from wetgranular.experiment import mobility_stack, strobe_frames, strobe_period, synthetic_stack
+from wetgranular.experiment.strobe import ALREADY_STROBOSCOPIC
 from wetgranular.experiment.timing import Timing
 
 
@@ -280,3 +281,57 @@ def test_mean_mobility_map_of_a_recording_needs_no_frequency(tmp_path, capsys):
     )
     assert code == 2
     assert "recorded at 1000 frames/s" in err
+
+
+def _plain_tif(tmp_path):
+    """A period-3 stack of 5 frames per cycle in a TIFF without a frame interval."""
+    s = synthetic_stack((48, 48), period=3, cycles=12, frames_per_cycle=5, rng=3)
+    tifffile.imwrite(tmp_path / "rec.tif", s.frames)
+    with tifffile.TiffFile(tmp_path / "rec.tif") as tf:
+        assert not (tf.imagej_metadata or {}).get("finterval")
+    return tmp_path / "rec.tif"
+
+
+@pytest.mark.parametrize("json_out", [False, True])
+def test_strobe_without_timing_is_an_error_not_period_1(tmp_path, capsys, json_out):
+    """No frame interval in the file, no --fps, no --frames-per-cycle: one line naming the
+    three ways to give the timing, exit 2 (issue 25: it printed "period k = 1", exit 0)."""
+    rec = _plain_tif(tmp_path)
+    code, out, err = run(["strobe", rec] + (["--json"] if json_out else []), capsys)
+    assert code == 2
+    assert out == ""
+    lines = err.splitlines()
+    assert len(lines) == 1
+    assert lines[0].startswith("error: frames_per_cycle=None is not allowed")
+    for way in ("--fps", "--f", "--frames-per-cycle", "frame interval", "rec.tif"):
+        assert way in lines[0], way
+    assert "Traceback" not in err
+
+
+def test_strobe_frames_per_cycle_1_says_the_stack_is_already_stroboscopic(tmp_path, capsys):
+    """--frames-per-cycle 1: one info line on stderr (text and JSON) and the JSON says so."""
+    rec = _plain_tif(tmp_path)
+    with tifffile.TiffFile(rec) as tf:
+        tifffile.imwrite(tmp_path / "strobed.tif", tf.asarray()[::5])  # one frame per cycle
+    argv = ["strobe", tmp_path / "strobed.tif", "--frames-per-cycle", "1", "--max-period", "4"]
+    code, out, err = run(argv, capsys)
+    assert code == 0, err
+    assert "period k = 3" in out
+    assert err.splitlines() == [f"info: {ALREADY_STROBOSCOPIC}"]
+    assert "already stroboscopic" in err
+    code, out, err = run(argv + ["--json"], capsys)
+    assert code == 0, err
+    d = json.loads(out)
+    assert d["period"] == 3
+    assert d["stroboscopic"] is True
+    assert d["timing"]["stroboscopic"] is True
+    assert "already stroboscopic" in d["note"]
+    assert err.splitlines() == [f"info: {ALREADY_STROBOSCOPIC}"]
+    # 5 frames per cycle is not stroboscopic: no note
+    code, out, err = run(["strobe", rec, "--frames-per-cycle", "5", "--json"], capsys)
+    assert code == 0, err
+    d = json.loads(out)
+    assert d["period"] == 3
+    assert d["stroboscopic"] is False
+    assert "note" not in d
+    assert err == ""

@@ -110,7 +110,8 @@ def test_cli_period2_outputs_strobe_and_mobility(tmp_path, capsys):
         "summary.json",
     ):
         assert (o / name).exists(), name
-    code, out, err = run_cli(["strobe", str(o / "camera.tif"), "--json"], capsys)
+    camera = str(o / "camera.tif")  # one image per cycle
+    code, out, err = run_cli(["strobe", camera, "--frames-per-cycle", "1", "--json"], capsys)
     assert code == 0, err
     assert json.loads(out)["period"] == 2
     code, out, err = run_cli(

@@ -52,9 +52,10 @@ def test_pattern_k3_json(tmp_path, capsys):
     ):
         assert (tmp_path / "o" / name).exists(), name
     assert json.loads((tmp_path / "o" / "summary.json").read_text())["k"] == 3
-    # the experiment tools read the camera stack and find period 3
+    # the experiment tools read the camera stack (one image per cycle) and find period 3
+    camera = str(tmp_path / "o" / "camera.tif")
     code, out, err = run(
-        ["strobe", str(tmp_path / "o" / "camera.tif"), "--json", "--max-period", "4"], capsys
+        ["strobe", camera, "--frames-per-cycle", "1", "--json", "--max-period", "4"], capsys
     )
     assert code == 0, err
     assert json.loads(out)["period"] == 3

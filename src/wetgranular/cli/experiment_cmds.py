@@ -50,6 +50,8 @@ def _px_size(px_size: str | None, radius_px: str | None, container_radius: str) 
 
 
 def _report(rep, json_out: bool) -> None:
+    for note in getattr(rep, "notes", ()):
+        typer.echo(f"info: {note}", err=True)
     if json_out:
         echo_json(rep.data)
     else:
@@ -247,7 +249,11 @@ def strobe(
     ),
     json_out: bool = typer.Option(False, "--json", help="Print the result as JSON."),
 ) -> None:
-    """Stroboscopic periodicity k (cycles) of a stack, with a confidence in [0, 1]."""
+    """Stroboscopic periodicity k (cycles) of a stack, with a confidence in [0, 1].
+
+    The frames must be placed in drive cycles: --fps with --f, --frames-per-cycle (1 for a
+    stack that is already stroboscopic), or a file storing its frame interval with --f.
+    """
     from ..experiment.workflows import analyse_strobe
 
     rep = analyse_strobe(

@@ -22,6 +22,9 @@ from .images import FrameSource, opened
 from .timing import Timing
 
 __all__ = [
+    "ALREADY_STROBOSCOPIC",
+    "TIMING_WAYS",
+    "strobe_timing",
     "strobe_period",
     "lag_differences",
     "cycle_average",
@@ -32,6 +35,82 @@ __all__ = [
 ]
 
 log = logging.getLogger(__name__)
+
+#: The three ways to place a stack's frames in drive cycles (named when none is given).
+TIMING_WAYS = (
+    "--fps R with --f F (frame rate and drive frequency), --frames-per-cycle N (1 if the "
+    "stack is already stroboscopic: one frame per cycle, all at the same phase), or a "
+    "recording that stores its frame interval (ImageJ TIFF finterval, Photron .cihx/.cih, "
+    "Phantom .cine) with --f F"
+)
+
+#: What ``strobe`` says of a stack of one frame per cycle.
+ALREADY_STROBOSCOPIC = (
+    "frames_per_cycle = 1: the stack is already stroboscopic (one frame per cycle, all at the "
+    "same drive phase); its frames are compared as they are"
+)
+
+
+def strobe_timing(
+    source: str = "the stack",
+    *,
+    fps=None,
+    f=None,
+    frames_per_cycle=None,
+    phase_offset=0.0,
+    recorded_fps=None,
+) -> Timing:
+    """The timing of a stack for :func:`strobe_period`; without any, an error, never k = 1.
+
+    Parameters
+    ----------
+    source : str
+        Name of the stack for messages.
+    fps, f, frames_per_cycle, phase_offset, recorded_fps
+        As :meth:`Timing.resolve <wetgranular.experiment.timing.Timing.resolve>`.
+
+    Returns
+    -------
+    Timing
+        With ``stroboscopic`` True when a cycle holds exactly one frame.
+
+    Raises
+    ------
+    InputError
+        When nothing places the frames in cycles (no ``fps``, no ``frames_per_cycle`` and no
+        frame rate in the file): the one line names the three ways (:data:`TIMING_WAYS`);
+        and every error of :meth:`Timing.resolve`.
+
+    Examples
+    --------
+    >>> from wetgranular.experiment.strobe import strobe_timing
+    >>> strobe_timing(frames_per_cycle=1).stroboscopic
+    True
+    >>> try:
+    ...     strobe_timing("'rec.tif'")
+    ... except ValueError as err:
+    ...     print(str(err)[:60])
+    frames_per_cycle=None is not allowed: 'rec.tif' records no f
+    """
+    from dataclasses import replace
+
+    timing = Timing.resolve(
+        fps=fps,
+        f=f,
+        frames_per_cycle=frames_per_cycle,
+        phase_offset=phase_offset,
+        recorded_fps=recorded_fps,
+        source=source,
+    )
+    if timing is None:
+        raise InputError(
+            f"frames_per_cycle=None is not allowed: {source} records no frame interval and "
+            "neither --fps nor --frames-per-cycle was given, so its frames cannot be put in "
+            f"drive cycles (k = 1 would be a guess); give {TIMING_WAYS}"
+        )
+    if abs(timing.frames_per_cycle - 1.0) < 1e-9:
+        timing = replace(timing, stroboscopic=True)
+    return timing
 
 
 def _int(name: str, value, low: int) -> int:

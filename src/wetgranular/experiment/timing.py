@@ -66,8 +66,9 @@ class Timing:
     f : float or None
         Drive frequency (Hz), when known.
     stroboscopic : bool
-        True when the stack was assumed stroboscopic (one frame per cycle) because nothing
-        else was said.
+        True for a stroboscopic stack: one frame per cycle, all at the same phase
+        (:meth:`strobed`, or ``frames_per_cycle`` 1 in
+        :func:`~wetgranular.experiment.strobe.strobe_timing`).
     """
 
     frames_per_cycle: float

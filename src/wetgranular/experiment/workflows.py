@@ -58,11 +58,14 @@ class Report:
         Human-readable summary, one line each.
     outputs : list of str
         Files written.
+    notes : list of str
+        Information the command line prints on stderr (``info: ...``), also with ``--json``.
     """
 
     data: dict[str, Any]
     lines: list[str] = field(default_factory=list)
     outputs: list[str] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
 
     def __repr__(self) -> str:
         head = self.lines[0] if self.lines else ", ".join(list(self.data)[:4])
@@ -132,9 +135,10 @@ def analyse_strobe(
     stack : path, array or FrameSource
         The recording.
     fps, f, frames_per_cycle, phase_offset
-        Timing of the frames (:class:`~wetgranular.experiment.timing.Timing`); with none of
-        them and no frame rate in the file the stack is taken as stroboscopic (one frame per
-        cycle).
+        Timing of the frames (:func:`~wetgranular.experiment.strobe.strobe_timing`): with none
+        of them and no frame rate in the file an error names the ways to give it (the stack
+        is never silently taken as stroboscopic); ``frames_per_cycle=1`` for a stack that is
+        (the report then says so: ``data["note"]``, ``notes``).
     phase : float, optional
         Drive phase sampled in every cycle (cycles, in [0, 1)).
     phase_index : int
@@ -151,12 +155,25 @@ def analyse_strobe(
     Returns
     -------
     Report
-        ``period``, ``confidence``, ``cycles``, the timing and ``lag_differences``.
+        ``period``, ``confidence``, ``cycles``, the timing, ``stroboscopic`` and
+        ``lag_differences``.
+
+    Raises
+    ------
+    InputError
+        Without timing (see above), and for a bad value of any option.
     """
     from .figures import new_axes, plot_image, save_figure
     from .images import opened
-    from .strobe import auto_block, cycle_average, lag_differences, strobe_frames, strobe_period
-    from .timing import Timing
+    from .strobe import (
+        ALREADY_STROBOSCOPIC,
+        auto_block,
+        cycle_average,
+        lag_differences,
+        strobe_frames,
+        strobe_period,
+        strobe_timing,
+    )
 
     check_outputs(
         ("average_out", average_figure, FIGURE_SUFFIXES),
@@ -164,12 +181,14 @@ def analyse_strobe(
     )
     outputs = []
     with opened(stack) as src:
-        timing = _timing(
-            src, fps=fps, f=f, frames_per_cycle=frames_per_cycle, phase_offset=phase_offset
+        timing = strobe_timing(
+            f"the stack {src.name!r}",
+            fps=fps,
+            f=f,
+            frames_per_cycle=frames_per_cycle,
+            phase_offset=phase_offset,
+            recorded_fps=getattr(src, "fps", None),
         )
-        if timing is None:
-            log.info("%s: no timing given, taken as stroboscopic", src.name)
-            timing = Timing.strobed()
         blk = auto_block(src.frame_shape)
         opts = dict(timing=timing, phase=phase, phase_index=phase_index)
         frames = strobe_frames(src, max_cycles=max_cycles, block=blk, **opts)
@@ -197,15 +216,20 @@ def analyse_strobe(
         "phase_index": phase_index,
         "phase_cycles": phase,
         "timing": timing.to_dict(),
+        "stroboscopic": timing.stroboscopic,
         "lag_differences": [float(x) for x in lags],
         "units": {"lag_differences": "intensity^2 (coarse-grained, mean removed)"},
         "outputs": outputs,
     }
+    notes = []
+    if timing.stroboscopic:
+        data["note"] = ALREADY_STROBOSCOPIC
+        notes.append(ALREADY_STROBOSCOPIC)
     where = "" if timing.stroboscopic else f", {timing.frames_per_cycle:.4g} frames per cycle"
     line = (
         f"period k = {k} cycles (confidence {conf:.2f}) from {n_cycles} stroboscopic frames{where}"
     )
-    return Report(data, [line] + [f"wrote {o}" for o in outputs], outputs)
+    return Report(data, [line] + [f"wrote {o}" for o in outputs], outputs, notes)
 
 
 # ---------------------------------------------------------------------------------- mobility
