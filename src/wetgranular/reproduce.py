@@ -7,7 +7,10 @@
 * ``boundaries_f.png/.pdf`` — class II period-2 and -3 boundaries of sets A-D against f;
 * ``collapse.png/.pdf`` — the same against f and against Gamma~ = f^2 (H-h)/g;
 * ``report.md`` — class I Gamma ranges, onsets f_min and Gamma~_c of periodicity 2 and 3 from
-  the model next to the analytic estimates of model.md section 5.
+  the model next to the analytic estimates of model.md section 5, and the numbers the original
+  study publishes (:mod:`wetgranular.published`) in a column beside the model's with the
+  difference, the bridge volume the published class I ranges imply
+  (:func:`calibrate_to_paper`) and the onsets that calibrated set predicts.
 """
 
 from __future__ import annotations
@@ -24,7 +27,7 @@ from .sweep.blocks import DIAGRAM_BYTES_PER_CELL
 
 log = logging.getLogger(__name__)
 
-__all__ = ["reproduce"]
+__all__ = ["DRIFT_FREQUENCIES", "calibrate_to_paper", "paper_targets", "reproduce"]
 
 
 def _class1_rows(b, k: int, freqs: tuple[float, ...]) -> list[tuple[float, float, float]]:
@@ -52,6 +55,131 @@ def _onset(b, k: int) -> tuple[float | None, float | None]:
 
 def _fmt(x: float | None, spec: str = ".3f") -> str:
     return "-" if x is None or (isinstance(x, float) and not math.isfinite(x)) else format(x, spec)
+
+
+def _diff(model: float | None, paper: float, spec: str = "+.3f") -> str:
+    """Model - paper, or ``-`` when the model has no value."""
+    if model is None or not math.isfinite(model):
+        return "-"
+    return format(model - paper, spec)
+
+
+#: Class I bands compared with the paper: (T, key of the lower edge, key of the upper edge).
+_CLASS1_KEYS = ((2, "class1_low/T2", "class1_high/T2"), (3, "class1_low/T3", "class1_high/T3"))
+#: Frequencies (Hz) at which the drift of the model's class I bands with f is tabulated.
+DRIFT_FREQUENCIES = (40.0, 60.0, 80.0, 100.0, 120.0)
+
+
+def paper_targets(f: float | None = None, sigma: float | None = None):
+    """The published class I ranges as observed edges for the calibration.
+
+    Parameters
+    ----------
+    f : float, optional
+        Frequency (Hz) the ranges are assigned to; default
+        :data:`~wetgranular.published.CLASS1_FREQUENCY` (the study does not give one).
+    sigma : float, optional
+        Standard uncertainty of each edge (Gamma); default half the step of the published
+        last digit (the values are rounded to 0.1, so +- 0.05).
+
+    Returns
+    -------
+    ObservedEdges
+        Four points: lower and upper edge of the class I bands T = 2 and T = 3.
+
+    Examples
+    --------
+    >>> obs = paper_targets()
+    >>> obs.gamma.tolist(), obs.periodicity.tolist(), obs.sigma.tolist()
+    ([8.2, 10.2, 10.8, 12.8], [2, 2, 3, 3], [0.05, 0.05, 0.05, 0.05])
+    """
+    from .calibration import ObservedEdges
+    from .published import CLASS1_FREQUENCY, published
+
+    f = CLASS1_FREQUENCY if f is None else float(f)
+    vals, ks, edges, sig = [], [], [], []
+    for T, lo, hi in _CLASS1_KEYS:
+        for key, edge in ((lo, "lower"), (hi, "upper")):
+            v = published(key)
+            vals.append(v.value)
+            ks.append(T)
+            edges.append(edge)
+            sig.append(0.5 * v.resolution if sigma is None else float(sigma))
+    return ObservedEdges.from_arrays(
+        [f] * len(vals), vals, ks, edges, edge_class="I", sigma=[round(x, 12) for x in sig]
+    )
+
+
+def calibrate_to_paper(
+    params=None,
+    *,
+    f: float | None = None,
+    sigma: float | None = None,
+    bounds: tuple[float, float] | None = None,
+    gamma_range: tuple[float, float] = (4.0, 20.0),
+    n_scan: int = 17,
+):
+    """Bridge volume V_b that the published class I ranges imply, with its uncertainty.
+
+    Fits V_b (:func:`wetgranular.calibration.calibrate`) so that the model's class I edges
+    of periodicity 2 and 3 at ``f`` match the published ranges (:func:`paper_targets`).
+
+    Parameters
+    ----------
+    params : Params, optional
+        Starting set (Willett rupture); default preset
+        :data:`~wetgranular.published.CLASS1_SET` (A).
+    f : float, optional
+        Frequency of the comparison (Hz); default
+        :data:`~wetgranular.published.CLASS1_FREQUENCY`.
+    sigma : float, optional
+        Uncertainty of each published edge (Gamma); default +- 0.05, half the rounding step.
+    bounds : (float, float), optional
+        Search interval of V_b (m^3); default [x0 / 2000, 2 x0] around the starting V_b x0
+        (the published ranges lie between the model's default bands and the instant limit,
+        far below x0 / 20).
+    gamma_range : (float, float)
+        Gamma interval scanned for the model edges (dimensionless).
+    n_scan : int
+        Coarse scan points of the fit.
+
+    Returns
+    -------
+    CalibrationResult
+        The fit; ``uncertainty`` is the larger of the one scaled by the residual variance
+        (the misfit between the bands) and the one with ``sigma`` taken as absolute (the
+        rounding), so it covers both.
+
+    Examples
+    --------
+    >>> r = calibrate_to_paper(n_scan=5)  # doctest: +SKIP
+    >>> r.value, r.uncertainty  # doctest: +SKIP
+    """
+    from dataclasses import replace
+
+    from .calibration import calibrate
+    from .presets import preset
+    from .published import CLASS1_SET
+
+    p = preset(CLASS1_SET) if params is None else params
+    obs = paper_targets(f, sigma)
+    x0 = p.V_b
+    res = calibrate(
+        p,
+        obs,
+        bounds=(x0 / 2000.0, 2.0 * x0) if bounds is None else bounds,
+        gamma_range=gamma_range,
+        n_scan=n_scan,
+    )
+    w = res.residuals / obs.sigma
+    w = w[np.isfinite(w)]
+    if w.size >= 2 and math.isfinite(res.uncertainty):
+        s = math.sqrt(float(np.sum(w**2)) / (w.size - 1))
+        if 0 < s < 1:  # the misfit is below the rounding: the rounding decides
+            res = replace(res, uncertainty=res.uncertainty / s)
+    res = replace(res, options={**res.options, "uncertainty": "max(scaled, absolute sigma)"})
+    log.info("reproduce: V_b implied by the paper = %.4g +- %.2g m^3", res.value, res.uncertainty)
+    return res
 
 
 def reproduce(
@@ -138,6 +266,13 @@ def _reproduce(outdir, f_step, gamma_step, presets, progress, formats, write_tex
     for fmt in formats:
         written[f"collapse.{fmt}"] = save_figure(art["fig"], outdir / f"collapse.{fmt}")
     plt.close(art["fig"])
+    # the bridge volume the published class I ranges imply, and the diagram it gives
+    from .published import CLASS1_SET
+
+    log.info("reproduce: calibrating V_b of set %s to the published class I ranges", CLASS1_SET)
+    cal = calibrate_to_paper(preset(CLASS1_SET))
+    dsc = diagram(cal.params, f, g, progress=progress)
+    bc = boundaries(dsc, params=cal.params)
 
     # ------------------------------------------------------------------ report
     pA = preset("A")
@@ -190,7 +325,221 @@ def _reproduce(outdir, f_step, gamma_step, presets, progress, formats, write_tex
             lines.append(
                 f"| {name} | {k} | {_fmt(fm, '.1f')} | {fca:.1f} | {_fmt(gc)} | {gca:.3f} |"
             )
+    lines += _paper_lines(results, bi, bc, cal, gamma_step)
     lines += ["", "Figures: " + ", ".join(sorted(k for k in written if not k.endswith(".nc"))), ""]
     write_text(outdir / "report.md", "\n".join(lines))
     written["report.md"] = outdir / "report.md"
     return written
+
+
+def _lid_at(b, fv: float) -> float:
+    """The model's lid line of ``b`` at the frequency ``fv`` (inf where it has none)."""
+    ok = np.isfinite(b.lid_gamma_model)
+    if not ok.any():
+        return math.inf
+    return float(np.interp(fv, b.lid_f[ok], b.lid_gamma_model[ok]))
+
+
+def _band(b, T: int, fv: float, gamma_step: float) -> tuple[float, float, bool] | None:
+    """Class I band (low, high, cut by the lid) of periodicity T of ``b`` at ``fv``."""
+    rows = _class1_rows(b, T, (fv,))
+    if not rows:
+        return None
+    _, lo, hi = rows[0]
+    return lo, hi, hi >= _lid_at(b, fv) - 2.0 * gamma_step
+
+
+def _paper_lines(results, bi, bc, cal, gamma_step: float) -> list[str]:
+    """The section of report.md with the published values beside the model's."""
+    from .presets import preset
+    from .published import CLASS1_FREQUENCY, CLASS1_SET, PAPER, published
+    from .theory import critical_frequency, critical_gamma_tilde, lid_gamma
+
+    fref = CLASS1_FREQUENCY
+    ref = results.get(CLASS1_SET)
+    pa = preset(CLASS1_SET)
+    lines = [
+        "",
+        "## The paper side by side",
+        "",
+        f"Published values: {PAPER}, as collected in `wetgranular.published` (one table: "
+        "value, unit, rounding step, source). diff = model - paper. The paper rounds h to "
+        "0.1 mm, Phi to 0.01 and Gamma, Gamma~ to 0.1: a difference below half that step is "
+        "rounding.",
+        "",
+        "### Sets A-D: layer thickness and filling fraction",
+        "",
+        "| set | h model (mm) | h paper (mm) | diff (mm) | Phi model | Phi paper | diff |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for name in ("A", "B", "C", "D"):
+        p = preset(name)
+        h, phi = published(f"h/{name}"), published(f"filling_fraction/{name}")
+        hm = p.h * 1e3
+        lines.append(
+            f"| {name} | {hm:.3f} | {h.value:g} | {hm - h.value:+.3f} | "
+            f"{p.filling_fraction:.4f} | {phi.value:g} | {p.filling_fraction - phi.value:+.4f} |"
+        )
+    lines += [
+        "",
+        f"### Lid line at the critical frequency (set {CLASS1_SET})",
+        "",
+        "Gamma_lid(f_c) = sqrt(8 pi^2 f_c^2 (H-h)/g + (n+1)^2) at f_c = T sqrt(g / (8 (H-h))), "
+        f"i.e. sqrt(pi^2 T^2 + (n+1)^2), with the package's n = {pa.n:.4f}.",
+        "",
+        "| T | f_c (Hz) | Gamma model | Gamma paper | diff |",
+        "|---|---|---|---|---|",
+    ]
+    for T in (2, 3):
+        v = published(f"gamma_lid_fc/T{T}")
+        fc = float(critical_frequency(T, pa.L, pa.gravity))
+        gm = float(lid_gamma(fc, pa.L, pa.n, pa.gravity))
+        lines.append(f"| {T} | {fc:.2f} | {gm:.3f} | {v.value:g} | {gm - v.value:+.3f} |")
+
+    # class I bands at the reference frequency
+    lines += [
+        "",
+        f"### Class I bands (set {CLASS1_SET})",
+        "",
+        "The study quotes its numerical class I ranges without the frequency they were read "
+        f"at. They are compared here at f = {fref:g} Hz (`wetgranular.published."
+        "CLASS1_FREQUENCY`, a choice of this package: a frequency the table above already "
+        "uses, and one at which both bands lie below the lid line). Model: the sticking "
+        "class I region of the diagram, edges refined to 1e-3.",
+        "",
+        "| T | edge | paper | model willett | diff | model willett, calibrated V_b | diff "
+        "| model instant | diff |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for T, klo, khi in _CLASS1_KEYS:
+        bands = [_band(b, T, fref, gamma_step) if b is not None else None for b in (ref, bc, bi)]
+        for j, (key, edge) in enumerate(((klo, "lower"), (khi, "upper"))):
+            v = published(key).value
+            cells = []
+            for band in bands:
+                m = None if band is None else band[j]
+                cells += [_fmt(m), _diff(m, v)]
+            lines.append(f"| {T} | {edge} | {v:g} | " + " | ".join(cells) + " |")
+
+    # drift with f: default and calibrated bridge volume
+    diffs = {"default": [], "calibrated": []}
+    drift_rows = []
+    for T, klo, khi in _CLASS1_KEYS:
+        plo, phi_ = published(klo).value, published(khi).value
+        for fv in DRIFT_FREQUENCIES:
+            cells = []
+            for tag, b in (("default", ref), ("calibrated", bc)):
+                band = None if b is None else _band(b, T, fv, gamma_step)
+                if band is None:
+                    cells += ["-", "-"]
+                    continue
+                lo, hi, cut = band
+                mark = " (lid)" if cut else ""
+                cells += [f"{lo:.3f} - {hi:.3f}{mark}", f"{lo - plo:+.3f} / {hi - phi_:+.3f}"]
+                diffs[tag].append((T, fv, lo - plo, None if cut else hi - phi_))
+            drift_rows.append(f"| {T} | {fv:g} | " + " | ".join(cells) + " |")
+
+    def span(tag: str) -> tuple[float, float] | None:
+        d = [x for _, _, lo, hi in diffs[tag] for x in (lo, hi) if x is not None]
+        return (min(d), max(d)) if d else None
+
+    def drift(tag: str, T: int) -> str:
+        d = [(fv, lo) for t, fv, lo, _ in diffs[tag] if t == T]
+        if len(d) < 2:
+            return f"T = {T}: -"
+        (f0, l0), (f1, l1) = d[0], d[-1]
+        plo = published(f"class1_low/T{T}").value
+        return (
+            f"T = {T}: lower edge {plo + l0:.3f} at {f0:g} Hz, {plo + l1:.3f} at {f1:g} Hz "
+            f"({l1 - l0:+.3f})"
+        )
+
+    sd, sc = span("default"), span("calibrated")
+    fr = f"{DRIFT_FREQUENCIES[0]:g}-{DRIFT_FREQUENCIES[-1]:g} Hz"
+    say = (
+        f"With the default bridge volume (V_b = {pa.V_b:.4g} m^3 = 2 W V_p / N_b) the "
+        f"model's class I bands sit {_fmt(sd and sd[0])} to {_fmt(sd and sd[1])} above "
+        f"the published ranges at f = {fr}, and they drift with f under Willett rupture "
+        f"({drift('default', 2)}; {drift('default', 3)}). With instant rupture they are "
+        "independent of f."
+    )
+    if sd is not None and sd[0] < 0:
+        say = say.replace(" above the", " off (model - paper) the")
+    lines += [
+        "",
+        say,
+        "",
+        "Edges marked (lid) end at the model's lid line (their upper edge is cut by the lid "
+        "and not counted in the spans quoted).",
+        "",
+        "| T | f (Hz) | model willett | diff lower / upper | model willett, calibrated V_b "
+        "| diff lower / upper |",
+        "|---|---|---|---|---|---|",
+        *drift_rows,
+        "",
+        f"With the calibrated V_b the differences span {_fmt(sc and sc[0])} to "
+        f"{_fmt(sc and sc[1])} over the same frequencies ({drift('calibrated', 2)}; "
+        f"{drift('calibrated', 3)}).",
+    ]
+
+    # the calibration
+    o = cal.observed
+    sigma = float(o.sigma[0])
+    lines += [
+        "",
+        "### The bridge volume the published class I ranges imply",
+        "",
+        "`wetgranular.reproduce.calibrate_to_paper`: `wetgranular.calibration.calibrate` fits "
+        f"V_b of set {CLASS1_SET} so that the model's class I edges of periodicity 2 and 3 at "
+        f"{float(o.f[0]):g} Hz (attractor periodicity and no lid contact, the calibration's "
+        "model edge) match the four published edges. Each published edge has the "
+        f"uncertainty sigma = {sigma:g}, half the step of its last digit (the values are "
+        "rounded to 0.1; the Gamma step of the study's own grid is not known here). The "
+        "quoted uncertainty is the larger of the calibration's standard uncertainty scaled by "
+        "the residual variance (the misfit between the two bands) and the one with sigma "
+        "taken as absolute (the rounding alone).",
+        "",
+        f"**V_b = {cal.value:.4g} +- {cal.uncertainty:.2g} m^3** "
+        f"({cal.value / pa.V_b:.4g} x the default {pa.V_b:.4g} m^3; rupture distance "
+        f"s_c = {cal.params.s_c * 1e6:.2f} um against {pa.s_c * 1e6:.2f} um), rms residual "
+        f"{cal.rms:.3f}, {cal.n_evaluations} model evaluations"
+        + ("; **the fit is at a bound of the search interval**" if cal.at_bound else "")
+        + ".",
+        "",
+        "| T | edge | paper | model at the fit | residual | residual / sigma |",
+        "|---|---|---|---|---|---|",
+    ]
+    for i in range(len(o)):
+        r = float(cal.residuals[i])
+        lines.append(
+            f"| {int(o.periodicity[i])} | {o.edge[i]} | {float(o.gamma[i]):g} | "
+            f"{_fmt(float(cal.model_gamma[i]))} | {_fmt(r, '+.3f')} | {_fmt(r / sigma, '+.2f')} |"
+        )
+
+    # onsets
+    lines += [
+        "",
+        "### Onsets Gamma~_c of the class II regions",
+        "",
+        "The study's numerical onsets hold for every set (they collapse against Gamma~); the "
+        "calibrated row is set A with the calibrated V_b. The model's Gamma~_c = f_min^2 (H-h)/g "
+        "moves in steps of the frequency grid. Analytic: T^2/8 of model.md section 5 against "
+        "the study's T^2/8 printed to one decimal.",
+        "",
+        "| set | k | T | Gamma~_c model | Gamma~_c paper | diff | T^2/8 | T^2/8 paper | diff |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    rows = [(n, b) for n, b in results.items()]
+    rows.insert(1 if CLASS1_SET in results else 0, (f"{CLASS1_SET}, calibrated V_b", bc))
+    rows.append((f"{CLASS1_SET} (instant)", bi))
+    for name, b in rows:
+        for k in (2, 3):
+            _, gc = _onset(b, k)
+            pv = published(f"gamma_tilde_c/k{k}").value
+            ga = float(critical_gamma_tilde(k + 1))
+            pav = published(f"gamma_tilde_c_analytic/T{k + 1}").value
+            lines.append(
+                f"| {name} | {k} | {k + 1} | {_fmt(gc)} | {pv:g} | {_diff(gc, pv)} | "
+                f"{ga:.3f} | {pav:g} | {ga - pav:+.3f} |"
+            )
+    return lines
