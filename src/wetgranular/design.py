@@ -29,7 +29,14 @@ from .units import to_si
 
 log = logging.getLogger(__name__)
 
-__all__ = ["DesignResult", "design", "parse_vary", "score_region", "shaker_mask"]
+__all__ = [
+    "DesignResult",
+    "design",
+    "parse_vary",
+    "range_edges",
+    "score_region",
+    "shaker_mask",
+]
 
 #: Parameters a design may vary besides the model parameters: a drive term's ratio or phase.
 DRIVE_KEYS = ("drive_r", "drive_phase")
@@ -210,6 +217,10 @@ class DesignResult:
         The best row with its ``params`` (a :class:`~wetgranular.params.Params`).
     f, gamma : ndarray
         The (f, Gamma) grid of every diagram.
+    at_edge : list of dict
+        The varied parameters whose best value is the first or last value searched
+        (``parameter``, ``value`` in SI, ``side``: ``"lower"`` or ``"upper"``): the optimum
+        may lie outside the searched range; empty when the best set is interior.
     """
 
     rows: list[dict[str, Any]]
@@ -220,6 +231,19 @@ class DesignResult:
     period: int
     orbit_class: str
     limits: dict[str, float] = field(default_factory=dict)
+    at_edge: list[dict[str, Any]] = field(default_factory=list)
+
+    @property
+    def edge_warning(self) -> str | None:
+        """One line saying that the best set lies on the edge of the searched range, or None."""
+        if not self.at_edge:
+            return None
+        where = "; ".join(
+            f"{e['parameter']} = {e['value']:.4g} {_unit_label(e['parameter'])} is the "
+            f"{e['side']} limit searched"
+            for e in self.at_edge
+        )
+        return f"the best set lies on the edge of the searched range ({where}): widen it"
 
     def to_dataframe(self):
         """The ranked table as a pandas DataFrame (columns with units in their names)."""
@@ -497,7 +521,8 @@ def design(
         r["rank"] = rank
     best = dict(rows[0])
     best["params"] = _apply(params, {k: best[k] for k in names})
-    return DesignResult(
+    at_edge = range_edges(best, vary)
+    result = DesignResult(
         rows=rows,
         varied=vary,
         best=best,
@@ -506,7 +531,53 @@ def design(
         period=int(period),
         orbit_class=orbit_class,
         limits={"f_min": f_min, "f_max": f_max, "gamma_max": gamma_max, "stroke_max": stroke_max},
+        at_edge=at_edge,
     )
+    if result.edge_warning:
+        log.warning("%s", result.edge_warning)
+    return result
+
+
+def range_edges(best: dict[str, Any], vary: dict[str, np.ndarray]) -> list[dict[str, Any]]:
+    """The varied parameters whose value in ``best`` is an end of the searched range.
+
+    A parameter searched at one value only has no range and is never reported; nor is any
+    parameter when ``best`` has no region at all (area 0 or an invalid set).
+
+    Parameters
+    ----------
+    best : dict
+        The best row of a design (the varied values in SI, ``area`` in Hz, ``valid``).
+    vary : dict of str to ndarray
+        The values searched per parameter (SI).
+
+    Returns
+    -------
+    list of dict
+        ``{"parameter", "value", "side"}`` per parameter at an edge (``side``: ``"lower"``
+        or ``"upper"``).
+
+    Examples
+    --------
+    >>> vary = {"mass": np.array([0.04, 0.12, 0.2])}
+    >>> range_edges({"mass": 0.2, "area": 1.0}, vary)
+    [{'parameter': 'mass', 'value': 0.2, 'side': 'upper'}]
+    >>> range_edges({"mass": 0.12, "area": 1.0}, vary)
+    []
+    """
+    if not best.get("valid", True) or not best.get("area", 0.0) > 0:
+        return []
+    out = []
+    for name, values in vary.items():
+        values = np.asarray(values, dtype=float)
+        if values.size < 2 or values.min() == values.max():
+            continue
+        v = float(best[name])
+        tol = 1e-9 * (values.max() - values.min())
+        side = "lower" if v <= values.min() + tol else "upper" if v >= values.max() - tol else None
+        if side is not None:
+            out.append({"parameter": name, "value": v, "side": side})
+    return out
 
 
 def _atomic_text(path: Path, text: str) -> None:
@@ -552,6 +623,8 @@ def write_design(result: DesignResult, out: str | os.PathLike) -> dict[str, Path
         "units": {k: _unit_label(k) for k in result.varied}
         | {"area": "Hz", "min_width": "1 (Gamma)", "f_range": "Hz", "gamma_range": "1"},
         "sets": [{k: v for k, v in r.items()} for r in result.rows],
+        "at_edge": list(result.at_edge),
+        "edge_warning": result.edge_warning,
     }
     _atomic_text(paths["json"], json.dumps(meta, indent=2))
     # score map

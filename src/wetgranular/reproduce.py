@@ -57,6 +57,12 @@ def _fmt(x: float | None, spec: str = ".3f") -> str:
     return "-" if x is None or (isinstance(x, float) and not math.isfinite(x)) else format(x, spec)
 
 
+def _pv(v) -> str:
+    """A published value with as many decimals as it was published with."""
+    decimals = max(0, round(-math.log10(v.resolution)))
+    return f"{v.value:.{decimals}f}"
+
+
 def _diff(model: float | None, paper: float, spec: str = "+.3f") -> str:
     """Model - paper, or ``-`` when the model has no value."""
     if model is None or not math.isfinite(model):
@@ -377,8 +383,8 @@ def _paper_lines(results, bi, bc, cal, gamma_step: float) -> list[str]:
         h, phi = published(f"h/{name}"), published(f"filling_fraction/{name}")
         hm = p.h * 1e3
         lines.append(
-            f"| {name} | {hm:.3f} | {h.value:g} | {hm - h.value:+.3f} | "
-            f"{p.filling_fraction:.4f} | {phi.value:g} | {p.filling_fraction - phi.value:+.4f} |"
+            f"| {name} | {hm:.3f} | {_pv(h)} | {hm - h.value:+.3f} | "
+            f"{p.filling_fraction:.4f} | {_pv(phi)} | {p.filling_fraction - phi.value:+.4f} |"
         )
     lines += [
         "",
@@ -394,7 +400,7 @@ def _paper_lines(results, bi, bc, cal, gamma_step: float) -> list[str]:
         v = published(f"gamma_lid_fc/T{T}")
         fc = float(critical_frequency(T, pa.L, pa.gravity))
         gm = float(lid_gamma(fc, pa.L, pa.n, pa.gravity))
-        lines.append(f"| {T} | {fc:.2f} | {gm:.3f} | {v.value:g} | {gm - v.value:+.3f} |")
+        lines.append(f"| {T} | {fc:.2f} | {gm:.3f} | {_pv(v)} | {gm - v.value:+.3f} |")
 
     # class I bands at the reference frequency
     lines += [
@@ -414,12 +420,13 @@ def _paper_lines(results, bi, bc, cal, gamma_step: float) -> list[str]:
     for T, klo, khi in _CLASS1_KEYS:
         bands = [_band(b, T, fref, gamma_step) if b is not None else None for b in (ref, bc, bi)]
         for j, (key, edge) in enumerate(((klo, "lower"), (khi, "upper"))):
-            v = published(key).value
+            pub = published(key)
+            v = pub.value
             cells = []
             for band in bands:
                 m = None if band is None else band[j]
                 cells += [_fmt(m), _diff(m, v)]
-            lines.append(f"| {T} | {edge} | {v:g} | " + " | ".join(cells) + " |")
+            lines.append(f"| {T} | {edge} | {_pv(pub)} | " + " | ".join(cells) + " |")
 
     # drift with f: default and calibrated bridge volume
     diffs = {"default": [], "calibrated": []}
@@ -439,9 +446,14 @@ def _paper_lines(results, bi, bc, cal, gamma_step: float) -> list[str]:
                 diffs[tag].append((T, fv, lo - plo, None if cut else hi - phi_))
             drift_rows.append(f"| {T} | {fv:g} | " + " | ".join(cells) + " |")
 
-    def span(tag: str) -> tuple[float, float] | None:
-        d = [x for _, _, lo, hi in diffs[tag] for x in (lo, hi) if x is not None]
-        return (min(d), max(d)) if d else None
+    def span(tag: str, at: float | None = None) -> str:
+        d = [
+            x
+            for _, fv, lo, hi in diffs[tag]
+            for x in (lo, hi)
+            if x is not None and (at is None or fv == at)
+        ]
+        return f"{min(d):+.2f} to {max(d):+.2f}" if d else "-"
 
     def drift(tag: str, T: int) -> str:
         d = [(fv, lo) for t, fv, lo, _ in diffs[tag] if t == T]
@@ -454,32 +466,27 @@ def _paper_lines(results, bi, bc, cal, gamma_step: float) -> list[str]:
             f"({l1 - l0:+.3f})"
         )
 
-    sd, sc = span("default"), span("calibrated")
     fr = f"{DRIFT_FREQUENCIES[0]:g}-{DRIFT_FREQUENCIES[-1]:g} Hz"
-    say = (
-        f"With the default bridge volume (V_b = {pa.V_b:.4g} m^3 = 2 W V_p / N_b) the "
-        f"model's class I bands sit {_fmt(sd and sd[0])} to {_fmt(sd and sd[1])} above "
-        f"the published ranges at f = {fr}, and they drift with f under Willett rupture "
-        f"({drift('default', 2)}; {drift('default', 3)}). With instant rupture they are "
-        "independent of f."
-    )
-    if sd is not None and sd[0] < 0:
-        say = say.replace(" above the", " off (model - paper) the")
     lines += [
         "",
-        say,
+        f"With the default bridge volume (V_b = {pa.V_b:.4g} m^3 = 2 W V_p / N_b) the "
+        f"model's class I bands differ from the published ranges by {span('default', fref)} "
+        f"(model - paper) at {fref:g} Hz and by {span('default')} over f = {fr}: they drift "
+        f"with f under Willett rupture ({drift('default', 2)}; {drift('default', 3)}), while "
+        "with instant rupture they are independent of f and lie below the published ranges.",
         "",
-        "Edges marked (lid) end at the model's lid line (their upper edge is cut by the lid "
-        "and not counted in the spans quoted).",
+        "Edges marked (lid) end at the model's lid line: their upper edge is cut by the lid "
+        "and not counted in the differences quoted.",
         "",
         "| T | f (Hz) | model willett | diff lower / upper | model willett, calibrated V_b "
         "| diff lower / upper |",
         "|---|---|---|---|---|---|",
         *drift_rows,
         "",
-        f"With the calibrated V_b the differences span {_fmt(sc and sc[0])} to "
-        f"{_fmt(sc and sc[1])} over the same frequencies ({drift('calibrated', 2)}; "
-        f"{drift('calibrated', 3)}).",
+        f"With the calibrated V_b (below) the differences are {span('calibrated', fref)} at "
+        f"{fref:g} Hz and {span('calibrated')} over f = {fr} ({drift('calibrated', 2)}; "
+        f"{drift('calibrated', 3)}): the drift remains, so the V_b the published ranges imply "
+        "depends on the frequency they are assigned to.",
     ]
 
     # the calibration
@@ -512,7 +519,7 @@ def _paper_lines(results, bi, bc, cal, gamma_step: float) -> list[str]:
     for i in range(len(o)):
         r = float(cal.residuals[i])
         lines.append(
-            f"| {int(o.periodicity[i])} | {o.edge[i]} | {float(o.gamma[i]):g} | "
+            f"| {int(o.periodicity[i])} | {o.edge[i]} | {float(o.gamma[i]):.1f} | "
             f"{_fmt(float(cal.model_gamma[i]))} | {_fmt(r, '+.3f')} | {_fmt(r / sigma, '+.2f')} |"
         )
 
@@ -535,11 +542,11 @@ def _paper_lines(results, bi, bc, cal, gamma_step: float) -> list[str]:
     for name, b in rows:
         for k in (2, 3):
             _, gc = _onset(b, k)
-            pv = published(f"gamma_tilde_c/k{k}").value
+            pv = published(f"gamma_tilde_c/k{k}")
             ga = float(critical_gamma_tilde(k + 1))
-            pav = published(f"gamma_tilde_c_analytic/T{k + 1}").value
+            pav = published(f"gamma_tilde_c_analytic/T{k + 1}")
             lines.append(
-                f"| {name} | {k} | {k + 1} | {_fmt(gc)} | {pv:g} | {_diff(gc, pv)} | "
-                f"{ga:.3f} | {pav:g} | {ga - pav:+.3f} |"
+                f"| {name} | {k} | {k + 1} | {_fmt(gc)} | {_pv(pv)} | {_diff(gc, pv.value)} | "
+                f"{ga:.3f} | {_pv(pav)} | {ga - pav.value:+.3f} |"
             )
     return lines
