@@ -331,7 +331,7 @@ def _reproduce(outdir, f_step, gamma_step, presets, progress, formats, write_tex
             lines.append(
                 f"| {name} | {k} | {_fmt(fm, '.1f')} | {fca:.1f} | {_fmt(gc)} | {gca:.3f} |"
             )
-    lines += _paper_lines(results, bi, bc, cal, gamma_step)
+    lines += _paper_lines(results, bi, bc, cal, f_step, gamma_step)
     lines += ["", "Figures: " + ", ".join(sorted(k for k in written if not k.endswith(".nc"))), ""]
     write_text(outdir / "report.md", "\n".join(lines))
     written["report.md"] = outdir / "report.md"
@@ -355,7 +355,7 @@ def _band(b, T: int, fv: float, gamma_step: float) -> tuple[float, float, bool] 
     return lo, hi, hi >= _lid_at(b, fv) - 2.0 * gamma_step
 
 
-def _paper_lines(results, bi, bc, cal, gamma_step: float) -> list[str]:
+def _paper_lines(results, bi, bc, cal, f_step: float, gamma_step: float) -> list[str]:
     """The section of report.md with the published values beside the model's."""
     from .presets import preset
     from .published import CLASS1_FREQUENCY, CLASS1_SET, PAPER, published
@@ -530,23 +530,38 @@ def _paper_lines(results, bi, bc, cal, gamma_step: float) -> list[str]:
         "",
         "The study's numerical onsets hold for every set (they collapse against Gamma~); the "
         "calibrated row is set A with the calibrated V_b. The model's Gamma~_c = f_min^2 (H-h)/g "
-        "moves in steps of the frequency grid. Analytic: T^2/8 of model.md section 5 against "
-        "the study's T^2/8 printed to one decimal.",
+        "moves in steps of the frequency grid; the column step is the change of Gamma~ from "
+        "f_min to f_min + f_step, the resolution of the model's value. Analytic: T^2/8 of "
+        "model.md section 5 against the study's T^2/8 printed to one decimal.",
         "",
-        "| set | k | T | Gamma~_c model | Gamma~_c paper | diff | T^2/8 | T^2/8 paper | diff |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| set | k | T | Gamma~_c model | step | Gamma~_c paper | diff | T^2/8 | T^2/8 paper "
+        "| diff |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     rows = [(n, b) for n, b in results.items()]
     rows.insert(1 if CLASS1_SET in results else 0, (f"{CLASS1_SET}, calibrated V_b", bc))
     rows.append((f"{CLASS1_SET} (instant)", bi))
     for name, b in rows:
         for k in (2, 3):
-            _, gc = _onset(b, k)
+            fm, gc = _onset(b, k)
+            pp = b.params
+            step = None if fm is None else ((fm + f_step) ** 2 - fm**2) * pp.L / pp.gravity
             pv = published(f"gamma_tilde_c/k{k}")
             ga = float(critical_gamma_tilde(k + 1))
             pav = published(f"gamma_tilde_c_analytic/T{k + 1}")
             lines.append(
-                f"| {name} | {k} | {k + 1} | {_fmt(gc)} | {_pv(pv)} | {_diff(gc, pv.value)} | "
+                f"| {name} | {k} | {k + 1} | {_fmt(gc)} | {_fmt(step)} | {_pv(pv)} | "
+                f"{_diff(gc, pv.value)} | "
                 f"{ga:.3f} | {_pv(pav)} | {ga - pav.value:+.3f} |"
             )
+    pred = [_onset(bc, k)[1] for k in (2, 3)]
+    dflt = [_onset(ref, k)[1] if ref is not None else None for k in (2, 3)]
+    lines += [
+        "",
+        f"The calibrated set (V_b = {cal.value:.4g} m^3) predicts Gamma~_c = {_fmt(pred[0])} "
+        f"(k = 2) and {_fmt(pred[1])} (k = 3), against {_fmt(dflt[0])} and {_fmt(dflt[1])} "
+        f"with the default V_b and {_pv(published('gamma_tilde_c/k2'))} and "
+        f"{_pv(published('gamma_tilde_c/k3'))} published: the onsets lie on the lid line, "
+        "where the bridge volume matters little.",
+    ]
     return lines
