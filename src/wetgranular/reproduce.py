@@ -554,14 +554,23 @@ def _paper_lines(results, bi, bc, cal, f_step: float, gamma_step: float) -> list
                 f"{_diff(gc, pv.value)} | "
                 f"{ga:.3f} | {_pv(pav)} | {ga - pav.value:+.3f} |"
             )
-    pred = [_onset(bc, k)[1] for k in (2, 3)]
-    dflt = [_onset(ref, k)[1] if ref is not None else None for k in (2, 3)]
+    pred = [_onset(bc, k) for k in (2, 3)]
+    dflt = [_onset(ref, k) if ref is not None else (None, None) for k in (2, 3)]
+    moved = [
+        None if a[0] is None or b[0] is None else abs(a[0] - b[0])
+        for a, b in zip(pred, dflt, strict=True)
+    ]
+    how = (
+        "the calibration moves them by less than one frequency step"
+        if all(m is not None and m < 0.5 * f_step for m in moved)
+        else "f_min moves by "
+        + " and ".join(f"{_fmt(m, 'g')} Hz" if m is not None else "-" for m in moved)
+    )
     lines += [
         "",
-        f"The calibrated set (V_b = {cal.value:.4g} m^3) predicts Gamma~_c = {_fmt(pred[0])} "
-        f"(k = 2) and {_fmt(pred[1])} (k = 3), against {_fmt(dflt[0])} and {_fmt(dflt[1])} "
-        f"with the default V_b and {_pv(published('gamma_tilde_c/k2'))} and "
-        f"{_pv(published('gamma_tilde_c/k3'))} published: the onsets lie on the lid line, "
-        "where the bridge volume matters little.",
+        f"The calibrated set (V_b = {cal.value:.4g} m^3) predicts Gamma~_c = {_fmt(pred[0][1])} "
+        f"(k = 2) and {_fmt(pred[1][1])} (k = 3), against {_fmt(dflt[0][1])} and "
+        f"{_fmt(dflt[1][1])} with the default V_b and {_pv(published('gamma_tilde_c/k2'))} and "
+        f"{_pv(published('gamma_tilde_c/k3'))} published: {how}.",
     ]
     return lines
