@@ -168,9 +168,14 @@ def test_calibrated_bridge_volume_reproduces_the_published_ranges(report):
 
 
 def test_onsets_table_has_paper_and_calibrated_rows(report):
-    rows = _table(_section(report, "### Onsets Gamma~_c of the class II regions"))
+    sec = _section(report, "### Onsets Gamma~_c of the class II regions")
+    rows = _table(sec)
     names = [r["set"] for r in rows]
     assert "A, calibrated V_b" in names
+    cal = {int(r["k"]): r["Gamma~_c model"] for r in rows if r["set"] == "A, calibrated V_b"}
+    m = re.search(r"predicts Gamma~_c = (\S+) \(k = 2\) and (\S+) \(k = 3\)", sec)
+    assert m, sec
+    assert (m.group(1), m.group(2)) == (cal[2], cal[3])
     for r in rows:
         k = int(r["k"])
         pv = published(f"gamma_tilde_c/k{k}")
