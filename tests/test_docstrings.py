@@ -14,6 +14,8 @@ MODULES = [
     "wetgranular.calibration.result",
     "wetgranular.params",
     "wetgranular.presets",
+    "wetgranular.published",
+    "wetgranular.reproduce",
     "wetgranular.model",
     "wetgranular.regions",
     "wetgranular.sweep",
