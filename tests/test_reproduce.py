@@ -35,7 +35,13 @@ def _section(text: str, title: str) -> str:
 
 def _table(text: str) -> list[dict[str, str]]:
     """The first markdown table of ``text`` as rows keyed by the header."""
-    rows = [ln for ln in text.splitlines() if ln.startswith("|")]
+    lines = text.splitlines()
+    start = next(i for i, ln in enumerate(lines) if ln.startswith("|"))
+    rows = []
+    for ln in lines[start:]:
+        if not ln.startswith("|"):
+            break
+        rows.append(ln)
     head = []
     for c in (c.strip() for c in rows[0].strip("|").split("|")):
         n = sum(1 for h in head if h.split("#")[0] == c)
@@ -114,12 +120,19 @@ def test_offset_and_drift_are_the_computed_numbers(report):
     assert sorted({float(r["f (Hz)"]) for r in drift}) == list(DRIFT_FREQUENCIES)
     allv = []
     for r in drift:
+        if r["model willett"] == "-":  # no band at this frequency on the coarse grid
+            continue
         lo, hi = (_num(x) for x in r["diff lower / upper"].split(" / "))
         allv += [lo] if "(lid)" in r["model willett"] else [lo, hi]
     assert float(m.group(3)) == pytest.approx(min(allv), abs=6e-3)
     assert float(m.group(4)) == pytest.approx(max(allv), abs=6e-3)
     # Willett bands drift upward with f
-    low2 = [_num(r["model willett"].split(" - ")[0]) for r in drift if r["T"] == "2"]
+    low2 = [
+        _num(r["model willett"].split(" - ")[0])
+        for r in drift
+        if r["T"] == "2" and r["model willett"] != "-"
+    ]
+    assert len(low2) >= 3
     assert all(np.diff(low2) > 0)
 
 
