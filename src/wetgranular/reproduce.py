@@ -142,8 +142,8 @@ def calibrate_to_paper(
         Uncertainty of each published edge (Gamma); default +- 0.05, half the rounding step.
     bounds : (float, float), optional
         Search interval of V_b (m^3); default [x0 / 2000, 2 x0] around the starting V_b x0
-        (the published ranges lie between the model's default bands and the instant limit,
-        far below x0 / 20).
+        (the published ranges lie between the model's default bands and the instant limit;
+        the V_b they imply is below the x0 / 20 of :func:`~wetgranular.calibration.calibrate`).
     gamma_range : (float, float)
         Gamma interval scanned for the model edges (dimensionless).
     n_scan : int
@@ -158,8 +158,9 @@ def calibrate_to_paper(
 
     Examples
     --------
-    >>> r = calibrate_to_paper(n_scan=5)  # doctest: +SKIP
-    >>> r.value, r.uncertainty  # doctest: +SKIP
+    >>> r = calibrate_to_paper()  # doctest: +SKIP
+    >>> f"{r.value:.3g} +- {r.uncertainty:.2g} m^3"  # doctest: +SKIP
+    '1.18e-14 +- 2.6e-15 m^3'
     """
     from dataclasses import replace
 

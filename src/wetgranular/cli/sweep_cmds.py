@@ -379,7 +379,7 @@ def reproduce_cmd(
     gamma_step: float = typer.Option(0.05, "--gamma-step", help="Gamma step."),
     quiet: bool = typer.Option(False, "--quiet", help="No progress bars."),
 ) -> None:
-    """Every model figure of the original study plus report.md (model vs analytic)."""
+    """Every model figure of the original study plus report.md (model vs analytic and paper)."""
     from ..reproduce import reproduce
 
     written = reproduce(
