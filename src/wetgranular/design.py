@@ -29,14 +29,7 @@ from .units import to_si
 
 log = logging.getLogger(__name__)
 
-__all__ = [
-    "DesignResult",
-    "design",
-    "parse_vary",
-    "range_edges",
-    "score_region",
-    "shaker_mask",
-]
+__all__ = ["DesignResult", "design", "parse_vary", "range_edges", "score_region", "shaker_mask"]
 
 #: Parameters a design may vary besides the model parameters: a drive term's ratio or phase.
 DRIVE_KEYS = ("drive_r", "drive_phase")
