@@ -16,6 +16,10 @@ through this module:
   the old one deleted, so that at every instant the final name holds one complete store.
 * :func:`recover` (called by every writer before it starts) finishes or rolls back a swap
   that a killed process left half done, and removes the temporary files of killed writers.
+* :func:`locked_outputs` / :func:`lock_output`: inside a run (every CLI command is one) each
+  checked output is locked for the life of the run, with ``NAME.lock`` beside it naming the
+  holder; a second writer is refused in one line, a killed run's lock is taken over.
+* :func:`all_or_nothing`: the outputs of one command appear together or not at all.
 
 Policies (docs/io.md):
 
@@ -32,6 +36,7 @@ from __future__ import annotations
 import contextlib
 import errno
 import hashlib
+import logging
 import os
 import re
 import shutil
@@ -44,8 +49,20 @@ from pathlib import Path
 
 from .errors import InputError
 
+log = logging.getLogger(__name__)
+
 __all__ = [
     "atomic_path",
+    "all_or_nothing",
+    "after_commit",
+    "make_folder",
+    "locked_outputs",
+    "lock_output",
+    "lock_file",
+    "set_command",
+    "note_resumable",
+    "drop_note",
+    "resumable_note",
     "commit",
     "temp_path",
     "write_text",
@@ -184,6 +201,7 @@ def check_output(
     suffixes: Iterable[str] | None = None,
     directory: bool = False,
     folder: bool = False,
+    lock: bool = True,
 ) -> Path:
     """Check that ``path`` can be written as an output; return the path to write.
 
@@ -201,6 +219,9 @@ def check_output(
     folder : bool
         The output is a folder that files are written into (created if missing; an existing
         folder is kept and its files are replaced one by one).
+    lock : bool
+        Inside :func:`locked_outputs` (every CLI command runs in one), also take the output's
+        lock (:func:`lock_output`) until the block ends.
 
     Returns
     -------
@@ -210,7 +231,8 @@ def check_output(
     Raises
     ------
     InputError
-        One line naming ``name``, the value and what is wrong.
+        One line naming ``name``, the value and what is wrong, or that another run is
+        writing the output.
     """
     text = os.fspath(path)
     shown = str(text)
@@ -272,6 +294,8 @@ def check_output(
         if exc.errno == errno.ENAMETOOLONG:
             raise bad("the name is longer than the file system allows") from None
         raise bad(os.strerror(exc.errno or 0) or type(exc).__name__) from None
+    if lock:
+        lock_output(p, name, shown=shown, folder=folder)
     return p
 
 
@@ -310,6 +334,7 @@ def check_outputs(
     )
     checked: dict[str, Path] = {}
     kinds: dict[str, str] = {}
+    shown: dict[str, str] = {}
     for item in items:
         name, path = item[0], item[1]
         suffixes = item[2] if len(item) > 2 else None
@@ -322,8 +347,10 @@ def check_outputs(
             suffixes=suffixes,
             directory=kind == "directory",
             folder=kind == "folder",
+            lock=False,
         )
         kinds[name] = kind
+        shown[name] = os.fspath(path)
     seen: dict[str, str] = {}
     for name, p in checked.items():
         k = _key(p)
@@ -344,6 +371,8 @@ def check_outputs(
                     f"{name}={str(p)!r} is not allowed: it would overwrite the input "
                     f"{iname}={str(ipath)!r}"
                 )
+    for name, p in checked.items():  # every check passed: now the locks (inside a run)
+        lock_output(p, name, shown=shown[name], folder=kinds[name] == "folder")
     return checked
 
 
@@ -372,6 +401,415 @@ def check_input(path: str | os.PathLike, name: str = "file", *, folder: bool = F
     if not os.access(p, os.R_OK):
         raise InputError(f"{name}={shown!r} is not allowed: it cannot be read")
     return p
+
+
+# ------------------------------------------------------------------------------ locks
+#: Suffix of the lock file beside every output while a run writes it.
+LOCK_SUFFIX = ".lock"
+
+_lock_guard = threading.RLock()
+_held: dict[str, _Held] = {}
+_local = threading.local()
+_command: list[str] = []
+
+
+class _Held:
+    """One output this process holds the lock of (counted: nested scopes share it)."""
+
+    __slots__ = ("lock", "file", "ident", "folder", "count")
+
+    def __init__(self, lock, file: Path, ident: tuple[int, int], folder: bool):
+        self.lock = lock
+        self.file = file
+        self.ident = ident
+        self.folder = folder
+        self.count = 1
+
+
+class _Replaced(Exception):
+    """The lock file was removed or replaced between opening and locking it: try again."""
+
+
+def _scopes() -> list[list[str]]:
+    stack = getattr(_local, "scopes", None)
+    if stack is None:
+        stack = _local.scopes = []
+    return stack
+
+
+def set_command(argv: Iterable[str]) -> None:
+    """Record the command line that the lock files name (the CLI calls it at start-up)."""
+    _command[:] = ["wetgranular", *(str(a) for a in argv)]
+
+
+def lock_file(final: str | os.PathLike) -> Path:
+    """The lock file of the output ``final``: ``NAME.lock`` beside it (a long name hashed)."""
+    p = Path(os.fspath(final))
+    return _folder(p) / (_stem(p) + LOCK_SUFFIX)
+
+
+def _holder_text() -> bytes:
+    import datetime
+    import json
+    import socket
+    import sys
+
+    cmd = " ".join(_command or ["python", *sys.argv])
+    if len(cmd) > 300:
+        cmd = cmd[:297] + "..."
+    since = datetime.datetime.now().astimezone().isoformat(timespec="seconds")
+    info = {"pid": os.getpid(), "host": socket.gethostname(), "command": cmd, "since": since}
+    return (json.dumps(info) + "\n").encode()
+
+
+def _read_holder(path: Path) -> dict | None:
+    import json
+
+    try:
+        with open(path, "rb") as fh:
+            info = json.loads(fh.read(4096).decode("utf-8", errors="replace"))
+    except (OSError, ValueError):
+        return None
+    return info if isinstance(info, dict) else None
+
+
+def _pid_of(info: dict | None) -> int | None:
+    pid = (info or {}).get("pid")
+    return pid if isinstance(pid, int) and not isinstance(pid, bool) and pid > 0 else None
+
+
+def _dead_here(info: dict | None) -> bool:
+    """Whether the lock's holder was a process of this host that no longer runs."""
+    import socket
+
+    pid = _pid_of(info)
+    return pid is not None and info.get("host") == socket.gethostname() and not _pid_alive(pid)
+
+
+def _covered(key: str) -> bool:
+    """Whether ``key`` lies inside an output folder this process holds the lock of."""
+    return any(h.folder and key.startswith(k.rstrip(os.sep) + os.sep) for k, h in _held.items())
+
+
+def lock_output(
+    path: str | os.PathLike, name: str = "out", *, shown: str | None = None, folder: bool = False
+) -> Path | None:
+    """Take the lock of an output for the rest of the innermost :func:`locked_outputs` block.
+
+    The lock is an ``flock`` on ``NAME.lock`` beside the output (the ``filelock`` package),
+    so the kernel frees it when its holder dies however it dies.  The file holds the holder's
+    pid, host, command line and start time, for the message a second writer gets.  A lock
+    file left by a killed run (not locked, or locked only by an orphaned child of a holder
+    that no longer runs on this host) is taken over.  Outside a :func:`locked_outputs` block,
+    and for a file inside an output folder this process already holds, nothing is locked.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The output (already checked by :func:`check_output`).
+    name : str
+        Option name for the message.
+    shown : str, optional
+        The path as the user wrote it (default ``path``).
+    folder : bool
+        The output is a folder that files are written into (files inside it need no lock
+        of their own).
+
+    Returns
+    -------
+    pathlib.Path or None
+        The lock file, or None if nothing was locked.
+
+    Raises
+    ------
+    InputError
+        ``NAME='PATH' is not allowed: it is being written by pid N (COMMAND) since TIME; wait
+        or remove LOCK``.
+    """
+    stack = _scopes()
+    if not stack:
+        return None
+    p = Path(os.fspath(path))
+    key = _key(p)
+    with _lock_guard:
+        held = _held.get(key)
+        if held is not None:
+            held.count += 1
+            stack[-1].append(key)
+            return held.file
+        if _covered(key):
+            return None
+        lf = lock_file(p)
+        held = _acquire(lf, p, name, shown if shown is not None else os.fspath(path), folder)
+        _held[key] = held
+        stack[-1].append(key)
+        return lf
+
+
+def _acquire(lf: Path, p: Path, name: str, shown: str, folder: bool) -> _Held:
+    import filelock
+
+    ident: list[tuple[int, int]] = []
+    stale: list[dict] = []
+
+    def on_acquired(fd: int) -> None:
+        st, fst = os.stat(lf), os.fstat(fd)
+        if (st.st_dev, st.st_ino) != (fst.st_dev, fst.st_ino):
+            raise _Replaced  # a releasing holder removed it: lock the new one
+        old = os.pread(fd, 4096, 0)
+        if old.strip():
+            import json
+
+            with contextlib.suppress(ValueError):
+                stale.append(json.loads(old.decode("utf-8", errors="replace")))
+        data = _holder_text()
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, data, 0)
+        ident.append((fst.st_dev, fst.st_ino))
+
+    def bad(why: str) -> InputError:
+        return InputError(f"{name}={shown!r} is not allowed: {why}")
+
+    broken = False
+    for _attempt in range(8):
+        ident.clear()
+        stale.clear()
+        lock = filelock.FileLock(
+            lf, timeout=0, blocking=False, thread_local=False, on_acquired=on_acquired
+        )
+        try:
+            lock.acquire()
+        except _Replaced:
+            continue
+        except filelock.Timeout:
+            info = _read_holder(lf)
+            if not broken and _dead_here(info):
+                # its holder is gone but a child it forked still holds the flock: break it
+                log.info("removing the lock %s of pid %s, which no longer runs", lf, info["pid"])
+                with contextlib.suppress(OSError):
+                    lf.unlink()
+                broken = True
+                continue
+            pid = _pid_of(info)
+            who = (
+                f"pid {pid} ({info.get('command', '?')}) since {info.get('since', '?')}"
+                if pid is not None
+                else "another process"
+            )
+            host = (info or {}).get("host")
+            import socket
+
+            if host and host != socket.gethostname():
+                who = who.replace(f"pid {pid}", f"pid {pid} on {host}", 1)
+            raise bad(f"it is being written by {who}; wait or remove {str(lf)!r}") from None
+        except OSError as exc:
+            raise bad(
+                f"its lock file {str(lf)!r} cannot be created ({os.strerror(exc.errno or 0)})"
+            ) from None
+        if stale:
+            pid = _pid_of(stale[0])
+            log.info("cleared the stale lock %s of a killed run (pid %s)", lf, pid)
+        return _Held(lock, lf, ident[0], folder)
+    raise bad(f"its lock file {str(lf)!r} keeps being replaced by another process")
+
+
+def _unlock(key: str) -> None:
+    with _lock_guard:
+        held = _held.get(key)
+        if held is None:
+            return
+        held.count -= 1
+        if held.count > 0:
+            return
+        del _held[key]
+        try:
+            st = os.stat(held.file)
+            if (st.st_dev, st.st_ino) == held.ident:
+                os.unlink(held.file)  # removed while still locked: no one can lock it after
+        except OSError:
+            pass
+        finally:
+            with contextlib.suppress(Exception):
+                held.lock.release()
+
+
+@contextlib.contextmanager
+def locked_outputs() -> Iterator[None]:
+    """A block in which every output that is checked stays locked until the block ends.
+
+    Every CLI command runs in one (so a second run writing the same output is refused in
+    one line, see :func:`lock_output`), and so do :func:`wetgranular.diagram` and
+    :func:`wetgranular.design` for their store or folder, and :func:`atomic_path` for its
+    file.  Blocks nest; a lock is released and its lock file removed when the block that
+    took it ends, however it ends.  Usable as a decorator.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from wetgranular._io import check_output, locked_outputs
+    >>> out = Path(tempfile.mkdtemp()) / "a.csv"
+    >>> with locked_outputs():
+    ...     _ = check_output(out)
+    ...     print(sorted(p.name for p in out.parent.iterdir()))
+    ['a.csv.lock']
+    >>> sorted(p.name for p in out.parent.iterdir())
+    []
+    """
+    stack = _scopes()
+    stack.append([])
+    try:
+        yield
+    finally:
+        for key in reversed(stack.pop()):
+            _unlock(key)
+
+
+def held_locks() -> list[Path]:
+    """Lock files this process holds now (for tests and diagnostics)."""
+    with _lock_guard:
+        return [h.file for h in _held.values()]
+
+
+# ------------------------------------------------------------------------------ all or nothing
+class _Group:
+    __slots__ = ("pending", "after", "folders")
+
+    def __init__(self) -> None:
+        self.pending: list[tuple[Path, Path, bool]] = []
+        self.after: list = []
+        self.folders: list[Path] = []
+
+
+def _group() -> _Group | None:
+    return getattr(_local, "group", None)
+
+
+@contextlib.contextmanager
+def all_or_nothing() -> Iterator[None]:
+    """A block whose outputs appear together: every rename waits until the block ends.
+
+    Inside it, :func:`atomic_path` and :func:`commit` leave the complete temporary files in
+    place; when the block ends without error they are all renamed onto their final names
+    (SIGINT and SIGTERM held off for those few renames), and if it fails or is interrupted
+    they are all removed, with the folders :func:`make_folder` created.  Commands with
+    several outputs (a dataset and its CSV and figure) run in one, so that an interrupted
+    run leaves none of them.  A nested block joins the outer one.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from wetgranular._io import all_or_nothing, write_text
+    >>> folder = Path(tempfile.mkdtemp())
+    >>> try:
+    ...     with all_or_nothing():
+    ...         _ = write_text(folder / "a.csv", "one")
+    ...         raise KeyboardInterrupt
+    ... except KeyboardInterrupt:
+    ...     pass
+    >>> list(folder.iterdir())
+    []
+    """
+    if _group() is not None:
+        yield
+        return
+    g = _local.group = _Group()
+    try:
+        with _sigterm_raises():
+            try:
+                yield
+            except BaseException:
+                for tmp, _final, discard in g.pending:
+                    if discard:
+                        _remove(tmp)
+                for d in reversed(g.folders):
+                    with contextlib.suppress(OSError):
+                        d.rmdir()  # only if empty
+                raise
+            _local.group = None
+            with _signals_held():
+                for tmp, final, _discard in g.pending:
+                    _commit_now(tmp, final)
+            for fn in g.after:
+                fn()
+    finally:
+        _local.group = None
+
+
+@contextlib.contextmanager
+def _signals_held() -> Iterator[None]:
+    """Hold SIGINT and SIGTERM back for the block (delivered when it ends)."""
+    sigs = {signal.SIGINT, signal.SIGTERM}
+    main = threading.current_thread() is threading.main_thread()
+    if not main or not hasattr(signal, "pthread_sigmask"):  # pragma: no cover
+        yield
+        return
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, sigs)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+def after_commit(fn) -> None:
+    """Call ``fn()`` once the outputs are in place: now, or when :func:`all_or_nothing` ends."""
+    g = _group()
+    if g is None:
+        fn()
+    else:
+        g.after.append(fn)
+
+
+def make_folder(path: str | os.PathLike) -> Path:
+    """Create an output folder (and missing parents); a failed group removes it if empty.
+
+    Inside :func:`all_or_nothing`, the folders created here are removed again (when empty)
+    if the block fails or is interrupted.
+    """
+    p = Path(os.fspath(path))
+    missing = []
+    q = p
+    while not q.exists():
+        missing.append(q)
+        if q.parent == q:
+            break
+        q = q.parent
+    p.mkdir(parents=True, exist_ok=True)
+    g = _group()
+    if g is not None:
+        g.folders.extend(reversed(missing))
+    return p
+
+
+# ------------------------------------------------------------------------------ resume notes
+_notes: list = []
+
+
+def note_resumable(fn) -> object:
+    """Register ``fn() -> str | None``: what an interrupted run keeps, for its one line.
+
+    The CLI prints ``interrupted: <the latest note>`` on Ctrl-C (or plain ``interrupted``
+    when every note returns None).  Returns a handle for :func:`drop_note`.
+    """
+    _notes.append(fn)
+    return fn
+
+
+def drop_note(handle: object) -> None:
+    """Forget a note of :func:`note_resumable` (its run finished)."""
+    with contextlib.suppress(ValueError):
+        _notes.remove(handle)
+
+
+def resumable_note() -> str | None:
+    """What the latest interrupted run keeps for a resume, or None."""
+    for fn in reversed(_notes):
+        with contextlib.suppress(Exception):
+            text = fn()
+            if text:
+                return str(text)
+    return None
 
 
 # ------------------------------------------------------------------------------ signals
@@ -514,29 +952,42 @@ def atomic_path(
     >>> final.read_text(), oct(final.stat().st_mode & 0o777) != "0o600"
     ('done', True)
     """
-    p = check_output(final, name, directory=directory)
-    folder = _folder(p)
-    recover(p)
-    with _sigterm_raises():
-        tmp = _tmp_name(p, folder, _TMP_TAG, directory)
-        if directory:
-            os.rmdir(tmp)  # the writer creates the store itself
-        try:
-            yield tmp
-            if not os.path.lexists(tmp):
-                raise FileNotFoundError(errno.ENOENT, "the writer produced no output", str(tmp))
-            commit(tmp, p)
-        except BaseException:
-            _remove(tmp)
-            raise
+    with locked_outputs():
+        p = check_output(final, name, directory=directory)
+        folder = _folder(p)
+        recover(p)
+        with _sigterm_raises():
+            tmp = _tmp_name(p, folder, _TMP_TAG, directory)
+            if directory:
+                os.rmdir(tmp)  # the writer creates the store itself
+            try:
+                yield tmp
+                if not os.path.lexists(tmp):
+                    raise FileNotFoundError(
+                        errno.ENOENT, "the writer produced no output", str(tmp)
+                    )
+                commit(tmp, p)
+            except BaseException:
+                _remove(tmp)
+                raise
 
 
-def commit(tmp: str | os.PathLike, final: str | os.PathLike) -> Path:
+def commit(tmp: str | os.PathLike, final: str | os.PathLike, *, keep: bool = False) -> Path:
     """Move the complete file or store ``tmp`` (same file system) onto ``final``.
 
     Sets the usual mode, flushes to disk, then renames (a file) or swaps (a directory over an
-    existing store: old aside, new in, old deleted).
+    existing store: old aside, new in, old deleted).  Inside :func:`all_or_nothing` the move
+    waits for the end of the block; if the block fails, ``tmp`` is removed, unless ``keep``
+    (a sweep's checkpoint store, kept for a resume).
     """
+    g = _group()
+    if g is not None:
+        g.pending.append((Path(tmp), target(final), not keep))
+        return target(final)
+    return _commit_now(tmp, final)
+
+
+def _commit_now(tmp: str | os.PathLike, final: str | os.PathLike) -> Path:
     tmp, p = Path(tmp), target(final)
     folder = _folder(p)
     _chmod_tree(tmp)
@@ -632,21 +1083,23 @@ def output_folder(path: str | os.PathLike, *, name: str = "out") -> Iterator[Pat
     """Create the output folder ``path`` if missing; remove it again if the block fails empty.
 
     Files inside are written with :func:`atomic_path`.  If the folder did not exist and the
-    block raises, the folder is removed when nothing was written into it.
+    block raises, the folder is removed when nothing was written into it.  The folder is
+    locked (:func:`lock_output`) for the block.
     """
-    p = check_output(path, name, folder=True)
-    with _sigterm_raises():
-        created = not p.exists()
-        if created:
-            p.mkdir()
-            os.chmod(p, 0o777 & ~umask())
-        try:
-            yield p
-        except BaseException:
+    with locked_outputs():
+        p = check_output(path, name, folder=True)
+        with _sigterm_raises():
+            created = not p.exists()
             if created:
-                with contextlib.suppress(OSError):
-                    p.rmdir()  # only if empty
-            raise
+                p.mkdir()
+                os.chmod(p, 0o777 & ~umask())
+            try:
+                yield p
+            except BaseException:
+                if created:
+                    with contextlib.suppress(OSError):
+                        p.rmdir()  # only if empty
+                raise
 
 
 def install_sigterm_handler() -> None:

@@ -23,7 +23,8 @@ from typing import Any
 
 import numpy as np
 
-from .errors import InputError, bad_value
+from ._io import locked_outputs
+from .errors import InputError, bad_value, interruption
 from .params import PARAM_INFO, Params, format_drive
 from .units import to_si
 
@@ -297,6 +298,7 @@ def _evaluate(params_json: str, values: dict[str, float], f, gamma, reach, perio
     return {**{k: float(v) for k, v in values.items()}, **s, "valid": True, "note": ""}
 
 
+@locked_outputs()  # the folder is locked for the whole design (a second run is refused)
 def design(
     params: Params,
     period: int,
@@ -422,8 +424,23 @@ def design(
     parts = None
     done: dict[int, dict[str, Any]] = {}
     if out is not None:
+        from ._io import check_output, note_resumable
+
+        check_output(out, "out", folder=True)  # and its lock, for the whole design
         parts = Path(out) / ".design_parts"
+        created = [q for q in (Path(out), parts) if not q.exists()]
         parts.mkdir(parents=True, exist_ok=True)
+
+        def kept() -> str | None:
+            n = sum(1 for _ in parts.glob("set_*.json"))
+            if not n:
+                return None
+            return (
+                f"{n} of {len(combos)} parameter sets kept in {str(parts)!r}, rerun the same "
+                "command to resume"
+            )
+
+        note_resumable(kept)
         sigfile = parts / "signature.json"
         if sigfile.exists() and sigfile.read_text() != sig:
             for old in parts.glob("set_*.json"):
@@ -488,6 +505,17 @@ def design(
                 }
                 for fut in as_completed(futs):
                     keep(futs[fut], fut.result())
+    except BaseException as exc:
+        if parts is not None and not any(parts.glob("set_*.json")):
+            import shutil
+
+            for q in reversed(created):  # nothing to resume from: leave nothing behind
+                shutil.rmtree(q, ignore_errors=True)
+        stop = interruption(exc)
+        if stop is not None and stop is not exc:
+            # Ctrl-C inside a parallel kernel surfaces as a SystemError: raise the interrupt
+            raise KeyboardInterrupt(*stop.args) from exc
+        raise
     finally:
         bar.close()
     rows = sorted(
@@ -528,17 +556,17 @@ def write_design(result: DesignResult, out: str | os.PathLike) -> dict[str, Path
 
     import matplotlib.pyplot as plt
 
+    from ._io import make_folder, write_text
     from .plotting.style import save_figure
 
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = make_folder(out)
     table = [_table_row(r, result.varied) for r in result.rows]
     buf = io.StringIO()
     w = csv.DictWriter(buf, fieldnames=list(table[0]))
     w.writeheader()
     w.writerows(table)
     paths = {"csv": out / "design.csv", "json": out / "design.json"}
-    _atomic_text(paths["csv"], buf.getvalue())
+    write_text(paths["csv"], buf.getvalue())  # all or nothing with the figures (CLI)
     meta = {
         "period": result.period,
         "orbit_class": result.orbit_class,
@@ -553,7 +581,7 @@ def write_design(result: DesignResult, out: str | os.PathLike) -> dict[str, Path
         | {"area": "Hz", "min_width": "1 (Gamma)", "f_range": "Hz", "gamma_range": "1"},
         "sets": [{k: v for k, v in r.items()} for r in result.rows],
     }
-    _atomic_text(paths["json"], json.dumps(meta, indent=2))
+    write_text(paths["json"], json.dumps(meta, indent=2))
     # score map
     names = list(result.varied)
     fig, ax = plt.subplots(figsize=(4.2, 3.2), constrained_layout=True)

@@ -20,11 +20,52 @@ __all__ = [
     "check_choice",
     "check_values",
     "grid_count",
+    "interruption",
 ]
 
 
 class InputError(ValueError):
     """A user-supplied value is not allowed; the message is one self-contained line."""
+
+
+def interruption(exc: BaseException | None) -> KeyboardInterrupt | None:
+    """The ``KeyboardInterrupt`` behind ``exc``, or None if ``exc`` is no interruption.
+
+    Ctrl-C inside a compiled parallel kernel does not arrive as a ``KeyboardInterrupt``: the
+    kernel returns with the interrupt pending and Python raises ``SystemError("... returned a
+    result with an exception set")`` whose ``__cause__`` (or ``__context__``) is the
+    ``KeyboardInterrupt``.  Other libraries wrap it likewise, and a clean-up that fails while
+    the interrupt unwinds raises with the interrupt as its context: the chain is followed.
+
+    Parameters
+    ----------
+    exc : BaseException or None
+        The exception caught.
+
+    Returns
+    -------
+    KeyboardInterrupt or None
+
+    Examples
+    --------
+    >>> try:
+    ...     try:
+    ...         raise KeyboardInterrupt
+    ...     except KeyboardInterrupt as ki:
+    ...         raise SystemError("f returned a result with an exception set") from ki
+    ... except SystemError as err:
+    ...     print(type(interruption(err)).__name__)
+    KeyboardInterrupt
+    >>> interruption(ValueError("x")) is None
+    True
+    """
+    seen: set[int] = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, KeyboardInterrupt):
+            return exc
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return None
 
 
 def bad_value(name: str, value: object, allowed: str) -> InputError:

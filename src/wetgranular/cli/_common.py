@@ -12,10 +12,14 @@ from typing import Any
 
 import typer
 
-try:  # typer >= 0.20 vendors its own click
+try:  # typer >= 0.20 vendors its own click; 0.28 moved Abort and Exit to typer.exceptions
     from typer._click import exceptions as _click_exc
 except ImportError:  # pragma: no cover
     from click import exceptions as _click_exc
+try:
+    from typer import exceptions as _typer_exc
+except ImportError:  # pragma: no cover
+    _typer_exc = _click_exc
 
 from ..errors import InputError, grid_count
 from ..params import PARAM_INFO, PARAM_NAMES, Params, range_help
@@ -54,8 +58,8 @@ class _Never(Exception):
 
 
 _USAGE = getattr(_click_exc, "UsageError", _Never)
-_ABORT = getattr(_click_exc, "Abort", _Never)
-_EXIT = getattr(_click_exc, "Exit", _Never)
+_ABORT = getattr(_typer_exc, "Abort", None) or getattr(_click_exc, "Abort", _Never)
+_EXIT = getattr(_typer_exc, "Exit", None) or getattr(_click_exc, "Exit", _Never)
 
 
 #: Largest cycle cap for which ``wetgranular point`` runs the kernels interpreted.
@@ -101,42 +105,85 @@ def run() -> None:
     main(argv)
 
 
-def main(argv: list[str] | None = None) -> None:
-    """Entry point: run the app, turning bad input into one line and exit code 2."""
-    from .._io import Terminated, install_sigterm_handler
+def _invoke(argv: list[str]) -> None:
+    """Run the command line through click directly.
 
+    Not ``app(args, standalone_mode=False)``: typer turns a ``KeyboardInterrupt`` into
+    ``Exit(130)`` and *returns* it there, which loses the interrupt (and what it kept).
+    """
+    try:
+        from typer._click.utils import _detect_program_name
+
+        prog = _detect_program_name()
+    except (ImportError, AttributeError):  # pragma: no cover
+        prog = "wetgranular"
+    cmd = typer.main.get_command(app)
+    with cmd.make_context(prog, list(argv)) as ctx:
+        cmd.invoke(ctx)
+
+
+def _interrupted() -> None:
+    from .._io import resumable_note
+
+    note = resumable_note()
+    typer.echo(f"interrupted: {note}" if note else "interrupted", err=True)
+    sys.exit(130)
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Entry point: run the app, turning bad input into one line and exit code 2.
+
+    Ctrl-C gives one line (``interrupted``, or ``interrupted: WHAT kept, rerun with
+    --resume`` when the run kept something to resume from) and exit code 130, also when the
+    interrupt arrives inside a compiled kernel (a ``SystemError`` carrying it).  Every output
+    is locked for the life of the command (:func:`wetgranular._io.locked_outputs`).
+    """
+    from .._io import Terminated, install_sigterm_handler, locked_outputs, set_command
+    from ..errors import interruption
+
+    argv = sys.argv[1:] if argv is None else [str(a) for a in argv]
     logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
     install_sigterm_handler()
+    set_command(argv)
     try:
-        app(args=argv, standalone_mode=False)
+        with locked_outputs():
+            _invoke(argv)
     except Terminated:
         typer.echo("error: terminated", err=True)
         sys.exit(143)
-    except InputError as exc:
+    except SystemExit:
+        raise
+    except BaseException as exc:  # noqa: BLE001 - every failure becomes one line
+        if interruption(exc) is not None or isinstance(exc, _ABORT):
+            _interrupted()
+        _report(exc)
+    sys.exit(0)
+
+
+def _report(exc: BaseException) -> None:
+    """One line and an exit code for a failure that is not an interruption."""
+    if isinstance(exc, InputError):
         typer.echo(f"error: {exc}", err=True)
         sys.exit(2)
-    except _USAGE as exc:
+    if isinstance(exc, _USAGE):
         typer.echo(f"error: {exc.format_message()}", err=True)
         sys.exit(2)
-    except _EXIT as exc:
+    if isinstance(exc, _EXIT):
         sys.exit(exc.exit_code)
-    except FileNotFoundError as exc:
+    if isinstance(exc, FileNotFoundError):
         typer.echo(f"error: file not found: {exc.filename}", err=True)
         sys.exit(2)
-    except BrokenPipeError:
+    if isinstance(exc, BrokenPipeError):
         sys.stderr.close()
         sys.exit(0)
-    except (KeyboardInterrupt, _ABORT):
-        typer.echo("error: interrupted", err=True)
-        sys.exit(130)
-    except MemoryError:
+    if isinstance(exc, MemoryError):
         typer.echo("error: out of memory (use a smaller grid, stack or size)", err=True)
         sys.exit(1)
-    except OSError as exc:  # a fault of the machine (disk full, I/O error), not of the input
+    if isinstance(exc, OSError):  # a fault of the machine (disk full, I/O error), not the input
         where = f": {exc.filename}" if getattr(exc, "filename", None) else ""
         typer.echo(f"error: {exc.strerror or type(exc).__name__}{where}", err=True)
         sys.exit(1)
-    sys.exit(0)
+    raise exc
 
 
 def parse_float(name: str, text: str | float, unit: str = "") -> float:

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import typer
 
-from .._io import check_outputs, write_text
+from .._io import all_or_nothing, check_outputs, write_text
 from ..errors import InputError
 from ..params import Params
 from ._common import app, echo_json, param_command, parse_range, preset_input
@@ -23,6 +23,7 @@ def _zarr(path: Path | None) -> bool:
 
 @app.command("bifurcation")
 @param_command
+@all_or_nothing()  # the figure, dataset and CSV appear together or not at all
 def bifurcation_cmd(
     params: Params,
     f: str = typer.Option("60", "--f", help="Frequency (Hz) or a range start:stop:step."),

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import typer
 
+from .._io import all_or_nothing, check_output
 from ..errors import InputError
 from ..params import Params
 from ._common import app, echo_json, param_command, parse_float
@@ -15,6 +16,7 @@ __all__ = ["design_cmd"]
 
 @app.command("design")
 @param_command
+@all_or_nothing()  # the table and figures appear together (the per-set results stay)
 def design_cmd(
     params: Params,
     period: int = typer.Option(..., "--period", help="Periodicity k looked for (cycles)."),
@@ -55,6 +57,7 @@ def design_cmd(
     parent = out.parent if str(out.parent) else Path(".")
     if not parent.is_dir():
         raise InputError(f"out={str(out)!r} is not allowed: folder {str(parent)!r} does not exist")
+    check_output(out, "out", folder=True)  # and its lock, until the table is written
     fmin = parse_float("f_min", f_min, "Hz")
     fmax = parse_float("f_max", f_max, "Hz")
     gmax = parse_float("gamma_max", gamma_max)

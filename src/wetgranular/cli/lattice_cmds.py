@@ -7,6 +7,7 @@ import sys
 
 import typer
 
+from .._io import all_or_nothing, check_output
 from ..errors import InputError
 from ..params import Params
 from ._common import app, echo_json, param_command, parse_float
@@ -26,6 +27,7 @@ def _int(name: str, text: str, low: int) -> int:
 
 @app.command("lattice")
 @param_command
+@all_or_nothing()  # every file of the folder appears together or none
 def lattice_cmd(
     params: Params,
     f: str = typer.Option(..., "--f", help="Drive frequency [Hz]."),
@@ -92,6 +94,7 @@ def lattice_cmd(
     movie = movie.lower()
     fields = fields.lower()
     check_out(out, movie, fields)
+    check_output(out, "out", folder=True)  # and its lock, for the whole run
     fv = parse_float("f", f, "Hz")
     try:
         gv = float(gamma)

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import typer
 
-from .._io import check_outputs, write_text
+from .._io import all_or_nothing, check_outputs, write_text
 from ..errors import InputError
 from ..params import Params, range_help
 from ._common import app, echo_json, param_command, parse_float, preset_input
@@ -119,6 +119,7 @@ def point_cmd(
 
 @app.command("trajectory")
 @param_command
+@all_or_nothing()  # the figure and the CSVs appear together or not at all
 def trajectory_cmd(
     params: Params,
     f: str = typer.Option(..., "--f", help="Frequency: " + range_help("f")),

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import typer
 
-from .._io import check_input, check_outputs
+from .._io import all_or_nothing, check_input, check_outputs
 from ..errors import InputError
 from ..params import Params
 from ._common import (
@@ -70,6 +70,7 @@ def _save_plot(ds, boundaries, plot: Path, overlay: str | None = None, observati
 
 @app.command("diagram")
 @param_command
+@all_or_nothing()  # the dataset and the figure appear together (the checkpoint stays)
 def diagram_cmd(
     params: Params,
     f: str = typer.Option(

@@ -125,10 +125,11 @@ def write_outputs(
     import xarray as xr
 
     from .. import __version__
+    from .._io import make_folder
     from ..patterns.io import atomic_path, to_uint8, write_json, write_movie, write_tiff_stack
 
     out = check_out(out, movie, fields)
-    out.mkdir(parents=True, exist_ok=True)
+    make_folder(out)  # removed again if an all-or-nothing run fails before its files land
     grid = run.strobe_grid()
     nc = grid.shape[0]
     k = max(1, int(summary["k"]))

@@ -18,9 +18,10 @@ from typing import Any
 
 import numpy as np
 
+from .._io import locked_outputs
 from .._kernel_record import peak_factor
 from .._limits import check_memory
-from ..errors import InputError, bad_value, check_values, to_number
+from ..errors import InputError, bad_value, check_values, interruption, to_number
 from ..params import Params
 from .blocks import DIAGRAM_BYTES_PER_CELL, VARIABLES, block_slices, compute_block
 from .store import SIGNATURE_ATTR, SweepStore, read_dataset, signature, write_dataset
@@ -175,6 +176,7 @@ def _progress(total: int, enabled: bool | None, desc: str):
     )
 
 
+@locked_outputs()  # the output and its checkpoint are locked for the whole sweep
 def diagram(
     params: Params,
     f: Any,
@@ -360,11 +362,15 @@ def diagram(
                 workers=workers,
                 connect_timeout=connect_timeout,
             )
-    except BaseException:
+    except BaseException as exc:
+        stop = interruption(exc)
         if store is not None and not store.done():
             store.discard()  # nothing to resume from: leave nothing behind
-        elif store is not None:
+        elif store is not None and stop is None:
             log.warning("sweep stopped: %d blocks kept for --resume", len(store.done()))
+        if stop is not None and stop is not exc:
+            # Ctrl-C inside a parallel kernel surfaces as a SystemError: raise the interrupt
+            raise KeyboardInterrupt(*stop.args) from exc
         raise
     finally:
         bar.close()

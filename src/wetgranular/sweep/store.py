@@ -191,6 +191,16 @@ class SweepStore:
             template.to_zarr(
                 self.zpath, mode="w", compute=False, consolidated=False, encoding=encoding
             )
+        from .._io import note_resumable
+
+        self._note = note_resumable(self.kept)
+
+    def kept(self) -> str | None:
+        """What an interrupted sweep keeps for ``--resume`` (one phrase), or None."""
+        n = len(self.done())
+        if not n or not self.partial.exists():
+            return None
+        return f"{n} of {self.nblocks} blocks kept in {str(self.partial)!r}, rerun with --resume"
 
     def _check_signature(self, path: Path) -> None:
         import xarray as xr
@@ -226,6 +236,15 @@ class SweepStore:
 
     def discard(self) -> None:
         """Remove the partial store (a failed sweep with no block done)."""
+        from .._io import drop_note
+
+        drop_note(getattr(self, "_note", None))
+        shutil.rmtree(self.partial, ignore_errors=True)
+
+    def _finished(self) -> None:
+        from .._io import drop_note
+
+        drop_note(getattr(self, "_note", None))
         shutil.rmtree(self.partial, ignore_errors=True)
 
     def done(self) -> set[int]:
@@ -248,7 +267,7 @@ class SweepStore:
         """Move the complete store to the final path; return the loaded dataset."""
         import xarray as xr
 
-        from .._io import atomic_path, commit
+        from .._io import after_commit, atomic_path, commit
 
         if self.already_complete:
             return read_dataset(self.out)
@@ -257,11 +276,13 @@ class SweepStore:
             raise RuntimeError(f"sweep incomplete: blocks {sorted(missing)[:5]} missing")
         ds = xr.open_zarr(self.zpath, consolidated=False).load()
         if self.out.suffix == ".zarr":
-            commit(self.zpath, self.out)
+            # inside an all-or-nothing command the move waits for its other outputs; if they
+            # fail the store stays the checkpoint (keep), complete, for --resume
+            commit(self.zpath, self.out, keep=True)
         else:
             with atomic_path(self.out) as tmp:
                 ds.to_netcdf(tmp, engine="h5netcdf")
-        shutil.rmtree(self.partial, ignore_errors=True)
+        after_commit(self._finished)
         return ds
 
 
