@@ -186,11 +186,15 @@ class SweepStore:
         else:
             if self.partial.exists():
                 shutil.rmtree(self.partial)
-            self.done_dir.mkdir(parents=True)
-            encoding = {v: {"fill_value": None} for v in template.data_vars}
-            template.to_zarr(
-                self.zpath, mode="w", compute=False, consolidated=False, encoding=encoding
-            )
+            try:
+                self.done_dir.mkdir(parents=True)
+                encoding = {v: {"fill_value": None} for v in template.data_vars}
+                template.to_zarr(
+                    self.zpath, mode="w", compute=False, consolidated=False, encoding=encoding
+                )
+            except BaseException:  # Ctrl-C while the empty store is made: leave nothing
+                shutil.rmtree(self.partial, ignore_errors=True)
+                raise
         from .._io import note_resumable
 
         self._note = note_resumable(self.kept)

@@ -1,0 +1,266 @@
+"""Issue 26, fault 1: Ctrl-C on every long command.
+
+Before: ``diagram`` (nc and zarr), ``diagram --basins`` and ``design`` exited 1 with a long
+traceback (``CPUDispatcher(classify_grid) returned a result with an exception set``);
+``lattice``, ``trajectory`` and ``bifurcation`` exited 0 with no message (once bifurcation had
+written its ``.nc`` but not its ``.csv``).  Wanted: exactly one stderr line (``interrupted``,
+or ``interrupted: ... kept, rerun ...`` when something can be resumed), exit code 130, no
+traceback, nothing under a final name, pre-existing files byte-identical, no lock left.
+
+Each command runs as a child whose SIGINT is at its default (a child started from a
+background job inherits it ignored), is caught in its long computation (a checkpoint block
+or a result file on disk, or its lock file plus a moment) and gets SIGINT.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from wetgranular.cli import main
+
+
+def _default_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+def _snapshot(root: Path) -> dict[str, str]:
+    out = {}
+    for dirpath, _dirs, files in os.walk(root):
+        for name in files:
+            p = Path(dirpath) / name
+            out[str(p.relative_to(root))] = hashlib.sha1(p.read_bytes()).hexdigest()
+    return out
+
+
+def _start(argv: list[str], cwd: Path) -> subprocess.Popen:
+    return subprocess.Popen(
+        [sys.executable, "-m", "wetgranular", *argv],
+        cwd=cwd,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=_default_sigint,
+    )
+
+
+def _wait_for(proc: subprocess.Popen, cwd: Path, pattern: str, limit: float = 120.0) -> None:
+    """Wait until ``pattern`` (a glob under ``cwd``) exists, i.e. the child is computing."""
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < limit:
+        if list(cwd.glob(pattern)):
+            return
+        if proc.poll() is not None:
+            out, err = proc.communicate()
+            pytest.fail(f"the command ended (rc {proc.returncode}) before {pattern}: {err}")
+        time.sleep(0.02)
+    proc.kill()
+    pytest.fail(f"{pattern} never appeared")
+
+
+def interrupt(argv, cwd: Path, ready: str, extra: float = 0.0) -> tuple[int, str, str]:
+    """Start ``argv``, wait for ``ready``, sleep ``extra``, send SIGINT; (rc, stdout, stderr)."""
+    proc = _start(argv, cwd)
+    _wait_for(proc, cwd, ready)
+    time.sleep(extra)
+    proc.send_signal(signal.SIGINT)
+    try:
+        out, err = proc.communicate(timeout=120)
+    except subprocess.TimeoutExpired:  # pragma: no cover - a hang is the failure
+        proc.kill()
+        out, err = proc.communicate()
+        pytest.fail(f"no exit after SIGINT: {err}")
+    return proc.returncode, out, err
+
+
+DIAGRAM = ["diagram", "--f", "20:120:1", "--gamma", "0:30:0.02", "--quiet"]
+
+# (id, command line, what shows the child is computing, extra wait (s), final names, note)
+# note: text the one line must contain after "interrupted: " (None: plain "interrupted")
+CASES = [
+    (
+        "diagram-nc",
+        [*DIAGRAM, "--out", "d.nc", "--plot", "d.png"],
+        ".d.nc.partial/done/00001",
+        0.0,
+        ["d.nc", "d.png"],
+        "blocks kept in '.d.nc.partial', rerun with --resume",
+    ),
+    (
+        "diagram-zarr",
+        [*DIAGRAM, "--out", "d.zarr"],
+        ".d.zarr.partial/done/00001",
+        0.0,
+        ["d.zarr"],
+        "blocks kept in '.d.zarr.partial', rerun with --resume",
+    ),
+    (
+        "diagram-basins",
+        ["diagram", "--f", "40:80:2", "--gamma", "5:25:0.5", "--basins", "16"]
+        + ["--out", "b.nc", "--quiet"],
+        "b.nc.lock",
+        1.5,
+        ["b.nc"],
+        None,
+    ),
+    (
+        "design",
+        ["design", "--period", "2", "--vary", "mass=90g:130g:12", "--class", "I"]
+        + ["--nf", "30", "--ngamma", "100", "--out", "des", "--quiet"],
+        "des/.design_parts/set_00000.json",
+        0.0,
+        ["des/design.csv", "des/design.json", "des/score_map.png", "des/best_diagram.png"],
+        "parameter sets kept in 'des/.design_parts', rerun the same command to resume",
+    ),
+    (
+        "lattice",
+        ["lattice", "--f", "60", "--gamma", "5", "--size", "24", "--cycles", "400"]
+        + ["--out", "lat", "--quiet"],
+        "lat.lock",
+        1.5,
+        ["lat"],
+        None,
+    ),
+    (
+        "trajectory",
+        ["trajectory", "--f", "60", "--gamma", "5", "--cycles", "1000"]
+        + ["--csv", "t.csv", "--events", "e.csv", "--out", "t.png"],
+        "t.csv.lock",
+        1.0,
+        ["t.csv", "e.csv", "t.png"],
+        None,
+    ),
+    (
+        "bifurcation",
+        ["bifurcation", "--f", "60", "--gamma", "6:30:0.02", "--no-locate"]
+        + ["--nc", "b.nc", "--csv", "b.csv", "--out", "b.png"],
+        "b.nc.lock",
+        1.0,
+        ["b.nc", "b.csv", "b.png"],
+        None,
+    ),
+]
+
+
+@pytest.mark.parametrize(
+    ("argv", "ready", "extra", "finals", "note"),
+    [c[1:] for c in CASES],
+    ids=[c[0] for c in CASES],
+)
+def test_ctrl_c_gives_one_line_exit_130_and_leaves_no_output(
+    tmp_path, argv, ready, extra, finals, note
+):
+    (tmp_path / "keep.txt").write_text("precious\n")
+    (tmp_path / "old.nc").write_bytes(b"an older result\n")
+    before = _snapshot(tmp_path)
+    rc, _out, err = interrupt(argv, tmp_path, ready, extra)
+    lines = [x for x in err.splitlines() if x.strip()]
+    assert rc == 130, err
+    assert len(lines) == 1, err
+    assert "Traceback" not in err
+    if note is None:
+        assert lines[0] == "interrupted", err
+    else:
+        assert lines[0].startswith("interrupted: "), err
+        assert note in lines[0], err
+    for name in finals:
+        assert not (tmp_path / name).exists(), f"{name} exists after Ctrl-C"
+    after = _snapshot(tmp_path)
+    assert {k: v for k, v in after.items() if k in before} == before
+    left = [p.name for p in tmp_path.rglob("*") if p.name.endswith(".lock") or "wgtmp" in p.name]
+    assert left == []
+    if note is None:  # nothing to resume: nothing at all is left
+        assert sorted(after) == sorted(before), sorted(set(after) - set(before))
+
+
+def test_ctrl_c_sweep_resumes_to_the_same_diagram(tmp_path, capsys, monkeypatch):
+    """The blocks an interrupted sweep kept are used by --resume (the checkpoint survives)."""
+    argv = [*DIAGRAM, "--out", "d.nc"]
+    rc, _out, err = interrupt(argv, tmp_path, ".d.nc.partial/done/00001")
+    assert rc == 130, err
+    kept = sorted(os.listdir(tmp_path / ".d.nc.partial" / "done"))
+    assert len(kept) >= 2
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(SystemExit) as exc:
+        main([*argv, "--resume"])
+    assert exc.value.code == 0, capsys.readouterr().err
+    assert sorted(os.listdir(tmp_path)) == ["d.nc"]
+    from wetgranular.sweep import read_dataset
+
+    ds = read_dataset(tmp_path / "d.nc")
+    assert dict(ds.sizes) == {"f": 101, "gamma": 1501}
+
+
+def test_ctrl_c_while_writing_leaves_none_of_the_outputs(tmp_path, monkeypatch, capsys):
+    """Regression: bifurcation once wrote its .nc but not its .csv when interrupted."""
+    from wetgranular.cli import bifurcation_cmds
+
+    def interrupted(*_a, **_k):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(bifurcation_cmds, "write_text", interrupted)  # the CSV, after the .nc
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(SystemExit) as exc:
+        main(["bifurcation", "--f", "60", "--gamma", "6:8:0.5", "--no-locate"]
+             + ["--nc", "b.nc", "--csv", "b.csv", "--impacts", "20"])  # fmt: skip
+    err = capsys.readouterr().err
+    assert exc.value.code == 130, err
+    assert err.strip() == "interrupted"
+    assert os.listdir(tmp_path) == []
+
+
+def test_interrupt_inside_a_numba_kernel_is_reported_as_an_interruption(
+    tmp_path, monkeypatch, capsys
+):
+    """A KeyboardInterrupt inside a parallel kernel arrives as a SystemError carrying it."""
+    import wetgranular.sweep as sw
+
+    def kernel(*_a, **_k):
+        try:
+            raise KeyboardInterrupt
+        except KeyboardInterrupt as ki:
+            raise SystemError(
+                "CPUDispatcher(classify_grid) returned a result with an exception set"
+            ) from ki
+
+    monkeypatch.setattr(sw, "compute_block", kernel)
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(SystemExit) as exc:
+        main(["diagram", "--f", "40:60:10", "--gamma", "0:6:3", "--out", "d.nc", "--quiet"])
+    err = capsys.readouterr().err
+    assert exc.value.code == 130, err
+    assert err.strip() == "interrupted"
+    assert os.listdir(tmp_path) == []
+
+
+def test_library_diagram_raises_keyboardinterrupt_not_systemerror(tmp_path, monkeypatch):
+    import wetgranular as wg
+    import wetgranular.sweep as sw
+
+    def kernel(*_a, **_k):
+        try:
+            raise KeyboardInterrupt
+        except KeyboardInterrupt as ki:
+            raise SystemError("returned a result with an exception set") from ki
+
+    monkeypatch.setattr(sw, "compute_block", kernel)
+    with pytest.raises(KeyboardInterrupt):
+        wg.diagram(wg.preset("A"), [40.0, 60.0], [0.0, 3.0], out=tmp_path / "d.nc")
+    assert os.listdir(tmp_path) == []
+
+
+def test_typer_abort_and_exit_classes_are_the_ones_main_catches():
+    """Regression: typer 0.28 moved Abort/Exit to typer.exceptions; main matched neither."""
+    import typer.exceptions
+
+    from wetgranular.cli import _common
+
+    assert _common._EXIT is typer.exceptions.Exit
+    assert _common._ABORT is typer.exceptions.Abort
