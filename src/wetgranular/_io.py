@@ -74,6 +74,8 @@ __all__ = [
     "recover",
     "umask",
     "install_sigterm_handler",
+    "sigint_remembered",
+    "check_interrupted",
     "Terminated",
 ]
 
@@ -728,6 +730,7 @@ def all_or_nothing() -> Iterator[None]:
                         d.rmdir()  # only if empty
                 raise
             _local.group = None
+            check_interrupted()
             with _signals_held():
                 for tmp, final, _discard in g.pending:
                     _commit_now(tmp, final)
@@ -980,6 +983,7 @@ def commit(tmp: str | os.PathLike, final: str | os.PathLike, *, keep: bool = Fal
     waits for the end of the block; if the block fails, ``tmp`` is removed, unless ``keep``
     (a sweep's checkpoint store, kept for a resume).
     """
+    check_interrupted()  # a Ctrl-C that a library swallowed: no output appears
     g = _group()
     if g is not None:
         g.pending.append((Path(tmp), target(final), not keep))
@@ -1110,3 +1114,56 @@ def install_sigterm_handler() -> None:
     """
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGTERM, _on_sigterm)
+
+
+# ------------------------------------------------------------------------------ Ctrl-C
+_interrupt_seen = threading.Event()
+
+
+def _on_sigint(signum, frame):  # noqa: ARG001
+    _interrupt_seen.set()
+    raise KeyboardInterrupt
+
+
+@contextlib.contextmanager
+def sigint_remembered() -> Iterator[None]:
+    """For the block, remember every Ctrl-C, also one that a library swallows.
+
+    A ``KeyboardInterrupt`` raised inside a ctypes callback (llvmlite, while numba compiles a
+    kernel) is printed as "Exception ignored" and dropped, and ``except Exception`` around a
+    kernel swallows the ``SystemError`` that carries it: the command then ran on and wrote its
+    outputs.  Inside this block (the CLI runs every command in one) SIGINT is also recorded,
+    and :func:`check_interrupted` (called before any output is moved into place and after
+    every sweep block) raises it again.  Where SIGINT is ignored (a background job) it stays
+    ignored.  Such a swallowed interrupt is not reported as "Exception ignored" either.
+    """
+    import sys
+
+    main = threading.current_thread() is threading.main_thread()
+    prev = signal.getsignal(signal.SIGINT) if main else None
+    installed = main and prev is signal.default_int_handler
+    _interrupt_seen.clear()
+    hook = sys.unraisablehook
+
+    def unraisable(info) -> None:
+        if isinstance(info.exc_value, KeyboardInterrupt):
+            _interrupt_seen.set()  # no "Exception ignored" traceback: the CLI says it once
+            return
+        hook(info)
+
+    if installed:
+        signal.signal(signal.SIGINT, _on_sigint)
+    sys.unraisablehook = unraisable
+    try:
+        yield
+    finally:
+        sys.unraisablehook = hook
+        if installed:
+            signal.signal(signal.SIGINT, prev)
+        _interrupt_seen.clear()
+
+
+def check_interrupted() -> None:
+    """Raise ``KeyboardInterrupt`` if Ctrl-C arrived (see :func:`sigint_remembered`)."""
+    if _interrupt_seen.is_set():
+        raise KeyboardInterrupt

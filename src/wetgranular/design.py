@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from ._io import locked_outputs
+from ._io import check_interrupted, locked_outputs
 from .errors import InputError, bad_value, interruption
 from .params import PARAM_INFO, Params, format_drive
 from .units import to_si
@@ -478,6 +478,7 @@ def design(
         if parts is not None:
             _atomic_text(parts / f"set_{i:05d}.json", json.dumps(res))
         bar.update(1)
+        check_interrupted()  # a Ctrl-C swallowed while a kernel compiled: stop here
 
     try:
         if scheduler is None:

@@ -9,7 +9,9 @@ traceback, nothing under a final name, pre-existing files byte-identical, no loc
 
 Each command runs as a child whose SIGINT is at its default (a child started from a
 background job inherits it ignored), is caught in its long computation (a checkpoint block
-or a result file on disk, or its lock file plus a moment) and gets SIGINT.
+or a result file on disk, or its lock file plus a moment) and gets SIGINT.  The first run
+of a command may still be compiling a kernel then, where llvmlite swallows the interrupt in a
+ctypes callback: the run must still stop before any output appears.
 """
 
 from __future__ import annotations
@@ -112,7 +114,7 @@ CASES = [
     ),
     (
         "design",
-        ["design", "--period", "2", "--vary", "mass=90g:130g:12", "--class", "I"]
+        ["design", "--period", "2", "--vary", "mass=90g:130g:400", "--class", "I"]
         + ["--nf", "30", "--ngamma", "100", "--out", "des", "--quiet"],
         "des/.design_parts/set_00000.json",
         0.0,
@@ -121,7 +123,7 @@ CASES = [
     ),
     (
         "lattice",
-        ["lattice", "--f", "60", "--gamma", "5", "--size", "24", "--cycles", "400"]
+        ["lattice", "--f", "60", "--gamma", "5", "--size", "24", "--cycles", "4000"]
         + ["--out", "lat", "--quiet"],
         "lat.lock",
         1.5,
@@ -130,7 +132,7 @@ CASES = [
     ),
     (
         "trajectory",
-        ["trajectory", "--f", "60", "--gamma", "5", "--cycles", "1000"]
+        ["trajectory", "--f", "60", "--gamma", "5", "--cycles", "10000"]
         + ["--csv", "t.csv", "--events", "e.csv", "--out", "t.png"],
         "t.csv.lock",
         1.0,
@@ -139,7 +141,7 @@ CASES = [
     ),
     (
         "bifurcation",
-        ["bifurcation", "--f", "60", "--gamma", "6:30:0.02", "--no-locate"]
+        ["bifurcation", "--f", "60", "--gamma", "6:30:0.02"]
         + ["--nc", "b.nc", "--csv", "b.csv", "--out", "b.png"],
         "b.nc.lock",
         1.0,
@@ -165,8 +167,8 @@ def test_ctrl_c_gives_one_line_exit_130_and_leaves_no_output(
     assert rc == 130, err
     assert len(lines) == 1, err
     assert "Traceback" not in err
-    if note is None:
-        assert lines[0] == "interrupted", err
+    if note is None:  # plain, or (stopped after a block) what a resume would use
+        assert lines[0] == "interrupted" or lines[0].endswith("rerun with --resume"), err
     else:
         assert lines[0].startswith("interrupted: "), err
         assert note in lines[0], err
@@ -176,7 +178,7 @@ def test_ctrl_c_gives_one_line_exit_130_and_leaves_no_output(
     assert {k: v for k, v in after.items() if k in before} == before
     left = [p.name for p in tmp_path.rglob("*") if p.name.endswith(".lock") or "wgtmp" in p.name]
     assert left == []
-    if note is None:  # nothing to resume: nothing at all is left
+    if lines[0] == "interrupted":  # nothing to resume: nothing at all is left
         assert sorted(after) == sorted(before), sorted(set(after) - set(before))
 
 
@@ -264,3 +266,59 @@ def test_typer_abort_and_exit_classes_are_the_ones_main_catches():
 
     assert _common._EXIT is typer.exceptions.Exit
     assert _common._ABORT is typer.exceptions.Abort
+
+
+def _swallowed_interrupt() -> None:
+    """What llvmlite does while numba compiles: Ctrl-C inside a ctypes callback, dropped."""
+    import ctypes
+
+    def callback():
+        raise KeyboardInterrupt
+
+    ctypes.CFUNCTYPE(None)(callback)()
+
+
+def test_interrupt_swallowed_while_a_kernel_compiles_still_stops_the_sweep(
+    tmp_path, monkeypatch, capsys
+):
+    """Regression: the interrupt vanished in a ctypes callback and the run exited 0."""
+    import wetgranular.sweep as sw
+
+    real = sw.compute_block
+
+    def compiling(*a, **k):
+        _swallowed_interrupt()
+        return real(*a, **k)
+
+    monkeypatch.setattr(sw, "compute_block", compiling)
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(SystemExit) as exc:
+        main(["diagram", "--f", "40:60:10", "--gamma", "0:6:3", "--out", "d.nc", "--quiet"])
+    err = capsys.readouterr().err
+    assert exc.value.code == 130, err
+    assert err.splitlines() == [
+        "interrupted: 1 of 1 blocks kept in '.d.nc.partial', rerun with --resume"
+    ]
+    assert os.listdir(tmp_path) == [".d.nc.partial"]
+
+
+def test_interrupt_swallowed_during_a_command_leaves_none_of_its_outputs(
+    tmp_path, monkeypatch, capsys
+):
+    import wetgranular.attractors as at
+
+    real = at.bifurcation
+
+    def compiling(*a, **k):
+        _swallowed_interrupt()
+        return real(*a, **k)
+
+    monkeypatch.setattr(at, "bifurcation", compiling)
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(SystemExit) as exc:
+        main(["bifurcation", "--f", "60", "--gamma", "6:8:0.5", "--no-locate", "--impacts", "20"]
+             + ["--nc", "b.nc", "--csv", "b.csv", "--out", "b.png"])  # fmt: skip
+    err = capsys.readouterr().err
+    assert exc.value.code == 130, err
+    assert err.splitlines() == ["interrupted"]
+    assert os.listdir(tmp_path) == []

@@ -127,7 +127,24 @@ def _interrupted() -> None:
 
     note = resumable_note()
     typer.echo(f"interrupted: {note}" if note else "interrupted", err=True)
+    _forget_unhandled_interrupt()
     sys.exit(130)
+
+
+def _forget_unhandled_interrupt() -> None:
+    """Keep exit code 130 when Ctrl-C hit an import run by a C extension.
+
+    CPython notes a ``KeyboardInterrupt`` escaping code that C runs with ``PyRun_*`` (some
+    extension modules do while they are imported) and, even though the interrupt was then
+    handled here, ``python -m`` ends by killing itself with SIGINT (exit code -2 instead of
+    130).  Running one statement through ``PyRun_SimpleStringFlags`` clears that note.
+    """
+    try:
+        import ctypes
+
+        ctypes.pythonapi.PyRun_SimpleStringFlags(b"pass", None)
+    except (ImportError, AttributeError, OSError):  # pragma: no cover - not CPython
+        pass
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -138,7 +155,14 @@ def main(argv: list[str] | None = None) -> None:
     interrupt arrives inside a compiled kernel (a ``SystemError`` carrying it).  Every output
     is locked for the life of the command (:func:`wetgranular._io.locked_outputs`).
     """
-    from .._io import Terminated, install_sigterm_handler, locked_outputs, set_command
+    from .._io import (
+        Terminated,
+        check_interrupted,
+        install_sigterm_handler,
+        locked_outputs,
+        set_command,
+        sigint_remembered,
+    )
     from ..errors import interruption
 
     argv = sys.argv[1:] if argv is None else [str(a) for a in argv]
@@ -146,8 +170,9 @@ def main(argv: list[str] | None = None) -> None:
     install_sigterm_handler()
     set_command(argv)
     try:
-        with locked_outputs():
+        with sigint_remembered(), locked_outputs():
             _invoke(argv)
+            check_interrupted()  # a Ctrl-C that a library swallowed still ends in 130
     except Terminated:
         typer.echo("error: terminated", err=True)
         sys.exit(143)

@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from .._io import locked_outputs
+from .._io import check_interrupted, locked_outputs
 from .._kernel_record import peak_factor
 from .._limits import check_memory
 from ..errors import InputError, bad_value, check_values, interruption, to_number
@@ -336,6 +336,7 @@ def diagram(
         bar.update((i1 - i0) * gamma.size)
         if callback is not None:
             callback(cells_done, ncell)
+        check_interrupted()  # a Ctrl-C swallowed while a kernel compiled: stop here
 
     try:
         if scheduler is None:
