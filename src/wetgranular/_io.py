@@ -543,12 +543,17 @@ def lock_output(
             return None
         lf = lock_file(p)
         held = _acquire(lf, p, name, shown if shown is not None else os.fspath(path), folder)
+        if held is None:
+            return None
         _held[key] = held
         stack[-1].append(key)
         return lf
 
 
-def _acquire(lf: Path, p: Path, name: str, shown: str, folder: bool) -> _Held:
+_NO_FLOCK = {errno.ENOSYS, errno.EOPNOTSUPP, errno.ENOLCK}
+
+
+def _acquire(lf: Path, p: Path, name: str, shown: str, folder: bool) -> _Held | None:
     import filelock
 
     ident: list[tuple[int, int]] = []
@@ -605,6 +610,12 @@ def _acquire(lf: Path, p: Path, name: str, shown: str, folder: bool) -> _Held:
                 who = who.replace(f"pid {pid}", f"pid {pid} on {host}", 1)
             raise bad(f"it is being written by {who}; wait or remove {str(lf)!r}") from None
         except OSError as exc:
+            if exc.errno in _NO_FLOCK:  # a file system without flock: write unlocked
+                log.info("cannot lock %s (%s): written without a lock", lf, exc.strerror)
+                with contextlib.suppress(OSError):
+                    if lf.stat().st_size == 0:
+                        lf.unlink()
+                return None
             raise bad(
                 f"its lock file {str(lf)!r} cannot be created ({os.strerror(exc.errno or 0)})"
             ) from None
