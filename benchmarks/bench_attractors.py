@@ -27,7 +27,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 from _util import median_time  # noqa: E402
 
 import wetgranular as wg  # noqa: E402
-from wetgranular.attractors import basins_points, bifurcation  # noqa: E402
+from wetgranular.model.attractors import basins_points, bifurcation  # noqa: E402
 
 
 def main() -> None:

@@ -64,8 +64,8 @@ def main() -> None:
     logging.getLogger("distributed").setLevel(logging.WARNING)  # after dask configured it
 
     import wetgranular as wg
-    from wetgranular.sweep import BLOCK_CELLS
     from wetgranular.sweep.blocks import block_slices
+    from wetgranular.sweep.diagram import BLOCK_CELLS
     from wetgranular.sweep.distributed import local_cluster, run_blocks
 
     params = wg.preset("A")

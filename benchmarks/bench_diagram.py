@@ -19,7 +19,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 from _util import peak_rss_bytes  # noqa: E402
 
 import wetgranular as wg  # noqa: E402
-from wetgranular.reference import reference_periodicity  # noqa: E402
+from wetgranular.model.reference import reference_periodicity  # noqa: E402
 
 
 def main(n_ref: int = 80, seed: int = 1) -> None:

@@ -18,8 +18,8 @@ import numba
 import numpy as np
 
 import wetgranular as wg
-from wetgranular._kernel_record import kernel_record
 from wetgranular.core import classify_grid
+from wetgranular.model.record import kernel_record
 
 DRIVES = {
     "sine": "",

@@ -22,7 +22,7 @@ import numpy as np
 import wetgranular as wg
 from wetgranular.core import simulate_events
 from wetgranular.lattice import LatticeParams, run_lattice
-from wetgranular.model import kernel_args
+from wetgranular.model.point import kernel_args
 
 
 def single_particle_us_per_cycle(p, f: float, gamma: float, cycles: float = 2000.0):

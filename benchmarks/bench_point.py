@@ -23,8 +23,8 @@ from _util import median_time  # noqa: E402
 
 import wetgranular as wg  # noqa: E402
 from wetgranular.core import classify_grid  # noqa: E402
-from wetgranular.model import kernel_args  # noqa: E402
-from wetgranular.reference import reference_periodicity  # noqa: E402
+from wetgranular.model.point import kernel_args  # noqa: E402
+from wetgranular.model.reference import reference_periodicity  # noqa: E402
 
 
 def cold_compile_seconds() -> float:

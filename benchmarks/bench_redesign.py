@@ -41,7 +41,7 @@ import numpy as np
 numba.set_num_threads(1)
 import wetgranular as wg
 from wetgranular.core import classify_grid
-from wetgranular.model import kernel_args
+from wetgranular.model.point import kernel_args
 
 def cpu(args, reps=3):
     classify_grid(*args)

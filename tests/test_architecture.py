@@ -23,14 +23,13 @@ PKG = "wetgranular"
 LAYERS: list[tuple[str, ...]] = [
     ("base",),  # errors, units, io, limits, numba_cache, version
     ("core",),  # numba kernels: floats and arrays only
-    ("model.params", "model.presets", "model.formulae", "model.theory", "model.published"),
-    ("model.record",),
-    ("model.point", "model.reference"),
-    ("model.attractors", "model"),
-    ("sweep",),  # diagrams, blocks, store, runner, phase, regions, orbits
-    ("calibration", "dem", "patterns", "plotting"),
-    ("experiment", "lattice"),
-    ("explore", "apps"),
+    ("model",),  # params, presets, record, point, attractors, theory, formulae, reference
+    ("sweep",),  # diagram, blocks, store, distributed, orbits, phase, regions
+    ("calibration", "dem", "plotting"),  # plotting draws results, imports no analysis
+    ("experiment",),  # lab analyses: observations, images, cameras, accelerometer
+    ("patterns",),  # the k:1 CGLE, read by the experiment's tools
+    ("lattice",),  # coupled columns, analysed with the patterns' tools
+    ("explore", "apps"),  # the browser explorer; design and reproduce
     ("cli", "__main__", ""),  # "" is the root package's face
 ]
 #: At most this many layers (issue 24).

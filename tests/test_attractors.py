@@ -12,20 +12,20 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 import wetgranular as wg
-from wetgranular._kernel_record import kernel_record
-from wetgranular.attractors import (
+from wetgranular.base.errors import InputError
+from wetgranular.core import bounce as B
+from wetgranular.core import record as R
+from wetgranular.core.bridge import pull
+from wetgranular.core.drive import acceleration, position, velocity
+from wetgranular.core.orbits import N_OBS, bridge_energy, classify_start, observables
+from wetgranular.model.attractors import (
     basins_points,
     bifurcation,
     continuation_points,
     observables_points,
     start_table,
 )
-from wetgranular.core import bounce as B
-from wetgranular.core import record as R
-from wetgranular.core.bridge import pull
-from wetgranular.core.drive import acceleration, position, velocity
-from wetgranular.core.orbits import N_OBS, bridge_energy, classify_start, observables
-from wetgranular.errors import InputError
+from wetgranular.model.record import kernel_record
 
 DRY = wg.preset("A", surface_tension=0.0, container_height=100.0)
 

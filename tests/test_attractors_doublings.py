@@ -17,8 +17,8 @@ import pytest
 from scipy.optimize import brentq
 
 import wetgranular as wg
-from wetgranular.attractors import bifurcation, period_doublings
 from wetgranular.core.bounce import PERIODIC
+from wetgranular.model.attractors import bifurcation, period_doublings
 
 DRY = wg.preset("A", surface_tension=0.0, container_height=1.0, rupture="instant")
 F = 20.0

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 import wetgranular as wg
-from wetgranular.design import design, parse_vary, score_region, shaker_mask
-from wetgranular.errors import InputError
+from wetgranular.apps.design import design, parse_vary, score_region, shaker_mask
+from wetgranular.base.errors import InputError
 
 
 def test_shaker_mask_is_the_three_limits():

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 import wetgranular as wg
-from wetgranular import design as dmod
-from wetgranular.design import design, range_edges
+from wetgranular.apps import design as dmod
+from wetgranular.apps.design import design, range_edges
 
 
 def test_range_edges_by_hand():
@@ -51,7 +51,7 @@ def _fake_evaluate(peak):
 @pytest.mark.parametrize(("peak", "side"), [(0.2, "upper"), (0.04, "lower"), (0.12, None)])
 def test_design_result_field_and_log(monkeypatch, caplog, peak, side):
     monkeypatch.setattr(dmod, "_evaluate", _fake_evaluate(peak))
-    with caplog.at_level(logging.WARNING, logger="wetgranular.design"):
+    with caplog.at_level(logging.WARNING, logger="wetgranular.apps.design"):
         r = design(wg.preset("A"), 4, "mass=40g:200g:5", nf=3, ngamma=3, progress=False)
     warned = [rec for rec in caplog.records if "edge of the searched range" in rec.message]
     assert r.best["mass"] == pytest.approx(peak)
@@ -125,7 +125,7 @@ def test_design_cli_warns_on_stderr_once(tmp_path):
     assert res.returncode == 0, res.stderr
     lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
     assert len(lines) == 1, res.stderr
-    assert lines[0].startswith("WARNING wetgranular.design:")
+    assert lines[0].startswith("WARNING wetgranular.apps.design:")
     assert "edge of the searched range" in lines[0]
     json.loads(res.stdout)  # stdout stays the ranked table
     meta = json.loads((out / "design.json").read_text())

@@ -11,14 +11,14 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 import wetgranular as wg
-from wetgranular._kernel_record import kernel_record, peak_factor
+from wetgranular.base.errors import InputError
 from wetgranular.core import classify_grid
 from wetgranular.core import record as R
 from wetgranular.core.bounce import EVENT_NAMES, STUCK, simulate_events_from
 from wetgranular.core.drive import acceleration, position, velocity
 from wetgranular.core.flight import first_impact
-from wetgranular.errors import InputError
-from wetgranular.reference import reference_periodicity
+from wetgranular.model.record import kernel_record, peak_factor
+from wetgranular.model.reference import reference_periodicity
 
 Q = ["2", "3", "1/2", "1/3", "3/2", "2/3"]
 
@@ -254,7 +254,7 @@ def test_analytic_estimates_are_omitted_for_other_drives():
 
 
 def test_phase_diagram_has_phase_and_gamma_dimensions_and_matches_points():
-    from wetgranular.sweep.drive import phase_diagram
+    from wetgranular.sweep.phase import phase_diagram
 
     p = wg.preset("A", drive="1/2:0.2:0")
     ds = phase_diagram(p, 60.0, [0.0, 90.0, 180.0], np.array([10.0, 16.0, 22.0]))

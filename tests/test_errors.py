@@ -1,11 +1,11 @@
-"""The one validation layer (wetgranular.errors) and its users outside the CLI."""
+"""The one validation layer (wetgranular.base.errors) and its users outside the CLI."""
 
 import math
 
 import numpy as np
 import pytest
 
-from wetgranular.errors import (
+from wetgranular.base.errors import (
     InputError,
     check_choice,
     check_values,
@@ -84,7 +84,7 @@ def test_range_text_is_the_help_wording():
 
 def test_reference_and_formulae_raise_input_error():
     import wetgranular as wg
-    from wetgranular import formulae, reference
+    from wetgranular.model import formulae, reference
 
     with pytest.raises(InputError, match="gamma="):
         reference.reference_periodicity(wg.preset("A"), 60.0, 1e300)

@@ -6,8 +6,8 @@ import pint
 import pytest
 
 from wetgranular.core.bridge import rupture_acc
-from wetgranular.core.record import sine_record
-from wetgranular.formulae import rupture_distance, willett_force_factor
+from wetgranular.core.drive import sine_record
+from wetgranular.model.formulae import rupture_distance, willett_force_factor
 
 ureg = pint.UnitRegistry()
 

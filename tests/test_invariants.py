@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 
 import wetgranular as wg
 from wetgranular.core import EVENT_NAMES, simulate_events
-from wetgranular.model import kernel_args, kernel_constants
+from wetgranular.model.point import kernel_args, kernel_constants
 
 _PRESETS = {}
 

@@ -1,4 +1,4 @@
-"""The one atomic writer (wetgranular._io): modes, cleanup on every failure path, symlinks,
+"""The one atomic writer (wetgranular.base.io): modes, cleanup on every failure path, symlinks,
 swaps of zarr stores, recovery of what killed writers left (issue 10 classes 10-12)."""
 
 import contextlib
@@ -12,8 +12,8 @@ import time
 import numpy as np
 import pytest
 
-from wetgranular import _io
-from wetgranular.errors import InputError
+from wetgranular.base import io as _io
+from wetgranular.base.errors import InputError
 
 
 def leftovers(folder):
@@ -91,7 +91,7 @@ def test_cli_reports_sigterm_in_one_line_and_leaves_nothing(tmp_path):
     code = textwrap.dedent(
         """
         import sys, time, os, signal
-        import wetgranular.model as m
+        import wetgranular.model.point as m
         real = m.trajectory
         def slow(*a, **k):
             print("ready", flush=True)

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import wetgranular as wg
-from wetgranular.reference import reference_periodicity
+from wetgranular.model.reference import reference_periodicity
 
 N_PER_CASE = 100
 

@@ -42,7 +42,7 @@ from wetgranular.core.bounce import (
     simulate_events_from,
 )
 from wetgranular.core.record import K_PERIOD
-from wetgranular.model import kernel_args
+from wetgranular.model.point import kernel_args
 
 TWO_PI = 2.0 * math.pi
 #: Longest period (cycles) the oracle looks for.
@@ -308,7 +308,7 @@ def test_basins_attractors_agree_with_the_oracle_and_are_distinct(pt):
     if not ok[0]:
         return
     k = K[0]
-    from wetgranular.attractors import basins_points
+    from wetgranular.model.attractors import basins_points
 
     raw = basins_points(p, np.array([f]), np.array([gamma]), n=16)
     seqs = []
@@ -351,7 +351,7 @@ def _same_sequence(a, b, P):
        st.sampled_from(["willett", "instant"]))  # fmt: skip
 def test_continuation_labels_agree_with_the_oracle(f, ts, rupture):
     """Continuation along Gamma: each cell's labels from its own end state."""
-    from wetgranular.attractors import continuation_points
+    from wetgranular.model.attractors import continuation_points
 
     p = wg.preset("A", drive=_drive(ts), rupture=rupture)
     g = np.linspace(8.0, 28.0, 9)

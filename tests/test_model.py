@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import wetgranular as wg
-from wetgranular.errors import InputError
+from wetgranular.base.errors import InputError
 
 
 @pytest.fixture(scope="module")
@@ -43,7 +43,7 @@ def test_class1_upper_band_edge_is_exact(instant_no_lid, T):
 def test_class1_periodicity_inside_bands(instant_no_lid, T):
     """Inside the bands (upper part, away from the chaotic strips above each lower edge)
     the stick periodicity is ceil(sqrt(Gamma^2 - (n+1)^2)/pi)."""
-    from wetgranular.theory import class1_period
+    from wetgranular.model.theory import class1_period
 
     n = instant_no_lid.n
     for frac in np.linspace(0.5, 0.99, 8):
@@ -114,7 +114,7 @@ def test_lid_line_approaches_analytic_estimate_when_amplitude_small():
     """Gamma_lid(f) = sqrt(8 pi^2 f^2 L/g + (n+1)^2) assumes z0 << H - h: the model's lid
     line lies below it (the layer departs from a raised bottom) and the ratio tends to 1 as
     f grows and z0 = Gamma g / omega^2 shrinks."""
-    from wetgranular.theory import lid_gamma
+    from wetgranular.model.theory import lid_gamma
 
     p = wg.preset("A", rupture="instant")
     ratios = [_model_lid_line(p, f) / float(lid_gamma(f, p.L, p.n)) for f in (40, 80, 160)]

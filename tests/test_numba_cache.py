@@ -1,10 +1,10 @@
-"""The stale-kernel-cache guard (wetgranular._numba_cache): found while landing issue 9, when
+"""The stale-kernel-cache guard (wetgranular.base.numba_cache): found while landing issue 9, when
 a changed record layout in drive.py left grid.classify_grid's cached code stale in every
 existing checkout (4 tests failed until the cache was cleared by hand)."""
 
 import os
 
-from wetgranular._numba_cache import STAMP, refresh
+from wetgranular.base.numba_cache import STAMP, refresh
 
 
 def _tree(tmp_path):

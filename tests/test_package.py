@@ -21,10 +21,10 @@ def test_dir_lists_the_lazy_names():
 
 def test_lazy_names_are_attributes():
     assert wg.calibration.calibrate.__module__ == "wetgranular.calibration.fit"
-    assert wg.calibration.model_edge is wg.regions.model_edge
+    assert wg.calibration.model_edge is wg.calibration.fit.model_edge
     assert callable(wg.periodicity)
     assert callable(wg.trajectory)
-    assert wg.boundaries.__module__ == "wetgranular.regions"
+    assert wg.boundaries.__module__ == "wetgranular.sweep.regions"
     assert wg.diagram.__module__ == "wetgranular.sweep"
     assert wg.patterns.PatternParams.__name__ == "PatternParams"
     assert hasattr(wg.experiment, "__path__")

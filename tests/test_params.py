@@ -6,7 +6,7 @@ import pint
 import pytest
 
 import wetgranular as wg
-from wetgranular.errors import InputError
+from wetgranular.base.errors import InputError
 
 
 def test_preset_a_derived_values_model_md_section_2():
@@ -106,7 +106,7 @@ def test_unknown_preset():
 
 
 def test_write_and_load_preset_file(tmp_path):
-    from wetgranular.presets import write_preset
+    from wetgranular.model.presets import write_preset
 
     p = wg.preset("B", bridge_volume=1.5e-12)
     path = tmp_path / "fitted.toml"
@@ -247,7 +247,7 @@ def test_container_must_exceed_layer_and_rupture_distance():
 
 def test_defaults_are_the_values_of_model_md():
     """Every default is the spec's value (model.md sections 1-3), written out here."""
-    from wetgranular.params import Container, Layer, Liquid, ModelOptions, Params
+    from wetgranular.model.params import Container, Layer, Liquid, ModelOptions, Params
 
     layer = Layer(mass=0.113)
     assert (layer.bead_diameter, layer.bead_density) == (0.78e-3, 2500.0)
@@ -273,7 +273,7 @@ def test_defaults_are_the_values_of_model_md():
 def test_every_group_is_frozen_and_keyword_only():
     import dataclasses
 
-    from wetgranular.params import Container, Layer, Liquid, ModelOptions
+    from wetgranular.model.params import Container, Layer, Liquid, ModelOptions
 
     p = wg.preset("A")
     for group, name in (
@@ -347,7 +347,7 @@ def test_cycle_cap_ends():
 
 def test_range_help_texts_state_the_documented_ranges():
     """The help texts of the CLI options say what the validation allows (docs/io.md)."""
-    from wetgranular.params import range_help
+    from wetgranular.model.params import range_help
 
     assert range_help("f") == "a number >= 0.001 and <= 10000 (Hz)"
     assert range_help("gamma") == "a number >= 0 and <= 1000 (dimensionless)"
@@ -358,7 +358,7 @@ def test_range_help_texts_state_the_documented_ranges():
 
 
 def test_frequency_and_gamma_ends_of_the_documented_ranges():
-    from wetgranular.model import check_point
+    from wetgranular.model.point import check_point
 
     assert check_point(1e-3, 0.0) == (1e-3, 0.0)
     assert check_point(0.5, 0.5) == (0.5, 0.5)
@@ -376,7 +376,7 @@ def test_frequency_and_gamma_ends_of_the_documented_ranges():
 def test_parse_drive_values():
     from fractions import Fraction
 
-    from wetgranular.params import parse_drive
+    from wetgranular.model.params import parse_drive
 
     assert parse_drive("  ") == ()
     assert parse_drive(None) == ()
@@ -404,7 +404,7 @@ def test_parse_drive_values():
     ],
 )
 def test_parse_drive_refuses(bad):
-    from wetgranular.params import parse_drive
+    from wetgranular.model.params import parse_drive
 
     with pytest.raises(InputError, match=r"^drive="):
         parse_drive(bad)

@@ -7,8 +7,8 @@ import math
 import pytest
 
 import wetgranular as wg
-from wetgranular.published import CLASS1_FREQUENCY, CLASS1_SET, PUBLISHED, published
-from wetgranular.theory import critical_frequency, critical_gamma_tilde, lid_gamma
+from wetgranular.model.published import CLASS1_FREQUENCY, CLASS1_SET, PUBLISHED, published
+from wetgranular.model.theory import critical_frequency, critical_gamma_tilde, lid_gamma
 
 #: What issue 23 quotes from the study, key -> (value, unit).
 EXPECTED = {

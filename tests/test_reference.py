@@ -10,8 +10,8 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 import wetgranular as wg
-from wetgranular import theory
-from wetgranular.reference import reference_events, reference_periodicity
+from wetgranular.model import theory
+from wetgranular.model.reference import reference_events, reference_periodicity
 
 KEYS = {"state", "stick_period", "attractor_period", "lid_contact", "lyapunov"}
 NO_LID = 100.0  # container height (m) that the particle never reaches
@@ -263,7 +263,7 @@ def test_bad_point_raises(preset_a, f, gamma):
 
 def test_dip_between_samples_is_found(instant_no_lid):
     """A flight that dips 1e-10 below the bottom between two samples is not skipped."""
-    from wetgranular.reference import BOTTOM, SAMPLES_PER_PERIOD, _Departure, _Model
+    from wetgranular.model.reference import BOTTOM, SAMPLES_PER_PERIOD, _Departure, _Model
 
     model = _Model(instant_no_lid, 50.0, 10.0)
     G, tau0 = model.G, math.pi / 2 - 1.0

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import wetgranular as wg
-from wetgranular.errors import InputError
-from wetgranular.theory import class1_band_edge
+from wetgranular.base.errors import InputError
+from wetgranular.model.theory import class1_band_edge
 
 
 @pytest.fixture(scope="module")
@@ -160,7 +160,7 @@ def test_no_region_without_detachment_and_parameters_from_the_dataset(willett):
 
 
 def test_params_from_dataset_keeps_every_non_default_value():
-    from wetgranular.regions import params_from_dataset
+    from wetgranular.sweep.regions import params_from_dataset
 
     p = wg.preset("B", rupture="instant", container_height=0.02, contact_angle=0.3)
     ds = wg.diagram(p, [60.0], [10.0])

@@ -19,8 +19,8 @@ import xarray as xr
 
 import wetgranular as wg
 import wetgranular.sweep.blocks as blocks
-from wetgranular.errors import InputError
-from wetgranular.regions import (
+from wetgranular.base.errors import InputError
+from wetgranular.sweep.regions import (
     Edge,
     Region,
     boundaries,
@@ -313,7 +313,7 @@ def test_lid_line_is_refined_between_the_first_lid_cell_and_the_one_below(monkey
 def test_no_analytic_lid_line_for_a_non_sine_drive(caplog):
     p = wg.preset("A", drive="2:0.3:0")
     ds = _dataset(F_T, G_T, 1, STICKING, False, params=p)
-    with caplog.at_level("INFO", logger="wetgranular.regions"):
+    with caplog.at_level("INFO", logger="wetgranular.sweep.regions"):
         b = boundaries(ds, refine=False)
     assert b.params == p
     assert b.lid_gamma_analytic.shape == (4,)

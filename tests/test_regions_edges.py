@@ -15,8 +15,9 @@ from hypothesis import strategies as st
 
 import wetgranular as wg
 import wetgranular.sweep.blocks as blocks
-from wetgranular.errors import InputError
-from wetgranular.regions import gamma_grid, model_edge, refine_edges
+from wetgranular.base.errors import InputError
+from wetgranular.calibration.fit import gamma_grid, model_edge
+from wetgranular.sweep.regions import refine_edges
 
 
 # --------------------------------------------------------------------------- refine_edges

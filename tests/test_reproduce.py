@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 
 import wetgranular as wg
+from wetgranular.apps.reproduce import DRIFT_FREQUENCIES, paper_targets, reproduce
 from wetgranular.calibration import model_edge
-from wetgranular.published import CLASS1_FREQUENCY, PUBLISHED, published
-from wetgranular.reproduce import DRIFT_FREQUENCIES, paper_targets, reproduce
+from wetgranular.model.published import CLASS1_FREQUENCY, PUBLISHED, published
 
 pytestmark = pytest.mark.slow
 

@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from wetgranular import theory
+from wetgranular.model import theory
 
 G = 9.81
 N_A = 5.625479766159749  # preset A cohesion number

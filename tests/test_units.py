@@ -6,7 +6,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from wetgranular.units import FAST_UNITS, _convert, _fast, to_si, ureg
+from wetgranular.base.units import FAST_UNITS, _convert, _fast, to_si, ureg
 
 
 @pytest.mark.parametrize(("unit", "target"), sorted(FAST_UNITS))
@@ -29,7 +29,7 @@ def test_fast_path_equals_pint(x, key, space):
 
 
 def test_presets_do_not_need_pint():
-    from wetgranular.presets import preset_names, preset_parameters
+    from wetgranular.model.presets import preset_names, preset_parameters
 
     for name in preset_names():
         for key, value in preset_parameters(name).items():
@@ -44,7 +44,7 @@ def test_presets_do_not_need_pint():
                     "drive",
                 )
             ):
-                from wetgranular.params import PARAM_INFO
+                from wetgranular.model.params import PARAM_INFO
 
                 assert _fast(value.strip(), PARAM_INFO[key]["unit"]) is not None, (name, key)
 

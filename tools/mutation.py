@@ -126,14 +126,14 @@ TARGETS: tuple[Target, ...] = (
     Target(
         "params",
         "pure",
-        (f"{PKG}/params.py", f"{PKG}/formulae.py"),
+        (f"{PKG}/model/params.py", f"{PKG}/model/formulae.py"),
         ("tests/test_params.py", "tests/test_formulae.py"),
     ),
-    Target("theory", "pure", (f"{PKG}/theory.py",), ("tests/test_theory.py",)),
+    Target("theory", "pure", (f"{PKG}/model/theory.py",), ("tests/test_theory.py",)),
     Target(
         "regions",
         "pure",
-        (f"{PKG}/regions.py",),
+        (f"{PKG}/sweep/regions.py",),
         (
             "tests/test_regions_edges.py",
             "tests/test_regions.py",

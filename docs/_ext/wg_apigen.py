@@ -6,7 +6,7 @@ made from ``--help``). A module's public names are its ``__all__`` (or, without 
 functions and classes defined in it whose names have no leading underscore).
 
 Each name is documented once, at its home: the public module that defines it. A package
-that re-exports a name (``wetgranular.periodicity`` is ``wetgranular.model.periodicity``)
+that re-exports a name (``wetgranular.periodicity`` is ``wetgranular.model.point.periodicity``)
 lists it with a link to its home page. Functions and classes get a page of their own
 (autosummary stubs, ``docs/_templates/autosummary``); data (``__version__``, tables of
 constants) is documented on the module page.

@@ -3,16 +3,23 @@
 The single-particle bouncing model of a wet granular layer in a closed, vertically shaken
 container (periodicity, attractors, chaos), periodicity diagrams at scale, experiment analysis
 and simulated patterns.
+
+This module is a face: it hands on the public names of the packages below it (``base`` the
+errors, units, files and limits; ``core`` the numba kernels; ``model`` parameters, presets and
+the single point; ``sweep`` diagrams and their regions; then ``calibration``, ``experiment``,
+``patterns``, ``lattice``, ``dem``, ``plotting``, ``explore``, ``apps`` and ``cli``), loading
+each on first use (lazy_loader).
 """
 
 from __future__ import annotations
 
 import logging
-from typing import Any
 
-from .errors import InputError
-from .params import PARAM_NAMES, Container, Layer, Liquid, ModelOptions, Params
-from .presets import preset, preset_names
+import lazy_loader as lazy
+
+from .base.errors import InputError
+from .model.params import PARAM_NAMES, Container, Layer, Liquid, ModelOptions, Params
+from .model.presets import preset, preset_names
 
 logging.getLogger(__name__).addHandler(logging.NullHandler())
 
@@ -20,7 +27,7 @@ logging.getLogger(__name__).addHandler(logging.NullHandler())
 def _refresh_kernel_cache() -> None:
     from pathlib import Path
 
-    from ._numba_cache import refresh
+    from .base.numba_cache import refresh
 
     refresh(Path(__file__).parent)
 
@@ -53,63 +60,31 @@ __all__ = [
     "__version__",
 ]
 
-_LAZY = {
-    "periodicity": ("model", "periodicity"),
-    "trajectory": ("model", "trajectory"),
-    "PointResult": ("model", "PointResult"),
-    "Trajectory": ("model", "Trajectory"),
-    "diagram": ("sweep", "diagram"),
-    "boundaries": ("regions", "boundaries"),
-    "basins": ("attractors", "basins"),
-    "bifurcation": ("attractors", "bifurcation"),
-    "observables": ("attractors", "observables"),
-}
-
-
-#: Subpackages and modules imported on first attribute access (``wg.calibration`` etc.).
-_LAZY_MODULES = (
-    "calibration",
-    "experiment",
-    "patterns",
-    "theory",
-    "reference",
-    "regions",
-    "sweep",
-    "plotting",
-    "explore",
-    "attractors",
+__getattr__, __dir__, _ = lazy.attach(
+    __name__,
+    submodules=[
+        "apps",
+        "base",
+        "calibration",
+        "cli",
+        "core",
+        "dem",
+        "experiment",
+        "explore",
+        "lattice",
+        "model",
+        "patterns",
+        "plotting",
+        "sweep",
+    ],
+    submod_attrs={
+        "model.point": ["periodicity", "trajectory", "PointResult", "Trajectory"],
+        "sweep.diagram": ["diagram"],
+        "sweep.regions": ["boundaries"],
+        "model.attractors": ["basins", "bifurcation", "observables"],
+        "base.version": ["__version__"],
+        # the modules the face has always handed on under their short names
+        "model": ["theory", "reference", "attractors"],
+        "sweep": ["regions"],
+    },
 )
-
-
-def _version() -> str:
-    """The installed distribution's version (read on first access: importlib.metadata is slow)."""
-    from importlib import metadata
-
-    try:
-        return metadata.version("wetgranular")
-    except metadata.PackageNotFoundError:  # pragma: no cover - running from a source tree
-        return "0.0.0+unknown"
-
-
-def __getattr__(name: str) -> Any:
-    if name == "__version__":
-        value = _version()
-        globals()[name] = value
-        return value
-    if name in _LAZY:
-        import importlib
-
-        mod, attr = _LAZY[name]
-        value = getattr(importlib.import_module(f".{mod}", __name__), attr)
-        globals()[name] = value
-        return value
-    if name in _LAZY_MODULES:
-        import importlib
-
-        return importlib.import_module(f".{name}", __name__)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__() -> list[str]:
-    """Module attributes including the lazily imported names (for tab completion)."""
-    return sorted(set(globals()) | set(_LAZY) | set(_LAZY_MODULES) | {"__version__"})

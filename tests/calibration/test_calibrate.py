@@ -9,13 +9,8 @@ import numpy as np
 import pytest
 
 import wetgranular as wg
-from wetgranular.calibration import (
-    ObservedEdges,
-    calibrate,
-    model_edge,
-    read_observed_edges,
-)
-from wetgranular.errors import InputError
+from wetgranular.base.errors import InputError
+from wetgranular.calibration import ObservedEdges, calibrate, model_edge, read_observed_edges
 from wetgranular.sweep.blocks import compute_points
 
 FREQS = (60.0, 80.0, 100.0, 120.0)

@@ -14,9 +14,9 @@ import numpy as np
 import pytest
 
 import wetgranular as wg
+from wetgranular.base.errors import InputError
 from wetgranular.calibration import CalibrationResult, ObservedEdges, calibrate
 from wetgranular.calibration import fit as fit_module
-from wetgranular.errors import InputError
 
 BASE = wg.preset("A")
 V_REF = BASE.V_b

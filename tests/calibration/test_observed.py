@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from wetgranular.base.errors import InputError
 from wetgranular.calibration import ObservedEdges, read_observed_edges
 from wetgranular.calibration.observed import validate_columns
-from wetgranular.errors import InputError
 
 # --------------------------------------------------------------------------- bad input
 GOOD = "f_Hz,gamma,periodicity,edge\n60,9.8,2,lower\n"

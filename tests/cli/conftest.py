@@ -42,7 +42,7 @@ def _build_inputs(folder: Path) -> None:
         synthetic_stack,
         write_observations,
     )
-    from wetgranular.sweep import diagram
+    from wetgranular.sweep.diagram import diagram
 
     folder.mkdir()
     write_observations(synthetic_observations(rng=0), folder / "obs.csv")

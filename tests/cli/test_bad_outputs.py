@@ -202,7 +202,7 @@ COINCIDE = [
 def test_class3_outputs_coinciding_with_each_other_or_an_input(refused, ws, argv, name):
     if "in/p.toml" in argv:
         import wetgranular as wg
-        from wetgranular.presets import write_preset
+        from wetgranular.model.presets import write_preset
 
         write_preset(ws / "in" / "p.toml", wg.preset("A"), name="p", description="test")
     refused(argv, name)

@@ -42,8 +42,8 @@ def test_class4_estimate_is_in_the_message(refused):
 
 
 def test_class4_force_lifts_the_soft_cap_not_the_hard_cap(monkeypatch):
-    from wetgranular import _limits
-    from wetgranular.errors import InputError
+    from wetgranular.base import limits as _limits
+    from wetgranular.base.errors import InputError
 
     monkeypatch.setattr(_limits, "available_memory", lambda: 1e9)
     with pytest.raises(InputError, match="above the cap"):
@@ -161,7 +161,7 @@ def _files(ws):
     import tifffile
     import xarray as xr
 
-    from wetgranular.sweep import read_dataset
+    from wetgranular.sweep.diagram import read_dataset
 
     (ws / "bin.toml").write_bytes(b'[parameters]\nmass = "113 g"\n\xff\xfe\n')
     (ws / "badunit.toml").write_text('[parameters]\nmass = "113 gg"\ncontainer_height = "1 cm"\n')

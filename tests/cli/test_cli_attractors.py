@@ -7,7 +7,7 @@ import math
 import pytest
 
 from wetgranular.cli import main
-from wetgranular.sweep import read_dataset
+from wetgranular.sweep.diagram import read_dataset
 
 
 def run(args, capsys):

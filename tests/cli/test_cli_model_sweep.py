@@ -126,7 +126,7 @@ def test_diagram_boundaries_collapse_reproduce(tmp_path, capsys):
     import numpy as np
 
     import wetgranular as wg
-    from wetgranular.sweep import read_dataset
+    from wetgranular.sweep.diagram import read_dataset
 
     ds = read_dataset(nc)
     assert ds.sizes["f"] == 21

@@ -194,7 +194,7 @@ def test_ctrl_c_sweep_resumes_to_the_same_diagram(tmp_path, capsys, monkeypatch)
         main([*argv, "--resume"])
     assert exc.value.code == 0, capsys.readouterr().err
     assert sorted(os.listdir(tmp_path)) == ["d.nc"]
-    from wetgranular.sweep import read_dataset
+    from wetgranular.sweep.diagram import read_dataset
 
     ds = read_dataset(tmp_path / "d.nc")
     assert dict(ds.sizes) == {"f": 101, "gamma": 1501}
@@ -222,7 +222,7 @@ def test_interrupt_inside_a_numba_kernel_is_reported_as_an_interruption(
     tmp_path, monkeypatch, capsys
 ):
     """A KeyboardInterrupt inside a parallel kernel arrives as a SystemError carrying it."""
-    import wetgranular.sweep as sw
+    import wetgranular.sweep.diagram as sw
 
     def kernel(*_a, **_k):
         try:
@@ -244,7 +244,7 @@ def test_interrupt_inside_a_numba_kernel_is_reported_as_an_interruption(
 
 def test_library_diagram_raises_keyboardinterrupt_not_systemerror(tmp_path, monkeypatch):
     import wetgranular as wg
-    import wetgranular.sweep as sw
+    import wetgranular.sweep.diagram as sw
 
     def kernel(*_a, **_k):
         try:
@@ -282,7 +282,7 @@ def test_interrupt_swallowed_while_a_kernel_compiles_still_stops_the_sweep(
     tmp_path, monkeypatch, capsys
 ):
     """Regression: the interrupt vanished in a ctypes callback and the run exited 0."""
-    import wetgranular.sweep as sw
+    import wetgranular.sweep.diagram as sw
 
     real = sw.compute_block
 
@@ -305,7 +305,7 @@ def test_interrupt_swallowed_while_a_kernel_compiles_still_stops_the_sweep(
 def test_interrupt_swallowed_during_a_command_leaves_none_of_its_outputs(
     tmp_path, monkeypatch, capsys
 ):
-    import wetgranular.attractors as at
+    import wetgranular.model.attractors as at
 
     real = at.bifurcation
 

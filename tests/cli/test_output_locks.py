@@ -22,7 +22,7 @@ from pathlib import Path
 
 import pytest
 
-from wetgranular import _io
+from wetgranular.base import io as _io
 from wetgranular.cli import main
 
 
@@ -153,7 +153,7 @@ def test_second_writer_is_refused_naming_the_holder(
 
 def test_two_diagrams_started_together_one_wins_and_the_file_is_its(tmp_path):
     """The issue's example: the file was one run's cells with the other's gamma_tilde."""
-    from wetgranular.sweep import read_dataset
+    from wetgranular.sweep.diagram import read_dataset
 
     runs = {
         "a": ["diagram", "--f", "20:120:2", "--gamma", "0:30:0.05", "--out", "d.nc"],

@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 
 import wetgranular as wg
-from wetgranular._kernel_record import kernel_record
 from wetgranular.core.bounce import EVENT_NAMES, simulate_events
-from wetgranular.reference import reference_events
+from wetgranular.model.record import kernel_record
+from wetgranular.model.reference import reference_events
 
 CASES = [
     ({}, 60.0, 10.0),  # willett, lid far: sticking period 2

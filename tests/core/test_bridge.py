@@ -12,12 +12,11 @@ import math
 import numpy as np
 import pytest
 
-from wetgranular._kernel_record import fourier_record
 from wetgranular.core import bridge as Bd
 from wetgranular.core import record as R
-from wetgranular.core.drive import acceleration, head
+from wetgranular.core.drive import acceleration, head, sine_record
 from wetgranular.core.laws import BRIDGE_LAWS, DRIVE_SINE
-from wetgranular.core.record import sine_record
+from wetgranular.model.record import fourier_record
 
 G = 9.81
 

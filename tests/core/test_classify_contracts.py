@@ -21,11 +21,11 @@ import numpy as np
 import pytest
 
 import wetgranular as wg
-from wetgranular._kernel_record import fourier_record, kernel_record
 from wetgranular.core import bounce as B
 from wetgranular.core import record as R
-from wetgranular.core.record import sine_record
-from wetgranular.reference import reference_events, reference_periodicity
+from wetgranular.core.drive import sine_record
+from wetgranular.model.record import fourier_record, kernel_record
+from wetgranular.model.reference import reference_events, reference_periodicity
 
 TWO_PI = 2.0 * math.pi
 
@@ -81,9 +81,7 @@ def test_return_values_keep_their_contract_on_random_points():
         assert ap == -1 if s not in (B.STICKING, B.PERIODIC) else ap >= 1, (f, g, s, ap)
         if s == B.STICKING:
             assert sp == ap
-        if s in (B.NO_DETACHMENT, B.STICKING) or (
-            s == B.UNRESOLVED and why != B.REASON_SLOW
-        ):
+        if s in (B.NO_DETACHMENT, B.STICKING) or (s == B.UNRESOLVED and why != B.REASON_SLOW):
             assert math.isnan(ly)
         if s == B.UNRESOLVED and why == B.REASON_SLOW:
             assert ly <= 0.0  # a contracting orbit not closed within the cap

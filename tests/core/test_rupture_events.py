@@ -20,11 +20,11 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import wetgranular as wg
-from wetgranular._kernel_record import fourier_record
 from wetgranular.core import record as R
-from wetgranular.core.record import sine_record
+from wetgranular.core.drive import sine_record
 from wetgranular.core.rupture import _hermite, rupture
-from wetgranular.model import kernel_constants
+from wetgranular.model.point import kernel_constants
+from wetgranular.model.record import fourier_record
 
 C60 = kernel_constants(wg.preset("A"), 60.0)
 N, KAPPA = float(C60["n"]), float(C60["kappa"])

@@ -16,11 +16,11 @@ from fractions import Fraction
 import numpy as np
 import pytest
 
-from wetgranular._kernel_record import fourier_record
 from wetgranular.core import drive as D
 from wetgranular.core import record as R
+from wetgranular.core.drive import sine_record
 from wetgranular.core.laws import DRIVE_FOURIER
-from wetgranular.core.record import sine_record
+from wetgranular.model.record import fourier_record
 
 TWO_PI = 2.0 * math.pi
 

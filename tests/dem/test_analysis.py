@@ -6,6 +6,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import wetgranular as wg
+from wetgranular.base.errors import InputError
 from wetgranular.dem.analysis import (
     _period,
     analyse,
@@ -15,7 +16,6 @@ from wetgranular.dem.analysis import (
     synthetic,
 )
 from wetgranular.dem.compare import wrap_phase
-from wetgranular.errors import InputError
 
 
 @pytest.mark.parametrize("period", [1, 2, 3, 5])

@@ -3,6 +3,7 @@ import math
 import pytest
 
 import wetgranular as wg
+from wetgranular.base.errors import InputError
 from wetgranular.dem.compare import (
     auto_points,
     model_summary,
@@ -10,7 +11,6 @@ from wetgranular.dem.compare import (
     table_markdown,
     with_cohesion,
 )
-from wetgranular.errors import InputError
 
 P = wg.preset("A")
 

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 import wetgranular as wg
+from wetgranular.base.errors import InputError
 from wetgranular.dem.config import (
     DEM_INFO,
     DemConfig,
@@ -13,7 +14,6 @@ from wetgranular.dem.config import (
     harmonic_engines,
     model_drive,
 )
-from wetgranular.errors import InputError
 
 P = wg.preset("A")
 
@@ -124,7 +124,7 @@ def test_every_parameter_is_documented():
 
 def test_model_drive_is_the_models_drive():
     # the DEM walls move as the model's container: same z(phi) and same Gamma (peak |z''|/g)
-    from wetgranular._kernel_record import peak_factor
+    from wetgranular.model.record import peak_factor
 
     p = wg.preset("A", drive="1/2:0.2:0.5")
     d = model_drive(p, 50.0, 12.0)

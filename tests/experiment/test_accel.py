@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from wetgranular.errors import InputError
+from wetgranular.base.errors import InputError
 from wetgranular.experiment import (
     fit_drive,
     gas_transition,

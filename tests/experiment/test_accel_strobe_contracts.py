@@ -25,7 +25,7 @@ import re
 import numpy as np
 import pytest
 
-from wetgranular.errors import InputError
+from wetgranular.base.errors import InputError
 from wetgranular.experiment import (
     cycle_average,
     fit_drive,

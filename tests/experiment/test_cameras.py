@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import tifffile
 
-from wetgranular.errors import InputError
+from wetgranular.base.errors import InputError
 from wetgranular.experiment import open_frames, strobe_frames, strobe_period, synthetic_stack
 from wetgranular.experiment.cameras import MrawSource, PimsSource, unpack12
 from wetgranular.experiment.timing import Timing

@@ -3,8 +3,8 @@ import json
 import numpy as np
 import pytest
 
+from wetgranular.base.errors import InputError
 from wetgranular.cli import main
-from wetgranular.errors import InputError
 from wetgranular.experiment import (
     compare,
     model_class2_boundaries,

@@ -21,13 +21,17 @@ from wetgranular.experiment.compare import (
 )
 from wetgranular.experiment.figures import (
     DPI,
-    overlay_observations,
     plot_maps,
     plot_mobility,
     plot_residuals,
     save_figure,
 )
-from wetgranular.experiment.stability import STATE_COLORS, plot_stability, state_color
+from wetgranular.experiment.stability import (
+    STATE_COLORS,
+    plot_stability,
+    state_color,
+)
+from wetgranular.plotting.observations import overlay_observations
 
 
 def run(argv, capsys):
@@ -115,7 +119,7 @@ def test_overlay_observations_on_a_diagram_axes():
     fig = Figure()
     ax = fig.add_subplot()
     ax.set_xlim(40, 80)
-    arts = overlay_observations(ax, obs)
+    arts = overlay_observations(ax, stability_diagram(obs))
     assert arts
     labels = ax.get_legend_handles_labels()[1]
     assert "observed spirals (up sweeps)" in labels

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 import tifffile
 
-from wetgranular.errors import InputError
+from wetgranular.base.errors import InputError
 from wetgranular.experiment import (
     ArraySource,
     FolderSource,

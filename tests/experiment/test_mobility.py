@@ -4,7 +4,7 @@ import tifffile
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from wetgranular.errors import InputError
+from wetgranular.base.errors import InputError
 from wetgranular.experiment import (
     mobility_map,
     mobility_map_numpy,

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from wetgranular.errors import InputError
+from wetgranular.base.errors import InputError
 from wetgranular.experiment import (
     STATES,
     load_observations,

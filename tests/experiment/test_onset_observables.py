@@ -6,11 +6,11 @@ import math
 import numpy as np
 import pytest
 
-from wetgranular.attractors import continuation_points, observables_points
 from wetgranular.cli import main
 from wetgranular.experiment import synthetic_observations
 from wetgranular.experiment.onset_observables import onset_observables
-from wetgranular.presets import preset
+from wetgranular.model.attractors import continuation_points, observables_points
+from wetgranular.model.presets import preset
 
 
 @pytest.fixture(scope="module")

@@ -7,14 +7,10 @@ import numpy as np
 import pytest
 
 import wetgranular as wg
+from wetgranular.base.errors import InputError
 from wetgranular.calibration import calibrate
 from wetgranular.cli import main
-from wetgranular.errors import InputError
-from wetgranular.experiment import (
-    parse_observations,
-    stability_diagram,
-    write_observations,
-)
+from wetgranular.experiment import parse_observations, stability_diagram, write_observations
 from wetgranular.experiment.observations import (
     is_states_table,
     normalise_state,

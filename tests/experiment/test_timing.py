@@ -8,8 +8,8 @@ import tifffile
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from wetgranular.base.errors import InputError
 from wetgranular.cli import main
-from wetgranular.errors import InputError
 from wetgranular.experiment import mobility_stack, strobe_frames, strobe_period, synthetic_stack
 from wetgranular.experiment.strobe import ALREADY_STROBOSCOPIC
 from wetgranular.experiment.timing import Timing

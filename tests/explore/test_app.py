@@ -7,8 +7,8 @@ import wetgranular as wg
 from wetgranular.explore.app import Explorer
 from wetgranular.explore.figures import diagram_data, overlay_data, trajectory_data
 from wetgranular.explore.session import Session
+from wetgranular.model.theory import lid_gamma
 from wetgranular.plotting.diagram import diagram_colours
-from wetgranular.theory import lid_gamma
 
 
 @pytest.fixture
@@ -126,7 +126,7 @@ def test_download_callbacks(page):
 
 
 def test_explore_function_and_callable_package(small_ds, tmp_path):
-    from wetgranular.sweep import write_dataset
+    from wetgranular.sweep.diagram import write_dataset
 
     write_dataset(small_ds, tmp_path / "d.nc")
     page = wg.explore(tmp_path / "d.nc")

@@ -5,10 +5,10 @@ import math
 import pytest
 
 import wetgranular as wg
+from wetgranular.base.errors import InputError
 from wetgranular.cli import main
-from wetgranular.errors import InputError
 from wetgranular.explore.fields import apply_field, field_specs, field_texts, message
-from wetgranular.params import PARAM_NAMES
+from wetgranular.model.params import PARAM_NAMES
 
 
 def cli_error(capsys, argv):

@@ -77,7 +77,7 @@ def test_previous_result_stays_until_the_new_one(small):
 
 
 def test_requests_are_cancelled_not_stacked(small, monkeypatch):
-    import wetgranular.sweep as sweep
+    import wetgranular.sweep.diagram as sweep
 
     params, _, _ = small
     calls = []
@@ -105,7 +105,7 @@ def test_requests_are_cancelled_not_stacked(small, monkeypatch):
 
 
 def test_cancelled_run_stops_between_blocks(small, monkeypatch):
-    import wetgranular.sweep as sweep
+    import wetgranular.sweep.diagram as sweep
 
     params, _, _ = small
     blocks = []
@@ -167,7 +167,7 @@ def test_click_gives_the_cell(small, small_ds, cell):
     assert (pt.f, pt.gamma) == (f[i], gamma[j])
     r = pt.result
     c = small_ds.isel(f=i, gamma=j)
-    from wetgranular.sweep import STATE_FLAGS
+    from wetgranular.sweep.diagram import STATE_FLAGS
 
     assert STATE_FLAGS.index(r.state) == int(c["state"])
     assert (r.attractor_period or -1) == int(c["attractor_period"])
@@ -258,7 +258,7 @@ def test_exports_before_anything_is_shown(small):
 
 
 def test_cache_serves_a_second_tab_and_close_stops(small, monkeypatch):
-    import wetgranular.sweep as sweep
+    import wetgranular.sweep.diagram as sweep
 
     params, f, gamma = small
     first = Session(params, f, gamma)

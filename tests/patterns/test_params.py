@@ -1,6 +1,6 @@
 import pytest
 
-from wetgranular.errors import InputError
+from wetgranular.base.errors import InputError
 from wetgranular.patterns import DEFAULTS, PatternParams
 from wetgranular.patterns.params import amplitude_bound
 

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 import tifffile
 
-from wetgranular.errors import InputError
+from wetgranular.base.errors import InputError
 from wetgranular.experiment import strobe_period
 from wetgranular.patterns import (
     PatternParams,

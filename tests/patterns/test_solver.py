@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from wetgranular.errors import InputError
+from wetgranular.base.errors import InputError
 from wetgranular.patterns import PatternParams, Solver, uniform_states
 from wetgranular.patterns import _kernels as K
 from wetgranular.patterns.solver import nonlinear_numpy

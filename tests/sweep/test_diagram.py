@@ -12,8 +12,8 @@ import pytest
 import xarray as xr
 
 import wetgranular as wg
-from wetgranular.errors import InputError
-from wetgranular.sweep import STATE_FLAGS, read_dataset
+from wetgranular.base.errors import InputError
+from wetgranular.sweep.diagram import STATE_FLAGS, read_dataset
 
 
 @pytest.fixture(scope="module")
@@ -167,7 +167,7 @@ def test_bad_axes(f, g):
 
 
 def test_memory_cap_needs_force(monkeypatch):
-    import wetgranular.sweep as sw
+    import wetgranular.sweep.diagram as sw
 
     monkeypatch.setattr(sw, "MAX_CELLS", 10)
     with pytest.raises(InputError, match="force"):

@@ -19,9 +19,9 @@ import pytest
 import xarray as xr
 
 import wetgranular as wg
-from wetgranular.errors import InputError
+from wetgranular.base.errors import InputError
 from wetgranular.sweep import distributed as wgd
-from wetgranular.sweep import read_dataset
+from wetgranular.sweep.diagram import read_dataset
 
 distributed = pytest.importorskip("distributed")
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import wetgranular as wg
-import wetgranular.sweep as sw
+import wetgranular.sweep.diagram as sw
 
 F = np.array([40.0, 50.0, 60.0])
 G = np.array([0.0, 3.0, 6.0])
@@ -69,7 +69,7 @@ def test_interrupted_sweep_keeps_its_blocks_for_resume(tmp_path, monkeypatch):
 
 
 def test_failed_reproduce_leaves_no_empty_folder(tmp_path, monkeypatch):
-    from wetgranular import reproduce as rp
+    from wetgranular.apps import reproduce as rp
 
     def boom(*a, **k):
         raise RuntimeError("no")

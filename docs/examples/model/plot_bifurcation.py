@@ -2,7 +2,7 @@
 Orbit diagram and coexisting attractors
 =======================================
 
-Beyond one orbit from one start (:mod:`wetgranular.attractors`): the impact phases of the
+Beyond one orbit from one start (:mod:`wetgranular.model.attractors`): the impact phases of the
 attractor of set A at f = 60 Hz against Gamma (an orbit or bifurcation diagram, with the
 period doublings located by bisection on the cycle multiplier), and the distinct attractors
 reached from many starts at one point, with their basin fractions.

@@ -19,7 +19,7 @@ import time
 import numpy as np
 
 import wetgranular as wg
-from wetgranular import theory
+from wetgranular.model import theory
 from wetgranular.plotting.diagram import plot_collapse
 
 f = np.arange(20.0, 120.5, 1.0)

@@ -26,7 +26,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 import wetgranular as wg
-from wetgranular import theory
+from wetgranular.model import theory
 
 dry = wg.preset("A", surface_tension=0.0, container_height="1 m", rupture="instant")
 print(f"cohesion number n = {dry.n}")

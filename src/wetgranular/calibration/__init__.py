@@ -4,7 +4,7 @@ The liquid bridge volume V_b is not known from experiment.  Given observed bound
 of the periodicity regions (a CSV, see :func:`read_observed_edges` and docs/calibration.md),
 :func:`calibrate` fits one model parameter (``bridge_volume`` by default, or
 ``bridges_per_bead``) by least squares over the model-computed edges of
-:func:`~wetgranular.regions.model_edge`, and reports the fitted value with a standard
+:func:`~wetgranular.calibration.fit.model_edge`, and reports the fitted value with a standard
 uncertainty and the residuals.
 
 The package has three parts: :mod:`.observed` (the observations, their one validator and the
@@ -32,8 +32,7 @@ Definitions chosen here (documented in docs/calibration.md):
 
 from __future__ import annotations
 
-from ..regions import model_edge
-from .fit import CALIBRATION_PARAMETERS, calibrate
+from .fit import CALIBRATION_PARAMETERS, calibrate, model_edge
 from .observed import OPTIONAL_COLUMNS, REQUIRED_COLUMNS, ObservedEdges, read_observed_edges
 from .result import CalibrationResult
 

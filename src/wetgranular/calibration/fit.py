@@ -17,15 +17,14 @@ from __future__ import annotations
 
 import logging
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ..errors import InputError, bad_value
-from ..params import Params
-from ..regions import gamma_grid, model_edge
+from ..base.errors import InputError, bad_value
+from ..model.params import Params
 from .observed import ObservedEdges, read_observed_edges
 from .result import CalibrationResult
 
@@ -37,6 +36,8 @@ __all__ = [
     "smooth",
     "uncertainty",
     "calibrate",
+    "gamma_grid",
+    "model_edge",
 ]
 
 log = logging.getLogger(__name__)
@@ -62,7 +63,7 @@ class Objective:
     nan_penalty : float
         Weighted residual (sigmas) counted for a point without a model edge.
     **edge_options
-        ``gamma_range``, ``step``, ``tol`` of :func:`~wetgranular.regions.model_edge`.
+        ``gamma_range``, ``step``, ``tol`` of :func:`~wetgranular.calibration.fit.model_edge`.
 
     Notes
     -----
@@ -389,7 +390,7 @@ def calibrate(
     gamma_range : (float, float)
         Gamma interval scanned for the model edges.
     step : float
-        Gamma step of the scan (see :func:`~wetgranular.regions.model_edge`).
+        Gamma step of the scan (see :func:`~wetgranular.calibration.fit.model_edge`).
     edge_tol : float
         Bisection tolerance of the model edges in Gamma.
     n_scan : int
@@ -556,3 +557,161 @@ def calibrate(
         at_bound=bool(at_bound),
         options=options,
     )
+
+
+def gamma_grid(gamma_range: Sequence[float], step: float) -> np.ndarray:
+    """The Gamma grid ``low, low + step, low + 2 step, ...`` up to ``high`` of a 1-D scan.
+
+    Parameters
+    ----------
+    gamma_range : (float, float)
+        Scanned interval (dimensionless), 0 <= low < high.
+    step : float
+        Grid step (> 0); the grid has 3 to 200001 values.
+
+    Returns
+    -------
+    ndarray
+        The grid (dimensionless).
+
+    Raises
+    ------
+    InputError
+        For a bad interval or step.
+
+    Examples
+    --------
+    >>> gamma_grid((0.0, 1.0), 0.25)
+    array([0.  , 0.25, 0.5 , 0.75, 1.  ])
+    """
+    try:
+        lo, hi = (float(x) for x in gamma_range)
+    except (TypeError, ValueError):
+        raise bad_value("gamma_range", gamma_range, "two numbers (low, high)") from None
+    if not (math.isfinite(lo) and math.isfinite(hi) and 0 <= lo < hi):
+        raise bad_value("gamma_range", gamma_range, "finite numbers with 0 <= low < high")
+    if not (math.isfinite(step) and step > 0):
+        raise bad_value("step", step, "a number > 0")
+    n = int(math.floor((hi - lo) / step + 1e-9)) + 1
+    if n < 3:
+        raise bad_value("step", step, f"a step giving at least 3 Gamma values in {lo:g}..{hi:g}")
+    if n > 200_001:
+        raise bad_value("step", step, "a step giving at most 200001 Gamma values")
+    return lo + step * np.arange(n)
+
+
+def model_edge(
+    params: Params,
+    f: Any,
+    periodicity: Any,
+    edge: Any,
+    near_gamma: Any,
+    *,
+    edge_class: Any = None,
+    gamma_range: tuple[float, float] = (0.0, 40.0),
+    step: float = 0.05,
+    tol: float = 1e-4,
+) -> np.ndarray:
+    """Model Gamma at which the region of attractor periodicity k begins or ends.
+
+    For each point, the attractor periodicity is computed on the Gamma grid
+    ``gamma_range[0], gamma_range[0] + step, ... <= gamma_range[1]`` at its frequency (one
+    :func:`~wetgranular.sweep.blocks.compute_points` call over all distinct frequencies);
+    among the maximal runs of consecutive cells with periodicity k (and lid contact matching
+    ``edge_class`` when given), the run whose lower (``edge="lower"``) or upper
+    (``edge="upper"``) grid boundary is closest to ``near_gamma`` is chosen, and that
+    boundary is refined by bisection on the model to ``tol`` (all points at once).
+
+    Parameters
+    ----------
+    params : Params
+        Parameter set.
+    f : array_like
+        Frequencies (Hz), > 0.
+    periodicity : array_like of int
+        Attractor periodicities k (cycles), >= 1.
+    edge : array_like of str
+        ``"lower"`` or ``"upper"``.
+    near_gamma : array_like
+        Gamma near which the edge is sought (e.g. the observed one).
+    edge_class : array_like of str, optional
+        ``"I"`` (no lid contact), ``"II"`` (lid contact), or ``""``/None for any class.
+    gamma_range : (float, float)
+        Gamma interval scanned (dimensionless), 0 <= low < high.
+    step : float
+        Grid step in Gamma of the scan (> 0).
+    tol : float
+        Width of the final bisection bracket in Gamma (> 0); the edge is within tol/2 of a
+        change of the model's classification.
+
+    Returns
+    -------
+    ndarray of float
+        Model edge of each point (broadcast shape of the inputs, flattened to 1-D); NaN where
+        no run of periodicity k exists at that frequency, or where the chosen run reaches the
+        end of the Gamma range (the edge lies outside it).
+
+    Raises
+    ------
+    InputError
+        For a bad grid, tolerance or point.
+
+    Examples
+    --------
+    >>> import wetgranular as wg
+    >>> from wetgranular.calibration.fit import model_edge
+    >>> p = wg.preset("A")
+    >>> edges = model_edge(p, [60.0, 60.0], [2, 2], ["lower", "upper"], [10.0, 12.0])
+    >>> [round(float(g), 3) for g in edges]
+    [9.623, 11.787]
+    """
+    from ..sweep.blocks import compute_points
+    from ..sweep.regions import refine_edges
+
+    if not (math.isfinite(tol) and tol > 0):
+        raise bad_value("tol", tol, "a number > 0")
+    grid = gamma_grid(gamma_range, step)
+
+    obs = ObservedEdges.from_arrays(f, near_gamma, periodicity, edge, edge_class=edge_class)
+    fv, near, k = obs.f, obs.gamma, obs.periodicity
+    upper = obs.edge == "upper"
+    want_lid = obs.orbit_class == "II"
+    any_cls = obs.orbit_class == ""
+    n_g = grid.size
+
+    uf, row = np.unique(fv, return_inverse=True)
+    scan = compute_points(params, np.repeat(uf, n_g), np.tile(grid, uf.size))
+    per = scan["attractor_period"].reshape(uf.size, n_g)[row]
+    lid = scan["lid_contact"].reshape(uf.size, n_g)[row].astype(bool)
+    match = (per == k[:, None]) & (any_cls[:, None] | (lid == want_lid[:, None]))
+
+    pad = np.zeros((fv.size, n_g + 2), dtype=bool)
+    pad[:, 1:-1] = match
+    starts = pad[:, 1:-1] & ~pad[:, :-2]  # cell j begins a run
+    ends = pad[:, 1:-1] & ~pad[:, 2:]  # cell j ends a run
+    half = 0.5 * step
+    bnd = np.where(upper[:, None], grid[None, :] + half, grid[None, :] - half)
+    cand = np.where(upper[:, None], ends, starts)
+    dist = np.where(cand, np.abs(bnd - near[:, None]), np.inf)
+    j = np.argmin(dist, axis=1)
+    found = np.isfinite(dist[np.arange(fv.size), j])
+    interior = np.where(upper, j < n_g - 1, j > 0)
+    ok = found & interior
+    result = np.full(fv.size, np.nan)
+    if not ok.any():
+        return result
+    idx = np.nonzero(ok)[0]
+    inside = grid[j[idx]]
+    outside = np.where(
+        upper[idx], grid[np.minimum(j[idx] + 1, n_g - 1)], grid[np.maximum(j[idx] - 1, 0)]
+    )
+    k_sel, lid_sel, any_sel = k[idx], want_lid[idx], any_cls[idx]
+
+    def inside_region(fq: np.ndarray, gq: np.ndarray) -> np.ndarray:
+        out = compute_points(params, fq, gq)
+        return (out["attractor_period"] == k_sel) & (
+            any_sel | (out["lid_contact"].astype(bool) == lid_sel)
+        )
+
+    result[idx] = refine_edges(fv[idx], inside, outside, inside_region, tol)
+    return result

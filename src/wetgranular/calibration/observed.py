@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InputError, bad_value, check_number, parse_number
+from ..base.errors import InputError, bad_value, check_number, parse_number
 
 __all__ = [
     "REQUIRED_COLUMNS",
@@ -247,7 +247,7 @@ def validate_columns(
     Examples
     --------
     >>> from wetgranular.calibration.observed import validate_columns
-    >>> from wetgranular.errors import InputError
+    >>> from wetgranular.base.errors import InputError
     >>> cols = validate_columns(["point 0: "], f=["60"], gamma=["9.8"], periodicity=["2.0"],
     ...                         edge=[" Lower "])
     >>> cols["f"].tolist(), cols["periodicity"].tolist(), cols["edge"].tolist()

@@ -11,8 +11,8 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import bad_value
-from ..params import Params
+from ..base.errors import bad_value
+from ..model.params import Params
 from .observed import ObservedEdges
 
 __all__ = ["CalibrationResult"]
@@ -180,7 +180,7 @@ class CalibrationResult:
         InputError
             If the folder does not exist, the path is a folder, or the file cannot be written.
         """
-        from ..presets import write_preset
+        from ..model.presets import write_preset
 
         path = Path(path)
         if description is None:

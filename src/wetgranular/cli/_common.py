@@ -21,8 +21,9 @@ try:
 except ImportError:  # pragma: no cover
     _typer_exc = _click_exc
 
-from ..errors import InputError, grid_count
-from ..params import PARAM_INFO, PARAM_NAMES, Params, range_help
+from ..base.errors import InputError
+from ..base.units import parse_float, parse_range, range_size  # noqa: F401 (the commands use them)
+from ..model.params import PARAM_INFO, PARAM_NAMES, Params, range_help
 
 __all__ = [
     "app",
@@ -123,7 +124,7 @@ def _invoke(argv: list[str]) -> None:
 
 
 def _interrupted() -> None:
-    from .._io import resumable_note
+    from ..base.io import resumable_note
 
     note = resumable_note()
     typer.echo(f"interrupted: {note}" if note else "interrupted", err=True)
@@ -153,9 +154,10 @@ def main(argv: list[str] | None = None) -> None:
     Ctrl-C gives one line (``interrupted``, or ``interrupted: WHAT kept, rerun with
     --resume`` when the run kept something to resume from) and exit code 130, also when the
     interrupt arrives inside a compiled kernel (a ``SystemError`` carrying it).  Every output
-    is locked for the life of the command (:func:`wetgranular._io.locked_outputs`).
+    is locked for the life of the command (:func:`wetgranular.base.io.locked_outputs`).
     """
-    from .._io import (
+    from ..base.errors import interruption
+    from ..base.io import (
         Terminated,
         check_interrupted,
         install_sigterm_handler,
@@ -163,7 +165,6 @@ def main(argv: list[str] | None = None) -> None:
         set_command,
         sigint_remembered,
     )
-    from ..errors import interruption
 
     argv = sys.argv[1:] if argv is None else [str(a) for a in argv]
     logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
@@ -211,33 +212,6 @@ def _report(exc: BaseException) -> None:
     raise exc
 
 
-def parse_float(name: str, text: str | float, unit: str = "") -> float:
-    """Parse a CLI number that may carry a unit (``60``, ``60Hz``, ``10.6mm``) into SI."""
-    from ..units import to_si
-
-    return to_si(name, text, unit)
-
-
-def parse_range(name: str, text: str, unit: str = "") -> Any:
-    """Parse ``start:stop:step`` (stop inclusive) or a single value into a float array.
-
-    Raises
-    ------
-    InputError
-        For empty or inverted ranges, zero or negative steps, unparsable numbers.
-    """
-    import numpy as np
-
-    parts = [p.strip() for p in str(text).split(":")]
-    if len(parts) == 1:
-        return np.array([parse_float(name, parts[0], unit)])
-    if len(parts) != 3:
-        raise InputError(f"{name}={text!r} is not allowed: use start:stop:step or one value")
-    start, stop, step = (parse_float(name, p, unit) for p in parts)
-    count = grid_count(name, start, stop, step, shown=text)
-    return start + step * np.arange(count)
-
-
 def number_option(
     flag: str,
     default: Any,
@@ -254,10 +228,11 @@ def number_option(
     """A typer option whose help text and validation come from the same range metadata.
 
     The help reads ``"<help>: <allowed> [default]"`` and the value is checked by
-    :func:`wetgranular.errors.to_number` / :func:`~wetgranular.errors.to_int` with exactly
+    :func:`~wetgranular.base.errors.to_number` / :func:`~wetgranular.base.errors.to_int` with
+    exactly
     that range, so an option never accepts what its help refuses (NaN, inf, out of range).
     """
-    from ..errors import range_text, to_int, to_number
+    from ..base.errors import range_text, to_int, to_number
 
     name = flag.lstrip("-").replace("-", "_")
     allowed = range_text(
@@ -274,16 +249,6 @@ def number_option(
         )
 
     return typer.Option(default, flag, help=f"{help}: {allowed}.", callback=check)
-
-
-def range_size(name: str, text: str, unit: str = "") -> int:
-    """Number of values :func:`parse_range` would return, without allocating them."""
-    parts = [p.strip() for p in str(text).split(":")]
-    if len(parts) != 3:
-        parse_range(name, text, unit)  # one value, or the error message
-        return 1
-    start, stop, step = (parse_float(name, p, unit) for p in parts)
-    return grid_count(name, start, stop, step, shown=text, max_values=math.inf)
 
 
 def echo_json(obj: Any) -> None:
@@ -305,7 +270,7 @@ def echo_json(obj: Any) -> None:
 
 def params_from_options(preset: str, overrides: dict[str, Any]) -> Params:
     """Build parameters from a preset name and CLI overrides (strings with optional units)."""
-    from ..presets import preset as load
+    from ..model.presets import preset as load
 
     clean = {k: v for k, v in overrides.items() if v is not None}
     for key in ("cycle_cap",):
@@ -329,7 +294,7 @@ def preset_input() -> str | None:
 def param_command(func):
     """Decorate a command so it takes ``--preset`` and one option per model parameter.
 
-    The wrapped function receives ``params`` (a :class:`~wetgranular.params.Params`).
+    The wrapped function receives ``params`` (a :class:`~wetgranular.model.params.Params`).
     """
     sig = inspect.signature(func)
     kept = [p for p in sig.parameters.values() if p.name not in ("params", "phase_term")]

@@ -9,9 +9,9 @@ from pathlib import Path
 import numpy as np
 import typer
 
-from .._io import all_or_nothing, check_outputs, write_text
-from ..errors import InputError
-from ..params import Params
+from ..base.errors import InputError
+from ..base.io import all_or_nothing, check_outputs, write_text
+from ..model.params import Params
 from ._common import app, echo_json, param_command, parse_range, preset_input
 
 __all__ = ["bifurcation_cmd", "coexistence_cmd"]
@@ -41,7 +41,7 @@ def bifurcation_cmd(
     locate: bool = typer.Option(True, "--locate/--no-locate", help="Bisect period doublings."),
 ) -> None:
     """Orbit (bifurcation) diagram: impact phases of the attractor against Gamma or f."""
-    from ..attractors import bifurcation
+    from ..model.attractors import bifurcation
 
     fa = parse_range("f", f, "Hz")
     ga = parse_range("gamma", gamma)
@@ -77,7 +77,7 @@ def bifurcation_cmd(
         save_figure(art["fig"], out)
         plt.close(art["fig"])
     if nc_out is not None:
-        from ..sweep import write_dataset
+        from ..sweep.diagram import write_dataset
 
         write_dataset(bif.to_dataset(params), nc_out)
     if csv_out is not None:
@@ -122,7 +122,7 @@ def coexistence_cmd(
 
     from ..plotting.attractors import plot_coexistence
     from ..plotting.style import save_figure
-    from ..sweep import read_dataset
+    from ..sweep.diagram import read_dataset
 
     check_outputs([("out", out, (".png", ".pdf", ".svg"))], inputs={"dataset": dataset})
     ds = read_dataset(dataset)
@@ -145,9 +145,9 @@ def onset_observables_cmd(
 
     The model is swept in each observation's direction (continuation in Gamma).
     """
-    from ..attractors import OBSERVABLE_UNITS
     from ..experiment import load_observations
     from ..experiment.onset_observables import onset_observables
+    from ..model.attractors import OBSERVABLE_UNITS
 
     if not step > 0:
         raise InputError(f"step={step!r} is not allowed: a Gamma step > 0")

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import typer
 
-from ..errors import InputError
-from ..params import Params
+from ..base.errors import InputError
+from ..model.params import Params
 from ._common import app, echo_json, param_command, parse_float
 
 
@@ -79,9 +79,9 @@ def dem_cmd(
 ) -> None:
     """Run the DEM of the layer (Yade) at one point and compare with the model."""
     from ..dem.analysis import DemTrajectory
-    from ..dem.compare import _row
+    from ..dem.compare import summary_row
+    from ..dem.figures import point_figure
     from ..dem.run import run_point
-    from ..plotting.dem import point_figure
 
     fv = parse_float("f", f, "Hz")
     gv = parse_float("gamma", gamma)
@@ -98,7 +98,7 @@ def dem_cmd(
     # run_point checks the point, the set-up and --out before it looks for Yade
     res = run_point(params, fv, gv, out, config=config, terms=terms)
     summary = res.summary()
-    row = _row(params, fv, gv, summary, config.cycles)
+    row = summary_row(params, fv, gv, summary, config.cycles)
     point_figure(
         params, DemTrajectory.load(res.folder / "trajectory.npz"), row, res.folder / "point.png"
     )

@@ -6,9 +6,9 @@ from pathlib import Path
 
 import typer
 
-from .._io import all_or_nothing, check_output
-from ..errors import InputError
-from ..params import Params
+from ..base.errors import InputError
+from ..base.io import all_or_nothing, check_output
+from ..model.params import Params
 from ._common import app, echo_json, param_command, parse_float
 
 __all__ = ["design_cmd"]
@@ -44,7 +44,7 @@ def design_cmd(
     quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
 ) -> None:
     """Rank parameter sets by the area of their period-k region within the shaker's limits."""
-    from ..design import design, parse_vary, write_design
+    from ..apps.design import design, parse_vary, write_design
 
     if orbit_class.upper() not in ("I", "II"):
         raise InputError(f"class={orbit_class!r} is not allowed: I or II")

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import typer
 
-from ..errors import bad_value, check_values
+from ..base.errors import bad_value, check_values
 from ._common import app, echo_json, fail, number_option, parse_float, parse_range
 
 FIG = (".png", ".pdf", ".svg")

@@ -9,8 +9,8 @@ from typing import Any
 
 import typer
 
-from ..errors import InputError
-from ..params import PARAM_INFO, PARAM_NAMES
+from ..base.errors import InputError
+from ..model.params import PARAM_INFO, PARAM_NAMES
 from ._common import app
 
 __all__ = ["explore_cmd"]
@@ -66,7 +66,7 @@ def _warm_up(session) -> None:
     import threading
 
     def run() -> None:
-        from ..model import trajectory
+        from ..model.point import trajectory
 
         try:
             f0, g0 = float(session.f[session.f.size // 2]), float(session.gamma[-1])
@@ -117,7 +117,7 @@ def explore_cmd(
     from ..explore import make_session
     from ..explore.app import Explorer
     from ..explore.server import serve
-    from ..sweep import read_dataset
+    from ..sweep.diagram import read_dataset
 
     ds = read_dataset(dataset) if dataset is not None else None
     ov = dict(overrides or {})

@@ -7,9 +7,9 @@ import sys
 
 import typer
 
-from .._io import all_or_nothing, check_output
-from ..errors import InputError
-from ..params import Params
+from ..base.errors import InputError
+from ..base.io import all_or_nothing, check_output
+from ..model.params import Params
 from ._common import app, echo_json, param_command, parse_float
 
 __all__ = ["lattice_cmd"]
@@ -89,7 +89,7 @@ def lattice_cmd(
     from ..lattice import LatticeParams, run_lattice
     from ..lattice.analysis import analyse
     from ..lattice.output import check_out, write_outputs
-    from ..model import check_point
+    from ..model.point import check_point
 
     movie = movie.lower()
     fields = fields.lower()
@@ -135,7 +135,7 @@ def lattice_cmd(
     run = run_lattice(
         params, fv, gv, lp, cycles=ncyc, init=init_arg, k=kk, seed=sd, progress=progress
     )
-    from ..model import periodicity
+    from ..model.point import periodicity
 
     pt = periodicity(params, fv, gv)
     summary = analyse(run, kk if kk is not None else pt.attractor_period)

@@ -8,9 +8,9 @@ from pathlib import Path
 
 import typer
 
-from .._io import all_or_nothing, check_outputs, write_text
-from ..errors import InputError
-from ..params import Params, range_help
+from ..base.errors import InputError
+from ..base.io import all_or_nothing, check_outputs, write_text
+from ..model.params import Params, range_help
 from ._common import app, echo_json, param_command, parse_float, preset_input
 
 __all__ = ["params_cmd", "point_cmd", "trajectory_cmd"]
@@ -79,16 +79,16 @@ def point_cmd(
     ),
 ) -> None:
     """Periodicity, orbit class and chaos indicator at one (f, Gamma) point."""
-    from ..model import periodicity
+    from ..model.point import periodicity
 
     res = periodicity(params, _freq(f), _gamma(gamma))
     bas = None
     if basins is not None:
-        from ..attractors import basins as find_basins
+        from ..model.attractors import basins as find_basins
 
         bas = find_basins(params, _freq(f), _gamma(gamma), n=basins)
     if json_out:
-        from ..attractors import observables
+        from ..model.attractors import observables
 
         d = res.to_dict()
         d["observables"] = observables(params, _freq(f), _gamma(gamma))
@@ -132,7 +132,7 @@ def trajectory_cmd(
     events_csv: Path | None = typer.Option(None, "--events", help="Event list as CSV."),
 ) -> None:
     """The bouncing-ball figure: layer, bottom and lid against time, impacts and sticking."""
-    from ..model import trajectory
+    from ..model.point import trajectory
 
     check_outputs(
         [

@@ -7,8 +7,8 @@ import sys
 
 import typer
 
-from ..errors import InputError
-from ..params import Params
+from ..base.errors import InputError
+from ..model.params import Params
 from ._common import app, echo_json, number_option, param_command, parse_float
 
 __all__ = ["pattern_cmd"]
@@ -171,7 +171,7 @@ def pattern_cmd(
         workers=_int("workers", workers),
         container_radius_m=params.container_radius,
     )
-    from .._io import check_input, check_outputs
+    from ..base.io import check_input, check_outputs
 
     folder = out if out is not None else f"pattern-k{kk}"
     init_file = init if init is not None and init.lower().endswith(".npy") else None

@@ -10,9 +10,9 @@ from pathlib import Path
 import numpy as np
 import typer
 
-from .._io import all_or_nothing, check_input, check_outputs
-from ..errors import InputError
-from ..params import Params
+from ..base.errors import InputError
+from ..base.io import all_or_nothing, check_input, check_outputs
+from ..model.params import Params
 from ._common import (
     app,
     echo_json,
@@ -34,16 +34,16 @@ def _check_out(
 ) -> None:
     if out is None:
         return
-    from .._io import check_output
+    from ..base.io import check_output
 
     check_output(out, name, suffixes=suffixes, directory=directory)
 
 
 def _check_cells(f: str, gamma: str, force: bool, copies: int = 1) -> None:
     """Refuse a grid whose diagram would not fit in memory, before building its axes."""
-    from .._limits import check_memory
-    from ..sweep import MAX_CELLS
+    from ..base.limits import check_memory
     from ..sweep.blocks import DIAGRAM_BYTES_PER_CELL
+    from ..sweep.diagram import MAX_CELLS
 
     nf, ng = range_size("f", f, "Hz"), range_size("gamma", gamma)
     check_memory(
@@ -63,6 +63,13 @@ def _is_zarr(out: Path | None) -> bool:
 def _save_plot(ds, boundaries, plot: Path, overlay: str | None = None, observations=None) -> None:
     from ..plotting.diagram import save_diagram_figure
 
+    if observations is not None:  # the analysis here, the drawing in plotting
+        from ..experiment.observations import Observations, load_observations
+        from ..experiment.stability import stability_diagram
+
+        if not isinstance(observations, Observations):
+            observations = load_observations(observations)
+        observations = stability_diagram(observations)
     save_diagram_figure(
         ds, plot, boundaries=boundaries, overlay=overlay, observations=observations
     )
@@ -123,8 +130,8 @@ def diagram_cmd(
     phase_term: int | None = None,
 ) -> None:
     """Periodicity diagram on an (f, Gamma) grid; optional dataset and figure."""
-    from ..regions import boundaries
-    from ..sweep import STATE_FLAGS, diagram
+    from ..sweep.diagram import STATE_FLAGS, diagram
+    from ..sweep.regions import boundaries
 
     _check_cells(f, gamma, force)
     fa = parse_range("f", f, "Hz")
@@ -152,7 +159,7 @@ def diagram_cmd(
     if basins is not None and basins < 1:
         raise InputError(f"basins={basins!r} is not allowed: an integer >= 1")
     if overlay is not None:
-        from ..attractors import check_observables
+        from ..model.attractors import check_observables
 
         check_observables(overlay)
         if plot is None:
@@ -193,8 +200,8 @@ def diagram_cmd(
 
 
 def _phase_diagram(params, fa, ga, phase, phase_term, out, plot, resume, scheduler, quiet):
-    from ..sweep import STATE_FLAGS
-    from ..sweep.drive import phase_diagram
+    from ..sweep.diagram import STATE_FLAGS
+    from ..sweep.phase import phase_diagram
 
     if phase is None:
         raise InputError("phase=None is not allowed: a drive term q:r:PHI needs --phase")
@@ -259,8 +266,8 @@ def boundaries_cmd(
     ),
 ) -> None:
     """Regions of equal periodicity and class, their refined edges and onsets."""
-    from ..regions import boundaries
-    from ..sweep import read_dataset
+    from ..sweep.diagram import read_dataset
+    from ..sweep.regions import boundaries
 
     if json_out and csv_out:
         raise InputError("json=True is not allowed together with --csv: choose one")
@@ -268,7 +275,7 @@ def boundaries_cmd(
         raise InputError(f"min_cells={min_cells!r} is not allowed: an integer >= 1")
     ds = read_dataset(dataset)
     if direction is not None:
-        from ..attractors import direction_view
+        from ..model.attractors import direction_view
 
         ds = direction_view(ds, direction)
     b = boundaries(ds, tol=tol, min_width=min_width, min_cells=min_cells)
@@ -307,7 +314,7 @@ def boundaries_cmd(
 
 
 def _preset_list(text: str) -> list[str]:
-    from ..presets import preset_names
+    from ..model.presets import preset_names
 
     names = [s.strip() for s in text.split(",")]
     if not all(names):
@@ -332,9 +339,9 @@ def compute_collapse(
     progress: bool | None = None,
 ) -> dict:
     """Diagram + boundaries for each preset name; returns label -> Boundaries."""
-    from ..presets import preset
-    from ..regions import boundaries
-    from ..sweep import diagram
+    from ..model.presets import preset
+    from ..sweep.diagram import diagram
+    from ..sweep.regions import boundaries
 
     results = {}
     for name in names:
@@ -381,7 +388,7 @@ def reproduce_cmd(
     quiet: bool = typer.Option(False, "--quiet", help="No progress bars."),
 ) -> None:
     """Every model figure of the original study plus report.md (model vs analytic and paper)."""
-    from ..reproduce import reproduce
+    from ..apps.reproduce import reproduce
 
     written = reproduce(
         out, f_step=f_step, gamma_step=gamma_step, progress=None if not quiet else False

@@ -41,18 +41,7 @@ from .drive import (
 )
 from .flight import first_impact_c
 from .laws import DRIVE_SINE
-from .record import (
-    K_AMP,
-    K_CAP,
-    K_DRIVE,
-    K_GAMMA,
-    K_L,
-    K_N,
-    K_PERIOD,
-    K_RECTOL,
-    K_RTOL,
-    K_SINFL,
-)
+from .record import K_AMP, K_CAP, K_DRIVE, K_GAMMA, K_L, K_N, K_PERIOD, K_RECTOL, K_RTOL, K_SINFL
 from .rupture import rupture_c
 
 __all__ = [

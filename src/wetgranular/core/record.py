@@ -5,7 +5,7 @@ Every kernel function takes the record ``k`` of one point (a 1-D float64 array o
 row.  All values are dimensionless (phase tau = omega t with omega = 2 pi f of the
 fundamental, lengths in g / omega^2, velocities in g / omega).  The layout is defined here
 once; the one function that fills it from a parameter set is
-``wetgranular._kernel_record.kernel_record`` (outside ``core``, so that nothing here imports
+``wetgranular.model.record.kernel_record`` (outside ``core``, so that nothing here imports
 the layers above).  Integer-valued slots (codes, counts) are stored as floats.
 
 Slots filled from the parameters
@@ -44,7 +44,6 @@ K_NBREAK, K_BREAK   phases in [0, period) where the flight gap changes convexity
 from __future__ import annotations
 
 __all__ = [
-    "sine_record",
     "NK",
     "MAX_TERMS",
     "MAX_WINDOWS",
@@ -109,43 +108,3 @@ K_WIN_L = K_NWIN_L + 1
 K_NBREAK = K_WIN_L + 2 * MAX_WINDOWS
 K_BREAK = K_NBREAK + 1
 NK = K_BREAK + MAX_BREAKS
-
-
-def sine_record(
-    gamma: float,
-    *,
-    n: float = 0.0,
-    L: float = 1e9,
-    sc: float = 0.0,
-    kappa: float = 0.0,
-    rtol: float = 1e-8,
-    rectol: float = 1e-7,
-    cap: float = 400.0,
-    bridge: int = 0,
-):
-    """A record for the sine drive from dimensionless scalars (tests, reference, notebooks).
-
-    Parameters are the slots of the same names (see the module docstring); ``bridge`` is the
-    code of :mod:`wetgranular.core.bridge` (0 Willett, 1 instant).
-    """
-    import math
-
-    import numpy as np
-
-    k = np.zeros(NK)
-    k[K_GAMMA] = gamma
-    k[K_AMP] = gamma
-    k[K_N] = n
-    k[K_L] = L
-    k[K_SC] = sc
-    k[K_KAPPA] = kappa
-    k[K_RTOL] = rtol
-    k[K_RECTOL] = rectol
-    k[K_CAP] = cap
-    k[K_BRIDGE] = bridge
-    k[K_DRIVE] = 0.0
-    k[K_PERIOD] = 2.0 * math.pi
-    from .drive import prepare  # numba, on first use only
-
-    prepare(k, np.empty(2 * MAX_BREAKS))
-    return k

@@ -44,11 +44,12 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import bad_value
-from ..model import orbit_class_of
+from ..base.errors import bad_value
+from ..model.point import orbit_class_of
 
 __all__ = [
     "DemTrajectory",
+    "align_model",
     "DemAnalysis",
     "analyse",
     "detect_events",
@@ -515,3 +516,29 @@ def synthetic(
             "s_c": s_c,
         },
     )
+
+
+def align_model(params: Any, dem_tr, period: int | None):
+    """The model trajectory shifted by the whole cycles that best match the DEM's.
+
+    Returns
+    -------
+    (t, z_model, shift) : ndarray, ndarray, int
+        Model layer position (m, lab frame) at the DEM sample times, and the shift in cycles.
+    """
+    from ..model.point import trajectory
+
+    f = dem_tr.f
+    gamma = float(dem_tr.meta.get("gamma", 0.0))
+    p = int(period or 1)
+    n_cyc = float(math.ceil(dem_tr.cycles[-1]) + p + 1)
+    mt = trajectory(params, f, gamma, n_cyc)
+    z_dem = dem_tr.com - float(dem_tr.meta["com_rest"])
+    sel = dem_tr.cycles >= dem_tr.cycles[-1] / 3.0
+    best = (math.inf, 0, None)
+    for k in range(p):
+        zm = np.interp(dem_tr.t + k / f, mt.t, mt.z)
+        err = float(np.mean(np.abs(zm[sel] - z_dem[sel])))
+        if err < best[0]:
+            best = (err, k, zm)
+    return dem_tr.t, best[2], best[1]

@@ -3,7 +3,7 @@
 Points come from a CSV file (columns ``f``, ``gamma``) or from :func:`auto_points`, which
 places them inside class I bands and class II regions of the model's diagram, away from their
 edges (the middle of each region's widest Gamma interval, from
-:func:`wetgranular.regions.boundaries` on a :func:`wetgranular.diagram` grid).  Each point
+:func:`wetgranular.sweep.regions.boundaries` on a :func:`wetgranular.diagram` grid).  Each point
 is an independent DEM run in its own folder (``points/f60.00_g17.000``), reused when finished,
 so a killed comparison resumes point by point; with ``scheduler`` the points are tasks on the
 Dask backend of the sweeps.
@@ -26,8 +26,8 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InputError, parse_number
-from ..params import Params
+from ..base.errors import InputError, parse_number
+from ..model.params import Params
 from .config import DemConfig
 
 __all__ = [
@@ -36,7 +36,6 @@ __all__ = [
     "read_points",
     "compare",
     "model_summary",
-    "align_model",
     "wrap_phase",
     "with_cohesion",
     "table_markdown",
@@ -129,8 +128,8 @@ def auto_points(
         class I and class II, the widest first, each point in the middle of the region's
         Gamma interval at a frequency where that interval is widest.
     """
-    from ..regions import boundaries
-    from ..sweep import diagram
+    from ..sweep.diagram import diagram
+    from ..sweep.regions import boundaries
 
     check_auto_count(count)
     f_lo, f_hi = f_range
@@ -178,7 +177,7 @@ def auto_points(
 
 def model_summary(params: Params, f: float, gamma: float, cycles: float) -> dict[str, Any]:
     """The model at a point: state, period, class and steady event phases (rad)."""
-    from ..model import periodicity, trajectory
+    from ..model.point import periodicity, trajectory
     from .analysis import model_events, phase_stats
 
     res = periodicity(params, f, gamma)
@@ -201,32 +200,6 @@ def model_summary(params: Params, f: float, gamma: float, cycles: float) -> dict
         for kind in PHASE_KINDS:
             out[kind] = None
     return out
-
-
-def align_model(params: Params, dem_tr, period: int | None):
-    """The model trajectory shifted by the whole cycles that best match the DEM's.
-
-    Returns
-    -------
-    (t, z_model, shift) : ndarray, ndarray, int
-        Model layer position (m, lab frame) at the DEM sample times, and the shift in cycles.
-    """
-    from ..model import trajectory
-
-    f = dem_tr.f
-    gamma = float(dem_tr.meta.get("gamma", 0.0))
-    p = int(period or 1)
-    n_cyc = float(math.ceil(dem_tr.cycles[-1]) + p + 1)
-    mt = trajectory(params, f, gamma, n_cyc)
-    z_dem = dem_tr.com - float(dem_tr.meta["com_rest"])
-    sel = dem_tr.cycles >= dem_tr.cycles[-1] / 3.0
-    best = (math.inf, 0, None)
-    for k in range(p):
-        zm = np.interp(dem_tr.t + k / f, mt.t, mt.z)
-        err = float(np.mean(np.abs(zm[sel] - z_dem[sel])))
-        if err < best[0]:
-            best = (err, k, zm)
-    return dem_tr.t, best[2], best[1]
 
 
 def _task(params_dict: dict, f: float, g: float, folder: str, cfg: dict) -> dict:
@@ -252,7 +225,7 @@ def with_cohesion(params: Params, n_eff: float) -> Params:
     return params.replace(packing_fraction_2d=eta)
 
 
-def _row(
+def summary_row(
     params: Params, f: float, g: float, dem: dict, cycles: float, n_eff: float | None = None
 ) -> dict[str, Any]:
     mod = model_summary(params, f, g, cycles)
@@ -377,7 +350,7 @@ def compare(
     list of dict
         One row per point (columns :data:`TABLE_COLUMNS`).
     """
-    from .run import _prepare, _write_text, check_out, check_point
+    from .run import check_out, check_point, prepare_run, write_run_text
     from .runner import find_yade
 
     config = config or DemConfig()
@@ -387,7 +360,7 @@ def compare(
         check_point(params, f, g, config=config)
     check_out(out_dir)
     find_yade()  # a missing Yade fails after the input is checked and before any work
-    out = _prepare(out_dir)  # absolute: the tasks' folders do not depend on a worker's cwd
+    out = prepare_run(out_dir)  # absolute: the tasks' folders do not depend on a worker's cwd
     (out / "points").mkdir(exist_ok=True)
     folders = [str(out / "points" / f"f{f:.2f}_g{g:.3f}") for f, g in points]
     cfg = config.to_dict()
@@ -412,18 +385,20 @@ def compare(
                 summaries[i] = fut.result()
                 if callback is not None:
                     callback(i + 1, len(points))
-    rows = [_row(params, f, g, s, config.cycles, n_eff) for (f, g), s in zip(points, summaries)]
+    rows = [
+        summary_row(params, f, g, s, config.cycles, n_eff) for (f, g), s in zip(points, summaries)
+    ]
     buf = io.StringIO()
     w = csv.DictWriter(buf, fieldnames=list(TABLE_COLUMNS), lineterminator="\n")
     w.writeheader()
     for r in rows:
         w.writerow({k: ("" if r.get(k) is None else r.get(k)) for k in TABLE_COLUMNS})
-    _write_text(out / "table.csv", buf.getvalue())
-    _write_text(out / "table.md", table_markdown(rows))
+    write_run_text(out / "table.csv", buf.getvalue())
+    write_run_text(out / "table.md", table_markdown(rows))
     if figures:
         (out / "figures").mkdir(exist_ok=True)
-        from ..plotting.dem import point_figure
         from .analysis import DemTrajectory
+        from .figures import point_figure
 
         for folder, r in zip(folders, rows):
             tr = DemTrajectory.load(Path(folder) / "trajectory.npz")

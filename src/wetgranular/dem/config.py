@@ -1,7 +1,8 @@
 """Parameters of a DEM run and the JSON set-up handed to the generated Yade script.
 
 The layer's physical parameters (bead diameter and density, liquid, bridge volume, mass per
-area, container height) come from the model's :class:`~wetgranular.params.Params`; the DEM adds
+area, container height) come from the model's :class:`~wetgranular.model.params.Params`; the
+DEM adds
 the numerical and contact parameters of :class:`DemConfig`.  :func:`build_spec` turns both
 into the flat dictionary (SI units) that :mod:`wetgranular.dem.script` embeds in the script.
 
@@ -24,8 +25,8 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InputError, bad_value
-from ..params import Params
+from ..base.errors import InputError, bad_value
+from ..model.params import Params
 
 __all__ = [
     "DemConfig",
@@ -237,7 +238,7 @@ def drive_for(f: float, gamma: float, terms: Any = (), *, gravity: float = 9.81)
     -------
     Drive
     """
-    from ..model import check_point
+    from ..model.point import check_point
 
     fv, gv = check_point(f, gamma)
     if gv <= 0:

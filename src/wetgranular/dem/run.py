@@ -27,8 +27,8 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InputError
-from ..params import Params
+from ..base.errors import InputError
+from ..model.params import Params
 from .analysis import DemAnalysis, DemTrajectory, analyse
 from .config import DemConfig, Drive, build_spec, drive_for, model_drive
 from .runner import find_yade, run_script
@@ -49,8 +49,8 @@ __all__ = [
 log = logging.getLogger(__name__)
 
 
-def _write_text(path: Path, text: str) -> None:
-    from ._io import atomic_path
+def write_run_text(path: Path, text: str) -> None:
+    from ..base.io import atomic_path
 
     with atomic_path(path) as tmp:
         tmp.write_text(text, encoding="utf-8")
@@ -68,7 +68,7 @@ def _write_json(path: Path, obj: Any) -> None:
             return clean(x.item())
         return x
 
-    _write_text(path, json.dumps(clean(obj), indent=2, sort_keys=True))
+    write_run_text(path, json.dumps(clean(obj), indent=2, sort_keys=True))
 
 
 def check_out(out_dir: Any) -> Path:
@@ -99,7 +99,7 @@ def check_out(out_dir: Any) -> Path:
     return d
 
 
-def _prepare(out_dir: Any) -> Path:
+def prepare_run(out_dir: Any) -> Path:
     """Create the run's folder (:func:`check_out` first); return its absolute path."""
     d = check_out(out_dir)
     d.mkdir(exist_ok=True)
@@ -169,7 +169,7 @@ def _execute(
             old = json.loads(summary.read_text(encoding="utf-8"))
             return spec, float(old.get("wall_seconds", 0.0))
     summary.unlink(missing_ok=True)
-    _write_text(script, generate_script(spec))
+    write_run_text(script, generate_script(spec))
     wall = run_script(
         install, script, threads=threads, log_path=folder / "yade.log", timeout=timeout
     )
@@ -263,7 +263,7 @@ def run_point(
     drive = check_point(params, f, gamma, config=config, terms=terms)
     check_out(out_dir)
     install = find_yade()  # every input is checked before Yade is looked for
-    folder = _prepare(out_dir)
+    folder = prepare_run(out_dir)
 
     def spec_of(libdir: str, out: str) -> dict:
         return build_spec(params, config, mode="shake", out=out, yade_libdir=libdir, drive=drive)
@@ -286,7 +286,7 @@ def write_height_stack(tr: DemTrajectory, path: Path, samples_per_cycle: int) ->
     """
     import tifffile
 
-    from ._io import atomic_path
+    from ..base.io import atomic_path
 
     step = max(1, samples_per_cycle // 10)
     frames = (tr.patch_com - tr.bottom[:, None, None])[::step].astype(np.float32)
@@ -404,7 +404,7 @@ def pull_off(
     check_config(params, config)
     check_out(out_dir)
     install = find_yade()  # every input is checked before Yade is looked for
-    folder = _prepare(out_dir)
+    folder = prepare_run(out_dir)
 
     def spec_of(libdir: str, out: str) -> dict:
         return build_spec(params, config, mode="pulloff", out=out, yade_libdir=libdir)

@@ -31,7 +31,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..errors import InputError
+from ..base.errors import InputError
 
 __all__ = ["YadeInstall", "YadeMissing", "YadeFailed", "find_yade", "parse_launcher", "run_script"]
 

@@ -18,10 +18,10 @@ from __future__ import annotations
 
 from .accel import DriveFit, fit_drive, gas_transition, load_trace
 from .compare import Comparison, ModelBoundary, compare, model_class2_boundaries, plot_compare
+from .frames import FrameSource
 from .images import (
     ArraySource,
     FolderSource,
-    FrameSource,
     GeneratorSource,
     NpySource,
     TiffSource,

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import os
 
-from .._io import atomic_path, umask
+from ..base.io import atomic_path, umask
 
 __all__ = ["atomic_path", "one_line", "umask", "check_outputs"]
 
-_umask = umask
+umask = umask
 
 
 def one_line(exc: BaseException, limit: int = 200) -> str:
@@ -21,7 +21,7 @@ def one_line(exc: BaseException, limit: int = 200) -> str:
 def check_outputs(
     *outs: tuple[str, str | os.PathLike | None, tuple[str, ...]], inputs=None
 ) -> None:
-    """Check output names before any work is done (the shared checks of ``wetgranular._io``).
+    """Check output names before any work is done (the shared checks of ``wetgranular.base.io``).
 
     Parameters
     ----------
@@ -36,6 +36,6 @@ def check_outputs(
         A bad suffix, a missing or unwritable folder, a name that is too long, a folder or a
         special file, or an output that coincides with another output or an input.
     """
-    from .._io import check_outputs as shared
+    from ..base.io import check_outputs as shared
 
     shared([o for o in outs if o[1] is not None], inputs=inputs)

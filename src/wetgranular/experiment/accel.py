@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError, bad_value
+from ..base.errors import InputError, bad_value
 from ._io import one_line
 from .transitions import Transition, detect_jump
 
@@ -144,7 +144,7 @@ def load_trace(path: str | os.PathLike, *, unit: str = "m/s^2") -> tuple[np.ndar
     """
     if unit not in ("m/s^2", "g"):
         raise bad_value("unit", unit, "m/s^2 or g")
-    from .._io import check_input
+    from ..base.io import check_input
 
     p = Path(path)
     if not os.path.lexists(p):

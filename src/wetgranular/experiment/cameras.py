@@ -1,6 +1,6 @@
 """Readers for high-speed camera recordings: Photron MRAW, Phantom CINE and anything PIMS opens.
 
-Each reader is a :class:`~wetgranular.experiment.images.FrameSource` (lazy block reads,
+Each reader is a :class:`~wetgranular.experiment.frames.FrameSource` (lazy block reads,
 bounded memory) that also reports the frame rate recorded by the camera in ``fps``
 (frames/s), which :class:`~wetgranular.experiment.timing.Timing` uses when ``--fps`` is not
 given.
@@ -26,9 +26,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError
+from ..base.errors import InputError
 from ._io import one_line
-from .images import FrameSource, to_gray
+from .frames import FrameSource, to_gray
 
 __all__ = ["MrawSource", "PimsSource", "MRAW_SUFFIXES", "PIMS_SUFFIXES"]
 

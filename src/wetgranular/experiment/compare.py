@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import InputError, bad_value
+from ..base.errors import InputError, bad_value
 from .observations import Observations
 from .stability import STATE_COLORS, stability_diagram
 
@@ -41,13 +41,14 @@ log = logging.getLogger(__name__)
 PATTERN_PERIODS = {"standing_waves": 2, "spirals": 3}
 
 
-def _load_params(name):
-    import wetgranular as wg
-    from wetgranular.params import Params
+def load_params(name):
+    """A :class:`~wetgranular.model.params.Params` as given, or the preset of that name."""
+    from ..model.params import Params
+    from ..model.presets import preset
 
     if isinstance(name, Params):
         return name
-    return wg.preset(str(name))
+    return preset(str(name))
 
 
 @dataclass
@@ -213,9 +214,10 @@ def model_class2_boundaries(
     list of ModelBoundary
         One per class II region of a kept periodicity (a periodicity may have several).
     """
-    import wetgranular as wg
+    from ..sweep.diagram import diagram
+    from ..sweep.regions import boundaries
 
-    p = _load_params(params)
+    p = load_params(params)
     label = label or str(params)
     gam = np.arange(5.0, 40.0001, 0.1) if gamma is None else np.asarray(gamma, float)
     gt = np.arange(0.3, 5.0001, 0.05) if gamma_tilde is None else np.asarray(gamma_tilde, float)
@@ -223,8 +225,8 @@ def model_class2_boundaries(
         raise bad_value("gamma_tilde", gt.tolist(), "an increasing grid of values > 0")
     g = p.options.gravity
     f = np.sqrt(gt * g / p.L)
-    ds = wg.diagram(p, f=f, gamma=gam, progress=False)
-    b = wg.boundaries(ds, params=p, refine=refine)
+    ds = diagram(p, f=f, gamma=gam, progress=False)
+    b = boundaries(ds, params=p, refine=refine)
     out = []
     for r in b.regions:
         if r.orbit_class != "II" or r.periodicity not in periods or not r.edges:
@@ -299,7 +301,7 @@ def compare(
         raise bad_value("preset", presets, "distinct parameter sets")
     default_exp = str(experiment_preset or presets[0])
     for name in [*presets, default_exp, *[x for x in obs.presets if x]]:
-        _load_params(name)  # validate every parameter set before the model runs
+        load_params(name)  # validate every parameter set before the model runs
     model = []
     for name in presets:
         model += model_class2_boundaries(
@@ -308,7 +310,7 @@ def compare(
     onsets = []
     for exp_preset in obs.presets:
         label = exp_preset or default_exp
-        p = _load_params(label)
+        p = load_params(label)
         diag = stability_diagram(obs.select(preset=exp_preset))
         for state, k in PATTERN_PERIODS.items():
             lo = {b.f: b for b in diag.get(state, "lower")}

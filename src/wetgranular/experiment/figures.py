@@ -242,7 +242,7 @@ def plot_residuals(result, *, label: str = "", title: str | None = None):
 
     from matplotlib.lines import Line2D
 
-    from .stability import STATE_COLORS
+    from ..plotting.style import STATE_COLORS
 
     o = result.observed
     from matplotlib.figure import Figure
@@ -290,72 +290,3 @@ def plot_residuals(result, *, label: str = "", title: str | None = None):
 
 
 #: Markers of the observed states drawn on model diagrams.
-OBS_MARKERS = {"standing_waves": "D", "spirals": "*"}
-
-
-def overlay_observations(ax, observations, *, states=("standing_waves", "spirals")):
-    """Draw observed pattern ranges on an (f, Gamma) model diagram; returns the artists.
-
-    For each pattern state, frequency and sweep direction the observed onset (lowest Gamma
-    at which the state is recorded) and end (highest) are marked, joined by a thin line,
-    with the Gamma step as error bar: filled markers for down sweeps, open for up sweeps,
-    white-edged black so that they stand out on any periodicity colour.
-
-    Parameters
-    ----------
-    ax : matplotlib.axes.Axes
-        Axes of a periodicity diagram (x: f in Hz, y: Gamma).
-    observations : path or Observations
-        The states table.
-    states : sequence of str
-        States drawn.
-    """
-    from matplotlib import patheffects
-
-    from .observations import Observations, load_observations
-    from .stability import stability_diagram
-
-    obs = (
-        observations if isinstance(observations, Observations) else load_observations(observations)
-    )
-    diag = stability_diagram(obs)
-    halo = [patheffects.withStroke(linewidth=2.5, foreground="w")]
-    artists = []
-    lo, hi = ax.get_xlim()
-    shift = 0.006 * abs(hi - lo)  # down sweeps left, up sweeps right of the frequency
-    for state in states:
-        mk = OBS_MARKERS.get(state, "o")
-        for direction, face, sgn in (("down", "k", -1), ("up", "w", 1)):
-            r = diag.region(state, direction)
-            if r["f"].size == 0:
-                continue
-            r = dict(r, f=r["f"] + sgn * shift)
-            lab = f"observed {state.replace('_', ' ')} ({direction} sweeps)"
-            for key, err in (("low", "low_err"), ("high", "high_err")):
-                eb = ax.errorbar(
-                    r["f"],
-                    r[key],
-                    yerr=r[err],
-                    fmt=mk,
-                    ms=7 if mk == "*" else 5,
-                    mfc=face,
-                    mec="k",
-                    ecolor="k",
-                    elinewidth=0.8,
-                    capsize=2,
-                    label=lab if key == "low" else None,
-                    zorder=5,
-                )
-                for line in eb.lines[:1]:
-                    line.set_path_effects(halo)
-                artists.append(eb)
-            artists += (ax.vlines(r["f"], r["low"], r["high"], color="k", lw=0.6, zorder=4),)
-    if artists:
-        ax.legend(
-            fontsize=7,
-            loc="upper center",
-            bbox_to_anchor=(0.5, -0.13),
-            ncol=2,
-            frameon=False,
-        )
-    return artists

@@ -5,7 +5,7 @@ of shape ``source.frame_shape``, ``source.read(start, stop)`` for a block and
 ``source.blocks(size)`` to iterate the whole stack with bounded memory.  Frames keep their
 stored dtype (8/16-bit integers or floats); colour frames become grey (luminance).  Every read
 problem (unreadable or truncated file, frames of mixed shape) raises
-:class:`~wetgranular.errors.InputError` with one line naming the file.
+:class:`~wetgranular.base.errors.InputError` with one line naming the file.
 """
 
 from __future__ import annotations
@@ -18,8 +18,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError
+from ..base.errors import InputError
 from ._io import one_line
+from .frames import FrameSource, to_gray
 
 __all__ = [
     "FrameSource",
@@ -39,7 +40,6 @@ log = logging.getLogger(__name__)
 
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".pgm", ".ppm", ".gif")
 VIDEO_SUFFIXES = (".mp4", ".avi", ".mov", ".mkv", ".webm", ".m4v", ".mpg", ".mpeg", ".wmv")
-_LUMA = np.array([0.299, 0.587, 0.114])
 
 
 @contextlib.contextmanager
@@ -52,114 +52,6 @@ def _quiet(name: str = "tifffile") -> Iterator[None]:
         yield
     finally:
         lg.setLevel(old)
-
-
-def to_gray(frames: np.ndarray, ndim_frame: int = 2) -> np.ndarray:
-    """Convert RGB(A) frames (last axis 3 or 4) to grey luminance (float32); others pass."""
-    if frames.ndim == ndim_frame + 1 and frames.shape[-1] in (3, 4):
-        return (frames[..., :3].astype(np.float32) @ _LUMA.astype(np.float32)).astype(np.float32)
-    return frames
-
-
-class FrameSource:
-    """A stack of equally shaped 2-D frames, read lazily.
-
-    Attributes
-    ----------
-    name : str
-        File or folder name used in messages.
-    n_frames : int
-        Number of frames.
-    frame_shape : tuple of int
-        (M, N) in pixels.
-    dtype : numpy.dtype
-        Dtype of the frames returned by :meth:`read`.
-    fps : float or None
-        Frame rate recorded in the file (frames/s), None if the format has none.
-    """
-
-    name: str = "<frames>"
-    n_frames: int = 0
-    frame_shape: tuple[int, int] = (0, 0)
-    dtype: np.dtype = np.dtype(np.float64)
-    fps: float | None = None
-
-    def __len__(self) -> int:
-        return self.n_frames
-
-    @property
-    def shape(self) -> tuple[int, int, int]:
-        """(frames, M, N)."""
-        return (self.n_frames, *self.frame_shape)
-
-    def _read(self, start: int, stop: int) -> np.ndarray:  # pragma: no cover - abstract
-        raise NotImplementedError
-
-    def read(self, start: int, stop: int) -> np.ndarray:
-        """Frames ``start:stop`` as an array of shape (stop - start, M, N).
-
-        Raises
-        ------
-        InputError
-            If the range is outside the stack or the data cannot be read.
-        """
-        start, stop = int(start), int(stop)
-        if not 0 <= start <= stop <= self.n_frames:
-            raise InputError(
-                f"frames {start}:{stop} are not allowed: the stack {self.name!r} "
-                f"has {self.n_frames} frames"
-            )
-        out = self._read(start, stop)
-        if np.iscomplexobj(out):
-            raise InputError(
-                f"stack={self.name!r} is not allowed: complex-valued frames ({out.dtype}); "
-                "give intensities (real numbers)"
-            )
-        if out.dtype.kind == "f" and not np.isfinite(out).all():
-            bad = int(np.argmax(~np.isfinite(out).reshape(out.shape[0], -1).all(axis=1)))
-            raise InputError(
-                f"stack={self.name!r} is not allowed: frame {start + bad} holds NaN or inf"
-            )
-        if out.shape[1:] != self.frame_shape:
-            raise InputError(
-                f"{self.name!r}: frames of mixed shape: {out.shape[1:]} in "
-                f"frames {start}:{stop}, expected {self.frame_shape}"
-            )
-        return out
-
-    def frame(self, i: int) -> np.ndarray:
-        """Frame ``i`` (M, N)."""
-        return self.read(i, i + 1)[0]
-
-    def blocks(
-        self, size: int = 64, start: int = 0, stop: int | None = None
-    ) -> Iterator[tuple[int, np.ndarray]]:
-        """Iterate ``(first_index, block)`` over frames ``start:stop`` in blocks of ``size``."""
-        stop = self.n_frames if stop is None else min(int(stop), self.n_frames)
-        size = max(1, int(size))
-        for a in range(int(start), stop, size):
-            b = min(a + size, stop)
-            yield a, self.read(a, b)
-
-    def close(self) -> None:
-        """Release the underlying file."""
-
-    def __del__(self) -> None:
-        with contextlib.suppress(Exception):
-            self.close()
-
-    def __enter__(self) -> FrameSource:
-        return self
-
-    def __exit__(self, *exc) -> None:
-        self.close()
-
-    def __repr__(self) -> str:
-        rate = "" if self.fps is None else f", fps={self.fps:g}"
-        return (
-            f"{type(self).__name__}({self.name!r}, frames={self.n_frames}, "
-            f"shape={self.frame_shape}, dtype={self.dtype}{rate})"
-        )
 
 
 class ArraySource(FrameSource):
@@ -506,7 +398,7 @@ def open_frames(source: str | os.PathLike | np.ndarray | FrameSource) -> FrameSo
         return source
     if isinstance(source, np.ndarray):
         return ArraySource(source)
-    from .._io import check_input
+    from ..base.io import check_input
 
     path = Path(source)
     if any(c in path.name for c in "*?[") and not path.exists():

@@ -20,9 +20,10 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
-from ..errors import InputError, bad_value
+from ..base.errors import InputError, bad_value
 from . import _kernels
-from .images import FrameSource, opened
+from .frames import FrameSource
+from .images import opened
 from .timing import Timing
 
 __all__ = [

@@ -36,7 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError, parse_number
+from ..base.errors import InputError, parse_number
 from ._io import one_line
 
 __all__ = [
@@ -358,7 +358,7 @@ def load_observations(path: str | os.PathLike) -> Observations:
         whose Gamma is not strictly monotonic in its direction, or a duplicate row; the
         message names the file line.
     """
-    from .._io import check_input
+    from ..base.io import check_input
 
     path = Path(path)
     check_input(path, "observations")

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import bad_value
+from ..base.errors import bad_value
 from .observations import Observations
 from .stability import stability_diagram
 
@@ -43,7 +43,7 @@ class OnsetObservables:
     model_state : str
         State of the model's attractor there; ``model_period`` its period (None if none).
     observables : dict
-        :data:`wetgranular.attractors.OBSERVABLES` in SI (None where not defined).
+        :data:`wetgranular.model.attractors.OBSERVABLES` in SI (None where not defined).
     """
 
     preset: str
@@ -100,16 +100,16 @@ def onset_observables(
     -------
     list of OnsetObservables
     """
-    from ..attractors import OBSERVABLES, continuation_points, observables_points
     from ..core import STATE_CODES
-    from .compare import _load_params
+    from ..model.attractors import OBSERVABLES, continuation_points, observables_points
+    from .compare import load_params
 
     if not (isinstance(step, (int, float)) and math.isfinite(step) and step > 0):
         raise bad_value("step", step, "a Gamma step > 0")
     out = []
     for exp_preset in obs.presets:
         label = exp_preset or experiment_preset
-        p = _load_params(label)
+        p = load_params(label)
         diag = stability_diagram(obs.select(preset=exp_preset))
         for state in _PATTERNS:
             for direction in ("up", "down"):

@@ -18,6 +18,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from ..plotting.style import STATE_COLORS
 from .observations import Observations, Sweep
 
 __all__ = [
@@ -32,16 +33,6 @@ __all__ = [
 
 log = logging.getLogger(__name__)
 
-#: Colour of each state in the figures: the Okabe-Ito palette (distinguishable with the
-#: common colour-vision deficiencies), grey for the solid layer.
-STATE_COLORS = {
-    "solid": "#7f7f7f",
-    "liquid": "#56B4E9",
-    "standing_waves": "#009E73",
-    "spirals": "#D55E00",
-    "gas_bubbles": "#CC79A7",
-    "gas": "#E69F00",
-}
 #: Colours of user states (outside the vocabulary), in order of appearance.
 USER_COLORS = ("#0072B2", "#F0E442", "#000000", "#882255", "#44AA99", "#999933")
 

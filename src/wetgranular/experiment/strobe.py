@@ -17,8 +17,9 @@ import math
 
 import numpy as np
 
-from ..errors import InputError, bad_value
-from .images import FrameSource, opened
+from ..base.errors import InputError, bad_value
+from .frames import FrameSource
+from .images import opened
 from .timing import Timing
 
 __all__ = [

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage
 
-from ..errors import InputError, bad_value
+from ..base.errors import InputError, bad_value
 from .observations import Observations, Sweep
 
 __all__ = [
@@ -155,17 +155,12 @@ def model_pattern_regions(
         (:func:`wetgranular.calibration.model_edge`; an end at the scan limit stays the
         grid value); a frequency without such a run is left out.
     """
-    try:
-        from ..regions import model_edge
-    except ImportError:  # before model_edge moved to regions
-        from ..calibration import model_edge
-
-    import wetgranular as wg
-    from wetgranular.params import Params
-
+    from ..calibration.fit import model_edge
+    from ..model.params import Params
+    from ..model.presets import preset as load_preset
     from ..sweep.blocks import compute_points
 
-    p = params if isinstance(params, Params) else wg.preset(str(params))
+    p = params if isinstance(params, Params) else load_preset(str(params))
     grid = np.round(np.arange(gamma_min, gamma_max + step / 2, step), 10)
     out: dict[str, dict[float, tuple[float, float]]] = {"standing_waves": {}, "spirals": {}}
     for f in frequencies:
@@ -244,9 +239,9 @@ def model_observations(
     Observations
         The table; ``planted`` holds the model regions, the offset and hysteresis.
     """
-    import wetgranular as wg
+    from ..model.presets import preset as load_preset
 
-    p = params if params is not None else wg.preset(str(preset))
+    p = params if params is not None else load_preset(str(preset))
     r = _rng(rng)
     regions = model_pattern_regions(p, frequencies, gamma_min=gamma_min, gamma_max=gamma_max)
     if not any(regions.values()):
@@ -465,7 +460,7 @@ def synthetic_stack(
     M, N = (int(shape[0]), int(shape[1]))
     if min(M, N) < 8 or bead_px >= min(M, N):
         raise bad_value("shape", shape, "at least 8 px per side and larger than bead_px")
-    from .._limits import check_memory
+    from ..base.limits import check_memory
 
     # the frames as float64 while they are built, the texture and the result dtype
     nframes = float(cycles) * float(frames_per_cycle)
@@ -584,7 +579,7 @@ def synthetic_accel_trace(
     r = _rng(rng)
     if f <= 0 or duration <= 0 or sample_rate <= 0:
         raise InputError("f, duration and sample_rate must be > 0")
-    from .._limits import check_memory
+    from ..base.limits import check_memory
 
     check_memory("duration", duration * sample_rate * 8 * 6, value=duration, what="the trace")
     t = np.arange(int(round(duration * sample_rate))) / sample_rate

@@ -34,7 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import InputError, bad_value
+from ..base.errors import InputError, bad_value
 
 __all__ = ["Timing"]
 

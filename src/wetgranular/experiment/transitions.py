@@ -19,7 +19,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from ..errors import InputError, bad_value
+from ..base.errors import InputError, bad_value
 from .images import opened
 
 __all__ = ["Transition", "detect_jump", "melting_indicator", "melting_transition"]

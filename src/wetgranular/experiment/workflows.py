@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InputError, bad_value
+from ..base.errors import InputError, bad_value
 from ._io import atomic_path, check_outputs, one_line
 
 __all__ = [
@@ -356,8 +356,7 @@ def analyse_mobility(
     Report
         Map shape, statistics (``units`` map), timing and outputs.
     """
-    import wetgranular
-
+    from ..base.version import __version__
     from .figures import new_axes, plot_maps, plot_mobility, save_figure
     from .images import opened
     from .mobility import mobility_stack, pair_groups
@@ -432,7 +431,7 @@ def analyse_mobility(
                     f_Hz=float((timing.f if timing else None) or 0),
                     normalized=int(normalized),
                     start=int(start),
-                    wetgranular_version=wetgranular.__version__,
+                    wetgranular_version=__version__,
                 ),
             )
             with atomic_path(nc) as tmp:
@@ -752,8 +751,8 @@ def analyse_melt(
 
 # ---------------------------------------------------------------------------------- synth
 def _atomic_dir(final: Path) -> Path:
-    """Create a temporary sibling folder (shared output checks of ``wetgranular._io``)."""
-    from .._io import check_output, recover, temp_path
+    """Create a temporary sibling folder (shared output checks of ``wetgranular.base.io``)."""
+    from ..base.io import check_output, recover, temp_path
 
     check_output(final, "out", folder=True)
     if final.exists() and any(final.iterdir()):
@@ -932,7 +931,7 @@ def write_synthetic(
                 w.writerow(["gamma", "path"])
                 for g_, n in zip(gs, names, strict=True):
                     w.writerow([f"{g_:.6g}", n])
-            from .._io import commit
+            from ..base.io import commit
 
             commit(tmp, outp)
         except BaseException:
@@ -961,10 +960,10 @@ def _write_photron(path: Path, frames: np.ndarray, fps: float | None) -> None:
                 bit_depth=bits,
                 info_dict={"Record Rate(fps)": f"{fps:g}" if fps else "0"},
             )
-        from ._io import _umask
+        from ._io import umask
 
         for p in (mraw, cih):
-            os.chmod(p, 0o666 & ~_umask())
+            os.chmod(p, 0o666 & ~umask())
         os.replace(mraw, path.with_suffix(".mraw"))
         os.replace(cih, path)
     finally:

@@ -69,10 +69,10 @@ def make_session(
     """
     import numpy as np
 
-    from ..cli._common import parse_range
-    from ..presets import preset as load_preset
-    from ..regions import params_from_dataset
-    from ..sweep import read_dataset
+    from ..base.units import parse_range
+    from ..model.presets import preset as load_preset
+    from ..sweep.diagram import read_dataset
+    from ..sweep.regions import params_from_dataset
     from .session import Session
 
     if ds is not None and not hasattr(ds, "attrs"):

@@ -223,7 +223,7 @@ class Explorer:
 
     def tap(self, f: float, gamma: float) -> None:
         """What a click at (f, Gamma) on the diagram does."""
-        from ..errors import InputError
+        from ..base.errors import InputError
 
         try:
             self.session.click(f, gamma)
@@ -241,7 +241,7 @@ class Explorer:
         import panel as pn
 
         def callback():
-            from ..errors import InputError
+            from ..base.errors import InputError
 
             try:
                 data = make()

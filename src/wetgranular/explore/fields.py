@@ -1,10 +1,10 @@
 """The explorer's parameter fields: one per model parameter, with units, parsed like the CLI.
 
-Every parameter of :data:`wetgranular.params.PARAM_INFO` gets a field (a parameter added
+Every parameter of :data:`wetgranular.model.params.PARAM_INFO` gets a field (a parameter added
 there appears in the explorer without touching this module).  A field shows its value with a
 unit (``113 g``, ``10.6 mm``); what the user types is parsed exactly as the CLI parses
 ``--name TEXT``: a bare number is in SI units, a number with a unit is converted (pint), and a
-bad value raises the same :class:`~wetgranular.errors.InputError`, whose one line the field
+bad value raises the same :class:`~wetgranular.base.errors.InputError`, whose one line the field
 then shows prefixed by ``error:`` as the CLI prints it.
 
 Examples
@@ -19,7 +19,7 @@ Examples
 >>> apply_field(p, "mass", "5 mm")
 Traceback (most recent call last):
 ...
-wetgranular.errors.InputError: mass='5 mm' is not allowed: a quantity convertible to kg
+wetgranular.base.errors.InputError: mass='5 mm' is not allowed: a quantity convertible to kg
 """
 
 from __future__ import annotations
@@ -28,8 +28,8 @@ import math
 from dataclasses import dataclass
 from functools import lru_cache
 
-from ..errors import InputError
-from ..params import PARAM_INFO, PARAM_NAMES, Params
+from ..base.errors import InputError
+from ..model.params import PARAM_INFO, PARAM_NAMES, Params
 
 __all__ = ["FieldSpec", "field_specs", "field_texts", "format_value", "apply_field", "message"]
 
@@ -66,7 +66,7 @@ class FieldSpec:
     Attributes
     ----------
     name : str
-        Parameter name (as in :data:`~wetgranular.params.PARAM_NAMES` and the CLI option).
+        Parameter name (as in :data:`~wetgranular.model.params.PARAM_NAMES` and the CLI option).
     label : str
         Label shown above the field, with the SI unit of a bare number.
     kind : str
@@ -125,7 +125,7 @@ def field_specs() -> list[FieldSpec]:
 @lru_cache(maxsize=64)
 def _factor(name: str, display_unit: str, unit: str) -> float:
     """SI value of one ``display_unit``."""
-    from ..units import to_si
+    from ..base.units import to_si
 
     return to_si(name, f"1 {display_unit}", unit)
 

@@ -120,7 +120,7 @@ def overlay_data(ds, params) -> dict[str, dict[str, Any]]:
         ``lid_model``, ``lid_analytic`` (``x``, ``y`` arrays), ``edges`` (``xs``, ``ys``
         lists of the class I band edges, one segment each).
     """
-    from ..theory import class1_band_edge, lid_gamma
+    from ..model.theory import class1_band_edge, lid_gamma
 
     f = np.asarray(ds["f"].values, dtype=float)
     g = np.asarray(ds["gamma"].values, dtype=float)

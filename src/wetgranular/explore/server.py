@@ -22,7 +22,7 @@ import socket
 from collections.abc import Callable
 from typing import Any
 
-from ..errors import InputError
+from ..base.errors import InputError
 
 log = logging.getLogger(__name__)
 

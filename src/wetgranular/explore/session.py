@@ -43,8 +43,8 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InputError
-from ..params import Params
+from ..base.errors import InputError
+from ..model.params import Params
 from .fields import apply_field, field_texts, message
 
 log = logging.getLogger(__name__)
@@ -232,12 +232,12 @@ class Session:
 
     def set_grid(self, f_text: str, gamma_text: str) -> str | None:
         """Set the requested grid from ``start:stop:step`` texts (as the CLI's ``--f``)."""
-        from ..cli._common import parse_range  # the CLI's --f/--gamma parser and messages
-        from ..sweep import MAX_CELLS, _check_axis
+        from ..base.units import parse_range  # the CLI's --f/--gamma parser and messages
+        from ..sweep.diagram import MAX_CELLS, check_axis
 
         try:
-            f = _check_axis("f", parse_range("f", f_text, "Hz"))
-            g = _check_axis("gamma", parse_range("gamma", gamma_text))
+            f = check_axis("f", parse_range("f", f_text, "Hz"))
+            g = check_axis("gamma", parse_range("gamma", gamma_text))
         except InputError as exc:
             self.errors["grid"] = message(exc)
             self._touch()
@@ -342,7 +342,7 @@ class Session:
             raise Cancelled
 
     def _run(self, req: _Request) -> None:
-        from ..sweep import diagram
+        from ..sweep.diagram import diagram
 
         gen = req.generation
         key = _key(req.params, req.f, req.gamma)
@@ -427,7 +427,7 @@ class Session:
         The point is the cell's grid point and the parameters are those the shown diagram
         was computed with, so the result equals that cell.
         """
-        from ..model import periodicity, trajectory
+        from ..model.point import periodicity, trajectory
 
         i, j = self.cell(f, gamma)
         shown = self.shown
@@ -498,7 +498,7 @@ class Session:
 
     def export_netcdf(self) -> bytes:
         """The shown diagram as the NetCDF file ``wetgranular diagram --out x.nc`` writes."""
-        from ..sweep import write_dataset
+        from ..sweep.diagram import write_dataset
 
         shown = self._shown_or_fail()
         return _through_file("diagram.nc", lambda p: write_dataset(shown.ds, p))
@@ -516,7 +516,7 @@ class Session:
 
     def export_preset(self) -> bytes:
         """The current parameters as a preset TOML file (``--preset FILE`` reads it)."""
-        from ..presets import write_preset
+        from ..model.presets import write_preset
 
         return _through_file(
             "preset.toml",
@@ -527,7 +527,7 @@ class Session:
 
     def export_point(self) -> bytes:
         """The clicked point as the JSON object ``wetgranular point --json`` prints."""
-        from ..attractors import observables
+        from ..model.attractors import observables
 
         if self.point is None:
             raise InputError("export is not allowed: no point has been clicked")

@@ -25,12 +25,7 @@ from typing import Any
 import numpy as np
 from scipy import ndimage
 
-from ..patterns.analysis import (
-    TipTracker,
-    front_length,
-    front_normal_velocity,
-    label_domains,
-)
+from ..patterns.analysis import TipTracker, front_length, front_normal_velocity, label_domains
 from .model import LatticeRun
 
 __all__ = [

@@ -17,9 +17,9 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InputError, bad_value
-from ..model import check_point
-from ..params import Params
+from ..base.errors import InputError, bad_value
+from ..model.params import Params
+from ..model.point import check_point
 from . import _kernels as kn
 from .params import LatticeParams
 
@@ -129,7 +129,7 @@ def drive_record(params: Params, f: float, gamma: float) -> np.ndarray:
     sin(q_j tau + phi_j)]`` with the terms of the parameter set (a pure sine when it has
     none) and ``z0 = gamma / peak_factor`` so that the peak of ``|z''|`` is ``gamma``.
     """
-    from .._kernel_record import drive_shape, peak_factor
+    from ..model.record import drive_shape, peak_factor
 
     _code, _period, terms = drive_shape(params)
     rec = [float(gamma) / peak_factor(params), float(len(terms))]
@@ -395,7 +395,7 @@ def run_lattice(
         log.info("Gamma=%g <= n + 1 = %g: no column ever leaves the bottom", gv, params.n + 1)
     geo = geometry(lp.size, params.container_radius)
     if k is None:
-        from ..model import periodicity
+        from ..model.point import periodicity
 
         k = periodicity(params, fv, gv).attractor_period or 2
     st = (

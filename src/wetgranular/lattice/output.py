@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InputError
+from ..base.errors import InputError
 from .analysis import camera_frames, order_parameter
 from .model import LatticeRun
 
@@ -124,8 +124,8 @@ def write_outputs(
     """Write all outputs of a run into ``out`` (created); return kind -> path."""
     import xarray as xr
 
-    from .. import __version__
-    from .._io import make_folder
+    from ..base.io import make_folder
+    from ..base.version import __version__
     from ..patterns.io import atomic_path, to_uint8, write_json, write_movie, write_tiff_stack
 
     out = check_out(out, movie, fields)

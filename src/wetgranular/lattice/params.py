@@ -22,8 +22,8 @@ import math
 from dataclasses import dataclass, fields, replace
 from typing import Any
 
-from ..errors import bad_value
-from ..params import Params, _f, _int, _validate
+from ..base.errors import bad_value
+from ..model.params import Params, float_field, int_field, validate_fields
 
 __all__ = ["LatticeParams", "LATTICE_PARAM_INFO", "bridge_work"]
 
@@ -94,10 +94,10 @@ class LatticeParams:
         Drive phase of the stroboscopic frames (rad); rounded to a macro step.
     """
 
-    size: int = _int("columns across the container diameter", 128, 4)
-    steps_per_cycle: int = _int("macro steps per drive cycle", 60, 8)
-    frames_per_cycle: int = _int("frames per cycle of the phase-resolved camera", 10, 1)
-    shear_stiffness: float | None = _f(
+    size: int = int_field("columns across the container diameter", 128, 4)
+    steps_per_cycle: int = int_field("macro steps per drive cycle", 60, 8)
+    frames_per_cycle: int = int_field("frames per cycle of the phase-resolved camera", 10, 1)
+    shear_stiffness: float | None = float_field(
         "N/m",
         "face bond stiffness k_s (None: N_f 2 pi r sigma cos(theta) / d)",
         low=0.0,
@@ -105,14 +105,14 @@ class LatticeParams:
         default=None,
         optional=True,
     )
-    shear_rupture_distance: float | None = _f(
+    shear_rupture_distance: float | None = float_field(
         "m",
         "face bond rupture height difference d_c (None: sqrt((d + s_c)^2 - d^2))",
         low=0.0,
         default=None,
         optional=True,
     )
-    shear_damping: float | None = _f(
+    shear_damping: float | None = float_field(
         "1/s",
         "damping rate of bonded neighbours (None: viscous drag of the face bridges)",
         low=0.0,
@@ -120,11 +120,11 @@ class LatticeParams:
         default=None,
         optional=True,
     )
-    liquid_viscosity: float = _f("Pa s", "liquid viscosity eta", low=0.0, default=1.0e-3)
-    lubrication_gap: float = _f(
+    liquid_viscosity: float = float_field("Pa s", "liquid viscosity eta", low=0.0, default=1.0e-3)
+    lubrication_gap: float = float_field(
         "m", "bead surface gap s_0 of the lubrication drag", low=0.0, default=7.8e-6
     )
-    mobility_share: float = _f(
+    mobility_share: float = float_field(
         "",
         "share of a neighbour's impact energy breaking the column's wall bridges",
         low=0.0,
@@ -132,8 +132,10 @@ class LatticeParams:
         high=1.0,
         default=0.001,
     )
-    mobility_time: float = _f("s", "recovery time of the wall bridges", low=0.0, default=2e-3)
-    mobility_max: float = _f(
+    mobility_time: float = float_field(
+        "s", "recovery time of the wall bridges", low=0.0, default=2e-3
+    )
+    mobility_max: float = float_field(
         "",
         "largest fraction of wall cohesion removed",
         low=0.0,
@@ -141,7 +143,7 @@ class LatticeParams:
         high=1.0,
         default=0.9,
     )
-    strobe_phase: float = _f(
+    strobe_phase: float = float_field(
         "rad",
         "drive phase of the stroboscopic frames",
         low=0.0,
@@ -152,7 +154,7 @@ class LatticeParams:
     )
 
     def __post_init__(self) -> None:
-        _validate(self)
+        validate_fields(self)
         if self.steps_per_cycle % self.frames_per_cycle:
             raise bad_value(
                 "steps_per_cycle",

@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from ..params import Params
+from ..model.params import Params
 from .analysis import analyse
 from .model import run_lattice
 from .params import LatticeParams
@@ -54,7 +54,7 @@ def gamma_sweep(
         One summary per Gamma (see :func:`wetgranular.lattice.analysis.analyse`), with
         ``model_period`` and ``model_class`` of :func:`wetgranular.periodicity` added.
     """
-    from ..model import periodicity
+    from ..model.point import periodicity
 
     out = []
     for g in np.atleast_1d(np.asarray(gammas, dtype=float)):

@@ -15,7 +15,7 @@ import dataclasses
 
 import numpy as np
 
-from ..errors import bad_value
+from ..base.errors import bad_value
 from .analysis import uniform_states
 from .params import PatternParams
 from .solver import Solver

@@ -18,8 +18,8 @@ from typing import Any
 
 import numpy as np
 
-from .._io import atomic_path
-from ..errors import InputError
+from ..base.errors import InputError
+from ..base.io import atomic_path
 
 __all__ = [
     "atomic_path",

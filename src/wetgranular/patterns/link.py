@@ -13,7 +13,7 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-from ..errors import bad_value
+from ..base.errors import bad_value
 
 __all__ = ["ModelLink", "k_from_model", "MAX_K", "drive_bias", "bias_from_term"]
 
@@ -105,7 +105,7 @@ def k_from_model(params: Any, f: float, gamma: float) -> ModelLink:
     for name, v in (("f", f), ("gamma", gamma)):
         if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
             raise bad_value(name, v, "a number > 0")
-    from .. import periodicity  # lazy: the model is a separate capability
+    from ..model.point import periodicity  # lazy: the model is a separate capability
 
     pt = periodicity(params, f, gamma)
     state = str(pt.state)

@@ -32,7 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InputError, bad_value
+from ..base.errors import InputError, bad_value
 
 __all__ = ["PatternParams", "SCHEMES", "PRECISIONS", "INITS", "DEFAULTS", "amplitude_bound"]
 
@@ -158,7 +158,7 @@ class PatternParams:
 
     Examples
     --------
-    >>> from wetgranular.errors import InputError
+    >>> from wetgranular.base.errors import InputError
     >>> from wetgranular.patterns import PatternParams
     >>> p = PatternParams.default(2)
     >>> p.k, p.forcing, p.grid_size, round(p.dx, 4)

@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InputError
+from ..base.errors import InputError
 from .analysis import PatternAnalyzer, label_domains
 from .container import coordinates, inside
 from .params import PatternParams
@@ -135,8 +135,8 @@ def simulate(
             raise InputError(f"{name}={value!r} is not allowed: an integer >= {low}")
     if not (analyse_every > 0 and math.isfinite(analyse_every)):
         raise InputError(f"analyse_every={analyse_every!r} is not allowed: a number > 0 (tau)")
-    from .._limits import check_memory
-    from ..errors import to_number
+    from ..base.errors import to_number
+    from ..base.limits import check_memory
 
     camera_noise = to_number("camera_noise", camera_noise, low=0.0, high=1.0)
     n2 = float(p.grid_size) ** 2
@@ -283,7 +283,7 @@ def strobe_figure(result: PatternResult, path: str | os.PathLike) -> Path:
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
-    from .io import atomic_path
+    from ..base.io import atomic_path
 
     p = result.params
     k = p.k
@@ -376,14 +376,14 @@ def write_outputs(
         raise InputError(f"movie={movie!r} is not allowed: gif or mp4")
     if fields not in ("nc", "zarr"):
         raise InputError(f"fields={fields!r} is not allowed: nc or zarr")
-    from .._io import output_folder
+    from ..base.io import output_folder
 
     with output_folder(out) as folder:
         return _write_outputs(result, folder, movie, fields, extra_attrs)
 
 
 def _write_outputs(result, out: Path, movie: str, fields: str, extra_attrs) -> dict[str, str]:
-    from .. import __version__
+    from ..base.version import __version__
     from .io import (
         to_uint8,
         write_fields,

@@ -29,7 +29,7 @@ from collections.abc import Callable
 import numpy as np
 import scipy.fft as sfft
 
-from ..errors import InputError
+from ..base.errors import InputError
 from . import _kernels as K
 from .container import coordinates, wall_mask
 from .params import PatternParams
@@ -353,7 +353,7 @@ class Solver:
         callback : callable, optional
             Called with the solver after each chunk of ``every`` steps.
         check : bool
-            Raise :class:`~wetgranular.errors.InputError` if the field stops being finite.
+            Raise :class:`~wetgranular.base.errors.InputError` if the field stops being finite.
         """
         target = int(round(t_end / self.params.dt))
         chunk = every if every > 0 else max(1, target - self.steps)

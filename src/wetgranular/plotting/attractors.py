@@ -23,7 +23,7 @@ def plot_bifurcation(bif: Any, *, axes: Any = None) -> dict[str, Any]:
 
     Parameters
     ----------
-    bif : wetgranular.attractors.Bifurcation
+    bif : wetgranular.model.attractors.Bifurcation
     axes : sequence of three Axes, optional
 
     Returns
@@ -86,7 +86,7 @@ def plot_coexistence(ds, *, ax: Any = None, max_period: int = 12) -> dict[str, A
 
     use_style()
     if "n_attractors" not in ds:
-        from ..errors import InputError
+        from ..base.errors import InputError
 
         raise InputError("dataset is not allowed: it has no basins (compute it with --basins N)")
     if ax is None:
@@ -167,7 +167,7 @@ def plot_coexistence(ds, *, ax: Any = None, max_period: int = 12) -> dict[str, A
 
 def overlay_observable(ax: Any, ds, name: str, *, levels: int = 6) -> Any:
     """Contour lines of an observable (e.g. ``lid_impact_velocity``) over a diagram axes."""
-    from ..errors import InputError
+    from ..base.errors import InputError
 
     if name not in ds:
         raise InputError(

@@ -133,7 +133,7 @@ def plot_diagram(
     """
     import json
 
-    from ..theory import class1_band_edge, lid_gamma
+    from ..model.theory import class1_band_edge, lid_gamma
 
     use_style()
     if ax is None:
@@ -161,7 +161,7 @@ def plot_diagram(
         patches = tuple(Patch(facecolor=c, edgecolor="0.6", lw=0.3) for c in e.colours)
         handles.append(patches if len(patches) > 1 else patches[0])
         labels.append(e.label)
-    from ..params import parse_drive
+    from ..model.params import parse_drive
 
     drive = json.loads(ds.attrs.get("parameters", "{}")).get("drive", "")
     if analytic and any(r > 0.0 for _, r, _ in parse_drive(drive)):
@@ -260,10 +260,10 @@ def save_diagram_figure(
     overlay : str, optional
         An observable drawn over the diagram (``diagram --overlay``, see
         :func:`wetgranular.plotting.attractors.overlay_observable`).
-    observations : path or Observations, optional
-        A states table whose observed pattern ranges are drawn over the diagram
-        (``diagram --observations``, see
-        :func:`wetgranular.experiment.figures.overlay_observations`).
+    observations : StabilityDiagram, optional
+        The stability diagram of a states table whose observed pattern ranges are drawn over
+        the diagram (``diagram --observations``, see
+        :func:`wetgranular.plotting.observations.overlay_observations`).
 
     Returns
     -------
@@ -273,7 +273,7 @@ def save_diagram_figure(
     from .style import save_figure
 
     if boundaries is None:
-        from ..regions import boundaries as find_boundaries
+        from ..sweep.regions import boundaries as find_boundaries
 
         boundaries = find_boundaries(ds, params=params)
     art = plot_diagram(ds, boundaries=boundaries)
@@ -283,7 +283,7 @@ def save_diagram_figure(
         overlay_observable(art["ax"], ds, overlay)
     art["ax"].set_title(diagram_title(ds))
     if observations is not None:
-        from ..experiment.figures import overlay_observations
+        from .observations import overlay_observations
 
         legend = art["ax"].get_legend()
         overlay_observations(art["ax"], observations)
@@ -316,7 +316,7 @@ def plot_phase_diagram(ds, *, ax: Any = None, max_period: int = 12) -> dict[str,
     Parameters
     ----------
     ds : xarray.Dataset
-        Result of :func:`wetgranular.sweep.drive.phase_diagram`.
+        Result of :func:`wetgranular.sweep.phase.phase_diagram`.
     ax : matplotlib.axes.Axes, optional
         Axes to draw in.
     max_period : int
@@ -376,7 +376,7 @@ def plot_boundaries(
     Parameters
     ----------
     results : dict
-        Label -> :class:`~wetgranular.regions.Boundaries` (one per parameter set).
+        Label -> :class:`~wetgranular.sweep.regions.Boundaries` (one per parameter set).
     periods : tuple of int
         Periodicities to draw.
     orbit_class : {'I', 'II'}
@@ -436,7 +436,7 @@ def plot_collapse(
         results, periods=periods, orbit_class=orbit_class, ax=a2, against="gamma_tilde"
     )
     a2.set_ylabel("")
-    from ..theory import critical_gamma_tilde
+    from ..model.theory import critical_gamma_tilde
 
     for k in periods:
         a2.axvline(float(critical_gamma_tilde(k + 1)), color=period_colour(k), lw=0.6, ls=":")

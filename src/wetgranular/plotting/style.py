@@ -108,21 +108,35 @@ def save_figure(fig, path: str | os.PathLike) -> Path:
     fig : matplotlib.figure.Figure
         Figure to save.
     path : str or PathLike
-        Destination; written with the package's atomic writer (:mod:`wetgranular._io`).
+        Destination; written with the package's atomic writer (:mod:`wetgranular.base.io`).
 
     Returns
     -------
     Path
         The final path.
     """
-    from ..errors import InputError
+    from ..base.errors import InputError
 
     path = Path(path)
     fmt = path.suffix.lower().lstrip(".")
     if fmt not in ("png", "pdf", "svg"):
         raise InputError(f"out={str(path)!r} is not allowed: use a .png, .pdf or .svg file")
-    from .._io import atomic_path
+    from ..base.io import atomic_path
 
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format=fmt)
     return path
+
+
+#: Colour of each state in the figures: the Okabe-Ito palette (distinguishable with the
+#: common colour-vision deficiencies), grey for the solid layer.
+STATE_COLORS = {
+    "solid": "#7f7f7f",
+    "liquid": "#56B4E9",
+    "standing_waves": "#009E73",
+    "spirals": "#D55E00",
+    "gas_bubbles": "#CC79A7",
+    "gas": "#E69F00",
+}
+#: Marker of each observed pattern state drawn over a diagram.
+OBS_MARKERS = {"standing_waves": "D", "spirals": "*"}

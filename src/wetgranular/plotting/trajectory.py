@@ -12,7 +12,7 @@ __all__ = ["plot_trajectory"]
 
 
 def plot_trajectory(traj: Any, ax: Any = None) -> dict[str, Any]:
-    """Plot a :class:`~wetgranular.model.Trajectory`.
+    """Plot a :class:`~wetgranular.model.point.Trajectory`.
 
     Positions in mm against time in vibration periods; impacts marked (triangles: bottom,
     inverted triangles: lid) and stick intervals shaded.

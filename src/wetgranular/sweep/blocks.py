@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..model import kernel_args
-from ..params import Params
+from ..model.params import Params
+from ..model.point import kernel_args
 
 __all__ = [
     "DIAGRAM_BYTES_PER_CELL",

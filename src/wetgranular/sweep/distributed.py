@@ -43,8 +43,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..errors import InputError, bad_value
-from ..params import Params
+from ..base.errors import InputError, bad_value
+from ..model.params import Params
 from .blocks import compute_block
 
 if TYPE_CHECKING:
@@ -261,7 +261,7 @@ def check_scheduler(scheduler: Any, *, timeout: float | None = None) -> None:
 
     Examples
     --------
-    >>> from wetgranular.errors import InputError
+    >>> from wetgranular.base.errors import InputError
     >>> from wetgranular.sweep.distributed import check_scheduler
     >>> try:
     ...     check_scheduler("not-an-address")

@@ -1,6 +1,6 @@
 """Sweep blocks beyond one start: basins, continuation and observables (no I/O here).
 
-Used by :func:`wetgranular.sweep.diagram` when one of ``basins``, ``continuation`` or
+Used by :func:`wetgranular.sweep.diagram.diagram` when one of ``basins``, ``continuation`` or
 ``observables`` is given; the default one-start diagram does not come here.
 """
 
@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..params import Params
+from ..model.params import Params
 from .blocks import VARIABLES, compute_points
 
 __all__ = ["extra_variables", "compute_block_orbits", "check_orbit_options"]
@@ -27,7 +27,7 @@ def check_orbit_options(
 
     Examples
     --------
-    >>> from wetgranular.errors import InputError
+    >>> from wetgranular.base.errors import InputError
     >>> from wetgranular.sweep.orbits import check_orbit_options
     >>> opts = check_orbit_options(None, "up", "gamma", None, 8)
     >>> opts["continuation"], opts["continuation_axis"]
@@ -38,12 +38,12 @@ def check_orbit_options(
     ...     print(str(err).split(":")[0])
     continuation='sideways' is not allowed
     """
-    from ..attractors import _check_n, check_observables
-    from ..errors import bad_value
+    from ..base.errors import bad_value
+    from ..model.attractors import check_observables, check_starts
 
     opts: dict = {}
     if basins is not None:
-        opts["basins"] = _check_n(basins)
+        opts["basins"] = check_starts(basins)
         if isinstance(max_attractors, bool) or int(max_attractors) != max_attractors:
             raise bad_value("max_attractors", max_attractors, "an integer >= 1")
         if max_attractors < 1:
@@ -74,7 +74,7 @@ def extra_variables(opts: dict) -> dict[str, tuple]:
     ['basin_fraction', 'basin_lid_contact', 'basin_period', 'basin_state',
      'basin_stick_period', 'n_attractors']
     """
-    from ..attractors import OBSERVABLE_UNITS
+    from ..model.attractors import OBSERVABLE_UNITS
 
     out: dict[str, tuple] = {}
     if "basins" in opts:
@@ -122,7 +122,7 @@ def compute_block_orbits(
     """
     import numba
 
-    from ..attractors import basins_points, continuation_points, observables_points
+    from ..model.attractors import basins_points, continuation_points, observables_points
 
     f = np.asarray(f, dtype=float)
     gamma = np.asarray(gamma, dtype=float)

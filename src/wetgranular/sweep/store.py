@@ -11,9 +11,10 @@ its chunk has been written, so a crash at any moment leaves either a complete ch
 marker, or a chunk that will be recomputed.  When every block is done the zarr store is
 moved to OUT (zarr output; an existing store is swapped: old aside, new in, old deleted, so
 OUT always holds one complete store), or written to a temporary NetCDF file (h5netcdf) renamed
-to OUT (NetCDF output), all through :mod:`wetgranular._io`; the partial folder is then
+to OUT (NetCDF output), all through :mod:`wetgranular.base.io`; the partial folder is then
 removed.  Nothing ever appears under OUT until it is complete, and a later run repairs an
-interrupted swap and removes the temporary files of a killed one (:func:`wetgranular._io.recover`).
+interrupted swap and removes the temporary files of a killed one
+(:func:`wetgranular.base.io.recover`).
 
 The dataset's ``attrs['wetgranular_sweep']`` holds a JSON signature (package name, the full
 parameter set, the options and the grid); ``--resume`` refuses a store whose signature differs
@@ -31,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError
+from ..base.errors import InputError
 
 log = logging.getLogger(__name__)
 
@@ -104,7 +105,7 @@ def read_dataset(path: str | os.PathLike):
     """
     import xarray as xr
 
-    from .._io import check_input
+    from ..base.io import check_input
 
     p = Path(path)
     check_input(p, "file", folder=True)
@@ -162,7 +163,7 @@ class SweepStore:
     """
 
     def __init__(self, out: str | os.PathLike, template, nblocks: int, *, resume: bool):
-        from .._io import check_output, recover
+        from ..base.io import check_output, recover
 
         self.out = Path(out)
         check_output(
@@ -195,7 +196,7 @@ class SweepStore:
             except BaseException:  # Ctrl-C while the empty store is made: leave nothing
                 shutil.rmtree(self.partial, ignore_errors=True)
                 raise
-        from .._io import note_resumable
+        from ..base.io import note_resumable
 
         self._note = note_resumable(self.kept)
 
@@ -240,13 +241,13 @@ class SweepStore:
 
     def discard(self) -> None:
         """Remove the partial store (a failed sweep with no block done)."""
-        from .._io import drop_note
+        from ..base.io import drop_note
 
         drop_note(getattr(self, "_note", None))
         shutil.rmtree(self.partial, ignore_errors=True)
 
     def _finished(self) -> None:
-        from .._io import drop_note
+        from ..base.io import drop_note
 
         drop_note(getattr(self, "_note", None))
         shutil.rmtree(self.partial, ignore_errors=True)
@@ -271,7 +272,7 @@ class SweepStore:
         """Move the complete store to the final path; return the loaded dataset."""
         import xarray as xr
 
-        from .._io import after_commit, atomic_path, commit
+        from ..base.io import after_commit, atomic_path, commit
 
         if self.already_complete:
             return read_dataset(self.out)
@@ -306,7 +307,7 @@ def write_dataset(ds, out: str | os.PathLike) -> Path:
     >>> bool((read_dataset(path)["state"] == ds["state"]).all())
     True
     """
-    from .._io import atomic_path
+    from ..base.io import atomic_path
 
     out = Path(out)
     if out.suffix not in (".nc", ".zarr"):

@@ -10,7 +10,7 @@ import math
 from functools import lru_cache
 from typing import Any
 
-from .errors import bad_value
+from .errors import InputError, bad_value, grid_count
 
 __all__ = ["ureg", "to_si", "FAST_UNITS"]
 
@@ -129,3 +129,38 @@ def _convert(q, target: str) -> float:
     if not hasattr(q, "to"):
         return float(q)
     return float(q.to(target).magnitude)
+
+
+def parse_float(name: str, text: str | float, unit: str = "") -> float:
+    """Parse a CLI number that may carry a unit (``60``, ``60Hz``, ``10.6mm``) into SI."""
+    return to_si(name, text, unit)
+
+
+def parse_range(name: str, text: str, unit: str = "") -> Any:
+    """Parse ``start:stop:step`` (stop inclusive) or a single value into a float array.
+
+    Raises
+    ------
+    InputError
+        For empty or inverted ranges, zero or negative steps, unparsable numbers.
+    """
+    import numpy as np
+
+    parts = [p.strip() for p in str(text).split(":")]
+    if len(parts) == 1:
+        return np.array([parse_float(name, parts[0], unit)])
+    if len(parts) != 3:
+        raise InputError(f"{name}={text!r} is not allowed: use start:stop:step or one value")
+    start, stop, step = (parse_float(name, p, unit) for p in parts)
+    count = grid_count(name, start, stop, step, shown=text)
+    return start + step * np.arange(count)
+
+
+def range_size(name: str, text: str, unit: str = "") -> int:
+    """Number of values :func:`parse_range` would return, without allocating them."""
+    parts = [p.strip() for p in str(text).split(":")]
+    if len(parts) != 3:
+        parse_range(name, text, unit)  # one value, or the error message
+        return 1
+    start, stop, step = (parse_float(name, p, unit) for p in parts)
+    return grid_count(name, start, stop, step, shown=text, max_values=math.inf)

@@ -12,7 +12,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from ..errors import bad_value
+from ...base.errors import bad_value
 from ..params import PARAM_INFO, Params
 
 __all__ = ["preset", "preset_names", "preset_parameters", "write_preset"]
@@ -31,7 +31,7 @@ def preset_parameters(name: str | Path) -> dict[str, Any]:
     if key.upper() in preset_names():
         text = resources.files(__name__).joinpath(f"{key.upper()}.toml").read_text()
     elif key.endswith(".toml") and os.path.lexists(key):
-        from .._io import check_input
+        from ...base.io import check_input
 
         check_input(key, "preset")
         try:
@@ -103,6 +103,6 @@ def write_preset(path: str | Path, params: Params, *, name: str, description: st
             lines.append(f'{key} = "{value!r} {info_unit}"')
         else:
             lines.append(f"{key} = {value!r}")
-    from .._io import write_text
+    from ...base.io import write_text
 
     write_text(path, "\n".join(lines) + "\n", name="write_preset")

@@ -23,9 +23,9 @@ from dataclasses import dataclass, field, fields
 from fractions import Fraction
 from typing import Any
 
-from .core.laws import BRIDGE_LAWS, CONTACT_FACTORS
-from .errors import InputError, bad_value
-from .units import to_si
+from ..base.errors import InputError, bad_value
+from ..base.units import to_si
+from ..core.laws import BRIDGE_LAWS, CONTACT_FACTORS
 
 __all__ = [
     "Layer",
@@ -45,7 +45,7 @@ RUPTURE_LAWS = tuple(BRIDGE_LAWS)  # the bridge-law registry of core/laws.py
 RUPTURE_DISTANCES = ("willett", "lian")
 
 
-def _f(
+def float_field(
     unit: str,
     description: str,
     *,
@@ -79,7 +79,7 @@ def _choice(choices: tuple[str, ...], description: str, default: str):
     )
 
 
-def _int(description: str, default: int, low: int, high: int | None = None):
+def int_field(description: str, default: int, low: int, high: int | None = None):
     return field(
         default=default,
         metadata={
@@ -193,7 +193,7 @@ def format_drive(terms: tuple[tuple[Fraction, float, float], ...]) -> str:
     return ",".join(f"{q}:{r!r}:{phi!r}" for q, r, phi in terms)
 
 
-def _validate(obj) -> None:
+def validate_fields(obj) -> None:
     for fl in fields(obj):
         meta = fl.metadata
         name = fl.name
@@ -258,16 +258,18 @@ class Layer:
         Liquid bridge volume V_b (m^3); ``None`` means ``2 W V_p / N_b``.
     """
 
-    mass: float = _f("kg", "mass of the beads", low=0.0, high=1e3)
-    bead_diameter: float = _f("m", "bead diameter d", low=0.0, high=0.1, default=0.78e-3)
-    bead_density: float = _f("kg/m^3", "bead density rho_g", low=0.0, high=1e5, default=2500.0)
-    packing_fraction: float = _f(
+    mass: float = float_field("kg", "mass of the beads", low=0.0, high=1e3)
+    bead_diameter: float = float_field("m", "bead diameter d", low=0.0, high=0.1, default=0.78e-3)
+    bead_density: float = float_field(
+        "kg/m^3", "bead density rho_g", low=0.0, high=1e5, default=2500.0
+    )
+    packing_fraction: float = float_field(
         "", "volume packing fraction eta", low=0.0, high=1.0, default=0.64
     )
-    packing_fraction_2d: float = _f(
+    packing_fraction_2d: float = float_field(
         "", "area packing fraction eta_2D at a wall", low=0.0, high=1.0, default=0.84
     )
-    liquid_content: float = _f(
+    liquid_content: float = float_field(
         "",
         "liquid content W = V_liquid/V_beads",
         low=0.0,
@@ -275,10 +277,10 @@ class Layer:
         default=0.016,
         hint="the dry limit is surface_tension=0",
     )
-    bridges_per_bead: float = _f(
+    bridges_per_bead: float = float_field(
         "", "liquid bridges per bead N_b", low=0.0, high=100.0, default=6.0
     )
-    bridge_volume: float | None = _f(
+    bridge_volume: float | None = float_field(
         "m^3",
         "liquid bridge volume V_b (None: 2 W V_p / N_b)",
         low=0.0,
@@ -288,7 +290,7 @@ class Layer:
     )
 
     def __post_init__(self) -> None:
-        _validate(self)
+        validate_fields(self)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -303,15 +305,15 @@ class Liquid:
         Contact angle theta (rad); strings such as ``"10 deg"`` are accepted.
     """
 
-    surface_tension: float = _f(
+    surface_tension: float = float_field(
         "N/m", "surface tension sigma", low=0.0, low_open=False, high=10.0, default=0.072
     )
-    contact_angle: float = _f(
+    contact_angle: float = float_field(
         "rad", "contact angle theta", low=0.0, low_open=False, high=math.pi / 2, default=0.0
     )
 
     def __post_init__(self) -> None:
-        _validate(self)
+        validate_fields(self)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -326,11 +328,13 @@ class Container:
         Inner height H (m); must exceed the layer thickness h.
     """
 
-    container_radius: float = _f("m", "inner container radius R", low=0.0, high=10.0, default=0.08)
-    container_height: float = _f("m", "inner container height H", low=0.0, high=1e4)
+    container_radius: float = float_field(
+        "m", "inner container radius R", low=0.0, high=10.0, default=0.08
+    )
+    container_height: float = float_field("m", "inner container height H", low=0.0, high=1e4)
 
     def __post_init__(self) -> None:
-        _validate(self)
+        validate_fields(self)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -384,17 +388,19 @@ class ModelOptions:
             "kind": "drive",
         },
     )
-    gravity: float = _f("m/s^2", "gravitational acceleration g", low=0.0, high=1e3, default=9.81)
-    cycle_cap: int = _int("cycle cap per point", 400, 2, 1_000_000)
-    rupture_rtol: float = _f(
+    gravity: float = float_field(
+        "m/s^2", "gravitational acceleration g", low=0.0, high=1e3, default=9.81
+    )
+    cycle_cap: int = int_field("cycle cap per point", 400, 2, 1_000_000)
+    rupture_rtol: float = float_field(
         "", "relative tolerance of the rupture integration", low=0.0, high=1e-3, default=1e-8
     )
-    recurrence_tol: float = _f(
+    recurrence_tol: float = float_field(
         "rad", "phase tolerance of orbit recurrence", low=0.0, high=0.1, default=1e-7
     )
 
     def __post_init__(self) -> None:
-        _validate(self)
+        validate_fields(self)
 
 
 #: The drive (not a field of :class:`Params`): the ranges in which the kernel is valid

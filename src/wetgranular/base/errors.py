@@ -185,8 +185,8 @@ def to_number(
     name : str
         Parameter name quoted in the message.
     value : object
-        Number or text (``"1.5"``); text with a unit goes through :mod:`wetgranular.units`
-        first (see :func:`wetgranular.units.to_si`).
+        Number or text (``"1.5"``); text with a unit goes through :mod:`wetgranular.base.units`
+        first (see :func:`wetgranular.base.units.to_si`).
     low, high : float, optional
         Bounds; ``low_open``/``high_open`` exclude them.
     unit : str
@@ -252,7 +252,7 @@ def check_choice(name: str, value: object, choices: tuple[str, ...] | list[str])
 
 
 #: Largest number of values in one grid axis (800 MB as float64); commands that combine axes
-#: check the memory of the product as well (:func:`wetgranular._limits.check_memory`).
+#: check the memory of the product as well (:func:`wetgranular.base.limits.check_memory`).
 MAX_GRID_VALUES = 100_000_000
 
 

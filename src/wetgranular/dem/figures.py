@@ -8,7 +8,7 @@ from typing import Any
 
 import matplotlib.pyplot as plt
 
-from .style import COLUMN_WIDTH, save_figure, use_style
+from ..plotting.style import COLUMN_WIDTH, save_figure, use_style
 
 __all__ = ["plot_dem_point", "point_figure"]
 
@@ -35,7 +35,7 @@ def plot_dem_point(params: Any, tr: Any, row: dict | None = None, axes: Any = No
     dict
         Artists by name plus ``"fig"`` and ``"axes"``.
     """
-    from ..dem.compare import align_model
+    from .analysis import align_model
 
     use_style()
     if axes is None:

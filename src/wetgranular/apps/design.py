@@ -23,10 +23,10 @@ from typing import Any
 
 import numpy as np
 
-from ._io import check_interrupted, locked_outputs
-from .errors import InputError, bad_value, interruption
-from .params import PARAM_INFO, Params, format_drive
-from .units import to_si
+from ..base.errors import InputError, bad_value, interruption
+from ..base.io import check_interrupted, locked_outputs
+from ..base.units import to_si
+from ..model.params import PARAM_INFO, Params, format_drive
 
 log = logging.getLogger(__name__)
 
@@ -208,7 +208,7 @@ class DesignResult:
     varied : dict of str to ndarray
         The varied parameters and their values (SI).
     best : dict
-        The best row with its ``params`` (a :class:`~wetgranular.params.Params`).
+        The best row with its ``params`` (a :class:`~wetgranular.model.params.Params`).
     f, gamma : ndarray
         The (f, Gamma) grid of every diagram.
     at_edge : list of dict
@@ -279,7 +279,7 @@ def _table_row(r: dict[str, Any], varied: dict[str, np.ndarray]) -> dict[str, An
 
 def _evaluate(params_json: str, values: dict[str, float], f, gamma, reach, period, cls):
     """One parameter set: its reachable diagram cells, scored (runs locally or on a worker)."""
-    from .sweep.blocks import compute_points
+    from ..sweep.blocks import compute_points
 
     base = Params.create(**json.loads(params_json))
     p = _apply(base, values)
@@ -441,7 +441,7 @@ def design(
     parts = None
     done: dict[int, dict[str, Any]] = {}
     if out is not None:
-        from ._io import check_output, note_resumable
+        from ..base.io import check_output, note_resumable
 
         check_output(out, "out", folder=True)  # and its lock, for the whole design
         parts = Path(out) / ".design_parts"
@@ -504,7 +504,7 @@ def design(
         else:
             from distributed import as_completed
 
-            from .sweep.distributed import connect
+            from ..sweep.distributed import connect
 
             with connect(scheduler) as client:
                 futs = {
@@ -621,8 +621,8 @@ def write_design(result: DesignResult, out: str | os.PathLike) -> dict[str, Path
 
     import matplotlib.pyplot as plt
 
-    from ._io import make_folder, write_text
-    from .plotting.style import save_figure
+    from ..base.io import make_folder, write_text
+    from ..plotting.style import save_figure
 
     out = make_folder(out)
     table = [_table_row(r, result.varied) for r in result.rows]
@@ -680,8 +680,8 @@ def write_design(result: DesignResult, out: str | os.PathLike) -> dict[str, Path
     save_figure(fig, paths["map"])
     plt.close(fig)
     # best set's diagram with the region outlined
-    from .plotting.diagram import plot_diagram
-    from .sweep import diagram
+    from ..plotting.diagram import plot_diagram
+    from ..sweep.diagram import diagram
 
     bp = result.best["params"]
     ds = diagram(bp, result.f, result.gamma, progress=False)

@@ -8,7 +8,7 @@
 * ``collapse.png/.pdf`` — the same against f and against Gamma~ = f^2 (H-h)/g;
 * ``report.md`` — class I Gamma ranges, onsets f_min and Gamma~_c of periodicity 2 and 3 from
   the model next to the analytic estimates of model.md section 5, and the numbers the original
-  study publishes (:mod:`wetgranular.published`) in a column beside the model's with the
+  study publishes (:mod:`wetgranular.model.published`) in a column beside the model's with the
   difference, the bridge volume the published class I ranges imply
   (:func:`calibrate_to_paper`) and the onsets that calibrated set predicts.
 """
@@ -22,8 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import grid_count, to_number
-from .sweep.blocks import DIAGRAM_BYTES_PER_CELL
+from ..base.errors import grid_count, to_number
+from ..sweep.blocks import DIAGRAM_BYTES_PER_CELL
 
 log = logging.getLogger(__name__)
 
@@ -83,7 +83,7 @@ def paper_targets(f: float | None = None, sigma: float | None = None):
     ----------
     f : float, optional
         Frequency (Hz) the ranges are assigned to; default
-        :data:`~wetgranular.published.CLASS1_FREQUENCY` (the study does not give one).
+        :data:`~wetgranular.model.published.CLASS1_FREQUENCY` (the study does not give one).
     sigma : float, optional
         Standard uncertainty of each edge (Gamma); default half the step of the published
         last digit (the values are rounded to 0.1, so +- 0.05).
@@ -99,8 +99,8 @@ def paper_targets(f: float | None = None, sigma: float | None = None):
     >>> obs.gamma.tolist(), obs.periodicity.tolist(), obs.sigma.tolist()
     ([8.2, 10.2, 10.8, 12.8], [2, 2, 3, 3], [0.05, 0.05, 0.05, 0.05])
     """
-    from .calibration import ObservedEdges
-    from .published import CLASS1_FREQUENCY, published
+    from ..calibration import ObservedEdges
+    from ..model.published import CLASS1_FREQUENCY, published
 
     f = CLASS1_FREQUENCY if f is None else float(f)
     vals, ks, edges, sig = [], [], [], []
@@ -134,10 +134,10 @@ def calibrate_to_paper(
     ----------
     params : Params, optional
         Starting set (Willett rupture); default preset
-        :data:`~wetgranular.published.CLASS1_SET` (A).
+        :data:`~wetgranular.model.published.CLASS1_SET` (A).
     f : float, optional
         Frequency of the comparison (Hz); default
-        :data:`~wetgranular.published.CLASS1_FREQUENCY`.
+        :data:`~wetgranular.model.published.CLASS1_FREQUENCY`.
     sigma : float, optional
         Uncertainty of each published edge (Gamma); default +- 0.05, half the rounding step.
     bounds : (float, float), optional
@@ -164,9 +164,9 @@ def calibrate_to_paper(
     """
     from dataclasses import replace
 
-    from .calibration import calibrate
-    from .presets import preset
-    from .published import CLASS1_SET
+    from ..calibration import calibrate
+    from ..model.presets import preset
+    from ..model.published import CLASS1_SET
 
     p = preset(CLASS1_SET) if params is None else params
     obs = paper_targets(f, sigma)
@@ -218,8 +218,8 @@ def reproduce(
     dict
         Name -> written path.
     """
-    from ._io import check_output, output_folder, write_text
-    from ._limits import check_memory
+    from ..base.io import check_output, output_folder, write_text
+    from ..base.limits import check_memory
 
     f_step = to_number("f_step", f_step, low=1e-3, high=100.0, unit="Hz")
     gamma_step = to_number("gamma_step", gamma_step, low=1e-4, high=30.0)
@@ -234,12 +234,12 @@ def reproduce(
 def _reproduce(outdir, f_step, gamma_step, presets, progress, formats, write_text):
     import matplotlib.pyplot as plt
 
-    from .plotting.diagram import plot_boundaries, plot_collapse, plot_diagram
-    from .plotting.style import save_figure
-    from .presets import preset
-    from .regions import boundaries
-    from .sweep import diagram, write_dataset
-    from .theory import class1_band_edge, critical_frequency, critical_gamma_tilde
+    from ..model.presets import preset
+    from ..model.theory import class1_band_edge, critical_frequency, critical_gamma_tilde
+    from ..plotting.diagram import plot_boundaries, plot_collapse, plot_diagram
+    from ..plotting.style import save_figure
+    from ..sweep.diagram import diagram, write_dataset
+    from ..sweep.regions import boundaries
 
     f = 20.0 + f_step * np.arange(int(round(100.0 / f_step)) + 1)
     g = gamma_step * np.arange(int(round(30.0 / gamma_step)) + 1)
@@ -274,7 +274,7 @@ def _reproduce(outdir, f_step, gamma_step, presets, progress, formats, write_tex
         written[f"collapse.{fmt}"] = save_figure(art["fig"], outdir / f"collapse.{fmt}")
     plt.close(art["fig"])
     # the bridge volume the published class I ranges imply, and the diagram it gives
-    from .published import CLASS1_SET
+    from ..model.published import CLASS1_SET
 
     log.info("reproduce: calibrating V_b of set %s to the published class I ranges", CLASS1_SET)
     cal = calibrate_to_paper(preset(CLASS1_SET))
@@ -358,9 +358,9 @@ def _band(b, T: int, fv: float, gamma_step: float) -> tuple[float, float, bool] 
 
 def _paper_lines(results, bi, bc, cal, f_step: float, gamma_step: float) -> list[str]:
     """The section of report.md with the published values beside the model's."""
-    from .presets import preset
-    from .published import CLASS1_FREQUENCY, CLASS1_SET, PAPER, published
-    from .theory import critical_frequency, critical_gamma_tilde, lid_gamma
+    from ..model.presets import preset
+    from ..model.published import CLASS1_FREQUENCY, CLASS1_SET, PAPER, published
+    from ..model.theory import critical_frequency, critical_gamma_tilde, lid_gamma
 
     fref = CLASS1_FREQUENCY
     ref = results.get(CLASS1_SET)
@@ -369,7 +369,7 @@ def _paper_lines(results, bi, bc, cal, f_step: float, gamma_step: float) -> list
         "",
         "## The paper side by side",
         "",
-        f"Published values: {PAPER}, as collected in `wetgranular.published` (one table: "
+        f"Published values: {PAPER}, as collected in `wetgranular.model.published` (one table: "
         "value, unit, rounding step, source). diff = model - paper. The paper rounds h to "
         "0.1 mm, Phi to 0.01 and Gamma, Gamma~ to 0.1: a difference below half that step is "
         "rounding.",
@@ -409,7 +409,7 @@ def _paper_lines(results, bi, bc, cal, f_step: float, gamma_step: float) -> list
         f"### Class I bands (set {CLASS1_SET})",
         "",
         "The study quotes its numerical class I ranges without the frequency they were read "
-        f"at. They are compared here at f = {fref:g} Hz (`wetgranular.published."
+        f"at. They are compared here at f = {fref:g} Hz (`wetgranular.model.published."
         "CLASS1_FREQUENCY`, a choice of this package: a frequency the table above already "
         "uses, and one at which both bands lie below the lid line). Model: the sticking "
         "class I region of the diagram, edges refined to 1e-3.",
@@ -497,7 +497,7 @@ def _paper_lines(results, bi, bc, cal, f_step: float, gamma_step: float) -> list
         "",
         "### The bridge volume the published class I ranges imply",
         "",
-        "`wetgranular.reproduce.calibrate_to_paper`: `wetgranular.calibration.calibrate` fits "
+        "`apps.reproduce.calibrate_to_paper`: `wetgranular.calibration.calibrate` fits "
         f"V_b of set {CLASS1_SET} so that the model's class I edges of periodicity 2 and 3 at "
         f"{float(o.f[0]):g} Hz (attractor periodicity and no lid contact, the calibration's "
         "model edge) match the four published edges. Each published edge has the "

@@ -7,8 +7,8 @@ pint Quantities, that they are dimensionally consistent.
 
 from __future__ import annotations
 
-from .core.laws import willett_force_factor_si
-from .errors import InputError
+from ..base.errors import InputError
+from ..core.laws import willett_force_factor_si
 
 __all__ = ["rupture_distance", "willett_force_factor"]
 

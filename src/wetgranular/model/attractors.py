@@ -21,11 +21,11 @@ from typing import Any
 
 import numpy as np
 
-from ._kernel_record import kernel_record
-from .core.record import K_PERIOD
-from .errors import InputError, bad_value
-from .model import orbit_class_of
+from ..base.errors import InputError, bad_value
+from ..core.record import K_PERIOD
 from .params import Params
+from .point import orbit_class_of
+from .record import kernel_record
 
 __all__ = [
     "Attractor",
@@ -37,7 +37,6 @@ __all__ = [
     "start_table",
     "basins",
     "basins_points",
-    "continuation",
     "continuation_points",
     "direction_view",
     "bifurcation",
@@ -69,7 +68,7 @@ _MAX_PHASE_JUMP = 0.5
 _MIN_CONT_STEP = 1e-9
 
 
-def _check_n(n: Any) -> int:
+def check_starts(n: Any) -> int:
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
         raise bad_value("n", n, "an integer >= 1 (initial conditions per cell)")
     return int(n)
@@ -91,10 +90,10 @@ def start_table(n: int, *, initial: str = "grid", rng: Any = None) -> np.ndarray
         Rows (mode, wall, phase / drive period, gap, u / amplitude) as read by
         :func:`wetgranular.core.orbits.start_state`.
     """
-    n = _check_n(n)
+    n = check_starts(n)
     if initial not in INITIAL:
         raise bad_value("initial", initial, "one of " + ", ".join(INITIAL))
-    from .core.bounce import FLYING, STUCK
+    from ..core.bounce import FLYING, STUCK
 
     rows = np.zeros((n, 5))
     rows[0] = (STUCK, 0, 0.0, 0.0, 0.0)
@@ -207,7 +206,7 @@ def basins_points(
     Per-attractor arrays are sorted by basin size (largest first); ``basin_fraction`` is
     count / n.
     """
-    from .core.orbits import basins_grid
+    from ..core.orbits import basins_grid
 
     starts = start_table(n, initial=initial, rng=rng)
     K, ok = kernel_record(params, f, gamma)
@@ -267,11 +266,11 @@ def basins(
     >>> r.attractors[0].state, r.attractors[0].stick_period
     ('sticking', 3)
     """
-    from .core import REASON_NAMES, STATE_CODES
-    from .model import check_point
+    from ..core import REASON_NAMES, STATE_CODES
+    from .point import check_point
 
     fv, gv = check_point(f, gamma)
-    n = _check_n(n)
+    n = check_starts(n)
     raw = basins_points(params, fv, gv, n=n, initial=initial, rng=rng)
     atts = []
     for a in range(int(raw["n_attractors"][0])):
@@ -325,7 +324,7 @@ def continuation_points(
     diagram).  Keys: ``state``, ``stick_period``, ``attractor_period``, ``lid_contact``,
     ``lyapunov`` and ``end`` (nf, ng, 5), the final state of each cell.
     """
-    from .core.orbits import continuation_lines
+    from ..core.orbits import continuation_lines
 
     _check_direction(direction, axis)
     f = np.asarray(f, dtype=float)
@@ -345,20 +344,6 @@ def continuation_points(
         "lyapunov": ly.reshape(shape),
         "end": end.reshape(shape + (5,)),
     }
-
-
-def continuation(
-    params: Params, f: Any, gamma: Any, *, direction: str = "up", axis: str = "gamma", **kw: Any
-):
-    """Periodicity diagram swept the way the experiment is run (see :func:`wetgranular.diagram`).
-
-    ``direction`` ``"up"``, ``"down"`` or ``"both"`` (both sweeps, ``*_down`` variables and a
-    ``hysteresis`` variable), ``axis`` ``"gamma"`` or ``"f"``; other keywords go to
-    :func:`wetgranular.diagram`.
-    """
-    from .sweep import diagram
-
-    return diagram(params, f, gamma, continuation=direction, continuation_axis=axis, **kw)
 
 
 def direction_view(ds, direction: str):
@@ -411,7 +396,7 @@ def observables_points(
     them (the attractor's state code, period and a state on it, e.g. from a continuation),
     only the averages are computed.
     """
-    from .core.orbits import observables_grid
+    from ..core.orbits import observables_grid
 
     f_arr, g_arr = np.broadcast_arrays(
         np.asarray(f, dtype=float).ravel(), np.asarray(gamma, dtype=float).ravel()
@@ -419,7 +404,7 @@ def observables_points(
     K, ok = kernel_record(params, f_arr, g_arr)
     perm = np.random.default_rng(12345).permutation(f_arr.size)  # balances the threads
     if end is None:
-        from .core.orbits import continuation_lines
+        from ..core.orbits import continuation_lines
 
         lines = perm.reshape(-1, 1)
         state, _, period, _, _, end = continuation_lines(K, ok, lines, f_arr.copy())
@@ -450,7 +435,7 @@ def observables(params: Params, f: float, gamma: float) -> dict[str, float | Non
     >>> round(o["flight_fraction"] + o["stuck_bottom_fraction"] + o["stuck_lid_fraction"], 12)
     1.0
     """
-    from .model import check_point
+    from .point import check_point
 
     fv, gv = check_point(f, gamma)
     out = observables_points(params, fv, gv)
@@ -548,7 +533,7 @@ class Bifurcation:
 
         import xarray as xr
 
-        from . import __version__
+        from ..base.version import __version__
 
         p = self.parameter
         ds = xr.Dataset(
@@ -604,7 +589,7 @@ def _records(params: Params, parameter: str, values: np.ndarray, fixed: float):
 
 
 def _classify_at(params: Params, parameter: str, x: float, fixed: float):
-    from .core.bounce import STUCK, classify_from
+    from ..core.bounce import STUCK, classify_from
 
     K, ok = _records(params, parameter, np.array([x]), fixed)
     if not ok[0]:
@@ -621,7 +606,7 @@ def _cycle_impacts(k, wall, tau, shift):
     map itself, not over a window [tau, tau + shift), whose end the recurring impact of a
     cycle not yet exactly converged falls on either side of.
     """
-    from .core.bounce import impact_map
+    from ..core.bounce import impact_map
 
     quarter = 0.25 * float(k[K_PERIOD])
     best, best_d = None, quarter
@@ -643,7 +628,7 @@ def _cycle_at(params, parameter, x, fixed, cyc, tau):
 
     (tau, multiplier), or None where Newton fails, an impact sticks or it jumps off the branch.
     """
-    from .core.orbits import cycle_multiplier
+    from ..core.orbits import cycle_multiplier
 
     K, ok = _records(params, parameter, np.array([x]), fixed)
     if not ok[0]:
@@ -711,7 +696,7 @@ def _bisect_period(params, parameter, lo, hi, fixed, p_lo, tol):
 
 
 def _class1_key(r) -> int:
-    from .core.bounce import STICKING
+    from ..core.bounce import STICKING
 
     if r is None:
         return -2
@@ -785,7 +770,7 @@ def period_doublings(
     be followed (a sticking orbit, whose doubling is a border collision, or a cycle lost within
     the bracket) the bisection is on the period classified from rest (``method = "period"``).
     """
-    from .core.bounce import AFTER_IMPACT, CHAOTIC, PERIODIC, UNRESOLVED
+    from ..core.bounce import AFTER_IMPACT, CHAOTIC, PERIODIC, UNRESOLVED
 
     out = []
     i = 0
@@ -848,9 +833,9 @@ def bifurcation(
     -------
     Bifurcation
     """
-    from .core.bounce import STICKING
-    from .core.orbits import orbit_diagram
-    from .model import check_point
+    from ..core.bounce import STICKING
+    from ..core.orbits import orbit_diagram
+    from .point import check_point
 
     fa = np.atleast_1d(np.asarray(f, dtype=float))
     ga = np.atleast_1d(np.asarray(gamma, dtype=float))

@@ -13,12 +13,12 @@ from typing import Any
 
 import numpy as np
 
-from ._kernel_record import drive_position, kernel_record, peak_factor
-from .core import EVENT_NAMES, REASON_NAMES, STATE_CODES, classify, simulate_events
-from .core.bridge import integrates, rupture_acc
-from .core.record import K_L
-from .errors import bad_value
+from ..base.errors import bad_value
+from ..core import EVENT_NAMES, REASON_NAMES, STATE_CODES, classify, simulate_events
+from ..core.bridge import integrates, rupture_acc
+from ..core.record import K_L
 from .params import Params
+from .record import drive_position, kernel_record, peak_factor
 
 __all__ = [
     "PointResult",
@@ -40,8 +40,8 @@ def check_point(f: Any, gamma: Any) -> tuple[float, float]:
 
     Examples
     --------
-    >>> from wetgranular.errors import InputError
-    >>> from wetgranular.model import check_point
+    >>> from wetgranular.base.errors import InputError
+    >>> from wetgranular.model.point import check_point
     >>> check_point("60", 20)
     (60.0, 20.0)
     >>> try:
@@ -81,7 +81,7 @@ def kernel_constants(params: Params, f: Any) -> dict[str, Any]:
     Examples
     --------
     >>> import wetgranular as wg
-    >>> from wetgranular.model import kernel_constants
+    >>> from wetgranular.model.point import kernel_constants
     >>> p = wg.preset("A")
     >>> k = kernel_constants(p, 60.0)
     >>> round(k["n"], 3) == round(p.n, 3), k["instant"]
@@ -121,7 +121,7 @@ def kernel_args(params: Params, f: Any, gamma: Any) -> tuple[np.ndarray, np.ndar
     Examples
     --------
     >>> import wetgranular as wg
-    >>> from wetgranular.model import kernel_args
+    >>> from wetgranular.model.point import kernel_args
     >>> record, instant = kernel_args(wg.preset("A"), 60.0, 20.0)
     >>> record.shape[0], record.dtype, instant.dtype
     (1, dtype('float64'), dtype('bool'))

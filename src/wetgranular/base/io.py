@@ -4,7 +4,7 @@ Every output of the package (datasets, figures, CSV/JSON/TOML, TIFF, movies, fol
 through this module:
 
 * :func:`check_outputs` runs **before** any computation and refuses, with one
-  :class:`~wetgranular.errors.InputError` line naming the option, every target that cannot be
+  :class:`~wetgranular.base.errors.InputError` line naming the option, every target that cannot be
   written: a missing or unwritable parent folder, a directory where a file is expected, a
   device / FIFO / socket, a name longer than the file system allows, a wrong suffix, two
   outputs on one path, or an output on an input (resolved paths are compared).
@@ -652,7 +652,7 @@ def locked_outputs() -> Iterator[None]:
 
     Every CLI command runs in one (so a second run writing the same output is refused in
     one line, see :func:`lock_output`), and so do :func:`wetgranular.diagram` and
-    :func:`wetgranular.design` for their store or folder, and :func:`atomic_path` for its
+    :func:`wetgranular.apps.design` for their store or folder, and :func:`atomic_path` for its
     file.  Blocks nest; a lock is released and its lock file removed when the block that
     took it ends, however it ends.  Usable as a decorator.
 
@@ -660,7 +660,7 @@ def locked_outputs() -> Iterator[None]:
     --------
     >>> import tempfile
     >>> from pathlib import Path
-    >>> from wetgranular._io import check_output, locked_outputs
+    >>> from wetgranular.base.io import check_output, locked_outputs
     >>> out = Path(tempfile.mkdtemp()) / "a.csv"
     >>> with locked_outputs():
     ...     _ = check_output(out)
@@ -713,7 +713,7 @@ def all_or_nothing() -> Iterator[None]:
     --------
     >>> import tempfile
     >>> from pathlib import Path
-    >>> from wetgranular._io import all_or_nothing, write_text
+    >>> from wetgranular.base.io import all_or_nothing, write_text
     >>> folder = Path(tempfile.mkdtemp())
     >>> try:
     ...     with all_or_nothing():
@@ -957,7 +957,7 @@ def atomic_path(
     --------
     >>> import tempfile
     >>> from pathlib import Path
-    >>> from wetgranular._io import atomic_path
+    >>> from wetgranular.base.io import atomic_path
     >>> final = Path(tempfile.mkdtemp()) / "out.txt"
     >>> with atomic_path(final) as tmp:
     ...     _ = tmp.write_text("done")

@@ -10,8 +10,8 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InputError, bad_value
-from ..params import Params, format_drive
+from ..base.errors import InputError, bad_value
+from ..model.params import Params, format_drive
 from .blocks import VARIABLES
 
 log = logging.getLogger(__name__)
@@ -71,11 +71,11 @@ def phase_diagram(
     import xarray as xr
     from tqdm.auto import tqdm
 
-    from .. import __version__
-    from .._kernel_record import kernel_record, peak_factor
+    from ..base.version import __version__
     from ..core import classify_grid
-    from ..model import check_point
-    from . import STATE_FLAGS, _check_axis
+    from ..model.point import check_point
+    from ..model.record import kernel_record, peak_factor
+    from .diagram import STATE_FLAGS, check_axis
 
     terms = params.drive_terms
     if not (0 <= int(term) < len(terms)) or int(term) != term:
@@ -86,8 +86,8 @@ def phase_diagram(
             f"{len(terms)} extra term(s)",
         )
     fv, _ = check_point(f, 0.0)
-    ph = _check_axis("phase", phase, -math.inf, allow_equal=True)
-    gam = _check_axis("gamma", gamma, 0.0, allow_equal=True)
+    ph = check_axis("phase", phase, -math.inf, allow_equal=True)
+    gam = check_axis("gamma", gamma, 0.0, allow_equal=True)
     if ph.size * gam.size > 25_000_000:
         raise InputError(f"grid={ph.size}x{gam.size} is not allowed: above 25e6 cells")
     rows = []

@@ -88,7 +88,7 @@ class _Model:
     """The dimensionless bouncing model at one point (f, Gamma)."""
 
     def __init__(self, params: Any, f: float, gamma: float) -> None:
-        from ._kernel_record import peak_factor
+        from .record import peak_factor
 
         omega = TWO_PI * f
         unit = params.gravity / omega**2  # length unit g / omega^2 (m)
@@ -450,8 +450,8 @@ def _lyapunov(model: _Model, walls: list[str], taus: list[float], m: int) -> flo
 
 
 def _check_point(f: float, gamma: float) -> tuple[float, float]:
-    """The drive ranges of :data:`wetgranular.params.DRIVE_RANGES`, as for the kernel."""
-    from .errors import to_number
+    """The drive ranges of :data:`wetgranular.model.params.DRIVE_RANGES`, as for the kernel."""
+    from ..base.errors import to_number
     from .params import DRIVE_RANGES
 
     return (

@@ -2,7 +2,7 @@
 
 The one place where the dimensional parameters become the kernel's dimensionless record:
 phase tau = omega t with omega = 2 pi f of the fundamental, lengths in g / omega^2.  Private:
-the public wrappers in :mod:`wetgranular.model` and :mod:`wetgranular.sweep` call it.
+the public wrappers in :mod:`wetgranular.model.point` and :mod:`wetgranular.sweep` call it.
 """
 
 from __future__ import annotations
@@ -13,8 +13,8 @@ from typing import Any
 
 import numpy as np
 
-from .core import record as R
-from .core.laws import BRIDGE_LAWS, DRIVE_FOURIER, DRIVE_SINE
+from ..core import record as R
+from ..core.laws import BRIDGE_LAWS, DRIVE_FOURIER, DRIVE_SINE
 from .params import Params
 
 __all__ = ["kernel_record", "drive_shape", "peak_factor", "drive_position"]
@@ -78,7 +78,7 @@ def fourier_record(
 ) -> np.ndarray:
     """A prepared record of the drive z = amp [sin tau + sum r_j sin(q_j tau + phi_j)].
 
-    For tests and notebooks, beside :func:`wetgranular.core.record.sine_record`; parameter
+    For tests and notebooks, beside :func:`wetgranular.core.drive.sine_record`; parameter
     sets get their records from :func:`kernel_record`.
 
     Parameters
@@ -108,7 +108,7 @@ def fourier_record(
     """
     from fractions import Fraction
 
-    from .core.drive import prepare
+    from ..core.drive import prepare
 
     if len(terms) > R.MAX_TERMS:
         raise ValueError(f"terms: {len(terms)} given, at most {R.MAX_TERMS} allowed")
@@ -152,7 +152,7 @@ def kernel_record(
         False where the drive has more release windows or convexity changes per period than a
         record holds (such points are reported unresolved).
     """
-    from .core.grid import prepare_records
+    from ..core.grid import prepare_records
 
     f_arr, g_arr = np.broadcast_arrays(
         np.asarray(f, dtype=float).ravel(), np.asarray(gamma, dtype=float).ravel()

@@ -1,0 +1,388 @@
+"""Grid sweeps of the bouncing model into self-describing xarray datasets.
+
+:func:`diagram` classifies every (f, Gamma) cell, block by block (a block is a run of
+frequencies times all Gamma values, one zarr chunk), in parallel on all cores (numba threads)
+or on a Dask cluster, with a progress bar, optional checkpointed storage and resume.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import math
+import os
+import sys
+import time
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from ..base.errors import InputError, bad_value, check_values, interruption, to_number
+from ..base.io import check_interrupted, locked_outputs
+from ..base.limits import check_memory
+from ..model.params import Params
+from ..model.record import peak_factor
+from .blocks import DIAGRAM_BYTES_PER_CELL, VARIABLES, block_slices, compute_block
+from .store import SIGNATURE_ATTR, SweepStore, read_dataset, signature, write_dataset
+
+log = logging.getLogger(__name__)
+
+__all__ = ["diagram", "read_dataset", "write_dataset", "STATE_FLAGS", "MAX_CELLS"]
+
+STATE_FLAGS = ("no_detachment", "sticking", "periodic", "chaotic", "unresolved")
+#: Grids larger than this need ``force=True`` (soft cap; the hard cap is the free memory).
+MAX_CELLS = 25_000_000
+#: Target number of cells per block.
+BLOCK_CELLS = 16384
+
+
+def check_axis(
+    name: str, a: Any, low: float | None = None, allow_equal: bool = True
+) -> np.ndarray:
+    """A grid axis: finite, strictly increasing, inside the kernel's range.
+
+    ``f`` and ``gamma`` take their range from :data:`wetgranular.model.params.DRIVE_RANGES`; other
+    axes (a drive phase) are bounded below by ``low`` (excluded unless ``allow_equal``).
+    """
+    from ..model.params import DRIVE_RANGES
+
+    if name in DRIVE_RANGES:
+        r = DRIVE_RANGES[name]
+    else:
+        lo = None if low is None or not math.isfinite(low) else low
+        r = {"low": lo, "high": None}
+        if lo is not None and not allow_equal:
+            return check_values(name, a, low=lo, low_open=True, increasing=True)
+    try:
+        arr = np.atleast_1d(np.asarray(a, dtype=float))
+    except (TypeError, ValueError):
+        raise bad_value(name, a, "a 1-D array of numbers") from None
+    shown = f"{arr.size} values" if arr.size > 4 else a
+    if arr.size and arr.ndim == 1:
+        bad = ~np.isfinite(arr)
+        if r["low"] is not None:
+            bad |= arr < r["low"]
+        if r["high"] is not None:
+            bad |= arr > r["high"]
+        if name == "f":
+            bad |= arr <= 0
+        if bad.any():
+            shown = float(arr[bad][0])
+    return check_values(
+        name,
+        arr,
+        low=r["low"],
+        low_open=False,
+        high=r["high"],
+        increasing=True,
+        shown=shown,
+    )
+
+
+def _template(
+    params: Params,
+    f: np.ndarray,
+    gamma: np.ndarray,
+    rows: int,
+    options: dict,
+    extra: dict | None = None,
+):
+    import dask.array as da
+    import xarray as xr
+
+    from ..base.version import __version__
+
+    shape = (f.size, gamma.size)
+    chunks = (rows, gamma.size)
+    data_vars = {}
+    specs = {name: spec + (None,) for name, spec in VARIABLES.items()}
+    specs.update(extra or {})
+    n_att = options.get("max_attractors", 0)
+    for name, (dtype, fill, units, long_name, dims) in specs.items():
+        dims = dims or ("f", "gamma")
+        if len(dims) == 3:
+            arr = da.full(shape + (n_att,), fill, dtype=dtype, chunks=chunks + (n_att,))
+        else:
+            arr = da.full(shape, fill, dtype=dtype, chunks=chunks)
+        attrs = {"long_name": long_name, "units": units}
+        if name in ("state", "state_down"):
+            attrs["flag_values"] = np.arange(len(STATE_FLAGS), dtype="int8")
+            attrs["flag_meanings"] = " ".join(STATE_FLAGS)
+        if name in ("stick_period", "attractor_period"):
+            attrs["missing_value_meaning"] = "-1: not defined for this state"
+        data_vars[name] = (dims, arr, attrs)
+    coords = {
+        "f": ("f", f, {"units": "Hz", "long_name": "vibration frequency f"}),
+        "gamma": (
+            "gamma",
+            gamma,
+            {"units": "1", "long_name": "peak acceleration Gamma = 4 pi^2 f^2 z0 / g"},
+        ),
+        "gamma_tilde": (
+            "f",
+            params.gamma_tilde(f),
+            {"units": "1", "long_name": "scaling variable Gamma~ = f^2 (H - h) / g"},
+        ),
+        "gamma_fundamental": (
+            "gamma",
+            gamma / peak_factor(params),
+            {
+                "units": "1",
+                "long_name": "peak acceleration of the fundamental term alone, z0 omega^2 / g",
+            },
+        ),
+    }
+    if n_att:
+        coords["attractor"] = (
+            "attractor",
+            np.arange(n_att),
+            {"units": "1", "long_name": "attractor rank (largest basin first)"},
+        )
+    ds = xr.Dataset(data_vars, coords=coords)
+    pdict = params.to_dict()
+    ds.attrs.update(
+        {
+            "title": "Periodicity diagram of the single-particle bouncing model",
+            "source": f"wetgranular {__version__}",
+            "wetgranular_version": __version__,
+            "parameters": json.dumps(pdict, sort_keys=True),
+            "derived": json.dumps(params.derived(), sort_keys=True),
+            "options": json.dumps(options, sort_keys=True),
+            "drive": params.drive or "sine",
+            "Conventions": "CF-1.10",
+            SIGNATURE_ATTR: signature(pdict, options, f, gamma),
+        }
+    )
+    return ds
+
+
+def _progress(total: int, enabled: bool | None, desc: str):
+    if enabled is None:
+        enabled = sys.stdout.isatty() and sys.stderr.isatty()
+    # tqdm.auto only when a bar is shown: in a notebook without ipywidgets its import warns
+    if enabled:
+        from tqdm.auto import tqdm
+    else:
+        from tqdm import tqdm
+    return tqdm(
+        total=total,
+        unit="cell",
+        unit_scale=True,
+        desc=desc,
+        delay=1.0,
+        disable=not enabled,
+        leave=False,
+    )
+
+
+@locked_outputs()  # the output and its checkpoint are locked for the whole sweep
+def diagram(
+    params: Params,
+    f: Any,
+    gamma: Any,
+    *,
+    workers: int | None = None,
+    out: str | os.PathLike | None = None,
+    resume: bool = False,
+    progress: bool | None = None,
+    callback: Callable[[int, int], None] | None = None,
+    block_cells: int = BLOCK_CELLS,
+    force: bool = False,
+    scheduler: Any = None,
+    connect_timeout: float | None = None,
+    basins: int | None = None,
+    continuation: str | None = None,
+    continuation_axis: str = "gamma",
+    observables: Any = None,
+    max_attractors: int = 4,
+):
+    """Periodicity diagram of the bouncing model on an (f, Gamma) grid.
+
+    Parameters
+    ----------
+    params : Params
+        Parameter set.
+    f : array_like
+        Frequencies (Hz), strictly increasing, > 0.
+    gamma : array_like
+        Peak accelerations Gamma, strictly increasing, >= 0.
+    workers : int, optional
+        Cores used locally (numba threads); default all.
+    out : path, optional
+        ``.nc`` (NetCDF via h5netcdf) or ``.zarr``; written chunk by chunk into a hidden
+        partial store beside it and moved into place when complete.
+    resume : bool
+        Continue a killed sweep of ``out`` with identical parameters and grid.
+    progress : bool, optional
+        Show a tqdm bar (default: only on a terminal; it appears after one second).
+    callback : callable, optional
+        ``callback(cells_done, cells_total)`` after every block.
+    block_cells : int
+        Target cells per block (a block is whole frequencies times all Gamma).
+    force : bool
+        Allow grids above :data:`MAX_CELLS`.
+    scheduler : str or distributed.Client, optional
+        Run the blocks on Dask: ``"local"`` (a LocalCluster of processes), an address
+        ``"tcp://host:port"`` or a ``distributed.Client``.  Default: local numba threads.
+    connect_timeout : float, optional
+        Seconds to wait for a scheduler address to answer the Dask handshake (default
+        :data:`wetgranular.sweep.distributed.CONNECT_TIMEOUT`, 10 s); a port that accepts
+        but never answers, or answers another protocol, is refused in one line.
+    basins : int, optional
+        Also find the coexisting attractors from this many starts per cell
+        (:func:`wetgranular.basins`): variables ``n_attractors`` and, along a dimension
+        ``attractor`` of length ``max_attractors`` (largest basin first), ``basin_fraction``,
+        ``basin_state``, ``basin_period``, ``basin_stick_period``, ``basin_lid_contact``.
+    continuation : {"up", "down", "both"}, optional
+        Step the parameter of ``continuation_axis`` (``"gamma"`` or ``"f"``) in that
+        direction, each cell starting from the final state of the previous one.  ``both``:
+        the main variables are the up sweep, ``*_down`` the down sweep, ``hysteresis``
+        where they differ.
+    observables : True, list of str or str, optional
+        Averages over the attractor (:data:`wetgranular.model.attractors.OBSERVABLES`; True or
+        ``"all"``: every one).
+    max_attractors : int
+        Attractors stored per cell with ``basins``.
+
+    Returns
+    -------
+    xarray.Dataset
+        Dimensions ``f`` and ``gamma``; variables ``state`` (flags), ``stick_period``,
+        ``attractor_period``, ``lid_contact``, ``lyapunov``; every cell equals
+        :func:`wetgranular.periodicity` at that point.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import wetgranular as wg
+    >>> ds = wg.diagram(wg.preset("A"), f=[40.0, 60.0], gamma=np.arange(5.0, 25.0, 5.0))
+    >>> dict(ds.sizes)
+    {'f': 2, 'gamma': 4}
+    >>> ds["stick_period"].sel(f=60.0).values.tolist()
+    [-1, 2, 4, 4]
+    >>> ds["state"].attrs["flag_meanings"]
+    'no_detachment sticking periodic chaotic unresolved'
+    """
+    f = check_axis("f", f)
+    gamma = check_axis("gamma", gamma)
+    ncell = f.size * gamma.size
+    check_memory(
+        "grid",
+        ncell * DIAGRAM_BYTES_PER_CELL,
+        value=f"{f.size}x{gamma.size}",
+        what=f"the diagram of {ncell:.3g} cells",
+        soft=MAX_CELLS * DIAGRAM_BYTES_PER_CELL,
+        force=force,
+    )
+    if workers is not None and (int(workers) != workers or workers < 1):
+        raise bad_value("workers", workers, "an integer >= 1")
+    if block_cells < 1:
+        raise bad_value("block_cells", block_cells, "an integer >= 1")
+    if scheduler is not None:  # a bad or unreachable scheduler fails before the store is touched
+        from .distributed import check_scheduler
+
+        if connect_timeout is not None:
+            connect_timeout = to_number("connect_timeout", connect_timeout, low=0, low_open=True)
+        check_scheduler(scheduler, timeout=connect_timeout)
+    from .orbits import check_orbit_options, compute_block_orbits, extra_variables
+
+    orbit_opts = check_orbit_options(
+        basins, continuation, continuation_axis, observables, max_attractors
+    )
+    if orbit_opts and scheduler is not None:
+        raise InputError(
+            f"scheduler={scheduler!r} is not allowed with basins, continuation or observables: "
+            "run them locally"
+        )
+    rows = max(1, min(f.size, int(math.ceil(block_cells / gamma.size))))
+    if orbit_opts.get("continuation_axis") == "f":
+        rows = f.size  # the continuation runs along the whole f axis: one block
+    options = {"block_rows": rows, **orbit_opts}
+    extra = extra_variables(orbit_opts)
+    template = _template(params, f, gamma, rows, options, extra)
+    slices = block_slices(f.size, rows)
+    store = None
+    done: set[int] = set()
+    if out is not None:
+        store = SweepStore(out, template, len(slices), resume=resume)
+        if store.already_complete:
+            return store.finalize()
+        done = store.done()
+    todo = [i for i in range(len(slices)) if i not in done]
+    results: dict[str, np.ndarray] | None = None
+    if store is None:
+        results = {
+            name: np.full(template[name].shape, VARIABLES[name][1], dtype=VARIABLES[name][0])
+            for name in VARIABLES
+        }
+        for name, spec in extra.items():
+            results[name] = np.full(template[name].shape, spec[1], dtype=spec[0])
+    cells_done = sum((slices[i][1] - slices[i][0]) * gamma.size for i in done)
+    cells_before = cells_done
+    bar = _progress(ncell, progress, "diagram")
+    bar.update(cells_done)
+    t_start = time.perf_counter()
+
+    def sink(index: int, data: dict[str, np.ndarray]) -> None:
+        nonlocal cells_done
+        i0, i1 = slices[index]
+        if store is not None:
+            store.write_block(index, i0, i1, data)
+        else:
+            for name, arr in data.items():
+                results[name][i0:i1] = arr
+        cells_done += (i1 - i0) * gamma.size
+        bar.update((i1 - i0) * gamma.size)
+        if callback is not None:
+            callback(cells_done, ncell)
+        check_interrupted()  # a Ctrl-C swallowed while a kernel compiled: stop here
+
+    try:
+        if scheduler is None:
+            for index in todo:
+                i0, i1 = slices[index]
+                if orbit_opts:
+                    data = compute_block_orbits(
+                        params, f[i0:i1], gamma, orbit_opts, threads=workers
+                    )
+                else:
+                    data = compute_block(params, f[i0:i1], gamma, threads=workers)
+                sink(index, data)
+        else:
+            from .distributed import run_blocks
+
+            run_blocks(
+                scheduler,
+                params,
+                f,
+                gamma,
+                slices,
+                todo,
+                sink,
+                workers=workers,
+                connect_timeout=connect_timeout,
+            )
+    except BaseException as exc:
+        stop = interruption(exc)
+        if store is not None and not store.done():
+            store.discard()  # nothing to resume from: leave nothing behind
+        elif store is not None and stop is None:
+            log.warning("sweep stopped: %d blocks kept for --resume", len(store.done()))
+        if stop is not None and stop is not exc:
+            # Ctrl-C inside a parallel kernel surfaces as a SystemError: raise the interrupt
+            raise KeyboardInterrupt(*stop.args) from exc
+        raise
+    finally:
+        bar.close()
+    log.info(
+        "diagram: %d cells in %.2f s",
+        cells_done - cells_before,
+        time.perf_counter() - t_start,
+    )
+    if store is not None:
+        return store.finalize()
+    ds = template.copy()
+    for name, arr in results.items():
+        ds[name] = (template[name].dims, arr, template[name].attrs)
+    return ds
