@@ -6,8 +6,8 @@ import pint
 import pytest
 
 from wetgranular.core.bridge import rupture_acc
-from wetgranular.core.drive import sine_record
 from wetgranular.model.formulae import rupture_distance, willett_force_factor
+from wetgranular.model.record import sine_record
 
 ureg = pint.UnitRegistry()
 

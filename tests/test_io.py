@@ -72,7 +72,7 @@ def test_temporary_removed_on_sigterm(tmp_path):
     code = textwrap.dedent(
         f"""
         import os, signal, sys, time
-        from wetgranular import _io
+        from wetgranular.base import io as _io
         with _io.atomic_path({str(tmp_path / "x.csv")!r}) as tmp:
             tmp.write_text("partial")
             print("ready", flush=True)
@@ -232,7 +232,7 @@ def test_long_names_get_short_temporaries(tmp_path):
 WRITER = textwrap.dedent(
     """
     import os, sys, numpy as np, xarray as xr
-    from wetgranular.sweep import write_dataset
+    from wetgranular.sweep.store import write_dataset
     out = sys.argv[1]
     warm = xr.Dataset({"v": (("x",), np.zeros(2))})  # load the writers once, before forking
     write_dataset(warm, os.path.join(sys.argv[2], "warm" + os.path.splitext(out)[1]))

@@ -25,7 +25,7 @@ def test_lazy_names_are_attributes():
     assert callable(wg.periodicity)
     assert callable(wg.trajectory)
     assert wg.boundaries.__module__ == "wetgranular.sweep.regions"
-    assert wg.diagram.__module__ == "wetgranular.sweep"
+    assert wg.diagram.__module__ == "wetgranular.sweep.diagram"
     assert wg.patterns.PatternParams.__name__ == "PatternParams"
     assert hasattr(wg.experiment, "__path__")
 
@@ -39,7 +39,7 @@ def test_import_stays_lazy():
     code = (
         "import sys, wetgranular as wg; dir(wg); "
         "print(any(m.startswith('wetgranular.' + n) for m in sys.modules "
-        "for n in ('calibration', 'experiment', 'patterns', 'model')))"
+        "for n in ('calibration', 'experiment', 'patterns', 'model.point', 'sweep')))"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"

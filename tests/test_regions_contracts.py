@@ -20,14 +20,8 @@ import xarray as xr
 import wetgranular as wg
 import wetgranular.sweep.blocks as blocks
 from wetgranular.base.errors import InputError
-from wetgranular.sweep.regions import (
-    Edge,
-    Region,
-    boundaries,
-    gamma_grid,
-    model_edge,
-    params_from_dataset,
-)
+from wetgranular.calibration.fit import gamma_grid, model_edge
+from wetgranular.sweep.regions import Edge, Region, boundaries, params_from_dataset
 
 P = wg.preset("A")
 CHAOTIC, STICKING, PERIODIC = 3, 1, 2  # sweep.STATE_FLAGS codes

@@ -60,7 +60,7 @@ __all__ = [
     "__version__",
 ]
 
-__getattr__, __dir__, _ = lazy.attach(
+__getattr__, _lazy_dir, _ = lazy.attach(
     __name__,
     submodules=[
         "apps",
@@ -88,3 +88,8 @@ __getattr__, __dir__, _ = lazy.attach(
         "sweep": ["regions"],
     },
 )
+
+
+def __dir__() -> list[str]:
+    """The face's names: the eager ones and those loaded on first use (tab completion)."""
+    return sorted(set(globals()) | set(_lazy_dir()) | set(__all__))

@@ -14,9 +14,9 @@ import pytest
 
 from wetgranular.core import bridge as Bd
 from wetgranular.core import record as R
-from wetgranular.core.drive import acceleration, head, sine_record
+from wetgranular.core.drive import acceleration, head
 from wetgranular.core.laws import BRIDGE_LAWS, DRIVE_SINE
-from wetgranular.model.record import fourier_record
+from wetgranular.model.record import fourier_record, sine_record
 
 G = 9.81
 

@@ -23,8 +23,7 @@ import pytest
 import wetgranular as wg
 from wetgranular.core import bounce as B
 from wetgranular.core import record as R
-from wetgranular.core.drive import sine_record
-from wetgranular.model.record import fourier_record, kernel_record
+from wetgranular.model.record import fourier_record, kernel_record, sine_record
 from wetgranular.model.reference import reference_events, reference_periodicity
 
 TWO_PI = 2.0 * math.pi

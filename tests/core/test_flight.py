@@ -9,10 +9,10 @@ from hypothesis import strategies as st
 
 import wetgranular as wg
 from wetgranular.core import record as R
-from wetgranular.core.drive import position, sine_record, velocity
+from wetgranular.core.drive import position, velocity
 from wetgranular.core.flight import first_impact
 from wetgranular.core.laws import DRIVE_SINE
-from wetgranular.model.record import kernel_record
+from wetgranular.model.record import kernel_record, sine_record
 
 
 def dense_first_crossing(t0, z0, v0, gam, L, tmax, m=400000):

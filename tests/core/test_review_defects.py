@@ -19,9 +19,10 @@ from hypothesis import strategies as st
 
 import wetgranular as wg
 from wetgranular.core.bounce import EVENT_NAMES, simulate_events
-from wetgranular.core.drive import _sine_window, sine_record
+from wetgranular.core.drive import _sine_window
 from wetgranular.core.rupture import rupture
 from wetgranular.model.point import kernel_args, kernel_constants
+from wetgranular.model.record import sine_record
 from wetgranular.model.reference import reference_periodicity
 
 DRY_LOW = math.sqrt(math.pi**2 + 1.0)  # 3.2969: non-sticking period 1 begins

@@ -100,8 +100,7 @@ def test_particle_is_the_free_flight():
 @pytest.mark.parametrize("fourier", [False, True])
 def test_gap_rates_are_the_derivatives_of_the_gaps(fourier):
     """feval's rate kinds are d/dx of its gap kinds (central differences), for both walls."""
-    from wetgranular.core.drive import sine_record
-    from wetgranular.model.record import fourier_record
+    from wetgranular.model.record import fourier_record, sine_record
 
     k = fourier_record(5.0, [(2, 0.3, 0.4)], L=7.0) if fourier else sine_record(5.0, L=7.0)
     kt = k if fourier else None

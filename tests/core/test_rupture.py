@@ -6,9 +6,9 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import wetgranular as wg
-from wetgranular.core.drive import sine_record
 from wetgranular.core.rupture import rupture
 from wetgranular.model.point import kernel_constants
+from wetgranular.model.record import sine_record
 
 
 @pytest.fixture

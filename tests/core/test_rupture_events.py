@@ -21,10 +21,9 @@ from scipy.integrate import solve_ivp
 
 import wetgranular as wg
 from wetgranular.core import record as R
-from wetgranular.core.drive import sine_record
 from wetgranular.core.rupture import _hermite, rupture
 from wetgranular.model.point import kernel_constants
-from wetgranular.model.record import fourier_record
+from wetgranular.model.record import fourier_record, sine_record
 
 C60 = kernel_constants(wg.preset("A"), 60.0)
 N, KAPPA = float(C60["n"]), float(C60["kappa"])

@@ -18,9 +18,8 @@ import pytest
 
 from wetgranular.core import drive as D
 from wetgranular.core import record as R
-from wetgranular.core.drive import sine_record
 from wetgranular.core.laws import DRIVE_FOURIER
-from wetgranular.model.record import fourier_record
+from wetgranular.model.record import fourier_record, sine_record
 
 TWO_PI = 2.0 * math.pi
 

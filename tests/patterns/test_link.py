@@ -89,7 +89,7 @@ def test_link_states(monkeypatch, state, k, expect):
     fake = SimpleNamespace(
         state=state, attractor_period=k, stick_period=k, lid_contact=False, lyapunov=0.1
     )
-    monkeypatch.setattr(wg, "periodicity", lambda *a: fake, raising=False)
+    monkeypatch.setattr("wetgranular.model.point.periodicity", lambda *a: fake)
     lk = link.k_from_model(wg.preset("A"), 50.0, 10.0)
     assert lk.k == (k if expect is None else None)
     assert (expect or "medium is simulated") in lk.reason

@@ -32,21 +32,14 @@ from ._jit import jit
 from .record import (
     K_AMP,
     K_BREAK,
-    K_BRIDGE,
-    K_CAP,
     K_DRIVE,
     K_GAMMA,
-    K_KAPPA,
-    K_L,
     K_N,
     K_NBREAK,
     K_NTERMS,
     K_NWIN_B,
     K_NWIN_L,
     K_PERIOD,
-    K_RECTOL,
-    K_RTOL,
-    K_SC,
     K_SINFL,
     K_SLEN_B,
     K_SLEN_L,
@@ -57,11 +50,9 @@ from .record import (
     K_WIN_L,
     MAX_BREAKS,
     MAX_WINDOWS,
-    NK,
 )
 
 __all__ = [
-    "sine_record",
     "DRIVE_SINE",
     "DRIVE_FOURIER",
     "DRIVE_NAMES",
@@ -569,37 +560,3 @@ def prepare(k, work):
     for i in range(m):
         k[K_BREAK + i] = work[i]
     return True
-
-
-def sine_record(
-    gamma: float,
-    *,
-    n: float = 0.0,
-    L: float = 1e9,
-    sc: float = 0.0,
-    kappa: float = 0.0,
-    rtol: float = 1e-8,
-    rectol: float = 1e-7,
-    cap: float = 400.0,
-    bridge: int = 0,
-):
-    """A record for the sine drive from dimensionless scalars (tests, reference, notebooks).
-
-    Parameters are the slots of the same names (see the module docstring); ``bridge`` is the
-    code of :mod:`wetgranular.core.bridge` (0 Willett, 1 instant).
-    """
-    k = np.zeros(NK)
-    k[K_GAMMA] = gamma
-    k[K_AMP] = gamma
-    k[K_N] = n
-    k[K_L] = L
-    k[K_SC] = sc
-    k[K_KAPPA] = kappa
-    k[K_RTOL] = rtol
-    k[K_RECTOL] = rectol
-    k[K_CAP] = cap
-    k[K_BRIDGE] = bridge
-    k[K_DRIVE] = 0.0
-    k[K_PERIOD] = 2.0 * math.pi
-    prepare(k, np.empty(2 * MAX_BREAKS))
-    return k

@@ -17,7 +17,7 @@ from ..core import record as R
 from ..core.laws import BRIDGE_LAWS, DRIVE_FOURIER, DRIVE_SINE
 from .params import Params
 
-__all__ = ["kernel_record", "drive_shape", "peak_factor", "drive_position"]
+__all__ = ["kernel_record", "drive_shape", "peak_factor", "drive_position", "sine_record"]
 
 TWO_PI = 2.0 * math.pi
 
@@ -37,7 +37,7 @@ def drive_shape(
 
 
 def peak_factor(params: Params) -> float:
-    """Max over a drive period of |sin(tau) + sum r_j q_j^2 sin(q_j tau + phi_j)| (1 for a sine).
+    """Max over a drive period of ``|sin(tau) + sum r_j q_j^2 sin(q_j tau + phi_j)|`` (1: sine).
 
     Gamma (the peak acceleration) = peak_factor x Gamma_fundamental.
     """
@@ -78,7 +78,7 @@ def fourier_record(
 ) -> np.ndarray:
     """A prepared record of the drive z = amp [sin tau + sum r_j sin(q_j tau + phi_j)].
 
-    For tests and notebooks, beside :func:`wetgranular.core.drive.sine_record`; parameter
+    For tests and notebooks, beside :func:`wetgranular.model.record.sine_record`; parameter
     sets get their records from :func:`kernel_record`.
 
     Parameters
@@ -116,7 +116,7 @@ def fourier_record(
     den = 1
     for q, _, _ in terms:
         den = math.lcm(den, Fraction(q).limit_denominator(1000).denominator)
-    k = R.sine_record(amp, **slots)
+    k = sine_record(amp, **slots)
     k[R.K_DRIVE] = DRIVE_FOURIER
     k[R.K_PERIOD] = TWO_PI * den
     k[R.K_NTERMS] = len(floats)
@@ -138,7 +138,7 @@ def kernel_record(
     params : Params
         Parameter set.
     f, gamma : array_like
-        Frequencies of the fundamental (Hz) and peak accelerations Gamma (max |z''| / g over
+        Frequencies of the fundamental (Hz) and peak accelerations Gamma (``max |z''| / g`` over
         a drive period) of the points, broadcast to equal length.
 
     force_fourier : bool
@@ -217,3 +217,59 @@ def drive_position(k: np.ndarray, tau: np.ndarray) -> np.ndarray:
         q, rr, ph = k[R.K_TERMS + 3 * j : R.K_TERMS + 3 * j + 3]
         z = z + rr * np.sin(q * tau + ph)
     return k[R.K_AMP] * z
+
+
+def sine_record(
+    gamma: float,
+    *,
+    n: float = 0.0,
+    L: float = 1e9,
+    sc: float = 0.0,
+    kappa: float = 0.0,
+    rtol: float = 1e-8,
+    rectol: float = 1e-7,
+    cap: float = 400.0,
+    bridge: int = 0,
+):
+    """A record for the sine drive from dimensionless scalars (tests, reference, notebooks).
+
+    Parameters are the slots of the same names (see the module docstring); ``bridge`` is the
+    code of :mod:`wetgranular.core.bridge` (0 Willett, 1 instant).
+    """
+    import math
+
+    import numpy as np
+
+    from ..core.drive import prepare  # numba, on first use only
+    from ..core.record import (
+        K_AMP,
+        K_BRIDGE,
+        K_CAP,
+        K_DRIVE,
+        K_GAMMA,
+        K_KAPPA,
+        K_L,
+        K_N,
+        K_PERIOD,
+        K_RECTOL,
+        K_RTOL,
+        K_SC,
+        MAX_BREAKS,
+        NK,
+    )
+
+    k = np.zeros(NK)
+    k[K_GAMMA] = gamma
+    k[K_AMP] = gamma
+    k[K_N] = n
+    k[K_L] = L
+    k[K_SC] = sc
+    k[K_KAPPA] = kappa
+    k[K_RTOL] = rtol
+    k[K_RECTOL] = rectol
+    k[K_CAP] = cap
+    k[K_BRIDGE] = bridge
+    k[K_DRIVE] = 0.0
+    k[K_PERIOD] = 2.0 * math.pi
+    prepare(k, np.empty(2 * MAX_BREAKS))
+    return k

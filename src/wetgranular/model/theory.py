@@ -9,7 +9,7 @@ Conventions: ``f`` in Hz, ``L = H - h`` in m, ``g`` in m/s^2, ``gamma`` (Gamma) 
 
 Examples
 --------
->>> from wetgranular import theory
+>>> from wetgranular.model import theory
 >>> int(theory.class1_period(10.0, 5.63))
 3
 >>> round(float(theory.class1_band_edge(3, 5.63)), 4)

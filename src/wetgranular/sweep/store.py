@@ -94,7 +94,7 @@ def read_dataset(path: str | os.PathLike):
     >>> import tempfile
     >>> from pathlib import Path
     >>> import wetgranular as wg
-    >>> from wetgranular.sweep import read_dataset
+    >>> from wetgranular.sweep.diagram import read_dataset
     >>> path = Path(tempfile.mkdtemp()) / "d.zarr"
     >>> _ = wg.diagram(wg.preset("A"), f=[60.0], gamma=[10.0, 20.0], out=path)
     >>> ds = read_dataset(path)
@@ -299,7 +299,7 @@ def write_dataset(ds, out: str | os.PathLike) -> Path:
     >>> import tempfile
     >>> from pathlib import Path
     >>> import wetgranular as wg
-    >>> from wetgranular.sweep import read_dataset, write_dataset
+    >>> from wetgranular.sweep.diagram import read_dataset, write_dataset
     >>> ds = wg.diagram(wg.preset("A"), f=[60.0], gamma=[10.0, 20.0])
     >>> path = write_dataset(ds, Path(tempfile.mkdtemp()) / "d.nc")
     >>> path.name
