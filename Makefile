@@ -29,7 +29,7 @@ reproduce: $(STAMP)
 	$(BIN)/wetgranular reproduce --out $(OUT)/reproduce
 
 test: $(STAMP)
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n auto
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks

@@ -883,6 +883,7 @@ def recover(final: str | os.PathLike) -> list[Path]:
       missing, the old store is renamed back (the new one never arrived); otherwise the new
       store is in place and the old one is deleted.
     * Temporary files and folders ``.NAME.wgtmp-PID-...`` of dead processes are removed.
+    * The lock file ``NAME.lock`` of a killed writer (a dead process of this host) is removed.
     """
     p = target(final)
     parent = _folder(p)
@@ -890,6 +891,11 @@ def recover(final: str | os.PathLike) -> list[Path]:
         return []
     stem = "." + _stem(p) + "."
     removed: list[Path] = []
+    lf = lock_file(p)
+    if lf.is_file() and _dead_here(_read_holder(lf)):
+        with contextlib.suppress(OSError):
+            lf.unlink()
+            removed.append(lf)
     try:
         entries = [e for e in os.listdir(parent) if e.startswith(stem)]
     except OSError:
