@@ -159,3 +159,25 @@ def test_trajectory_contents(preset_a):
         assert 0 <= e.phase < 2 * math.pi
     with pytest.raises(InputError):
         wg.trajectory(preset_a, 60.0, 20.0, -1)
+
+
+@pytest.mark.parametrize("drive", ["", "2:0.3:40deg", "1/2:0.25:0"])
+@pytest.mark.parametrize("rupture", ["willett", "instant"])
+def test_single_point_path_is_the_grid_record(drive, rupture):
+    """``periodicity``'s template path (core.grid.point_record) builds the record of
+    ``kernel_record`` bit for bit, so a point equals its diagram cell (issue 27)."""
+    from wetgranular.core.grid import point_record
+    from wetgranular.model.record import kernel_record, point_template
+
+    p = wg.preset("A", drive=drive, rupture=rupture)
+    rng = np.random.default_rng(27)
+    T, peak, g = point_template(p)
+    for f, gam in zip(rng.uniform(1, 300, 40), rng.uniform(0, 40, 40), strict=True):
+        K, ok = kernel_record(p, f, gam)
+        k, ok1 = point_record(T, f, gam, gam if peak == 1.0 else gam / peak, g)
+        assert bool(ok1) == bool(ok[0])
+        np.testing.assert_array_equal(k, K[0])
+        r = wg.periodicity(p, f, gam)
+        ds = wg.diagram(p, f=np.array([f]), gamma=np.array([gam]), progress=False)
+        assert int(ds["state"].values.ravel()[0]) == ("no_detachment", "sticking", "periodic",
+            "chaotic", "unresolved").index(r.state)  # fmt: skip

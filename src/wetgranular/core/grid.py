@@ -2,15 +2,23 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-from ._jit import pjit, prange
+from ._jit import jit, pjit, prange
 from .bounce import STUCK, UNRESOLVED, classify, classify_from_c
 from .drive import head_row, prepare, prepare_sine
 from .laws import DRIVE_SINE
-from .record import K_DRIVE, MAX_BREAKS
+from .record import K_AMP, K_DRIVE, K_GAMMA, K_KAPPA, K_L, K_SC, MAX_BREAKS
 
-__all__ = ["classify_grid", "prepare_records"]
+__all__ = [
+    "classify_grid",
+    "prepare_records",
+    "prepare_records_serial",
+    "point_record",
+    "classify_point",
+]
 
 
 @pjit
@@ -76,3 +84,58 @@ def classify_grid(K, ok):
         lid[i] = lc
         lyap[i] = ly
     return state, stick, attr, lid, lyap
+
+
+@jit
+def prepare_records_serial(K):
+    """:func:`prepare_records` on one thread, for a few records (a point, a click).
+
+    No parallel region is entered: under the TBB threading layer the parallel version's cost
+    per call grew within a process (180 -> 900 us over 6000 single-point calls).
+    """
+    m = K.shape[0]
+    ok = np.ones(m, dtype=np.bool_)
+    work = np.empty(2 * MAX_BREAKS)
+    for i in range(m):
+        if K[i, K_DRIVE] == DRIVE_SINE:
+            prepare_sine(K[i])
+        else:
+            ok[i] = prepare(K[i], work)
+    return ok
+
+
+@jit
+def point_record(T, f, gamma, amp, g):
+    """The prepared record of one point from a template ``T`` of its parameter set.
+
+    ``T`` holds every slot that does not depend on the point, with ``K_L`` and ``K_SC`` in
+    metres (L, s_c) and ``K_KAPPA`` = sqrt(r / V_b); ``f`` (Hz), ``gamma``, the fundamental's
+    amplitude ``amp`` and gravity ``g`` (m/s^2) fill the rest with the same floating-point
+    operations as ``wetgranular.model.record.kernel_record`` (bit-identical records).
+    Returns (record, ok).
+    """
+    k = T.copy()
+    w = 2.0 * math.pi * f
+    omega2 = w * w
+    k[K_GAMMA] = gamma
+    k[K_AMP] = amp
+    k[K_L] = T[K_L] * omega2 / g
+    k[K_SC] = T[K_SC] * omega2 / g
+    k[K_KAPPA] = 0.5 * (g / omega2) * T[K_KAPPA]
+    ok = True
+    if k[K_DRIVE] == DRIVE_SINE:
+        prepare_sine(k)
+    else:
+        ok = prepare(k, np.empty(2 * MAX_BREAKS))
+    return k, ok
+
+
+@jit
+def classify_point(T, f, gamma, amp, g):
+    """:func:`.bounce.classify` of the point ``(f, gamma)`` of template ``T``
+    (:func:`point_record`); an unpreparable drive is unresolved (reason 2).
+    """
+    k, ok = point_record(T, f, gamma, amp, g)
+    if not ok:
+        return UNRESOLVED, -1, -1, False, math.nan, 0.0, 2
+    return classify(k)

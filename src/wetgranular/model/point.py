@@ -14,11 +14,11 @@ from typing import Any
 import numpy as np
 
 from ..base.errors import bad_value
-from ..core import EVENT_NAMES, REASON_NAMES, STATE_CODES, classify, simulate_events
+from ..core import EVENT_NAMES, REASON_NAMES, STATE_CODES, simulate_events
 from ..core.bridge import integrates, rupture_acc
 from ..core.record import K_L
 from .params import Params
-from .record import drive_position, kernel_record, peak_factor
+from .record import drive_position, kernel_record, point_template
 
 __all__ = [
     "PointResult",
@@ -255,11 +255,12 @@ def periodicity(params: Params, f: float, gamma: float) -> PointResult:
     ('sticking', 3)
     """
     fv, gv = check_point(f, gamma)
-    K, ok = kernel_record(params, fv, gv)
-    if ok[0]:
-        s, sp, ap, lc, ly, cyc, why = classify(K[0])
-    else:  # more release windows per period than a record holds
-        s, sp, ap, lc, ly, cyc, why = 4, -1, -1, False, math.nan, 0.0, 2
+    from ..core.grid import classify_point
+
+    # one compiled call from the parameter set's template: no parallel region, no per-call
+    # arrays beyond the record (benchmarks/bench_point_call.py)
+    T, peak, g = point_template(params)
+    s, sp, ap, lc, ly, cyc, why = classify_point(T, fv, gv, gv if peak == 1.0 else gv / peak, g)
     return PointResult(
         state=STATE_CODES[s],
         stick_period=None if sp < 0 else int(sp),
@@ -269,10 +270,10 @@ def periodicity(params: Params, f: float, gamma: float) -> PointResult:
         f=fv,
         gamma=gv,
         n=float(params.n),
-        gamma_tilde=float(params.gamma_tilde(fv)),
+        gamma_tilde=fv**2 * float(T[K_L]) / g,
         cycles=float(cyc),
         reason=REASON_NAMES[why],
-        gamma_fundamental=gv / peak_factor(params),
+        gamma_fundamental=gv / peak,
     )
 
 

@@ -20,6 +20,8 @@ from .params import Params
 __all__ = ["kernel_record", "drive_shape", "peak_factor", "drive_position", "sine_record"]
 
 TWO_PI = 2.0 * math.pi
+#: Fewer points than this are prepared on one thread (no parallel region per call).
+SERIAL_BELOW = 256
 
 
 def drive_shape(
@@ -188,6 +190,10 @@ def kernel_record(
             K[:, R.K_TERMS + 3 * j] = q
             K[:, R.K_TERMS + 3 * j + 1] = rr
             K[:, R.K_TERMS + 3 * j + 2] = ph
+    if m < SERIAL_BELOW:  # a point or a click: no parallel region (see prepare_records_serial)
+        from ..core.grid import prepare_records_serial
+
+        return K, prepare_records_serial(K)
     if code == DRIVE_SINE:  # closed-form windows: cheaper than finding the distinct Gammas
         return K, prepare_records(K)
     # windows and convexity changes depend on Gamma (and the drive shape and n) only, not on
@@ -273,3 +279,44 @@ def sine_record(
     k[K_PERIOD] = 2.0 * math.pi
     prepare(k, np.empty(2 * MAX_BREAKS))
     return k
+
+
+#: Attribute under which a parameter set keeps its point template (see point_template).
+_TEMPLATE_ATTR = "_wg_point_template"
+
+
+def point_template(params: Params) -> tuple[np.ndarray, float, float]:
+    """The record template of a parameter set for single points, computed once per set.
+
+    Returns ``(T, peak, g)``: the record with every slot that does not depend on the point
+    (``K_L`` and ``K_SC`` in metres, ``K_KAPPA`` = sqrt(r / V_b), for
+    :func:`wetgranular.core.grid.point_record`), the drive's peak factor and gravity (m/s^2).
+    Kept on the (frozen) parameter set itself, so that a loop over points of one set pays
+    for it once.
+    """
+    cached = params.__dict__.get(_TEMPLATE_ATTR)
+    if cached is not None:
+        return cached
+    code, period, terms = drive_shape(params)
+    T = np.zeros(R.NK)
+    T[R.K_N] = float(params.n)
+    T[R.K_L] = params.L
+    T[R.K_SC] = params.s_c
+    T[R.K_KAPPA] = math.sqrt(params.bead_diameter / 2.0 / params.V_b)
+    T[R.K_RTOL] = float(params.rupture_rtol)
+    T[R.K_RECTOL] = float(params.recurrence_tol)
+    T[R.K_CAP] = float(params.cycle_cap)
+    T[R.K_BRIDGE] = float(BRIDGE_LAWS[params.rupture].code)
+    T[R.K_DRIVE] = float(code)
+    T[R.K_PERIOD] = period
+    peak = 1.0
+    if code != DRIVE_SINE:
+        peak = _peak(period, terms)
+        T[R.K_NTERMS] = float(len(terms))
+        for j, (q, rr, ph) in enumerate(terms):
+            T[R.K_TERMS + 3 * j] = q
+            T[R.K_TERMS + 3 * j + 1] = rr
+            T[R.K_TERMS + 3 * j + 2] = ph
+    out = (T, peak, float(params.gravity))
+    object.__setattr__(params, _TEMPLATE_ATTR, out)
+    return out
