@@ -132,8 +132,10 @@ def point_record(T, f, gamma, amp, g):
 
 @jit
 def classify_point(T, f, gamma, amp, g):
-    """:func:`.bounce.classify` of the point ``(f, gamma)`` of template ``T``
-    (:func:`point_record`); an unpreparable drive is unresolved (reason 2).
+    """:func:`.bounce.classify` of the point ``(f, gamma)`` of template ``T``.
+
+    The record comes from :func:`point_record`; an unpreparable drive is unresolved
+    (reason 2).
     """
     k, ok = point_record(T, f, gamma, amp, g)
     if not ok:
