@@ -73,7 +73,7 @@ def main(n_ref: int = 80, seed: int = 1) -> None:
         f"{(peak - base) / cells:.1f} bytes/cell beyond interpreter and libraries "
         "(target <= 100)"
     )
-    counts = {s: int((ds.state.values == i).sum()) for i, s in enumerate(wg.sweep.STATE_FLAGS)}
+    counts = {s: int((ds.state.values == i).sum()) for i, s in enumerate(wg.sweep.diagram.STATE_FLAGS)}
     print("states:", counts)
 
 

@@ -131,7 +131,7 @@ def fourier_record(
 
 
 def kernel_record(
-    params: Params, f: Any, gamma: Any, *, force_fourier: bool = False
+    params: Params, f: Any, gamma: Any, *, force_fourier: bool = False, head_only: bool = False
 ) -> tuple[np.ndarray, np.ndarray]:
     """Records of kernel constants for flat arrays of points.
 
@@ -145,6 +145,11 @@ def kernel_record(
 
     force_fourier : bool
         Use the general (Fourier) drive code even for a pure sine (tests).
+    head_only : bool
+        For a pure sine, return only the scalar slots (shape (m, N_HEAD)): everything
+        :func:`wetgranular.core.grid.classify_grid` reads of a sine record (its derived slots
+        are scalar slots too), at 144 instead of 1080 bytes per point.  Other drives and
+        other kernels need the whole record; the flag is ignored for them.
 
     Returns
     -------
@@ -164,6 +169,8 @@ def kernel_record(
     omega2 = (TWO_PI * f_arr) ** 2
     r = params.bead_diameter / 2.0
     code, period, terms = drive_shape(params, force_fourier=force_fourier)
+    if head_only and code == DRIVE_SINE:
+        return _sine_heads(params, f_arr, g_arr, omega2, r, g, m)
     # the scalar slots are filled slot by slot in a (N_HEAD, m) array (contiguous writes),
     # then copied into the records row by row
     H = np.zeros((R.N_HEAD, m))
@@ -207,6 +214,34 @@ def kernel_record(
         ok_u = prepare_records(Ku)
         K[:, R.K_NWIN_B :] = Ku[inverse, R.K_NWIN_B :]
         return K, ok_u[inverse]
+    return K, prepare_records(K)
+
+
+def _sine_heads(params, f_arr, g_arr, omega2, r, g, m):
+    """The scalar slots of sine records, (m, N_HEAD), filled and prepared in place.
+
+    The same values as the first N_HEAD columns of :func:`kernel_record`'s records (the same
+    floating-point expressions), without the (N_HEAD, m) staging array.
+    """
+    K = np.zeros((m, R.N_HEAD))
+    K[:, R.K_GAMMA] = g_arr
+    K[:, R.K_N] = float(params.n)
+    K[:, R.K_L] = params.L * omega2 / g
+    K[:, R.K_SC] = params.s_c * omega2 / g
+    K[:, R.K_KAPPA] = 0.5 * (g / omega2) * math.sqrt(r / params.V_b)
+    K[:, R.K_RTOL] = float(params.rupture_rtol)
+    K[:, R.K_RECTOL] = float(params.recurrence_tol)
+    K[:, R.K_CAP] = float(params.cycle_cap)
+    K[:, R.K_BRIDGE] = float(BRIDGE_LAWS[params.rupture].code)
+    K[:, R.K_DRIVE] = float(DRIVE_SINE)
+    K[:, R.K_PERIOD] = TWO_PI
+    K[:, R.K_AMP] = g_arr
+    if m < SERIAL_BELOW:
+        from ..core.grid import prepare_records_serial
+
+        return K, prepare_records_serial(K)
+    from ..core.grid import prepare_records
+
     return K, prepare_records(K)
 
 

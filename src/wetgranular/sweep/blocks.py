@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 
 from ..model.params import Params
-from ..model.point import kernel_args
 
 __all__ = [
     "DIAGRAM_BYTES_PER_CELL",
@@ -121,6 +120,8 @@ def compute_points(params: Params, f: np.ndarray, gamma: np.ndarray) -> dict[str
     ['attractor_period', 'lid_contact', 'lyapunov', 'state', 'stick_period']
     """
     from ..core import classify_grid
+    from ..model.record import kernel_record
 
-    out = classify_grid(*kernel_args(params, f, gamma))
+    # a sine needs only the records' scalar slots (144 instead of 1080 bytes per cell)
+    out = classify_grid(*kernel_record(params, f, gamma, head_only=True))
     return {name: arr.astype(VARIABLES[name][0], copy=False) for name, arr in zip(VARIABLES, out)}
