@@ -559,8 +559,6 @@ def continuation_lines(K, ok, lines, omega):
     lyap = np.full(m, np.nan)
     end = np.zeros((m, 5))
     for li in prange(lines.shape[0]):
-        tw = np.zeros(MAX_SIG, dtype=np.int8)
-        tph = np.zeros(MAX_SIG)
         have = False
         mode = STUCK
         wall = 0
@@ -583,9 +581,9 @@ def continuation_lines(K, ok, lines, omega):
                 )
             else:
                 mode, wall, tau, z, v = STUCK, 0, 0.0, 0.0, 0.0
+            # the classifier's lid contact is that of the closing period (the window rule of
+            # period_events, tests/test_label_oracle.py): no second simulation of the period
             s, sp, ap, lc, ly, _, _, e = classify_start(k, mode, wall, tau, z, v)
-            if s == PERIODIC or s == STICKING:
-                _, lc = orbit_signature(k, s, ap, int(e[0]), int(e[1]), e[2], e[3], e[4], tw, tph)
             state[i] = s
             stick[i] = sp
             attr[i] = ap
