@@ -3,7 +3,7 @@
 No I/O, no units, no plotting, and no import of the package layers above (enforced by
 ``tests/core/test_core_imports.py``).  The pieces:
 
-* :mod:`.record`: the slot layout of the record of kernel constants passed to every kernel;
+* :mod:`~wetgranular.core.record`: the slot layout of the record of kernel constants passed to every kernel;
 * :mod:`~wetgranular.core.drive`: the wall motion (sine, Fourier series), release windows,
   convexity changes;
 * :mod:`.bridge`: the bridge-force laws (registry by name);

@@ -3,7 +3,7 @@
 Dimensionless units throughout: phase tau = omega t (rad, omega = 2 pi f of the fundamental),
 lengths in g/omega^2, velocities in g/omega.  The bottom sits at z_c(tau) (the drive piece,
 :mod:`~wetgranular.core.drive`; Gamma sin(tau) for the sine), the lid at z_c(tau) + L.  Every
-function takes the record ``k`` of kernel constants (:mod:`.record`) instead of loose scalars.
+function takes the record ``k`` of kernel constants (:mod:`~wetgranular.core.record`) instead of loose scalars.
 
 The motion is a sequence of events produced by :func:`step` from a mode:
 
@@ -334,7 +334,7 @@ def classify_from(k, mode, wall, tau, z, v):
     Parameters
     ----------
     k : float array
-        Record of kernel constants of the point (:mod:`.record`): Gamma, n, L, s_c, kappa,
+        Record of kernel constants of the point (:mod:`~wetgranular.core.record`): Gamma, n, L, s_c, kappa,
         rupture tolerance, recurrence tolerance, cycle cap, bridge law and drive.
 
     mode, wall, tau, z, v
@@ -614,7 +614,7 @@ def classify(k):
     Parameters
     ----------
     k : float array
-        Record of kernel constants of the point (:mod:`.record`): Gamma, n, L, s_c, kappa,
+        Record of kernel constants of the point (:mod:`~wetgranular.core.record`): Gamma, n, L, s_c, kappa,
         rupture tolerance, recurrence tolerance, cycle cap, bridge law and drive.
 
     Returns

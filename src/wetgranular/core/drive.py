@@ -7,7 +7,7 @@ Dimensionless units: phase tau = omega t of the fundamental, lengths in g / omeg
 bottom is at ``position(tau, k)`` and the lid at ``position(tau, k) + L``; accelerations are
 in units of g.
 
-Drives, chosen by the code in slot ``K_DRIVE`` of the record (see :mod:`.record`):
+Drives, chosen by the code in slot ``K_DRIVE`` of the record (see :mod:`~wetgranular.core.record`):
 
 * ``DRIVE_SINE``: z = A sin(tau), A = Gamma.  Windows and convexity
   changes in closed form.

@@ -113,7 +113,7 @@ def first_impact(t0, z0, v0, k, tmax):
     z0, v0 : float
         Launch position and velocity in the lab frame (g/omega^2, g/omega).
     k : float array
-        Record of kernel constants (:mod:`.record`): drive and lid height L.
+        Record of kernel constants (:mod:`~wetgranular.core.record`): drive and lid height L.
     tmax : float
         Give up after this flight duration (rad).
 

@@ -46,7 +46,7 @@ def classify_grid(K, ok):
     Parameters
     ----------
     K : 2-D float array
-        One record of kernel constants per row (:mod:`.record`), prepared by
+        One record of kernel constants per row (:mod:`~wetgranular.core.record`), prepared by
         :func:`prepare_records`.
     ok : bool array
         Rows whose record could be prepared; the others are reported unresolved.

@@ -1,7 +1,7 @@
 """Registry of the kernel's pieces by name: bridge-force laws and drives (no numba here).
 
 The parameters (:mod:`wetgranular.model.params`) list the allowed names from here, the record
-builder writes the codes into the record (:mod:`.record`), and the kernels of
+builder writes the codes into the record (:mod:`~wetgranular.core.record`), and the kernels of
 :mod:`.bridge` and :mod:`~wetgranular.core.drive` branch on the codes.  Each bridge law carries
 its SI formula (plain arithmetic on floats or pint quantities, for the dimension test).
 """
