@@ -22,8 +22,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import InputError, bad_value
+from ..plotting.figure import plot_on_axes
+from .figures import STATE_COLORS
 from .observations import Observations
-from .stability import STATE_COLORS, stability_diagram
+from .stability import stability_diagram
 
 __all__ = [
     "PATTERN_PERIODS",
@@ -357,6 +359,7 @@ _LINESTYLES = ("-", "--", ":", "-.")
 _MARKERS = ("o", "s", "D", "^", "v", "P")
 
 
+@plot_on_axes(figsize=(7.0, 4.6), pyplot=False, layout="constrained")
 def plot_compare(comp: Comparison, ax=None, *, title: str | None = None) -> dict:
     """Gamma against Gamma~: model class II period-2/3 regions and observed onsets.
 
@@ -369,11 +372,6 @@ def plot_compare(comp: Comparison, ax=None, *, title: str | None = None) -> dict
     dict
         ``{"ax": ax, "model": [...], "experiment": [...]}``.
     """
-    if ax is None:
-        from matplotlib.figure import Figure
-
-        fig = Figure(figsize=(8, 5.5), layout="constrained")
-        ax = fig.add_subplot()
     colors = {2: STATE_COLORS["standing_waves"], 3: STATE_COLORS["spirals"]}
     model_art, exp_art = [], []
     labelled = set()

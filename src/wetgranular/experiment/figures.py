@@ -1,13 +1,21 @@
 """Figures of the experiment analysis (matplotlib, no pyplot: safe in scripts and servers).
 
-Every function takes ``ax=None`` (a new figure is made) and returns the artists it drew.
+Every function takes ``ax=None`` (a new figure is made, see
+:func:`wetgranular.plotting.figure.plot_on_axes`) and returns the artists it drew.  This
+module draws; it imports no analysis (the state colours live here, and the analysis modules
+take them from here).
 """
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
-from .transitions import Transition
+from ..plotting.figure import DPI, new_figure, plot_on_axes, save_figure
+
+if TYPE_CHECKING:
+    from .transitions import Transition
 
 __all__ = [
     "new_axes",
@@ -19,43 +27,32 @@ __all__ = [
     "plot_residuals",
     "describe_params",
     "DPI",
+    "STATE_COLORS",
+    "USER_COLORS",
+    "state_color",
 ]
 
-#: Resolution of raster figures (dots per inch).
-DPI = 300
+#: Colour of each state in the figures: the Okabe-Ito palette (distinguishable with the
+#: common colour-vision deficiencies), grey for the solid layer.
+STATE_COLORS = {
+    "solid": "#7f7f7f",
+    "liquid": "#56B4E9",
+    "standing_waves": "#009E73",
+    "spirals": "#D55E00",
+    "gas_bubbles": "#CC79A7",
+    "gas": "#E69F00",
+}
+#: Colours of user states (outside the vocabulary), in order of appearance.
+USER_COLORS = ("#0072B2", "#F0E442", "#000000", "#882255", "#44AA99", "#999933")
 
 
-def save_figure(fig, path, *, vector: bool = True) -> list[str]:
-    """Save a figure atomically: PNG at 300 dpi plus a vector PDF beside it.
-
-    Parameters
-    ----------
-    fig : matplotlib.figure.Figure
-        The figure.
-    path : str or os.PathLike
-        ``.png``, ``.pdf`` or ``.svg``.  A ``.png`` is written at :data:`DPI` and, with
-        ``vector``, the same figure as ``.pdf`` next to it (same name); ``.pdf``/``.svg``
-        are vector files.
-    vector : bool
-        Also write the PDF of a PNG.
-
-    Returns
-    -------
-    list of str
-        The files written.
-    """
-    from pathlib import Path
-
-    from ._io import atomic_path
-
-    path = Path(path)
-    targets = [path]
-    if vector and path.suffix.lower() == ".png":
-        targets.append(path.with_suffix(".pdf"))
-    for t in targets:
-        with atomic_path(t) as tmp:
-            fig.savefig(tmp, dpi=DPI, format=t.suffix.lower().lstrip("."))
-    return [str(t) for t in targets]
+def state_color(state: str, states: list[str] | None = None) -> str:
+    """Colour of a state: its :data:`STATE_COLORS` entry, else the next user colour."""
+    if state in STATE_COLORS:
+        return STATE_COLORS[state]
+    users = [s for s in (states or [state]) if s not in STATE_COLORS]
+    i = users.index(state) if state in users else 0
+    return USER_COLORS[i % len(USER_COLORS)]
 
 
 def _extent(shape, px_size, offset: float = 0.0):
@@ -78,13 +75,12 @@ def _axes_scale(ax, px_size) -> None:
 
 def new_axes(figsize=(6, 5), ncols: int = 1):
     """Make a new figure (not registered with pyplot) and its axes."""
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=figsize, layout="constrained")
-    axes = fig.subplots(1, ncols, squeeze=False)[0]
+    fig, axes = new_figure(figsize, 1, ncols, pyplot=False, layout="constrained", squeeze=False)
+    axes = axes[0]
     return fig, (axes[0] if ncols == 1 else list(axes))
 
 
+@plot_on_axes(figsize=(6, 5), pyplot=False, layout="constrained")
 def plot_image(
     image: np.ndarray,
     ax=None,
@@ -102,8 +98,6 @@ def plot_image(
     With ``px_size`` (m per pixel) the axes are in millimetres (``offset`` pixels shift the
     origin, e.g. half a window for mobility maps); without it they carry no ticks.
     """
-    if ax is None:
-        _, ax = new_axes()
     im = ax.imshow(
         image,
         cmap=cmap,
@@ -179,6 +173,7 @@ def plot_maps(
     return fig
 
 
+@plot_on_axes(figsize=(6, 4), pyplot=False, layout="constrained")
 def plot_transition(
     gammas,
     values,
@@ -190,8 +185,6 @@ def plot_transition(
     logy: bool = True,
 ):
     """Quantity against Gamma with the detected transition and its uncertainty band."""
-    if ax is None:
-        _, ax = new_axes(figsize=(6, 4))
     g = np.asarray(gammas, dtype=float)
     order = np.argsort(g)
     line = ax.plot(g[order], np.asarray(values)[order], "o-", ms=4)
@@ -226,8 +219,27 @@ def describe_params(p) -> str:
     )
 
 
-def plot_residuals(result, *, label: str = "", title: str | None = None):
+#: Units shown for a fitted value (SI unit -> shown unit, factor): one unit style per figure,
+#: the one :func:`describe_params` uses.
+_SHOWN_UNITS = {"m^3": ("mm\u00b3", 1e9), "m": ("mm", 1e3), "kg": ("g", 1e3), "1": ("", 1.0)}
+
+
+@plot_on_axes(
+    figsize=(6.5, 5.2),
+    nrows=2,
+    axes_arg="axes",
+    pyplot=False,
+    layout="constrained",
+    sharex=True,
+    height_ratios=[3, 1.4],
+)
+def plot_residuals(result, *, label: str = "", title: str | None = None, axes=None):
     """Observed against model edges of a calibration, and the residuals; returns the figure.
+
+    Lower edges are circles drawn just left of their frequency, upper edges squares just
+    right of it, so that the two edges of one frequency never hide each other in the residual
+    panel; the legend lists only the kinds of point shown.  Values are in the units of
+    :func:`describe_params` (a bridge volume in mm^3).
 
     Parameters
     ----------
@@ -237,125 +249,61 @@ def plot_residuals(result, *, label: str = "", title: str | None = None):
         Name of the starting parameter set (for the title).
     title : str, optional
         Figure title (default names the fitted parameter, its value and the parameter set).
+    axes : pair of Axes, optional
+        Edges and residual panels (a new figure when None).
     """
     import math
 
     from matplotlib.lines import Line2D
 
-    from .stability import STATE_COLORS
-
     o = result.observed
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(7.5, 6), layout="constrained")
-    ax, axr = fig.subplots(2, 1, sharex=True, height_ratios=[3, 1.4])
+    ax, axr = axes
+    fig = ax.figure
     colors = {2: STATE_COLORS["standing_waves"], 3: STATE_COLORS["spirals"]}
     markers = {"lower": "o", "upper": "s"}
     sig = o.sigma if o.has_sigma else np.zeros(len(o))
+    fs = np.asarray(o.f, dtype=float)
+    span = float(np.ptp(fs)) if fs.size > 1 and np.ptp(fs) > 0 else max(float(np.max(fs)), 1.0)
+    shift = {"lower": -0.012 * span, "upper": 0.012 * span}
+    shown_edges = []
     for i in range(len(o)):
         c = colors.get(int(o.periodicity[i]), "0.3")
-        m = markers[str(o.edge[i])]
-        ax.errorbar(o.f[i], o.gamma[i], yerr=sig[i], fmt=m, color=c, mfc="none", ms=6, capsize=2)
+        e = str(o.edge[i])
+        m = markers[e]
+        if e not in shown_edges:
+            shown_edges.append(e)
+        x = o.f[i] + shift[e]
+        ax.errorbar(x, o.gamma[i], yerr=sig[i], fmt=m, color=c, mfc="none", ms=6, capsize=2)
         if math.isfinite(result.model_gamma[i]):
-            ax.plot(o.f[i], result.model_gamma[i], "x", color=c, ms=7, mew=1.5)
-            axr.errorbar(o.f[i], result.residuals[i], yerr=sig[i], fmt=m, color=c, ms=5, capsize=2)
+            ax.plot(x, result.model_gamma[i], "x", color=c, ms=7, mew=1.5)
+            axr.errorbar(x, result.residuals[i], yerr=sig[i], fmt=m, color=c, ms=5, capsize=2)
         else:
-            axr.plot(o.f[i], 0, marker=m, color="k", mfc="none", ls="none")
+            axr.plot(x, 0, marker=m, color="k", mfc="none", ls="none")
     axr.axhline(0, color="0.4", lw=0.8)
     ax.set_ylabel(r"$\Gamma$ of the edge")
     axr.set_ylabel(r"model $-$ observed")
     axr.set_xlabel("f (Hz)")
     handles = [
         Line2D(
-            [], [], ls="none", marker="o", mfc="none", color="0.2", label="observed lower edge"
-        ),
-        Line2D(
-            [], [], ls="none", marker="s", mfc="none", color="0.2", label="observed upper edge"
-        ),
-        Line2D([], [], ls="none", marker="x", color="0.2", label="model edge (fitted)"),
-    ] + [
+            [], [], ls="none", marker=markers[e], mfc="none", color="0.2",
+            label=f"observed {e} edge",
+        )
+        for e in ("lower", "upper")
+        if e in shown_edges
+    ] + [Line2D([], [], ls="none", marker="x", color="0.2", label="model edge (fitted)")] + [
         Line2D([], [], ls="none", marker="o", color=c, label=f"period {k}")
         for k, c in colors.items()
         if k in set(int(x) for x in o.periodicity)
-    ]
+    ]  # fmt: skip
     ax.legend(handles=handles, fontsize=8, loc="best", frameon=False)
     name = label or describe_params(result.params)
+    unit, factor = _SHOWN_UNITS.get(result.unit, (result.unit, 1.0))
     ax.set_title(
         title
-        or f"calibration: {result.parameter} = {result.value:.4g} +- {result.uncertainty:.2g} "
-        f"{result.unit} (rms {result.rms:.3g})\n{name}",
+        or f"calibration: {result.parameter} = {result.value * factor:.4g} +- "
+        f"{result.uncertainty * factor:.2g} {unit} (rms {result.rms:.3g})\n{name}".replace(
+            "  (", " ("
+        ),
         fontsize=9,
     )
     return fig
-
-
-#: Markers of the observed states drawn on model diagrams.
-OBS_MARKERS = {"standing_waves": "D", "spirals": "*"}
-
-
-def overlay_observations(ax, observations, *, states=("standing_waves", "spirals")):
-    """Draw observed pattern ranges on an (f, Gamma) model diagram; returns the artists.
-
-    For each pattern state, frequency and sweep direction the observed onset (lowest Gamma
-    at which the state is recorded) and end (highest) are marked, joined by a thin line,
-    with the Gamma step as error bar: filled markers for down sweeps, open for up sweeps,
-    white-edged black so that they stand out on any periodicity colour.
-
-    Parameters
-    ----------
-    ax : matplotlib.axes.Axes
-        Axes of a periodicity diagram (x: f in Hz, y: Gamma).
-    observations : path or Observations
-        The states table.
-    states : sequence of str
-        States drawn.
-    """
-    from matplotlib import patheffects
-
-    from .observations import Observations, load_observations
-    from .stability import stability_diagram
-
-    obs = (
-        observations if isinstance(observations, Observations) else load_observations(observations)
-    )
-    diag = stability_diagram(obs)
-    halo = [patheffects.withStroke(linewidth=2.5, foreground="w")]
-    artists = []
-    lo, hi = ax.get_xlim()
-    shift = 0.006 * abs(hi - lo)  # down sweeps left, up sweeps right of the frequency
-    for state in states:
-        mk = OBS_MARKERS.get(state, "o")
-        for direction, face, sgn in (("down", "k", -1), ("up", "w", 1)):
-            r = diag.region(state, direction)
-            if r["f"].size == 0:
-                continue
-            r = dict(r, f=r["f"] + sgn * shift)
-            lab = f"observed {state.replace('_', ' ')} ({direction} sweeps)"
-            for key, err in (("low", "low_err"), ("high", "high_err")):
-                eb = ax.errorbar(
-                    r["f"],
-                    r[key],
-                    yerr=r[err],
-                    fmt=mk,
-                    ms=7 if mk == "*" else 5,
-                    mfc=face,
-                    mec="k",
-                    ecolor="k",
-                    elinewidth=0.8,
-                    capsize=2,
-                    label=lab if key == "low" else None,
-                    zorder=5,
-                )
-                for line in eb.lines[:1]:
-                    line.set_path_effects(halo)
-                artists.append(eb)
-            artists += (ax.vlines(r["f"], r["low"], r["high"], color="k", lw=0.6, zorder=4),)
-    if artists:
-        ax.legend(
-            fontsize=7,
-            loc="upper center",
-            bbox_to_anchor=(0.5, -0.13),
-            ncol=2,
-            frameon=False,
-        )
-    return artists

@@ -18,6 +18,8 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from ..plotting.figure import plot_on_axes
+from .figures import STATE_COLORS, state_color
 from .observations import Observations, Sweep
 
 __all__ = [
@@ -31,28 +33,6 @@ __all__ = [
 ]
 
 log = logging.getLogger(__name__)
-
-#: Colour of each state in the figures: the Okabe-Ito palette (distinguishable with the
-#: common colour-vision deficiencies), grey for the solid layer.
-STATE_COLORS = {
-    "solid": "#7f7f7f",
-    "liquid": "#56B4E9",
-    "standing_waves": "#009E73",
-    "spirals": "#D55E00",
-    "gas_bubbles": "#CC79A7",
-    "gas": "#E69F00",
-}
-#: Colours of user states (outside the vocabulary), in order of appearance.
-USER_COLORS = ("#0072B2", "#F0E442", "#000000", "#882255", "#44AA99", "#999933")
-
-
-def state_color(state: str, states: list[str] | None = None) -> str:
-    """Colour of a state: its :data:`STATE_COLORS` entry, else the next user colour."""
-    if state in STATE_COLORS:
-        return STATE_COLORS[state]
-    users = [s for s in (states or [state]) if s not in STATE_COLORS]
-    i = users.index(state) if state in users else 0
-    return USER_COLORS[i % len(USER_COLORS)]
 
 
 @dataclass(frozen=True)
@@ -457,6 +437,13 @@ def _draw_regions(diagram, ax, direction: str, width: float) -> tuple[dict, list
     return regions, bars, labels
 
 
+def _stability_grid(diagram, *args, **kwargs) -> dict:
+    """Figure of :func:`plot_stability`: two panels when the sweeps differ (hysteresis)."""
+    split = any(h["significant"] for h in diagram.hysteresis())
+    return {"ncols": 2 if split else 1, "figsize": (7.0 if split else 5.0, 3.8)}
+
+
+@plot_on_axes(pyplot=False, layout="constrained", grid=_stability_grid, sharey=True, squeeze=False)
 def plot_stability(diagram: StabilityDiagram, ax=None, *, title: str | None = None) -> dict:
     """Draw the stability diagram (Gamma against f) for a paper.
 
@@ -474,7 +461,8 @@ def plot_stability(diagram: StabilityDiagram, ax=None, *, title: str | None = No
     diagram : StabilityDiagram
         Result of :func:`stability_diagram`.
     ax : matplotlib.axes.Axes, optional
-        Axes to draw in (one panel, pooled directions); a new figure is made when omitted.
+        Axes to draw in (one panel, pooled directions); a new figure is made when omitted
+        (two panels with significant hysteresis).
     title : str, optional
         Figure title.
 
@@ -491,15 +479,9 @@ def plot_stability(diagram: StabilityDiagram, ax=None, *, title: str | None = No
     width = 0.02 * (float(freqs.max()) if freqs.size else 1.0)
     if freqs.size > 1:
         width = 0.25 * float(np.min(np.diff(freqs)))
-    split = ax is None and any(h["significant"] for h in diagram.hysteresis())
-    if ax is None:
-        from matplotlib.figure import Figure
-
-        ncols = 2 if split else 1
-        fig = Figure(figsize=(4.6 * ncols + 2.2, 4.8), layout="constrained")
-        axes = list(np.atleast_1d(fig.subplots(1, ncols, sharey=True, squeeze=False)[0]))
-    else:
-        fig, axes = ax.figure, [ax]
+    axes = list(np.ravel(np.asarray(ax, dtype=object)))
+    fig = axes[0].figure
+    split = len(axes) == 2
     panels = [("down", "down sweeps"), ("up", "up sweeps")] if split else [("all", None)]
     out = None
     for a, (direction, name) in zip(axes, panels, strict=True):

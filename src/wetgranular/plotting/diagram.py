@@ -10,6 +10,7 @@ import numpy as np
 from matplotlib.legend_handler import HandlerTuple
 from matplotlib.patches import Patch
 
+from .figure import plot_on_axes
 from .style import (
     ABOVE_MAX_COLOUR,
     CHAOTIC_COLOUR,
@@ -31,6 +32,8 @@ __all__ = [
     "LegendEntry",
     "save_diagram_figure",
     "diagram_title",
+    "overlay_observations",
+    "OBS_MARKERS",
 ]
 
 
@@ -42,7 +45,7 @@ class LegendEntry:
     colours: tuple[tuple[float, float, float], ...]
 
 
-def diagram_colours(ds, max_period: int = 12) -> tuple[np.ndarray, list[LegendEntry]]:
+def diagram_colours(ds, max_period: int = 16) -> tuple[np.ndarray, list[LegendEntry]]:
     """RGB image of a periodicity diagram and the legend entries of every colour in it.
 
     Saturated colour of the attractor periodicity for sticking orbits, its pale tint for
@@ -56,7 +59,7 @@ def diagram_colours(ds, max_period: int = 12) -> tuple[np.ndarray, list[LegendEn
     ds : xarray.Dataset
         Diagram with ``state`` and ``attractor_period`` on (f, gamma).
     max_period : int
-        Highest periodicity with its own colour (at most 12 distinguishable colours).
+        Highest periodicity with its own colour (at most 16 distinguishable colours).
 
     Returns
     -------
@@ -100,8 +103,9 @@ def diagram_colours(ds, max_period: int = 12) -> tuple[np.ndarray, list[LegendEn
     return img, entries
 
 
+@plot_on_axes(figsize=(COLUMN_WIDTH * 1.45, COLUMN_WIDTH * 1.1), layout="constrained")
 def plot_diagram(
-    ds, *, boundaries: Any = None, ax: Any = None, max_period: int = 12, analytic: bool = True
+    ds, *, boundaries: Any = None, ax: Any = None, max_period: int = 16, analytic: bool = True
 ) -> dict[str, Any]:
     """Periodicity diagram in the (f, Gamma) plane.
 
@@ -111,7 +115,8 @@ def plot_diagram(
     periodicities above ``max_period``.  Every colour shown has a legend entry; a periodicity
     shown both sticking and non-sticking has a two-colour swatch.  The model's lid line (from
     ``boundaries``) and the analytic lid line and class I band edges of model.md section 5 are
-    overlaid.
+    overlaid; the class I band edges are drawn only below the lid line (the model's, else the
+    analytic one), where the class I bands are.
 
     Parameters
     ----------
@@ -120,11 +125,14 @@ def plot_diagram(
     boundaries : Boundaries, optional
         Result of :func:`wetgranular.boundaries`, for the model's lid line.
     ax : matplotlib.axes.Axes, optional
-        Axes to draw in.
+        Axes to draw in (a new column-and-a-half figure when None).
     max_period : int
         Highest periodicity with its own colour.
     analytic : bool
         Overlay the analytic lid line and class I band edges.
+    title, filename : optional
+        Title; file to save (PNG at 300 dpi plus PDF, see
+        :func:`~wetgranular.plotting.figure.plot_on_axes`).
 
     Returns
     -------
@@ -136,10 +144,7 @@ def plot_diagram(
     from ..theory import class1_band_edge, lid_gamma
 
     use_style()
-    if ax is None:
-        fig, ax = plt.subplots(figsize=(COLUMN_WIDTH * 1.45, COLUMN_WIDTH * 1.1))
-    else:
-        fig = ax.figure
+    fig = ax.figure
     f = ds["f"].values
     g = ds["gamma"].values
     img, entries = diagram_colours(ds, max_period)
@@ -177,16 +182,24 @@ def plot_diagram(
             fontsize=6,
         )
     if analytic and n is not None and L is not None:
-        ff = np.linspace(f[0], f[-1], 400)
-        art["lid_analytic"] = ax.plot(
-            ff, lid_gamma(ff, L, n), "k--", lw=0.9, label="lid line (analytic)"
-        )[0]
+        ff = np.linspace(f[0] - df, f[-1] + df, 400)
+        lid = np.asarray(lid_gamma(ff, L, n), dtype=float)
+        art["lid_analytic"] = ax.plot(ff, lid, "k--", lw=0.9, label="lid line (analytic)")[0]
+        if boundaries is not None:  # the bands end at the model's lid line where it is known
+            lf = np.asarray(boundaries.lid_f, dtype=float)
+            lg = np.asarray(boundaries.lid_gamma_model, dtype=float)
+            ok = np.isfinite(lf) & np.isfinite(lg)
+            if ok.sum() >= 2:
+                lm = np.interp(ff, lf[ok], lg[ok], left=np.nan, right=np.nan)
+                lid = np.where(np.isfinite(lm), lm, lid)
+        art["class1_edges"] = []
         T = 1
         while True:
             edge = float(class1_band_edge(T, n))
             if edge > g[-1]:
                 break
-            ax.axhline(edge, color="k", lw=0.5, ls=":", zorder=3)
+            below = np.where(lid > edge, edge, np.nan)  # class I lies below the lid line
+            art["class1_edges"] += ax.plot(ff, below, color="k", lw=0.5, ls=":", zorder=3)
             T += 1
         handles.append(plt.Line2D([], [], color="k", ls=":", lw=0.6))
         labels.append("class I edges (analytic)")
@@ -252,7 +265,7 @@ def save_diagram_figure(
     ds : xarray.Dataset
         Diagram.
     path : str or PathLike
-        Destination (written atomically by :func:`~wetgranular.plotting.style.save_figure`).
+        Destination (written atomically by :func:`~wetgranular.plotting.figure.save_figure`).
     params : Params, optional
         Parameter set of the diagram (default: from its attrs), for the model's lid line.
     boundaries : Boundaries, optional
@@ -260,39 +273,110 @@ def save_diagram_figure(
     overlay : str, optional
         An observable drawn over the diagram (``diagram --overlay``, see
         :func:`wetgranular.plotting.attractors.overlay_observable`).
-    observations : path or Observations, optional
-        A states table whose observed pattern ranges are drawn over the diagram
-        (``diagram --observations``, see
-        :func:`wetgranular.experiment.figures.overlay_observations`).
+    observations : StabilityDiagram, optional
+        The stability diagram of a states table
+        (:func:`wetgranular.experiment.stability_diagram`), whose observed pattern ranges are
+        drawn over the diagram (``diagram --observations``, see :func:`overlay_observations`).
 
     Returns
     -------
     pathlib.Path
-        The written file.
+        The written file (a ``.png`` also gets its ``.pdf`` twin).
     """
-    from .style import save_figure
+    from pathlib import Path
+
+    from .figure import close_figure, save_figure
 
     if boundaries is None:
         from ..regions import boundaries as find_boundaries
 
         boundaries = find_boundaries(ds, params=params)
-    art = plot_diagram(ds, boundaries=boundaries)
+    art = plot_diagram(ds, boundaries=boundaries, title=diagram_title(ds))
     if overlay is not None:
         from .attractors import overlay_observable
 
         overlay_observable(art["ax"], ds, overlay)
-    art["ax"].set_title(diagram_title(ds))
     if observations is not None:
-        from ..experiment.figures import overlay_observations
-
-        legend = art["ax"].get_legend()
         overlay_observations(art["ax"], observations)
-        if legend is not None:  # keep the periodicity legend next to the observations'
-            art["ax"].add_artist(legend)
     try:
-        return save_figure(art["fig"], path)
+        return Path(save_figure(art["fig"], path)[0])
     finally:
-        plt.close(art["fig"])
+        close_figure(art["fig"])
+
+
+#: Markers of the observed states drawn on model diagrams.
+OBS_MARKERS = {"standing_waves": "D", "spirals": "*"}
+
+
+def overlay_observations(ax, stability, *, states=("standing_waves", "spirals")) -> list:
+    """Draw observed pattern ranges on an (f, Gamma) model diagram; returns the artists.
+
+    For each pattern state, frequency and sweep direction the observed onset (lowest Gamma
+    at which the state is recorded) and end (highest) are marked, joined by a thin line,
+    with the Gamma step as error bar: filled markers for down sweeps, open for up sweeps,
+    white-edged black so that they stand out on any periodicity colour.  Their legend (only
+    these entries) goes below the axes, inside the figure; a legend already on the axes (the
+    periodicity legend) stays.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        Axes of a periodicity diagram (x: f in Hz, y: Gamma).
+    stability : StabilityDiagram
+        Result of :func:`wetgranular.experiment.stability_diagram` (anything with its
+        ``region(state, direction)``).
+    states : sequence of str
+        States drawn.
+    """
+    from matplotlib import patheffects
+
+    halo = [patheffects.withStroke(linewidth=2.5, foreground="w")]
+    artists: list = []
+    handles: list = []
+    lo, hi = ax.get_xlim()
+    shift = 0.006 * abs(hi - lo)  # down sweeps left, up sweeps right of the frequency
+    for state in states:
+        mk = OBS_MARKERS.get(state, "o")
+        for direction, face, sgn in (("down", "k", -1), ("up", "w", 1)):
+            r = stability.region(state, direction)
+            if r["f"].size == 0:
+                continue
+            r = dict(r, f=r["f"] + sgn * shift)
+            lab = f"observed {state.replace('_', ' ')} ({direction} sweeps)"
+            for key, err in (("low", "low_err"), ("high", "high_err")):
+                eb = ax.errorbar(
+                    r["f"],
+                    r[key],
+                    yerr=r[err],
+                    fmt=mk,
+                    ms=7 if mk == "*" else 5,
+                    mfc=face,
+                    mec="k",
+                    ecolor="k",
+                    elinewidth=0.8,
+                    capsize=2,
+                    label=lab if key == "low" else None,
+                    zorder=5,
+                )
+                for line in eb.lines[:1]:
+                    line.set_path_effects(halo)
+                artists.append(eb)
+                if key == "low":
+                    handles.append(eb)
+            artists += (ax.vlines(r["f"], r["low"], r["high"], color="k", lw=0.6, zorder=4),)
+    if handles:
+        previous = ax.get_legend()
+        ax.legend(
+            handles=handles,
+            loc="upper center",
+            bbox_to_anchor=(0.5, -0.16),
+            ncol=1,
+            frameon=False,
+            borderaxespad=0,
+        )
+        if previous is not None:  # keep the periodicity legend next to the observations'
+            ax.add_artist(previous)
+    return artists
 
 
 def _edge_lines(ax, region, x_of_f, colour, label, gmin=-np.inf, gmax=np.inf):
