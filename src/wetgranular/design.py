@@ -622,7 +622,7 @@ def write_design(result: DesignResult, out: str | os.PathLike) -> dict[str, Path
     import matplotlib.pyplot as plt
 
     from ._io import make_folder, write_text
-    from .plotting.style import save_figure
+    from .plotting.figure import save_figure
 
     out = make_folder(out)
     table = [_table_row(r, result.varied) for r in result.rows]

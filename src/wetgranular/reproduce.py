@@ -235,7 +235,7 @@ def _reproduce(outdir, f_step, gamma_step, presets, progress, formats, write_tex
     import matplotlib.pyplot as plt
 
     from .plotting.diagram import plot_boundaries, plot_collapse, plot_diagram
-    from .plotting.style import save_figure
+    from .plotting.figure import save_figure
     from .presets import preset
     from .regions import boundaries
     from .sweep import diagram, write_dataset

@@ -71,7 +71,7 @@ def bifurcation_cmd(
         import matplotlib.pyplot as plt
 
         from ..plotting.attractors import plot_bifurcation
-        from ..plotting.style import save_figure
+        from ..plotting.figure import save_figure
 
         art = plot_bifurcation(bif)
         save_figure(art["fig"], out)
@@ -121,7 +121,7 @@ def coexistence_cmd(
     import matplotlib.pyplot as plt
 
     from ..plotting.attractors import plot_coexistence
-    from ..plotting.style import save_figure
+    from ..plotting.figure import save_figure
     from ..sweep import read_dataset
 
     check_outputs([("out", out, (".png", ".pdf", ".svg"))], inputs={"dataset": dataset})

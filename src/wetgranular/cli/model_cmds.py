@@ -146,7 +146,7 @@ def trajectory_cmd(
     if out is not None:
         import matplotlib.pyplot as plt
 
-        from ..plotting.style import save_figure
+        from ..plotting.figure import save_figure
         from ..plotting.trajectory import plot_trajectory
 
         art = plot_trajectory(traj)

@@ -234,7 +234,7 @@ def _phase_diagram(params, fa, ga, phase, phase_term, out, plot, resume, schedul
         import matplotlib.pyplot as plt
 
         from ..plotting.diagram import plot_phase_diagram
-        from ..plotting.style import save_figure
+        from ..plotting.figure import save_figure
 
         art = plot_phase_diagram(ds)
         save_figure(art["fig"], plot)
@@ -359,7 +359,7 @@ def collapse_cmd(
     import matplotlib.pyplot as plt
 
     from ..plotting.diagram import plot_collapse
-    from ..plotting.style import save_figure
+    from ..plotting.figure import save_figure
 
     names = _preset_list(presets)
     fa = parse_range("f", f, "Hz")

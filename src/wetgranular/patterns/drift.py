@@ -147,7 +147,8 @@ def drift_figure(path, p: PatternParams | None = None, r: np.ndarray | None = No
     """
     import matplotlib.pyplot as plt
 
-    from ..plotting.style import save_figure, use_style
+    from ..plotting.figure import save_figure
+    from ..plotting.style import use_style
 
     p = p or PatternParams.default(2, radius="none")
     r = np.linspace(0.0, 0.1, 6) if r is None else np.asarray(r, dtype=float)

@@ -5,6 +5,7 @@ The Agg backend is selected when no display is available, so figures render head
 
 from __future__ import annotations
 
-from .style import save_figure, use_style
+from .figure import plot_on_axes, save_figure
+from .style import use_style
 
-__all__ = ["save_figure", "use_style"]
+__all__ = ["plot_on_axes", "save_figure", "use_style"]

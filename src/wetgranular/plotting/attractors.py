@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from typing import Any
 
-import matplotlib.pyplot as plt
 import numpy as np
 
+from .figure import plot_on_axes
 from .style import COLUMN_WIDTH, period_colour, use_style
 
 __all__ = ["plot_bifurcation", "plot_coexistence", "overlay_observable"]
@@ -14,6 +14,14 @@ __all__ = ["plot_bifurcation", "plot_coexistence", "overlay_observable"]
 _WALL_COLOUR = {0: "#0087FF", 1: "#F04B69"}
 
 
+@plot_on_axes(
+    figsize=(COLUMN_WIDTH * 1.6, COLUMN_WIDTH * 1.9),
+    nrows=3,
+    axes_arg="axes",
+    layout="constrained",
+    sharex=True,
+    gridspec_kw={"height_ratios": [3, 1, 1]},
+)
 def plot_bifurcation(bif: Any, *, axes: Any = None) -> dict[str, Any]:
     """Orbit diagram: impact phases against the swept parameter, period and Lyapunov panels.
 
@@ -31,15 +39,6 @@ def plot_bifurcation(bif: Any, *, axes: Any = None) -> dict[str, Any]:
     dict
         ``fig``, ``axes`` and the scatter artists.
     """
-    use_style()
-    if axes is None:
-        fig, axes = plt.subplots(
-            3,
-            1,
-            sharex=True,
-            figsize=(COLUMN_WIDTH * 1.6, COLUMN_WIDTH * 1.9),
-            gridspec_kw={"height_ratios": [3, 1, 1]},
-        )
     fig = axes[0].figure
     x = np.repeat(bif.values[:, None], bif.phase.shape[1], axis=1)
     art: dict[str, Any] = {"fig": fig, "axes": axes}
@@ -75,7 +74,8 @@ def plot_bifurcation(bif: Any, *, axes: Any = None) -> dict[str, Any]:
     return art
 
 
-def plot_coexistence(ds, *, ax: Any = None, max_period: int = 12) -> dict[str, Any]:
+@plot_on_axes(figsize=(COLUMN_WIDTH * 1.45, COLUMN_WIDTH * 1.1), layout="constrained")
+def plot_coexistence(ds, *, ax: Any = None, max_period: int = 16) -> dict[str, Any]:
     """Cells with more than one attractor, coloured by the pair of periods of the two largest.
 
     Each such cell is drawn in the colour of the largest basin's period (left half of the
@@ -89,10 +89,7 @@ def plot_coexistence(ds, *, ax: Any = None, max_period: int = 12) -> dict[str, A
         from ..errors import InputError
 
         raise InputError("dataset is not allowed: it has no basins (compute it with --basins N)")
-    if ax is None:
-        fig, ax = plt.subplots(figsize=(COLUMN_WIDTH * 1.45, COLUMN_WIDTH * 1.1))
-    else:
-        fig = ax.figure
+    fig = ax.figure
     f = ds["f"].values
     g = ds["gamma"].values
     na = ds["n_attractors"].values

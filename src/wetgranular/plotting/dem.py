@@ -6,13 +6,20 @@ import math
 from pathlib import Path
 from typing import Any
 
-import matplotlib.pyplot as plt
-
-from .style import COLUMN_WIDTH, save_figure, use_style
+from .figure import close_figure, plot_on_axes, save_figure
+from .style import COLUMN_WIDTH
 
 __all__ = ["plot_dem_point", "point_figure"]
 
 
+@plot_on_axes(
+    figsize=(COLUMN_WIDTH * 2.0, COLUMN_WIDTH * 1.5),
+    nrows=2,
+    axes_arg="axes",
+    layout="constrained",
+    sharex=True,
+    gridspec_kw={"height_ratios": [2.2, 1.0]},
+)
 def plot_dem_point(params: Any, tr: Any, row: dict | None = None, axes: Any = None) -> dict:
     """Draw a DEM trajectory over the model's trajectory (aligned by whole cycles).
 
@@ -37,17 +44,7 @@ def plot_dem_point(params: Any, tr: Any, row: dict | None = None, axes: Any = No
     """
     from ..dem.compare import align_model
 
-    use_style()
-    if axes is None:
-        fig, axes = plt.subplots(
-            2,
-            1,
-            figsize=(COLUMN_WIDTH * 2.0, COLUMN_WIDTH * 1.5),
-            sharex=True,
-            gridspec_kw={"height_ratios": [2.2, 1.0]},
-        )
-    else:
-        fig = axes[0].figure
+    fig = axes[0].figure
     ax, axf = axes
     mm = 1e3
     period = row.get("model_period") if row else None
@@ -101,6 +98,6 @@ def point_figure(params: Any, tr: Any, row: dict, path: str | Path) -> Path:
     """Write :func:`plot_dem_point` to ``path`` (atomically) and close the figure."""
     art = plot_dem_point(params, tr, row)
     try:
-        return save_figure(art["fig"], path)
+        return Path(save_figure(art["fig"], path)[0])
     finally:
-        plt.close(art["fig"])
+        close_figure(art["fig"])

@@ -392,7 +392,8 @@ def _edge_lines(ax, region, x_of_f, colour, label, gmin=-np.inf, gmax=np.inf):
     return l1, l2
 
 
-def plot_phase_diagram(ds, *, ax: Any = None, max_period: int = 12) -> dict[str, Any]:
+@plot_on_axes(figsize=(COLUMN_WIDTH * 1.3, 0.8 * COLUMN_WIDTH), layout="constrained")
+def plot_phase_diagram(ds, *, ax: Any = None, max_period: int = 16) -> dict[str, Any]:
     """Periodicity diagram over a drive phase (x, degrees) and Gamma (y).
 
     Same colours and legend as :func:`plot_diagram` (:func:`diagram_colours`).
@@ -411,11 +412,7 @@ def plot_phase_diagram(ds, *, ax: Any = None, max_period: int = 12) -> dict[str,
     dict
         ``fig``, ``ax``, ``image``, ``legend``.
     """
-    use_style()
-    if ax is None:
-        fig, ax = plt.subplots(figsize=(COLUMN_WIDTH, 0.8 * COLUMN_WIDTH), constrained_layout=True)
-    else:
-        fig = ax.figure
+    fig = ax.figure
     img, entries = diagram_colours(ds, max_period=max_period)
     ph = np.asarray(ds["phase"].values, dtype=float)
     g = np.asarray(ds["gamma"].values, dtype=float)
@@ -447,6 +444,7 @@ def plot_phase_diagram(ds, *, ax: Any = None, max_period: int = 12) -> dict[str,
     return {"fig": fig, "ax": ax, "image": image, "legend": legend}
 
 
+@plot_on_axes(figsize=(COLUMN_WIDTH, COLUMN_WIDTH * 0.85), layout="constrained")
 def plot_boundaries(
     results: dict[str, Any],
     *,
@@ -474,11 +472,7 @@ def plot_boundaries(
     dict
         Artists per (label, period), plus ``ax`` and ``fig``.
     """
-    use_style()
-    if ax is None:
-        fig, ax = plt.subplots(figsize=(COLUMN_WIDTH, COLUMN_WIDTH * 0.85))
-    else:
-        fig = ax.figure
+    fig = ax.figure
     markers = ["-", "--", "-.", ":"]
     art: dict[str, Any] = {"ax": ax, "fig": fig}
     for s, (label, b) in enumerate(results.items()):
@@ -507,14 +501,23 @@ def plot_boundaries(
     return art
 
 
+@plot_on_axes(
+    figsize=(COLUMN_WIDTH * 2, COLUMN_WIDTH * 0.85),
+    ncols=2,
+    axes_arg="axes",
+    layout="constrained",
+    sharey=True,
+)
 def plot_collapse(
-    results: dict[str, Any], *, periods: tuple[int, ...] = (2, 3), orbit_class: str = "II"
+    results: dict[str, Any],
+    *,
+    periods: tuple[int, ...] = (2, 3),
+    orbit_class: str = "II",
+    axes: Any = None,
 ) -> dict[str, Any]:
     """Two panels: class II boundaries against f and against Gamma~ (the collapse)."""
-    use_style()
-    fig, (a1, a2) = plt.subplots(
-        1, 2, figsize=(COLUMN_WIDTH * 2, COLUMN_WIDTH * 0.85), sharey=True
-    )
+    a1, a2 = axes
+    fig = a1.figure
     plot_boundaries(results, periods=periods, orbit_class=orbit_class, ax=a1, against="f")
     plot_boundaries(
         results, periods=periods, orbit_class=orbit_class, ax=a2, against="gamma_tilde"

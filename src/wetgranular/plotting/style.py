@@ -1,10 +1,8 @@
-"""Publication defaults, the diagram colours and atomic figure saving."""
+"""Publication defaults and the diagram colours (figures are saved by :mod:`.figure`)."""
 
 from __future__ import annotations
 
-import os
 import sys
-from pathlib import Path
 
 import matplotlib
 
@@ -15,7 +13,6 @@ if "IPython" not in sys.modules:
 
 __all__ = [
     "use_style",
-    "save_figure",
     "COLUMN_WIDTH",
     "PERIOD_COLOURS",
     "NO_DETACHMENT_COLOUR",
@@ -29,26 +26,32 @@ __all__ = [
 #: Width of one journal column (inch).
 COLUMN_WIDTH = 3.4
 
-#: Colours of the attractor periodicities 1..12 (sRGB hex).  Chosen by a farthest-point search
-#: in CIELAB over an sRGB grid (lightness 30-85, chroma < 70, so no neon colours), maximising
-#: the smallest colour difference (CIE76 Delta E) between any two of them, between their pale
-#: tints (non-sticking orbits) and against white, near-black and grey (the other states).
-#: Smallest Delta E: 29.8 between two periodicities (the previous palette had 10.7, with 5 and
-#: 12 nearly equal); tests/plotting/test_colours.py checks it.  Ordered so that 1-4 are blue,
-#: red, green and yellow, as in most published diagrams.
+#: Colours of the attractor periodicities 1..16 (sRGB hex), from tools/period_palette.py: a
+#: farthest-point search on an sRGB grid (lightness 35-80, chroma 25-75: no neon, no greys)
+#: maximising the smallest CIEDE2000 colour difference between any two of them, between
+#: their pale tints (non-sticking orbits), between a colour and any tint, and against white,
+#: near-black, grey and maroon (the other states).  CIEDE2000 follows perception (CIE76 rated
+#: the previous palette's 5 / 12 magenta / purple and 6 / 9 greens as far apart): smallest
+#: difference between two periodicities 17.3 (previously 13.9 among 12 colours); checked by
+#: tests/plotting/test_colours.py.  Ordered so that 1-4 are blue, red, green and yellow, as in
+#: most published diagrams.
 PERIOD_COLOURS = (
-    "#0087FF",
-    "#F04B69",
-    "#3C8700",
-    "#F0D24B",
-    "#B40078",
-    "#00F0A5",
-    "#C36900",
-    "#B478F0",
-    "#009669",
-    "#A5E169",
-    "#87871E",
-    "#781E87",
+    "#0073D9",
+    "#D93340",
+    "#338C1A",
+    "#E6BF1A",
+    "#BF2A9F",
+    "#0B8A80",
+    "#D46A20",
+    "#5540B5",
+    "#80752A",
+    "#804A00",
+    "#206035",
+    "#8A4055",
+    "#806A95",
+    "#95AA20",
+    "#2A95B5",
+    "#B56AEA",
 )
 #: No detachment (Gamma <= n + 1): white.
 NO_DETACHMENT_COLOUR = (1.0, 1.0, 1.0)
@@ -62,7 +65,7 @@ ABOVE_MAX_COLOUR = (0.55, 0.55, 0.55)
 
 
 def period_colour(k: int) -> tuple[float, float, float]:
-    """Colour (sRGB, 0-1) of attractor periodicity ``k`` >= 1 (cycled after 12)."""
+    """Colour (sRGB, 0-1) of attractor periodicity ``k`` >= 1 (cycled after 16)."""
     from matplotlib.colors import to_rgb
 
     return to_rgb(PERIOD_COLOURS[(int(k) - 1) % len(PERIOD_COLOURS)])
@@ -98,31 +101,3 @@ _STYLE = {
 def use_style() -> None:
     """Apply the package's publication defaults to matplotlib's rcParams."""
     matplotlib.rcParams.update(_STYLE)
-
-
-def save_figure(fig, path: str | os.PathLike) -> Path:
-    """Save ``fig`` to ``path`` (format from the suffix: .png, .pdf, .svg) atomically.
-
-    Parameters
-    ----------
-    fig : matplotlib.figure.Figure
-        Figure to save.
-    path : str or PathLike
-        Destination; written with the package's atomic writer (:mod:`wetgranular._io`).
-
-    Returns
-    -------
-    Path
-        The final path.
-    """
-    from ..errors import InputError
-
-    path = Path(path)
-    fmt = path.suffix.lower().lstrip(".")
-    if fmt not in ("png", "pdf", "svg"):
-        raise InputError(f"out={str(path)!r} is not allowed: use a .png, .pdf or .svg file")
-    from .._io import atomic_path
-
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, format=fmt)
-    return path

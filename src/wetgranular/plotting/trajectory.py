@@ -4,18 +4,20 @@ from __future__ import annotations
 
 from typing import Any
 
-import matplotlib.pyplot as plt
-
-from .style import COLUMN_WIDTH, use_style
+from .figure import plot_on_axes
+from .style import COLUMN_WIDTH
 
 __all__ = ["plot_trajectory"]
 
 
+@plot_on_axes(figsize=(COLUMN_WIDTH * 1.6, COLUMN_WIDTH), layout="constrained")
 def plot_trajectory(traj: Any, ax: Any = None) -> dict[str, Any]:
     """Plot a :class:`~wetgranular.model.Trajectory`.
 
     Positions in mm against time in vibration periods; impacts marked (triangles: bottom,
-    inverted triangles: lid) and stick intervals shaded.
+    inverted triangles: lid) and stick intervals shaded (orange: bottom, green: lid; an
+    interval shorter than 0.4 % of the window is widened to that, so that it shows).  The
+    legend sits beside the axes.
 
     Parameters
     ----------
@@ -29,11 +31,7 @@ def plot_trajectory(traj: Any, ax: Any = None) -> dict[str, Any]:
     dict
         The artists by name, plus ``"ax"`` and ``"fig"``.
     """
-    use_style()
-    if ax is None:
-        fig, ax = plt.subplots(figsize=(COLUMN_WIDTH * 1.6, COLUMN_WIDTH))
-    else:
-        fig = ax.figure
+    fig = ax.figure
     x = traj.periods
     mm = 1e3
     art: dict[str, Any] = {"ax": ax, "fig": fig}
@@ -41,15 +39,28 @@ def plot_trajectory(traj: Any, ax: Any = None) -> dict[str, Any]:
     art["bottom"] = ax.plot(x, traj.bottom * mm, color="k", lw=1.2, label="bottom")[0]
     art["particle"] = ax.plot(x, traj.z * mm, color="C0", lw=1.0, label="layer")[0]
     f = traj.f
-    for k, (wall, t0, t1) in enumerate(traj.stick_intervals()):
-        ax.axvspan(
-            t0 * f,
-            t1 * f,
-            color="C1" if wall == "bottom" else "C2",
-            alpha=0.15,
-            lw=0,
-            label=("stuck on " + wall) if k < 2 else None,
+    # stick intervals: shaded, at least 0.4 % of the window wide (a stick of a few
+    # microseconds would be invisible), one legend entry per wall
+    min_width = 0.004 * float(x[-1] - x[0]) if len(x) > 1 else 0.0
+    shade = {"bottom": "#E69F00", "lid": "#009E73"}
+    art["stuck"] = []
+    labelled: set[str] = set()
+    for wall, t0, t1 in traj.stick_intervals():
+        a, b = t0 * f, t1 * f
+        if b - a < min_width:
+            mid = 0.5 * (a + b)
+            a, b = mid - 0.5 * min_width, mid + 0.5 * min_width
+        art["stuck"].append(
+            ax.axvspan(
+                a,
+                b,
+                color=shade.get(wall, "0.5"),
+                alpha=0.35,
+                lw=0,
+                label=None if wall in labelled else "stuck on " + wall,
+            )
         )
+        labelled.add(wall)
     imp_b = [(e.time * f, e.position * mm) for e in traj.events if e.kind == "impact_bottom"]
     imp_l = [(e.time * f, e.position * mm) for e in traj.events if e.kind == "impact_lid"]
     if imp_b:
@@ -69,6 +80,9 @@ def plot_trajectory(traj: Any, ax: Any = None) -> dict[str, Any]:
     ax.set_title(title)
     handles, labels = ax.get_legend_handles_labels()
     uniq = dict(zip(labels, handles))
-    ax.legend(uniq.values(), uniq.keys(), loc="upper left", ncol=3, frameon=False)
+    # beside the axes, never on the curves
+    art["legend"] = ax.legend(
+        uniq.values(), uniq.keys(), loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False
+    )
     ax.set_xlim(x[0], x[-1])
     return art
