@@ -26,8 +26,10 @@ def plot_bifurcation(bif: Any, *, axes: Any = None) -> dict[str, Any]:
     """Orbit diagram: impact phases against the swept parameter, period and Lyapunov panels.
 
     Bottom impacts blue, lid impacts red; filled where the layer then sticks to the wall,
-    small dots where it leaves at once.  The lid line (first value with lid contact), the
-    class I sticking edges (dotted) and the period doublings (dashed) are marked.
+    small dots where it leaves at once.  The lid line (first value with lid contact, solid),
+    the class I sticking edges (dotted) and the period doublings (dashed) are marked in every
+    panel and named in the legend.  The period panel has a log scale (base 2), so that
+    periods 1-6 stay apart when a chaotic window reaches a period of 150.
 
     Parameters
     ----------
@@ -55,20 +57,45 @@ def plot_bifurcation(bif: Any, *, axes: Any = None) -> dict[str, Any]:
     axes[0].set_ylim(0, float(np.nanmax(bif.phase)) if np.isfinite(bif.phase).any() else 6.3)
     per = np.where(bif.attractor_period > 0, bif.attractor_period, np.nan)
     axes[1].plot(bif.values, per, ".", ms=1.5, color="k")
-    axes[1].set_ylabel("period")
+    # log scale: periods 1-6 stay apart even when a chaotic window reaches 150
+    axes[1].set_yscale("log", base=2)
+    top = float(np.nanmax(per)) if np.isfinite(per).any() else 4.0
+    ticks = [t for t in (1, 2, 3, 4, 6, 8, 12, 16, 32, 64, 128, 256) if t <= max(top, 4.0)]
+    axes[1].set_yticks(ticks, [str(t) for t in ticks])
+    axes[1].minorticks_off()
+    axes[1].set_ylim(0.8, max(top, 4.0) * 1.25)
+    axes[1].set_ylabel("period\n(log scale)")
     axes[2].plot(bif.values, bif.lyapunov, ".", ms=1.5, color="k")
     axes[2].axhline(0.0, color="0.5", lw=0.5)
     axes[2].set_ylabel("Lyapunov\n(1/cycle)")
     xlabel = r"peak acceleration $\Gamma$" if bif.parameter == "gamma" else r"frequency $f$ (Hz)"
     axes[2].set_xlabel(xlabel)
+    marks = []
+    if bif.lid_line is not None:
+        marks.append(
+            ("lid line (first lid contact)", dict(color="k", lw=0.8, ls="-"), [bif.lid_line])
+        )
+    if len(bif.class_edges):
+        marks.append(("class I sticking edges", dict(color="k", lw=0.5, ls=":"), bif.class_edges))
+    if bif.doublings:
+        marks.append(
+            (
+                "period doublings",
+                dict(color="0.4", lw=0.6, ls="--"),
+                [d.value for d in bif.doublings],
+            )
+        )
     for ax in axes:
-        if bif.lid_line is not None:
-            ax.axvline(bif.lid_line, color="k", lw=0.8, ls="-")
-        for e in bif.class_edges:
-            ax.axvline(e, color="k", lw=0.5, ls=":")
-        for d in bif.doublings:
-            ax.axvline(d.value, color="0.4", lw=0.6, ls="--")
-    axes[0].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False, markerscale=3)
+        for _, style, values in marks:
+            for v in values:
+                ax.axvline(v, **style)
+    from matplotlib.lines import Line2D
+
+    handles, _ = axes[0].get_legend_handles_labels()
+    handles += [Line2D([], [], label=label, **style) for label, style, _ in marks]
+    art["legend"] = axes[0].legend(
+        handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False, markerscale=3
+    )
     fixed = f"f = {bif.fixed:g} Hz" if bif.parameter == "gamma" else rf"$\Gamma$ = {bif.fixed:g}"
     axes[0].set_title(fixed + (f", continuation {bif.continuation}" if bif.continuation else ""))
     return art
