@@ -376,6 +376,8 @@ def overlay_observations(ax, stability, *, states=("standing_waves", "spirals"))
         )
         if previous is not None:  # keep the periodicity legend next to the observations'
             ax.add_artist(previous)
+            # add_artist clips to the axes, which drops the legend from the layout: undo
+            previous.set_clip_on(False)
     return artists
 
 
