@@ -46,14 +46,12 @@ def check_out(out: str | os.PathLike, movie: str = "gif", fields: str = "nc") ->
 
 
 def strobe_figure(run: LatticeRun, summary: dict[str, Any], path: str | os.PathLike) -> Path:
-    """PNG of k consecutive stroboscopic height frames and the domains with tip tracks."""
-    import matplotlib
+    """PNG (300 dpi, plus a PDF) of k consecutive strobe height frames and the domains with tips.
 
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-
+    Page-wide (7 inch) whatever k: the panels shrink as k grows.
+    """
     from ..patterns.analysis import label_domains
-    from ..patterns.io import atomic_path
+    from ..plotting.figure import close_figure, new_figure, save_figure
 
     k = max(1, int(summary["k"]))
     grid = run.strobe_grid()
@@ -61,15 +59,14 @@ def strobe_figure(run: LatticeRun, summary: dict[str, Any], path: str | os.PathL
     nshow = min(k, nc)
     R = run.params.container_radius * 100.0
     ext = (-R, R, -R, R)
-    fig, axes = plt.subplots(
-        1, nshow + 1, figsize=(3.3 * (nshow + 1), 3.7), constrained_layout=True
-    )
+    w = 7.0 / (nshow + 1)
+    fig, axes = new_figure((7.0, 0.95 * w + 0.95), 1, nshow + 1, layout="constrained")
     vmax = float(np.nanmax(grid[-nshow:])) * 1e3 if nc else 1.0
     for j in range(nshow):
         c = nc - nshow + j
         ax = axes[j]
         im = ax.imshow(grid[c] * 1e3, origin="lower", extent=ext, cmap="gray", vmin=0, vmax=vmax)
-        ax.set_title(f"cycle {c}: height above bottom", fontsize=9)
+        ax.set_title(f"cycle {c}: height (mm)", fontsize=7)
         ax.set_xlabel("x (cm)")
     fig.colorbar(im, ax=axes[nshow - 1], shrink=0.8, label="height (mm)")
     axes[0].set_ylabel("y (cm)")
@@ -97,18 +94,19 @@ def strobe_figure(run: LatticeRun, summary: dict[str, Any], path: str | os.PathL
     title = f"phases (k={k}), {summary['n_domains']} domains, {summary['n_tips']} tips"
     if rot is not None and math.isfinite(rot):
         title += f"\nf_rot = {rot:.3g} Hz"
-    ax.set_title(title, fontsize=9)
+    ax.set_title(title, fontsize=7)
     ax.set_xlabel("x (cm)")
     sp = summary.get("mean_front_speed_m_per_s", float("nan"))
     sp_txt = f"{sp * 1e3:.3g} mm/s" if sp is not None and math.isfinite(sp) else "none"
     fig.suptitle(
         f"lattice of bouncing columns, {n}x{n}, f = {run.f:g} Hz, \u0393 = {run.gamma:g}, "
         f"{nc} cycles; kink speed {sp_txt}",
-        fontsize=10,
+        fontsize=8,
     )
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=110, format="png")
-    plt.close(fig)
+    try:
+        save_figure(fig, path)
+    finally:
+        close_figure(fig)
     return Path(path)
 
 

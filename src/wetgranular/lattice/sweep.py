@@ -71,12 +71,7 @@ def gamma_sweep(
 
 def sweep_figure(rows: list[dict[str, Any]], path: str | os.PathLike) -> Path:
     """Two panels: rotation frequency (Hz) and mean kink speed (mm/s) against Gamma."""
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-
-    from ..patterns.io import atomic_path
+    from ..plotting.figure import close_figure, new_figure, save_figure
 
     g = np.array([r["gamma"] for r in rows])
     rot = np.array(
@@ -94,7 +89,7 @@ def sweep_figure(rows: list[dict[str, Any]], path: str | os.PathLike) -> Path:
         dtype=float,
     )
     tips = np.array([r["n_tips"] for r in rows])
-    fig, axes = plt.subplots(1, 2, figsize=(9, 3.6), constrained_layout=True)
+    fig, axes = new_figure((7.0, 2.9), 1, 2, layout="constrained")
     ax = axes[0]
     ax.plot(g, np.abs(rot), "o-")
     for gi, ri, ti in zip(g, np.abs(rot), tips, strict=True):
@@ -107,15 +102,16 @@ def sweep_figure(rows: list[dict[str, Any]], path: str | os.PathLike) -> Path:
         )
     ax.set_xlabel("\u0393")
     ax.set_ylabel("|rotation frequency| (Hz)")
-    ax.set_title("spiral/defect rotation (median over tips)", fontsize=9)
+    ax.set_title("spiral/defect rotation (median over tips)", fontsize=7)
     ax = axes[1]
     ax.plot(g, sp * 1e3, "s-", color="C1")
     ax.set_xlabel("\u0393")
     ax.set_ylabel("mean kink speed (mm/s)")
-    ax.set_title("mean |normal velocity| of the kinks", fontsize=9)
+    ax.set_title("mean |normal velocity| of the kinks", fontsize=7)
     f = rows[0]["drive_frequency_hz"] if rows else float("nan")
-    fig.suptitle(f"lattice of bouncing columns, preset A, f = {f:g} Hz", fontsize=10)
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=110, format="png")
-    plt.close(fig)
+    fig.suptitle(f"lattice of bouncing columns, preset A, f = {f:g} Hz", fontsize=8)
+    try:
+        save_figure(fig, path)
+    finally:
+        close_figure(fig)
     return Path(path)

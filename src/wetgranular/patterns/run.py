@@ -278,12 +278,7 @@ def strobe_figure(result: PatternResult, path: str | os.PathLike) -> Path:
     >>> strobe_figure(result, Path(tempfile.mkdtemp()) / "strobe.png").name
     'strobe.png'
     """
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-
-    from .io import atomic_path
+    from ..plotting.figure import close_figure, new_figure, save_figure
 
     p = result.params
     k = p.k
@@ -295,13 +290,14 @@ def strobe_figure(result: PatternResult, path: str | os.PathLike) -> Path:
     heights = result.strobe
     mask = inside(p.box, p.grid_size, p.radius)
     ncols = k + 1
-    fig, axes = plt.subplots(1, ncols, figsize=(3.2 * ncols, 3.6), constrained_layout=True)
+    w = 7.0 / ncols  # page-wide whatever k
+    fig, axes = new_figure((7.0, 0.95 * w + 0.85), 1, ncols, layout="constrained")
     vmax = float(np.max(np.abs(heights[:k][:, mask]))) or 1.0
     for j in range(k):
         ax = axes[j]
         img = np.where(mask, heights[j], np.nan)
         ax.imshow(img, origin="lower", extent=ext_cm, cmap="gray", vmin=-vmax, vmax=vmax)
-        ax.set_title(f"cycle j = {result.strobe_cycles[j]}  (phase 2\u03c0j/{k})", fontsize=9)
+        ax.set_title(f"cycle j = {result.strobe_cycles[j]}  (phase 2\u03c0j/{k})", fontsize=7)
         ax.set_xlabel("x (cm)")
     axes[0].set_ylabel("y (cm)")
     ax = axes[k]
@@ -326,16 +322,17 @@ def strobe_figure(result: PatternResult, path: str | os.PathLike) -> Path:
     title = f"domains, tips: {s['n_tips']}"
     if math.isfinite(rot):
         title += f", f_rot = {rot:.3g}/\u03c4"
-    ax.set_title(title, fontsize=9)
+    ax.set_title(title, fontsize=7)
     ax.set_xlabel("x (cm)")
     fig.suptitle(
         f"{k}:1 forced CGLE, t = {p.t_end:g} \u03c4, mean front speed "
         f"{s['mean_front_speed']:.3g} \u2113/\u03c4",
-        fontsize=10,
+        fontsize=8,
     )
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=110, format="png")
-    plt.close(fig)
+    try:
+        save_figure(fig, path)
+    finally:
+        close_figure(fig)
     return Path(path)
 
 
