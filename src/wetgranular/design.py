@@ -78,6 +78,39 @@ def parse_vary(text: str) -> dict[str, np.ndarray]:
     return out
 
 
+def shown_units(text: str) -> dict[str, tuple[str, float]]:
+    """The units the user typed in a ``--vary`` text, for the figures: name -> (unit, SI per unit).
+
+    ``mass=90g:130g:5`` shows the mass in g (0.001 kg per g); a value without a unit is shown
+    in SI (``drive_phase`` in degrees, as it is read).
+
+    Examples
+    --------
+    >>> shown_units("mass=90g:130g:5,container_height=8mm:12mm:3")
+    {'mass': ('g', 0.001), 'container_height': ('mm', 0.001)}
+    """
+    import re
+
+    out: dict[str, tuple[str, float]] = {}
+    for part in [p for p in str(text).split(",") if p.strip() and "=" in p]:
+        name, rng = (x.strip() for x in part.split("=", 1))
+        start = rng.split(":")[0].strip()
+        m = re.fullmatch(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?\s*(.*)", start)
+        unit = m.group(1).strip() if m else ""
+        if name.startswith("drive_phase"):
+            out[name] = (unit or "deg", 1.0 if unit == "rad" else math.pi / 180.0)
+            continue
+        si = _unit_label(name)
+        if not unit or unit == si:
+            out[name] = (si, 1.0)
+            continue
+        try:
+            out[name] = (unit, to_si(name, f"1 {unit}", _unit_of(name, name)))
+        except Exception:  # noqa: BLE001 - parse_vary reports bad values; show SI here
+            out[name] = (si, 1.0)
+    return out
+
+
 def _phase(text: str) -> float:
     try:
         return math.radians(float(text))
@@ -611,10 +644,18 @@ def _atomic_text(path: Path, text: str) -> None:
     os.replace(tmp, path)
 
 
-def write_design(result: DesignResult, out: str | os.PathLike) -> dict[str, Path]:
+def write_design(
+    result: DesignResult,
+    out: str | os.PathLike,
+    *,
+    units: dict[str, tuple[str, float]] | None = None,
+) -> dict[str, Path]:
     """Write ``design.csv``, ``design.json``, the score map and the best set's diagram.
 
-    Returns the paths written, by kind.
+    The table and the JSON are in SI; the figures show the varied parameters in ``units``
+    (name -> (unit, SI per unit), e.g. from :func:`shown_units`: the units the user typed),
+    SI where not given.  Figures are PNG at 300 dpi plus a PDF.  Returns the paths written,
+    by kind.
     """
     import csv
     import io
@@ -649,8 +690,14 @@ def write_design(result: DesignResult, out: str | os.PathLike) -> dict[str, Path
         "edge_warning": result.edge_warning,
     }
     write_text(paths["json"], json.dumps(meta, indent=2))
-    # score map
+    # score map, in the user's units
     names = list(result.varied)
+    units = dict(units or {})
+
+    def shown(name: str, value):
+        unit, per = units.get(name, (_unit_label(name), 1.0))
+        return np.asarray(value, dtype=float) / per, unit
+
     fig, ax = plt.subplots(figsize=(4.2, 3.2), constrained_layout=True)
     if len(names) == 2:
         a, b = (result.varied[n] for n in names)
@@ -659,21 +706,29 @@ def write_design(result: DesignResult, out: str | os.PathLike) -> dict[str, Path
             i = int(np.argmin(np.abs(a - r[names[0]])))
             j = int(np.argmin(np.abs(b - r[names[1]])))
             score[i, j] = r["area"]
-        im = ax.pcolormesh(b, a, score, shading="nearest", cmap="viridis")
-        ax.set_xlabel(f"{names[1]} ({_unit_label(names[1])})")
-        ax.set_ylabel(f"{names[0]} ({_unit_label(names[0])})")
+        (bs, bu), (as_, au) = shown(names[1], b), shown(names[0], a)
+        im = ax.pcolormesh(bs, as_, score, shading="nearest", cmap="viridis")
+        ax.set_xlabel(f"{names[1]} ({bu})")
+        ax.set_ylabel(f"{names[0]} ({au})")
         fig.colorbar(
             im,
             ax=ax,
             label=f"area of the class {result.orbit_class} period-{result.period} region (Hz)",
         )
-        ax.plot(result.best[names[1]], result.best[names[0]], "r*", ms=10, label="best")
-        ax.legend(fontsize=6, loc="upper right")
+        ax.plot(
+            shown(names[1], result.best[names[1]])[0],
+            shown(names[0], result.best[names[0]])[0],
+            "r*",
+            ms=10,
+            label="best",
+        )
+        ax.legend(fontsize=6, loc="best")
     else:
         a = result.varied[names[0]]
         by = sorted(result.rows, key=lambda r: r[names[0]])
-        ax.plot([r[names[0]] for r in by], [r["area"] for r in by], "o-")
-        ax.set_xlabel(f"{names[0]} ({_unit_label(names[0])})")
+        xs, xu = shown(names[0], [r[names[0]] for r in by])
+        ax.plot(xs, [r["area"] for r in by], "o-")
+        ax.set_xlabel(f"{names[0]} ({xu})")
         ax.set_ylabel(f"area of period-{result.period} region (Hz)")
     ax.set_title(f"where class {result.orbit_class} period {result.period} lives", fontsize=8)
     paths["map"] = out / "score_map.png"
@@ -717,7 +772,7 @@ def write_design(result: DesignResult, out: str | os.PathLike) -> dict[str, Path
         linewidths=0.8,
         linestyles="--",
     )
-    vals = ", ".join(f"{k} = {result.best[k]:.4g} {_unit_label(k)}" for k in names)
+    vals = ", ".join("{} = {:.4g} {}".format(k, *shown(k, result.best[k])) for k in names)
     ax.set_title(
         f"best: {vals} (black: period-{result.period} region; red: shaker limits)", fontsize=6
     )

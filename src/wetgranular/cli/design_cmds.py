@@ -44,7 +44,7 @@ def design_cmd(
     quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
 ) -> None:
     """Rank parameter sets by the area of their period-k region within the shaker's limits."""
-    from ..design import design, parse_vary, write_design
+    from ..design import design, parse_vary, shown_units, write_design
 
     if orbit_class.upper() not in ("I", "II"):
         raise InputError(f"class={orbit_class!r} is not allowed: I or II")
@@ -80,7 +80,7 @@ def design_cmd(
         out=out,
         progress=None if not quiet else False,
     )
-    paths = write_design(res, out)
+    paths = write_design(res, out, units=shown_units(vary))
     table = res.to_dataframe()
     if json_out:
         echo_json(table.head(top).to_dict(orient="records"))

@@ -407,7 +407,7 @@ def make_trajectory_figure(*, width: int = 560, height: int = 300):
         top=1e3,
         source=src["sticks"],
         fill_color="colour",
-        fill_alpha=0.15,
+        fill_alpha=0.3,
         line_alpha=0,
         legend_label="stuck on a wall",
     )
@@ -423,8 +423,14 @@ def make_trajectory_figure(*, width: int = 560, height: int = 300):
         "t", "z", source=src["impacts"], marker="triangle", size=7, fill_color="colour",
         line_color="colour", legend_label="impacts",
     )  # fmt: skip
-    fig.legend.location = "top_left"
-    fig.legend.orientation = "horizontal"
-    fig.legend.label_text_font_size = "8pt"
+    # below the plot, never on the curves
+    legend = fig.legend[0]
+    legend.orientation = "horizontal"
+    legend.label_text_font_size = "8pt"
+    legend.spacing = 8
+    legend.padding = 2
+    legend.margin = 2
+    fig.center.remove(legend)
+    fig.add_layout(legend, "below")
     fig.toolbar.logo = None
     return fig, src

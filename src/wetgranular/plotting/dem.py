@@ -75,7 +75,10 @@ def plot_dem_point(params: Any, tr: Any, row: dict | None = None, axes: Any = No
         label="DEM centre of mass - rest",
     )[0]
     ax.set_ylabel("z (mm)")
-    ax.legend(loc="upper right", fontsize="x-small", ncol=2)
+    # legends beside the panels, never on the curves
+    art["legend"] = ax.legend(
+        loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="x-small", frameon=False
+    )
     if row:
         ax.set_title(
             f"f = {row['f']:g} Hz, Gamma = {row['gamma']:g}: model {row['model_state']} "
@@ -88,7 +91,9 @@ def plot_dem_point(params: Any, tr: Any, row: dict | None = None, axes: Any = No
     art["f_lid"] = axf.plot(u, tr.force_lid / mg, color="C2", lw=0.8, label="lid")[0]
     axf.set_ylabel("force / mg")
     axf.set_xlabel("drive cycles")
-    axf.legend(loc="upper right", fontsize="x-small")
+    art["legend_forces"] = axf.legend(
+        loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="x-small", frameon=False
+    )
     lo = max(0.0, math.floor(u[-1] / 3.0))
     ax.set_xlim(lo, u[-1])
     return art
