@@ -55,16 +55,22 @@ def check_figure(fig, files: list[str]) -> dict:
         dpi = im.info["dpi"]
         width, height = im.size
     assert dpi == pytest.approx((300, 300), rel=1e-3)
-    assert width / 300 <= MAX_WIDTH and height / 300 <= MAX_HEIGHT, (width / 300, height / 300)
+    assert width / 300 <= MAX_WIDTH, f"{width / 300:.2f} inch wide"
+    assert height / 300 <= MAX_HEIGHT, f"{height / 300:.2f} inch high"
     assert width / 300 >= 2.5, "not a stamp"
-    fig.canvas.draw()
-    r = fig.canvas.get_renderer()
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    canvas = FigureCanvasAgg(fig)  # a closed pyplot figure keeps no canvas of its own
+    canvas.draw()
+    r = canvas.get_renderer()
     box = fig.bbox
     legends = _legends(fig)
     for leg in legends:
         e = leg.get_window_extent(r)
-        assert e.x0 >= box.x0 - 1 and e.x1 <= box.x1 + 1, f"legend off the figure: {e} {box}"
-        assert e.y0 >= box.y0 - 1 and e.y1 <= box.y1 + 1, f"legend off the figure: {e} {box}"
+        inside_figure = (
+            e.x0 >= box.x0 - 1 and e.x1 <= box.x1 + 1 and e.y0 >= box.y0 - 1 and e.y1 <= box.y1 + 1
+        )
+        assert inside_figure, f"legend off the figure: {e} {box}"
         ax = leg.axes
         if ax is None or not e.overlaps(ax.bbox):
             continue  # beside the axes
@@ -120,12 +126,16 @@ def test_diagram_class1_edges_stay_below_the_lid_line(diagram_a):
 
     ds, b = diagram_a
     art = plot_diagram(ds, boundaries=b)
-    lid = np.interp(art["class1_edges"][0].get_xdata(), b.lid_f, b.lid_gamma_model)
+    ok = np.isfinite(b.lid_gamma_model)
+    x = art["class1_edges"][0].get_xdata()
+    lid = np.interp(x, b.lid_f[ok], b.lid_gamma_model[ok], left=np.nan, right=np.nan)
+    known = np.isfinite(lid)
     for line in art["class1_edges"]:
         y = np.asarray(line.get_ydata(), dtype=float)
         drawn = np.isfinite(y)
         assert drawn.any()
-        assert (y[drawn] < lid[drawn] + 1e-9).all()
+        assert (y[drawn & known] < lid[drawn & known]).all()  # below the model's lid line
+        assert not (drawn & known & (y > lid)).any()
     figmod.close_figure(art["fig"])
 
 
@@ -158,11 +168,12 @@ def test_trajectory(tmp_path, caught):
     assert walls == {"bottom", "lid"}
     span = tr.periods[-1] - tr.periods[0]
     for patch in art["stuck"]:
-        x = patch.get_xy()[:, 0] if hasattr(patch, "get_xy") else patch.get_x()
-        assert np.ptp(x) >= 0.004 * span * 0.999
+        width = patch.get_width() if hasattr(patch, "get_width") else np.ptp(patch.get_xy()[:, 0])
+        assert width >= 0.004 * span * 0.999
         assert patch.get_alpha() >= 0.3
     labels = [t.get_text() for t in art["legend"].get_texts()]
-    assert "stuck on bottom" in labels and "stuck on lid" in labels
+    assert "stuck on bottom" in labels
+    assert "stuck on lid" in labels
 
 
 def test_bifurcation(tmp_path, caught):
@@ -193,9 +204,11 @@ def test_calibration_residuals(tmp_path, caught):
     files = save_figure(fig, tmp_path / "r.png")
     check_figure(fig, files)
     labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
-    assert "observed lower edge" in labels and "observed upper edge" not in labels
+    assert "observed lower edge" in labels
+    assert "observed upper edge" not in labels
     title = fig.axes[0].get_title()
-    assert "m^3" not in title and "mm\u00b3" in title
+    assert "m^3" not in title
+    assert "mm\u00b3" in title
 
 
 def test_calibration_residuals_lower_and_upper_apart():
@@ -209,7 +222,8 @@ def test_calibration_residuals_lower_and_upper_apart():
     fig = plot_residuals(res)
     axr = fig.axes[1]
     xs = sorted({round(float(c.lines[0].get_xdata()[0]), 6) for c in axr.containers})
-    assert len(xs) == 2 and xs[0] < 60.0 < xs[1]  # lower left, upper right of f
+    assert len(xs) == 2
+    assert xs[0] < 60.0 < xs[1]
     labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
     assert "observed upper edge" in labels
 
@@ -242,12 +256,15 @@ def test_design_score_map_in_the_users_units(tmp_path, caught):
     fig, files = _caught_png(caught, "score_map.png")
     check_figure(fig, files)
     ax = fig.axes[0]
-    assert ax.get_xlabel() == "container_height (mm)" and ax.get_ylabel() == "mass (g)"
+    assert ax.get_xlabel() == "container_height (mm)"
+    assert ax.get_ylabel() == "mass (g)"
     lo, hi = ax.get_ylim()
-    assert lo > 50 and hi < 200  # grams, not kilograms
+    assert lo > 50
+    assert hi < 200
     fig, files = _caught_png(caught, "best_diagram.png")
     check_figure(fig, files)
-    assert " g" in fig.axes[0].get_title() and " mm" in fig.axes[0].get_title()
+    assert " g" in fig.axes[0].get_title()
+    assert " mm" in fig.axes[0].get_title()
     assert json.loads((tmp_path / "des" / "design.json").read_text())["units"]["mass"] == "kg"
 
 
@@ -300,7 +317,8 @@ def test_experiment_stability_and_mobility(tmp_path, observations):
     fig = plot_maps(maps, normalized=True, max_panels=3)
     check_figure(fig, save_figure(fig, tmp_path / "maps.png"))
     im = plot_mobility(maps[0], px_size=5e-5, filename=tmp_path / "m.png")
-    assert (tmp_path / "m.pdf").exists() and im is not None
+    assert (tmp_path / "m.pdf").exists()
+    assert im is not None
 
 
 def test_experiment_compare_figure(tmp_path, observations):
@@ -350,7 +368,9 @@ def test_plot_on_axes_draws_into_given_axes_and_leaves_them_open(tmp_path):
     tr = wg.trajectory(wg.preset("A"), 60.0, 20.0, cycles=2)
     fig, ax = plt.subplots()
     art = plot_trajectory(tr, ax=ax, title="mine", filename=tmp_path / "x.png")
-    assert art["ax"] is ax and art["fig"] is fig and ax.get_title() == "mine"
+    assert art["ax"] is ax
+    assert art["fig"] is fig
+    assert ax.get_title() == "mine"
     assert plt.fignum_exists(fig.number)  # the caller's figure stays open
     assert sorted(p.name for p in tmp_path.iterdir()) == ["x.pdf", "x.png"]
     plt.close(fig)

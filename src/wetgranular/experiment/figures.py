@@ -124,6 +124,7 @@ def _mobility_scale(maps: np.ndarray, normalized: bool, raw_scale: bool):
     return (maps / mean if mean > 0 else maps), r"mobility $C / \langle C \rangle$ (1)"
 
 
+@plot_on_axes(figsize=(6, 5), pyplot=False, layout="constrained")
 def plot_mobility(
     mobility: np.ndarray,
     ax=None,
@@ -153,7 +154,7 @@ def plot_maps(
 ):
     """One panel per map (the first ``max_panels``), shared colour scale; returns the figure."""
     n = min(max_panels, maps.shape[0])
-    fig, axes = new_axes(figsize=(3.2 * n + 1, 3.6), ncols=n)
+    fig, axes = new_axes(figsize=(7.0, min(6.0 / n, 3.2) + 0.8), ncols=n)  # page-wide
     axes = axes if isinstance(axes, list) else [axes]
     shown, label = _mobility_scale(np.asarray(maps[:n], dtype=float), normalized, raw_scale)
     lo, hi = np.nanpercentile(shown, [1, 99])
