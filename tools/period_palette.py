@@ -21,13 +21,20 @@ import sys
 import numpy as np
 
 sys.path.insert(0, "tests/plotting")
-from colour_metrics import delta_e2000, pale, srgb_to_lab  # noqa: E402
+from test_colours import delta_e2000, srgb_to_lab  # noqa: E402
+
+
+def pale(rgb: np.ndarray) -> np.ndarray:
+    """The diagram's pale tint (0.45 colour + 0.55 white), vectorised."""
+    return 0.45 * np.asarray(rgb, dtype=float) + 0.55
+
 
 STATES = np.array([(1.0, 1.0, 1.0), (0.12, 0.12, 0.12), (0.55, 0.55, 0.55), (0.412, 0.086, 0.059)])
 N = 16
 
 
 def candidates(step: int = 24) -> np.ndarray:
+    """SRGB grid points inside the lightness and chroma limits."""
     v = np.linspace(0, 1, step + 1)
     rgb = np.array(list(itertools.product(v, v, v)))
     lab = srgb_to_lab(rgb)
@@ -40,7 +47,6 @@ def score_matrix(rgb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Pairwise cost matrix (min over the four comparisons) and each colour's state margin."""
     lab = srgb_to_lab(rgb)
     plab = srgb_to_lab(pale(rgb))
-    n = len(rgb)
     ss = delta_e2000(lab[:, None, :], lab[None, :, :])
     pp = 2.0 * delta_e2000(plab[:, None, :], plab[None, :, :])
     sp = delta_e2000(lab[:, None, :], plab[None, :, :])
@@ -56,6 +62,7 @@ def score_matrix(rgb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def main() -> None:
+    """Search and print the palette."""
     cand = candidates()
     anchors = np.array([[0.0, 0.45, 0.85], [0.85, 0.2, 0.25], [0.2, 0.55, 0.1], [0.9, 0.75, 0.1]])
     rgb = np.vstack([anchors, cand])

@@ -21,13 +21,13 @@ from wetgranular.experiment.compare import (
 )
 from wetgranular.experiment.figures import (
     DPI,
-    overlay_observations,
     plot_maps,
     plot_mobility,
     plot_residuals,
     save_figure,
 )
 from wetgranular.experiment.stability import STATE_COLORS, plot_stability, state_color
+from wetgranular.plotting.diagram import overlay_observations
 
 
 def run(argv, capsys):
@@ -115,7 +115,7 @@ def test_overlay_observations_on_a_diagram_axes():
     fig = Figure()
     ax = fig.add_subplot()
     ax.set_xlim(40, 80)
-    arts = overlay_observations(ax, obs)
+    arts = overlay_observations(ax, stability_diagram(obs))
     assert arts
     labels = ax.get_legend_handles_labels()[1]
     assert "observed spirals (up sweeps)" in labels
@@ -140,7 +140,7 @@ def test_residual_figure_title_names_the_parameter_set():
     fig = plot_residuals(res)
     title = fig.axes[0].get_title()
     assert "m = 96 g" in title
-    assert "bridge_volume = 1.2e-12" in title
+    assert "bridge_volume = 0.0012 +- 0.0001 mm\u00b3" in title  # the units of V_b = ... mm³
     fig.savefig("/dev/null", format="png")
 
 

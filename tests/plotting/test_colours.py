@@ -1,4 +1,4 @@
-"""Diagram colours: periodicities 1-12 pairwise distinguishable, every colour in the legend."""
+"""Diagram colours: periodicities 1-16 pairwise distinguishable, every colour in the legend."""
 
 from __future__ import annotations
 
@@ -36,9 +36,71 @@ def srgb_to_lab(rgb) -> np.ndarray:
     return np.stack([116 * f[:, 1] - 16, 500 * (f[:, 0] - f[:, 1]), 200 * (f[:, 1] - f[:, 2])], 1)
 
 
+def delta_e2000(lab1, lab2) -> np.ndarray:
+    """CIEDE2000 colour difference of CIELAB arrays (broadcast over leading axes).
+
+    Sharma, Wu and Dalal, Color Res. Appl. 30, 21 (2005), with kL = kC = kH = 1.
+    """
+    lab1 = np.asarray(lab1, dtype=float)
+    lab2 = np.asarray(lab2, dtype=float)
+    L1, a1, b1 = np.moveaxis(lab1, -1, 0)
+    L2, a2, b2 = np.moveaxis(lab2, -1, 0)
+    C1 = np.hypot(a1, b1)
+    C2 = np.hypot(a2, b2)
+    Cm = 0.5 * (C1 + C2)
+    G = 0.5 * (1 - np.sqrt(Cm**7 / (Cm**7 + 25.0**7)))
+    a1p, a2p = (1 + G) * a1, (1 + G) * a2
+    C1p, C2p = np.hypot(a1p, b1), np.hypot(a2p, b2)
+    h1p = np.degrees(np.arctan2(b1, a1p)) % 360
+    h2p = np.degrees(np.arctan2(b2, a2p)) % 360
+    dLp = L2 - L1
+    dCp = C2p - C1p
+    dh = h2p - h1p
+    dh = np.where(dh > 180, dh - 360, np.where(dh < -180, dh + 360, dh))
+    dh = np.where(C1p * C2p == 0, 0.0, dh)
+    dHp = 2 * np.sqrt(C1p * C2p) * np.sin(np.radians(dh) / 2)
+    Lm = 0.5 * (L1 + L2)
+    Cmp = 0.5 * (C1p + C2p)
+    hs = h1p + h2p
+    hm = np.where(
+        C1p * C2p == 0,
+        hs,
+        np.where(
+            np.abs(h1p - h2p) <= 180, hs / 2, np.where(hs < 360, (hs + 360) / 2, (hs - 360) / 2)
+        ),
+    )
+    T = (
+        1
+        - 0.17 * np.cos(np.radians(hm - 30))
+        + 0.24 * np.cos(np.radians(2 * hm))
+        + 0.32 * np.cos(np.radians(3 * hm + 6))
+        - 0.20 * np.cos(np.radians(4 * hm - 63))
+    )
+    dtheta = 30 * np.exp(-(((hm - 275) / 25) ** 2))
+    Rc = 2 * np.sqrt(Cmp**7 / (Cmp**7 + 25.0**7))
+    Sl = 1 + 0.015 * (Lm - 50) ** 2 / np.sqrt(20 + (Lm - 50) ** 2)
+    Sc = 1 + 0.045 * Cmp
+    Sh = 1 + 0.015 * Cmp * T
+    Rt = -np.sin(np.radians(2 * dtheta)) * Rc
+    return np.sqrt(
+        (dLp / Sl) ** 2 + (dCp / Sc) ** 2 + (dHp / Sh) ** 2 + Rt * (dCp / Sc) * (dHp / Sh)
+    )
+
+
 def delta_e(a, b) -> float:
-    """CIE76 colour difference between two sRGB colours."""
-    return float(np.linalg.norm(srgb_to_lab(a)[0] - srgb_to_lab(b)[0]))
+    """CIEDE2000 colour difference between two sRGB colours (follows perception)."""
+    return float(delta_e2000(srgb_to_lab(a)[0], srgb_to_lab(b)[0]))
+
+
+def test_ciede2000_reference_pairs():
+    # Sharma, Wu and Dalal (2005), table 1
+    for lab1, lab2, want in [
+        ((50, 2.6772, -79.7751), (50, 0, -82.7485), 2.0425),
+        ((50, 2.5, 0), (73, 25, -18), 27.1492),
+        ((90.8027, -2.0831, 1.441), (91.1528, -1.6435, 0.0447), 1.4441),
+        ((2.0776, 0.0795, -1.135), (0.9033, -0.0636, -0.5514), 0.9082),
+    ]:
+        assert float(delta_e2000(np.array(lab1), np.array(lab2))) == pytest.approx(want, abs=1e-4)
 
 
 def test_lab_conversion_known_values():
@@ -48,43 +110,51 @@ def test_lab_conversion_known_values():
     np.testing.assert_allclose(srgb_to_lab([1, 1, 1])[0], [100.0, 0.0, 0.0], atol=0.01)
 
 
-COLOURS = [period_colour(k) for k in range(1, 13)]
+COLOURS = [period_colour(k) for k in range(1, 17)]
 PALE = [pale(c) for c in COLOURS]
 STATES = [NO_DETACHMENT_COLOUR, CHAOTIC_COLOUR, ABOVE_MAX_COLOUR, UNRESOLVED_COLOUR]
 
 
 def test_state_colours_distinct_from_each_other():
     worst = min(delta_e(a, b) for a, b in itertools.combinations(STATES, 2))
-    assert worst >= 25.0
+    assert worst >= 20.0
 
 
-def test_twelve_distinct_colours():
-    assert len(PERIOD_COLOURS) == 12
-    assert len({tuple(c) for c in COLOURS}) == 12
+def test_sixteen_distinct_colours():
+    assert len(PERIOD_COLOURS) == 16
+    assert len({tuple(c) for c in COLOURS}) == 16
 
 
 @pytest.mark.parametrize(
     ("name", "pairs", "threshold"),
     [
-        ("periodicity vs periodicity", itertools.combinations(COLOURS, 2), 25.0),
-        ("pale vs pale", itertools.combinations(PALE, 2), 12.0),
-        ("periodicity vs pale", itertools.product(COLOURS, PALE), 25.0),
-        ("any vs other states", itertools.product(COLOURS + PALE, STATES), 25.0),
+        ("periodicity vs periodicity", itertools.combinations(COLOURS, 2), 17.0),
+        ("pale vs pale", itertools.combinations(PALE, 2), 8.5),
+        ("periodicity vs pale", itertools.product(COLOURS, PALE), 13.0),
+        ("any vs other states", itertools.product(COLOURS + PALE, STATES), 17.0),
     ],
 )  # fmt: skip
 def test_minimum_pairwise_delta_e(name, pairs, threshold):
-    # Delta E (CIE76) ~ 2.3 is a just-noticeable difference; 25 is clearly different
-    # colours side by side, 12 still clearly different tints.
+    # CIEDE2000 ~ 1 is a just-noticeable difference; 17 is clearly different colours side by
+    # side (the palette of issue 9 had 13.9 between its 5 and 12), 8.5 still distinct tints.
     worst = min(delta_e(a, b) for a, b in pairs)
     assert worst >= threshold, f"{name}: smallest Delta E {worst:.1f}"
 
 
-def test_previous_palette_fails_the_check():
-    # the palette before issue 9: 5 and 12 (and 1 and 10) hard to tell apart
-    old = ["#4477AA", "#EE6677", "#228833", "#CCBB44", "#66CCEE", "#AA3377", "#EE8866",
-           "#44BB99", "#BBCC33", "#77AADD", "#FFAABB", "#99DDFF"]  # fmt: skip
+@pytest.mark.parametrize(
+    "old",
+    [
+        # the palette before issue 9: 5 and 12 (and 1 and 10) hard to tell apart
+        ["#4477AA", "#EE6677", "#228833", "#CCBB44", "#66CCEE", "#AA3377", "#EE8866",
+         "#44BB99", "#BBCC33", "#77AADD", "#FFAABB", "#99DDFF"],
+        # the palette of issue 9 (a CIE76 search): 5 / 12 magenta / purple alike (issue 25)
+        ["#0087FF", "#F04B69", "#3C8700", "#F0D24B", "#B40078", "#00F0A5", "#C36900",
+         "#B478F0", "#009669", "#A5E169", "#87871E", "#781E87"],
+    ],
+)  # fmt: skip
+def test_previous_palettes_fail_the_check(old):
     worst = min(delta_e(to_rgb(a), to_rgb(b)) for a, b in itertools.combinations(old, 2))
-    assert worst < 25.0
+    assert worst < 17.0
 
 
 def _synthetic(max_k: int = 14) -> xr.Dataset:
