@@ -34,9 +34,13 @@ def figure_objects(block, block_vars, gallery_conf, **kwargs):
     figures = []
     for value in list(block_vars["example_globals"].values()):
         for fig in _candidates(value):
-            # pyplot's own figures have a manager; the "matplotlib" scraper saves those
-            if fig.canvas.manager is None and id(fig) not in seen:
-                seen.add(id(fig))
+            if id(fig) in seen:
+                continue
+            seen.add(id(fig))
+            # pyplot's own figures have a manager; the "matplotlib" scraper saves those (and
+            # closes them, which drops the manager: remembered here, so that a pyplot figure
+            # still held in a variable is not shown a second time after a later block)
+            if fig.canvas.manager is None:
                 figures.append(fig)
     names = []
     paths = block_vars["image_path_iterator"]

@@ -34,8 +34,7 @@ print(
 # %%
 # The figure, with the analytic lid line (dashed) and class I band edges (dotted):
 
-art = plot_diagram(ds, boundaries=b)
-art["ax"].set_title("set A (m = 113 g, H = 10.6 mm), willett rupture")
+art = plot_diagram(ds, boundaries=b, title="set A (m = 113 g, H = 10.6 mm), willett rupture")
 
 # %%
 # Share of the cells in each state:

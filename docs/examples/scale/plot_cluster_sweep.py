@@ -52,5 +52,4 @@ print("every variable identical:", same)
 # %%
 # The cluster's diagram:
 
-art = plot_diagram(remote)
-art["ax"].set_title("set A on a LocalCluster (101 x 241 cells)")
+art = plot_diagram(remote, title="set A on a LocalCluster (101 x 241 cells)")
