@@ -3,7 +3,7 @@
 :func:`reproduce` writes into a folder:
 
 * ``diagram_A.png/.pdf`` and ``diagram_A.nc`` — periodicity diagram of set A (willett rupture);
-* ``diagram_A_instant.png`` — the same with instant rupture (the analytic limit);
+* ``diagram_A_instant.png/.pdf`` — the same with instant rupture (the analytic limit);
 * ``boundaries_f.png/.pdf`` — class II period-2 and -3 boundaries of sets A-D against f;
 * ``collapse.png/.pdf`` — the same against f and against Gamma~ = f^2 (H-h)/g;
 * ``report.md`` — class I Gamma ranges, onsets f_min and Gamma~_c of periodicity 2 and 3 from
@@ -245,6 +245,16 @@ def _reproduce(outdir, f_step, gamma_step, presets, progress, formats, write_tex
     g = gamma_step * np.arange(int(round(30.0 / gamma_step)) + 1)
     written: dict[str, Path] = {}
     results = {}
+
+    def save_all(fig, stem: str, fmts=formats) -> None:
+        """Every format asked for (a PNG brings its PDF twin), then close the figure."""
+        for fmt in fmts:
+            if fmt == "pdf" and "png" in fmts:
+                continue  # written as the PNG's twin
+            for name in save_figure(fig, outdir / f"{stem}.{fmt}", pdf="pdf" in fmts):
+                written[Path(name).name] = Path(name)
+        plt.close(fig)
+
     for name in presets:
         p = preset(name)
         ds = diagram(p, f, g, progress=progress)
@@ -252,27 +262,21 @@ def _reproduce(outdir, f_step, gamma_step, presets, progress, formats, write_tex
         results[name] = b
         if name == "A":
             written["diagram_A.nc"] = write_dataset(ds, outdir / "diagram_A.nc")
-            art = plot_diagram(ds, boundaries=b)
-            art["ax"].set_title("set A (m = 113 g, H = 10.6 mm), willett rupture")
-            for fmt in formats:
-                written[f"diagram_A.{fmt}"] = save_figure(art["fig"], outdir / f"diagram_A.{fmt}")
-            plt.close(art["fig"])
+            art = plot_diagram(
+                ds, boundaries=b, title="set A (m = 113 g, H = 10.6 mm), willett rupture"
+            )
+            save_all(art["fig"], "diagram_A")
     pa = preset("A", rupture="instant")
     dsi = diagram(pa, f, g, progress=progress)
     bi = boundaries(dsi, params=pa)
-    art = plot_diagram(dsi, boundaries=bi)
-    art["ax"].set_title("set A, instant rupture (analytic limit)")
-    written["diagram_A_instant.png"] = save_figure(art["fig"], outdir / "diagram_A_instant.png")
-    plt.close(art["fig"])
-    art = plot_boundaries(results, against="f")
-    art["ax"].set_title("class II boundaries, sets " + ", ".join(presets))
-    for fmt in formats:
-        written[f"boundaries_f.{fmt}"] = save_figure(art["fig"], outdir / f"boundaries_f.{fmt}")
-    plt.close(art["fig"])
+    art = plot_diagram(dsi, boundaries=bi, title="set A, instant rupture (analytic limit)")
+    save_all(art["fig"], "diagram_A_instant")
+    art = plot_boundaries(
+        results, against="f", title="class II boundaries, sets " + ", ".join(presets)
+    )
+    save_all(art["fig"], "boundaries_f")
     art = plot_collapse(results)
-    for fmt in formats:
-        written[f"collapse.{fmt}"] = save_figure(art["fig"], outdir / f"collapse.{fmt}")
-    plt.close(art["fig"])
+    save_all(art["fig"], "collapse")
     # the bridge volume the published class I ranges imply, and the diagram it gives
     from .published import CLASS1_SET
 

@@ -68,14 +68,9 @@ def bifurcation_cmd(
         locate=locate,
     )
     if out is not None:
-        import matplotlib.pyplot as plt
-
         from ..plotting.attractors import plot_bifurcation
-        from ..plotting.figure import save_figure
 
-        art = plot_bifurcation(bif)
-        save_figure(art["fig"], out)
-        plt.close(art["fig"])
+        plot_bifurcation(bif, filename=out)  # a .png brings its .pdf twin
     if nc_out is not None:
         from ..sweep import write_dataset
 
@@ -118,17 +113,12 @@ def coexistence_cmd(
     out: Path = typer.Option(Path("coexistence.png"), "--out", help="Figure (.png/.pdf/.svg)."),
 ) -> None:
     """Figure of the cells with more than one attractor, coloured by the pair of periods."""
-    import matplotlib.pyplot as plt
-
     from ..plotting.attractors import plot_coexistence
-    from ..plotting.figure import save_figure
     from ..sweep import read_dataset
 
     check_outputs([("out", out, (".png", ".pdf", ".svg"))], inputs={"dataset": dataset})
     ds = read_dataset(dataset)
-    art = plot_coexistence(ds)
-    save_figure(art["fig"], out)
-    plt.close(art["fig"])
+    plot_coexistence(ds, filename=out)
     multi = float(np.mean(ds["n_attractors"].values >= 2))
     typer.echo(f"cells with coexisting attractors: {100 * multi:.2f} %")
     typer.echo(f"wrote {out}")

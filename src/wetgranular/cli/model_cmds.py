@@ -144,15 +144,10 @@ def trajectory_cmd(
     )
     traj = trajectory(params, _freq(f), _gamma(gamma), cycles)
     if out is not None:
-        import matplotlib.pyplot as plt
-
-        from ..plotting.figure import save_figure
         from ..plotting.trajectory import plot_trajectory
 
-        art = plot_trajectory(traj)
-        save_figure(art["fig"], out)
-        plt.close(art["fig"])
-        typer.echo(f"wrote {out}")
+        art = plot_trajectory(traj, filename=out)  # a .png brings its .pdf twin
+        typer.echo("wrote " + ", ".join(art["files"]))
     if csv_out is not None:
         buf = io.StringIO()
         w = csv.writer(buf)

@@ -231,14 +231,9 @@ def _phase_diagram(params, fa, ga, phase, phase_term, out, plot, resume, schedul
     if out is not None:
         typer.echo(f"wrote {out}")
     if plot is not None:
-        import matplotlib.pyplot as plt
-
         from ..plotting.diagram import plot_phase_diagram
-        from ..plotting.figure import save_figure
 
-        art = plot_phase_diagram(ds)
-        save_figure(art["fig"], plot)
-        plt.close(art["fig"])
+        plot_phase_diagram(ds, filename=plot)
         typer.echo(f"wrote {plot}")
 
 
@@ -356,10 +351,7 @@ def collapse_cmd(
     quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
 ) -> None:
     """Class II boundaries of several parameter sets against f and against Gamma~."""
-    import matplotlib.pyplot as plt
-
     from ..plotting.diagram import plot_collapse
-    from ..plotting.figure import save_figure
 
     names = _preset_list(presets)
     fa = parse_range("f", f, "Hz")
@@ -369,9 +361,7 @@ def collapse_cmd(
     results = compute_collapse(
         names, fa, ga, overrides=overrides, progress=None if not quiet else False
     )
-    art = plot_collapse(results)
-    save_figure(art["fig"], out)
-    plt.close(art["fig"])
+    plot_collapse(results, filename=out)
     typer.echo(f"wrote {out}")
 
 

@@ -511,7 +511,8 @@ class Session:
             raise InputError(f"format={fmt!r} is not allowed: png, pdf or svg")
         shown = self._shown_or_fail()
         return _through_file(
-            f"diagram.{fmt}", lambda p: save_diagram_figure(shown.ds, p, params=shown.params)
+            f"diagram.{fmt}",
+            lambda p: save_diagram_figure(shown.ds, p, params=shown.params, pdf=False),
         )
 
     def export_preset(self) -> bytes:

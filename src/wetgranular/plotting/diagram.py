@@ -257,6 +257,7 @@ def save_diagram_figure(
     boundaries: Any = None,
     overlay: str | None = None,
     observations: Any = None,
+    pdf: bool = True,
 ):
     """Write the figure of ``wetgranular diagram --plot PATH`` (.png, .pdf or .svg).
 
@@ -277,6 +278,8 @@ def save_diagram_figure(
         The stability diagram of a states table
         (:func:`wetgranular.experiment.stability_diagram`), whose observed pattern ranges are
         drawn over the diagram (``diagram --observations``, see :func:`overlay_observations`).
+    pdf : bool
+        Write a ``.png``'s PDF twin too.
 
     Returns
     -------
@@ -299,7 +302,7 @@ def save_diagram_figure(
     if observations is not None:
         overlay_observations(art["ax"], observations)
     try:
-        return Path(save_figure(art["fig"], path)[0])
+        return Path(save_figure(art["fig"], path, pdf=pdf)[0])
     finally:
         close_figure(art["fig"])
 
