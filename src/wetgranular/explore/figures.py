@@ -58,7 +58,7 @@ def _half_step(a: np.ndarray) -> float:
     return float(a[1] - a[0]) / 2 if a.size > 1 else 0.5
 
 
-def diagram_data(ds, max_period: int = 12) -> dict[str, list]:
+def diagram_data(ds, max_period: int = 16) -> dict[str, list]:
     """Column data of the diagram image: RGBA plus one 2-D array per hover field.
 
     Parameters
