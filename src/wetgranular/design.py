@@ -720,9 +720,15 @@ def write_design(
             shown(names[0], result.best[names[0]])[0],
             "r*",
             ms=10,
-            label="best",
         )
-        ax.legend(fontsize=6, loc="best")
+        ax.annotate(  # named at the star: a legend box would sit on the map
+            "best",
+            (shown(names[1], result.best[names[1]])[0], shown(names[0], result.best[names[0]])[0]),
+            xytext=(5, 5),
+            textcoords="offset points",
+            color="r",
+            fontsize=7,
+        )
     else:
         a = result.varied[names[0]]
         by = sorted(result.rows, key=lambda r: r[names[0]])
