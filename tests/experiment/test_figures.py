@@ -26,8 +26,12 @@ from wetgranular.experiment.figures import (
     plot_residuals,
     save_figure,
 )
-from wetgranular.experiment.stability import STATE_COLORS, plot_stability, state_color
-from wetgranular.plotting.diagram import overlay_observations
+from wetgranular.experiment.stability import (
+    STATE_COLORS,
+    plot_stability,
+    state_color,
+)
+from wetgranular.plotting.observations import overlay_observations
 
 
 def run(argv, capsys):

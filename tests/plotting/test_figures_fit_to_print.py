@@ -246,7 +246,7 @@ def _fake_result(p, o, *, unit, residuals=None):
 
 
 def test_design_score_map_in_the_users_units(tmp_path, caught):
-    from wetgranular.design import design, parse_vary, shown_units, write_design
+    from wetgranular.apps.design import design, parse_vary, shown_units, write_design
 
     vary = "mass=90g:130g:2,container_height=9mm:11mm:2"
     res = design(
@@ -337,7 +337,7 @@ def test_experiment_compare_figure(tmp_path, observations):
 
 def test_dem_point_figure(tmp_path, caught):
     from wetgranular.dem.analysis import synthetic
-    from wetgranular.plotting.dem import point_figure
+    from wetgranular.dem.figures import point_figure
 
     tr = synthetic(f=60.0, period=2, cycles=12, lid=True)
     tr.meta.update(h=3e-3, com_rest=1e-3, mass=0.1, f=60.0)
@@ -381,7 +381,7 @@ def test_plot_on_axes_draws_into_given_axes_and_leaves_them_open(tmp_path):
 def test_save_figure_refuses_other_suffixes(tmp_path):
     from matplotlib.figure import Figure
 
-    from wetgranular.errors import InputError
+    from wetgranular.base.errors import InputError
 
     with pytest.raises(InputError, match=r"\.png, \.pdf or \.svg"):
         figmod.save_figure(Figure(), tmp_path / "a.jpg")

@@ -2,8 +2,7 @@
 
 Every function takes ``ax=None`` (a new figure is made, see
 :func:`wetgranular.plotting.figure.plot_on_axes`) and returns the artists it drew.  This
-module draws; it imports no analysis (the state colours live here, and the analysis modules
-take them from here).
+module draws; it imports no analysis (the state colours live in :mod:`wetgranular.plotting.style`).
 """
 
 from __future__ import annotations
@@ -13,6 +12,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..plotting.figure import DPI, new_figure, plot_on_axes, save_figure
+from ..plotting.style import STATE_COLORS
 
 if TYPE_CHECKING:
     from .transitions import Transition
@@ -27,32 +27,7 @@ __all__ = [
     "plot_residuals",
     "describe_params",
     "DPI",
-    "STATE_COLORS",
-    "USER_COLORS",
-    "state_color",
 ]
-
-#: Colour of each state in the figures: the Okabe-Ito palette (distinguishable with the
-#: common colour-vision deficiencies), grey for the solid layer.
-STATE_COLORS = {
-    "solid": "#7f7f7f",
-    "liquid": "#56B4E9",
-    "standing_waves": "#009E73",
-    "spirals": "#D55E00",
-    "gas_bubbles": "#CC79A7",
-    "gas": "#E69F00",
-}
-#: Colours of user states (outside the vocabulary), in order of appearance.
-USER_COLORS = ("#0072B2", "#F0E442", "#000000", "#882255", "#44AA99", "#999933")
-
-
-def state_color(state: str, states: list[str] | None = None) -> str:
-    """Colour of a state: its :data:`STATE_COLORS` entry, else the next user colour."""
-    if state in STATE_COLORS:
-        return STATE_COLORS[state]
-    users = [s for s in (states or [state]) if s not in STATE_COLORS]
-    i = users.index(state) if state in users else 0
-    return USER_COLORS[i % len(USER_COLORS)]
 
 
 def _extent(shape, px_size, offset: float = 0.0):

@@ -19,7 +19,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from ..plotting.figure import plot_on_axes
-from .figures import STATE_COLORS, state_color
+from ..plotting.style import STATE_COLORS
 from .observations import Observations, Sweep
 
 __all__ = [
@@ -33,6 +33,18 @@ __all__ = [
 ]
 
 log = logging.getLogger(__name__)
+
+#: Colours of user states (outside the vocabulary), in order of appearance.
+USER_COLORS = ("#0072B2", "#F0E442", "#000000", "#882255", "#44AA99", "#999933")
+
+
+def state_color(state: str, states: list[str] | None = None) -> str:
+    """Colour of a state: its :data:`STATE_COLORS` entry, else the next user colour."""
+    if state in STATE_COLORS:
+        return STATE_COLORS[state]
+    users = [s for s in (states or [state]) if s not in STATE_COLORS]
+    i = users.index(state) if state in users else 0
+    return USER_COLORS[i % len(USER_COLORS)]
 
 
 @dataclass(frozen=True)

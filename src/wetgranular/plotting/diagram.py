@@ -32,8 +32,6 @@ __all__ = [
     "LegendEntry",
     "save_diagram_figure",
     "diagram_title",
-    "overlay_observations",
-    "OBS_MARKERS",
 ]
 
 
@@ -141,7 +139,7 @@ def plot_diagram(
     """
     import json
 
-    from ..theory import class1_band_edge, lid_gamma
+    from ..model.theory import class1_band_edge, lid_gamma
 
     use_style()
     fig = ax.figure
@@ -166,7 +164,7 @@ def plot_diagram(
         patches = tuple(Patch(facecolor=c, edgecolor="0.6", lw=0.3) for c in e.colours)
         handles.append(patches if len(patches) > 1 else patches[0])
         labels.append(e.label)
-    from ..params import parse_drive
+    from ..model.params import parse_drive
 
     drive = json.loads(ds.attrs.get("parameters", "{}")).get("drive", "")
     if analytic and any(r > 0.0 for _, r, _ in parse_drive(drive)):
@@ -277,7 +275,8 @@ def save_diagram_figure(
     observations : StabilityDiagram, optional
         The stability diagram of a states table
         (:func:`wetgranular.experiment.stability_diagram`), whose observed pattern ranges are
-        drawn over the diagram (``diagram --observations``, see :func:`overlay_observations`).
+        drawn over the diagram (``diagram --observations``, see
+        :func:`wetgranular.plotting.observations.overlay_observations`).
     pdf : bool
         Write a ``.png``'s PDF twin too.
 
@@ -291,7 +290,7 @@ def save_diagram_figure(
     from .figure import close_figure, save_figure
 
     if boundaries is None:
-        from ..regions import boundaries as find_boundaries
+        from ..sweep.regions import boundaries as find_boundaries
 
         boundaries = find_boundaries(ds, params=params)
     art = plot_diagram(ds, boundaries=boundaries, title=diagram_title(ds))
@@ -300,88 +299,13 @@ def save_diagram_figure(
 
         overlay_observable(art["ax"], ds, overlay)
     if observations is not None:
+        from .observations import overlay_observations
+
         overlay_observations(art["ax"], observations)
     try:
         return Path(save_figure(art["fig"], path, pdf=pdf)[0])
     finally:
         close_figure(art["fig"])
-
-
-#: Markers of the observed states drawn on model diagrams.
-OBS_MARKERS = {"standing_waves": "D", "spirals": "*"}
-
-
-def overlay_observations(ax, stability, *, states=("standing_waves", "spirals")) -> list:
-    """Draw observed pattern ranges on an (f, Gamma) model diagram; returns the artists.
-
-    For each pattern state, frequency and sweep direction the observed onset (lowest Gamma
-    at which the state is recorded) and end (highest) are marked, joined by a thin line,
-    with the Gamma step as error bar: filled markers for down sweeps, open for up sweeps,
-    white-edged black so that they stand out on any periodicity colour.  Their legend (only
-    these entries) goes below the axes, inside the figure; a legend already on the axes (the
-    periodicity legend) stays.
-
-    Parameters
-    ----------
-    ax : matplotlib.axes.Axes
-        Axes of a periodicity diagram (x: f in Hz, y: Gamma).
-    stability : StabilityDiagram
-        Result of :func:`wetgranular.experiment.stability_diagram` (anything with its
-        ``region(state, direction)``).
-    states : sequence of str
-        States drawn.
-    """
-    from matplotlib import patheffects
-
-    halo = [patheffects.withStroke(linewidth=2.5, foreground="w")]
-    artists: list = []
-    handles: list = []
-    lo, hi = ax.get_xlim()
-    shift = 0.006 * abs(hi - lo)  # down sweeps left, up sweeps right of the frequency
-    for state in states:
-        mk = OBS_MARKERS.get(state, "o")
-        for direction, face, sgn in (("down", "k", -1), ("up", "w", 1)):
-            r = stability.region(state, direction)
-            if r["f"].size == 0:
-                continue
-            r = dict(r, f=r["f"] + sgn * shift)
-            lab = f"observed {state.replace('_', ' ')} ({direction} sweeps)"
-            for key, err in (("low", "low_err"), ("high", "high_err")):
-                eb = ax.errorbar(
-                    r["f"],
-                    r[key],
-                    yerr=r[err],
-                    fmt=mk,
-                    ms=7 if mk == "*" else 5,
-                    mfc=face,
-                    mec="k",
-                    ecolor="k",
-                    elinewidth=0.8,
-                    capsize=2,
-                    label=lab if key == "low" else None,
-                    zorder=5,
-                )
-                for line in eb.lines[:1]:
-                    line.set_path_effects(halo)
-                artists.append(eb)
-                if key == "low":
-                    handles.append(eb)
-            artists += (ax.vlines(r["f"], r["low"], r["high"], color="k", lw=0.6, zorder=4),)
-    if handles:
-        previous = ax.get_legend()
-        ax.legend(
-            handles=handles,
-            loc="upper center",
-            bbox_to_anchor=(0.5, -0.16),
-            ncol=1,
-            frameon=False,
-            borderaxespad=0,
-        )
-        if previous is not None:  # keep the periodicity legend next to the observations'
-            ax.add_artist(previous)
-            # add_artist clips to the axes, which drops the legend from the layout: undo
-            previous.set_clip_on(False)
-    return artists
 
 
 def _edge_lines(ax, region, x_of_f, colour, label, gmin=-np.inf, gmax=np.inf):
@@ -406,7 +330,7 @@ def plot_phase_diagram(ds, *, ax: Any = None, max_period: int = 16) -> dict[str,
     Parameters
     ----------
     ds : xarray.Dataset
-        Result of :func:`wetgranular.sweep.drive.phase_diagram`.
+        Result of :func:`wetgranular.sweep.phase.phase_diagram`.
     ax : matplotlib.axes.Axes, optional
         Axes to draw in.
     max_period : int
@@ -463,7 +387,7 @@ def plot_boundaries(
     Parameters
     ----------
     results : dict
-        Label -> :class:`~wetgranular.regions.Boundaries` (one per parameter set).
+        Label -> :class:`~wetgranular.sweep.regions.Boundaries` (one per parameter set).
     periods : tuple of int
         Periodicities to draw.
     orbit_class : {'I', 'II'}
@@ -528,7 +452,7 @@ def plot_collapse(
         results, periods=periods, orbit_class=orbit_class, ax=a2, against="gamma_tilde"
     )
     a2.set_ylabel("")
-    from ..theory import critical_gamma_tilde
+    from ..model.theory import critical_gamma_tilde
 
     for k in periods:
         a2.axvline(float(critical_gamma_tilde(k + 1)), color=period_colour(k), lw=0.6, ls=":")

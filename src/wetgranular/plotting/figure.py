@@ -59,8 +59,8 @@ def save_figure(fig, path: str | os.PathLike, *, pdf: bool = True, dpi: int = DP
     InputError
         ``path`` has another suffix.
     """
-    from .._io import atomic_path
-    from ..errors import InputError
+    from ..base.errors import InputError
+    from ..base.io import atomic_path
 
     path = Path(path)
     suffix = path.suffix.lower()

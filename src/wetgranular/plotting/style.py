@@ -101,3 +101,17 @@ _STYLE = {
 def use_style() -> None:
     """Apply the package's publication defaults to matplotlib's rcParams."""
     matplotlib.rcParams.update(_STYLE)
+
+
+#: Colour of each state in the figures: the Okabe-Ito palette (distinguishable with the
+#: common colour-vision deficiencies), grey for the solid layer.
+STATE_COLORS = {
+    "solid": "#7f7f7f",
+    "liquid": "#56B4E9",
+    "standing_waves": "#009E73",
+    "spirals": "#D55E00",
+    "gas_bubbles": "#CC79A7",
+    "gas": "#E69F00",
+}
+#: Marker of each observed pattern state drawn over a diagram.
+OBS_MARKERS = {"standing_waves": "D", "spirals": "*"}

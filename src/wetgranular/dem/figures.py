@@ -6,8 +6,8 @@ import math
 from pathlib import Path
 from typing import Any
 
-from .figure import close_figure, plot_on_axes, save_figure
-from .style import COLUMN_WIDTH
+from ..plotting.figure import close_figure, plot_on_axes, save_figure
+from ..plotting.style import COLUMN_WIDTH
 
 __all__ = ["plot_dem_point", "point_figure"]
 
@@ -42,7 +42,7 @@ def plot_dem_point(params: Any, tr: Any, row: dict | None = None, axes: Any = No
     dict
         Artists by name plus ``"fig"`` and ``"axes"``.
     """
-    from ..dem.compare import align_model
+    from .analysis import align_model
 
     fig = axes[0].figure
     ax, axf = axes
