@@ -154,10 +154,8 @@ def diagram_cmd(
         if plot is None:
             raise InputError("observations is not allowed without --plot: it is drawn on it")
         from ..experiment.observations import load_observations
-        from ..experiment.stability import stability_diagram
 
-        # validated before the sweep; the figure draws the observed ranges of its stability
-        observations = stability_diagram(load_observations(observations))
+        observations = load_observations(observations)  # validated before the sweep
     if basins is not None and basins < 1:
         raise InputError(f"basins={basins!r} is not allowed: an integer >= 1")
     if overlay is not None:
