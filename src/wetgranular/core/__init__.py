@@ -8,7 +8,8 @@ No I/O, no units, no plotting, and no import of the package layers above (enforc
   convexity changes;
 * :mod:`.bridge`: the bridge-force laws (registry by name);
 * :mod:`.flight`: provably safe first-impact search; :mod:`.rupture`: DOP853 rupture
-  integration; :mod:`.roots`: Brent's method;
+  integration; :mod:`.roots`: Brent's method; :mod:`.newton`: the one safeguarded
+  Newton step of every other root search (core and lattice);
 * :mod:`.bounce`: the event-driven state machine and the orbit classification;
   :mod:`.grid`: the parallel sweep of many points.
 """

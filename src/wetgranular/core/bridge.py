@@ -7,8 +7,10 @@ A law is a name (the ``rupture`` option of the parameters), an integer code (slo
 on quantities).  The registry :data:`~wetgranular.core.laws.BRIDGE_LAWS` (names, codes, flags,
 SI formulae) lives in the numba-free :mod:`.laws`, so that the parameters can list the laws
 without loading numba.  Adding a law means: its entry and SI formula in :mod:`.laws`, its
-branch in :func:`pull` and :func:`force_factor` here, and its readable twin in
-``reference.py``; nothing else changes.
+branch in :func:`pull`, :func:`force_factor` and :func:`rupture_acc_c` here, and its readable
+twin in ``reference.py``; nothing else changes (the lattice's wall rupture calls
+:func:`force_factor`).  The Willett coefficients are written once, in
+:func:`~wetgranular.core.laws.willett_denominator`.
 
 Laws:
 
@@ -26,7 +28,7 @@ from __future__ import annotations
 
 import math
 
-from ._jit import jit
+from ._jit import jit, jit_inline
 from .drive import acceleration
 from .record import K_AMP, K_BRIDGE, K_KAPPA, K_N
 
@@ -42,9 +44,42 @@ __all__ = [
     "rupture_acc_c",
     "unpack",
     "willett_force_factor_si",
+    "willett_den",
+    "willett_phi",
 ]
 
-from .laws import BRIDGE_INSTANT, BRIDGE_LAWS, BRIDGE_WILLETT, BridgeLaw, willett_force_factor_si  # noqa: F401
+from .laws import (  # noqa: E402,F401
+    BRIDGE_INSTANT,
+    BRIDGE_LAWS,
+    BRIDGE_WILLETT,
+    BridgeLaw,
+    willett_denominator,
+    willett_force_factor_si,
+)
+
+#: :func:`~wetgranular.core.laws.willett_denominator` (the law's one formula) compiled for
+#: the kernels.
+_denominator = jit_inline(willett_denominator)
+
+
+@jit_inline
+def willett_den(s, kappa):
+    """1 / phi(s) of the Willett law at gap ``s`` (g / omega^2), S = kappa s clipped at 0.
+
+    The one kernel piece of the law: :func:`force_factor`, :func:`pull`,
+    :func:`rupture_acc_c` and the lattice's face bonds call it (n / den and 1 / den round as
+    the expressions they replace did).
+    """
+    S = kappa * s
+    if S < 0.0:
+        S = 0.0
+    return _denominator(S)
+
+
+@jit_inline
+def willett_phi(s, kappa):
+    """Willett force factor phi(s) = 1 / (1 + 2.1 S + 10 S^2), S = kappa s (S >= 0)."""
+    return 1.0 / willett_den(s, kappa)
 
 
 @jit
@@ -60,10 +95,7 @@ def integrates(k):
 def force_factor(s, k):
     """Dimensionless bridge force factor phi at gap ``s`` (g / omega^2) of law ``K_BRIDGE``."""
     if k[K_BRIDGE] == BRIDGE_WILLETT:
-        S = k[K_KAPPA] * s
-        if S < 0.0:
-            S = 0.0
-        return 1.0 / (1.0 + 2.1 * S + 10.0 * S * S)
+        return willett_phi(s, k[K_KAPPA])
     return 0.0
 
 
@@ -71,10 +103,7 @@ def force_factor(s, k):
 def pull(s, k):
     """Bridge force per unit weight n phi(s) at gap ``s`` (units of g)."""
     if k[K_BRIDGE] == BRIDGE_WILLETT:
-        S = k[K_KAPPA] * s
-        if S < 0.0:
-            S = 0.0
-        return k[K_N] / (1.0 + 2.1 * S + 10.0 * S * S)
+        return k[K_N] / willett_den(s, k[K_KAPPA])
     return 0.0
 
 
@@ -103,10 +132,7 @@ def rupture_acc_c(tau, s, sig, c, kt):
     else:
         base = sig * (-1.0 - acceleration(tau, kt))
     if bridge == BRIDGE_WILLETT:
-        S = kappa * s
-        if S < 0.0:
-            S = 0.0
-        return base - n / (1.0 + 2.1 * S + 10.0 * S * S)
+        return base - n / willett_den(s, kappa)
     return base
 
 

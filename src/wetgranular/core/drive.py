@@ -29,6 +29,7 @@ import math
 import numpy as np
 
 from ._jit import jit
+from .newton import newton_step
 from .record import (
     K_AMP,
     K_BREAK,
@@ -59,6 +60,7 @@ __all__ = [
     "position",
     "velocity",
     "acceleration",
+    "motion",
     "jerk_bound",
     "has_window",
     "in_window",
@@ -180,6 +182,41 @@ def acceleration(tau, k):
     if k[K_DRIVE] == DRIVE_SINE:
         return acceleration_c(tau, head(k), None)
     return acceleration_c(tau, head(k), k)
+
+
+@jit
+def motion(tau, k):
+    """Position, velocity, acceleration and jerk of the bottom at phase ``tau``, in one pass.
+
+    For kernels that need all four at once (the lattice's release and impact searches): one
+    sine and cosine of each term instead of one per quantity.  Reads the same slots as
+    :func:`position` (``K_AMP``, ``K_NTERMS``, the terms (q, r, phi) of ``K_TERMS``; a sine
+    record has no term) and rounds the same way as :func:`position`, :func:`velocity` and
+    :func:`acceleration`.
+
+    Returns
+    -------
+    z, v, a, j : float
+        Position (g / omega^2), velocity (g / omega), acceleration (g), jerk (g omega).
+    """
+    s = math.sin(tau)
+    c = math.cos(tau)
+    z = s
+    v = c
+    a = -s
+    jk = -c
+    for j in range(int(k[K_NTERMS])):
+        q = k[K_TERMS + 3 * j]
+        r = k[K_TERMS + 3 * j + 1]
+        arg = q * tau + k[K_TERMS + 3 * j + 2]
+        sj = math.sin(arg)
+        cj = math.cos(arg)
+        z += r * sj
+        v += r * q * cj
+        a -= r * q * q * sj
+        jk -= r * q * q * q * cj
+    amp = k[K_AMP]
+    return amp * z, amp * v, amp * a, amp * jk
 
 
 @jit
@@ -401,22 +438,14 @@ def bottom_convex(a, b, k):
 def _root(k, c, a, b, fa):
     """Root of z''(tau) - c in [a, b] given f(a) = fa and a sign change.
 
-    Newton's method on the jerk, safeguarded by bisection (the bracket always shrinks).
+    Newton's method on the jerk, safeguarded by bisection (:func:`.newton.newton_step`).
     """
     x = 0.5 * (a + b)
     for _ in range(100):
         fx = acceleration_c(x, k, k) - c
         if fx == 0.0:
             return x
-        if (fx > 0.0) == (fa > 0.0):
-            a = x
-            fa = fx
-        else:
-            b = x
-        d = _jerk(x, k)
-        xn = x - fx / d if d != 0.0 else 0.5 * (a + b)
-        if not (a < xn < b):
-            xn = 0.5 * (a + b)
+        xn, a, b = newton_step(x, fx, _jerk(x, k), a, b, fa)
         if abs(xn - x) <= 1e-14 or b - a <= 1e-13:
             return xn
         x = xn

@@ -19,6 +19,9 @@ __all__ = [
     "DRIVE_FOURIER",
     "DRIVE_NAMES",
     "CONTACT_FACTORS",
+    "WILLETT_LINEAR",
+    "WILLETT_QUADRATIC",
+    "willett_denominator",
     "willett_force_factor_si",
     "instant_force_factor_si",
 ]
@@ -34,6 +37,22 @@ CONTACT_FACTORS = {"sphere_sphere": 1.0, "sphere_plate": 2.0}
 BRIDGE_WILLETT = 0
 BRIDGE_INSTANT = 1
 
+#: The coefficients of the Willett et al. (2000) law phi(S) = 1 / (1 + b S + a S^2) for
+#: equal spheres: the only place they are written (the kernels of :mod:`.bridge`, the lattice,
+#: the SI formula and the closed-form bridge energies all read them from here).
+WILLETT_LINEAR = 2.1
+WILLETT_QUADRATIC = 10.0
+
+
+def willett_denominator(S: Any) -> Any:
+    """The Willett law's 1 / phi: ``1 + 2.1 S + 10 S^2`` at the scaled gap S = (s/2) sqrt(r/V_b).
+
+    Plain arithmetic, the one piece of the law: the SI formula below calls it on floats,
+    arrays or pint quantities, and :mod:`.bridge` compiles it for the kernels (core and
+    lattice), so that every copy of phi rounds the same way.
+    """
+    return 1.0 + WILLETT_LINEAR * S + WILLETT_QUADRATIC * S * S
+
 
 def willett_force_factor_si(s: Any, V_b: Any, r: Any) -> Any:
     """Willett et al. (2000) force factor phi(s) in SI units (dimensionless result).
@@ -48,7 +67,7 @@ def willett_force_factor_si(s: Any, V_b: Any, r: Any) -> Any:
         Bead radius (m).
     """
     S = (s / 2.0) * (r / V_b) ** 0.5
-    return 1.0 / (1.0 + 2.1 * S + 10.0 * S * S)
+    return 1.0 / willett_denominator(S)
 
 
 def instant_force_factor_si(s: Any, V_b: Any, r: Any) -> Any:

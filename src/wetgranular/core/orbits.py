@@ -54,6 +54,7 @@ from .bounce import (
 )
 from .bridge import integrates
 from .drive import next_start, next_start_after, position, velocity
+from .laws import WILLETT_LINEAR, WILLETT_QUADRATIC
 from .record import K_AMP, K_BRIDGE, K_KAPPA, K_L, K_N, K_PERIOD, K_SC
 from .rupture import rupture
 
@@ -622,8 +623,8 @@ def bridge_energy(k):
     sc = k[K_SC]
     if kap <= 0.0:
         return k[K_N] * sc
-    a = 10.0
-    b = 2.1
+    a = WILLETT_QUADRATIC
+    b = WILLETT_LINEAR
     c = 1.0
     d = math.sqrt(4.0 * a * c - b * b)
     x = kap * sc

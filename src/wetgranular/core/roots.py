@@ -6,6 +6,10 @@ their rates, given the launch (tau0, z0, v0), the amplitude and lid height, and 
 than the sine the record of kernel constants (the wall motion comes from
 :mod:`~wetgranular.core.drive`).  All quantities are dimensionless: phase
 ``tau`` in rad, lengths in units of g / omega^2.
+
+The other root searches of the kernels (drive windows, rupture events, the lattice) are
+bracketed Newton iterations that share one step, :func:`.newton.newton_step`; it lives in
+its own module below :mod:`~wetgranular.core.drive`, which this one imports.
 """
 
 from __future__ import annotations

@@ -28,6 +28,7 @@ from ._jit import jit
 from .bridge import rupture_acc_c, unpack
 from .drive import head
 from .laws import DRIVE_SINE
+from .newton import falsi_step, newton_step
 from .record import K_DRIVE, K_GAMMA, K_N, K_PERIOD, K_RTOL, K_SC
 
 __all__ = ["rupture", "rupture_c", "d8_step"]
@@ -121,14 +122,7 @@ def _guess(h, s0, u0, a0, s1, u1, a1, target):
     d = h * flo / (flo - (s1 - target)) if flo != s1 - target else 0.5 * h
     for _ in range(30):
         v, dv = _hermite(d / h, h, s0, u0, a0, s1, u1, a1)
-        fv = v - target
-        if (fv > 0.0) == (flo > 0.0):
-            lo = d
-        else:
-            hi = d
-        dn = d - fv / dv if dv != 0.0 else 0.5 * (lo + hi)
-        if not (lo < dn < hi):
-            dn = 0.5 * (lo + hi)
+        dn, lo, hi = newton_step(d, v - target, dv, lo, hi, flo)
         if abs(dn - d) <= 1e-14 * h:
             return dn
         d = dn
@@ -156,13 +150,7 @@ def _locate(tau, s, u, k1u, hb, sb, ub, ab, sig, c, kt, target, Ks, Ku):
         fd = sd - target
         if fd == 0.0:
             return d
-        if (fd > 0.0) == (fa > 0.0):
-            lo = d
-        else:
-            hi = d
-        dn = d - fd / ud if ud != 0.0 else 0.5 * (lo + hi)
-        if not (lo < dn < hi):
-            dn = 0.5 * (lo + hi)
+        dn, lo, hi = newton_step(d, fd, ud, lo, hi, fa)
         if abs(dn - d) <= 1e-15 + 4.4e-16 * abs(d) or hi - lo <= 1e-15:
             return dn
         d = dn
@@ -181,15 +169,7 @@ def _extremum(tau, s, u, k1u, hb, ub, sig, c, kt, Ks, Ku):
         _, ud = _sub(tau, s, u, k1u, d, sig, c, kt, Ks, Ku)
         if ud == 0.0:
             return d
-        if (ud > 0.0) == (ulo > 0.0):
-            lo = d
-            ulo = ud
-        else:
-            hi = d
-            uhi = ud
-        dn = lo + (hi - lo) * ulo / (ulo - uhi)
-        if not (lo < dn < hi):
-            dn = 0.5 * (lo + hi)
+        dn, lo, hi, ulo, uhi = falsi_step(d, ud, lo, hi, ulo, uhi)
         if abs(dn - d) <= 1e-15 + 4.4e-16 * abs(d) or hi - lo <= 1e-15:
             return dn
         d = dn

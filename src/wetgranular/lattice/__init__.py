@@ -15,8 +15,9 @@ from .model import (
     LatticeRun,
     LatticeState,
     geometry,
+    coupling_record,
     initial_state,
-    kernel_record,
+    records,
     run_lattice,
 )
 from .params import LatticeParams, bridge_work
@@ -28,8 +29,9 @@ __all__ = [
     "LatticeRun",
     "LatticeState",
     "bridge_work",
+    "coupling_record",
     "geometry",
     "initial_state",
-    "kernel_record",
+    "records",
     "run_lattice",
 ]

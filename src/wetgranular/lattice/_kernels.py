@@ -2,7 +2,17 @@
 
 Dimensionless units as in :mod:`wetgranular.core`: phase tau = omega t (rad), lengths in
 g / omega^2, velocities in g / omega, accelerations in g.  The bottom is at ``zw(tau)`` given
-by :func:`drive` and the lid at ``zw(tau) + L``.
+by :func:`wetgranular.core.drive.motion` and the lid at ``zw(tau) + L``.
+
+One physics with the single-particle kernels
+--------------------------------------------
+The kernels take two records: ``k``, the record of :mod:`wetgranular.core.record` filled by
+``wetgranular.model.record.kernel_record`` (the same slots ``K_N``, ``K_L``, ``K_SC``,
+``K_KAPPA``, ``K_BRIDGE``, the drive ``K_AMP`` and its terms (q, r, phi) at ``K_TERMS``), and
+``c``, the lattice's own coupling constants (slots ``C_*`` below, nothing of core's).  The
+wall's bridge force is the registry's law (:func:`wetgranular.core.bridge.force_factor`),
+the face bonds use the same Willett phi (:func:`wetgranular.core.bridge.willett_phi`), and
+every root search takes the safeguarded Newton step of :mod:`wetgranular.core.newton`.
 
 Integrator (docs/lattice.md section 4)
 --------------------------------------
@@ -32,12 +42,14 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import prange
 
-from ..core._jit import jit, pjit
+from ..core._jit import jit, pjit, prange
+from ..core.bridge import force_factor, integrates, willett_phi
+from ..core.drive import motion
+from ..core.newton import falsi_step, newton_step
+from ..core.record import K_L, K_N, K_SC
 
 __all__ = [
-    "drive",
     "shear_force",
     "coupling_pass",
     "advance_column",
@@ -48,25 +60,18 @@ __all__ = [
 TWO_PI = 2.0 * math.pi
 
 # ----------------------------------------------------------------------------- constants
-# slots of the kernel constant record (one float64 array built by lattice.model)
-K_N = 0  # cohesion number n
-K_L = 1  # lid height L omega^2 / g
-K_SC = 2  # wall rupture distance s_c omega^2 / g
-K_KAPPA = 3  # Willett scale: S = kappa s
-K_INSTANT = 4  # 1.0: instant rupture
-K_H = 5  # macro step (rad)
-K_KS = 6  # shear stiffness per face / (m_col omega^2)
-K_DC = 7  # shear rupture distance (g/omega^2)
-K_D = 8  # bead diameter (g/omega^2)
-K_KAPPA_S = 9  # Willett scale of the face bridges (S = kappa_s s)
-K_ZETA = 10  # shear damping / omega
-K_MOB_GAIN = 11  # mobility per unit impact energy (1 / (g/omega)^2)
-K_MOB_DECAY = 12  # exp(-h / (omega tau_m))
-K_MOB_MAX = 13  # largest mobility (fraction of wall cohesion removed)
-N_CONST = 14
-
-# drive record: dpar[0] = amplitude z0 (g/omega^2), dpar[1] = number of extra terms J,
-# then J triples (r_j, q_j, phi_j) of z = z0 [sin tau + sum r_j sin(q_j tau + phi_j)]
+# slots of the coupling record ``c`` (one float64 array built by lattice.model); the
+# single-particle constants and the drive are in core's record ``k``
+C_H = 0  # macro step (rad)
+C_KS = 1  # shear stiffness per face / (m_col omega^2)
+C_DC = 2  # shear rupture distance (g/omega^2)
+C_D = 3  # bead diameter (g/omega^2)
+C_KAPPA_S = 4  # Willett scale of the face bridges (S = kappa_s s)
+C_ZETA = 5  # shear damping / omega
+C_MOB_GAIN = 6  # mobility per unit impact energy (1 / (g/omega)^2)
+C_MOB_DECAY = 7  # exp(-h / (omega tau_m))
+C_MOB_MAX = 8  # largest mobility (fraction of wall cohesion removed)
+N_COUPLING = 9
 
 # modes
 STUCK = 0
@@ -84,60 +89,9 @@ F_GAP_BOTTOM = 2
 F_GAP_LID = 3
 
 
-# ----------------------------------------------------------------------------- drive
-@jit
-def drive(tau, dpar):
-    """Position, velocity, acceleration and jerk of the bottom at phase ``tau``.
-
-    ``z = z0 [sin(tau) + sum_j r_j sin(q_j tau + phi_j)]`` (dimensionless).  This is the one
-    place the drive enters; a Fourier-series drive only fills more terms of ``dpar``.
-
-    Parameters
-    ----------
-    tau : float
-        Phase (rad).
-    dpar : float64 array
-        ``[z0, J, r_1, q_1, phi_1, ...]``; for a sine ``z0 = Gamma``.
-
-    Returns
-    -------
-    z, v, a, j : float
-        Bottom position (g/omega^2), velocity (g/omega), acceleration (g) and its rate.
-    """
-    z0 = dpar[0]
-    s = math.sin(tau)
-    c = math.cos(tau)
-    z = s
-    v = c
-    a = -s
-    jk = -c
-    nj = int(dpar[1])
-    for j in range(nj):
-        r = dpar[2 + 3 * j]
-        q = dpar[3 + 3 * j]
-        ph = dpar[4 + 3 * j]
-        arg = q * tau + ph
-        sj = math.sin(arg)
-        cj = math.cos(arg)
-        z += r * sj
-        v += r * q * cj
-        a -= r * q * q * sj
-        jk -= r * q * q * q * cj
-    return z0 * z, z0 * v, z0 * a, z0 * jk
-
-
 # ----------------------------------------------------------------------------- coupling
 @jit
-def bridge_phi(s, kappa):
-    """Willett et al. (2000) force factor 1 / (1 + 2.1 S + 10 S^2), S = kappa s (s >= 0)."""
-    S = kappa * s
-    if S < 0.0:
-        S = 0.0
-    return 1.0 / (1.0 + 2.1 * S + 10.0 * S * S)
-
-
-@jit
-def shear_force(dz, dv, K):
+def shear_force(dz, dv, c):
     """Acceleration of a column from one neighbour at height difference ``dz`` (g units).
 
     ``dz = z_neighbour - z_column``, ``dv = v_neighbour - v_column``.  The face bridges
@@ -148,31 +102,32 @@ def shear_force(dz, dv, K):
     mass).  Beyond the shear rupture distance ``d_c`` (where ``s = s_c``) the bridges are
     broken and the force is zero (the kink).  While bonded, a viscous term ``zeta dv`` damps
     the relative motion.  Odd in (dz, dv): the force on the neighbour is exactly opposite.
+    ``c`` is the coupling record; phi is core's Willett law with the face scale ``C_KAPPA_S``.
     """
     adz = abs(dz)
-    if adz >= K[K_DC]:
+    if adz >= c[C_DC]:
         return 0.0
-    d = K[K_D]
+    d = c[C_D]
     r = math.sqrt(d * d + dz * dz)
     s = r - d
-    return K[K_KS] * d * bridge_phi(s, K[K_KAPPA_S]) * dz / r + K[K_ZETA] * dv
+    return c[C_KS] * d * willett_phi(s, c[C_KAPPA_S]) * dz / r + c[C_ZETA] * dv
 
 
 @jit
-def _bond(i, j, z, v, K):
+def _bond(i, j, z, v, c):
     if j < 0:
         return 0.0
-    return shear_force(z[j] - z[i], v[j] - v[i], K)
+    return shear_force(z[j] - z[i], v[j] - v[i], c)
 
 
 @jit
-def _column_force(i, z, v, nb, K):
+def _column_force(i, z, v, nb, c):
     """Sum of the four bond forces of column ``i`` as (-x + +x) + (-y + +y).
 
     The same floating-point result for a rotated or mirrored lattice (pair sums commute).
     """
-    fx = _bond(i, nb[i, 0], z, v, K) + _bond(i, nb[i, 1], z, v, K)
-    fy = _bond(i, nb[i, 2], z, v, K) + _bond(i, nb[i, 3], z, v, K)
+    fx = _bond(i, nb[i, 0], z, v, c) + _bond(i, nb[i, 1], z, v, c)
+    fy = _bond(i, nb[i, 2], z, v, c) + _bond(i, nb[i, 3], z, v, c)
     return fx + fy
 
 
@@ -189,7 +144,7 @@ def _face_energy(i, j, imp):
 
 
 @pjit
-def coupling_pass(z, v, nb, imp, mob, acc, K):
+def coupling_pass(z, v, nb, imp, mob, acc, c):
     """Coupling accelerations ``acc`` and mobilities ``mob`` of all columns (in place).
 
     Parameters
@@ -207,15 +162,15 @@ def coupling_pass(z, v, nb, imp, mob, acc, K):
         face, while a layer that lands as a whole (the single-particle model) gains none.
     acc : float64 array (m,)
         Output accelerations (g).
-    K : float64 array
-        Constant record.
+    c : float64 array
+        Coupling record (slots ``C_*``).
     """
     m = z.shape[0]
-    gain = K[K_MOB_GAIN]
-    decay = K[K_MOB_DECAY]
-    mmax = K[K_MOB_MAX]
+    gain = c[C_MOB_GAIN]
+    decay = c[C_MOB_DECAY]
+    mmax = c[C_MOB_MAX]
     for i in prange(m):
-        acc[i] = _column_force(i, z, v, nb, K)
+        acc[i] = _column_force(i, z, v, nb, c)
         if gain > 0.0:
             e = (_face_energy(i, nb[i, 0], imp) + _face_energy(i, nb[i, 1], imp)) + (
                 _face_energy(i, nb[i, 2], imp) + _face_energy(i, nb[i, 3], imp)
@@ -226,7 +181,7 @@ def coupling_pass(z, v, nb, imp, mob, acc, K):
 
 # ----------------------------------------------------------------------------- one column
 @jit
-def _fval(kind, t, p0, p1, p2, p3, dpar, L):
+def _fval(kind, t, p0, p1, p2, p3, k, L):
     """Function ``kind`` and its derivative at phase t.
 
     Release functions (>= 0: the wall lets go), p0 = n_eff, p1 = g_eff:
@@ -235,7 +190,7 @@ def _fval(kind, t, p0, p1, p2, p3, dpar, L):
     Gaps (<= 0: contact), flight launched at p0 = t0 from p1 = z0 with p2 = v0, p3 = g_eff:
     bottom ``z - zw``, lid ``zw + L - z``.
     """
-    zw, vw, a, da = drive(t, dpar)
+    zw, vw, a, da = motion(t, k)
     if kind == F_RELEASE_BOTTOM:
         return -a - p0 - p1, -da
     if kind == F_RELEASE_LID:
@@ -268,21 +223,15 @@ def _gap_known(kind, w, t, t0, z0, v0, geff, L):
 
 
 @jit
-def _root(kind, a, b, fa, fb, p0, p1, p2, p3, dpar, L):
+def _root(kind, a, b, fa, fb, p0, p1, p2, p3, k, L):
     """Root of ``kind`` in [a, b], fa and fb of opposite sign (Newton, bisection safeguard)."""
-    lo, hi, flo = a, b, fa
+    lo, hi = a, b
     x = a + (b - a) * fa / (fa - fb)
     for _ in range(60):
-        fx, dfx = _fval(kind, x, p0, p1, p2, p3, dpar, L)
+        fx, dfx = _fval(kind, x, p0, p1, p2, p3, k, L)
         if fx == 0.0:
             return x
-        if (fx > 0.0) == (flo > 0.0):
-            lo, flo = x, fx
-        else:
-            hi = x
-        xn = x - fx / dfx if dfx != 0.0 else 0.5 * (lo + hi)
-        if not (lo < xn < hi):
-            xn = 0.5 * (lo + hi)
+        xn, lo, hi = newton_step(x, fx, dfx, lo, hi, fa)
         if abs(xn - x) <= ROOT_TOL or hi - lo <= ROOT_TOL:
             return xn
         x = xn
@@ -290,21 +239,15 @@ def _root(kind, a, b, fa, fb, p0, p1, p2, p3, dpar, L):
 
 
 @jit
-def _deriv_root(kind, a, b, da, db, p0, p1, p2, p3, dpar, L):
+def _deriv_root(kind, a, b, da, db, p0, p1, p2, p3, k, L):
     """Extremum of ``kind`` in (a, b) where its derivative changes sign (secant-bisection)."""
     lo, hi, dlo, dhi = a, b, da, db
     x = lo + (hi - lo) * dlo / (dlo - dhi)
     for _ in range(60):
-        _, dx = _fval(kind, x, p0, p1, p2, p3, dpar, L)
+        _, dx = _fval(kind, x, p0, p1, p2, p3, k, L)
         if dx == 0.0:
             return x
-        if (dx > 0.0) == (dlo > 0.0):
-            lo, dlo = x, dx
-        else:
-            hi, dhi = x, dx
-        xn = lo + (hi - lo) * dlo / (dlo - dhi)
-        if not (lo < xn < hi):
-            xn = 0.5 * (lo + hi)
+        xn, lo, hi, dlo, dhi = falsi_step(x, dx, lo, hi, dlo, dhi)
         if abs(xn - x) <= ROOT_TOL or hi - lo <= ROOT_TOL:
             return xn
         x = xn
@@ -312,7 +255,7 @@ def _deriv_root(kind, a, b, da, db, p0, p1, p2, p3, dpar, L):
 
 
 @jit
-def first_nonneg(kind, a, b, fa, da, fb, db, p0, p1, p2, p3, dpar, L):
+def first_nonneg(kind, a, b, fa, da, fb, db, p0, p1, p2, p3, k, L):
     """First phase in [a, b] where function ``kind`` is >= 0, or +inf.
 
     Checks the end of the interval and, when the derivative changes sign from + to -, the
@@ -323,17 +266,17 @@ def first_nonneg(kind, a, b, fa, da, fb, db, p0, p1, p2, p3, dpar, L):
     if fa >= 0.0:
         return a
     if fb >= 0.0:
-        return _root(kind, a, b, fa, fb, p0, p1, p2, p3, dpar, L)
+        return _root(kind, a, b, fa, fb, p0, p1, p2, p3, k, L)
     if da > 0.0 and db < 0.0:
-        m = _deriv_root(kind, a, b, da, db, p0, p1, p2, p3, dpar, L)
-        fm, _ = _fval(kind, m, p0, p1, p2, p3, dpar, L)
+        m = _deriv_root(kind, a, b, da, db, p0, p1, p2, p3, k, L)
+        fm, _ = _fval(kind, m, p0, p1, p2, p3, k, L)
         if fm >= 0.0:
-            return _root(kind, a, m, fa, fm, p0, p1, p2, p3, dpar, L)
+            return _root(kind, a, m, fa, fm, p0, p1, p2, p3, k, L)
     return math.inf
 
 
 @jit
-def _neg_gap_first(kind, a, b, ga, da, gb, db, t0, z0, v0, geff, dpar, L):
+def _neg_gap_first(kind, a, b, ga, da, gb, db, t0, z0, v0, geff, k, L):
     """First contact (gap <= 0) of a flight in [a, b], or +inf.
 
     A flight launched from this very wall at ``a = t0`` (instant rupture: zero gap and zero
@@ -346,29 +289,29 @@ def _neg_gap_first(kind, a, b, ga, da, gb, db, t0, z0, v0, geff, dpar, L):
         if gb > 0.0:
             return math.inf
         a2 = a + 1e-7 * (b - a)
-        g2, d2 = _fval(kind, a2, t0, z0, v0, geff, dpar, L)
+        g2, d2 = _fval(kind, a2, t0, z0, v0, geff, k, L)
         if d2 <= 0.0 or g2 <= 0.0:
             return a2
-        m = _deriv_root(kind, a2, b, d2, db, t0, z0, v0, geff, dpar, L) if db < 0.0 else b
-        gm, _ = _fval(kind, m, t0, z0, v0, geff, dpar, L)
+        m = _deriv_root(kind, a2, b, d2, db, t0, z0, v0, geff, k, L) if db < 0.0 else b
+        gm, _ = _fval(kind, m, t0, z0, v0, geff, k, L)
         if gm <= 0.0:
             return m
-        return _root(kind, m, b, gm, gb, t0, z0, v0, geff, dpar, L)
+        return _root(kind, m, b, gm, gb, t0, z0, v0, geff, k, L)
     if gb <= 0.0:
-        return _root(kind, a, b, ga, gb, t0, z0, v0, geff, dpar, L)
+        return _root(kind, a, b, ga, gb, t0, z0, v0, geff, k, L)
     if da < 0.0 and db > 0.0:
-        m = _deriv_root(kind, a, b, da, db, t0, z0, v0, geff, dpar, L)
-        gm, _ = _fval(kind, m, t0, z0, v0, geff, dpar, L)
+        m = _deriv_root(kind, a, b, da, db, t0, z0, v0, geff, k, L)
+        gm, _ = _fval(kind, m, t0, z0, v0, geff, k, L)
         if gm <= 0.0:
-            return _root(kind, a, m, ga, gm, t0, z0, v0, geff, dpar, L)
+            return _root(kind, a, m, ga, gm, t0, z0, v0, geff, k, L)
     return math.inf
 
 
 @jit
-def _rupt_acc(t, s, sig, neff, geff, kappa, dpar):
-    """Gap acceleration during rupture: sig (-a_w - g_eff) - n_eff phi(s)."""
-    _, _, a, _ = drive(t, dpar)
-    return sig * (-a - geff) - neff * bridge_phi(s, kappa)
+def _rupt_acc(t, s, sig, neff, geff, k):
+    """Gap acceleration during rupture: sig (-a_w - g_eff) - n_eff phi(s), phi of ``K_BRIDGE``."""
+    _, _, a, _ = motion(t, k)
+    return sig * (-a - geff) - neff * force_factor(s, k)
 
 
 @jit
@@ -394,13 +337,7 @@ def _hermite_root(h, s0, u0, s1, u1, target):
             + (-6 * t2 + 6 * t) * s1 / h
             + (3 * t2 - 2 * t) * u1
         )
-        if (val > 0.0) == (f0 > 0.0):
-            lo = x
-        else:
-            hi = x
-        xn = x - val / der if der != 0.0 else 0.5 * (lo + hi)
-        if not (lo < xn < hi):
-            xn = 0.5 * (lo + hi)
+        xn, lo, hi = newton_step(x, val, der, lo, hi, f0)
         if abs(xn - x) <= 1e-15 + 1e-14 * h:
             x = xn
             break
@@ -409,7 +346,7 @@ def _hermite_root(h, s0, u0, s1, u1, target):
 
 
 @jit
-def advance_column(mode, wall, z, v, t0, t1, hold, acc, neff, K, dpar, w0, w1):
+def advance_column(mode, wall, z, v, t0, t1, hold, acc, neff, k, c, w0, w1):
     """Advance one column from ``t0`` to ``t1`` with the coupling acceleration ``acc``.
 
     Parameters
@@ -426,10 +363,12 @@ def advance_column(mode, wall, z, v, t0, t1, hold, acc, neff, K, dpar, w0, w1):
         Coupling acceleration (g), constant over the step.
     neff : float
         Cohesion number with the mobility applied, n (1 - mobility).
-    K, dpar : float64 arrays
-        Constant record and drive record.
+    k, c : float64 arrays
+        Core's record of kernel constants (:mod:`wetgranular.core.record`) and the coupling
+        record (slots ``C_*``).
     w0, w1 : float64 arrays (4,)
-        :func:`drive` at ``t0`` and ``t1`` (the same for all columns: computed once).
+        :func:`wetgranular.core.drive.motion` at ``t0`` and ``t1`` (the same for all columns:
+        computed once).
 
     Returns
     -------
@@ -438,10 +377,9 @@ def advance_column(mode, wall, z, v, t0, t1, hold, acc, neff, K, dpar, w0, w1):
         (g/omega) and a code of what happened: bit 0 a bottom impact, bit 1 a lid
         impact, bit 2 a bottom departure (bridges broke), bit 3 the event cap was hit.
     """
-    L = K[K_L]
-    sc = K[K_SC]
-    kappa = K[K_KAPPA]
-    instant = K[K_INSTANT] != 0.0 or neff <= 0.0
+    L = k[K_L]
+    sc = k[K_SC]
+    instant = not integrates(k) or neff <= 0.0
     geff = 1.0 - acc
     t = t0
     e_imp = 0.0
@@ -472,9 +410,9 @@ def advance_column(mode, wall, z, v, t0, t1, hold, acc, neff, K, dpar, w0, w1):
                 if a == t0:
                     fa, da = _release_known(kind, w0, neff, geff)
                 else:
-                    fa, da = _fval(kind, a, neff, geff, 0.0, 0.0, dpar, L)
+                    fa, da = _fval(kind, a, neff, geff, 0.0, 0.0, k, L)
                 fb, db = _release_known(kind, w1, neff, geff)
-                tr = first_nonneg(kind, a, t1, fa, da, fb, db, neff, geff, 0.0, 0.0, dpar, L)
+                tr = first_nonneg(kind, a, t1, fa, da, fb, db, neff, geff, 0.0, 0.0, k, L)
             if tr > t1:
                 t = t1
                 break
@@ -483,7 +421,7 @@ def advance_column(mode, wall, z, v, t0, t1, hold, acc, neff, K, dpar, w0, w1):
             s = 0.0
             u = 0.0
             if instant:
-                zw, vw, _, _ = drive(t, dpar)
+                zw, vw, _, _ = motion(t, k)
                 if wall == 1:
                     zw += L
                 mode = FLY
@@ -493,7 +431,7 @@ def advance_column(mode, wall, z, v, t0, t1, hold, acc, neff, K, dpar, w0, w1):
             continue
         if mode == RUPTURE:
             sig = 1.0 if wall == 0 else -1.0
-            hs = K[K_H] / RUPT_SUB
+            hs = c[C_H] / RUPT_SUB
             done = False
             while t < t1 and not done:
                 hh = min(hs, t1 - t)
@@ -501,19 +439,19 @@ def advance_column(mode, wall, z, v, t0, t1, hold, acc, neff, K, dpar, w0, w1):
                     break
                 # classical RK4 for s'' = f(t, s)
                 k1s = u
-                k1u = _rupt_acc(t, s, sig, neff, geff, kappa, dpar)
+                k1u = _rupt_acc(t, s, sig, neff, geff, k)
                 k2s = u + 0.5 * hh * k1u
-                k2u = _rupt_acc(t + 0.5 * hh, s + 0.5 * hh * k1s, sig, neff, geff, kappa, dpar)
+                k2u = _rupt_acc(t + 0.5 * hh, s + 0.5 * hh * k1s, sig, neff, geff, k)
                 k3s = u + 0.5 * hh * k2u
-                k3u = _rupt_acc(t + 0.5 * hh, s + 0.5 * hh * k2s, sig, neff, geff, kappa, dpar)
+                k3u = _rupt_acc(t + 0.5 * hh, s + 0.5 * hh * k2s, sig, neff, geff, k)
                 k4s = u + hh * k3u
-                k4u = _rupt_acc(t + hh, s + hh * k3s, sig, neff, geff, kappa, dpar)
+                k4u = _rupt_acc(t + hh, s + hh * k3s, sig, neff, geff, k)
                 sn = s + hh * (k1s + 2 * k2s + 2 * k3s + k4s) / 6.0
                 un = u + hh * (k1u + 2 * k2u + 2 * k3u + k4u) / 6.0
                 if sn >= sc:
                     x, ux = _hermite_root(hh, s, u, sn, un, sc)
                     t = t + x
-                    zw, vw, _, _ = drive(t, dpar)
+                    zw, vw, _, _ = motion(t, k)
                     if wall == 0:
                         tl, zl, vl = t, zw + sc, vw + ux
                         code |= 4
@@ -535,12 +473,12 @@ def advance_column(mode, wall, z, v, t0, t1, hold, acc, neff, K, dpar, w0, w1):
             ga, da = _gap_known(F_GAP_BOTTOM, w0, t, tl, zl, vl, geff, L)
             la, lda = _gap_known(F_GAP_LID, w0, t, tl, zl, vl, geff, L)
         else:
-            ga, da = _fval(F_GAP_BOTTOM, t, tl, zl, vl, geff, dpar, L)
-            la, lda = _fval(F_GAP_LID, t, tl, zl, vl, geff, dpar, L)
+            ga, da = _fval(F_GAP_BOTTOM, t, tl, zl, vl, geff, k, L)
+            la, lda = _fval(F_GAP_LID, t, tl, zl, vl, geff, k, L)
         gb, db = _gap_known(F_GAP_BOTTOM, w1, t1, tl, zl, vl, geff, L)
         lb, ldb = _gap_known(F_GAP_LID, w1, t1, tl, zl, vl, geff, L)
-        tb = _neg_gap_first(F_GAP_BOTTOM, t, t1, ga, da, gb, db, tl, zl, vl, geff, dpar, L)
-        tlid = _neg_gap_first(F_GAP_LID, t, t1, la, lda, lb, ldb, tl, zl, vl, geff, dpar, L)
+        tb = _neg_gap_first(F_GAP_BOTTOM, t, t1, ga, da, gb, db, tl, zl, vl, geff, k, L)
+        tlid = _neg_gap_first(F_GAP_LID, t, t1, la, lda, lb, ldb, tl, zl, vl, geff, k, L)
         ti = min(tb, tlid)
         if ti > t1:
             t = t1
@@ -548,7 +486,7 @@ def advance_column(mode, wall, z, v, t0, t1, hold, acc, neff, K, dpar, w0, w1):
         w = 0 if tb <= tlid else 1
         dtf = ti - tl
         vp = vl - geff * dtf
-        zw, vw, _, _ = drive(ti, dpar)
+        zw, vw, _, _ = motion(ti, k)
         e_imp += vw - vp  # velocity jump of the impact
         code |= 1 if w == 0 else 2
         t = ti
@@ -556,7 +494,7 @@ def advance_column(mode, wall, z, v, t0, t1, hold, acc, neff, K, dpar, w0, w1):
         # completely inelastic: the column takes the wall's velocity; rupture at once if
         # inside the release window, else stick
         kind = F_RELEASE_BOTTOM if w == 0 else F_RELEASE_LID
-        f, _ = _fval(kind, t, neff, geff, 0.0, 0.0, dpar, L)
+        f, _ = _fval(kind, t, neff, geff, 0.0, 0.0, k, L)
         if f >= 0.0 and not (w == 0 and hold > t):
             mode = RUPTURE
             s = 0.0
@@ -587,17 +525,17 @@ def advance_column(mode, wall, z, v, t0, t1, hold, acc, neff, K, dpar, w0, w1):
 
 
 @pjit
-def advance_pass(mode, wall, z, v, t0, hold, acc, mob, imp, codes, K, dpar):
+def advance_pass(mode, wall, z, v, t0, hold, acc, mob, imp, codes, k, c):
     """Advance every column over [t0, t0 + h] (in place); ``imp`` gets the impact jumps."""
     m = z.shape[0]
-    t1 = t0 + K[K_H]
-    n = K[K_N]
+    t1 = t0 + c[C_H]
+    n = k[K_N]
     w0 = np.empty(4)
     w1 = np.empty(4)
-    w0[0], w0[1], w0[2], w0[3] = drive(t0, dpar)
-    w1[0], w1[1], w1[2], w1[3] = drive(t1, dpar)
+    w0[0], w0[1], w0[2], w0[3] = motion(t0, k)
+    w1[0], w1[1], w1[2], w1[3] = motion(t1, k)
     for i in prange(m):
-        md, wl, zi, vi, e, c = advance_column(
+        md, wl, zi, vi, e, code = advance_column(
             mode[i],
             wall[i],
             z[i],
@@ -607,8 +545,8 @@ def advance_pass(mode, wall, z, v, t0, hold, acc, mob, imp, codes, K, dpar):
             hold[i],
             acc[i],
             n * (1.0 - mob[i]),
-            K,
-            dpar,
+            k,
+            c,
             w0,
             w1,
         )
@@ -617,7 +555,7 @@ def advance_pass(mode, wall, z, v, t0, hold, acc, mob, imp, codes, K, dpar):
         z[i] = zi
         v[i] = vi
         imp[i] = e
-        codes[i] |= c
+        codes[i] |= code
 
 
 # ----------------------------------------------------------------------------- run loop
@@ -637,8 +575,8 @@ def run_steps(
     imp,
     hold,
     nb,
-    K,
-    dpar,
+    k,
+    c,
     step0,
     nsteps,
     steps_per_cycle,
@@ -653,32 +591,32 @@ def run_steps(
 ):
     """Run ``nsteps`` macro steps from step index ``step0``, recording frames.
 
-    At every step whose index ``k`` satisfies ``k % steps_per_cycle == strobe_offset`` the
-    heights relative to the bottom are written to ``strobe[k // steps_per_cycle - strobe0]``
+    At every step whose index ``i`` satisfies ``i % steps_per_cycle == strobe_offset`` the
+    heights relative to the bottom are written to ``strobe[i // steps_per_cycle - strobe0]``
     (when inside the buffer); every ``phase_every`` steps the heights go to
-    ``phases[k // phase_every - phases0]`` and the mobilities to ``mobrec`` (same index).
+    ``phases[i // phase_every - phases0]`` and the mobilities to ``mobrec`` (same index).
     ``codes`` collects the event bits of :func:`advance_column` per column (OR over steps).
     """
-    h = K[K_H]
+    h = c[C_H]
     acc = np.zeros(z.shape[0])
     ns = strobe.shape[0]
     npf = phases.shape[0]
     for kk in range(nsteps):
-        k = step0 + kk
-        t0 = k * h
-        if k % steps_per_cycle == strobe_offset:
-            j = k // steps_per_cycle - strobe0
+        ks = step0 + kk
+        t0 = ks * h
+        if ks % steps_per_cycle == strobe_offset:
+            j = ks // steps_per_cycle - strobe0
             if 0 <= j < ns:
-                zw, _, _, _ = drive(t0, dpar)
+                zw, _, _, _ = motion(t0, k)
                 for i in range(z.shape[0]):
                     strobe[j, i] = z[i] - zw
-        if phase_every > 0 and k % phase_every == 0:
-            j = k // phase_every - phases0
+        if phase_every > 0 and ks % phase_every == 0:
+            j = ks // phase_every - phases0
             if 0 <= j < npf:
-                zw, _, _, _ = drive(t0, dpar)
+                zw, _, _, _ = motion(t0, k)
                 for i in range(z.shape[0]):
                     phases[j, i] = z[i] - zw
                     mobrec[j, i] = mob[i]
-        coupling_pass(z, v, nb, imp, mob, acc, K)
-        advance_pass(mode, wall, z, v, t0, hold, acc, mob, imp, codes, K, dpar)
+        coupling_pass(z, v, nb, imp, mob, acc, c)
+        advance_pass(mode, wall, z, v, t0, hold, acc, mob, imp, codes, k, c)
     return step0 + nsteps

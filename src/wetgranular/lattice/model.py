@@ -1,7 +1,9 @@
 """The lattice of coupled bouncing columns: geometry, kernel constants, initial states, runs.
 
-The wrappers validate once, build the dimensionless records of
-:mod:`wetgranular.lattice._kernels` and call it; results come back as NumPy arrays on the
+The wrappers validate once, build the dimensionless records of the kernels (core's record of
+:mod:`wetgranular.core.record` through :func:`wetgranular.model.record.kernel_record`, the
+same as every single-particle command, and the coupling record of
+:mod:`wetgranular.lattice._kernels`) and call them; results come back as NumPy arrays on the
 N x N grid (NaN outside the container).
 """
 
@@ -26,8 +28,8 @@ from .params import LatticeParams
 __all__ = [
     "Geometry",
     "geometry",
-    "kernel_record",
-    "drive_record",
+    "records",
+    "coupling_record",
     "LatticeState",
     "initial_state",
     "LatticeRun",
@@ -122,48 +124,54 @@ def geometry(size: int, radius: float) -> Geometry:
     return Geometry(size, a, c, c.copy(), mask, idx, nb)
 
 
-def drive_record(params: Params, f: float, gamma: float) -> np.ndarray:
-    """Drive record of the lattice kernel's ``drive`` for peak acceleration ``gamma``.
+def records(
+    params: Params, lp: LatticeParams, f: float, gamma: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """The two records of the lattice kernels at (f, Gamma): core's record and the coupling.
 
-    The same drive as the single-particle kernel: ``z = z0 [sin(tau) + sum_j r_j
-    sin(q_j tau + phi_j)]`` with the terms of the parameter set (a pure sine when it has
-    none) and ``z0 = gamma / peak_factor`` so that the peak of ``|z''|`` is ``gamma``.
+    The first is the single-particle record of ``wetgranular.model.record.kernel_record``
+    (cohesion, lid, rupture distance, bridge law and the drive with its terms (q, r, phi)),
+    the one every other command builds; the second holds the lattice's own constants
+    (:func:`coupling_record`).
+
+    Raises
+    ------
+    InputError
+        The drive has more release windows or convexity changes per period than the record
+        holds (the single-particle kernels would report the point unresolved).
     """
-    from ..model.record import drive_shape, peak_factor
+    from ..model.record import kernel_record
 
-    _code, _period, terms = drive_shape(params)
-    rec = [float(gamma) / peak_factor(params), float(len(terms))]
-    for q, r, ph in terms:
-        rec += [float(r), float(q), float(ph)]
-    return np.array(rec)
+    K, ok = kernel_record(params, f, gamma)
+    if not bool(ok[0]):
+        raise InputError(
+            f"drive={params.options.drive!r} is not allowed here: more release windows or "
+            "convexity changes per period than the kernel record holds"
+        )
+    return np.ascontiguousarray(K[0]), coupling_record(params, lp, f)
 
 
-def kernel_record(params: Params, lp: LatticeParams, f: float) -> np.ndarray:
-    """Dimensionless constant record (slots ``K_*`` of the kernel module) at frequency ``f``."""
+def coupling_record(params: Params, lp: LatticeParams, f: float) -> np.ndarray:
+    """Dimensionless coupling record (slots ``C_*`` of the kernel module) at frequency ``f``."""
     g = params.gravity
     omega = TWO_PI * f
     ell = g / omega**2  # length unit (m)
     r = params.bead_diameter / 2.0
     m_col = lp.column_mass(params)
-    K = np.zeros(kn.N_CONST)
-    K[kn.K_N] = params.n
-    K[kn.K_L] = params.L / ell
-    K[kn.K_SC] = params.s_c / ell
-    K[kn.K_KAPPA] = 0.5 * ell * math.sqrt(r / params.V_b)
-    K[kn.K_INSTANT] = 1.0 if params.rupture == "instant" else 0.0
-    K[kn.K_H] = TWO_PI / lp.steps_per_cycle
-    K[kn.K_KS] = lp.stiffness(params) / (m_col * omega**2)
-    K[kn.K_DC] = lp.shear_rupture(params) / ell
-    K[kn.K_D] = params.bead_diameter / ell
-    K[kn.K_KAPPA_S] = K[kn.K_KAPPA]
-    K[kn.K_ZETA] = lp.damping(params) / omega
+    c = np.zeros(kn.N_COUPLING)
+    c[kn.C_H] = TWO_PI / lp.steps_per_cycle
+    c[kn.C_KS] = lp.stiffness(params) / (m_col * omega**2)
+    c[kn.C_DC] = lp.shear_rupture(params) / ell
+    c[kn.C_D] = params.bead_diameter / ell
+    c[kn.C_KAPPA_S] = 0.5 * ell * math.sqrt(r / params.V_b)
+    c[kn.C_ZETA] = lp.damping(params) / omega
     from .params import bridge_work
 
     e_break = lp.wall_bridges(params) * bridge_work(params)  # J per column
-    K[kn.K_MOB_GAIN] = lp.mobility_share * m_col * (g / omega) ** 2 / e_break
-    K[kn.K_MOB_DECAY] = math.exp(-K[kn.K_H] / (omega * lp.mobility_time))
-    K[kn.K_MOB_MAX] = lp.mobility_max
-    return K
+    c[kn.C_MOB_GAIN] = lp.mobility_share * m_col * (g / omega) ** 2 / e_break
+    c[kn.C_MOB_DECAY] = math.exp(-c[kn.C_H] / (omega * lp.mobility_time))
+    c[kn.C_MOB_MAX] = lp.mobility_max
+    return c
 
 
 @dataclass
@@ -230,8 +238,10 @@ def initial_state(
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
     mode = np.zeros(m, dtype=np.int64)
     wall = np.zeros(m, dtype=np.int64)
-    z = np.zeros(m)
-    v = np.full(m, float(gamma))  # bottom velocity at phase 0 (g / omega units)
+    # on the bottom at phase 0: its position and velocity (g / omega^2, g / omega)
+    zw0, vw0 = _bottom_at_zero(params, gamma)
+    z = np.full(m, zw0)
+    v = np.full(m, vw0)
     hold = np.zeros(m)
     iy, ix = np.divmod(geo.index, geo.size)
     xs, ys = geo.x[ix], geo.y[iy]
@@ -271,6 +281,20 @@ def initial_state(
         hold=hold,
         codes=np.zeros(m, dtype=np.int64),
     )
+
+
+def _bottom_at_zero(params: Params, gamma: float) -> tuple[float, float]:
+    """Bottom position and velocity at phase 0 of the drive (0 and Gamma for a sine)."""
+    from ..model.record import drive_shape, peak_factor
+
+    amp = float(gamma) / peak_factor(params)
+    _code, _period, terms = drive_shape(params)
+    z = 0.0
+    v = 1.0
+    for q, r, ph in terms:
+        z += r * math.sin(ph)
+        v += r * q * math.cos(ph)
+    return amp * z, amp * v
 
 
 @dataclass
@@ -403,8 +427,7 @@ def run_lattice(
         if state is not None
         else initial_state(geo, params, fv, gv, init=init, k=k, seed=seed)
     )
-    K = kernel_record(params, lp, fv)
-    dpar = drive_record(params, fv, gv)
+    K, C = records(params, lp, fv, gv)
     M = lp.steps_per_cycle
     every = M // lp.frames_per_cycle
     strobe_offset = int(round(lp.strobe_phase / TWO_PI * M)) % M
@@ -443,7 +466,7 @@ def run_lattice(
                 st.hold,
                 geo.neighbours,
                 K,
-                dpar,
+                C,
                 st.step,
                 n * M,
                 M,

@@ -23,6 +23,7 @@ from dataclasses import dataclass, fields, replace
 from typing import Any
 
 from ..base.errors import bad_value
+from ..core.laws import WILLETT_LINEAR, WILLETT_QUADRATIC, willett_denominator
 from ..model.params import Params, float_field, int_field, validate_fields
 
 __all__ = ["LatticeParams", "LATTICE_PARAM_INFO", "bridge_work"]
@@ -48,9 +49,10 @@ def bridge_work(p: Params) -> float:
     r = p.bead_diameter / 2.0
     f1 = 2.0 * math.pi * r * p.surface_tension * math.cos(p.contact_angle)
     k = 0.5 * math.sqrt(r / p.V_b)
-    q = math.sqrt(40.0 - 2.1**2)
+    a, b = WILLETT_QUADRATIC, WILLETT_LINEAR  # the law's coefficients, written once in core
+    q = math.sqrt(4.0 * a - b**2)
     sc = k * p.s_c
-    return f1 / k * (2.0 / q) * (math.atan((20.0 * sc + 2.1) / q) - math.atan(2.1 / q))
+    return f1 / k * (2.0 / q) * (math.atan((2.0 * a * sc + b) / q) - math.atan(b / q))
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -234,7 +236,7 @@ class LatticeParams:
         rr = np.sqrt(d * d + dz * dz)
         s = rr - d
         S = 0.5 * s * math.sqrt(p.bead_diameter / 2.0 / p.V_b)
-        phi = 1.0 / (1.0 + 2.1 * S + 10.0 * S * S)
+        phi = 1.0 / willett_denominator(S)
         force = self.stiffness(p) * d * phi * dz / rr
         return float(force.max() / self.column_mass(p))
 
