@@ -35,3 +35,21 @@ def test_cache_dropped_when_a_kernel_source_changes_and_kept_otherwise(tmp_path)
 
 def test_a_read_only_or_missing_tree_is_left_alone(tmp_path):
     assert refresh(tmp_path / "nowhere") == 0
+
+
+def test_the_lattice_kernels_cache_goes_with_cores(tmp_path):
+    """lattice/_kernels.py inlines core's drive, bridge law and Newton step (issue 24)."""
+    core = _tree(tmp_path)
+    lat = tmp_path / "lattice" / "__pycache__"
+    lat.mkdir(parents=True)
+    for name in ("_kernels.run_steps-560.py311.nbi", "analysis.cpython-311.pyc"):
+        (lat / name).write_bytes(b"stale")
+    refresh(tmp_path)
+    assert not (lat / "_kernels.run_steps-560.py311.nbi").exists()
+    assert (lat / "analysis.cpython-311.pyc").exists()
+    (lat / "_kernels.run_steps-560.py311.nbi").write_bytes(b"fresh")
+    assert refresh(tmp_path) == 0  # core unchanged: kept
+    st = (core / "grid.py").stat()
+    os.utime(core / "grid.py", ns=(st.st_atime_ns, st.st_mtime_ns + 10**9))
+    assert refresh(tmp_path) >= 1
+    assert not (lat / "_kernels.run_steps-560.py311.nbi").exists()

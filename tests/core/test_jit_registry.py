@@ -22,6 +22,7 @@ KERNEL_MODULES = (
     "wetgranular.core.drive",
     "wetgranular.core.bridge",
     "wetgranular.core.roots",
+    "wetgranular.core.newton",
     "wetgranular.core.flight",
     "wetgranular.core.rupture",
     "wetgranular.core.bounce",

@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import wetgranular as wg
-from wetgranular.lattice import LatticeParams, geometry, kernel_record, run_lattice
+from wetgranular.lattice import LatticeParams, coupling_record, geometry, run_lattice
 from wetgranular.lattice import _kernels as kn
 from wetgranular.lattice.analysis import column_periods
 
@@ -62,7 +62,7 @@ def test_instant_rupture_zero_coupling(pa):
 
 # ------------------------------------------------------------------ coupling forces
 def _record(pa, f=50.0, size=16):
-    return kernel_record(pa, LatticeParams(size=size), f)
+    return coupling_record(pa, LatticeParams(size=size), f)
 
 
 @settings(max_examples=200, deadline=None)
@@ -77,31 +77,31 @@ def test_bond_force_is_odd(dz, dv):
 
 def test_bond_force_vanishes_beyond_the_rupture_distance(pa):
     K = _record(pa)
-    dc = K[kn.K_DC]
+    dc = K[kn.C_DC]
     assert kn.shear_force(dc * 1.0001, 3.0, K) == 0.0
     assert kn.shear_force(-dc * 1.0001, -3.0, K) == 0.0
     assert kn.shear_force(0.5 * dc, 0.0, K) > 0.0
     # small differences: linear with the derived stiffness
     eps = 1e-6 * dc
-    assert kn.shear_force(eps, 0.0, K) / eps == pytest.approx(K[kn.K_KS], rel=1e-6)
+    assert kn.shear_force(eps, 0.0, K) / eps == pytest.approx(K[kn.C_KS], rel=1e-6)
 
 
 def _reference_accelerations(z, v, nb, K):
     """Readable twin of coupling_pass: loop over faces, add equal and opposite forces."""
     acc = np.zeros_like(z)
-    d = K[kn.K_D]
+    d = K[kn.C_D]
     for i in range(z.size):
         for j in nb[i]:
             if j < 0 or j < i:
                 continue
             dz = z[j] - z[i]
             dv = v[j] - v[i]
-            if abs(dz) >= K[kn.K_DC]:
+            if abs(dz) >= K[kn.C_DC]:
                 continue
             r = math.hypot(d, dz)
-            S = K[kn.K_KAPPA_S] * (r - d)
+            S = K[kn.C_KAPPA_S] * (r - d)
             phi = 1.0 / (1.0 + 2.1 * S + 10.0 * S * S)
-            fij = K[kn.K_KS] * d * phi * dz / r + K[kn.K_ZETA] * dv
+            fij = K[kn.C_KS] * d * phi * dz / r + K[kn.C_ZETA] * dv
             acc[i] += fij
             acc[j] -= fij
     return acc
@@ -112,7 +112,7 @@ def test_coupling_pass_matches_reference_and_conserves_momentum(pa):
     K = _record(pa)
     rng = np.random.default_rng(0)
     m = geo.n_columns
-    z = rng.normal(0, 0.4 * K[kn.K_DC], m)
+    z = rng.normal(0, 0.4 * K[kn.C_DC], m)
     v = rng.normal(0, 1.0, m)
     acc = np.zeros(m)
     mob = np.zeros(m)
@@ -126,7 +126,7 @@ def test_coupling_pass_matches_reference_and_conserves_momentum(pa):
 
 def test_mobility_only_from_relative_impacts(pa):
     geo = geometry(8, pa.container_radius)
-    K = kernel_record(pa, LatticeParams(size=8, mobility_share=0.05), 50.0)
+    K = coupling_record(pa, LatticeParams(size=8, mobility_share=0.05), 50.0)
     m = geo.n_columns
     mob = np.zeros(m)
     acc = np.zeros(m)
@@ -141,7 +141,7 @@ def test_mobility_only_from_relative_impacts(pa):
     gained = set(np.flatnonzero(mob > 0))
     nbs = {int(j) for j in geo.neighbours[10] if j >= 0}
     assert gained == nbs | {10}
-    assert np.all(mob <= K[kn.K_MOB_MAX])
+    assert np.all(mob <= K[kn.C_MOB_MAX])
 
 
 # ------------------------------------------------------------------ uniform and symmetry

@@ -20,6 +20,9 @@ log = logging.getLogger(__name__)
 
 #: Folders whose kernels inline each other (their caches are dropped together).
 KERNEL_DIRS = ("core",)
+#: Kernel modules outside those folders that inline core's kernels (the lattice runs on core's
+#: drive, bridge law and Newton step): their cache files go with core's.
+DEPENDENT_KERNELS = ("lattice/_kernels",)
 STAMP = "wetgranular-kernel-sources.stamp"
 
 
@@ -51,6 +54,13 @@ def refresh(package_dir: Path) -> int:
             pc = d / "__pycache__"
             if pc.is_dir():
                 for f in list(pc.glob("*.nbi")) + list(pc.glob("*.nbc")):
+                    f.unlink(missing_ok=True)
+                    removed += 1
+        for dep in DEPENDENT_KERNELS:
+            folder, name = dep.rsplit("/", 1)
+            pc = package_dir / folder / "__pycache__"
+            if pc.is_dir():
+                for f in list(pc.glob(f"{name}.*.nbi")) + list(pc.glob(f"{name}.*.nbc")):
                     f.unlink(missing_ok=True)
                     removed += 1
         cache.mkdir(exist_ok=True)

@@ -77,18 +77,16 @@ def lattice_cmd(
 ) -> None:
     """Run the lattice of coupled bouncing columns and write figures, stacks, fields, summary.
 
-    Each column is the single-particle model of ``wetgranular point`` (same --preset and
-    model options); neighbours pull each other's heights together through the liquid
+    Each column is the single-particle model of ``wetgranular point`` (same --preset, model
+    options and --drive q:r:phi,...); neighbours pull each other's heights together through the liquid
     bridges on their shared face until the height difference exceeds the rupture distance
     (a kink), and a neighbour's impact makes a column more mobile.  Writes strobe.png,
     strobe.tif, camera.tif, camera_phases.tif, movie.gif|mp4, fields.nc|zarr, tips.csv and
     summary.json into --out.
     """
-    import numpy as np
-
-    from ..lattice import LatticeParams, run_lattice
-    from ..lattice.analysis import analyse
-    from ..lattice.output import check_out, write_outputs
+    from ..lattice import LatticeParams
+    from ..lattice.output import check_out
+    from ..lattice.study import study
     from ..model.point import check_point
 
     movie = movie.lower()
@@ -123,41 +121,19 @@ def lattice_cmd(
     noise = parse_float("camera_noise", camera_noise, "")
     if not 0 <= noise <= 1:
         raise InputError(f"camera_noise={camera_noise!r} is not allowed: a number in [0, 1]")
-    init_arg: object = init
-    if init.lower().endswith(".npy"):
-        try:
-            init_arg = np.load(init, allow_pickle=False)
-        except (OSError, ValueError) as exc:
-            raise InputError(f"init={init!r} is not allowed: cannot read it ({exc})") from None
-    else:
-        init_arg = init.lower()
-    progress = not quiet and sys.stderr.isatty()
-    run = run_lattice(
-        params, fv, gv, lp, cycles=ncyc, init=init_arg, k=kk, seed=sd, progress=progress
-    )
-    from ..model.point import periodicity
-
-    pt = periodicity(params, fv, gv)
-    summary = analyse(run, kk if kk is not None else pt.attractor_period)
-    summary["model_point"] = pt.to_dict()
-    summary["wall_time_s"] = run.wall_time
-    summary["us_per_column_cycle"] = 1e6 * run.wall_time / (run.geo.n_columns * ncyc)
-    summary["threads"] = run.info["threads"]
-    summary["init"] = run.info["init"]
-    summary["seed"] = sd
-    summary["event_cap_hits"] = run.info["event_cap_hits"]
-    summary["coupling"] = lp.derived(params)
-    summary["coupling_units"] = dict(LatticeParams.DERIVED_UNITS)
-    paths = write_outputs(run, summary, out, movie=movie, fields=fields, camera_noise=noise)
-    summary = {key: v for key, v in summary.items() if key != "tracks"}
-    summary["files"] = paths
+    summary = study(
+        params, fv, gv, lp, out, cycles=ncyc, init=init, k=kk, seed=sd, movie=movie,
+        fields=fields, camera_noise=noise, progress=not quiet and sys.stderr.isatty(),
+    )  # fmt: skip
+    paths = summary["files"]
     if json_out:
         echo_json(summary)
     else:
         rot = summary["rotation_frequency_hz"]
         sp = summary["mean_front_speed_m_per_s"]
         typer.echo(
-            f"k={summary['k']} (point: {pt.attractor_period}), {summary['n_domains']} domains, "
+            f"k={summary['k']} (point: {summary['model_point']['attractor_period']}), "
+            f"{summary['n_domains']} domains, "
             f"kink length {summary['kink_length_per_area_per_m']:.4g} 1/m, "
             f"{summary['defects_three_phases']} three-phase points, rotation "
             + (f"{rot:.4g} Hz" if math.isfinite(rot) else "none")
