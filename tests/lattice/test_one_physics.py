@@ -175,7 +175,7 @@ def test_the_one_step_is_a_safeguarded_newton_step():
     assert newton_step(1.0, 1.0, 0.0, 0.0, 4.0, -1.0) == (0.5, 0.0, 1.0)
     assert newton_step(1.0, -1.0, 1e-3, 0.0, 4.0, -1.0) == (2.5, 1.0, 4.0)
     # the secant twin keeps both end values
-    assert falsi_step(1.0, -1.0, 0.0, 2.0, -2.0, 2.0) == (1.5, 1.0, 2.0, -1.0, 2.0)
+    assert falsi_step(1.0, -1.0, 0.0, 2.0, -2.0, 2.0) == (1.0 + 1.0 / 3.0, 1.0, 2.0, -1.0, 2.0)
 
 
 def _run_cli(argv, capsys):
