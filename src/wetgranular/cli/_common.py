@@ -11,7 +11,13 @@ import sys
 from typing import Any
 
 import typer
+from typer.core import TyperCommand, TyperGroup
 
+try:  # typer's vendored click (the one its commands use)
+    from typer import _click as click
+    from typer._click import types as _click_types  # noqa: F401
+except ImportError:  # pragma: no cover
+    import click  # type: ignore[no-redef]
 try:  # typer >= 0.20 vendors its own click; 0.28 moved Abort and Exit to typer.exceptions
     from typer._click import exceptions as _click_exc
 except ImportError:  # pragma: no cover
@@ -27,6 +33,11 @@ from ..model.params import PARAM_INFO, PARAM_NAMES, Params, range_help
 
 __all__ = [
     "app",
+    "experiment_app",
+    "dem_app",
+    "json_option",
+    "quiet_option",
+    "quantity",
     "main",
     "fail",
     "param_command",
@@ -37,14 +48,244 @@ __all__ = [
     "echo_json",
 ]
 
-app = typer.Typer(
+#: ``-h`` and ``--help`` on every command and sub-app.
+CONTEXT = {"help_option_names": ["-h", "--help"]}
+
+#: The one metavar vocabulary of every help (tests/cli/test_grammar.py checks it):
+#: FILE, FOLDER, PATH (file or folder by suffix), VALUE (a number, a unit allowed),
+#: N (an integer), RANGE (start:stop:step or one value, a unit allowed), DRIVE (q:r:phi
+#: terms), PHASE (cycles, or with a unit: 90deg), NAME (a choice or an identifier),
+#: LIST (comma-separated), TEXT (anything else), ADDRESS (host, port or URL).
+METAVARS = ("FILE", "FOLDER", "PATH", "VALUE", "N", "RANGE", "DRIVE", "PHASE", "NAME", "LIST",
+            "TEXT", "ADDRESS")  # fmt: skip
+
+#: Help panels of ``wetgranular --help``, in this order.
+PANELS = (
+    "Model at one point",
+    "Diagrams",
+    "Design and reproduction",
+    "Experiment",
+    "Simulations",
+    "Interactive",
+)
+
+
+def _program(ctx) -> str:
+    """``wetgranular SUB CMD`` for a context, whatever the program was called."""
+    names = []
+    while ctx is not None and ctx.parent is not None:
+        names.append(ctx.info_name)
+        ctx = ctx.parent
+    return " ".join(["wetgranular", *reversed(names)])
+
+
+def deprecation(old: str, new: str) -> None:
+    """The one-line notice of a deprecated name on stderr."""
+    typer.echo(
+        f"`{old}` is deprecated: use `{new}`; the old name goes in the next release", err=True
+    )
+
+
+def _auto_metavar(param) -> str | None:
+    """The metavar of an option or argument that did not name one (see :data:`METAVARS`)."""
+    if getattr(param, "is_flag", False) or getattr(param, "count", False):
+        return None
+    kind = type(param.type).__name__
+    help_text = (getattr(param, "help", None) or "").lower()
+    if kind == "Path":
+        if "folder" in help_text and "file" in help_text:
+            return "PATH"
+        return "FOLDER" if "folder" in help_text else "FILE"
+    if kind in ("IntParamType", "IntRange"):
+        return "N"
+    if kind in ("FloatParamType", "FloatRange", "NumberType"):
+        return "VALUE"
+    if kind == "Choice":
+        return "NAME"
+    if "start:stop:step" in help_text:
+        return "RANGE"
+    return "TEXT"
+
+
+class GrammarCommand(TyperCommand):
+    """A command with the shared grammar: styled metavars and deprecated option names.
+
+    ``renamed`` maps a deprecated option (``--plot``) to its new name (``--figure``): the old
+    name still works for one release, hidden from the help, with a one-line notice.
+    ``deprecated_name`` is set on the hidden command of a deprecated command name.
+    """
+
+    renamed: dict[str, str] = {}
+    new_name: str | None = None
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        for param in self.params:
+            if getattr(param, "metavar", None) is None:
+                meta = _auto_metavar(param)
+                if meta is not None:
+                    param.metavar = meta
+
+    def parse_args(self, ctx, args: list[str]) -> list[str]:
+        if self.new_name is not None:
+            deprecation(_program(ctx), self.new_name)
+        if self.renamed:
+            args = _rename_options(ctx, args, self.renamed)
+        return super().parse_args(ctx, args)
+
+
+def _rename_options(ctx, args: list[str], renamed: dict[str, str]) -> list[str]:
+    out = []
+    told = set()
+    for i, a in enumerate(args):
+        if a == "--":
+            out.extend(args[i:])
+            break
+        flag, eq, value = a.partition("=")
+        if flag in renamed:
+            if flag not in told:
+                told.add(flag)
+                where = _program(ctx)
+                deprecation(f"{where} {flag}", f"{where} {renamed[flag]}")
+            a = renamed[flag] + eq + value
+        out.append(a)
+    return out
+
+
+class GrammarGroup(TyperGroup):
+    """A group whose help lists its commands by topic (plain text, no rich needed).
+
+    ``default_command``: a group that replaced a command of the same name (``dem``) runs
+    that command (with the deprecation notice) when the first argument is an option.
+    """
+
+    default_command: str | None = None
+
+    def format_commands(self, ctx, formatter) -> None:
+        rows: dict[str, list[tuple[str, str]]] = {}
+        commands = [
+            (name, cmd)
+            for name in self.list_commands(ctx)
+            if (cmd := self.get_command(ctx, name)) is not None and not cmd.hidden
+        ]
+        if not commands:
+            return
+        limit = formatter.width - 6 - max(len(n) for n, _ in commands)
+        for name, cmd in commands:
+            panel = getattr(cmd, "rich_help_panel", None) or "Commands"
+            rows.setdefault(panel, []).append((name, cmd.get_short_help_str(limit)))
+        order = [p for p in PANELS if p in rows] + [p for p in rows if p not in PANELS]
+        for panel in order:
+            with formatter.section(panel):
+                formatter.write_dl(rows[panel])
+
+    def parse_args(self, ctx, args: list[str]) -> list[str]:
+        names = ctx.help_option_names
+        if self.default_command and args and args[0].startswith("-") and args[0] not in names:
+            deprecation(_program(ctx), f"{_program(ctx)} {self.default_command}")
+            args = [self.default_command, *args]
+        return super().parse_args(ctx, args)
+
+
+class App(typer.Typer):
+    """The typer app of the package: :class:`GrammarCommand` commands, ``-h``, topic panels."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        kwargs.setdefault("cls", GrammarGroup)
+        kwargs.setdefault("context_settings", CONTEXT)
+        kwargs.setdefault("add_completion", False)
+        kwargs.setdefault("pretty_exceptions_enable", False)
+        kwargs.setdefault("rich_markup_mode", None)
+        kwargs.setdefault("no_args_is_help", True)
+        super().__init__(*args, **kwargs)
+
+    def command(self, name: str | None = None, *, renamed: dict[str, str] | None = None,
+                new_name: str | None = None, **kwargs: Any):  # fmt: skip
+        """Register a command; ``renamed`` old -> new option names (deprecated aliases)."""
+        if "cls" not in kwargs:
+            attrs = {"renamed": dict(renamed or {}), "new_name": new_name}
+            kwargs["cls"] = type("Command", (GrammarCommand,), attrs)
+        return super().command(name, **kwargs)
+
+    def deprecated(self, old: str, new: str, func, renamed: dict[str, str] | None = None):
+        """Keep ``wetgranular OLD`` working for one release (hidden, one-line notice)."""
+        self.command(old, hidden=True, new_name=new, renamed=renamed)(func)
+        return func
+
+
+def _version(value: bool) -> None:
+    if value:
+        from ..base.version import version
+
+        typer.echo(f"wetgranular {version()}")
+        raise typer.Exit()
+
+
+app = App(
     name="wetgranular",
     help="Wet granular matter under vertical vibration: bouncing model, diagrams, experiments.",
-    add_completion=False,
-    pretty_exceptions_enable=False,
-    rich_markup_mode=None,
-    no_args_is_help=True,
 )
+
+
+@app.callback()
+def _root(
+    version: bool = typer.Option(
+        False, "--version", callback=_version, is_eager=True, help="Print the version and exit."
+    ),
+) -> None:
+    """Wet granular matter under vertical vibration: bouncing model, diagrams, experiments."""
+
+
+#: ``wetgranular experiment ...``: the analyses of recordings and observations.
+experiment_app = App(
+    name="experiment",
+    help="Analyses of experiments: observations, recordings, accelerometer traces, synthetic data.",
+)
+#: ``wetgranular dem ...``: the discrete-element simulations (Yade).
+dem_app = App(
+    name="dem",
+    help="Discrete-element simulations of the layer (Yade): one point, many points, pull-off.",
+    cls=type("DemGroup", (GrammarGroup,), {"default_command": "run"}),
+)
+app.add_typer(experiment_app, rich_help_panel="Experiment")
+app.add_typer(dem_app, rich_help_panel="Simulations")
+
+
+class NumberType(click.types.ParamType):
+    """A number with an optional unit, converted to SI by :mod:`wetgranular.base.units`."""
+
+    name = "value"
+
+    def __init__(self, unit: str = "", integer: bool = False) -> None:
+        self.unit = unit
+        self.integer = integer
+
+    def convert(self, value, param, ctx):
+        return value  # the option's callback checks the range with the same metadata
+
+
+def quantity(name: str, unit: str = ""):
+    """A click type for ``typer.Option(click_type=...)``: text with a unit -> SI float."""
+
+    class Quantity(click.types.ParamType):
+        name = "value"
+
+        def convert(self, value, param, ctx):
+            if value is None or isinstance(value, float):
+                return value
+            return parse_float(name, value, unit)
+
+    return Quantity()
+
+
+#: The option of every command that prints JSON.
+def json_option(what: str = "the result"):
+    return typer.Option(False, "--json", help=f"Print {what} as JSON on stdout.")
+
+
+#: The option of every long command.
+def quiet_option():
+    return typer.Option(False, "--quiet", help="No progress bar or progress messages.")
 
 log = logging.getLogger("wetgranular.cli")
 
@@ -248,7 +489,14 @@ def number_option(
             name, value, low=low, low_open=low_open, high=high, high_open=high_open, unit=unit
         )
 
-    return typer.Option(default, flag, help=f"{help}: {allowed}.", callback=check)
+    return typer.Option(
+        default,
+        flag,
+        help=f"{help}: {allowed}.",
+        callback=check,
+        click_type=NumberType(unit, integer),
+        metavar="N" if integer else "VALUE",
+    )
 
 
 def echo_json(obj: Any) -> None:
@@ -291,6 +539,16 @@ def preset_input() -> str | None:
     return name if name is not None and str(name).lower().endswith(".toml") else None
 
 
+def param_metavar(name: str) -> str:
+    """The metavar of a model parameter's option (see :data:`METAVARS`)."""
+    info = PARAM_INFO[name]
+    if name == "drive":
+        return "DRIVE"
+    if "choices" in info or info.get("kind") == "str":
+        return "NAME"
+    return "N" if info.get("kind") == "int" else "VALUE"
+
+
 def param_command(func):
     """Decorate a command so it takes ``--preset`` and one option per model parameter.
 
@@ -316,7 +574,12 @@ def param_command(func):
             inspect.Parameter(
                 name,
                 inspect.Parameter.KEYWORD_ONLY,
-                default=typer.Option(None, "--" + name.replace("_", "-"), help=help_text),  # noqa: E501
+                default=typer.Option(
+                    None,
+                    "--" + name.replace("_", "-"),
+                    help=help_text,
+                    metavar=param_metavar(name),
+                ),
                 annotation=str | None,
             )
         )

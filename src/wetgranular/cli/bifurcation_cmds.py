@@ -21,7 +21,7 @@ def _zarr(path: Path | None) -> bool:
     return path is not None and path.suffix.lower() == ".zarr"
 
 
-@app.command("bifurcation")
+@app.command("bifurcation", rich_help_panel="Diagrams")
 @param_command
 @all_or_nothing()  # the figure, dataset and CSV appear together or not at all
 def bifurcation_cmd(
@@ -112,7 +112,7 @@ def bifurcation_cmd(
             typer.echo(f"wrote {path}")
 
 
-@app.command("coexistence")
+@app.command("coexistence", rich_help_panel="Diagrams")
 def coexistence_cmd(
     dataset: Path = typer.Argument(..., help="Diagram computed with --basins (.nc or .zarr)."),
     out: Path = typer.Option(Path("coexistence.png"), "--out", help="Figure (.png/.pdf/.svg)."),
@@ -134,7 +134,7 @@ def coexistence_cmd(
     typer.echo(f"wrote {out}")
 
 
-@app.command("onset-observables")
+@app.command("onset-observables", rich_help_panel="Experiment")
 def onset_observables_cmd(
     observations: Path = typer.Argument(..., help="Observation CSV (run,direction,f_Hz,...)."),
     preset: str = typer.Option("A", "--preset", help="Parameter set of rows without one."),

@@ -10,7 +10,7 @@ import typer
 
 from ..base.errors import InputError
 from ..model.params import Params
-from ._common import app, echo_json, param_command, parse_float
+from ._common import app, dem_app, echo_json, param_command, parse_float
 
 
 def _yade_errors(func):
@@ -57,7 +57,7 @@ _REST = typer.Option(None, "--restitution", help="Normal restitution coefficient
 _TC = typer.Option(None, "--contact-time", help="Binary contact duration t_c [s] (2e-4).")
 
 
-@app.command("dem")
+@dem_app.command("run")
 @param_command
 @_yade_errors
 def dem_cmd(
@@ -116,7 +116,7 @@ def dem_cmd(
     typer.echo(f"wrote {res.folder}/trajectory.npz, summary.json, point.png")
 
 
-@app.command("dem-compare")
+@dem_app.command("compare")
 @param_command
 @_yade_errors
 def dem_compare_cmd(
@@ -192,7 +192,7 @@ def dem_compare_cmd(
     typer.echo(f"wrote {out}/table.csv, table.md, figures/")
 
 
-@app.command("dem-pulloff")
+@dem_app.command("pulloff")
 @param_command
 @_yade_errors
 def dem_pulloff_cmd(
@@ -223,3 +223,7 @@ def dem_pulloff_cmd(
         f"bead-bottom contacts per area {s['contacts_per_area']:.3g} /m^2 = "
         f"{s['contacts_ratio_to_model']:.2f} x the model's N_c / (pi R^2)"
     )
+
+
+app.deprecated("dem-compare", "wetgranular dem compare", dem_compare_cmd)
+app.deprecated("dem-pulloff", "wetgranular dem pulloff", dem_pulloff_cmd)

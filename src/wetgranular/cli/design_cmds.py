@@ -14,7 +14,7 @@ from ._common import app, echo_json, param_command, parse_float
 __all__ = ["design_cmd"]
 
 
-@app.command("design")
+@app.command("design", rich_help_panel="Design and reproduction")
 @param_command
 @all_or_nothing()  # the table and figures appear together (the per-set results stay)
 def design_cmd(

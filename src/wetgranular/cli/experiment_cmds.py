@@ -11,7 +11,7 @@ import numpy as np
 import typer
 
 from ..base.errors import bad_value, check_values
-from ._common import app, echo_json, fail, number_option, parse_float, parse_range
+from ._common import app, echo_json, experiment_app, fail, number_option, parse_float, parse_range
 
 FIG = (".png", ".pdf", ".svg")
 
@@ -76,7 +76,7 @@ RADIUS_OPT = typer.Option("8cm", "--container-radius", help="Container radius R 
 
 
 # ---------------------------------------------------------------------------------- stability
-@app.command()
+@experiment_app.command()
 def stability(
     observations: str = typer.Argument(..., help="States table CSV (docs/experiment.md)."),
     out: str | None = typer.Option(None, "--out", help="Figure file (.png/.pdf/.svg)."),
@@ -94,7 +94,7 @@ def stability(
 PRESET_OPT = typer.Option(None, "--preset", help="Parameter set (A-D or TOML); repeatable.")
 
 
-@app.command()
+@experiment_app.command()
 def compare(
     observations: str = typer.Argument(..., help="States table CSV (docs/experiment.md)."),
     preset: list[str] = PRESET_OPT,
@@ -146,7 +146,7 @@ def compare(
 
 
 # ---------------------------------------------------------------------------------- mobility
-@app.command()
+@experiment_app.command()
 def mobility(
     stack: str = typer.Argument(..., help="Recording: TIFF, mraw/cihx, cine, npy, folder, video."),
     bead_px: int = number_option(
@@ -220,7 +220,7 @@ def mobility(
 
 
 # ---------------------------------------------------------------------------------- strobe
-@app.command()
+@experiment_app.command()
 def strobe(
     stack: str = typer.Argument(..., help="Recording: TIFF, mraw/cihx, cine, npy, folder, video."),
     fps: str | None = FPS_OPT,
@@ -278,7 +278,7 @@ TRACES_ARG = typer.Argument(
 )
 
 
-@app.command()
+@experiment_app.command()
 def accel(
     traces: list[str] = TRACES_ARG,
     f: str = typer.Option(..., "--f", help="Drive frequency (Hz, e.g. 60 or 60Hz)."),
@@ -317,7 +317,7 @@ STACKS_ARG = typer.Argument(
 )
 
 
-@app.command()
+@experiment_app.command()
 def melt(
     stacks: list[str] = STACKS_ARG,
     gamma: str | None = typer.Option(
@@ -350,7 +350,7 @@ def melt(
 
 
 # ---------------------------------------------------------------------------------- synth
-@app.command()
+@experiment_app.command()
 def synth(
     kind: str = typer.Argument(..., help="observations | stack | accel | accel-sweep | melt"),
     out: str = typer.Option(..., "--out", help="Output file (.csv/.tif/.npy/.cih) or folder."),
@@ -440,3 +440,7 @@ def synth(
         observations=obs_opts,
     )
     _report(rep, False)
+
+
+for _cmd in (stability, compare, mobility, strobe, accel, melt, synth):
+    app.deprecated(_cmd.__name__, f"wetgranular experiment {_cmd.__name__}", _cmd)

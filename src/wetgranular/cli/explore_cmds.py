@@ -77,7 +77,7 @@ def _warm_up(session) -> None:
     threading.Thread(target=run, name="wetgranular-warm-up", daemon=True).start()
 
 
-@app.command("explore")
+@app.command("explore", rich_help_panel="Interactive")
 @_with_parameter_options
 def explore_cmd(
     dataset: Path | None = typer.Argument(

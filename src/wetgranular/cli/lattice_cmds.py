@@ -25,7 +25,7 @@ def _int(name: str, text: str, low: int) -> int:
     return int(x)
 
 
-@app.command("lattice")
+@app.command("lattice", rich_help_panel="Simulations")
 @param_command
 @all_or_nothing()  # every file of the folder appears together or none
 def lattice_cmd(

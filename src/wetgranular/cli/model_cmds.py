@@ -41,7 +41,7 @@ def _gamma(text: str) -> float:
     return g
 
 
-@app.command("params")
+@app.command("params", rich_help_panel="Model at one point")
 @param_command
 def params_cmd(
     params: Params,
@@ -65,7 +65,7 @@ def params_cmd(
     typer.echo("\n".join(lines))
 
 
-@app.command("point")
+@app.command("point", rich_help_panel="Model at one point")
 @param_command
 def point_cmd(
     params: Params,
@@ -117,7 +117,7 @@ def point_cmd(
             )
 
 
-@app.command("trajectory")
+@app.command("trajectory", rich_help_panel="Model at one point")
 @param_command
 @all_or_nothing()  # the figure and the CSVs appear together or not at all
 def trajectory_cmd(

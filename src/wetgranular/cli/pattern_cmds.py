@@ -35,7 +35,7 @@ def _int(name: str, text: str | None) -> int | None:
     return int(x)
 
 
-@app.command("pattern")
+@app.command("pattern", rich_help_panel="Simulations")
 @param_command
 def pattern_cmd(
     params: Params,

@@ -75,7 +75,7 @@ def _save_plot(ds, boundaries, plot: Path, overlay: str | None = None, observati
     )
 
 
-@app.command("diagram")
+@app.command("diagram", rich_help_panel="Diagrams")
 @param_command
 @all_or_nothing()  # the dataset and the figure appear together (the checkpoint stays)
 def diagram_cmd(
@@ -247,7 +247,7 @@ def _phase_diagram(params, fa, ga, phase, phase_term, out, plot, resume, schedul
         typer.echo(f"wrote {plot}")
 
 
-@app.command("boundaries")
+@app.command("boundaries", rich_help_panel="Diagrams")
 def boundaries_cmd(
     dataset: Path = typer.Argument(..., help="Diagram file (.nc or .zarr) from `diagram`."),
     json_out: bool = typer.Option(False, "--json", help="Print the regions as JSON."),
@@ -351,7 +351,7 @@ def compute_collapse(
     return results
 
 
-@app.command("collapse")
+@app.command("collapse", rich_help_panel="Diagrams")
 def collapse_cmd(
     presets: str = typer.Option("A,B,C,D", "--presets", help="Comma-separated preset names."),
     f: str = typer.Option("20:120:1", "--f", help="Frequencies start:stop:step (Hz)."),
@@ -380,7 +380,7 @@ def collapse_cmd(
     typer.echo(f"wrote {out}")
 
 
-@app.command("reproduce")
+@app.command("reproduce", rich_help_panel="Design and reproduction")
 def reproduce_cmd(
     out: Path = typer.Option(Path("reproduce"), "--out", help="Output folder."),
     f_step: float = typer.Option(0.5, "--f-step", help="Frequency step (Hz)."),
@@ -397,7 +397,7 @@ def reproduce_cmd(
         typer.echo(f"wrote {written[name]}")
 
 
-@app.command("calibrate")
+@app.command("calibrate", rich_help_panel="Experiment")
 @param_command
 def calibrate_cmd(
     params: Params,
