@@ -38,6 +38,7 @@ __all__ = [
     "json_option",
     "quiet_option",
     "quantity",
+    "warn_option",
     "main",
     "fail",
     "param_command",
@@ -92,7 +93,7 @@ def _auto_metavar(param) -> str | None:
         return None
     kind = type(param.type).__name__
     help_text = (getattr(param, "help", None) or "").lower()
-    if kind == "Path":
+    if kind in ("Path", "TyperPath") or param.name in _FILE_NAMES:
         if "folder" in help_text and "file" in help_text:
             return "PATH"
         return "FOLDER" if "folder" in help_text else "FILE"
@@ -104,7 +105,43 @@ def _auto_metavar(param) -> str | None:
         return "NAME"
     if "start:stop:step" in help_text:
         return "RANGE"
+    if "phase" in param.name:
+        return "PHASE"
+    if param.name in _NUMBER_NAMES:
+        return "VALUE"
+    if param.name in _N_NAMES:
+        return "N"
+    if param.name in _NAME_NAMES or "|" in help_text or " or " in help_text[:40]:
+        return "NAME"
     return "TEXT"
+
+
+#: Options and arguments (by parameter name) whose text values are files or folders, numbers
+#: with an optional unit, integers and names: their metavar when the option names none.
+_FILE_NAMES = {"out", "figure", "csv_out", "events_csv", "npy", "nc", "nc_out", "observations",
+               "stack", "stacks", "traces", "dataset", "observed", "write_preset", "points",
+               "average_out", "init"}  # fmt: skip
+_NUMBER_NAMES = {"f", "gamma", "fps", "frames_per_cycle", "px_size", "radius_px",
+                 "container_radius", "f_min", "f_max", "gamma_max", "stroke_max", "mu", "nu",
+                 "alpha", "beta", "drive_coupling", "forcing", "box", "radius", "wall_damping",
+                 "dt", "t_end", "noise", "cycle_time", "camera_noise", "shear_stiffness",
+                 "shear_rupture_distance", "shear_damping", "mobility_share", "mobility_time",
+                 "mobility_max", "connect_timeout"}  # fmt: skip
+_N_NAMES = {"k", "seed", "size", "cycles", "saves", "strobe_cycles", "grid_size", "workers",
+            "steps_per_cycle", "period", "top"}  # fmt: skip
+_NAME_NAMES = {"preset", "presets", "experiment_preset", "kind", "movie", "fields", "scheme",
+               "precision", "unit", "dtype", "parameter", "continuation", "direction",
+               "continuation_axis", "orbit_class", "rupture", "from_model", "vary",
+               "observables", "overlay"}  # fmt: skip
+
+
+def warn_option(old: str, new: str) -> None:
+    """The one-line notice of a deprecated option of the running command."""
+    from typer._click.globals import get_current_context
+
+    ctx = get_current_context(silent=True)
+    where = _program(ctx) if ctx is not None else "wetgranular"
+    deprecation(f"{where} {old}", f"{where} {new}")
 
 
 class GrammarCommand(TyperCommand):
@@ -239,7 +276,8 @@ def _root(
 #: ``wetgranular experiment ...``: the analyses of recordings and observations.
 experiment_app = App(
     name="experiment",
-    help="Analyses of experiments: observations, recordings, accelerometer traces, synthetic data.",
+    help="Analyses of experiments: observations, recordings, accelerometer traces, synthetic "
+    "data.",
 )
 #: ``wetgranular dem ...``: the discrete-element simulations (Yade).
 dem_app = App(
@@ -286,6 +324,7 @@ def json_option(what: str = "the result"):
 #: The option of every long command.
 def quiet_option():
     return typer.Option(False, "--quiet", help="No progress bar or progress messages.")
+
 
 log = logging.getLogger("wetgranular.cli")
 

@@ -12,7 +12,16 @@ import typer
 from ..base.errors import InputError
 from ..base.io import all_or_nothing, check_outputs, write_text
 from ..model.params import Params
-from ._common import app, echo_json, param_command, parse_range, preset_input
+from ._common import (
+    app,
+    echo_json,
+    json_option,
+    param_command,
+    parse_range,
+    preset_input,
+    quantity,
+    quiet_option,
+)
 
 __all__ = ["bifurcation_cmd", "coexistence_cmd"]
 
@@ -21,7 +30,7 @@ def _zarr(path: Path | None) -> bool:
     return path is not None and path.suffix.lower() == ".zarr"
 
 
-@app.command("bifurcation", rich_help_panel="Diagrams")
+@app.command("bifurcation", rich_help_panel="Diagrams", renamed={"--out": "--figure"})
 @param_command
 @all_or_nothing()  # the figure, dataset and CSV appear together or not at all
 def bifurcation_cmd(
@@ -34,11 +43,14 @@ def bifurcation_cmd(
     continuation: str | None = typer.Option(
         None, "--continuation", help="up|down: each value starts where the previous stopped."
     ),
-    out: Path | None = typer.Option(None, "--out", help="Figure (.png, .pdf or .svg)."),
-    json_out: bool = typer.Option(False, "--json", help="Print doublings, lid line, edges."),
-    csv_out: Path | None = typer.Option(None, "--csv", help="Every impact as CSV."),
-    nc_out: Path | None = typer.Option(None, "--nc", help="Dataset (.nc or .zarr)."),
+    out: Path | None = typer.Option(None, "--figure", help="Figure written (.png, .pdf or .svg)."),
+    json_out: bool = json_option("the doublings, lid line and edges"),
+    csv_out: Path | None = typer.Option(None, "--csv", help="Every impact written as CSV (file)."),
+    nc_out: Path | None = typer.Option(
+        None, "--nc", help="Dataset written: a .nc file or a .zarr folder."
+    ),
     locate: bool = typer.Option(True, "--locate/--no-locate", help="Bisect period doublings."),
+    quiet: bool = quiet_option(),
 ) -> None:
     """Orbit (bifurcation) diagram: impact phases of the attractor against Gamma or f."""
     from ..model.attractors import bifurcation
@@ -53,7 +65,7 @@ def bifurcation_cmd(
         raise InputError(f"continuation={continuation!r} is not allowed: one of up, down")
     check_outputs(
         [
-            ("out", out, (".png", ".pdf", ".svg")),
+            ("figure", out, (".png", ".pdf", ".svg")),
             ("csv", csv_out, (".csv",)),
             ("nc", nc_out, (".nc", ".zarr"), "directory" if _zarr(nc_out) else "file"),
         ],
@@ -112,10 +124,13 @@ def bifurcation_cmd(
             typer.echo(f"wrote {path}")
 
 
-@app.command("coexistence", rich_help_panel="Diagrams")
+@app.command("coexistence", rich_help_panel="Diagrams", renamed={"--out": "--figure"})
 def coexistence_cmd(
     dataset: Path = typer.Argument(..., help="Diagram computed with --basins (.nc or .zarr)."),
-    out: Path = typer.Option(Path("coexistence.png"), "--out", help="Figure (.png/.pdf/.svg)."),
+    out: Path = typer.Option(
+        Path("coexistence.png"), "--figure", help="Figure written (.png, .pdf or .svg)."
+    ),
+    json_out: bool = json_option("the share of cells with coexisting attractors"),
 ) -> None:
     """Figure of the cells with more than one attractor, coloured by the pair of periods."""
     import matplotlib.pyplot as plt
@@ -124,12 +139,15 @@ def coexistence_cmd(
     from ..plotting.style import save_figure
     from ..sweep.diagram import read_dataset
 
-    check_outputs([("out", out, (".png", ".pdf", ".svg"))], inputs={"dataset": dataset})
+    check_outputs([("figure", out, (".png", ".pdf", ".svg"))], inputs={"dataset": dataset})
     ds = read_dataset(dataset)
     art = plot_coexistence(ds)
     save_figure(art["fig"], out)
     plt.close(art["fig"])
     multi = float(np.mean(ds["n_attractors"].values >= 2))
+    if json_out:
+        echo_json({"coexisting_fraction": multi, "files": [str(out)]})
+        return
     typer.echo(f"cells with coexisting attractors: {100 * multi:.2f} %")
     typer.echo(f"wrote {out}")
 
@@ -138,8 +156,11 @@ def coexistence_cmd(
 def onset_observables_cmd(
     observations: Path = typer.Argument(..., help="Observation CSV (run,direction,f_Hz,...)."),
     preset: str = typer.Option("A", "--preset", help="Parameter set of rows without one."),
-    json_out: bool = typer.Option(False, "--json", help="Print JSON instead of a table."),
-    step: float = typer.Option(0.05, "--step", help="Gamma step of the model continuation."),
+    json_out: bool = json_option("the onsets"),
+    step: float = typer.Option(
+        0.05, "--step", help="Gamma step of the model continuation.", click_type=quantity("step")
+    ),
+    quiet: bool = quiet_option(),
 ) -> None:
     """The model's lid impact velocity and dissipated energy at every observed onset.
 

@@ -9,7 +9,16 @@ import typer
 from ..base.errors import InputError
 from ..base.io import all_or_nothing, check_output
 from ..model.params import Params
-from ._common import app, echo_json, param_command, parse_float
+from ._common import (
+    app,
+    echo_json,
+    json_option,
+    param_command,
+    parse_float,
+    parse_range,
+    quiet_option,
+    warn_option,
+)
 
 __all__ = ["design_cmd"]
 
@@ -27,25 +36,38 @@ def design_cmd(
         "mass=40g:200g:20,container_height=6mm:20mm:20 (also drive_r0, drive_phase0).",
     ),
     orbit_class: str = typer.Option("II", "--class", help="Orbit class of the region: I or II."),
-    f_min: str = typer.Option("10", "--f-min", help="Lowest frequency of the diagrams (Hz)."),
-    f_max: str = typer.Option("150", "--f-max", help="Shaker's highest frequency (Hz)."),
-    gamma_max: str = typer.Option("30", "--gamma-max", help="Shaker's highest Gamma."),
+    f: str | None = typer.Option(
+        None,
+        "--f",
+        help="Frequencies of every diagram start:stop:step (Hz; stop = the shaker's highest "
+        "frequency) [10:150:1.4].",
+    ),
+    gamma: str | None = typer.Option(
+        None,
+        "--gamma",
+        help="Gamma values of every diagram 1:stop:step (stop = the shaker's highest Gamma) "
+        "[301 values from 1 to 30].",
+    ),
     stroke_max: str = typer.Option(
         "5mm", "--stroke-max", help="Shaker's largest displacement amplitude (length)."
     ),
-    nf: int = typer.Option(101, "--nf", help="Frequencies per diagram."),
-    ngamma: int = typer.Option(301, "--ngamma", help="Gamma values per diagram."),
+    f_min: str | None = typer.Option(None, "--f-min", hidden=True),
+    f_max: str | None = typer.Option(None, "--f-max", hidden=True),
+    gamma_max: str | None = typer.Option(None, "--gamma-max", hidden=True),
+    nf: int | None = typer.Option(None, "--nf", hidden=True),
+    ngamma: int | None = typer.Option(None, "--ngamma", hidden=True),
     scheduler: str | None = typer.Option(
         None, "--scheduler", help="Dask scheduler: 'local' or tcp://HOST:PORT."
     ),
-    out: Path = typer.Option(..., "--out", help="Output folder (table, figures; resumes)."),
-    json_out: bool = typer.Option(False, "--json", help="Print the ranked table as JSON."),
+    out: Path = typer.Option(..., "--out", help="Folder written (table, figures; resumes)."),
+    json_out: bool = json_option("the ranked table"),
     top: int = typer.Option(5, "--top", help="Rows of the ranked table printed."),
-    quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
+    quiet: bool = quiet_option(),
 ) -> None:
     """Rank parameter sets by the area of their period-k region within the shaker's limits."""
     from ..apps.design import design, parse_vary, write_design
 
+    f_min, f_max, nf, gamma_max, ngamma = _axes(f, gamma, f_min, f_max, nf, gamma_max, ngamma)
     if orbit_class.upper() not in ("I", "II"):
         raise InputError(f"class={orbit_class!r} is not allowed: I or II")
     if nf < 2 or ngamma < 2:
@@ -92,3 +114,41 @@ def design_cmd(
         typer.echo(table.head(top).to_string(index=False))
         for p in paths.values():
             typer.echo(f"wrote {p}")
+
+
+def _axes(f, gamma, f_min, f_max, nf, gamma_max, ngamma):
+    """The diagram axes of ``design`` from ``--f``/``--gamma`` (or the deprecated options).
+
+    Returns ``(f_min, f_max, nf, gamma_max, ngamma)`` as the texts and counts ``design``
+    reads; without any option, the defaults 10, 150, 101, 30, 301 exactly as before.
+    """
+    old = {"--f-min": f_min, "--f-max": f_max, "--nf": nf}
+    if f is not None and any(v is not None for v in old.values()):
+        raise InputError("f is not allowed together with --f-min/--f-max/--nf: give --f")
+    for flag, value in old.items():
+        if value is not None:
+            warn_option(flag, "--f START:STOP:STEP")
+    oldg = {"--gamma-max": gamma_max, "--ngamma": ngamma}
+    if gamma is not None and any(v is not None for v in oldg.values()):
+        raise InputError("gamma is not allowed together with --gamma-max/--ngamma: give --gamma")
+    for flag, value in oldg.items():
+        if value is not None:
+            warn_option(flag, "--gamma 1:STOP:STEP")
+    if f is not None:
+        fa = parse_range("f", f, "Hz")
+        f_min, f_max, nf = repr(float(fa[0])), repr(float(fa[-1])), int(fa.size)
+    if gamma is not None:
+        ga = parse_range("gamma", gamma)
+        if abs(float(ga[0]) - 1.0) > 1e-12:
+            raise InputError(
+                f"gamma={gamma!r} is not allowed: the Gamma axis of design starts at 1 "
+                "(1:STOP:STEP)"
+            )
+        gamma_max, ngamma = repr(float(ga[-1])), int(ga.size)
+    return (
+        "10" if f_min is None else f_min,
+        "150" if f_max is None else f_max,
+        101 if nf is None else nf,
+        "30" if gamma_max is None else gamma_max,
+        301 if ngamma is None else ngamma,
+    )

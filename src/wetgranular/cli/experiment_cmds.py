@@ -11,7 +11,18 @@ import numpy as np
 import typer
 
 from ..base.errors import bad_value, check_values
-from ._common import app, echo_json, experiment_app, fail, number_option, parse_float, parse_range
+from ._common import (
+    app,
+    echo_json,
+    experiment_app,
+    fail,
+    json_option,
+    number_option,
+    parse_float,
+    parse_range,
+    quantity,
+    quiet_option,
+)
 
 FIG = (".png", ".pdf", ".svg")
 
@@ -76,25 +87,29 @@ RADIUS_OPT = typer.Option("8cm", "--container-radius", help="Container radius R 
 
 
 # ---------------------------------------------------------------------------------- stability
-@experiment_app.command()
+@experiment_app.command(renamed={"--out": "--figure"})
 def stability(
     observations: str = typer.Argument(..., help="States table CSV (docs/experiment.md)."),
-    out: str | None = typer.Option(None, "--out", help="Figure file (.png/.pdf/.svg)."),
-    csv_out: str | None = typer.Option(None, "--csv", help="Boundaries as a CSV table."),
-    json_out: bool = typer.Option(False, "--json", help="Print boundaries as JSON."),
+    figure: str | None = typer.Option(
+        None, "--figure", help="Figure written (.png, .pdf or .svg)."
+    ),
+    csv_out: str | None = typer.Option(
+        None, "--csv", help="Boundaries written as a CSV table (file)."
+    ),
+    json_out: bool = json_option("the boundaries"),
     title: str | None = typer.Option(None, "--title", help="Figure title."),
 ) -> None:
     """Stability diagram from observations: boundaries, hysteresis, coexistence, figure."""
     from ..experiment.stability import analyse_stability
 
-    _report(analyse_stability(observations, figure=out, table=csv_out, title=title), json_out)
+    _report(analyse_stability(observations, figure=figure, table=csv_out, title=title), json_out)
 
 
 # ---------------------------------------------------------------------------------- compare
 PRESET_OPT = typer.Option(None, "--preset", help="Parameter set (A-D or TOML); repeatable.")
 
 
-@experiment_app.command()
+@experiment_app.command(renamed={"--out": "--figure"})
 def compare(
     observations: str = typer.Argument(..., help="States table CSV (docs/experiment.md)."),
     preset: list[str] = PRESET_OPT,
@@ -111,8 +126,11 @@ def compare(
     refine: bool = typer.Option(
         True, "--refine/--no-refine", help="Refine model edges by bisection."
     ),
-    out: str | None = typer.Option(None, "--out", help="Figure (.png/.pdf/.svg)."),
-    json_out: bool = typer.Option(False, "--json", help="Print the comparison as JSON."),
+    figure: str | None = typer.Option(
+        None, "--figure", help="Figure written (.png, .pdf or .svg)."
+    ),
+    json_out: bool = json_option("the comparison"),
+    quiet: bool = quiet_option(),
 ) -> None:
     """Pattern onsets against the model's class II period-2 and period-3 boundaries.
 
@@ -140,13 +158,13 @@ def compare(
         gamma=g,
         gamma_tilde=gt,
         refine=refine,
-        figure=out,
+        figure=figure,
     )
     _report(rep, json_out)
 
 
 # ---------------------------------------------------------------------------------- mobility
-@experiment_app.command()
+@experiment_app.command(renamed={"--out": "--figure"})
 def mobility(
     stack: str = typer.Argument(..., help="Recording: TIFF, mraw/cihx, cine, npy, folder, video."),
     bead_px: int = number_option(
@@ -172,17 +190,20 @@ def mobility(
     px_size: str | None = PX_OPT,
     radius_px: str | None = RADIUS_PX_OPT,
     container_radius: str = RADIUS_OPT,
-    out: str | None = typer.Option(None, "--out", help="Figure (.png [+ .pdf], .pdf, .svg)."),
-    npy: str | None = typer.Option(None, "--npy", help="Write the map(s) as .npy."),
-    nc: str | None = typer.Option(None, "--nc", help="Write the map(s) as NetCDF (.nc)."),
-    json_out: bool = typer.Option(False, "--json", help="Print a summary as JSON."),
+    figure: str | None = typer.Option(
+        None, "--figure", help="Figure written (.png [+ .pdf], .pdf or .svg)."
+    ),
+    npy: str | None = typer.Option(None, "--npy", help="Map(s) written as .npy (file)."),
+    nc: str | None = typer.Option(None, "--nc", help="Map(s) written as NetCDF (.nc file)."),
+    json_out: bool = json_option("a summary"),
     progress: bool = typer.Option(False, "--progress", help="Show a progress bar (stderr)."),
+    quiet: bool = quiet_option(),
 ) -> None:
     """Mobility map(s) C(x, y) of consecutive frames (model.md section 6)."""
     from ..experiment.workflows import analyse_mobility
 
     bar = report = None
-    if progress:
+    if progress and not quiet:
         from tqdm.auto import tqdm
 
         bar = tqdm(unit="pair", desc="mobility", leave=False)
@@ -206,7 +227,7 @@ def mobility(
             normalized=normalized,
             start=start,
             stop=stop,
-            figure=out,
+            figure=figure,
             npy=npy,
             nc=nc,
             px_size=_px_size(px_size, radius_px, container_radius),
@@ -220,7 +241,7 @@ def mobility(
 
 
 # ---------------------------------------------------------------------------------- strobe
-@experiment_app.command()
+@experiment_app.command(renamed={"--average-out": "--figure"})
 def strobe(
     stack: str = typer.Argument(..., help="Recording: TIFF, mraw/cihx, cine, npy, folder, video."),
     fps: str | None = FPS_OPT,
@@ -245,9 +266,10 @@ def strobe(
     radius_px: str | None = RADIUS_PX_OPT,
     container_radius: str = RADIUS_OPT,
     average_out: str | None = typer.Option(
-        None, "--average-out", help="Figure of the k-cycle average (contrast enhanced)."
+        None, "--figure", help="Figure written of the k-cycle average (contrast enhanced)."
     ),
-    json_out: bool = typer.Option(False, "--json", help="Print the result as JSON."),
+    json_out: bool = json_option("the result"),
+    quiet: bool = quiet_option(),
 ) -> None:
     """Stroboscopic periodicity k (cycles) of a stack, with a confidence in [0, 1].
 
@@ -278,7 +300,7 @@ TRACES_ARG = typer.Argument(
 )
 
 
-@experiment_app.command()
+@experiment_app.command(renamed={"--out": "--figure"})
 def accel(
     traces: list[str] = TRACES_ARG,
     f: str = typer.Option(..., "--f", help="Drive frequency (Hz, e.g. 60 or 60Hz)."),
@@ -288,9 +310,13 @@ def accel(
     ),
     refine: bool = typer.Option(False, "--refine", help="Refine f within +-1 %."),
     min_ratio: float = number_option("--min-ratio", 1.5, "Noise jump counted if >= this", low=1.0),
-    out: str | None = typer.Option(None, "--out", help="Figure of noise vs Gamma (sweep)."),
-    csv_out: str | None = typer.Option(None, "--csv", help="Table of the sweep (CSV)."),
-    json_out: bool = typer.Option(False, "--json", help="Print the result as JSON."),
+    figure: str | None = typer.Option(
+        None, "--figure", help="Figure written of noise vs Gamma (sweep)."
+    ),
+    csv_out: str | None = typer.Option(
+        None, "--csv", help="Table of the sweep written as CSV (file)."
+    ),
+    json_out: bool = json_option("the result"),
 ) -> None:
     """Gamma and noise level from accelerometer trace(s); with several, the gas transition."""
     from ..experiment.workflows import analyse_accel
@@ -305,7 +331,7 @@ def accel(
         harmonics=harmonics,
         refine=refine,
         min_ratio=min_ratio,
-        figure=out,
+        figure=figure,
         table=csv_out,
     )
     _report(rep, json_out)
@@ -317,7 +343,7 @@ STACKS_ARG = typer.Argument(
 )
 
 
-@experiment_app.command()
+@experiment_app.command(renamed={"--out": "--figure"})
 def melt(
     stacks: list[str] = STACKS_ARG,
     gamma: str | None = typer.Option(
@@ -328,9 +354,14 @@ def melt(
     frames_per_cycle: str | None = typer.Option(None, "--frames-per-cycle", help=FPC_HELP),
     phase: str = typer.Option("0", "--phase", help="Drive phase compared (cycles, 0..1)."),
     min_ratio: float = number_option("--min-ratio", 1.5, "Jump counted if >= this", low=1.0),
-    out: str | None = typer.Option(None, "--out", help="Figure of the indicator vs Gamma."),
-    csv_out: str | None = typer.Option(None, "--csv", help="Indicator table (CSV)."),
-    json_out: bool = typer.Option(False, "--json", help="Print the result as JSON."),
+    figure: str | None = typer.Option(
+        None, "--figure", help="Figure written of the indicator vs Gamma."
+    ),
+    csv_out: str | None = typer.Option(
+        None, "--csv", help="Indicator table written as CSV (file)."
+    ),
+    json_out: bool = json_option("the result"),
+    quiet: bool = quiet_option(),
 ) -> None:
     """Melting indicator per Gamma step and the solid-to-liquid Gamma."""
     from ..experiment.workflows import analyse_melt
@@ -339,7 +370,7 @@ def melt(
         stacks,
         None if gamma is None else _parse_gammas(gamma),
         min_ratio=min_ratio,
-        figure=out,
+        figure=figure,
         table=csv_out,
         fps=_opt_float("fps", fps),
         f=_opt_float("f", f, "Hz"),
@@ -353,7 +384,10 @@ def melt(
 @experiment_app.command()
 def synth(
     kind: str = typer.Argument(..., help="observations | stack | accel | accel-sweep | melt"),
-    out: str = typer.Option(..., "--out", help="Output file (.csv/.tif/.npy/.cih) or folder."),
+    out: str = typer.Option(
+        ..., "--out", help="Data written: a file (.csv, .tif, .npy, .cih) or a folder."
+    ),
+    json_out: bool = json_option("what was written"),
     seed: int = number_option("--seed", 0, "Random seed", low=0, integer=True),
     period: int = number_option(
         "--period", 2, "stack: period k of the mobile regions", low=1, high=100, integer=True
@@ -394,13 +428,23 @@ def synth(
         "40,50,60,70", "--frequencies", help="observations: drive frequencies (Hz), a,b,c."
     ),
     offset: float = typer.Option(
-        0.0, "--offset", help="observations: Gamma shift of the model onsets (energy threshold)."
+        0.0,
+        "--offset",
+        help="observations: Gamma shift of the model onsets (energy threshold).",
+        click_type=quantity("offset"),
     ),
     hysteresis: float = typer.Option(
-        0.5, "--hysteresis", help="observations: up-minus-down shift of the edges."
+        0.5,
+        "--hysteresis",
+        help="observations: up-minus-down shift of the edges.",
+        click_type=quantity("hysteresis"),
     ),
-    jitter: float = typer.Option(0.1, "--jitter", help="observations: run-to-run scatter."),
-    step: float = typer.Option(0.5, "--step", help="observations: Gamma step of the sweeps."),
+    jitter: float = typer.Option(
+        0.1, "--jitter", help="observations: run-to-run scatter.", click_type=quantity("jitter")
+    ),
+    step: float = typer.Option(
+        0.5, "--step", help="observations: Gamma step of the sweeps.", click_type=quantity("step")
+    ),
 ) -> None:
     """Write synthetic data with known ground truth (for tests, examples and demos)."""
     from ..experiment.workflows import write_synthetic
@@ -439,7 +483,7 @@ def synth(
         duration=duration,
         observations=obs_opts,
     )
-    _report(rep, False)
+    _report(rep, json_out)
 
 
 for _cmd in (stability, compare, mobility, strobe, accel, melt, synth):

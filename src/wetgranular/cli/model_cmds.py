@@ -11,7 +11,15 @@ import typer
 from ..base.errors import InputError
 from ..base.io import all_or_nothing, check_outputs, write_text
 from ..model.params import Params, range_help
-from ._common import app, echo_json, param_command, parse_float, preset_input
+from ._common import (
+    app,
+    echo_json,
+    json_option,
+    param_command,
+    parse_float,
+    preset_input,
+    quantity,
+)
 
 __all__ = ["params_cmd", "point_cmd", "trajectory_cmd"]
 
@@ -45,7 +53,7 @@ def _gamma(text: str) -> float:
 @param_command
 def params_cmd(
     params: Params,
-    json_out: bool = typer.Option(False, "--json", help="Print JSON instead of a table."),
+    json_out: bool = json_option("the parameters and derived quantities"),
 ) -> None:
     """Print the parameters and the derived quantities (model.md section 2)."""
     derived = params.derived()
@@ -73,7 +81,7 @@ def point_cmd(
     gamma: str = typer.Option(
         ..., "--gamma", help="Peak acceleration Gamma: " + range_help("gamma")
     ),
-    json_out: bool = typer.Option(False, "--json", help="Print JSON."),
+    json_out: bool = json_option("the point's result"),
     basins: int | None = typer.Option(
         None, "--basins", help="Also list the coexisting attractors from N starts."
     ),
@@ -117,7 +125,7 @@ def point_cmd(
             )
 
 
-@app.command("trajectory", rich_help_panel="Model at one point")
+@app.command("trajectory", rich_help_panel="Model at one point", renamed={"--out": "--figure"})
 @param_command
 @all_or_nothing()  # the figure and the CSVs appear together or not at all
 def trajectory_cmd(
@@ -126,23 +134,35 @@ def trajectory_cmd(
     gamma: str = typer.Option(
         ..., "--gamma", help="Peak acceleration Gamma: " + range_help("gamma")
     ),
-    cycles: float = typer.Option(6.0, "--cycles", help="Vibration periods to follow."),
-    out: Path | None = typer.Option(None, "--out", help="Figure file (.png or .pdf)."),
-    csv_out: Path | None = typer.Option(None, "--csv", help="Time series as CSV."),
-    events_csv: Path | None = typer.Option(None, "--events", help="Event list as CSV."),
+    cycles: float = typer.Option(
+        6.0, "--cycles", help="Vibration periods to follow.", click_type=quantity("cycles")
+    ),
+    figure: Path | None = typer.Option(
+        None, "--figure", help="Figure file written (.png, .pdf or .svg)."
+    ),
+    csv_out: Path | None = typer.Option(None, "--csv", help="Time series written as CSV (file)."),
+    events_csv: Path | None = typer.Option(
+        None, "--events", help="Event list written as CSV (file)."
+    ),
+    json_out: bool = json_option("the files written"),
 ) -> None:
     """The bouncing-ball figure: layer, bottom and lid against time, impacts and sticking."""
     from ..model.point import trajectory
 
     check_outputs(
         [
-            ("out", out, (".png", ".pdf", ".svg")),
+            ("figure", figure, (".png", ".pdf", ".svg")),
             ("csv", csv_out, (".csv", ".txt")),
             ("events", events_csv, (".csv", ".txt")),
         ],
         inputs={"preset": preset_input()},
     )
     traj = trajectory(params, _freq(f), _gamma(gamma), cycles)
+    written = []
+    say = (lambda path: written.append(str(path))) if json_out else (
+        lambda path: typer.echo(f"wrote {path}")
+    )  # fmt: skip
+    out = figure
     if out is not None:
         import matplotlib.pyplot as plt
 
@@ -152,7 +172,7 @@ def trajectory_cmd(
         art = plot_trajectory(traj)
         save_figure(art["fig"], out)
         plt.close(art["fig"])
-        typer.echo(f"wrote {out}")
+        say(out)
     if csv_out is not None:
         buf = io.StringIO()
         w = csv.writer(buf)
@@ -160,7 +180,7 @@ def trajectory_cmd(
         for row in zip(traj.t, traj.periods, traj.z, traj.bottom, traj.lid):
             w.writerow([f"{x:.12g}" for x in row])
         write_text(csv_out, buf.getvalue(), name="csv")
-        typer.echo(f"wrote {csv_out}")
+        say(csv_out)
     if events_csv is not None:
         buf = io.StringIO()
         w = csv.writer(buf)
@@ -176,7 +196,19 @@ def trajectory_cmd(
                 ]
             )
         write_text(events_csv, buf.getvalue(), name="events")
-        typer.echo(f"wrote {events_csv}")
+        say(events_csv)
+    if json_out:
+        echo_json(
+            {
+                "events": [
+                    {"kind": e.kind, "time_s": e.time, "phase_rad": e.phase,
+                     "velocity_m_s": e.velocity, "position_m": e.position}
+                    for e in traj.events
+                ],
+                "files": written,
+            }
+        )  # fmt: skip
+        return
     if out is None and csv_out is None and events_csv is None:
         for e in traj.events:
             typer.echo(

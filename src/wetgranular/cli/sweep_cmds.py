@@ -16,10 +16,13 @@ from ..model.params import Params
 from ._common import (
     app,
     echo_json,
+    json_option,
     number_option,
     param_command,
     parse_range,
     preset_input,
+    quantity,
+    quiet_option,
     range_size,
 )
 
@@ -75,7 +78,7 @@ def _save_plot(ds, boundaries, plot: Path, overlay: str | None = None, observati
     )
 
 
-@app.command("diagram", rich_help_panel="Diagrams")
+@app.command("diagram", rich_help_panel="Diagrams", renamed={"--plot": "--figure"})
 @param_command
 @all_or_nothing()  # the dataset and the figure appear together (the checkpoint stays)
 def diagram_cmd(
@@ -84,8 +87,12 @@ def diagram_cmd(
         DEFAULT_F, "--f", help="Frequencies start:stop:step (Hz, stop inclusive) or one value."
     ),
     gamma: str = typer.Option(DEFAULT_GAMMA, "--gamma", help="Gamma values start:stop:step."),
-    out: Path | None = typer.Option(None, "--out", help="Dataset file: .nc or .zarr."),
-    plot: Path | None = typer.Option(None, "--plot", help="Figure: .png or .pdf."),
+    out: Path | None = typer.Option(
+        None, "--out", help="Dataset written: a .nc file or a .zarr folder."
+    ),
+    plot: Path | None = typer.Option(
+        None, "--figure", help="Figure written (.png, .pdf or .svg)."
+    ),
     resume: bool = typer.Option(False, "--resume", help="Continue a killed sweep of --out."),
     workers: int | None = typer.Option(None, "--workers", help="Cores to use (default all)."),
     scheduler: str | None = typer.Option(
@@ -101,7 +108,8 @@ def diagram_cmd(
         unit="s",
         optional=True,
     ),
-    quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
+    quiet: bool = quiet_option(),
+    json_out: bool = json_option("the cell counts and the files written"),
     force: bool = typer.Option(False, "--force", help="Allow grids above the memory cap."),
     observations: Path | None = typer.Option(
         None, "--observations", help="States table: observed pattern ranges on the figure."
@@ -119,7 +127,7 @@ def diagram_cmd(
         None, "--observables", help="Orbit observables: all or a comma-separated list."
     ),
     overlay: str | None = typer.Option(
-        None, "--overlay", help="Contour an observable on --plot (e.g. lid_impact_velocity)."
+        None, "--overlay", help="Contour an observable on --figure (e.g. lid_impact_velocity)."
     ),
     phase: str | None = typer.Option(
         None,
@@ -139,12 +147,14 @@ def diagram_cmd(
     check_outputs(
         [
             ("out", out, (".nc", ".zarr"), "directory" if _is_zarr(out) else "file"),
-            ("plot", plot, (".png", ".pdf", ".svg")),
+            ("figure", plot, (".png", ".pdf", ".svg")),
         ],
         inputs={"preset": preset_input()},
     )
     if phase is not None or phase_term is not None:
-        _phase_diagram(params, fa, ga, phase, phase_term, out, plot, resume, scheduler, quiet)
+        _phase_diagram(
+            params, fa, ga, phase, phase_term, out, plot, resume, scheduler, quiet, json_out
+        )
         return
     if workers is not None and workers < 1:
         raise InputError(f"workers={workers!r} is not allowed: an integer >= 1")
@@ -152,7 +162,7 @@ def diagram_cmd(
         raise InputError("resume=True is not allowed: --resume needs --out")
     if observations is not None:
         if plot is None:
-            raise InputError("observations is not allowed without --plot: it is drawn on it")
+            raise InputError("observations is not allowed without --figure: it is drawn on it")
         from ..experiment.observations import load_observations
 
         observations = load_observations(observations)  # validated before the sweep
@@ -163,7 +173,7 @@ def diagram_cmd(
 
         check_observables(overlay)
         if plot is None:
-            raise InputError(f"overlay={overlay!r} is not allowed: --overlay needs --plot")
+            raise InputError(f"overlay={overlay!r} is not allowed: --overlay needs --figure")
         names = set(check_observables(observables)) if observables else set()
         observables = ",".join(sorted(names | {overlay}))
     ds = diagram(
@@ -183,6 +193,19 @@ def diagram_cmd(
         observables=observables,
     )
     counts = {name: int((ds["state"].values == i).sum()) for i, name in enumerate(STATE_FLAGS)}
+    if json_out:
+        summary = {"cells": [int(fa.size), int(ga.size)], "states": counts, "files": []}
+        if "n_attractors" in ds:
+            summary["coexisting_fraction"] = float((ds["n_attractors"].values >= 2).mean())
+        if "hysteresis" in ds:
+            summary["hysteresis_cells"] = int(ds["hysteresis"].values.sum())
+        if out is not None:
+            summary["files"].append(str(out))
+        if plot is not None:
+            _save_plot(ds, boundaries(ds, params=params), plot, overlay, observations)
+            summary["files"].append(str(plot))
+        echo_json(summary)
+        return
     typer.echo(
         f"diagram {fa.size} x {ga.size} cells: " + ", ".join(f"{k} {v}" for k, v in counts.items())
     )
@@ -199,7 +222,9 @@ def diagram_cmd(
         typer.echo(f"wrote {plot}")
 
 
-def _phase_diagram(params, fa, ga, phase, phase_term, out, plot, resume, scheduler, quiet):
+def _phase_diagram(
+    params, fa, ga, phase, phase_term, out, plot, resume, scheduler, quiet, json_out=False
+):
     from ..sweep.diagram import STATE_FLAGS
     from ..sweep.phase import phase_diagram
 
@@ -229,12 +254,13 @@ def _phase_diagram(params, fa, ga, phase, phase_term, out, plot, resume, schedul
         progress=None if not quiet else False,
     )
     counts = {name: int((ds["state"].values == i).sum()) for i, name in enumerate(STATE_FLAGS)}
-    typer.echo(
+    say = typer.echo if not json_out else (lambda text: None)
+    say(
         f"phase diagram {pa.size} x {ga.size} cells at f = {float(fa[0]):g} Hz, drive "
         f"{ds.attrs['drive']}: " + ", ".join(f"{k} {v}" for k, v in counts.items())
     )
     if out is not None:
-        typer.echo(f"wrote {out}")
+        say(f"wrote {out}")
     if plot is not None:
         import matplotlib.pyplot as plt
 
@@ -244,13 +270,19 @@ def _phase_diagram(params, fa, ga, phase, phase_term, out, plot, resume, schedul
         art = plot_phase_diagram(ds)
         save_figure(art["fig"], plot)
         plt.close(art["fig"])
-        typer.echo(f"wrote {plot}")
+        say(f"wrote {plot}")
+    if json_out:
+        files = [str(p) for p in (out, plot) if p is not None]
+        echo_json(
+            {"cells": [int(pa.size), int(ga.size)], "f": float(fa[0]), "drive": ds.attrs["drive"],
+             "states": counts, "files": files}
+        )  # fmt: skip
 
 
 @app.command("boundaries", rich_help_panel="Diagrams")
 def boundaries_cmd(
     dataset: Path = typer.Argument(..., help="Diagram file (.nc or .zarr) from `diagram`."),
-    json_out: bool = typer.Option(False, "--json", help="Print the regions as JSON."),
+    json_out: bool = json_option("the regions"),
     csv_out: bool = typer.Option(False, "--csv", help="Print the edges as CSV."),
     tol: float = number_option(
         "--tol", 1e-3, "Bisection tolerance of edges in Gamma", low=1e-12, high=1.0
@@ -351,14 +383,17 @@ def compute_collapse(
     return results
 
 
-@app.command("collapse", rich_help_panel="Diagrams")
+@app.command("collapse", rich_help_panel="Diagrams", renamed={"--out": "--figure"})
 def collapse_cmd(
     presets: str = typer.Option("A,B,C,D", "--presets", help="Comma-separated preset names."),
     f: str = typer.Option("20:120:1", "--f", help="Frequencies start:stop:step (Hz)."),
     gamma: str = typer.Option("0:30:0.05", "--gamma", help="Gamma values start:stop:step."),
-    out: Path = typer.Option(Path("collapse.png"), "--out", help="Figure (.png/.pdf)."),
+    out: Path = typer.Option(
+        Path("collapse.png"), "--figure", help="Figure written (.png, .pdf or .svg)."
+    ),
     rupture: str | None = typer.Option(None, "--rupture", help="willett|instant"),
-    quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
+    quiet: bool = quiet_option(),
+    json_out: bool = json_option("the boundaries' onsets and the figure written"),
 ) -> None:
     """Class II boundaries of several parameter sets against f and against Gamma~."""
     import matplotlib.pyplot as plt
@@ -369,7 +404,7 @@ def collapse_cmd(
     names = _preset_list(presets)
     fa = parse_range("f", f, "Hz")
     ga = parse_range("gamma", gamma)
-    _check_out(out, (".png", ".pdf", ".svg"))
+    _check_out(out, (".png", ".pdf", ".svg"), "figure")
     overrides = {} if rupture is None else {"rupture": rupture}
     results = compute_collapse(
         names, fa, ga, overrides=overrides, progress=None if not quiet else False
@@ -377,15 +412,25 @@ def collapse_cmd(
     art = plot_collapse(results)
     save_figure(art["fig"], out)
     plt.close(art["fig"])
+    if json_out:
+        echo_json({"presets": {k: b.to_list() for k, b in results.items()}, "files": [str(out)]})
+        return
     typer.echo(f"wrote {out}")
 
 
 @app.command("reproduce", rich_help_panel="Design and reproduction")
 def reproduce_cmd(
-    out: Path = typer.Option(Path("reproduce"), "--out", help="Output folder."),
-    f_step: float = typer.Option(0.5, "--f-step", help="Frequency step (Hz)."),
-    gamma_step: float = typer.Option(0.05, "--gamma-step", help="Gamma step."),
-    quiet: bool = typer.Option(False, "--quiet", help="No progress bars."),
+    out: Path = typer.Option(
+        Path("reproduce"), "--out", help="Folder written (figures and report.md)."
+    ),
+    f_step: float = typer.Option(
+        0.5, "--f-step", help="Frequency step (Hz).", click_type=quantity("f_step", "Hz")
+    ),
+    gamma_step: float = typer.Option(
+        0.05, "--gamma-step", help="Gamma step.", click_type=quantity("gamma_step")
+    ),
+    quiet: bool = quiet_option(),
+    json_out: bool = json_option("the files written"),
 ) -> None:
     """Every model figure of the original study plus report.md (model vs analytic and paper)."""
     from ..apps.reproduce import reproduce
@@ -393,11 +438,14 @@ def reproduce_cmd(
     written = reproduce(
         out, f_step=f_step, gamma_step=gamma_step, progress=None if not quiet else False
     )
+    if json_out:
+        echo_json({name: str(written[name]) for name in sorted(written)})
+        return
     for name in sorted(written):
         typer.echo(f"wrote {written[name]}")
 
 
-@app.command("calibrate", rich_help_panel="Experiment")
+@app.command("calibrate", rich_help_panel="Experiment", renamed={"--plot": "--figure"})
 @param_command
 def calibrate_cmd(
     params: Params,
@@ -408,12 +456,15 @@ def calibrate_cmd(
         "bridge_volume", "--parameter", help="Parameter fitted: bridge_volume|bridges_per_bead."
     ),
     write_preset: Path | None = typer.Option(
-        None, "--write-preset", help="Write the fitted parameter set as a preset TOML file."
+        None, "--write-preset", help="Fitted parameter set written as a preset TOML file."
     ),
-    json_out: bool = typer.Option(False, "--json", help="Print the result as JSON."),
+    json_out: bool = json_option("the fit"),
     plot: Path | None = typer.Option(
-        None, "--plot", help="Figure of observed against model edges (.png [+ .pdf]/.svg)."
+        None,
+        "--figure",
+        help="Figure written of observed against model edges (.png [+ .pdf], .pdf or .svg).",
     ),
+    quiet: bool = quiet_option(),
 ) -> None:
     """Fit the bridge volume (or N_b) to observed region edges by least squares.
 
@@ -429,7 +480,10 @@ def calibrate_cmd(
         )
     check_input(observed, "observed")
     check_outputs(
-        [("write_preset", write_preset, (".toml",)), ("plot", plot, (".png", ".pdf", ".svg"))],
+        [
+            ("write_preset", write_preset, (".toml",)),
+            ("figure", plot, (".png", ".pdf", ".svg")),
+        ],
         inputs={"observed": observed, "preset": preset_input()},
     )
     obs = read_calibration_table(observed)
