@@ -39,6 +39,8 @@ __all__ = [
     "quiet_option",
     "quantity",
     "warn_option",
+    "parse_phase",
+    "parse_phase_range",
     "main",
     "fail",
     "param_command",
@@ -133,6 +135,80 @@ _NAME_NAMES = {"preset", "presets", "experiment_preset", "kind", "movie", "field
                "precision", "unit", "dtype", "parameter", "continuation", "direction",
                "continuation_axis", "orbit_class", "rupture", "from_model", "vary",
                "observables", "overlay"}  # fmt: skip
+
+
+#: Factors from a phase unit to cycles (one turn of the drive).
+_PHASE_UNITS = {"cycle": 1.0, "cycles": 1.0, "turn": 1.0, "deg": 1 / 360, "rad": 1 / (2 * math.pi)}
+
+
+def _phase_split(text: str) -> tuple[str, str | None]:
+    t = text.strip()
+    for unit in sorted(_PHASE_UNITS, key=len, reverse=True):
+        if t.endswith(unit):
+            return t[: -len(unit)].strip(), unit
+    return t, None
+
+
+def _canon(unit: str) -> str:
+    return "cycle" if unit in ("cycle", "cycles", "turn") else unit
+
+
+def _bare_notice(name: str, text: str, bare: str) -> None:
+    warn_text(
+        f"a bare --{name.replace('_', '-')} {text} is read in {bare} and is deprecated: write "
+        f"the unit ({text.split(':')[-1]}{bare}) or cycles; bare numbers become cycles in the "
+        "next release"
+    )
+
+
+def parse_phase(
+    name: str, text: str, *, bare: str = "cycle", to: str = "cycle", notice: bool = True
+) -> float:
+    """A drive phase in cycles (``0.25``) or with a unit (``90deg``, ``1.57rad``, ``0.25cycle``).
+
+    ``bare`` is the unit of a bare number: ``cycle`` is the grammar; an option whose bare
+    numbers were degrees or radians keeps reading them so for one release, with a notice.
+    Returns the phase in the unit ``to`` (unchanged, bit for bit, when it is already in it).
+    """
+    number, unit = _phase_split(str(text))
+    if unit is None:
+        unit = bare
+        if notice and _canon(bare) != "cycle":
+            _bare_notice(name, str(text), bare)
+    value = to_number(name, number)
+    if _canon(unit) == _canon(to):
+        return value
+    return value * _PHASE_UNITS[unit] / _PHASE_UNITS[to]
+
+
+def parse_phase_range(name: str, text: str, *, bare: str = "cycle", to: str = "cycle"):
+    """``start:stop:step`` (stop inclusive) or one phase, each with its own unit or none."""
+    import numpy as np
+
+    from ..base.errors import grid_count
+
+    parts = str(text).split(":")
+    if len(parts) not in (1, 3):
+        raise InputError(f"{name}={text!r} is not allowed: use start:stop:step or one value")
+    if _canon(bare) != "cycle" and any(_phase_split(p)[1] is None for p in parts):
+        _bare_notice(name, str(text), bare)
+    values = [parse_phase(name, p, bare=bare, to=to, notice=False) for p in parts]
+    if len(values) == 1:
+        return np.array(values)
+    start, stop, step = values
+    count = grid_count(name, start, stop, step, shown=text)
+    return start + step * np.arange(count)
+
+
+def to_number(name: str, text: str) -> float:
+    from ..base.errors import to_number as check
+
+    return check(name, text)
+
+
+def warn_text(text: str) -> None:
+    """One deprecation line on stderr, as it is written."""
+    typer.echo(text, err=True)
 
 
 def warn_option(old: str, new: str) -> None:

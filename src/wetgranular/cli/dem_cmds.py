@@ -10,7 +10,17 @@ import typer
 
 from ..base.errors import InputError
 from ..model.params import Params
-from ._common import app, dem_app, echo_json, param_command, parse_float
+from ._common import (
+    app,
+    dem_app,
+    echo_json,
+    json_option,
+    param_command,
+    parse_float,
+    quantity,
+    quiet_option,
+    warn_option,
+)
 
 
 def _yade_errors(func):
@@ -49,12 +59,33 @@ def _terms(term: list[str] | None) -> list[tuple[float, float, float]]:
 
 
 _BEADS = typer.Option(None, "--beads", help="Beads in the periodic patch (default 2000).")
-_CYCLES = typer.Option(None, "--cycles", help="Drive cycles after settling (default 40).")
+_CYCLES = typer.Option(
+    None,
+    "--cycles",
+    help="Drive cycles after settling (default 40).",
+    click_type=quantity("cycles"),
+)
 _THREADS = typer.Option(None, "--threads", help="OpenMP threads of Yade (default 2).")
 _SEED = typer.Option(None, "--seed", help="Seed of the initial bead cloud (default 1).")
-_FRICTION = typer.Option(None, "--friction", help="Coulomb friction coefficient (0.3).")
-_REST = typer.Option(None, "--restitution", help="Normal restitution coefficient e_n (0.5).")
-_TC = typer.Option(None, "--contact-time", help="Binary contact duration t_c [s] (2e-4).")
+_FRICTION = typer.Option(
+    None,
+    "--friction",
+    help="Coulomb friction coefficient (0.3).",
+    click_type=quantity("friction"),
+)
+_REST = typer.Option(
+    None,
+    "--restitution",
+    help="Normal restitution coefficient e_n (0.5).",
+    click_type=quantity("restitution"),
+)
+_TC = typer.Option(
+    None,
+    "--contact-time",
+    help="Binary contact duration t_c (e.g. 0.2ms; default 2e-4 s).",
+    click_type=quantity("contact_time", "s"),
+)
+_QUIET = quiet_option()
 
 
 @dem_app.command("run")
@@ -64,7 +95,7 @@ def dem_cmd(
     params: Params,
     f: str = typer.Option(..., "--f", help="Frequency (Hz)."),
     gamma: str = typer.Option(..., "--gamma", help="Peak acceleration Gamma (in g)."),
-    out: Path = typer.Option(..., "--out", help="Folder of the run (created; reused)."),
+    out: Path = typer.Option(..., "--out", help="Folder written: the run (created; reused)."),
     beads: int | None = _BEADS,
     cycles: float | None = _CYCLES,
     threads: int | None = _THREADS,
@@ -72,10 +103,9 @@ def dem_cmd(
     friction: float | None = _FRICTION,
     restitution: float | None = _REST,
     contact_time: float | None = _TC,
-    term: list[str] | None = typer.Option(
-        None, "--term", help="Extra drive term r,q,phi: z0 r sin(q w t + phi) (repeatable)."
-    ),
-    as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
+    term: list[str] | None = typer.Option(None, "--term", hidden=True),
+    as_json: bool = json_option("the summary"),
+    quiet: bool = _QUIET,
 ) -> None:
     """Run the DEM of the layer (Yade) at one point and compare with the model."""
     from ..dem.analysis import DemTrajectory
@@ -94,6 +124,8 @@ def dem_cmd(
         restitution=restitution,
         contact_time=contact_time,
     )
+    if term:
+        warn_option("--term r,q,phi", "--drive q:r:phi")
     terms = _terms(term)
     # run_point checks the point, the set-up and --out before it looks for Yade
     res = run_point(params, fv, gv, out, config=config, terms=terms)
@@ -121,7 +153,7 @@ def dem_cmd(
 @_yade_errors
 def dem_compare_cmd(
     params: Params,
-    out: Path = typer.Option(..., "--out", help="Folder of the comparison (resumes)."),
+    out: Path = typer.Option(..., "--out", help="Folder written: the comparison (resumes)."),
     points: Path | None = typer.Option(None, "--points", help="CSV with columns f, gamma."),
     auto: int | None = typer.Option(None, "--auto", help="Pick N points from the diagram."),
     beads: int | None = _BEADS,
@@ -136,9 +168,13 @@ def dem_compare_cmd(
     ),
     workers: int | None = typer.Option(None, "--workers", help="Workers of a local cluster."),
     n_eff: float | None = typer.Option(
-        None, "--n-eff", help="Measured cohesion (dem-pulloff): also compare with that model."
+        None,
+        "--n-eff",
+        help="Measured cohesion (dem pulloff): also compare with that model.",
+        click_type=quantity("n_eff"),
     ),
-    as_json: bool = typer.Option(False, "--json", help="Print the rows as JSON."),
+    as_json: bool = json_option("the rows"),
+    quiet: bool = _QUIET,
 ) -> None:
     """Model against DEM at many points: table.csv, table.md and a figure per point."""
     from ..dem.compare import (
@@ -197,12 +233,15 @@ def dem_compare_cmd(
 @_yade_errors
 def dem_pulloff_cmd(
     params: Params,
-    out: Path = typer.Option(..., "--out", help="Folder of the run (created; reused)."),
+    out: Path = typer.Option(..., "--out", help="Folder written: the run (created; reused)."),
     beads: int | None = _BEADS,
     threads: int | None = _THREADS,
     seed: int | None = _SEED,
-    ramp: float | None = typer.Option(None, "--ramp", help="Seconds per g of pull (0.01)."),
-    as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
+    ramp: float | None = typer.Option(
+        None, "--ramp", help="Seconds per g of pull (0.01).", click_type=quantity("ramp", "s")
+    ),
+    as_json: bool = json_option("the summary"),
+    quiet: bool = _QUIET,
 ) -> None:
     """Quasi-static pull-off: the DEM's effective cohesion n_eff against the model's n."""
     from ..dem.run import pull_off

@@ -19,6 +19,7 @@ from ._common import (
     json_option,
     number_option,
     parse_float,
+    parse_phase,
     parse_range,
     quantity,
     quiet_option,
@@ -77,7 +78,9 @@ FPS_OPT = typer.Option(
 F_OPT = typer.Option(None, "--f", help="Drive frequency (Hz, e.g. 60 or 60Hz).")
 FPC_HELP = "Frames per drive cycle, any positive real (default fps / f)."
 PHASE_OFFSET_OPT = typer.Option(
-    "0", "--phase-offset", help="Drive phase of frame 0 (cycles, from the trigger)."
+    "0",
+    "--phase-offset",
+    help="Drive phase of frame 0 from the trigger (cycles, or with a unit: 90deg).",
 )
 PX_OPT = typer.Option(None, "--px-size", help="Pixel size (e.g. 0.05mm): mm on the figures.")
 RADIUS_PX_OPT = typer.Option(
@@ -220,7 +223,7 @@ def mobility(
             fps=_opt_float("fps", fps),
             f=_opt_float("f", f, "Hz"),
             frames_per_cycle=_opt_float("frames_per_cycle", frames_per_cycle),
-            phase_offset=parse_float("phase_offset", phase_offset),
+            phase_offset=parse_phase("phase_offset", phase_offset),
             dt=dt,
             per_cycle=per_cycle,
             phase_bins=phase_bins,
@@ -251,7 +254,9 @@ def strobe(
     ),
     phase_offset: str = PHASE_OFFSET_OPT,
     phase: str | None = typer.Option(
-        None, "--phase", help="Drive phase sampled in each cycle (cycles, 0..1)."
+        None,
+        "--phase",
+        help="Drive phase sampled in each cycle (cycles 0..1, or with a unit: 90deg).",
     ),
     phase_index: int = number_option(
         "--phase-index", 0, "Frame of each cycle (whole frames per cycle)", low=0, integer=True
@@ -283,8 +288,8 @@ def strobe(
         fps=_opt_float("fps", fps),
         f=_opt_float("f", f, "Hz"),
         frames_per_cycle=_opt_float("frames_per_cycle", frames_per_cycle),
-        phase_offset=parse_float("phase_offset", phase_offset),
-        phase=_opt_float("phase", phase),
+        phase_offset=parse_phase("phase_offset", phase_offset),
+        phase=None if phase is None else parse_phase("phase", phase),
         phase_index=phase_index,
         max_period=max_period,
         max_cycles=max_cycles,
@@ -352,7 +357,9 @@ def melt(
     fps: str | None = FPS_OPT,
     f: str | None = F_OPT,
     frames_per_cycle: str | None = typer.Option(None, "--frames-per-cycle", help=FPC_HELP),
-    phase: str = typer.Option("0", "--phase", help="Drive phase compared (cycles, 0..1)."),
+    phase: str = typer.Option(
+        "0", "--phase", help="Drive phase compared (cycles 0..1, or with a unit: 90deg)."
+    ),
     min_ratio: float = number_option("--min-ratio", 1.5, "Jump counted if >= this", low=1.0),
     figure: str | None = typer.Option(
         None, "--figure", help="Figure written of the indicator vs Gamma."
@@ -375,7 +382,7 @@ def melt(
         fps=_opt_float("fps", fps),
         f=_opt_float("f", f, "Hz"),
         frames_per_cycle=_opt_float("frames_per_cycle", frames_per_cycle),
-        phase=parse_float("phase", phase),
+        phase=parse_phase("phase", phase),
     )
     _report(rep, json_out)
 

@@ -11,7 +11,7 @@ import typer
 
 from ..base.errors import InputError
 from ..model.params import PARAM_INFO, PARAM_NAMES
-from ._common import app
+from ._common import app, echo_json
 
 __all__ = ["explore_cmd"]
 
@@ -94,6 +94,9 @@ def explore_cmd(
         "127.0.0.1", "--host", help="Address to listen on (default: this machine only)."
     ),
     no_browser: bool = typer.Option(False, "--no-browser", help="Do not open a browser."),
+    json_out: bool = typer.Option(
+        False, "--json", help="Print the explorer's address as JSON on stdout."
+    ),
     workers: int | None = typer.Option(None, "--workers", help="Cores to use (default all)."),
     preset: str | None = None,
     overrides: dict | None = None,
@@ -137,6 +140,9 @@ def explore_cmd(
         return Explorer(s, title=title).layout
 
     def ready(url: str) -> None:
-        typer.echo(f"explorer at {url} (Ctrl-C to stop)")
+        if json_out:
+            echo_json({"url": url})
+        else:
+            typer.echo(f"explorer at {url} (Ctrl-C to stop)")
 
     serve(page, host=host, port=port, show=not no_browser, title=title, ready=ready)

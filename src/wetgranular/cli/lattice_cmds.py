@@ -10,7 +10,7 @@ import typer
 from ..base.errors import InputError
 from ..base.io import all_or_nothing, check_output
 from ..model.params import Params
-from ._common import app, echo_json, param_command, parse_float
+from ._common import app, echo_json, param_command, parse_float, parse_phase
 
 __all__ = ["lattice_cmd"]
 
@@ -44,7 +44,7 @@ def lattice_cmd(
     k: str | None = typer.Option(
         None, "--k", help="Phases of --init phases/spiral and of the analysis [model's k]."
     ),
-    out: str = typer.Option(..., "--out", help="Output folder (created)."),
+    out: str = typer.Option(..., "--out", help="Folder written (created)."),
     json_out: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
     quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
     steps_per_cycle: str | None = typer.Option(
@@ -69,7 +69,10 @@ def lattice_cmd(
         None, "--mobility-max", help="Largest fraction of wall cohesion removed [0.9]."
     ),
     strobe_phase: str | None = typer.Option(
-        None, "--strobe-phase", help="Drive phase of the strobe frames [rad] [0]."
+        None,
+        "--strobe-phase",
+        help="Drive phase of the strobe frames (cycles, or with a unit: 90deg, 1.5rad; a bare "
+        "number is read as radians, deprecated) [0].",
     ),
     movie: str = typer.Option("gif", "--movie", help="Movie format: gif or mp4."),
     fields: str = typer.Option("nc", "--fields", help="Field file format: nc or zarr."),
@@ -112,10 +115,11 @@ def lattice_cmd(
         ("mobility_share", mobility_share),
         ("mobility_time", mobility_time),
         ("mobility_max", mobility_max),
-        ("strobe_phase", strobe_phase),
     ):
         if val is not None:
             kw[name] = val
+    if strobe_phase is not None:
+        kw["strobe_phase"] = parse_phase("strobe_phase", strobe_phase, bare="rad", to="rad")
     lp = LatticeParams(**kw)
     ncyc = _int("cycles", cycles, 1)
     sd = _int("seed", seed, 0)

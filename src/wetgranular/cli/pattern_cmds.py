@@ -47,7 +47,7 @@ def pattern_cmd(
         None, "--gamma", help="Drive peak acceleration Gamma (dimensionless), with --f."
     ),
     out: str | None = typer.Option(
-        None, "--out", help="Output folder (created); default pattern-k<k>."
+        None, "--out", help="Folder written (created); default pattern-k<k>."
     ),
     seed: str | None = typer.Option(None, "--seed", help="Seed of the initial noise [0]."),
     json_out: bool = typer.Option(False, "--json", help="Print the summary as JSON."),

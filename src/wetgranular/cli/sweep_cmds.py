@@ -19,6 +19,7 @@ from ._common import (
     json_option,
     number_option,
     param_command,
+    parse_phase_range,
     parse_range,
     preset_input,
     quantity,
@@ -133,7 +134,8 @@ def diagram_cmd(
         None,
         "--phase",
         help="Sweep the phase of the drive term written q:r:PHI in --drive against Gamma "
-        "(degrees start:stop:step) at one --f.",
+        "at one --f: start:stop:step in cycles or with a unit (0:360:5deg; a bare number is "
+        "read as degrees, deprecated).",
     ),
     phase_term: int | None = None,
 ) -> None:
@@ -243,7 +245,7 @@ def _phase_diagram(
             "phase=... is not allowed with --resume or --scheduler: phase diagrams are small "
             "and run locally in one pass"
         )
-    pa = parse_range("phase", phase)
+    pa = parse_phase_range("phase", phase, bare="deg", to="deg")
     ds = phase_diagram(
         params,
         float(fa[0]),
