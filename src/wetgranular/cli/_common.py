@@ -156,8 +156,7 @@ def _canon(unit: str) -> str:
 def _bare_notice(name: str, text: str, bare: str) -> None:
     warn_text(
         f"a bare --{name.replace('_', '-')} {text} is read in {bare} and is deprecated: write "
-        f"the unit ({text.split(':')[-1]}{bare}) or cycles; bare numbers become cycles in the "
-        "next release"
+        f"the unit ({text}{bare}) or cycles; bare numbers become cycles in the next release"
     )
 
 
@@ -188,6 +187,9 @@ def parse_phase_range(name: str, text: str, *, bare: str = "cycle", to: str = "c
     from ..base.errors import grid_count
 
     parts = str(text).split(":")
+    last = _phase_split(parts[-1])[1]
+    if last is not None and all(_phase_split(p)[1] is None for p in parts[:-1]):
+        parts = [p + last for p in parts[:-1]] + [parts[-1]]  # 0:360:5deg
     if len(parts) not in (1, 3):
         raise InputError(f"{name}={text!r} is not allowed: use start:stop:step or one value")
     if _canon(bare) != "cycle" and any(_phase_split(p)[1] is None for p in parts):
