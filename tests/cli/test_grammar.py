@@ -118,7 +118,8 @@ def test_shared_options_mean_the_same_everywhere(name):
             assert "written" in help_text, f"{name} --out: {help_text}"
             assert "file" in help_text or "folder" in help_text, f"{name} --out: {help_text}"
         if "--figure" in getattr(p, "opts", ()):
-            assert "figure" in help_text and "written" in help_text, f"{name} --figure"
+            assert "figure" in help_text, f"{name} --figure"
+            assert "written" in help_text, f"{name} --figure"
         for flag in ("--plot", "--nf", "--ngamma", "--term", "--average-out"):
             assert flag not in getattr(p, "opts", ()), f"{name} shows the old {flag}"
         if "--out" in getattr(p, "opts", ()) or "--figure" in getattr(p, "opts", ()):
@@ -165,17 +166,21 @@ def test_each_old_command_runs_with_exactly_one_notice(old, capsys):
     code, _, err = _run([old, "--help"], capsys)
     assert code == 0
     notes = _notices(err)
-    assert len(notes) == 1 and NOTICE.match(notes[0]), err
-    assert f"`wetgranular {old}`" in notes[0] and f"`wetgranular {OLD_COMMANDS[old]}`" in notes[0]
+    assert len(notes) == 1, err
+    assert NOTICE.match(notes[0]), err
+    assert f"`wetgranular {old}`" in notes[0]
+    assert f"`wetgranular {OLD_COMMANDS[old]}`" in notes[0]
 
 
 def test_old_commands_do_the_same_work(tmp_path, capsys):
     code, out_new, err = _run(
         ["experiment", "synth", "stack", "--out", tmp_path / "a.npy"], capsys
     )
-    assert code == 0 and not _notices(err)
+    assert code == 0
+    assert not _notices(err)
     code, out_old, err = _run(["synth", "stack", "--out", tmp_path / "b.npy"], capsys)
-    assert code == 0 and len(_notices(err)) == 1
+    assert code == 0
+    assert len(_notices(err)) == 1
     assert (tmp_path / "a.npy").read_bytes() == (tmp_path / "b.npy").read_bytes()
     assert out_old == out_new.replace("a.npy", "b.npy")
 
@@ -184,12 +189,14 @@ def test_old_dem_command_is_dem_run_with_one_notice(tmp_path, capsys):
     code, _, err = _run(["dem", "--f", "60", "--gamma", "17", "--out", "nowhere/o"], capsys)
     assert code == 2
     lines = err.strip().splitlines()
-    assert len(lines) == 2 and NOTICE.match(lines[0]) and lines[1].startswith("error: out=")
+    assert len(lines) == 2
+    assert NOTICE.match(lines[0])
+    assert lines[1].startswith("error: out=")
     assert "use `wetgranular dem run`" in lines[0]
 
 
 @pytest.mark.parametrize(
-    "argv, old, new",
+    ("argv", "old", "new"),
     [
         (["diagram", "--f", "60", "--gamma", "0:2:1", "--plot", "d.png"], "--plot", "--figure"),
         (["trajectory", "--f", "60", "--gamma", "2", "--out", "t.png"], "--out", "--figure"),
@@ -236,7 +243,9 @@ def test_units_in_numbers_and_one_phase_unit(tmp_path, capsys):
     code, _, err = _run(
         ["dem", "run", "--f", "60", "--gamma", "17", "--contact-time", "0.2ms",
          "--out", "nowhere/o"], capsys)  # fmt: skip
-    assert code == 2 and "contact" not in err and "error: out=" in err
+    assert code == 2
+    assert "contact" not in err
+    assert "error: out=" in err
     assert parse_phase("phase", "0.25") == 0.25
     assert parse_phase("phase", "90deg") == pytest.approx(0.25)
     assert parse_phase("phase", "90deg", to="deg") == 90.0
