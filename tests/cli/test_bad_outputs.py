@@ -15,39 +15,60 @@ import pytest
 
 # (command line with {X} for the output under test, option name, suffix of that output)
 WRITERS = [
-    (["trajectory", "--f", "60", "--gamma", "5", "--out", "{X}"], "out", ".png"),
+    (["trajectory", "--f", "60", "--gamma", "5", "--figure", "{X}"], "out", ".png"),
     (["trajectory", "--f", "60", "--gamma", "5", "--csv", "{X}"], "csv", ".csv"),
     (["trajectory", "--f", "60", "--gamma", "5", "--events", "{X}"], "events", ".csv"),
     (["diagram", "--f", "60", "--gamma", "5", "--out", "{X}"], "out", ".nc"),
-    (["diagram", "--f", "60", "--gamma", "5", "--plot", "{X}"], "plot", ".png"),
-    (["collapse", "--f", "60:61:1", "--gamma", "0:2:1", "--out", "{X}"], "out", ".png"),
+    (["diagram", "--f", "60", "--gamma", "5", "--figure", "{X}"], "plot", ".png"),
+    (["collapse", "--f", "60:61:1", "--gamma", "0:2:1", "--figure", "{X}"], "out", ".png"),
     (["calibrate", "in/edges.csv", "--write-preset", "{X}"], "write_preset", ".toml"),
-    (["stability", "in/obs.csv", "--out", "{X}"], "out", ".png"),
-    (["compare", "in/obs.csv", "--out", "{X}"], "out", ".png"),
-    (["mobility", "in/stack.npy", "--bead-px", "4", "--out", "{X}"], "out", ".png"),
-    (["mobility", "in/stack.npy", "--bead-px", "4", "--npy", "{X}"], "npy", ".npy"),
-    (["mobility", "in/stack.npy", "--bead-px", "4", "--nc", "{X}"], "nc", ".nc"),
+    (["experiment", "stability", "in/obs.csv", "--figure", "{X}"], "out", ".png"),
+    (["experiment", "compare", "in/obs.csv", "--figure", "{X}"], "out", ".png"),
     (
-        ["strobe", "in/stack.npy", "--frames-per-cycle", "2", "--average-out", "{X}"],
+        ["experiment", "mobility", "in/stack.npy", "--bead-px", "4", "--figure", "{X}"],
+        "out",
+        ".png",
+    ),
+    (["experiment", "mobility", "in/stack.npy", "--bead-px", "4", "--npy", "{X}"], "npy", ".npy"),
+    (["experiment", "mobility", "in/stack.npy", "--bead-px", "4", "--nc", "{X}"], "nc", ".nc"),
+    (
+        ["experiment", "strobe", "in/stack.npy", "--frames-per-cycle", "2", "--figure", "{X}"],
         "average_out",
         ".png",
     ),  # noqa: E501
-    (["accel", "in/trace0.csv", "in/trace1.csv", "--f", "60", "--out", "{X}"], "out", ".png"),
-    (["melt", "in/stack.npy", "in/stack2.npy", "--gamma", "1,2", "--out", "{X}"], "out", ".png"),
-    (["bifurcation", "--f", "60", "--gamma", "5:6:1", "--out", "{X}"], "out", ".png"),
+    (
+        ["experiment", "accel", "in/trace0.csv", "in/trace1.csv", "--f", "60", "--figure", "{X}"],
+        "out",
+        ".png",
+    ),
+    (
+        [
+            "experiment",
+            "melt",
+            "in/stack.npy",
+            "in/stack2.npy",
+            "--gamma",
+            "1,2",
+            "--figure",
+            "{X}",
+        ],
+        "out",
+        ".png",
+    ),
+    (["bifurcation", "--f", "60", "--gamma", "5:6:1", "--figure", "{X}"], "out", ".png"),
     (["bifurcation", "--f", "60", "--gamma", "5:6:1", "--csv", "{X}"], "csv", ".csv"),
     (["bifurcation", "--f", "60", "--gamma", "5:6:1", "--nc", "{X}"], "nc", ".nc"),
-    (["coexistence", "in/diag.nc", "--out", "{X}"], "out", ".png"),
-    (["synth", "observations", "--out", "{X}"], "out", ".csv"),
-    (["synth", "stack", "--out", "{X}"], "out", ".npy"),
-    (["synth", "accel", "--out", "{X}"], "out", ".csv"),
+    (["coexistence", "in/diag.nc", "--figure", "{X}"], "out", ".png"),
+    (["experiment", "synth", "observations", "--out", "{X}"], "out", ".csv"),
+    (["experiment", "synth", "stack", "--out", "{X}"], "out", ".npy"),
+    (["experiment", "synth", "accel", "--out", "{X}"], "out", ".csv"),
 ]
 
 # folder outputs: (command line, option)
 FOLDERS = [
     (["reproduce", "--out", "{X}", "--f-step", "50", "--gamma-step", "10"], "out"),
     (["pattern", "--k", "2", "--n", "16", "--t-end", "1", "--out", "{X}"], "out"),
-    (["synth", "accel-sweep", "--out", "{X}"], "out"),
+    (["experiment", "synth", "accel-sweep", "--out", "{X}"], "out"),
 ]
 
 
@@ -149,9 +170,9 @@ def test_class2_symlink_to_a_fifo_is_refused(refused, ws):
 @pytest.mark.timeout(60)
 def test_class2_fifo_as_input_does_not_block(refused):
     """A FIFO given as an input is refused before anything opens it (it would block)."""
-    refused(["stability", "fifo.csv"], "observations")
+    refused(["experiment", "stability", "fifo.csv"], "observations")
     refused(["boundaries", "fifo.nc"], "file")
-    refused(["mobility", "fifo.npy", "--bead-px", "4", "--npy", "m.npy"], "stack")
+    refused(["experiment", "mobility", "fifo.npy", "--bead-px", "4", "--npy", "m.npy"], "stack")
 
 
 # ---------------------------------------------------------------- class 3: one path twice
@@ -161,9 +182,10 @@ COINCIDE = [
         ["trajectory", "--f", "60", "--gamma", "5", "--csv", "x.csv", "--events", "./x.csv"],
         "events",
     ),  # noqa: E501
-    (["mobility", "in/stack.npy", "--bead-px", "4", "--npy", "in/stack.npy"], "npy"),
+    (["experiment", "mobility", "in/stack.npy", "--bead-px", "4", "--npy", "in/stack.npy"], "npy"),
     (
         [
+            "experiment",
             "mobility",
             "in/stack.npy",
             "--bead-px",
@@ -175,24 +197,61 @@ COINCIDE = [
         ],
         "npy",
     ),  # noqa: E501
-    (["mobility", "in/stack.npy", "--bead-px", "4", "--out", "m.png", "--nc", "m.png"], "nc"),
+    (
+        [
+            "experiment",
+            "mobility",
+            "in/stack.npy",
+            "--bead-px",
+            "4",
+            "--figure",
+            "m.png",
+            "--nc",
+            "m.png",
+        ],
+        "nc",
+    ),
     (["calibrate", "in/edges.csv", "--write-preset", "in/edges.csv"], "write_preset"),
     (
         ["calibrate", "in/edges.csv", "--preset", "in/p.toml", "--write-preset", "in/p.toml"],
         "write_preset",
     ),  # noqa: E501
-    (["stability", "in/obs.csv", "--out", "in/obs.csv"], "out"),
-    (["compare", "in/obs.csv", "--out", "in/obs.csv"], "out"),
-    (["strobe", "in/stack.npy", "--average-out", "in/stack.npy"], "average_out"),
-    (["accel", "in/trace0.csv", "in/trace1.csv", "--f", "60", "--out", "in/trace0.csv"], "out"),
-    (["melt", "in/stack.npy", "in/stack2.npy", "--gamma", "1,2", "--out", "in/stack2.npy"], "out"),  # noqa: E501
-    (["diagram", "--f", "60", "--gamma", "5", "--out", "d.nc", "--plot", "d.nc"], "plot"),
+    (["experiment", "stability", "in/obs.csv", "--figure", "in/obs.csv"], "out"),
+    (["experiment", "compare", "in/obs.csv", "--figure", "in/obs.csv"], "out"),
+    (["experiment", "strobe", "in/stack.npy", "--figure", "in/stack.npy"], "average_out"),
+    (
+        [
+            "experiment",
+            "accel",
+            "in/trace0.csv",
+            "in/trace1.csv",
+            "--f",
+            "60",
+            "--figure",
+            "in/trace0.csv",
+        ],
+        "out",
+    ),
+    (
+        [
+            "experiment",
+            "melt",
+            "in/stack.npy",
+            "in/stack2.npy",
+            "--gamma",
+            "1,2",
+            "--figure",
+            "in/stack2.npy",
+        ],
+        "out",
+    ),  # noqa: E501
+    (["diagram", "--f", "60", "--gamma", "5", "--out", "d.nc", "--figure", "d.nc"], "plot"),
     (
         ["diagram", "--preset", "in/p.toml", "--f", "60", "--gamma", "5", "--out", "in/p.toml"],
         "out",
     ),  # noqa: E501
     (["pattern", "--k", "2", "--n", "16", "--init", "in/init.npy", "--out", "in"], "out"),
-    (["coexistence", "in/diag.nc", "--out", "in/diag.nc"], "out"),
+    (["coexistence", "in/diag.nc", "--figure", "in/diag.nc"], "out"),
 ]
 
 
@@ -210,4 +269,6 @@ def test_class3_outputs_coinciding_with_each_other_or_an_input(refused, ws, argv
 
 def test_class3_symlinked_output_onto_the_input_is_refused(refused, ws):
     os.symlink("in/stack.npy", ws / "alias.npy")
-    refused(["mobility", "in/stack.npy", "--bead-px", "4", "--npy", "alias.npy"], "npy")
+    refused(
+        ["experiment", "mobility", "in/stack.npy", "--bead-px", "4", "--npy", "alias.npy"], "npy"
+    )

@@ -15,13 +15,16 @@ SIZES = [
     (["diagram", "--f", "20:120:1e-9", "--gamma", "0:30:0.05", "--force"], "f/gamma"),
     (["diagram", "--f", "20:120:0.01", "--gamma", "0:30:0.0001", "--out", "d.nc"], "f/gamma"),
     (["reproduce", "--f-step", "1e-7", "--out", "rep"], "f_step"),
-    (["synth", "stack", "--size", "1000000000", "--out", "s.npy"], "size"),
-    (["synth", "stack", "--size", "60000", "--cycles", "1000", "--out", "s.npy"], "size"),
-    (["synth", "accel", "--duration", "1e9", "--out", "a.csv"], "duration"),
-    (["synth", "accel", "--duration", "1e5", "--out", "a.csv"], "duration"),
+    (["experiment", "synth", "stack", "--size", "1000000000", "--out", "s.npy"], "size"),
+    (
+        ["experiment", "synth", "stack", "--size", "60000", "--cycles", "1000", "--out", "s.npy"],
+        "size",
+    ),
+    (["experiment", "synth", "accel", "--duration", "1e9", "--out", "a.csv"], "duration"),
+    (["experiment", "synth", "accel", "--duration", "1e5", "--out", "a.csv"], "duration"),
     (["pattern", "--k", "2", "--grid-size", "1000000", "--out", "p"], "grid_size"),
-    (["collapse", "--f", "20:120:1e-9", "--out", "c.png"], "f"),
-    (["compare", "in/obs.csv", "--gamma", "5:40:1e-12"], "gamma"),
+    (["collapse", "--f", "20:120:1e-9", "--figure", "c.png"], "f"),
+    (["experiment", "compare", "in/obs.csv", "--gamma", "5:40:1e-12"], "gamma"),
 ]
 
 
@@ -35,7 +38,8 @@ def test_class4_sizes_refused_with_an_estimate_before_allocating(refused, argv, 
 
 def test_class4_estimate_is_in_the_message(refused):
     line = refused(
-        ["synth", "stack", "--size", "60000", "--cycles", "1000", "--out", "s.npy"], "size"
+        ["experiment", "synth", "stack", "--size", "60000", "--cycles", "1000", "--out", "s.npy"],
+        "size",
     )
     assert "needs about" in line
     assert "iB" in line
@@ -98,34 +102,102 @@ def test_class5_help_shows_the_same_ranges(cli):
 
 # ---------------------------------------------------------------- class 6: options vs help
 OPTIONS = [
-    (["accel", "in/trace0.csv", "in/trace1.csv", "--f", "60", "--min-ratio", "nan"], "min_ratio"),
-    (["accel", "in/trace0.csv", "in/trace1.csv", "--f", "60", "--min-ratio", "-1"], "min_ratio"),
-    (["accel", "in/trace0.csv", "--f", "60", "--harmonics", "-1"], "harmonics"),
     (
-        ["melt", "in/stack.npy", "in/stack2.npy", "--gamma", "1,2", "--min-ratio", "nan"],
+        [
+            "experiment",
+            "accel",
+            "in/trace0.csv",
+            "in/trace1.csv",
+            "--f",
+            "60",
+            "--min-ratio",
+            "nan",
+        ],
         "min_ratio",
     ),
     (
-        ["melt", "in/stack.npy", "in/stack2.npy", "--gamma", "1,2", "--min-ratio", "0.5"],
+        [
+            "experiment",
+            "accel",
+            "in/trace0.csv",
+            "in/trace1.csv",
+            "--f",
+            "60",
+            "--min-ratio",
+            "-1",
+        ],
         "min_ratio",
     ),
-    (["melt", "in/stack.npy", "in/stack2.npy", "--gamma", "1,1"], "gamma"),
-    (["melt", "in/stack.npy", "in/stack2.npy", "--gamma", "1,,2"], "gamma"),
-    (["melt", "in/stack.npy", "in/stack2.npy", "--gamma", "1,nan"], "gamma"),
-    (["synth", "melt", "--gamma-melt", "nan", "--out", "m"], "gamma_melt"),
-    (["synth", "accel-sweep", "--gamma-gas", "inf", "--out", "m"], "gamma_gas"),
-    (["synth", "stack", "--bead-px", "0", "--out", "s.npy"], "bead_px"),
-    (["synth", "stack", "--seed", "-1", "--out", "s.npy"], "seed"),
-    (["synth", "accel", "--duration", "0", "--out", "a.csv"], "duration"),
+    (["experiment", "accel", "in/trace0.csv", "--f", "60", "--harmonics", "-1"], "harmonics"),
+    (
+        [
+            "experiment",
+            "melt",
+            "in/stack.npy",
+            "in/stack2.npy",
+            "--gamma",
+            "1,2",
+            "--min-ratio",
+            "nan",
+        ],
+        "min_ratio",
+    ),
+    (
+        [
+            "experiment",
+            "melt",
+            "in/stack.npy",
+            "in/stack2.npy",
+            "--gamma",
+            "1,2",
+            "--min-ratio",
+            "0.5",
+        ],
+        "min_ratio",
+    ),
+    (["experiment", "melt", "in/stack.npy", "in/stack2.npy", "--gamma", "1,1"], "gamma"),
+    (["experiment", "melt", "in/stack.npy", "in/stack2.npy", "--gamma", "1,,2"], "gamma"),
+    (["experiment", "melt", "in/stack.npy", "in/stack2.npy", "--gamma", "1,nan"], "gamma"),
+    (["experiment", "synth", "melt", "--gamma-melt", "nan", "--out", "m"], "gamma_melt"),
+    (["experiment", "synth", "accel-sweep", "--gamma-gas", "inf", "--out", "m"], "gamma_gas"),
+    (["experiment", "synth", "stack", "--bead-px", "0", "--out", "s.npy"], "bead_px"),
+    (["experiment", "synth", "stack", "--seed", "-1", "--out", "s.npy"], "seed"),
+    (["experiment", "synth", "accel", "--duration", "0", "--out", "a.csv"], "duration"),
     (["pattern", "--k", "2", "--camera-noise", "2"], "camera_noise"),
     (["pattern", "--k", "2", "--camera-noise", "nan"], "camera_noise"),
     (["collapse", "--presets", "A,,B"], "presets"),
     (["collapse", "--presets", "A,A"], "presets"),
-    (["mobility", "in/stack.npy", "--bead-px", "0", "--npy", "m.npy"], "bead_px"),
-    (["mobility", "in/stack.npy", "--bead-px", "4", "--dt", "0", "--npy", "m.npy"], "dt"),
-    (["mobility", "in/stack.npy", "--bead-px", "4", "--start", "-1", "--npy", "m.npy"], "start"),
-    (["strobe", "in/stack.npy", "--max-period", "0"], "max_period"),
-    (["strobe", "in/stack.npy", "--phase-index", "-1"], "phase_index"),
+    (["experiment", "mobility", "in/stack.npy", "--bead-px", "0", "--npy", "m.npy"], "bead_px"),
+    (
+        [
+            "experiment",
+            "mobility",
+            "in/stack.npy",
+            "--bead-px",
+            "4",
+            "--dt",
+            "0",
+            "--npy",
+            "m.npy",
+        ],
+        "dt",
+    ),
+    (
+        [
+            "experiment",
+            "mobility",
+            "in/stack.npy",
+            "--bead-px",
+            "4",
+            "--start",
+            "-1",
+            "--npy",
+            "m.npy",
+        ],
+        "start",
+    ),
+    (["experiment", "strobe", "in/stack.npy", "--max-period", "0"], "max_period"),
+    (["experiment", "strobe", "in/stack.npy", "--phase-index", "-1"], "phase_index"),
     (["diagram", "--f", "60", "--gamma", "5", "--connect-timeout", "nan"], "connect_timeout"),
     (["reproduce", "--gamma-step", "nan", "--out", "rep"], "gamma_step"),
     (["reproduce", "--f-step", "-1", "--out", "rep"], "f_step"),
@@ -142,11 +214,11 @@ def test_class6_options_accepted_only_as_their_help_says(refused, argv, name):
 @pytest.mark.parametrize(
     ("command", "flag", "words"),
     [
-        ("accel", "--min-ratio", "a finite number >= 1"),
-        ("melt", "--min-ratio", "a finite number >= 1"),
+        ("experiment", "accel", "--min-ratio", "a finite number >= 1"),
+        ("experiment", "melt", "--min-ratio", "a finite number >= 1"),
         ("pattern", "--camera-noise", "a finite number >= 0 and <= 1"),
-        ("synth", "--gamma-melt", "a finite number >= 0 and <= 1000"),
-        ("strobe", "--max-period", "an integer >= 1 and <= 1000"),
+        ("experiment", "synth", "--gamma-melt", "a finite number >= 0 and <= 1000"),
+        ("experiment", "strobe", "--max-period", "an integer >= 1 and <= 1000"),
     ],
 )
 def test_class6_help_text_and_validation_come_from_one_range(cli, command, flag, words):
@@ -181,14 +253,26 @@ FILES = [
     (["point", "--f", "60", "--gamma", "5", "--preset", "neg.toml"], "mass", "> 0"),
     (["boundaries", "noattr.nc"], "file", "attractor_period"),
     (["boundaries", "foreign.nc"], "file", "wetgranular"),
-    (["mobility", "complex.tif", "--bead-px", "4", "--npy", "m.npy"], "stack", "complex"),
-    (["mobility", "nan.npy", "--bead-px", "4", "--npy", "m.npy"], "stack", "NaN"),
-    (["strobe", "nan.npy", "--frames-per-cycle", "1", "--max-period", "3"], "stack", "NaN"),
-    (["strobe", "const.npy", "--frames-per-cycle", "1", "--max-period", "3"], "stack", "contrast"),
-    (["stability", "binary.csv"], "observations", ""),
+    (
+        ["experiment", "mobility", "complex.tif", "--bead-px", "4", "--npy", "m.npy"],
+        "stack",
+        "complex",
+    ),
+    (["experiment", "mobility", "nan.npy", "--bead-px", "4", "--npy", "m.npy"], "stack", "NaN"),
+    (
+        ["experiment", "strobe", "nan.npy", "--frames-per-cycle", "1", "--max-period", "3"],
+        "stack",
+        "NaN",
+    ),
+    (
+        ["experiment", "strobe", "const.npy", "--frames-per-cycle", "1", "--max-period", "3"],
+        "stack",
+        "contrast",
+    ),
+    (["experiment", "stability", "binary.csv"], "observations", ""),
     (["calibrate", "binary.csv"], "binary.csv", ""),  # file-located message: "FILE: ..."
-    (["accel", "binary.csv", "--f", "60"], "trace", ""),
-    (["melt", "binary.csv"], "manifest", ""),
+    (["experiment", "accel", "binary.csv", "--f", "60"], "trace", ""),
+    (["experiment", "melt", "binary.csv"], "manifest", ""),
 ]
 
 

@@ -37,7 +37,7 @@ def test_diagram_basins_continuation_observables(tmp_path, capsys):
         [
             "diagram", "--rupture", "instant", "--f", "58:62:2", "--gamma", "8:20:1",
             "--basins", "6", "--continuation", "both", "--observables", "all",
-            "--overlay", "lid_impact_velocity", "--out", str(nc), "--plot", str(png), "--quiet",
+            "--overlay", "lid_impact_velocity", "--out", str(nc), "--figure", str(png), "--quiet",
         ],
         capsys,
     )  # fmt: skip
@@ -51,7 +51,7 @@ def test_diagram_basins_continuation_observables(tmp_path, capsys):
     assert "lid_impact_velocity" in ds
     assert png.exists()
     fig = tmp_path / "c.png"
-    code, out, _ = run(["coexistence", str(nc), "--out", str(fig)], capsys)
+    code, out, _ = run(["coexistence", str(nc), "--figure", str(fig)], capsys)
     assert code == 0
     assert fig.exists()
     code, out, _ = run(["boundaries", str(nc), "--direction", "down", "--json"], capsys)
@@ -75,7 +75,7 @@ def test_bifurcation_command(tmp_path, capsys):
     code, out, err = run(
         [
             "bifurcation", "--surface-tension", "0", "--container-height", "100",
-            "--f", "60", "--gamma", "3.6:3.8:0.01", "--impacts", "10", "--out", str(png),
+            "--f", "60", "--gamma", "3.6:3.8:0.01", "--impacts", "10", "--figure", str(png),
             "--csv", str(csv), "--nc", str(nc),
         ],
         capsys,
@@ -123,7 +123,7 @@ def test_bifurcation_json_reports_the_second_doubling(capsys):
         (["diagram", "--f", "60", "--gamma", "10", "--basins", "0"], "basins="),
         (["diagram", "--f", "60", "--gamma", "10", "--observables", "speed"], "observables="),
         (["diagram", "--f", "60", "--gamma", "10", "--continuation", "left"], "continuation="),
-        (["diagram", "--f", "60", "--gamma", "10", "--overlay", "x", "--plot", "a.png"],
+        (["diagram", "--f", "60", "--gamma", "10", "--overlay", "x", "--figure", "a.png"],
          "observables="),
         (["bifurcation", "--gamma", "30:6:0.01"], "gamma="),
         (["bifurcation", "--gamma", "6:30:1", "--f", "20:40:10"], "f="),

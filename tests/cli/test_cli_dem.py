@@ -22,9 +22,9 @@ def run(args, capsys):
 @pytest.mark.parametrize(
     "args",
     [
-        ["dem", "--f", "60", "--gamma", "17"],
-        ["dem-compare", "--points", "p.csv"],
-        ["dem-pulloff"],
+        ["dem", "run", "--f", "60", "--gamma", "17"],
+        ["dem", "compare", "--points", "p.csv"],
+        ["dem", "pulloff"],
     ],
 )
 def test_missing_yade_is_one_line(args, tmp_path, capsys, monkeypatch):
@@ -40,36 +40,36 @@ def test_missing_yade_is_one_line(args, tmp_path, capsys, monkeypatch):
 @pytest.mark.parametrize(
     ("args", "word"),
     [
-        (["dem", "--f", "60", "--gamma", "-3"], "gamma"),
-        (["dem", "--f", "0", "--gamma", "17"], "f"),
-        (["dem", "--f", "abc", "--gamma", "17"], "f"),
-        (["dem", "--f", "60", "--gamma", "17", "--beads", "2"], "beads"),
-        (["dem", "--f", "60", "--gamma", "17", "--beads", "8"], "beads"),  # cell < 3 d
-        (["dem", "--f", "60", "--gamma", "17", "--cycles", "-1"], "cycles"),
-        (["dem", "--f", "60", "--gamma", "17", "--threads", "0"], "threads"),
-        (["dem", "--f", "60", "--gamma", "17", "--restitution", "2"], "restitution"),
-        (["dem", "--f", "60", "--gamma", "17", "--term", "0.1,0.5"], "term"),
-        (["dem", "--f", "60", "--gamma", "17", "--term", "0.1,0.3333,0"], "multiple"),
-        (["dem", "--f", "60", "--gamma", "17", "--out", "keep.txt"], "out"),
-        (["dem", "--f", "60", "--gamma", "17", "--out", "nowhere/o"], "out"),
-        (["dem-compare"], "points/auto"),
-        (["dem-compare", "--auto", "3", "--points", "p.csv"], "points/auto"),
-        (["dem-compare", "--points", "missing.csv"], "points"),
-        (["dem-compare", "--points", "bad.csv"], "gamma"),
-        (["dem-compare", "--points", "nocol.csv"], "points"),
-        (["dem-compare", "--points", "fast.csv"], "f"),  # read, then checked as a DEM point
-        (["dem-compare", "--auto", "0"], "auto"),
-        (["dem-compare", "--auto", "2", "--scheduler", "ftp://x"], "scheduler"),
-        (["dem-compare", "--auto", "2", "--workers", "0"], "workers"),
-        (["dem-compare", "--auto", "2", "--n-eff", "-1"], "n_eff"),
-        (["dem-compare", "--auto", "2", "--beads", "8"], "beads"),
-        (["dem-compare", "--points", "p.csv", "--beads", "8"], "beads"),
-        (["dem-compare", "--points", "p.csv", "--friction", "-1"], "friction"),
-        (["dem-compare", "--points", "p.csv", "--out", "keep.txt"], "out"),
-        (["dem-pulloff", "--ramp", "0"], "pull_ramp"),
-        (["dem-pulloff", "--beads", "8"], "beads"),
-        (["dem-pulloff", "--threads", "0"], "threads"),
-        (["dem-pulloff", "--out", "keep.txt"], "out"),
+        (["dem", "run", "--f", "60", "--gamma", "-3"], "gamma"),
+        (["dem", "run", "--f", "0", "--gamma", "17"], "f"),
+        (["dem", "run", "--f", "abc", "--gamma", "17"], "f"),
+        (["dem", "run", "--f", "60", "--gamma", "17", "--beads", "2"], "beads"),
+        (["dem", "run", "--f", "60", "--gamma", "17", "--beads", "8"], "beads"),  # cell < 3 d
+        (["dem", "run", "--f", "60", "--gamma", "17", "--cycles", "-1"], "cycles"),
+        (["dem", "run", "--f", "60", "--gamma", "17", "--threads", "0"], "threads"),
+        (["dem", "run", "--f", "60", "--gamma", "17", "--restitution", "2"], "restitution"),
+        (["dem", "run", "--f", "60", "--gamma", "17", "--term", "0.1,0.5"], "term"),
+        (["dem", "run", "--f", "60", "--gamma", "17", "--term", "0.1,0.3333,0"], "multiple"),
+        (["dem", "run", "--f", "60", "--gamma", "17", "--out", "keep.txt"], "out"),
+        (["dem", "run", "--f", "60", "--gamma", "17", "--out", "nowhere/o"], "out"),
+        (["dem", "compare"], "points/auto"),
+        (["dem", "compare", "--auto", "3", "--points", "p.csv"], "points/auto"),
+        (["dem", "compare", "--points", "missing.csv"], "points"),
+        (["dem", "compare", "--points", "bad.csv"], "gamma"),
+        (["dem", "compare", "--points", "nocol.csv"], "points"),
+        (["dem", "compare", "--points", "fast.csv"], "f"),  # read, then checked as a DEM point
+        (["dem", "compare", "--auto", "0"], "auto"),
+        (["dem", "compare", "--auto", "2", "--scheduler", "ftp://x"], "scheduler"),
+        (["dem", "compare", "--auto", "2", "--workers", "0"], "workers"),
+        (["dem", "compare", "--auto", "2", "--n-eff", "-1"], "n_eff"),
+        (["dem", "compare", "--auto", "2", "--beads", "8"], "beads"),
+        (["dem", "compare", "--points", "p.csv", "--beads", "8"], "beads"),
+        (["dem", "compare", "--points", "p.csv", "--friction", "-1"], "friction"),
+        (["dem", "compare", "--points", "p.csv", "--figure", "keep.txt"], "out"),
+        (["dem", "pulloff", "--ramp", "0"], "pull_ramp"),
+        (["dem", "pulloff", "--beads", "8"], "beads"),
+        (["dem", "pulloff", "--threads", "0"], "threads"),
+        (["dem", "pulloff", "--out", "keep.txt"], "out"),
     ],
 )
 def test_bad_input_is_one_line(args, word, tmp_path, capsys, monkeypatch):
@@ -97,9 +97,9 @@ def test_bad_input_is_one_line(args, word, tmp_path, capsys, monkeypatch):
 @pytest.mark.parametrize(
     ("args", "script"),
     [
-        (["dem", "--f", "60", "--gamma", "10"], "d1/dem.py"),
-        (["dem-compare", "--points", "p.csv"], "d1/points/f60.00_g10.000/dem.py"),
-        (["dem-pulloff"], "d1/dem.py"),
+        (["dem", "run", "--f", "60", "--gamma", "10"], "d1/dem.py"),
+        (["dem", "compare", "--points", "p.csv"], "d1/points/f60.00_g10.000/dem.py"),
+        (["dem", "pulloff"], "d1/dem.py"),
     ],
 )
 def test_relative_out_is_resolved_once(args, script, fake_yade, tmp_path, capsys, monkeypatch):
@@ -126,10 +126,11 @@ def test_dem_compare_points_file(tmp_path, capsys):
     pts.write_text("f,gamma\n60,10\n")
     out = tmp_path / "cmp"
     args = [
-        "dem-compare",
+        "dem",
+        "compare",
         "--points",
         str(pts),
-        "--out",
+        "--figure",
         str(out),
         "--beads",
         "80",

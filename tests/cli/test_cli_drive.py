@@ -40,7 +40,7 @@ def test_phase_diagram_from_the_cli(tmp_path):
         "8:20:4",
         "--out",
         str(nc),
-        "--plot",
+        "--figure",
         str(png),
         "--quiet",
     )

@@ -89,7 +89,7 @@ DIAGRAM = ["diagram", "--f", "20:120:1", "--gamma", "0:30:0.02", "--quiet"]
 CASES = [
     (
         "diagram-nc",
-        [*DIAGRAM, "--out", "d.nc", "--plot", "d.png"],
+        [*DIAGRAM, "--out", "d.nc", "--figure", "d.png"],
         ".d.nc.partial/done/00001",
         0.0,
         ["d.nc", "d.png"],

@@ -271,7 +271,7 @@ def test_lock_of_a_live_holder_here_is_respected_even_without_its_details(
 # ------------------------------------------------------------------------------ never left
 ENDINGS = [
     ("diagram-nc-ok", SMALL, 0),
-    ("diagram-zarr-ok", [*SMALL[:-3], "--out", "d.zarr", "--plot", "d.png"], 0),
+    ("diagram-zarr-ok", [*SMALL[:-3], "--out", "d.zarr", "--figure", "d.png"], 0),
     ("trajectory-ok", ["trajectory", "--f", "60", "--gamma", "5", "--csv", "t.csv"], 0),
     (
         "bifurcation-ok",
@@ -279,7 +279,7 @@ ENDINGS = [
         0,
     ),
     ("diagram-error-after-lock", [*SMALL, "--workers", "0"], 2),
-    ("diagram-resume-without-a-store", [*SMALL, "--resume", "--plot", "p.png"], 0),
+    ("diagram-resume-without-a-store", [*SMALL, "--resume", "--figure", "p.png"], 0),
     (
         "design-error-after-lock",
         [*DESIGN, "--vary", "mass=90g:100g:2", "--out", "des", "--f-min", "0"],

@@ -24,10 +24,13 @@ def no_leftovers(folder, final):
 
 @pytest.fixture
 def synth_dir(tmp_path, capsys):
-    code, _, err = run(["synth", "observations", "--out", tmp_path / "obs.csv"], capsys)
+    code, _, err = run(
+        ["experiment", "synth", "observations", "--out", tmp_path / "obs.csv"], capsys
+    )
     assert code == 0, err
     code, _, err = run(
         [
+            "experiment",
             "synth",
             "stack",
             "--out",
@@ -46,6 +49,7 @@ def synth_dir(tmp_path, capsys):
     assert code == 0, err
     code, _, err = run(
         [
+            "experiment",
             "synth",
             "stack",
             "--out",
@@ -69,13 +73,14 @@ def synth_dir(tmp_path, capsys):
 
 def test_stability_command(synth_dir, capsys):
     code, out, err = run(
-        ["stability", synth_dir / "obs.csv", "--out", synth_dir / "st.png"], capsys
+        ["experiment", "stability", synth_dir / "obs.csv", "--figure", synth_dir / "st.png"],
+        capsys,
     )
     assert code == 0, err
     assert "spirals" in out
     assert "hysteresis" in out
     assert (synth_dir / "st.png").stat().st_size > 1000
-    code, out, _ = run(["stability", synth_dir / "obs.csv", "--json"], capsys)
+    code, out, _ = run(["experiment", "stability", synth_dir / "obs.csv", "--json"], capsys)
     d = json.loads(out)
     assert {b["state"] for b in d["boundaries"]} >= {"standing_waves", "spirals"}
 
@@ -84,13 +89,14 @@ def test_mobility_command_outputs(synth_dir, capsys):
     s = synth_dir / "s2.tif"
     code, out, err = run(
         [
+            "experiment",
             "mobility",
             s,
             "--bead-px",
             "4",
             "--frames-per-cycle",
             "5",
-            "--out",
+            "--figure",
             synth_dir / "m.png",
             "--npy",
             synth_dir / "m.npy",
@@ -108,11 +114,12 @@ def test_mobility_command_outputs(synth_dir, capsys):
     import xarray as xr
 
     with xr.open_dataset(synth_dir / "m.nc", engine="h5netcdf") as ds:
-        np.testing.assert_allclose(ds["mobility"].values, m)
-        assert ds["mobility"].attrs["units"] == "intensity^2"
+        np.testing.assert_allclose(ds["experiment", "mobility"].values, m)
+        assert ds["experiment", "mobility"].attrs["units"] == "intensity^2"
         assert ds.attrs["bead_px"] == 4
     code, out, err = run(
         [
+            "experiment",
             "mobility",
             s,
             "--bead-px",
@@ -124,7 +131,7 @@ def test_mobility_command_outputs(synth_dir, capsys):
             "--progress",
             "--npy",
             synth_dir / "pc.npy",
-            "--out",
+            "--figure",
             synth_dir / "pc.png",
             "--nc",
             synth_dir / "pc.nc",
@@ -141,6 +148,7 @@ def test_mobility_command_outputs(synth_dir, capsys):
 def test_strobe_command(synth_dir, capsys):
     code, out, err = run(
         [
+            "experiment",
             "strobe",
             synth_dir / "s3.tif",
             "--frames-per-cycle",
@@ -148,7 +156,7 @@ def test_strobe_command(synth_dir, capsys):
             "--phase-index",
             "1",
             "--json",
-            "--average-out",
+            "--figure",
             synth_dir / "avg.png",
         ],
         capsys,
@@ -161,7 +169,9 @@ def test_strobe_command(synth_dir, capsys):
     avg = iio.imread(synth_dir / "avg.png")  # the cycle average: a picture, not a flat image
     assert min(avg.shape[:2]) > 32
     assert np.ptp(np.asarray(avg, dtype=float)) > 50
-    code, out, _ = run(["strobe", synth_dir / "s2.tif", "--frames-per-cycle", "5"], capsys)
+    code, out, _ = run(
+        ["experiment", "strobe", synth_dir / "s2.tif", "--frames-per-cycle", "5"], capsys
+    )
     assert code == 0
     assert "period k = 2" in out
 
@@ -172,11 +182,19 @@ def test_strobe_on_folder_and_npy(synth_dir, capsys):
     d.mkdir()
     for i, f in enumerate(fr):
         iio.imwrite(d / f"{i:03d}.png", f)
-    code, out, err = run(["strobe", d, "--frames-per-cycle", "1", "--json"], capsys)
+    code, out, err = run(["experiment", "strobe", d, "--frames-per-cycle", "1", "--json"], capsys)
     assert code == 0, err
     assert json.loads(out)["period"] == 3
     np.save(synth_dir / "st.npy", fr)
-    argv = ["strobe", synth_dir / "st.npy", "--frames-per-cycle", "1", "--json", "--max-period"]
+    argv = [
+        "experiment",
+        "strobe",
+        synth_dir / "st.npy",
+        "--frames-per-cycle",
+        "1",
+        "--json",
+        "--max-period",
+    ]
     code, out, err = run(argv + ["4"], capsys)
     assert code == 0
     assert json.loads(out)["period"] == 3
@@ -184,15 +202,29 @@ def test_strobe_on_folder_and_npy(synth_dir, capsys):
 
 def test_accel_commands(tmp_path, capsys):
     code, _, err = run(
-        ["synth", "accel", "--out", tmp_path / "tr.csv", "--f", "60", "--gamma", "11"], capsys
+        [
+            "experiment",
+            "synth",
+            "accel",
+            "--out",
+            tmp_path / "tr.csv",
+            "--f",
+            "60",
+            "--gamma",
+            "11",
+        ],
+        capsys,
     )
     assert code == 0, err
-    code, out, err = run(["accel", tmp_path / "tr.csv", "--f", "60Hz", "--json"], capsys)
+    code, out, err = run(
+        ["experiment", "accel", tmp_path / "tr.csv", "--f", "60Hz", "--json"], capsys
+    )
     assert code == 0, err
     d = json.loads(out)
     assert d["gamma"] == pytest.approx(11, abs=0.01)
     code, _, err = run(
         [
+            "experiment",
             "synth",
             "accel-sweep",
             "--out",
@@ -210,7 +242,8 @@ def test_accel_commands(tmp_path, capsys):
     files = sorted((tmp_path / "sw").glob("trace_*.csv"))
     assert len(files) == 21
     code, out, err = run(
-        ["accel", *files, "--f", "60", "--json", "--out", tmp_path / "noise.png"], capsys
+        ["experiment", "accel", *files, "--f", "60", "--json", "--figure", tmp_path / "noise.png"],
+        capsys,
     )
     assert code == 0, err
     tr = json.loads(out)["gas_transition"]
@@ -219,7 +252,7 @@ def test_accel_commands(tmp_path, capsys):
     assert fig.ndim == 3
     assert min(fig.shape[:2]) > 100
     assert len(np.unique(fig[..., :3].reshape(-1, 3), axis=0)) >= 8
-    code, out, err = run(["accel", tmp_path / "sw", "--f", "60"], capsys)
+    code, out, err = run(["experiment", "accel", tmp_path / "sw", "--f", "60"], capsys)
     assert code == 0, err
     assert "liquid-to-gas transition at Gamma = 14.25" in out
 
@@ -227,6 +260,7 @@ def test_accel_commands(tmp_path, capsys):
 def test_melt_command(tmp_path, capsys):
     code, _, err = run(
         [
+            "experiment",
             "synth",
             "melt",
             "--out",
@@ -242,14 +276,21 @@ def test_melt_command(tmp_path, capsys):
     )
     assert code == 0, err
     code, out, err = run(
-        ["melt", tmp_path / "mt" / "manifest.csv", "--json", "--out", tmp_path / "melt.png"],
+        [
+            "experiment",
+            "melt",
+            tmp_path / "mt" / "manifest.csv",
+            "--json",
+            "--figure",
+            tmp_path / "melt.png",
+        ],
         capsys,
     )
     assert code == 0, err
     tr = json.loads(out)["melting_transition"]
     assert abs(tr["gamma"] - 7.1) <= tr["uncertainty"]
     stacks = sorted((tmp_path / "mt").glob("stack_*.tif"))
-    code, out, err = run(["melt", *stacks, "--gamma", "4:9:0.25"], capsys)
+    code, out, err = run(["experiment", "melt", *stacks, "--gamma", "4:9:0.25"], capsys)
     assert code == 0, err
     assert "solid-to-liquid transition at Gamma = 7.125" in out
 
@@ -268,21 +309,23 @@ def test_bad_truncated_tiff(synth_dir, capsys):
     (synth_dir / "t.tif").write_bytes(data[: len(data) // 3])
     for argv in (
         [
+            "experiment",
             "mobility",
             synth_dir / "t.tif",
             "--bead-px",
             "4",
-            "--out",
+            "--figure",
             synth_dir / "m.png",
             "--npy",
             synth_dir / "m.npy",
         ],
         [
+            "experiment",
             "strobe",
             synth_dir / "t.tif",
             "--frames-per-cycle",
             "5",
-            "--average-out",
+            "--figure",
             synth_dir / "a.png",
         ],
     ):
@@ -298,11 +341,20 @@ def test_bad_unreadable_files(tmp_path, capsys):
     (tmp_path / "junk.mp4").write_bytes(b"nope" * 100)
     for name in ("junk.tif", "junk.mp4"):
         code, _, err = run(
-            ["mobility", tmp_path / name, "--bead-px", "3", "--out", tmp_path / "m.png"], capsys
+            [
+                "experiment",
+                "mobility",
+                tmp_path / name,
+                "--bead-px",
+                "3",
+                "--figure",
+                tmp_path / "m.png",
+            ],
+            capsys,
         )
         assert_one_line_error(code, err)
         no_leftovers(tmp_path, "m.png")
-    code, _, err = run(["strobe", tmp_path / "missing.tif"], capsys)
+    code, _, err = run(["experiment", "strobe", tmp_path / "missing.tif"], capsys)
     assert_one_line_error(code, err)
 
 
@@ -314,11 +366,12 @@ def test_bad_mixed_shapes_late_in_the_stack(tmp_path, capsys, rng):
         iio.imwrite(d / f"{i:03d}.png", rng.integers(0, 255, shape).astype(np.uint8))
     code, _, err = run(
         [
+            "experiment",
             "mobility",
             d,
             "--bead-px",
             "3",
-            "--out",
+            "--figure",
             tmp_path / "m.png",
             "--npy",
             tmp_path / "m.npy",
@@ -336,14 +389,23 @@ def test_bad_mixed_shapes_late_in_the_stack(tmp_path, capsys, rng):
     with tifffile.TiffWriter(p) as w:
         w.write(np.zeros((16, 16), np.uint8))
         w.write(np.zeros((16, 12), np.uint8))
-    code, _, err = run(["strobe", p, "--frames-per-cycle", "1"], capsys)
+    code, _, err = run(["experiment", "strobe", p, "--frames-per-cycle", "1"], capsys)
     assert_one_line_error(code, err)
     assert "mixed shape" in err
 
 
 def test_bad_bead_larger_than_frame(synth_dir, capsys):
     code, _, err = run(
-        ["mobility", synth_dir / "s2.tif", "--bead-px", "80", "--out", synth_dir / "m.png"], capsys
+        [
+            "experiment",
+            "mobility",
+            synth_dir / "s2.tif",
+            "--bead-px",
+            "80",
+            "--figure",
+            synth_dir / "m.png",
+        ],
+        capsys,
     )
     assert_one_line_error(code, err)
     assert "bead_px=80" in err
@@ -355,27 +417,29 @@ def test_bad_trace_too_short(tmp_path, capsys):
     t = np.arange(100) / 20000.0
     p = tmp_path / "short.csv"
     p.write_text("t,a\n" + "\n".join(f"{x},{np.sin(x)}" for x in t))
-    code, _, err = run(["accel", p, "--f", "60", "--json"], capsys)
+    code, _, err = run(["experiment", "accel", p, "--f", "60", "--json"], capsys)
     assert_one_line_error(code, err)
     assert "too short for f=60 Hz" in err
-    code, _, err = run(["accel", p, p, "--f", "60", "--out", tmp_path / "n.png"], capsys)
+    code, _, err = run(
+        ["experiment", "accel", p, p, "--f", "60", "--figure", tmp_path / "n.png"], capsys
+    )
     assert_one_line_error(code, err)
     no_leftovers(tmp_path, "n.png")
-    code, _, err = run(["accel", p, "--f", "-3"], capsys)
+    code, _, err = run(["experiment", "accel", p, "--f", "-3"], capsys)
     assert_one_line_error(code, err)
 
 
 def test_bad_observations(tmp_path, capsys, caplog):
     p = tmp_path / "o.csv"
     p.write_text("run,direction,f_Hz,gamma,states\n1,down,40,5,gas\n1,down,40,4,gas;gas\n")
-    code, _, err = run(["stability", p, "--out", tmp_path / "st.png"], capsys)
+    code, _, err = run(["experiment", "stability", p, "--figure", tmp_path / "st.png"], capsys)
     assert_one_line_error(code, err)
     assert "line 3" in err
     assert "repeated" in err
     no_leftovers(tmp_path, "st.png")
     # a state outside the vocabulary is a user state: drawn, with one warning
     p.write_text("run,direction,f_Hz,gamma,states\n1,down,40,5,gas\n1,down,40,4,plasma\n")
-    code, out, err = run(["stability", p, "--out", tmp_path / "st.png"], capsys)
+    code, out, err = run(["experiment", "stability", p, "--figure", tmp_path / "st.png"], capsys)
     assert code == 0
     assert "plasma" in out
     assert sum("user states" in r.getMessage() for r in caplog.records) == 1
@@ -383,28 +447,49 @@ def test_bad_observations(tmp_path, capsys, caplog):
 
 def test_bad_output_names(synth_dir, capsys):
     code, _, err = run(
-        ["stability", synth_dir / "obs.csv", "--out", synth_dir / "nodir" / "st.png"], capsys
+        [
+            "experiment",
+            "stability",
+            synth_dir / "obs.csv",
+            "--figure",
+            synth_dir / "nodir" / "st.png",
+        ],
+        capsys,
     )
     assert_one_line_error(code, err)
-    code, _, err = run(["stability", synth_dir / "obs.csv", "--out", synth_dir / "st.xyz"], capsys)
+    code, _, err = run(
+        ["experiment", "stability", synth_dir / "obs.csv", "--figure", synth_dir / "st.xyz"],
+        capsys,
+    )
     assert_one_line_error(code, err)
-    code, _, err = run(["mobility", synth_dir / "s2.tif", "--bead-px", "4"], capsys)
+    code, _, err = run(["experiment", "mobility", synth_dir / "s2.tif", "--bead-px", "4"], capsys)
     assert_one_line_error(code, err)
-    code, _, err = run(["synth", "nonsense", "--out", synth_dir / "x.csv"], capsys)
+    code, _, err = run(["experiment", "synth", "nonsense", "--out", synth_dir / "x.csv"], capsys)
     assert_one_line_error(code, err)
     (synth_dir / "full").mkdir()
     (synth_dir / "full" / "x").write_text("x")
-    code, _, err = run(["synth", "melt", "--out", synth_dir / "full"], capsys)
+    code, _, err = run(["experiment", "synth", "melt", "--out", synth_dir / "full"], capsys)
     assert_one_line_error(code, err)
 
 
 def test_bad_melt_arguments(tmp_path, capsys):
     code, _, err = run(
-        ["synth", "melt", "--out", tmp_path / "mt", "--gamma", "4:5:0.5", "--size", "32"], capsys
+        [
+            "experiment",
+            "synth",
+            "melt",
+            "--out",
+            tmp_path / "mt",
+            "--gamma",
+            "4:5:0.5",
+            "--size",
+            "32",
+        ],
+        capsys,
     )
     assert code == 0, err
     stacks = sorted((tmp_path / "mt").glob("stack_*.tif"))
-    code, _, err = run(["melt", *stacks, "--gamma", "1,2"], capsys)
+    code, _, err = run(["experiment", "melt", *stacks, "--gamma", "1,2"], capsys)
     assert_one_line_error(code, err)
-    code, _, err = run(["melt", *stacks], capsys)
+    code, _, err = run(["experiment", "melt", *stacks], capsys)
     assert_one_line_error(code, err)

@@ -79,6 +79,7 @@ def test_compare_cli(tmp_path, capsys):
     p = tmp_path / "obs.csv"
     write_observations(synthetic_observations(rng=2), p)
     args = [
+        "experiment",
         "compare",
         str(p),
         "--presets",
@@ -90,7 +91,7 @@ def test_compare_cli(tmp_path, capsys):
         "--gamma-tilde",
         "1.5:4:0.5",
         "--no-refine",
-        "--out",
+        "--figure",
         str(tmp_path / "c.png"),
     ]
     with pytest.raises(SystemExit) as exc:
@@ -101,12 +102,22 @@ def test_compare_cli(tmp_path, capsys):
     assert d["presets"] == ["C", "A", "B"]
     assert (tmp_path / "c.png").stat().st_size > 1000
     with pytest.raises(SystemExit) as exc:
-        main(["compare", str(p), "--preset", "nope", "--out", str(tmp_path / "d.png")])
+        main(
+            [
+                "experiment",
+                "compare",
+                str(p),
+                "--preset",
+                "nope",
+                "--figure",
+                str(tmp_path / "d.png"),
+            ]
+        )
     _, err = capsys.readouterr()
     assert exc.value.code == 2
     assert len(err.strip().splitlines()) == 1
     assert not (tmp_path / "d.png").exists()
     with pytest.raises(SystemExit) as exc:
-        main(["compare", str(p), "--gamma-tilde", "0:1:2"])
+        main(["experiment", "compare", str(p), "--gamma-tilde", "0:1:2"])
     _, err = capsys.readouterr()
     assert exc.value.code == 2

@@ -182,20 +182,39 @@ def test_compare_figure_drops_fragments_and_legend_is_complete():
 
 def test_accel_and_melt_csv_tables(tmp_path, capsys):
     assert (
-        run(["synth", "accel-sweep", "--out", tmp_path / "sw", "--gamma", "10:14:1"], capsys)[0]
+        run(
+            ["experiment", "synth", "accel-sweep", "--out", tmp_path / "sw", "--gamma", "10:14:1"],
+            capsys,
+        )[0]
         == 0
     )
     code, out, err = run(
-        ["accel", tmp_path / "sw", "--f", "60", "--csv", tmp_path / "a.csv", "--json"], capsys
+        [
+            "experiment",
+            "accel",
+            tmp_path / "sw",
+            "--f",
+            "60",
+            "--csv",
+            tmp_path / "a.csv",
+            "--json",
+        ],
+        capsys,
     )
     assert code == 0, err
     head = (tmp_path / "a.csv").read_text().splitlines()
     assert head[0] == "trace,gamma,gamma_err,noise_g,f_Hz"
     assert len(head) == 6
     assert json.loads(out)["units"]["noise"].startswith("g")
-    assert run(["synth", "melt", "--out", tmp_path / "m", "--gamma", "4:8:1"], capsys)[0] == 0
+    assert (
+        run(["experiment", "synth", "melt", "--out", tmp_path / "m", "--gamma", "4:8:1"], capsys)[
+            0
+        ]
+        == 0
+    )
     code, out, err = run(
-        ["melt", tmp_path / "m" / "manifest.csv", "--csv", tmp_path / "m.csv"], capsys
+        ["experiment", "melt", tmp_path / "m" / "manifest.csv", "--csv", tmp_path / "m.csv"],
+        capsys,
     )
     assert code == 0, err
     assert (tmp_path / "m.csv").read_text().startswith("stack,gamma,indicator")

@@ -171,6 +171,7 @@ def test_calibration_from_states_table_recovers_planted_bridge_volume(planted, t
 def test_cli_synth_from_model_and_stability(tmp_path, capsys):
     code, out, err = run(
         [
+            "experiment",
             "synth",
             "observations",
             "--from-model",
@@ -191,11 +192,12 @@ def test_cli_synth_from_model_and_stability(tmp_path, capsys):
     assert ",A" in text
     code, out, err = run(
         [
+            "experiment",
             "stability",
             tmp_path / "obs.csv",
             "--csv",
             tmp_path / "b.csv",
-            "--out",
+            "--figure",
             tmp_path / "st.svg",
             "--json",
         ],
@@ -213,6 +215,7 @@ def test_cli_calibrate_states_table_and_diagram_overlay(tmp_path, capsys):
     obs = tmp_path / "obs.csv"
     code, _, err = run(
         [
+            "experiment",
             "synth",
             "observations",
             "--from-model",
@@ -232,7 +235,7 @@ def test_cli_calibrate_states_table_and_diagram_overlay(tmp_path, capsys):
     )
     assert code == 0, err
     code, out, err = run(
-        ["calibrate", obs, "--preset", "A", "--plot", tmp_path / "res.png", "--json"], capsys
+        ["calibrate", obs, "--preset", "A", "--figure", tmp_path / "res.png", "--json"], capsys
     )
     assert code == 0, err
     d = json.loads(out)
@@ -250,7 +253,7 @@ def test_cli_calibrate_states_table_and_diagram_overlay(tmp_path, capsys):
             "--gamma",
             "14:30:0.5",
             "--quiet",
-            "--plot",
+            "--figure",
             tmp_path / "d.png",
             "--observations",
             obs,

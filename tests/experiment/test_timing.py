@@ -108,6 +108,7 @@ def test_cli_strobe_1000fps_at_60hz(tmp_path, capsys):
     # a 1000 fps recording with its frame rate in the file (ImageJ TIFF)
     code, _, err = run(
         [
+            "experiment",
             "synth",
             "stack",
             "--out",
@@ -126,12 +127,13 @@ def test_cli_strobe_1000fps_at_60hz(tmp_path, capsys):
         capsys,
     )
     assert code == 0, err
-    code, out, err = run(["strobe", tmp_path / "rec.tif", "--json"], capsys)
+    code, out, err = run(["experiment", "strobe", tmp_path / "rec.tif", "--json"], capsys)
     assert code == 2
     assert "recorded at 1000 frames/s" in err
     assert "--f" in err
     code, out, err = run(
-        ["strobe", tmp_path / "rec.tif", "--f", "60Hz", "--phase", "0.5", "--json"], capsys
+        ["experiment", "strobe", tmp_path / "rec.tif", "--f", "60Hz", "--phase", "0.5", "--json"],
+        capsys,
     )
     assert code == 0, err
     d = json.loads(out)
@@ -141,11 +143,21 @@ def test_cli_strobe_1000fps_at_60hz(tmp_path, capsys):
     with tifffile.TiffFile(tmp_path / "rec.tif") as tf:
         arr = tf.asarray()
     tifffile.imwrite(tmp_path / "plain.tif", arr)
-    code, out, err = run(["strobe", tmp_path / "plain.tif", "--f", "60"], capsys)
+    code, out, err = run(["experiment", "strobe", tmp_path / "plain.tif", "--f", "60"], capsys)
     assert code == 2
     assert "fps=None is not allowed" in err
     code, out, err = run(
-        ["strobe", tmp_path / "plain.tif", "--fps", "1000", "--f", "60", "--phase", "0.5"],
+        [
+            "experiment",
+            "strobe",
+            tmp_path / "plain.tif",
+            "--fps",
+            "1000",
+            "--f",
+            "60",
+            "--phase",
+            "0.5",
+        ],
         capsys,
     )
     assert code == 0
@@ -155,6 +167,7 @@ def test_cli_strobe_1000fps_at_60hz(tmp_path, capsys):
 def test_cli_photron_recording(tmp_path, capsys):
     code, _, err = run(
         [
+            "experiment",
             "synth",
             "stack",
             "--out",
@@ -175,12 +188,14 @@ def test_cli_photron_recording(tmp_path, capsys):
     assert code == 0, err
     assert (tmp_path / "rec.mraw").exists()
     code, out, err = run(
-        ["strobe", tmp_path / "rec.mraw", "--f", "60", "--phase", "0.5", "--json"], capsys
+        ["experiment", "strobe", tmp_path / "rec.mraw", "--f", "60", "--phase", "0.5", "--json"],
+        capsys,
     )
     assert code == 0, err
     assert json.loads(out)["period"] == 2
     code, out, err = run(
         [
+            "experiment",
             "mobility",
             tmp_path / "rec.cih",
             "--bead-px",
@@ -188,7 +203,7 @@ def test_cli_photron_recording(tmp_path, capsys):
             "--f",
             "60",
             "--per-cycle",
-            "--out",
+            "--figure",
             tmp_path / "m.png",
             "--px-size",
             "0.05mm",
@@ -209,6 +224,7 @@ def test_cli_mobility_per_cycle_needs_timing(tmp_path, capsys):
     np.save(tmp_path / "s.npy", s.frames)
     code, out, err = run(
         [
+            "experiment",
             "mobility",
             tmp_path / "s.npy",
             "--bead-px",
@@ -231,6 +247,7 @@ def test_cli_mobility_netcdf_in_mm_with_radius_px(tmp_path, capsys):
     np.save(tmp_path / "s.npy", s.frames)
     code, out, err = run(
         [
+            "experiment",
             "mobility",
             tmp_path / "s.npy",
             "--bead-px",
@@ -264,11 +281,21 @@ def test_mean_mobility_map_of_a_recording_needs_no_frequency(tmp_path, capsys):
     s = synthetic_stack((32, 32), period=2, cycles=2, frames_per_cycle=5, rng=0)
     tifffile.imwrite(tmp_path / "r.tif", s.frames, imagej=True, metadata={"finterval": 0.001})
     code, out, err = run(
-        ["mobility", tmp_path / "r.tif", "--bead-px", "3", "--npy", tmp_path / "m.npy"], capsys
+        [
+            "experiment",
+            "mobility",
+            tmp_path / "r.tif",
+            "--bead-px",
+            "3",
+            "--npy",
+            tmp_path / "m.npy",
+        ],
+        capsys,
     )
     assert code == 0, err
     code, out, err = run(
         [
+            "experiment",
             "mobility",
             tmp_path / "r.tif",
             "--bead-px",
@@ -297,7 +324,7 @@ def test_strobe_without_timing_is_an_error_not_period_1(tmp_path, capsys, json_o
     """No frame interval in the file, no --fps, no --frames-per-cycle: one line naming the
     three ways to give the timing, exit 2 (issue 25: it printed "period k = 1", exit 0)."""
     rec = _plain_tif(tmp_path)
-    code, out, err = run(["strobe", rec] + (["--json"] if json_out else []), capsys)
+    code, out, err = run(["experiment", "strobe", rec] + (["--json"] if json_out else []), capsys)
     assert code == 2
     assert out == ""
     lines = err.splitlines()
@@ -313,7 +340,15 @@ def test_strobe_frames_per_cycle_1_says_the_stack_is_already_stroboscopic(tmp_pa
     rec = _plain_tif(tmp_path)
     with tifffile.TiffFile(rec) as tf:
         tifffile.imwrite(tmp_path / "strobed.tif", tf.asarray()[::5])  # one frame per cycle
-    argv = ["strobe", tmp_path / "strobed.tif", "--frames-per-cycle", "1", "--max-period", "4"]
+    argv = [
+        "experiment",
+        "strobe",
+        tmp_path / "strobed.tif",
+        "--frames-per-cycle",
+        "1",
+        "--max-period",
+        "4",
+    ]
     code, out, err = run(argv, capsys)
     assert code == 0, err
     assert "period k = 3" in out
@@ -328,7 +363,9 @@ def test_strobe_frames_per_cycle_1_says_the_stack_is_already_stroboscopic(tmp_pa
     assert "already stroboscopic" in d["note"]
     assert err.splitlines() == [f"info: {ALREADY_STROBOSCOPIC}"]
     # 5 frames per cycle is not stroboscopic: no note
-    code, out, err = run(["strobe", rec, "--frames-per-cycle", "5", "--json"], capsys)
+    code, out, err = run(
+        ["experiment", "strobe", rec, "--frames-per-cycle", "5", "--json"], capsys
+    )
     assert code == 0, err
     d = json.loads(out)
     assert d["period"] == 3

@@ -194,7 +194,7 @@ def readme_screenshot(out: str, port: int = 0) -> None:
     tmp = Path(tempfile.mkdtemp(prefix="wg-shot-"))
     obs = tmp / "observations.csv"
     wg = [sys.executable, "-m", "wetgranular"]
-    subprocess.run(wg + ["synth", "observations", "--out", str(obs)], check=True)
+    subprocess.run(wg + ["experiment", "synth", "observations", "--out", str(obs)], check=True)
     cmd = wg + ["explore", "--port", str(port), "--no-browser", "--preset", "A"]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     d = None

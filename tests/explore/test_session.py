@@ -236,7 +236,7 @@ def test_exports_are_the_cli_files(small, small_ds, tmp_path, capsys):
     g_txt = f"{gamma[0]:g}:{gamma[-1]:g}:{gamma[1] - gamma[0]:g}"
     with pytest.raises(SystemExit):
         main(["diagram", "--preset", str(tmp_path / "p.toml"), "--f", f_txt, "--gamma", g_txt,
-              "--plot", str(png), "--quiet"])  # fmt: skip
+              "--figure", str(png), "--quiet"])  # fmt: skip
     capsys.readouterr()
     import matplotlib.image as mpimg
 

@@ -111,11 +111,14 @@ def test_cli_period2_outputs_strobe_and_mobility(tmp_path, capsys):
     ):
         assert (o / name).exists(), name
     camera = str(o / "camera.tif")  # one image per cycle
-    code, out, err = run_cli(["strobe", camera, "--frames-per-cycle", "1", "--json"], capsys)
+    code, out, err = run_cli(
+        ["experiment", "strobe", camera, "--frames-per-cycle", "1", "--json"], capsys
+    )
     assert code == 0, err
     assert json.loads(out)["period"] == 2
     code, out, err = run_cli(
         [
+            "experiment",
             "mobility",
             str(o / "camera_phases.tif"),
             "--bead-px",

@@ -55,7 +55,8 @@ def test_pattern_k3_json(tmp_path, capsys):
     # the experiment tools read the camera stack (one image per cycle) and find period 3
     camera = str(tmp_path / "o" / "camera.tif")
     code, out, err = run(
-        ["strobe", camera, "--frames-per-cycle", "1", "--json", "--max-period", "4"], capsys
+        ["experiment", "strobe", camera, "--frames-per-cycle", "1", "--json", "--max-period", "4"],
+        capsys,
     )
     assert code == 0, err
     assert json.loads(out)["period"] == 3
