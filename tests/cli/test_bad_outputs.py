@@ -15,30 +15,30 @@ import pytest
 
 # (command line with {X} for the output under test, option name, suffix of that output)
 WRITERS = [
-    (["trajectory", "--f", "60", "--gamma", "5", "--figure", "{X}"], "out", ".png"),
+    (["trajectory", "--f", "60", "--gamma", "5", "--figure", "{X}"], "figure", ".png"),
     (["trajectory", "--f", "60", "--gamma", "5", "--csv", "{X}"], "csv", ".csv"),
     (["trajectory", "--f", "60", "--gamma", "5", "--events", "{X}"], "events", ".csv"),
     (["diagram", "--f", "60", "--gamma", "5", "--out", "{X}"], "out", ".nc"),
-    (["diagram", "--f", "60", "--gamma", "5", "--figure", "{X}"], "plot", ".png"),
-    (["collapse", "--f", "60:61:1", "--gamma", "0:2:1", "--figure", "{X}"], "out", ".png"),
+    (["diagram", "--f", "60", "--gamma", "5", "--figure", "{X}"], "figure", ".png"),
+    (["collapse", "--f", "60:61:1", "--gamma", "0:2:1", "--figure", "{X}"], "figure", ".png"),
     (["calibrate", "in/edges.csv", "--write-preset", "{X}"], "write_preset", ".toml"),
-    (["experiment", "stability", "in/obs.csv", "--figure", "{X}"], "out", ".png"),
-    (["experiment", "compare", "in/obs.csv", "--figure", "{X}"], "out", ".png"),
+    (["experiment", "stability", "in/obs.csv", "--figure", "{X}"], "figure", ".png"),
+    (["experiment", "compare", "in/obs.csv", "--figure", "{X}"], "figure", ".png"),
     (
         ["experiment", "mobility", "in/stack.npy", "--bead-px", "4", "--figure", "{X}"],
-        "out",
+        "figure",
         ".png",
     ),
     (["experiment", "mobility", "in/stack.npy", "--bead-px", "4", "--npy", "{X}"], "npy", ".npy"),
     (["experiment", "mobility", "in/stack.npy", "--bead-px", "4", "--nc", "{X}"], "nc", ".nc"),
     (
         ["experiment", "strobe", "in/stack.npy", "--frames-per-cycle", "2", "--figure", "{X}"],
-        "average_out",
+        "figure",
         ".png",
     ),  # noqa: E501
     (
         ["experiment", "accel", "in/trace0.csv", "in/trace1.csv", "--f", "60", "--figure", "{X}"],
-        "out",
+        "figure",
         ".png",
     ),
     (
@@ -52,13 +52,13 @@ WRITERS = [
             "--figure",
             "{X}",
         ],
-        "out",
+        "figure",
         ".png",
     ),
-    (["bifurcation", "--f", "60", "--gamma", "5:6:1", "--figure", "{X}"], "out", ".png"),
+    (["bifurcation", "--f", "60", "--gamma", "5:6:1", "--figure", "{X}"], "figure", ".png"),
     (["bifurcation", "--f", "60", "--gamma", "5:6:1", "--csv", "{X}"], "csv", ".csv"),
     (["bifurcation", "--f", "60", "--gamma", "5:6:1", "--nc", "{X}"], "nc", ".nc"),
-    (["coexistence", "in/diag.nc", "--figure", "{X}"], "out", ".png"),
+    (["coexistence", "in/diag.nc", "--figure", "{X}"], "figure", ".png"),
     (["experiment", "synth", "observations", "--out", "{X}"], "out", ".csv"),
     (["experiment", "synth", "stack", "--out", "{X}"], "out", ".npy"),
     (["experiment", "synth", "accel", "--out", "{X}"], "out", ".csv"),
@@ -216,9 +216,9 @@ COINCIDE = [
         ["calibrate", "in/edges.csv", "--preset", "in/p.toml", "--write-preset", "in/p.toml"],
         "write_preset",
     ),  # noqa: E501
-    (["experiment", "stability", "in/obs.csv", "--figure", "in/obs.csv"], "out"),
-    (["experiment", "compare", "in/obs.csv", "--figure", "in/obs.csv"], "out"),
-    (["experiment", "strobe", "in/stack.npy", "--figure", "in/stack.npy"], "average_out"),
+    (["experiment", "stability", "in/obs.csv", "--figure", "in/obs.csv"], "figure"),
+    (["experiment", "compare", "in/obs.csv", "--figure", "in/obs.csv"], "figure"),
+    (["experiment", "strobe", "in/stack.npy", "--figure", "in/stack.npy"], "figure"),
     (
         [
             "experiment",
@@ -230,7 +230,7 @@ COINCIDE = [
             "--figure",
             "in/trace0.csv",
         ],
-        "out",
+        "figure",
     ),
     (
         [
@@ -243,15 +243,15 @@ COINCIDE = [
             "--figure",
             "in/stack2.npy",
         ],
-        "out",
+        "figure",
     ),  # noqa: E501
-    (["diagram", "--f", "60", "--gamma", "5", "--out", "d.nc", "--figure", "d.nc"], "plot"),
+    (["diagram", "--f", "60", "--gamma", "5", "--out", "d.nc", "--figure", "d.nc"], "figure"),
     (
         ["diagram", "--preset", "in/p.toml", "--f", "60", "--gamma", "5", "--out", "in/p.toml"],
         "out",
     ),  # noqa: E501
     (["pattern", "--k", "2", "--n", "16", "--init", "in/init.npy", "--out", "in"], "out"),
-    (["coexistence", "in/diag.nc", "--figure", "in/diag.nc"], "out"),
+    (["coexistence", "in/diag.nc", "--figure", "in/diag.nc"], "figure"),
 ]
 
 

@@ -65,7 +65,7 @@ def test_missing_yade_is_one_line(args, tmp_path, capsys, monkeypatch):
         (["dem", "compare", "--auto", "2", "--beads", "8"], "beads"),
         (["dem", "compare", "--points", "p.csv", "--beads", "8"], "beads"),
         (["dem", "compare", "--points", "p.csv", "--friction", "-1"], "friction"),
-        (["dem", "compare", "--points", "p.csv", "--figure", "keep.txt"], "out"),
+        (["dem", "compare", "--points", "p.csv", "--figure", "keep.txt"], "figure"),
         (["dem", "pulloff", "--ramp", "0"], "pull_ramp"),
         (["dem", "pulloff", "--beads", "8"], "beads"),
         (["dem", "pulloff", "--threads", "0"], "threads"),

@@ -201,7 +201,7 @@ BAD = [
     (["point", "--f", "60", "--gamma", "5", "--preset", "Z"], "preset"),
     (["point", "--f", "60", "--gamma", "5", "--rupture", "quick"], "rupture"),
     (["point", "--f", "60", "--gamma", "5", "--no-such-option", "1"], "no-such-option"),
-    (["trajectory", "--f", "60", "--gamma", "5", "--figure", "x.gif"], "out"),
+    (["trajectory", "--f", "60", "--gamma", "5", "--figure", "x.gif"], "figure"),
     (["diagram", "--f", "10:5:1", "--gamma", "0:3:1"], "f"),
     (["diagram", "--f", "5:10:0", "--gamma", "0:3:1"], "f"),
     (["diagram", "--f", "5:10:-1", "--gamma", "0:3:1"], "f"),

@@ -530,7 +530,7 @@ def analyse_compare(
     from .workflows import FIGURE_SUFFIXES, Report
 
     check_outputs(
-        ("out", figure, FIGURE_SUFFIXES),
+        ("figure", figure, FIGURE_SUFFIXES),
         inputs={"observations": observations}
         if isinstance(observations, (str, os.PathLike))
         else None,

@@ -563,7 +563,7 @@ def analyse_stability(
     from .workflows import FIGURE_SUFFIXES, Report, write_table
 
     check_outputs(
-        ("out", figure, FIGURE_SUFFIXES),
+        ("figure", figure, FIGURE_SUFFIXES),
         ("csv", table, (".csv",)),
         inputs={"observations": observations}
         if isinstance(observations, (str, os.PathLike))

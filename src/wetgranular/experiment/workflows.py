@@ -176,7 +176,7 @@ def analyse_strobe(
     )
 
     check_outputs(
-        ("average_out", average_figure, FIGURE_SUFFIXES),
+        ("figure", average_figure, FIGURE_SUFFIXES),
         inputs={"stack": stack} if isinstance(stack, (str, os.PathLike)) else None,
     )
     outputs = []
@@ -364,7 +364,7 @@ def analyse_mobility(
     if not (figure or npy or nc):
         raise InputError("no output requested: give --out FIGURE, --npy FILE and/or --nc FILE")
     check_outputs(
-        ("out", figure, FIGURE_SUFFIXES),
+        ("figure", figure, FIGURE_SUFFIXES),
         ("npy", npy, (".npy",)),
         ("nc", nc, (".nc",)),
         inputs={"stack": stack} if isinstance(stack, (str, os.PathLike)) else None,
@@ -547,7 +547,7 @@ def analyse_accel(
     if unit not in ("m/s^2", "g"):
         raise bad_value("unit", unit, "m/s^2 or g")
     check_outputs(
-        ("out", figure, FIGURE_SUFFIXES),
+        ("figure", figure, FIGURE_SUFFIXES),
         ("csv", table, (".csv",)),
         inputs={f"trace {t}": t for t in traces},
     )
@@ -691,7 +691,7 @@ def analyse_melt(
     from .transitions import melting_transition
 
     check_outputs(
-        ("out", figure, FIGURE_SUFFIXES),
+        ("figure", figure, FIGURE_SUFFIXES),
         ("csv", table, (".csv",)),
         inputs={f"stack {t}": t for t in stacks},
     )
