@@ -362,7 +362,7 @@ def analyse_mobility(
     from .mobility import mobility_stack, pair_groups
 
     if not (figure or npy or nc):
-        raise InputError("no output requested: give --out FIGURE, --npy FILE and/or --nc FILE")
+        raise InputError("no output requested: give --figure FILE, --npy FILE and/or --nc FILE")
     check_outputs(
         ("figure", figure, FIGURE_SUFFIXES),
         ("npy", npy, (".npy",)),
