@@ -214,15 +214,15 @@ def test_class6_options_accepted_only_as_their_help_says(refused, argv, name):
 @pytest.mark.parametrize(
     ("command", "flag", "words"),
     [
-        ("experiment", "accel", "--min-ratio", "a finite number >= 1"),
-        ("experiment", "melt", "--min-ratio", "a finite number >= 1"),
+        ("experiment accel", "--min-ratio", "a finite number >= 1"),
+        ("experiment melt", "--min-ratio", "a finite number >= 1"),
         ("pattern", "--camera-noise", "a finite number >= 0 and <= 1"),
-        ("experiment", "synth", "--gamma-melt", "a finite number >= 0 and <= 1000"),
-        ("experiment", "strobe", "--max-period", "an integer >= 1 and <= 1000"),
+        ("experiment synth", "--gamma-melt", "a finite number >= 0 and <= 1000"),
+        ("experiment strobe", "--max-period", "an integer >= 1 and <= 1000"),
     ],
 )
 def test_class6_help_text_and_validation_come_from_one_range(cli, command, flag, words):
-    code, out, _ = cli([command, "--help"])
+    code, out, _ = cli([*command.split(), "--help"])
     text = " ".join(out.split())
     i = text.index(flag)
     assert words in text[i : i + 200]

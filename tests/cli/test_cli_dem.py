@@ -48,8 +48,8 @@ def test_missing_yade_is_one_line(args, tmp_path, capsys, monkeypatch):
         (["dem", "run", "--f", "60", "--gamma", "17", "--cycles", "-1"], "cycles"),
         (["dem", "run", "--f", "60", "--gamma", "17", "--threads", "0"], "threads"),
         (["dem", "run", "--f", "60", "--gamma", "17", "--restitution", "2"], "restitution"),
-        (["dem", "run", "--f", "60", "--gamma", "17", "--term", "0.1,0.5"], "term"),
-        (["dem", "run", "--f", "60", "--gamma", "17", "--term", "0.1,0.3333,0"], "multiple"),
+        (["dem", "run", "--f", "60", "--gamma", "17", "--drive", "0.5:0.1"], "drive"),
+        (["dem", "run", "--f", "60", "--gamma", "17", "--drive", "0.3333:0.1:0"], "drive"),
         (["dem", "run", "--f", "60", "--gamma", "17", "--out", "keep.txt"], "out"),
         (["dem", "run", "--f", "60", "--gamma", "17", "--out", "nowhere/o"], "out"),
         (["dem", "compare"], "points/auto"),
@@ -155,3 +155,21 @@ def test_dem_compare_points_file(tmp_path, capsys):
     code, _, _ = run(args, capsys)
     assert code == 0
     assert summary.stat().st_mtime_ns == mtime
+
+
+def test_old_term_option_still_works_with_one_notice(tmp_path, capsys, monkeypatch):
+    """``--term r,q,phi`` (deprecated for ``--drive q:r:phi``) is still parsed and checked."""
+    monkeypatch.chdir(tmp_path)
+    for args, word in (
+        (["--term", "0.1,0.5"], "term"),
+        (["--term", "0.1,0.3333,0"], "multiple"),
+    ):
+        code, _, err = run(
+            ["dem", "run", "--f", "60", "--gamma", "17", *args, "--out", "o"], capsys
+        )
+        lines = err.strip().splitlines()
+        assert code == 2
+        assert len(lines) == 2
+        assert "`wetgranular dem run --term r,q,phi` is deprecated" in lines[0]
+        assert lines[1].startswith("error: ")
+        assert word in lines[1]

@@ -86,7 +86,7 @@ def test_phase_diagram_from_the_cli(tmp_path):
                 "--drive",
                 "1/2:0.2:PHI",
                 "--phase",
-                "90:0:45",
+                "90:0:45deg",
             ],
             "phase",
         ),
