@@ -65,7 +65,7 @@ def design_cmd(
     quiet: bool = quiet_option(),
 ) -> None:
     """Rank parameter sets by the area of their period-k region within the shaker's limits."""
-    from ..apps.design import design, parse_vary, write_design
+    from ..apps.design import design, parse_vary, shown_units, write_design
 
     f_min, f_max, nf, gamma_max, ngamma = _axes(f, gamma, f_min, f_max, nf, gamma_max, ngamma)
     if orbit_class.upper() not in ("I", "II"):
@@ -102,7 +102,7 @@ def design_cmd(
         out=out,
         progress=None if not quiet else False,
     )
-    paths = write_design(res, out)
+    paths = write_design(res, out, units=shown_units(vary))
     table = res.to_dataframe()
     if json_out:
         echo_json(table.head(top).to_dict(orient="records"))

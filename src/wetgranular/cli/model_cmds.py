@@ -164,15 +164,13 @@ def trajectory_cmd(
     )  # fmt: skip
     out = figure
     if out is not None:
-        import matplotlib.pyplot as plt
-
-        from ..plotting.style import save_figure
         from ..plotting.trajectory import plot_trajectory
 
-        art = plot_trajectory(traj)
-        save_figure(art["fig"], out)
-        plt.close(art["fig"])
-        say(out)
+        art = plot_trajectory(traj, filename=out)  # a .png brings its .pdf twin
+        if json_out:
+            written.extend(str(p) for p in art["files"])
+        else:
+            typer.echo("wrote " + ", ".join(art["files"]))
     if csv_out is not None:
         buf = io.StringIO()
         w = csv.writer(buf)

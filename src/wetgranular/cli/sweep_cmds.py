@@ -264,14 +264,9 @@ def _phase_diagram(
     if out is not None:
         say(f"wrote {out}")
     if plot is not None:
-        import matplotlib.pyplot as plt
-
         from ..plotting.diagram import plot_phase_diagram
-        from ..plotting.style import save_figure
 
-        art = plot_phase_diagram(ds)
-        save_figure(art["fig"], plot)
-        plt.close(art["fig"])
+        plot_phase_diagram(ds, filename=plot)
         say(f"wrote {plot}")
     if json_out:
         files = [str(p) for p in (out, plot) if p is not None]
@@ -398,10 +393,7 @@ def collapse_cmd(
     json_out: bool = json_option("the boundaries' onsets and the figure written"),
 ) -> None:
     """Class II boundaries of several parameter sets against f and against Gamma~."""
-    import matplotlib.pyplot as plt
-
     from ..plotting.diagram import plot_collapse
-    from ..plotting.style import save_figure
 
     names = _preset_list(presets)
     fa = parse_range("f", f, "Hz")
@@ -411,9 +403,7 @@ def collapse_cmd(
     results = compute_collapse(
         names, fa, ga, overrides=overrides, progress=None if not quiet else False
     )
-    art = plot_collapse(results)
-    save_figure(art["fig"], out)
-    plt.close(art["fig"])
+    plot_collapse(results, filename=out)
     if json_out:
         echo_json({"presets": {k: b.to_list() for k, b in results.items()}, "files": [str(out)]})
         return

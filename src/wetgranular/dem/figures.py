@@ -6,13 +6,20 @@ import math
 from pathlib import Path
 from typing import Any
 
-import matplotlib.pyplot as plt
-
-from ..plotting.style import COLUMN_WIDTH, save_figure, use_style
+from ..plotting.figure import close_figure, plot_on_axes, save_figure
+from ..plotting.style import COLUMN_WIDTH
 
 __all__ = ["plot_dem_point", "point_figure"]
 
 
+@plot_on_axes(
+    figsize=(COLUMN_WIDTH * 2.0, COLUMN_WIDTH * 1.5),
+    nrows=2,
+    axes_arg="axes",
+    layout="constrained",
+    sharex=True,
+    gridspec_kw={"height_ratios": [2.2, 1.0]},
+)
 def plot_dem_point(params: Any, tr: Any, row: dict | None = None, axes: Any = None) -> dict:
     """Draw a DEM trajectory over the model's trajectory (aligned by whole cycles).
 
@@ -37,17 +44,7 @@ def plot_dem_point(params: Any, tr: Any, row: dict | None = None, axes: Any = No
     """
     from .analysis import align_model
 
-    use_style()
-    if axes is None:
-        fig, axes = plt.subplots(
-            2,
-            1,
-            figsize=(COLUMN_WIDTH * 2.0, COLUMN_WIDTH * 1.5),
-            sharex=True,
-            gridspec_kw={"height_ratios": [2.2, 1.0]},
-        )
-    else:
-        fig = axes[0].figure
+    fig = axes[0].figure
     ax, axf = axes
     mm = 1e3
     period = row.get("model_period") if row else None
@@ -78,7 +75,10 @@ def plot_dem_point(params: Any, tr: Any, row: dict | None = None, axes: Any = No
         label="DEM centre of mass - rest",
     )[0]
     ax.set_ylabel("z (mm)")
-    ax.legend(loc="upper right", fontsize="x-small", ncol=2)
+    # legends beside the panels, never on the curves
+    art["legend"] = ax.legend(
+        loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="x-small", frameon=False
+    )
     if row:
         ax.set_title(
             f"f = {row['f']:g} Hz, Gamma = {row['gamma']:g}: model {row['model_state']} "
@@ -91,7 +91,9 @@ def plot_dem_point(params: Any, tr: Any, row: dict | None = None, axes: Any = No
     art["f_lid"] = axf.plot(u, tr.force_lid / mg, color="C2", lw=0.8, label="lid")[0]
     axf.set_ylabel("force / mg")
     axf.set_xlabel("drive cycles")
-    axf.legend(loc="upper right", fontsize="x-small")
+    art["legend_forces"] = axf.legend(
+        loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="x-small", frameon=False
+    )
     lo = max(0.0, math.floor(u[-1] / 3.0))
     ax.set_xlim(lo, u[-1])
     return art
@@ -101,6 +103,6 @@ def point_figure(params: Any, tr: Any, row: dict, path: str | Path) -> Path:
     """Write :func:`plot_dem_point` to ``path`` (atomically) and close the figure."""
     art = plot_dem_point(params, tr, row)
     try:
-        return save_figure(art["fig"], path)
+        return Path(save_figure(art["fig"], path)[0])
     finally:
-        plt.close(art["fig"])
+        close_figure(art["fig"])

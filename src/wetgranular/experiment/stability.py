@@ -18,6 +18,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from ..plotting.figure import plot_on_axes
 from ..plotting.style import STATE_COLORS
 from .observations import Observations, Sweep
 
@@ -448,6 +449,13 @@ def _draw_regions(diagram, ax, direction: str, width: float) -> tuple[dict, list
     return regions, bars, labels
 
 
+def _stability_grid(diagram, *args, **kwargs) -> dict:
+    """Figure of :func:`plot_stability`: two panels when the sweeps differ (hysteresis)."""
+    split = any(h["significant"] for h in diagram.hysteresis())
+    return {"ncols": 2 if split else 1, "figsize": (7.0 if split else 5.0, 3.8)}
+
+
+@plot_on_axes(pyplot=False, layout="constrained", grid=_stability_grid, sharey=True, squeeze=False)
 def plot_stability(diagram: StabilityDiagram, ax=None, *, title: str | None = None) -> dict:
     """Draw the stability diagram (Gamma against f) for a paper.
 
@@ -465,7 +473,8 @@ def plot_stability(diagram: StabilityDiagram, ax=None, *, title: str | None = No
     diagram : StabilityDiagram
         Result of :func:`stability_diagram`.
     ax : matplotlib.axes.Axes, optional
-        Axes to draw in (one panel, pooled directions); a new figure is made when omitted.
+        Axes to draw in (one panel, pooled directions); a new figure is made when omitted
+        (two panels with significant hysteresis).
     title : str, optional
         Figure title.
 
@@ -482,15 +491,9 @@ def plot_stability(diagram: StabilityDiagram, ax=None, *, title: str | None = No
     width = 0.02 * (float(freqs.max()) if freqs.size else 1.0)
     if freqs.size > 1:
         width = 0.25 * float(np.min(np.diff(freqs)))
-    split = ax is None and any(h["significant"] for h in diagram.hysteresis())
-    if ax is None:
-        from matplotlib.figure import Figure
-
-        ncols = 2 if split else 1
-        fig = Figure(figsize=(4.6 * ncols + 2.2, 4.8), layout="constrained")
-        axes = list(np.atleast_1d(fig.subplots(1, ncols, sharey=True, squeeze=False)[0]))
-    else:
-        fig, axes = ax.figure, [ax]
+    axes = list(np.ravel(np.asarray(ax, dtype=object)))
+    fig = axes[0].figure
+    split = len(axes) == 2
     panels = [("down", "down sweeps"), ("up", "up sweeps")] if split else [("all", None)]
     out = None
     for a, (direction, name) in zip(axes, panels, strict=True):
