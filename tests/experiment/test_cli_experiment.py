@@ -114,8 +114,8 @@ def test_mobility_command_outputs(synth_dir, capsys):
     import xarray as xr
 
     with xr.open_dataset(synth_dir / "m.nc", engine="h5netcdf") as ds:
-        np.testing.assert_allclose(ds["experiment", "mobility"].values, m)
-        assert ds["experiment", "mobility"].attrs["units"] == "intensity^2"
+        np.testing.assert_allclose(ds["mobility"].values, m)
+        assert ds["mobility"].attrs["units"] == "intensity^2"
         assert ds.attrs["bead_px"] == 4
     code, out, err = run(
         [
