@@ -65,7 +65,18 @@ def _locks(root: Path) -> list[str]:
 
 
 DIAGRAM = ["diagram", "--f", "20:120:0.25", "--gamma", "0:30:0.02", "--quiet"]
-DESIGN = ["design", "--period", "2", "--class", "I", "--nf", "30", "--ngamma", "100", "--quiet"]
+DESIGN = [
+    "design",
+    "--period",
+    "2",
+    "--class",
+    "I",
+    "--f",
+    "10:150:5",
+    "--gamma",
+    "1:30:0.3",
+    "--quiet",
+]
 LATTICE = ["lattice", "--f", "60", "--gamma", "5", "--size", "24", "--quiet"]
 
 # (id, writer A (long, a child), its lock, writer B (in-process), option B is refused on)

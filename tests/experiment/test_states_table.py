@@ -267,4 +267,4 @@ def test_cli_calibrate_states_table_and_diagram_overlay(tmp_path, capsys):
     )
     assert code == 2
     assert "needs" not in out
-    assert "without --plot" in err
+    assert "without --figure" in err
