@@ -65,7 +65,18 @@ def _locks(root: Path) -> list[str]:
 
 
 DIAGRAM = ["diagram", "--f", "20:120:0.25", "--gamma", "0:30:0.02", "--quiet"]
-DESIGN = ["design", "--period", "2", "--class", "I", "--nf", "30", "--ngamma", "100", "--quiet"]
+DESIGN = [
+    "design",
+    "--period",
+    "2",
+    "--class",
+    "I",
+    "--f",
+    "10:150:5",
+    "--gamma",
+    "1:30:0.3",
+    "--quiet",
+]
 LATTICE = ["lattice", "--f", "60", "--gamma", "5", "--size", "24", "--quiet"]
 
 # (id, writer A (long, a child), its lock, writer B (in-process), option B is refused on)
@@ -271,7 +282,7 @@ def test_lock_of_a_live_holder_here_is_respected_even_without_its_details(
 # ------------------------------------------------------------------------------ never left
 ENDINGS = [
     ("diagram-nc-ok", SMALL, 0),
-    ("diagram-zarr-ok", [*SMALL[:-3], "--out", "d.zarr", "--plot", "d.png"], 0),
+    ("diagram-zarr-ok", [*SMALL[:-3], "--out", "d.zarr", "--figure", "d.png"], 0),
     ("trajectory-ok", ["trajectory", "--f", "60", "--gamma", "5", "--csv", "t.csv"], 0),
     (
         "bifurcation-ok",
@@ -279,7 +290,7 @@ ENDINGS = [
         0,
     ),
     ("diagram-error-after-lock", [*SMALL, "--workers", "0"], 2),
-    ("diagram-resume-without-a-store", [*SMALL, "--resume", "--plot", "p.png"], 0),
+    ("diagram-resume-without-a-store", [*SMALL, "--resume", "--figure", "p.png"], 0),
     (
         "design-error-after-lock",
         [*DESIGN, "--vary", "mass=90g:100g:2", "--out", "des", "--f-min", "0"],

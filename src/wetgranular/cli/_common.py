@@ -11,7 +11,13 @@ import sys
 from typing import Any
 
 import typer
+from typer.core import TyperCommand, TyperGroup
 
+try:  # typer's vendored click (the one its commands use)
+    from typer import _click as click
+    from typer._click import types as _click_types  # noqa: F401
+except ImportError:  # pragma: no cover
+    import click  # type: ignore[no-redef]
 try:  # typer >= 0.20 vendors its own click; 0.28 moved Abort and Exit to typer.exceptions
     from typer._click import exceptions as _click_exc
 except ImportError:  # pragma: no cover
@@ -27,6 +33,14 @@ from ..model.params import PARAM_INFO, PARAM_NAMES, Params, range_help
 
 __all__ = [
     "app",
+    "experiment_app",
+    "dem_app",
+    "json_option",
+    "quiet_option",
+    "quantity",
+    "warn_option",
+    "parse_phase",
+    "parse_phase_range",
     "main",
     "fail",
     "param_command",
@@ -37,14 +51,358 @@ __all__ = [
     "echo_json",
 ]
 
-app = typer.Typer(
+#: ``-h`` and ``--help`` on every command and sub-app.
+CONTEXT = {"help_option_names": ["-h", "--help"]}
+
+#: The one metavar vocabulary of every help (tests/cli/test_grammar.py checks it):
+#: FILE, FOLDER, PATH (file or folder by suffix), VALUE (a number, a unit allowed),
+#: N (an integer), RANGE (start:stop:step or one value, a unit allowed), DRIVE (q:r:phi
+#: terms), PHASE (cycles, or with a unit: 90deg), NAME (a choice or an identifier),
+#: LIST (comma-separated), TEXT (anything else), ADDRESS (host, port or URL).
+METAVARS = ("FILE", "FOLDER", "PATH", "VALUE", "N", "RANGE", "DRIVE", "PHASE", "NAME", "LIST",
+            "TEXT", "ADDRESS")  # fmt: skip
+
+#: Help panels of ``wetgranular --help``, in this order.
+PANELS = (
+    "Model at one point",
+    "Diagrams",
+    "Design and reproduction",
+    "Experiment",
+    "Simulations",
+    "Interactive",
+)
+
+
+def _program(ctx) -> str:
+    """``wetgranular SUB CMD`` for a context, whatever the program was called."""
+    names = []
+    while ctx is not None and ctx.parent is not None:
+        names.append(ctx.info_name)
+        ctx = ctx.parent
+    return " ".join(["wetgranular", *reversed(names)])
+
+
+def deprecation(old: str, new: str) -> None:
+    """The one-line notice of a deprecated name on stderr."""
+    typer.echo(
+        f"`{old}` is deprecated: use `{new}`; the old name goes in the next release", err=True
+    )
+
+
+def _auto_metavar(param) -> str | None:
+    """The metavar of an option or argument that did not name one (see :data:`METAVARS`)."""
+    if getattr(param, "is_flag", False) or getattr(param, "count", False):
+        return None
+    kind = type(param.type).__name__
+    help_text = (getattr(param, "help", None) or "").lower()
+    if kind in ("Path", "TyperPath") or param.name in _FILE_NAMES:
+        if "folder" in help_text and "file" in help_text:
+            return "PATH"
+        return "FOLDER" if "folder" in help_text else "FILE"
+    if kind in ("IntParamType", "IntRange"):
+        return "N"
+    if kind in ("FloatParamType", "FloatRange", "NumberType"):
+        return "VALUE"
+    if kind == "Choice":
+        return "NAME"
+    if "start:stop:step" in help_text:
+        return "RANGE"
+    if "phase" in param.name:
+        return "PHASE"
+    if param.name in _NUMBER_NAMES:
+        return "VALUE"
+    if param.name in _N_NAMES:
+        return "N"
+    if param.name in _NAME_NAMES or "|" in help_text or " or " in help_text[:40]:
+        return "NAME"
+    return "TEXT"
+
+
+#: Options and arguments (by parameter name) whose text values are files or folders, numbers
+#: with an optional unit, integers and names: their metavar when the option names none.
+_FILE_NAMES = {"out", "figure", "csv_out", "events_csv", "npy", "nc", "nc_out", "observations",
+               "stack", "stacks", "traces", "dataset", "observed", "write_preset", "points",
+               "average_out", "init"}  # fmt: skip
+_NUMBER_NAMES = {"f", "gamma", "fps", "frames_per_cycle", "px_size", "radius_px",
+                 "container_radius", "f_min", "f_max", "gamma_max", "stroke_max", "mu", "nu",
+                 "alpha", "beta", "drive_coupling", "forcing", "box", "radius", "wall_damping",
+                 "dt", "t_end", "noise", "cycle_time", "camera_noise", "shear_stiffness",
+                 "shear_rupture_distance", "shear_damping", "mobility_share", "mobility_time",
+                 "mobility_max", "connect_timeout"}  # fmt: skip
+_N_NAMES = {"k", "seed", "size", "cycles", "saves", "strobe_cycles", "grid_size", "workers",
+            "steps_per_cycle", "period", "top"}  # fmt: skip
+_NAME_NAMES = {"preset", "presets", "experiment_preset", "kind", "movie", "fields", "scheme",
+               "precision", "unit", "dtype", "parameter", "continuation", "direction",
+               "continuation_axis", "orbit_class", "rupture", "from_model", "vary",
+               "observables", "overlay"}  # fmt: skip
+
+
+#: Factors from a phase unit to cycles (one turn of the drive).
+_PHASE_UNITS = {"cycle": 1.0, "cycles": 1.0, "turn": 1.0, "deg": 1 / 360, "rad": 1 / (2 * math.pi)}
+
+
+def _phase_split(text: str) -> tuple[str, str | None]:
+    t = text.strip()
+    for unit in sorted(_PHASE_UNITS, key=len, reverse=True):
+        if t.endswith(unit):
+            return t[: -len(unit)].strip(), unit
+    return t, None
+
+
+def _canon(unit: str) -> str:
+    return "cycle" if unit in ("cycle", "cycles", "turn") else unit
+
+
+def _bare_notice(name: str, text: str, bare: str) -> None:
+    warn_text(
+        f"a bare --{name.replace('_', '-')} {text} is read in {bare} and is deprecated: write "
+        f"the unit ({text}{bare}) or cycles; bare numbers become cycles in the next release"
+    )
+
+
+def parse_phase(
+    name: str, text: str, *, bare: str = "cycle", to: str = "cycle", notice: bool = True
+) -> float:
+    """A drive phase in cycles (``0.25``) or with a unit (``90deg``, ``1.57rad``, ``0.25cycle``).
+
+    ``bare`` is the unit of a bare number: ``cycle`` is the grammar; an option whose bare
+    numbers were degrees or radians keeps reading them so for one release, with a notice.
+    Returns the phase in the unit ``to`` (unchanged, bit for bit, when it is already in it).
+    """
+    number, unit = _phase_split(str(text))
+    if unit is None:
+        unit = bare
+        if notice and _canon(bare) != "cycle":
+            _bare_notice(name, str(text), bare)
+    value = to_number(name, number)
+    if _canon(unit) == _canon(to):
+        return value
+    return value * _PHASE_UNITS[unit] / _PHASE_UNITS[to]
+
+
+def parse_phase_range(name: str, text: str, *, bare: str = "cycle", to: str = "cycle"):
+    """``start:stop:step`` (stop inclusive) or one phase, each with its own unit or none."""
+    import numpy as np
+
+    from ..base.errors import grid_count
+
+    parts = str(text).split(":")
+    last = _phase_split(parts[-1])[1]
+    if last is not None and all(_phase_split(p)[1] is None for p in parts[:-1]):
+        parts = [p + last for p in parts[:-1]] + [parts[-1]]  # 0:360:5deg
+    if len(parts) not in (1, 3):
+        raise InputError(f"{name}={text!r} is not allowed: use start:stop:step or one value")
+    if _canon(bare) != "cycle" and any(_phase_split(p)[1] is None for p in parts):
+        _bare_notice(name, str(text), bare)
+    values = [parse_phase(name, p, bare=bare, to=to, notice=False) for p in parts]
+    if len(values) == 1:
+        return np.array(values)
+    start, stop, step = values
+    count = grid_count(name, start, stop, step, shown=text)
+    return start + step * np.arange(count)
+
+
+def to_number(name: str, text: str) -> float:
+    from ..base.errors import to_number as check
+
+    return check(name, text)
+
+
+def warn_text(text: str) -> None:
+    """One deprecation line on stderr, as it is written."""
+    typer.echo(text, err=True)
+
+
+def warn_option(old: str, new: str) -> None:
+    """The one-line notice of a deprecated option of the running command."""
+    from typer._click.globals import get_current_context
+
+    ctx = get_current_context(silent=True)
+    where = _program(ctx) if ctx is not None else "wetgranular"
+    deprecation(f"{where} {old}", f"{where} {new}")
+
+
+class GrammarCommand(TyperCommand):
+    """A command with the shared grammar: styled metavars and deprecated option names.
+
+    ``renamed`` maps a deprecated option (``--plot``) to its new name (``--figure``): the old
+    name still works for one release, hidden from the help, with a one-line notice.
+    ``deprecated_name`` is set on the hidden command of a deprecated command name.
+    """
+
+    renamed: dict[str, str] = {}
+    new_name: str | None = None
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        for param in self.params:
+            if getattr(param, "metavar", None) is None:
+                meta = _auto_metavar(param)
+                if meta is not None:
+                    param.metavar = meta
+
+    def parse_args(self, ctx, args: list[str]) -> list[str]:
+        if self.new_name is not None:
+            deprecation(_program(ctx), self.new_name)
+        if self.renamed:
+            args = _rename_options(ctx, args, self.renamed)
+        return super().parse_args(ctx, args)
+
+
+def _rename_options(ctx, args: list[str], renamed: dict[str, str]) -> list[str]:
+    out = []
+    told = set()
+    for i, a in enumerate(args):
+        if a == "--":
+            out.extend(args[i:])
+            break
+        flag, eq, value = a.partition("=")
+        if flag in renamed:
+            if flag not in told:
+                told.add(flag)
+                where = _program(ctx)
+                deprecation(f"{where} {flag}", f"{where} {renamed[flag]}")
+            a = renamed[flag] + eq + value
+        out.append(a)
+    return out
+
+
+class GrammarGroup(TyperGroup):
+    """A group whose help lists its commands by topic (plain text, no rich needed).
+
+    ``default_command``: a group that replaced a command of the same name (``dem``) runs
+    that command (with the deprecation notice) when the first argument is an option.
+    """
+
+    default_command: str | None = None
+
+    def format_commands(self, ctx, formatter) -> None:
+        rows: dict[str, list[tuple[str, str]]] = {}
+        commands = [
+            (name, cmd)
+            for name in self.list_commands(ctx)
+            if (cmd := self.get_command(ctx, name)) is not None and not cmd.hidden
+        ]
+        if not commands:
+            return
+        limit = formatter.width - 6 - max(len(n) for n, _ in commands)
+        for name, cmd in commands:
+            panel = getattr(cmd, "rich_help_panel", None) or "Commands"
+            rows.setdefault(panel, []).append((name, cmd.get_short_help_str(limit)))
+        order = [p for p in PANELS if p in rows] + [p for p in rows if p not in PANELS]
+        for panel in order:
+            with formatter.section(panel):
+                formatter.write_dl(rows[panel])
+
+    def parse_args(self, ctx, args: list[str]) -> list[str]:
+        names = ctx.help_option_names
+        if self.default_command and args and args[0].startswith("-") and args[0] not in names:
+            deprecation(_program(ctx), f"{_program(ctx)} {self.default_command}")
+            args = [self.default_command, *args]
+        return super().parse_args(ctx, args)
+
+
+class App(typer.Typer):
+    """The typer app of the package: :class:`GrammarCommand` commands, ``-h``, topic panels."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        kwargs.setdefault("cls", GrammarGroup)
+        kwargs.setdefault("context_settings", CONTEXT)
+        kwargs.setdefault("add_completion", False)
+        kwargs.setdefault("pretty_exceptions_enable", False)
+        kwargs.setdefault("rich_markup_mode", None)
+        kwargs.setdefault("no_args_is_help", True)
+        super().__init__(*args, **kwargs)
+
+    def command(self, name: str | None = None, *, renamed: dict[str, str] | None = None,
+                new_name: str | None = None, **kwargs: Any):  # fmt: skip
+        """Register a command; ``renamed`` old -> new option names (deprecated aliases)."""
+        if "cls" not in kwargs:
+            attrs = {"renamed": dict(renamed or {}), "new_name": new_name}
+            kwargs["cls"] = type("Command", (GrammarCommand,), attrs)
+        return super().command(name, **kwargs)
+
+    def deprecated(self, old: str, new: str, func, renamed: dict[str, str] | None = None):
+        """Keep ``wetgranular OLD`` working for one release (hidden, one-line notice)."""
+        self.command(old, hidden=True, new_name=new, renamed=renamed)(func)
+        return func
+
+
+def _version(value: bool) -> None:
+    if value:
+        from ..base.version import version
+
+        typer.echo(f"wetgranular {version()}")
+        raise typer.Exit()
+
+
+app = App(
     name="wetgranular",
     help="Wet granular matter under vertical vibration: bouncing model, diagrams, experiments.",
-    add_completion=False,
-    pretty_exceptions_enable=False,
-    rich_markup_mode=None,
-    no_args_is_help=True,
 )
+
+
+@app.callback()
+def _root(
+    version: bool = typer.Option(
+        False, "--version", callback=_version, is_eager=True, help="Print the version and exit."
+    ),
+) -> None:
+    """Wet granular matter under vertical vibration: bouncing model, diagrams, experiments."""
+
+
+#: ``wetgranular experiment ...``: the analyses of recordings and observations.
+experiment_app = App(
+    name="experiment",
+    help="Analyses of experiments: observations, recordings, accelerometer traces, synthetic "
+    "data.",
+)
+#: ``wetgranular dem ...``: the discrete-element simulations (Yade).
+dem_app = App(
+    name="dem",
+    help="Discrete-element simulations of the layer (Yade): one point, many points, pull-off.",
+    cls=type("DemGroup", (GrammarGroup,), {"default_command": "run"}),
+)
+app.add_typer(experiment_app, rich_help_panel="Experiment")
+app.add_typer(dem_app, rich_help_panel="Simulations")
+
+
+class NumberType(click.types.ParamType):
+    """A number with an optional unit, converted to SI by :mod:`wetgranular.base.units`."""
+
+    name = "value"
+
+    def __init__(self, unit: str = "", integer: bool = False) -> None:
+        self.unit = unit
+        self.integer = integer
+
+    def convert(self, value, param, ctx):
+        return value  # the option's callback checks the range with the same metadata
+
+
+def quantity(name: str, unit: str = ""):
+    """A click type for ``typer.Option(click_type=...)``: text with a unit -> SI float."""
+
+    class Quantity(click.types.ParamType):
+        name = "value"
+
+        def convert(self, value, param, ctx):
+            if value is None or isinstance(value, float):
+                return value
+            return parse_float(name, value, unit)
+
+    return Quantity()
+
+
+#: The option of every command that prints JSON.
+def json_option(what: str = "the result"):
+    return typer.Option(False, "--json", help=f"Print {what} as JSON on stdout.")
+
+
+#: The option of every long command.
+def quiet_option():
+    return typer.Option(False, "--quiet", help="No progress bar or progress messages.")
+
 
 log = logging.getLogger("wetgranular.cli")
 
@@ -248,7 +606,14 @@ def number_option(
             name, value, low=low, low_open=low_open, high=high, high_open=high_open, unit=unit
         )
 
-    return typer.Option(default, flag, help=f"{help}: {allowed}.", callback=check)
+    return typer.Option(
+        default,
+        flag,
+        help=f"{help}: {allowed}.",
+        callback=check,
+        click_type=NumberType(unit, integer),
+        metavar="N" if integer else "VALUE",
+    )
 
 
 def echo_json(obj: Any) -> None:
@@ -291,6 +656,16 @@ def preset_input() -> str | None:
     return name if name is not None and str(name).lower().endswith(".toml") else None
 
 
+def param_metavar(name: str) -> str:
+    """The metavar of a model parameter's option (see :data:`METAVARS`)."""
+    info = PARAM_INFO[name]
+    if name == "drive":
+        return "DRIVE"
+    if "choices" in info or info.get("kind") == "str":
+        return "NAME"
+    return "N" if info.get("kind") == "int" else "VALUE"
+
+
 def param_command(func):
     """Decorate a command so it takes ``--preset`` and one option per model parameter.
 
@@ -316,7 +691,12 @@ def param_command(func):
             inspect.Parameter(
                 name,
                 inspect.Parameter.KEYWORD_ONLY,
-                default=typer.Option(None, "--" + name.replace("_", "-"), help=help_text),  # noqa: E501
+                default=typer.Option(
+                    None,
+                    "--" + name.replace("_", "-"),
+                    help=help_text,
+                    metavar=param_metavar(name),
+                ),
                 annotation=str | None,
             )
         )
