@@ -11,19 +11,20 @@ import json
 import logging
 import math
 import os
-import sys
-import time
 from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
-from ..base.errors import InputError, bad_value, check_values, interruption, to_number
-from ..base.io import check_interrupted, locked_outputs
+from ..base.errors import bad_value, check_values, to_number
+from ..base.io import locked_outputs
 from ..base.limits import check_memory
 from ..model.params import Params
 from ..model.record import peak_factor
 from .blocks import DIAGRAM_BYTES_PER_CELL, VARIABLES, block_slices, compute_block
+from .distributed import join_rows, split_rows
+from .orbits import check_orbit_options, compute_block_orbits, extra_variables
+from .runner import Task, run
 from .store import SIGNATURE_ATTR, SweepStore, read_dataset, signature, write_dataset
 
 log = logging.getLogger(__name__)
@@ -157,23 +158,44 @@ def _template(
     return ds
 
 
-def _progress(total: int, enabled: bool | None, desc: str):
-    if enabled is None:
-        enabled = sys.stdout.isatty() and sys.stderr.isatty()
-    # tqdm.auto only when a bar is shown: in a notebook without ipywidgets its import warns
-    if enabled:
-        from tqdm.auto import tqdm
-    else:
-        from tqdm import tqdm
-    return tqdm(
-        total=total,
-        unit="cell",
-        unit_scale=True,
-        desc=desc,
-        delay=1.0,
-        disable=not enabled,
-        leave=False,
-    )
+class _GridStore:
+    """The runner's store of a diagram: block ``index`` is rows ``slices[index]`` of the grid,
+    written into the checkpointed :class:`~wetgranular.sweep.store.SweepStore` or, without
+    ``out``, into arrays in memory."""
+
+    def __init__(self, slices, store: SweepStore | None, arrays: dict[str, np.ndarray] | None):
+        self.slices = slices
+        self.store = store
+        self.arrays = arrays
+        self._done = store.done() if store is not None else set()
+
+    def done(self) -> set[int]:
+        return set(self._done)
+
+    def write(self, index: int, data: dict[str, np.ndarray]) -> None:
+        i0, i1 = self.slices[index]
+        if self.store is not None:
+            self.store.write_block(index, i0, i1, data)
+        else:
+            for name, arr in data.items():
+                self.arrays[name][i0:i1] = arr
+        self._done.add(index)
+
+    def discard(self) -> None:
+        if self.store is not None:
+            self.store.discard()
+
+
+def _split_columns(args: tuple, parts: int) -> list[tuple]:
+    """A block of lines along f (all f x all Gamma) cut into Gamma columns: whole lines."""
+    from .distributed import _split_rows
+
+    params, f_block, gamma, *rest = args
+    return [(params, f_block, gamma[a:b], *rest) for a, b in _split_rows(0, gamma.size, parts)]
+
+
+def _join_columns(parts: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
+    return {name: np.concatenate([d[name] for d in parts], axis=1) for name in parts[0]}
 
 
 @locked_outputs()  # the output and its checkpoint are locked for the whole sweep
@@ -285,104 +307,57 @@ def diagram(
         if connect_timeout is not None:
             connect_timeout = to_number("connect_timeout", connect_timeout, low=0, low_open=True)
         check_scheduler(scheduler, timeout=connect_timeout)
-    from .orbits import check_orbit_options, compute_block_orbits, extra_variables
-
     orbit_opts = check_orbit_options(
         basins, continuation, continuation_axis, observables, max_attractors
     )
-    if orbit_opts and scheduler is not None:
-        raise InputError(
-            f"scheduler={scheduler!r} is not allowed with basins, continuation or observables: "
-            "run them locally"
-        )
     rows = max(1, min(f.size, int(math.ceil(block_cells / gamma.size))))
-    if orbit_opts.get("continuation_axis") == "f":
+    along_f = orbit_opts.get("continuation_axis") == "f"
+    if along_f:
         rows = f.size  # the continuation runs along the whole f axis: one block
     options = {"block_rows": rows, **orbit_opts}
     extra = extra_variables(orbit_opts)
     template = _template(params, f, gamma, rows, options, extra)
     slices = block_slices(f.size, rows)
     store = None
-    done: set[int] = set()
+    arrays: dict[str, np.ndarray] | None = None
     if out is not None:
         store = SweepStore(out, template, len(slices), resume=resume)
         if store.already_complete:
             return store.finalize()
-        done = store.done()
-    todo = [i for i in range(len(slices)) if i not in done]
-    results: dict[str, np.ndarray] | None = None
-    if store is None:
-        results = {
+    else:
+        arrays = {
             name: np.full(template[name].shape, VARIABLES[name][1], dtype=VARIABLES[name][0])
             for name in VARIABLES
         }
         for name, spec in extra.items():
-            results[name] = np.full(template[name].shape, spec[1], dtype=spec[0])
-    cells_done = sum((slices[i][1] - slices[i][0]) * gamma.size for i in done)
-    cells_before = cells_done
-    bar = _progress(ncell, progress, "diagram")
-    bar.update(cells_done)
-    t_start = time.perf_counter()
-
-    def sink(index: int, data: dict[str, np.ndarray]) -> None:
-        nonlocal cells_done
-        i0, i1 = slices[index]
-        if store is not None:
-            store.write_block(index, i0, i1, data)
-        else:
-            for name, arr in data.items():
-                results[name][i0:i1] = arr
-        cells_done += (i1 - i0) * gamma.size
-        bar.update((i1 - i0) * gamma.size)
-        if callback is not None:
-            callback(cells_done, ncell)
-        check_interrupted()  # a Ctrl-C swallowed while a kernel compiled: stop here
-
-    try:
-        if scheduler is None:
-            for index in todo:
-                i0, i1 = slices[index]
-                if orbit_opts:
-                    data = compute_block_orbits(
-                        params, f[i0:i1], gamma, orbit_opts, threads=workers
-                    )
-                else:
-                    data = compute_block(params, f[i0:i1], gamma, threads=workers)
-                sink(index, data)
-        else:
-            from .distributed import run_blocks
-
-            run_blocks(
-                scheduler,
-                params,
-                f,
-                gamma,
-                slices,
-                todo,
-                sink,
-                workers=workers,
-                connect_timeout=connect_timeout,
-            )
-    except BaseException as exc:
-        stop = interruption(exc)
-        if store is not None and not store.done():
-            store.discard()  # nothing to resume from: leave nothing behind
-        elif store is not None and stop is None:
-            log.warning("sweep stopped: %d blocks kept for --resume", len(store.done()))
-        if stop is not None and stop is not exc:
-            # Ctrl-C inside a parallel kernel surfaces as a SystemError: raise the interrupt
-            raise KeyboardInterrupt(*stop.args) from exc
-        raise
-    finally:
-        bar.close()
-    log.info(
-        "diagram: %d cells in %.2f s",
-        cells_done - cells_before,
-        time.perf_counter() - t_start,
+            arrays[name] = np.full(template[name].shape, spec[1], dtype=spec[0])
+    # a task is a block of whole lines (rows of f x all Gamma; with a continuation along f,
+    # all f x Gamma columns on Dask): continuation lines never cross a task
+    if orbit_opts:
+        compute, extra_args = compute_block_orbits, (orbit_opts,)
+    else:
+        compute, extra_args = compute_block, ()
+    tasks = [
+        Task(i, (params, f[i0:i1], gamma, *extra_args), (i1 - i0) * gamma.size)
+        for i, (i0, i1) in enumerate(slices)
+    ]
+    report = run(
+        compute,
+        tasks,
+        _GridStore(slices, store, arrays),
+        scheduler=scheduler,
+        workers=workers,
+        connect_timeout=connect_timeout,
+        split=_split_columns if along_f else split_rows,
+        join=_join_columns if along_f else join_rows,
+        progress=progress,
+        desc="diagram",
+        callback=callback,
     )
+    log.info("diagram: %d of %d blocks in %.2f s", report.computed, report.total, report.wall_s)
     if store is not None:
         return store.finalize()
     ds = template.copy()
-    for name, arr in results.items():
+    for name, arr in arrays.items():
         ds[name] = (template[name].dims, arr, template[name].attrs)
     return ds

@@ -54,6 +54,9 @@ log = logging.getLogger(__name__)
 
 __all__ = [
     "run_blocks",
+    "map_tasks",
+    "split_rows",
+    "join_rows",
     "connect",
     "check_scheduler",
     "local_cluster",
@@ -418,13 +421,134 @@ def _join(got: dict[int, dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
     return {name: np.concatenate([d[name] for d in order], axis=0) for name in order[0]}
 
 
-def _block_task(
-    params: Params, f_block: np.ndarray, gamma: np.ndarray
-) -> tuple[dict[str, np.ndarray], float]:
-    """Worker side: compute one block with one numba thread; return (arrays, seconds)."""
+def _timed_task(fn: Callable[..., Any], args: tuple) -> tuple[Any, float]:
+    """Worker side: ``fn(*args)`` with one numba thread; return (result, seconds)."""
+    import numba
+
     t0 = time.perf_counter()
-    data = compute_block(params, f_block, gamma, threads=1)
-    return data, time.perf_counter() - t0
+    old = numba.get_num_threads()
+    numba.set_num_threads(1)  # one task per worker thread: no oversubscription
+    try:
+        result = fn(*args)
+    finally:
+        numba.set_num_threads(old)
+    return result, time.perf_counter() - t0
+
+
+def map_tasks(
+    scheduler: Any,
+    fn: Callable[..., Any],
+    blocks: Sequence[tuple[int, int, tuple]],
+    sink: Callable[[int, Any], None],
+    *,
+    split: Callable[[tuple, int], list[tuple]] | None = None,
+    join: Callable[[list[Any]], Any] | None = None,
+    workers: int | None = None,
+    connect_timeout: float | None = None,
+    retries: int = RETRIES,
+    name: str = "block",
+) -> RunStats:
+    """Compute ``fn(*args)`` of every block as Dask tasks; hand each result to ``sink``.
+
+    The Dask backend of :func:`wetgranular.sweep.runner.run`.  With fewer than
+    :data:`TASKS_PER_WORKER` blocks per worker and a ``split``, a block of ``size`` units is
+    cut into at most ``size // MIN_TASK_CELLS`` parts (``split(args, parts)`` returns the
+    arguments of each part) and ``join`` (a list of the parts' results, in order) puts it
+    back together on the client before ``sink`` sees it.  Every task runs with one numba
+    thread; tasks that raise are retried ``retries`` times; on any failure (or Ctrl-C) the
+    tasks still pending are cancelled.
+
+    Parameters
+    ----------
+    scheduler : str or distributed.Client
+        Where to run, see :func:`connect`.
+    fn : callable
+        Module-level (picklable) function.
+    blocks : sequence of (key, size, args)
+        The blocks to compute: the store's key, the size in progress units (cells) and the
+        picklable arguments of ``fn``.
+    sink : callable
+        ``sink(key, result)``, called on the client in completion order; it alone writes.
+
+    Returns
+    -------
+    RunStats
+    """
+    if not blocks:
+        return RunStats(0, 0, 0.0, 0.0)
+    from distributed import as_completed
+
+    with connect(scheduler, workers=workers, timeout=connect_timeout) as client:
+        nworkers = sum(client.nthreads().values())  # task slots; = workers at 1 thread each
+        if nworkers == 0:
+            log.warning("the Dask cluster has no workers yet: the sweep waits for them")
+        want = -(-TASKS_PER_WORKER * max(nworkers, 1) // len(blocks))
+        run = uuid.uuid4().hex[:8]
+        t0 = time.perf_counter()
+        task_of = {}  # future key -> (block key, part number)
+        nparts = {}  # block key -> number of parts
+        futures = []
+        for key, size, args in blocks:
+            pieces = [args]
+            if split is not None:
+                pieces = split(args, max(1, min(want, size // MIN_TASK_CELLS)))
+            nparts[key] = len(pieces)
+            for part, piece in enumerate(pieces):
+                fut = client.submit(
+                    _timed_task,
+                    fn,
+                    piece,
+                    key=f"wetgranular-{name}-{run}-{key:05d}-{part}",
+                    retries=retries,
+                )
+                task_of[fut.key] = (key, part)
+                futures.append(fut)
+        compute_s = 0.0
+        pending = {fut.key: fut for fut in futures}
+        arrived: dict[int, dict[int, Any]] = {}
+        try:
+            for fut, (data, seconds) in as_completed(futures, loop=client.loop, with_results=True):
+                key, part = task_of[fut.key]
+                compute_s += seconds
+                del pending[fut.key]
+                fut.release()
+                got = arrived.setdefault(key, {})
+                got[part] = data
+                if len(got) == nparts[key]:
+                    del arrived[key]
+                    if len(got) == 1:
+                        sink(key, got[0])
+                    else:
+                        sink(key, join([got[k] for k in sorted(got)]))
+        finally:
+            if pending:  # the sink or a task failed: do not leave work on a shared cluster
+                client.cancel(list(pending.values()))
+        wall = time.perf_counter() - t0
+    stats = RunStats(len(futures), nworkers, wall, compute_s)
+    log.info(
+        "dask: %d %ss as %d tasks on %d workers in %.2f s wall, %.2f s compute (%.0f %% busy)",
+        len(blocks),
+        name,
+        stats.tasks,
+        stats.workers,
+        wall,
+        compute_s,
+        100 * stats.efficiency,
+    )
+    return stats
+
+
+def split_rows(args: tuple, parts: int) -> list[tuple]:
+    """Cut the block arguments ``(params, f_block, gamma, *rest)`` into row ranges of f."""
+    f_block = args[1]
+    return [
+        (args[0], f_block[a:b], *args[2:]) for a, b in _split_rows(0, len(f_block), parts)
+    ]
+
+
+def join_rows(parts: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
+    """Stack the arrays of a block's parts back along the frequency axis."""
+    return _join(dict(enumerate(parts)))
 
 
 def run_blocks(
@@ -440,9 +564,11 @@ def run_blocks(
     connect_timeout: float | None = None,
     retries: int = RETRIES,
 ) -> RunStats:
-    """Compute blocks of a sweep as Dask tasks, handing each result to ``sink`` on the client.
+    """Compute blocks of a diagram as Dask tasks, handing each result to ``sink`` on the client.
 
-    One task per block; with fewer than :data:`TASKS_PER_WORKER` blocks per worker, each block
+    The diagram's blocks on :func:`map_tasks` (the sweeps themselves go through
+    :func:`wetgranular.sweep.runner.run`, which adds the store, progress and Ctrl-C).  One
+    task per block; with fewer than :data:`TASKS_PER_WORKER` blocks per worker, each block
     is cut into row ranges of at least :data:`MIN_TASK_CELLS` cells, joined again on the
     client.  Every task runs the numba kernel on one thread.
 
@@ -497,65 +623,20 @@ def run_blocks(
     >>> got[0], got[1], stats.tasks
     ([[2, 1]], [[2, 4]], 2)
     """
-    if not todo:
-        return RunStats(0, 0, 0.0, 0.0)
-    from distributed import as_completed
-
     f = np.asarray(f, dtype=float)
     gamma = np.asarray(gamma, dtype=float)
-    with connect(scheduler, workers=workers, timeout=connect_timeout) as client:
-        nworkers = sum(client.nthreads().values())  # task slots; = workers at 1 thread each
-        if nworkers == 0:
-            log.warning("the Dask cluster has no workers yet: the sweep waits for them")
-        parts = _parts_per_block(
-            len(todo), nworkers, (slices[todo[0]][1] - slices[todo[0]][0]), gamma.size
-        )
-        run = uuid.uuid4().hex[:8]
-        t0 = time.perf_counter()
-        task_of = {}  # future key -> (block index, part number)
-        nparts = {}  # block index -> number of parts
-        futures = []
-        for index in todo:
-            i0, i1 = slices[index]
-            pieces = _split_rows(i0, i1, min(parts, (i1 - i0) * gamma.size // MIN_TASK_CELLS))
-            nparts[index] = len(pieces)
-            for part, (a, b) in enumerate(pieces):
-                fut = client.submit(
-                    _block_task,
-                    params,
-                    f[a:b],
-                    gamma,
-                    key=f"wetgranular-block-{run}-{index:05d}-{part}",
-                    retries=retries,
-                )
-                task_of[fut.key] = (index, part)
-                futures.append(fut)
-        compute_s = 0.0
-        pending = {fut.key: fut for fut in futures}
-        arrived: dict[int, dict[int, dict[str, np.ndarray]]] = {}
-        try:
-            for fut, (data, seconds) in as_completed(futures, loop=client.loop, with_results=True):
-                index, part = task_of[fut.key]
-                compute_s += seconds
-                del pending[fut.key]
-                fut.release()
-                got = arrived.setdefault(index, {})
-                got[part] = data
-                if len(got) == nparts[index]:
-                    del arrived[index]
-                    sink(index, _join(got))
-        finally:
-            if pending:  # the sink or a task failed: do not leave work on a shared cluster
-                client.cancel(list(pending.values()))
-        wall = time.perf_counter() - t0
-    stats = RunStats(len(futures), nworkers, wall, compute_s)
-    log.info(
-        "dask: %d blocks as %d tasks on %d workers in %.2f s wall, %.2f s compute (%.0f %% busy)",
-        len(todo),
-        stats.tasks,
-        stats.workers,
-        wall,
-        compute_s,
-        100 * stats.efficiency,
+    blocks = [
+        (i, (slices[i][1] - slices[i][0]) * gamma.size, (params, f[slices[i][0] : slices[i][1]], gamma))
+        for i in todo
+    ]
+    return map_tasks(
+        scheduler,
+        compute_block,
+        blocks,
+        sink,
+        split=split_rows,
+        join=join_rows,
+        workers=workers,
+        connect_timeout=connect_timeout,
+        retries=retries,
     )
-    return stats
