@@ -23,10 +23,11 @@ from typing import Any
 
 import numpy as np
 
-from ..base.errors import InputError, bad_value, interruption
-from ..base.io import check_interrupted, locked_outputs
+from ..base.errors import InputError, bad_value
+from ..base.io import locked_outputs
 from ..base.units import to_si
 from ..model.params import PARAM_INFO, Params, format_drive
+from ..sweep.runner import JsonStore, MemoryStore, Task, run
 
 log = logging.getLogger(__name__)
 
@@ -371,10 +372,6 @@ def design(
     >>> len(r.rows), r.rows[0]["area"] >= r.rows[1]["area"]
     (2, True)
     """
-    import sys
-
-    from tqdm.auto import tqdm
-
     if isinstance(vary, str):
         vary = parse_vary(vary)
     vary = {k: np.atleast_1d(np.asarray(v, dtype=float)) for k, v in vary.items()}
@@ -438,36 +435,39 @@ def design(
         },
         sort_keys=True,
     )
-    parts = None
-    done: dict[int, dict[str, Any]] = {}
     if out is not None:
-        from ..base.io import check_output, note_resumable
+        from ..base.io import check_output
 
         check_output(out, "out", folder=True)  # and its lock, for the whole design
         parts = Path(out) / ".design_parts"
         created = [q for q in (Path(out), parts) if not q.exists()]
-        parts.mkdir(parents=True, exist_ok=True)
-
-        def kept() -> str | None:
-            n = sum(1 for _ in parts.glob("set_*.json"))
-            if not n:
-                return None
-            return (
-                f"{n} of {len(combos)} parameter sets kept in {str(parts)!r}, rerun the same "
-                "command to resume"
-            )
-
-        note_resumable(kept)
-        sigfile = parts / "signature.json"
-        if sigfile.exists() and sigfile.read_text() != sig:
-            for old in parts.glob("set_*.json"):
-                old.unlink()
-        _atomic_text(sigfile, sig)
-        for fp in parts.glob("set_*.json"):
-            try:
-                done[int(fp.stem[4:])] = json.loads(fp.read_text())
-            except (ValueError, json.JSONDecodeError):
-                fp.unlink()
+        store = JsonStore(
+            parts,
+            sig,
+            total=len(combos),
+            what="parameter sets",
+            hint="rerun the same command to resume",
+            remove=created,
+        )
+    else:
+        store = MemoryStore()
+    tasks = [
+        Task(i, (pjson, combos[i], f, gamma, reach, int(period), orbit_class))
+        for i in range(len(combos))
+        if i not in invalid
+    ]
+    run(
+        _evaluate,
+        tasks,
+        store,
+        scheduler=scheduler,
+        progress=progress,
+        desc="design",
+        unit="set",
+        name="set",
+    )
+    # invalid sets first, then the others by number: ties keep one order however they ran
+    done: dict[int, dict[str, Any]] = {}
     for i, why in invalid.items():
         done[i] = {
             **{k: float(v) for k, v in combos[i].items()},
@@ -479,63 +479,8 @@ def design(
             "valid": False,
             "note": why,
         }
-    todo = [i for i in range(len(combos)) if i not in done]
-    enabled = progress if progress is not None else (sys.stderr.isatty() and sys.stdout.isatty())
-    bar = tqdm(
-        total=len(combos),
-        initial=len(done),
-        unit="set",
-        desc="design",
-        disable=not enabled,
-        leave=False,
-    )
-
-    def keep(i: int, res: dict[str, Any]) -> None:
-        done[i] = res
-        if parts is not None:
-            _atomic_text(parts / f"set_{i:05d}.json", json.dumps(res))
-        bar.update(1)
-        check_interrupted()  # a Ctrl-C swallowed while a kernel compiled: stop here
-
-    try:
-        if scheduler is None:
-            for i in todo:
-                keep(i, _evaluate(pjson, combos[i], f, gamma, reach, int(period), orbit_class))
-        else:
-            from distributed import as_completed
-
-            from ..sweep.distributed import connect
-
-            with connect(scheduler) as client:
-                futs = {
-                    client.submit(
-                        _evaluate,
-                        pjson,
-                        combos[i],
-                        f,
-                        gamma,
-                        reach,
-                        int(period),
-                        orbit_class,
-                        pure=False,
-                    ): i
-                    for i in todo
-                }
-                for fut in as_completed(futs):
-                    keep(futs[fut], fut.result())
-    except BaseException as exc:
-        if parts is not None and not any(parts.glob("set_*.json")):
-            import shutil
-
-            for q in reversed(created):  # nothing to resume from: leave nothing behind
-                shutil.rmtree(q, ignore_errors=True)
-        stop = interruption(exc)
-        if stop is not None and stop is not exc:
-            # Ctrl-C inside a parallel kernel surfaces as a SystemError: raise the interrupt
-            raise KeyboardInterrupt(*stop.args) from exc
-        raise
-    finally:
-        bar.close()
+    for i in sorted(store.results):
+        done[i] = store.results[i]
     rows = sorted(
         done.values(), key=lambda r: (not r.get("valid", True), -r["area"], -r["min_width"])
     )
@@ -600,15 +545,6 @@ def range_edges(best: dict[str, Any], vary: dict[str, np.ndarray]) -> list[dict[
         if side is not None:
             out.append({"parameter": name, "value": v, "side": side})
     return out
-
-
-def _atomic_text(path: Path, text: str) -> None:
-    tmp = path.with_name(f".{path.name}.tmp")
-    with open(tmp, "w") as fh:
-        fh.write(text)
-        fh.flush()
-        os.fsync(fh.fileno())
-    os.replace(tmp, path)
 
 
 def write_design(result: DesignResult, out: str | os.PathLike) -> dict[str, Path]:

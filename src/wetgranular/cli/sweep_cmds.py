@@ -213,10 +213,10 @@ def _phase_diagram(params, fa, ga, phase, phase_term, out, plot, resume, schedul
         raise InputError(
             f"f={fa.size} values is not allowed: a phase diagram is at one frequency (--f 60)"
         )
-    if resume or scheduler is not None:
+    if resume:
         raise InputError(
-            "phase=... is not allowed with --resume or --scheduler: phase diagrams are small "
-            "and run locally in one pass"
+            "phase=... is not allowed with --resume: phase diagrams are small and run in one "
+            "pass"
         )
     pa = parse_range("phase", phase)
     ds = phase_diagram(
@@ -227,6 +227,7 @@ def _phase_diagram(params, fa, ga, phase, phase_term, out, plot, resume, schedul
         term=phase_term,
         out=out,
         progress=None if not quiet else False,
+        scheduler=scheduler,
     )
     counts = {name: int((ds["state"].values == i).sum()) for i, name in enumerate(STATE_FLAGS)}
     typer.echo(

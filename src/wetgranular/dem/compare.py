@@ -28,6 +28,7 @@ import numpy as np
 
 from ..base.errors import InputError, parse_number
 from ..model.params import Params
+from ..sweep.runner import MemoryStore, Task, run
 from .config import DemConfig
 
 __all__ = [
@@ -365,26 +366,33 @@ def compare(
     folders = [str(out / "points" / f"f{f:.2f}_g{g:.3f}") for f, g in points]
     cfg = config.to_dict()
     pd = params.to_dict()
-    summaries: list[dict | None] = [None] * len(points)
-    if scheduler is None:
-        for i, ((f, g), folder) in enumerate(zip(points, folders)):
-            log.info("DEM point %d/%d: f=%g Hz, Gamma=%g", i + 1, len(points), f, g)
-            summaries[i] = _task(pd, f, g, folder, cfg)
-            if callback is not None:
-                callback(i + 1, len(points))
-    else:
-        from ..sweep.distributed import check_scheduler, connect
+    if scheduler is not None:
+        from ..sweep.distributed import check_scheduler
 
         check_scheduler(scheduler)
-        with connect(scheduler, workers=workers) as client:
-            futs = [
-                client.submit(_task, pd, f, g, folder, cfg, pure=False)
-                for (f, g), folder in zip(points, folders)
-            ]
-            for i, fut in enumerate(futs):
-                summaries[i] = fut.result()
-                if callback is not None:
-                    callback(i + 1, len(points))
+
+    def progress(done: int, total: int) -> None:
+        log.info("DEM point %d/%d done", done, total)
+        if callback is not None:
+            callback(done, total)
+
+    # one task per point; a point's folder is its checkpoint (run_point reuses a finished
+    # identical run), so a killed comparison resumes point by point
+    store = MemoryStore()
+    run(
+        _task,
+        [Task(i, (pd, f, g, folder, cfg)) for i, ((f, g), folder) in enumerate(zip(points, folders))],
+        store,
+        scheduler=scheduler,
+        workers=workers if scheduler is not None else None,
+        retries=0,
+        progress=False,
+        desc="dem-compare",
+        unit="point",
+        callback=progress,
+        name="point",
+    )
+    summaries = [store.results[i] for i in range(len(points))]
     rows = [
         summary_row(params, f, g, s, config.cycles, n_eff) for (f, g), s in zip(points, summaries)
     ]

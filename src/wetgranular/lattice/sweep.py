@@ -9,11 +9,35 @@ from typing import Any
 import numpy as np
 
 from ..model.params import Params
+from ..sweep.runner import MemoryStore, Task, run
 from .analysis import analyse
 from .model import run_lattice
 from .params import LatticeParams
 
-__all__ = ["gamma_sweep", "sweep_figure"]
+__all__ = ["gamma_sweep", "gamma_point", "sweep_figure"]
+
+
+def gamma_point(
+    params: Params,
+    f: float,
+    gamma: float,
+    lattice: LatticeParams | None,
+    cycles: int,
+    init: str,
+    k: int | None,
+    seed: int,
+) -> dict[str, Any]:
+    """One Gamma of :func:`gamma_sweep`: the lattice run's summary (the runner's task)."""
+    from ..model.point import periodicity
+
+    run = run_lattice(params, f, gamma, lattice, cycles=cycles, init=init, k=k, seed=seed)
+    s = analyse(run, k, period_tol=1e-4)
+    s.pop("tracks", None)
+    pt = periodicity(params, f, gamma)
+    s["model_period"] = pt.attractor_period
+    s["model_class"] = pt.orbit_class
+    s["wall_time_s"] = run.wall_time
+    return s
 
 
 def gamma_sweep(
@@ -26,6 +50,9 @@ def gamma_sweep(
     init: str = "spiral",
     k: int | None = 3,
     seed: int = 1,
+    scheduler: Any = None,
+    progress: bool | None = False,
+    callback: Any = None,
 ) -> list[dict[str, Any]]:
     """Run the lattice at each Gamma and return the analysis summaries (tracks dropped).
 
@@ -47,6 +74,12 @@ def gamma_sweep(
         Phases of the start and the analysis.
     seed : int
         Random seed.
+    scheduler : str or distributed.Client, optional
+        Run the Gamma values as tasks on Dask (:func:`wetgranular.sweep.runner.run`).
+    progress : bool, optional
+        Show a bar over the Gamma values (default off; None: on a terminal).
+    callback : callable, optional
+        ``callback(done, total)`` after every Gamma value.
 
     Returns
     -------
@@ -54,19 +87,20 @@ def gamma_sweep(
         One summary per Gamma (see :func:`wetgranular.lattice.analysis.analyse`), with
         ``model_period`` and ``model_class`` of :func:`wetgranular.periodicity` added.
     """
-    from ..model.point import periodicity
-
-    out = []
-    for g in np.atleast_1d(np.asarray(gammas, dtype=float)):
-        run = run_lattice(params, f, float(g), lattice, cycles=cycles, init=init, k=k, seed=seed)
-        s = analyse(run, k, period_tol=1e-4)
-        s.pop("tracks", None)
-        pt = periodicity(params, f, float(g))
-        s["model_period"] = pt.attractor_period
-        s["model_class"] = pt.orbit_class
-        s["wall_time_s"] = run.wall_time
-        out.append(s)
-    return out
+    gs = np.atleast_1d(np.asarray(gammas, dtype=float))
+    store = MemoryStore()
+    run(
+        gamma_point,
+        [Task(i, (params, f, float(g), lattice, cycles, init, k, seed)) for i, g in enumerate(gs)],
+        store,
+        scheduler=scheduler,
+        progress=progress,
+        desc="lattice sweep",
+        unit="run",
+        callback=callback,
+        name="gamma",
+    )
+    return [store.results[i] for i in range(gs.size)]
 
 
 def sweep_figure(rows: list[dict[str, Any]], path: str | os.PathLike) -> Path:

@@ -13,13 +13,35 @@ import numpy as np
 from ..base.errors import InputError, bad_value
 from ..model.params import Params, format_drive
 from .blocks import VARIABLES
+from .runner import MemoryStore, Task, run
 
 log = logging.getLogger(__name__)
 
-__all__ = ["phase_diagram"]
+__all__ = ["phase_diagram", "phase_chunk"]
 
 #: Cells classified per kernel call (bounds the memory of the records, ~0.9 kB per cell).
 CHUNK_CELLS = 16384
+
+
+def phase_chunk(rows: list[Params], f: float, gamma: np.ndarray) -> dict[str, np.ndarray]:
+    """Classify every (row, Gamma) cell at frequency ``f``: one parameter set per row.
+
+    The task of :func:`phase_diagram` (one chunk of phases); arrays of shape
+    (len(rows), gamma.size), one per entry of :data:`~wetgranular.sweep.blocks.VARIABLES`.
+    """
+    from ..core import classify_grid
+    from ..model.record import kernel_record
+
+    Ks, oks = [], []
+    for p in rows:
+        K, ok = kernel_record(p, np.full(gamma.size, f), gamma)
+        Ks.append(K)
+        oks.append(ok)
+    out_k = classify_grid(np.ascontiguousarray(np.vstack(Ks)), np.concatenate(oks))
+    return {
+        name: arr.reshape(len(rows), gamma.size).astype(VARIABLES[name][0], copy=False)
+        for name, arr in zip(VARIABLES, out_k, strict=True)
+    }
 
 
 def phase_diagram(
@@ -31,6 +53,9 @@ def phase_diagram(
     term: int = 0,
     out: str | os.PathLike | None = None,
     progress: bool | None = None,
+    scheduler: Any = None,
+    workers: int | None = None,
+    callback: Any = None,
 ):
     """Periodicity diagram over the phase of one extra drive term and Gamma, at fixed f.
 
@@ -50,7 +75,13 @@ def phase_diagram(
     out : path, optional
         ``.nc`` or ``.zarr``, written atomically when complete.
     progress : bool, optional
-        Show a tqdm bar (default: only on a terminal).
+        Show a tqdm bar (default: off).
+    scheduler : str or distributed.Client, optional
+        Run the chunks of phases on Dask (see :func:`wetgranular.sweep.runner.run`).
+    workers : int, optional
+        Numba threads here, or the worker processes of ``scheduler="local"``.
+    callback : callable, optional
+        ``callback(cells_done, cells_total)`` after every chunk.
 
     Returns
     -------
@@ -69,12 +100,10 @@ def phase_diagram(
     ('phase', 'gamma')
     """
     import xarray as xr
-    from tqdm.auto import tqdm
 
     from ..base.version import __version__
-    from ..core import classify_grid
     from ..model.point import check_point
-    from ..model.record import kernel_record, peak_factor
+    from ..model.record import peak_factor
     from .diagram import STATE_FLAGS, check_axis
 
     terms = params.drive_terms
@@ -96,35 +125,33 @@ def phase_diagram(
         q, r, _ = t[term]
         t[term] = (q, r, math.radians(float(phi)))
         rows.append(params.replace(drive=format_drive(tuple(t))))
-    results = {
-        name: np.full((ph.size, gam.size), VARIABLES[name][1], dtype=VARIABLES[name][0])
-        for name in VARIABLES
-    }
     peaks = np.array([peak_factor(p) for p in rows])
     per_chunk = max(1, CHUNK_CELLS // gam.size)
-    bar = tqdm(
-        total=ph.size * gam.size,
-        unit="cell",
-        unit_scale=True,
+    starts = range(0, ph.size, per_chunk)
+    tasks = [
+        Task(k, (rows[i0 : i0 + per_chunk], fv, gam), (min(ph.size, i0 + per_chunk) - i0) * gam.size)
+        for k, i0 in enumerate(starts)
+    ]
+    if scheduler is not None:
+        from .distributed import check_scheduler
+
+        check_scheduler(scheduler)
+    store = MemoryStore()
+    run(
+        phase_chunk,
+        tasks,
+        store,
+        scheduler=scheduler,
+        workers=workers,
+        progress=bool(progress),
         desc="phase diagram",
-        delay=1.0,
-        leave=False,
-        disable=not (progress if progress is not None else False),
+        callback=callback,
+        name="chunk",
     )
-    try:
-        for i0 in range(0, ph.size, per_chunk):
-            i1 = min(ph.size, i0 + per_chunk)
-            Ks, oks = [], []
-            for i in range(i0, i1):
-                K, ok = kernel_record(rows[i], np.full(gam.size, fv), gam)
-                Ks.append(K)
-                oks.append(ok)
-            out_k = classify_grid(np.ascontiguousarray(np.vstack(Ks)), np.concatenate(oks))
-            for name, arr in zip(VARIABLES, out_k, strict=True):
-                results[name][i0:i1] = arr.reshape(i1 - i0, gam.size)
-            bar.update((i1 - i0) * gam.size)
-    finally:
-        bar.close()
+    results = {
+        name: np.concatenate([store.results[k][name] for k in range(len(tasks))])
+        for name in VARIABLES
+    }
     shown = list(terms)
     data_vars = {}
     for name, (dtype, _, units, long_name) in VARIABLES.items():
