@@ -22,7 +22,7 @@ from ..base.limits import check_memory
 from ..model.params import Params
 from ..model.record import peak_factor
 from .blocks import DIAGRAM_BYTES_PER_CELL, VARIABLES, block_slices, compute_block
-from .distributed import join_rows, split_rows
+from .distributed import join_columns, join_rows, split_columns, split_rows
 from .orbits import check_orbit_options, compute_block_orbits, extra_variables
 from .runner import Task, run
 from .store import SIGNATURE_ATTR, SweepStore, read_dataset, signature, write_dataset
@@ -186,18 +186,6 @@ class _GridStore:
             self.store.discard()
 
 
-def _split_columns(args: tuple, parts: int) -> list[tuple]:
-    """A block of lines along f (all f x all Gamma) cut into Gamma columns: whole lines."""
-    from .distributed import _split_rows
-
-    params, f_block, gamma, *rest = args
-    return [(params, f_block, gamma[a:b], *rest) for a, b in _split_rows(0, gamma.size, parts)]
-
-
-def _join_columns(parts: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
-    return {name: np.concatenate([d[name] for d in parts], axis=1) for name in parts[0]}
-
-
 @locked_outputs()  # the output and its checkpoint are locked for the whole sweep
 def diagram(
     params: Params,
@@ -348,8 +336,8 @@ def diagram(
         scheduler=scheduler,
         workers=workers,
         connect_timeout=connect_timeout,
-        split=_split_columns if along_f else split_rows,
-        join=_join_columns if along_f else join_rows,
+        split=split_columns if along_f else split_rows,
+        join=join_columns if along_f else join_rows,
         progress=progress,
         desc="diagram",
         callback=callback,

@@ -57,6 +57,8 @@ __all__ = [
     "map_tasks",
     "split_rows",
     "join_rows",
+    "split_columns",
+    "join_columns",
     "connect",
     "check_scheduler",
     "local_cluster",
@@ -549,6 +551,17 @@ def split_rows(args: tuple, parts: int) -> list[tuple]:
 def join_rows(parts: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
     """Stack the arrays of a block's parts back along the frequency axis."""
     return _join(dict(enumerate(parts)))
+
+
+def split_columns(args: tuple, parts: int) -> list[tuple]:
+    """Cut ``(params, f_block, gamma, *rest)`` into Gamma columns (whole lines along f)."""
+    params, f_block, gamma, *rest = args
+    return [(params, f_block, gamma[a:b], *rest) for a, b in _split_rows(0, len(gamma), parts)]
+
+
+def join_columns(parts: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
+    """Put Gamma-column parts of a block back together (axis 1)."""
+    return {name: np.concatenate([d[name] for d in parts], axis=1) for name in parts[0]}
 
 
 def run_blocks(
