@@ -103,7 +103,7 @@ def test_a_failed_first_run_leaves_nothing(tmp_path):
 
 
 def test_duplicate_keys_are_refused():
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="unique"):
         run(square, [Task(0, (0,)), Task(0, (1,))], MemoryStore(), progress=False)
 
 
@@ -141,7 +141,7 @@ def test_dask_failure_keeps_the_finished_blocks(client):
 
     tasks = [Task(k, (float(k if k != 3 else -1),)) for k in range(5)]
     store = MemoryStore()
-    with pytest.raises(ValueError):  # math.sqrt(-1)
+    with pytest.raises(ValueError, match="math domain"):  # math.sqrt(-1)
         run(math.sqrt, tasks, store, scheduler=client, retries=0, progress=False)
     assert 3 not in store.done()
     assert all(store.results[k] == math.sqrt(k) for k in store.done())

@@ -381,7 +381,10 @@ def compare(
     store = MemoryStore()
     run(
         _task,
-        [Task(i, (pd, f, g, folder, cfg)) for i, ((f, g), folder) in enumerate(zip(points, folders))],
+        [
+            Task(i, (pd, f, g, folder, cfg))
+            for i, ((f, g), folder) in enumerate(zip(points, folders))
+        ],
         store,
         scheduler=scheduler,
         workers=workers if scheduler is not None else None,

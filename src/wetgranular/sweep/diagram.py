@@ -159,9 +159,11 @@ def _template(
 
 
 class _GridStore:
-    """The runner's store of a diagram: block ``index`` is rows ``slices[index]`` of the grid,
-    written into the checkpointed :class:`~wetgranular.sweep.store.SweepStore` or, without
-    ``out``, into arrays in memory."""
+    """The runner's store of a diagram: block ``index`` is rows ``slices[index]`` of the grid.
+
+    Written into the checkpointed :class:`~wetgranular.sweep.store.SweepStore` or, without
+    ``out``, into arrays in memory.
+    """
 
     def __init__(self, slices, store: SweepStore | None, arrays: dict[str, np.ndarray] | None):
         self.slices = slices

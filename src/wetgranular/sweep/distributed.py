@@ -543,9 +543,7 @@ def map_tasks(
 def split_rows(args: tuple, parts: int) -> list[tuple]:
     """Cut the block arguments ``(params, f_block, gamma, *rest)`` into row ranges of f."""
     f_block = args[1]
-    return [
-        (args[0], f_block[a:b], *args[2:]) for a, b in _split_rows(0, len(f_block), parts)
-    ]
+    return [(args[0], f_block[a:b], *args[2:]) for a, b in _split_rows(0, len(f_block), parts)]
 
 
 def join_rows(parts: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
@@ -639,7 +637,11 @@ def run_blocks(
     f = np.asarray(f, dtype=float)
     gamma = np.asarray(gamma, dtype=float)
     blocks = [
-        (i, (slices[i][1] - slices[i][0]) * gamma.size, (params, f[slices[i][0] : slices[i][1]], gamma))
+        (
+            i,
+            (slices[i][1] - slices[i][0]) * gamma.size,
+            (params, f[slices[i][0] : slices[i][1]], gamma),
+        )
         for i in todo
     ]
     return map_tasks(

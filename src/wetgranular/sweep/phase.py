@@ -129,7 +129,9 @@ def phase_diagram(
     per_chunk = max(1, CHUNK_CELLS // gam.size)
     starts = range(0, ph.size, per_chunk)
     tasks = [
-        Task(k, (rows[i0 : i0 + per_chunk], fv, gam), (min(ph.size, i0 + per_chunk) - i0) * gam.size)
+        Task(
+            k, (rows[i0 : i0 + per_chunk], fv, gam), (min(ph.size, i0 + per_chunk) - i0) * gam.size
+        )
         for k, i0 in enumerate(starts)
     ]
     if scheduler is not None:

@@ -78,9 +78,13 @@ class Task:
 class Store(Protocol):
     """Where finished tasks go: ``done()`` are skipped, ``write`` keeps a result."""
 
-    def done(self) -> set[int]: ...  # pragma: no cover - protocol
+    def done(self) -> set[int]:  # pragma: no cover - protocol
+        """Keys of the tasks already kept."""
+        ...
 
-    def write(self, key: int, result: Any) -> None: ...  # pragma: no cover - protocol
+    def write(self, key: int, result: Any) -> None:  # pragma: no cover - protocol
+        """Keep the result of task ``key``."""
+        ...
 
 
 class MemoryStore:
@@ -90,9 +94,11 @@ class MemoryStore:
         self.results: dict[int, Any] = dict(results or {})
 
     def done(self) -> set[int]:
+        """Keys of the results held."""
         return set(self.results)
 
     def write(self, key: int, result: Any) -> None:
+        """Hold the result of task ``key``."""
         self.results[key] = result
 
 
@@ -163,9 +169,11 @@ class JsonStore:
         self._note = note_resumable(self.kept)
 
     def done(self) -> set[int]:
+        """Keys of the tasks whose file is on disk."""
         return set(self.results)
 
     def write(self, key: int, result: Any) -> None:
+        """Write the result of task ``key`` atomically (a JSON-ready value)."""
         _atomic_text(self.folder / f"{self.prefix}_{key:05d}.json", json.dumps(result))
         self.results[key] = result
 
@@ -227,15 +235,17 @@ class Report:
     dask: Any = field(default=None)
 
 
-def progress_bar(total: int, enabled: bool | None, desc: str, unit: str = "cell", initial: int = 0):
+def progress_bar(
+    total: int, enabled: bool | None, desc: str, unit: str = "cell", initial: int = 0
+):
     """The sweeps' tqdm bar: on a terminal by default, shown after one second, not left.
 
     Examples
     --------
     >>> from wetgranular.sweep.runner import progress_bar
     >>> bar = progress_bar(10, False, "test")
-    >>> bar.update(3); bar.n
-    3
+    >>> bar.disable, bar.total
+    (True, 10)
     >>> bar.close()
     """
     if enabled is None:
@@ -380,7 +390,9 @@ def run(
         if not kept and hasattr(store, "discard"):
             store.discard()  # nothing to resume from: leave nothing behind
         elif kept and stop is None and len(kept) > len(done):
-            log.warning("sweep stopped: %d of %d %ss kept for --resume", len(kept), len(tasks), name)
+            log.warning(
+                "sweep stopped: %d of %d %ss kept for --resume", len(kept), len(tasks), name
+            )
         if stop is not None and stop is not exc:
             # Ctrl-C inside a parallel kernel surfaces as a SystemError: raise the interrupt
             raise KeyboardInterrupt(*stop.args) from exc
@@ -389,4 +401,6 @@ def run(
         bar.close()
     wall = time.perf_counter() - t0
     log.info("%s: %d of %d %ss computed in %.2f s", desc, len(todo), len(tasks), name, wall)
-    return Report(len(tasks), len(tasks) - len(todo), len(todo), units_done, units_total, wall, stats)
+    return Report(
+        len(tasks), len(tasks) - len(todo), len(todo), units_done, units_total, wall, stats
+    )
