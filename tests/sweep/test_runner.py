@@ -206,3 +206,38 @@ def test_design_on_dask_equals_local(client):
     ref = design(P, 2, {"mass": [0.1, 0.12, 0.14]}, **kw)
     got = design(P, 2, {"mass": [0.1, 0.12, 0.14]}, scheduler=client, **kw)
     assert got.rows == ref.rows
+
+
+def test_lattice_gamma_sweep_on_dask_equals_local(client):
+    from wetgranular.lattice.params import LatticeParams
+    from wetgranular.lattice.sweep import gamma_sweep
+
+    kw = dict(lattice=LatticeParams(size=12), cycles=12)
+    ref = gamma_sweep(P, 60.0, [10.0, 14.0], **kw)
+    got = gamma_sweep(P, 60.0, [10.0, 14.0], scheduler=client, **kw)
+    for a, b in zip(ref, got, strict=True):
+        a.pop("wall_time_s"), b.pop("wall_time_s")
+        assert repr(a) == repr(b)  # repr: NaN fields compare equal
+
+
+def test_dem_compare_runs_its_points_on_the_runner(tmp_path, monkeypatch):
+    """Without Yade: the DEM task and the model row are stand-ins; order and progress kept."""
+    from wetgranular.dem import compare as dc
+    from wetgranular.dem import runner as dr
+
+    monkeypatch.setattr(dr, "find_yade", lambda *a, **k: "yade")
+    monkeypatch.setattr(dc, "_task", lambda pd, f, g, folder, cfg: {"f": f, "g": g})
+
+    def row(p, f, g, s, c, n):
+        base = dict.fromkeys(dc.TABLE_COLUMNS)
+        return {**base, "f": f, "gamma": g, "period_agrees": 1, "class_agrees": 1, "dem": s}
+
+    monkeypatch.setattr(dc, "summary_row", row)
+    seen = []
+    pts = [(40.0, 10.0), (60.0, 17.0), (80.0, 20.0)]
+    rows = dc.compare(
+        P, pts, tmp_path / "cmp", figures=False, callback=lambda d, t: seen.append((d, t))
+    )
+    assert [(r["f"], r["gamma"]) for r in rows] == pts
+    assert [(r["dem"]["f"], r["dem"]["g"]) for r in rows] == pts
+    assert seen == [(1, 3), (2, 3), (3, 3)]
