@@ -475,6 +475,18 @@ def map_tasks(
     Returns
     -------
     RunStats
+
+    Examples
+    --------
+    >>> from distributed import Client, LocalCluster
+    >>> from wetgranular.sweep.distributed import map_tasks
+    >>> got = {}
+    >>> with LocalCluster(n_workers=1, processes=False, dashboard_address=None) as cluster:
+    ...     with Client(cluster) as client:
+    ...         stats = map_tasks(client, pow, [(0, 1, (3, 2)), (1, 1, (2, 5))], got.__setitem__)
+    ...
+    >>> got, stats.tasks
+    ({0: 9, 1: 32}, 2)
     """
     if not blocks:
         return RunStats(0, 0, 0.0, 0.0)
@@ -541,24 +553,56 @@ def map_tasks(
 
 
 def split_rows(args: tuple, parts: int) -> list[tuple]:
-    """Cut the block arguments ``(params, f_block, gamma, *rest)`` into row ranges of f."""
+    """Cut the block arguments ``(params, f_block, gamma, *rest)`` into row ranges of f.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from wetgranular.sweep.distributed import split_rows
+    >>> [p[1].tolist() for p in split_rows(("P", np.arange(5.0), np.arange(3.0)), 2)]
+    [[0.0, 1.0], [2.0, 3.0, 4.0]]
+    """
     f_block = args[1]
     return [(args[0], f_block[a:b], *args[2:]) for a, b in _split_rows(0, len(f_block), parts)]
 
 
 def join_rows(parts: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
-    """Stack the arrays of a block's parts back along the frequency axis."""
+    """Stack the arrays of a block's parts back along the frequency axis.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from wetgranular.sweep.distributed import join_rows
+    >>> join_rows([{"a": np.zeros((1, 3))}, {"a": np.ones((2, 3))}])["a"].shape
+    (3, 3)
+    """
     return _join(dict(enumerate(parts)))
 
 
 def split_columns(args: tuple, parts: int) -> list[tuple]:
-    """Cut ``(params, f_block, gamma, *rest)`` into Gamma columns (whole lines along f)."""
+    """Cut ``(params, f_block, gamma, *rest)`` into Gamma columns (whole lines along f).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from wetgranular.sweep.distributed import split_columns
+    >>> [p[2].tolist() for p in split_columns(("P", np.arange(5.0), np.arange(3.0)), 2)]
+    [[0.0, 1.0], [2.0]]
+    """
     params, f_block, gamma, *rest = args
     return [(params, f_block, gamma[a:b], *rest) for a, b in _split_rows(0, len(gamma), parts)]
 
 
 def join_columns(parts: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
-    """Put Gamma-column parts of a block back together (axis 1)."""
+    """Put Gamma-column parts of a block back together (axis 1).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from wetgranular.sweep.distributed import join_columns
+    >>> join_columns([{"a": np.zeros((4, 1))}, {"a": np.ones((4, 2))}])["a"].shape
+    (4, 3)
+    """
     return {name: np.concatenate([d[name] for d in parts], axis=1) for name in parts[0]}
 
 

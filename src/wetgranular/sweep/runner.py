@@ -68,6 +68,12 @@ class Task:
     size : int
         Progress units it stands for (cells of a block; 1 for a set or a point); on Dask
         also what decides whether a block is split.
+
+    Examples
+    --------
+    >>> from wetgranular.sweep.runner import Task
+    >>> Task(3, (1.0, 2.0), size=120).size
+    120
     """
 
     key: int
@@ -76,7 +82,14 @@ class Task:
 
 
 class Store(Protocol):
-    """Where finished tasks go: ``done()`` are skipped, ``write`` keeps a result."""
+    """Where finished tasks go: ``done()`` are skipped, ``write`` keeps a result.
+
+    Examples
+    --------
+    >>> from wetgranular.sweep.runner import MemoryStore
+    >>> callable(MemoryStore().done) and callable(MemoryStore().write)
+    True
+    """
 
     def done(self) -> set[int]:  # pragma: no cover - protocol
         """Keys of the tasks already kept."""
@@ -88,7 +101,16 @@ class Store(Protocol):
 
 
 class MemoryStore:
-    """Results in a dict (``results``), key -> result; nothing survives the process."""
+    """Results in a dict (``results``), key -> result; nothing survives the process.
+
+    Examples
+    --------
+    >>> from wetgranular.sweep.runner import MemoryStore
+    >>> store = MemoryStore({0: "kept"})
+    >>> store.write(2, "new")
+    >>> sorted(store.done())
+    [0, 2]
+    """
 
     def __init__(self, results: dict[int, Any] | None = None):
         self.results: dict[int, Any] = dict(results or {})
@@ -224,6 +246,13 @@ class Report:
         Seconds spent computing now.
     dask : RunStats or None
         Tasks, workers and busy fraction of a Dask run.
+
+    Examples
+    --------
+    >>> from wetgranular.sweep.runner import MemoryStore, Task, run
+    >>> rep = run(abs, [Task(0, (-1,)), Task(1, (-2,))], MemoryStore({0: 1}), progress=False)
+    >>> rep.skipped, rep.computed, rep.dask is None
+    (1, 1, True)
     """
 
     total: int
@@ -341,6 +370,15 @@ def run(
     ------
     KeyboardInterrupt
         On Ctrl-C, after the store kept every finished task.
+
+    Examples
+    --------
+    >>> from wetgranular.sweep.runner import MemoryStore, Task, run
+    >>> store, seen = MemoryStore(), []
+    >>> tasks = [Task(k, (k, 3), size=2) for k in range(3)]
+    >>> _ = run(pow, tasks, store, progress=False, callback=lambda d, t: seen.append(d))
+    >>> store.results, seen
+    ({0: 0, 1: 1, 2: 8}, [2, 4, 6])
     """
     from ..base.io import check_interrupted
 
