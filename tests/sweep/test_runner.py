@@ -241,3 +241,17 @@ def test_dem_compare_runs_its_points_on_the_runner(tmp_path, monkeypatch):
     assert [(r["f"], r["gamma"]) for r in rows] == pts
     assert [(r["dem"]["f"], r["dem"]["g"]) for r in rows] == pts
     assert seen == [(1, 3), (2, 3), (3, 3)]
+
+
+def test_cli_phase_diagram_with_scheduler_equals_local(cluster, tmp_path):
+    from wetgranular.cli import main
+
+    args = ["diagram", "--preset", "A", "--f", "60", "--drive", "1/2:0.2:PHI", "--quiet"]
+    args += ["--phase", "0:270:90", "--gamma", "6:12:2"]
+    for name, extra in (("local", []), ("dask", ["--scheduler", cluster.scheduler_address])):
+        with pytest.raises(SystemExit) as exc:
+            main(args + extra + ["--out", str(tmp_path / f"{name}.nc")])
+        assert exc.value.code in (0, None)
+    a = xr.open_dataset(tmp_path / "local.nc", engine="h5netcdf").load()
+    b = xr.open_dataset(tmp_path / "dask.nc", engine="h5netcdf").load()
+    xr.testing.assert_identical(a, b)
