@@ -240,10 +240,10 @@ def _phase_diagram(
         raise InputError(
             f"f={fa.size} values is not allowed: a phase diagram is at one frequency (--f 60)"
         )
-    if resume or scheduler is not None:
+    if resume:
         raise InputError(
-            "phase=... is not allowed with --resume or --scheduler: phase diagrams are small "
-            "and run locally in one pass"
+            "phase=... is not allowed with --resume: phase diagrams are small and run in one "
+            "pass"
         )
     pa = parse_phase_range("phase", phase, bare="deg", to="deg")
     ds = phase_diagram(
@@ -254,6 +254,7 @@ def _phase_diagram(
         term=phase_term,
         out=out,
         progress=None if not quiet else False,
+        scheduler=scheduler,
     )
     counts = {name: int((ds["state"].values == i).sum()) for i, name in enumerate(STATE_FLAGS)}
     say = typer.echo if not json_out else (lambda text: None)
