@@ -142,16 +142,10 @@ def test_design_cli_writes_table_and_figures(tmp_path):
             "I",
             "--vary",
             "mass=90g:130g:2,container_height=9mm:11mm:2",
-            "--nf",
-            "6",
-            "--ngamma",
-            "21",
-            "--f-min",
-            "30",
-            "--f-max",
-            "90",
-            "--gamma-max",
-            "20",
+            "--f",
+            "30:90:12",
+            "--gamma",
+            "1:20:0.95",
             "--out",
             str(out),
             "--json",
@@ -178,14 +172,15 @@ def test_design_cli_writes_table_and_figures(tmp_path):
         ["--class", "III"],
         ["--vary", "mass=1:2"],
         ["--stroke-max", "-1mm"],
-        ["--f-max", "5"],
+        ["--f", "5:1:1"],
     ],
 )
 def test_design_cli_bad_input(args, tmp_path):
     base = {"--period": "4", "--vary": "mass=90g:130g:2", "--class": "II"}
     a = dict(zip(args[::2], args[1::2], strict=True))
+    base = {"--f": "40:120:20", "--gamma": "1:30:7.25", **base}
     base.update(a)
-    cmd = ["design", "--out", str(tmp_path / "d"), "--nf", "4", "--ngamma", "5"]
+    cmd = ["design", "--out", str(tmp_path / "d")]
     for k, v in base.items():
         cmd += [k, v]
     res = subprocess.run(
