@@ -67,6 +67,39 @@ def _wait_for(proc: subprocess.Popen, cwd: Path, pattern: str, limit: float = 12
     pytest.fail(f"{pattern} never appeared")
 
 
+#: A tiny run of each command that compiles its kernels, so that the SIGINT lands in the
+#: computation and not in a cold-cache compilation (a fresh clone: minutes under load, and a
+#: Ctrl-C during numba's compilation is only acted on once the compiled call returns).
+WARM = {
+    "lattice": [
+        "lattice",
+        "--f",
+        "60",
+        "--gamma",
+        "5",
+        "--size",
+        "4",
+        "--cycles",
+        "2",
+        "--out",
+        "w",
+        "--quiet",
+    ],  # fmt: skip
+}
+
+
+def _warm(command: str, factory) -> None:
+    argv = WARM.get(command)
+    if argv is not None:
+        subprocess.run(
+            [sys.executable, "-m", "wetgranular", *argv],
+            cwd=factory.mktemp("warm"),
+            capture_output=True,
+            timeout=900,
+            check=True,
+        )
+
+
 def interrupt(argv, cwd: Path, ready: str, extra: float = 0.0) -> tuple[int, str, str]:
     """Start ``argv``, wait for ``ready``, sleep ``extra``, send SIGINT; (rc, stdout, stderr)."""
     proc = _start(argv, cwd)
@@ -157,8 +190,9 @@ CASES = [
     ids=[c[0] for c in CASES],
 )
 def test_ctrl_c_gives_one_line_exit_130_and_leaves_no_output(
-    tmp_path, argv, ready, extra, finals, note
+    tmp_path, tmp_path_factory, argv, ready, extra, finals, note
 ):
+    _warm(argv[0], tmp_path_factory)
     (tmp_path / "keep.txt").write_text("precious\n")
     (tmp_path / "old.nc").write_bytes(b"an older result\n")
     before = _snapshot(tmp_path)

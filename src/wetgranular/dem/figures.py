@@ -6,7 +6,7 @@ import math
 from pathlib import Path
 from typing import Any
 
-from ..plotting.figure import close_figure, plot_on_axes, save_figure
+from ..plotting.figure import close_figure, plot_on_axes
 from ..plotting.style import COLUMN_WIDTH
 
 __all__ = ["plot_dem_point", "point_figure"]
@@ -101,8 +101,10 @@ def plot_dem_point(params: Any, tr: Any, row: dict | None = None, axes: Any = No
 
 def point_figure(params: Any, tr: Any, row: dict, path: str | Path) -> Path:
     """Write :func:`plot_dem_point` to ``path`` (atomically) and close the figure."""
+    from ..plotting import figure  # looked up at call time (one writer of figures)
+
     art = plot_dem_point(params, tr, row)
     try:
-        return Path(save_figure(art["fig"], path)[0])
+        return Path(figure.save_figure(art["fig"], path)[0])
     finally:
         close_figure(art["fig"])
