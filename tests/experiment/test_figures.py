@@ -59,7 +59,8 @@ def test_state_palette_is_okabe_ito_and_user_states_get_their_own():
 
 
 def test_stability_figure_open_edges_panels_single_frequency(tmp_path):
-    d = stability_diagram(synthetic_observations(rng=1))  # hysteresis 0.5: two panels
+    # hysteresis 2 (beyond 2 sigma of the 0.5 Gamma steps): two panels
+    d = stability_diagram(synthetic_observations(rng=1, hysteresis=2.0))
     res = plot_stability(d, title="synthetic")
     assert len(res["axes"]) == 2
     assert set(res["regions"]) == set(d.states)

@@ -92,3 +92,17 @@ def test_single_frequency_plot():
     text = "run,direction,f_Hz,gamma,states\n1,up,50,1,solid\n1,up,50,2,liquid\n"
     res = plot_stability(stability_diagram(parse_observations(text)))
     assert set(res["regions"]) == {"solid", "liquid"}
+
+
+def test_hysteresis_is_significant_at_two_sigma_and_says_so():
+    """Issue 25: +0.750 +- 0.707 is not significant; the level is stated in the summary."""
+    weak = stability_diagram(synthetic_observations(rng=7, hysteresis=0.5, jitter=0.05))
+    assert all(h["level"] == 2.0 for h in weak.hysteresis())
+    assert not any(h["significant"] for h in weak.hysteresis())
+    (line,) = [s for s in weak.summary_lines() if s.startswith("hysteresis")]
+    assert "none significant at 2 sigma" in line
+    strong = stability_diagram(synthetic_observations(rng=7, hysteresis=2.0, jitter=0.05))
+    sig = [h for h in strong.hysteresis() if h["significant"]]
+    assert sig and all(abs(h["delta"]) > 2 * h["uncertainty"] for h in sig)
+    lines = [s for s in strong.summary_lines() if s.startswith("hysteresis")]
+    assert lines and all("(1 sigma), significant at 2 sigma" in s for s in lines)

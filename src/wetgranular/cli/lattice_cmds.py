@@ -138,7 +138,7 @@ def lattice_cmd(
     from ..model import periodicity
 
     pt = periodicity(params, fv, gv)
-    summary = analyse(run, kk if kk is not None else pt.attractor_period)
+    summary = analyse(run, kk, default_k=pt.attractor_period or 2)
     summary["model_point"] = pt.to_dict()
     summary["wall_time_s"] = run.wall_time
     summary["us_per_column_cycle"] = 1e6 * run.wall_time / (run.geo.n_columns * ncyc)
@@ -154,14 +154,29 @@ def lattice_cmd(
     if json_out:
         echo_json(summary)
     else:
-        rot = summary["rotation_frequency_hz"]
-        sp = summary["mean_front_speed_m_per_s"]
-        typer.echo(
-            f"k={summary['k']} (point: {pt.attractor_period}), {summary['n_domains']} domains, "
-            f"kink length {summary['kink_length_per_area_per_m']:.4g} 1/m, "
-            f"{summary['defects_three_phases']} three-phase points, rotation "
-            + (f"{rot:.4g} Hz" if math.isfinite(rot) else "none")
-            + ", front speed "
-            + (f"{sp * 1e3:.4g} mm/s" if math.isfinite(sp) else "none")
-            + f"; {paths['png']}"
-        )
+        typer.echo(headline(summary, pt.attractor_period) + f"; {paths['png']}")
+
+
+def _shown(x: float | None, unit: str, scale: float = 1.0) -> str:
+    """``x * scale`` to 4 significant digits with its unit, or ``none`` (not measured)."""
+    return f"{x * scale:.4g} {unit}" if x is not None and math.isfinite(x) else "none"
+
+
+def headline(summary: dict, point_period: int | None) -> str:
+    """The one-line summary of a lattice run: what the lattice measured, never NaN.
+
+    ``k`` and the fraction of columns locked to it come first (``k_source`` says whether the
+    lattice, ``--k`` or the single-particle period chose it); the point's period follows in
+    brackets; a kink length, rotation or front speed that was not measured reads ``none``.
+    """
+    by = {"lattice": "", "given": ", --k", "default": ", none locked: the point's k"}
+    source = by.get(summary.get("k_source", "lattice"), "")
+    point = "none" if point_period is None else point_period
+    return (
+        f"lattice k={summary['k']} ({summary.get('locked_fraction', 0.0):.0%} of columns "
+        f"locked{source}; point: {point}), {summary['n_domains']} domains, kink length "
+        f"{_shown(summary['kink_length_per_area_per_m'], '1/m')}, "
+        f"{summary['defects_three_phases']} three-phase points, rotation "
+        f"{_shown(summary['rotation_frequency_hz'], 'Hz')}, front speed "
+        f"{_shown(summary['mean_front_speed_m_per_s'], 'mm/s', 1e3)}"
+    )

@@ -32,6 +32,10 @@ __all__ = [
 
 log = logging.getLogger(__name__)
 
+#: An up-minus-down edge difference is called significant hysteresis beyond this many
+#: standard deviations (the two edge uncertainties added in quadrature).
+HYSTERESIS_SIGMAS = 2.0
+
 #: Colour of each state in the figures: the Okabe-Ito palette (distinguishable with the
 #: common colour-vision deficiencies), grey for the solid layer.
 STATE_COLORS = {
@@ -162,8 +166,9 @@ class StabilityDiagram:
         -------
         list of dict
             Keys ``f``, ``state``, ``edge``, ``up``, ``down``, ``delta`` (= up - down) and
-            ``uncertainty`` (the two uncertainties added in quadrature); ``significant`` when
-            ``|delta|`` exceeds the uncertainty.
+            ``uncertainty`` (the two uncertainties added in quadrature, one standard
+            deviation); ``significant`` when ``|delta|`` exceeds :data:`HYSTERESIS_SIGMAS`
+            (2) uncertainties, ``level`` that number of standard deviations.
         """
         out = []
         for state in self.states:
@@ -182,7 +187,8 @@ class StabilityDiagram:
                             "down": down[f].gamma,
                             "delta": d,
                             "uncertainty": u,
-                            "significant": bool(abs(d) > u),
+                            "significant": bool(abs(d) > HYSTERESIS_SIGMAS * u),
+                            "level": HYSTERESIS_SIGMAS,
                         }
                     )
         return out
@@ -225,12 +231,22 @@ class StabilityDiagram:
                 f"f={b.f:g} Hz  {b.state:15s} {b.edge:5s} Gamma = {b.gamma:.3f} +- "
                 f"{b.uncertainty:.3f}  ({b.n_runs} runs){flag}"
             )
-        for h in self.hysteresis():
+        hyst = self.hysteresis()
+        level = f"{HYSTERESIS_SIGMAS:g} sigma"
+        for h in hyst:
             if h["significant"]:
                 out.append(
                     f"hysteresis f={h['f']:g} Hz {h['state']} {h['edge']}: up - down = "
-                    f"{h['delta']:+.3f} +- {h['uncertainty']:.3f}"
+                    f"{h['delta']:+.3f} +- {h['uncertainty']:.3f} (1 sigma), significant at "
+                    f"{level}"
                 )
+        if hyst and not any(h["significant"] for h in hyst):
+            big = max(hyst, key=lambda h: abs(h["delta"]) / max(h["uncertainty"], 1e-300))
+            out.append(
+                f"hysteresis: none significant at {level} (largest: f={big['f']:g} Hz "
+                f"{big['state']} {big['edge']}, up - down = {big['delta']:+.3f} +- "
+                f"{big['uncertainty']:.3f})"
+            )
         return out
 
     def columns(self) -> dict[str, list]:

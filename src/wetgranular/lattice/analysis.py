@@ -244,6 +244,7 @@ def analyse(
     every: int | None = None,
     wall_margin: float = 2.0,
     period_tol: float = 1e-4,
+    default_k: int = 2,
 ) -> dict[str, Any]:
     """Summary of a run: k, domains, kinks, multi-phase points, rotation, front speed.
 
@@ -252,7 +253,7 @@ def analyse(
     run : LatticeRun
         A finished run.
     k : int, optional
-        Number of phases; default the most common column period (>= 2), else 2.
+        Number of phases; default the most common column period (>= 2), else ``default_k``.
     every : int, optional
         Cycles between analysis snapshots (default k).
     wall_margin : float
@@ -260,6 +261,9 @@ def analyse(
     period_tol : float
         Height tolerance of the column periods (m; 0.1 mm: a column whose stroboscopic
         height repeats to within 0.1 mm counts as locked).
+    default_k : int
+        Number of phases when ``k`` is None and no column is locked to a period >= 2 (the
+        single-particle period, say); ``k_source`` says which rule chose ``k``.
 
     Returns
     -------
@@ -270,9 +274,11 @@ def analyse(
     nc = grid.shape[0]
     periods = column_periods(run.strobe, tol=period_tol)
     counts = np.bincount(periods, minlength=13)
+    source = "given"
     if k is None:
         locked = counts[2:]
-        k = int(np.argmax(locked) + 2) if locked.sum() > 0 else 2
+        source = "lattice" if locked.sum() > 0 else "default"
+        k = int(np.argmax(locked) + 2) if locked.sum() > 0 else int(default_k)
     k = max(int(k), 1)
     every = k if every is None else max(1, int(every))
     n = run.geo.size
@@ -320,6 +326,7 @@ def analyse(
     hist = {str(p): int(c) for p, c in enumerate(counts) if c}
     return {
         "k": int(k),
+        "k_source": source,
         "column_period_histogram": hist,
         "column_period_histogram_note": "columns per period in cycles (0: none <= 12)",
         "locked_fraction": float(counts[k] / max(1, periods.size)) if k < counts.size else 0.0,

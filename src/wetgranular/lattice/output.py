@@ -209,7 +209,7 @@ def write_outputs(
             ds.to_netcdf(tmp, engine="h5netcdf")
     else:
         with atomic_path(fpath, directory=True) as tmp:
-            ds.to_zarr(tmp, mode="w", consolidated=False)
+            ds.to_zarr(tmp, mode="w", consolidated=True)
     paths["fields"] = str(fpath)
     lines = ["track,charge,t_cycle,x_m,y_m"]
     for i, tr in enumerate(summary.get("tracks", [])):

@@ -280,6 +280,13 @@ class SweepStore:
             raise RuntimeError(f"sweep incomplete: blocks {sorted(missing)[:5]} missing")
         ds = xr.open_zarr(self.zpath, consolidated=False).load()
         if self.out.suffix == ".zarr":
+            import warnings
+
+            import zarr
+
+            with warnings.catch_warnings():  # zarr 3: "not part of the format 3 specification"
+                warnings.filterwarnings("ignore", message="Consolidated metadata")
+                zarr.consolidate_metadata(str(self.zpath))  # xr.open_zarr opens it silently
             # inside an all-or-nothing command the move waits for its other outputs; if they
             # fail the store stays the checkpoint (keep), complete, for --resume
             commit(self.zpath, self.out, keep=True)
@@ -315,5 +322,5 @@ def write_dataset(ds, out: str | os.PathLike) -> Path:
         if out.suffix == ".nc":
             ds.to_netcdf(tmp, engine="h5netcdf")
         else:
-            ds.to_zarr(tmp, mode="w", consolidated=False)
+            ds.to_zarr(tmp, mode="w", consolidated=True)
     return out
