@@ -29,19 +29,53 @@ SRC = HERE.parent / "src"
 #: ``boundaries`` reads the diagram written by ``diagram``).
 COMMANDS: dict[str, list[str]] = {
     "point": ["point", "--preset", "A", "--f", "60", "--gamma", "20"],
-    "point --basins 64": ["point", "--preset", "A", "--f", "60", "--gamma", "20", "--basins", "64"],
+    "point --basins 64": [
+        "point",
+        "--preset",
+        "A",
+        "--f",
+        "60",
+        "--gamma",
+        "20",
+        "--basins",
+        "64",
+    ],  # fmt: skip
     "trajectory": [
-        "trajectory", "--preset", "A", "--f", "60", "--gamma", "20", "--cycles", "8",
-        "--out", "{tmp}/trajectory_A.png",
+        "trajectory",
+        "--preset",
+        "A",
+        "--f",
+        "60",
+        "--gamma",
+        "20",
+        "--cycles",
+        "8",
+        "--out",
+        "{tmp}/trajectory_A.png",
     ],  # fmt: skip
     "diagram": [
-        "diagram", "--preset", "A", "--f", "20:120:0.5", "--gamma", "0:30:0.05",
-        "--out", "{tmp}/diagram_A.nc", "--quiet",
+        "diagram",
+        "--preset",
+        "A",
+        "--f",
+        "20:120:0.5",
+        "--gamma",
+        "0:30:0.05",
+        "--out",
+        "{tmp}/diagram_A.nc",
+        "--quiet",
     ],  # fmt: skip
     "boundaries": ["boundaries", "{tmp}/diagram_A.nc"],
     "bifurcation": [
-        "bifurcation", "--preset", "A", "--f", "60", "--gamma", "10:20:1",
-        "--out", "{tmp}/bif.png",
+        "bifurcation",
+        "--preset",
+        "A",
+        "--f",
+        "60",
+        "--gamma",
+        "10:20:1",
+        "--out",
+        "{tmp}/bif.png",
     ],  # fmt: skip
 }
 

@@ -81,9 +81,7 @@ def test_return_values_keep_their_contract_on_random_points():
         assert ap == -1 if s not in (B.STICKING, B.PERIODIC) else ap >= 1, (f, g, s, ap)
         if s == B.STICKING:
             assert sp == ap
-        if s in (B.NO_DETACHMENT, B.STICKING) or (
-            s == B.UNRESOLVED and why != B.REASON_SLOW
-        ):
+        if s in (B.NO_DETACHMENT, B.STICKING) or (s == B.UNRESOLVED and why != B.REASON_SLOW):
             assert math.isnan(ly)
         if s == B.UNRESOLVED and why == B.REASON_SLOW:
             assert ly <= 0.0  # a contracting orbit not closed within the cap

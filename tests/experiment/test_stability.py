@@ -103,6 +103,8 @@ def test_hysteresis_is_significant_at_two_sigma_and_says_so():
     assert "none significant at 2 sigma" in line
     strong = stability_diagram(synthetic_observations(rng=7, hysteresis=2.0, jitter=0.05))
     sig = [h for h in strong.hysteresis() if h["significant"]]
-    assert sig and all(abs(h["delta"]) > 2 * h["uncertainty"] for h in sig)
+    assert sig
+    assert all(abs(h["delta"]) > 2 * h["uncertainty"] for h in sig)
     lines = [s for s in strong.summary_lines() if s.startswith("hysteresis")]
-    assert lines and all("(1 sigma), significant at 2 sigma" in s for s in lines)
+    assert lines
+    assert all("(1 sigma), significant at 2 sigma" in s for s in lines)
