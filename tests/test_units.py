@@ -25,7 +25,37 @@ def test_fast_path_equals_pint(x, key, space):
     text = f"{x!r}{space}{unit}"
     fast = _fast(text, target)
     assert fast is not None
-    assert fast == _convert(ureg().Quantity(text), target)
+    assert fast == _convert(ureg().Quantity(text), target)  # the pint path rounds alike
+    pint_product = float(ureg().Quantity(text).to(target).magnitude)
+    assert fast == pytest.approx(pint_product, rel=1e-15, abs=0.0)
+
+
+@pytest.mark.parametrize(
+    ("text", "unit", "exact"),
+    [
+        ("0.78 mm", "m", 0.00078),
+        ("2.50 g/cm^3", "kg/m^3", 2500.0),
+        ("113 g", "kg", 0.113),
+        ("10.6 mm", "m", 0.0106),
+        ("780 um", "m", 0.00078),
+        ("72 mN/m", "N/m", 0.072),
+        ("0.78 millimeter", "m", 0.00078),  # through pint
+        ("1 inch", "m", 0.0254),  # through pint
+    ],
+)
+def test_decimal_units_convert_exactly(text, unit, exact):
+    """Issue 25: presets hold exact SI values (0.78 mm is 0.00078, not 0.0007800000000000001)."""
+    assert to_si("x", text, unit) == exact
+
+
+def test_presets_hold_exact_si_values():
+    import wetgranular as wg
+
+    a = wg.preset("A").to_dict()
+    assert a["bead_diameter"] == 0.00078
+    assert a["bead_density"] == 2500.0
+    assert repr(a["bead_diameter"]) == "0.00078"
+    assert to_si("contact_angle", "30 deg", "rad") == pytest.approx(0.5235987755982988)
 
 
 def test_presets_do_not_need_pint():

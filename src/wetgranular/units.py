@@ -52,7 +52,25 @@ def _fast(text: str, target: str) -> float | None:
     factor = FAST_UNITS.get((m.group(2), target))
     if factor is None:
         return None
-    return float(m.group(1)) * factor
+    return _scaled(float(m.group(1)), factor)
+
+
+def _scaled(x: float, factor: float) -> float:
+    """``x * factor``, exact for a decimal factor: ``0.78 mm`` is 0.00078 m, not 0.00078...01.
+
+    When ``factor`` is a power of ten or a decimal with at most 12 significant digits to
+    within 1e-14 (``g/cm^3`` -> ``kg/m^3`` is pint's 999.9999999999999, exactly 1000), the
+    product of the shortest decimal of ``x`` (what the user typed) and that decimal is
+    rounded once to the nearest float; any other factor (``deg`` -> ``rad``) multiplies.
+    """
+    if factor == 1.0 or x == 0.0 or not math.isfinite(x) or not math.isfinite(factor):
+        return x * factor
+    from decimal import Decimal
+
+    nice = Decimal(f"{factor:.12g}")
+    if abs(float(nice) - factor) > 1e-14 * abs(factor):
+        return x * factor
+    return float(Decimal(repr(x)) * nice)
 
 
 @lru_cache(maxsize=1)
@@ -128,4 +146,11 @@ def to_si(name: str, value: Any, unit: str) -> float:
 def _convert(q, target: str) -> float:
     if not hasattr(q, "to"):
         return float(q)
+    x = q.magnitude
+    if isinstance(x, (int, float)) and math.isfinite(x) and x != 0:
+        # a factor, not an offset (degC -> K is not linear): 1 unit and 2 units scale by it
+        one = float(q.__class__(1.0, q.units).to(target).magnitude)
+        two = float(q.__class__(2.0, q.units).to(target).magnitude)
+        if one != 0 and abs(two - 2.0 * one) <= 1e-15 * abs(two):
+            return _scaled(float(x), one)
     return float(q.to(target).magnitude)

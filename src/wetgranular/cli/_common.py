@@ -34,6 +34,7 @@ __all__ = [
     "range_size",
     "number_option",
     "echo_json",
+    "shown",
 ]
 
 app = typer.Typer(
@@ -284,6 +285,19 @@ def range_size(name: str, text: str, unit: str = "") -> int:
         return 1
     start, stop, step = (parse_float(name, p, unit) for p in parts)
     return grid_count(name, start, stop, step, shown=text, max_values=math.inf)
+
+
+def shown(x: Any, digits: int = 6) -> str:
+    """A value for a text table: floats to ``digits`` significant digits, the rest as str.
+
+    Terminal tables show 4-6 significant digits (``5.62548``, not ``5.625479766159749``);
+    ``--json``, ``--csv`` and the data files keep full precision.
+    """
+    if isinstance(x, bool) or x is None:
+        return str(x)
+    if isinstance(x, float) or (hasattr(x, "dtype") and getattr(x.dtype, "kind", "") == "f"):
+        return f"{float(x):.{digits}g}"
+    return str(x)
 
 
 def echo_json(obj: Any) -> None:

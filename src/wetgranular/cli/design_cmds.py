@@ -89,6 +89,6 @@ def design_cmd(
             f"design: {len(res.rows)} parameter sets, class {res.orbit_class} period "
             f"{res.period}, f {fmin:g}-{fmax:g} Hz, Gamma <= {gmax:g}, stroke <= {smax * 1e3:g} mm"
         )
-        typer.echo(table.head(top).to_string(index=False))
+        typer.echo(table.head(top).to_string(index=False, float_format=lambda x: f"{x:.5g}"))
         for p in paths.values():
             typer.echo(f"wrote {p}")

@@ -11,7 +11,7 @@ import typer
 from .._io import all_or_nothing, check_outputs, write_text
 from ..errors import InputError
 from ..params import Params, range_help
-from ._common import app, echo_json, param_command, parse_float, preset_input
+from ._common import app, echo_json, param_command, parse_float, preset_input, shown
 
 __all__ = ["params_cmd", "point_cmd", "trajectory_cmd"]
 
@@ -61,7 +61,7 @@ def params_cmd(
     lines.append("")
     lines.append("parameter           value (SI)")
     for key, value in params.to_dict().items():
-        lines.append(f"{key:<19} {value}")
+        lines.append(f"{key:<19} {shown(value)}")
     typer.echo("\n".join(lines))
 
 
@@ -107,7 +107,7 @@ def point_cmd(
         "n",
         "gamma_tilde",
     ):
-        typer.echo(f"{key:<17} {d[key]}")
+        typer.echo(f"{key:<17} {shown(d[key])}")
     if bas is not None:
         typer.echo(f"attractors        {bas.n_attractors} from {bas.n_starts} starts")
         for a in bas.attractors:
@@ -115,6 +115,12 @@ def point_cmd(
                 f"  {a.basin_fraction:6.3f}  {a.state:<13} period {a.attractor_period} "
                 f"class {a.orbit_class}"
             )
+
+
+def events_beside(csv_path: Path) -> Path:
+    """The event file written beside ``trajectory --csv PATH``: ``PATH``'s stem + ``_events``."""
+    csv_path = Path(csv_path)
+    return csv_path.with_name(f"{csv_path.stem}_events{csv_path.suffix or '.csv'}")
 
 
 @app.command("trajectory")
@@ -128,11 +134,25 @@ def trajectory_cmd(
     ),
     cycles: float = typer.Option(6.0, "--cycles", help="Vibration periods to follow."),
     out: Path | None = typer.Option(None, "--out", help="Figure file (.png or .pdf)."),
-    csv_out: Path | None = typer.Option(None, "--csv", help="Time series as CSV."),
-    events_csv: Path | None = typer.Option(None, "--events", help="Event list as CSV."),
+    csv_out: Path | None = typer.Option(
+        None,
+        "--csv",
+        help="Time series as CSV; the events go beside it into NAME_events.csv (or --events).",
+    ),
+    events_csv: Path | None = typer.Option(
+        None, "--events", help="Event list as CSV [NAME_events.csv beside --csv]."
+    ),
 ) -> None:
-    """The bouncing-ball figure: layer, bottom and lid against time, impacts and sticking."""
+    """The bouncing-ball figure: layer, bottom and lid against time, impacts and sticking.
+
+    ``--csv traj.csv`` writes the time series (t_s, periods, z_m, bottom_m, lid_m) and, beside
+    it, ``traj_events.csv`` with every event (kind, time_s, phase_rad, velocity_m_s,
+    position_m); ``--events PATH`` names the event file instead (also without ``--csv``).
+    """
     from ..model import trajectory
+
+    if events_csv is None and csv_out is not None:
+        events_csv = events_beside(csv_out)
 
     check_outputs(
         [
