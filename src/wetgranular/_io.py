@@ -77,6 +77,8 @@ __all__ = [
     "sigint_remembered",
     "check_interrupted",
     "Terminated",
+    "json_document",
+    "missing_units",
 ]
 
 _TMP_TAG = "wgtmp"
@@ -1178,3 +1180,242 @@ def check_interrupted() -> None:
     """Raise ``KeyboardInterrupt`` if Ctrl-C arrived (see :func:`sigint_remembered`)."""
     if _interrupt_seen.is_set():
         raise KeyboardInterrupt
+
+
+# ---------------------------------------------------------------------------- JSON documents
+#: Layout version of every JSON document (``"schema": "wetgranular.NAME/VERSION"``).  A
+#: renamed or removed key or a changed unit is a breaking change: bump the version, list it
+#: in CHANGELOG.md and keep the old key beside the new one for one release.
+JSON_SCHEMAS: dict[str, int] = {
+    "params": 2,
+    "point": 2,
+    "bifurcation": 2,
+    "onset-observables": 2,
+    "boundaries": 2,
+    "calibrate": 2,
+    "design": 2,
+    "stability": 2,
+    "compare": 2,
+    "mobility": 2,
+    "strobe": 2,
+    "accel": 2,
+    "melt": 2,
+    "lattice": 2,
+    "pattern": 2,
+    "pattern-link": 2,
+    "dem": 2,
+    "dem-compare": 2,
+    "dem-pulloff": 2,
+}
+
+#: Units of the numbers of the JSON documents, by key name wherever the key appears ("1":
+#: dimensionless; counts and indices are "1" too).  Keys whose name ends in a unit
+#: (``_hz``, ``_m``, ``_s``, ``_rad`` ... see :data:`JSON_SUFFIX_UNITS`) need no entry.
+JSON_UNITS: dict[str, str] = {
+    "f": "Hz",
+    "f_min": "Hz",
+    "frequency": "Hz",
+    "gamma": "1",
+    "gamma_low": "1",
+    "gamma_high": "1",
+    "gamma_tilde": "1",
+    "gamma_tilde_c": "1",
+    "gamma_fundamental": "1",
+    "gamma_obs": "1",
+    "gamma_model": "1",
+    "n": "1",
+    "cycles": "cycle",
+    "stick_period": "cycle",
+    "attractor_period": "cycle",
+    "periodicity": "cycle",
+    "period": "cycle",
+    "lyapunov": "1/cycle",
+    "mass": "kg",
+    "bead_diameter": "m",
+    "bead_density": "kg/m^3",
+    "packing_fraction": "1",
+    "packing_fraction_2d": "1",
+    "liquid_content": "1",
+    "bridges_per_bead": "1",
+    "bridge_volume": "m^3",
+    "surface_tension": "N/m",
+    "contact_angle": "rad",
+    "container_radius": "m",
+    "container_height": "m",
+    "gravity": "m/s^2",
+    "cycle_cap": "cycle",
+    "rupture_rtol": "1",
+    "recurrence_tol": "rad",
+    "h": "m",
+    "filling_fraction": "1",
+    "N_c": "1",
+    "F_b": "N",
+    "a_b": "m/s^2",
+    "a_l": "m/s^2",
+    "L": "m",
+    "V_b": "m^3",
+    "s_c": "m",
+    "bottom_impact_velocity": "m/s",
+    "lid_impact_velocity": "m/s",
+    "dissipated_energy": "J/kg",
+    "flight_fraction": "1",
+    "stuck_bottom_fraction": "1",
+    "stuck_lid_fraction": "1",
+    "lid_impact_phase": "rad",
+    "basin_fraction": "1",
+    "n_cells": "1",
+    "n_starts": "1",
+    "n_attractors": "1",
+    "k": "cycle",
+    "uncertainty": "1",
+    "value": "1",
+    "delta": "1",
+    "up": "1",
+    "down": "1",
+    "level": "sigma",
+    "rms": "1",
+    "residual": "1",
+    "residuals": "1",
+    "seed": "1",
+    "threads": "1",
+    "index": "1",
+    "line": "1",
+    "step": "1",
+    "spread": "1",
+    "n_runs": "1",
+    "lid_line": "1",
+}
+
+#: Units implied by the end of a key's name (the longest matching suffix wins).
+JSON_SUFFIX_UNITS: dict[str, str] = {
+    "_hz": "Hz",
+    "_Hz": "Hz",
+    "_m": "m",
+    "_mm": "mm",
+    "_m2": "m^2",
+    "_m3": "m^3",
+    "_s": "s",
+    "_ms": "ms",
+    "_rad": "rad",
+    "_deg": "deg",
+    "_kg": "kg",
+    "_per_m": "1/m",
+    "_m_per_s": "m/s",
+    "_m_s": "m/s",
+    "_per_cycle": "1/cycle",
+    "_m_per_cycle": "m/cycle",
+    "_columns_per_cycle": "column/cycle",
+    "_cycles": "cycle",
+    "_j_per_kg": "J/kg",
+    "_fraction": "1",
+    "_ratio": "1",
+    "_d": "bead diameter",
+    "_px": "px",
+    "_sigma": "sigma",
+}
+
+#: Keys counting whole things: an integral float under such a key is written as an integer.
+JSON_INTEGER_KEYS = frozenset({"cycles", "cycle_cap", "n_starts", "n_cells", "periods"})
+
+
+def _is_number(x: object) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool)
+
+
+def json_unit(key: str, units: dict[str, str] | None = None) -> str | None:
+    """The unit of the number(s) under ``key``: ``units``, :data:`JSON_UNITS`, its suffix."""
+    if units and key in units:
+        return units[key]
+    if key in JSON_UNITS:
+        return JSON_UNITS[key]
+    if key.startswith("n_") or key.startswith("number_"):
+        return "1"
+    best = None
+    for suffix, unit in JSON_SUFFIX_UNITS.items():
+        if key.endswith(suffix) and (best is None or len(suffix) > len(best[0])):
+            best = (suffix, unit)
+    return best[1] if best else None
+
+
+def _numeric_keys(
+    obj: object, found: set[str], key: str | None = None, nulls: set[str] | None = None
+) -> None:
+    if isinstance(obj, dict):
+        for k, v in obj.items():
+            if k != "units":
+                _numeric_keys(v, found, str(k), nulls)
+    elif isinstance(obj, (list, tuple)):
+        for v in obj:
+            _numeric_keys(v, found, key, nulls)
+    elif key is not None and (_is_number(obj) or (obj is None and nulls is not None)):
+        (found if obj is not None else nulls).add(key)  # type: ignore[union-attr]
+
+
+def _integers(obj: object, key: str | None = None) -> object:
+    if isinstance(obj, dict):
+        return {k: _integers(v, str(k)) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [_integers(v, key) for v in obj]
+    if key in JSON_INTEGER_KEYS and isinstance(obj, float) and obj.is_integer():
+        return int(obj)
+    return obj
+
+
+def missing_units(doc: dict) -> list[str]:
+    """Keys of numbers in ``doc`` that its ``units`` table does not cover (should be none)."""
+    found: set[str] = set()
+    _numeric_keys(doc, found)
+    table = doc.get("units", {}) if isinstance(doc, dict) else {}
+    return sorted(k for k in found if k not in table)
+
+
+def json_document(
+    obj: dict | list, schema: str, *, units: dict[str, str] | None = None, key: str = "items"
+) -> dict:
+    """A JSON document: ``schema`` (name and version), the data, and ``units`` of its numbers.
+
+    Parameters
+    ----------
+    obj : dict or list
+        The data; a list is put under ``key``.
+    schema : str
+        A name of :data:`JSON_SCHEMAS`; the document gets ``"schema": "wetgranular.NAME/V"``.
+    units : dict, optional
+        Units by key name beyond :data:`JSON_UNITS` (and an ``obj["units"]`` table, merged).
+
+    Returns
+    -------
+    dict
+        ``{"schema": ..., **obj, "units": {key: unit}}``: every key under which a number
+        appears (at any depth) is in ``units`` (keys of unknown unit are logged; a null
+        under a key of known unit gets it too); integral floats of counting keys
+        (``cycles``) are integers.
+
+    Examples
+    --------
+    >>> d = json_document({"f": 60.0, "cycles": 4.0, "stick_period_ms": 2}, "point")
+    >>> d["schema"], d["cycles"], d["units"]
+    ('wetgranular.point/2', 4, {'cycles': 'cycle', 'f': 'Hz', 'stick_period_ms': 'ms'})
+    """
+    if schema not in JSON_SCHEMAS:
+        raise ValueError(f"unknown JSON schema {schema!r}")
+    body = {key: obj} if isinstance(obj, list) else dict(obj)
+    given = dict(body.pop("units", None) or {}) if isinstance(body.get("units"), dict) else {}
+    given = {k: (v[0] if isinstance(v, (tuple, list)) else v) for k, v in given.items()}
+    given.update(units or {})
+    found: set[str] = set()
+    nulls: set[str] = set()  # a number that is missing here (null): its unit when known
+    _numeric_keys(body, found, None, nulls)
+    table = {}
+    for k in sorted(found | nulls):
+        unit = json_unit(k, given)
+        if unit is not None:
+            table[k] = unit
+        elif k in found:
+            log.debug("JSON %s: no unit known for %r", schema, k)
+    for k, v in given.items():
+        table.setdefault(k, v)
+    doc = {"schema": f"wetgranular.{schema}/{JSON_SCHEMAS[schema]}"}
+    doc.update(_integers(body))  # type: ignore[arg-type]
+    doc["units"] = dict(sorted(table.items()))
+    return doc

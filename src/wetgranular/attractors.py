@@ -180,6 +180,17 @@ class BasinResult:
     overflow: int = 0
 
     @property
+    def __repr__(self) -> str:
+        parts = ", ".join(
+            f"{a.state} period {a.attractor_period} ({a.basin_fraction:.0%})"
+            for a in self.attractors[:6]
+        )
+        more = " ..." if len(self.attractors) > 6 else ""
+        return (
+            f"BasinResult(f={self.f:.6g} Hz, gamma={self.gamma:.6g}, {self.n_starts} starts, "
+            f"{len(self.attractors)} attractors: {parts}{more})"
+        )
+
     def n_attractors(self) -> int:
         """Number of distinct attractors found."""
         return len(self.attractors)
@@ -541,6 +552,15 @@ class Bifurcation:
     continuation: str | None = None
     lid_line: float | None = None
     class_edges: list[float] = field(default_factory=list)
+
+    def __repr__(self) -> str:
+        v = np.asarray(self.values, dtype=float)
+        span = f"{v.min():.6g}-{v.max():.6g}" if v.size else "-"
+        lid = "none" if self.lid_line is None else f"{self.lid_line:.6g}"
+        return (
+            f"Bifurcation({self.parameter} {span} ({v.size} values), fixed {self.fixed:.6g}, "
+            f"{len(self.doublings)} doublings, lid line {lid})"
+        )
 
     def to_dataset(self, params: Params | None = None):
         """The diagram as an xarray Dataset (dimensions: the parameter and ``impact``)."""

@@ -648,7 +648,9 @@ def write_design(result: DesignResult, out: str | os.PathLike) -> dict[str, Path
         "at_edge": list(result.at_edge),
         "edge_warning": result.edge_warning,
     }
-    write_text(paths["json"], json.dumps(meta, indent=2))
+    from ._io import json_document
+
+    write_text(paths["json"], json.dumps(json_document(meta, "design"), indent=2))
     # score map
     names = list(result.varied)
     fig, ax = plt.subplots(figsize=(4.2, 3.2), constrained_layout=True)

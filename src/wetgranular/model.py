@@ -347,6 +347,13 @@ class Trajectory:
     params: Params | None = None
 
     @property
+    def __repr__(self) -> str:
+        span = float(self.t[-1] - self.t[0]) if len(self.t) else 0.0
+        return (
+            f"Trajectory(f={self.f:.6g} Hz, gamma={self.gamma:.6g}, {len(self.t)} samples over "
+            f"{span:.4g} s, {len(self.events)} events)"
+        )
+
     def periods(self) -> np.ndarray:
         """Time in vibration periods, t f."""
         return self.t * self.f

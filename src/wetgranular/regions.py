@@ -91,11 +91,20 @@ class Region:
     gamma_tilde_c: float | None
     edges: list[Edge] = field(default_factory=list)
 
+    def __repr__(self) -> str:
+        f = [e.f for e in self.edges]
+        span = f", f {min(f):.4g}-{max(f):.4g} Hz" if f else ""
+        return (
+            f"Region(periodicity={self.periodicity}, orbit_class={self.orbit_class!r}, "
+            f"sticking={self.sticking}, {self.n_cells} cells, {len(self.edges)} edges{span})"
+        )
+
     def to_dict(self) -> dict[str, Any]:
         """JSON form used by ``wetgranular boundaries --json``."""
         return {
             "periodicity": int(self.periodicity),
             "orbit_class": self.orbit_class,
+            "class": self.orbit_class,  # the old name: deprecated, removed in the next release
             "sticking": bool(self.sticking),
             "n_cells": int(self.n_cells),
             "f_min": self.f_min,
@@ -130,6 +139,34 @@ class Boundaries:
     params: Params
     gamma_min: float = 0.0
     gamma_max: float = math.inf
+
+    def __repr__(self) -> str:
+        kinds = sorted({(r.periodicity, r.orbit_class) for r in self.regions})
+        shown = ", ".join(f"{p}/{c}" for p, c in kinds[:8]) + (" ..." if len(kinds) > 8 else "")
+        return (
+            f"Boundaries({len(self.regions)} regions (periodicity/class: {shown}), lid line at "
+            f"{self.lid_f.size} frequencies, Gamma {self.gamma_min:.4g}-{self.gamma_max:.4g})"
+        )
+
+    def _repr_html_(self) -> str:
+        """A table of the regions for notebooks (periodicity, class, cells, f_min, Gamma~_c)."""
+        import html
+
+        rows = []
+        for r in self.regions[:50]:
+            fm = "-" if r.f_min is None else f"{r.f_min:.4g}"
+            gc = "-" if r.gamma_tilde_c is None else f"{r.gamma_tilde_c:.4g}"
+            rows.append(
+                f"<tr><td>{r.periodicity}</td><td>{html.escape(str(r.orbit_class))}</td>"
+                f"<td>{r.sticking}</td><td>{r.n_cells}</td><td>{fm}</td><td>{gc}</td></tr>"
+            )
+        more = len(self.regions) - len(rows)
+        tail = f"<p>... {more} more regions</p>" if more > 0 else ""
+        return (
+            f"<p><b>Boundaries</b>: {len(self.regions)} regions</p><table><tr>"
+            "<th>periodicity</th><th>class</th><th>sticking</th><th>cells</th>"
+            "<th>f_min (Hz)</th><th>Gamma~_c</th></tr>" + "".join(rows) + "</table>" + tail
+        )
 
     def to_list(self) -> list[dict[str, Any]]:
         """Regions as JSON-ready dictionaries."""

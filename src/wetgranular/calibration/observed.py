@@ -90,6 +90,10 @@ class ObservedEdges:
     source: str = ""
     has_sigma: bool = False
 
+    def __repr__(self) -> str:
+        src = f", from {self.source!r}" if self.source else ""
+        return f"ObservedEdges({self.f.size} edges{src})"
+
     def __len__(self) -> int:
         return int(self.f.size)
 
@@ -174,6 +178,7 @@ class ObservedEdges:
                 "periodicity": int(self.periodicity[i]),
                 "edge": str(self.edge[i]),
                 "orbit_class": str(self.orbit_class[i]) or None,
+                "class": str(self.orbit_class[i]) or None,  # old name, kept for one release
                 "sigma": float(self.sigma[i]) if self.has_sigma else None,
             }
             if self.line[i]:

@@ -98,6 +98,12 @@ class CalibrationResult:
     at_bound: bool
     options: dict[str, Any] = field(default_factory=dict)
 
+    def __repr__(self) -> str:
+        return (
+            f"CalibrationResult({self.parameter} = {self.value:.6g} +- {self.uncertainty:.3g} "
+            f"{self.unit}, rms {self.rms:.4g}, {self.n_used}/{self.n_points} points used)"
+        )
+
     @property
     def relative_uncertainty(self) -> float:
         """Uncertainty over value (dimensionless)."""
@@ -129,8 +135,10 @@ class CalibrationResult:
         }
 
     def to_json(self, indent: int | None = 2) -> str:
-        """:meth:`to_dict` as a JSON string."""
-        return json.dumps(self.to_dict(), indent=indent)
+        """:meth:`to_dict` as a JSON document (schema ``wetgranular.calibrate/2``, units)."""
+        from .._io import json_document
+
+        return json.dumps(json_document(self.to_dict(), "calibrate"), indent=indent)
 
     def summary(self) -> str:
         """Human-readable multi-line report (value, uncertainty, residuals)."""

@@ -300,8 +300,18 @@ def shown(x: Any, digits: int = 6) -> str:
     return str(x)
 
 
-def echo_json(obj: Any) -> None:
-    """Print ``obj`` as JSON on stdout (NaN and inf become null)."""
+def echo_json(
+    obj: Any, schema: str, *, units: dict[str, str] | None = None, key: str = "items"
+) -> None:
+    """Print ``obj`` as a JSON document on stdout (NaN and inf become null).
+
+    The document names its ``schema`` (``"wetgranular.NAME/VERSION"``) and carries the
+    ``units`` of its numbers (:func:`wetgranular._io.json_document`; a list goes under
+    ``key``).
+    """
+    from .._io import json_document
+
+    obj = json_document(obj, schema, units=units, key=key)
 
     def clean(x: Any) -> Any:
         if isinstance(x, float) and not math.isfinite(x):

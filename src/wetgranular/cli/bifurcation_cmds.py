@@ -99,7 +99,7 @@ def bifurcation_cmd(
                 )
         write_text(csv_out, buf.getvalue(), name="csv")
     if json_out:
-        echo_json(bif.to_dict())
+        echo_json(bif.to_dict(), "bifurcation")
         return
     for d in bif.doublings:
         typer.echo(
@@ -154,7 +154,7 @@ def onset_observables_cmd(
     rows = onset_observables(load_observations(observations), experiment_preset=preset, step=step)
     if json_out:
         echo_json({"units": {k: v[0] for k, v in OBSERVABLE_UNITS.items()},
-                   "onsets": [r.to_dict() for r in rows]})  # fmt: skip
+                   "onsets": [r.to_dict() for r in rows]}, "onset-observables")  # fmt: skip
         return
     typer.echo(
         "preset state           dir   f_Hz    Gamma   model        v_lid(m/s)  E_diss(J/kg)"

@@ -103,7 +103,7 @@ def dem_cmd(
         params, DemTrajectory.load(res.folder / "trajectory.npz"), row, res.folder / "point.png"
     )
     if as_json:
-        echo_json({"dem": summary, "comparison": row})
+        echo_json({"dem": summary, "comparison": row}, "dem")
         return
     typer.echo(
         f"DEM  f={fv:g} Hz Gamma={gv:g}: {summary['state']}, period {summary['period']}, "
@@ -186,7 +186,7 @@ def dem_compare_cmd(
         params, pts, out, config=config, scheduler=scheduler, workers=workers, n_eff=n_eff
     )
     if as_json:
-        echo_json(rows)
+        echo_json(rows, "dem-compare", key="points")
         return
     typer.echo(table_markdown(rows), nl=False)
     typer.echo(f"wrote {out}/table.csv, table.md, figures/")
@@ -212,7 +212,7 @@ def dem_pulloff_cmd(
     res = pull_off(params, out, config=config)
     s = res.summary()
     if as_json:
-        echo_json(s)
+        echo_json(s, "dem-pulloff")
         return
     typer.echo(
         f"effective cohesion n_eff = {s['n_eff']:.3g} (F_b = {s['F_b_eff']:.3g} N for the "

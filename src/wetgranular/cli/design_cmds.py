@@ -83,7 +83,7 @@ def design_cmd(
     paths = write_design(res, out)
     table = res.to_dataframe()
     if json_out:
-        echo_json(table.head(top).to_dict(orient="records"))
+        echo_json(table.head(top).to_dict(orient="records"), "design", key="sets")
     else:
         typer.echo(
             f"design: {len(res.rows)} parameter sets, class {res.orbit_class} period "

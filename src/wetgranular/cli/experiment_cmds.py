@@ -49,11 +49,11 @@ def _px_size(px_size: str | None, radius_px: str | None, container_radius: str) 
     return None
 
 
-def _report(rep, json_out: bool) -> None:
+def _report(rep, json_out: bool, schema: str) -> None:
     for note in getattr(rep, "notes", ()):
         typer.echo(f"info: {note}", err=True)
     if json_out:
-        echo_json(rep.data)
+        echo_json(rep.data, schema)
     else:
         for line in rep.lines:
             typer.echo(line)
@@ -87,7 +87,8 @@ def stability(
     """Stability diagram from observations: boundaries, hysteresis, coexistence, figure."""
     from ..experiment.stability import analyse_stability
 
-    _report(analyse_stability(observations, figure=out, table=csv_out, title=title), json_out)
+    rep = analyse_stability(observations, figure=out, table=csv_out, title=title)
+    _report(rep, json_out, "stability")
 
 
 # ---------------------------------------------------------------------------------- compare
@@ -142,7 +143,7 @@ def compare(
         refine=refine,
         figure=out,
     )
-    _report(rep, json_out)
+    _report(rep, json_out, "compare")
 
 
 # ---------------------------------------------------------------------------------- mobility
@@ -216,7 +217,7 @@ def mobility(
     finally:
         if bar is not None:
             bar.close()
-    _report(rep, json_out)
+    _report(rep, json_out, "mobility")
 
 
 # ---------------------------------------------------------------------------------- strobe
@@ -269,7 +270,7 @@ def strobe(
         average_figure=average_out,
         px_size=_px_size(px_size, radius_px, container_radius),
     )
-    _report(rep, json_out)
+    _report(rep, json_out, "strobe")
 
 
 # ---------------------------------------------------------------------------------- accel
@@ -308,7 +309,7 @@ def accel(
         figure=out,
         table=csv_out,
     )
-    _report(rep, json_out)
+    _report(rep, json_out, "accel")
 
 
 # ---------------------------------------------------------------------------------- melt
@@ -346,7 +347,7 @@ def melt(
         frames_per_cycle=_opt_float("frames_per_cycle", frames_per_cycle),
         phase=parse_float("phase", phase),
     )
-    _report(rep, json_out)
+    _report(rep, json_out, "melt")
 
 
 # ---------------------------------------------------------------------------------- synth
@@ -439,4 +440,4 @@ def synth(
         duration=duration,
         observations=obs_opts,
     )
-    _report(rep, False)
+    _report(rep, False, "")

@@ -152,7 +152,7 @@ def lattice_cmd(
     summary = {key: v for key, v in summary.items() if key != "tracks"}
     summary["files"] = paths
     if json_out:
-        echo_json(summary)
+        echo_json(summary, "lattice")
     else:
         typer.echo(headline(summary, pt.attractor_period) + f"; {paths['png']}")
 

@@ -51,7 +51,8 @@ def params_cmd(
     derived = params.derived()
     if json_out:
         echo_json(
-            {"parameters": params.to_dict(), "derived": derived, "units": Params.DERIVED_UNITS}
+            {"parameters": params.to_dict(), "derived": derived, "units": Params.DERIVED_UNITS},
+            "params",
         )
         return
     lines = ["derived quantity    value          unit    meaning"]
@@ -94,7 +95,7 @@ def point_cmd(
         d["observables"] = observables(params, _freq(f), _gamma(gamma))
         if bas is not None:
             d["basins"] = bas.to_dict()
-        echo_json(d)
+        echo_json(d, "point")
         return
     d = res.to_dict()
     for key in (

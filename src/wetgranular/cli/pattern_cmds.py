@@ -136,7 +136,7 @@ def pattern_cmd(
         link = k_from_model(params, fv, gv)
         if link.k is None:
             if json_out:
-                echo_json(link.as_dict())
+                echo_json(link.as_dict(), "pattern-link")
             else:
                 typer.echo(link.reason)
             return
@@ -230,7 +230,7 @@ def pattern_cmd(
     summary["drive_bias"] = {"bias_per_tau": p.bias, "bias_phase_rad": p.bias_phase}
     summary["files"] = paths
     if json_out:
-        echo_json(summary)
+        echo_json(summary, "pattern")
     else:
         rot = summary["rotation_frequency"]
         rot_txt = f"{rot:.4g} /tau" if math.isfinite(rot) else "none"

@@ -273,13 +273,15 @@ def boundaries_cmd(
         ds = direction_view(ds, direction)
     b = boundaries(ds, tol=tol, min_width=min_width, min_cells=min_cells)
     if json_out:
-        echo_json(b.to_list())
+        echo_json(b.to_list(), "boundaries", key="regions")
         return
     if csv_out:
         buf = io.StringIO()
         w = csv.writer(buf)
         w.writerow(
+            # "class" repeats orbit_class under its old name (deprecated, for one release)
             ["region", "periodicity", "orbit_class", "sticking", "f_Hz", "gamma_low", "gamma_high"]
+            + ["class"]
         )
         for i, r in enumerate(b.regions):
             for e in r.edges:
@@ -292,6 +294,7 @@ def boundaries_cmd(
                         f"{e.f:.10g}",
                         f"{e.gamma_low:.10g}",
                         f"{e.gamma_high:.10g}",
+                        r.orbit_class,
                     ]
                 )
         typer.echo(buf.getvalue().rstrip("\n"))
@@ -434,7 +437,7 @@ def calibrate_cmd(
 
         save_figure(plot_residuals(res), plot)
     if json_out:
-        typer.echo(res.to_json())
+        echo_json(res.to_dict(), "calibrate")
     else:
         typer.echo(res.summary())
     if write_preset is not None and not json_out:

@@ -56,6 +56,13 @@ def _write_text(path: Path, text: str) -> None:
         tmp.write_text(text, encoding="utf-8")
 
 
+def json_document(obj: dict, schema: str) -> dict:
+    """:func:`wetgranular._io.json_document` (schema and units of a summary.json)."""
+    from .._io import json_document as document
+
+    return document(obj, schema)
+
+
 def _write_json(path: Path, obj: Any) -> None:
     def clean(x: Any) -> Any:
         if isinstance(x, float) and not math.isfinite(x):
@@ -198,6 +205,11 @@ class DemResult:
     folder: Path
     wall_seconds: float
 
+    def __repr__(self) -> str:
+        return f"DemResult(folder={str(self.folder)!r}, {self.wall_seconds:.3g} s)"
+
+    wall_seconds: float
+
     def summary(self) -> dict[str, Any]:
         """JSON-ready summary (also written to ``summary.json``)."""
         m = self.trajectory.meta
@@ -272,7 +284,7 @@ def run_point(
     tr = DemTrajectory.load(folder / "trajectory.npz")
     res = DemResult(tr, analyse(tr), drive, config, folder, wall)
     write_height_stack(tr, folder / "heights.tif", config.samples_per_cycle)
-    _write_json(folder / "summary.json", res.summary())
+    _write_json(folder / "summary.json", json_document(res.summary(), "dem"))
     return res
 
 
@@ -355,6 +367,9 @@ class PullOffResult:
     folder: Path
     wall_seconds: float
 
+    def __repr__(self) -> str:
+        return f"PullOffResult(n_eff={self.n_eff:.4g}, folder={str(self.folder)!r})"
+
     def summary(self) -> dict[str, Any]:
         """JSON-ready summary (also written to ``summary.json``)."""
         ref = self.reference
@@ -435,5 +450,5 @@ def pull_off(
         folder=folder,
         wall_seconds=wall,
     )
-    _write_json(folder / "summary.json", res.summary())
+    _write_json(folder / "summary.json", json_document(res.summary(), "dem-pulloff"))
     return res

@@ -534,7 +534,9 @@ class Session:
         pt = self.point
         d = pt.result.to_dict()
         d["observables"] = observables(pt.params, pt.f, pt.gamma)
-        return (json.dumps(_clean(d), indent=2) + "\n").encode()
+        from .._io import json_document
+
+        return (json.dumps(_clean(json_document(d, "point")), indent=2) + "\n").encode()
 
 
 def _clean(x: Any) -> Any:

@@ -316,6 +316,12 @@ class LatticeRun:
     wall_time: float
     info: dict[str, Any] = field(default_factory=dict)
 
+    def __repr__(self) -> str:
+        return (
+            f"LatticeRun(f={self.f:.6g} Hz, gamma={self.gamma:.6g}, {self.geo.n_columns} "
+            f"columns, {self.cycles} cycles, {self.wall_time:.3g} s)"
+        )
+
     @property
     def length_unit(self) -> float:
         """Length unit g / omega^2 of the kernels (m)."""

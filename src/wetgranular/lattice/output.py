@@ -220,6 +220,8 @@ def write_outputs(
     paths["tips"] = str(out / "tips.csv")
     full = {key: v for key, v in summary.items() if key != "tracks"}
     full["files"] = dict(paths, summary=str(out / "summary.json"))
-    write_json(out / "summary.json", full)
+    from .._io import json_document
+
+    write_json(out / "summary.json", json_document(full, "lattice"))
     paths["summary"] = str(out / "summary.json")
     return paths

@@ -65,6 +65,13 @@ class PatternResult:
     summary: dict[str, Any]
     tracks: list[dict[str, Any]] = field(default_factory=list)
 
+    def __repr__(self) -> str:
+        p = self.params
+        return (
+            f"PatternResult(k={p.k}, {len(self.times)} saves of {self.fields.shape[1:]} cells, "
+            f"{len(self.strobe_cycles)} strobe frames, {len(self.tracks)} tip tracks)"
+        )
+
     @property
     def strobe(self) -> np.ndarray:
         """Stroboscopic heights ``Re(A e^{2 pi i j/k})`` of the strobe sequence (c, n, n)."""
@@ -429,6 +436,8 @@ def _write_outputs(result, out: Path, movie: str, fields: str, extra_attrs) -> d
     summary["files"] = dict(paths)
     summary["params"] = p.to_attrs()
     summary["files"]["summary"] = str(out / "summary.json")
-    write_json(out / "summary.json", summary)
+    from .._io import json_document
+
+    write_json(out / "summary.json", json_document(summary, "pattern"))
     paths["summary"] = str(out / "summary.json")
     return paths
