@@ -152,7 +152,7 @@ def kernel_record(
         False where the drive has more release windows or convexity changes per period than a
         record holds (such points are reported unresolved).
     """
-    from .core.grid import prepare_records
+    from .core.grid import prepare_records, prepare_records_sine
 
     f_arr, g_arr = np.broadcast_arrays(
         np.asarray(f, dtype=float).ravel(), np.asarray(gamma, dtype=float).ravel()
@@ -189,7 +189,7 @@ def kernel_record(
             K[:, R.K_TERMS + 3 * j + 1] = rr
             K[:, R.K_TERMS + 3 * j + 2] = ph
     if code == DRIVE_SINE:  # closed-form windows: cheaper than finding the distinct Gammas
-        return K, prepare_records(K)
+        return K, prepare_records_sine(K)  # compiles only the sine branch
     # windows and convexity changes depend on Gamma (and the drive shape and n) only, not on
     # f: prepare one record per distinct Gamma and copy its derived slots (a diagram has as
     # many distinct Gammas as rows of its Gamma axis)

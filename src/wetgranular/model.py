@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from ._kernel_record import drive_position, kernel_record, peak_factor
-from .core import EVENT_NAMES, REASON_NAMES, STATE_CODES, classify, simulate_events
+from .core import EVENT_NAMES, REASON_NAMES, STATE_CODES, classify
 from .core.bridge import integrates, rupture_acc
 from .core.record import K_L
 from .errors import bad_value
@@ -417,7 +417,15 @@ def trajectory(
     K, _ = kernel_record(params, fv, gv)
     k = K[0]
     L = float(k[K_L])
-    kinds, taus, zs, vs = simulate_events(k, cyc, 100000)
+    from .core.bounce import STUCK, simulate_events_c
+    from .core.drive import head
+    from .core.laws import DRIVE_SINE
+    from .core.record import K_DRIVE
+
+    # the record goes down the kernel only for a non-sine drive: a sine trajectory compiles
+    # the sine branch alone (half the first call after an install)
+    kt = None if k[K_DRIVE] == DRIVE_SINE else k
+    kinds, taus, zs, vs = simulate_events_c(head(k), kt, STUCK, 0, 0.0, 0.0, 0.0, cyc, 100000)
     omega = TWO_PI * fv
     ls = params.gravity / omega**2  # length scale (m)
     vsc = params.gravity / omega  # velocity scale (m/s)

@@ -20,7 +20,9 @@ __all__ = [
     "classify",
     "simulate_events",
     "classify_grid",
+    "classify_grid_sine",
     "prepare_records",
+    "prepare_records_sine",
     "STATE_CODES",
     "EVENT_NAMES",
 ]
@@ -34,7 +36,9 @@ _LAZY = {
     "STATE_CODES": "bounce",
     "EVENT_NAMES": "bounce",
     "classify_grid": "grid",
+    "classify_grid_sine": "grid",
     "prepare_records": "grid",
+    "prepare_records_sine": "grid",
 }
 
 

@@ -60,6 +60,7 @@ __all__ = [
     "classify_from",
     "simulate_events",
     "simulate_events_from",
+    "simulate_events_c",
     "STATE_CODES",
     "EVENT_NAMES",
     "REASON_NAMES",
@@ -241,7 +242,7 @@ def impact_map(wall, tau, k):
 @jit
 def impact_map_c(wall, tau, c, kt):
     """:func:`impact_map` from the scalars ``c`` and ``kt`` (see :func:`step_c`)."""
-    mode = AFTER_IMPACT
+    mode = np.int64(AFTER_IMPACT)  # not a literal: no specialisation of step_c of its own
     z, v = _wall_state(wall, tau, c, kt)
     status = 0
     for _ in range(16):
@@ -636,14 +637,15 @@ def classify(k):
         impact map per cycle (NaN if superstable or not applicable); cycles simulated;
         ``reason`` of an unresolved point (see REASON_NAMES, 0 otherwise).
     """
-    s, sp, ap, lc, ly, cyc, why, _ = classify_from(k, STUCK, 0, 0.0, 0.0, 0.0)
+    # np.int64: numba compiles a literal argument (STUCK, 0) as a specialisation of its own
+    s, sp, ap, lc, ly, cyc, why, _ = classify_from(k, np.int64(STUCK), np.int64(0), 0.0, 0.0, 0.0)
     return s, sp, ap, lc, ly, cyc, why
 
 
 @jit
 def simulate_events(k, cycles, max_events):
     """Event list of the motion from rest on the bottom (see :func:`simulate_events_from`)."""
-    return simulate_events_from(k, STUCK, 0, 0.0, 0.0, 0.0, cycles, max_events)
+    return simulate_events_from(k, np.int64(STUCK), np.int64(0), 0.0, 0.0, 0.0, cycles, max_events)
 
 
 @jit
@@ -659,12 +661,12 @@ def simulate_events_from(k, mode, wall, tau, z, v, cycles, max_events):
         Absolute phase (rad, 0 = start of cycle 0), position and velocity at each event.
     """
     if k[K_DRIVE] == DRIVE_SINE:
-        return _simulate_c(head(k), None, mode, wall, tau, z, v, cycles, max_events)
-    return _simulate_c(head(k), k, mode, wall, tau, z, v, cycles, max_events)
+        return simulate_events_c(head(k), None, mode, wall, tau, z, v, cycles, max_events)
+    return simulate_events_c(head(k), k, mode, wall, tau, z, v, cycles, max_events)
 
 
 @jit
-def _simulate_c(k, kt, mode, wall, tau, z, v, cycles, max_events):
+def simulate_events_c(k, kt, mode, wall, tau, z, v, cycles, max_events):
     """:func:`simulate_events_from` from the scalars ``k`` and ``kt`` (see :func:`step_c`)."""
     kinds = np.full(max_events, -1, dtype=np.int8)
     taus = np.zeros(max_events)

@@ -120,7 +120,12 @@ def compute_points(params: Params, f: np.ndarray, gamma: np.ndarray) -> dict[str
     >>> sorted(out)
     ['attractor_period', 'lid_contact', 'lyapunov', 'state', 'stick_period']
     """
-    from ..core import classify_grid
+    from ..core import classify_grid, classify_grid_sine
+    from ..core.laws import DRIVE_SINE
+    from ..core.record import K_DRIVE
 
-    out = classify_grid(*kernel_args(params, f, gamma))
+    K, ok = kernel_args(params, f, gamma)
+    # a sine drive compiles only the sine branch (the first diagram after an install)
+    sine = bool(np.all(K[:, K_DRIVE] == DRIVE_SINE))
+    out = (classify_grid_sine if sine else classify_grid)(K, ok)
     return {name: arr.astype(VARIABLES[name][0], copy=False) for name, arr in zip(VARIABLES, out)}
