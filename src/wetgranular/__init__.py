@@ -20,9 +20,11 @@ logging.getLogger(__name__).addHandler(logging.NullHandler())
 def _refresh_kernel_cache() -> None:
     from pathlib import Path
 
-    from ._numba_cache import refresh
+    from ._numba_cache import is_cold, refresh, say_before_compiling
 
-    refresh(Path(__file__).parent)
+    package = Path(__file__).parent
+    if is_cold(package, refresh(package)):
+        say_before_compiling()
 
 
 _refresh_kernel_cache()

@@ -79,6 +79,9 @@ __all__ = [
     "Terminated",
     "json_document",
     "missing_units",
+    "progress_bar",
+    "inner_progress",
+    "PROGRESS_LOGGER",
 ]
 
 _TMP_TAG = "wgtmp"
@@ -1419,3 +1422,131 @@ def json_document(
     doc.update(_integers(body))  # type: ignore[arg-type]
     doc["units"] = dict(sorted(table.items()))
     return doc
+
+
+# ------------------------------------------------------------------------------- progress
+#: The logger of the progress lines and of the compile note (the CLI shows it on stderr
+#: unless ``--quiet``; a library user sees it by configuring logging at INFO).
+PROGRESS_LOGGER = "wetgranular.progress"
+
+
+def _in_notebook() -> bool:
+    import sys
+
+    return "ipykernel" in sys.modules
+
+
+class _Lines:
+    """Progress as log lines: one per step (up to 10 steps), else one per 10 %."""
+
+    def __init__(self, total: int, desc: str, unit: str, initial: int = 0):
+        import time
+
+        self.total = max(0, int(total))
+        self.desc = desc
+        self.unit = unit
+        self.n = int(initial)
+        self.t0 = time.perf_counter()
+        self.shown = self._mark(self.n)
+        self.log = logging.getLogger(PROGRESS_LOGGER)
+
+    def _mark(self, n: int) -> int:
+        if self.total <= 10:
+            return n
+        return (10 * n) // max(1, self.total)
+
+    def update(self, n: int = 1) -> None:
+        import time
+
+        self.n += int(n)
+        mark = self._mark(self.n)
+        if mark > self.shown:
+            self.shown = mark
+            pct = 100.0 * self.n / self.total if self.total else 100.0
+            self.log.info(
+                "%s: %d/%d %s (%.0f %%), %.1f s",
+                self.desc,
+                self.n,
+                self.total,
+                self.unit,
+                pct,
+                time.perf_counter() - self.t0,
+            )
+
+    def close(self) -> None:
+        pass
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def progress_bar(
+    total: int,
+    enabled: bool | None = None,
+    desc: str = "",
+    unit: str = "step",
+    *,
+    initial: int = 0,
+    unit_scale: bool = False,
+    delay: float = 1.0,
+):
+    """The one progress mechanism of the package (``diagram``, ``design``, ``reproduce``...).
+
+    Parameters
+    ----------
+    total : int
+        Steps to do (cells, sets, points, figures...).
+    enabled : bool, optional
+        ``True`` (what the CLI passes without ``--quiet``): a tqdm bar on a terminal or in a
+        notebook, else one log line per step (up to 10 steps) or per 10 % on the
+        ``wetgranular.progress`` logger, which the CLI shows on stderr.  ``None`` (the
+        library default): a bar only when stdout and stderr are terminals, else nothing.
+        ``False``: nothing.
+    desc, unit : str
+        Label and unit of the steps.
+    initial : int
+        Steps already done (a resumed run).
+    unit_scale : bool
+        tqdm's ``unit_scale`` (k, M for large counts).
+    delay : float
+        Seconds before a bar appears (s).
+
+    Returns
+    -------
+    object
+        With ``update(n)``, ``close()`` and use as a context manager.
+    """
+    import sys
+
+    terminal = sys.stderr.isatty()
+    if enabled is None:
+        enabled = terminal and sys.stdout.isatty()
+    if enabled and not (terminal or _in_notebook()):
+        return _Lines(total, desc, unit, initial)
+    # tqdm.auto only when a bar is shown: in a notebook without ipywidgets its import warns
+    if enabled:
+        from tqdm.auto import tqdm
+    else:
+        from tqdm import tqdm
+    return tqdm(
+        total=total,
+        initial=initial,
+        unit=unit,
+        unit_scale=unit_scale,
+        desc=desc,
+        delay=delay,
+        disable=not enabled,
+        leave=False,
+    )
+
+
+def inner_progress(enabled: bool | None) -> bool | None:
+    """``progress`` for the calls inside a step of an outer :func:`progress_bar`.
+
+    They show their own bar on a terminal (None) but no lines of their own: the outer
+    bar says one line per step.  ``False`` stays silent.
+    """
+    return None if enabled is None or enabled else False

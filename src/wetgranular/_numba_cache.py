@@ -33,6 +33,81 @@ def sources_stamp(dirs: list[Path]) -> str:
     return "\n".join(lines) + "\n"
 
 
+#: The line said once on stderr (through the ``wetgranular.progress`` logger, which the CLI
+#: shows unless ``--quiet``) before the first kernel compiles on a cold cache.
+COMPILE_NOTE = (
+    "compiling the kernels, once per install: about 10-60 s (15 s for a diagram, 10 s for a "
+    "trajectory on the reference machine); later runs load them in about 1 s"
+)
+PROGRESS_LOGGER = "wetgranular.progress"  # the same as wetgranular._io.PROGRESS_LOGGER
+
+
+def is_cold(package_dir: Path, removed: int = 0) -> bool:
+    """Whether the kernels of ``core/`` will compile: no cache file of theirs yet.
+
+    True when :func:`refresh` just removed stale cache files (``removed``) or no ``*.nbi``
+    index of ``core/`` exists where numba keeps it (beside the sources, or under
+    ``NUMBA_CACHE_DIR``); False when the cache folder cannot be written (numba then caches
+    elsewhere and every run would say it).
+    """
+    import os
+
+    if removed:
+        return True
+    core = package_dir / KERNEL_DIRS[0]
+    custom = os.environ.get("NUMBA_CACHE_DIR")
+    try:
+        if custom:
+            return not any(Path(custom).rglob("bounce.*.nbi"))
+        cache = core / "__pycache__"
+        if not os.access(cache if cache.is_dir() else core, os.W_OK):
+            return False
+        return not any(cache.glob("*.nbi"))
+    except OSError:
+        return False
+
+
+class _SayBeforeCompiling:
+    """Import hook: log :data:`COMPILE_NOTE` once the first kernel module is imported.
+
+    That is ``wetgranular.core._jit``, after which the first kernel compiles; nothing is
+    said when the kernels run interpreted.
+    """
+
+    name = "wetgranular.core._jit"
+
+    def find_spec(self, fullname, path, target=None):  # noqa: ARG002 - importlib's API
+        if fullname != self.name:
+            return None
+        import importlib.util
+        import sys
+
+        if self in sys.meta_path:
+            sys.meta_path.remove(self)
+        spec = importlib.util.find_spec(fullname)
+        if spec is None or spec.loader is None or not hasattr(spec.loader, "exec_module"):
+            return spec
+        run = spec.loader.exec_module
+
+        def exec_module(module):
+            run(module)
+            if not (getattr(module, "INTERPRETED", False) or module.JIT_DISABLED):
+                logging.getLogger(PROGRESS_LOGGER).info(COMPILE_NOTE)
+
+        spec.loader.exec_module = exec_module  # type: ignore[method-assign]
+        return spec
+
+
+def say_before_compiling() -> None:
+    """Arrange for :data:`COMPILE_NOTE` before the kernels compile (once per process)."""
+    import sys
+
+    if "wetgranular.core._jit" in sys.modules:
+        return
+    if not any(isinstance(f, _SayBeforeCompiling) for f in sys.meta_path):
+        sys.meta_path.insert(0, _SayBeforeCompiling())
+
+
 def refresh(package_dir: Path) -> int:
     """Remove the stale numba cache files of the kernel folders of ``package_dir``.
 

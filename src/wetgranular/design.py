@@ -371,9 +371,7 @@ def design(
     >>> len(r.rows), r.rows[0]["area"] >= r.rows[1]["area"]
     (2, True)
     """
-    import sys
-
-    from tqdm.auto import tqdm
+    from ._io import progress_bar
 
     if isinstance(vary, str):
         vary = parse_vary(vary)
@@ -480,15 +478,7 @@ def design(
             "note": why,
         }
     todo = [i for i in range(len(combos)) if i not in done]
-    enabled = progress if progress is not None else (sys.stderr.isatty() and sys.stdout.isatty())
-    bar = tqdm(
-        total=len(combos),
-        initial=len(done),
-        unit="set",
-        desc="design",
-        disable=not enabled,
-        leave=False,
-    )
+    bar = progress_bar(len(combos), progress, "design", "set", initial=len(done), delay=0.0)
 
     def keep(i: int, res: dict[str, Any]) -> None:
         done[i] = res

@@ -223,6 +223,15 @@ def _classify_key(params: Params, f: np.ndarray, g: np.ndarray) -> np.ndarray:
     return _key(out["attractor_period"], out["lid_contact"], out["state"])
 
 
+def _bisections(inside: np.ndarray, outside: np.ndarray, tol: float) -> int:
+    """Number of bisection steps :func:`refine_edges` takes for these brackets."""
+    a = np.asarray(inside, dtype=float)
+    if a.size == 0:
+        return 0
+    width = float(np.max(np.abs(np.asarray(outside, dtype=float) - a)))
+    return max(0, int(math.ceil(math.log2(width / tol)))) if width > tol else 0
+
+
 def refine_edges(
     f: np.ndarray, inside: np.ndarray, outside: np.ndarray, predicate, tol: float
 ) -> np.ndarray:
@@ -257,9 +266,7 @@ def refine_edges(
     b = np.asarray(outside, dtype=float).copy()
     if a.size == 0:
         return a
-    width = float(np.max(np.abs(b - a)))
-    iters = max(0, int(math.ceil(math.log2(width / tol)))) if width > tol else 0
-    for _ in range(iters):
+    for _ in range(_bisections(a, b, tol)):
         mid = 0.5 * (a + b)
         ins = predicate(f, mid)
         a = np.where(ins, mid, a)
@@ -275,6 +282,7 @@ def boundaries(
     min_width: float = 0.5,
     min_cells: int = 4,
     refine: bool = True,
+    progress: bool | None = None,
 ) -> Boundaries:
     """Regions, refined edges, onsets and lid line of a periodicity diagram.
 
@@ -293,6 +301,9 @@ def boundaries(
         Regions with fewer cells are ignored.
     refine : bool
         Refine the edges by bisection on the model (else grid edges).
+    progress : bool, optional
+        Progress over the bisection steps (each classifies every edge at once;
+        :func:`wetgranular._io.progress_bar`: default a bar only on a terminal).
 
     Returns
     -------
@@ -371,10 +382,21 @@ def boundaries(
                 Edge(float(f[i]), float(lo[t]), float(hi[t]), int(cells[t]))
                 for t, i in enumerate(rows)
             ]
+    first = np.where(lid.any(axis=1), lid.argmax(axis=1), -1)
+    lid_rows = np.nonzero(first > 0)[0]
+    from ._io import progress_bar
+
+    steps = 0
+    if refine:
+        steps = _bisections(np.array(edge_in), np.array(edge_out), tol) + _bisections(
+            g[first[lid_rows]], g[first[lid_rows] - 1], tol
+        )
+    bar = progress_bar(steps, progress, "boundaries", "bisection")
     if refine and edge_f:
         ekey = np.array(edge_key)
 
         def pred(fv, gv):
+            bar.update(1)
             return _classify_key(params, fv, gv) == ekey
 
         refined = refine_edges(np.array(edge_f), np.array(edge_in), np.array(edge_out), pred, tol)
@@ -398,8 +420,7 @@ def boundaries(
     regions.sort(key=lambda r: (r.orbit_class, r.periodicity, not r.sticking, -r.n_cells))
     # lid line
     lid_model = np.full(f.size, np.nan)
-    first = np.where(lid.any(axis=1), lid.argmax(axis=1), -1)
-    rows = np.nonzero(first > 0)[0]
+    rows = lid_rows
     lid_model[first == 0] = g[0]
     lid_model[rows] = g[first[rows]]
     if refine and rows.size:
@@ -407,9 +428,11 @@ def boundaries(
         def lid_pred(fv, gv):
             from .sweep.blocks import compute_points
 
+            bar.update(1)
             return compute_points(params, fv, gv)["lid_contact"].astype(bool)
 
         lid_model[rows] = refine_edges(f[rows], g[first[rows]], g[first[rows] - 1], lid_pred, tol)
+    bar.close()
     if params.is_sine:
         analytic = np.asarray(lid_gamma(f, params.L, params.n), dtype=float)
     else:  # the analytic estimates of model.md section 5 hold for a pure sine only

@@ -234,6 +234,7 @@ def reproduce(
 def _reproduce(outdir, f_step, gamma_step, presets, progress, formats, write_text):
     import matplotlib.pyplot as plt
 
+    from ._io import inner_progress, progress_bar
     from .plotting.diagram import plot_boundaries, plot_collapse, plot_diagram
     from .plotting.style import save_figure
     from .presets import preset
@@ -245,6 +246,9 @@ def _reproduce(outdir, f_step, gamma_step, presets, progress, formats, write_tex
     g = gamma_step * np.arange(int(round(30.0 / gamma_step)) + 1)
     written: dict[str, Path] = {}
     results = {}
+    # steps: one diagram per preset, the instant-rupture diagram, the calibration, its diagram
+    bar = progress_bar(len(presets) + 3, progress, "reproduce", "diagram")
+    progress = inner_progress(progress)
     for name in presets:
         p = preset(name)
         ds = diagram(p, f, g, progress=progress)
@@ -257,8 +261,10 @@ def _reproduce(outdir, f_step, gamma_step, presets, progress, formats, write_tex
             for fmt in formats:
                 written[f"diagram_A.{fmt}"] = save_figure(art["fig"], outdir / f"diagram_A.{fmt}")
             plt.close(art["fig"])
+        bar.update(1)
     pa = preset("A", rupture="instant")
     dsi = diagram(pa, f, g, progress=progress)
+    bar.update(1)
     bi = boundaries(dsi, params=pa)
     art = plot_diagram(dsi, boundaries=bi)
     art["ax"].set_title("set A, instant rupture (analytic limit)")
@@ -278,8 +284,11 @@ def _reproduce(outdir, f_step, gamma_step, presets, progress, formats, write_tex
 
     log.info("reproduce: calibrating V_b of set %s to the published class I ranges", CLASS1_SET)
     cal = calibrate_to_paper(preset(CLASS1_SET))
+    bar.update(1)
     dsc = diagram(cal.params, f, g, progress=progress)
     bc = boundaries(dsc, params=cal.params)
+    bar.update(1)
+    bar.close()
 
     # ------------------------------------------------------------------ report
     pA = preset("A")

@@ -362,6 +362,7 @@ def calibrate(
     diff_step: float = 0.02,
     nan_penalty: float = 10.0,
     absolute_sigma: bool = False,
+    progress: bool | None = None,
 ) -> CalibrationResult:
     """Fit one model parameter to observed region edges by least squares.
 
@@ -402,6 +403,9 @@ def calibrate(
     absolute_sigma : bool
         If True, the ``sigma`` column is taken as absolute standard uncertainty and the
         parameter uncertainty is not scaled by the residual variance.
+    progress : bool, optional
+        Progress over the scan points, Brent's refinement and the smoothing step
+        (:func:`wetgranular._io.progress_bar`: default a bar only on a terminal).
 
     Returns
     -------
@@ -493,9 +497,21 @@ def calibrate(
         step=step,
         tol=edge_tol,
     )
-    scan_t, scan_s = scan(obj.sse, ln_lo, ln_hi, int(n_scan))
-    t_best = brent(obj.sse, scan_t, scan_s, tol)
-    t_fit, ts, stencil = smooth(obj.sse, obj.edges, t_best, diff_step, ln_lo, ln_hi, len(o))
+    from .._io import progress_bar
+
+    bar = progress_bar(int(n_scan) + 2, progress, "calibrate", "step")
+
+    def scanned(t: float) -> float:
+        s = obj.sse(t)
+        bar.update(1)
+        return s
+
+    with bar:
+        scan_t, scan_s = scan(scanned, ln_lo, ln_hi, int(n_scan))
+        t_best = brent(obj.sse, scan_t, scan_s, tol)
+        bar.update(1)
+        t_fit, ts, stencil = smooth(obj.sse, obj.edges, t_best, diff_step, ln_lo, ln_hi, len(o))
+        bar.update(1)
     value = math.exp(t_fit)
     at_bound = (t_fit - ln_lo) < 2 * tol or (ln_hi - t_fit) < 2 * tol
 

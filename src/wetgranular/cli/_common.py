@@ -35,6 +35,7 @@ __all__ = [
     "number_option",
     "echo_json",
     "shown",
+    "progress_on",
 ]
 
 app = typer.Typer(
@@ -170,6 +171,7 @@ def main(argv: list[str] | None = None) -> None:
     logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
     install_sigterm_handler()
     set_command(argv)
+    shown = _show_progress("--quiet" not in argv)
     try:
         with sigint_remembered(), locked_outputs():
             _invoke(argv)
@@ -183,7 +185,49 @@ def main(argv: list[str] | None = None) -> None:
         if interruption(exc) is not None or isinstance(exc, _ABORT):
             _interrupted()
         _report(exc)
+    finally:
+        _hide_progress(shown)
     sys.exit(0)
+
+
+def _show_progress(on: bool) -> logging.Handler | None:
+    """Show the progress lines and the compile note on stderr (plain lines), unless --quiet.
+
+    They are INFO records of the ``wetgranular.progress`` logger
+    (:func:`wetgranular._io.progress_bar`, :mod:`wetgranular._numba_cache`); with
+    ``--quiet`` the logger stays at the root's WARNING level and says nothing.
+    """
+    from .._io import PROGRESS_LOGGER
+
+    if not on:
+        return None
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(logging.Formatter("%(message)s"))
+    lg = logging.getLogger(PROGRESS_LOGGER)
+    lg.addHandler(handler)
+    lg.setLevel(logging.INFO)
+    lg.propagate = False
+    return handler
+
+
+def _hide_progress(handler: logging.Handler | None) -> None:
+    from .._io import PROGRESS_LOGGER
+
+    if handler is None:
+        return
+    lg = logging.getLogger(PROGRESS_LOGGER)
+    lg.removeHandler(handler)
+    lg.setLevel(logging.NOTSET)
+    lg.propagate = True
+
+
+def progress_on(quiet: bool) -> bool:
+    """The ``progress`` argument of a library call from a command: on unless ``--quiet``.
+
+    On a terminal that is a tqdm bar; otherwise one line per step or per 10 % on stderr
+    (:func:`wetgranular._io.progress_bar`).
+    """
+    return not quiet
 
 
 def _report(exc: BaseException) -> None:

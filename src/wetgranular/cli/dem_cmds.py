@@ -139,6 +139,7 @@ def dem_compare_cmd(
         None, "--n-eff", help="Measured cohesion (dem-pulloff): also compare with that model."
     ),
     as_json: bool = typer.Option(False, "--json", help="Print the rows as JSON."),
+    quiet: bool = typer.Option(False, "--quiet", help="No progress bar or lines."),
 ) -> None:
     """Model against DEM at many points: table.csv, table.md and a figure per point."""
     from ..dem.compare import (
@@ -183,7 +184,14 @@ def dem_compare_cmd(
     if points is None:
         pts = [(fv, gv) for fv, gv, _ in auto_points(params, auto)]
     rows = compare(
-        params, pts, out, config=config, scheduler=scheduler, workers=workers, n_eff=n_eff
+        params,
+        pts,
+        out,
+        config=config,
+        scheduler=scheduler,
+        workers=workers,
+        n_eff=n_eff,
+        progress=not quiet,
     )
     if as_json:
         echo_json(rows, "dem-compare", key="points")

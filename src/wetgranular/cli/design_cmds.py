@@ -78,7 +78,7 @@ def design_cmd(
         ngamma=ngamma,
         scheduler=scheduler,
         out=out,
-        progress=None if not quiet else False,
+        progress=not quiet,  # a bar on a terminal, else one line per 10 %
     )
     paths = write_design(res, out)
     table = res.to_dataframe()

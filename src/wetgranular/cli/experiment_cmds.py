@@ -11,7 +11,15 @@ import numpy as np
 import typer
 
 from ..errors import bad_value, check_values
-from ._common import app, echo_json, fail, number_option, parse_float, parse_range
+from ._common import (
+    app,
+    echo_json,
+    fail,
+    number_option,
+    parse_float,
+    parse_range,
+    progress_on,
+)
 
 FIG = (".png", ".pdf", ".svg")
 
@@ -114,6 +122,7 @@ def compare(
     ),
     out: str | None = typer.Option(None, "--out", help="Figure (.png/.pdf/.svg)."),
     json_out: bool = typer.Option(False, "--json", help="Print the comparison as JSON."),
+    quiet: bool = typer.Option(False, "--quiet", help="No progress bar or lines."),
 ) -> None:
     """Pattern onsets against the model's class II period-2 and period-3 boundaries.
 
@@ -142,6 +151,7 @@ def compare(
         gamma_tilde=gt,
         refine=refine,
         figure=out,
+        progress=progress_on(quiet),
     )
     _report(rep, json_out, "compare")
 

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import sys
 
 import typer
 
@@ -131,7 +130,7 @@ def lattice_cmd(
             raise InputError(f"init={init!r} is not allowed: cannot read it ({exc})") from None
     else:
         init_arg = init.lower()
-    progress = not quiet and sys.stderr.isatty()
+    progress = not quiet  # a bar on a terminal, else one line per 10 %
     run = run_lattice(
         params, fv, gv, lp, cycles=ncyc, init=init_arg, k=kk, seed=sd, progress=progress
     )

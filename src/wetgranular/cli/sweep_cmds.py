@@ -20,6 +20,7 @@ from ._common import (
     param_command,
     parse_range,
     preset_input,
+    progress_on,
     range_size,
 )
 
@@ -166,7 +167,7 @@ def diagram_cmd(
         workers=workers,
         out=out,
         resume=resume,
-        progress=None if not quiet else False,
+        progress=progress_on(quiet),
         force=force,
         scheduler=scheduler,
         connect_timeout=connect_timeout,
@@ -219,7 +220,7 @@ def _phase_diagram(params, fa, ga, phase, phase_term, out, plot, resume, schedul
         ga,
         term=phase_term,
         out=out,
-        progress=None if not quiet else False,
+        progress=progress_on(quiet),
     )
     counts = {name: int((ds["state"].values == i).sum()) for i, name in enumerate(STATE_FLAGS)}
     typer.echo(
@@ -257,6 +258,7 @@ def boundaries_cmd(
     direction: str | None = typer.Option(
         None, "--direction", help="up|down: the sweep of a --continuation both diagram."
     ),
+    quiet: bool = typer.Option(False, "--quiet", help="No progress bar or lines."),
 ) -> None:
     """Regions of equal periodicity and class, their refined edges and onsets."""
     from ..regions import boundaries
@@ -271,7 +273,9 @@ def boundaries_cmd(
         from ..attractors import direction_view
 
         ds = direction_view(ds, direction)
-    b = boundaries(ds, tol=tol, min_width=min_width, min_cells=min_cells)
+    b = boundaries(
+        ds, tol=tol, min_width=min_width, min_cells=min_cells, progress=progress_on(quiet)
+    )
     if json_out:
         echo_json(b.to_list(), "boundaries", key="regions")
         return
@@ -335,15 +339,19 @@ def compute_collapse(
     progress: bool | None = None,
 ) -> dict:
     """Diagram + boundaries for each preset name; returns label -> Boundaries."""
+    from .._io import inner_progress, progress_bar
     from ..presets import preset
     from ..regions import boundaries
     from ..sweep import diagram
 
     results = {}
+    bar = progress_bar(len(names), progress, "collapse", "preset")
     for name in names:
         p = preset(name, **overrides)
-        ds = diagram(p, fa, ga, progress=progress)
+        ds = diagram(p, fa, ga, progress=inner_progress(progress))
         results[name.upper() if len(name) == 1 else Path(name).stem] = boundaries(ds, params=p)
+        bar.update(1)
+    bar.close()
     return results
 
 
@@ -367,9 +375,7 @@ def collapse_cmd(
     ga = parse_range("gamma", gamma)
     _check_out(out, (".png", ".pdf", ".svg"))
     overrides = {} if rupture is None else {"rupture": rupture}
-    results = compute_collapse(
-        names, fa, ga, overrides=overrides, progress=None if not quiet else False
-    )
+    results = compute_collapse(names, fa, ga, overrides=overrides, progress=progress_on(quiet))
     art = plot_collapse(results)
     save_figure(art["fig"], out)
     plt.close(art["fig"])
@@ -386,9 +392,7 @@ def reproduce_cmd(
     """Every model figure of the original study plus report.md (model vs analytic and paper)."""
     from ..reproduce import reproduce
 
-    written = reproduce(
-        out, f_step=f_step, gamma_step=gamma_step, progress=None if not quiet else False
-    )
+    written = reproduce(out, f_step=f_step, gamma_step=gamma_step, progress=progress_on(quiet))
     for name in sorted(written):
         typer.echo(f"wrote {written[name]}")
 
@@ -410,6 +414,7 @@ def calibrate_cmd(
     plot: Path | None = typer.Option(
         None, "--plot", help="Figure of observed against model edges (.png [+ .pdf]/.svg)."
     ),
+    quiet: bool = typer.Option(False, "--quiet", help="No progress bar or lines."),
 ) -> None:
     """Fit the bridge volume (or N_b) to observed region edges by least squares.
 
@@ -429,7 +434,7 @@ def calibrate_cmd(
         inputs={"observed": observed, "preset": preset_input()},
     )
     obs = read_calibration_table(observed)
-    res = calibrate(params, obs, parameter=parameter)
+    res = calibrate(params, obs, parameter=parameter, progress=progress_on(quiet))
     if write_preset is not None:
         res.write_preset(write_preset)
     if plot is not None:

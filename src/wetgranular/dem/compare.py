@@ -348,6 +348,7 @@ def compare(
     figures: bool = True,
     callback: Any = None,
     n_eff: float | None = None,
+    progress: bool | None = None,
 ) -> list[dict[str, Any]]:
     """Run the DEM at every point and compare with the model.
 
@@ -371,6 +372,8 @@ def compare(
     n_eff : float, optional
         The DEM's measured cohesion number (``dem-pulloff``): the table then also shows the
         model with that cohesion (:func:`with_cohesion`).
+    progress : bool, optional
+        Progress over the points (:func:`wetgranular._io.progress_bar`).
 
     Returns
     -------
@@ -393,12 +396,21 @@ def compare(
     cfg = config.to_dict()
     pd = params.to_dict()
     summaries: list[dict | None] = [None] * len(points)
+    from .._io import progress_bar
+
+    bar = progress_bar(len(points), progress, "dem-compare", "point")
+    user_callback = callback
+
+    def callback(done: int, total: int) -> None:  # noqa: F811 - the bar, then the caller's
+        bar.update(1)
+        if user_callback is not None:
+            user_callback(done, total)
+
     if scheduler is None:
         for i, ((f, g), folder) in enumerate(zip(points, folders)):
             log.info("DEM point %d/%d: f=%g Hz, Gamma=%g", i + 1, len(points), f, g)
             summaries[i] = _task(pd, f, g, folder, cfg)
-            if callback is not None:
-                callback(i + 1, len(points))
+            callback(i + 1, len(points))
     else:
         from ..sweep.distributed import check_scheduler, connect
 
@@ -410,8 +422,8 @@ def compare(
             ]
             for i, fut in enumerate(futs):
                 summaries[i] = fut.result()
-                if callback is not None:
-                    callback(i + 1, len(points))
+                callback(i + 1, len(points))
+    bar.close()
     rows = [_row(params, f, g, s, config.cycles, n_eff) for (f, g), s in zip(points, summaries)]
     buf = io.StringIO()
     w = csv.DictWriter(buf, fieldnames=list(TABLE_COLUMNS), lineterminator="\n")

@@ -271,6 +271,7 @@ def compare(
     gamma=None,
     gamma_tilde=None,
     refine: bool = True,
+    progress: bool | None = None,
 ) -> Comparison:
     """Compare observed pattern onsets with the model's class II boundaries.
 
@@ -285,6 +286,8 @@ def compare(
         (default: the first of ``presets``).
     gamma, gamma_tilde, refine
         Model grid, see :func:`model_class2_boundaries`.
+    progress : bool, optional
+        Progress over the parameter sets (:func:`wetgranular._io.progress_bar`).
 
     Returns
     -------
@@ -300,11 +303,15 @@ def compare(
     default_exp = str(experiment_preset or presets[0])
     for name in [*presets, default_exp, *[x for x in obs.presets if x]]:
         _load_params(name)  # validate every parameter set before the model runs
+    from .._io import progress_bar
+
     model = []
-    for name in presets:
-        model += model_class2_boundaries(
-            name, label=name, gamma=gamma, gamma_tilde=gamma_tilde, refine=refine
-        )
+    with progress_bar(len(presets), progress, "compare", "preset") as bar:
+        for name in presets:
+            model += model_class2_boundaries(
+                name, label=name, gamma=gamma, gamma_tilde=gamma_tilde, refine=refine
+            )
+            bar.update(1)
     onsets = []
     for exp_preset in obs.presets:
         label = exp_preset or default_exp
@@ -499,6 +506,7 @@ def analyse_compare(
     refine: bool = True,
     figure=None,
     title: str | None = None,
+    progress: bool | None = None,
 ):
     """Compare a states table with the model (``wetgranular compare``).
 
@@ -508,7 +516,7 @@ def analyse_compare(
         The states table.
     presets : sequence of str
         Parameter sets of the model.
-    experiment_preset, gamma, gamma_tilde, refine
+    experiment_preset, gamma, gamma_tilde, refine, progress
         See :func:`compare`.
     figure : path, optional
         Figure (``.png`` at 300 dpi plus ``.pdf``, or ``.pdf``/``.svg``).
@@ -543,6 +551,7 @@ def analyse_compare(
         gamma=gamma,
         gamma_tilde=gamma_tilde,
         refine=refine,
+        progress=progress,
     )
     outputs: list[str] = []
     if figure:

@@ -10,7 +10,6 @@ from __future__ import annotations
 import logging
 import math
 import os
-import sys
 import time
 from dataclasses import dataclass, field
 from typing import Any
@@ -386,7 +385,7 @@ def run_lattice(
     -------
     LatticeRun
     """
-    from tqdm.auto import tqdm
+    from .._io import progress_bar
 
     fv, gv = check_point(f, gamma)
     lp = lattice if lattice is not None else LatticeParams()
@@ -426,14 +425,7 @@ def run_lattice(
     phases0 = phase_start * lp.frames_per_cycle
     if nphase == 0:
         phases0 = -(10**12)
-    bar = tqdm(
-        total=cycles,
-        disable=not progress,
-        unit="cycle",
-        desc="lattice",
-        file=sys.stderr,
-        leave=False,
-    )
+    bar = progress_bar(cycles, progress, "lattice", "cycle", delay=0.0)
     t0 = time.perf_counter()
     done = 0
     with bar:

@@ -11,7 +11,6 @@ import json
 import logging
 import math
 import os
-import sys
 import time
 from collections.abc import Callable
 from typing import Any
@@ -158,22 +157,9 @@ def _template(
 
 
 def _progress(total: int, enabled: bool | None, desc: str):
-    if enabled is None:
-        enabled = sys.stdout.isatty() and sys.stderr.isatty()
-    # tqdm.auto only when a bar is shown: in a notebook without ipywidgets its import warns
-    if enabled:
-        from tqdm.auto import tqdm
-    else:
-        from tqdm import tqdm
-    return tqdm(
-        total=total,
-        unit="cell",
-        unit_scale=True,
-        desc=desc,
-        delay=1.0,
-        disable=not enabled,
-        leave=False,
-    )
+    from .._io import progress_bar  # the package's one progress mechanism
+
+    return progress_bar(total, enabled, desc, "cell", unit_scale=True)
 
 
 @locked_outputs()  # the output and its checkpoint are locked for the whole sweep
