@@ -1287,6 +1287,35 @@ JSON_UNITS: dict[str, str] = {
     "spread": "1",
     "n_runs": "1",
     "lid_line": "1",
+    "gamma_below": "1",
+    "gamma_above": "1",
+    "ratio": "1",
+    "impacts": "1",
+    "period_before": "cycle",
+    "period_after": "cycle",
+    "model_period": "cycle",
+    "dem_period": "cycle",
+    "model_neff_period": "cycle",
+    "sigma": "1",
+    "confidence": "1",
+    "phase_index": "1",
+    "frames": "1",
+    "map_shape": "px",
+    "onset_err": "1",
+    "end_err": "1",
+    "gamma_min": "1",
+    "gamma_max": "1",
+    "cells": "1",
+    "rank": "1",
+    "columns": "1",
+    "defects_three_phases": "1",
+    "event_cap_hits": "1",
+    "us_per_column_cycle": "us/(column cycle)",
+    "column_period_histogram": "1 (columns)",
+    "front_length": "ell",
+    "mean_front_speed": "ell/tau",
+    "steps": "1",
+    "steps_per_second": "1/s",
 }
 
 #: Units implied by the end of a key's name (the longest matching suffix wins).
@@ -1315,6 +1344,9 @@ JSON_SUFFIX_UNITS: dict[str, str] = {
     "_d": "bead diameter",
     "_px": "px",
     "_sigma": "sigma",
+    "_tau": "tau",
+    "_per_tau": "1/tau",
+    "_ell": "ell",
 }
 
 #: Keys counting whole things: an integral float under such a key is written as an integer.
@@ -1331,6 +1363,8 @@ def json_unit(key: str, units: dict[str, str] | None = None) -> str | None:
         return units[key]
     if key in JSON_UNITS:
         return JSON_UNITS[key]
+    if key.endswith("]") and " [" in key:  # a table column named with its unit: "area [Hz]"
+        return key[key.rindex(" [") + 2 : -1]
     if key.startswith("n_") or key.startswith("number_"):
         return "1"
     best = None
@@ -1344,9 +1378,10 @@ def _numeric_keys(
     obj: object, found: set[str], key: str | None = None, nulls: set[str] | None = None
 ) -> None:
     if isinstance(obj, dict):
-        for k, v in obj.items():
+        counted = bool(obj) and key is not None and all(str(k).isdigit() for k in obj)
+        for k, v in obj.items():  # a histogram {"2": 30, ...}: its numbers are the parent's
             if k != "units":
-                _numeric_keys(v, found, str(k), nulls)
+                _numeric_keys(v, found, key if counted else str(k), nulls)
     elif isinstance(obj, (list, tuple)):
         for v in obj:
             _numeric_keys(v, found, key, nulls)
@@ -1468,7 +1503,7 @@ class _Lines:
                 self.desc,
                 self.n,
                 self.total,
-                self.unit,
+                self.unit if self.unit.endswith("s") else self.unit + "s",
                 pct,
                 time.perf_counter() - self.t0,
             )

@@ -179,7 +179,6 @@ class BasinResult:
     attractors: list[Attractor] = field(default_factory=list)
     overflow: int = 0
 
-    @property
     def __repr__(self) -> str:
         parts = ", ".join(
             f"{a.state} period {a.attractor_period} ({a.basin_fraction:.0%})"
@@ -191,6 +190,7 @@ class BasinResult:
             f"{len(self.attractors)} attractors: {parts}{more})"
         )
 
+    @property
     def n_attractors(self) -> int:
         """Number of distinct attractors found."""
         return len(self.attractors)

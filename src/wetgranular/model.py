@@ -346,7 +346,6 @@ class Trajectory:
     gamma: float = 0.0
     params: Params | None = None
 
-    @property
     def __repr__(self) -> str:
         span = float(self.t[-1] - self.t[0]) if len(self.t) else 0.0
         return (
@@ -354,6 +353,7 @@ class Trajectory:
             f"{span:.4g} s, {len(self.events)} events)"
         )
 
+    @property
     def periods(self) -> np.ndarray:
         """Time in vibration periods, t f."""
         return self.t * self.f

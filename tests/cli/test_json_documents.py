@@ -26,10 +26,35 @@ COMMANDS = [
     ),
     ("onset-observables", ["onset-observables", "in/obs.csv", "--json"]),
     ("stability", ["stability", "in/obs.csv", "--json"]),
-    ("strobe", ["strobe", "in/stack.npy", "--frames-per-cycle", "2", "--json"]),
+    (
+        "strobe",
+        ["strobe", "in/stack.npy", "--frames-per-cycle", "2", "--max-period", "3", "--json"],
+    ),
     ("accel", ["accel", "in/trace0.csv", "in/trace1.csv", "--f", "60", "--json"]),
-    ("mobility", ["mobility", "in/stack.npy", "--bead-px", "4", "--json"]),
+    ("mobility", ["mobility", "in/stack.npy", "--bead-px", "4", "--npy", "m.npy", "--json"]),
     ("melt", ["melt", "in/stack.npy", "in/stack2.npy", "--gamma", "1,2", "--json"]),
+    ("calibrate", ["calibrate", "in/edges.csv", "--json", "--quiet"]),
+    (
+        "compare",
+        ["compare", "in/obs.csv", "--gamma", "5:30:0.5", "--gamma-tilde", "0.5:3:0.25"]
+        + ["--no-refine", "--json", "--quiet"],
+    ),
+    (
+        "design",
+        ["design", "--period", "2", "--class", "I", "--vary", "mass=90g:130g:2"]
+        + ["--nf", "4", "--ngamma", "6", "--out", "des", "--json", "--quiet"],
+    ),
+    (
+        "lattice",
+        ["lattice", "--f", "50", "--gamma", "17.3", "--size", "8", "--cycles", "8"]
+        + ["--out", "lat", "--json", "--quiet"],
+    ),
+    (
+        "pattern",
+        ["pattern", "--k", "2", "--grid-size", "16", "--box", "16", "--radius", "4"]
+        + ["--t-end", "2", "--saves", "2", "--strobe-cycles", "4", "--out", "pat", "--json"]
+        + ["--quiet"],
+    ),
 ]
 
 
@@ -55,12 +80,16 @@ def test_point_json_integral_cycles_and_units(ws, capsys):
 
 
 def test_boundaries_json_keeps_the_old_class_key_for_one_release(ws, capsys):
-    code, out, err = run(["boundaries", "in/diag.nc", "--json", "--min-cells", "1"], capsys)
+    argv = ["diagram", "--f", "40:60:5", "--gamma", "0:24:1", "--out", "b.nc", "--quiet"]
+    code, out, err = run(argv, capsys)
     assert code == 0, err
+    code, out, err = run(["boundaries", "b.nc", "--json", "--min-cells", "1"], capsys)
+    assert code == 0, err
+    assert missing_units(json.loads(out)) == []
     regions = json.loads(out)["regions"]
     assert regions
     assert all(r["class"] == r["orbit_class"] for r in regions)
-    code, out, err = run(["boundaries", "in/diag.nc", "--csv", "--min-cells", "1"], capsys)
+    code, out, err = run(["boundaries", "b.nc", "--csv", "--min-cells", "1"], capsys)
     header = out.splitlines()[0].split(",")
     assert header[2] == "orbit_class"
     assert header[-1] == "class"
@@ -81,3 +110,27 @@ def test_parameter_units_match_their_metadata():
             assert JSON_UNITS[name] == (info.get("unit") or "1") or (
                 name == "cycle_cap" and JSON_UNITS[name] == "cycle"
             ), name
+
+
+def test_dem_documents_have_units_for_every_number():
+    """The DEM needs Yade; its keys are checked against the units table without a run."""
+    from wetgranular._io import json_unit
+    from wetgranular.dem.compare import PHASE_KINDS, TABLE_COLUMNS
+    from wetgranular.dem.run import DEM_UNITS
+
+    text = {"model_state", "model_class", "dem_state", "dem_class", "model_neff_state"}
+    text |= {"model_neff_class", "period_agrees", "class_agrees"}
+    for key in TABLE_COLUMNS:
+        if key not in text:
+            assert json_unit(key, DEM_UNITS) is not None, key
+    for kind in PHASE_KINDS:
+        assert json_unit(f"diff_{kind}", DEM_UNITS) == "rad"
+    analysis = ["period", "phases", "spreads", "n_ref", "height_spread", "patch_spread"]
+    summary = ["f", "gamma", "z0", "beads", "cycles", "cell_side", "h_dem", "mass"]
+    pulloff = ["n_eff", "F_b_eff", "pull_at_detach", "contacts_per_area", "bridges_at_peak"]
+    pulloff += ["ratio_to_model", "contacts_ratio_to_model", "F_b_model", "n_model"]
+    for key in analysis + summary + pulloff + ["window", "wall_seconds", "steps", "threads"]:
+        assert json_unit(key, DEM_UNITS) is not None, key
+    doc = json_document({"phases": {"impact_lid": 1.0}, "cycles": 4.0}, "dem", units=DEM_UNITS)
+    assert doc["units"]["phases"] == "rad"
+    assert doc["cycles"] == 4

@@ -134,11 +134,33 @@ class CalibrationResult:
             "points": points,
         }
 
+    def json_units(self) -> dict[str, str]:
+        """Units of the numbers of :meth:`to_dict` (the fitted value's in :attr:`unit`)."""
+        u = self.unit or "1"
+        return {
+            "value": u,
+            "uncertainty": u,
+            "initial_value": u,
+            "bounds": u,
+            "relative_uncertainty": "1",
+            "rms": "1 (Gamma)",
+            "model_gamma": "1",
+            "sigma": "1",
+            "tol": "1 (in ln of the parameter)",
+            "diff_step": "1 (in ln of the parameter)",
+            "edge_tol": "1 (Gamma)",
+            "gamma_range": "1",
+            "step": "1 (Gamma)",
+            "nan_penalty": "sigma",
+            "n_scan": "1",
+        }
+
     def to_json(self, indent: int | None = 2) -> str:
         """:meth:`to_dict` as a JSON document (schema ``wetgranular.calibrate/2``, units)."""
         from .._io import json_document
 
-        return json.dumps(json_document(self.to_dict(), "calibrate"), indent=indent)
+        doc = json_document(self.to_dict(), "calibrate", units=self.json_units())
+        return json.dumps(doc, indent=indent)
 
     def summary(self) -> str:
         """Human-readable multi-line report (value, uncertainty, residuals)."""

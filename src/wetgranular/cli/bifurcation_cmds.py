@@ -99,7 +99,10 @@ def bifurcation_cmd(
                 )
         write_text(csv_out, buf.getvalue(), name="csv")
     if json_out:
-        echo_json(bif.to_dict(), "bifurcation")
+        unit = "1" if bif.parameter == "gamma" else "Hz"  # of the swept parameter
+        units = {k: unit for k in ("value", "values", "lid_line", "class_edges")}
+        units["fixed"] = "Hz" if bif.parameter == "gamma" else "1"
+        echo_json(bif.to_dict(), "bifurcation", units=units)
         return
     for d in bif.doublings:
         typer.echo(

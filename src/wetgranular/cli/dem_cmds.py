@@ -103,7 +103,9 @@ def dem_cmd(
         params, DemTrajectory.load(res.folder / "trajectory.npz"), row, res.folder / "point.png"
     )
     if as_json:
-        echo_json({"dem": summary, "comparison": row}, "dem")
+        from ..dem.run import DEM_UNITS
+
+        echo_json({"dem": summary, "comparison": row}, "dem", units=DEM_UNITS)
         return
     typer.echo(
         f"DEM  f={fv:g} Hz Gamma={gv:g}: {summary['state']}, period {summary['period']}, "
@@ -194,7 +196,9 @@ def dem_compare_cmd(
         progress=not quiet,
     )
     if as_json:
-        echo_json(rows, "dem-compare", key="points")
+        from ..dem.run import DEM_UNITS
+
+        echo_json(rows, "dem-compare", key="points", units=DEM_UNITS)
         return
     typer.echo(table_markdown(rows), nl=False)
     typer.echo(f"wrote {out}/table.csv, table.md, figures/")
@@ -220,7 +224,9 @@ def dem_pulloff_cmd(
     res = pull_off(params, out, config=config)
     s = res.summary()
     if as_json:
-        echo_json(s, "dem-pulloff")
+        from ..dem.run import DEM_UNITS
+
+        echo_json(s, "dem-pulloff", units=DEM_UNITS)
         return
     typer.echo(
         f"effective cohesion n_eff = {s['n_eff']:.3g} (F_b = {s['F_b_eff']:.3g} N for the "

@@ -151,7 +151,7 @@ def lattice_cmd(
     summary = {key: v for key, v in summary.items() if key != "tracks"}
     summary["files"] = paths
     if json_out:
-        echo_json(summary, "lattice")
+        echo_json(summary, "lattice", units=summary["coupling_units"])
     else:
         typer.echo(headline(summary, pt.attractor_period) + f"; {paths['png']}")
 

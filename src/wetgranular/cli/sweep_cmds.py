@@ -442,7 +442,7 @@ def calibrate_cmd(
 
         save_figure(plot_residuals(res), plot)
     if json_out:
-        echo_json(res.to_dict(), "calibrate")
+        echo_json(res.to_dict(), "calibrate", units=res.json_units())
     else:
         typer.echo(res.summary())
     if write_preset is not None and not json_out:

@@ -56,11 +56,46 @@ def _write_text(path: Path, text: str) -> None:
         tmp.write_text(text, encoding="utf-8")
 
 
+#: Units of the numbers of the DEM's summaries and comparison rows (beyond the package's
+#: table, :data:`wetgranular._io.JSON_UNITS`): event phases and their spreads in rad.
+DEM_UNITS = {
+    "phases": "rad",
+    "spreads": "rad",
+    "n_ref": "1 (contacts)",
+    "height_spread": "m",
+    "patch_spread": "m",
+    "window": "cycle",
+    "z0": "m",
+    "terms": "1 (q, r, phase rad)",
+    "beads": "1",
+    "cell_side": "m",
+    "h_dem": "m",
+    "wall_seconds": "s",
+    "n_eff": "1",
+    "F_b_eff": "N",
+    "F_b_model": "N",
+    "F_b_sphere_plate": "N",
+    "n_model": "1",
+    "n_sphere_plate": "1",
+    "pull_at_detach": "g",
+    "contacts_per_area": "1/m^2",
+    "contacts_per_area_model": "1/m^2",
+    "bridges_at_peak": "1",
+    "ratio_to_model": "1",
+    "ratio_to_sphere_plate": "1",
+    "contacts_ratio_to_model": "1",
+    "gamma_tilde": "1",
+    **{f"{w}_{k}": "rad" for w in ("model", "dem", "diff") for k in (
+        "depart_bottom", "flight_bottom", "impact_bottom", "impact_lid"
+    )},
+}  # fmt: skip
+
+
 def json_document(obj: dict, schema: str) -> dict:
     """:func:`wetgranular._io.json_document` (schema and units of a summary.json)."""
     from .._io import json_document as document
 
-    return document(obj, schema)
+    return document(obj, schema, units=DEM_UNITS)
 
 
 def _write_json(path: Path, obj: Any) -> None:

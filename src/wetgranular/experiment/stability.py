@@ -282,7 +282,14 @@ class StabilityDiagram:
             d["event"] = b.event
             bnds.append(d)
         return {
-            "units": {"f": "Hz", "gamma": "1", "uncertainty": "1", "step": "1", "spread": "1"},
+            "units": {
+                "f": "Hz",
+                "gamma": "1",
+                "uncertainty": "1",
+                "step": "1",
+                "spread": "1",
+                "values": "1",
+            },
             "states": self.states,
             "frequencies_Hz": [float(f) for f in self.frequencies],
             "boundaries": bnds,

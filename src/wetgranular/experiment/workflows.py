@@ -614,6 +614,11 @@ _ACCEL_UNITS = {
     "f": "Hz",
     "level_below": "g",
     "level_above": "g",
+    "phase": "rad",
+    "offset": "g",
+    "harmonics": "g",
+    "sample_rate": "1/s",
+    "samples": "1",
 }
 
 
@@ -739,7 +744,12 @@ def analyse_melt(
         ],
         "melting_transition": tr.to_dict(),
         "compared": "same drive phase of consecutive cycles" if timed else "consecutive frames",
-        "units": {"gamma": "1", "indicator": "1 (mean |dI| / mean I)"},
+        "units": {
+            "gamma": "1",
+            "indicator": "1 (mean |dI| / mean I)",
+            "level_below": "1 (mean |dI| / mean I)",
+            "level_above": "1 (mean |dI| / mean I)",
+        },
         "outputs": outputs,
     }
     word = "" if tr.significant else " (not significant)"

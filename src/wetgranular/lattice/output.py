@@ -222,6 +222,7 @@ def write_outputs(
     full["files"] = dict(paths, summary=str(out / "summary.json"))
     from .._io import json_document
 
-    write_json(out / "summary.json", json_document(full, "lattice"))
+    units = dict(full.get("coupling_units") or {})
+    write_json(out / "summary.json", json_document(full, "lattice", units=units))
     paths["summary"] = str(out / "summary.json")
     return paths
