@@ -56,7 +56,7 @@ def test_diagram_basins_continuation_observables(tmp_path, capsys):
     assert fig.exists()
     code, out, _ = run(["boundaries", str(nc), "--direction", "down", "--json"], capsys)
     assert code == 0
-    assert isinstance(json.loads(out), list)
+    assert isinstance(json.loads(out)["regions"], list)
 
 
 def test_diagram_continuation_along_f(capsys):

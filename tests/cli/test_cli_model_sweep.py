@@ -57,7 +57,8 @@ def test_point_json_keys(capsys):
 
     p = wg.preset("A")
     r = wg.periodicity(p, 60.0, 10.0)
-    assert {k: v for k, v in d.items() if k != "observables"} == r.to_dict()
+    meta = ("observables", "schema", "units")
+    assert {k: v for k, v in d.items() if k not in meta} == r.to_dict()
     assert (d["f"], d["gamma"]) == (60.0, 10.0)
     assert d["n"] == pytest.approx(5.6255, rel=1e-4)
     assert d["gamma_tilde"] == pytest.approx(60.0**2 * p.L / 9.81, rel=1e-12)
@@ -141,7 +142,9 @@ def test_diagram_boundaries_collapse_reproduce(tmp_path, capsys):
         ), (f, g)
     _png_content(png)
     code, out, _ = run(["boundaries", str(nc), "--json", "--min-cells", "3"], capsys)
-    regions = json.loads(out)
+    doc = json.loads(out)
+    assert doc["schema"] == "wetgranular.boundaries/2"  # the regions under "regions" since 2
+    regions = doc["regions"]
     assert code == 0
     assert {"periodicity", "orbit_class", "sticking", "n_cells", "edges"} <= set(regions[0])
     periods = {(r["periodicity"], r["orbit_class"]) for r in regions}
@@ -152,7 +155,8 @@ def test_diagram_boundaries_collapse_reproduce(tmp_path, capsys):
             assert 0.0 <= e["gamma_low"] <= e["gamma_high"] <= 30.0
     code, out, _ = run(["boundaries", str(nc), "--csv", "--min-cells", "3"], capsys)
     lines = out.splitlines()
-    assert lines[0] == "region,periodicity,orbit_class,sticking,f_Hz,gamma_low,gamma_high"
+    # "class": the old name of orbit_class, kept at the end for one release
+    assert lines[0] == "region,periodicity,orbit_class,sticking,f_Hz,gamma_low,gamma_high,class"
     assert len(lines) - 1 == sum(len(r["edges"]) for r in regions)
     first = lines[1].split(",")
     assert (int(first[1]), first[2]) == (regions[0]["periodicity"], regions[0]["orbit_class"])

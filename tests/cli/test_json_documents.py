@@ -134,3 +134,19 @@ def test_dem_documents_have_units_for_every_number():
     doc = json_document({"phases": {"impact_lid": 1.0}, "cycles": 4.0}, "dem", units=DEM_UNITS)
     assert doc["units"]["phases"] == "rad"
     assert doc["cycles"] == 4
+
+
+def test_trajectory_csv_writes_the_events_beside_it(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    argv = ["trajectory", "--f", "60", "--gamma", "20", "--cycles", "4", "--csv", "traj.csv"]
+    code, out, err = run(argv, capsys)
+    assert code == 0, err
+    events = (tmp_path / "traj_events.csv").read_text().splitlines()
+    assert events[0] == "kind,time_s,phase_rad,velocity_m_s,position_m"
+    assert len(events) > 2
+    assert "wrote traj_events.csv" in out
+    assert (tmp_path / "traj.csv").read_text().startswith("t_s,periods,z_m,bottom_m,lid_m")
+    code, out, err = run([*argv[:-1], "t2.csv", "--events", "ev.csv"], capsys)
+    assert code == 0, err
+    assert (tmp_path / "ev.csv").exists()
+    assert not (tmp_path / "t2_events.csv").exists()

@@ -118,9 +118,14 @@ def point_cmd(
             )
 
 
-def events_beside(csv_path: Path) -> Path:
-    """The event file written beside ``trajectory --csv PATH``: ``PATH``'s stem + ``_events``."""
+def events_beside(csv_path: Path) -> Path | None:
+    """The event file written beside ``trajectory --csv PATH``: ``PATH``'s stem + ``_events``.
+
+    None for a path without a file name (the check of ``--csv`` refuses it).
+    """
     csv_path = Path(csv_path)
+    if not csv_path.name or csv_path.name in (".", ".."):
+        return None
     return csv_path.with_name(f"{csv_path.stem}_events{csv_path.suffix or '.csv'}")
 
 
