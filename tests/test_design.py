@@ -161,7 +161,9 @@ def test_design_cli_writes_table_and_figures(tmp_path):
         text=True,
     )
     assert res.returncode == 0, res.stderr
-    rows = json.loads(res.stdout)
+    doc = json.loads(res.stdout)
+    assert doc["schema"] == "wetgranular.design/2"
+    rows = doc["sets"]
     assert rows[0]["rank"] == 1
     assert "area [Hz]" in rows[0]
     for name in ("design.csv", "design.json", "score_map.png", "best_diagram.png"):

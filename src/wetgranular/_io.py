@@ -81,6 +81,8 @@ __all__ = [
     "missing_units",
     "progress_bar",
     "inner_progress",
+    "consolidate_zarr",
+    "write_zarr",
     "PROGRESS_LOGGER",
 ]
 
@@ -1585,3 +1587,24 @@ def inner_progress(enabled: bool | None) -> bool | None:
     bar says one line per step.  ``False`` stays silent.
     """
     return None if enabled is None or enabled else False
+
+
+def consolidate_zarr(path: str | os.PathLike) -> None:
+    """Write the consolidated metadata of the zarr store ``path``.
+
+    ``xr.open_zarr`` then opens it without a warning; zarr 3's note that consolidated
+    metadata is not part of format 3 is silenced.
+    """
+    import warnings
+
+    import zarr
+
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message="Consolidated metadata")
+        zarr.consolidate_metadata(str(path))
+
+
+def write_zarr(ds, path: str | os.PathLike) -> None:
+    """``ds.to_zarr(path)`` with consolidated metadata (see :func:`consolidate_zarr`)."""
+    ds.to_zarr(path, mode="w", consolidated=False)
+    consolidate_zarr(path)

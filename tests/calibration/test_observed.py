@@ -125,6 +125,7 @@ def test_from_arrays_broadcasts_scalars_and_normalises_text():
         "periodicity": 2,
         "edge": "upper",
         "orbit_class": None,
+        "class": None,  # the old name, kept for one release
         "sigma": None,
     }
 

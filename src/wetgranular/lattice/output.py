@@ -209,7 +209,9 @@ def write_outputs(
             ds.to_netcdf(tmp, engine="h5netcdf")
     else:
         with atomic_path(fpath, directory=True) as tmp:
-            ds.to_zarr(tmp, mode="w", consolidated=True)
+            from .._io import write_zarr
+
+            write_zarr(ds, tmp)
     paths["fields"] = str(fpath)
     lines = ["track,charge,t_cycle,x_m,y_m"]
     for i, tr in enumerate(summary.get("tracks", [])):

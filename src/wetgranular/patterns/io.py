@@ -220,7 +220,9 @@ def write_fields(
             ds.to_netcdf(tmp, engine="h5netcdf")
     elif path.suffix == ".zarr":
         with atomic_path(path, directory=True) as tmp:
-            ds.to_zarr(tmp, mode="w", consolidated=True)
+            from .._io import write_zarr
+
+            write_zarr(ds, tmp)
     else:
         raise InputError(f"fields={str(path)!r} is not allowed: use a .nc or .zarr name")
     return path

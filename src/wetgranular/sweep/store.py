@@ -280,13 +280,9 @@ class SweepStore:
             raise RuntimeError(f"sweep incomplete: blocks {sorted(missing)[:5]} missing")
         ds = xr.open_zarr(self.zpath, consolidated=False).load()
         if self.out.suffix == ".zarr":
-            import warnings
+            from .._io import consolidate_zarr
 
-            import zarr
-
-            with warnings.catch_warnings():  # zarr 3: "not part of the format 3 specification"
-                warnings.filterwarnings("ignore", message="Consolidated metadata")
-                zarr.consolidate_metadata(str(self.zpath))  # xr.open_zarr opens it silently
+            consolidate_zarr(self.zpath)  # xr.open_zarr opens it without a warning
             # inside an all-or-nothing command the move waits for its other outputs; if they
             # fail the store stays the checkpoint (keep), complete, for --resume
             commit(self.zpath, self.out, keep=True)
@@ -322,5 +318,7 @@ def write_dataset(ds, out: str | os.PathLike) -> Path:
         if out.suffix == ".nc":
             ds.to_netcdf(tmp, engine="h5netcdf")
         else:
-            ds.to_zarr(tmp, mode="w", consolidated=True)
+            from .._io import write_zarr
+
+            write_zarr(ds, tmp)
     return out
