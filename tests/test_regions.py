@@ -60,6 +60,7 @@ def test_onset_and_lid_line_of_class_two():
     assert set(d) == {
         "periodicity",
         "orbit_class",
+        "class",  # the old name of orbit_class, kept for one release
         "sticking",
         "n_cells",
         "f_min",

@@ -79,8 +79,9 @@ class Region:
     >>> r = b.select(periodicity=2, orbit_class="I", sticking=True)[0]
     >>> r.periodicity, r.orbit_class, r.sticking, len(r.edges)
     (2, 'I', True, 2)
-    >>> sorted(r.to_dict())
-    ['edges', 'f_min', 'gamma_tilde_c', 'n_cells', 'orbit_class', 'periodicity', 'sticking']
+    >>> sorted(r.to_dict())  # "class": the old name of orbit_class, kept for one release
+    ['class', 'edges', 'f_min', 'gamma_tilde_c', 'n_cells', 'orbit_class', 'periodicity',
+     'sticking']
     """
 
     periodicity: int
