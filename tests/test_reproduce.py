@@ -20,11 +20,37 @@ from wetgranular.reproduce import DRIFT_FREQUENCIES, paper_targets, reproduce
 pytestmark = pytest.mark.slow
 
 
+PROGRESS: list[str] = []
+
+
 @pytest.fixture(scope="module")
 def report(tmp_path_factory):
+    import logging
+
+    from wetgranular._io import PROGRESS_LOGGER
+
+    class Keep(logging.Handler):
+        def emit(self, record):
+            PROGRESS.append(record.getMessage())
+
+    lg = logging.getLogger(PROGRESS_LOGGER)
+    handler, level = Keep(), lg.level
+    lg.addHandler(handler)
+    lg.setLevel(logging.INFO)
     out = tmp_path_factory.mktemp("rep")
-    written = reproduce(out, f_step=20.0, gamma_step=0.5, progress=False, formats=("png",))
+    try:  # progress=True off a terminal: one line per step (issue 25)
+        written = reproduce(out, f_step=20.0, gamma_step=0.5, progress=True, formats=("png",))
+    finally:
+        lg.removeHandler(handler)
+        lg.setLevel(level)
     return written["report.md"].read_text()
+
+
+def test_reproduce_says_one_line_per_step(report):
+    steps = [m for m in PROGRESS if m.startswith("reproduce: ")]
+    assert len(steps) == 4 + 3, PROGRESS  # sets A-D, instant rupture, calibration, its diagram
+    assert steps[-1].startswith(f"reproduce: {len(steps)}/{len(steps)} diagrams (100 %)")
+    assert not [m for m in PROGRESS if m.startswith("diagram: ")]  # no lines of its own
 
 
 def _section(text: str, title: str) -> str:
