@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import sys
 
 import typer
 
@@ -204,7 +203,7 @@ def pattern_cmd(
     n_saves = _int("saves", saves)
     n_strobe = _int("strobe_cycles", strobe_cycles)
     cam = camera_noise
-    progress = not quiet and sys.stderr.isatty()
+    progress = not quiet  # a bar on a terminal, else one line per 10 %
     result = simulate(
         p,
         a0=a0,

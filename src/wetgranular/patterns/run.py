@@ -5,7 +5,6 @@ from __future__ import annotations
 import logging
 import math
 import os
-import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -111,7 +110,8 @@ def simulate(
     camera_noise : float
         Camera noise standard deviation (intensity units in [0, 1]).
     progress : bool
-        Show a tqdm progress bar (updated between chunks of steps).
+        Progress between chunks of steps: a tqdm bar on a terminal, else one log line per
+        10 % (:func:`wetgranular._io.progress_bar`).
     drive_frequency : float, optional
         Drive frequency f (Hz), only used to express rates in Hz in the summary.
 
@@ -130,11 +130,7 @@ def simulate(
     """
     import time
 
-    # tqdm.auto only when a bar is shown: in a notebook without ipywidgets its import warns
-    if progress:
-        from tqdm.auto import tqdm
-    else:
-        from tqdm import tqdm
+    from .._io import progress_bar
 
     p = params
     for name, value, low in (("n_saves", n_saves, 1), ("n_strobe", n_strobe, 1)):
@@ -159,14 +155,7 @@ def simulate(
     times: list[float] = []
     fields: list[np.ndarray] = []
     t0 = time.perf_counter()
-    bar = tqdm(
-        total=total,
-        disable=not progress,
-        unit="step",
-        desc=f"pattern k={p.k}",
-        file=sys.stderr,
-        leave=False,
-    )
+    bar = progress_bar(total, bool(progress), f"pattern k={p.k}", "step", delay=0.0)
     analyzer.update(0.0, solver.field)
     with bar:
         while solver.steps < total:
