@@ -19,7 +19,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 from _util import peak_rss_bytes  # noqa: E402
 
 import wetgranular as wg  # noqa: E402
-from wetgranular.reference import reference_periodicity  # noqa: E402
+from wetgranular.model.reference import reference_periodicity  # noqa: E402
 
 
 def main(n_ref: int = 80, seed: int = 1) -> None:
@@ -73,7 +73,9 @@ def main(n_ref: int = 80, seed: int = 1) -> None:
         f"{(peak - base) / cells:.1f} bytes/cell beyond interpreter and libraries "
         "(target <= 100)"
     )
-    counts = {s: int((ds.state.values == i).sum()) for i, s in enumerate(wg.sweep.STATE_FLAGS)}
+    counts = {
+        s: int((ds.state.values == i).sum()) for i, s in enumerate(wg.sweep.diagram.STATE_FLAGS)
+    }
     print("states:", counts)
 
 

@@ -1,6 +1,6 @@
 """Every --json names its schema and carries the units of its numbers (issue 25).
 
-One helper (:func:`wetgranular._io.json_document`, through ``echo_json``) builds every
+One helper (:func:`wetgranular.base.io.json_document`, through ``echo_json``) builds every
 document: ``"schema": "wetgranular.NAME/VERSION"``, the data, and ``"units"`` listing a unit
 for every key under which a number appears; integral counts (``cycles``) are integers.
 """
@@ -11,8 +11,8 @@ import json
 
 import pytest
 
-from wetgranular._io import JSON_SCHEMAS, JSON_UNITS, json_document, missing_units
-from wetgranular.params import PARAM_INFO
+from wetgranular.base.io import JSON_SCHEMAS, JSON_UNITS, json_document, missing_units
+from wetgranular.model.params import PARAM_INFO
 
 from .conftest import run
 
@@ -114,7 +114,7 @@ def test_parameter_units_match_their_metadata():
 
 def test_dem_documents_have_units_for_every_number():
     """The DEM needs Yade; its keys are checked against the units table without a run."""
-    from wetgranular._io import json_unit
+    from wetgranular.base.io import json_unit
     from wetgranular.dem.compare import PHASE_KINDS, TABLE_COLUMNS
     from wetgranular.dem.run import DEM_UNITS
 

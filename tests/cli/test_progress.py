@@ -18,8 +18,8 @@ from pathlib import Path
 import pytest
 
 import wetgranular
-from wetgranular._io import PROGRESS_LOGGER, progress_bar
-from wetgranular._numba_cache import COMPILE_NOTE, is_cold
+from wetgranular.base.io import PROGRESS_LOGGER, progress_bar
+from wetgranular.base.numba_cache import COMPILE_NOTE, is_cold
 
 from .conftest import run
 

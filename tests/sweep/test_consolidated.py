@@ -6,7 +6,7 @@ import numpy as np
 import xarray as xr
 
 import wetgranular as wg
-from wetgranular.sweep import write_dataset
+from wetgranular.sweep.store import write_dataset
 
 
 def _opens_silently(path):

@@ -11,8 +11,8 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import bad_value
-from ..params import Params
+from ..base.errors import bad_value
+from ..model.params import Params
 from .observed import ObservedEdges
 
 __all__ = ["CalibrationResult"]
@@ -157,7 +157,7 @@ class CalibrationResult:
 
     def to_json(self, indent: int | None = 2) -> str:
         """:meth:`to_dict` as a JSON document (schema ``wetgranular.calibrate/2``, units)."""
-        from .._io import json_document
+        from ..base.io import json_document
 
         doc = json_document(self.to_dict(), "calibrate", units=self.json_units())
         return json.dumps(doc, indent=indent)
@@ -210,7 +210,7 @@ class CalibrationResult:
         InputError
             If the folder does not exist, the path is a folder, or the file cannot be written.
         """
-        from ..presets import write_preset
+        from ..model.presets import write_preset
 
         path = Path(path)
         if description is None:

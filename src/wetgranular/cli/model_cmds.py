@@ -8,9 +8,9 @@ from pathlib import Path
 
 import typer
 
-from .._io import all_or_nothing, check_outputs, write_text
-from ..errors import InputError
-from ..params import Params, range_help
+from ..base.errors import InputError
+from ..base.io import all_or_nothing, check_outputs, write_text
+from ..model.params import Params, range_help
 from ._common import app, echo_json, param_command, parse_float, preset_input, shown
 
 __all__ = ["params_cmd", "point_cmd", "trajectory_cmd"]
@@ -80,16 +80,16 @@ def point_cmd(
     ),
 ) -> None:
     """Periodicity, orbit class and chaos indicator at one (f, Gamma) point."""
-    from ..model import periodicity
+    from ..model.point import periodicity
 
     res = periodicity(params, _freq(f), _gamma(gamma))
     bas = None
     if basins is not None:
-        from ..attractors import basins as find_basins
+        from ..model.attractors import basins as find_basins
 
         bas = find_basins(params, _freq(f), _gamma(gamma), n=basins)
     if json_out:
-        from ..attractors import observables
+        from ..model.attractors import observables
 
         d = res.to_dict()
         d["observables"] = observables(params, _freq(f), _gamma(gamma))
@@ -155,7 +155,7 @@ def trajectory_cmd(
     it, ``traj_events.csv`` with every event (kind, time_s, phase_rad, velocity_m_s,
     position_m); ``--events PATH`` names the event file instead (also without ``--csv``).
     """
-    from ..model import trajectory
+    from ..model.point import trajectory
 
     if events_csv is None and csv_out is not None:
         events_csv = events_beside(csv_out)

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InputError
+from ..base.errors import InputError
 from .analysis import camera_frames, order_parameter
 from .model import LatticeRun
 
@@ -124,8 +124,8 @@ def write_outputs(
     """Write all outputs of a run into ``out`` (created); return kind -> path."""
     import xarray as xr
 
-    from .. import __version__
-    from .._io import make_folder
+    from ..base.io import make_folder
+    from ..base.version import __version__
     from ..patterns.io import atomic_path, to_uint8, write_json, write_movie, write_tiff_stack
 
     out = check_out(out, movie, fields)
@@ -209,7 +209,7 @@ def write_outputs(
             ds.to_netcdf(tmp, engine="h5netcdf")
     else:
         with atomic_path(fpath, directory=True) as tmp:
-            from .._io import write_zarr
+            from ..base.io import write_zarr
 
             write_zarr(ds, tmp)
     paths["fields"] = str(fpath)
@@ -222,7 +222,7 @@ def write_outputs(
     paths["tips"] = str(out / "tips.csv")
     full = {key: v for key, v in summary.items() if key != "tracks"}
     full["files"] = dict(paths, summary=str(out / "summary.json"))
-    from .._io import json_document
+    from ..base.io import json_document
 
     units = dict(full.get("coupling_units") or {})
     write_json(out / "summary.json", json_document(full, "lattice", units=units))

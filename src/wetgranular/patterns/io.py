@@ -18,8 +18,8 @@ from typing import Any
 
 import numpy as np
 
-from .._io import atomic_path
-from ..errors import InputError
+from ..base.errors import InputError
+from ..base.io import atomic_path
 
 __all__ = [
     "atomic_path",
@@ -220,7 +220,7 @@ def write_fields(
             ds.to_netcdf(tmp, engine="h5netcdf")
     elif path.suffix == ".zarr":
         with atomic_path(path, directory=True) as tmp:
-            from .._io import write_zarr
+            from ..base.io import write_zarr
 
             write_zarr(ds, tmp)
     else:

@@ -2,7 +2,7 @@
 
 The one place where the dimensional parameters become the kernel's dimensionless record:
 phase tau = omega t with omega = 2 pi f of the fundamental, lengths in g / omega^2.  Private:
-the public wrappers in :mod:`wetgranular.model` and :mod:`wetgranular.sweep` call it.
+the public wrappers in :mod:`wetgranular.model.point` and :mod:`wetgranular.sweep` call it.
 """
 
 from __future__ import annotations
@@ -13,13 +13,15 @@ from typing import Any
 
 import numpy as np
 
-from .core import record as R
-from .core.laws import BRIDGE_LAWS, DRIVE_FOURIER, DRIVE_SINE
+from ..core import record as R
+from ..core.laws import BRIDGE_LAWS, DRIVE_FOURIER, DRIVE_SINE
 from .params import Params
 
-__all__ = ["kernel_record", "drive_shape", "peak_factor", "drive_position"]
+__all__ = ["kernel_record", "drive_shape", "peak_factor", "drive_position", "sine_record"]
 
 TWO_PI = 2.0 * math.pi
+#: Fewer points than this are prepared on one thread (no parallel region per call).
+SERIAL_BELOW = 256
 
 
 def drive_shape(
@@ -37,7 +39,7 @@ def drive_shape(
 
 
 def peak_factor(params: Params) -> float:
-    """Max over a drive period of |sin(tau) + sum r_j q_j^2 sin(q_j tau + phi_j)| (1 for a sine).
+    """Max over a drive period of ``|sin(tau) + sum r_j q_j^2 sin(q_j tau + phi_j)|`` (1: sine).
 
     Gamma (the peak acceleration) = peak_factor x Gamma_fundamental.
     """
@@ -78,7 +80,7 @@ def fourier_record(
 ) -> np.ndarray:
     """A prepared record of the drive z = amp [sin tau + sum r_j sin(q_j tau + phi_j)].
 
-    For tests and notebooks, beside :func:`wetgranular.core.record.sine_record`; parameter
+    For tests and notebooks, beside :func:`wetgranular.model.record.sine_record`; parameter
     sets get their records from :func:`kernel_record`.
 
     Parameters
@@ -108,7 +110,7 @@ def fourier_record(
     """
     from fractions import Fraction
 
-    from .core.drive import prepare
+    from ..core.drive import prepare
 
     if len(terms) > R.MAX_TERMS:
         raise ValueError(f"terms: {len(terms)} given, at most {R.MAX_TERMS} allowed")
@@ -116,7 +118,7 @@ def fourier_record(
     den = 1
     for q, _, _ in terms:
         den = math.lcm(den, Fraction(q).limit_denominator(1000).denominator)
-    k = R.sine_record(amp, **slots)
+    k = sine_record(amp, **slots)
     k[R.K_DRIVE] = DRIVE_FOURIER
     k[R.K_PERIOD] = TWO_PI * den
     k[R.K_NTERMS] = len(floats)
@@ -129,7 +131,7 @@ def fourier_record(
 
 
 def kernel_record(
-    params: Params, f: Any, gamma: Any, *, force_fourier: bool = False
+    params: Params, f: Any, gamma: Any, *, force_fourier: bool = False, head_only: bool = False
 ) -> tuple[np.ndarray, np.ndarray]:
     """Records of kernel constants for flat arrays of points.
 
@@ -138,11 +140,16 @@ def kernel_record(
     params : Params
         Parameter set.
     f, gamma : array_like
-        Frequencies of the fundamental (Hz) and peak accelerations Gamma (max |z''| / g over
+        Frequencies of the fundamental (Hz) and peak accelerations Gamma (``max |z''| / g`` over
         a drive period) of the points, broadcast to equal length.
 
     force_fourier : bool
         Use the general (Fourier) drive code even for a pure sine (tests).
+    head_only : bool
+        For a pure sine, return only the scalar slots (shape (m, N_HEAD)): everything
+        :func:`wetgranular.core.grid.classify_grid` reads of a sine record (its derived slots
+        are scalar slots too), at 144 instead of 1080 bytes per point.  Other drives and
+        other kernels need the whole record; the flag is ignored for them.
 
     Returns
     -------
@@ -152,7 +159,7 @@ def kernel_record(
         False where the drive has more release windows or convexity changes per period than a
         record holds (such points are reported unresolved).
     """
-    from .core.grid import prepare_records, prepare_records_sine
+    from ..core.grid import prepare_records, prepare_records_sine
 
     f_arr, g_arr = np.broadcast_arrays(
         np.asarray(f, dtype=float).ravel(), np.asarray(gamma, dtype=float).ravel()
@@ -162,6 +169,8 @@ def kernel_record(
     omega2 = (TWO_PI * f_arr) ** 2
     r = params.bead_diameter / 2.0
     code, period, terms = drive_shape(params, force_fourier=force_fourier)
+    if head_only and code == DRIVE_SINE:
+        return _sine_heads(params, f_arr, g_arr, omega2, r, g, m)
     # the scalar slots are filled slot by slot in a (N_HEAD, m) array (contiguous writes),
     # then copied into the records row by row
     H = np.zeros((R.N_HEAD, m))
@@ -188,6 +197,10 @@ def kernel_record(
             K[:, R.K_TERMS + 3 * j] = q
             K[:, R.K_TERMS + 3 * j + 1] = rr
             K[:, R.K_TERMS + 3 * j + 2] = ph
+    if m < SERIAL_BELOW:  # a point or a click: no parallel region (see prepare_records_serial)
+        from ..core.grid import prepare_records_serial
+
+        return K, prepare_records_serial(K)
     if code == DRIVE_SINE:  # closed-form windows: cheaper than finding the distinct Gammas
         return K, prepare_records_sine(K)  # compiles only the sine branch
     # windows and convexity changes depend on Gamma (and the drive shape and n) only, not on
@@ -204,6 +217,34 @@ def kernel_record(
     return K, prepare_records(K)
 
 
+def _sine_heads(params, f_arr, g_arr, omega2, r, g, m):
+    """The scalar slots of sine records, (m, N_HEAD), filled and prepared in place.
+
+    The same values as the first N_HEAD columns of :func:`kernel_record`'s records (the same
+    floating-point expressions), without the (N_HEAD, m) staging array.
+    """
+    K = np.zeros((m, R.N_HEAD))
+    K[:, R.K_GAMMA] = g_arr
+    K[:, R.K_N] = float(params.n)
+    K[:, R.K_L] = params.L * omega2 / g
+    K[:, R.K_SC] = params.s_c * omega2 / g
+    K[:, R.K_KAPPA] = 0.5 * (g / omega2) * math.sqrt(r / params.V_b)
+    K[:, R.K_RTOL] = float(params.rupture_rtol)
+    K[:, R.K_RECTOL] = float(params.recurrence_tol)
+    K[:, R.K_CAP] = float(params.cycle_cap)
+    K[:, R.K_BRIDGE] = float(BRIDGE_LAWS[params.rupture].code)
+    K[:, R.K_DRIVE] = float(DRIVE_SINE)
+    K[:, R.K_PERIOD] = TWO_PI
+    K[:, R.K_AMP] = g_arr
+    if m < SERIAL_BELOW:
+        from ..core.grid import prepare_records_serial
+
+        return K, prepare_records_serial(K)
+    from ..core.grid import prepare_records_sine
+
+    return K, prepare_records_sine(K)  # compiles only the sine branch
+
+
 def drive_position(k: np.ndarray, tau: np.ndarray) -> np.ndarray:
     """Bottom position (g / omega^2) of record ``k`` at phases ``tau``.
 
@@ -217,3 +258,100 @@ def drive_position(k: np.ndarray, tau: np.ndarray) -> np.ndarray:
         q, rr, ph = k[R.K_TERMS + 3 * j : R.K_TERMS + 3 * j + 3]
         z = z + rr * np.sin(q * tau + ph)
     return k[R.K_AMP] * z
+
+
+def sine_record(
+    gamma: float,
+    *,
+    n: float = 0.0,
+    L: float = 1e9,
+    sc: float = 0.0,
+    kappa: float = 0.0,
+    rtol: float = 1e-8,
+    rectol: float = 1e-7,
+    cap: float = 400.0,
+    bridge: int = 0,
+):
+    """A record for the sine drive from dimensionless scalars (tests, reference, notebooks).
+
+    Parameters are the slots of the same names (see the module docstring); ``bridge`` is the
+    code of :mod:`wetgranular.core.bridge` (0 Willett, 1 instant).
+    """
+    import math
+
+    import numpy as np
+
+    from ..core.drive import prepare  # numba, on first use only
+    from ..core.record import (
+        K_AMP,
+        K_BRIDGE,
+        K_CAP,
+        K_DRIVE,
+        K_GAMMA,
+        K_KAPPA,
+        K_L,
+        K_N,
+        K_PERIOD,
+        K_RECTOL,
+        K_RTOL,
+        K_SC,
+        MAX_BREAKS,
+        NK,
+    )
+
+    k = np.zeros(NK)
+    k[K_GAMMA] = gamma
+    k[K_AMP] = gamma
+    k[K_N] = n
+    k[K_L] = L
+    k[K_SC] = sc
+    k[K_KAPPA] = kappa
+    k[K_RTOL] = rtol
+    k[K_RECTOL] = rectol
+    k[K_CAP] = cap
+    k[K_BRIDGE] = bridge
+    k[K_DRIVE] = 0.0
+    k[K_PERIOD] = 2.0 * math.pi
+    prepare(k, np.empty(2 * MAX_BREAKS))
+    return k
+
+
+#: Attribute under which a parameter set keeps its point template (see point_template).
+_TEMPLATE_ATTR = "_wg_point_template"
+
+
+def point_template(params: Params) -> tuple[np.ndarray, float, float]:
+    """The record template of a parameter set for single points, computed once per set.
+
+    Returns ``(T, peak, g)``: the record with every slot that does not depend on the point
+    (``K_L`` and ``K_SC`` in metres, ``K_KAPPA`` = sqrt(r / V_b), for
+    :func:`wetgranular.core.grid.point_record`), the drive's peak factor and gravity (m/s^2).
+    Kept on the (frozen) parameter set itself, so that a loop over points of one set pays
+    for it once.
+    """
+    cached = params.__dict__.get(_TEMPLATE_ATTR)
+    if cached is not None:
+        return cached
+    code, period, terms = drive_shape(params)
+    T = np.zeros(R.NK)
+    T[R.K_N] = float(params.n)
+    T[R.K_L] = params.L
+    T[R.K_SC] = params.s_c
+    T[R.K_KAPPA] = math.sqrt(params.bead_diameter / 2.0 / params.V_b)
+    T[R.K_RTOL] = float(params.rupture_rtol)
+    T[R.K_RECTOL] = float(params.recurrence_tol)
+    T[R.K_CAP] = float(params.cycle_cap)
+    T[R.K_BRIDGE] = float(BRIDGE_LAWS[params.rupture].code)
+    T[R.K_DRIVE] = float(code)
+    T[R.K_PERIOD] = period
+    peak = 1.0
+    if code != DRIVE_SINE:
+        peak = _peak(period, terms)
+        T[R.K_NTERMS] = float(len(terms))
+        for j, (q, rr, ph) in enumerate(terms):
+            T[R.K_TERMS + 3 * j] = q
+            T[R.K_TERMS + 3 * j + 1] = rr
+            T[R.K_TERMS + 3 * j + 2] = ph
+    out = (T, peak, float(params.gravity))
+    object.__setattr__(params, _TEMPLATE_ATTR, out)
+    return out

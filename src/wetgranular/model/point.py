@@ -13,12 +13,12 @@ from typing import Any
 
 import numpy as np
 
-from ._kernel_record import drive_position, kernel_record, peak_factor
-from .core import EVENT_NAMES, REASON_NAMES, STATE_CODES, classify
-from .core.bridge import integrates, rupture_acc
-from .core.record import K_L
-from .errors import bad_value
+from ..base.errors import bad_value
+from ..core import EVENT_NAMES, REASON_NAMES, STATE_CODES
+from ..core.bridge import integrates, rupture_acc
+from ..core.record import K_L
 from .params import Params
+from .record import drive_position, kernel_record, point_template
 
 __all__ = [
     "PointResult",
@@ -40,8 +40,8 @@ def check_point(f: Any, gamma: Any) -> tuple[float, float]:
 
     Examples
     --------
-    >>> from wetgranular.errors import InputError
-    >>> from wetgranular.model import check_point
+    >>> from wetgranular.base.errors import InputError
+    >>> from wetgranular.model.point import check_point
     >>> check_point("60", 20)
     (60.0, 20.0)
     >>> try:
@@ -81,7 +81,7 @@ def kernel_constants(params: Params, f: Any) -> dict[str, Any]:
     Examples
     --------
     >>> import wetgranular as wg
-    >>> from wetgranular.model import kernel_constants
+    >>> from wetgranular.model.point import kernel_constants
     >>> p = wg.preset("A")
     >>> k = kernel_constants(p, 60.0)
     >>> round(k["n"], 3) == round(p.n, 3), k["instant"]
@@ -121,7 +121,7 @@ def kernel_args(params: Params, f: Any, gamma: Any) -> tuple[np.ndarray, np.ndar
     Examples
     --------
     >>> import wetgranular as wg
-    >>> from wetgranular.model import kernel_args
+    >>> from wetgranular.model.point import kernel_args
     >>> record, instant = kernel_args(wg.preset("A"), 60.0, 20.0)
     >>> record.shape[0], record.dtype, instant.dtype
     (1, dtype('float64'), dtype('bool'))
@@ -255,11 +255,12 @@ def periodicity(params: Params, f: float, gamma: float) -> PointResult:
     ('sticking', 3)
     """
     fv, gv = check_point(f, gamma)
-    K, ok = kernel_record(params, fv, gv)
-    if ok[0]:
-        s, sp, ap, lc, ly, cyc, why = classify(K[0])
-    else:  # more release windows per period than a record holds
-        s, sp, ap, lc, ly, cyc, why = 4, -1, -1, False, math.nan, 0.0, 2
+    from ..core.grid import classify_point
+
+    # one compiled call from the parameter set's template: no parallel region, no per-call
+    # arrays beyond the record (benchmarks/bench_point_call.py)
+    T, peak, g = point_template(params)
+    s, sp, ap, lc, ly, cyc, why = classify_point(T, fv, gv, gv if peak == 1.0 else gv / peak, g)
     return PointResult(
         state=STATE_CODES[s],
         stick_period=None if sp < 0 else int(sp),
@@ -269,10 +270,10 @@ def periodicity(params: Params, f: float, gamma: float) -> PointResult:
         f=fv,
         gamma=gv,
         n=float(params.n),
-        gamma_tilde=float(params.gamma_tilde(fv)),
+        gamma_tilde=fv**2 * float(T[K_L]) / g,
         cycles=float(cyc),
         reason=REASON_NAMES[why],
-        gamma_fundamental=gv / peak_factor(params),
+        gamma_fundamental=gv / peak,
     )
 
 
@@ -417,10 +418,10 @@ def trajectory(
     K, _ = kernel_record(params, fv, gv)
     k = K[0]
     L = float(k[K_L])
-    from .core.bounce import STUCK, simulate_events_c
-    from .core.drive import head
-    from .core.laws import DRIVE_SINE
-    from .core.record import K_DRIVE
+    from ..core.bounce import STUCK, simulate_events_c
+    from ..core.drive import head
+    from ..core.laws import DRIVE_SINE
+    from ..core.record import K_DRIVE
 
     # the record goes down the kernel only for a non-sine drive: a sine trajectory compiles
     # the sine branch alone (half the first call after an install)

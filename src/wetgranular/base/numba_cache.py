@@ -39,7 +39,7 @@ COMPILE_NOTE = (
     "compiling the kernels, once per install: about 10-60 s (15 s for a diagram, 10 s for a "
     "trajectory on the reference machine); later runs load them in about 1 s"
 )
-PROGRESS_LOGGER = "wetgranular.progress"  # the same as wetgranular._io.PROGRESS_LOGGER
+PROGRESS_LOGGER = "wetgranular.progress"  # the same as wetgranular.base.io.PROGRESS_LOGGER
 
 
 def is_cold(package_dir: Path, removed: int = 0) -> bool:
