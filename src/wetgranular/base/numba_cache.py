@@ -39,8 +39,8 @@ def sources_stamp(dirs: list[Path]) -> str:
 #: The line said once on stderr (through the ``wetgranular.progress`` logger, which the CLI
 #: shows unless ``--quiet``) before the first kernel compiles on a cold cache.
 COMPILE_NOTE = (
-    "compiling the kernels, once per install: about 10-60 s (15 s for a diagram, 10 s for a "
-    "trajectory on the reference machine); later runs load them in about 1 s"
+    "compiling the kernels, once per install: about 20-60 s (20 s for a diagram or a "
+    "trajectory, a minute for point --basins or bifurcation); later runs load them in 1 s"
 )
 PROGRESS_LOGGER = "wetgranular.progress"  # the same as wetgranular.base.io.PROGRESS_LOGGER
 
