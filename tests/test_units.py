@@ -27,7 +27,9 @@ def test_fast_path_equals_pint(x, key, space):
     assert fast is not None
     assert fast == _convert(ureg().Quantity(text), target)  # the pint path rounds alike
     pint_product = float(ureg().Quantity(text).to(target).magnitude)
-    assert fast == pytest.approx(pint_product, rel=1e-15, abs=0.0)
+    # the decimal typed (repr) times the decimal factor, rounded once: within an ulp of pint's
+    # float product (subnormals: the shortest repr of 5e-324 is not its exact value)
+    assert fast == pytest.approx(pint_product, rel=1e-15, abs=1e-300)
 
 
 @pytest.mark.parametrize(

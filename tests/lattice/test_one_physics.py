@@ -90,7 +90,10 @@ GOLDEN = {
 
 @pytest.mark.parametrize("drive", list(GOLDEN))
 def test_lattice_kernels_on_cores_record_give_the_results_of_before(drive):
-    p = wg.preset("A", drive=drive)
+    # set A as the golden run had it: before issue 25 "0.78 mm" and "2.50 g/cm^3" converted
+    # with a rounding error of one ulp (now exactly 0.00078 m and 2500 kg/m^3)
+    old = {"bead_diameter": 0.0007800000000000001, "bead_density": 2499.9999999999995}
+    p = wg.preset("A", drive=drive, **old)
     lp = LatticeParams(size=6, mobility_share=0.01)
     run = run_lattice(p, 50.0, 17.3, lp, cycles=8, init="kink", seed=3, k=2)
     strobe, zsum, vsum = GOLDEN[drive]
