@@ -37,7 +37,8 @@ def test_the_lattice_record_is_cores_record(drive):
     K, ok = kernel_record(p, 55.0, 18.0)
     assert ok[0]
     np.testing.assert_array_equal(k, K[0])
-    assert k.shape == (R.NK,) and c.shape == (kn.N_COUPLING,)
+    assert k.shape == (R.NK,)
+    assert c.shape == (kn.N_COUPLING,)
     # no second layout: every K_ slot name the lattice kernels know is core's
     own = [n for n in vars(kn) if n.startswith("K_") and getattr(kn, n) != getattr(R, n, None)]
     assert own == []
@@ -90,7 +91,10 @@ GOLDEN = {
 
 @pytest.mark.parametrize("drive", list(GOLDEN))
 def test_lattice_kernels_on_cores_record_give_the_results_of_before(drive):
-    p = wg.preset("A", drive=drive)
+    # set A as the golden run had it: before issue 25 "0.78 mm" and "2.50 g/cm^3" converted
+    # with a rounding error of one ulp (now exactly 0.00078 m and 2500 kg/m^3)
+    old = {"bead_diameter": 0.0007800000000000001, "bead_density": 2499.9999999999995}
+    p = wg.preset("A", drive=drive, **old)
     lp = LatticeParams(size=6, mobility_share=0.01)
     run = run_lattice(p, 50.0, 17.3, lp, cycles=8, init="kink", seed=3, k=2)
     strobe, zsum, vsum = GOLDEN[drive]
@@ -112,7 +116,11 @@ def _code_constants(value: float) -> list[str]:
     for path in sorted(SRC.rglob("*.py")):
         tree = ast.parse(path.read_text(encoding="utf-8"))
         for node in ast.walk(tree):
-            if isinstance(node, ast.Constant) and type(node.value) is float and node.value == value:
+            if (
+                isinstance(node, ast.Constant)
+                and type(node.value) is float
+                and node.value == value
+            ):
                 hits.append(f"{path.relative_to(SRC)}:{node.lineno}")
     return hits
 
@@ -120,9 +128,11 @@ def _code_constants(value: float) -> list[str]:
 def test_the_willett_coefficients_are_written_once():
     """2.1 (the linear coefficient of the Willett law) appears in code exactly once."""
     hits = _code_constants(2.1)
-    assert len(hits) == 1 and hits[0].startswith("core/laws.py:"), hits
+    assert len(hits) == 1, hits
+    assert hits[0].startswith("core/laws.py:"), hits
     laws = (SRC / "core" / "laws.py").read_text()
-    assert "WILLETT_LINEAR = 2.1" in laws and "WILLETT_QUADRATIC = 10.0" in laws
+    assert "WILLETT_LINEAR = 2.1" in laws
+    assert "WILLETT_QUADRATIC = 10.0" in laws
     # no kernel or formula spells the law out: its expression lives in willett_denominator
     pattern = re.compile(r"(2\.1|WILLETT_LINEAR)\s*\*\s*S\b")
     where = [
@@ -216,5 +226,6 @@ def test_lattice_cli_bad_drive_is_one_line_exit_2(tmp_path, capsys, drive):
     code, out, err = _run_cli(_lattice_argv(tmp_path / "o", "--drive", drive), capsys)
     assert code == 2
     lines = err.strip().splitlines()
-    assert len(lines) == 1 and "drive=" in lines[0], err
+    assert len(lines) == 1, err
+    assert "drive=" in lines[0], err
     assert not (tmp_path / "o" / "summary.json").exists()

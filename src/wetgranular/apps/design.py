@@ -625,7 +625,9 @@ def write_design(
         "at_edge": list(result.at_edge),
         "edge_warning": result.edge_warning,
     }
-    write_text(paths["json"], json.dumps(meta, indent=2))
+    from ..base.io import json_document
+
+    write_text(paths["json"], json.dumps(json_document(meta, "design"), indent=2))
     # score map, in the user's units
     names = list(result.varied)
     units = dict(units or {})

@@ -234,6 +234,7 @@ def reproduce(
 def _reproduce(outdir, f_step, gamma_step, presets, progress, formats, write_text):
     import matplotlib.pyplot as plt
 
+    from ..base.io import inner_progress, progress_bar
     from ..model.presets import preset
     from ..model.theory import class1_band_edge, critical_frequency, critical_gamma_tilde
     from ..plotting.diagram import plot_boundaries, plot_collapse, plot_diagram
@@ -255,6 +256,9 @@ def _reproduce(outdir, f_step, gamma_step, presets, progress, formats, write_tex
                 written[Path(name).name] = Path(name)
         plt.close(fig)
 
+    # steps: one diagram per preset, the instant-rupture diagram, the calibration, its diagram
+    bar = progress_bar(len(presets) + 3, progress, "reproduce", "diagram")
+    progress = inner_progress(progress)
     for name in presets:
         p = preset(name)
         ds = diagram(p, f, g, progress=progress)
@@ -266,8 +270,10 @@ def _reproduce(outdir, f_step, gamma_step, presets, progress, formats, write_tex
                 ds, boundaries=b, title="set A (m = 113 g, H = 10.6 mm), willett rupture"
             )
             save_all(art["fig"], "diagram_A")
+        bar.update(1)
     pa = preset("A", rupture="instant")
     dsi = diagram(pa, f, g, progress=progress)
+    bar.update(1)
     bi = boundaries(dsi, params=pa)
     art = plot_diagram(dsi, boundaries=bi, title="set A, instant rupture (analytic limit)")
     save_all(art["fig"], "diagram_A_instant")
@@ -282,8 +288,11 @@ def _reproduce(outdir, f_step, gamma_step, presets, progress, formats, write_tex
 
     log.info("reproduce: calibrating V_b of set %s to the published class I ranges", CLASS1_SET)
     cal = calibrate_to_paper(preset(CLASS1_SET))
+    bar.update(1)
     dsc = diagram(cal.params, f, g, progress=progress)
     bc = boundaries(dsc, params=cal.params)
+    bar.update(1)
+    bar.close()
 
     # ------------------------------------------------------------------ report
     pA = preset("A")

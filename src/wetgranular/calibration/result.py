@@ -98,6 +98,12 @@ class CalibrationResult:
     at_bound: bool
     options: dict[str, Any] = field(default_factory=dict)
 
+    def __repr__(self) -> str:
+        return (
+            f"CalibrationResult({self.parameter} = {self.value:.6g} +- {self.uncertainty:.3g} "
+            f"{self.unit}, rms {self.rms:.4g}, {self.n_used}/{self.n_points} points used)"
+        )
+
     @property
     def relative_uncertainty(self) -> float:
         """Uncertainty over value (dimensionless)."""
@@ -128,9 +134,33 @@ class CalibrationResult:
             "points": points,
         }
 
+    def json_units(self) -> dict[str, str]:
+        """Units of the numbers of :meth:`to_dict` (the fitted value's in :attr:`unit`)."""
+        u = self.unit or "1"
+        return {
+            "value": u,
+            "uncertainty": u,
+            "initial_value": u,
+            "bounds": u,
+            "relative_uncertainty": "1",
+            "rms": "1 (Gamma)",
+            "model_gamma": "1",
+            "sigma": "1",
+            "tol": "1 (in ln of the parameter)",
+            "diff_step": "1 (in ln of the parameter)",
+            "edge_tol": "1 (Gamma)",
+            "gamma_range": "1",
+            "step": "1 (Gamma)",
+            "nan_penalty": "sigma",
+            "n_scan": "1",
+        }
+
     def to_json(self, indent: int | None = 2) -> str:
-        """:meth:`to_dict` as a JSON string."""
-        return json.dumps(self.to_dict(), indent=indent)
+        """:meth:`to_dict` as a JSON document (schema ``wetgranular.calibrate/2``, units)."""
+        from ..base.io import json_document
+
+        doc = json_document(self.to_dict(), "calibrate", units=self.json_units())
+        return json.dumps(doc, indent=indent)
 
     def summary(self) -> str:
         """Human-readable multi-line report (value, uncertainty, residuals)."""

@@ -49,6 +49,8 @@ __all__ = [
     "range_size",
     "number_option",
     "echo_json",
+    "shown",
+    "progress_on",
 ]
 
 #: ``-h`` and ``--help`` on every command and sub-app.
@@ -528,6 +530,7 @@ def main(argv: list[str] | None = None) -> None:
     logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
     install_sigterm_handler()
     set_command(argv)
+    shown = _show_progress("--quiet" not in argv)
     try:
         with sigint_remembered(), locked_outputs():
             _invoke(argv)
@@ -541,7 +544,49 @@ def main(argv: list[str] | None = None) -> None:
         if interruption(exc) is not None or isinstance(exc, _ABORT):
             _interrupted()
         _report(exc)
+    finally:
+        _hide_progress(shown)
     sys.exit(0)
+
+
+def _show_progress(on: bool) -> logging.Handler | None:
+    """Show the progress lines and the compile note on stderr (plain lines), unless --quiet.
+
+    They are INFO records of the ``wetgranular.progress`` logger
+    (:func:`wetgranular.base.io.progress_bar`, :mod:`wetgranular.base.numba_cache`); with
+    ``--quiet`` the logger stays at the root's WARNING level and says nothing.
+    """
+    from ..base.io import PROGRESS_LOGGER
+
+    if not on:
+        return None
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(logging.Formatter("%(message)s"))
+    lg = logging.getLogger(PROGRESS_LOGGER)
+    lg.addHandler(handler)
+    lg.setLevel(logging.INFO)
+    lg.propagate = False
+    return handler
+
+
+def _hide_progress(handler: logging.Handler | None) -> None:
+    from ..base.io import PROGRESS_LOGGER
+
+    if handler is None:
+        return
+    lg = logging.getLogger(PROGRESS_LOGGER)
+    lg.removeHandler(handler)
+    lg.setLevel(logging.NOTSET)
+    lg.propagate = True
+
+
+def progress_on(quiet: bool) -> bool:
+    """The ``progress`` argument of a library call from a command: on unless ``--quiet``.
+
+    On a terminal that is a tqdm bar; otherwise one line per step or per 10 % on stderr
+    (:func:`wetgranular.base.io.progress_bar`).
+    """
+    return not quiet
 
 
 def _report(exc: BaseException) -> None:
@@ -616,8 +661,31 @@ def number_option(
     )
 
 
-def echo_json(obj: Any) -> None:
-    """Print ``obj`` as JSON on stdout (NaN and inf become null)."""
+def shown(x: Any, digits: int = 6) -> str:
+    """A value for a text table: floats to ``digits`` significant digits, the rest as str.
+
+    Terminal tables show 4-6 significant digits (``5.62548``, not ``5.625479766159749``);
+    ``--json``, ``--csv`` and the data files keep full precision.
+    """
+    if isinstance(x, bool) or x is None:
+        return str(x)
+    if isinstance(x, float) or (hasattr(x, "dtype") and getattr(x.dtype, "kind", "") == "f"):
+        return f"{float(x):.{digits}g}"
+    return str(x)
+
+
+def echo_json(
+    obj: Any, schema: str, *, units: dict[str, str] | None = None, key: str = "items"
+) -> None:
+    """Print ``obj`` as a JSON document on stdout (NaN and inf become null).
+
+    The document names its ``schema`` (``"wetgranular.NAME/VERSION"``) and carries the
+    ``units`` of its numbers (:func:`wetgranular.base.io.json_document`; a list goes under
+    ``key``).
+    """
+    from ..base.io import json_document
+
+    obj = json_document(obj, schema, units=units, key=key)
 
     def clean(x: Any) -> Any:
         if isinstance(x, float) and not math.isfinite(x):

@@ -106,7 +106,10 @@ def bifurcation_cmd(
                 )
         write_text(csv_out, buf.getvalue(), name="csv")
     if json_out:
-        echo_json(bif.to_dict())
+        unit = "1" if bif.parameter == "gamma" else "Hz"  # of the swept parameter
+        units = {k: unit for k in ("value", "values", "lid_line", "class_edges")}
+        units["fixed"] = "Hz" if bif.parameter == "gamma" else "1"
+        echo_json(bif.to_dict(), "bifurcation", units=units)
         return
     for d in bif.doublings:
         typer.echo(
@@ -136,7 +139,7 @@ def coexistence_cmd(
     plot_coexistence(ds, filename=out)
     multi = float(np.mean(ds["n_attractors"].values >= 2))
     if json_out:
-        echo_json({"coexisting_fraction": multi, "files": [str(out)]})
+        echo_json({"coexisting_fraction": multi, "files": [str(out)]}, "coexistence")
         return
     typer.echo(f"cells with coexisting attractors: {100 * multi:.2f} %")
     typer.echo(f"wrote {out}")
@@ -165,7 +168,7 @@ def onset_observables_cmd(
     rows = onset_observables(load_observations(observations), experiment_preset=preset, step=step)
     if json_out:
         echo_json({"units": {k: v[0] for k, v in OBSERVABLE_UNITS.items()},
-                   "onsets": [r.to_dict() for r in rows]})  # fmt: skip
+                   "onsets": [r.to_dict() for r in rows]}, "onset-observables")  # fmt: skip
         return
     typer.echo(
         "preset state           dir   f_Hz    Gamma   model        v_lid(m/s)  E_diss(J/kg)"

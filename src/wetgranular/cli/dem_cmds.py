@@ -135,7 +135,9 @@ def dem_cmd(
         params, DemTrajectory.load(res.folder / "trajectory.npz"), row, res.folder / "point.png"
     )
     if as_json:
-        echo_json({"dem": summary, "comparison": row})
+        from ..dem.run import DEM_UNITS
+
+        echo_json({"dem": summary, "comparison": row}, "dem", units=DEM_UNITS)
         return
     typer.echo(
         f"DEM  f={fv:g} Hz Gamma={gv:g}: {summary['state']}, period {summary['period']}, "
@@ -219,10 +221,19 @@ def dem_compare_cmd(
     if points is None:
         pts = [(fv, gv) for fv, gv, _ in auto_points(params, auto)]
     rows = compare(
-        params, pts, out, config=config, scheduler=scheduler, workers=workers, n_eff=n_eff
+        params,
+        pts,
+        out,
+        config=config,
+        scheduler=scheduler,
+        workers=workers,
+        n_eff=n_eff,
+        progress=not quiet,
     )
     if as_json:
-        echo_json(rows)
+        from ..dem.run import DEM_UNITS
+
+        echo_json(rows, "dem-compare", key="points", units=DEM_UNITS)
         return
     typer.echo(table_markdown(rows), nl=False)
     typer.echo(f"wrote {out}/table.csv, table.md, figures/")
@@ -251,7 +262,9 @@ def dem_pulloff_cmd(
     res = pull_off(params, out, config=config)
     s = res.summary()
     if as_json:
-        echo_json(s)
+        from ..dem.run import DEM_UNITS
+
+        echo_json(s, "dem-pulloff", units=DEM_UNITS)
         return
     typer.echo(
         f"effective cohesion n_eff = {s['n_eff']:.3g} (F_b = {s['F_b_eff']:.3g} N for the "

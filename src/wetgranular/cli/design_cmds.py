@@ -100,18 +100,18 @@ def design_cmd(
         ngamma=ngamma,
         scheduler=scheduler,
         out=out,
-        progress=None if not quiet else False,
+        progress=not quiet,  # a bar on a terminal, else one line per 10 %
     )
     paths = write_design(res, out, units=shown_units(vary))
     table = res.to_dataframe()
     if json_out:
-        echo_json(table.head(top).to_dict(orient="records"))
+        echo_json(table.head(top).to_dict(orient="records"), "design", key="sets")
     else:
         typer.echo(
             f"design: {len(res.rows)} parameter sets, class {res.orbit_class} period "
             f"{res.period}, f {fmin:g}-{fmax:g} Hz, Gamma <= {gmax:g}, stroke <= {smax * 1e3:g} mm"
         )
-        typer.echo(table.head(top).to_string(index=False))
+        typer.echo(table.head(top).to_string(index=False, float_format=lambda x: f"{x:.5g}"))
         for p in paths.values():
             typer.echo(f"wrote {p}")
 

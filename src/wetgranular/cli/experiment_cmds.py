@@ -21,6 +21,7 @@ from ._common import (
     parse_float,
     parse_phase,
     parse_range,
+    progress_on,
     quantity,
     quiet_option,
 )
@@ -61,11 +62,11 @@ def _px_size(px_size: str | None, radius_px: str | None, container_radius: str) 
     return None
 
 
-def _report(rep, json_out: bool) -> None:
+def _report(rep, json_out: bool, schema: str) -> None:
     for note in getattr(rep, "notes", ()):
         typer.echo(f"info: {note}", err=True)
     if json_out:
-        echo_json(rep.data)
+        echo_json(rep.data, schema)
     else:
         for line in rep.lines:
             typer.echo(line)
@@ -105,7 +106,8 @@ def stability(
     """Stability diagram from observations: boundaries, hysteresis, coexistence, figure."""
     from ..experiment.stability import analyse_stability
 
-    _report(analyse_stability(observations, figure=figure, table=csv_out, title=title), json_out)
+    rep = analyse_stability(observations, figure=figure, table=csv_out, title=title)
+    _report(rep, json_out, "stability")
 
 
 # ---------------------------------------------------------------------------------- compare
@@ -162,8 +164,9 @@ def compare(
         gamma_tilde=gt,
         refine=refine,
         figure=figure,
+        progress=progress_on(quiet),
     )
-    _report(rep, json_out)
+    _report(rep, json_out, "compare")
 
 
 # ---------------------------------------------------------------------------------- mobility
@@ -240,7 +243,7 @@ def mobility(
     finally:
         if bar is not None:
             bar.close()
-    _report(rep, json_out)
+    _report(rep, json_out, "mobility")
 
 
 # ---------------------------------------------------------------------------------- strobe
@@ -296,7 +299,7 @@ def strobe(
         average_figure=average_out,
         px_size=_px_size(px_size, radius_px, container_radius),
     )
-    _report(rep, json_out)
+    _report(rep, json_out, "strobe")
 
 
 # ---------------------------------------------------------------------------------- accel
@@ -339,7 +342,7 @@ def accel(
         figure=figure,
         table=csv_out,
     )
-    _report(rep, json_out)
+    _report(rep, json_out, "accel")
 
 
 # ---------------------------------------------------------------------------------- melt
@@ -384,7 +387,7 @@ def melt(
         frames_per_cycle=_opt_float("frames_per_cycle", frames_per_cycle),
         phase=parse_phase("phase", phase),
     )
-    _report(rep, json_out)
+    _report(rep, json_out, "melt")
 
 
 # ---------------------------------------------------------------------------------- synth
@@ -490,7 +493,7 @@ def synth(
         duration=duration,
         observations=obs_opts,
     )
-    _report(rep, json_out)
+    _report(rep, json_out, "synth")
 
 
 for _cmd in (stability, compare, mobility, strobe, accel, melt, synth):

@@ -141,7 +141,7 @@ def explore_cmd(
 
     def ready(url: str) -> None:
         if json_out:
-            echo_json({"url": url})
+            echo_json({"url": url}, "explore")
         else:
             typer.echo(f"explorer at {url} (Ctrl-C to stop)")
 

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import sys
 
 import typer
 
@@ -81,7 +80,8 @@ def lattice_cmd(
     """Run the lattice of coupled bouncing columns and write figures, stacks, fields, summary.
 
     Each column is the single-particle model of ``wetgranular point`` (same --preset, model
-    options and --drive q:r:phi,...); neighbours pull each other's heights together through the liquid
+    options and --drive q:r:phi,...); neighbours pull each other's heights together through
+    the liquid
     bridges on their shared face until the height difference exceeds the rupture distance
     (a kink), and a neighbour's impact makes a column more mobile.  Writes strobe.png,
     strobe.tif, camera.tif, camera_phases.tif, movie.gif|mp4, fields.nc|zarr, tips.csv and
@@ -127,21 +127,36 @@ def lattice_cmd(
         raise InputError(f"camera_noise={camera_noise!r} is not allowed: a number in [0, 1]")
     summary = study(
         params, fv, gv, lp, out, cycles=ncyc, init=init, k=kk, seed=sd, movie=movie,
-        fields=fields, camera_noise=noise, progress=not quiet and sys.stderr.isatty(),
+        fields=fields, camera_noise=noise, progress=not quiet,
     )  # fmt: skip
     paths = summary["files"]
     if json_out:
-        echo_json(summary)
+        echo_json(summary, "lattice", units=summary["coupling_units"])
     else:
-        rot = summary["rotation_frequency_hz"]
-        sp = summary["mean_front_speed_m_per_s"]
-        typer.echo(
-            f"k={summary['k']} (point: {summary['model_point']['attractor_period']}), "
-            f"{summary['n_domains']} domains, "
-            f"kink length {summary['kink_length_per_area_per_m']:.4g} 1/m, "
-            f"{summary['defects_three_phases']} three-phase points, rotation "
-            + (f"{rot:.4g} Hz" if math.isfinite(rot) else "none")
-            + ", front speed "
-            + (f"{sp * 1e3:.4g} mm/s" if math.isfinite(sp) else "none")
-            + f"; {paths['png']}"
-        )
+        point = summary["model_point"]["attractor_period"]
+        typer.echo(headline(summary, point) + f"; {paths['png']}")
+
+
+def _shown(x: float | None, unit: str, scale: float = 1.0) -> str:
+    """``x * scale`` to 4 significant digits with its unit, or ``none`` (not measured)."""
+    return f"{x * scale:.4g} {unit}" if x is not None and math.isfinite(x) else "none"
+
+
+def headline(summary: dict, point_period: int | None) -> str:
+    """The one-line summary of a lattice run: what the lattice measured, never NaN.
+
+    ``k`` and the fraction of columns locked to it come first (``k_source`` says whether the
+    lattice, ``--k`` or the single-particle period chose it); the point's period follows in
+    brackets; a kink length, rotation or front speed that was not measured reads ``none``.
+    """
+    by = {"lattice": "", "given": ", --k", "default": ", none locked: the point's k"}
+    source = by.get(summary.get("k_source", "lattice"), "")
+    point = "none" if point_period is None else point_period
+    return (
+        f"lattice k={summary['k']} ({summary.get('locked_fraction', 0.0):.0%} of columns "
+        f"locked{source}; point: {point}), {summary['n_domains']} domains, kink length "
+        f"{_shown(summary['kink_length_per_area_per_m'], '1/m')}, "
+        f"{summary['defects_three_phases']} three-phase points, rotation "
+        f"{_shown(summary['rotation_frequency_hz'], 'Hz')}, front speed "
+        f"{_shown(summary['mean_front_speed_m_per_s'], 'mm/s', 1e3)}"
+    )

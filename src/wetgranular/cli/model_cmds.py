@@ -19,6 +19,7 @@ from ._common import (
     parse_float,
     preset_input,
     quantity,
+    shown,
 )
 
 __all__ = ["params_cmd", "point_cmd", "trajectory_cmd"]
@@ -59,7 +60,8 @@ def params_cmd(
     derived = params.derived()
     if json_out:
         echo_json(
-            {"parameters": params.to_dict(), "derived": derived, "units": Params.DERIVED_UNITS}
+            {"parameters": params.to_dict(), "derived": derived, "units": Params.DERIVED_UNITS},
+            "params",
         )
         return
     lines = ["derived quantity    value          unit    meaning"]
@@ -69,7 +71,7 @@ def params_cmd(
     lines.append("")
     lines.append("parameter           value (SI)")
     for key, value in params.to_dict().items():
-        lines.append(f"{key:<19} {value}")
+        lines.append(f"{key:<19} {shown(value)}")
     typer.echo("\n".join(lines))
 
 
@@ -102,7 +104,7 @@ def point_cmd(
         d["observables"] = observables(params, _freq(f), _gamma(gamma))
         if bas is not None:
             d["basins"] = bas.to_dict()
-        echo_json(d)
+        echo_json(d, "point")
         return
     d = res.to_dict()
     for key in (
@@ -115,7 +117,7 @@ def point_cmd(
         "n",
         "gamma_tilde",
     ):
-        typer.echo(f"{key:<17} {d[key]}")
+        typer.echo(f"{key:<17} {shown(d[key])}")
     if bas is not None:
         typer.echo(f"attractors        {bas.n_attractors} from {bas.n_starts} starts")
         for a in bas.attractors:
@@ -123,6 +125,17 @@ def point_cmd(
                 f"  {a.basin_fraction:6.3f}  {a.state:<13} period {a.attractor_period} "
                 f"class {a.orbit_class}"
             )
+
+
+def events_beside(csv_path: Path) -> Path | None:
+    """The event file written beside ``trajectory --csv PATH``: ``PATH``'s stem + ``_events``.
+
+    None for a path without a file name (the check of ``--csv`` refuses it).
+    """
+    csv_path = Path(csv_path)
+    if not csv_path.name or csv_path.name in (".", ".."):
+        return None
+    return csv_path.with_name(f"{csv_path.stem}_events{csv_path.suffix or '.csv'}")
 
 
 @app.command("trajectory", rich_help_panel="Model at one point", renamed={"--out": "--figure"})
@@ -140,14 +153,27 @@ def trajectory_cmd(
     figure: Path | None = typer.Option(
         None, "--figure", help="Figure file written (.png, .pdf or .svg)."
     ),
-    csv_out: Path | None = typer.Option(None, "--csv", help="Time series written as CSV (file)."),
+    csv_out: Path | None = typer.Option(
+        None,
+        "--csv",
+        help="Time series written as CSV (file); the events go beside it into "
+        "NAME_events.csv (or --events).",
+    ),
     events_csv: Path | None = typer.Option(
-        None, "--events", help="Event list written as CSV (file)."
+        None, "--events", help="Event list written as CSV (file) [NAME_events.csv beside --csv]."
     ),
     json_out: bool = json_option("the files written"),
 ) -> None:
-    """The bouncing-ball figure: layer, bottom and lid against time, impacts and sticking."""
+    """The bouncing-ball figure: layer, bottom and lid against time, impacts and sticking.
+
+    ``--csv traj.csv`` writes the time series (t_s, periods, z_m, bottom_m, lid_m) and, beside
+    it, ``traj_events.csv`` with every event (kind, time_s, phase_rad, velocity_m_s,
+    position_m); ``--events PATH`` names the event file instead (also without ``--csv``).
+    """
     from ..model.point import trajectory
+
+    if events_csv is None and csv_out is not None:
+        events_csv = events_beside(csv_out)
 
     check_outputs(
         [
@@ -204,7 +230,8 @@ def trajectory_cmd(
                     for e in traj.events
                 ],
                 "files": written,
-            }
+            },
+            "trajectory",
         )  # fmt: skip
         return
     if out is None and csv_out is None and events_csv is None:

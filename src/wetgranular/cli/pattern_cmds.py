@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import sys
 
 import typer
 
@@ -136,7 +135,7 @@ def pattern_cmd(
         link = k_from_model(params, fv, gv)
         if link.k is None:
             if json_out:
-                echo_json(link.as_dict())
+                echo_json(link.as_dict(), "pattern-link")
             else:
                 typer.echo(link.reason)
             return
@@ -204,7 +203,7 @@ def pattern_cmd(
     n_saves = _int("saves", saves)
     n_strobe = _int("strobe_cycles", strobe_cycles)
     cam = camera_noise
-    progress = not quiet and sys.stderr.isatty()
+    progress = not quiet  # a bar on a terminal, else one line per 10 %
     result = simulate(
         p,
         a0=a0,
@@ -230,7 +229,7 @@ def pattern_cmd(
     summary["drive_bias"] = {"bias_per_tau": p.bias, "bias_phase_rad": p.bias_phase}
     summary["files"] = paths
     if json_out:
-        echo_json(summary)
+        echo_json(summary, "pattern")
     else:
         rot = summary["rotation_frequency"]
         rot_txt = f"{rot:.4g} /tau" if math.isfinite(rot) else "none"

@@ -22,6 +22,7 @@ from ._common import (
     parse_phase_range,
     parse_range,
     preset_input,
+    progress_on,
     quantity,
     quiet_option,
     range_size,
@@ -185,7 +186,7 @@ def diagram_cmd(
         workers=workers,
         out=out,
         resume=resume,
-        progress=None if not quiet else False,
+        progress=progress_on(quiet),
         force=force,
         scheduler=scheduler,
         connect_timeout=connect_timeout,
@@ -206,7 +207,7 @@ def diagram_cmd(
         if plot is not None:
             _save_plot(ds, boundaries(ds, params=params), plot, overlay, observations)
             summary["files"].append(str(plot))
-        echo_json(summary)
+        echo_json(summary, "diagram")
         return
     typer.echo(
         f"diagram {fa.size} x {ga.size} cells: " + ", ".join(f"{k} {v}" for k, v in counts.items())
@@ -242,8 +243,7 @@ def _phase_diagram(
         )
     if resume:
         raise InputError(
-            "phase=... is not allowed with --resume: phase diagrams are small and run in one "
-            "pass"
+            "phase=... is not allowed with --resume: phase diagrams are small and run in one pass"
         )
     pa = parse_phase_range("phase", phase, bare="deg", to="deg")
     ds = phase_diagram(
@@ -253,7 +253,7 @@ def _phase_diagram(
         ga,
         term=phase_term,
         out=out,
-        progress=None if not quiet else False,
+        progress=progress_on(quiet),
         scheduler=scheduler,
     )
     counts = {name: int((ds["state"].values == i).sum()) for i, name in enumerate(STATE_FLAGS)}
@@ -273,7 +273,7 @@ def _phase_diagram(
         files = [str(p) for p in (out, plot) if p is not None]
         echo_json(
             {"cells": [int(pa.size), int(ga.size)], "f": float(fa[0]), "drive": ds.attrs["drive"],
-             "states": counts, "files": files}
+             "states": counts, "files": files}, "phase-diagram"
         )  # fmt: skip
 
 
@@ -294,6 +294,7 @@ def boundaries_cmd(
     direction: str | None = typer.Option(
         None, "--direction", help="up|down: the sweep of a --continuation both diagram."
     ),
+    quiet: bool = typer.Option(False, "--quiet", help="No progress bar or lines."),
 ) -> None:
     """Regions of equal periodicity and class, their refined edges and onsets."""
     from ..sweep.diagram import read_dataset
@@ -308,15 +309,19 @@ def boundaries_cmd(
         from ..model.attractors import direction_view
 
         ds = direction_view(ds, direction)
-    b = boundaries(ds, tol=tol, min_width=min_width, min_cells=min_cells)
+    b = boundaries(
+        ds, tol=tol, min_width=min_width, min_cells=min_cells, progress=progress_on(quiet)
+    )
     if json_out:
-        echo_json(b.to_list())
+        echo_json(b.to_list(), "boundaries", key="regions")
         return
     if csv_out:
         buf = io.StringIO()
         w = csv.writer(buf)
         w.writerow(
+            # "class" repeats orbit_class under its old name (deprecated, for one release)
             ["region", "periodicity", "orbit_class", "sticking", "f_Hz", "gamma_low", "gamma_high"]
+            + ["class"]
         )
         for i, r in enumerate(b.regions):
             for e in r.edges:
@@ -329,6 +334,7 @@ def boundaries_cmd(
                         f"{e.f:.10g}",
                         f"{e.gamma_low:.10g}",
                         f"{e.gamma_high:.10g}",
+                        r.orbit_class,
                     ]
                 )
         typer.echo(buf.getvalue().rstrip("\n"))
@@ -369,15 +375,19 @@ def compute_collapse(
     progress: bool | None = None,
 ) -> dict:
     """Diagram + boundaries for each preset name; returns label -> Boundaries."""
+    from ..base.io import inner_progress, progress_bar
     from ..model.presets import preset
     from ..sweep.diagram import diagram
     from ..sweep.regions import boundaries
 
     results = {}
+    bar = progress_bar(len(names), progress, "collapse", "preset")
     for name in names:
         p = preset(name, **overrides)
-        ds = diagram(p, fa, ga, progress=progress)
+        ds = diagram(p, fa, ga, progress=inner_progress(progress))
         results[name.upper() if len(name) == 1 else Path(name).stem] = boundaries(ds, params=p)
+        bar.update(1)
+    bar.close()
     return results
 
 
@@ -401,12 +411,13 @@ def collapse_cmd(
     ga = parse_range("gamma", gamma)
     _check_out(out, (".png", ".pdf", ".svg"), "figure")
     overrides = {} if rupture is None else {"rupture": rupture}
-    results = compute_collapse(
-        names, fa, ga, overrides=overrides, progress=None if not quiet else False
-    )
+    results = compute_collapse(names, fa, ga, overrides=overrides, progress=progress_on(quiet))
     plot_collapse(results, filename=out)
     if json_out:
-        echo_json({"presets": {k: b.to_list() for k, b in results.items()}, "files": [str(out)]})
+        echo_json(
+            {"presets": {k: b.to_list() for k, b in results.items()}, "files": [str(out)]},
+            "collapse",
+        )
         return
     typer.echo(f"wrote {out}")
 
@@ -428,11 +439,9 @@ def reproduce_cmd(
     """Every model figure of the original study plus report.md (model vs analytic and paper)."""
     from ..apps.reproduce import reproduce
 
-    written = reproduce(
-        out, f_step=f_step, gamma_step=gamma_step, progress=None if not quiet else False
-    )
+    written = reproduce(out, f_step=f_step, gamma_step=gamma_step, progress=progress_on(quiet))
     if json_out:
-        echo_json({name: str(written[name]) for name in sorted(written)})
+        echo_json({name: str(written[name]) for name in sorted(written)}, "reproduce")
         return
     for name in sorted(written):
         typer.echo(f"wrote {written[name]}")
@@ -480,7 +489,7 @@ def calibrate_cmd(
         inputs={"observed": observed, "preset": preset_input()},
     )
     obs = read_calibration_table(observed)
-    res = calibrate(params, obs, parameter=parameter)
+    res = calibrate(params, obs, parameter=parameter, progress=progress_on(quiet))
     if write_preset is not None:
         res.write_preset(write_preset)
     if plot is not None:
@@ -488,7 +497,7 @@ def calibrate_cmd(
 
         save_figure(plot_residuals(res), plot)
     if json_out:
-        typer.echo(res.to_json())
+        echo_json(res.to_dict(), "calibrate", units=res.json_units())
     else:
         typer.echo(res.summary())
     if write_preset is not None and not json_out:

@@ -3,7 +3,8 @@
 No I/O, no units, no plotting, and no import of the package layers above (enforced by
 ``tests/core/test_core_imports.py``).  The pieces:
 
-* :mod:`~wetgranular.core.record`: the slot layout of the record of kernel constants passed to every kernel;
+* :mod:`~wetgranular.core.record`: the slot layout of the record of kernel constants
+  passed to every kernel;
 * :mod:`~wetgranular.core.drive`: the wall motion (sine, Fourier series), release windows,
   convexity changes;
 * :mod:`.bridge`: the bridge-force laws (registry by name);
@@ -21,7 +22,9 @@ __all__ = [
     "classify",
     "simulate_events",
     "classify_grid",
+    "classify_grid_sine",
     "prepare_records",
+    "prepare_records_sine",
     "STATE_CODES",
     "EVENT_NAMES",
 ]
@@ -35,7 +38,9 @@ _LAZY = {
     "STATE_CODES": "bounce",
     "EVENT_NAMES": "bounce",
     "classify_grid": "grid",
+    "classify_grid_sine": "grid",
     "prepare_records": "grid",
+    "prepare_records_sine": "grid",
 }
 
 

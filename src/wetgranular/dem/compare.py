@@ -322,6 +322,7 @@ def compare(
     figures: bool = True,
     callback: Any = None,
     n_eff: float | None = None,
+    progress: bool | None = None,
 ) -> list[dict[str, Any]]:
     """Run the DEM at every point and compare with the model.
 
@@ -345,6 +346,8 @@ def compare(
     n_eff : float, optional
         The DEM's measured cohesion number (``dem-pulloff``): the table then also shows the
         model with that cohesion (:func:`with_cohesion`).
+    progress : bool, optional
+        Progress over the points (:func:`wetgranular.base.io.progress_bar`).
 
     Returns
     -------
@@ -389,7 +392,7 @@ def compare(
         scheduler=scheduler,
         workers=workers if scheduler is not None else None,
         retries=0,
-        progress=False,
+        progress=progress,
         desc="dem-compare",
         unit="point",
         callback=progress,

@@ -56,6 +56,48 @@ def write_run_text(path: Path, text: str) -> None:
         tmp.write_text(text, encoding="utf-8")
 
 
+#: Units of the numbers of the DEM's summaries and comparison rows (beyond the package's
+#: table, :data:`wetgranular.base.io.JSON_UNITS`): event phases and their spreads in rad.
+DEM_UNITS = {
+    "phases": "rad",
+    "spreads": "rad",
+    "n_ref": "1 (contacts)",
+    "height_spread": "m",
+    "patch_spread": "m",
+    "window": "cycle",
+    "z0": "m",
+    "terms": "1 (q, r, phase rad)",
+    "beads": "1",
+    "cell_side": "m",
+    "h_dem": "m",
+    "wall_seconds": "s",
+    "n_eff": "1",
+    "F_b_eff": "N",
+    "F_b_model": "N",
+    "F_b_sphere_plate": "N",
+    "n_model": "1",
+    "n_sphere_plate": "1",
+    "pull_at_detach": "g",
+    "contacts_per_area": "1/m^2",
+    "contacts_per_area_model": "1/m^2",
+    "bridges_at_peak": "1",
+    "ratio_to_model": "1",
+    "ratio_to_sphere_plate": "1",
+    "contacts_ratio_to_model": "1",
+    "gamma_tilde": "1",
+    **{f"{w}_{k}": "rad" for w in ("model", "dem", "diff") for k in (
+        "depart_bottom", "flight_bottom", "impact_bottom", "impact_lid"
+    )},
+}  # fmt: skip
+
+
+def json_document(obj: dict, schema: str) -> dict:
+    """:func:`wetgranular.base.io.json_document` (schema and units of a summary.json)."""
+    from ..base.io import json_document as document
+
+    return document(obj, schema, units=DEM_UNITS)
+
+
 def _write_json(path: Path, obj: Any) -> None:
     def clean(x: Any) -> Any:
         if isinstance(x, float) and not math.isfinite(x):
@@ -198,6 +240,11 @@ class DemResult:
     folder: Path
     wall_seconds: float
 
+    def __repr__(self) -> str:
+        return f"DemResult(folder={str(self.folder)!r}, {self.wall_seconds:.3g} s)"
+
+    wall_seconds: float
+
     def summary(self) -> dict[str, Any]:
         """JSON-ready summary (also written to ``summary.json``)."""
         m = self.trajectory.meta
@@ -272,7 +319,7 @@ def run_point(
     tr = DemTrajectory.load(folder / "trajectory.npz")
     res = DemResult(tr, analyse(tr), drive, config, folder, wall)
     write_height_stack(tr, folder / "heights.tif", config.samples_per_cycle)
-    _write_json(folder / "summary.json", res.summary())
+    _write_json(folder / "summary.json", json_document(res.summary(), "dem"))
     return res
 
 
@@ -355,6 +402,9 @@ class PullOffResult:
     folder: Path
     wall_seconds: float
 
+    def __repr__(self) -> str:
+        return f"PullOffResult(n_eff={self.n_eff:.4g}, folder={str(self.folder)!r})"
+
     def summary(self) -> dict[str, Any]:
         """JSON-ready summary (also written to ``summary.json``)."""
         ref = self.reference
@@ -435,5 +485,5 @@ def pull_off(
         folder=folder,
         wall_seconds=wall,
     )
-    _write_json(folder / "summary.json", res.summary())
+    _write_json(folder / "summary.json", json_document(res.summary(), "dem-pulloff"))
     return res

@@ -34,6 +34,9 @@ __all__ = [
 
 log = logging.getLogger(__name__)
 
+#: An up-minus-down edge difference is called significant hysteresis beyond this many
+#: standard deviations (the two edge uncertainties added in quadrature).
+HYSTERESIS_SIGMAS = 2.0
 #: Colours of user states (outside the vocabulary), in order of appearance.
 USER_COLORS = ("#0072B2", "#F0E442", "#000000", "#882255", "#44AA99", "#999933")
 
@@ -154,8 +157,9 @@ class StabilityDiagram:
         -------
         list of dict
             Keys ``f``, ``state``, ``edge``, ``up``, ``down``, ``delta`` (= up - down) and
-            ``uncertainty`` (the two uncertainties added in quadrature); ``significant`` when
-            ``|delta|`` exceeds the uncertainty.
+            ``uncertainty`` (the two uncertainties added in quadrature, one standard
+            deviation); ``significant`` when ``|delta|`` exceeds :data:`HYSTERESIS_SIGMAS`
+            (2) uncertainties, ``level`` that number of standard deviations.
         """
         out = []
         for state in self.states:
@@ -174,7 +178,8 @@ class StabilityDiagram:
                             "down": down[f].gamma,
                             "delta": d,
                             "uncertainty": u,
-                            "significant": bool(abs(d) > u),
+                            "significant": bool(abs(d) > HYSTERESIS_SIGMAS * u),
+                            "level": HYSTERESIS_SIGMAS,
                         }
                     )
         return out
@@ -217,12 +222,22 @@ class StabilityDiagram:
                 f"f={b.f:g} Hz  {b.state:15s} {b.edge:5s} Gamma = {b.gamma:.3f} +- "
                 f"{b.uncertainty:.3f}  ({b.n_runs} runs){flag}"
             )
-        for h in self.hysteresis():
+        hyst = self.hysteresis()
+        level = f"{HYSTERESIS_SIGMAS:g} sigma"
+        for h in hyst:
             if h["significant"]:
                 out.append(
                     f"hysteresis f={h['f']:g} Hz {h['state']} {h['edge']}: up - down = "
-                    f"{h['delta']:+.3f} +- {h['uncertainty']:.3f}"
+                    f"{h['delta']:+.3f} +- {h['uncertainty']:.3f} (1 sigma), significant at "
+                    f"{level}"
                 )
+        if hyst and not any(h["significant"] for h in hyst):
+            big = max(hyst, key=lambda h: abs(h["delta"]) / max(h["uncertainty"], 1e-300))
+            out.append(
+                f"hysteresis: none significant at {level} (largest: f={big['f']:g} Hz "
+                f"{big['state']} {big['edge']}, up - down = {big['delta']:+.3f} +- "
+                f"{big['uncertainty']:.3f})"
+            )
         return out
 
     def columns(self) -> dict[str, list]:
@@ -258,7 +273,14 @@ class StabilityDiagram:
             d["event"] = b.event
             bnds.append(d)
         return {
-            "units": {"f": "Hz", "gamma": "1", "uncertainty": "1", "step": "1", "spread": "1"},
+            "units": {
+                "f": "Hz",
+                "gamma": "1",
+                "uncertainty": "1",
+                "step": "1",
+                "spread": "1",
+                "values": "1",
+            },
             "states": self.states,
             "frequencies_Hz": [float(f) for f in self.frequencies],
             "boundaries": bnds,

@@ -12,7 +12,6 @@ from __future__ import annotations
 import logging
 import math
 import os
-import sys
 import time
 from dataclasses import dataclass, field
 from typing import Any
@@ -340,6 +339,12 @@ class LatticeRun:
     wall_time: float
     info: dict[str, Any] = field(default_factory=dict)
 
+    def __repr__(self) -> str:
+        return (
+            f"LatticeRun(f={self.f:.6g} Hz, gamma={self.gamma:.6g}, {self.geo.n_columns} "
+            f"columns, {self.cycles} cycles, {self.wall_time:.3g} s)"
+        )
+
     @property
     def length_unit(self) -> float:
         """Length unit g / omega^2 of the kernels (m)."""
@@ -404,7 +409,7 @@ def run_lattice(
     -------
     LatticeRun
     """
-    from tqdm.auto import tqdm
+    from ..base.io import progress_bar
 
     fv, gv = check_point(f, gamma)
     lp = lattice if lattice is not None else LatticeParams()
@@ -443,14 +448,7 @@ def run_lattice(
     phases0 = phase_start * lp.frames_per_cycle
     if nphase == 0:
         phases0 = -(10**12)
-    bar = tqdm(
-        total=cycles,
-        disable=not progress,
-        unit="cycle",
-        desc="lattice",
-        file=sys.stderr,
-        leave=False,
-    )
+    bar = progress_bar(cycles, progress, "lattice", "cycle", delay=0.0)
     t0 = time.perf_counter()
     done = 0
     with bar:

@@ -207,7 +207,9 @@ def write_outputs(
             ds.to_netcdf(tmp, engine="h5netcdf")
     else:
         with atomic_path(fpath, directory=True) as tmp:
-            ds.to_zarr(tmp, mode="w", consolidated=False)
+            from ..base.io import write_zarr
+
+            write_zarr(ds, tmp)
     paths["fields"] = str(fpath)
     lines = ["track,charge,t_cycle,x_m,y_m"]
     for i, tr in enumerate(summary.get("tracks", [])):
@@ -218,6 +220,9 @@ def write_outputs(
     paths["tips"] = str(out / "tips.csv")
     full = {key: v for key, v in summary.items() if key != "tracks"}
     full["files"] = dict(paths, summary=str(out / "summary.json"))
-    write_json(out / "summary.json", full)
+    from ..base.io import json_document
+
+    units = dict(full.get("coupling_units") or {})
+    write_json(out / "summary.json", json_document(full, "lattice", units=units))
     paths["summary"] = str(out / "summary.json")
     return paths

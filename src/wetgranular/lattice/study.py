@@ -75,7 +75,8 @@ def study(
     camera_noise : float
         Noise of the synthetic camera frames (0..1).
     progress : bool
-        Show a progress bar on stderr.
+        Progress: a bar on a terminal, else one log line per 10 %
+        (:func:`wetgranular.base.io.progress_bar`).
 
     Returns
     -------
@@ -94,7 +95,7 @@ def study(
         progress=progress,
     )  # fmt: skip
     pt = periodicity(params, f, gamma)
-    summary = analyse(run, k if k is not None else pt.attractor_period)
+    summary = analyse(run, k, default_k=pt.attractor_period or 2)  # the lattice's own k
     summary["model_point"] = pt.to_dict()
     summary["wall_time_s"] = run.wall_time
     summary["us_per_column_cycle"] = 1e6 * run.wall_time / (run.geo.n_columns * cycles)

@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from ..base.errors import bad_value
-from ..core import EVENT_NAMES, REASON_NAMES, STATE_CODES, simulate_events
+from ..core import EVENT_NAMES, REASON_NAMES, STATE_CODES
 from ..core.bridge import integrates, rupture_acc
 from ..core.record import K_L
 from .params import Params
@@ -347,6 +347,13 @@ class Trajectory:
     gamma: float = 0.0
     params: Params | None = None
 
+    def __repr__(self) -> str:
+        span = float(self.t[-1] - self.t[0]) if len(self.t) else 0.0
+        return (
+            f"Trajectory(f={self.f:.6g} Hz, gamma={self.gamma:.6g}, {len(self.t)} samples over "
+            f"{span:.4g} s, {len(self.events)} events)"
+        )
+
     @property
     def periods(self) -> np.ndarray:
         """Time in vibration periods, t f."""
@@ -411,7 +418,15 @@ def trajectory(
     K, _ = kernel_record(params, fv, gv)
     k = K[0]
     L = float(k[K_L])
-    kinds, taus, zs, vs = simulate_events(k, cyc, 100000)
+    from ..core.bounce import STUCK, simulate_events_c
+    from ..core.drive import head
+    from ..core.laws import DRIVE_SINE
+    from ..core.record import K_DRIVE
+
+    # the record goes down the kernel only for a non-sine drive: a sine trajectory compiles
+    # the sine branch alone (half the first call after an install)
+    kt = None if k[K_DRIVE] == DRIVE_SINE else k
+    kinds, taus, zs, vs = simulate_events_c(head(k), kt, STUCK, 0, 0.0, 0.0, 0.0, cyc, 100000)
     omega = TWO_PI * fv
     ls = params.gravity / omega**2  # length scale (m)
     vsc = params.gravity / omega  # velocity scale (m/s)

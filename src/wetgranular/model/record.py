@@ -159,7 +159,7 @@ def kernel_record(
         False where the drive has more release windows or convexity changes per period than a
         record holds (such points are reported unresolved).
     """
-    from ..core.grid import prepare_records
+    from ..core.grid import prepare_records, prepare_records_sine
 
     f_arr, g_arr = np.broadcast_arrays(
         np.asarray(f, dtype=float).ravel(), np.asarray(gamma, dtype=float).ravel()
@@ -202,7 +202,7 @@ def kernel_record(
 
         return K, prepare_records_serial(K)
     if code == DRIVE_SINE:  # closed-form windows: cheaper than finding the distinct Gammas
-        return K, prepare_records(K)
+        return K, prepare_records_sine(K)  # compiles only the sine branch
     # windows and convexity changes depend on Gamma (and the drive shape and n) only, not on
     # f: prepare one record per distinct Gamma and copy its derived slots (a diagram has as
     # many distinct Gammas as rows of its Gamma axis)
@@ -240,9 +240,9 @@ def _sine_heads(params, f_arr, g_arr, omega2, r, g, m):
         from ..core.grid import prepare_records_serial
 
         return K, prepare_records_serial(K)
-    from ..core.grid import prepare_records
+    from ..core.grid import prepare_records_sine
 
-    return K, prepare_records(K)
+    return K, prepare_records_sine(K)  # compiles only the sine branch
 
 
 def drive_position(k: np.ndarray, tau: np.ndarray) -> np.ndarray:

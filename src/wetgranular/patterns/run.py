@@ -5,7 +5,6 @@ from __future__ import annotations
 import logging
 import math
 import os
-import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -65,6 +64,13 @@ class PatternResult:
     summary: dict[str, Any]
     tracks: list[dict[str, Any]] = field(default_factory=list)
 
+    def __repr__(self) -> str:
+        p = self.params
+        return (
+            f"PatternResult(k={p.k}, {len(self.times)} saves of {self.fields.shape[1:]} cells, "
+            f"{len(self.strobe_cycles)} strobe frames, {len(self.tracks)} tip tracks)"
+        )
+
     @property
     def strobe(self) -> np.ndarray:
         """Stroboscopic heights ``Re(A e^{2 pi i j/k})`` of the strobe sequence (c, n, n)."""
@@ -104,7 +110,8 @@ def simulate(
     camera_noise : float
         Camera noise standard deviation (intensity units in [0, 1]).
     progress : bool
-        Show a tqdm progress bar (updated between chunks of steps).
+        Progress between chunks of steps: a tqdm bar on a terminal, else one log line per
+        10 % (:func:`wetgranular.base.io.progress_bar`).
     drive_frequency : float, optional
         Drive frequency f (Hz), only used to express rates in Hz in the summary.
 
@@ -123,11 +130,7 @@ def simulate(
     """
     import time
 
-    # tqdm.auto only when a bar is shown: in a notebook without ipywidgets its import warns
-    if progress:
-        from tqdm.auto import tqdm
-    else:
-        from tqdm import tqdm
+    from ..base.io import progress_bar
 
     p = params
     for name, value, low in (("n_saves", n_saves, 1), ("n_strobe", n_strobe, 1)):
@@ -152,14 +155,7 @@ def simulate(
     times: list[float] = []
     fields: list[np.ndarray] = []
     t0 = time.perf_counter()
-    bar = tqdm(
-        total=total,
-        disable=not progress,
-        unit="step",
-        desc=f"pattern k={p.k}",
-        file=sys.stderr,
-        leave=False,
-    )
+    bar = progress_bar(total, bool(progress), f"pattern k={p.k}", "step", delay=0.0)
     analyzer.update(0.0, solver.field)
     with bar:
         while solver.steps < total:
@@ -426,6 +422,8 @@ def _write_outputs(result, out: Path, movie: str, fields: str, extra_attrs) -> d
     summary["files"] = dict(paths)
     summary["params"] = p.to_attrs()
     summary["files"]["summary"] = str(out / "summary.json")
-    write_json(out / "summary.json", summary)
+    from ..base.io import json_document
+
+    write_json(out / "summary.json", json_document(summary, "pattern"))
     paths["summary"] = str(out / "summary.json")
     return paths

@@ -119,9 +119,14 @@ def compute_points(params: Params, f: np.ndarray, gamma: np.ndarray) -> dict[str
     >>> sorted(out)
     ['attractor_period', 'lid_contact', 'lyapunov', 'state', 'stick_period']
     """
-    from ..core import classify_grid
+    from ..core import classify_grid, classify_grid_sine
+    from ..core.laws import DRIVE_SINE
+    from ..core.record import K_DRIVE
     from ..model.record import kernel_record
 
-    # a sine needs only the records' scalar slots (144 instead of 1080 bytes per cell)
-    out = classify_grid(*kernel_record(params, f, gamma, head_only=True))
+    # a sine needs only the records' scalar slots (144 instead of 1080 bytes per cell), and
+    # compiles only the sine branch of the kernels (the first diagram after an install)
+    K, ok = kernel_record(params, f, gamma, head_only=True)
+    sine = bool(np.all(K[:, K_DRIVE] == DRIVE_SINE))
+    out = (classify_grid_sine if sine else classify_grid)(K, ok)
     return {name: arr.astype(VARIABLES[name][0], copy=False) for name, arr in zip(VARIABLES, out)}

@@ -76,8 +76,9 @@ class Region:
     >>> r = b.select(periodicity=2, orbit_class="I", sticking=True)[0]
     >>> r.periodicity, r.orbit_class, r.sticking, len(r.edges)
     (2, 'I', True, 2)
-    >>> sorted(r.to_dict())
-    ['edges', 'f_min', 'gamma_tilde_c', 'n_cells', 'orbit_class', 'periodicity', 'sticking']
+    >>> sorted(r.to_dict())  # "class": the old name of orbit_class, kept for one release
+    ['class', 'edges', 'f_min', 'gamma_tilde_c', 'n_cells', 'orbit_class', 'periodicity',
+     'sticking']
     """
 
     periodicity: int
@@ -88,11 +89,20 @@ class Region:
     gamma_tilde_c: float | None
     edges: list[Edge] = field(default_factory=list)
 
+    def __repr__(self) -> str:
+        f = [e.f for e in self.edges]
+        span = f", f {min(f):.4g}-{max(f):.4g} Hz" if f else ""
+        return (
+            f"Region(periodicity={self.periodicity}, orbit_class={self.orbit_class!r}, "
+            f"sticking={self.sticking}, {self.n_cells} cells, {len(self.edges)} edges{span})"
+        )
+
     def to_dict(self) -> dict[str, Any]:
         """JSON form used by ``wetgranular boundaries --json``."""
         return {
             "periodicity": int(self.periodicity),
             "orbit_class": self.orbit_class,
+            "class": self.orbit_class,  # the old name: deprecated, removed in the next release
             "sticking": bool(self.sticking),
             "n_cells": int(self.n_cells),
             "f_min": self.f_min,
@@ -127,6 +137,34 @@ class Boundaries:
     params: Params
     gamma_min: float = 0.0
     gamma_max: float = math.inf
+
+    def __repr__(self) -> str:
+        kinds = sorted({(r.periodicity, r.orbit_class) for r in self.regions})
+        shown = ", ".join(f"{p}/{c}" for p, c in kinds[:8]) + (" ..." if len(kinds) > 8 else "")
+        return (
+            f"Boundaries({len(self.regions)} regions (periodicity/class: {shown}), lid line at "
+            f"{self.lid_f.size} frequencies, Gamma {self.gamma_min:.4g}-{self.gamma_max:.4g})"
+        )
+
+    def _repr_html_(self) -> str:
+        """A table of the regions for notebooks (periodicity, class, cells, f_min, Gamma~_c)."""
+        import html
+
+        rows = []
+        for r in self.regions[:50]:
+            fm = "-" if r.f_min is None else f"{r.f_min:.4g}"
+            gc = "-" if r.gamma_tilde_c is None else f"{r.gamma_tilde_c:.4g}"
+            rows.append(
+                f"<tr><td>{r.periodicity}</td><td>{html.escape(str(r.orbit_class))}</td>"
+                f"<td>{r.sticking}</td><td>{r.n_cells}</td><td>{fm}</td><td>{gc}</td></tr>"
+            )
+        more = len(self.regions) - len(rows)
+        tail = f"<p>... {more} more regions</p>" if more > 0 else ""
+        return (
+            f"<p><b>Boundaries</b>: {len(self.regions)} regions</p><table><tr>"
+            "<th>periodicity</th><th>class</th><th>sticking</th><th>cells</th>"
+            "<th>f_min (Hz)</th><th>Gamma~_c</th></tr>" + "".join(rows) + "</table>" + tail
+        )
 
     def to_list(self) -> list[dict[str, Any]]:
         """Regions as JSON-ready dictionaries."""
@@ -183,6 +221,15 @@ def _classify_key(params: Params, f: np.ndarray, g: np.ndarray) -> np.ndarray:
     return _key(out["attractor_period"], out["lid_contact"], out["state"])
 
 
+def _bisections(inside: np.ndarray, outside: np.ndarray, tol: float) -> int:
+    """Number of bisection steps :func:`refine_edges` takes for these brackets."""
+    a = np.asarray(inside, dtype=float)
+    if a.size == 0:
+        return 0
+    width = float(np.max(np.abs(np.asarray(outside, dtype=float) - a)))
+    return max(0, int(math.ceil(math.log2(width / tol)))) if width > tol else 0
+
+
 def refine_edges(
     f: np.ndarray, inside: np.ndarray, outside: np.ndarray, predicate, tol: float
 ) -> np.ndarray:
@@ -217,9 +264,7 @@ def refine_edges(
     b = np.asarray(outside, dtype=float).copy()
     if a.size == 0:
         return a
-    width = float(np.max(np.abs(b - a)))
-    iters = max(0, int(math.ceil(math.log2(width / tol)))) if width > tol else 0
-    for _ in range(iters):
+    for _ in range(_bisections(a, b, tol)):
         mid = 0.5 * (a + b)
         ins = predicate(f, mid)
         a = np.where(ins, mid, a)
@@ -235,6 +280,7 @@ def boundaries(
     min_width: float = 0.5,
     min_cells: int = 4,
     refine: bool = True,
+    progress: bool | None = None,
 ) -> Boundaries:
     """Regions, refined edges, onsets and lid line of a periodicity diagram.
 
@@ -253,6 +299,9 @@ def boundaries(
         Regions with fewer cells are ignored.
     refine : bool
         Refine the edges by bisection on the model (else grid edges).
+    progress : bool, optional
+        Progress over the bisection steps (each classifies every edge at once;
+        :func:`wetgranular.base.io.progress_bar`: default a bar only on a terminal).
 
     Returns
     -------
@@ -331,10 +380,21 @@ def boundaries(
                 Edge(float(f[i]), float(lo[t]), float(hi[t]), int(cells[t]))
                 for t, i in enumerate(rows)
             ]
+    first = np.where(lid.any(axis=1), lid.argmax(axis=1), -1)
+    lid_rows = np.nonzero(first > 0)[0]
+    from ..base.io import progress_bar
+
+    steps = 0
+    if refine:
+        steps = _bisections(np.array(edge_in), np.array(edge_out), tol) + _bisections(
+            g[first[lid_rows]], g[first[lid_rows] - 1], tol
+        )
+    bar = progress_bar(steps, progress, "boundaries", "bisection")
     if refine and edge_f:
         ekey = np.array(edge_key)
 
         def pred(fv, gv):
+            bar.update(1)
             return _classify_key(params, fv, gv) == ekey
 
         refined = refine_edges(np.array(edge_f), np.array(edge_in), np.array(edge_out), pred, tol)
@@ -358,8 +418,7 @@ def boundaries(
     regions.sort(key=lambda r: (r.orbit_class, r.periodicity, not r.sticking, -r.n_cells))
     # lid line
     lid_model = np.full(f.size, np.nan)
-    first = np.where(lid.any(axis=1), lid.argmax(axis=1), -1)
-    rows = np.nonzero(first > 0)[0]
+    rows = lid_rows
     lid_model[first == 0] = g[0]
     lid_model[rows] = g[first[rows]]
     if refine and rows.size:
@@ -367,9 +426,11 @@ def boundaries(
         def lid_pred(fv, gv):
             from .blocks import compute_points
 
+            bar.update(1)
             return compute_points(params, fv, gv)["lid_contact"].astype(bool)
 
         lid_model[rows] = refine_edges(f[rows], g[first[rows]], g[first[rows] - 1], lid_pred, tol)
+    bar.close()
     if params.is_sine:
         analytic = np.asarray(lid_gamma(f, params.L, params.n), dtype=float)
     else:  # the analytic estimates of model.md section 5 hold for a pure sine only

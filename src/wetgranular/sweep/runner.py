@@ -41,7 +41,6 @@ from __future__ import annotations
 import json
 import logging
 import os
-import sys
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -267,33 +266,20 @@ class Report:
 def progress_bar(
     total: int, enabled: bool | None, desc: str, unit: str = "cell", initial: int = 0
 ):
-    """The sweeps' tqdm bar: on a terminal by default, shown after one second, not left.
+    """The sweeps' progress: :func:`wetgranular.base.io.progress_bar`, the package's one.
+
+    A tqdm bar on a terminal (shown after one second), one line per 10 % when stderr is not
+    a terminal and progress is asked for, nothing with ``False``.
 
     Examples
     --------
     >>> from wetgranular.sweep.runner import progress_bar
     >>> bar = progress_bar(10, False, "test")
-    >>> bar.disable, bar.total
-    (True, 10)
     >>> bar.close()
     """
-    if enabled is None:
-        enabled = sys.stdout.isatty() and sys.stderr.isatty()
-    # tqdm.auto only when a bar is shown: in a notebook without ipywidgets its import warns
-    if enabled:
-        from tqdm.auto import tqdm
-    else:
-        from tqdm import tqdm
-    return tqdm(
-        total=total,
-        initial=initial,
-        unit=unit,
-        unit_scale=unit == "cell",
-        desc=desc,
-        delay=1.0,
-        disable=not enabled,
-        leave=False,
-    )
+    from ..base.io import progress_bar as one_bar
+
+    return one_bar(total, enabled, desc, unit, initial=initial, unit_scale=unit == "cell")
 
 
 def _local(fn: Callable[..., Any], args: tuple, threads: int | None) -> Any:

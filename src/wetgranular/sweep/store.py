@@ -281,6 +281,9 @@ class SweepStore:
             raise RuntimeError(f"sweep incomplete: blocks {sorted(missing)[:5]} missing")
         ds = xr.open_zarr(self.zpath, consolidated=False).load()
         if self.out.suffix == ".zarr":
+            from ..base.io import consolidate_zarr
+
+            consolidate_zarr(self.zpath)  # xr.open_zarr opens it without a warning
             # inside an all-or-nothing command the move waits for its other outputs; if they
             # fail the store stays the checkpoint (keep), complete, for --resume
             commit(self.zpath, self.out, keep=True)
@@ -316,5 +319,7 @@ def write_dataset(ds, out: str | os.PathLike) -> Path:
         if out.suffix == ".nc":
             ds.to_netcdf(tmp, engine="h5netcdf")
         else:
-            ds.to_zarr(tmp, mode="w", consolidated=False)
+            from ..base.io import write_zarr
+
+            write_zarr(ds, tmp)
     return out

@@ -1,0 +1,152 @@
+"""Every --json names its schema and carries the units of its numbers (issue 25).
+
+One helper (:func:`wetgranular.base.io.json_document`, through ``echo_json``) builds every
+document: ``"schema": "wetgranular.NAME/VERSION"``, the data, and ``"units"`` listing a unit
+for every key under which a number appears; integral counts (``cycles``) are integers.
+"""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from wetgranular.base.io import JSON_SCHEMAS, JSON_UNITS, json_document, missing_units
+from wetgranular.model.params import PARAM_INFO
+
+from .conftest import run
+
+COMMANDS = [
+    ("params", ["params", "--json"]),
+    ("point", ["point", "--f", "60", "--gamma", "20", "--json", "--basins", "4"]),
+    ("boundaries", ["boundaries", "in/diag.nc", "--json", "--min-cells", "1"]),
+    (
+        "bifurcation",
+        ["bifurcation", "--f", "60", "--gamma", "10:12:1", "--impacts", "8", "--json"],
+    ),
+    ("onset-observables", ["onset-observables", "in/obs.csv", "--json"]),
+    ("stability", ["stability", "in/obs.csv", "--json"]),
+    (
+        "strobe",
+        ["strobe", "in/stack.npy", "--frames-per-cycle", "2", "--max-period", "3", "--json"],
+    ),
+    ("accel", ["accel", "in/trace0.csv", "in/trace1.csv", "--f", "60", "--json"]),
+    ("mobility", ["mobility", "in/stack.npy", "--bead-px", "4", "--npy", "m.npy", "--json"]),
+    ("melt", ["melt", "in/stack.npy", "in/stack2.npy", "--gamma", "1,2", "--json"]),
+    ("calibrate", ["calibrate", "in/edges.csv", "--json", "--quiet"]),
+    (
+        "compare",
+        ["compare", "in/obs.csv", "--gamma", "5:30:0.5", "--gamma-tilde", "0.5:3:0.25"]
+        + ["--no-refine", "--json", "--quiet"],
+    ),
+    (
+        "design",
+        ["design", "--period", "2", "--class", "I", "--vary", "mass=90g:130g:2"]
+        + ["--nf", "4", "--ngamma", "6", "--out", "des", "--json", "--quiet"],
+    ),
+    (
+        "lattice",
+        ["lattice", "--f", "50", "--gamma", "17.3", "--size", "8", "--cycles", "8"]
+        + ["--out", "lat", "--json", "--quiet"],
+    ),
+    (
+        "pattern",
+        ["pattern", "--k", "2", "--grid-size", "16", "--box", "16", "--radius", "4"]
+        + ["--t-end", "2", "--saves", "2", "--strobe-cycles", "4", "--out", "pat", "--json"]
+        + ["--quiet"],
+    ),
+]
+
+
+@pytest.mark.parametrize(("schema", "argv"), COMMANDS, ids=[c[0] for c in COMMANDS])
+def test_every_json_has_schema_and_units(schema, argv, ws, capsys):
+    code, out, err = run(argv, capsys)
+    assert code == 0, err
+    doc = json.loads(out)
+    assert doc["schema"] == f"wetgranular.{schema}/{JSON_SCHEMAS[schema]}"
+    assert missing_units(doc) == []
+    assert all(isinstance(u, str) and u for u in doc["units"].values())
+
+
+def test_point_json_integral_cycles_and_units(ws, capsys):
+    code, out, err = run(["point", "--f", "60", "--gamma", "20", "--json"], capsys)
+    assert code == 0, err
+    doc = json.loads(out)
+    assert doc["cycles"] == 4
+    assert isinstance(doc["cycles"], int)  # "cycles": 4, not 4.0
+    assert doc["units"]["lid_impact_phase"] == "rad"
+    assert doc["units"]["f"] == "Hz"
+    assert doc["units"]["lyapunov"] == "1/cycle"  # null here, its unit still given
+
+
+def test_boundaries_json_keeps_the_old_class_key_for_one_release(ws, capsys):
+    argv = ["diagram", "--f", "40:60:5", "--gamma", "0:24:1", "--out", "b.nc", "--quiet"]
+    code, out, err = run(argv, capsys)
+    assert code == 0, err
+    code, out, err = run(["boundaries", "b.nc", "--json", "--min-cells", "1"], capsys)
+    assert code == 0, err
+    assert missing_units(json.loads(out)) == []
+    regions = json.loads(out)["regions"]
+    assert regions
+    assert all(r["class"] == r["orbit_class"] for r in regions)
+    code, out, err = run(["boundaries", "b.nc", "--csv", "--min-cells", "1"], capsys)
+    header = out.splitlines()[0].split(",")
+    assert header[2] == "orbit_class"
+    assert header[-1] == "class"
+
+
+def test_json_document_helper():
+    doc = json_document([{"f": 60.0, "gamma": 2.0, "x_mm": 1.0}], "boundaries", key="regions")
+    assert list(doc) == ["schema", "regions", "units"]
+    assert doc["units"] == {"f": "Hz", "gamma": "1", "x_mm": "mm"}
+    assert missing_units({"units": {}, "a": [1, 2]}) == ["a"]
+    with pytest.raises(ValueError, match="schema"):
+        json_document({}, "no-such-thing")
+
+
+def test_parameter_units_match_their_metadata():
+    for name, info in PARAM_INFO.items():
+        if name in JSON_UNITS:
+            assert JSON_UNITS[name] == (info.get("unit") or "1") or (
+                name == "cycle_cap" and JSON_UNITS[name] == "cycle"
+            ), name
+
+
+def test_dem_documents_have_units_for_every_number():
+    """The DEM needs Yade; its keys are checked against the units table without a run."""
+    from wetgranular.base.io import json_unit
+    from wetgranular.dem.compare import PHASE_KINDS, TABLE_COLUMNS
+    from wetgranular.dem.run import DEM_UNITS
+
+    text = {"model_state", "model_class", "dem_state", "dem_class", "model_neff_state"}
+    text |= {"model_neff_class", "period_agrees", "class_agrees"}
+    for key in TABLE_COLUMNS:
+        if key not in text:
+            assert json_unit(key, DEM_UNITS) is not None, key
+    for kind in PHASE_KINDS:
+        assert json_unit(f"diff_{kind}", DEM_UNITS) == "rad"
+    analysis = ["period", "phases", "spreads", "n_ref", "height_spread", "patch_spread"]
+    summary = ["f", "gamma", "z0", "beads", "cycles", "cell_side", "h_dem", "mass"]
+    pulloff = ["n_eff", "F_b_eff", "pull_at_detach", "contacts_per_area", "bridges_at_peak"]
+    pulloff += ["ratio_to_model", "contacts_ratio_to_model", "F_b_model", "n_model"]
+    for key in analysis + summary + pulloff + ["window", "wall_seconds", "steps", "threads"]:
+        assert json_unit(key, DEM_UNITS) is not None, key
+    doc = json_document({"phases": {"impact_lid": 1.0}, "cycles": 4.0}, "dem", units=DEM_UNITS)
+    assert doc["units"]["phases"] == "rad"
+    assert doc["cycles"] == 4
+
+
+def test_trajectory_csv_writes_the_events_beside_it(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    argv = ["trajectory", "--f", "60", "--gamma", "20", "--cycles", "4", "--csv", "traj.csv"]
+    code, out, err = run(argv, capsys)
+    assert code == 0, err
+    events = (tmp_path / "traj_events.csv").read_text().splitlines()
+    assert events[0] == "kind,time_s,phase_rad,velocity_m_s,position_m"
+    assert len(events) > 2
+    assert "wrote traj_events.csv" in out
+    assert (tmp_path / "traj.csv").read_text().startswith("t_s,periods,z_m,bottom_m,lid_m")
+    code, out, err = run([*argv[:-1], "t2.csv", "--events", "ev.csv"], capsys)
+    assert code == 0, err
+    assert (tmp_path / "ev.csv").exists()
+    assert not (tmp_path / "t2_events.csv").exists()
