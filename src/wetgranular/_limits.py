@@ -11,6 +11,10 @@ traces, fields) estimates their bytes first and calls :func:`check_memory`:
 The message names the parameter, the estimate and the cap, e.g.
 ``f='20:120:1e-9' is not allowed: the diagram needs about 1.4 TiB, more than the 9.8 GiB of
 memory available``.
+
+Time is estimated the same way (:func:`check_time`, :func:`check_budget`): a run expected to
+take longer than :data:`MAX_SECONDS` (one hour) on the cores available is refused unless
+``--force`` is given, one longer than :data:`HARD_SECONDS` (a week) always.
 """
 
 from __future__ import annotations
@@ -19,7 +23,18 @@ import os
 
 from .errors import InputError
 
-__all__ = ["available_memory", "check_memory", "format_bytes", "HARD_FRACTION"]
+__all__ = [
+    "available_memory",
+    "check_memory",
+    "check_time",
+    "check_budget",
+    "orbit_seconds",
+    "cores",
+    "format_bytes",
+    "format_seconds",
+    "HARD_FRACTION",
+    "MAX_SECONDS",
+]
 
 #: Fraction of the available memory a command may plan to use.
 HARD_FRACTION = 0.8
@@ -114,3 +129,127 @@ def check_memory(
             f"of {format_bytes(soft)} (use --force / force=True to lift it)"
         )
     return nbytes
+
+
+# ------------------------------------------------------------------------------ time
+#: Core-seconds one orbit classification takes (a diagram cell, one start of ``--basins``,
+#: one value of a continuation or an orbit diagram): measured 4-7e-6 s on the default diagram
+#: grid and ``--basins 64`` there, at the default cycle cap of 400 cycles; chaotic orbits run
+#: to the cap, so the estimate scales with it.
+ORBIT_SECONDS = 2.0e-5
+
+#: Core-seconds of one macro step of one lattice column (``wetgranular lattice``): measured
+#: 1.2-4e-6 s (Gamma 5 and 20, 64 x 64 columns).
+COLUMN_STEP_SECONDS = 2.0e-6
+
+#: Longest run (estimated wall time) a command starts without ``--force``: one hour.
+MAX_SECONDS = 3600.0
+
+#: Longest run (estimated wall time) a command starts even with ``--force``: one week.
+HARD_SECONDS = 7 * 86400.0
+
+
+def cores(workers: int | None = None) -> int:
+    """Cores a run may use: ``workers``, else the CPUs this process may run on."""
+    if workers is not None:
+        return max(1, int(workers))
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):  # pragma: no cover - not Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def orbit_seconds(n_orbits: float, *, cycle_cap: int = 400, workers: int | None = None) -> float:
+    """Estimated wall time of ``n_orbits`` orbit classifications (see :data:`ORBIT_SECONDS`)."""
+    return float(n_orbits) * ORBIT_SECONDS * max(1.0, cycle_cap / 400.0) / cores(workers)
+
+
+def format_seconds(s: float) -> str:
+    """``5400`` -> ``'1.5 h'``."""
+    for unit, size in (("years", 365.25 * 86400), ("days", 86400), ("h", 3600), ("min", 60)):
+        if s >= size:
+            return f"{s / size:.3g} {unit}"
+    return f"{s:.3g} s"
+
+
+def check_time(
+    name: str,
+    seconds: float,
+    *,
+    value: object = None,
+    what: str = "the run",
+    force: bool = False,
+    hint: str = "",
+) -> float:
+    """Refuse a run whose estimated wall time exceeds :data:`MAX_SECONDS` (unless ``force``).
+
+    Parameters
+    ----------
+    name : str
+        Parameter (or parameters) that set the work, named in the message.
+    seconds : float
+        Estimated wall time (s).
+    value : object, optional
+        The value quoted in the message.
+    what : str
+        What takes the time (``"the basins of 1e+07 starts"``).
+    force : bool
+        Lift the one-hour cap (never the one-week :data:`HARD_SECONDS`).
+    hint : str
+        What to change instead (``"use a larger --step"``), added to the message.
+
+    Returns
+    -------
+    float
+        ``seconds``.
+
+    Raises
+    ------
+    InputError
+        If the estimate exceeds a cap.
+    """
+    head = f"{name}={value!r}" if value is not None else name
+    tail = f"; {hint}" if hint else ""
+    if seconds > HARD_SECONDS:
+        raise InputError(
+            f"{head} is not allowed: {what} would take about {format_seconds(seconds)} "
+            f"(estimated on {cores()} cores), more than the {format_seconds(HARD_SECONDS)} "
+            f"allowed{tail}"
+        )
+    if seconds > MAX_SECONDS and not force:
+        raise InputError(
+            f"{head} is not allowed: {what} would take about {format_seconds(seconds)} "
+            f"(estimated on {cores()} cores), more than {format_seconds(MAX_SECONDS)}{tail} "
+            "(or use --force / force=True to run it)"
+        )
+    return seconds
+
+
+def check_budget(
+    name: str,
+    *,
+    value: object = None,
+    what: str = "the run",
+    nbytes: float = 0.0,
+    seconds: float = 0.0,
+    soft: float | None = None,
+    force: bool = False,
+    hint: str = "",
+) -> None:
+    """Check the memory (:func:`check_memory`) and then the time (:func:`check_time`) of a run.
+
+    The one check every command calls with its estimates before its first allocation.
+
+    Examples
+    --------
+    >>> from wetgranular._limits import check_budget
+    >>> from wetgranular.errors import InputError
+    >>> check_budget("basins", value=64, what="the basins", nbytes=1e3, seconds=10.0)
+    >>> try:
+    ...     check_budget("basins", value=10**9, what="the basins", seconds=1e9)
+    ... except InputError as err:
+    ...     print(str(err).split(":")[0])
+    basins=1000000000 is not allowed
+    """
+    check_memory(name, nbytes, value=value, what=what, soft=soft, force=force)
+    check_time(name, seconds, value=value, what=what, force=force, hint=hint)

@@ -286,6 +286,54 @@ def range_size(name: str, text: str, unit: str = "") -> int:
     return grid_count(name, start, stop, step, shown=text, max_values=math.inf)
 
 
+#: Bytes per start of ``--basins``: the start table (n x 5 floats) and its construction.
+BASIN_START_BYTES = 72
+
+
+def check_basins(
+    basins: int,
+    cells: int,
+    params: Params,
+    *,
+    force: bool = False,
+    workers: int | None = None,
+    cell_bytes: float = 0.0,
+    copies: int = 1,
+) -> None:
+    """Refuse ``--basins N`` on ``cells`` points whose memory or time is too large.
+
+    Parameters
+    ----------
+    basins : int
+        Starts per cell (already an integer >= 1).
+    cells : int
+        Points (cells) that get ``basins`` starts each.
+    params : Params
+        For the cycle cap (a chaotic orbit runs to it).
+    force : bool
+        Lift the one-hour time cap (``--force``).
+    workers : int, optional
+        Cores used (default all).
+    cell_bytes : float
+        Memory of the rest of the run (bytes), checked with the starts.
+    copies : int
+        Orbits per start (2 for an up and a down continuation).
+    """
+    from .._limits import check_budget, cores, orbit_seconds
+
+    orbits = float(basins) * cells * copies
+    used = min(cores(workers), max(1, int(cells)))  # the cells run in parallel, not the starts
+    check_budget(
+        "basins",
+        value=basins,
+        what=f"{orbits:.3g} orbits ({basins} starts x {cells} cells)",
+        nbytes=BASIN_START_BYTES * float(basins) + cell_bytes,
+        seconds=orbit_seconds(orbits, cycle_cap=params.cycle_cap, workers=used),
+        force=force,
+        hint="use fewer starts or cells",
+    )
+
+
 def echo_json(obj: Any) -> None:
     """Print ``obj`` as JSON on stdout (NaN and inf become null)."""
 

@@ -12,13 +12,53 @@ import typer
 from .._io import all_or_nothing, check_outputs, write_text
 from ..errors import InputError
 from ..params import Params
-from ._common import app, echo_json, param_command, parse_range, preset_input
+from ._common import (
+    app,
+    echo_json,
+    number_option,
+    param_command,
+    parse_range,
+    preset_input,
+    range_size,
+)
 
 __all__ = ["bifurcation_cmd", "coexistence_cmd"]
 
 
 def _zarr(path: Path | None) -> bool:
     return path is not None and path.suffix.lower() == ".zarr"
+
+
+#: Bytes per recorded impact: phase (8), wall (1), stick flag (1), and the dataset's copies.
+IMPACT_BYTES = 30
+
+#: Core-seconds per recorded impact beyond the orbit's classification.
+IMPACT_SECONDS = 2e-6
+
+
+def _check_bifurcation_size(
+    axis: str, shown: str, values: int, impacts: int, params: Params, continuation, force: bool
+) -> None:
+    """Refuse an orbit diagram whose arrays or run time are too large, before allocating.
+
+    The message names the swept axis, or ``impacts`` when they are the larger factor.
+    """
+    from .._limits import check_budget, cores, orbit_seconds
+    from ..core.record import NK
+
+    used = 1 if continuation is not None else min(cores(), values)  # a continuation is serial
+    seconds = orbit_seconds(values, cycle_cap=params.cycle_cap, workers=used)
+    seconds += float(values) * impacts * IMPACT_SECONDS / used
+    by_impacts = impacts > values
+    check_budget(
+        "impacts" if by_impacts else axis,
+        value=impacts if by_impacts else shown,
+        what=f"the orbit diagram of {values:.3g} values x {impacts:.3g} impacts",
+        nbytes=float(values) * (impacts * IMPACT_BYTES + 8 * NK + 64),
+        seconds=seconds,
+        force=force,
+        hint="use fewer values or impacts",
+    )
 
 
 @app.command("bifurcation")
@@ -30,7 +70,9 @@ def bifurcation_cmd(
     gamma: str = typer.Option(
         "6:30:0.01", "--gamma", help="Gamma range start:stop:step, or one value with an f range."
     ),
-    impacts: int = typer.Option(200, "--impacts", help="Impacts recorded per value (>= 1)."),
+    impacts: str = number_option(
+        "--impacts", 200, "Impacts recorded per value", low=1, integer=True
+    ),
     continuation: str | None = typer.Option(
         None, "--continuation", help="up|down: each value starts where the previous stopped."
     ),
@@ -39,16 +81,18 @@ def bifurcation_cmd(
     csv_out: Path | None = typer.Option(None, "--csv", help="Every impact as CSV."),
     nc_out: Path | None = typer.Option(None, "--nc", help="Dataset (.nc or .zarr)."),
     locate: bool = typer.Option(True, "--locate/--no-locate", help="Bisect period doublings."),
+    force: bool = typer.Option(False, "--force", help="Run above the one-hour time cap."),
 ) -> None:
     """Orbit (bifurcation) diagram: impact phases of the attractor against Gamma or f."""
     from ..attractors import bifurcation
 
+    nf, ng = range_size("f", f, "Hz"), range_size("gamma", gamma)
+    if nf > 1 and ng > 1:
+        raise InputError(f"f={f!r} is not allowed together with a Gamma range: sweep one")
+    axis, shown = ("f", f) if nf > 1 else ("gamma", gamma)
+    _check_bifurcation_size(axis, shown, nf * ng, impacts, params, continuation, force)
     fa = parse_range("f", f, "Hz")
     ga = parse_range("gamma", gamma)
-    if fa.size > 1 and ga.size > 1:
-        raise InputError(f"f={f!r} is not allowed together with a Gamma range: sweep one")
-    if impacts < 1:
-        raise InputError(f"impacts={impacts!r} is not allowed: an integer >= 1")
     if continuation not in (None, "up", "down"):
         raise InputError(f"continuation={continuation!r} is not allowed: one of up, down")
     check_outputs(

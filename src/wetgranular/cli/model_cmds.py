@@ -11,7 +11,15 @@ import typer
 from .._io import all_or_nothing, check_outputs, write_text
 from ..errors import InputError
 from ..params import Params, range_help
-from ._common import app, echo_json, param_command, parse_float, preset_input
+from ._common import (
+    app,
+    check_basins,
+    echo_json,
+    number_option,
+    param_command,
+    parse_float,
+    preset_input,
+)
 
 __all__ = ["params_cmd", "point_cmd", "trajectory_cmd"]
 
@@ -74,13 +82,21 @@ def point_cmd(
         ..., "--gamma", help="Peak acceleration Gamma: " + range_help("gamma")
     ),
     json_out: bool = typer.Option(False, "--json", help="Print JSON."),
-    basins: int | None = typer.Option(
-        None, "--basins", help="Also list the coexisting attractors from N starts."
+    basins: str | None = number_option(
+        "--basins",
+        None,
+        "Also list the coexisting attractors from N starts",
+        low=1,
+        integer=True,
+        optional=True,
     ),
+    force: bool = typer.Option(False, "--force", help="Run --basins above the one-hour cap."),
 ) -> None:
     """Periodicity, orbit class and chaos indicator at one (f, Gamma) point."""
     from ..model import periodicity
 
+    if basins is not None:
+        check_basins(basins, 1, params, force=force)
     res = periodicity(params, _freq(f), _gamma(gamma))
     bas = None
     if basins is not None:

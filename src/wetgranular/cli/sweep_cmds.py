@@ -15,6 +15,7 @@ from ..errors import InputError
 from ..params import Params
 from ._common import (
     app,
+    check_basins,
     echo_json,
     number_option,
     param_command,
@@ -39,21 +40,46 @@ def _check_out(
     check_output(out, name, suffixes=suffixes, directory=directory)
 
 
-def _check_cells(f: str, gamma: str, force: bool, copies: int = 1) -> None:
-    """Refuse a grid whose diagram would not fit in memory, before building its axes."""
-    from .._limits import check_memory
+def _check_cells(
+    f: str,
+    gamma: str,
+    force: bool,
+    copies: int = 1,
+    *,
+    params: Params | None = None,
+    basins: int | None = None,
+    continuation: str | None = None,
+    workers: int | None = None,
+) -> None:
+    """Refuse a grid whose diagram would not fit in memory or in an hour, before its axes."""
+    from .._limits import check_budget, orbit_seconds
     from ..sweep import MAX_CELLS
     from ..sweep.blocks import DIAGRAM_BYTES_PER_CELL
 
     nf, ng = range_size("f", f, "Hz"), range_size("gamma", gamma)
-    check_memory(
+    cap = params.cycle_cap if params is not None else 400
+    runs = 2 if continuation == "both" else 1
+    check_budget(
         "f/gamma",
-        copies * nf * ng * DIAGRAM_BYTES_PER_CELL,
         value=f"{f} x {gamma}",
         what=f"the diagram of {nf}x{ng} cells",
+        nbytes=copies * nf * ng * DIAGRAM_BYTES_PER_CELL,
+        seconds=0.0 if basins else orbit_seconds(runs * nf * ng, cycle_cap=cap, workers=workers),
         soft=MAX_CELLS * DIAGRAM_BYTES_PER_CELL,
         force=force,
+        hint="use larger steps",
     )
+    if basins and params is not None:
+        # per cell: max_attractors (8) x (fraction, state, periods, lid) and their kernels
+        check_basins(
+            basins,
+            nf * ng,
+            params,
+            force=force,
+            workers=workers,
+            cell_bytes=nf * ng * (copies * DIAGRAM_BYTES_PER_CELL + 8 * 12 + 2),
+            copies=runs,
+        )
 
 
 def _is_zarr(out: Path | None) -> bool:
@@ -99,8 +125,13 @@ def diagram_cmd(
     observations: Path | None = typer.Option(
         None, "--observations", help="States table: observed pattern ranges on the figure."
     ),
-    basins: int | None = typer.Option(
-        None, "--basins", help="Find coexisting attractors from N starts per cell."
+    basins: str | None = number_option(
+        "--basins",
+        None,
+        "Find coexisting attractors from N starts per cell",
+        low=1,
+        integer=True,
+        optional=True,
     ),
     continuation: str | None = typer.Option(
         None, "--continuation", help="up|down|both: each cell starts where the previous stopped."
@@ -126,7 +157,17 @@ def diagram_cmd(
     from ..regions import boundaries
     from ..sweep import STATE_FLAGS, diagram
 
-    _check_cells(f, gamma, force)
+    if workers is not None and workers < 1:
+        raise InputError(f"workers={workers!r} is not allowed: an integer >= 1")
+    _check_cells(
+        f,
+        gamma,
+        force,
+        params=params,
+        basins=basins,
+        continuation=continuation,
+        workers=workers,
+    )
     fa = parse_range("f", f, "Hz")
     ga = parse_range("gamma", gamma)
     check_outputs(
