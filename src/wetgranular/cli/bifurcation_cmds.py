@@ -183,7 +183,10 @@ def onset_observables_cmd(
     observations: Path = typer.Argument(..., help="Observation CSV (run,direction,f_Hz,...)."),
     preset: str = typer.Option("A", "--preset", help="Parameter set of rows without one."),
     json_out: bool = typer.Option(False, "--json", help="Print JSON instead of a table."),
-    step: float = typer.Option(0.05, "--step", help="Gamma step of the model continuation."),
+    step: str = number_option(
+        "--step", 0.05, "Gamma step of the model continuation", low=0.0, low_open=True
+    ),
+    force: bool = typer.Option(False, "--force", help="Run above the one-hour time cap."),
 ) -> None:
     """The model's lid impact velocity and dissipated energy at every observed onset.
 
@@ -193,9 +196,9 @@ def onset_observables_cmd(
     from ..experiment import load_observations
     from ..experiment.onset_observables import onset_observables
 
-    if not step > 0:
-        raise InputError(f"step={step!r} is not allowed: a Gamma step > 0")
-    rows = onset_observables(load_observations(observations), experiment_preset=preset, step=step)
+    rows = onset_observables(
+        load_observations(observations), experiment_preset=preset, step=step, force=force
+    )
     if json_out:
         echo_json({"units": {k: v[0] for k, v in OBSERVABLE_UNITS.items()},
                    "onsets": [r.to_dict() for r in rows]})  # fmt: skip

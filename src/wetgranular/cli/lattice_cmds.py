@@ -25,6 +25,67 @@ def _int(name: str, text: str, low: int) -> int:
     return int(x)
 
 
+def _check_lattice_size(size: int, cycles: int, lp, shown: dict, force: bool) -> None:
+    """Refuse a run whose arrays or run time are too large, before the first allocation.
+
+    Memory: per column the recorded strobe heights of every cycle (float32), their grid and
+    field copies, the order-parameter snapshots and the phase-resolved frames; time: columns
+    x cycles x macro steps (:data:`wetgranular._limits.COLUMN_STEP_SECONDS`).
+    """
+    from .._limits import COLUMN_STEP_SECONDS, check_budget, cores
+
+    cells = float(size) * size
+    columns = math.pi / 4.0 * cells
+    frames = 6 * lp.frames_per_cycle
+    nbytes = cells * (cycles * 40.0 + frames * 48.0 + 600.0)
+    seconds = columns * cycles * lp.steps_per_cycle * COLUMN_STEP_SECONDS / cores()
+    # name the option that drives the estimate most
+    share = {"size": cells / 16384.0, "cycles": cycles / 500.0}
+    if lp.steps_per_cycle != 60:
+        share["steps_per_cycle"] = lp.steps_per_cycle / 60.0
+    name = max(share, key=share.get)
+    check_budget(
+        name,
+        value=shown[name],
+        what=f"the lattice of {columns:.3g} columns x {cycles:.3g} cycles x "
+        f"{lp.steps_per_cycle} steps",
+        nbytes=nbytes,
+        seconds=seconds,
+        force=force,
+        hint="use a smaller --size, fewer --cycles or --steps-per-cycle",
+    )
+
+
+def _load_init(path: str, size: int):
+    """Read an ``--init`` hold-time array, checking its header before loading the data."""
+    import numpy as np
+
+    from .._io import check_input
+
+    check_input(path, "init")
+    bad = f"init={path!r} is not allowed: "
+    try:
+        with open(path, "rb") as fh:
+            version = np.lib.format.read_magic(fh)
+            read = (
+                np.lib.format.read_array_header_1_0
+                if version == (1, 0)
+                else np.lib.format.read_array_header_2_0
+            )
+            shape, _fortran, dtype = read(fh)
+    except (OSError, ValueError, SyntaxError, TypeError) as exc:
+        raise InputError(bad + f"not a .npy array file ({exc})") from None
+    if dtype.kind not in "biuf":
+        raise InputError(bad + f"{dtype} values; hold times are numbers (cycles)")
+    if tuple(shape) != (size, size):
+        raise InputError(bad + f"an array of shape {tuple(shape)}; --size {size} needs "
+                         f"{(size, size)}")  # fmt: skip
+    try:
+        return np.load(path, allow_pickle=False)
+    except (OSError, ValueError) as exc:
+        raise InputError(bad + f"cannot read it ({exc})") from None
+
+
 @app.command("lattice")
 @param_command
 @all_or_nothing()  # every file of the folder appears together or none
@@ -74,6 +135,7 @@ def lattice_cmd(
     movie: str = typer.Option("gif", "--movie", help="Movie format: gif or mp4."),
     fields: str = typer.Option("nc", "--fields", help="Field file format: nc or zarr."),
     camera_noise: str = typer.Option("0.03", "--camera-noise", help="Camera noise (0..1)."),
+    force: bool = typer.Option(False, "--force", help="Run above the one-hour time cap."),
 ) -> None:
     """Run the lattice of coupled bouncing columns and write figures, stacks, fields, summary.
 
@@ -84,8 +146,6 @@ def lattice_cmd(
     strobe.tif, camera.tif, camera_phases.tif, movie.gif|mp4, fields.nc|zarr, tips.csv and
     summary.json into --out.
     """
-    import numpy as np
-
     from ..lattice import LatticeParams, run_lattice
     from ..lattice.analysis import analyse
     from ..lattice.output import check_out, write_outputs
@@ -123,12 +183,11 @@ def lattice_cmd(
     noise = parse_float("camera_noise", camera_noise, "")
     if not 0 <= noise <= 1:
         raise InputError(f"camera_noise={camera_noise!r} is not allowed: a number in [0, 1]")
+    shown = {"size": size, "cycles": cycles, "steps_per_cycle": steps_per_cycle}
+    _check_lattice_size(lp.size, ncyc, lp, shown, force)
     init_arg: object = init
     if init.lower().endswith(".npy"):
-        try:
-            init_arg = np.load(init, allow_pickle=False)
-        except (OSError, ValueError) as exc:
-            raise InputError(f"init={init!r} is not allowed: cannot read it ({exc})") from None
+        init_arg = _load_init(init, lp.size)
     else:
         init_arg = init.lower()
     progress = not quiet and sys.stderr.isatty()

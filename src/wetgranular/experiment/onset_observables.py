@@ -76,12 +76,24 @@ def _path(gamma: float, direction: str, step: float, gamma_max: float) -> np.nda
     return np.append(gamma, np.arange(gamma + step, top + 1e-9, step))
 
 
+#: Bytes per value of a model continuation: its kernel record and the results kept per cell.
+VALUE_BYTES = 1400
+
+
+def _path_size(gamma: float, direction: str, step: float, gamma_max: float) -> float:
+    """Number of values :func:`_path` returns, without building it."""
+    if direction == "up":
+        return math.ceil(max(gamma - 1e-9, 0.0) / step) + 1.0
+    return math.floor((max(gamma_max, gamma) + 1e-9 - gamma) / step) + 1.0
+
+
 def onset_observables(
     obs: Observations,
     *,
     experiment_preset: str = "A",
     step: float = 0.05,
     gamma_max: float = 40.0,
+    force: bool = False,
 ) -> list[OnsetObservables]:
     """The model's observables at every observed pattern onset (see the module docstring).
 
@@ -95,22 +107,51 @@ def onset_observables(
         Gamma step of the model's continuation (> 0).
     gamma_max : float
         Start of the downward continuations.
+    force : bool
+        Run a continuation estimated to take more than an hour
+        (:func:`wetgranular._limits.check_time`).
 
     Returns
     -------
     list of OnsetObservables
+
+    Raises
+    ------
+    InputError
+        For a step <= 0, or one so small that the continuations would not fit in memory or
+        take more than an hour (checked before any allocation).
     """
+    from .._limits import check_budget, orbit_seconds
     from ..attractors import OBSERVABLES, continuation_points, observables_points
     from ..core import STATE_CODES
     from .compare import _load_params
 
     if not (isinstance(step, (int, float)) and math.isfinite(step) and step > 0):
         raise bad_value("step", step, "a Gamma step > 0")
-    out = []
+    plan = []
+    longest, total, cap = 0.0, 0.0, 400
     for exp_preset in obs.presets:
         label = exp_preset or experiment_preset
         p = _load_params(label)
         diag = stability_diagram(obs.select(preset=exp_preset))
+        plan.append((label, p, diag))
+        cap = max(cap, p.cycle_cap)
+        for state in _PATTERNS:
+            for direction in ("up", "down"):
+                for b in diag.get(state, "lower", direction):
+                    n = _path_size(float(b.gamma), direction, step, gamma_max)
+                    longest, total = max(longest, n), total + n
+    check_budget(
+        "step",
+        value=step,
+        what=f"the continuations of {total:.3g} Gamma values",
+        nbytes=longest * VALUE_BYTES,
+        seconds=orbit_seconds(total, cycle_cap=cap, workers=1),  # each one is serial
+        force=force,
+        hint="use a larger step",
+    )
+    out = []
+    for label, p, diag in plan:
         for state in _PATTERNS:
             for direction in ("up", "down"):
                 for b in diag.get(state, "lower", direction):
