@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import typer
 
-from ..errors import bad_value, check_values
+from ..errors import InputError, bad_value, check_values
 from ._common import app, echo_json, fail, number_option, parse_float, parse_range
 
 FIG = (".png", ".pdf", ".svg")
@@ -158,8 +158,13 @@ def mobility(
     phase_offset: str = PHASE_OFFSET_OPT,
     dt: int = number_option("--dt", 1, "Frame lag of the pairs (frames)", low=1, integer=True),
     per_cycle: bool = typer.Option(False, "--per-cycle", help="One map per drive cycle."),
-    phase_bins: int | None = typer.Option(
-        None, "--phase-bins", help="One map per drive-phase bin (N equal bins)."
+    phase_bins: str | None = number_option(
+        "--phase-bins",
+        None,
+        "One map per drive-phase bin (N equal bins)",
+        low=1,
+        integer=True,
+        optional=True,
     ),
     normalized: bool = typer.Option(
         False, "--normalized", help="Local correlation coefficient instead of C."
@@ -393,20 +398,45 @@ def synth(
     frequencies: str = typer.Option(
         "40,50,60,70", "--frequencies", help="observations: drive frequencies (Hz), a,b,c."
     ),
-    offset: float = typer.Option(
-        0.0, "--offset", help="observations: Gamma shift of the model onsets (energy threshold)."
+    offset: float = number_option(
+        "--offset",
+        0.0,
+        "observations: Gamma shift of the model onsets (energy threshold)",
+        low=-100.0,
+        high=100.0,
     ),
-    hysteresis: float = typer.Option(
-        0.5, "--hysteresis", help="observations: up-minus-down shift of the edges."
+    hysteresis: float = number_option(
+        "--hysteresis",
+        0.5,
+        "observations: up-minus-down shift of the edges",
+        low=-100.0,
+        high=100.0,
     ),
-    jitter: float = typer.Option(0.1, "--jitter", help="observations: run-to-run scatter."),
-    step: float = typer.Option(0.5, "--step", help="observations: Gamma step of the sweeps."),
+    jitter: float = number_option(
+        "--jitter", 0.1, "observations: run-to-run scatter", low=0.0, high=100.0
+    ),
+    step: float = number_option(
+        "--step",
+        0.5,
+        "observations: Gamma step of the sweeps",
+        low=0.0,
+        low_open=True,
+        high=100.0,
+    ),
 ) -> None:
     """Write synthetic data with known ground truth (for tests, examples and demos)."""
     from ..experiment.workflows import write_synthetic
 
-    obs_opts = None
+    obs_opts: dict | None = {"step": step, "hysteresis": hysteresis, "jitter": jitter}
+    if from_model is not None and kind != "observations":
+        raise bad_value("from_model", from_model, "only with `synth observations`")
     if from_model is not None:
+        from ._common import params_from_options
+
+        try:  # an unknown preset is refused before any work
+            params_from_options(from_model, {})
+        except InputError as exc:
+            raise InputError(str(exc).replace("preset=", "from_model=", 1)) from None
         try:
             freqs = [parse_float("frequencies", x, "Hz") for x in frequencies.split(",") if x]
         except ValueError:

@@ -325,11 +325,29 @@ def pair_groups(
     pairs = np.arange(start, stop - dt)
     if per_cycle:
         groups = timing.cycle_of(pairs) - int(timing.cycle_of(start))
+        _check_maps("per_cycle", True, (int(groups.max()) + 1) * Mo * No)
         return d, dt, start, stop, groups, (int(groups.max()) + 1, Mo, No)
     if phase_bins is not None:
+        if isinstance(phase_bins, bool) or int(phase_bins) != phase_bins or phase_bins < 1:
+            raise bad_value("phase_bins", phase_bins, "an integer >= 1")
+        if phase_bins > pairs.size:  # more bins than pairs: empty maps, checked before any
+            raise bad_value(
+                "phase_bins",
+                phase_bins,
+                f"at most {pairs.size} bins for the {pairs.size} frame pairs of the stack "
+                "(a bin without a pair is an empty map)",
+            )
+        _check_maps("phase_bins", phase_bins, int(phase_bins) * Mo * No)
         groups = timing.phase_bin(pairs, phase_bins)
         return d, dt, start, stop, groups, (int(phase_bins), Mo, No)
     return d, dt, start, stop, None, (Mo, No)
+
+
+def _check_maps(name: str, value: object, cells: float) -> None:
+    """Refuse maps (float64, plus the sums of the pairs) that would not fit in memory."""
+    from .._limits import check_memory
+
+    check_memory(name, 3 * 8 * float(cells), value=value, what=f"maps of {cells:.3g} pixels")
 
 
 def _stack(

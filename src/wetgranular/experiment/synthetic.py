@@ -13,6 +13,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -58,6 +59,45 @@ def planted_range(state: str, f: float) -> tuple[float, float]:
     return a0 + a1 * (f - 50.0), b0 + b1 * (f - 50.0)
 
 
+#: Bytes of one row of a states table in memory (a Gamma value and its frozenset of states).
+ROW_BYTES = 260
+
+#: Seconds to build one row of a synthetic states table (a Python loop).
+ROW_SECONDS = 3e-6
+
+
+def _sweep_grid(gamma_min: float, gamma_max: float, step: float, sweeps: int) -> np.ndarray:
+    """The swept Gamma values, after checking the step and the table's size."""
+    from .._limits import check_budget
+
+    for name, x in (("gamma_min", gamma_min), ("gamma_max", gamma_max)):
+        if not (isinstance(x, (int, float)) and math.isfinite(x)):
+            raise bad_value(name, x, "a finite Gamma")
+    if not (isinstance(step, (int, float)) and math.isfinite(step) and step > 0):
+        raise bad_value("step", step, "a finite Gamma step > 0")
+    if gamma_max < gamma_min:
+        raise bad_value("gamma_max", gamma_max, f"a Gamma >= gamma_min = {gamma_min:g}")
+    rows = (math.floor((gamma_max - gamma_min) / step + 0.5) + 1.0) * sweeps
+    check_budget(
+        "step",
+        value=step,
+        what=f"the states table of {rows:.3g} rows",
+        nbytes=rows * ROW_BYTES,
+        seconds=rows * ROW_SECONDS,
+        hint="use a larger step",
+    )
+    return np.round(np.arange(gamma_min, gamma_max + step / 2, step), 10)
+
+
+def _check_spread(hysteresis: float, jitter: float, offset: float = 0.0) -> None:
+    for name, x, low in (("hysteresis", hysteresis, None), ("jitter", jitter, 0.0),
+                         ("offset", offset, None)):  # fmt: skip
+        if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x):
+            raise bad_value(name, x, "a finite number" + (" >= 0" if low is not None else ""))
+        if low is not None and x < low:
+            raise bad_value(name, x, "a finite number >= 0")
+
+
 def synthetic_observations(
     frequencies=(35.0, 45.0, 55.0, 65.0),
     *,
@@ -98,8 +138,9 @@ def synthetic_observations(
     Observations
         The table; write it with :func:`~wetgranular.experiment.write_observations`.
     """
+    _check_spread(hysteresis, jitter)
+    grid = _sweep_grid(gamma_min, gamma_max, step, 2 * runs * len(frequencies))
     r = _rng(rng)
-    grid = np.round(np.arange(gamma_min, gamma_max + step / 2, step), 10)
     sweeps = []
     run = 0
     for f in frequencies:
@@ -246,6 +287,8 @@ def model_observations(
     """
     import wetgranular as wg
 
+    _check_spread(hysteresis, jitter, offset)
+    _sweep_grid(gamma_min, gamma_max, step, 2 * runs * len(frequencies))
     p = params if params is not None else wg.preset(str(preset))
     r = _rng(rng)
     regions = model_pattern_regions(p, frequencies, gamma_min=gamma_min, gamma_max=gamma_max)

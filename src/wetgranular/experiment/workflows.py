@@ -816,7 +816,9 @@ def write_synthetic(
     observations : dict, optional
         Keyword arguments of :func:`~wetgranular.experiment.synthetic.model_observations`
         (``preset``, ``frequencies``, ``offset``, ``hysteresis``, ``jitter``, ...); without
-        them the observation table comes from :data:`PLANTED_BOUNDARIES`.
+        them (or with only ``step``, ``hysteresis``, ``jitter``: keyword arguments of
+        :func:`~wetgranular.experiment.synthetic_observations`) the observation table comes
+        from :data:`PLANTED_BOUNDARIES`.
 
     Returns
     -------
@@ -839,13 +841,13 @@ def write_synthetic(
         from .observations import write_observations
 
         check_outputs(("out", out, (".csv",)))
-        if observations is not None:
+        if observations is not None and "preset" in observations:
             from .synthetic import model_observations
 
             obs = model_observations(rng=seed, **observations)
             data["planted"] = obs.planted
-        else:
-            obs = synthetic_observations(rng=seed)
+        else:  # the planted boundaries, with the sweep options given (step, hysteresis, ...)
+            obs = synthetic_observations(rng=seed, **(observations or {}))
         write_observations(obs, outp)
     elif kind == "stack":
         check_outputs(("out", out, (".tif", ".tiff", ".npy", ".cih")))
