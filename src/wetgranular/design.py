@@ -72,6 +72,8 @@ def parse_vary(text: str) -> dict[str, np.ndarray]:
             lo, hi = to_si(name, pieces[0], unit), to_si(name, pieces[1], unit)
         if hi < lo:
             raise bad_value("vary", part, "stop >= start")
+        if name in out:
+            raise bad_value("vary", part, f"each parameter once ({name} is varied twice)")
         out[name] = np.linspace(lo, hi, count)
     if not 1 <= len(out) <= 2:
         raise bad_value("vary", text, "one or two varied parameters")

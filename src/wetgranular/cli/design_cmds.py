@@ -14,17 +14,38 @@ from ._common import app, echo_json, param_command, parse_float
 __all__ = ["design_cmd"]
 
 
+def _check_design_size(text: str, vary: dict, nf: int, ngamma: int, params, force: bool) -> None:
+    """Refuse a design whose diagrams (sets x nf x ngamma orbits) take too long or too much."""
+    import math
+
+    from .._limits import check_budget, orbit_seconds
+    from ..sweep.blocks import DIAGRAM_BYTES_PER_CELL
+
+    sets = math.prod(len(x) for x in vary.values())
+    cells = float(nf) * ngamma
+    check_budget(
+        "vary",
+        value=text,
+        what=f"the design of {sets:.3g} sets x {cells:.3g} cells",
+        nbytes=cells * DIAGRAM_BYTES_PER_CELL + sets * 2048.0,
+        seconds=orbit_seconds(sets * cells, cycle_cap=params.cycle_cap),
+        force=force,
+        hint="use fewer sets, --nf or --ngamma",
+    )
+
+
 @app.command("design")
 @param_command
 @all_or_nothing()  # the table and figures appear together (the per-set results stay)
 def design_cmd(
     params: Params,
     period: int = typer.Option(..., "--period", help="Periodicity k looked for (cycles)."),
-    vary: str = typer.Option(
+    vary: list[str] = typer.Option(
         ...,
         "--vary",
         help="One or two parameters name=start:stop:count, e.g. "
-        "mass=40g:200g:20,container_height=6mm:20mm:20 (also drive_r0, drive_phase0).",
+        "mass=40g:200g:20,container_height=6mm:20mm:20 (also drive_r0, drive_phase0); "
+        "or one --vary per parameter.",
     ),
     orbit_class: str = typer.Option("II", "--class", help="Orbit class of the region: I or II."),
     f_min: str = typer.Option("10", "--f-min", help="Lowest frequency of the diagrams (Hz)."),
@@ -42,6 +63,7 @@ def design_cmd(
     json_out: bool = typer.Option(False, "--json", help="Print the ranked table as JSON."),
     top: int = typer.Option(5, "--top", help="Rows of the ranked table printed."),
     quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
+    force: bool = typer.Option(False, "--force", help="Run above the one-hour time cap."),
 ) -> None:
     """Rank parameter sets by the area of their period-k region within the shaker's limits."""
     from ..design import design, parse_vary, write_design
@@ -64,7 +86,9 @@ def design_cmd(
     smax = parse_float("stroke_max", stroke_max, "m")
     if not fmin > 0:
         raise InputError(f"f_min={f_min!r} is not allowed: a frequency > 0 Hz")
-    v = parse_vary(vary)
+    vary_text = ",".join(vary)
+    v = parse_vary(vary_text)
+    _check_design_size(vary_text, v, nf, ngamma, params, force)
     res = design(
         params,
         period,
