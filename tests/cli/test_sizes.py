@@ -99,7 +99,8 @@ def test_class4_size_refused_before_allocating(refused, ws, argv, name):
 @pytest.mark.parametrize(("argv", "name"), SLOW_ROWS, ids=_ids(SLOW_ROWS))
 def test_class4_long_run_refused_unless_forced(refused, ws, slow_machine, argv, name):
     line = refused(argv, name)
-    assert "--force" in line and "would take about" in line
+    assert "--force" in line
+    assert "would take about" in line
 
 
 def test_class4_estimates_of_the_quick_examples_are_below_the_cap():
