@@ -70,7 +70,13 @@ __all__ = [
     "check_output",
     "check_outputs",
     "check_input",
+    "check_space",
+    "device_name",
+    "is_no_space",
+    "no_space_error",
+    "no_space_message",
     "output_folder",
+    "reserve_file",
     "recover",
     "umask",
     "install_sigterm_handler",
@@ -204,6 +210,7 @@ def check_output(
     directory: bool = False,
     folder: bool = False,
     lock: bool = True,
+    space: bool = True,
 ) -> Path:
     """Check that ``path`` can be written as an output; return the path to write.
 
@@ -224,6 +231,9 @@ def check_output(
     lock : bool
         Inside :func:`locked_outputs` (every CLI command runs in one), also take the output's
         lock (:func:`lock_output`) until the block ends.
+    space : bool
+        Also check that its file system has room for :data:`DEFAULT_OUTPUT_BYTES` (or the
+        estimate given to :func:`check_space`).
 
     Returns
     -------
@@ -296,6 +306,8 @@ def check_output(
         if exc.errno == errno.ENAMETOOLONG:
             raise bad("the name is longer than the file system allows") from None
         raise bad(os.strerror(exc.errno or 0) or type(exc).__name__) from None
+    if space:
+        check_space([(name, p, expected_size(p), shown)])
     if lock:
         lock_output(p, name, shown=shown, folder=folder)
     return p
@@ -403,6 +415,191 @@ def check_input(path: str | os.PathLike, name: str = "file", *, folder: bool = F
     if not os.access(p, os.R_OK):
         raise InputError(f"{name}={shown!r} is not allowed: it cannot be read")
     return p
+
+
+# ------------------------------------------------------------------------------ disk space
+#: Size assumed for an output whose command gives no estimate (a figure, a small table).
+DEFAULT_OUTPUT_BYTES = 1 << 20
+
+#: Errors of a file system that is full (or a quota that is).
+_NO_SPACE = {errno.ENOSPC, getattr(errno, "EDQUOT", errno.ENOSPC)}
+
+_sizes: dict[str, tuple[float, str, str]] = {}
+
+
+def forget_sizes() -> None:
+    """Forget the size estimates of :func:`check_space` (a new command starts)."""
+    _sizes.clear()
+
+
+def expected_size(path: str | os.PathLike) -> float:
+    """The size estimate of an output given to :func:`check_space` (else the default)."""
+    got = _sizes.get(_key(Path(os.fspath(path))))
+    return got[0] if got is not None else float(DEFAULT_OUTPUT_BYTES)
+
+
+def _mount_of(folder: Path) -> Path:
+    p = Path(os.path.realpath(folder))
+    while not os.path.ismount(p) and p.parent != p:
+        p = p.parent
+    return p
+
+
+def device_name(path: str | os.PathLike) -> str:
+    """``'/dev/sda1 (/work)'``: the device and mount point holding ``path`` (for messages)."""
+    folder = Path(os.fspath(path))
+    while not folder.is_dir() and folder.parent != folder:
+        folder = folder.parent
+    mount = _mount_of(folder)
+    source = None
+    try:
+        with open("/proc/self/mounts", encoding="utf-8", errors="replace") as fh:
+            for line in fh:
+                parts = line.split()
+                if len(parts) > 1 and parts[1].replace("\\040", " ") == str(mount):
+                    source = parts[0]  # the last mount on a point is the visible one
+    except OSError:  # pragma: no cover - not Linux
+        pass
+    return f"{source} ({mount})" if source else str(mount)
+
+
+def _mb(n: float) -> str:
+    return f"{n / 1e6:.3g} MB" if n >= 1e5 else f"{n / 1e6:.2f} MB"
+
+
+def no_space_message(path: str | os.PathLike, name: str, shown: str | None = None) -> str:
+    """``no space left on DEVICE for NAME='PATH' (N MB needed)``."""
+    shown = shown if shown is not None else os.fspath(path)
+    need = expected_size(path)
+    return f"no space left on {device_name(path)} for {name}={shown!r} ({_mb(need)} needed)"
+
+
+def check_space(outputs: Iterable[tuple], *, margin: float = 1.05) -> None:
+    """Refuse outputs whose file system has not room for their estimated sizes.
+
+    Parameters
+    ----------
+    outputs : iterable of tuples
+        ``(name, path, nbytes)`` or ``(name, path, nbytes, shown)``: the option, the output
+        (a file, or a folder the files go into) and its estimated size in bytes.  ``None``
+        paths are skipped.  The estimate is remembered for the message of a write that
+        still runs out of space (:func:`no_space_message`).
+    margin : float
+        Factor on the estimates (metadata, the temporary copy's rounding).
+
+    Raises
+    ------
+    InputError
+        ``NAME='PATH' is not allowed: no space left on DEVICE for it (N MB needed, M MB
+        free)``, for the first file system that is too small for the outputs on it.
+    """
+    per_fs: dict[int, list] = {}
+    for item in outputs:
+        name, path, nbytes = item[0], item[1], float(item[2])
+        if path is None:
+            continue
+        shown = item[3] if len(item) > 3 else os.fspath(path)
+        p = Path(os.fspath(path))
+        _sizes[_key(p)] = (nbytes, name, shown)
+        folder = p if p.is_dir() else _folder(p)
+        try:
+            dev = os.stat(folder).st_dev
+        except OSError:
+            continue  # check_output reports a missing folder
+        per_fs.setdefault(dev, []).append((name, p, nbytes, shown, folder))
+    for items in per_fs.values():
+        need = margin * sum(x[2] for x in items)
+        # what the outputs replace is freed only after they are written: not counted
+        try:
+            free = float(shutil.disk_usage(items[0][4]).free)
+        except OSError:  # pragma: no cover
+            continue
+        if need > free:
+            name, p, nbytes, shown, _f = max(items, key=lambda x: x[2])
+            raise InputError(
+                f"{name}={shown!r} is not allowed: no space left on {device_name(p)} for it "
+                f"({_mb(need)} needed, {_mb(free)} free)"
+            )
+
+
+def reserve_file(path: str | os.PathLike) -> None:
+    """Reserve the blocks of a file of its full size (before writing it through a map).
+
+    A memory map onto a sparse file that the disk cannot hold dies of SIGBUS at the first
+    page the file system cannot place; with the blocks reserved (``posix_fallocate``) a full
+    disk is an ``OSError(ENOSPC)`` here instead, before any data is written.
+    """
+    fd = os.open(os.fspath(path), os.O_RDWR)
+    try:
+        size = os.fstat(fd).st_size
+        if size and hasattr(os, "posix_fallocate"):
+            try:
+                os.posix_fallocate(fd, 0, size)
+            except OSError as exc:
+                if exc.errno in _NO_SPACE:
+                    raise OSError(exc.errno, os.strerror(exc.errno), os.fspath(path)) from None
+                if exc.errno not in (errno.EOPNOTSUPP, errno.ENOSYS, errno.EINVAL):
+                    raise
+                log.debug("cannot reserve %s (%s): written through the map", path, exc)
+    finally:
+        os.close(fd)
+
+
+def disk_full(path: str | os.PathLike) -> bool:
+    """Whether the file system of ``path`` has less room than the output's estimate."""
+    p = Path(os.fspath(path))
+    folder = p if p.is_dir() else _folder(p)
+    while not folder.is_dir() and folder.parent != folder:
+        folder = folder.parent
+    try:
+        return float(shutil.disk_usage(folder).free) < min(expected_size(p), 1 << 20)
+    except OSError:  # pragma: no cover
+        return False
+
+
+def is_no_space(exc: BaseException, path: str | os.PathLike | None = None) -> bool:
+    """Whether ``exc`` (or what caused it) is a full file system.
+
+    ``ENOSPC`` / ``EDQUOT`` anywhere in the chain; or an error without an errno from a
+    library writer (HDF5, TIFF, imageio say only "OSError" or "Can't write data") while the
+    file system of ``path`` (or of the outputs checked so far) is full now.
+    """
+    seen = 0
+    e: BaseException | None = exc
+    while e is not None and seen < 8:
+        if isinstance(e, OSError) and e.errno in _NO_SPACE:
+            return True
+        e = e.__cause__ or e.__context__
+        seen += 1
+    if not isinstance(exc, (OSError, RuntimeError)) or getattr(exc, "errno", None):
+        return False
+    paths = [path] if path is not None else [Path(k) for k in _sizes]
+    return any(disk_full(q) for q in paths)
+
+
+def no_space_error(exc: BaseException) -> InputError:
+    """The one-line error of a write that ran out of space (final name, estimate)."""
+    fname = None
+    e: BaseException | None = exc
+    while e is not None and fname is None:
+        fname = getattr(e, "filename", None)
+        e = e.__cause__ or e.__context__
+    key = None
+    if fname:
+        p = Path(os.fspath(fname))
+        final = _TMP_NAME_RE.sub("", p.name)
+        key = _key(p.parent / final.lstrip(".")) if final != p.name else _key(p)
+    if key is None or key not in _sizes:
+        full = [k for k in _sizes if disk_full(k)]
+        key = full[0] if full else next(iter(_sizes), None)
+    if key is None:
+        where = fname or "the outputs"
+        return InputError(f"no space left on {device_name(where)} for {where}")
+    _n, name, shown = _sizes[key]
+    return InputError(no_space_message(key, name, shown))
+
+
+_TMP_NAME_RE = re.compile(r"\.(?:wgtmp|wgold)-\d+-.*$")
 
 
 # ------------------------------------------------------------------------------ locks
@@ -967,7 +1164,7 @@ def atomic_path(
     ('done', True)
     """
     with locked_outputs():
-        p = check_output(final, name, directory=directory)
+        p = check_output(final, name, directory=directory, space=False)
         folder = _folder(p)
         recover(p)
         with _sigterm_raises():
@@ -981,8 +1178,11 @@ def atomic_path(
                         errno.ENOENT, "the writer produced no output", str(tmp)
                     )
                 commit(tmp, p)
-            except BaseException:
+            except BaseException as exc:
                 _remove(tmp)
+                if is_no_space(exc, p):  # named as the command's option checked it
+                    _n, opt, shown = _sizes.get(_key(p), (0.0, name, str(final)))
+                    raise InputError(no_space_message(p, opt, shown)) from None
                 raise
 
 
@@ -1102,7 +1302,7 @@ def output_folder(path: str | os.PathLike, *, name: str = "out") -> Iterator[Pat
     locked (:func:`lock_output`) for the block.
     """
     with locked_outputs():
-        p = check_output(path, name, folder=True)
+        p = check_output(path, name, folder=True, space=False)
         with _sigterm_raises():
             created = not p.exists()
             if created:

@@ -158,6 +158,7 @@ def main(argv: list[str] | None = None) -> None:
     from .._io import (
         Terminated,
         check_interrupted,
+        forget_sizes,
         install_sigterm_handler,
         locked_outputs,
         set_command,
@@ -169,6 +170,7 @@ def main(argv: list[str] | None = None) -> None:
     logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
     install_sigterm_handler()
     set_command(argv)
+    forget_sizes()
     try:
         with sigint_remembered(), locked_outputs():
             _invoke(argv)
@@ -204,7 +206,12 @@ def _report(exc: BaseException) -> None:
     if isinstance(exc, MemoryError):
         typer.echo("error: out of memory (use a smaller grid, stack or size)", err=True)
         sys.exit(1)
-    if isinstance(exc, OSError):  # a fault of the machine (disk full, I/O error), not the input
+    from .._io import is_no_space, no_space_error
+
+    if is_no_space(exc):  # the outputs of this run are already removed
+        typer.echo(f"error: {no_space_error(exc)}", err=True)
+        sys.exit(2)
+    if isinstance(exc, OSError):  # a fault of the machine (I/O error), not the input
         where = f": {exc.filename}" if getattr(exc, "filename", None) else ""
         typer.echo(f"error: {exc.strerror or type(exc).__name__}{where}", err=True)
         sys.exit(1)

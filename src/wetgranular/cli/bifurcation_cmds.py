@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import typer
 
-from .._io import all_or_nothing, check_outputs, write_text
+from .._io import all_or_nothing, check_outputs, check_space, write_text
 from ..errors import InputError
 from ..params import Params
 from ._common import (
@@ -102,6 +102,13 @@ def bifurcation_cmd(
             ("nc", nc_out, (".nc", ".zarr"), "directory" if _zarr(nc_out) else "file"),
         ],
         inputs={"preset": preset_input()},
+    )
+    n_impacts = float(nf * ng) * impacts
+    check_space(
+        [
+            ("csv", csv_out, 48.0 * n_impacts + 4096),  # value, impact, phase, wall, sticks
+            ("nc", nc_out, 12.0 * n_impacts + 65536),  # phase (8), wall, stick; HDF5 header
+        ]
     )
     bif = bifurcation(
         params,

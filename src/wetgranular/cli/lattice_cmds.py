@@ -185,6 +185,11 @@ def lattice_cmd(
         raise InputError(f"camera_noise={camera_noise!r} is not allowed: a number in [0, 1]")
     shown = {"size": size, "cycles": cycles, "steps_per_cycle": steps_per_cycle}
     _check_lattice_size(lp.size, ncyc, lp, shown, force)
+    from .._io import check_space
+
+    # fields (height every cycle, order parameter, phase frames), TIFF stacks, movie, figure
+    cells = float(lp.size) ** 2
+    check_space([("out", out, cells * (ncyc * 14.0 + 60 * lp.frames_per_cycle * 8 + 400) + 2e6)])
     init_arg: object = init
     if init.lower().endswith(".npy"):
         init_arg = _load_init(init, lp.size)

@@ -177,6 +177,12 @@ def diagram_cmd(
         ],
         inputs={"preset": preset_input()},
     )
+    if out is not None:  # the checkpoint store and the final file exist together at the end
+        from .._io import check_space
+        from ..sweep.blocks import DIAGRAM_BYTES_PER_CELL
+
+        per_cell = DIAGRAM_BYTES_PER_CELL / 3 + (8 * 12 + 2 if basins else 0)
+        check_space([("out", out, 2 * fa.size * ga.size * per_cell + 65536)])
     if phase is not None or phase_term is not None:
         _phase_diagram(params, fa, ga, phase, phase_term, out, plot, resume, scheduler, quiet)
         return

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import csv
 import logging
+import math
 import os
 import shutil
 import tempfile
@@ -23,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from .._io import check_space, reserve_file
 from ..errors import InputError, bad_value
 from ._io import atomic_path, check_outputs, one_line
 
@@ -399,10 +401,14 @@ def analyse_mobility(
             timing=timing,
         )
         *_, shape = pair_groups(src, bead_px, **opts)
+        nbytes = 8.0 * math.prod(shape)
+        check_space([("npy", npy, nbytes + 128), ("nc", nc, nbytes + 65536)])
         if npy and grouping != "all":
-            # large per-cycle output: straight into a memory-mapped .npy (temporary name)
-            with atomic_path(npy) as tmp:
+            # large per-cycle output: straight into a memory-mapped .npy (temporary name),
+            # whose blocks are reserved first: a full disk is an error here, never a SIGBUS
+            with atomic_path(npy, name="npy") as tmp:
                 mm = np.lib.format.open_memmap(tmp, mode="w+", dtype=np.float64, shape=shape)
+                reserve_file(tmp)
                 maps = mobility_stack(src, bead_px, out=mm, progress=progress, **opts)
                 maps.flush()
             maps = np.load(npy, mmap_mode="r")
@@ -410,7 +416,7 @@ def analyse_mobility(
         else:
             maps = mobility_stack(src, bead_px, progress=progress, **opts)
             if npy:
-                with atomic_path(npy) as tmp, open(tmp, "wb") as fh:
+                with atomic_path(npy, name="npy") as tmp, open(tmp, "wb") as fh:
                     np.save(fh, maps)
                 outputs.append(str(npy))
         tinfo = None if timing is None else timing.to_dict()
@@ -435,7 +441,7 @@ def analyse_mobility(
                     wetgranular_version=wetgranular.__version__,
                 ),
             )
-            with atomic_path(nc) as tmp:
+            with atomic_path(nc, name="nc") as tmp:
                 ds.to_netcdf(tmp, engine="h5netcdf")
             outputs.append(str(nc))
         if figure:
@@ -841,6 +847,11 @@ def write_synthetic(
         from .observations import write_observations
 
         check_outputs(("out", out, (".csv",)))
+        o = observations or {}
+        step = o.get("step", 0.5)
+        if isinstance(step, (int, float)) and step > 0:  # else the table's own check says so
+            sweeps = 4 * len(o.get("frequencies", (0,) * 4))
+            check_space([("out", out, 40.0 * sweeps * (36.0 / step + 1) + 4096)])
         if observations is not None and "preset" in observations:
             from .synthetic import model_observations
 
@@ -857,6 +868,10 @@ def write_synthetic(
             if not (fps > 0 and f > 0):
                 raise bad_value("fps", fps, "a frame rate > 0 (frames/s) with --f > 0")
             frames_per_cycle = fps / f
+        itemsize = {"uint8": 1, "uint16": 2}.get(str(dtype), 4)
+        frames = float(cycles) * float(frames_per_cycle)
+        if math.isfinite(frames) and frames > 0:  # else synthetic_stack says what is wrong
+            check_space([("out", out, (frames + 1) * size * size * itemsize + 65536)])
         s = synthetic_stack(
             (size, size),
             cycles=cycles,

@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from .._io import check_interrupted, locked_outputs
+from .._io import check_interrupted, is_no_space, locked_outputs
 from .._kernel_record import peak_factor
 from .._limits import check_memory
 from ..errors import InputError, bad_value, check_values, interruption, to_number
@@ -367,6 +367,8 @@ def diagram(
         stop = interruption(exc)
         if store is not None and not store.done():
             store.discard()  # nothing to resume from: leave nothing behind
+        elif store is not None and store.created and is_no_space(exc, store.partial):
+            store.discard()  # a full disk: free what this run wrote
         elif store is not None and stop is None:
             log.warning("sweep stopped: %d blocks kept for --resume", len(store.done()))
         if stop is not None and stop is not exc:
@@ -381,7 +383,12 @@ def diagram(
         time.perf_counter() - t_start,
     )
     if store is not None:
-        return store.finalize()
+        try:
+            return store.finalize()
+        except BaseException as exc:
+            if store.created and is_no_space(exc, out):
+                store.discard()  # a full disk: free what this run wrote
+            raise
     ds = template.copy()
     for name, arr in results.items():
         ds[name] = (template[name].dims, arr, template[name].attrs)

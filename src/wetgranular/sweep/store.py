@@ -176,6 +176,7 @@ class SweepStore:
         self.nblocks = nblocks
         self.sig = template.attrs[SIGNATURE_ATTR]
         self.already_complete = False
+        self.created = False  # this run made the partial store (a full disk removes it)
         if resume and self.partial.exists():
             self._check_signature(self.zpath)
             log.info("resuming %s: %d of %d blocks done", self.out, len(self.done()), nblocks)
@@ -195,6 +196,7 @@ class SweepStore:
             except BaseException:  # Ctrl-C while the empty store is made: leave nothing
                 shutil.rmtree(self.partial, ignore_errors=True)
                 raise
+            self.created = True
         from .._io import note_resumable
 
         self._note = note_resumable(self.kept)
