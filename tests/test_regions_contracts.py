@@ -19,15 +19,9 @@ import xarray as xr
 
 import wetgranular as wg
 import wetgranular.sweep.blocks as blocks
-from wetgranular.errors import InputError
-from wetgranular.regions import (
-    Edge,
-    Region,
-    boundaries,
-    gamma_grid,
-    model_edge,
-    params_from_dataset,
-)
+from wetgranular.base.errors import InputError
+from wetgranular.calibration.fit import gamma_grid, model_edge
+from wetgranular.sweep.regions import Edge, Region, boundaries, params_from_dataset
 
 P = wg.preset("A")
 CHAOTIC, STICKING, PERIODIC = 3, 1, 2  # sweep.STATE_FLAGS codes
@@ -313,7 +307,7 @@ def test_lid_line_is_refined_between_the_first_lid_cell_and_the_one_below(monkey
 def test_no_analytic_lid_line_for_a_non_sine_drive(caplog):
     p = wg.preset("A", drive="2:0.3:0")
     ds = _dataset(F_T, G_T, 1, STICKING, False, params=p)
-    with caplog.at_level("INFO", logger="wetgranular.regions"):
+    with caplog.at_level("INFO", logger="wetgranular.sweep.regions"):
         b = boundaries(ds, refine=False)
     assert b.params == p
     assert b.lid_gamma_analytic.shape == (4,)

@@ -213,7 +213,7 @@ def test_class3_diagram_removes_its_checkpoint_on_a_full_disk(refused, disk, mon
 
 
 def test_class3_no_space_message_names_device_path_and_size(tmp_path):
-    from wetgranular import _io
+    from wetgranular.base import io as _io
 
     _io.forget_sizes()
     _io.check_space([("out", tmp_path / "x.nc", 12.5e6, "x.nc")])

@@ -9,7 +9,7 @@ the workspace untouched (``conftest.assert_refused``).
 import numpy as np
 import pytest
 
-from wetgranular import _limits
+from wetgranular.base import limits as _limits
 
 GIB = float(1 << 30)
 

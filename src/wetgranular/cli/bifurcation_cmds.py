@@ -9,9 +9,9 @@ from pathlib import Path
 import numpy as np
 import typer
 
-from .._io import all_or_nothing, check_outputs, check_space, write_text
-from ..errors import InputError
-from ..params import Params
+from ..base.errors import InputError
+from ..base.io import all_or_nothing, check_outputs, check_space, write_text
+from ..model.params import Params
 from ._common import (
     app,
     echo_json,
@@ -43,7 +43,7 @@ def _check_bifurcation_size(
 
     The message names the swept axis, or ``impacts`` when they are the larger factor.
     """
-    from .._limits import check_budget, cores, orbit_seconds
+    from ..base.limits import check_budget, cores, orbit_seconds
     from ..core.record import NK
 
     used = 1 if continuation is not None else min(cores(), values)  # a continuation is serial
@@ -84,7 +84,7 @@ def bifurcation_cmd(
     force: bool = typer.Option(False, "--force", help="Run above the one-hour time cap."),
 ) -> None:
     """Orbit (bifurcation) diagram: impact phases of the attractor against Gamma or f."""
-    from ..attractors import bifurcation
+    from ..model.attractors import bifurcation
 
     nf, ng = range_size("f", f, "Hz"), range_size("gamma", gamma)
     if nf > 1 and ng > 1:
@@ -128,7 +128,7 @@ def bifurcation_cmd(
         save_figure(art["fig"], out)
         plt.close(art["fig"])
     if nc_out is not None:
-        from ..sweep import write_dataset
+        from ..sweep.diagram import write_dataset
 
         write_dataset(bif.to_dataset(params), nc_out)
     if csv_out is not None:
@@ -173,7 +173,7 @@ def coexistence_cmd(
 
     from ..plotting.attractors import plot_coexistence
     from ..plotting.style import save_figure
-    from ..sweep import read_dataset
+    from ..sweep.diagram import read_dataset
 
     check_outputs([("out", out, (".png", ".pdf", ".svg"))], inputs={"dataset": dataset})
     ds = read_dataset(dataset)
@@ -199,9 +199,9 @@ def onset_observables_cmd(
 
     The model is swept in each observation's direction (continuation in Gamma).
     """
-    from ..attractors import OBSERVABLE_UNITS
     from ..experiment import load_observations
     from ..experiment.onset_observables import onset_observables
+    from ..model.attractors import OBSERVABLE_UNITS
 
     rows = onset_observables(
         load_observations(observations), experiment_preset=preset, step=step, force=force

@@ -6,9 +6,9 @@ from pathlib import Path
 
 import typer
 
-from .._io import all_or_nothing, check_output
-from ..errors import InputError
-from ..params import Params
+from ..base.errors import InputError
+from ..base.io import all_or_nothing, check_output
+from ..model.params import Params
 from ._common import app, echo_json, param_command, parse_float
 
 __all__ = ["design_cmd"]
@@ -18,7 +18,7 @@ def _check_design_size(text: str, vary: dict, nf: int, ngamma: int, params, forc
     """Refuse a design whose diagrams (sets x nf x ngamma orbits) take too long or too much."""
     import math
 
-    from .._limits import check_budget, orbit_seconds
+    from ..base.limits import check_budget, orbit_seconds
     from ..sweep.blocks import DIAGRAM_BYTES_PER_CELL
 
     sets = math.prod(len(x) for x in vary.values())
@@ -66,7 +66,7 @@ def design_cmd(
     force: bool = typer.Option(False, "--force", help="Run above the one-hour time cap."),
 ) -> None:
     """Rank parameter sets by the area of their period-k region within the shaker's limits."""
-    from ..design import design, parse_vary, write_design
+    from ..apps.design import design, parse_vary, write_design
 
     if orbit_class.upper() not in ("I", "II"):
         raise InputError(f"class={orbit_class!r} is not allowed: I or II")

@@ -7,9 +7,9 @@ import sys
 
 import typer
 
-from .._io import all_or_nothing, check_output
-from ..errors import InputError
-from ..params import Params
+from ..base.errors import InputError
+from ..base.io import all_or_nothing, check_output
+from ..model.params import Params
 from ._common import app, echo_json, param_command, parse_float
 
 __all__ = ["lattice_cmd"]
@@ -30,9 +30,9 @@ def _check_lattice_size(size: int, cycles: int, lp, shown: dict, force: bool) ->
 
     Memory: per column the recorded strobe heights of every cycle (float32), their grid and
     field copies, the order-parameter snapshots and the phase-resolved frames; time: columns
-    x cycles x macro steps (:data:`wetgranular._limits.COLUMN_STEP_SECONDS`).
+    x cycles x macro steps (:data:`wetgranular.base.limits.COLUMN_STEP_SECONDS`).
     """
-    from .._limits import COLUMN_STEP_SECONDS, check_budget, cores
+    from ..base.limits import COLUMN_STEP_SECONDS, check_budget, cores
 
     cells = float(size) * size
     columns = math.pi / 4.0 * cells
@@ -60,7 +60,7 @@ def _load_init(path: str, size: int):
     """Read an ``--init`` hold-time array, checking its header before loading the data."""
     import numpy as np
 
-    from .._io import check_input
+    from ..base.io import check_input
 
     check_input(path, "init")
     bad = f"init={path!r} is not allowed: "
@@ -149,7 +149,7 @@ def lattice_cmd(
     from ..lattice import LatticeParams, run_lattice
     from ..lattice.analysis import analyse
     from ..lattice.output import check_out, write_outputs
-    from ..model import check_point
+    from ..model.point import check_point
 
     movie = movie.lower()
     fields = fields.lower()
@@ -185,7 +185,7 @@ def lattice_cmd(
         raise InputError(f"camera_noise={camera_noise!r} is not allowed: a number in [0, 1]")
     shown = {"size": size, "cycles": cycles, "steps_per_cycle": steps_per_cycle}
     _check_lattice_size(lp.size, ncyc, lp, shown, force)
-    from .._io import check_space
+    from ..base.io import check_space
 
     # fields (height every cycle, order parameter, phase frames), TIFF stacks, movie, figure
     cells = float(lp.size) ** 2
@@ -199,7 +199,7 @@ def lattice_cmd(
     run = run_lattice(
         params, fv, gv, lp, cycles=ncyc, init=init_arg, k=kk, seed=sd, progress=progress
     )
-    from ..model import periodicity
+    from ..model.point import periodicity
 
     pt = periodicity(params, fv, gv)
     summary = analyse(run, kk if kk is not None else pt.attractor_period)

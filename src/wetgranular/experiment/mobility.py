@@ -20,9 +20,10 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
-from ..errors import InputError, bad_value
+from ..base.errors import InputError, bad_value
 from . import _kernels
-from .images import FrameSource, opened
+from .frames import FrameSource
+from .images import opened
 from .timing import Timing
 
 __all__ = [
@@ -345,7 +346,7 @@ def pair_groups(
 
 def _check_maps(name: str, value: object, cells: float) -> None:
     """Refuse maps (float64, plus the sums of the pairs) that would not fit in memory."""
-    from .._limits import check_memory
+    from ..base.limits import check_memory
 
     check_memory(name, 3 * 8 * float(cells), value=value, what=f"maps of {cells:.3g} pixels")
 

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import bad_value
+from ..base.errors import bad_value
 from .observations import Observations
 from .stability import stability_diagram
 
@@ -43,7 +43,7 @@ class OnsetObservables:
     model_state : str
         State of the model's attractor there; ``model_period`` its period (None if none).
     observables : dict
-        :data:`wetgranular.attractors.OBSERVABLES` in SI (None where not defined).
+        :data:`wetgranular.model.attractors.OBSERVABLES` in SI (None where not defined).
     """
 
     preset: str
@@ -109,7 +109,7 @@ def onset_observables(
         Start of the downward continuations.
     force : bool
         Run a continuation estimated to take more than an hour
-        (:func:`wetgranular._limits.check_time`).
+        (:func:`wetgranular.base.limits.check_time`).
 
     Returns
     -------
@@ -121,10 +121,10 @@ def onset_observables(
         For a step <= 0, or one so small that the continuations would not fit in memory or
         take more than an hour (checked before any allocation).
     """
-    from .._limits import check_budget, orbit_seconds
-    from ..attractors import OBSERVABLES, continuation_points, observables_points
+    from ..base.limits import check_budget, orbit_seconds
     from ..core import STATE_CODES
-    from .compare import _load_params
+    from ..model.attractors import OBSERVABLES, continuation_points, observables_points
+    from .compare import load_params
 
     if not (isinstance(step, (int, float)) and math.isfinite(step) and step > 0):
         raise bad_value("step", step, "a Gamma step > 0")
@@ -132,7 +132,7 @@ def onset_observables(
     longest, total, cap = 0.0, 0.0, 400
     for exp_preset in obs.presets:
         label = exp_preset or experiment_preset
-        p = _load_params(label)
+        p = load_params(label)
         diag = stability_diagram(obs.select(preset=exp_preset))
         plan.append((label, p, diag))
         cap = max(cap, p.cycle_cap)
