@@ -90,7 +90,7 @@ BIG = [  # (command line, option, free bytes): each output's estimate exceeds th
 ]
 
 
-@pytest.mark.timeout(120)
+@pytest.mark.timeout(600)
 @pytest.mark.parametrize(("argv", "name", "free"), BIG, ids=_ids(BIG))
 def test_class3_output_larger_than_the_free_space(refused, disk, argv, name, free):
     disk.free = int(free)

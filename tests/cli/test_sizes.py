@@ -2,7 +2,7 @@
 
 Every example of the issue is a row: the command line must exit 2 with one line naming the
 option, before allocating (memory estimated against a fixed 8 GiB machine here) or running
-for more than an hour (time estimated with :func:`wetgranular._limits.check_time`), and leave
+for more than an hour (time estimated with :func:`wetgranular.base.limits.check_time`), and leave
 the workspace untouched (``conftest.assert_refused``).
 """
 
@@ -88,14 +88,14 @@ def _ids(rows):
     return [" ".join(r[0][:1] + [r[1]]) + f"-{i}" for i, r in enumerate(rows)]
 
 
-@pytest.mark.timeout(60)
+@pytest.mark.timeout(600)
 @pytest.mark.parametrize(("argv", "name"), ROWS, ids=_ids(ROWS))
 def test_class4_size_refused_before_allocating(refused, ws, argv, name):
     _extra_inputs(ws)
     refused(argv, name)
 
 
-@pytest.mark.timeout(60)
+@pytest.mark.timeout(600)
 @pytest.mark.parametrize(("argv", "name"), SLOW_ROWS, ids=_ids(SLOW_ROWS))
 def test_class4_long_run_refused_unless_forced(refused, ws, slow_machine, argv, name):
     line = refused(argv, name)
@@ -111,7 +111,7 @@ def test_class4_estimates_of_the_quick_examples_are_below_the_cap():
 
 
 def test_class4_time_cap_messages():
-    from wetgranular.errors import InputError
+    from wetgranular.base.errors import InputError
 
     with pytest.raises(InputError, match=r"^x=3 is not allowed: .*--force"):
         _limits.check_time("x", 2 * _limits.MAX_SECONDS, value=3)

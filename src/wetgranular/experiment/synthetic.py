@@ -68,6 +68,12 @@ ROW_SECONDS = 3e-6
 
 def _sweep_grid(gamma_min: float, gamma_max: float, step: float, sweeps: int) -> np.ndarray:
     """The swept Gamma values, after checking the step and the table's size."""
+    check_table(gamma_min, gamma_max, step, sweeps)
+    return np.round(np.arange(gamma_min, gamma_max + step / 2, step), 10)
+
+
+def check_table(gamma_min: float, gamma_max: float, step: float, sweeps: int) -> float:
+    """Check a synthetic states table's sweep options and size; return its number of rows."""
     from ..base.limits import check_budget
 
     for name, x in (("gamma_min", gamma_min), ("gamma_max", gamma_max)):
@@ -86,7 +92,7 @@ def _sweep_grid(gamma_min: float, gamma_max: float, step: float, sweeps: int) ->
         seconds=rows * ROW_SECONDS,
         hint="use a larger step",
     )
-    return np.round(np.arange(gamma_min, gamma_max + step / 2, step), 10)
+    return rows
 
 
 def _check_spread(hysteresis: float, jitter: float, offset: float = 0.0) -> None:

@@ -846,11 +846,12 @@ def write_synthetic(
         from .observations import write_observations
 
         check_outputs(("out", out, (".csv",)))
+        from .synthetic import check_table
+
         o = observations or {}
-        step = o.get("step", 0.5)
-        if isinstance(step, (int, float)) and step > 0:  # else the table's own check says so
-            sweeps = 4 * len(o.get("frequencies", (0,) * 4))
-            check_space([("out", out, 40.0 * sweeps * (36.0 / step + 1) + 4096)])
+        sweeps = 4 * len(o.get("frequencies", (0,) * 4))
+        rows = check_table(4.0, 40.0, o.get("step", 0.5), sweeps)  # memory and time first
+        check_space([("out", out, 40.0 * rows + 4096)])
         if observations is not None and "preset" in observations:
             from .synthetic import model_observations
 
