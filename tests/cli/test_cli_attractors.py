@@ -129,7 +129,7 @@ def test_bifurcation_json_reports_the_second_doubling(capsys):
         (["bifurcation", "--gamma", "6:30:1", "--f", "20:40:10"], "f="),
         (["bifurcation", "--gamma", "6:30:1", "--impacts", "0"], "impacts="),
         (["bifurcation", "--gamma", "6:30:1", "--continuation", "sideways"], "continuation="),
-        (["point", "--f", "60", "--gamma", "10", "--basins", "0"], "n="),
+        (["point", "--f", "60", "--gamma", "10", "--basins", "0"], "basins="),  # issue 26
     ],
 )  # fmt: skip
 def test_bad_input_one_line_exit_2(args, name, capsys):

@@ -871,6 +871,12 @@ def write_synthetic(
         itemsize = {"uint8": 1, "uint16": 2}.get(str(dtype), 4)
         frames = float(cycles) * float(frames_per_cycle)
         if math.isfinite(frames) and frames > 0:  # else synthetic_stack says what is wrong
+            from ..base.limits import check_memory
+
+            # the memory first (as synthetic_stack checks it), then the disk
+            check_memory(
+                "size", float(size) ** 2 * (frames * 16 + 64), value=size, what="the stack"
+            )
             check_space([("out", out, (frames + 1) * size * size * itemsize + 65536)])
         s = synthetic_stack(
             (size, size),
