@@ -180,6 +180,11 @@ def lattice_cmd(
     ncyc = _int("cycles", cycles, 1)
     sd = _int("seed", seed, 0)
     kk = None if k is None else _int("k", k, 1)
+    if kk is not None and kk > min(ncyc, 100):  # phases of a period-k orbit, seen in the run
+        raise InputError(
+            f"k={k!r} is not allowed: an integer from 1 to {min(ncyc, 100)} (at most 100 "
+            "phases, and no more than --cycles)"
+        )
     noise = parse_float("camera_noise", camera_noise, "")
     if not 0 <= noise <= 1:
         raise InputError(f"camera_noise={camera_noise!r} is not allowed: a number in [0, 1]")

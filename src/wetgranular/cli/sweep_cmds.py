@@ -191,6 +191,18 @@ def diagram_cmd(
         per_cell = DIAGRAM_BYTES_PER_CELL / 3 + (8 * 12 + 2 if basins else 0)
         check_space([("out", out, 2 * fa.size * ga.size * per_cell + 65536)])
     if phase is not None or phase_term is not None:
+        for opt, val in (
+            ("basins", basins),
+            ("continuation", continuation),
+            ("observables", observables),
+            ("overlay", overlay),
+            ("observations", observations),
+        ):
+            if val is not None:  # not silently ignored
+                raise InputError(
+                    f"{opt}={str(val)!r} is not allowed with --phase: a phase diagram has one "
+                    "start per cell (drop --phase, or this option)"
+                )
         _phase_diagram(params, fa, ga, phase, phase_term, out, plot, resume, scheduler, quiet)
         return
     if workers is not None and workers < 1:
@@ -205,6 +217,10 @@ def diagram_cmd(
         observations = load_observations(observations)  # validated before the sweep
     if basins is not None and basins < 1:
         raise InputError(f"basins={basins!r} is not allowed: an integer >= 1")
+    if observables is not None:  # '' or ',,' is refused, not taken as none or all
+        from ..model.attractors import check_observables
+
+        check_observables(observables)
     if overlay is not None:
         from ..model.attractors import check_observables
 

@@ -448,15 +448,20 @@ def observables(params: Params, f: float, gamma: float) -> dict[str, float | Non
 
 def check_observables(names: Any) -> tuple[str, ...]:
     """Validate a list (or comma-separated string) of observable names; ``all`` = every one."""
+    allowed = "all, or a comma-separated list of " + ", ".join(OBSERVABLES)
     if isinstance(names, str):
         items = [s.strip() for s in names.split(",") if s.strip()]
+        if not items:  # '' and ',,' name nothing (neither none nor all)
+            raise bad_value("observables", names, allowed)
     else:
         items = list(names)
     if items == ["all"] or items == []:
         return OBSERVABLES
     for x in items:
-        if x not in OBSERVABLE_UNITS:
-            raise bad_value("observables", x, "one of all, " + ", ".join(OBSERVABLES))
+        if x not in OBSERVABLE_UNITS and x != "all":
+            raise bad_value("observables", x, allowed)
+    if "all" in items:
+        raise bad_value("observables", names, "all alone, or a list of names without all")
     return tuple(items)
 
 

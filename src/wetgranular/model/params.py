@@ -18,6 +18,7 @@ Examples
 from __future__ import annotations
 
 import dataclasses
+import cmath
 import math
 from dataclasses import dataclass, field, fields
 from fractions import Fraction
@@ -122,6 +123,10 @@ def range_help(name: str) -> str:
 
 
 MAX_DRIVE_TERMS = 6  # = core.record.MAX_TERMS
+#: Largest frequency ratio q of an extra drive term.
+MAX_DRIVE_RATIO = 100
+#: Largest |phase| of an extra drive term (rad): 1000 turns.
+MAX_DRIVE_PHASE = 2000.0 * math.pi
 
 
 def parse_drive(value: Any) -> tuple[tuple[Fraction, float, float], ...]:
@@ -173,9 +178,12 @@ def parse_drive(value: Any) -> tuple[tuple[Fraction, float, float], ...]:
             raise bad_value(
                 "drive", q_raw, "a frequency ratio q: a positive rational such as 2, 3, 1/2, 3/2"
             ) from None
-        if q <= 0 or q.denominator > 6:
+        if q <= 0 or q.denominator > 6 or q > MAX_DRIVE_RATIO:
             raise bad_value(
-                "drive", q_raw, "a frequency ratio q > 0 with denominator <= 6 (2, 1/2, 3/2, ...)"
+                "drive",
+                q_raw,
+                f"a frequency ratio 0 < q <= {MAX_DRIVE_RATIO} with denominator <= 6 "
+                "(2, 1/2, 3/2, ...)",
             )
         try:
             r = float(r_raw)
@@ -184,7 +192,17 @@ def parse_drive(value: Any) -> tuple[tuple[Fraction, float, float], ...]:
         if not math.isfinite(r) or r < 0.0 or r > 10.0:
             raise bad_value("drive", r_raw, "an amplitude ratio 0 <= r <= 10")
         phi = to_si("drive", ph_raw, "rad")
+        if not abs(phi) <= MAX_DRIVE_PHASE:  # 1e300 deg has no phase left (mod 2 pi)
+            raise bad_value("drive", ph_raw, "a phase within +-1000 turns (e.g. 90deg, 1.2rad)")
         out.append((q, r, phi))
+    fundamental = 1.0 + sum(r * cmath.exp(1j * phi) for q, r, phi in out if q == 1)
+    if abs(fundamental) < 1e-6:
+        raise bad_value(
+            "drive",
+            value,
+            "terms that keep the fundamental: the q = 1 terms cancel it (amplitude "
+            f"{abs(fundamental):.2g} of the base sine), so Gamma has no fundamental",
+        )
     return tuple(out)
 
 
