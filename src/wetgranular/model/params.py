@@ -17,8 +17,8 @@ Examples
 
 from __future__ import annotations
 
-import dataclasses
 import cmath
+import dataclasses
 import math
 from dataclasses import dataclass, field, fields
 from fractions import Fraction
