@@ -12,7 +12,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from ...base.errors import bad_value
+from ...base.errors import InputError, bad_value
 from ..params import PARAM_INFO, Params
 
 __all__ = ["preset", "preset_names", "preset_parameters", "write_preset"]
@@ -77,7 +77,36 @@ def preset(name: str | Path = "A", **overrides: Any) -> Params:
     """
     table = preset_parameters(name)
     table.update(overrides)
-    return Params.create(**table)
+    try:
+        return Params.create(**table)
+    except InputError as exc:
+        raise _blame_override(exc, overrides) from None
+
+
+#: Parameters that set the layer thickness h = m / (pi R^2 rho_g eta), in the order blamed.
+_THICKNESS = ("mass", "bead_density", "packing_fraction", "container_radius")
+
+
+def _blame_override(exc: InputError, overrides: dict) -> InputError:
+    """Name the overridden parameter that makes the layer too thick, not the kept height.
+
+    ``point --mass 113`` (kg: the g forgotten) makes h = 3.5 m > H; the preset's container
+    height is not what the user changed, so the message names the mass.
+    """
+    text = str(exc)
+    if not text.startswith("container_height=") or "container_height" in overrides:
+        return exc
+    given = [k for k in _THICKNESS if overrides.get(k) is not None]
+    if not given:
+        return exc
+    name = given[0]
+    unit = PARAM_INFO[name].get("unit") or ""
+    why = text.split(" is not allowed: ", 1)[-1]
+    return InputError(
+        f"{name}={overrides[name]!r} is not allowed: with it the container_height of the "
+        f"preset is too small ({why}); check the unit ({name} is in {unit} unless a unit "
+        "is given)"
+    )
 
 
 def write_preset(path: str | Path, params: Params, *, name: str, description: str) -> None:
