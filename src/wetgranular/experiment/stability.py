@@ -18,6 +18,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from ..base.errors import bad_value
 from ..plotting.style import STATE_COLORS
 from .observations import Observations, Sweep
 
@@ -34,6 +35,9 @@ __all__ = [
 log = logging.getLogger(__name__)
 
 #: Colours of user states (outside the vocabulary), in order of appearance.
+#: Longest figure title (characters): a longer one only slows the figure (57 s for 100 000).
+MAX_TITLE = 500
+
 USER_COLORS = ("#0072B2", "#F0E442", "#000000", "#882255", "#44AA99", "#999933")
 
 
@@ -562,6 +566,9 @@ def analyse_stability(
     from .observations import Observations, load_observations
     from .workflows import FIGURE_SUFFIXES, Report, write_table
 
+    if title is not None and (not isinstance(title, str) or len(title) > MAX_TITLE):
+        shown = title if not isinstance(title, str) else f"{title[:20]}... ({len(title)} chars)"
+        raise bad_value("title", shown, f"a text of at most {MAX_TITLE} characters")
     check_outputs(
         ("out", figure, FIGURE_SUFFIXES),
         ("csv", table, (".csv",)),
