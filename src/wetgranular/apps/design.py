@@ -318,6 +318,27 @@ def _evaluate(params_json: str, values: dict[str, float], f, gamma, reach, perio
 
 
 @locked_outputs()  # the folder is locked for the whole design (a second run is refused)
+def _plausible_part(res: Any, combo: dict | None) -> bool:
+    """Whether a resumed ``set_*.json`` is a result of this set (a lying file is recomputed)."""
+    if combo is None or not isinstance(res, dict):
+        return False
+    for key in ("area", "min_width"):
+        x = res.get(key)
+        if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x):
+            return False
+        if x < 0:
+            return False
+    if not isinstance(res.get("valid", True), bool):
+        return False
+    for k, v in combo.items():
+        x = res.get(k)
+        if isinstance(x, bool) or not isinstance(x, (int, float)):
+            return False
+        if not math.isclose(float(x), float(v), rel_tol=1e-9, abs_tol=1e-300):
+            return False
+    return True
+
+
 def design(
     params: Params,
     period: int,
@@ -442,6 +463,10 @@ def design(
     )
     parts = None
     done: dict[int, dict[str, Any]] = {}
+    if scheduler is not None:  # an unreachable scheduler is refused before the folder is made
+        from ..sweep.distributed import check_scheduler
+
+        check_scheduler(scheduler)
     if out is not None:
         from ..base.io import check_output, note_resumable
 
@@ -467,9 +492,14 @@ def design(
         _atomic_text(sigfile, sig)
         for fp in parts.glob("set_*.json"):
             try:
-                done[int(fp.stem[4:])] = json.loads(fp.read_text())
-            except (ValueError, json.JSONDecodeError):
-                fp.unlink()
+                i = int(fp.stem[4:])
+                res = json.loads(fp.read_text())
+                if not _plausible_part(res, combos[i] if 0 <= i < len(combos) else None):
+                    raise ValueError("not a result of this set")
+                done[i] = res
+            except (ValueError, UnicodeDecodeError, OSError) as exc:
+                log.warning("%s is not a result of this design (%s): recomputed", fp, exc)
+                fp.unlink(missing_ok=True)
     for i, why in invalid.items():
         done[i] = {
             **{k: float(v) for k, v in combos[i].items()},
@@ -538,9 +568,12 @@ def design(
         raise
     finally:
         bar.close()
-    rows = sorted(
-        done.values(), key=lambda r: (not r.get("valid", True), -r["area"], -r["min_width"])
+    # ties (equal area and width) in the order of the sets (their index), not of completion
+    order = sorted(
+        done,
+        key=lambda i: (not done[i].get("valid", True), -done[i]["area"], -done[i]["min_width"], i),
     )
+    rows = [done[i] for i in order]
     for rank, r in enumerate(rows, 1):
         r["rank"] = rank
     best = dict(rows[0])
