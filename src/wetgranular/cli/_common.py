@@ -148,6 +148,55 @@ def _forget_unhandled_interrupt() -> None:
         pass
 
 
+class _HeldWarnings(logging.Filter):
+    """Hold the warnings of a command back until it ends (installed on the stderr handlers).
+
+    A refused command (exit 2) then prints only its one error line (a warning about a
+    column, a public address, ... is dropped with it); any other ending shows them.
+    """
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.held: list[logging.LogRecord] = []
+        self.handlers: list[logging.Handler] = []
+
+    def install(self) -> None:
+        self.held.clear()
+        self.handlers = [
+            h
+            for h in logging.getLogger().handlers
+            if isinstance(h, logging.StreamHandler) and getattr(h, "stream", None) is sys.stderr
+        ]
+        for h in self.handlers:
+            h.addFilter(self)
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        if record.levelno >= logging.WARNING and self.handlers:
+            if not any(r is record for r in self.held):
+                self.held.append(record)
+            return False
+        return True
+
+    def release(self, show: bool = True) -> None:
+        """Stop holding; print the held warnings (``show``) or drop them."""
+        handlers, self.handlers = self.handlers, []
+        for h in handlers:
+            h.removeFilter(self)
+        held, self.held = self.held, []
+        if show:
+            for record in held:
+                for h in handlers:
+                    h.handle(record)
+
+
+_HELD = _HeldWarnings()
+
+
+def release_warnings() -> None:
+    """Print the warnings held back so far (a long-running command that has started)."""
+    _HELD.release(show=True)
+
+
 def main(argv: list[str] | None = None) -> None:
     """Entry point: run the app, turning bad input into one line and exit code 2.
 
@@ -156,6 +205,20 @@ def main(argv: list[str] | None = None) -> None:
     interrupt arrives inside a compiled kernel (a ``SystemError`` carrying it).  Every output
     is locked for the life of the command (:func:`wetgranular.base.io.locked_outputs`).
     """
+    argv = sys.argv[1:] if argv is None else [str(a) for a in argv]
+    logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
+    _HELD.install()  # warnings are shown when the command ends, unless it is refused
+    try:
+        _main(argv)
+    except SystemExit as end:
+        _HELD.release(show=end.code != 2)
+        raise
+    except BaseException:
+        _HELD.release(show=True)
+        raise
+
+
+def _main(argv: list[str]) -> None:
     from ..base.errors import interruption
     from ..base.io import (
         Terminated,
@@ -167,8 +230,6 @@ def main(argv: list[str] | None = None) -> None:
         sigint_remembered,
     )
 
-    argv = sys.argv[1:] if argv is None else [str(a) for a in argv]
-    logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
     install_sigterm_handler()
     set_command(argv)
     forget_sizes()

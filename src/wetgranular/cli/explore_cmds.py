@@ -141,6 +141,9 @@ def explore_cmd(
         return Explorer(s, title=title).layout
 
     def ready(url: str) -> None:
+        from ._common import release_warnings
+
+        release_warnings()  # the server runs: its warnings (a public address) show now
         typer.echo(f"explorer at {url} (Ctrl-C to stop)")
 
     serve(page, host=host, port=port, show=not no_browser, title=title, ready=ready)

@@ -456,6 +456,13 @@ def parse_observations(text: str, *, source: str = "<memory>") -> Observations:
                 + delim.join(header)
                 + f"; {_DELIM_NAMES[delim]}-delimited)"
             )
+        if len(row) > len(header) and delim == ",":
+            # "24,5" in a comma-delimited table: a Gamma of 24 and a state "5", or 24.5?
+            raise InputError(
+                f"{where}: {len(row)} fields, expected {len(header)}: a decimal comma or an "
+                "unquoted list in a comma-delimited table is ambiguous; use the ';' delimiter "
+                "(decimal commas are then read), a decimal point, or quote the field"
+            )
         if len(row) > len(header) and col["states"] == len(header) - 1:
             # a state list written with the delimiter itself ("gas; gas bubbles" in a
             # semicolon-delimited file): the extra fields belong to the last column

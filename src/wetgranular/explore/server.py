@@ -16,8 +16,10 @@ Examples
 
 from __future__ import annotations
 
+import errno
 import ipaddress
 import logging
+import os
 import socket
 from collections.abc import Callable
 from typing import Any
@@ -52,9 +54,25 @@ def check_host_port(host: str, port: int) -> None:
     if not isinstance(port, int) or isinstance(port, bool) or not 0 <= port <= 65535:
         raise InputError(f"port={port!r} is not allowed: an integer 0..65535 (0: any free port)")
     try:
-        socket.getaddrinfo(host, port)
+        infos = socket.getaddrinfo(host, port, type=socket.SOCK_STREAM)
     except (socket.gaierror, UnicodeError):
         raise InputError(f"host={host!r} is not allowed: not a known address") from None
+    # an address of another machine, or a port in use: refused now, in one line (before the
+    # warning about a public address and before the server starts)
+    family, _type, _proto, _name, addr = infos[0]
+    try:
+        with socket.socket(family, socket.SOCK_STREAM) as sk:
+            sk.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+            sk.bind(addr)
+    except OSError as exc:
+        if exc.errno == errno.EADDRINUSE:
+            raise InputError(
+                f"port={port!r} is not allowed: it is in use on {host} (give another, or 0)"
+            ) from None
+        raise InputError(
+            f"host={host!r} is not allowed: not an address of this machine "
+            f"({os.strerror(exc.errno or 0) or exc})"
+        ) from None
 
 
 def serve(
