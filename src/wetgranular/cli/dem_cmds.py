@@ -55,6 +55,12 @@ _SEED = typer.Option(None, "--seed", help="Seed of the initial bead cloud (defau
 _FRICTION = typer.Option(None, "--friction", help="Coulomb friction coefficient (0.3).")
 _REST = typer.Option(None, "--restitution", help="Normal restitution coefficient e_n (0.5).")
 _TC = typer.Option(None, "--contact-time", help="Binary contact duration t_c [s] (2e-4).")
+_TIMEOUT = typer.Option(
+    None,
+    "--timeout",
+    help="Seconds before a point's Yade run is killed (default: from --beads and --cycles, "
+    "about 4.6 h for 2000 beads x 40 cycles).",
+)
 
 
 @app.command("dem")
@@ -76,6 +82,7 @@ def dem_cmd(
         None, "--term", help="Extra drive term r,q,phi: z0 r sin(q w t + phi) (repeatable)."
     ),
     as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
+    timeout: float | None = _TIMEOUT,
 ) -> None:
     """Run the DEM of the layer (Yade) at one point and compare with the model."""
     from ..dem.analysis import DemTrajectory
@@ -96,7 +103,7 @@ def dem_cmd(
     )
     terms = _terms(term)
     # run_point checks the point, the set-up and --out before it looks for Yade
-    res = run_point(params, fv, gv, out, config=config, terms=terms)
+    res = run_point(params, fv, gv, out, config=config, terms=terms, timeout=timeout)
     summary = res.summary()
     row = summary_row(params, fv, gv, summary, config.cycles)
     point_figure(
@@ -139,6 +146,7 @@ def dem_compare_cmd(
         None, "--n-eff", help="Measured cohesion (dem-pulloff): also compare with that model."
     ),
     as_json: bool = typer.Option(False, "--json", help="Print the rows as JSON."),
+    timeout: float | None = _TIMEOUT,
 ) -> None:
     """Model against DEM at many points: table.csv, table.md and a figure per point."""
     from ..dem.compare import (
@@ -149,7 +157,7 @@ def dem_compare_cmd(
         table_markdown,
         with_cohesion,
     )
-    from ..dem.run import check_config, check_out, check_point
+    from ..dem.run import check_config, check_out, check_point, check_timeout
     from ..dem.runner import find_yade
 
     if (points is None) == (auto is None):
@@ -173,6 +181,7 @@ def dem_compare_cmd(
         with_cohesion(params, n_eff)
     check_out(out)
     check_config(params, config)
+    check_timeout(timeout)
     if points is not None:
         pts = read_points(points)
         for fv, gv in pts:
@@ -183,7 +192,14 @@ def dem_compare_cmd(
     if points is None:
         pts = [(fv, gv) for fv, gv, _ in auto_points(params, auto)]
     rows = compare(
-        params, pts, out, config=config, scheduler=scheduler, workers=workers, n_eff=n_eff
+        params,
+        pts,
+        out,
+        config=config,
+        scheduler=scheduler,
+        workers=workers,
+        n_eff=n_eff,
+        timeout=timeout,
     )
     if as_json:
         echo_json(rows)
@@ -203,13 +219,14 @@ def dem_pulloff_cmd(
     seed: int | None = _SEED,
     ramp: float | None = typer.Option(None, "--ramp", help="Seconds per g of pull (0.01)."),
     as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
+    timeout: float | None = _TIMEOUT,
 ) -> None:
     """Quasi-static pull-off: the DEM's effective cohesion n_eff against the model's n."""
     from ..dem.run import pull_off
 
     config = _config(beads=beads, threads=threads, seed=seed, pull_ramp=ramp)
     # pull_off checks the set-up and --out before it looks for Yade
-    res = pull_off(params, out, config=config)
+    res = pull_off(params, out, config=config, timeout=timeout)
     s = res.summary()
     if as_json:
         echo_json(s)

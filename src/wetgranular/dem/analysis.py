@@ -44,7 +44,7 @@ from typing import Any
 
 import numpy as np
 
-from ..base.errors import bad_value
+from ..base.errors import InputError, bad_value
 from ..model.point import orbit_class_of
 
 __all__ = [
@@ -135,11 +135,29 @@ class DemTrajectory:
 
     @classmethod
     def load(cls, path: Any) -> DemTrajectory:
-        """Read the ``.npz`` a DEM run wrote."""
-        with np.load(path, allow_pickle=False) as d:
-            kw = {k: np.asarray(d[k], dtype=float) for k in _SERIES}
-            kw["patch_com"] = np.asarray(d["patch_com"], dtype=float)
-            meta = json.loads(str(d["meta_json"]))
+        """Read the ``.npz`` a DEM run wrote.
+
+        Raises
+        ------
+        InputError
+            ``trajectory='PATH' is not allowed: not a DEM trajectory (...)`` for a file that
+            is not one (garbage, a folder, missing arrays), instead of a traceback.
+        """
+        import zipfile
+
+        try:
+            with np.load(path, allow_pickle=False) as d:
+                kw = {k: np.asarray(d[k], dtype=float) for k in _SERIES}
+                kw["patch_com"] = np.asarray(d["patch_com"], dtype=float)
+                meta = json.loads(str(d["meta_json"]))
+            if not isinstance(meta, dict):
+                raise ValueError("its meta_json is not an object")
+        except (OSError, ValueError, KeyError, TypeError, EOFError, zipfile.BadZipFile) as exc:
+            why = getattr(exc, "strerror", None) or str(exc).split("\n")[0][:120]
+            raise InputError(
+                f"trajectory={str(path)!r} is not allowed: not a DEM trajectory ({why}); "
+                "remove it and rerun"
+            ) from None
         return cls(**kw, meta=meta)
 
     @property

@@ -62,10 +62,20 @@ def wrap_phase(x: float) -> float:
 
 def read_points(path: Any) -> list[tuple[float, float]]:
     """(f, Gamma) points from a CSV file with columns ``f`` (Hz) and ``gamma``."""
-    p = Path(path)
-    if not p.is_file():
-        raise InputError(f"points={str(p)!r} is not allowed: no such file")
-    text = p.read_text(encoding="utf-8-sig")
+    from ..base.io import check_input
+
+    p = check_input(path, "points")  # a folder or a FIFO is named as such
+    try:
+        text = p.read_text(encoding="utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise InputError(
+            f"points={str(p)!r} is not allowed: not UTF-8 text (byte {exc.object[exc.start]:#x} "
+            f"at offset {exc.start})"
+        ) from None
+    except OSError as exc:
+        raise InputError(
+            f"points={str(p)!r} is not allowed: cannot read it ({exc.strerror})"
+        ) from None
     reader = csv.DictReader(io.StringIO(text))
     cols = [c.strip() for c in (reader.fieldnames or [])]
     if "f" not in cols or "gamma" not in cols:
@@ -202,12 +212,14 @@ def model_summary(params: Params, f: float, gamma: float, cycles: float) -> dict
     return out
 
 
-def _task(params_dict: dict, f: float, g: float, folder: str, cfg: dict) -> dict:
+def _task(
+    params_dict: dict, f: float, g: float, folder: str, cfg: dict, timeout: float | None = None
+) -> dict:
     """One point (picklable for Dask): run the DEM and return its summary."""
     from .run import run_point
 
     params = Params.create(**{k: v for k, v in params_dict.items() if v is not None})
-    res = run_point(params, f, g, folder, config=DemConfig(**cfg))
+    res = run_point(params, f, g, folder, config=DemConfig(**cfg), timeout=timeout)
     return res.summary()
 
 
@@ -321,6 +333,7 @@ def compare(
     figures: bool = True,
     callback: Any = None,
     n_eff: float | None = None,
+    timeout: float | None = None,
 ) -> list[dict[str, Any]]:
     """Run the DEM at every point and compare with the model.
 
@@ -344,6 +357,9 @@ def compare(
     n_eff : float, optional
         The DEM's measured cohesion number (``dem-pulloff``): the table then also shows the
         model with that cohesion (:func:`with_cohesion`).
+    timeout : float, optional
+        Seconds before a point's Yade run is killed (default
+        :func:`wetgranular.dem.run.default_timeout` of ``config``).
 
     Returns
     -------
@@ -369,7 +385,7 @@ def compare(
     if scheduler is None:
         for i, ((f, g), folder) in enumerate(zip(points, folders)):
             log.info("DEM point %d/%d: f=%g Hz, Gamma=%g", i + 1, len(points), f, g)
-            summaries[i] = _task(pd, f, g, folder, cfg)
+            summaries[i] = _task(pd, f, g, folder, cfg, timeout)
             if callback is not None:
                 callback(i + 1, len(points))
     else:
@@ -378,7 +394,7 @@ def compare(
         check_scheduler(scheduler)
         with connect(scheduler, workers=workers) as client:
             futs = [
-                client.submit(_task, pd, f, g, folder, cfg, pure=False)
+                client.submit(_task, pd, f, g, folder, cfg, timeout, pure=False)
                 for (f, g), folder in zip(points, folders)
             ]
             for i, fut in enumerate(futs):

@@ -41,6 +41,7 @@ __all__ = [
     "DemResult",
     "PullOffResult",
     "run_point",
+    "default_timeout",
     "pull_off",
     "pulloff_reference",
     "write_height_stack",
@@ -90,12 +91,22 @@ def check_out(out_dir: Any) -> Path:
     InputError
         If it exists and is not a folder, or its parent folder does not exist.
     """
+    from ..base.io import check_output
+
     shown = str(out_dir)
     d = Path(os.path.abspath(os.fspath(out_dir)))
-    if d.exists() and not d.is_dir():
+    if os.path.lexists(d) and not d.is_symlink() and not d.is_dir():
         raise InputError(f"out={shown!r} is not allowed: it exists and is not a folder")
     if not d.parent.is_dir():
         raise InputError(f"out={shown!r} is not allowed: {str(d.parent)!r} does not exist")
+    # a symlink loop, a read-only parent or folder: one line now, not an OSError later
+    check_output(out_dir, "out", folder=True)
+    for name in ("trajectory.npz", "summary.json", "dem.py"):
+        q = d / name
+        if os.path.lexists(q) and not q.is_file():
+            raise InputError(
+                f"out={shown!r} is not allowed: {str(q)!r} is not a regular file (remove it)"
+            )
     return d
 
 
@@ -106,6 +117,41 @@ def prepare_run(out_dir: Any) -> Path:
     if not os.access(d, os.W_OK):
         raise InputError(f"out={str(out_dir)!r} is not allowed: the folder is not writable")
     return d
+
+
+#: Estimated core-seconds of Yade per bead and drive cycle (settling included), for the
+#: default time limit of a run.
+BEAD_CYCLE_SECONDS = 0.05
+
+
+def default_timeout(config: DemConfig | None = None) -> float:
+    """Seconds before a DEM run is killed unless ``--timeout`` says otherwise.
+
+    Ten minutes plus four times the estimate of the run (``beads x (cycles + 10)`` bead-cycles
+    at :data:`BEAD_CYCLE_SECONDS` on ``threads`` threads): about 4.6 h for the default 2000
+    beads and 40 cycles.
+
+    Examples
+    --------
+    >>> from wetgranular.dem import DemConfig
+    >>> from wetgranular.dem.run import default_timeout
+    >>> round(default_timeout(DemConfig(beads=100, cycles=10, threads=1)))
+    1600
+    """
+    c = config if config is not None else DemConfig()
+    work = float(c.beads) * (float(c.cycles) + 10.0) * BEAD_CYCLE_SECONDS
+    return 600.0 + 4.0 * work / max(1, int(c.threads))
+
+
+def check_timeout(timeout: Any) -> float | None:
+    """A ``--timeout`` in seconds (> 0, finite), or None for the default."""
+    if timeout is None:
+        return None
+    if isinstance(timeout, bool) or not isinstance(timeout, (int, float)):
+        raise InputError(f"timeout={timeout!r} is not allowed: a number of seconds > 0")
+    if not (math.isfinite(timeout) and timeout > 0):
+        raise InputError(f"timeout={timeout!r} is not allowed: a number of seconds > 0")
+    return float(timeout)
 
 
 def check_point(
@@ -246,7 +292,7 @@ def run_point(
         Extra drive terms (see :class:`~wetgranular.dem.config.Drive`); default: the model's
         drive, ``params.drive_terms`` ((q, r, phi) per term) when the parameter set has one.
     timeout : float, optional
-        Seconds before the Yade run is killed.
+        Seconds before the Yade run is killed (default :func:`default_timeout`).
 
     Returns
     -------
@@ -262,6 +308,9 @@ def run_point(
     config = config or DemConfig()
     drive = check_point(params, f, gamma, config=config, terms=terms)
     check_out(out_dir)
+    timeout = check_timeout(timeout)
+    if timeout is None:
+        timeout = default_timeout(config)
     install = find_yade()  # every input is checked before Yade is looked for
     folder = prepare_run(out_dir)
 
@@ -395,6 +444,7 @@ def pull_off(
         Folder of the run (reused when finished with the same set-up).
     config : DemConfig, optional
     timeout : float, optional
+        Seconds before the Yade run is killed (default :func:`default_timeout`).
 
     Returns
     -------
@@ -403,6 +453,9 @@ def pull_off(
     config = config or DemConfig()
     check_config(params, config)
     check_out(out_dir)
+    timeout = check_timeout(timeout)
+    if timeout is None:
+        timeout = default_timeout(config)
     install = find_yade()  # every input is checked before Yade is looked for
     folder = prepare_run(out_dir)
 

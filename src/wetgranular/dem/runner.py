@@ -105,6 +105,20 @@ def find_yade(executable: str | None = None) -> YadeInstall:
     return YadeInstall(launcher=path, python=python, libdir=libdir)
 
 
+def _kill_group(proc: subprocess.Popen) -> None:
+    """Kill a run's process group (SIGKILL) and reap it."""
+    import signal
+
+    try:
+        os.killpg(proc.pid, signal.SIGKILL)
+    except (ProcessLookupError, PermissionError, OSError):
+        proc.kill()
+    try:
+        proc.wait(timeout=10)
+    except subprocess.TimeoutExpired:  # pragma: no cover - a process in D state
+        log.warning("yade (pid %d) did not end after SIGKILL", proc.pid)
+
+
 def run_script(
     install: YadeInstall,
     script: str | os.PathLike,
@@ -146,19 +160,28 @@ def run_script(
         env.pop(key, None)  # Yade's interpreter, not the project's environment
     t0 = time.perf_counter()
     with open(logp, "w", encoding="utf-8") as fh:
+        # its own process group: on the time limit (or Ctrl-C) Yade and whatever it started
+        # are killed together, never left running
+        proc = subprocess.Popen(
+            [install.python, str(script)],
+            stdout=fh,
+            stderr=subprocess.STDOUT,
+            stdin=subprocess.DEVNULL,
+            env=env,
+            cwd=str(script.parent),
+            start_new_session=True,
+        )
         try:
-            proc = subprocess.run(
-                [install.python, str(script)],
-                stdout=fh,
-                stderr=subprocess.STDOUT,
-                stdin=subprocess.DEVNULL,
-                env=env,
-                cwd=str(script.parent),
-                timeout=timeout,
-                check=False,
-            )
+            proc.wait(timeout=timeout)
         except subprocess.TimeoutExpired:
-            raise YadeFailed(f"yade run {script.name} timed out after {timeout} s") from None
+            _kill_group(proc)
+            raise YadeFailed(
+                f"yade run {script} killed after the {timeout:g} s limit per point "
+                "(--timeout to change it)"
+            ) from None
+        except BaseException:
+            _kill_group(proc)
+            raise
     wall = time.perf_counter() - t0
     if proc.returncode != 0:
         tail = logp.read_text(encoding="utf-8", errors="replace").strip().splitlines()[-5:]
