@@ -66,7 +66,8 @@ def test_class5_run_past_its_limit_is_killed_in_one_line(
     assert code == 1, err
     assert len(lines) == 1, err
     assert lines[0].startswith("error: yade run "), err
-    assert said in lines[0] and "--timeout" in lines[0]
+    assert said in lines[0]
+    assert "--timeout" in lines[0]
     assert "Traceback" not in err
     assert time.monotonic() - t0 < 60
     assert hanging_yade.calls()  # it was started ...
