@@ -144,7 +144,7 @@ def test_residual_figure_title_names_the_parameter_set():
     fig = plot_residuals(res)
     title = fig.axes[0].get_title()
     assert "m = 96 g" in title
-    assert "bridge_volume = 1.2e-12" in title
+    assert "bridge_volume = 0.0012 +- 0.0001 mm\u00b3" in title  # the units of V_b = ... mm³
     fig.savefig("/dev/null", format="png")
 
 

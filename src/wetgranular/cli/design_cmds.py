@@ -66,7 +66,7 @@ def design_cmd(
     force: bool = typer.Option(False, "--force", help="Run above the one-hour time cap."),
 ) -> None:
     """Rank parameter sets by the area of their period-k region within the shaker's limits."""
-    from ..apps.design import design, parse_vary, write_design
+    from ..apps.design import design, parse_vary, shown_units, write_design
 
     if orbit_class.upper() not in ("I", "II"):
         raise InputError(f"class={orbit_class!r} is not allowed: I or II")
@@ -104,7 +104,7 @@ def design_cmd(
         out=out,
         progress=None if not quiet else False,
     )
-    paths = write_design(res, out)
+    paths = write_design(res, out, units=shown_units(vary))
     table = res.to_dataframe()
     if json_out:
         echo_json(table.head(top).to_dict(orient="records"))

@@ -10,6 +10,7 @@ import numpy as np
 from matplotlib.legend_handler import HandlerTuple
 from matplotlib.patches import Patch
 
+from .figure import plot_on_axes
 from .style import (
     ABOVE_MAX_COLOUR,
     CHAOTIC_COLOUR,
@@ -42,7 +43,7 @@ class LegendEntry:
     colours: tuple[tuple[float, float, float], ...]
 
 
-def diagram_colours(ds, max_period: int = 12) -> tuple[np.ndarray, list[LegendEntry]]:
+def diagram_colours(ds, max_period: int = 16) -> tuple[np.ndarray, list[LegendEntry]]:
     """RGB image of a periodicity diagram and the legend entries of every colour in it.
 
     Saturated colour of the attractor periodicity for sticking orbits, its pale tint for
@@ -56,7 +57,7 @@ def diagram_colours(ds, max_period: int = 12) -> tuple[np.ndarray, list[LegendEn
     ds : xarray.Dataset
         Diagram with ``state`` and ``attractor_period`` on (f, gamma).
     max_period : int
-        Highest periodicity with its own colour (at most 12 distinguishable colours).
+        Highest periodicity with its own colour (at most 16 distinguishable colours).
 
     Returns
     -------
@@ -100,8 +101,9 @@ def diagram_colours(ds, max_period: int = 12) -> tuple[np.ndarray, list[LegendEn
     return img, entries
 
 
+@plot_on_axes(figsize=(COLUMN_WIDTH * 1.45, COLUMN_WIDTH * 1.1), layout="constrained")
 def plot_diagram(
-    ds, *, boundaries: Any = None, ax: Any = None, max_period: int = 12, analytic: bool = True
+    ds, *, boundaries: Any = None, ax: Any = None, max_period: int = 16, analytic: bool = True
 ) -> dict[str, Any]:
     """Periodicity diagram in the (f, Gamma) plane.
 
@@ -111,7 +113,8 @@ def plot_diagram(
     periodicities above ``max_period``.  Every colour shown has a legend entry; a periodicity
     shown both sticking and non-sticking has a two-colour swatch.  The model's lid line (from
     ``boundaries``) and the analytic lid line and class I band edges of model.md section 5 are
-    overlaid.
+    overlaid; the class I band edges are drawn only below the lid line (the model's, else the
+    analytic one), where the class I bands are.
 
     Parameters
     ----------
@@ -120,11 +123,14 @@ def plot_diagram(
     boundaries : Boundaries, optional
         Result of :func:`wetgranular.boundaries`, for the model's lid line.
     ax : matplotlib.axes.Axes, optional
-        Axes to draw in.
+        Axes to draw in (a new column-and-a-half figure when None).
     max_period : int
         Highest periodicity with its own colour.
     analytic : bool
         Overlay the analytic lid line and class I band edges.
+    title, filename : optional
+        Title; file to save (PNG at 300 dpi plus PDF, see
+        :func:`~wetgranular.plotting.figure.plot_on_axes`).
 
     Returns
     -------
@@ -136,10 +142,7 @@ def plot_diagram(
     from ..model.theory import class1_band_edge, lid_gamma
 
     use_style()
-    if ax is None:
-        fig, ax = plt.subplots(figsize=(COLUMN_WIDTH * 1.45, COLUMN_WIDTH * 1.1))
-    else:
-        fig = ax.figure
+    fig = ax.figure
     f = ds["f"].values
     g = ds["gamma"].values
     img, entries = diagram_colours(ds, max_period)
@@ -177,16 +180,24 @@ def plot_diagram(
             fontsize=6,
         )
     if analytic and n is not None and L is not None:
-        ff = np.linspace(f[0], f[-1], 400)
-        art["lid_analytic"] = ax.plot(
-            ff, lid_gamma(ff, L, n), "k--", lw=0.9, label="lid line (analytic)"
-        )[0]
+        ff = np.linspace(f[0] - df, f[-1] + df, 400)
+        lid = np.asarray(lid_gamma(ff, L, n), dtype=float)
+        art["lid_analytic"] = ax.plot(ff, lid, "k--", lw=0.9, label="lid line (analytic)")[0]
+        if boundaries is not None:  # the bands end at the model's lid line where it is known
+            lf = np.asarray(boundaries.lid_f, dtype=float)
+            lg = np.asarray(boundaries.lid_gamma_model, dtype=float)
+            ok = np.isfinite(lf) & np.isfinite(lg)
+            if ok.sum() >= 2:
+                lm = np.interp(ff, lf[ok], lg[ok], left=np.nan, right=np.nan)
+                lid = np.where(np.isfinite(lm), lm, lid)
+        art["class1_edges"] = []
         T = 1
         while True:
             edge = float(class1_band_edge(T, n))
             if edge > g[-1]:
                 break
-            ax.axhline(edge, color="k", lw=0.5, ls=":", zorder=3)
+            below = np.where(lid > edge, edge, np.nan)  # class I lies below the lid line
+            art["class1_edges"] += ax.plot(ff, below, color="k", lw=0.5, ls=":", zorder=3)
             T += 1
         handles.append(plt.Line2D([], [], color="k", ls=":", lw=0.6))
         labels.append("class I edges (analytic)")
@@ -244,6 +255,7 @@ def save_diagram_figure(
     boundaries: Any = None,
     overlay: str | None = None,
     observations: Any = None,
+    pdf: bool = True,
 ):
     """Write the figure of ``wetgranular diagram --plot PATH`` (.png, .pdf or .svg).
 
@@ -252,7 +264,7 @@ def save_diagram_figure(
     ds : xarray.Dataset
         Diagram.
     path : str or PathLike
-        Destination (written atomically by :func:`~wetgranular.plotting.style.save_figure`).
+        Destination (written atomically by :func:`~wetgranular.plotting.figure.save_figure`).
     params : Params, optional
         Parameter set of the diagram (default: from its attrs), for the model's lid line.
     boundaries : Boundaries, optional
@@ -261,38 +273,39 @@ def save_diagram_figure(
         An observable drawn over the diagram (``diagram --overlay``, see
         :func:`wetgranular.plotting.attractors.overlay_observable`).
     observations : StabilityDiagram, optional
-        The stability diagram of a states table whose observed pattern ranges are drawn over
-        the diagram (``diagram --observations``, see
+        The stability diagram of a states table
+        (:func:`wetgranular.experiment.stability_diagram`), whose observed pattern ranges are
+        drawn over the diagram (``diagram --observations``, see
         :func:`wetgranular.plotting.observations.overlay_observations`).
+    pdf : bool
+        Write a ``.png``'s PDF twin too.
 
     Returns
     -------
     pathlib.Path
-        The written file.
+        The written file (a ``.png`` also gets its ``.pdf`` twin).
     """
-    from .style import save_figure
+    from pathlib import Path
+
+    from .figure import close_figure, save_figure
 
     if boundaries is None:
         from ..sweep.regions import boundaries as find_boundaries
 
         boundaries = find_boundaries(ds, params=params)
-    art = plot_diagram(ds, boundaries=boundaries)
+    art = plot_diagram(ds, boundaries=boundaries, title=diagram_title(ds))
     if overlay is not None:
         from .attractors import overlay_observable
 
         overlay_observable(art["ax"], ds, overlay)
-    art["ax"].set_title(diagram_title(ds))
     if observations is not None:
         from .observations import overlay_observations
 
-        legend = art["ax"].get_legend()
         overlay_observations(art["ax"], observations)
-        if legend is not None:  # keep the periodicity legend next to the observations'
-            art["ax"].add_artist(legend)
     try:
-        return save_figure(art["fig"], path)
+        return Path(save_figure(art["fig"], path, pdf=pdf)[0])
     finally:
-        plt.close(art["fig"])
+        close_figure(art["fig"])
 
 
 def _edge_lines(ax, region, x_of_f, colour, label, gmin=-np.inf, gmax=np.inf):
@@ -308,7 +321,8 @@ def _edge_lines(ax, region, x_of_f, colour, label, gmin=-np.inf, gmax=np.inf):
     return l1, l2
 
 
-def plot_phase_diagram(ds, *, ax: Any = None, max_period: int = 12) -> dict[str, Any]:
+@plot_on_axes(figsize=(COLUMN_WIDTH * 1.3, 0.8 * COLUMN_WIDTH), layout="constrained")
+def plot_phase_diagram(ds, *, ax: Any = None, max_period: int = 16) -> dict[str, Any]:
     """Periodicity diagram over a drive phase (x, degrees) and Gamma (y).
 
     Same colours and legend as :func:`plot_diagram` (:func:`diagram_colours`).
@@ -327,11 +341,7 @@ def plot_phase_diagram(ds, *, ax: Any = None, max_period: int = 12) -> dict[str,
     dict
         ``fig``, ``ax``, ``image``, ``legend``.
     """
-    use_style()
-    if ax is None:
-        fig, ax = plt.subplots(figsize=(COLUMN_WIDTH, 0.8 * COLUMN_WIDTH), constrained_layout=True)
-    else:
-        fig = ax.figure
+    fig = ax.figure
     img, entries = diagram_colours(ds, max_period=max_period)
     ph = np.asarray(ds["phase"].values, dtype=float)
     g = np.asarray(ds["gamma"].values, dtype=float)
@@ -363,6 +373,7 @@ def plot_phase_diagram(ds, *, ax: Any = None, max_period: int = 12) -> dict[str,
     return {"fig": fig, "ax": ax, "image": image, "legend": legend}
 
 
+@plot_on_axes(figsize=(COLUMN_WIDTH, COLUMN_WIDTH * 0.85), layout="constrained")
 def plot_boundaries(
     results: dict[str, Any],
     *,
@@ -390,11 +401,7 @@ def plot_boundaries(
     dict
         Artists per (label, period), plus ``ax`` and ``fig``.
     """
-    use_style()
-    if ax is None:
-        fig, ax = plt.subplots(figsize=(COLUMN_WIDTH, COLUMN_WIDTH * 0.85))
-    else:
-        fig = ax.figure
+    fig = ax.figure
     markers = ["-", "--", "-.", ":"]
     art: dict[str, Any] = {"ax": ax, "fig": fig}
     for s, (label, b) in enumerate(results.items()):
@@ -423,14 +430,23 @@ def plot_boundaries(
     return art
 
 
+@plot_on_axes(
+    figsize=(COLUMN_WIDTH * 2, COLUMN_WIDTH * 0.85),
+    ncols=2,
+    axes_arg="axes",
+    layout="constrained",
+    sharey=True,
+)
 def plot_collapse(
-    results: dict[str, Any], *, periods: tuple[int, ...] = (2, 3), orbit_class: str = "II"
+    results: dict[str, Any],
+    *,
+    periods: tuple[int, ...] = (2, 3),
+    orbit_class: str = "II",
+    axes: Any = None,
 ) -> dict[str, Any]:
     """Two panels: class II boundaries against f and against Gamma~ (the collapse)."""
-    use_style()
-    fig, (a1, a2) = plt.subplots(
-        1, 2, figsize=(COLUMN_WIDTH * 2, COLUMN_WIDTH * 0.85), sharey=True
-    )
+    a1, a2 = axes
+    fig = a1.figure
     plot_boundaries(results, periods=periods, orbit_class=orbit_class, ax=a1, against="f")
     plot_boundaries(
         results, periods=periods, orbit_class=orbit_class, ax=a2, against="gamma_tilde"
