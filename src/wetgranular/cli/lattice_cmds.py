@@ -8,9 +8,9 @@ import sys
 import typer
 
 from ..base.errors import InputError
-from ..base.io import all_or_nothing, check_output
+from ..base.io import all_or_nothing, check_outputs
 from ..model.params import Params
-from ._common import app, echo_json, param_command, parse_float
+from ._common import app, echo_json, param_command, parse_float, preset_input
 
 __all__ = ["lattice_cmd"]
 
@@ -154,7 +154,10 @@ def lattice_cmd(
     movie = movie.lower()
     fields = fields.lower()
     check_out(out, movie, fields)
-    check_output(out, "out", folder=True)  # and its lock, for the whole run
+    check_outputs(  # and its lock, for the whole run; never over an input
+        [("out", out, None, "folder")],
+        inputs={"preset": preset_input(), "init": init if init.lower().endswith(".npy") else None},
+    )
     fv = parse_float("f", f, "Hz")
     try:
         gv = float(gamma)

@@ -182,7 +182,7 @@ def diagram_cmd(
             ("out", out, (".nc", ".zarr"), "directory" if _is_zarr(out) else "file"),
             ("plot", plot, (".png", ".pdf", ".svg")),
         ],
-        inputs={"preset": preset_input()},
+        inputs={"preset": preset_input(), "observations": observations},
     )
     if out is not None:  # the checkpoint store and the final file exist together at the end
         from ..base.io import check_space
