@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import contextlib
 import logging
+import math
 import os
 import warnings
 from pathlib import Path
@@ -29,6 +30,7 @@ import numpy as np
 from ..base.errors import InputError
 from ._io import one_line
 from .frames import FrameSource, to_gray
+from .timing import MAX_FPS
 
 __all__ = ["MrawSource", "PimsSource", "MRAW_SUFFIXES", "PIMS_SUFFIXES"]
 
@@ -124,6 +126,21 @@ class MrawSource(FrameSource):
                 f"stack={str(head)!r}: the Photron header lacks a field or has a bad value: "
                 f"{one_line(exc)}"
             ) from None
+        for field, value in (("Total Frame", n), ("Image Width", w), ("Image Height", h)):
+            if value < 1:  # checked before the frames are put in shape (not bead_px's fault)
+                raise InputError(
+                    f"stack={str(head)!r}: {field} {value} is not allowed: a whole number >= 1"
+                )
+        if not (math.isfinite(fps) and 0 <= fps <= MAX_FPS):
+            raise InputError(
+                f"stack={str(head)!r}: Record Rate(fps) {fps:g} is not allowed: a frame rate "
+                f"0..{MAX_FPS:g} frames/s (0: not recorded)"
+            )
+        if bits == 12 and (h * w) % 2:
+            raise InputError(
+                f"stack={str(head)!r}: a 12-bit recording of {w} x {h} pixels is not allowed: "
+                "packed 12-bit frames hold an even number of pixels"
+            )
         if fmt != "mraw":
             raise InputError(
                 f"stack={str(head)!r}: File Format {cih['File Format']!r} is not allowed: "
@@ -136,6 +153,9 @@ class MrawSource(FrameSource):
             )
         if not raw.exists():
             raise InputError(f"stack={str(raw)!r} is not allowed: no such file (the .mraw data)")
+        from ..base.io import check_input
+
+        check_input(raw, "stack")  # a folder or a FIFO named .mraw: one line
         need = n * h * w * bits // 8
         size = raw.stat().st_size
         if size < need:

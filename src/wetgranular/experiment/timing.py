@@ -39,6 +39,10 @@ from ..base.errors import InputError, bad_value
 __all__ = ["Timing"]
 
 
+#: Highest camera frame rate accepted (frames/s); the fastest cameras record about 1e7.
+MAX_FPS = 1e9
+
+
 def _positive(name: str, value, unit: str) -> float:
     if isinstance(value, bool):
         raise bad_value(name, value, f"a number > 0 ({unit})")
@@ -129,6 +133,8 @@ class Timing:
         off %= 1.0
         if fps is not None:
             fps = _positive("fps", fps, "frames/s")
+            if fps > MAX_FPS:  # 1e300 frames/s puts every frame in the same instant
+                raise bad_value("fps", fps, f"a frame rate > 0 and <= {MAX_FPS:g} frames/s")
         if f is not None:
             f = _positive("f", f, "Hz")
         if frames_per_cycle is not None:

@@ -862,6 +862,8 @@ def write_synthetic(
         write_observations(obs, outp)
     elif kind == "stack":
         check_outputs(("out", out, (".tif", ".tiff", ".npy", ".cih")))
+        if outp.suffix.lower() == ".cih":  # its .mraw data beside it is an output as well
+            check_outputs(("out", outp.with_suffix(".mraw"), (".mraw",)))
         _positive_int("period", period)
         _positive_int("cycles", cycles)
         if fps is not None:
