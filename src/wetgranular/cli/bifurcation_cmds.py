@@ -169,6 +169,11 @@ def coexistence_cmd(
 
     check_outputs([("out", out, (".png", ".pdf", ".svg"))], inputs={"dataset": dataset})
     ds = read_dataset(dataset)
+    if "n_attractors" not in ds:  # named with its value, before the figure is started
+        raise InputError(
+            f"dataset={str(dataset)!r} is not allowed: it has no basin variables (compute it "
+            "with diagram --basins N)"
+        )
     plot_coexistence(ds, filename=out)
     multi = float(np.mean(ds["n_attractors"].values >= 2))
     typer.echo(f"cells with coexisting attractors: {100 * multi:.2f} %")
