@@ -104,7 +104,7 @@ def design_cmd(
         out=out,
         progress=None if not quiet else False,
     )
-    paths = write_design(res, out, units=shown_units(vary))
+    paths = write_design(res, out, units=shown_units(vary_text))
     table = res.to_dataframe()
     if json_out:
         echo_json(table.head(top).to_dict(orient="records"))
