@@ -275,7 +275,9 @@ def _report(exc: BaseException) -> None:
         sys.exit(2)
     if isinstance(exc, OSError):  # a fault of the machine (I/O error), not the input
         where = f": {exc.filename}" if getattr(exc, "filename", None) else ""
-        typer.echo(f"error: {exc.strerror or type(exc).__name__}{where}", err=True)
+        text = str(exc).strip()
+        what = exc.strerror or (text.splitlines()[0][:200] if text else type(exc).__name__)
+        typer.echo(f"error: {what}{where}", err=True)
         sys.exit(1)
     raise exc
 
