@@ -79,7 +79,7 @@ BIG = [  # (command line, option, free bytes): each output's estimate exceeds th
     (["bifurcation", "--gamma", "6:30:0.01", "--impacts", "5000", "--nc", "b.nc"], "nc", 1e8),
     (["diagram", "--out", "d.nc"], "out", 2e6),
     ([*LATTICE, "--size", "128", "--cycles", "1000", "--out", "L"], "out", 1e8),
-    (["synth", "stack", "--size", "2048", "--cycles", "100", "--out", "s.npy"], "out", 1e8),
+    (["synth", "stack", "--size", "256", "--cycles", "200", "--out", "s.npy"], "out", 1e8),
     (["synth", "observations", "--step", "0.0001", "--out", "o.csv"], "out", 1e8),
     (
         ["mobility", "in/stack.npy", "--bead-px", "4", "--frames-per-cycle", "2", "--per-cycle"]
