@@ -73,6 +73,8 @@ def parse_vary(text: str) -> dict[str, np.ndarray]:
             lo, hi = to_si(name, pieces[0], unit), to_si(name, pieces[1], unit)
         if hi < lo:
             raise bad_value("vary", part, "stop >= start")
+        if name in out:
+            raise bad_value("vary", part, f"each parameter once ({name} is varied twice)")
         out[name] = np.linspace(lo, hi, count)
     if not 1 <= len(out) <= 2:
         raise bad_value("vary", text, "one or two varied parameters")
@@ -350,6 +352,27 @@ def _evaluate(params_json: str, values: dict[str, float], f, gamma, reach, perio
 
 
 @locked_outputs()  # the folder is locked for the whole design (a second run is refused)
+def _plausible_part(res: Any, combo: dict | None) -> bool:
+    """Whether a resumed ``set_*.json`` is a result of this set (a lying file is recomputed)."""
+    if combo is None or not isinstance(res, dict):
+        return False
+    for key in ("area", "min_width"):
+        x = res.get(key)
+        if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x):
+            return False
+        if x < 0:
+            return False
+    if not isinstance(res.get("valid", True), bool):
+        return False
+    for k, v in combo.items():
+        x = res.get(k)
+        if isinstance(x, bool) or not isinstance(x, (int, float)):
+            return False
+        if not math.isclose(float(x), float(v), rel_tol=1e-9, abs_tol=1e-300):
+            return False
+    return True
+
+
 def design(
     params: Params,
     period: int,
@@ -468,6 +491,10 @@ def design(
         },
         sort_keys=True,
     )
+    if scheduler is not None:  # an unreachable scheduler is refused before the folder is made
+        from ..sweep.distributed import check_scheduler
+
+        check_scheduler(scheduler)
     if out is not None:
         from ..base.io import check_output
 
@@ -514,9 +541,12 @@ def design(
         }
     for i in sorted(store.results):
         done[i] = store.results[i]
-    rows = sorted(
-        done.values(), key=lambda r: (not r.get("valid", True), -r["area"], -r["min_width"])
+    # ties (equal area and width) in the order of the sets (their index), not of completion
+    order = sorted(
+        done,
+        key=lambda i: (not done[i].get("valid", True), -done[i]["area"], -done[i]["min_width"], i),
     )
+    rows = [done[i] for i in order]
     for rank, r in enumerate(rows, 1):
         r["rank"] = rank
     best = dict(rows[0])

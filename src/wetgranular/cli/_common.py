@@ -508,6 +508,55 @@ def _forget_unhandled_interrupt() -> None:
         pass
 
 
+class _HeldWarnings(logging.Filter):
+    """Hold the warnings of a command back until it ends (installed on the stderr handlers).
+
+    A refused command (exit 2) then prints only its one error line (a warning about a
+    column, a public address, ... is dropped with it); any other ending shows them.
+    """
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.held: list[logging.LogRecord] = []
+        self.handlers: list[logging.Handler] = []
+
+    def install(self) -> None:
+        self.held.clear()
+        self.handlers = [
+            h
+            for h in logging.getLogger().handlers
+            if isinstance(h, logging.StreamHandler) and getattr(h, "stream", None) is sys.stderr
+        ]
+        for h in self.handlers:
+            h.addFilter(self)
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        if record.levelno >= logging.WARNING and self.handlers:
+            if not any(r is record for r in self.held):
+                self.held.append(record)
+            return False
+        return True
+
+    def release(self, show: bool = True) -> None:
+        """Stop holding; print the held warnings (``show``) or drop them."""
+        handlers, self.handlers = self.handlers, []
+        for h in handlers:
+            h.removeFilter(self)
+        held, self.held = self.held, []
+        if show:
+            for record in held:
+                for h in handlers:
+                    h.handle(record)
+
+
+_HELD = _HeldWarnings()
+
+
+def release_warnings() -> None:
+    """Print the warnings held back so far (a long-running command that has started)."""
+    _HELD.release(show=True)
+
+
 def main(argv: list[str] | None = None) -> None:
     """Entry point: run the app, turning bad input into one line and exit code 2.
 
@@ -516,21 +565,35 @@ def main(argv: list[str] | None = None) -> None:
     interrupt arrives inside a compiled kernel (a ``SystemError`` carrying it).  Every output
     is locked for the life of the command (:func:`wetgranular.base.io.locked_outputs`).
     """
+    argv = sys.argv[1:] if argv is None else [str(a) for a in argv]
+    logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
+    _HELD.install()  # warnings are shown when the command ends, unless it is refused
+    try:
+        _main(argv)
+    except SystemExit as end:
+        _HELD.release(show=end.code != 2)
+        raise
+    except BaseException:
+        _HELD.release(show=True)
+        raise
+
+
+def _main(argv: list[str]) -> None:
     from ..base.errors import interruption
     from ..base.io import (
         Terminated,
         check_interrupted,
+        forget_sizes,
         install_sigterm_handler,
         locked_outputs,
         set_command,
         sigint_remembered,
     )
 
-    argv = sys.argv[1:] if argv is None else [str(a) for a in argv]
-    logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
     install_sigterm_handler()
     set_command(argv)
     shown = _show_progress("--quiet" not in argv)
+    forget_sizes()
     try:
         with sigint_remembered(), locked_outputs():
             _invoke(argv)
@@ -608,9 +671,16 @@ def _report(exc: BaseException) -> None:
     if isinstance(exc, MemoryError):
         typer.echo("error: out of memory (use a smaller grid, stack or size)", err=True)
         sys.exit(1)
-    if isinstance(exc, OSError):  # a fault of the machine (disk full, I/O error), not the input
+    from ..base.io import is_no_space, no_space_error
+
+    if is_no_space(exc):  # the outputs of this run are already removed
+        typer.echo(f"error: {no_space_error(exc)}", err=True)
+        sys.exit(2)
+    if isinstance(exc, OSError):  # a fault of the machine (I/O error), not the input
         where = f": {exc.filename}" if getattr(exc, "filename", None) else ""
-        typer.echo(f"error: {exc.strerror or type(exc).__name__}{where}", err=True)
+        text = str(exc).strip()
+        what = exc.strerror or (text.splitlines()[0][:200] if text else type(exc).__name__)
+        typer.echo(f"error: {what}{where}", err=True)
         sys.exit(1)
     raise exc
 
@@ -672,6 +742,54 @@ def shown(x: Any, digits: int = 6) -> str:
     if isinstance(x, float) or (hasattr(x, "dtype") and getattr(x.dtype, "kind", "") == "f"):
         return f"{float(x):.{digits}g}"
     return str(x)
+
+
+#: Bytes per start of ``--basins``: the start table (n x 5 floats) and its construction.
+BASIN_START_BYTES = 72
+
+
+def check_basins(
+    basins: int,
+    cells: int,
+    params: Params,
+    *,
+    force: bool = False,
+    workers: int | None = None,
+    cell_bytes: float = 0.0,
+    copies: int = 1,
+) -> None:
+    """Refuse ``--basins N`` on ``cells`` points whose memory or time is too large.
+
+    Parameters
+    ----------
+    basins : int
+        Starts per cell (already an integer >= 1).
+    cells : int
+        Points (cells) that get ``basins`` starts each.
+    params : Params
+        For the cycle cap (a chaotic orbit runs to it).
+    force : bool
+        Lift the one-hour time cap (``--force``).
+    workers : int, optional
+        Cores used (default all).
+    cell_bytes : float
+        Memory of the rest of the run (bytes), checked with the starts.
+    copies : int
+        Orbits per start (2 for an up and a down continuation).
+    """
+    from ..base.limits import check_budget, cores, orbit_seconds
+
+    orbits = float(basins) * cells * copies
+    used = min(cores(workers), max(1, int(cells)))  # the cells run in parallel, not the starts
+    check_budget(
+        "basins",
+        value=basins,
+        what=f"{orbits:.3g} orbits ({basins} starts x {cells} cells)",
+        nbytes=BASIN_START_BYTES * float(basins) + cell_bytes,
+        seconds=orbit_seconds(orbits, cycle_cap=params.cycle_cap, workers=used),
+        force=force,
+        hint="use fewer starts or cells",
+    )
 
 
 def echo_json(

@@ -10,17 +10,19 @@ import numpy as np
 import typer
 
 from ..base.errors import InputError
-from ..base.io import all_or_nothing, check_outputs, write_text
+from ..base.io import all_or_nothing, check_outputs, check_space, write_text
 from ..model.params import Params
 from ._common import (
     app,
     echo_json,
     json_option,
+    number_option,
     param_command,
     parse_range,
     preset_input,
     quantity,
     quiet_option,
+    range_size,
 )
 
 __all__ = ["bifurcation_cmd", "coexistence_cmd"]
@@ -28,6 +30,38 @@ __all__ = ["bifurcation_cmd", "coexistence_cmd"]
 
 def _zarr(path: Path | None) -> bool:
     return path is not None and path.suffix.lower() == ".zarr"
+
+
+#: Bytes per recorded impact: phase (8), wall (1), stick flag (1), and the dataset's copies.
+IMPACT_BYTES = 30
+
+#: Core-seconds per recorded impact beyond the orbit's classification.
+IMPACT_SECONDS = 2e-6
+
+
+def _check_bifurcation_size(
+    axis: str, shown: str, values: int, impacts: int, params: Params, continuation, force: bool
+) -> None:
+    """Refuse an orbit diagram whose arrays or run time are too large, before allocating.
+
+    The message names the swept axis, or ``impacts`` when they are the larger factor.
+    """
+    from ..base.limits import check_budget, cores, orbit_seconds
+    from ..core.record import NK
+
+    used = 1 if continuation is not None else min(cores(), values)  # a continuation is serial
+    seconds = orbit_seconds(values, cycle_cap=params.cycle_cap, workers=used)
+    seconds += float(values) * impacts * IMPACT_SECONDS / used
+    by_impacts = impacts > values
+    check_budget(
+        "impacts" if by_impacts else axis,
+        value=impacts if by_impacts else shown,
+        what=f"the orbit diagram of {values:.3g} values x {impacts:.3g} impacts",
+        nbytes=float(values) * (impacts * IMPACT_BYTES + 8 * NK + 64),
+        seconds=seconds,
+        force=force,
+        hint="use fewer values or impacts",
+    )
 
 
 @app.command("bifurcation", rich_help_panel="Diagrams", renamed={"--out": "--figure"})
@@ -39,7 +73,9 @@ def bifurcation_cmd(
     gamma: str = typer.Option(
         "6:30:0.01", "--gamma", help="Gamma range start:stop:step, or one value with an f range."
     ),
-    impacts: int = typer.Option(200, "--impacts", help="Impacts recorded per value (>= 1)."),
+    impacts: str = number_option(
+        "--impacts", 200, "Impacts recorded per value", low=1, integer=True
+    ),
     continuation: str | None = typer.Option(
         None, "--continuation", help="up|down: each value starts where the previous stopped."
     ),
@@ -51,16 +87,18 @@ def bifurcation_cmd(
     ),
     locate: bool = typer.Option(True, "--locate/--no-locate", help="Bisect period doublings."),
     quiet: bool = quiet_option(),
+    force: bool = typer.Option(False, "--force", help="Run above the one-hour time cap."),
 ) -> None:
     """Orbit (bifurcation) diagram: impact phases of the attractor against Gamma or f."""
     from ..model.attractors import bifurcation
 
+    nf, ng = range_size("f", f, "Hz"), range_size("gamma", gamma)
+    if nf > 1 and ng > 1:
+        raise InputError(f"f={f!r} is not allowed together with a Gamma range: sweep one")
+    axis, shown = ("f", f) if nf > 1 else ("gamma", gamma)
+    _check_bifurcation_size(axis, shown, nf * ng, impacts, params, continuation, force)
     fa = parse_range("f", f, "Hz")
     ga = parse_range("gamma", gamma)
-    if fa.size > 1 and ga.size > 1:
-        raise InputError(f"f={f!r} is not allowed together with a Gamma range: sweep one")
-    if impacts < 1:
-        raise InputError(f"impacts={impacts!r} is not allowed: an integer >= 1")
     if continuation not in (None, "up", "down"):
         raise InputError(f"continuation={continuation!r} is not allowed: one of up, down")
     check_outputs(
@@ -70,6 +108,13 @@ def bifurcation_cmd(
             ("nc", nc_out, (".nc", ".zarr"), "directory" if _zarr(nc_out) else "file"),
         ],
         inputs={"preset": preset_input()},
+    )
+    n_impacts = float(nf * ng) * impacts
+    check_space(
+        [
+            ("csv", csv_out, 48.0 * n_impacts + 4096),  # value, impact, phase, wall, sticks
+            ("nc", nc_out, 12.0 * n_impacts + 65536),  # phase (8), wall, stick; HDF5 header
+        ]
     )
     bif = bifurcation(
         params,
@@ -136,6 +181,11 @@ def coexistence_cmd(
 
     check_outputs([("figure", out, (".png", ".pdf", ".svg"))], inputs={"dataset": dataset})
     ds = read_dataset(dataset)
+    if "n_attractors" not in ds:  # named with its value, before the figure is started
+        raise InputError(
+            f"dataset={str(dataset)!r} is not allowed: it has no basin variables (compute it "
+            "with diagram --basins N)"
+        )
     plot_coexistence(ds, filename=out)
     multi = float(np.mean(ds["n_attractors"].values >= 2))
     if json_out:
@@ -154,6 +204,7 @@ def onset_observables_cmd(
         0.05, "--step", help="Gamma step of the model continuation.", click_type=quantity("step")
     ),
     quiet: bool = quiet_option(),
+    force: bool = typer.Option(False, "--force", help="Run above the one-hour time cap."),
 ) -> None:
     """The model's lid impact velocity and dissipated energy at every observed onset.
 
@@ -163,9 +214,9 @@ def onset_observables_cmd(
     from ..experiment.onset_observables import onset_observables
     from ..model.attractors import OBSERVABLE_UNITS
 
-    if not step > 0:
-        raise InputError(f"step={step!r} is not allowed: a Gamma step > 0")
-    rows = onset_observables(load_observations(observations), experiment_preset=preset, step=step)
+    rows = onset_observables(
+        load_observations(observations), experiment_preset=preset, step=step, force=force
+    )
     if json_out:
         echo_json({"units": {k: v[0] for k, v in OBSERVABLE_UNITS.items()},
                    "onsets": [r.to_dict() for r in rows]}, "onset-observables")  # fmt: skip

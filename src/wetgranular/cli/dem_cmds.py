@@ -86,6 +86,13 @@ _TC = typer.Option(
     click_type=quantity("contact_time", "s"),
 )
 _QUIET = quiet_option()
+_TIMEOUT = typer.Option(
+    None,
+    "--timeout",
+    help="Seconds before a point's Yade run is killed (default: from --beads and --cycles, "
+    "about 4.6 h for 2000 beads x 40 cycles).",
+    click_type=quantity("timeout", "s"),
+)
 
 
 @dem_app.command("run")
@@ -106,6 +113,7 @@ def dem_cmd(
     term: list[str] | None = typer.Option(None, "--term", hidden=True),
     as_json: bool = json_option("the summary"),
     quiet: bool = _QUIET,
+    timeout: float | None = _TIMEOUT,
 ) -> None:
     """Run the DEM of the layer (Yade) at one point and compare with the model."""
     from ..dem.analysis import DemTrajectory
@@ -128,7 +136,7 @@ def dem_cmd(
         warn_option("--term r,q,phi", "--drive q:r:phi")
     terms = _terms(term)
     # run_point checks the point, the set-up and --out before it looks for Yade
-    res = run_point(params, fv, gv, out, config=config, terms=terms)
+    res = run_point(params, fv, gv, out, config=config, terms=terms, timeout=timeout)
     summary = res.summary()
     row = summary_row(params, fv, gv, summary, config.cycles)
     point_figure(
@@ -177,6 +185,7 @@ def dem_compare_cmd(
     ),
     as_json: bool = json_option("the rows"),
     quiet: bool = _QUIET,
+    timeout: float | None = _TIMEOUT,
 ) -> None:
     """Model against DEM at many points: table.csv, table.md and a figure per point."""
     from ..dem.compare import (
@@ -187,7 +196,7 @@ def dem_compare_cmd(
         table_markdown,
         with_cohesion,
     )
-    from ..dem.run import check_config, check_out, check_point
+    from ..dem.run import check_config, check_out, check_point, check_timeout
     from ..dem.runner import find_yade
 
     if (points is None) == (auto is None):
@@ -211,6 +220,7 @@ def dem_compare_cmd(
         with_cohesion(params, n_eff)
     check_out(out)
     check_config(params, config)
+    check_timeout(timeout)
     if points is not None:
         pts = read_points(points)
         for fv, gv in pts:
@@ -229,6 +239,7 @@ def dem_compare_cmd(
         workers=workers,
         n_eff=n_eff,
         progress=not quiet,
+        timeout=timeout,
     )
     if as_json:
         from ..dem.run import DEM_UNITS
@@ -253,13 +264,14 @@ def dem_pulloff_cmd(
     ),
     as_json: bool = json_option("the summary"),
     quiet: bool = _QUIET,
+    timeout: float | None = _TIMEOUT,
 ) -> None:
     """Quasi-static pull-off: the DEM's effective cohesion n_eff against the model's n."""
     from ..dem.run import pull_off
 
     config = _config(beads=beads, threads=threads, seed=seed, pull_ramp=ramp)
     # pull_off checks the set-up and --out before it looks for Yade
-    res = pull_off(params, out, config=config)
+    res = pull_off(params, out, config=config, timeout=timeout)
     s = res.summary()
     if as_json:
         from ..dem.run import DEM_UNITS

@@ -23,17 +23,38 @@ from ._common import (
 __all__ = ["design_cmd"]
 
 
+def _check_design_size(text: str, vary: dict, nf: int, ngamma: int, params, force: bool) -> None:
+    """Refuse a design whose diagrams (sets x nf x ngamma orbits) take too long or too much."""
+    import math
+
+    from ..base.limits import check_budget, orbit_seconds
+    from ..sweep.blocks import DIAGRAM_BYTES_PER_CELL
+
+    sets = math.prod(len(x) for x in vary.values())
+    cells = float(nf) * ngamma
+    check_budget(
+        "vary",
+        value=text,
+        what=f"the design of {sets:.3g} sets x {cells:.3g} cells",
+        nbytes=cells * DIAGRAM_BYTES_PER_CELL + sets * 2048.0,
+        seconds=orbit_seconds(sets * cells, cycle_cap=params.cycle_cap),
+        force=force,
+        hint="use fewer sets, or coarser --f / --gamma",
+    )
+
+
 @app.command("design", rich_help_panel="Design and reproduction")
 @param_command
 @all_or_nothing()  # the table and figures appear together (the per-set results stay)
 def design_cmd(
     params: Params,
     period: int = typer.Option(..., "--period", help="Periodicity k looked for (cycles)."),
-    vary: str = typer.Option(
+    vary: list[str] = typer.Option(
         ...,
         "--vary",
         help="One or two parameters name=start:stop:count, e.g. "
-        "mass=40g:200g:20,container_height=6mm:20mm:20 (also drive_r0, drive_phase0).",
+        "mass=40g:200g:20,container_height=6mm:20mm:20 (also drive_r0, drive_phase0); "
+        "or one --vary per parameter.",
     ),
     orbit_class: str = typer.Option("II", "--class", help="Orbit class of the region: I or II."),
     f: str | None = typer.Option(
@@ -63,6 +84,7 @@ def design_cmd(
     json_out: bool = json_option("the ranked table"),
     top: int = typer.Option(5, "--top", help="Rows of the ranked table printed."),
     quiet: bool = quiet_option(),
+    force: bool = typer.Option(False, "--force", help="Run above the one-hour time cap."),
 ) -> None:
     """Rank parameter sets by the area of their period-k region within the shaker's limits."""
     from ..apps.design import design, parse_vary, shown_units, write_design
@@ -86,7 +108,9 @@ def design_cmd(
     smax = parse_float("stroke_max", stroke_max, "m")
     if not fmin > 0:
         raise InputError(f"f_min={f_min!r} is not allowed: a frequency > 0 Hz")
-    v = parse_vary(vary)
+    vary_text = ",".join(vary)
+    v = parse_vary(vary_text)
+    _check_design_size(vary_text, v, nf, ngamma, params, force)
     res = design(
         params,
         period,
@@ -102,7 +126,7 @@ def design_cmd(
         out=out,
         progress=not quiet,  # a bar on a terminal, else one line per 10 %
     )
-    paths = write_design(res, out, units=shown_units(vary))
+    paths = write_design(res, out, units=shown_units(vary_text))
     table = res.to_dataframe()
     if json_out:
         echo_json(table.head(top).to_dict(orient="records"), "design", key="sets")

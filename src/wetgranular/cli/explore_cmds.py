@@ -111,6 +111,10 @@ def explore_cmd(
         raise InputError(
             f"dataset={str(dataset)!r} is not allowed: a diagram file ending in .nc or .zarr"
         )
+    if f is not None or gamma is not None:  # the grid's memory and time, before serving a page
+        from .sweep_cmds import DEFAULT_F, DEFAULT_GAMMA, _check_cells
+
+        _check_cells(f or DEFAULT_F, gamma or DEFAULT_GAMMA, False, workers=workers)
     try:
         import panel  # noqa: F401
     except ImportError:
@@ -140,6 +144,9 @@ def explore_cmd(
         return Explorer(s, title=title).layout
 
     def ready(url: str) -> None:
+        from ._common import release_warnings
+
+        release_warnings()  # the server runs: its warnings (a public address) show now
         if json_out:
             echo_json({"url": url}, "explore")
         else:

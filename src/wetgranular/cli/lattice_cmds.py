@@ -7,9 +7,9 @@ import math
 import typer
 
 from ..base.errors import InputError
-from ..base.io import all_or_nothing, check_output
+from ..base.io import all_or_nothing, check_outputs
 from ..model.params import Params
-from ._common import app, echo_json, param_command, parse_float, parse_phase
+from ._common import app, echo_json, param_command, parse_float, parse_phase, preset_input
 
 __all__ = ["lattice_cmd"]
 
@@ -22,6 +22,67 @@ def _int(name: str, text: str, low: int) -> int:
     if not math.isfinite(x) or x != int(x) or x < low:
         raise InputError(f"{name}={text!r} is not allowed: an integer >= {low}")
     return int(x)
+
+
+def _check_lattice_size(size: int, cycles: int, lp, shown: dict, force: bool) -> None:
+    """Refuse a run whose arrays or run time are too large, before the first allocation.
+
+    Memory: per column the recorded strobe heights of every cycle (float32), their grid and
+    field copies, the order-parameter snapshots and the phase-resolved frames; time: columns
+    x cycles x macro steps (:data:`wetgranular.base.limits.COLUMN_STEP_SECONDS`).
+    """
+    from ..base.limits import COLUMN_STEP_SECONDS, check_budget, cores
+
+    cells = float(size) * size
+    columns = math.pi / 4.0 * cells
+    frames = 6 * lp.frames_per_cycle
+    nbytes = cells * (cycles * 40.0 + frames * 48.0 + 600.0)
+    seconds = columns * cycles * lp.steps_per_cycle * COLUMN_STEP_SECONDS / cores()
+    # name the option that drives the estimate most
+    share = {"size": cells / 16384.0, "cycles": cycles / 500.0}
+    if lp.steps_per_cycle != 60:
+        share["steps_per_cycle"] = lp.steps_per_cycle / 60.0
+    name = max(share, key=share.get)
+    check_budget(
+        name,
+        value=shown[name],
+        what=f"the lattice of {columns:.3g} columns x {cycles:.3g} cycles x "
+        f"{lp.steps_per_cycle} steps",
+        nbytes=nbytes,
+        seconds=seconds,
+        force=force,
+        hint="use a smaller --size, fewer --cycles or --steps-per-cycle",
+    )
+
+
+def _load_init(path: str, size: int):
+    """Read an ``--init`` hold-time array, checking its header before loading the data."""
+    import numpy as np
+
+    from ..base.io import check_input
+
+    check_input(path, "init")
+    bad = f"init={path!r} is not allowed: "
+    try:
+        with open(path, "rb") as fh:
+            version = np.lib.format.read_magic(fh)
+            read = (
+                np.lib.format.read_array_header_1_0
+                if version == (1, 0)
+                else np.lib.format.read_array_header_2_0
+            )
+            shape, _fortran, dtype = read(fh)
+    except (OSError, ValueError, SyntaxError, TypeError) as exc:
+        raise InputError(bad + f"not a .npy array file ({exc})") from None
+    if dtype.kind not in "biuf":
+        raise InputError(bad + f"{dtype} values; hold times are numbers (cycles)")
+    if tuple(shape) != (size, size):
+        raise InputError(bad + f"an array of shape {tuple(shape)}; --size {size} needs "
+                         f"{(size, size)}")  # fmt: skip
+    try:
+        return np.load(path, allow_pickle=False)
+    except (OSError, ValueError) as exc:
+        raise InputError(bad + f"cannot read it ({exc})") from None
 
 
 @app.command("lattice", rich_help_panel="Simulations")
@@ -76,6 +137,7 @@ def lattice_cmd(
     movie: str = typer.Option("gif", "--movie", help="Movie format: gif or mp4."),
     fields: str = typer.Option("nc", "--fields", help="Field file format: nc or zarr."),
     camera_noise: str = typer.Option("0.03", "--camera-noise", help="Camera noise (0..1)."),
+    force: bool = typer.Option(False, "--force", help="Run above the one-hour time cap."),
 ) -> None:
     """Run the lattice of coupled bouncing columns and write figures, stacks, fields, summary.
 
@@ -95,7 +157,10 @@ def lattice_cmd(
     movie = movie.lower()
     fields = fields.lower()
     check_out(out, movie, fields)
-    check_output(out, "out", folder=True)  # and its lock, for the whole run
+    check_outputs(  # and its lock, for the whole run; never over an input
+        [("out", out, None, "folder")],
+        inputs={"preset": preset_input(), "init": init if init.lower().endswith(".npy") else None},
+    )
     fv = parse_float("f", f, "Hz")
     try:
         gv = float(gamma)
@@ -122,11 +187,24 @@ def lattice_cmd(
     ncyc = _int("cycles", cycles, 1)
     sd = _int("seed", seed, 0)
     kk = None if k is None else _int("k", k, 1)
+    if kk is not None and kk > min(ncyc, 100):  # phases of a period-k orbit, seen in the run
+        raise InputError(
+            f"k={k!r} is not allowed: an integer from 1 to {min(ncyc, 100)} (at most 100 "
+            "phases, and no more than --cycles)"
+        )
     noise = parse_float("camera_noise", camera_noise, "")
     if not 0 <= noise <= 1:
         raise InputError(f"camera_noise={camera_noise!r} is not allowed: a number in [0, 1]")
+    shown = {"size": size, "cycles": cycles, "steps_per_cycle": steps_per_cycle}
+    _check_lattice_size(lp.size, ncyc, lp, shown, force)
+    from ..base.io import check_space
+
+    # fields (height every cycle, order parameter, phase frames), TIFF stacks, movie, figure
+    cells = float(lp.size) ** 2
+    check_space([("out", out, cells * (ncyc * 14.0 + 60 * lp.frames_per_cycle * 8 + 400) + 2e6)])
+    init_arg: object = _load_init(init, lp.size) if init.lower().endswith(".npy") else init
     summary = study(
-        params, fv, gv, lp, out, cycles=ncyc, init=init, k=kk, seed=sd, movie=movie,
+        params, fv, gv, lp, out, cycles=ncyc, init=init_arg, k=kk, seed=sd, movie=movie,
         fields=fields, camera_noise=noise, progress=not quiet,
     )  # fmt: skip
     paths = summary["files"]

@@ -15,6 +15,7 @@ from ..base.io import all_or_nothing, check_input, check_outputs
 from ..model.params import Params
 from ._common import (
     app,
+    check_basins,
     echo_json,
     json_option,
     number_option,
@@ -44,21 +45,46 @@ def _check_out(
     check_output(out, name, suffixes=suffixes, directory=directory)
 
 
-def _check_cells(f: str, gamma: str, force: bool, copies: int = 1) -> None:
-    """Refuse a grid whose diagram would not fit in memory, before building its axes."""
-    from ..base.limits import check_memory
+def _check_cells(
+    f: str,
+    gamma: str,
+    force: bool,
+    copies: int = 1,
+    *,
+    params: Params | None = None,
+    basins: int | None = None,
+    continuation: str | None = None,
+    workers: int | None = None,
+) -> None:
+    """Refuse a grid whose diagram would not fit in memory or in an hour, before its axes."""
+    from ..base.limits import check_budget, orbit_seconds
     from ..sweep.blocks import DIAGRAM_BYTES_PER_CELL
     from ..sweep.diagram import MAX_CELLS
 
     nf, ng = range_size("f", f, "Hz"), range_size("gamma", gamma)
-    check_memory(
+    cap = params.cycle_cap if params is not None else 400
+    runs = 2 if continuation == "both" else 1
+    check_budget(
         "f/gamma",
-        copies * nf * ng * DIAGRAM_BYTES_PER_CELL,
         value=f"{f} x {gamma}",
         what=f"the diagram of {nf}x{ng} cells",
+        nbytes=copies * nf * ng * DIAGRAM_BYTES_PER_CELL,
+        seconds=0.0 if basins else orbit_seconds(runs * nf * ng, cycle_cap=cap, workers=workers),
         soft=MAX_CELLS * DIAGRAM_BYTES_PER_CELL,
         force=force,
+        hint="use larger steps",
     )
+    if basins and params is not None:
+        # per cell: max_attractors (8) x (fraction, state, periods, lid) and their kernels
+        check_basins(
+            basins,
+            nf * ng,
+            params,
+            force=force,
+            workers=workers,
+            cell_bytes=nf * ng * (copies * DIAGRAM_BYTES_PER_CELL + 8 * 12 + 2),
+            copies=runs,
+        )
 
 
 def _is_zarr(out: Path | None) -> bool:
@@ -116,8 +142,13 @@ def diagram_cmd(
     observations: Path | None = typer.Option(
         None, "--observations", help="States table: observed pattern ranges on the figure."
     ),
-    basins: int | None = typer.Option(
-        None, "--basins", help="Find coexisting attractors from N starts per cell."
+    basins: str | None = number_option(
+        "--basins",
+        None,
+        "Find coexisting attractors from N starts per cell",
+        low=1,
+        integer=True,
+        optional=True,
     ),
     continuation: str | None = typer.Option(
         None, "--continuation", help="up|down|both: each cell starts where the previous stopped."
@@ -144,7 +175,17 @@ def diagram_cmd(
     from ..sweep.diagram import STATE_FLAGS, diagram
     from ..sweep.regions import boundaries
 
-    _check_cells(f, gamma, force)
+    if workers is not None and workers < 1:
+        raise InputError(f"workers={workers!r} is not allowed: an integer >= 1")
+    _check_cells(
+        f,
+        gamma,
+        force,
+        params=params,
+        basins=basins,
+        continuation=continuation,
+        workers=workers,
+    )
     fa = parse_range("f", f, "Hz")
     ga = parse_range("gamma", gamma)
     check_outputs(
@@ -152,9 +193,27 @@ def diagram_cmd(
             ("out", out, (".nc", ".zarr"), "directory" if _is_zarr(out) else "file"),
             ("figure", plot, (".png", ".pdf", ".svg")),
         ],
-        inputs={"preset": preset_input()},
+        inputs={"preset": preset_input(), "observations": observations},
     )
+    if out is not None:  # the checkpoint store and the final file exist together at the end
+        from ..base.io import check_space
+        from ..sweep.blocks import DIAGRAM_BYTES_PER_CELL
+
+        per_cell = DIAGRAM_BYTES_PER_CELL / 3 + (8 * 12 + 2 if basins else 0)
+        check_space([("out", out, 2 * fa.size * ga.size * per_cell + 65536)])
     if phase is not None or phase_term is not None:
+        for opt, val in (
+            ("basins", basins),
+            ("continuation", continuation),
+            ("observables", observables),
+            ("overlay", overlay),
+            ("observations", observations),
+        ):
+            if val is not None:  # not silently ignored
+                raise InputError(
+                    f"{opt}={str(val)!r} is not allowed with --phase: a phase diagram has one "
+                    "start per cell (drop --phase, or this option)"
+                )
         _phase_diagram(
             params, fa, ga, phase, phase_term, out, plot, resume, scheduler, quiet, json_out
         )
@@ -171,6 +230,10 @@ def diagram_cmd(
         observations = load_observations(observations)  # validated before the sweep
     if basins is not None and basins < 1:
         raise InputError(f"basins={basins!r} is not allowed: an integer >= 1")
+    if observables is not None:  # '' or ',,' is refused, not taken as none or all
+        from ..model.attractors import check_observables
+
+        check_observables(observables)
     if overlay is not None:
         from ..model.attractors import check_observables
 

@@ -63,10 +63,20 @@ def wrap_phase(x: float) -> float:
 
 def read_points(path: Any) -> list[tuple[float, float]]:
     """(f, Gamma) points from a CSV file with columns ``f`` (Hz) and ``gamma``."""
-    p = Path(path)
-    if not p.is_file():
-        raise InputError(f"points={str(p)!r} is not allowed: no such file")
-    text = p.read_text(encoding="utf-8-sig")
+    from ..base.io import check_input
+
+    p = check_input(path, "points")  # a folder or a FIFO is named as such
+    try:
+        text = p.read_text(encoding="utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise InputError(
+            f"points={str(p)!r} is not allowed: not UTF-8 text (byte {exc.object[exc.start]:#x} "
+            f"at offset {exc.start})"
+        ) from None
+    except OSError as exc:
+        raise InputError(
+            f"points={str(p)!r} is not allowed: cannot read it ({exc.strerror})"
+        ) from None
     reader = csv.DictReader(io.StringIO(text))
     cols = [c.strip() for c in (reader.fieldnames or [])]
     if "f" not in cols or "gamma" not in cols:
@@ -203,12 +213,14 @@ def model_summary(params: Params, f: float, gamma: float, cycles: float) -> dict
     return out
 
 
-def _task(params_dict: dict, f: float, g: float, folder: str, cfg: dict) -> dict:
+def _task(
+    params_dict: dict, f: float, g: float, folder: str, cfg: dict, timeout: float | None = None
+) -> dict:
     """One point (picklable for Dask): run the DEM and return its summary."""
     from .run import run_point
 
     params = Params.create(**{k: v for k, v in params_dict.items() if v is not None})
-    res = run_point(params, f, g, folder, config=DemConfig(**cfg))
+    res = run_point(params, f, g, folder, config=DemConfig(**cfg), timeout=timeout)
     return res.summary()
 
 
@@ -323,6 +335,7 @@ def compare(
     callback: Any = None,
     n_eff: float | None = None,
     progress: bool | None = None,
+    timeout: float | None = None,
 ) -> list[dict[str, Any]]:
     """Run the DEM at every point and compare with the model.
 
@@ -348,6 +361,9 @@ def compare(
         model with that cohesion (:func:`with_cohesion`).
     progress : bool, optional
         Progress over the points (:func:`wetgranular.base.io.progress_bar`).
+    timeout : float, optional
+        Seconds before a point's Yade run is killed (default
+        :func:`wetgranular.dem.run.default_timeout` of ``config``).
 
     Returns
     -------
@@ -374,7 +390,7 @@ def compare(
 
         check_scheduler(scheduler)
 
-    def progress(done: int, total: int) -> None:
+    def on_point(done: int, total: int) -> None:
         log.info("DEM point %d/%d done", done, total)
         if callback is not None:
             callback(done, total)
@@ -385,7 +401,7 @@ def compare(
     run(
         _task,
         [
-            Task(i, (pd, f, g, folder, cfg))
+            Task(i, (pd, f, g, folder, cfg, timeout))
             for i, ((f, g), folder) in enumerate(zip(points, folders))
         ],
         store,
@@ -395,7 +411,7 @@ def compare(
         progress=progress,
         desc="dem-compare",
         unit="point",
-        callback=progress,
+        callback=on_point,
         name="point",
     )
     summaries = [store.results[i] for i in range(len(points))]

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import csv
 import logging
+import math
 import os
 import shutil
 import tempfile
@@ -24,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from ..base.errors import InputError, bad_value
+from ..base.io import check_space, reserve_file
 from ._io import atomic_path, check_outputs, one_line
 
 __all__ = [
@@ -398,10 +400,14 @@ def analyse_mobility(
             timing=timing,
         )
         *_, shape = pair_groups(src, bead_px, **opts)
+        nbytes = 8.0 * math.prod(shape)
+        check_space([("npy", npy, nbytes + 128), ("nc", nc, nbytes + 65536)])
         if npy and grouping != "all":
-            # large per-cycle output: straight into a memory-mapped .npy (temporary name)
-            with atomic_path(npy) as tmp:
+            # large per-cycle output: straight into a memory-mapped .npy (temporary name),
+            # whose blocks are reserved first: a full disk is an error here, never a SIGBUS
+            with atomic_path(npy, name="npy") as tmp:
                 mm = np.lib.format.open_memmap(tmp, mode="w+", dtype=np.float64, shape=shape)
+                reserve_file(tmp)
                 maps = mobility_stack(src, bead_px, out=mm, progress=progress, **opts)
                 maps.flush()
             maps = np.load(npy, mmap_mode="r")
@@ -409,7 +415,7 @@ def analyse_mobility(
         else:
             maps = mobility_stack(src, bead_px, progress=progress, **opts)
             if npy:
-                with atomic_path(npy) as tmp, open(tmp, "wb") as fh:
+                with atomic_path(npy, name="npy") as tmp, open(tmp, "wb") as fh:
                     np.save(fh, maps)
                 outputs.append(str(npy))
         tinfo = None if timing is None else timing.to_dict()
@@ -434,7 +440,7 @@ def analyse_mobility(
                     wetgranular_version=__version__,
                 ),
             )
-            with atomic_path(nc) as tmp:
+            with atomic_path(nc, name="nc") as tmp:
                 ds.to_netcdf(tmp, engine="h5netcdf")
             outputs.append(str(nc))
         if figure:
@@ -825,7 +831,9 @@ def write_synthetic(
     observations : dict, optional
         Keyword arguments of :func:`~wetgranular.experiment.synthetic.model_observations`
         (``preset``, ``frequencies``, ``offset``, ``hysteresis``, ``jitter``, ...); without
-        them the observation table comes from :data:`PLANTED_BOUNDARIES`.
+        them (or with only ``step``, ``hysteresis``, ``jitter``: keyword arguments of
+        :func:`~wetgranular.experiment.synthetic_observations`) the observation table comes
+        from :data:`PLANTED_BOUNDARIES`.
 
     Returns
     -------
@@ -848,22 +856,40 @@ def write_synthetic(
         from .observations import write_observations
 
         check_outputs(("out", out, (".csv",)))
-        if observations is not None:
+        from .synthetic import check_table
+
+        o = observations or {}
+        sweeps = 4 * len(o.get("frequencies", (0,) * 4))
+        rows = check_table(4.0, 40.0, o.get("step", 0.5), sweeps)  # memory and time first
+        check_space([("out", out, 40.0 * rows + 4096)])
+        if observations is not None and "preset" in observations:
             from .synthetic import model_observations
 
             obs = model_observations(rng=seed, **observations)
             data["planted"] = obs.planted
-        else:
-            obs = synthetic_observations(rng=seed)
+        else:  # the planted boundaries, with the sweep options given (step, hysteresis, ...)
+            obs = synthetic_observations(rng=seed, **(observations or {}))
         write_observations(obs, outp)
     elif kind == "stack":
         check_outputs(("out", out, (".tif", ".tiff", ".npy", ".cih")))
+        if outp.suffix.lower() == ".cih":  # its .mraw data beside it is an output as well
+            check_outputs(("out", outp.with_suffix(".mraw"), (".mraw",)))
         _positive_int("period", period)
         _positive_int("cycles", cycles)
         if fps is not None:
             if not (fps > 0 and f > 0):
                 raise bad_value("fps", fps, "a frame rate > 0 (frames/s) with --f > 0")
             frames_per_cycle = fps / f
+        itemsize = {"uint8": 1, "uint16": 2}.get(str(dtype), 4)
+        frames = float(cycles) * float(frames_per_cycle)
+        if math.isfinite(frames) and frames > 0:  # else synthetic_stack says what is wrong
+            from ..base.limits import check_memory
+
+            # the memory first (as synthetic_stack checks it), then the disk
+            check_memory(
+                "size", float(size) ** 2 * (frames * 16 + 64), value=size, what="the stack"
+            )
+            check_space([("out", out, (frames + 1) * size * size * itemsize + 65536)])
         s = synthetic_stack(
             (size, size),
             cycles=cycles,

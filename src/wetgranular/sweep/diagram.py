@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from ..base.errors import bad_value, check_values, to_number
-from ..base.io import locked_outputs
+from ..base.io import is_no_space, locked_outputs
 from ..base.limits import check_memory
 from ..model.params import Params
 from ..model.record import peak_factor
@@ -331,22 +331,32 @@ def diagram(
         Task(i, (params, f[i0:i1], gamma, *extra_args), (i1 - i0) * gamma.size)
         for i, (i0, i1) in enumerate(slices)
     ]
-    report = run(
-        compute,
-        tasks,
-        _GridStore(slices, store, arrays),
-        scheduler=scheduler,
-        workers=workers,
-        connect_timeout=connect_timeout,
-        split=split_columns if along_f else split_rows,
-        join=join_columns if along_f else join_rows,
-        progress=progress,
-        desc="diagram",
-        callback=callback,
-    )
+    try:
+        report = run(
+            compute,
+            tasks,
+            _GridStore(slices, store, arrays),
+            scheduler=scheduler,
+            workers=workers,
+            connect_timeout=connect_timeout,
+            split=split_columns if along_f else split_rows,
+            join=join_columns if along_f else join_rows,
+            progress=progress,
+            desc="diagram",
+            callback=callback,
+        )
+    except BaseException as exc:
+        if store is not None and store.created and is_no_space(exc, store.partial):
+            store.discard()  # a full disk: free what this run wrote (issue 26)
+        raise
     log.info("diagram: %d of %d blocks in %.2f s", report.computed, report.total, report.wall_s)
     if store is not None:
-        return store.finalize()
+        try:
+            return store.finalize()
+        except BaseException as exc:
+            if store.created and is_no_space(exc, out):
+                store.discard()  # a full disk: free what this run wrote
+            raise
     ds = template.copy()
     for name, arr in arrays.items():
         ds[name] = (template[name].dims, arr, template[name].attrs)
