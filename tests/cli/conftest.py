@@ -13,6 +13,7 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import os
+import re
 import shutil
 import socket
 import stat
@@ -109,11 +110,19 @@ def snapshot(root: Path) -> dict[str, tuple]:
     return out
 
 
+#: A progress line of wetgranular.base.io.progress_bar (stderr not a terminal).
+PROGRESS_LINE = re.compile(r"^[\w -]+: \d+/\d+ .*\(\d+ %\)")
+
+
 def assert_refused(argv, name, ws, capsys, code=2):
     """Run ``argv`` in the workspace and check the bad-input contract for parameter ``name``."""
+    from wetgranular.cli._common import modern_argv
+
     before = snapshot(ws)
-    got, out, err = run(argv, capsys)
-    lines = [x for x in err.splitlines() if x.strip()]
+    got, out, err = run(modern_argv(argv), capsys)
+    # progress lines (``diagram: 6/6 cells (100 %), 0.0 s``, stderr not a terminal) are not
+    # messages: a run refused after computing (a full disk) shows them before its one line
+    lines = [x for x in err.splitlines() if x.strip() and not PROGRESS_LINE.match(x)]
     assert got == code, (argv, got, err)
     assert len(lines) == 1, (argv, err)
     assert lines[0].startswith("error: "), err

@@ -17,6 +17,8 @@ import sys
 import numpy as np
 import pytest
 
+from wetgranular.cli._common import modern_argv
+
 
 def _inputs(ws):
     """The extra inputs of this table, written into ``ws/in`` before the snapshot."""
@@ -90,7 +92,7 @@ ROWS = [
     ([*DG, "--observables", ",,"], "observables"),
     ([*PH, "--basins", "4"], "basins"),
     ([*PH, "--continuation", "up"], "continuation"),
-    ([*DG, "--observations", "in/obsfig.png", "--plot", "in/obsfig.png"], "plot"),
+    ([*DG, "--observations", "in/obsfig.png", "--plot", "in/obsfig.png"], "figure"),
     (["stability", "in/obs.csv", "--csv", "in/obslink.csv"], "csv"),
     (["design", "--period", "2", "--vary", "mass=40g:200g:2", "--vary", "mass=50g:60g:2"]
      + ["--out", "D"], "vary"),
@@ -160,7 +162,9 @@ def test_round3_dem_garbage_trajectory_is_one_line(ws, fake_yade, capsys):
     fake_yade.trajectory.write_bytes(b"garbage, not a zip archive")
     from .conftest import run
 
-    code, _out, err = run([*DEM, "--beads", "80", "--cycles", "2", "--out", "G"], capsys)
+    code, _out, err = run(
+        modern_argv([*DEM, "--beads", "80", "--cycles", "2", "--out", "G"]), capsys
+    )
     lines = [x for x in err.splitlines() if x.strip()]
     assert code == 2, err
     assert len(lines) == 1, err
@@ -169,7 +173,8 @@ def test_round3_dem_garbage_trajectory_is_one_line(ws, fake_yade, capsys):
 
 
 def test_round3_design_resumes_over_a_lying_set_file(ws, cli):
-    argv = ["design", "--period", "2", "--vary", "mass=40g:200g:3", "--nf", "6", "--ngamma", "31"]
+    argv = ["design", "--period", "2", "--vary", "mass=40g:200g:3", "--f", "10:150:28"]
+    argv += ["--gamma", "1:30:1"]
     code, _out, err = cli([*argv, "--out", "D", "--quiet"])
     assert code == 0, err
     parts = ws / "D" / ".design_parts"
@@ -220,7 +225,7 @@ def test_round3_no_warning_line_before_the_error(ws, argv):
         "run,direction,f_Hz,gamma,states,preset\n1,up,60,24,foo,Z\n1,up,60,25,liquid,Z\n"
     )
     res = subprocess.run(
-        [sys.executable, "-m", "wetgranular", *argv],
+        [sys.executable, "-m", "wetgranular", *modern_argv(argv)],
         cwd=ws,
         capture_output=True,
         text=True,
@@ -237,7 +242,15 @@ def test_round3_warnings_still_shown_after_a_success(ws):
         "run,direction,f_Hz,gamma,states\n1,up,60,24,foo\n1,up,60,25,liquid\n"
     )
     res = subprocess.run(
-        [sys.executable, "-m", "wetgranular", "stability", "in/obs_user.csv", "--json"],
+        [
+            sys.executable,
+            "-m",
+            "wetgranular",
+            "experiment",
+            "stability",
+            "in/obs_user.csv",
+            "--json",
+        ],
         cwd=ws,
         capture_output=True,
         text=True,
@@ -267,7 +280,7 @@ def test_round3_read_only_out_is_refused_up_front(ws, argv):
     prefix = [SETPRIV, "--inh-caps=-all", "--bounding-set=-all"] if os.geteuid() == 0 else []
     env = {k: v for k, v in os.environ.items() if k != "WETGRANULAR_YADE"}
     res = subprocess.run(
-        [*prefix, sys.executable, "-m", "wetgranular", *argv],
+        [*prefix, sys.executable, "-m", "wetgranular", *modern_argv(argv)],
         cwd=ws,
         capture_output=True,
         text=True,

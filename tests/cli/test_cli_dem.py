@@ -142,7 +142,7 @@ def test_dem_compare_points_file(tmp_path, capsys):
     ]
     code, text, _ = run(args, capsys)
     assert code == 0
-    rows = json.loads(text)
+    rows = json.loads(text)["points"]  # a JSON document with its schema (issue 25)
     assert len(rows) == 1
     assert rows[0]["f"] == 60
     assert rows[0]["model_period"] is not None

@@ -57,7 +57,8 @@ def test_class3_full_disk_refuses_every_folder_writer(refused, disk, argv, name)
 
 
 LATTICE = ["lattice", "--f", "60", "--gamma", "5"]
-DESIGN = ["design", "--period", "2", "--vary", "mass=40g:200g:2", "--nf", "6", "--ngamma", "31"]
+DESIGN = ["design", "--period", "2", "--vary", "mass=40g:200g:2", "--f", "10:150:28"]
+DESIGN += ["--gamma", "1:30:1"]
 
 
 @pytest.mark.parametrize(

@@ -27,6 +27,7 @@ from pathlib import Path
 import pytest
 
 from wetgranular.cli import main
+from wetgranular.cli._common import modern_argv
 
 
 def _default_sigint() -> None:
@@ -44,7 +45,7 @@ def _snapshot(root: Path) -> dict[str, str]:
 
 def _start(argv: list[str], cwd: Path) -> subprocess.Popen:
     return subprocess.Popen(
-        [sys.executable, "-m", "wetgranular", *argv],
+        [sys.executable, "-m", "wetgranular", *modern_argv(argv)],
         cwd=cwd,
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
@@ -92,7 +93,7 @@ def _warm(command: str, factory) -> None:
     argv = WARM.get(command)
     if argv is not None:
         subprocess.run(
-            [sys.executable, "-m", "wetgranular", *argv],
+            [sys.executable, "-m", "wetgranular", *modern_argv(argv)],
             cwd=factory.mktemp("warm"),
             capture_output=True,
             timeout=900,
@@ -148,7 +149,7 @@ CASES = [
     (
         "design",
         ["design", "--period", "2", "--vary", "mass=90g:130g:400", "--class", "I"]
-        + ["--nf", "30", "--ngamma", "100", "--out", "des", "--quiet"],
+        + ["--f", "10:150:5", "--gamma", "1:30:0.3", "--out", "des", "--quiet"],
         "des/.design_parts/set_00000.json",
         0.0,
         ["des/design.csv", "des/design.json", "des/score_map.png", "des/best_diagram.png"],
@@ -351,7 +352,7 @@ def test_interrupt_swallowed_during_a_command_leaves_none_of_its_outputs(
     monkeypatch.chdir(tmp_path)
     with pytest.raises(SystemExit) as exc:
         main(["bifurcation", "--f", "60", "--gamma", "6:8:0.5", "--no-locate", "--impacts", "20"]
-             + ["--nc", "b.nc", "--csv", "b.csv", "--out", "b.png"])  # fmt: skip
+             + ["--nc", "b.nc", "--csv", "b.csv", "--figure", "b.png"])  # fmt: skip
     err = capsys.readouterr().err
     assert exc.value.code == 130, err
     assert err.splitlines() == ["interrupted"]

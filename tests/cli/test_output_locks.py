@@ -293,7 +293,7 @@ ENDINGS = [
     ("diagram-resume-without-a-store", [*SMALL, "--resume", "--figure", "p.png"], 0),
     (
         "design-error-after-lock",
-        [*DESIGN, "--vary", "mass=90g:100g:2", "--out", "des", "--f-min", "0"],
+        [*DESIGN, "--vary", "mass=90g:100g:2", "--out", "des", "--f", "0:150:50"],
         2,
     ),
     (

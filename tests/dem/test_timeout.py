@@ -11,11 +11,12 @@ import time
 import pytest
 
 from wetgranular.cli import main
+from wetgranular.cli._common import modern_argv
 
 
 def _run(argv, capsys):
     with pytest.raises(SystemExit) as exc:
-        main([str(a) for a in argv])
+        main(modern_argv(argv))
     out = capsys.readouterr()
     return exc.value.code, out.out, out.err
 

@@ -226,7 +226,7 @@ def test_dem_compare_runs_its_points_on_the_runner(tmp_path, monkeypatch):
     from wetgranular.dem import runner as dr
 
     monkeypatch.setattr(dr, "find_yade", lambda *a, **k: "yade")
-    monkeypatch.setattr(dc, "_task", lambda pd, f, g, folder, cfg: {"f": f, "g": g})
+    monkeypatch.setattr(dc, "_task", lambda pd, f, g, folder, cfg, timeout=None: {"f": f, "g": g})
 
     def row(p, f, g, s, c, n):
         base = dict.fromkeys(dc.TABLE_COLUMNS)

@@ -508,6 +508,8 @@ def design(
             what="parameter sets",
             hint="rerun the same command to resume",
             remove=created,
+            # a lying set_*.json (edited, foreign) is recomputed, never trusted (issue 26)
+            valid=lambda i, res: _plausible_part(res, combos[i] if 0 <= i < len(combos) else None),
         )
     else:
         store = MemoryStore()

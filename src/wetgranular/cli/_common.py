@@ -330,6 +330,51 @@ class App(typer.Typer):
         return func
 
 
+def modern_argv(argv: list[str]) -> list[str]:
+    """An old command line in today's grammar: renamed commands and options (issue 24).
+
+    ``["mobility", "s.tif", "--out", "m.png"]`` becomes ``["experiment", "mobility", "s.tif",
+    "--figure", "m.png"]``; ``dem --f ...`` becomes ``dem run --f ...``.  Read off the
+    commands' own registry (the deprecated names and each command's ``renamed`` options), so
+    it follows every rename; scripts and the fault tables written before the grammar use it.
+    """
+    import typer.main
+
+    args = [str(a) for a in argv]
+    node: Any = typer.main.get_command(app)
+    out: list[str] = []
+    i = 0
+    while hasattr(node, "commands") and i < len(args):  # a group (typer vendors click)
+        name = args[i]
+        if name.startswith("-"):
+            default = getattr(node, "default_command", None)
+            if default is None:
+                break
+            name, i = default, i - 1  # ``dem --f ...``: the group's default command
+        sub = node.commands.get(name)
+        if sub is None:
+            break
+        new = getattr(sub, "new_name", None)
+        if new:  # a deprecated name: follow it to the command it became
+            path = new.split()[1:]
+            node = typer.main.get_command(app)
+            for part in path:
+                node = node.commands[part]
+            out = path
+        else:
+            out.append(name)
+            node = sub
+        i += 1
+    renamed = getattr(node, "renamed", None) or {}
+    rest = []
+    for a in args[i:]:
+        key, eq, val = a.partition("=")
+        if key in renamed:
+            a = renamed[key] + (eq + val if eq else "")
+        rest.append(a)
+    return out + rest
+
+
 def _version(value: bool) -> None:
     if value:
         from ..base.version import version

@@ -197,7 +197,8 @@ def detect_events(
 
     A wall holds the layer while the normal force between them exceeds ``free`` m g in
     magnitude (compressive or, through the bridges, tensile); the layer is free of it once
-    the force stays below that for ``quiet`` cycles (``flight_<wall>``, timed at the first
+    the force stays below that for ``quiet`` cycles and the centre of mass then moves more
+    than ``s_c`` away from the wall before it comes back (``flight_<wall>``, timed at the first
     quiet sample), and hits it again when the compressive force exceeds ``on`` m g
     (``impact_<wall>``, interpolated).  ``depart_<wall>`` (the contacts open and the bridges
     start to stretch: the model's rupture) is the last moment before the flight at which the
@@ -234,6 +235,15 @@ def detect_events(
                 run = run + 1 if abs(F[i]) < free else 0
                 if run >= n_quiet:
                     i_fl = i - run + 1
+                    # a flight separates the layer from the wall by more than the rupture
+                    # distance before it comes back: a force that only passes through zero
+                    # (the container's acceleration near -g at a low Gamma) is no flight
+                    k = i
+                    while k + 1 < len(tr.t) and F[k + 1] <= on:
+                        k += 1
+                    if np.max(dist[i_fl : k + 1]) - np.min(dist[last_impact : i_fl + 1]) < s_c:
+                        run = 0
+                        continue
                     held = False
                     run = 0
                     target = dist[i_fl] - s_c + 1e-6 * s_c  # rounding of synthetic data

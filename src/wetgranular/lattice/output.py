@@ -42,6 +42,15 @@ def check_out(out: str | os.PathLike, movie: str = "gif", fields: str = "nc") ->
         )
     if not os.access(path if path.exists() else parent, os.W_OK):
         raise InputError(f"out={str(path)!r} is not allowed: not writable")
+    # every file of the run, checked before it computes (a folder in the way of one of them
+    # was noticed only after the run, issue 26)
+    for name in (f"fields.{fields}", "strobe.png", "strobe.pdf", "summary.json", "strobe.tif",
+                 "camera.tif", "camera_phases.tif", f"movie.{movie}", "tips.csv"):  # fmt: skip
+        q = path / name
+        if q.is_dir() and not name.endswith(".zarr"):
+            raise InputError(
+                f"out={str(q)!r} is not allowed: it is a directory (give a file name)"
+            )
     return path
 
 

@@ -166,6 +166,7 @@ class JsonStore:
         what: str = "tasks",
         hint: str = "rerun with --resume",
         remove: Sequence[str | os.PathLike] = (),
+        valid: Callable[[int, Any], bool] | None = None,
     ):
         from ..base.io import note_resumable
 
@@ -184,9 +185,14 @@ class JsonStore:
         self.results: dict[int, Any] = {}
         for fp in self.folder.glob(f"{prefix}_*.json"):
             try:
-                self.results[int(fp.stem[len(prefix) + 1 :])] = json.loads(fp.read_text())
-            except (ValueError, json.JSONDecodeError):
-                fp.unlink()  # a torn or foreign file: computed again
+                key = int(fp.stem[len(prefix) + 1 :])
+                res = json.loads(fp.read_text())
+                if valid is not None and not valid(key, res):
+                    raise ValueError("not a result of this task")
+                self.results[key] = res
+            except (ValueError, UnicodeDecodeError, OSError) as exc:
+                log.warning("%s is not a result of this run (%s): computed again", fp, exc)
+                fp.unlink(missing_ok=True)  # a torn, foreign or lying file
         self._note = note_resumable(self.kept)
 
     def done(self) -> set[int]:
