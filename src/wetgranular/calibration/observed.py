@@ -270,12 +270,13 @@ def validate_columns(
         out_f[i] = _number(at, "f_Hz", f[i], low=0.0, low_open=True)
         out_g[i] = _number(at, "gamma", gamma[i], low=0.0, low_open=False)
         for name, x, key in (("f_Hz", out_f[i], "f"), ("gamma", out_g[i], "gamma")):
-            r = DRIVE_RANGES[key]  # the model's range: f = 1e300 is not fitted
-            if not r["low"] <= x <= r["high"]:
+            r = DRIVE_RANGES[key]  # above the model's range: f = 1e300 is not fitted
+            if x > r["high"]:
                 shown = f[i] if key == "f" else gamma[i]
                 raise InputError(
-                    f"{at}{name}={shown!r} is not allowed: a number from {r['low']:g} to "
-                    f"{r['high']:g}" + (" Hz" if key == "f" else "")
+                    f"{at}{name}={shown!r} is not allowed: a number up to {r['high']:g}"
+                    + (" Hz" if key == "f" else "")
+                    + " (the model's range)"
                 )
         out_p[i] = _periodicity(at, periodicity[i])
         e = str(edge[i]).strip().lower()
