@@ -59,7 +59,7 @@ _TIMEOUT = typer.Option(
     None,
     "--timeout",
     help="Seconds before a point's Yade run is killed (default: from --beads and --cycles, "
-    "about 4.6 h for 2000 beads x 40 cycles).",
+    "about 2.9 h for 2000 beads x 40 cycles).",
 )
 
 

@@ -109,9 +109,9 @@ def explore_cmd(
             f"dataset={str(dataset)!r} is not allowed: a diagram file ending in .nc or .zarr"
         )
     if f is not None or gamma is not None:  # the grid's memory and time, before serving a page
-        from .sweep_cmds import DEFAULT_F, DEFAULT_GAMMA, _check_cells
+        from .sweep_cmds import DEFAULT_F, DEFAULT_GAMMA, check_cells
 
-        _check_cells(f or DEFAULT_F, gamma or DEFAULT_GAMMA, False, workers=workers)
+        check_cells(f or DEFAULT_F, gamma or DEFAULT_GAMMA, False, workers=workers)
     try:
         import panel  # noqa: F401
     except ImportError:

@@ -40,7 +40,7 @@ def _check_out(
     check_output(out, name, suffixes=suffixes, directory=directory)
 
 
-def _check_cells(
+def check_cells(
     f: str,
     gamma: str,
     force: bool,
@@ -166,7 +166,7 @@ def diagram_cmd(
 
     if workers is not None and workers < 1:
         raise InputError(f"workers={workers!r} is not allowed: an integer >= 1")
-    _check_cells(
+    check_cells(
         f,
         gamma,
         force,

@@ -128,7 +128,7 @@ def default_timeout(config: DemConfig | None = None) -> float:
     """Seconds before a DEM run is killed unless ``--timeout`` says otherwise.
 
     Ten minutes plus four times the estimate of the run (``beads x (cycles + 10)`` bead-cycles
-    at :data:`BEAD_CYCLE_SECONDS` on ``threads`` threads): about 4.6 h for the default 2000
+    at :data:`BEAD_CYCLE_SECONDS` on ``threads`` threads): about 2.9 h for the default 2000
     beads and 40 cycles.
 
     Examples
@@ -136,7 +136,7 @@ def default_timeout(config: DemConfig | None = None) -> float:
     >>> from wetgranular.dem import DemConfig
     >>> from wetgranular.dem.run import default_timeout
     >>> round(default_timeout(DemConfig(beads=100, cycles=10, threads=1)))
-    1600
+    1000
     """
     c = config if config is not None else DemConfig()
     work = float(c.beads) * (float(c.cycles) + 10.0) * BEAD_CYCLE_SECONDS
