@@ -1674,9 +1674,13 @@ PROGRESS_LOGGER = "wetgranular.progress"
 
 
 def _in_notebook() -> bool:
+    """Whether this process is a Jupyter kernel (a module that only imported ipykernel is not)."""
     import sys
 
-    return "ipykernel" in sys.modules
+    if "ipykernel" not in sys.modules:
+        return False
+    shell = getattr(sys.modules.get("IPython"), "get_ipython", lambda: None)()
+    return type(shell).__name__ == "ZMQInteractiveShell"
 
 
 class _Lines:
