@@ -24,7 +24,7 @@ import numpy as np
 from ..base.errors import InputError, bad_value
 from ..core.record import K_PERIOD
 from .params import Params
-from .point import orbit_class_of
+from .point import OrbitLabels
 from .record import kernel_record
 
 __all__ = [
@@ -117,7 +117,7 @@ def start_table(n: int, *, initial: str = "grid", rng: Any = None) -> np.ndarray
 
 
 @dataclass(frozen=True)
-class Attractor:
+class Attractor(OrbitLabels):
     """One attractor found by :func:`basins`.
 
     Attributes
@@ -149,20 +149,10 @@ class Attractor:
     reason: str = ""
     orbit_state: tuple = ()
 
-    @property
-    def orbit_class(self) -> str | None:
-        """``"I"`` or ``"II"``; None without motion."""
-        return orbit_class_of(self.state, self.lid_contact)
-
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dictionary."""
         return {
-            "state": self.state,
-            "stick_period": self.stick_period,
-            "attractor_period": self.attractor_period,
-            "lid_contact": bool(self.lid_contact),
-            "orbit_class": self.orbit_class,
-            "lyapunov": self.lyapunov,
+            **self.labels_dict(),
             "basin_fraction": self.basin_fraction,
             "reason": self.reason,
         }

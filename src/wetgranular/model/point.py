@@ -142,8 +142,32 @@ def orbit_class_of(state: str, lid_contact: bool) -> str | None:
     return "II" if lid_contact else "I"
 
 
+class OrbitLabels:
+    """The labels every orbit result shares (``state``, periods, lid contact, Lyapunov).
+
+    One ``orbit_class`` and one JSON form of the labels for :class:`PointResult`,
+    :class:`~wetgranular.model.attractors.Attractor` and the others that carry them.
+    """
+
+    @property
+    def orbit_class(self) -> str | None:
+        """``"I"`` (no lid contact) or ``"II"`` (lid contact); None without motion."""
+        return orbit_class_of(self.state, self.lid_contact)
+
+    def labels_dict(self) -> dict[str, Any]:
+        """The labels as a JSON-ready dictionary (the first keys of ``to_dict``)."""
+        return {
+            "state": self.state,
+            "stick_period": self.stick_period,
+            "attractor_period": self.attractor_period,
+            "lid_contact": bool(self.lid_contact),
+            "orbit_class": self.orbit_class,
+            "lyapunov": self.lyapunov,
+        }
+
+
 @dataclass(frozen=True)
-class PointResult:
+class PointResult(OrbitLabels):
     """Periodicity of the bouncing model at one (f, Gamma) point.
 
     Attributes
@@ -205,20 +229,10 @@ class PointResult:
     reason: str = ""
     gamma_fundamental: float | None = None
 
-    @property
-    def orbit_class(self) -> str | None:
-        """``"I"`` (no lid contact) or ``"II"`` (lid contact); None without motion."""
-        return orbit_class_of(self.state, self.lid_contact)
-
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dictionary (the CLI's ``point --json`` object)."""
         return {
-            "state": self.state,
-            "stick_period": self.stick_period,
-            "attractor_period": self.attractor_period,
-            "lid_contact": bool(self.lid_contact),
-            "orbit_class": self.orbit_class,
-            "lyapunov": self.lyapunov,
+            **self.labels_dict(),
             "n": self.n,
             "gamma_tilde": self.gamma_tilde,
             "f": self.f,
