@@ -21,7 +21,7 @@ run: $(STAMP)
 	mkdir -p $(OUT)
 	$(BIN)/wetgranular params --preset A
 	$(BIN)/wetgranular point --preset A --f 60 --gamma 20
-	$(BIN)/wetgranular trajectory --preset A --f 60 --gamma 20 --cycles 8 --out $(OUT)/trajectory_A.png
+	$(BIN)/wetgranular trajectory --preset A --f 60 --gamma 20 --cycles 8 --figure $(OUT)/trajectory_A.png
 	$(BIN)/wetgranular diagram --preset A --f 20:120:0.5 --gamma 0:30:0.05 --out $(OUT)/diagram_A.nc --figure $(OUT)/diagram_A.png
 	$(BIN)/wetgranular boundaries $(OUT)/diagram_A.nc
 
