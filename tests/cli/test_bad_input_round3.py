@@ -38,6 +38,28 @@ def _inputs(ws):
     (ws / "lat" / "fields.nc").mkdir(parents=True)
     (ws / "cam.mraw").mkdir()
     _photron(d)
+    _lying_cine(d)
+
+
+def _lying_cine(d):
+    """A valid 200-image 8 x 8 Phantom CINE and copies whose header claims 2e9 / 250 images."""
+    import struct
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).parents[1] / "experiment"))
+    from camera_files import write_cine
+    from pims import cine
+
+    frames = (np.arange(200 * 64).reshape(200, 8, 8) % 251).astype(np.uint8)
+    good = bytearray(write_cine(d / "good.cine", frames, 1000).read_bytes())
+    for name, count in (("claim2e9", 2_000_000_000), ("claim250", 250)):
+        data, off = bytearray(good), 0
+        for field, fmt in cine.HEADER_FIELDS:
+            st = struct.Struct("<" + fmt)
+            if field in ("total_image_count", "image_count"):
+                data[off : off + st.size] = st.pack(count)
+            off += st.size
+        (d / f"{name}.cine").write_bytes(bytes(data))
 
 
 def _photron(d):
@@ -99,6 +121,8 @@ ROWS = [
     (["onset-observables", "in/obs.csv", "--preset", "Z"], "preset"),
     (["calibrate", "in/fhuge.csv"], "f_Hz"),
     (["mobility", "in/rate.cih", *MOB], "stack"),
+    (["mobility", "in/claim2e9.cine", *MOB], "stack"),
+    (["mobility", "in/claim250.cine", *MOB], "stack"),
     (["mobility", "in/stack.npy", "--fps", "1e300", "--f", "60", "--per-cycle", *MOB], "fps"),
     (["synth", "observations", "--step", "-1", "--out", "o.csv"], "step"),
     (["synth", "observations", "--jitter", "-1", "--out", "o.csv"], "jitter"),
@@ -137,6 +161,8 @@ SAYS = {  # what the line must say beyond the parameter (the misleading messages
     ("points", "fifo.csv"): "not a regular file",
     ("stack", "in/width0.cih"): "Image Width 0",
     ("mass", "113"): "mass='113'",
+    ("stack", "in/claim2e9.cine"): "image_count=2000000000",
+    ("stack", "in/claim250.cine"): "at most 200 images",
 }
 
 

@@ -185,6 +185,66 @@ class MrawSource(FrameSource):
         self._raw = None
 
 
+def check_cine_header(path: str | os.PathLike) -> None:
+    """Refuse a Phantom ``.cine`` whose header claims more images than the file can hold.
+
+    PIMS trusts the header's ``image_count``: a corrupt or truncated file claiming 2e9 images
+    either fails deep inside the reader or reads whatever bytes follow the offset table as
+    image offsets.  The header (44 bytes) and bitmap info (40 bytes) are read with PIMS' own
+    field tables and the claim is checked against the file size before PIMS opens the file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The ``.cine`` file.
+
+    Raises
+    ------
+    InputError
+        If the header is short, or ``image_count`` x (8-byte offset + 8-byte annotation +
+        ``bi_image_size`` bytes of pixels) exceeds the file size.
+    """
+    import struct
+
+    from pims import cine
+
+    name = str(path)
+    size = os.path.getsize(path)
+
+    def fields(table, data):
+        out, off = {}, 0
+        for key, fmt in table:
+            st = struct.Struct("<" + fmt)
+            if off + st.size > len(data):
+                return None
+            out[key] = st.unpack_from(data, off)[0]
+            off += st.size
+        return out
+
+    with open(path, "rb") as fh:
+        head = fields(cine.HEADER_FIELDS, fh.read(44))
+        if head is None or head.get("type") != b"CI":
+            return  # not a CINE header: PIMS gives its own one-line refusal
+        fh.seek(int(head["off_image_header"]))
+        bitmap = fields(cine.BITMAP_INFO_FIELDS, fh.read(40))
+    n = int(head["image_count"])
+    per = int(bitmap["bi_image_size"]) if bitmap else 0
+    if per <= 0 and bitmap:
+        per = (
+            int(bitmap["bi_width"])
+            * abs(int(bitmap["bi_height"]))
+            * max(1, int(bitmap["bi_bit_count"]) // 8)
+        )
+    need = int(head["off_image_offsets"]) + n * (8 + 8 + max(per, 0))
+    if n <= 0 or need > size:
+        most = max(0, (size - int(head["off_image_offsets"])) // (16 + max(per, 1)))
+        raise InputError(
+            f"stack={name!r} is not allowed: its header claims image_count={n} but the file "
+            f"({size} bytes) holds at most {most} images of {per} bytes; the recording is "
+            "truncated or corrupt"
+        )
+
+
 class PimsSource(FrameSource):
     """Frames of any stack PIMS opens (``pims.open``), e.g. Phantom ``.cine`` or a glob.
 
@@ -203,6 +263,8 @@ class PimsSource(FrameSource):
         import pims
 
         self.name = str(path)
+        if Path(path).suffix.lower() == ".cine":
+            check_cine_header(path)
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
