@@ -1,9 +1,14 @@
 """Sphinx extension: one API page per public module of wetgranular, from its ``__all__``.
 
-Public modules are the importable modules of the package without a leading underscore in any
-part of their name, except ``wetgranular.cli*`` (the command line has its own guide page,
-made from ``--help``). A module's public names are its ``__all__`` (or, without one, the
-functions and classes defined in it whose names have no leading underscore).
+Public modules are the ones the package's faces hand on, read from the source of each
+package's ``__init__.py``: the package itself and the submodules its ``lazy_loader`` stub
+loads (``lazy.attach(..., submodules=[...])``), and so on down; never a name with a leading
+underscore, nor ``wetgranular.cli*`` (the command line has its own guide page, made from
+``--help``). A face that lists names (``core``,
+``calibration``, ``experiment``, ...) keeps its submodules private: its names are documented
+on its own page (so ``wetgranular.core.drive`` and its numba helpers have no page, while the
+kernels ``core`` hands on do). A module's public names are its ``__all__`` (or, without one,
+the functions and classes defined in it whose names have no leading underscore).
 
 Each name is documented once, at its home: the public module that defines it. A package
 that re-exports a name (``wetgranular.periodicity`` is ``wetgranular.model.point.periodicity``)
@@ -18,7 +23,9 @@ name).
 
 from __future__ import annotations
 
+import ast
 import importlib
+import importlib.util
 import inspect
 import pkgutil
 import shutil
@@ -37,18 +44,52 @@ EXCLUDE_PREFIXES = ("wetgranular.cli",)
 OUT = "api/generated"
 
 
+def face_of(modname: str) -> tuple[list[str] | None, list[str]]:
+    """``(__all__, lazy submodules)`` of a package, read from its ``__init__.py`` (no import).
+
+    ``__all__`` is None when the file assigns no list of strings to it; the lazy submodules
+    are the ``submodules=`` of a ``lazy.attach`` call (empty without one).
+    """
+    spec = importlib.util.find_spec(modname)
+    if spec is None or not spec.origin or spec.submodule_search_locations is None:
+        return None, []
+    tree = ast.parse(Path(spec.origin).read_text(encoding="utf-8"))
+    names: list[str] | None = None
+    lazy: list[str] = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Assign | ast.AnnAssign):
+            targets = node.targets if isinstance(node, ast.Assign) else [node.target]
+            if any(isinstance(x, ast.Name) and x.id == "__all__" for x in targets):
+                if isinstance(node.value, ast.List | ast.Tuple):
+                    names = [ast.literal_eval(e) for e in node.value.elts]
+        if isinstance(node, ast.Call) and getattr(node.func, "attr", None) == "attach":
+            for kw in node.keywords:
+                if kw.arg == "submodules":
+                    lazy = list(ast.literal_eval(kw.value))
+    return names, lazy
+
+
 def public_modules() -> list[str]:
     """Names of the public modules, the package first, then sorted."""
-    pkg = importlib.import_module(PACKAGE)
-    names = [PACKAGE]
-    for info in pkgutil.walk_packages(pkg.__path__, PACKAGE + "."):
-        parts = info.name.split(".")
-        if any(p.startswith("_") for p in parts):
-            continue
-        if info.name.startswith(EXCLUDE_PREFIXES):
-            continue
-        names.append(info.name)
-    return [names[0]] + sorted(names[1:])
+    found: list[str] = []
+
+    def visit(modname: str) -> None:
+        found.append(modname)
+        spec = importlib.util.find_spec(modname)
+        if spec is None or spec.submodule_search_locations is None:
+            return
+        children = {info.name for info in pkgutil.iter_modules(spec.submodule_search_locations)}
+        # a name of ``__all__`` may be a function named like a submodule (``dem.compare``):
+        # only the lazy stub's submodules are modules handed on
+        _, lazy = face_of(modname)
+        for child in sorted(set(lazy) & children):
+            full = f"{modname}.{child}"
+            if child.startswith("_") or full.startswith(EXCLUDE_PREFIXES):
+                continue
+            visit(full)
+
+    visit(PACKAGE)
+    return [found[0]] + sorted(found[1:])
 
 
 def public_names(modname: str) -> list[str]:

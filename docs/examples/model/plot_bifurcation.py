@@ -14,7 +14,7 @@ recorded each, and 32 starts for the basins, so that this page builds in seconds
 import numpy as np
 
 import wetgranular as wg
-from wetgranular.plotting.attractors import plot_bifurcation
+from wetgranular.plotting import plot_bifurcation
 
 p = wg.preset("A")
 bif = wg.attractors.bifurcation(p, 60.0, np.arange(6.0, 30.05, 0.1), impacts=100)

@@ -20,7 +20,7 @@ import numpy as np
 
 import wetgranular as wg
 from wetgranular.model import theory
-from wetgranular.plotting.diagram import plot_collapse
+from wetgranular.plotting import plot_collapse
 
 f = np.arange(20.0, 120.5, 1.0)
 gamma = np.arange(6.0, 30.05, 0.1)

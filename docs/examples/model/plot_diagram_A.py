@@ -17,7 +17,7 @@ import time
 import numpy as np
 
 import wetgranular as wg
-from wetgranular.plotting.diagram import plot_diagram
+from wetgranular.plotting import plot_diagram
 
 p = wg.preset("A")
 f = np.arange(20.0, 120.25, 0.5)

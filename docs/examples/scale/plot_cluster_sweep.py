@@ -20,7 +20,7 @@ import numpy as np
 from distributed import Client
 
 import wetgranular as wg
-from wetgranular.plotting.diagram import plot_diagram
+from wetgranular.plotting import plot_diagram
 from wetgranular.sweep.distributed import local_cluster
 
 p = wg.preset("A")

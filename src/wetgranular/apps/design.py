@@ -45,6 +45,12 @@ def parse_vary(text: str) -> dict[str, np.ndarray]:
     extra drive term j (phases in degrees unless units are given).  ``count`` values are spaced
     evenly from ``start`` to ``stop`` (both included).
 
+    Raises
+    ------
+    InputError
+        A part that is not ``name=start:stop:count``, an unknown name, a count outside
+        1-1000, ``stop < start``, a parameter given twice, or not one or two parameters.
+
     Examples
     --------
     >>> v = parse_vary("mass=40g:200g:5")
@@ -239,14 +245,23 @@ class DesignResult:
     Attributes
     ----------
     rows : list of dict
-        One row per parameter set, best first: the varied values (SI), ``area`` (Hz),
-        ``min_width`` (Gamma), ``cells``, ``f_range`` (Hz) and ``gamma_range`` of the region.
+        One row per parameter set, best first: the varied values (SI), ``area`` (Hz x Gamma),
+        ``min_width`` (Gamma, 1), ``cells``, ``f_range`` (Hz) and ``gamma_range`` (1) of the
+        region, ``valid`` and ``note`` (why a set is physically impossible).
     varied : dict of str to ndarray
         The varied parameters and their values (SI).
     best : dict
         The best row with its ``params`` (a :class:`~wetgranular.model.params.Params`).
-    f, gamma : ndarray
-        The (f, Gamma) grid of every diagram.
+    f : ndarray
+        The frequencies of every diagram (Hz).
+    gamma : ndarray
+        The Gamma values of every diagram (1).
+    period : int
+        The periodicity looked for (cycles of f).
+    orbit_class : str
+        ``"I"`` or ``"II"``.
+    limits : dict
+        The shaker's limits: ``f_min``, ``f_max`` (Hz), ``gamma_max`` (1), ``stroke_max`` (m).
     at_edge : list of dict
         The varied parameters whose best value is the first or last value searched
         (``parameter``, ``value`` in SI, ``side``: ``"lower"`` or ``"upper"``): the optimum
@@ -419,6 +434,14 @@ def design(
     Returns
     -------
     DesignResult
+
+    Raises
+    ------
+    InputError
+        Not one or two varied parameters, an unknown parameter, ``period`` not an integer
+        >= 1, ``orbit_class`` not I or II, ``f_max`` <= ``f_min``, ``gamma_max`` <= 1,
+        ``stroke_max`` <= 0, more than 2e6 cells per diagram, or a varied value outside its
+        parameter's range.
 
     Examples
     --------

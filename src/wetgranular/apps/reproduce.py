@@ -217,6 +217,12 @@ def reproduce(
     -------
     dict
         Name -> written path.
+
+    Raises
+    ------
+    InputError
+        Grid steps whose diagrams do not fit in the free memory, or an ``out`` that is not
+        a writable folder.
     """
     from ..base.io import check_output, output_folder, write_text
     from ..base.limits import check_memory

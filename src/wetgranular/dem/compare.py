@@ -369,6 +369,13 @@ def compare(
     -------
     list of dict
         One row per point (columns :data:`TABLE_COLUMNS`).
+
+    Raises
+    ------
+    InputError
+        A bad point, configuration, output folder or scheduler.
+    YadeMissing
+        Yade is not installed (the message names the Debian package).
     """
     from .run import check_out, check_point, prepare_run, write_run_text
     from .runner import find_yade

@@ -499,6 +499,13 @@ def pull_off(
     Returns
     -------
     PullOffResult
+
+    Raises
+    ------
+    InputError
+        A bad configuration, timeout or output folder (one line naming it).
+    YadeMissing
+        Yade is not installed (the message names the Debian package).
     """
     config = config or DemConfig()
     check_config(params, config)

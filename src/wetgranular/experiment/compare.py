@@ -298,6 +298,12 @@ def compare(
     Comparison
         Experimental onsets (with the model's lower edge at the same Gamma~) and model
         boundaries.
+
+    Raises
+    ------
+    InputError
+        No parameter set, a set given twice, or observations without the pattern states
+        compared.
     """
     presets = [str(x) for x in presets]
     if not presets:

@@ -399,6 +399,12 @@ def parse_observations(text: str, *, source: str = "<memory>") -> Observations:
     The delimiter (comma, semicolon or tab) is found from the header; column names may be
     any of :data:`COLUMN_ALIASES` (``Gamma``, ``f``, ``f [Hz]``, ``Frequency (kHz)``, ...);
     with a semicolon or tab delimiter numbers may use a decimal comma.
+
+    Raises
+    ------
+    InputError
+        An empty table, a missing column, or a row with a bad run, direction, f, Gamma
+        or state (the message names the row).
     """
     numbered = [
         (i + 1, line)

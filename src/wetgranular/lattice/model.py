@@ -408,6 +408,11 @@ def run_lattice(
     Returns
     -------
     LatticeRun
+
+    Raises
+    ------
+    InputError
+        A bad ``f`` or ``gamma``, a count below its minimum, or a bad initial state.
     """
     from ..base.io import progress_bar
 

@@ -125,15 +125,17 @@ class Attractor(OrbitLabels):
     state : str
         As :class:`wetgranular.PointResult` (``sticking``, ``periodic``, ``chaotic``, ...).
     stick_period, attractor_period : int or None
-        Periods in vibration cycles (None if not defined).
+        Periods (cycles of f; None if not defined).
     lid_contact : bool
-        Class II orbit.
+        The orbit touches the lid (class II).
     lyapunov : float or None
-        Finite-time Lyapunov exponent per cycle.
+        Finite-time Lyapunov exponent of the impact map (1/cycle, natural log).
+    orbit_class : str or None
+        ``"I"`` or ``"II"`` (from ``lid_contact``).
     basin_fraction : float
-        Fraction of the starts that end on this attractor.
+        Fraction of the starts that end on this attractor (1, in [0, 1]).
     reason : str
-        Why an unresolved attractor is unresolved.
+        Why an unresolved attractor is unresolved (empty otherwise).
     orbit_state : tuple
         A state (mode, wall, tau, z, v) on the attractor in kernel units (phase in rad,
         z in g / omega^2, v in g / omega): start :func:`wetgranular.core.bounce.classify_from`
@@ -160,7 +162,24 @@ class Attractor(OrbitLabels):
 
 @dataclass(frozen=True)
 class BasinResult:
-    """The attractors at one point, largest basin first."""
+    """The attractors at one point, largest basin first.
+
+    Attributes
+    ----------
+    f : float
+        Frequency (Hz).
+    gamma : float
+        Peak acceleration over g (1).
+    n_starts : int
+        Initial conditions followed.
+    attractors : list of Attractor
+        The distinct attractors found, largest ``basin_fraction`` first.
+    overflow : int
+        Starts whose attractor did not fit the table of distinct attractors (not counted in
+        any ``basin_fraction``).
+    n_attractors : int
+        ``len(attractors)``.
+    """
 
     f: float
     gamma: float
@@ -259,6 +278,11 @@ def basins(
     BasinResult
         Attractors largest basin first; same orbit up to shifts by whole drive periods
         counts once (see :mod:`wetgranular.core.orbits`).
+
+    Raises
+    ------
+    InputError
+        A bad ``f`` or ``gamma``, or ``n`` starts not an integer in the allowed range.
 
     Examples
     --------
@@ -429,6 +453,11 @@ def observables(params: Params, f: float, gamma: float) -> dict[str, float | Non
         ``flight_fraction``, ``stuck_bottom_fraction``, ``stuck_lid_fraction`` (attached:
         in contact or held by stretching bridges), ``lid_impact_phase`` (rad).
 
+    Raises
+    ------
+    InputError
+        A bad ``f`` or ``gamma`` (as :func:`wetgranular.periodicity`).
+
     Examples
     --------
     >>> import wetgranular as wg
@@ -471,7 +500,20 @@ def check_observables(names: Any) -> tuple[str, ...]:
 
 @dataclass(frozen=True)
 class Doubling:
-    """A period doubling located by bisection: at ``value`` period ``before`` -> ``after``."""
+    """A period doubling located by bisection: at ``value`` period ``before`` -> ``after``.
+
+    Attributes
+    ----------
+    parameter : str
+        The swept parameter, ``"gamma"`` or ``"f"``.
+    value : float
+        Where the period changes (Gamma, 1; or f, Hz).
+    before, after : int
+        Attractor period below and above ``value`` (cycles of f).
+    method : str
+        How ``value`` was located: ``"period"`` (bisection on the period) or
+        ``"multiplier"`` (bisection on the cycle multiplier crossing -1).
+    """
 
     parameter: str
     value: float
@@ -499,7 +541,7 @@ class Bifurcation:
     parameter : str
         ``"gamma"`` or ``"f"``.
     values : ndarray
-        The swept values.
+        The swept values (Gamma, 1; or f, Hz).
     fixed : float
         The other coordinate (f in Hz, or Gamma).
     phase : ndarray (r, M)
@@ -507,13 +549,19 @@ class Bifurcation:
     wall : ndarray (r, M)
         0 bottom, 1 lid, -1 none.
     stuck : ndarray (r, M)
-        The layer sticks after the impact.
-    state, attractor_period, lyapunov : ndarray (r,)
-        Classification of the attractor at each value (codes, -1, NaN where none).
+        The layer sticks after the impact (bool).
+    state : ndarray (r,)
+        State code of the attractor at each value (``wetgranular.core.STATE_CODES``).
+    attractor_period : ndarray (r,)
+        Attractor period (cycles of f; -1 where none).
+    lyapunov : ndarray (r,)
+        Finite-time Lyapunov exponent (1/cycle; NaN where none).
     doublings : list of Doubling
+        The period doublings located.
     continuation : str or None
+        ``"up"``, ``"down"`` or None (every value from rest).
     lid_line : float or None
-        Model lid line (first Gamma with lid contact, Gamma sweeps), or None.
+        Model lid line (first Gamma with lid contact, Gamma sweeps; 1), or None.
     class_edges : list of float
         Where the class I sticking period changes (stick period of a class I orbit, or none),
         located by bisection from rest (grid midpoints with a continuation).
@@ -847,6 +895,12 @@ def bifurcation(
     Returns
     -------
     Bifurcation
+
+    Raises
+    ------
+    InputError
+        ``f`` and ``gamma`` both ranges, a non-increasing range, ``impacts`` < 1,
+        ``continuation`` not ``up``/``down``/None, or a bad point.
     """
     from ..core.bounce import STICKING
     from ..core.orbits import orbit_diagram

@@ -147,6 +147,25 @@ class OrbitLabels:
 
     One ``orbit_class`` and one JSON form of the labels for :class:`PointResult`,
     :class:`~wetgranular.model.attractors.Attractor` and the others that carry them.
+
+    Attributes
+    ----------
+    state : str
+        ``no_detachment``, ``sticking``, ``periodic``, ``chaotic`` or ``unresolved`` (no unit;
+        see :class:`PointResult`).
+    stick_period : int or None
+        Vibration cycles between consecutive departures from the bottom after sticking
+        (cycles of the fundamental f); None unless ``sticking``.
+    attractor_period : int or None
+        Period of the asymptotic orbit (cycles of the fundamental f); None without one.
+    lid_contact : bool
+        Whether the orbit touches the lid.
+    lyapunov : float or None
+        Finite-time Lyapunov exponent of the impact map (1/cycle, natural log); None when
+        not defined.
+    orbit_class : str or None
+        ``"I"`` (no lid contact) or ``"II"`` (lid contact); None without motion (derived
+        from ``state`` and ``lid_contact``).
     """
 
     @property
@@ -180,28 +199,30 @@ class PointResult(OrbitLabels):
         followed or no Lyapunov estimate exists: see ``reason``).
     stick_period : int or None
         Vibration periods between consecutive departures from the bottom after sticking
-        (the original definition); None unless ``sticking``.
+        (the original definition; cycles of f); None unless ``sticking``.
     attractor_period : int or None
-        Period of the asymptotic orbit in vibration cycles; None for ``no_detachment`` and
+        Period of the asymptotic orbit (cycles of f); None for ``no_detachment`` and
         ``chaotic``.
     lid_contact : bool
         Whether the orbit touches the lid (class II) or not (class I).
     lyapunov : float or None
-        Finite-time Lyapunov exponent of the impact map per vibration cycle (natural log);
-        None when the orbit is superstable (a stick resets the phase) or there is no motion.
+        Finite-time Lyapunov exponent of the impact map (1/cycle, natural log); None when
+        the orbit is superstable (a stick resets the phase) or there is no motion.
+    orbit_class : str or None
+        ``"I"`` or ``"II"`` (from ``lid_contact``); None for ``no_detachment``.
     f : float
         Frequency (Hz).
     gamma : float
-        Dimensionless peak acceleration.
+        Peak acceleration of the container over g (dimensionless, 1).
     n : float
-        Cohesion number.
+        Cohesion number (1).
     gamma_tilde : float
-        f^2 (H - h) / g.
+        f^2 (H - h) / g (1).
     cycles : float
-        Vibration cycles simulated.
-    gamma_fundamental : float
-        Peak acceleration of the fundamental term alone, z0 omega^2 / g (equals ``gamma`` for
-        a pure sine; ``gamma`` is the peak of ``|z''|/g`` over a drive period).
+        Vibration cycles simulated (cycles of f).
+    gamma_fundamental : float or None
+        Peak acceleration of the fundamental term alone, z0 omega^2 / g (1; equals ``gamma``
+        for a pure sine; ``gamma`` is the peak of ``|z''|/g`` over a drive period).
     reason : str
         Why an ``unresolved`` point is unresolved: ``rupture_undecided`` (a rupture not decided
         within one drive period), ``flight_too_long`` (no impact within the longest flight
@@ -260,6 +281,12 @@ def periodicity(params: Params, f: float, gamma: float) -> PointResult:
     Returns
     -------
     PointResult
+
+    Raises
+    ------
+    InputError
+        ``f`` not a frequency > 0 Hz or ``gamma`` not a number >= 0 (or outside the
+        ranges of :func:`~wetgranular.model.params.range_help`).
 
     Examples
     --------
@@ -334,11 +361,16 @@ class Trajectory:
     t : ndarray
         Time (s).
     z, bottom, lid : ndarray
-        Positions of particle, bottom and lid in the lab frame (m).
+        Positions of particle, bottom and lid in the lab frame, relative to the bottom's
+        rest position (m).
     events : list of Event
-    f, gamma : float
-        The point.
+        Ruptures, flights, impacts and sticks in time order (see :class:`Event`).
+    f : float
+        Frequency (Hz).
+    gamma : float
+        Peak acceleration over g (1).
     params : Params
+        The parameter set simulated.
 
     Examples
     --------
@@ -409,6 +441,11 @@ def trajectory(
     Returns
     -------
     Trajectory
+
+    Raises
+    ------
+    InputError
+        A bad ``f`` or ``gamma`` (as :func:`periodicity`), or ``cycles`` not in (0, 10000].
 
     Examples
     --------

@@ -93,6 +93,11 @@ def k_from_model(params: Any, f: float, gamma: float) -> ModelLink:
     ModelLink
         ``k`` in 1..4 or None with the reason.
 
+    Raises
+    ------
+    InputError
+        A bad ``f`` or ``gamma`` (not a number > 0).
+
     Examples
     --------
     >>> import wetgranular as wg

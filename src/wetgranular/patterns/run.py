@@ -120,6 +120,12 @@ def simulate(
     PatternResult
         Fields, strobe sequence, camera images, tracks and summary.
 
+    Raises
+    ------
+    InputError
+        A count below its minimum, ``analyse_every`` <= 0, or a grid that does not fit in
+        the free memory.
+
     Examples
     --------
     >>> from wetgranular.patterns import PatternParams, simulate

@@ -264,6 +264,14 @@ def diagram(
         ``attractor_period``, ``lid_contact``, ``lyapunov``; every cell equals
         :func:`wetgranular.periodicity` at that point.
 
+    Raises
+    ------
+    InputError
+        An axis that is empty, not finite or not increasing, ``workers`` or ``block_cells``
+        < 1, bad orbit options (``basins``, ``continuation``, ``observables``), an unreachable
+        ``scheduler``, or a grid that does not fit in the free memory (one line naming the
+        parameter, the value and what is allowed).
+
     Examples
     --------
     >>> import numpy as np

@@ -90,6 +90,12 @@ def phase_diagram(
         :func:`wetgranular.diagram`, a ``gamma_fundamental`` coordinate (phase, gamma) and the
         drive (with the swept term's phase written ``PHI``) in the attributes.
 
+    Raises
+    ------
+    InputError
+        A bad ``f``, ``term`` or axis (``phase``, ``gamma``), more than 25e6 cells, or an
+        unreachable ``scheduler``.
+
     Examples
     --------
     >>> import numpy as np

@@ -46,6 +46,16 @@ __all__ = [
 class Edge:
     """Gamma range of a region at one frequency (refined edges).
 
+    Attributes
+    ----------
+    f : float
+        Frequency (Hz).
+    gamma_low, gamma_high : float
+        Lowest and highest Gamma of the region at ``f`` (1), refined on the model by
+        bisection where the region ends inside the grid.
+    cells : int
+        Grid cells of the region at ``f``.
+
     Examples
     --------
     >>> import numpy as np
@@ -66,6 +76,24 @@ class Edge:
 @dataclass
 class Region:
     """A connected region of equal attractor periodicity, class and stickiness.
+
+    Attributes
+    ----------
+    periodicity : int
+        Attractor period of the region (cycles of f).
+    orbit_class : str
+        ``"I"`` (no lid contact) or ``"II"`` (lid contact).
+    sticking : bool
+        The orbits stick to the bottom once per orbit (``state == "sticking"``).
+    n_cells : int
+        Grid cells of the region.
+    f_min : float or None
+        Onset frequency: the lowest f at which the region is at least ``min_width`` wide in
+        Gamma (Hz); None if it never is.
+    gamma_tilde_c : float or None
+        f_min^2 (H - h) / g at the onset (1); None with ``f_min``.
+    edges : list of Edge
+        The Gamma range at each frequency the region spans, in order of f.
 
     Examples
     --------
@@ -117,6 +145,23 @@ class Region:
 @dataclass
 class Boundaries:
     """Regions of a diagram plus the model's and the analytic lid line.
+
+    Attributes
+    ----------
+    regions : list of Region
+        Sorted by class, periodicity, sticking first, then size.
+    lid_f : ndarray
+        Frequencies of the lid line (Hz).
+    lid_gamma_model : ndarray
+        The model's lid line: the lowest Gamma with lid contact at each ``lid_f`` (1;
+        refined by bisection, NaN where the grid has none).
+    lid_gamma_analytic : ndarray
+        The analytic lid line sqrt(8 pi^2 f^2 (H - h) / g + (n + 1)^2) (1; NaN for a drive
+        that is not a pure sine).
+    params : Params
+        The parameter set of the diagram.
+    gamma_min, gamma_max : float
+        The Gamma range of the diagram (1).
 
     Examples
     --------
@@ -306,6 +351,11 @@ def boundaries(
     Returns
     -------
     Boundaries
+
+    Raises
+    ------
+    InputError
+        ``tol`` <= 0 or ``min_width`` < 0.
 
     Examples
     --------

@@ -69,6 +69,12 @@ def preset(name: str | Path = "A", **overrides: Any) -> Params:
     Params
         The validated parameter set.
 
+    Raises
+    ------
+    InputError
+        An unknown preset name or an unreadable TOML file, or an override outside its
+        range (one line naming the parameter, the value and what is allowed).
+
     Examples
     --------
     >>> import wetgranular as wg
