@@ -33,6 +33,7 @@ extensions = [
     "myst_nb",
     "sphinx_gallery.gen_gallery",
     "wg_apigen",
+    "wg_links",
 ]
 
 # The topic files docs/*.md (also read on GitHub) are folded into the user guide pages in

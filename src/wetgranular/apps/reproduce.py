@@ -7,7 +7,7 @@
 * ``boundaries_f.png/.pdf`` — class II period-2 and -3 boundaries of sets A-D against f;
 * ``collapse.png/.pdf`` — the same against f and against Gamma~ = f^2 (H-h)/g;
 * ``report.md`` — class I Gamma ranges, onsets f_min and Gamma~_c of periodicity 2 and 3 from
-  the model next to the analytic estimates of model.md section 5, and the numbers the original
+  the model next to the analytic estimates of :doc:`/guide/model`, and the numbers the original
   study publishes (:mod:`wetgranular.model.published`) in a column beside the model's with the
   difference, the bridge volume the published class I ranges imply
   (:func:`calibrate_to_paper`) and the onsets that calibrated set predicts.

@@ -21,7 +21,7 @@ through this module:
   holder; a second writer is refused in one line, a killed run's lock is taken over.
 * :func:`all_or_nothing`: the outputs of one command appear together or not at all.
 
-Policies (docs/io.md):
+Policies (:doc:`/guide/io`):
 
 * **Symlinks** are followed: an output whose path is a symlink to a regular file (or a
   dangling link whose target folder exists) is written to the link's target; the link stays.

@@ -1,4 +1,4 @@
-"""Memory estimates checked before allocating (docs/io.md, "Memory caps").
+"""Memory estimates checked before allocating (:doc:`/guide/io`, "Memory caps").
 
 Every command that allocates arrays whose size follows from its inputs (grids, frame stacks,
 traces, fields) estimates their bytes first and calls :func:`check_memory`:

@@ -1,7 +1,7 @@
 """Calibration of a model parameter against observed periodicity boundaries.
 
 The liquid bridge volume V_b is not known from experiment.  Given observed boundary points
-of the periodicity regions (a CSV, see :func:`read_observed_edges` and docs/calibration.md),
+of the periodicity regions (a CSV, see :func:`read_observed_edges` and :doc:`/guide/calibration`),
 :func:`calibrate` fits one model parameter (``bridge_volume`` by default, or
 ``bridges_per_bead``) by least squares over the model-computed edges of
 :func:`~wetgranular.calibration.fit.model_edge`, and reports the fitted value with a standard
@@ -11,7 +11,7 @@ The package has three parts: :mod:`.observed` (the observations, their one valid
 CSV reader), :mod:`.fit` (objective, scan, Brent, smoothing, uncertainty and
 :func:`calibrate`) and :mod:`.result` (:class:`CalibrationResult`).
 
-Definitions chosen here (documented in docs/calibration.md):
+Definitions chosen here (documented in :doc:`/guide/calibration`):
 
 * The **model edge** of an observed point (f, Gamma_obs, k, lower/upper [, class]) is found
   on a 1-D Gamma grid at f: the maximal runs of consecutive cells whose attractor periodicity

@@ -612,7 +612,7 @@ def _classify_from_c(k, kt, mode, wall, tau, z, v):
 
 @jit
 def classify(k):
-    """Classify the motion at one point, from rest on the bottom (model.md section 3).
+    """Classify the motion at one point, from rest on the bottom (:doc:`/guide/model`).
 
     Parameters
     ----------

@@ -21,7 +21,7 @@ Laws:
   limit.
 
 The rupture gap obeys (dimensionless, sig = +1 from the bottom, -1 from the lid)
-s'' = sig (-1 - z''(tau)) - n phi(s)  (model.md section 3).
+s'' = sig (-1 - z''(tau)) - n phi(s)  (:doc:`/guide/model`).
 """
 
 from __future__ import annotations

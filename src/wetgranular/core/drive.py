@@ -17,7 +17,7 @@ Drives, chosen by the code in slot ``K_DRIVE`` of the record (see :mod:`~wetgran
   point by :func:`prepare` with a rigorous Lipschitz test (``|z'''| <= A (1 + sum r_j q_j^3)``)
   and polished by bisection to 1e-13 rad.
 
-Release windows (model.md section 3): the bottom releases where z'' <= -(n + 1), the lid
+Release windows (:doc:`/guide/model`): the bottom releases where z'' <= -(n + 1), the lid
 where z'' >= n - 1.  The bottom gap of a free flight, z - position, has second derivative
 -1 - z'', the lid gap the opposite: both change convexity only where z'' = -1.
 """

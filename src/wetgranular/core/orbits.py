@@ -215,7 +215,7 @@ RECUR_WINDOW = 0.5
 def period_events(k, period, mode, wall, tau, z, v, kinds, times, rel):
     """The events of one period of the orbit through a state: the one window rule.
 
-    model.md section 4: the events of one period are those in ``[tau, tau + period)`` from
+    :doc:`/guide/model`: the events of one period are those in ``[tau, tau + period)`` from
     any point of the orbit, the recurring event counted once.  Here the window starts just
     after the state's own event (:func:`start_event`) and ends with that event's recurrence:
     the first event of the same kind after the state whose absolute phase is nearest to

@@ -2,7 +2,7 @@
 
 A laterally periodic patch of beads with Willett liquid bridges bead-bead and bead-wall,
 between a bottom and a lid that move with the drive, run by Debian's ``yade`` as a
-subprocess on a generated script (no Yade import here).  See docs/dem.md.
+subprocess on a generated script (no Yade import here).  See :doc:`/guide/dem`.
 
 * :func:`run_point` - one shaken point: trajectory and its analysis in the model's terms;
 * :func:`pull_off` - the quasi-static pull-off: the DEM's effective cohesion number;

@@ -1,6 +1,6 @@
 """What a DEM trajectory says, in the model's terms: phases, stick periodicity, class, spread.
 
-Definitions (docs/dem.md gives the reasons):
+Definitions (:doc:`/guide/dem` gives the reasons):
 
 * A wall **holds** the layer while the normal force between them exceeds ``free`` x m g in
   magnitude (compressive, or tensile through the liquid bridges); the layer is **free** of

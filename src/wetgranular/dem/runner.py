@@ -10,7 +10,7 @@ Why not the launcher itself: ``yade`` (2023.02a) always starts a TCP Python prom
 9000 (or the next free one) and an XML-RPC info server on port 21000 (or next), both bound to
 all interfaces (the prompt refuses non-loopback clients, the XML-RPC server does not).
 Library mode starts neither: a DEM run opens no listening socket at all (checked with
-``ss -ltnp`` during a run, see docs/dem.md).
+``ss -ltnp`` during a run, see :doc:`/guide/dem`).
 
 Examples
 --------

@@ -1,9 +1,10 @@
 """Model against experiment: pattern onsets against the model's class II regions.
 
-Standing waves lock at period 2 and spirals at period 3 (model.md sections 6 and 7), so their
-observed Gamma ranges are compared with the model's class II (lid-touching) period-2 and
-period-3 regions.  Both are drawn in the Gamma - Gamma~ plane, Gamma~ = f^2 (H - h) / g, where
-the class II boundaries of different parameter sets collapse (model.md section 5).
+Standing waves lock at period 2 and spirals at period 3 (:doc:`/guide/experiment`,
+:doc:`/guide/patterns`), so their observed Gamma ranges are compared with the model's class II
+(lid-touching) period-2 and period-3 regions.  Both are drawn in the Gamma - Gamma~ plane, Gamma~ =
+f^2 (H - h) / g, where the class II boundaries of different parameter sets collapse
+(:doc:`/guide/model`).
 
 The model side is a coarse periodicity diagram per parameter set
 (:func:`wetgranular.diagram` on a grid uniform in Gamma~) and its regions

@@ -109,7 +109,7 @@ def plot_mobility(
     px_size: float | None = None,
     raw_scale: bool = False,
 ):
-    """Show a mobility map (grey scale, bright = mobile; see docs/experiment.md).
+    """Show a mobility map (grey scale, bright = mobile; see :doc:`/guide/experiment`).
 
     The colour bar shows C divided by its mean over the map (1 = average mobility) unless
     ``raw_scale`` asks for C in intensity^2, or the map is already a correlation.

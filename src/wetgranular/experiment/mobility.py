@@ -1,4 +1,4 @@
-"""Mobility maps: spatially resolved covariance of consecutive frames (model.md section 6).
+"""Mobility maps: spatially resolved covariance of consecutive frames (:doc:`/guide/experiment`).
 
 For frames I_t and I_next of shape (M, N) and a bead diameter of d pixels,
 
@@ -90,7 +90,7 @@ def _prepare(frame_t, frame_next) -> tuple[np.ndarray, np.ndarray]:
 
 
 def mobility_map(frame_t, frame_next, bead_px, normalized: bool = False) -> np.ndarray:
-    """Mobility map C of two frames (model.md section 6).
+    """Mobility map C of two frames (:doc:`/guide/experiment`).
 
     Parameters
     ----------

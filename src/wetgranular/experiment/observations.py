@@ -166,13 +166,13 @@ class Observations:
     def onset_edges(self):
         """Onset edges of the pattern states as calibration points (class II edges).
 
-        Standing waves lock at period 2 and spirals at period 3 (model.md sections 6-7), both
-        on lid-touching (class II) orbits.  For every sweep the onset of a pattern is taken
-        midway between the lowest Gamma step at which it is recorded and the step below it
-        (an unbiased estimate for a boundary anywhere between the two); the onsets are
-        averaged over the runs of each frequency and direction, with the mean Gamma step as
-        ``sigma``.  An onset at the lowest step of a sweep (the boundary lies outside the
-        swept range) is left out.
+        Standing waves lock at period 2 and spirals at period 3 (:doc:`/guide/experiment`,
+        :doc:`/guide/patterns`), both on lid-touching (class II) orbits.  For every sweep the onset
+        of a pattern is taken midway between the lowest Gamma step at which it is recorded and the
+        step below it (an unbiased estimate for a boundary anywhere between the two); the onsets
+        are averaged over the runs of each frequency and direction, with the mean Gamma step as
+        ``sigma``.  An onset at the lowest step of a sweep (the boundary lies outside the swept
+        range) is left out.
 
         Returns
         -------

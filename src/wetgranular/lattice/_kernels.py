@@ -14,7 +14,7 @@ wall's bridge force is the registry's law (:func:`wetgranular.core.bridge.force_
 the face bonds use the same Willett phi (:func:`wetgranular.core.bridge.willett_phi`), and
 every root search takes the safeguarded Newton step of :mod:`wetgranular.core.newton`.
 
-Integrator (docs/lattice.md section 4)
+Integrator (:doc:`/guide/lattice`, "Integrator and its accuracy")
 --------------------------------------
 Fixed macro steps of length ``h`` (``K_H``); in each step
 
@@ -24,7 +24,7 @@ Fixed macro steps of length ``h`` (``K_H``); in each step
 2. :func:`advance_column` moves every column independently over the step with ``a_c`` held
    constant.  A constant extra acceleration is the same as an effective gravity
    ``g_eff = 1 - a_c``, so inside the step the column follows the single-particle rules of
-   model.md section 3 exactly, event by event: the release from a wall is located on the
+   :doc:`/guide/model` exactly, event by event: the release from a wall is located on the
    exact threshold function, free flight is the exact parabola, impacts are the first root
    of the exact gap (a minimum of the gap inside the step is searched as well, so an impact
    that grazes inside one step is found), and the rupture is integrated by classical RK4 on

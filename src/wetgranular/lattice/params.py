@@ -1,8 +1,8 @@
 """Parameters of the lattice of coupled bouncing columns, with the derived coupling.
 
 Every coupling strength has a physical unit and a default derived from the bead size, the
-bridge volume and the surface tension of the single-particle model (docs/lattice.md
-section 2).  ``None`` means "derive it".
+bridge volume and the surface tension of the single-particle model (:doc:`/guide/lattice`,
+"The coupling and its derivation").  ``None`` means "derive it".
 
 Examples
 --------
@@ -87,7 +87,7 @@ class LatticeParams:
         Fraction of the energy of the relative velocity jump across a face (a neighbour's
         impact) that goes into breaking the column's wall bridges (dimensionless; 0 switches
         the mobility off).  Not derivable from the bridge law; the default 0.001 keeps a
-        planted period-2 kink bounded (docs/lattice.md).
+        planted period-2 kink bounded (:doc:`/guide/lattice`).
     mobility_time : float
         Recovery time of the wall bridges after agitation (s).
     mobility_max : float

@@ -10,7 +10,7 @@ Public API over the numba kernels of :mod:`wetgranular.core.orbits`:
 * :func:`observables`: the energy the layer takes in and other averages over the attractor.
 
 Units at this boundary are SI (m/s, J/kg, rad); the kernels work in g / omega units.
-See ``docs/attractors.md`` for the choices made.
+See :doc:`/guide/attractors` for the choices made.
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """Parameters of the wet granular layer, the liquid, the container and the model options.
 
 One frozen, keyword-only dataclass per concept; :class:`Params` bundles them and exposes the
-derived quantities of model.md section 2 as read-only properties.  All stored values are SI
+derived quantities of :doc:`/guide/model` as read-only properties.  All stored values are SI
 floats; construction accepts plain floats (SI), strings with units (``"113 g"``) or pint
 Quantities.
 
@@ -58,7 +58,7 @@ def float_field(
     optional: bool = False,
     hint: str = "",
 ):
-    """Declare a numeric field with unit, description and allowed range (docs/io.md)."""
+    """Declare a numeric field with unit, description and allowed range (:doc:`/guide/io`)."""
     meta = {
         "hint": hint,
         "unit": unit,
@@ -369,7 +369,7 @@ class ModelOptions:
         Lian (1993) ``(1 + theta/2) V_b^(1/3)``.
     drive : str or sequence of (q, r, phi)
         Extra terms of the container motion z = z0 [sin(w t) + sum_j r_j sin(q_j w t + phi_j)]
-        (model.md section 4b): frequency ratio q_j (a positive rational with denominator <= 6,
+        (:doc:`/guide/drive`): frequency ratio q_j (a positive rational with denominator <= 6,
         e.g. ``"1/2"``, ``2``), amplitude ratio 0 <= r_j <= 10 and phase phi_j (rad; strings
         with units such as ``"90 deg"``).  Given as ``"2:0.3:90deg,1/2:0.2:0"`` or as a
         sequence of tuples; stored in the canonical string form (phases in rad).  Empty (the
@@ -422,7 +422,7 @@ class ModelOptions:
 
 
 #: The drive (not a field of :class:`Params`): the ranges in which the kernel is valid
-#: (docs/io.md, "Parameter ranges").  Frequencies from 1 mHz to 10 kHz; Gamma up to 1000, far
+#: (:doc:`/guide/io`, "Parameter ranges").  Frequencies from 1 mHz to 10 kHz; Gamma up to 1000, far
 #: beyond experiments (Gamma <= 40) but where the dimensionless wall displacement Gamma and the
 #: flight phases stay resolved in double precision; above it the kernel returned impossible
 #: orbits (attractor period 0 at Gamma ~ 1e35, an OverflowError at f = 1e300).
@@ -443,7 +443,7 @@ PARAM_NAMES: tuple[str, ...] = tuple(PARAM_INFO)
 
 @dataclass(frozen=True, kw_only=True)
 class Params:
-    """Full parameter set of the bouncing model, with derived quantities (model.md section 2).
+    """Full parameter set of the bouncing model, with derived quantities (:doc:`/guide/model`).
 
     Build it with :func:`wetgranular.preset` or :meth:`Params.create` from flat keywords.
     """

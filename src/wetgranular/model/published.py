@@ -7,8 +7,8 @@ repeats them.
 
 Source: L. Butzhammer, S. Voelkel, I. Rehberg and K. Huang, "Pattern formation in wet
 granular matter under vertical vibrations", Phys. Rev. E 92, 012202 (2015), arXiv:1505.04079
-(the ``references`` entry of ``CITATION.cff``).  The values are the ones the specification
-(model.md section 1) and issue 23 quote from it; the notes say which part of the study each
+(the ``references`` entry of ``CITATION.cff``).  The values are the ones the project's
+specification and issue 23 quote from it; the notes say which part of the study each
 belongs to as far as those quotes tell.
 
 The class I Gamma ranges are quoted without the frequency they were read at.  The model's

@@ -1,11 +1,11 @@
 """Slow, readable SciPy implementation of the bouncing model: the oracle for tests.
 
-An independent implementation of model.md sections 3-4 written for clarity, not speed.  The
-rupture phase is integrated with :func:`scipy.integrate.solve_ivp` (DOP853, ``rtol = 1e-11``
-or the parameter's ``rupture_rtol`` if smaller, terminal events), impacts are located with
-:func:`scipy.optimize.brentq` on brackets found by dense sampling of the flight (2000 samples
-per period) with a provably safe refinement of every sampled interval that comes close to the
-wall, so grazing impacts are never missed.
+An independent implementation of the model (:doc:`/guide/model`), written for clarity, not
+speed.  The rupture phase is integrated with :func:`scipy.integrate.solve_ivp` (DOP853,
+``rtol = 1e-11`` or the parameter's ``rupture_rtol`` if smaller, terminal events), impacts are
+located with :func:`scipy.optimize.brentq` on brackets found by dense sampling of the flight
+(2000 samples per period) with a provably safe refinement of every sampled interval that comes
+close to the wall, so grazing impacts are never missed.
 
 Dimensionless form
 ------------------
@@ -461,12 +461,12 @@ def _check_point(f: float, gamma: float) -> tuple[float, float]:
 
 
 def reference_periodicity(params: Any, f: float, gamma: float) -> dict[str, Any]:
-    """Classify the motion at one point (f, Gamma) of the bouncing model (model.md section 4).
+    """Classify the motion at one point (f, Gamma) of the bouncing model (:doc:`/guide/model`).
 
     The particle starts on the bottom at the departure phase ``asin((n+1)/Gamma)`` of cycle 0
     and ruptures from there at once.
 
-    The labels are read off the events of the closing period (model.md section 4, "Labels
+    The labels are read off the events of the closing period (:doc:`/guide/model`, "Labels
     read off the orbit's events"):
 
     - ``Gamma <= n + 1``, or a release phase after sticking to the bottom repeats with no

@@ -1,4 +1,4 @@
-"""Closed-form estimates of the single-particle bouncing model (model.md section 5).
+"""Closed-form estimates of the single-particle bouncing model (:doc:`/guide/model`).
 
 Plain NumPy, vectorised: every function accepts scalars or array-likes (broadcast against each
 other) and returns a NumPy float (or int) for scalar input and an array otherwise.  Where an
@@ -128,7 +128,7 @@ def class1_period(gamma: ArrayLike, n: ArrayLike) -> NDArray[np.int64] | np.inte
     With instant rupture and no lid the particle leaves the bottom with the container's
     velocity; the upper edge ``Gamma_T`` of :func:`class1_band_edge` is exact, and the stick
     periodicity equals T in the upper part of each band ``(Gamma_{T-1}, Gamma_T]`` (just above
-    ``Gamma_{T-1}`` extra short hops give other periods; see docs/model.md).  Values of
+    ``Gamma_{T-1}`` extra short hops give other periods; see :doc:`/guide/model`).  Values of
     ``sqrt(...)/pi`` within :data:`PERIOD_ROUNDING_RTOL` relative of an integer are taken as
     that integer.
 

@@ -1,7 +1,7 @@
 """Patterns: the k:1 resonantly forced complex Ginzburg-Landau medium in a round container.
 
 The periodicity k the layer locks to (:func:`wetgranular.periodicity`) decides the pattern
-(model.md section 7): standing labyrinths of Ising kinks for k = 2, rotating three-armed
+(:doc:`/guide/patterns`): standing labyrinths of Ising kinks for k = 2, rotating three-armed
 spirals for k = 3.  This package solves
 
     dA/dt = (mu + i nu) A + (1 + i alpha) lap A - (1 + i beta)|A|^2 A + gamma conj(A)^(k-1)
@@ -9,7 +9,7 @@ spirals for k = 3.  This package solves
 with exponential time differencing (:mod:`.solver`) in a circular container
 (:mod:`.container`), analyses domains, kinks and spiral tips (:mod:`.analysis`), renders
 stroboscopic frames and synthetic camera images (:mod:`.render`) and writes them
-(:mod:`.io`).  See docs/patterns.md.
+(:mod:`.io`).  See :doc:`/guide/patterns`.
 
 Examples
 --------

@@ -1,6 +1,6 @@
 """Link to the bouncing model: the k:1 medium a drive point (f, Gamma) locks to.
 
-The attractor periodicity of the single-particle model (model.md section 4) is taken as k.
+The attractor periodicity of the single-particle model (:doc:`/guide/model`) is taken as k.
 No pattern forms when the layer never detaches (solid-like layer), when the point is chaotic
 or unresolved (no locked periodicity), or when k > 4 (no k:1 medium is implemented beyond
 the 4:1 one; higher resonances are weak and not observed in the experiments).

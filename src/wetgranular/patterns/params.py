@@ -1,6 +1,6 @@
 """Parameters of the k:1 resonantly forced complex Ginzburg-Landau medium.
 
-The equation (model.md section 7), in dimensionless amplitude-equation units::
+The equation (:doc:`/guide/patterns`), in dimensionless amplitude-equation units::
 
     dA/dt = (mu + i nu) A + (1 + i alpha) lap A - (1 + i beta) |A|^2 A + forcing conj(A)^(k-1)
             + bias exp(i bias_phase)
@@ -48,7 +48,7 @@ STABILITY_LIMIT = {"etdrk4": 2.5, "etd2": 1.0}
 
 #: Per-k defaults: medium coefficients, run length and initial condition.  Chosen so that a
 #: container of the original size (R = 8 cm = 48 length units) shows, for k = 2, a standing
-#: labyrinth of Ising kinks and, for k = 3, a rotating three-armed spiral (docs/patterns.md).
+#: labyrinth of Ising kinks and, for k = 3, a rotating three-armed spiral (:doc:`/guide/patterns`).
 DEFAULTS: dict[int, dict[str, Any]] = {
     1: dict(mu=1.0, nu=0.5, alpha=0.0, beta=0.0, forcing=0.6, init="random", t_end=100.0, dt=0.2),
     2: dict(mu=1.0, nu=1.5, alpha=2.0, beta=0.0, forcing=1.6, init="random", t_end=250.0, dt=0.2),

@@ -1,7 +1,7 @@
 """Stroboscopic frames and synthetic camera images of a simulated layer.
 
 The layer oscillates at f/k; its height at drive phase 0 of cycle j is ``Re(A e^{2 pi i j/k})``
-(model.md section 7), so frames taken at one fixed drive phase repeat every k cycles.
+(:doc:`/guide/patterns`), so frames taken at one fixed drive phase repeat every k cycles.
 """
 
 from __future__ import annotations

@@ -112,7 +112,7 @@ def plot_diagram(
     orbits, dark for chaotic points, maroon for unresolved ones, white for no detachment; grey for
     periodicities above ``max_period``.  Every colour shown has a legend entry; a periodicity
     shown both sticking and non-sticking has a two-colour swatch.  The model's lid line (from
-    ``boundaries``) and the analytic lid line and class I band edges of model.md section 5 are
+    ``boundaries``) and the analytic lid line and class I band edges of :doc:`/guide/model` are
     overlaid; the class I band edges are drawn only below the lid line (the model's, else the
     analytic one), where the class I bands are.
 
@@ -168,7 +168,7 @@ def plot_diagram(
 
     drive = json.loads(ds.attrs.get("parameters", "{}")).get("drive", "")
     if analytic and any(r > 0.0 for _, r, _ in parse_drive(drive)):
-        # the analytic lid line and class I edges (model.md section 5) hold for a pure sine
+        # the analytic lid line and class I edges (docs/model.md) hold for a pure sine
         analytic = False
         art["analytic_note"] = ax.text(
             0.99,

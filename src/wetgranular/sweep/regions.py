@@ -1,6 +1,6 @@
 """What a periodicity diagram means: regions, their Gamma edges, onsets, the lid line.
 
-Definitions chosen here (documented in docs/diagram.md):
+Definitions chosen here (documented in :doc:`/guide/diagrams`):
 
 * A **region** is a 4-connected set of grid cells with the same attractor periodicity, the
   same class (I: no lid contact, II: lid contact) and the same stickiness (sticking orbits vs
@@ -14,7 +14,7 @@ Definitions chosen here (documented in docs/diagram.md):
   Gamma~_c = f_min^2 (H - h) / g.
 * The **lid line** is, per frequency, the lowest Gamma at which the orbit touches the lid,
   refined by bisection like the edges; it is reported next to the analytic estimate
-  sqrt(8 pi^2 f^2 (H-h)/g + (n+1)^2) of model.md section 5.
+  sqrt(8 pi^2 f^2 (H-h)/g + (n+1)^2) of :doc:`/guide/model`.
 """
 
 from __future__ import annotations
@@ -483,7 +483,7 @@ def boundaries(
     bar.close()
     if params.is_sine:
         analytic = np.asarray(lid_gamma(f, params.L, params.n), dtype=float)
-    else:  # the analytic estimates of model.md section 5 hold for a pure sine only
+    else:  # the analytic estimates (docs/model.md) hold for a pure sine only
         log.info("drive %r is not a pure sine: no analytic lid line", params.drive)
         analytic = np.full(f.shape, np.nan)
     return Boundaries(
