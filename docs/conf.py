@@ -77,6 +77,15 @@ nb_execution_timeout = 300
 nb_execution_raise_on_error = True
 nb_execution_show_tb = True
 nb_merge_streams = True
+# The kernels talk to this process over IPC (Unix sockets in Jupyter's runtime folder, removed
+# when the kernel stops) instead of unencrypted TCP on localhost: ipykernel >= 7 warns
+# "Kernel is running over TCP without encryption" on stderr at every kernel start otherwise.
+# ``transport`` is jupyter_client's configurable of every kernel manager; MyST-NB creates its
+# kernel managers (through jupyter-cache and nbclient) without a traitlets config to pass it
+# in, so its default is set here, for this build process only.
+from jupyter_client.connect import ConnectionFileMixin  # noqa: E402
+
+ConnectionFileMixin.transport.default_value = "ipc"
 
 # ------------------------------------------------------------------ gallery (sphinx-gallery)
 os.environ.setdefault("WETGRANULAR_DOCS", "1")
