@@ -3,7 +3,7 @@ A lab workflow: observed states and a camera stack, against the model
 =====================================================================
 
 What a session at the shaker produces, from notes to the model comparison, on synthetic data
-with known answers (``wetgranular synth`` makes the same files):
+with known answers (``wetgranular experiment synth`` makes the same files):
 
 1. a table of observed states per Gamma step, swept down and up at four frequencies
    (``run, direction, f_Hz, gamma, states``), with planted boundaries, hysteresis and
@@ -17,7 +17,7 @@ with known answers (``wetgranular synth`` makes the same files):
 
 The camera stack is small (128 x 128 pixels, 12 cycles of 10 frames) and the model regions of
 step 4 come from a coarse grid (Gamma by 0.25, Gamma~ by 0.1, both refined by bisection),
-coarser than the ``wetgranular compare`` defaults (0.1 and 0.05) so that this page builds in
+coarser than the ``wetgranular experiment compare`` defaults (0.1 and 0.05) so that this page builds in
 seconds.
 """
 
