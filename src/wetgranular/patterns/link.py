@@ -1,6 +1,6 @@
 """Link to the bouncing model: the k:1 medium a drive point (f, Gamma) locks to.
 
-The attractor periodicity of the single-particle model (model.md section 4) is taken as k.
+The attractor periodicity of the single-particle model (:doc:`/guide/model`) is taken as k.
 No pattern forms when the layer never detaches (solid-like layer), when the point is chaotic
 or unresolved (no locked periodicity), or when k > 4 (no k:1 medium is implemented beyond
 the 4:1 one; higher resonances are weak and not observed in the experiments).
@@ -92,6 +92,11 @@ def k_from_model(params: Any, f: float, gamma: float) -> ModelLink:
     -------
     ModelLink
         ``k`` in 1..4 or None with the reason.
+
+    Raises
+    ------
+    InputError
+        A bad ``f`` or ``gamma`` (not a number > 0).
 
     Examples
     --------
