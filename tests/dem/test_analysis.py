@@ -23,7 +23,8 @@ from wetgranular.dem.compare import wrap_phase
 def test_known_periodicity_and_class(period, lid):
     a = analyse(synthetic(f=60.0, period=period, cycles=6 * period + 3, lid=lid))
     assert a.state == "sticking"
-    assert a.period == period
+    assert a.attractor_period == period
+    assert a.stick_period == period  # sticking: the stick period is the orbit's period
     assert a.orbit_class == ("II" if lid else "I")
 
 
@@ -40,7 +41,7 @@ def test_phases_of_a_synthetic_orbit():
 def test_stray_beads_are_not_contact():
     # a residual force below the free threshold during the flight: still a flight
     a = analyse(synthetic(f=50.0, period=3, cycles=20, lid=False, stray=0.15))
-    assert a.period == 3
+    assert a.attractor_period == 3
     b = analyse(synthetic(f=50.0, period=3, cycles=20, lid=False, stray=0.3))
     assert b.state == "no_detachment"  # 0.3 m g never lets go: the layer is held
 
@@ -50,7 +51,8 @@ def test_no_detachment_when_the_force_never_vanishes():
     tr.force_bottom[:] = 1e-3 * (1 + 0.5 * np.sin(2 * math.pi * tr.cycles))
     a = analyse(tr)
     assert a.state == "no_detachment"
-    assert a.period is None
+    assert a.attractor_period is None
+    assert a.stick_period is None
     assert a.orbit_class is None
 
 
@@ -76,7 +78,7 @@ def test_period_tolerates_jitter_but_finds_the_minimal_one():
 )
 def test_period_is_invariant_under_frequency_and_phase(period, phase, f):
     tr = synthetic(f=f, period=period, cycles=5 * period + 3, lid=False, depart_phase=phase)
-    assert analyse(tr).period == period
+    assert analyse(tr).attractor_period == period
 
 
 def test_phase_stats():
@@ -119,3 +121,24 @@ def test_bad_thresholds():
         detect_events(tr, free=0.6, on=0.5)
     with pytest.raises(InputError):
         analyse(tr, skip=100)
+
+
+def test_summary_keys_are_the_models_with_the_old_names_beside():
+    """Issue 24: the DEM says orbit_class / stick_period / attractor_period / lid_contact like
+    the rest of the package; ``class`` and ``period`` stay one release as copies."""
+    d = analyse(synthetic(f=60.0, period=3, cycles=21, lid=True)).to_dict()
+    assert d["orbit_class"] == "II"
+    assert d["lid_contact"] is True
+    assert d["stick_period"] == d["attractor_period"] == 3
+    assert d["class"] == d["orbit_class"]
+    assert d["period"] == d["attractor_period"]
+    model_keys = set(wg.periodicity(wg.preset("A"), 60.0, 20.0).labels_dict()) - {"lyapunov"}
+    assert model_keys <= set(d)
+
+
+def test_a_non_sticking_orbit_has_no_stick_period():
+    from wetgranular.dem.analysis import DemAnalysis
+
+    a = DemAnalysis("periodic", 2, False, {}, {}, 0.0, 0.0, 0.0, (0.0, 1.0))
+    assert (a.stick_period, a.attractor_period, a.period) == (None, 2, 2)
+    assert a.to_dict()["stick_period"] is None

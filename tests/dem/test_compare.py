@@ -30,8 +30,9 @@ def test_model_summary_uses_the_model():
     s = model_summary(P, 60.0, 10.0, 10)
     r = wg.periodicity(P, 60.0, 10.0)
     assert s["state"] == r.state
-    assert s["class"] == r.orbit_class
-    assert s["period"] == (r.stick_period if r.state == "sticking" else r.attractor_period)
+    assert s["orbit_class"] == r.orbit_class
+    assert s["attractor_period"] == r.attractor_period
+    assert s["stick_period"] == r.stick_period
     # analytic departure phase, model.md section 3: sin(phi) = (n + 1) / Gamma
     assert math.sin(s["depart_bottom"]) >= (P.n + 1) / 10.0 - 1e-6
     none = model_summary(P, 60.0, 3.0, 10)
@@ -71,21 +72,21 @@ def test_table_markdown_counts_agreement():
         {
             "f": 60.0,
             "gamma": 17.0,
-            "model_period": 2,
-            "dem_period": 2,
+            "model_attractor_period": 2,
+            "dem_attractor_period": 2,
             "period_agrees": True,
-            "model_class": "I",
-            "dem_class": "II",
+            "model_orbit_class": "I",
+            "dem_orbit_class": "II",
             "class_agrees": False,
         },
         {
             "f": 70.0,
             "gamma": 12.0,
-            "model_period": 3,
-            "dem_period": None,
+            "model_attractor_period": 3,
+            "dem_attractor_period": None,
             "period_agrees": False,
-            "model_class": "I",
-            "dem_class": "I",
+            "model_orbit_class": "I",
+            "dem_orbit_class": "I",
             "class_agrees": True,
         },
     ]
@@ -93,3 +94,26 @@ def test_table_markdown_counts_agreement():
     assert "period agrees at 1/2 points, class at 1/2" in text
     assert text.startswith("| f (Hz)")
     assert text.count("\n| ") == 2
+
+
+def test_rows_and_csv_carry_the_new_and_the_old_names():
+    """Issue 24: table.csv says model_/dem_orbit_class, _stick_period, _attractor_period; the
+    old columns *_class and *_period stay one release with the same values."""
+    from wetgranular.dem.analysis import analyse, synthetic
+    from wetgranular.dem.compare import TABLE_COLUMNS, summary_row
+
+    tr = synthetic(f=60.0, period=2, cycles=14, lid=False)
+    dem = {**analyse(tr).to_dict(), "beads": 100, "cycles": 14, "wall_seconds": 1.0}
+    row = summary_row(P, 60.0, 20.0, dem, 10, n_eff=3.0)
+    assert set(row) <= set(TABLE_COLUMNS)
+    r = wg.periodicity(P, 60.0, 20.0)
+    assert row["model_orbit_class"] == r.orbit_class
+    assert row["model_stick_period"] == r.stick_period
+    assert row["model_attractor_period"] == r.attractor_period
+    assert (row["dem_orbit_class"], row["dem_attractor_period"]) == ("I", 2)
+    for side in ("model", "dem", "model_neff"):
+        assert row[f"{side}_class"] == row[f"{side}_orbit_class"]
+        assert row[f"{side}_period"] == row[f"{side}_attractor_period"]
+    assert row["period_agrees"] == (r.attractor_period == 2)
+    for col in ("dem_orbit_class", "dem_stick_period", "model_neff_attractor_period", "dem_class"):
+        assert col in TABLE_COLUMNS

@@ -148,12 +148,13 @@ def dem_cmd(
         echo_json({"dem": summary, "comparison": row}, "dem", units=DEM_UNITS)
         return
     typer.echo(
-        f"DEM  f={fv:g} Hz Gamma={gv:g}: {summary['state']}, period {summary['period']}, "
-        f"class {summary['class']} ({summary['beads']} beads, {config.cycles:g} cycles, "
-        f"{res.wall_seconds:.0f} s)"
+        f"DEM  f={fv:g} Hz Gamma={gv:g}: {summary['state']}, period "
+        f"{summary['attractor_period']}, class {summary['orbit_class']} ({summary['beads']} "
+        f"beads, {config.cycles:g} cycles, {res.wall_seconds:.0f} s)"
     )
     typer.echo(
-        f"model: {row['model_state']}, period {row['model_period']}, class {row['model_class']}"
+        f"model: {row['model_state']}, period {row['model_attractor_period']}, "
+        f"class {row['model_orbit_class']}"
     )
     typer.echo(f"wrote {res.folder}/trajectory.npz, summary.json, point.png")
 

@@ -35,6 +35,7 @@ from yade.wrapper import (  # noqa: E402
 S = SPEC
 O = yade.Omega()
 T_START = time.time()
+C_START = time.process_time()  # CPU seconds of this process (all threads)
 
 
 def say(msg):
@@ -126,14 +127,19 @@ O.engines = [
     newton,
 ]
 O.dt = S["dt"]
+O.timingEnabled = bool(S.get("timing", False))  # engine profile in the log (timing.stats)
+
+
+states = [b.state for b in beads]
 
 
 def zs():
-    return np.array([b.state.pos[2] for b in beads])
+    return np.array([s.pos[2] for s in states])
 
 
-def vzs():
-    return np.array([b.state.vel[2] for b in beads])
+def pos_vz():
+    # x, y, z and vertical velocity of every bead, in one pass (n x 4)
+    return np.array([(p[0], p[1], p[2], v[2]) for p, v in ((s.pos, s.vel) for s in states)])
 
 
 # ------------------------------------------------------------------ settle under gravity
@@ -183,7 +189,7 @@ else:
 
 k = max(1, int(S["sample_every"]))
 P = max(1, int(S["patches"]))
-xy = np.zeros((len(beads), 2))
+SAMPLE_CPU = [0.0]
 rec = {key: [] for key in (
     "t", "bottom", "lid", "com", "com_v", "force_bottom", "force_lid", "bridges_bottom",
     "contacts_bottom", "bridges_lid", "contacts_lid", "z_std", "z_min", "z_max", "gravity")}
@@ -202,8 +208,10 @@ def wall_counts(wid):
 
 
 def sample():
-    z = zs()
-    v = vzs()
+    c0 = time.process_time()
+    pv = pos_vz()
+    z = pv[:, 2]
+    v = pv[:, 3]
     zb = O.bodies[bottom].state.pos[2] + half_t - z_rest
     zl = O.bodies[lid].state.pos[2] - half_t - z_rest - H
     nbb, ncb = wall_counts(bottom)
@@ -223,22 +231,28 @@ def sample():
     rec["z_min"].append(float((z - radius).min()) - z_rest)
     rec["z_max"].append(float((z + radius).max()) - z_rest)
     rec["gravity"].append(newton.gravity[2])
-    for j, b in enumerate(beads):
-        xy[j, 0] = b.state.pos[0]
-        xy[j, 1] = b.state.pos[1]
-    cell = np.floor((xy % Lx) / Lx * P).astype(int).clip(0, P - 1)
+    cell = np.floor((pv[:, :2] % Lx) / Lx * P).astype(int).clip(0, P - 1)
     idx = cell[:, 0] * P + cell[:, 1]
     msum = np.bincount(idx, weights=mass, minlength=P * P)
     zsum = np.bincount(idx, weights=mass * z, minlength=P * P)
     with np.errstate(invalid="ignore", divide="ignore"):
         rec_patch.append((zsum / msum - z_rest).reshape(P, P))
+    SAMPLE_CPU[0] += time.process_time() - c0
 
 
 sample()
 done = 0
 detached_at = -1
 settle_seconds = time.time() - T_START
+settle_cpu = time.process_time() - C_START
+if O.timingEnabled:
+    from yade import timing
+
+    say("engine profile of the settling:")
+    timing.stats()
+    timing.reset()
 t_loop = time.time()
+c_loop = time.process_time()
 while done < n_steps:
     step = min(k, n_steps - done)
     if S["mode"] == "pulloff":
@@ -256,6 +270,10 @@ while done < n_steps:
             break
 
 drive_seconds = time.time() - t_loop
+drive_cpu = time.process_time() - c_loop
+if O.timingEnabled:
+    say("engine profile of the drive:")
+    timing.stats()
 out = {key: np.asarray(val, dtype=float) for key, val in rec.items()}
 out["patch_com"] = np.asarray(rec_patch, dtype=float)
 out["bead_radius"] = radius
@@ -266,7 +284,8 @@ meta = dict(
     gravity=g, n_rest=int(rec["contacts_bottom"][0]),
     t_settle=t_settle, steps=done, wall_seconds=time.time() - T_START,
     settle_seconds=settle_seconds, settle_steps=int(round(t_settle / O.dt)),
-    drive_seconds=drive_seconds,
+    drive_seconds=drive_seconds, settle_cpu=settle_cpu, drive_cpu=drive_cpu,
+    sample_cpu=SAMPLE_CPU[0], cpu_seconds=time.process_time() - C_START,
     threads=int(O.numThreads), detached_at=detached_at, yade_version=yade.config.version,
 )
 out["meta_json"] = np.array(__import__("json").dumps(meta))

@@ -31,8 +31,8 @@ Examples
 >>> from wetgranular.dem.analysis import synthetic, analyse
 >>> tr = synthetic(f=50.0, period=2, cycles=12, lid=False)
 >>> a = analyse(tr)
->>> a.state, a.period, a.orbit_class
-('sticking', 2, 'I')
+>>> a.state, a.stick_period, a.attractor_period, a.orbit_class
+('sticking', 2, 2, 'I')
 """
 
 from __future__ import annotations
@@ -306,8 +306,9 @@ class DemAnalysis:
     ----------
     state : str
         ``no_detachment``, ``sticking``, ``periodic`` (non-sticking) or ``irregular``.
-    period : int or None
-        Period in drive cycles (the stick periodicity for sticking orbits).
+    attractor_period : int or None
+        Period of the orbit in drive cycles (the flight times recur after it), None for
+        ``no_detachment`` and ``irregular``; :attr:`stick_period` for sticking orbits.
     lid_contact : bool
         Whether the layer hit the lid in the analysis window (class II).
     phases : dict
@@ -328,7 +329,7 @@ class DemAnalysis:
     """
 
     state: str
-    period: int | None
+    attractor_period: int | None
     lid_contact: bool
     phases: dict
     spreads: dict
@@ -343,13 +344,31 @@ class DemAnalysis:
         """``"I"``, ``"II"``, or None without detachment."""
         return orbit_class_of(self.state, self.lid_contact)
 
+    @property
+    def stick_period(self) -> int | None:
+        """Drive cycles between departures after sticking (None unless ``sticking``)."""
+        return self.attractor_period if self.state == "sticking" else None
+
+    @property
+    def period(self) -> int | None:
+        """The old name of :attr:`attractor_period` (kept for one release)."""
+        return self.attractor_period
+
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready summary."""
+        """JSON-ready summary.
+
+        The keys of the model's results (``orbit_class``, ``stick_period``,
+        ``attractor_period``, ``lid_contact``); ``period`` and ``class`` repeat
+        ``attractor_period`` and ``orbit_class`` under their old names for one release.
+        """
         return {
             "state": self.state,
-            "period": self.period,
-            "class": self.orbit_class,
+            "stick_period": self.stick_period,
+            "attractor_period": self.attractor_period,
+            "orbit_class": self.orbit_class,
             "lid_contact": bool(self.lid_contact),
+            "period": self.attractor_period,  # old name, removed in the next release
+            "class": self.orbit_class,  # old name, removed in the next release
             "phases": self.phases,
             "spreads": self.spreads,
             "n_ref": self.n_ref,
@@ -437,7 +456,7 @@ def analyse(
     ps = float(np.nanmax(np.nanmax(pc, axis=1) - np.nanmin(pc, axis=1))) if pc.size else 0.0
     return DemAnalysis(
         state=state,
-        period=period,
+        attractor_period=period,
         lid_contact=bool(lid_contact),
         phases=phases,
         spreads=spreads,

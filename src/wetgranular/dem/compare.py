@@ -47,12 +47,22 @@ __all__ = [
 log = logging.getLogger(__name__)
 TWO_PI = 2.0 * math.pi
 PHASE_KINDS = ("depart_bottom", "flight_bottom", "impact_bottom", "impact_lid")
+#: The labels of an orbit in a row, after ``model_``, ``dem_`` or ``model_neff_``: the keys of
+#: the model's results (:class:`wetgranular.model.point.PointResult`).
+LABELS = ("state", "stick_period", "attractor_period", "orbit_class")
+#: Old names of labels (kept beside the new ones for one release): ``period`` is
+#: ``attractor_period``, ``class`` is ``orbit_class``.
+OLD_LABELS = {"period": "attractor_period", "class": "orbit_class"}
 TABLE_COLUMNS = (
-    ["f", "gamma", "gamma_tilde", "model_state", "model_period", "model_class"]
-    + ["dem_state", "dem_period", "dem_class", "period_agrees", "class_agrees"]
+    ["f", "gamma", "gamma_tilde"]
+    + [f"model_{k}" for k in LABELS]
+    + [f"dem_{k}" for k in LABELS]
+    + ["period_agrees", "class_agrees"]
     + [f"{w}_{k}" for k in PHASE_KINDS for w in ("model", "dem", "diff")]
     + ["height_spread_d", "patch_spread_d", "beads", "cycles", "wall_seconds"]
-    + ["n_eff", "model_neff_state", "model_neff_period", "model_neff_class"]
+    + ["n_eff"]
+    + [f"model_neff_{k}" for k in LABELS]
+    + [f"{w}_{old}" for w in ("model", "dem", "model_neff") for old in OLD_LABELS]
 )
 
 
@@ -187,16 +197,17 @@ def auto_points(
 
 
 def model_summary(params: Params, f: float, gamma: float, cycles: float) -> dict[str, Any]:
-    """The model at a point: state, period, class and steady event phases (rad)."""
+    """The model at a point: its labels (:data:`LABELS`) and steady event phases (rad)."""
     from ..model.point import periodicity, trajectory
     from .analysis import model_events, phase_stats
 
     res = periodicity(params, f, gamma)
-    period = res.stick_period if res.state == "sticking" else res.attractor_period
+    period = res.attractor_period
     out: dict[str, Any] = {
         "state": res.state,
-        "period": period,
-        "class": res.orbit_class,
+        "stick_period": res.stick_period,
+        "attractor_period": period,
+        "orbit_class": res.orbit_class,
         "gamma_tilde": res.gamma_tilde,
     }
     n_cyc = max(float(cycles), 3.0 * (period or 1) + 2.0)
@@ -238,22 +249,34 @@ def with_cohesion(params: Params, n_eff: float) -> Params:
     return params.replace(packing_fraction_2d=eta)
 
 
+def _labels(prefix: str, d: dict) -> dict[str, Any]:
+    """The row's label columns of one side (model, DEM, model at n_eff), old names too."""
+    out = {f"{prefix}_{k}": d[k] for k in LABELS}
+    for old, new in OLD_LABELS.items():
+        out[f"{prefix}_{old}"] = out[f"{prefix}_{new}"]  # old name: removed next release
+    return out
+
+
 def summary_row(
     params: Params, f: float, g: float, dem: dict, cycles: float, n_eff: float | None = None
 ) -> dict[str, Any]:
+    """One comparison row: the model's and the DEM's labels, phases and spreads.
+
+    Columns :data:`TABLE_COLUMNS`: for each side (``model_``, ``dem_``, ``model_neff_``)
+    the labels :data:`LABELS` under the model's names and, for one release, under the old
+    names ``*_period`` (= ``*_attractor_period``) and ``*_class`` (= ``*_orbit_class``).
+    ``period_agrees`` compares the attractor periods (the stick periods of sticking orbits).
+    """
     mod = model_summary(params, f, g, cycles)
     row: dict[str, Any] = {
         "f": f,
         "gamma": g,
         "gamma_tilde": mod["gamma_tilde"],
-        "model_state": mod["state"],
-        "model_period": mod["period"],
-        "model_class": mod["class"],
-        "dem_state": dem["state"],
-        "dem_period": dem["period"],
-        "dem_class": dem["class"],
-        "period_agrees": mod["period"] is not None and mod["period"] == dem["period"],
-        "class_agrees": mod["class"] == dem["class"],
+        **_labels("model", mod),
+        **_labels("dem", dem),
+        "period_agrees": mod["attractor_period"] is not None
+        and mod["attractor_period"] == dem["attractor_period"],
+        "class_agrees": mod["orbit_class"] == dem["orbit_class"],
     }
     for kind in PHASE_KINDS:
         a, b = mod.get(kind), dem["phases"].get(kind)
@@ -269,9 +292,7 @@ def summary_row(
     row["n_eff"] = n_eff
     if n_eff is not None:
         eff = model_summary(with_cohesion(params, n_eff), f, g, cycles)
-        row["model_neff_state"] = eff["state"]
-        row["model_neff_period"] = eff["period"]
-        row["model_neff_class"] = eff["class"]
+        row.update(_labels("model_neff", eff))
     return row
 
 
@@ -291,11 +312,11 @@ def table_markdown(rows: list[dict[str, Any]]) -> str:
         ("f", "f (Hz)"),
         ("gamma", "Gamma"),
         ("model_state", "model"),
-        ("model_period", "T model"),
-        ("model_class", "class model"),
+        ("model_attractor_period", "T model"),
+        ("model_orbit_class", "class model"),
         ("dem_state", "DEM"),
-        ("dem_period", "T DEM"),
-        ("dem_class", "class DEM"),
+        ("dem_attractor_period", "T DEM"),
+        ("dem_orbit_class", "class DEM"),
         ("diff_depart_bottom", "d phase depart"),
         ("diff_impact_bottom", "d phase impact"),
         ("diff_impact_lid", "d phase lid"),
@@ -306,7 +327,10 @@ def table_markdown(rows: list[dict[str, Any]]) -> str:
     for r in rows:
         lines.append("| " + " | ".join(_fmt(r.get(c[0])) for c in cols) + " |")
     if rows and rows[0].get("n_eff") is not None:
-        cols[5:5] = [("model_neff_period", "T model(n_eff)"), ("model_neff_class", "class(n_eff)")]
+        cols[5:5] = [
+            ("model_neff_attractor_period", "T model(n_eff)"),
+            ("model_neff_orbit_class", "class(n_eff)"),
+        ]
         lines = ["| " + " | ".join(c[1] for c in cols) + " |", "|" + "---|" * len(cols)]
         lines += ["| " + " | ".join(_fmt(r.get(c[0])) for c in cols) + " |" for r in rows]
     agree_p = sum(bool(r["period_agrees"]) for r in rows)
@@ -314,8 +338,8 @@ def table_markdown(rows: list[dict[str, Any]]) -> str:
     lines.append("")
     lines.append(f"period agrees at {agree_p}/{len(rows)} points, class at {agree_c}/{len(rows)}")
     if rows and rows[0].get("n_eff") is not None:
-        ap = sum(r["model_neff_period"] == r["dem_period"] for r in rows)
-        ac = sum(r["model_neff_class"] == r["dem_class"] for r in rows)
+        ap = sum(r["model_neff_attractor_period"] == r["dem_attractor_period"] for r in rows)
+        ac = sum(r["model_neff_orbit_class"] == r["dem_orbit_class"] for r in rows)
         lines.append(
             f"with the measured n_eff = {rows[0]['n_eff']:.3g}: period agrees at "
             f"{ap}/{len(rows)}, class at {ac}/{len(rows)}"

@@ -47,7 +47,7 @@ def plot_dem_point(params: Any, tr: Any, row: dict | None = None, axes: Any = No
     fig = axes[0].figure
     ax, axf = axes
     mm = 1e3
-    period = row.get("model_period") if row else None
+    period = row.get("model_attractor_period", row.get("model_period")) if row else None
     t, zm, shift = align_model(params, tr, period)
     u = tr.cycles
     art: dict[str, Any] = {"fig": fig, "axes": axes}
@@ -82,8 +82,9 @@ def plot_dem_point(params: Any, tr: Any, row: dict | None = None, axes: Any = No
     if row:
         ax.set_title(
             f"f = {row['f']:g} Hz, Gamma = {row['gamma']:g}: model {row['model_state']} "
-            f"T={row['model_period']} class {row['model_class']}; DEM {row['dem_state']} "
-            f"T={row['dem_period']} class {row['dem_class']}",
+            f"T={row['model_attractor_period']} class {row['model_orbit_class']}; "
+            f"DEM {row['dem_state']} T={row['dem_attractor_period']} "
+            f"class {row['dem_orbit_class']}",
             fontsize="small",
         )
     mg = float(tr.meta["mass"]) * float(tr.meta.get("gravity", 9.81))
