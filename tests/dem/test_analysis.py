@@ -142,3 +142,81 @@ def test_a_non_sticking_orbit_has_no_stick_period():
     a = DemAnalysis("periodic", 2, False, {}, {}, 0.0, 0.0, 0.0, (0.0, 1.0))
     assert (a.stick_period, a.attractor_period, a.period) == (None, 2, 2)
     assert a.to_dict()["stick_period"] is None
+
+
+# --- a period with its evidence (issue 29): how often it was seen, how sure, too short ---
+
+
+def test_a_long_clean_run_states_its_period_with_high_confidence():
+    from wetgranular.dem.analysis import period_evidence
+
+    ev = period_evidence(np.arange(12) * 3.0)
+    assert ev["attractor_period"] == 3
+    assert ev["periods_seen"] == 11  # 12 departures: 11 orbits of one flight each
+    assert ev["period_share"] == 1.0
+    assert ev["period_confidence"] == "high"
+
+
+def test_two_flights_per_orbit_count_as_one_orbit():
+    from wetgranular.dem.analysis import period_evidence
+
+    u = np.cumsum(np.r_[0.0, np.tile([0.6, 1.4], 6)])  # 13 departures, 6 orbits of 2 cycles
+    ev = period_evidence(u, 0.1)
+    assert (ev["attractor_period"], ev["flights_per_period"]) == (2, 2)
+    assert ev["periods_seen"] == 6
+
+
+def test_a_run_too_short_to_tell_says_so():
+    """Issue 29: the 200-bead, 15-cycle runs stated period 6 from a 10-cycle window."""
+    from wetgranular.dem.analysis import describe_period
+
+    a = analyse(synthetic(f=50.0, period=3, cycles=15, lid=False))
+    assert a.attractor_period == 3  # found ...
+    assert a.periods_seen == 2  # ... from two orbits in the 10-cycle window
+    assert a.period_confidence == "too_short"
+    assert a.to_dict()["period_text"] == "3? (seen 2 times: run too short to tell)"
+    six = analyse(synthetic(f=50.0, period=6, cycles=15, lid=False))  # two flights only
+    assert six.state == "irregular"
+    assert six.to_dict()["period_text"] == "none (run too short to tell)"
+    long = analyse(synthetic(f=50.0, period=6, cycles=6 * 9, lid=False))
+    assert long.period_confidence == "high"
+    assert long.periods_seen >= 5
+    assert describe_period(None, 0, "too_short") == "none (run too short to tell)"
+
+
+def test_jitter_lowers_the_confidence():
+    from wetgranular.dem.analysis import period_evidence
+
+    iv = np.full(15, 2.0)
+    iv[[3, 9]] = [2.4, 1.6]  # 2 of 15 orbits off by 0.4 cycle (> the 0.25 tolerance)
+    clean = np.r_[0.0, np.cumsum(np.full(15, 2.0))]
+    noisy = np.r_[0.0, np.cumsum(iv)]
+    ev = period_evidence(noisy)
+    assert ev["attractor_period"] == 2
+    assert 0.75 <= ev["period_share"] < 0.9
+    assert ev["period_confidence"] == "low"
+    assert period_evidence(clean)["period_confidence"] == "high"
+
+
+def test_irregular_flights_are_too_short_or_low_never_high():
+    from wetgranular.dem.analysis import period_evidence
+
+    rng = np.random.default_rng(0)
+    few = np.cumsum(rng.uniform(0.6, 2.4, 6))
+    many = np.cumsum(rng.uniform(0.6, 2.4, 30))
+    assert period_evidence(few)["attractor_period"] is None
+    assert period_evidence(few)["period_confidence"] == "too_short"
+    assert period_evidence(many)["period_confidence"] == "low"
+
+
+@settings(max_examples=25, deadline=None)
+@given(period=st.integers(1, 4), orbits=st.integers(1, 12))
+def test_orbits_seen_never_exceed_the_orbits_run(period, orbits):
+    from wetgranular.dem.analysis import period_evidence
+
+    u = np.arange(orbits + 1) * float(period)
+    ev = period_evidence(u)
+    assert ev["periods_seen"] <= orbits
+    if orbits < 2:  # fewer than 3 departures: nothing is stated
+        assert ev["attractor_period"] is None
+    assert (ev["period_confidence"] == "too_short") == (orbits < 3)

@@ -117,3 +117,33 @@ def test_rows_and_csv_carry_the_new_and_the_old_names():
     assert row["period_agrees"] == (r.attractor_period == 2)
     for col in ("dem_orbit_class", "dem_stick_period", "model_neff_attractor_period", "dem_class"):
         assert col in TABLE_COLUMNS
+
+
+def test_table_states_the_dem_period_with_its_evidence():
+    base = {
+        "f": 60.0,
+        "gamma": 17.0,
+        "model_attractor_period": 2,
+        "model_orbit_class": "I",
+        "dem_orbit_class": "I",
+        "period_agrees": True,
+        "class_agrees": True,
+    }
+    rows = [
+        {
+            **base,
+            "dem_attractor_period": 2,
+            "dem_periods_seen": 9,
+            "dem_period_confidence": "high",
+        },
+        {
+            **base,
+            "dem_attractor_period": 6,
+            "dem_periods_seen": 1,
+            "dem_period_confidence": "too_short",
+        },
+    ]
+    text = table_markdown(rows)
+    assert "| 2 (seen 9 times, high) |" in text
+    assert "| 6? (seen once: run too short to tell) |" in text
+    assert "DEM periods: 1 high, 0 low, 1 too short" in text

@@ -149,8 +149,9 @@ def dem_cmd(
         return
     typer.echo(
         f"DEM  f={fv:g} Hz Gamma={gv:g}: {summary['state']}, period "
-        f"{summary['attractor_period']}, class {summary['orbit_class']} ({summary['beads']} "
-        f"beads, {config.cycles:g} cycles, {res.wall_seconds:.0f} s)"
+        f"{summary['period_text'] or summary['attractor_period']}, class "
+        f"{summary['orbit_class']} ({summary['beads']} beads, {config.cycles:g} cycles, "
+        f"{res.wall_seconds:.0f} s)"
     )
     typer.echo(
         f"model: {row['model_state']}, period {row['model_attractor_period']}, "

@@ -55,6 +55,8 @@ __all__ = [
     "detect_events",
     "model_events",
     "phase_stats",
+    "period_evidence",
+    "describe_period",
     "synthetic",
     "EVENT_KINDS",
 ]
@@ -277,11 +279,14 @@ def phase_stats(times: np.ndarray, f: float) -> tuple[float | None, float | None
     return mean, spread
 
 
-def _period(u: np.ndarray, tol: float, max_m: int = 4, share: float = 0.75) -> int | None:
-    """Period (cycles) of departure times ``u`` (cycles), robust to the DEM's jitter.
+def _recurrence(
+    u: np.ndarray, tol: float, max_m: int = 4, share: float = 0.75
+) -> tuple[int, int, float] | None:
+    """(P, m, share) of the recurrence of departure times ``u`` (cycles), or None.
 
-    The smallest m such that at least ``share`` of the sums of m consecutive intervals lie
-    within ``tol`` of one integer P >= 1 (the most common one); returns P, or None.
+    The smallest m (flights per orbit, 1 to ``max_m``) such that at least ``share`` of the
+    sums of m consecutive intervals lie within ``tol`` of one integer P >= 1 (the most
+    common one); the returned share is the fraction of those sums that do.
     """
     iv = np.diff(np.asarray(u, dtype=float))
     for m in range(1, max_m + 1):
@@ -293,9 +298,117 @@ def _period(u: np.ndarray, tol: float, max_m: int = 4, share: float = 0.75) -> i
         if cand.size == 0:
             continue
         p = int(np.bincount(cand).argmax())
-        if np.mean(np.abs(sums - p) <= tol) >= share:
-            return p
+        got = float(np.mean(np.abs(sums - p) <= tol))
+        if got >= share:
+            return p, m, got
     return None
+
+
+def _period(u: np.ndarray, tol: float, max_m: int = 4, share: float = 0.75) -> int | None:
+    """Period (cycles) of departure times ``u`` (cycles), robust to the DEM's jitter.
+
+    The P of :func:`_recurrence`, or None.
+    """
+    rec = _recurrence(u, tol, max_m, share)
+    return None if rec is None else rec[0]
+
+
+#: Whole orbits a period must be seen recurring for before it is stated at all (fewer:
+#: ``too_short``), and for a ``high`` confidence (with :data:`HIGH_SHARE` of the recurrences
+#: within the tolerance).
+MIN_PERIODS = 3
+HIGH_PERIODS = 5
+HIGH_SHARE = 0.9
+
+
+def period_evidence(
+    u: np.ndarray,
+    tol: float = 0.25,
+    *,
+    max_m: int = 4,
+    share: float = 0.75,
+) -> dict[str, Any]:
+    """How well a run shows the period of its departure times: P, orbits seen, confidence.
+
+    Parameters
+    ----------
+    u : ndarray
+        Departure (flight) times in drive cycles, in the analysed window.
+    tol : float
+        Tolerance (cycles) of a recurrence.
+    max_m, share : int, float
+        As in the recurrence search: up to ``max_m`` flights per orbit, ``share`` of the
+        sums of m intervals within ``tol`` of P.
+
+    Returns
+    -------
+    dict
+        ``attractor_period`` (P or None), ``flights_per_period`` (m), ``periods_seen``
+        (consecutive, non-overlapping orbits of m flights that took P cycles within ``tol``),
+        ``period_share`` (fraction of all m-flight sums within ``tol`` of P) and
+        ``period_confidence``: ``high`` (>= :data:`HIGH_PERIODS` orbits seen, share >=
+        :data:`HIGH_SHARE`), ``low`` (>= :data:`MIN_PERIODS` orbits seen), ``too_short``
+        (a run too short to tell: fewer orbits, or, without a period, too few flights for
+        :data:`MIN_PERIODS` orbits of ``max_m`` flights).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> period_evidence(np.arange(8) * 2.0)["periods_seen"]
+    7
+    >>> period_evidence(np.array([0.0, 3.0, 6.0]))["period_confidence"]
+    'too_short'
+    """
+    u = np.asarray(u, dtype=float)
+    rec = _recurrence(u, tol, max_m, share) if u.size >= 3 else None
+    if rec is None:
+        # an irregular verdict needs room for MIN_PERIODS orbits of max_m flights each
+        enough = u.size > MIN_PERIODS * max_m
+        return {
+            "attractor_period": None,
+            "flights_per_period": None,
+            "periods_seen": 0,
+            "period_share": None,
+            "period_confidence": "low" if enough else "too_short",
+        }
+    p, m, got = rec
+    seen = sum(abs(u[k + m] - u[k] - p) <= tol for k in range(0, u.size - m, m))
+    if seen >= HIGH_PERIODS and got >= HIGH_SHARE:
+        conf = "high"
+    elif seen >= MIN_PERIODS:
+        conf = "low"
+    else:
+        conf = "too_short"
+    return {
+        "attractor_period": p,
+        "flights_per_period": m,
+        "periods_seen": int(seen),
+        "period_share": got,
+        "period_confidence": conf,
+    }
+
+
+def describe_period(period: int | None, seen: int, confidence: str | None) -> str:
+    """The period as a phrase with its evidence, e.g. ``"3 (seen 6 times, high)"``.
+
+    Examples
+    --------
+    >>> describe_period(3, 6, "high")
+    '3 (seen 6 times, high)'
+    >>> describe_period(6, 1, "too_short")
+    '6? (seen once: run too short to tell)'
+    >>> describe_period(None, 0, "too_short")
+    'none (run too short to tell)'
+    """
+    if confidence == "too_short":
+        if period is None:
+            return "none (run too short to tell)"
+        times = "once" if seen == 1 else f"{seen} times"
+        return f"{period}? (seen {times}: run too short to tell)"
+    if period is None:
+        return "none"
+    times = "once" if seen == 1 else f"{seen} times"
+    return f"{period} (seen {times}, {confidence})"
 
 
 @dataclass(frozen=True)
@@ -309,6 +422,14 @@ class DemAnalysis:
     attractor_period : int or None
         Period of the orbit in drive cycles (the flight times recur after it), None for
         ``no_detachment`` and ``irregular``; :attr:`stick_period` for sticking orbits.
+    periods_seen : int
+        Consecutive orbits of ``attractor_period`` cycles seen in the window
+        (:func:`period_evidence`).
+    period_confidence : str or None
+        ``high``, ``low`` or ``too_short`` (a run too short to tell); None without
+        detachment.
+    period_share : float or None
+        Fraction of the orbits that recurred within the tolerance.
     lid_contact : bool
         Whether the layer hit the lid in the analysis window (class II).
     phases : dict
@@ -338,6 +459,9 @@ class DemAnalysis:
     patch_spread: float
     window: tuple[float, float]
     events: list = field(default_factory=list, repr=False)
+    periods_seen: int = 0
+    period_confidence: str | None = None
+    period_share: float | None = None
 
     @property
     def orbit_class(self) -> str | None:
@@ -367,6 +491,14 @@ class DemAnalysis:
             "attractor_period": self.attractor_period,
             "orbit_class": self.orbit_class,
             "lid_contact": bool(self.lid_contact),
+            "periods_seen": int(self.periods_seen),
+            "period_confidence": self.period_confidence,
+            "period_share": self.period_share,
+            "period_text": describe_period(
+                self.attractor_period, self.periods_seen, self.period_confidence
+            )
+            if self.period_confidence is not None
+            else "",
             "period": self.attractor_period,  # old name, removed in the next release
             "class": self.orbit_class,  # old name, removed in the next release
             "phases": self.phases,
@@ -433,10 +565,13 @@ def analyse(
             dep_l.append(t * f)
     dep = np.array(dep_l)
     lid_contact = any(k == "impact_lid" for k, _ in win)
+    evidence = {"periods_seen": 0, "period_confidence": None, "period_share": None}
     if dep.size == 0:
         state, period = "no_detachment", None
     else:
-        period = _period(dep, tol) if dep.size >= 3 else None
+        ev = period_evidence(dep, tol)
+        period = ev["attractor_period"]
+        evidence = {k: ev[k] for k in evidence}
         # sticking: on the bottom >= min_stick cycles from each impact to the next departure
         sticking = True
         for td in dep:
@@ -465,6 +600,7 @@ def analyse(
         patch_spread=ps,
         window=(start, float(u_all[-1])),
         events=events,
+        **evidence,
     )
 
 

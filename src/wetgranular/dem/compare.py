@@ -57,6 +57,7 @@ TABLE_COLUMNS = (
     ["f", "gamma", "gamma_tilde"]
     + [f"model_{k}" for k in LABELS]
     + [f"dem_{k}" for k in LABELS]
+    + ["dem_periods_seen", "dem_period_confidence", "dem_period_share"]
     + ["period_agrees", "class_agrees"]
     + [f"{w}_{k}" for k in PHASE_KINDS for w in ("model", "dem", "diff")]
     + ["height_spread_d", "patch_spread_d", "beads", "cycles", "wall_seconds"]
@@ -265,7 +266,10 @@ def summary_row(
     Columns :data:`TABLE_COLUMNS`: for each side (``model_``, ``dem_``, ``model_neff_``)
     the labels :data:`LABELS` under the model's names and, for one release, under the old
     names ``*_period`` (= ``*_attractor_period``) and ``*_class`` (= ``*_orbit_class``).
-    ``period_agrees`` compares the attractor periods (the stick periods of sticking orbits).
+    ``period_agrees`` compares the attractor periods (the stick periods of sticking orbits);
+    ``dem_periods_seen``, ``dem_period_confidence`` and ``dem_period_share`` say how well the
+    run showed the DEM's period (:func:`wetgranular.dem.analysis.period_evidence`; the
+    model's period is a recurrence of its impact map, exact to its ``recurrence_tol``).
     """
     mod = model_summary(params, f, g, cycles)
     row: dict[str, Any] = {
@@ -274,6 +278,9 @@ def summary_row(
         "gamma_tilde": mod["gamma_tilde"],
         **_labels("model", mod),
         **_labels("dem", dem),
+        "dem_periods_seen": dem.get("periods_seen"),
+        "dem_period_confidence": dem.get("period_confidence"),
+        "dem_period_share": dem.get("period_share"),
         "period_agrees": mod["attractor_period"] is not None
         and mod["attractor_period"] == dem["attractor_period"],
         "class_agrees": mod["orbit_class"] == dem["orbit_class"],
@@ -306,6 +313,18 @@ def _fmt(x: Any) -> str:
     return str(x)
 
 
+def _period_text(r: dict[str, Any]) -> str:
+    """The DEM's period of a row with its evidence (rows without it: the bare period)."""
+    from .analysis import describe_period
+
+    conf = r.get("dem_period_confidence")
+    if conf is None:
+        return _fmt(r.get("dem_attractor_period"))
+    return describe_period(
+        r.get("dem_attractor_period"), int(r.get("dem_periods_seen") or 0), conf
+    )
+
+
 def table_markdown(rows: list[dict[str, Any]]) -> str:
     """The agreement table as Markdown (phases in rad)."""
     cols = [
@@ -315,7 +334,7 @@ def table_markdown(rows: list[dict[str, Any]]) -> str:
         ("model_attractor_period", "T model"),
         ("model_orbit_class", "class model"),
         ("dem_state", "DEM"),
-        ("dem_attractor_period", "T DEM"),
+        ("dem_period_text", "T DEM (seen, confidence)"),
         ("dem_orbit_class", "class DEM"),
         ("diff_depart_bottom", "d phase depart"),
         ("diff_impact_bottom", "d phase impact"),
@@ -323,6 +342,7 @@ def table_markdown(rows: list[dict[str, Any]]) -> str:
         ("height_spread_d", "spread/d"),
         ("patch_spread_d", "patches/d"),
     ]
+    rows = [{**r, "dem_period_text": _period_text(r)} for r in rows]
     lines = ["| " + " | ".join(c[1] for c in cols) + " |", "|" + "---|" * len(cols)]
     for r in rows:
         lines.append("| " + " | ".join(_fmt(r.get(c[0])) for c in cols) + " |")
@@ -337,6 +357,16 @@ def table_markdown(rows: list[dict[str, Any]]) -> str:
     agree_c = sum(bool(r["class_agrees"]) for r in rows)
     lines.append("")
     lines.append(f"period agrees at {agree_p}/{len(rows)} points, class at {agree_c}/{len(rows)}")
+    confs = [r.get("dem_period_confidence") for r in rows]
+    if any(c is not None for c in confs):
+        lines.append(
+            "DEM periods: "
+            + ", ".join(
+                f"{sum(c == k for c in confs)} {k.replace('_', ' ')}"
+                for k in ("high", "low", "too_short")
+            )
+            + " (too short: fewer than 3 orbits seen; high: >= 5, 90 % within 0.25 cycle)"
+        )
     if rows and rows[0].get("n_eff") is not None:
         ap = sum(r["model_neff_attractor_period"] == r["dem_attractor_period"] for r in rows)
         ac = sum(r["model_neff_orbit_class"] == r["dem_orbit_class"] for r in rows)
