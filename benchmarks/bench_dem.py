@@ -1,20 +1,29 @@
-"""Yade speed on this machine: beads x steps per second with 1 and 2 threads, and the wall
-time of a 2000-bead, 40-cycle point (preset A, 60 Hz, Gamma 17).
+"""Yade speed: beads x steps per second at 1 and 2 threads, before and after (issue 29).
 
-Each run settles the layer (a short relaxation, ``--settle-max``) and drives it for
-``--cycles`` cycles; the rate is beads x driven steps / wall time of the driven part
-(sampling at ``--samples-per-cycle`` included, settling excluded), measured in the same
-run for 1 and 2 OpenMP threads.
-The 40-cycle wall time is the default settling (at most 0.2 s of simulated time) plus 40
-cycles, both at the measured 2-thread rate; ``--full`` runs that point for real.
-Run: ``python benchmarks/bench_dem.py [--beads 500] [--cycles 1] [--full]``.
+"before" is the old time stepping (dt = t_c / 16 throughout, settling included), "after" the
+default of today (dt = t_c / ``steps_per_contact`` while driven, t_c /
+``settle_steps_per_contact`` while settling); both at 1 and 2 OpenMP threads, measured in
+the same run on the same point (preset A, 60 Hz, Gamma 17, ``--beads`` beads, ``--cycles``
+driven cycles, the default settling).
+
+The rates are beads x time steps per second of the driven part (sampling included) and of
+the settling, by **CPU time** of the Yade process (``time.process_time`` in the script: what
+a run costs, independent of the load of a shared machine) and by wall time (what a quiet
+machine would show; on a loaded one the wall rate of 2 threads says little).  The time of a
+2000-bead, 40-cycle point is extrapolated from the CPU rates per bead and step (settling
+and drive separately; the cost per bead-step is nearly independent of the bead count):
+on one core of a quiet machine that is its wall time.  ``--full`` also runs that point with
+the defaults on 1 thread and reports its CPU and wall time.
+
+Run: ``python benchmarks/bench_dem.py [--beads 500] [--cycles 3] [--full]`` (through
+``/work/bin/heavy`` on the shared machine).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import statistics
+import os
 import tempfile
 from pathlib import Path
 
@@ -22,45 +31,45 @@ import wetgranular as wg
 from wetgranular.dem import DemConfig, YadeMissing, find_yade
 from wetgranular.dem.run import run_point
 
+OLD = {"steps_per_contact": 16.0, "settle_steps_per_contact": 0.0}  # before issue 29
+FULL_BEADS, FULL_CYCLES = 2000, 40
 
-def one(
-    beads: int, cycles: float, threads: int, repeat: int, settle_max: float, samples: int
-) -> dict:
-    rates, settle, steps_cycle = [], [], 0
-    for k in range(repeat):
-        with tempfile.TemporaryDirectory() as tmp:
-            cfg = DemConfig(
-                beads=beads,
-                cycles=cycles,
-                threads=threads,
-                seed=1 + k,
-                settle_max=settle_max,
-                samples_per_cycle=samples,
-            )
-            res = run_point(wg.preset("A"), 60.0, 17.0, Path(tmp) / "run", config=cfg)
-            m = res.trajectory.meta
-            rates.append(beads * m["steps"] / m["drive_seconds"])
-            settle.append(m["settle_seconds"])
-            steps_cycle = m["steps"] / cycles
+
+def one(beads: int, cycles: float, threads: int, old: bool) -> dict:
+    extra = OLD if old else {}
+    with tempfile.TemporaryDirectory() as tmp:
+        cfg = DemConfig(beads=beads, cycles=cycles, threads=threads, **extra)
+        res = run_point(wg.preset("A"), 60.0, 17.0, Path(tmp) / "run", config=cfg)
+        m = res.trajectory.meta
     return {
         "threads": threads,
         "beads": beads,
-        "rate_median": statistics.median(rates),
-        "rates": rates,
-        "settle_seconds": statistics.median(settle),
-        "steps_per_cycle": steps_cycle,
+        "variant": "before" if old else "after",
+        "settle_steps": m["settle_steps"],
+        "steps": m["steps"],
+        "steps_per_cycle": m["steps"] / cycles,
+        "settle_cpu": m["settle_cpu"],
+        "drive_cpu": m["drive_cpu"],
+        "sample_cpu": m["sample_cpu"],
+        "settle_wall": m["settle_seconds"],
+        "drive_wall": m["drive_seconds"],
+        "rate_drive_cpu": beads * m["steps"] / m["drive_cpu"],
+        "rate_drive_wall": beads * m["steps"] / m["drive_seconds"],
+        "rate_settle_cpu": beads * m["settle_steps"] / m["settle_cpu"],
     }
+
+
+def estimate_full(r: dict, cycles: float) -> float:
+    """CPU seconds of a 2000-bead, 40-cycle point from the per bead-step costs of ``r``."""
+    settle = FULL_BEADS * r["settle_steps"] / r["rate_settle_cpu"]
+    drive = FULL_BEADS * FULL_CYCLES * r["steps_per_cycle"] / r["rate_drive_cpu"]
+    return settle + drive
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--beads", type=int, default=500)
-    ap.add_argument("--cycles", type=float, default=1.0)
-    ap.add_argument("--settle-max", type=float, default=0.02, help="short relaxation (s)")
-    ap.add_argument(
-        "--samples-per-cycle", type=int, default=10, help="10: the engine; 100: with sampling"
-    )
-    ap.add_argument("--repeat", type=int, default=1)
+    ap.add_argument("--cycles", type=float, default=3.0)
     ap.add_argument("--full", action="store_true", help="also run 2000 beads x 40 cycles")
     args = ap.parse_args()
     try:
@@ -68,32 +77,46 @@ def main() -> None:
     except YadeMissing as exc:
         print(f"skipped: {exc}")
         return
-    a = (args.beads, args.cycles)
-    r1 = one(*a, 1, args.repeat, args.settle_max, args.samples_per_cycle)
-    r2 = one(*a, 2, args.repeat, args.settle_max, args.samples_per_cycle)
+    load = os.getloadavg()[0]
+    rows = [one(args.beads, args.cycles, t, old) for old in (True, False) for t in (1, 2)]
     print(
-        f"beads x steps per second, {args.beads} beads, 60 Hz, Gamma 17 (median of {args.repeat}):"
+        f"{args.beads} beads, 60 Hz, Gamma 17, {args.cycles:g} cycles; load average {load:.1f} "
+        "at the start; beads x steps per second:"
     )
-    print(f"  1 thread : {r1['rate_median']:.3g}")
+    print("  variant  threads  drive/CPU-s  drive/wall-s  settle/CPU-s  steps/cycle  settle steps")
+    for r in rows:
+        print(
+            f"  {r['variant']:<7}  {r['threads']:>7}  {r['rate_drive_cpu']:11.3g}  "
+            f"{r['rate_drive_wall']:12.3g}  {r['rate_settle_cpu']:12.3g}  "
+            f"{r['steps_per_cycle']:11.0f}  {r['settle_steps']:12d}"
+        )
+    b1, a1 = rows[0], rows[2]
+    b2, a2 = rows[1], rows[3]
+    est_b, est_a = estimate_full(b1, args.cycles), estimate_full(a1, args.cycles)
+    wall_b = b2["rate_drive_wall"] / b1["rate_drive_wall"]
+    wall_a = a2["rate_drive_wall"] / a1["rate_drive_wall"]
+    cpu_b = b1["rate_drive_cpu"] / b2["rate_drive_cpu"]
+    cpu_a = a1["rate_drive_cpu"] / a2["rate_drive_cpu"]
     print(
-        f"  2 threads: {r2['rate_median']:.3g}  "
-        f"(speed-up {r2['rate_median'] / r1['rate_median']:.2f})"
+        f"  2 threads / 1 thread, wall rate of the drive: before {wall_b:.2f}, after "
+        f"{wall_a:.2f}; CPU per bead-step on 2 threads: {cpu_b:.2f} and {cpu_a:.2f} x 1 thread"
     )
-    # settling of the default run: 0.05 s damped fall + up to 0.15 s relaxation
-    settle_steps = (0.05 + 0.15) / (1 / 60.0 / r2["steps_per_cycle"])
-    est = 2000 * (settle_steps + 40 * r2["steps_per_cycle"]) / r2["rate_median"]
     print(
-        f"  2000 beads x 40 cycles on 2 threads, estimated: {est / 60:.1f} min (target <= 10 min)"
+        f"  2000 beads x 40 cycles, 1 thread, CPU (= wall on a quiet core): before "
+        f"{est_b / 60:.1f} min, after {est_a / 60:.1f} min (x{est_b / est_a:.2f}; "
+        "target <= 10 min)"
     )
-    out = {"one_thread": r1, "two_threads": r2, "estimate_2000x40_seconds": est}
+    out = {"rows": rows, "load": load, "estimate_before_s": est_b, "estimate_after_s": est_a}
     if args.full:
         with tempfile.TemporaryDirectory() as tmp:
-            cfg = DemConfig(beads=2000, cycles=40, threads=2)
+            cfg = DemConfig(beads=FULL_BEADS, cycles=FULL_CYCLES, threads=1)
             res = run_point(wg.preset("A"), 60.0, 17.0, Path(tmp) / "run", config=cfg)
-            print(
-                f"  2000 beads x 40 cycles on 2 threads, measured: {res.wall_seconds / 60:.1f} min"
-            )
-            out["measured_2000x40_seconds"] = res.wall_seconds
+            m = res.trajectory.meta
+        print(
+            f"  2000 beads x 40 cycles, 1 thread, measured: CPU {m['cpu_seconds'] / 60:.1f} min, "
+            f"wall {m['wall_seconds'] / 60:.1f} min"
+        )
+        out["measured_full"] = {k: m[k] for k in ("cpu_seconds", "wall_seconds", "steps")}
     print("json:", json.dumps(out))
 
 

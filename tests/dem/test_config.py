@@ -91,6 +91,7 @@ def test_spec_pulloff_reaches_the_cap():
         {"contact_time": 0},
         {"polydispersity": float("nan")},
         {"settle_max": -0.1},
+        {"settle_steps_per_contact": 3},
         {"seed": "x"},
     ],
 )

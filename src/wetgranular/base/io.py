@@ -1417,6 +1417,7 @@ JSON_SCHEMAS: dict[str, int] = {
     "dem": 2,
     "dem-compare": 2,
     "dem-pulloff": 2,
+    "dem-measure": 1,
 }
 
 #: Units of the numbers of the JSON documents, by key name wherever the key appears ("1":

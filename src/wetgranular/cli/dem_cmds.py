@@ -291,5 +291,68 @@ def dem_pulloff_cmd(
     )
 
 
+@dem_app.command("measure")
+@param_command
+@_yade_errors
+def dem_measure_cmd(
+    params: Params,
+    out: Path = typer.Option(..., "--out", help="Folder written: the measurement (resumes)."),
+    seeds: int = typer.Option(5, "--seeds", help="Independent initial clouds (default 5)."),
+    f: str = typer.Option("60", "--f", help="Frequency of the shaken runs (Hz, default 60)."),
+    gamma: str = typer.Option("17", "--gamma", help="Peak acceleration Gamma (default 17)."),
+    beads: int | None = _BEADS,
+    cycles: float | None = _CYCLES,
+    threads: int | None = _THREADS,
+    seed: int | None = typer.Option(None, "--seed", help="First seed (default 1)."),
+    friction: float | None = _FRICTION,
+    restitution: float | None = _REST,
+    contact_time: float | None = _TC,
+    scheduler: str | None = typer.Option(
+        None, "--scheduler", help="Dask scheduler: 'local' or tcp://HOST:PORT."
+    ),
+    workers: int | None = typer.Option(None, "--workers", help="Workers of a local cluster."),
+    as_json: bool = json_option("the measurement"),
+    quiet: bool = _QUIET,
+    timeout: float | None = _TIMEOUT,
+) -> None:
+    """The layer's effective parameters over seeds: n_eff, restitution, rupture delay, spread."""
+    from ..dem.measure import check_seeds, measure
+
+    fv = parse_float("f", f, "Hz")
+    gv = parse_float("gamma", gamma)
+    check_seeds(seeds)
+    if workers is not None and workers < 1:
+        raise InputError(f"workers={workers!r} is not allowed: an integer >= 1")
+    config = _config(
+        beads=beads,
+        cycles=cycles,
+        threads=threads,
+        seed=seed,
+        friction=friction,
+        restitution=restitution,
+        contact_time=contact_time,
+    )
+    # measure checks the set-up, the point and --out before it looks for Yade
+    res = measure(
+        params,
+        out,
+        seeds=seeds,
+        f=fv,
+        gamma=gv,
+        config=config,
+        scheduler=scheduler,
+        workers=workers,
+        progress=not quiet,
+        timeout=timeout,
+    )
+    if as_json:
+        from ..dem.run import DEM_UNITS
+
+        echo_json(res.to_dict(), "dem-measure", units=DEM_UNITS)
+        return
+    typer.echo(res.table_markdown(), nl=False)
+    typer.echo(f"wrote {res.folder}/measure.json, seeds.csv, table.md")
+
+
 app.deprecated("dem-compare", "wetgranular dem compare", dem_compare_cmd)
 app.deprecated("dem-pulloff", "wetgranular dem pulloff", dem_pulloff_cmd)

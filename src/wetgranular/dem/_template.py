@@ -126,7 +126,8 @@ O.engines = [
     ),
     newton,
 ]
-O.dt = S["dt"]
+# settling needs stability, not accuracy: a coarser step until the drive (or pull) starts
+O.dt = S.get("settle_dt", S["dt"])
 O.timingEnabled = bool(S.get("timing", False))  # engine profile in the log (timing.stats)
 
 
@@ -161,6 +162,8 @@ else:
     say("settling stopped at the time cap: bottom carries %.2f of the weight, max speed "
         "%.3g m/s" % (carried, vmax))
 t_settle = O.time
+settle_steps = O.iter
+O.dt = S["dt"]
 newton.damping = 0.0
 for b in beads:
     b.state.vel = (0, 0, 0)
@@ -283,7 +286,7 @@ meta = dict(
     f=S["f"], gamma=S["gamma"], s_c=S["pull_gap"], d=S["d"],
     gravity=g, n_rest=int(rec["contacts_bottom"][0]),
     t_settle=t_settle, steps=done, wall_seconds=time.time() - T_START,
-    settle_seconds=settle_seconds, settle_steps=int(round(t_settle / O.dt)),
+    settle_seconds=settle_seconds, settle_steps=int(settle_steps),
     drive_seconds=drive_seconds, settle_cpu=settle_cpu, drive_cpu=drive_cpu,
     sample_cpu=SAMPLE_CPU[0], cpu_seconds=time.process_time() - C_START,
     threads=int(O.numThreads), detached_at=detached_at, yade_version=yade.config.version,

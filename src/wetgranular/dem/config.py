@@ -74,7 +74,11 @@ class DemConfig:
     contact_time : float
         Duration t_c of a binary collision (s); sets the normal stiffness (ViscElMat ``tc``).
     steps_per_contact : float
-        Time steps per contact duration; dt <= t_c / steps_per_contact.
+        Time steps per contact duration while driven (and pulled); dt <= t_c /
+        steps_per_contact.
+    settle_steps_per_contact : float
+        Time steps per contact duration while the layer settles (stability only, not
+        accuracy: the velocities are zeroed at the end); 0: ``steps_per_contact``.
     samples_per_cycle : int
         Trajectory samples per drive cycle.
     patches : int
@@ -110,6 +114,9 @@ class DemConfig:
     restitution_tangential: float = _num("", "tangential restitution e_t", 0.5, 0.0, 1.0)
     contact_time: float = _num("s", "binary contact duration t_c", 2e-4, 0.0)
     steps_per_contact: float = _num("", "time steps per contact duration", 16.0, 5.0)
+    settle_steps_per_contact: float = _num(
+        "", "time steps per contact duration while settling (0: steps_per_contact)", 0.0, 0.0
+    )
     samples_per_cycle: int = _num("", "trajectory samples per drive cycle", 100, 10, 10000)
     patches: int = _num("", "lateral patches per side (0 automatic)", 0, 0, 64)
     cloud_fraction: float = _num("", "volume fraction of the initial cloud", 0.3, 0.01, 0.5)
@@ -142,6 +149,10 @@ class DemConfig:
             object.__setattr__(self, fl.name, int(x) if integer else x)
         if self.contact_time <= 0:
             raise bad_value("contact_time", self.contact_time, "a duration > 0 s")
+        if 0 < self.settle_steps_per_contact < 5:
+            raise bad_value(
+                "settle_steps_per_contact", self.settle_steps_per_contact, "0 or a number >= 5"
+            )
         if self.pull_ramp <= 0:
             raise bad_value("pull_ramp", self.pull_ramp, "a duration > 0 s")
 
@@ -410,6 +421,9 @@ def build_spec(
         "steps_per_cycle": config.samples_per_cycle * every if mode == "shake" else 0,
         "sample_every": every,
         "dt": dt,
+        "settle_dt": config.contact_time / config.settle_steps_per_contact
+        if config.settle_steps_per_contact
+        else dt,
         "patches": patches,
         "cloud_fraction": config.cloud_fraction,
         "settle_min": config.settle_min,

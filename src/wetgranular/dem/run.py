@@ -45,6 +45,7 @@ __all__ = [
     "pull_off",
     "pulloff_reference",
     "write_height_stack",
+    "write_json",
 ]
 
 log = logging.getLogger(__name__)
@@ -74,6 +75,33 @@ DEM_UNITS = {
     "wall_seconds": "s",
     "n_eff": "1",
     "periods_seen": "1 (orbits)",
+    "pull_at_detach_g": "g",
+    "contacts_ratio": "1",
+    "e_bottom": "1",
+    "e_bottom_spread": "1",
+    "e_bottom_all": "1",
+    "e_lid": "1",
+    "e_lid_spread": "1",
+    "e_lid_all": "1",
+    "impacts_bottom": "1",
+    "impacts_lid": "1",
+    "depart_phase": "rad",
+    "model_depart_phase": "rad",
+    "model_neff_depart_phase": "rad",
+    "delay_neff": "rad",
+    "delay_assumed": "rad",
+    "spread_depart_d": "d (bead diameter)",
+    "spread_impact_d": "d (bead diameter)",
+    "patches_depart_d": "d (bead diameter)",
+    "patches_impact_d": "d (bead diameter)",
+    "height_spread_d": "d (bead diameter)",
+    "patch_spread_d": "d (bead diameter)",
+    "mean": "as the quantity",
+    "sem": "as the quantity",
+    "std": "as the quantity",
+    "cpu_seconds": "s",
+    "settle_cpu": "s",
+    "drive_cpu": "s",
     "period_share": "1",
     "dem_periods_seen": "1 (orbits)",
     "dem_period_share": "1",
@@ -105,7 +133,9 @@ def json_document(obj: dict, schema: str) -> dict:
     return document(obj, schema, units=DEM_UNITS)
 
 
-def _write_json(path: Path, obj: Any) -> None:
+def write_json(path: Path, obj: Any) -> None:
+    """Write ``obj`` as JSON atomically, non-finite floats as null, numpy scalars as numbers."""
+
     def clean(x: Any) -> Any:
         if isinstance(x, float) and not math.isfinite(x):
             return None
@@ -118,6 +148,9 @@ def _write_json(path: Path, obj: Any) -> None:
         return x
 
     write_run_text(path, json.dumps(clean(obj), indent=2, sort_keys=True))
+
+
+_write_json = write_json
 
 
 def check_out(out_dir: Any) -> Path:
@@ -311,6 +344,7 @@ class DemResult:
             "h_dem": m["h"],
             "mass": m["mass"],
             "wall_seconds": self.wall_seconds,
+            "cpu_seconds": m.get("cpu_seconds"),
             "steps": m.get("steps"),
             "threads": self.config.threads,
             **self.analysis.to_dict(),
@@ -475,6 +509,7 @@ class PullOffResult:
             "beads": int(self.trajectory.meta["beads"]),
             "h_dem": self.trajectory.meta["h"],
             "wall_seconds": self.wall_seconds,
+            "cpu_seconds": self.trajectory.meta.get("cpu_seconds"),
             **ref,
         }
 
