@@ -147,3 +147,21 @@ def test_table_states_the_dem_period_with_its_evidence():
     assert "| 2 (seen 9 times, high) |" in text
     assert "| 6? (seen once: run too short to tell) |" in text
     assert "DEM periods: 1 high, 0 low, 1 too short" in text
+
+
+def test_model_with_e_eff_is_refused_in_one_line_until_the_model_has_restitution():
+    """The comparison "model with n_eff and e_eff" passes e_eff to the model's restitution;
+    a model without it says so (one line naming e_eff), a bad value is refused either way."""
+    from wetgranular.dem.compare import with_restitution
+    from wetgranular.model.params import PARAM_NAMES
+
+    with pytest.raises(InputError, match="e_eff=1.5"):
+        with_restitution(P, 1.5)
+    if "restitution" not in PARAM_NAMES:
+        with pytest.raises(InputError, match="no impact restitution") as exc:
+            with_restitution(P, 0.3, 0.2)
+        assert "\n" not in str(exc.value)
+    else:
+        q = with_restitution(P, 0.3, 0.2)
+        assert (q.restitution, q.restitution_lid) == (0.3, 0.2)
+        assert q.n == P.n

@@ -58,6 +58,22 @@ def _terms(term: list[str] | None) -> list[tuple[float, float, float]]:
     return out
 
 
+def _e_eff(text: str | None) -> tuple[float, float | None] | None:
+    """``--e-eff BOTTOM[:LID]`` as (bottom, lid or None)."""
+    if text is None:
+        return None
+    parts = text.split(":")
+    try:
+        if len(parts) not in (1, 2):
+            raise ValueError
+        vals = [float(x) for x in parts]
+    except ValueError:
+        raise InputError(
+            f"e_eff={text!r} is not allowed: BOTTOM or BOTTOM:LID, restitutions in [0, 1]"
+        ) from None
+    return vals[0], (vals[1] if len(vals) == 2 else None)
+
+
 _BEADS = typer.Option(None, "--beads", help="Beads in the periodic patch (default 2000).")
 _CYCLES = typer.Option(
     None,
@@ -185,6 +201,13 @@ def dem_compare_cmd(
         help="Measured cohesion (dem pulloff): also compare with that model.",
         click_type=quantity("n_eff"),
     ),
+    e_eff: str | None = typer.Option(
+        None,
+        "--e-eff",
+        metavar="VALUE",
+        help="Measured restitution (dem measure), BOTTOM or BOTTOM:LID: also compare with "
+        "the model at n_eff and that restitution (needs the model's --restitution).",
+    ),
     as_json: bool = json_option("the rows"),
     quiet: bool = _QUIET,
     timeout: float | None = _TIMEOUT,
@@ -197,6 +220,7 @@ def dem_compare_cmd(
         read_points,
         table_markdown,
         with_cohesion,
+        with_restitution,
     )
     from ..dem.run import check_config, check_out, check_point, check_timeout
     from ..dem.runner import find_yade
@@ -220,6 +244,9 @@ def dem_compare_cmd(
         check_scheduler(scheduler)
     if n_eff is not None:
         with_cohesion(params, n_eff)
+    e_pair = _e_eff(e_eff)
+    if e_pair is not None:
+        with_restitution(params, *e_pair)
     check_out(out)
     check_config(params, config)
     check_timeout(timeout)
@@ -240,6 +267,7 @@ def dem_compare_cmd(
         scheduler=scheduler,
         workers=workers,
         n_eff=n_eff,
+        e_eff=e_pair,
         progress=not quiet,
         timeout=timeout,
     )

@@ -38,6 +38,7 @@ __all__ = [
     "compare",
     "model_summary",
     "wrap_phase",
+    "with_restitution",
     "with_cohesion",
     "table_markdown",
     "TABLE_COLUMNS",
@@ -63,6 +64,8 @@ TABLE_COLUMNS = (
     + ["height_spread_d", "patch_spread_d", "beads", "cycles", "wall_seconds"]
     + ["n_eff"]
     + [f"model_neff_{k}" for k in LABELS]
+    + ["e_eff_bottom", "e_eff_lid"]
+    + [f"model_neff_e_{k}" for k in LABELS]
     + [f"{w}_{old}" for w in ("model", "dem", "model_neff") for old in OLD_LABELS]
 )
 
@@ -250,6 +253,34 @@ def with_cohesion(params: Params, n_eff: float) -> Params:
     return params.replace(packing_fraction_2d=eta)
 
 
+def with_restitution(params: Params, e_bottom: float, e_lid: float | None = None) -> Params:
+    """The parameter set with the impact restitution ``e_bottom`` (and ``e_lid`` at the lid).
+
+    Needs the model's restitution parameters (``restitution``, ``restitution_lid``: the
+    impact law of issue 29); a model without them is refused with one line, so the
+    comparison "model with n_eff and e_eff" runs as soon as the model has them.
+
+    Raises
+    ------
+    InputError
+        Naming ``e_eff`` for a value outside [0, 1] or a model without restitution.
+    """
+    from ..model.params import PARAM_NAMES
+
+    for e in (e_bottom, e_lid):
+        if e is not None and not (0.0 <= e <= 1.0 and math.isfinite(e)):
+            raise InputError(f"e_eff={e!r} is not allowed: a restitution in [0, 1]")
+    if "restitution" not in PARAM_NAMES:
+        raise InputError(
+            f"e_eff={e_bottom!r} is not allowed: this model has no impact restitution "
+            "(the model's --restitution of issue 29 is not installed)"
+        )
+    kw: dict[str, Any] = {"restitution": float(e_bottom)}
+    if e_lid is not None:
+        kw["restitution_lid"] = float(e_lid)
+    return params.replace(**kw)
+
+
 def _labels(prefix: str, d: dict) -> dict[str, Any]:
     """The row's label columns of one side (model, DEM, model at n_eff), old names too."""
     out = {f"{prefix}_{k}": d[k] for k in LABELS}
@@ -259,7 +290,13 @@ def _labels(prefix: str, d: dict) -> dict[str, Any]:
 
 
 def summary_row(
-    params: Params, f: float, g: float, dem: dict, cycles: float, n_eff: float | None = None
+    params: Params,
+    f: float,
+    g: float,
+    dem: dict,
+    cycles: float,
+    n_eff: float | None = None,
+    e_eff: tuple[float, float | None] | None = None,
 ) -> dict[str, Any]:
     """One comparison row: the model's and the DEM's labels, phases and spreads.
 
@@ -300,6 +337,11 @@ def summary_row(
     if n_eff is not None:
         eff = model_summary(with_cohesion(params, n_eff), f, g, cycles)
         row.update(_labels("model_neff", eff))
+    if e_eff is not None:
+        row["e_eff_bottom"], row["e_eff_lid"] = e_eff
+        base = with_cohesion(params, n_eff) if n_eff is not None else params
+        eff = model_summary(with_restitution(base, *e_eff), f, g, cycles)
+        row.update(_labels("model_neff_e", eff))
     return row
 
 
@@ -353,6 +395,14 @@ def table_markdown(rows: list[dict[str, Any]]) -> str:
         ]
         lines = ["| " + " | ".join(c[1] for c in cols) + " |", "|" + "---|" * len(cols)]
         lines += ["| " + " | ".join(_fmt(r.get(c[0])) for c in cols) + " |" for r in rows]
+    if rows and rows[0].get("e_eff_bottom") is not None:
+        at = 7 if rows[0].get("n_eff") is not None else 5
+        cols[at:at] = [
+            ("model_neff_e_attractor_period", "T model(n_eff, e_eff)"),
+            ("model_neff_e_orbit_class", "class(n_eff, e_eff)"),
+        ]
+        lines = ["| " + " | ".join(c[1] for c in cols) + " |", "|" + "---|" * len(cols)]
+        lines += ["| " + " | ".join(_fmt(r.get(c[0])) for c in cols) + " |" for r in rows]
     agree_p = sum(bool(r["period_agrees"]) for r in rows)
     agree_c = sum(bool(r["class_agrees"]) for r in rows)
     lines.append("")
@@ -374,6 +424,14 @@ def table_markdown(rows: list[dict[str, Any]]) -> str:
             f"with the measured n_eff = {rows[0]['n_eff']:.3g}: period agrees at "
             f"{ap}/{len(rows)}, class at {ac}/{len(rows)}"
         )
+    if rows and rows[0].get("e_eff_bottom") is not None:
+        ap = sum(r["model_neff_e_attractor_period"] == r["dem_attractor_period"] for r in rows)
+        ac = sum(r["model_neff_e_orbit_class"] == r["dem_orbit_class"] for r in rows)
+        lines.append(
+            f"with n_eff and e_eff = {rows[0]['e_eff_bottom']:.3g} (bottom), "
+            f"{_fmt(rows[0]['e_eff_lid'])} (lid): period agrees at {ap}/{len(rows)}, "
+            f"class at {ac}/{len(rows)}"
+        )
     return "\n".join(lines) + "\n"
 
 
@@ -388,6 +446,7 @@ def compare(
     figures: bool = True,
     callback: Any = None,
     n_eff: float | None = None,
+    e_eff: tuple[float, float | None] | None = None,
     progress: bool | None = None,
     timeout: float | None = None,
 ) -> list[dict[str, Any]]:
@@ -413,6 +472,10 @@ def compare(
     n_eff : float, optional
         The DEM's measured cohesion number (``dem-pulloff``): the table then also shows the
         model with that cohesion (:func:`with_cohesion`).
+    e_eff : (float, float or None), optional
+        The DEM's measured restitution of the centre of mass at the bottom and the lid
+        (``dem measure``): the table then also shows the model with n_eff (if given) and
+        that restitution (:func:`with_restitution`; needs the model's impact restitution).
     progress : bool, optional
         Progress over the points (:func:`wetgranular.base.io.progress_bar`).
     timeout : float, optional
@@ -430,6 +493,8 @@ def compare(
     config = config or DemConfig()
     if n_eff is not None:
         with_cohesion(params, n_eff)  # validate before any run
+    if e_eff is not None:
+        with_restitution(params, *e_eff)
     for f, g in points:  # every point, before the first run
         check_point(params, f, g, config=config)
     check_out(out_dir)
@@ -470,7 +535,8 @@ def compare(
     )
     summaries = [store.results[i] for i in range(len(points))]
     rows = [
-        summary_row(params, f, g, s, config.cycles, n_eff) for (f, g), s in zip(points, summaries)
+        summary_row(params, f, g, s, config.cycles, n_eff, e_eff)
+        for (f, g), s in zip(points, summaries)
     ]
     buf = io.StringIO()
     w = csv.DictWriter(buf, fieldnames=list(TABLE_COLUMNS), lineterminator="\n")
