@@ -25,6 +25,7 @@ ROOT = typer.main.get_command(app)
 LONG = {
     "diagram", "collapse", "reproduce", "design", "calibrate", "bifurcation",
     "onset-observables", "lattice", "pattern", "dem run", "dem compare", "dem pulloff",
+    "dem measure",
     "experiment compare", "experiment mobility", "experiment strobe", "experiment melt",
 }  # fmt: skip
 
@@ -70,7 +71,7 @@ def test_the_tree_has_the_topic_sub_apps_and_keeps_the_daily_verbs_on_top():
     assert set(ROOT.commands["experiment"].commands) == {
         "stability", "compare", "mobility", "strobe", "accel", "melt", "synth"
     }  # fmt: skip
-    assert set(ROOT.commands["dem"].commands) == {"run", "compare", "pulloff"}
+    assert set(ROOT.commands["dem"].commands) == {"run", "compare", "pulloff", "measure"}
     for old in OLD_COMMANDS:
         assert ROOT.commands[old].hidden
 

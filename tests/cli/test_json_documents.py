@@ -118,8 +118,8 @@ def test_dem_documents_have_units_for_every_number():
     from wetgranular.dem.compare import PHASE_KINDS, TABLE_COLUMNS
     from wetgranular.dem.run import DEM_UNITS
 
-    text = {"model_state", "model_class", "dem_state", "dem_class", "model_neff_state"}
-    text |= {"model_neff_class", "period_agrees", "class_agrees"}
+    text = {k for k in TABLE_COLUMNS if k.endswith(("_state", "_class", "_confidence"))}
+    text |= {"period_agrees", "class_agrees"}
     for key in TABLE_COLUMNS:
         if key not in text:
             assert json_unit(key, DEM_UNITS) is not None, key

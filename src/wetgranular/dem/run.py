@@ -78,6 +78,8 @@ DEM_UNITS = {
     "pull_at_detach_g": "g",
     "contacts_ratio": "1",
     "e_bottom": "1",
+    "e_eff_bottom": "1",
+    "e_eff_lid": "1",
     "e_bottom_spread": "1",
     "e_bottom_all": "1",
     "e_lid": "1",
