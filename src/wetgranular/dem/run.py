@@ -120,8 +120,8 @@ DEM_UNITS = {
     "ratio_to_sphere_plate": "1",
     "contacts_ratio_to_model": "1",
     "gamma_tilde": "1",
-    **{f"{w}_{k}_period": "cycle" for w in ("model", "dem", "model_neff", "model_neff_e") for k in (
-        "stick", "attractor")},
+    **{f"{w}_{k}_period": "cycle" for w in ("model", "dem", "model_neff", "model_neff_e")
+       for k in ("stick", "attractor")},
     **{f"{w}_{k}": "rad" for w in ("model", "dem", "diff") for k in (
         "depart_bottom", "flight_bottom", "impact_bottom", "impact_lid"
     )},
