@@ -113,9 +113,9 @@ class DemConfig:
     restitution: float = _num("", "normal restitution coefficient e_n", 0.5, 0.0, 1.0)
     restitution_tangential: float = _num("", "tangential restitution e_t", 0.5, 0.0, 1.0)
     contact_time: float = _num("s", "binary contact duration t_c", 2e-4, 0.0)
-    steps_per_contact: float = _num("", "time steps per contact duration", 16.0, 5.0)
+    steps_per_contact: float = _num("", "time steps per contact duration", 8.0, 5.0)
     settle_steps_per_contact: float = _num(
-        "", "time steps per contact duration while settling (0: steps_per_contact)", 0.0, 0.0
+        "", "time steps per contact duration while settling (0: steps_per_contact)", 6.0, 0.0
     )
     samples_per_cycle: int = _num("", "trajectory samples per drive cycle", 100, 10, 10000)
     patches: int = _num("", "lateral patches per side (0 automatic)", 0, 0, 64)
