@@ -35,9 +35,10 @@ def _bouncer(e: float, *, wall_speed: float = 0.0, lid: bool = False, stick: boo
     v = np.where(np.arange(n) < i0, -1.0, e)
     v[i0 : i1 + 1] = np.linspace(-1.0, e, i1 - i0 + 1)
     F = np.zeros(n)
-    F[i0 : i1 + 1] = 5.0 * mg
+    # the pulse carries the momentum change m (1 + e) v (the layer's landing, not a few beads)
+    F[i0 : i1 + 1] = max(5.0 * mg, (mg / G) * (1.0 + e) / ((i1 - i0 + 1) * (t[1] - t[0])))
     if stick:
-        F[i0:] = 5.0 * mg
+        F[i0:] = F[i0]
         v[i1:] = 0.0
     if lid:
         v = -v
@@ -89,6 +90,13 @@ def test_an_impact_that_sticks_is_completely_inelastic():
     tr, t_imp = _bouncer(0.6, stick=True)
     got = impact_restitution(tr, "bottom", events=[("impact_bottom", t_imp)])
     assert got == pytest.approx([0.0])
+
+
+def test_a_few_beads_touching_are_not_the_layer_landing():
+    tr, t_imp = _bouncer(0.5)
+    tr.force_bottom[:] = 0.0
+    tr.force_bottom[200] = 1e-3  # one sample of one m g: far below the layer's momentum
+    assert impact_restitution(tr, "bottom", events=[("impact_bottom", t_imp)]).size == 0
 
 
 def test_bad_wall():

@@ -104,17 +104,20 @@ def impact_restitution(
     *,
     events: list | None = None,
     start: float = 0.0,
-    window: float = 0.1,
+    window: float = 1.0,
     free: float = 0.2,
+    min_impulse: float = 0.5,
 ) -> np.ndarray:
     """Restitution of the layer's centre of mass at each impact on ``wall``.
 
     e = (relative speed away from the wall when the compressive pulse ends) / (relative
     speed towards it at the last sample before the impact), relative to the moving wall.
     The pulse ends at the first sample after the impact where the wall's force is below
-    ``free`` m g (compression gone: the layer bounced, or bridges pull); an impact whose
-    pulse lasts longer than ``window`` cycles ended in sticking and has e = 0 (completely
-    inelastic, the model's impact law).
+    ``free`` m g (compression gone: the layer bounced off, or it rested and the drive pulls
+    it away, with a speed near zero: e ~ 0, the model's completely inelastic impact); a
+    pulse longer than ``window`` cycles counts as stuck (e = 0).  A pulse whose impulse is
+    below ``min_impulse`` x m x (approach speed) is a few beads touching, not the layer
+    landing, and is left out (the layer's own landing follows as an impact of its own).
 
     Parameters
     ----------
@@ -125,14 +128,16 @@ def impact_restitution(
     start : float
         Only impacts at or after this drive cycle.
     window : float
-        Longest compressive pulse (cycles) of a bounce.
+        Longest compressive pulse (cycles) before the impact counts as stuck.
     free : float
         Force threshold (in m g) of the pulse's end.
+    min_impulse : float
+        Smallest impulse of the pulse, in units of the approaching layer's momentum.
 
     Returns
     -------
     ndarray
-        e of every impact in time order (impacts without approach speed are left out).
+        e of every impact of the layer in time order.
     """
     from .analysis import detect_events
 
@@ -141,10 +146,13 @@ def impact_restitution(
     if events is None:
         events = detect_events(tr)
     f = tr.f
-    mg = float(tr.meta["mass"]) * float(tr.meta.get("gravity", 9.81))
-    F = getattr(tr, f"force_{wall}") / mg
+    mass = float(tr.meta["mass"])
+    mg = mass * float(tr.meta.get("gravity", 9.81))
+    force = getattr(tr, f"force_{wall}")
+    F = force / mg
     v_rel = tr.com_v - _wall_velocity(tr)
     toward = -1.0 if wall == "bottom" else 1.0  # sign of v_rel when approaching the wall
+    dt = np.gradient(tr.t)
     out = []
     for kind, t in events:
         if kind != f"impact_{wall}" or t * f < start:
@@ -155,12 +163,15 @@ def impact_restitution(
         approach = toward * v_rel[i - 1]
         if approach <= 0.0:
             continue
-        j_end = int(np.searchsorted(tr.t, t + window / f))
+        j_end = min(int(np.searchsorted(tr.t, t + window / f)), tr.t.size)
         after = np.nonzero(F[i:j_end] < free)[0]
-        if after.size == 0 or i + after[0] >= tr.t.size:
+        k = i + int(after[0]) if after.size else j_end
+        impulse = float(np.sum(np.clip(force[i:k], 0.0, None) * dt[i:k]))
+        if impulse < min_impulse * mass * approach:
+            continue  # a few beads, not the layer
+        if after.size == 0:
             out.append(0.0)  # still pressed on the wall after `window`: stuck
             continue
-        k = i + int(after[0])
         out.append(max(0.0, -toward * v_rel[k]) / approach)
     return np.asarray(out, dtype=float)
 
