@@ -4,7 +4,9 @@
 default of today (dt = t_c / ``steps_per_contact`` while driven, t_c /
 ``settle_steps_per_contact`` while settling); both at 1 and 2 OpenMP threads, measured in
 the same run on the same point (preset A, 60 Hz, Gamma 17, ``--beads`` beads, ``--cycles``
-driven cycles, the default settling).
+driven cycles, the default settling), and "after" at 2 threads once more with
+``OMP_WAIT_POLICY=PASSIVE`` (idle threads sleep instead of spinning: what a shared machine
+needs).
 
 The rates are beads x time steps per second of the driven part (sampling included) and of
 the settling, by **CPU time** of the Yade process (``time.process_time`` in the script: what
@@ -35,16 +37,25 @@ OLD = {"steps_per_contact": 16.0, "settle_steps_per_contact": 0.0}  # before iss
 FULL_BEADS, FULL_CYCLES = 2000, 40
 
 
-def one(beads: int, cycles: float, threads: int, old: bool) -> dict:
+def one(beads: int, cycles: float, threads: int, old: bool, passive: bool = False) -> dict:
     extra = OLD if old else {}
-    with tempfile.TemporaryDirectory() as tmp:
-        cfg = DemConfig(beads=beads, cycles=cycles, threads=threads, **extra)
-        res = run_point(wg.preset("A"), 60.0, 17.0, Path(tmp) / "run", config=cfg)
-        m = res.trajectory.meta
+    saved = os.environ.get("OMP_WAIT_POLICY")
+    if passive:  # idle OpenMP threads sleep instead of spinning (a shared machine)
+        os.environ["OMP_WAIT_POLICY"] = "PASSIVE"
+    try:
+        with tempfile.TemporaryDirectory() as tmp:
+            cfg = DemConfig(beads=beads, cycles=cycles, threads=threads, **extra)
+            res = run_point(wg.preset("A"), 60.0, 17.0, Path(tmp) / "run", config=cfg)
+            m = res.trajectory.meta
+    finally:
+        if passive:
+            os.environ.pop("OMP_WAIT_POLICY", None)
+            if saved is not None:
+                os.environ["OMP_WAIT_POLICY"] = saved
     return {
         "threads": threads,
         "beads": beads,
-        "variant": "before" if old else "after",
+        "variant": ("before" if old else "after") + (" passive" if passive else ""),
         "settle_steps": m["settle_steps"],
         "steps": m["steps"],
         "steps_per_cycle": m["steps"] / cycles,
@@ -79,14 +90,18 @@ def main() -> None:
         return
     load = os.getloadavg()[0]
     rows = [one(args.beads, args.cycles, t, old) for old in (True, False) for t in (1, 2)]
+    rows.append(one(args.beads, args.cycles, 2, False, passive=True))
     print(
         f"{args.beads} beads, 60 Hz, Gamma 17, {args.cycles:g} cycles; load average {load:.1f} "
         "at the start; beads x steps per second:"
     )
-    print("  variant  threads  drive/CPU-s  drive/wall-s  settle/CPU-s  steps/cycle  settle steps")
+    print(
+        "  variant        threads  drive/CPU-s  drive/wall-s  settle/CPU-s  steps/cycle"
+        "  settle steps"
+    )
     for r in rows:
         print(
-            f"  {r['variant']:<7}  {r['threads']:>7}  {r['rate_drive_cpu']:11.3g}  "
+            f"  {r['variant']:<13}  {r['threads']:>7}  {r['rate_drive_cpu']:11.3g}  "
             f"{r['rate_drive_wall']:12.3g}  {r['rate_settle_cpu']:12.3g}  "
             f"{r['steps_per_cycle']:11.0f}  {r['settle_steps']:12d}"
         )
