@@ -210,7 +210,7 @@ def wall_counts(wid):
     return nb, nc
 
 
-def sample():
+def sample(t_now):
     c0 = time.process_time()
     pv = pos_vz()
     z = pv[:, 2]
@@ -219,7 +219,7 @@ def sample():
     zl = O.bodies[lid].state.pos[2] - half_t - z_rest - H
     nbb, ncb = wall_counts(bottom)
     nbl, ncl = wall_counts(lid)
-    rec["t"].append(O.time - t0 + (phi_s / w if w > 0 else 0.0))
+    rec["t"].append(t_now - t0 + (phi_s / w if w > 0 else 0.0))
     rec["bottom"].append(zb)
     rec["lid"].append(zl)
     rec["com"].append(float((mass * z).sum() / M) - z_rest)
@@ -243,9 +243,38 @@ def sample():
     SAMPLE_CPU[0] += time.process_time() - c0
 
 
-sample()
-done = 0
-detached_at = -1
+sample(O.time)
+STATE = {"done": 0, "detached_at": -1}
+
+
+def pull_gravity(t_next, steps):
+    # effective gravity of the next `steps` steps from t_next: its value at their midpoint
+    return (0, 0, -g + S["pull_jerk"] * (t_next - t0 + 0.5 * steps * O.dt))
+
+
+def tick():
+    # every step, from a PyRunner at the end of the engines: one O.run for the whole drive
+    # (O.run(k, True) per sample waited up to 40 ms each time in O.wait: most of the wall
+    # time of a run); the clock moves on after the engines, so the sample time is time + dt
+    STATE["done"] += 1
+    d = STATE["done"]
+    if d % k and d < n_steps:
+        return
+    t_now = O.time + O.dt
+    sample(t_now)
+    if S["mode"] == "pulloff":
+        gap = rec["com"][-1] - rec["bottom"][-1] - com_rest
+        # detached: the bottom's bridges are down to stray beads and the layer is away
+        if rec["bridges_bottom"][-1] <= 0.1 * rec["bridges_bottom"][0] and gap > S["pull_gap"]:
+            STATE["detached_at"] = len(rec["t"]) - 1
+            O.pause()
+            return
+        if newton.gravity[2] > S["pull_gmax"]:
+            O.pause()
+            return
+        newton.gravity = pull_gravity(t_now, min(k, n_steps - d))
+
+
 settle_seconds = time.time() - T_START
 settle_cpu = time.process_time() - C_START
 if O.timingEnabled:
@@ -256,21 +285,12 @@ if O.timingEnabled:
     timing.reset()
 t_loop = time.time()
 c_loop = time.process_time()
-while done < n_steps:
-    step = min(k, n_steps - done)
-    if S["mode"] == "pulloff":
-        newton.gravity = (0, 0, -g + S["pull_jerk"] * (O.time - t0 + 0.5 * step * O.dt))
-    O.run(step, True)
-    done += step
-    sample()
-    if S["mode"] == "pulloff":
-        gap = rec["com"][-1] - rec["bottom"][-1] - com_rest
-        # detached: the bottom's bridges are down to stray beads and the layer is away
-        if rec["bridges_bottom"][-1] <= 0.1 * rec["bridges_bottom"][0] and gap > S["pull_gap"]:
-            detached_at = len(rec["t"]) - 1
-            break
-        if newton.gravity[2] > S["pull_gmax"]:
-            break
+if S["mode"] == "pulloff":
+    newton.gravity = pull_gravity(O.time, min(k, n_steps))
+O.engines = O.engines + [PyRunner(command="tick()", iterPeriod=1, label="sampler")]
+O.run(n_steps, True)
+done = STATE["done"]
+detached_at = STATE["detached_at"]
 
 drive_seconds = time.time() - t_loop
 drive_cpu = time.process_time() - c_loop

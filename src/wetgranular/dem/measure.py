@@ -48,6 +48,7 @@ __all__ = [
     "QUANTITIES",
     "MeasureResult",
     "check_seeds",
+    "collect",
     "event_spreads",
     "impact_restitution",
     "mean_sem",
@@ -337,9 +338,9 @@ class MeasureResult:
             )
         for wall, st in self.impacts.items():
             if st["n"]:
+                spread = "" if st["std"] is None else f", spread (std) {st['std']:.2g}"
                 lines.append(
-                    f"every {wall} impact: e = {st['mean']:.3g}, spread (std) {st['std']:.2g}, "
-                    f"{st['n']} impacts"
+                    f"every {wall} impact: e = {st['mean']:.3g}{spread}, {st['n']} impacts"
                 )
         return "\n".join(lines) + "\n"
 
@@ -382,18 +383,7 @@ def measure(
     -------
     MeasureResult
     """
-    from .compare import model_summary, with_cohesion, wrap_phase
-    from .run import (
-        check_config,
-        check_out,
-        check_point,
-        check_timeout,
-        json_document,
-        prepare_run,
-        pulloff_reference,
-        write_json,
-        write_run_text,
-    )
+    from .run import check_config, check_out, check_point, check_timeout, prepare_run
     from .runner import find_yade
 
     config = config or DemConfig()
@@ -430,8 +420,51 @@ def measure(
         unit="run",
         name="run",
     )
+    return collect(params, out, seed_list, f, gamma, config.cycles)
+
+
+def collect(
+    params: Params, out_dir: Any, seeds: list[int], f: float, gamma: float, cycles: float
+) -> MeasureResult:
+    """The measurement from its finished runs in ``out_dir`` (no Yade needed).
+
+    Reads ``seed<k>/pulloff/summary.json`` and ``seed<k>/shake/trajectory.npz`` of every
+    seed in ``seeds``, computes the quantities and writes ``measure.json``, ``seeds.csv``
+    and ``table.md``: a finished measurement can be analysed again after a change of the
+    analysis without running Yade again.
+
+    Parameters
+    ----------
+    params : Params
+    out_dir : path
+        Folder of :func:`measure`.
+    seeds : list of int
+    f, gamma, cycles : float
+        The shaken point and its cycles (for the model's phases).
+
+    Returns
+    -------
+    MeasureResult
+    """
+    import json
+
+    from .compare import model_summary, with_cohesion, wrap_phase
+    from .run import json_document, pulloff_reference, write_json, write_run_text
+
+    out = Path(out_dir)
+    store = MemoryStore()
+    for i, s in enumerate(seeds):
+        po = out / f"seed{s}" / "pulloff" / "summary.json"
+        sh = out / f"seed{s}" / "shake"
+        if not po.is_file() or not (sh / "summary.json").is_file():
+            raise InputError(f"out={str(out)!r} is not allowed: seed {s} has not finished")
+        store.write(2 * i, json.loads(po.read_text(encoding="utf-8")))
+        tr = DemTrajectory.load(sh / "trajectory.npz")
+        summary = json.loads((sh / "summary.json").read_text(encoding="utf-8"))
+        store.write(2 * i + 1, {**shake_quantities(tr, params.bead_diameter), "summary": summary})
+    seed_list = list(seeds)
     ref = pulloff_reference(params)
-    base = model_summary(params, f, gamma, config.cycles)
+    base = model_summary(params, f, gamma, cycles)
     rows = []
     pooled: dict[str, list[float]] = {"bottom": [], "lid": []}
     cpu = 0.0
@@ -439,7 +472,7 @@ def measure(
         po, sh = store.results[2 * i], store.results[2 * i + 1]
         n_eff = po["n_eff"]
         try:
-            eff = model_summary(with_cohesion(params, n_eff), f, gamma, config.cycles)
+            eff = model_summary(with_cohesion(params, n_eff), f, gamma, cycles)
         except InputError:  # n_eff beyond what eta_2D < 1 can give
             eff = {"depart_bottom": None}
         dep = sh["depart_phase"]
@@ -491,7 +524,8 @@ def measure(
         }
         for wall, v in pooled.items()
     }
-    point = {"f": f, "gamma": gamma, "beads": config.beads, "cycles": config.cycles}
+    beads = store.results[1]["summary"].get("beads") if seed_list else None
+    point = {"f": f, "gamma": gamma, "beads": beads, "cycles": cycles}
     res = MeasureResult(rows, stats, impacts, ref, point, out, cpu)
     write_json(out / "measure.json", json_document(res.to_dict(), "dem-measure"))
     cols = ["seed"] + list(QUANTITIES) + ["impacts_bottom", "impacts_lid", "state"]
