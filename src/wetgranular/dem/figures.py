@@ -12,6 +12,18 @@ from ..plotting.style import COLUMN_WIDTH
 __all__ = ["plot_dem_point", "point_figure"]
 
 
+def _dem_period(row: dict) -> str:
+    """The DEM's period with its evidence when the row has it ("1 (seen 6 times, low)")."""
+    from .analysis import describe_period
+
+    conf = row.get("dem_period_confidence")
+    if conf is None:
+        return str(row.get("dem_attractor_period"))
+    return describe_period(
+        row.get("dem_attractor_period"), int(row.get("dem_periods_seen") or 0), conf
+    )
+
+
 @plot_on_axes(
     figsize=(COLUMN_WIDTH * 2.0, COLUMN_WIDTH * 1.5),
     nrows=2,
@@ -83,8 +95,7 @@ def plot_dem_point(params: Any, tr: Any, row: dict | None = None, axes: Any = No
         ax.set_title(
             f"f = {row['f']:g} Hz, Gamma = {row['gamma']:g}: model {row['model_state']} "
             f"T={row['model_attractor_period']} class {row['model_orbit_class']}; "
-            f"DEM {row['dem_state']} T={row['dem_attractor_period']} "
-            f"class {row['dem_orbit_class']}",
+            f"DEM {row['dem_state']} T={_dem_period(row)} class {row['dem_orbit_class']}",
             fontsize="small",
         )
     mg = float(tr.meta["mass"]) * float(tr.meta.get("gravity", 9.81))
