@@ -58,6 +58,22 @@ def _terms(term: list[str] | None) -> list[tuple[float, float, float]]:
     return out
 
 
+def _e_eff(text: str | None) -> tuple[float, float | None] | None:
+    """``--e-eff BOTTOM[:LID]`` as (bottom, lid or None)."""
+    if text is None:
+        return None
+    parts = text.split(":")
+    try:
+        if len(parts) not in (1, 2):
+            raise ValueError
+        vals = [float(x) for x in parts]
+    except ValueError:
+        raise InputError(
+            f"e_eff={text!r} is not allowed: BOTTOM or BOTTOM:LID, restitutions in [0, 1]"
+        ) from None
+    return vals[0], (vals[1] if len(vals) == 2 else None)
+
+
 _BEADS = typer.Option(None, "--beads", help="Beads in the periodic patch (default 2000).")
 _CYCLES = typer.Option(
     None,
@@ -148,12 +164,14 @@ def dem_cmd(
         echo_json({"dem": summary, "comparison": row}, "dem", units=DEM_UNITS)
         return
     typer.echo(
-        f"DEM  f={fv:g} Hz Gamma={gv:g}: {summary['state']}, period {summary['period']}, "
-        f"class {summary['class']} ({summary['beads']} beads, {config.cycles:g} cycles, "
+        f"DEM  f={fv:g} Hz Gamma={gv:g}: {summary['state']}, period "
+        f"{summary['period_text'] or summary['attractor_period']}, class "
+        f"{summary['orbit_class']} ({summary['beads']} beads, {config.cycles:g} cycles, "
         f"{res.wall_seconds:.0f} s)"
     )
     typer.echo(
-        f"model: {row['model_state']}, period {row['model_period']}, class {row['model_class']}"
+        f"model: {row['model_state']}, period {row['model_attractor_period']}, "
+        f"class {row['model_orbit_class']}"
     )
     typer.echo(f"wrote {res.folder}/trajectory.npz, summary.json, point.png")
 
@@ -183,6 +201,13 @@ def dem_compare_cmd(
         help="Measured cohesion (dem pulloff): also compare with that model.",
         click_type=quantity("n_eff"),
     ),
+    e_eff: str | None = typer.Option(
+        None,
+        "--e-eff",
+        metavar="VALUE",
+        help="Measured restitution (dem measure), BOTTOM or BOTTOM:LID: also compare with "
+        "the model at n_eff and that restitution (needs the model's --restitution).",
+    ),
     as_json: bool = json_option("the rows"),
     quiet: bool = _QUIET,
     timeout: float | None = _TIMEOUT,
@@ -195,6 +220,7 @@ def dem_compare_cmd(
         read_points,
         table_markdown,
         with_cohesion,
+        with_restitution,
     )
     from ..dem.run import check_config, check_out, check_point, check_timeout
     from ..dem.runner import find_yade
@@ -218,6 +244,9 @@ def dem_compare_cmd(
         check_scheduler(scheduler)
     if n_eff is not None:
         with_cohesion(params, n_eff)
+    e_pair = _e_eff(e_eff)
+    if e_pair is not None:
+        with_restitution(params, *e_pair)
     check_out(out)
     check_config(params, config)
     check_timeout(timeout)
@@ -238,6 +267,7 @@ def dem_compare_cmd(
         scheduler=scheduler,
         workers=workers,
         n_eff=n_eff,
+        e_eff=e_pair,
         progress=not quiet,
         timeout=timeout,
     )
@@ -287,6 +317,69 @@ def dem_pulloff_cmd(
         f"bead-bottom contacts per area {s['contacts_per_area']:.3g} /m^2 = "
         f"{s['contacts_ratio_to_model']:.2f} x the model's N_c / (pi R^2)"
     )
+
+
+@dem_app.command("measure")
+@param_command
+@_yade_errors
+def dem_measure_cmd(
+    params: Params,
+    out: Path = typer.Option(..., "--out", help="Folder written: the measurement (resumes)."),
+    seeds: int = typer.Option(5, "--seeds", help="Independent initial clouds (default 5)."),
+    f: str = typer.Option("60", "--f", help="Frequency of the shaken runs (Hz, default 60)."),
+    gamma: str = typer.Option("17", "--gamma", help="Peak acceleration Gamma (default 17)."),
+    beads: int | None = _BEADS,
+    cycles: float | None = _CYCLES,
+    threads: int | None = _THREADS,
+    seed: int | None = typer.Option(None, "--seed", help="First seed (default 1)."),
+    friction: float | None = _FRICTION,
+    restitution: float | None = _REST,
+    contact_time: float | None = _TC,
+    scheduler: str | None = typer.Option(
+        None, "--scheduler", help="Dask scheduler: 'local' or tcp://HOST:PORT."
+    ),
+    workers: int | None = typer.Option(None, "--workers", help="Workers of a local cluster."),
+    as_json: bool = json_option("the measurement"),
+    quiet: bool = _QUIET,
+    timeout: float | None = _TIMEOUT,
+) -> None:
+    """The layer's effective parameters over seeds: n_eff, restitution, rupture delay, spread."""
+    from ..dem.measure import check_seeds, measure
+
+    fv = parse_float("f", f, "Hz")
+    gv = parse_float("gamma", gamma)
+    check_seeds(seeds)
+    if workers is not None and workers < 1:
+        raise InputError(f"workers={workers!r} is not allowed: an integer >= 1")
+    config = _config(
+        beads=beads,
+        cycles=cycles,
+        threads=threads,
+        seed=seed,
+        friction=friction,
+        restitution=restitution,
+        contact_time=contact_time,
+    )
+    # measure checks the set-up, the point and --out before it looks for Yade
+    res = measure(
+        params,
+        out,
+        seeds=seeds,
+        f=fv,
+        gamma=gv,
+        config=config,
+        scheduler=scheduler,
+        workers=workers,
+        progress=not quiet,
+        timeout=timeout,
+    )
+    if as_json:
+        from ..dem.run import DEM_UNITS
+
+        echo_json(res.to_dict(), "dem-measure", units=DEM_UNITS)
+        return
+    typer.echo(res.table_markdown(), nl=False)
+    typer.echo(f"wrote {res.folder}/measure.json, seeds.csv, table.md")
 
 
 app.deprecated("dem-compare", "wetgranular dem compare", dem_compare_cmd)

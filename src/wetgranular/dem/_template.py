@@ -35,6 +35,7 @@ from yade.wrapper import (  # noqa: E402
 S = SPEC
 O = yade.Omega()
 T_START = time.time()
+C_START = time.process_time()  # CPU seconds of this process (all threads)
 
 
 def say(msg):
@@ -125,15 +126,21 @@ O.engines = [
     ),
     newton,
 ]
-O.dt = S["dt"]
+# settling needs stability, not accuracy: a coarser step until the drive (or pull) starts
+O.dt = S.get("settle_dt", S["dt"])
+O.timingEnabled = bool(S.get("timing", False))  # engine profile in the log (timing.stats)
+
+
+states = [b.state for b in beads]
 
 
 def zs():
-    return np.array([b.state.pos[2] for b in beads])
+    return np.array([s.pos[2] for s in states])
 
 
-def vzs():
-    return np.array([b.state.vel[2] for b in beads])
+def pos_vz():
+    # x, y, z and vertical velocity of every bead, in one pass (n x 4)
+    return np.array([(p[0], p[1], p[2], v[2]) for p, v in ((s.pos, s.vel) for s in states)])
 
 
 # ------------------------------------------------------------------ settle under gravity
@@ -155,6 +162,8 @@ else:
     say("settling stopped at the time cap: bottom carries %.2f of the weight, max speed "
         "%.3g m/s" % (carried, vmax))
 t_settle = O.time
+settle_steps = O.iter
+O.dt = S["dt"]
 newton.damping = 0.0
 for b in beads:
     b.state.vel = (0, 0, 0)
@@ -183,7 +192,7 @@ else:
 
 k = max(1, int(S["sample_every"]))
 P = max(1, int(S["patches"]))
-xy = np.zeros((len(beads), 2))
+SAMPLE_CPU = [0.0]
 rec = {key: [] for key in (
     "t", "bottom", "lid", "com", "com_v", "force_bottom", "force_lid", "bridges_bottom",
     "contacts_bottom", "bridges_lid", "contacts_lid", "z_std", "z_min", "z_max", "gravity")}
@@ -201,14 +210,16 @@ def wall_counts(wid):
     return nb, nc
 
 
-def sample():
-    z = zs()
-    v = vzs()
+def sample(t_now):
+    c0 = time.process_time()
+    pv = pos_vz()
+    z = pv[:, 2]
+    v = pv[:, 3]
     zb = O.bodies[bottom].state.pos[2] + half_t - z_rest
     zl = O.bodies[lid].state.pos[2] - half_t - z_rest - H
     nbb, ncb = wall_counts(bottom)
     nbl, ncl = wall_counts(lid)
-    rec["t"].append(O.time - t0 + (phi_s / w if w > 0 else 0.0))
+    rec["t"].append(t_now - t0 + (phi_s / w if w > 0 else 0.0))
     rec["bottom"].append(zb)
     rec["lid"].append(zl)
     rec["com"].append(float((mass * z).sum() / M) - z_rest)
@@ -223,39 +234,69 @@ def sample():
     rec["z_min"].append(float((z - radius).min()) - z_rest)
     rec["z_max"].append(float((z + radius).max()) - z_rest)
     rec["gravity"].append(newton.gravity[2])
-    for j, b in enumerate(beads):
-        xy[j, 0] = b.state.pos[0]
-        xy[j, 1] = b.state.pos[1]
-    cell = np.floor((xy % Lx) / Lx * P).astype(int).clip(0, P - 1)
+    cell = np.floor((pv[:, :2] % Lx) / Lx * P).astype(int).clip(0, P - 1)
     idx = cell[:, 0] * P + cell[:, 1]
     msum = np.bincount(idx, weights=mass, minlength=P * P)
     zsum = np.bincount(idx, weights=mass * z, minlength=P * P)
     with np.errstate(invalid="ignore", divide="ignore"):
         rec_patch.append((zsum / msum - z_rest).reshape(P, P))
+    SAMPLE_CPU[0] += time.process_time() - c0
 
 
-sample()
-done = 0
-detached_at = -1
-settle_seconds = time.time() - T_START
-t_loop = time.time()
-while done < n_steps:
-    step = min(k, n_steps - done)
-    if S["mode"] == "pulloff":
-        newton.gravity = (0, 0, -g + S["pull_jerk"] * (O.time - t0 + 0.5 * step * O.dt))
-    O.run(step, True)
-    done += step
-    sample()
+sample(O.time)
+STATE = {"done": 0, "detached_at": -1}
+
+
+def pull_gravity(t_next, steps):
+    # effective gravity of the next `steps` steps from t_next: its value at their midpoint
+    return (0, 0, -g + S["pull_jerk"] * (t_next - t0 + 0.5 * steps * O.dt))
+
+
+def tick():
+    # every step, from a PyRunner at the end of the engines: one O.run for the whole drive
+    # (O.run(k, True) per sample waited up to 40 ms each time in O.wait: most of the wall
+    # time of a run); the clock moves on after the engines, so the sample time is time + dt
+    STATE["done"] += 1
+    d = STATE["done"]
+    if d % k and d < n_steps:
+        return
+    t_now = O.time + O.dt
+    sample(t_now)
     if S["mode"] == "pulloff":
         gap = rec["com"][-1] - rec["bottom"][-1] - com_rest
         # detached: the bottom's bridges are down to stray beads and the layer is away
         if rec["bridges_bottom"][-1] <= 0.1 * rec["bridges_bottom"][0] and gap > S["pull_gap"]:
-            detached_at = len(rec["t"]) - 1
-            break
+            STATE["detached_at"] = len(rec["t"]) - 1
+            O.pause()
+            return
         if newton.gravity[2] > S["pull_gmax"]:
-            break
+            O.pause()
+            return
+        newton.gravity = pull_gravity(t_now, min(k, n_steps - d))
+
+
+settle_seconds = time.time() - T_START
+settle_cpu = time.process_time() - C_START
+if O.timingEnabled:
+    from yade import timing
+
+    say("engine profile of the settling:")
+    timing.stats()
+    timing.reset()
+t_loop = time.time()
+c_loop = time.process_time()
+if S["mode"] == "pulloff":
+    newton.gravity = pull_gravity(O.time, min(k, n_steps))
+O.engines = O.engines + [PyRunner(command="tick()", iterPeriod=1, label="sampler")]
+O.run(n_steps, True)
+done = STATE["done"]
+detached_at = STATE["detached_at"]
 
 drive_seconds = time.time() - t_loop
+drive_cpu = time.process_time() - c_loop
+if O.timingEnabled:
+    say("engine profile of the drive:")
+    timing.stats()
 out = {key: np.asarray(val, dtype=float) for key, val in rec.items()}
 out["patch_com"] = np.asarray(rec_patch, dtype=float)
 out["bead_radius"] = radius
@@ -265,8 +306,9 @@ meta = dict(
     f=S["f"], gamma=S["gamma"], s_c=S["pull_gap"], d=S["d"],
     gravity=g, n_rest=int(rec["contacts_bottom"][0]),
     t_settle=t_settle, steps=done, wall_seconds=time.time() - T_START,
-    settle_seconds=settle_seconds, settle_steps=int(round(t_settle / O.dt)),
-    drive_seconds=drive_seconds,
+    settle_seconds=settle_seconds, settle_steps=int(settle_steps),
+    drive_seconds=drive_seconds, settle_cpu=settle_cpu, drive_cpu=drive_cpu,
+    sample_cpu=SAMPLE_CPU[0], cpu_seconds=time.process_time() - C_START,
     threads=int(O.numThreads), detached_at=detached_at, yade_version=yade.config.version,
 )
 out["meta_json"] = np.array(__import__("json").dumps(meta))

@@ -38,6 +38,7 @@ __all__ = [
     "compare",
     "model_summary",
     "wrap_phase",
+    "with_restitution",
     "with_cohesion",
     "table_markdown",
     "TABLE_COLUMNS",
@@ -47,12 +48,25 @@ __all__ = [
 log = logging.getLogger(__name__)
 TWO_PI = 2.0 * math.pi
 PHASE_KINDS = ("depart_bottom", "flight_bottom", "impact_bottom", "impact_lid")
+#: The labels of an orbit in a row, after ``model_``, ``dem_`` or ``model_neff_``: the keys of
+#: the model's results (:class:`wetgranular.model.point.PointResult`).
+LABELS = ("state", "stick_period", "attractor_period", "orbit_class")
+#: Old names of labels (kept beside the new ones for one release): ``period`` is
+#: ``attractor_period``, ``class`` is ``orbit_class``.
+OLD_LABELS = {"period": "attractor_period", "class": "orbit_class"}
 TABLE_COLUMNS = (
-    ["f", "gamma", "gamma_tilde", "model_state", "model_period", "model_class"]
-    + ["dem_state", "dem_period", "dem_class", "period_agrees", "class_agrees"]
+    ["f", "gamma", "gamma_tilde"]
+    + [f"model_{k}" for k in LABELS]
+    + [f"dem_{k}" for k in LABELS]
+    + ["dem_periods_seen", "dem_period_confidence", "dem_period_share"]
+    + ["period_agrees", "class_agrees"]
     + [f"{w}_{k}" for k in PHASE_KINDS for w in ("model", "dem", "diff")]
     + ["height_spread_d", "patch_spread_d", "beads", "cycles", "wall_seconds"]
-    + ["n_eff", "model_neff_state", "model_neff_period", "model_neff_class"]
+    + ["n_eff"]
+    + [f"model_neff_{k}" for k in LABELS]
+    + ["e_eff_bottom", "e_eff_lid"]
+    + [f"model_neff_e_{k}" for k in LABELS]
+    + [f"{w}_{old}" for w in ("model", "dem", "model_neff") for old in OLD_LABELS]
 )
 
 
@@ -187,16 +201,17 @@ def auto_points(
 
 
 def model_summary(params: Params, f: float, gamma: float, cycles: float) -> dict[str, Any]:
-    """The model at a point: state, period, class and steady event phases (rad)."""
+    """The model at a point: its labels (:data:`LABELS`) and steady event phases (rad)."""
     from ..model.point import periodicity, trajectory
     from .analysis import model_events, phase_stats
 
     res = periodicity(params, f, gamma)
-    period = res.stick_period if res.state == "sticking" else res.attractor_period
+    period = res.attractor_period
     out: dict[str, Any] = {
         "state": res.state,
-        "period": period,
-        "class": res.orbit_class,
+        "stick_period": res.stick_period,
+        "attractor_period": period,
+        "orbit_class": res.orbit_class,
         "gamma_tilde": res.gamma_tilde,
     }
     n_cyc = max(float(cycles), 3.0 * (period or 1) + 2.0)
@@ -238,22 +253,74 @@ def with_cohesion(params: Params, n_eff: float) -> Params:
     return params.replace(packing_fraction_2d=eta)
 
 
+def with_restitution(params: Params, e_bottom: float, e_lid: float | None = None) -> Params:
+    """The parameter set with the impact restitution ``e_bottom`` (and ``e_lid`` at the lid).
+
+    Needs the model's restitution parameters (``restitution``, ``restitution_lid``: the
+    impact law of issue 29); a model without them is refused with one line, so the
+    comparison "model with n_eff and e_eff" runs as soon as the model has them.
+
+    Raises
+    ------
+    InputError
+        Naming ``e_eff`` for a value outside [0, 1] or a model without restitution.
+    """
+    from ..model.params import PARAM_NAMES
+
+    for e in (e_bottom, e_lid):
+        if e is not None and not (0.0 <= e <= 1.0 and math.isfinite(e)):
+            raise InputError(f"e_eff={e!r} is not allowed: a restitution in [0, 1]")
+    if "restitution" not in PARAM_NAMES:
+        raise InputError(
+            f"e_eff={e_bottom!r} is not allowed: this model has no impact restitution "
+            "(the model's --restitution of issue 29 is not installed)"
+        )
+    kw: dict[str, Any] = {"restitution": float(e_bottom)}
+    if e_lid is not None:
+        kw["restitution_lid"] = float(e_lid)
+    return params.replace(**kw)
+
+
+def _labels(prefix: str, d: dict) -> dict[str, Any]:
+    """The row's label columns of one side (model, DEM, model at n_eff), old names too."""
+    out = {f"{prefix}_{k}": d[k] for k in LABELS}
+    for old, new in OLD_LABELS.items():
+        out[f"{prefix}_{old}"] = out[f"{prefix}_{new}"]  # old name: removed next release
+    return out
+
+
 def summary_row(
-    params: Params, f: float, g: float, dem: dict, cycles: float, n_eff: float | None = None
+    params: Params,
+    f: float,
+    g: float,
+    dem: dict,
+    cycles: float,
+    n_eff: float | None = None,
+    e_eff: tuple[float, float | None] | None = None,
 ) -> dict[str, Any]:
+    """One comparison row: the model's and the DEM's labels, phases and spreads.
+
+    Columns :data:`TABLE_COLUMNS`: for each side (``model_``, ``dem_``, ``model_neff_``)
+    the labels :data:`LABELS` under the model's names and, for one release, under the old
+    names ``*_period`` (= ``*_attractor_period``) and ``*_class`` (= ``*_orbit_class``).
+    ``period_agrees`` compares the attractor periods (the stick periods of sticking orbits);
+    ``dem_periods_seen``, ``dem_period_confidence`` and ``dem_period_share`` say how well the
+    run showed the DEM's period (:func:`wetgranular.dem.analysis.period_evidence`; the
+    model's period is a recurrence of its impact map, exact to its ``recurrence_tol``).
+    """
     mod = model_summary(params, f, g, cycles)
     row: dict[str, Any] = {
         "f": f,
         "gamma": g,
         "gamma_tilde": mod["gamma_tilde"],
-        "model_state": mod["state"],
-        "model_period": mod["period"],
-        "model_class": mod["class"],
-        "dem_state": dem["state"],
-        "dem_period": dem["period"],
-        "dem_class": dem["class"],
-        "period_agrees": mod["period"] is not None and mod["period"] == dem["period"],
-        "class_agrees": mod["class"] == dem["class"],
+        **_labels("model", mod),
+        **_labels("dem", dem),
+        "dem_periods_seen": dem.get("periods_seen"),
+        "dem_period_confidence": dem.get("period_confidence"),
+        "dem_period_share": dem.get("period_share"),
+        "period_agrees": mod["attractor_period"] is not None
+        and mod["attractor_period"] == dem["attractor_period"],
+        "class_agrees": mod["orbit_class"] == dem["orbit_class"],
     }
     for kind in PHASE_KINDS:
         a, b = mod.get(kind), dem["phases"].get(kind)
@@ -269,9 +336,12 @@ def summary_row(
     row["n_eff"] = n_eff
     if n_eff is not None:
         eff = model_summary(with_cohesion(params, n_eff), f, g, cycles)
-        row["model_neff_state"] = eff["state"]
-        row["model_neff_period"] = eff["period"]
-        row["model_neff_class"] = eff["class"]
+        row.update(_labels("model_neff", eff))
+    if e_eff is not None:
+        row["e_eff_bottom"], row["e_eff_lid"] = e_eff
+        base = with_cohesion(params, n_eff) if n_eff is not None else params
+        eff = model_summary(with_restitution(base, *e_eff), f, g, cycles)
+        row.update(_labels("model_neff_e", eff))
     return row
 
 
@@ -285,40 +355,82 @@ def _fmt(x: Any) -> str:
     return str(x)
 
 
+def _period_text(r: dict[str, Any]) -> str:
+    """The DEM's period of a row with its evidence (rows without it: the bare period)."""
+    from .analysis import describe_period
+
+    conf = r.get("dem_period_confidence")
+    if conf is None:
+        return _fmt(r.get("dem_attractor_period"))
+    return describe_period(
+        r.get("dem_attractor_period"), int(r.get("dem_periods_seen") or 0), conf
+    )
+
+
 def table_markdown(rows: list[dict[str, Any]]) -> str:
     """The agreement table as Markdown (phases in rad)."""
     cols = [
         ("f", "f (Hz)"),
         ("gamma", "Gamma"),
         ("model_state", "model"),
-        ("model_period", "T model"),
-        ("model_class", "class model"),
+        ("model_attractor_period", "T model"),
+        ("model_orbit_class", "class model"),
         ("dem_state", "DEM"),
-        ("dem_period", "T DEM"),
-        ("dem_class", "class DEM"),
+        ("dem_period_text", "T DEM (seen, confidence)"),
+        ("dem_orbit_class", "class DEM"),
         ("diff_depart_bottom", "d phase depart"),
         ("diff_impact_bottom", "d phase impact"),
         ("diff_impact_lid", "d phase lid"),
         ("height_spread_d", "spread/d"),
         ("patch_spread_d", "patches/d"),
     ]
+    rows = [{**r, "dem_period_text": _period_text(r)} for r in rows]
     lines = ["| " + " | ".join(c[1] for c in cols) + " |", "|" + "---|" * len(cols)]
     for r in rows:
         lines.append("| " + " | ".join(_fmt(r.get(c[0])) for c in cols) + " |")
     if rows and rows[0].get("n_eff") is not None:
-        cols[5:5] = [("model_neff_period", "T model(n_eff)"), ("model_neff_class", "class(n_eff)")]
+        cols[5:5] = [
+            ("model_neff_attractor_period", "T model(n_eff)"),
+            ("model_neff_orbit_class", "class(n_eff)"),
+        ]
+        lines = ["| " + " | ".join(c[1] for c in cols) + " |", "|" + "---|" * len(cols)]
+        lines += ["| " + " | ".join(_fmt(r.get(c[0])) for c in cols) + " |" for r in rows]
+    if rows and rows[0].get("e_eff_bottom") is not None:
+        at = 7 if rows[0].get("n_eff") is not None else 5
+        cols[at:at] = [
+            ("model_neff_e_attractor_period", "T model(n_eff, e_eff)"),
+            ("model_neff_e_orbit_class", "class(n_eff, e_eff)"),
+        ]
         lines = ["| " + " | ".join(c[1] for c in cols) + " |", "|" + "---|" * len(cols)]
         lines += ["| " + " | ".join(_fmt(r.get(c[0])) for c in cols) + " |" for r in rows]
     agree_p = sum(bool(r["period_agrees"]) for r in rows)
     agree_c = sum(bool(r["class_agrees"]) for r in rows)
     lines.append("")
     lines.append(f"period agrees at {agree_p}/{len(rows)} points, class at {agree_c}/{len(rows)}")
+    confs = [r.get("dem_period_confidence") for r in rows]
+    if any(c is not None for c in confs):
+        lines.append(
+            "DEM periods: "
+            + ", ".join(
+                f"{sum(c == k for c in confs)} {k.replace('_', ' ')}"
+                for k in ("high", "low", "too_short")
+            )
+            + " (too short: fewer than 3 orbits seen; high: >= 5, 90 % within 0.25 cycle)"
+        )
     if rows and rows[0].get("n_eff") is not None:
-        ap = sum(r["model_neff_period"] == r["dem_period"] for r in rows)
-        ac = sum(r["model_neff_class"] == r["dem_class"] for r in rows)
+        ap = sum(r["model_neff_attractor_period"] == r["dem_attractor_period"] for r in rows)
+        ac = sum(r["model_neff_orbit_class"] == r["dem_orbit_class"] for r in rows)
         lines.append(
             f"with the measured n_eff = {rows[0]['n_eff']:.3g}: period agrees at "
             f"{ap}/{len(rows)}, class at {ac}/{len(rows)}"
+        )
+    if rows and rows[0].get("e_eff_bottom") is not None:
+        ap = sum(r["model_neff_e_attractor_period"] == r["dem_attractor_period"] for r in rows)
+        ac = sum(r["model_neff_e_orbit_class"] == r["dem_orbit_class"] for r in rows)
+        lines.append(
+            f"with n_eff and e_eff = {rows[0]['e_eff_bottom']:.3g} (bottom), "
+            f"{_fmt(rows[0]['e_eff_lid'])} (lid): period agrees at {ap}/{len(rows)}, "
+            f"class at {ac}/{len(rows)}"
         )
     return "\n".join(lines) + "\n"
 
@@ -334,6 +446,7 @@ def compare(
     figures: bool = True,
     callback: Any = None,
     n_eff: float | None = None,
+    e_eff: tuple[float, float | None] | None = None,
     progress: bool | None = None,
     timeout: float | None = None,
 ) -> list[dict[str, Any]]:
@@ -359,6 +472,10 @@ def compare(
     n_eff : float, optional
         The DEM's measured cohesion number (``dem-pulloff``): the table then also shows the
         model with that cohesion (:func:`with_cohesion`).
+    e_eff : (float, float or None), optional
+        The DEM's measured restitution of the centre of mass at the bottom and the lid
+        (``dem measure``): the table then also shows the model with n_eff (if given) and
+        that restitution (:func:`with_restitution`; needs the model's impact restitution).
     progress : bool, optional
         Progress over the points (:func:`wetgranular.base.io.progress_bar`).
     timeout : float, optional
@@ -383,6 +500,8 @@ def compare(
     config = config or DemConfig()
     if n_eff is not None:
         with_cohesion(params, n_eff)  # validate before any run
+    if e_eff is not None:
+        with_restitution(params, *e_eff)
     for f, g in points:  # every point, before the first run
         check_point(params, f, g, config=config)
     check_out(out_dir)
@@ -423,7 +542,8 @@ def compare(
     )
     summaries = [store.results[i] for i in range(len(points))]
     rows = [
-        summary_row(params, f, g, s, config.cycles, n_eff) for (f, g), s in zip(points, summaries)
+        summary_row(params, f, g, s, config.cycles, n_eff, e_eff)
+        for (f, g), s in zip(points, summaries)
     ]
     buf = io.StringIO()
     w = csv.DictWriter(buf, fieldnames=list(TABLE_COLUMNS), lineterminator="\n")
