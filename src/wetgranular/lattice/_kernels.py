@@ -51,6 +51,9 @@ from ..core.record import K_L, K_N, K_SC
 
 __all__ = [
     "shear_force",
+    "memory_force",
+    "bond_state",
+    "cool_and_heat",
     "coupling_pass",
     "advance_column",
     "run_steps",
@@ -71,7 +74,17 @@ C_ZETA = 5  # shear damping / omega
 C_MOB_GAIN = 6  # mobility per unit impact energy (1 / (g/omega)^2)
 C_MOB_DECAY = 7  # exp(-h / (omega tau_m))
 C_MOB_MAX = 8  # largest mobility (fraction of wall cohesion removed)
-N_COUPLING = 9
+# mass transport and bond memory (mechanism "transport", issue 28; all zero = the old lattice)
+C_MECH = 9  # 1: face bonds with memory and sliding friction, per-column mass; 0: the old bonds
+C_H0 = 10  # layer thickness h of the uniform layer (g/omega^2): L_i = L + h (1 - w_i)
+C_HEAT = 11  # granular temperature per squared impact jump, chi / 3 (dimensionless)
+C_HAFF = 12  # Haff cooling constant beta (dT/dt = -beta T^(3/2)) x g/omega^2
+C_DIFF = 13  # Enskog self-diffusion D = C_DIFF sqrt(T) (g/omega^2 units), over a^2
+C_MU = 14  # sliding friction coefficient of the stretched face bonds
+C_VREG = 15  # friction regularisation speed (g/omega)
+C_RECONTACT = 16  # height difference at which a broken face bond re-forms (g/omega^2)
+C_RMAX = 17  # largest share of a column's mass crossing one face in one step
+N_COUPLING = 18
 
 # modes
 STUCK = 0
@@ -114,21 +127,86 @@ def shear_force(dz, dv, c):
 
 
 @jit
-def _bond(i, j, z, v, c):
-    if j < 0:
-        return 0.0
-    return shear_force(z[j] - z[i], v[j] - v[i], c)
+def memory_force(dz, dv, hf, c):
+    """Force per unit reference column mass of one bonded face with sliding friction.
+
+    The face bond of mechanism ``transport`` (docs/lattice.md section 2b): the Willett pull
+    of :func:`shear_force` (its stiffness scaled by ``hf``, the face's height over the
+    uniform layer's, since the face carries ``eta_2D a h_face / d^2`` bridges), the viscous
+    damping, and the Coulomb friction of the grains sliding past each other while the bond
+    is stretched: ``mu`` times the bridges' horizontal pull ``k_s d phi(s) d / r``, against
+    the relative velocity, regularised linearly below ``C_VREG`` (an explicit step cannot
+    resolve the stick of Coulomb friction).  Odd in (dz, dv).  Only called for a bonded
+    face (the bond memory decides, :func:`bond_state`).
+    """
+    d = c[C_D]
+    r = math.sqrt(d * d + dz * dz)
+    s = r - d
+    pull = c[C_KS] * hf * d * willett_phi(s, c[C_KAPPA_S])
+    x = dv / c[C_VREG] if c[C_VREG] > 0.0 else 0.0
+    if x > 1.0:
+        x = 1.0
+    elif x < -1.0:
+        x = -1.0
+    return pull * dz / r + c[C_ZETA] * hf * dv + c[C_MU] * pull * (d / r) * x
 
 
 @jit
-def _column_force(i, z, v, nb, c):
-    """Sum of the four bond forces of column ``i`` as (-x + +x) + (-y + +y).
+def bond_state(bonded, dz, dz_prev, c):
+    """Face bond with memory: 1 bonded, 0 broken, after a step with height difference ``dz``.
+
+    A bonded face breaks when ``|dz| >= d_c`` (the bridges' gap reaches s_c); a broken face
+    re-forms only when the two sides come back into contact: ``|dz| <= C_RECONTACT`` (the
+    gap is down to the roughness scale) or ``dz`` changed sign since the last step (the
+    heights crossed inside the step).  Symmetric in the two sides (``|dz|`` and the sign
+    product), so both columns of a face keep the same state.
+    """
+    adz = abs(dz)
+    if bonded:
+        return 0 if adz >= c[C_DC] else 1
+    if adz <= c[C_RECONTACT] or dz * dz_prev <= 0.0:
+        return 1 if adz < c[C_DC] else 0
+    return 0
+
+
+@jit
+def _bond(i, q, z, v, nb, w, bond, c):
+    j = nb[i, q]
+    if j < 0:
+        return 0.0
+    if c[C_MECH] == 0.0:
+        return shear_force(z[j] - z[i], v[j] - v[i], c)
+    if bond[i, q] == 0:
+        return 0.0
+    hf = w[i] if w[i] < w[j] else w[j]
+    return memory_force(z[j] - z[i], v[j] - v[i], hf, c)
+
+
+@jit
+def _column_force(i, z, v, nb, w, bond, c):
+    """Sum of the four bond forces of column ``i`` as (-x + +x) + (-y + +y), over its mass.
 
     The same floating-point result for a rotated or mirrored lattice (pair sums commute).
+    The forces are per reference column mass; the column's own mass is ``w_i`` of it.
     """
-    fx = _bond(i, nb[i, 0], z, v, c) + _bond(i, nb[i, 1], z, v, c)
-    fy = _bond(i, nb[i, 2], z, v, c) + _bond(i, nb[i, 3], z, v, c)
-    return fx + fy
+    fx = _bond(i, 0, z, v, nb, w, bond, c) + _bond(i, 1, z, v, nb, w, bond, c)
+    fy = _bond(i, 2, z, v, nb, w, bond, c) + _bond(i, 3, z, v, nb, w, bond, c)
+    return (fx + fy) / w[i]
+
+
+@jit
+def _face_flux(i, j, w, rate):
+    """Mass (in reference column masses) leaving column i through the face to j in a step.
+
+    ``rate[i] w[i] - rate[j] w[j]`` with ``rate = int D dt / a^2`` of the step: the grains of
+    each side random-walk across the face with their own self-diffusion coefficient
+    (Fokker-Planck form ``dw/dt = laplacian(D w) / a^2``), so mass goes from the hotter to
+    the colder side and from the thicker to the thinner one.  Exactly antisymmetric in
+    (i, j); zero at the side wall.
+    """
+    if j < 0:
+        return 0.0
+    return rate[i] * w[i] - rate[j] * w[j]
 
 
 @jit
@@ -144,8 +222,8 @@ def _face_energy(i, j, imp):
 
 
 @pjit
-def coupling_pass(z, v, nb, imp, mob, acc, c):
-    """Coupling accelerations ``acc`` and mobilities ``mob`` of all columns (in place).
+def coupling_pass(z, v, nb, imp, mob, acc, c, w, rate, dw, bond, dzp):
+    """Coupling accelerations ``acc``, mobilities ``mob``, bonds and mass flows (in place).
 
     Parameters
     ----------
@@ -164,13 +242,36 @@ def coupling_pass(z, v, nb, imp, mob, acc, c):
         Output accelerations (g).
     c : float64 array
         Coupling record (slots ``C_*``).
+    w : float64 array (m,)
+        Mass of each column over the uniform layer's column mass (mechanism ``transport``;
+        all 1 otherwise).
+    rate : float64 array (m,)
+        ``int D dt / a^2`` of each column over the coming step (granular self-diffusion).
+    dw : float64 array (m,)
+        Output: mass change of each column over the step (:func:`_face_flux`), applied by
+        :func:`advance_pass`.
+    bond, dzp : int64 and float64 arrays (m, 4)
+        Face bond states (1 bonded) and the height differences of the previous step per
+        face (-x, +x, -y, +y), updated here (:func:`bond_state`; mechanism ``transport``).
     """
     m = z.shape[0]
     gain = c[C_MOB_GAIN]
     decay = c[C_MOB_DECAY]
     mmax = c[C_MOB_MAX]
+    mech = c[C_MECH] != 0.0
     for i in prange(m):
-        acc[i] = _column_force(i, z, v, nb, c)
+        if mech:
+            for q in range(4):
+                j = nb[i, q]
+                if j >= 0:
+                    dz = z[j] - z[i]
+                    bond[i, q] = bond_state(bond[i, q], dz, dzp[i, q], c)
+                    dzp[i, q] = dz
+            dw[i] = -(
+                (_face_flux(i, nb[i, 0], w, rate) + _face_flux(i, nb[i, 1], w, rate))
+                + (_face_flux(i, nb[i, 2], w, rate) + _face_flux(i, nb[i, 3], w, rate))
+            )
+        acc[i] = _column_force(i, z, v, nb, w, bond, c)
         if gain > 0.0:
             e = (_face_energy(i, nb[i, 0], imp) + _face_energy(i, nb[i, 1], imp)) + (
                 _face_energy(i, nb[i, 2], imp) + _face_energy(i, nb[i, 3], imp)
@@ -346,7 +447,7 @@ def _hermite_root(h, s0, u0, s1, u1, target):
 
 
 @jit
-def advance_column(mode, wall, z, v, t0, t1, hold, acc, neff, k, c, w0, w1):
+def advance_column(mode, wall, z, v, t0, t1, hold, acc, neff, k, c, w0, w1, L):
     """Advance one column from ``t0`` to ``t1`` with the coupling acceleration ``acc``.
 
     Parameters
@@ -369,6 +470,8 @@ def advance_column(mode, wall, z, v, t0, t1, hold, acc, neff, k, c, w0, w1):
     w0, w1 : float64 arrays (4,)
         :func:`wetgranular.core.drive.motion` at ``t0`` and ``t1`` (the same for all columns:
         computed once).
+    L : float
+        The column's free height H - h_i (g/omega^2; core's ``K_L`` for the uniform layer).
 
     Returns
     -------
@@ -377,7 +480,6 @@ def advance_column(mode, wall, z, v, t0, t1, hold, acc, neff, k, c, w0, w1):
         (g/omega) and a code of what happened: bit 0 a bottom impact, bit 1 a lid
         impact, bit 2 a bottom departure (bridges broke), bit 3 the event cap was hit.
     """
-    L = k[K_L]
     sc = k[K_SC]
     instant = not integrates(k) or neff <= 0.0
     geff = 1.0 - acc
@@ -524,31 +626,60 @@ def advance_column(mode, wall, z, v, t0, t1, hold, acc, neff, k, c, w0, w1):
     return mode, wall, zl + vl * dtf - 0.5 * geff * dtf * dtf, vl - geff * dtf, e_imp, code
 
 
+@jit
+def cool_and_heat(temp, jump, c):
+    """Granular temperature after a macro step and the step's ``int D dt / a^2``.
+
+    Haff's law ``dT/dt = -beta T^(3/2)`` (inelastic collisions inside the column) is solved
+    exactly over the step, ``sqrt T(h) = sqrt T / (1 + beta h sqrt T / 2)``, and so is the
+    integral of the Enskog self-diffusion ``D = C_DIFF sqrt T`` over it,
+    ``(2 C_DIFF / beta) ln(1 + beta h sqrt T / 2)``; then the impacts of the step add
+    ``chi jump^2 / 3`` (their kinetic energy per unit mass ``jump^2 / 2``, shared over three
+    velocity components).  Returns (T at the end of the step, the next step's rate, capped
+    at ``C_RMAX``).  ``temp`` and ``jump`` in (g/omega)^2 and g/omega.
+    """
+    beta = c[C_HAFF]
+    h = c[C_H]
+    st = math.sqrt(temp) if temp > 0.0 else 0.0
+    x = 0.5 * beta * h * st
+    st1 = st / (1.0 + x)
+    t_new = st1 * st1 + c[C_HEAT] * jump * jump
+    s2 = math.sqrt(t_new)
+    x2 = 0.5 * beta * h * s2
+    r = 2.0 * c[C_DIFF] / beta * math.log1p(x2) if beta > 0.0 else c[C_DIFF] * h * s2
+    if r > c[C_RMAX]:
+        r = c[C_RMAX]
+    return t_new, r
+
+
 @pjit
-def advance_pass(mode, wall, z, v, t0, hold, acc, mob, imp, codes, k, c):
-    """Advance every column over [t0, t0 + h] (in place); ``imp`` gets the impact jumps."""
+def advance_pass(mode, wall, z, v, t0, hold, acc, mob, imp, codes, k, c, w, dw, temp, rate):
+    """Advance every column over [t0, t0 + h] (in place); ``imp`` gets the impact jumps.
+
+    With mechanism ``transport`` the mass change ``dw`` of :func:`coupling_pass` is applied
+    first (the column's free height ``L + h (1 - w)`` and cohesion ``n (1 - mob) / w``: the
+    same wall bridges hold a heavier column), and after the step the granular temperature
+    and the next diffusion rate follow from :func:`cool_and_heat`.
+    """
     m = z.shape[0]
     t1 = t0 + c[C_H]
     n = k[K_N]
+    L0 = k[K_L]
+    h0 = c[C_H0]
+    mech = c[C_MECH] != 0.0
     w0 = np.empty(4)
     w1 = np.empty(4)
     w0[0], w0[1], w0[2], w0[3] = motion(t0, k)
     w1[0], w1[1], w1[2], w1[3] = motion(t1, k)
     for i in prange(m):
+        neff = n * (1.0 - mob[i])
+        L = L0
+        if mech:
+            w[i] += dw[i]
+            neff = neff / w[i]
+            L = L0 + h0 * (1.0 - w[i])
         md, wl, zi, vi, e, code = advance_column(
-            mode[i],
-            wall[i],
-            z[i],
-            v[i],
-            t0,
-            t1,
-            hold[i],
-            acc[i],
-            n * (1.0 - mob[i]),
-            k,
-            c,
-            w0,
-            w1,
+            mode[i], wall[i], z[i], v[i], t0, t1, hold[i], acc[i], neff, k, c, w0, w1, L
         )
         mode[i] = md
         wall[i] = wl
@@ -556,6 +687,8 @@ def advance_pass(mode, wall, z, v, t0, hold, acc, mob, imp, codes, k, c):
         v[i] = vi
         imp[i] = e
         codes[i] |= code
+        if mech:
+            temp[i], rate[i] = cool_and_heat(temp[i], e, c)
 
 
 # ----------------------------------------------------------------------------- run loop
@@ -577,6 +710,12 @@ def run_steps(
     nb,
     k,
     c,
+    w,
+    temp,
+    rate,
+    bond,
+    dzp,
+    massrec,
     step0,
     nsteps,
     steps_per_cycle,
@@ -596,9 +735,12 @@ def run_steps(
     (when inside the buffer); every ``phase_every`` steps the heights go to
     ``phases[i // phase_every - phases0]`` and the mobilities to ``mobrec`` (same index).
     ``codes`` collects the event bits of :func:`advance_column` per column (OR over steps).
+    ``w, temp, rate, bond, dzp`` are the transport state (:func:`coupling_pass`,
+    :func:`advance_pass`); ``massrec`` (same shape as ``strobe``) gets ``w`` at the strobe.
     """
     h = c[C_H]
     acc = np.zeros(z.shape[0])
+    dw = np.zeros(z.shape[0])
     ns = strobe.shape[0]
     npf = phases.shape[0]
     for kk in range(nsteps):
@@ -610,6 +752,7 @@ def run_steps(
                 zw, _, _, _ = motion(t0, k)
                 for i in range(z.shape[0]):
                     strobe[j, i] = z[i] - zw
+                    massrec[j, i] = w[i]
         if phase_every > 0 and ks % phase_every == 0:
             j = ks // phase_every - phases0
             if 0 <= j < npf:
@@ -617,6 +760,6 @@ def run_steps(
                 for i in range(z.shape[0]):
                     phases[j, i] = z[i] - zw
                     mobrec[j, i] = mob[i]
-        coupling_pass(z, v, nb, imp, mob, acc, c)
-        advance_pass(mode, wall, z, v, t0, hold, acc, mob, imp, codes, k, c)
+        coupling_pass(z, v, nb, imp, mob, acc, c, w, rate, dw, bond, dzp)
+        advance_pass(mode, wall, z, v, t0, hold, acc, mob, imp, codes, k, c, w, dw, temp, rate)
     return step0 + nsteps

@@ -35,6 +35,9 @@ __all__ = [
     "multi_phase_points",
     "kink_positions",
     "mean_kink_position",
+    "kink_swing",
+    "domain_sizes",
+    "planted_contrast",
     "analyse",
     "camera_frames",
 ]
@@ -164,6 +167,110 @@ def mean_kink_position(heights: np.ndarray) -> np.ndarray:
     cnt = ok.sum(axis=1)
     tot = np.where(ok, x, 0.0).sum(axis=1)
     return np.where(cnt > 0, tot / np.maximum(cnt, 1), np.nan)
+
+
+def kink_swing(x: np.ndarray) -> dict[str, float]:
+    """Swing and drift of a kink track x(c) (one position per cycle, any length unit).
+
+    The swing is the distance between the kink's mean positions in even and odd cycles,
+    ``2 |mean((-1)^c (x_c - <x>))|`` (a period-2 kink alternating between two places); the
+    drift is the slope of a least-squares line through x(c) with its standard error
+    (length per cycle).  NaN entries (no kink found) are left out.
+
+    Parameters
+    ----------
+    x : numpy.ndarray
+        Kink position per cycle.
+
+    Returns
+    -------
+    dict
+        ``swing``, ``drift``, ``drift_error``, ``mean_step`` (mean |x_c - x_{c-1}|), ``n``.
+    """
+    x = np.asarray(x, dtype=float)
+    c = np.arange(x.size, dtype=float)
+    ok = np.isfinite(x)
+    x, c = x[ok], c[ok]
+    if x.size < 4:
+        nan = float("nan")
+        return {"swing": nan, "drift": nan, "drift_error": nan, "mean_step": nan, "n": x.size}
+    sgn = np.where(c.astype(np.int64) % 2 == 0, 1.0, -1.0)
+    swing = 2.0 * abs(float(np.mean(sgn * (x - x.mean()))))
+    (slope, icpt), cov = np.polyfit(c, x, 1, cov=True)
+    return {
+        "swing": swing,
+        "drift": float(slope),
+        "drift_error": float(math.sqrt(max(cov[0, 0], 0.0))),
+        "mean_step": float(np.mean(np.abs(np.diff(x)))),
+        "n": int(x.size),
+    }
+
+
+def domain_sizes(run: LatticeRun, k: int, cycles: Any, *, wall_margin: float = 2.0) -> np.ndarray:
+    """Typical domain size, analysed area / kink length, at the given cycles (m).
+
+    The domains are the k locked states of the order parameter
+    (:func:`~wetgranular.patterns.analysis.label_domains`); for parallel stripes of width
+    W the ratio is W (each stripe has area W l and, shared with its neighbour, one kink of
+    length l).  Inf when no kink is left.
+
+    Parameters
+    ----------
+    run : LatticeRun
+        A finished run.
+    k : int
+        Number of phases.
+    cycles : iterable of int
+        Cycles at which to measure (each >= k - 1).
+    wall_margin : float
+        Columns closer than this to the side wall are left out (lattice spacings).
+
+    Returns
+    -------
+    numpy.ndarray
+        Sizes (m), one per cycle.
+    """
+    grid = run.strobe_grid()
+    n = run.geo.size
+    xs = run.geo.x / run.geo.spacing
+    mask = np.hypot(xs[None, :], xs[:, None]) < n / 2 - wall_margin
+    area = float(np.count_nonzero(mask))
+    out = []
+    for c in cycles:
+        A = order_parameter(grid, int(c), k)
+        flen = front_length(label_domains(A, k, mask=mask), 1.0)
+        out.append(area / flen * run.geo.spacing if flen > 0 else math.inf)
+    return np.asarray(out)
+
+
+def planted_contrast(run: LatticeRun, p: int) -> np.ndarray:
+    """Height contrast between the two halves (x < 0, x >= 0) per cycle, over H - h.
+
+    ``max over the last p cycles of |<h>_right - <h>_left| / (H - h)`` for every cycle c
+    >= p - 1 (NaN before): a planted kink between two phases of a period-p orbit shows in
+    at least one of p consecutive strobe frames; a uniform layer gives 0.
+
+    Parameters
+    ----------
+    run : LatticeRun
+        A run started with a kink along the y axis.
+    p : int
+        Period of the orbit (cycles).
+
+    Returns
+    -------
+    numpy.ndarray
+        (cycles,) dimensionless.
+    """
+    iy, ix = np.divmod(run.geo.index, run.geo.size)
+    right = run.geo.x[ix] >= 0.0
+    s = np.asarray(run.strobe, dtype=float)
+    d = np.abs(s[:, right].mean(axis=1) - s[:, ~right].mean(axis=1)) / run.params.L
+    out = np.full(d.size, np.nan)
+    p = max(1, int(p))
+    for c in range(p - 1, d.size):
+        out[c] = d[c - p + 1 : c + 1].max()
+    return out
 
 
 def broken_fraction(grid: np.ndarray, dc: float) -> np.ndarray:

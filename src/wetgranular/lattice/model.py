@@ -170,12 +170,36 @@ def coupling_record(params: Params, lp: LatticeParams, f: float) -> np.ndarray:
     c[kn.C_MOB_GAIN] = lp.mobility_share * m_col * (g / omega) ** 2 / e_break
     c[kn.C_MOB_DECAY] = math.exp(-c[kn.C_H] / (omega * lp.mobility_time))
     c[kn.C_MOB_MAX] = lp.mobility_max
+    if lp.mechanism == "transport":
+        a = lp.spacing(params)
+        h = c[kn.C_H]
+        c[kn.C_MECH] = 1.0
+        c[kn.C_H0] = params.h / ell
+        c[kn.C_HEAT] = lp.heat_share / 3.0
+        c[kn.C_HAFF] = lp.haff_constant(params) * ell
+        c[kn.C_DIFF] = lp.diffusion_factor(params) / ell * (ell / a) ** 2
+        c[kn.C_MU] = lp.bond_friction
+        # friction slope no stiffer than an explicit step of 4 faces can follow
+        c[kn.C_VREG] = 4.0 * lp.bond_friction * c[kn.C_KS] * c[kn.C_D] * h
+        c[kn.C_RECONTACT] = lp.recontact_distance(params) / ell
+        c[kn.C_RMAX] = RATE_MAX
     return c
+
+
+#: Largest share of a column's mass that crosses one face in one macro step: four faces
+#: then take at most 0.8 of it, so no column mass becomes negative (explicit diffusion).
+RATE_MAX = 0.2
 
 
 @dataclass
 class LatticeState:
-    """Mutable state of all columns (dimensionless, see the kernel module)."""
+    """Mutable state of all columns (dimensionless, see the kernel module).
+
+    ``w`` is each column's mass over the uniform layer's column mass, ``temp`` its granular
+    temperature ((g/omega)^2), ``rate`` its next-step diffusion rate, ``bond`` the face
+    bond states (m, 4) and ``dzp`` the faces' previous height differences (mechanism
+    ``transport``; ``w`` stays 1 otherwise).
+    """
 
     mode: np.ndarray
     wall: np.ndarray
@@ -186,14 +210,33 @@ class LatticeState:
     hold: np.ndarray
     codes: np.ndarray
     step: int = 0
+    w: np.ndarray | None = None
+    temp: np.ndarray | None = None
+    rate: np.ndarray | None = None
+    bond: np.ndarray | None = None
+    dzp: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        m = self.z.shape[0]
+        if self.w is None:
+            self.w = np.ones(m)
+        if self.temp is None:
+            self.temp = np.zeros(m)
+        if self.rate is None:
+            self.rate = np.zeros(m)
+        if self.bond is None:
+            self.bond = np.ones((m, 4), dtype=np.int64)
+        if self.dzp is None:
+            self.dzp = np.zeros((m, 4))
 
     def copy(self) -> LatticeState:
         """Deep copy."""
+        names = ("mode", "wall", "z", "v", "mob", "imp", "hold", "codes")
+        extra = ("w", "temp", "rate", "bond", "dzp")
         return LatticeState(
-            *(getattr(self, n).copy() for n in ("mode", "wall", "z", "v", "mob", "imp")),
-            self.hold.copy(),
-            self.codes.copy(),
+            *(getattr(self, n).copy() for n in names),
             self.step,
+            *(getattr(self, n).copy() for n in extra),
         )
 
 
@@ -318,6 +361,10 @@ class LatticeRun:
         Mobility of each column at those frames, float32 (frames, m).
     phase_start_cycle : int
         Cycle of the first phase frame.
+    strobe_mass : numpy.ndarray
+        Mass of every column over the uniform layer's column mass at the strobe phase of
+        every cycle (dimensionless, = its layer thickness over h), float32 (cycles, m); all
+        1 with mechanism ``columns``.
     state : LatticeState
         Final state.
     codes : numpy.ndarray
@@ -337,6 +384,7 @@ class LatticeRun:
     phase_start_cycle: int
     state: LatticeState
     wall_time: float
+    strobe_mass: np.ndarray | None = None
     info: dict[str, Any] = field(default_factory=dict)
 
     def __repr__(self) -> str:
@@ -438,6 +486,7 @@ def run_lattice(
     strobe_offset = int(round(lp.strobe_phase / TWO_PI * M)) % M
     m = geo.n_columns
     strobe = np.zeros((cycles, m), dtype=np.float32)
+    massrec = np.ones((cycles, m), dtype=np.float32)
     pc = min(phase_cycles, cycles)
     nphase = pc * lp.frames_per_cycle
     phases = np.zeros((max(nphase, 1), m), dtype=np.float32)
@@ -465,6 +514,12 @@ def run_lattice(
                 geo.neighbours,
                 K,
                 C,
+                st.w,
+                st.temp,
+                st.rate,
+                st.bond,
+                st.dzp,
+                massrec,
                 st.step,
                 n * M,
                 M,
@@ -507,6 +562,7 @@ def run_lattice(
         phase_start_cycle=int(phase_start),
         state=st,
         wall_time=wall,
+        strobe_mass=massrec,
         info={
             "k_init": int(k),
             "init": init if isinstance(init, str) else "array",

@@ -19,14 +19,41 @@ Examples
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, field, fields, replace
 from typing import Any
 
 from ..base.errors import bad_value
 from ..core.laws import WILLETT_LINEAR, WILLETT_QUADRATIC, willett_denominator
 from ..model.params import Params, float_field, int_field, validate_fields
 
-__all__ = ["LatticeParams", "LATTICE_PARAM_INFO", "bridge_work"]
+__all__ = [
+    "LatticeParams",
+    "LATTICE_PARAM_INFO",
+    "MECHANISMS",
+    "bridge_work",
+    "radial_distribution",
+]
+
+#: The lattice mechanisms: ``transport`` (issue 28: mass moves between columns, face bonds
+#: with memory and sliding friction) and ``columns`` (the issue-24 lattice: every column the
+#: mass of the uniform layer, face bonds without memory).
+MECHANISMS = ("transport", "columns")
+
+
+def radial_distribution(nu: float) -> float:
+    """Carnahan-Starling pair correlation at contact, g0 = (1 - nu/2) / (1 - nu)^3.
+
+    Parameters
+    ----------
+    nu : float
+        Volume fraction of the agitated grains (dimensionless, 0 <= nu < 1).
+
+    Returns
+    -------
+    float
+        g0 (dimensionless; 1 for a dilute gas).
+    """
+    return (1.0 - 0.5 * nu) / (1.0 - nu) ** 3
 
 
 def bridge_work(p: Params) -> float:
@@ -94,6 +121,27 @@ class LatticeParams:
         Largest fraction of the wall cohesion that agitation can remove (dimensionless).
     strobe_phase : float
         Drive phase of the stroboscopic frames (rad); rounded to a macro step.
+    mechanism : str
+        ``transport`` (default): each column carries its own mass, impacts heat it
+        (granular temperature), mass diffuses between columns with the Enskog
+        self-diffusion coefficient, and face bonds have memory (a broken bond re-forms only
+        on contact) and sliding friction; ``columns``: the lattice of issue 24 (fixed
+        masses, bonds re-form as soon as the height difference is below d_c, no friction).
+    restitution : float
+        Restitution coefficient e of bead-bead collisions inside a column (dimensionless;
+        the DEM default 0.5); sets Haff's cooling of the granular temperature.
+    agitated_packing_fraction : float
+        Volume fraction nu of the grains of a column just after an impact (dimensionless),
+        in the kinetic-theory cooling rate and self-diffusion (g0 of Carnahan-Starling).
+    heat_share : float
+        Share chi of an impact's kinetic energy per unit mass, jump^2 / 2, that becomes
+        granular temperature (dimensionless; 1: all of it, the upper bound).
+    diffusion_scale : float
+        Factor on the Enskog self-diffusion coefficient (dimensionless; 1 = kinetic
+        theory, 0 = no mass transport).
+    bond_friction : float
+        Sliding friction coefficient mu of the grains of a stretched face bond
+        (dimensionless; wet glass on glass 0.1-0.3).
     """
 
     size: int = int_field("columns across the container diameter", 128, 4)
@@ -155,6 +203,36 @@ class LatticeParams:
         default=0.0,
     )
 
+    mechanism: str = field(
+        default="transport",
+        metadata={
+            "unit": "",
+            "description": "lattice mechanism: transport (mass moves, bonds with memory) or "
+            "columns (the issue-24 lattice)",
+            "choices": MECHANISMS,
+            "kind": "choice",
+        },
+    )
+    restitution: float = float_field(
+        "", "bead-bead restitution coefficient e", low=0.0, low_open=False, high=1.0,
+        high_open=True, default=0.5,
+    )  # fmt: skip
+    agitated_packing_fraction: float = float_field(
+        "", "volume fraction nu of the agitated grains", low=0.0, high=0.6, default=0.1
+    )
+    heat_share: float = float_field(
+        "", "share chi of the impact energy becoming granular temperature", low=0.0,
+        low_open=False, high=1.0, default=1.0,
+    )  # fmt: skip
+    diffusion_scale: float = float_field(
+        "", "factor on the Enskog self-diffusion coefficient", low=0.0, low_open=False,
+        default=1.0,
+    )  # fmt: skip
+    bond_friction: float = float_field(
+        "", "sliding friction coefficient mu of stretched face bonds", low=0.0,
+        low_open=False, default=0.2,
+    )  # fmt: skip
+
     def __post_init__(self) -> None:
         validate_fields(self)
         if self.steps_per_cycle % self.frames_per_cycle:
@@ -213,6 +291,37 @@ class LatticeParams:
         )
         return self.face_bridges(p) * drag / self.column_mass(p)
 
+    def haff_constant(self, p: Params) -> float:
+        """Haff's cooling constant beta of ``dT/dt = -beta T^(3/2)`` (1/m).
+
+        ``beta = (1 - e^2) omega_E / (3 sqrt T)`` with the Enskog collision frequency
+        ``omega_E = (24 / sqrt(pi)) nu g0(nu) sqrt(T) / d`` (Haff 1983; Brilliantov &
+        Poschel 2004, ch. 6), T the velocity variance per component.
+        """
+        nu = self.agitated_packing_fraction
+        g0 = radial_distribution(nu)
+        return (1.0 - self.restitution**2) * 8.0 / math.sqrt(math.pi) * nu * g0 / p.bead_diameter
+
+    def diffusion_factor(self, p: Params) -> float:
+        """Self-diffusion coefficient per square-root temperature, D / sqrt(T) (m).
+
+        Enskog's self-diffusion of hard spheres, ``D = sqrt(pi) d sqrt(T) / (16 nu g0)``
+        (Chapman & Cowling 1970; Hsiau & Hunt 1993 for granular flows), times
+        ``diffusion_scale``.
+        """
+        nu = self.agitated_packing_fraction
+        g0 = radial_distribution(nu)
+        return self.diffusion_scale * math.sqrt(math.pi) * p.bead_diameter / (16.0 * nu * g0)
+
+    def recontact_distance(self, p: Params) -> float:
+        """Height difference at which a broken face bond re-forms, sqrt((d + s_0)^2 - d^2) (m).
+
+        The two beads across the face are back in contact (gap down to the roughness scale
+        ``lubrication_gap`` s_0).
+        """
+        d = p.bead_diameter
+        return math.sqrt((d + self.lubrication_gap) ** 2 - d * d)
+
     def derived(self, p: Params) -> dict[str, float]:
         """Derived coupling quantities in SI units (see :data:`DERIVED_UNITS`)."""
         return {
@@ -225,6 +334,9 @@ class LatticeParams:
             "shear_damping": self.damping(p),
             "bridge_work": bridge_work(p),
             "max_shear_acceleration": self.max_shear_acceleration(p),
+            "haff_constant": self.haff_constant(p),
+            "diffusion_factor": self.diffusion_factor(p),
+            "recontact_distance": self.recontact_distance(p),
         }
 
     def max_shear_acceleration(self, p: Params) -> float:
@@ -250,6 +362,9 @@ class LatticeParams:
         "shear_damping": "1/s",
         "bridge_work": "J",
         "max_shear_acceleration": "m/s^2",
+        "haff_constant": "1/m",
+        "diffusion_factor": "m",
+        "recontact_distance": "m",
     }
 
     def to_dict(self) -> dict[str, Any]:
