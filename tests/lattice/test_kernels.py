@@ -13,6 +13,11 @@ from wetgranular.lattice import _kernels as kn
 from wetgranular.lattice.analysis import column_periods
 
 ZERO = dict(shear_stiffness=0.0, shear_damping=0.0, mobility_share=0.0)
+#: zero coupling of each mechanism: no bond force, no mobility, no mass transport
+ZEROS = {
+    "columns": dict(ZERO, mechanism="columns"),
+    "transport": dict(ZERO, mechanism="transport", diffusion_scale=0.0),
+}
 
 
 @pytest.fixture(scope="module")
@@ -21,8 +26,9 @@ def pa():
 
 
 # ------------------------------------------------------------------ zero-coupling limit
+@pytest.mark.parametrize("mech", list(ZEROS))
 @pytest.mark.parametrize(("f", "gamma"), [(50.0, 17.3), (70.0, 22.0), (60.0, 20.0)])
-def test_zero_coupling_every_column_has_the_point_periodicity(pa, f, gamma):
+def test_zero_coupling_every_column_has_the_point_periodicity(pa, f, gamma, mech):
     """From random phases, every uncoupled column locks to periodicity()'s period.
 
     Each column starts on the bottom (as periodicity() does) and is held there for a random
@@ -31,7 +37,7 @@ def test_zero_coupling_every_column_has_the_point_periodicity(pa, f, gamma):
     ref = wg.periodicity(pa, f, gamma)
     assert ref.state == "sticking"
     run = run_lattice(
-        pa, f, gamma, LatticeParams(size=8, **ZERO), cycles=40, init="random", seed=4
+        pa, f, gamma, LatticeParams(size=8, **ZEROS[mech]), cycles=40, init="random", seed=4
     )
     per = column_periods(run.strobe, tol=1e-7)
     assert per.size == run.geo.n_columns > 40
@@ -40,14 +46,16 @@ def test_zero_coupling_every_column_has_the_point_periodicity(pa, f, gamma):
     assert len(np.unique(np.round(run.strobe[-1], 6))) > 1
 
 
+@pytest.mark.parametrize("mech", list(ZEROS))
 @pytest.mark.parametrize(("f", "gamma"), [(50.0, 17.3), (70.0, 22.0), (50.0, 14.0)])
-def test_zero_coupling_column_follows_the_event_driven_model(pa, f, gamma):
+def test_zero_coupling_column_follows_the_event_driven_model(pa, f, gamma, mech):
     """Stroboscopic heights of one column agree with wetgranular.trajectory to 5e-8 m.
 
     The only approximation is the RK4 rupture on h/4 sub-steps (measured 2e-8 m at 60
     steps per cycle, 5e-9 m at 120).
     """
-    run = run_lattice(pa, f, gamma, LatticeParams(size=4, **ZERO), cycles=12, init="uniform")
+    lp = LatticeParams(size=4, **ZEROS[mech])
+    run = run_lattice(pa, f, gamma, lp, cycles=12, init="uniform")
     tr = wg.trajectory(pa, f, gamma, cycles=12, samples_per_cycle=60)
     ref = (tr.z - tr.bottom)[::60][:12]
     assert np.max(np.abs(run.strobe[:, 0] - ref)) < 5e-8
@@ -61,8 +69,8 @@ def test_instant_rupture_zero_coupling(pa):
 
 
 # ------------------------------------------------------------------ coupling forces
-def _record(pa, f=50.0, size=16):
-    return coupling_record(pa, LatticeParams(size=size), f)
+def _record(pa, f=50.0, size=16, mechanism="columns"):
+    return coupling_record(pa, LatticeParams(size=size, mechanism=mechanism), f)
 
 
 @settings(max_examples=200, deadline=None)
@@ -107,6 +115,17 @@ def _reference_accelerations(z, v, nb, K):
     return acc
 
 
+def _transport(m, w=None, rate=None, bond=None):
+    """The transport arguments of coupling_pass: w, rate, dw, bond, dzp."""
+    return (
+        np.ones(m) if w is None else w,
+        np.zeros(m) if rate is None else rate,
+        np.zeros(m),
+        np.ones((m, 4), dtype=np.int64) if bond is None else bond,
+        np.zeros((m, 4)),
+    )
+
+
 def test_coupling_pass_matches_reference_and_conserves_momentum(pa):
     geo = geometry(16, pa.container_radius)
     K = _record(pa)
@@ -116,7 +135,7 @@ def test_coupling_pass_matches_reference_and_conserves_momentum(pa):
     v = rng.normal(0, 1.0, m)
     acc = np.zeros(m)
     mob = np.zeros(m)
-    kn.coupling_pass(z, v, geo.neighbours, np.zeros(m), mob, acc, K)
+    kn.coupling_pass(z, v, geo.neighbours, np.zeros(m), mob, acc, K, *_transport(m))
     ref = _reference_accelerations(z, v, geo.neighbours, K)
     np.testing.assert_allclose(acc, ref, rtol=1e-12, atol=1e-12)
     # pairwise equal and opposite: the total force of the columns on each other is zero
@@ -126,18 +145,18 @@ def test_coupling_pass_matches_reference_and_conserves_momentum(pa):
 
 def test_mobility_only_from_relative_impacts(pa):
     geo = geometry(8, pa.container_radius)
-    K = coupling_record(pa, LatticeParams(size=8, mobility_share=0.05), 50.0)
+    K = coupling_record(pa, LatticeParams(size=8, mobility_share=0.05, mechanism="columns"), 50.0)
     m = geo.n_columns
     mob = np.zeros(m)
     acc = np.zeros(m)
     z = np.zeros(m)
     # every column lands with the same jump: no extra mobility (the layer moves as one)
-    kn.coupling_pass(z, z, geo.neighbours, np.full(m, 5.0), mob, acc, K)
+    kn.coupling_pass(z, z, geo.neighbours, np.full(m, 5.0), mob, acc, K, *_transport(m))
     assert np.all(mob == 0.0)
     # one column lands: it and its neighbours gain, nobody else
     imp = np.zeros(m)
     imp[10] = 5.0
-    kn.coupling_pass(z, z, geo.neighbours, imp, mob, acc, K)
+    kn.coupling_pass(z, z, geo.neighbours, imp, mob, acc, K, *_transport(m))
     gained = set(np.flatnonzero(mob > 0))
     nbs = {int(j) for j in geo.neighbours[10] if j >= 0}
     assert gained == nbs | {10}
@@ -145,15 +164,19 @@ def test_mobility_only_from_relative_impacts(pa):
 
 
 # ------------------------------------------------------------------ uniform and symmetry
-def test_uniform_start_stays_uniform(pa):
-    run = run_lattice(pa, 50.0, 17.3, LatticeParams(size=16), cycles=20, init="uniform")
+@pytest.mark.parametrize("mech", ["columns", "transport"])
+def test_uniform_start_stays_uniform(pa, mech):
+    lp = LatticeParams(size=16, mechanism=mech)
+    run = run_lattice(pa, 50.0, 17.3, lp, cycles=20, init="uniform")
     spread = np.ptp(run.strobe, axis=1)
     assert np.all(spread == 0.0)
+    assert np.all(run.state.w == 1.0)
     assert np.ptp(run.strobe[:, 0]) > 1e-3  # it does bounce
 
 
+@pytest.mark.parametrize("mech", ["columns", "transport"])
 @pytest.mark.parametrize("op", ["rot90", "mirror", "transpose"])
-def test_rotated_or_mirrored_start_gives_rotated_result(pa, op):
+def test_rotated_or_mirrored_start_gives_rotated_result(pa, op, mech):
     size = 12
     rng = np.random.default_rng(3)
     hold = rng.integers(0, 2, (size, size)).astype(float)
@@ -162,7 +185,7 @@ def test_rotated_or_mirrored_start_gives_rotated_result(pa, op):
         "mirror": lambda a: a[..., ::-1],
         "transpose": lambda a: np.swapaxes(a, -1, -2),
     }[op]
-    lp = LatticeParams(size=size)
+    lp = LatticeParams(size=size, mechanism=mech)
     a = run_lattice(pa, 50.0, 17.3, lp, cycles=8, init=hold)
     b = run_lattice(pa, 50.0, 17.3, lp, cycles=8, init=np.ascontiguousarray(tf(hold)))
     ga = a.strobe_grid(0.0)
@@ -170,6 +193,10 @@ def test_rotated_or_mirrored_start_gives_rotated_result(pa, op):
     out = np.stack([tf(x) for x in ga])
     np.testing.assert_array_equal(out, gb)
     assert np.ptp(ga[-1][np.isfinite(a.strobe_grid()[-1])]) > 0
+    wa, wb = a.geo.to_grid(a.state.w, 0.0), b.geo.to_grid(b.state.w, 0.0)
+    np.testing.assert_array_equal(tf(wa), wb)
+    if mech == "transport":  # the mass did move, symmetrically
+        assert np.ptp(a.state.w) > 1e-6
 
 
 def test_first_order_convergence_in_the_step(pa):

@@ -95,7 +95,7 @@ def test_lattice_kernels_on_cores_record_give_the_results_of_before(drive):
     # with a rounding error of one ulp (now exactly 0.00078 m and 2500 kg/m^3)
     old = {"bead_diameter": 0.0007800000000000001, "bead_density": 2499.9999999999995}
     p = wg.preset("A", drive=drive, **old)
-    lp = LatticeParams(size=6, mobility_share=0.01)
+    lp = LatticeParams(size=6, mobility_share=0.01, mechanism="columns")  # the old lattice
     run = run_lattice(p, 50.0, 17.3, lp, cycles=8, init="kink", seed=3, k=2)
     strobe, zsum, vsum = GOLDEN[drive]
     assert [float(x) for x in run.strobe[-1][:6]] == strobe

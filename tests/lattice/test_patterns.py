@@ -24,8 +24,9 @@ def _kink_track(run):
 def test_planted_kink_swings_with_zero_mean_drift(pa):
     """Preset A, 50 Hz, Gamma 17.3 (period 2): a straight kink between the two phases."""
     run = run_lattice(
-        pa, 50.0, 17.3, LatticeParams(size=24, mobility_share=0.0), cycles=40, init="kink"
-    )
+        pa, 50.0, 17.3, LatticeParams(size=24, mobility_share=0.0, mechanism="columns"),
+        cycles=40, init="kink",
+    )  # fmt: skip
     assert np.all(column_periods(run.strobe, tol=1e-6) == 2)
     x = _kink_track(run)[10:]
     step = np.diff(x)
@@ -39,7 +40,8 @@ def test_planted_kink_swings_with_zero_mean_drift(pa):
 
 
 def test_planted_kink_with_mobility_stays_bounded(pa):
-    run = run_lattice(pa, 50.0, 17.3, LatticeParams(size=24), cycles=40, init="kink")
+    lp = LatticeParams(size=24, mechanism="columns")
+    run = run_lattice(pa, 50.0, 17.3, lp, cycles=40, init="kink")
     x = _kink_track(run)[10:]
     slope = np.polyfit(np.arange(x.size), x, 1)[0]
     assert abs(slope) < 0.02

@@ -128,6 +128,29 @@ def lattice_cmd(
     mobility_max: str | None = typer.Option(
         None, "--mobility-max", help="Largest fraction of wall cohesion removed [0.9]."
     ),
+    mechanism: str | None = typer.Option(
+        None,
+        "--mechanism",
+        help="transport (mass moves between columns, face bonds with memory) or columns "
+        "(the lattice before issue 28) [transport].",
+    ),
+    restitution: str | None = typer.Option(
+        None, "--restitution", help="Bead-bead restitution coefficient e (Haff cooling) [0.5]."
+    ),
+    agitated_packing_fraction: str | None = typer.Option(
+        None,
+        "--agitated-packing-fraction",
+        help="Volume fraction nu of the grains after an impact (kinetic theory) [0.1].",
+    ),
+    heat_share: str | None = typer.Option(
+        None, "--heat-share", help="Share of the impact energy becoming temperature [1]."
+    ),
+    diffusion_scale: str | None = typer.Option(
+        None, "--diffusion-scale", help="Factor on the Enskog self-diffusion (0: none) [1]."
+    ),
+    bond_friction: str | None = typer.Option(
+        None, "--bond-friction", help="Sliding friction coefficient of stretched bonds [0.2]."
+    ),
     strobe_phase: str | None = typer.Option(
         None,
         "--strobe-phase",
@@ -178,6 +201,12 @@ def lattice_cmd(
         ("mobility_share", mobility_share),
         ("mobility_time", mobility_time),
         ("mobility_max", mobility_max),
+        ("mechanism", mechanism),
+        ("restitution", restitution),
+        ("agitated_packing_fraction", agitated_packing_fraction),
+        ("heat_share", heat_share),
+        ("diffusion_scale", diffusion_scale),
+        ("bond_friction", bond_friction),
     ):
         if val is not None:
             kw[name] = val

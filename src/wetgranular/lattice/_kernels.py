@@ -164,7 +164,7 @@ def bond_state(bonded, dz, dz_prev, c):
     adz = abs(dz)
     if bonded:
         return 0 if adz >= c[C_DC] else 1
-    if adz <= c[C_RECONTACT] or dz * dz_prev <= 0.0:
+    if adz <= c[C_RECONTACT] or dz * dz_prev < 0.0:
         return 1 if adz < c[C_DC] else 0
     return 0
 
