@@ -451,5 +451,9 @@ def analyse(
         "gamma": run.gamma,
         "cycles": int(nc),
         "columns": int(run.geo.n_columns),
+        "mechanism": run.lattice.mechanism,
+        "mass_relative_error": float(abs(run.state.w.sum() - run.state.w.size) / run.state.w.size),
+        "layer_thickness_min_m": float(run.state.w.min() * run.params.h),
+        "layer_thickness_max_m": float(run.state.w.max() * run.params.h),
         "tracks": tracker.trajectories(),
     }

@@ -3,9 +3,10 @@
 ``strobe.png`` (k consecutive stroboscopic frames, domains, tips), ``strobe.tif`` (heights
 of consecutive cycles), ``camera.tif`` (synthetic camera images, one per cycle: input of
 ``wetgranular strobe``), ``camera_phases.tif`` (``frames_per_cycle`` images per cycle: input
-of ``wetgranular mobility``), ``movie.gif|mp4``, ``fields.nc|zarr`` (heights, order parameter
-and mobility with units), ``tips.csv`` and ``summary.json``.  Each file is written under a
-temporary name and renamed (:func:`wetgranular.patterns.io.atomic_path`).
+of ``wetgranular mobility``), ``movie.gif|mp4``, ``fields.nc|zarr`` (heights, layer
+thickness, order parameter and mobility with units), ``tips.csv`` and ``summary.json``.
+Each file is written under a temporary name and renamed
+(:func:`wetgranular.patterns.io.atomic_path`).
 """
 
 from __future__ import annotations
@@ -179,6 +180,12 @@ def write_outputs(
     ds["height"].attrs.update(
         units="m", long_name="column height above the bottom at the strobe phase"
     )
+    if run.strobe_mass is not None:
+        thick = run.geo.to_grid(run.strobe_mass) * run.params.h
+        ds["layer_thickness"] = (("cycle", "y", "x"), thick.astype(np.float32))
+        ds["layer_thickness"].attrs.update(
+            units="m", long_name="layer thickness of the column (its mass per area / rho eta)"
+        )
     if snaps:
         A = np.stack([order_parameter(grid, c, k) for c in snaps])
         ds = ds.assign_coords(snapshot=np.array(snaps))
