@@ -81,13 +81,16 @@ def test_cooling_and_diffusion_over_a_step_are_haffs_law_solved(pa):
 
 
 # ------------------------------------------------------------------ mass conservation
-def _reference_dw(w, rate, nb):
-    """Readable twin: every face once, the flow rate_i w_i - rate_j w_j from i to j."""
+def _reference_dw(w, rate, nb, wfull, band):
+    """Readable twin: every face once, the flow rate_i w_i - rate_j w_j from i to j, times
+    the receiver's room min(1, max(0, (wfull - w_receiver) / band))."""
     dw = np.zeros_like(w)
     for i in range(w.size):
         for j in nb[i]:
             if j > i:
                 flow = rate[i] * w[i] - rate[j] * w[j]
+                recv = j if flow > 0 else i
+                flow *= min(1.0, max(0.0, (wfull - w[recv]) / band))
                 dw[i] -= flow
                 dw[j] += flow
     return dw
@@ -136,6 +139,20 @@ def test_heat_drives_mass_from_hot_to_cold_and_uniform_stays(pa):
     assert np.count_nonzero(dw) == len(nbs) + 1
 
 
+def test_a_full_column_takes_no_more_mass(pa):
+    """A column whose free height L + h (1 - w) is down to one bead diameter gets nothing."""
+    m = geometry(12, pa.container_radius).n_columns
+    w = np.ones(m)
+    w[40] = 1.0 + (pa.L - pa.bead_diameter) / pa.h
+    rate = np.full(m, 0.1)
+    rate[40] = 0.0
+    geo, dw, _, _ = _pass(pa, w, rate)
+    assert dw[40] == 0.0
+    w[40] -= 0.5 * pa.bead_diameter / pa.h  # half a bead layer of room: half the inflow
+    geo, dw, _, _ = _pass(pa, w, rate)
+    assert dw[40] == pytest.approx(0.5 * 0.1 * 4)
+
+
 def test_a_run_conserves_mass_to_round_off_and_moves_it(pa):
     lp = LatticeParams(size=16)
     run = run_lattice(pa, 50.0, 17.3, lp, cycles=30, init="phases", seed=5, k=2)
@@ -143,6 +160,7 @@ def test_a_run_conserves_mass_to_round_off_and_moves_it(pa):
     assert abs(w.sum() - w.size) < 1e-11 * w.size
     assert np.ptp(w) > 1e-3  # it did move
     assert np.all(w > 0.0)
+    assert np.all(pa.L + pa.h * (1.0 - w) > 0.5 * pa.bead_diameter)  # never overfilled
     assert run.strobe_mass.shape == run.strobe.shape
 
 

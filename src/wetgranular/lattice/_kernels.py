@@ -84,7 +84,9 @@ C_MU = 14  # sliding friction coefficient of the stretched face bonds
 C_VREG = 15  # friction regularisation speed (g/omega)
 C_RECONTACT = 16  # height difference at which a broken face bond re-forms (g/omega^2)
 C_RMAX = 17  # largest share of a column's mass crossing one face in one step
-N_COUPLING = 18
+C_WFULL = 18  # mass of a column whose free height is one bead diameter: 1 + (L - d) / h
+C_WBAND = 19  # one bead layer in units of w, d / h: inflow fades over it below C_WFULL
+N_COUPLING = 20
 
 # modes
 STUCK = 0
@@ -195,18 +197,37 @@ def _column_force(i, z, v, nb, w, bond, c):
 
 
 @jit
-def _face_flux(i, j, w, rate):
+def _room(wr, c):
+    """Share of an inflow a column of mass ``wr`` accepts: 1, fading to 0 at one bead of space.
+
+    The receiving column's free height ``L + h (1 - w)`` cannot fall below a bead diameter:
+    over the last bead layer before that (``C_WFULL - C_WBAND < w < C_WFULL``) the inflow
+    fades linearly to zero.
+    """
+    x = (c[C_WFULL] - wr) / c[C_WBAND]
+    if x >= 1.0:
+        return 1.0
+    return x if x > 0.0 else 0.0
+
+
+@jit
+def _face_flux(i, j, w, rate, c):
     """Mass (in reference column masses) leaving column i through the face to j in a step.
 
     ``rate[i] w[i] - rate[j] w[j]`` with ``rate = int D dt / a^2`` of the step: the grains of
     each side random-walk across the face with their own self-diffusion coefficient
     (Fokker-Planck form ``dw/dt = laplacian(D w) / a^2``), so mass goes from the hotter to
-    the colder side and from the thicker to the thinner one.  Exactly antisymmetric in
-    (i, j); zero at the side wall.
+    the colder side and from the thicker to the thinner one; times the receiver's room
+    (:func:`_room`).  Exactly antisymmetric in (i, j); zero at the side wall.
     """
     if j < 0:
         return 0.0
-    return rate[i] * w[i] - rate[j] * w[j]
+    flow = rate[i] * w[i] - rate[j] * w[j]
+    if flow > 0.0:
+        return flow * _room(w[j], c)
+    if flow < 0.0:
+        return flow * _room(w[i], c)
+    return flow
 
 
 @jit
@@ -268,8 +289,8 @@ def coupling_pass(z, v, nb, imp, mob, acc, c, w, rate, dw, bond, dzp):
                     bond[i, q] = bond_state(bond[i, q], dz, dzp[i, q], c)
                     dzp[i, q] = dz
             dw[i] = -(
-                (_face_flux(i, nb[i, 0], w, rate) + _face_flux(i, nb[i, 1], w, rate))
-                + (_face_flux(i, nb[i, 2], w, rate) + _face_flux(i, nb[i, 3], w, rate))
+                (_face_flux(i, nb[i, 0], w, rate, c) + _face_flux(i, nb[i, 1], w, rate, c))
+                + (_face_flux(i, nb[i, 2], w, rate, c) + _face_flux(i, nb[i, 3], w, rate, c))
             )
         acc[i] = _column_force(i, z, v, nb, w, bond, c)
         if gain > 0.0:

@@ -183,6 +183,8 @@ def coupling_record(params: Params, lp: LatticeParams, f: float) -> np.ndarray:
         c[kn.C_VREG] = 4.0 * lp.bond_friction * c[kn.C_KS] * c[kn.C_D] * h
         c[kn.C_RECONTACT] = lp.recontact_distance(params) / ell
         c[kn.C_RMAX] = RATE_MAX
+        c[kn.C_WFULL] = 1.0 + (params.L - params.bead_diameter) / params.h
+        c[kn.C_WBAND] = params.bead_diameter / params.h
     return c
 
 
