@@ -115,6 +115,11 @@ def cmd_lid(a) -> None:
             con = planted_contrast(r, max(per, 2))
             st = np.asarray(r.strobe[-max(per, 2) :], dtype=float)
             spread = float(np.max(np.std(st, axis=1))) / P.L
+            # the same point from random phases of the period-p orbit
+            rp = run_lattice(P, f, g, lp, cycles=cycles, init="phases", k=max(per, 2), seed=1)
+            sp_ = np.asarray(rp.strobe[-max(per, 2) :], dtype=float)
+            spread_p = float(np.max(np.std(sp_, axis=1))) / P.L
+            ds_p = float(domain_sizes(rp, max(per, 2), [cycles - 1])[0])
             rows.append(
                 {
                     "f_hz": f,
@@ -126,7 +131,9 @@ def cmd_lid(a) -> None:
                     "contrast_end": float(con[-1]),
                     "spread_end_over_L": spread,
                     "mass_range_end": float(np.ptp(r.state.w)),
-                    "cpu_s": r.wall_time,
+                    "phases_spread_end_over_L": spread_p,
+                    "phases_domain_size_end_m": ds_p,
+                    "cpu_s": r.wall_time + rp.wall_time,
                 }
             )
             curves[(f, g)] = con
@@ -135,7 +142,11 @@ def cmd_lid(a) -> None:
     for j, f in enumerate(lines):
         rr = [r for r in rows if r["f_hz"] == f]
         g = [r["gamma"] for r in rr]
-        ax[j].semilogy(g, [max(r["spread_end_over_L"], 1e-9) for r in rr], "o-", label="end")
+        ax[j].semilogy(
+            g, [max(r["spread_end_over_L"], 1e-9) for r in rr], "o-", label="planted kink"
+        )
+        ax[j].semilogy(g, [max(r["phases_spread_end_over_L"], 1e-9) for r in rr], "s--",
+                       label="random phases")  # fmt: skip
         for r in rr:
             ax[j].annotate(f"{r['model_period']}{r['model_class']}", (r["gamma"],
                            max(r["spread_end_over_L"], 1e-9)), fontsize=6,
@@ -144,7 +155,8 @@ def cmd_lid(a) -> None:
         ax[j].axvline(lid - 0.5, color="k", lw=0.6, ls=":")
         ax[j].set_xlabel("\u0393")
         ax[j].set_ylabel("height spread after the run / (H - h)")
-        ax[j].set_title(f"{f:g} Hz: planted kink, {cycles} cycles (dotted: lid line)", fontsize=7)
+        ax[j].set_title(f"{f:g} Hz, {cycles} cycles (dotted: lid line)", fontsize=7)
+        ax[j].legend(fontsize=6)
     _save(fig, Path(a.out), "lid", {"size": size, "cycles": cycles, "rows": rows})
 
 
