@@ -240,7 +240,7 @@ def _fit(g: np.ndarray, y: np.ndarray) -> dict:
 
 def cmd_p3(a) -> None:
     """Rotation frequency against Gamma at 70 Hz (three-sector start and random phases)."""
-    gs = np.array([20.5, 21.0, 21.75, 22.5, 23.25, 24.0, 24.75, 25.5])
+    gs = np.array([21.0, 21.75, 22.5, 23.25, 24.0, 24.75, 25.5])  # all period 3, class II
     size, cycles = a.size or 48, a.cycles or 300
     lp = LatticeParams(size=size)
     data = {"size": size, "cycles": cycles, "gammas": gs.tolist()}
