@@ -61,10 +61,12 @@ def test_zero_coupling_column_follows_the_event_driven_model(pa, f, gamma, mech)
     assert np.max(np.abs(run.strobe[:, 0] - ref)) < 5e-8
 
 
-def test_instant_rupture_zero_coupling(pa):
+@pytest.mark.parametrize("mech", list(ZEROS))
+def test_instant_rupture_zero_coupling(pa, mech):
     p = wg.preset("A", rupture="instant")
     ref = wg.periodicity(p, 60.0, 10.0)
-    run = run_lattice(p, 60.0, 10.0, LatticeParams(size=6, **ZERO), cycles=30, init="phases", k=3)
+    lp = LatticeParams(size=6, **ZEROS[mech])
+    run = run_lattice(p, 60.0, 10.0, lp, cycles=30, init="phases", k=3)
     assert np.all(column_periods(run.strobe, tol=1e-7) == ref.attractor_period)
 
 

@@ -82,8 +82,10 @@ def test_cooling_and_diffusion_over_a_step_are_haffs_law_solved(pa):
 
 # ------------------------------------------------------------------ mass conservation
 def _reference_dw(w, rate, nb, wfull, band):
-    """Readable twin: every face once, the flow rate_i w_i - rate_j w_j from i to j, times
-    the receiver's room min(1, max(0, (wfull - w_receiver) / band))."""
+    """Readable twin: every face once, the flow rate_i w_i - rate_j w_j from i to j.
+
+    Times the receiver's room ``min(1, max(0, (wfull - w_receiver) / band))``.
+    """
     dw = np.zeros_like(w)
     for i in range(w.size):
         for j in nb[i]:
@@ -118,9 +120,9 @@ def test_mass_flow_conserves_mass_and_keeps_it_positive(seed, spread):
     w = np.exp(spread * rng.standard_normal(m))
     rate = rng.uniform(0.0, RATE_MAX, m) * (rng.random(m) < 0.5)
     geo, dw, _, _ = _pass(pa, w, rate)
-    np.testing.assert_allclose(
-        dw, _reference_dw(w, rate, geo.neighbours), rtol=0, atol=1e-12 * w.max()
-    )
+    wfull = 1.0 + (pa.L - pa.bead_diameter) / pa.h
+    ref = _reference_dw(w, rate, geo.neighbours, wfull, pa.bead_diameter / pa.h)
+    np.testing.assert_allclose(dw, ref, rtol=0, atol=1e-12 * w.max())
     assert abs(dw.sum()) <= 1e-13 * np.abs(dw).sum() + 1e-300
     assert np.all(w + dw >= 0.0)
 
