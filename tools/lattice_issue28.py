@@ -58,7 +58,7 @@ def planted_kink(size: int, shift: float) -> np.ndarray:
 # ---------------------------------------------------------------------------- variants
 def cmd_nu(a) -> None:
     """Planted period-2 kink at 50 Hz / 17.3: swing and drift against the agitated nu."""
-    nus = [0.5, 0.3, 0.2, 0.15, 0.1, 0.05]
+    nus = [0.5, 0.3, 0.2, 0.15, 0.13, 0.12, 0.11, 0.1, 0.05]
     size, cycles = a.size or 48, a.cycles or 120
     rows = []
     runs = {}
