@@ -679,7 +679,8 @@ def advance_pass(mode, wall, z, v, t0, hold, acc, mob, imp, codes, k, c, w, dw, 
 
     With mechanism ``transport`` the mass change ``dw`` of :func:`coupling_pass` is applied
     first (the column's free height ``L + h (1 - w)`` and cohesion ``n (1 - mob) / w``: the
-    same wall bridges hold a heavier column), and after the step the granular temperature
+    same wall bridges hold a heavier column; a column on or peeling off the lid keeps its
+    gap to the lid, its height ``z`` moves by ``-h dw``), and after the step the granular temperature
     and the next diffusion rate follow from :func:`cool_and_heat`.
     """
     m = z.shape[0]
@@ -699,6 +700,10 @@ def advance_pass(mode, wall, z, v, t0, hold, acc, mob, imp, codes, k, c, w, dw, 
             w[i] += dw[i]
             neff = neff / w[i]
             L = L0 + h0 * (1.0 - w[i])
+            if wall[i] == 1 and mode[i] != FLY:
+                # a layer held by (or peeling off) the lid keeps its gap to the lid: the
+                # grains it gained or lost move its lower surface
+                z[i] -= h0 * dw[i]
         md, wl, zi, vi, e, code = advance_column(
             mode[i], wall[i], z[i], v[i], t0, t1, hold[i], acc[i], neff, k, c, w0, w1, L
         )
