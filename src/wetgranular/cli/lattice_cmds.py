@@ -138,6 +138,15 @@ def lattice_cmd(
     fields: str = typer.Option("nc", "--fields", help="Field file format: nc or zarr."),
     camera_noise: str = typer.Option("0.03", "--camera-noise", help="Camera noise (0..1)."),
     force: bool = typer.Option(False, "--force", help="Run above the one-hour time cap."),
+    route: str = typer.Option(
+        "lattice",
+        "--route",
+        help="lattice (coupled columns) or cml (coupled impact maps, docs/lattice.md "
+        '"Coupled-map route").',
+    ),
+    coupling: str | None = typer.Option(
+        None, "--coupling", help="--route cml: impact-time coupling eps in [0, 1] [0.1]."
+    ),
 ) -> None:
     """Run the lattice of coupled bouncing columns and write figures, stacks, fields, summary.
 
@@ -156,6 +165,22 @@ def lattice_cmd(
 
     movie = movie.lower()
     fields = fields.lower()
+    route = route.lower()
+    if route not in ("lattice", "cml"):
+        raise InputError(f"route={route!r} is not allowed: lattice or cml")
+    if route == "lattice" and coupling is not None:
+        raise InputError(f"coupling={coupling!r} is not allowed with --route lattice: "
+                         "it is the impact-time coupling of --route cml")  # fmt: skip
+    if route == "cml":
+        given = [name for name, val in (
+            ("steps_per_cycle", steps_per_cycle), ("shear_stiffness", shear_stiffness),
+            ("shear_rupture_distance", shear_rupture_distance),
+            ("shear_damping", shear_damping), ("mobility_share", mobility_share),
+            ("mobility_time", mobility_time), ("mobility_max", mobility_max),
+        ) if val is not None]  # fmt: skip
+        if given:
+            raise InputError(f"{given[0]}={locals()[given[0]]!r} is not allowed with --route "
+                             "cml: it belongs to --route lattice")  # fmt: skip
     check_out(out, movie, fields)
     check_outputs(  # and its lock, for the whole run; never over an input
         [("out", out, None, "folder")],
@@ -185,6 +210,10 @@ def lattice_cmd(
         kw["strobe_phase"] = parse_phase("strobe_phase", strobe_phase, bare="rad", to="rad")
     lp = LatticeParams(**kw)
     ncyc = _int("cycles", cycles, 1)
+    if route == "cml":
+        _cml(params, fv, gv, lp, out, ncyc, init, k, seed, coupling, fields, json_out, force,
+             size, cycles)  # fmt: skip
+        return
     sd = _int("seed", seed, 0)
     kk = None if k is None else _int("k", k, 1)
     if kk is not None and kk > min(ncyc, 100):  # phases of a period-k orbit, seen in the run
@@ -213,6 +242,41 @@ def lattice_cmd(
     else:
         point = summary["model_point"]["attractor_period"]
         typer.echo(headline(summary, point) + f"; {paths['png']}")
+
+
+def _cml(params, fv, gv, lp, out, ncyc, init, k, seed, coupling, fields, json_out, force,
+         size_text, cycles_text) -> None:
+    """``wetgranular lattice --route cml``: the coupled-map lattice (docs/lattice.md)."""
+    from ..base.limits import check_budget
+    from ..lattice.cml_study import cml_study
+
+    eps = 0.1 if coupling is None else parse_float("coupling", coupling, "")
+    if not 0.0 <= eps <= 1.0:
+        raise InputError(f"coupling={coupling!r} is not allowed: a number in [0, 1]")
+    kk = None if k is None else _int("k", k, 1)
+    if kk is not None and kk > min(ncyc, 100):
+        raise InputError(f"k={k!r} is not allowed: an integer from 1 to {min(ncyc, 100)}")
+    sites = math.pi / 4.0 * lp.size**2
+    name = "size" if lp.size**2 / 16384.0 >= ncyc / 500.0 else "cycles"
+    check_budget(
+        name,
+        value={"size": size_text, "cycles": cycles_text}[name],
+        what=f"the coupled-map lattice of {sites:.3g} sites x {ncyc} cycles",
+        nbytes=lp.size**2 * (ncyc * 16.0 + 600.0),
+        seconds=sites * ncyc * 3e-5,
+        force=force,
+        hint="use a smaller --size or fewer --cycles",
+    )
+    init_arg: object = _load_init(init, lp.size) if init.lower().endswith(".npy") else init
+    summary = cml_study(
+        params, fv, gv, out, size=lp.size, coupling=eps, cycles=ncyc, init=init_arg, k=kk,
+        seed=_int("seed", seed, 0), strobe_phase=lp.strobe_phase, fields=fields,
+    )  # fmt: skip
+    if json_out:
+        echo_json(summary, "lattice", units={"coupling": "1"})
+    else:
+        point = summary["model_point"]["attractor_period"]
+        typer.echo("cml " + headline(summary, point) + f"; {summary['files']['png']}")
 
 
 def _shown(x: float | None, unit: str, scale: float = 1.0) -> str:
