@@ -51,7 +51,7 @@ def _last_impact_reference(K, w, T, t_end):
     return int(kinds[j] - EV_IMPACT_BOTTOM), float(taus[j]), kinds, taus, zs, vs
 
 
-@pytest.mark.parametrize("f, gamma", [(50.0, 17.3), (70.0, 22.0)])
+@pytest.mark.parametrize(("f", "gamma"), [(50.0, 17.3), (70.0, 22.0)])
 def test_zero_coupling_is_the_single_particle_map_per_site(f, gamma):
     K = cml_records(P, f, gamma)
     geo = geometry(8, P.container_radius)
@@ -163,7 +163,8 @@ def test_coupling_conserves_the_mean_and_obeys_a_maximum_principle(eps, seed):
     out = np.empty_like(T)
     ck.couple(T, geo.neighbours, eps, out)
     assert out.sum() == pytest.approx(T.sum(), rel=0, abs=1e-9 * geo.n_columns)
-    assert out.max() <= T.max() + 1e-12 and out.min() >= T.min() - 1e-12
+    assert out.max() <= T.max() + 1e-12
+    assert out.min() >= T.min() - 1e-12
 
 
 def test_coupling_is_the_discrete_laplacian():
@@ -181,7 +182,7 @@ def test_coupling_is_the_discrete_laplacian():
 
 
 @pytest.mark.parametrize(
-    "kw, name",
+    ("kw", "name"),
     [({"coupling": -0.1}, "coupling"), ({"coupling": 1.5}, "coupling"),
      ({"size": 2}, "size"), ({"cycles": 0}, "cycles"), ({"init": "swirl"}, "init")],
 )  # fmt: skip

@@ -69,19 +69,22 @@ def test_strobe_recovers_the_planted_period(k):
 def test_mobility_regions_swap_every_cycle_at_period_two():
     res = read_back(synthetic_movie(2))
     assert res["mobility_maps"].shape[0] == 6
-    assert res["mobility_r1"] < -0.8 and res["mobility_rk"] > 0.8
+    assert res["mobility_r1"] < -0.8
+    assert res["mobility_rk"] > 0.8
 
 
 def test_period_three_mobility_returns_after_three_cycles():
     res = read_back(synthetic_movie(3))
-    assert res["mobility_r1"] < 0 and res["mobility_rk"] > 0.8
+    assert res["mobility_r1"] < 0
+    assert res["mobility_rk"] > 0.8
 
 
 def test_swap_correlations_of_alternating_maps():
     base = np.random.default_rng(0).standard_normal((5, 5))
     maps = np.array([base * (-1) ** c for c in range(6)])
     r1, r2 = swap_correlations(maps, 2)
-    assert r1 == pytest.approx(-1.0) and r2 == pytest.approx(1.0)
+    assert r1 == pytest.approx(-1.0)
+    assert r2 == pytest.approx(1.0)
 
 
 def test_render_still_column_is_identical_and_moved_column_is_not():
@@ -110,10 +113,12 @@ def test_cml_run_and_its_field_file_read_back_with_period_two(tmp_path):
     assert read_back(mv)["strobe_k"] == 2
     path = write_cml_fields(run, tmp_path / "fields.nc")
     mf = movie_from_fields(path)
-    assert mf.route == "cml" and mf.frames_per_cycle == run.frames_per_cycle
+    assert mf.route == "cml"
+    assert mf.frames_per_cycle == run.frames_per_cycle
     np.testing.assert_allclose(mf.strobe, mv.strobe, rtol=1e-6, equal_nan=True)
     res = read_back(mf)
-    assert res["strobe_k"] == 2 and res["mobility_r1"] < 0 < res["mobility_rk"]
+    assert res["strobe_k"] == 2
+    assert res["mobility_r1"] < 0 < res["mobility_rk"]
 
 
 def test_lattice_route_run_and_field_file_read_back(tmp_path):
@@ -124,7 +129,8 @@ def test_lattice_route_run_and_field_file_read_back(tmp_path):
     lp = LatticeParams(size=8, shear_stiffness=0.0, shear_damping=0.0, mobility_share=0.0)
     run = run_lattice(P, 50.0, 17.3, lp, cycles=14, init="kink", k=2)
     mv = movie_from_run(run)
-    assert mv.route == "lattice" and read_back(mv, px=6)["strobe_k"] == 2
+    assert mv.route == "lattice"
+    assert read_back(mv, px=6)["strobe_k"] == 2
     paths = write_outputs(run, analyse(run, 2), tmp_path / "o")
     mf = movie_from_fields(paths["fields"])
     assert mf.frames_per_cycle == lp.frames_per_cycle

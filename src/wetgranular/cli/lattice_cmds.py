@@ -244,8 +244,23 @@ def lattice_cmd(
         typer.echo(headline(summary, point) + f"; {paths['png']}")
 
 
-def _cml(params, fv, gv, lp, out, ncyc, init, k, seed, coupling, fields, json_out, force,
-         size_text, cycles_text) -> None:
+def _cml(
+    params,
+    fv,
+    gv,
+    lp,
+    out,
+    ncyc,
+    init,
+    k,
+    seed,
+    coupling,
+    fields,
+    json_out,
+    force,
+    size_text,
+    cycles_text,
+) -> None:
     """``wetgranular lattice --route cml``: the coupled-map lattice (docs/lattice.md)."""
     from ..base.limits import check_budget
     from ..lattice.cml_study import cml_study

@@ -5,10 +5,17 @@ model.md section 3 (stick, rupture with the bridge law, flight, completely inela
 on bottom and lid); neighbours are coupled by the cohesive shear force of the liquid bridges
 on their shared face (which vanishes beyond a rupture height difference: the kink) and by
 an extra mobility after a neighbour's impact.  See docs/lattice.md.
+
+A second route, :func:`run_cml`, is the coupled-map form of the same physics: every site is
+the single-particle impact map, neighbours are coupled by a diffusion of their impact times
+(docs/lattice.md, "Coupled-map route").  :mod:`~wetgranular.lattice.readout` renders the
+height field of either route as camera stacks for the experiment's ``strobe`` and
+``mobility`` (:func:`movie_from_run`, :func:`movie_from_fields`, :func:`read_back`).
 """
 
 from __future__ import annotations
 
+from .cml import CmlRun, run_cml
 from .model import (
     INITS,
     Geometry,
@@ -21,10 +28,13 @@ from .model import (
     run_lattice,
 )
 from .params import LatticeParams, bridge_work
+from .readout import LatticeMovie, movie_from_fields, movie_from_run, read_back
 
 __all__ = [
+    "CmlRun",
     "INITS",
     "Geometry",
+    "LatticeMovie",
     "LatticeParams",
     "LatticeRun",
     "LatticeState",
@@ -32,6 +42,10 @@ __all__ = [
     "coupling_record",
     "geometry",
     "initial_state",
+    "movie_from_fields",
+    "movie_from_run",
+    "read_back",
     "records",
+    "run_cml",
     "run_lattice",
 ]

@@ -58,7 +58,9 @@ def write_cml_fields(run: CmlRun, path: str | os.PathLike, fields: str = "nc") -
     ds["impact_time"] = (("y", "x"), run.geo.to_grid(run.state.impact / omega))
     ds["impact_time"].attrs.update(units="s", long_name="time of the last impact")
     ds["impact_wall"] = (("y", "x"), run.geo.to_grid(run.state.wall.astype(float)))
-    ds["impact_wall"].attrs.update(units="1", long_name="wall of the last impact (0 bottom, 1 lid)")
+    ds["impact_wall"].attrs.update(
+        units="1", long_name="wall of the last impact (0 bottom, 1 lid)"
+    )
     ds["cycle"].attrs.update(units="cycle", long_name="drive cycle")
     ds["x"].attrs.update(units="m", long_name="x of the site centre")
     ds["y"].attrs.update(units="m", long_name="y of the site centre")

@@ -90,8 +90,11 @@ class LatticeMovie:
 
 
 def movie_from_run(run: Any) -> LatticeMovie:
-    """The :class:`LatticeMovie` of a :class:`~wetgranular.lattice.model.LatticeRun` or
-    :class:`~wetgranular.lattice.cml.CmlRun`."""
+    """The :class:`LatticeMovie` of a lattice run of either route.
+
+    ``run`` is a :class:`~wetgranular.lattice.model.LatticeRun` or a
+    :class:`~wetgranular.lattice.cml.CmlRun`.
+    """
     route = getattr(run, "route", "lattice")
     fpc = run.frames_per_cycle if route == "cml" else run.lattice.frames_per_cycle
     phase = run.geo.to_grid(np.asarray(run.phase_frames, dtype=float))
@@ -300,7 +303,11 @@ def read_back(
     P = max(1, min(max_period, cam.shape[0] - 1))
     k, conf = strobe_period(cam, P)
     bead_px = max(1, int(round(px * movie.bead_diameter / movie.spacing)))
-    res: dict[str, Any] = {"strobe_k": int(k), "strobe_confidence": float(conf), "bead_px": bead_px}
+    res: dict[str, Any] = {
+        "strobe_k": int(k),
+        "strobe_confidence": float(conf),
+        "bead_px": bead_px,
+    }
     if movie.phase.shape[0] >= 2 * movie.frames_per_cycle:
         pc = render(movie.phase, noise=noise, rng=1, **kw)
         maps = mobility_stack(
