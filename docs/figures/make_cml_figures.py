@@ -239,7 +239,24 @@ def m3():
             fit[str(eps)] = {"slope_hz_per_gamma": coef[0], "slope_err": math.sqrt(cov[0, 0]),
                              "intercept_hz": coef[1], "intercept_err": math.sqrt(cov[1, 1]),
                              "n": len(sel)}  # fmt: skip
-    _save("m3", {"rows": rows, "fit": fit})
+    cgle = {}
+    try:  # the CGLE simulator's three-armed spiral at the same k, for sign and size
+        from wetgranular.patterns import PatternParams, simulate
+
+        pp = PatternParams.default(3, seed=1).replace(
+            grid_size=128, box=54.0, radius=23.0, init="vortex", t_end=200.0
+        )
+        t = time.process_time()
+        res = simulate(pp)
+        cgle = {key: res.summary.get(key) for key in (
+            "rotation_frequency", "rotation_frequency_per_cycle", "n_tips",
+            "rotation_frequencies")}  # fmt: skip
+        cgle["cycle_time_tau"] = pp.cycle_time
+        cgle["cpu_s"] = time.process_time() - t
+        print("cgle", cgle, flush=True)
+    except Exception as exc:  # noqa: BLE001
+        cgle = {"error": repr(exc)}
+    _save("m3", {"rows": rows, "fit": fit, "cgle": cgle})
     print(fit)
     from wetgranular.plotting.figure import close_figure, new_figure, save_figure
 
