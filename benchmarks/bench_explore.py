@@ -1,20 +1,30 @@
-"""Explorer latency: parameter change -> coarse and full diagram, click -> trajectory panel.
+"""Explorer latency: parameter change -> coarse and full diagram, click -> orbit panels.
 
-Measured in one run against the equivalent library calls and CLI commands:
+Measured in one run, against the library calls and CLI commands that give the same result,
+on two requested grids: the CLI's default 201 x 601 (coarse pass 101 x 301) and 201 x 301
+(coarse pass 101 x 151, the grid of the browser test and of issue 27's "full 201 x 301"):
 
-* **parameter change**: a new mass typed into the page's field (``Explorer`` driven from
-  Python, no browser) until the coarse diagram (101 x 301 cells, every second cell of the
-  requested grid) is drawn, and until the requested grid (the CLI's default 201 x 601) is
-  drawn.  References: ``wg.diagram`` on the coarse and the full grid, and
-  ``wetgranular diagram --mass M --f 20:120:0.5 --gamma 0:30:0.05 --quiet`` (a new process).
-* **click**: ``Explorer.tap`` on a cell until the point table and the trajectory panel's data
-  are set.  References: ``wg.periodicity`` + ``wg.trajectory`` of the same cell, and
-  ``wetgranular trajectory --f F --gamma G --cycles C --out t.png`` (a new process).
-* **in the browser** (when headless Chromium is installed): the same actions typed and
-  clicked in the served page, until the page holds the new image / trajectory title.
+* **redraw, page driven from Python** (no browser): a new mass typed into the page's field
+  until the coarse diagram is drawn, and until the requested grid is drawn; wall and CPU
+  seconds (``time.process_time``: all threads of this process, so the sweep's too).
+* **its parts**: *compute*, ``wg.diagram`` on the coarse and on the full grid (wall, CPU);
+  *draw*, the page's redraw of a published diagram (image and hover columns, overlays,
+  legend); *serialise*, Bokeh's PATCH-DOC message of that redraw (what the server sends:
+  JSON plus binary buffers) with its size.
+* **redraw in headless Chromium** (when installed): the served page, the mass typed; the
+  time is taken in the page (``Date.now()`` when the image source's data changes), so the
+  polling of the test driver is not counted; the server's CPU seconds over the same time
+  (psutil), and the canvas repaint measured in the page.
+* **click**: ``Explorer.tap`` until the point table, the trajectory and the bifurcation strip
+  are set; references ``wg.periodicity`` + ``wg.trajectory`` of the cell and
+  ``wetgranular trajectory --out`` (a new process).
+* **click over many calls** (``--clicks N``, default 1000): the same tap N times in one
+  process over a few cells; the median of the first and of the last 100 (wall and CPU) and
+  their ratio: the click path must not slow down (issue 27).
 
-Targets of issue 15: coarse diagram <= 1 s, click -> trajectory <= 0.3 s.
-Run: ``python benchmarks/bench_explore.py [--repeat 5] [--no-browser]``.
+Targets (issue 27, quiet machine): coarse redraw <= 1 s, full 201 x 301 redraw <= 5 s; click
+<= 0.3 s (issue 15).  On a shared machine quote the CPU seconds and the ratios.
+Run: ``python benchmarks/bench_explore.py [--repeat 5] [--no-browser] [--clicks 1000]``.
 """
 
 from __future__ import annotations
@@ -32,13 +42,15 @@ sys.path.insert(0, str(Path(__file__).parent))
 from _util import median_time  # noqa: E402
 
 import wetgranular as wg  # noqa: E402
+from wetgranular.base.units import parse_range  # noqa: E402
 from wetgranular.explore import make_session  # noqa: E402
 from wetgranular.explore.app import Explorer  # noqa: E402
-from wetgranular.explore.session import coarse_axes  # noqa: E402
+from wetgranular.explore.session import Shown, coarse_axes  # noqa: E402
 
-F_TEXT, G_TEXT = "20:120:0.5", "0:30:0.05"
+GRIDS = [("20:120:0.5", "0:30:0.05"), ("20:120:0.5", "0:30:0.1")]
 CELLS = [(60.0, 20.0), (40.0, 12.0), (90.0, 25.0), (30.0, 8.0), (75.0, 16.0)]
 CLI = [sys.executable, "-m", "wetgranular"]
+med = statistics.median
 
 
 def wait(cond, timeout=600.0, poll=0.002):
@@ -50,12 +62,19 @@ def wait(cond, timeout=600.0, poll=0.002):
     return time.perf_counter()
 
 
-def page_latency(page: Explorer, masses: list[str]) -> tuple[list[float], list[float]]:
-    """(coarse, full) seconds from a mass typed into the field to the diagram drawn."""
+def timed(fn):
+    """(result, wall s, CPU s of the process) of ``fn()``."""
+    w, c = time.perf_counter(), time.process_time()
+    r = fn()
+    return r, time.perf_counter() - w, time.process_time() - c
+
+
+def page_latency(page: Explorer, masses: list[str]) -> dict[str, list[float]]:
+    """Wall and CPU seconds from a mass typed into the field to the coarse / full drawing."""
     s = page.session
-    coarse, full = [], []
+    out: dict[str, list[float]] = {"coarse": [], "full": [], "coarse_cpu": [], "full_cpu": []}
     for m in masses:
-        t0 = time.perf_counter()
+        c0, t0 = time.process_time(), time.perf_counter()
         page.inputs["mass"].value = m
         mass = wg.preset("A", mass=m).mass
 
@@ -69,9 +88,37 @@ def page_latency(page: Explorer, masses: list[str]) -> tuple[list[float], list[f
                 and page._shown_id == id(sh)
             )
 
-        coarse.append(wait(lambda: drawn(False)) - t0)  # the first new diagram drawn
-        full.append(wait(lambda: drawn(True)) - t0)
-    return coarse, full
+        out["coarse"].append(wait(lambda: drawn(False)) - t0)  # the first new diagram drawn
+        out["coarse_cpu"].append(time.process_time() - c0)
+        out["full"].append(wait(lambda: drawn(True)) - t0)
+        out["full_cpu"].append(time.process_time() - c0)
+    return out
+
+
+def draw_cost(page: Explorer, datasets, params, repeat: int) -> tuple[float, float, int]:
+    """Median (draw s, serialise s, message bytes) of redrawing published diagrams.
+
+    The page's layout is put in a Bokeh document; its change events of one redraw become
+    the PATCH-DOC message the server would send (JSON and binary buffers).
+    """
+    from bokeh.document import Document
+    from bokeh.protocol import Protocol
+
+    doc = Document()
+    doc.add_root(page.layout.get_root(doc))
+    events: list = []
+    doc.on_change(events.append)
+    proto = Protocol()
+    draws, sers, sizes = [], [], []
+    for i in range(repeat):
+        events.clear()
+        shown = Shown(datasets[i % len(datasets)], params, False, 0.0, 10_000 + i)
+        _, t, _ = timed(lambda sh=shown: page._draw_diagram(sh))
+        msg, ts, _ = timed(lambda: proto.create("PATCH-DOC", list(events)))
+        draws.append(t)
+        sers.append(ts)
+        sizes.append(len(msg.content_json) + sum(len(b.to_bytes()) for b in msg.buffers))
+    return med(draws), med(sers), int(med(sizes))
 
 
 def click_latency(page: Explorer, cells) -> list[float]:
@@ -83,20 +130,46 @@ def click_latency(page: Explorer, cells) -> list[float]:
     return out
 
 
+def many_clicks(page: Explorer, n: int) -> tuple[list[float], list[float]]:
+    """Wall and CPU seconds of each of ``n`` taps (over the cells of CELLS, in turn)."""
+    walls, cpus = [], []
+    for i in range(n):
+        f, g = CELLS[i % len(CELLS)]
+        w, c = time.perf_counter(), time.process_time()
+        page.tap(f, g)
+        walls.append(time.perf_counter() - w)
+        cpus.append(time.process_time() - c)
+    return walls, cpus
+
+
 def cli_seconds(args: list[str], repeat: int) -> float:
     ts = []
     for _ in range(repeat):
         t0 = time.perf_counter()
         subprocess.run(CLI + args, check=True, capture_output=True)
         ts.append(time.perf_counter() - t0)
-    return statistics.median(ts)
+    return med(ts)
 
 
-def browser_latency(repeat: int) -> dict[str, float] | None:
+# in the page: the time of every change of the diagram image's data, and of every repaint
+_LISTEN = """
+window.wgT = []; window.wgR = [];
+const m = Bokeh.documents[0].get_model_by_name('diagram_image');
+m.connect(m.change, () => window.wgT.push([Date.now(), m.data.image[0].length]));
+const v = viewOf('diagram'); const paint = v.paint.bind(v);
+v.paint = function (...a) {
+  const t0 = performance.now(); const r = paint(...a);
+  window.wgR.push(performance.now() - t0); return r;
+};
+"""
+
+
+def browser_latency(f_text: str, g_text: str, repeat: int, cells) -> dict | None:
     """Medians measured in headless Chromium on a served page, or None without a browser."""
     sys.path.insert(0, str(Path(__file__).parents[1] / "tests" / "explore"))
     try:
         import browser as B  # the browser tests' helpers
+        import psutil
     except ImportError:
         return None
     if B.find_browser() is None:
@@ -106,15 +179,23 @@ def browser_latency(repeat: int) -> dict[str, float] | None:
     with socket.socket() as sk:
         sk.bind(("127.0.0.1", 0))
         port = sk.getsockname()[1]
-    cmd = CLI + ["explore", "--port", str(port), "--no-browser", "--f", F_TEXT, "--gamma", G_TEXT]
+    cmd = CLI + ["explore", "--port", str(port), "--no-browser", "--f", f_text, "--gamma", g_text]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    url = f"http://127.0.0.1:{port}/"
+    server = psutil.Process(proc.pid)
+    fa = parse_range("f", f_text, "Hz")
+    ga = parse_range("gamma", g_text)
+    fc, gc = coarse_axes(fa, ga)
+    full_n, coarse_n = fa.size * ga.size, fc.size * gc.size
     d = None
+
+    def cpu():
+        t = server.cpu_times()
+        return t.user + t.system
+
     try:
         wait(lambda: _reachable(port), timeout=120, poll=0.3)
         d = B.start_driver(B.fresh_profile())
-        d.get(url)
-        full_n = 201 * 601
+        d.get(f"http://127.0.0.1:{port}/")
 
         def size():
             try:
@@ -122,17 +203,28 @@ def browser_latency(repeat: int) -> dict[str, float] | None:
             except Exception:  # noqa: BLE001 - page still loading
                 return (0, 0)
 
-        wait(lambda: size()[0] == full_n and _idle(B, d), timeout=600, poll=0.05)
-        res: dict[str, list[float]] = {"coarse": [], "full": [], "click": []}
+        wait(lambda: size()[0] == full_n and _idle(B, d), timeout=600, poll=0.2)
+        time.sleep(0.5)
+        B.js(d, _LISTEN)
+        res: dict[str, list[float]] = {k: [] for k in ("coarse", "full", "cpu", "click")}
         for i in range(repeat):
-            before = size()
             inp = B.field_input(d, "mass")
             inp.clear()
-            t0 = time.perf_counter()
+            time.sleep(0.3)
+            n0 = len(B.js(d, "return window.wgT;"))
+            c0, t0 = cpu(), time.time()
             inp.send_keys(f"{95 + 3 * i} g\n")
-            res["coarse"].append(wait(lambda b=before: size() != b, poll=0.01) - t0)
-            res["full"].append(wait(lambda: size()[0] == full_n and _idle(B, d), poll=0.01) - t0)
-        for f, g in CELLS[:repeat]:
+            wait(lambda n0=n0: any(x[1] == full_n for x in B.js(d, "return window.wgT;")[n0:]),
+                 poll=0.05)  # fmt: skip
+            res["cpu"].append(cpu() - c0)
+            new = B.js(d, "return window.wgT;")[n0:]
+            first = new[0][0] / 1e3
+            res["coarse"].append(first - t0)
+            res["full"].append(next(t for t, n in new if n == full_n) / 1e3 - t0)
+            if coarse_n == full_n or new[0][1] != coarse_n:
+                res["coarse"][-1] = float("nan")
+            wait(lambda: _idle(B, d), poll=0.05)
+        for f, g in cells[:repeat]:
             x, y = B.cell_position(d, f, g)
             want = f"f = {f:.0f}"  # the cell under the pointer (within a pixel)
             t0 = time.perf_counter()
@@ -146,7 +238,9 @@ def browser_latency(repeat: int) -> dict[str, float] | None:
                 )
                 - t0
             )
-        return {k: statistics.median(v) for k, v in res.items()}
+        out = {k: med(v) for k, v in res.items()}
+        out["paint_ms"] = med(B.js(d, "return window.wgR;") or [float("nan")])
+        return out
     finally:
         if d is not None:
             d.quit()
@@ -174,33 +268,67 @@ def _idle(B, d) -> bool:
     )
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--repeat", type=int, default=5)
-    ap.add_argument("--no-browser", action="store_true")
-    a = ap.parse_args()
-    r = a.repeat
-    print(
-        f"bench_explore: preset A (willett), grid {F_TEXT} Hz x {G_TEXT}; {os.cpu_count()} cores"
-    )
-
-    session = make_session(preset="A", f=F_TEXT, gamma=G_TEXT)
+def redraw_section(f_text: str, g_text: str, r: int, m0: int, browser: bool) -> Explorer:
+    session = make_session(preset="A", f=f_text, gamma=g_text)
     page = Explorer(session)
     assert session.wait(timeout=600)  # also warms the compiled kernels
     fa, ga = session.f, session.gamma
     fc, gc = coarse_axes(fa, ga)
-    print(f"requested grid {fa.size} x {ga.size} = {fa.size * ga.size} cells, "
+    print(f"\ngrid {f_text} Hz x {g_text}: {fa.size} x {ga.size} = {fa.size * ga.size} cells, "
           f"coarse pass {fc.size} x {gc.size} = {fc.size * gc.size} cells")  # fmt: skip
-
-    masses = [f"{100 + 2 * i} g" for i in range(r)]
-    coarse, full = page_latency(page, masses)
+    masses = [f"{m0 + 2 * i} g" for i in range(r)]
+    lat = page_latency(page, masses)
     p = wg.preset("A", mass=masses[-1])
-    lib_coarse = median_time(lambda: wg.diagram(p, fc, gc, progress=False), r)
-    lib_full = median_time(lambda: wg.diagram(p, fa, ga, progress=False), max(1, r // 2))
-    cli_full = cli_seconds(
-        ["diagram", "--mass", masses[-1], "--f", F_TEXT, "--gamma", G_TEXT, "--quiet"],
-        max(1, r // 2),
-    )
+    lib_c = [timed(lambda: wg.diagram(p, fc, gc, progress=False)) for _ in range(r)]
+    lib_f = [timed(lambda: wg.diagram(p, fa, ga, progress=False)) for _ in range(max(1, r // 2))]
+    ds_c, ds_f = lib_c[0][0], lib_f[0][0]
+    dc = draw_cost(page, [ds_c, session.shown.ds], p, r)
+    df = draw_cost(page, [ds_f, session.shown.ds], p, r)
+    cw, cc = med(x[1] for x in lib_c), med(x[2] for x in lib_c)
+    fw, fcpu = med(x[1] for x in lib_f), med(x[2] for x in lib_f)
+    print(f"parameter change -> diagram drawn (median of {r}; wall s, CPU s of the process)")
+    print(f"  page, coarse drawn            {med(lat['coarse']):7.3f} s  CPU "
+          f"{med(lat['coarse_cpu']):6.3f} s   (target <= 1 s)")  # fmt: skip
+    print(f"  page, full drawn              {med(lat['full']):7.3f} s  CPU "
+          f"{med(lat['full_cpu']):6.3f} s   (target <= 5 s for 201 x 301)")  # fmt: skip
+    print(f"  compute: wg.diagram coarse    {cw:7.3f} s  CPU {cc:6.3f} s   "
+          f"page/library {med(lat['coarse']) / cw:5.2f}")  # fmt: skip
+    print(f"  compute: wg.diagram full      {fw:7.3f} s  CPU {fcpu:6.3f} s   "
+          f"page-full/(coarse+full) {med(lat['full']) / (cw + fw):5.2f}")  # fmt: skip
+    print(f"  draw + serialise, coarse      {dc[0] * 1e3:6.1f} + {dc[1] * 1e3:5.1f} ms, "
+          f"message {dc[2] / 1e6:5.2f} MB")  # fmt: skip
+    print(f"  draw + serialise, full        {df[0] * 1e3:6.1f} + {df[1] * 1e3:5.1f} ms, "
+          f"message {df[2] / 1e6:5.2f} MB")  # fmt: skip
+    if browser:
+        b = browser_latency(f_text, g_text, min(r, len(CELLS)), CELLS)
+        if b is None:
+            print("  in the browser: skipped (no headless Chromium: apt-get install chromium "
+                  "chromium-driver)")  # fmt: skip
+        else:
+            print("  in headless Chromium (served page; times taken in the page; medians)")
+            print(f"    mass typed -> coarse image     {b['coarse']:7.3f} s")
+            print(f"    mass typed -> full image       {b['full']:7.3f} s  server CPU "
+                  f"{b['cpu']:6.3f} s")  # fmt: skip
+            print(f"    canvas repaint                 {b['paint_ms']:7.1f} ms")
+            print(f"    click -> trajectory title      {b['click']:7.3f} s")
+    return page
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--no-browser", action="store_true")
+    ap.add_argument("--clicks", type=int, default=1000, help="taps of the many-clicks loop")
+    a = ap.parse_args()
+    r = a.repeat
+    la = os.getloadavg()[0]
+    print(f"bench_explore: preset A (willett); {os.cpu_count()} cores, load average {la:.1f}")
+    pages = [
+        redraw_section(fx, gx, r, 100 + 20 * i, not a.no_browser)
+        for i, (fx, gx) in enumerate(GRIDS)
+    ]
+    page = pages[0]
+    session = page.session
 
     cells = (CELLS * (1 + r // len(CELLS)))[: max(r, len(CELLS))]
     page.tap(*cells[0])  # warm the trajectory path
@@ -208,7 +336,6 @@ def main() -> None:
     pm = session.shown.params
 
     def lib_click(f, g):
-        wg.periodicity(pm, f, g)
         res = wg.periodicity(pm, f, g)
         k = res.attractor_period or res.stick_period or 3
         wg.trajectory(pm, f, g, float(min(24, max(6, 2 * k))))
@@ -217,39 +344,28 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         f, g = cells[0]
         cli_traj = cli_seconds(
-            ["trajectory", "--mass", masses[-1], "--f", f"{f:g}", "--gamma", f"{g:g}",
+            ["trajectory", "--mass", "108 g", "--f", f"{f:g}", "--gamma", f"{g:g}",
              "--cycles", "8", "--out", str(Path(tmp) / "t.png")],
             max(1, r // 2),
         )  # fmt: skip
-
-    med = statistics.median
-    print()
-    print(f"parameter change -> diagram (median of {r})")
-    print(f"  page, coarse {fc.size}x{gc.size} drawn     {med(coarse):7.3f} s   (target <= 1 s)")
-    print(f"  library wg.diagram, coarse grid      {lib_coarse:7.3f} s   "
-          f"page/library {med(coarse) / lib_coarse:5.2f}")  # fmt: skip
-    print(f"  page, full {fa.size}x{ga.size} drawn       {med(full):7.3f} s")
-    print(f"  library wg.diagram, full grid        {lib_full:7.3f} s   "
-          f"page/library {med(full) / lib_full:5.2f}")  # fmt: skip
-    print(f"  CLI `wetgranular diagram` full grid  {cli_full:7.3f} s   "
-          f"CLI/page-coarse {cli_full / med(coarse):5.1f}x, CLI/page-full "
-          f"{cli_full / med(full):5.2f}")  # fmt: skip
-    print(f"click -> trajectory panel (median of {len(cells)} cells)")
-    print(f"  page tap                             {med(clicks):7.3f} s   (target <= 0.3 s)")
-    print(f"  library periodicity + trajectory     {med(lib_clicks):7.3f} s   "
+    parts = session.timings
+    print(f"\nclick -> point table, trajectory and strip (median of {len(cells)} cells)")
+    print(f"  page tap                      {med(clicks):7.3f} s   (target <= 0.3 s)")
+    for k in ("click_point", "click_trajectory", "click_strip"):
+        if k in parts:
+            print(f"    of which {k[6:]:<12}       {parts[k]:7.3f} s   (last click)")
+    print(f"  library periodicity + trajectory {med(lib_clicks):7.3f} s   "
           f"page/library {med(clicks) / med(lib_clicks):5.2f}")  # fmt: skip
-    print(f"  CLI `wetgranular trajectory --out`   {cli_traj:7.3f} s   "
+    print(f"  CLI `wetgranular trajectory --out` {cli_traj:7.3f} s   "
           f"CLI/page {cli_traj / med(clicks):5.1f}x")  # fmt: skip
-    if not a.no_browser:
-        b = browser_latency(min(r, len(CELLS)))
-        if b is None:
-            print("in the browser: skipped (no headless Chromium: apt-get install chromium "
-                  "chromium-driver)")  # fmt: skip
-        else:
-            print("in headless Chromium (served page, typed / clicked; medians)")
-            print(f"  mass typed -> new (coarse) image     {b['coarse']:7.3f} s")
-            print(f"  mass typed -> full image, idle       {b['full']:7.3f} s")
-            print(f"  click -> trajectory title            {b['click']:7.3f} s")
+    if a.clicks >= 200:
+        walls, cpus = many_clicks(page, a.clicks)
+        w0, w1 = med(walls[:100]), med(walls[-100:])
+        c0, c1 = med(cpus[:100]), med(cpus[-100:])
+        print(f"{a.clicks} taps in one process (cells in turn; medians of 100)")
+        print(f"  first 100: {w0 * 1e3:7.2f} ms wall, {c0 * 1e3:7.2f} ms CPU")
+        print(f"  last 100:  {w1 * 1e3:7.2f} ms wall, {c1 * 1e3:7.2f} ms CPU   "
+              f"last/first: wall {w1 / w0:5.2f}, CPU {c1 / c0:5.2f}")  # fmt: skip
 
 
 if __name__ == "__main__":

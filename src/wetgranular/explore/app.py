@@ -2,9 +2,11 @@
 
 All computing lives in :mod:`wetgranular.explore.session`; this module builds the widgets
 and figures, forwards user actions to the session and redraws what changed.  Redrawing
-happens in the page's own event loop, from a periodic callback that compares
-:attr:`Session.version` (the background sweeps never touch Bokeh models), so a running
-refinement never blocks the page.
+happens in the page's own event loop (the background sweeps never touch Bokeh models): every
+change of the session schedules one redraw on the page's next tick (several changes before
+it runs give one redraw), and a slow periodic callback comparing :attr:`Session.version`
+is kept as a safety net, so a running refinement never blocks the page and a published
+diagram is sent at once rather than at the next poll.
 
 Nothing the page sends is evaluated: field texts go to the same parsers as the CLI options,
 an uploaded states CSV to the observations parser; the only files read are the dataset given
@@ -29,6 +31,7 @@ from __future__ import annotations
 
 import html
 import logging
+import threading
 from typing import Any
 
 from .fields import field_specs
@@ -47,8 +50,8 @@ log = logging.getLogger(__name__)
 
 __all__ = ["Explorer", "POLL_MS"]
 
-#: Period of the redraw callback (ms).
-POLL_MS = 150
+#: Period of the safety-net redraw callback (ms); redraws are pushed by the session.
+POLL_MS = 500
 
 
 def _msg_html(text: str | None) -> str:
@@ -80,6 +83,9 @@ class Explorer:
         self._point_id: int | None = None
         self._onsets_id: int | None = None
         self._callback = None
+        self._doc = None  # the Bokeh document of the served page (set when it loads)
+        self._tick_pending = False
+        self._tick_lock = threading.Lock()
         s = session
         blank = _blank_dataset(s)
         ds0 = s.shown.ds if s.shown is not None else blank
@@ -200,13 +206,45 @@ class Explorer:
 
         if self._callback is None:
             self._callback = pn.state.add_periodic_callback(self.poll, period=POLL_MS)
-        if pn.state.curdoc is not None and pn.state.curdoc.session_context is not None:
+        doc = pn.state.curdoc
+        if doc is not None and doc.session_context is not None:
             pn.state.on_session_destroyed(self._closed)
+            self._doc = doc
+            self.session.on_change(self._push)
+
+    def _push(self) -> None:
+        """Schedule one redraw on the page's event loop (called from any thread).
+
+        ``Document.add_next_tick_callback`` is the one Bokeh call that is safe from another
+        thread; changes arriving before the redraw runs are drawn by that one redraw.
+        """
+        doc = self._doc
+        if doc is None:
+            return
+        with self._tick_lock:
+            if self._tick_pending:
+                return
+            self._tick_pending = True
+        try:
+            doc.add_next_tick_callback(self._tick)
+        except Exception:  # noqa: BLE001 - the document went away: the poll stops too
+            with self._tick_lock:
+                self._tick_pending = False
+            log.debug("redraw not scheduled", exc_info=True)
+
+    def _tick(self) -> None:
+        from panel.io.state import set_curdoc
+
+        with self._tick_lock:
+            self._tick_pending = False
+        with set_curdoc(self._doc):
+            self.poll()
 
     def _closed(self, session_context) -> None:  # Bokeh checks this exact signature
         """The tab went away: stop redrawing and stop its computations."""
         if self._callback is not None:
             self._callback.stop()
+        self._doc = None
         self.session.close()
 
     # ------------------------------------------------------------------ user actions
