@@ -19,8 +19,9 @@ on two requested grids: the CLI's default 201 x 601 (coarse pass 101 x 301) and 
   are set; references ``wg.periodicity`` + ``wg.trajectory`` of the cell and
   ``wetgranular trajectory --out`` (a new process).
 * **click over many calls** (``--clicks N``, default 1000): the same tap N times in one
-  process over a few cells; the median of the first and of the last 100 (wall and CPU) and
-  their ratio: the click path must not slow down (issue 27).
+  process over a few cells, the page in a Bokeh document whose change messages are built
+  after every tap as the server builds them; the median of the first and of the last 100
+  (wall and CPU) and their ratio: the click path must not slow down (issue 27).
 
 Targets (issue 27, quiet machine): coarse redraw <= 1 s, full 201 x 301 redraw <= 5 s; click
 <= 0.3 s (issue 15).  On a shared machine quote the CPU seconds and the ratios.
@@ -95,29 +96,40 @@ def page_latency(page: Explorer, masses: list[str]) -> dict[str, list[float]]:
     return out
 
 
-def draw_cost(page: Explorer, datasets, params, repeat: int) -> tuple[float, float, int]:
-    """Median (draw s, serialise s, message bytes) of redrawing published diagrams.
+class Served:
+    """The page's layout in a Bokeh document whose change events are sent as the server does.
 
-    The page's layout is put in a Bokeh document; its change events of one redraw become
-    the PATCH-DOC message the server would send (JSON and binary buffers).
+    :meth:`flush` turns the events since the last call into the PATCH-DOC message the server
+    would send (JSON and binary buffers) and drops them; returns (seconds, bytes).
     """
-    from bokeh.document import Document
-    from bokeh.protocol import Protocol
 
-    doc = Document()
-    doc.add_root(page.layout.get_root(doc))
-    events: list = []
-    doc.on_change(events.append)
-    proto = Protocol()
+    def __init__(self, page: Explorer) -> None:
+        from bokeh.document import Document
+        from bokeh.protocol import Protocol
+
+        self.doc = Document()
+        self.doc.add_root(page.layout.get_root(self.doc))
+        self.events: list = []
+        self.doc.on_change(self.events.append)
+        self.proto = Protocol()
+
+    def flush(self) -> tuple[float, int]:
+        msg, t, _ = timed(lambda: self.proto.create("PATCH-DOC", list(self.events)))
+        self.events.clear()
+        return t, len(msg.content_json) + sum(len(b.to_bytes()) for b in msg.buffers)
+
+
+def draw_cost(page: Explorer, served: Served, datasets, params, repeat: int):
+    """Median (draw s, serialise s, message bytes) of redrawing published diagrams."""
+    served.flush()
     draws, sers, sizes = [], [], []
     for i in range(repeat):
-        events.clear()
         shown = Shown(datasets[i % len(datasets)], params, False, 0.0, 10_000 + i)
         _, t, _ = timed(lambda sh=shown: page._draw_diagram(sh))
-        msg, ts, _ = timed(lambda: proto.create("PATCH-DOC", list(events)))
+        ts, size = served.flush()
         draws.append(t)
         sers.append(ts)
-        sizes.append(len(msg.content_json) + sum(len(b.to_bytes()) for b in msg.buffers))
+        sizes.append(size)
     return med(draws), med(sers), int(med(sizes))
 
 
@@ -130,13 +142,15 @@ def click_latency(page: Explorer, cells) -> list[float]:
     return out
 
 
-def many_clicks(page: Explorer, n: int) -> tuple[list[float], list[float]]:
-    """Wall and CPU seconds of each of ``n`` taps (over the cells of CELLS, in turn)."""
+def many_clicks(page: Explorer, served: Served, n: int) -> tuple[list[float], list[float]]:
+    """Wall and CPU seconds of each of ``n`` taps (cells of CELLS in turn), message included."""
     walls, cpus = [], []
+    served.flush()
     for i in range(n):
         f, g = CELLS[i % len(CELLS)]
         w, c = time.perf_counter(), time.process_time()
         page.tap(f, g)
+        served.flush()
         walls.append(time.perf_counter() - w)
         cpus.append(time.process_time() - c)
     return walls, cpus
@@ -282,8 +296,10 @@ def redraw_section(f_text: str, g_text: str, r: int, m0: int, browser: bool) -> 
     lib_c = [timed(lambda: wg.diagram(p, fc, gc, progress=False)) for _ in range(r)]
     lib_f = [timed(lambda: wg.diagram(p, fa, ga, progress=False)) for _ in range(max(1, r // 2))]
     ds_c, ds_f = lib_c[0][0], lib_f[0][0]
-    dc = draw_cost(page, [ds_c, session.shown.ds], p, r)
-    df = draw_cost(page, [ds_f, session.shown.ds], p, r)
+    served = Served(page)
+    dc = draw_cost(page, served, [ds_c, session.shown.ds], p, r)
+    df = draw_cost(page, served, [ds_f, session.shown.ds], p, r)
+    page.served = served
     cw, cc = med(x[1] for x in lib_c), med(x[2] for x in lib_c)
     fw, fcpu = med(x[1] for x in lib_f), med(x[2] for x in lib_f)
     print(f"parameter change -> diagram drawn (median of {r}; wall s, CPU s of the process)")
@@ -359,7 +375,7 @@ def main() -> None:
     print(f"  CLI `wetgranular trajectory --out` {cli_traj:7.3f} s   "
           f"CLI/page {cli_traj / med(clicks):5.1f}x")  # fmt: skip
     if a.clicks >= 200:
-        walls, cpus = many_clicks(page, a.clicks)
+        walls, cpus = many_clicks(page, page.served, a.clicks)
         w0, w1 = med(walls[:100]), med(walls[-100:])
         c0, c1 = med(cpus[:100]), med(cpus[-100:])
         print(f"{a.clicks} taps in one process (cells in turn; medians of 100)")

@@ -139,3 +139,72 @@ def test_explore_function_and_callable_package(small_ds, tmp_path):
     page2 = wg.explore(small_ds, mass="100 g")  # an override recomputes
     assert page2.session.params.mass == pytest.approx(0.1)
     assert page2.session.wait(timeout=300)
+
+
+# ---------------------------------------------------------------- attractors and observables
+OBS = ["flight_fraction", "lid_impact_velocity"]
+
+
+@pytest.fixture(scope="module")
+def orbit_ds():
+    """A `diagram --basins 4 --observables ...` dataset on a few cells (classes I and II)."""
+    params = wg.preset("A", rupture="instant")
+    f, gamma = np.array([40.0, 60.0]), np.array([8.0, 14.0, 20.0])
+    return wg.diagram(params, f, gamma, basins=4, observables=OBS, progress=False)
+
+
+def test_hover_shows_attractors_and_observables_of_the_dataset(orbit_ds, small_ds):
+    from wetgranular.explore.figures import hover_tooltips
+
+    page = Explorer(Session(wg.preset("A", rupture="instant"), [40.0, 60.0], [8.0, 14.0, 20.0],
+                            ds=orbit_ds))  # fmt: skip
+    data = page.sources["image"].data
+    # the page's columns are the dataset's cells (rows Gamma, columns f as the image)
+    np.testing.assert_array_equal(data["n_attractors"][0], orbit_ds["n_attractors"].values.T)
+    for name in OBS:
+        np.testing.assert_allclose(data[name][0], orbit_ds[name].values.T, rtol=1e-6)
+    assert (data["n_attractors"][0] >= 1).all()  # every cell has an attractor
+    tips = dict(page.fig.select_one({"name": "diagram_hover"}).tooltips)
+    assert tips["attractors"] == "@n_attractors{custom}"
+    assert tips["lid impact velocity [m/s]"] == "@lid_impact_velocity{custom}"
+    assert tips["flight fraction"] == "@flight_fraction{custom}"
+    # a plain diagram has neither
+    plain = diagram_data(small_ds)
+    assert "n_attractors" not in plain
+    assert "flight_fraction" not in plain
+    assert "attractors" not in dict(hover_tooltips(plain)[0])
+
+
+def test_recomputation_keeps_basins_and_observables(orbit_ds):
+    from wetgranular.explore import make_session
+
+    s = make_session(orbit_ds)
+    assert s.options == {"basins": 4, "max_attractors": 4, "observables": OBS}
+    assert not s.busy  # the dataset is shown as it is
+    page = Explorer(s)
+    page.inputs["mass"].value = "100 g"
+    assert s.wait(timeout=300)
+    page.poll()
+    ref = wg.diagram(s.params, orbit_ds["f"].values, orbit_ds["gamma"].values, basins=4,
+                     observables=OBS, progress=False)  # fmt: skip
+    for v in ("n_attractors", *OBS):
+        np.testing.assert_array_equal(s.shown.ds[v].values, ref[v].values)
+        np.testing.assert_allclose(
+            page.sources["image"].data[v][0], ref[v].values.T.astype(np.float32)
+        )
+
+
+def test_explorer_computes_observables_on_request_and_refuses_bad_ones():
+    from wetgranular.explore import make_session
+
+    s = make_session(preset="A", rupture="instant", f="40:60:20", gamma="8:20:6",
+                     observables="flight_fraction")  # fmt: skip
+    assert s.wait(timeout=300)
+    page = Explorer(s)
+    assert "flight fraction" in dict(page.fig.select_one({"name": "diagram_hover"}).tooltips)
+    frac = s.shown.ds["flight_fraction"].values
+    assert ((frac >= 0) & (frac <= 1)).all()
+    with pytest.raises(wg.InputError, match="observables"):
+        make_session(preset="A", f="40:60:20", gamma="8:20:6", observables="nope")
+    with pytest.raises(wg.InputError, match="n="):
+        make_session(preset="A", f="40:60:20", gamma="8:20:6", basins=0)

@@ -40,6 +40,8 @@ def make_session(
     gamma: Any = None,
     workers: int | None = None,
     source: str | None = None,
+    basins: int | None = None,
+    observables: Any = None,
     **overrides: Any,
 ):
     """Build the :class:`~wetgranular.explore.session.Session` of a page.
@@ -58,6 +60,12 @@ def make_session(
         Cores of the sweeps.
     source : str, optional
         Name of the dataset shown in the title.
+    basins : int, optional
+        Recompute with this many starts per cell (as ``diagram --basins``): the hover shows
+        the number of attractors.  Default: as the dataset was computed.
+    observables : True, str or list of str, optional
+        Recompute with these observables (as ``diagram --observables``; True or ``"all"``:
+        every one), shown in the hover.  Default: as the dataset was computed.
     **overrides
         Parameter values (``mass="90 g"``), as CLI options.
 
@@ -72,8 +80,9 @@ def make_session(
     from ..base.units import parse_range
     from ..model.presets import preset as load_preset
     from ..sweep.diagram import read_dataset
+    from ..sweep.orbits import check_orbit_options
     from ..sweep.regions import params_from_dataset
-    from .session import Session
+    from .session import Session, orbit_options
 
     if ds is not None and not hasattr(ds, "attrs"):
         source = source or str(ds)
@@ -97,9 +106,20 @@ def make_session(
     else:
         f0, g0 = parse_range("f", "20:120:0.5", "Hz"), parse_range("gamma", "0:30:0.05")
     fa, ga = axis(f, "f", "Hz", f0), axis(gamma, "gamma", "", g0)
-    session = Session(params, fa, ga, ds=ds, workers=workers, source=source)
+    opts = orbit_options(ds) if ds is not None else {}
+    if basins is not None or observables:
+        checked = check_orbit_options(
+            basins if basins is not None else opts.get("basins"),
+            opts.get("continuation"),
+            opts.get("continuation_axis", "gamma"),
+            observables if observables else opts.get("observables"),
+            opts.get("max_attractors", 4),
+        )
+        opts = {k: checked[k] for k in checked}
+    session = Session(params, fa, ga, ds=ds, workers=workers, source=source, options=opts)
     same = (
         ds is not None
+        and orbit_options(ds) == opts
         and params_from_dataset(ds).to_dict() == params.to_dict()
         and np.array_equal(fa, f0)
         and np.array_equal(ga, g0)

@@ -333,7 +333,14 @@ class Explorer:
         from ..plotting.diagram import diagram_colours
 
         ds = shown.ds
-        self.sources["image"].data = diagram_data(ds)
+        data = diagram_data(ds)
+        old = set(self.sources["image"].data)
+        self.sources["image"].data = data
+        if set(data) != old:  # a dataset with (or without) attractors / observables
+            from .figures import hover_tooltips
+
+            hover = self.fig.select_one({"name": "diagram_hover"})
+            hover.tooltips, hover.formatters = hover_tooltips(data)
         ov = overlay_data(ds, shown.params)
         self.sources["lid_model"].data = ov["lid_model"]
         self.sources["lid_analytic"].data = ov["lid_analytic"]

@@ -32,6 +32,8 @@ from ..plotting.diagram import LegendEntry, diagram_colours
 
 __all__ = [
     "diagram_data",
+    "extra_fields",
+    "hover_tooltips",
     "overlay_data",
     "trajectory_data",
     "legend_html",
@@ -74,7 +76,9 @@ def diagram_data(ds, max_period: int = 16) -> dict[str, list]:
         ``image`` (uint32 RGBA, shape (n_gamma, n_f)), ``x``, ``y``, ``dw``, ``dh`` (the
         image extent: cell edges, Hz and Gamma), and per cell ``state``, ``stick``,
         ``period``, ``cls`` (1 class I, 2 class II, 0 none), ``lyap`` (NaN when undefined)
-        and ``gt`` (Gamma~), each a one-element list as Bokeh's ColumnDataSource wants.
+        and ``gt`` (Gamma~), and one per :func:`extra_fields` entry of ``ds`` (by variable
+        name: ``n_attractors``, the observables in SI), each a one-element list as Bokeh's
+        ColumnDataSource wants.
     """
     f = np.asarray(ds["f"].values, dtype=float)
     g = np.asarray(ds["gamma"].values, dtype=float)
@@ -92,7 +96,7 @@ def diagram_data(ds, max_period: int = 16) -> dict[str, list]:
     def t(a, dtype=None):
         return np.ascontiguousarray(np.asarray(a, dtype=dtype).T)
 
-    return {
+    out = {
         "image": [_rgba(img)],
         "x": [float(f[0] - df)],
         "y": [float(g[0] - dg)],
@@ -105,6 +109,28 @@ def diagram_data(ds, max_period: int = 16) -> dict[str, list]:
         "lyap": [t(ds["lyapunov"].values, np.float32)],
         "gt": [t(gt, np.float32)],
     }
+    for name, _label, _unit in extra_fields(ds):
+        dtype = np.int16 if name == "n_attractors" else np.float32
+        out[name] = [t(ds[name].values, dtype)]
+    return out
+
+
+def extra_fields(ds) -> list[tuple[str, str, str]]:
+    """The hover fields a dataset has beyond the plain diagram: (variable, label, unit).
+
+    ``n_attractors`` (from ``diagram --basins``) and every observable
+    (:data:`~wetgranular.model.attractors.OBSERVABLE_UNITS`, from ``diagram --observables``)
+    that is a variable of ``ds`` on the (f, Gamma) grid, in that order.
+    """
+    from ..model.attractors import OBSERVABLE_UNITS
+
+    out = []
+    names = [("n_attractors", "1")] + [(n, u) for n, (u, _) in OBSERVABLE_UNITS.items()]
+    for name, unit in names:
+        if name in ds.data_vars and ds[name].dims == ("f", "gamma"):
+            label = "attractors" if name == "n_attractors" else name.replace("_", " ")
+            out.append((name, label, "" if unit == "1" else unit))
+    return out
 
 
 def overlay_data(ds, params) -> dict[str, dict[str, Any]]:
@@ -271,6 +297,45 @@ return names[value] ?? "-";
 _PERIOD_JS = "return value > 0 ? String(value) : '-';"
 _CLASS_JS = "return value == 1 ? 'I' : (value == 2 ? 'II' : '-');"
 _LYAP_JS = "return Number.isFinite(value) ? value.toPrecision(4) : '-';"
+_COUNT_JS = "return value > 0 ? String(value) : '-';"
+
+
+def hover_tooltips(data: dict) -> tuple[list[tuple[str, str]], dict[str, Any]]:
+    """Tooltips and formatters of the diagram hover for the columns of ``data``.
+
+    The plain diagram's fields always; the number of attractors and the observables (with
+    their SI units, ``-`` where not defined) when ``data`` has their columns.
+    """
+    from bokeh.models import CustomJSHover
+
+    from ..model.attractors import OBSERVABLE_UNITS
+
+    tips = [
+        ("f", "$x{0.00} Hz"),
+        ("Γ", "$y{0.000}"),
+        ("Γ~", "@gt{0.000}"),
+        ("state", "@state{custom}"),
+        ("stick period", "@stick{custom}"),
+        ("attractor period", "@period{custom}"),
+        ("class", "@cls{custom}"),
+        ("Lyapunov", "@lyap{custom}"),
+    ]
+    fmt = {
+        "@state": CustomJSHover(code=_STATE_JS),
+        "@stick": CustomJSHover(code=_PERIOD_JS),
+        "@period": CustomJSHover(code=_PERIOD_JS),
+        "@cls": CustomJSHover(code=_CLASS_JS),
+        "@lyap": CustomJSHover(code=_LYAP_JS),
+    }
+    if "n_attractors" in data:
+        tips.append(("attractors", "@n_attractors{custom}"))
+        fmt["@n_attractors"] = CustomJSHover(code=_COUNT_JS)
+    for name, (unit, _) in OBSERVABLE_UNITS.items():
+        if name in data:
+            label = name.replace("_", " ") + (f" [{unit}]" if unit != "1" else "")
+            tips.append((label, f"@{name}{{custom}}"))
+            fmt[f"@{name}"] = CustomJSHover(code=_LYAP_JS)
+    return tips, fmt
 
 
 def make_diagram_figure(data: dict, overlays: dict, *, width: int = 760, height: int = 550):
@@ -285,7 +350,6 @@ def make_diagram_figure(data: dict, overlays: dict, *, width: int = 760, height:
     """
     from bokeh.models import (
         ColumnDataSource,
-        CustomJSHover,
         HoverTool,
         Legend,
         LegendItem,
@@ -318,26 +382,8 @@ def make_diagram_figure(data: dict, overlays: dict, *, width: int = 760, height:
         output_backend="canvas",
     )
     img = fig.image_rgba(image="image", x="x", y="y", dw="dw", dh="dh", source=src["image"])
-    hover = HoverTool(
-        renderers=[img],
-        tooltips=[
-            ("f", "$x{0.00} Hz"),
-            ("Γ", "$y{0.000}"),
-            ("Γ~", "@gt{0.000}"),
-            ("state", "@state{custom}"),
-            ("stick period", "@stick{custom}"),
-            ("attractor period", "@period{custom}"),
-            ("class", "@cls{custom}"),
-            ("Lyapunov", "@lyap{custom}"),
-        ],
-        formatters={
-            "@state": CustomJSHover(code=_STATE_JS),
-            "@stick": CustomJSHover(code=_PERIOD_JS),
-            "@period": CustomJSHover(code=_PERIOD_JS),
-            "@cls": CustomJSHover(code=_CLASS_JS),
-            "@lyap": CustomJSHover(code=_LYAP_JS),
-        },
-    )
+    tips, fmt = hover_tooltips(data)
+    hover = HoverTool(renderers=[img], tooltips=tips, formatters=fmt, name="diagram_hover")
     fig.add_tools(hover, TapTool(renderers=[img]))
     edges = fig.multi_line(
         xs="xs", ys="ys", source=src["edges"], line_color="black", line_dash="dotted"

@@ -49,7 +49,16 @@ from .fields import apply_field, field_texts, message
 
 log = logging.getLogger(__name__)
 
-__all__ = ["Session", "Shown", "Point", "COARSE_CELLS", "coarse_axes", "Cancelled"]
+__all__ = [
+    "Session",
+    "Shown",
+    "Point",
+    "COARSE_CELLS",
+    "ORBIT_OPTIONS",
+    "coarse_axes",
+    "orbit_options",
+    "Cancelled",
+]
 
 #: Most cells of the coarse pass (about 100 x 300).
 COARSE_CELLS = 32_000
@@ -64,8 +73,42 @@ _CACHE_SIZE = 6
 _CACHE_LOCK = threading.Lock()
 
 
-def _key(params: Params, f: np.ndarray, gamma: np.ndarray) -> str:
+#: Options of :func:`wetgranular.diagram` beyond the plain diagram that a session carries
+#: from the dataset it opened into its recomputations (basins, continuation, observables).
+ORBIT_OPTIONS = ("basins", "max_attractors", "continuation", "continuation_axis", "observables")
+
+
+def orbit_options(ds: Any) -> dict[str, Any]:
+    """The basins / continuation / observables options a diagram was computed with.
+
+    Read from the dataset's ``options`` attribute (written by :func:`wetgranular.diagram`);
+    an empty dict for a plain diagram.
+    """
+    try:
+        opts = json.loads(ds.attrs.get("options", "{}"))
+    except (TypeError, ValueError):
+        return {}
+    return {k: opts[k] for k in ORBIT_OPTIONS if k in opts}
+
+
+def _diagram_options(opts: dict[str, Any]) -> dict[str, Any]:
+    """Keyword arguments of :func:`wetgranular.diagram` for the options ``opts``."""
+    if not opts:
+        return {}
+    out = {
+        "basins": opts.get("basins"),
+        "continuation": opts.get("continuation"),
+        "continuation_axis": opts.get("continuation_axis", "gamma"),
+        "observables": list(opts["observables"]) if opts.get("observables") else None,
+    }
+    if "max_attractors" in opts:
+        out["max_attractors"] = int(opts["max_attractors"])
+    return out
+
+
+def _key(params: Params, f: np.ndarray, gamma: np.ndarray, opts: dict | None = None) -> str:
     h = hashlib.sha256(json.dumps(params.to_dict(), sort_keys=True).encode())
+    h.update(json.dumps(opts or {}, sort_keys=True).encode())
     h.update(np.ascontiguousarray(f, dtype=float).tobytes())
     h.update(b"|")
     h.update(np.ascontiguousarray(gamma, dtype=float).tobytes())
@@ -146,6 +189,7 @@ class _Request:
     params: Params
     f: np.ndarray
     gamma: np.ndarray
+    options: dict
 
 
 class Session:
@@ -166,6 +210,10 @@ class Session:
         Cores of the sweeps (default all).
     source : str, optional
         Name of the dataset file, for the page title.
+    options : dict, optional
+        Basins / continuation / observables options of the recomputed diagrams (as
+        :func:`orbit_options` reads them from a dataset; default: those of ``ds``, else
+        none): the hover then shows the number of attractors and the observables.
     """
 
     def __init__(
@@ -178,8 +226,12 @@ class Session:
         coarse_cells: int = COARSE_CELLS,
         workers: int | None = None,
         source: str | None = None,
+        options: dict[str, Any] | None = None,
     ) -> None:
         self.params = params
+        self.options = dict(
+            orbit_options(ds) if options is None and ds is not None else options or {}
+        )
         self.f = np.asarray(f, dtype=float)
         self.gamma = np.asarray(gamma, dtype=float)
         self.coarse_cells = int(coarse_cells)
@@ -265,7 +317,9 @@ class Session:
         with self._lock:
             self._generation += 1
             gen = self._generation
-            self._pending = _Request(gen, self.params, self.f.copy(), self.gamma.copy())
+            self._pending = _Request(
+                gen, self.params, self.f.copy(), self.gamma.copy(), dict(self.options)
+            )
             self.progress = Progress("queued", 0, 0, "")
             if self._thread is None or not self._thread.is_alive():
                 self._thread = threading.Thread(
@@ -345,7 +399,8 @@ class Session:
         from ..sweep.diagram import diagram
 
         gen = req.generation
-        key = _key(req.params, req.f, req.gamma)
+        key = _key(req.params, req.f, req.gamma, req.options)
+        opts = _diagram_options(req.options)
         hit = _cached(key)
         if hit is not None:
             self._publish(gen, hit, req.params, False, 0.0)
@@ -362,6 +417,7 @@ class Session:
                 workers=self.workers,
                 progress=False,
                 callback=lambda done, tot: self._step(gen, "coarse", done, tot),
+                **opts,
             )
             self._publish(gen, ds_c, req.params, True, time.perf_counter() - t0)
         self._set_progress(gen, "refine", 0, total)
@@ -374,6 +430,7 @@ class Session:
             progress=False,
             block_cells=REFINE_BLOCK_CELLS,
             callback=lambda done, tot: self._step(gen, "refine", done, tot),
+            **opts,
         )
         _remember(key, ds)
         self._publish(gen, ds, req.params, False, time.perf_counter() - t0)
