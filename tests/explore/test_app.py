@@ -208,3 +208,67 @@ def test_explorer_computes_observables_on_request_and_refuses_bad_ones():
         make_session(preset="A", f="40:60:20", gamma="8:20:6", observables="nope")
     with pytest.raises(wg.InputError, match="n="):
         make_session(preset="A", f="40:60:20", gamma="8:20:6", basins=0)
+
+
+# ---------------------------------------------------------------- bifurcation strip
+def _circular(a, b):
+    d = np.abs(np.asarray(a) - np.asarray(b)) % (2 * np.pi)
+    return np.minimum(d, 2 * np.pi - d)
+
+
+@pytest.mark.parametrize("cell", [(3, 7), (4, 8), (2, 5)])
+def test_strip_column_at_the_click_is_the_cells_orbit(small, small_ds, cell):
+    """The strip at the clicked Gamma: the cell's state and period, and the impact phases of
+    a long trajectory's last period (an independent integration: the event list of
+    `wg.trajectory`, not the kernel's orbit points)."""
+    from wetgranular.explore.session import STRIP_VALUES, strip_axis
+
+    params, f, gamma = small
+    i, j = cell
+    s = Session(params, f, gamma, ds=small_ds)
+    pt = s.click(f[i], gamma[j])
+    strip = pt.strip
+    np.testing.assert_array_equal(strip.values, strip_axis(gamma, j))
+    assert strip.values.size <= STRIP_VALUES
+    col = int(np.flatnonzero(strip.values == gamma[j])[0])
+    assert strip.state[col] == small_ds["state"].values[i, j]
+    k = int(small_ds["attractor_period"].values[i, j])
+    assert strip.attractor_period[col] == k
+    traj = wg.trajectory(params, f[i], gamma[j], 60 + k)
+    t_end = traj.t[-1]
+    last = [e for e in traj.events if e.kind.startswith("impact") and e.time > t_end - k / f[i]]
+    want = np.sort([(2 * np.pi * f[i] * e.time) % (2 * np.pi) for e in last])
+    got = np.sort(strip.phase[col][: len(last)])
+    assert len(last) >= 1
+    assert _circular(got, want).max() < 1e-6
+    walls = sorted(int(e.kind == "impact_lid") for e in last)
+    assert sorted(strip.wall[col][: len(last)].tolist()) == walls
+
+
+def test_strip_axis_keeps_the_clicked_gamma():
+    from wetgranular.explore.session import strip_axis
+
+    g = np.linspace(0.0, 30.0, 601)
+    for j in (0, 1, 300, 599, 600):
+        a = strip_axis(g, j, 201)
+        assert g[j] in a
+        assert a.size <= 201
+        assert np.allclose(np.diff(a), 3 * 0.05)  # stride 3: ceil(601 / 3) = 201 values
+    np.testing.assert_array_equal(strip_axis(g[:50], 7, 201), g[:50])
+
+
+def test_tap_draws_the_strip(page, small):
+    from wetgranular.explore.figures import strip_data
+
+    params, f, gamma = small
+    page.tap(f[3], gamma[7])
+    strip = page.session.point.strip
+    data = page.strip_sources["points"].data
+    n = np.isfinite(strip.phase).sum()
+    assert len(data["gamma"]) == n > 0
+    np.testing.assert_array_equal(data["phase"], strip_data(strip)["phase"])
+    lid = data["wall"] == "lid"
+    np.testing.assert_array_equal(lid, data["colour"] == "#9467bd")
+    assert page.strip_sources["cursor"].location == gamma[7]
+    assert f"f = {f[3]:.6g} Hz" in page.strip_fig.title.text
+    assert page.session.timings["click_strip"] < page.session.timings["click"]

@@ -2,7 +2,8 @@
 
 Steps (a screenshot of each is saved under test-artefacts/explore/, paths printed at the end
 of the run): the page loads and the diagram renders; the hover readout names a cell's
-periodicity; clicking a known cell shows that cell's periodicity in the trajectory panel;
+periodicity; clicking a known cell shows that cell's periodicity in the trajectory panel and
+the bifurcation strip at its f beside it;
 changing the mass changes the diagram; a bad mass shows the CLI's one-line message and
 recomputes nothing.
 """
@@ -149,6 +150,25 @@ def test_03_click_shows_the_cell_orbit(driver):
     assert f"attractor period {r.attractor_period} " in text
     n = B.model_value(driver, "traj_lines", "m.data.t.length")
     assert n > 1000  # the layer, bottom and lid over several cycles
+    # the bifurcation strip beside the orbit: impacts against Gamma at the clicked f, drawn
+    from wetgranular.base.units import parse_range
+    from wetgranular.explore.session import STRIP_IMPACTS, strip_axis
+
+    ga = parse_range("gamma", GAMMA)
+    axis = strip_axis(ga, int(np.abs(ga - g).argmin()))
+    strip = wg.bifurcation(wg.preset("A"), f, axis, impacts=STRIP_IMPACTS, locate=False)
+    want = int(np.isfinite(strip.phase).sum())
+    got = B.wait_for(lambda: B.model_value(driver, "strip_points", "m.data.gamma.length"), 30,
+                     "the strip")  # fmt: skip
+    assert got == want
+    assert f"f = {f:.6g} Hz" in B.model_value(driver, "strip", "m.title.text")
+    host = B.js(driver, "return viewOf('strip').el;")
+    assert host.size["width"] > 200  # laid out beside the trajectory panel
+    import imageio.v3 as iio
+
+    pixels = iio.imread(io.BytesIO(host.screenshot_as_png))[..., :3]
+    red = (pixels[..., 0] > 180) & (pixels[..., 1] < 90) & (pixels[..., 2] < 90)
+    assert red.sum() > 50  # bottom impacts painted on the canvas
     shot(driver, "03_click.png")
 
 

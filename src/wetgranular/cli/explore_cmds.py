@@ -62,15 +62,17 @@ def _with_parameter_options(func):
 
 
 def _warm_up(session) -> None:
-    """Load the trajectory kernels in the background, so that the first click is fast."""
+    """Load the click's kernels in the background (trajectory, strip): the first click is fast."""
     import threading
 
     def run() -> None:
+        from ..model.attractors import bifurcation
         from ..model.point import trajectory
 
         try:
             f0, g0 = float(session.f[session.f.size // 2]), float(session.gamma[-1])
             trajectory(session.params, f0, g0, 1.0)
+            bifurcation(session.params, f0, [g0 / 2, g0], impacts=2, locate=False)
         except Exception:  # noqa: BLE001 - only a warm-up; the click reports real errors
             pass
 

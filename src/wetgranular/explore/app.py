@@ -39,9 +39,11 @@ from .figures import (
     diagram_data,
     legend_html,
     make_diagram_figure,
+    make_strip_figure,
     make_trajectory_figure,
     overlay_data,
     point_html,
+    strip_data,
     trajectory_data,
 )
 from .session import Session, as_stream
@@ -93,6 +95,7 @@ class Explorer:
         self.fig, self.sources = make_diagram_figure(diagram_data(ds0), overlay_data(ds0, p0))
         self.fig.on_event(Tap, self._on_tap)
         self.traj_fig, self.traj_sources = make_trajectory_figure()
+        self.strip_fig, self.strip_sources = make_strip_figure()
         self.legend = pn.pane.HTML(
             legend_html(diagram_colours(ds0)[1]), width=170, css_classes=["wg-legend-pane"]
         )
@@ -183,10 +186,11 @@ class Explorer:
         )
         self.diagram_pane = pn.pane.Bokeh(self.fig)
         self.traj_pane = pn.pane.Bokeh(self.traj_fig)
+        self.strip_pane = pn.pane.Bokeh(self.strip_fig)
         main = pn.Column(
             pn.Row(self.status, self.progress),
             pn.Row(self.diagram_pane, self.legend),
-            pn.Row(self.point, self.traj_pane),
+            pn.Row(self.point, self.traj_pane, self.strip_pane),
         )
         self.layout = pn.Row(sidebar, main, css_classes=["wg-explorer"])
         self.poll()
@@ -358,6 +362,10 @@ class Explorer:
             f"class {r.orbit_class or '-'}"
         )
         self.point.object = point_html(point)
+        if point.strip is not None:
+            self.strip_sources["points"].data = strip_data(point.strip)
+            self.strip_sources["cursor"].location = point.gamma
+            self.strip_fig.title.text = f"impacts against Γ at f = {point.f:.6g} Hz"
         self.sources["marker"].data = {"f": [point.f], "gamma": [point.gamma]}
         self.downloads["point"].disabled = False
 

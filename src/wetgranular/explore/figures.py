@@ -40,6 +40,8 @@ __all__ = [
     "point_html",
     "make_diagram_figure",
     "make_trajectory_figure",
+    "make_strip_figure",
+    "strip_data",
     "STATE_NAMES",
 ]
 
@@ -203,7 +205,9 @@ def trajectory_data(traj) -> dict[str, dict[str, Any]]:
             "t": np.array([e.time * f for e in imp]),
             "z": np.array([e.position * mm for e in imp]),
             "wall": [e.kind.split("_")[1] for e in imp],
-            "colour": ["#d62728" if e.kind == "impact_bottom" else "#9467bd" for e in imp],
+            "colour": [
+                IMPACT_COLOURS[0] if e.kind == "impact_bottom" else IMPACT_COLOURS[1] for e in imp
+            ],
         },
         "sticks": {
             "left": np.array([a * f for _, a, _ in sticks]),
@@ -211,6 +215,37 @@ def trajectory_data(traj) -> dict[str, dict[str, Any]]:
             "wall": [w for w, _, _ in sticks],
             "colour": ["#ff7f0e" if w == "bottom" else "#2ca02c" for w, _, _ in sticks],
         },
+    }
+
+
+#: Colours of bottom and lid impacts (those of the trajectory panel).
+IMPACT_COLOURS = ("#d62728", "#9467bd")
+
+
+def strip_data(bif) -> dict[str, Any]:
+    """Column data of the bifurcation strip: one row per recorded impact.
+
+    Parameters
+    ----------
+    bif : wetgranular.model.attractors.Bifurcation
+        A Gamma sweep (:func:`wetgranular.bifurcation`).
+
+    Returns
+    -------
+    dict
+        ``gamma``, ``phase`` (impact phase modulo the drive period, rad), ``wall``
+        (``bottom``/``lid``), ``colour``; impacts that were not found (NaN) are left out.
+    """
+    ph = np.asarray(bif.phase, dtype=float)
+    wall = np.asarray(bif.wall)
+    ok = np.isfinite(ph) & (wall >= 0)
+    rows, _ = np.nonzero(ok)
+    w = wall[ok]
+    return {
+        "gamma": np.asarray(bif.values, dtype=float)[rows],
+        "phase": ph[ok],
+        "wall": np.where(w == 1, "lid", "bottom"),
+        "colour": np.where(w == 1, IMPACT_COLOURS[1], IMPACT_COLOURS[0]),
     }
 
 
@@ -480,3 +515,43 @@ def make_trajectory_figure(*, width: int = 560, height: int = 300):
     fig.add_layout(legend, "below")
     fig.toolbar.logo = None
     return fig, src
+
+
+def make_strip_figure(*, width: int = 330, height: int = 300):
+    """The bifurcation strip (named ``strip``): impact phases against Gamma at the clicked f.
+
+    Returns
+    -------
+    fig : bokeh.plotting.figure
+    sources : dict
+        ``points`` (named ``strip_points``: ``gamma``, ``phase``, ``wall``, ``colour``) and
+        ``cursor``, the :class:`~bokeh.models.Span` at the clicked Gamma.
+    """
+    from bokeh.models import ColumnDataSource, HoverTool, Span
+    from bokeh.plotting import figure
+
+    src = ColumnDataSource(
+        {"gamma": [], "phase": [], "wall": [], "colour": []}, name="strip_points"
+    )
+    fig = figure(
+        name="strip",
+        width=width,
+        height=height,
+        tools="pan,wheel_zoom,box_zoom,reset",
+        x_axis_label="peak acceleration Γ",
+        y_axis_label="impact phase ωt mod T (rad)",
+        title="impacts against Γ at the clicked f",
+        output_backend="canvas",
+    )
+    pts = fig.scatter(
+        "gamma", "phase", source=src, size=2.5, fill_color="colour", line_color="colour"
+    )
+    cursor = Span(dimension="height", location=float("nan"), line_color="black", line_width=1)
+    cursor.name = "strip_cursor"
+    fig.add_layout(cursor)
+    fig.add_tools(
+        HoverTool(renderers=[pts], tooltips=[("Γ", "@gamma{0.000}"), ("phase", "@phase{0.000}"),
+                                             ("wall", "@wall")])
+    )  # fmt: skip
+    fig.toolbar.logo = None
+    return fig, {"points": src, "cursor": cursor}

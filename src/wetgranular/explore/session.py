@@ -55,7 +55,10 @@ __all__ = [
     "Point",
     "COARSE_CELLS",
     "ORBIT_OPTIONS",
+    "STRIP_VALUES",
+    "STRIP_IMPACTS",
     "coarse_axes",
+    "strip_axis",
     "orbit_options",
     "Cancelled",
 ]
@@ -64,6 +67,10 @@ __all__ = [
 COARSE_CELLS = 32_000
 #: Cells per block of the refining pass: the cancellation and progress granularity.
 REFINE_BLOCK_CELLS = 4096
+#: Most Gamma values of the bifurcation strip of a click (a stride of the diagram's axis
+#: through the clicked Gamma) and the impacts recorded at each.
+STRIP_VALUES = 201
+STRIP_IMPACTS = 48
 
 
 #: Full diagrams computed by any session of this process, by request key (parameters and
@@ -150,6 +157,16 @@ def coarse_axes(f: np.ndarray, gamma: np.ndarray, cells: int = COARSE_CELLS):
     return f[::s], gamma[::s]
 
 
+def strip_axis(gamma: np.ndarray, j: int, values: int = STRIP_VALUES) -> np.ndarray:
+    """Gamma values of a click's bifurcation strip: every s-th of ``gamma`` through ``gamma[j]``.
+
+    ``s`` is the smallest stride giving at most ``values`` values.
+    """
+    gamma = np.asarray(gamma, dtype=float)
+    s = max(1, math.ceil(gamma.size / values))
+    return gamma[j % s :: s]
+
+
 @dataclass(frozen=True)
 class Shown:
     """A published diagram: the dataset, the parameters it was computed with, coarse or not."""
@@ -163,7 +180,11 @@ class Shown:
 
 @dataclass(frozen=True)
 class Point:
-    """The clicked cell: its grid point, the point result and the trajectory."""
+    """The clicked cell: its grid point, the point result, the trajectory and the strip.
+
+    ``strip`` is the :class:`~wetgranular.model.attractors.Bifurcation` at the clicked f:
+    impact phases of the attractor reached from rest against Gamma (:func:`strip_axis`).
+    """
 
     f: float
     gamma: float
@@ -171,6 +192,7 @@ class Point:
     trajectory: Any
     params: Params
     seconds: float
+    strip: Any = None
 
 
 @dataclass
@@ -479,25 +501,38 @@ class Session:
         return int(np.abs(fa - float(f)).argmin()), int(np.abs(ga - float(gamma)).argmin())
 
     def click(self, f: float, gamma: float, cycles: float | None = None) -> Point:
-        """Point result and trajectory of the shown diagram's cell containing (f, gamma).
+        """Point result, trajectory and bifurcation strip of the shown cell at (f, gamma).
 
         The point is the cell's grid point and the parameters are those the shown diagram
-        was computed with, so the result equals that cell.
+        was computed with, so the result equals that cell.  The strip is
+        :func:`wetgranular.bifurcation` at that f over :func:`strip_axis` of the diagram's
+        Gamma axis (every value from rest, as the diagram's cells; no bisection), so its
+        column at the clicked Gamma is the clicked cell's attractor.
         """
+        from ..model.attractors import bifurcation
         from ..model.point import periodicity, trajectory
 
         i, j = self.cell(f, gamma)
         shown = self.shown
         assert shown is not None
         fv = float(shown.ds["f"].values[i])
-        gv = float(shown.ds["gamma"].values[j])
+        ga = np.asarray(shown.ds["gamma"].values, dtype=float)
+        gv = float(ga[j])
         t0 = time.perf_counter()
         res = periodicity(shown.params, fv, gv)
+        t1 = time.perf_counter()
         k = res.attractor_period or res.stick_period or 3
         cyc = cycles if cycles is not None else float(min(24, max(6, 2 * k)))
         traj = trajectory(shown.params, fv, gv, cyc)
-        self.point = Point(fv, gv, res, traj, shown.params, time.perf_counter() - t0)
-        self.timings["click"] = self.point.seconds
+        t2 = time.perf_counter()
+        strip = bifurcation(
+            shown.params, fv, strip_axis(ga, j), impacts=STRIP_IMPACTS, locate=False
+        )
+        t3 = time.perf_counter()
+        self.point = Point(fv, gv, res, traj, shown.params, t3 - t0, strip)
+        self.timings.update(
+            click=t3 - t0, click_point=t1 - t0, click_trajectory=t2 - t1, click_strip=t3 - t2
+        )
         self._touch()
         return self.point
 
