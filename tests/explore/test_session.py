@@ -39,6 +39,22 @@ def test_recompute_equals_the_library_diagram(small, small_ds):
         np.testing.assert_array_equal(s.shown.ds[v].values, small_ds[v].values)
 
 
+@pytest.mark.parametrize("cells", [20, 30, 12, 1])  # strides 2, 2, 3 and 11
+def test_refined_diagram_is_the_library_diagram(small, cells):
+    """The full diagram built from the coarse pass plus the other cells is, variables,
+    coordinates and attributes, the one diagram call on the requested grid (7 x 11: sizes
+    that are no multiple of the stride)."""
+    from wetgranular.explore.session import REFINE_BLOCK_CELLS, coarse_stride
+
+    params, f, gamma = small
+    params = params.replace(mass=0.1)
+    s = Session(params, f, gamma, coarse_cells=cells)
+    s.recompute(wait=True, timeout=300)
+    assert coarse_stride(f.size, gamma.size, cells) > 1
+    ref = wg.diagram(params, f, gamma, block_cells=REFINE_BLOCK_CELLS, progress=False)
+    xr.testing.assert_identical(s.shown.ds, ref)
+
+
 def test_coarse_first_then_full(small):
     params, f, gamma = small
     s = Session(params, f, gamma, coarse_cells=20)

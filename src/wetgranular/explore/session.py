@@ -151,10 +151,16 @@ def coarse_axes(f: np.ndarray, gamma: np.ndarray, cells: int = COARSE_CELLS):
         Every ``s``-th value, ``s`` the smallest integer stride that fits; the original axes
         when they already fit.
     """
-    s = 1
-    while math.ceil(f.size / s) * math.ceil(gamma.size / s) > cells:
-        s += 1
+    s = coarse_stride(f.size, gamma.size, cells)
     return f[::s], gamma[::s]
+
+
+def coarse_stride(nf: int, ng: int, cells: int = COARSE_CELLS) -> int:
+    """Smallest integer stride ``s`` with ceil(nf / s) * ceil(ng / s) <= ``cells``."""
+    s = 1
+    while math.ceil(nf / s) * math.ceil(ng / s) > cells:
+        s += 1
+    return s
 
 
 def strip_axis(gamma: np.ndarray, j: int, values: int = STRIP_VALUES) -> np.ndarray:
@@ -444,18 +450,70 @@ class Session:
             self._publish(gen, ds_c, req.params, True, time.perf_counter() - t0)
         self._set_progress(gen, "refine", 0, total)
         t0 = time.perf_counter()
-        ds = diagram(
-            req.params,
-            req.f,
-            req.gamma,
-            workers=self.workers,
-            progress=False,
-            block_cells=REFINE_BLOCK_CELLS,
-            callback=lambda done, tot: self._step(gen, "refine", done, tot),
-            **opts,
-        )
+        if fc.size * gc.size < total and not opts:
+            # the coarse cells are cells of the full grid (each cell is computed from rest
+            # on its own): only the others are computed
+            ds = self._refine(req, ds_c, coarse_stride(req.f.size, req.gamma.size,
+                                                       self.coarse_cells))  # fmt: skip
+        else:
+            ds = diagram(
+                req.params,
+                req.f,
+                req.gamma,
+                workers=self.workers,
+                progress=False,
+                block_cells=REFINE_BLOCK_CELLS,
+                callback=lambda done, tot: self._step(gen, "refine", done, tot),
+                **opts,
+            )
         _remember(key, ds)
         self._publish(gen, ds, req.params, False, time.perf_counter() - t0)
+
+    def _refine(self, req: _Request, ds_c: Any, s: int) -> Any:
+        """The requested plain diagram from its coarse pass (every ``s``-th f and Gamma).
+
+        Computes the rows of f outside the coarse pass (all Gamma) and, on the coarse rows,
+        the Gamma outside it, then puts the three parts together: equal, variables,
+        coordinates and attributes, to ``wg.diagram(params, f, gamma,
+        block_cells=REFINE_BLOCK_CELLS)`` at 1 - 1/s^2 of its cost.
+        """
+        import xarray as xr
+
+        from ..sweep.diagram import diagram
+        from ..sweep.store import SIGNATURE_ATTR, signature
+
+        gen = req.generation
+        f, g = req.f, req.gamma
+        rest_f = np.ones(f.size, dtype=bool)
+        rest_f[::s] = False
+        rest_g = np.ones(g.size, dtype=bool)
+        rest_g[::s] = False
+        n_a = int(rest_f.sum()) * g.size
+        total = n_a + f[::s].size * int(rest_g.sum())
+
+        def part(ff, gg, offset):
+            return diagram(
+                req.params,
+                ff,
+                gg,
+                workers=self.workers,
+                progress=False,
+                block_cells=REFINE_BLOCK_CELLS,
+                callback=lambda done, tot: self._step(gen, "refine", offset + done, total),
+            )
+
+        rows = ds_c
+        if rest_g.any():  # the coarse rows: their other Gamma values
+            rows = xr.concat([ds_c, part(f[::s], g[rest_g], n_a)], dim="gamma").sortby("gamma")
+        ds = rows
+        if rest_f.any():  # the other rows, every Gamma
+            ds = xr.concat([rows, part(f[rest_f], g, 0)], dim="f").sortby("f")
+        # the attributes of one diagram call on the requested grid
+        options = {"block_rows": max(1, min(f.size, math.ceil(REFINE_BLOCK_CELLS / g.size)))}
+        ds.attrs = dict(ds_c.attrs)
+        ds.attrs["options"] = json.dumps(options, sort_keys=True)
+        ds.attrs[SIGNATURE_ATTR] = signature(req.params.to_dict(), options, f, g)
+        return ds
 
     def _step(self, gen: int, phase: str, done: int, total: int) -> None:
         self._check(gen)
