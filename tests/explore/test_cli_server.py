@@ -25,6 +25,9 @@ def run(capsys, argv):
         (["explore", "--f", "20:10:1"], "error: f='20:10:1' is not allowed: stop must be >="),
         (["explore", "--host", "no such host.invalid"], "error: host='no such host.invalid' is"),
         (["explore", "--workers", "0"], "error: workers=0 is not allowed: an integer >= 1"),
+        (["explore", "--basins", "0"], "error: basins='0' is not allowed: an integer >= 1"),
+        (["explore", "--observables", "nope"], "error: observables='nope' is not allowed"),
+        (["explore", "--observables", ""], "error: observables='' is not allowed"),
     ],
 )
 def test_bad_input_one_line_exit_2(capsys, argv, expected):

@@ -11,7 +11,7 @@ import typer
 
 from ..base.errors import InputError
 from ..model.params import PARAM_INFO, PARAM_NAMES
-from ._common import app, echo_json
+from ._common import app, echo_json, number_option
 
 __all__ = ["explore_cmd"]
 
@@ -100,6 +100,20 @@ def explore_cmd(
         False, "--json", help="Print the explorer's address as JSON on stdout."
     ),
     workers: int | None = typer.Option(None, "--workers", help="Cores to use (default all)."),
+    basins: str | None = number_option(
+        "--basins",
+        None,
+        "Find coexisting attractors from N starts per cell (the hover shows how many)",
+        low=1,
+        integer=True,
+        optional=True,
+    ),
+    observables: str | None = typer.Option(
+        None,
+        "--observables",
+        help="Orbit observables in the hover: all or a comma-separated list.",
+        metavar="LIST",
+    ),
     preset: str | None = None,
     overrides: dict | None = None,
 ) -> None:
@@ -109,6 +123,10 @@ def explore_cmd(
     check_host_port(host, port)
     if workers is not None and workers < 1:
         raise InputError(f"workers={workers!r} is not allowed: an integer >= 1")
+    if observables is not None:  # '' or ',,' is refused, not taken as none or all
+        from ..model.attractors import check_observables
+
+        check_observables(observables)
     if dataset is not None and dataset.suffix.lower() not in (".nc", ".zarr"):
         raise InputError(
             f"dataset={str(dataset)!r} is not allowed: a diagram file ending in .nc or .zarr"
@@ -130,6 +148,7 @@ def explore_cmd(
 
     ds = read_dataset(dataset) if dataset is not None else None
     ov = dict(overrides or {})
+    ov.update(basins=basins, observables=observables)
     # build one session now: bad parameters or grids fail here, with the CLI's one line
     first = [make_session(ds, preset=preset, f=f, gamma=gamma, workers=workers, **ov)]
     title = "wetgranular explorer" + (f": {dataset.name}" if dataset is not None else "")
