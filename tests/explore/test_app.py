@@ -139,3 +139,136 @@ def test_explore_function_and_callable_package(small_ds, tmp_path):
     page2 = wg.explore(small_ds, mass="100 g")  # an override recomputes
     assert page2.session.params.mass == pytest.approx(0.1)
     assert page2.session.wait(timeout=300)
+
+
+# ---------------------------------------------------------------- attractors and observables
+OBS = ["flight_fraction", "lid_impact_velocity"]
+
+
+@pytest.fixture(scope="module")
+def orbit_ds():
+    """A `diagram --basins 4 --observables ...` dataset on a few cells (classes I and II)."""
+    params = wg.preset("A", rupture="instant")
+    f, gamma = np.array([40.0, 60.0]), np.array([8.0, 14.0, 20.0])
+    return wg.diagram(params, f, gamma, basins=4, observables=OBS, progress=False)
+
+
+def test_hover_shows_attractors_and_observables_of_the_dataset(orbit_ds, small_ds):
+    from wetgranular.explore.figures import hover_tooltips
+
+    page = Explorer(Session(wg.preset("A", rupture="instant"), [40.0, 60.0], [8.0, 14.0, 20.0],
+                            ds=orbit_ds))  # fmt: skip
+    data = page.sources["image"].data
+    # the page's columns are the dataset's cells (rows Gamma, columns f as the image)
+    np.testing.assert_array_equal(data["n_attractors"][0], orbit_ds["n_attractors"].values.T)
+    for name in OBS:
+        np.testing.assert_allclose(data[name][0], orbit_ds[name].values.T, rtol=1e-6)
+    assert (data["n_attractors"][0] >= 1).all()  # every cell has an attractor
+    tips = dict(page.fig.select_one({"name": "diagram_hover"}).tooltips)
+    assert tips["attractors"] == "@n_attractors{custom}"
+    assert tips["lid impact velocity [m/s]"] == "@lid_impact_velocity{custom}"
+    assert tips["flight fraction"] == "@flight_fraction{custom}"
+    # a plain diagram has neither
+    plain = diagram_data(small_ds)
+    assert "n_attractors" not in plain
+    assert "flight_fraction" not in plain
+    assert "attractors" not in dict(hover_tooltips(plain)[0])
+
+
+def test_recomputation_keeps_basins_and_observables(orbit_ds):
+    from wetgranular.explore import make_session
+
+    s = make_session(orbit_ds)
+    assert s.options == {"basins": 4, "max_attractors": 4, "observables": OBS}
+    assert not s.busy  # the dataset is shown as it is
+    page = Explorer(s)
+    page.inputs["mass"].value = "100 g"
+    assert s.wait(timeout=300)
+    page.poll()
+    ref = wg.diagram(s.params, orbit_ds["f"].values, orbit_ds["gamma"].values, basins=4,
+                     observables=OBS, progress=False)  # fmt: skip
+    for v in ("n_attractors", *OBS):
+        np.testing.assert_array_equal(s.shown.ds[v].values, ref[v].values)
+        np.testing.assert_allclose(
+            page.sources["image"].data[v][0], ref[v].values.T.astype(np.float32)
+        )
+
+
+def test_explorer_computes_observables_on_request_and_refuses_bad_ones():
+    from wetgranular.explore import make_session
+
+    s = make_session(preset="A", rupture="instant", f="40:60:20", gamma="8:20:6",
+                     observables="flight_fraction")  # fmt: skip
+    assert s.wait(timeout=300)
+    page = Explorer(s)
+    assert "flight fraction" in dict(page.fig.select_one({"name": "diagram_hover"}).tooltips)
+    frac = s.shown.ds["flight_fraction"].values
+    assert ((frac >= 0) & (frac <= 1)).all()
+    with pytest.raises(wg.InputError, match="observables"):
+        make_session(preset="A", f="40:60:20", gamma="8:20:6", observables="nope")
+    with pytest.raises(wg.InputError, match="n="):
+        make_session(preset="A", f="40:60:20", gamma="8:20:6", basins=0)
+
+
+# ---------------------------------------------------------------- bifurcation strip
+def _circular(a, b):
+    d = np.abs(np.asarray(a) - np.asarray(b)) % (2 * np.pi)
+    return np.minimum(d, 2 * np.pi - d)
+
+
+@pytest.mark.parametrize("cell", [(3, 7), (4, 8), (2, 5)])
+def test_strip_column_at_the_click_is_the_cells_orbit(small, small_ds, cell):
+    """The strip at the clicked Gamma: the cell's state and period, and the impact phases of
+    a long trajectory's last period (an independent integration: the event list of
+    `wg.trajectory`, not the kernel's orbit points)."""
+    from wetgranular.explore.session import STRIP_VALUES, strip_axis
+
+    params, f, gamma = small
+    i, j = cell
+    s = Session(params, f, gamma, ds=small_ds)
+    pt = s.click(f[i], gamma[j])
+    strip = pt.strip
+    np.testing.assert_array_equal(strip.values, strip_axis(gamma, j))
+    assert strip.values.size <= STRIP_VALUES
+    col = int(np.flatnonzero(strip.values == gamma[j])[0])
+    assert strip.state[col] == small_ds["state"].values[i, j]
+    k = int(small_ds["attractor_period"].values[i, j])
+    assert strip.attractor_period[col] == k
+    traj = wg.trajectory(params, f[i], gamma[j], 60 + k)
+    t_end = traj.t[-1]
+    last = [e for e in traj.events if e.kind.startswith("impact") and e.time > t_end - k / f[i]]
+    want = np.sort([(2 * np.pi * f[i] * e.time) % (2 * np.pi) for e in last])
+    got = np.sort(strip.phase[col][: len(last)])
+    assert len(last) >= 1
+    assert _circular(got, want).max() < 1e-6
+    walls = sorted(int(e.kind == "impact_lid") for e in last)
+    assert sorted(strip.wall[col][: len(last)].tolist()) == walls
+
+
+def test_strip_axis_keeps_the_clicked_gamma():
+    from wetgranular.explore.session import strip_axis
+
+    g = np.linspace(0.0, 30.0, 601)
+    for j in (0, 1, 300, 599, 600):
+        a = strip_axis(g, j, 201)
+        assert g[j] in a
+        assert a.size <= 201
+        assert np.allclose(np.diff(a), 3 * 0.05)  # stride 3: ceil(601 / 3) = 201 values
+    np.testing.assert_array_equal(strip_axis(g[:50], 7, 201), g[:50])
+
+
+def test_tap_draws_the_strip(page, small):
+    from wetgranular.explore.figures import strip_data
+
+    params, f, gamma = small
+    page.tap(f[3], gamma[7])
+    strip = page.session.point.strip
+    data = page.strip_sources["points"].data
+    n = np.isfinite(strip.phase).sum()
+    assert len(data["gamma"]) == n > 0
+    np.testing.assert_array_equal(data["phase"], strip_data(strip)["phase"])
+    lid = data["wall"] == "lid"
+    np.testing.assert_array_equal(lid, data["colour"] == "#9467bd")
+    assert page.strip_sources["cursor"].location == gamma[7]
+    assert f"f = {f[3]:.6g} Hz" in page.strip_fig.title.text
+    assert page.session.timings["click_strip"] < page.session.timings["click"]

@@ -32,12 +32,16 @@ from ..plotting.diagram import LegendEntry, diagram_colours
 
 __all__ = [
     "diagram_data",
+    "extra_fields",
+    "hover_tooltips",
     "overlay_data",
     "trajectory_data",
     "legend_html",
     "point_html",
     "make_diagram_figure",
     "make_trajectory_figure",
+    "make_strip_figure",
+    "strip_data",
     "STATE_NAMES",
 ]
 
@@ -74,7 +78,9 @@ def diagram_data(ds, max_period: int = 16) -> dict[str, list]:
         ``image`` (uint32 RGBA, shape (n_gamma, n_f)), ``x``, ``y``, ``dw``, ``dh`` (the
         image extent: cell edges, Hz and Gamma), and per cell ``state``, ``stick``,
         ``period``, ``cls`` (1 class I, 2 class II, 0 none), ``lyap`` (NaN when undefined)
-        and ``gt`` (Gamma~), each a one-element list as Bokeh's ColumnDataSource wants.
+        and ``gt`` (Gamma~), and one per :func:`extra_fields` entry of ``ds`` (by variable
+        name: ``n_attractors``, the observables in SI), each a one-element list as Bokeh's
+        ColumnDataSource wants.
     """
     f = np.asarray(ds["f"].values, dtype=float)
     g = np.asarray(ds["gamma"].values, dtype=float)
@@ -92,7 +98,7 @@ def diagram_data(ds, max_period: int = 16) -> dict[str, list]:
     def t(a, dtype=None):
         return np.ascontiguousarray(np.asarray(a, dtype=dtype).T)
 
-    return {
+    out = {
         "image": [_rgba(img)],
         "x": [float(f[0] - df)],
         "y": [float(g[0] - dg)],
@@ -105,6 +111,28 @@ def diagram_data(ds, max_period: int = 16) -> dict[str, list]:
         "lyap": [t(ds["lyapunov"].values, np.float32)],
         "gt": [t(gt, np.float32)],
     }
+    for name, _label, _unit in extra_fields(ds):
+        dtype = np.int16 if name == "n_attractors" else np.float32
+        out[name] = [t(ds[name].values, dtype)]
+    return out
+
+
+def extra_fields(ds) -> list[tuple[str, str, str]]:
+    """The hover fields a dataset has beyond the plain diagram: (variable, label, unit).
+
+    ``n_attractors`` (from ``diagram --basins``) and every observable
+    (:data:`~wetgranular.model.attractors.OBSERVABLE_UNITS`, from ``diagram --observables``)
+    that is a variable of ``ds`` on the (f, Gamma) grid, in that order.
+    """
+    from ..model.attractors import OBSERVABLE_UNITS
+
+    out = []
+    names = [("n_attractors", "1")] + [(n, u) for n, (u, _) in OBSERVABLE_UNITS.items()]
+    for name, unit in names:
+        if name in ds.data_vars and ds[name].dims == ("f", "gamma"):
+            label = "attractors" if name == "n_attractors" else name.replace("_", " ")
+            out.append((name, label, "" if unit == "1" else unit))
+    return out
 
 
 def overlay_data(ds, params) -> dict[str, dict[str, Any]]:
@@ -177,7 +205,9 @@ def trajectory_data(traj) -> dict[str, dict[str, Any]]:
             "t": np.array([e.time * f for e in imp]),
             "z": np.array([e.position * mm for e in imp]),
             "wall": [e.kind.split("_")[1] for e in imp],
-            "colour": ["#d62728" if e.kind == "impact_bottom" else "#9467bd" for e in imp],
+            "colour": [
+                IMPACT_COLOURS[0] if e.kind == "impact_bottom" else IMPACT_COLOURS[1] for e in imp
+            ],
         },
         "sticks": {
             "left": np.array([a * f for _, a, _ in sticks]),
@@ -185,6 +215,37 @@ def trajectory_data(traj) -> dict[str, dict[str, Any]]:
             "wall": [w for w, _, _ in sticks],
             "colour": ["#ff7f0e" if w == "bottom" else "#2ca02c" for w, _, _ in sticks],
         },
+    }
+
+
+#: Colours of bottom and lid impacts (those of the trajectory panel).
+IMPACT_COLOURS = ("#d62728", "#9467bd")
+
+
+def strip_data(bif) -> dict[str, Any]:
+    """Column data of the bifurcation strip: one row per recorded impact.
+
+    Parameters
+    ----------
+    bif : wetgranular.model.attractors.Bifurcation
+        A Gamma sweep (:func:`wetgranular.bifurcation`).
+
+    Returns
+    -------
+    dict
+        ``gamma``, ``phase`` (impact phase modulo the drive period, rad), ``wall``
+        (``bottom``/``lid``), ``colour``; impacts that were not found (NaN) are left out.
+    """
+    ph = np.asarray(bif.phase, dtype=float)
+    wall = np.asarray(bif.wall)
+    ok = np.isfinite(ph) & (wall >= 0)
+    rows, _ = np.nonzero(ok)
+    w = wall[ok]
+    return {
+        "gamma": np.asarray(bif.values, dtype=float)[rows],
+        "phase": ph[ok],
+        "wall": np.where(w == 1, "lid", "bottom"),
+        "colour": np.where(w == 1, IMPACT_COLOURS[1], IMPACT_COLOURS[0]),
     }
 
 
@@ -271,6 +332,45 @@ return names[value] ?? "-";
 _PERIOD_JS = "return value > 0 ? String(value) : '-';"
 _CLASS_JS = "return value == 1 ? 'I' : (value == 2 ? 'II' : '-');"
 _LYAP_JS = "return Number.isFinite(value) ? value.toPrecision(4) : '-';"
+_COUNT_JS = "return value > 0 ? String(value) : '-';"
+
+
+def hover_tooltips(data: dict) -> tuple[list[tuple[str, str]], dict[str, Any]]:
+    """Tooltips and formatters of the diagram hover for the columns of ``data``.
+
+    The plain diagram's fields always; the number of attractors and the observables (with
+    their SI units, ``-`` where not defined) when ``data`` has their columns.
+    """
+    from bokeh.models import CustomJSHover
+
+    from ..model.attractors import OBSERVABLE_UNITS
+
+    tips = [
+        ("f", "$x{0.00} Hz"),
+        ("Γ", "$y{0.000}"),
+        ("Γ~", "@gt{0.000}"),
+        ("state", "@state{custom}"),
+        ("stick period", "@stick{custom}"),
+        ("attractor period", "@period{custom}"),
+        ("class", "@cls{custom}"),
+        ("Lyapunov", "@lyap{custom}"),
+    ]
+    fmt = {
+        "@state": CustomJSHover(code=_STATE_JS),
+        "@stick": CustomJSHover(code=_PERIOD_JS),
+        "@period": CustomJSHover(code=_PERIOD_JS),
+        "@cls": CustomJSHover(code=_CLASS_JS),
+        "@lyap": CustomJSHover(code=_LYAP_JS),
+    }
+    if "n_attractors" in data:
+        tips.append(("attractors", "@n_attractors{custom}"))
+        fmt["@n_attractors"] = CustomJSHover(code=_COUNT_JS)
+    for name, (unit, _) in OBSERVABLE_UNITS.items():
+        if name in data:
+            label = name.replace("_", " ") + (f" [{unit}]" if unit != "1" else "")
+            tips.append((label, f"@{name}{{custom}}"))
+            fmt[f"@{name}"] = CustomJSHover(code=_LYAP_JS)
+    return tips, fmt
 
 
 def make_diagram_figure(data: dict, overlays: dict, *, width: int = 760, height: int = 550):
@@ -285,7 +385,6 @@ def make_diagram_figure(data: dict, overlays: dict, *, width: int = 760, height:
     """
     from bokeh.models import (
         ColumnDataSource,
-        CustomJSHover,
         HoverTool,
         Legend,
         LegendItem,
@@ -318,26 +417,8 @@ def make_diagram_figure(data: dict, overlays: dict, *, width: int = 760, height:
         output_backend="canvas",
     )
     img = fig.image_rgba(image="image", x="x", y="y", dw="dw", dh="dh", source=src["image"])
-    hover = HoverTool(
-        renderers=[img],
-        tooltips=[
-            ("f", "$x{0.00} Hz"),
-            ("Γ", "$y{0.000}"),
-            ("Γ~", "@gt{0.000}"),
-            ("state", "@state{custom}"),
-            ("stick period", "@stick{custom}"),
-            ("attractor period", "@period{custom}"),
-            ("class", "@cls{custom}"),
-            ("Lyapunov", "@lyap{custom}"),
-        ],
-        formatters={
-            "@state": CustomJSHover(code=_STATE_JS),
-            "@stick": CustomJSHover(code=_PERIOD_JS),
-            "@period": CustomJSHover(code=_PERIOD_JS),
-            "@cls": CustomJSHover(code=_CLASS_JS),
-            "@lyap": CustomJSHover(code=_LYAP_JS),
-        },
-    )
+    tips, fmt = hover_tooltips(data)
+    hover = HoverTool(renderers=[img], tooltips=tips, formatters=fmt, name="diagram_hover")
     fig.add_tools(hover, TapTool(renderers=[img]))
     edges = fig.multi_line(
         xs="xs", ys="ys", source=src["edges"], line_color="black", line_dash="dotted"
@@ -434,3 +515,43 @@ def make_trajectory_figure(*, width: int = 560, height: int = 300):
     fig.add_layout(legend, "below")
     fig.toolbar.logo = None
     return fig, src
+
+
+def make_strip_figure(*, width: int = 330, height: int = 300):
+    """The bifurcation strip (named ``strip``): impact phases against Gamma at the clicked f.
+
+    Returns
+    -------
+    fig : bokeh.plotting.figure
+    sources : dict
+        ``points`` (named ``strip_points``: ``gamma``, ``phase``, ``wall``, ``colour``) and
+        ``cursor``, the :class:`~bokeh.models.Span` at the clicked Gamma.
+    """
+    from bokeh.models import ColumnDataSource, HoverTool, Span
+    from bokeh.plotting import figure
+
+    src = ColumnDataSource(
+        {"gamma": [], "phase": [], "wall": [], "colour": []}, name="strip_points"
+    )
+    fig = figure(
+        name="strip",
+        width=width,
+        height=height,
+        tools="pan,wheel_zoom,box_zoom,reset",
+        x_axis_label="peak acceleration Γ",
+        y_axis_label="impact phase ωt mod T (rad)",
+        title="impacts against Γ at the clicked f",
+        output_backend="canvas",
+    )
+    pts = fig.scatter(
+        "gamma", "phase", source=src, size=2.5, fill_color="colour", line_color="colour"
+    )
+    cursor = Span(dimension="height", location=float("nan"), line_color="black", line_width=1)
+    cursor.name = "strip_cursor"
+    fig.add_layout(cursor)
+    fig.add_tools(
+        HoverTool(renderers=[pts], tooltips=[("Γ", "@gamma{0.000}"), ("phase", "@phase{0.000}"),
+                                             ("wall", "@wall")])
+    )  # fmt: skip
+    fig.toolbar.logo = None
+    return fig, {"points": src, "cursor": cursor}

@@ -49,12 +49,28 @@ from .fields import apply_field, field_texts, message
 
 log = logging.getLogger(__name__)
 
-__all__ = ["Session", "Shown", "Point", "COARSE_CELLS", "coarse_axes", "Cancelled"]
+__all__ = [
+    "Session",
+    "Shown",
+    "Point",
+    "COARSE_CELLS",
+    "ORBIT_OPTIONS",
+    "STRIP_VALUES",
+    "STRIP_IMPACTS",
+    "coarse_axes",
+    "strip_axis",
+    "orbit_options",
+    "Cancelled",
+]
 
 #: Most cells of the coarse pass (about 100 x 300).
 COARSE_CELLS = 32_000
 #: Cells per block of the refining pass: the cancellation and progress granularity.
 REFINE_BLOCK_CELLS = 4096
+#: Most Gamma values of the bifurcation strip of a click (a stride of the diagram's axis
+#: through the clicked Gamma) and the impacts recorded at each.
+STRIP_VALUES = 201
+STRIP_IMPACTS = 48
 
 
 #: Full diagrams computed by any session of this process, by request key (parameters and
@@ -64,8 +80,42 @@ _CACHE_SIZE = 6
 _CACHE_LOCK = threading.Lock()
 
 
-def _key(params: Params, f: np.ndarray, gamma: np.ndarray) -> str:
+#: Options of :func:`wetgranular.diagram` beyond the plain diagram that a session carries
+#: from the dataset it opened into its recomputations (basins, continuation, observables).
+ORBIT_OPTIONS = ("basins", "max_attractors", "continuation", "continuation_axis", "observables")
+
+
+def orbit_options(ds: Any) -> dict[str, Any]:
+    """The basins / continuation / observables options a diagram was computed with.
+
+    Read from the dataset's ``options`` attribute (written by :func:`wetgranular.diagram`);
+    an empty dict for a plain diagram.
+    """
+    try:
+        opts = json.loads(ds.attrs.get("options", "{}"))
+    except (TypeError, ValueError):
+        return {}
+    return {k: opts[k] for k in ORBIT_OPTIONS if k in opts}
+
+
+def _diagram_options(opts: dict[str, Any]) -> dict[str, Any]:
+    """Keyword arguments of :func:`wetgranular.diagram` for the options ``opts``."""
+    if not opts:
+        return {}
+    out = {
+        "basins": opts.get("basins"),
+        "continuation": opts.get("continuation"),
+        "continuation_axis": opts.get("continuation_axis", "gamma"),
+        "observables": list(opts["observables"]) if opts.get("observables") else None,
+    }
+    if "max_attractors" in opts:
+        out["max_attractors"] = int(opts["max_attractors"])
+    return out
+
+
+def _key(params: Params, f: np.ndarray, gamma: np.ndarray, opts: dict | None = None) -> str:
     h = hashlib.sha256(json.dumps(params.to_dict(), sort_keys=True).encode())
+    h.update(json.dumps(opts or {}, sort_keys=True).encode())
     h.update(np.ascontiguousarray(f, dtype=float).tobytes())
     h.update(b"|")
     h.update(np.ascontiguousarray(gamma, dtype=float).tobytes())
@@ -101,10 +151,26 @@ def coarse_axes(f: np.ndarray, gamma: np.ndarray, cells: int = COARSE_CELLS):
         Every ``s``-th value, ``s`` the smallest integer stride that fits; the original axes
         when they already fit.
     """
-    s = 1
-    while math.ceil(f.size / s) * math.ceil(gamma.size / s) > cells:
-        s += 1
+    s = coarse_stride(f.size, gamma.size, cells)
     return f[::s], gamma[::s]
+
+
+def coarse_stride(nf: int, ng: int, cells: int = COARSE_CELLS) -> int:
+    """Smallest integer stride ``s`` with ceil(nf / s) * ceil(ng / s) <= ``cells``."""
+    s = 1
+    while math.ceil(nf / s) * math.ceil(ng / s) > cells:
+        s += 1
+    return s
+
+
+def strip_axis(gamma: np.ndarray, j: int, values: int = STRIP_VALUES) -> np.ndarray:
+    """Gamma values of a click's bifurcation strip: every s-th of ``gamma`` through ``gamma[j]``.
+
+    ``s`` is the smallest stride giving at most ``values`` values.
+    """
+    gamma = np.asarray(gamma, dtype=float)
+    s = max(1, math.ceil(gamma.size / values))
+    return gamma[j % s :: s]
 
 
 @dataclass(frozen=True)
@@ -120,7 +186,11 @@ class Shown:
 
 @dataclass(frozen=True)
 class Point:
-    """The clicked cell: its grid point, the point result and the trajectory."""
+    """The clicked cell: its grid point, the point result, the trajectory and the strip.
+
+    ``strip`` is the :class:`~wetgranular.model.attractors.Bifurcation` at the clicked f:
+    impact phases of the attractor reached from rest against Gamma (:func:`strip_axis`).
+    """
 
     f: float
     gamma: float
@@ -128,6 +198,7 @@ class Point:
     trajectory: Any
     params: Params
     seconds: float
+    strip: Any = None
 
 
 @dataclass
@@ -146,6 +217,7 @@ class _Request:
     params: Params
     f: np.ndarray
     gamma: np.ndarray
+    options: dict
 
 
 class Session:
@@ -166,6 +238,10 @@ class Session:
         Cores of the sweeps (default all).
     source : str, optional
         Name of the dataset file, for the page title.
+    options : dict, optional
+        Basins / continuation / observables options of the recomputed diagrams (as
+        :func:`orbit_options` reads them from a dataset; default: those of ``ds``, else
+        none): the hover then shows the number of attractors and the observables.
     """
 
     def __init__(
@@ -178,8 +254,12 @@ class Session:
         coarse_cells: int = COARSE_CELLS,
         workers: int | None = None,
         source: str | None = None,
+        options: dict[str, Any] | None = None,
     ) -> None:
         self.params = params
+        self.options = dict(
+            orbit_options(ds) if options is None and ds is not None else options or {}
+        )
         self.f = np.asarray(f, dtype=float)
         self.gamma = np.asarray(gamma, dtype=float)
         self.coarse_cells = int(coarse_cells)
@@ -265,7 +345,9 @@ class Session:
         with self._lock:
             self._generation += 1
             gen = self._generation
-            self._pending = _Request(gen, self.params, self.f.copy(), self.gamma.copy())
+            self._pending = _Request(
+                gen, self.params, self.f.copy(), self.gamma.copy(), dict(self.options)
+            )
             self.progress = Progress("queued", 0, 0, "")
             if self._thread is None or not self._thread.is_alive():
                 self._thread = threading.Thread(
@@ -345,7 +427,8 @@ class Session:
         from ..sweep.diagram import diagram
 
         gen = req.generation
-        key = _key(req.params, req.f, req.gamma)
+        key = _key(req.params, req.f, req.gamma, req.options)
+        opts = _diagram_options(req.options)
         hit = _cached(key)
         if hit is not None:
             self._publish(gen, hit, req.params, False, 0.0)
@@ -362,21 +445,75 @@ class Session:
                 workers=self.workers,
                 progress=False,
                 callback=lambda done, tot: self._step(gen, "coarse", done, tot),
+                **opts,
             )
             self._publish(gen, ds_c, req.params, True, time.perf_counter() - t0)
         self._set_progress(gen, "refine", 0, total)
         t0 = time.perf_counter()
-        ds = diagram(
-            req.params,
-            req.f,
-            req.gamma,
-            workers=self.workers,
-            progress=False,
-            block_cells=REFINE_BLOCK_CELLS,
-            callback=lambda done, tot: self._step(gen, "refine", done, tot),
-        )
+        if fc.size * gc.size < total and not opts:
+            # the coarse cells are cells of the full grid (each cell is computed from rest
+            # on its own): only the others are computed
+            ds = self._refine(req, ds_c, coarse_stride(req.f.size, req.gamma.size,
+                                                       self.coarse_cells))  # fmt: skip
+        else:
+            ds = diagram(
+                req.params,
+                req.f,
+                req.gamma,
+                workers=self.workers,
+                progress=False,
+                block_cells=REFINE_BLOCK_CELLS,
+                callback=lambda done, tot: self._step(gen, "refine", done, tot),
+                **opts,
+            )
         _remember(key, ds)
         self._publish(gen, ds, req.params, False, time.perf_counter() - t0)
+
+    def _refine(self, req: _Request, ds_c: Any, s: int) -> Any:
+        """The requested plain diagram from its coarse pass (every ``s``-th f and Gamma).
+
+        Computes the rows of f outside the coarse pass (all Gamma) and, on the coarse rows,
+        the Gamma outside it, then puts the three parts together: equal, variables,
+        coordinates and attributes, to ``wg.diagram(params, f, gamma,
+        block_cells=REFINE_BLOCK_CELLS)`` at 1 - 1/s^2 of its cost.
+        """
+        import xarray as xr
+
+        from ..sweep.diagram import diagram
+        from ..sweep.store import SIGNATURE_ATTR, signature
+
+        gen = req.generation
+        f, g = req.f, req.gamma
+        rest_f = np.ones(f.size, dtype=bool)
+        rest_f[::s] = False
+        rest_g = np.ones(g.size, dtype=bool)
+        rest_g[::s] = False
+        n_a = int(rest_f.sum()) * g.size
+        total = n_a + f[::s].size * int(rest_g.sum())
+
+        def part(ff, gg, offset):
+            return diagram(
+                req.params,
+                ff,
+                gg,
+                workers=self.workers,
+                progress=False,
+                block_cells=REFINE_BLOCK_CELLS,
+                callback=lambda done, tot: self._step(gen, "refine", offset + done, total),
+            )
+
+        rows = ds_c
+        if rest_g.any():  # the coarse rows: their other Gamma values
+            rows = xr.concat([ds_c, part(f[::s], g[rest_g], n_a)], dim="gamma").sortby("gamma")
+        ds = rows
+        if rest_f.any():  # the other rows, every Gamma
+            ds = xr.concat([rows, part(f[rest_f], g, 0)], dim="f").sortby("f")
+        # the attributes of one diagram call on the requested grid
+        options = {"block_rows": max(1, min(f.size, math.ceil(REFINE_BLOCK_CELLS / g.size)))}
+        ds.attrs = dict(ds_c.attrs)
+        ds.attrs["options"] = json.dumps(options, sort_keys=True)
+        ds.attrs[SIGNATURE_ATTR] = signature(req.params.to_dict(), options, f, g)
+        return ds
 
     def _step(self, gen: int, phase: str, done: int, total: int) -> None:
         self._check(gen)
@@ -422,25 +559,38 @@ class Session:
         return int(np.abs(fa - float(f)).argmin()), int(np.abs(ga - float(gamma)).argmin())
 
     def click(self, f: float, gamma: float, cycles: float | None = None) -> Point:
-        """Point result and trajectory of the shown diagram's cell containing (f, gamma).
+        """Point result, trajectory and bifurcation strip of the shown cell at (f, gamma).
 
         The point is the cell's grid point and the parameters are those the shown diagram
-        was computed with, so the result equals that cell.
+        was computed with, so the result equals that cell.  The strip is
+        :func:`wetgranular.bifurcation` at that f over :func:`strip_axis` of the diagram's
+        Gamma axis (every value from rest, as the diagram's cells; no bisection), so its
+        column at the clicked Gamma is the clicked cell's attractor.
         """
+        from ..model.attractors import bifurcation
         from ..model.point import periodicity, trajectory
 
         i, j = self.cell(f, gamma)
         shown = self.shown
         assert shown is not None
         fv = float(shown.ds["f"].values[i])
-        gv = float(shown.ds["gamma"].values[j])
+        ga = np.asarray(shown.ds["gamma"].values, dtype=float)
+        gv = float(ga[j])
         t0 = time.perf_counter()
         res = periodicity(shown.params, fv, gv)
+        t1 = time.perf_counter()
         k = res.attractor_period or res.stick_period or 3
         cyc = cycles if cycles is not None else float(min(24, max(6, 2 * k)))
         traj = trajectory(shown.params, fv, gv, cyc)
-        self.point = Point(fv, gv, res, traj, shown.params, time.perf_counter() - t0)
-        self.timings["click"] = self.point.seconds
+        t2 = time.perf_counter()
+        strip = bifurcation(
+            shown.params, fv, strip_axis(ga, j), impacts=STRIP_IMPACTS, locate=False
+        )
+        t3 = time.perf_counter()
+        self.point = Point(fv, gv, res, traj, shown.params, t3 - t0, strip)
+        self.timings.update(
+            click=t3 - t0, click_point=t1 - t0, click_trajectory=t2 - t1, click_strip=t3 - t2
+        )
         self._touch()
         return self.point
 
