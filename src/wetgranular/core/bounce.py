@@ -15,7 +15,15 @@ STUCK on wall w         rupture from w at the next start of w's release window
 RUPTURE from wall w     ``flight`` (bridges broke) or ``fail_w`` (back on the wall)
 FLIGHT                  ``impact_bottom`` / ``impact_lid`` (first crossing, see flight.py)
 AFTER_IMPACT on w       rupture from w at once if inside w's release window, else stick_w
+REBOUND from w          (restitution e > 0 only, :mod:`.impact`) chatter_w (the summed
+                        series of ever smaller bounces ends; then as AFTER_IMPACT), or
+                        rupture_w with the rebound's gap rate (bridges act), or flight
 ======================  ===============================================================
+
+With a restitution e > 0 at a wall (:mod:`.impact`) an impact there leaves the particle in
+REBOUND with the rebound velocity (the event's velocity), and a rupture that brings it back to
+the wall with a nonzero gap rate is an impact too (instead of ``fail_w``).  With e = 0 at both
+walls none of this code runs: the event sequence is the original one, bit for bit.
 
 Release windows (:mod:`~wetgranular.core.drive`): bottom z_c'' <= -(n + 1), lid z_c'' >= n - 1
 (for the sine: Gamma sin(tau) >= n + 1 and Gamma sin(tau) <= 1 - n); a drive may have several per
@@ -41,6 +49,7 @@ from .drive import (
     velocity_c,
 )
 from .flight import first_impact_c
+from .impact import chatter_end, floquet_log, rebound, restitution_c, restitutive
 from .laws import DRIVE_SINE
 from .record import K_AMP, K_CAP, K_DRIVE, K_GAMMA, K_L, K_N, K_PERIOD, K_RECTOL, K_RTOL, K_SINFL
 from .rupture import rupture_c
@@ -69,6 +78,8 @@ AFTER_IMPACT = 3
 #: never restarted at the phase at which it just failed (which looped for ever when rounding
 #: put the failure a hair inside the window).
 STUCK_FAILED = 4
+#: Just after an impact with restitution e > 0: ``v`` is the rebound velocity (:mod:`.impact`).
+REBOUND = 5
 
 # events
 EV_RUPTURE_BOTTOM = 0
@@ -81,6 +92,9 @@ EV_STICK_LID = 6
 EV_FAIL_BOTTOM = 7
 EV_FAIL_LID = 8
 EV_UNRESOLVED = 9
+#: End of a chatter (restitution e > 0): the summed series of ever smaller bounces.
+EV_CHATTER_BOTTOM = 10
+EV_CHATTER_LID = 11
 EVENT_NAMES = (
     "rupture_bottom",
     "rupture_lid",
@@ -92,6 +106,8 @@ EVENT_NAMES = (
     "fail_bottom",
     "fail_lid",
     "unresolved",
+    "chatter_bottom",
+    "chatter_lid",
 )
 
 # classification
@@ -173,13 +189,28 @@ def step_c(mode, wall, tau, z, v, c, kt):
             z, v = _wall_state(wall, tau, c, kt)
             return EV_FLIGHT, FLYING, wall, tau, z, v
         sig = 1.0 if wall == 0 else -1.0
-        status, t, s, u = rupture_c(sig, tau, c, kt)
+        bouncy = restitutive(c)
+        u0 = 0.0
+        if bouncy:  # a rupture after a rebound starts with the rebound's gap rate
+            u0 = max(0.0, sig * (v - velocity_c(tau, c, kt)))
+        status, t, s, u = rupture_c(sig, tau, c, kt, u0)
         zw, vw = _wall_state(wall, t, c, kt)
         if status == 1:
             if wall == 0:
                 return EV_FLIGHT, FLYING, wall, t, zw + s, vw + u
             return EV_FLIGHT, FLYING, wall, t, zw - s, vw - u
         if status == 0:
+            if bouncy and u < 0.0 and restitution_c(wall, c) > 0.0:
+                # back on the wall with a gap rate: an impact with its rebound
+                vr, w = rebound(wall, restitution_c(wall, c), vw + sig * u, vw)
+                return (
+                    EV_IMPACT_BOTTOM + wall,
+                    REBOUND if w > 0.0 else AFTER_IMPACT,
+                    wall,
+                    t,
+                    zw,
+                    vr,
+                )
             return EV_FAIL_BOTTOM + wall, STUCK_FAILED, wall, t, zw, vw
         return EV_UNRESOLVED, STUCK, wall, t, zw, vw
     if mode == FLYING:
@@ -187,11 +218,33 @@ def step_c(mode, wall, tau, z, v, c, kt):
         if w < 0:
             return EV_UNRESOLVED, STUCK, 0, t, z, v
         zw, vw = _wall_state(w, t, c, kt)
+        e = restitution_c(w, c)
+        if e > 0.0:
+            vr, wr = rebound(w, e, v - (t - tau), vw)
+            if wr > 0.0:
+                return EV_IMPACT_BOTTOM + w, REBOUND, w, t, zw, vr
         return EV_IMPACT_BOTTOM + w, AFTER_IMPACT, w, t, zw, vw
+    if mode == REBOUND:
+        return _rebound_step(wall, tau, z, v, c, kt)
     # AFTER_IMPACT
     if in_window_c(wall, tau, c, kt):
         return EV_RUPTURE_BOTTOM + wall, RUPTURING, wall, tau, z, v
     return EV_STICK_BOTTOM + wall, STUCK, wall, tau, z, v
+
+
+@jit
+def _rebound_step(wall, tau, z, v, c, kt):
+    """The step from REBOUND: the summed chatter, or the rebound followed explicitly."""
+    sig = 1.0 if wall == 0 else -1.0
+    vw = velocity_c(tau, c, kt)
+    w = sig * (v - vw)
+    t = chatter_end(wall, tau, w, restitution_c(wall, c), c, kt)
+    if t > -math.inf:
+        zw, vw = _wall_state(wall, t, c, kt)
+        return EV_CHATTER_BOTTOM + wall, AFTER_IMPACT, wall, t, zw, vw
+    if integrates(c):
+        return EV_RUPTURE_BOTTOM + wall, RUPTURING, wall, tau, z, v
+    return EV_FLIGHT, FLYING, wall, tau, z, v
 
 
 @jit
@@ -244,6 +297,84 @@ def impact_map_c(wall, tau, c, kt):
         if ev >= EV_STICK_BOTTOM:
             status = 1
     return 2, wall, tau
+
+
+@jit
+def impact_map_rest_c(wall, tau, v, c, kt):
+    """:func:`impact_map_c` with restitution: the state after an impact is (tau, v).
+
+    From the particle just after an impact on ``wall`` at ``tau`` with the lab velocity ``v``
+    (the rebound's, :mod:`.impact`), the next impact: (status, wall, tau, v) with status as
+    in :func:`impact_map` (1: a chatter, stick or failed rupture in between).
+    """
+    zw, vw = _wall_state(wall, tau, c, kt)
+    sig = 1.0 if wall == 0 else -1.0
+    mode = np.int64(REBOUND) if sig * (v - vw) > 0.0 else np.int64(AFTER_IMPACT)
+    z = zw
+    status = 0
+    for _ in range(64):
+        ev, mode, wall, tau, z, v = step_c(mode, wall, tau, z, v, c, kt)
+        if ev == EV_IMPACT_BOTTOM or ev == EV_IMPACT_LID:
+            return status, wall, tau, v
+        if ev == EV_UNRESOLVED:
+            return 2, wall, tau, v
+        if ev >= EV_STICK_BOTTOM:
+            status = 1
+    return 2, wall, tau, v
+
+
+@jit
+def _jacobian_rest(wall, tau, v, c, kt):
+    """Central-difference Jacobian of :func:`impact_map_rest_c` in (tau, v).
+
+    Returns (ok, a11, a12, a21, a22): d tau' / d tau, d tau' / d v, d v' / d tau, d v' / d v;
+    ok False when a perturbed step sticks or changes wall (the map is locally constant or
+    not smooth there).
+    """
+    h = FD_STEP
+    s1, w1, t1, v1 = impact_map_rest_c(wall, tau + h, v, c, kt)
+    s2, w2, t2, v2 = impact_map_rest_c(wall, tau - h, v, c, kt)
+    s3, w3, t3, v3 = impact_map_rest_c(wall, tau, v + h, c, kt)
+    s4, w4, t4, v4 = impact_map_rest_c(wall, tau, v - h, c, kt)
+    if s1 != 0 or s2 != 0 or s3 != 0 or s4 != 0 or w1 != w2 or w3 != w4 or w1 != w3:
+        return False, 0.0, 0.0, 0.0, 0.0
+    d = 0.5 / h
+    return True, (t1 - t2) * d, (t3 - t4) * d, (v1 - v2) * d, (v3 - v4) * d
+
+
+@jit
+def lyapunov_rest(rw, rph, rv, count, steps, periodic, c, kt):
+    """Log growth of the impact map with restitution over the last ``steps`` impacts.
+
+    The product M of the 2 x 2 Jacobians (:func:`_jacobian_rest`) of impacts
+    ``count-1-steps .. count-2`` of the rings (walls, phases, rebound velocities).  For a
+    periodic orbit (``periodic``, ``steps`` its impacts) the log of M's largest |eigenvalue|
+    (the Floquet multiplier: exact for the cycle); otherwise the log of its largest
+    singular value (the finite-time exponent).  -inf when the map is locally constant (a
+    chatter or stick in a step).  The caller divides by the cycles spanned.
+    """
+    m11, m12, m21, m22 = 1.0, 0.0, 0.0, 1.0
+    acc = 0.0
+    for q in range(steps):
+        iq = (count - 1 - steps + q) % RING
+        ok, a11, a12, a21, a22 = _jacobian_rest(rw[iq], rph[iq], rv[iq], c, kt)
+        if not ok:
+            return -math.inf
+        n11 = a11 * m11 + a12 * m21
+        n12 = a11 * m12 + a12 * m22
+        n21 = a21 * m11 + a22 * m21
+        n22 = a21 * m12 + a22 * m22
+        sc = max(abs(n11), abs(n12), abs(n21), abs(n22))
+        if sc == 0.0 or not math.isfinite(sc):
+            return -math.inf
+        acc += math.log(sc)
+        m11, m12, m21, m22 = n11 / sc, n12 / sc, n21 / sc, n22 / sc
+    if periodic:
+        return acc + floquet_log(m11, m12, m21, m22)
+    S = m11 * m11 + m12 * m12 + m21 * m21 + m22 * m22
+    det = m11 * m22 - m12 * m21
+    smax = math.sqrt(0.5 * (S + math.sqrt(max(0.0, S * S - 4.0 * det * det))))
+    return acc + math.log(smax)
 
 
 @jit
@@ -407,7 +538,7 @@ def start_event(mode, wall):
     just after an impact -> the impact; rupturing -> the rupture start; flying -> the flight
     start; stuck -> the stick; stuck after a failed rupture -> the failure.
     """
-    if mode == AFTER_IMPACT:
+    if mode == AFTER_IMPACT or mode == REBOUND:
         return EV_IMPACT_BOTTOM + wall
     if mode == RUPTURING:
         return EV_RUPTURE_BOTTOM + wall
@@ -423,7 +554,7 @@ def _tight(c):
     """The scalar tuple ``c`` with the rupture and recurrence tolerances times TIGHTEN."""
     return (
         c[0], c[1], c[2], c[3], c[4], c[5] * TIGHTEN, c[6] * TIGHTEN, c[7], c[8], c[9],
-        c[10], c[11], c[12], c[13], c[14], c[15], c[16], c[17],
+        c[10], c[11], c[12], c[13], c[14], c[15], c[16], c[17], c[18], c[19],
     )  # fmt: skip
 
 
@@ -466,6 +597,8 @@ def _classify_from_c(k, kt, mode, wall, tau, z, v):
     bT = rel[MAX_RELEASES : 2 * MAX_RELEASES]
     lph = rel[2 * MAX_RELEASES : 3 * MAX_RELEASES]
     lT = rel[3 * MAX_RELEASES :]
+    bouncy = restitutive(k)  # restitution: the rebound velocities too (2-D impact map)
+    rv = np.empty(RING if bouncy else 1)
     # release phases are kept in rings of MAX_RELEASES (the newest overwrite the oldest)
     nb = 0
     nl = 0
@@ -538,6 +671,8 @@ def _classify_from_c(k, kt, mode, wall, tau, z, v):
             rw[j] = iw
             rph[j] = tau
             rT[j] = T
+            if bouncy:
+                rv[j] = v
             count += 1
             pmax = min(PMAX, count - 1)
             for p in range(1, pmax + 1):
@@ -559,7 +694,10 @@ def _classify_from_c(k, kt, mode, wall, tau, z, v):
                         iq = (count - 1 - d + q) % RING
                         if rw[iq] == 1:
                             lid = True
-                        lsum += _log_derivative(rw[iq], rph[iq], k, kt)
+                        if not bouncy:
+                            lsum += _log_derivative(rw[iq], rph[iq], k, kt)
+                    if bouncy:
+                        lsum = lyapunov_rest(rw, rph, rv, count, d, True, k, kt)
                     lyap = lsum / per
                     if not math.isfinite(lyap):
                         lyap = math.nan
@@ -595,7 +733,10 @@ def _classify_from_c(k, kt, mode, wall, tau, z, v):
             iq = (count - 1 - w + q) % RING
             if rw[iq] == 1:
                 lid = True
-            lsum += _log_derivative(rw[iq], rph[iq], k, kt)
+            if not bouncy:
+                lsum += _log_derivative(rw[iq], rph[iq], k, kt)
+        if bouncy:
+            lsum = lyapunov_rest(rw, rph, rv, count, w, False, k, kt)
         i0 = (count - 1 - w) % RING
         span = (rT[(count - 1) % RING] - rT[i0]) / TWO_PI
         if span > 0.0 and math.isfinite(lsum):

@@ -24,6 +24,9 @@ K_PERIOD  drive period (rad of the fundamental): 2 pi for a sine
 K_AMP     amplitude of the fundamental term z0 omega^2 / g (= Gamma for a pure sine)
 K_NTERMS  number of extra Fourier terms (<= MAX_TERMS)
 K_TERMS   MAX_TERMS triples (q_j, r_j, phi_j) of the extra terms
+K_REST_B  coefficient of restitution at the bottom, 0 <= e < 1 (0: completely inelastic,
+          the original model; see :mod:`~wetgranular.core.impact`)
+K_REST_L  the same at the lid
 
 Slots derived for the sine drive by :func:`wetgranular.core.drive.prepare` (once per point)
 -------------------------------------------------------------------------------------------
@@ -67,6 +70,8 @@ __all__ = [
     "K_SWIN_L",
     "K_SLEN_L",
     "K_SINFL",
+    "K_REST_B",
+    "K_REST_L",
     "N_HEAD",
     "K_NWIN_B",
     "K_WIN_B",
@@ -98,8 +103,10 @@ K_SLEN_B = 14
 K_SWIN_L = 15
 K_SLEN_L = 16
 K_SINFL = 17
+K_REST_B = 18
+K_REST_L = 19
 #: Number of scalar slots (copied into the tuple of ``drive.head``).
-N_HEAD = 18
+N_HEAD = 20
 K_TERMS = N_HEAD
 K_NWIN_B = K_TERMS + 3 * MAX_TERMS
 K_WIN_B = K_NWIN_B + 1

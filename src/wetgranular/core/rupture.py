@@ -191,21 +191,23 @@ def rupture(sig, tau0, k):
         Gap and gap rate at that phase (sc or 0 and the rate).
     """
     if k[K_DRIVE] == DRIVE_SINE:
-        return rupture_c(sig, tau0, head(k), None)
-    return rupture_c(sig, tau0, head(k), k)
+        return rupture_c(sig, tau0, head(k), None, 0.0)
+    return rupture_c(sig, tau0, head(k), k, 0.0)
 
 
 @jit
-def rupture_c(sig, tau0, k, kt):
+def rupture_c(sig, tau0, k, kt, u0):
     """:func:`rupture` from the scalars ``k`` (:func:`.drive.head`) and ``kt``.
 
     ``kt`` is None for the sine drive (numba then compiles an integrator that passes no
-    array) or the record for any other drive.
+    array) or the record for any other drive.  ``u0`` >= 0 is the gap rate at the start: 0
+    from rest, the rebound speed after an impact with restitution (:mod:`.impact`); a
+    return to s = 0 then is an impact (status 0 with the gap rate ``u`` < 0 at re-contact).
     """
     Ks = np.empty(N_STAGES + 1)
     Ku = np.empty(N_STAGES + 1)
     s = 0.0
-    u = 0.0
+    u = u0
     tau = tau0
     sc = k[K_SC]
     rtol = k[K_RTOL]

@@ -389,6 +389,14 @@ class ModelOptions:
         rupture.
     recurrence_tol : float
         Phase tolerance (rad) for two impacts to count as the same point of a periodic orbit.
+    restitution : float or str
+        Coefficient of restitution e of the impacts (model.md section 4c,
+        :mod:`wetgranular.core.impact`): the gap rate reverses to -e times its value at an
+        impact, 0 <= e < 1.  0 (the default) is the original, completely inelastic model.
+        Applies to the bottom, and to the lid unless ``restitution_lid`` is given.  The
+        string form ``"bottom=0.5,lid=0.3"`` sets both walls (an omitted wall is 0).
+    restitution_lid : float or None
+        Coefficient of restitution at the lid; None: the same as ``restitution``.
     """
 
     rupture: str = _choice(RUPTURE_LAWS, "rupture law", "willett")
@@ -416,9 +424,69 @@ class ModelOptions:
     recurrence_tol: float = float_field(
         "rad", "phase tolerance of orbit recurrence", low=0.0, high=0.1, default=1e-7
     )
+    restitution: float = float_field(
+        "",
+        "coefficient of restitution e at the bottom (and the lid unless restitution_lid); "
+        "bottom=E,lid=E sets both",
+        low=0.0,
+        low_open=False,
+        high=1.0,
+        high_open=True,
+        default=0.0,
+        hint="0 is completely inelastic (the original model)",
+    )
+    restitution_lid: float | None = float_field(
+        "",
+        "coefficient of restitution e at the lid (None: as restitution)",
+        low=0.0,
+        low_open=False,
+        high=1.0,
+        high_open=True,
+        default=None,
+        optional=True,
+    )
 
     def __post_init__(self) -> None:
+        walls = parse_restitution(self.restitution)
+        if walls is not None:
+            if self.restitution_lid is not None:
+                raise bad_value(
+                    "restitution",
+                    self.restitution,
+                    "one value with restitution_lid, or bottom=E,lid=E without it",
+                )
+            object.__setattr__(self, "restitution", walls[0])
+            object.__setattr__(self, "restitution_lid", walls[1])
         validate_fields(self)
+
+    @property
+    def restitutions(self) -> tuple[float, float]:
+        """Coefficients of restitution (bottom, lid) (dimensionless)."""
+        lid = self.restitution if self.restitution_lid is None else self.restitution_lid
+        return float(self.restitution), float(lid)
+
+
+def parse_restitution(value: Any) -> tuple[Any, Any] | None:
+    """``"bottom=E,lid=E"`` -> (E_bottom, E_lid) (an omitted wall is 0); None for one value.
+
+    The values are returned as written (validated by the fields).
+
+    Raises
+    ------
+    InputError
+        Naming ``restitution`` for an unknown wall, a repeated wall or a malformed term.
+    """
+    if not isinstance(value, str) or "=" not in value:
+        return None
+    walls: dict[str, str] = {}
+    allowed = "bottom=E,lid=E with 0 <= E < 1 (e.g. bottom=0.5,lid=0.3), or one value"
+    for term in value.split(","):
+        key, sep, val = term.partition("=")
+        key = key.strip().lower()
+        if not sep or key not in ("bottom", "lid") or key in walls or not val.strip():
+            raise bad_value("restitution", value, allowed)
+        walls[key] = val.strip()
+    return walls.get("bottom", "0"), walls.get("lid", "0")
 
 
 #: The drive (not a field of :class:`Params`): the ranges in which the kernel is valid
@@ -569,6 +637,11 @@ class Params:
             if r > 0.0:
                 den = math.lcm(den, q.denominator)
         return den
+
+    @property
+    def restitutions(self) -> tuple[float, float]:
+        """Coefficients of restitution (bottom, lid) of the impacts (dimensionless)."""
+        return self.options.restitutions
 
     @property
     def a_b(self) -> float:

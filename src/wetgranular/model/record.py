@@ -148,7 +148,7 @@ def kernel_record(
     head_only : bool
         For a pure sine, return only the scalar slots (shape (m, N_HEAD)): everything
         :func:`wetgranular.core.grid.classify_grid` reads of a sine record (its derived slots
-        are scalar slots too), at 144 instead of 1080 bytes per point.  Other drives and
+        are scalar slots too), at 160 instead of 1096 bytes per point.  Other drives and
         other kernels need the whole record; the flag is ignored for them.
 
     Returns
@@ -185,6 +185,7 @@ def kernel_record(
     H[R.K_BRIDGE] = float(BRIDGE_LAWS[params.rupture].code)
     H[R.K_DRIVE] = float(code)
     H[R.K_PERIOD] = period
+    H[R.K_REST_B], H[R.K_REST_L] = params.restitutions
     if code == DRIVE_SINE:
         H[R.K_AMP] = g_arr
     else:
@@ -236,6 +237,7 @@ def _sine_heads(params, f_arr, g_arr, omega2, r, g, m):
     K[:, R.K_DRIVE] = float(DRIVE_SINE)
     K[:, R.K_PERIOD] = TWO_PI
     K[:, R.K_AMP] = g_arr
+    K[:, R.K_REST_B], K[:, R.K_REST_L] = params.restitutions
     if m < SERIAL_BELOW:
         from ..core.grid import prepare_records_serial
 
@@ -271,11 +273,14 @@ def sine_record(
     rectol: float = 1e-7,
     cap: float = 400.0,
     bridge: int = 0,
+    restitution: float = 0.0,
+    restitution_lid: float | None = None,
 ):
     """A record for the sine drive from dimensionless scalars (tests, reference, notebooks).
 
     Parameters are the slots of the same names (see the module docstring); ``bridge`` is the
-    code of :mod:`wetgranular.core.bridge` (0 Willett, 1 instant).
+    code of :mod:`wetgranular.core.bridge` (0 Willett, 1 instant); ``restitution`` the
+    coefficient of restitution at the bottom and, unless ``restitution_lid``, at the lid.
     """
     import math
 
@@ -312,6 +317,8 @@ def sine_record(
     k[K_BRIDGE] = bridge
     k[K_DRIVE] = 0.0
     k[K_PERIOD] = 2.0 * math.pi
+    k[R.K_REST_B] = restitution
+    k[R.K_REST_L] = restitution if restitution_lid is None else restitution_lid
     prepare(k, np.empty(2 * MAX_BREAKS))
     return k
 
@@ -344,6 +351,7 @@ def point_template(params: Params) -> tuple[np.ndarray, float, float]:
     T[R.K_BRIDGE] = float(BRIDGE_LAWS[params.rupture].code)
     T[R.K_DRIVE] = float(code)
     T[R.K_PERIOD] = period
+    T[R.K_REST_B], T[R.K_REST_L] = params.restitutions
     peak = 1.0
     if code != DRIVE_SINE:
         peak = _peak(period, terms)

@@ -21,6 +21,18 @@ Phase ``tau = omega t`` (rad, ``omega = 2 pi f``), lengths in units of ``g / ome
   ``S = (s g / omega^2 / 2) sqrt(r / V_b)``, until ``s = s_c omega^2 / g`` (flight) or
   ``s = 0`` again (failed rupture: the particle sticks to that wall).
 
+Restitution (model.md section 4c)
+---------------------------------
+With a coefficient of restitution e > 0 at a wall the gap rate reverses to -e times its value
+at an impact there.  The rebound is followed event by event: a free flight (no bridge force
+after separation) or a rupture that starts with the rebound's gap rate.  The chatter that
+follows is resolved bounce by bounce, each one a root of the flight gap on a window scaled to
+the bounce (or a terminal event of the rupture), until the rest of the geometric series
+would last less than :data:`CHATTER_TAIL` rad; only that tail is summed (2 w / (g_eff (1 - e))
+with the effective gravity g_eff at its start), then the particle rests on the wall.  The
+kernel sums whole series of up to 1e-2 rad in closed form (:mod:`wetgranular.core.impact`);
+this explicit integration is its check.
+
 Classification (``state``): ``no_detachment``, ``sticking`` (stuck back on the bottom within
 ``cycle_cap`` cycles; ``stick_period`` integer), ``periodic`` (a non-sticking periodic orbit of
 the impact map; ``attractor_period``), ``chaotic`` (nothing of the above within the cap).  See
@@ -67,6 +79,10 @@ LYAPUNOV_STEP = 1e-7
 RUPTURE_ATOL = 1e-14
 #: Largest relative tolerance of the rupture integration.
 RUPTURE_RTOL = 1e-11
+#: Remaining chatter duration (rad) below which the geometric series of bounces is summed.
+CHATTER_TAIL = 1e-5
+#: Explicit bounces followed at most in one chatter (then the point is an error).
+MAX_BOUNCES = 100_000
 
 #: An event of the motion: (kind, tau, z, v) with tau the absolute dimensionless phase and z, v
 #: the particle's dimensionless lab-frame position and velocity.
@@ -79,7 +95,8 @@ class _Departure:
 
     failed: bool
     tau: float
-    #: gap to the departure wall and its rate (particle moving away is positive)
+    #: gap to the departure wall and its rate (particle moving away is positive); for a
+    #: failed rupture the gap rate at re-contact (<= 0)
     s: float = 0.0
     u: float = 0.0
 
@@ -100,6 +117,8 @@ class _Model:
         self.r = params.bead_diameter / 2.0
         self.V_b = params.V_b
         self.bridged = params.rupture == "willett" and self.n > 0.0
+        e_b, e_l = params.restitutions
+        self.e = {BOTTOM: float(e_b), LID: float(e_l)}
         self.rtol = min(RUPTURE_RTOL, float(params.rupture_rtol))
         self.cycle_cap = int(params.cycle_cap)
         self.recurrence_tol = float(params.recurrence_tol)
@@ -180,10 +199,14 @@ class _Model:
         """Willett force factor of the bridges at gap ``s`` (dimensionless)."""
         return willett_force_factor(max(s, 0.0) * self.unit, self.V_b, self.r)
 
-    def rupture(self, wall: str, tau0: float) -> _Departure:
-        """Integrate the rupture from ``wall`` starting at ``tau0`` with zero gap and rate."""
+    def rupture(self, wall: str, tau0: float, u0: float = 0.0) -> _Departure:
+        """Integrate the rupture from ``wall`` starting at ``tau0`` with zero gap and rate ``u0``.
+
+        ``u0`` > 0 after a rebound (restitution); a failed rupture then carries the gap rate
+        at re-contact.
+        """
         if not self.bridged:
-            return _Departure(False, tau0, 0.0, 0.0)
+            return _Departure(False, tau0, 0.0, u0)
         sign = 1.0 if wall == BOTTOM else -1.0
         n, sctil = self.n, self.sctil
 
@@ -199,7 +222,12 @@ class _Model:
         reached.terminal, reached.direction = True, 1.0
         closed.terminal, closed.direction = True, -1.0
 
-        t, y = tau0, np.zeros(2)
+        t, y = tau0, np.array([0.0, u0])
+        # a rebound's excursion may be short: the first step resolves it
+        first = None
+        if u0 > 0.0:
+            g0 = abs(sign * (1.0 + self.wall_a(tau0)) + n) + 1.0
+            first = max(1e-13, 0.05 * u0 / g0)
         for _ in range(100):
             sol = solve_ivp(
                 rhs,
@@ -209,13 +237,17 @@ class _Model:
                 rtol=self.rtol,
                 atol=RUPTURE_ATOL,
                 events=(reached, closed),
+                first_step=first,
             )
+            first = None
             if sol.t_events[0].size:
                 return _Departure(
                     False, float(sol.t_events[0][0]), sctil, float(sol.y_events[0][0][1])
                 )
             if sol.t_events[1].size:
-                return _Departure(True, float(sol.t_events[1][0]))
+                return _Departure(
+                    True, float(sol.t_events[1][0]), 0.0, min(0.0, float(sol.y_events[1][0][1]))
+                )
             t, y = sol.t[-1], sol.y[:, -1]
         raise RuntimeError(f"rupture from the {wall} at tau={tau0!r} did not end in 100 cycles")
 
@@ -310,6 +342,21 @@ class _Model:
     def flight(self, wall: str, dep: _Departure) -> tuple[str, float]:
         """Fly from a departure and return the wall and absolute phase of the first impact."""
         bottom_gap, lid_gap = self._gaps(wall, dep)
+        if dep.s == 0.0 and dep.u > 0.0:
+            # a rebound from the wall: first a window scaled to the bounce, 2 u / g_eff
+            g_eff = self.pressing(wall, dep.tau, bridges=False)
+            span = TWO_PI if g_eff <= 0.0 else min(TWO_PI, 8.0 * dep.u / g_eff)
+            dts = np.linspace(0.0, span, SAMPLES_PER_PERIOD + 1)
+            hs = span / SAMPLES_PER_PERIOD
+            tol_s = 1.5 * (self.G + 1.0) * hs * hs / 8.0
+            hits = []
+            for w, gap in ((BOTTOM, bottom_gap), (LID, lid_gap)):
+                root = self._first_crossing(gap, dts, tol_s)
+                if root is not None:
+                    hits.append((root, w))
+            if hits:
+                dt, w = min(hits)
+                return w, dep.tau + dt
         h = TWO_PI / SAMPLES_PER_PERIOD
         tol = 1.5 * (self.G + 1.0) * h * h / 8.0 + 1e-12
         for k in range(100_000):
@@ -324,37 +371,104 @@ class _Model:
                 return w, dep.tau + dt
         raise RuntimeError("flight did not end")  # pragma: no cover - gravity always wins
 
+    def pressing(self, wall: str, tau: float, *, bridges: bool) -> float:
+        """Effective gravity pushing the particle onto ``wall`` (units of g), > 0 if pressed.
+
+        ``1 + z''`` at the bottom, ``-(1 + z'')`` at the lid, plus n (the bridge force at
+        contact) when ``bridges`` act after separation.
+        """
+        g = (1.0 + self.wall_a(tau)) * (1.0 if wall == BOTTOM else -1.0)
+        return g + (self.n if bridges else 0.0)
+
+    def _impact(self, wall: str, tau: float, v_before: float) -> tuple[Event, float]:
+        """The impact event (lab velocity after it) and the rebound speed w (0: inelastic)."""
+        vw = self.wall_v(tau)
+        sgn = 1.0 if wall == BOTTOM else -1.0
+        approach = sgn * (v_before - vw)  # gap rate, < 0 approaching
+        w = -self.e[wall] * approach if (self.e[wall] > 0.0 and approach < 0.0) else 0.0
+        return ("impact_" + wall, tau, self.wall_z(wall, tau), vw + sgn * w), w
+
     # ------------------------------------------------------------------ the motion
-    def walk(self, wall: str, tau: float, *, after_impact: bool) -> Iterator[Event]:
+    def walk(
+        self, wall: str, tau: float, *, after_impact: bool, w: float = 0.0
+    ) -> Iterator[Event]:
         """Generate the events of the motion, forever, from the particle on ``wall`` at ``tau``.
 
         ``after_impact=False`` starts a rupture from ``wall`` at ``tau`` at once (the initial
-        departure); ``after_impact=True`` applies the impact rule first (leave at once inside
-        the release window, else stick until the next window start).
+        departure); ``after_impact=True`` applies the impact rule first: with a rebound speed
+        ``w`` > 0 (restitution) the rebound, else leave at once inside the release window or
+        stick until the next window start.
         """
-        tdep = tau
-        if after_impact and not self.in_window(wall, tau):
-            yield ("stick_" + wall, tau, self.wall_z(wall, tau), self.wall_v(tau))
-            tdep = self.next_window_start(wall, tau)
+        sgn = {BOTTOM: 1.0, LID: -1.0}
+        if not after_impact:
+            state: tuple = ("rupture", tau, 0.0)
+        elif w > 0.0:
+            state = ("rebound", tau, w)
+        else:
+            state = ("rest", tau)
+        bounces = 0
         while True:
-            yield ("rupture_" + wall, tdep, self.wall_z(wall, tdep), self.wall_v(tdep))
-            dep = self.rupture(wall, tdep)
-            if dep.failed:
-                z, v = self.wall_z(wall, dep.tau), self.wall_v(dep.tau)
-                yield ("fail_" + wall, dep.tau, z, v)
-                yield ("stick_" + wall, dep.tau, z, v)
-                tdep = self.next_window_start(wall, dep.tau)
-                continue
-            sgn = 1.0 if wall == BOTTOM else -1.0
-            z0 = self.wall_z(wall, dep.tau) + sgn * dep.s
-            v0 = self.wall_v(dep.tau) + sgn * dep.u
-            yield ("flight", dep.tau, z0, v0)
-            wall, tau_i = self.flight(wall, dep)
-            yield ("impact_" + wall, tau_i, self.wall_z(wall, tau_i), self.wall_v(tau_i))
-            tdep = tau_i
-            if not self.in_window(wall, tau_i):
-                yield ("stick_" + wall, tau_i, self.wall_z(wall, tau_i), self.wall_v(tau_i))
-                tdep = self.next_window_start(wall, tau_i)
+            kind = state[0]
+            if kind == "rest":  # on the wall at rest relative to it
+                t = state[1]
+                if self.in_window(wall, t):
+                    state = ("rupture", t, 0.0)
+                else:
+                    yield ("stick_" + wall, t, self.wall_z(wall, t), self.wall_v(t))
+                    state = ("rupture", self.next_window_start(wall, t), 0.0)
+            elif kind == "rupture":
+                t, u0 = state[1], state[2]
+                if u0 == 0.0:
+                    yield ("rupture_" + wall, t, self.wall_z(wall, t), self.wall_v(t))
+                else:  # the rebound of an impact, with bridges
+                    yield (
+                        "rupture_" + wall,
+                        t,
+                        self.wall_z(wall, t),
+                        self.wall_v(t) + sgn[wall] * u0,
+                    )
+                dep = self.rupture(wall, t, u0)
+                if dep.failed:
+                    z, v = self.wall_z(wall, dep.tau), self.wall_v(dep.tau)
+                    if self.e[wall] > 0.0 and dep.u < 0.0:  # back with a gap rate: an impact
+                        event, w = self._impact(wall, dep.tau, v + sgn[wall] * dep.u)
+                        yield event
+                        state = ("rebound", dep.tau, w) if w > 0.0 else ("rest", dep.tau)
+                        continue
+                    yield ("fail_" + wall, dep.tau, z, v)
+                    yield ("stick_" + wall, dep.tau, z, v)
+                    state = ("rupture", self.next_window_start(wall, dep.tau), 0.0)
+                    continue
+                z0 = self.wall_z(wall, dep.tau) + sgn[wall] * dep.s
+                v0 = self.wall_v(dep.tau) + sgn[wall] * dep.u
+                if u0 == 0.0 or self.bridged:
+                    yield ("flight", dep.tau, z0, v0)
+                state = ("fly", dep, v0)
+            elif kind == "fly":
+                dep, v0 = state[1], state[2]
+                wall, tau_i = self.flight(wall, dep)
+                event, w = self._impact(wall, tau_i, v0 - (tau_i - dep.tau))
+                yield event
+                state = ("rebound", tau_i, w) if w > 0.0 else ("rest", tau_i)
+            else:  # rebound: follow the bounce, or sum the chatter's tail
+                t, w = state[1], state[2]
+                e = self.e[wall]
+                g = self.pressing(wall, t, bridges=self.bridged)
+                if g > 0.0 and 2.0 * w / (g * (1.0 - e)) < CHATTER_TAIL:
+                    t_end = t + 2.0 * w / (g * (1.0 - e))
+                    yield ("chatter_" + wall, t_end, self.wall_z(wall, t_end), self.wall_v(t_end))
+                    bounces = 0
+                    state = ("rest", t_end)
+                    continue
+                bounces += 1
+                if bounces > MAX_BOUNCES:
+                    raise RuntimeError(f"more than {MAX_BOUNCES} bounces at tau={t!r}")
+                if self.bridged:
+                    state = ("rupture", t, w)
+                else:
+                    v0 = self.wall_v(t) + sgn[wall] * w
+                    yield ("flight", t, self.wall_z(wall, t), v0)
+                    state = ("fly", _Departure(False, t, 0.0, w), v0)
 
     def next_impact(self, wall: str, tau: float) -> tuple[str, float] | None:
         """Impact map: next impact after an impact on ``wall`` at ``tau``; None if it sticks."""
@@ -363,6 +477,20 @@ class _Model:
                 return None
             if kind.startswith("impact"):
                 return kind[len("impact_") :], t
+        raise AssertionError("unreachable")  # pragma: no cover
+
+    def next_impact_rest(self, wall: str, tau: float, v: float) -> tuple[str, float, float] | None:
+        """The impact map with restitution: (wall, tau, v) after the next impact.
+
+        From the particle on ``wall`` at ``tau`` with lab velocity ``v`` just after an
+        impact; None if it sticks or chatters in between.
+        """
+        w = max(0.0, (v - self.wall_v(tau)) * (1.0 if wall == BOTTOM else -1.0))
+        for kind, t, _, vv in self.walk(wall, tau, after_impact=True, w=w):
+            if kind.startswith(("stick", "chatter")):
+                return None
+            if kind.startswith("impact"):
+                return kind[len("impact_") :], t, vv
         raise AssertionError("unreachable")  # pragma: no cover
 
 
@@ -447,6 +575,45 @@ def _lyapunov(model: _Model, walls: list[str], taus: list[float], m: int) -> flo
         total += math.log(abs(deriv))
     cycles = (taus[-1] - taus[-1 - m]) / TWO_PI
     return total / cycles
+
+
+def _lyapunov_rest(
+    model: _Model, walls: list[str], taus: list[float], vels: list[float], m: int, periodic: bool
+) -> float | None:
+    """Lyapunov exponent (per cycle) of the 2-D impact map (tau, v) with restitution.
+
+    The product of the forward-difference Jacobians of the last ``m`` steps: for a periodic
+    orbit the log of its largest |eigenvalue| (the multiplier of the cycle), else of its
+    largest singular value; None when a perturbed step sticks or chatters.
+    """
+    m = min(m, len(walls) - 1)
+    if m < 1:
+        return None
+    M = np.eye(2)
+    scale = 0.0
+    h = LYAPUNOV_STEP
+    for i in range(len(walls) - 1 - m, len(walls) - 1):
+        base = (taus[i + 1], vels[i + 1])
+        J = np.empty((2, 2))
+        for col, (dt, dv) in enumerate(((h, 0.0), (0.0, h))):
+            nxt = model.next_impact_rest(walls[i], taus[i] + dt, vels[i] + dv)
+            if nxt is None or nxt[0] != walls[i + 1]:
+                return None
+            J[0, col] = (nxt[1] - base[0]) / h
+            J[1, col] = (nxt[2] - base[1]) / h
+        M = J @ M
+        c = float(np.max(np.abs(M)))
+        if c == 0.0:
+            return None
+        scale += math.log(c)
+        M = M / c
+    if periodic:
+        top = float(np.max(np.abs(np.linalg.eigvals(M))))
+    else:
+        top = float(np.linalg.svd(M, compute_uv=False)[0])
+    if top == 0.0:
+        return None
+    return (scale + math.log(top)) / ((taus[-1] - taus[-1 - m]) / TWO_PI)
 
 
 def _check_point(f: float, gamma: float) -> tuple[float, float]:
@@ -538,11 +705,13 @@ def reference_periodicity(params: Any, f: float, gamma: float) -> dict[str, Any]
     tau_cap = tau_first + TWO_PI * model.cycle_cap
     walls: list[str] = []
     taus: list[float] = []
+    vels: list[float] = []  # lab velocities just after the impacts (restitution)
+    bouncy = model.e[BOTTOM] > 0.0 or model.e[LID] > 0.0
     releases = [tau_first]  # departures from a stuck state
     lid_releases: list[float] = []  # departures from the lid after sticking there
     flights: list[float] = []  # phases of the flight starts
     bottom_sticks: list[float] = []  # phases of the bottom sticks (landings, failed ruptures)
-    for kind, tau, _, _ in model.walk(BOTTOM, tau_first, after_impact=False):
+    for kind, tau, _, vel in model.walk(BOTTOM, tau_first, after_impact=False):
         if kind == "flight":
             flights.append(tau)
         elif kind == "stick_bottom" and tau < tau_cap:
@@ -584,22 +753,32 @@ def reference_periodicity(params: Any, f: float, gamma: float) -> dict[str, Any]
         elif kind.startswith("impact"):
             walls.append(kind[len("impact_") :])
             taus.append(tau)
+            vels.append(vel)
             p = _orbit_period(walls, taus, model.recurrence_tol, model.P)
             if p is not None:
                 period = round((taus[-1] - taus[-1 - p]) / TWO_PI)
                 both = any(t >= taus[-1 - p] for t in bottom_sticks)
+                if both:
+                    lyap = None
+                elif bouncy:
+                    lyap = _lyapunov_rest(model, walls, taus, vels, p, True)
+                else:
+                    lyap = _lyapunov(model, walls, taus, p)
                 result.update(
                     state="sticking" if both else "periodic",
                     stick_period=period if both else None,
                     attractor_period=period,
                     lid_contact=LID in walls[-1 - p : -1],
-                    lyapunov=None if both else _lyapunov(model, walls, taus, p),
+                    lyapunov=lyap,
                 )
                 return result
         if tau >= tau_cap:
             break
     log.debug("f=%g gamma=%g unresolved after %d cycles", f, gamma, model.cycle_cap)
-    lyap = _lyapunov(model, walls, taus, LYAPUNOV_IMPACTS)
+    if bouncy:
+        lyap = _lyapunov_rest(model, walls, taus, vels, LYAPUNOV_IMPACTS, False)
+    else:
+        lyap = _lyapunov(model, walls, taus, LYAPUNOV_IMPACTS)
     result.update(
         state="chaotic" if lyap is not None and lyap > 0.0 else "unresolved",
         lid_contact=LID in walls[-LYAPUNOV_IMPACTS:],

@@ -124,7 +124,7 @@ def compute_points(params: Params, f: np.ndarray, gamma: np.ndarray) -> dict[str
     from ..core.record import K_DRIVE
     from ..model.record import kernel_record
 
-    # a sine needs only the records' scalar slots (144 instead of 1080 bytes per cell), and
+    # a sine needs only the records' scalar slots (160 instead of 1096 bytes per cell), and
     # compiles only the sine branch of the kernels (the first diagram after an install)
     K, ok = kernel_record(params, f, gamma, head_only=True)
     sine = bool(np.all(K[:, K_DRIVE] == DRIVE_SINE))
