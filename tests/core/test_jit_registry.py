@@ -25,6 +25,7 @@ KERNEL_MODULES = (
     "wetgranular.core.newton",
     "wetgranular.core.flight",
     "wetgranular.core.rupture",
+    "wetgranular.core.impact",
     "wetgranular.core.bounce",
     "wetgranular.core.grid",
     "wetgranular.core.orbits",

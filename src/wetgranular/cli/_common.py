@@ -901,8 +901,12 @@ def param_command(func):
     """Decorate a command so it takes ``--preset`` and one option per model parameter.
 
     The wrapped function receives ``params`` (a :class:`~wetgranular.model.params.Params`).
+    A command with an option of its own under a parameter's name (``dem run --restitution``,
+    the beads' binary restitution) takes the model parameter as ``--model-NAME``.
     """
     sig = inspect.signature(func)
+    # python name of each parameter's option: its own, or model_NAME beside a command's own
+    pnames = {n: ("model_" + n if n in sig.parameters else n) for n in PARAM_NAMES}
     kept = [p for p in sig.parameters.values() if p.name not in ("params", "phase_term")]
     extra = [
         inspect.Parameter(
@@ -920,11 +924,11 @@ def param_command(func):
         help_text += f": {allowed}" if allowed else ""
         extra.append(
             inspect.Parameter(
-                name,
+                pnames[name],
                 inspect.Parameter.KEYWORD_ONLY,
                 default=typer.Option(
                     None,
-                    "--" + name.replace("_", "-"),
+                    "--" + pnames[name].replace("_", "-"),
                     help=help_text,
                     metavar=param_metavar(name),
                 ),
@@ -938,7 +942,7 @@ def param_command(func):
     def wrapper(*args: Any, **kwargs: Any) -> Any:
         preset = kwargs.pop("preset")
         _PRESET["name"] = preset
-        overrides = {name: kwargs.pop(name) for name in PARAM_NAMES}
+        overrides = {name: kwargs.pop(pnames[name]) for name in PARAM_NAMES}
         drive = overrides.get("drive")
         if drive is not None and "PHI" in drive:
             # a swept drive phase: --drive 1/2:0.2:PHI --phase 0:360:5

@@ -16,7 +16,7 @@ import numpy as np
 from ..base.errors import bad_value
 from ..core import EVENT_NAMES, REASON_NAMES, STATE_CODES
 from ..core.bridge import integrates, rupture_acc
-from ..core.record import K_L
+from ..core.record import K_L, K_REST_B, K_REST_L
 from .params import Params
 from .record import drive_position, kernel_record, point_template
 
@@ -300,7 +300,9 @@ class Event:
     kind : str
         ``rupture_bottom``/``rupture_lid`` (bridges start to stretch), ``flight`` (bridges
         broke, free flight starts), ``impact_bottom``/``impact_lid``, ``stick_bottom``/
-        ``stick_lid``, ``fail_bottom``/``fail_lid`` (rupture failed, back on the wall).
+        ``stick_lid``, ``fail_bottom``/``fail_lid`` (rupture failed, back on the wall),
+        ``chatter_bottom``/``chatter_lid`` (restitution e > 0: the end of the summed series of
+        ever smaller bounces after an impact; the particle then rests on the wall).
     time : float
         Time since the start of cycle 0 (s).
     phase : float
@@ -434,6 +436,7 @@ def trajectory(
     L = float(k[K_L])
     from ..core.bounce import STUCK, simulate_events_c
     from ..core.drive import head
+    from ..core.drive import velocity as wall_velocity
     from ..core.laws import DRIVE_SINE
     from ..core.record import K_DRIVE
 
@@ -448,6 +451,7 @@ def trajectory(
     bottom = drive_position(k, tau)
     zt = bottom.copy()  # stuck on the bottom before the first departure
     bridged = bool(integrates(k))  # rupture segments follow the bridge force
+    bouncy = bool(k[K_REST_B] > 0.0 or k[K_REST_L] > 0.0)  # ruptures may start with a rate
     # piecewise evaluation between events
     for i in range(len(kinds)):
         t_a = taus[i]
@@ -467,12 +471,15 @@ def trajectory(
                 return [y[1], rupture_acc(t, y[0], sig, k)]
 
             t_end = max(t_b, t_a + 1e-12)
+            u0 = 0.0
+            if bouncy:  # after a rebound: the rebound's gap rate
+                u0 = max(0.0, sig * (vs[i] - float(wall_velocity(t_a, k))))
             sol = solve_ivp(
-                rhs, (t_a, t_end), [0.0, 0.0], dense_output=True, rtol=1e-10, atol=1e-14
+                rhs, (t_a, t_end), [0.0, u0], dense_output=True, rtol=1e-10, atol=1e-14
             )
             s = np.clip(sol.sol(tau[sel])[0], 0.0, None)
             zt[sel] = bottom[sel] + lid_off + sig * s
-        elif kind in ("stick_lid", "fail_lid", "impact_lid", "rupture_lid"):
+        elif kind in ("stick_lid", "fail_lid", "impact_lid", "rupture_lid", "chatter_lid"):
             zt[sel] = bottom[sel] + L
         else:
             zt[sel] = bottom[sel]
