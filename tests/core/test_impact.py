@@ -72,7 +72,8 @@ def test_holmes_1982_period_one_exists_and_is_stable_between_the_bounds(e):
     for x in (0.05, 0.5, 0.95):
         gamma = lo + x * (hi - lo)
         r = _from_orbit(gamma, e)
-        assert B.STATE_CODES[r[0]] == "periodic" and r[2] == 1, (e, gamma, r[:7])
+        assert B.STATE_CODES[r[0]] == "periodic", (e, gamma, r[:7])
+        assert r[2] == 1, (e, gamma, r[:7])
         assert r[4] == pytest.approx(holmes_multiplier(gamma, e), abs=2e-6), (e, gamma)
 
 
@@ -94,7 +95,8 @@ def test_holmes_1982_period_two_cycles_exist_between_their_bounds():
     lo, hi = holmes_bounds(e, n=2)
     gamma = 0.5 * (lo + hi)
     r = _from_orbit(gamma, e, n=2)
-    assert B.STATE_CODES[r[0]] == "periodic" and r[2] == 2, r[:7]
+    assert B.STATE_CODES[r[0]] == "periodic", r[:7]
+    assert r[2] == 2, r[:7]
     assert r[4] * 2 == pytest.approx(holmes_multiplier(gamma, e, n=2), abs=2e-6)
 
 
@@ -143,14 +145,15 @@ def test_chatter_then_stick_from_rest_luck_mehta_1993_complete_chattering():
     assert (r.state, r.stick_period) == ("sticking", 1)
     kinds = [e.kind for e in wg.trajectory(p, 50.0, 1.2, cycles=2).events]
     i = kinds.index("chatter_bottom")
-    assert kinds[i + 1] == "stick_bottom" and kinds.count("impact_bottom") >= 2
+    assert kinds[i + 1] == "stick_bottom"
+    assert kinds.count("impact_bottom") >= 2
 
 
 def test_restitution_slots_and_default_are_zero():
     p = wg.preset("A")
     assert p.restitutions == (0.0, 0.0)
     K, _ = kernel_record(p, [60.0], [20.0])
-    assert K[0, K_REST_B] == 0.0 and K[0, K_REST_L] == 0.0
+    assert (K[0, K_REST_B], K[0, K_REST_L]) == (0.0, 0.0)
     q = wg.preset("A", restitution="bottom=0.5,lid=0.25")
     K, _ = kernel_record(q, [60.0], [20.0])
     assert (K[0, K_REST_B], K[0, K_REST_L]) == (0.5, 0.25)
