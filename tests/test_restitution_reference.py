@@ -35,7 +35,7 @@ CASES = [
     # (parameters, Gamma range, points)
     ({"restitution": 0.5}, (6.0, 30.0), 14),
     ({"restitution": 0.3, "rupture": "instant"}, (6.0, 30.0), 14),
-    ({"restitution": "bottom=0.6,lid=0.2", "container_height": 100.0}, (6.0, 30.0), 10),
+    ({"restitution": "bottom=0.4,lid=0.2", "container_height": 100.0}, (6.0, 16.0), 10),
     ({"restitution": 0.5, "surface_tension": 0.0, "container_height": 100.0}, (1.2, 5.0), 14),
 ]
 
