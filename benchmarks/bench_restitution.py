@@ -83,8 +83,10 @@ def main() -> None:
         t_rest = [run(here, {"restitution": 0.5}, "", None) for _ in range(args.runs)]
     m, h, r = (statistics.median(x) for x in (t_main, t_here, t_rest))
     print("bench_restitution: 201 x 601 cells, preset A willett, 1 numba thread, CPU s")
-    print("main  e=0  : median %.2f s (runs %s)" % (m, ", ".join(f"{x:.2f}" for x in t_main)))
-    print("here  e=0  : median %.2f s (runs %s)" % (h, ", ".join(f"{x:.2f}" for x in t_here)))
+    for name, med, runs in (("main", m, t_main), ("here", h, t_here)):
+        print(
+            f"{name}  e=0  : median {med:.2f} s (runs " + ", ".join(f"{x:.2f}" for x in runs) + ")"
+        )
     print(f"ratio here/main at e=0: {h / m:.3f}")
     print(f"results bit-identical to main at e=0: {same}")
     print(f"here  e=0.5: median {r:.2f} s (ratio to e=0: {r / h:.2f})")
