@@ -409,3 +409,18 @@ def test_observables_include_every_impact_of_the_period(pt):
         return  # a failed rupture's re-contact speed is not in the event list
     assert out[7] * per == pytest.approx(e_imp, rel=1e-6, abs=1e-9)
     assert math.isnan(out[1]) == (n_lid == 0)
+
+
+@pytest.mark.parametrize("rupture", ["willett", "instant"])
+def test_labels_with_restitution_agree_with_the_oracle(rupture):
+    """Issue 29: with a restitution e > 0 (rebounds, chatter summed in closed form, then the
+    wall's rule) the labels still read off the closing period, as the oracle reads them."""
+    rng = np.random.default_rng(29 + (rupture == "instant"))
+    seen = set()
+    for _ in range(10):
+        e = float(rng.uniform(0.1, 0.7))
+        f, gamma = float(rng.uniform(20, 120)), float(rng.uniform(6, 30))
+        p = wg.preset("A", rupture=rupture, restitution=e, restitution_lid=e / 2)
+        k = _record(p, f, gamma)
+        seen.add(_check(k, classify_from(k, STUCK, 0, 0.0, 0.0, 0.0)))
+    assert seen & {"sticking", "periodic"}, seen
