@@ -180,3 +180,22 @@ def test_e0_is_bit_identical_to_the_model_before_restitution():
     tr = wg.trajectory(wg.preset("A"), 60.0, 20.0, cycles=8)
     got = np.array([[e.time, e.phase, e.velocity, e.position] for e in tr.events])
     np.testing.assert_array_equal(got, ref["trajectory"])
+
+
+def test_observables_of_the_holmes_orbit_dissipate_the_impact_law_energy():
+    """On the period-1 orbit the approach speed is U = 2 pi / (1 + e) (the rebound e U, the
+    table velocity pi (1 - e) / (1 + e), the ball leaving with pi); each cycle one impact
+    dissipates (1 - e^2) U^2 / 2 and the ball is in flight all the time."""
+    from wetgranular.core.orbits import N_OBS, observables
+
+    e, gamma = 0.5, 1.3
+    r = _from_orbit(gamma, e)
+    k = sine_record(gamma, L=1e9, bridge=1, restitution=e)
+    out = np.empty(N_OBS)
+    end = r[7]
+    ncyc = observables(k, r[0], r[2], end[0], end[1], end[2], end[3], end[4], out)
+    U = TWO_PI / (1 + e)
+    assert ncyc == pytest.approx(1.0, abs=1e-6)
+    assert out[0] == pytest.approx(U, rel=1e-6)
+    assert out[2] == pytest.approx(0.5 * (1 - e * e) * U * U, rel=1e-6)
+    assert out[3] == pytest.approx(1.0, abs=1e-9)

@@ -29,6 +29,8 @@ from ._jit import jit, pjit, prange
 from .bounce import (
     AFTER_IMPACT,
     CHAOTIC,
+    EV_CHATTER_BOTTOM,
+    EV_CHATTER_LID,
     EV_FAIL_BOTTOM,
     EV_FAIL_LID,
     EV_FLIGHT,
@@ -55,7 +57,7 @@ from .bounce import (
 from .bridge import integrates
 from .drive import next_start, next_start_after, position, velocity
 from .laws import WILLETT_LINEAR, WILLETT_QUADRATIC
-from .record import K_AMP, K_BRIDGE, K_KAPPA, K_L, K_N, K_PERIOD, K_SC
+from .record import K_AMP, K_BRIDGE, K_KAPPA, K_L, K_N, K_PERIOD, K_REST_B, K_REST_L, K_SC
 from .rupture import rupture
 
 __all__ = [
@@ -272,6 +274,7 @@ def fill_events(k, mode, wall, tau, z, v, tstop, kinds, times, rel):
     """
     tf = tau  # start of the current flight
     vf = v
+    wlast = 0.0  # rebound speed of the last impact (restitution)
     cnt = 0
     nmax = kinds.shape[0]
     t = tau
@@ -284,7 +287,14 @@ def fill_events(k, mode, wall, tau, z, v, tstop, kinds, times, rel):
             tf = t
             vf = v
         elif ev == EV_IMPACT_BOTTOM or ev == EV_IMPACT_LID:
-            r = abs(vf - (t - tf) - v)
+            e = k[K_REST_B] if ev == EV_IMPACT_BOTTOM else k[K_REST_L]
+            if e > 0.0:  # the rebound (the event's velocity) is e times the approach
+                wlast = abs(v - velocity(t, k))
+                r = wlast / e
+            else:
+                r = abs(vf - (t - tf) - v)
+        elif ev == EV_CHATTER_BOTTOM or ev == EV_CHATTER_LID:
+            r = wlast  # the summed bounces dissipate the rebound's whole energy
         elif ev == EV_FAIL_BOTTOM or ev == EV_FAIL_LID:
             r = abs(u)
         kinds[cnt] = ev
@@ -634,7 +644,7 @@ def _event_wall(ev):
     """Wall (0 bottom, 1 lid) of an event other than a flight start."""
     if ev == EV_RUPTURE_BOTTOM or ev == EV_IMPACT_BOTTOM or ev == EV_STICK_BOTTOM:
         return 0
-    if ev == EV_FAIL_BOTTOM:
+    if ev == EV_FAIL_BOTTOM or ev == EV_CHATTER_BOTTOM:
         return 0
     return 1
 
@@ -653,6 +663,8 @@ def observables(k, state, period, mode, wall, tau, z, v, out):
         2     energy dissipated per cycle of the fundamental per unit mass ((g / omega)^2):
               impacts (completely inelastic, 1/2 (v - v_wall)^2 each, including the re-contact
               after a failed rupture) plus the bridge energy lost at each rupture
+              (with a restitution e: (1 - e^2) / 2 (v - v_wall)^2 per impact, and the
+              rebound's 1/2 w^2 at the end of a chatter summed in closed form)
         3-5   fractions of the time in flight, attached to the bottom, attached to the lid
               (attached: in contact or held by stretching bridges)
         6     circular mean of the lid impact phases modulo 2 pi (rad; NaN if none)
@@ -719,7 +731,11 @@ def observables(k, state, period, mode, wall, tau, z, v, out):
         w = _event_wall(ev)
         if ev == EV_IMPACT_BOTTOM or ev == EV_IMPACT_LID:
             r = rel[i]
-            d_imp += 0.5 * r * r
+            e = k[K_REST_B] if ev == EV_IMPACT_BOTTOM else k[K_REST_L]
+            if e > 0.0:
+                d_imp += 0.5 * r * r * (1.0 - e * e)
+            else:
+                d_imp += 0.5 * r * r
             if ev == EV_IMPACT_BOTTOM:
                 n_b += 1
                 sum_b += r
@@ -729,6 +745,8 @@ def observables(k, state, period, mode, wall, tau, z, v, out):
                 cs += math.cos(times[i])
                 sn += math.sin(times[i])
         elif ev == EV_FAIL_BOTTOM or ev == EV_FAIL_LID:
+            d_imp += 0.5 * rel[i] * rel[i]
+        elif ev == EV_CHATTER_BOTTOM or ev == EV_CHATTER_LID:
             d_imp += 0.5 * rel[i] * rel[i]
     span = t_flight + t_bottom + t_lid
     if span <= 0.0:
