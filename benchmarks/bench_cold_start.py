@@ -50,7 +50,7 @@ COMMANDS: dict[str, list[str]] = {
         "20",
         "--cycles",
         "8",
-        "--out",
+        "--figure",
         "{tmp}/trajectory_A.png",
     ],  # fmt: skip
     "diagram": [
@@ -74,7 +74,7 @@ COMMANDS: dict[str, list[str]] = {
         "60",
         "--gamma",
         "10:20:1",
-        "--out",
+        "--figure",
         "{tmp}/bif.png",
     ],  # fmt: skip
 }

@@ -19,6 +19,7 @@ from .conftest import run
 COMMANDS = [
     ("params", ["params", "--json"]),
     ("point", ["point", "--f", "60", "--gamma", "20", "--json", "--basins", "4"]),
+    ("trajectory", ["trajectory", "--f", "60", "--gamma", "20", "--cycles", "2", "--json"]),
     ("boundaries", ["boundaries", "in/diag.nc", "--json", "--min-cells", "1"]),
     (
         "bifurcation",

@@ -1400,6 +1400,7 @@ def check_interrupted() -> None:
 JSON_SCHEMAS: dict[str, int] = {
     "params": 2,
     "point": 2,
+    "trajectory": 2,
     "bifurcation": 2,
     "onset-observables": 2,
     "boundaries": 2,
@@ -1476,6 +1477,7 @@ JSON_UNITS: dict[str, str] = {
     "basin_fraction": "1",
     "n_cells": "1",
     "n_starts": "1",
+    "starts_used": "1",
     "n_attractors": "1",
     "k": "cycle",
     "uncertainty": "1",

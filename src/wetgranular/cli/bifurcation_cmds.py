@@ -208,9 +208,17 @@ def onset_observables_cmd(
 ) -> None:
     """The model's lid impact velocity and dissipated energy at every observed onset.
 
-    The model is swept in each observation's direction (continuation in Gamma).
+    The model is swept in each observation's direction (continuation in Gamma).  Deprecated:
+    ``wetgranular experiment compare`` places every onset on the observables too (its
+    ``--json`` rows carry them); this command goes in the next release.
     """
     from ..experiment import load_observations
+    from ._common import deprecation
+
+    deprecation(
+        "wetgranular onset-observables",
+        "wetgranular experiment compare (its rows carry the observables at each onset)",
+    )
     from ..experiment.onset_observables import onset_observables
     from ..model.attractors import OBSERVABLE_UNITS
 

@@ -128,18 +128,35 @@ def compare(
         "0.3:5:0.05", "--gamma-tilde", help="Model Gamma~ grid start:stop:step."
     ),
     refine: bool = typer.Option(
-        True, "--refine/--no-refine", help="Refine model edges by bisection."
+        True, "--refine/--no-refine", help="Refine model edges by bisection (with --pooled)."
     ),
     figure: str | None = typer.Option(
         None, "--figure", help="Figure written (.png, .pdf or .svg)."
     ),
     json_out: bool = json_option("the comparison"),
     quiet: bool = quiet_option(),
+    pooled: bool = typer.Option(
+        False,
+        "--pooled",
+        help="The former comparison: the model from rest, up and down onsets pooled, "
+        "no observables.",
+    ),
+    step: float = number_option(
+        "--step",
+        0.05,
+        "Gamma step of the model's continuation to each observed onset",
+        low=0.0,
+        low_open=True,
+    ),
+    force: bool = typer.Option(False, "--force", help="Run above the one-hour time cap."),
 ) -> None:
     """Pattern onsets against the model's class II period-2 and period-3 boundaries.
 
     Standing waves (k=2) and spirals (k=3) are drawn with the model regions in the
-    Gamma - Gamma~ plane for every parameter set given.
+    Gamma - Gamma~ plane for every parameter set given.  Each onset is held against the
+    model swept the same way (the table's direction column: Gamma stepped up or down) and
+    placed on the model's observables there (lid impact velocity, dissipated energy, ...:
+    what ``onset-observables`` printed); ``--pooled`` compares with the model from rest.
     """
     from ..experiment.compare import analyse_compare
 
@@ -164,6 +181,9 @@ def compare(
         refine=refine,
         figure=figure,
         progress=progress_on(quiet),
+        by_direction=not pooled,
+        step=step,
+        force=force,
     )
     _report(rep, json_out, "compare")
 

@@ -95,10 +95,38 @@ def point_cmd(
         optional=True,
     ),
     force: bool = typer.Option(False, "--force", help="Run --basins above the one-hour cap."),
+    basin_confidence: float | None = number_option(
+        "--basin-confidence",
+        None,
+        "Early stop of --basins: stop once no attractor with a basin >= --basin-min-fraction "
+        "can have been missed at this confidence (1: every start) [0.95]",
+        low=0.0,
+        low_open=True,
+        high=1.0,
+        optional=True,
+    ),
+    basin_min_fraction: float | None = number_option(
+        "--basin-min-fraction",
+        None,
+        "Smallest basin fraction the --basin-confidence answers for [0.1]",
+        low=0.0,
+        low_open=True,
+        high=1.0,
+        high_open=True,
+        optional=True,
+    ),
 ) -> None:
     """Periodicity, orbit class and chaos indicator at one (f, Gamma) point."""
+    from ..model.attractors import CONFIDENCE, MIN_FRACTION
     from ..model.point import periodicity
 
+    if basins is None:
+        for name, value in (
+            ("basin_confidence", basin_confidence),
+            ("basin_min_fraction", basin_min_fraction),
+        ):
+            if value is not None:
+                raise InputError(f"{name}={value!r} is not allowed: only with --basins")
     if basins is not None:
         check_basins(basins, 1, params, force=force)
     res = periodicity(params, _freq(f), _gamma(gamma))
@@ -106,7 +134,14 @@ def point_cmd(
     if basins is not None:
         from ..model.attractors import basins as find_basins
 
-        bas = find_basins(params, _freq(f), _gamma(gamma), n=basins)
+        bas = find_basins(
+            params,
+            _freq(f),
+            _gamma(gamma),
+            n=basins,
+            confidence=CONFIDENCE if basin_confidence is None else basin_confidence,
+            min_fraction=MIN_FRACTION if basin_min_fraction is None else basin_min_fraction,
+        )
     if json_out:
         from ..model.attractors import observables
 
@@ -129,7 +164,11 @@ def point_cmd(
     ):
         typer.echo(f"{key:<17} {shown(d[key])}")
     if bas is not None:
-        typer.echo(f"attractors        {bas.n_attractors} from {bas.n_starts} starts")
+        typer.echo(
+            f"attractors        {bas.n_attractors} from {bas.starts_used} of {bas.n_starts} "
+            f"starts (confidence {bas.confidence:.4g} that none with a basin >= "
+            f"{bas.min_fraction:.3g} was missed)"
+        )
         for a in bas.attractors:
             typer.echo(
                 f"  {a.basin_fraction:6.3f}  {a.state:<13} period {a.attractor_period} "
@@ -137,15 +176,29 @@ def point_cmd(
             )
 
 
-def events_beside(csv_path: Path) -> Path | None:
-    """The event file written beside ``trajectory --csv PATH``: ``PATH``'s stem + ``_events``.
+def events_beside(csv_path: Path, what: str = "events") -> Path | None:
+    """The file written beside ``trajectory --csv PATH``: ``PATH``'s stem + ``_events``.
 
-    None for a path without a file name (the check of ``--csv`` refuses it).
+    ``what`` names the file (``events``, ``observables``).  None for a path without a file
+    name (the check of ``--csv`` refuses it).
     """
     csv_path = Path(csv_path)
     if not csv_path.name or csv_path.name in (".", ".."):
         return None
-    return csv_path.with_name(f"{csv_path.stem}_events{csv_path.suffix or '.csv'}")
+    return csv_path.with_name(f"{csv_path.stem}_{what}{csv_path.suffix or '.csv'}")
+
+
+def observables_csv(obs: dict) -> str:
+    """The observables of a point as CSV: ``name,value,unit`` (empty value: not defined)."""
+    from ..model.attractors import OBSERVABLE_UNITS
+
+    buf = io.StringIO()
+    w = csv.writer(buf)
+    w.writerow(["name", "value", "unit"])
+    for name, (unit, _) in OBSERVABLE_UNITS.items():
+        x = obs.get(name)
+        w.writerow([name, "" if x is None else f"{x:.12g}", unit])
+    return buf.getvalue()
 
 
 @app.command("trajectory", rich_help_panel="Model at one point", renamed={"--out": "--figure"})
@@ -172,28 +225,45 @@ def trajectory_cmd(
     events_csv: Path | None = typer.Option(
         None, "--events", help="Event list written as CSV (file) [NAME_events.csv beside --csv]."
     ),
-    json_out: bool = json_option("the files written"),
+    observables_out: Path | None = typer.Option(
+        None,
+        "--observables",
+        help="Observables of the orbit (as point --json) written as CSV (file) "
+        "[NAME_observables.csv beside --csv].",
+    ),
+    json_out: bool = json_option("the events, the observables and the files written"),
 ) -> None:
     """The bouncing-ball figure: layer, bottom and lid against time, impacts and sticking.
 
     ``--csv traj.csv`` writes the time series (t_s, periods, z_m, bottom_m, lid_m) and, beside
     it, ``traj_events.csv`` with every event (kind, time_s, phase_rad, velocity_m_s,
     position_m); ``--events PATH`` names the event file instead (also without ``--csv``).
+    The observables of the orbit (the attractor reached from rest, as ``point --json``:
+    same keys and units) go into ``--json`` and, as ``name,value,unit`` rows, into
+    ``traj_observables.csv`` beside ``--csv`` (or ``--observables PATH``).
     """
     from ..model.point import trajectory
 
     if events_csv is None and csv_out is not None:
         events_csv = events_beside(csv_out)
+    if observables_out is None and csv_out is not None:
+        observables_out = events_beside(csv_out, "observables")
 
     check_outputs(
         [
             ("figure", figure, (".png", ".pdf", ".svg")),
             ("csv", csv_out, (".csv", ".txt")),
             ("events", events_csv, (".csv", ".txt")),
+            ("observables", observables_out, (".csv", ".txt")),
         ],
         inputs={"preset": preset_input()},
     )
     traj = trajectory(params, _freq(f), _gamma(gamma), cycles)
+    obs = None
+    if json_out or observables_out is not None:
+        from ..model.attractors import observables
+
+        obs = observables(params, _freq(f), _gamma(gamma))
     written = []
     say = (lambda path: written.append(str(path))) if json_out else (
         lambda path: typer.echo(f"wrote {path}")
@@ -231,6 +301,9 @@ def trajectory_cmd(
             )
         write_text(events_csv, buf.getvalue(), name="events")
         say(events_csv)
+    if observables_out is not None and obs is not None:
+        write_text(observables_out, observables_csv(obs), name="observables")
+        say(observables_out)
     if json_out:
         echo_json(
             {
@@ -239,12 +312,13 @@ def trajectory_cmd(
                      "velocity_m_s": e.velocity, "position_m": e.position}
                     for e in traj.events
                 ],
+                "observables": obs,
                 "files": written,
             },
             "trajectory",
         )  # fmt: skip
         return
-    if out is None and csv_out is None and events_csv is None:
+    if out is None and csv_out is None and events_csv is None and observables_out is None:
         for e in traj.events:
             typer.echo(
                 f"{e.kind:<15} t={e.time:.6f} s  phase={e.phase:.6f} rad  v={e.velocity:+.4f} m/s"

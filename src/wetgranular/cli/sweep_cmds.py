@@ -150,6 +150,26 @@ def diagram_cmd(
         integer=True,
         optional=True,
     ),
+    basin_confidence: float | None = number_option(
+        "--basin-confidence",
+        None,
+        "Early stop of --basins: a cell stops once no attractor with a basin >= "
+        "--basin-min-fraction can have been missed at this confidence (1: every start) [0.95]",
+        low=0.0,
+        low_open=True,
+        high=1.0,
+        optional=True,
+    ),
+    basin_min_fraction: float | None = number_option(
+        "--basin-min-fraction",
+        None,
+        "Smallest basin fraction the --basin-confidence answers for [0.1]",
+        low=0.0,
+        low_open=True,
+        high=1.0,
+        high_open=True,
+        optional=True,
+    ),
     continuation: str | None = typer.Option(
         None, "--continuation", help="up|down|both: each cell starts where the previous stopped."
     ),
@@ -204,6 +224,8 @@ def diagram_cmd(
     if phase is not None or phase_term is not None:
         for opt, val in (
             ("basins", basins),
+            ("basin_confidence", basin_confidence),
+            ("basin_min_fraction", basin_min_fraction),
             ("continuation", continuation),
             ("observables", observables),
             ("overlay", overlay),
@@ -257,6 +279,8 @@ def diagram_cmd(
         continuation=continuation,
         continuation_axis=continuation_axis,
         observables=observables,
+        basin_confidence=basin_confidence,
+        basin_min_fraction=basin_min_fraction,
     )
     counts = {name: int((ds["state"].values == i).sum()) for i, name in enumerate(STATE_FLAGS)}
     if json_out:

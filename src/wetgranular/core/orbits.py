@@ -48,15 +48,26 @@ from .bounce import (
     STUCK_FAILED,
     UNRESOLVED,
     classify_from,
-    impact_map,
+    classify_from_c,
+    impact_map_c,
     start_event,
-    step,
+    step_c,
 )
 from .bridge import integrates
-from .drive import next_start, next_start_after, position, velocity
-from .laws import WILLETT_LINEAR, WILLETT_QUADRATIC
-from .record import K_AMP, K_BRIDGE, K_KAPPA, K_L, K_N, K_PERIOD, K_SC
-from .rupture import rupture
+from .drive import (
+    has_window_c,
+    head,
+    head_row,
+    next_start_after_c,
+    next_start_c,
+    position,
+    position_c,
+    velocity,
+    velocity_c,
+)
+from .laws import DRIVE_SINE, WILLETT_LINEAR, WILLETT_QUADRATIC
+from .record import K_AMP, K_BRIDGE, K_DRIVE, K_KAPPA, K_L, K_N, K_PERIOD, K_SC
+from .rupture import rupture_c
 
 __all__ = [
     "MAX_ATTRACTORS",
@@ -70,6 +81,7 @@ __all__ = [
     "carry_state",
     "orbit_signature",
     "same_attractor",
+    "early_stop_run",
     "basins_grid",
     "continuation_lines",
     "observables",
@@ -118,6 +130,15 @@ def wall_state(wall, tau, k):
 
 
 @jit
+def wall_state_c(wall, tau, c, kt):
+    """:func:`wall_state` from the record's scalars ``c`` and ``kt`` (:func:`.bounce.step_c`)."""
+    z = position_c(tau, c, kt)
+    if wall == 1:
+        z = z + c[K_L]
+    return z, velocity_c(tau, c, kt)
+
+
+@jit
 def start_state(k, start):
     """Absolute start state from one row of a start table.
 
@@ -143,6 +164,24 @@ def start_state(k, start):
 
 
 @jit
+def start_state_c(c, kt, start):
+    """:func:`start_state` from the record's scalars ``c`` and ``kt`` (same operations)."""
+    mode = int(start[0])
+    wall = int(start[1])
+    tau = start[2] * c[K_PERIOD]
+    if mode == FLYING:
+        zb, vb = wall_state_c(0, tau, c, kt)
+        z = zb + start[3]
+        v = vb + start[4] * abs(c[K_AMP])
+        if z >= zb + c[K_L]:
+            z, v = wall_state_c(1, tau, c, kt)
+            return AFTER_IMPACT, 1, tau, z, v
+        return FLYING, 0, tau, z, v
+    z, v = wall_state_c(wall, tau, c, kt)
+    return mode, wall, tau, z, v
+
+
+@jit
 def carry_state(mode, wall, tau, z, v, scale, k):
     """Map the final state of one cell onto the next cell's record (continuation).
 
@@ -154,22 +193,30 @@ def carry_state(mode, wall, tau, z, v, scale, k):
     scale by its square, velocities by it); a particle that the new walls would enclose
     is put on the nearer wall as just after an impact.
     """
-    P = k[K_PERIOD]
+    if k[K_DRIVE] == DRIVE_SINE:
+        return carry_state_c(mode, wall, tau, z, v, scale, head(k), None)
+    return carry_state_c(mode, wall, tau, z, v, scale, head(k), k)
+
+
+@jit
+def carry_state_c(mode, wall, tau, z, v, scale, c, kt):
+    """:func:`carry_state` from the record's scalars ``c`` and ``kt`` (same operations)."""
+    P = c[K_PERIOD]
     tau = tau % P
     if mode == STUCK or mode == STUCK_FAILED:
-        zw, vw = wall_state(wall, tau, k)
+        zw, vw = wall_state_c(wall, tau, c, kt)
         return mode, wall, tau, zw, vw
     if mode == FLYING:
         z = z * scale * scale
         v = v * scale
-        zb, vb = wall_state(0, tau, k)
+        zb, vb = wall_state_c(0, tau, c, kt)
         if z <= zb:
             return AFTER_IMPACT, 0, tau, zb, vb
-        if z >= zb + k[K_L]:
-            zl, vl = wall_state(1, tau, k)
+        if z >= zb + c[K_L]:
+            zl, vl = wall_state_c(1, tau, c, kt)
             return AFTER_IMPACT, 1, tau, zl, vl
         return FLYING, 0, tau, z, v
-    zw, vw = wall_state(wall, tau, k)
+    zw, vw = wall_state_c(wall, tau, c, kt)
     return AFTER_IMPACT, wall, tau, zw, vw
 
 
@@ -192,10 +239,18 @@ def _step_obs(mode, wall, tau, z, v, k):
     Returns (event, mode, wall, tau, z, v, u): ``u`` the gap rate (g / omega) with which the
     particle hits the wall again when a rupture fails (0 otherwise).
     """
-    if mode == RUPTURING and integrates(k):
+    if k[K_DRIVE] == DRIVE_SINE:
+        return _step_obs_c(mode, wall, tau, z, v, head(k), None)
+    return _step_obs_c(mode, wall, tau, z, v, head(k), k)
+
+
+@jit
+def _step_obs_c(mode, wall, tau, z, v, c, kt):
+    """:func:`_step_obs` from the record's scalars ``c`` and ``kt`` (:func:`.bounce.step_c`)."""
+    if mode == RUPTURING and integrates(c):
         sig = 1.0 if wall == 0 else -1.0
-        status, t, s, u = rupture(sig, tau, k)
-        zw, vw = wall_state(wall, t, k)
+        status, t, s, u = rupture_c(sig, tau, c, kt)
+        zw, vw = wall_state_c(wall, t, c, kt)
         if status == 1:
             if wall == 0:
                 return EV_FLIGHT, FLYING, wall, t, zw + s, vw + u, 0.0
@@ -203,7 +258,7 @@ def _step_obs(mode, wall, tau, z, v, k):
         if status == 0:
             return EV_FAIL_BOTTOM + wall, STUCK_FAILED, wall, t, zw, vw, u
         return EV_UNRESOLVED, STUCK, wall, t, zw, vw, 0.0
-    ev, mode, wall, tau, z, v = step(mode, wall, tau, z, v, k)
+    ev, mode, wall, tau, z, v = step_c(mode, wall, tau, z, v, c, kt)
     return ev, mode, wall, tau, z, v, 0.0
 
 
@@ -247,9 +302,17 @@ def period_events(k, period, mode, wall, tau, z, v, kinds, times, rel):
         The start event recurred; if not (the state is not on a period-``period`` orbit,
         or the buffer was too short) ``n`` counts the events in ``(tau, tau + 2 pi period]``.
     """
+    if k[K_DRIVE] == DRIVE_SINE:
+        return period_events_c(head(k), None, period, mode, wall, tau, z, v, kinds, times, rel)
+    return period_events_c(head(k), k, period, mode, wall, tau, z, v, kinds, times, rel)
+
+
+@jit
+def period_events_c(c, kt, period, mode, wall, tau, z, v, kinds, times, rel):
+    """:func:`period_events` from the record's scalars ``c`` and ``kt`` (the rule itself)."""
     e0 = start_event(mode, wall)
     tend = tau + period * TWO_PI
-    cnt = fill_events(k, mode, wall, tau, z, v, tend + RECUR_WINDOW, kinds, times, rel)
+    cnt = fill_events_c(c, kt, mode, wall, tau, z, v, tend + RECUR_WINDOW, kinds, times, rel)
     best = -1
     dbest = RECUR_WINDOW
     for i in range(cnt):
@@ -270,13 +333,21 @@ def fill_events(k, mode, wall, tau, z, v, tstop, kinds, times, rel):
 
     Stops early at an unresolved event or when the buffers are full; returns the count.
     """
+    if k[K_DRIVE] == DRIVE_SINE:
+        return fill_events_c(head(k), None, mode, wall, tau, z, v, tstop, kinds, times, rel)
+    return fill_events_c(head(k), k, mode, wall, tau, z, v, tstop, kinds, times, rel)
+
+
+@jit
+def fill_events_c(c, kt, mode, wall, tau, z, v, tstop, kinds, times, rel):
+    """:func:`fill_events` from the record's scalars ``c`` and ``kt``."""
     tf = tau  # start of the current flight
     vf = v
     cnt = 0
     nmax = kinds.shape[0]
     t = tau
     while cnt < nmax:
-        ev, mode, wall, t, z, v, u = _step_obs(mode, wall, t, z, v, k)
+        ev, mode, wall, t, z, v, u = _step_obs_c(mode, wall, t, z, v, c, kt)
         if t > tstop or ev == EV_UNRESOLVED:
             break
         r = 0.0
@@ -329,11 +400,21 @@ def orbit_signature(k, state, period, mode, wall, tau, z, v, sig_w, sig_ph):
     from a start other than rest on the bottom may include a transient).  (0, False) for
     states without a period.
     """
+    if k[K_DRIVE] == DRIVE_SINE:
+        return orbit_signature_c(
+            head(k), None, state, period, mode, wall, tau, z, v, sig_w, sig_ph
+        )
+    return orbit_signature_c(head(k), k, state, period, mode, wall, tau, z, v, sig_w, sig_ph)
+
+
+@jit
+def orbit_signature_c(c, kt, state, period, mode, wall, tau, z, v, sig_w, sig_ph):
+    """:func:`orbit_signature` from the record's scalars ``c`` and ``kt``."""
     if period <= 0 or (state != PERIODIC and state != STICKING):
         return 0, False
-    P = k[K_PERIOD]
+    P = c[K_PERIOD]
     kinds, times, rel = period_buffers(period)
-    n, _ = period_events(k, period, mode, wall, tau, z, v, kinds, times, rel)
+    n, _ = period_events_c(c, kt, period, mode, wall, tau, z, v, kinds, times, rel)
     cnt = 0
     lid = False
     for i in range(n):
@@ -389,22 +470,52 @@ def same_attractor(P, s1, p1, l1, r1, n1, w1, ph1, s2, p2, l2, r2, n2, w2, ph2):
 
 
 @jit
-def _basins_cell(k, starts, cnt, st, sp, ap, lc, ly, why, end, sw, sph, sn):
-    """Attractors of one record from every start; fills the per-attractor arrays in place.
+def early_stop_run(confidence, min_fraction):
+    """Starts in a row without a new attractor after which a cell stops (the early stop).
 
-    Returns (number of distinct attractors, starts whose attractor did not fit the table).
+    After ``n`` independent starts in a row that reached only attractors already found, the
+    probability that an attractor whose basin holds a fraction >= ``min_fraction`` of the
+    starts was missed by all of them is at most (1 - ``min_fraction``)^n; the cell stops at
+    the smallest ``n`` with (1 - min_fraction)^n <= 1 - ``confidence``, i.e.
+    ``n = ceil(log(1 - confidence) / log(1 - min_fraction))``.  Returns -1 (no early stop:
+    every start is used) for ``confidence`` >= 1 or ``min_fraction`` <= 0.
+    """
+    if confidence >= 1.0 or min_fraction <= 0.0:
+        return -1
+    if confidence <= 0.0 or min_fraction >= 1.0:
+        return 1
+    n = math.ceil(math.log(1.0 - confidence) / math.log(1.0 - min_fraction) - 1e-12)
+    return max(int(n), 1)
+
+
+@jit
+def _basins_cell(c, kt, starts, run, cnt, st, sp, ap, lc, ly, why, end, sw, sph, sn):
+    """Attractors of one record from the starts; fills the per-attractor arrays in place.
+
+    ``c``, ``kt`` the record as the event loop reads it (:func:`.bounce.step_c`).  The starts
+    are taken in order; with ``run`` > 0 the cell stops after ``run`` starts in a row that
+    found no new attractor (:func:`early_stop_run`).
+
+    Returns (number of distinct attractors, starts whose attractor did not fit the table,
+    starts used, starts since the last new attractor).
     """
     na = 0
     over = 0
+    since = 0
+    used = 0
     tw = np.zeros(MAX_SIG, dtype=np.int8)
     tph = np.zeros(MAX_SIG)
-    P = k[K_PERIOD]
+    P = c[K_PERIOD]
     kw = np.zeros(MAX_KEYS, dtype=np.int8)
     kph = np.zeros(MAX_KEYS)
     ka = np.zeros(MAX_KEYS, dtype=np.int64)
     nk = 0
     for j in range(starts.shape[0]):
-        mode, wall, tau, z, v = start_state(k, starts[j])
+        if run > 0 and since >= run:
+            break
+        used += 1
+        since += 1
+        mode, wall, tau, z, v = start_state_c(c, kt, starts[j])
         # Shortcut: a particle stuck on wall w whose next release is at phase t (mod the
         # drive period) has the same future as any other such particle, so the first time a
         # start sticks, its attractor is that of the release key (w, t mod P) if known.
@@ -412,12 +523,48 @@ def _basins_cell(k, starts, cnt, st, sp, ap, lc, ly, why, end, sw, sph, sn):
         key = 0.0
         if mode != STUCK and mode != STUCK_FAILED:
             for _ in range(PRE_EVENTS):
-                ev, mode, wall, tau, z, v = step(mode, wall, tau, z, v, k)
+                ev, mode, wall, tau, z, v = step_c(mode, wall, tau, z, v, c, kt)
                 if ev == EV_UNRESOLVED or mode == STUCK or mode == STUCK_FAILED:
                     break
         stuck = mode == STUCK or mode == STUCK_FAILED
+        if stuck and not has_window_c(wall, c, kt):
+            # stuck on a wall that has no release window: held there for ever.  (Not left to
+            # the classifier: the sine's empty window is a point of length 0 at which an
+            # instant rupture flies and lands again at the same phase, for ever.)
+            s = NO_DETACHMENT
+            lcj = wall == 1
+            hit = -1
+            for a in range(na):
+                if st[a] == NO_DETACHMENT and lc[a] == lcj:
+                    hit = a
+                    break
+            if hit >= 0:
+                cnt[hit] += 1
+                continue
+            since = 0
+            if na == MAX_ATTRACTORS:
+                over += 1
+                continue
+            cnt[na] = 1
+            st[na] = s
+            sp[na] = -1
+            ap[na] = -1
+            lc[na] = lcj
+            ly[na] = math.nan
+            why[na] = 0
+            end[na, 0] = mode
+            end[na, 1] = wall
+            end[na, 2] = tau
+            end[na, 3] = z
+            end[na, 4] = v
+            sn[na] = 0
+            na += 1
+            continue
         if stuck:
-            t = next_start(wall, tau, k) if mode == STUCK else next_start_after(wall, tau, k)
+            if mode == STUCK:
+                t = next_start_c(wall, tau, c, kt)
+            else:
+                t = next_start_after_c(wall, tau, c, kt)
             key = t % P
             for q in range(nk):
                 if kw[q] == wall and _circ(kph[q], key, P) < 1e-9:
@@ -426,14 +573,16 @@ def _basins_cell(k, starts, cnt, st, sp, ap, lc, ly, why, end, sw, sph, sn):
         if hit >= 0:
             cnt[hit] += 1
             continue
-        s, spj, apj, lcj, lyj, _, whyj, e = classify_start(k, mode, wall, tau, z, v)
-        nimp, lido = orbit_signature(k, s, apj, int(e[0]), int(e[1]), e[2], e[3], e[4], tw, tph)
+        s, spj, apj, lcj, lyj, _, whyj, e = classify_from_c(c, kt, mode, wall, tau, z, v)
+        e0 = int(e[0])
+        e1 = int(e[1])
+        nimp, lido = orbit_signature_c(c, kt, s, apj, e0, e1, e[2], e[3], e[4], tw, tph)
         if s == PERIODIC or s == STICKING:
             lcj = lido
         hit = -1
         for a in range(na):
             if same_attractor(
-                k[K_PERIOD], s, apj, lcj, whyj, nimp, tw, tph,
+                P, s, apj, lcj, whyj, nimp, tw, tph,
                 st[a], ap[a], lc[a], why[a], sn[a], sw[a], sph[a],
             ):  # fmt: skip
                 hit = a
@@ -446,6 +595,7 @@ def _basins_cell(k, starts, cnt, st, sp, ap, lc, ly, why, end, sw, sph, sn):
                 ka[nk] = hit
                 nk += 1
             continue
+        since = 0  # a new attractor (kept, or counted in the overflow)
         if na == MAX_ATTRACTORS:
             over += 1
             continue
@@ -471,12 +621,15 @@ def _basins_cell(k, starts, cnt, st, sp, ap, lc, ly, why, end, sw, sph, sn):
             sw[na, i] = tw[i]
             sph[na, i] = tph[i]
         na += 1
-    return na, over
+    return na, over, used, since
 
 
 @pjit
-def basins_grid(K, ok, starts):
+def basins_grid(K, ok, starts, run, fourier):
     """Distinct attractors and their basins for every record (row) of ``K``.
+
+    One compiled loop over the cells, each on the kernel's scalar form of its record
+    (:func:`.bounce.classify_from_c`, :func:`.bounce.step_c`).
 
     Parameters
     ----------
@@ -485,7 +638,13 @@ def basins_grid(K, ok, starts):
     ok : bool array
         Rows whose record could be prepared (others: one unresolved attractor).
     starts : 2-D float array, shape (n, 5)
-        Start table (see :func:`start_state`).
+        Start table (see :func:`start_state`), taken in order.
+    run : int
+        Early stop: a cell stops after ``run`` starts in a row that found no new attractor
+        (:func:`early_stop_run`); <= 0 uses every start.
+    fourier : None or bool
+        None when every row is a plain sine drive (only the sine event loop is compiled),
+        True otherwise (the Fourier event loop, for any drive).
 
     Returns
     -------
@@ -499,11 +658,18 @@ def basins_grid(K, ok, starts):
         reason code.
     end : float (m, MAX_ATTRACTORS, 5)
         A state on each attractor (where its classification stopped).
+    used : int32 (m,)
+        Starts used (the first ``used`` rows of ``starts``).
+    since : int32 (m,)
+        Starts after the last new attractor (the run that stopped the cell, or the
+        starts left when the table ran out).
     """
     m = K.shape[0]
     A = MAX_ATTRACTORS
     n_attr = np.zeros(m, dtype=np.int32)
     overflow = np.zeros(m, dtype=np.int32)
+    used = np.zeros(m, dtype=np.int32)
+    since = np.zeros(m, dtype=np.int32)
     cnt = np.zeros((m, A), dtype=np.int32)
     st = np.zeros((m, A), dtype=np.int8)
     sp = np.full((m, A), -1, dtype=np.int32)
@@ -516,18 +682,28 @@ def basins_grid(K, ok, starts):
         if not ok[i]:
             n_attr[i] = 1
             cnt[i, 0] = starts.shape[0]
+            used[i] = starts.shape[0]
             st[i, 0] = UNRESOLVED
             why[i, 0] = 2
             continue
         sw = np.zeros((A, MAX_SIG), dtype=np.int8)
         sph = np.zeros((A, MAX_SIG))
         sn = np.zeros(A, dtype=np.int64)
-        na, ov = _basins_cell(
-            K[i], starts, cnt[i], st[i], sp[i], ap[i], lc[i], ly[i], why[i], end[i], sw, sph, sn
-        )
-        n_attr[i] = na
-        overflow[i] = ov
-    return n_attr, overflow, cnt, st, sp, ap, lc, ly, why, end
+        if fourier is None:
+            r = _basins_cell(
+                head_row(K, i), None, starts, run,
+                cnt[i], st[i], sp[i], ap[i], lc[i], ly[i], why[i], end[i], sw, sph, sn,
+            )  # fmt: skip
+        else:
+            r = _basins_cell(
+                head(K[i]), K[i], starts, run,
+                cnt[i], st[i], sp[i], ap[i], lc[i], ly[i], why[i], end[i], sw, sph, sn,
+            )  # fmt: skip
+        n_attr[i] = r[0]
+        overflow[i] = r[1]
+        used[i] = r[2]
+        since[i] = r[3]
+    return n_attr, overflow, cnt, st, sp, ap, lc, ly, why, end, used, since
 
 
 @pjit
@@ -788,9 +964,17 @@ def orbit_points(k, mode, wall, tau, z, v, m, ph, wl, stk, period=0):
     impacts found (< m if the motion stopped: an unresolved event, or more than 64 events
     without an impact, e.g. bridges that never break).
     """
-    P = k[K_PERIOD]
+    if k[K_DRIVE] == DRIVE_SINE:
+        return orbit_points_c(head(k), None, mode, wall, tau, z, v, m, ph, wl, stk, period)
+    return orbit_points_c(head(k), k, mode, wall, tau, z, v, m, ph, wl, stk, period)
+
+
+@jit
+def orbit_points_c(c, kt, mode, wall, tau, z, v, m, ph, wl, stk, period):
+    """:func:`orbit_points` from the record's scalars ``c`` and ``kt`` (same operations)."""
+    P = c[K_PERIOD]
     if period > 0 and m > 0:
-        return _period_points(k, mode, wall, tau, z, v, m, ph, wl, stk, period)
+        return _period_points_c(c, kt, mode, wall, tau, z, v, m, ph, wl, stk, period)
     cnt = 0
     last = -1
     idle = 0
@@ -802,7 +986,7 @@ def orbit_points(k, mode, wall, tau, z, v, m, ph, wl, stk, period=0):
         last = 0
         cnt = 1
     for _ in range(64 * m + 64):
-        ev, mode, wall, tau, z, v = step(mode, wall, tau, z, v, k)
+        ev, mode, wall, tau, z, v = step_c(mode, wall, tau, z, v, c, kt)
         if ev == EV_UNRESOLVED or idle > 64:
             break
         idle += 1
@@ -827,15 +1011,15 @@ def orbit_points(k, mode, wall, tau, z, v, m, ph, wl, stk, period=0):
 
 
 @jit
-def _period_points(k, mode, wall, tau, z, v, m, ph, wl, stk, period):
+def _period_points_c(c, kt, mode, wall, tau, z, v, m, ph, wl, stk, period):
     """:func:`orbit_points` of a periodic orbit: one period's impacts, repeated.
 
     The impacts are those of :func:`period_events` (the one window rule), the state's own
     impact first.
     """
-    P = k[K_PERIOD]
+    P = c[K_PERIOD]
     kinds, times, rel = period_buffers(period)
-    n, closed = period_events(k, period, mode, wall, tau, z, v, kinds, times, rel)
+    n, closed = period_events_c(c, kt, period, mode, wall, tau, z, v, kinds, times, rel)
     if n == 0:
         return 0
     cnt = 0
@@ -868,7 +1052,7 @@ def _period_points(k, mode, wall, tau, z, v, m, ph, wl, stk, period):
 
 
 @pjit
-def orbit_diagram(K, ok, m, continuation, order):
+def orbit_diagram(K, ok, m, continuation, order, fourier=True):
     """Impact phases of the attractor at each record (row) of ``K``.
 
     Parameters
@@ -884,6 +1068,9 @@ def orbit_diagram(K, ok, m, continuation, order):
         of at rest on the bottom (parallel).
     order : int array
         Order of the records in the continuation.
+    fourier : None or bool
+        None when every record is a plain sine drive (only the sine event loop is
+        compiled), True otherwise (the event loop of any drive).
 
     Returns
     -------
@@ -918,12 +1105,18 @@ def orbit_diagram(K, ok, m, continuation, order):
                 state[i] = UNRESOLVED
                 have = False
                 continue
-            k = K[i]
-            if have:
-                mo, wa, ta, zz, vv = carry_state(mo, wa, ta, zz, vv, 1.0, k)
+            if not have:
+                mo, wa, ta, zz, vv = np.int64(STUCK), np.int64(0), 0.0, 0.0, 0.0
+            if fourier is None:
+                c = head_row(K, i)
+                if have:
+                    mo, wa, ta, zz, vv = carry_state_c(mo, wa, ta, zz, vv, 1.0, c, None)
+                s, sp, ap, lc, ly, _, _, e = classify_from_c(c, None, mo, wa, ta, zz, vv)
             else:
-                mo, wa, ta, zz, vv = STUCK, 0, 0.0, 0.0, 0.0
-            s, sp, ap, lc, ly, _, _, e = classify_start(k, mo, wa, ta, zz, vv)
+                k = K[i]
+                if have:
+                    mo, wa, ta, zz, vv = carry_state(mo, wa, ta, zz, vv, 1.0, k)
+                s, sp, ap, lc, ly, _, _, e = classify_start(k, mo, wa, ta, zz, vv)
             state[i] = s
             attr[i] = ap
             lyap[i] = ly
@@ -939,15 +1132,18 @@ def orbit_diagram(K, ok, m, continuation, order):
             wl = wall[i]
             stk = stuck[i]
             per = ap if (s == PERIODIC or s == STICKING) and ap > 0 else 0
-            orbit_points(k, mo, wa, ta, zz, vv, m, ph, wl, stk, per)
+            if fourier is None:
+                orbit_points_c(head_row(K, i), None, mo, wa, ta, zz, vv, m, ph, wl, stk, per)
+            else:
+                orbit_points(K[i], mo, wa, ta, zz, vv, m, ph, wl, stk, per)
     return phase, wall, stuck, state, attr, lyap
 
 
 @jit
-def _cycle(k, wall, tau, p):
+def _cycle(c, kt, wall, tau, p):
     """Apply the impact map ``p`` times; (status, wall, tau) as :func:`.bounce.impact_map`."""
     for _ in range(p):
-        s, wall, tau = impact_map(wall, tau, k)
+        s, wall, tau = impact_map_c(wall, tau, c, kt)
         if s != 0:
             return s, wall, tau
     return 0, wall, tau
@@ -971,12 +1167,20 @@ def cycle_multiplier(k, wall, tau, p, shift, iters):
     multiplier : float
         d map^p / d tau at the cycle (stable iff ``|multiplier| < 1``).
     """
+    if k[K_DRIVE] == DRIVE_SINE:
+        return cycle_multiplier_c(head(k), None, wall, tau, p, shift, iters)
+    return cycle_multiplier_c(head(k), k, wall, tau, p, shift, iters)
+
+
+@jit
+def cycle_multiplier_c(c, kt, wall, tau, p, shift, iters):
+    """:func:`cycle_multiplier` from the record's scalars ``c`` and ``kt``."""
     h = 1e-6
     mult = math.nan
     for _ in range(iters):
-        s0, w0, t0 = _cycle(k, wall, tau, p)
-        s1, w1, t1 = _cycle(k, wall, tau + h, p)
-        s2, w2, t2 = _cycle(k, wall, tau - h, p)
+        s0, w0, t0 = _cycle(c, kt, wall, tau, p)
+        s1, w1, t1 = _cycle(c, kt, wall, tau + h, p)
+        s2, w2, t2 = _cycle(c, kt, wall, tau - h, p)
         if s0 != 0 or s1 != 0 or s2 != 0 or w0 != wall or w1 != wall or w2 != wall:
             return False, tau, math.nan
         mult = (t1 - t2) / (2.0 * h)

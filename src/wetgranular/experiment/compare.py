@@ -7,9 +7,17 @@ the class II boundaries of different parameter sets collapse (model.md section 5
 
 The model side is a coarse periodicity diagram per parameter set
 (:func:`wetgranular.diagram` on a grid uniform in Gamma~) and its regions
-(:func:`wetgranular.boundaries`, edges refined by bisection).  The experimental Gamma~ of an
-observation uses the parameter set of the experiment: the ``preset`` column of the CSV if
-present, else ``experiment_preset`` (by default the first parameter set compared).
+(:func:`wetgranular.boundaries`).  By default the model is swept the way each observation
+was (its ``direction`` column): an ``up`` onset is held against the model's continuation with
+Gamma stepped up, a ``down`` onset against the one stepped down (the model's hysteresis;
+edges on the grid, since a bisection from rest would leave the continuation's attractor), and
+every observed onset is placed on the model's observables there (lid impact velocity,
+dissipated energy, ...: :mod:`.onset_observables`, the continuation along the observed
+frequency up to the onset).  ``by_direction=False`` is the former comparison: one diagram from
+rest, its edges refined by bisection, the observations pooled over both directions.  The
+experimental Gamma~ of an observation uses the parameter set of the experiment: the
+``preset`` column of the CSV if present, else ``experiment_preset`` (by default the first
+parameter set compared).
 """
 
 from __future__ import annotations
@@ -71,6 +79,9 @@ class ModelBoundary:
         Lower and upper Gamma edge (dimensionless).
     gamma_tilde_c : float or None
         Onset Gamma~ of the region.
+    direction : str or None
+        ``up`` / ``down``: the region of the model's continuation in that direction; None:
+        of the diagram from rest.
     """
 
     preset: str
@@ -80,12 +91,14 @@ class ModelBoundary:
     gamma_low: np.ndarray
     gamma_high: np.ndarray
     gamma_tilde_c: float | None = None
+    direction: str | None = None
 
     def to_dict(self) -> dict:
         """Plain dict for JSON."""
         return {
             "preset": self.preset,
             "periodicity": self.periodicity,
+            "direction": self.direction,
             "gamma_tilde_c": self.gamma_tilde_c,
             "edges": [
                 {
@@ -119,7 +132,18 @@ class ExperimentOnset:
         Highest Gamma at which it is seen, and its uncertainty.
     model_low : float
         The model's class II lower edge of the matching periodicity interpolated at this
-        Gamma~ (same parameter set), NaN where the model has none.
+        Gamma~ (same parameter set, the continuation of the same direction), NaN where the
+        model has none.
+    direction : str
+        ``up`` or ``down`` (the sweep direction of the observation), ``all`` when pooled.
+    model_state : str or None
+        State of the model's attractor at the onset (the continuation in ``direction``
+        along ``f`` up to ``onset``); None when pooled.
+    model_period : int or None
+        Its attractor period (cycles).
+    observables : dict
+        The model's observables there (:data:`wetgranular.model.attractors.OBSERVABLES`,
+        SI; None where not defined); empty when pooled.
     """
 
     preset: str
@@ -131,6 +155,10 @@ class ExperimentOnset:
     end: float
     end_err: float
     model_low: float = math.nan
+    direction: str = "all"
+    model_state: str | None = None
+    model_period: int | None = None
+    observables: dict = field(default_factory=dict)
 
     @property
     def deviation(self) -> float:
@@ -147,10 +175,17 @@ class Comparison:
     presets: list[str] = field(default_factory=list)
 
     def to_dataframe(self):
-        """Observed onsets with the model's edge at the same Gamma~, as a DataFrame."""
+        """Observed onsets with the model's edge at the same Gamma~, as a DataFrame.
+
+        The observables at each onset are columns of their own (``lid_impact_velocity``, ...).
+        """
         import pandas as pd
 
-        return pd.DataFrame(self.to_dict()["experiment"])
+        rows = []
+        for r in self.to_dict()["experiment"]:
+            obs = r.pop("observables")
+            rows.append({**r, **obs})
+        return pd.DataFrame(rows)
 
     def __repr__(self) -> str:
         states = sorted({o.state for o in self.onsets})
@@ -161,6 +196,8 @@ class Comparison:
 
     def to_dict(self) -> dict:
         """JSON-ready form."""
+        from ..model.attractors import OBSERVABLE_UNITS
+
         return {
             "units": {
                 "f": "Hz",
@@ -169,12 +206,15 @@ class Comparison:
                 "end": "1",
                 "gamma_low": "1",
                 "gamma_high": "1",
+                "model_period": "cycle",
+                **{k: v[0] for k, v in OBSERVABLE_UNITS.items()},
             },
             "presets": self.presets,
             "experiment": [
                 {
                     "preset": o.preset,
                     "state": o.state,
+                    "direction": o.direction,
                     "f": o.f,
                     "gamma_tilde": o.gamma_tilde,
                     "onset": o.onset,
@@ -183,6 +223,9 @@ class Comparison:
                     "end_err": o.end_err,
                     "model_class2_low": o.model_low,
                     "deviation": o.deviation,
+                    "model_state": o.model_state,
+                    "model_period": o.model_period,
+                    "observables": dict(o.observables),
                 }
                 for o in self.onsets
             ],
@@ -191,7 +234,14 @@ class Comparison:
 
 
 def model_class2_boundaries(
-    params, *, label: str = "", periods=(2, 3), gamma=None, gamma_tilde=None, refine: bool = True
+    params,
+    *,
+    label: str = "",
+    periods=(2, 3),
+    gamma=None,
+    gamma_tilde=None,
+    refine: bool = True,
+    directions=None,
 ) -> list[ModelBoundary]:
     """Class II regions of the given periodicities from a coarse model diagram.
 
@@ -209,15 +259,20 @@ def model_class2_boundaries(
         Gamma~ grid; the frequencies are f = sqrt(Gamma~ g / (H - h)) (default 0.3 to 5 in
         steps of 0.05).
     refine : bool
-        Refine the edges by bisection on the model.
+        Refine the edges by bisection on the model (the diagram from rest only: a
+        bisection classifies from rest, which is not a continuation's attractor).
+    directions : sequence of {"up", "down"}, optional
+        The model's continuations in Gamma (:func:`wetgranular.diagram` with
+        ``continuation``), one set of regions per direction (``direction`` set); None: the
+        diagram from rest.
 
     Returns
     -------
     list of ModelBoundary
         One per class II region of a kept periodicity (a periodicity may have several).
     """
+    from ..model.attractors import direction_view
     from ..sweep.diagram import diagram
-    from ..sweep.regions import boundaries
 
     p = load_params(params)
     label = label or str(params)
@@ -227,7 +282,23 @@ def model_class2_boundaries(
         raise bad_value("gamma_tilde", gt.tolist(), "an increasing grid of values > 0")
     g = p.options.gravity
     f = np.sqrt(gt * g / p.L)
-    ds = diagram(p, f=f, gamma=gam, progress=False)
+    if not directions:
+        ds = diagram(p, f=f, gamma=gam, progress=False)
+        return _class2_regions(ds, p, label, periods, refine, None)
+    dirs = [d for d in ("up", "down") if d in set(directions)]
+    if len(dirs) != len(set(directions)):
+        raise bad_value("directions", list(directions), "up and/or down")
+    cont = dirs[0] if len(dirs) == 1 else "both"
+    ds = diagram(p, f=f, gamma=gam, progress=False, continuation=cont)
+    out = []
+    for d in dirs:
+        out += _class2_regions(direction_view(ds, d), p, label, periods, False, d)
+    return out
+
+
+def _class2_regions(ds, p, label, periods, refine, direction) -> list[ModelBoundary]:
+    from ..sweep.regions import boundaries
+
     b = boundaries(ds, params=p, refine=refine)
     out = []
     for r in b.regions:
@@ -243,16 +314,28 @@ def model_class2_boundaries(
                 gamma_low=np.array([e.gamma_low for e in r.edges]),
                 gamma_high=np.array([e.gamma_high for e in r.edges]),
                 gamma_tilde_c=r.gamma_tilde_c,
+                direction=direction,
             )
         )
-    log.info("preset %s: %d class II regions of periods %s", label, len(out), periods)
+    log.info(
+        "preset %s%s: %d class II regions of periods %s",
+        label,
+        f" ({direction})" if direction else "",
+        len(out),
+        periods,
+    )
     return out
 
 
-def _model_low_at(model: list[ModelBoundary], preset: str, period: int, gt: float) -> float:
+def _model_low_at(
+    model: list[ModelBoundary], preset: str, period: int, gt: float, direction: str | None = None
+) -> float:
+    """The lowest model lower edge at ``gt`` (regions of ``direction`` when given)."""
     best = math.nan
     for m in model:
         if m.preset != preset or m.periodicity != period or m.gamma_tilde.size == 0:
+            continue
+        if direction is not None and m.direction not in (direction, None):
             continue
         x = m.gamma_tilde
         if m.gamma_tilde.size == 1:
@@ -276,6 +359,10 @@ def compare(
     gamma_tilde=None,
     refine: bool = True,
     progress: bool | None = None,
+    by_direction: bool = True,
+    step: float = 0.05,
+    gamma_max: float = 40.0,
+    force: bool = False,
 ) -> Comparison:
     """Compare observed pattern onsets with the model's class II boundaries.
 
@@ -289,15 +376,23 @@ def compare(
         Parameter set of the experiment for rows without a ``preset`` column value
         (default: the first of ``presets``).
     gamma, gamma_tilde, refine
-        Model grid, see :func:`model_class2_boundaries`.
+        Model grid, see :func:`model_class2_boundaries` (``refine`` applies to
+        ``by_direction=False`` only).
     progress : bool, optional
         Progress over the parameter sets (:func:`wetgranular.base.io.progress_bar`).
+    by_direction : bool
+        Use the table's ``direction`` column: each onset against the model's continuation
+        in the same direction, and placed on the model's observables there (see the module
+        docstring).  False: the diagram from rest, the directions pooled, no observables.
+    step, gamma_max, force
+        The continuations along the observed frequencies to each onset
+        (:func:`wetgranular.experiment.onset_observables.onset_observables`).
 
     Returns
     -------
     Comparison
-        Experimental onsets (with the model's lower edge at the same Gamma~) and model
-        boundaries.
+        Experimental onsets (with the model's lower edge at the same Gamma~ and the
+        observables at the onset) and model boundaries.
     """
     presets = [str(x) for x in presets]
     if not presets:
@@ -309,11 +404,26 @@ def compare(
         load_params(name)  # validate every parameter set before the model runs
     from ..base.io import progress_bar
 
+    directions = sorted({s.direction for s in obs.sweeps}, key=("up", "down").index)
+    placed: dict = {}
+    if by_direction:
+        from .onset_observables import onset_observables
+
+        # checks step and the size of the continuations before any model runs
+        for r in onset_observables(
+            obs, experiment_preset=default_exp, step=step, gamma_max=gamma_max, force=force
+        ):
+            placed[(r.preset, r.state, r.direction, r.f)] = r
     model = []
     with progress_bar(len(presets), progress, "compare", "preset") as bar:
         for name in presets:
             model += model_class2_boundaries(
-                name, label=name, gamma=gamma, gamma_tilde=gamma_tilde, refine=refine
+                name,
+                label=name,
+                gamma=gamma,
+                gamma_tilde=gamma_tilde,
+                refine=refine,
+                directions=directions if by_direction else None,
             )
             bar.update(1)
     onsets = []
@@ -322,23 +432,32 @@ def compare(
         p = load_params(label)
         diag = stability_diagram(obs.select(preset=exp_preset))
         for state, k in PATTERN_PERIODS.items():
-            lo = {b.f: b for b in diag.get(state, "lower")}
-            hi = {b.f: b for b in diag.get(state, "upper")}
-            for f in sorted(lo):
-                gt = float(p.gamma_tilde(f))
-                onsets.append(
-                    ExperimentOnset(
-                        preset=label,
-                        state=state,
-                        f=f,
-                        gamma_tilde=gt,
-                        onset=lo[f].gamma,
-                        onset_err=lo[f].uncertainty,
-                        end=hi[f].gamma,
-                        end_err=hi[f].uncertainty,
-                        model_low=_model_low_at(model, label, k, gt),
+            for direction in directions if by_direction else ["all"]:
+                lo = {b.f: b for b in diag.get(state, "lower", direction)}
+                hi = {b.f: b for b in diag.get(state, "upper", direction)}
+                for f in sorted(lo):
+                    gt = float(p.gamma_tilde(f))
+                    end = hi.get(f)
+                    at = placed.get((str(label), state, direction, float(f)))
+                    onsets.append(
+                        ExperimentOnset(
+                            preset=label,
+                            state=state,
+                            f=f,
+                            gamma_tilde=gt,
+                            onset=lo[f].gamma,
+                            onset_err=lo[f].uncertainty,
+                            end=math.nan if end is None else end.gamma,
+                            end_err=math.nan if end is None else end.uncertainty,
+                            model_low=_model_low_at(
+                                model, label, k, gt, direction if by_direction else None
+                            ),
+                            direction=direction,
+                            model_state=None if at is None else at.model_state,
+                            model_period=None if at is None else at.model_period,
+                            observables={} if at is None else dict(at.observables),
+                        )
                     )
-                )
     if not onsets:
         raise InputError(
             "the observations contain neither standing_waves nor spirals: "
@@ -350,17 +469,17 @@ def compare(
 def main_regions(model: list[ModelBoundary], *, min_share: float = 0.25) -> list[ModelBoundary]:
     """The model regions worth drawing, without the small fragments near a tongue's edge.
 
-    Per parameter set and periodicity, the regions with at least 3 edges and at least
-    ``min_share`` of the edges of the largest one.
+    Per parameter set, periodicity and direction, the regions with at least 3 edges and at
+    least ``min_share`` of the edges of the largest one.
     """
     best: dict[tuple, int] = {}
     for m in model:
-        key = (m.preset, m.periodicity)
+        key = (m.preset, m.periodicity, m.direction)
         best[key] = max(best.get(key, 0), m.f.size)
     return [
         m
         for m in model
-        if m.f.size >= 3 and m.f.size >= min_share * best[(m.preset, m.periodicity)]
+        if m.f.size >= 3 and m.f.size >= min_share * best[(m.preset, m.periodicity, m.direction)]
     ]
 
 
@@ -388,9 +507,14 @@ def plot_compare(comp: Comparison, ax=None, *, title: str | None = None) -> dict
         i = comp.presets.index(m.preset) if m.preset in comp.presets else 0
         ls = _LINESTYLES[i % len(_LINESTYLES)]
         c = colors.get(m.periodicity, "k")
-        key = (m.preset, m.periodicity)
-        lab = None if key in labelled else f"model {m.preset}: class II period {m.periodicity}"
+        key = (m.preset, m.periodicity, m.direction)
+        way = f" ({m.direction})" if m.direction else ""
+        lab = (
+            None if key in labelled else f"model {m.preset}{way}: class II period {m.periodicity}"
+        )
         labelled.add(key)
+        if m.direction == "down":  # the down sweep: its own line style
+            ls = _LINESTYLES[(i + 1) % len(_LINESTYLES)]
         x = m.gamma_tilde
         if x.size == 1:
             model_art.append(
@@ -468,7 +592,17 @@ def summary_lines(comp: Comparison) -> list[str]:
         gts = [o.gamma_tilde for o in pts]
         for preset in comp.presets:
             dev = np.array(
-                [o.onset - _model_low_at(comp.model, preset, k, o.gamma_tilde) for o in pts]
+                [
+                    o.onset
+                    - _model_low_at(
+                        comp.model,
+                        preset,
+                        k,
+                        o.gamma_tilde,
+                        None if o.direction == "all" else o.direction,
+                    )
+                    for o in pts
+                ]
             )
             ok = np.isfinite(dev)
             regions = [
@@ -507,6 +641,9 @@ def analyse_compare(
     figure=None,
     title: str | None = None,
     progress: bool | None = None,
+    by_direction: bool = True,
+    step: float = 0.05,
+    force: bool = False,
 ):
     """Compare a states table with the model (``wetgranular compare``).
 
@@ -516,7 +653,7 @@ def analyse_compare(
         The states table.
     presets : sequence of str
         Parameter sets of the model.
-    experiment_preset, gamma, gamma_tilde, refine, progress
+    experiment_preset, gamma, gamma_tilde, refine, progress, by_direction, step, force
         See :func:`compare`.
     figure : path, optional
         Figure (``.png`` at 300 dpi plus ``.pdf``, or ``.pdf``/``.svg``).
@@ -552,6 +689,9 @@ def analyse_compare(
         gamma_tilde=gamma_tilde,
         refine=refine,
         progress=progress,
+        by_direction=by_direction,
+        step=step,
+        force=force,
     )
     outputs: list[str] = []
     if figure:
@@ -563,4 +703,28 @@ def analyse_compare(
         outputs += save_figure(res["ax"].figure, figure)
     data = comp.to_dict()
     data["outputs"] = outputs
-    return Report(data, summary_lines(comp) + [f"wrote {o}" for o in outputs], outputs)
+    return Report(
+        data,
+        summary_lines(comp) + onset_lines(comp) + [f"wrote {o}" for o in outputs],
+        outputs,
+    )
+
+
+def onset_lines(comp: Comparison) -> list[str]:
+    """One line per observed onset placed on the model's observables (empty when pooled)."""
+    rows = [o for o in comp.onsets if o.model_state is not None]
+    if not rows:
+        return []
+    out = [
+        "onsets on the model's observables (continuation in the sweep's direction):",
+        "  preset state           dir   f_Hz    Gamma   model        v_lid(m/s)  E_diss(J/kg)",
+    ]
+    for o in rows:
+        v = o.observables.get("lid_impact_velocity")
+        e = o.observables.get("dissipated_energy")
+        out.append(
+            f"  {o.preset:<6} {o.state:<15} {o.direction:<5} {o.f:<7.4g} {o.onset:<7.4g} "
+            f"{o.model_state[:8]:<8} {str(o.model_period):<3} "
+            f"{'-' if v is None else f'{v:.4g}':<11} {'-' if e is None else f'{e:.4g}'}"
+        )
+    return out

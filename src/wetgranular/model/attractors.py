@@ -35,6 +35,11 @@ __all__ = [
     "OBSERVABLES",
     "OBSERVABLE_UNITS",
     "start_table",
+    "early_stop",
+    "basin_confidence",
+    "check_early_stop",
+    "CONFIDENCE",
+    "MIN_FRACTION",
     "basins",
     "basins_points",
     "continuation_points",
@@ -46,6 +51,10 @@ __all__ = [
 
 TWO_PI = 2.0 * math.pi
 INITIAL = ("grid", "random")
+#: Default confidence of the early stop of :func:`basins` (see :func:`early_stop`).
+CONFIDENCE = 0.95
+#: Default smallest basin fraction the early stop answers for (see :func:`early_stop`).
+MIN_FRACTION = 0.1
 DIRECTIONS = ("up", "down")
 #: Observables in SI, with units and long names (the order of the dataset variables).
 OBSERVABLE_UNITS: dict[str, tuple[str, str]] = {
@@ -160,13 +169,38 @@ class Attractor(OrbitLabels):
 
 @dataclass(frozen=True)
 class BasinResult:
-    """The attractors at one point, largest basin first."""
+    """The attractors at one point, largest basin first.
+
+    Attributes
+    ----------
+    f : float
+        Frequency (Hz).
+    gamma : float
+        Peak acceleration Gamma.
+    n_starts : int
+        Starts asked for (the most a point takes).
+    attractors : list of Attractor
+        Largest basin first; basin fractions are of the starts used.
+    overflow : int
+        Starts whose attractor did not fit the table.
+    starts_used : int
+        Starts taken before the early stop (:func:`early_stop`; ``n_starts`` without it).
+    confidence : float
+        1 - (1 - ``min_fraction``)^r, r the starts after the last new attractor: the
+        confidence that no attractor with a basin fraction >= ``min_fraction`` was missed
+        (:func:`basin_confidence`).
+    min_fraction : float
+        The smallest basin fraction the confidence answers for.
+    """
 
     f: float
     gamma: float
     n_starts: int
     attractors: list[Attractor] = field(default_factory=list)
     overflow: int = 0
+    starts_used: int = 0
+    confidence: float = math.nan
+    min_fraction: float = MIN_FRACTION
 
     def __repr__(self) -> str:
         parts = ", ".join(
@@ -175,7 +209,8 @@ class BasinResult:
         )
         more = " ..." if len(self.attractors) > 6 else ""
         return (
-            f"BasinResult(f={self.f:.6g} Hz, gamma={self.gamma:.6g}, {self.n_starts} starts, "
+            f"BasinResult(f={self.f:.6g} Hz, gamma={self.gamma:.6g}, {self.starts_used} of "
+            f"{self.n_starts} starts, confidence {self.confidence:.3g}, "
             f"{len(self.attractors)} attractors: {parts}{more})"
         )
 
@@ -192,6 +227,9 @@ class BasinResult:
             "n_starts": self.n_starts,
             "n_attractors": self.n_attractors,
             "attractors": [a.to_dict() for a in self.attractors],
+            "starts_used": self.starts_used,
+            "confidence": self.confidence,
+            "min_basin_fraction": self.min_fraction,
         }
 
 
@@ -199,25 +237,97 @@ def _opt_int(x: int) -> int | None:
     return None if x < 0 else int(x)
 
 
+def check_early_stop(confidence: Any, min_fraction: Any) -> tuple[float, float]:
+    """Validate the early-stop options; return them as floats.
+
+    ``confidence`` in (0, 1] (1: no early stop, every start is used), ``min_fraction`` in
+    (0, 1).
+    """
+    try:
+        c = float(confidence)
+    except (TypeError, ValueError):
+        c = math.nan
+    if isinstance(confidence, bool) or not (0.0 < c <= 1.0):
+        raise bad_value("confidence", confidence, "a probability in (0, 1] (1: every start)")
+    try:
+        q = float(min_fraction)
+    except (TypeError, ValueError):
+        q = math.nan
+    if isinstance(min_fraction, bool) or not (0.0 < q < 1.0):
+        raise bad_value("min_fraction", min_fraction, "a basin fraction in (0, 1)")
+    return c, q
+
+
+def early_stop(confidence: float = CONFIDENCE, min_fraction: float = MIN_FRACTION) -> int | None:
+    """Starts in a row without a new attractor after which :func:`basins` stops a cell.
+
+    The rule: after n independent starts in a row that all reached attractors already
+    found, the probability that they all missed an attractor whose basin holds a fraction
+    >= ``min_fraction`` of the starts is (1 - min_fraction)^n.  A cell stops at the first n
+    with (1 - min_fraction)^n <= 1 - ``confidence``, that is
+    n = ceil(ln(1 - confidence) / ln(1 - min_fraction)); the defaults (0.95, 0.1) give 29.
+    None for ``confidence`` = 1 (every start is used).
+
+    Examples
+    --------
+    >>> from wetgranular.model.attractors import early_stop
+    >>> early_stop(), early_stop(0.99, 0.05), early_stop(1.0)
+    (29, 90, None)
+    """
+    from ..core.orbits import early_stop_run
+
+    c, q = check_early_stop(confidence, min_fraction)
+    run = int(early_stop_run(c, q))
+    return None if run < 0 else run
+
+
+def basin_confidence(since: Any, min_fraction: float = MIN_FRACTION) -> np.ndarray:
+    """Confidence that no attractor with basin fraction >= ``min_fraction`` was missed.
+
+    ``since``: the starts after the last new attractor of a cell (all of them reached
+    attractors already found); the confidence is 1 - (1 - min_fraction)^since (0 when the
+    last start found a new attractor).
+    """
+    return 1.0 - (1.0 - float(min_fraction)) ** np.asarray(since, dtype=float)
+
+
 def basins_points(
-    params: Params, f: Any, gamma: Any, *, n: int = 64, initial: str = "grid", rng: Any = None
+    params: Params,
+    f: Any,
+    gamma: Any,
+    *,
+    n: int = 64,
+    initial: str = "grid",
+    rng: Any = None,
+    confidence: float = CONFIDENCE,
+    min_fraction: float = MIN_FRACTION,
 ) -> dict[str, np.ndarray]:
     """Raw :func:`wetgranular.core.orbits.basins_grid` output for flat point arrays.
 
     Per-attractor arrays are sorted by basin size (largest first); ``basin_fraction`` is
-    count / n.
+    count / starts used.  Each cell takes at most ``n`` starts and stops early by the rule of
+    :func:`early_stop` (``confidence`` 1: every start); ``starts_used`` and ``confidence``
+    (:func:`basin_confidence`) report per cell how many starts were taken and the
+    confidence reached.
     """
+    from ..core.laws import DRIVE_SINE
     from ..core.orbits import basins_grid
+    from ..core.record import K_DRIVE
 
+    c, q = check_early_stop(confidence, min_fraction)
+    run = early_stop(c, q)
     starts = start_table(n, initial=initial, rng=rng)
     K, ok = kernel_record(params, f, gamma)
-    n_attr, over, cnt, st, sp, ap, lc, ly, why, end = basins_grid(K, ok, starts)
+    fourier = None if bool(np.all(K[:, K_DRIVE] == DRIVE_SINE)) else True
+    n_attr, over, cnt, st, sp, ap, lc, ly, why, end, used, since = basins_grid(
+        K, ok, starts, -1 if run is None else run, fourier
+    )
     order = np.argsort(-cnt, axis=1, kind="stable")
     take = lambda a: np.take_along_axis(a, order, axis=1)  # noqa: E731
     return {
         "n_attractors": n_attr,
         "overflow": over,
-        "basin_fraction": take(cnt) / float(starts.shape[0]),
+        "basin_fraction": take(cnt) / np.maximum(used, 1)[:, None].astype(float),
         "state": take(st),
         "stick_period": take(sp),
         "attractor_period": take(ap),
@@ -225,6 +335,9 @@ def basins_points(
         "lyapunov": take(ly),
         "reason": take(why),
         "end": np.take_along_axis(end, order[:, :, None], axis=1),
+        "starts_used": used,
+        "starts_since_new": since,
+        "confidence": basin_confidence(since, q),
     }
 
 
@@ -236,6 +349,8 @@ def basins(
     initial: str = "grid",
     n: int = 64,
     rng: Any = None,
+    confidence: float = CONFIDENCE,
+    min_fraction: float = MIN_FRACTION,
 ) -> BasinResult:
     """The distinct attractors at one point and the fraction of starts reaching each.
 
@@ -253,12 +368,22 @@ def basins(
         Initial conditions (>= 1); start 0 is today's (rest on the bottom).
     rng : Generator or int, optional
         For ``initial="random"``.
+    confidence : float
+        Early stop (:func:`early_stop`): the starts are taken in order and stop once so many
+        in a row found no new attractor that the chance of having missed one whose basin
+        holds a fraction >= ``min_fraction`` is at most 1 - ``confidence`` (default 0.95;
+        1: every start is used).
+    min_fraction : float
+        The smallest basin fraction the confidence answers for (default 0.1); smaller
+        basins may be missed.
 
     Returns
     -------
     BasinResult
-        Attractors largest basin first; same orbit up to shifts by whole drive periods
-        counts once (see :mod:`wetgranular.core.orbits`).
+        Attractors largest basin first (fractions of the starts used); the same orbit up to
+        shifts by whole drive periods counts once (the same impacts, walls and phases, per
+        period: :func:`wetgranular.core.orbits.same_attractor`).  ``starts_used`` and
+        ``confidence`` say where the early stop ended.
 
     Examples
     --------
@@ -272,7 +397,10 @@ def basins(
 
     fv, gv = check_point(f, gamma)
     n = check_starts(n)
-    raw = basins_points(params, fv, gv, n=n, initial=initial, rng=rng)
+    conf, frac = check_early_stop(confidence, min_fraction)
+    raw = basins_points(
+        params, fv, gv, n=n, initial=initial, rng=rng, confidence=conf, min_fraction=frac
+    )
     atts = []
     for a in range(int(raw["n_attractors"][0])):
         ly = float(raw["lyapunov"][0, a])
@@ -290,7 +418,16 @@ def basins(
                 ),
             )
         )
-    return BasinResult(fv, gv, n, atts, int(raw["overflow"][0]))
+    return BasinResult(
+        fv,
+        gv,
+        n,
+        atts,
+        int(raw["overflow"][0]),
+        starts_used=int(raw["starts_used"][0]),
+        confidence=float(raw["confidence"][0]),
+        min_fraction=frac,
+    )
 
 
 # --- continuation ---------------------------------------------------------------------------
@@ -603,13 +740,27 @@ def _records(params: Params, parameter: str, values: np.ndarray, fixed: float):
     return kernel_record(params, values, np.full(values.size, fixed))
 
 
+def _kernel_form(k: np.ndarray):
+    """The record as the event loop reads it: (scalars, None) for a sine, else (scalars, k).
+
+    Calling the kernels' scalar forms from here compiles only the drive branch in use (the
+    sine's alone for the presets: about half the first call after an install).
+    """
+    from ..core.drive import head
+    from ..core.laws import DRIVE_SINE
+    from ..core.record import K_DRIVE
+
+    return head(k), (None if k[K_DRIVE] == DRIVE_SINE else k)
+
+
 def _classify_at(params: Params, parameter: str, x: float, fixed: float):
-    from ..core.bounce import STUCK, classify_from
+    from ..core.bounce import STUCK, classify_from_c
 
     K, ok = _records(params, parameter, np.array([x]), fixed)
     if not ok[0]:
         return None
-    return K[0], classify_from(K[0], STUCK, 0, 0.0, 0.0, 0.0)
+    c, kt = _kernel_form(K[0])
+    return K[0], classify_from_c(c, kt, STUCK, 0, 0.0, 0.0, 0.0)
 
 
 def _cycle_impacts(k, wall, tau, shift):
@@ -621,13 +772,14 @@ def _cycle_impacts(k, wall, tau, shift):
     map itself, not over a window [tau, tau + shift), whose end the recurring impact of a
     cycle not yet exactly converged falls on either side of.
     """
-    from ..core.bounce import impact_map
+    from ..core.bounce import impact_map_c
 
     quarter = 0.25 * float(k[K_PERIOD])
     best, best_d = None, quarter
     w, t = wall, tau
+    c, kt = _kernel_form(k)
     for n in range(1, _MAX_CYCLE_IMPACTS + 1):
-        s, w, t = impact_map(w, t, k)
+        s, w, t = impact_map_c(w, t, c, kt)
         if s != 0:
             return None
         d = t - tau - shift
@@ -643,12 +795,13 @@ def _cycle_at(params, parameter, x, fixed, cyc, tau):
 
     (tau, multiplier), or None where Newton fails, an impact sticks or it jumps off the branch.
     """
-    from ..core.orbits import cycle_multiplier
+    from ..core.orbits import cycle_multiplier_c
 
     K, ok = _records(params, parameter, np.array([x]), fixed)
     if not ok[0]:
         return None
-    good, t, m = cycle_multiplier(K[0], cyc[0], tau, cyc[1], cyc[2], 30)
+    c, kt = _kernel_form(K[0])
+    good, t, m = cycle_multiplier_c(c, kt, cyc[0], tau, cyc[1], cyc[2], 30)
     if not good or not math.isfinite(m) or abs(t - tau) > _MAX_PHASE_JUMP:
         return None
     return t, m
@@ -871,8 +1024,12 @@ def bifurcation(
     order = np.arange(values.size)
     if continuation == "down":
         order = order[::-1].copy()
+    from ..core.laws import DRIVE_SINE
+    from ..core.record import K_DRIVE
+
+    fourier = None if bool(np.all(K[:, K_DRIVE] == DRIVE_SINE)) else True
     phase, wall, stuck, state, attr, lyap = orbit_diagram(
-        K, ok, int(impacts), continuation is not None, order
+        K, ok, int(impacts), continuation is not None, order, fourier
     )
     doublings = []
     if locate:

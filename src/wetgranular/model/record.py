@@ -198,9 +198,7 @@ def kernel_record(
             K[:, R.K_TERMS + 3 * j + 1] = rr
             K[:, R.K_TERMS + 3 * j + 2] = ph
     if m < SERIAL_BELOW:  # a point or a click: no parallel region (see prepare_records_serial)
-        from ..core.grid import prepare_records_serial
-
-        return K, prepare_records_serial(K)
+        return K, _prepare_few(K, code == DRIVE_SINE)
     if code == DRIVE_SINE:  # closed-form windows: cheaper than finding the distinct Gammas
         return K, prepare_records_sine(K)  # compiles only the sine branch
     # windows and convexity changes depend on Gamma (and the drive shape and n) only, not on
@@ -215,6 +213,24 @@ def kernel_record(
         K[:, R.K_NWIN_B :] = Ku[inverse, R.K_NWIN_B :]
         return K, ok_u[inverse]
     return K, prepare_records(K)
+
+
+def _prepare_few(K: np.ndarray, sine: bool) -> np.ndarray:
+    """Prepare a few records on one thread (no parallel region); returns ``ok``.
+
+    Sine records row by row with :func:`wetgranular.core.drive.prepare_sine` (the same
+    closed forms as :func:`wetgranular.core.grid.prepare_records_serial`, which also compiles
+    the Fourier windows' root finding: a few seconds of the first call after an install).
+    """
+    if not sine:
+        from ..core.grid import prepare_records_serial
+
+        return prepare_records_serial(K)
+    from ..core.drive import prepare_sine
+
+    for row in K:
+        prepare_sine(row)
+    return np.ones(K.shape[0], dtype=bool)
 
 
 def _sine_heads(params, f_arr, g_arr, omega2, r, g, m):
@@ -237,9 +253,7 @@ def _sine_heads(params, f_arr, g_arr, omega2, r, g, m):
     K[:, R.K_PERIOD] = TWO_PI
     K[:, R.K_AMP] = g_arr
     if m < SERIAL_BELOW:
-        from ..core.grid import prepare_records_serial
-
-        return K, prepare_records_serial(K)
+        return K, _prepare_few(K, True)
     from ..core.grid import prepare_records_sine
 
     return K, prepare_records_sine(K)  # compiles only the sine branch

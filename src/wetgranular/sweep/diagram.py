@@ -208,6 +208,8 @@ def diagram(
     continuation_axis: str = "gamma",
     observables: Any = None,
     max_attractors: int = 4,
+    basin_confidence: float | None = None,
+    basin_min_fraction: float | None = None,
 ):
     """Periodicity diagram of the bouncing model on an (f, Gamma) grid.
 
@@ -256,6 +258,12 @@ def diagram(
         ``"all"``: every one).
     max_attractors : int
         Attractors stored per cell with ``basins``.
+    basin_confidence, basin_min_fraction : float, optional
+        Early stop of ``basins`` (:func:`wetgranular.model.attractors.early_stop`; defaults
+        0.95 and 0.1): a cell stops taking starts once that many in a row found no new
+        attractor that the chance of having missed one with a basin fraction >=
+        ``basin_min_fraction`` is below 1 - ``basin_confidence`` (1: every start).  Variables
+        ``basin_starts`` (starts used) and ``basin_confidence`` (the confidence reached).
 
     Returns
     -------
@@ -298,7 +306,13 @@ def diagram(
             connect_timeout = to_number("connect_timeout", connect_timeout, low=0, low_open=True)
         check_scheduler(scheduler, timeout=connect_timeout)
     orbit_opts = check_orbit_options(
-        basins, continuation, continuation_axis, observables, max_attractors
+        basins,
+        continuation,
+        continuation_axis,
+        observables,
+        max_attractors,
+        basin_confidence,
+        basin_min_fraction,
     )
     rows = max(1, min(f.size, int(math.ceil(block_cells / gamma.size))))
     along_f = orbit_opts.get("continuation_axis") == "f"

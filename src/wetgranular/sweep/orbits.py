@@ -22,6 +22,8 @@ def check_orbit_options(
     continuation_axis: str,
     observables,
     max_attractors: int,
+    basin_confidence: float | None = None,
+    basin_min_fraction: float | None = None,
 ) -> dict:
     """Validate the options; return them as a JSON-ready dict (part of the sweep signature).
 
@@ -39,11 +41,30 @@ def check_orbit_options(
     continuation='sideways' is not allowed
     """
     from ..base.errors import bad_value
-    from ..model.attractors import check_observables, check_starts
+    from ..model.attractors import (
+        CONFIDENCE,
+        MIN_FRACTION,
+        check_early_stop,
+        check_observables,
+        check_starts,
+    )
 
     opts: dict = {}
+    if basins is None:
+        for name, value in (
+            ("basin_confidence", basin_confidence),
+            ("basin_min_fraction", basin_min_fraction),
+        ):
+            if value is not None:
+                raise bad_value(name, value, "only with basins")
     if basins is not None:
         opts["basins"] = check_starts(basins)
+        conf, frac = check_early_stop(
+            CONFIDENCE if basin_confidence is None else basin_confidence,
+            MIN_FRACTION if basin_min_fraction is None else basin_min_fraction,
+        )
+        opts["basin_confidence"] = conf
+        opts["basin_min_fraction"] = frac
         if isinstance(max_attractors, bool) or int(max_attractors) != max_attractors:
             raise bad_value("max_attractors", max_attractors, "an integer >= 1")
         if max_attractors < 1:
@@ -71,8 +92,8 @@ def extra_variables(opts: dict) -> dict[str, tuple]:
     --------
     >>> from wetgranular.sweep.orbits import check_orbit_options, extra_variables
     >>> sorted(extra_variables(check_orbit_options(8, None, "gamma", None, 4)))
-    ['basin_fraction', 'basin_lid_contact', 'basin_period', 'basin_state',
-     'basin_stick_period', 'n_attractors']
+    ['basin_confidence', 'basin_fraction', 'basin_lid_contact', 'basin_period',
+     'basin_starts', 'basin_state', 'basin_stick_period', 'n_attractors']
     """
     from ..model.attractors import OBSERVABLE_UNITS
 
@@ -85,6 +106,14 @@ def extra_variables(opts: dict) -> dict[str, tuple]:
         out["basin_period"] = ("int16", -1, "cycles", "attractor period (-1: none)", a)
         out["basin_stick_period"] = ("int16", -1, "cycles", "stick period (-1: none)", a)
         out["basin_lid_contact"] = ("bool", False, "1", "the attractor touches the lid", a)
+        out["basin_starts"] = ("int16", -1, "1", "starts used (early stop)", ("f", "gamma"))
+        out["basin_confidence"] = (
+            "float32",
+            np.nan,
+            "1",
+            "confidence that no attractor with basin fraction >= basin_min_fraction was missed",
+            ("f", "gamma"),
+        )
     if opts.get("continuation") == "both":
         for name in _MAIN:
             dtype, fill, units, long_name = VARIABLES[name]
@@ -172,7 +201,14 @@ def compute_block_orbits(
         if "basins" in opts:
             ff, gg = np.meshgrid(f, gamma, indexing="ij")
             perm = np.random.default_rng(12345).permutation(ff.size)
-            raw = basins_points(params, ff.ravel()[perm], gg.ravel()[perm], n=opts["basins"])
+            raw = basins_points(
+                params,
+                ff.ravel()[perm],
+                gg.ravel()[perm],
+                n=opts["basins"],
+                confidence=opts.get("basin_confidence", 1.0),
+                min_fraction=opts.get("basin_min_fraction", 0.1),
+            )
             A = opts["max_attractors"]
             inv = np.empty_like(perm)
             inv[perm] = np.arange(perm.size)
@@ -182,6 +218,8 @@ def compute_block_orbits(
 
             n_attr = cell(raw["n_attractors"])
             out["n_attractors"] = n_attr.reshape(shape).astype("int16")
+            out["basin_starts"] = cell(raw["starts_used"]).reshape(shape).astype("int16")
+            out["basin_confidence"] = cell(raw["confidence"]).reshape(shape).astype("float32")
             have = np.arange(A)[None, :] < n_attr[:, None]
             specs = (
                 ("basin_fraction", "basin_fraction", "float32", np.nan),

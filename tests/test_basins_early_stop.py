@@ -1,0 +1,241 @@
+"""Basins with an early stop (issue 27): the stated rule, its probability, bad options.
+
+The rule (``wetgranular.model.attractors.early_stop``): a cell stops after n starts in a row
+that found no new attractor, n the smallest with (1 - p)^n <= 1 - confidence; n independent
+starts all miss an attractor whose basin holds a fraction q >= p of the starts with
+probability (1 - q)^n <= (1 - p)^n.  The tests hold the kernel to that rule exactly (it stops
+where the rule says, and its sets are those of the same starts taken without the stop) and
+the rule's probability against repeated random start tables at a cell with a small basin.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.stats import binom
+
+import wetgranular as wg
+from wetgranular.base.errors import InputError
+from wetgranular.model.attractors import basin_confidence, basins_points, early_stop
+
+A_WILLETT = wg.preset("A")
+
+
+@settings(max_examples=60, deadline=None)
+@given(conf=st.floats(0.5, 0.999), p=st.floats(0.01, 0.6))
+def test_run_length_is_the_smallest_n_of_the_rule(conf, p):
+    n = early_stop(conf, p)
+    assert (1.0 - p) ** n <= (1.0 - conf) * (1 + 1e-9)
+    assert n == 1 or (1.0 - p) ** (n - 1) > (1.0 - conf) * (1 - 1e-9)
+
+
+def test_defaults_and_no_stop():
+    assert early_stop() == 29  # ceil(ln 0.05 / ln 0.9) = ceil(28.43)
+    assert early_stop(1.0, 0.1) is None
+    assert basin_confidence(29) == pytest.approx(1 - 0.9**29)
+    assert basin_confidence(0) == 0.0
+
+
+def _keys(raw, i, m=None):
+    """Multiset of (state, stick period, period, lid) of cell i's attractors (with counts)."""
+    out = {}
+    for a in range(int(raw["n_attractors"][i])):
+        key = (
+            int(raw["state"][i, a]),
+            int(raw["stick_period"][i, a]),
+            int(raw["attractor_period"][i, a]),
+            bool(raw["lid_contact"][i, a]),
+        )
+        frac = float(raw["basin_fraction"][i, a])
+        out.setdefault(key, []).append(frac if m is None else round(frac * m))
+    return out
+
+
+@pytest.fixture(scope="module")
+def cells():
+    """120 random cells of preset A (willett) and their basins from one random start table."""
+    rng = np.random.default_rng(2027)
+    f = rng.uniform(20.0, 120.0, 120)
+    g = rng.uniform(5.0, 30.0, 120)
+    return f, g
+
+
+@pytest.mark.parametrize(("conf", "p"), [(0.95, 0.1), (0.8, 0.25)])
+def test_stop_where_the_rule_says_and_same_sets_as_the_prefix(cells, conf, p):
+    """Each cell stops after exactly ``run`` starts without a new attractor (or uses all 64);
+    its attractors and counts are those of its first ``used`` starts taken without a stop."""
+    f, g = cells
+    run = early_stop(conf, p)
+    kw = dict(n=64, initial="random", rng=7)
+    early = basins_points(A_WILLETT, f, g, confidence=conf, min_fraction=p, **kw)
+    full = basins_points(A_WILLETT, f, g, confidence=1.0, **kw)
+    used = early["starts_used"]
+    since = early["starts_since_new"]
+    assert ((since == run) | (used == 64)).all()
+    assert (since <= used - 1).all()
+    assert (full["starts_used"] == 64).all()
+    assert np.allclose(early["confidence"], 1.0 - (1.0 - p) ** since)
+    # the prefix: every attractor of the early stop is in the full set, and with
+    # used == 64 the sets are equal
+    for i in range(f.size):
+        ke, kf = _keys(early, i), _keys(full, i)
+        assert set(ke) <= set(kf), (f[i], g[i])
+        if used[i] == 64:
+            assert {k: len(v) for k, v in ke.items()} == {k: len(v) for k, v in kf.items()}
+    for u in np.unique(used):
+        sel = np.nonzero(used == u)[0][:3]
+        pre = basins_points(A_WILLETT, f[sel], g[sel], confidence=1.0, **{**kw, "n": int(u)})
+        for j, i in enumerate(sel):
+            assert _keys(pre, j, int(u)) == _keys(early, i, int(u))
+
+
+def test_missed_attractors_within_the_stated_probability(cells):
+    """Over random cells: the early stop's set equals the full 64-start set except where an
+    attractor is missed; attractors with a basin >= p (in the full run) are missed in no
+    more cells than the rule allows (binomial tail 1e-4 over the cells with coexistence)."""
+    f, g = cells
+    conf, p = 0.95, 0.25
+    run = early_stop(conf, p)
+    kw = dict(n=64, initial="random", rng=11)
+    early = basins_points(A_WILLETT, f, g, confidence=conf, min_fraction=p, **kw)
+    full = basins_points(A_WILLETT, f, g, confidence=1.0, **kw)
+    multi = 0
+    missed_big = 0
+    for i in range(f.size):
+        ke, kf = _keys(early, i), _keys(full, i)
+        if len(kf) >= 2:
+            multi += 1
+        big = [k for k, fr in kf.items() if max(fr) >= p and k not in ke]
+        missed_big += bool(big)
+        if set(ke) == set(kf):
+            continue
+        assert int(early["starts_used"][i]) < 64
+    assert multi >= 3, "the sample needs cells with coexisting attractors"
+    # per cell at most (runs that could stop) (1 - p)^run: two for two attractors
+    q = min(1.0, 2.0 * (1.0 - p) ** run)
+    assert missed_big <= binom.ppf(1 - 1e-4, multi, q)
+
+
+@pytest.fixture(scope="module")
+def small_basin():
+    """A cell of preset A with two attractors, one of them with a basin of 10-45 %."""
+    for gamma in np.arange(14.0, 25.0, 0.25):
+        raw = basins_points(A_WILLETT, 60.0, gamma, n=400, initial="random", rng=3, confidence=1)
+        if int(raw["n_attractors"][0]) == 2 and 0.1 <= raw["basin_fraction"][0, 1] <= 0.45:
+            return float(gamma), _keys(raw, 0), float(raw["basin_fraction"][0, 1])
+    pytest.skip("no cell with a small second basin on the strip")
+
+
+def test_miss_rate_of_a_small_basin_follows_the_rule(small_basin):
+    """Repeated random start tables at one cell: the minority attractor (basin q) is missed
+    at most as often as the rule's bound 2 (1 - q)^run allows (binomial tail 1e-4), and it
+    is missed at all when that bound is large (a stop that ignored the rule would not)."""
+    gamma, keys, q = small_basin
+    minor = min(keys, key=lambda k: keys[k][0])
+    conf, p = 0.7, 0.3
+    run = early_stop(conf, p)
+    trials = 150
+    missed = 0
+    for seed in range(trials):
+        raw = basins_points(
+            A_WILLETT, 60.0, gamma, n=64, initial="random", rng=1000 + seed,
+            confidence=conf, min_fraction=p,
+        )  # fmt: skip
+        missed += minor not in _keys(raw, 0)
+    bound = min(1.0, 2.0 * (1.0 - q) ** run)
+    assert missed <= binom.ppf(1 - 1e-4, trials, bound)
+    # the other side: not found earlier than the rule can explain (start 0 is the rest
+    # start, the rest random): at least the one-run probability (1 - q)^(run + 1) up to
+    # the tail, when that is not tiny
+    low = (1.0 - q) ** (run + 1)
+    if low * trials > 10:
+        assert missed >= binom.ppf(1e-4, trials, low)
+
+
+@pytest.mark.parametrize(
+    ("kw", "name"),
+    [
+        ({"confidence": 0.0}, "confidence"),
+        ({"confidence": 1.5}, "confidence"),
+        ({"confidence": math.nan}, "confidence"),
+        ({"confidence": "high"}, "confidence"),
+        ({"confidence": True}, "confidence"),
+        ({"min_fraction": 0.0}, "min_fraction"),
+        ({"min_fraction": 1.0}, "min_fraction"),
+        ({"min_fraction": -0.1}, "min_fraction"),
+        ({"n": 0}, "n"),
+        ({"n": 2.5}, "n"),
+    ],
+)
+def test_bad_options_refused(kw, name):
+    with pytest.raises(InputError, match=f"^{name}="):
+        wg.basins(A_WILLETT, 60.0, 20.0, **kw)
+
+
+def test_result_reports_starts_and_confidence():
+    r = wg.basins(A_WILLETT, 60.0, 10.0, n=64)
+    d = r.to_dict()
+    assert d["n_starts"] == 64
+    assert 1 <= d["starts_used"] <= 64
+    assert d["min_basin_fraction"] == 0.1
+    if r.n_attractors == 1 and r.starts_used == 64:
+        assert d["confidence"] == pytest.approx(1 - 0.9**63)
+    assert sum(a.basin_fraction for a in r.attractors) == pytest.approx(1.0)
+    assert "confidence" in repr(r)
+
+
+@pytest.mark.parametrize(
+    ("args", "name"),
+    [
+        (["point", "--f", "60", "--gamma", "20", "--basins", "8", "--basin-confidence", "2"],
+         "basin_confidence"),
+        (["point", "--f", "60", "--gamma", "20", "--basins", "8", "--basin-min-fraction", "1"],
+         "basin_min_fraction"),
+        (["point", "--f", "60", "--gamma", "20", "--basin-confidence", "0.9"],
+         "basin_confidence"),
+        (["diagram", "--f", "60:61:1", "--gamma", "5:6:1", "--basin-min-fraction", "0.2"],
+         "basin_min_fraction"),
+        (["diagram", "--f", "60:61:1", "--gamma", "5:6:1", "--basins", "4",
+          "--basin-confidence", "nan"], "basin_confidence"),
+    ],
+)  # fmt: skip
+def test_cli_bad_options_one_line(args, name, capsys):
+    from wetgranular.cli import main
+
+    with pytest.raises(SystemExit) as info:
+        main(args)
+    err = capsys.readouterr().err
+    assert info.value.code == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert name in lines[0], err
+
+
+def test_cli_point_and_diagram_report_the_stop(tmp_path, capsys):
+    import json
+
+    from wetgranular.cli import main
+    from wetgranular.sweep.diagram import read_dataset
+
+    with pytest.raises(SystemExit) as info:
+        main(["point", "--f", "60", "--gamma", "10", "--basins", "64", "--json",
+              "--basin-confidence", "0.9", "--basin-min-fraction", "0.2"])  # fmt: skip
+    assert info.value.code == 0
+    d = json.loads(capsys.readouterr().out)["basins"]
+    assert d["starts_used"] <= 64
+    assert d["min_basin_fraction"] == 0.2
+    nc = tmp_path / "b.nc"
+    with pytest.raises(SystemExit) as info:
+        main(["diagram", "--f", "58:62:2", "--gamma", "8:20:2", "--basins", "64",
+              "--out", str(nc), "--quiet"])  # fmt: skip
+    assert info.value.code == 0
+    ds = read_dataset(nc)
+    used = ds["basin_starts"].values
+    conf = ds["basin_confidence"].values
+    one = ds["n_attractors"].values == 1
+    assert ((used >= 30) & (used <= 64)).all()
+    assert np.allclose(conf[one & (used == 30)], 1 - 0.9**29, rtol=1e-6)
