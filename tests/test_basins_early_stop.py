@@ -70,7 +70,7 @@ def test_stop_where_the_rule_says_and_same_sets_as_the_prefix(cells, conf, p):
     its attractors and counts are those of its first ``used`` starts taken without a stop."""
     f, g = cells
     run = early_stop(conf, p)
-    kw = dict(n=64, initial="random", rng=7)
+    kw = dict(n=64, initial="grid")  # the R2 starts: n of them are the first n of 64
     early = basins_points(A_WILLETT, f, g, confidence=conf, min_fraction=p, **kw)
     full = basins_points(A_WILLETT, f, g, confidence=1.0, **kw)
     used = early["starts_used"]
@@ -136,6 +136,8 @@ def test_miss_rate_of_a_small_basin_follows_the_rule(small_basin):
     is missed at all when that bound is large (a stop that ignored the rule would not)."""
     gamma, keys, q = small_basin
     minor = min(keys, key=lambda k: keys[k][0])
+    # the two rest starts (0: bottom, 1: lid) are the same in every table
+    rest = _keys(basins_points(A_WILLETT, 60.0, gamma, n=2, confidence=1.0), 0)
     conf, p = 0.7, 0.3
     run = early_stop(conf, p)
     trials = 150
@@ -146,6 +148,9 @@ def test_miss_rate_of_a_small_basin_follows_the_rule(small_basin):
             confidence=conf, min_fraction=p,
         )  # fmt: skip
         missed += minor not in _keys(raw, 0)
+    if minor in rest:
+        assert missed == 0
+        return
     bound = min(1.0, 2.0 * (1.0 - q) ** run)
     assert missed <= binom.ppf(1 - 1e-4, trials, bound)
     # the other side: not found earlier than the rule can explain (start 0 is the rest
@@ -177,15 +182,20 @@ def test_bad_options_refused(kw, name):
 
 
 def test_result_reports_starts_and_confidence():
+    """A cell with one attractor stops after 1 + 29 starts at confidence 1 - 0.9^29, and
+    with every start (confidence 1) reports 1 - 0.9^63."""
     r = wg.basins(A_WILLETT, 60.0, 10.0, n=64)
+    assert r.n_attractors == 1
     d = r.to_dict()
     assert d["n_starts"] == 64
-    assert 1 <= d["starts_used"] <= 64
+    assert d["starts_used"] == 30
+    assert d["confidence"] == pytest.approx(1 - 0.9**29)
     assert d["min_basin_fraction"] == 0.1
-    if r.n_attractors == 1 and r.starts_used == 64:
-        assert d["confidence"] == pytest.approx(1 - 0.9**63)
-    assert sum(a.basin_fraction for a in r.attractors) == pytest.approx(1.0)
+    assert r.attractors[0].basin_fraction == 1.0
     assert "confidence" in repr(r)
+    r = wg.basins(A_WILLETT, 60.0, 10.0, n=64, confidence=1.0)
+    assert r.starts_used == 64
+    assert r.confidence == pytest.approx(1 - 0.9**63)
 
 
 @pytest.mark.parametrize(
