@@ -93,72 +93,86 @@ def test_stop_where_the_rule_says_and_same_sets_as_the_prefix(cells, conf, p):
             assert _keys(pre, j, int(u)) == _keys(early, i, int(u))
 
 
-def test_missed_attractors_within_the_stated_probability(cells):
-    """Over random cells: the early stop's set equals the full 64-start set except where an
-    attractor is missed; attractors with a basin >= p (in the full run) are missed in no
-    more cells than the rule allows (binomial tail 1e-4 over the cells with coexistence)."""
-    f, g = cells
-    conf, p = 0.95, 0.25
-    run = early_stop(conf, p)
-    kw = dict(n=64, initial="random", rng=11)
-    early = basins_points(A_WILLETT, f, g, confidence=conf, min_fraction=p, **kw)
-    full = basins_points(A_WILLETT, f, g, confidence=1.0, **kw)
-    multi = 0
-    missed_big = 0
-    for i in range(f.size):
-        ke, kf = _keys(early, i), _keys(full, i)
-        if len(kf) >= 2:
-            multi += 1
-        big = [k for k, fr in kf.items() if max(fr) >= p and k not in ke]
-        missed_big += bool(big)
-        if set(ke) == set(kf):
-            continue
-        assert int(early["starts_used"][i]) < 64
-    assert multi >= 3, "the sample needs cells with coexisting attractors"
-    # per cell at most (runs that could stop) (1 - p)^run: two for two attractors
-    q = min(1.0, 2.0 * (1.0 - p) ** run)
-    assert missed_big <= binom.ppf(1 - 1e-4, multi, q)
+def _core(K, ok, starts, run):
+    """Per cell: {(state, stick period, period, lid): count} from the kernel itself."""
+    from wetgranular.core.orbits import basins_grid
+
+    na, _, cnt, st, sp, ap, lc, *_ = basins_grid(K, ok, starts, run, None)
+    return [
+        {
+            (int(st[i, a]), int(sp[i, a]), int(ap[i, a]), bool(lc[i, a])): int(cnt[i, a])
+            for a in range(int(na[i]))
+        }
+        for i in range(na.size)
+    ]
+
+
+def _flights(n, seed):
+    """n independent random flight starts (the start table without its two rest starts)."""
+    from wetgranular.model.attractors import start_table
+
+    return start_table(n + 2, initial="random", rng=seed)[2:]
 
 
 @pytest.fixture(scope="module")
-def small_basin():
-    """A cell of preset A with two attractors, one of them with a basin of 10-45 %."""
-    for gamma in np.arange(14.0, 25.0, 0.25):
-        raw = basins_points(A_WILLETT, 60.0, gamma, n=400, initial="random", rng=3, confidence=1)
-        if int(raw["n_attractors"][0]) == 2 and 0.1 <= raw["basin_fraction"][0, 1] <= 0.45:
-            return float(gamma), _keys(raw, 0), float(raw["basin_fraction"][0, 1])
-    pytest.skip("no cell with a small second basin on the strip")
+def coexistence():
+    """Cells of preset A (willett) with two attractors reached by random flights, and the
+    smaller basin's fraction q among 4000 flights.  (The rest starts 0 and 1 reach both
+    attractors at every such cell of the presets, so misses need flight-only tables.)"""
+    from wetgranular.model.record import kernel_record
+
+    ff, gg = np.meshgrid([50.0, 60.0], np.arange(15.0, 27.0, 0.25), indexing="ij")
+    K, ok = kernel_record(A_WILLETT, ff.ravel(), gg.ravel())
+    sets = _core(K, ok, _flights(400, 5), -1)
+    two = [i for i, d in enumerate(sets) if len(d) == 2 and min(d.values()) >= 0.15 * 400]
+    assert len(two) >= 4, "the strip has cells with two sizeable basins"
+    K, ok = K[two], ok[two]
+    sets = _core(K, ok, _flights(4000, 6), -1)
+    q = np.array([min(d.values()) / 4000.0 if len(d) == 2 else np.nan for d in sets])
+    return K, ok, sets, q
 
 
-def test_miss_rate_of_a_small_basin_follows_the_rule(small_basin):
-    """Repeated random start tables at one cell: the minority attractor (basin q) is missed
-    at most as often as the rule's bound 2 (1 - q)^run allows (binomial tail 1e-4), and it
-    is missed at all when that bound is large (a stop that ignored the rule would not)."""
-    gamma, keys, q = small_basin
-    minor = min(keys, key=lambda k: keys[k][0])
-    # the two rest starts (0: bottom, 1: lid) are the same in every table
-    rest = _keys(basins_points(A_WILLETT, 60.0, gamma, n=2, confidence=1.0), 0)
-    conf, p = 0.7, 0.3
+def test_missed_attractors_within_the_stated_probability(coexistence):
+    """Early stop against every start of the same random table, over coexistence cells and
+    40 tables: attractors with a basin >= p (in the full table) are missed in no more
+    cell-tables than the rule's (1 - p)^n allows (binomial tail 1e-4), and the early sets
+    are subsets of the full ones (the same starts, fewer of them)."""
+    K, ok, _, _ = coexistence
+    conf, p = 0.9, 0.3
     run = early_stop(conf, p)
-    trials = 150
+    trials = 0
     missed = 0
-    for seed in range(trials):
-        raw = basins_points(
-            A_WILLETT, 60.0, gamma, n=64, initial="random", rng=1000 + seed,
-            confidence=conf, min_fraction=p,
-        )  # fmt: skip
-        missed += minor not in _keys(raw, 0)
-    if minor in rest:
-        assert missed == 0
-        return
-    bound = min(1.0, 2.0 * (1.0 - q) ** run)
-    assert missed <= binom.ppf(1 - 1e-4, trials, bound)
-    # the other side: not found earlier than the rule can explain (start 0 is the rest
-    # start, the rest random): at least the one-run probability (1 - q)^(run + 1) up to
-    # the tail, when that is not tiny
-    low = (1.0 - q) ** (run + 1)
-    if low * trials > 10:
-        assert missed >= binom.ppf(1e-4, trials, low)
+    for seed in range(40):
+        starts = _flights(64, 100 + seed)
+        full = _core(K, ok, starts, -1)
+        early = _core(K, ok, starts, run)
+        for e, a in zip(early, full, strict=True):
+            trials += 1
+            assert set(e) <= set(a)
+            missed += any(c >= p * 64 and k not in e for k, c in a.items())
+    assert missed <= binom.ppf(1 - 1e-4, trials, (1.0 - p) ** run)
+
+
+def test_miss_rate_of_a_small_basin_is_the_rule_s(coexistence):
+    """At a cell with two attractors, basins q and 1 - q, independent starts and the early
+    stop after ``run`` starts without a new one miss the smaller exactly when the first
+    run + 1 starts all reach the larger: probability (1 - q)^(run + 1) <= (1 - q)^run, the
+    rule's bound.  Held two-sided against 2000 random tables (binomial tails 1e-4, q within
+    three standard errors of its 4000-start estimate): a stop one start earlier (or two
+    later) than the rule lands outside."""
+    K, ok, sets, q = coexistence
+    j = int(np.nanargmin(q))
+    minor = min(sets[j], key=sets[j].get)
+    run = early_stop(0.7, 0.3)
+    trials = 2000
+    missed = sum(
+        minor not in _core(K[j : j + 1], ok[j : j + 1], _flights(64, 2000 + s), run)[0]
+        for s in range(trials)
+    )
+    se = math.sqrt(q[j] * (1 - q[j]) / 4000.0)
+    hi = (1.0 - max(q[j] - 3 * se, 0.0)) ** (run + 1)
+    lo = (1.0 - min(q[j] + 3 * se, 1.0)) ** (run + 1)
+    assert binom.ppf(1e-4, trials, lo) <= missed <= binom.ppf(1 - 1e-4, trials, hi)
 
 
 @pytest.mark.parametrize(
