@@ -33,6 +33,7 @@ from ..base.errors import InputError, bad_value
 from ..plotting.figure import plot_on_axes
 from ..plotting.style import STATE_COLORS
 from .observations import Observations
+from .onset_observables import load_params, onset_observables
 from .stability import stability_diagram
 
 __all__ = [
@@ -51,14 +52,6 @@ log = logging.getLogger(__name__)
 PATTERN_PERIODS = {"standing_waves": 2, "spirals": 3}
 
 
-def load_params(name):
-    """A :class:`~wetgranular.model.params.Params` as given, or the preset of that name."""
-    from ..model.params import Params
-    from ..model.presets import preset
-
-    if isinstance(name, Params):
-        return name
-    return preset(str(name))
 
 
 @dataclass
@@ -407,8 +400,6 @@ def compare(
     directions = sorted({s.direction for s in obs.sweeps}, key=("up", "down").index)
     placed: dict = {}
     if by_direction:
-        from .onset_observables import onset_observables
-
         # checks step and the size of the continuations before any model runs
         for r in onset_observables(
             obs, experiment_preset=default_exp, step=step, gamma_max=gamma_max, force=force

@@ -20,10 +20,20 @@ from ..base.errors import bad_value
 from .observations import Observations
 from .stability import stability_diagram
 
-__all__ = ["OnsetObservables", "onset_observables"]
+__all__ = ["OnsetObservables", "onset_observables", "load_params"]
 
 #: Periodicity locked by each pattern state (as in :mod:`.compare`).
 _PATTERNS = ("standing_waves", "spirals")
+
+
+def load_params(name):
+    """A :class:`~wetgranular.model.params.Params` as given, or the preset of that name."""
+    from ..model.params import Params
+    from ..model.presets import preset
+
+    if isinstance(name, Params):
+        return name
+    return preset(str(name))
 
 
 @dataclass(frozen=True)
@@ -124,7 +134,6 @@ def onset_observables(
     from ..base.limits import check_budget, orbit_seconds
     from ..core import STATE_CODES
     from ..model.attractors import OBSERVABLES, continuation_points, observables_points
-    from .compare import load_params
 
     if not (isinstance(step, (int, float)) and math.isfinite(step) and step > 0):
         raise bad_value("step", step, "a Gamma step > 0")
