@@ -5,8 +5,8 @@ started at the analytic period-1 orbit (impact phase shifted by 1e-3 rad; at cos
 saddle-node) and classified by the kernel; cells where it settles on a non-sticking period-1
 orbit are marked, and the two bounds of tests/core/test_impact.py are drawn over them:
 Gamma_sn = pi (1 - e) / (1 + e) and Gamma_pd = sqrt(Gamma_sn^2 + (2 (1 + e^2) / (1 + e)^2)^2).
-Also written: docs/figures/restitution_trajectory.png, a trajectory of preset A with e = 0.5
-(rebounds, bridge ruptures after a rebound, chatter).
+Also written: docs/figures/restitution_trajectory.png, two trajectories with rebounds (a dry
+layer that chatters to rest and locks; preset A with e = 0.5).
 
 Run: ``python docs/figures/make_restitution_figure.py`` (about a minute on one core).
 """
@@ -72,22 +72,38 @@ def main() -> None:
         f"cells strictly inside the bounds marked period-1: {ok[inside].mean():.3f}; "
         f"outside marked: {ok[outside].mean():.4f} ({ok[outside].sum()} of {outside.sum()})"
     )
-    tr = wg.trajectory(wg.preset("A", restitution=0.5), 60.0, 15.0, cycles=4)
-    fig, ax = plt.subplots(figsize=(7.0, 3.2))
-    ax.plot(tr.periods, tr.bottom * 1e3, "k-", lw=0.8, label="bottom")
-    ax.plot(tr.periods, tr.lid * 1e3, "k-", lw=0.8, label="lid")
-    ax.plot(tr.periods, tr.z * 1e3, "tab:red", lw=1.0, label="layer")
-    for ev in tr.events:
-        if ev.kind.startswith("impact"):
-            ax.plot(ev.time * tr.f, ev.position * 1e3, "o", ms=3, color="tab:blue")
-        elif ev.kind.startswith("chatter"):
-            ax.plot(ev.time * tr.f, ev.position * 1e3, "s", ms=4, color="tab:green")
-    ax.set_xlabel("t f (periods)")
-    ax.set_ylabel("z (mm)")
-    ax.set_title("preset A, f = 60 Hz, Gamma = 15, e = 0.5: impacts (dots)", fontsize=10)
+
+
+def trajectories() -> None:
+    """Two trajectories with rebounds: a dry layer that chatters and locks, and preset A."""
+    cases = [
+        (wg.preset("A", surface_tension=0.0, container_height=100.0, restitution=0.3),
+         50.0, 1.2, 3, "dry (n = 0), no lid, e = 0.3, f = 50 Hz, Gamma = 1.2"),
+        (wg.preset("A", restitution=0.5), 90.0, 12.0, 10,
+         "preset A, e = 0.5, f = 90 Hz, Gamma = 12 (sticking, period 9)"),
+    ]  # fmt: skip
+    fig, axes = plt.subplots(2, 1, figsize=(7.0, 5.6))
+    for ax, (p, f, g, cyc, title) in zip(axes, cases, strict=True):
+        tr = wg.trajectory(p, f, g, cycles=cyc)
+        ax.plot(tr.periods, tr.bottom * 1e3, "k-", lw=0.8)
+        if p.L < 1.0:
+            ax.plot(tr.periods, tr.lid * 1e3, "k-", lw=0.8)
+        ax.plot(tr.periods, tr.z * 1e3, "tab:red", lw=1.0)
+        for ev in tr.events:
+            if ev.kind.startswith("impact"):
+                ax.plot(ev.time * f, ev.position * 1e3, "o", ms=3, color="tab:blue")
+            elif ev.kind.startswith("chatter"):
+                ax.plot(ev.time * f, ev.position * 1e3, "s", ms=5, color="tab:green")
+        ax.set_ylabel("z (mm)")
+        ax.set_title(title + ": impacts (dots), chatter end (square)", fontsize=9)
+    axes[-1].set_xlabel("t f (periods)")
     fig.tight_layout()
     fig.savefig(HERE / "restitution_trajectory.png", dpi=150)
 
 
 if __name__ == "__main__":
-    main()
+    import sys
+
+    if "--trajectories-only" not in sys.argv:
+        main()
+    trajectories()
