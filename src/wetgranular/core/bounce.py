@@ -348,8 +348,9 @@ def lyapunov_rest(rw, rph, rv, count, steps, periodic, c, kt):
 
     The product M of the 2 x 2 Jacobians (:func:`_jacobian_rest`) of impacts
     ``count-1-steps .. count-2`` of the rings (walls, phases, rebound velocities).  For a
-    periodic orbit (``periodic``, ``steps`` its impacts) the log of M's largest |eigenvalue|
-    (the Floquet multiplier: exact for the cycle); otherwise the log of its largest
+    periodic orbit (``periodic``, ``steps`` its impacts) the log of the largest
+    abs(eigenvalue) of M (the Floquet multiplier: exact for the cycle); otherwise the log of
+    its largest
     singular value (the finite-time exponent).  -inf when the map is locally constant (a
     chatter or stick in a step).  The caller divides by the cycles spanned.
     """

@@ -106,7 +106,7 @@ def rebound(wall, e, vp, vw):
     -------
     v, w : float
         Particle velocity after the impact (lab frame) and its speed away from the wall
-        (w = e |u|, 0 when the particle was not approaching).
+        (w = e abs(u), 0 when the particle was not approaching).
     """
     sig = 1.0 if wall == 0 else -1.0
     u = sig * (vp - vw)
@@ -156,7 +156,7 @@ def chatter_end(wall, tau, w, e, c, kt):
 
 @jit
 def floquet_log(a11, a12, a21, a22):
-    """Log of the largest |eigenvalue| of the 2 x 2 matrix [[a11, a12], [a21, a22]]."""
+    """Log of the largest abs(eigenvalue) of the 2 x 2 matrix [[a11, a12], [a21, a22]]."""
     tr = a11 + a22
     det = a11 * a22 - a12 * a21
     disc = tr * tr - 4.0 * det

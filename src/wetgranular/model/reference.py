@@ -583,7 +583,7 @@ def _lyapunov_rest(
     """Lyapunov exponent (per cycle) of the 2-D impact map (tau, v) with restitution.
 
     The product of the forward-difference Jacobians of the last ``m`` steps: for a periodic
-    orbit the log of its largest |eigenvalue| (the multiplier of the cycle), else of its
+    orbit the log of its largest abs(eigenvalue) (the multiplier of the cycle), else of its
     largest singular value; None when a perturbed step sticks or chatters.
     """
     m = min(m, len(walls) - 1)
