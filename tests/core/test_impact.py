@@ -199,3 +199,25 @@ def test_observables_of_the_holmes_orbit_dissipate_the_impact_law_energy():
     assert out[0] == pytest.approx(U, rel=1e-6)
     assert out[2] == pytest.approx(0.5 * (1 - e * e) * U * U, rel=1e-6)
     assert out[3] == pytest.approx(1.0, abs=1e-9)
+
+
+def test_orbit_tools_step_the_rebounds_as_the_classifier_does():
+    """core/orbits.py steps ruptures itself (for the gap rate of a failed one): with
+    restitution its event stream (rebound ruptures from their gap rate, returns as impacts)
+    must be the classifier's, event for event (phases to rounding)."""
+    from wetgranular.core.orbits import fill_events
+
+    for f, gamma in ((90.0, 12.0), (60.0, 10.0), (40.0, 9.0)):
+        p = wg.preset("A", restitution=0.5)
+        K, _ = kernel_record(p, [f], [gamma])
+        k = K[0]
+        kinds, taus, _, _ = B.simulate_events(k, 12.0, 5000)
+        n = 200
+        ko, to, ro = np.empty(n, dtype=np.int8), np.empty(n), np.empty(n)
+        cnt = fill_events(k, np.int64(B.STUCK), np.int64(0), 0.0, 0.0, 0.0, taus[-1], ko, to, ro)
+        m = min(cnt, len(kinds))
+        assert m > 5
+        np.testing.assert_array_equal(ko[:m], kinds[:m])
+        # (the classifier folds phases into the drive period, the orbit tools do not: ulps)
+        np.testing.assert_allclose(to[:m], taus[:m], rtol=1e-13, atol=0)
+        assert B.EV_IMPACT_BOTTOM in kinds[:m]

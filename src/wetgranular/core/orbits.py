@@ -44,6 +44,7 @@ from .bounce import (
     FLYING,
     NO_DETACHMENT,
     PERIODIC,
+    REBOUND,
     RUPTURING,
     STICKING,
     STUCK,
@@ -58,7 +59,7 @@ from .bridge import integrates
 from .drive import next_start, next_start_after, position, velocity
 from .laws import WILLETT_LINEAR, WILLETT_QUADRATIC
 from .record import K_AMP, K_BRIDGE, K_KAPPA, K_L, K_N, K_PERIOD, K_REST_B, K_REST_L, K_SC
-from .rupture import rupture
+from .rupture import rupture, rupture_from
 
 __all__ = [
     "MAX_ATTRACTORS",
@@ -196,13 +197,24 @@ def _step_obs(mode, wall, tau, z, v, k):
     """
     if mode == RUPTURING and integrates(k):
         sig = 1.0 if wall == 0 else -1.0
-        status, t, s, u = rupture(sig, tau, k)
+        bouncy = k[K_REST_B] > 0.0 or k[K_REST_L] > 0.0
+        if bouncy:  # a rupture after a rebound starts with the rebound's gap rate
+            u0 = max(0.0, sig * (v - velocity(tau, k)))
+            status, t, s, u = rupture_from(sig, tau, u0, k)
+        else:
+            status, t, s, u = rupture(sig, tau, k)
         zw, vw = wall_state(wall, t, k)
         if status == 1:
             if wall == 0:
                 return EV_FLIGHT, FLYING, wall, t, zw + s, vw + u, 0.0
             return EV_FLIGHT, FLYING, wall, t, zw - s, vw - u, 0.0
         if status == 0:
+            e = k[K_REST_B] if wall == 0 else k[K_REST_L]
+            if bouncy and e > 0.0 and u < 0.0:  # back with a gap rate: an impact (bounce.step)
+                w = -e * u
+                if w > 0.0:
+                    return EV_IMPACT_BOTTOM + wall, REBOUND, wall, t, zw, vw + sig * w, 0.0
+                return EV_IMPACT_BOTTOM + wall, AFTER_IMPACT, wall, t, zw, vw, 0.0
             return EV_FAIL_BOTTOM + wall, STUCK_FAILED, wall, t, zw, vw, u
         return EV_UNRESOLVED, STUCK, wall, t, zw, vw, 0.0
     ev, mode, wall, tau, z, v = step(mode, wall, tau, z, v, k)

@@ -31,7 +31,7 @@ from .laws import DRIVE_SINE
 from .newton import falsi_step, newton_step
 from .record import K_DRIVE, K_GAMMA, K_N, K_PERIOD, K_RTOL, K_SC
 
-__all__ = ["rupture", "rupture_c", "d8_step"]
+__all__ = ["rupture", "rupture_from", "rupture_c", "d8_step"]
 
 HMAX = 0.5
 #: Shortest first step tried before a rupture from rest is declared failed at once (rad).
@@ -193,6 +193,14 @@ def rupture(sig, tau0, k):
     if k[K_DRIVE] == DRIVE_SINE:
         return rupture_c(sig, tau0, head(k), None, 0.0)
     return rupture_c(sig, tau0, head(k), k, 0.0)
+
+
+@jit
+def rupture_from(sig, tau0, u0, k):
+    """:func:`rupture` starting with the gap rate ``u0`` >= 0 (after a rebound, :mod:`.impact`)."""
+    if k[K_DRIVE] == DRIVE_SINE:
+        return rupture_c(sig, tau0, head(k), None, u0)
+    return rupture_c(sig, tau0, head(k), k, u0)
 
 
 @jit
