@@ -84,3 +84,29 @@ def test_no_drive_gives_no_warning_interpreted():
     assert res.returncode == 0, res.stderr
     assert res.stdout.strip() == "no_detachment"
     assert res.stderr == ""
+
+
+def test_interpreted_kernels_equal_compiled_with_restitution():
+    """The impact law (rebounds, summed chatter, 2-D Lyapunov exponent) interpreted too."""
+    cases = [
+        ({"restitution": 0.5}, 90.0, 12.0),
+        ({"restitution": 0.5}, 40.0, 9.0),
+        ({"restitution": "bottom=0.3,lid=0.5", "rupture": "instant"}, 60.0, 10.0),
+        ({"restitution": 0.3, "surface_tension": 0.0, "container_height": 100.0}, 50.0, 1.2),
+        ({"restitution": 0.5, "surface_tension": 0.0, "container_height": 100.0}, 50.0, 1.3),
+    ]
+    env = dict(os.environ, WETGRANULAR_KERNELS="interpreted")
+    env.pop("NUMBA_DISABLE_JIT", None)
+    res = subprocess.run(
+        [sys.executable, "-c", CHILD],
+        input=json.dumps(cases),
+        env=env,
+        capture_output=True,
+        text=True,
+        check=True,
+        timeout=600,
+    )
+    got = json.loads(res.stdout)
+    assert got["numba"] is False
+    for (kw, f, g), row in zip(cases, got["out"], strict=True):
+        assert row == _row(wg.periodicity(wg.preset("A", **kw), f, g)), (kw, f, g)
