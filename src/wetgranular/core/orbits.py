@@ -44,6 +44,7 @@ from .bounce import (
     FLYING,
     NO_DETACHMENT,
     PERIODIC,
+    REBOUND,
     RUPTURING,
     STICKING,
     STUCK,
@@ -262,13 +263,23 @@ def _step_obs_c(mode, wall, tau, z, v, c, kt):
     """:func:`_step_obs` from the record's scalars ``c`` and ``kt`` (:func:`.bounce.step_c`)."""
     if mode == RUPTURING and integrates(c):
         sig = 1.0 if wall == 0 else -1.0
-        status, t, s, u = rupture_c(sig, tau, c, kt)
+        bouncy = c[K_REST_B] > 0.0 or c[K_REST_L] > 0.0
+        u0 = 0.0
+        if bouncy:  # a rupture after a rebound starts with the rebound's gap rate
+            u0 = max(0.0, sig * (v - velocity_c(tau, c, kt)))
+        status, t, s, u = rupture_c(sig, tau, c, kt, u0)
         zw, vw = wall_state_c(wall, t, c, kt)
         if status == 1:
             if wall == 0:
                 return EV_FLIGHT, FLYING, wall, t, zw + s, vw + u, 0.0
             return EV_FLIGHT, FLYING, wall, t, zw - s, vw - u, 0.0
         if status == 0:
+            e = c[K_REST_B] if wall == 0 else c[K_REST_L]
+            if bouncy and e > 0.0 and u < 0.0:  # back with a gap rate: an impact (bounce.step)
+                w = -e * u
+                if w > 0.0:
+                    return EV_IMPACT_BOTTOM + wall, REBOUND, wall, t, zw, vw + sig * w, 0.0
+                return EV_IMPACT_BOTTOM + wall, AFTER_IMPACT, wall, t, zw, vw, 0.0
             return EV_FAIL_BOTTOM + wall, STUCK_FAILED, wall, t, zw, vw, u
         return EV_UNRESOLVED, STUCK, wall, t, zw, vw, 0.0
     ev, mode, wall, tau, z, v = step_c(mode, wall, tau, z, v, c, kt)
