@@ -55,6 +55,26 @@ def planted_kink(size: int, shift: float) -> np.ndarray:
     return np.where(x[None, :] >= 0.0, shift, 0.0) * np.ones((size, 1))
 
 
+def _variant(a) -> dict:
+    """LatticeParams fields of the command line's mechanism variant."""
+    kw: dict = {}
+    if a.mechanism:
+        kw["mechanism"] = a.mechanism
+    if a.nu is not None:
+        kw["agitated_packing_fraction"] = a.nu
+    return kw
+
+
+def _suffix(a) -> str:
+    v = _variant(a)
+    return "".join(f"_{k.split('_')[0]}{val}" for k, val in sorted(v.items()))
+
+
+def _tag(a) -> str:
+    v = _variant(a)
+    return "(" + ", ".join(f"{k}={val}" for k, val in v.items()) + ")" if v else ""
+
+
 # ---------------------------------------------------------------------------- variants
 def cmd_nu(a) -> None:
     """Planted period-2 kink at 50 Hz / 17.3: swing and drift against the agitated nu."""
@@ -110,7 +130,7 @@ def cmd_lid(a) -> None:
             pt = wg.periodicity(P, f, g)
             per = pt.attractor_period or 1
             shift = 1.0 if per >= 2 else 0.5
-            lp = LatticeParams(size=size)
+            lp = LatticeParams(size=size, **_variant(a))
             r = run_lattice(P, f, g, lp, cycles=cycles, init=planted_kink(size, shift), k=per)
             con = planted_contrast(r, max(per, 2))
             st = np.asarray(r.strobe[-max(per, 2) :], dtype=float)
@@ -157,14 +177,16 @@ def cmd_lid(a) -> None:
         ax[j].set_ylabel("height spread after the run / (H - h)")
         ax[j].set_title(f"{f:g} Hz, {cycles} cycles (dotted: lid line)", fontsize=7)
         ax[j].legend(fontsize=6)
-    _save(fig, Path(a.out), "lid", {"size": size, "cycles": cycles, "rows": rows})
+    fig.suptitle(f"planted kinks across the lid line, {size}x{size} {_tag(a)}", fontsize=8)
+    _save(fig, Path(a.out), "lid" + _suffix(a), {"size": size, "cycles": cycles, "rows": rows,
+                                                 "variant": _variant(a)})  # fmt: skip
 
 
 # ---------------------------------------------------------------------------- 2: period 2
 def cmd_p2(a) -> None:
     """Random phases at 50 Hz / 17.3: domain size over time; a planted kink's swing."""
     size, cycles = a.size or 64, a.cycles or 500
-    lp = LatticeParams(size=size)
+    lp = LatticeParams(size=size, **_variant(a))
     t0 = time.process_time()
     r = run_lattice(P, 50.0, 17.3, lp, cycles=cycles, init="phases", k=2, seed=1)
     cyc = np.arange(9, cycles, 10)
@@ -219,8 +241,10 @@ def cmd_p2(a) -> None:
     ax[3].set_xlabel("cycle")
     ax[3].set_ylabel("planted kink position (d)")
     ax[3].set_title(f"swing {data['kink_swing_bead_diameters']:.2f} d", fontsize=7)
-    fig.suptitle(f"50 Hz, Gamma 17.3, {size}x{size}, random phases / planted kink", fontsize=8)
-    _save(fig, Path(a.out), "p2", data)
+    fig.suptitle(
+        f"50 Hz, Gamma 17.3, {size}x{size}, random phases / planted kink {_tag(a)}", fontsize=8
+    )
+    _save(fig, Path(a.out), "p2" + _suffix(a), data)
 
 
 # ---------------------------------------------------------------------------- 3: period 3
@@ -242,8 +266,8 @@ def cmd_p3(a) -> None:
     """Rotation frequency against Gamma at 70 Hz (three-sector start and random phases)."""
     gs = np.array([21.0, 21.75, 22.5, 23.25, 24.0, 24.75, 25.5])  # all period 3, class II
     size, cycles = a.size or 48, a.cycles or 300
-    lp = LatticeParams(size=size)
-    data = {"size": size, "cycles": cycles, "gammas": gs.tolist()}
+    lp = LatticeParams(size=size, **_variant(a))
+    data = {"size": size, "cycles": cycles, "gammas": gs.tolist(), "variant": _variant(a)}
     fig, ax = new_figure((7.0, 2.9), 1, 2, layout="constrained")
     for init in ("spiral", "phases"):
         rows = gamma_sweep(P, 70.0, gs, lp, cycles=cycles, init=init, k=3, seed=1)
@@ -265,8 +289,8 @@ def cmd_p3(a) -> None:
     ax[0].legend(fontsize=6)
     ax[1].set_xlabel("\u0393")
     ax[1].set_ylabel("phase singularities (tips)")
-    fig.suptitle(f"70 Hz, {size}x{size}, {cycles} cycles, tip tracker", fontsize=8)
-    _save(fig, Path(a.out), "p3", data)
+    fig.suptitle(f"70 Hz, {size}x{size}, {cycles} cycles, tip tracker {_tag(a)}", fontsize=8)
+    _save(fig, Path(a.out), "p3" + _suffix(a), data)
 
 
 def main() -> None:
@@ -276,6 +300,8 @@ def main() -> None:
     ap.add_argument("--size", type=int, default=None)
     ap.add_argument("--cycles", type=int, default=None)
     ap.add_argument("--out", default="docs/figures")
+    ap.add_argument("--mechanism", default=None, help="transport (default) or columns")
+    ap.add_argument("--nu", type=float, default=None, help="agitated packing fraction")
     a = ap.parse_args()
     t = time.process_time()
     {"nu": cmd_nu, "lid": cmd_lid, "p2": cmd_p2, "p3": cmd_p3}[a.what](a)
