@@ -168,7 +168,9 @@ def lattice_cmd(
     options and --drive q:r:phi,...); neighbours pull each other's heights together through
     the liquid
     bridges on their shared face until the height difference exceeds the rupture distance
-    (a kink), and a neighbour's impact makes a column more mobile.  Writes strobe.png,
+    (a kink), and a neighbour's impact makes a column more mobile.  With --mechanism
+    transport (the default) impacts heat the columns, mass diffuses from hot to cold columns
+    and broken face bonds re-form only on contact.  Writes strobe.png,
     strobe.tif, camera.tif, camera_phases.tif, movie.gif|mp4, fields.nc|zarr, tips.csv and
     summary.json into --out.
     """

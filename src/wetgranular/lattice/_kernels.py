@@ -31,8 +31,15 @@ Fixed macro steps of length ``h`` (``K_H``); in each step
    sub-steps of ``h / RUPT_SUB`` with the crossing of s_c or 0 located on the cubic Hermite
    interpolant of the sub-step.
 
-With zero coupling (``a_c = 0``, no mobility) the only approximation is the RK4 rupture
-(local error O((h / RUPT_SUB)^5)); the coupling itself is first order in ``h`` (Lie
+Mechanism ``transport`` (``C_MECH = 1``, docs/lattice.md section 2b) adds per column the
+mass ``w`` (its own free height ``L + h (1 - w)`` and cohesion ``n / w``), the granular
+temperature of its impacts (Haff cooling, exact per step) and the Enskog self-diffusion of
+mass across faces (:func:`coupling_pass`, exactly antisymmetric per face: mass is conserved
+to round-off), and face bonds with memory (:func:`bond_state`) and sliding friction
+(:func:`memory_force`).
+
+With zero coupling (``a_c = 0``, no mobility, no diffusion) the only approximation is the
+RK4 rupture (local error O((h / RUPT_SUB)^5)); the coupling itself is first order in ``h`` (Lie
 splitting).  Forces between two columns are computed by one function of their height and
 velocity differences and are therefore exactly equal and opposite.
 """
@@ -680,8 +687,8 @@ def advance_pass(mode, wall, z, v, t0, hold, acc, mob, imp, codes, k, c, w, dw, 
     With mechanism ``transport`` the mass change ``dw`` of :func:`coupling_pass` is applied
     first (the column's free height ``L + h (1 - w)`` and cohesion ``n (1 - mob) / w``: the
     same wall bridges hold a heavier column; a column on or peeling off the lid keeps its
-    gap to the lid, its height ``z`` moves by ``-h dw``), and after the step the granular temperature
-    and the next diffusion rate follow from :func:`cool_and_heat`.
+    gap to the lid, its height ``z`` moves by ``-h dw``), and after the step the granular
+    temperature and the next diffusion rate follow from :func:`cool_and_heat`.
     """
     m = z.shape[0]
     t1 = t0 + c[C_H]
