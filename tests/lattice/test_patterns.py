@@ -153,6 +153,11 @@ def test_cli_period2_outputs_strobe_and_mobility(tmp_path, capsys):
         (["--shear-stiffness", "-1"], "shear_stiffness='-1'"),
         (["--init", "bogus"], "init='bogus'"),
         (["--movie", "avi"], "movie='avi'"),
+        (["--mechanism", "magic"], "mechanism='magic'"),
+        (["--restitution", "1"], "restitution='1'"),
+        (["--agitated-packing-fraction", "0.7"], "agitated_packing_fraction='0.7'"),
+        (["--diffusion-scale", "-1"], "diffusion_scale='-1'"),
+        (["--bond-friction", "x"], "bond_friction='x'"),
     ],
 )
 def test_cli_bad_input_one_line_exit_2(tmp_path, capsys, extra, needle):
