@@ -230,3 +230,31 @@ def test_transport_changes_free_height_and_cohesion(pa):
     assert c[kn.C_H0] * pa.gravity / (2 * math.pi * 50.0) ** 2 == pytest.approx(pa.h)
     lp = LatticeParams(size=6, mechanism="columns")
     assert coupling_record(pa, lp, 50.0)[kn.C_MECH] == 0.0
+
+
+@pytest.mark.parametrize("mechanism", ["transport", "columns"])
+def test_fused_step_is_the_two_passes_bit_for_bit(pa, mechanism):
+    """step_pass (one parallel region, double-buffered) = coupling_pass then advance_pass."""
+    from wetgranular.lattice import records
+
+    lp = LatticeParams(size=12, mechanism=mechanism, mobility_share=0.01)
+    run = run_lattice(pa, 50.0, 17.3, lp, cycles=6, init="phases", seed=2, k=2)
+    K, C = records(pa, lp, 50.0, 17.3)
+    geo = run.geo
+    a, b = run.state.copy(), run.state.copy()
+    t0 = a.step * C[kn.C_H]
+    m = geo.n_columns
+    acc, dw = np.zeros(m), np.zeros(m)
+    for _ in range(3):
+        kn.coupling_pass(a.z, a.v, geo.neighbours, a.imp, a.mob, acc, C, a.w, a.rate, dw,
+                         a.bond, a.dzp)  # fmt: skip
+        kn.advance_pass(a.mode, a.wall, a.z, a.v, t0, a.hold, acc, a.mob, a.imp, a.codes, K,
+                        C, a.w, dw, a.temp, a.rate)  # fmt: skip
+        out = [np.empty(m) for _ in range(5)]
+        kn.step_pass(b.mode, b.wall, b.z, b.v, b.w, b.rate, b.imp, *out, t0, b.hold, b.mob,
+                     b.codes, b.temp, geo.neighbours, b.bond, b.dzp, K, C)  # fmt: skip
+        b.z, b.v, b.w, b.rate, b.imp = out
+        t0 += C[kn.C_H]
+    for name in ("z", "v", "w", "rate", "imp", "mob", "temp", "mode", "wall", "bond", "dzp"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
+    assert np.ptp(a.z) > 0

@@ -63,6 +63,8 @@ __all__ = [
     "cool_and_heat",
     "coupling_pass",
     "advance_column",
+    "advance_pass",
+    "step_pass",
     "run_steps",
     "make_record",
 ]
@@ -288,24 +290,37 @@ def coupling_pass(z, v, nb, imp, mob, acc, c, w, rate, dw, bond, dzp):
     mmax = c[C_MOB_MAX]
     mech = c[C_MECH] != 0.0
     for i in prange(m):
-        if mech:
-            for q in range(4):
-                j = nb[i, q]
-                if j >= 0:
-                    dz = z[j] - z[i]
-                    bond[i, q] = bond_state(bond[i, q], dz, dzp[i, q], c)
-                    dzp[i, q] = dz
-            dw[i] = -(
-                (_face_flux(i, nb[i, 0], w, rate, c) + _face_flux(i, nb[i, 1], w, rate, c))
-                + (_face_flux(i, nb[i, 2], w, rate, c) + _face_flux(i, nb[i, 3], w, rate, c))
-            )
-        acc[i] = _column_force(i, z, v, nb, w, bond, c)
-        if gain > 0.0:
-            e = (_face_energy(i, nb[i, 0], imp) + _face_energy(i, nb[i, 1], imp)) + (
-                _face_energy(i, nb[i, 2], imp) + _face_energy(i, nb[i, 3], imp)
-            )
-            x = mob[i] * decay + gain * e
-            mob[i] = x if x < mmax else mmax
+        acc[i], dw[i] = _couple_one(i, z, v, nb, imp, mob, c, w, rate, bond, dzp, mech, gain,
+                                    decay, mmax)  # fmt: skip
+
+
+@jit
+def _couple_one(i, z, v, nb, imp, mob, c, w, rate, bond, dzp, mech, gain, decay, mmax):
+    """Column i's part of :func:`coupling_pass`: (acceleration, mass change); mob, bond rows.
+
+    Reads the neighbours' ``z, v, w, rate, imp``; writes only row/entry i of ``mob``,
+    ``bond`` and ``dzp``.
+    """
+    dwi = 0.0
+    if mech:
+        for q in range(4):
+            j = nb[i, q]
+            if j >= 0:
+                dz = z[j] - z[i]
+                bond[i, q] = bond_state(bond[i, q], dz, dzp[i, q], c)
+                dzp[i, q] = dz
+        dwi = -(
+            (_face_flux(i, nb[i, 0], w, rate, c) + _face_flux(i, nb[i, 1], w, rate, c))
+            + (_face_flux(i, nb[i, 2], w, rate, c) + _face_flux(i, nb[i, 3], w, rate, c))
+        )
+    a = _column_force(i, z, v, nb, w, bond, c)
+    if gain > 0.0:
+        e = (_face_energy(i, nb[i, 0], imp) + _face_energy(i, nb[i, 1], imp)) + (
+            _face_energy(i, nb[i, 2], imp) + _face_energy(i, nb[i, 3], imp)
+        )
+        x = mob[i] * decay + gain * e
+        mob[i] = x if x < mmax else mmax
+    return a, dwi
 
 
 # ----------------------------------------------------------------------------- one column
@@ -692,36 +707,75 @@ def advance_pass(mode, wall, z, v, t0, hold, acc, mob, imp, codes, k, c, w, dw, 
     """
     m = z.shape[0]
     t1 = t0 + c[C_H]
-    n = k[K_N]
-    L0 = k[K_L]
-    h0 = c[C_H0]
+    w0 = np.empty(4)
+    w1 = np.empty(4)
+    w0[0], w0[1], w0[2], w0[3] = motion(t0, k)
+    w1[0], w1[1], w1[2], w1[3] = motion(t1, k)
+    for i in prange(m):
+        z[i], v[i], w[i], imp[i], rate[i] = _advance_one(
+            i, mode, wall, z[i], v[i], w[i], dw[i], rate[i], t0, t1, hold, acc[i], mob, codes,
+            temp, k, c, w0, w1,
+        )  # fmt: skip
+
+
+@jit
+def _advance_one(i, mode, wall, zi, vi, wi, dwi, ri, t0, t1, hold, acc_i, mob, codes, temp, k,
+                 c, w0, w1):  # fmt: skip
+    """Column i's part of :func:`advance_pass`: returns its new (z, v, w, impact jump, rate).
+
+    Writes only entry i of ``mode, wall, codes, temp``.
+    """
+    neff = k[K_N] * (1.0 - mob[i])
+    L = k[K_L]
+    mech = c[C_MECH] != 0.0
+    if mech:
+        h0 = c[C_H0]
+        wi = wi + dwi
+        neff = neff / wi
+        L = L + h0 * (1.0 - wi)
+        if wall[i] == 1 and mode[i] != FLY:
+            # a layer held by (or peeling off) the lid keeps its gap to the lid: the
+            # grains it gained or lost move its lower surface
+            zi = zi - h0 * dwi
+    md, wl, zn, vn, e, code = advance_column(
+        mode[i], wall[i], zi, vi, t0, t1, hold[i], acc_i, neff, k, c, w0, w1, L
+    )
+    mode[i] = md
+    wall[i] = wl
+    codes[i] |= code
+    if mech:
+        temp[i], ri = cool_and_heat(temp[i], e, c)
+    return zn, vn, wi, e, ri
+
+
+@pjit
+def step_pass(mode, wall, z, v, w, rate, imp, z2, v2, w2, rate2, imp2, t0, hold, mob, codes,
+              temp, nb, bond, dzp, k, c):  # fmt: skip
+    """One macro step of every column in one parallel region (double-buffered).
+
+    The same per-column arithmetic as :func:`coupling_pass` followed by
+    :func:`advance_pass` (bit for bit), but each column reads its neighbours' heights,
+    velocities, masses, rates and impact jumps from the arrays of the step's start
+    (``z, v, w, rate, imp``) and writes its own into ``z2, v2, w2, rate2, imp2``: one
+    barrier per step instead of two.
+    """
+    m = z.shape[0]
+    t1 = t0 + c[C_H]
+    gain = c[C_MOB_GAIN]
+    decay = c[C_MOB_DECAY]
+    mmax = c[C_MOB_MAX]
     mech = c[C_MECH] != 0.0
     w0 = np.empty(4)
     w1 = np.empty(4)
     w0[0], w0[1], w0[2], w0[3] = motion(t0, k)
     w1[0], w1[1], w1[2], w1[3] = motion(t1, k)
     for i in prange(m):
-        neff = n * (1.0 - mob[i])
-        L = L0
-        if mech:
-            w[i] += dw[i]
-            neff = neff / w[i]
-            L = L0 + h0 * (1.0 - w[i])
-            if wall[i] == 1 and mode[i] != FLY:
-                # a layer held by (or peeling off) the lid keeps its gap to the lid: the
-                # grains it gained or lost move its lower surface
-                z[i] -= h0 * dw[i]
-        md, wl, zi, vi, e, code = advance_column(
-            mode[i], wall[i], z[i], v[i], t0, t1, hold[i], acc[i], neff, k, c, w0, w1, L
-        )
-        mode[i] = md
-        wall[i] = wl
-        z[i] = zi
-        v[i] = vi
-        imp[i] = e
-        codes[i] |= code
-        if mech:
-            temp[i], rate[i] = cool_and_heat(temp[i], e, c)
+        a, dwi = _couple_one(i, z, v, nb, imp, mob, c, w, rate, bond, dzp, mech, gain, decay,
+                             mmax)  # fmt: skip
+        z2[i], v2[i], w2[i], imp2[i], rate2[i] = _advance_one(
+            i, mode, wall, z[i], v[i], w[i], dwi, rate[i], t0, t1, hold, a, mob, codes, temp,
+            k, c, w0, w1,
+        )  # fmt: skip
 
 
 # ----------------------------------------------------------------------------- run loop
@@ -772,10 +826,12 @@ def run_steps(
     :func:`advance_pass`); ``massrec`` (same shape as ``strobe``) gets ``w`` at the strobe.
     """
     h = c[C_H]
-    acc = np.zeros(z.shape[0])
-    dw = np.zeros(z.shape[0])
+    m = z.shape[0]
     ns = strobe.shape[0]
     npf = phases.shape[0]
+    # double buffers: (za, ...) hold the state at the start of a step, (zb, ...) get its end
+    za, va, wa, ra, ia = z, v, w, rate, imp
+    zb, vb, wb, rb, ib = np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.empty(m)
     for kk in range(nsteps):
         ks = step0 + kk
         t0 = ks * h
@@ -783,16 +839,27 @@ def run_steps(
             j = ks // steps_per_cycle - strobe0
             if 0 <= j < ns:
                 zw, _, _, _ = motion(t0, k)
-                for i in range(z.shape[0]):
-                    strobe[j, i] = z[i] - zw
-                    massrec[j, i] = w[i]
+                for i in range(m):
+                    strobe[j, i] = za[i] - zw
+                    massrec[j, i] = wa[i]
         if phase_every > 0 and ks % phase_every == 0:
             j = ks // phase_every - phases0
             if 0 <= j < npf:
                 zw, _, _, _ = motion(t0, k)
-                for i in range(z.shape[0]):
-                    phases[j, i] = z[i] - zw
+                for i in range(m):
+                    phases[j, i] = za[i] - zw
                     mobrec[j, i] = mob[i]
-        coupling_pass(z, v, nb, imp, mob, acc, c, w, rate, dw, bond, dzp)
-        advance_pass(mode, wall, z, v, t0, hold, acc, mob, imp, codes, k, c, w, dw, temp, rate)
+        step_pass(mode, wall, za, va, wa, ra, ia, zb, vb, wb, rb, ib, t0, hold, mob, codes,
+                  temp, nb, bond, dzp, k, c)  # fmt: skip
+        za, zb = zb, za
+        va, vb = vb, va
+        wa, wb = wb, wa
+        ra, rb = rb, ra
+        ia, ib = ib, ia
+    if nsteps % 2 == 1:  # the end state is in the scratch buffers: back into the caller's
+        z[:] = za
+        v[:] = va
+        w[:] = wa
+        rate[:] = ra
+        imp[:] = ia
     return step0 + nsteps
