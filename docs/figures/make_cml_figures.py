@@ -46,6 +46,8 @@ KEYS = (
 
 
 def _clean(x):
+    if isinstance(x, np.ndarray):
+        return _clean(x.tolist())
     if isinstance(x, dict):
         return {k: _clean(v) for k, v in x.items()}
     if isinstance(x, (list, tuple)):
@@ -94,6 +96,30 @@ def _kink_track(run):
     drift = float(np.polyfit(c[ev], xs[ev], 1)[0]) if ev.sum() > 3 else float("nan")
     return x, {"rows_with_kink_fraction": float(ok.mean()), "swing_spacings": swing,
                "drift_spacings_per_cycle": drift}  # fmt: skip
+
+
+def _domain_drift(run):
+    """Wall speed of a planted period-2 kink from the growth of one domain (spacings/cycle).
+
+    Domains are the labels of the order parameter (k = 2) at even cycles; the speed is the
+    least-squares growth rate of the first domain's area (sites) over the second half of
+    the run divided by the kink length (spacings), as the CGLE's ``kink_drift_velocity``
+    measures it (positive: the first domain grows).
+    """
+    grid = run.strobe_grid()
+    mask = np.isfinite(grid[0])
+    cs, area0, flen = [], [], []
+    for c in range(3, grid.shape[0], 2):
+        lab = label_domains(order_parameter(grid, c, 2), 2, mask=mask)
+        cs.append(c)
+        area0.append(float(np.count_nonzero(lab == 0)))
+        flen.append(front_length(lab, 1.0))
+    cs, area0, flen = np.array(cs), np.array(area0), np.array(flen)
+    late = cs >= cs[len(cs) // 2]
+    L = float(np.mean(flen[late]))
+    slope = float(np.polyfit(cs[late], area0[late], 1)[0])
+    return {"domain_drift_spacings_per_cycle": slope / L if L > 0 else float("nan"),
+            "kink_length_spacings": L, "area0_sites": area0}  # fmt: skip
 
 
 def _cml(f, g, **kw):
@@ -368,6 +394,7 @@ def m5():
                     run = run_lattice(p, 50.0, 17.3, LatticeParams(size=24), cycles=100,
                                       init="kink", k=2)  # fmt: skip
                 x, st = _kink_track(run)
+                st.update(_domain_drift(run))
                 st.update(
                     route=route,
                     r=r_amp,
@@ -377,7 +404,8 @@ def m5():
                     spacing_m=run.geo.spacing,
                 )
                 out["drift"].append(st)
-                print({k: v for k, v in st.items() if k != "track"}, flush=True)
+                print({k: v for k, v in st.items() if k not in ("track", "area0_sites")},
+                      flush=True)  # fmt: skip
     from wetgranular.patterns import PatternParams
     from wetgranular.patterns.drift import drift_curve
 
@@ -404,7 +432,7 @@ def m5():
                 for x in out["drift"]
                 if x["route"] == route and (x["phi"] == phi or x["r"] == 0.0)
             ]
-            ax.plot([x["r"] for x in sel], [x["drift_spacings_per_cycle"] or 0.0 for x in sel],
+            ax.plot([x["r"] for x in sel], [x["domain_drift_spacings_per_cycle"] for x in sel],
                     mk + ls, ms=3, label=f"{route}, phi={phi:.2g}")  # fmt: skip
     ax2 = ax.twinx()
     for row, ls in zip(out["cgle"], ("-", "--"), strict=True):
