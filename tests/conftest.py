@@ -121,7 +121,8 @@ SPEC["out"].  Standard library only: run_script removes PYTHONPATH.
 import ast, json, os, shutil, sys
 
 with open({calls!r}, "a", encoding="utf-8") as fh:
-    fh.write(json.dumps({{"argv": sys.argv, "cwd": os.getcwd()}}) + "\n")
+    fh.write(json.dumps({{"argv": sys.argv, "cwd": os.getcwd(), "omp": [
+        os.environ.get("OMP_NUM_THREADS"), os.environ.get("OMP_WAIT_POLICY")]}}) + "\n")
 try:
     text = open(sys.argv[1], encoding="utf-8").read()
 except OSError as exc:

@@ -102,3 +102,20 @@ def test_run_script_resolves_a_relative_script_once(fake_yade, tmp_path, monkeyp
     assert call["cwd"] == str(tmp_path / "d1")
     assert out.is_file()
     assert "fake yade wrote" in (tmp_path / "d1" / "yade.log").read_text()
+
+
+def test_run_script_sets_threads_and_a_passive_wait_policy(fake_yade, tmp_path, monkeypatch):
+    """Spinning OpenMP threads made 2-thread runs 11-13x slower on a shared machine
+    (benchmarks/bench_dem.py): idle threads sleep unless the caller says otherwise."""
+    from wetgranular.dem.runner import run_script
+
+    out = tmp_path / "trajectory.npz"
+    script = tmp_path / "dem.py"
+    script.write_text(generate_script({"mode": "shake", "out": str(out)}))
+    monkeypatch.delenv("OMP_WAIT_POLICY", raising=False)
+    run_script(find_yade(), script, threads=2)
+    monkeypatch.setenv("OMP_WAIT_POLICY", "ACTIVE")
+    run_script(find_yade(), script, threads=1)
+    first, second = fake_yade.calls()
+    assert first["omp"] == ["2", "PASSIVE"]
+    assert second["omp"] == ["1", "ACTIVE"]

@@ -137,7 +137,8 @@ def run_script(
         The generated script, absolute or relative to the current directory (made absolute
         before the interpreter starts in its folder).
     threads : int
-        OpenMP threads (``OMP_NUM_THREADS``, what ``yade -j`` sets).
+        OpenMP threads (``OMP_NUM_THREADS``, what ``yade -j`` sets); ``OMP_WAIT_POLICY`` is
+        ``PASSIVE`` unless the environment sets it.
     log_path : path, optional
         Where Yade's stdout and stderr go (default: next to the script, ``.log``).
     timeout : float, optional
@@ -154,6 +155,10 @@ def run_script(
     logp = Path(log_path) if log_path is not None else script.with_suffix(".log")
     env = dict(os.environ)
     env["OMP_NUM_THREADS"] = str(int(threads))
+    # idle OpenMP threads sleep instead of spinning: on a shared machine a spinning second
+    # thread made a run 11-13x slower (docs/dem.md, "Speed"); OMP_WAIT_POLICY set by the
+    # caller wins
+    env.setdefault("OMP_WAIT_POLICY", "PASSIVE")
     env.pop("DISPLAY", None)  # no GUI (what yade -n does)
     env["PYTHONNOUSERSITE"] = "1"
     for key in ("PYTHONPATH", "PYTHONHOME", "VIRTUAL_ENV"):
