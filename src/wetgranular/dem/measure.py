@@ -32,7 +32,7 @@ import csv
 import io
 import logging
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -286,6 +286,8 @@ class MeasureResult:
     point : dict
         ``f`` (Hz), ``gamma``, ``beads``, ``cycles`` of the shaken runs.
     folder : Path
+    cpu_seconds : float
+        CPU seconds of all the Yade runs.
     """
 
     seeds: list
@@ -295,7 +297,6 @@ class MeasureResult:
     point: dict
     folder: Path
     cpu_seconds: float = 0.0
-    extra: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready form (also ``measure.json``)."""
