@@ -114,6 +114,8 @@ class Served:
         self.proto = Protocol()
 
     def flush(self) -> tuple[float, int]:
+        if not self.events:
+            return 0.0, 0
         msg, t, _ = timed(lambda: self.proto.create("PATCH-DOC", list(self.events)))
         self.events.clear()
         return t, len(msg.content_json) + sum(len(b.to_bytes()) for b in msg.buffers)
