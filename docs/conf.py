@@ -77,15 +77,20 @@ nb_execution_timeout = 300
 nb_execution_raise_on_error = True
 nb_execution_show_tb = True
 nb_merge_streams = True
-# The kernels talk to this process over IPC (Unix sockets in Jupyter's runtime folder, removed
-# when the kernel stops) instead of unencrypted TCP on localhost: ipykernel >= 7 warns
-# "Kernel is running over TCP without encryption" on stderr at every kernel start otherwise.
-# ``transport`` is jupyter_client's configurable of every kernel manager; MyST-NB creates its
-# kernel managers (through jupyter-cache and nbclient) without a traitlets config to pass it
-# in, so its default is set here, for this build process only.
+# The kernels' sockets are encrypted with CurveZMQ keys that the kernel manager writes into
+# each connection file: ipykernel >= 7 warns "Kernel is running over TCP without encryption"
+# on stderr at every kernel start otherwise. (IPC transport would silence it too, but its
+# socket files are named relative to each process's working folder, and MyST-NB starts the
+# kernels in the page's folder: the kernel and this process would not meet.) The key pair is
+# jupyter_client's ``curve_publickey`` / ``curve_secretkey`` of every kernel manager; MyST-NB
+# creates its kernel managers (through jupyter-cache and nbclient) without a traitlets config
+# to pass them in, so their defaults are set here, for this build process only.
+import zmq  # noqa: E402
 from jupyter_client.connect import ConnectionFileMixin  # noqa: E402
 
-ConnectionFileMixin.transport.default_value = "ipc"
+_public, _secret = zmq.curve_keypair()
+ConnectionFileMixin.curve_publickey.default_value = _public
+ConnectionFileMixin.curve_secretkey.default_value = _secret
 
 # ------------------------------------------------------------------ gallery (sphinx-gallery)
 os.environ.setdefault("WETGRANULAR_DOCS", "1")
