@@ -1,6 +1,7 @@
 """Measurements of docs/lattice.md, "Coupled-map route" and "Read by the lab's tools" (issue 28).
 
-    NUMBA_NUM_THREADS=1 /work/bin/heavy python docs/figures/make_cml_figures.py m1|m2|m3|m4|m5|all
+    NUMBA_NUM_THREADS=1 /work/bin/heavy python docs/figures/make_cml_figures.py \
+        m1|m2|m3|m4|m5|m5b|scan|all
 
 Writes docs/figures/cml_<m>.json and cml_<m>*.png.  Small lattices (24-48 sites across),
 preset A; every number in the docs section comes from these files.
@@ -445,9 +446,46 @@ def m5():
     close_figure(fig)
 
 
+def m5b():
+    """Kink drift at a bias small enough that both period-2 phases of a column survive."""
+    rows = []
+    for r_amp in (0.0, 0.001, 0.003):
+        for phi in (0.0, math.pi):
+            if r_amp == 0.0 and phi != 0.0:
+                continue
+            p = P.replace(drive=f"1/2:{r_amp}:{phi}rad") if r_amp > 0 else P
+            for route in ("cml", "lattice"):
+                if route == "cml":
+                    run = run_cml(p, 50.0, 17.3, size=24, coupling=0.03, cycles=160,
+                                  init="kink", k=2)  # fmt: skip
+                else:
+                    run = run_lattice(p, 50.0, 17.3, LatticeParams(size=24), cycles=100,
+                                      init="kink", k=2)  # fmt: skip
+                d = _domain_drift(run)
+                a0 = d.pop("area0_sites")
+                rows.append(dict(route=route, r=r_amp, phi=phi, **d, area0_first=a0[0],
+                                 area0_last=a0[-1]))  # fmt: skip
+                print(rows[-1], flush=True)
+    (HERE / "cml_m5_small_bias.json").write_text(json.dumps(_clean(rows), indent=1))
+
+
+def scan():
+    """Coupling scan at small size: 32 x 32, 200 cycles (section 9, 'coupling strength')."""
+    rows = []
+    for f, g, init, k in ((50.0, 17.3, "phases", 2), (70.0, 22.0, "spiral", 3),
+                          (70.0, 22.0, "phases", 3)):  # fmt: skip
+        for eps in (0.0, 0.01, 0.03, 0.1, 0.3, 1.0):
+            r = _cml(f, g, size=32, coupling=eps, cycles=200, init=init, k=k)
+            cs, fl, _area = _front_series(r, k, every=25)
+            rows.append({"f": f, "gamma": g, "init": init, "eps": eps, **_summary(r, k),
+                         "kink_length_spacings": fl, "cycles": cs})  # fmt: skip
+            print(rows[-1], flush=True)
+    _save("scan", rows)
+
+
 if __name__ == "__main__":
     which = sys.argv[1:] or ["all"]
-    for name in ("m1", "m2", "m3", "m4", "m5"):
+    for name in ("m1", "m2", "m3", "m4", "m5", "m5b", "scan"):
         if name in which or "all" in which:
             t0 = time.process_time()
             try:
