@@ -215,10 +215,12 @@ def onset_observables_cmd(
     from ..experiment import load_observations
     from ._common import deprecation
 
-    deprecation(
-        "wetgranular onset-observables",
-        "wetgranular experiment compare (its rows carry the observables at each onset)",
-    )
+    def notice() -> None:  # after the work: a refused command prints its one error line only
+        deprecation(
+            "wetgranular onset-observables",
+            "wetgranular experiment compare (its rows carry the observables at each onset)",
+        )
+
     from ..experiment.onset_observables import onset_observables
     from ..model.attractors import OBSERVABLE_UNITS
 
@@ -228,6 +230,7 @@ def onset_observables_cmd(
     if json_out:
         echo_json({"units": {k: v[0] for k, v in OBSERVABLE_UNITS.items()},
                    "onsets": [r.to_dict() for r in rows]}, "onset-observables")  # fmt: skip
+        notice()
         return
     typer.echo(
         "preset state           dir   f_Hz    Gamma   model        v_lid(m/s)  E_diss(J/kg)"
@@ -240,3 +243,4 @@ def onset_observables_cmd(
             f"{r.model_state[:8]:<8} {str(r.model_period):<3} "
             f"{'-' if v is None else f'{v:.4g}':<11} {'-' if e is None else f'{e:.4g}'}"
         )
+    notice()
