@@ -137,8 +137,24 @@ def plan() -> dict[str, dict[str, list[tuple[str, str]]]]:
         mod = importlib.import_module(modname)
         own: list[tuple[str, str]] = []
         elsewhere: list[tuple[str, str]] = []
+        shadowed: list[tuple[str, str]] = []
+        spec = importlib.util.find_spec(modname)
+        children = (
+            {i.name for i in pkgutil.iter_modules(spec.submodule_search_locations)}
+            if spec is not None and spec.submodule_search_locations is not None
+            else set()
+        )
+        lazy = set(face_of(modname)[1])
         for name in public_names(modname):
             obj = getattr(mod, name)
+            if name in children and name not in lazy:
+                # a function named like its package's submodule (``dem.compare``): once the
+                # submodule is imported, the package's attribute is the module, so the name
+                # is documented with its defining module spelled out (``module::name``)
+                if inspect.ismodule(obj):
+                    obj = getattr(obj, name)
+                shadowed.append((name, f"{obj.__module__}::{obj.__qualname__}"))
+                continue
             if inspect.ismodule(obj):  # a subpackage in __all__: it has a page of its own
                 continue
             kind = _kind(obj)
@@ -148,7 +164,7 @@ def plan() -> dict[str, dict[str, list[tuple[str, str]]]]:
             else:
                 qual = getattr(obj, "__qualname__", obj.__name__)
                 elsewhere.append((name, f"{home}.{qual}"))
-        out[modname] = {"own": own, "elsewhere": elsewhere}
+        out[modname] = {"own": own, "elsewhere": elsewhere, "shadowed": shadowed}
     return out
 
 
@@ -160,6 +176,10 @@ def _page(modname: str, entry: dict[str, list[tuple[str, str]]], children: list[
         if names:
             lines += [f".. rubric:: {title}", "", ".. autosummary::", "   :toctree: .", ""]
             lines += [f"   {n}" for n in names] + [""]
+    if entry.get("shadowed"):
+        lines += [".. rubric:: Named like a module", ""]
+        for _, explicit in entry["shadowed"]:
+            lines += [f".. autofunction:: {explicit}", ""]
     data = [n for n, k in entry["own"] if k == "data"]
     if data:
         mod = importlib.import_module(modname)
@@ -225,6 +245,9 @@ def check(app, env) -> None:
         for name, target in entry["elsewhere"]:
             if target not in objects:
                 logger.warning(f"API reference: {modname}.{name} ({target}) is not documented")
+        for name, explicit in entry.get("shadowed", []):
+            if explicit.replace("::", ".") not in objects:
+                logger.warning(f"API reference: {modname}.{name} ({explicit}) is not documented")
 
 
 def setup(app):

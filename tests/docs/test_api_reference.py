@@ -90,7 +90,7 @@ def test_no_private_or_numba_module_is_documented(plan):
         text = _source(mod).read_text(encoding="utf-8")
         assert not NUMBA_DECORATOR.search(text), f"{mod} defines numba kernels"
     assert "wetgranular.core.drive" not in plan
-    names = {n for entry in plan.values() for n, _ in entry["own"]}
+    names = {n for entry in plan.values() for key in entry for n, _ in entry[key]}
     assert "head_row" not in names
     assert not [n for n in names if n.startswith("_") and n != "__version__"]
 
@@ -101,7 +101,7 @@ def test_every_name_a_face_hands_on_is_documented(plan):
         if path.name != "__init__.py":
             continue
         names, submodules, attrs = _face(path)
-        shown = {n for n, _ in plan[mod]["own"]} | {n for n, _ in plan[mod]["elsewhere"]}
+        shown = {n for key in ("own", "elsewhere", "shadowed") for n, _ in plan[mod][key]}
         modules = {name for m, name in attrs if f"{mod}.{m}.{name}" in plan}  # model.theory
         for name in set(names) | {name for _, name in attrs}:
             if name in submodules or name in modules:
@@ -122,5 +122,5 @@ def test_every_public_name_of_a_documented_module_is_documented(plan):
                 isinstance(t, ast.Name) and t.id == "__all__" for t in node.targets
             ):
                 names = list(ast.literal_eval(node.value))
-        shown = {n for n, _ in plan[mod]["own"]} | {n for n, _ in plan[mod]["elsewhere"]}
+        shown = {n for key in ("own", "elsewhere", "shadowed") for n, _ in plan[mod][key]}
         assert set(names) <= shown, f"{mod}: {sorted(set(names) - shown)} not documented"
