@@ -177,9 +177,15 @@ def test_hover_shows_attractors_and_observables_of_the_dataset(orbit_ds, small_d
 
 def test_recomputation_keeps_basins_and_observables(orbit_ds):
     from wetgranular.explore import make_session
+    from wetgranular.explore.session import orbit_options
 
     s = make_session(orbit_ds)
-    assert s.options == {"basins": 4, "max_attractors": 4, "observables": OBS}
+    assert s.options == orbit_options(orbit_ds)
+    assert (s.options["basins"], s.options["max_attractors"], s.options["observables"]) == (
+        4,
+        4,
+        OBS,
+    )
     assert not s.busy  # the dataset is shown as it is
     page = Explorer(s)
     page.inputs["mass"].value = "100 g"

@@ -82,7 +82,15 @@ _CACHE_LOCK = threading.Lock()
 
 #: Options of :func:`wetgranular.diagram` beyond the plain diagram that a session carries
 #: from the dataset it opened into its recomputations (basins, continuation, observables).
-ORBIT_OPTIONS = ("basins", "max_attractors", "continuation", "continuation_axis", "observables")
+ORBIT_OPTIONS = (
+    "basins",
+    "max_attractors",
+    "basin_confidence",
+    "basin_min_fraction",
+    "continuation",
+    "continuation_axis",
+    "observables",
+)
 
 
 def orbit_options(ds: Any) -> dict[str, Any]:
@@ -110,6 +118,9 @@ def _diagram_options(opts: dict[str, Any]) -> dict[str, Any]:
     }
     if "max_attractors" in opts:
         out["max_attractors"] = int(opts["max_attractors"])
+    for name in ("basin_confidence", "basin_min_fraction"):  # the basins' early stop, if any
+        if opts.get(name) is not None:
+            out[name] = float(opts[name])
     return out
 
 
