@@ -3,20 +3,24 @@
 All on preset A (willett) at the machine's numba threads:
 
 * one-start diagram of the grid (the reference of the ratios), median of ``--repeat`` runs;
-* continuation (Gamma stepped up) of the same grid: ratio to the one-start diagram
-  (target <= 1.5x);
-* observables on: ratio to the one-start diagram (target <= 1.3x);
+* continuation (Gamma stepped up; both ways, up and down in one compiled loop) of the same
+  grid: ratio to the one-start diagram (target <= 1.5x);
+* observables on (accumulated inside the classifier): ratio to the one-start diagram
+  (target <= 1.3x); and both ways with observables;
+* the variants interleaved in each repeat, wall and CPU time (medians);
 * basins with 64 starts: measured on a subsample of rows and extrapolated to the grid
   (target <= 60 s for 201 x 601 on two cores; ``--full`` times the whole grid);
 * a bifurcation diagram of 2401 Gamma values (6-30, 60 Hz) with 200 impacts each (target
   <= 5 s).
 
-Run: ``python benchmarks/bench_attractors.py [--nf 201 --ng 601 --repeat 3 --full]``.
+Run: ``python benchmarks/bench_attractors.py [--nf 201 --ng 601 --repeat 3 --full]``
+(``--no-extras``: the ratios only, no basins or bifurcation).
 """
 
 from __future__ import annotations
 
 import argparse
+import statistics
 import sys
 import time
 from pathlib import Path
@@ -39,6 +43,7 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--basin-rows", type=int, default=4)
     ap.add_argument("--full", action="store_true")
+    ap.add_argument("--no-extras", action="store_true")
     a = ap.parse_args()
     p = wg.preset("A")
     f = np.linspace(20, 120, a.nf)
@@ -48,18 +53,42 @@ def main() -> None:
     wg.diagram(p, f[:2], g[:8], progress=False)
     wg.diagram(p, f[:2], g[:8], progress=False, continuation="up")
     wg.diagram(p, f[:2], g[:8], progress=False, observables=True)
+    wg.diagram(p, f[:2], g[:8], progress=False, continuation="both", observables=True)
     basins_points(p, f[:2], g[:2], n=4)
     bifurcation(p, 60.0, np.linspace(6, 7, 5), impacts=5)
     print(
         f"bench_attractors: {f.size} x {g.size} = {cells} cells, preset A willett, "
         f"{numba.get_num_threads()} threads, medians of {a.repeat}"
     )
-    t_one = median_time(lambda: wg.diagram(p, f, g, progress=False), a.repeat)
-    t_cont = median_time(lambda: wg.diagram(p, f, g, progress=False, continuation="up"), a.repeat)
-    t_obs = median_time(lambda: wg.diagram(p, f, g, progress=False, observables=True), a.repeat)
-    print(f"one-start diagram: {t_one:.2f} s")
-    print(f"continuation up:   {t_cont:.2f} s -> ratio {t_cont / t_one:.2f}x (target <= 1.5x)")
-    print(f"observables on:    {t_obs:.2f} s -> ratio {t_obs / t_one:.2f}x (target <= 1.3x)")
+    runs = {
+        "one-start diagram": {},
+        "continuation up": {"continuation": "up"},
+        "continuation both": {"continuation": "both"},
+        "observables on": {"observables": True},
+        "continuation both + observables": {"continuation": "both", "observables": True},
+    }
+    wall: dict[str, list[float]] = {k: [] for k in runs}
+    cpu: dict[str, list[float]] = {k: [] for k in runs}
+    for _ in range(a.repeat):  # interleaved: the load of the machine hits every variant
+        for name, kw in runs.items():
+            t, c = time.perf_counter(), time.process_time()
+            wg.diagram(p, f, g, progress=False, **kw)
+            wall[name].append(time.perf_counter() - t)
+            cpu[name].append(time.process_time() - c)
+    w0 = statistics.median(wall["one-start diagram"])
+    c0 = statistics.median(cpu["one-start diagram"])
+    t_one = w0
+    targets = {"continuation up": 1.5, "continuation both": 1.5, "observables on": 1.3}
+    for name in runs:
+        w = statistics.median(wall[name])
+        c = statistics.median(cpu[name])
+        tgt = f" (target <= {targets[name]}x)" if name in targets else ""
+        print(
+            f"{name + ':':33s} wall {w:6.2f} s, CPU {c:6.2f} s -> ratio to the one-start "
+            f"diagram: wall {w / w0:.2f}x, CPU {c / c0:.2f}x{tgt}"
+        )
+    if a.no_extras:
+        return
     rows = np.linspace(0, f.size - 1, min(a.basin_rows, f.size)).astype(int)
     ff, gg = np.meshgrid(f[rows], g, indexing="ij")
     t = time.perf_counter()

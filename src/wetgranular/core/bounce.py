@@ -30,7 +30,7 @@ import math
 import numpy as np
 
 from ._jit import jit, jit_inline
-from .bridge import integrates
+from .bridge import bridge_energy, integrates
 from .drive import (
     has_window_c,
     head,
@@ -51,6 +51,10 @@ __all__ = [
     "simulate_events",
     "simulate_events_from",
     "simulate_events_c",
+    "classify_obs_c",
+    "step_u_c",
+    "N_OBS",
+    "CHAOS_CYCLES",
     "STATE_CODES",
     "EVENT_NAMES",
     "REASON_NAMES",
@@ -128,6 +132,18 @@ MAX_FLIGHT = 400.0  # longest flight searched (rad); a flight is never longer th
 LONG_PERIOD = 20
 #: Factor applied to the rupture and recurrence tolerances for that check.
 TIGHTEN = 0.01
+#: Observables per point (:func:`classify_obs_c`; names in ``core.orbits.OBS_NAMES``).
+N_OBS = 9
+#: Cycles over which a chaotic or unresolved orbit is averaged by the observables.
+CHAOS_CYCLES = 64
+#: Running sums of the observables kept by the classifier (one row of its sums table):
+#: time in flight / attached to the bottom / to the lid (rad), bottom impacts and the sum
+#: of their speeds, lid impacts and theirs, sums of cos and sin of the lid impact phases,
+#: impact and bridge dissipation ((g / omega)^2).
+N_SUMS = 11
+#: Rows of the classifier's sums table: one per impact of a ring of PMAX + 1, one per
+#: release of the rings of MAX_RELEASES per wall, and the running sums (last row).
+SUM_ROWS = PMAX + 1 + 2 * MAX_RELEASES + 1
 
 
 @jit
@@ -192,6 +208,40 @@ def step_c(mode, wall, tau, z, v, c, kt):
     if in_window_c(wall, tau, c, kt):
         return EV_RUPTURE_BOTTOM + wall, RUPTURING, wall, tau, z, v
     return EV_STICK_BOTTOM + wall, STUCK, wall, tau, z, v
+
+
+@jit
+def step_u_c(mode, wall, tau, z, v, c, kt):
+    """:func:`step_c`, plus the gap rate ``u`` (g / omega) of a failed rupture's re-contact.
+
+    Returns (event, mode, wall, tau, z, v, u), ``u`` 0 for every other event.  The same
+    floating-point operations as :func:`step_c` (the rupture branch is the same code).
+    """
+    if mode == RUPTURING and integrates(c):
+        sig = 1.0 if wall == 0 else -1.0
+        status, t, s, u = rupture_c(sig, tau, c, kt)
+        zw, vw = _wall_state(wall, t, c, kt)
+        if status == 1:
+            if wall == 0:
+                return EV_FLIGHT, FLYING, wall, t, zw + s, vw + u, 0.0
+            return EV_FLIGHT, FLYING, wall, t, zw - s, vw - u, 0.0
+        if status == 0:
+            return EV_FAIL_BOTTOM + wall, STUCK_FAILED, wall, t, zw, vw, u
+        return EV_UNRESOLVED, STUCK, wall, t, zw, vw, 0.0
+    ev, mode, wall, tau, z, v = step_c(mode, wall, tau, z, v, c, kt)
+    return ev, mode, wall, tau, z, v, 0.0
+
+
+@jit
+def _advance_u_c(mode, wall, tau, z, v, off, c, kt):
+    """:func:`_advance_c` on :func:`step_u_c` (returns ``u`` last)."""
+    ev, mode, wall, tau, z, v, u = step_u_c(mode, wall, tau, z, v, c, kt)
+    P = c[K_PERIOD]
+    m = math.floor(tau / P)
+    if m != 0.0:
+        tau -= m * P
+        off += m * P
+    return ev, mode, wall, tau, z, v, off, u
 
 
 @jit
@@ -382,16 +432,22 @@ def classify_from_c(k, kt, mode, wall, tau, z, v):
     ones that move with the tolerance, and the check costs 2-5 % of a diagram of set A at
     this threshold (about 13 % at 12 cycles).
     """
-    r = _classify_from_c(k, kt, mode, wall, tau, z, v)
+    return _classify_checked(k, kt, mode, wall, tau, z, v, None)
+
+
+@jit
+def _classify_checked(k, kt, mode, wall, tau, z, v, acc):
+    """:func:`classify_from_c` with the observables' array ``acc`` (None: none, pruned)."""
+    r = _classify_from_c(k, kt, mode, wall, tau, z, v, acc)
     s = r[0]
     if (s == STICKING or s == PERIODIC) and r[2] > LONG_PERIOD:
         if kt is None:
-            r2 = _classify_from_c(_tight(k), None, mode, wall, tau, z, v)
+            r2 = _classify_from_c(_tight(k), None, mode, wall, tau, z, v, None)
         else:
             kt2 = kt.copy()
             kt2[K_RTOL] = kt[K_RTOL] * TIGHTEN
             kt2[K_RECTOL] = kt[K_RECTOL] * TIGHTEN
-            r2 = _classify_from_c(head(kt2), kt2, mode, wall, tau, z, v)
+            r2 = _classify_from_c(head(kt2), kt2, mode, wall, tau, z, v, None)
         same = r2[0] == s and r2[2] == r[2]
         if not same:
             return (
@@ -428,7 +484,219 @@ def _tight(c):
 
 
 @jit
-def _classify_from_c(k, kt, mode, wall, tau, z, v):
+def _ev_wall(ev):
+    """Wall (0 bottom, 1 lid) of an event other than a flight start."""
+    if ev == EV_RUPTURE_BOTTOM or ev == EV_IMPACT_BOTTOM or ev == EV_STICK_BOTTOM:
+        return 0
+    if ev == EV_FAIL_BOTTOM:
+        return 0
+    return 1
+
+
+@jit_inline
+def _obs_clear(out):
+    """``out`` as for no impact at all (zeros, NaN where a mean over impacts is undefined)."""
+    for i in range(N_OBS):
+        out[i] = 0.0
+    out[0] = math.nan
+    out[1] = math.nan
+    out[6] = math.nan
+
+
+@jit_inline
+def _obs_finish(out, tf, tb, tl, nb, sb, nl, sl, cs, sn, di, dbr):
+    """Write the observables (``core.orbits.OBS_NAMES``) from sums over a stretch of motion.
+
+    The sums as in :data:`N_SUMS`; the arithmetic of ``core.orbits.observables``.
+    """
+    span = tf + tb + tl
+    if span <= 0.0:
+        return
+    ncyc = span / TWO_PI
+    if nb > 0:
+        out[0] = sb / nb
+    if nl > 0:
+        out[1] = sl / nl
+        out[6] = math.atan2(sn, cs) % TWO_PI
+    out[2] = (di + dbr) / ncyc
+    out[3] = tf / span
+    out[4] = tb / span
+    out[5] = tl / span
+    out[7] = di / ncyc
+    out[8] = dbr / ncyc
+
+
+@jit_inline
+def _obs_period(out, S, row):
+    """Observables over a closing period: the running sums (last row) minus row ``row``."""
+    _obs_clear(out)
+    now = SUM_ROWS - 1
+    d0 = S[now, 0] - S[row, 0]
+    d1 = S[now, 1] - S[row, 1]
+    d2 = S[now, 2] - S[row, 2]
+    d3 = S[now, 3] - S[row, 3]
+    d4 = S[now, 4] - S[row, 4]
+    d5 = S[now, 5] - S[row, 5]
+    d6 = S[now, 6] - S[row, 6]
+    d7 = S[now, 7] - S[row, 7]
+    d8 = S[now, 8] - S[row, 8]
+    d9 = S[now, 9] - S[row, 9]
+    d10 = S[now, 10] - S[row, 10]
+    _obs_finish(out, d0, d1, d2, d3, d4, d5, d6, d7, d8, d9, d10)
+
+
+@jit_inline
+def _obs_keep(S, row):
+    """Keep the running sums (last row of ``S``) in row ``row``."""
+    now = SUM_ROWS - 1
+    for q in range(N_SUMS):
+        S[row, q] = S[now, q]
+
+
+@jit_inline
+def _obs_event(S, ev, T, v, u, ub, fly, w, t_last, tfl, vf):
+    """Add the stretch since the last event and the event ``ev`` at ``T`` to the sums.
+
+    ``fly``, ``w``: flying / the wall attached to before the event; ``t_last`` the last
+    event's phase; ``tfl``, ``vf`` the current flight's start and velocity; ``v`` the
+    velocity after the event (the wall's at an impact), ``u`` the re-contact gap rate of a
+    failed rupture, ``ub`` the bridge energy.  Returns the new (fly, w, tfl, vf).
+    """
+    now = SUM_ROWS - 1
+    dt = T - t_last
+    if fly:
+        S[now, 0] += dt
+    elif w == 0:
+        S[now, 1] += dt
+    else:
+        S[now, 2] += dt
+    if ev == EV_FLIGHT:
+        S[now, 10] += ub
+        return True, w, T, v
+    if ev == EV_UNRESOLVED:
+        return fly, w, tfl, vf
+    if ev == EV_IMPACT_BOTTOM or ev == EV_IMPACT_LID:
+        r = abs(vf - (T - tfl) - v)
+        S[now, 9] += 0.5 * r * r
+        if ev == EV_IMPACT_BOTTOM:
+            S[now, 3] += 1.0
+            S[now, 4] += r
+        else:
+            S[now, 5] += 1.0
+            S[now, 6] += r
+            S[now, 7] += math.cos(T)
+            S[now, 8] += math.sin(T)
+    elif ev == EV_FAIL_BOTTOM or ev == EV_FAIL_LID:
+        S[now, 9] += 0.5 * u * u
+    return False, _ev_wall(ev), tfl, vf
+
+
+@jit
+def _obs_tail_c(c, kt, mode, wall, tau, z, v, out):
+    """Observables of a chaotic or unresolved orbit: CHAOS_CYCLES cycles from a state on it.
+
+    The state is absolute (the classifier's end state); the events are followed at absolute
+    phases with the operations of ``core.orbits.observables`` (its branch without a period,
+    and ``fill_events``): the same values, without the event buffers.
+    """
+    _obs_clear(out)
+    tend = tau + CHAOS_CYCLES * TWO_PI
+    ub = bridge_energy(c)
+    nmax = 1000 * CHAOS_CYCLES + 1000
+    tfl = tau  # start of the current flight
+    vf = v
+    t = tau
+    te = tau
+    flying = mode == FLYING
+    w = wall
+    t_f = 0.0
+    t_b = 0.0
+    t_l = 0.0
+    n_b = 0
+    n_l = 0
+    s_b = 0.0
+    s_l = 0.0
+    cs = 0.0
+    sn = 0.0
+    d_i = 0.0
+    d_br = 0.0
+    cnt = 0
+    while cnt < nmax:
+        ev, mode, wall, te, z, v, u = step_u_c(mode, wall, te, z, v, c, kt)
+        if te > tend or ev == EV_UNRESOLVED:
+            break
+        r = 0.0
+        if ev == EV_FLIGHT:
+            tfl = te
+            vf = v
+        elif ev == EV_IMPACT_BOTTOM or ev == EV_IMPACT_LID:
+            r = abs(vf - (te - tfl) - v)
+        elif ev == EV_FAIL_BOTTOM or ev == EV_FAIL_LID:
+            r = abs(u)
+        cnt += 1
+        dt = te - t
+        if flying:
+            t_f += dt
+        elif w == 0:
+            t_b += dt
+        else:
+            t_l += dt
+        t = te
+        if ev == EV_FLIGHT:
+            flying = True
+            d_br += ub
+            continue
+        flying = False
+        w = _ev_wall(ev)
+        if ev == EV_IMPACT_BOTTOM or ev == EV_IMPACT_LID:
+            d_i += 0.5 * r * r
+            if ev == EV_IMPACT_BOTTOM:
+                n_b += 1
+                s_b += r
+            else:
+                n_l += 1
+                s_l += r
+                cs += math.cos(te)
+                sn += math.sin(te)
+        elif ev == EV_FAIL_BOTTOM or ev == EV_FAIL_LID:
+            d_i += 0.5 * r * r
+    dt = tend - t
+    if flying:
+        t_f += dt
+    elif w == 0:
+        t_b += dt
+    else:
+        t_l += dt
+    _obs_finish(out, t_f, t_b, t_l, n_b, s_b, n_l, s_l, cs, sn, d_i, d_br)
+
+
+@jit
+def classify_obs_c(k, kt, mode, wall, tau, z, v, out):
+    """:func:`classify_from_c` and the observables of the orbit found, written into ``out``.
+
+    ``out`` (N_OBS floats, the order of ``core.orbits.OBS_NAMES``, dimensionless) receives
+    the averages of ``core.orbits.observables`` over the attractor, accumulated inside the
+    classifier's event loop while the orbit is found: for a periodic or sticking orbit over
+    its closing period (the events after the previous occurrence of the closing event, up
+    to and including the closing event: the window rule of ``core.orbits.period_events``,
+    one period earlier); for ``no_detachment`` as there (attached to the bottom, nothing
+    dissipated); a chaotic or unresolved orbit (no period) over CHAOS_CYCLES cycles followed
+    from the end state, as there.  The classification is :func:`classify_from_c`'s (the
+    same operations: the same labels, exponent and end state).
+    """
+    r = _classify_checked(k, kt, mode, wall, tau, z, v, out)
+    s = r[0]
+    if s == NO_DETACHMENT:
+        _obs_clear(out)
+        out[4] = 1.0
+    elif not ((s == PERIODIC or s == STICKING) and r[2] > 0):
+        e = r[7]
+        _obs_tail_c(k, kt, e[0], e[1], e[2], e[3], e[4], out)
+    return r
+
+
+@jit
+def _classify_from_c(k, kt, mode, wall, tau, z, v, acc):
     """The classification itself (:func:`classify_from_c` without the tolerance check).
 
     The labels are read off the events of the closing period, the events in
@@ -481,10 +749,30 @@ def _classify_from_c(k, kt, mode, wall, tau, z, v):
     T_flight = -math.inf  # ... of the last flight start
     T_stick = -math.inf  # ... of the last bottom stick (landing or failed rupture)
     tcap = k[K_CAP] * TWO_PI
+    # observables (acc not None; pruned otherwise): running sums from the start (last row of
+    # S), kept at every impact (ring of PMAX + 1 rows) and release (MAX_RELEASES rows per
+    # wall); a closing period's values are the sums at its end minus those at its start
+    o_t = tstart
+    o_fly = mode == FLYING
+    o_w = wall
+    o_tfl = tstart
+    o_vf = v
+    o_ub = 0.0
+    if acc is not None:
+        S = np.zeros((SUM_ROWS, N_SUMS))
+        o_ub = bridge_energy(k)
     while True:
         prev_mode = mode
-        ev, mode, wall, tau, z, v, off = _advance_c(mode, wall, tau, z, v, off, k, kt)
+        if acc is None:
+            ev, mode, wall, tau, z, v, off = _advance_c(mode, wall, tau, z, v, off, k, kt)
+        else:
+            ev, mode, wall, tau, z, v, off, o_u = _advance_u_c(mode, wall, tau, z, v, off, k, kt)
         T = off + tau
+        if acc is not None:
+            o_fly, o_w, o_tfl, o_vf = _obs_event(
+                S, ev, T, v, o_u, o_ub, o_fly, o_w, o_t, o_tfl, o_vf
+            )
+            o_t = T
         released = prev_mode == STUCK or prev_mode == STUCK_FAILED
         if ev == EV_RUPTURE_BOTTOM and released:
             if T0 < 0.0:
@@ -499,12 +787,16 @@ def _classify_from_c(k, kt, mode, wall, tau, z, v):
                     # bridges never break from the phases this motion reaches
                     return NO_DETACHMENT, -1, -1, False, math.nan, cyc, REASON_NONE, end
                 if per >= 1:
+                    if acc is not None:
+                        _obs_period(acc, S, PMAX + 1 + i)
                     return STICKING, per, per, T_lid > bT[i], math.nan, cyc, REASON_NONE, end
                 return UNRESOLVED, -1, -1, lid_excursion, math.nan, 0.0, REASON_RUPTURE, end
             j = nb % MAX_RELEASES
             bph[j] = tau
             bT[j] = T
             nb += 1
+            if acc is not None:
+                _obs_keep(S, PMAX + 1 + j)
         elif ev == EV_RUPTURE_LID and released:
             # a release after sticking to the lid happens at a window start: a repeated
             # release phase closes a (superstable) periodic orbit exactly
@@ -517,6 +809,8 @@ def _classify_from_c(k, kt, mode, wall, tau, z, v):
                     if T_flight < lT[i]:
                         # held on the lid for ever (a start in flight that reached it)
                         return NO_DETACHMENT, -1, -1, True, math.nan, cyc, REASON_NONE, end
+                    if acc is not None:
+                        _obs_period(acc, S, PMAX + 1 + MAX_RELEASES + i)
                     if T_stick >= lT[i]:
                         # it sticks to the bottom too in every period: 'sticking'
                         return STICKING, per, per, True, math.nan, cyc, REASON_NONE, end
@@ -525,6 +819,8 @@ def _classify_from_c(k, kt, mode, wall, tau, z, v):
             lph[j] = tau
             lT[j] = T
             nl += 1
+            if acc is not None:
+                _obs_keep(S, PMAX + 1 + MAX_RELEASES + j)
         elif ev == EV_FLIGHT:
             T_flight = T
         elif ev == EV_STICK_BOTTOM or ev == EV_FAIL_BOTTOM:
@@ -538,6 +834,8 @@ def _classify_from_c(k, kt, mode, wall, tau, z, v):
             rw[j] = iw
             rph[j] = tau
             rT[j] = T
+            if acc is not None:
+                _obs_keep(S, count % (PMAX + 1))
             count += 1
             pmax = min(PMAX, count - 1)
             for p in range(1, pmax + 1):
@@ -565,6 +863,8 @@ def _classify_from_c(k, kt, mode, wall, tau, z, v):
                         lyap = math.nan
                     cyc = (T - (T0 if T0 >= 0.0 else tstart)) / TWO_PI
                     end = (mode, wall, off + tau, z, v)
+                    if acc is not None:
+                        _obs_period(acc, S, (count - 1 - d) % (PMAX + 1))
                     if T_stick >= rT[i0]:
                         # a bottom stick in the period (release phases overflowed the ring)
                         if T_flight < rT[i0]:

@@ -30,13 +30,14 @@ import math
 
 from ._jit import jit, jit_inline
 from .drive import acceleration
-from .record import K_AMP, K_BRIDGE, K_KAPPA, K_N
+from .record import K_AMP, K_BRIDGE, K_KAPPA, K_N, K_SC
 
 __all__ = [
     "BRIDGE_WILLETT",
     "BRIDGE_INSTANT",
     "BRIDGE_LAWS",
     "BridgeLaw",
+    "bridge_energy",
     "force_factor",
     "pull",
     "integrates",
@@ -52,6 +53,8 @@ from .laws import (  # noqa: E402,F401
     BRIDGE_INSTANT,
     BRIDGE_LAWS,
     BRIDGE_WILLETT,
+    WILLETT_LINEAR,
+    WILLETT_QUADRATIC,
     BridgeLaw,
     willett_denominator,
     willett_force_factor_si,
@@ -144,3 +147,25 @@ def rupture_acc(tau, s, sig, k):
     ``sig = -1``: gap to the lid, s'' = 1 + z''(tau) - n phi(s).
     """
     return sig * (-1.0 - acceleration(tau, k)) - pull(s, k)
+
+
+@jit
+def bridge_energy(k):
+    """Energy per unit mass stored in the bridges when they break, n int_0^sc phi(s) ds.
+
+    ``k`` is the record or its scalars (:func:`.drive.head`).  Willett law
+    phi = 1 / (1 + 2.1 S + 10 S^2), S = kappa s, in closed form (arctangent); 0 for laws
+    without integration (instant rupture) or n = 0.  Units (g / omega)^2.
+    """
+    if not integrates(k) or k[K_BRIDGE] != 0.0:
+        return 0.0
+    kap = k[K_KAPPA]
+    sc = k[K_SC]
+    if kap <= 0.0:
+        return k[K_N] * sc
+    a = WILLETT_QUADRATIC
+    b = WILLETT_LINEAR
+    c = 1.0
+    d = math.sqrt(4.0 * a * c - b * b)
+    x = kap * sc
+    return k[K_N] * 2.0 / d * (math.atan((2.0 * a * x + b) / d) - math.atan(b / d)) / kap

@@ -7,14 +7,15 @@ import math
 import numpy as np
 
 from ._jit import jit, pjit, prange
-from .bounce import STUCK, UNRESOLVED, classify, classify_from_c
-from .drive import head_row, prepare, prepare_sine
+from .bounce import N_OBS, STUCK, UNRESOLVED, classify, classify_from_c, classify_obs_c
+from .drive import head, head_row, prepare, prepare_sine
 from .laws import DRIVE_SINE
 from .record import K_AMP, K_DRIVE, K_GAMMA, K_KAPPA, K_L, K_SC, MAX_BREAKS
 
 __all__ = [
     "classify_grid",
     "classify_grid_sine",
+    "classify_grid_obs",
     "prepare_records",
     "prepare_records_sine",
     "prepare_records_serial",
@@ -140,6 +141,54 @@ def classify_grid_sine(K, ok):
         lid[i] = lc
         lyap[i] = ly
     return state, stick, attr, lid, lyap
+
+
+@pjit
+def classify_grid_obs(K, ok):
+    """:func:`classify_grid` and the observables of every point, from one simulation each.
+
+    The observables are accumulated inside the classifier's event loop
+    (:func:`.bounce.classify_obs_c`); the five classification arrays are those of
+    :func:`classify_grid` (the same operations).  ``K`` may hold only the scalar slots
+    (``N_HEAD`` columns) when every row is a sine drive.
+
+    Returns
+    -------
+    state, stick, attractor, lid, lyap
+        As :func:`classify_grid`.
+    obs : float64 array (m, N_OBS)
+        The observables (``core.orbits.OBS_NAMES``, dimensionless); NaN rows where the
+        record could not be prepared.
+    """
+    m = K.shape[0]
+    state = np.empty(m, dtype=np.int8)
+    stick = np.empty(m, dtype=np.int32)
+    attr = np.empty(m, dtype=np.int32)
+    lid = np.empty(m, dtype=np.bool_)
+    lyap = np.empty(m, dtype=np.float64)
+    obs = np.full((m, N_OBS), np.nan)
+    for i in prange(m):
+        if not ok[i]:
+            state[i] = UNRESOLVED
+            stick[i] = -1
+            attr[i] = -1
+            lid[i] = False
+            lyap[i] = np.nan
+            continue
+        if K[i, K_DRIVE] == DRIVE_SINE:
+            s, sp, ap, lc, ly, _, _, _ = classify_obs_c(
+                head_row(K, i), None, np.int64(STUCK), np.int64(0), 0.0, 0.0, 0.0, obs[i]
+            )
+        else:
+            s, sp, ap, lc, ly, _, _, _ = classify_obs_c(
+                head(K[i]), K[i], np.int64(STUCK), np.int64(0), 0.0, 0.0, 0.0, obs[i]
+            )
+        state[i] = s
+        stick[i] = sp
+        attr[i] = ap
+        lid[i] = lc
+        lyap[i] = ly
+    return state, stick, attr, lid, lyap, obs
 
 
 @jit

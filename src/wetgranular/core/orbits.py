@@ -28,6 +28,7 @@ import numpy as np
 from ._jit import jit, pjit, prange
 from .bounce import (
     AFTER_IMPACT,
+    CHAOS_CYCLES,
     CHAOTIC,
     EV_FAIL_BOTTOM,
     EV_FAIL_LID,
@@ -40,6 +41,7 @@ from .bounce import (
     EV_STICK_LID,
     EV_UNRESOLVED,
     FLYING,
+    N_OBS,
     NO_DETACHMENT,
     PERIODIC,
     RUPTURING,
@@ -48,14 +50,25 @@ from .bounce import (
     STUCK_FAILED,
     UNRESOLVED,
     classify_from,
+    classify_from_c,
+    classify_obs_c,
     impact_map,
     start_event,
     step,
 )
-from .bridge import integrates
-from .drive import next_start, next_start_after, position, velocity
-from .laws import WILLETT_LINEAR, WILLETT_QUADRATIC
-from .record import K_AMP, K_BRIDGE, K_KAPPA, K_L, K_N, K_PERIOD, K_SC
+from .bridge import bridge_energy, integrates
+from .drive import (
+    head,
+    head_row,
+    next_start,
+    next_start_after,
+    position,
+    position_c,
+    velocity,
+    velocity_c,
+)
+from .laws import DRIVE_SINE
+from .record import K_AMP, K_DRIVE, K_L, K_PERIOD
 from .rupture import rupture
 
 __all__ = [
@@ -68,10 +81,12 @@ __all__ = [
     "start_state",
     "classify_start",
     "carry_state",
+    "carry_state_c",
     "orbit_signature",
     "same_attractor",
     "basins_grid",
     "continuation_lines",
+    "continuation_sweeps",
     "observables",
     "observables_grid",
     "orbit_points",
@@ -91,8 +106,8 @@ SIG_TOL = 1e-5
 MAX_KEYS = 64
 #: Events a flight start is followed before its full classification, waiting for a stick.
 PRE_EVENTS = 64
-#: Cycles over which a chaotic or unresolved orbit is averaged by :func:`observables`.
-CHAOS_CYCLES = 64
+#: Cycles over which a chaotic or unresolved orbit is averaged by :func:`observables`
+#: (:data:`.bounce.CHAOS_CYCLES`, shared with the classifier's observables).
 #: Observables per cell, in this order (see :func:`observables`).
 OBS_NAMES = (
     "bottom_impact_velocity",
@@ -105,7 +120,7 @@ OBS_NAMES = (
     "impact_dissipation",
     "bridge_dissipation",
 )
-N_OBS = len(OBS_NAMES)
+assert N_OBS == len(OBS_NAMES)
 
 
 @jit
@@ -530,6 +545,109 @@ def basins_grid(K, ok, starts):
     return n_attr, overflow, cnt, st, sp, ap, lc, ly, why, end
 
 
+@jit
+def _wall_state_c(wall, tau, c, kt):
+    """:func:`wall_state` from the scalars ``c`` and ``kt`` (see :func:`.bounce.step_c`)."""
+    z = position_c(tau, c, kt)
+    if wall == 1:
+        z = z + c[K_L]
+    return z, velocity_c(tau, c, kt)
+
+
+@jit
+def carry_state_c(mode, wall, tau, z, v, scale, c, kt):
+    """:func:`carry_state` from the scalars ``c`` and ``kt`` (the same operations)."""
+    P = c[K_PERIOD]
+    tau = tau % P
+    if mode == STUCK or mode == STUCK_FAILED:
+        zw, vw = _wall_state_c(wall, tau, c, kt)
+        return mode, wall, tau, zw, vw
+    if mode == FLYING:
+        z = z * scale * scale
+        v = v * scale
+        zb, vb = _wall_state_c(0, tau, c, kt)
+        if z <= zb:
+            return AFTER_IMPACT, 0, tau, zb, vb
+        if z >= zb + c[K_L]:
+            zl, vl = _wall_state_c(1, tau, c, kt)
+            return AFTER_IMPACT, 1, tau, zl, vl
+        return FLYING, 0, tau, z, v
+    zw, vw = _wall_state_c(wall, tau, c, kt)
+    return AFTER_IMPACT, wall, tau, zw, vw
+
+
+@jit
+def _continue_cell(c, kt, have, mode, wall, tau, z, v, scale, obs, q):
+    """One cell of a continuation line: carry the state over, classify (and observables).
+
+    ``obs`` None (pruned) or the (m, N_OBS) observables, row ``q`` filled.
+    """
+    if have:
+        mode, wall, tau, z, v = carry_state_c(mode, wall, tau, z, v, scale, c, kt)
+    else:
+        mode, wall, tau, z, v = np.int64(STUCK), np.int64(0), 0.0, 0.0, 0.0
+    if obs is None:
+        return classify_from_c(c, kt, mode, wall, tau, z, v)
+    if q < 0:
+        return classify_from_c(c, kt, mode, wall, tau, z, v)
+    return classify_obs_c(c, kt, mode, wall, tau, z, v, obs[q])
+
+
+@jit
+def _continue_line(K, ok, line, omega, o, state, stick, attr, lid, lyap, end, obs):
+    """Classify the cells of one line in order, each from the previous cell's final state.
+
+    Results go to entry ``o * m + i`` of the flat outputs (m cells, sweep ``o``); the
+    observables (``obs`` not None) only for sweep 0.
+    """
+    m = K.shape[0]
+    have = False
+    mode = np.int64(STUCK)
+    wall = np.int64(0)
+    tau = 0.0
+    z = 0.0
+    v = 0.0
+    prev = -1
+    for j in range(line.shape[0]):
+        i = line[j]
+        if i < 0:
+            continue
+        q = o * m + i
+        if not ok[i]:
+            state[q] = UNRESOLVED
+            have = False
+            continue
+        scale = omega[i] / omega[prev] if have else 1.0
+        qo = i if o == 0 else -1
+        # the classifier's lid contact is that of the closing period (the window rule of
+        # period_events, tests/test_label_oracle.py): no second simulation of the period
+        if K[i, K_DRIVE] == DRIVE_SINE:  # no view of the row, no array down the kernel
+            s, sp, ap, lc, ly, _, _, e = _continue_cell(
+                head_row(K, i), None, have, mode, wall, tau, z, v, scale, obs, qo
+            )
+        else:
+            s, sp, ap, lc, ly, _, _, e = _continue_cell(
+                head(K[i]), K[i], have, mode, wall, tau, z, v, scale, obs, qo
+            )
+        state[q] = s
+        stick[q] = sp
+        attr[q] = ap
+        lid[q] = lc
+        lyap[q] = ly
+        mode = np.int64(e[0])
+        wall = np.int64(e[1])
+        tau = e[2]
+        z = e[3]
+        v = e[4]
+        end[q, 0] = e[0]
+        end[q, 1] = e[1]
+        end[q, 2] = e[2]
+        end[q, 3] = e[3]
+        end[q, 4] = e[4]
+        have = True
+        prev = i
+
+
 @pjit
 def continuation_lines(K, ok, lines, omega):
     """Classify cells in sequence along lines, each cell starting where the previous stopped.
@@ -537,7 +655,8 @@ def continuation_lines(K, ok, lines, omega):
     Parameters
     ----------
     K : 2-D float array
-        Prepared records, one per cell (flat).
+        Prepared records, one per cell (flat); for sine drives the scalar slots suffice
+        (``N_HEAD`` columns).
     ok : bool array
         Rows whose record could be prepared.
     lines : 2-D int array, shape (nlines, length)
@@ -560,73 +679,55 @@ def continuation_lines(K, ok, lines, omega):
     lyap = np.full(m, np.nan)
     end = np.zeros((m, 5))
     for li in prange(lines.shape[0]):
-        have = False
-        mode = STUCK
-        wall = 0
-        tau = 0.0
-        z = 0.0
-        v = 0.0
-        prev = -1
-        for j in range(lines.shape[1]):
-            i = lines[li, j]
-            if i < 0:
-                continue
-            if not ok[i]:
-                state[i] = UNRESOLVED
-                have = False
-                continue
-            k = K[i]
-            if have:
-                mode, wall, tau, z, v = carry_state(
-                    mode, wall, tau, z, v, omega[i] / omega[prev], k
-                )
-            else:
-                mode, wall, tau, z, v = STUCK, 0, 0.0, 0.0, 0.0
-            # the classifier's lid contact is that of the closing period (the window rule of
-            # period_events, tests/test_label_oracle.py): no second simulation of the period
-            s, sp, ap, lc, ly, _, _, e = classify_start(k, mode, wall, tau, z, v)
-            state[i] = s
-            stick[i] = sp
-            attr[i] = ap
-            lid[i] = lc
-            lyap[i] = ly
-            mode = int(e[0])
-            wall = int(e[1])
-            tau = e[2]
-            z = e[3]
-            v = e[4]
-            end[i, 0] = e[0]
-            end[i, 1] = e[1]
-            end[i, 2] = e[2]
-            end[i, 3] = e[3]
-            end[i, 4] = e[4]
-            have = True
-            prev = i
+        _continue_line(K, ok, lines[li], omega, 0, state, stick, attr, lid, lyap, end, None)
     return state, stick, attr, lid, lyap, end
 
 
-# --- observables --------------------------------------------------------------------------
+@pjit
+def continuation_sweeps(K, ok, lines, sweep, nsweeps, omega, observe):
+    """Several continuations of the same cells in one parallel loop, observables optional.
 
+    Like :func:`continuation_lines`, but line ``li`` belongs to sweep ``sweep[li]`` (0 ..
+    ``nsweeps - 1``; e.g. the lines of the up sweep and, reversed, of the down sweep) and
+    writes that sweep's results; all lines share one loop over the threads.  With
+    ``observe`` the observables of sweep 0 are accumulated inside the classifier
+    (:func:`.bounce.classify_obs_c`), with no second simulation.
 
-@jit
-def bridge_energy(k):
-    """Energy per unit mass stored in the bridges when they break, n int_0^sc phi(s) ds.
-
-    Willett law phi = 1 / (1 + 2.1 S + 10 S^2), S = kappa s, in closed form (arctangent);
-    0 for laws without integration (instant rupture) or n = 0.
+    Returns
+    -------
+    state, stick, attractor, lid, lyap : arrays (nsweeps, m)
+    end : float (nsweeps, m, 5)
+    obs : float (m, N_OBS)
+        Observables of sweep 0 (NaN where not computed, or everywhere without ``observe``).
     """
-    if not integrates(k) or k[K_BRIDGE] != 0.0:
-        return 0.0
-    kap = k[K_KAPPA]
-    sc = k[K_SC]
-    if kap <= 0.0:
-        return k[K_N] * sc
-    a = WILLETT_QUADRATIC
-    b = WILLETT_LINEAR
-    c = 1.0
-    d = math.sqrt(4.0 * a * c - b * b)
-    x = kap * sc
-    return k[K_N] * 2.0 / d * (math.atan((2.0 * a * x + b) / d) - math.atan(b / d)) / kap
+    m = K.shape[0]
+    n = nsweeps * m
+    state = np.zeros(n, dtype=np.int8)
+    stick = np.full(n, -1, dtype=np.int32)
+    attr = np.full(n, -1, dtype=np.int32)
+    lid = np.zeros(n, dtype=np.bool_)
+    lyap = np.full(n, np.nan)
+    end = np.zeros((n, 5))
+    obs = np.full((m if observe else 0, N_OBS), np.nan)
+    for li in prange(lines.shape[0]):
+        o = sweep[li]
+        if observe:
+            _continue_line(K, ok, lines[li], omega, o, state, stick, attr, lid, lyap, end, obs)
+        else:
+            _continue_line(K, ok, lines[li], omega, o, state, stick, attr, lid, lyap, end, None)
+    shape = (nsweeps, m)
+    return (
+        state.reshape(shape),
+        stick.reshape(shape),
+        attr.reshape(shape),
+        lid.reshape(shape),
+        lyap.reshape(shape),
+        end.reshape((nsweeps, m, 5)),
+        obs,
+    )
+
+
+# --- observables --------------------------------------------------------------------------
 
 
 @jit

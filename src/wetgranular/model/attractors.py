@@ -38,10 +38,12 @@ __all__ = [
     "basins",
     "basins_points",
     "continuation_points",
+    "continuation_sweeps",
     "direction_view",
     "bifurcation",
     "observables",
     "observables_points",
+    "observables_si",
 ]
 
 TWO_PI = 2.0 * math.pi
@@ -325,26 +327,62 @@ def continuation_points(
     diagram).  Keys: ``state``, ``stick_period``, ``attractor_period``, ``lid_contact``,
     ``lyapunov`` and ``end`` (nf, ng, 5), the final state of each cell.
     """
-    from ..core.orbits import continuation_lines
+    return continuation_sweeps(params, f, gamma, directions=(direction,), axis=axis)[0]
 
-    _check_direction(direction, axis)
+
+def continuation_sweeps(
+    params: Params,
+    f: np.ndarray,
+    gamma: np.ndarray,
+    *,
+    directions: tuple[str, ...] = ("up", "down"),
+    axis: str = "gamma",
+    observables: bool = False,
+) -> list[dict[str, np.ndarray]]:
+    """Several continuations of the grid ``f x gamma`` in one compiled parallel loop.
+
+    One dict per entry of ``directions``, with the keys of :func:`continuation_points`;
+    with ``observables`` the first one also holds ``observables``: a dict of the
+    :data:`OBSERVABLES` (SI, arrays (nf, ng)) accumulated inside the classifier along that
+    sweep (no second simulation).  The lines
+    of every sweep share the threads (one loop over all of them); the results are those of
+    one :func:`continuation_points` call per direction.
+    """
+    from ..core.orbits import continuation_sweeps as sweeps_kernel
+
+    for d in directions:
+        _check_direction(d, axis)
     f = np.asarray(f, dtype=float)
     gamma = np.asarray(gamma, dtype=float)
     ff, gg = np.meshgrid(f, gamma, indexing="ij")
-    K, ok = kernel_record(params, ff.ravel(), gg.ravel())
-    lines = _lines(f.size, gamma.size, direction, axis)
+    # a sine needs only the records' scalar slots (see compute_points)
+    K, ok = kernel_record(params, ff.ravel(), gg.ravel(), head_only=True)
+    parts = [_lines(f.size, gamma.size, d, axis) for d in directions]
+    lines = np.concatenate(parts)
+    sweep = np.repeat(np.arange(len(parts)), [len(x) for x in parts])
     # a fixed shuffle of the lines balances the threads (chaotic cells cluster in strips)
-    lines = np.ascontiguousarray(lines[np.random.default_rng(12345).permutation(len(lines))])
-    st, sp, ap, lc, ly, end = continuation_lines(K, ok, lines, ff.ravel().copy())
+    perm = np.random.default_rng(12345).permutation(len(lines))
+    lines = np.ascontiguousarray(lines[perm])
+    sweep = np.ascontiguousarray(sweep[perm])
+    st, sp, ap, lc, ly, end, obs = sweeps_kernel(
+        K, ok, lines, sweep, len(parts), ff.ravel().copy(), bool(observables)
+    )
     shape = (f.size, gamma.size)
-    return {
-        "state": st.reshape(shape),
-        "stick_period": sp.reshape(shape),
-        "attractor_period": ap.reshape(shape),
-        "lid_contact": lc.reshape(shape),
-        "lyapunov": ly.reshape(shape),
-        "end": end.reshape(shape + (5,)),
-    }
+    out = []
+    for o in range(len(parts)):
+        d = {
+            "state": st[o].reshape(shape),
+            "stick_period": sp[o].reshape(shape),
+            "attractor_period": ap[o].reshape(shape),
+            "lid_contact": lc[o].reshape(shape),
+            "lyapunov": ly[o].reshape(shape),
+            "end": end[o].reshape(shape + (5,)),
+        }
+        if observables and o == 0:
+            si = observables_si(obs, ff.ravel(), params.gravity)
+            d["observables"] = {name: a.reshape(shape) for name, a in si.items()}
+        out.append(d)
+    return out
 
 
 def direction_view(ds, direction: str):
@@ -373,7 +411,12 @@ def direction_view(ds, direction: str):
 # --- observables ----------------------------------------------------------------------------
 
 
-def _to_si(raw: np.ndarray, f: np.ndarray, g: float) -> dict[str, np.ndarray]:
+def observables_si(raw: np.ndarray, f: np.ndarray, g: float) -> dict[str, np.ndarray]:
+    """Raw kernel observables ``raw`` (..., N_OBS) at frequencies ``f`` (Hz) in SI.
+
+    Returns the :data:`OBSERVABLES` by name (m/s, J/kg, fractions, rad); ``g`` is gravity
+    (m/s^2).
+    """
     w = TWO_PI * np.asarray(f, dtype=float)
     vs = g / w
     out = {
@@ -393,29 +436,33 @@ def observables_points(
 ) -> dict[str, np.ndarray]:
     """Observables (SI, see :data:`OBSERVABLE_UNITS`) of flat point arrays.
 
-    Without ``state``, ``period``, ``end`` the points are classified from rest first; with
-    them (the attractor's state code, period and a state on it, e.g. from a continuation),
-    only the averages are computed.
+    Without ``state``, ``period``, ``end`` the points are classified from rest and the
+    observables accumulated inside the classifier while it finds the orbit
+    (:func:`wetgranular.core.grid.classify_grid_obs`: one simulation per point); with them
+    (the attractor's state code, period and a state on it, e.g. from a continuation), the
+    orbit through that state is followed again for the averages
+    (:func:`wetgranular.core.orbits.observables_grid`).
     """
-    from ..core.orbits import observables_grid
-
     f_arr, g_arr = np.broadcast_arrays(
         np.asarray(f, dtype=float).ravel(), np.asarray(gamma, dtype=float).ravel()
     )
-    K, ok = kernel_record(params, f_arr, g_arr)
     perm = np.random.default_rng(12345).permutation(f_arr.size)  # balances the threads
     if end is None:
-        from ..core.orbits import continuation_lines
+        from ..core.grid import classify_grid_obs
 
-        lines = perm.reshape(-1, 1)
-        state, _, period, _, _, end = continuation_lines(K, ok, lines, f_arr.copy())
-    state = np.asarray(state, dtype=np.int8).ravel()[perm]
-    period = np.asarray(period, dtype=np.int32).ravel()[perm]
-    end = np.asarray(end, dtype=float).reshape(-1, 5)[perm]
-    raw_p = observables_grid(np.ascontiguousarray(K[perm]), ok[perm], state, period, end)
+        K, ok = kernel_record(params, f_arr[perm], g_arr[perm], head_only=True)
+        raw_p = classify_grid_obs(K, ok)[5]
+    else:
+        from ..core.orbits import observables_grid
+
+        K, ok = kernel_record(params, f_arr, g_arr)
+        state = np.asarray(state, dtype=np.int8).ravel()[perm]
+        period = np.asarray(period, dtype=np.int32).ravel()[perm]
+        end = np.asarray(end, dtype=float).reshape(-1, 5)[perm]
+        raw_p = observables_grid(np.ascontiguousarray(K[perm]), ok[perm], state, period, end)
     raw = np.empty_like(raw_p)
     raw[perm] = raw_p
-    return _to_si(raw, f_arr, params.gravity)
+    return observables_si(raw, f_arr, params.gravity)
 
 
 def observables(params: Params, f: float, gamma: float) -> dict[str, float | None]:

@@ -105,8 +105,15 @@ def compute_block(
     return result
 
 
-def compute_points(params: Params, f: np.ndarray, gamma: np.ndarray) -> dict[str, np.ndarray]:
+def compute_points(
+    params: Params, f: np.ndarray, gamma: np.ndarray, *, observables: bool = False
+) -> dict[str, np.ndarray]:
     """Classify scattered points (flat arrays of equal length), in parallel.
+
+    With ``observables`` the result also holds every observable
+    (:data:`wetgranular.model.attractors.OBSERVABLES`, SI), accumulated inside the
+    classifier while it finds each orbit (:func:`wetgranular.core.grid.classify_grid_obs`);
+    the classification is the same.
 
     Examples
     --------
@@ -127,6 +134,14 @@ def compute_points(params: Params, f: np.ndarray, gamma: np.ndarray) -> dict[str
     # a sine needs only the records' scalar slots (144 instead of 1080 bytes per cell), and
     # compiles only the sine branch of the kernels (the first diagram after an install)
     K, ok = kernel_record(params, f, gamma, head_only=True)
+    if observables:
+        from ..core.grid import classify_grid_obs
+        from ..model.attractors import observables_si
+
+        *out, raw = classify_grid_obs(K, ok)
+        res = {n: arr.astype(VARIABLES[n][0], copy=False) for n, arr in zip(VARIABLES, out)}
+        res.update(observables_si(raw, f, params.gravity))
+        return res
     sine = bool(np.all(K[:, K_DRIVE] == DRIVE_SINE))
     out = (classify_grid_sine if sine else classify_grid)(K, ok)
     return {name: arr.astype(VARIABLES[name][0], copy=False) for name, arr in zip(VARIABLES, out)}

@@ -122,7 +122,7 @@ def compute_block_orbits(
     """
     import numba
 
-    from ..model.attractors import basins_points, continuation_points, observables_points
+    from ..model.attractors import OBSERVABLES, basins_points, continuation_sweeps
 
     f = np.asarray(f, dtype=float)
     gamma = np.asarray(gamma, dtype=float)
@@ -134,41 +134,45 @@ def compute_block_orbits(
     try:
         cont = opts.get("continuation")
         axis = opts.get("continuation_axis", "gamma")
-        end = None
+        observe = "observables" in opts
+        obs = None
         if cont is not None:
-            main = continuation_points(
-                params, f, gamma, direction="down" if cont == "down" else "up", axis=axis
+            # both directions in one compiled loop; observables accumulated inside the
+            # classifier along the main sweep
+            dirs = ("up", "down") if cont == "both" else (cont,)
+            res = continuation_sweeps(
+                params, f, gamma, directions=dirs, axis=axis, observables=observe
             )
+            main = res[0]
             out.update(_cast(main))
-            end = main["end"]
+            obs = main.get("observables")
             if cont == "both":
-                down = continuation_points(params, f, gamma, direction="down", axis=axis)
+                down = res[1]
                 out.update(_cast(down, suffix="_down"))
                 h = np.zeros(shape, dtype=bool)
                 for n in ("state", "stick_period", "attractor_period", "lid_contact"):
                     h |= main[n] != down[n]
                 out["hysteresis"] = h
-        elif "observables" in opts:
-            # one-cell lines: each cell from rest, identical to the default sweep
-            main = continuation_points(params, f, gamma, axis="none")
-            out.update(_cast(main))
-            end = main["end"]
+        elif observe:
+            # each cell from rest, identical to the default sweep; the observables from the
+            # same simulation (the classifier's event loop)
+            ff, gg = np.meshgrid(f, gamma, indexing="ij")
+            # a fixed shuffle balances the threads (as compute_block)
+            perm = np.random.default_rng(12345).permutation(ff.size)
+            res = compute_points(params, ff.ravel()[perm], gg.ravel()[perm], observables=True)
+            for name, a in res.items():
+                full = np.empty_like(a)
+                full[perm] = a
+                res[name] = full.reshape(shape)
+            obs = {name: res.pop(name) for name in OBSERVABLES}
+            out.update(res)
         else:
             ff, gg = np.meshgrid(f, gamma, indexing="ij")
             res = compute_points(params, ff.ravel(), gg.ravel())
             out.update({k: v.reshape(shape) for k, v in res.items()})
-        if "observables" in opts:
-            ff, gg = np.meshgrid(f, gamma, indexing="ij")
-            obs = observables_points(
-                params,
-                ff.ravel(),
-                gg.ravel(),
-                state=out["state"].ravel(),
-                period=out["attractor_period"].ravel(),
-                end=end.reshape(-1, 5),
-            )
+        if observe:
             for name in opts["observables"]:
-                out[name] = obs[name].reshape(shape)
+                out[name] = obs[name]
         if "basins" in opts:
             ff, gg = np.meshgrid(f, gamma, indexing="ij")
             perm = np.random.default_rng(12345).permutation(ff.size)
