@@ -48,22 +48,28 @@ def _points(n, seed):
     return rng.uniform(20.0, 120.0, n), rng.uniform(0.0, 30.0, n)
 
 
-def _check(obs, ref, state):
-    """In-loop against reference observables, with the tolerance each state allows."""
-    for s, rtol in (
-        (B.NO_DETACHMENT, 0.0),
-        (B.STICKING, 1e-9),
-        (B.PERIODIC, 2e-5),
-        (B.CHAOTIC, 0.0),
-        (B.UNRESOLVED, 0.0),
+def _check(obs, ref, state, end):
+    """In-loop against reference observables, with the tolerance each orbit allows.
+
+    An orbit closed by a release (end state just after it: rupturing) repeats exactly
+    (released at the same window start): 1e-9 relative.  One closed by an impact recurrence
+    (periodic, or sticking with more releases per period than the classifier keeps) is still
+    converging at the recurrence tolerance (1e-7 rad): its closing period and the next one
+    differ at that level, 2e-5 relative.  No period: the same operations, equal values.
+    """
+    released = end[:, 0] == B.RUPTURING
+    periodic = (state == B.STICKING) | (state == B.PERIODIC)
+    for m, rtol in (
+        (periodic & released, 1e-9),
+        (periodic & ~released, 2e-5),
+        (~periodic, 0.0),
     ):
-        m = state == s
         if not m.any():
             continue
         if rtol == 0.0:
-            np.testing.assert_array_equal(obs[m], ref[m], err_msg=f"state {s}")
+            np.testing.assert_array_equal(obs[m], ref[m])
         else:
-            np.testing.assert_allclose(obs[m], ref[m], rtol=rtol, atol=1e-9, err_msg=f"state {s}")
+            np.testing.assert_allclose(obs[m], ref[m], rtol=rtol, atol=1e-9)
 
 
 @pytest.mark.parametrize(("preset", "rupture", "drive"), CASES)
@@ -78,7 +84,7 @@ def test_classify_grid_obs_equals_plain_and_the_reference(preset, rupture, drive
     st, _, ap, _, _, end = continuation_lines(K, ok, np.arange(f.size).reshape(-1, 1), f.copy())
     np.testing.assert_array_equal(st, plain[0])
     ref = observables_grid(K, ok, st, ap, end)
-    _check(fast[5], ref, st)
+    _check(fast[5], ref, st, end)
 
 
 def test_the_sample_holds_every_kind_of_orbit():
@@ -124,7 +130,7 @@ def test_continuation_sweeps_equal_one_line_kernel_per_direction(preset, rupture
         for a, b in zip(ref, (st[o], sp[o], ap[o], lc[o], ly[o], end[o])):
             np.testing.assert_array_equal(a, b)
     ref_obs = observables_grid(K, ok, st[0], ap[0], end[0])
-    _check(obs, ref_obs, st[0])
+    _check(obs, ref_obs, st[0], end[0])
     # without observables: the same classification
     st2, *_ = continuation_sweeps(K, ok, lines, sweep, 2, om, False)
     np.testing.assert_array_equal(st2, st)
