@@ -53,8 +53,6 @@ log = logging.getLogger(__name__)
 PATTERN_PERIODS = {"standing_waves": 2, "spirals": 3}
 
 
-
-
 @dataclass
 class ModelBoundary:
     """Edges of one class II region of the model.
