@@ -1,4 +1,4 @@
-"""Numba kernels of the coupled-map lattice (docs/lattice.md, "Coupled-map route").
+"""Numba kernels of the coupled-map lattice (:doc:`/guide/lattice`, "Coupled-map route").
 
 Every site is the single-particle impact map of :func:`wetgranular.core.bounce.impact_map_c`
 (the same record, bridge law and drive as ``wetgranular point``): its state is its *impact

@@ -31,7 +31,7 @@ Fixed macro steps of length ``h`` (``K_H``); in each step
    sub-steps of ``h / RUPT_SUB`` with the crossing of s_c or 0 located on the cubic Hermite
    interpolant of the sub-step.
 
-Mechanism ``transport`` (``C_MECH = 1``, docs/lattice.md section 2b) adds per column the
+Mechanism ``transport`` (``C_MECH = 1``, :doc:`/guide/lattice`) adds per column the
 mass ``w`` (its own free height ``L + h (1 - w)`` and cohesion ``n / w``), the granular
 temperature of its impacts (Haff cooling, exact per step) and the Enskog self-diffusion of
 mass across faces (:func:`coupling_pass`, exactly antisymmetric per face: mass is conserved
@@ -141,7 +141,7 @@ def shear_force(dz, dv, c):
 def memory_force(dz, dv, hf, c):
     """Force per unit reference column mass of one bonded face with sliding friction.
 
-    The face bond of mechanism ``transport`` (docs/lattice.md section 2b): the Willett pull
+    The face bond of mechanism ``transport`` (:doc:`/guide/lattice`): the Willett pull
     of :func:`shear_force` (its stiffness scaled by ``hf``, the face's height over the
     uniform layer's, since the face carries ``eta_2D a h_face / d^2`` bridges), the viscous
     damping, and the Coulomb friction of the grains sliding past each other while the bond

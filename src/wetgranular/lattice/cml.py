@@ -14,7 +14,7 @@ the impact times once per drive cycle::
 ``eps`` (dimensionless, 0..1) is the fraction of the mean impact-time difference to its four
 neighbours that a site adopts per cycle: a neighbour that landed later holds the site back,
 one that landed earlier pulls it forward (the shared face transmits the impact).  See
-docs/lattice.md, "Coupled-map route", and :mod:`wetgranular.lattice._cml_kernels`.
+:doc:`/guide/lattice`, "Coupled-map route", and :mod:`wetgranular.lattice._cml_kernels`.
 """
 
 from __future__ import annotations

@@ -390,7 +390,7 @@ class ModelOptions:
     recurrence_tol : float
         Phase tolerance (rad) for two impacts to count as the same point of a periodic orbit.
     restitution : float or str
-        Coefficient of restitution e of the impacts (model.md section 4c,
+        Coefficient of restitution e of the impacts (:doc:`/guide/model`, "Restitution";
         :mod:`wetgranular.core.impact`): the gap rate reverses to -e times its value at an
         impact, 0 <= e < 1.  0 (the default) is the original, completely inelastic model.
         Applies to the bottom, and to the lid unless ``restitution_lid`` is given.  The

@@ -21,7 +21,7 @@ Phase ``tau = omega t`` (rad, ``omega = 2 pi f``), lengths in units of ``g / ome
   ``S = (s g / omega^2 / 2) sqrt(r / V_b)``, until ``s = s_c omega^2 / g`` (flight) or
   ``s = 0`` again (failed rupture: the particle sticks to that wall).
 
-Restitution (model.md section 4c)
+Restitution (:doc:`/guide/model`, "Restitution")
 ---------------------------------
 With a coefficient of restitution e > 0 at a wall the gap rate reverses to -e times its value
 at an impact there.  The rebound is followed event by event: a free flight (no bridge force
