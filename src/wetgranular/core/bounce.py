@@ -572,7 +572,8 @@ def _classify_from_c(k, kt, mode, wall, tau, z, v):
       bridges never break from any release phase the motion reaches; a rest start inside a
       release window whose first rupture fails re-sticks and tries the next window), or a
       lid release does (a start in flight that reached the lid and is held there for ever:
-      ``lid_contact`` True);
+      ``lid_contact`` True), or the particle is stuck on a wall that has no release window
+      at all (:func:`.drive.has_window_c`; ``lid_contact`` True for the lid);
     * ``sticking``: the period holds a bottom stick (a landing outside the bottom's release
       window or a failed bottom rupture), whichever release or impact closed it;
     * ``lid_contact``: the period holds a lid impact.
@@ -616,6 +617,12 @@ def _classify_from_c(k, kt, mode, wall, tau, z, v):
     T_stick = -math.inf  # ... of the last bottom stick (landing or failed rupture)
     tcap = k[K_CAP] * TWO_PI
     while True:
+        if (mode == STUCK or mode == STUCK_FAILED) and not has_window_c(wall, k, kt):
+            # stuck on a wall without a release window (its next start is +inf): held there
+            # for ever, whatever the rupture law -- the layer can never leave again
+            cyc = (T - (T0 if T0 >= 0.0 else tstart)) / TWO_PI
+            end = (mode, wall, off + tau, z, v)
+            return NO_DETACHMENT, -1, -1, wall == 1, math.nan, cyc, REASON_NONE, end
         prev_mode = mode
         ev, mode, wall, tau, z, v, off = _advance_c(mode, wall, tau, z, v, off, k, kt)
         T = off + tau
@@ -814,6 +821,8 @@ def simulate_events_c(k, kt, mode, wall, tau, z, v, cycles, max_events):
     count = 0
     tend = off + tau + cycles * TWO_PI
     while count < max_events:
+        if (mode == STUCK or mode == STUCK_FAILED) and not has_window_c(wall, k, kt):
+            break  # held on a wall without a release window for ever: no further event
         ev, mode, wall, tau, z, v, off = _advance_c(mode, wall, tau, z, v, off, k, kt)
         T = off + tau
         if T > tend:

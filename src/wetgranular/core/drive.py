@@ -284,6 +284,8 @@ def has_window_c(wall, c, kt):
 def in_window_c(wall, tau, c, kt):
     """Whether phase ``tau`` lies in a release window of ``wall`` (0 bottom, 1 lid)."""
     if kt is None:
+        if not has_window_c(wall, c, None):
+            return False  # the empty window: not the point of length 0 at its phase
         start, length = _sine_window(wall, c)
         return (tau - start) % TWO_PI <= length
     P = c[K_PERIOD]
@@ -296,8 +298,13 @@ def in_window_c(wall, tau, c, kt):
 
 @jit
 def next_start_c(wall, tau, c, kt):
-    """``tau`` if it lies in a release window of ``wall``, else the next window start."""
+    """``tau`` if it lies in a release window of ``wall``, else the next window start.
+
+    +inf when the wall has no window (:func:`has_window_c`), for every drive.
+    """
     if kt is None:
+        if not has_window_c(wall, c, None):
+            return math.inf
         start, length = _sine_window(wall, c)
         if (tau - start) % TWO_PI <= length:
             return tau
@@ -319,6 +326,8 @@ def next_start_after_c(wall, tau, c, kt):
     never restarted at the phase at which it just failed).  +inf when the wall has no window.
     """
     if kt is None:
+        if not has_window_c(wall, c, None):
+            return math.inf
         start, length = _sine_window(wall, c)
         return tau + TWO_PI - (tau - start) % TWO_PI
     P = c[K_PERIOD]

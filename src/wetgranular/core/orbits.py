@@ -560,9 +560,8 @@ def _basins_cell(c, kt, starts, run, cnt, st, sp, ap, lc, ly, why, end, sw, sph,
                     break
         stuck = mode == STUCK or mode == STUCK_FAILED
         if stuck and not has_window_c(wall, c, kt):
-            # stuck on a wall that has no release window: held there for ever.  (Not left to
-            # the classifier: the sine's empty window is a point of length 0 at which an
-            # instant rupture flies and lands again at the same phase, for ever.)
+            # stuck on a wall that has no release window: held there for ever (a shortcut:
+            # the classifier reports the same, tests/core/test_no_release_window.py)
             s = NO_DETACHMENT
             lcj = wall == 1
             hit = -1
@@ -876,7 +875,8 @@ def observables(k, state, period, mode, wall, tau, z, v, out):
     out[1] = math.nan
     out[6] = math.nan
     if state == NO_DETACHMENT:
-        out[4] = 1.0
+        # held for ever on the wall of the state (the lid: a start that reached it)
+        out[5 if wall == 1 else 4] = 1.0
         return 0.0
     periodic = period > 0 and (state == PERIODIC or state == STICKING)
     cycles = period if periodic else CHAOS_CYCLES
