@@ -50,6 +50,13 @@ COMMANDS = [
         ["lattice", "--f", "50", "--gamma", "17.3", "--size", "8", "--cycles", "8"]
         + ["--out", "lat", "--json", "--quiet"],
     ),
+    # review defect: diagram --json without --out exited 1 ("unknown JSON schema 'diagram'")
+    ("diagram", ["diagram", "--preset", "A", "--f", "60:61:1", "--gamma", "10:11:1", "--json"]),
+    (
+        "phase-diagram",
+        ["diagram", "--f", "60", "--gamma", "10:11:1", "--drive", "2:0.2:PHI"]
+        + ["--phase", "0:90:90", "--json"],
+    ),
     (
         "pattern",
         ["pattern", "--k", "2", "--grid-size", "16", "--box", "16", "--radius", "4"]
@@ -151,3 +158,102 @@ def test_trajectory_csv_writes_the_events_beside_it(tmp_path, monkeypatch, capsy
     assert code == 0, err
     assert (tmp_path / "ev.csv").exists()
     assert not (tmp_path / "t2_events.csv").exists()
+
+
+#: Commands with --json that the table above does not run, and why (each is still covered by
+#: the schema check below).  A new command with --json must join the table or this list.
+NOT_RUN = {
+    "explore": "serves until stopped",
+    "reproduce": "minutes of computation (every figure of the study)",
+    "coexistence": "needs a diagram computed with --basins (test_coexistence_json)",
+    "synth": "the synthetic-data writer, run by tests/experiment",
+    "collapse": "a figure of several presets' boundaries (a tiny grid has none to plot)",
+    "dem": "needs Yade",
+    "dem run": "needs Yade",
+    "dem compare": "needs Yade",
+    "dem pulloff": "needs Yade",
+    "dem measure": "needs a DEM output folder",
+    "dem-compare": "needs Yade",
+    "dem-pulloff": "needs Yade",
+}
+
+
+def _json_commands():
+    """Every command path of the CLI that takes --json (hidden aliases included)."""
+    import typer
+
+    from wetgranular.cli._common import app
+
+    root = typer.main.get_command(app)
+    ctx_cls = type(typer.Context(root))  # typer's own click (vendored): duck-typed groups
+    found = []
+
+    def walk(group, path, ctx):
+        for name in group.list_commands(ctx):
+            sub = group.get_command(ctx, name)
+            if sub is None:
+                continue
+            if hasattr(sub, "list_commands"):
+                walk(sub, [*path, name], ctx_cls(sub, info_name=name, parent=ctx))
+                continue
+            opts = {o for prm in sub.params for o in getattr(prm, "opts", ())}
+            if "--json" in opts:
+                found.append(" ".join([*path, name]))
+
+    walk(root, [], ctx_cls(root, info_name="wetgranular"))
+    return found
+
+
+def test_every_command_with_json_is_run_or_listed():
+    """The class of the diagram defect: a --json nobody ran.  Walks the CLI's commands."""
+    ran = {argv[0] for _, argv in COMMANDS}
+    cmds = _json_commands()
+    assert {"diagram", "point", "params", "experiment strobe"} <= set(cmds)  # sub-apps too
+    known = ran | set(NOT_RUN)  # a sub-app command by its path or its alias's name
+    missing = [c for c in cmds if c not in known and c.split()[-1] not in known]
+    assert missing == []
+
+
+def _schema_names():
+    """(file, line, name) of every literal schema passed to the JSON writers in the source."""
+    import ast
+    from pathlib import Path
+
+    import wetgranular
+
+    writers = {"echo_json": 1, "json_document": 1, "_report": 2}
+    out = []
+    for path in Path(wetgranular.__file__).parent.rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if not isinstance(node, ast.Call):
+                continue
+            fn = node.func
+            name = fn.id if isinstance(fn, ast.Name) else getattr(fn, "attr", None)
+            i = writers.get(name)
+            if i is None:
+                continue
+            arg = node.args[i] if len(node.args) > i else None
+            for kw in node.keywords:
+                if kw.arg == "schema":
+                    arg = kw.value
+            if isinstance(arg, ast.Constant) and isinstance(arg.value, str):
+                out.append((path.name, node.lineno, arg.value))
+    return out
+
+
+def test_every_schema_named_in_the_source_is_registered():
+    """Every literal schema name given to echo_json / json_document / _report is known."""
+    names = _schema_names()
+    assert {"diagram", "point", "synth"} <= {n for _, _, n in names}  # the walk sees them
+    assert [x for x in names if x[2] not in JSON_SCHEMAS] == []
+
+
+def test_coexistence_json(ws, capsys):
+    argv = ["diagram", "--f", "60", "--gamma", "10:11:1", "--basins", "2", "--out", "b.nc"]
+    code, _, err = run([*argv, "--quiet"], capsys)
+    assert code == 0, err
+    code, out, err = run(["coexistence", "b.nc", "--out", "co.png", "--json"], capsys)
+    assert code == 0, err
+    doc = json.loads(out)
+    assert doc["schema"] == f"wetgranular.coexistence/{JSON_SCHEMAS['coexistence']}"
+    assert missing_units(doc) == []

@@ -1419,12 +1419,30 @@ JSON_SCHEMAS: dict[str, int] = {
     "dem-compare": 2,
     "dem-pulloff": 2,
     "dem-measure": 1,
+    # registered late (the commands printed a traceback: "unknown JSON schema")
+    "diagram": 1,
+    "phase-diagram": 1,
+    "collapse": 1,
+    "reproduce": 1,
+    "coexistence": 1,
+    "explore": 1,
+    "synth": 1,
 }
 
 #: Units of the numbers of the JSON documents, by key name wherever the key appears ("1":
 #: dimensionless; counts and indices are "1" too).  Keys whose name ends in a unit
 #: (``_hz``, ``_m``, ``_s``, ``_rad`` ... see :data:`JSON_SUFFIX_UNITS`) need no entry.
 JSON_UNITS: dict[str, str] = {
+    # counts of cells per state (diagram, phase-diagram: "states")
+    "no_detachment": "1",
+    "sticking": "1",
+    "periodic": "1",
+    "chaotic": "1",
+    "unresolved": "1",
+    "hysteresis_cells": "1",
+    "restitution": "1",
+    "restitution_lid": "1",
+    "mass_relative_error": "1",
     "f": "Hz",
     "f_min": "Hz",
     "frequency": "Hz",
