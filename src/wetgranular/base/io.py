@@ -1477,8 +1477,6 @@ JSON_UNITS: dict[str, str] = {
     "cycle_cap": "cycle",
     "rupture_rtol": "1",
     "recurrence_tol": "rad",
-    "restitution": "1",
-    "restitution_lid": "1",
     "h": "m",
     "filling_fraction": "1",
     "N_c": "1",
