@@ -36,6 +36,7 @@ from wetgranular.core.bounce import (
     EV_IMPACT_LID,
     EV_RUPTURE_BOTTOM,
     EV_STICK_BOTTOM,
+    FLYING,
     STATE_CODES,
     STUCK,
     classify_from,
@@ -74,8 +75,8 @@ def oracle(k, end):
     (``state`` is then "aperiodic").
     """
     kinds, taus = _events(k, end)
-    if kinds.size == 0:
-        return "no_detachment", None, 0, False
+    if kinds.size == 0:  # no event at all: held where it is, on the lid if it starts there
+        return "no_detachment", None, 0, int(end[1]) == 1 and int(end[0]) != FLYING
     P = k[K_PERIOD]
     # anchor in the middle of the widest gap between events of the last cycle: a true period
     # shifts that gap onto a gap, so no window boundary falls near an event

@@ -343,8 +343,9 @@ def test_dem_point_figure(tmp_path, caught):
     tr.meta.update(h=3e-3, com_rest=1e-3, mass=0.1, f=60.0)
     p = wg.preset("A")
     row = {
-        "f": 60.0, "gamma": 18.0, "model_state": "sticking", "model_period": 2,
-        "model_class": "II", "dem_state": "sticking", "dem_period": 2, "dem_class": "II",
+        "f": 60.0, "gamma": 18.0, "model_state": "sticking", "model_attractor_period": 2,
+        "model_orbit_class": "II", "dem_state": "sticking", "dem_attractor_period": 2,
+        "dem_orbit_class": "II",
     }  # fmt: skip
     point_figure(p, tr, row, tmp_path / "dem.png")
     info = check_figure(*_caught_png(caught, "dem.png"))

@@ -228,7 +228,7 @@ def test_dem_compare_runs_its_points_on_the_runner(tmp_path, monkeypatch):
     monkeypatch.setattr(dr, "find_yade", lambda *a, **k: "yade")
     monkeypatch.setattr(dc, "_task", lambda pd, f, g, folder, cfg, timeout=None: {"f": f, "g": g})
 
-    def row(p, f, g, s, c, n):
+    def row(p, f, g, s, c, n, e=None):
         base = dict.fromkeys(dc.TABLE_COLUMNS)
         return {**base, "f": f, "gamma": g, "period_agrees": 1, "class_agrees": 1, "dem": s}
 

@@ -426,7 +426,7 @@ def analyse(
     area_m2 = area_cols * a_m * a_m
     uniform = bool(np.nanmax(np.nanstd(grid[-k:], axis=(1, 2))) < 1e-7) if nc >= k else False
     hist = {str(p): int(c) for p, c in enumerate(counts) if c}
-    return {
+    out = {
         "k": int(k),
         "k_source": source,
         "column_period_histogram": hist,
@@ -451,9 +451,13 @@ def analyse(
         "gamma": run.gamma,
         "cycles": int(nc),
         "columns": int(run.geo.n_columns),
-        "mechanism": run.lattice.mechanism,
-        "mass_relative_error": float(abs(run.state.w.sum() - run.state.w.size) / run.state.w.size),
-        "layer_thickness_min_m": float(run.state.w.min() * run.params.h),
-        "layer_thickness_max_m": float(run.state.w.max() * run.params.h),
         "tracks": tracker.trajectories(),
     }
+    lat = getattr(run, "lattice", None)  # a coupled-map run (lattice.cml) has no columns' mass
+    w = getattr(run.state, "w", None)
+    if lat is not None and w is not None:
+        out["mechanism"] = lat.mechanism
+        out["mass_relative_error"] = float(abs(w.sum() - w.size) / w.size)
+        out["layer_thickness_min_m"] = float(w.min() * run.params.h)
+        out["layer_thickness_max_m"] = float(w.max() * run.params.h)
+    return out
