@@ -85,6 +85,19 @@ def have_chromium() -> bool:
     return bool(browser and driver) and importlib.util.find_spec("selenium") is not None
 
 
+def _warm_kernels() -> None:
+    """Compile the main kernels once into the numba cache (``tests/_warm_kernels.py``)."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    script = Path(__file__).with_name("_warm_kernels.py")
+    try:
+        subprocess.run([sys.executable, str(script)], timeout=900, check=False)
+    except (OSError, subprocess.TimeoutExpired) as exc:  # the tests compile what they need
+        print(f"kernel warm-up skipped: {exc}", file=sys.stderr)
+
+
 _NEEDS = {
     "needs_yade": (have_yade, YADE_HINT),
     "needs_chromium": (have_chromium, CHROMIUM_HINT),
@@ -92,6 +105,8 @@ _NEEDS = {
 
 
 def pytest_configure(config):
+    if hasattr(config, "workerinput") is False and config.getoption("numprocesses", None):
+        _warm_kernels()  # the xdist controller, before its workers start
     config.addinivalue_line("markers", f"needs_yade: skipped without yade ({YADE_HINT})")
     config.addinivalue_line(
         "markers", f"needs_chromium: skipped without Chromium ({CHROMIUM_HINT})"
