@@ -15,7 +15,8 @@ import time
 import numpy as np
 
 
-def main() -> int:
+def main(group: int | None = None) -> int:
+    """Run the warm-up calls of ``group`` (0 or 1: the two halves run side by side), or all."""
     import wetgranular as wg
     from wetgranular.lattice import LatticeParams, run_lattice
 
@@ -40,6 +41,9 @@ def main() -> int:
         lambda: wg.bifurcation(a, 60.0, np.array([18.0, 20.0]), impacts=8),
         lambda: run_lattice(a, 50.0, 17.3, LatticeParams(size=8), cycles=2),
     ]
+    if group is not None:  # the sine diagram's kernels in one process, the rest in the other
+        half = (0, 2, 4, 5, 6, 7) if group == 0 else (1, 3, 8, 9, 10, 11, 12, 13)
+        steps = [steps[i] for i in half]
     for step in steps:
         try:
             step()
@@ -50,4 +54,4 @@ def main() -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(main(int(sys.argv[1]) if len(sys.argv) > 1 else None))

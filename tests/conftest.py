@@ -92,8 +92,10 @@ def _warm_kernels() -> None:
     from pathlib import Path
 
     script = Path(__file__).with_name("_warm_kernels.py")
-    try:
-        subprocess.run([sys.executable, str(script)], timeout=900, check=False)
+    try:  # two halves side by side, one per core
+        procs = [subprocess.Popen([sys.executable, str(script), str(g)]) for g in (0, 1)]
+        for p in procs:
+            p.wait(timeout=900)
     except (OSError, subprocess.TimeoutExpired) as exc:  # the tests compile what they need
         print(f"kernel warm-up skipped: {exc}", file=sys.stderr)
 

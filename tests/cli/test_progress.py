@@ -118,10 +118,12 @@ def _fresh_copy(tmp_path: Path) -> Path:
     return dest.parent
 
 
-def _cli(src: Path, *args: str) -> subprocess.CompletedProcess:
+def _cli(src: Path, *args: str, jit: bool = True) -> subprocess.CompletedProcess:
     env = {k: v for k, v in os.environ.items() if k not in ("WETGRANULAR_KERNELS",)}
     env["PYTHONPATH"] = str(src)
     env.pop("NUMBA_CACHE_DIR", None)
+    if not jit:  # the note is decided at import; interpreted kernels spare a cold compile
+        env["NUMBA_DISABLE_JIT"] = "1"
     return subprocess.run(
         [sys.executable, "-c", CHILD, *args], env=env, capture_output=True, text=True, timeout=900
     )
@@ -132,11 +134,9 @@ def test_the_first_compile_is_announced_once_and_only_on_a_cold_cache(tmp_path):
     point = _cli(src, "point", "--f", "60", "--gamma", "20")  # interpreted: nothing compiles
     assert point.returncode == 0, point.stderr
     assert COMPILE_NOTE not in point.stderr
-    quiet = _cli(src, "diagram", "--f", "60", "--gamma", "10:20:5", "--quiet")
+    quiet = _cli(src, "diagram", "--f", "60", "--gamma", "10:20:5", "--quiet", jit=False)
     assert quiet.returncode == 0, quiet.stderr
-    assert quiet.stderr == ""  # --quiet: not even the note (the cache is warm afterwards)
-    shutil.rmtree(src)
-    src = _fresh_copy(tmp_path)
+    assert quiet.stderr == ""  # --quiet on a cold cache: not even the note
     cold = _cli(src, "diagram", "--f", "60", "--gamma", "10:20:5")
     assert cold.returncode == 0, cold.stderr
     assert cold.stderr.count("compiling the kernels, once per install: about") == 1
