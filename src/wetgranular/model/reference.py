@@ -22,7 +22,7 @@ Phase ``tau = omega t`` (rad, ``omega = 2 pi f``), lengths in units of ``g / ome
   ``s = 0`` again (failed rupture: the particle sticks to that wall).
 
 Restitution (:doc:`/guide/model`, "Restitution")
----------------------------------
+--------------------------------------------------
 With a coefficient of restitution e > 0 at a wall the gap rate reverses to -e times its value
 at an impact there.  The rebound is followed event by event: a free flight (no bridge force
 after separation) or a rupture that starts with the rebound's gap rate.  The chatter that
