@@ -6,6 +6,11 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
 DOCS_STAMP := $(VENV)/.docs-stamp
 OUT ?= out
+# Python writes its bytecode caches (gitignored __pycache__/) even where the environment says
+# not to: without them every Python the suite starts (several hundred command-line children)
+# compiles the package from source again, and pytest re-rewrites every test module's asserts
+# in each worker (collection took 11 s instead of 5.6 s).
+unexport PYTHONDONTWRITEBYTECODE
 
 .PHONY: run reproduce test lint bench docs dist-check mutation clean clean-cache
 
