@@ -85,19 +85,56 @@ def have_chromium() -> bool:
     return bool(browser and driver) and importlib.util.find_spec("selenium") is not None
 
 
+#: Set by the xdist controller while the kernel warm-up runs: a file that exists until it ends.
+WARMUP_ENV = "WETGRANULAR_TEST_WARMUP_PENDING"
+
+
 def _warm_kernels() -> None:
-    """Compile the main kernels once into the numba cache (``tests/_warm_kernels.py``)."""
+    """Compile the main kernels once into the numba cache (``tests/_warm_kernels.py``).
+
+    Started by the xdist controller before its workers, in two halves side by side (one per
+    core); it does not wait: the workers start and collect meanwhile (5-10 s) and wait for
+    the warm-up to end before their first test (:func:`_wait_for_warm_kernels`).
+    """
     import subprocess
     import sys
+    import tempfile
+    import threading
     from pathlib import Path
 
     script = Path(__file__).with_name("_warm_kernels.py")
-    try:  # two halves side by side, one per core
+    fd, marker = tempfile.mkstemp(prefix="wetgranular-warmup-")
+    os.close(fd)
+    os.environ[WARMUP_ENV] = marker  # the workers inherit it
+    try:
         procs = [subprocess.Popen([sys.executable, str(script), str(g)]) for g in (0, 1)]
-        for p in procs:
-            p.wait(timeout=900)
-    except (OSError, subprocess.TimeoutExpired) as exc:  # the tests compile what they need
+    except OSError as exc:  # the tests compile what they need
         print(f"kernel warm-up skipped: {exc}", file=sys.stderr)
+        procs = []
+
+    def wait() -> None:
+        for p in procs:
+            try:
+                p.wait(timeout=900)
+            except subprocess.TimeoutExpired:
+                p.kill()
+                print("kernel warm-up stopped after 900 s", file=sys.stderr)
+        Path(marker).unlink(missing_ok=True)
+
+    threading.Thread(target=wait, name="kernel-warm-up", daemon=True).start()
+
+
+def _wait_for_warm_kernels() -> None:
+    """In an xdist worker: wait until the controller's kernel warm-up has ended (<= 900 s)."""
+    import time
+    from pathlib import Path
+
+    marker = os.environ.get(WARMUP_ENV)
+    if not marker:
+        return
+    deadline = time.monotonic() + 900
+    while Path(marker).exists() and time.monotonic() < deadline:
+        time.sleep(0.05)
 
 
 _NEEDS = {
@@ -113,6 +150,11 @@ def pytest_configure(config):
     config.addinivalue_line(
         "markers", f"needs_chromium: skipped without Chromium ({CHROMIUM_HINT})"
     )
+
+
+def pytest_collection_finish(session):
+    if hasattr(session.config, "workerinput"):
+        _wait_for_warm_kernels()  # collected meanwhile; the first test starts on warm kernels
 
 
 def pytest_collection_modifyitems(config, items):
