@@ -330,6 +330,35 @@ class App(typer.Typer):
         return func
 
 
+_TREES: dict[tuple, Any] = {}
+
+
+def _registry_key(a: typer.Typer) -> tuple:
+    groups = tuple(
+        _registry_key(g.typer_instance) for g in a.registered_groups if g.typer_instance
+    )
+    return (id(a), len(a.registered_commands), groups)
+
+
+def click_tree() -> Any:
+    """The app's click command tree, built once per state of the command registry.
+
+    ``typer.main.get_command(app)`` builds the whole tree (35 commands, their options and
+    hidden aliases: 50-150 ms); :func:`modern_argv` and every command line run in one process
+    (the test suite's in-process runner, the explorer) share one build. It is rebuilt when a
+    command or group is registered. Nothing of a run is kept on the tree (click makes a new
+    context for each command line).
+    """
+    import typer.main
+
+    key = _registry_key(app)
+    tree = _TREES.get(key)
+    if tree is None:
+        _TREES.clear()
+        tree = _TREES[key] = typer.main.get_command(app)
+    return tree
+
+
 def modern_argv(argv: list[str]) -> list[str]:
     """An old command line in today's grammar: renamed commands and options (issue 24).
 
@@ -338,10 +367,8 @@ def modern_argv(argv: list[str]) -> list[str]:
     commands' own registry (the deprecated names and each command's ``renamed`` options), so
     it follows every rename; scripts and the fault tables written before the grammar use it.
     """
-    import typer.main
-
     args = [str(a) for a in argv]
-    node: Any = typer.main.get_command(app)
+    node: Any = click_tree()
     out: list[str] = []
     i = 0
     while hasattr(node, "commands") and i < len(args):  # a group (typer vendors click)
@@ -357,7 +384,7 @@ def modern_argv(argv: list[str]) -> list[str]:
         new = getattr(sub, "new_name", None)
         if new:  # a deprecated name: follow it to the command it became
             path = new.split()[1:]
-            node = typer.main.get_command(app)
+            node = click_tree()
             for part in path:
                 node = node.commands[part]
             out = path
@@ -523,7 +550,7 @@ def _invoke(argv: list[str]) -> None:
         prog = _detect_program_name()
     except (ImportError, AttributeError):  # pragma: no cover
         prog = "wetgranular"
-    cmd = typer.main.get_command(app)
+    cmd = click_tree()
     with cmd.make_context(prog, list(argv)) as ctx:
         cmd.invoke(ctx)
 
