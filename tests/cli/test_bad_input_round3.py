@@ -19,10 +19,14 @@ import pytest
 
 from wetgranular.cli._common import modern_argv
 
+from ._one_tree import one_tree  # noqa: F401
 
-def _inputs(ws):
-    """The extra inputs of this table, written into ``ws/in`` before the snapshot."""
-    d = ws / "in"
+pytestmark = pytest.mark.usefixtures("one_tree")
+
+
+def _build_extras(d, base):
+    """The extra files of this table in the new folder ``d`` (``base``: the workspace's inputs)."""
+    d.mkdir(parents=True)
     np.save(d / "strings.npy", np.array([["a"] * 128] * 128))
     (d / "comma.csv").write_text("run,direction,f_Hz,gamma,states\n1,up,60,24,5,liquid\n")
     (d / "latin.csv").write_bytes(b"f,gamma\n60,\xff\xfe10\n")
@@ -30,15 +34,37 @@ def _inputs(ws):
         "f_Hz,gamma,periodicity,edge\n40,8.5,1,upper" + "x" * (20 << 20) + "\n80,8.6,1,upper\n"
     )
     (d / "fhuge.csv").write_text("f_Hz,gamma,periodicity,edge\n1e300,8.5,1,upper\n")
-    (d / "obsfig.png").write_bytes((d / "obs.csv").read_bytes())
+    (d / "obsfig.png").write_bytes((base / "obs.csv").read_bytes())
+    _photron(d)
+    _lying_cine(d)
+
+
+@pytest.fixture(scope="module")
+def extras(tmp_path_factory, inputs_template):
+    """The table's extra files, written once (a 20 MB CSV, CINE and Photron recordings)."""
+    d = tmp_path_factory.mktemp("round3") / "in"
+    _build_extras(d, inputs_template)
+    return d
+
+
+def _inputs(ws, extras):
+    """The extra inputs of this table, put into ``ws/in`` before the snapshot.
+
+    Copies of the module's files (built once by ``extras``); the 20 MB ``big.csv`` is a hard
+    link (an input no row writes: a row that changed it would fail its own snapshot check).
+    """
+    d = ws / "in"
+    for src in extras.iterdir():
+        if src.name == "big.csv":
+            os.link(src, d / src.name)
+        else:
+            shutil.copyfile(src, d / src.name)
     os.symlink("obs.csv", d / "obslink.csv")
     os.symlink("loop_b", ws / "loop_a")
     os.symlink("loop_a", ws / "loop_b")
     (ws / "dem_dir" / "trajectory.npz").mkdir(parents=True)
     (ws / "lat" / "fields.nc").mkdir(parents=True)
     (ws / "cam.mraw").mkdir()
-    _photron(d)
-    _lying_cine(d)
 
 
 def _lying_cine(d):
@@ -172,10 +198,14 @@ def _ids(rows):
 
 @pytest.mark.timeout(600)
 @pytest.mark.parametrize(("argv", "name"), ROWS, ids=_ids(ROWS))
-def test_round3_refused_in_one_line(refused, ws, monkeypatch, argv, name):
+def test_round3_refused_in_one_line(refused, ws, extras, monkeypatch, argv, name):
     monkeypatch.delenv("WETGRANULAR_YADE", raising=False)  # no Yade: checked before it
     monkeypatch.setenv("PATH", "/usr/bin:/bin")
-    _inputs(ws)
+    if name == "scheduler":  # the closed port is refused the same way after 0.3 s as after 10 s
+        from wetgranular.sweep import distributed
+
+        monkeypatch.setattr(distributed, "CONNECT_TIMEOUT", 0.3)
+    _inputs(ws, extras)
     line = refused(argv, name)
     for (opt, value), text in SAYS.items():
         if opt == name and value in argv:
