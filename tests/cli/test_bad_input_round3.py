@@ -229,21 +229,31 @@ def test_round3_dem_garbage_trajectory_is_one_line(ws, fake_yade, capsys):
 
 
 def test_round3_design_resumes_over_a_lying_set_file(ws, cli):
+    """A rerun of the command recomputes the lying set files, keeps the good ones.
+
+    The first run is the library's ``design`` with the values the command line parses to
+    (no figures: they are the cost of a run); the command then resumes from its per-set
+    files (the untouched set file is reused, not rewritten: the same signature).
+    """
+    import wetgranular as wg
+    from wetgranular.apps.design import design, parse_vary
+
     argv = ["design", "--period", "2", "--vary", "mass=40g:200g:3", "--f", "10:150:28"]
     argv += ["--gamma", "1:30:1"]
-    code, _out, err = cli([*argv, "--out", "D", "--quiet"])
-    assert code == 0, err
+    design(wg.preset("A"), 2, parse_vary("mass=40g:200g:3"), f_min=10.0, f_max=150.0, nf=6,
+           gamma_max=30.0, ngamma=30, out=ws / "D", progress=False)  # fmt: skip
     parts = ws / "D" / ".design_parts"
     good = json.loads((parts / "set_00001.json").read_text())
+    kept = (parts / "set_00002.json").stat().st_mtime_ns
     (parts / "set_00001.json").write_text('{"mass": "x", "area": "big"}')
     (parts / "set_00000.json").write_text("[1, 2]")
     (parts / "set_00042.json").write_text('{"area": 1e9}')
-    for name in ("design.csv", "design.json"):
-        (ws / "D" / name).unlink()
     code, _out, err = cli([*argv, "--out", "D", "--quiet"])
     assert code == 0, err
     assert json.loads((parts / "set_00001.json").read_text()) == good
     assert not (parts / "set_00042.json").exists()
+    assert (parts / "set_00002.json").stat().st_mtime_ns == kept  # resumed, not restarted
+    assert (ws / "D" / "design.csv").is_file()
 
 
 def test_round3_design_breaks_ties_by_the_order_of_the_sets(monkeypatch):
