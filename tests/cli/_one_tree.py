@@ -1,8 +1,9 @@
 """Build the app's click tree once per test session, as one real process does.
 
 The in-process runner (``conftest.run``) and :func:`wetgranular.cli._common.modern_argv` call
-``typer.main.get_command(app)`` on every command line; building the tree of ~250 commands
-takes 50-150 ms, most of the time of a table row that is refused up front. A real
+``typer.main.get_command(app)`` on every command line; building the tree (35 commands,
+their options and hidden aliases) takes 50-150 ms, most of the time of a table row that is
+refused up front (test_bad_outputs: 27 s -> 8 s for 214 rows). A real
 ``wetgranular`` process builds it once. The fixture :func:`one_tree` hands every caller the
 tree built for the app's current registry (rebuilt when a command or group is registered),
 the same pattern as ``tests/docs/test_doc_commands.py``. Nothing of a command line's run is
