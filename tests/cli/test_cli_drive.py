@@ -21,12 +21,11 @@ def run(*args, cwd=None):
     )
 
 
-def test_point_json_carries_gamma_fundamental(cli):
-    code, stdout, err = cli(
-        ["point", "--f", "60", "--gamma", "20", "--drive", "1/2:0.2:0", "--json"]
-    )
-    assert code == 0, err
-    d = json.loads(stdout)
+def test_point_json_carries_gamma_fundamental():
+    """A subprocess: ``python -m wetgranular point`` runs this cheap point interpreted."""
+    out = run("point", "--f", "60", "--gamma", "20", "--drive", "1/2:0.2:0", "--json")
+    assert out.returncode == 0, out.stderr
+    d = json.loads(out.stdout)
     assert d["gamma"] == 20.0
     assert d["gamma_fundamental"] == pytest.approx(20.0 / 1.035510220065434, rel=1e-6)
     assert d["attractor_period"] % 2 == 0  # the drive period is two cycles
