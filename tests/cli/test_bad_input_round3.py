@@ -19,10 +19,14 @@ import pytest
 
 from wetgranular.cli._common import modern_argv
 
+from ._one_tree import one_tree  # noqa: F401
 
-def _inputs(ws):
-    """The extra inputs of this table, written into ``ws/in`` before the snapshot."""
-    d = ws / "in"
+pytestmark = pytest.mark.usefixtures("one_tree")
+
+
+def _build_extras(d, base):
+    """The extra files of this table in the new folder ``d`` (``base``: the workspace's inputs)."""
+    d.mkdir(parents=True)
     np.save(d / "strings.npy", np.array([["a"] * 128] * 128))
     (d / "comma.csv").write_text("run,direction,f_Hz,gamma,states\n1,up,60,24,5,liquid\n")
     (d / "latin.csv").write_bytes(b"f,gamma\n60,\xff\xfe10\n")
@@ -30,15 +34,37 @@ def _inputs(ws):
         "f_Hz,gamma,periodicity,edge\n40,8.5,1,upper" + "x" * (20 << 20) + "\n80,8.6,1,upper\n"
     )
     (d / "fhuge.csv").write_text("f_Hz,gamma,periodicity,edge\n1e300,8.5,1,upper\n")
-    (d / "obsfig.png").write_bytes((d / "obs.csv").read_bytes())
+    (d / "obsfig.png").write_bytes((base / "obs.csv").read_bytes())
+    _photron(d)
+    _lying_cine(d)
+
+
+@pytest.fixture(scope="module")
+def extras(tmp_path_factory, inputs_template):
+    """The table's extra files, written once (a 20 MB CSV, CINE and Photron recordings)."""
+    d = tmp_path_factory.mktemp("round3") / "in"
+    _build_extras(d, inputs_template)
+    return d
+
+
+def _inputs(ws, extras):
+    """The extra inputs of this table, put into ``ws/in`` before the snapshot.
+
+    Copies of the module's files (built once by ``extras``); the 20 MB ``big.csv`` is a hard
+    link (an input no row writes: a row that changed it would fail its own snapshot check).
+    """
+    d = ws / "in"
+    for src in extras.iterdir():
+        if src.name == "big.csv":
+            os.link(src, d / src.name)
+        else:
+            shutil.copyfile(src, d / src.name)
     os.symlink("obs.csv", d / "obslink.csv")
     os.symlink("loop_b", ws / "loop_a")
     os.symlink("loop_a", ws / "loop_b")
     (ws / "dem_dir" / "trajectory.npz").mkdir(parents=True)
     (ws / "lat" / "fields.nc").mkdir(parents=True)
     (ws / "cam.mraw").mkdir()
-    _photron(d)
-    _lying_cine(d)
 
 
 def _lying_cine(d):
@@ -172,10 +198,14 @@ def _ids(rows):
 
 @pytest.mark.timeout(600)
 @pytest.mark.parametrize(("argv", "name"), ROWS, ids=_ids(ROWS))
-def test_round3_refused_in_one_line(refused, ws, monkeypatch, argv, name):
+def test_round3_refused_in_one_line(refused, ws, extras, monkeypatch, argv, name):
     monkeypatch.delenv("WETGRANULAR_YADE", raising=False)  # no Yade: checked before it
     monkeypatch.setenv("PATH", "/usr/bin:/bin")
-    _inputs(ws)
+    if name == "scheduler":  # the closed port is refused the same way after 0.3 s as after 10 s
+        from wetgranular.sweep import distributed
+
+        monkeypatch.setattr(distributed, "CONNECT_TIMEOUT", 0.3)
+    _inputs(ws, extras)
     line = refused(argv, name)
     for (opt, value), text in SAYS.items():
         if opt == name and value in argv:
@@ -199,21 +229,31 @@ def test_round3_dem_garbage_trajectory_is_one_line(ws, fake_yade, capsys):
 
 
 def test_round3_design_resumes_over_a_lying_set_file(ws, cli):
+    """A rerun of the command recomputes the lying set files, keeps the good ones.
+
+    The first run is the library's ``design`` with the values the command line parses to
+    (no figures: they are the cost of a run); the command then resumes from its per-set
+    files (the untouched set file is reused, not rewritten: the same signature).
+    """
+    import wetgranular as wg
+    from wetgranular.apps.design import design, parse_vary
+
     argv = ["design", "--period", "2", "--vary", "mass=40g:200g:3", "--f", "10:150:28"]
     argv += ["--gamma", "1:30:1"]
-    code, _out, err = cli([*argv, "--out", "D", "--quiet"])
-    assert code == 0, err
+    design(wg.preset("A"), 2, parse_vary("mass=40g:200g:3"), f_min=10.0, f_max=150.0, nf=6,
+           gamma_max=30.0, ngamma=30, out=ws / "D", progress=False)  # fmt: skip
     parts = ws / "D" / ".design_parts"
     good = json.loads((parts / "set_00001.json").read_text())
+    kept = (parts / "set_00002.json").stat().st_mtime_ns
     (parts / "set_00001.json").write_text('{"mass": "x", "area": "big"}')
     (parts / "set_00000.json").write_text("[1, 2]")
     (parts / "set_00042.json").write_text('{"area": 1e9}')
-    for name in ("design.csv", "design.json"):
-        (ws / "D" / name).unlink()
     code, _out, err = cli([*argv, "--out", "D", "--quiet"])
     assert code == 0, err
     assert json.loads((parts / "set_00001.json").read_text()) == good
     assert not (parts / "set_00042.json").exists()
+    assert (parts / "set_00002.json").stat().st_mtime_ns == kept  # resumed, not restarted
+    assert (ws / "D" / "design.csv").is_file()
 
 
 def test_round3_design_breaks_ties_by_the_order_of_the_sets(monkeypatch):
