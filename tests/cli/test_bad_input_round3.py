@@ -19,10 +19,6 @@ import pytest
 
 from wetgranular.cli._common import modern_argv
 
-from ._one_tree import one_tree  # noqa: F401
-
-pytestmark = pytest.mark.usefixtures("one_tree")
-
 
 def _build_extras(d, base):
     """The extra files of this table in the new folder ``d`` (``base``: the workspace's inputs)."""

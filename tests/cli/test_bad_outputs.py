@@ -13,10 +13,6 @@ import sys
 
 import pytest
 
-from ._one_tree import one_tree  # noqa: F401
-
-pytestmark = pytest.mark.usefixtures("one_tree")
-
 # (command line with {X} for the output under test, option name, suffix of that output)
 WRITERS = [
     (["trajectory", "--f", "60", "--gamma", "5", "--figure", "{X}"], "figure", ".png"),

@@ -9,10 +9,6 @@ exit 2 with one line, no traceback, and leave the workspace byte-identical with 
 import numpy as np
 import pytest
 
-from ._one_tree import one_tree  # noqa: F401
-
-pytestmark = pytest.mark.usefixtures("one_tree")
-
 # ---------------------------------------------------------------- class 4: sizes
 SIZES = [
     (["diagram", "--f", "20:120:1e-9", "--gamma", "0:30:0.05"], "f/gamma"),

@@ -11,10 +11,6 @@ import pytest
 from wetgranular.cli import main
 from wetgranular.dem import MISSING
 
-from ._one_tree import one_tree  # noqa: F401
-
-pytestmark = pytest.mark.usefixtures("one_tree")
-
 
 def run(args, capsys):
     with pytest.raises(SystemExit) as info:

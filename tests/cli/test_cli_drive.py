@@ -9,10 +9,7 @@ import sys
 import pytest
 import xarray as xr
 
-from ._one_tree import one_tree  # noqa: F401
 from .conftest import run as run_in_process
-
-pytestmark = pytest.mark.usefixtures("one_tree")
 
 
 def run(*args, cwd=None):

@@ -15,10 +15,7 @@ import os
 import numpy as np
 import pytest
 
-from ._one_tree import one_tree  # noqa: F401
 from .test_bad_outputs import FOLDERS, WRITERS, _fill, _ids
-
-pytestmark = pytest.mark.usefixtures("one_tree")
 
 Usage = collections.namedtuple("Usage", "total used free")
 

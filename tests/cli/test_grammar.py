@@ -19,10 +19,6 @@ from typer.testing import CliRunner
 from wetgranular.cli import app, main
 from wetgranular.cli._common import METAVARS, PANELS, parse_phase, parse_phase_range
 
-from ._one_tree import one_tree  # noqa: F401
-
-pytestmark = pytest.mark.usefixtures("one_tree")
-
 ROOT = typer.main.get_command(app)
 
 #: Commands that run long enough for a progress bar.

@@ -14,10 +14,7 @@ import pytest
 from wetgranular.base.io import JSON_SCHEMAS, JSON_UNITS, json_document, missing_units
 from wetgranular.model.params import PARAM_INFO
 
-from ._one_tree import one_tree  # noqa: F401
 from .conftest import run
-
-pytestmark = pytest.mark.usefixtures("one_tree")
 
 COMMANDS = [
     ("params", ["params", "--json"]),

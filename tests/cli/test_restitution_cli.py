@@ -7,10 +7,7 @@ import json
 
 import pytest
 
-from ._one_tree import one_tree  # noqa: F401
 from .conftest import run
-
-pytestmark = pytest.mark.usefixtures("one_tree")
 
 POINT = ["point", "--f", "60", "--gamma", "20"]
 

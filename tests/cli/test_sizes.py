@@ -11,10 +11,6 @@ import pytest
 
 from wetgranular.base import limits as _limits
 
-from ._one_tree import one_tree  # noqa: F401
-
-pytestmark = pytest.mark.usefixtures("one_tree")
-
 GIB = float(1 << 30)
 
 

@@ -10,10 +10,6 @@ import wetgranular as wg
 from wetgranular.cli import main
 from wetgranular.model.attractors import OBSERVABLE_UNITS
 
-from ._one_tree import one_tree  # noqa: F401
-
-pytestmark = pytest.mark.usefixtures("one_tree")
-
 
 def _run(args, capsys):
     with pytest.raises(SystemExit) as info:

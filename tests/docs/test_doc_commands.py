@@ -12,7 +12,6 @@ command is run.
 
 from __future__ import annotations
 
-import functools
 import json
 import re
 import shlex
@@ -20,27 +19,11 @@ from pathlib import Path
 
 import pytest
 
-typer_main = pytest.importorskip("typer.main")
-
-from wetgranular.cli import app  # noqa: E402
-from wetgranular.cli._common import modern_argv  # noqa: E402
+from wetgranular.cli._common import click_tree, modern_argv  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 DOCS = ROOT / "docs"
 START = re.compile(r"(?:\S*/)?wetgranular\s")
-_BUILD = typer_main.get_command
-
-
-@functools.cache
-def _tree():
-    """The app's click tree, built once (building it takes 30 ms)."""
-    return _BUILD(app)
-
-
-@pytest.fixture(autouse=True)
-def _one_tree(monkeypatch):
-    """``modern_argv`` builds the tree on every call: hand it the one tree."""
-    monkeypatch.setattr(typer_main, "get_command", lambda a: _tree() if a is app else _BUILD(a))
 
 
 def _fenced(text: str) -> list[str]:
@@ -100,7 +83,7 @@ def problems(line: str) -> list[str]:
     except ValueError:
         tokens = text.split()
     tokens = tokens[1:]
-    node = _tree()
+    node = click_tree()
     path: list[str] = []
     i = 0
     out = []
