@@ -14,6 +14,7 @@ And the quintic Hermite interpolant that seeds the kernel's event search: exact 
 from __future__ import annotations
 
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -38,11 +39,16 @@ def _zdd(k, t):
     return -k[R.K_AMP] * s
 
 
-def _integrate(k, sig, t0, t1, *events, rtol=1e-12, max_step=math.inf):
+def _integrate(k, sig, t0, t1, *events, rtol=1e-12, max_step=math.inf, near=math.inf):
     """The gap equation from rest at ``t0`` to ``t1`` by DOP853 at rtol 1e-12, dense.
 
-    ``max_step`` bounds the step (rad): an event between two step ends, such as a dip of the
-    gap below the wall shorter than a step, is seen only if a step ends inside it.
+    ``max_step`` bounds the step (rad) where the gap is below ``near`` (everywhere by
+    default): an event between two step ends, such as a dip of the gap below the wall
+    shorter than a step, is seen only if a step ends inside it.  With a finite ``near`` the
+    integration is split where the gap crosses ``near`` (terminal events, the state carried
+    over): steps of at most ``max_step`` below it, of at most :data:`FAR_MAX_STEP` above it.
+    Returns an object with ``t_events``, ``y_events`` (one list per event, over all pieces)
+    and ``sol`` (the dense solution over the pieces).
     """
 
     n, kappa = k[R.K_N], k[R.K_KAPPA]
@@ -51,16 +57,58 @@ def _integrate(k, sig, t0, t1, *events, rtol=1e-12, max_step=math.inf):
         S = kappa * max(y[0], 0.0)
         return [y[1], sig * (-1.0 - _zdd(k, t)) - n / (1.0 + 2.1 * S + 10.0 * S * S)]
 
-    return solve_ivp(
-        rhs,
-        (t0, t1),
-        [0.0, 0.0],
-        method="DOP853",
-        rtol=rtol,
-        atol=1e-18,
-        max_step=max_step,
-        dense_output=True,
-        events=list(events),
+    def run(ta, ya, evs, step):
+        return solve_ivp(
+            rhs,
+            (ta, t1),
+            ya,
+            method="DOP853",
+            rtol=rtol,
+            atol=1e-18,
+            max_step=step,
+            dense_output=True,
+            events=list(evs),
+        )
+
+    if not (math.isfinite(near) and math.isfinite(max_step)):
+        return run(t0, [0.0, 0.0], events, max_step)
+
+    def crossing(direction):
+        def ev(t, y):
+            return y[0] - near
+
+        ev.terminal, ev.direction = True, direction
+        return ev
+
+    leave, enter = crossing(1.0), crossing(-1.0)
+    t_events = [[] for _ in events]
+    y_events = [[] for _ in events]
+    pieces = []
+    t, y, below = t0, [0.0, 0.0], True  # from rest on the wall: below ``near``
+    while True:
+        sol = run(t, y, (*events, leave if below else enter), max_step if below else FAR_MAX_STEP)
+        assert sol.status >= 0, sol.message
+        pieces.append((sol.t[0], sol.t[-1], sol.sol))
+        for i in range(len(events)):
+            t_events[i].extend(sol.t_events[i])
+            y_events[i].extend(sol.y_events[i])
+        stop = any(
+            getattr(e, "terminal", False) and len(sol.t_events[i]) for i, e in enumerate(events)
+        )
+        if stop or sol.status == 0 or not len(sol.t_events[-1]):
+            break
+        t, y, below = sol.t_events[-1][0], sol.y_events[-1][0], not below
+
+    def dense(tt):
+        for _lo, hi, f in pieces:
+            if tt <= hi:
+                return f(tt)
+        return pieces[-1][2](tt)
+
+    return SimpleNamespace(
+        t_events=[np.asarray(x) for x in t_events],
+        y_events=[np.asarray(x).reshape(-1, 2) for x in y_events],
+        sol=dense,
     )
 
 
@@ -283,6 +331,22 @@ A_TOUCH = 1.9078567307570091
 #: from the oracle at a quarter of that step and rtol 1e-13.
 TOUCH_MAX_STEP = 5e-4
 
+#: The gap (dimensionless) below which the touch-down oracle's steps are bounded by
+#: :data:`TOUCH_MAX_STEP`: 21 times the deepest dip tested (4.7e-4 at dA = -1e-4).  The gap
+#: rises to 0.49 and is below 0.01 only on 0.3-0.45 rad of the 2.4-3.3 rad integrated (the
+#: start from rest, around the touch, before the later landing); bounding the steps there
+#: only gives the same answers (to 3e-12) for an eighth of the oracle's cost.
+TOUCH_NEAR = 0.01
+
+#: The largest step (rad) where the gap is above ``near`` in :func:`_integrate`.  DOP853 at
+#: rtol 1e-12 takes 0.02-0.06 rad there; left free, those steps put 5e-10 of error into the
+#: landing (dA = -1e-6), more than the 1e-10 to which the oracle must agree with itself; at
+#: 0.02 the error stays at the 1e-12 of steps bounded everywhere.  And with
+#: |s''| <= 1 + A (1 + 0.15 * 9) + n = 6.5 on the touch-down record an excursion of the gap
+#: from ``near`` = 0.01 to the wall and back lasts at least 2 sqrt(2 * 0.01 / 6.5) = 0.11 rad:
+#: step ends fall inside it and the crossing of ``near`` is seen.
+FAR_MAX_STEP = 0.02
+
 
 def _touch_record(dA):
     return fourier_record(A_TOUCH + dA, [(3, 0.15, 0.5)], n=1.0, kappa=0.6, sc=50.0, rtol=1e-11)
@@ -301,15 +365,17 @@ def test_touch_down_graze_is_the_oracle(dA):
     the integrator's step (the in-step minimum search): the layer is back on the wall at
     the first crossing.  Just above the touch the gap stays open and closes later.
 
-    The oracle runs with steps bounded by :data:`TOUCH_MAX_STEP` (issue 25: at its default
-    steps it missed the dip of dA = -1e-7 with scipy 1.17.1) and must agree with itself at a
-    quarter of that step and a tighter rtol: the depths tested are resolved with a margin.
+    The oracle runs with steps bounded by :data:`TOUCH_MAX_STEP` wherever the gap is below
+    :data:`TOUCH_NEAR` (issue 25: at its default steps it missed the dip of dA = -1e-7 with
+    scipy 1.17.1) and must agree with itself at a quarter of that step and a tighter rtol:
+    the depths tested are resolved with a margin.
     """
     k = _touch_record(dA)
     t0 = _start(k, 1.0)
-    (want, t_want, u_want), _ = _oracle(k, 1.0, t0, k[R.K_SC], max_step=TOUCH_MAX_STEP)
+    near = {"near": TOUCH_NEAR}
+    (want, t_want, u_want), _ = _oracle(k, 1.0, t0, k[R.K_SC], max_step=TOUCH_MAX_STEP, **near)
     (fine, t_fine, u_fine), _ = _oracle(
-        k, 1.0, t0, k[R.K_SC], rtol=1e-13, max_step=TOUCH_MAX_STEP / 4
+        k, 1.0, t0, k[R.K_SC], rtol=1e-13, max_step=TOUCH_MAX_STEP / 4, **near
     )
     assert fine == want
     assert t_fine == pytest.approx(t_want, abs=1e-10)
