@@ -171,17 +171,48 @@ def test_kernel_matches_reference_on_random_drives(lo, hi):
     assert len(disagree) <= (hi - lo) // 100, disagree
 
 
+#: Samples per block of :func:`_dense_first_crossing` (the blocks bound the gap in between).
+DENSE_BLOCK = 100
+
+
 def _dense_first_crossing(k, t0, z0, v0, tmax, m=400000):
+    """The first of ``m`` evenly spaced phases in [t0, t0 + tmax] at which the particle is
+    outside the container (beyond rounding); None if there is none.
+
+    Only the samples where the particle can be outside are computed; the answer is that of
+    all ``m``.  The samples are grouped in blocks of :data:`DENSE_BLOCK`: on a block of length
+    H whose end samples have the gaps g1, g2 to a wall, the gap stays above
+    min(g1, g2) - M H^2 / 8, with M = 1 + A (1 + sum |r| q^2) >= |gap''| (free fall against
+    the drive's terms); a block where that is positive for both walls holds no sample outside.
+    """
     t = t0 + np.linspace(0.0, tmax, m)
-    d = t - t0
-    z = z0 + v0 * d - 0.5 * d * d
-    zb = k[R.K_AMP] * np.sin(t)
-    for j in range(int(k[R.K_NTERMS])):
-        q, r, ph = k[R.K_TERMS + 3 * j : R.K_TERMS + 3 * j + 3]
-        zb = zb + k[R.K_AMP] * r * np.sin(q * t + ph)
+    terms = [
+        tuple(k[R.K_TERMS + 3 * j : R.K_TERMS + 3 * j + 3]) for j in range(int(k[R.K_NTERMS]))
+    ]
     tol = 1e-12 * max(1.0, k[R.K_AMP], k[R.K_L])  # rounding at the launch point
-    bad = np.nonzero((z - zb < -tol) | (zb + k[R.K_L] - z < -tol))[0]
-    return None if len(bad) == 0 else t[bad[0]]
+
+    def gaps(tt):
+        d = tt - t0
+        z = z0 + v0 * d - 0.5 * d * d
+        zb = k[R.K_AMP] * np.sin(tt)
+        for q, r, ph in terms:
+            zb = zb + k[R.K_AMP] * r * np.sin(q * tt + ph)
+        return z - zb, zb + k[R.K_L] - z
+
+    nodes = np.unique(np.append(np.arange(0, m, DENSE_BLOCK), m - 1))
+    curv = 1.0 + k[R.K_AMP] * (1.0 + sum(abs(r) * q * q for q, r, _ in terms))
+    sag = curv * np.diff(t[nodes]) ** 2 / 8.0
+    low = np.inf
+    for g in gaps(t[nodes]):
+        low = np.minimum(low, np.minimum(g[:-1], g[1:]) - sag)
+    # the samples of the blocks kept, in order (a block's end is the next one's start)
+    starts = nodes[np.flatnonzero(low <= 0.0)]
+    idx = np.minimum(starts[:, None] + np.arange(DENSE_BLOCK + 1), m - 1).ravel()
+    gb, gl = gaps(t[idx])
+    bad = np.nonzero((gb < -tol) | (gl < -tol))[0]
+    if len(bad):
+        return t[idx[bad[0]]]
+    return None
 
 
 @settings(max_examples=120, deadline=None)
