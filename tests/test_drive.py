@@ -185,7 +185,11 @@ def _dense_first_crossing(k, t0, z0, v0, tmax, m=400000):
     min(g1, g2) - M H^2 / 8, with M = 1 + A (1 + sum |r| q^2) >= |gap''| (free fall against
     the drive's terms); a block where that is positive for both walls holds no sample outside.
     """
-    t = t0 + np.linspace(0.0, tmax, m)
+    step = tmax / (m - 1)
+
+    def phase(i):  # t0 + np.linspace(0.0, tmax, m)[i], without the m-array
+        return t0 + np.where(i == m - 1, tmax, i * step)
+
     terms = [
         tuple(k[R.K_TERMS + 3 * j : R.K_TERMS + 3 * j + 3]) for j in range(int(k[R.K_NTERMS]))
     ]
@@ -199,19 +203,21 @@ def _dense_first_crossing(k, t0, z0, v0, tmax, m=400000):
             zb = zb + k[R.K_AMP] * r * np.sin(q * tt + ph)
         return z - zb, zb + k[R.K_L] - z
 
-    nodes = np.unique(np.append(np.arange(0, m, DENSE_BLOCK), m - 1))
+    # every block is kept when all samples are one phase (tmax = 0, an impact at the
+    # launch): then the first sample is the answer
+    nodes = np.unique(np.append(np.arange(0, m, DENSE_BLOCK), m - 1)) if tmax else np.arange(2)
     curv = 1.0 + k[R.K_AMP] * (1.0 + sum(abs(r) * q * q for q, r, _ in terms))
-    sag = curv * np.diff(t[nodes]) ** 2 / 8.0
+    sag = curv * np.diff(phase(nodes)) ** 2 / 8.0
     low = np.inf
-    for g in gaps(t[nodes]):
+    for g in gaps(phase(nodes)):
         low = np.minimum(low, np.minimum(g[:-1], g[1:]) - sag)
     # the samples of the blocks kept, in order (a block's end is the next one's start)
     starts = nodes[np.flatnonzero(low <= 0.0)]
     idx = np.minimum(starts[:, None] + np.arange(DENSE_BLOCK + 1), m - 1).ravel()
-    gb, gl = gaps(t[idx])
+    gb, gl = gaps(phase(idx))
     bad = np.nonzero((gb < -tol) | (gl < -tol))[0]
     if len(bad):
-        return t[idx[bad[0]]]
+        return float(phase(idx[bad[0]]))
     return None
 
 
