@@ -181,6 +181,9 @@ def test_rupture_started_just_before_the_window_end_leaves_the_wall(wall, before
         assert u < 0.0
 
 
+_PRESETS_BY_HEIGHT = {}
+
+
 @settings(max_examples=80, deadline=None)
 @given(
     f=st.floats(20.0, 120.0),
@@ -189,9 +192,13 @@ def test_rupture_started_just_before_the_window_end_leaves_the_wall(wall, before
 )
 def test_no_stuck_particle_restarts_where_it_failed(f, gam, height):
     """Class test, both walls: in any trajectory a failure is never followed by a rupture at
-    the same instant, and the event count stays bounded (a few per cycle)."""
-    p = wg.preset("A", container_height=height)
-    tr = wg.trajectory(p, f, gam, cycles=20, samples_per_cycle=4)
+    the same instant, and the event count stays bounded (a few per cycle).  (The events do
+    not depend on the sampled positions: one sample per cycle, so that the rupture segments
+    are hardly integrated; a preset per height, built once.)"""
+    if height not in _PRESETS_BY_HEIGHT:
+        _PRESETS_BY_HEIGHT[height] = wg.preset("A", container_height=height)
+    p = _PRESETS_BY_HEIGHT[height]
+    tr = wg.trajectory(p, f, gam, cycles=20, samples_per_cycle=1)
     _assert_no_restart_at_failure(tr.events)
     assert len(tr.events) < 20 * 12
 
