@@ -222,12 +222,18 @@ def test_unresolved_is_not_chaotic():
     assert r.lyapunov is None
 
 
+_PRESETS_BY_LAW = {}
+
+
 @settings(max_examples=150, deadline=None)
 @given(f=st.floats(1.0, 2000.0), gam=st.floats(0.0, 60.0), instant=st.booleans())
 def test_no_result_has_period_zero_and_chaotic_has_lyapunov(f, gam, instant):
     """Invariants of every result: periods are None or >= 1; chaotic points carry a finite
-    Lyapunov exponent; unresolved points carry a reason."""
-    p = wg.preset("A", rupture="instant" if instant else "willett")
+    Lyapunov exponent; unresolved points carry a reason.  (A preset per law, built once.)"""
+    rupture = "instant" if instant else "willett"
+    if rupture not in _PRESETS_BY_LAW:
+        _PRESETS_BY_LAW[rupture] = wg.preset("A", rupture=rupture)
+    p = _PRESETS_BY_LAW[rupture]
     r = wg.periodicity(p, f, gam)
     for per in (r.stick_period, r.attractor_period):
         assert per is None or per >= 1
