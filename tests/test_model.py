@@ -165,19 +165,23 @@ def test_trajectory_contents(preset_a):
 @pytest.mark.parametrize("rupture", ["willett", "instant"])
 def test_single_point_path_is_the_grid_record(drive, rupture):
     """``periodicity``'s template path (core.grid.point_record) builds the record of
-    ``kernel_record`` bit for bit, so a point equals its diagram cell (issue 27)."""
+    ``kernel_record`` bit for bit, so a point equals its diagram cell (issue 27).  (The
+    cells: one diagram on the sorted f and Gamma of the 40 points holds each of them.)"""
     from wetgranular.core.grid import point_record
     from wetgranular.model.record import kernel_record, point_template
 
     p = wg.preset("A", drive=drive, rupture=rupture)
     rng = np.random.default_rng(27)
     T, peak, g = point_template(p)
-    for f, gam in zip(rng.uniform(1, 300, 40), rng.uniform(0, 40, 40), strict=True):
+    fs, gs = rng.uniform(1, 300, 40), rng.uniform(0, 40, 40)
+    ds = wg.diagram(p, f=np.sort(fs), gamma=np.sort(gs), progress=False)
+    for f, gam in zip(fs, gs, strict=True):
         K, ok = kernel_record(p, f, gam)
         k, ok1 = point_record(T, f, gam, gam if peak == 1.0 else gam / peak, g)
         assert bool(ok1) == bool(ok[0])
         np.testing.assert_array_equal(k, K[0])
         r = wg.periodicity(p, f, gam)
-        ds = wg.diagram(p, f=np.array([f]), gamma=np.array([gam]), progress=False)
-        assert int(ds["state"].values.ravel()[0]) == ("no_detachment", "sticking", "periodic",
+        cell = ds["state"].sel(f=f, gamma=gam)
+        assert (float(cell.f), float(cell.gamma)) == (f, gam)
+        assert int(cell) == ("no_detachment", "sticking", "periodic",
             "chaotic", "unresolved").index(r.state)  # fmt: skip
