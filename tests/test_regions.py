@@ -45,7 +45,10 @@ def test_onset_and_lid_line_of_class_two():
     f = np.arange(20.0, 80.0 + 1e-9, 0.5)
     g = np.arange(0.0, 30.0 + 1e-9, 0.05)
     ds = wg.diagram(p, f, g, progress=False)
-    b = wg.boundaries(ds, params=p)
+    # edges bisected to 0.01 in Gamma, not the default 1e-3 (test_default_tolerance_is_one_
+    # thousandth checks that one): the checks below are at 0.05 and 15 %, and the bisection of
+    # its 1752 edges to 1e-3 was 60 % of the test
+    b = wg.boundaries(ds, params=p, tol=0.01)
     reg2 = max(b.select(periodicity=2, orbit_class="II", sticking=True), key=lambda r: r.n_cells)
     # the analytic critical frequency of class II period 2 is f_c = 3 sqrt(g / (8 (H-h)))
     fc = 3 * math.sqrt(9.81 / (8 * p.L))
