@@ -181,6 +181,9 @@ def test_rupture_started_just_before_the_window_end_leaves_the_wall(wall, before
         assert u < 0.0
 
 
+_PRESETS_BY_HEIGHT = {}
+
+
 @settings(max_examples=80, deadline=None)
 @given(
     f=st.floats(20.0, 120.0),
@@ -189,9 +192,13 @@ def test_rupture_started_just_before_the_window_end_leaves_the_wall(wall, before
 )
 def test_no_stuck_particle_restarts_where_it_failed(f, gam, height):
     """Class test, both walls: in any trajectory a failure is never followed by a rupture at
-    the same instant, and the event count stays bounded (a few per cycle)."""
-    p = wg.preset("A", container_height=height)
-    tr = wg.trajectory(p, f, gam, cycles=20, samples_per_cycle=4)
+    the same instant, and the event count stays bounded (a few per cycle).  (The events do
+    not depend on the sampled positions: one sample per cycle, so that the rupture segments
+    are hardly integrated; a preset per height, built once.)"""
+    if height not in _PRESETS_BY_HEIGHT:
+        _PRESETS_BY_HEIGHT[height] = wg.preset("A", container_height=height)
+    p = _PRESETS_BY_HEIGHT[height]
+    tr = wg.trajectory(p, f, gam, cycles=20, samples_per_cycle=1)
     _assert_no_restart_at_failure(tr.events)
     assert len(tr.events) < 20 * 12
 
@@ -215,12 +222,18 @@ def test_unresolved_is_not_chaotic():
     assert r.lyapunov is None
 
 
+_PRESETS_BY_LAW = {}
+
+
 @settings(max_examples=150, deadline=None)
 @given(f=st.floats(1.0, 2000.0), gam=st.floats(0.0, 60.0), instant=st.booleans())
 def test_no_result_has_period_zero_and_chaotic_has_lyapunov(f, gam, instant):
     """Invariants of every result: periods are None or >= 1; chaotic points carry a finite
-    Lyapunov exponent; unresolved points carry a reason."""
-    p = wg.preset("A", rupture="instant" if instant else "willett")
+    Lyapunov exponent; unresolved points carry a reason.  (A preset per law, built once.)"""
+    rupture = "instant" if instant else "willett"
+    if rupture not in _PRESETS_BY_LAW:
+        _PRESETS_BY_LAW[rupture] = wg.preset("A", rupture=rupture)
+    p = _PRESETS_BY_LAW[rupture]
     r = wg.periodicity(p, f, gam)
     for per in (r.stick_period, r.attractor_period):
         assert per is None or per >= 1
