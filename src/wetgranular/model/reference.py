@@ -159,6 +159,15 @@ class _Model:
         """Acceleration of the walls z'' (units of g)."""
         return -self.G * math.sin(tau) if self.sine else -self.A * self._series(tau, 2, math.sin)
 
+    def _wall_a_many(self, tau: np.ndarray) -> np.ndarray:
+        """:meth:`wall_a` on an array of phases (the same sum, with numpy)."""
+        if self.sine:
+            return -self.G * np.sin(tau)
+        total = np.sin(tau)
+        for q, r, ph in self.terms:
+            total = total + r * q**2 * np.sin(q * tau + ph)
+        return -self.A * total
+
     def in_window(self, wall: str, tau: float) -> bool:
         """Whether the particle on ``wall`` at phase ``tau`` leaves it at once."""
         a = -self.wall_a(tau)
@@ -174,7 +183,8 @@ class _Model:
             a = -self.wall_a(t)
             return a - c if wall == BOTTOM else c - a
 
-        e = np.array([excess(t) for t in tau])
+        a = -self._wall_a_many(tau)  # the samples at once; brentq refines with excess()
+        e = a - c if wall == BOTTOM else c - a
         return [
             brentq(excess, tau[i], tau[i + 1], xtol=1e-14)
             for i in range(m)
