@@ -9,10 +9,14 @@ inside a function still ties the two files together).  The layers are declared o
 from __future__ import annotations
 
 import ast
+import sys
 from collections import defaultdict
 from pathlib import Path
 
 import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _source_trees import tree as parsed  # noqa: E402 - one parse of each file per process
 
 SRC = Path(__file__).resolve().parents[1] / "src"
 PKG = "wetgranular"
@@ -61,7 +65,7 @@ def imports(mods: dict[str, Path]) -> dict[str, set[str]]:
     """Edges: module -> the package modules it imports (the longest existing prefix)."""
     edges: dict[str, set[str]] = defaultdict(set)
     for mod, path in mods.items():
-        tree = ast.parse(path.read_text(encoding="utf-8"))
+        tree = parsed(path)
         is_pkg = path.name == "__init__.py"
         for node in ast.walk(tree):
             names: list[str] = []
@@ -183,7 +187,7 @@ def test_no_private_name_across_modules(graph):
     mods, _ = graph
     bad = []
     for mod, path in mods.items():
-        tree = ast.parse(path.read_text(encoding="utf-8"))
+        tree = parsed(path)
         is_pkg = path.name == "__init__.py"
         for node in ast.walk(tree):
             if isinstance(node, ast.ImportFrom):

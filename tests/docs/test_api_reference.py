@@ -19,6 +19,9 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 SRC = ROOT / "src" / "wetgranular"
 sys.path.insert(0, str(ROOT / "docs" / "_ext"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from _source_trees import tree as parsed  # noqa: E402 - each file parsed once per process
+
 wg_apigen = pytest.importorskip("wg_apigen")
 
 #: decorators that make a numba kernel (the package's own wrappers included)
@@ -33,7 +36,7 @@ def _source(modname: str) -> Path:
 
 def _face(path: Path) -> tuple[list[str], list[str], list[tuple[str, str]]]:
     """``(__all__, lazy submodules, lazy (module, attribute))`` of an ``__init__.py``."""
-    tree = ast.parse(path.read_text(encoding="utf-8"))
+    tree = parsed(path)
     names: list[str] = []
     submodules: list[str] = []
     attrs: list[tuple[str, str]] = []
@@ -115,7 +118,7 @@ def test_every_public_name_of_a_documented_module_is_documented(plan):
         path = _source(mod)
         if path.name == "__init__.py":
             continue
-        tree = ast.parse(path.read_text(encoding="utf-8"))
+        tree = parsed(path)
         names = []
         for node in tree.body:
             if isinstance(node, ast.Assign) and any(

@@ -20,6 +20,8 @@ ROOT = Path(__file__).resolve().parents[2]
 DOCS = ROOT / "docs"
 SRC = ROOT / "src" / "wetgranular"
 sys.path.insert(0, str(DOCS / "_ext"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from _source_trees import tree as parsed  # noqa: E402 - each file parsed once per process
 
 MARKDOWN = sorted(DOCS.glob("*.md")) + sorted((DOCS / "guide").glob("*.md")) + [ROOT / "README.md"]
 #: "model.md section 6", "docs/experiment.md, section 11", "model.md sections 4 and 7"
@@ -65,7 +67,7 @@ def _docstrings():
     for path in sorted(SRC.rglob("*.py")):
         if "cli" in path.relative_to(SRC).parts:  # --help text for the terminal, not the site
             continue
-        tree = ast.parse(path.read_text(encoding="utf-8"))
+        tree = parsed(path)
         nodes = [tree] + [
             n for n in ast.walk(tree) if isinstance(n, ast.FunctionDef | ast.ClassDef)
         ]

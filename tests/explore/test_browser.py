@@ -32,7 +32,8 @@ CELL = (60.0, 20.0)  # a class II cell of set A with a sticking period-4 orbit
 
 
 @pytest.fixture(scope="module")
-def server(tmp_path_factory):
+def _server_process(tmp_path_factory):
+    """The `wetgranular explore` process, started (not yet listening)."""
     if B.find_browser() is None:  # the needs_chromium marker skips first; kept as a guard
         pytest.skip(B.INSTALL_HINT)
     with socket.socket() as sk:
@@ -44,18 +45,8 @@ def server(tmp_path_factory):
     env = dict(os.environ, PYTHONUNBUFFERED="1")
     with open(log, "w") as fh:
         proc = subprocess.Popen(cmd, stdout=fh, stderr=subprocess.STDOUT, env=env)
-    url = f"http://127.0.0.1:{port}/"
     try:
-        t0 = time.monotonic()
-        while True:
-            try:
-                socket.create_connection(("127.0.0.1", port), timeout=5).close()
-                break
-            except OSError:
-                if proc.poll() is not None or time.monotonic() - t0 > 120:
-                    pytest.fail("explorer server did not start:\n" + log.read_text())
-                time.sleep(0.3)
-        yield url
+        yield proc, port, log
     finally:
         proc.terminate()
         try:
@@ -66,13 +57,35 @@ def server(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def driver(server):
+def _chromium(_server_process):
+    """Headless Chromium, started while the server process boots (both take seconds)."""
     d = B.start_driver(B.fresh_profile())
     try:
-        d.get(server)
         yield d
     finally:
         d.quit()
+
+
+@pytest.fixture(scope="module")
+def server(_server_process, _chromium):
+    """The explorer's address, once its server listens."""
+    proc, port, log = _server_process
+    t0 = time.monotonic()
+    while True:
+        try:
+            socket.create_connection(("127.0.0.1", port), timeout=5).close()
+            break
+        except OSError:
+            if proc.poll() is not None or time.monotonic() - t0 > 120:
+                pytest.fail("explorer server did not start:\n" + log.read_text())
+            time.sleep(0.05)
+    return f"http://127.0.0.1:{port}/"
+
+
+@pytest.fixture(scope="module")
+def driver(_chromium, server):
+    _chromium.get(server)
+    return _chromium
 
 
 def shot(driver, name: str) -> None:

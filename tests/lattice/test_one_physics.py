@@ -14,6 +14,7 @@ import ast
 import json
 import math
 import re
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -28,6 +29,8 @@ from wetgranular.lattice import _kernels as kn
 from wetgranular.model.record import kernel_record
 
 SRC = Path(wg.__file__).resolve().parent
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from _source_trees import source, tree  # noqa: E402 - each file parsed once per process
 
 
 @pytest.mark.parametrize("drive", ["", "1/2:0.2:0.3,2:0.1:1"])
@@ -114,8 +117,7 @@ def _code_constants(value: float) -> list[str]:
     """Files (relative to the package) and lines where a numeric literal ``value`` is written."""
     hits = []
     for path in sorted(SRC.rglob("*.py")):
-        tree = ast.parse(path.read_text(encoding="utf-8"))
-        for node in ast.walk(tree):
+        for node in ast.walk(tree(path)):
             if (
                 isinstance(node, ast.Constant)
                 and type(node.value) is float
@@ -135,19 +137,15 @@ def test_the_willett_coefficients_are_written_once():
     assert "WILLETT_QUADRATIC = 10.0" in laws
     # no kernel or formula spells the law out: its expression lives in willett_denominator
     pattern = re.compile(r"(2\.1|WILLETT_LINEAR)\s*\*\s*S\b")
-    where = [
-        str(p.relative_to(SRC))
-        for p in SRC.rglob("*.py")
-        if pattern.search(_code_only(p.read_text(encoding="utf-8")))
-    ]
+    where = [str(p.relative_to(SRC)) for p in SRC.rglob("*.py") if pattern.search(_code_only(p))]
     assert where == ["core/laws.py"]
 
 
-def _code_only(text: str) -> str:
-    """The source without its docstrings and comments."""
-    tree = ast.parse(text)
+def _code_only(path: Path) -> str:
+    """The source of ``path`` without its docstrings and comments."""
+    text = source(path)
     doc_lines: set[int] = set()
-    for node in ast.walk(tree):
+    for node in ast.walk(tree(path)):
         body = getattr(node, "body", None)
         if isinstance(body, list) and body and isinstance(body[0], ast.Expr):
             v = body[0].value
@@ -162,7 +160,7 @@ def test_the_safeguarded_newton_step_is_written_once():
     """The bracket safeguard ``not (lo < x < hi)`` appears only in core/newton.py."""
     pattern = re.compile(r"not\s*\(\s*\w+\s*<\s*\w+\s*<\s*\w+\s*\)")
     files = sorted((SRC / "core").glob("*.py")) + [SRC / "lattice" / "_kernels.py"]
-    where = [str(p.relative_to(SRC)) for p in files if pattern.search(_code_only(p.read_text()))]
+    where = [str(p.relative_to(SRC)) for p in files if pattern.search(_code_only(p))]
     assert where == ["core/newton.py"]
 
 
