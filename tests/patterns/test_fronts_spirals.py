@@ -1,5 +1,7 @@
 """Moving 3:1 fronts and rotating three-armed spirals, under grid refinement."""
 
+import functools
+
 import numpy as np
 import pytest
 
@@ -13,6 +15,7 @@ from wetgranular.patterns import (
 from wetgranular.patterns.analysis import _bilinear
 
 
+@functools.cache  # the 256-point front serves both tests below (deterministic, no noise)
 def front_speed_3to1(n, box=120.0, t=(10.0, 30.0)):
     """Speed of a 1-D front between locked states 0 and 1 of the default 3:1 medium.
 

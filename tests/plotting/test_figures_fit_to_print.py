@@ -61,7 +61,7 @@ def check_figure(fig, files: list[str]) -> dict:
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
     canvas = FigureCanvasAgg(fig)  # a closed pyplot figure keeps no canvas of its own
-    canvas.draw()
+    fig.draw_without_rendering()  # the layout and every artist's place, no pixels
     r = canvas.get_renderer()
     box = fig.bbox
     legends = _legends(fig)
