@@ -151,7 +151,7 @@ def model_value(driver, name: str, expr: str):
     )  # fmt: skip
 
 
-def wait_for(cond, timeout: float, what: str, poll: float = 0.2):
+def wait_for(cond, timeout: float, what: str, poll: float = 0.05):
     t0 = time.monotonic()
     last = None
     while time.monotonic() - t0 < timeout:
