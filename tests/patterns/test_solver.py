@@ -1,3 +1,5 @@
+import functools
+
 import numpy as np
 import pytest
 
@@ -111,31 +113,35 @@ def smooth_init(n, box, seed=3):
     return a
 
 
+#: The smooth 3:1 problem of the convergence test (all but the scheme and the step).
+CONVERGENCE_BASE = dict(
+    k=3,
+    mu=1.0,
+    nu=0.5,
+    alpha=0.5,
+    beta=-0.3,
+    forcing=0.8,
+    radius=None,
+    box=20.0,
+    grid_size=32,
+    t_end=4.0,
+)
+
+
+@functools.cache
+def _convergence_run(scheme: str, dt: float) -> np.ndarray:
+    """The field at t = 4 of CONVERGENCE_BASE with ``scheme`` and step ``dt`` (read only)."""
+    s = Solver(PatternParams(**CONVERGENCE_BASE, scheme=scheme, dt=dt), smooth_init(32, 20.0))
+    s.run(4.0)
+    return s.field
+
+
 @pytest.mark.parametrize(("scheme", "order"), [("etdrk4", 4), ("etd2", 2)])
 def test_time_step_convergence_order(scheme, order):
-    base = dict(
-        k=3,
-        mu=1.0,
-        nu=0.5,
-        alpha=0.5,
-        beta=-0.3,
-        forcing=0.8,
-        radius=None,
-        box=20.0,
-        grid_size=32,
-        t_end=4.0,
-        scheme=scheme,
-    )
-    a0 = smooth_init(32, 20.0)
-
-    def run(dt, scheme=scheme):
-        s = Solver(PatternParams(**{**base, "scheme": scheme}, dt=dt), a0)
-        s.run(4.0)
-        return s.field
-
-    ref = run(0.002, "etdrk4")
+    # the reference, ETDRK4 at dt = 0.002, is computed once for both schemes
+    ref = _convergence_run("etdrk4", 0.002)
     dts = [0.05, 0.025, 0.0125] if scheme == "etdrk4" else [0.04, 0.02, 0.01]
-    errs = [np.max(np.abs(run(dt) - ref)) for dt in dts]
+    errs = [np.max(np.abs(_convergence_run(scheme, dt) - ref)) for dt in dts]
     orders = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
     # the observed order approaches the design order as dt -> 0
     assert np.all(np.abs(orders - order) < 0.7), (errs, orders)
