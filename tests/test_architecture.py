@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
+sys.path.append(str(Path(__file__).resolve().parent))  # for _source_trees (no shadowing)
 from _source_trees import tree as parsed  # noqa: E402 - one parse of each file per process
 
 SRC = Path(__file__).resolve().parents[1] / "src"

@@ -19,7 +19,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 SRC = ROOT / "src" / "wetgranular"
 sys.path.insert(0, str(ROOT / "docs" / "_ext"))
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.append(str(Path(__file__).resolve().parents[1]))  # for _source_trees (no shadowing)
 from _source_trees import tree as parsed  # noqa: E402 - each file parsed once per process
 
 wg_apigen = pytest.importorskip("wg_apigen")

@@ -20,7 +20,7 @@ ROOT = Path(__file__).resolve().parents[2]
 DOCS = ROOT / "docs"
 SRC = ROOT / "src" / "wetgranular"
 sys.path.insert(0, str(DOCS / "_ext"))
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.append(str(Path(__file__).resolve().parents[1]))  # for _source_trees (no shadowing)
 from _source_trees import tree as parsed  # noqa: E402 - each file parsed once per process
 
 MARKDOWN = sorted(DOCS.glob("*.md")) + sorted((DOCS / "guide").glob("*.md")) + [ROOT / "README.md"]

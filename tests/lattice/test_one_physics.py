@@ -29,7 +29,7 @@ from wetgranular.lattice import _kernels as kn
 from wetgranular.model.record import kernel_record
 
 SRC = Path(wg.__file__).resolve().parent
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.append(str(Path(__file__).resolve().parents[1]))  # for _source_trees (no shadowing)
 from _source_trees import source, tree  # noqa: E402 - each file parsed once per process
 
 
