@@ -194,7 +194,7 @@ def test_04_mass_changes_the_diagram(driver):
     text = wait_idle(driver)
     assert "diagram 201 x 301 cells shown" in text
     B.wait_for(lambda: B.image_checksum(driver)[0] == 201 * 301, 60, "the full image")
-    time.sleep(0.5)
+    # the full grid (the coarse pass has another size) of the new mass, not the old image
     assert B.image_checksum(driver) != before
     shot(driver, "04_mass_90g.png")
 
