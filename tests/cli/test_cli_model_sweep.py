@@ -18,8 +18,12 @@ def _png_content(path, min_colours=8):
     img = mpimg.imread(path)
     assert img.ndim == 3
     assert min(img.shape[:2]) > 100
-    colours = np.unique(np.round(img[..., :3].reshape(-1, 3), 2), axis=0)
-    assert len(colours) >= min_colours, f"{path}: only {len(colours)} colours"
+    # the colours rounded to 2 decimals (as np.round(., 2) does: rint(100 x)), each packed in
+    # one integer: counting them is a bincount, not a row-wise np.unique (a sort of the rows
+    # of a 6-megapixel figure took seconds)
+    q = np.rint(img[..., :3].reshape(-1, 3) * 100).astype(np.int64)
+    colours = np.count_nonzero(np.bincount((q[:, 0] * 101 + q[:, 1]) * 101 + q[:, 2]))
+    assert colours >= min_colours, f"{path}: only {colours} colours"
     white = np.all(img[..., :3] > 0.98, axis=-1).mean()
     assert white < 0.99, f"{path}: {100 * white:.1f} % blank"
     return img
@@ -104,6 +108,13 @@ def test_trajectory_outputs(tmp_path, capsys):
 
 
 def test_diagram_boundaries_collapse_reproduce(tmp_path, capsys):
+    """The four sweep commands end to end, on grids just fine enough for what is checked.
+
+    The diagram grid (11 x 61 cells: every 10 Hz, every 0.5 in Gamma) crosses the period-1
+    and period-2 class I regions that the boundaries must find; the collapse and reproduce
+    grids are coarse because their figures and report are checked for being drawn and
+    written, not for the position of an edge (the edges are tests/sweep's business).
+    """
     nc = tmp_path / "d.nc"
     png = tmp_path / "d.png"
     code, out, _ = run(
@@ -112,9 +123,9 @@ def test_diagram_boundaries_collapse_reproduce(tmp_path, capsys):
             "--preset",
             "A",
             "--f",
-            "20:120:5",
+            "20:120:10",
             "--gamma",
-            "0:30:0.25",
+            "0:30:0.5",
             "--out",
             str(nc),
             "--figure",
@@ -130,11 +141,11 @@ def test_diagram_boundaries_collapse_reproduce(tmp_path, capsys):
     from wetgranular.sweep.diagram import read_dataset
 
     ds = read_dataset(nc)
-    assert ds.sizes["f"] == 21
-    assert ds.sizes["gamma"] == 121
+    assert ds.sizes["f"] == 11
+    assert ds.sizes["gamma"] == 61
     assert ds["f"].attrs["units"] == "Hz"
     p = wg.preset("A")
-    for i, j in ((2, 40), (8, 80), (16, 100)):  # stored cells are the model's answers
+    for i, j in ((1, 20), (4, 40), (8, 50)):  # stored cells are the model's answers
         f, g = float(ds["f"][i]), float(ds["gamma"][j])
         r = wg.periodicity(p, f, g)
         assert int(ds["attractor_period"].values[i, j]) == (r.attractor_period or 0) or (
@@ -168,9 +179,9 @@ def test_diagram_boundaries_collapse_reproduce(tmp_path, capsys):
             "--presets",
             "A,D",
             "--f",
-            "30:80:5",
+            "30:80:10",
             "--gamma",
-            "8:30:0.5",
+            "8:30:1",
             "--figure",
             str(tmp_path / "c.png"),
             "--quiet",
@@ -181,7 +192,7 @@ def test_diagram_boundaries_collapse_reproduce(tmp_path, capsys):
     _png_content(tmp_path / "c.png")
     rep = tmp_path / "rep"
     code, out, _ = run(
-        ["reproduce", "--out", str(rep), "--f-step", "10", "--gamma-step", "0.5", "--quiet"],
+        ["reproduce", "--out", str(rep), "--f-step", "25", "--gamma-step", "1", "--quiet"],
         capsys,
     )
     assert code == 0
