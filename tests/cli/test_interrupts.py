@@ -68,44 +68,75 @@ def _wait_for(proc: subprocess.Popen, cwd: Path, pattern: str, limit: float = 12
     pytest.fail(f"{pattern} never appeared")
 
 
+def _warm_lattice() -> None:
+    """Two cycles of a 4-column lattice through the kernels the ``lattice`` command runs.
+
+    In this process: numba writes (or finds) the on-disk kernel cache the child then loads,
+    without a second interpreter start nor the figures and files a CLI run writes (seconds).
+    """
+    import wetgranular as wg
+    from wetgranular.lattice import LatticeParams
+    from wetgranular.lattice.model import run_lattice
+
+    run = run_lattice(wg.preset("A"), 60.0, 5.0, LatticeParams(size=4), cycles=2)
+    assert run.geo.n_columns > 0
+
+
 #: A tiny run of each command that compiles its kernels, so that the SIGINT lands in the
 #: computation and not in a cold-cache compilation (a fresh clone: minutes under load, and a
 #: Ctrl-C during numba's compilation is only acted on once the compiled call returns).
-WARM = {
-    "lattice": [
-        "lattice",
-        "--f",
-        "60",
-        "--gamma",
-        "5",
-        "--size",
-        "4",
-        "--cycles",
-        "2",
-        "--out",
-        "w",
-        "--quiet",
-    ],  # fmt: skip
-}
+WARM = {"lattice": _warm_lattice}
 
 
-def _warm(command: str, factory) -> None:
-    argv = WARM.get(command)
-    if argv is not None:
-        subprocess.run(
-            [sys.executable, "-m", "wetgranular", *modern_argv(argv)],
-            cwd=factory.mktemp("warm"),
-            capture_output=True,
-            timeout=900,
-            check=True,
-        )
+def _warm(command: str) -> None:
+    warm = WARM.get(command)
+    if warm is not None:
+        warm()
+
+
+#: numba's threading layers (numba/np/ufunc/{tbbpool,omppool,workqueue}*.so): a child maps
+#: one when it launches its first parallel kernel, i.e. once it is inside the computation.
+THREADING_LAYERS = ("tbbpool", "omppool", "workqueue")
+
+
+def _wait_for_kernel(proc: subprocess.Popen, fallback: float, limit: float = 120.0) -> None:
+    """Wait until the child runs a parallel kernel (a threading layer is mapped).
+
+    Where ``/proc/PID/maps`` cannot be read (not Linux), sleep ``fallback`` seconds instead.
+    """
+    maps = Path(f"/proc/{proc.pid}/maps")
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < limit:
+        try:
+            text = maps.read_text()
+        except OSError:
+            if proc.poll() is None:  # no procfs here
+                time.sleep(fallback)
+                return
+            text = ""
+        if any(layer in text for layer in THREADING_LAYERS):
+            return
+        if proc.poll() is not None:
+            out, err = proc.communicate()
+            pytest.fail(f"the command ended (rc {proc.returncode}) before its kernel ran: {err}")
+        time.sleep(0.02)
+    proc.kill()
+    pytest.fail("no parallel kernel ever ran")
 
 
 def interrupt(argv, cwd: Path, ready: str, extra: float = 0.0) -> tuple[int, str, str]:
-    """Start ``argv``, wait for ``ready``, sleep ``extra``, send SIGINT; (rc, stdout, stderr)."""
+    """Start ``argv``, wait for ``ready``, then SIGINT; (rc, stdout, stderr).
+
+    ``extra`` > 0: the command runs a parallel kernel after ``ready``; the signal goes once
+    that kernel runs (``extra`` is the wait where that cannot be seen).  ``extra`` < 0: a
+    plain sleep of ``-extra`` seconds after ``ready`` (a serial kernel leaves no trace).
+    """
     proc = _start(argv, cwd)
     _wait_for(proc, cwd, ready)
-    time.sleep(extra)
+    if extra > 0:
+        _wait_for_kernel(proc, extra)
+    elif extra < 0:
+        time.sleep(-extra)
     proc.send_signal(signal.SIGINT)
     try:
         out, err = proc.communicate(timeout=120)
@@ -116,9 +147,12 @@ def interrupt(argv, cwd: Path, ready: str, extra: float = 0.0) -> tuple[int, str
     return proc.returncode, out, err
 
 
-DIAGRAM = ["diagram", "--f", "20:120:1", "--gamma", "0:30:0.02", "--quiet"]
+#: 51 x 1501 cells: 5 checkpoint blocks of 11 frequencies (diagram.BLOCK_CELLS = 16384 cells),
+#: so the SIGINT sent once block 00001 is done still finds 3 blocks to do.
+DIAGRAM = ["diagram", "--f", "20:120:2", "--gamma", "0:30:0.02", "--quiet"]
 
-# (id, command line, what shows the child is computing, extra wait (s), final names, note)
+# (id, command line, what shows the child is computing, extra wait (s, see interrupt();
+# > 0: a parallel kernel follows), final names, note)
 # note: text the one line must contain after "interrupted: " (None: plain "interrupted")
 CASES = [
     (
@@ -169,7 +203,7 @@ CASES = [
         ["trajectory", "--f", "60", "--gamma", "5", "--cycles", "10000"]
         + ["--csv", "t.csv", "--events", "e.csv", "--out", "t.png"],
         "t.csv.lock",
-        1.0,
+        -1.0,  # serial kernel: a plain wait
         ["t.csv", "e.csv", "t.png"],
         None,
     ),
@@ -191,9 +225,9 @@ CASES = [
     ids=[c[0] for c in CASES],
 )
 def test_ctrl_c_gives_one_line_exit_130_and_leaves_no_output(
-    tmp_path, tmp_path_factory, argv, ready, extra, finals, note
+    tmp_path, argv, ready, extra, finals, note
 ):
-    _warm(argv[0], tmp_path_factory)
+    _warm(argv[0])
     (tmp_path / "keep.txt").write_text("precious\n")
     (tmp_path / "old.nc").write_bytes(b"an older result\n")
     before = _snapshot(tmp_path)
@@ -232,7 +266,7 @@ def test_ctrl_c_sweep_resumes_to_the_same_diagram(tmp_path, capsys, monkeypatch)
     from wetgranular.sweep.diagram import read_dataset
 
     ds = read_dataset(tmp_path / "d.nc")
-    assert dict(ds.sizes) == {"f": 101, "gamma": 1501}
+    assert dict(ds.sizes) == {"f": 51, "gamma": 1501}
 
 
 def test_ctrl_c_while_writing_leaves_none_of_the_outputs(tmp_path, monkeypatch, capsys):

@@ -20,6 +20,7 @@ import pytest
 import wetgranular
 from wetgranular.base.io import PROGRESS_LOGGER, progress_bar
 from wetgranular.base.numba_cache import COMPILE_NOTE, is_cold
+from wetgranular.cli import main
 
 from .conftest import run
 
@@ -77,10 +78,21 @@ STEPPED = [
 ]
 
 
+@pytest.fixture(scope="module")
+def boundaries_input(tmp_path_factory) -> Path:
+    """The diagram ``boundaries`` reads, written once by the CLI for every case."""
+    nc = tmp_path_factory.mktemp("progress") / "b.nc"
+    with pytest.raises(SystemExit) as exc:
+        main(["diagram", "--f", "40:60:5", "--gamma", "0:24:1", "--out", str(nc), "--quiet"])
+    assert exc.value.code == 0
+    return nc
+
+
 @pytest.mark.parametrize(("name", "argv", "line"), STEPPED, ids=[s[0] for s in STEPPED])
-def test_long_commands_say_lines_on_a_pipe_and_nothing_with_quiet(name, argv, line, ws, capsys):
-    code, _, err = run(["diagram", "--f", "40:60:5", "--gamma", "0:24:1", "--out", "b.nc"], capsys)
-    assert code == 0, err
+def test_long_commands_say_lines_on_a_pipe_and_nothing_with_quiet(
+    name, argv, line, ws, capsys, boundaries_input
+):
+    shutil.copy2(boundaries_input, ws / "b.nc")
     code, _, err = run(argv, capsys)
     assert code == 0, err
     assert line in err, err
