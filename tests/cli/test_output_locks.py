@@ -163,12 +163,17 @@ def test_second_writer_is_refused_naming_the_holder(
 
 
 def test_two_diagrams_started_together_one_wins_and_the_file_is_its(tmp_path):
-    """The issue's example: the file was one run's cells with the other's gamma_tilde."""
+    """The issue's example: the file was one run's cells with the other's gamma_tilde.
+
+    Each run holds its lock from before it imports the kernels (about a second) to its
+    file's rename, so a few thousand cells each (different grids, told apart by the file's
+    sizes) keep the two runs overlapping.
+    """
     from wetgranular.sweep.diagram import read_dataset
 
     runs = {
-        "a": ["diagram", "--f", "20:120:2", "--gamma", "0:30:0.05", "--out", "d.nc"],
-        "b": ["diagram", "--f", "30:90:1", "--gamma", "0:20:0.05", "--out", "d.nc"]
+        "a": ["diagram", "--f", "20:120:4", "--gamma", "0:30:0.1", "--out", "d.nc"],
+        "b": ["diagram", "--f", "30:90:2", "--gamma", "0:20:0.1", "--out", "d.nc"]
         + ["--mass", "96g"],
     }
     procs = {k: _start([*v, "--quiet"], tmp_path) for k, v in runs.items()}
@@ -181,7 +186,7 @@ def test_two_diagrams_started_together_one_wins_and_the_file_is_its(tmp_path):
     assert line.startswith("error: out='d.nc' is not allowed: it is being written by pid "), line
     assert str(procs[winner].pid) in line
     ds = read_dataset(tmp_path / "d.nc")
-    want = {"a": {"f": 51, "gamma": 601}, "b": {"f": 61, "gamma": 401}}[winner]
+    want = {"a": {"f": 26, "gamma": 301}, "b": {"f": 31, "gamma": 201}}[winner]
     assert dict(ds.sizes) == want
     import wetgranular as wg
 
