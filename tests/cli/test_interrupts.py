@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -219,19 +220,37 @@ CASES = [
 ]
 
 
+def _interrupted(argv, cwd: Path, ready: str, extra: float) -> tuple[dict, int, str]:
+    """Files that must survive in ``cwd``, then :func:`interrupt`: (their snapshot, rc, err)."""
+    (cwd / "keep.txt").write_text("precious\n")
+    (cwd / "old.nc").write_bytes(b"an older result\n")
+    before = _snapshot(cwd)
+    rc, _out, err = interrupt(argv, cwd, ready, extra)
+    return before, rc, err
+
+
+@pytest.fixture(scope="module")
+def interrupted_sweep(tmp_path_factory) -> tuple[Path, dict, int, str]:
+    """The diagram-nc case, interrupted once: its case checks the Ctrl-C contract on it and
+    the resume test resumes a copy of what it kept (one child run instead of two)."""
+    _id, argv, ready, extra, *_ = CASES[0]
+    cwd = tmp_path_factory.mktemp("interrupted-sweep")
+    return (cwd, *_interrupted(argv, cwd, ready, extra))
+
+
 @pytest.mark.parametrize(
     ("argv", "ready", "extra", "finals", "note"),
     [c[1:] for c in CASES],
     ids=[c[0] for c in CASES],
 )
 def test_ctrl_c_gives_one_line_exit_130_and_leaves_no_output(
-    tmp_path, argv, ready, extra, finals, note
+    tmp_path, request, argv, ready, extra, finals, note
 ):
-    _warm(argv[0])
-    (tmp_path / "keep.txt").write_text("precious\n")
-    (tmp_path / "old.nc").write_bytes(b"an older result\n")
-    before = _snapshot(tmp_path)
-    rc, _out, err = interrupt(argv, tmp_path, ready, extra)
+    if argv == CASES[0][1]:  # diagram-nc: the run the resume test shares
+        tmp_path, before, rc, err = request.getfixturevalue("interrupted_sweep")
+    else:
+        _warm(argv[0])
+        before, rc, err = _interrupted(argv, tmp_path, ready, extra)
     lines = [x for x in err.splitlines() if x.strip()]
     assert rc == 130, err
     assert len(lines) == 1, err
@@ -251,18 +270,21 @@ def test_ctrl_c_gives_one_line_exit_130_and_leaves_no_output(
         assert sorted(after) == sorted(before), sorted(set(after) - set(before))
 
 
-def test_ctrl_c_sweep_resumes_to_the_same_diagram(tmp_path, capsys, monkeypatch):
+def test_ctrl_c_sweep_resumes_to_the_same_diagram(
+    tmp_path, capsys, monkeypatch, interrupted_sweep
+):
     """The blocks an interrupted sweep kept are used by --resume (the checkpoint survives)."""
-    argv = [*DIAGRAM, "--out", "d.nc"]
-    rc, _out, err = interrupt(argv, tmp_path, ".d.nc.partial/done/00001")
+    shared, before, rc, err = interrupted_sweep
     assert rc == 130, err
+    shutil.copytree(shared, tmp_path, dirs_exist_ok=True)  # the shared run stays as it was
     kept = sorted(os.listdir(tmp_path / ".d.nc.partial" / "done"))
     assert len(kept) >= 2
     monkeypatch.chdir(tmp_path)
     with pytest.raises(SystemExit) as exc:
-        main([*argv, "--resume"])
+        main([*DIAGRAM, "--out", "d.nc", "--resume"])  # the figure is not part of a sweep
     assert exc.value.code == 0, capsys.readouterr().err
-    assert sorted(os.listdir(tmp_path)) == ["d.nc"]
+    assert sorted(os.listdir(tmp_path)) == sorted(["d.nc", *before])
+    assert {k: v for k, v in _snapshot(tmp_path).items() if k in before} == before
     from wetgranular.sweep.diagram import read_dataset
 
     ds = read_dataset(tmp_path / "d.nc")
