@@ -142,18 +142,7 @@ def test_class12_outputs_get_the_umask_mode(ws, cli, umask027, argv):
 
 @pytest.mark.slow
 def test_class12_calibrate_preset_mode(ws, cli, umask027):
-    """calibrate --write-preset (the TOML was 0600)."""
-    import numpy as np
-
-    import wetgranular as wg
-    from wetgranular.calibration import model_edge
-
-    p = wg.preset("A")
-    rows = []
-    for f in (40.0, 80.0):
-        g = float(np.ravel(model_edge(p, f, 1, "upper", 8.5))[0])
-        rows.append(f"{f},{g:.5f},1,upper")
-    (ws / "edges.csv").write_text("f_Hz,gamma,periodicity,edge\n" + "\n".join(rows) + "\n")
-    code, _, err = cli(["calibrate", "edges.csv", "--write-preset", "fit.toml"])
+    """calibrate --write-preset (the TOML was 0600), fitted to the workspace's edges."""
+    code, _, err = cli(["calibrate", "in/edges.csv", "--write-preset", "fit.toml"])
     assert code == 0, err
     assert stat.S_IMODE(os.stat(ws / "fit.toml").st_mode) == 0o640
