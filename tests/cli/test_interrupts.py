@@ -9,7 +9,8 @@ traceback, nothing under a final name, pre-existing files byte-identical, no loc
 
 Each command runs as a child whose SIGINT is at its default (a child started from a
 background job inherits it ignored), is caught in its long computation (a checkpoint block
-or a result file on disk, or its lock file plus a moment) and gets SIGINT.  The first run
+or a result file on disk; or its lock file, then its first parallel kernel seen through the
+numba threading layer it maps, or a moment for a serial one) and gets SIGINT.  The first run
 of a command may still be compiling a kernel then, where llvmlite swallows the interrupt in a
 ctypes callback: the run must still stop before any output appears.
 """
