@@ -9,7 +9,8 @@ traceback, nothing under a final name, pre-existing files byte-identical, no loc
 
 Each command runs as a child whose SIGINT is at its default (a child started from a
 background job inherits it ignored), is caught in its long computation (a checkpoint block
-or a result file on disk, or its lock file plus a moment) and gets SIGINT.  The first run
+or a result file on disk; or its lock file, then its first parallel kernel seen through the
+numba threading layer it maps, or a moment for a serial one) and gets SIGINT.  The first run
 of a command may still be compiling a kernel then, where llvmlite swallows the interrupt in a
 ctypes callback: the run must still stop before any output appears.
 """
@@ -18,6 +19,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -68,44 +70,75 @@ def _wait_for(proc: subprocess.Popen, cwd: Path, pattern: str, limit: float = 12
     pytest.fail(f"{pattern} never appeared")
 
 
+def _warm_lattice() -> None:
+    """Two cycles of a 4-column lattice through the kernels the ``lattice`` command runs.
+
+    In this process: numba writes (or finds) the on-disk kernel cache the child then loads,
+    without a second interpreter start nor the figures and files a CLI run writes (seconds).
+    """
+    import wetgranular as wg
+    from wetgranular.lattice import LatticeParams
+    from wetgranular.lattice.model import run_lattice
+
+    run = run_lattice(wg.preset("A"), 60.0, 5.0, LatticeParams(size=4), cycles=2)
+    assert run.geo.n_columns > 0
+
+
 #: A tiny run of each command that compiles its kernels, so that the SIGINT lands in the
 #: computation and not in a cold-cache compilation (a fresh clone: minutes under load, and a
 #: Ctrl-C during numba's compilation is only acted on once the compiled call returns).
-WARM = {
-    "lattice": [
-        "lattice",
-        "--f",
-        "60",
-        "--gamma",
-        "5",
-        "--size",
-        "4",
-        "--cycles",
-        "2",
-        "--out",
-        "w",
-        "--quiet",
-    ],  # fmt: skip
-}
+WARM = {"lattice": _warm_lattice}
 
 
-def _warm(command: str, factory) -> None:
-    argv = WARM.get(command)
-    if argv is not None:
-        subprocess.run(
-            [sys.executable, "-m", "wetgranular", *modern_argv(argv)],
-            cwd=factory.mktemp("warm"),
-            capture_output=True,
-            timeout=900,
-            check=True,
-        )
+def _warm(command: str) -> None:
+    warm = WARM.get(command)
+    if warm is not None:
+        warm()
+
+
+#: numba's threading layers (numba/np/ufunc/{tbbpool,omppool,workqueue}*.so): a child maps
+#: one when it launches its first parallel kernel, i.e. once it is inside the computation.
+THREADING_LAYERS = ("tbbpool", "omppool", "workqueue")
+
+
+def _wait_for_kernel(proc: subprocess.Popen, fallback: float, limit: float = 120.0) -> None:
+    """Wait until the child runs a parallel kernel (a threading layer is mapped).
+
+    Where ``/proc/PID/maps`` cannot be read (not Linux), sleep ``fallback`` seconds instead.
+    """
+    maps = Path(f"/proc/{proc.pid}/maps")
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < limit:
+        try:
+            text = maps.read_text()
+        except OSError:
+            if proc.poll() is None:  # no procfs here
+                time.sleep(fallback)
+                return
+            text = ""
+        if any(layer in text for layer in THREADING_LAYERS):
+            return
+        if proc.poll() is not None:
+            out, err = proc.communicate()
+            pytest.fail(f"the command ended (rc {proc.returncode}) before its kernel ran: {err}")
+        time.sleep(0.02)
+    proc.kill()
+    pytest.fail("no parallel kernel ever ran")
 
 
 def interrupt(argv, cwd: Path, ready: str, extra: float = 0.0) -> tuple[int, str, str]:
-    """Start ``argv``, wait for ``ready``, sleep ``extra``, send SIGINT; (rc, stdout, stderr)."""
+    """Start ``argv``, wait for ``ready``, then SIGINT; (rc, stdout, stderr).
+
+    ``extra`` > 0: the command runs a parallel kernel after ``ready``; the signal goes once
+    that kernel runs (``extra`` is the wait where that cannot be seen).  ``extra`` < 0: a
+    plain sleep of ``-extra`` seconds after ``ready`` (a serial kernel leaves no trace).
+    """
     proc = _start(argv, cwd)
     _wait_for(proc, cwd, ready)
-    time.sleep(extra)
+    if extra > 0:
+        _wait_for_kernel(proc, extra)
+    elif extra < 0:
+        time.sleep(-extra)
     proc.send_signal(signal.SIGINT)
     try:
         out, err = proc.communicate(timeout=120)
@@ -116,9 +149,12 @@ def interrupt(argv, cwd: Path, ready: str, extra: float = 0.0) -> tuple[int, str
     return proc.returncode, out, err
 
 
-DIAGRAM = ["diagram", "--f", "20:120:1", "--gamma", "0:30:0.02", "--quiet"]
+#: 51 x 1501 cells: 5 checkpoint blocks of 11 frequencies (diagram.BLOCK_CELLS = 16384 cells),
+#: so the SIGINT sent once block 00001 is done still finds 3 blocks to do.
+DIAGRAM = ["diagram", "--f", "20:120:2", "--gamma", "0:30:0.02", "--quiet"]
 
-# (id, command line, what shows the child is computing, extra wait (s), final names, note)
+# (id, command line, what shows the child is computing, extra wait (s, see interrupt();
+# > 0: a parallel kernel follows), final names, note)
 # note: text the one line must contain after "interrupted: " (None: plain "interrupted")
 CASES = [
     (
@@ -169,7 +205,7 @@ CASES = [
         ["trajectory", "--f", "60", "--gamma", "5", "--cycles", "10000"]
         + ["--csv", "t.csv", "--events", "e.csv", "--out", "t.png"],
         "t.csv.lock",
-        1.0,
+        -1.0,  # serial kernel: a plain wait
         ["t.csv", "e.csv", "t.png"],
         None,
     ),
@@ -185,19 +221,37 @@ CASES = [
 ]
 
 
+def _interrupted(argv, cwd: Path, ready: str, extra: float) -> tuple[dict, int, str]:
+    """Files that must survive in ``cwd``, then :func:`interrupt`: (their snapshot, rc, err)."""
+    (cwd / "keep.txt").write_text("precious\n")
+    (cwd / "old.nc").write_bytes(b"an older result\n")
+    before = _snapshot(cwd)
+    rc, _out, err = interrupt(argv, cwd, ready, extra)
+    return before, rc, err
+
+
+@pytest.fixture(scope="module")
+def interrupted_sweep(tmp_path_factory) -> tuple[Path, dict, int, str]:
+    """The diagram-nc case, interrupted once: its case checks the Ctrl-C contract on it and
+    the resume test resumes a copy of what it kept (one child run instead of two)."""
+    _id, argv, ready, extra, *_ = CASES[0]
+    cwd = tmp_path_factory.mktemp("interrupted-sweep")
+    return (cwd, *_interrupted(argv, cwd, ready, extra))
+
+
 @pytest.mark.parametrize(
     ("argv", "ready", "extra", "finals", "note"),
     [c[1:] for c in CASES],
     ids=[c[0] for c in CASES],
 )
 def test_ctrl_c_gives_one_line_exit_130_and_leaves_no_output(
-    tmp_path, tmp_path_factory, argv, ready, extra, finals, note
+    tmp_path, request, argv, ready, extra, finals, note
 ):
-    _warm(argv[0], tmp_path_factory)
-    (tmp_path / "keep.txt").write_text("precious\n")
-    (tmp_path / "old.nc").write_bytes(b"an older result\n")
-    before = _snapshot(tmp_path)
-    rc, _out, err = interrupt(argv, tmp_path, ready, extra)
+    if argv == CASES[0][1]:  # diagram-nc: the run the resume test shares
+        tmp_path, before, rc, err = request.getfixturevalue("interrupted_sweep")
+    else:
+        _warm(argv[0])
+        before, rc, err = _interrupted(argv, tmp_path, ready, extra)
     lines = [x for x in err.splitlines() if x.strip()]
     assert rc == 130, err
     assert len(lines) == 1, err
@@ -217,22 +271,25 @@ def test_ctrl_c_gives_one_line_exit_130_and_leaves_no_output(
         assert sorted(after) == sorted(before), sorted(set(after) - set(before))
 
 
-def test_ctrl_c_sweep_resumes_to_the_same_diagram(tmp_path, capsys, monkeypatch):
+def test_ctrl_c_sweep_resumes_to_the_same_diagram(
+    tmp_path, capsys, monkeypatch, interrupted_sweep
+):
     """The blocks an interrupted sweep kept are used by --resume (the checkpoint survives)."""
-    argv = [*DIAGRAM, "--out", "d.nc"]
-    rc, _out, err = interrupt(argv, tmp_path, ".d.nc.partial/done/00001")
+    shared, before, rc, err = interrupted_sweep
     assert rc == 130, err
+    shutil.copytree(shared, tmp_path, dirs_exist_ok=True)  # the shared run stays as it was
     kept = sorted(os.listdir(tmp_path / ".d.nc.partial" / "done"))
     assert len(kept) >= 2
     monkeypatch.chdir(tmp_path)
     with pytest.raises(SystemExit) as exc:
-        main([*argv, "--resume"])
+        main([*DIAGRAM, "--out", "d.nc", "--resume"])  # the figure is not part of a sweep
     assert exc.value.code == 0, capsys.readouterr().err
-    assert sorted(os.listdir(tmp_path)) == ["d.nc"]
+    assert sorted(os.listdir(tmp_path)) == sorted(["d.nc", *before])
+    assert {k: v for k, v in _snapshot(tmp_path).items() if k in before} == before
     from wetgranular.sweep.diagram import read_dataset
 
     ds = read_dataset(tmp_path / "d.nc")
-    assert dict(ds.sizes) == {"f": 101, "gamma": 1501}
+    assert dict(ds.sizes) == {"f": 51, "gamma": 1501}
 
 
 def test_ctrl_c_while_writing_leaves_none_of_the_outputs(tmp_path, monkeypatch, capsys):
