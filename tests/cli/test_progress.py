@@ -141,6 +141,25 @@ def _cli(src: Path, *args: str, jit: bool = True) -> subprocess.CompletedProcess
     )
 
 
+def test_a_command_refused_on_a_cold_cache_says_one_line(tmp_path):
+    """Regression: the compile note came at the kernels' import, before the refusal (2 lines).
+
+    Its class: every command refused before it computes, on a cold cache, says its one
+    line only; the note waits for numba's first compile (none happens here).
+    """
+    src = _fresh_copy(tmp_path)
+    for argv in (
+        ("trajectory", "--f", "60", "--gamma", "20", "--figure", str(tmp_path / "no" / "t.png")),
+        ("diagram", "--f", "60", "--gamma", "10:20:5", "--out", str(tmp_path / "no" / "d.nc")),
+        ("bifurcation", "--f", "60", "--gamma", "30:10:1"),
+    ):
+        got = _cli(src, *argv)
+        lines = got.stderr.strip().splitlines()
+        assert got.returncode == 2, (argv, got.stderr)
+        assert len(lines) == 1, (argv, got.stderr)
+        assert lines[0].startswith("error: "), got.stderr
+
+
 def test_the_first_compile_is_announced_once_and_only_on_a_cold_cache(tmp_path):
     src = _fresh_copy(tmp_path)
     point = _cli(src, "point", "--f", "60", "--gamma", "20")  # interpreted: nothing compiles

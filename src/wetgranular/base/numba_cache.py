@@ -71,10 +71,10 @@ def is_cold(package_dir: Path, removed: int = 0) -> bool:
 
 
 class _SayBeforeCompiling:
-    """Import hook: log :data:`COMPILE_NOTE` once the first kernel module is imported.
+    """Import hook: say :data:`COMPILE_NOTE` at the first kernel compile.
 
-    That is ``wetgranular.core._jit``, after which the first kernel compiles; nothing is
-    said when the kernels run interpreted.
+    Armed once ``wetgranular.core._jit`` is imported (on a cold cache); nothing is said when
+    the kernels run interpreted or nothing compiles (a command refused before it computes).
     """
 
     name = "wetgranular.core._jit"
@@ -95,10 +95,32 @@ class _SayBeforeCompiling:
         def exec_module(module):
             run(module)
             if not (getattr(module, "INTERPRETED", False) or module.JIT_DISABLED):
-                logging.getLogger(PROGRESS_LOGGER).info(COMPILE_NOTE)
+                _say_at_first_compile()
 
         spec.loader.exec_module = exec_module  # type: ignore[method-assign]
         return spec
+
+
+def _say_at_first_compile() -> None:
+    """Log :data:`COMPILE_NOTE` when numba starts its first compile in this process.
+
+    numba's ``numba:compile`` event starts only on a cache miss, so a run that loads every
+    kernel from the cache, or a command refused before it computes, says nothing.
+    """
+    from numba.core import event
+
+    class _Note(event.Listener):
+        said = False
+
+        def on_start(self, event):  # noqa: ARG002 - numba's API
+            if not self.said:
+                self.said = True
+                logging.getLogger(PROGRESS_LOGGER).info(COMPILE_NOTE)
+
+        def on_end(self, event):
+            pass
+
+    event.register("numba:compile", _Note())
 
 
 def say_before_compiling() -> None:
