@@ -227,15 +227,23 @@ def test_stale_lock_of_a_killed_run_is_cleared(tmp_path, monkeypatch, capsys, co
     assert sorted(os.listdir(tmp_path)) == ["d.nc"]
 
 
-def _hold(lock: Path, info: str) -> subprocess.Popen:
-    """A process that holds the flock of ``lock`` with ``info`` written in it."""
+def _hold(lock: Path, info: str, delay: float = 0.0) -> subprocess.Popen:
+    """A process that holds the flock of ``lock`` with ``info`` written in it.
+
+    With ``delay`` it says ready once it holds the flock and writes ``info`` ``delay`` s
+    later (the moment between a holder's flock and its details).
+    """
     code = textwrap.dedent(
         f"""
         import fcntl, os, sys, time
         fd = os.open({str(lock)!r}, os.O_RDWR | os.O_CREAT, 0o644)
         fcntl.flock(fd, fcntl.LOCK_EX)
+        if {delay!r}:
+            print("ready", flush=True)
+            time.sleep({delay!r})
         os.write(fd, {info.encode()!r})
-        print("ready", flush=True)
+        if not {delay!r}:
+            print("ready", flush=True)
         time.sleep(120)
         """
     )
@@ -265,6 +273,22 @@ def test_lock_of_a_live_holder_on_another_host_is_respected(tmp_path, monkeypatc
         assert code == 2, err
         assert "being written by pid 4242 on elsewhere (wetgranular diagram" in err
         assert sorted(os.listdir(tmp_path)) == ["d.nc.lock"]
+    finally:
+        holder.kill()
+        holder.wait()
+
+
+def test_a_holder_refused_before_it_wrote_its_details_is_still_named(
+    tmp_path, monkeypatch, capsys
+):
+    """Regression (flaky under load): a second writer refused between the holder's flock and
+    its details read an empty lock file and said "another process" instead of the pid."""
+    holder = _hold(tmp_path / "d.nc.lock", _holder_info(4243, host="elsewhere"), delay=0.2)
+    try:
+        monkeypatch.chdir(tmp_path)
+        code, _out, err = run(SMALL, capsys)
+        assert code == 2, err
+        assert "being written by pid 4243 on elsewhere (wetgranular diagram" in err
     finally:
         holder.kill()
         holder.wait()

@@ -679,6 +679,20 @@ def _read_holder(path: Path) -> dict | None:
     return info if isinstance(info, dict) else None
 
 
+def _read_holder_soon(path: Path, wait: float = 0.5) -> dict | None:
+    """The holder's details, re-read for up to ``wait`` s while the file holds none.
+
+    A holder writes them just after it takes the flock (``on_acquired`` truncates, then
+    writes): a writer refused in between read an empty file and named "another process".
+    """
+    import time
+
+    deadline = time.monotonic() + wait
+    while (info := _read_holder(path)) is None and time.monotonic() < deadline:
+        time.sleep(0.01)
+    return info
+
+
 def _pid_of(info: dict | None) -> int | None:
     pid = (info or {}).get("pid")
     return pid if isinstance(pid, int) and not isinstance(pid, bool) and pid > 0 else None
@@ -793,7 +807,7 @@ def _acquire(lf: Path, p: Path, name: str, shown: str, folder: bool) -> _Held | 
         except _Replaced:
             continue
         except filelock.Timeout:
-            info = _read_holder(lf)
+            info = _read_holder_soon(lf)
             if not broken and _dead_here(info):
                 # its holder is gone but a child it forked still holds the flock: break it
                 log.info("removing the lock %s of pid %s, which no longer runs", lf, info["pid"])
