@@ -27,6 +27,7 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from scipy.integrate import solve_ivp
 
 import wetgranular as wg
 from wetgranular.core.bounce import (
@@ -40,10 +41,14 @@ from wetgranular.core.bounce import (
     STATE_CODES,
     STUCK,
     classify_from,
+    classify_own_c,
     simulate_events_from,
 )
-from wetgranular.core.record import K_PERIOD
+from wetgranular.core.drive import head
+from wetgranular.core.record import K_AMP, K_PERIOD
+from wetgranular.model.formulae import willett_force_factor
 from wetgranular.model.point import kernel_args
+from wetgranular.model.reference import reference_periodicity
 
 TWO_PI = 2.0 * math.pi
 #: Longest period (cycles) the oracle looks for.
@@ -283,7 +288,14 @@ def test_point_labels_agree_with_the_long_simulation(pt):
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(point)
 def test_no_detachment_means_no_phase_leaves(pt):
-    """``no_detachment``: from rest at any phase of the drive, the layer never flies."""
+    """``no_detachment``: from rest at any phase of the drive, the orbit reached never flies.
+
+    The oracle reads the motion from each of 24 rest phases off a long simulation.  A flight
+    that is a transient (a rest start between a failed rupture's end and a window start the
+    orbit from phase 0 never tries, which lands back in the held cycle: the review's 74 Hz
+    point below) is not an orbit that flies; the old check (no flight at all in 8 cycles from
+    each phase) failed on such draws.
+    """
     f, gamma, ts, rupture, preset = pt
     p = wg.preset(preset, drive=_drive(ts), rupture=rupture)
     K, ok = kernel_args(p, f, gamma)
@@ -296,7 +308,8 @@ def test_no_detachment_means_no_phase_leaves(pt):
     P = k[K_PERIOD]
     for phase in np.linspace(0.0, P, 24, endpoint=False):
         kinds, _ = _events(k, (STUCK, 0, phase, 0.0, 0.0), cycles=8)
-        assert not np.any(kinds == EV_FLIGHT), phase
+        if np.any(kinds == EV_FLIGHT):  # a flight: only a transient may it be
+            assert oracle(k, (STUCK, 0, phase, 0.0, 0.0))[0] == "no_detachment", phase
 
 
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -425,3 +438,186 @@ def test_labels_with_restitution_agree_with_the_oracle(rupture):
         k = _record(p, f, gamma)
         seen.add(_check(k, classify_from(k, STUCK, 0, 0.0, 0.0, 0.0)))
     assert seen & {"sticking", "periodic"}, seen
+
+
+# ------------------------ no_detachment with several bottom windows per period (review)
+#
+# ``no_detachment`` on drives with several bottom release windows per period (review defect).
+#
+# A hypothesis draw of ``test_label_oracle.test_no_detachment_means_no_phase_leaves`` failed:
+# preset A, Willett rupture, f = 74 Hz, Gamma = 13, drive ``3:0.5:49deg``.  From rest at phase
+# 0 every rupture fails, and the failure begun at the window start 6.216 outlasts the start
+# 1.941 of the next window, so the orbit from phase 0 never tries a rupture there.  From rest
+# at 0.2618 the first rupture fails early, the one from 1.941 reaches s_c (flight at 2.934),
+# and the layer lands, sticks and falls into the very cycle of failed ruptures of phase 0: one
+# transient flight, then held on the bottom for ever.
+#
+# The kernel and the reference now try the rupture from rest at every bottom window start of
+# the period before they say ``no_detachment`` and take the label of the first start that
+# leaves for good (``core.bounce._classify_checked``).  The rupture from a window's start
+# dominates every rest start later in that window (the excess acceleration is >= 0 there and
+# the bridge pull decreases with the gap), and a rest start outside the windows waits for the
+# next start: so "some rest phase leaves" is "some window start leaves".  The labels are the
+# attractor's (the events of its period, model.md section 4), so a point whose only flights
+# are transients stays ``no_detachment``.
+#
+# The oracle here does not share the kernel's rule: window starts by dense sampling of the
+# wall acceleration, the rupture ODE by SciPy (``solve_ivp`` with events at s = 0 and s_c),
+# and the asymptotic motion read off a long simulation by ``test_label_oracle.oracle``.
+
+
+def _setup(preset, drive, f, gamma):
+    p = wg.preset(preset, drive=drive, rupture="willett")
+    K, ok = kernel_args(p, f, gamma)
+    return p, K[0], bool(ok[0])
+
+
+def _accel(p, k, tau):
+    """Wall acceleration z''/g at phases ``tau`` (numpy, from the parameters' drive terms)."""
+    total = np.sin(tau)
+    for q, r, ph in p.drive_terms:
+        total = total + r * float(q) ** 2 * np.sin(float(q) * tau + ph)
+    return -k[K_AMP] * total
+
+
+def _window_starts(p, k):
+    """Bottom window starts (z'' <= -(n + 1)) in [0, P) by dense sampling and bisection."""
+    P = k[K_PERIOD]
+    tau = np.linspace(0.0, P, 20001)
+    inside = _accel(p, k, tau) <= -(p.n + 1.0)
+    out = []
+    for i in np.nonzero(~inside[:-1] & inside[1:])[0]:
+        a, b = tau[i], tau[i + 1]
+        for _ in range(60):
+            m = 0.5 * (a + b)
+            if _accel(p, k, m) <= -(p.n + 1.0):
+                b = m
+            else:
+                a = m
+        out.append(b)
+    return out
+
+
+def _flies(p, f, k, t0):
+    """Rupture from rest on the bottom at ``t0``: s'' = -1 - z''/g - n phi(s), SciPy."""
+    unit = p.gravity / (TWO_PI * f) ** 2
+    sc = p.s_c / unit
+    r = p.bead_diameter / 2.0
+
+    def rhs(t, y):
+        phi = willett_force_factor(max(y[0], 0.0) * unit, p.V_b, r)
+        return [y[1], -1.0 - _accel(p, k, t) - p.n * phi]
+
+    def reached(t, y):
+        return y[0] - sc
+
+    def closed(t, y):
+        return y[0]
+
+    reached.terminal, reached.direction = True, 1.0
+    closed.terminal, closed.direction = True, -1.0
+    # t0 is on the inside of the window's edge: s'' >= 0 at the start, s grows from 0
+    sol = solve_ivp(
+        rhs, (t0, t0 + 2.0 * TWO_PI), [0.0, 0.0], method="LSODA",
+        rtol=1e-10, atol=1e-14, events=(reached, closed),
+    )  # fmt: skip
+    return sol.t_events[0].size > 0
+
+
+def _held_from(k, phase):
+    """The oracle's reading of the motion from rest at ``phase``: no flight in its period."""
+    return oracle(k, (STUCK, 0, phase, 0.0, 0.0))[0] == "no_detachment"
+
+
+def test_no_detachment_is_not_said_when_a_later_window_start_flies():
+    """A start that leaves for good exists: from phase 0 held, from rest at 7.382 sticking.
+
+    Preset B, 119.731 Hz, Gamma 29.0959, drive ``3:0.330:174.8deg,1/2:0.220:4.4deg`` (period
+    4 pi, six bottom windows; found by a random search of 100000 points, the only one): the
+    orbit from phase 0 cycles through failed ruptures and was labelled ``no_detachment``.
+    """
+    f, gamma = 119.731, 29.0959
+    p, k, ok = _setup("B", "3:0.330:174.8deg,1/2:0.220:4.4deg", f, gamma)
+    assert ok
+    starts = _window_starts(p, k)
+    assert len(starts) == 6
+    flying = [t for t in starts if _flies(p, f, k, t)]
+    assert len(flying) == 2
+    assert abs(flying[0] - 1.0922) < 1e-3
+    assert abs(flying[1] - 7.3822) < 1e-3
+    # the motion from phase 0 itself is held (its own attractor, as basins counts it) ...
+    own = classify_own_c(head(k), k, np.int64(STUCK), np.int64(0), 0.0, 0.0, 0.0)
+    assert STATE_CODES[own[0]] == "no_detachment"
+    assert _held_from(k, 0.0)
+    # ... the flight from the first flying start is a transient, the second leaves for good:
+    # the point is labelled by that start, as the oracle reads it
+    assert _held_from(k, flying[0])
+    assert not _held_from(k, flying[1])
+    r = classify_from(k, STUCK, 0, 0.0, 0.0, 0.0)
+    assert (STATE_CODES[r[0]], r[1], r[2], bool(r[3])) == ("sticking", 2, 2, False)
+    assert _check(k, r) == "sticking"
+    ref = reference_periodicity(p, f, gamma)
+    assert (ref["state"], ref["stick_period"], ref["lid_contact"]) == ("sticking", 2, False)
+    assert wg.periodicity(p, f, gamma).state == "sticking"
+
+
+def test_a_transient_flight_from_a_later_window_start_is_no_detachment():
+    """The reported point: a window start flies, but only once: every rest start ends held."""
+    p, k, ok = _setup("A", "3:0.5:49deg", 74.0, 13.0)
+    assert ok
+    starts = _window_starts(p, k)
+    assert len(starts) == 3
+    flying = [t for t in starts if _flies(p, 74.0, k, t)]
+    assert len(flying) == 1
+    assert abs(flying[0] - 1.941) < 1e-3
+    # from rest at 0.2618 (outside the windows) the layer flies once, at 2.934 ...
+    kinds, taus = _events(k, (STUCK, 0, 0.2618, 0.0, 0.0), cycles=200)
+    fl = taus[kinds == EV_FLIGHT]
+    assert fl.size == 1
+    assert abs(fl[0] - 2.934) < 1e-3
+    # ... and, like every rest start, ends held on the bottom: the label is no_detachment
+    for phase in np.linspace(0.0, k[K_PERIOD], 24, endpoint=False):
+        assert _held_from(k, phase), phase
+    r = classify_from(k, STUCK, 0, 0.0, 0.0, 0.0)
+    assert STATE_CODES[r[0]] == "no_detachment"
+    assert reference_periodicity(p, 74.0, 13.0)["state"] == "no_detachment"
+
+
+multi = st.tuples(
+    st.floats(20.0, 120.0),
+    st.floats(7.0, 16.0),
+    st.sampled_from(["2", "3"]),
+    st.floats(0.4, 0.6),
+    st.floats(0.0, 359.9),
+    st.sampled_from(["A", "B"]),
+)
+
+
+@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(multi)
+def test_no_detachment_iff_no_window_start_leaves_for_good(pt):
+    """Random multi-window drives: the labels against SciPy ruptures from every window start.
+
+    Every window start fails (SciPy) => ``no_detachment`` (kernel and reference); a label
+    other than ``no_detachment`` => some window start flies; ``no_detachment`` with a
+    window start that flies => the motion from rest there ends held (the oracle).
+    """
+    f, gamma, q, r, ph, preset = pt
+    drive = f"{q}:{r:.3f}:{ph:.1f}deg"
+    p, k, ok = _setup(preset, drive, f, gamma)
+    if not ok:
+        return
+    starts = _window_starts(p, k)
+    if len(starts) < 2:
+        return
+    flying = [t for t in starts if _flies(p, f, k, t)]
+    state = STATE_CODES[classify_from(k, STUCK, 0, 0.0, 0.0, 0.0)[0]]
+    if state == "unresolved":
+        return
+    if not flying:
+        assert state == "no_detachment"
+        assert reference_periodicity(p, f, gamma)["state"] == "no_detachment"
+    elif state == "no_detachment":
+        assert reference_periodicity(p, f, gamma)["state"] == "no_detachment"
+        for t in flying:
+            assert _held_from(k, t), t

@@ -51,7 +51,20 @@ from .drive import (
 from .flight import first_impact_c
 from .impact import chatter_end, floquet_log, rebound, restitution_c, restitutive
 from .laws import DRIVE_SINE
-from .record import K_AMP, K_CAP, K_DRIVE, K_GAMMA, K_L, K_N, K_PERIOD, K_RECTOL, K_RTOL, K_SINFL
+from .record import (
+    K_AMP,
+    K_CAP,
+    K_DRIVE,
+    K_GAMMA,
+    K_L,
+    K_N,
+    K_NWIN_B,
+    K_PERIOD,
+    K_RECTOL,
+    K_RTOL,
+    K_SINFL,
+    K_WIN_B,
+)
 from .rupture import rupture_c
 
 __all__ = [
@@ -61,6 +74,7 @@ __all__ = [
     "simulate_events_from",
     "simulate_events_c",
     "classify_obs_c",
+    "classify_own_c",
     "step_u_c",
     "N_OBS",
     "CHAOS_CYCLES",
@@ -576,8 +590,65 @@ def classify_from_c(k, kt, mode, wall, tau, z, v):
 
 
 @jit
+def classify_own_c(k, kt, mode, wall, tau, z, v):
+    """:func:`classify_from_c` without the retry from the other window starts.
+
+    The attractor reached from this very start, also when it is a rest start on the bottom
+    that is held there while another window start leaves (:func:`_classify_checked`): the
+    label of one start of ``core.orbits.basins``, not of the point.
+    """
+    return _classify_own(k, kt, mode, wall, tau, z, v, None)
+
+
+@jit
 def _classify_checked(k, kt, mode, wall, tau, z, v, acc):
-    """:func:`classify_from_c` with the observables' array ``acc`` (None: none, pruned)."""
+    """:func:`classify_from_c` with the observables' array ``acc`` (None: none, pruned).
+
+    A start from rest on the bottom (``STUCK``, wall 0) labelled ``no_detachment`` on a drive
+    with more than one bottom release window per period is tried again from rest at each
+    bottom window start of the period, in phase order (:func:`_from_leaving_start`): the
+    first rupture of the start may fail and outlast the next window's start, so that the
+    orbit from phase 0 never tries a rupture from there while a rest start just before it
+    does.  Window starts are the only starts to try: inside a window the excess acceleration
+    is >= 0 and the bridge pull decreases with the gap, so the rupture from a window's start
+    dominates every rest start later in the same window, and a rest start outside the
+    windows waits for the next start.  A sine (``kt`` None) has one window per period:
+    pruned at compile time.
+    """
+    r = _classify_own(k, kt, mode, wall, tau, z, v, acc)
+    if kt is None:
+        return r
+    if r[0] == NO_DETACHMENT and mode == STUCK and wall == 0 and kt[K_NWIN_B] > 1.0:
+        return _from_leaving_start(k, kt, r, acc)
+    return r
+
+
+@jit
+def _from_leaving_start(k, kt, r, acc):
+    """The label from rest at the first bottom window start (in phase order) that leaves.
+
+    A start leaves when its rupture from rest reaches s_c; its orbit is classified from
+    there, and the first whose label is not ``no_detachment`` is returned (a flight from a
+    window start can be a transient that ends held on the bottom again: the attractor has
+    no flight then, and the next leaving start is tried).  ``r`` (the label from the
+    original start) when none leaves for good.
+    """
+    m = int(kt[K_NWIN_B])
+    for i in range(m):
+        t0 = kt[K_WIN_B + 2 * i]
+        if integrates(k):
+            status, _, _, _ = rupture_c(1.0, t0, k, kt, 0.0)
+            if status != 1:
+                continue
+        r2 = _classify_own(k, kt, np.int64(STUCK), np.int64(0), t0, 0.0, 0.0, acc)
+        if r2[0] != NO_DETACHMENT:
+            return r2
+    return r
+
+
+@jit
+def _classify_own(k, kt, mode, wall, tau, z, v, acc):
+    """The label from this start: :func:`_classify_from_c` and the tolerance check."""
     r = _classify_from_c(k, kt, mode, wall, tau, z, v, acc)
     s = r[0]
     if (s == STICKING or s == PERIODIC) and r[2] > LONG_PERIOD:

@@ -55,6 +55,7 @@ from .bounce import (
     classify_from,
     classify_from_c,
     classify_obs_c,
+    classify_own_c,
     impact_map_c,
     start_event,
     step_c,
@@ -605,7 +606,9 @@ def _basins_cell(c, kt, starts, run, cnt, st, sp, ap, lc, ly, why, end, sw, sph,
         if hit >= 0:
             cnt[hit] += 1
             continue
-        s, spj, apj, lcj, lyj, _, whyj, e = classify_from_c(c, kt, mode, wall, tau, z, v)
+        # the attractor of this very start (no retry from the other window starts: a held
+        # start's own attractor is held; the starts that leave are starts of their own)
+        s, spj, apj, lcj, lyj, _, whyj, e = classify_own_c(c, kt, mode, wall, tau, z, v)
         e0 = int(e[0])
         e1 = int(e[1])
         nimp, lido = orbit_signature_c(c, kt, s, apj, e0, e1, e[2], e[3], e[4], tw, tph)

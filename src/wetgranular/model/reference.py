@@ -110,6 +110,7 @@ class _Model:
         omega = TWO_PI * f
         unit = params.gravity / omega**2  # length unit g / omega^2 (m)
         self.G = float(gamma)
+        self.f = float(f)
         self.n = float(params.n)
         self.Ltil = params.L / unit
         self.sctil = params.s_c / unit
@@ -649,7 +650,10 @@ def reference_periodicity(params: Any, f: float, gamma: float) -> dict[str, Any]
     - ``Gamma <= n + 1``, or a release phase after sticking to the bottom repeats with no
       flight since its first occurrence (the bridges never break from any release phase the
       motion reaches; a first rupture that fails re-sticks and tries the next window):
-      ``no_detachment``.
+      ``no_detachment`` -- unless, on a drive with several bottom windows per period, the
+      rupture from rest at another window start reaches s_c: the label is then the one
+      from rest at the first such start (phase order) whose orbit is not held on the
+      bottom again.
     - It becomes stuck on the bottom (impact outside the detachment window, or a failed rupture)
       at a phase less than ``cycle_cap`` cycles after the first departure: ``sticking``, with
       ``stick_period = attractor_period`` = the whole number of cycles between the first
@@ -702,6 +706,28 @@ def reference_periodicity(params: Any, f: float, gamma: float) -> dict[str, Any]
     """
     f, gamma = _check_point(f, gamma)
     model = _Model(params, f, gamma)
+    result = _periodicity_from(model, model.tau_d if model.detaches else None)
+    if result["state"] != "no_detachment" or model.sine or len(model.starts[BOTTOM]) < 2:
+        return result
+    # several bottom windows per period: the first rupture may fail and outlast the next
+    # window's start, which the motion from tau_d then never tries.  Try each window start
+    # of the period (phase order) from rest; the first that flies and does not end held on
+    # the bottom again gives the label.
+    for start in model.starts[BOTTOM]:
+        if model.rupture(BOTTOM, start).failed:
+            continue
+        other = _periodicity_from(model, start)
+        if other["state"] != "no_detachment":
+            return other
+    return result
+
+
+def _periodicity_from(model: _Model, tau_first: float | None) -> dict[str, Any]:
+    """:func:`reference_periodicity` from a rupture from rest on the bottom at ``tau_first``.
+
+    ``tau_first`` None: the layer never detaches (no bottom window).
+    """
+    f, gamma = model.f, model.G
     result: dict[str, Any] = {
         "state": "no_detachment",
         "stick_period": None,
@@ -709,9 +735,8 @@ def reference_periodicity(params: Any, f: float, gamma: float) -> dict[str, Any]
         "lid_contact": False,
         "lyapunov": None,
     }
-    if not model.detaches:
+    if tau_first is None:
         return result
-    tau_first = model.tau_d
     tau_cap = tau_first + TWO_PI * model.cycle_cap
     walls: list[str] = []
     taus: list[float] = []
