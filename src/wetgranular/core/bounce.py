@@ -597,7 +597,7 @@ def classify_own_c(k, kt, mode, wall, tau, z, v):
     that is held there while another window start leaves (:func:`_classify_checked`): the
     label of one start of ``core.orbits.basins``, not of the point.
     """
-    return _classify_own(k, kt, mode, wall, tau, z, v, None)
+    return _classify_own(k, kt, mode, wall, tau, z, v, None, None)
 
 
 @jit
@@ -615,50 +615,60 @@ def _classify_checked(k, kt, mode, wall, tau, z, v, acc):
     windows waits for the next start.  A sine (``kt`` None) has one window per period:
     pruned at compile time.
     """
-    r = _classify_own(k, kt, mode, wall, tau, z, v, acc)
     if kt is None:
-        return r
+        return _classify_own(k, kt, mode, wall, tau, z, v, acc, None)
+    tried = np.zeros(MAX_RELEASES + 1)  # the release phases of a held cycle (count first)
+    r = _classify_own(k, kt, mode, wall, tau, z, v, acc, tried)
     if r[0] == NO_DETACHMENT and mode == STUCK and wall == 0 and kt[K_NWIN_B] > 1.0:
-        return _from_leaving_start(k, kt, r, acc)
+        return _from_leaving_start(k, kt, r, acc, tried)
     return r
 
 
 @jit
-def _from_leaving_start(k, kt, r, acc):
+def _from_leaving_start(k, kt, r, acc, tried):
     """The label from rest at the first bottom window start (in phase order) that leaves.
 
     A start leaves when its rupture from rest reaches s_c; its orbit is classified from
     there, and the first whose label is not ``no_detachment`` is returned (a flight from a
     window start can be a transient that ends held on the bottom again: the attractor has
     no flight then, and the next leaving start is tried).  ``r`` (the label from the
-    original start) when none leaves for good.
+    original start) when none leaves for good.  The starts of the held cycle the motion
+    closed on (``tried``: count, then phases) failed there and are not tried again.
     """
     m = int(kt[K_NWIN_B])
+    P = k[K_PERIOD]
+    nt = int(tried[0])
     for i in range(m):
         t0 = kt[K_WIN_B + 2 * i]
+        known = False
+        for q in range(nt):
+            if _circ(tried[1 + q], t0, P) < 1e-9:
+                known = True
+        if known:
+            continue
         if integrates(k):
             status, _, _, _ = rupture_c(1.0, t0, k, kt, 0.0)
             if status != 1:
                 continue
-        r2 = _classify_own(k, kt, np.int64(STUCK), np.int64(0), t0, 0.0, 0.0, acc)
+        r2 = _classify_own(k, kt, np.int64(STUCK), np.int64(0), t0, 0.0, 0.0, acc, None)
         if r2[0] != NO_DETACHMENT:
             return r2
     return r
 
 
 @jit
-def _classify_own(k, kt, mode, wall, tau, z, v, acc):
+def _classify_own(k, kt, mode, wall, tau, z, v, acc, tried):
     """The label from this start: :func:`_classify_from_c` and the tolerance check."""
-    r = _classify_from_c(k, kt, mode, wall, tau, z, v, acc)
+    r = _classify_from_c(k, kt, mode, wall, tau, z, v, acc, tried)
     s = r[0]
     if (s == STICKING or s == PERIODIC) and r[2] > LONG_PERIOD:
         if kt is None:
-            r2 = _classify_from_c(_tight(k), None, mode, wall, tau, z, v, None)
+            r2 = _classify_from_c(_tight(k), None, mode, wall, tau, z, v, None, None)
         else:
             kt2 = kt.copy()
             kt2[K_RTOL] = kt[K_RTOL] * TIGHTEN
             kt2[K_RECTOL] = kt[K_RECTOL] * TIGHTEN
-            r2 = _classify_from_c(head(kt2), kt2, mode, wall, tau, z, v, None)
+            r2 = _classify_from_c(head(kt2), kt2, mode, wall, tau, z, v, None, None)
         same = r2[0] == s and r2[2] == r[2]
         if not same:
             return (
@@ -907,8 +917,12 @@ def classify_obs_c(k, kt, mode, wall, tau, z, v, out):
 
 
 @jit
-def _classify_from_c(k, kt, mode, wall, tau, z, v, acc):
+def _classify_from_c(k, kt, mode, wall, tau, z, v, acc, tried):
     """The classification itself (:func:`classify_from_c` without the tolerance check).
+
+    ``tried`` None (pruned) or a float array of MAX_RELEASES + 1: when the motion closes on a
+    held cycle of bottom releases (``no_detachment``), their count and phases (mod the drive
+    period) are written there (:func:`_from_leaving_start`).
 
     The labels are read off the events of the closing period, the events in
     ``[T_prev, T_close)`` between the previous occurrence of the closing event (a release
@@ -1005,6 +1019,13 @@ def _classify_from_c(k, kt, mode, wall, tau, z, v, acc):
                 if per >= 1 and T_flight < bT[i]:
                     # the same release phase again without a flight in between: the
                     # bridges never break from the phases this motion reaches
+                    if tried is not None:
+                        nt = 0
+                        for q in range(min(nb, MAX_RELEASES)):
+                            if bT[q] >= bT[i]:
+                                tried[1 + nt] = bph[q]
+                                nt += 1
+                        tried[0] = nt
                     return NO_DETACHMENT, -1, -1, False, math.nan, cyc, REASON_NONE, end
                 if per >= 1:
                     if acc is not None:
