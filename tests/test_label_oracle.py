@@ -559,6 +559,10 @@ def test_no_detachment_is_not_said_when_a_later_window_start_flies():
     ref = reference_periodicity(p, f, gamma)
     assert (ref["state"], ref["stick_period"], ref["lid_contact"]) == ("sticking", 2, False)
     assert wg.periodicity(p, f, gamma).state == "sticking"
+    # the observables' path (classify_obs_c) labels the same orbit; basins lists both
+    assert wg.observables(p, f, gamma)["flight_fraction"] > 0.5
+    states = [a.state for a in wg.basins(p, f, gamma, n=32).attractors]
+    assert sorted(states) == ["no_detachment", "sticking"]
 
 
 def test_a_transient_flight_from_a_later_window_start_is_no_detachment():
