@@ -133,8 +133,10 @@ def test_task_splitting_rules():
     assert wgd._split_rows(0, 2, 5) == [(0, 1), (1, 2)]
 
 
-def test_local_scheduler_into_zarr_store(params, tmp_path):
-    ref = wg.diagram(params, F, G, block_cells=BLOCK, out=tmp_path / "ref.zarr", progress=False)
+def test_local_scheduler_into_zarr_store(params, tmp_path, reference):
+    # the in-memory local run is the reference: a local run into a store equals it exactly
+    # (same blocks, same attributes), so it need not be written a second time here
+    ref = reference
     ds = wg.diagram(
         params,
         F,
@@ -186,15 +188,18 @@ CLIENT_SCRIPT = textwrap.dedent(
     import wetgranular as wg
 
     if __name__ == "__main__":
-        wg.diagram(wg.preset("A"), np.arange(40.0, 80.001, 1.0), np.arange(6.0, 30.001, 0.5),
+        wg.diagram(wg.preset("A"), np.arange(40.0, 80.001, 2.0), np.arange(6.0, 30.001, 0.5),
                    block_cells=49, out=sys.argv[1], scheduler=sys.argv[2], progress=False,
-                   callback=lambda done, total: time.sleep(0.05))
+                   callback=lambda done, total: time.sleep(0.1))
     """
 )
 
 
 def test_client_killed_mid_sweep_then_resume(params, client, tmp_path):
-    f = np.arange(40.0, 80.001, 1.0)
+    # 21 one-frequency blocks; the child sleeps 0.1 s per block, so it is still far from done
+    # (>= 1.5 s of blocks left) when the parent, polling every 10 ms, sees the third marker
+    f = F
+    assert f.size == 21
     nblocks = f.size
     out = tmp_path / "x.zarr"
     done_dir = tmp_path / ".x.zarr.partial" / "done"
@@ -233,7 +238,9 @@ def test_client_killed_mid_sweep_then_resume(params, client, tmp_path):
         callback=lambda done, total: calls.append(done),
     )
     assert len(calls) == nblocks - n_done  # only the missing blocks were computed
-    ref = wg.diagram(params, f, G, block_cells=49, out=tmp_path / "ref.zarr", progress=False)
+    # an uninterrupted run in memory is the reference (a run into a store equals it exactly,
+    # which test_local_scheduler_into_zarr_store checks)
+    ref = wg.diagram(params, f, G, block_cells=49, progress=False)
     xr.testing.assert_identical(ds, ref)
     xr.testing.assert_identical(read_dataset(out), ref)
 
@@ -249,7 +256,16 @@ def test_malformed_scheduler(params, value, tmp_path):
     assert os.listdir(tmp_path) == []
 
 
-def test_unreachable_scheduler_default_timeout(params, tmp_path):
+def test_unreachable_scheduler_default_timeout(params, tmp_path, monkeypatch):
+    """Without ``connect_timeout`` the module default is used, and waited out in full.
+
+    The default is read from :data:`CONNECT_TIMEOUT` when the call is made, so the test sets
+    it to 1 s instead of waiting the real 10 s: a call that ignored the default (a hard-coded
+    number, or no timeout at all) would not stop at 1 s nor say "within 1 s".  That the real
+    default is the 10 s the documentation promises is checked in
+    :func:`test_documented_default_timeout_is_connect_timeout`.
+    """
+    monkeypatch.setattr(wgd, "CONNECT_TIMEOUT", 1.0)
     address = f"tcp://127.0.0.1:{_free_port()}"
     t0 = time.perf_counter()
     with pytest.raises(InputError) as err:
@@ -257,10 +273,24 @@ def test_unreachable_scheduler_default_timeout(params, tmp_path):
     elapsed = time.perf_counter() - t0
     msg = str(err.value)
     assert msg.startswith(f"scheduler={address!r} is not allowed: no Dask scheduler answered")
+    assert "within 1 s" in msg
     assert "\n" not in msg
     assert "'local'" in msg
     assert wgd.CONNECT_TIMEOUT <= elapsed < wgd.CONNECT_TIMEOUT + 3
     assert os.listdir(tmp_path) == []  # nothing touched before the scheduler answered
+
+
+def test_documented_default_timeout_is_connect_timeout():
+    """The 10 s promised by ``diagram``'s docstring and ``--connect-timeout`` is the default."""
+    import typer.main
+
+    from wetgranular.cli import app
+
+    assert wgd.CONNECT_TIMEOUT == 10.0
+    assert f"CONNECT_TIMEOUT`, {wgd.CONNECT_TIMEOUT:g} s)" in " ".join(wg.diagram.__doc__.split())
+    diagram = typer.main.get_command(app).commands["diagram"]
+    (opt,) = [p for p in diagram.params if "--connect-timeout" in p.opts]
+    assert f"answer [{wgd.CONNECT_TIMEOUT:g}]" in opt.help, opt.help
 
 
 def test_unreachable_scheduler_connect_timeout_option(params):
@@ -295,7 +325,7 @@ def test_cli_diagram_has_the_scheduler_option():
 def test_cli_unreachable_scheduler_exit_code_2(monkeypatch, capsys):
     from wetgranular.cli import main
 
-    monkeypatch.setattr(wgd, "CONNECT_TIMEOUT", 2.0)
+    monkeypatch.setattr(wgd, "CONNECT_TIMEOUT", 0.5)
     address = f"tcp://127.0.0.1:{_free_port()}"
     with pytest.raises(SystemExit) as exc:
         main(
@@ -318,4 +348,4 @@ def test_cli_unreachable_scheduler_exit_code_2(monkeypatch, capsys):
     assert "scheduler=" in err[0]
     assert address in err[0]
     # the patched timeout was the one used (no timing assertion: the machine may be loaded)
-    assert "answered there within 2 s" in err[0]
+    assert "answered there within 0.5 s" in err[0]

@@ -223,8 +223,12 @@ def test_lattice_gamma_sweep_on_dask_equals_local(client):
 def test_dem_compare_runs_its_points_on_the_runner(tmp_path, monkeypatch):
     """Without Yade: the DEM task and the model row are stand-ins; order and progress kept."""
     from wetgranular.dem import compare as dc
+    from wetgranular.dem import run as _run  # noqa: F401 - imported before the patch below
     from wetgranular.dem import runner as dr
 
+    # wetgranular.dem.run binds find_yade at import: imported first inside compare() while
+    # the fake is in place, it would keep the fake after the test (later Yade runs failed
+    # with "'str' object has no attribute 'libdir'")
     monkeypatch.setattr(dr, "find_yade", lambda *a, **k: "yade")
     monkeypatch.setattr(dc, "_task", lambda pd, f, g, folder, cfg, timeout=None: {"f": f, "g": g})
 
