@@ -16,6 +16,12 @@ from wetgranular.sweep.blocks import compute_points
 FREQS = (60.0, 80.0, 100.0, 120.0)
 GRID = np.round(np.arange(0.0, 40.0 + 1e-9, 0.05), 10)
 TRUE_FACTOR = 1.6
+# Bisection bracket of the fitted model edges (calibrate's edge_tol; default 1e-4).  Points
+# near an edge converge slowly to their attractor, so the last bisection steps are the dear
+# ones: 1e-3 takes a third off each fit.  It is 20x below the 2 % (about 0.2 in Gamma) and the
+# rms (0.02) the recovery tests allow, and 50x below the noise of the noisy test; the edges
+# of the truth are still refined to 1e-4.
+EDGE_TOL = 1e-3
 
 
 def _synthetic_edges(params):
@@ -74,7 +80,7 @@ def fitted(truth, tmp_path_factory):
     base, true, (f, g, k, e, c) = truth
     path = _write_csv(tmp_path_factory.mktemp("cal") / "observed.csv", f, g, k, e, c)
     observed = read_observed_edges(path)
-    return calibrate(base, observed)
+    return calibrate(base, observed, edge_tol=EDGE_TOL)
 
 
 # --------------------------------------------------------------------------- recovery
@@ -108,7 +114,7 @@ def test_noisy_edges_fit_within_three_sigma(truth):
     rng = np.random.default_rng(3)
     noisy = g + rng.normal(0.0, 0.05, g.size)
     obs = ObservedEdges.from_arrays(f, noisy, k, e, edge_class=c, sigma=np.full(g.size, 0.05))
-    res = calibrate(base, obs, bounds=(base.V_b / 4, 4 * base.V_b), n_scan=9)
+    res = calibrate(base, obs, bounds=(base.V_b / 4, 4 * base.V_b), n_scan=9, edge_tol=EDGE_TOL)
     assert abs(res.value - true.V_b) <= 3 * res.uncertainty, res.summary()
     assert res.uncertainty < 0.05 * res.value
     assert 0.02 < res.rms < 0.1
@@ -119,7 +125,14 @@ def test_calibrate_bridges_per_bead(truth):
     sub = slice(None, None, 2)
     obs = ObservedEdges.from_arrays(f[sub], g[sub], k[sub], e[sub], edge_class=c[sub])
     nb = base.bridges_per_bead
-    res = calibrate(base, obs, parameter="bridges_per_bead", bounds=(nb / 4, 4 * nb), n_scan=9)
+    res = calibrate(
+        base,
+        obs,
+        parameter="bridges_per_bead",
+        bounds=(nb / 4, 4 * nb),
+        n_scan=9,
+        edge_tol=EDGE_TOL,
+    )
     assert res.value == pytest.approx(base.bridges_per_bead / TRUE_FACTOR, rel=0.02)
     assert res.unit == "1"
 
