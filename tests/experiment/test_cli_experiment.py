@@ -1,5 +1,8 @@
+import contextlib
+import io
 import json
 import os
+import shutil
 
 import imageio.v3 as iio
 import numpy as np
@@ -16,19 +19,34 @@ def run(argv, capsys):
     return exc.value.code, out, err
 
 
+def n_colours(img):
+    """Distinct RGB colours of an 8-bit image (one integer per pixel: fast, unlike rows)."""
+    assert img.dtype == np.uint8, img.dtype
+    rgb = img[..., :3].astype(np.uint32).reshape(-1, 3)
+    return np.unique((rgb[:, 0] << 16) | (rgb[:, 1] << 8) | rgb[:, 2]).size
+
+
 def no_leftovers(folder, final):
     names = os.listdir(folder)
     assert final not in names
     assert not [n for n in names if n.startswith(f".{final}.")], names
 
 
-@pytest.fixture
-def synth_dir(tmp_path, capsys):
-    code, _, err = run(
-        ["experiment", "synth", "observations", "--out", tmp_path / "obs.csv"], capsys
-    )
-    assert code == 0, err
-    code, _, err = run(
+def _cli_ok(argv):
+    """Run the CLI in-process outside a test (no capsys): exit code 0 or the stderr shown."""
+    err = io.StringIO()
+    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(err):
+        with pytest.raises(SystemExit) as exc:
+            main([str(a) for a in argv])
+    assert exc.value.code == 0, err.getvalue()
+
+
+@pytest.fixture(scope="module")
+def _synth_inputs(tmp_path_factory):
+    """The synthetic inputs, written once by the CLI; every test gets its own copy."""
+    tmp_path = tmp_path_factory.mktemp("synth")
+    _cli_ok(["experiment", "synth", "observations", "--out", tmp_path / "obs.csv"])
+    _cli_ok(
         [
             "experiment",
             "synth",
@@ -43,11 +61,9 @@ def synth_dir(tmp_path, capsys):
             "8",
             "--frames-per-cycle",
             "5",
-        ],
-        capsys,
+        ]
     )
-    assert code == 0, err
-    code, _, err = run(
+    _cli_ok(
         [
             "experiment",
             "synth",
@@ -64,10 +80,16 @@ def synth_dir(tmp_path, capsys):
             "4",
             "--dtype",
             "uint16",
-        ],
-        capsys,
+        ]
     )
-    assert code == 0, err
+    return tmp_path
+
+
+@pytest.fixture
+def synth_dir(_synth_inputs, tmp_path):
+    for name in ("obs.csv", "s2.tif", "s3.tif"):
+        shutil.copy2(_synth_inputs / name, tmp_path / name)
+    assert sorted(os.listdir(tmp_path)) == sorted(os.listdir(_synth_inputs))
     return tmp_path
 
 
@@ -235,6 +257,8 @@ def test_accel_commands(tmp_path, capsys):
             "10:20:0.5",
             "--gamma-gas",
             "14.3",
+            "--duration",  # 12 cycles per trace (default 30): the same transition, 2.5x less I/O
+            "0.2",
         ],
         capsys,
     )
@@ -251,7 +275,7 @@ def test_accel_commands(tmp_path, capsys):
     fig = iio.imread(tmp_path / "noise.png")  # the noise-against-Gamma figure shows data
     assert fig.ndim == 3
     assert min(fig.shape[:2]) > 100
-    assert len(np.unique(fig[..., :3].reshape(-1, 3), axis=0)) >= 8
+    assert n_colours(fig) >= 8
     code, out, err = run(["experiment", "accel", tmp_path / "sw", "--f", "60"], capsys)
     assert code == 0, err
     assert "liquid-to-gas transition at Gamma = 14.25" in out
