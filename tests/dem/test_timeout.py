@@ -50,9 +50,11 @@ def _sleepers(script_dir):
 
 DEM = ["dem", "--f", "60", "--gamma", "10", "--beads", "80", "--cycles", "2"]
 
+# 1 s limits: the fake interpreter records its call in ~0.05 s (stdlib imports only), then
+# sleeps; the test waits the limit out, so it is kept short
 ROWS = [
-    ([*DEM, "--out", "run", "--timeout", "2"], "run", "2 s limit"),
-    (["dem-pulloff", "--beads", "80", "--out", "pull", "--timeout", "2"], "pull", "2 s limit"),
+    ([*DEM, "--out", "run", "--timeout", "1"], "run", "1 s limit"),
+    (["dem-pulloff", "--beads", "80", "--out", "pull", "--timeout", "1"], "pull", "1 s limit"),
 ]
 
 

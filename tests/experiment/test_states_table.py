@@ -161,7 +161,10 @@ def test_calibration_from_states_table_recovers_planted_bridge_volume(planted, t
     write_observations(obs, tmp_path / "states.csv")
     edges = read_calibration_table(tmp_path / "states.csv")
     assert set(edges.periodicity) == {2, 3}
-    res = calibrate(base, edges, gamma_range=(10.0, 40.0), bounds=(base.V_b, 2.5 * base.V_b))
+    # 9 scan points over the 2.5x bounds (default 17): the same minimum, a quarter fewer fits
+    res = calibrate(
+        base, edges, gamma_range=(10.0, 40.0), bounds=(base.V_b, 2.5 * base.V_b), n_scan=9
+    )
     # start 1.6x away from the planted value; the onsets move ~0.45 Gamma per e-fold of V_b,
     # so a 0.05 Gamma step resolves V_b to a few per cent
     assert res.value == pytest.approx(true.V_b, rel=0.05, abs=0)
