@@ -128,34 +128,34 @@ def test_bad_vary_is_one_clear_error(bad):
         parse_vary(bad)
 
 
-def test_design_cli_writes_table_and_figures(tmp_path):
+def test_design_cli_writes_table_and_figures(tmp_path, capsys):
+    # in-process (the exit code of the real entry point is checked by the bad-input tests)
+    from wetgranular.cli import main
+
     out = tmp_path / "design"
-    res = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "wetgranular",
-            "design",
-            "--period",
-            "2",
-            "--class",
-            "I",
-            "--vary",
-            "mass=90g:130g:2,container_height=9mm:11mm:2",
-            "--f",
-            "30:90:12",
-            "--gamma",
-            "1:20:0.95",
-            "--out",
-            str(out),
-            "--json",
-            "--quiet",
-        ],
-        capture_output=True,
-        text=True,
-    )
-    assert res.returncode == 0, res.stderr
-    doc = json.loads(res.stdout)
+    with pytest.raises(SystemExit) as exc:
+        main(
+            [
+                "design",
+                "--period",
+                "2",
+                "--class",
+                "I",
+                "--vary",
+                "mass=90g:130g:2,container_height=9mm:11mm:2",
+                "--f",
+                "30:90:12",
+                "--gamma",
+                "1:20:0.95",
+                "--out",
+                str(out),
+                "--json",
+                "--quiet",
+            ]
+        )
+    res = capsys.readouterr()
+    assert exc.value.code in (0, None), res.err
+    doc = json.loads(res.out)
     assert doc["schema"] == "wetgranular.design/2"
     rows = doc["sets"]
     assert rows[0]["rank"] == 1

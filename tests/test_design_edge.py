@@ -68,23 +68,30 @@ def test_design_result_field_and_log(monkeypatch, caplog, peak, side):
         assert warned[0].levelno == logging.WARNING
 
 
-def _written_json(result, out):
+def _written_json(result, out, saved):
     import matplotlib.pyplot as plt
 
     dmod.write_design(result, out)
     plt.close("all")
+    # the figures were drawn and handed to save_figure (written by the CLI test of test_design)
+    assert [p.name for p in saved[-2:]] == ["score_map.png", "best_diagram.png"]
     return json.loads((out / "design.json").read_text())
 
 
 def test_design_json_carries_the_warning(monkeypatch, tmp_path):
+    """The warning in design.json; the PNG+PDF files are not rendered here (3/4 of the time)."""
+    from wetgranular.plotting import figure
+
+    saved = []
+    monkeypatch.setattr(figure, "save_figure", lambda fig, path, **kw: saved.append(path))
     monkeypatch.setattr(dmod, "_evaluate", _fake_evaluate(0.2))
     r = design(wg.preset("A"), 4, "mass=40g:200g:3", nf=3, ngamma=3, progress=False)
-    meta = _written_json(r, tmp_path)
+    meta = _written_json(r, tmp_path, saved)
     assert meta["at_edge"] == [{"parameter": "mass", "value": 0.2, "side": "upper"}]
     assert "upper limit" in meta["edge_warning"]
     monkeypatch.setattr(dmod, "_evaluate", _fake_evaluate(0.12))
     r = design(wg.preset("A"), 4, "mass=40g:200g:3", nf=3, ngamma=3, progress=False)
-    meta = _written_json(r, tmp_path)
+    meta = _written_json(r, tmp_path, saved)
     assert meta["at_edge"] == []
     assert meta["edge_warning"] is None
 
