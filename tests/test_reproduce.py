@@ -1,7 +1,10 @@
 """report.md of ``reproduce`` carries the paper's numbers beside the model's (issue 23).
 
 One coarse ``reproduce`` run (f step 20 Hz, Gamma step 0.5) is shared by the tests; its
-calibration of V_b to the published class I ranges is the expensive part (~15 s).
+calibration of V_b to the published class I ranges and its diagrams are the expensive part.
+The figures are drawn but not rendered to files here (rendering was a third of the run):
+``save_figure`` is recorded instead, and the written figures are checked by
+``tests/cli/test_cli_model_sweep.py::test_diagram_boundaries_collapse_reproduce``.
 """
 
 from __future__ import annotations
@@ -21,6 +24,12 @@ pytestmark = pytest.mark.slow
 
 
 PROGRESS: list[str] = []
+SAVED: list[str] = []  # the figures reproduce() asked save_figure for
+
+
+def _record_figure(fig, path, **kw):
+    SAVED.append(str(path))
+    return [str(path)]
 
 
 @pytest.fixture(scope="module")
@@ -38,8 +47,12 @@ def report(tmp_path_factory):
     lg.addHandler(handler)
     lg.setLevel(logging.INFO)
     out = tmp_path_factory.mktemp("rep")
+    from wetgranular.plotting import figure
+
     try:  # progress=True off a terminal: one line per step (issue 25)
-        written = reproduce(out, f_step=20.0, gamma_step=0.5, progress=True, formats=("png",))
+        with pytest.MonkeyPatch.context() as mp:
+            mp.setattr(figure, "save_figure", _record_figure)
+            written = reproduce(out, f_step=20.0, gamma_step=0.5, progress=True, formats=("png",))
     finally:
         lg.removeHandler(handler)
         lg.setLevel(level)
@@ -51,6 +64,8 @@ def test_reproduce_says_one_line_per_step(report):
     assert len(steps) == 4 + 3, PROGRESS  # sets A-D, instant rupture, calibration, its diagram
     assert steps[-1].startswith(f"reproduce: {len(steps)}/{len(steps)} diagrams (100 %)")
     assert not [m for m in PROGRESS if m.startswith("diagram: ")]  # no lines of its own
+    assert len(SAVED) >= 4  # and the figures were drawn and handed on to be saved
+    assert all(s.endswith(".png") for s in SAVED)
 
 
 def _section(text: str, title: str) -> str:
