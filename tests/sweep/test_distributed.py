@@ -38,11 +38,10 @@ def params():
 
 
 @pytest.fixture(scope="module")
-def client():
-    with (
-        wgd.local_cluster(2) as cluster,
-        distributed.Client(cluster, set_as_default=False) as c,
-    ):
+def client(dask_cluster):
+    # the session's cluster (tests/sweep/conftest.py): the tests that kill a worker start
+    # their own
+    with distributed.Client(dask_cluster, set_as_default=False) as c:
         yield c
 
 

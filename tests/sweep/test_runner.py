@@ -113,9 +113,8 @@ distributed = pytest.importorskip("distributed")
 
 
 @pytest.fixture(scope="module")
-def cluster():
-    with wgd.local_cluster(2) as c:
-        yield c
+def cluster(dask_cluster):
+    return dask_cluster  # the session's cluster (tests/sweep/conftest.py); no test kills it
 
 
 @pytest.fixture(scope="module")
