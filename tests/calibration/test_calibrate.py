@@ -22,6 +22,9 @@ TRUE_FACTOR = 1.6
 # rms (0.02) the recovery tests allow, and 50x below the noise of the noisy test; the edges
 # of the truth are still refined to 1e-4.
 EDGE_TOL = 1e-3
+# Brent's tolerance in ln(parameter) of the fits with their own options (default 1e-3): the
+# value comes from the smoothing step's stencil (0.02 wide) after it, which is the same
+BRENT_TOL = 1e-2
 
 
 def _synthetic_edges(params):
@@ -114,7 +117,14 @@ def test_noisy_edges_fit_within_three_sigma(truth):
     rng = np.random.default_rng(3)
     noisy = g + rng.normal(0.0, 0.05, g.size)
     obs = ObservedEdges.from_arrays(f, noisy, k, e, edge_class=c, sigma=np.full(g.size, 0.05))
-    res = calibrate(base, obs, bounds=(base.V_b / 4, 4 * base.V_b), n_scan=9, edge_tol=EDGE_TOL)
+    res = calibrate(
+        base,
+        obs,
+        bounds=(base.V_b / 4, 4 * base.V_b),
+        n_scan=9,
+        edge_tol=EDGE_TOL,
+        tol=BRENT_TOL,
+    )
     assert abs(res.value - true.V_b) <= 3 * res.uncertainty, res.summary()
     assert res.uncertainty < 0.05 * res.value
     assert 0.02 < res.rms < 0.1
@@ -132,6 +142,7 @@ def test_calibrate_bridges_per_bead(truth):
         bounds=(nb / 4, 4 * nb),
         n_scan=9,
         edge_tol=EDGE_TOL,
+        tol=BRENT_TOL,
     )
     assert res.value == pytest.approx(base.bridges_per_bead / TRUE_FACTOR, rel=0.02)
     assert res.unit == "1"
