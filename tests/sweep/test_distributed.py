@@ -39,7 +39,7 @@ def params():
 
 @pytest.fixture(scope="module")
 def client(dask_cluster):
-    # the session's cluster (tests/sweep/conftest.py): the tests that kill a worker start
+    # the sweep tests' cluster (tests/sweep/conftest.py): the tests that kill a worker start
     # their own
     with distributed.Client(dask_cluster, set_as_default=False) as c:
         yield c

@@ -114,7 +114,7 @@ distributed = pytest.importorskip("distributed")
 
 @pytest.fixture(scope="module")
 def cluster(dask_cluster):
-    return dask_cluster  # the session's cluster (tests/sweep/conftest.py); no test kills it
+    return dask_cluster  # the sweep tests' cluster (tests/sweep/conftest.py); none kills it
 
 
 @pytest.fixture(scope="module")
