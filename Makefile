@@ -34,7 +34,7 @@ reproduce: $(STAMP)
 	$(BIN)/wetgranular reproduce --out $(OUT)/reproduce
 
 test: $(STAMP)
-	$(BIN)/python -m pytest -n auto
+	$(BIN)/python -m pytest -n auto --dist worksteal
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks

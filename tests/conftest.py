@@ -158,6 +158,9 @@ def pytest_collection_finish(session):
 
 
 def pytest_collection_modifyitems(config, items):
+    # the slow tests first (stable): xdist hands them out while many short ones remain to
+    # balance the two workers, instead of one of them at the end
+    items.sort(key=lambda item: item.get_closest_marker("slow") is None)
     present: dict[str, bool] = {}
     for item in items:
         for name, (probe, hint) in _NEEDS.items():

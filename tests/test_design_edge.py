@@ -96,6 +96,7 @@ def test_design_json_carries_the_warning(monkeypatch, tmp_path):
     assert meta["edge_warning"] is None
 
 
+@pytest.mark.slow
 def test_design_cli_warns_on_stderr_once(tmp_path):
     """Two masses searched: the best is one of them, on an edge; one line on stderr."""
     out = tmp_path / "design"

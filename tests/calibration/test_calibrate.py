@@ -97,6 +97,7 @@ def test_synthetic_set_covers_the_requested_edges(truth):
     assert len(set(f[c == "II"])) >= 3
 
 
+@pytest.mark.slow
 def test_calibration_recovers_known_bridge_volume(truth, fitted):
     base, true, (f, *_rest) = truth
     res = fitted
@@ -112,6 +113,7 @@ def test_calibration_recovers_known_bridge_volume(truth, fitted):
     assert np.allclose(res.residuals, res.model_gamma - res.observed.gamma)
 
 
+@pytest.mark.slow
 def test_noisy_edges_fit_within_three_sigma(truth):
     base, true, (f, g, k, e, c) = truth
     rng = np.random.default_rng(3)

@@ -107,6 +107,7 @@ def test_trajectory_outputs(tmp_path, capsys):
     assert np.all(rows[:, 2] <= rows[:, 4] + 1e-9)
 
 
+@pytest.mark.slow
 def test_diagram_boundaries_collapse_reproduce(tmp_path, capsys):
     """The four sweep commands end to end, on grids just fine enough for what is checked.
 

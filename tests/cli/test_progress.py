@@ -160,6 +160,7 @@ def test_a_command_refused_on_a_cold_cache_says_one_line(tmp_path):
         assert lines[0].startswith("error: "), got.stderr
 
 
+@pytest.mark.slow
 def test_the_first_compile_is_announced_once_and_only_on_a_cold_cache(tmp_path):
     src = _fresh_copy(tmp_path)
     point = _cli(src, "point", "--f", "60", "--gamma", "20")  # interpreted: nothing compiles

@@ -88,6 +88,7 @@ def test_round_trip_keeps_attrs(small, tmp_path, suffix):
     assert not any(x.name.startswith(".") for x in tmp_path.iterdir())  # partial removed
 
 
+@pytest.mark.slow
 def test_kill_and_resume_is_identical(tmp_path):
     out = tmp_path / "k.zarr"
     cmd = [
