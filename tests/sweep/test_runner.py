@@ -94,6 +94,20 @@ def test_interrupt_keeps_the_blocks_and_raises_keyboardinterrupt(tmp_path, wrapp
     drop_note(store._note)
 
 
+def test_a_finished_sweep_like_design_leaves_no_resume_note(tmp_path):
+    """Regression: a finished ``design`` left its note, and a later Ctrl-C in the same process
+    (in-process command lines: the test suite, notebooks) said "interrupted: 4 of 4 parameter
+    sets kept in ..." of that earlier run. Class: every store a finished run() used."""
+    assert resumable_note() is None
+    store = JsonStore(tmp_path / "parts", "sig", total=5, what="blocks")
+    run(square, TASKS, store, progress=False)
+    assert store.done() == set(range(5))
+    assert resumable_note() is None
+    again = JsonStore(tmp_path / "parts", "sig", total=5, what="blocks")  # all skipped
+    run(square, TASKS, again, progress=False)
+    assert resumable_note() is None
+
+
 def test_a_failed_first_run_leaves_nothing(tmp_path):
     out = tmp_path / "out"
     store = JsonStore(out / "parts", "sig", total=5, remove=[out, out / "parts"])

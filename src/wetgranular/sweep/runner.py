@@ -429,6 +429,8 @@ def run(
         raise
     finally:
         bar.close()
+    if hasattr(store, "close"):
+        store.close()  # finished: a later Ctrl-C in this process is not this sweep's
     wall = time.perf_counter() - t0
     log.info("%s: %d of %d %ss computed in %.2f s", desc, len(todo), len(tasks), name, wall)
     return Report(
