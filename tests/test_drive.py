@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import math
+import sys
 from fractions import Fraction
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -19,6 +21,9 @@ from wetgranular.core.drive import acceleration, position, velocity
 from wetgranular.core.flight import first_impact
 from wetgranular.model.record import kernel_record, peak_factor
 from wetgranular.model.reference import reference_periodicity
+
+sys.path.append(str(Path(__file__).resolve().parent))  # for _first_crossing (no shadowing)
+from _first_crossing import first_outside  # noqa: E402
 
 Q = ["2", "3", "1/2", "1/3", "3/2", "2/3"]
 
@@ -171,25 +176,12 @@ def test_kernel_matches_reference_on_random_drives(lo, hi):
     assert len(disagree) <= (hi - lo) // 100, disagree
 
 
-#: Samples per block of :func:`_dense_first_crossing` (the blocks bound the gap in between).
-DENSE_BLOCK = 100
-
-
 def _dense_first_crossing(k, t0, z0, v0, tmax, m=400000):
     """The first of ``m`` evenly spaced phases in [t0, t0 + tmax] at which the particle is
-    outside the container (beyond rounding); None if there is none.
-
-    Only the samples where the particle can be outside are computed; the answer is that of
-    all ``m``.  The samples are grouped in blocks of :data:`DENSE_BLOCK`: on a block of length
-    H whose end samples have the gaps g1, g2 to a wall, the gap stays above
-    min(g1, g2) - M H^2 / 8, with M = 1 + A (1 + sum |r| q^2) >= |gap''| (free fall against
-    the drive's terms); a block where that is positive for both walls holds no sample outside.
+    outside the container (beyond rounding); None if there is none (|gap''| <= 1 + A (1 +
+    sum |r| q^2), free fall against the drive's terms, bounds the blocks that are skipped,
+    ``tests/_first_crossing.py``).
     """
-    step = tmax / (m - 1)
-
-    def phase(i):  # t0 + np.linspace(0.0, tmax, m)[i], without the m-array
-        return t0 + np.where(i == m - 1, tmax, i * step)
-
     terms = [
         tuple(k[R.K_TERMS + 3 * j : R.K_TERMS + 3 * j + 3]) for j in range(int(k[R.K_NTERMS]))
     ]
@@ -203,22 +195,8 @@ def _dense_first_crossing(k, t0, z0, v0, tmax, m=400000):
             zb = zb + k[R.K_AMP] * r * np.sin(q * tt + ph)
         return z - zb, zb + k[R.K_L] - z
 
-    # every block is kept when all samples are one phase (tmax = 0, an impact at the
-    # launch): then the first sample is the answer
-    nodes = np.unique(np.append(np.arange(0, m, DENSE_BLOCK), m - 1)) if tmax else np.arange(2)
     curv = 1.0 + k[R.K_AMP] * (1.0 + sum(abs(r) * q * q for q, r, _ in terms))
-    sag = curv * np.diff(phase(nodes)) ** 2 / 8.0
-    low = np.inf
-    for g in gaps(phase(nodes)):
-        low = np.minimum(low, np.minimum(g[:-1], g[1:]) - sag)
-    # the samples of the blocks kept, in order (a block's end is the next one's start)
-    starts = nodes[np.flatnonzero(low <= 0.0)]
-    idx = np.minimum(starts[:, None] + np.arange(DENSE_BLOCK + 1), m - 1).ravel()
-    gb, gl = gaps(phase(idx))
-    bad = np.nonzero((gb < -tol) | (gl < -tol))[0]
-    if len(bad):
-        return float(phase(idx[bad[0]]))
-    return None
+    return first_outside(t0, tmax, m, gaps, curv, tol)
 
 
 @settings(max_examples=120, deadline=None)

@@ -1,6 +1,8 @@
 """First-impact detection: exact roots, never a skipped (grazing) impact."""
 
 import math
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,43 +16,22 @@ from wetgranular.core.flight import first_impact
 from wetgranular.core.laws import DRIVE_SINE
 from wetgranular.model.record import kernel_record, sine_record
 
-#: Samples per block of :func:`dense_first_crossing` (the blocks bound the gap in between).
-DENSE_BLOCK = 100
+sys.path.append(str(Path(__file__).resolve().parents[1]))  # for _first_crossing (no shadowing)
+from _first_crossing import first_outside  # noqa: E402
 
 
 def dense_first_crossing(t0, z0, v0, gam, L, tmax, m=400000):
     """The first of ``m`` evenly spaced phases in [t0, t0 + tmax] at which the particle is
-    below the bottom or above the lid; None if there is none.
-
-    Only the samples where the particle can be outside are computed; the answer is that of
-    all ``m``.  The samples are grouped in blocks of :data:`DENSE_BLOCK`: on a block of length
-    H whose end samples have the gaps g1, g2 to a wall, the gap stays above
-    min(g1, g2) - (1 + gam) H^2 / 8 (|gap''| = |-1 + gam sin| <= 1 + gam); a block where that
-    is positive for both walls holds no sample outside.
+    below the bottom or above the lid; None if there is none (|gap''| = |-1 + gam sin| <=
+    1 + gam bounds the blocks that are skipped, ``tests/_first_crossing.py``).
     """
-    step = tmax / (m - 1)
-
-    def phase(i):  # t0 + np.linspace(0.0, tmax, m)[i], without the m-array
-        return t0 + np.where(i == m - 1, tmax, i * step)
 
     def gaps(tt):
         d = tt - t0
         z = z0 + v0 * d - 0.5 * d * d
         return z - gam * np.sin(tt), gam * np.sin(tt) + L - z
 
-    # every block is kept when all samples are one phase (tmax = 0, an impact at the
-    # launch): then the first sample is the answer
-    nodes = np.unique(np.append(np.arange(0, m, DENSE_BLOCK), m - 1)) if tmax else np.arange(2)
-    sag = (1.0 + gam) * np.diff(phase(nodes)) ** 2 / 8.0
-    low = np.inf
-    for g in gaps(phase(nodes)):
-        low = np.minimum(low, np.minimum(g[:-1], g[1:]) - sag)
-    # the samples of the blocks kept, in order (a block's end is the next one's start)
-    starts = nodes[np.flatnonzero(low <= 0.0)]
-    idx = np.minimum(starts[:, None] + np.arange(DENSE_BLOCK + 1), m - 1).ravel()
-    gb, gl = gaps(phase(idx))
-    bad = np.nonzero((gb < 0) | (gl < 0))[0]
-    return None if len(bad) == 0 else float(phase(idx[bad[0]]))
+    return first_outside(t0, tmax, m, gaps, 1.0 + gam)
 
 
 @settings(max_examples=150, deadline=None)
