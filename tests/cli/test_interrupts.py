@@ -414,3 +414,36 @@ def test_interrupt_swallowed_during_a_command_leaves_none_of_its_outputs(
     assert exc.value.code == 130, err
     assert err.splitlines() == ["interrupted"]
     assert os.listdir(tmp_path) == []
+
+
+def _wait_for_mapped(proc: subprocess.Popen, library: str, limit: float = 60.0) -> bool:
+    """Wait until the child has mapped a shared library (False where procfs is missing)."""
+    maps = Path(f"/proc/{proc.pid}/maps")
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < limit:
+        try:
+            if library in maps.read_text():
+                return True
+        except OSError:
+            return False
+        time.sleep(0.001)
+    return False
+
+
+@pytest.mark.parametrize("library", ["_multiarray_umath", "libllvmlite"])
+def test_ctrl_c_while_the_command_line_loads_is_one_line_exit_130(tmp_path, library):
+    """Regression: a Ctrl-C during the command line's imports (numpy, typer: the first
+    second) printed a KeyboardInterrupt traceback and the process died of SIGINT. Its class:
+    an interrupt at the loading (numpy) and at the kernels' import (llvmlite) is one line,
+    exit code 130, nothing written."""
+    proc = _start(["diagram", "--f", "60", "--gamma", "10:20:5", "--out", "d.nc"], tmp_path)
+    if not _wait_for_mapped(proc, library):
+        proc.kill()
+        proc.communicate()
+        pytest.skip(f"cannot see {library} mapped in /proc (not Linux, or it ended first)")
+    proc.send_signal(signal.SIGINT)
+    _out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert err.strip() == "interrupted", err
+    assert "Traceback" not in err
+    assert not (tmp_path / "d.nc").exists()

@@ -641,7 +641,10 @@ def main(argv: list[str] | None = None) -> None:
     logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
     _HELD.install()  # warnings are shown when the command ends, unless it is refused
     try:
-        _main(argv)
+        try:
+            _main(argv)
+        except KeyboardInterrupt:  # before _main's own handling (its imports, its set-up)
+            _interrupted()
     except SystemExit as end:
         _HELD.release(show=end.code != 2)
         raise
