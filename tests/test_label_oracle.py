@@ -25,7 +25,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
@@ -73,13 +73,13 @@ def _window(kinds, taus, lo, hi):
     return kinds[sel], taus[sel]
 
 
-def oracle(k, end):
+def oracle(k, end, j_max=J_MAX):
     """(state, period, sticks per period, lid contact) read off a long simulation.
 
-    ``period`` is None when no shift of up to J_MAX cycles maps the events onto themselves
-    (``state`` is then "aperiodic").
+    ``period`` is None when no shift of up to ``j_max`` cycles maps the events onto
+    themselves (``state`` is then "aperiodic"); the simulation is 3 ``j_max`` + 40 cycles.
     """
-    kinds, taus = _events(k, end)
+    kinds, taus = _events(k, end, cycles=3 * j_max + 40)
     if kinds.size == 0:  # no event at all: held where it is, on the lid if it starts there
         return "no_detachment", None, 0, int(end[1]) == 1 and int(end[0]) != FLYING
     P = k[K_PERIOD]
@@ -90,7 +90,7 @@ def oracle(k, end):
     pts = np.concatenate([[last - TWO_PI], tail])
     gi = int(np.argmax(np.diff(pts))) if pts.size > 1 else 0
     A = 0.5 * (pts[gi] + pts[gi + 1]) if pts.size > 1 else last
-    for j in range(1, J_MAX + 1):
+    for j in range(1, j_max + 1):
         S = j * TWO_PI
         if A - 3 * S < taus[0]:
             break
@@ -126,7 +126,10 @@ def _check(k, r):
     state = STATE_CODES[r[0]]
     if state == "unresolved":
         return state
-    o_state, o_per, _, o_lid = oracle(k, r[7])
+    # a period longer than the oracle's usual horizon (54 cycles of a 6-cycle drive, found by
+    # a hypothesis draw) is searched up to that length: the claim sets how far the oracle
+    # looks, not what it finds (a shorter true period, or none, still disagrees)
+    o_state, o_per, _, o_lid = oracle(k, r[7], j_max=max(J_MAX, int(r[2])))
     if state == "chaotic":
         assert o_state == "aperiodic", (state, o_state, o_per)
         return state
@@ -274,6 +277,8 @@ def test_reported_long_period_survives_tightening():
 
 @settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(point)
+@example(pt=(120.0, 25.88751184223254, [("1/3", 0.5, 0.0), ("1/2", 0.5129412011661977, 209.5)],
+             "willett", "B"))  # fmt: skip  # sticking 54 > J_MAX: read off as "aperiodic"
 def test_point_labels_agree_with_the_long_simulation(pt):
     """``point`` on random Fourier drives, both laws, with the lid, against the oracle."""
     f, gamma, ts, rupture, preset = pt
