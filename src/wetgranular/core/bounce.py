@@ -725,10 +725,11 @@ def _obs_clear(out):
 
 
 @jit_inline
-def _obs_finish(out, tf, tb, tl, nb, sb, nl, sl, cs, sn, di, dbr):
+def obs_finish(out, tf, tb, tl, nb, sb, nl, sl, cs, sn, di, dbr):
     """Write the observables (``core.orbits.OBS_NAMES``) from sums over a stretch of motion.
 
-    The sums as in :data:`N_SUMS`; the arithmetic of ``core.orbits.observables``.
+    The sums as in :data:`N_SUMS`; shared by the in-loop observables and
+    ``core.orbits.observables`` (one averaging).
     """
     span = tf + tb + tl
     if span <= 0.0:
@@ -763,7 +764,7 @@ def _obs_period(out, S, row):
     d8 = S[now, 8] - S[row, 8]
     d9 = S[now, 9] - S[row, 9]
     d10 = S[now, 10] - S[row, 10]
-    _obs_finish(out, d0, d1, d2, d3, d4, d5, d6, d7, d8, d9, d10)
+    obs_finish(out, d0, d1, d2, d3, d4, d5, d6, d7, d8, d9, d10)
 
 
 @jit_inline
@@ -888,7 +889,7 @@ def _obs_tail_c(c, kt, mode, wall, tau, z, v, out):
         t_b += dt
     else:
         t_l += dt
-    _obs_finish(out, t_f, t_b, t_l, n_b, s_b, n_l, s_l, cs, sn, d_i, d_br)
+    obs_finish(out, t_f, t_b, t_l, n_b, s_b, n_l, s_l, cs, sn, d_i, d_br)
 
 
 @jit

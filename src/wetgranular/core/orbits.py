@@ -57,6 +57,7 @@ from .bounce import (
     classify_obs_c,
     classify_own_c,
     impact_map_c,
+    obs_finish,
     start_event,
     step_c,
 )
@@ -1008,19 +1009,8 @@ def observables(k, state, period, mode, wall, tau, z, v, out):
     span = t_flight + t_bottom + t_lid
     if span <= 0.0:
         return 0.0
-    ncyc = span / TWO_PI
-    if n_b > 0:
-        out[0] = sum_b / n_b
-    if n_l > 0:
-        out[1] = sum_l / n_l
-        out[6] = math.atan2(sn, cs) % TWO_PI
-    out[2] = (d_imp + d_br) / ncyc
-    out[3] = t_flight / span
-    out[4] = t_bottom / span
-    out[5] = t_lid / span
-    out[7] = d_imp / ncyc
-    out[8] = d_br / ncyc
-    return ncyc
+    obs_finish(out, t_flight, t_bottom, t_lid, n_b, sum_b, n_l, sum_l, cs, sn, d_imp, d_br)
+    return span / TWO_PI
 
 
 @pjit
