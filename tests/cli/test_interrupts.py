@@ -447,3 +447,57 @@ def test_ctrl_c_while_the_command_line_loads_is_one_line_exit_130(tmp_path, libr
     assert err.strip() == "interrupted", err
     assert "Traceback" not in err
     assert not (tmp_path / "d.nc").exists()
+
+
+def test_interrupt_swallowed_while_the_lattice_runs_stops_it_at_its_next_chunk(
+    tmp_path, monkeypatch, capsys
+):
+    """Regression: a Ctrl-C swallowed while the lattice's kernel loaded ran all its cycles.
+
+    Found as ``test_second_writer_is_refused_naming_the_holder[lattice-folder]`` taking 89 s
+    (once over 120 s) in a loaded suite: writer A, a 4000-cycle lattice, got its SIGINT while
+    numba loaded a kernel, lost it in llvmlite's ctypes callback, and ran to the end before the
+    CLI's final check said 130.  The lattice loop now stops at its next chunk of cycles.
+    """
+    import wetgranular.lattice.model as lm
+
+    real = lm.kn.run_steps
+    calls = []
+
+    def loading(*a, **k):
+        calls.append(1)
+        if len(calls) == 1:
+            _swallowed_interrupt()
+        return real(*a, **k)
+
+    monkeypatch.setattr(lm.kn, "run_steps", loading)
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(SystemExit) as exc:
+        main(["lattice", "--f", "60", "--gamma", "5", "--size", "8", "--cycles", "200"]
+             + ["--out", "lat", "--quiet"])  # fmt: skip
+    err = capsys.readouterr().err
+    assert exc.value.code == 130, err
+    assert err.splitlines() == ["interrupted"]
+    assert len(calls) == 1, f"{len(calls)} chunks of 20 ran after the interrupt"
+    assert os.listdir(tmp_path) == []
+
+
+@pytest.mark.parametrize("enabled", [False, None, True], ids=["quiet", "library", "lines"])
+def test_a_swallowed_interrupt_stops_every_loop_that_moves_a_progress_bar(enabled, capsys):
+    """The class of the lattice's defect: the package's one progress bar checks for it.
+
+    Every long loop (lattice, patterns, calibration, boundaries, reproduce, compare, collapse,
+    the sweep runner) moves a :func:`~wetgranular.base.io.progress_bar` once per chunk; in the
+    CLI's ``sigint_remembered`` block its ``update`` raises a Ctrl-C a library swallowed, in
+    each of the bar's three forms (nothing, a tqdm bar, log lines), and only then.
+    """
+    from wetgranular.base.io import progress_bar, sigint_remembered
+
+    with sigint_remembered():
+        with progress_bar(5, enabled, "loop", "chunk") as bar:
+            bar.update(1)  # nothing swallowed yet: the loop goes on
+            _swallowed_interrupt()
+            with pytest.raises(KeyboardInterrupt):
+                bar.update(1)
+    with progress_bar(5, enabled, "loop", "chunk") as bar:  # the block's end forgets it
+        bar.update(5)

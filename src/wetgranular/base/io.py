@@ -1740,6 +1740,7 @@ class _Lines:
     def update(self, n: int = 1) -> None:
         import time
 
+        check_interrupted()  # as :class:`_Checked`: a swallowed Ctrl-C stops the loop here
         self.n += int(n)
         mark = self._mark(self.n)
         if mark > self.shown:
@@ -1799,7 +1800,9 @@ def progress_bar(
     Returns
     -------
     object
-        With ``update(n)``, ``close()`` and use as a context manager.
+        With ``update(n)``, ``close()`` and use as a context manager.  Inside the CLI's
+        :func:`sigint_remembered` block, ``update`` first raises a Ctrl-C that a library
+        swallowed (:func:`check_interrupted`): every loop that moves a bar stops there.
     """
     import sys
 
@@ -1813,16 +1816,45 @@ def progress_bar(
         from tqdm.auto import tqdm
     else:
         from tqdm import tqdm
-    return tqdm(
-        total=total,
-        initial=initial,
-        unit=unit,
-        unit_scale=unit_scale,
-        desc=desc,
-        delay=delay,
-        disable=not enabled,
-        leave=False,
+    return _Checked(
+        tqdm(
+            total=total,
+            initial=initial,
+            unit=unit,
+            unit_scale=unit_scale,
+            desc=desc,
+            delay=delay,
+            disable=not enabled,
+            leave=False,
+        )
     )
+
+
+class _Checked:
+    """A tqdm bar whose ``update`` first raises a swallowed Ctrl-C (:func:`check_interrupted`).
+
+    Every long loop of the package moves its bar once per chunk of work, so a Ctrl-C that a
+    library swallowed (llvmlite's ctypes callbacks while numba loads or compiles a kernel)
+    stops the loop at its next chunk instead of when it ends; the bar itself is unchanged
+    (every other attribute is the bar's).
+    """
+
+    def __init__(self, bar):
+        self._bar = bar
+
+    def update(self, n: float = 1):
+        check_interrupted()
+        return self._bar.update(n)
+
+    def __getattr__(self, name: str):
+        return getattr(self._bar, name)
+
+    def __enter__(self):
+        self._bar.__enter__()
+        return self
+
+    def __exit__(self, *exc):
+        return self._bar.__exit__(*exc)
 
 
 def inner_progress(enabled: bool | None) -> bool | None:
