@@ -162,6 +162,13 @@ def test_a_command_refused_on_a_cold_cache_says_one_line(tmp_path):
 
 @pytest.mark.slow
 def test_the_first_compile_is_announced_once_and_only_on_a_cold_cache(tmp_path):
+    """The note on a fresh copy of the package: once, at the first real compile, and never warm.
+
+    The compiling command is ``trajectory``, the first command of the README's main job that
+    compiles (``params`` and ``point`` run interpreted), so this is the note a new user sees
+    first; its cold compile is the cheapest real one (about 10 CPU-s, a diagram's 20).  The
+    ``--quiet`` run is a diagram with interpreted kernels (the note is decided at import).
+    """
     src = _fresh_copy(tmp_path)
     point = _cli(src, "point", "--f", "60", "--gamma", "20")  # interpreted: nothing compiles
     assert point.returncode == 0, point.stderr
@@ -169,9 +176,10 @@ def test_the_first_compile_is_announced_once_and_only_on_a_cold_cache(tmp_path):
     quiet = _cli(src, "diagram", "--f", "60", "--gamma", "10:20:5", "--quiet", jit=False)
     assert quiet.returncode == 0, quiet.stderr
     assert quiet.stderr == ""  # --quiet on a cold cache: not even the note
-    cold = _cli(src, "diagram", "--f", "60", "--gamma", "10:20:5")
+    trajectory = ("trajectory", "--f", "60", "--gamma", "20", "--cycles", "2")
+    cold = _cli(src, *trajectory)
     assert cold.returncode == 0, cold.stderr
     assert cold.stderr.count("compiling the kernels, once per install: about") == 1
-    warm = _cli(src, "diagram", "--f", "60", "--gamma", "10:20:5")
+    warm = _cli(src, *trajectory)
     assert warm.returncode == 0, warm.stderr
     assert "compiling the kernels" not in warm.stderr

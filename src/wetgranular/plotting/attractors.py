@@ -6,7 +6,7 @@ from typing import Any
 
 import numpy as np
 
-from .figure import plot_on_axes
+from .figure import cell_image, plot_on_axes
 from .style import COLUMN_WIDTH, period_colour, use_style
 
 __all__ = ["plot_bifurcation", "plot_coexistence", "overlay_observable"]
@@ -145,16 +145,9 @@ def plot_coexistence(ds, *, ax: Any = None, max_period: int = 16) -> dict[str, A
         cs.append(c2)
         key = (int(per[i, j, 0]), int(state[i, j, 0]), int(per[i, j, 1]), int(state[i, j, 1]))
         pairs[key] = pairs.get(key, 0) + 1
-    df = (f[1] - f[0]) / 2 if f.size > 1 else 0.5
-    dg = (g[1] - g[0]) / 2 if g.size > 1 else 0.5
     art: dict[str, Any] = {"fig": fig, "ax": ax}
-    art["image"] = ax.imshow(
-        np.transpose(img, (1, 0, 2)),
-        origin="lower",
-        aspect="auto",
-        interpolation="nearest",
-        extent=(f[0] - df, f[-1] + df, g[0] - dg, g[-1] + dg),
-    )
+    art["image"] = cell_image(ax, img, f, g)
+    f0, f1, g0, g1 = art["image"].get_extent()  # the cells' outer edges
     if xs:
         art["second"] = ax.scatter(xs, ys, s=1.0, c=cs, lw=0, marker="s")
     names = {0: "rest", 3: "chaotic", 4: "unresolved"}
@@ -182,8 +175,8 @@ def plot_coexistence(ds, *, ax: Any = None, max_period: int = 16) -> dict[str, A
         )
     frac = float(multi.mean()) if multi.size else 0.0
     ax.set_title(f"coexisting attractors: {100 * frac:.1f} % of cells")
-    ax.set_xlim(f[0] - df, f[-1] + df)
-    ax.set_ylim(g[0] - dg, g[-1] + dg)
+    ax.set_xlim(f0, f1)
+    ax.set_ylim(g0, g1)
     ax.set_xlabel("frequency $f$ (Hz)")
     ax.set_ylabel(r"peak acceleration $\Gamma$")
     return art

@@ -10,7 +10,7 @@ import numpy as np
 from matplotlib.legend_handler import HandlerTuple
 from matplotlib.patches import Patch
 
-from .figure import plot_on_axes
+from .figure import cell_image, plot_on_axes
 from .style import (
     ABOVE_MAX_COLOUR,
     CHAOTIC_COLOUR,
@@ -146,16 +146,9 @@ def plot_diagram(
     f = ds["f"].values
     g = ds["gamma"].values
     img, entries = diagram_colours(ds, max_period)
-    df = (f[1] - f[0]) / 2 if f.size > 1 else 0.5
-    dg = (g[1] - g[0]) / 2 if g.size > 1 else 0.5
     art: dict[str, Any] = {"ax": ax, "fig": fig}
-    art["image"] = ax.imshow(
-        np.transpose(img, (1, 0, 2)),
-        origin="lower",
-        aspect="auto",
-        interpolation="nearest",
-        extent=(f[0] - df, f[-1] + df, g[0] - dg, g[-1] + dg),
-    )
+    art["image"] = cell_image(ax, img, f, g)
+    f0, f1, g0, g1 = art["image"].get_extent()  # the cells' outer edges
     derived = json.loads(ds.attrs.get("derived", "{}"))
     n, L = derived.get("n"), derived.get("L")
     handles: list[Any] = []
@@ -180,7 +173,7 @@ def plot_diagram(
             fontsize=6,
         )
     if analytic and n is not None and L is not None:
-        ff = np.linspace(f[0] - df, f[-1] + df, 400)
+        ff = np.linspace(f0, f1, 400)
         lid = np.asarray(lid_gamma(ff, L, n), dtype=float)
         art["lid_analytic"] = ax.plot(ff, lid, "k--", lw=0.9, label="lid line (analytic)")[0]
         if boundaries is not None:  # the bands end at the model's lid line where it is known
@@ -217,8 +210,8 @@ def plot_diagram(
         )[0]
         handles.append(art["lid_model"])
         labels.append("lid line (model)")
-    ax.set_xlim(f[0] - df, f[-1] + df)
-    ax.set_ylim(g[0] - dg, g[-1] + dg)
+    ax.set_xlim(f0, f1)
+    ax.set_ylim(g0, g1)
     ax.set_xlabel("frequency $f$ (Hz)")
     ax.set_ylabel(r"peak acceleration $\Gamma$")
     art["legend"] = ax.legend(
@@ -345,15 +338,7 @@ def plot_phase_diagram(ds, *, ax: Any = None, max_period: int = 16) -> dict[str,
     img, entries = diagram_colours(ds, max_period=max_period)
     ph = np.asarray(ds["phase"].values, dtype=float)
     g = np.asarray(ds["gamma"].values, dtype=float)
-    dp = 0.5 * (ph[1] - ph[0]) if ph.size > 1 else 0.5
-    dg = 0.5 * (g[1] - g[0]) if g.size > 1 else 0.5
-    image = ax.imshow(
-        np.transpose(img, (1, 0, 2)),
-        origin="lower",
-        aspect="auto",
-        interpolation="nearest",
-        extent=(ph[0] - dp, ph[-1] + dp, g[0] - dg, g[-1] + dg),
-    )
+    image = cell_image(ax, img, ph, g)
     handles = []
     for e in entries:
         patches = tuple(Patch(facecolor=c, edgecolor="0.6", lw=0.3) for c in e.colours)
