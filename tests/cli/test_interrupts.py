@@ -501,3 +501,152 @@ def test_a_swallowed_interrupt_stops_every_loop_that_moves_a_progress_bar(enable
                 bar.update(1)
     with progress_bar(5, enabled, "loop", "chunk") as bar:  # the block's end forgets it
         bar.update(5)
+
+
+def test_ctrl_c_while_numba_loads_a_kernel_is_held_until_it_lets_go(tmp_path, monkeypatch, capsys):
+    """Regression: a Ctrl-C while ``bifurcation`` loaded its kernel from the cache crashed it.
+
+    ``test_ctrl_c_gives_one_line_exit_130_and_leaves_no_output[bifurcation]`` failed once
+    with exit code -11 (SIGSEGV).  One cause: the ``KeyboardInterrupt`` raised while numba
+    rebuilt the kernel from its cache left it half-loaded, and numba wrote its environment
+    through a null pointer (``codegen.set_env``; 1 in 15 interrupts sent right then).  The
+    interrupt is now held while the main thread holds numba's compiler lock and raised at
+    the first line of the package's own Python after it: here the "load" inside the lock
+    runs to its end, the command says ``interrupted`` with exit 130.
+    """
+    from numba.core.compiler_lock import global_compiler_lock
+
+    import wetgranular.model.attractors as at
+
+    steps = []
+
+    def loading(*_a, **_k):
+        with global_compiler_lock:  # as numba's Dispatcher.compile, loading or compiling
+            with global_compiler_lock:  # nested, as a kernel's callees are
+                signal.raise_signal(signal.SIGINT)
+                steps.append("inner")
+            steps.append("outer")
+        for _ in range(200):  # the package's Python again: raised here within ~20 ms
+            time.sleep(0.01)
+        steps.append("not interrupted")
+
+    monkeypatch.setattr(at, "bifurcation", loading)
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(SystemExit) as exc:
+        main(["bifurcation", "--f", "60", "--gamma", "6:8:0.5", "--nc", "b.nc"])
+    err = capsys.readouterr().err
+    assert exc.value.code == 130, err
+    assert err.splitlines() == ["interrupted"]
+    assert steps == ["inner", "outer"]
+    assert os.listdir(tmp_path) == []
+
+
+BOXING = """
+import os, signal, sys, threading, time
+import numpy as np
+import numba
+from wetgranular.base.io import sigint_remembered
+
+@numba.njit
+def kernel(n, loops):
+    a = np.zeros(n)
+    s = 0.0
+    for k in range(loops):
+        s += np.sin(k * 1e-7)
+    a[0] = s
+    return a, np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int8)
+
+kernel(1, 1)  # compiled before the interrupt
+sent = []
+
+def later():
+    time.sleep(0.1)
+    sent.append(time.perf_counter())
+    os.kill(os.getpid(), signal.SIGINT)
+
+with sigint_remembered():
+    threading.Thread(target=later, daemon=True).start()
+    try:
+        out = kernel(4, 150_000_000)
+        returned = time.perf_counter()
+        for _ in range(300):
+            time.sleep(0.01)
+        print("not interrupted")
+    except KeyboardInterrupt:
+        print("interrupted after the kernel returned", "out" in dir(), sent[0] < returned)
+"""
+
+
+def test_ctrl_c_while_a_kernel_runs_is_raised_after_numba_boxed_its_result(tmp_path):
+    """Regression, the other cause of the -11: numba boxing a kernel's result.
+
+    A SIGINT that arrives while a kernel runs is handled at the first Python line after it,
+    which is numba's own (``numba.core.serialize._numba_unpickle``, once per returned
+    array's dtype, while it boxes the result).  Raised there, the call failed with
+    "SystemError: CPUDispatcher(...) returned a result with an exception set", and in
+    ``bifurcation`` (its kernel returns a tuple of six arrays) the tuple kept a NULL and the
+    interpreter crashed unpacking it (13 of 20 interrupts sent as the kernel returned).
+    Now the interrupt is held through numba's code and raised after the call returned.
+    """
+    script = tmp_path / "boxing.py"
+    script.write_text(BOXING)
+    env = {**os.environ, "PYTHONFAULTHANDLER": "1"}
+    got = subprocess.run(
+        [sys.executable, str(script)], capture_output=True, text=True, timeout=300, env=env
+    )
+    assert got.returncode == 0, got.stderr
+    assert got.stdout.split() == "interrupted after the kernel returned True True".split(), (
+        got.stdout,
+        got.stderr,
+    )
+    assert "SystemError" not in got.stderr
+
+
+def test_only_the_main_threads_hold_on_numba_holds_a_ctrl_c():
+    """The class: an interrupt is held exactly while the main thread is inside numba.
+
+    Outside numba it is raised at once; numba's lock held by another thread (the explorer's
+    warm-up compiles in one) does not hold the main thread's interrupt; one held inside the
+    lock is raised once the main thread runs its own Python again, and the next one at once.
+    """
+    import threading
+
+    from numba.core.compiler_lock import global_compiler_lock
+
+    from wetgranular.base.io import sigint_remembered
+
+    with sigint_remembered():
+        with pytest.raises(KeyboardInterrupt):
+            signal.raise_signal(signal.SIGINT)
+        taken, release = threading.Event(), threading.Event()
+
+        def hold() -> None:
+            with global_compiler_lock:
+                taken.set()
+                release.wait(10)
+
+        other = threading.Thread(target=hold)
+        other.start()
+        try:
+            taken.wait(10)
+            with pytest.raises(KeyboardInterrupt):
+                signal.raise_signal(signal.SIGINT)
+        finally:
+            release.set()
+            other.join()
+        reached = []
+
+        def held_in_the_lock() -> None:
+            with global_compiler_lock:
+                signal.raise_signal(signal.SIGINT)
+                reached.append("in the lock")
+            reached.append("after it")
+            for _ in range(300):
+                time.sleep(0.01)
+            reached.append("never")
+
+        with pytest.raises(KeyboardInterrupt):
+            held_in_the_lock()
+        assert reached == ["in the lock", "after it"]
+        with pytest.raises(KeyboardInterrupt):
+            signal.raise_signal(signal.SIGINT)

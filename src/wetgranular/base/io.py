@@ -1360,7 +1360,66 @@ _interrupt_seen = threading.Event()
 
 def _on_sigint(signum, frame):  # noqa: ARG001
     _interrupt_seen.set()
+    if _inside_numba(frame):
+        _ask_again()  # raised at the first Python line outside numba
+        return
     raise KeyboardInterrupt
+
+
+def _numba_dirs() -> tuple[str, ...]:
+    import sys
+
+    dirs = []
+    for name in ("numba", "llvmlite"):
+        mod = sys.modules.get(name)
+        if mod is not None and getattr(mod, "__file__", None):
+            dirs.append(os.path.dirname(mod.__file__) + os.sep)
+    return tuple(dirs)
+
+
+def _inside_numba(frame) -> bool:
+    """Whether the main thread is inside numba: its Python code, or its compiler lock held.
+
+    A ``KeyboardInterrupt`` raised there can crash the process.  Measured on ``bifurcation``
+    (SIGINT sent at a chosen delay, 6 to 20 runs each): when the kernel returns, numba boxes its
+    result and runs a line of its own Python (``numba.core.serialize``) for each array's
+    dtype; an interrupt raised there left a NULL in the returned tuple and the interpreter
+    crashed unpacking it (SIGSEGV, 13 of 20 interrupts sent then); one raised while numba
+    loaded a kernel from its cache crashed in ``codegen.set_env`` (1 in 15 at that moment).
+    The compiler lock also covers wetgranular's own Python that numba calls while it
+    compiles (typing and overloads).
+    """
+    import sys
+
+    dirs = _numba_dirs()
+    if not dirs:
+        return False
+    if frame is not None and frame.f_code.co_filename.startswith(dirs):
+        return True
+    lock = sys.modules.get("numba.core.compiler_lock")
+    return lock is not None and bool(lock.global_compiler_lock.is_locked())
+
+
+_again: dict[str, threading.Timer] = {}
+
+
+def _ask_again(delay: float = 0.02) -> None:
+    """Send SIGINT to this process again in ``delay`` s (s): the held Ctrl-C's next chance."""
+    old = _again.get("timer")
+    if old is not None and old.is_alive():
+        return
+    t = threading.Timer(delay, os.kill, (os.getpid(), signal.SIGINT))
+    t.daemon = True
+    _again["timer"] = t
+    t.start()
+
+
+def _stop_asking() -> None:
+    """Cancel a pending :func:`_ask_again` (a signal it already sent is handled first)."""
+    t = _again.pop("timer", None)
+    if t is not None:
+        t.cancel()
+        t.join()
 
 
 @contextlib.contextmanager
@@ -1374,6 +1433,12 @@ def sigint_remembered() -> Iterator[None]:
     and :func:`check_interrupted` (called before any output is moved into place and after
     every sweep block) raises it again.  Where SIGINT is ignored (a background job) it stays
     ignored.  Such a swallowed interrupt is not reported as "Exception ignored" either.
+
+    A Ctrl-C that arrives while the main thread is inside numba (compiling or loading a
+    kernel, boxing a kernel's result) is held and raised at the first Python line outside
+    it (the signal is sent again every 20 ms until then): raised inside, it could crash the
+    process (SIGSEGV; see :func:`_inside_numba`).  On a cold cache a Ctrl-C during a compile
+    thus waits for that kernel's compile to end.
     """
     import sys
 
@@ -1395,10 +1460,13 @@ def sigint_remembered() -> Iterator[None]:
     try:
         yield
     finally:
-        sys.unraisablehook = hook
-        if installed:
-            signal.signal(signal.SIGINT, prev)
-        _interrupt_seen.clear()
+        try:
+            _stop_asking()  # a Ctrl-C held inside numba and not raised yet: raised here
+        finally:
+            sys.unraisablehook = hook
+            if installed:
+                signal.signal(signal.SIGINT, prev)
+            _interrupt_seen.clear()
 
 
 def check_interrupted() -> None:
