@@ -960,28 +960,46 @@ def all_or_nothing() -> Iterator[None]:
                 raise
             _local.group = None
             check_interrupted()
-            with _signals_held():
+            with _signals_held():  # the renames and their clean-up, then a held Ctrl-C
                 for tmp, final, _discard in g.pending:
                     _commit_now(tmp, final)
-            for fn in g.after:
-                fn()
+                for fn in g.after:
+                    fn()
     finally:
         _local.group = None
 
 
 @contextlib.contextmanager
 def _signals_held() -> Iterator[None]:
-    """Hold SIGINT and SIGTERM back for the block (delivered when it ends)."""
-    sigs = {signal.SIGINT, signal.SIGTERM}
+    """Hold SIGINT and SIGTERM back for the block (delivered when it ends).
+
+    Blocking them in the main thread (``pthread_sigmask``) is not enough once the process
+    has other threads (numba's workers, a progress bar's monitor): the kernel then hands the
+    signal to one of those, and Python runs its handler in the main thread all the same, in
+    the middle of the block.  So the block also replaces both Python handlers by one that
+    notes the signal; when it ends the handlers are restored and a noted signal is raised
+    again (``signal.raise_signal``), reaching the handler that was there before.
+    """
+    sigs = (signal.SIGINT, signal.SIGTERM)
     main = threading.current_thread() is threading.main_thread()
     if not main or not hasattr(signal, "pthread_sigmask"):  # pragma: no cover
         yield
         return
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, sigs)
+    noted: list[int] = []
+
+    def note(signum, frame):  # noqa: ARG001
+        noted.append(signum)
+
+    prev = {s: signal.signal(s, note) for s in sigs}
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, set(sigs))
     try:
         yield
     finally:
+        for s, handler in prev.items():
+            signal.signal(s, handler if handler is not None else signal.SIG_DFL)
         signal.pthread_sigmask(signal.SIG_SETMASK, old)
+        for s in dict.fromkeys(noted):
+            signal.raise_signal(s)
 
 
 def after_commit(fn) -> None:
