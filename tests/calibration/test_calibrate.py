@@ -26,6 +26,11 @@ EDGE_TOL = 1e-3
 # value comes from the smoothing step's stencil (0.02 wide) after it, which is the same
 BRENT_TOL = 1e-2
 
+# The whole module is slow: tests/conftest.py runs the slow tests first, and with only some of
+# them marked the module was cut in two, so that the module fixtures (the default fit, 5 s,
+# and the truth) were computed once for each part.
+pytestmark = pytest.mark.slow
+
 
 def _synthetic_edges(params):
     """Edges of the model itself: periods 1-3 class I (lower and upper) and class II runs."""
@@ -97,7 +102,6 @@ def test_synthetic_set_covers_the_requested_edges(truth):
     assert len(set(f[c == "II"])) >= 3
 
 
-@pytest.mark.slow
 def test_calibration_recovers_known_bridge_volume(truth, fitted):
     base, true, (f, *_rest) = truth
     res = fitted
@@ -113,7 +117,6 @@ def test_calibration_recovers_known_bridge_volume(truth, fitted):
     assert np.allclose(res.residuals, res.model_gamma - res.observed.gamma)
 
 
-@pytest.mark.slow
 def test_noisy_edges_fit_within_three_sigma(truth):
     base, true, (f, g, k, e, c) = truth
     rng = np.random.default_rng(3)

@@ -11,20 +11,45 @@ from wetgranular.cli import main
 
 
 def _png_content(path, min_colours=8):
-    """A readable PNG that shows something: several colours, not mostly blank."""
-    import matplotlib.image as mpimg
-    import numpy as np
+    """A readable PNG that shows something: several colours, not mostly blank.
 
-    img = mpimg.imread(path)
+    The colours are matplotlib's imread values (v / 255 in float32) rounded to 2 decimals
+    (as np.round(., 2) does: rint(100 x)), white is a value > 0.98 in each of R, G, B.  For an
+    8-bit RGB(A) PNG (every figure of the package) both are looked up from the 256 byte values
+    instead of computed on the float image: the same numbers, 0.1 s instead of 0.6 s for a
+    figure at 300 dpi.  Other PNGs go through matplotlib's imread.
+    """
+    import numpy as np
+    from PIL import Image
+
+    with Image.open(path) as im:
+        assert im.format == "PNG", f"{path}: {im.format}"
+        im.load()
+        rgb8 = im.mode in ("RGB", "RGBA")
+        if rgb8:
+            img = np.asarray(im)
+    if rgb8:
+        v = np.arange(256, dtype=np.float32) / np.float32(255)  # imread's float values
+        q = np.rint(v * 100).astype(np.int64)
+        light = v > 0.98
+        chan = [img[..., c] for c in range(3)]
+        key = (q[chan[0]] * 101 + q[chan[1]]) * 101 + q[chan[2]]
+        white_px = light[chan[0]] & light[chan[1]] & light[chan[2]]
+    else:
+        import matplotlib.image as mpimg
+
+        img = mpimg.imread(path)
+        assert img.ndim == 3
+        qf = np.rint(img[..., :3] * 100).astype(np.int64)
+        key = (qf[..., 0] * 101 + qf[..., 1]) * 101 + qf[..., 2]
+        white_px = np.all(img[..., :3] > 0.98, axis=-1)
     assert img.ndim == 3
     assert min(img.shape[:2]) > 100
-    # the colours rounded to 2 decimals (as np.round(., 2) does: rint(100 x)), each packed in
-    # one integer: counting them is a bincount, not a row-wise np.unique (a sort of the rows
-    # of a 6-megapixel figure took seconds)
-    q = np.rint(img[..., :3].reshape(-1, 3) * 100).astype(np.int64)
-    colours = np.count_nonzero(np.bincount((q[:, 0] * 101 + q[:, 1]) * 101 + q[:, 2]))
+    # each colour packed in one integer: counting them is a bincount, not a row-wise
+    # np.unique (a sort of the rows of a 6-megapixel figure took seconds)
+    colours = np.count_nonzero(np.bincount(key.ravel()))
     assert colours >= min_colours, f"{path}: only {colours} colours"
-    white = np.all(img[..., :3] > 0.98, axis=-1).mean()
+    white = white_px.mean()
     assert white < 0.99, f"{path}: {100 * white:.1f} % blank"
     return img
 

@@ -190,7 +190,8 @@ def test_strobe_command(synth_dir, capsys):
     assert d["cycles"] == 12
     avg = iio.imread(synth_dir / "avg.png")  # the cycle average: a picture, not a flat image
     assert min(avg.shape[:2]) > 32
-    assert np.ptp(np.asarray(avg, dtype=float)) > 50
+    # the range of its byte values (np.ptp of a float copy of the 300-dpi image took 0.5 s)
+    assert int(avg.max()) - int(avg.min()) > 50
     code, out, _ = run(
         ["experiment", "strobe", synth_dir / "s2.tif", "--frames-per-cycle", "5"], capsys
     )
