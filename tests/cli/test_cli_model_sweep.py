@@ -311,7 +311,9 @@ def test_calibrate_cli_recovers_and_writes_preset(tmp_path, capsys):
     true = 1.6 * wg.preset("A").V_b
     p = wg.preset("A", bridge_volume=true)
     rows = []
-    for f in (40.0, 80.0):
+    # the edges of three periodicities at one frequency fix V_b to 1e-4; a second frequency
+    # doubled the fit's scans (0.9 s) and changed nothing of what is checked
+    for f in (40.0,):
         for k, edge, near in [(1, "upper", 8.5), (2, "upper", 11.5), (3, "lower", 12.5)]:
             g = float(np.ravel(model_edge(p, f, k, edge, near))[0])
             rows.append(f"{f},{g:.5f},{k},{edge}")

@@ -34,7 +34,7 @@ COMMANDS = [
     ("accel", ["accel", "in/trace0.csv", "in/trace1.csv", "--f", "60", "--json"]),
     ("mobility", ["mobility", "in/stack.npy", "--bead-px", "4", "--npy", "m.npy", "--json"]),
     ("melt", ["melt", "in/stack.npy", "in/stack2.npy", "--gamma", "1,2", "--json"]),
-    ("calibrate", ["calibrate", "in/edges.csv", "--json", "--quiet"]),
+    ("calibrate", ["calibrate", "edges1.csv", "--json", "--quiet"]),
     (
         "compare",
         ["compare", "in/obs.csv", "--gamma", "5:30:0.5", "--gamma-tilde", "0.5:3:0.25"]
@@ -66,8 +66,15 @@ COMMANDS = [
 ]
 
 
+#: Inputs of the table's own, written into the workspace: two observed edges at one frequency
+#: (the workspace's in/edges.csv has two frequencies, which doubles the fit's model scans).
+OWN_INPUTS = {"edges1.csv": "f_Hz,gamma,periodicity,edge\n40,8.5,1,upper\n40,10.5,2,upper\n"}
+
+
 @pytest.mark.parametrize(("schema", "argv"), COMMANDS, ids=[c[0] for c in COMMANDS])
 def test_every_json_has_schema_and_units(schema, argv, ws, capsys):
+    for name, text in OWN_INPUTS.items():
+        (ws / name).write_text(text)
     code, out, err = run(argv, capsys)
     assert code == 0, err
     doc = json.loads(out)

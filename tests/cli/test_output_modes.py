@@ -142,7 +142,11 @@ def test_class12_outputs_get_the_umask_mode(ws, cli, umask027, argv):
 
 @pytest.mark.slow
 def test_class12_calibrate_preset_mode(ws, cli, umask027):
-    """calibrate --write-preset (the TOML was 0600), fitted to the workspace's edges."""
-    code, _, err = cli(["calibrate", "in/edges.csv", "--write-preset", "fit.toml"])
+    """calibrate --write-preset (the TOML was 0600), fitted to two edges at one frequency
+    (the workspace's in/edges.csv has two frequencies: twice the model scans, 0.4 s more)."""
+    (ws / "edges1.csv").write_text(
+        "f_Hz,gamma,periodicity,edge\n40,8.5,1,upper\n40,10.5,2,upper\n"
+    )
+    code, _, err = cli(["calibrate", "edges1.csv", "--write-preset", "fit.toml"])
     assert code == 0, err
     assert stat.S_IMODE(os.stat(ws / "fit.toml").st_mode) == 0o640

@@ -143,6 +143,9 @@ def planted():
     return base, true, obs
 
 
+# slow like the other user of the module fixture ``planted``: tests/conftest.py runs the slow
+# tests first, and a fixture shared across that cut is computed once on each side
+@pytest.mark.slow
 def test_model_observations_follow_the_model_regions(planted):
     _, true, obs = planted
     regions = obs.planted["regions"]
@@ -224,7 +227,7 @@ def test_cli_calibrate_states_table_and_diagram_overlay(tmp_path, capsys):
             "--from-model",
             "A",
             "--frequencies",
-            "60,70",
+            "60",  # one sweep frequency: its onsets fix V_b to 2 % (two took twice the fit)
             "--step",
             "0.1",
             "--hysteresis",
