@@ -159,8 +159,11 @@ def pytest_collection_finish(session):
 
 def pytest_collection_modifyitems(config, items):
     # the slow tests first (stable): xdist hands them out while many short ones remain to
-    # balance the two workers, instead of one of them at the end
-    items.sort(key=lambda item: item.get_closest_marker("slow") is None)
+    # balance the two workers, instead of one of them at the end.  A module with a slow
+    # test goes first whole: split in two places of the order, its module-scoped fixtures
+    # were built twice (a 5 s calibration in tests/calibration/test_calibrate.py)
+    slow = {item.nodeid.split("::")[0] for item in items if item.get_closest_marker("slow")}
+    items.sort(key=lambda item: item.nodeid.split("::")[0] not in slow)
     present: dict[str, bool] = {}
     for item in items:
         for name, (probe, hint) in _NEEDS.items():
