@@ -50,11 +50,11 @@ def _sleepers(script_dir):
 
 DEM = ["dem", "--f", "60", "--gamma", "10", "--beads", "80", "--cycles", "2"]
 
-# 1 s limits: the fake interpreter records its call in ~0.05 s (stdlib imports only), then
-# sleeps; the test waits the limit out, so it is kept short
+# 0.5 s limits: the fake interpreter records its call in ~0.05 s (stdlib imports only), then
+# sleeps; the test waits the limit out, so it is kept short (10x the time to the record)
 ROWS = [
-    ([*DEM, "--out", "run", "--timeout", "1"], "run", "1 s limit"),
-    (["dem-pulloff", "--beads", "80", "--out", "pull", "--timeout", "1"], "pull", "1 s limit"),
+    ([*DEM, "--out", "run", "--timeout", "0.5"], "run", "0.5 s limit"),
+    (["dem-pulloff", "--beads", "80", "--out", "pull", "--timeout", "0.5"], "pull", "0.5 s limit"),
 ]
 
 
@@ -81,11 +81,12 @@ def test_class5_run_past_its_limit_is_killed_in_one_line(
 def test_class5_dem_compare_limits_every_point(hanging_yade, tmp_path, capsys):
     (tmp_path / "points.csv").write_text("f,gamma\n60,10\n")
     argv = ["dem-compare", "--points", "points.csv", "--beads", "80", "--cycles", "2"]
-    code, _out, err = _run([*argv, "--out", "cmp", "--timeout", "1.5"], capsys)
+    code, _out, err = _run([*argv, "--out", "cmp", "--timeout", "0.6"], capsys)
     lines = [x for x in err.splitlines() if x.strip()]
     assert code == 1, err
     assert len(lines) == 1, err
-    assert "1.5 s limit" in lines[0]
+    assert "0.6 s limit" in lines[0]
+    assert hanging_yade.calls()  # the point's run was started (and killed at its limit)
     assert not _sleepers(tmp_path / "cmp")
 
 
@@ -97,12 +98,12 @@ def test_class5_default_limit_from_beads_and_cycles(hanging_yade, tmp_path, caps
 
     def short(config=None):
         seen.append((config.beads, config.cycles))
-        return 1.0
+        return 0.5
 
     monkeypatch.setattr(run, "default_timeout", short)
     code, _out, err = _run([*DEM, "--out", "run"], capsys)
     assert code == 1, err
-    assert "1 s limit" in err
+    assert "0.5 s limit" in err
     assert seen == [(80, 2.0)]
     assert run.BEAD_CYCLE_SECONDS > 0
     small, big = DemConfig(beads=100, cycles=10), DemConfig(beads=4000, cycles=100)
