@@ -259,12 +259,12 @@ def test_unreachable_scheduler_default_timeout(params, tmp_path, monkeypatch):
     """Without ``connect_timeout`` the module default is used, and waited out in full.
 
     The default is read from :data:`CONNECT_TIMEOUT` when the call is made, so the test sets
-    it to 1 s instead of waiting the real 10 s: a call that ignored the default (a hard-coded
-    number, or no timeout at all) would not stop at 1 s nor say "within 1 s".  That the real
+    it to 0.3 s instead of waiting the real 10 s: a call that ignored the default (a hard-coded
+    number, or no timeout at all) would not stop at 0.3 s nor say "within 0.3 s".  That the real
     default is the 10 s the documentation promises is checked in
     :func:`test_documented_default_timeout_is_connect_timeout`.
     """
-    monkeypatch.setattr(wgd, "CONNECT_TIMEOUT", 1.0)
+    monkeypatch.setattr(wgd, "CONNECT_TIMEOUT", 0.3)
     address = f"tcp://127.0.0.1:{_free_port()}"
     t0 = time.perf_counter()
     with pytest.raises(InputError) as err:
@@ -272,7 +272,7 @@ def test_unreachable_scheduler_default_timeout(params, tmp_path, monkeypatch):
     elapsed = time.perf_counter() - t0
     msg = str(err.value)
     assert msg.startswith(f"scheduler={address!r} is not allowed: no Dask scheduler answered")
-    assert "within 1 s" in msg
+    assert "within 0.3 s" in msg
     assert "\n" not in msg
     assert "'local'" in msg
     assert wgd.CONNECT_TIMEOUT <= elapsed < wgd.CONNECT_TIMEOUT + 3
@@ -297,7 +297,7 @@ def test_unreachable_scheduler_connect_timeout_option(params):
 
     address = f"tcp://127.0.0.1:{_free_port()}"
     t0 = time.perf_counter()
-    with pytest.raises(InputError, match="within 1 s"):
+    with pytest.raises(InputError, match=r"within 0\.3 s"):
         wgd.run_blocks(
             address,
             params,
@@ -306,7 +306,7 @@ def test_unreachable_scheduler_connect_timeout_option(params):
             block_slices(F.size, 2),
             [0],
             lambda i, d: None,
-            connect_timeout=1.0,
+            connect_timeout=0.3,
         )
     assert time.perf_counter() - t0 < 3
 
@@ -324,7 +324,7 @@ def test_cli_diagram_has_the_scheduler_option():
 def test_cli_unreachable_scheduler_exit_code_2(monkeypatch, capsys):
     from wetgranular.cli import main
 
-    monkeypatch.setattr(wgd, "CONNECT_TIMEOUT", 0.5)
+    monkeypatch.setattr(wgd, "CONNECT_TIMEOUT", 0.2)
     address = f"tcp://127.0.0.1:{_free_port()}"
     with pytest.raises(SystemExit) as exc:
         main(
@@ -347,4 +347,4 @@ def test_cli_unreachable_scheduler_exit_code_2(monkeypatch, capsys):
     assert "scheduler=" in err[0]
     assert address in err[0]
     # the patched timeout was the one used (no timing assertion: the machine may be loaded)
-    assert "answered there within 0.5 s" in err[0]
+    assert "answered there within 0.2 s" in err[0]
