@@ -63,6 +63,9 @@ def _chromium(_server_process):
     try:
         yield d
     finally:
+        # the server is stopped first so that its shutdown and Chromium's overlap (the
+        # server's fixture then only waits for it)
+        _server_process[0].terminate()
         d.quit()
 
 
@@ -206,7 +209,7 @@ def test_05_bad_value_shows_the_cli_message(driver):
     inp.send_keys("5 mm\n")
     msg = "error: mass='5 mm' is not allowed: a quantity convertible to kg"
     B.wait_for(lambda: msg in B.page_text(driver), 30, "the error message")
-    time.sleep(1.0)
+    time.sleep(0.5)  # a recompute, if one were wrongly started, would show as busy by now
     assert status(driver).startswith("idle|")
     assert B.image_checksum(driver) == before  # nothing recomputed
     shot(driver, "05_bad_mass.png")
