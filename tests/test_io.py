@@ -233,13 +233,13 @@ WRITER = textwrap.dedent(
     """
     import os, sys, numpy as np, xarray as xr
     from wetgranular.sweep.store import write_dataset
-    out = sys.argv[1]
-    warm = xr.Dataset({"v": (("x",), np.zeros(2))})  # load the writers once, before forking
-    write_dataset(warm, os.path.join(sys.argv[2], "warm" + os.path.splitext(out)[1]))
+    warm = xr.Dataset({"v": (("x",), np.zeros(2))})
+    for sfx in (".zarr", ".nc"):  # load both writers once, before forking
+        write_dataset(warm, os.path.join(sys.argv[1], "warm" + sfx))
     print("ready", flush=True)
-    for line in sys.stdin:  # one forked writer per line: imports are paid once
-        value = float(line)
-        ds = xr.Dataset({"v": (("x", "y"), np.full((20, 4), value))})
+    for line in sys.stdin:  # "OUT<tab>VALUE": one forked writer per line, imports paid once
+        out, value = line.rstrip("\\n").split("\\t")
+        ds = xr.Dataset({"v": (("x", "y"), np.full((20, 4), float(value)))})
         ds["v"].encoding["chunks"] = (1, 4)
         pid = os.fork()
         if pid == 0:
@@ -253,19 +253,20 @@ WRITER = textwrap.dedent(
 
 
 class Writers:
-    """A parent process that forks one writer of ``out`` per request."""
+    """A parent process that forks one writer (of the store it is told) per request."""
 
-    def __init__(self, out, scratch):
+    def __init__(self, scratch):
+        self.broken = False
         self.p = subprocess.Popen(
-            [sys.executable, "-c", WRITER, str(out), str(scratch)],
+            [sys.executable, "-c", WRITER, str(scratch)],
             stdin=subprocess.PIPE,
             stdout=subprocess.PIPE,
             text=True,
         )
         assert self.p.stdout.readline().strip() == "ready"
 
-    def start(self, value):
-        self.p.stdin.write(f"{value}\n")
+    def start(self, out, value):
+        self.p.stdin.write(f"{out}\t{value}\n")
         self.p.stdin.flush()
         return int(self.p.stdout.readline())
 
@@ -273,8 +274,31 @@ class Writers:
         assert self.p.stdout.readline().strip() == "done"
 
     def close(self):
+        # every writer it forked was reaped (or, after a failed test, is of no interest):
+        # the parent is killed rather than waited through its interpreter's shutdown
+        self.p.kill()
         self.p.stdin.close()
+        self.p.stdout.close()
         self.p.wait(timeout=60)
+
+
+@pytest.fixture(scope="module")
+def _writer_pool():
+    pool = []
+    yield pool
+    for w in pool:
+        w.close()
+
+
+@pytest.fixture
+def writers(_writer_pool, tmp_path_factory):
+    """One writer parent for the kill tests of both formats: its start-up (python, xarray,
+    both writers warmed: ~1.2 s) is paid once; replaced after a test that failed midway."""
+    if _writer_pool and _writer_pool[0].broken:
+        _writer_pool.pop().close()
+    if not _writer_pool:
+        _writer_pool.append(Writers(tmp_path_factory.mktemp("warm")))
+    return _writer_pool[0]
 
 
 def _value(out):
@@ -293,20 +317,20 @@ def _value(out):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("suffix", [".zarr", ".nc"])
-def test_random_kills_leave_old_or_new_complete(tmp_path, tmp_path_factory, suffix):
+def test_random_kills_leave_old_or_new_complete(tmp_path, writers, suffix):
     """10 SIGKILLs at random moments of a replacement: the final name always holds the
     complete old or the complete new dataset, and the next run leaves no leftovers."""
     out = tmp_path / f"d{suffix}"
-    w = Writers(out, tmp_path_factory.mktemp("warm"))
+    w = writers
     try:
         t0 = time.perf_counter()
-        w.start(0)
+        w.start(out, 0)
         w.finished()
         duration = time.perf_counter() - t0
         rng = np.random.default_rng(10)
         current = 0.0
         for i in range(1, 11):
-            pid = w.start(i)
+            pid = w.start(out, i)
             time.sleep(rng.uniform(0, 1.2 * duration))
             with contextlib.suppress(ProcessLookupError):
                 os.kill(pid, signal.SIGKILL)
@@ -317,6 +341,7 @@ def test_random_kills_leave_old_or_new_complete(tmp_path, tmp_path_factory, suff
             _io.recover(out)  # what the next run does first
             assert leftovers(tmp_path) == []
             assert _value(out) == current
-    finally:
-        w.close()
+    except BaseException:
+        w.broken = True
+        raise
     assert os.listdir(tmp_path) == [out.name]
