@@ -6,6 +6,7 @@ import signal
 import subprocess
 import sys
 import time
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import pytest
@@ -109,26 +110,31 @@ def test_kill_and_resume_is_identical(tmp_path):
         "--quiet",
     ]
     env = dict(os.environ, NUMBA_NUM_THREADS="1")
-    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    done = tmp_path / ".k.zarr.partial" / "done"
-    t0 = time.time()
-    while time.time() - t0 < 120:
-        if done.exists() and len(list(done.iterdir())) >= 2:
-            break
-        if proc.poll() is not None:
-            break
-        time.sleep(0.02)
-    assert proc.poll() is None, "sweep finished before it could be killed"
-    proc.send_signal(signal.SIGKILL)
-    proc.wait()
-    assert not out.exists()  # nothing under the final name
-    ndone = len(list(done.iterdir()))
-    assert 2 <= ndone < 8
     p = wg.preset("A")
     f = 20 + 0.5 * np.arange(201)
     g = 0.05 * np.arange(601)
+    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    # the uninterrupted reference is computed (in memory, nogil kernels) while the child
+    # starts up and writes its first blocks, instead of after the kill
+    with ThreadPoolExecutor(1) as pool:
+        fresh_future = pool.submit(wg.diagram, p, f, g, progress=False)
+        done = tmp_path / ".k.zarr.partial" / "done"
+        t0 = time.time()
+        while time.time() - t0 < 120:
+            if done.exists() and len(list(done.iterdir())) >= 2:
+                break
+            if proc.poll() is not None:
+                break
+            time.sleep(0.02)
+        assert proc.poll() is None, "sweep finished before it could be killed"
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+        proc.stderr.close()
+        fresh = fresh_future.result()
+    assert not out.exists()  # nothing under the final name
+    ndone = len(list(done.iterdir()))
+    assert 2 <= ndone < 8
     resumed = wg.diagram(p, f, g, out=out, resume=True, progress=False)
-    fresh = wg.diagram(p, f, g, progress=False)
     for v in fresh.data_vars:
         np.testing.assert_array_equal(resumed[v].values, fresh[v].values)
     assert out.exists()
