@@ -186,11 +186,8 @@ class _Model:
 
         a = -self._wall_a_many(tau)  # the samples at once; brentq refines with excess()
         e = a - c if wall == BOTTOM else c - a
-        return [
-            brentq(excess, tau[i], tau[i + 1], xtol=1e-14)
-            for i in range(m)
-            if e[i] < 0.0 <= e[i + 1]
-        ]
+        up = np.flatnonzero((e[:-1] < 0.0) & (e[1:] >= 0.0))  # e[i] < 0 <= e[i + 1]
+        return [brentq(excess, tau[i], tau[i + 1], xtol=1e-14) for i in up]
 
     def next_window_start(self, wall: str, tau: float) -> float:
         """First start of the wall's release window strictly after ``tau``."""
@@ -284,7 +281,24 @@ class _Model:
                 (self.A * r, q, q * tau0 + ph) for q, r, ph in self.terms
             ]
 
+        def drive_at(dt: float) -> float:
+            """:func:`drive` at one offset, in scalar arithmetic (the root finders' calls)."""
+            total = 0.0
+            for amp, q, th0 in parts:
+                x = q * dt
+                s0, c0 = math.sin(th0), math.cos(th0)
+                if abs(x) < 0.1:
+                    x2 = x * x
+                    tail = 1 - x2 / 72 * (1 - x2 / 110)
+                    x_minus_sin = x * x2 / 6.0 * (1 - x2 / 20 * (1 - x2 / 42 * tail))
+                else:
+                    x_minus_sin = x - math.sin(x)
+                total = total - amp * c0 * x_minus_sin - 2.0 * amp * s0 * math.sin(x / 2.0) ** 2
+            return total
+
         def drive(dt):
+            if isinstance(dt, float):
+                return drive_at(dt)
             dt = np.asarray(dt, dtype=float)
             total = np.zeros_like(dt)
             for amp, q, th0 in parts:
