@@ -317,6 +317,10 @@ def test_no_detachment_means_no_phase_leaves(pt):
             assert oracle(k, (STUCK, 0, phase, 0.0, 0.0))[0] == "no_detachment", phase
 
 
+#: The draw that found the signature defect (see the test below the next one).
+SENSITIVE_STICKING = (96.37870217802923, 27.53861604318069, [("1/3", 0.02, 0.375)], "willett", "A")
+
+
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(point)
 def test_basins_attractors_agree_with_the_oracle_and_are_distinct(pt):
@@ -342,6 +346,39 @@ def test_basins_attractors_agree_with_the_oracle_and_are_distinct(pt):
     for i in range(len(seqs)):
         for j in range(i):
             assert not _same_sequence(seqs[i], seqs[j], k[K_PERIOD])
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="open defect: the attractor signature steps at the absolute phase, the classifier "
+    "at the folded one (core.orbits.fill_events_c); see the docstring",
+)
+def test_basins_finds_one_attractor_where_the_orbit_is_sensitive_to_the_drives_rounding():
+    """Open defect (a hypothesis draw in a fresh clone): four copies of one sticking-45 orbit.
+
+    At the draw ``SENSITIVE_STICKING`` (preset A, 1/3 term, 96.4 Hz, Gamma 27.5) the 16 starts
+    reach one sticking orbit of 45 cycles whose flights between sticks are sensitive.  Its end
+    states from four starts are the same state whole drive periods apart (tau 295.6, 371.0,
+    389.8, 427.5 rad); the classifier folds the phase into one drive period, so after each
+    stick every copy follows the same bits, but the attractor signature
+    (``core.orbits.period_events`` -> ``fill_events_c``) follows the orbit at the absolute
+    phase, where the drive's rounding differs: the signatures' impacts differ (14-17 per
+    period, 0.5-2 rad apart) and basins reports four attractors.  Stepping
+    ``fill_events_c`` as the classifier does fixes this draw (tried: one attractor, and no
+    basins count changed on 3 x 1197 cells of preset A sine, A with a 1/3 term, B with a 1/2
+    term) but moves the in-loop observables of 10 of 612 cells of
+    ``tests/core/test_observables_in_loop.py`` by up to 4e-12 relative against their
+    re-simulation, which that test compares bit for bit; not resolved this session.  Strict:
+    this test fails the suite once the defect is fixed, so that the mark is removed then.
+    """
+    from wetgranular.model.attractors import basins_points
+
+    f, gamma, ts, rupture, preset = SENSITIVE_STICKING
+    p = wg.preset(preset, drive=_drive(ts), rupture=rupture)
+    raw = basins_points(p, np.array([f]), np.array([gamma]), n=16)
+    assert int(raw["n_attractors"][0]) == 1
+    assert STATE_CODES[int(raw["state"][0, 0])] == "sticking"
+    assert int(raw["attractor_period"][0, 0]) == 45
 
 
 def _sequence(k, end, period):
