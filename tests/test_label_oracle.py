@@ -368,8 +368,14 @@ def test_basins_finds_one_attractor_where_the_orbit_is_sensitive_to_the_drives_r
     basins count changed on 3 x 1197 cells of preset A sine, A with a 1/3 term, B with a 1/2
     term) but moves the in-loop observables of 10 of 612 cells of
     ``tests/core/test_observables_in_loop.py`` by up to 4e-12 relative against their
-    re-simulation, which that test compares bit for bit; not resolved this session.  Strict:
-    this test fails the suite once the defect is fixed, so that the mark is removed then.
+    re-simulation, which that test compares bit for bit.  Folding the chaotic tail
+    (``core.bounce._obs_tail_c``) the same way makes those bit-identical again, but then a
+    sensitive sticking-46 cell there (preset A, instant rupture, 111.72 Hz, Gamma 29.64)
+    re-simulates another orbit from its end state (observables 10 % off): the end state
+    keeps the absolute phase, rounded, not the classifier's folded phase and period count,
+    so no stepping from it reproduces such an orbit.  The fix: carry the classifier's folded
+    phase and period offset in the end state.  Strict: this test fails the suite once the
+    defect is fixed, so that the mark is removed then.
     """
     from wetgranular.model.attractors import basins_points
 
