@@ -1479,7 +1479,7 @@ def sigint_remembered() -> Iterator[None]:
         yield
     finally:
         try:
-            _stop_asking()  # a Ctrl-C held inside numba and not raised yet: raised here
+            _stop_asking()  # no re-send after the block (a held Ctrl-C is also in _interrupt_seen)
         finally:
             sys.unraisablehook = hook
             if installed:

@@ -89,6 +89,12 @@ MAX_BOUNCES = 100_000
 Event = tuple[str, float, float, float]
 
 
+def _x_minus_sin_series(x):
+    """``x - sin(x)`` by its Taylor series for |x| < 0.1 (no cancellation); a float or an array."""
+    x2 = x * x
+    return x * x2 / 6.0 * (1 - x2 / 20 * (1 - x2 / 42 * (1 - x2 / 72 * (1 - x2 / 110))))
+
+
 @dataclass(frozen=True)
 class _Departure:
     """Result of a rupture: flight start (``failed=False``) or failed rupture."""
@@ -287,12 +293,7 @@ class _Model:
             for amp, q, th0 in parts:
                 x = q * dt
                 s0, c0 = math.sin(th0), math.cos(th0)
-                if abs(x) < 0.1:
-                    x2 = x * x
-                    tail = 1 - x2 / 72 * (1 - x2 / 110)
-                    x_minus_sin = x * x2 / 6.0 * (1 - x2 / 20 * (1 - x2 / 42 * tail))
-                else:
-                    x_minus_sin = x - math.sin(x)
+                x_minus_sin = _x_minus_sin_series(x) if abs(x) < 0.1 else x - math.sin(x)
                 total = total - amp * c0 * x_minus_sin - 2.0 * amp * s0 * math.sin(x / 2.0) ** 2
             return total
 
@@ -305,12 +306,7 @@ class _Model:
                 x = q * dt
                 s0, c0 = math.sin(th0), math.cos(th0)
                 small = np.abs(x) < 0.1
-                xs = np.where(small, x, 0.0)
-                x2 = xs * xs
-                # x - sin(x) by its Taylor series for small x (no cancellation)
-                series = (
-                    xs * x2 / 6.0 * (1 - x2 / 20 * (1 - x2 / 42 * (1 - x2 / 72 * (1 - x2 / 110))))
-                )
+                series = _x_minus_sin_series(np.where(small, x, 0.0))
                 x_minus_sin = np.where(small, series, x - np.sin(x))
                 total = total - amp * c0 * x_minus_sin - 2.0 * amp * s0 * np.sin(x / 2.0) ** 2
             return total
