@@ -1,6 +1,6 @@
 """Signals held while an all-or-nothing block renames its outputs, with other threads alive.
 
-Regression (found reviewing the Ctrl-C handling this session): ``_signals_held`` blocked
+Regression (found reviewing the Ctrl-C handling this session): ``signals_held`` blocked
 SIGINT and SIGTERM in the main thread only.  Once the process has another thread (numba's
 workers, a progress bar's monitor, a timer) the kernel hands a signal to that thread, and
 Python runs its handler in the main thread all the same: a Ctrl-C between two renames left
@@ -98,12 +98,46 @@ def test_the_held_block_restores_the_handlers_and_lets_the_next_signal_through(
 ):
     """The class: the block leaves no handler of its own behind, held or not."""
     before = (signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM))
-    with wio._signals_held():
+    with wio.signals_held():
         pass
     assert (signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)) == before
     with pytest.raises(KeyboardInterrupt):
-        with wio._signals_held():
+        with wio.signals_held():
             signal.raise_signal(signal.SIGINT)
     assert (signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)) == before
     with pytest.raises(KeyboardInterrupt):
         signal.raise_signal(signal.SIGINT)
+
+
+def test_a_ctrl_c_while_a_sweep_block_is_written_keeps_the_block_whole(another_thread):
+    """Regression: ``diagram --basins`` interrupted as its one block was written left a chunk.
+
+    ``test_ctrl_c_gives_one_line_exit_130_and_leaves_no_output[diagram-basins]`` failed twice
+    (fresh clones): the Ctrl-C, now held while numba boxed the kernel's result, landed in the
+    block's write, between its data (zarr, written by zarr's I/O thread) and its done-marker;
+    the block did not count as kept, the checkpoint was discarded, and the chunk file was
+    still written into it.  The runner now writes a block with the signals held: the block is
+    whole (data and marker) and kept, and the interrupt is raised after it.
+    """
+    from wetgranular.sweep.runner import Task, run
+
+    class Store:
+        def __init__(self):
+            self.data, self.marked = {}, set()
+
+        def done(self):
+            return set(self.marked)
+
+        def write(self, key, result):
+            self.data[key] = result
+            os.kill(os.getpid(), signal.SIGINT)  # between the data and the marker
+            for _ in range(20):
+                time.sleep(0.005)
+            self.marked.add(key)
+
+    store = Store()
+    tasks = [Task(k, (k,), size=1) for k in range(3)]
+    with pytest.raises(KeyboardInterrupt):
+        run(lambda k: k * k, tasks, store, progress=False)
+    assert store.data == {0: 0}
+    assert store.marked == {0}

@@ -54,6 +54,7 @@ log = logging.getLogger(__name__)
 __all__ = [
     "atomic_path",
     "all_or_nothing",
+    "signals_held",
     "after_commit",
     "make_folder",
     "locked_outputs",
@@ -960,7 +961,7 @@ def all_or_nothing() -> Iterator[None]:
                 raise
             _local.group = None
             check_interrupted()
-            with _signals_held():  # the renames and their clean-up, then a held Ctrl-C
+            with signals_held():  # the renames and their clean-up, then a held Ctrl-C
                 for tmp, final, _discard in g.pending:
                     _commit_now(tmp, final)
                 for fn in g.after:
@@ -970,7 +971,7 @@ def all_or_nothing() -> Iterator[None]:
 
 
 @contextlib.contextmanager
-def _signals_held() -> Iterator[None]:
+def signals_held() -> Iterator[None]:
     """Hold SIGINT and SIGTERM back for the block (delivered when it ends).
 
     Blocking them in the main thread (``pthread_sigmask``) is not enough once the process

@@ -372,7 +372,7 @@ def run(
     >>> store.results, seen
     ({0: 0, 1: 1, 2: 8}, [2, 4, 6])
     """
-    from ..base.io import check_interrupted
+    from ..base.io import check_interrupted, signals_held
 
     keys = [t.key for t in tasks]
     if len(set(keys)) != len(keys):
@@ -388,7 +388,8 @@ def run(
 
     def sink(key: int, result: Any) -> None:
         nonlocal units_done
-        store.write(key, result)
+        with signals_held():  # a Ctrl-C now keeps the block whole (its data and its marker)
+            store.write(key, result)
         units_done += size_of[key]
         bar.update(size_of[key])
         if callback is not None:
